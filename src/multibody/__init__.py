@@ -1,0 +1,21 @@
+"""multibody: simulate, plot and animate ``sympy.physics.mechanics`` models.
+
+Describe a mechanism with SymPy (frames, points, bodies, loads, Kane's or
+Lagrange's method), then hand the formed method to :class:`System`::
+
+    from multibody import System
+    sys = System(kane, constants={...}, initial_conditions={...},
+                 times=np.linspace(0, 20, 500))
+    x = sys.integrate()
+
+The path a model takes shows in the subpackages: :mod:`multibody.equations`
+(from SymPy to one explicit form), :mod:`multibody.codegen` (code that
+evaluates it), :mod:`multibody.integrators` (stepping it),
+:mod:`multibody.results` (the trajectory), :mod:`multibody.plot`.
+"""
+
+from .system import System
+
+__version__ = "0.1.0"
+
+__all__ = ["System", "__version__"]

@@ -1,0 +1,12 @@
+"""From symbolic equations to code that evaluates them.
+
+An :class:`~multibody.codegen.engine.Engine` is the one small interface between
+:class:`multibody.System` and the numbers: it evaluates the right-hand side
+``dx/dt = f(t, x, p, r)`` and integrates it. :func:`build_engine` picks one;
+:class:`~multibody.codegen.numpy_engine.NumpyEngine` is the portable one, made
+with :func:`sympy.lambdify`.
+"""
+
+from .engine import Engine, build_engine
+
+__all__ = ["Engine", "build_engine"]

@@ -1,0 +1,255 @@
+"""Equations of motion taken from any of SymPy's three ways of forming them.
+
+A :class:`sympy.physics.mechanics.KanesMethod` after ``kanes_equations()``, a
+:class:`~sympy.physics.mechanics.LagrangesMethod` after
+``form_lagranges_equations()`` and a :class:`sympy.physics.mechanics.System`
+after ``form_eoms()`` all describe the same thing numerically:
+
+.. math::
+
+    \\dot q = k(q, u, p, r, t), \\qquad
+    M(q, u, p, r, t) \\begin{bmatrix} \\dot u \\\\ \\lambda \\end{bmatrix}
+        = f(q, u, p, r, t)
+
+with coordinates ``q``, speeds ``u``, constants ``p``, specified inputs ``r``
+and, for Lagrange's method with constraints, multipliers ``lambda`` that are
+solved for and dropped. :func:`equations_of_motion` brings each kind into that
+one form, :class:`EquationsOfMotion`, which is all the numerical code needs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import sympy as sm
+import sympy.physics.mechanics as me
+from sympy.core.function import AppliedUndef
+
+from .errors import EquationsNotFormedError
+
+__all__ = ["EquationsOfMotion", "equations_of_motion", "symbol_name"]
+
+
+def symbol_name(symbol: sm.Expr) -> str:
+    """The plain name of a symbol, coordinate, speed or specified.
+
+    ``q1(t)`` gives ``'q1'``; a time derivative ``Derivative(q1(t), t)`` (a
+    speed of Lagrange's method) gives ``'q1_d'``.
+
+    Examples
+    --------
+    >>> import sympy.physics.mechanics as me
+    >>> q1 = me.dynamicsymbols('q1')
+    >>> symbol_name(q1), symbol_name(q1.diff())
+    ('q1', 'q1_d')
+    """
+    if isinstance(symbol, sm.Derivative):
+        order = sum(count for _, count in symbol.variable_count)
+        return symbol_name(symbol.expr) + "_" + "d" * order
+    if isinstance(symbol, AppliedUndef):
+        return symbol.func.__name__
+    return str(symbol)
+
+
+def _sorted(symbols) -> tuple:
+    # default_sort_key orders by class and printed name: the same in every
+    # process whatever PYTHONHASHSEED is, unlike set iteration.
+    return tuple(sorted(symbols, key=sm.default_sort_key))
+
+
+@dataclass(frozen=True)
+class EquationsOfMotion:
+    """Explicit kinematics and the mass-matrix form of the dynamics.
+
+    Parameters
+    ----------
+    coordinates : tuple of sympy.Expr
+        Generalized coordinates ``q``, functions of time.
+    speeds : tuple of sympy.Expr
+        Generalized speeds ``u`` (for Lagrange's method, ``q'``).
+    kinematics : sympy.Matrix
+        ``q'`` solved explicitly, one row per coordinate.
+    mass_matrix : sympy.Matrix
+        Square ``M`` of the dynamic unknowns ``[u', lambda]``.
+    forcing : sympy.Matrix
+        Right-hand side ``f``, same rows as ``mass_matrix``.
+    time : sympy.Symbol
+        The independent variable.
+
+    Examples
+    --------
+    >>> import sympy as sm, sympy.physics.mechanics as me
+    >>> q, u = me.dynamicsymbols('q u')
+    >>> m, k = sm.symbols('m k')
+    >>> N = me.ReferenceFrame('N')
+    >>> O = me.Point('O'); O.set_vel(N, 0)
+    >>> P = O.locatenew('P', q * N.x); P.set_vel(N, u * N.x)
+    >>> kane = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u])
+    >>> _ = kane.kanes_equations([me.Particle('p', P, m)], [(P, -k * q * N.x)])
+    >>> eom = equations_of_motion(kane)
+    >>> eom.states, eom.constants
+    ((q(t), u(t)), (k, m))
+    """
+
+    coordinates: tuple
+    speeds: tuple
+    kinematics: sm.Matrix
+    mass_matrix: sm.Matrix
+    forcing: sm.Matrix
+    time: sm.Symbol = me.dynamicsymbols._t
+
+    @property
+    def states(self) -> tuple:
+        """Coordinates followed by speeds: the order of every state vector."""
+        return self.coordinates + self.speeds
+
+    @property
+    def n_extra(self) -> int:
+        """How many dynamic unknowns beyond ``u'`` (Lagrange multipliers)."""
+        return self.mass_matrix.shape[0] - len(self.speeds)
+
+    def expressions(self) -> list[sm.Expr]:
+        """Every scalar expression: kinematics, then ``M`` row-major, then ``f``."""
+        return list(self.kinematics) + list(self.mass_matrix) + list(self.forcing)
+
+    @cached_property
+    def _free(self) -> tuple[tuple, tuple]:
+        states = set(self.states)
+        derivatives = {s.diff(self.time) for s in self.coordinates}
+        constants, specifieds = set(), set()
+        for expr in self.expressions():
+            constants |= expr.free_symbols
+            for function in expr.atoms(AppliedUndef):
+                if function not in states:
+                    specifieds.add(function)
+            for derivative in expr.atoms(sm.Derivative):
+                if derivative not in states and derivative not in derivatives:
+                    raise ValueError(
+                        f"the equations contain {derivative}, a time derivative that is "
+                        "neither a speed nor a coordinate rate; specified inputs must "
+                        "appear undifferentiated")
+        constants.discard(self.time)
+        return _sorted(constants), _sorted(specifieds)
+
+    @property
+    def constants(self) -> tuple:
+        """Constant symbols ``p``, sorted by name."""
+        return self._free[0]
+
+    @property
+    def specifieds(self) -> tuple:
+        """Specified inputs ``r`` (functions of time that are not states), sorted by name."""
+        return self._free[1]
+
+    @cached_property
+    def angle_coordinates(self) -> tuple:
+        """Coordinates that appear as the argument of a trigonometric function.
+
+        These are taken to be angles (radians); the others lengths. Plots use
+        this to show angles in degrees.
+        """
+        found = set()
+        for expr in self.expressions():
+            for trig in expr.atoms(sm.sin, sm.cos, sm.tan):
+                found |= trig.args[0].atoms(AppliedUndef) & set(self.coordinates)
+        return tuple(q for q in self.coordinates if q in found)
+
+    @cached_property
+    def plain_symbols(self) -> dict:
+        """The plain symbols of code generation.
+
+        ``{'x': states, 'p': constants, 'r': specifieds, 't': time}``: real
+        symbols ``x_i``, ``p_j``, ``r_k`` and ``t`` in the orders of
+        :attr:`states`, :attr:`constants` and :attr:`specifieds`.
+        """
+        return {
+            "x": list(sm.symbols(f"x_0:{len(self.states)}", real=True)),
+            "p": list(sm.symbols(f"p_0:{len(self.constants)}", real=True)),
+            "r": list(sm.symbols(f"r_0:{len(self.specifieds)}", real=True)),
+            "t": sm.Symbol("t", real=True),
+        }
+
+    @cached_property
+    def _plain_rule(self) -> dict:
+        plain = self.plain_symbols
+        # xreplace matches top-down, so Lagrange's speeds Derivative(q, t)
+        # are replaced whole before q inside them is reached.
+        rule = dict(zip(self.states, plain["x"]))
+        rule.update(zip(self.constants, plain["p"]))
+        rule.update(zip(self.specifieds, plain["r"]))
+        rule[self.time] = plain["t"]
+        return rule
+
+    def to_plain(self, expr: sm.Expr) -> sm.Expr:
+        """``expr`` in the :attr:`plain_symbols` (states, constants, inputs, time)."""
+        return sm.sympify(expr).xreplace(self._plain_rule)
+
+    def plain(self) -> list[sm.Expr]:
+        """:meth:`expressions` in the :attr:`plain_symbols`, ready for code generation."""
+        return [self.to_plain(e) for e in self.expressions()]
+
+
+def equations_of_motion(eom_method) -> EquationsOfMotion:
+    """Take the equations of motion from a formed SymPy method.
+
+    Parameters
+    ----------
+    eom_method : KanesMethod, LagrangesMethod or sympy.physics.mechanics.System
+        With its equations formed (``kanes_equations()``,
+        ``form_lagranges_equations()`` or ``form_eoms()``).
+
+    Returns
+    -------
+    EquationsOfMotion
+
+    Raises
+    ------
+    EquationsNotFormedError
+        If the equations have not been formed yet.
+    TypeError
+        If ``eom_method`` is none of the three kinds.
+    """
+    if isinstance(eom_method, me.System):
+        if eom_method.eom_method is None:
+            raise EquationsNotFormedError(
+                "the sympy System has no equations of motion yet: call form_eoms() first")
+        eom_method = eom_method.eom_method
+    if isinstance(eom_method, me.KanesMethod):
+        return _from_kane(eom_method)
+    if isinstance(eom_method, me.LagrangesMethod):
+        return _from_lagrange(eom_method)
+    raise TypeError(
+        "eom_method must be a KanesMethod, LagrangesMethod or sympy.physics.mechanics."
+        f"System, not {type(eom_method).__name__}")
+
+
+def _from_kane(kane: me.KanesMethod) -> EquationsOfMotion:
+    if getattr(kane, "_fr", None) is None or getattr(kane, "_frstar", None) is None:
+        raise EquationsNotFormedError(
+            "the KanesMethod has no equations of motion yet: call kanes_equations() first")
+    q, u = tuple(kane.q), tuple(kane.u)
+    try:
+        qdot = kane.kindiffdict()
+    except AttributeError as error:
+        raise EquationsNotFormedError(
+            "the KanesMethod was made without kd_eqs, so q' is unknown") from error
+    kinematics = sm.Matrix([qdot[qi.diff(me.dynamicsymbols._t)] for qi in q])
+    return EquationsOfMotion(q, u, kinematics, sm.Matrix(kane.mass_matrix),
+                             sm.Matrix(kane.forcing))
+
+
+def _from_lagrange(lagrange: me.LagrangesMethod) -> EquationsOfMotion:
+    if getattr(lagrange, "eom", None) is None:
+        raise EquationsNotFormedError(
+            "the LagrangesMethod has no equations of motion yet: call "
+            "form_lagranges_equations() first")
+    q = tuple(lagrange.q)
+    t = me.dynamicsymbols._t
+    speeds = tuple(qi.diff(t) for qi in q)
+    n = len(q)
+    # mass_matrix_full is [[I, 0], [0, M_aug]] over [q', q'', lambda]; its
+    # lower-right block is the square dynamic system, constraints included.
+    full_m, full_f = lagrange.mass_matrix_full, lagrange.forcing_full
+    return EquationsOfMotion(q, speeds, sm.Matrix(speeds), sm.Matrix(full_m[n:, n:]),
+                             sm.Matrix(full_f[n:, :]))

@@ -1,0 +1,20 @@
+"""A catalog of ready-made models, each derived here with ``sympy.physics.mechanics``.
+
+Each function returns a configured :class:`multibody.System` (constants,
+initial conditions, inputs and times set) ready to ``integrate()``; each
+model's ``derive()`` returns the SymPy objects behind it (symbols, frames,
+points, bodies) for those who want to look inside or draw it.
+
+Examples
+--------
+>>> from multibody.models import multidof_holonomic
+>>> sys = multidof_holonomic()
+>>> sys.integrate().shape
+(500, 6)
+"""
+
+from .mass_spring_damper import mass_spring_damper
+from .multidof_holonomic import multidof_holonomic
+from .n_link_pendulum_on_cart import n_link_pendulum_on_cart
+
+__all__ = ["mass_spring_damper", "multidof_holonomic", "n_link_pendulum_on_cart"]

@@ -1,0 +1,105 @@
+"""A planar chain of ``n`` pendulum links hanging from a cart: the scalable benchmark.
+
+The cart (mass ``m_0``) slides along ``N.x`` at ``q_0``; link ``i`` (1..n) has
+length ``l_i`` and a particle of mass ``m_i`` at its far end, and its angle
+``q_i`` is measured from straight down (``-N.y``) about ``N.z``, absolute
+(relative to ``N``, not to the link before). Gravity ``g`` acts along
+``-N.y``. Optional inputs: a force ``F`` on the cart, and a torque ``T_i`` at
+each joint (``T_1`` between cart and link 1, ``T_i`` between links ``i-1``
+and ``i``, equal and opposite on the two).
+"""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from ..system import System
+
+__all__ = ["derive", "n_link_pendulum_on_cart"]
+
+
+def derive(n: int, cart_force: bool = True, joint_torques: bool = False) -> SimpleNamespace:
+    """Kane's equations of the cart and ``n`` links.
+
+    Parameters
+    ----------
+    n : int
+        Number of links, at least 1.
+    cart_force : bool, default True
+        Include the specified force ``F`` on the cart.
+    joint_torques : bool, default False
+        Include a specified torque ``T_i`` at each joint.
+
+    Returns
+    -------
+    types.SimpleNamespace
+        ``q, u`` (tuples of n + 1), ``m, l`` (tuples of constants; ``l[0]`` is
+        unused, kept so ``l[i]`` is link ``i``'s length), ``g``, ``specifieds``,
+        the frames ``N`` and ``links``, the points ``O`` and ``points`` (cart
+        first), the ``bodies`` and ``kane``.
+    """
+    if not isinstance(n, (int, np.integer)) or n < 1:
+        raise ValueError(f"n must be a whole number of links >= 1, not {n!r}")
+    q = tuple(me.dynamicsymbols(f"q0:{n + 1}"))
+    u = tuple(me.dynamicsymbols(f"u0:{n + 1}"))
+    m = tuple(sm.symbols(f"m0:{n + 1}"))
+    l = (None,) + tuple(sm.symbols(f"l1:{n + 1}"))
+    g = sm.symbols("g")
+    F = me.dynamicsymbols("F") if cart_force else None
+    T = tuple(me.dynamicsymbols(f"T1:{n + 1}")) if joint_torques else ()
+
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    cart = O.locatenew("P0", q[0] * N.x)
+    cart.set_vel(N, u[0] * N.x)
+
+    links, points = [], [cart]
+    for i in range(1, n + 1):
+        link = N.orientnew(f"A{i}", "Axis", (q[i], N.z))
+        link.set_ang_vel(N, u[i] * N.z)
+        point = points[-1].locatenew(f"P{i}", -l[i] * link.y)
+        point.v2pt_theory(points[-1], N, link)
+        links.append(link)
+        points.append(point)
+
+    bodies = [me.Particle(f"particle{i}", p, m[i]) for i, p in enumerate(points)]
+    loads = [(p, -m[i] * g * N.y) for i, p in enumerate(points)]
+    if F is not None:
+        loads.append((cart, F * N.x))
+    for i, torque in enumerate(T, start=1):
+        loads.append((links[i - 1], torque * N.z))
+        if i > 1:
+            loads.append((links[i - 2], -torque * N.z))
+    kane = me.KanesMethod(N, q, u, kd_eqs=[qi.diff() - ui for qi, ui in zip(q, u)])
+    kane.kanes_equations(bodies, loads=loads)
+    specifieds = ((F,) if F is not None else ()) + T
+    return SimpleNamespace(q=q, u=u, m=m, l=l, g=g, F=F, T=T, specifieds=specifieds, N=N,
+                           links=links, O=O, points=points, bodies=bodies, kane=kane)
+
+
+def n_link_pendulum_on_cart(n: int, cart_force: bool = True,
+                            joint_torques: bool = False) -> System:
+    """A configured ``n``-link pendulum on a cart.
+
+    Masses 1 kg, lengths 1 m, ``g = 9.81`` m/s², every link tilted 0.1 rad
+    and at rest, zero inputs, 10 s at 1001 times.
+
+    Examples
+    --------
+    >>> sys = n_link_pendulum_on_cart(2)
+    >>> len(sys.states), [str(s) for s in sys.specifieds_symbols]
+    (6, ['F(t)'])
+    """
+    model = derive(n, cart_force, joint_torques)
+    constants = {mi: 1.0 for mi in model.m}
+    constants.update({li: 1.0 for li in model.l[1:]})
+    constants[model.g] = 9.81
+    return System(model.kane, constants=constants,
+                  specifieds={s: 0.0 for s in model.specifieds},
+                  initial_conditions={qi: 0.1 for qi in model.q[1:]},
+                  times=np.linspace(0.0, 10.0, 1001))
