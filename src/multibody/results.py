@@ -26,6 +26,10 @@ class Trajectory:
         The state symbols, in column order.
     constants : dict
         The constant values the run used (a copy).
+    coordinates : tuple
+        Which of the states are generalized coordinates.
+    angles : tuple
+        The coordinates that are angles (radians), for plots in degrees.
 
     Examples
     --------
@@ -42,6 +46,8 @@ class Trajectory:
     states: np.ndarray
     symbols: tuple
     constants: dict = field(default_factory=dict)
+    coordinates: tuple = ()
+    angles: tuple = ()
 
     @property
     def names(self) -> tuple[str, ...]:

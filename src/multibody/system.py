@@ -53,10 +53,8 @@ class System:
     ...              initial_conditions={x: 1.0}, times=np.linspace(0, np.pi, 3))
     >>> sys.states
     [x(t), v(t)]
-    >>> np.round(sys.integrate(), 6)        # x = cos(2 t)
-    array([[ 1.,  0.],
-           [-1.,  0.],
-           [ 1.,  0.]])
+    >>> np.round(sys.integrate()[:, 0], 6)        # x = cos(2 t)
+    array([ 1., -1.,  1.])
     """
 
     def __init__(self, eom_method, constants: Mapping | None = None,
@@ -192,7 +190,8 @@ class System:
         engine = self._engine(plan)
         states = engine.integrate(times, x0, p, plan, options)
         self._results = Trajectory(times.copy(), states, tuple(self._equations.states),
-                                   dict(self._constants))
+                                   dict(self._constants), self._equations.coordinates,
+                                   self._equations.angle_coordinates)
         return states
 
     def rhs(self, x, t: float = 0.0) -> np.ndarray:

@@ -1,16 +1,24 @@
-"""Driving :func:`scipy.integrate.solve_ivp` with a right-hand side ``f(t, x)``."""
+"""Stepping a right-hand side ``f(t, x)`` with SciPy's adaptive ODE solvers.
+
+The solver classes of :mod:`scipy.integrate` are stepped here directly (as
+:func:`~scipy.integrate.solve_ivp` does inside) so that a failure reports the
+time the solver reached, not the last output time before it.
+"""
 
 from __future__ import annotations
 
 from collections.abc import Callable
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
 
 from ..errors import IntegrationError
 from .options import IntegrationOptions
 
 __all__ = ["integrate_scipy"]
+
+_SOLVERS = {"RK45": RK45, "DOP853": DOP853, "RK23": RK23, "LSODA": LSODA, "BDF": BDF,
+            "Radau": Radau}
 
 
 def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.ndarray,
@@ -64,10 +72,19 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     extra = {}
     if jacobian is not None and options.method in ("BDF", "Radau", "LSODA"):
         extra["jac"] = jacobian
-    solution = solve_ivp(checked, (times[0], times[-1]), x0, method=options.method,
-                         t_eval=times, rtol=options.rtol, atol=options.atol,
-                         max_step=options.max_step, **extra)
-    if solution.status != 0:
-        stopped = float(solution.t[-1]) if solution.t.size else float(times[0])
-        raise IntegrationError(solution.message, stopped)
-    return solution.y.T.copy()
+    solver = _SOLVERS[options.method](checked, times[0], np.array(x0, dtype=float),
+                                      times[-1], rtol=options.rtol, atol=options.atol,
+                                      max_step=options.max_step, **extra)
+    states = np.empty((len(times), len(x0)))
+    states[0] = x0
+    reached = 1  # outputs filled so far
+    while reached < len(times):
+        message = solver.step()
+        if solver.status == "failed":
+            raise IntegrationError(message or "the solver failed", float(solver.t))
+        # Every output time the last step passed is read off its dense output.
+        passed = int(np.searchsorted(times, solver.t, side="right"))
+        if passed > reached:
+            states[reached:passed] = solver.dense_output()(times[reached:passed]).T
+            reached = passed
+    return states

@@ -1,0 +1,134 @@
+"""The ``multibody`` command: run the seed demo or your own model file.
+
+Examples
+--------
+Run the seed system and write its plots and trajectory::
+
+    multibody demo --out multibody-demo
+
+Run your own model: a Python file that defines ``build_system()`` returning a
+configured :class:`multibody.System` (constants, initial conditions, inputs
+and times set)::
+
+    multibody run my_model.py --out results
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import sys as _sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+from .equations import symbol_name
+
+__all__ = ["main"]
+
+MODEL_FILE_HELP = """\
+A model file is a Python file that defines a function (by default
+build_system) taking no arguments and returning a configured multibody.System:
+
+    import numpy as np, sympy as sm, sympy.physics.mechanics as me
+    from multibody import System
+
+    def build_system():
+        x, v = me.dynamicsymbols('x v')
+        m, k = sm.symbols('m k')
+        N = me.ReferenceFrame('N')
+        O = me.Point('O'); O.set_vel(N, 0)
+        P = O.locatenew('P', x * N.x); P.set_vel(N, v * N.x)
+        kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        kane.kanes_equations([me.Particle('mass', P, m)], [(P, -k * x * N.x)])
+        return System(kane, constants={m: 1.0, k: 4.0},
+                      initial_conditions={x: 1.0},
+                      times=np.linspace(0.0, 10.0, 500))
+
+`multibody run FILE` integrates it and writes states.png, coordinates.png and
+trajectory.csv to --out.
+"""
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="multibody",
+        description="Simulate and plot sympy.physics.mechanics models.",
+        epilog="Run 'multibody COMMAND --help' for a command's options.")
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    demo = commands.add_parser(
+        "demo", help="run the seed system (block, compound and simple pendulum)",
+        description="Derive the seed system with Kane's method, integrate it over 20 s and "
+                    "write its plots (PNG) and trajectory (CSV).")
+    demo.add_argument("--out", type=Path, default=Path("multibody-demo"),
+                      help="folder for the outputs (default: ./multibody-demo)")
+    run = commands.add_parser(
+        "run", help="run your own model file", description=MODEL_FILE_HELP,
+        formatter_class=argparse.RawDescriptionHelpFormatter)
+    run.add_argument("model", type=Path, help="Python file defining the model function")
+    run.add_argument("--function", default="build_system",
+                     help="name of the function returning the System (default: build_system)")
+    run.add_argument("--out", type=Path, default=Path("multibody-run"),
+                     help="folder for the outputs (default: ./multibody-run)")
+    return parser
+
+
+def _load_system(path: Path, function: str):
+    from .system import System
+
+    if not path.is_file():
+        raise SystemExit(f"multibody: no model file at {path}")
+    spec = importlib.util.spec_from_file_location(path.stem, path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    build = getattr(module, function, None)
+    if not callable(build):
+        raise SystemExit(f"multibody: {path} defines no function {function}() "
+                         "(see 'multibody run --help')")
+    system = build()
+    if not isinstance(system, System):
+        raise SystemExit(f"multibody: {function}() in {path} returned "
+                         f"{type(system).__name__}, not a multibody.System")
+    return system
+
+
+def _simulate(system, out: Path, setup_seconds: float) -> None:
+    from .plot import save_plots
+
+    start = time.perf_counter()
+    states = system.integrate()
+    integrate_seconds = time.perf_counter() - start
+    out.mkdir(parents=True, exist_ok=True)
+    written = save_plots(system, out)
+    csv = out / "trajectory.csv"
+    system.results.to_csv(csv)
+    written.append(csv)
+    times = system.times
+    print(f"integrated {len(system.states)} states over {times[0]:g}..{times[-1]:g} s "
+          f"at {len(times)} times")
+    print(f"  setup {setup_seconds:.3f} s, integrate {integrate_seconds * 1e3:.1f} ms")
+    print("  final state:")
+    for symbol, value in zip(system.states, states[-1]):
+        print(f"    {symbol_name(symbol):>8} = {value: .6f}")
+    for path in written:
+        print(f"  wrote {path}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``multibody`` command; returns the exit status."""
+    args = _parser().parse_args(argv)
+    start = time.perf_counter()
+    if args.command == "demo":
+        from .models import multidof_holonomic
+
+        system = multidof_holonomic()
+    else:
+        system = _load_system(args.model, args.function)
+    np.set_printoptions(precision=6)
+    _simulate(system, args.out, time.perf_counter() - start)
+    return 0
+
+
+if __name__ == "__main__":
+    _sys.exit(main())

@@ -1,0 +1,153 @@
+"""Every kind of bad input gets a named error before any integration starts."""
+
+import numpy as np
+import pytest
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from multibody import System
+from multibody.errors import (EquationsNotFormedError, InputError, IntegrationError,
+                              MissingConstantError, UnknownSymbolError)
+from multibody.models import multidof_holonomic
+
+
+@pytest.fixture
+def sys(seed_model):
+    return multidof_holonomic(seed_model)
+
+
+def test_missing_constant_is_named_not_defaulted(sys, seed_model):
+    del sys.constants[seed_model.kT]
+    with pytest.raises(MissingConstantError, match=r"k_T"):
+        sys.integrate()
+
+
+def test_unknown_constant_key(sys):
+    with pytest.raises(UnknownSymbolError, match=r"zeta"):
+        sys.constants = {**sys.constants, sm.Symbol("zeta"): 1.0}
+
+
+def test_unknown_key_added_in_place_is_caught_at_integrate(sys):
+    sys.constants[sm.Symbol("zeta")] = 1.0
+    with pytest.raises(UnknownSymbolError, match=r"zeta"):
+        sys.integrate()
+
+
+def test_unknown_initial_condition_key(sys, seed_model):
+    with pytest.raises(UnknownSymbolError, match=r"q9"):
+        sys.initial_conditions = {me.dynamicsymbols("q9"): 1.0}
+    with pytest.raises(UnknownSymbolError, match=r"k"):
+        sys.initial_conditions = {seed_model.k: 1.0}
+
+
+def test_unknown_specified_key(sys, seed_model):
+    with pytest.raises(UnknownSymbolError, match=r"G"):
+        sys.specifieds = {me.dynamicsymbols("G"): 1.0}
+    with pytest.raises(UnknownSymbolError, match=r"G"):
+        sys.specifieds = {(seed_model.F, me.dynamicsymbols("G")): np.zeros(2)}
+
+
+def test_specified_given_twice(sys, seed_model):
+    with pytest.raises(UnknownSymbolError, match=r"more than once"):
+        sys.specifieds = {seed_model.F: 1.0, (seed_model.F, seed_model.T): np.zeros(2)}
+        sys.integrate()
+
+
+@pytest.mark.parametrize("times, message", [
+    (np.zeros((2, 3)), "1-D"),
+    ([], "non-empty"),
+    ([0.0, np.nan, 1.0], r"times\[1\] is nan"),
+    ([0.0, 1.0, np.inf], r"times\[2\] is inf"),
+    ([0.0, 2.0, 1.0], "strictly increasing"),
+    ([0.0, 1.0, 1.0], "strictly increasing"),
+    ("abc", "array of numbers"),
+])
+def test_bad_times(sys, times, message):
+    with pytest.raises(InputError, match=message):
+        sys.times = times
+
+
+def test_times_not_set(seed_model):
+    sys = System(seed_model.kane)
+    with pytest.raises(InputError, match="times is not set"):
+        sys.integrate()
+
+
+def test_non_finite_initial_condition(sys, seed_model):
+    with pytest.raises(InputError, match=r"q2"):
+        sys.initial_conditions = {seed_model.q[1]: np.nan}
+    sys.initial_conditions[seed_model.q[1]] = np.inf
+    with pytest.raises(InputError, match=r"q2.*not finite"):
+        sys.integrate()
+
+
+def test_non_numeric_constant(sys, seed_model):
+    sys.constants[seed_model.g] = "down"
+    with pytest.raises(InputError, match=r"g.*not a number"):
+        sys.integrate()
+
+
+@pytest.mark.parametrize("value, message", [
+    (lambda x, t: np.zeros(3), r"F, T returned shape \(3,\)"),
+    (lambda x, t: np.array([np.nan, 1.0]), r"F, T returned \[nan, 1.0\]"),
+    (lambda x, t: 1 / 0, r"F, T failed"),
+    (np.zeros(3), r"3 value\(s\) for F, T"),
+    ("strong", "not a number"),
+])
+def test_bad_specified_values(sys, seed_model, value, message):
+    sys.specifieds = {(seed_model.F, seed_model.T): value}
+    with pytest.raises(InputError, match=message):
+        sys.integrate()
+
+
+def test_specified_callable_going_bad_mid_run_names_the_time(sys, seed_model):
+    sys.specifieds = {seed_model.F: lambda x, t: np.nan if t > 3.0 else 0.0}
+    with pytest.raises(InputError, match=r"F returned nan at t = 3\.0"):
+        sys.integrate()
+
+
+def test_expression_in_unknown_symbols(sys, seed_model):
+    sys.specifieds = {seed_model.F: sm.Symbol("omega") * me.dynamicsymbols._t}
+    with pytest.raises(InputError, match=r"omega"):
+        sys.integrate()
+
+
+def test_equations_not_formed():
+    q, u = me.dynamicsymbols("q u")
+    N = me.ReferenceFrame("N")
+    kane = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u])
+    with pytest.raises(EquationsNotFormedError, match="kanes_equations"):
+        System(kane)
+    with pytest.raises(EquationsNotFormedError, match="form_lagranges_equations"):
+        System(me.LagrangesMethod(q.diff() ** 2, [q]))
+    O = me.Point("O")
+    with pytest.raises(EquationsNotFormedError, match="form_eoms"):
+        System(me.System(N, O))
+    with pytest.raises(TypeError, match="KanesMethod"):
+        System("not a method")
+
+
+def test_bad_options(sys):
+    with pytest.raises(InputError, match="euler"):
+        sys.integrate(method="euler")
+    with pytest.raises(InputError, match="rtol"):
+        sys.integrate(rtol=-1.0)
+    with pytest.raises(InputError, match="max_step"):
+        sys.integrate(max_step=0.0)
+
+
+def test_integration_failure_says_when():
+    # x' = x**2 from x(0) = 1 blows up at t = 1.
+    x, v = me.dynamicsymbols("x v")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", x * N.x)
+    P.set_vel(N, v * N.x)
+    kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - x ** 2])
+    kane.kanes_equations([me.Particle("p", P, 1)], [])
+    sys = System(kane, initial_conditions={x: 1.0}, times=np.linspace(0, 2, 5))
+    with pytest.raises(IntegrationError) as failure:
+        sys.integrate()
+    assert 0.99 < failure.value.time <= 1.0
+    assert "t = 0.99" in str(failure.value) or "t = 1" in str(failure.value)

@@ -1,0 +1,107 @@
+"""Results by name, as a table and CSV; plots; the command line."""
+
+import subprocess
+import sys as python
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from multibody import System
+from multibody.cli import main
+from multibody.models import mass_spring_damper, multidof_holonomic, n_link_pendulum_on_cart
+from multibody.plot import plot_coordinates, plot_states, save_plots
+
+
+def test_results_by_name_dataframe_and_csv(tmp_path, seed_model):
+    sys = multidof_holonomic(seed_model)
+    with pytest.raises(RuntimeError, match="integrate"):
+        sys.results
+    x = sys.integrate()
+    results = sys.results
+    assert results.names == ("q1", "q2", "q3", "u1", "u2", "u3")
+    np.testing.assert_array_equal(results["q2"], x[:, 1])
+    np.testing.assert_array_equal(results[seed_model.u[2]], x[:, 5])
+    with pytest.raises(KeyError, match="q9"):
+        results["q9"]
+    frame = results.to_dataframe()
+    assert list(frame.columns) == list(results.names)
+    assert frame.index.name == "time"
+    path = tmp_path / "run.csv"
+    results.to_csv(path)
+    back = pd.read_csv(path, index_col="time")
+    np.testing.assert_array_equal(back.to_numpy(), x)
+    np.testing.assert_array_equal(back.index.to_numpy(), sys.times)
+
+
+def test_results_are_of_the_last_run(seed_model):
+    sys = multidof_holonomic(seed_model)
+    sys.integrate()
+    first = sys.results
+    sys.initial_conditions[seed_model.q[0]] = 5.0
+    sys.integrate()
+    assert sys.results is not first
+    assert sys.results["q1"][0] == 5.0 and first["q1"][0] == 1.0
+
+
+def test_seed_figures(seed_model, tmp_path):
+    sys = multidof_holonomic(seed_model)
+    fig = plot_coordinates(sys)
+    top, bottom = fig.axes
+    assert top.get_ylabel() == "$q_{1}$ [m]"
+    assert bottom.get_ylabel() == "Angle [deg]"
+    angles = np.column_stack([line.get_ydata() for line in bottom.get_lines()])
+    np.testing.assert_allclose(angles, np.rad2deg(sys.results.states[:, 1:3]))
+    assert [t.get_text() for t in bottom.get_legend().get_texts()] == ["$q_{2}$", "$q_{3}$"]
+    assert len(plot_states(sys).axes[0].get_lines()) == 6
+    paths = save_plots(sys.results, tmp_path)
+    assert [p.name for p in paths] == ["states.png", "coordinates.png"]
+    assert all(p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" for p in paths)
+
+
+def test_coordinates_plot_with_only_angles():
+    fig = plot_coordinates(n_link_pendulum_on_cart(2))
+    assert [ax.get_ylabel() for ax in fig.axes] == ["$q_{0}$ [m]", "Angle [deg]"]
+
+
+def test_cli_demo(tmp_path, capsys):
+    assert main(["demo", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "final state" in out and "q1 = -0.047" in out
+    frame = pd.read_csv(tmp_path / "trajectory.csv")
+    assert list(frame.columns) == ["time", "q1", "q2", "q3", "u1", "u2", "u3"]
+    assert len(frame) == 500
+    assert (tmp_path / "states.png").exists() and (tmp_path / "coordinates.png").exists()
+
+
+MODEL = '''
+import numpy as np
+from multibody.models import mass_spring_damper
+
+def build_system():
+    return mass_spring_damper(c=0.5)
+
+def not_a_system():
+    return 42
+'''
+
+
+def test_cli_run_model_file(tmp_path, capsys):
+    model = tmp_path / "model.py"
+    model.write_text(MODEL)
+    assert main(["run", str(model), "--out", str(tmp_path / "out")]) == 0
+    frame = pd.read_csv(tmp_path / "out" / "trajectory.csv")
+    np.testing.assert_allclose(frame["x"], mass_spring_damper(c=0.5).integrate()[:, 0])
+    with pytest.raises(SystemExit, match="returned int, not a multibody.System"):
+        main(["run", str(model), "--function", "not_a_system"])
+    with pytest.raises(SystemExit, match="defines no function missing"):
+        main(["run", str(model), "--function", "missing"])
+    with pytest.raises(SystemExit, match="no model file"):
+        main(["run", str(tmp_path / "absent.py")])
+
+
+def test_cli_help_teaches():
+    out = subprocess.run([python.executable, "-m", "multibody.cli", "run", "--help"],
+                         capture_output=True, text=True, check=True).stdout
+    assert "def build_system():" in out and "--out" in out
