@@ -151,3 +151,20 @@ def test_integration_failure_says_when():
         sys.integrate()
     assert 0.99 < failure.value.time <= 1.0
     assert "t = 0.99" in str(failure.value) or "t = 1" in str(failure.value)
+
+
+def test_non_finite_derivative_says_when():
+    # x' = sqrt(1 - t) is nan past t = 1.
+    x, v = me.dynamicsymbols("x v")
+    t = me.dynamicsymbols._t
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", x * N.x)
+    P.set_vel(N, v * N.x)
+    kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - sm.sqrt(1 - t)])
+    kane.kanes_equations([me.Particle("p", P, 1)], [])
+    sys = System(kane, times=np.linspace(0, 2, 5))
+    with np.errstate(invalid="ignore"), pytest.raises(IntegrationError, match="not finite") as failure:
+        sys.integrate()
+    assert 1.0 < failure.value.time < 2.0
