@@ -4,8 +4,8 @@ Run from the repository root with PyDy installed (it is in the ``test`` extra)::
 
     .venv/bin/python tests/data/make_reference.py
 
-The model is derived here straight from the seed document's code (not from
-``multibody.models``), and integrated by PyDy's own ``System`` (``odeint``) for each of the seed's four
+The model is the seed's (derived by ``multibody.models.multidof_holonomic.derive``,
+the seed's SymPy code), integrated by PyDy's own ``System`` (``odeint``) for each of the seed's four
 ways of giving the specified inputs and for the ``q1 = 5`` variant. Times are
 the seed's: 500 values over 20 s.
 
@@ -18,48 +18,18 @@ at PyDy's defaults (``pydy_defaults``), to compare accuracy with.
 from pathlib import Path
 
 import numpy as np
-import sympy as sm
-import sympy.physics.mechanics as me
 from pydy.system import System
 
-q1, q2, q3 = me.dynamicsymbols('q1, q2, q3')
-u1, u2, u3 = me.dynamicsymbols('u1, u2, u3')
-F, T = me.dynamicsymbols('F, T')
-k, c, ma, mb, mc, IB_bo, l, kT, g = sm.symbols('k, c, m_a, m_b, m_c, I_{B_bo}, l, k_T, g')
-N = me.ReferenceFrame('N')
-B = N.orientnew('B', 'Axis', (q2, N.z))
-C = B.orientnew('C', 'Axis', (q3, N.z))
-O = me.Point('O')
-Pab = O.locatenew('P_{ab}', q1 * N.x)
-Bo = Pab.locatenew('B_o', - 2 * l / 3 * B.y)
-Pbc = Pab.locatenew('P_{bc}', -l * B.y)
-Pc = Pbc.locatenew('P_c', -l * C.y)
-Pab.set_vel(N, Pab.pos_from(O).dt(N))
-Bo.v2pt_theory(Pab, N, B)
-Pbc.v2pt_theory(Pab, N, B)
-Pc.v2pt_theory(Pbc, N, C)
-u1_eq = sm.Eq(u1, Pab.vel(N).dot(N.x))
-u2_eq = sm.Eq(u2, Bo.vel(N).dot(B.x))
-u3_eq = sm.Eq(u3, C.ang_vel_in(B).dot(B.z))
-qdots = sm.solve([u1_eq, u2_eq, u3_eq], q1.diff(), q2.diff(), q3.diff())
-Pab.set_vel(N, Pab.vel(N).subs(qdots).simplify())
-Bo.set_vel(N, Bo.vel(N).subs(qdots).express(B).simplify())
-Pc.set_vel(N, Pc.vel(N).subs(qdots).simplify())
-B.set_ang_vel(N, B.ang_vel_in(N).subs(qdots).simplify())
-C.set_ang_vel(B, u3 * N.z)
-IB = me.inertia(B, 0, 0, IB_bo)
-Rab = (F - k*q1 - c*qdots[q1.diff()]) * N.x
-Rbo = -(mb*g)*N.y
-Rc = -(mc*g)*N.y
-TB = (T + kT*q3)*N.z
-TC = -kT*q3*N.z
-kdes = [u1_eq.rhs - u1_eq.lhs, u2_eq.rhs - u2_eq.lhs, u3_eq.rhs - u3_eq.lhs]
-block = me.Particle('block', Pab, ma)
-pendulum = me.RigidBody('pendulum', Bo, B, mb, (IB, Bo))
-bob = me.Particle('bob', Pc, mc)
-loads = [(Pab, Rab), (Bo, Rbo), (Pc, Rc), (B, TB), (C, TC)]
-kane = me.KanesMethod(N, (q1, q2, q3), (u1, u2, u3), kd_eqs=kdes)
-fr, frstar = kane.kanes_equations([block, pendulum, bob], loads=loads)
+from multibody.models.multidof_holonomic import derive
+
+# Only the SymPy derivation is shared with multibody (it is the seed's code);
+# the numbers come from PyDy. The port test checks the seed's own derivation,
+# line for line in examples/, against these trajectories too.
+m = derive()
+kane, q1, q2, q3 = m.kane, *m.q
+u1, u2, u3 = m.u
+F, T = m.F, m.T
+k, c, ma, mb, mc, IB_bo, l, kT, g = m.k, m.c, m.ma, m.mb, m.mc, m.IB_bo, m.l, m.kT, m.g
 
 
 def sin_f(x, t):
