@@ -1,0 +1,39 @@
+#!/usr/bin/env bash
+# Refresh the vendored three.js in src/multibody/viz/static/ from the npm package `three` (MIT).
+#
+#   scripts/vendor_threejs.sh            # the pinned versions below
+#   scripts/vendor_threejs.sh 0.188.0    # another three version (then update the pin here)
+#
+# npm packs `three` (and the bundler `esbuild`) in a temporary directory and
+# bundles three with its OrbitControls into ONE minified ES module,
+# static/three-bundle.min.js, which the viewer inlines in its page. Only that
+# file, three's LICENSE and a version note are written to the repository; no
+# node_modules ever appears in it.
+set -euo pipefail
+THREE_VERSION="${1:-0.187.0}"
+ESBUILD_VERSION="0.28.2"
+repo="$(cd "$(dirname "$0")/.." && pwd)"
+dest="$repo/src/multibody/viz/static"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+
+cd "$tmp"
+npm init -y >/dev/null
+npm install --silent --no-audit --no-fund "three@$THREE_VERSION" "esbuild@$ESBUILD_VERSION"
+cat > entry.js <<'JS'
+export * from 'three';
+export { OrbitControls } from 'three/addons/controls/OrbitControls.js';
+JS
+npx --no-install esbuild entry.js --bundle --format=esm --minify --legal-comments=inline \
+    --target=es2020 --outfile=three-bundle.min.js --log-level=warning
+
+mkdir -p "$dest"
+cp three-bundle.min.js "$dest/three-bundle.min.js"
+cp node_modules/three/LICENSE "$dest/LICENSE"
+cat > "$dest/THREE_VERSION" <<TXT
+three@$THREE_VERSION (https://www.npmjs.com/package/three, MIT: see LICENSE)
+bundled with its examples/jsm/controls/OrbitControls.js into three-bundle.min.js
+by scripts/vendor_threejs.sh using esbuild@$ESBUILD_VERSION
+TXT
+echo "vendored three@$THREE_VERSION into $dest:"
+ls -l "$dest"

@@ -1,0 +1,24 @@
+"""3D animation: shapes on frames and points, played back in one offline HTML page.
+
+As in the seed (PyDy's API with ``pydy`` replaced by ``multibody``)::
+
+    from multibody.viz.shapes import Cube, Cylinder, Sphere, Plane
+    from multibody.viz.visualization_frame import VisualizationFrame
+    from multibody.viz import Scene
+
+    scene = Scene(N, O, v1, v2, v3, v4, system=sys)
+    scene.display_jupyter(axes_arrow_length=1.0)   # in a notebook
+    scene.display()                                 # in the web browser
+    scene.save_html('animation.html')               # a file that works offline
+
+:mod:`~multibody.viz.shapes` the shapes, :mod:`~multibody.viz.visualization_frame`
+a shape on a frame and point, :mod:`~multibody.viz.scene` the transforms and
+the ways to show them, :mod:`~multibody.viz.page` the HTML page,
+:mod:`~multibody.viz.seed_scene` the seed's scene.
+"""
+
+from .scene import Scene
+from .shapes import ShapeError
+from .visualization_frame import VisualizationError, VisualizationFrame
+
+__all__ = ["Scene", "VisualizationFrame", "VisualizationError", "ShapeError"]

@@ -1,0 +1,83 @@
+"""The viewer page: one HTML file with three.js, the viewer script and the data inlined.
+
+The page works from ``file://`` and inside an ``<iframe srcdoc>`` and makes
+no request to any address: three.js (``static/three-bundle.min.js``, from
+the npm package ``three``, MIT, see ``static/LICENSE``) is given to the
+viewer module through an import map as a ``data:`` URL, the viewer
+(``static/viewer.js``) and its data are inline, and a Content-Security-Policy
+forbids any fetch.
+
+Examples
+--------
+>>> from multibody.viz import page
+>>> page.b64(np.array([1.0], dtype='<f4'))
+'AACAPw=='
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import re
+from functools import lru_cache
+from importlib import resources
+
+import numpy as np
+
+__all__ = ["render", "iframe", "b64", "three_version"]
+
+_CSP = ("default-src 'none'; script-src 'unsafe-inline' data:; style-src 'unsafe-inline'; "
+        "img-src data: blob:; connect-src 'none'")
+
+
+def b64(array: np.ndarray) -> str:
+    """The bytes of ``array`` in base64 (how the page carries numbers)."""
+    return base64.b64encode(np.ascontiguousarray(array).tobytes()).decode("ascii")
+
+
+@lru_cache(maxsize=None)
+def _static(name: str) -> str:
+    return resources.files("multibody.viz").joinpath("static", name).read_text("utf-8")
+
+
+@lru_cache(maxsize=1)
+def _three_url() -> str:
+    code = _static("three-bundle.min.js").encode("utf-8")
+    return "data:text/javascript;base64," + base64.b64encode(code).decode("ascii")
+
+
+def three_version() -> str:
+    """The vendored three.js version, e.g. ``'0.187.0'``."""
+    return _static("THREE_VERSION").split()[0].split("@")[1]
+
+
+def _script_safe(text: str) -> str:
+    # Nothing inside a <script> element may close it.
+    return text.replace("</", "<\\/")
+
+
+def render(data: dict) -> str:
+    """The viewer page for ``data`` (see :meth:`multibody.viz.Scene.page_data`)."""
+    import_map = json.dumps({"imports": {"three": _three_url()}})
+    viewer = _static("viewer.js")
+    if "</script" in viewer.lower():
+        raise RuntimeError("viewer.js must not contain '</script'")
+    replacements = {
+        "{{TITLE}}": html.escape(str(data.get("title", "multibody"))),
+        "{{CSP}}": _CSP,
+        "{{IMPORT_MAP}}": import_map,
+        "{{DATA}}": _script_safe(json.dumps(data, separators=(",", ":"))),
+        "{{VIEWER}}": viewer,
+        "{{THREE_VERSION}}": three_version(),
+    }
+    # One pass, so that nothing substituted is substituted again.
+    return re.sub(r"\{\{[A-Z_]+\}\}", lambda m: replacements[m.group(0)],
+                  _static("viewer.html"))
+
+
+def iframe(page: str, height: int = 560, title: str = "multibody") -> str:
+    """``page`` inside an ``<iframe srcdoc>`` that may run scripts and nothing else."""
+    return (f'<iframe class="multibody-viewer" title="{html.escape(title)}" '
+            f'sandbox="allow-scripts" style="width: 100%; height: {int(height)}px; '
+            f'border: 0; display: block;" srcdoc="{html.escape(page, quote=True)}"></iframe>')

@@ -1,0 +1,475 @@
+"""Scene: visualization frames, a trajectory, and the ways to show them.
+
+A :class:`Scene` evaluates, in Python, the 4x4 transform of every
+:class:`~multibody.viz.visualization_frame.VisualizationFrame` at every output
+time of a simulation, and writes them with the shapes into one self-contained
+HTML page (see :mod:`multibody.viz.page`) that animates them offline.
+
+Examples
+--------
+>>> import numpy as np, sympy.physics.mechanics as me
+>>> from multibody.viz import Scene
+>>> from multibody.viz.shapes import Sphere
+>>> from multibody.viz.visualization_frame import VisualizationFrame
+>>> q = me.dynamicsymbols('q')
+>>> N = me.ReferenceFrame('N'); A = N.orientnew('A', 'Axis', (q, N.z))
+>>> O = me.Point('O'); P = O.locatenew('P', -A.y)
+>>> times = np.linspace(0, 1, 3)
+>>> scene = Scene(N, O, VisualizationFrame('bob', A, P, Sphere(0.1)), times=times,
+...               states_symbols=[q], states_trajectories=np.c_[times])
+>>> np.round(scene.matrices()['bob'][1][:3, 3], 3)    # where the bob is at t = 0.5
+array([ 0.479, -0.878,  0.   ])
+>>> '<canvas' in scene.to_html()
+True
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import tempfile
+import webbrowser
+from collections.abc import Iterable, Mapping, Sequence
+from os import PathLike
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import sympy as sm
+import sympy.physics.mechanics as me
+from sympy.core.function import AppliedUndef
+
+from . import page
+from .shapes import ShapeError
+from .visualization_frame import VisualizationError, VisualizationFrame
+
+__all__ = ["Scene"]
+
+_T = me.dynamicsymbols._t
+_PLOT_COLORS = ["#4e9af1", "#f28e2b", "#59c36a", "#e15759", "#b07aa1", "#edc948",
+                "#76b7b2", "#ff9da7"]
+_TRAIL_COLORS = ["#ffd166", "#06d6a0", "#ef476f", "#118ab2", "#f78c6b", "#83d483"]
+
+
+class Scene:
+    """Visualization frames moving in a reference frame, with the motion that moves them.
+
+    Parameters
+    ----------
+    reference_frame : sympy.physics.vector.ReferenceFrame
+        The scene's (world) frame: its x, y, z are the viewer's axes, y up.
+    origin : sympy.physics.vector.Point
+        The scene's origin.
+    *visualization_frames : VisualizationFrame
+        The objects to draw; their names must be unique.
+    system : multibody.System, optional
+        Simulated when the scene is drawn, and again whenever its constants,
+        initial conditions, specifieds or times have changed; otherwise the
+        trajectory is cached.
+    times, states_symbols, states_trajectories, constants : optional
+        Instead of ``system``: the output times ``(n,)``, the state symbols,
+        their values ``(n, len(states_symbols))`` and ``{symbol: value}``
+        for the constants the frames and shapes use.
+    name : str, default 'multibody'
+        The page title.
+
+    Raises
+    ------
+    VisualizationError
+        For a duplicate name, a frame or point that is not defined relative
+        to ``reference_frame`` and ``origin``, or one that depends on symbols
+        that are neither states, constants nor time.
+
+    Examples
+    --------
+    The seed's scene (see :func:`multibody.viz.seed_scene.scene`)::
+
+        scene = Scene(N, O, v1, v2, v3, v4, system=sys)
+        scene.display_jupyter(axes_arrow_length=1.0)
+    """
+
+    def __init__(self, reference_frame: me.ReferenceFrame, origin: me.Point,
+                 *visualization_frames: VisualizationFrame, system=None,
+                 times=None, states_symbols: Sequence | None = None,
+                 states_trajectories=None, constants: Mapping | None = None,
+                 name: str = "multibody"):
+        if not isinstance(reference_frame, me.ReferenceFrame):
+            raise VisualizationError(f"the scene's frame must be a ReferenceFrame, "
+                                     f"not {reference_frame!r}")
+        if not isinstance(origin, me.Point):
+            raise VisualizationError(f"the scene's origin must be a Point, not {origin!r}")
+        self.reference_frame = reference_frame
+        self.origin = origin
+        self.name = name
+        frames = list(visualization_frames)
+        for item in frames:
+            if not isinstance(item, VisualizationFrame):
+                raise VisualizationError(f"{item!r} is not a VisualizationFrame")
+        seen: set[str] = set()
+        for item in frames:
+            if item.name in seen:
+                raise VisualizationError(f"two visualization frames are named {item.name!r}: "
+                                         "each needs a unique name")
+            seen.add(item.name)
+        if not frames:
+            raise VisualizationError("a Scene needs at least one VisualizationFrame")
+        self.visualization_frames = frames
+
+        direct = (times, states_symbols, states_trajectories)
+        if system is not None and any(x is not None for x in (*direct, constants)):
+            raise VisualizationError("give either system= or times=, states_symbols=, "
+                                     "states_trajectories= (and constants=), not both")
+        self.system = system
+        if system is None:
+            if any(x is None for x in direct):
+                raise VisualizationError("a Scene needs system=, or all of times=, "
+                                         "states_symbols= and states_trajectories=")
+            self._data = _checked_data(times, states_symbols, states_trajectories,
+                                       constants or {})
+            self._states = list(self._data[2])
+            self._constant_symbols = set(self._data[3])
+        else:
+            for attribute in ("states", "constants", "integrate", "times"):
+                if not hasattr(system, attribute):
+                    raise VisualizationError(f"system= must be a multibody.System, "
+                                             f"not {system!r}")
+            self._data = None
+            self._states = list(system.states)
+            self._constant_symbols = set(getattr(system, "constants_symbols", ())) \
+                | set(system.constants)
+        self._cache_key: Any = None
+        self._matrices_cache: tuple[Any, np.ndarray] | None = None
+        self._expressions = {item.name: item.transform(reference_frame, origin)
+                             for item in frames}
+        for item in frames:
+            self._check_symbols(self._expressions[item.name],
+                                f"VisualizationFrame {item.name!r}")
+            self._check_shape(item)
+        self._function = None
+
+    # -- the motion ---------------------------------------------------------------------
+
+    def _check_symbols(self, expr, what: str) -> None:
+        states = set(self._states)
+        derivatives = sorted(map(str, expr.atoms(sm.Derivative)))
+        if derivatives:
+            raise VisualizationError(f"{what} depends on {', '.join(derivatives)}: "
+                                     "the scene can use the states, constants and time only")
+        unknown = sorted(map(str, {f for f in expr.atoms(AppliedUndef) if f not in states}))
+        if unknown:
+            raise VisualizationError(
+                f"{what} depends on {', '.join(unknown)}, which the system's states do not "
+                f"determine (the states are: {', '.join(map(str, self._states))})")
+        symbols = expr.free_symbols - {_T} - self._constant_symbols
+        if symbols:
+            raise VisualizationError(
+                f"{what} depends on {', '.join(sorted(map(str, symbols)))}, which is not a "
+                "constant of the system")
+
+    def _check_shape(self, item: VisualizationFrame) -> None:
+        symbols = item.shape.free_symbols - self._constant_symbols
+        if symbols:
+            raise VisualizationError(
+                f"the shape of VisualizationFrame {item.name!r} depends on "
+                f"{', '.join(sorted(map(str, symbols)))}, which is not a constant of the system")
+
+    def trajectory(self) -> tuple[np.ndarray, np.ndarray, list, dict]:
+        """``(times, states, state_symbols, constants)`` of the motion to show.
+
+        With a ``system``, it is integrated the first time and again only when
+        its inputs (constants, initial conditions, specifieds, times) changed.
+        """
+        if self.system is None:
+            return self._data
+        key = _system_key(self.system)
+        if key != self._cache_key:
+            states = np.array(self.system.integrate(), dtype=float)
+            self._trajectory = (np.array(self.system.times, dtype=float), states,
+                                list(self.system.states), dict(self.system.constants))
+            self._cache_key = key
+            self._matrices_cache = None
+        return self._trajectory
+
+    def _lambdified(self):
+        if self._function is None:
+            states = list(self._states)
+            constants = sorted(self._constant_symbols, key=sm.default_sort_key)
+            dummies = {s: sm.Dummy(f"x{i}") for i, s in enumerate(states)}
+            dummies.update({c: sm.Dummy(f"p{i}") for i, c in enumerate(constants)})
+            time = sm.Dummy("t")
+            dummies[_T] = time
+            rows = []
+            for item in self.visualization_frames:
+                m = self._expressions[item.name]
+                # column-major, without the constant last row: R's columns, then p
+                rows.extend(m[r, c] for c in range(4) for r in range(3))
+            rows = [sm.sympify(e).xreplace(dummies) for e in rows]
+            function = sm.lambdify([time, [dummies[s] for s in states],
+                                    [dummies[c] for c in constants]], rows,
+                                   modules="numpy", cse=True)
+            self._function = (function, states, constants)
+        return self._function
+
+    def matrices(self) -> dict[str, np.ndarray]:
+        """Every object's 4x4 local-to-world transform at every output time.
+
+        Returns
+        -------
+        dict
+            ``{name: array of shape (len(times), 4, 4)}``, in float64.
+        """
+        flat = self._flat_transforms()
+        n, k = flat.shape[:2]
+        out = {}
+        for j, item in enumerate(self.visualization_frames):
+            m = np.zeros((n, 4, 4))
+            m[:, :3, :] = flat[:, j, :].reshape(n, 4, 3).transpose(0, 2, 1)
+            m[:, 3, 3] = 1.0
+            out[item.name] = m
+        return out
+
+    def _flat_transforms(self) -> np.ndarray:
+        """Shape ``(n, objects, 12)``: each object's 3x4 ``[R | p]`` column-major."""
+        times, states, symbols, constants = self.trajectory()
+        key = (self._cache_key, id(states))
+        if self._matrices_cache is not None and self._matrices_cache[0] == key:
+            return self._matrices_cache[1]
+        function, order, constant_order = self._lambdified()
+        missing = [c for c in constant_order if c not in constants]
+        if missing:
+            raise VisualizationError(f"no value for the constant(s) "
+                                     f"{', '.join(map(str, missing))} the scene uses")
+        columns = {s: states[:, i] for i, s in enumerate(symbols)}
+        values = function(times, [columns[s] for s in order],
+                          [float(constants[c]) for c in constant_order])
+        n = len(times)
+        flat = np.stack([np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in values],
+                        axis=-1).reshape(n, len(self.visualization_frames), 12)
+        if not np.all(np.isfinite(flat)):
+            bad = np.argwhere(~np.isfinite(flat))[0]
+            raise VisualizationError(
+                f"the transform of {self.visualization_frames[bad[1]].name!r} is not finite "
+                f"at t = {times[bad[0]]:g}")
+        self._matrices_cache = (key, flat)
+        return flat
+
+    # -- the page -----------------------------------------------------------------------
+
+    def page_data(self, axes_arrow_length: float | None = None,
+                  trails: Iterable = (), plot: Iterable | None = None,
+                  autoplay: bool = True) -> dict:
+        """The JSON the viewer page reads (see :func:`multibody.viz.page.render`)."""
+        times, states, symbols, constants = self.trajectory()
+        flat = self._flat_transforms()
+        try:
+            objects = [{**item.shape.spec(constants), "name": item.name}
+                       for item in self.visualization_frames]
+            radii = np.array([item.shape.bounding_radius(constants)
+                              for item in self.visualization_frames])
+        except ShapeError as error:
+            raise VisualizationError(str(error)) from error
+        if axes_arrow_length is not None:
+            axes_arrow_length = float(axes_arrow_length)
+            if not math.isfinite(axes_arrow_length) or axes_arrow_length <= 0:
+                raise VisualizationError(
+                    f"axes_arrow_length must be positive, not {axes_arrow_length:g}")
+        names = [item.name for item in self.visualization_frames]
+        trail_data = []
+        for i, which in enumerate(trails):
+            if which not in names:
+                raise VisualizationError(f"trails: {which!r} is not one of the scene's "
+                                         f"objects ({', '.join(names)})")
+            j = names.index(which)
+            trail_data.append({"name": which, "color": _TRAIL_COLORS[i % len(_TRAIL_COLORS)],
+                               "object": j})
+        if plot is None:
+            coordinates = list(getattr(self.system, "coordinates", [])) or list(symbols)
+            plot = coordinates[:6]
+        series = []
+        for i, which in enumerate(plot):
+            column = _state_index(which, symbols)
+            series.append({"name": _plain_name(symbols[column]),
+                           "color": _PLOT_COLORS[i % len(_PLOT_COLORS)],
+                           "values": page.b64(states[:, column].astype("<f4"))})
+        return {
+            "title": self.name,
+            "times": page.b64(times.astype("<f8")),
+            "objects": objects,
+            "transforms": page.b64(flat.astype("<f4")),
+            "axes": axes_arrow_length,
+            "trails": trail_data,
+            "plot": series,
+            "camera": _camera(flat, radii, axes_arrow_length),
+            "autoplay": bool(autoplay),
+        }
+
+    def to_html(self, axes_arrow_length: float | None = None, trails: Iterable = (),
+                plot: Iterable | None = None, autoplay: bool = True) -> str:
+        """The viewer: one self-contained HTML page that needs no server and no network.
+
+        Parameters
+        ----------
+        axes_arrow_length : float, optional
+            Draw the scene frame's x (red), y (green), z (blue) axes at the
+            origin with arrows this long.
+        trails : iterable of str
+            Names of objects whose paths are traced as they move.
+        plot : iterable of state symbols or names, optional
+            States to plot below the animation, with a cursor at the current
+            time; default the coordinates (at most six). ``[]`` for none.
+        autoplay : bool, default True
+            Start playing when the page opens.
+
+        Returns
+        -------
+        str
+            The page; three.js and all data are inlined.
+        """
+        data = self.page_data(axes_arrow_length, trails, plot, autoplay)
+        return page.render(data)
+
+    def save_html(self, path: str | PathLike, **options) -> Path:
+        """Write :meth:`to_html` (with ``options``) to ``path`` and return the path."""
+        path = Path(path)
+        path.write_text(self.to_html(**options), encoding="utf-8")
+        return path
+
+    def display(self, path: str | PathLike | None = None, **options) -> Path:
+        """Write the page and open it in the web browser.
+
+        Parameters
+        ----------
+        path : path-like, optional
+            Where to write it; default a new file in the temporary directory.
+        **options
+            As for :meth:`to_html`.
+
+        Returns
+        -------
+        pathlib.Path
+            The file, which is also printed when no browser can be opened.
+        """
+        if path is None:
+            handle, name = tempfile.mkstemp(prefix=f"{_slug(self.name)}-", suffix=".html")
+            os.close(handle)
+            path = name
+        path = self.save_html(path, **options).resolve()
+        opened = False
+        try:
+            opened = webbrowser.open(path.as_uri())
+        except webbrowser.Error:
+            opened = False
+        if not opened:
+            print(f"No web browser could be opened; the animation is in {path}",
+                  file=sys.stdout)
+        return path
+
+    def display_jupyter(self, axes_arrow_length: float | None = None, height: int = 560,
+                        **options) -> None:
+        """Show the viewer in a notebook cell (JupyterLab, Notebook 7, VS Code, nbconvert).
+
+        The page goes into an ``<iframe srcdoc=...>``: no widget, extension,
+        server or network is needed, and an exported HTML notebook still
+        shows it offline. Calling it again after changing the system (e.g.
+        ``sys.initial_conditions[q1] = 5.0``) simulates again.
+
+        Parameters
+        ----------
+        axes_arrow_length : float, optional
+            As for :meth:`to_html`.
+        height : int, default 560
+            Height of the cell's view in pixels.
+        **options
+            As for :meth:`to_html`.
+        """
+        from IPython.display import HTML, display
+
+        display(HTML(self.to_iframe(axes_arrow_length=axes_arrow_length, height=height,
+                                    **options)))
+
+    def to_iframe(self, height: int = 560, **options) -> str:
+        """The page inside an ``<iframe srcdoc>`` element (what :meth:`display_jupyter` shows)."""
+        return page.iframe(self.to_html(**options), height=height, title=self.name)
+
+    def __repr__(self) -> str:
+        names = ", ".join(item.name for item in self.visualization_frames)
+        return f"Scene({self.reference_frame}, {self.origin}, objects: {names})"
+
+
+def _checked_data(times, symbols, trajectories, constants) -> tuple:
+    times = np.asarray(times, dtype=float)
+    if times.ndim != 1 or times.size == 0 or not np.all(np.isfinite(times)) \
+            or np.any(np.diff(times) <= 0):
+        raise VisualizationError("times must be a non-empty, finite, strictly increasing 1-D "
+                                 "array")
+    symbols = list(symbols)
+    states = np.asarray(trajectories, dtype=float)
+    if states.shape != (times.size, len(symbols)):
+        raise VisualizationError(f"states_trajectories must have shape (len(times), "
+                                 f"len(states_symbols)) = {(times.size, len(symbols))}, "
+                                 f"not {states.shape}")
+    if len(set(symbols)) != len(symbols):
+        raise VisualizationError("states_symbols has a repeated symbol")
+    return times, states, symbols, {k: float(v) for k, v in dict(constants).items()}
+
+
+def _freeze(value):
+    if isinstance(value, np.ndarray):
+        return ("array", value.shape, value.tobytes())
+    if isinstance(value, (int, float, str, bool)) or value is None:
+        return value
+    if isinstance(value, (list, tuple)):
+        return tuple(_freeze(v) for v in value)
+    if isinstance(value, sm.Basic):
+        return ("sympy", sm.srepr(value))
+    return ("object", id(value))
+
+
+def _system_key(system) -> tuple:
+    """Everything an integration depends on, to tell whether to integrate again."""
+    def items(mapping):
+        return tuple(sorted(((sm.srepr(k) if isinstance(k, sm.Basic) else repr(k)),
+                             _freeze(v)) for k, v in mapping.items()))
+    return (items(system.constants), items(system.initial_conditions),
+            items(getattr(system, "specifieds", {})), _freeze(np.asarray(system.times)))
+
+
+def _state_index(which, symbols) -> int:
+    for i, symbol in enumerate(symbols):
+        if which == symbol or which == _plain_name(symbol):
+            return i
+    raise VisualizationError(f"plot: {which!r} is not a state (the states are: "
+                             f"{', '.join(_plain_name(s) for s in symbols)})")
+
+
+def _plain_name(symbol) -> str:
+    if isinstance(symbol, AppliedUndef):
+        return symbol.func.__name__
+    return str(symbol)
+
+
+def _slug(text: str) -> str:
+    return "".join(c if c.isalnum() else "-" for c in text).strip("-") or "scene"
+
+
+def _camera(flat: np.ndarray, radii: np.ndarray, axes: float | None) -> dict:
+    """A view of the whole motion: every object's centre plus its size, at every time."""
+    positions = flat[:, :, 9:12]                       # (n, k, 3)
+    low = (positions - radii[None, :, None]).min(axis=(0, 1))
+    high = (positions + radii[None, :, None]).max(axis=(0, 1))
+    if axes:
+        low, high = np.minimum(low, -0.05 * axes), np.maximum(high, axes)
+    center = (low + high) / 2
+    extent = high - low
+    reach = (np.linalg.norm(positions - center, axis=2) + radii[None, :]).max()
+    radius = max(float(reach), float(np.linalg.norm(extent)) / 2, 1e-3)
+    fov = 45.0
+    distance = 1.1 * radius / math.sin(math.radians(fov) / 2)
+    # Look along the axis the motion spans least (y stays up); a planar motion in xy
+    # is seen face on, slightly from above and the right.
+    direction = np.array([0.3, 0.25, 1.0]) if extent[2] <= extent[0] \
+        else np.array([1.0, 0.25, 0.3])
+    direction /= np.linalg.norm(direction)
+    return {"target": center.tolist(), "position": (center + distance * direction).tolist(),
+            "up": [0.0, 1.0, 0.0], "fov": fov, "near": distance / 100, "far": distance * 100}

@@ -1,0 +1,632 @@
+"""Shapes to draw: the geometry and look of one object of a :class:`~multibody.viz.Scene`.
+
+Each shape is drawn as the three.js geometry of the same name, in the local
+coordinates of the frame it is attached to (see
+:class:`~multibody.viz.visualization_frame.VisualizationFrame`), centred on the
+frame's point, with the conventions PyDy uses:
+
+=================  ==========================================================
+Box, Cube          edges along the local x, y, z axes
+Cylinder, Cone     axis along local y (a cone's tip at +y)
+Plane, Circle      in the local xy plane; a Plane's ``length`` along y
+Torus, TorusKnot   ring in the local xy plane
+Tube               through the given points (local coordinates)
+Mesh               the vertices of an STL or OBJ file, times ``scale``
+=================  ==========================================================
+
+Dimensions may be numbers or SymPy expressions of the system's constants (the
+seed's ``Plane(l, l/4)``); they are evaluated with the constants of the
+simulation when the scene is drawn. Colours are CSS colour names (the names
+three.js knows, e.g. ``'azure'``, ``'mediumpurple'``) or hex strings
+(``'#8a2be2'``, ``'#fff'``).
+
+Examples
+--------
+>>> import sympy as sm
+>>> from multibody.viz.shapes import Cylinder, Plane
+>>> l = sm.Symbol('l')
+>>> Plane(l, l / 4, color='mediumpurple', name='cpendulum').evaluated({l: 2.0})
+{'length': 2.0, 'width': 0.5}
+>>> Cylinder(2.0, 0.02, color='azure').color
+'#f0ffff'
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import struct
+from collections.abc import Mapping, Sequence
+from os import PathLike
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+import sympy as sm
+
+__all__ = [
+    "Shape", "Box", "Cube", "Cylinder", "Cone", "Sphere", "Circle", "Plane",
+    "Tetrahedron", "Octahedron", "Icosahedron", "Torus", "TorusKnot", "Tube", "Mesh",
+    "ShapeError", "css_color",
+]
+
+
+class ShapeError(ValueError):
+    """A shape was given a bad colour, size, name or file."""
+
+
+def _css_colors() -> dict[str, str]:
+    # The CSS Color Module Level 4 named colours: exactly the names three.js's Color accepts.
+    from matplotlib.colors import CSS4_COLORS
+
+    return {name.lower(): value.lower() for name, value in CSS4_COLORS.items()}
+
+
+_HEX = re.compile(r"^#(?:[0-9a-fA-F]{3}|[0-9a-fA-F]{6})$")
+
+
+def css_color(color: str) -> str:
+    """The ``#rrggbb`` hex of a CSS colour name or hex string.
+
+    Parameters
+    ----------
+    color : str
+        A CSS colour name (case-insensitive, e.g. ``'MediumPurple'``),
+        ``'#rgb'`` or ``'#rrggbb'``.
+
+    Raises
+    ------
+    ShapeError
+        If ``color`` is not one of those.
+
+    Examples
+    --------
+    >>> css_color('azure'), css_color('#ABC')
+    ('#f0ffff', '#aabbcc')
+    """
+    if not isinstance(color, str):
+        raise ShapeError(f"color must be a CSS colour name or hex string, not {color!r}")
+    text = color.strip()
+    if _HEX.match(text):
+        digits = text[1:].lower()
+        if len(digits) == 3:
+            digits = "".join(d * 2 for d in digits)
+        return "#" + digits
+    colors = _css_colors()
+    key = text.lower().replace(" ", "")
+    if key in colors:
+        return colors[key]
+    raise ShapeError(
+        f"unknown color {color!r}: use a CSS colour name (e.g. 'azure', 'mediumpurple', "
+        f"'grey') or a hex string like '#8a2be2'")
+
+
+def _number(value: Any, what: str, constants: Mapping) -> float:
+    """``value`` (a number or SymPy expression of ``constants``) as a positive float."""
+    expr = sm.sympify(value)
+    missing = sorted(map(str, expr.free_symbols - set(constants)))
+    if missing:
+        raise ShapeError(f"{what} = {value} depends on {', '.join(missing)}, which has no "
+                         "numerical value among the constants")
+    try:
+        number = float(expr.subs(dict(constants)) if expr.free_symbols else expr)
+    except TypeError as error:
+        raise ShapeError(f"{what} = {value} is not a real number") from error
+    if not math.isfinite(number) or number <= 0.0:
+        raise ShapeError(f"{what} must be positive, but it is {number:g}"
+                         + (f" (= {value} with the constants)" if expr.free_symbols else ""))
+    return number
+
+
+def _check_dimension(value: Any, what: str) -> Any:
+    """Reject a bad size as soon as it is given (expressions are checked when drawn)."""
+    try:
+        expr = sm.sympify(value)
+    except (sm.SympifyError, TypeError) as error:
+        raise ShapeError(f"{what} must be a number or SymPy expression, not {value!r}") from error
+    if not isinstance(expr, sm.Expr):
+        raise ShapeError(f"{what} must be a number or SymPy expression, not {value!r}")
+    if not expr.free_symbols:
+        _number(expr, what, {})
+    return value
+
+
+class Shape:
+    """Base class: a name, a colour, an opacity and some dimensions.
+
+    Parameters
+    ----------
+    name : str, default 'unnamed'
+        A label for the shape (the viewer names objects by their
+        :class:`VisualizationFrame`).
+    color : str, default 'grey'
+        A CSS colour name or hex string.
+    opacity : float, default 1.0
+        From 0 (invisible) to 1 (opaque).
+    """
+
+    #: The three.js geometry drawn for this shape.
+    geometry: ClassVar[str] = ""
+    #: The names of the size attributes, in constructor order.
+    dimensions: ClassVar[tuple[str, ...]] = ()
+
+    def __init__(self, name: str = "unnamed", color: str = "grey", opacity: float = 1.0):
+        self.name = name
+        self.color = color
+        self.opacity = opacity
+
+    @property
+    def name(self) -> str:
+        """The shape's label."""
+        return self._name
+
+    @name.setter
+    def name(self, value: str):
+        if not isinstance(value, str) or not value.strip():
+            raise ShapeError(f"a shape's name must be a non-empty string, not {value!r}")
+        self._name = value
+
+    @property
+    def color(self) -> str:
+        """The colour, as ``#rrggbb`` (any CSS name or hex string may be assigned)."""
+        return self._color
+
+    @color.setter
+    def color(self, value: str):
+        self._color = css_color(value)
+
+    @property
+    def opacity(self) -> float:
+        """Opacity from 0 to 1."""
+        return self._opacity
+
+    @opacity.setter
+    def opacity(self, value: float):
+        try:
+            number = float(value)
+        except (TypeError, ValueError) as error:
+            raise ShapeError(f"opacity must be a number from 0 to 1, not {value!r}") from error
+        if not 0.0 <= number <= 1.0:
+            raise ShapeError(f"opacity must be from 0 to 1, not {number:g}")
+        self._opacity = number
+
+    def __setattr__(self, key: str, value: Any):
+        if key in type(self).dimensions:
+            value = _check_dimension(value, f"{type(self).__name__} {key}")
+        super().__setattr__(key, value)
+
+    @property
+    def free_symbols(self) -> set:
+        """The symbols the dimensions depend on."""
+        symbols: set = set()
+        for key in self.dimensions:
+            symbols |= sm.sympify(getattr(self, key)).free_symbols
+        return symbols
+
+    def evaluated(self, constants: Mapping | None = None) -> dict[str, float]:
+        """The dimensions as positive floats, with ``constants`` substituted.
+
+        Raises
+        ------
+        ShapeError
+            If a dimension is not positive, or depends on a symbol without a value.
+        """
+        constants = {} if constants is None else constants
+        return {key: _number(getattr(self, key), f"{self._label} {key}", constants)
+                for key in self.dimensions}
+
+    @property
+    def _label(self) -> str:
+        return f"{type(self).__name__} {self.name!r}"
+
+    def _args(self, size: dict[str, float]) -> list:
+        """The three.js geometry constructor's arguments."""
+        return [size[key] for key in self.dimensions]
+
+    def bounding_radius(self, constants: Mapping | None = None) -> float:
+        """The radius of a sphere about the shape's centre that contains it."""
+        size = self.evaluated(constants)
+        return math.sqrt(sum(v * v for v in size.values()))
+
+    def spec(self, constants: Mapping | None = None) -> dict:
+        """What the viewer page needs to build the shape: a JSON-able dict."""
+        size = self.evaluated(constants)
+        return {"geometry": self.geometry, "args": self._args(size), "color": self.color,
+                "opacity": self.opacity, "doubleSided": False, "shape": type(self).__name__,
+                "name": self.name}
+
+    def __repr__(self) -> str:
+        sizes = ", ".join(f"{key}={getattr(self, key)}" for key in self.dimensions)
+        sep = ", " if sizes else ""
+        return (f"{type(self).__name__}({sizes}{sep}name={self.name!r}, color={self.color!r}"
+                + (f", opacity={self.opacity:g}" if self.opacity != 1.0 else "") + ")")
+
+
+class Box(Shape):
+    """A box: ``width`` along local x, ``height`` along y, ``depth`` along z.
+
+    Examples
+    --------
+    >>> Box(1.0, 2.0, 0.5, color='tan').evaluated()
+    {'width': 1.0, 'height': 2.0, 'depth': 0.5}
+    """
+
+    geometry = "BoxGeometry"
+    dimensions = ("width", "height", "depth")
+
+    def __init__(self, width, height, depth, **kwargs):
+        super().__init__(**kwargs)
+        self.width, self.height, self.depth = width, height, depth
+
+    def bounding_radius(self, constants=None) -> float:
+        return 0.5 * super().bounding_radius(constants)
+
+
+class Cube(Shape):
+    """A cube of edge ``length``, edges along the local axes.
+
+    Examples
+    --------
+    >>> Cube(0.25, color='azure', name='block').evaluated()
+    {'length': 0.25}
+    """
+
+    geometry = "BoxGeometry"
+    dimensions = ("length",)
+
+    def __init__(self, length, **kwargs):
+        super().__init__(**kwargs)
+        self.length = length
+
+    def _args(self, size):
+        return [size["length"]] * 3
+
+    def bounding_radius(self, constants=None) -> float:
+        return 0.5 * math.sqrt(3.0) * self.evaluated(constants)["length"]
+
+
+class Cylinder(Shape):
+    """A cylinder of ``length`` along the local y axis and ``radius``.
+
+    Examples
+    --------
+    >>> Cylinder(2.0, 0.02).evaluated()
+    {'length': 2.0, 'radius': 0.02}
+    """
+
+    geometry = "CylinderGeometry"
+    dimensions = ("length", "radius")
+
+    def __init__(self, length, radius, **kwargs):
+        super().__init__(**kwargs)
+        self.length, self.radius = length, radius
+
+    def _args(self, size):
+        return [size["radius"], size["radius"], size["length"], 48]
+
+    def bounding_radius(self, constants=None) -> float:
+        size = self.evaluated(constants)
+        return math.hypot(size["length"] / 2, size["radius"])
+
+
+class Cone(Cylinder):
+    """A cone of ``length`` along the local y axis (tip at +y) and base ``radius``.
+
+    Examples
+    --------
+    >>> Cone(1.0, 0.5).evaluated()
+    {'length': 1.0, 'radius': 0.5}
+    """
+
+    geometry = "ConeGeometry"
+
+    def _args(self, size):
+        return [size["radius"], size["length"], 48]
+
+
+class Sphere(Shape):
+    """A sphere of ``radius``.
+
+    Examples
+    --------
+    >>> Sphere(0.2, color='mediumpurple', name='bob').evaluated()
+    {'radius': 0.2}
+    """
+
+    geometry = "SphereGeometry"
+    dimensions = ("radius",)
+
+    def __init__(self, radius=10.0, **kwargs):
+        super().__init__(**kwargs)
+        self.radius = radius
+
+    def _args(self, size):
+        return [size["radius"], 32, 16]
+
+    def bounding_radius(self, constants=None) -> float:
+        return self.evaluated(constants)["radius"]
+
+
+class Circle(Sphere):
+    """A flat disc of ``radius`` in the local xy plane, seen from both sides."""
+
+    geometry = "CircleGeometry"
+
+    def _args(self, size):
+        return [size["radius"], 48]
+
+    def spec(self, constants=None) -> dict:
+        return {**super().spec(constants), "doubleSided": True}
+
+
+class Plane(Shape):
+    """A rectangle in the local xy plane: ``length`` along y, ``width`` along x.
+
+    Seen from both sides.
+
+    Examples
+    --------
+    >>> Plane(2.0, 0.5).spec()['args']      # three.js PlaneGeometry(width, height)
+    [0.5, 2.0]
+    """
+
+    geometry = "PlaneGeometry"
+    dimensions = ("length", "width")
+
+    def __init__(self, length=10.0, width=5.0, **kwargs):
+        super().__init__(**kwargs)
+        self.length, self.width = length, width
+
+    def _args(self, size):
+        return [size["width"], size["length"]]
+
+    def bounding_radius(self, constants=None) -> float:
+        return 0.5 * super().bounding_radius(constants)
+
+    def spec(self, constants=None) -> dict:
+        return {**super().spec(constants), "doubleSided": True}
+
+
+class Tetrahedron(Sphere):
+    """A regular tetrahedron inscribed in a sphere of ``radius``."""
+
+    geometry = "TetrahedronGeometry"
+
+    def _args(self, size):
+        return [size["radius"]]
+
+
+class Octahedron(Tetrahedron):
+    """A regular octahedron inscribed in a sphere of ``radius``."""
+
+    geometry = "OctahedronGeometry"
+
+
+class Icosahedron(Tetrahedron):
+    """A regular icosahedron inscribed in a sphere of ``radius``."""
+
+    geometry = "IcosahedronGeometry"
+
+
+class Torus(Shape):
+    """A torus in the local xy plane: ``radius`` of the ring, ``tube_radius`` of the tube.
+
+    Examples
+    --------
+    >>> Torus(1.0, 0.1).evaluated()
+    {'radius': 1.0, 'tube_radius': 0.1}
+    """
+
+    geometry = "TorusGeometry"
+    dimensions = ("radius", "tube_radius")
+
+    def __init__(self, radius, tube_radius, **kwargs):
+        super().__init__(**kwargs)
+        self.radius, self.tube_radius = radius, tube_radius
+
+    def _args(self, size):
+        return [size["radius"], size["tube_radius"], 24, 64]
+
+    def bounding_radius(self, constants=None) -> float:
+        size = self.evaluated(constants)
+        return size["radius"] + size["tube_radius"]
+
+
+class TorusKnot(Torus):
+    """A (2, 3) torus knot of ``radius`` and ``tube_radius``."""
+
+    geometry = "TorusKnotGeometry"
+
+    def _args(self, size):
+        return [size["radius"], size["tube_radius"], 128, 16]
+
+    def bounding_radius(self, constants=None) -> float:
+        size = self.evaluated(constants)
+        return 1.5 * size["radius"] + size["tube_radius"]
+
+
+class Tube(Shape):
+    """A tube of ``radius`` along a smooth curve through ``points`` (local coordinates).
+
+    Parameters
+    ----------
+    radius : float or sympy.Expr
+    points : sequence of (x, y, z)
+        At least two points; the coordinates may be SymPy expressions of constants.
+
+    Examples
+    --------
+    >>> Tube(0.1, [(0, 0, 0), (1, 0, 0), (1, 1, 0)]).spec()['points'][2]
+    [1.0, 1.0, 0.0]
+    """
+
+    geometry = "TubeGeometry"
+    dimensions = ("radius",)
+
+    def __init__(self, radius, points: Sequence, **kwargs):
+        super().__init__(**kwargs)
+        self.radius = radius
+        self.points = points
+
+    @property
+    def points(self) -> list:
+        """The curve's points, as a list of 3-tuples."""
+        return self._points
+
+    @points.setter
+    def points(self, value: Sequence):
+        try:
+            points = [tuple(p) for p in value]
+        except TypeError as error:
+            raise ShapeError(f"Tube points must be a sequence of (x, y, z), not {value!r}") \
+                from error
+        if len(points) < 2 or any(len(p) != 3 for p in points):
+            raise ShapeError(f"Tube points must be at least two (x, y, z) triples, not {value!r}")
+        self._points = points
+
+    @property
+    def free_symbols(self) -> set:
+        symbols = super().free_symbols
+        for point in self._points:
+            for value in point:
+                symbols |= sm.sympify(value).free_symbols
+        return symbols
+
+    def _points_evaluated(self, constants) -> list[list[float]]:
+        constants = {} if constants is None else constants
+        out = []
+        for point in self._points:
+            row = []
+            for value in point:
+                expr = sm.sympify(value)
+                missing = sorted(map(str, expr.free_symbols - set(constants)))
+                if missing:
+                    raise ShapeError(f"{self._label} point {point} depends on "
+                                     f"{', '.join(missing)}, which has no numerical value")
+                row.append(float(expr.subs(dict(constants))))
+            out.append(row)
+        return out
+
+    def _args(self, size):
+        return [size["radius"], 64, 12]
+
+    def bounding_radius(self, constants=None) -> float:
+        points = np.array(self._points_evaluated(constants))
+        return float(np.linalg.norm(points, axis=1).max()) + self.evaluated(constants)["radius"]
+
+    def spec(self, constants=None) -> dict:
+        return {**super().spec(constants), "points": self._points_evaluated(constants)}
+
+
+class Mesh(Shape):
+    """The triangles of an STL (binary or ASCII) or Wavefront OBJ file.
+
+    Parameters
+    ----------
+    filepath : str or path-like
+        The ``.stl`` or ``.obj`` file; it is read now and its triangles go
+        into the page (the page never loads a file).
+    scale : float, default 1.0
+        Multiplies the file's coordinates (e.g. 0.001 for millimetres to metres).
+
+    Examples
+    --------
+    >>> import tempfile, os
+    >>> path = os.path.join(tempfile.mkdtemp(), 'tri.obj')
+    >>> _ = open(path, 'w').write('v 0 0 0\\nv 1 0 0\\nv 0 1 0\\nf 1 2 3\\n')
+    >>> Mesh(path, color='tan').triangles.shape
+    (1, 3, 3)
+    """
+
+    geometry = "BufferGeometry"
+    dimensions = ("scale",)
+
+    def __init__(self, filepath: str | PathLike, scale=1.0, **kwargs):
+        super().__init__(**kwargs)
+        self.filepath = Path(filepath)
+        self.scale = scale
+        self.triangles = _read_mesh(self.filepath)
+
+    def _args(self, size):
+        return []
+
+    def bounding_radius(self, constants=None) -> float:
+        scale = self.evaluated(constants)["scale"]
+        return scale * float(np.linalg.norm(self.triangles.reshape(-1, 3), axis=1).max())
+
+    def spec(self, constants=None) -> dict:
+        import base64
+
+        scale = self.evaluated(constants)["scale"]
+        positions = (self.triangles.reshape(-1) * scale).astype("<f4")
+        return {**super().spec(constants), "doubleSided": True,
+                "positions": base64.b64encode(positions.tobytes()).decode("ascii")}
+
+
+def _read_mesh(path: Path) -> np.ndarray:
+    """Triangles, shape ``(n, 3, 3)``, from an STL or OBJ file."""
+    if not path.is_file():
+        raise ShapeError(f"Mesh file {str(path)!r} does not exist")
+    suffix = path.suffix.lower()
+    data = path.read_bytes()
+    if suffix == ".stl":
+        triangles = _read_stl(data, path)
+    elif suffix == ".obj":
+        triangles = _read_obj(data.decode("utf-8", errors="replace"), path)
+    else:
+        raise ShapeError(f"Mesh file {str(path)!r} is neither .stl nor .obj")
+    if triangles.size == 0:
+        raise ShapeError(f"Mesh file {str(path)!r} has no triangles")
+    if not np.all(np.isfinite(triangles)):
+        raise ShapeError(f"Mesh file {str(path)!r} has coordinates that are not finite")
+    return triangles
+
+
+def _read_stl(data: bytes, path: Path) -> np.ndarray:
+    if len(data) >= 84:
+        (count,) = struct.unpack_from("<I", data, 80)
+        if len(data) == 84 + 50 * count:
+            record = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)),
+                               ("attribute", "<u2")])
+            return np.frombuffer(data, dtype=record, count=count, offset=84)["vertices"] \
+                .astype(float)
+    text = data.decode("ascii", errors="replace")
+    if not text.lstrip().startswith("solid"):
+        raise ShapeError(f"Mesh file {str(path)!r} is not a valid STL file")
+    numbers = re.findall(r"vertex\s+(\S+)\s+(\S+)\s+(\S+)", text)
+    try:
+        vertices = np.array(numbers, dtype=float)
+    except ValueError as error:
+        raise ShapeError(f"Mesh file {str(path)!r} has a vertex that is not a number") \
+            from error
+    if len(vertices) % 3:
+        raise ShapeError(f"Mesh file {str(path)!r} has facets without three vertices")
+    return vertices.reshape(-1, 3, 3)
+
+
+def _read_obj(text: str, path: Path) -> np.ndarray:
+    vertices: list[list[float]] = []
+    triangles: list[list[int]] = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        parts = line.split()
+        if not parts:
+            continue
+        try:
+            if parts[0] == "v":
+                vertices.append([float(x) for x in parts[1:4]])
+            elif parts[0] == "f":
+                corners = []
+                for item in parts[1:]:
+                    index = int(item.split("/")[0])
+                    corners.append(index - 1 if index > 0 else len(vertices) + index)
+                for i in range(1, len(corners) - 1):   # a fan of triangles
+                    triangles.append([corners[0], corners[i], corners[i + 1]])
+        except ValueError as error:
+            raise ShapeError(f"Mesh file {str(path)!r} line {number} is not valid OBJ: "
+                             f"{line.strip()!r}") from error
+    if not triangles:
+        return np.zeros((0, 3, 3))
+    index = np.array(triangles)
+    if index.min() < 0 or index.max() >= len(vertices):
+        raise ShapeError(f"Mesh file {str(path)!r} has a face with a vertex index out of range")
+    return np.array(vertices, dtype=float)[index]
