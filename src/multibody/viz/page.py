@@ -78,6 +78,8 @@ def render(data: dict) -> str:
 
 def iframe(page: str, height: int = 560, title: str = "multibody") -> str:
     """``page`` inside an ``<iframe srcdoc>`` that may run scripts and nothing else."""
-    return (f'<iframe class="multibody-viewer" title="{html.escape(title)}" '
+    # In a <div>: IPython warns about HTML that starts with an <iframe>.
+    return (f'<div class="multibody-viewer"><iframe title="{html.escape(title)}" '
             f'sandbox="allow-scripts" style="width: 100%; height: {int(height)}px; '
-            f'border: 0; display: block;" srcdoc="{html.escape(page, quote=True)}"></iframe>')
+            f'border: 0; display: block;" srcdoc="{html.escape(page, quote=True)}">'
+            '</iframe></div>')

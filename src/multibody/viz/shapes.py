@@ -120,6 +120,8 @@ def _number(value: Any, what: str, constants: Mapping) -> float:
 
 def _check_dimension(value: Any, what: str) -> Any:
     """Reject a bad size as soon as it is given (expressions are checked when drawn)."""
+    if isinstance(value, (str, bool)):
+        raise ShapeError(f"{what} must be a number or SymPy expression, not {value!r}")
     try:
         expr = sm.sympify(value)
     except (sm.SympifyError, TypeError) as error:

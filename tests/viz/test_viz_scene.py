@@ -1,0 +1,249 @@
+"""Scene: transforms against SymPy (and PyDy as an oracle), errors, caching, the page."""
+
+import base64
+import json
+import re
+
+import numpy as np
+import pytest
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from multibody.viz import Scene, VisualizationError
+from multibody.viz.shapes import Cube, Cylinder, Sphere
+from multibody.viz.visualization_frame import VisualizationFrame
+
+
+def _direct(seed, name, i):
+    """The transform of object ``name`` at output ``i``, by substituting numbers in SymPy."""
+    m = seed.model
+    times, states, symbols, constants = seed.scene.trajectory()
+    values = dict(zip(symbols, states[i]))
+    item = {v.name: v for v in seed.scene.visualization_frames}[name]
+    R = m.N.dcm(item.frame)
+    p = item.origin.pos_from(m.O).to_matrix(m.N)
+    out = np.eye(4)
+    out[:3, :3] = np.array(R.subs(values).subs(constants), dtype=float)
+    out[:3, 3] = np.array(p.subs(values).subs(constants), dtype=float).ravel()
+    return out
+
+
+@pytest.mark.parametrize("i", [0, 137, 499])
+def test_seed_transforms_match_sympy(seed, i):
+    matrices = seed.scene.matrices()
+    for name in ["block", "cpendulum", "spendulum", "bob"]:
+        np.testing.assert_allclose(matrices[name][i], _direct(seed, name, i), atol=1e-12)
+
+
+def test_seed_transforms_are_rigid_and_where_the_seed_says(seed):
+    matrices = seed.scene.matrices()
+    times, states, symbols, constants = seed.scene.trajectory()
+    q1, q2, q3 = states[:, 0], states[:, 1], states[:, 2]
+    l = constants[seed.model.l]
+    for m in matrices.values():
+        R = m[:, :3, :3]
+        np.testing.assert_allclose(R @ R.transpose(0, 2, 1), np.broadcast_to(np.eye(3), R.shape),
+                                   atol=1e-12)
+    np.testing.assert_allclose(matrices["block"][:, 0, 3], q1)
+    bob = matrices["bob"][:, :3, 3]
+    np.testing.assert_allclose(bob[:, 0], q1 + l * np.sin(q2) + l * np.sin(q2 + q3), atol=1e-12)
+    np.testing.assert_allclose(bob[:, 1], -l * np.cos(q2) - l * np.cos(q2 + q3), atol=1e-12)
+    # the plate's local y axis (its length) is B.y: (-sin q2, cos q2, 0) in N
+    np.testing.assert_allclose(matrices["cpendulum"][:, :2, 1],
+                               np.c_[-np.sin(q2), np.cos(q2)], atol=1e-12)
+
+
+def test_seed_transforms_match_pydy(seed):
+    """PyDy (test oracle only) builds the same matrices, row-major of three.js column-major."""
+    pytest.importorskip("pydy")
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        from pydy.viz.shapes import Sphere as PydySphere
+        from pydy.viz.visualization_frame import VisualizationFrame as PydyFrame
+    m = seed.model
+    times, states, symbols, constants = seed.scene.trajectory()
+    ours = seed.scene.matrices()
+    for item in seed.scene.visualization_frames:
+        frame = PydyFrame(item.name, item.frame, item.origin, PydySphere(1.0))
+        frame.generate_transformation_matrix(m.N, m.O)
+        frame.generate_numeric_transform_function(symbols, list(constants))
+        theirs = np.array(frame.evaluate_transformation_matrix(states, list(constants.values())))
+        column_major = ours[item.name].transpose(0, 2, 1).reshape(-1, 16)
+        np.testing.assert_allclose(column_major, theirs, atol=1e-12)
+
+
+def _pendulum():
+    q, u = me.dynamicsymbols("q u")
+    N = me.ReferenceFrame("N")
+    A = N.orientnew("A", "Axis", (q, N.z))
+    O = me.Point("O")
+    P = O.locatenew("P", -sm.Symbol("L") * A.y)
+    return q, u, N, A, O, P
+
+
+def test_direct_data_and_time_dependence():
+    q, u, N, A, O, P = _pendulum()
+    L = sm.Symbol("L")
+    t = me.dynamicsymbols._t
+    mover = O.locatenew("M", t * N.x)
+    times = np.linspace(0, 2, 5)
+    scene = Scene(N, O, VisualizationFrame("bob", A, P, Sphere(L / 10)),
+                  VisualizationFrame("mover", N, mover, Cube(0.1)),
+                  times=times, states_symbols=[q, u],
+                  states_trajectories=np.c_[times, np.zeros(5)], constants={L: 2.0})
+    m = scene.matrices()
+    np.testing.assert_allclose(m["bob"][:, 0, 3], 2.0 * np.sin(times), atol=1e-12)
+    np.testing.assert_allclose(m["mover"][:, 0, 3], times)
+    assert scene.page_data()["objects"][0]["args"][0] == pytest.approx(0.2)
+
+
+def test_errors_name_the_offending_thing():
+    q, u, N, A, O, P = _pendulum()
+    L = sm.Symbol("L")
+    times = np.linspace(0, 1, 3)
+    data = dict(times=times, states_symbols=[q, u], states_trajectories=np.zeros((3, 2)),
+                constants={L: 1.0})
+    ball = Sphere(0.1)
+    with pytest.raises(VisualizationError, match="two visualization frames are named 'a'"):
+        Scene(N, O, VisualizationFrame("a", A, P, ball), VisualizationFrame("a", N, O, ball),
+              **data)
+    w = me.dynamicsymbols("w")
+    D = N.orientnew("D", "Axis", (w, N.x))
+    with pytest.raises(VisualizationError, match=r"'d' depends on w\(t\), which the system's "
+                                                 r"states do not determine"):
+        Scene(N, O, VisualizationFrame("d", D, O, ball), **data)
+    with pytest.raises(VisualizationError, match="depends on k, which is not a constant"):
+        Scene(N, O, VisualizationFrame("k", N, O.locatenew("K", sm.Symbol("k") * N.x), ball),
+              **data)
+    with pytest.raises(VisualizationError, match="orientation of frame E .* not defined"):
+        Scene(N, O, VisualizationFrame("e", me.ReferenceFrame("E"), O, ball), **data)
+    with pytest.raises(VisualizationError, match="position of point Q .* not defined"):
+        Scene(N, O, VisualizationFrame("q", N, me.Point("Q"), ball), **data)
+    with pytest.raises(VisualizationError, match="shape of VisualizationFrame 's' depends on r"):
+        Scene(N, O, VisualizationFrame("s", N, O, Sphere(sm.Symbol("r"))), **data)
+    with pytest.raises(VisualizationError, match="not a VisualizationFrame"):
+        Scene(N, O, ball, **data)
+    with pytest.raises(VisualizationError, match="either system= or times="):
+        Scene(N, O, VisualizationFrame("b", A, P, ball), system=object(), **data)
+    with pytest.raises(VisualizationError, match="shape"):
+        Scene(N, O, VisualizationFrame("b", A, P, ball), times=times, states_symbols=[q, u],
+              states_trajectories=np.zeros((2, 2)), constants={L: 1.0})
+    scene = Scene(N, O, VisualizationFrame("b", A, P, ball), **data)
+    with pytest.raises(VisualizationError, match="axes_arrow_length must be positive"):
+        scene.to_html(axes_arrow_length=-1)
+    with pytest.raises(VisualizationError, match="trails: 'x' is not one of"):
+        scene.to_html(trails=["x"])
+    with pytest.raises(VisualizationError, match="plot: 'z' is not a state"):
+        scene.to_html(plot=["z"])
+
+
+def test_visualization_frame_call_forms():
+    q, u, N, A, O, P = _pendulum()
+    body = me.RigidBody("rod", P, A, 1, (me.inertia(A, 1, 1, 1), P))
+    particle = me.Particle("p", P, 1)
+    for v in [VisualizationFrame(body, Sphere(1, name="s1")),
+              VisualizationFrame("x", A, particle, Sphere(1)),
+              VisualizationFrame(A, P, Sphere(1, name="s1"))]:
+        assert v.frame is A and v.origin is P
+    assert VisualizationFrame(body, Sphere(1, name="s1")).name == "s1"
+    with pytest.raises(VisualizationError, match="is not a Point"):
+        VisualizationFrame("x", A, 3.0, Sphere(1))
+    with pytest.raises(VisualizationError, match="not a shape"):
+        VisualizationFrame("x", A, P, "sphere")
+    with pytest.raises(VisualizationError, match="takes"):
+        VisualizationFrame("x", A)
+
+
+class _CountingSystem:
+    """Wraps a System to count integrations."""
+
+    def __init__(self, system):
+        self.system, self.calls = system, 0
+
+    def __getattr__(self, name):
+        return getattr(self.system, name)
+
+    def integrate(self):
+        self.calls += 1
+        return self.system.integrate()
+
+
+def test_trajectory_is_cached_until_the_system_changes(seed):
+    from multibody.models.multidof_holonomic import multidof_holonomic
+    from multibody.viz.seed_scene import scene as seed_scene
+
+    counting = _CountingSystem(multidof_holonomic(seed.model))
+    scene = seed_scene(seed.model, counting)
+    first = scene.matrices()["block"][0, 0, 3]
+    scene.to_html()
+    scene.matrices()
+    assert counting.calls == 1 and first == pytest.approx(1.0)
+    counting.initial_conditions[seed.model.q[0]] = 5.0
+    assert scene.matrices()["block"][0, 0, 3] == pytest.approx(5.0)
+    assert counting.calls == 2
+    counting.constants[seed.model.l] = 3.0
+    scene.to_html()
+    assert counting.calls == 3
+    counting.system.times = np.linspace(0, 1, 11)
+    assert scene.matrices()["bob"].shape == (11, 4, 4)
+
+
+def _data_of(page):
+    text = re.search(r'<script type="application/json" id="mb-data">(.*?)</script>', page,
+                     re.S).group(1)
+    return json.loads(text.replace("<\\/", "</"))
+
+
+def test_page_is_self_contained_and_small(seed):
+    page = seed.scene.to_html(axes_arrow_length=1.0)
+    assert len(page) < 1_500_000
+    assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", page, re.I)
+    assert "<script src" not in page
+    assert "Content-Security-Policy" in page and "default-src 'none'" in page
+    imports = json.loads(re.search(r'<script type="importmap">(.*?)</script>', page,
+                                   re.S).group(1))["imports"]
+    assert list(imports) == ["three"] and imports["three"].startswith("data:text/javascript;")
+    three = base64.b64decode(imports["three"].split(",", 1)[1]).decode()
+    assert "OrbitControls" in three and "WebGLRenderer" in three
+    data = _data_of(page)
+    assert [o["name"] for o in data["objects"]] == ["block", "cpendulum", "spendulum", "bob"]
+    assert data["axes"] == 1.0
+    transforms = np.frombuffer(base64.b64decode(data["transforms"]), "<f4").reshape(500, 4, 12)
+    ours = seed.scene.matrices()["bob"][:, :3, :].transpose(0, 2, 1).reshape(500, 12)
+    np.testing.assert_allclose(transforms[:, 3], ours, atol=1e-6)
+    assert [s["name"] for s in data["plot"]] == ["q1", "q2", "q3"]
+
+
+def test_camera_sees_the_whole_motion(seed):
+    camera = seed.scene.page_data()["camera"]
+    target, position = np.array(camera["target"]), np.array(camera["position"])
+    points = np.concatenate([m[:, :3, 3] for m in seed.scene.matrices().values()])
+    half = np.radians(camera["fov"]) / 2
+    distances = np.linalg.norm(points - target, axis=1)
+    assert distances.max() < np.linalg.norm(position - target) * np.sin(half)
+
+
+def test_iframe_srcdoc_and_display_jupyter(seed, monkeypatch):
+    import html
+
+    shown = []
+    monkeypatch.setattr("IPython.display.display", lambda obj: shown.append(obj))
+    seed.scene.display_jupyter(axes_arrow_length=1.0)
+    (obj,) = shown
+    text = obj.data
+    assert text.startswith('<div class="multibody-viewer"><iframe') and 'sandbox="allow-scripts"' in text
+    srcdoc = html.unescape(re.search(r'srcdoc="([^"]*)"', text).group(1))
+    assert srcdoc == seed.scene.to_html(axes_arrow_length=1.0)
+
+
+def test_display_without_browser_prints_the_path(seed, tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr("webbrowser.open", lambda url: False)
+    path = seed.scene.display(tmp_path / "a.html")
+    assert path.is_file() and str(path) in capsys.readouterr().out
+    opened = []
+    monkeypatch.setattr("webbrowser.open", lambda url: opened.append(url) or True)
+    path = seed.scene.display()
+    assert opened == [path.as_uri()] and path.suffix == ".html"
+    path.unlink()

@@ -1,0 +1,117 @@
+"""Shapes: dimensions, colours, opacity, meshes, and the errors for bad input."""
+
+import struct
+
+import numpy as np
+import pytest
+import sympy as sm
+
+from multibody.viz import shapes
+from multibody.viz.shapes import (Box, Circle, Cone, Cube, Cylinder, Icosahedron, Mesh,
+                                  Octahedron, Plane, ShapeError, Sphere, Tetrahedron, Torus,
+                                  TorusKnot, Tube)
+
+ALL = [Box(1, 2, 3), Cube(1), Cylinder(2, 0.5), Cone(2, 0.5), Sphere(1), Circle(1),
+       Plane(2, 1), Tetrahedron(1), Octahedron(1), Icosahedron(1), Torus(1, 0.2),
+       TorusKnot(1, 0.2), Tube(0.1, [(0, 0, 0), (1, 1, 0), (2, 0, 0)])]
+
+
+def test_all_fourteen_shapes_are_exported():
+    for name in ["Box", "Cube", "Cylinder", "Cone", "Sphere", "Circle", "Plane", "Tetrahedron",
+                 "Octahedron", "Icosahedron", "Torus", "TorusKnot", "Tube", "Mesh"]:
+        assert name in shapes.__all__ and isinstance(getattr(shapes, name), type)
+
+
+@pytest.mark.parametrize("shape", ALL, ids=lambda s: type(s).__name__)
+def test_spec_names_a_three_geometry_with_positive_arguments(shape):
+    spec = shape.spec()
+    assert spec["geometry"].endswith("Geometry")
+    assert all(a > 0 for a in spec["args"])
+    assert spec["color"] == "#808080" and spec["opacity"] == 1.0
+    assert shape.bounding_radius() > 0
+
+
+def test_pydy_conventions_for_the_seed_shapes():
+    # three.js PlaneGeometry(width, height): a Plane's length runs along local y
+    assert Plane(2.0, 0.5).spec()["args"] == [0.5, 2.0]
+    # CylinderGeometry(radiusTop, radiusBottom, height): along local y
+    assert Cylinder(2.0, 0.02).spec()["args"][:3] == [0.02, 0.02, 2.0]
+    assert Cube(0.25).spec()["args"] == [0.25, 0.25, 0.25]
+    assert Sphere(0.2).spec()["args"][0] == 0.2
+    assert Plane(1, 1).spec()["doubleSided"]
+
+
+def test_dimensions_may_be_expressions_of_constants():
+    l = sm.Symbol("l")
+    plate = Plane(l, l / 4, color="mediumpurple", name="cpendulum")
+    assert plate.free_symbols == {l}
+    assert plate.evaluated({l: 2.0}) == {"length": 2.0, "width": 0.5}
+    with pytest.raises(ShapeError, match="depends on l"):
+        plate.evaluated({})
+    with pytest.raises(ShapeError, match="must be positive.*-2"):
+        plate.evaluated({l: -2.0})
+
+
+@pytest.mark.parametrize("bad", [0, -1.0, float("nan"), float("inf"), "wide", None])
+def test_non_positive_or_non_numeric_size_is_an_error(bad):
+    with pytest.raises(ShapeError, match="Cube length"):
+        Cube(bad)
+
+
+def test_colors_names_and_hex():
+    assert Sphere(1, color="azure").color == "#f0ffff"
+    assert Sphere(1, color="MediumPurple").color == "#9370db"
+    assert Sphere(1, color="#ABC").color == "#aabbcc"
+    assert Sphere(1, color="#12aB34").color == "#12ab34"
+    with pytest.raises(ShapeError, match="unknown color 'bluish'"):
+        Sphere(1, color="bluish")
+    with pytest.raises(ShapeError, match="unknown color '#12345'"):
+        Sphere(1, color="#12345")
+    with pytest.raises(ShapeError):
+        Sphere(1, color=0xff0000)
+
+
+def test_opacity_and_name():
+    assert Sphere(1, opacity=0.5).spec()["opacity"] == 0.5
+    with pytest.raises(ShapeError, match="opacity must be from 0 to 1, not 1.5"):
+        Sphere(1, opacity=1.5)
+    with pytest.raises(ShapeError, match="name"):
+        Sphere(1, name="")
+    s = Sphere(1, name="bob")
+    with pytest.raises(ShapeError):
+        s.radius = -3
+
+
+def test_tube_points():
+    tube = Tube(0.1, [(0, 0, 0), (sm.Symbol("a"), 0, 0)])
+    assert tube.spec({sm.Symbol("a"): 2.0})["points"][1] == [2.0, 0.0, 0.0]
+    with pytest.raises(ShapeError, match="at least two"):
+        Tube(0.1, [(0, 0, 0)])
+
+
+def test_mesh_from_obj_and_binary_and_ascii_stl(tmp_path):
+    obj = tmp_path / "quad.obj"
+    obj.write_text("# a square\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n")
+    quad = Mesh(obj, scale=2.0, color="tan")
+    assert quad.triangles.shape == (2, 3, 3)
+    positions = np.frombuffer(__import__("base64").b64decode(quad.spec()["positions"]), "<f4")
+    assert positions.reshape(-1, 3).max() == 2.0
+
+    ascii_stl = tmp_path / "tri.stl"
+    ascii_stl.write_text("solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\n"
+                         "vertex 0 1 0\nendloop\nendfacet\nendsolid t\n")
+    assert Mesh(ascii_stl).triangles.tolist() == [[[0, 0, 0], [1, 0, 0], [0, 1, 0]]]
+
+    binary = tmp_path / "bin.stl"
+    binary.write_bytes(b"\0" * 80 + struct.pack("<I", 1)
+                       + struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 3, 0, 0, 0, 3, 0, 0))
+    assert Mesh(binary).triangles[0, 1].tolist() == [3, 0, 0]
+
+    with pytest.raises(ShapeError, match="does not exist"):
+        Mesh(tmp_path / "missing.stl")
+    (tmp_path / "x.ply").write_text("ply")
+    with pytest.raises(ShapeError, match="neither .stl nor .obj"):
+        Mesh(tmp_path / "x.ply")
+    (tmp_path / "bad.obj").write_text("v 0 0 0\nf 1 2 3\n")
+    with pytest.raises(ShapeError, match="out of range"):
+        Mesh(tmp_path / "bad.obj")
