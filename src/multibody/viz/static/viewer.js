@@ -165,10 +165,13 @@ function main() {
   const controls = new OrbitControls(camera, canvas);
   controls.enableDamping = true;
   function home() {
+    controls.enableDamping = false;
+    controls.update();                 // drop what is left of a damped drag
     camera.position.fromArray(view.position);
     camera.up.fromArray(view.up);
     controls.target.fromArray(view.target);
     controls.update();
+    controls.enableDamping = true;
   }
   home();
 

@@ -1,0 +1,146 @@
+"""The viewer page in a real browser: Debian's Chromium, driven by Playwright."""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import pytest
+
+import chromium
+
+
+def _pixels(png: bytes) -> np.ndarray:
+    from matplotlib.image import imread
+
+    return imread(io.BytesIO(png), format="png")[..., :3]
+
+
+@pytest.fixture(scope="module")
+def viewer(browser, seed_page):
+    watched = chromium.open_page(browser, seed_page.as_uri())
+    yield watched
+    watched.page.close()
+
+
+def test_loads_offline_without_console_errors_or_network(viewer, seed_page):
+    viewer.page.wait_for_timeout(300)
+    assert viewer.console_errors == []
+    assert viewer.failed == []
+    assert [url for url in viewer.requests if not url.startswith(("data:", "blob:"))] \
+        == [seed_page.as_uri()]
+    assert viewer.page.evaluate("document.getElementById('mb-error').style.display") != "block"
+
+
+def test_webgl_canvas_is_not_blank(viewer):
+    viewer.page.evaluate("multibodyViewer.setTime(3.0)")
+    image = _pixels(viewer.page.locator("#mb-canvas").screenshot())
+    background = np.array([0x2b, 0x30, 0x38]) / 255
+    differs = np.abs(image - background).max(axis=2) > 0.05
+    assert differs.mean() > 0.005, "the canvas shows only its background"
+    purple = np.array([0x93, 0x70, 0xdb]) / 255          # mediumpurple plate and bob, lit
+    hue = image / np.maximum(image.max(axis=2, keepdims=True), 1e-6)
+    assert (np.abs(hue - purple / purple.max()).max(axis=2) < 0.12).sum() > 200
+
+
+@pytest.mark.parametrize("t", [0.0, 0.5, 3.3, 7.77, 12.0, 19.9, 20.0])
+def test_matrices_match_python(viewer, seed, t):
+    times = seed.scene.trajectory()[0]
+    i = int(np.searchsorted(times, t, side="right") - 1)   # last output time at or before t
+    matrices = seed.scene.matrices()
+    for name, expected in matrices.items():
+        got = viewer.page.evaluate("([t, name]) => { multibodyViewer.setTime(t); "
+                                   "return multibodyViewer.matrix(name); }", [t, name])
+        np.testing.assert_allclose(got, expected[i].T.ravel(), atol=2e-6,
+                                   err_msg=f"{name} at t = {t}")
+
+
+def test_viewer_api(viewer, seed):
+    api = viewer.page.evaluate("({duration: multibodyViewer.duration, "
+                               "names: multibodyViewer.names, n: multibodyViewer.times.length})")
+    assert api == {"duration": 20.0, "names": ["block", "cpendulum", "spendulum", "bob"],
+                   "n": 500}
+    viewer.page.evaluate("multibodyViewer.setTime(12.5)")
+    assert "t = 12.500 s" in viewer.page.inner_text("#mb-time")
+    with pytest.raises(Exception, match="no object named nope"):
+        viewer.page.evaluate("multibodyViewer.matrix('nope')")
+
+
+def test_controls(viewer):
+    page = viewer.page
+    api = "multibodyViewer"
+    page.evaluate(f"{api}.pause(); {api}.setTime(1.0)")
+    page.select_option("#mb-speed", "4")
+    page.click("#mb-play")
+    page.wait_for_timeout(400)
+    assert page.evaluate(f"{api}.playing()")
+    page.click("#mb-play")
+    played = page.evaluate(f"{api}.time()")
+    assert not page.evaluate(f"{api}.playing()") and played > 1.5   # at 4x speed
+    assert "Play" in page.inner_text("#mb-play")
+
+    # the slider seeks
+    page.eval_on_selector("#mb-slider", "s => { s.value = 8; s.dispatchEvent(new Event('input')); }")
+    assert page.evaluate(f"{api}.time()") == 8.0
+
+    # the plot seeks too: click at its middle
+    box = page.locator("#mb-plot").bounding_box()
+    page.mouse.click(box["x"] + 46 + (box["width"] - 56) / 2, box["y"] + box["height"] / 2)
+    assert abs(page.evaluate(f"{api}.time()") - 10.0) < 0.2
+
+    # loop: playing past the end wraps around; without loop it stops at the end
+    page.evaluate(f"{api}.setTime(19.9)")
+    page.click("#mb-play")
+    page.wait_for_timeout(300)
+    assert page.evaluate(f"{api}.playing()") and page.evaluate(f"{api}.time()") < 5
+    page.click("#mb-play")
+    page.uncheck("#mb-loop")
+    page.evaluate(f"{api}.setTime(19.9)")
+    page.click("#mb-play")
+    page.wait_for_timeout(300)
+    assert not page.evaluate(f"{api}.playing()") and page.evaluate(f"{api}.time()") == 20.0
+    page.check("#mb-loop")
+    page.select_option("#mb-speed", "1")
+
+    # orbit (drag), zoom (wheel) and reset view
+    camera = f"{api}.camera.position.toArray()"
+    start = page.evaluate(camera)
+    canvas = page.locator("#mb-canvas").bounding_box()
+    cx, cy = canvas["x"] + canvas["width"] / 2, canvas["y"] + canvas["height"] / 2
+    page.mouse.move(cx, cy)
+    page.mouse.down()
+    page.mouse.move(cx + 150, cy + 40, steps=8)
+    page.mouse.up()
+    page.wait_for_timeout(200)
+    orbited = page.evaluate(camera)
+    assert np.linalg.norm(np.subtract(orbited, start)) > 0.5
+    target = np.array(page.evaluate(f"{api}.controls.target.toArray()"))
+    before = np.linalg.norm(np.subtract(page.evaluate(camera), target))
+    page.mouse.wheel(0, -400)
+    page.wait_for_timeout(300)
+    after = np.linalg.norm(np.subtract(page.evaluate(camera), target))
+    assert after < before
+    page.click("#mb-home")
+    np.testing.assert_allclose(page.evaluate(camera), start, atol=1e-6)
+    assert viewer.console_errors == []
+
+
+def test_works_inside_an_iframe_srcdoc(browser, seed, tmp_path):
+    path = tmp_path / "notebook-like.html"
+    path.write_text("<!DOCTYPE html><html><head><meta charset='utf-8'></head><body>"
+                    "<h1>cell output</h1>" + seed.scene.to_iframe(axes_arrow_length=1.0)
+                    + "</body></html>")
+    watched = chromium.open_page(browser, path.as_uri(), in_iframe=True)
+    try:
+        frame = watched.frame
+        frame.evaluate("multibodyViewer.pause(); multibodyViewer.setTime(5.0)")
+        i = int(np.searchsorted(seed.scene.trajectory()[0], 5.0, side="right") - 1)
+        got = frame.evaluate("multibodyViewer.matrix('bob')")
+        np.testing.assert_allclose(got, seed.scene.matrices()["bob"][i].T.ravel(), atol=2e-6)
+        image = _pixels(watched.page.locator("iframe").screenshot())
+        assert image.std() > 0.02
+        assert watched.console_errors == []
+        assert [u for u in watched.requests if not u.startswith(("data:", "blob:"))] \
+            == [path.as_uri()]
+    finally:
+        watched.page.close()
