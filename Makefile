@@ -23,6 +23,7 @@ demo: $(VENV)/.installed-demo
 	$(BIN)/multibody demo --out $(OUT)
 
 test: $(VENV)/.installed-test
+	scripts/install-system-deps.sh
 	$(BIN)/python -m pytest
 
 clean:

@@ -43,13 +43,16 @@ def _assigned_names(tree: ast.AST) -> set[str]:
     return names
 
 
-def code_cells(text: str) -> list[str]:
-    """The code cells of the seed text, in order, unchanged."""
+def code_cells(text: str, defined: set[str] | None = None) -> list[str]:
+    """The code cells of the seed text, in order, unchanged.
+
+    ``defined``: names that earlier code (not in ``text``) defined.
+    """
     lines = ["" if re.match(r"^\s*\d+[.)]\s", line) else line for line in text.splitlines()
              if not line.strip().endswith(".png")]
     paragraphs = [p.strip("\n") for p in re.split(r"\n\s*\n", "\n".join(lines)) if p.strip()]
     cells: list[str] = []
-    defined: set[str] = set()
+    defined = set() if defined is None else set(defined)
     i = 0
     while i < len(paragraphs):
         block = paragraphs[i]
@@ -83,9 +86,13 @@ def renamed(cell: str) -> str:
 def seed_cells(animation_only: bool = False) -> list[str]:
     """The seed's code cells with multibody imports (optionally only the animation section)."""
     text = SEED.read_text(encoding="utf-8")
-    if animation_only:
-        text = text[text.index(ANIMATION_HEADING):]
-    return [renamed(cell) for cell in code_cells(text)]
+    if not animation_only:
+        return [renamed(cell) for cell in code_cells(text)]
+    start = text.index(ANIMATION_HEADING)
+    defined: set[str] = set()
+    for cell in code_cells(text[:start]):
+        defined |= _assigned_names(ast.parse(cell))
+    return [renamed(cell) for cell in code_cells(text[start:], defined)]
 
 
 if __name__ == "__main__":
