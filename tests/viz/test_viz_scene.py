@@ -217,12 +217,21 @@ def test_page_is_self_contained_and_small(seed):
 
 
 def test_camera_sees_the_whole_motion(seed):
+    """Every object centre, at every time, projects inside a 1.2:1 viewport."""
     camera = seed.scene.page_data()["camera"]
     target, position = np.array(camera["target"]), np.array(camera["position"])
-    points = np.concatenate([m[:, :3, 3] for m in seed.scene.matrices().values()])
-    half = np.radians(camera["fov"]) / 2
-    distances = np.linalg.norm(points - target, axis=1)
-    assert distances.max() < np.linalg.norm(position - target) * np.sin(half)
+    back = (position - target) / np.linalg.norm(position - target)
+    right = np.cross([0, 1, 0], back)
+    right /= np.linalg.norm(right)
+    up = np.cross(back, right)
+    points = np.concatenate([m[:, :3, 3] for m in seed.scene.matrices().values()]) - position
+    depth = -(points @ back)
+    tangent = np.tan(np.radians(camera["fov"]) / 2)
+    assert np.all(depth > camera["near"])
+    assert np.abs(points @ up / depth).max() < tangent
+    assert np.abs(points @ right / depth).max() < 1.2 * tangent
+    # and it is not absurdly far: the motion fills a good part of the view
+    assert np.abs(points @ up / depth).max() > 0.6 * tangent
 
 
 def test_iframe_srcdoc_and_display_jupyter(seed, monkeypatch):

@@ -453,23 +453,37 @@ def _slug(text: str) -> str:
     return "".join(c if c.isalnum() else "-" for c in text).strip("-") or "scene"
 
 
-def _camera(flat: np.ndarray, radii: np.ndarray, axes: float | None) -> dict:
-    """A view of the whole motion: every object's centre plus its size, at every time."""
-    positions = flat[:, :, 9:12]                       # (n, k, 3)
-    low = (positions - radii[None, :, None]).min(axis=(0, 1))
-    high = (positions + radii[None, :, None]).max(axis=(0, 1))
+def _camera(flat: np.ndarray, radii: np.ndarray, axes: float | None,
+            fov: float = 45.0, aspect: float = 1.2) -> dict:
+    """A view that frames the whole motion: every object, with its size, at every time.
+
+    The camera looks along the axis the motion spans least (y stays up), so a
+    planar motion in xy is seen face on, a little from above and the right;
+    it is as close as it can be while every object stays in view in a
+    viewport at least ``aspect`` times as wide as it is high.
+    """
+    points = flat[:, :, 9:12].reshape(-1, 3)                       # object centres
+    sizes = np.tile(radii, flat.shape[0])
     if axes:
-        low, high = np.minimum(low, -0.05 * axes), np.maximum(high, axes)
-    center = (low + high) / 2
-    extent = high - low
-    reach = (np.linalg.norm(positions - center, axis=2) + radii[None, :]).max()
-    radius = max(float(reach), float(np.linalg.norm(extent)) / 2, 1e-3)
-    fov = 45.0
-    distance = 1.1 * radius / math.sin(math.radians(fov) / 2)
-    # Look along the axis the motion spans least (y stays up); a planar motion in xy
-    # is seen face on, slightly from above and the right.
+        points = np.vstack([points, np.zeros((1, 3)), np.eye(3) * axes])
+        sizes = np.concatenate([sizes, np.full(4, 0.1 * axes)])
+    extent = (points + sizes[:, None]).max(axis=0) - (points - sizes[:, None]).min(axis=0)
     direction = np.array([0.3, 0.25, 1.0]) if extent[2] <= extent[0] \
         else np.array([1.0, 0.25, 0.3])
     direction /= np.linalg.norm(direction)
-    return {"target": center.tolist(), "position": (center + distance * direction).tolist(),
+    right = np.cross([0.0, 1.0, 0.0], direction)
+    right /= np.linalg.norm(right)
+    up = np.cross(direction, right)
+    across, along, depth = points @ right, points @ up, points @ direction
+    # centre the view on the middle of what is seen
+    mid_across = ((across + sizes).max() + (across - sizes).min()) / 2
+    mid_along = ((along + sizes).max() + (along - sizes).min()) / 2
+    mid_depth = ((depth + sizes).max() + (depth - sizes).min()) / 2
+    target = mid_across * right + mid_along * up + mid_depth * direction
+    half_across = (np.abs(across - mid_across) + sizes).max()
+    half_along = (np.abs(along - mid_along) + sizes).max()
+    front = ((depth - mid_depth) + sizes).max()
+    tangent = math.tan(math.radians(fov) / 2)
+    distance = 1.08 * max(half_along / tangent, half_across / (tangent * aspect), 1e-3) + front
+    return {"target": target.tolist(), "position": (target + distance * direction).tolist(),
             "up": [0.0, 1.0, 0.0], "fov": fov, "near": distance / 100, "far": distance * 100}
