@@ -4,11 +4,13 @@
 #   scripts/vendor_threejs.sh            # the pinned versions below
 #   scripts/vendor_threejs.sh 0.188.0    # another three version (then update the pin here)
 #
-# npm packs `three` (and the bundler `esbuild`) in a temporary directory and
-# bundles three with its OrbitControls into ONE minified ES module,
-# static/three-bundle.min.js, which the viewer inlines in its page. Only that
-# file, three's LICENSE and a version note are written to the repository; no
-# node_modules ever appears in it.
+# npm installs `three` (and the bundler `esbuild`) in a temporary directory and
+# bundles three with its OrbitControls into ONE minified classic script,
+# static/three-bundle.min.js, that defines the global `THREE` (OrbitControls
+# included). The viewer page inlines it in a <script>: nothing is imported, so
+# it runs from file://, in an iframe srcdoc and under any host page's policy
+# that allows inline scripts. Only that file, three's LICENSE and a version
+# note are written to the repository; no node_modules ever appears in it.
 set -euo pipefail
 THREE_VERSION="${1:-0.187.0}"
 ESBUILD_VERSION="0.28.2"
@@ -24,10 +26,15 @@ cat > entry.js <<'JS'
 export * from 'three';
 export { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 JS
-npx --no-install esbuild entry.js --bundle --format=esm --minify --legal-comments=inline \
+npx --no-install esbuild entry.js --bundle --format=iife --global-name=THREE --minify \
+    --legal-comments=inline \
     --target=es2020 --outfile=three-bundle.min.js --log-level=warning
 
 mkdir -p "$dest"
+if grep -qi -e '</script' -e '<!--' three-bundle.min.js; then
+    echo "three-bundle.min.js contains '</script' or '<!--': it cannot be inlined" >&2
+    exit 1
+fi
 cp three-bundle.min.js "$dest/three-bundle.min.js"
 cp node_modules/three/LICENSE "$dest/LICENSE"
 cat > "$dest/THREE_VERSION" <<TXT

@@ -126,8 +126,11 @@ def test_controls(viewer):
 
 
 def test_works_inside_an_iframe_srcdoc(browser, seed, tmp_path):
+    """As in a notebook; the host's strict policy (inherited by srcdoc) allows inline scripts only."""
     path = tmp_path / "notebook-like.html"
-    path.write_text("<!DOCTYPE html><html><head><meta charset='utf-8'></head><body>"
+    policy = "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'"
+    path.write_text("<!DOCTYPE html><html><head><meta charset='utf-8'>"
+                    f'<meta http-equiv="Content-Security-Policy" content="{policy}"></head><body>'
                     "<h1>cell output</h1>" + seed.scene.to_iframe(axes_arrow_length=1.0)
                     + "</body></html>")
     watched = chromium.open_page(browser, path.as_uri(), in_iframe=True)

@@ -202,11 +202,12 @@ def test_page_is_self_contained_and_small(seed):
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", page, re.I)
     assert "<script src" not in page
     assert "Content-Security-Policy" in page and "default-src 'none'" in page
-    imports = json.loads(re.search(r'<script type="importmap">(.*?)</script>', page,
-                                   re.S).group(1))["imports"]
-    assert list(imports) == ["three"] and imports["three"].startswith("data:text/javascript;")
-    three = base64.b64decode(imports["three"].split(",", 1)[1]).decode()
-    assert "OrbitControls" in three and "WebGLRenderer" in three
+    scripts = re.findall(r"<script([^>]*)>(.*?)</script>", page, re.S)
+    assert [attrs for attrs, _ in scripts] == [' type="application/json" id="mb-data"', "",
+                                              ' type="module"']
+    three = scripts[1][1]
+    assert "var THREE=" in three and "OrbitControls" in three and "WebGLRenderer" in three
+    assert not re.search(r"^\s*import\b", scripts[2][1], re.M)     # nothing to fetch
     data = _data_of(page)
     assert [o["name"] for o in data["objects"]] == ["block", "cpendulum", "spendulum", "bob"]
     assert data["axes"] == 1.0

@@ -2,10 +2,12 @@
 
 The page works from ``file://`` and inside an ``<iframe srcdoc>`` and makes
 no request to any address: three.js (``static/three-bundle.min.js``, from
-the npm package ``three``, MIT, see ``static/LICENSE``) is given to the
-viewer module through an import map as a ``data:`` URL, the viewer
-(``static/viewer.js``) and its data are inline, and a Content-Security-Policy
-forbids any fetch.
+the npm package ``three``, MIT, see ``static/LICENSE``, bundled with its
+OrbitControls into a classic script that defines ``THREE``), the viewer
+(``static/viewer.js``) and the data are inline ``<script>`` elements, so
+nothing is imported or fetched, and a Content-Security-Policy forbids any
+request. (An iframe ``srcdoc`` inherits its host page's policy: one that
+allows inline scripts, as notebook front ends do, is all the page needs.)
 
 Examples
 --------
@@ -27,8 +29,8 @@ import numpy as np
 
 __all__ = ["render", "iframe", "b64", "three_version"]
 
-_CSP = ("default-src 'none'; script-src 'unsafe-inline' data:; style-src 'unsafe-inline'; "
-        "img-src data: blob:; connect-src 'none'")
+_CSP = ("default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; "
+        "img-src data: blob:")
 
 
 def b64(array: np.ndarray) -> str:
@@ -42,9 +44,12 @@ def _static(name: str) -> str:
 
 
 @lru_cache(maxsize=1)
-def _three_url() -> str:
-    code = _static("three-bundle.min.js").encode("utf-8")
-    return "data:text/javascript;base64," + base64.b64encode(code).decode("ascii")
+def _three() -> str:
+    code = _static("three-bundle.min.js")
+    if "</script" in code.lower() or "<!--" in code:
+        raise RuntimeError("three-bundle.min.js cannot be inlined: it contains '</script' "
+                           "or '<!--'")
+    return code
 
 
 def three_version() -> str:
@@ -59,14 +64,13 @@ def _script_safe(text: str) -> str:
 
 def render(data: dict) -> str:
     """The viewer page for ``data`` (see :meth:`multibody.viz.Scene.page_data`)."""
-    import_map = json.dumps({"imports": {"three": _three_url()}})
     viewer = _static("viewer.js")
-    if "</script" in viewer.lower():
-        raise RuntimeError("viewer.js must not contain '</script'")
+    if "</script" in viewer.lower() or "<!--" in viewer:
+        raise RuntimeError("viewer.js must not contain '</script' or '<!--'")
     replacements = {
         "{{TITLE}}": html.escape(str(data.get("title", "multibody"))),
         "{{CSP}}": _CSP,
-        "{{IMPORT_MAP}}": import_map,
+        "{{THREE}}": _three(),
         "{{DATA}}": _script_safe(json.dumps(data, separators=(",", ":"))),
         "{{VIEWER}}": viewer,
         "{{THREE_VERSION}}": three_version(),

@@ -4,8 +4,11 @@
 // and, per time and object, the 12 numbers of its local-to-world transform
 // [R | p] in column-major order (float32, base64). The pose shown at time t is
 // the one of the last output time at or before t.
-import * as THREE from 'three';
-import { OrbitControls } from 'three';
+//
+// three.js (with OrbitControls) is the global THREE, defined by the inline
+// script before this one (static/three-bundle.min.js).
+const THREE = globalThis.THREE;
+const { OrbitControls } = THREE;
 
 const $ = (id) => document.getElementById(id);
 
