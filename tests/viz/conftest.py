@@ -26,9 +26,10 @@ def seed():
 
 @pytest.fixture(scope="session")
 def seed_page(seed, tmp_path_factory) -> Path:
-    """The seed's viewer page, with axes and a trail of the bob, paused at the start."""
+    """The seed's viewer page: axes, trails of the bob and of B's mass centre, paused at 0."""
     path = tmp_path_factory.mktemp("viewer") / "seed.html"
-    seed.scene.save_html(path, axes_arrow_length=1.0, trails=["bob"], autoplay=False)
+    seed.scene.save_html(path, axes_arrow_length=1.0, trails=["bob", seed.model.Bo],
+                         autoplay=False)
     return path
 
 

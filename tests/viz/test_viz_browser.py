@@ -62,6 +62,14 @@ def test_viewer_api(viewer, seed):
                    "n": 500}
     viewer.page.evaluate("multibodyViewer.setTime(12.5)")
     assert "t = 12.500 s" in viewer.page.inner_text("#mb-time")
+    # two trails, drawn up to the current time; the second is B's mass centre
+    i = int(np.searchsorted(seed.scene.trajectory()[0], 12.5, side="right") - 1)
+    trails = viewer.page.evaluate("""multibodyViewer.scene.children.filter(c => c.isLine)
+        .map(c => ({count: c.geometry.drawRange.count,
+                    first: Array.from(c.geometry.attributes.position.array.slice(0, 3))}))""")
+    assert [t["count"] for t in trails] == [i + 1, i + 1]
+    expected = seed.scene.point_positions(seed.model.Bo)[0]
+    np.testing.assert_allclose(trails[1]["first"], expected, atol=1e-6)
     with pytest.raises(Exception, match="no object named nope"):
         viewer.page.evaluate("multibodyViewer.matrix('nope')")
 

@@ -133,7 +133,7 @@ def test_errors_name_the_offending_thing():
     scene = Scene(N, O, VisualizationFrame("b", A, P, ball), **data)
     with pytest.raises(VisualizationError, match="axes_arrow_length must be positive"):
         scene.to_html(axes_arrow_length=-1)
-    with pytest.raises(VisualizationError, match="trails: 'x' is not one of"):
+    with pytest.raises(VisualizationError, match="trails: 'x' is neither a Point nor one of"):
         scene.to_html(trails=["x"])
     with pytest.raises(VisualizationError, match="plot: 'z' is not a state"):
         scene.to_html(plot=["z"])
@@ -257,3 +257,19 @@ def test_display_without_browser_prints_the_path(seed, tmp_path, monkeypatch, ca
     path = seed.scene.display()
     assert opened == [path.as_uri()] and path.suffix == ".html"
     path.unlink()
+
+
+def test_trails_of_objects_and_points(seed):
+    m = seed.model
+    data = seed.scene.page_data(trails=["bob", m.Bo])
+    bob, mass_center = data["trails"]
+    assert bob["name"] == "bob" and bob["object"] == 3 and "positions" not in bob
+    assert mass_center["name"] == "B_o"
+    positions = np.frombuffer(base64.b64decode(mass_center["positions"]), "<f4").reshape(-1, 3)
+    times, states, symbols, constants = seed.scene.trajectory()
+    q1, q2 = states[:, 0], states[:, 1]
+    l = constants[m.l]
+    np.testing.assert_allclose(positions[:, 0], q1 + 2 * l / 3 * np.sin(q2), atol=1e-5)
+    np.testing.assert_allclose(positions[:, 1], -2 * l / 3 * np.cos(q2), atol=1e-5)
+    with pytest.raises(VisualizationError, match="point Q"):
+        seed.scene.page_data(trails=[me.Point("Q")])

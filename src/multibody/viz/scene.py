@@ -254,6 +254,34 @@ class Scene:
         self._matrices_cache = (key, flat)
         return flat
 
+    def point_positions(self, point: me.Point) -> np.ndarray:
+        """The position of ``point`` from the origin, in the scene frame, at every output time.
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape ``(len(times), 3)``.
+        """
+        try:
+            vector = point.pos_from(self.origin)
+        except ValueError as error:
+            raise VisualizationError(f"the position of point {point} relative to the scene's "
+                                     f"origin {self.origin} is not defined") from error
+        expr = vector.to_matrix(self.reference_frame) if vector != 0 else sm.zeros(3, 1)
+        self._check_symbols(expr, f"point {point}")
+        times, states, symbols, constants = self.trajectory()
+        order = list(symbols)
+        constant_order = sorted(self._constant_symbols & set(constants), key=sm.default_sort_key)
+        dummies = {s: sm.Dummy() for s in order + constant_order}
+        time = sm.Dummy("t")
+        dummies[_T] = time
+        function = sm.lambdify([time, [dummies[s] for s in order],
+                                [dummies[c] for c in constant_order]],
+                               [e.xreplace(dummies) for e in expr], modules="numpy")
+        values = function(times, list(states.T), [float(constants[c]) for c in constant_order])
+        return np.stack([np.broadcast_to(np.asarray(v, dtype=float), times.shape)
+                         for v in values], axis=-1)
+
     # -- the page -----------------------------------------------------------------------
 
     def page_data(self, axes_arrow_length: float | None = None,
@@ -277,12 +305,16 @@ class Scene:
         names = [item.name for item in self.visualization_frames]
         trail_data = []
         for i, which in enumerate(trails):
-            if which not in names:
-                raise VisualizationError(f"trails: {which!r} is not one of the scene's "
-                                         f"objects ({', '.join(names)})")
-            j = names.index(which)
-            trail_data.append({"name": which, "color": _TRAIL_COLORS[i % len(_TRAIL_COLORS)],
-                               "object": j})
+            trail = {"color": _TRAIL_COLORS[i % len(_TRAIL_COLORS)]}
+            if isinstance(which, me.Point):
+                trail["name"] = which.name
+                trail["positions"] = page.b64(self.point_positions(which).astype("<f4"))
+            elif which in names:
+                trail.update(name=which, object=names.index(which))
+            else:
+                raise VisualizationError(f"trails: {which!r} is neither a Point nor one of the "
+                                         f"scene's objects ({', '.join(names)})")
+            trail_data.append(trail)
         if plot is None:
             coordinates = list(getattr(self.system, "coordinates", [])) or list(symbols)
             plot = coordinates[:6]
@@ -313,8 +345,8 @@ class Scene:
         axes_arrow_length : float, optional
             Draw the scene frame's x (red), y (green), z (blue) axes at the
             origin with arrows this long.
-        trails : iterable of str
-            Names of objects whose paths are traced as they move.
+        trails : iterable of str or Point
+            Objects (by name) or points whose paths are traced as they move.
         plot : iterable of state symbols or names, optional
             States to plot below the animation, with a cursor at the current
             time; default the coordinates (at most six). ``[]`` for none.
@@ -383,8 +415,12 @@ class Scene:
         **options
             As for :meth:`to_html`.
         """
-        from IPython.display import HTML, display
-
+        try:
+            from IPython.display import HTML, display
+        except ImportError as error:
+            raise ImportError("display_jupyter needs IPython (it comes with Jupyter); "
+                              "without it use scene.save_html(path) or scene.display()") \
+                from error
         display(HTML(self.to_iframe(axes_arrow_length=axes_arrow_length, height=height,
                                     **options)))
 

@@ -151,11 +151,14 @@ function main() {
       scene.add(new THREE.ArrowHelper(new THREE.Vector3(a, b, c), origin, L, color, 0.2 * L, 0.1 * L)));
   }
 
-  const trails = data.trails.map((trail) => {
-    const points = new Float32Array(3 * n);
-    for (let i = 0; i < n; i++) {
-      const base = (i * k + trail.object) * 12 + 9;
-      points.set(transforms.subarray(base, base + 3), 3 * i);
+  const trails = data.trails.map((trail) => {        // a point's own path, or an object's
+    let points = trail.positions ? decode(trail.positions, Float32Array) : null;
+    if (!points) {
+      points = new Float32Array(3 * n);
+      for (let i = 0; i < n; i++) {
+        const base = (i * k + trail.object) * 12 + 9;
+        points.set(transforms.subarray(base, base + 3), 3 * i);
+      }
     }
     const geometry = new THREE.BufferGeometry();
     geometry.setAttribute('position', new THREE.BufferAttribute(points, 3));
