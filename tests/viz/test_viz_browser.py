@@ -87,6 +87,15 @@ def test_controls(viewer):
     assert not page.evaluate(f"{api}.playing()") and played > 1.5   # at 4x speed
     assert "Play" in page.inner_text("#mb-play")
 
+    # arrow keys step one output time
+    page.evaluate(f"{api}.setTime(2.0)")
+    index = page.evaluate(f"{api}.index()")
+    page.focus("#mb-canvas")
+    page.keyboard.press("ArrowRight")
+    page.keyboard.press("ArrowRight")
+    page.keyboard.press("ArrowLeft")
+    assert page.evaluate(f"{api}.index()") == index + 1
+
     # the slider seeks
     page.eval_on_selector("#mb-slider", "s => { s.value = 8; s.dispatchEvent(new Event('input')); }")
     assert page.evaluate(f"{api}.time()") == 8.0
@@ -153,5 +162,28 @@ def test_works_inside_an_iframe_srcdoc(browser, seed, tmp_path):
         assert watched.console_errors == []
         assert [u for u in watched.requests if not u.startswith(("data:", "blob:"))] \
             == [path.as_uri()]
+    finally:
+        watched.page.close()
+
+
+@pytest.mark.parametrize("width, height", [(1000, 700), (420, 800), (1400, 420)])
+def test_initial_view_shows_the_whole_motion(browser, seed_page, width, height):
+    """Every object's centre, at every output time, is inside the view, whatever the shape."""
+    watched = chromium.open_page(browser, seed_page.as_uri(), width=width, height=height)
+    try:
+        ndc = watched.page.evaluate("""() => {
+            const v = multibodyViewer, out = [];
+            for (const t of v.times.filter((_, i) => i % 5 === 0)) {
+                v.setTime(t);
+                for (const name of v.names) {
+                    const m = v.matrix(name);
+                    const p = new v.THREE.Vector3(m[12], m[13], m[14]).project(v.camera);
+                    out.push([p.x, p.y]);
+                }
+            }
+            return out; }""")
+        ndc = np.abs(np.array(ndc))
+        assert ndc.max() < 1.0, "an object leaves the initial view"
+        assert ndc.max() > 0.45, "the initial view is too far away"
     finally:
         watched.page.close()

@@ -522,4 +522,7 @@ def _camera(flat: np.ndarray, radii: np.ndarray, axes: float | None,
     tangent = math.tan(math.radians(fov) / 2)
     distance = 1.08 * max(half_along / tangent, half_across / (tangent * aspect), 1e-3) + front
     return {"target": target.tolist(), "position": (target + distance * direction).tolist(),
-            "up": [0.0, 1.0, 0.0], "fov": fov, "near": distance / 100, "far": distance * 100}
+            "up": [0.0, 1.0, 0.0], "fov": fov, "near": distance / 100, "far": distance * 100,
+            # for the page to fit the view to its actual aspect ratio
+            "fit": {"direction": direction.tolist(), "halfAlong": float(half_along),
+                    "halfAcross": float(half_across), "front": float(front), "margin": 1.08}}

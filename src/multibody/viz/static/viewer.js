@@ -170,16 +170,24 @@ function main() {
 
   const controls = new OrbitControls(camera, canvas);
   controls.enableDamping = true;
+  // The initial view frames the whole motion (Python measured it) for the canvas's
+  // actual aspect ratio, and follows resizes until the user moves the camera.
+  let userMoved = false;
+  controls.addEventListener('start', () => { userMoved = true; });
   function home() {
     controls.enableDamping = false;
     controls.update();                 // drop what is left of a damped drag
-    camera.position.fromArray(view.position);
-    camera.up.fromArray(view.up);
+    const fit = view.fit, aspect = camera.aspect;
+    const tangent = Math.tan(view.fov * Math.PI / 360);
+    const distance = fit.margin * Math.max(fit.halfAlong / tangent,
+      fit.halfAcross / (tangent * aspect), 1e-3) + fit.front;
     controls.target.fromArray(view.target);
+    camera.position.fromArray(fit.direction).multiplyScalar(distance).add(controls.target);
+    camera.up.fromArray(view.up);
     controls.update();
     controls.enableDamping = true;
+    userMoved = false;
   }
-  home();
 
   // -- time --------------------------------------------------------------------------
   let time = t0, index = 0, playing = false, last = null;
@@ -232,7 +240,13 @@ function main() {
   slider.addEventListener('input', () => setTime(parseFloat(slider.value)));
   $('mb-home').addEventListener('click', home);
   window.addEventListener('keydown', (e) => {
-    if (e.code === 'Space' && e.target.tagName !== 'INPUT') { e.preventDefault(); setPlaying(!playing); }
+    if (e.target.tagName === 'INPUT' || e.target.tagName === 'SELECT') return;
+    if (e.code === 'Space') { e.preventDefault(); setPlaying(!playing); }
+    if (e.code === 'ArrowRight' || e.code === 'ArrowLeft') {   // one output time on or back
+      e.preventDefault();
+      setPlaying(false);
+      setTime(times[Math.min(n - 1, Math.max(0, index + (e.code === 'ArrowRight' ? 1 : -1)))]);
+    }
   });
 
   function resize() {
@@ -243,6 +257,7 @@ function main() {
       renderer.setSize(w, h, false);
       camera.aspect = w / h;
       camera.updateProjectionMatrix();
+      if (!userMoved) home();
     }
   }
   function render() { resize(); renderer.render(scene, camera); }
@@ -283,8 +298,10 @@ function main() {
       return Array.from(mesh.matrixWorld.elements);
     },
     render,
-    renderer, scene, camera, controls,
+    THREE, renderer, scene, camera, controls,
   };
+  resize();
+  home();
   setTime(t0);
   if (data.autoplay) setPlaying(true);
   requestAnimationFrame(tick);
