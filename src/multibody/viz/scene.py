@@ -120,7 +120,7 @@ class Scene:
         if system is not None and any(x is not None for x in (*direct, constants)):
             raise VisualizationError("give either system= or times=, states_symbols=, "
                                      "states_trajectories= (and constants=), not both")
-        self.system = system
+        self._system = system
         if system is None:
             if any(x is None for x in direct):
                 raise VisualizationError("a Scene needs system=, or all of times=, "
@@ -147,6 +147,11 @@ class Scene:
                                 f"VisualizationFrame {item.name!r}")
             self._check_shape(item)
         self._function = None
+
+    @property
+    def system(self):
+        """The System simulated for the animation, or None when the data were given."""
+        return self._system
 
     # -- the motion ---------------------------------------------------------------------
 
