@@ -1,0 +1,106 @@
+"""display_jupyter in the real front ends: JupyterLab 4 and Notebook 7, driven in Chromium.
+
+A local Jupyter server (127.0.0.1, no token) serves a one-cell notebook; the
+test runs the cell in each front end and checks that the output is the
+viewer, animated where Python says. The server, kernel and settings live in
+a temporary directory.
+"""
+
+from __future__ import annotations
+
+import json
+import socket
+import subprocess
+import sys
+import time
+import urllib.request
+
+import numpy as np
+import pytest
+
+pytest.importorskip("jupyterlab")
+pytest.importorskip("notebook")
+
+CELL = """\
+from multibody.models.multidof_holonomic import derive, multidof_holonomic
+from multibody.viz.seed_scene import scene
+model = derive(); sys = multidof_holonomic(model); s = scene(model, sys)
+s.display_jupyter(axes_arrow_length=1.0)"""
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        return sock.getsockname()[1]
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory):
+    import nbformat
+
+    root = tmp_path_factory.mktemp("jupyter")
+    home = root / ".jupyter-home"
+    spec = home / "data" / "kernels" / "multibody-test"
+    spec.mkdir(parents=True)
+    (spec / "kernel.json").write_text(json.dumps({
+        "argv": [sys.executable, "-m", "ipykernel_launcher", "-f", "{connection_file}"],
+        "display_name": "multibody test", "language": "python"}))
+    notebook = nbformat.v4.new_notebook()
+    notebook.metadata["kernelspec"] = {"name": "multibody-test", "display_name": "multibody test",
+                                       "language": "python"}
+    notebook.cells = [nbformat.v4.new_code_cell(CELL)]
+    nbformat.write(notebook, root / "viewer.ipynb")
+    port = _free_port()
+    env = {**__import__("os").environ,
+           "JUPYTER_PATH": str(home / "data"), "JUPYTER_CONFIG_DIR": str(home / "config"),
+           "JUPYTER_RUNTIME_DIR": str(home / "runtime"),
+           "JUPYTERLAB_SETTINGS_DIR": str(home / "settings"),
+           "JUPYTERLAB_WORKSPACES_DIR": str(home / "workspaces")}
+    process = subprocess.Popen(
+        [sys.executable, "-m", "jupyterlab", "--no-browser", f"--port={port}", "--ip=127.0.0.1",
+         "--ServerApp.token=", "--ServerApp.password=", f"--ServerApp.root_dir={root}",
+         "--allow-root", "--ServerApp.open_browser=False"],
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 60
+    while True:
+        try:
+            urllib.request.urlopen(f"{url}/api/status", timeout=2)
+            break
+        except OSError:
+            if time.monotonic() > deadline or process.poll() is not None:
+                process.terminate()
+                pytest.fail("the Jupyter server did not start")
+            time.sleep(0.3)
+    yield url
+    process.terminate()
+    try:
+        process.wait(timeout=15)
+    except subprocess.TimeoutExpired:
+        process.kill()
+
+
+@pytest.mark.parametrize("front_end", ["lab/tree", "notebooks"], ids=["JupyterLab", "Notebook7"])
+def test_display_jupyter_in_front_end(browser, server, seed, front_end):
+    page = browser.new_page(viewport={"width": 1200, "height": 900})
+    try:
+        page.goto(f"{server}/{front_end}/viewer.ipynb")
+        page.wait_for_selector(".jp-Notebook .jp-Cell .jp-InputArea-editor", timeout=60000)
+        page.wait_for_timeout(1000)
+        if page.query_selector(".jp-Dialog"):                      # e.g. a kernel chooser
+            page.click(".jp-Dialog .jp-mod-accept")
+        page.click(".jp-Cell .jp-InputArea-editor")
+        page.keyboard.press("Shift+Enter")
+        iframe = page.wait_for_selector("div.multibody-viewer iframe", timeout=120000)
+        frame = iframe.content_frame()
+        frame.wait_for_function("window.multibodyViewer !== undefined", timeout=30000)
+        frame.evaluate("multibodyViewer.pause(); multibodyViewer.setTime(2.4)")
+        times = seed.scene.trajectory()[0]
+        i = int(np.searchsorted(times, 2.4, side="right") - 1)
+        for name, expected in seed.scene.matrices().items():
+            got = frame.evaluate(f"multibodyViewer.matrix('{name}')")
+            np.testing.assert_allclose(got, expected[i].T.ravel(), atol=2e-6)
+        assert frame.evaluate("document.getElementById('mb-error').textContent") == ""
+        assert iframe.bounding_box()["height"] > 400
+    finally:
+        page.close()
