@@ -50,6 +50,16 @@ def server(tmp_path_factory):
                                        "language": "python"}
     notebook.cells = [nbformat.v4.new_code_cell(CELL)]
     nbformat.write(notebook, root / "viewer.ipynb")
+    # as if run elsewhere: an output the front end does not trust
+    from multibody.models.multidof_holonomic import derive, multidof_holonomic
+    from multibody.viz.seed_scene import scene
+
+    model = derive()
+    shown = scene(model, multidof_holonomic(model)).to_iframe(axes_arrow_length=1.0)
+    notebook.cells[0].outputs = [nbformat.v4.new_output(
+        "display_data", data={"text/html": shown, "text/plain": "<IPython.core.display.HTML>"})]
+    notebook.cells[0].execution_count = 1
+    nbformat.write(notebook, root / "untrusted.ipynb")
     port = _free_port()
     env = {**__import__("os").environ,
            "JUPYTER_PATH": str(home / "data"), "JUPYTER_CONFIG_DIR": str(home / "config"),
@@ -102,5 +112,18 @@ def test_display_jupyter_in_front_end(browser, server, seed, front_end):
             np.testing.assert_allclose(got, expected[i].T.ravel(), atol=2e-6)
         assert frame.evaluate("document.getElementById('mb-error').textContent") == ""
         assert iframe.bounding_box()["height"] > 400
+        assert page.query_selector(".multibody-untrusted") is None    # the script removed it
+    finally:
+        page.close()
+
+
+@pytest.mark.parametrize("front_end", ["lab/tree", "notebooks"], ids=["JupyterLab", "Notebook7"])
+def test_untrusted_output_says_why_it_is_hidden(browser, server, front_end):
+    page = browser.new_page(viewport={"width": 1200, "height": 900})
+    try:
+        page.goto(f"{server}/{front_end}/untrusted.ipynb")
+        note = page.wait_for_selector(".jp-OutputArea .multibody-untrusted", timeout=60000)
+        assert "not trusted" in note.inner_text() and note.is_visible()
+        assert page.query_selector(".jp-OutputArea iframe") is None    # sanitised away
     finally:
         page.close()

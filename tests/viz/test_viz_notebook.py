@@ -68,7 +68,7 @@ def test_notebook_shows_the_offline_viewer(executed):
     first, second = (_viewer_outputs(c) for c in displays)
     assert len(first) == len(second) == 1
     for shown in first + second:
-        assert shown.startswith('<div class="multibody-viewer"><iframe')
+        assert shown.startswith('<div class="multibody-viewer">') and "<iframe" in shown
         assert 'sandbox="allow-scripts"' in shown
         assert "pythreejs" not in shown and "jupyter-widgets" not in shown
         assert not re.search(r"""(src|href)=&quot;https?:""", shown)
@@ -103,5 +103,6 @@ def test_nbconvert_export_shows_the_viewer_offline(executed, browser, tmp_path):
             assert frame.evaluate("multibodyViewer.matrix('block')")[12] == pytest.approx(q1)
             assert frame.evaluate("document.getElementById('mb-error').style.display") != "block"
         assert not [e for e in errors if "multibody" in e or "three" in e.lower()]
+        assert page.query_selector(".multibody-untrusted") is None   # its script ran
     finally:
         page.close()

@@ -243,7 +243,8 @@ def test_iframe_srcdoc_and_display_jupyter(seed, monkeypatch):
     seed.scene.display_jupyter(axes_arrow_length=1.0)
     (obj,) = shown
     text = obj.data
-    assert text.startswith('<div class="multibody-viewer"><iframe') and 'sandbox="allow-scripts"' in text
+    assert text.startswith('<div class="multibody-viewer"><div class="multibody-untrusted">')
+    assert 'sandbox="allow-scripts"' in text
     srcdoc = html.unescape(re.search(r'srcdoc="([^"]*)"', text).group(1))
     assert srcdoc == seed.scene.to_html(axes_arrow_length=1.0)
 

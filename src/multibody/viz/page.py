@@ -80,10 +80,21 @@ def render(data: dict) -> str:
                   _static("viewer.html"))
 
 
+_UNTRUSTED_NOTE = ("multibody animation: this output is hidden because the notebook is not "
+                   "trusted. Run the cell again, or trust the notebook, to show it.")
+
+
 def iframe(page: str, height: int = 560, title: str = "multibody") -> str:
-    """``page`` inside an ``<iframe srcdoc>`` that may run scripts and nothing else."""
+    """``page`` inside an ``<iframe srcdoc>`` that may run scripts and nothing else.
+
+    A front end that does not trust the output (JupyterLab and Notebook 7 with
+    a notebook run elsewhere) strips the iframe and the script; the note the
+    script would have removed then says why nothing shows.
+    """
     # In a <div>: IPython warns about HTML that starts with an <iframe>.
-    return (f'<div class="multibody-viewer"><iframe title="{html.escape(title)}" '
+    return (f'<div class="multibody-viewer"><div class="multibody-untrusted">{_UNTRUSTED_NOTE}'
+            '</div><script>document.currentScript.previousElementSibling.remove();</script>'
+            f'<iframe title="{html.escape(title)}" '
             f'sandbox="allow-scripts" style="width: 100%; height: {int(height)}px; '
             f'border: 0; display: block;" srcdoc="{html.escape(page, quote=True)}">'
             '</iframe></div>')
