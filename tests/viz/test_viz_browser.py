@@ -187,3 +187,51 @@ def test_initial_view_shows_the_whole_motion(browser, seed_page, width, height):
         assert ndc.max() > 0.45, "the initial view is too far away"
     finally:
         watched.page.close()
+
+
+def test_every_shape_is_drawn(browser, tmp_path):
+    """A gallery of all fourteen shapes: each becomes a mesh with triangles, colour and opacity."""
+    import sympy.physics.mechanics as me
+
+    from multibody.viz import Scene
+    from multibody.viz import shapes as s
+    from multibody.viz.visualization_frame import VisualizationFrame
+
+    obj = tmp_path / "tetra.obj"
+    obj.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
+    gallery = [s.Box(0.5, 0.3, 0.2), s.Cube(0.4), s.Cylinder(0.6, 0.1), s.Cone(0.6, 0.2),
+               s.Sphere(0.25), s.Circle(0.25), s.Plane(0.6, 0.3), s.Tetrahedron(0.3),
+               s.Octahedron(0.3), s.Icosahedron(0.3), s.Torus(0.25, 0.06),
+               s.TorusKnot(0.2, 0.05), s.Tube(0.04, [(0, 0, 0), (0.2, 0.3, 0), (0.4, 0, 0.1)]),
+               s.Mesh(obj, scale=0.4)]
+    q = me.dynamicsymbols("q")
+    N = me.ReferenceFrame("N")
+    A = N.orientnew("A", "Axis", (q, N.y))
+    O = me.Point("O")
+    frames = []
+    for i, shape in enumerate(gallery):
+        shape.color = ["tomato", "#4e9af1", "gold", "mediumseagreen"][i % 4]
+        shape.opacity = 0.6 if i % 3 == 0 else 1.0
+        frames.append(VisualizationFrame(type(shape).__name__, A,
+                                         O.locatenew(f"P{i}", (i % 5) * N.x + (i // 5) * N.y),
+                                         shape))
+    times = np.linspace(0, 2, 21)
+    scene = Scene(N, O, *frames, times=times, states_symbols=[q],
+                  states_trajectories=times[:, None])
+    path = scene.save_html(tmp_path / "gallery.html", autoplay=False)
+    watched = chromium.open_page(browser, path.as_uri())
+    try:
+        meshes = watched.page.evaluate("""multibodyViewer.scene.children.filter(c => c.isMesh)
+            .map(m => ({name: m.name, vertices: m.geometry.attributes.position.count,
+                        color: '#' + m.material.color.getHexString(THREE.SRGBColorSpace),
+                        opacity: m.material.opacity}))""".replace(
+            "THREE.", "multibodyViewer.THREE."))
+        assert [m["name"] for m in meshes] == [type(g).__name__ for g in gallery]
+        for mesh, shape in zip(meshes, gallery):
+            assert mesh["vertices"] >= 3 * (4 if isinstance(shape, s.Mesh) else 1), mesh
+            assert mesh["color"] == shape.color and mesh["opacity"] == shape.opacity
+        watched.page.evaluate("multibodyViewer.setTime(1.0)")
+        assert _pixels(watched.page.locator("#mb-canvas").screenshot()).std() > 0.05
+        assert watched.console_errors == []
+    finally:
+        watched.page.close()
