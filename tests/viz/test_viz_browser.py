@@ -97,7 +97,8 @@ def test_controls(viewer):
     assert page.evaluate(f"{api}.index()") == index + 1
 
     # the slider seeks
-    page.eval_on_selector("#mb-slider", "s => { s.value = 8; s.dispatchEvent(new Event('input')); }")
+    page.eval_on_selector("#mb-slider",
+                          "s => { s.value = 8; s.dispatchEvent(new Event('input')); }")
     assert page.evaluate(f"{api}.time()") == 8.0
 
     # the plot seeks too: click at its middle
@@ -143,7 +144,7 @@ def test_controls(viewer):
 
 
 def test_works_inside_an_iframe_srcdoc(browser, seed, tmp_path):
-    """As in a notebook; the host's strict policy (inherited by srcdoc) allows inline scripts only."""
+    """As in a notebook, under a host policy (srcdoc inherits it) allowing inline scripts only."""
     path = tmp_path / "notebook-like.html"
     policy = "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'"
     path.write_text("<!DOCTYPE html><html><head><meta charset='utf-8'>"

@@ -6,6 +6,7 @@ Chromium with the network cut off, still shows both animations.
 
 from __future__ import annotations
 
+import base64
 import html
 import json
 import re
@@ -75,8 +76,10 @@ def test_notebook_shows_the_offline_viewer(executed):
     everything = json.dumps([c.outputs for c in notebook.cells if c.cell_type == "code"])
     assert "application/vnd.jupyter.widget-view+json" not in everything
     before, after = _data(first[0]), _data(second[0])
-    block = lambda d: np.frombuffer(__import__("base64").b64decode(d["transforms"]), "<f4")[9]
-    assert block(before) == pytest.approx(1.0) and block(after) == pytest.approx(5.0)
+    def block_x(data):                      # the block's x at t = 0
+        return np.frombuffer(base64.b64decode(data["transforms"]), "<f4")[9]
+
+    assert block_x(before) == pytest.approx(1.0) and block_x(after) == pytest.approx(5.0)
 
 
 def test_nbconvert_export_shows_the_viewer_offline(executed, browser, tmp_path):

@@ -10,7 +10,7 @@ import sympy as sm
 import sympy.physics.mechanics as me
 
 from multibody.viz import Scene, VisualizationError
-from multibody.viz.shapes import Cube, Cylinder, Sphere
+from multibody.viz.shapes import Cube, Sphere
 from multibody.viz.visualization_frame import VisualizationFrame
 
 
