@@ -1,0 +1,100 @@
+"""The viewer page: one HTML file with three.js, the viewer script and the data inlined.
+
+The page works from ``file://`` and inside an ``<iframe srcdoc>`` and makes
+no request to any address: three.js (``static/three-bundle.min.js``, from
+the npm package ``three``, MIT, see ``static/LICENSE``, bundled with its
+OrbitControls into a classic script that defines ``THREE``), the viewer
+(``static/viewer.js``) and the data are inline ``<script>`` elements, so
+nothing is imported or fetched, and a Content-Security-Policy forbids any
+request. (An iframe ``srcdoc`` inherits its host page's policy: one that
+allows inline scripts, as notebook front ends do, is all the page needs.)
+
+Examples
+--------
+>>> from multibody.viz import page
+>>> page.b64(np.array([1.0], dtype='<f4'))
+'AACAPw=='
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import re
+from functools import lru_cache
+from importlib import resources
+
+import numpy as np
+
+__all__ = ["render", "iframe", "b64", "three_version"]
+
+_CSP = ("default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; "
+        "img-src data: blob:")
+
+
+def b64(array: np.ndarray) -> str:
+    """The bytes of ``array`` in base64 (how the page carries numbers)."""
+    return base64.b64encode(np.ascontiguousarray(array).tobytes()).decode("ascii")
+
+
+@lru_cache(maxsize=None)
+def _static(name: str) -> str:
+    return resources.files("multibody.viz").joinpath("static", name).read_text("utf-8")
+
+
+@lru_cache(maxsize=1)
+def _three() -> str:
+    code = _static("three-bundle.min.js")
+    if "</script" in code.lower() or "<!--" in code:
+        raise RuntimeError("three-bundle.min.js cannot be inlined: it contains '</script' "
+                           "or '<!--'")
+    return code
+
+
+def three_version() -> str:
+    """The vendored three.js version, e.g. ``'0.187.0'``."""
+    return _static("THREE_VERSION").split()[0].split("@")[1]
+
+
+def _script_safe(text: str) -> str:
+    # Nothing inside a <script> element may close it.
+    return text.replace("</", "<\\/")
+
+
+def render(data: dict) -> str:
+    """The viewer page for ``data`` (see :meth:`multibody.viz.Scene.page_data`)."""
+    viewer = _static("viewer.js")
+    if "</script" in viewer.lower() or "<!--" in viewer:
+        raise RuntimeError("viewer.js must not contain '</script' or '<!--'")
+    replacements = {
+        "{{TITLE}}": html.escape(str(data.get("title", "multibody"))),
+        "{{CSP}}": _CSP,
+        "{{THREE}}": _three(),
+        "{{DATA}}": _script_safe(json.dumps(data, separators=(",", ":"))),
+        "{{VIEWER}}": viewer,
+        "{{THREE_VERSION}}": three_version(),
+    }
+    # One pass, so that nothing substituted is substituted again.
+    return re.sub(r"\{\{[A-Z_]+\}\}", lambda m: replacements[m.group(0)],
+                  _static("viewer.html"))
+
+
+_UNTRUSTED_NOTE = ("multibody animation: this output is hidden because the notebook is not "
+                   "trusted. Run the cell again, or trust the notebook, to show it.")
+
+
+def iframe(page: str, height: int = 560, title: str = "multibody") -> str:
+    """``page`` inside an ``<iframe srcdoc>`` that may run scripts and nothing else.
+
+    A front end that does not trust the output (JupyterLab and Notebook 7 with
+    a notebook run elsewhere) strips the iframe and the script; the note the
+    script would have removed then says why nothing shows.
+    """
+    # In a <div>: IPython warns about HTML that starts with an <iframe>.
+    return (f'<div class="multibody-viewer"><div class="multibody-untrusted">{_UNTRUSTED_NOTE}'
+            '</div><script>document.currentScript.previousElementSibling.remove();</script>'
+            f'<iframe title="{html.escape(title)}" '
+            f'sandbox="allow-scripts" style="width: 100%; height: {int(height)}px; '
+            f'border: 0; display: block;" srcdoc="{html.escape(page, quote=True)}">'
+            '</iframe></div>')

@@ -1,0 +1,238 @@
+"""The viewer page in a real browser: Debian's Chromium, driven by Playwright."""
+
+from __future__ import annotations
+
+import io
+
+import numpy as np
+import pytest
+
+import chromium
+
+
+def _pixels(png: bytes) -> np.ndarray:
+    from matplotlib.image import imread
+
+    return imread(io.BytesIO(png), format="png")[..., :3]
+
+
+@pytest.fixture(scope="module")
+def viewer(browser, seed_page):
+    watched = chromium.open_page(browser, seed_page.as_uri())
+    yield watched
+    watched.page.close()
+
+
+def test_loads_offline_without_console_errors_or_network(viewer, seed_page):
+    viewer.page.wait_for_timeout(300)
+    assert viewer.console_errors == []
+    assert viewer.failed == []
+    assert [url for url in viewer.requests if not url.startswith(("data:", "blob:"))] \
+        == [seed_page.as_uri()]
+    assert viewer.page.evaluate("document.getElementById('mb-error').style.display") != "block"
+
+
+def test_webgl_canvas_is_not_blank(viewer):
+    viewer.page.evaluate("multibodyViewer.setTime(3.0)")
+    image = _pixels(viewer.page.locator("#mb-canvas").screenshot())
+    background = np.array([0x2b, 0x30, 0x38]) / 255
+    differs = np.abs(image - background).max(axis=2) > 0.05
+    assert differs.mean() > 0.005, "the canvas shows only its background"
+    purple = np.array([0x93, 0x70, 0xdb]) / 255          # mediumpurple plate and bob, lit
+    hue = image / np.maximum(image.max(axis=2, keepdims=True), 1e-6)
+    assert (np.abs(hue - purple / purple.max()).max(axis=2) < 0.12).sum() > 200
+
+
+@pytest.mark.parametrize("t", [0.0, 0.5, 3.3, 7.77, 12.0, 19.9, 20.0])
+def test_matrices_match_python(viewer, seed, t):
+    times = seed.scene.trajectory()[0]
+    i = int(np.searchsorted(times, t, side="right") - 1)   # last output time at or before t
+    matrices = seed.scene.matrices()
+    for name, expected in matrices.items():
+        got = viewer.page.evaluate("([t, name]) => { multibodyViewer.setTime(t); "
+                                   "return multibodyViewer.matrix(name); }", [t, name])
+        np.testing.assert_allclose(got, expected[i].T.ravel(), atol=2e-6,
+                                   err_msg=f"{name} at t = {t}")
+
+
+def test_viewer_api(viewer, seed):
+    api = viewer.page.evaluate("({duration: multibodyViewer.duration, "
+                               "names: multibodyViewer.names, n: multibodyViewer.times.length})")
+    assert api == {"duration": 20.0, "names": ["block", "cpendulum", "spendulum", "bob"],
+                   "n": 500}
+    viewer.page.evaluate("multibodyViewer.setTime(12.5)")
+    assert "t = 12.500 s" in viewer.page.inner_text("#mb-time")
+    # two trails, drawn up to the current time; the second is B's mass centre
+    i = int(np.searchsorted(seed.scene.trajectory()[0], 12.5, side="right") - 1)
+    trails = viewer.page.evaluate("""multibodyViewer.scene.children.filter(c => c.isLine)
+        .map(c => ({count: c.geometry.drawRange.count,
+                    first: Array.from(c.geometry.attributes.position.array.slice(0, 3))}))""")
+    assert [t["count"] for t in trails] == [i + 1, i + 1]
+    expected = seed.scene.point_positions(seed.model.Bo)[0]
+    np.testing.assert_allclose(trails[1]["first"], expected, atol=1e-6)
+    with pytest.raises(Exception, match="no object named nope"):
+        viewer.page.evaluate("multibodyViewer.matrix('nope')")
+
+
+def test_controls(viewer):
+    page = viewer.page
+    api = "multibodyViewer"
+    page.evaluate(f"{api}.pause(); {api}.setTime(1.0)")
+    page.select_option("#mb-speed", "4")
+    page.click("#mb-play")
+    page.wait_for_timeout(400)
+    assert page.evaluate(f"{api}.playing()")
+    page.click("#mb-play")
+    played = page.evaluate(f"{api}.time()")
+    assert not page.evaluate(f"{api}.playing()") and played > 1.5   # at 4x speed
+    assert "Play" in page.inner_text("#mb-play")
+
+    # arrow keys step one output time
+    page.evaluate(f"{api}.setTime(2.0)")
+    index = page.evaluate(f"{api}.index()")
+    page.focus("#mb-canvas")
+    page.keyboard.press("ArrowRight")
+    page.keyboard.press("ArrowRight")
+    page.keyboard.press("ArrowLeft")
+    assert page.evaluate(f"{api}.index()") == index + 1
+
+    # the slider seeks
+    page.eval_on_selector("#mb-slider",
+                          "s => { s.value = 8; s.dispatchEvent(new Event('input')); }")
+    assert page.evaluate(f"{api}.time()") == 8.0
+
+    # the plot seeks too: click at its middle
+    box = page.locator("#mb-plot").bounding_box()
+    page.mouse.click(box["x"] + 46 + (box["width"] - 56) / 2, box["y"] + box["height"] / 2)
+    assert abs(page.evaluate(f"{api}.time()") - 10.0) < 0.2
+
+    # loop: playing past the end wraps around; without loop it stops at the end
+    page.evaluate(f"{api}.setTime(19.9)")
+    page.click("#mb-play")
+    page.wait_for_timeout(300)
+    assert page.evaluate(f"{api}.playing()") and page.evaluate(f"{api}.time()") < 5
+    page.click("#mb-play")
+    page.uncheck("#mb-loop")
+    page.evaluate(f"{api}.setTime(19.9)")
+    page.click("#mb-play")
+    page.wait_for_timeout(300)
+    assert not page.evaluate(f"{api}.playing()") and page.evaluate(f"{api}.time()") == 20.0
+    page.check("#mb-loop")
+    page.select_option("#mb-speed", "1")
+
+    # orbit (drag), zoom (wheel) and reset view
+    camera = f"{api}.camera.position.toArray()"
+    start = page.evaluate(camera)
+    canvas = page.locator("#mb-canvas").bounding_box()
+    cx, cy = canvas["x"] + canvas["width"] / 2, canvas["y"] + canvas["height"] / 2
+    page.mouse.move(cx, cy)
+    page.mouse.down()
+    page.mouse.move(cx + 150, cy + 40, steps=8)
+    page.mouse.up()
+    page.wait_for_timeout(200)
+    orbited = page.evaluate(camera)
+    assert np.linalg.norm(np.subtract(orbited, start)) > 0.5
+    target = np.array(page.evaluate(f"{api}.controls.target.toArray()"))
+    before = np.linalg.norm(np.subtract(page.evaluate(camera), target))
+    page.mouse.wheel(0, -400)
+    page.wait_for_timeout(300)
+    after = np.linalg.norm(np.subtract(page.evaluate(camera), target))
+    assert after < before
+    page.click("#mb-home")
+    np.testing.assert_allclose(page.evaluate(camera), start, atol=1e-6)
+    assert viewer.console_errors == []
+
+
+def test_works_inside_an_iframe_srcdoc(browser, seed, tmp_path):
+    """As in a notebook, under a host policy (srcdoc inherits it) allowing inline scripts only."""
+    path = tmp_path / "notebook-like.html"
+    policy = "default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'"
+    path.write_text("<!DOCTYPE html><html><head><meta charset='utf-8'>"
+                    f'<meta http-equiv="Content-Security-Policy" content="{policy}"></head><body>'
+                    "<h1>cell output</h1>" + seed.scene.to_iframe(axes_arrow_length=1.0)
+                    + "</body></html>")
+    watched = chromium.open_page(browser, path.as_uri(), in_iframe=True)
+    try:
+        frame = watched.frame
+        frame.evaluate("multibodyViewer.pause(); multibodyViewer.setTime(5.0)")
+        i = int(np.searchsorted(seed.scene.trajectory()[0], 5.0, side="right") - 1)
+        got = frame.evaluate("multibodyViewer.matrix('bob')")
+        np.testing.assert_allclose(got, seed.scene.matrices()["bob"][i].T.ravel(), atol=2e-6)
+        image = _pixels(watched.page.locator("iframe").screenshot())
+        assert image.std() > 0.02
+        assert watched.console_errors == []
+        assert [u for u in watched.requests if not u.startswith(("data:", "blob:"))] \
+            == [path.as_uri()]
+    finally:
+        watched.page.close()
+
+
+@pytest.mark.parametrize("width, height", [(1000, 700), (420, 800), (1400, 420)])
+def test_initial_view_shows_the_whole_motion(browser, seed_page, width, height):
+    """Every object's centre, at every output time, is inside the view, whatever the shape."""
+    watched = chromium.open_page(browser, seed_page.as_uri(), width=width, height=height)
+    try:
+        ndc = watched.page.evaluate("""() => {
+            const v = multibodyViewer, out = [];
+            for (const t of v.times.filter((_, i) => i % 5 === 0)) {
+                v.setTime(t);
+                for (const name of v.names) {
+                    const m = v.matrix(name);
+                    const p = new v.THREE.Vector3(m[12], m[13], m[14]).project(v.camera);
+                    out.push([p.x, p.y]);
+                }
+            }
+            return out; }""")
+        ndc = np.abs(np.array(ndc))
+        assert ndc.max() < 1.0, "an object leaves the initial view"
+        assert ndc.max() > 0.45, "the initial view is too far away"
+    finally:
+        watched.page.close()
+
+
+def test_every_shape_is_drawn(browser, tmp_path):
+    """A gallery of all fourteen shapes: each becomes a mesh with triangles, colour and opacity."""
+    import sympy.physics.mechanics as me
+
+    from multibody.viz import Scene
+    from multibody.viz import shapes as s
+    from multibody.viz.visualization_frame import VisualizationFrame
+
+    obj = tmp_path / "tetra.obj"
+    obj.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
+    gallery = [s.Box(0.5, 0.3, 0.2), s.Cube(0.4), s.Cylinder(0.6, 0.1), s.Cone(0.6, 0.2),
+               s.Sphere(0.25), s.Circle(0.25), s.Plane(0.6, 0.3), s.Tetrahedron(0.3),
+               s.Octahedron(0.3), s.Icosahedron(0.3), s.Torus(0.25, 0.06),
+               s.TorusKnot(0.2, 0.05), s.Tube(0.04, [(0, 0, 0), (0.2, 0.3, 0), (0.4, 0, 0.1)]),
+               s.Mesh(obj, scale=0.4)]
+    q = me.dynamicsymbols("q")
+    N = me.ReferenceFrame("N")
+    A = N.orientnew("A", "Axis", (q, N.y))
+    O = me.Point("O")
+    frames = []
+    for i, shape in enumerate(gallery):
+        shape.color = ["tomato", "#4e9af1", "gold", "mediumseagreen"][i % 4]
+        shape.opacity = 0.6 if i % 3 == 0 else 1.0
+        frames.append(VisualizationFrame(type(shape).__name__, A,
+                                         O.locatenew(f"P{i}", (i % 5) * N.x + (i // 5) * N.y),
+                                         shape))
+    times = np.linspace(0, 2, 21)
+    scene = Scene(N, O, *frames, times=times, states_symbols=[q],
+                  states_trajectories=times[:, None])
+    path = scene.save_html(tmp_path / "gallery.html", autoplay=False)
+    watched = chromium.open_page(browser, path.as_uri())
+    try:
+        meshes = watched.page.evaluate("""multibodyViewer.scene.children.filter(c => c.isMesh)
+            .map(m => ({name: m.name, vertices: m.geometry.attributes.position.count,
+                        color: '#' + m.material.color.getHexString(THREE.SRGBColorSpace),
+                        opacity: m.material.opacity}))""".replace(
+            "THREE.", "multibodyViewer.THREE."))
+        assert [m["name"] for m in meshes] == [type(g).__name__ for g in gallery]
+        for mesh, shape in zip(meshes, gallery):
+            assert mesh["vertices"] >= 3 * (4 if isinstance(shape, s.Mesh) else 1), mesh
+            assert mesh["color"] == shape.color and mesh["opacity"] == shape.opacity
+        watched.page.evaluate("multibodyViewer.setTime(1.0)")
+        assert _pixels(watched.page.locator("#mb-canvas").screenshot()).std() > 0.05
+        assert watched.console_errors == []
+    finally:
+        watched.page.close()
