@@ -73,14 +73,27 @@ def test_cli_demo(tmp_path, capsys):
     assert list(frame.columns) == ["time", "q1", "q2", "q3", "u1", "u2", "u3"]
     assert len(frame) == 500
     assert (tmp_path / "states.png").exists() and (tmp_path / "coordinates.png").exists()
+    page = (tmp_path / "animation.html").read_text()
+    assert page.startswith("<!DOCTYPE html>") and "multibodyViewer" in page
 
 
 MODEL = '''
 import numpy as np
-from multibody.models import mass_spring_damper
+from multibody import System
+from multibody.models.mass_spring_damper import derive
+from multibody.viz import Scene
+from multibody.viz.shapes import Cube
+from multibody.viz.visualization_frame import VisualizationFrame
+
+MODEL = derive()
 
 def build_system():
-    return mass_spring_damper(c=0.5)
+    return System(MODEL.kane, constants={MODEL.m: 1.0, MODEL.c: 0.5, MODEL.k: 4.0},
+                  initial_conditions={MODEL.x: 1.0}, times=np.linspace(0.0, 10.0, 201))
+
+def build_scene(system):
+    return Scene(MODEL.N, MODEL.O, VisualizationFrame('mass', MODEL.N, MODEL.P, Cube(0.2)),
+                 system=system)
 
 def not_a_system():
     return 42
@@ -93,6 +106,7 @@ def test_cli_run_model_file(tmp_path, capsys):
     assert main(["run", str(model), "--out", str(tmp_path / "out")]) == 0
     frame = pd.read_csv(tmp_path / "out" / "trajectory.csv")
     np.testing.assert_allclose(frame["x"], mass_spring_damper(c=0.5).integrate()[:, 0])
+    assert "multibodyViewer" in (tmp_path / "out" / "animation.html").read_text()
     with pytest.raises(SystemExit, match="returned int, not a multibody.System"):
         main(["run", str(model), "--function", "not_a_system"])
     with pytest.raises(SystemExit, match="defines no function missing"):

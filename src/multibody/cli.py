@@ -2,7 +2,7 @@
 
 Examples
 --------
-Run the seed system and write its plots and trajectory::
+Run the seed system and write its plots, trajectory and 3D animation::
 
     multibody demo --out multibody-demo
 
@@ -20,8 +20,6 @@ import importlib.util
 import sys as _sys
 import time
 from pathlib import Path
-
-import numpy as np
 
 from .equations import symbol_name
 
@@ -47,7 +45,9 @@ build_system) taking no arguments and returning a configured multibody.System:
                       times=np.linspace(0.0, 10.0, 500))
 
 `multibody run FILE` integrates it and writes states.png, coordinates.png and
-trajectory.csv to --out.
+trajectory.csv to --out. If the file also defines build_scene(system),
+returning a multibody.viz.Scene of that system, animation.html is written too
+(one self-contained page that works offline).
 """
 
 
@@ -60,7 +60,7 @@ def _parser() -> argparse.ArgumentParser:
     demo = commands.add_parser(
         "demo", help="run the seed system (block, compound and simple pendulum)",
         description="Derive the seed system with Kane's method, integrate it over 20 s and "
-                    "write its plots (PNG) and trajectory (CSV).")
+                    "write its plots (PNG), trajectory (CSV) and 3D animation (HTML).")
     demo.add_argument("--out", type=Path, default=Path("multibody-demo"),
                       help="folder for the outputs (default: ./multibody-demo)")
     run = commands.add_parser(
@@ -74,7 +74,8 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _load_system(path: Path, function: str):
+def _load_model(path: Path, function: str):
+    """The configured System of a model file, and its Scene if it defines build_scene."""
     from .system import System
 
     if not path.is_file():
@@ -90,10 +91,11 @@ def _load_system(path: Path, function: str):
     if not isinstance(system, System):
         raise SystemExit(f"multibody: {function}() in {path} returned "
                          f"{type(system).__name__}, not a multibody.System")
-    return system
+    build_scene = getattr(module, "build_scene", None)
+    return system, (build_scene(system) if callable(build_scene) else None)
 
 
-def _simulate(system, out: Path, setup_seconds: float) -> None:
+def _simulate(system, scene, out: Path, setup_seconds: float) -> None:
     from .plot import save_plots
 
     start = time.perf_counter()
@@ -104,6 +106,8 @@ def _simulate(system, out: Path, setup_seconds: float) -> None:
     csv = out / "trajectory.csv"
     system.results.to_csv(csv)
     written.append(csv)
+    if scene is not None:
+        written.append(scene.save_html(out / "animation.html", axes_arrow_length=1.0))
     times = system.times
     print(f"integrated {len(system.states)} states over {times[0]:g}..{times[-1]:g} s "
           f"at {len(times)} times")
@@ -120,13 +124,15 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     start = time.perf_counter()
     if args.command == "demo":
-        from .models import multidof_holonomic
+        from .models.multidof_holonomic import derive, multidof_holonomic
+        from .viz.seed_scene import scene
 
-        system = multidof_holonomic()
+        model = derive()
+        system = multidof_holonomic(model)
+        system_scene = scene(model, system)
     else:
-        system = _load_system(args.model, args.function)
-    np.set_printoptions(precision=6)
-    _simulate(system, args.out, time.perf_counter() - start)
+        system, system_scene = _load_model(args.model, args.function)
+    _simulate(system, system_scene, args.out, time.perf_counter() - start)
     return 0
 
 

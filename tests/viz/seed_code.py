@@ -1,6 +1,7 @@
 """The seed document's code, cell by cell, with ``pydy`` imports renamed to ``multibody``.
 
-The seed (``/work/shared/seed/multidof-holonomic.txt``, or ``$MULTIBODY_SEED``)
+The seed (``tests/data/multidof-holonomic.txt``, a copy of the document the
+project grew from, or ``$MULTIBODY_SEED``)
 is the text of a rendered notebook: prose paragraphs, code cells and image
 placeholders separated by blank lines. A paragraph is code when it parses as
 Python and every name it reads is defined (by an earlier cell, by itself or as
@@ -17,7 +18,8 @@ import os
 import re
 from pathlib import Path
 
-SEED = Path(os.environ.get("MULTIBODY_SEED", "/work/shared/seed/multidof-holonomic.txt"))
+SEED = Path(os.environ.get(
+    "MULTIBODY_SEED", Path(__file__).resolve().parents[1] / "data" / "multidof-holonomic.txt"))
 ANIMATION_HEADING = "Animate with PyDy and pythreejs"
 
 
