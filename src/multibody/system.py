@@ -7,6 +7,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from .codegen import Engine, build_engine
+from .codegen.engine import check_backend
 from .equations import EquationsOfMotion, equations_of_motion, symbol_name
 from .errors import InputError, MissingConstantError, UnknownSymbolError
 from .inputs import InputPlan, resolve_inputs
@@ -35,6 +36,9 @@ class System:
         ``{state: value}``; a state that is not given starts at 0.0.
     times : array_like, optional
         Strictly increasing, finite output times; the first is the start.
+    backend : {'auto', 'c', 'numpy'}, default 'auto'
+        How the equations become numbers: generated C ('c'), NumPy
+        ('numpy'), or C when a compiler works, else NumPy with a warning.
 
     The dictionaries are live: ``sys.initial_conditions[q1] = 5.0`` takes
     effect at the next :meth:`integrate`.
@@ -61,7 +65,9 @@ class System:
 
     def __init__(self, eom_method, constants: Mapping | None = None,
                  specifieds: Mapping | None = None,
-                 initial_conditions: Mapping | None = None, times=None):
+                 initial_conditions: Mapping | None = None, times=None,
+                 backend: str = "auto"):
+        self._backend = check_backend(backend)
         self._eom_method = eom_method
         self._equations = equations_of_motion(eom_method)
         self._engines: dict[frozenset, Engine] = {}
@@ -251,7 +257,8 @@ class System:
     def _engine(self, plan: InputPlan) -> Engine:
         key = frozenset(plan.expressions.items())
         if key not in self._engines:
-            self._engines[key] = build_engine(self._equations, plan.expressions)
+            self._engines[key] = build_engine(self._equations, plan.expressions,
+                                              self._backend)
         return self._engines[key]
 
     @staticmethod

@@ -4,9 +4,12 @@ An :class:`~multibody.codegen.engine.Engine` is the one small interface between
 :class:`multibody.System` and the numbers: it evaluates the right-hand side
 ``dx/dt = f(t, x, p, r)`` and integrates it. :func:`build_engine` picks one;
 :class:`~multibody.codegen.numpy_engine.NumpyEngine` is the portable one, made
-with :func:`sympy.lambdify`.
+with :func:`sympy.lambdify`;
+:class:`~multibody.codegen.c_engine.CEngine` the compiled one (generated C,
+cached on disk, integrators in C).
 """
 
-from .engine import Engine, build_engine
+from .compile import CompilerError
+from .engine import BACKENDS, Engine, build_engine
 
-__all__ = ["Engine", "build_engine"]
+__all__ = ["BACKENDS", "CompilerError", "Engine", "build_engine"]

@@ -11,7 +11,7 @@ from ..equations import EquationsOfMotion
 from ..inputs import InputPlan
 from ..integrators import IntegrationOptions, integrate_scipy
 
-__all__ = ["Engine", "build_engine"]
+__all__ = ["BACKENDS", "Engine", "build_engine", "check_backend"]
 
 
 class Engine(ABC):
@@ -63,8 +63,12 @@ class Engine(ABC):
         return integrate_scipy(rhs, times, x0, options)
 
 
+#: The backends :func:`build_engine` (and ``System(backend=...)``) accepts.
+BACKENDS = ("auto", "c", "numpy")
+
+
 def build_engine(equations: EquationsOfMotion, expressions: dict[int, sm.Expr],
-                 backend: str = "numpy") -> Engine:
+                 backend: str = "auto") -> Engine:
     """Build the engine named ``backend`` for ``equations``.
 
     Parameters
@@ -72,19 +76,51 @@ def build_engine(equations: EquationsOfMotion, expressions: dict[int, sm.Expr],
     equations : EquationsOfMotion
     expressions : dict
         Input expressions to compile in, ``{slot: expr}``.
-    backend : {'numpy'}
-        Which engine.
+    backend : {'auto', 'c', 'numpy'}
+        'c': generated C, compiled and cached
+        (:class:`~multibody.codegen.c_engine.CEngine`); 'numpy': lambdify
+        (:class:`~multibody.codegen.numpy_engine.NumpyEngine`); 'auto': C if
+        a C compiler works, else NumPy with one warning.
+
+    Raises
+    ------
+    ValueError
+        For an unknown ``backend``.
+    CompilerNotFoundError
+        For 'c' without a compiler.
+    CompilerError
+        If the compiler rejects the generated code (never silently ignored).
 
     Examples
     --------
     >>> import sympy as sm, sympy.physics.mechanics as me
     >>> from multibody.models import mass_spring_damper
     >>> sys = mass_spring_damper()
-    >>> engine = build_engine(sys.equations, {})
+    >>> engine = build_engine(sys.equations, {}, backend="numpy")
     >>> type(engine).__name__
     'NumpyEngine'
     """
-    if backend == "numpy":
-        from .numpy_engine import NumpyEngine
-        return NumpyEngine(equations, expressions)
-    raise ValueError(f"backend {backend!r} is not one of: 'numpy'")
+    check_backend(backend)
+    if backend in ("c", "auto"):
+        from .c_engine import CEngine
+        from .compile import find_compiler
+
+        compiler = find_compiler()
+        if compiler is not None or backend == "c":
+            return CEngine(equations, expressions, compiler)
+        import warnings
+
+        warnings.warn(
+            "multibody: no working C compiler (tried $MULTIBODY_CC, $CC, cc; or "
+            "MULTIBODY_DISABLE_C is set), so the slower NumPy engine is used",
+            RuntimeWarning, stacklevel=3)
+    from .numpy_engine import NumpyEngine
+    return NumpyEngine(equations, expressions)
+
+
+def check_backend(backend: str) -> str:
+    """``backend`` if it is one of :data:`BACKENDS`, else a clear ValueError."""
+    if backend not in BACKENDS:
+        raise ValueError(f"backend {backend!r} is not one of: "
+                         + ", ".join(repr(b) for b in BACKENDS))
+    return backend

@@ -1,0 +1,322 @@
+"""The compiled engine: generated C for the equations, integrators in C, via cffi.
+
+:class:`CEngine` generates C for the right-hand side (``c_printer``),
+compiles it together with the static ``solve.c`` (the linear solve) and
+``integrators/dopri.c`` (RK45 and DOP853 loops) into a shared library
+(``compile``), keeps it in the on-disk cache (``cache``) and calls it in ABI
+mode through :func:`cffi.FFI.dlopen`.
+
+The cache key is cheap to compute (a DAG hash of the equations, the input
+expressions, the generator version, the static C sources and the
+compiler), so a warm start never runs CSE or the C printer. The analytic
+Jacobian, needed only by the stiff methods, is a second library generated
+and compiled the first time one of those methods is used.
+
+Examples
+--------
+>>> import numpy as np
+>>> from multibody.models import mass_spring_damper
+>>> sys = mass_spring_damper()
+>>> engine = CEngine(sys.equations, {})            # doctest: +SKIP
+>>> engine.rhs(0.0, np.array([1.0, 0.0]), np.array([0.0, 1.0, 1.0]), np.zeros(1))  # doctest: +SKIP
+array([ 0., -1.])
+"""
+
+from __future__ import annotations
+
+import hashlib
+from functools import lru_cache
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+import sympy as sm
+
+from ..equations import EquationsOfMotion
+from ..errors import IntegrationError, InputError
+from ..inputs import InputPlan
+from ..integrators import IntegrationOptions, integrate_scipy
+from ..integrators.tableaux import dop853_tables
+from . import cache
+from .c_printer import GENERATOR_VERSION, jacobian_source, model_source
+from .compile import Compiler, find_compiler
+from .engine import Engine
+from .fingerprint import expression_digest
+
+__all__ = ["CEngine", "CompilerNotFoundError", "MAX_STEPS"]
+
+#: A run taking more steps than this fails with IntegrationError.
+MAX_STEPS = 50_000_000
+
+_CDEF = """
+void mb_dims(int *dims);
+int mb_rhs(double t, const double *x, const double *p, const double *r, double *xdot);
+int mb_jac(double t, const double *x, const double *p, const double *r, double *jac);
+int mb_integrate(int method, int n_times, const double *times, const double *x0,
+                 const double *p, double *r, int (*inputs)(double, const double *, double *),
+                 double rtol, double atol, double max_step, long max_steps,
+                 double *out, double *t_stop, long *stats);
+"""
+_INPUT_FN = "int(double, const double *, double *)"
+_C_METHODS = {"RK45": 0, "DOP853": 1}
+_STIFF = ("LSODA", "BDF", "Radau")
+_FAILURES = {
+    1: "the step size became too small (step size underflow)",
+    2: f"more than {MAX_STEPS} steps were needed",
+    3: "the state derivative is not finite (or the mass matrix is singular)",
+    5: "out of memory",
+    6: "unknown method",
+}
+
+
+class CompilerNotFoundError(RuntimeError):
+    """There is no working C compiler (or C was disabled with MULTIBODY_DISABLE_C)."""
+
+
+@lru_cache(maxsize=1)
+def _ffi():
+    import cffi
+
+    ffi = cffi.FFI()
+    ffi.cdef(_CDEF)
+    return ffi
+
+
+@lru_cache(maxsize=1)
+def _static_sources() -> tuple[str, str]:
+    package = resources.files("multibody")
+    return ((package / "codegen" / "solve.c").read_text(),
+            (package / "integrators" / "dopri.c").read_text())
+
+
+def _ptr(array: np.ndarray):
+    return _ffi().from_buffer("double[]", array)
+
+
+class CEngine(Engine):
+    """Equations compiled to C, integrated by C loops (RK45, DOP853) or SciPy.
+
+    Parameters
+    ----------
+    equations : EquationsOfMotion
+    expressions : dict
+        ``{slot: sympy.Expr}`` input expressions compiled in.
+    compiler : Compiler, optional
+        Default :func:`~multibody.codegen.compile.find_compiler`.
+
+    Raises
+    ------
+    CompilerNotFoundError
+        If there is no compiler.
+    CompilerError
+        If the compiler rejects the code (its stderr is in the message).
+    """
+
+    def __init__(self, equations: EquationsOfMotion, expressions: dict[int, sm.Expr],
+                 compiler: Compiler | None = None):
+        super().__init__(equations, expressions)
+        compiler = compiler if compiler is not None else find_compiler()
+        if compiler is None:
+            raise CompilerNotFoundError(
+                "no working C compiler (tried $MULTIBODY_CC, $CC, cc), or "
+                "MULTIBODY_DISABLE_C is set")
+        self.compiler = compiler
+        self._n_q = len(equations.coordinates)
+        self._n_x = len(equations.states)
+        self._flat: list | None = None
+        self._key = self._fingerprint()
+        self.library_path: Path = cache.load_or_build(self._key, self._build_rhs)
+        self._lib = _ffi().dlopen(str(self.library_path))
+        self._check_dims(self._lib)
+        self._jac_lib = None
+
+    # -- building -------------------------------------------------------------------
+
+    def _fingerprint(self) -> str:
+        """Cache key from things cheap to compute: no CSE, no printing."""
+        eom = self.equations
+        h = hashlib.blake2b(digest_size=32)
+        for part in (GENERATOR_VERSION, self.compiler.identity(), *_static_sources(),
+                     dop853_tables(), expression_digest(eom.expressions()),
+                     # the order of states, constants and inputs fixes x, p and r
+                     "|".join(sm.srepr(s) for s in eom.states),
+                     "|".join(sm.srepr(s) for s in eom.constants),
+                     "|".join(sm.srepr(s) for s in eom.specifieds),
+                     sm.srepr(eom.time), repr(eom.mass_matrix.shape)):
+            h.update(part.encode())
+            h.update(b"\0")
+        for slot in sorted(self.expressions):
+            h.update(f"{slot}:".encode() + expression_digest([self.expressions[slot]]).encode())
+        return h.hexdigest()
+
+    def _plain(self) -> list:
+        if self._flat is None:
+            self._flat = self.plain_expressions()
+        return self._flat
+
+    def _write_and_build(self, folder: Path, parts: list[str]) -> None:
+        source = folder / "model.c"
+        source.write_text("\n".join(parts))
+        self.compiler.build(source, folder / cache.LIBRARY)
+
+    def _build_rhs(self, folder: Path) -> None:
+        solve, dopri = _static_sources()
+        self._write_and_build(folder, [model_source(self.equations, self._plain()), solve,
+                                       dop853_tables(), dopri])
+
+    def _build_jac(self, folder: Path) -> None:
+        solve, _ = _static_sources()
+        flat = self._plain()
+        self._write_and_build(folder, [model_source(self.equations, flat),
+                                       jacobian_source(self.equations, flat),
+                                       "#define MB_WITH_JACOBIAN 1", solve])
+
+    def _check_dims(self, lib) -> None:
+        dims = _ffi().new("int[6]")
+        lib.mb_dims(dims)
+        eom = self.equations
+        want = [self._n_x, self._n_q, len(eom.speeds), eom.mass_matrix.shape[0],
+                len(eom.constants), len(eom.specifieds)]
+        if list(dims) != want:
+            raise RuntimeError(f"{self.library_path} has sizes {list(dims)}, expected {want}")
+
+    def _jacobian_library(self):
+        if self._jac_lib is None:
+            key = hashlib.blake2b((self._key + ":jacobian").encode(), digest_size=32).hexdigest()
+            path = cache.load_or_build(key, self._build_jac)
+            self._jac_lib = _ffi().dlopen(str(path))
+        return self._jac_lib
+
+    # -- evaluating -----------------------------------------------------------------
+
+    def rhs(self, t, x, p, r):
+        x = np.ascontiguousarray(x, dtype=float)
+        p = np.ascontiguousarray(p, dtype=float)
+        r = np.ascontiguousarray(r, dtype=float)
+        out = np.empty(self._n_x)
+        if self._lib.mb_rhs(float(t), _ptr(x), _ptr(p), _ptr(r), _ptr(out)) != 0:
+            out[self._n_q:] = np.nan  # singular M: reported as a non-finite derivative
+        return out
+
+    def jacobian(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray) -> np.ndarray:
+        """``d(dx/dt)/dx`` at ``(t, x)``, shape ``(n_x, n_x)``; compiled on first use.
+
+        Examples
+        --------
+        >>> engine.jacobian(0.0, x, p, r).shape     # doctest: +SKIP
+        (6, 6)
+        """
+        lib = self._jacobian_library()
+        x = np.ascontiguousarray(x, dtype=float)
+        p = np.ascontiguousarray(p, dtype=float)
+        r = np.ascontiguousarray(r, dtype=float)
+        out = np.empty((self._n_x, self._n_x))
+        if lib.mb_jac(float(t), _ptr(x), _ptr(p), _ptr(r), _ptr(out)) != 0:
+            out[:] = np.nan
+        return out
+
+    # -- integrating ----------------------------------------------------------------
+
+    def _input_filler(self, inputs: InputPlan, r: np.ndarray, failures: list):
+        """Python function ``fill(t, x)`` that writes the callbacks' values into ``r``.
+
+        A non-finite value is written as it is (the integrator then sees a
+        non-finite derivative and reports an IntegrationError at that time);
+        it is noted in ``failures`` for the message.
+        """
+        callbacks = inputs.callbacks
+
+        def fill(t: float, x: np.ndarray) -> None:
+            for callback in callbacks:
+                value = np.asarray(callback.function(x, t), dtype=float)
+                if value.size != len(callback.slots) or value.ndim > 1:
+                    expected = ("a scalar" if len(callback.slots) == 1
+                                else f"{len(callback.slots)} values")
+                    raise InputError(
+                        f"the specified input function for {', '.join(callback.names)} "
+                        f"returned shape {value.shape} at t = {t:.9g}; expected {expected}")
+                value = value.reshape(-1)
+                if not failures and not np.all(np.isfinite(value)):
+                    failures.append(
+                        f"the specified input function for {', '.join(callback.names)} "
+                        f"returned {value.tolist()} at t = {t:.9g}")
+                r[list(callback.slots)] = value
+        return fill
+
+    def integrate(self, times, x0, p, inputs, options):
+        times = np.ascontiguousarray(times, dtype=float)
+        x0 = np.ascontiguousarray(x0, dtype=float)
+        p = np.ascontiguousarray(p, dtype=float)
+        r = np.array(inputs.constant, dtype=float)  # our copy: callbacks write into it
+        failures: list[str] = []
+        fill = self._input_filler(inputs, r, failures) if inputs.callbacks else None
+        if options.method in _C_METHODS:
+            return self._integrate_c(times, x0, p, r, fill, failures, options)
+        return self._integrate_scipy(times, x0, p, r, fill, failures, options)
+
+    def _integrate_c(self, times, x0, p, r, fill, failures, options):
+        ffi = _ffi()
+        n_x = self._n_x
+        out = np.empty((len(times), n_x))
+        t_stop = ffi.new("double *")
+        stats = ffi.new("long[3]")
+        raised: list[BaseException] = []
+        callback = ffi.NULL
+        if fill is not None:
+            def c_inputs(t, x_pointer, _r_pointer):
+                # r is the array handed to C, so writing it is enough.
+                try:
+                    fill(t, np.frombuffer(ffi.buffer(x_pointer, 8 * n_x), dtype=float).copy())
+                    return 0
+                except BaseException as error:  # noqa: BLE001 - re-raised below
+                    raised.append(error)
+                    return 1
+            callback = ffi.callback(_INPUT_FN, c_inputs)
+        max_step = options.max_step if np.isfinite(options.max_step) else 1e300
+        status = self._lib.mb_integrate(
+            _C_METHODS[options.method], len(times), _ptr(times), _ptr(x0), _ptr(p), _ptr(r),
+            callback, float(options.rtol), float(options.atol), float(max_step), MAX_STEPS,
+            _ptr(out), t_stop, stats)
+        self.last_stats = {"steps": stats[0], "rejected": stats[1], "evaluations": stats[2]}
+        if status == 0:
+            return out
+        if status == 4 and raised:
+            raise raised[0]
+        message = _FAILURES.get(status, f"error code {status}")
+        if failures:
+            message += "; " + failures[0]
+        raise IntegrationError(message, float(t_stop[0]))
+
+    def _integrate_scipy(self, times, x0, p, r, fill, failures, options):
+        lib = self._lib
+        n_x, n_q = self._n_x, self._n_q
+        p_ptr, r_ptr = _ptr(p), _ptr(r)
+
+        def rhs(t, x):
+            x = np.ascontiguousarray(x, dtype=float)
+            if fill is not None:
+                fill(t, x)
+            out = np.empty(n_x)
+            if lib.mb_rhs(t, _ptr(x), p_ptr, r_ptr, _ptr(out)) != 0:
+                out[n_q:] = np.nan
+            return out
+
+        jacobian = None
+        if options.method in _STIFF:
+            jac_lib = self._jacobian_library()
+
+            def jacobian(t, x):
+                x = np.ascontiguousarray(x, dtype=float)
+                if fill is not None:
+                    fill(t, x)
+                out = np.empty((n_x, n_x))
+                if jac_lib.mb_jac(t, _ptr(x), p_ptr, r_ptr, _ptr(out)) != 0:
+                    out[:] = np.nan
+                return out
+        try:
+            return integrate_scipy(rhs, times, x0, options, jacobian=jacobian)
+        except IntegrationError as error:
+            if failures:
+                raise IntegrationError(str(error).split(": ", 1)[-1] + "; " + failures[0],
+                                       error.time) from None
+            raise

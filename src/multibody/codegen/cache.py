@@ -1,0 +1,145 @@
+"""A content-addressed on-disk cache of compiled libraries, safe under concurrency.
+
+Layout: ``<root>/<key[:2]>/<key>/`` holds ``model.so``, the source it was
+built from and ``manifest.json`` (the key and the library's SHA-256 and
+size). The root is ``$MULTIBODY_CACHE_DIR``, else
+``$XDG_CACHE_HOME/multibody``, else ``~/.cache/multibody``, created mode 0700.
+
+An entry is built in a fresh temporary directory inside the root and then
+renamed into place in one ``os.replace``-style rename, which is atomic: a
+reader sees a complete entry or none. Two processes building the same key
+both succeed; the second finds the first's entry already there, checks it
+and throws its own away. A build killed half way leaves only a temporary
+directory (swept later). An entry whose library does not match its manifest
+(truncated, edited) is moved aside and rebuilt.
+
+Examples
+--------
+>>> import tempfile, pathlib
+>>> root = pathlib.Path(tempfile.mkdtemp())
+>>> def build(folder):
+...     (folder / 'model.so').write_bytes(b'not really a library')
+>>> path = load_or_build('ab' * 16, build, root=root)
+>>> path.name, path.read_bytes()
+('model.so', b'not really a library')
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import shutil
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+__all__ = ["cache_root", "entry_dir", "load_or_build", "LIBRARY"]
+
+LIBRARY = "model.so"
+_MANIFEST = "manifest.json"
+_STALE_SECONDS = 24 * 3600
+
+
+def cache_root() -> Path:
+    """The cache folder, created (mode 0700) if missing."""
+    explicit = os.environ.get("MULTIBODY_CACHE_DIR")
+    if explicit:
+        root = Path(explicit).expanduser()
+    else:
+        base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"),
+                                                                ".cache")
+        root = Path(base) / "multibody"
+    if not root.is_dir():
+        os.makedirs(root, mode=0o700, exist_ok=True)
+    return root
+
+
+def entry_dir(key: str, root: Path | None = None) -> Path:
+    """Where the entry of ``key`` lives (whether or not it exists)."""
+    root = cache_root() if root is None else root
+    return root / key[:2] / key
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _valid(entry: Path, key: str) -> bool:
+    try:
+        manifest = json.loads((entry / _MANIFEST).read_text())
+        library = entry / LIBRARY
+        return (manifest.get("key") == key
+                and library.stat().st_size == manifest.get("size")
+                and _sha256(library) == manifest.get("sha256"))
+    except (OSError, ValueError, AttributeError):
+        return False
+
+
+def _sweep(root: Path) -> None:
+    """Remove temporary and discarded directories left by killed builds."""
+    now = time.time()
+    for stale in root.glob(".tmp-*"):
+        try:
+            if now - stale.stat().st_mtime > _STALE_SECONDS:
+                shutil.rmtree(stale, ignore_errors=True)
+        except OSError:
+            pass
+    for trash in root.glob(".trash-*"):
+        shutil.rmtree(trash, ignore_errors=True)
+
+
+def load_or_build(key: str, build: Callable[[Path], None], root: Path | None = None) -> Path:
+    """The path of the library for ``key``, building it with ``build`` if needed.
+
+    Parameters
+    ----------
+    key : str
+        Hex digest of everything the library depends on.
+    build : callable
+        ``build(folder)`` writes ``folder / 'model.so'`` (and whatever else it
+        likes); it may raise, and then nothing is cached.
+    root : pathlib.Path, optional
+        Cache folder; default :func:`cache_root`.
+
+    Returns
+    -------
+    pathlib.Path
+        ``<entry>/model.so``, checked against its manifest.
+    """
+    root = cache_root() if root is None else root
+    entry = entry_dir(key, root)
+    if _valid(entry, key):
+        return entry / LIBRARY
+    _sweep(root)
+    temporary = Path(tempfile.mkdtemp(prefix=".tmp-", dir=root))
+    try:
+        build(temporary)
+        library = temporary / LIBRARY
+        manifest = {"key": key, "size": library.stat().st_size, "sha256": _sha256(library),
+                    "created": time.time()}
+        (temporary / _MANIFEST).write_text(json.dumps(manifest, indent=1))
+        os.makedirs(entry.parent, mode=0o700, exist_ok=True)
+        for _ in range(10):
+            try:
+                os.replace(temporary, entry)  # atomic; fails if entry exists (non-empty)
+                return entry / LIBRARY
+            except OSError:
+                if _valid(entry, key):
+                    return entry / LIBRARY  # another process won the race
+                # Corrupt (or half-removed) entry: move it aside atomically, retry.
+                trash = root / f".trash-{os.getpid()}-{time.monotonic_ns()}"
+                try:
+                    os.replace(entry, trash)
+                except OSError:
+                    pass
+                shutil.rmtree(trash, ignore_errors=True)
+        raise OSError(f"could not publish the cache entry {entry}")
+    finally:
+        if temporary.exists():
+            shutil.rmtree(temporary, ignore_errors=True)

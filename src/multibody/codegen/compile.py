@@ -1,0 +1,97 @@
+"""Finding the machine's C compiler and building a shared library with it.
+
+The compiler is ``$MULTIBODY_CC`` if set, else ``$CC``, else ``cc``.
+``MULTIBODY_DISABLE_C=1`` pretends there is none (the engines then fall back
+to NumPy). ``MULTIBODY_CFLAGS`` replaces the default optimization flags.
+The compiler's resolved path, its ``--version`` text and the flags are all
+part of the cache key (:meth:`Compiler.identity`).
+
+Examples
+--------
+>>> compiler = find_compiler()
+>>> compiler is None or compiler.path.startswith('/')
+True
+"""
+
+from __future__ import annotations
+
+import os
+import shlex
+import shutil
+import subprocess
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+__all__ = ["Compiler", "CompilerError", "find_compiler", "DEFAULT_CFLAGS"]
+
+#: No -march=native: the cache may be shared by machines of different CPUs,
+#: and on these straight-line functions it gains little.
+DEFAULT_CFLAGS = ("-O2", "-fno-math-errno")
+#: Always there: position-independent shared library, linked with libm.
+_REQUIRED = ("-fPIC", "-shared")
+
+
+class CompilerError(RuntimeError):
+    """The C compiler rejected the generated code; the message has its stderr."""
+
+
+@dataclass(frozen=True)
+class Compiler:
+    """A working C compiler: where it is, what it says it is, and our flags."""
+
+    path: str
+    version: str
+    flags: tuple[str, ...]
+
+    def identity(self) -> str:
+        """Everything about the compiler that can change the library it builds."""
+        return "\n".join([self.path, self.version, " ".join(self.flags)])
+
+    def build(self, source: Path, output: Path) -> None:
+        """Compile ``source`` into the shared library ``output``.
+
+        Raises
+        ------
+        CompilerError
+            With the command and the compiler's stderr if it fails.
+        """
+        command = [self.path, *self.flags, *_REQUIRED, "-o", str(output), str(source), "-lm"]
+        done = subprocess.run(command, capture_output=True, text=True)
+        if done.returncode != 0:
+            raise CompilerError(
+                f"the C compiler failed (exit {done.returncode}) on {source}:\n"
+                f"$ {shlex.join(command)}\n{done.stderr.strip()}")
+
+
+@lru_cache(maxsize=8)
+def _probe(path: str, mtime_ns: int) -> str | None:
+    # mtime in the cache key of this lru_cache: an upgraded compiler is re-probed.
+    try:
+        done = subprocess.run([path, "--version"], capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    if done.returncode != 0:
+        return None
+    return done.stdout.strip()
+
+
+def find_compiler() -> Compiler | None:
+    """The compiler to use, or None if there is none (or C is disabled)."""
+    if os.environ.get("MULTIBODY_DISABLE_C", "").strip() not in ("", "0"):
+        return None
+    name = os.environ.get("MULTIBODY_CC") or os.environ.get("CC") or "cc"
+    path = shutil.which(name)
+    if path is None:
+        return None
+    path = os.path.realpath(path)
+    try:
+        mtime = os.stat(path).st_mtime_ns
+    except OSError:
+        return None
+    version = _probe(path, mtime)
+    if version is None:
+        return None
+    flags = os.environ.get("MULTIBODY_CFLAGS")
+    return Compiler(path, version,
+                    tuple(shlex.split(flags)) if flags is not None else DEFAULT_CFLAGS)

@@ -1,0 +1,186 @@
+/* multibody: the dense linear solve M w = f and the right-hand side around it.
+ *
+ * Compiled in one translation unit after the generated model code, which
+ * defines MB_NX, MB_NQ, MB_NU, MB_NM, MB_NP, MB_NR, MB_SYMMETRIC and
+ *
+ *   static void mb_eval(double t, const double *x, const double *p,
+ *                       const double *r, double *kin, double *M, double *f);
+ *
+ * filling q' (kin), the mass matrix M (row-major; only the lower triangle
+ * when MB_SYMMETRIC) and the forcing f.  Kane's mass matrix of a holonomic
+ * system is symmetric positive definite, so Cholesky (n^3/6 multiply-adds,
+ * no pivot search) is tried first; if a pivot is not positive (indefinite
+ * matrices, e.g. Lagrange multipliers) we fall back to LU with partial
+ * pivoting, which also handles non-symmetric M.
+ */
+#include <math.h>
+#include <string.h>
+
+#define MB_NMA (MB_NM > 0 ? MB_NM : 1)
+#define MB_NXA (MB_NX > 0 ? MB_NX : 1)
+
+/* A factorization of M: Cholesky L (lower, row-major) or LU with pivots. */
+typedef struct {
+    double a[MB_NMA * MB_NMA];
+    int piv[MB_NMA];
+    int cholesky;
+} mb_factor;
+
+/* 0 on success, -1 if M is not (numerically) positive definite. */
+static int mb_cholesky(const double *m, double *l)
+{
+    const int n = MB_NM;
+    for (int j = 0; j < n; ++j) {
+        double d = m[j * n + j];
+        const double *lj = l + j * n;
+        for (int k = 0; k < j; ++k) d -= lj[k] * lj[k];
+        if (!(d > 0.0) || !isfinite(d)) return -1;
+        d = sqrt(d);
+        l[j * n + j] = d;
+        const double inv = 1.0 / d;
+        for (int i = j + 1; i < n; ++i) {
+            const double *li = l + i * n;
+            double s = m[i * n + j];
+            for (int k = 0; k < j; ++k) s -= li[k] * lj[k];
+            l[i * n + j] = s * inv;
+        }
+    }
+    return 0;
+}
+
+/* LU with partial pivoting in place; 0 on success, -1 if singular. */
+static int mb_lu(double *a, int *piv)
+{
+    const int n = MB_NM;
+    for (int k = 0; k < n; ++k) {
+        int p = k;
+        double big = fabs(a[k * n + k]);
+        for (int i = k + 1; i < n; ++i) {
+            const double v = fabs(a[i * n + k]);
+            if (v > big) { big = v; p = i; }
+        }
+        if (!(big > 0.0) || !isfinite(big)) return -1;
+        piv[k] = p;
+        if (p != k)
+            for (int j = 0; j < n; ++j) {
+                const double tmp = a[k * n + j]; a[k * n + j] = a[p * n + j]; a[p * n + j] = tmp;
+            }
+        const double inv = 1.0 / a[k * n + k];
+        for (int i = k + 1; i < n; ++i) {
+            const double lik = a[i * n + k] * inv;
+            a[i * n + k] = lik;
+            if (lik != 0.0)
+                for (int j = k + 1; j < n; ++j) a[i * n + j] -= lik * a[k * n + j];
+        }
+    }
+    return 0;
+}
+
+/* Factor M (which mb_eval filled; only its lower triangle if symmetric). */
+static int mb_factorize(double *m, mb_factor *fac)
+{
+#if MB_SYMMETRIC
+    if (mb_cholesky(m, fac->a) == 0) { fac->cholesky = 1; return 0; }
+    /* Not positive definite: mirror the lower triangle for LU. */
+    for (int i = 0; i < MB_NM; ++i)
+        for (int j = i + 1; j < MB_NM; ++j) m[i * MB_NM + j] = m[j * MB_NM + i];
+#endif
+    fac->cholesky = 0;
+    memcpy(fac->a, m, sizeof(double) * MB_NM * MB_NM);
+    return mb_lu(fac->a, fac->piv);
+}
+
+/* Solve with a factor: b is overwritten with the solution. */
+static void mb_solve(const mb_factor *fac, double *b)
+{
+    const int n = MB_NM;
+    const double *a = fac->a;
+    if (fac->cholesky) {
+        for (int i = 0; i < n; ++i) {            /* L y = b */
+            double s = b[i];
+            for (int k = 0; k < i; ++k) s -= a[i * n + k] * b[k];
+            b[i] = s / a[i * n + i];
+        }
+        for (int i = n - 1; i >= 0; --i) {       /* L^T w = y */
+            double s = b[i];
+            for (int k = i + 1; k < n; ++k) s -= a[k * n + i] * b[k];
+            b[i] = s / a[i * n + i];
+        }
+        return;
+    }
+    for (int k = 0; k < n; ++k) {
+        const int p = fac->piv[k];
+        if (p != k) { const double tmp = b[k]; b[k] = b[p]; b[p] = tmp; }
+    }
+    for (int i = 0; i < n; ++i) {
+        double s = b[i];
+        for (int k = 0; k < i; ++k) s -= a[i * n + k] * b[k];
+        b[i] = s;
+    }
+    for (int i = n - 1; i >= 0; --i) {
+        double s = b[i];
+        for (int k = i + 1; k < n; ++k) s -= a[i * n + k] * b[k];
+        b[i] = s / a[i * n + i];
+    }
+}
+
+/* dx/dt; w (length MB_NM) receives [u', lambda].  0, or -1 if M is singular. */
+static int mb_rhs_w(double t, const double *x, const double *p, const double *r,
+                    double *xdot, double *w, mb_factor *fac)
+{
+    double m[MB_NMA * MB_NMA];
+    mb_eval(t, x, p, r, xdot, m, w);
+    if (MB_NM > 0) {
+        if (mb_factorize(m, fac) != 0) return -1;
+        mb_solve(fac, w);
+    }
+    for (int i = 0; i < MB_NU; ++i) xdot[MB_NQ + i] = w[i];
+    return 0;
+}
+
+static int mb_rhs_impl(double t, const double *x, const double *p, const double *r,
+                       double *xdot)
+{
+    double w[MB_NMA];
+    mb_factor fac;
+    return mb_rhs_w(t, x, p, r, xdot, w, &fac);
+}
+
+/* Sizes, so the loader can check the library matches the model. */
+void mb_dims(int *dims)
+{
+    dims[0] = MB_NX; dims[1] = MB_NQ; dims[2] = MB_NU;
+    dims[3] = MB_NM; dims[4] = MB_NP; dims[5] = MB_NR;
+}
+
+int mb_rhs(double t, const double *x, const double *p, const double *r, double *xdot)
+{
+    return mb_rhs_impl(t, x, p, r, xdot);
+}
+
+#ifdef MB_WITH_JACOBIAN
+/* d(dx/dt)/dx, row-major MB_NX x MB_NX.
+ *
+ * With w = [u', lambda] solving M(x) w = f(x), differentiating gives
+ * M dw/dx = d(f - M w)/dx |_(w fixed), so the generated mb_eval_jac only
+ * differentiates g(x, w) = f(x) - M(x) w with w as constants (no symbolic
+ * inverse) and the n_x right-hand sides reuse the factor of M.
+ */
+int mb_jac(double t, const double *x, const double *p, const double *r, double *jac)
+{
+    double xdot[MB_NXA], w[MB_NMA];
+    double dk[(MB_NQ > 0 ? MB_NQ : 1) * MB_NXA];
+    double dg[MB_NMA * MB_NXA];
+    double col[MB_NMA];
+    mb_factor fac;
+    if (mb_rhs_w(t, x, p, r, xdot, w, &fac) != 0) return -1;
+    mb_eval_jac(t, x, p, r, w, dk, dg);
+    memcpy(jac, dk, sizeof(double) * MB_NQ * MB_NX);
+    for (int j = 0; j < MB_NX; ++j) {
+        for (int i = 0; i < MB_NM; ++i) col[i] = dg[i * MB_NX + j];
+        mb_solve(&fac, col);
+        for (int i = 0; i < MB_NU; ++i) jac[(MB_NQ + i) * MB_NX + j] = col[i];
+    }
+    return 0;
+}
+#endif
