@@ -1,0 +1,63 @@
+"""The generated C agrees with the NumPy engine's right-hand side."""
+
+import numpy as np
+import pytest
+
+from multibody.codegen.c_engine import CEngine
+from multibody.codegen.numpy_engine import NumpyEngine
+from multibody.models import multidof_holonomic, n_link_pendulum_on_cart
+
+
+def _compare(system, expressions, rng, n_points=20):
+    eom = system.equations
+    c, numpy = CEngine(eom, expressions), NumpyEngine(eom, expressions)
+    for _ in range(n_points):
+        x = rng.normal(size=len(eom.states))
+        p = rng.uniform(0.5, 2.0, size=len(eom.constants))
+        r = rng.normal(size=len(eom.specifieds))
+        t = rng.uniform(0, 10)
+        expected = numpy.rhs(t, x, p, r)
+        np.testing.assert_allclose(c.rhs(t, x, p, r), expected, rtol=1e-12,
+                                   atol=1e-12 * max(1.0, np.abs(expected).max()))
+
+
+def test_seed_rhs(seed_model):
+    _compare(multidof_holonomic(seed_model), {}, np.random.default_rng(0))
+
+
+def test_seed_rhs_with_input_expressions(seed_model, seed_expressions):
+    system = multidof_holonomic(seed_model)
+    index = {s: i for i, s in enumerate(system.specifieds_symbols)}
+    expressions = {index[s]: e for s, e in seed_expressions.items()}
+    _compare(system, expressions, np.random.default_rng(1))
+
+
+def test_n_link_rhs_with_joint_torques():
+    _compare(n_link_pendulum_on_cart(3, joint_torques=True), {}, np.random.default_rng(2))
+
+
+def test_system_rhs_uses_c(seed_model):
+    system = multidof_holonomic(seed_model)
+    x = np.linspace(0.1, 0.6, 6)
+    assert np.allclose(system.rhs(x, 0.3),
+                       multidof_holonomic(seed_model).rhs(x, 0.3), rtol=1e-12)
+    assert type(system._engine(system._prepare()[3])).__name__ == "CEngine"
+
+
+def test_indefinite_mass_matrix_falls_back_to_lu():
+    # A symmetric M that is not positive definite: Cholesky fails, LU solves.
+    import sympy as sm
+    import sympy.physics.mechanics as me
+
+    from multibody.equations import EquationsOfMotion
+
+    q1, q2, u1, u2 = me.dynamicsymbols("q1 q2 u1 u2")
+    a = sm.symbols("a")
+    eom = EquationsOfMotion((q1, q2), (u1, u2), sm.Matrix([u1, u2]),
+                            sm.Matrix([[a, 1], [1, -1]]), sm.Matrix([q1, q2]))
+    c, numpy = CEngine(eom, {}), NumpyEngine(eom, {})
+    x = np.array([1.0, 2.0, 0.0, 0.0])
+    np.testing.assert_allclose(c.rhs(0, x, np.array([0.5]), np.zeros(0)),
+                               numpy.rhs(0, x, np.array([0.5]), np.zeros(0)), rtol=1e-13)
+    singular = c.rhs(0, x, np.array([-1.0]), np.zeros(0))  # det M = 0
+    assert np.all(np.isnan(singular[2:])) and np.all(singular[:2] == 0.0)
