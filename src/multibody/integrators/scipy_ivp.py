@@ -53,7 +53,12 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     if len(times) == 1:
         return np.array(x0, dtype=float)[None, :]
 
+    # With t_eval, solution.t ends at the last *output* time; the solver may
+    # have got much further before failing, so remember how far it went.
+    reached = [float(times[0])]
+
     def checked(t, x):
+        reached[0] = max(reached[0], float(t))
         xdot = rhs(t, x)
         if not np.all(np.isfinite(xdot)):
             bad = np.flatnonzero(~np.isfinite(xdot)).tolist()
@@ -69,5 +74,5 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
                          max_step=options.max_step, **extra)
     if solution.status != 0:
         stopped = float(solution.t[-1]) if solution.t.size else float(times[0])
-        raise IntegrationError(solution.message, stopped)
+        raise IntegrationError(solution.message, max(stopped, reached[0]))
     return solution.y.T.copy()

@@ -1,0 +1,152 @@
+"""The on-disk cache: concurrent builds, corrupt entries, killed builds, warm starts."""
+
+import json
+import os
+import stat
+import subprocess
+import sys
+import textwrap
+import time
+
+import numpy as np
+import pytest
+
+from multibody.codegen import c_engine, cache
+from multibody.codegen.c_engine import CEngine
+from multibody.models import mass_spring_damper
+
+# Builds a model in a fresh process and prints its library's path.
+BUILD = textwrap.dedent("""
+    import numpy as np
+    from multibody.codegen.c_engine import CEngine
+    from multibody.models import mass_spring_damper
+    engine = CEngine(mass_spring_damper().equations, {})
+    x = engine.rhs(0.0, np.array([1.0, 0.0]), np.array([0.0, 4.0, 1.0]), np.zeros(1))
+    assert np.allclose(x, [0.0, -4.0]), x
+    print(engine.library_path)
+""")
+
+
+def _run(env_cache, *, wait=True):
+    env = dict(os.environ, MULTIBODY_CACHE_DIR=str(env_cache))
+    process = subprocess.Popen([sys.executable, "-c", BUILD], env=env, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True)
+    return process.communicate() + (process.returncode,) if wait else process
+
+
+def _entries(root):
+    return [p for p in root.glob("*/*") if p.is_dir() and not p.parent.name.startswith(".")]
+
+
+def test_two_processes_build_the_same_model(tmp_path):
+    processes = [_run(tmp_path, wait=False) for _ in range(2)]
+    outputs = [p.communicate() + (p.returncode,) for p in processes]
+    for out, err, code in outputs:
+        assert code == 0, err
+    assert outputs[0][0] == outputs[1][0]
+    entries = _entries(tmp_path)
+    assert len(entries) == 1
+    assert cache._valid(entries[0], entries[0].name)
+    assert not list(tmp_path.glob(".tmp-*"))
+
+
+def test_truncated_library_is_rebuilt(tmp_path):
+    out, err, code = _run(tmp_path)
+    assert code == 0, err
+    library = tmp_path / out.strip().split(str(tmp_path) + "/", 1)[1]
+    size = library.stat().st_size
+    with open(library, "r+b") as stream:
+        stream.truncate(size // 3)
+    out2, err2, code2 = _run(tmp_path)
+    assert code2 == 0, err2
+    assert out2 == out
+    assert library.stat().st_size == size
+    assert cache._valid(library.parent, library.parent.name)
+
+
+def test_cache_folder_is_private(tmp_path, monkeypatch):
+    root = tmp_path / "new" / "cache"
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(root))
+    assert cache.cache_root() == root
+    assert stat.S_IMODE(root.stat().st_mode) == 0o700
+
+
+def test_default_location_follows_xdg(tmp_path, monkeypatch):
+    monkeypatch.delenv("MULTIBODY_CACHE_DIR")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    assert cache.cache_root() == tmp_path / "multibody"
+
+
+def _writer(content):
+    def build(folder):
+        (folder / cache.LIBRARY).write_bytes(content)
+    return build
+
+
+def test_bad_manifest_is_rebuilt_and_failed_build_leaves_nothing(tmp_path):
+    key = "cd" * 32
+    path = cache.load_or_build(key, _writer(b"one"), root=tmp_path)
+    (path.parent / "manifest.json").write_text("{not json")
+    path = cache.load_or_build(key, _writer(b"two"), root=tmp_path)
+    assert path.read_bytes() == b"two"
+    manifest = json.loads((path.parent / "manifest.json").read_text())
+    assert manifest["size"] == 3 and manifest["key"] == key
+
+    def failing(folder):
+        (folder / cache.LIBRARY).write_bytes(b"half")
+        raise RuntimeError("killed")
+
+    with pytest.raises(RuntimeError):
+        cache.load_or_build("ef" * 32, failing, root=tmp_path)
+    assert not (tmp_path / "ef" / ("ef" * 32)).exists()
+    assert not list(tmp_path.glob(".tmp-*"))
+
+
+def test_stale_temporary_folders_are_swept(tmp_path):
+    stale = tmp_path / ".tmp-killed"
+    stale.mkdir()
+    (stale / cache.LIBRARY).write_bytes(b"half")
+    old = time.time() - 3 * 24 * 3600
+    os.utime(stale, (old, old))
+    cache.load_or_build("12" * 32, _writer(b"x"), root=tmp_path)
+    assert not stale.exists()
+
+
+def test_warm_cache_does_not_generate_code(monkeypatch):
+    eom = mass_spring_damper().equations
+    CEngine(eom, {})  # warm the session cache
+
+    def forbidden(*args, **kwargs):
+        raise AssertionError("code generation on a warm cache")
+
+    monkeypatch.setattr(c_engine, "model_source", forbidden)
+    engine = CEngine(eom, {})
+    np.testing.assert_allclose(
+        engine.rhs(0.0, np.array([1.0, 0.0]), np.array([0.0, 4.0, 1.0]), np.zeros(1)),
+        [0.0, -4.0])
+
+
+def test_simultaneous_builds_both_succeed(tmp_path):
+    """Both builders are inside build() at once (a barrier), then both publish."""
+    import threading
+
+    barrier = threading.Barrier(2, timeout=10)
+    results, errors = [], []
+
+    def build(folder):
+        barrier.wait()
+        (folder / cache.LIBRARY).write_bytes(b"same content")
+
+    def worker():
+        try:
+            results.append(cache.load_or_build("99" * 32, build, root=tmp_path))
+        except BaseException as error:  # noqa: BLE001
+            errors.append(error)
+
+    threads = [threading.Thread(target=worker) for _ in range(2)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert not errors and len(results) == 2 and results[0] == results[1]
+    assert len(_entries(tmp_path)) == 1 and not list(tmp_path.glob(".tmp-*"))

@@ -1,0 +1,88 @@
+"""Failed integrations and failing callbacks: the right exception, at the right time."""
+
+import numpy as np
+import pytest
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from multibody import System
+from multibody.codegen.c_engine import CEngine
+from multibody.equations import EquationsOfMotion
+from multibody.errors import IntegrationError, InputError
+from multibody.inputs import InputPlan
+from multibody.integrators import IntegrationOptions
+from multibody.models import multidof_holonomic
+
+
+@pytest.fixture(scope="module")
+def blow_up():
+    """q' = u, u' = u**2 from u(0) = 1: u = 1/(1 - t) is infinite at t = 1."""
+    q, u = me.dynamicsymbols("q u")
+    eom = EquationsOfMotion((q,), (u,), sm.Matrix([u]), sm.Matrix([[1]]), sm.Matrix([u**2]))
+    return CEngine(eom, {})
+
+
+@pytest.mark.parametrize("method", ["RK45", "DOP853", "RK23", "BDF"])
+def test_finite_time_blow_up(blow_up, method):
+    plan = InputPlan((), np.zeros(0))
+    with pytest.raises(IntegrationError) as info:
+        blow_up.integrate(np.linspace(0.0, 2.0, 21), np.array([0.0, 1.0]), np.zeros(0), plan,
+                          IntegrationOptions(method))
+    assert abs(info.value.time - 1.0) < 1e-3
+
+
+def test_callback_returning_nan(seed_model):
+    def inputs(x, t):
+        return np.array([np.nan if t > 0.5 else 1.0, 0.0])
+
+    system = multidof_holonomic(seed_model)
+    system.times = np.linspace(0.0, 2.0, 41)
+    system.specifieds = {(seed_model.F, seed_model.T): inputs}
+    for method in ("RK45", "DOP853", "Radau"):
+        with pytest.raises(IntegrationError) as info:
+            system.integrate(method=method)
+        assert abs(info.value.time - 0.5) < 0.05, method
+        assert "not finite" in str(info.value)
+
+
+class Boom(Exception):
+    pass
+
+
+@pytest.mark.parametrize("method", ["RK45", "DOP853", "LSODA"])
+def test_callback_exception_propagates(seed_model, method):
+    def inputs(x, t):
+        if t > 0.3:
+            raise Boom(f"at {t}")
+        return np.zeros(2)
+
+    system = multidof_holonomic(seed_model)
+    system.times = np.linspace(0.0, 1.0, 11)
+    system.specifieds = {(seed_model.F, seed_model.T): inputs}
+    with pytest.raises(Boom):
+        system.integrate(method=method)
+
+
+def test_callback_wrong_shape_mid_run(seed_model):
+    def inputs(x, t):
+        return np.zeros(2 if t < 0.2 else 3)
+
+    system = multidof_holonomic(seed_model)
+    system.times = np.linspace(0.0, 1.0, 11)
+    system.specifieds = {(seed_model.F, seed_model.T): inputs}
+    with pytest.raises(InputError, match="shape"):
+        system.integrate()
+
+
+def test_too_small_tolerance_still_works_or_fails_cleanly(seed_model):
+    system = multidof_holonomic(seed_model)
+    system.times = np.linspace(0.0, 0.1, 3)
+    try:
+        system.integrate(rtol=1e-300, atol=1e-300)
+    except IntegrationError as error:
+        assert 0.0 <= error.time <= 0.1
+
+
+def test_unknown_backend(seed_model):
+    with pytest.raises(ValueError, match="backend 'fortran' is not one of"):
+        System(seed_model.kane, backend="fortran")
