@@ -1,10 +1,11 @@
-"""The compiled engine: generated C for the equations, integrators in C, via cffi.
+"""The compiled engine: generated C for the equations, integrators in C, via ctypes.
 
 :class:`CEngine` generates C for the right-hand side (``c_printer``),
 compiles it together with the static ``solve.c`` (the linear solve) and
 ``integrators/dopri.c`` (RK45 and DOP853 loops) into a shared library
 (``compile``), keeps it in the on-disk cache (``cache``) and calls it in ABI
-mode through :func:`cffi.FFI.dlopen`.
+mode through :mod:`ctypes` (no C extension to build; and unlike cffi's ABI
+mode it needs no C parser at import, which was most of a warm start's time).
 
 The cache key is cheap to compute (a DAG hash of the equations, the input
 expressions, the generator version, the static C sources and the
@@ -24,6 +25,7 @@ array([ 0., -1.])
 
 from __future__ import annotations
 
+import ctypes
 import hashlib
 from functools import lru_cache
 from importlib import resources
@@ -48,16 +50,17 @@ __all__ = ["CEngine", "CompilerNotFoundError", "MAX_STEPS"]
 #: A run taking more steps than this fails with IntegrationError.
 MAX_STEPS = 50_000_000
 
-_CDEF = """
-void mb_dims(int *dims);
-int mb_rhs(double t, const double *x, const double *p, const double *r, double *xdot);
-int mb_jac(double t, const double *x, const double *p, const double *r, double *jac);
-int mb_integrate(int method, int n_times, const double *times, const double *x0,
-                 const double *p, double *r, int (*inputs)(double, const double *, double *),
-                 double rtol, double atol, double max_step, long max_steps,
-                 double *out, double *t_stop, long *stats);
-"""
-_INPUT_FN = "int(double, const double *, double *)"
+# The C signatures (pointers passed as addresses: the fastest way through ctypes):
+#   void mb_dims(int *dims);
+#   int mb_rhs(double t, const double *x, const double *p, const double *r, double *xdot);
+#   int mb_jac(double t, const double *x, const double *p, const double *r, double *jac);
+#   int mb_integrate(int method, int n_times, const double *times, const double *x0,
+#                    const double *p, double *r, int (*inputs)(double, const double *, double *),
+#                    double rtol, double atol, double max_step, long max_steps,
+#                    double *out, double *t_stop, long *stats);
+_P = ctypes.c_void_p
+_INPUT_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p)
+_LONG = np.dtype(f"i{ctypes.sizeof(ctypes.c_long)}")
 _C_METHODS = {"RK45": 0, "DOP853": 1}
 _STIFF = ("LSODA", "BDF", "Radau")
 _FAILURES = {
@@ -73,13 +76,18 @@ class CompilerNotFoundError(RuntimeError):
     """There is no working C compiler (or C was disabled with MULTIBODY_DISABLE_C)."""
 
 
-@lru_cache(maxsize=1)
-def _ffi():
-    import cffi
-
-    ffi = cffi.FFI()
-    ffi.cdef(_CDEF)
-    return ffi
+def _load(path: Path) -> ctypes.CDLL:
+    lib = ctypes.CDLL(str(path))
+    lib.mb_dims.argtypes, lib.mb_dims.restype = [_P], None
+    lib.mb_rhs.argtypes, lib.mb_rhs.restype = [ctypes.c_double, _P, _P, _P, _P], ctypes.c_int
+    if hasattr(lib, "mb_jac"):
+        lib.mb_jac.argtypes, lib.mb_jac.restype = [ctypes.c_double, _P, _P, _P, _P], ctypes.c_int
+    if hasattr(lib, "mb_integrate"):
+        lib.mb_integrate.argtypes = [ctypes.c_int, ctypes.c_int, _P, _P, _P, _P, _INPUT_FN,
+                                     ctypes.c_double, ctypes.c_double, ctypes.c_double,
+                                     ctypes.c_long, _P, _P, _P]
+        lib.mb_integrate.restype = ctypes.c_int
+    return lib
 
 
 @lru_cache(maxsize=1)
@@ -89,8 +97,9 @@ def _static_sources() -> tuple[str, str]:
             (package / "integrators" / "dopri.c").read_text())
 
 
-def _ptr(array: np.ndarray):
-    return _ffi().from_buffer("double[]", array)
+def _ptr(array: np.ndarray) -> int:
+    """Address of a C-contiguous array's data (the caller keeps the array alive)."""
+    return array.__array_interface__["data"][0]
 
 
 class CEngine(Engine):
@@ -126,7 +135,7 @@ class CEngine(Engine):
         self._flat: list | None = None
         self._key = self._fingerprint()
         self.library_path: Path = cache.load_or_build(self._key, self._build_rhs)
-        self._lib = _ffi().dlopen(str(self.library_path))
+        self._lib = _load(self.library_path)
         self._check_dims(self._lib)
         self._jac_lib = None
 
@@ -172,8 +181,8 @@ class CEngine(Engine):
                                        "#define MB_WITH_JACOBIAN 1", solve])
 
     def _check_dims(self, lib) -> None:
-        dims = _ffi().new("int[6]")
-        lib.mb_dims(dims)
+        dims = np.zeros(6, dtype=np.intc)
+        lib.mb_dims(_ptr(dims))
         eom = self.equations
         want = [self._n_x, self._n_q, len(eom.speeds), eom.mass_matrix.shape[0],
                 len(eom.constants), len(eom.specifieds)]
@@ -184,7 +193,7 @@ class CEngine(Engine):
         if self._jac_lib is None:
             key = hashlib.blake2b((self._key + ":jacobian").encode(), digest_size=32).hexdigest()
             path = cache.load_or_build(key, self._build_jac)
-            self._jac_lib = _ffi().dlopen(str(path))
+            self._jac_lib = _load(path)
         return self._jac_lib
 
     # -- evaluating -----------------------------------------------------------------
@@ -255,29 +264,34 @@ class CEngine(Engine):
         return self._integrate_scipy(times, x0, p, r, fill, failures, options)
 
     def _integrate_c(self, times, x0, p, r, fill, failures, options):
-        ffi = _ffi()
         n_x = self._n_x
         out = np.empty((len(times), n_x))
-        t_stop = ffi.new("double *")
-        stats = ffi.new("long[3]")
+        t_stop = np.zeros(1)
+        stats = np.zeros(3, dtype=_LONG)
         raised: list[BaseException] = []
-        callback = ffi.NULL
+        callback = _INPUT_FN()  # NULL: no Python in the loop
         if fill is not None:
-            def c_inputs(t, x_pointer, _r_pointer):
-                # r is the array handed to C, so writing it is enough.
+            state_type = ctypes.c_double * n_x
+
+            def c_inputs(t, x_address, _r_address):
+                # r is the array handed to C, so writing it is enough. Every
+                # exception is caught here (ctypes would print and drop it)
+                # and re-raised once C has returned.
                 try:
-                    fill(t, np.frombuffer(ffi.buffer(x_pointer, 8 * n_x), dtype=float).copy())
+                    x = np.frombuffer(state_type.from_address(x_address), dtype=float).copy()
+                    fill(t, x)
                     return 0
                 except BaseException as error:  # noqa: BLE001 - re-raised below
                     raised.append(error)
                     return 1
-            callback = ffi.callback(_INPUT_FN, c_inputs)
+            callback = _INPUT_FN(c_inputs)
         max_step = options.max_step if np.isfinite(options.max_step) else 1e300
         status = self._lib.mb_integrate(
             _C_METHODS[options.method], len(times), _ptr(times), _ptr(x0), _ptr(p), _ptr(r),
             callback, float(options.rtol), float(options.atol), float(max_step), MAX_STEPS,
-            _ptr(out), t_stop, stats)
-        self.last_stats = {"steps": stats[0], "rejected": stats[1], "evaluations": stats[2]}
+            _ptr(out), _ptr(t_stop), _ptr(stats))
+        self.last_stats = {"steps": int(stats[0]), "rejected": int(stats[1]),
+                           "evaluations": int(stats[2])}
         if status == 0:
             return out
         if status == 4 and raised:

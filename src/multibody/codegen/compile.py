@@ -15,6 +15,7 @@ True
 
 from __future__ import annotations
 
+import json
 import os
 import shlex
 import shutil
@@ -65,8 +66,37 @@ class Compiler:
 
 
 @lru_cache(maxsize=8)
-def _probe(path: str, mtime_ns: int) -> str | None:
-    # mtime in the cache key of this lru_cache: an upgraded compiler is re-probed.
+def _probe(path: str, stamp: str) -> str | None:
+    """``path --version``, remembered per process and on disk.
+
+    Running the compiler costs 5-20 ms, a large part of a warm start, so the
+    answer is kept in ``<cache>/compilers.json`` under the binary's path,
+    size and mtime (``stamp``): an upgraded compiler is probed again.
+    """
+    from .cache import cache_root
+
+    record = Path(cache_root()) / "compilers.json"
+    key = f"{path}|{stamp}"
+    try:
+        known = json.loads(record.read_text())
+        if isinstance(known.get(key), str):
+            return known[key]
+    except (OSError, ValueError, AttributeError):
+        known = {}
+    version = _run_version(path)
+    if version is not None:
+        known = known if isinstance(known, dict) else {}
+        known[key] = version
+        try:  # best effort, atomic: a reader never sees half a file
+            temporary = record.with_name(f".compilers-{os.getpid()}.json")
+            temporary.write_text(json.dumps(known, indent=1))
+            os.replace(temporary, record)
+        except OSError:
+            pass
+    return version
+
+
+def _run_version(path: str) -> str | None:
     try:
         done = subprocess.run([path, "--version"], capture_output=True, text=True, timeout=30)
     except (OSError, subprocess.SubprocessError):
@@ -86,10 +116,10 @@ def find_compiler() -> Compiler | None:
         return None
     path = os.path.realpath(path)
     try:
-        mtime = os.stat(path).st_mtime_ns
+        info = os.stat(path)
     except OSError:
         return None
-    version = _probe(path, mtime)
+    version = _probe(path, f"{info.st_size}:{info.st_mtime_ns}")
     if version is None:
         return None
     flags = os.environ.get("MULTIBODY_CFLAGS")
