@@ -1,13 +1,17 @@
 /* multibody: the dense linear solve M w = f and the right-hand side around it.
  *
  * Compiled in one translation unit after the generated model code, which
- * defines MB_NX, MB_NQ, MB_NU, MB_NM, MB_NP, MB_NR, MB_SYMMETRIC and
+ * defines MB_NX, MB_NQ, MB_NU, MB_NM, MB_NP, MB_NR, MB_NK, MB_SYMMETRIC and
  *
+ *   static void mb_constants(const double *p, double *k);
  *   static void mb_eval(double t, const double *x, const double *p,
- *                       const double *r, double *kin, double *M, double *f);
+ *                       const double *k, const double *r,
+ *                       double *kin, double *M, double *f);
  *
- * filling q' (kin), the mass matrix M (row-major; only the lower triangle
- * when MB_SYMMETRIC) and the forcing f.  Kane's mass matrix of a holonomic
+ * mb_constants computes the MB_NK subexpressions that depend on the
+ * constants only (once per integration); mb_eval fills q' (kin), the mass
+ * matrix M (row-major; only the lower triangle when MB_SYMMETRIC) and the
+ * forcing f.  Kane's mass matrix of a holonomic
  * system is symmetric positive definite, so Cholesky (n^3/6 multiply-adds,
  * no pivot search) is tried first; if a pivot is not positive (indefinite
  * matrices, e.g. Lagrange multipliers) we fall back to LU with partial
@@ -18,6 +22,7 @@
 
 #define MB_NMA (MB_NM > 0 ? MB_NM : 1)
 #define MB_NXA (MB_NX > 0 ? MB_NX : 1)
+#define MB_NKA (MB_NK > 0 ? MB_NK : 1)
 
 /* A factorization of M: Cholesky L (lower, row-major) or LU with pivots. */
 typedef struct {
@@ -125,11 +130,11 @@ static void mb_solve(const mb_factor *fac, double *b)
 }
 
 /* dx/dt; w (length MB_NM) receives [u', lambda].  0, or -1 if M is singular. */
-static int mb_rhs_w(double t, const double *x, const double *p, const double *r,
-                    double *xdot, double *w, mb_factor *fac)
+static int mb_rhs_w(double t, const double *x, const double *p, const double *k,
+                    const double *r, double *xdot, double *w, mb_factor *fac)
 {
     double m[MB_NMA * MB_NMA];
-    mb_eval(t, x, p, r, xdot, m, w);
+    mb_eval(t, x, p, k, r, xdot, m, w);
     if (MB_NM > 0) {
         if (mb_factorize(m, fac) != 0) return -1;
         mb_solve(fac, w);
@@ -138,12 +143,12 @@ static int mb_rhs_w(double t, const double *x, const double *p, const double *r,
     return 0;
 }
 
-static int mb_rhs_impl(double t, const double *x, const double *p, const double *r,
-                       double *xdot)
+static int mb_rhs_impl(double t, const double *x, const double *p, const double *k,
+                       const double *r, double *xdot)
 {
     double w[MB_NMA];
     mb_factor fac;
-    return mb_rhs_w(t, x, p, r, xdot, w, &fac);
+    return mb_rhs_w(t, x, p, k, r, xdot, w, &fac);
 }
 
 /* Sizes, so the loader can check the library matches the model. */
@@ -155,7 +160,9 @@ void mb_dims(int *dims)
 
 int mb_rhs(double t, const double *x, const double *p, const double *r, double *xdot)
 {
-    return mb_rhs_impl(t, x, p, r, xdot);
+    double k[MB_NKA];
+    mb_constants(p, k);
+    return mb_rhs_impl(t, x, p, k, r, xdot);
 }
 
 #ifdef MB_WITH_JACOBIAN
@@ -172,8 +179,10 @@ int mb_jac(double t, const double *x, const double *p, const double *r, double *
     double dk[(MB_NQ > 0 ? MB_NQ : 1) * MB_NXA];
     double dg[MB_NMA * MB_NXA];
     double col[MB_NMA];
+    double k[MB_NKA];
     mb_factor fac;
-    if (mb_rhs_w(t, x, p, r, xdot, w, &fac) != 0) return -1;
+    mb_constants(p, k);
+    if (mb_rhs_w(t, x, p, k, r, xdot, w, &fac) != 0) return -1;
     mb_eval_jac(t, x, p, r, w, dk, dg);
     memcpy(jac, dk, sizeof(double) * MB_NQ * MB_NX);
     for (int j = 0; j < MB_NX; ++j) {

@@ -16,7 +16,7 @@
  * of this file; method 0's are written out below.
  *
  * This file is compiled in one translation unit after solve.c, which
- * provides mb_rhs_impl() and the MB_N* sizes.
+ * provides mb_rhs_impl() and the MB_N* sizes, after the generated mb_constants().
  */
 #include <math.h>
 #include <stdlib.h>
@@ -39,6 +39,7 @@ enum {
 
 typedef struct {
     const double *p;
+    const double *k;   /* constant subexpressions, computed once per run */
     double *r;
     mb_input_fn inputs;
     long nfev;
@@ -50,7 +51,7 @@ static int mb_f(mb_ctx *c, double t, const double *x, double *xdot)
 {
     c->nfev++;
     if (c->inputs && c->inputs(t, x, c->r) != 0) return MB_ERR_CALLBACK;
-    if (mb_rhs_impl(t, x, c->p, c->r, xdot) != 0) return 1;
+    if (mb_rhs_impl(t, x, c->p, c->k, c->r, xdot) != 0) return 1;
     for (int i = 0; i < MB_NX; ++i)
         if (!isfinite(xdot[i])) return 1;
     return 0;
@@ -285,7 +286,9 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
                  double max_step, long max_steps, double *out, double *t_stop, long *stats)
 {
     const int n = MB_NX;
-    mb_ctx c = {p, r, inputs, 0};
+    double k[MB_NKA];
+    mb_constants(p, k);
+    mb_ctx c = {p, k, r, inputs, 0};
     mb_work w;
     int status = MB_OK;
     long steps = 0, rejected = 0;

@@ -1,0 +1,133 @@
+"""Pull the parts that depend only on the constants out of the right-hand side.
+
+Kane's equations come out as long expanded sums such as ``c*m1 + c*m2 + ...
++ c*m32``: for a 32-link pendulum most of the multiplications are by
+constants. :func:`hoist_constants` rewrites each sum, grouping its terms by
+their varying factor (``c*(m1 + ... + m32)``), and replaces every maximal
+subexpression free of the states, inputs and time by a new symbol ``k_i``.
+The ``k_i`` are computed once per integration instead of once per
+evaluation, and the grouped sums cost one multiplication instead of 32.
+
+Each distinct node of the expression DAG is visited once (memoized by
+identity), so the pass is linear in the size of the DAG.
+
+Examples
+--------
+>>> import sympy as sm
+>>> x, m1, m2 = sm.symbols('x m1 m2')
+>>> exprs, constants = hoist_constants([x*m1 + x*m2 + m1*m2], {x})
+>>> exprs, constants
+([k_0 + k_1*x], {k_0: m1*m2, k_1: m1 + m2})
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterable
+
+import sympy as sm
+
+__all__ = ["hoist_constants"]
+
+
+class _Hoister:
+    def __init__(self, variables: set, prefix: str):
+        self.variables = variables
+        self.prefix = prefix
+        self._varying: dict[int, bool] = {}
+        self._rewritten: dict[int, sm.Basic] = {}
+        self._keep: list = []   # keeps visited nodes alive so id()s stay unique
+        self.constants: dict[sm.Basic, sm.Symbol] = {}
+
+    def varying(self, expr) -> bool:
+        key = id(expr)
+        found = self._varying.get(key)
+        if found is None:
+            if expr.is_Atom:
+                found = expr in self.variables
+            else:
+                found = any(self.varying(a) for a in expr.args)
+            self._varying[key] = found
+            self._keep.append(expr)
+        return found
+
+    def constant(self, expr) -> sm.Basic:
+        """A symbol standing for the constant ``expr`` (numbers and symbols stay)."""
+        if expr.is_Atom:
+            return expr
+        symbol = self.constants.get(expr)
+        if symbol is None:
+            symbol = sm.Symbol(f"{self.prefix}{len(self.constants)}", real=True)
+            self.constants[expr] = symbol
+        return symbol
+
+    def _split(self, term):
+        """``term = coefficient * varying part`` with a constant coefficient."""
+        if term.is_Mul:
+            fixed = [a for a in term.args if not self.varying(a)]
+            if fixed:
+                moving = [a for a in term.args if self.varying(a)]
+                return sm.Mul(*fixed), sm.Mul(*moving)
+        return sm.Integer(1), term
+
+    def rewrite(self, expr):
+        key = id(expr)
+        done = self._rewritten.get(key)
+        if done is not None:
+            return done
+        if not self.varying(expr):
+            result = self.constant(expr)
+        elif expr.is_Atom:
+            result = expr
+        elif expr.is_Add:
+            fixed, groups = [], {}
+            for term in expr.args:
+                if not self.varying(term):
+                    fixed.append(term)
+                else:
+                    coefficient, moving = self._split(term)
+                    groups.setdefault(moving, []).append(coefficient)
+            terms = [self.constant(sm.Add(*fixed))] if fixed else []
+            for moving, coefficients in groups.items():
+                terms.append(self.constant(sm.Add(*coefficients)) * self.rewrite(moving))
+            result = sm.Add(*terms)
+        elif expr.is_Mul:
+            fixed = [a for a in expr.args if not self.varying(a)]
+            moving = [self.rewrite(a) for a in expr.args if self.varying(a)]
+            result = sm.Mul(self.constant(sm.Mul(*fixed)) if fixed else 1, *moving)
+        else:
+            result = expr.func(*[self.rewrite(a) if self.varying(a) else self.constant(a)
+                                 for a in expr.args])
+        self._rewritten[key] = result
+        self._keep.append(expr)
+        return result
+
+
+def hoist_constants(expressions: Iterable[sm.Expr], variables: set,
+                    prefix: str = "k_") -> tuple[list[sm.Expr], dict[sm.Symbol, sm.Expr]]:
+    """Rewrite ``expressions`` with their constant parts named.
+
+    Parameters
+    ----------
+    expressions : iterable of sympy.Expr
+    variables : set of sympy.Symbol
+        What varies during an integration (states, inputs, time); every
+        other symbol is a constant.
+    prefix : str
+        Names of the new symbols: ``k_0, k_1, ...``.
+
+    Returns
+    -------
+    rewritten : list of sympy.Expr
+        Equal to ``expressions`` once each ``k_i`` is replaced by its value.
+    constants : dict
+        ``{k_i: constant expression}`` in order of creation.
+    """
+    hoister = _Hoister(set(variables), prefix)
+    limit = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(limit, 20000))
+    try:
+        rewritten = [hoister.rewrite(sm.sympify(e)) for e in expressions]
+    finally:
+        sys.setrecursionlimit(limit)
+    return rewritten, {symbol: expr for expr, symbol in hoister.constants.items()}
