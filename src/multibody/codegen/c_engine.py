@@ -40,7 +40,7 @@ from ..inputs import InputPlan
 from ..integrators import IntegrationOptions, integrate_scipy
 from ..integrators.tableaux import dop853_tables
 from . import cache
-from .c_printer import GENERATOR_VERSION, jacobian_source, model_source
+from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, prepare
 from .compile import Compiler, find_compiler
 from .engine import Engine
 from .fingerprint import expression_digest
@@ -133,6 +133,7 @@ class CEngine(Engine):
         self._n_q = len(equations.coordinates)
         self._n_x = len(equations.states)
         self._flat: list | None = None
+        self._prepared = None
         self._key = self._fingerprint()
         self.library_path: Path = cache.load_or_build(self._key, self._build_rhs)
         self._lib = _load(self.library_path)
@@ -163,6 +164,11 @@ class CEngine(Engine):
             self._flat = self.plain_expressions()
         return self._flat
 
+    def _prepare(self):
+        if self._prepared is None:
+            self._prepared = prepare(self.equations, self._plain())
+        return self._prepared
+
     def _write_and_build(self, folder: Path, parts: list[str]) -> None:
         source = folder / "model.c"
         source.write_text("\n".join(parts))
@@ -170,14 +176,15 @@ class CEngine(Engine):
 
     def _build_rhs(self, folder: Path) -> None:
         solve, dopri = _static_sources()
-        self._write_and_build(folder, [model_source(self.equations, self._plain()), solve,
-                                       dop853_tables(), dopri])
+        self._write_and_build(folder, [
+            model_source(self.equations, self._plain(), self._prepare()), solve,
+            dop853_tables(), dopri])
 
     def _build_jac(self, folder: Path) -> None:
         solve, _ = _static_sources()
-        flat = self._plain()
-        self._write_and_build(folder, [model_source(self.equations, flat),
-                                       jacobian_source(self.equations, flat),
+        flat, prepared = self._plain(), self._prepare()
+        self._write_and_build(folder, [model_source(self.equations, flat, prepared),
+                                       jacobian_source(self.equations, flat, prepared),
                                        "#define MB_WITH_JACOBIAN 1", solve])
 
     def _check_dims(self, lib) -> None:
