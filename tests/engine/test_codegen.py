@@ -1,0 +1,74 @@
+"""Code generation details: hoisting, fingerprints, non-symmetric mass matrices."""
+
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from multibody.codegen.c_engine import CEngine
+from multibody.codegen.c_printer import model_source
+from multibody.codegen.hoist import hoist_constants
+from multibody.codegen.numpy_engine import NumpyEngine
+from multibody.equations import EquationsOfMotion
+from multibody.models import n_link_pendulum_on_cart
+
+
+def test_hoisted_expressions_have_the_same_values():
+    eom = n_link_pendulum_on_cart(3, joint_torques=True).equations
+    flat = eom.plain()
+    plain = eom.plain_symbols
+    varying = set(plain["x"]) | set(plain["r"]) | {plain["t"]}
+    hoisted, constants = hoist_constants(flat, varying)
+    assert constants and all(not (e.free_symbols & varying) for e in constants.values())
+    rng = np.random.default_rng(6)
+    values = {s: rng.normal() for s in plain["x"] + plain["p"] + plain["r"] + [plain["t"]]}
+    k = {s: e.xreplace(values) for s, e in constants.items()}
+    for before, after in zip(flat, hoisted):
+        assert abs(float(before.xreplace(values)) - float(after.xreplace(k).xreplace(values))) \
+            < 1e-12
+
+
+def test_large_functions_are_split(monkeypatch):
+    from multibody.codegen import c_printer
+
+    monkeypatch.setattr(c_printer, "_LOCALS_LIMIT", 5)
+    monkeypatch.setattr(c_printer, "_CHUNK", 7)
+    system = n_link_pendulum_on_cart(2)
+    source = model_source(system.equations, NumpyEngine(system.equations, {}).plain_expressions())
+    assert "static void mb_eval_1(" in source and "double c[" in source
+
+
+KEY = textwrap.dedent("""
+    from multibody.codegen.c_engine import CEngine
+    from multibody.models import n_link_pendulum_on_cart
+    print(CEngine(n_link_pendulum_on_cart(2, joint_torques=True).equations, {})._key)
+""")
+
+
+def test_cache_key_is_the_same_in_every_process():
+    keys = set()
+    for seed in ("1", "2"):
+        env = dict(os.environ, PYTHONHASHSEED=seed)
+        done = subprocess.run([sys.executable, "-c", KEY], env=env, capture_output=True,
+                              text=True, check=True)
+        keys.add(done.stdout.strip())
+    assert len(keys) == 1
+
+
+def test_non_symmetric_mass_matrix():
+    q1, q2, u1, u2 = me.dynamicsymbols("q1 q2 u1 u2")
+    a, b = sm.symbols("a b")
+    eom = EquationsOfMotion((q1, q2), (u1, u2), sm.Matrix([u1 + q2, u2]),
+                            sm.Matrix([[1 + sm.cos(q1)**2, a], [b * sm.sin(q2), 2]]),
+                            sm.Matrix([-q1 + u2, -sm.sin(q2) * u1]))
+    c, numpy = CEngine(eom, {}), NumpyEngine(eom, {})
+    assert "#define MB_SYMMETRIC 0" in c.library_path.with_name("model.c").read_text()
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        x, p = rng.normal(size=4), rng.uniform(0.1, 0.5, size=2)
+        np.testing.assert_allclose(c.rhs(0, x, p, np.zeros(0)), numpy.rhs(0, x, p, np.zeros(0)),
+                                   rtol=1e-12, atol=1e-14)
