@@ -31,23 +31,35 @@ typedef struct {
     int cholesky;
 } mb_factor;
 
+/* a . b over n entries, with four partial sums: without -ffast-math the
+ * compiler keeps one chain of dependent additions, which for the 33 x 33
+ * matrix of a 32-link pendulum made the factorization twice as slow. */
+static inline double mb_dot(const double *a, const double *b, int n)
+{
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    int k = 0;
+    for (; k + 4 <= n; k += 4) {
+        s0 += a[k] * b[k]; s1 += a[k + 1] * b[k + 1];
+        s2 += a[k + 2] * b[k + 2]; s3 += a[k + 3] * b[k + 3];
+    }
+    for (; k < n; ++k) s0 += a[k] * b[k];
+    return (s0 + s1) + (s2 + s3);
+}
+
 /* 0 on success, -1 if M is not (numerically) positive definite. */
 static int mb_cholesky(const double *m, double *l)
 {
     const int n = MB_NM;
     for (int j = 0; j < n; ++j) {
-        double d = m[j * n + j];
         const double *lj = l + j * n;
-        for (int k = 0; k < j; ++k) d -= lj[k] * lj[k];
+        double d = m[j * n + j] - mb_dot(lj, lj, j);
         if (!(d > 0.0) || !isfinite(d)) return -1;
         d = sqrt(d);
         l[j * n + j] = d;
         const double inv = 1.0 / d;
         for (int i = j + 1; i < n; ++i) {
             const double *li = l + i * n;
-            double s = m[i * n + j];
-            for (int k = 0; k < j; ++k) s -= li[k] * lj[k];
-            l[i * n + j] = s * inv;
+            l[i * n + j] = (m[i * n + j] - mb_dot(li, lj, j)) * inv;
         }
     }
     return 0;
@@ -101,11 +113,8 @@ static void mb_solve(const mb_factor *fac, double *b)
     const int n = MB_NM;
     const double *a = fac->a;
     if (fac->cholesky) {
-        for (int i = 0; i < n; ++i) {            /* L y = b */
-            double s = b[i];
-            for (int k = 0; k < i; ++k) s -= a[i * n + k] * b[k];
-            b[i] = s / a[i * n + i];
-        }
+        for (int i = 0; i < n; ++i)              /* L y = b */
+            b[i] = (b[i] - mb_dot(a + i * n, b, i)) / a[i * n + i];
         for (int i = n - 1; i >= 0; --i) {       /* L^T w = y */
             double s = b[i];
             for (int k = i + 1; k < n; ++k) s -= a[k * n + i] * b[k];
