@@ -86,3 +86,14 @@ def test_too_small_tolerance_still_works_or_fails_cleanly(seed_model):
 def test_unknown_backend(seed_model):
     with pytest.raises(ValueError, match="backend 'fortran' is not one of"):
         System(seed_model.kane, backend="fortran")
+
+
+def test_too_many_steps(seed_model, monkeypatch):
+    from multibody.codegen import c_engine
+
+    monkeypatch.setattr(c_engine, "MAX_STEPS", 50)
+    system = multidof_holonomic(seed_model)
+    system.times = np.linspace(0.0, 5.0, 11)
+    with pytest.raises(IntegrationError, match="more than 50 steps") as info:
+        system.integrate()
+    assert 0.0 < info.value.time < 5.0

@@ -65,7 +65,7 @@ _C_METHODS = {"RK45": 0, "DOP853": 1}
 _STIFF = ("LSODA", "BDF", "Radau")
 _FAILURES = {
     1: "the step size became too small (step size underflow)",
-    2: f"more than {MAX_STEPS} steps were needed",
+    2: "more than {max_steps} steps were needed",
     3: "the state derivative is not finite (or the mass matrix is singular)",
     5: "out of memory",
     6: "unknown method",
@@ -303,7 +303,7 @@ class CEngine(Engine):
             return out
         if status == 4 and raised:
             raise raised[0]
-        message = _FAILURES.get(status, f"error code {status}")
+        message = _FAILURES.get(status, f"error code {status}").format(max_steps=MAX_STEPS)
         if failures:
             message += "; " + failures[0]
         raise IntegrationError(message, float(t_stop[0]))
