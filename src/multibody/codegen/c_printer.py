@@ -41,7 +41,7 @@ __all__ = ["GENERATOR_VERSION", "Prepared", "prepare", "model_source", "jacobian
            "is_symmetric"]
 
 #: Bump whenever the generated code changes meaning: it is part of the cache key.
-GENERATOR_VERSION = "2"
+GENERATOR_VERSION = "3"
 
 
 class _Printer(C99CodePrinter):
@@ -113,14 +113,39 @@ def _function(name: str, params: str, args: str, targets: list[str], exprs: list
         statements.append(f"    {target} = {printer.doprint(expr)};")
     if not big:
         return "\n".join([f"static void {name}({params})", "{", *statements, "}", ""])
+    return _chunked(name, params, args, statements, [(prefix, len(replacements))])
+
+
+def _chunked(name: str, params: str, args: str, statements: list[str],
+             arrays: list[tuple[str, int]], heap: bool = False, setup: list[str] = ()) -> str:
+    """``name`` calling helper functions of ``_CHUNK`` statements each.
+
+    The ``arrays`` (name, size) hold the temporaries shared between helpers:
+    on the stack, or with ``heap`` on the heap (for the Jacobian's tens of
+    thousands of derivative temporaries).
+    """
+    extra = "".join(f", double *{a}" for a, _ in arrays)
+    passed = "".join(f", {a}" for a, _ in arrays)
     parts, calls = [], []
     for j in range(0, len(statements), _CHUNK):
         part = f"{name}_{j // _CHUNK}"
-        parts += [f"MB_NOINLINE static void {part}({params}, double *{prefix})", "{",
+        parts += [f"MB_NOINLINE static void {part}({params}{extra})", "{",
                   *statements[j:j + _CHUNK], "}", ""]
-        calls.append(f"    {part}({args}, {prefix});")
-    return "\n".join(parts + [f"static void {name}({params})", "{",
-                              f"    double {prefix}[{len(replacements)}];", *calls, "}", ""])
+        calls.append(f"    {part}({args}{passed});")
+    if heap:
+        total = sum(max(size, 1) for _, size in arrays)
+        declare = [f"    double *mb_heap = malloc(sizeof(double) * {total});",
+                   "    if (!mb_heap) return -1;"]
+        offset = 0
+        for a, size in arrays:
+            declare.append(f"    double *{a} = mb_heap + {offset};")
+            offset += max(size, 1)
+        end, kind = ["    free(mb_heap);", "    return 0;"], "int"
+    else:
+        declare = [f"    double {a}[{max(size, 1)}];" for a, size in arrays]
+        end, kind = [], "void"
+    return "\n".join(parts + [f"static {kind} {name}({params})", "{", *declare, *setup, *calls,
+                              *end, "}", ""])
 
 
 _PRELUDE = """#include <math.h>
@@ -222,31 +247,86 @@ def model_source(equations: EquationsOfMotion, flat: list[sm.Expr],
 
 def jacobian_source(equations: EquationsOfMotion, flat: list[sm.Expr],
                     prepared: Prepared | None = None) -> str:
-    """C source of ``mb_eval_jac``: ``d kin/dx`` and ``d(f - M w)/dx`` at fixed ``w``.
+    """C source of ``int mb_eval_jac``: ``d kin/dx`` and ``d(f - M w)/dx`` at fixed ``w``.
 
     ``w`` (``[u', lambda]``, solved by the caller) enters as numbers, so no
     symbolic inverse of ``M`` is ever formed; the caller solves ``M J_u =
-    d(f - M w)/dx`` with the factor it already has. The hoisted expressions
-    are differentiated (the ``k_i`` are constants): far smaller than the
-    originals.
+    d(f - M w)/dx`` with the factor it already has.
+
+    The derivatives are taken in forward mode over the straight-line program
+    that CSE makes of ``[kin, f - M w]``: each temporary ``a_i = e_i(...)``
+    gets the derivatives ``da_i/dx_m = sum_s de_i/ds * ds/dx_m`` for just the
+    states it depends on, each ``de_i/ds`` of one small expression. Cost and
+    code size are linear in the program (differentiating the whole
+    expressions with SymPy took 85 s for a 32-link pendulum).
     """
     eom = equations
     prep = prepared if prepared is not None else prepare(eom, flat)
-    n_m = eom.mass_matrix.shape[0]
+    n_q, n_m = len(eom.coordinates), eom.mass_matrix.shape[0]
     x = eom.plain_symbols["x"]
     n_x = len(x)
+    index = {xj: j for j, xj in enumerate(x)}
     w = sm.symbols(f"w_0:{n_m}", real=True)
     g = [prep.forcing[i] - sm.Add(*[prep.mass[i][j] * w[j] for j in range(n_m)])
          for i in range(n_m)]
-    targets, exprs = [], []
-    for block, rows in (("dk", prep.kin), ("dg", g)):
-        for i, e in enumerate(rows):
-            free = e.free_symbols
-            for j, xj in enumerate(x):
-                targets.append(f"{block}[{i * n_x + j}]")
-                exprs.append(e.diff(xj) if xj in free else sm.Integer(0))
+    outputs = list(prep.kin) + g
+    targets = ([f"dk[{i * n_x}]" for i in range(n_q)] + [f"dg[{i * n_x}]" for i in range(n_m)])
+    replacements, reduced = sm.cse(outputs, symbols=sm.numbered_symbols("a_", real=True),
+                                   optimizations=None, order="none")
     names = _names(eom, {wi: f"w[{i}]" for i, wi in enumerate(w)})
     names.update({k: f"k[{i}]" for i, k in enumerate(prep.constants)})
-    return _function("mb_eval_jac", "double t, const double *x, const double *p, "
-                     "const double *k, const double *r, const double *w, double *dk, double *dg",
-                     "t, x, p, k, r, w, dk, dg", targets, exprs, _Printer(names), "d")
+    printer = _Printer(names)
+    gradients: dict = {}        # temporary -> {state index: C name of its derivative}
+    counts = {"da": 0, "pa": 0}
+    statements: list[str] = []
+
+    def partial(expr, symbol) -> str | None:
+        d = expr.diff(symbol)
+        if d == 0:
+            return None
+        text = printer.doprint(d)
+        if d.is_Atom:
+            return text
+        slot = f"pa[{counts['pa']}]"  # stored once, used for every state
+        counts["pa"] += 1
+        statements.append(f"    {slot} = {text};")
+        return slot
+
+    def chain(expr) -> dict:
+        terms: dict[int, list[str]] = {}
+        for symbol in sorted(expr.free_symbols, key=sm.default_sort_key):
+            if symbol in index:
+                d = partial(expr, symbol)
+                if d is not None:
+                    terms.setdefault(index[symbol], []).append(d)
+            elif symbol in gradients and gradients[symbol]:
+                d = partial(expr, symbol)
+                if d is None:
+                    continue
+                for m, name in gradients[symbol].items():
+                    terms.setdefault(m, []).append(name if d == "1" else f"{d}*{name}")
+        return terms
+
+    for i, (symbol, expr) in enumerate(replacements):
+        printer._names[symbol] = f"a[{i}]"
+        statements.append(f"    a[{i}] = {printer.doprint(expr)};")
+        gradient = {}
+        for m, parts in sorted(chain(expr).items()):
+            slot = f"da[{counts['da']}]"
+            counts["da"] += 1
+            statements.append(f"    {slot} = {' + '.join(parts)};")
+            gradient[m] = slot
+        gradients[symbol] = gradient
+    for target, expr in zip(targets, reduced):
+        block, start = target.split("[")
+        start = int(start[:-1])
+        for m, parts in sorted(chain(expr).items()):
+            statements.append(f"    {block}[{start + m}] = {' + '.join(parts)};")
+    params = ("double t, const double *x, const double *p, const double *k, const double *r, "
+              "const double *w, double *dk, double *dg")
+    setup = [f"    memset(dk, 0, sizeof(double) * {max(n_q * n_x, 1)});",
+             f"    memset(dg, 0, sizeof(double) * {max(n_m * n_x, 1)});"]
+    arrays = [("a", len(replacements)), ("da", counts["da"]), ("pa", counts["pa"])]
+    return "#include <stdlib.h>\n#include <string.h>\n" + _chunked(
+        "mb_eval_jac", params, "t, x, p, k, r, w, dk, dg", statements, arrays, heap=True,
+        setup=setup)

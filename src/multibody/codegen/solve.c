@@ -192,7 +192,7 @@ int mb_jac(double t, const double *x, const double *p, const double *r, double *
     mb_factor fac;
     mb_constants(p, k);
     if (mb_rhs_w(t, x, p, k, r, xdot, w, &fac) != 0) return -1;
-    mb_eval_jac(t, x, p, k, r, w, dk, dg);
+    if (mb_eval_jac(t, x, p, k, r, w, dk, dg) != 0) return -1;
     memcpy(jac, dk, sizeof(double) * MB_NQ * MB_NX);
     for (int j = 0; j < MB_NX; ++j) {
         for (int i = 0; i < MB_NM; ++i) col[i] = dg[i * MB_NX + j];
