@@ -240,23 +240,29 @@ class CEngine(Engine):
         non-finite derivative and reports an IntegrationError at that time);
         it is noted in ``failures`` for the message.
         """
-        callbacks = inputs.callbacks
+        # Per callback: the function, where its values go (a slice when the
+        # slots are consecutive: cheaper than fancy indexing), its size.
+        plan = []
+        for callback in inputs.callbacks:
+            slots = callback.slots
+            consecutive = list(slots) == list(range(slots[0], slots[0] + len(slots)))
+            where = slice(slots[0], slots[0] + len(slots)) if consecutive else list(slots)
+            plan.append((callback.function, where, len(slots), callback))
 
         def fill(t: float, x: np.ndarray) -> None:
-            for callback in callbacks:
-                value = np.asarray(callback.function(x, t), dtype=float)
-                if value.size != len(callback.slots) or value.ndim > 1:
-                    expected = ("a scalar" if len(callback.slots) == 1
-                                else f"{len(callback.slots)} values")
+            for function, where, size, callback in plan:
+                value = np.asarray(function(x, t), dtype=float)
+                if value.size != size or value.ndim > 1:
+                    expected = "a scalar" if size == 1 else f"{size} values"
                     raise InputError(
                         f"the specified input function for {', '.join(callback.names)} "
                         f"returned shape {value.shape} at t = {t:.9g}; expected {expected}")
-                value = value.reshape(-1)
-                if not failures and not np.all(np.isfinite(value)):
+                r[where] = value.reshape(-1)
+                # Non-finite values: written as they are; one sum checks them all.
+                if not failures and not np.isfinite(value.sum()):
                     failures.append(
                         f"the specified input function for {', '.join(callback.names)} "
                         f"returned {value.tolist()} at t = {t:.9g}")
-                r[list(callback.slots)] = value
         return fill
 
     def integrate(self, times, x0, p, inputs, options):
