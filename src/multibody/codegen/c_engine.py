@@ -80,8 +80,13 @@ def _load(path: Path) -> ctypes.CDLL:
     lib = ctypes.CDLL(str(path))
     lib.mb_dims.argtypes, lib.mb_dims.restype = [_P], None
     lib.mb_rhs.argtypes, lib.mb_rhs.restype = [ctypes.c_double, _P, _P, _P, _P], ctypes.c_int
+    lib.mb_nk.argtypes, lib.mb_nk.restype = [], ctypes.c_int
+    lib.mb_constants_of.argtypes, lib.mb_constants_of.restype = [_P, _P], None
+    lib.mb_rhs_k.argtypes = [ctypes.c_double, _P, _P, _P, _P, _P]
+    lib.mb_rhs_k.restype = ctypes.c_int
     if hasattr(lib, "mb_jac"):
-        lib.mb_jac.argtypes, lib.mb_jac.restype = [ctypes.c_double, _P, _P, _P, _P], ctypes.c_int
+        lib.mb_jac_k.argtypes = [ctypes.c_double, _P, _P, _P, _P, _P]
+        lib.mb_jac_k.restype = ctypes.c_int
     if hasattr(lib, "mb_integrate"):
         lib.mb_integrate.argtypes = [ctypes.c_int, ctypes.c_int, _P, _P, _P, _P, _INPUT_FN,
                                      ctypes.c_double, ctypes.c_double, ctypes.c_double,
@@ -139,6 +144,7 @@ class CEngine(Engine):
         self._lib = _load(self.library_path)
         self._check_dims(self._lib)
         self._jac_lib = None
+        self._k_cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
 
     # -- building -------------------------------------------------------------------
 
@@ -146,7 +152,8 @@ class CEngine(Engine):
         """Cache key from things cheap to compute: no CSE, no printing."""
         eom = self.equations
         h = hashlib.blake2b(digest_size=32)
-        for part in (GENERATOR_VERSION, self.compiler.identity(), *_static_sources(),
+        for part in (GENERATOR_VERSION, sm.__version__, self.compiler.identity(),
+                     *_static_sources(),
                      dop853_tables(), expression_digest(eom.expressions()),
                      # the order of states, constants and inputs fixes x, p and r
                      "|".join(sm.srepr(s) for s in eom.states),
@@ -188,6 +195,7 @@ class CEngine(Engine):
                                        "#define MB_WITH_JACOBIAN 1", solve])
 
     def _check_dims(self, lib) -> None:
+        # Both libraries compute the same constants k (same generated mb_constants).
         dims = np.zeros(6, dtype=np.intc)
         lib.mb_dims(_ptr(dims))
         eom = self.equations
@@ -205,12 +213,27 @@ class CEngine(Engine):
 
     # -- evaluating -----------------------------------------------------------------
 
+    def _constants(self, p: np.ndarray, lib=None) -> np.ndarray:
+        """``lib``'s hoisted constant subexpressions for ``p`` (kept for the last ``p``).
+
+        Each library gets its own: they are computed by its own ``mb_constants``.
+        """
+        lib = self._lib if lib is None else lib
+        cached = self._k_cache.get(id(lib))
+        if cached is not None and np.array_equal(cached[0], p):
+            return cached[1]
+        k = np.empty(max(lib.mb_nk(), 1))
+        lib.mb_constants_of(_ptr(p), _ptr(k))
+        self._k_cache[id(lib)] = (p.copy(), k)
+        return k
+
     def rhs(self, t, x, p, r):
         x = np.ascontiguousarray(x, dtype=float)
         p = np.ascontiguousarray(p, dtype=float)
         r = np.ascontiguousarray(r, dtype=float)
         out = np.empty(self._n_x)
-        if self._lib.mb_rhs(float(t), _ptr(x), _ptr(p), _ptr(r), _ptr(out)) != 0:
+        k = self._constants(p)
+        if self._lib.mb_rhs_k(float(t), _ptr(x), _ptr(p), _ptr(k), _ptr(r), _ptr(out)) != 0:
             out[self._n_q:] = np.nan  # singular M: reported as a non-finite derivative
         return out
 
@@ -227,7 +250,8 @@ class CEngine(Engine):
         p = np.ascontiguousarray(p, dtype=float)
         r = np.ascontiguousarray(r, dtype=float)
         out = np.empty((self._n_x, self._n_x))
-        if lib.mb_jac(float(t), _ptr(x), _ptr(p), _ptr(r), _ptr(out)) != 0:
+        k = self._constants(p, lib)
+        if lib.mb_jac_k(float(t), _ptr(x), _ptr(p), _ptr(k), _ptr(r), _ptr(out)) != 0:
             out[:] = np.nan
         return out
 
@@ -317,27 +341,30 @@ class CEngine(Engine):
     def _integrate_scipy(self, times, x0, p, r, fill, failures, options):
         lib = self._lib
         n_x, n_q = self._n_x, self._n_q
-        p_ptr, r_ptr = _ptr(p), _ptr(r)
+        k = self._constants(p)
+        p_ptr, k_ptr, r_ptr = _ptr(p), _ptr(k), _ptr(r)
 
         def rhs(t, x):
             x = np.ascontiguousarray(x, dtype=float)
             if fill is not None:
                 fill(t, x)
             out = np.empty(n_x)
-            if lib.mb_rhs(t, _ptr(x), p_ptr, r_ptr, _ptr(out)) != 0:
+            if lib.mb_rhs_k(t, _ptr(x), p_ptr, k_ptr, r_ptr, _ptr(out)) != 0:
                 out[n_q:] = np.nan
             return out
 
         jacobian = None
         if options.method in _STIFF:
             jac_lib = self._jacobian_library()
+            jac_k = self._constants(p, jac_lib)
+            jac_k_ptr = _ptr(jac_k)
 
             def jacobian(t, x):
                 x = np.ascontiguousarray(x, dtype=float)
                 if fill is not None:
                     fill(t, x)
                 out = np.empty((n_x, n_x))
-                if jac_lib.mb_jac(t, _ptr(x), p_ptr, r_ptr, _ptr(out)) != 0:
+                if jac_lib.mb_jac_k(t, _ptr(x), p_ptr, jac_k_ptr, r_ptr, _ptr(out)) != 0:
                     out[:] = np.nan
                 return out
         try:

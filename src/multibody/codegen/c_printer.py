@@ -41,7 +41,7 @@ __all__ = ["GENERATOR_VERSION", "Prepared", "prepare", "model_source", "jacobian
            "is_symmetric"]
 
 #: Bump whenever the generated code changes meaning: it is part of the cache key.
-GENERATOR_VERSION = "3"
+GENERATOR_VERSION = "4"
 
 
 class _Printer(C99CodePrinter):

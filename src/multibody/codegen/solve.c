@@ -167,6 +167,18 @@ void mb_dims(int *dims)
     dims[3] = MB_NM; dims[4] = MB_NP; dims[5] = MB_NR;
 }
 
+/* The constants' subexpressions, so callers that evaluate many times with
+ * the same p (SciPy's loops, repeated rhs calls) compute them once. */
+int mb_nk(void) { return MB_NK; }
+
+void mb_constants_of(const double *p, double *k) { mb_constants(p, k); }
+
+int mb_rhs_k(double t, const double *x, const double *p, const double *k, const double *r,
+             double *xdot)
+{
+    return mb_rhs_impl(t, x, p, k, r, xdot);
+}
+
 int mb_rhs(double t, const double *x, const double *p, const double *r, double *xdot)
 {
     double k[MB_NKA];
@@ -182,15 +194,30 @@ int mb_rhs(double t, const double *x, const double *p, const double *r, double *
  * differentiates g(x, w) = f(x) - M(x) w with w as constants (no symbolic
  * inverse) and the n_x right-hand sides reuse the factor of M.
  */
+static int mb_jac_impl(double t, const double *x, const double *p, const double *k,
+                       const double *r, double *jac);
+
 int mb_jac(double t, const double *x, const double *p, const double *r, double *jac)
+{
+    double k[MB_NKA];
+    mb_constants(p, k);
+    return mb_jac_impl(t, x, p, k, r, jac);
+}
+
+int mb_jac_k(double t, const double *x, const double *p, const double *k, const double *r,
+             double *jac)
+{
+    return mb_jac_impl(t, x, p, k, r, jac);
+}
+
+static int mb_jac_impl(double t, const double *x, const double *p, const double *k,
+                       const double *r, double *jac)
 {
     double xdot[MB_NXA], w[MB_NMA];
     double dk[(MB_NQ > 0 ? MB_NQ : 1) * MB_NXA];
     double dg[MB_NMA * MB_NXA];
     double col[MB_NMA];
-    double k[MB_NKA];
     mb_factor fac;
-    mb_constants(p, k);
     if (mb_rhs_w(t, x, p, k, r, xdot, w, &fac) != 0) return -1;
     if (mb_eval_jac(t, x, p, k, r, w, dk, dg) != 0) return -1;
     memcpy(jac, dk, sizeof(double) * MB_NQ * MB_NX);
