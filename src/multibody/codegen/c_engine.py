@@ -144,7 +144,9 @@ class CEngine(Engine):
         self._lib = _load(self.library_path)
         self._check_dims(self._lib)
         self._jac_lib = None
-        self._k_cache: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._k_cache: dict[int, tuple[bytes, np.ndarray]] = {}
+        self._call_buffers = None
+        self._call_addresses = ()
 
     # -- building -------------------------------------------------------------------
 
@@ -220,22 +222,38 @@ class CEngine(Engine):
         """
         lib = self._lib if lib is None else lib
         cached = self._k_cache.get(id(lib))
-        if cached is not None and np.array_equal(cached[0], p):
+        key = p.tobytes()  # cheaper than np.array_equal for these short vectors
+        if cached is not None and cached[0] == key:
             return cached[1]
         k = np.empty(max(lib.mb_nk(), 1))
         lib.mb_constants_of(_ptr(p), _ptr(k))
-        self._k_cache[id(lib)] = (p.copy(), k)
+        self._k_cache[id(lib)] = (key, k)
         return k
 
+    def _buffers(self, x, p, r):
+        """Copy the arguments into arrays whose addresses are known.
+
+        Looking up a NumPy array's address costs about a microsecond, more than
+        the copy of these short vectors, so calls from Python go through a
+        fixed set of buffers (one engine is not meant for concurrent threads).
+        """
+        b = self._call_buffers
+        if b is None or b[1].shape != np.shape(p) or b[2].shape != np.shape(r):
+            b = (np.empty(self._n_x), np.empty(np.shape(p)), np.empty(np.shape(r)),
+                 np.empty(self._n_x), np.empty((self._n_x, self._n_x)))
+            self._call_buffers = b
+            self._call_addresses = tuple(_ptr(a) for a in b)
+        b[0][:] = x
+        b[1][:] = p
+        b[2][:] = r
+        return b, self._call_addresses
+
     def rhs(self, t, x, p, r):
-        x = np.ascontiguousarray(x, dtype=float)
-        p = np.ascontiguousarray(p, dtype=float)
-        r = np.ascontiguousarray(r, dtype=float)
-        out = np.empty(self._n_x)
-        k = self._constants(p)
-        if self._lib.mb_rhs_k(float(t), _ptr(x), _ptr(p), _ptr(k), _ptr(r), _ptr(out)) != 0:
+        (_, pb, _, out, _), (xa, pa, ra, oa, _) = self._buffers(x, p, r)
+        k = self._constants(pb)
+        if self._lib.mb_rhs_k(float(t), xa, pa, _ptr(k), ra, oa) != 0:
             out[self._n_q:] = np.nan  # singular M: reported as a non-finite derivative
-        return out
+        return out.copy()
 
     def jacobian(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray) -> np.ndarray:
         """``d(dx/dt)/dx`` at ``(t, x)``, shape ``(n_x, n_x)``; compiled on first use.
@@ -246,14 +264,11 @@ class CEngine(Engine):
         (6, 6)
         """
         lib = self._jacobian_library()
-        x = np.ascontiguousarray(x, dtype=float)
-        p = np.ascontiguousarray(p, dtype=float)
-        r = np.ascontiguousarray(r, dtype=float)
-        out = np.empty((self._n_x, self._n_x))
-        k = self._constants(p, lib)
-        if lib.mb_jac_k(float(t), _ptr(x), _ptr(p), _ptr(k), _ptr(r), _ptr(out)) != 0:
+        (_, pb, _, _, out), (xa, pa, ra, _, ja) = self._buffers(x, p, r)
+        k = self._constants(pb, lib)
+        if lib.mb_jac_k(float(t), xa, pa, _ptr(k), ra, ja) != 0:
             out[:] = np.nan
-        return out
+        return out.copy()
 
     # -- integrating ----------------------------------------------------------------
 
@@ -344,14 +359,17 @@ class CEngine(Engine):
         k = self._constants(p)
         p_ptr, k_ptr, r_ptr = _ptr(p), _ptr(k), _ptr(r)
 
+        # Fixed buffers: an address lookup costs more than copying x.
+        x_buffer, out, jac_out = np.empty(n_x), np.empty(n_x), np.empty((n_x, n_x))
+        x_ptr, out_ptr, jac_ptr = _ptr(x_buffer), _ptr(out), _ptr(jac_out)
+
         def rhs(t, x):
-            x = np.ascontiguousarray(x, dtype=float)
+            x_buffer[:] = x
             if fill is not None:
-                fill(t, x)
-            out = np.empty(n_x)
-            if lib.mb_rhs_k(t, _ptr(x), p_ptr, k_ptr, r_ptr, _ptr(out)) != 0:
+                fill(t, x_buffer.copy())
+            if lib.mb_rhs_k(t, x_ptr, p_ptr, k_ptr, r_ptr, out_ptr) != 0:
                 out[n_q:] = np.nan
-            return out
+            return out.copy()
 
         jacobian = None
         if options.method in _STIFF:
@@ -360,13 +378,12 @@ class CEngine(Engine):
             jac_k_ptr = _ptr(jac_k)
 
             def jacobian(t, x):
-                x = np.ascontiguousarray(x, dtype=float)
+                x_buffer[:] = x
                 if fill is not None:
-                    fill(t, x)
-                out = np.empty((n_x, n_x))
-                if jac_lib.mb_jac_k(t, _ptr(x), p_ptr, jac_k_ptr, r_ptr, _ptr(out)) != 0:
-                    out[:] = np.nan
-                return out
+                    fill(t, x_buffer.copy())
+                if jac_lib.mb_jac_k(t, x_ptr, p_ptr, jac_k_ptr, r_ptr, jac_ptr) != 0:
+                    jac_out[:] = np.nan
+                return jac_out.copy()
         try:
             return integrate_scipy(rhs, times, x0, options, jacobian=jacobian)
         except IntegrationError as error:
