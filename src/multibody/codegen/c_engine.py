@@ -52,8 +52,12 @@ MAX_STEPS = 50_000_000
 
 # The C signatures (pointers passed as addresses: the fastest way through ctypes):
 #   void mb_dims(int *dims);
+#   int mb_nk(void);                                  /* how many constants k */
+#   void mb_constants_of(const double *p, double *k);
 #   int mb_rhs(double t, const double *x, const double *p, const double *r, double *xdot);
-#   int mb_jac(double t, const double *x, const double *p, const double *r, double *jac);
+#   int mb_rhs_k(double t, const double *x, const double *p, const double *k,
+#                const double *r, double *xdot);
+#   int mb_jac_k(...same as mb_rhs_k..., double *jac);  /* Jacobian library only */
 #   int mb_integrate(int method, int n_times, const double *times, const double *x0,
 #                    const double *p, double *r, int (*inputs)(double, const double *, double *),
 #                    double rtol, double atol, double max_step, long max_steps,
@@ -144,7 +148,7 @@ class CEngine(Engine):
         self._lib = _load(self.library_path)
         self._check_dims(self._lib)
         self._jac_lib = None
-        self._k_cache: dict[int, tuple[bytes, np.ndarray]] = {}
+        self._k_cache: dict[int, tuple[bytes, np.ndarray, int]] = {}
         self._call_buffers = None
         self._call_addresses = ()
 
@@ -215,20 +219,21 @@ class CEngine(Engine):
 
     # -- evaluating -----------------------------------------------------------------
 
-    def _constants(self, p: np.ndarray, lib=None) -> np.ndarray:
-        """``lib``'s hoisted constant subexpressions for ``p`` (kept for the last ``p``).
+    def _constants(self, p: np.ndarray, lib=None) -> tuple[np.ndarray, int]:
+        """``lib``'s hoisted constant subexpressions for ``p``, and their address.
 
-        Each library gets its own: they are computed by its own ``mb_constants``.
+        Kept for the last ``p``; each library gets its own, computed by its own
+        ``mb_constants``.
         """
         lib = self._lib if lib is None else lib
         cached = self._k_cache.get(id(lib))
         key = p.tobytes()  # cheaper than np.array_equal for these short vectors
         if cached is not None and cached[0] == key:
-            return cached[1]
+            return cached[1], cached[2]
         k = np.empty(max(lib.mb_nk(), 1))
-        lib.mb_constants_of(_ptr(p), _ptr(k))
-        self._k_cache[id(lib)] = (key, k)
-        return k
+        lib.mb_constants_of(_ptr(np.ascontiguousarray(p, dtype=float)), _ptr(k))
+        self._k_cache[id(lib)] = (key, k, _ptr(k))
+        return k, _ptr(k)
 
     def _buffers(self, x, p, r):
         """Copy the arguments into arrays whose addresses are known.
@@ -250,8 +255,8 @@ class CEngine(Engine):
 
     def rhs(self, t, x, p, r):
         (_, pb, _, out, _), (xa, pa, ra, oa, _) = self._buffers(x, p, r)
-        k = self._constants(pb)
-        if self._lib.mb_rhs_k(float(t), xa, pa, _ptr(k), ra, oa) != 0:
+        _, ka = self._constants(pb)
+        if self._lib.mb_rhs_k(float(t), xa, pa, ka, ra, oa) != 0:
             out[self._n_q:] = np.nan  # singular M: reported as a non-finite derivative
         return out.copy()
 
@@ -265,8 +270,8 @@ class CEngine(Engine):
         """
         lib = self._jacobian_library()
         (_, pb, _, _, out), (xa, pa, ra, _, ja) = self._buffers(x, p, r)
-        k = self._constants(pb, lib)
-        if lib.mb_jac_k(float(t), xa, pa, _ptr(k), ra, ja) != 0:
+        _, ka = self._constants(pb, lib)
+        if lib.mb_jac_k(float(t), xa, pa, ka, ra, ja) != 0:
             out[:] = np.nan
         return out.copy()
 
@@ -356,8 +361,8 @@ class CEngine(Engine):
     def _integrate_scipy(self, times, x0, p, r, fill, failures, options):
         lib = self._lib
         n_x, n_q = self._n_x, self._n_q
-        k = self._constants(p)
-        p_ptr, k_ptr, r_ptr = _ptr(p), _ptr(k), _ptr(r)
+        k_alive, k_ptr = self._constants(p)  # k_alive: kept referenced during the run
+        p_ptr, r_ptr = _ptr(p), _ptr(r)
 
         # Fixed buffers: an address lookup costs more than copying x.
         x_buffer, out, jac_out = np.empty(n_x), np.empty(n_x), np.empty((n_x, n_x))
@@ -374,8 +379,7 @@ class CEngine(Engine):
         jacobian = None
         if options.method in _STIFF:
             jac_lib = self._jacobian_library()
-            jac_k = self._constants(p, jac_lib)
-            jac_k_ptr = _ptr(jac_k)
+            jac_k_alive, jac_k_ptr = self._constants(p, jac_lib)
 
             def jacobian(t, x):
                 x_buffer[:] = x
