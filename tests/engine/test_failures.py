@@ -42,7 +42,7 @@ def test_callback_returning_nan(seed_model):
         with pytest.raises(IntegrationError) as info:
             system.integrate(method=method)
         assert abs(info.value.time - 0.5) < 0.05, method
-        assert "not finite" in str(info.value)
+        assert "not finite" in str(info.value) and "returned [nan, 0.0]" in str(info.value)
 
 
 class Boom(Exception):

@@ -277,12 +277,13 @@ class CEngine(Engine):
 
     # -- integrating ----------------------------------------------------------------
 
-    def _input_filler(self, inputs: InputPlan, r: np.ndarray, failures: list):
+    def _input_filler(self, inputs: InputPlan, r: np.ndarray):
         """Python function ``fill(t, x)`` that writes the callbacks' values into ``r``.
 
-        A non-finite value is written as it is (the integrator then sees a
-        non-finite derivative and reports an IntegrationError at that time);
-        it is noted in ``failures`` for the message.
+        A non-finite value is written as it is: the integrator then sees a
+        non-finite derivative and reports an IntegrationError at that time
+        (:meth:`_input_note` says which input it was). Checking here would
+        cost more than the rest of this function.
         """
         # Per callback: the function, where its values go (a slice when the
         # slots are consecutive: cheaper than fancy indexing), its size.
@@ -301,26 +302,37 @@ class CEngine(Engine):
                     raise InputError(
                         f"the specified input function for {', '.join(callback.names)} "
                         f"returned shape {value.shape} at t = {t:.9g}; expected {expected}")
-                r[where] = value.reshape(-1)
-                # Non-finite values: written as they are; one sum checks them all.
-                if not failures and not np.isfinite(value.sum()):
-                    failures.append(
-                        f"the specified input function for {', '.join(callback.names)} "
-                        f"returned {value.tolist()} at t = {t:.9g}")
+                r[where] = value
         return fill
+
+    @staticmethod
+    def _input_note(inputs: InputPlan, r: np.ndarray) -> str:
+        """After a failure: which callback's last values were not finite, if any."""
+        for callback in inputs.callbacks:
+            values = r[list(callback.slots)]
+            if not np.all(np.isfinite(values)):
+                return (f"; the specified input function for {', '.join(callback.names)} "
+                        f"returned {values.tolist()}")
+        return ""
 
     def integrate(self, times, x0, p, inputs, options):
         times = np.ascontiguousarray(times, dtype=float)
         x0 = np.ascontiguousarray(x0, dtype=float)
         p = np.ascontiguousarray(p, dtype=float)
         r = np.array(inputs.constant, dtype=float)  # our copy: callbacks write into it
-        failures: list[str] = []
-        fill = self._input_filler(inputs, r, failures) if inputs.callbacks else None
-        if options.method in _C_METHODS:
-            return self._integrate_c(times, x0, p, r, fill, failures, options)
-        return self._integrate_scipy(times, x0, p, r, fill, failures, options)
+        fill = self._input_filler(inputs, r) if inputs.callbacks else None
+        try:
+            if options.method in _C_METHODS:
+                return self._integrate_c(times, x0, p, r, fill, options)
+            return self._integrate_scipy(times, x0, p, r, fill, options)
+        except IntegrationError as error:
+            note = self._input_note(inputs, r) if inputs.callbacks else ""
+            if not note:
+                raise
+            message = str(error).split(": ", 1)[-1]
+            raise IntegrationError(message + note, error.time) from None
 
-    def _integrate_c(self, times, x0, p, r, fill, failures, options):
+    def _integrate_c(self, times, x0, p, r, fill, options):
         n_x = self._n_x
         out = np.empty((len(times), n_x))
         t_stop = np.zeros(1)
@@ -354,11 +366,9 @@ class CEngine(Engine):
         if status == 4 and raised:
             raise raised[0]
         message = _FAILURES.get(status, f"error code {status}").format(max_steps=MAX_STEPS)
-        if failures:
-            message += "; " + failures[0]
         raise IntegrationError(message, float(t_stop[0]))
 
-    def _integrate_scipy(self, times, x0, p, r, fill, failures, options):
+    def _integrate_scipy(self, times, x0, p, r, fill, options):
         lib = self._lib
         n_x, n_q = self._n_x, self._n_q
         k_alive, k_ptr = self._constants(p)  # k_alive: kept referenced during the run
@@ -388,10 +398,4 @@ class CEngine(Engine):
                 if jac_lib.mb_jac_k(t, x_ptr, p_ptr, jac_k_ptr, r_ptr, jac_ptr) != 0:
                     jac_out[:] = np.nan
                 return jac_out.copy()
-        try:
-            return integrate_scipy(rhs, times, x0, options, jacobian=jacobian)
-        except IntegrationError as error:
-            if failures:
-                raise IntegrationError(str(error).split(": ", 1)[-1] + "; " + failures[0],
-                                       error.time) from None
-            raise
+        return integrate_scipy(rhs, times, x0, options, jacobian=jacobian)
