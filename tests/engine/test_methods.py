@@ -69,3 +69,12 @@ def test_output_times_not_on_a_grid(seed_model, seed_expressions):
 def test_single_output_time(seed_model):
     system = _seed(seed_model, [0.0])
     np.testing.assert_array_equal(system.integrate()[0], [1, 0, 0, 0, 0, 0])
+
+
+def test_awkward_end_times(seed_model, seed_expressions):
+    # Ends where t + (t_end - t) does not round back to t_end.
+    for end in (0.3, 0.7, 1.1, 2.9000000000000004):
+        system = _seed(seed_model, [0.0, 0.1, end])
+        system.specifieds = seed_expressions
+        for method in ("RK45", "DOP853"):
+            assert np.all(np.isfinite(system.integrate(method=method)))

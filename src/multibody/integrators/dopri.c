@@ -327,8 +327,10 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
         if (h < 16.0 * DBL_EPSILON * fabs(t) || h < DBL_MIN) {
             status = last_nonfinite ? MB_ERR_NONFINITE : MB_ERR_UNDERFLOW; break;
         }
-        /* Land exactly on the end; avoid a sliver of a last step. */
-        if (t + 1.01 * h >= t_end) h = t_end - t;
+        /* Land exactly on the end; avoid a sliver of a last step.  t + (t_end - t)
+         * need not round to t_end, so the last step's end is set, not summed. */
+        const int last = t + 1.01 * h >= t_end;
+        if (last) h = t_end - t;
         int stop = 0;
         const double err = method == 0 ? dp5_step(&c, &w, t, h, rtol, atol, &stop)
                                        : dp8_step(&c, &w, t, h, rtol, atol, &stop);
@@ -343,7 +345,7 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
             continue;
         }
         /* Accepted: f at the new point is the next step's first stage. */
-        const double t_new = t + h;
+        const double t_new = last ? t_end : t + h;
         double *f_new = method == 0 ? w.k + 6 * n : w.k + 12 * n;
         if (method == 1) {
             st = mb_f(&c, t_new, w.y1, f_new);
