@@ -72,3 +72,27 @@ def test_non_symmetric_mass_matrix():
         x, p = rng.normal(size=4), rng.uniform(0.1, 0.5, size=2)
         np.testing.assert_allclose(c.rhs(0, x, p, np.zeros(0)), numpy.rhs(0, x, p, np.zeros(0)),
                                    rtol=1e-12, atol=1e-14)
+
+
+def test_lagrange_with_multipliers():
+    """An augmented, indefinite M over [u', lambda]: LU, and only u' is returned."""
+    from multibody.equations import equations_of_motion
+
+    x, y = me.dynamicsymbols("x y")
+    m, g, l = sm.symbols("m g l")
+    N = me.ReferenceFrame("N")
+    P = me.Point("P")
+    P.set_vel(N, x.diff() * N.x + y.diff() * N.y)
+    particle = me.Particle("p", P, m)
+    particle.potential_energy = m * g * y
+    lagrange = me.LagrangesMethod(me.Lagrangian(N, particle), [x, y],
+                                  hol_coneqs=[x**2 + y**2 - l**2])
+    lagrange.form_lagranges_equations()
+    eom = equations_of_motion(lagrange)
+    assert eom.n_extra == 1
+    c, numpy = CEngine(eom, {}), NumpyEngine(eom, {})
+    p = np.array([{"g": 9.81, "l": 1.0, "m": 2.0}[str(s)] for s in eom.constants])
+    angle = 0.3
+    state = np.array([np.sin(angle), -np.cos(angle), 0.5 * np.cos(angle), 0.5 * np.sin(angle)])
+    np.testing.assert_allclose(c.rhs(0, state, p, np.zeros(0)),
+                               numpy.rhs(0, state, p, np.zeros(0)), rtol=1e-12, atol=1e-13)
