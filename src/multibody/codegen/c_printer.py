@@ -11,9 +11,8 @@ mass matrix row-major, forcing; see
 
 with the parts that depend only on the constants hoisted into
 ``mb_constants`` (:mod:`multibody.codegen.hoist`), computed once per run.
-
-and, for the stiff methods, :func:`jacobian_source` adds ``mb_eval_jac``
-(see ``solve.c`` for how it becomes the Jacobian). The linear solve and the
+For the stiff methods, :func:`jacobian_source` adds ``int mb_eval_jac`` (see
+``solve.c`` for how it becomes the Jacobian). The linear solve and the
 integrators are static C files compiled in the same translation unit.
 
 Examples
