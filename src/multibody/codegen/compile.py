@@ -75,8 +75,11 @@ def _probe(path: str, stamp: str) -> str | None:
     """
     from .cache import cache_root
 
-    record = Path(cache_root()) / "compilers.json"
     key = f"{path}|{stamp}"
+    try:
+        record = Path(cache_root()) / "compilers.json"
+    except OSError:  # no usable cache folder: just ask the compiler
+        return _run_version(path)
     try:
         known = json.loads(record.read_text())
         if isinstance(known.get(key), str):
