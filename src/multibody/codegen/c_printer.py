@@ -1,0 +1,331 @@
+"""The equations of motion as C source: one pass of common subexpressions, then C99.
+
+:func:`model_source` turns the flat list of plain expressions (kinematics,
+mass matrix row-major, forcing; see
+:meth:`multibody.codegen.engine.Engine.plain_expressions`) into::
+
+    #define MB_NX ... MB_NK MB_SYMMETRIC
+    static void mb_constants(const double *p, double *k)
+    static void mb_eval(double t, const double *x, const double *p, const double *k,
+                        const double *r, double *kin, double *M, double *f)
+
+with the parts that depend only on the constants hoisted into
+``mb_constants`` (:mod:`multibody.codegen.hoist`), computed once per run.
+For the stiff methods, :func:`jacobian_source` adds ``int mb_eval_jac`` (see
+``solve.c`` for how it becomes the Jacobian). The linear solve and the
+integrators are static C files compiled in the same translation unit.
+
+Examples
+--------
+>>> from multibody.models import mass_spring_damper
+>>> from multibody.codegen.numpy_engine import NumpyEngine
+>>> sys = mass_spring_damper()
+>>> flat = NumpyEngine(sys.equations, {}).plain_expressions()
+>>> src = model_source(sys.equations, flat)
+>>> "static void mb_eval" in src
+True
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import sympy as sm
+from sympy.printing.c import C99CodePrinter
+
+from ..equations import EquationsOfMotion
+from .hoist import hoist_constants
+
+__all__ = ["GENERATOR_VERSION", "Prepared", "prepare", "model_source", "jacobian_source",
+           "is_symmetric"]
+
+#: Bump whenever the generated code changes meaning: it is part of the cache key.
+GENERATOR_VERSION = "4"
+
+
+class _Printer(C99CodePrinter):
+    """C99 printer that maps the plain symbols to array elements by a dict lookup."""
+
+    def __init__(self, names: dict):
+        super().__init__({"strict": True} if "strict" in C99CodePrinter._default_settings
+                         else {})
+        self._names = names
+
+    def _print_Symbol(self, expr):
+        name = self._names.get(expr)
+        return name if name is not None else super()._print_Symbol(expr)
+
+
+def _names(equations: EquationsOfMotion, extra: dict | None = None) -> dict:
+    plain = equations.plain_symbols
+    names = {s: f"x[{i}]" for i, s in enumerate(plain["x"])}
+    names.update({s: f"p[{i}]" for i, s in enumerate(plain["p"])})
+    names.update({s: f"r[{i}]" for i, s in enumerate(plain["r"])})
+    names[plain["t"]] = "t"
+    if extra:
+        names.update(extra)
+    return names
+
+
+def is_symmetric(mass: list[list[sm.Expr]]) -> bool:
+    """Whether the mass matrix is structurally symmetric (cheap: no simplification)."""
+    n = len(mass)
+    return all(mass[i][j] == mass[j][i] for i in range(n) for j in range(i))
+
+
+def _split(equations: EquationsOfMotion, flat: list[sm.Expr]):
+    n_q = len(equations.coordinates)
+    n_m = equations.mass_matrix.shape[0]
+    kin = flat[:n_q]
+    mass = [flat[n_q + i * n_m:n_q + (i + 1) * n_m] for i in range(n_m)]
+    forcing = flat[n_q + n_m * n_m:]
+    return kin, mass, forcing
+
+
+#: Up to this many temporaries a function keeps them in local variables
+#: (registers); beyond, in an array, split over functions of _CHUNK
+#: statements each: GCC's register allocator is superlinear in the size of
+#: one function (a 32-link pendulum as one function took 40-50 s to compile).
+_LOCALS_LIMIT = 400
+_CHUNK = 250
+
+
+def _function(name: str, params: str, args: str, targets: list[str], exprs: list[sm.Expr],
+              printer: _Printer, prefix: str) -> str:
+    """C function ``name`` that assigns ``exprs`` to ``targets``, sharing work.
+
+    ``optimizations=None``: SymPy's extra CSE passes cost far more than they
+    save on these expressions; the C compiler does the rest.
+    """
+    symbols = sm.numbered_symbols(f"{prefix}_", real=True)
+    replacements, reduced = sm.cse(exprs, symbols=symbols, optimizations=None, order="none")
+    big = len(replacements) > _LOCALS_LIMIT
+    statements = []
+    for i, (symbol, expr) in enumerate(replacements):
+        if big:
+            printer._names[symbol] = f"{prefix}[{i}]"
+            statements.append(f"    {prefix}[{i}] = {printer.doprint(expr)};")
+        else:
+            printer._names[symbol] = f"{prefix}{i}"
+            statements.append(f"    const double {prefix}{i} = {printer.doprint(expr)};")
+    for target, expr in zip(targets, reduced):
+        statements.append(f"    {target} = {printer.doprint(expr)};")
+    if not big:
+        return "\n".join([f"static void {name}({params})", "{", *statements, "}", ""])
+    return _chunked(name, params, args, statements, [(prefix, len(replacements))])
+
+
+def _chunked(name: str, params: str, args: str, statements: list[str],
+             arrays: list[tuple[str, int]], heap: bool = False, setup: list[str] = ()) -> str:
+    """``name`` calling helper functions of ``_CHUNK`` statements each.
+
+    The ``arrays`` (name, size) hold the temporaries shared between helpers:
+    on the stack, or with ``heap`` on the heap (for the Jacobian's tens of
+    thousands of derivative temporaries).
+    """
+    extra = "".join(f", double *{a}" for a, _ in arrays)
+    passed = "".join(f", {a}" for a, _ in arrays)
+    parts, calls = [], []
+    for j in range(0, len(statements), _CHUNK):
+        part = f"{name}_{j // _CHUNK}"
+        parts += [f"MB_NOINLINE static void {part}({params}{extra})", "{",
+                  *statements[j:j + _CHUNK], "}", ""]
+        calls.append(f"    {part}({args}{passed});")
+    if heap:
+        total = sum(max(size, 1) for _, size in arrays)
+        declare = [f"    double *mb_heap = malloc(sizeof(double) * {total});",
+                   "    if (!mb_heap) return -1;"]
+        offset = 0
+        for a, size in arrays:
+            declare.append(f"    double *{a} = mb_heap + {offset};")
+            offset += max(size, 1)
+        end, kind = ["    free(mb_heap);", "    return 0;"], "int"
+    else:
+        declare = [f"    double {a}[{max(size, 1)}];" for a, size in arrays]
+        end, kind = [], "void"
+    return "\n".join(parts + [f"static {kind} {name}({params})", "{", *declare, *setup, *calls,
+                              *end, "}", ""])
+
+
+_PRELUDE = """#include <math.h>
+#if defined(__GNUC__)
+#define MB_NOINLINE __attribute__((noinline))
+#else
+#define MB_NOINLINE
+#endif
+"""
+
+
+@dataclass
+class Prepared:
+    """The expressions of ``mb_eval`` after hoisting, shared by both sources.
+
+    ``kin``, ``mass`` (full, square: the upper triangle of a symmetric one
+    refers to the lower) and ``forcing`` are the hoisted expressions; the
+    ``constants`` ``{k_i: expression}`` are what ``mb_constants`` computes.
+    """
+
+    kin: list
+    mass: list
+    forcing: list
+    constants: dict
+    symmetric: bool
+
+
+def prepare(equations: EquationsOfMotion, flat: list[sm.Expr]) -> Prepared:
+    """Hoist the constant parts of ``flat`` (see :mod:`multibody.codegen.hoist`)."""
+    eom = equations
+    n_q, n_m = len(eom.coordinates), eom.mass_matrix.shape[0]
+    kin, mass, forcing = _split(eom, flat)
+    symmetric = n_m > 0 and is_symmetric(mass)
+    # Symmetric: only the lower triangle is computed (all Cholesky reads).
+    cells = [(i, j) for i in range(n_m) for j in range(i + 1 if symmetric else n_m)]
+    exprs = kin + [mass[i][j] for i, j in cells] + forcing
+    plain = eom.plain_symbols
+    varying = set(plain["x"]) | set(plain["r"]) | {plain["t"]}
+    exprs, constants = hoist_constants(exprs, varying, prefix="k_")
+    full = [[None] * n_m for _ in range(n_m)]
+    for (i, j), e in zip(cells, exprs[n_q:n_q + len(cells)]):
+        full[i][j] = e
+        if symmetric:
+            full[j][i] = e
+    return Prepared(exprs[:n_q], full, exprs[n_q + len(cells):], constants, symmetric)
+
+
+def model_source(equations: EquationsOfMotion, flat: list[sm.Expr],
+                 prepared: Prepared | None = None) -> str:
+    """C source of the size macros, ``mb_constants`` and ``mb_eval`` (see the module doc).
+
+    Parameters
+    ----------
+    equations : EquationsOfMotion
+        For the sizes and the plain symbols.
+    flat : list of sympy.Expr
+        :meth:`Engine.plain_expressions`: kinematics, ``M`` row-major, ``f``.
+    prepared : Prepared, optional
+        :func:`prepare` ``(equations, flat)``, if already done.
+    """
+    eom = equations
+    prep = prepared if prepared is not None else prepare(eom, flat)
+    n_q, n_u = len(eom.coordinates), len(eom.speeds)
+    n_m = eom.mass_matrix.shape[0]
+    targets = [f"kin[{i}]" for i in range(n_q)]
+    exprs = list(prep.kin)
+    for i in range(n_m):
+        for j in range(i + 1 if prep.symmetric else n_m):
+            targets.append(f"M[{i * n_m + j}]")
+            exprs.append(prep.mass[i][j])
+    targets += [f"f[{i}]" for i in range(n_m)]
+    exprs += prep.forcing
+    constants = prep.constants
+    head = [
+        "/* Generated by multibody (generator version %s). */" % GENERATOR_VERSION,
+        _PRELUDE,
+        f"#define MB_NX {n_q + n_u}",
+        f"#define MB_NQ {n_q}",
+        f"#define MB_NU {n_u}",
+        f"#define MB_NM {n_m}",
+        f"#define MB_NP {len(eom.constants)}",
+        f"#define MB_NR {len(eom.specifieds)}",
+        f"#define MB_NK {len(constants)}",
+        f"#define MB_SYMMETRIC {int(prep.symmetric)}",
+        "",
+    ]
+    if constants:
+        constants_c = _function("mb_constants", "const double *p, double *k", "p, k",
+                                [f"k[{i}]" for i in range(len(constants))],
+                                list(constants.values()), _Printer(_names(eom)), "e")
+    else:
+        constants_c = "static void mb_constants(const double *p, double *k) { (void)p; (void)k; }\n"
+    names = _names(eom, {k: f"k[{i}]" for i, k in enumerate(constants)})
+    eval_c = _function("mb_eval", "double t, const double *x, const double *p, const double *k, "
+                       "const double *r, double *kin, double *M, double *f",
+                       "t, x, p, k, r, kin, M, f", targets, exprs, _Printer(names), "c")
+    return "\n".join(head) + "\n" + constants_c + "\n" + eval_c
+
+
+def jacobian_source(equations: EquationsOfMotion, flat: list[sm.Expr],
+                    prepared: Prepared | None = None) -> str:
+    """C source of ``int mb_eval_jac``: ``d kin/dx`` and ``d(f - M w)/dx`` at fixed ``w``.
+
+    ``w`` (``[u', lambda]``, solved by the caller) enters as numbers, so no
+    symbolic inverse of ``M`` is ever formed; the caller solves ``M J_u =
+    d(f - M w)/dx`` with the factor it already has.
+
+    The derivatives are taken in forward mode over the straight-line program
+    that CSE makes of ``[kin, f - M w]``: each temporary ``a_i = e_i(...)``
+    gets the derivatives ``da_i/dx_m = sum_s de_i/ds * ds/dx_m`` for just the
+    states it depends on, each ``de_i/ds`` of one small expression. Cost and
+    code size are linear in the program (differentiating the whole
+    expressions with SymPy took 85 s for a 32-link pendulum).
+    """
+    eom = equations
+    prep = prepared if prepared is not None else prepare(eom, flat)
+    n_q, n_m = len(eom.coordinates), eom.mass_matrix.shape[0]
+    x = eom.plain_symbols["x"]
+    n_x = len(x)
+    index = {xj: j for j, xj in enumerate(x)}
+    w = sm.symbols(f"w_0:{n_m}", real=True)
+    g = [prep.forcing[i] - sm.Add(*[prep.mass[i][j] * w[j] for j in range(n_m)])
+         for i in range(n_m)]
+    outputs = list(prep.kin) + g
+    targets = ([f"dk[{i * n_x}]" for i in range(n_q)] + [f"dg[{i * n_x}]" for i in range(n_m)])
+    replacements, reduced = sm.cse(outputs, symbols=sm.numbered_symbols("a_", real=True),
+                                   optimizations=None, order="none")
+    names = _names(eom, {wi: f"w[{i}]" for i, wi in enumerate(w)})
+    names.update({k: f"k[{i}]" for i, k in enumerate(prep.constants)})
+    printer = _Printer(names)
+    gradients: dict = {}        # temporary -> {state index: C name of its derivative}
+    counts = {"da": 0, "pa": 0}
+    statements: list[str] = []
+
+    def partial(expr, symbol) -> str | None:
+        d = expr.diff(symbol)
+        if d == 0:
+            return None
+        text = printer.doprint(d)
+        if d.is_Atom:
+            return text
+        slot = f"pa[{counts['pa']}]"  # stored once, used for every state
+        counts["pa"] += 1
+        statements.append(f"    {slot} = {text};")
+        return slot
+
+    def chain(expr) -> dict:
+        terms: dict[int, list[str]] = {}
+        for symbol in sorted(expr.free_symbols, key=sm.default_sort_key):
+            if symbol in index:
+                d = partial(expr, symbol)
+                if d is not None:
+                    terms.setdefault(index[symbol], []).append(d)
+            elif symbol in gradients and gradients[symbol]:
+                d = partial(expr, symbol)
+                if d is None:
+                    continue
+                for m, name in gradients[symbol].items():
+                    terms.setdefault(m, []).append(name if d == "1" else f"{d}*{name}")
+        return terms
+
+    for i, (symbol, expr) in enumerate(replacements):
+        printer._names[symbol] = f"a[{i}]"
+        statements.append(f"    a[{i}] = {printer.doprint(expr)};")
+        gradient = {}
+        for m, parts in sorted(chain(expr).items()):
+            slot = f"da[{counts['da']}]"
+            counts["da"] += 1
+            statements.append(f"    {slot} = {' + '.join(parts)};")
+            gradient[m] = slot
+        gradients[symbol] = gradient
+    for target, expr in zip(targets, reduced):
+        block, start = target.split("[")
+        start = int(start[:-1])
+        for m, parts in sorted(chain(expr).items()):
+            statements.append(f"    {block}[{start + m}] = {' + '.join(parts)};")
+    params = ("double t, const double *x, const double *p, const double *k, const double *r, "
+              "const double *w, double *dk, double *dg")
+    setup = [f"    memset(dk, 0, sizeof(double) * {max(n_q * n_x, 1)});",
+             f"    memset(dg, 0, sizeof(double) * {max(n_m * n_x, 1)});"]
+    arrays = [("a", len(replacements)), ("da", counts["da"]), ("pa", counts["pa"])]
+    return "#include <stdlib.h>\n#include <string.h>\n" + _chunked(
+        "mb_eval_jac", params, "t, x, p, k, r, w, dk, dg", statements, arrays, heap=True,
+        setup=setup)
