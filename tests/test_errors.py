@@ -100,10 +100,14 @@ def test_bad_specified_values(sys, seed_model, value, message):
         sys.integrate()
 
 
-def test_specified_callable_going_bad_mid_run_names_the_time(sys, seed_model):
+@pytest.mark.parametrize("backend", ["c", "numpy"])
+def test_specified_callable_going_bad_mid_run_names_the_time(seed_model, backend):
+    sys = multidof_holonomic(seed_model)
+    sys.backend = backend
     sys.specifieds = {seed_model.F: lambda x, t: np.nan if t > 3.0 else 0.0}
-    with pytest.raises(InputError, match=r"F returned nan at t = 3\.0"):
+    with pytest.raises(IntegrationError, match=r"F returned \[?nan") as failure:
         sys.integrate()
+    assert 2.99 < failure.value.time < 3.1  # the last good step or the failing one
 
 
 def test_expression_in_unknown_symbols(sys, seed_model):
@@ -167,4 +171,4 @@ def test_non_finite_derivative_says_when():
     sys = System(kane, times=np.linspace(0, 2, 5))
     with np.errstate(invalid="ignore"), pytest.raises(IntegrationError, match="not finite") as failure:
         sys.integrate()
-    assert 1.0 < failure.value.time < 2.0
+    assert 0.99 < failure.value.time < 1.1

@@ -68,7 +68,7 @@ class System:
         self._backend = check_backend(backend)
         self._eom_method = eom_method
         self._equations = equations_of_motion(eom_method)
-        self._engines: dict[frozenset, Engine] = {}
+        self._engines: dict[tuple[str, frozenset], Engine] = {}
         self._results: Trajectory | None = None
         self.constants = {} if constants is None else constants
         self.specifieds = {} if specifieds is None else specifieds
@@ -115,6 +115,15 @@ class System:
         return list(self._equations.specifieds)
 
     # -- what the user sets ------------------------------------------------------------
+
+    @property
+    def backend(self) -> str:
+        """Which engine integrates: 'auto' (compiled C if a compiler works), 'c' or 'numpy'."""
+        return self._backend
+
+    @backend.setter
+    def backend(self, value: str):
+        self._backend = check_backend(value)
 
     @property
     def constants(self) -> dict:
@@ -254,7 +263,7 @@ class System:
         return np.array([self._constants[s] for s in self._equations.constants], dtype=float)
 
     def _engine(self, plan: InputPlan) -> Engine:
-        key = frozenset(plan.expressions.items())
+        key = (self._backend, frozenset(plan.expressions.items()))
         if key not in self._engines:
             self._engines[key] = build_engine(self._equations, plan.expressions,
                                               self._backend)

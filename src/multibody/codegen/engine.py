@@ -9,6 +9,7 @@ import sympy as sm
 
 from ..equations import EquationsOfMotion
 from ..inputs import InputPlan
+from ..errors import InputError, IntegrationError
 from ..integrators import IntegrationOptions, integrate_scipy
 
 __all__ = ["BACKENDS", "Engine", "build_engine", "check_backend"]
@@ -54,7 +55,13 @@ class Engine(ABC):
         """
         if inputs.callbacks:
             def rhs(t, x):
-                return self.rhs(t, x, p, inputs.values(x, t))
+                try:
+                    r = inputs.values(x, t)
+                except InputError as error:
+                    # Checked fine at the start: going bad mid-run is a failure of
+                    # this integration, reported as the compiled engines do.
+                    raise IntegrationError(str(error), t) from error
+                return self.rhs(t, x, p, r)
         else:
             r = inputs.constant
 
