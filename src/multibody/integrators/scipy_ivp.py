@@ -10,15 +10,12 @@ from __future__ import annotations
 from collections.abc import Callable
 
 import numpy as np
-from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
 
 from ..errors import IntegrationError
 from .options import IntegrationOptions
 
 __all__ = ["integrate_scipy"]
 
-_SOLVERS = {"RK45": RK45, "DOP853": DOP853, "RK23": RK23, "LSODA": LSODA, "BDF": BDF,
-            "Radau": Radau}
 
 
 def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.ndarray,
@@ -72,7 +69,11 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     extra = {}
     if jacobian is not None and options.method in ("BDF", "Radau", "LSODA"):
         extra["jac"] = jacobian
-    solver = _SOLVERS[options.method](checked, times[0], np.array(x0, dtype=float),
+    # Imported here: scipy.integrate costs ~0.4 s, and the compiled engine's own
+    # loops (the default methods) never need it.
+    import scipy.integrate
+
+    solver = getattr(scipy.integrate, options.method)(checked, times[0], np.array(x0, dtype=float),
                                       times[-1], rtol=options.rtol, atol=options.atol,
                                       max_step=options.max_step, **extra)
     states = np.empty((len(times), len(x0)))
