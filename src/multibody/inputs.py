@@ -101,7 +101,7 @@ def _expected(n: int) -> str:
 
 def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
                    constants: tuple, time: sm.Symbol, x0: np.ndarray,
-                   t0: float) -> InputPlan:
+                   t0: float, trace: bool = False, t_end: float | None = None) -> InputPlan:
     """Check the user's ``specifieds`` and sort them into an :class:`InputPlan`.
 
     Parameters
@@ -116,6 +116,14 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
         Initial state, used to check each callable once before integrating.
     t0 : float
         Initial time, likewise.
+    trace : bool, default False
+        Try to turn each callable into SymPy expressions with
+        :func:`multibody.codegen.tracing.trace_callable`, so that it is
+        compiled in (``plan.expressions``) instead of called back. A callable
+        moves only if all its values trace and check out; the others stay
+        callbacks. A traced callable is called a few extra times here.
+    t_end : float, optional
+        End of the integration span, where tracing samples times.
 
     Raises
     ------
@@ -163,7 +171,11 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
                 raise InputError(
                     f"the specified input function for {_joined(names)} failed when "
                     f"called as f(x0, t0={t0:g}): {error!r}") from error
-            plan.callbacks.append(callback)
+            traced = _traced(value, len(slots), states, time, x0, t0, t_end) if trace else None
+            if traced is None:
+                plan.callbacks.append(callback)
+            else:
+                plan.expressions.update(zip(slots, traced))
         elif _is_symbolic(value):
             exprs = list(value) if isinstance(value, (list, tuple, sm.MatrixBase)) else [value]
             if len(exprs) != len(group):
@@ -186,6 +198,14 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
                     f"expected {_expected(len(group))}")
             plan.constant[list(slots)] = array.reshape(-1)
     return plan
+
+
+def _traced(function, n_values, states, time, x0, t0, t_end):
+    # Imported here: the codegen package imports this module.
+    from .codegen.tracing import trace_callable
+
+    return trace_callable(function, tuple(states), time, n_values,
+                          np.array(x0, dtype=float), float(t0), t_end)
 
 
 def _functions(expr: sm.Expr) -> set:

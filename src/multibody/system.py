@@ -39,6 +39,15 @@ class System:
     The dictionaries are live: ``sys.initial_conditions[q1] = 5.0`` takes
     effect at the next :meth:`integrate`.
 
+    Attributes
+    ----------
+    trace_inputs : bool, default True
+        Compile input functions ``f(x, t)`` that are plain elementwise NumPy
+        math into the generated code (see :mod:`multibody.codegen.tracing`);
+        such a function is then called a few times when :meth:`integrate`
+        starts and not at each step. Set it to False to have every input
+        function called back at each step.
+
     Examples
     --------
     >>> import numpy as np, sympy as sm, sympy.physics.mechanics as me
@@ -58,6 +67,8 @@ class System:
            [-1.,  0.],
            [ 1.,  0.]])
     """
+
+    trace_inputs: bool = True
 
     def __init__(self, eom_method, constants: Mapping | None = None,
                  specifieds: Mapping | None = None,
@@ -209,9 +220,10 @@ class System:
             raise InputError(
                 f"x must have shape ({len(self._equations.states)},), not {x.shape}")
         p = self._constant_vector()
+        t_end = None if self._times is None else float(self._times[-1])
         plan = resolve_inputs(self._specifieds, self._equations.specifieds,
                               self._equations.states, self._equations.constants,
-                              self._equations.time, x, t)
+                              self._equations.time, x, t, self.trace_inputs, t_end)
         return self._engine(plan).rhs(t, x, p, plan.values(x, t))
 
     @property
@@ -237,7 +249,8 @@ class System:
                       dtype=float)
         plan = resolve_inputs(self._specifieds, self._equations.specifieds,
                               self._equations.states, self._equations.constants,
-                              self._equations.time, x0, float(self._times[0]))
+                              self._equations.time, x0, float(self._times[0]),
+                              self.trace_inputs, float(self._times[-1]))
         return self._times, p, x0, plan
 
     def _constant_vector(self) -> np.ndarray:

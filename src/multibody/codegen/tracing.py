@@ -1,0 +1,296 @@
+"""Turning a user's input function ``f(x, t)`` into SymPy expressions, when that is safe.
+
+A specified input given as a Python function is called back from the
+integrator at every step, which costs a trip into Python each time. Many such
+functions are plain elementwise NumPy math of the state and time, like the
+seed's ``5 sin(2 pi t)``; :func:`trace_callable` calls such a function once with
+*proxy* arguments whose arithmetic builds SymPy expressions, so the engine can
+compile the input in with the equations.
+
+Tracing never changes what the user computes: the traced expressions are
+accepted only if they reproduce the function's own values, to 1e-12
+relative, at the initial state and time and at a few deterministic
+pseudo-random states and times across the integration span. Anything the
+proxies cannot follow makes tracing give up and the function stays a
+callback: comparisons and branches (``if t > 1``, ``min(t, 5)``,
+``np.where``), conversions to ``float``/``int``, ``math`` functions,
+interpolation tables (``np.interp``), unknown ufuncs, in-place ``out=``
+arguments, and any exception at all. A function whose values depend on
+something else than ``(x, t)`` (random noise, a counter) fails the sample
+check.
+
+Side effects: a traced function is called a few more times at setup (once
+with the proxies, then at the initial point and at ``N_SAMPLES`` more) and then
+never again during the integration. A function that must run at every step
+(logging, counting) should be given with tracing turned off
+(``System.trace_inputs = False``).
+"""
+
+from __future__ import annotations
+
+import operator
+from collections.abc import Callable, Sequence
+
+import numpy as np
+import sympy as sm
+from sympy.core.function import AppliedUndef
+
+__all__ = ["N_SAMPLES", "RTOL", "trace_callable"]
+
+#: Sample points, beyond the initial one, at which a trace is checked.
+N_SAMPLES = 8
+#: Relative agreement the traced form must have with the function.
+RTOL = 1e-12
+
+
+class _Untraceable(Exception):
+    """The function did something the proxies cannot turn into an expression."""
+
+
+# NumPy ufunc name -> how to build the SymPy expression from the arguments.
+_UNARY: dict[str, Callable] = {
+    "negative": operator.neg, "positive": operator.pos,
+    "absolute": sm.Abs, "fabs": sm.Abs, "sign": sm.sign,
+    "sqrt": sm.sqrt,
+    "square": lambda a: a**2, "reciprocal": lambda a: 1 / a,
+    "exp": sm.exp, "exp2": lambda a: 2**a, "expm1": lambda a: sm.exp(a) - 1,
+    "log": sm.log, "log2": lambda a: sm.log(a, 2), "log10": lambda a: sm.log(a, 10),
+    "log1p": lambda a: sm.log(1 + a),
+    "sin": sm.sin, "cos": sm.cos, "tan": sm.tan,
+    "arcsin": sm.asin, "arccos": sm.acos, "arctan": sm.atan,
+    "sinh": sm.sinh, "cosh": sm.cosh, "tanh": sm.tanh,
+    "arcsinh": sm.asinh, "arccosh": sm.acosh, "arctanh": sm.atanh,
+    "deg2rad": lambda a: a * (np.pi / 180.0), "radians": lambda a: a * (np.pi / 180.0),
+    "rad2deg": lambda a: a * (180.0 / np.pi), "degrees": lambda a: a * (180.0 / np.pi),
+}
+_BINARY: dict[str, Callable] = {
+    "add": operator.add, "subtract": operator.sub, "multiply": operator.mul,
+    "true_divide": operator.truediv, "divide": operator.truediv,
+    "power": operator.pow, "float_power": operator.pow,
+    "arctan2": sm.atan2, "hypot": lambda a, b: sm.sqrt(a**2 + b**2),
+    "maximum": sm.Max, "minimum": sm.Min, "fmax": sm.Max, "fmin": sm.Min,
+}
+# Rounded Python floats are kept at 17 significant digits so they print, and
+# therefore compile, to exactly the same double.
+_DIGITS = 17
+
+
+def _number(value) -> sm.Expr:
+    if isinstance(value, (bool, np.bool_)):
+        raise _Untraceable("a boolean in the arithmetic")
+    if isinstance(value, (int, np.integer)):
+        return sm.Integer(int(value))
+    if isinstance(value, (float, np.floating)):
+        return sm.Float(float(value), _DIGITS)
+    raise _Untraceable(f"an operand of type {type(value).__name__}")
+
+
+def _expr(value) -> sm.Expr:
+    return value.expr if isinstance(value, _Traced) else _number(value)
+
+
+class _Traced:
+    """A number whose arithmetic records a SymPy expression.
+
+    NumPy calls :meth:`__array_ufunc__` for ``np.sin(t)`` on a proxy itself,
+    and, for object arrays of proxies (the state ``x``), the method named
+    after the ufunc on each element (``x.sin()``): both are provided. Every
+    operation that would need an actual number raises :class:`_Untraceable`.
+    """
+
+    __slots__ = ("expr",)
+    __array_priority__ = 1000  # so ndarray operators defer to the proxy
+
+    def __init__(self, expr: sm.Expr):
+        self.expr = expr
+
+    # -- arithmetic --------------------------------------------------------------
+    def _binary(self, other, op, reflected=False):
+        if isinstance(other, np.ndarray):
+            return NotImplemented  # let the array apply the operation elementwise
+        a, b = _expr(self), _expr(other)
+        return _Traced(op(b, a) if reflected else op(a, b))
+
+    def __add__(self, other): return self._binary(other, operator.add)
+    def __radd__(self, other): return self._binary(other, operator.add, True)
+    def __sub__(self, other): return self._binary(other, operator.sub)
+    def __rsub__(self, other): return self._binary(other, operator.sub, True)
+    def __mul__(self, other): return self._binary(other, operator.mul)
+    def __rmul__(self, other): return self._binary(other, operator.mul, True)
+    def __truediv__(self, other): return self._binary(other, operator.truediv)
+    def __rtruediv__(self, other): return self._binary(other, operator.truediv, True)
+    def __pow__(self, other): return self._binary(other, operator.pow)
+    def __rpow__(self, other): return self._binary(other, operator.pow, True)
+    def __neg__(self): return _Traced(-self.expr)
+    def __pos__(self): return self
+    def __abs__(self): return _Traced(sm.Abs(self.expr))
+
+    # -- what needs a number: give up --------------------------------------------
+    def _refuse(self, *args, **kwargs):
+        raise _Untraceable("a comparison, branch or conversion to a number")
+
+    __lt__ = __le__ = __gt__ = __ge__ = __eq__ = __ne__ = _refuse
+    __bool__ = __float__ = __int__ = __index__ = __complex__ = _refuse
+    __floordiv__ = __rfloordiv__ = __mod__ = __rmod__ = __divmod__ = _refuse
+    __round__ = __trunc__ = __floor__ = __ceil__ = _refuse
+    __hash__ = None  # type: ignore[assignment]
+
+    def __array_ufunc__(self, ufunc, method, *inputs, **kwargs):
+        if method != "__call__" or kwargs:
+            raise _Untraceable(f"np.{ufunc.__name__}.{method} or its keywords {list(kwargs)}")
+        if any(isinstance(i, np.ndarray) for i in inputs):
+            # Mixed with an array: apply elementwise over object arrays, which
+            # calls back into the proxies' methods below.
+            return ufunc(*(np.asarray(i, dtype=object) if isinstance(i, _Traced) else i
+                           for i in inputs))
+        return _apply(ufunc.__name__, inputs)
+
+    def __repr__(self) -> str:
+        return f"_Traced({self.expr})"
+
+
+def _apply(name: str, inputs: Sequence) -> _Traced:
+    args = [_expr(i) for i in inputs]
+    if len(args) == 1 and name in _UNARY:
+        return _Traced(_UNARY[name](args[0]))
+    if len(args) == 2 and name in _BINARY:
+        return _Traced(_BINARY[name](args[0], args[1]))
+    raise _Untraceable(f"np.{name}")
+
+
+def _add_object_loop_methods():
+    # NumPy's object-dtype loop for np.sin calls element.sin(), and so on.
+    for name in _UNARY:
+        if not hasattr(_Traced, name):
+            setattr(_Traced, name, lambda self, _n=name: _apply(_n, (self,)))
+    for name in _BINARY:
+        if not hasattr(_Traced, name):
+            setattr(_Traced, name, lambda self, other, _n=name: _apply(_n, (self, other)))
+
+
+_add_object_loop_methods()
+
+
+def _call_with_proxies(function: Callable, states: tuple, time: sm.Symbol,
+                       n_values: int) -> list[sm.Expr] | None:
+    x = np.empty(len(states), dtype=object)
+    for i, s in enumerate(states):
+        x[i] = _Traced(s)
+    result = function(x, _Traced(time))
+    if isinstance(result, (list, tuple)):
+        result = np.array(result, dtype=object)
+    values = np.asarray(result, dtype=object)
+    if values.ndim > 1 or values.size != n_values:
+        return None
+    out = [_expr(v) for v in values.reshape(-1)]
+    if any(not isinstance(e, sm.Expr) for e in out):
+        return None
+    states_set = set(states)
+    for e in out:
+        if e.has(sm.zoo, sm.nan, sm.oo, -sm.oo, sm.I):
+            return None
+        # Only the states and the time: anything else came from outside (x, t).
+        if e.free_symbols - {time} or e.atoms(AppliedUndef) - _inner(states_set):
+            return None
+    return out
+
+
+def _inner(states: set) -> set:
+    # A state may be Derivative(q(t), t) (Lagrange's speeds): q(t) is inside.
+    found = set(states)
+    for s in states:
+        found |= s.atoms(AppliedUndef)
+    return found
+
+
+def _sample_points(x0: np.ndarray, t0: float, t_end: float | None):
+    """The initial point and ``N_SAMPLES`` reproducible ones around it."""
+    rng = np.random.default_rng(20260312)  # fixed: the same check in every run
+    span = (t_end - t0) if t_end is not None and t_end > t0 else 10.0
+    scale = np.maximum(1.0, np.abs(x0))
+    points = [(x0.copy(), float(t0))]
+    for _ in range(N_SAMPLES):
+        points.append((x0 + scale * rng.standard_normal(x0.size),
+                       float(t0 + span * rng.uniform(0.0, 1.0))))
+    return points
+
+
+def _agrees(traced: np.ndarray, actual: np.ndarray) -> bool:
+    if traced.shape != actual.shape or not np.all(np.isfinite(traced)):
+        return False
+    # Relative to each value, with a floor relative to the largest one, so a
+    # value that crosses zero (a sine) is not held to an impossible standard.
+    floor = RTOL * max(1.0, float(np.max(np.abs(actual), initial=0.0)))
+    return bool(np.all(np.abs(traced - actual) <= RTOL * np.abs(actual) + floor))
+
+
+def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values: int,
+                   x0: np.ndarray | None = None, t0: float = 0.0,
+                   t_end: float | None = None) -> list[sm.Expr] | None:
+    """SymPy expressions equal to ``function(x, t)``, or None if that cannot be shown.
+
+    Parameters
+    ----------
+    function : callable
+        ``f(x, t)`` returning ``n_values`` numbers (a scalar if one).
+    states : tuple
+        The state symbols, in the order of ``x``.
+    time : sympy.Symbol
+        The time symbol.
+    n_values : int
+        How many values ``function`` returns.
+    x0 : numpy.ndarray, optional
+        Initial state (zeros if not given); the check starts from it.
+    t0, t_end : float, optional
+        Start and end of the integration span the check samples times in
+        (``t0`` to ``t0 + 10`` if ``t_end`` is not given).
+
+    Returns
+    -------
+    list of sympy.Expr or None
+        One expression in ``states`` and ``time`` per value, or None if the
+        function is not plain elementwise math of ``(x, t)`` or the traced
+        form does not reproduce its values at every sample point.
+
+    Notes
+    -----
+    ``function`` is called ``2 + N_SAMPLES`` times: once with proxies, then
+    at the initial point and at ``N_SAMPLES`` more.
+
+    Examples
+    --------
+    >>> import numpy as np, sympy as sm
+    >>> t, q = sm.symbols('t q')
+    >>> trace_callable(lambda x, t: 2.0 * np.sin(t) + x[0], (q,), t, 1)
+    [q + 2.0*sin(t)]
+    >>> trace_callable(lambda x, t: 1.0 if t > 1 else 0.0, (q,), t, 1) is None
+    True
+    """
+    x0 = np.zeros(len(states)) if x0 is None else np.asarray(x0, dtype=float)
+    try:
+        with np.errstate(all="ignore"):
+            exprs = _call_with_proxies(function, tuple(states), time, n_values)
+    except Exception:  # _Untraceable, or anything the function itself raised
+        return None
+    if exprs is None:
+        return None
+    return exprs if _verified(function, exprs, tuple(states), time, x0, t0, t_end) else None
+
+
+def _verified(function, exprs, states, time, x0, t0, t_end) -> bool:
+    x = sm.symbols(f"x_0:{len(states)}", real=True)
+    t = sm.Dummy("t", real=True)
+    rule = dict(zip(states, x))
+    rule[time] = t
+    plain = [e.xreplace(rule) for e in exprs]
+    try:
+        evaluate = sm.lambdify((t, x), plain, modules="numpy")
+        for xs, ts in _sample_points(x0, t0, t_end):
+            with np.errstate(all="ignore"):
+                traced = np.array(evaluate(ts, xs), dtype=float).reshape(-1)
+                actual = np.asarray(function(xs.copy(), ts), dtype=float).reshape(-1)
+            if not _agrees(traced, actual):
+                return False
+    except Exception:
+        return False
+    return True
