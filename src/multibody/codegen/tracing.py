@@ -186,11 +186,12 @@ def _call_with_proxies(function: Callable, states: tuple, time: sm.Symbol,
     if any(not isinstance(e, sm.Expr) for e in out):
         return None
     states_set = set(states)
+    symbols = {time}.union(*(s.free_symbols for s in states))
     for e in out:
         if e.has(sm.zoo, sm.nan, sm.oo, -sm.oo, sm.I):
             return None
         # Only the states and the time: anything else came from outside (x, t).
-        if e.free_symbols - {time} or e.atoms(AppliedUndef) - _inner(states_set):
+        if e.free_symbols - symbols or e.atoms(AppliedUndef) - _inner(states_set):
             return None
     return out
 
