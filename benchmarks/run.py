@@ -66,6 +66,43 @@ STAGES = ("derivation", "codegen cold", "codegen warm", "rhs", "integrate", "pip
           "max |dx| vs PyDy-Cython")
 
 
+NOTES = """## How to read it
+
+- Times are wall-clock seconds on one process, medians of repeats for the fast
+  stages; ratios are PyDy's time over multibody's, measured in the same run
+  (`12x` = multibody 12 times faster; below 1x multibody is slower).
+- derivation: `kanes_equations()`; for the seed both sides run the seed's own
+  SymPy code once (one figure), for the n-link each side derives its model.
+- codegen cold / warm: `System(...)` + PyDy's `generate_ode_function(generator=...)`
+  or multibody's first `rhs()` (which builds the engine), with an empty
+  `MULTIBODY_CACHE_DIR`, then again in a new `System` with the same directory.
+  PyDy and the NumPy engine have no cache, so their warm figure is just a second
+  build (PyDy's is not repeated, = cold, when the first took over 10 s).
+- rhs: the function the integrator calls (PyDy's generated `rhs(x, t, r, p)`,
+  which calls the seed's input function; multibody's `Engine.rhs` with the
+  input plan's values, through `System._prepare`/`System._engine`).
+- integrate: `integrate()` with the code built; PyDy: `odeint`, rtol = atol =
+  1.49e-8 (its defaults); multibody: RK45, rtol = atol = 1e-9 (its defaults).
+  For the seed, multibody's inputs are the seed's Python function, compiled in
+  by tracing (`System.trace_inputs`, on by default); the row "integrate,
+  inputs called back" is the same with tracing off.
+- pipeline: derivation + codegen cold + the first `integrate()`.
+- max |dx| vs PyDy-Cython: largest difference between the trajectories, a
+  sanity check only (different integrators and tolerances; the long chains are
+  chaotic, so their trajectories drift apart in 10 s).
+- The fresh-process targets run `System(...)` + the first `integrate()` of the
+  seed in a new Python process (the derivation before the clock starts), with
+  a new empty `MULTIBODY_CACHE_DIR` (cold) and then the same one again (warm);
+  medians of 3.
+- "No stage worse than PyDy-Cython at any n": for every case and every stage
+  (derivation, codegen cold and warm, rhs, integrate, pipeline), multibody's
+  time over PyDy-Cython's is at most 1; the row shows the worst.
+- A column stops for larger n once one of its cases took over 5 minutes.
+- The machine is shared (2 cores, other jobs running), so single figures are
+  noisy by some 10-50 %; ratios within one run are the figures to compare.
+"""
+
+
 # -- timing helpers --------------------------------------------------------------------
 
 def clock(function):
@@ -496,6 +533,7 @@ def main(argv=None) -> int:
         "## Stages", main_table, "## Targets", targets_table, *extra, stopped_note,
         environment] if x)
     print(text)
+    text = text + "\n\n" + NOTES.strip()
     if args.out is not None:
         args.out.write_text(f"# Benchmark results\n\nCommand (from the repository root):\n\n"
                             f"    .venv/bin/{command.strip()}\n\n{text}\n")
