@@ -13,7 +13,10 @@ dictionary in any of these forms, mixed freely::
 ``x`` is the state vector in the order of ``System.states`` and ``t`` the time.
 A SymPy expression may use the time ``t``, the states and the constants; it is
 compiled into the generated code together with the equations. A specified
-that is not given is 0.0, as in PyDy.
+that is not given is 0.0, as in PyDy. With ``trace=True`` a callable that is
+plain elementwise NumPy math of ``(x, t)`` is turned into such expressions
+too, once its traced form is checked to give the same numbers (see
+:mod:`multibody.codegen.tracing`); any other callable is called back.
 
 :func:`resolve_inputs` checks all of that once, before any integration, and
 returns an :class:`InputPlan` that the numerical backends consume.
