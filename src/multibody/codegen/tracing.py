@@ -279,19 +279,65 @@ def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values:
 
 
 def _verified(function, exprs, states, time, x0, t0, t_end) -> bool:
-    x = sm.symbols(f"x_0:{len(states)}", real=True)
-    t = sm.Dummy("t", real=True)
-    rule = dict(zip(states, x))
-    rule[time] = t
-    plain = [e.xreplace(rule) for e in exprs]
+    points = _sample_points(x0, t0, t_end)
+    # Every sample point at once: one column of values per state, and the times.
+    columns = {s: np.array([xs[i] for xs, _ in points]) for i, s in enumerate(states)}
+    columns[time] = np.array([ts for _, ts in points])
     try:
-        evaluate = sm.lambdify((t, x), plain, modules="numpy")
-        for xs, ts in _sample_points(x0, t0, t_end):
-            with np.errstate(all="ignore"):
-                traced = np.array(evaluate(ts, xs), dtype=float).reshape(-1)
+        with np.errstate(all="ignore"):
+            traced = [np.broadcast_to(_evaluate(e, columns, {}), (len(points),))
+                      for e in exprs]
+            for k, (xs, ts) in enumerate(points):
                 actual = np.asarray(function(xs.copy(), ts), dtype=float).reshape(-1)
-            if not _agrees(traced, actual):
-                return False
-    except Exception:
+                if not _agrees(np.array([v[k] for v in traced]), actual):
+                    return False
+    except Exception:  # _Untraceable from _evaluate, or the function failing
         return False
     return True
+
+
+# SymPy function -> the NumPy function with the same meaning, for the check.
+_NUMPY = {
+    sm.sin: np.sin, sm.cos: np.cos, sm.tan: np.tan, sm.asin: np.arcsin,
+    sm.acos: np.arccos, sm.atan: np.arctan, sm.sinh: np.sinh, sm.cosh: np.cosh,
+    sm.tanh: np.tanh, sm.asinh: np.arcsinh, sm.acosh: np.arccosh, sm.atanh: np.arctanh,
+    sm.exp: np.exp, sm.Abs: np.abs, sm.sign: np.sign, sm.atan2: np.arctan2,
+}
+
+
+def _evaluate(expr: sm.Expr, columns: dict, memo: dict):
+    """``expr`` in double precision at all sample points, walking its tree.
+
+    Far cheaper than :func:`sympy.lambdify` (no printing, no ``exec``), which
+    matters because the check runs at every ``integrate()``. A node it does
+    not know makes the trace rejected, never accepted.
+    """
+    if expr in columns:
+        return columns[expr]
+    if expr in memo:
+        return memo[expr]
+    if expr.is_Number:
+        value = float(expr)
+    elif expr.is_Add:
+        value = sum(_evaluate(a, columns, memo) for a in expr.args)
+    elif expr.is_Mul:
+        value = 1.0
+        for a in expr.args:
+            value = value * _evaluate(a, columns, memo)
+    elif expr.is_Pow:
+        base, exponent = (_evaluate(a, columns, memo) for a in expr.args)
+        value = np.power(base, exponent)
+    elif isinstance(expr, sm.log) and len(expr.args) == 1:
+        value = np.log(_evaluate(expr.args[0], columns, memo))
+    elif isinstance(expr, (sm.Max, sm.Min)):
+        combine = np.maximum if isinstance(expr, sm.Max) else np.minimum
+        args = [_evaluate(a, columns, memo) for a in expr.args]
+        value = args[0]
+        for a in args[1:]:
+            value = combine(value, a)
+    elif type(expr) in _NUMPY:
+        value = _NUMPY[type(expr)](*(_evaluate(a, columns, memo) for a in expr.args))
+    else:
+        raise _Untraceable(f"cannot check {type(expr).__name__}")
+    memo[expr] = value
+    return value
