@@ -185,13 +185,13 @@ def _call_with_proxies(function: Callable, states: tuple, time: sm.Symbol,
     out = [_expr(v) for v in values.reshape(-1)]
     if any(not isinstance(e, sm.Expr) for e in out):
         return None
-    states_set = set(states)
     symbols = {time}.union(*(s.free_symbols for s in states))
+    functions = _inner(set(states))
     for e in out:
         if e.has(sm.zoo, sm.nan, sm.oo, -sm.oo, sm.I):
             return None
         # Only the states and the time: anything else came from outside (x, t).
-        if e.free_symbols - symbols or e.atoms(AppliedUndef) - _inner(states_set):
+        if e.free_symbols - symbols or e.atoms(AppliedUndef) - functions:
             return None
     return out
 
@@ -217,11 +217,13 @@ def _sample_points(x0: np.ndarray, t0: float, t_end: float | None):
 
 
 def _agrees(traced: np.ndarray, actual: np.ndarray) -> bool:
+    """Shape ``(points, values)``: equal to RTOL relative, per value."""
     if traced.shape != actual.shape or not np.all(np.isfinite(traced)):
         return False
-    # Relative to each value, with a floor relative to the largest one, so a
-    # value that crosses zero (a sine) is not held to an impossible standard.
-    floor = RTOL * max(1.0, float(np.max(np.abs(actual), initial=0.0)))
+    # Relative to each value, with a floor relative to the largest of that
+    # output, so a value that crosses zero (a sine) is not held to an
+    # impossible standard.
+    floor = RTOL * np.maximum(1.0, np.max(np.abs(actual), axis=0, initial=0.0))
     return bool(np.all(np.abs(traced - actual) <= RTOL * np.abs(actual) + floor))
 
 
@@ -285,15 +287,16 @@ def _verified(function, exprs, states, time, x0, t0, t_end) -> bool:
     columns[time] = np.array([ts for _, ts in points])
     try:
         with np.errstate(all="ignore"):
-            traced = [np.broadcast_to(_evaluate(e, columns, {}), (len(points),))
-                      for e in exprs]
-            for k, (xs, ts) in enumerate(points):
-                actual = np.asarray(function(xs.copy(), ts), dtype=float).reshape(-1)
-                if not _agrees(np.array([v[k] for v in traced]), actual):
-                    return False
+            memo: dict = {}
+            traced = np.column_stack([np.broadcast_to(_evaluate(e, columns, memo),
+                                                      (len(points),)) for e in exprs])
+            actual = [np.asarray(function(xs.copy(), ts), dtype=float).reshape(-1)
+                      for xs, ts in points]
+        if any(a.shape != (len(exprs),) for a in actual):
+            return False
+        return _agrees(traced, np.array(actual))
     except Exception:  # _Untraceable from _evaluate, or the function failing
         return False
-    return True
 
 
 # SymPy function -> the NumPy function with the same meaning, for the check.
