@@ -31,8 +31,8 @@ Stages (seconds):
   ``MULTIBODY_CACHE_DIR`` (cold) and then again in a new ``System`` with the
   same directory (warm). PyDy and the NumPy engine have no cache: their warm
   figure is simply a second build.
-- rhs: one evaluation of the function the integrator calls, median of many.
-- integrate: ``integrate()`` with the code already built, median of repeats.
+- rhs: one evaluation of the function the integrator calls, best of many.
+- integrate: ``integrate()`` with the code already built, best of repeats.
 - pipeline: derivation + codegen cold + the first ``integrate()``.
 
 Ratios are PyDy's time over multibody's (``12x`` = multibody 12 times faster).
@@ -68,8 +68,9 @@ STAGES = ("derivation", "codegen cold", "codegen warm", "rhs", "integrate", "pip
 
 NOTES = """## How to read it
 
-- Times are wall-clock seconds on one process, medians of repeats for the fast
-  stages; ratios are PyDy's time over multibody's, measured in the same run
+- Times are wall-clock seconds on one process, the best of repeats for the
+  fast stages (rhs: of batches of calls; integrate: of 3 to 7 runs, or the one
+  run when it took over 3 s); ratios are PyDy's time over multibody's, measured in the same run
   (`12x` = multibody 12 times faster; below 1x multibody is slower).
 - derivation: `kanes_equations()`; for the seed both sides run the seed's own
   SymPy code once (one figure), for the n-link each side derives its model.
@@ -99,7 +100,8 @@ NOTES = """## How to read it
   time over PyDy-Cython's is at most 1; the row shows the worst.
 - A column stops for larger n once one of its cases took over 5 minutes.
 - The machine is shared (2 cores, other jobs running), so single figures are
-  noisy by some 10-50 %; ratios within one run are the figures to compare.
+  noisy (between two runs a figure moved by up to 2x under load); ratios
+  within one run are the figures to compare.
 """
 
 
@@ -112,7 +114,11 @@ def clock(function):
 
 
 def per_call(function, budget: float = 0.3) -> float:
-    """Median time of one call, over batches that each last >= ~10 ms."""
+    """Best time of one call, over batches that each last >= ~10 ms.
+
+    The best rather than the median: the machine is shared, and other jobs
+    only ever add time.
+    """
     function()
     once, _ = clock(function)
     batch = max(1, int(0.01 / max(once, 1e-9)))
@@ -123,18 +129,18 @@ def per_call(function, budget: float = 0.3) -> float:
         for _ in range(batch):
             function()
         samples.append((time.perf_counter() - start) / batch)
-    return statistics.median(samples)
+    return min(samples)
 
 
 def repeated(function, first: float, budget: float = 3.0, most: int = 7) -> float:
-    """Median of repeats of a run that already took ``first`` seconds once."""
+    """Best of repeats of a run that already took ``first`` seconds once."""
     if first > budget:
         return first
     samples = []
     deadline = time.perf_counter() + budget
     while len(samples) < 3 or (time.perf_counter() < deadline and len(samples) < most):
         samples.append(clock(function)[0])
-    return statistics.median(samples)
+    return min(samples)
 
 
 # -- the multibody side ----------------------------------------------------------------
@@ -306,7 +312,7 @@ def c_reference(repeats: int) -> dict | None:
                          text=True).stdout
     shutil.rmtree(build, ignore_errors=True)
     fields = {line.split()[0]: line.split()[1:] for line in out.strip().splitlines()}
-    return {"integrate": float(fields["median_s"][0]), "steps": int(fields["steps"][0]),
+    return {"integrate": float(fields["min_s"][0]), "steps": int(fields["steps"][0]),
             "final": np.array(fields["final"], dtype=float)}
 
 
@@ -521,7 +527,7 @@ def main(argv=None) -> int:
     extra = []
     if ref is not None:
         extra.append(f"Hand-written C reference (benchmarks/reference_c/seed.c, cc -O2): "
-                     f"integrate() {seconds(ref['integrate'])} median of 201 runs, "
+                     f"integrate() {seconds(ref["integrate"])} best of 201 runs, "
                      f"{ref['steps']} accepted steps.")
     environment = (f"Python {platform.python_version()}, SymPy {sympy.__version__}, NumPy "
                    f"{np.__version__}, PyDy {pydy.__version__}, multibody "
