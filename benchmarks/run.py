@@ -527,7 +527,7 @@ def main(argv=None) -> int:
     extra = []
     if ref is not None:
         extra.append(f"Hand-written C reference (benchmarks/reference_c/seed.c, cc -O2): "
-                     f"integrate() {seconds(ref["integrate"])} best of 201 runs, "
+                     f"integrate() {seconds(ref['integrate'])} best of 201 runs, "
                      f"{ref['steps']} accepted steps.")
     environment = (f"Python {platform.python_version()}, SymPy {sympy.__version__}, NumPy "
                    f"{np.__version__}, PyDy {pydy.__version__}, multibody "
