@@ -13,9 +13,10 @@ relative, at the initial state and time and at a few deterministic
 pseudo-random states and times across the integration span. Anything the
 proxies cannot follow makes tracing give up and the function stays a
 callback: comparisons and branches (``if t > 1``, ``min(t, 5)``,
-``np.where``), conversions to ``float``/``int``, ``math`` functions,
-interpolation tables (``np.interp``), unknown ufuncs, in-place ``out=``
-arguments, and any exception at all. A function whose values depend on
+``np.where``), conversions to ``float``/``int`` (also filling a float array:
+``r = np.zeros(2); r[0] = np.sin(t)``), ``math`` functions, interpolation
+tables (``np.interp``), unknown ufuncs, in-place ``out=`` arguments, a value
+that is not finite at a sample point, and any exception at all. A function whose values depend on
 something else than ``(x, t)`` (random noise, a counter) fails the sample
 check.
 
