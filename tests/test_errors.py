@@ -116,6 +116,12 @@ def test_expression_in_unknown_symbols(sys, seed_model):
         sys.integrate()
 
 
+def test_expression_with_a_derivative(sys, seed_model):
+    sys.specifieds = {seed_model.F: seed_model.q[0].diff()}
+    with pytest.raises(InputError, match=r"derivative Derivative\(q1\(t\), t\)"):
+        sys.integrate()
+
+
 def test_equations_not_formed():
     q, u = me.dynamicsymbols("q u")
     N = me.ReferenceFrame("N")

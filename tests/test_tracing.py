@@ -207,3 +207,22 @@ def test_tracing_off_keeps_every_callback(model):
     sys = seed_with(model, {(model.F, model.T): sin_f_t}, trace=False)
     plan = plan_of(sys)
     assert len(plan.callbacks) == 1 and not plan.expressions
+
+
+def test_a_remembered_trace_is_checked_again_and_redone_when_values_change():
+    """The trace is reused across integrate() calls only while it still agrees."""
+    model = derive()
+    sys = multidof_holonomic(model)
+    settings = {"gain": 1.0}
+
+    def force(x, t):
+        return settings["gain"] * np.sin(t)
+
+    sys.specifieds = {model.F: force, model.T: 0.0}
+    first = sys.integrate()
+    settings["gain"] = 3.0  # the function's values change; its code does not
+    second = sys.integrate()
+    sys.trace_inputs = False
+    called_back = sys.integrate()
+    np.testing.assert_allclose(second, called_back, atol=1e-9)
+    assert np.abs(second - first).max() > 1e-3

@@ -186,6 +186,12 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
                     f"specifieds gives {len(exprs)} expressions for {_joined(names)}")
             for slot, name, expr in zip(slots, names, exprs):
                 expr = sm.sympify(expr)
+                derivatives = expr.atoms(sm.Derivative) - allowed
+                if derivatives:
+                    raise InputError(
+                        f"the expression given for {name}, {expr}, contains the derivative "
+                        f"{', '.join(sorted(map(str, derivatives)))}: write it in terms of "
+                        "the states (e.g. a speed u instead of q') and the time")
                 unknown = (expr.free_symbols | _functions(expr)) - allowed
                 if unknown:
                     raise InputError(

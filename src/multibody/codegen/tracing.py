@@ -20,6 +20,12 @@ that is not finite at a sample point, and any exception at all. A function whose
 something else than ``(x, t)`` (random noise, a counter) fails the sample
 check.
 
+A successful trace is remembered per function (weakly: it goes with the
+function) and, at every later ``integrate()``, checked again at the sample
+points before it is used; if the function's values changed (it reads a
+global that was reassigned, say), it is traced anew. Only the proxy call,
+the SymPy part, is saved: the check is never skipped.
+
 Side effects: a traced function is called a few more times at setup (once
 with the proxies, then at the initial point and at ``N_SAMPLES`` more) and then
 never again during the integration. A function that must run at every step
@@ -30,6 +36,7 @@ never again during the integration. A function that must run at every step
 from __future__ import annotations
 
 import operator
+import weakref
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -271,14 +278,39 @@ def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values:
     True
     """
     x0 = np.zeros(len(states)) if x0 is None else np.asarray(x0, dtype=float)
+    states = tuple(states)
+    key = (states, time, n_values)
+    remembered = _remembered(function).get(key)
+    if remembered is not None and _verified(function, remembered, states, time, x0, t0, t_end):
+        return list(remembered)
     try:
         with np.errstate(all="ignore"):
-            exprs = _call_with_proxies(function, tuple(states), time, n_values)
+            exprs = _call_with_proxies(function, states, time, n_values)
     except Exception:  # _Untraceable, or anything the function itself raised
         return None
-    if exprs is None:
+    if exprs is None or not _verified(function, exprs, states, time, x0, t0, t_end):
         return None
-    return exprs if _verified(function, exprs, tuple(states), time, x0, t0, t_end) else None
+    _remember(function, key, exprs)
+    return exprs
+
+
+# function -> {(states, time, n_values): traced expressions}; weak, so a trace
+# lives exactly as long as its function.
+_TRACES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _remembered(function) -> dict:
+    try:
+        return _TRACES.get(function, {})
+    except TypeError:  # not weak-referenceable or not hashable: never remembered
+        return {}
+
+
+def _remember(function, key, exprs) -> None:
+    try:
+        _TRACES.setdefault(function, {})[key] = tuple(exprs)
+    except TypeError:
+        pass
 
 
 def _verified(function, exprs, states, time, x0, t0, t_end) -> bool:
