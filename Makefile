@@ -19,12 +19,21 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install -q -e '.[test]'
 	touch $@
 
+$(VENV)/.installed-bench: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install -q -e '.[test,bench]'
+	touch $@
+
 demo: $(VENV)/.installed-demo
 	$(BIN)/multibody demo --out $(OUT)
 
 test: $(VENV)/.installed-test
 	scripts/install-system-deps.sh
 	$(BIN)/python -m pytest
+
+# Measures (never run by the tests): PyDy vs multibody vs hand-written C, written to
+# benchmarks/RESULTS.md. About 10 minutes; BENCH_ARGS=--quick for the seed and n <= 4.
+bench: $(VENV)/.installed-bench
+	$(BIN)/python benchmarks/run.py --out benchmarks/RESULTS.md $(BENCH_ARGS)
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache
