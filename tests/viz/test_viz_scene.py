@@ -274,3 +274,113 @@ def test_trails_of_objects_and_points(seed):
     np.testing.assert_allclose(positions[:, 1], -2 * l / 3 * np.cos(q2), atol=1e-5)
     with pytest.raises(VisualizationError, match="point Q"):
         seed.scene.page_data(trails=[me.Point("Q")])
+
+
+def _forced_mass(radius=None, **constants):
+    """A scene of the mass-spring-damper (driven by the specified ``F``), counting integrations."""
+    from multibody import System
+    from multibody.models.mass_spring_damper import derive
+
+    m = derive()
+    system = System(m.kane, constants={m.m: 1.0, m.c: 0.0, m.k: 4.0},
+                    initial_conditions={m.x: 0.0, m.v: 0.0}, times=np.linspace(0, 1, 11))
+    counting = _CountingSystem(system)
+    shape = Cube(0.1) if radius is None else Sphere(radius)
+    scene = Scene(m.N, m.O, VisualizationFrame("mass", m.N, m.P, shape), system=counting,
+                  **constants)
+    return m, counting, scene
+
+
+def _end(scene):
+    return scene.matrices()["mass"][-1, 0, 3]
+
+
+def test_a_new_specified_function_simulates_again_even_at_a_reused_address():
+    m, counting, scene = _forced_mass()
+
+    def force(value):
+        return lambda x, t: value
+
+    counting.specifieds[m.F] = force(1.0)
+    pushed = _end(scene)
+    assert pushed > 0.1 and counting.calls == 1
+    for _ in range(5):
+        counting.specifieds[m.F] = 0.0            # frees the function before...
+        counting.specifieds[m.F] = force(-1.0)    # ...one likely made at its address
+        assert _end(scene) == pytest.approx(-pushed)
+        counting.specifieds[m.F] = 0.0
+        counting.specifieds[m.F] = force(1.0)
+        assert _end(scene) == pytest.approx(pushed)
+    assert counting.calls == 11
+
+
+def test_callables_are_compared_by_identity_and_invalidate_simulates_again():
+    m, counting, scene = _forced_mass()
+    gain = [1.0]
+    counting.specifieds[m.F] = lambda x, t: gain[0]
+    pushed = _end(scene)
+    gain[0] = -1.0                     # the same function, another result: the cache can't see
+    assert _end(scene) == pushed and counting.calls == 1
+    scene.invalidate()
+    assert _end(scene) == pytest.approx(-pushed) and counting.calls == 2
+    assert _end(scene) == pytest.approx(-pushed) and counting.calls == 2
+
+
+def test_numpy_scalars_are_compared_by_value():
+    m, counting, scene = _forced_mass()
+    counting.constants[m.k] = np.float32(2.5)
+    counting.initial_conditions[m.x] = np.int64(1)
+    scene.matrices()
+    counting.constants[m.k] = np.float32(2.5)        # another object, the same number
+    counting.initial_conditions[m.x] = np.int64(1)
+    scene.to_html()
+    assert counting.calls == 1
+    counting.constants[m.k] = np.float32(3.5)
+    scene.matrices()
+    assert counting.calls == 2
+
+
+def test_drawing_constants_with_a_system():
+    r = sm.Symbol("r")
+    with pytest.raises(VisualizationError, match=r"depends on r, which is not a constant of the "
+                                                 r"system \(give its value with "
+                                                 r"Scene\(\.\.\., constants="):
+        _forced_mass(radius=r)
+    m, counting, scene = _forced_mass(radius=r, constants={r: 0.2})
+    assert scene.page_data()["objects"][0]["args"][0] == pytest.approx(0.2)
+    assert scene.trajectory()[3][m.k] == 4.0 and scene.trajectory()[3][r] == 0.2
+    with pytest.raises(VisualizationError, match="constants= gives k, which the system has"):
+        _forced_mass(radius=r, constants={r: 0.2, m.k: 3.0})
+
+
+@pytest.mark.parametrize("bad", ["x", "1.0", True, None, float("nan"), [1.0]])
+def test_a_constant_that_is_not_a_number_is_a_visualization_error(bad):
+    q, u, N, A, O, P = _pendulum()
+    L = sm.Symbol("L")
+    with pytest.raises(VisualizationError, match=r"constants: the value of L must be a finite"):
+        Scene(N, O, VisualizationFrame("bob", A, P, Sphere(0.1)), times=[0.0, 1.0],
+              states_symbols=[q, u], states_trajectories=np.zeros((2, 2)), constants={L: bad})
+
+
+def test_direct_data_are_copied_and_read_only():
+    q, u, N, A, O, P = _pendulum()
+    L = sm.Symbol("L")
+    times = np.linspace(0, 1, 3)
+    states = np.c_[times, times]
+    scene = Scene(N, O, VisualizationFrame("bob", A, P, Sphere(0.1)), times=times,
+                  states_symbols=[q, u], states_trajectories=states, constants={L: 1.0})
+    before = scene.matrices()["bob"].copy()
+    states[:] = 7.0
+    times[:] = [5, 6, 7]
+    np.testing.assert_array_equal(scene.matrices()["bob"], before)
+    np.testing.assert_array_equal(scene.trajectory()[0], [0, 0.5, 1])
+    for array in scene.trajectory()[:2]:
+        with pytest.raises(ValueError, match="read-only"):
+            array[0] = 1.0
+
+
+def test_visualization_frames_is_a_read_only_tuple(seed):
+    frames = seed.scene.visualization_frames
+    assert isinstance(frames, tuple) and [v.name for v in frames][0] == "block"
+    with pytest.raises(AttributeError):
+        seed.scene.visualization_frames = frames[:1]

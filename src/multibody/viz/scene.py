@@ -26,6 +26,7 @@ True
 from __future__ import annotations
 
 import math
+import numbers
 import os
 import sys
 import tempfile
@@ -66,11 +67,21 @@ class Scene:
     system : multibody.System, optional
         Simulated when the scene is drawn, and again whenever its constants,
         initial conditions, specifieds or times have changed; otherwise the
-        trajectory is cached.
-    times, states_symbols, states_trajectories, constants : optional
-        Instead of ``system``: the output times ``(n,)``, the state symbols,
-        their values ``(n, len(states_symbols))`` and ``{symbol: value}``
-        for the constants the frames and shapes use.
+        trajectory is cached. Numbers, arrays and SymPy expressions are
+        compared by value, but callables (and any other object) by identity:
+        after changing what a specified function computes without replacing
+        it (e.g. a closure over a mutable parameter), call :meth:`invalidate`.
+    times, states_symbols, states_trajectories : optional
+        Instead of ``system``: the output times ``(n,)``, the state symbols and
+        their values ``(n, len(states_symbols))``. They are copied (and the
+        copies made read-only): changing the arrays given later changes
+        nothing.
+    constants : dict, optional
+        ``{symbol: value}`` for the constants the frames and shapes use. With
+        ``system``, only the constants the system does not have (e.g. a
+        radius used only for drawing, ``Sphere(r)``): giving one of the
+        system's own constants is an error, since ``system.constants`` is
+        what the simulation uses.
     name : str, default 'multibody'
         The page title.
 
@@ -78,8 +89,15 @@ class Scene:
     ------
     VisualizationError
         For a duplicate name, a frame or point that is not defined relative
-        to ``reference_frame`` and ``origin``, or one that depends on symbols
-        that are neither states, constants nor time.
+        to ``reference_frame`` and ``origin``, one that depends on symbols
+        that are neither states, constants nor time, or a constant that is
+        not a finite real number.
+
+    Notes
+    -----
+    :attr:`visualization_frames` is a tuple and cannot be reassigned: the
+    transforms are derived from the frames when the scene is made, so make a
+    new Scene to draw other frames.
 
     Examples
     --------
@@ -114,21 +132,22 @@ class Scene:
             seen.add(item.name)
         if not frames:
             raise VisualizationError("a Scene needs at least one VisualizationFrame")
-        self.visualization_frames = frames
+        self._visualization_frames = tuple(frames)
 
         direct = (times, states_symbols, states_trajectories)
-        if system is not None and any(x is not None for x in (*direct, constants)):
+        if system is not None and any(x is not None for x in direct):
             raise VisualizationError("give either system= or times=, states_symbols=, "
-                                     "states_trajectories= (and constants=), not both")
+                                     "states_trajectories=, not both")
         self._system = system
+        self._drawing_constants = _checked_constants(constants or {})
         if system is None:
             if any(x is None for x in direct):
                 raise VisualizationError("a Scene needs system=, or all of times=, "
                                          "states_symbols= and states_trajectories=")
-            self._data = _checked_data(times, states_symbols, states_trajectories,
-                                       constants or {})
+            self._data = (*_checked_data(times, states_symbols, states_trajectories),
+                          self._drawing_constants)
             self._states = list(self._data[2])
-            self._constant_symbols = set(self._data[3])
+            self._constant_symbols = set(self._drawing_constants)
         else:
             for attribute in ("states", "constants", "integrate", "times"):
                 if not hasattr(system, attribute):
@@ -136,10 +155,18 @@ class Scene:
                                              f"not {system!r}")
             self._data = None
             self._states = list(system.states)
-            self._constant_symbols = set(getattr(system, "constants_symbols", ())) \
-                | set(system.constants)
+            own = set(getattr(system, "constants_symbols", ())) | set(system.constants)
+            shared = sorted(map(str, own & set(self._drawing_constants)))
+            if shared:
+                # Two values for one symbol would let the drawing and the simulation disagree.
+                raise VisualizationError(
+                    f"constants= gives {', '.join(shared)}, which the system has: set "
+                    "system.constants instead (constants= is for symbols only the drawing "
+                    "uses)")
+            self._constant_symbols = own | set(self._drawing_constants)
         self._cache_key: Any = None
-        self._matrices_cache: tuple[Any, np.ndarray] | None = None
+        self._generation = 0           # counts trajectories: what the transforms cache is of
+        self._matrices_cache: tuple[int, np.ndarray] | None = None
         self._expressions = {item.name: item.transform(reference_frame, origin)
                              for item in frames}
         for item in frames:
@@ -152,6 +179,22 @@ class Scene:
     def system(self):
         """The System simulated for the animation, or None when the data were given."""
         return self._system
+
+    @property
+    def visualization_frames(self) -> tuple[VisualizationFrame, ...]:
+        """The objects drawn, in order (read-only: make a new Scene for others)."""
+        return self._visualization_frames
+
+    def invalidate(self) -> None:
+        """Simulate again the next time the scene is drawn, whatever the cache says.
+
+        The cache compares callables by identity, so use this after changing
+        what a specified function returns without replacing the function
+        (e.g. one that reads a mutable parameter). Without ``system`` it does
+        nothing: the data given are all there is.
+        """
+        self._cache_key = None
+        self._matrices_cache = None
 
     # -- the motion ---------------------------------------------------------------------
 
@@ -170,14 +213,15 @@ class Scene:
         if symbols:
             raise VisualizationError(
                 f"{what} depends on {', '.join(sorted(map(str, symbols)))}, which is not a "
-                "constant of the system")
+                f"constant of the system{_CONSTANTS_HINT}")
 
     def _check_shape(self, item: VisualizationFrame) -> None:
         symbols = item.shape.free_symbols - self._constant_symbols
         if symbols:
             raise VisualizationError(
                 f"the shape of VisualizationFrame {item.name!r} depends on "
-                f"{', '.join(sorted(map(str, symbols)))}, which is not a constant of the system")
+                f"{', '.join(sorted(map(str, symbols)))}, which is not a constant of the "
+                f"system{_CONSTANTS_HINT}")
 
     def trajectory(self) -> tuple[np.ndarray, np.ndarray, list, dict]:
         """``(times, states, state_symbols, constants)`` of the motion to show.
@@ -186,15 +230,20 @@ class Scene:
         its inputs (constants, initial conditions, specifieds, times) changed.
         """
         if self.system is None:
-            return self._data
+            times, states, symbols, constants = self._data
+            return times, states, list(symbols), dict(constants)
         key = _system_key(self.system)
-        if key != self._cache_key:
-            states = np.array(self.system.integrate(), dtype=float)
-            self._trajectory = (np.array(self.system.times, dtype=float), states,
-                                list(self.system.states), dict(self.system.constants))
+        if self._cache_key is None or key != self._cache_key:
+            states = _read_only(np.array(self.system.integrate(), dtype=float))
+            constants = {**self._drawing_constants,
+                         **_checked_constants(self.system.constants)}
+            self._trajectory = (_read_only(np.array(self.system.times, dtype=float)), states,
+                                list(self.system.states), constants)
             self._cache_key = key
+            self._generation += 1
             self._matrices_cache = None
-        return self._trajectory
+        times, states, symbols, constants = self._trajectory
+        return times, states, list(symbols), dict(constants)
 
     def _lambdified(self):
         if self._function is None:
@@ -237,8 +286,7 @@ class Scene:
     def _flat_transforms(self) -> np.ndarray:
         """Shape ``(n, objects, 12)``: each object's 3x4 ``[R | p]`` column-major."""
         times, states, symbols, constants = self.trajectory()
-        key = (self._cache_key, id(states))
-        if self._matrices_cache is not None and self._matrices_cache[0] == key:
+        if self._matrices_cache is not None and self._matrices_cache[0] == self._generation:
             return self._matrices_cache[1]
         function, order, constant_order = self._lambdified()
         missing = [c for c in constant_order if c not in constants]
@@ -256,7 +304,7 @@ class Scene:
             raise VisualizationError(
                 f"the transform of {self.visualization_frames[bad[1]].name!r} is not finite "
                 f"at t = {times[bad[0]]:g}")
-        self._matrices_cache = (key, flat)
+        self._matrices_cache = (self._generation, _read_only(flat))
         return flat
 
     def point_positions(self, point: me.Point) -> np.ndarray:
@@ -409,7 +457,9 @@ class Scene:
         The page goes into an ``<iframe srcdoc=...>``: no widget, extension,
         server or network is needed, and an exported HTML notebook still
         shows it offline. Calling it again after changing the system (e.g.
-        ``sys.initial_conditions[q1] = 5.0``) simulates again.
+        ``sys.initial_conditions[q1] = 5.0``) simulates again; after changing
+        only what a specified function computes (the same function object),
+        call :meth:`invalidate` first.
 
         Parameters
         ----------
@@ -438,33 +488,86 @@ class Scene:
         return f"Scene({self.reference_frame}, {self.origin}, objects: {names})"
 
 
-def _checked_data(times, symbols, trajectories, constants) -> tuple:
-    times = np.asarray(times, dtype=float)
+_CONSTANTS_HINT = " (give its value with Scene(..., constants={symbol: value}))"
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    array.setflags(write=False)
+    return array
+
+
+def _checked_constants(constants: Mapping) -> dict:
+    """``{symbol: float}``, or a VisualizationError naming the value that is not a number."""
+    if not isinstance(constants, Mapping):
+        raise VisualizationError(f"constants must be a dict {{symbol: value}}, "
+                                 f"not {constants!r}")
+    out = {}
+    for key, value in constants.items():
+        if isinstance(value, (str, bytes, bool)):
+            number = math.nan          # float('1') and float(True) would accept them
+        else:
+            try:
+                number = float(value)
+            except (TypeError, ValueError):
+                number = math.nan
+        if not math.isfinite(number):
+            raise VisualizationError(f"constants: the value of {key} must be a finite real "
+                                     f"number, not {value!r}")
+        out[key] = number
+    return out
+
+
+def _checked_data(times, symbols, trajectories) -> tuple:
+    # Copies, read-only: the scene must not change when the caller's arrays do.
+    times = np.array(times, dtype=float)
     if times.ndim != 1 or times.size == 0 or not np.all(np.isfinite(times)) \
             or np.any(np.diff(times) <= 0):
         raise VisualizationError("times must be a non-empty, finite, strictly increasing 1-D "
                                  "array")
     symbols = list(symbols)
-    states = np.asarray(trajectories, dtype=float)
+    states = np.array(trajectories, dtype=float)
     if states.shape != (times.size, len(symbols)):
         raise VisualizationError(f"states_trajectories must have shape (len(times), "
                                  f"len(states_symbols)) = {(times.size, len(symbols))}, "
                                  f"not {states.shape}")
     if len(set(symbols)) != len(symbols):
         raise VisualizationError("states_symbols has a repeated symbol")
-    return times, states, symbols, {k: float(v) for k, v in dict(constants).items()}
+    return _read_only(times), _read_only(states), symbols
+
+
+class _Same:
+    """A part of a cache key equal only to the very same object.
+
+    It holds the object, so the object cannot be garbage collected and its
+    ``id`` reused by another one (which an ``id()`` in the key would mistake
+    for it).
+    """
+
+    __slots__ = ("value",)
+
+    def __init__(self, value):
+        self.value = value
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, _Same) and other.value is self.value
+
+    def __hash__(self) -> int:
+        return id(self.value)
 
 
 def _freeze(value):
+    """``value`` as something compared by value (numbers, arrays, SymPy) or by identity."""
+    if isinstance(value, np.generic):
+        value = value.item()            # np.float32(2.5) twice is the same constant
     if isinstance(value, np.ndarray):
-        return ("array", value.shape, value.tobytes())
-    if isinstance(value, (int, float, str, bool)) or value is None:
+        return ("array", value.dtype.str, value.shape, value.tobytes())
+    if isinstance(value, (numbers.Number, str)) or value is None:
         return value
     if isinstance(value, (list, tuple)):
         return tuple(_freeze(v) for v in value)
     if isinstance(value, sm.Basic):
         return ("sympy", sm.srepr(value))
-    return ("object", id(value))
+    return _Same(value)                 # a callable, or anything else: the object itself
 
 
 def _system_key(system) -> tuple:
