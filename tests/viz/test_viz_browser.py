@@ -236,3 +236,31 @@ def test_every_shape_is_drawn(browser, tmp_path):
         assert watched.console_errors == []
     finally:
         watched.page.close()
+
+
+def test_names_with_html_in_them_do_not_break_the_page(browser, tmp_path):
+    """'<!--<script' in a string would put the HTML parser where </script> ends nothing."""
+    import sympy.physics.mechanics as me
+
+    from multibody.viz import Scene
+    from multibody.viz.shapes import Sphere
+    from multibody.viz.visualization_frame import VisualizationFrame
+
+    q = me.dynamicsymbols("q")
+    N, O = me.ReferenceFrame("N"), me.Point("O")
+    names = ["<!--<script>", "</script><b>&amp;"]
+    frames = [VisualizationFrame(name, N.orientnew(f"A{i}", "Axis", (q, N.z)),
+                                 O.locatenew(f"P{i}", i * N.x), Sphere(0.2))
+              for i, name in enumerate(names)]
+    times = np.linspace(0, 1, 5)
+    scene = Scene(N, O, *frames, times=times, states_symbols=[q],
+                  states_trajectories=times[:, None], name="<!--<script> title")
+    path = scene.save_html(tmp_path / "names.html", autoplay=False)
+    watched = chromium.open_page(browser, path.as_uri())
+    try:
+        assert watched.page.evaluate("multibodyViewer.names") == names
+        assert watched.page.inner_text("#mb-title") == "<!--<script> title"
+        assert watched.page.title() == "<!--<script> title"
+        assert watched.console_errors == []
+    finally:
+        watched.page.close()

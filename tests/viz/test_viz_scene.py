@@ -131,7 +131,7 @@ def test_errors_name_the_offending_thing():
         Scene(N, O, VisualizationFrame("b", A, P, ball), times=times, states_symbols=[q, u],
               states_trajectories=np.zeros((2, 2)), constants={L: 1.0})
     scene = Scene(N, O, VisualizationFrame("b", A, P, ball), **data)
-    with pytest.raises(VisualizationError, match="axes_arrow_length must be positive"):
+    with pytest.raises(VisualizationError, match="axes_arrow_length must be a positive number, not -1"):
         scene.to_html(axes_arrow_length=-1)
     with pytest.raises(VisualizationError, match="trails: 'x' is neither a Point nor one of"):
         scene.to_html(trails=["x"])
@@ -384,3 +384,35 @@ def test_visualization_frames_is_a_read_only_tuple(seed):
     assert isinstance(frames, tuple) and [v.name for v in frames][0] == "block"
     with pytest.raises(AttributeError):
         seed.scene.visualization_frames = frames[:1]
+
+
+def _small_scene(name="bob", title="multibody"):
+    q, u, N, A, O, P = _pendulum()
+    times = np.linspace(0, 1, 3)
+    return Scene(N, O, VisualizationFrame(name, A, P, Sphere(0.1)), times=times,
+                 states_symbols=[q, u], states_trajectories=np.zeros((3, 2)),
+                 constants={sm.Symbol("L"): 1.0}, name=title)
+
+
+@pytest.mark.parametrize("options, match", [
+    (dict(axes_arrow_length="x"), "axes_arrow_length must be a positive number, not 'x'"),
+    (dict(axes_arrow_length=True), "axes_arrow_length must be a positive number, not True"),
+    (dict(axes_arrow_length=float("nan")), "axes_arrow_length must be a positive number"),
+    (dict(height="100%"), r"height must be a positive whole number of pixels, not '100%'"),
+    (dict(height=0), "height must be a positive whole number of pixels, not 0"),
+])
+def test_bad_page_options_are_visualization_errors(options, match):
+    with pytest.raises(VisualizationError, match=match):
+        _small_scene().to_iframe(**options)
+
+
+def test_names_cannot_break_out_of_the_data_script():
+    from multibody.viz import page
+
+    name = "</script><!--<script>&"
+    text = _small_scene(name, title=name).to_html()
+    data = re.search(r'id="mb-data">(.*?)</script>', text, re.S).group(1)
+    assert "<" not in data and ">" not in data and "&" not in data
+    assert json.loads(data)["objects"][0]["name"] == name
+    with pytest.raises(VisualizationError, match="not finite"):
+        page.render({"title": "t", "transforms": float("nan")})

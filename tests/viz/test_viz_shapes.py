@@ -115,3 +115,43 @@ def test_mesh_from_obj_and_binary_and_ascii_stl(tmp_path):
     (tmp_path / "bad.obj").write_text("v 0 0 0\nf 1 2 3\n")
     with pytest.raises(ShapeError, match="out of range"):
         Mesh(tmp_path / "bad.obj")
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), "1", True])
+def test_tube_points_must_be_finite_numbers(bad):
+    with pytest.raises(ShapeError, match="Tube point"):
+        Tube(0.1, [(0, 0, 0), (bad, 0, 0)])
+
+
+def test_tube_point_expressions_must_evaluate_to_finite_numbers():
+    a = sm.Symbol("a")
+    tube = Tube(0.1, [(0, 0, 0), (a, 0, 0)])
+    with pytest.raises(ShapeError, match=r"point \(a, 0, 0\) coordinate must be finite.*inf"):
+        tube.spec({a: float("inf")})
+    with pytest.raises(ShapeError, match="depends on a"):
+        tube.spec({})
+
+
+@pytest.mark.parametrize("bad", [True, False, "0.5"])
+def test_opacity_must_be_a_number_not_a_bool_or_string(bad):
+    with pytest.raises(ShapeError, match="opacity must be a number from 0 to 1"):
+        Sphere(1, opacity=bad)
+
+
+def test_obj_vertex_with_two_coordinates_is_a_shape_error(tmp_path):
+    path = tmp_path / "flat.obj"
+    path.write_text("v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n")
+    with pytest.raises(ShapeError, match=r"line 2 is not valid OBJ: 'v 1 0'"):
+        Mesh(path)
+
+
+def test_binary_stl_whose_header_says_solid_and_with_trailing_bytes(tmp_path):
+    facet = struct.pack("<12fH", 0, 0, 1, 0, 0, 0, 3, 0, 0, 0, 3, 0, 0)
+    header = b"solid exported by some CAD tool".ljust(80, b" ")
+    path = tmp_path / "cad.stl"
+    path.write_bytes(header + struct.pack("<I", 2) + facet + facet + b"\0\0\0\0")
+    triangles = Mesh(path).triangles
+    assert triangles.shape == (2, 3, 3) and triangles[1, 2].tolist() == [0, 3, 0]
+    (tmp_path / "short.stl").write_bytes(header + struct.pack("<I", 3) + facet)
+    with pytest.raises(ShapeError, match="not a valid STL"):
+        Mesh(tmp_path / "short.stl")

@@ -14,7 +14,8 @@ As in the seed (PyDy's API with ``pydy`` replaced by ``multibody``)::
 :mod:`~multibody.viz.shapes` the shapes, :mod:`~multibody.viz.visualization_frame`
 a shape on a frame and point, :mod:`~multibody.viz.scene` the transforms and
 the ways to show them, :mod:`~multibody.viz.page` the HTML page,
-:mod:`~multibody.viz.seed_scene` the seed's scene.
+:mod:`~multibody.viz.seed_scene` the seed's scene, :mod:`~multibody.viz.errors` the
+exceptions.
 """
 
 from .scene import Scene

@@ -21,11 +21,14 @@ from __future__ import annotations
 import base64
 import html
 import json
+import numbers
 import re
 from functools import lru_cache
 from importlib import resources
 
 import numpy as np
+
+from .errors import VisualizationError
 
 __all__ = ["render", "iframe", "b64", "three_version"]
 
@@ -57,13 +60,37 @@ def three_version() -> str:
     return _static("THREE_VERSION").split()[0].split("@")[1]
 
 
-def _script_safe(text: str) -> str:
-    # Nothing inside a <script> element may close it.
-    return text.replace("</", "<\\/")
+def _json_in_script(data: dict) -> str:
+    """``data`` as JSON that can be the text of a ``<script>`` element, whatever its strings.
+
+    The HTML parser reads a script's text looking for ``</script``, and also
+    for ``<!--`` and ``<script``, which switch it to states where ``</script>``
+    no longer ends the element (a name like ``'<!--<script'`` would swallow
+    the rest of the page). JSON has ``<``, ``>`` and ``&`` only inside
+    strings, where ``\\u003c`` etc. mean the same, so none is left.
+
+    Raises
+    ------
+    VisualizationError
+        If ``data`` holds a number that is not finite (JSON has no NaN).
+    """
+    try:
+        text = json.dumps(data, separators=(",", ":"), allow_nan=False)
+    except ValueError as error:
+        raise VisualizationError(f"the page data hold a number that is not finite "
+                                 f"(NaN or infinity), which JSON cannot carry: {error}") \
+            from error
+    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
 
 
 def render(data: dict) -> str:
-    """The viewer page for ``data`` (see :meth:`multibody.viz.Scene.page_data`)."""
+    """The viewer page for ``data`` (see :meth:`multibody.viz.Scene.page_data`).
+
+    Raises
+    ------
+    VisualizationError
+        If ``data`` holds a number that is not finite.
+    """
     viewer = _static("viewer.js")
     if "</script" in viewer.lower() or "<!--" in viewer:
         raise RuntimeError("viewer.js must not contain '</script' or '<!--'")
@@ -71,7 +98,7 @@ def render(data: dict) -> str:
         "{{TITLE}}": html.escape(str(data.get("title", "multibody"))),
         "{{CSP}}": _CSP,
         "{{THREE}}": _three(),
-        "{{DATA}}": _script_safe(json.dumps(data, separators=(",", ":"))),
+        "{{DATA}}": _json_in_script(data),
         "{{VIEWER}}": viewer,
         "{{THREE_VERSION}}": three_version(),
     }
@@ -90,7 +117,15 @@ def iframe(page: str, height: int = 560, title: str = "multibody") -> str:
     A front end that does not trust the output (JupyterLab and Notebook 7 with
     a notebook run elsewhere) strips the iframe and the script; the note the
     script would have removed then says why nothing shows.
+
+    Raises
+    ------
+    VisualizationError
+        If ``height`` is not a positive integer (pixels).
     """
+    if isinstance(height, bool) or not isinstance(height, numbers.Integral) or height <= 0:
+        raise VisualizationError(f"height must be a positive whole number of pixels, "
+                                 f"not {height!r}")
     # In a <div>: IPython warns about HTML that starts with an <iframe>.
     return (f'<div class="multibody-viewer"><div class="multibody-untrusted">{_UNTRUSTED_NOTE}'
             '</div><script>document.currentScript.previousElementSibling.remove();</script>'

@@ -351,10 +351,7 @@ class Scene:
         except ShapeError as error:
             raise VisualizationError(str(error)) from error
         if axes_arrow_length is not None:
-            axes_arrow_length = float(axes_arrow_length)
-            if not math.isfinite(axes_arrow_length) or axes_arrow_length <= 0:
-                raise VisualizationError(
-                    f"axes_arrow_length must be positive, not {axes_arrow_length:g}")
+            axes_arrow_length = _positive(axes_arrow_length, "axes_arrow_length")
         names = [item.name for item in self.visualization_frames]
         trail_data = []
         for i, which in enumerate(trails):
@@ -489,6 +486,19 @@ class Scene:
 
 
 _CONSTANTS_HINT = " (give its value with Scene(..., constants={symbol: value}))"
+
+
+def _positive(value, what: str) -> float:
+    """``value`` as a positive finite float, or a VisualizationError that shows it."""
+    number = math.nan
+    if not isinstance(value, (str, bytes, bool)):    # float('2') and float(True) would pass
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            pass
+    if not (math.isfinite(number) and number > 0):
+        raise VisualizationError(f"{what} must be a positive number, not {value!r}")
+    return number
 
 
 def _read_only(array: np.ndarray) -> np.ndarray:

@@ -36,6 +36,7 @@ from __future__ import annotations
 import math
 import re
 import struct
+from functools import lru_cache
 from collections.abc import Mapping, Sequence
 from os import PathLike
 from pathlib import Path
@@ -44,6 +45,9 @@ from typing import Any, ClassVar
 import numpy as np
 import sympy as sm
 
+from .errors import ShapeError
+from .page import b64
+
 __all__ = [
     "Shape", "Box", "Cube", "Cylinder", "Cone", "Sphere", "Circle", "Plane",
     "Tetrahedron", "Octahedron", "Icosahedron", "Torus", "TorusKnot", "Tube", "Mesh",
@@ -51,10 +55,7 @@ __all__ = [
 ]
 
 
-class ShapeError(ValueError):
-    """A shape was given a bad colour, size, name or file."""
-
-
+@lru_cache(maxsize=1)
 def _css_colors() -> dict[str, str]:
     # The CSS Color Module Level 4 named colours: exactly the names three.js's Color accepts.
     from matplotlib.colors import CSS4_COLORS
@@ -101,8 +102,8 @@ def css_color(color: str) -> str:
         f"'grey') or a hex string like '#8a2be2'")
 
 
-def _number(value: Any, what: str, constants: Mapping) -> float:
-    """``value`` (a number or SymPy expression of ``constants``) as a positive float."""
+def _real(value: Any, what: str, constants: Mapping) -> float:
+    """``value`` (a number or SymPy expression of ``constants``) as a finite float."""
     expr = sm.sympify(value)
     missing = sorted(map(str, expr.free_symbols - set(constants)))
     if missing:
@@ -112,7 +113,17 @@ def _number(value: Any, what: str, constants: Mapping) -> float:
         number = float(expr.subs(dict(constants)) if expr.free_symbols else expr)
     except TypeError as error:
         raise ShapeError(f"{what} = {value} is not a real number") from error
-    if not math.isfinite(number) or number <= 0.0:
+    if not math.isfinite(number):
+        raise ShapeError(f"{what} must be finite, but it is {number:g}"
+                         + (f" (= {value} with the constants)" if expr.free_symbols else ""))
+    return number
+
+
+def _number(value: Any, what: str, constants: Mapping) -> float:
+    """``value`` (a number or SymPy expression of ``constants``) as a positive float."""
+    number = _real(value, what, constants)
+    if number <= 0.0:
+        expr = sm.sympify(value)
         raise ShapeError(f"{what} must be positive, but it is {number:g}"
                          + (f" (= {value} with the constants)" if expr.free_symbols else ""))
     return number
@@ -184,6 +195,8 @@ class Shape:
 
     @opacity.setter
     def opacity(self, value: float):
+        if isinstance(value, (bool, str)):      # float(True) is 1.0, float('1') is 1.0
+            raise ShapeError(f"opacity must be a number from 0 to 1, not {value!r}")
         try:
             number = float(value)
         except (TypeError, ValueError) as error:
@@ -484,6 +497,17 @@ class Tube(Shape):
                 from error
         if len(points) < 2 or any(len(p) != 3 for p in points):
             raise ShapeError(f"Tube points must be at least two (x, y, z) triples, not {value!r}")
+        for point in points:            # numbers now; expressions when drawn
+            for x in point:
+                if isinstance(x, (str, bool)):
+                    raise ShapeError(f"Tube point {point} has {x!r}, which is not a number")
+                try:
+                    expr = sm.sympify(x)
+                except (sm.SympifyError, TypeError) as error:
+                    raise ShapeError(f"Tube point {point} has {x!r}, which is not a number") \
+                        from error
+                if not expr.free_symbols:
+                    _real(expr, f"Tube point {point} coordinate", {})
         self._points = points
 
     @property
@@ -496,18 +520,8 @@ class Tube(Shape):
 
     def _points_evaluated(self, constants) -> list[list[float]]:
         constants = {} if constants is None else constants
-        out = []
-        for point in self._points:
-            row = []
-            for value in point:
-                expr = sm.sympify(value)
-                missing = sorted(map(str, expr.free_symbols - set(constants)))
-                if missing:
-                    raise ShapeError(f"{self._label} point {point} depends on "
-                                     f"{', '.join(missing)}, which has no numerical value")
-                row.append(float(expr.subs(dict(constants))))
-            out.append(row)
-        return out
+        return [[_real(value, f"{self._label} point {point} coordinate", constants)
+                 for value in point] for point in self._points]
 
     def _args(self, size):
         return [size["radius"], 64, 12]
@@ -557,12 +571,9 @@ class Mesh(Shape):
         return scale * float(np.linalg.norm(self.triangles.reshape(-1, 3), axis=1).max())
 
     def spec(self, constants=None) -> dict:
-        import base64
-
         scale = self.evaluated(constants)["scale"]
         positions = (self.triangles.reshape(-1) * scale).astype("<f4")
-        return {**super().spec(constants), "doubleSided": True,
-                "positions": base64.b64encode(positions.tobytes()).decode("ascii")}
+        return {**super().spec(constants), "doubleSided": True, "positions": b64(positions)}
 
 
 def _read_mesh(path: Path) -> np.ndarray:
@@ -585,15 +596,20 @@ def _read_mesh(path: Path) -> np.ndarray:
 
 
 def _read_stl(data: bytes, path: Path) -> np.ndarray:
-    if len(data) >= 84:
-        (count,) = struct.unpack_from("<I", data, 80)
-        if len(data) == 84 + 50 * count:
-            record = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)),
-                               ("attribute", "<u2")])
-            return np.frombuffer(data, dtype=record, count=count, offset=84)["vertices"] \
-                .astype(float)
+    # A binary STL's 80-byte header may itself start with "solid" (some exporters write
+    # one), and some files carry bytes after the last facet: trust the facet count when
+    # the size fits it exactly, else the ASCII keywords, else a count that fits.
+    count = struct.unpack_from("<I", data, 80)[0] if len(data) >= 84 else None
+    ascii_like = data.lstrip()[:5].lower() == b"solid" and b"\0" not in data \
+        and re.search(rb"\bfacet\b", data) is not None
+    if count is not None and (len(data) == 84 + 50 * count
+                              or (not ascii_like and 0 < count and 84 + 50 * count <= len(data))):
+        record = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)),
+                           ("attribute", "<u2")])
+        return np.frombuffer(data, dtype=record, count=count, offset=84)["vertices"] \
+            .astype(float)
     text = data.decode("ascii", errors="replace")
-    if not text.lstrip().startswith("solid"):
+    if not ascii_like:
         raise ShapeError(f"Mesh file {str(path)!r} is not a valid STL file")
     numbers = re.findall(r"vertex\s+(\S+)\s+(\S+)\s+(\S+)", text)
     try:
@@ -615,6 +631,8 @@ def _read_obj(text: str, path: Path) -> np.ndarray:
             continue
         try:
             if parts[0] == "v":
+                if len(parts) < 4:
+                    raise ValueError("a vertex needs x, y and z")
                 vertices.append([float(x) for x in parts[1:4]])
             elif parts[0] == "f":
                 corners = []

@@ -25,13 +25,10 @@ from __future__ import annotations
 import sympy as sm
 import sympy.physics.mechanics as me
 
+from .errors import VisualizationError
 from .shapes import Shape
 
 __all__ = ["VisualizationFrame", "VisualizationError"]
-
-
-class VisualizationError(ValueError):
-    """A scene or visualization frame was given something it cannot draw."""
 
 
 class VisualizationFrame:
