@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 import sys
 from pathlib import Path
 from types import SimpleNamespace
@@ -12,6 +11,7 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent))
 
 import chromium  # noqa: E402
+from helpers import in_ci  # noqa: E402
 
 
 @pytest.fixture(scope="session")
@@ -38,7 +38,7 @@ def seed_page(seed, tmp_path_factory) -> Path:
 def browser():
     """Debian's Chromium via Playwright; the tests skip only if it is not installed."""
     if not chromium.available():
-        if os.environ.get("CI"):  # CI installs it (.ci/run): a skip there would hide a gap
+        if in_ci():  # CI installs it (.ci/run): a skip there would hide a gap
             pytest.fail(f"no Chromium at {chromium.CHROMIUM} in CI")
         pytest.skip(f"no Chromium at {chromium.CHROMIUM}: run `apt-get install chromium` "
                     "(make test does, as root) or set MULTIBODY_CHROMIUM")

@@ -2,24 +2,15 @@
 
 from __future__ import annotations
 
-import html
-import json
-import re
 
 import matplotlib
 import numpy as np
 import pytest
 
+from helpers import viewer_data
 from seed_code import SEED, seed_cells
 
 pytestmark = pytest.mark.skipif(not SEED.is_file(), reason=f"the seed text {SEED} is not here")
-
-
-def _viewer_data(shown_html: str) -> dict:
-    srcdoc = html.unescape(re.search(r'srcdoc="([^"]*)"', shown_html).group(1))
-    text = re.search(r'<script type="application/json" id="mb-data">(.*?)</script>', srcdoc,
-                     re.S).group(1)
-    return json.loads(text.replace("<\\/", "</"))
 
 
 def test_seed_animation_section_runs_and_resimulates(monkeypatch):
@@ -50,7 +41,7 @@ def test_seed_animation_section_runs_and_resimulates(monkeypatch):
     assert len(integrations) == 2                           # q1 = 5 m: simulated again
 
     assert len(shown) == 3 and all('<iframe' in s and 'srcdoc="' in s for s in shown)
-    before, cached, after = (_viewer_data(s) for s in shown)
+    before, cached, after = (viewer_data(s) for s in shown)
     assert before == cached
     assert before["transforms"] != after["transforms"] and before["axes"] == after["axes"] == 1.0
     assert first_block[0] == pytest.approx(1.0)

@@ -18,8 +18,10 @@ import urllib.request
 import numpy as np
 import pytest
 
-pytest.importorskip("jupyterlab")
-pytest.importorskip("notebook")
+from helpers import require
+
+require("jupyterlab")
+require("notebook")
 
 CELL = """\
 from multibody.models.multidof_holonomic import derive, multidof_holonomic

@@ -7,7 +7,6 @@ Chromium with the network cut off, still shows both animations.
 from __future__ import annotations
 
 import base64
-import html
 import json
 import re
 import sys
@@ -15,6 +14,7 @@ import sys
 import numpy as np
 import pytest
 
+from helpers import require, viewer_data
 from seed_code import SEED, seed_cells
 
 pytestmark = pytest.mark.skipif(not SEED.is_file(), reason=f"the seed text {SEED} is not here")
@@ -23,7 +23,7 @@ pytestmark = pytest.mark.skipif(not SEED.is_file(), reason=f"the seed text {SEED
 @pytest.fixture(scope="module")
 def executed(tmp_path_factory):
     """The seed notebook, executed in a kernel running this Python."""
-    nbformat = pytest.importorskip("nbformat")
+    nbformat = require("nbformat")
     from nbclient import NotebookClient
 
     work = tmp_path_factory.mktemp("notebook")
@@ -53,12 +53,6 @@ def _viewer_outputs(cell) -> list[str]:
             if o.get("output_type") == "display_data" and "text/html" in o.get("data", {})]
 
 
-def _data(shown: str) -> dict:
-    srcdoc = html.unescape(re.search(r'srcdoc="([^"]*)"', shown).group(1))
-    text = re.search(r'id="mb-data">(.*?)</script>', srcdoc, re.S).group(1)
-    return json.loads(text.replace("<\\/", "</"))
-
-
 def test_notebook_shows_the_offline_viewer(executed):
     notebook, _ = executed
     errors = [o for c in notebook.cells if c.cell_type == "code" for o in c.outputs
@@ -75,7 +69,7 @@ def test_notebook_shows_the_offline_viewer(executed):
         assert not re.search(r"""(src|href)=&quot;https?:""", shown)
     everything = json.dumps([c.outputs for c in notebook.cells if c.cell_type == "code"])
     assert "application/vnd.jupyter.widget-view+json" not in everything
-    before, after = _data(first[0]), _data(second[0])
+    before, after = viewer_data(first[0]), viewer_data(second[0])
     def block_x(data):                      # the block's x at t = 0
         return np.frombuffer(base64.b64decode(data["transforms"]), "<f4")[9]
 
@@ -83,7 +77,7 @@ def test_notebook_shows_the_offline_viewer(executed):
 
 
 def test_nbconvert_export_shows_the_viewer_offline(executed, browser, tmp_path):
-    pytest.importorskip("nbconvert")
+    require("nbconvert")
     from nbconvert import HTMLExporter
 
     notebook, _ = executed

@@ -9,6 +9,8 @@ import pytest
 import sympy as sm
 import sympy.physics.mechanics as me
 
+from helpers import require, viewer_data
+
 from multibody.viz import Scene, VisualizationError
 from multibody.viz.shapes import Cube, Sphere
 from multibody.viz.visualization_frame import VisualizationFrame
@@ -55,7 +57,7 @@ def test_seed_transforms_are_rigid_and_where_the_seed_says(seed):
 
 def test_seed_transforms_match_pydy(seed):
     """PyDy (test oracle only) builds the same matrices, row-major of three.js column-major."""
-    pytest.importorskip("pydy")
+    require("pydy", "the test oracle")
     import warnings
 
     with warnings.catch_warnings():
@@ -190,12 +192,6 @@ def test_trajectory_is_cached_until_the_system_changes(seed):
     assert scene.matrices()["bob"].shape == (11, 4, 4)
 
 
-def _data_of(page):
-    text = re.search(r'<script type="application/json" id="mb-data">(.*?)</script>', page,
-                     re.S).group(1)
-    return json.loads(text.replace("<\\/", "</"))
-
-
 def test_page_is_self_contained_and_small(seed):
     page = seed.scene.to_html(axes_arrow_length=1.0)
     assert len(page) < 1_500_000
@@ -208,7 +204,7 @@ def test_page_is_self_contained_and_small(seed):
     three = scripts[1][1]
     assert "var THREE=" in three and "OrbitControls" in three and "WebGLRenderer" in three
     assert not re.search(r"^\s*import\b", scripts[2][1], re.M)     # nothing to fetch
-    data = _data_of(page)
+    data = viewer_data(page)
     assert [o["name"] for o in data["objects"]] == ["block", "cpendulum", "spendulum", "bob"]
     assert data["axes"] == 1.0
     transforms = np.frombuffer(base64.b64decode(data["transforms"]), "<f4").reshape(500, 4, 12)
