@@ -264,3 +264,52 @@ def test_names_with_html_in_them_do_not_break_the_page(browser, tmp_path):
         assert watched.console_errors == []
     finally:
         watched.page.close()
+
+
+def test_renders_on_demand_only(browser, seed_page):
+    """Nothing is drawn while the page is idle; playing, a drag and its damping draw."""
+    watched = chromium.open_page(browser, seed_page.as_uri())     # paused: autoplay=False
+    page = watched.page
+    frames = "multibodyViewer.renderer.info.render.frame"
+
+    def settled(timeout: float = 8000) -> int:
+        last, waited = page.evaluate(frames), 0
+        while waited < timeout:
+            page.wait_for_timeout(400)
+            waited += 400
+            now = page.evaluate(frames)
+            if now == last:
+                return now
+            last = now
+        raise AssertionError("the page never stops rendering")
+
+    try:
+        idle = settled()
+        page.wait_for_timeout(600)
+        assert page.evaluate(frames) == idle, "an idle page renders"
+        page.evaluate("multibodyViewer.play()")
+        page.wait_for_timeout(600)
+        assert page.evaluate(frames) > idle + 5, "playing does not render"
+        page.evaluate("multibodyViewer.pause()")
+        paused = settled()
+        box = page.locator("#mb-canvas").bounding_box()
+        cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+        page.mouse.move(cx, cy)
+        page.mouse.down()
+        page.mouse.move(cx + 120, cy + 30, steps=6)
+        page.mouse.up()
+        assert settled() > paused + 3, "a drag (and its damping) does not render"
+        # a render the caller asks for is on the canvas at once
+        page.evaluate("multibodyViewer.setTime(3.0)")
+        assert _pixels(page.locator("#mb-canvas").screenshot()).std() > 0.02
+        assert watched.console_errors == []
+    finally:
+        page.close()
+
+
+@pytest.mark.parametrize("bad", ["NaN", "'3'", "undefined", "null"])
+def test_set_time_needs_a_number(viewer, bad):
+    viewer.page.evaluate("multibodyViewer.setTime(2.0)")
+    with pytest.raises(Exception, match="setTime needs a time in seconds"):
+        viewer.page.evaluate(f"multibodyViewer.setTime({bad})")
+    assert viewer.page.evaluate("multibodyViewer.time()") == 2.0

@@ -213,22 +213,33 @@ def test_page_is_self_contained_and_small(seed):
     assert [s["name"] for s in data["plot"]] == ["q1", "q2", "q3"]
 
 
-def test_camera_sees_the_whole_motion(seed):
-    """Every object centre, at every time, projects inside a 1.2:1 viewport."""
+def test_camera_fit_bounds_the_whole_motion(seed):
+    """The extents the page frames (viewer.js home()) bound every object, and tightly.
+
+    Python gives only the target, the view direction and the extents; the
+    browser test ``test_initial_view_shows_the_whole_motion`` checks the
+    distance the page works out from them.
+    """
     camera = seed.scene.page_data()["camera"]
-    target, position = np.array(camera["target"]), np.array(camera["position"])
-    back = (position - target) / np.linalg.norm(position - target)
-    right = np.cross([0, 1, 0], back)
+    assert set(camera) == {"target", "up", "fov", "fit"}
+    fit = camera["fit"]
+    back = np.array(fit["direction"])
+    right = np.cross(camera["up"], back)
     right /= np.linalg.norm(right)
     up = np.cross(back, right)
-    points = np.concatenate([m[:, :3, 3] for m in seed.scene.matrices().values()]) - position
-    depth = -(points @ back)
-    tangent = np.tan(np.radians(camera["fov"]) / 2)
-    assert np.all(depth > camera["near"])
-    assert np.abs(points @ up / depth).max() < tangent
-    assert np.abs(points @ right / depth).max() < 1.2 * tangent
-    # and it is not absurdly far: the motion fills a good part of the view
-    assert np.abs(points @ up / depth).max() > 0.6 * tangent
+    frames = seed.scene.visualization_frames
+    radii = np.array([v.shape.bounding_radius(seed.scene.trajectory()[3]) for v in frames])
+    matrices = seed.scene.matrices()
+    centres = np.stack([matrices[v.name][:, :3, 3] for v in frames], axis=1)  # (n, k, 3)
+    offsets = centres - np.array(camera["target"])
+    across = (np.abs(offsets @ right) + radii).max()
+    along = (np.abs(offsets @ up) + radii).max()
+    front = (offsets @ back + radii).max()
+    assert across <= fit["halfAcross"] + 1e-9 and along <= fit["halfAlong"] + 1e-9
+    assert front <= fit["front"] + 1e-9
+    # tight (without the axes, which the seed's default page does not draw)
+    assert across == pytest.approx(fit["halfAcross"]) and along == pytest.approx(fit["halfAlong"])
+    assert fit["margin"] > 1
 
 
 def test_iframe_srcdoc_and_display_jupyter(seed, monkeypatch):

@@ -608,13 +608,15 @@ def _slug(text: str) -> str:
 
 
 def _camera(flat: np.ndarray, radii: np.ndarray, axes: float | None,
-            fov: float = 45.0, aspect: float = 1.2) -> dict:
-    """A view that frames the whole motion: every object, with its size, at every time.
+            fov: float = 45.0) -> dict:
+    """What the page needs to frame the whole motion: every object, with its size, at every time.
 
     The camera looks along the axis the motion spans least (y stays up), so a
-    planar motion in xy is seen face on, a little from above and the right;
-    it is as close as it can be while every object stays in view in a
-    viewport at least ``aspect`` times as wide as it is high.
+    planar motion in xy is seen face on, a little from above and the right.
+    Python measures the extents of the motion across, along and towards that
+    view (``fit``); the page works out from them how far back the camera has
+    to be for its actual aspect ratio (viewer.js ``home()``), and nothing else
+    does.
     """
     points = flat[:, :, 9:12].reshape(-1, 3)                       # object centres
     sizes = np.tile(radii, flat.shape[0])
@@ -637,10 +639,6 @@ def _camera(flat: np.ndarray, radii: np.ndarray, axes: float | None,
     half_across = (np.abs(across - mid_across) + sizes).max()
     half_along = (np.abs(along - mid_along) + sizes).max()
     front = ((depth - mid_depth) + sizes).max()
-    tangent = math.tan(math.radians(fov) / 2)
-    distance = 1.08 * max(half_along / tangent, half_across / (tangent * aspect), 1e-3) + front
-    return {"target": target.tolist(), "position": (target + distance * direction).tolist(),
-            "up": [0.0, 1.0, 0.0], "fov": fov, "near": distance / 100, "far": distance * 100,
-            # for the page to fit the view to its actual aspect ratio
+    return {"target": target.tolist(), "up": [0.0, 1.0, 0.0], "fov": fov,
             "fit": {"direction": direction.tolist(), "halfAlong": float(half_along),
                     "halfAcross": float(half_across), "front": float(front), "margin": 1.08}}

@@ -7,6 +7,10 @@
 //
 // three.js (with OrbitControls) is the global THREE, defined by the inline
 // script before this one (static/three-bundle.min.js).
+//
+// It renders on demand, not on every animation frame: while playing, while the
+// camera moves (a drag, a zoom, or the damping after one), on a resize and on
+// setTime(); an idle page draws nothing.
 const THREE = globalThis.THREE;
 const { OrbitControls } = THREE;
 
@@ -130,12 +134,12 @@ function main() {
   const t0 = times[0], t1 = times[n - 1];
 
   const canvas = $('mb-canvas');
-  const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });
+  const renderer = new THREE.WebGLRenderer({ canvas, antialias: true });
   renderer.setPixelRatio(window.devicePixelRatio || 1);
   const scene = new THREE.Scene();
   scene.background = new THREE.Color('#2b3038');
   const view = data.camera;
-  const camera = new THREE.PerspectiveCamera(view.fov, 1, view.near, view.far);
+  const camera = new THREE.PerspectiveCamera(view.fov, 1, 0.01, 1000);   // home() sets near, far
   scene.add(camera);
   scene.add(new THREE.HemisphereLight(0xffffff, 0x50586a, 1.4));
   const lamp = new THREE.DirectionalLight(0xffffff, 2.2);
@@ -174,13 +178,18 @@ function main() {
   // actual aspect ratio, and follows resizes until the user moves the camera.
   let userMoved = false;
   controls.addEventListener('start', () => { userMoved = true; });
+  controls.addEventListener('change', () => requestRender());
   function home() {
     controls.enableDamping = false;
     controls.update();                 // drop what is left of a damped drag
+    // The only place the camera's distance is worked out (Python gives the extents).
     const fit = view.fit, aspect = camera.aspect;
     const tangent = Math.tan(view.fov * Math.PI / 360);
     const distance = fit.margin * Math.max(fit.halfAlong / tangent,
       fit.halfAcross / (tangent * aspect), 1e-3) + fit.front;
+    camera.near = distance / 100;
+    camera.far = distance * 100;
+    camera.updateProjectionMatrix();
     controls.target.fromArray(view.target);
     camera.position.fromArray(fit.direction).multiplyScalar(distance).add(controls.target);
     camera.up.fromArray(view.up);
@@ -220,14 +229,20 @@ function main() {
   }
 
   let drawPlot = () => {};
-  function setTime(t) {
-    time = Math.min(t1, Math.max(t0, Number(t)));
+  function moveTo(t) {             // everything but the 3D view, which render() draws
+    time = Math.min(t1, Math.max(t0, t));
     index = indexAt(time);
     pose(index);
     slider.value = time;
     label.textContent = `t = ${time.toFixed(3)} s / ${t1.toFixed(3)} s`;
     drawPlot(time);
-    render();
+  }
+  function setTime(t) {
+    if (typeof t !== 'number' || Number.isNaN(t)) {
+      throw new TypeError(`setTime needs a time in seconds (a number), not ${String(t)}`);
+    }
+    moveTo(t);
+    render();                      // at once: a caller may read the canvas next
   }
   drawPlot = makePlot($('mb-plot'), data, times, (t) => setTime(t));
 
@@ -235,6 +250,7 @@ function main() {
     playing = on; last = null;
     if (on && time >= t1) setTime(t0);
     playButton.innerHTML = on ? '&#10074;&#10074; Pause' : '&#9654; Play';
+    if (on) requestRender();
   }
   playButton.addEventListener('click', () => setPlaying(!playing));
   slider.addEventListener('input', () => setTime(parseFloat(slider.value)));
@@ -263,7 +279,13 @@ function main() {
   function render() { resize(); renderer.render(scene, camera); }
   new ResizeObserver(() => { render(); drawPlot(time); }).observe($('mb-stage'));
 
+  let scheduled = false;
+  function requestRender() {       // one render at the next animation frame
+    if (!scheduled) { scheduled = true; requestAnimationFrame(tick); }
+  }
   function tick(now) {
+    scheduled = false;
+    let changed = false;
     if (playing) {
       if (last !== null) {
         let t = time + (now - last) / 1000 * parseFloat(speed.value);
@@ -271,13 +293,14 @@ function main() {
           if (loop.checked && t1 > t0) t = t0 + (t - t0) % (t1 - t0);
           else { t = t1; setPlaying(false); }
         }
-        setTime(t);
+        moveTo(t);
+        changed = true;
       }
       last = now;
     }
-    controls.update();
-    render();
-    requestAnimationFrame(tick);
+    if (controls.update()) changed = true;     // true while the camera still moves (damping)
+    if (changed) render();
+    if (playing || changed) requestRender();
   }
 
   window.multibodyViewer = {
@@ -304,7 +327,6 @@ function main() {
   home();
   setTime(t0);
   if (data.autoplay) setPlaying(true);
-  requestAnimationFrame(tick);
 }
 
 try { main(); } catch (error) { showError(error); }
