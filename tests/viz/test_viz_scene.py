@@ -423,3 +423,14 @@ def test_names_cannot_break_out_of_the_data_script():
     assert json.loads(data)["objects"][0]["name"] == name
     with pytest.raises(VisualizationError, match="not finite"):
         page.render({"title": "t", "transforms": float("nan")})
+
+
+def test_point_positions_of_fixed_moving_and_constant_points(seed):
+    m = seed.model
+    times, states, symbols, constants = seed.scene.trajectory()
+    np.testing.assert_array_equal(seed.scene.point_positions(m.O), np.zeros((len(times), 3)))
+    fixed = m.O.locatenew("F", m.l * m.N.y + 0.5 * m.N.z)
+    np.testing.assert_allclose(seed.scene.point_positions(fixed),
+                               np.tile([0.0, constants[m.l], 0.5], (len(times), 1)))
+    np.testing.assert_allclose(seed.scene.point_positions(m.Pc), seed.scene.matrices()["bob"]
+                               [:, :3, 3], atol=1e-12)

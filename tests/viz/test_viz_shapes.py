@@ -155,3 +155,7 @@ def test_binary_stl_whose_header_says_solid_and_with_trailing_bytes(tmp_path):
     (tmp_path / "short.stl").write_bytes(header + struct.pack("<I", 3) + facet)
     with pytest.raises(ShapeError, match="not a valid STL"):
         Mesh(tmp_path / "short.stl")
+
+
+def test_css_colour_table_is_built_once():
+    assert shapes._css_colors() is shapes._css_colors()

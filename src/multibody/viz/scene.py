@@ -31,7 +31,7 @@ import os
 import sys
 import tempfile
 import webbrowser
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from os import PathLike
 from pathlib import Path
 from typing import Any
@@ -43,7 +43,7 @@ from sympy.core.function import AppliedUndef
 
 from . import page
 from .shapes import ShapeError
-from .visualization_frame import VisualizationError, VisualizationFrame
+from .visualization_frame import VisualizationError, VisualizationFrame, position_from
 
 __all__ = ["Scene"]
 
@@ -173,7 +173,7 @@ class Scene:
             self._check_symbols(self._expressions[item.name],
                                 f"VisualizationFrame {item.name!r}")
             self._check_shape(item)
-        self._function = None
+        self._transforms: Callable[[], np.ndarray] | None = None   # compiled when drawn
 
     @property
     def system(self):
@@ -245,25 +245,37 @@ class Scene:
         times, states, symbols, constants = self._trajectory
         return times, states, list(symbols), dict(constants)
 
-    def _lambdified(self):
-        if self._function is None:
-            states = list(self._states)
-            constants = sorted(self._constant_symbols, key=sm.default_sort_key)
-            dummies = {s: sm.Dummy(f"x{i}") for i, s in enumerate(states)}
-            dummies.update({c: sm.Dummy(f"p{i}") for i, c in enumerate(constants)})
-            time = sm.Dummy("t")
-            dummies[_T] = time
-            rows = []
-            for item in self.visualization_frames:
-                m = self._expressions[item.name]
-                # column-major, without the constant last row: R's columns, then p
-                rows.extend(m[r, c] for c in range(4) for r in range(3))
-            rows = [sm.sympify(e).xreplace(dummies) for e in rows]
-            function = sm.lambdify([time, [dummies[s] for s in states],
-                                    [dummies[c] for c in constants]], rows,
-                                   modules="numpy", cse=True)
-            self._function = (function, states, constants)
-        return self._function
+    def _numeric(self, exprs: Sequence) -> Callable[[], np.ndarray]:
+        """A function of no arguments: ``exprs`` at every output time, shape ``(n, len(exprs))``.
+
+        The expressions (of the states, the constants and time) are compiled
+        once, here; each call evaluates them on the current :meth:`trajectory`.
+        """
+        states = list(self._states)
+        constants = sorted(self._constant_symbols, key=sm.default_sort_key)
+        dummies = {s: sm.Dummy(f"x{i}") for i, s in enumerate(states)}
+        dummies.update({c: sm.Dummy(f"p{i}") for i, c in enumerate(constants)})
+        time = sm.Dummy("t")
+        dummies[_T] = time
+        function = sm.lambdify([time, [dummies[s] for s in states],
+                                [dummies[c] for c in constants]],
+                               [sm.sympify(e).xreplace(dummies) for e in exprs],
+                               modules="numpy", cse=True)
+
+        def evaluate() -> np.ndarray:
+            times, values, symbols, constant_values = self.trajectory()
+            missing = [c for c in constants if c not in constant_values]
+            if missing:
+                raise VisualizationError(f"no value for the constant(s) "
+                                         f"{', '.join(map(str, missing))} the scene uses")
+            columns = dict(zip(symbols, values.T))
+            out = function(times, [columns[s] for s in states],
+                           [constant_values[c] for c in constants])
+            # a constant expression comes back as one number: one per time
+            return np.stack([np.broadcast_to(np.asarray(v, dtype=float), times.shape)
+                             for v in out], axis=-1)
+
+        return evaluate
 
     def matrices(self) -> dict[str, np.ndarray]:
         """Every object's 4x4 local-to-world transform at every output time.
@@ -285,20 +297,18 @@ class Scene:
 
     def _flat_transforms(self) -> np.ndarray:
         """Shape ``(n, objects, 12)``: each object's 3x4 ``[R | p]`` column-major."""
-        times, states, symbols, constants = self.trajectory()
+        times = self.trajectory()[0]
         if self._matrices_cache is not None and self._matrices_cache[0] == self._generation:
             return self._matrices_cache[1]
-        function, order, constant_order = self._lambdified()
-        missing = [c for c in constant_order if c not in constants]
-        if missing:
-            raise VisualizationError(f"no value for the constant(s) "
-                                     f"{', '.join(map(str, missing))} the scene uses")
-        columns = {s: states[:, i] for i, s in enumerate(symbols)}
-        values = function(times, [columns[s] for s in order],
-                          [float(constants[c]) for c in constant_order])
+        if self._transforms is None:
+            rows = []
+            for item in self.visualization_frames:
+                m = self._expressions[item.name]
+                # column-major, without the constant last row: R's columns, then p
+                rows.extend(m[r, c] for c in range(4) for r in range(3))
+            self._transforms = self._numeric(rows)
         n = len(times)
-        flat = np.stack([np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in values],
-                        axis=-1).reshape(n, len(self.visualization_frames), 12)
+        flat = self._transforms().reshape(n, len(self.visualization_frames), 12)
         if not np.all(np.isfinite(flat)):
             bad = np.argwhere(~np.isfinite(flat))[0]
             raise VisualizationError(
@@ -315,25 +325,9 @@ class Scene:
         numpy.ndarray
             Shape ``(len(times), 3)``.
         """
-        try:
-            vector = point.pos_from(self.origin)
-        except ValueError as error:
-            raise VisualizationError(f"the position of point {point} relative to the scene's "
-                                     f"origin {self.origin} is not defined") from error
-        expr = vector.to_matrix(self.reference_frame) if vector != 0 else sm.zeros(3, 1)
+        expr = position_from(point, self.reference_frame, self.origin, f"point {point}")
         self._check_symbols(expr, f"point {point}")
-        times, states, symbols, constants = self.trajectory()
-        order = list(symbols)
-        constant_order = sorted(self._constant_symbols & set(constants), key=sm.default_sort_key)
-        dummies = {s: sm.Dummy() for s in order + constant_order}
-        time = sm.Dummy("t")
-        dummies[_T] = time
-        function = sm.lambdify([time, [dummies[s] for s in order],
-                                [dummies[c] for c in constant_order]],
-                               [e.xreplace(dummies) for e in expr], modules="numpy")
-        values = function(times, list(states.T), [float(constants[c]) for c in constant_order])
-        return np.stack([np.broadcast_to(np.asarray(v, dtype=float), times.shape)
-                         for v in values], axis=-1)
+        return self._numeric(list(expr))()
 
     # -- the page -----------------------------------------------------------------------
 

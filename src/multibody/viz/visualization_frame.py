@@ -28,7 +28,31 @@ import sympy.physics.mechanics as me
 from .errors import VisualizationError
 from .shapes import Shape
 
-__all__ = ["VisualizationFrame", "VisualizationError"]
+__all__ = ["VisualizationFrame", "VisualizationError", "position_from"]
+
+
+def position_from(point: me.Point, reference_frame: me.ReferenceFrame, origin: me.Point,
+                  what: str) -> sm.Matrix:
+    """``point``'s position from ``origin`` as a 3x1 matrix of ``reference_frame`` components.
+
+    Raises
+    ------
+    VisualizationError
+        Starting with ``what``, if the position is not defined or cannot be
+        expressed in ``reference_frame``.
+    """
+    try:
+        vector = point.pos_from(origin)
+    except ValueError as error:
+        raise VisualizationError(
+            f"{what}: the position of point {point} relative to the scene's origin {origin} "
+            "is not defined") from error
+    try:
+        return vector.to_matrix(reference_frame) if vector != 0 else sm.zeros(3, 1)
+    except ValueError as error:
+        raise VisualizationError(
+            f"{what}: the position of {point} cannot be expressed in the scene's frame "
+            f"{reference_frame}") from error
 
 
 class VisualizationFrame:
@@ -114,18 +138,8 @@ class VisualizationFrame:
 
     def position(self, reference_frame: me.ReferenceFrame, origin: me.Point) -> sm.Matrix:
         """The point's position from ``origin``, as components in ``reference_frame``."""
-        try:
-            vector = self.origin.pos_from(origin)
-        except ValueError as error:
-            raise VisualizationError(
-                f"VisualizationFrame {self.name!r}: the position of point {self.origin} "
-                f"relative to the scene's origin {origin} is not defined") from error
-        try:
-            return vector.to_matrix(reference_frame) if vector != 0 else sm.zeros(3, 1)
-        except ValueError as error:
-            raise VisualizationError(
-                f"VisualizationFrame {self.name!r}: the position of {self.origin} cannot be "
-                f"expressed in the scene's frame {reference_frame}") from error
+        return position_from(self.origin, reference_frame, origin,
+                             f"VisualizationFrame {self.name!r}")
 
     def transform(self, reference_frame: me.ReferenceFrame, origin: me.Point) -> sm.Matrix:
         """The 4x4 homogeneous transform from local to scene coordinates (symbolic).
