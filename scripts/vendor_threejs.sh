@@ -5,7 +5,8 @@
 #   scripts/vendor_threejs.sh 0.188.0    # another three version (then update the pin here)
 #
 # npm installs `three` (and the bundler `esbuild`) in a temporary directory and
-# bundles three with its OrbitControls into ONE minified classic script,
+# bundles the parts of three the viewer uses with its OrbitControls into ONE minified
+# classic script,
 # static/three-bundle.min.js, that defines the global `THREE` (OrbitControls
 # included). The viewer page inlines it in a <script>: nothing is imported, so
 # it runs from file://, in an iframe srcdoc and under any host page's policy
@@ -22,8 +23,23 @@ trap 'rm -rf "$tmp"' EXIT
 cd "$tmp"
 npm init -y >/dev/null
 npm install --silent --no-audit --no-fund "three@$THREE_VERSION" "esbuild@$ESBUILD_VERSION"
+# Only what viewer.js uses (and the tests read through multibodyViewer.THREE), so that
+# esbuild drops the rest of three (all of it is ~770 KB). A class used in viewer.js but
+# missing here is caught by tests/viz/test_viz_browser.py::test_page_defines_what_the_viewer_uses.
 cat > entry.js <<'JS'
-export * from 'three';
+export {
+  // renderer, scene, camera, lights
+  WebGLRenderer, Scene, Color, PerspectiveCamera, HemisphereLight, DirectionalLight,
+  // objects and materials
+  Mesh, MeshStandardMaterial, Line, LineBasicMaterial, ArrowHelper, DoubleSide, FrontSide,
+  SRGBColorSpace,
+  // geometry: one per multibody.viz.shapes geometry, and the Tube's curve
+  BufferGeometry, BufferAttribute, BoxGeometry, CylinderGeometry, ConeGeometry, SphereGeometry,
+  CircleGeometry, PlaneGeometry, TetrahedronGeometry, OctahedronGeometry,
+  IcosahedronGeometry, TorusGeometry, TorusKnotGeometry, TubeGeometry, CatmullRomCurve3,
+  // maths
+  Vector2, Vector3,
+} from 'three';
 export { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 JS
 npx --no-install esbuild entry.js --bundle --format=iife --global-name=THREE --minify \

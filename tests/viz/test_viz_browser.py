@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import re
 
 import numpy as np
 import pytest
@@ -313,3 +314,18 @@ def test_set_time_needs_a_number(viewer, bad):
     with pytest.raises(Exception, match="setTime needs a time in seconds"):
         viewer.page.evaluate(f"multibodyViewer.setTime({bad})")
     assert viewer.page.evaluate("multibodyViewer.time()") == 2.0
+
+
+def test_page_defines_what_the_viewer_uses(viewer):
+    """The vendored bundle exports only some of three.js: every class viewer.js uses is there."""
+    from importlib import resources
+
+    from multibody.viz import shapes
+
+    code = resources.files("multibody.viz").joinpath("static", "viewer.js").read_text("utf-8")
+    used = set(re.findall(r"\bTHREE\.([A-Za-z0-9_]+)", code))
+    used |= {cls.geometry for cls in vars(shapes).values()
+             if isinstance(cls, type) and issubclass(cls, shapes.Shape) and cls.geometry}
+    used |= {"OrbitControls", "SRGBColorSpace", "Vector3"}        # what the tests read
+    assert viewer.page.evaluate("names => names.filter(n => !(n in multibodyViewer.THREE))",
+                                sorted(used)) == []

@@ -28,6 +28,17 @@ function showError(error) {
   console.error(error);
 }
 
+// The geometries built from spec.args (multibody.viz.shapes); named one by one so that
+// the vendored bundle needs only these (scripts/vendor_threejs.sh).
+const GEOMETRIES = {
+  BoxGeometry: THREE.BoxGeometry, CylinderGeometry: THREE.CylinderGeometry,
+  ConeGeometry: THREE.ConeGeometry, SphereGeometry: THREE.SphereGeometry,
+  CircleGeometry: THREE.CircleGeometry, PlaneGeometry: THREE.PlaneGeometry,
+  TetrahedronGeometry: THREE.TetrahedronGeometry, OctahedronGeometry: THREE.OctahedronGeometry,
+  IcosahedronGeometry: THREE.IcosahedronGeometry, TorusGeometry: THREE.TorusGeometry,
+  TorusKnotGeometry: THREE.TorusKnotGeometry,
+};
+
 function buildGeometry(spec) {
   switch (spec.geometry) {
     case 'TubeGeometry': {
@@ -42,9 +53,11 @@ function buildGeometry(spec) {
       geometry.computeVertexNormals();
       return geometry;
     }
-    default:
-      if (!(spec.geometry in THREE)) throw new Error('unknown geometry ' + spec.geometry);
-      return new THREE[spec.geometry](...spec.args);
+    default: {
+      const Geometry = GEOMETRIES[spec.geometry];
+      if (!Geometry) throw new Error('unknown geometry ' + spec.geometry);
+      return new Geometry(...spec.args);
+    }
   }
 }
 
