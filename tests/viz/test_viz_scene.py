@@ -358,6 +358,9 @@ def test_drawing_constants_with_a_system():
     assert scene.trajectory()[3][m.k] == 4.0 and scene.trajectory()[3][r] == 0.2
     with pytest.raises(VisualizationError, match="constants= gives k, which the system has"):
         _forced_mass(radius=r, constants={r: 0.2, m.k: 3.0})
+    counting.constants[r] = 0.3          # later, in the system too: still one value only
+    with pytest.raises(VisualizationError, match="constants= gives r, which the system has"):
+        scene.matrices()
 
 
 @pytest.mark.parametrize("bad", ["x", "1.0", True, None, float("nan"), [1.0]])

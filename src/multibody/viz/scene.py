@@ -156,13 +156,7 @@ class Scene:
             self._data = None
             self._states = list(system.states)
             own = set(getattr(system, "constants_symbols", ())) | set(system.constants)
-            shared = sorted(map(str, own & set(self._drawing_constants)))
-            if shared:
-                # Two values for one symbol would let the drawing and the simulation disagree.
-                raise VisualizationError(
-                    f"constants= gives {', '.join(shared)}, which the system has: set "
-                    "system.constants instead (constants= is for symbols only the drawing "
-                    "uses)")
+            self._check_drawing_constants(own)
             self._constant_symbols = own | set(self._drawing_constants)
         self._cache_key: Any = None
         self._generation = 0           # counts trajectories: what the transforms cache is of
@@ -197,6 +191,14 @@ class Scene:
         self._matrices_cache = None
 
     # -- the motion ---------------------------------------------------------------------
+
+    def _check_drawing_constants(self, system_constants) -> None:
+        # Two values for one symbol would let the drawing and the simulation disagree.
+        shared = sorted(map(str, set(system_constants) & set(self._drawing_constants)))
+        if shared:
+            raise VisualizationError(
+                f"constants= gives {', '.join(shared)}, which the system has: set "
+                "system.constants instead (constants= is for symbols only the drawing uses)")
 
     def _check_symbols(self, expr, what: str) -> None:
         states = set(self._states)
@@ -234,6 +236,7 @@ class Scene:
             return times, states, list(symbols), dict(constants)
         key = _system_key(self.system)
         if self._cache_key is None or key != self._cache_key:
+            self._check_drawing_constants(self.system.constants)
             states = _read_only(np.array(self.system.integrate(), dtype=float))
             constants = {**self._drawing_constants,
                          **_checked_constants(self.system.constants)}
