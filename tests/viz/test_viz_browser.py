@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import re
 
 import numpy as np
 import pytest
@@ -236,3 +237,95 @@ def test_every_shape_is_drawn(browser, tmp_path):
         assert watched.console_errors == []
     finally:
         watched.page.close()
+
+
+def test_names_with_html_in_them_do_not_break_the_page(browser, tmp_path):
+    """'<!--<script' in a string would put the HTML parser where </script> ends nothing."""
+    import sympy.physics.mechanics as me
+
+    from multibody.viz import Scene
+    from multibody.viz.shapes import Sphere
+    from multibody.viz.visualization_frame import VisualizationFrame
+
+    q = me.dynamicsymbols("q")
+    N, O = me.ReferenceFrame("N"), me.Point("O")
+    names = ["<!--<script>", "</script><b>&amp;"]
+    frames = [VisualizationFrame(name, N.orientnew(f"A{i}", "Axis", (q, N.z)),
+                                 O.locatenew(f"P{i}", i * N.x), Sphere(0.2))
+              for i, name in enumerate(names)]
+    times = np.linspace(0, 1, 5)
+    scene = Scene(N, O, *frames, times=times, states_symbols=[q],
+                  states_trajectories=times[:, None], name="<!--<script> title")
+    path = scene.save_html(tmp_path / "names.html", autoplay=False)
+    watched = chromium.open_page(browser, path.as_uri())
+    try:
+        assert watched.page.evaluate("multibodyViewer.names") == names
+        assert watched.page.inner_text("#mb-title") == "<!--<script> title"
+        assert watched.page.title() == "<!--<script> title"
+        assert watched.console_errors == []
+    finally:
+        watched.page.close()
+
+
+def test_renders_on_demand_only(browser, seed_page):
+    """Nothing is drawn while the page is idle; playing, a drag and its damping draw."""
+    watched = chromium.open_page(browser, seed_page.as_uri())     # paused: autoplay=False
+    page = watched.page
+    frames = "multibodyViewer.renderer.info.render.frame"
+
+    def settled(timeout: float = 8000) -> int:
+        last, waited = page.evaluate(frames), 0
+        while waited < timeout:
+            page.wait_for_timeout(400)
+            waited += 400
+            now = page.evaluate(frames)
+            if now == last:
+                return now
+            last = now
+        raise AssertionError("the page never stops rendering")
+
+    try:
+        idle = settled()
+        page.wait_for_timeout(600)
+        assert page.evaluate(frames) == idle, "an idle page renders"
+        page.evaluate("multibodyViewer.play()")
+        page.wait_for_timeout(600)
+        assert page.evaluate(frames) > idle + 5, "playing does not render"
+        page.evaluate("multibodyViewer.pause()")
+        paused = settled()
+        box = page.locator("#mb-canvas").bounding_box()
+        cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+        page.mouse.move(cx, cy)
+        page.mouse.down()
+        page.mouse.move(cx + 120, cy + 30, steps=6)
+        page.mouse.up()
+        assert settled() > paused + 3, "a drag (and its damping) does not render"
+        # a render the caller asks for is on the canvas at once
+        page.evaluate("multibodyViewer.setTime(3.0)")
+        assert _pixels(page.locator("#mb-canvas").screenshot()).std() > 0.02
+        assert watched.console_errors == []
+    finally:
+        page.close()
+
+
+@pytest.mark.parametrize("bad", ["NaN", "'3'", "undefined", "null"])
+def test_set_time_needs_a_number(viewer, bad):
+    viewer.page.evaluate("multibodyViewer.setTime(2.0)")
+    with pytest.raises(Exception, match="setTime needs a time in seconds"):
+        viewer.page.evaluate(f"multibodyViewer.setTime({bad})")
+    assert viewer.page.evaluate("multibodyViewer.time()") == 2.0
+
+
+def test_page_defines_what_the_viewer_uses(viewer):
+    """The vendored bundle exports only some of three.js: every class viewer.js uses is there."""
+    from importlib import resources
+
+    from multibody.viz import shapes
+
+    code = resources.files("multibody.viz").joinpath("static", "viewer.js").read_text("utf-8")
+    used = set(re.findall(r"\bTHREE\.([A-Za-z0-9_]+)", code))
+    used |= {cls.geometry for cls in vars(shapes).values()
+             if isinstance(cls, type) and issubclass(cls, shapes.Shape) and cls.geometry}
+    used |= {"OrbitControls", "SRGBColorSpace", "Vector3"}        # what the tests read
+    assert viewer.page.evaluate("names => names.filter(n => !(n in multibodyViewer.THREE))",
+                                sorted(used)) == []

@@ -9,6 +9,8 @@ import pytest
 import sympy as sm
 import sympy.physics.mechanics as me
 
+from helpers import require, viewer_data
+
 from multibody.viz import Scene, VisualizationError
 from multibody.viz.shapes import Cube, Sphere
 from multibody.viz.visualization_frame import VisualizationFrame
@@ -55,7 +57,7 @@ def test_seed_transforms_are_rigid_and_where_the_seed_says(seed):
 
 def test_seed_transforms_match_pydy(seed):
     """PyDy (test oracle only) builds the same matrices, row-major of three.js column-major."""
-    pytest.importorskip("pydy")
+    require("pydy", "the test oracle")
     import warnings
 
     with warnings.catch_warnings():
@@ -131,7 +133,7 @@ def test_errors_name_the_offending_thing():
         Scene(N, O, VisualizationFrame("b", A, P, ball), times=times, states_symbols=[q, u],
               states_trajectories=np.zeros((2, 2)), constants={L: 1.0})
     scene = Scene(N, O, VisualizationFrame("b", A, P, ball), **data)
-    with pytest.raises(VisualizationError, match="axes_arrow_length must be positive"):
+    with pytest.raises(VisualizationError, match="axes_arrow_length must be a positive number, not -1"):
         scene.to_html(axes_arrow_length=-1)
     with pytest.raises(VisualizationError, match="trails: 'x' is neither a Point nor one of"):
         scene.to_html(trails=["x"])
@@ -190,15 +192,9 @@ def test_trajectory_is_cached_until_the_system_changes(seed):
     assert scene.matrices()["bob"].shape == (11, 4, 4)
 
 
-def _data_of(page):
-    text = re.search(r'<script type="application/json" id="mb-data">(.*?)</script>', page,
-                     re.S).group(1)
-    return json.loads(text.replace("<\\/", "</"))
-
-
 def test_page_is_self_contained_and_small(seed):
     page = seed.scene.to_html(axes_arrow_length=1.0)
-    assert len(page) < 1_500_000
+    assert len(page) < 800_000       # three.js: only what the viewer uses (was 0.93 MB)
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", page, re.I)
     assert "<script src" not in page
     assert "Content-Security-Policy" in page and "default-src 'none'" in page
@@ -208,7 +204,7 @@ def test_page_is_self_contained_and_small(seed):
     three = scripts[1][1]
     assert "var THREE=" in three and "OrbitControls" in three and "WebGLRenderer" in three
     assert not re.search(r"^\s*import\b", scripts[2][1], re.M)     # nothing to fetch
-    data = _data_of(page)
+    data = viewer_data(page)
     assert [o["name"] for o in data["objects"]] == ["block", "cpendulum", "spendulum", "bob"]
     assert data["axes"] == 1.0
     transforms = np.frombuffer(base64.b64decode(data["transforms"]), "<f4").reshape(500, 4, 12)
@@ -217,22 +213,33 @@ def test_page_is_self_contained_and_small(seed):
     assert [s["name"] for s in data["plot"]] == ["q1", "q2", "q3"]
 
 
-def test_camera_sees_the_whole_motion(seed):
-    """Every object centre, at every time, projects inside a 1.2:1 viewport."""
+def test_camera_fit_bounds_the_whole_motion(seed):
+    """The extents the page frames (viewer.js home()) bound every object, and tightly.
+
+    Python gives only the target, the view direction and the extents; the
+    browser test ``test_initial_view_shows_the_whole_motion`` checks the
+    distance the page works out from them.
+    """
     camera = seed.scene.page_data()["camera"]
-    target, position = np.array(camera["target"]), np.array(camera["position"])
-    back = (position - target) / np.linalg.norm(position - target)
-    right = np.cross([0, 1, 0], back)
+    assert set(camera) == {"target", "up", "fov", "fit"}
+    fit = camera["fit"]
+    back = np.array(fit["direction"])
+    right = np.cross(camera["up"], back)
     right /= np.linalg.norm(right)
     up = np.cross(back, right)
-    points = np.concatenate([m[:, :3, 3] for m in seed.scene.matrices().values()]) - position
-    depth = -(points @ back)
-    tangent = np.tan(np.radians(camera["fov"]) / 2)
-    assert np.all(depth > camera["near"])
-    assert np.abs(points @ up / depth).max() < tangent
-    assert np.abs(points @ right / depth).max() < 1.2 * tangent
-    # and it is not absurdly far: the motion fills a good part of the view
-    assert np.abs(points @ up / depth).max() > 0.6 * tangent
+    frames = seed.scene.visualization_frames
+    radii = np.array([v.shape.bounding_radius(seed.scene.trajectory()[3]) for v in frames])
+    matrices = seed.scene.matrices()
+    centres = np.stack([matrices[v.name][:, :3, 3] for v in frames], axis=1)  # (n, k, 3)
+    offsets = centres - np.array(camera["target"])
+    across = (np.abs(offsets @ right) + radii).max()
+    along = (np.abs(offsets @ up) + radii).max()
+    front = (offsets @ back + radii).max()
+    assert across <= fit["halfAcross"] + 1e-9 and along <= fit["halfAlong"] + 1e-9
+    assert front <= fit["front"] + 1e-9
+    # tight (without the axes, which the seed's default page does not draw)
+    assert across == pytest.approx(fit["halfAcross"]) and along == pytest.approx(fit["halfAlong"])
+    assert fit["margin"] > 1
 
 
 def test_iframe_srcdoc_and_display_jupyter(seed, monkeypatch):
@@ -274,3 +281,159 @@ def test_trails_of_objects_and_points(seed):
     np.testing.assert_allclose(positions[:, 1], -2 * l / 3 * np.cos(q2), atol=1e-5)
     with pytest.raises(VisualizationError, match="point Q"):
         seed.scene.page_data(trails=[me.Point("Q")])
+
+
+def _forced_mass(radius=None, **constants):
+    """A scene of the mass-spring-damper (driven by the specified ``F``), counting integrations."""
+    from multibody import System
+    from multibody.models.mass_spring_damper import derive
+
+    m = derive()
+    system = System(m.kane, constants={m.m: 1.0, m.c: 0.0, m.k: 4.0},
+                    initial_conditions={m.x: 0.0, m.v: 0.0}, times=np.linspace(0, 1, 11))
+    counting = _CountingSystem(system)
+    shape = Cube(0.1) if radius is None else Sphere(radius)
+    scene = Scene(m.N, m.O, VisualizationFrame("mass", m.N, m.P, shape), system=counting,
+                  **constants)
+    return m, counting, scene
+
+
+def _end(scene):
+    return scene.matrices()["mass"][-1, 0, 3]
+
+
+def test_a_new_specified_function_simulates_again_even_at_a_reused_address():
+    m, counting, scene = _forced_mass()
+
+    def force(value):
+        return lambda x, t: value
+
+    counting.specifieds[m.F] = force(1.0)
+    pushed = _end(scene)
+    assert pushed > 0.1 and counting.calls == 1
+    for _ in range(5):
+        counting.specifieds[m.F] = 0.0            # frees the function before...
+        counting.specifieds[m.F] = force(-1.0)    # ...one likely made at its address
+        assert _end(scene) == pytest.approx(-pushed)
+        counting.specifieds[m.F] = 0.0
+        counting.specifieds[m.F] = force(1.0)
+        assert _end(scene) == pytest.approx(pushed)
+    assert counting.calls == 11
+
+
+def test_callables_are_compared_by_identity_and_invalidate_simulates_again():
+    m, counting, scene = _forced_mass()
+    gain = [1.0]
+    counting.specifieds[m.F] = lambda x, t: gain[0]
+    pushed = _end(scene)
+    gain[0] = -1.0                     # the same function, another result: the cache can't see
+    assert _end(scene) == pushed and counting.calls == 1
+    scene.invalidate()
+    assert _end(scene) == pytest.approx(-pushed) and counting.calls == 2
+    assert _end(scene) == pytest.approx(-pushed) and counting.calls == 2
+
+
+def test_numpy_scalars_are_compared_by_value():
+    m, counting, scene = _forced_mass()
+    counting.constants[m.k] = np.float32(2.5)
+    counting.initial_conditions[m.x] = np.int64(1)
+    scene.matrices()
+    counting.constants[m.k] = np.float32(2.5)        # another object, the same number
+    counting.initial_conditions[m.x] = np.int64(1)
+    scene.to_html()
+    assert counting.calls == 1
+    counting.constants[m.k] = np.float32(3.5)
+    scene.matrices()
+    assert counting.calls == 2
+
+
+def test_drawing_constants_with_a_system():
+    r = sm.Symbol("r")
+    with pytest.raises(VisualizationError, match=r"depends on r, which is not a constant of the "
+                                                 r"system \(give its value with "
+                                                 r"Scene\(\.\.\., constants="):
+        _forced_mass(radius=r)
+    m, counting, scene = _forced_mass(radius=r, constants={r: 0.2})
+    assert scene.page_data()["objects"][0]["args"][0] == pytest.approx(0.2)
+    assert scene.trajectory()[3][m.k] == 4.0 and scene.trajectory()[3][r] == 0.2
+    with pytest.raises(VisualizationError, match="constants= gives k, which the system has"):
+        _forced_mass(radius=r, constants={r: 0.2, m.k: 3.0})
+    counting.constants[r] = 0.3          # later, in the system too: still one value only
+    with pytest.raises(VisualizationError, match="constants= gives r, which the system has"):
+        scene.matrices()
+
+
+@pytest.mark.parametrize("bad", ["x", "1.0", True, None, float("nan"), [1.0]])
+def test_a_constant_that_is_not_a_number_is_a_visualization_error(bad):
+    q, u, N, A, O, P = _pendulum()
+    L = sm.Symbol("L")
+    with pytest.raises(VisualizationError, match=r"constants: the value of L must be a finite"):
+        Scene(N, O, VisualizationFrame("bob", A, P, Sphere(0.1)), times=[0.0, 1.0],
+              states_symbols=[q, u], states_trajectories=np.zeros((2, 2)), constants={L: bad})
+
+
+def test_direct_data_are_copied_and_read_only():
+    q, u, N, A, O, P = _pendulum()
+    L = sm.Symbol("L")
+    times = np.linspace(0, 1, 3)
+    states = np.c_[times, times]
+    scene = Scene(N, O, VisualizationFrame("bob", A, P, Sphere(0.1)), times=times,
+                  states_symbols=[q, u], states_trajectories=states, constants={L: 1.0})
+    before = scene.matrices()["bob"].copy()
+    states[:] = 7.0
+    times[:] = [5, 6, 7]
+    np.testing.assert_array_equal(scene.matrices()["bob"], before)
+    np.testing.assert_array_equal(scene.trajectory()[0], [0, 0.5, 1])
+    for array in scene.trajectory()[:2]:
+        with pytest.raises(ValueError, match="read-only"):
+            array[0] = 1.0
+
+
+def test_visualization_frames_is_a_read_only_tuple(seed):
+    frames = seed.scene.visualization_frames
+    assert isinstance(frames, tuple) and [v.name for v in frames][0] == "block"
+    with pytest.raises(AttributeError):
+        seed.scene.visualization_frames = frames[:1]
+
+
+def _small_scene(name="bob", title="multibody"):
+    q, u, N, A, O, P = _pendulum()
+    times = np.linspace(0, 1, 3)
+    return Scene(N, O, VisualizationFrame(name, A, P, Sphere(0.1)), times=times,
+                 states_symbols=[q, u], states_trajectories=np.zeros((3, 2)),
+                 constants={sm.Symbol("L"): 1.0}, name=title)
+
+
+@pytest.mark.parametrize("options, match", [
+    (dict(axes_arrow_length="x"), "axes_arrow_length must be a positive number, not 'x'"),
+    (dict(axes_arrow_length=True), "axes_arrow_length must be a positive number, not True"),
+    (dict(axes_arrow_length=float("nan")), "axes_arrow_length must be a positive number"),
+    (dict(height="100%"), r"height must be a positive whole number of pixels, not '100%'"),
+    (dict(height=0), "height must be a positive whole number of pixels, not 0"),
+])
+def test_bad_page_options_are_visualization_errors(options, match):
+    with pytest.raises(VisualizationError, match=match):
+        _small_scene().to_iframe(**options)
+
+
+def test_names_cannot_break_out_of_the_data_script():
+    from multibody.viz import page
+
+    name = "</script><!--<script>&"
+    text = _small_scene(name, title=name).to_html()
+    data = re.search(r'id="mb-data">(.*?)</script>', text, re.S).group(1)
+    assert "<" not in data and ">" not in data and "&" not in data
+    assert json.loads(data)["objects"][0]["name"] == name
+    with pytest.raises(VisualizationError, match="not finite"):
+        page.render({"title": "t", "transforms": float("nan")})
+
+
+def test_point_positions_of_fixed_moving_and_constant_points(seed):
+    m = seed.model
+    times, states, symbols, constants = seed.scene.trajectory()
+    np.testing.assert_array_equal(seed.scene.point_positions(m.O), np.zeros((len(times), 3)))
+    fixed = m.O.locatenew("F", m.l * m.N.y + 0.5 * m.N.z)
+    np.testing.assert_allclose(seed.scene.point_positions(fixed),
+                               np.tile([0.0, constants[m.l], 0.5], (len(times), 1)))
+    np.testing.assert_allclose(seed.scene.point_positions(m.Pc), seed.scene.matrices()["bob"]
+                               [:, :3, 3], atol=1e-12)

@@ -26,11 +26,12 @@ True
 from __future__ import annotations
 
 import math
+import numbers
 import os
 import sys
 import tempfile
 import webbrowser
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from os import PathLike
 from pathlib import Path
 from typing import Any
@@ -42,7 +43,7 @@ from sympy.core.function import AppliedUndef
 
 from . import page
 from .shapes import ShapeError
-from .visualization_frame import VisualizationError, VisualizationFrame
+from .visualization_frame import VisualizationError, VisualizationFrame, position_from
 
 __all__ = ["Scene"]
 
@@ -66,11 +67,21 @@ class Scene:
     system : multibody.System, optional
         Simulated when the scene is drawn, and again whenever its constants,
         initial conditions, specifieds or times have changed; otherwise the
-        trajectory is cached.
-    times, states_symbols, states_trajectories, constants : optional
-        Instead of ``system``: the output times ``(n,)``, the state symbols,
-        their values ``(n, len(states_symbols))`` and ``{symbol: value}``
-        for the constants the frames and shapes use.
+        trajectory is cached. Numbers, arrays and SymPy expressions are
+        compared by value, but callables (and any other object) by identity:
+        after changing what a specified function computes without replacing
+        it (e.g. a closure over a mutable parameter), call :meth:`invalidate`.
+    times, states_symbols, states_trajectories : optional
+        Instead of ``system``: the output times ``(n,)``, the state symbols and
+        their values ``(n, len(states_symbols))``. They are copied (and the
+        copies made read-only): changing the arrays given later changes
+        nothing.
+    constants : dict, optional
+        ``{symbol: value}`` for the constants the frames and shapes use. With
+        ``system``, only the constants the system does not have (e.g. a
+        radius used only for drawing, ``Sphere(r)``): giving one of the
+        system's own constants is an error, since ``system.constants`` is
+        what the simulation uses.
     name : str, default 'multibody'
         The page title.
 
@@ -78,8 +89,15 @@ class Scene:
     ------
     VisualizationError
         For a duplicate name, a frame or point that is not defined relative
-        to ``reference_frame`` and ``origin``, or one that depends on symbols
-        that are neither states, constants nor time.
+        to ``reference_frame`` and ``origin``, one that depends on symbols
+        that are neither states, constants nor time, or a constant that is
+        not a finite real number.
+
+    Notes
+    -----
+    :attr:`visualization_frames` is a tuple and cannot be reassigned: the
+    transforms are derived from the frames when the scene is made, so make a
+    new Scene to draw other frames.
 
     Examples
     --------
@@ -114,21 +132,22 @@ class Scene:
             seen.add(item.name)
         if not frames:
             raise VisualizationError("a Scene needs at least one VisualizationFrame")
-        self.visualization_frames = frames
+        self._visualization_frames = tuple(frames)
 
         direct = (times, states_symbols, states_trajectories)
-        if system is not None and any(x is not None for x in (*direct, constants)):
+        if system is not None and any(x is not None for x in direct):
             raise VisualizationError("give either system= or times=, states_symbols=, "
-                                     "states_trajectories= (and constants=), not both")
+                                     "states_trajectories=, not both")
         self._system = system
+        self._drawing_constants = _checked_constants(constants or {})
         if system is None:
             if any(x is None for x in direct):
                 raise VisualizationError("a Scene needs system=, or all of times=, "
                                          "states_symbols= and states_trajectories=")
-            self._data = _checked_data(times, states_symbols, states_trajectories,
-                                       constants or {})
+            self._data = (*_checked_data(times, states_symbols, states_trajectories),
+                          self._drawing_constants)
             self._states = list(self._data[2])
-            self._constant_symbols = set(self._data[3])
+            self._constant_symbols = set(self._drawing_constants)
         else:
             for attribute in ("states", "constants", "integrate", "times"):
                 if not hasattr(system, attribute):
@@ -136,24 +155,50 @@ class Scene:
                                              f"not {system!r}")
             self._data = None
             self._states = list(system.states)
-            self._constant_symbols = set(getattr(system, "constants_symbols", ())) \
-                | set(system.constants)
+            own = set(getattr(system, "constants_symbols", ())) | set(system.constants)
+            self._check_drawing_constants(own)
+            self._constant_symbols = own | set(self._drawing_constants)
         self._cache_key: Any = None
-        self._matrices_cache: tuple[Any, np.ndarray] | None = None
+        self._generation = 0           # counts trajectories: what the transforms cache is of
+        self._matrices_cache: tuple[int, np.ndarray] | None = None
         self._expressions = {item.name: item.transform(reference_frame, origin)
                              for item in frames}
         for item in frames:
             self._check_symbols(self._expressions[item.name],
                                 f"VisualizationFrame {item.name!r}")
             self._check_shape(item)
-        self._function = None
+        self._transforms: Callable[[], np.ndarray] | None = None   # compiled when drawn
 
     @property
     def system(self):
         """The System simulated for the animation, or None when the data were given."""
         return self._system
 
+    @property
+    def visualization_frames(self) -> tuple[VisualizationFrame, ...]:
+        """The objects drawn, in order (read-only: make a new Scene for others)."""
+        return self._visualization_frames
+
+    def invalidate(self) -> None:
+        """Simulate again the next time the scene is drawn, whatever the cache says.
+
+        The cache compares callables by identity, so use this after changing
+        what a specified function returns without replacing the function
+        (e.g. one that reads a mutable parameter). Without ``system`` it does
+        nothing: the data given are all there is.
+        """
+        self._cache_key = None
+        self._matrices_cache = None
+
     # -- the motion ---------------------------------------------------------------------
+
+    def _check_drawing_constants(self, system_constants) -> None:
+        # Two values for one symbol would let the drawing and the simulation disagree.
+        shared = sorted(map(str, set(system_constants) & set(self._drawing_constants)))
+        if shared:
+            raise VisualizationError(
+                f"constants= gives {', '.join(shared)}, which the system has: set "
+                "system.constants instead (constants= is for symbols only the drawing uses)")
 
     def _check_symbols(self, expr, what: str) -> None:
         states = set(self._states)
@@ -170,14 +215,15 @@ class Scene:
         if symbols:
             raise VisualizationError(
                 f"{what} depends on {', '.join(sorted(map(str, symbols)))}, which is not a "
-                "constant of the system")
+                f"constant of the system{_CONSTANTS_HINT}")
 
     def _check_shape(self, item: VisualizationFrame) -> None:
         symbols = item.shape.free_symbols - self._constant_symbols
         if symbols:
             raise VisualizationError(
                 f"the shape of VisualizationFrame {item.name!r} depends on "
-                f"{', '.join(sorted(map(str, symbols)))}, which is not a constant of the system")
+                f"{', '.join(sorted(map(str, symbols)))}, which is not a constant of the "
+                f"system{_CONSTANTS_HINT}")
 
     def trajectory(self) -> tuple[np.ndarray, np.ndarray, list, dict]:
         """``(times, states, state_symbols, constants)`` of the motion to show.
@@ -186,35 +232,53 @@ class Scene:
         its inputs (constants, initial conditions, specifieds, times) changed.
         """
         if self.system is None:
-            return self._data
+            times, states, symbols, constants = self._data
+            return times, states, list(symbols), dict(constants)
         key = _system_key(self.system)
-        if key != self._cache_key:
-            states = np.array(self.system.integrate(), dtype=float)
-            self._trajectory = (np.array(self.system.times, dtype=float), states,
-                                list(self.system.states), dict(self.system.constants))
+        if self._cache_key is None or key != self._cache_key:
+            self._check_drawing_constants(self.system.constants)
+            states = _read_only(np.array(self.system.integrate(), dtype=float))
+            constants = {**self._drawing_constants,
+                         **_checked_constants(self.system.constants)}
+            self._trajectory = (_read_only(np.array(self.system.times, dtype=float)), states,
+                                list(self.system.states), constants)
             self._cache_key = key
+            self._generation += 1
             self._matrices_cache = None
-        return self._trajectory
+        times, states, symbols, constants = self._trajectory
+        return times, states, list(symbols), dict(constants)
 
-    def _lambdified(self):
-        if self._function is None:
-            states = list(self._states)
-            constants = sorted(self._constant_symbols, key=sm.default_sort_key)
-            dummies = {s: sm.Dummy(f"x{i}") for i, s in enumerate(states)}
-            dummies.update({c: sm.Dummy(f"p{i}") for i, c in enumerate(constants)})
-            time = sm.Dummy("t")
-            dummies[_T] = time
-            rows = []
-            for item in self.visualization_frames:
-                m = self._expressions[item.name]
-                # column-major, without the constant last row: R's columns, then p
-                rows.extend(m[r, c] for c in range(4) for r in range(3))
-            rows = [sm.sympify(e).xreplace(dummies) for e in rows]
-            function = sm.lambdify([time, [dummies[s] for s in states],
-                                    [dummies[c] for c in constants]], rows,
-                                   modules="numpy", cse=True)
-            self._function = (function, states, constants)
-        return self._function
+    def _numeric(self, exprs: Sequence) -> Callable[[], np.ndarray]:
+        """A function of no arguments: ``exprs`` at every output time, shape ``(n, len(exprs))``.
+
+        The expressions (of the states, the constants and time) are compiled
+        once, here; each call evaluates them on the current :meth:`trajectory`.
+        """
+        states = list(self._states)
+        constants = sorted(self._constant_symbols, key=sm.default_sort_key)
+        dummies = {s: sm.Dummy(f"x{i}") for i, s in enumerate(states)}
+        dummies.update({c: sm.Dummy(f"p{i}") for i, c in enumerate(constants)})
+        time = sm.Dummy("t")
+        dummies[_T] = time
+        function = sm.lambdify([time, [dummies[s] for s in states],
+                                [dummies[c] for c in constants]],
+                               [sm.sympify(e).xreplace(dummies) for e in exprs],
+                               modules="numpy", cse=True)
+
+        def evaluate() -> np.ndarray:
+            times, values, symbols, constant_values = self.trajectory()
+            missing = [c for c in constants if c not in constant_values]
+            if missing:
+                raise VisualizationError(f"no value for the constant(s) "
+                                         f"{', '.join(map(str, missing))} the scene uses")
+            columns = dict(zip(symbols, values.T))
+            out = function(times, [columns[s] for s in states],
+                           [constant_values[c] for c in constants])
+            # a constant expression comes back as one number: one per time
+            return np.stack([np.broadcast_to(np.asarray(v, dtype=float), times.shape)
+                             for v in out], axis=-1)
+
+        return evaluate
 
     def matrices(self) -> dict[str, np.ndarray]:
         """Every object's 4x4 local-to-world transform at every output time.
@@ -236,27 +300,24 @@ class Scene:
 
     def _flat_transforms(self) -> np.ndarray:
         """Shape ``(n, objects, 12)``: each object's 3x4 ``[R | p]`` column-major."""
-        times, states, symbols, constants = self.trajectory()
-        key = (self._cache_key, id(states))
-        if self._matrices_cache is not None and self._matrices_cache[0] == key:
+        times = self.trajectory()[0]
+        if self._matrices_cache is not None and self._matrices_cache[0] == self._generation:
             return self._matrices_cache[1]
-        function, order, constant_order = self._lambdified()
-        missing = [c for c in constant_order if c not in constants]
-        if missing:
-            raise VisualizationError(f"no value for the constant(s) "
-                                     f"{', '.join(map(str, missing))} the scene uses")
-        columns = {s: states[:, i] for i, s in enumerate(symbols)}
-        values = function(times, [columns[s] for s in order],
-                          [float(constants[c]) for c in constant_order])
+        if self._transforms is None:
+            rows = []
+            for item in self.visualization_frames:
+                m = self._expressions[item.name]
+                # column-major, without the constant last row: R's columns, then p
+                rows.extend(m[r, c] for c in range(4) for r in range(3))
+            self._transforms = self._numeric(rows)
         n = len(times)
-        flat = np.stack([np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in values],
-                        axis=-1).reshape(n, len(self.visualization_frames), 12)
+        flat = self._transforms().reshape(n, len(self.visualization_frames), 12)
         if not np.all(np.isfinite(flat)):
             bad = np.argwhere(~np.isfinite(flat))[0]
             raise VisualizationError(
                 f"the transform of {self.visualization_frames[bad[1]].name!r} is not finite "
                 f"at t = {times[bad[0]]:g}")
-        self._matrices_cache = (key, flat)
+        self._matrices_cache = (self._generation, _read_only(flat))
         return flat
 
     def point_positions(self, point: me.Point) -> np.ndarray:
@@ -267,25 +328,9 @@ class Scene:
         numpy.ndarray
             Shape ``(len(times), 3)``.
         """
-        try:
-            vector = point.pos_from(self.origin)
-        except ValueError as error:
-            raise VisualizationError(f"the position of point {point} relative to the scene's "
-                                     f"origin {self.origin} is not defined") from error
-        expr = vector.to_matrix(self.reference_frame) if vector != 0 else sm.zeros(3, 1)
+        expr = position_from(point, self.reference_frame, self.origin, f"point {point}")
         self._check_symbols(expr, f"point {point}")
-        times, states, symbols, constants = self.trajectory()
-        order = list(symbols)
-        constant_order = sorted(self._constant_symbols & set(constants), key=sm.default_sort_key)
-        dummies = {s: sm.Dummy() for s in order + constant_order}
-        time = sm.Dummy("t")
-        dummies[_T] = time
-        function = sm.lambdify([time, [dummies[s] for s in order],
-                                [dummies[c] for c in constant_order]],
-                               [e.xreplace(dummies) for e in expr], modules="numpy")
-        values = function(times, list(states.T), [float(constants[c]) for c in constant_order])
-        return np.stack([np.broadcast_to(np.asarray(v, dtype=float), times.shape)
-                         for v in values], axis=-1)
+        return self._numeric(list(expr))()
 
     # -- the page -----------------------------------------------------------------------
 
@@ -303,10 +348,7 @@ class Scene:
         except ShapeError as error:
             raise VisualizationError(str(error)) from error
         if axes_arrow_length is not None:
-            axes_arrow_length = float(axes_arrow_length)
-            if not math.isfinite(axes_arrow_length) or axes_arrow_length <= 0:
-                raise VisualizationError(
-                    f"axes_arrow_length must be positive, not {axes_arrow_length:g}")
+            axes_arrow_length = _positive(axes_arrow_length, "axes_arrow_length")
         names = [item.name for item in self.visualization_frames]
         trail_data = []
         for i, which in enumerate(trails):
@@ -409,7 +451,9 @@ class Scene:
         The page goes into an ``<iframe srcdoc=...>``: no widget, extension,
         server or network is needed, and an exported HTML notebook still
         shows it offline. Calling it again after changing the system (e.g.
-        ``sys.initial_conditions[q1] = 5.0``) simulates again.
+        ``sys.initial_conditions[q1] = 5.0``) simulates again; after changing
+        only what a specified function computes (the same function object),
+        call :meth:`invalidate` first.
 
         Parameters
         ----------
@@ -438,33 +482,99 @@ class Scene:
         return f"Scene({self.reference_frame}, {self.origin}, objects: {names})"
 
 
-def _checked_data(times, symbols, trajectories, constants) -> tuple:
-    times = np.asarray(times, dtype=float)
+_CONSTANTS_HINT = " (give its value with Scene(..., constants={symbol: value}))"
+
+
+def _positive(value, what: str) -> float:
+    """``value`` as a positive finite float, or a VisualizationError that shows it."""
+    number = math.nan
+    if not isinstance(value, (str, bytes, bool)):    # float('2') and float(True) would pass
+        try:
+            number = float(value)
+        except (TypeError, ValueError):
+            pass
+    if not (math.isfinite(number) and number > 0):
+        raise VisualizationError(f"{what} must be a positive number, not {value!r}")
+    return number
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    array.setflags(write=False)
+    return array
+
+
+def _checked_constants(constants: Mapping) -> dict:
+    """``{symbol: float}``, or a VisualizationError naming the value that is not a number."""
+    if not isinstance(constants, Mapping):
+        raise VisualizationError(f"constants must be a dict {{symbol: value}}, "
+                                 f"not {constants!r}")
+    out = {}
+    for key, value in constants.items():
+        if isinstance(value, (str, bytes, bool)):
+            number = math.nan          # float('1') and float(True) would accept them
+        else:
+            try:
+                number = float(value)
+            except (TypeError, ValueError):
+                number = math.nan
+        if not math.isfinite(number):
+            raise VisualizationError(f"constants: the value of {key} must be a finite real "
+                                     f"number, not {value!r}")
+        out[key] = number
+    return out
+
+
+def _checked_data(times, symbols, trajectories) -> tuple:
+    # Copies, read-only: the scene must not change when the caller's arrays do.
+    times = np.array(times, dtype=float)
     if times.ndim != 1 or times.size == 0 or not np.all(np.isfinite(times)) \
             or np.any(np.diff(times) <= 0):
         raise VisualizationError("times must be a non-empty, finite, strictly increasing 1-D "
                                  "array")
     symbols = list(symbols)
-    states = np.asarray(trajectories, dtype=float)
+    states = np.array(trajectories, dtype=float)
     if states.shape != (times.size, len(symbols)):
         raise VisualizationError(f"states_trajectories must have shape (len(times), "
                                  f"len(states_symbols)) = {(times.size, len(symbols))}, "
                                  f"not {states.shape}")
     if len(set(symbols)) != len(symbols):
         raise VisualizationError("states_symbols has a repeated symbol")
-    return times, states, symbols, {k: float(v) for k, v in dict(constants).items()}
+    return _read_only(times), _read_only(states), symbols
+
+
+class _Same:
+    """A part of a cache key equal only to the very same object.
+
+    It holds the object, so the object cannot be garbage collected and its
+    ``id`` reused by another one (which an ``id()`` in the key would mistake
+    for it).
+    """
+
+    __slots__ = ("value",)
+
+    def __init__(self, value):
+        self.value = value
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, _Same) and other.value is self.value
+
+    def __hash__(self) -> int:
+        return id(self.value)
 
 
 def _freeze(value):
+    """``value`` as something compared by value (numbers, arrays, SymPy) or by identity."""
+    if isinstance(value, np.generic):
+        value = value.item()            # np.float32(2.5) twice is the same constant
     if isinstance(value, np.ndarray):
-        return ("array", value.shape, value.tobytes())
-    if isinstance(value, (int, float, str, bool)) or value is None:
+        return ("array", value.dtype.str, value.shape, value.tobytes())
+    if isinstance(value, (numbers.Number, str)) or value is None:
         return value
     if isinstance(value, (list, tuple)):
         return tuple(_freeze(v) for v in value)
     if isinstance(value, sm.Basic):
         return ("sympy", sm.srepr(value))
-    return ("object", id(value))
+    return _Same(value)                 # a callable, or anything else: the object itself
 
 
 def _system_key(system) -> tuple:
@@ -495,13 +605,15 @@ def _slug(text: str) -> str:
 
 
 def _camera(flat: np.ndarray, radii: np.ndarray, axes: float | None,
-            fov: float = 45.0, aspect: float = 1.2) -> dict:
-    """A view that frames the whole motion: every object, with its size, at every time.
+            fov: float = 45.0) -> dict:
+    """What the page needs to frame the whole motion: every object, with its size, at every time.
 
     The camera looks along the axis the motion spans least (y stays up), so a
-    planar motion in xy is seen face on, a little from above and the right;
-    it is as close as it can be while every object stays in view in a
-    viewport at least ``aspect`` times as wide as it is high.
+    planar motion in xy is seen face on, a little from above and the right.
+    Python measures the extents of the motion across, along and towards that
+    view (``fit``); the page works out from them how far back the camera has
+    to be for its actual aspect ratio (viewer.js ``home()``), and nothing else
+    does.
     """
     points = flat[:, :, 9:12].reshape(-1, 3)                       # object centres
     sizes = np.tile(radii, flat.shape[0])
@@ -524,10 +636,6 @@ def _camera(flat: np.ndarray, radii: np.ndarray, axes: float | None,
     half_across = (np.abs(across - mid_across) + sizes).max()
     half_along = (np.abs(along - mid_along) + sizes).max()
     front = ((depth - mid_depth) + sizes).max()
-    tangent = math.tan(math.radians(fov) / 2)
-    distance = 1.08 * max(half_along / tangent, half_across / (tangent * aspect), 1e-3) + front
-    return {"target": target.tolist(), "position": (target + distance * direction).tolist(),
-            "up": [0.0, 1.0, 0.0], "fov": fov, "near": distance / 100, "far": distance * 100,
-            # for the page to fit the view to its actual aspect ratio
+    return {"target": target.tolist(), "up": [0.0, 1.0, 0.0], "fov": fov,
             "fit": {"direction": direction.tolist(), "halfAlong": float(half_along),
                     "halfAcross": float(half_across), "front": float(front), "margin": 1.08}}
