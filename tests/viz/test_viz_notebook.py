@@ -15,9 +15,8 @@ import numpy as np
 import pytest
 
 from helpers import require, viewer_data
-from seed_code import SEED, seed_cells
+from seed_code import seed_cells
 
-pytestmark = pytest.mark.skipif(not SEED.is_file(), reason=f"the seed text {SEED} is not here")
 
 
 @pytest.fixture(scope="module")

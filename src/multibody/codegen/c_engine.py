@@ -18,8 +18,8 @@ Examples
 >>> import numpy as np
 >>> from multibody.models import mass_spring_damper
 >>> sys = mass_spring_damper()
->>> engine = CEngine(sys.equations, {})            # doctest: +SKIP
->>> engine.rhs(0.0, np.array([1.0, 0.0]), np.array([0.0, 1.0, 1.0]), np.zeros(1))  # doctest: +SKIP
+>>> engine = CEngine(sys.equations, {})
+>>> engine.rhs(0.0, np.array([1.0, 0.0]), np.array([0.0, 1.0, 1.0]), np.zeros(1))
 array([ 0., -1.])
 """
 
