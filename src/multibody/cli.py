@@ -99,6 +99,11 @@ def _simulate(system, scene, out: Path, setup_seconds: float) -> None:
     from .plot import save_plots
 
     start = time.perf_counter()
+    system.integrate()
+    first_seconds = time.perf_counter() - start
+    # Again, to report the integration alone: the first call also generated and
+    # compiled the code (or loaded it from the cache).
+    start = time.perf_counter()
     states = system.integrate()
     integrate_seconds = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)
@@ -111,7 +116,8 @@ def _simulate(system, scene, out: Path, setup_seconds: float) -> None:
     times = system.times
     print(f"integrated {len(system.states)} states over {times[0]:g}..{times[-1]:g} s "
           f"at {len(times)} times")
-    print(f"  setup {setup_seconds:.3f} s, integrate {integrate_seconds * 1e3:.1f} ms")
+    print(f"  setup {setup_seconds:.3f} s; first integrate {first_seconds * 1e3:.1f} ms "
+          f"(with code generation or cache load); integrate {integrate_seconds * 1e3:.2f} ms")
     print("  final state:")
     for symbol, value in zip(system.states, states[-1]):
         print(f"    {symbol_name(symbol):>8} = {value: .6f}")
