@@ -40,7 +40,7 @@ __all__ = ["GENERATOR_VERSION", "Prepared", "prepare", "model_source", "jacobian
            "is_symmetric"]
 
 #: Bump whenever the generated code changes meaning: it is part of the cache key.
-GENERATOR_VERSION = "4"
+GENERATOR_VERSION = "5"
 
 
 class _Printer(C99CodePrinter):
@@ -54,6 +54,12 @@ class _Printer(C99CodePrinter):
     def _print_Symbol(self, expr):
         name = self._names.get(expr)
         return name if name is not None else super()._print_Symbol(expr)
+
+    def _print_DiracDelta(self, expr):
+        # Only the Jacobian meets it, as the derivative of Heaviside or sign:
+        # zero everywhere but at the jump, which is what the numbers can see
+        # (finite differences of a step give 0 too, except across it).
+        return "0.0"
 
 
 def _names(equations: EquationsOfMotion, extra: dict | None = None) -> dict:

@@ -8,6 +8,11 @@ subexpression free of the states, inputs and time by a new symbol ``k_i``.
 The ``k_i`` are computed once per integration instead of once per
 evaluation, and the grouped sums cost one multiplication instead of 32.
 
+Only numeric expressions (:class:`sympy.Expr`) are hoisted: the pairs and
+conditions of a ``Piecewise`` (``ExprCondPair``, relations such as ``a > 0``,
+``True``) are not numbers, and ``Piecewise`` rejects a symbol in their place,
+so the pass recurses into them instead.
+
 Each distinct node of the expression DAG is visited once (memoized by
 identity), so the pass is linear in the size of the DAG.
 
@@ -26,8 +31,21 @@ import sys
 from collections.abc import Iterable
 
 import sympy as sm
+from sympy.functions.elementary.piecewise import ExprCondPair
+from sympy.logic.boolalg import Boolean
 
 __all__ = ["hoist_constants"]
+
+
+def _hoistable(expr) -> bool:
+    """Whether ``expr`` may be replaced by a real symbol: a number-valued expression.
+
+    Booleans and relations are not ``Expr`` in SymPy, but be explicit: a
+    condition or an ``ExprCondPair`` replaced by a symbol makes ``Piecewise``
+    raise TypeError.
+    """
+    return (isinstance(expr, sm.Expr)
+            and not isinstance(expr, (Boolean, sm.core.relational.Relational, ExprCondPair)))
 
 
 class _Hoister:
@@ -75,10 +93,14 @@ class _Hoister:
         done = self._rewritten.get(key)
         if done is not None:
             return done
-        if not self.varying(expr):
-            result = self.constant(expr)
-        elif expr.is_Atom:
+        if expr.is_Atom:
             result = expr
+        elif not self.varying(expr) and _hoistable(expr):
+            result = self.constant(expr)
+        elif not _hoistable(expr):
+            # A condition or an (expression, condition) pair: keep the node,
+            # hoist the numbers inside it.
+            result = expr.func(*[self.rewrite(a) for a in expr.args])
         elif expr.is_Add:
             fixed, groups = [], {}
             for term in expr.args:
@@ -96,8 +118,7 @@ class _Hoister:
             moving = [self.rewrite(a) for a in expr.args if self.varying(a)]
             result = sm.Mul(self.constant(sm.Mul(*fixed)) if fixed else 1, *moving)
         else:
-            result = expr.func(*[self.rewrite(a) if self.varying(a) else self.constant(a)
-                                 for a in expr.args])
+            result = expr.func(*[self.rewrite(a) for a in expr.args])
         self._rewritten[key] = result
         self._keep.append(expr)
         return result
