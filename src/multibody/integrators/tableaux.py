@@ -3,10 +3,14 @@
 The C integrators in ``dopri.c`` are our own code; the DOP853 coefficients are
 the published ones (Dormand & Prince 1980; Hairer, Norsett & Wanner, *Solving
 Ordinary Differential Equations I*, 2nd ed., 1993), about 200 numbers with 30
-significant digits. Rather than transcribe them by hand we take their values
-from the table SciPy ships for its own DOP853 (a data module, no code), and
-print them as C arrays in front of ``dopri.c``. The Dormand-Prince 5(4)
-coefficients are short rationals written directly in ``dopri.c``.
+significant digits. Rather than transcribe them by hand we copied the doubles
+of the table SciPy ships for its own DOP853 (a data module, no code) into
+:mod:`multibody.integrators._dop853_data` (with SciPy's BSD-3 notice; a test
+checks them against the installed SciPy), and print them as C arrays in
+front of ``dopri.c``. Vendored, not imported: importing
+``scipy.integrate`` took about 0.3 s of every C engine build. The
+Dormand-Prince 5(4) coefficients are short rationals written directly in
+``dopri.c``.
 
 Examples
 --------
@@ -19,19 +23,20 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-import numpy as np
+from . import _dop853_data as k
 
 __all__ = ["dop853_tables"]
 
 
-def _array(name: str, values: np.ndarray) -> str:
-    values = np.asarray(values, dtype=float)
-    dims = "".join(f"[{d}]" for d in values.shape)
-    if values.ndim == 1:
-        body = ", ".join(repr(float(v)) for v in values)
-    else:
+def _array(name: str, values: tuple) -> str:
+    """``values`` (a tuple of floats, or of equal-length tuples) as a C array."""
+    if isinstance(values[0], tuple):
+        dims = f"[{len(values)}][{len(values[0])}]"
         body = ",\n    ".join("{" + ", ".join(repr(float(v)) for v in row) + "}"
                               for row in values)
+    else:
+        dims = f"[{len(values)}]"
+        body = ", ".join(repr(float(v)) for v in values)
     return f"static const double {name}{dims} = {{\n    {body}}};\n"
 
 
@@ -41,15 +46,12 @@ def dop853_tables() -> str:
 
     ``repr`` of a float round-trips exactly, so the C doubles equal SciPy's.
     """
-    from scipy.integrate._ivp import dop853_coefficients as k
-
-    n = k.N_STAGES  # 12
     return "".join([
         "/* Dormand-Prince 8(5,3): published coefficients (values via SciPy's table). */\n",
-        _array("dp8_c", k.C[:16]),
-        _array("dp8_a", k.A[:16, :16]),
-        _array("dp8_b", k.A[n, :n]),
-        _array("dp8_e3", k.E3[:n]),
-        _array("dp8_e5", k.E5[:n]),
-        _array("dp8_d", k.D[:, :16]),
+        _array("dp8_c", k.C),
+        _array("dp8_a", k.A),
+        _array("dp8_b", k.B),
+        _array("dp8_e3", k.E3),
+        _array("dp8_e5", k.E5),
+        _array("dp8_d", k.D),
     ])
