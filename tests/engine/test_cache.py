@@ -150,3 +150,27 @@ def test_simultaneous_builds_both_succeed(tmp_path):
         thread.join()
     assert not errors and len(results) == 2 and results[0] == results[1]
     assert len(_entries(tmp_path)) == 1 and not list(tmp_path.glob(".tmp-*"))
+
+
+def test_group_writable_cache_folder_of_ours_is_made_private(tmp_path, monkeypatch):
+    root = tmp_path / "shared"
+    root.mkdir()
+    os.chmod(root, 0o777)
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(root))
+    assert cache.cache_root() == root.resolve()
+    assert stat.S_IMODE(root.stat().st_mode) == 0o700
+
+
+def test_cache_folder_of_another_user_is_refused(tmp_path, monkeypatch):
+    root = tmp_path / "theirs"
+    root.mkdir(mode=0o700)
+    link = tmp_path / "link"
+    link.symlink_to(root)  # the check is on the folder the link leads to
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(link))
+    # Pretend to be someone else rather than chown (which needs root).
+    monkeypatch.setattr(cache.os, "getuid", lambda: root.stat().st_uid + 1)
+    with pytest.raises(cache.UnsafeCacheError, match="theirs.*MULTIBODY_CACHE_DIR"):
+        cache.cache_root()
+    with pytest.raises(cache.UnsafeCacheError):
+        cache.load_or_build("ab" * 32, _writer(b"x"), root=root)
+    assert not list(root.iterdir())  # nothing built or loaded there

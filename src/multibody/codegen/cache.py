@@ -5,6 +5,13 @@ built from and ``manifest.json`` (the key and the library's SHA-256 and
 size). The root is ``$MULTIBODY_CACHE_DIR``, else
 ``$XDG_CACHE_HOME/multibody``, else ``~/.cache/multibody``, created mode 0700.
 
+The libraries in it are loaded into the process, so whoever can write the
+root can run code as us. The root (symbolic links resolved) must therefore
+belong to us: if it is ours but group- or other-writable it is made 0700;
+if it belongs to someone else, :class:`UnsafeCacheError` names it and says
+what to do. (An error rather than a silent private fallback: a fallback
+would recompile every model in every process without saying why.)
+
 An entry is built in a fresh temporary directory inside the root and then
 renamed into place in one ``os.replace``-style rename, which is atomic: a
 reader sees a complete entry or none. Two processes building the same key
@@ -30,20 +37,58 @@ import hashlib
 import json
 import os
 import shutil
+import stat
 import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["cache_root", "entry_dir", "load_or_build", "LIBRARY"]
+__all__ = ["cache_root", "entry_dir", "load_or_build", "LIBRARY", "UnsafeCacheError"]
 
 LIBRARY = "model.so"
 _MANIFEST = "manifest.json"
 _STALE_SECONDS = 24 * 3600
 
 
+class UnsafeCacheError(PermissionError):
+    """The cache folder belongs to another user: its libraries cannot be trusted."""
+
+
+def _checked_root(root: Path) -> Path:
+    """``root`` resolved, created 0700 if missing, and checked to be ours and private.
+
+    Raises
+    ------
+    UnsafeCacheError
+        If ``root`` is not a folder owned by the current user.
+    """
+    root = Path(root).expanduser().resolve()
+    if not root.is_dir():
+        os.makedirs(root, mode=0o700, exist_ok=True)
+    info = os.stat(root)
+    if not stat.S_ISDIR(info.st_mode):
+        raise UnsafeCacheError(f"the multibody cache folder {root} is not a folder")
+    getuid = getattr(os, "getuid", None)
+    if getuid is None:  # Windows: no POSIX owners and modes to check
+        return root
+    if info.st_uid != getuid():
+        raise UnsafeCacheError(
+            f"the multibody cache folder {root} belongs to user id {info.st_uid}, not to "
+            f"you (user id {getuid()}): compiled libraries from it would run as you. "
+            "Set MULTIBODY_CACHE_DIR to a folder of your own (or remove this one).")
+    if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+        os.chmod(root, 0o700)  # ours: others must not be able to plant libraries
+    return root
+
+
 def cache_root() -> Path:
-    """The cache folder, created (mode 0700) if missing."""
+    """The cache folder: created mode 0700 if missing, checked to be private.
+
+    Raises
+    ------
+    UnsafeCacheError
+        If the folder belongs to another user.
+    """
     explicit = os.environ.get("MULTIBODY_CACHE_DIR")
     if explicit:
         root = Path(explicit).expanduser()
@@ -51,9 +96,7 @@ def cache_root() -> Path:
         base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"),
                                                                 ".cache")
         root = Path(base) / "multibody"
-    if not root.is_dir():
-        os.makedirs(root, mode=0o700, exist_ok=True)
-    return root
+    return _checked_root(root)
 
 
 def entry_dir(key: str, root: Path | None = None) -> Path:
@@ -105,14 +148,19 @@ def load_or_build(key: str, build: Callable[[Path], None], root: Path | None = N
         ``build(folder)`` writes ``folder / 'model.so'`` (and whatever else it
         likes); it may raise, and then nothing is cached.
     root : pathlib.Path, optional
-        Cache folder; default :func:`cache_root`.
+        Cache folder; default :func:`cache_root`. Checked like it.
 
     Returns
     -------
     pathlib.Path
         ``<entry>/model.so``, checked against its manifest.
+
+    Raises
+    ------
+    UnsafeCacheError
+        If the cache folder belongs to another user.
     """
-    root = cache_root() if root is None else root
+    root = cache_root() if root is None else _checked_root(root)
     entry = entry_dir(key, root)
     if _valid(entry, key):
         return entry / LIBRARY
