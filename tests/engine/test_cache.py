@@ -174,3 +174,77 @@ def test_cache_folder_of_another_user_is_refused(tmp_path, monkeypatch):
     with pytest.raises(cache.UnsafeCacheError):
         cache.load_or_build("ab" * 32, _writer(b"x"), root=root)
     assert not list(root.iterdir())  # nothing built or loaded there
+
+
+def test_replacing_a_corrupt_entry_never_removes_a_good_one(tmp_path, monkeypatch):
+    """Two builders find the same corrupt entry; A is held up right after it
+    judged the entry corrupt, while B replaces it with a good one. A must not
+    then move B's good entry aside (a reader of B's path would fail to load
+    it): whichever entry is published first stays."""
+    import threading
+
+    key = "77" * 32
+    path = cache.load_or_build(key, _writer(b"E0"), root=tmp_path)
+    path.write_bytes(b"corrupted")  # no longer matches its manifest
+    b_done = threading.Event()
+    a_built = threading.Event()
+    a_judged = threading.Event()
+    valid = cache._valid
+
+    def checked(entry, k):
+        result = valid(entry, k)
+        if (threading.current_thread().name == "A" and a_built.is_set()
+                and not result and not b_done.is_set()):
+            a_judged.set()
+            # Holding the lock (fixed code) B cannot finish: give up after a while.
+            b_done.wait(timeout=2)
+        return result
+
+    monkeypatch.setattr(cache, "_valid", checked)
+    seen, errors = {}, []
+
+    def worker(content):
+        def build(folder):
+            (folder / cache.LIBRARY).write_bytes(content)
+            if threading.current_thread().name == "A":
+                a_built.set()
+            else:
+                a_judged.wait(timeout=5)  # B builds once A judged the entry corrupt
+        try:
+            library = cache.load_or_build(key, build, root=tmp_path)
+            seen[threading.current_thread().name] = library.read_bytes()
+        except BaseException as error:  # noqa: BLE001
+            errors.append(error)
+        finally:
+            if threading.current_thread().name == "B":
+                b_done.set()
+
+    threads = [threading.Thread(target=worker, args=(c,), name=n) for n, c in
+               (("A", b"A"), ("B", b"B"))]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert not errors
+    final = path.read_bytes()
+    assert seen["A"] == seen["B"] == final and final in (b"A", b"B")
+    assert valid(path.parent, key)
+
+
+def test_engine_retries_once_when_loading_fails(monkeypatch):
+    eom = mass_spring_damper().equations
+    CEngine(eom, {})  # warm
+    real, calls = c_engine._load, []
+
+    def flaky(path):
+        calls.append(path)
+        if len(calls) == 1:
+            raise OSError("the entry vanished under us")
+        return real(path)
+
+    monkeypatch.setattr(c_engine, "_load", flaky)
+    engine = CEngine(eom, {})
+    assert len(calls) == 2
+    np.testing.assert_allclose(
+        engine.rhs(0.0, np.array([1.0, 0.0]), np.array([0.0, 4.0, 1.0]), np.zeros(1)),
+        [0.0, -4.0])

@@ -99,6 +99,21 @@ def _load(path: Path) -> ctypes.CDLL:
     return lib
 
 
+def _load_cached(key: str, build) -> tuple[Path, ctypes.CDLL]:
+    """The cached library of ``key`` (built by ``build`` if needed), loaded.
+
+    Retried once if loading fails: a checked entry can still be replaced by
+    another process (a corrupt one being rebuilt) between the check and the
+    load; the second look finds the new entry.
+    """
+    path = cache.load_or_build(key, build)
+    try:
+        return path, _load(path)
+    except OSError:
+        path = cache.load_or_build(key, build)
+        return path, _load(path)
+
+
 @lru_cache(maxsize=1)
 def _static_sources() -> tuple[str, str]:
     package = resources.files("multibody")
@@ -144,8 +159,7 @@ class CEngine(Engine):
         self._flat: list | None = None
         self._prepared = None
         self._key = self._fingerprint()
-        self.library_path: Path = cache.load_or_build(self._key, self._build_rhs)
-        self._lib = _load(self.library_path)
+        self.library_path, self._lib = _load_cached(self._key, self._build_rhs)
         self._check_dims(self._lib)
         self._jac_lib = None
         self._k_cache: dict[int, tuple[bytes, np.ndarray, int]] = {}
@@ -213,8 +227,7 @@ class CEngine(Engine):
     def _jacobian_library(self):
         if self._jac_lib is None:
             key = hashlib.blake2b((self._key + ":jacobian").encode(), digest_size=32).hexdigest()
-            path = cache.load_or_build(key, self._build_jac)
-            self._jac_lib = _load(path)
+            _, self._jac_lib = _load_cached(key, self._build_jac)
         return self._jac_lib
 
     # -- evaluating -----------------------------------------------------------------

@@ -18,7 +18,11 @@ reader sees a complete entry or none. Two processes building the same key
 both succeed; the second finds the first's entry already there, checks it
 and throws its own away. A build killed half way leaves only a temporary
 directory (swept later). An entry whose library does not match its manifest
-(truncated, edited) is moved aside and rebuilt.
+(truncated, edited) is moved aside and rebuilt. Moving aside and publishing
+happen under an exclusive ``flock`` on ``<key>.lock`` beside the entry, and
+the entry is checked again under it, so a process never moves aside a good
+entry that another one published meanwhile (readers of a valid entry take
+no lock: nobody removes a valid entry).
 
 Examples
 --------
@@ -33,6 +37,7 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
@@ -42,6 +47,11 @@ import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
+
+try:
+    import fcntl
+except ImportError:  # Windows: no flock; the rename dance alone still publishes atomically
+    fcntl = None
 
 __all__ = ["cache_root", "entry_dir", "load_or_build", "LIBRARY", "UnsafeCacheError"]
 
@@ -137,6 +147,20 @@ def _sweep(root: Path) -> None:
         shutil.rmtree(trash, ignore_errors=True)
 
 
+@contextlib.contextmanager
+def _locked(path: Path):
+    """Hold an exclusive ``flock`` on ``path`` (created if missing)."""
+    if fcntl is None:
+        yield
+        return
+    descriptor = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
+    try:
+        fcntl.flock(descriptor, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(descriptor)  # releases the lock
+
+
 def load_or_build(key: str, build: Callable[[Path], None], root: Path | None = None) -> Path:
     """The path of the library for ``key``, building it with ``build`` if needed.
 
@@ -173,21 +197,24 @@ def load_or_build(key: str, build: Callable[[Path], None], root: Path | None = N
                     "created": time.time()}
         (temporary / _MANIFEST).write_text(json.dumps(manifest, indent=1))
         os.makedirs(entry.parent, mode=0o700, exist_ok=True)
-        for _ in range(10):
-            try:
-                os.replace(temporary, entry)  # atomic; fails if entry exists (non-empty)
+        with _locked(entry.parent / f"{key}.lock"):
+            # Re-checked under the lock: another process may have published
+            # a good entry since we looked; that one is never moved aside.
+            if _valid(entry, key):
                 return entry / LIBRARY
-            except OSError:
-                if _valid(entry, key):
-                    return entry / LIBRARY  # another process won the race
-                # Corrupt (or half-removed) entry: move it aside atomically, retry.
+            if os.path.lexists(entry):
+                # Corrupt (or half-removed): move it aside atomically.
                 trash = root / f".trash-{os.getpid()}-{time.monotonic_ns()}"
-                try:
-                    os.replace(entry, trash)
-                except OSError:
-                    pass
+                os.replace(entry, trash)
                 shutil.rmtree(trash, ignore_errors=True)
-        raise OSError(f"could not publish the cache entry {entry}")
+            try:
+                os.replace(temporary, entry)  # atomic: readers see all of it or nothing
+            except OSError:
+                # Only without flock (or with a writer that takes no lock):
+                # someone published between our check and the rename.
+                if not _valid(entry, key):
+                    raise
+            return entry / LIBRARY
     finally:
         if temporary.exists():
             shutil.rmtree(temporary, ignore_errors=True)
