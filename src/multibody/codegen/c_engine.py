@@ -62,6 +62,7 @@ MAX_STEPS = 50_000_000
 #                    const double *p, double *r, int (*inputs)(double, const double *, double *),
 #                    double rtol, double atol, double max_step, long max_steps,
 #                    double *out, double *t_stop, long *stats);
+#   (t_stop[2]: the last time reached and the largest accepted step)
 _P = ctypes.c_void_p
 _INPUT_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p)
 _LONG = np.dtype(f"i{ctypes.sizeof(ctypes.c_long)}")
@@ -348,7 +349,7 @@ class CEngine(Engine):
     def _integrate_c(self, times, x0, p, r, fill, options):
         n_x = self._n_x
         out = np.empty((len(times), n_x))
-        t_stop = np.zeros(1)
+        t_stop = np.zeros(2)  # last time reached, largest accepted step
         stats = np.zeros(3, dtype=_LONG)
         raised: list[BaseException] = []
         callback = _INPUT_FN()  # NULL: no Python in the loop
@@ -373,7 +374,7 @@ class CEngine(Engine):
             callback, float(options.rtol), float(options.atol), float(max_step), MAX_STEPS,
             _ptr(out), _ptr(t_stop), _ptr(stats))
         self.last_stats = {"steps": int(stats[0]), "rejected": int(stats[1]),
-                           "evaluations": int(stats[2])}
+                           "evaluations": int(stats[2]), "largest_step": float(t_stop[1])}
         if status == 0:
             return out
         if status == 4 and raised:

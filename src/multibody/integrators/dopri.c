@@ -158,6 +158,9 @@ static double dp5_step(mb_ctx *c, mb_work *w, double t, double h, double rtol, d
         if (st) return INFINITY;
         if (s == 6) memcpy(w->y1, w->ytmp, sizeof(double) * n);  /* row 6 of a is b */
     }
+    /* An overflowing y1 can give a finite (even zero) error estimate. */
+    for (int i = 0; i < n; ++i)
+        if (!isfinite(w->y1[i])) return INFINITY;
     for (int i = 0; i < n; ++i) {
         double acc = 0.0;
         for (int j = 0; j < 7; ++j) acc += dp5_e[j] * k[j * n + i];
@@ -224,6 +227,8 @@ static double dp8_step(mb_ctx *c, mb_work *w, double t, double h, double rtol, d
         e5 += (a5 / sc) * (a5 / sc);
     }
     if (!isfinite(e3) || !isfinite(e5)) return INFINITY;
+    for (int i = 0; i < n; ++i)   /* an infinite y1 can give e5 = 0: not accepted */
+        if (!isfinite(w->y1[i])) return INFINITY;
     double den = e5 + 0.01 * e3;
     if (den <= 0.0) den = 1.0;
     return fabs(h) * e5 / sqrt(den * n);
@@ -280,12 +285,14 @@ static void dp8_dense_eval(const mb_work *w, double th, double *out)
 /* Integrate from times[0] and write the states at every time into out
  * (n_times x MB_NX, row-major).  r holds the input values; a callback, if
  * given, updates its slots before each evaluation.  Returns an MB_* code;
- * *t_stop is the last time reached, stats = {steps, rejected, evaluations}. */
+ * t_stop[0] is the last time reached, t_stop[1] the largest accepted step;
+ * stats = {steps, rejected, evaluations}. */
 int mb_integrate(int method, int n_times, const double *times, const double *x0,
                  const double *p, double *r, mb_input_fn inputs, double rtol, double atol,
                  double max_step, long max_steps, double *out, double *t_stop, long *stats)
 {
     const int n = MB_NX;
+    if (method != 0 && method != 1) return MB_ERR_METHOD;  /* even for a trivial run */
     double k[MB_NKA];
     mb_constants(p, k);
     mb_ctx c = {p, k, r, inputs, 0};
@@ -293,14 +300,14 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
     int status = MB_OK;
     long steps = 0, rejected = 0;
     double t = times[0];
-    *t_stop = t;
+    t_stop[0] = t;
+    t_stop[1] = 0.0;
     memcpy(out, x0, sizeof(double) * n);
     if (n_times <= 1 || n == 0) {
         for (int j = 1; j < n_times; ++j) memcpy(out + (size_t)j * n, x0, sizeof(double) * n);
         stats[0] = stats[1] = stats[2] = 0;
         return MB_OK;
     }
-    if (method != 0 && method != 1) return MB_ERR_METHOD;
     const int order = method == 0 ? 5 : 8;          /* of the propagated solution */
     const double alpha = method == 0 ? 0.2 - 0.04 * 0.75 : 1.0 / 8.0;
     const double beta = method == 0 ? 0.04 : 0.0;   /* PI control for DOPRI5 only */
@@ -327,9 +334,10 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
         if (h < 16.0 * DBL_EPSILON * fabs(t) || h < DBL_MIN) {
             status = last_nonfinite ? MB_ERR_NONFINITE : MB_ERR_UNDERFLOW; break;
         }
-        /* Land exactly on the end; avoid a sliver of a last step.  t + (t_end - t)
+        /* Land exactly on the end; avoid a sliver of a last step by stretching
+         * this one by up to 1%, but never beyond max_step.  t + (t_end - t)
          * need not round to t_end, so the last step's end is set, not summed. */
-        const int last = t + 1.01 * h >= t_end;
+        const int last = t + 1.01 * h >= t_end && t_end - t <= max_step;
         if (last) h = t_end - t;
         int stop = 0;
         const double err = method == 0 ? dp5_step(&c, &w, t, h, rtol, atol, &stop)
@@ -349,14 +357,18 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
         double *f_new = method == 0 ? w.k + 6 * n : w.k + 12 * n;
         if (method == 1) {
             st = mb_f(&c, t_new, w.y1, f_new);
-            if (st) { status = st == MB_ERR_CALLBACK ? st : MB_ERR_NONFINITE; t = t_new; break; }
+            if (st == MB_ERR_CALLBACK) { status = st; break; }
+            /* Not finite at the end (or in a dense-output stage below): as for
+             * a stage of the step, reject it and try a smaller one; if that
+             * never helps, h underflows and MB_ERR_NONFINITE is reported. */
+            if (st) goto reject_nonfinite;
         }
         if (next < n_times && times[next] <= t_new) {
             if (method == 0) dp5_dense_prepare(&w, h);
             else {
                 st = dp8_dense_prepare(&c, &w, t, h);
                 if (st == MB_ERR_CALLBACK) { status = st; break; }
-                if (st) { status = MB_ERR_NONFINITE; break; }
+                if (st) goto reject_nonfinite;
             }
             while (next < n_times && times[next] <= t_new) {
                 double *dst = out + (size_t)next * n;
@@ -373,13 +385,20 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
         if (!(err > 0.0)) fac = fac_max;
         fac = fmin(fac_max, fmax(fac_min, fac));
         if (last_rejected) fac = fmin(fac, 1.0);
+        if (h > t_stop[1]) t_stop[1] = h;
         h = fmin(h * fac, max_step);
         err_old = fmax(err, 1e-4);
         last_rejected = 0;
         last_nonfinite = 0;
+        continue;
+reject_nonfinite:
+        ++rejected;
+        last_nonfinite = 1;
+        last_rejected = 1;
+        h *= fac_min;
     }
 done:
-    *t_stop = t;
+    t_stop[0] = t;
     stats[0] = steps; stats[1] = rejected; stats[2] = c.nfev;
     free(mem);
     return status;

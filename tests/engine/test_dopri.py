@@ -1,0 +1,93 @@
+"""The C Dormand-Prince loops: max_step, non-finite end points, dense output, odd times."""
+
+import ctypes
+
+import numpy as np
+import pytest
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from multibody.codegen.c_engine import CEngine
+from multibody.equations import EquationsOfMotion
+from multibody.inputs import InputPlan
+from multibody.integrators import IntegrationOptions
+from multibody.models import multidof_holonomic
+
+
+@pytest.fixture(scope="module")
+def drift():
+    """q' = u, u' = 0: no error at all, so every step is as long as max_step allows."""
+    q, u = me.dynamicsymbols("q u")
+    eom = EquationsOfMotion((q,), (u,), sm.Matrix([u]), sm.Matrix([[1]]), sm.Matrix([0]))
+    return CEngine(eom, {})
+
+
+@pytest.mark.parametrize("method", ["RK45", "DOP853"])
+def test_max_step_is_never_exceeded(drift, method):
+    """The last step used to be stretched by up to 1% to land on the end,
+    past max_step. Ends swept over a window of max_step so that one of them
+    falls in that 1%."""
+    max_step = 0.1
+    plan = InputPlan((), np.zeros(0))
+    options = IntegrationOptions(method, 1e-6, 1e-6, max_step)
+    for t_end in np.linspace(1.0, 1.1, 201):
+        drift.integrate(np.array([0.0, t_end]), np.array([0.0, 1.0]), np.zeros(0), plan,
+                        options)
+        stats = drift.last_stats
+        assert stats["largest_step"] <= max_step, t_end
+        assert stats["steps"] - stats["rejected"] >= np.ceil(t_end / max_step - 1e-12), t_end
+
+
+def _seed(seed_model, inputs, times):
+    system = multidof_holonomic(seed_model)
+    system.times = times
+    system.specifieds = {(seed_model.F, seed_model.T): inputs}
+    system.trace_inputs = False  # the callback itself must run in the loop
+    system.backend = "c"
+    return system
+
+
+def _nan_on_call(number):
+    """Seed inputs that are NaN at the ``number``-th evaluation only (1-based)."""
+    calls = []
+
+    def inputs(x, t):
+        calls.append(t)
+        if len(calls) == 1:
+            return np.zeros(2)   # the check before the run
+        value = np.array([5.0 * np.sin(2 * np.pi * t), 10.0 * np.cos(2 * np.pi * t)])
+        return value * np.nan if len(calls) == number else value
+    return inputs, calls
+
+
+@pytest.mark.parametrize("which", ["end point", "dense stage"])
+def test_dop853_rejects_a_step_whose_end_is_not_finite(seed_model, which):
+    """DOP853 evaluates f at the end of an accepted step (and three more
+    stages for dense output): a NaN there used to end the run; now the step
+    is rejected and retried smaller, as for the other stages.
+
+    Evaluation order: the check of the inputs before the run, then in C
+    f(t0), one for the initial step, 11 stages, the end point (15th) and the
+    dense stages (16th-18th)."""
+    times = np.linspace(0.0, 1.0, 201)  # an output inside the first step
+    reference_inputs, calls = _nan_on_call(0)
+    reference = _seed(seed_model, reference_inputs, times).integrate(method="DOP853")
+    assert calls[13] == calls[14] > 0, "the first step was not accepted: test is moot"
+    number = 15 if which == "end point" else 16
+    inputs, _ = _nan_on_call(number)
+    system = _seed(seed_model, inputs, times)
+    states = system.integrate(method="DOP853")
+    np.testing.assert_allclose(states, reference, atol=1e-6)
+
+
+def test_unknown_method_is_reported_even_for_one_time(drift):
+    lib = drift._lib
+    one = np.zeros(1)
+    x0, out = np.zeros(2), np.zeros((1, 2))
+    t_stop, stats = np.zeros(2), np.zeros(3, dtype=np.int64)
+    address = lambda a: a.ctypes.data  # noqa: E731
+    from multibody.codegen.c_engine import _INPUT_FN
+    status = lib.mb_integrate(7, 1, address(one), address(x0), address(one), address(one),
+                              _INPUT_FN(), 1e-6, 1e-6, 1.0, 10, address(out),
+                              address(t_stop), address(stats))
+    assert status == 6
