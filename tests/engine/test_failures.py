@@ -63,15 +63,38 @@ def test_callback_exception_propagates(seed_model, method):
         system.integrate(method=method)
 
 
-def test_callback_wrong_shape_mid_run(seed_model):
+@pytest.mark.parametrize("backend, method", [("c", "RK45"), ("c", "DOP853"), ("c", "BDF"),
+                                             ("numpy", "RK45"), ("numpy", "BDF")])
+def test_callback_wrong_shape_mid_run(seed_model, backend, method):
+    """Checked fine at the start, wrong later: a failure of this integration,
+    the same IntegrationError on both engines, with the time and the input."""
     def inputs(x, t):
         return np.zeros(2 if t < 0.2 else 3)
 
     system = multidof_holonomic(seed_model)
     system.times = np.linspace(0.0, 1.0, 11)
     system.specifieds = {(seed_model.F, seed_model.T): inputs}
-    with pytest.raises(InputError, match="shape"):
+    system.trace_inputs = False
+    system.backend = backend
+    with pytest.raises(IntegrationError, match=r"for F, T returned shape \(3,\); "
+                                               r"expected 2 values") as info:
+        system.integrate(method=method)
+    assert 0.2 <= info.value.time < 0.3
+
+
+@pytest.mark.parametrize("backend", ["c", "numpy"])
+def test_callback_going_non_finite_mid_run(seed_model, backend):
+    def inputs(x, t):
+        return np.array([np.inf if t > 0.5 else 1.0, 0.0])
+
+    system = multidof_holonomic(seed_model)
+    system.times = np.linspace(0.0, 1.0, 11)
+    system.specifieds = {(seed_model.F, seed_model.T): inputs}
+    system.trace_inputs = False
+    system.backend = backend
+    with pytest.raises(IntegrationError, match=r"F, T returned \[inf, 0.0\]") as info:
         system.integrate()
+    assert abs(info.value.time - 0.5) < 0.05
 
 
 def test_too_small_tolerance_still_works_or_fails_cleanly(seed_model):

@@ -35,14 +35,14 @@ import numpy as np
 import sympy as sm
 
 from ..equations import EquationsOfMotion
-from ..errors import IntegrationError, InputError
+from ..errors import IntegrationError
 from ..inputs import InputPlan
 from ..integrators import IntegrationOptions, integrate_scipy
 from ..integrators.tableaux import dop853_tables
 from . import cache
 from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, prepare
 from .compile import Compiler, find_compiler
-from .engine import Engine
+from .engine import Engine, input_filler
 from .fingerprint import expression_digest
 
 __all__ = ["CEngine", "CompilerNotFoundError", "MAX_STEPS"]
@@ -291,34 +291,6 @@ class CEngine(Engine):
 
     # -- integrating ----------------------------------------------------------------
 
-    def _input_filler(self, inputs: InputPlan, r: np.ndarray):
-        """Python function ``fill(t, x)`` that writes the callbacks' values into ``r``.
-
-        A non-finite value is written as it is: the integrator then sees a
-        non-finite derivative and reports an IntegrationError at that time
-        (:meth:`_input_note` says which input it was). Checking here would
-        cost more than the rest of this function.
-        """
-        # Per callback: the function, where its values go (a slice when the
-        # slots are consecutive: cheaper than fancy indexing), its size.
-        plan = []
-        for callback in inputs.callbacks:
-            slots = callback.slots
-            consecutive = list(slots) == list(range(slots[0], slots[0] + len(slots)))
-            where = slice(slots[0], slots[0] + len(slots)) if consecutive else list(slots)
-            plan.append((callback.function, where, len(slots), callback))
-
-        def fill(t: float, x: np.ndarray) -> None:
-            for function, where, size, callback in plan:
-                value = np.asarray(function(x, t), dtype=float)
-                if value.size != size or value.ndim > 1:
-                    expected = "a scalar" if size == 1 else f"{size} values"
-                    raise InputError(
-                        f"the specified input function for {', '.join(callback.names)} "
-                        f"returned shape {value.shape} at t = {t:.9g}; expected {expected}")
-                r[where] = value
-        return fill
-
     @staticmethod
     def _input_note(inputs: InputPlan, r: np.ndarray) -> str:
         """After a failure: which callback's last values were not finite, if any."""
@@ -334,7 +306,9 @@ class CEngine(Engine):
         x0 = np.ascontiguousarray(x0, dtype=float)
         p = np.ascontiguousarray(p, dtype=float)
         r = np.array(inputs.constant, dtype=float)  # our copy: callbacks write into it
-        fill = self._input_filler(inputs, r) if inputs.callbacks else None
+        # No finite check in fill: the C loop reports the non-finite
+        # derivative, and _input_note names the input.
+        fill = input_filler(inputs, r, check_finite=False) if inputs.callbacks else None
         try:
             if options.method in _C_METHODS:
                 return self._integrate_c(times, x0, p, r, fill, options)

@@ -9,10 +9,66 @@ import sympy as sm
 
 from ..equations import EquationsOfMotion
 from ..inputs import InputPlan
-from ..errors import InputError, IntegrationError
+from ..errors import IntegrationError
 from ..integrators import IntegrationOptions, integrate_scipy
 
-__all__ = ["BACKENDS", "Engine", "build_engine", "check_backend"]
+__all__ = ["BACKENDS", "Engine", "build_engine", "check_backend", "input_filler"]
+
+
+def input_filler(inputs: InputPlan, r: np.ndarray, check_finite: bool = True):
+    """Python function ``fill(t, x)`` that writes the callbacks' values into ``r``.
+
+    Used by every engine during a run. The inputs were checked at the start
+    (``resolve_inputs``), so a callback going bad *mid-run* is a failure of
+    this integration: :class:`IntegrationError` at that time, naming the
+    input, on every engine.
+
+    Parameters
+    ----------
+    inputs : InputPlan
+        Its ``callbacks`` are called.
+    r : numpy.ndarray
+        The input vector the engine evaluates with; written in place.
+    check_finite : bool, default True
+        Also raise for non-finite values. The C engine passes False: the
+        check would cost more than the rest of ``fill``, and its integrator
+        reports the non-finite derivative that follows (with a note saying
+        which input it came from).
+
+    Returns
+    -------
+    callable
+        ``fill(t, x) -> None``.
+
+    Raises
+    ------
+    IntegrationError
+        From ``fill``: a callback returned the wrong shape (or, with
+        ``check_finite``, a non-finite value).
+    """
+    # Per callback: the function, where its values go (a slice when the slots
+    # are consecutive: cheaper than fancy indexing), its size, its names.
+    plan = []
+    for callback in inputs.callbacks:
+        slots = callback.slots
+        consecutive = list(slots) == list(range(slots[0], slots[0] + len(slots)))
+        where = slice(slots[0], slots[0] + len(slots)) if consecutive else list(slots)
+        plan.append((callback.function, where, len(slots), ", ".join(callback.names)))
+
+    def fill(t: float, x: np.ndarray) -> None:
+        for function, where, size, names in plan:
+            value = np.asarray(function(x, t), dtype=float)
+            if value.size != size or value.ndim > 1:
+                expected = "a scalar" if size == 1 else f"{size} values"
+                raise IntegrationError(
+                    f"the specified input function for {names} returned shape "
+                    f"{value.shape}; expected {expected}", float(t))
+            if check_finite and not np.all(np.isfinite(value)):
+                raise IntegrationError(
+                    f"the specified input function for {names} returned "
+                    f"{value.reshape(-1).tolist()}: not finite", float(t))
+            r[where] = value.reshape(-1) if isinstance(where, list) else value
+    return fill
 
 
 class Engine(ABC):
@@ -54,13 +110,11 @@ class Engine(ABC):
         with a loop that runs in compiled code.
         """
         if inputs.callbacks:
+            r = np.array(inputs.constant, dtype=float)
+            fill = input_filler(inputs, r)
+
             def rhs(t, x):
-                try:
-                    r = inputs.values(x, t)
-                except InputError as error:
-                    # Checked fine at the start: going bad mid-run is a failure of
-                    # this integration, reported as the compiled engines do.
-                    raise IntegrationError(str(error), t) from error
+                fill(t, x)
                 return self.rhs(t, x, p, r)
         else:
             r = inputs.constant
