@@ -375,14 +375,16 @@ class CEngine(Engine):
             return out.copy()
 
         jacobian = None
-        if options.method in _STIFF:
+        # The compiled Jacobian holds the inputs fixed; a callback may depend on
+        # the state (feedback), and then that Jacobian is wrong (Newton stalls,
+        # steps collapse: 100 times the work for F = -c u). With callbacks, SciPy
+        # takes finite differences of rhs, which see the callbacks.
+        if options.method in _STIFF and fill is None:
             jac_lib = self._jacobian_library()
             jac_k_alive, jac_k_ptr = self._constants(p, jac_lib)
 
             def jacobian(t, x):
                 x_buffer[:] = x
-                if fill is not None:
-                    fill(t, x_buffer.copy())
                 if jac_lib.mb_jac_k(t, x_ptr, p_ptr, jac_k_ptr, r_ptr, jac_ptr) != 0:
                     jac_out[:] = np.nan
                 return jac_out.copy()
