@@ -96,3 +96,21 @@ def test_lagrange_with_multipliers():
     state = np.array([np.sin(angle), -np.cos(angle), 0.5 * np.cos(angle), 0.5 * np.sin(angle)])
     np.testing.assert_allclose(c.rhs(0, state, p, np.zeros(0)),
                                numpy.rhs(0, state, p, np.zeros(0)), rtol=1e-12, atol=1e-13)
+
+
+def test_cache_key_covers_the_python_generator(monkeypatch):
+    """Editing the generator (without bumping GENERATOR_VERSION) changes the key."""
+    import hashlib
+    from pathlib import Path
+
+    from multibody.codegen import c_engine
+
+    folder = Path(c_engine.__file__).parent
+    h = hashlib.blake2b(digest_size=32)
+    for name in ("c_printer.py", "hoist.py", "c_engine.py", "compile.py"):
+        h.update(name.encode() + b"\0" + (folder / name).read_bytes() + b"\0")
+    assert c_engine._generator_digest() == h.hexdigest()
+    eom = n_link_pendulum_on_cart(1).equations
+    before = CEngine(eom, {})._key
+    monkeypatch.setattr(c_engine, "_generator_digest", lambda: "an edited hoist.py")
+    assert CEngine(eom, {})._key != before

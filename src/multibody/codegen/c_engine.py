@@ -8,8 +8,8 @@ mode through :mod:`ctypes` (no C extension to build; and unlike cffi's ABI
 mode it needs no C parser at import, which was most of a warm start's time).
 
 The cache key is cheap to compute (a DAG hash of the equations, the input
-expressions, the generator version, the static C sources and the
-compiler), so a warm start never runs CSE or the C printer. The analytic
+expressions, the generator version and the source text of the Python that
+generates the C, the static C sources and the compiler), so a warm start never runs CSE or the C printer. The analytic
 Jacobian, needed only by the stiff methods, is a second library generated
 and compiled the first time one of those methods is used.
 
@@ -115,6 +115,21 @@ def _load_cached(key: str, build) -> tuple[Path, ctypes.CDLL]:
         return path, _load(path)
 
 
+#: The Python that generates and builds the C: part of the cache key, so an
+#: edit to it (forgotten GENERATOR_VERSION bump) never reuses an old library.
+GENERATOR_FILES = ("c_printer.py", "hoist.py", "c_engine.py", "compile.py")
+
+
+@lru_cache(maxsize=1)
+def _generator_digest() -> str:
+    """Digest of the source text of :data:`GENERATOR_FILES` (read once per process)."""
+    folder = resources.files("multibody") / "codegen"
+    h = hashlib.blake2b(digest_size=32)
+    for name in GENERATOR_FILES:
+        h.update(name.encode() + b"\0" + (folder / name).read_bytes() + b"\0")
+    return h.hexdigest()
+
+
 @lru_cache(maxsize=1)
 def _static_sources() -> tuple[str, str]:
     package = resources.files("multibody")
@@ -173,7 +188,8 @@ class CEngine(Engine):
         """Cache key from things cheap to compute: no CSE, no printing."""
         eom = self.equations
         h = hashlib.blake2b(digest_size=32)
-        for part in (GENERATOR_VERSION, sm.__version__, self.compiler.identity(),
+        for part in (GENERATOR_VERSION, _generator_digest(), sm.__version__,
+                     self.compiler.identity(),
                      *_static_sources(),
                      dop853_tables(), expression_digest(eom.expressions()),
                      # the order of states, constants and inputs fixes x, p and r
