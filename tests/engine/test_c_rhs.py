@@ -61,3 +61,30 @@ def test_indefinite_mass_matrix_falls_back_to_lu():
                                numpy.rhs(0, x, np.array([0.5]), np.zeros(0)), rtol=1e-13)
     singular = c.rhs(0, x, np.array([-1.0]), np.zeros(0))  # det M = 0
     assert np.all(np.isnan(singular[2:])) and np.all(singular[:2] == 0.0)
+
+
+def test_wrong_sizes_are_refused_before_c_reads_them():
+    """C reads as many values as the model has: a short vector (or a length-1
+    one NumPy would broadcast) must be refused, not read past its end."""
+    from multibody.inputs import InputPlan
+    from multibody.integrators import IntegrationOptions
+    from multibody.models import mass_spring_damper
+
+    eom = mass_spring_damper().equations
+    engine = CEngine(eom, {})
+    x, p, r = np.array([1.0, 0.0]), np.array([0.0, 4.0, 1.0]), np.zeros(1)
+    for bad in ((x[:1], p, r), (x, p[:1], r), (x, np.ones(5), r), (x, p, np.zeros(2)),
+                (x, p, np.zeros(0))):
+        with pytest.raises(ValueError, match="must have shape"):
+            engine.rhs(0.0, *bad)
+        with pytest.raises(ValueError, match="must have shape"):
+            engine.jacobian(0.0, *bad)
+    times = np.linspace(0.0, 1.0, 3)
+    options = IntegrationOptions()
+    with pytest.raises(ValueError, match="x must have shape"):
+        engine.integrate(times, x[:1], p, InputPlan(("F",), np.zeros(1)), options)
+    with pytest.raises(ValueError, match="p must have shape"):
+        engine.integrate(times, x, p[:2], InputPlan(("F",), np.zeros(1)), options)
+    with pytest.raises(ValueError, match="r must have shape"):
+        engine.integrate(times, x, p, InputPlan((), np.zeros(0)), options)
+    np.testing.assert_allclose(engine.rhs(0.0, x, p, r), [0.0, -4.0])

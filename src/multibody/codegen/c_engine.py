@@ -261,9 +261,24 @@ class CEngine(Engine):
         if cached is not None and cached[0] == key:
             return cached[1], cached[2]
         k = np.empty(max(lib.mb_nk(), 1))
-        lib.mb_constants_of(_ptr(np.ascontiguousarray(p, dtype=float)), _ptr(k))
+        # Bound to a name: the address of a temporary would dangle once the
+        # temporary is collected, before C reads it.
+        p_contiguous = np.ascontiguousarray(p, dtype=float)
+        lib.mb_constants_of(_ptr(p_contiguous), _ptr(k))
         self._k_cache[id(lib)] = (key, k, _ptr(k))
         return k, _ptr(k)
+
+    def _check_sizes(self, x, p, r) -> None:
+        """ValueError unless ``x``, ``p``, ``r`` have the sizes C will read.
+
+        C trusts the sizes it was generated for: a short vector would be read
+        past its end (and NumPy would broadcast a length-1 one silently).
+        """
+        eom = self.equations
+        for name, value, size in (("x", x, self._n_x), ("p", p, len(eom.constants)),
+                                  ("r", r, len(eom.specifieds))):
+            if np.shape(value) != (size,):
+                raise ValueError(f"{name} must have shape ({size},), not {np.shape(value)}")
 
     def _buffers(self, x, p, r):
         """Copy the arguments into arrays whose addresses are known.
@@ -272,9 +287,11 @@ class CEngine(Engine):
         the copy of these short vectors, so calls from Python go through a
         fixed set of buffers (one engine is not meant for concurrent threads).
         """
+        self._check_sizes(x, p, r)
         b = self._call_buffers
-        if b is None or b[1].shape != np.shape(p) or b[2].shape != np.shape(r):
-            b = (np.empty(self._n_x), np.empty(np.shape(p)), np.empty(np.shape(r)),
+        if b is None:
+            eom = self.equations
+            b = (np.empty(self._n_x), np.empty(len(eom.constants)), np.empty(len(eom.specifieds)),
                  np.empty(self._n_x), np.empty((self._n_x, self._n_x)))
             self._call_buffers = b
             self._call_addresses = tuple(_ptr(a) for a in b)
@@ -322,6 +339,9 @@ class CEngine(Engine):
         x0 = np.ascontiguousarray(x0, dtype=float)
         p = np.ascontiguousarray(p, dtype=float)
         r = np.array(inputs.constant, dtype=float)  # our copy: callbacks write into it
+        self._check_sizes(x0, p, r)
+        if times.ndim != 1 or len(times) == 0:
+            raise ValueError(f"times must be a non-empty 1-d array, not shape {times.shape}")
         # No finite check in fill: the C loop reports the non-finite
         # derivative, and _input_note names the input.
         fill = input_filler(inputs, r, check_finite=False) if inputs.callbacks else None
