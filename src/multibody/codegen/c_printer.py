@@ -127,7 +127,10 @@ def _chunked(name: str, params: str, args: str, statements: list[str],
 
     The ``arrays`` (name, size) hold the temporaries shared between helpers:
     on the stack, or with ``heap`` on the heap (for the Jacobian's tens of
-    thousands of derivative temporaries).
+    thousands of derivative temporaries). ``mb_eval``'s stay on the stack,
+    a malloc per evaluation would cost more than a small model's whole
+    evaluation; they are 8 bytes per CSE temporary (tens of kB for a
+    32-link pendulum), well inside a default thread stack.
     """
     extra = "".join(f", double *{a}" for a, _ in arrays)
     passed = "".join(f", {a}" for a, _ in arrays)

@@ -16,6 +16,12 @@
  * no pivot search) is tried first; if a pivot is not positive (indefinite
  * matrices, e.g. Lagrange multipliers) we fall back to LU with partial
  * pivoting, which also handles non-symmetric M.
+ *
+ * Stack use: each evaluation keeps M and its factor (2 MB_NM^2 doubles) on
+ * the stack, the Jacobian also MB_NM x MB_NX derivatives: about 35 kB for a
+ * 32-link pendulum, 1.6 MB at MB_NM = 300.  Kept there on purpose (no
+ * malloc per evaluation, thread-safe); far larger models would need a
+ * bigger thread stack or these moved to a per-run workspace.
  */
 #include <math.h>
 #include <string.h>

@@ -293,7 +293,11 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
 {
     const int n = MB_NX;
     if (method != 0 && method != 1) return MB_ERR_METHOD;  /* even for a trivial run */
-    double k[MB_NKA];
+    /* One allocation per run for the work vectors and the MB_NK constants
+     * (on the heap: tens of thousands of them for big models). */
+    double *mem = malloc(sizeof(double) * ((size_t)n * (4 + 16 + 7) + MB_NKA));
+    if (!mem) return MB_ERR_MEMORY;
+    double *k = mem + (size_t)n * (4 + 16 + 7);
     mb_constants(p, k);
     mb_ctx c = {p, k, r, inputs, 0};
     mb_work w;
@@ -306,6 +310,7 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
     if (n_times <= 1 || n == 0) {
         for (int j = 1; j < n_times; ++j) memcpy(out + (size_t)j * n, x0, sizeof(double) * n);
         stats[0] = stats[1] = stats[2] = 0;
+        free(mem);
         return MB_OK;
     }
     const int order = method == 0 ? 5 : 8;          /* of the propagated solution */
@@ -313,8 +318,6 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
     const double beta = method == 0 ? 0.04 : 0.0;   /* PI control for DOPRI5 only */
     const double fac_min = method == 0 ? 0.2 : 0.333, fac_max = method == 0 ? 10.0 : 6.0;
     const double safe = 0.9;
-    double *mem = malloc(sizeof(double) * (size_t)n * (4 + 16 + 7));
-    if (!mem) return MB_ERR_MEMORY;
     w.n = n; w.y = mem; w.y1 = mem + n; w.ytmp = mem + 2 * n; w.err_scale = mem + 3 * n;
     w.k = mem + 4 * n; w.dense = mem + 20 * n;
     memcpy(w.y, x0, sizeof(double) * n);
