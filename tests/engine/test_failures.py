@@ -97,13 +97,17 @@ def test_callback_going_non_finite_mid_run(seed_model, backend):
     assert abs(info.value.time - 0.5) < 0.05
 
 
-def test_too_small_tolerance_still_works_or_fails_cleanly(seed_model):
+@pytest.mark.parametrize("method", ["RK45", "DOP853"])
+def test_too_small_tolerance_fails_cleanly_at_the_start(seed_model, method):
+    """rtol = atol = 1e-300 cannot be met by any step: the C loops shrink the
+    step until it underflows and say so, at the initial time (no hang, no
+    garbage returned)."""
     system = multidof_holonomic(seed_model)
     system.times = np.linspace(0.0, 0.1, 3)
-    try:
-        system.integrate(rtol=1e-300, atol=1e-300)
-    except IntegrationError as error:
-        assert 0.0 <= error.time <= 0.1
+    system.backend = "c"
+    with pytest.raises(IntegrationError, match="step size became too small") as info:
+        system.integrate(method=method, rtol=1e-300, atol=1e-300)
+    assert info.value.time == 0.0
 
 
 def test_unknown_backend(seed_model):

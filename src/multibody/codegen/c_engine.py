@@ -54,7 +54,6 @@ MAX_STEPS = 50_000_000
 #   void mb_dims(int *dims);
 #   int mb_nk(void);                                  /* how many constants k */
 #   void mb_constants_of(const double *p, double *k);
-#   int mb_rhs(double t, const double *x, const double *p, const double *r, double *xdot);
 #   int mb_rhs_k(double t, const double *x, const double *p, const double *k,
 #                const double *r, double *xdot);
 #   int mb_jac_k(...same as mb_rhs_k..., double *jac);  /* Jacobian library only */
@@ -84,12 +83,11 @@ class CompilerNotFoundError(RuntimeError):
 def _load(path: Path) -> ctypes.CDLL:
     lib = ctypes.CDLL(str(path))
     lib.mb_dims.argtypes, lib.mb_dims.restype = [_P], None
-    lib.mb_rhs.argtypes, lib.mb_rhs.restype = [ctypes.c_double, _P, _P, _P, _P], ctypes.c_int
     lib.mb_nk.argtypes, lib.mb_nk.restype = [], ctypes.c_int
     lib.mb_constants_of.argtypes, lib.mb_constants_of.restype = [_P, _P], None
     lib.mb_rhs_k.argtypes = [ctypes.c_double, _P, _P, _P, _P, _P]
     lib.mb_rhs_k.restype = ctypes.c_int
-    if hasattr(lib, "mb_jac"):
+    if hasattr(lib, "mb_jac_k"):
         lib.mb_jac_k.argtypes = [ctypes.c_double, _P, _P, _P, _P, _P]
         lib.mb_jac_k.restype = ctypes.c_int
     if hasattr(lib, "mb_integrate"):

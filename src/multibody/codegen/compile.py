@@ -20,6 +20,7 @@ import os
 import shlex
 import shutil
 import subprocess
+import tempfile
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -91,9 +92,16 @@ def _probe(path: str, stamp: str) -> str | None:
         known = known if isinstance(known, dict) else {}
         known[key] = version
         try:  # best effort, atomic: a reader never sees half a file
-            temporary = record.with_name(f".compilers-{os.getpid()}.json")
-            temporary.write_text(json.dumps(known, indent=1))
-            os.replace(temporary, record)
+            # A fresh name per writer (not per pid: threads share one).
+            descriptor, temporary = tempfile.mkstemp(prefix=".compilers-", suffix=".json",
+                                                     dir=record.parent)
+            try:
+                with os.fdopen(descriptor, "w") as stream:
+                    stream.write(json.dumps(known, indent=1))
+                os.replace(temporary, record)
+            except BaseException:
+                os.unlink(temporary)
+                raise
         except OSError:
             pass
     return version

@@ -185,12 +185,6 @@ int mb_rhs_k(double t, const double *x, const double *p, const double *k, const 
     return mb_rhs_impl(t, x, p, k, r, xdot);
 }
 
-int mb_rhs(double t, const double *x, const double *p, const double *r, double *xdot)
-{
-    double k[MB_NKA];
-    mb_constants(p, k);
-    return mb_rhs_impl(t, x, p, k, r, xdot);
-}
 
 #ifdef MB_WITH_JACOBIAN
 /* d(dx/dt)/dx, row-major MB_NX x MB_NX.
@@ -202,13 +196,6 @@ int mb_rhs(double t, const double *x, const double *p, const double *r, double *
  */
 static int mb_jac_impl(double t, const double *x, const double *p, const double *k,
                        const double *r, double *jac);
-
-int mb_jac(double t, const double *x, const double *p, const double *r, double *jac)
-{
-    double k[MB_NKA];
-    mb_constants(p, k);
-    return mb_jac_impl(t, x, p, k, r, jac);
-}
 
 int mb_jac_k(double t, const double *x, const double *p, const double *k, const double *r,
              double *jac)

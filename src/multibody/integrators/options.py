@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
+
+import numpy as np
 
 from ..errors import InputError
 
@@ -18,6 +21,11 @@ METHODS = {
     "BDF": "backward differentiation formulas, implicit: for stiff systems (scipy)",
     "Radau": "implicit Runge-Kutta Radau IIA of order 5: for stiff systems (scipy)",
 }
+
+
+def _is_real(value) -> bool:
+    """A real number (``numpy.float32`` too), but not a bool: ``rtol=True`` is a mistake."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
 
 @dataclass(frozen=True)
@@ -60,7 +68,7 @@ class IntegrationOptions:
                 f"method {self.method!r} is not one of {', '.join(METHODS)}")
         for name in ("rtol", "atol"):
             value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+            if not (_is_real(value) and math.isfinite(value) and value > 0):
                 raise InputError(f"{name} must be a positive finite number, not {value!r}")
-        if not (isinstance(self.max_step, (int, float)) and self.max_step > 0):
+        if not (_is_real(self.max_step) and self.max_step > 0):
             raise InputError(f"max_step must be a positive number, not {self.max_step!r}")
