@@ -91,3 +91,43 @@ def test_unknown_method_is_reported_even_for_one_time(drift):
                               _INPUT_FN(), 1e-6, 1e-6, 1.0, 10, address(out),
                               address(t_stop), address(stats))
     assert status == 6
+
+
+def _seed_system(seed_model, times, backend):
+    system = multidof_holonomic(seed_model)  # its own inputs: functions of time
+    system.times = times
+    system.backend = backend
+    return system
+
+
+@pytest.mark.parametrize("method", ["RK45", "DOP853"])
+def test_dense_output_with_many_outputs_per_step(seed_model, method):
+    """Loose tolerance, 4001 outputs over 4 s: many outputs fall in each step
+    and come from the continuous extension. Its error must be of the size of
+    SciPy's own solver at the same tolerance (against a tight reference)."""
+    times = np.linspace(0.0, 4.0, 4001)
+    reference = _seed_system(seed_model, times, "numpy").integrate(
+        method="DOP853", rtol=1e-13, atol=1e-13)
+    c_system = _seed_system(seed_model, times, "c")
+    ours = c_system.integrate(method=method, rtol=1e-6, atol=1e-6)
+    engine = next(iter(c_system._engines.values()))
+    accepted = engine.last_stats["steps"] - engine.last_stats["rejected"]
+    assert len(times) > 5 * accepted  # several outputs per step
+    scipy = _seed_system(seed_model, times, "numpy").integrate(method=method, rtol=1e-6,
+                                                                atol=1e-6)
+    scipy_error = np.abs(scipy - reference).max()
+    assert np.abs(ours - reference).max() <= 5 * scipy_error + 1e-9
+
+
+@pytest.mark.parametrize("start", [-2.7, 7.25])  # not whole periods of the inputs
+@pytest.mark.parametrize("method", ["RK45", "DOP853"])
+def test_times_starting_away_from_zero(seed_model, start, method):
+    """The inputs depend on time, so starting elsewhere than 0 matters; the
+    C loops must agree with a tight SciPy reference from any start, negative too."""
+    times = np.linspace(start, start + 2.0, 41)
+    reference = _seed_system(seed_model, times, "numpy").integrate(
+        method="DOP853", rtol=1e-13, atol=1e-13)
+    ours = _seed_system(seed_model, times, "c").integrate(method=method)
+    np.testing.assert_allclose(ours, reference, atol=1e-6)
+    shifted = _seed_system(seed_model, times - start, "numpy").integrate(method="DOP853")
+    assert np.abs(shifted - reference).max() > 1e-3  # the start time did matter
