@@ -248,3 +248,14 @@ def test_engine_retries_once_when_loading_fails(monkeypatch):
     np.testing.assert_allclose(
         engine.rhs(0.0, np.array([1.0, 0.0]), np.array([0.0, 4.0, 1.0]), np.zeros(1)),
         [0.0, -4.0])
+
+
+def test_shared_sticky_folder_is_refused_not_chmodded(tmp_path, monkeypatch):
+    """Like /tmp (ours when running as root): its mode must never be changed."""
+    root = tmp_path / "like-tmp"
+    root.mkdir()
+    os.chmod(root, 0o1777)
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(root))
+    with pytest.raises(cache.UnsafeCacheError, match="shared folder"):
+        cache.cache_root()
+    assert stat.S_IMODE(root.stat().st_mode) == 0o1777

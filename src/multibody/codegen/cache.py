@@ -7,8 +7,9 @@ size). The root is ``$MULTIBODY_CACHE_DIR``, else
 
 The libraries in it are loaded into the process, so whoever can write the
 root can run code as us. The root (symbolic links resolved) must therefore
-belong to us: if it is ours but group- or other-writable it is made 0700;
-if it belongs to someone else, :class:`UnsafeCacheError` names it and says
+belong to us: if it is ours but group- or other-writable it is made 0700
+(unless it is a shared sticky folder such as ``/tmp``: refused); if it
+belongs to someone else, :class:`UnsafeCacheError` names it and says
 what to do. (An error rather than a silent private fallback: a fallback
 would recompile every model in every process without saying why.)
 
@@ -87,6 +88,12 @@ def _checked_root(root: Path) -> Path:
             f"you (user id {getuid()}): compiled libraries from it would run as you. "
             "Set MULTIBODY_CACHE_DIR to a folder of your own (or remove this one).")
     if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+        if info.st_mode & stat.S_ISVTX:
+            # A shared sticky folder such as /tmp (ours when we are root):
+            # never change its mode; entries in it could be planted anyway.
+            raise UnsafeCacheError(
+                f"the multibody cache folder {root} is a shared folder (writable by others, "
+                "sticky): set MULTIBODY_CACHE_DIR to a folder of its own inside it")
         os.chmod(root, 0o700)  # ours: others must not be able to plant libraries
     return root
 
