@@ -9,6 +9,7 @@ import sympy.physics.mechanics as me
 
 from multibody.codegen.c_engine import CEngine
 from multibody.equations import EquationsOfMotion
+from multibody.errors import IntegrationError
 from multibody.inputs import InputPlan
 from multibody.integrators import IntegrationOptions
 from multibody.models import multidof_holonomic
@@ -131,3 +132,16 @@ def test_times_starting_away_from_zero(seed_model, start, method):
     np.testing.assert_allclose(ours, reference, atol=1e-6)
     shifted = _seed_system(seed_model, times - start, "numpy").integrate(method="DOP853")
     assert np.abs(shifted - reference).max() > 1e-3  # the start time did matter
+
+
+@pytest.mark.parametrize("method", ["RK45", "DOP853"])
+def test_an_overflowing_state_is_not_accepted(drift, method):
+    """q' = u with q and u near the largest double: q overflows within 0.1 s
+    while every derivative stays finite. The scaled error of a step to
+    q = inf is 0 (err / inf), so such a step used to be accepted and inf
+    returned as a result; now it is rejected, and the run fails."""
+    plan = InputPlan((), np.zeros(0))
+    with pytest.raises(IntegrationError, match="not finite") as info:
+        drift.integrate(np.array([0.0, 1.0]), np.array([1.7e308, 1e308]), np.zeros(0), plan,
+                        IntegrationOptions(method))
+    assert 0.0 <= info.value.time < 0.1
