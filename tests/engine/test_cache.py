@@ -150,3 +150,112 @@ def test_simultaneous_builds_both_succeed(tmp_path):
         thread.join()
     assert not errors and len(results) == 2 and results[0] == results[1]
     assert len(_entries(tmp_path)) == 1 and not list(tmp_path.glob(".tmp-*"))
+
+
+def test_group_writable_cache_folder_of_ours_is_made_private(tmp_path, monkeypatch):
+    root = tmp_path / "shared"
+    root.mkdir()
+    os.chmod(root, 0o777)
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(root))
+    assert cache.cache_root() == root.resolve()
+    assert stat.S_IMODE(root.stat().st_mode) == 0o700
+
+
+def test_cache_folder_of_another_user_is_refused(tmp_path, monkeypatch):
+    root = tmp_path / "theirs"
+    root.mkdir(mode=0o700)
+    link = tmp_path / "link"
+    link.symlink_to(root)  # the check is on the folder the link leads to
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(link))
+    # Pretend to be someone else rather than chown (which needs root).
+    monkeypatch.setattr(cache.os, "getuid", lambda: root.stat().st_uid + 1)
+    with pytest.raises(cache.UnsafeCacheError, match="theirs.*MULTIBODY_CACHE_DIR"):
+        cache.cache_root()
+    with pytest.raises(cache.UnsafeCacheError):
+        cache.load_or_build("ab" * 32, _writer(b"x"), root=root)
+    assert not list(root.iterdir())  # nothing built or loaded there
+
+
+def test_replacing_a_corrupt_entry_never_removes_a_good_one(tmp_path, monkeypatch):
+    """Two builders find the same corrupt entry; A is held up right after it
+    judged the entry corrupt, while B replaces it with a good one. A must not
+    then move B's good entry aside (a reader of B's path would fail to load
+    it): whichever entry is published first stays."""
+    import threading
+
+    key = "77" * 32
+    path = cache.load_or_build(key, _writer(b"E0"), root=tmp_path)
+    path.write_bytes(b"corrupted")  # no longer matches its manifest
+    b_done = threading.Event()
+    a_built = threading.Event()
+    a_judged = threading.Event()
+    valid = cache._valid
+
+    def checked(entry, k):
+        result = valid(entry, k)
+        if (threading.current_thread().name == "A" and a_built.is_set()
+                and not result and not b_done.is_set()):
+            a_judged.set()
+            # Holding the lock (fixed code) B cannot finish: give up after a while.
+            b_done.wait(timeout=2)
+        return result
+
+    monkeypatch.setattr(cache, "_valid", checked)
+    seen, errors = {}, []
+
+    def worker(content):
+        def build(folder):
+            (folder / cache.LIBRARY).write_bytes(content)
+            if threading.current_thread().name == "A":
+                a_built.set()
+            else:
+                a_judged.wait(timeout=5)  # B builds once A judged the entry corrupt
+        try:
+            library = cache.load_or_build(key, build, root=tmp_path)
+            seen[threading.current_thread().name] = library.read_bytes()
+        except BaseException as error:  # noqa: BLE001
+            errors.append(error)
+        finally:
+            if threading.current_thread().name == "B":
+                b_done.set()
+
+    threads = [threading.Thread(target=worker, args=(c,), name=n) for n, c in
+               (("A", b"A"), ("B", b"B"))]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    assert not errors
+    final = path.read_bytes()
+    assert seen["A"] == seen["B"] == final and final in (b"A", b"B")
+    assert valid(path.parent, key)
+
+
+def test_engine_retries_once_when_loading_fails(monkeypatch):
+    eom = mass_spring_damper().equations
+    CEngine(eom, {})  # warm
+    real, calls = c_engine._load, []
+
+    def flaky(path):
+        calls.append(path)
+        if len(calls) == 1:
+            raise OSError("the entry vanished under us")
+        return real(path)
+
+    monkeypatch.setattr(c_engine, "_load", flaky)
+    engine = CEngine(eom, {})
+    assert len(calls) == 2
+    np.testing.assert_allclose(
+        engine.rhs(0.0, np.array([1.0, 0.0]), np.array([0.0, 4.0, 1.0]), np.zeros(1)),
+        [0.0, -4.0])
+
+
+def test_shared_sticky_folder_is_refused_not_chmodded(tmp_path, monkeypatch):
+    """Like /tmp (ours when running as root): its mode must never be changed."""
+    root = tmp_path / "like-tmp"
+    root.mkdir()
+    os.chmod(root, 0o1777)
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(root))
+    with pytest.raises(cache.UnsafeCacheError, match="shared folder"):
+        cache.cache_root()
+    assert stat.S_IMODE(root.stat().st_mode) == 0o1777

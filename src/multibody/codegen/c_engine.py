@@ -8,8 +8,8 @@ mode through :mod:`ctypes` (no C extension to build; and unlike cffi's ABI
 mode it needs no C parser at import, which was most of a warm start's time).
 
 The cache key is cheap to compute (a DAG hash of the equations, the input
-expressions, the generator version, the static C sources and the
-compiler), so a warm start never runs CSE or the C printer. The analytic
+expressions, the generator version and the source text of the Python that
+generates the C, the static C sources and the compiler), so a warm start never runs CSE or the C printer. The analytic
 Jacobian, needed only by the stiff methods, is a second library generated
 and compiled the first time one of those methods is used.
 
@@ -35,14 +35,14 @@ import numpy as np
 import sympy as sm
 
 from ..equations import EquationsOfMotion
-from ..errors import IntegrationError, InputError
+from ..errors import IntegrationError
 from ..inputs import InputPlan
 from ..integrators import IntegrationOptions, integrate_scipy
 from ..integrators.tableaux import dop853_tables
 from . import cache
 from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, prepare
 from .compile import Compiler, find_compiler
-from .engine import Engine
+from .engine import Engine, input_filler
 from .fingerprint import expression_digest
 
 __all__ = ["CEngine", "CompilerNotFoundError", "MAX_STEPS"]
@@ -54,7 +54,6 @@ MAX_STEPS = 50_000_000
 #   void mb_dims(int *dims);
 #   int mb_nk(void);                                  /* how many constants k */
 #   void mb_constants_of(const double *p, double *k);
-#   int mb_rhs(double t, const double *x, const double *p, const double *r, double *xdot);
 #   int mb_rhs_k(double t, const double *x, const double *p, const double *k,
 #                const double *r, double *xdot);
 #   int mb_jac_k(...same as mb_rhs_k..., double *jac);  /* Jacobian library only */
@@ -62,6 +61,7 @@ MAX_STEPS = 50_000_000
 #                    const double *p, double *r, int (*inputs)(double, const double *, double *),
 #                    double rtol, double atol, double max_step, long max_steps,
 #                    double *out, double *t_stop, long *stats);
+#   (t_stop[2]: the last time reached and the largest accepted step)
 _P = ctypes.c_void_p
 _INPUT_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p)
 _LONG = np.dtype(f"i{ctypes.sizeof(ctypes.c_long)}")
@@ -83,12 +83,11 @@ class CompilerNotFoundError(RuntimeError):
 def _load(path: Path) -> ctypes.CDLL:
     lib = ctypes.CDLL(str(path))
     lib.mb_dims.argtypes, lib.mb_dims.restype = [_P], None
-    lib.mb_rhs.argtypes, lib.mb_rhs.restype = [ctypes.c_double, _P, _P, _P, _P], ctypes.c_int
     lib.mb_nk.argtypes, lib.mb_nk.restype = [], ctypes.c_int
     lib.mb_constants_of.argtypes, lib.mb_constants_of.restype = [_P, _P], None
     lib.mb_rhs_k.argtypes = [ctypes.c_double, _P, _P, _P, _P, _P]
     lib.mb_rhs_k.restype = ctypes.c_int
-    if hasattr(lib, "mb_jac"):
+    if hasattr(lib, "mb_jac_k"):
         lib.mb_jac_k.argtypes = [ctypes.c_double, _P, _P, _P, _P, _P]
         lib.mb_jac_k.restype = ctypes.c_int
     if hasattr(lib, "mb_integrate"):
@@ -97,6 +96,36 @@ def _load(path: Path) -> ctypes.CDLL:
                                      ctypes.c_long, _P, _P, _P]
         lib.mb_integrate.restype = ctypes.c_int
     return lib
+
+
+def _load_cached(key: str, build) -> tuple[Path, ctypes.CDLL]:
+    """The cached library of ``key`` (built by ``build`` if needed), loaded.
+
+    Retried once if loading fails: a checked entry can still be replaced by
+    another process (a corrupt one being rebuilt) between the check and the
+    load; the second look finds the new entry.
+    """
+    path = cache.load_or_build(key, build)
+    try:
+        return path, _load(path)
+    except OSError:
+        path = cache.load_or_build(key, build)
+        return path, _load(path)
+
+
+#: The Python that generates and builds the C: part of the cache key, so an
+#: edit to it (forgotten GENERATOR_VERSION bump) never reuses an old library.
+GENERATOR_FILES = ("c_printer.py", "hoist.py", "c_engine.py", "compile.py")
+
+
+@lru_cache(maxsize=1)
+def _generator_digest() -> str:
+    """Digest of the source text of :data:`GENERATOR_FILES` (read once per process)."""
+    folder = resources.files("multibody") / "codegen"
+    h = hashlib.blake2b(digest_size=32)
+    for name in GENERATOR_FILES:
+        h.update(name.encode() + b"\0" + (folder / name).read_bytes() + b"\0")
+    return h.hexdigest()
 
 
 @lru_cache(maxsize=1)
@@ -144,8 +173,7 @@ class CEngine(Engine):
         self._flat: list | None = None
         self._prepared = None
         self._key = self._fingerprint()
-        self.library_path: Path = cache.load_or_build(self._key, self._build_rhs)
-        self._lib = _load(self.library_path)
+        self.library_path, self._lib = _load_cached(self._key, self._build_rhs)
         self._check_dims(self._lib)
         self._jac_lib = None
         self._k_cache: dict[int, tuple[bytes, np.ndarray, int]] = {}
@@ -158,7 +186,8 @@ class CEngine(Engine):
         """Cache key from things cheap to compute: no CSE, no printing."""
         eom = self.equations
         h = hashlib.blake2b(digest_size=32)
-        for part in (GENERATOR_VERSION, sm.__version__, self.compiler.identity(),
+        for part in (GENERATOR_VERSION, _generator_digest(), sm.__version__,
+                     self.compiler.identity(),
                      *_static_sources(),
                      dop853_tables(), expression_digest(eom.expressions()),
                      # the order of states, constants and inputs fixes x, p and r
@@ -213,8 +242,7 @@ class CEngine(Engine):
     def _jacobian_library(self):
         if self._jac_lib is None:
             key = hashlib.blake2b((self._key + ":jacobian").encode(), digest_size=32).hexdigest()
-            path = cache.load_or_build(key, self._build_jac)
-            self._jac_lib = _load(path)
+            _, self._jac_lib = _load_cached(key, self._build_jac)
         return self._jac_lib
 
     # -- evaluating -----------------------------------------------------------------
@@ -231,9 +259,24 @@ class CEngine(Engine):
         if cached is not None and cached[0] == key:
             return cached[1], cached[2]
         k = np.empty(max(lib.mb_nk(), 1))
-        lib.mb_constants_of(_ptr(np.ascontiguousarray(p, dtype=float)), _ptr(k))
+        # Bound to a name: the address of a temporary would dangle once the
+        # temporary is collected, before C reads it.
+        p_contiguous = np.ascontiguousarray(p, dtype=float)
+        lib.mb_constants_of(_ptr(p_contiguous), _ptr(k))
         self._k_cache[id(lib)] = (key, k, _ptr(k))
         return k, _ptr(k)
+
+    def _check_sizes(self, x, p, r) -> None:
+        """ValueError unless ``x``, ``p``, ``r`` have the sizes C will read.
+
+        C trusts the sizes it was generated for: a short vector would be read
+        past its end (and NumPy would broadcast a length-1 one silently).
+        """
+        eom = self.equations
+        for name, value, size in (("x", x, self._n_x), ("p", p, len(eom.constants)),
+                                  ("r", r, len(eom.specifieds))):
+            if np.shape(value) != (size,):
+                raise ValueError(f"{name} must have shape ({size},), not {np.shape(value)}")
 
     def _buffers(self, x, p, r):
         """Copy the arguments into arrays whose addresses are known.
@@ -242,9 +285,11 @@ class CEngine(Engine):
         the copy of these short vectors, so calls from Python go through a
         fixed set of buffers (one engine is not meant for concurrent threads).
         """
+        self._check_sizes(x, p, r)
         b = self._call_buffers
-        if b is None or b[1].shape != np.shape(p) or b[2].shape != np.shape(r):
-            b = (np.empty(self._n_x), np.empty(np.shape(p)), np.empty(np.shape(r)),
+        if b is None:
+            eom = self.equations
+            b = (np.empty(self._n_x), np.empty(len(eom.constants)), np.empty(len(eom.specifieds)),
                  np.empty(self._n_x), np.empty((self._n_x, self._n_x)))
             self._call_buffers = b
             self._call_addresses = tuple(_ptr(a) for a in b)
@@ -277,34 +322,6 @@ class CEngine(Engine):
 
     # -- integrating ----------------------------------------------------------------
 
-    def _input_filler(self, inputs: InputPlan, r: np.ndarray):
-        """Python function ``fill(t, x)`` that writes the callbacks' values into ``r``.
-
-        A non-finite value is written as it is: the integrator then sees a
-        non-finite derivative and reports an IntegrationError at that time
-        (:meth:`_input_note` says which input it was). Checking here would
-        cost more than the rest of this function.
-        """
-        # Per callback: the function, where its values go (a slice when the
-        # slots are consecutive: cheaper than fancy indexing), its size.
-        plan = []
-        for callback in inputs.callbacks:
-            slots = callback.slots
-            consecutive = list(slots) == list(range(slots[0], slots[0] + len(slots)))
-            where = slice(slots[0], slots[0] + len(slots)) if consecutive else list(slots)
-            plan.append((callback.function, where, len(slots), callback))
-
-        def fill(t: float, x: np.ndarray) -> None:
-            for function, where, size, callback in plan:
-                value = np.asarray(function(x, t), dtype=float)
-                if value.size != size or value.ndim > 1:
-                    expected = "a scalar" if size == 1 else f"{size} values"
-                    raise InputError(
-                        f"the specified input function for {', '.join(callback.names)} "
-                        f"returned shape {value.shape} at t = {t:.9g}; expected {expected}")
-                r[where] = value
-        return fill
-
     @staticmethod
     def _input_note(inputs: InputPlan, r: np.ndarray) -> str:
         """After a failure: which callback's last values were not finite, if any."""
@@ -320,7 +337,12 @@ class CEngine(Engine):
         x0 = np.ascontiguousarray(x0, dtype=float)
         p = np.ascontiguousarray(p, dtype=float)
         r = np.array(inputs.constant, dtype=float)  # our copy: callbacks write into it
-        fill = self._input_filler(inputs, r) if inputs.callbacks else None
+        self._check_sizes(x0, p, r)
+        if times.ndim != 1 or len(times) == 0:
+            raise ValueError(f"times must be a non-empty 1-d array, not shape {times.shape}")
+        # No finite check in fill: the C loop reports the non-finite
+        # derivative, and _input_note names the input.
+        fill = input_filler(inputs, r, check_finite=False) if inputs.callbacks else None
         try:
             if options.method in _C_METHODS:
                 return self._integrate_c(times, x0, p, r, fill, options)
@@ -335,7 +357,7 @@ class CEngine(Engine):
     def _integrate_c(self, times, x0, p, r, fill, options):
         n_x = self._n_x
         out = np.empty((len(times), n_x))
-        t_stop = np.zeros(1)
+        t_stop = np.zeros(2)  # last time reached, largest accepted step
         stats = np.zeros(3, dtype=_LONG)
         raised: list[BaseException] = []
         callback = _INPUT_FN()  # NULL: no Python in the loop
@@ -360,7 +382,7 @@ class CEngine(Engine):
             callback, float(options.rtol), float(options.atol), float(max_step), MAX_STEPS,
             _ptr(out), _ptr(t_stop), _ptr(stats))
         self.last_stats = {"steps": int(stats[0]), "rejected": int(stats[1]),
-                           "evaluations": int(stats[2])}
+                           "evaluations": int(stats[2]), "largest_step": float(t_stop[1])}
         if status == 0:
             return out
         if status == 4 and raised:
@@ -387,14 +409,16 @@ class CEngine(Engine):
             return out.copy()
 
         jacobian = None
-        if options.method in _STIFF:
+        # The compiled Jacobian holds the inputs fixed; a callback may depend on
+        # the state (feedback), and then that Jacobian is wrong (Newton stalls,
+        # steps collapse: 100 times the work for F = -c u). With callbacks, SciPy
+        # takes finite differences of rhs, which see the callbacks.
+        if options.method in _STIFF and fill is None:
             jac_lib = self._jacobian_library()
             jac_k_alive, jac_k_ptr = self._constants(p, jac_lib)
 
             def jacobian(t, x):
                 x_buffer[:] = x
-                if fill is not None:
-                    fill(t, x_buffer.copy())
                 if jac_lib.mb_jac_k(t, x_ptr, p_ptr, jac_k_ptr, r_ptr, jac_ptr) != 0:
                     jac_out[:] = np.nan
                 return jac_out.copy()

@@ -5,13 +5,25 @@ built from and ``manifest.json`` (the key and the library's SHA-256 and
 size). The root is ``$MULTIBODY_CACHE_DIR``, else
 ``$XDG_CACHE_HOME/multibody``, else ``~/.cache/multibody``, created mode 0700.
 
+The libraries in it are loaded into the process, so whoever can write the
+root can run code as us. The root (symbolic links resolved) must therefore
+belong to us: if it is ours but group- or other-writable it is made 0700
+(unless it is a shared sticky folder such as ``/tmp``: refused); if it
+belongs to someone else, :class:`UnsafeCacheError` names it and says
+what to do. (An error rather than a silent private fallback: a fallback
+would recompile every model in every process without saying why.)
+
 An entry is built in a fresh temporary directory inside the root and then
 renamed into place in one ``os.replace``-style rename, which is atomic: a
 reader sees a complete entry or none. Two processes building the same key
 both succeed; the second finds the first's entry already there, checks it
 and throws its own away. A build killed half way leaves only a temporary
 directory (swept later). An entry whose library does not match its manifest
-(truncated, edited) is moved aside and rebuilt.
+(truncated, edited) is moved aside and rebuilt. Moving aside and publishing
+happen under an exclusive ``flock`` on ``<key>.lock`` beside the entry, and
+the entry is checked again under it, so a process never moves aside a good
+entry that another one published meanwhile (readers of a valid entry take
+no lock: nobody removes a valid entry).
 
 Examples
 --------
@@ -26,24 +38,74 @@ Examples
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
 import shutil
+import stat
 import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["cache_root", "entry_dir", "load_or_build", "LIBRARY"]
+try:
+    import fcntl
+except ImportError:  # Windows: no flock; the rename dance alone still publishes atomically
+    fcntl = None
+
+__all__ = ["cache_root", "entry_dir", "load_or_build", "LIBRARY", "UnsafeCacheError"]
 
 LIBRARY = "model.so"
 _MANIFEST = "manifest.json"
 _STALE_SECONDS = 24 * 3600
 
 
+class UnsafeCacheError(PermissionError):
+    """The cache folder belongs to another user: its libraries cannot be trusted."""
+
+
+def _checked_root(root: Path) -> Path:
+    """``root`` resolved, created 0700 if missing, and checked to be ours and private.
+
+    Raises
+    ------
+    UnsafeCacheError
+        If ``root`` is not a folder owned by the current user.
+    """
+    root = Path(root).expanduser().resolve()
+    if not root.is_dir():
+        os.makedirs(root, mode=0o700, exist_ok=True)
+    info = os.stat(root)
+    if not stat.S_ISDIR(info.st_mode):
+        raise UnsafeCacheError(f"the multibody cache folder {root} is not a folder")
+    getuid = getattr(os, "getuid", None)
+    if getuid is None:  # Windows: no POSIX owners and modes to check
+        return root
+    if info.st_uid != getuid():
+        raise UnsafeCacheError(
+            f"the multibody cache folder {root} belongs to user id {info.st_uid}, not to "
+            f"you (user id {getuid()}): compiled libraries from it would run as you. "
+            "Set MULTIBODY_CACHE_DIR to a folder of your own (or remove this one).")
+    if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+        if info.st_mode & stat.S_ISVTX:
+            # A shared sticky folder such as /tmp (ours when we are root):
+            # never change its mode; entries in it could be planted anyway.
+            raise UnsafeCacheError(
+                f"the multibody cache folder {root} is a shared folder (writable by others, "
+                "sticky): set MULTIBODY_CACHE_DIR to a folder of its own inside it")
+        os.chmod(root, 0o700)  # ours: others must not be able to plant libraries
+    return root
+
+
 def cache_root() -> Path:
-    """The cache folder, created (mode 0700) if missing."""
+    """The cache folder: created mode 0700 if missing, checked to be private.
+
+    Raises
+    ------
+    UnsafeCacheError
+        If the folder belongs to another user.
+    """
     explicit = os.environ.get("MULTIBODY_CACHE_DIR")
     if explicit:
         root = Path(explicit).expanduser()
@@ -51,9 +113,7 @@ def cache_root() -> Path:
         base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"),
                                                                 ".cache")
         root = Path(base) / "multibody"
-    if not root.is_dir():
-        os.makedirs(root, mode=0o700, exist_ok=True)
-    return root
+    return _checked_root(root)
 
 
 def entry_dir(key: str, root: Path | None = None) -> Path:
@@ -94,6 +154,20 @@ def _sweep(root: Path) -> None:
         shutil.rmtree(trash, ignore_errors=True)
 
 
+@contextlib.contextmanager
+def _locked(path: Path):
+    """Hold an exclusive ``flock`` on ``path`` (created if missing)."""
+    if fcntl is None:
+        yield
+        return
+    descriptor = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
+    try:
+        fcntl.flock(descriptor, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(descriptor)  # releases the lock
+
+
 def load_or_build(key: str, build: Callable[[Path], None], root: Path | None = None) -> Path:
     """The path of the library for ``key``, building it with ``build`` if needed.
 
@@ -105,14 +179,19 @@ def load_or_build(key: str, build: Callable[[Path], None], root: Path | None = N
         ``build(folder)`` writes ``folder / 'model.so'`` (and whatever else it
         likes); it may raise, and then nothing is cached.
     root : pathlib.Path, optional
-        Cache folder; default :func:`cache_root`.
+        Cache folder; default :func:`cache_root`. Checked like it.
 
     Returns
     -------
     pathlib.Path
         ``<entry>/model.so``, checked against its manifest.
+
+    Raises
+    ------
+    UnsafeCacheError
+        If the cache folder belongs to another user.
     """
-    root = cache_root() if root is None else root
+    root = cache_root() if root is None else _checked_root(root)
     entry = entry_dir(key, root)
     if _valid(entry, key):
         return entry / LIBRARY
@@ -125,21 +204,24 @@ def load_or_build(key: str, build: Callable[[Path], None], root: Path | None = N
                     "created": time.time()}
         (temporary / _MANIFEST).write_text(json.dumps(manifest, indent=1))
         os.makedirs(entry.parent, mode=0o700, exist_ok=True)
-        for _ in range(10):
-            try:
-                os.replace(temporary, entry)  # atomic; fails if entry exists (non-empty)
+        with _locked(entry.parent / f"{key}.lock"):
+            # Re-checked under the lock: another process may have published
+            # a good entry since we looked; that one is never moved aside.
+            if _valid(entry, key):
                 return entry / LIBRARY
-            except OSError:
-                if _valid(entry, key):
-                    return entry / LIBRARY  # another process won the race
-                # Corrupt (or half-removed) entry: move it aside atomically, retry.
+            if os.path.lexists(entry):
+                # Corrupt (or half-removed): move it aside atomically.
                 trash = root / f".trash-{os.getpid()}-{time.monotonic_ns()}"
-                try:
-                    os.replace(entry, trash)
-                except OSError:
-                    pass
+                os.replace(entry, trash)
                 shutil.rmtree(trash, ignore_errors=True)
-        raise OSError(f"could not publish the cache entry {entry}")
+            try:
+                os.replace(temporary, entry)  # atomic: readers see all of it or nothing
+            except OSError:
+                # Only without flock (or with a writer that takes no lock):
+                # someone published between our check and the rename.
+                if not _valid(entry, key):
+                    raise
+            return entry / LIBRARY
     finally:
         if temporary.exists():
             shutil.rmtree(temporary, ignore_errors=True)

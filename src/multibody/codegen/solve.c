@@ -16,6 +16,12 @@
  * no pivot search) is tried first; if a pivot is not positive (indefinite
  * matrices, e.g. Lagrange multipliers) we fall back to LU with partial
  * pivoting, which also handles non-symmetric M.
+ *
+ * Stack use: each evaluation keeps M and its factor (2 MB_NM^2 doubles) on
+ * the stack, the Jacobian also MB_NM x MB_NX derivatives: about 35 kB for a
+ * 32-link pendulum, 1.6 MB at MB_NM = 300.  Kept there on purpose (no
+ * malloc per evaluation, thread-safe); far larger models would need a
+ * bigger thread stack or these moved to a per-run workspace.
  */
 #include <math.h>
 #include <string.h>
@@ -179,12 +185,6 @@ int mb_rhs_k(double t, const double *x, const double *p, const double *k, const 
     return mb_rhs_impl(t, x, p, k, r, xdot);
 }
 
-int mb_rhs(double t, const double *x, const double *p, const double *r, double *xdot)
-{
-    double k[MB_NKA];
-    mb_constants(p, k);
-    return mb_rhs_impl(t, x, p, k, r, xdot);
-}
 
 #ifdef MB_WITH_JACOBIAN
 /* d(dx/dt)/dx, row-major MB_NX x MB_NX.
@@ -196,13 +196,6 @@ int mb_rhs(double t, const double *x, const double *p, const double *r, double *
  */
 static int mb_jac_impl(double t, const double *x, const double *p, const double *k,
                        const double *r, double *jac);
-
-int mb_jac(double t, const double *x, const double *p, const double *r, double *jac)
-{
-    double k[MB_NKA];
-    mb_constants(p, k);
-    return mb_jac_impl(t, x, p, k, r, jac);
-}
 
 int mb_jac_k(double t, const double *x, const double *p, const double *k, const double *r,
              double *jac)
