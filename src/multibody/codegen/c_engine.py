@@ -310,8 +310,13 @@ class CEngine(Engine):
 
         Examples
         --------
-        >>> engine.jacobian(0.0, x, p, r).shape     # doctest: +SKIP
-        (6, 6)
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper(c=0.5, k=4.0)       # constants c, k, m
+        >>> engine = CEngine(sys.equations, {})
+        >>> engine.jacobian(0.0, np.array([1.0, 0.0]), np.array([0.5, 4.0, 1.0]),
+        ...                 np.zeros(1))
+        array([[ 0. ,  1. ],
+               [-4. , -0.5]])
         """
         lib = self._jacobian_library()
         (_, pb, _, _, out), (xa, pa, ra, _, ja) = self._buffers(x, p, r)
