@@ -2,7 +2,9 @@
 
 Run it with ``python examples/multidof_holonomic.py``. It derives a block on a
 spring and damper carrying a compound pendulum and a simple pendulum with
-Kane's method, simulates it with :class:`multibody.System`, and plots it.
+Kane's method, simulates it with :class:`multibody.System`, plots it, and
+writes its 3D animation to ``multidof_holonomic.html`` (in a notebook the
+seed's ``scene.display_jupyter(axes_arrow_length=1.0)`` shows it in place).
 """
 
 import sympy as sm
@@ -157,3 +159,32 @@ axes[1].plot(sys.times, np.rad2deg(x[:, 1:3]))
 axes[1].legend([sm.latex(q, mode='inline') for q in (q2, q3)])
 axes[1].set_xlabel('Time [s]')
 axes[1].set_ylabel('Angle [deg]');
+
+from multibody.viz.shapes import Cube, Cylinder, Sphere, Plane
+from multibody.viz.visualization_frame import VisualizationFrame
+from multibody.viz import Scene
+
+block_shape = Cube(0.25, color='azure', name='block')
+cpendulum_shape = Plane(l, l/4, color='mediumpurple', name='cpendulum')
+spendulum_shape = Cylinder(l, 0.02, color='azure', name='spendulum')
+bob_shape = Sphere(0.2, color='mediumpurple', name='bob')
+
+v1 = VisualizationFrame('block', N, Pab, block_shape)
+
+v2 = VisualizationFrame('cpendulum',
+                        B,
+                        Pab.locatenew('Bc', -l/2*B.y),
+                        cpendulum_shape)
+
+v3 = VisualizationFrame('spendulum',
+                        C,
+                        Pbc.locatenew('Cc', -l/2*C.y),
+                        spendulum_shape)
+
+v4 = VisualizationFrame('bob', C, Pc, bob_shape)
+
+scene = Scene(N, O, v1, v2, v3, v4, system=sys)
+
+# In a notebook, as the seed does: scene.display_jupyter(axes_arrow_length=1.0)
+# From a script: one self-contained page that opens offline in any browser.
+scene.save_html('multidof_holonomic.html', axes_arrow_length=1.0)

@@ -6,6 +6,7 @@ rtol = atol = 1e-12; PyDy's default tolerances are themselves 3.3e-6 off on
 the q1 = 5 variant).
 """
 
+import os
 import runpy
 from pathlib import Path
 
@@ -17,12 +18,21 @@ REFERENCE = np.load(ROOT / "tests" / "data" / "pydy_seed.npz")
 
 
 @pytest.fixture(scope="module")
-def port():
-    """The namespace of the ported seed script after it ran."""
-    return runpy.run_path(str(ROOT / "examples" / "multidof_holonomic.py"))
+def port(tmp_path_factory):
+    """The namespace of the ported seed script after it ran (in a temporary folder)."""
+    folder = tmp_path_factory.mktemp("port")
+    here = os.getcwd()
+    os.chdir(folder)
+    try:
+        namespace = runpy.run_path(str(ROOT / "examples" / "multidof_holonomic.py"))
+    finally:
+        os.chdir(here)
+    namespace["folder"] = folder
+    return namespace
 
 
 def test_port_runs_and_matches_pydy(port):
+    assert "multibodyViewer" in (port["folder"] / "multidof_holonomic.html").read_text()
     x = port["x"]
     assert x.shape == (500, 6)
     np.testing.assert_array_equal(port["sys"].times, REFERENCE["times"])
