@@ -72,7 +72,7 @@ NOTES = """## How to read it
   fast stages (rhs: of batches of calls; integrate: of 3 to 7 runs, or the one
   run when it took over 3 s); ratios are PyDy's time over multibody's, measured in the same run
   (`12x` = multibody 12 times faster; below 1x multibody is slower).
-- derivation: `kanes_equations()`; for the seed both sides run the seed's own
+- derivation: `kanes_equations()` (best of 3 when under 1 s); for the seed both sides run the seed's own
   SymPy code once (one figure), for the n-link each side derives its model.
 - codegen cold / warm: `System(...)` + PyDy's `generate_ode_function(generator=...)`
   or multibody's first `rhs()` (which builds the engine), with an empty
@@ -111,6 +111,20 @@ def clock(function):
     start = time.perf_counter()
     value = function()
     return time.perf_counter() - start, value
+
+
+def clock_best(function, repeats: int = 3, under: float = 1.0):
+    """Best of up to ``repeats`` runs when one takes under ``under`` seconds.
+
+    For derivations: SymPy's cache, warmed by whichever side runs first,
+    would otherwise favour the side measured second.
+    """
+    best, value = clock(function)
+    if best < under:
+        for _ in range(repeats - 1):
+            elapsed, value = clock(function)
+            best = min(best, elapsed)
+    return best, value
 
 
 def per_call(function, budget: float = 0.3) -> float:
@@ -266,7 +280,7 @@ def n_link_case(n: int):
     from multibody.models.n_link_pendulum_on_cart import derive
     from pydy.models import n_link_pendulum_on_cart as pydy_n_link
 
-    derivation_mb, model = clock(lambda: derive(n))
+    derivation_mb, model = clock_best(lambda: derive(n))
     # The numbers of multibody.models.n_link_pendulum_on_cart(n), given here
     # explicitly because PyDy's side needs them too.
     constants = {mi: 1.0 for mi in model.m}
@@ -277,7 +291,7 @@ def n_link_case(n: int):
                  "initial_conditions": {qi: 0.1 for qi in model.q[1:]},
                  "times": times, "states": tuple(model.q) + tuple(model.u)}
 
-    derivation_pydy, pydy_sys = clock(lambda: pydy_n_link(n))
+    derivation_pydy, pydy_sys = clock_best(lambda: pydy_n_link(n))
     kane = pydy_sys.eom_method
     by_name = {str(s): s for s in pydy_sys.constants_symbols}
     p_constants = {by_name["g"]: 9.81}
