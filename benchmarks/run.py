@@ -19,7 +19,9 @@ Columns: PyDy with the lambdify and the Cython generators, and multibody with
 each engine ``System(..., backend=...)`` accepts (discovered with
 :func:`inspect.signature`; 'n/a' where there is none). Accuracy settings are
 each package's defaults (PyDy: ``odeint`` rtol = atol = 1.49e-8; multibody:
-RK45 rtol = atol = 1e-9).
+``method='auto'``, which is DOP853 at its default rtol = atol = 1e-9). The
+hand-written C reference is Dormand-Prince 5(4) at rtol = atol = 1e-9, so the
+ratio to it is taken with multibody's ``method='RK45'`` at the same tolerances.
 
 Stages (seconds):
 
@@ -83,7 +85,9 @@ NOTES = """## How to read it
   which calls the seed's input function; multibody's `Engine.rhs` with the
   input plan's values, through `System._prepare`/`System._engine`).
 - integrate: `integrate()` with the code built; PyDy: `odeint`, rtol = atol =
-  1.49e-8 (its defaults); multibody: RK45, rtol = atol = 1e-9 (its defaults).
+  1.49e-8 (its defaults); multibody: its defaults, `method='auto'` (DOP853 at
+  rtol = atol = 1e-9). "integrate, RK45": the seed with `method='RK45'` at the
+  same tolerances, the method and tolerances of the hand-written C reference.
   For the seed, multibody's inputs are the seed's Python function, compiled in
   by tracing (`System.trace_inputs`, on by default); the row "integrate,
   inputs called back" is the same with tracing off.
@@ -461,14 +465,20 @@ def main(argv=None) -> int:
                 first = clock(sys_.integrate)[0]
                 row[column]["integrate, inputs called back"] = repeated(sys_.integrate, first)
                 sys_.trace_inputs = True
+                # The hand-written C reference is Dormand-Prince 5(4) at 1e-9: the
+                # ratio to it is measured with the same method and tolerances.
+                rk45 = lambda: sys_.integrate(method="RK45")  # noqa: E731
+                first = clock(rk45)[0]
+                row[column]["integrate, RK45"] = repeated(rk45, first)
         results[label] = row
 
     # ---- the table
     rows = []
-    stage_names = list(STAGES[:5]) + ["integrate, inputs called back"] + list(STAGES[5:])
+    seed_only = ["integrate, inputs called back", "integrate, RK45"]
+    stage_names = list(STAGES[:5]) + seed_only + list(STAGES[5:])
     for label, row in results.items():
         for stage in stage_names:
-            if stage == "integrate, inputs called back" and label != "seed":
+            if stage in seed_only and label != "seed":
                 continue
             cells = [label, stage]
             for column in columns:
@@ -505,9 +515,9 @@ def main(argv=None) -> int:
         target(f"seed integrate(), {column}: PyDy-Cython / multibody", f"{cy:.3g}x",
                ">= 100x", cy >= 100)
         if ref is not None:
-            r = ours / ref["integrate"]
-            target(f"seed integrate(), {column}: multibody / hand-written C", f"{r:.3g}x",
-                   "<= 2x", r <= 2)
+            r = seed[column]["integrate, RK45"] / ref["integrate"]
+            target(f"seed integrate(method='RK45'), {column}: multibody / hand-written C "
+                   "(the same method and tolerances)", f"{r:.3g}x", "<= 2x", r <= 2)
             diff = float(np.max(np.abs(seed[column]["states"][-1] - ref["final"])))
             target(f"seed final state, {column} vs hand-written C", f"{diff:.1e}",
                    "<= 1e-6", diff <= 1e-6)

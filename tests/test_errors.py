@@ -159,7 +159,7 @@ def test_integration_failure_says_when():
     sys = System(kane, initial_conditions={x: 1.0}, times=np.linspace(0, 2, 5))
     with pytest.raises(IntegrationError) as failure:
         sys.integrate()
-    assert 0.99 < failure.value.time <= 1.0
+    assert 0.99 < failure.value.time < 1.001  # numerically, the blow-up is near t = 1
     assert "t = 0.99" in str(failure.value) or "t = 1" in str(failure.value)
 
 

@@ -184,15 +184,18 @@ class System:
 
     # -- numbers -----------------------------------------------------------------------
 
-    def integrate(self, method: str = "RK45", rtol: float = 1e-9, atol: float = 1e-9,
+    def integrate(self, method: str = "auto", rtol: float = 1e-9, atol: float = 1e-9,
                   max_step: float = np.inf) -> np.ndarray:
         """Integrate from ``times[0]`` and return the states at ``times``.
 
         Parameters
         ----------
-        method : str, default 'RK45'
-            Dormand-Prince 5(4); see :data:`multibody.integrators.METHODS`
-            for the others ('DOP853', 'RK23', 'LSODA', 'BDF', 'Radau').
+        method : str, default 'auto'
+            'auto' takes Dormand-Prince 8(5,3) ('DOP853') for tight tolerances
+            (rtol < 1e-7, as the default is) and Dormand-Prince 5(4) ('RK45')
+            otherwise; both run in compiled code. See
+            :data:`multibody.integrators.METHODS` for the others ('RK23',
+            'LSODA', 'BDF', 'Radau').
         rtol, atol : float, default 1e-9
             Relative and absolute tolerance of the local error.
         max_step : float, default inf

@@ -10,11 +10,17 @@ import numpy as np
 
 from ..errors import InputError
 
-__all__ = ["METHODS", "IntegrationOptions"]
+__all__ = ["METHODS", "TIGHT_RTOL", "IntegrationOptions"]
+
+#: Below this rtol, 'auto' takes DOP853: at such tolerances its order 8 needs
+#: far fewer evaluations than Dormand-Prince 5(4) (seed at 1e-9: 0.83 ms against
+#: 1.28 ms, as accurate; 32-link pendulum: 48 ms against 93 ms, 6x more accurate).
+TIGHT_RTOL = 1e-7
 
 #: Methods ``integrate()`` accepts, with what each is for.
 METHODS = {
-    "RK45": "Dormand-Prince 5(4), explicit, adaptive: the default for non-stiff systems",
+    "auto": "DOP853 when rtol < 1e-7 (the default 1e-9 is), else RK45",
+    "RK45": "Dormand-Prince 5(4), explicit, adaptive: for moderate tolerances",
     "DOP853": "Dormand-Prince 8(5,3), explicit, adaptive: for tight tolerances",
     "RK23": "Bogacki-Shampine 3(2), explicit, adaptive: for loose tolerances",
     "LSODA": "Adams/BDF with automatic stiffness detection (scipy)",
@@ -34,8 +40,9 @@ class IntegrationOptions:
 
     Parameters
     ----------
-    method : str, default 'RK45'
-        One of :data:`METHODS`.
+    method : str, default 'auto'
+        One of :data:`METHODS`. 'auto' is resolved here, so ``method`` always
+        names the method that runs: 'DOP853' for ``rtol < 1e-7``, else 'RK45'.
     rtol : float, default 1e-9
         Relative tolerance of the local error estimate.
     atol : float, default 1e-9
@@ -49,15 +56,15 @@ class IntegrationOptions:
 
     Examples
     --------
-    >>> IntegrationOptions(method="DOP853", rtol=1e-12).atol
-    1e-09
+    >>> IntegrationOptions().method, IntegrationOptions(rtol=1e-6).method
+    ('DOP853', 'RK45')
     >>> IntegrationOptions(method="euler")
     Traceback (most recent call last):
     ...
-    multibody.errors.InputError: method 'euler' is not one of RK45, DOP853, RK23, LSODA, BDF, Radau
+    multibody.errors.InputError: method 'euler' is not one of auto, RK45, DOP853, RK23, LSODA, BDF, Radau
     """
 
-    method: str = "RK45"
+    method: str = "auto"
     rtol: float = 1e-9
     atol: float = 1e-9
     max_step: float = math.inf
@@ -70,5 +77,7 @@ class IntegrationOptions:
             value = getattr(self, name)
             if not (_is_real(value) and math.isfinite(value) and value > 0):
                 raise InputError(f"{name} must be a positive finite number, not {value!r}")
+        if self.method == "auto":
+            object.__setattr__(self, "method", "DOP853" if self.rtol < TIGHT_RTOL else "RK45")
         if not (_is_real(self.max_step) and self.max_step > 0):
             raise InputError(f"max_step must be a positive number, not {self.max_step!r}")
