@@ -26,7 +26,8 @@
  * Integrator: Dormand-Prince 5(4) with the step size control of SciPy's RK45
  * (RMS error norm, safety 0.9, factors 0.2..10, same initial step choice) and
  * Hairer's dense output, rtol = atol = 1e-9, output at 500 times over 20 s:
- * what multibody's integrate() does by default.
+ * what multibody's integrate(method='RK45') does (its default 'auto' takes DOP853
+ * at these tolerances).
  *
  *   cc -O2 -o seed seed.c -lm
  *   ./seed [repeats]            time repeats runs; print the median and final state
