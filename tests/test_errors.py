@@ -48,9 +48,32 @@ def test_unknown_specified_key(sys, seed_model):
 
 
 def test_specified_given_twice(sys, seed_model):
-    with pytest.raises(UnknownSymbolError, match=r"more than once"):
+    with pytest.raises(InputError, match=r"F\(t\) more than once"):
         sys.specifieds = {seed_model.F: 1.0, (seed_model.F, seed_model.T): np.zeros(2)}
+
+
+def test_specified_function_without_return(sys, seed_model):
+    def forgot(x, t):
+        np.sin(t)
+
+    sys.specifieds = {seed_model.F: forgot}
+    with pytest.raises(InputError, match=r"F returned None .*lack a return statement"):
         sys.integrate()
+
+
+def test_boolean_and_string_constants_are_not_numbers(sys, seed_model):
+    for value in (True, "1.0"):
+        sys.constants[seed_model.g] = value
+        with pytest.raises(InputError, match=r"g.*not a number"):
+            sys.integrate()
+
+
+def test_specified_function_raising_mid_run_names_the_time(sys, seed_model):
+    sys.specifieds = {seed_model.F: lambda x, t: 1.0 if t < 0.5 else 1 / 0}
+    with pytest.raises(IntegrationError, match=r"F raised ZeroDivisionError") as failure:
+        sys.integrate()
+    assert 0.5 <= failure.value.time < 0.6  # the stage at which it raised
+    assert isinstance(failure.value.__cause__, ZeroDivisionError)
 
 
 @pytest.mark.parametrize("times, message", [

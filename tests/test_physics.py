@@ -27,7 +27,7 @@ def test_energy_is_conserved_without_damping_or_inputs(seed_model):
     sys.initial_conditions.update({m.q[1]: 0.5, m.q[2]: -0.4, m.u[2]: 1.0})
     energy = seed_energy(m, sys, sys.integrate())
     drift = np.abs(energy - energy[0]).max() / abs(energy[0])
-    assert drift < 1e-6, drift
+    assert drift < 1e-7, drift  # 3.9e-9 measured
     # The check can fail: with damping, energy is lost.
     sys.constants[m.c] = 10.0
     damped = seed_energy(m, sys, sys.integrate())

@@ -67,6 +67,24 @@ def test_in_place_initial_condition_edit_matches_pydy(port):
     assert error < 1e-6
 
 
+def test_specifieds_are_a_live_dict(port):
+    """Like the other dicts, edits in place count at the next integrate()."""
+    sys, F, T = port["sys"], port["F"], port["T"]
+    sys.specifieds = {F: 0.0, T: 1.0}
+    sys.specifieds[F] = port["sin_f"]  # the seed's third form, made by editing the second
+    assert np.abs(sys.integrate() - REFERENCE["function_per_symbol"]).max() < 1e-6
+
+
+def test_a_matrix_of_expressions_for_a_tuple(port):
+    import sympy as sm
+    import sympy.physics.mechanics as me
+
+    t = me.dynamicsymbols._t
+    sys, F, T = port["sys"], port["F"], port["T"]
+    sys.specifieds = {(F, T): sm.Matrix([5 * sm.sin(2 * sm.pi * t), 10 * sm.cos(2 * sm.pi * t)])}
+    assert np.abs(sys.integrate() - REFERENCE["function_for_tuple"]).max() < 1e-6
+
+
 def test_symbolic_inputs_match_the_callable(port):
     import sympy as sm
     import sympy.physics.mechanics as me
@@ -92,5 +110,5 @@ def test_default_accuracy_against_tight_reference(seed_model):
     tight = sys.integrate(method="DOP853", rtol=1e-13, atol=1e-13)
     pydy_error = np.abs(REFERENCE["pydy_defaults"] - tight).max()
     our_error = np.abs(sys.integrate() - tight).max()
-    assert our_error <= 3e-7
-    assert our_error < pydy_error
+    assert our_error <= 3e-8  # 1.1e-8 measured: ten times better than PyDy's 3.0e-7
+    assert our_error < pydy_error / 10

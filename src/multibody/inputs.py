@@ -34,7 +34,7 @@ from sympy.core.function import AppliedUndef
 from .equations import symbol_name
 from .errors import InputError, UnknownSymbolError
 
-__all__ = ["InputPlan", "resolve_inputs"]
+__all__ = ["InputPlan", "check_keys", "resolve_inputs"]
 
 
 @dataclass
@@ -46,7 +46,12 @@ class Callback:
     names: tuple[str, ...]
 
     def __call__(self, x: np.ndarray, t: float) -> np.ndarray:
-        value = np.asarray(self.function(x, t), dtype=float)
+        value = self.function(x, t)
+        if value is None:
+            raise InputError(
+                f"the specified input function for {_joined(self.names)} returned None at "
+                f"t = {t:.9g}: does it lack a return statement?")
+        value = np.asarray(value, dtype=float)
         if value.size != len(self.slots) or value.ndim > 1:
             raise InputError(
                 f"the specified input function for {_joined(self.names)} returned shape "
@@ -78,11 +83,6 @@ class InputPlan:
     constant: np.ndarray
     expressions: dict[int, sm.Expr] = field(default_factory=dict)
     callbacks: list[Callback] = field(default_factory=list)
-
-    @property
-    def numeric_slots(self) -> tuple[int, ...]:
-        """Slots whose values are numbers at run time (not compiled expressions)."""
-        return tuple(i for i in range(len(self.symbols)) if i not in self.expressions)
 
     def values(self, x: np.ndarray, t: float) -> np.ndarray:
         """All input values at state ``x`` and time ``t`` (expression slots left 0)."""
@@ -147,21 +147,12 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
     >>> plan.values(np.zeros(0), 0.0)
     array([0., 1.])
     """
+    check_keys(specifieds or {}, symbols)
     index = {s: i for i, s in enumerate(symbols)}
     plan = InputPlan(tuple(symbols), np.zeros(len(symbols)))
     allowed = set(states) | set(constants) | {time}
-    given: set = set()
     for key, value in (specifieds or {}).items():
-        group = tuple(key) if isinstance(key, (tuple, list)) else (key,)
-        for s in group:
-            if s not in index:
-                known = ", ".join(symbol_name(k) for k in symbols) or "none"
-                raise UnknownSymbolError(
-                    f"specifieds has the key {s!r}, which is not a specified input of "
-                    f"this system (its specifieds are: {known})")
-            if s in given:
-                raise UnknownSymbolError(f"specifieds gives {s!r} more than once")
-            given.add(s)
+        group = _group(key)
         slots = tuple(index[s] for s in group)
         names = tuple(symbol_name(s) for s in group)
         if callable(value) and not isinstance(value, sm.Basic):
@@ -180,7 +171,8 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
             else:
                 plan.expressions.update(zip(slots, traced))
         elif _is_symbolic(value):
-            exprs = list(value) if isinstance(value, (list, tuple, sm.MatrixBase)) else [value]
+            exprs = (list(np.asarray(value, dtype=object).reshape(-1))
+                     if isinstance(value, (list, tuple, sm.MatrixBase, np.ndarray)) else [value])
             if len(exprs) != len(group):
                 raise InputError(
                     f"specifieds gives {len(exprs)} expressions for {_joined(names)}")
@@ -209,6 +201,42 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
     return plan
 
 
+def _group(key) -> tuple:
+    return tuple(key) if isinstance(key, tuple) else (key,)
+
+
+def check_keys(specifieds: Mapping, symbols: tuple) -> None:
+    """Check that every key of ``specifieds`` names the system's specified symbols.
+
+    Raises
+    ------
+    UnknownSymbolError
+        For a symbol that is not one of ``symbols``.
+    InputError
+        For a symbol given more than once (alone and in a tuple, say).
+
+    Examples
+    --------
+    >>> import sympy.physics.mechanics as me
+    >>> F, G = me.dynamicsymbols('F G')
+    >>> check_keys({G: 1.0}, (F,))
+    Traceback (most recent call last):
+    ...
+    multibody.errors.UnknownSymbolError: specifieds has the key G(t), which is not a specified input of this system (its specifieds are: F)
+    """
+    known, given = set(symbols), set()
+    for key in specifieds:
+        for s in _group(key):
+            if s not in known:
+                names = ", ".join(symbol_name(k) for k in symbols) or "none"
+                raise UnknownSymbolError(
+                    f"specifieds has the key {s!r}, which is not a specified input of "
+                    f"this system (its specifieds are: {names})")
+            if s in given:
+                raise InputError(f"specifieds gives {s!r} more than once")
+            given.add(s)
+
+
 def _traced(function, n_values, states, time, x0, t0, t_end):
     # Imported here: the codegen package imports this module.
     from .codegen.tracing import trace_callable
@@ -224,8 +252,9 @@ def _functions(expr: sm.Expr) -> set:
 def _is_symbolic(value) -> bool:
     if isinstance(value, sm.Basic) and not isinstance(value, sm.Number):
         return True
-    if isinstance(value, (list, tuple)):
-        return any(isinstance(v, sm.Basic) and not isinstance(v, sm.Number) for v in value)
+    if isinstance(value, (list, tuple, sm.MatrixBase, np.ndarray)):
+        return any(isinstance(v, sm.Basic) and not isinstance(v, sm.Number)
+                   for v in np.asarray(value, dtype=object).reshape(-1))
     return False
 
 

@@ -10,7 +10,7 @@ from .codegen import Engine, build_engine
 from .codegen.engine import check_backend
 from .equations import EquationsOfMotion, equations_of_motion, symbol_name
 from .errors import InputError, MissingConstantError, UnknownSymbolError
-from .inputs import InputPlan, resolve_inputs
+from .inputs import InputPlan, check_keys, resolve_inputs
 from .integrators import IntegrationOptions
 from .results import Trajectory
 
@@ -164,14 +164,9 @@ class System:
     def specifieds(self, value: Mapping):
         if not isinstance(value, Mapping):
             raise InputError(f"specifieds must be a dict, not {type(value).__name__}")
-        known = set(self._equations.specifieds)
-        for key in value:
-            for symbol in key if isinstance(key, (tuple, list)) else (key,):
-                if symbol not in known:
-                    raise UnknownSymbolError(
-                        f"specifieds has the key {symbol!r}, which is not a specified input "
-                        f"of this system (its specifieds are: {_names(known)})")
-        self._specifieds = dict(value)
+        check_keys(value, self._equations.specifieds)
+        # The same dict object is kept so in-place edits reach integrate().
+        self._specifieds = value
 
     @property
     def times(self) -> np.ndarray:
@@ -218,7 +213,8 @@ class System:
         times, p, x0, plan = self._prepare()
         engine = self._engine(plan)
         states = engine.integrate(times, x0, p, plan, options)
-        self._results = Trajectory(times.copy(), states, tuple(self._equations.states),
+        # The results keep their own copy: editing the returned array leaves them be.
+        self._results = Trajectory(times.copy(), states.copy(), tuple(self._equations.states),
                                    dict(self._constants), self._equations.coordinates,
                                    self._equations.angle_coordinates)
         return states
@@ -236,6 +232,7 @@ class System:
         if x.shape != (len(self._equations.states),):
             raise InputError(
                 f"x must have shape ({len(self._equations.states)},), not {x.shape}")
+        self.constants = self._constants  # may have been edited in place
         p = self._constant_vector()
         t_end = None if self._times is None else float(self._times[-1])
         plan = resolve_inputs(self._specifieds, self._equations.specifieds,
@@ -257,10 +254,10 @@ class System:
         if self._times is None:
             raise InputError("times is not set: give the output times, e.g. "
                              "sys.times = np.linspace(0.0, 10.0, 500)")
-        # Re-checked here because the dictionaries may have been edited in place.
+        # Re-checked here because the dictionaries may have been edited in place
+        # (resolve_inputs below checks the specifieds).
         self.constants = self._constants
         self.initial_conditions = self._initial_conditions
-        self.specifieds = self._specifieds
         p = self._constant_vector()
         x0 = np.array([self._initial_conditions.get(s, 0.0) for s in self._equations.states],
                       dtype=float)
@@ -296,6 +293,8 @@ class System:
                 raise UnknownSymbolError(
                     f"{what} has the key {key!r}, which is not one of this system's "
                     f"{'states' if what == 'initial_conditions' else what}{hint}")
+            if isinstance(number, (bool, np.bool_, str, bytes)):
+                raise InputError(f"{what}[{key}] is {number!r}: not a number")
             try:
                 number = float(number)
             except (TypeError, ValueError) as error:

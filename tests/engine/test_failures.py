@@ -59,8 +59,12 @@ def test_callback_exception_propagates(seed_model, method):
     system = multidof_holonomic(seed_model)
     system.times = np.linspace(0.0, 1.0, 11)
     system.specifieds = {(seed_model.F, seed_model.T): inputs}
-    with pytest.raises(Boom):
+    with pytest.raises(IntegrationError, match=r"for F, T raised Boom\('at 0\.3") as info:
         system.integrate(method=method)
+    assert isinstance(info.value.__cause__, Boom)
+    assert info.value.time > 0.3
+    if method != "LSODA":  # LSODA's trial evaluations may reach further ahead
+        assert info.value.time < 0.31
 
 
 @pytest.mark.parametrize("backend, method", [("c", "RK45"), ("c", "DOP853"), ("c", "BDF"),

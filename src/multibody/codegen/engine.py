@@ -43,8 +43,9 @@ def input_filler(inputs: InputPlan, r: np.ndarray, check_finite: bool = True):
     Raises
     ------
     IntegrationError
-        From ``fill``: a callback returned the wrong shape (or, with
-        ``check_finite``, a non-finite value).
+        From ``fill``: a callback raised, returned the wrong shape (or, with
+        ``check_finite``, a non-finite value); the callback's own exception is
+        its ``__cause__``.
     """
     # Per callback: the function, where its values go (a slice when the slots
     # are consecutive: cheaper than fancy indexing), its size, its names.
@@ -57,7 +58,14 @@ def input_filler(inputs: InputPlan, r: np.ndarray, check_finite: bool = True):
 
     def fill(t: float, x: np.ndarray) -> None:
         for function, where, size, names in plan:
-            value = np.asarray(function(x, t), dtype=float)
+            try:
+                value = np.asarray(function(x, t), dtype=float)
+            except Exception as error:
+                # The user's exception stays attached (``from error``); this
+                # one says when, and which input.
+                raise IntegrationError(
+                    f"the specified input function for {names} raised {error!r}",
+                    float(t)) from error
             if value.size != size or value.ndim > 1:
                 expected = "a scalar" if size == 1 else f"{size} values"
                 raise IntegrationError(
@@ -114,7 +122,7 @@ class Engine(ABC):
             fill = input_filler(inputs, r)
 
             def rhs(t, x):
-                fill(t, x)
+                fill(t, x.copy())  # a callback must not be able to edit the solver's state
                 return self.rhs(t, x, p, r)
         else:
             r = inputs.constant
