@@ -200,7 +200,7 @@ def test_called_a_bounded_number_of_times():
         calls.append(t)
         return np.sin(t)
     assert trace_callable(counted, Q, T_SYM, 1, t_end=10.0) is not None
-    assert len(calls) == 1 + 1 + N_SAMPLES
+    assert len(calls) == 1 + 2 + N_SAMPLES  # proxies, twice at (x0, t0), the samples
 
 
 def test_tracing_off_keeps_every_callback(model):
@@ -209,8 +209,9 @@ def test_tracing_off_keeps_every_callback(model):
     assert len(plan.callbacks) == 1 and not plan.expressions
 
 
-def test_a_remembered_trace_is_checked_again_and_redone_when_values_change():
-    """The trace is reused across integrate() calls only while it still agrees."""
+def test_a_function_whose_values_change_becomes_a_callback():
+    """The remembered trace is checked at every integrate(); once the function's
+    values change (a swept gain) it is called back: right numbers, no new code."""
     model = derive()
     sys = multidof_holonomic(model)
     settings = {"gain": 1.0}
@@ -220,9 +221,22 @@ def test_a_remembered_trace_is_checked_again_and_redone_when_values_change():
 
     sys.specifieds = {model.F: force, model.T: 0.0}
     first = sys.integrate()
-    settings["gain"] = 3.0  # the function's values change; its code does not
+    engines = len(sys._engines)
+    settings["gain"] = 3.0
     second = sys.integrate()
+    assert len(sys._engines) == engines + 1  # the engine without F compiled in
+    settings["gain"] = 5.0
+    third = sys.integrate()
+    assert len(sys._engines) == engines + 1  # and no more: F is a callback now
     sys.trace_inputs = False
-    called_back = sys.integrate()
-    np.testing.assert_allclose(second, called_back, atol=1e-9)
     assert np.abs(second - first).max() > 1e-3
+    settings["gain"] = 3.0
+    np.testing.assert_allclose(second, sys.integrate(), atol=1e-9)
+    settings["gain"] = 5.0
+    np.testing.assert_allclose(third, sys.integrate(), atol=1e-9)
+
+
+def test_tiny_noise_is_not_traced():
+    rng = np.random.default_rng(1)
+    t, q = sm.symbols("t q")
+    assert trace_callable(lambda x, t: 1e-13 * rng.standard_normal(), (q,), t, 1) is None

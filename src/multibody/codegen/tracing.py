@@ -22,9 +22,10 @@ check.
 
 A successful trace is remembered per function (weakly: it goes with the
 function) and, at every later ``integrate()``, checked again at the sample
-points before it is used; if the function's values changed (it reads a
-global that was reassigned, say), it is traced anew. Only the proxy call,
-the SymPy part, is saved: the check is never skipped.
+points before it is used: only the proxy call, the SymPy part, is saved, and
+the check is never skipped. If the function's values changed (it reads a
+gain that a parameter sweep varies, say), it becomes a callback for good:
+new values would otherwise mean new generated code, compiled for each one.
 
 Side effects: a traced function is called a few more times at setup (once
 with the proxies, then at the initial point and at ``N_SAMPLES`` more) and then
@@ -230,8 +231,9 @@ def _agrees(traced: np.ndarray, actual: np.ndarray) -> bool:
         return False
     # Relative to each value, with a floor relative to the largest of that
     # output, so a value that crosses zero (a sine) is not held to an
-    # impossible standard.
-    floor = RTOL * np.maximum(1.0, np.max(np.abs(actual), axis=0, initial=0.0))
+    # impossible standard. No absolute floor: tiny values (noise of 1e-13)
+    # must agree as well as large ones.
+    floor = RTOL * np.max(np.abs(actual), axis=0, initial=0.0)
     return bool(np.all(np.abs(traced - actual) <= RTOL * np.abs(actual) + floor))
 
 
@@ -265,8 +267,9 @@ def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values:
 
     Notes
     -----
-    ``function`` is called ``2 + N_SAMPLES`` times: once with proxies, then
-    at the initial point and at ``N_SAMPLES`` more.
+    ``function`` is called ``3 + N_SAMPLES`` times: once with proxies, then
+    twice at the initial point and at ``N_SAMPLES`` more (a remembered trace
+    skips the proxy call).
 
     Examples
     --------
@@ -281,8 +284,16 @@ def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values:
     states = tuple(states)
     key = (states, time, n_values)
     remembered = _remembered(function).get(key)
-    if remembered is not None and _verified(function, remembered, states, time, x0, t0, t_end):
-        return list(remembered)
+    if remembered is _VARIES:
+        return None
+    if remembered is not None:
+        if _verified(function, remembered, states, time, x0, t0, t_end):
+            return list(remembered)
+        # Its values changed since the trace (it reads a parameter that is being
+        # varied): from now on it is a callback, so a sweep over that parameter
+        # does not generate and compile new code for every value.
+        _remember(function, key, _VARIES)
+        return None
     try:
         with np.errstate(all="ignore"):
             exprs = _call_with_proxies(function, states, time, n_values)
@@ -294,8 +305,9 @@ def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values:
     return exprs
 
 
-# function -> {(states, time, n_values): traced expressions}; weak, so a trace
-# lives exactly as long as its function.
+# function -> {(states, time, n_values): traced expressions, or _VARIES};
+# weak, so a trace lives exactly as long as its function.
+_VARIES = object()  # the function's values changed: keep it a callback
 _TRACES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
@@ -308,7 +320,7 @@ def _remembered(function) -> dict:
 
 def _remember(function, key, exprs) -> None:
     try:
-        _TRACES.setdefault(function, {})[key] = tuple(exprs)
+        _TRACES.setdefault(function, {})[key] = exprs if exprs is _VARIES else tuple(exprs)
     except TypeError:
         pass
 
@@ -325,7 +337,13 @@ def _verified(function, exprs, states, time, x0, t0, t_end) -> bool:
                                                       (len(points),)) for e in exprs])
             actual = [np.asarray(function(xs.copy(), ts), dtype=float).reshape(-1)
                       for xs, ts in points]
+            # Twice at the same point: a function of (x, t) alone gives the same
+            # numbers; noise or a counter does not.
+            again = np.asarray(function(points[0][0].copy(), points[0][1]),
+                               dtype=float).reshape(-1)
         if any(a.shape != (len(exprs),) for a in actual):
+            return False
+        if not np.array_equal(again, actual[0]):
             return False
         return _agrees(traced, np.array(actual))
     except Exception:  # _Untraceable from _evaluate, or the function failing
