@@ -92,6 +92,15 @@ NOTES = """## How to read it
   by tracing (`System.trace_inputs`, on by default); the row "integrate,
   inputs called back" is the same with tracing off.
 - pipeline: derivation + codegen cold + the first `integrate()`.
+- The seed's inputs are the seed's Python function. PyDy calls it at every
+  rhs evaluation (its rhs and integrate include that call); multibody traces it
+  into the generated code (its rhs and integrate do not). That is the target's
+  "inputs as in the seed". The like-for-like figure with the function called
+  back on both sides is the row "integrate, inputs called back" against PyDy's
+  integrate.
+- codegen cold is cold for multibody's compile cache (an empty
+  `MULTIBODY_CACHE_DIR`), not for SymPy's own cache, which earlier columns in
+  the same process have warmed.
 - max |dx| vs PyDy-Cython: largest difference between the trajectories, a
   sanity check only (different integrators and tolerances; the long chains are
   chaotic, so their trajectories drift apart in 10 s).
@@ -170,16 +179,26 @@ def multibody_backends() -> list[str | None]:
     if "backend" not in inspect.signature(System).parameters:
         return [None]
     found = []
-    for name in ("numpy", "c"):
-        try:
-            from multibody.models import mass_spring_damper
-            probe = mass_spring_damper()
-            System(probe.eom_method, constants=probe.constants,
-                   initial_conditions=probe.initial_conditions, times=probe.times,
-                   backend=name).rhs([1.0, 0.0])
-            found.append(name)
-        except Exception as error:  # not built, no compiler, ...
-            print(f"  backend {name!r} unavailable: {error!r}", file=sys.stderr)
+    cache = tempfile.mkdtemp(prefix="mb-bench-probe-")  # not the user's cache
+    old = os.environ.get("MULTIBODY_CACHE_DIR")
+    os.environ["MULTIBODY_CACHE_DIR"] = cache
+    try:
+        for name in ("numpy", "c"):
+            try:
+                from multibody.models import mass_spring_damper
+                probe = mass_spring_damper()
+                System(probe.eom_method, constants=probe.constants,
+                       initial_conditions=probe.initial_conditions, times=probe.times,
+                       backend=name).rhs([1.0, 0.0])
+                found.append(name)
+            except Exception as error:  # not built, no compiler, ...
+                print(f"  backend {name!r} unavailable: {error!r}", file=sys.stderr)
+    finally:
+        if old is None:
+            os.environ.pop("MULTIBODY_CACHE_DIR", None)
+        else:
+            os.environ["MULTIBODY_CACHE_DIR"] = old
+        shutil.rmtree(cache, ignore_errors=True)
     return found
 
 

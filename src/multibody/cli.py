@@ -99,13 +99,14 @@ def _simulate(system, scene, out: Path, setup_seconds: float) -> None:
     from .plot import save_plots
 
     start = time.perf_counter()
-    system.integrate()
-    first_seconds = time.perf_counter() - start
-    # Again, to report the integration alone: the first call also generated and
-    # compiled the code (or loaded it from the cache).
-    start = time.perf_counter()
     states = system.integrate()
-    integrate_seconds = time.perf_counter() - start
+    first_seconds = integrate_seconds = time.perf_counter() - start
+    if first_seconds < 1.0:
+        # Again, to report the integration alone: the first call also generated
+        # and compiled the code (or loaded it from the cache). Not for long runs.
+        start = time.perf_counter()
+        states = system.integrate()
+        integrate_seconds = time.perf_counter() - start
     out.mkdir(parents=True, exist_ok=True)
     written = save_plots(system, out)
     csv = out / "trajectory.csv"

@@ -50,9 +50,9 @@ class IntegrationOptions:
     max_step : float, default inf
         Largest step the integrator may take.
 
-    The defaults keep the seed system's trajectory within 3e-7 of a tightly
-    integrated reference over 20 s, as accurate as PyDy's defaults
-    (``odeint`` with rtol = atol = 1.49e-8) or better.
+    The defaults keep the seed system's trajectory within 1.1e-8 of a tightly
+    integrated reference over 20 s (``benchmarks/accuracy.py``); PyDy's
+    defaults (``odeint`` with rtol = atol = 1.49e-8) are 3.0e-7 away.
 
     Examples
     --------
