@@ -115,6 +115,21 @@ def test_cli_run_model_file(tmp_path, capsys):
         main(["run", str(tmp_path / "absent.py")])
 
 
+def test_cli_reports_our_errors_in_one_line(tmp_path, capsys):
+    model = tmp_path / "broken.py"
+    model.write_text(MODEL + """
+def missing_constant():
+    system = build_system()
+    del system.constants[MODEL.k]
+    return system
+""")
+    assert main(["run", str(model), "--function", "missing_constant",
+                 "--out", str(tmp_path / "out")]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("multibody: MissingConstantError: no value for the constant(s) k")
+    assert "Traceback" not in err
+
+
 def test_cli_help_teaches():
     out = subprocess.run([python.executable, "-m", "multibody.cli", "run", "--help"],
                          capture_output=True, text=True, check=True).stdout

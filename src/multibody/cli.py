@@ -22,6 +22,11 @@ import time
 from pathlib import Path
 
 from .equations import symbol_name
+from .errors import (EquationsNotFormedError, InputError, IntegrationError,
+                     MissingConstantError, UnknownSymbolError)
+
+_OUR_ERRORS = (EquationsNotFormedError, InputError, IntegrationError, MissingConstantError,
+               UnknownSymbolError)
 
 __all__ = ["main"]
 
@@ -80,8 +85,12 @@ def _load_model(path: Path, function: str):
 
     if not path.is_file():
         raise SystemExit(f"multibody: no model file at {path}")
-    spec = importlib.util.spec_from_file_location(path.stem, path)
+    # Registered under its own name (dataclasses and pickle look modules up),
+    # prefixed so that a file called json.py cannot shadow the real one.
+    name = f"multibody_model_{path.stem}"
+    spec = importlib.util.spec_from_file_location(name, path)
     module = importlib.util.module_from_spec(spec)
+    _sys.modules[name] = module
     spec.loader.exec_module(module)
     build = getattr(module, function, None)
     if not callable(build):
@@ -129,6 +138,16 @@ def _simulate(system, scene, out: Path, setup_seconds: float) -> None:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``multibody`` command; returns the exit status."""
     args = _parser().parse_args(argv)
+    try:
+        return _run(args)
+    except _OUR_ERRORS as error:
+        # multibody's own errors (bad input, a failed integration) say what is
+        # wrong in one line; a traceback would bury that.
+        print(f"multibody: {type(error).__name__}: {error}", file=_sys.stderr)
+        return 1
+
+
+def _run(args) -> int:
     start = time.perf_counter()
     if args.command == "demo":
         from .models.multidof_holonomic import derive, multidof_holonomic
