@@ -24,9 +24,10 @@ from pathlib import Path
 from .equations import symbol_name
 from .errors import (EquationsNotFormedError, InputError, IntegrationError,
                      MissingConstantError, UnknownSymbolError)
+from .viz.errors import ShapeError, VisualizationError
 
 _OUR_ERRORS = (EquationsNotFormedError, InputError, IntegrationError, MissingConstantError,
-               UnknownSymbolError)
+               UnknownSymbolError, ShapeError, VisualizationError)
 
 __all__ = ["main"]
 
