@@ -44,6 +44,7 @@ Benchmarks only measure: the tests never time anything.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import inspect
 import json
 import math
@@ -172,6 +173,22 @@ def repeated(function, first: float, budget: float = 3.0, most: int = 7) -> floa
 
 # -- the multibody side ----------------------------------------------------------------
 
+@contextlib.contextmanager
+def temporary_cache(prefix: str):
+    """An empty ``MULTIBODY_CACHE_DIR`` for the block, removed after it."""
+    cache = tempfile.mkdtemp(prefix=prefix)
+    old = os.environ.get("MULTIBODY_CACHE_DIR")
+    os.environ["MULTIBODY_CACHE_DIR"] = cache
+    try:
+        yield cache
+    finally:
+        if old is None:
+            os.environ.pop("MULTIBODY_CACHE_DIR", None)
+        else:
+            os.environ["MULTIBODY_CACHE_DIR"] = old
+        shutil.rmtree(cache, ignore_errors=True)
+
+
 def multibody_backends() -> list[str | None]:
     """Engines ``System`` can use: [None] (the default) if it takes no ``backend``."""
     from multibody import System
@@ -179,10 +196,7 @@ def multibody_backends() -> list[str | None]:
     if "backend" not in inspect.signature(System).parameters:
         return [None]
     found = []
-    cache = tempfile.mkdtemp(prefix="mb-bench-probe-")  # not the user's cache
-    old = os.environ.get("MULTIBODY_CACHE_DIR")
-    os.environ["MULTIBODY_CACHE_DIR"] = cache
-    try:
+    with temporary_cache("mb-bench-probe-"):  # not the user's cache
         for name in ("numpy", "c"):
             try:
                 from multibody.models import mass_spring_damper
@@ -193,12 +207,6 @@ def multibody_backends() -> list[str | None]:
                 found.append(name)
             except Exception as error:  # not built, no compiler, ...
                 print(f"  backend {name!r} unavailable: {error!r}", file=sys.stderr)
-    finally:
-        if old is None:
-            os.environ.pop("MULTIBODY_CACHE_DIR", None)
-        else:
-            os.environ["MULTIBODY_CACHE_DIR"] = old
-        shutil.rmtree(cache, ignore_errors=True)
     return found
 
 
@@ -228,10 +236,7 @@ def engine_rhs(sys_):
 
 
 def measure_multibody(kane, config: dict, backend: str | None, derivation: float) -> dict:
-    cache = tempfile.mkdtemp(prefix="mb-bench-cache-")
-    old = os.environ.get("MULTIBODY_CACHE_DIR")
-    os.environ["MULTIBODY_CACHE_DIR"] = cache
-    try:
+    with temporary_cache("mb-bench-cache-"):
         x0 = np.array([config["initial_conditions"].get(s, 0.0) for s in config["states"]])
 
         def build():
@@ -243,12 +248,6 @@ def measure_multibody(kane, config: dict, backend: str | None, derivation: float
         rhs = per_call(engine_rhs(sys_))
         first, states = clock(sys_.integrate)
         integrate = repeated(sys_.integrate, first)
-    finally:
-        if old is None:
-            os.environ.pop("MULTIBODY_CACHE_DIR", None)
-        else:
-            os.environ["MULTIBODY_CACHE_DIR"] = old
-        shutil.rmtree(cache, ignore_errors=True)
     return {"derivation": derivation, "codegen cold": cold, "codegen warm": warm,
             "rhs": rhs, "integrate": integrate, "pipeline": derivation + cold + first,
             "states": states, "system": sys_}

@@ -2,13 +2,11 @@
 
 import subprocess
 import sys as python
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 import pytest
 
-from multibody import System
 from multibody.cli import main
 from multibody.models import mass_spring_damper, multidof_holonomic, n_link_pendulum_on_cart
 from multibody.plot import plot_coordinates, plot_states, save_plots
@@ -79,7 +77,7 @@ def test_cli_demo(tmp_path, capsys):
 
 MODEL = '''
 import numpy as np
-from multibody import System
+
 from multibody.models.mass_spring_damper import derive
 from multibody.viz import Scene
 from multibody.viz.shapes import Cube

@@ -2,7 +2,6 @@
 
 import numpy as np
 import sympy as sm
-import sympy.physics.mechanics as me
 
 from multibody.models import multidof_holonomic
 from multibody.models.mass_spring_damper import closed_form, mass_spring_damper

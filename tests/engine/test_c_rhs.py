@@ -8,32 +8,19 @@ from multibody.codegen.numpy_engine import NumpyEngine
 from multibody.models import multidof_holonomic, n_link_pendulum_on_cart
 
 
-def _compare(system, expressions, rng, n_points=20):
-    eom = system.equations
-    c, numpy = CEngine(eom, expressions), NumpyEngine(eom, expressions)
-    for _ in range(n_points):
-        x = rng.normal(size=len(eom.states))
-        p = rng.uniform(0.5, 2.0, size=len(eom.constants))
-        r = rng.normal(size=len(eom.specifieds))
-        t = rng.uniform(0, 10)
-        expected = numpy.rhs(t, x, p, r)
-        np.testing.assert_allclose(c.rhs(t, x, p, r), expected, rtol=1e-12,
-                                   atol=1e-12 * max(1.0, np.abs(expected).max()))
+def test_seed_rhs(seed_model, assert_c_matches_numpy):
+    assert_c_matches_numpy(multidof_holonomic(seed_model), {}, np.random.default_rng(0))
 
 
-def test_seed_rhs(seed_model):
-    _compare(multidof_holonomic(seed_model), {}, np.random.default_rng(0))
-
-
-def test_seed_rhs_with_input_expressions(seed_model, seed_expressions):
+def test_seed_rhs_with_input_expressions(seed_model, seed_expressions, assert_c_matches_numpy):
     system = multidof_holonomic(seed_model)
     index = {s: i for i, s in enumerate(system.specifieds_symbols)}
     expressions = {index[s]: e for s, e in seed_expressions.items()}
-    _compare(system, expressions, np.random.default_rng(1))
+    assert_c_matches_numpy(system, expressions, np.random.default_rng(1))
 
 
-def test_n_link_rhs_with_joint_torques():
-    _compare(n_link_pendulum_on_cart(3, joint_torques=True), {}, np.random.default_rng(2))
+def test_n_link_rhs_with_joint_torques(assert_c_matches_numpy):
+    assert_c_matches_numpy(n_link_pendulum_on_cart(3, joint_torques=True), {}, np.random.default_rng(2))
 
 
 def test_system_rhs_uses_c(seed_model):

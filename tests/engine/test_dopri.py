@@ -1,6 +1,5 @@
 """The C Dormand-Prince loops: max_step, non-finite end points, dense output, odd times."""
 
-import ctypes
 
 import numpy as np
 import pytest

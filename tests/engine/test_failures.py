@@ -8,7 +8,7 @@ import sympy.physics.mechanics as me
 from multibody import System
 from multibody.codegen.c_engine import CEngine
 from multibody.equations import EquationsOfMotion
-from multibody.errors import IntegrationError, InputError
+from multibody.errors import IntegrationError
 from multibody.inputs import InputPlan
 from multibody.integrators import IntegrationOptions
 from multibody.models import multidof_holonomic

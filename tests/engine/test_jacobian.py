@@ -15,25 +15,22 @@ def _finite_difference(engine, t, x, p, r, step=1e-6):
     return np.array(columns).T
 
 
-def _check(system, expressions, rng):
+def _check(system, expressions, rng, random_arguments):
     eom = system.equations
     engine = CEngine(eom, expressions)
-    for _ in range(5):
-        x = rng.normal(size=len(eom.states))
-        p = rng.uniform(0.5, 2.0, size=len(eom.constants))
-        r = rng.normal(size=len(eom.specifieds))
-        t = rng.uniform(0, 3)
+    for t, x, p, r in random_arguments(eom, rng, 5, 3.0):
         jac = engine.jacobian(t, x, p, r)
         fd = _finite_difference(engine, t, x, p, r)
         np.testing.assert_allclose(jac, fd, rtol=1e-6, atol=1e-6 * max(1, np.abs(fd).max()))
 
 
-def test_seed_jacobian(seed_model, seed_expressions):
+def test_seed_jacobian(seed_model, seed_expressions, random_arguments):
     system = multidof_holonomic(seed_model)
     index = {s: i for i, s in enumerate(system.specifieds_symbols)}
     _check(system, {index[s]: e for s, e in seed_expressions.items()},
-           np.random.default_rng(4))
+           np.random.default_rng(4), random_arguments)
 
 
-def test_n_link_jacobian():
-    _check(n_link_pendulum_on_cart(3, joint_torques=True), {}, np.random.default_rng(5))
+def test_n_link_jacobian(random_arguments):
+    _check(n_link_pendulum_on_cart(3, joint_torques=True), {}, np.random.default_rng(5),
+           random_arguments)

@@ -10,9 +10,7 @@ import pytest
 import sympy as sm
 import sympy.physics.mechanics as me
 
-from multibody.codegen.c_engine import CEngine
 from multibody.codegen.hoist import hoist_constants
-from multibody.codegen.numpy_engine import NumpyEngine
 from multibody.models import multidof_holonomic
 
 
@@ -41,22 +39,13 @@ def _inputs(m, t):
     return {m.F: force, m.T: torque}
 
 
-def test_piecewise_rhs_matches_numpy(seed_model):
+def test_piecewise_rhs_matches_numpy(seed_model, assert_c_matches_numpy):
     system = multidof_holonomic(seed_model)
-    eom = system.equations
     index = {s: i for i, s in enumerate(system.specifieds_symbols)}
     t = me.dynamicsymbols._t
     expressions = {index[s]: e for s, e in _inputs(seed_model, t).items()}
-    c, numpy = CEngine(eom, expressions), NumpyEngine(eom, expressions)
-    rng = np.random.default_rng(11)
-    for _ in range(40):
-        x = rng.normal(size=len(eom.states))
-        p = rng.uniform(0.5, 2.0, size=len(eom.constants))
-        r = rng.normal(size=len(eom.specifieds))
-        time = rng.uniform(0, 2)
-        expected = numpy.rhs(time, x, p, r)
-        np.testing.assert_allclose(c.rhs(time, x, p, r), expected, rtol=1e-12,
-                                   atol=1e-12 * max(1.0, np.abs(expected).max()))
+    assert_c_matches_numpy(system, expressions, np.random.default_rng(11), n_points=40,
+                           t_max=2.0)
 
 
 @pytest.mark.parametrize("method", ["RK45", "DOP853", "BDF"])

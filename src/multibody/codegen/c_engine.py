@@ -37,7 +37,7 @@ import sympy as sm
 from ..equations import EquationsOfMotion
 from ..errors import IntegrationError
 from ..inputs import InputPlan
-from ..integrators import IntegrationOptions, integrate_scipy
+from ..integrators import integrate_scipy
 from ..integrators.tableaux import dop853_tables
 from . import cache
 from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, prepare
