@@ -77,7 +77,7 @@ def test_cli_demo(tmp_path, capsys):
 
 MODEL = '''
 import numpy as np
-
+from multibody import System
 from multibody.models.mass_spring_damper import derive
 from multibody.viz import Scene
 from multibody.viz.shapes import Cube
