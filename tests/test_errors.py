@@ -27,10 +27,10 @@ def test_unknown_constant_key(sys):
         sys.constants = {**sys.constants, sm.Symbol("zeta"): 1.0}
 
 
-def test_unknown_key_added_in_place_is_caught_at_integrate(sys):
-    sys.constants[sm.Symbol("zeta")] = 1.0
+def test_unknown_key_added_in_place_is_caught_where_it_is_written(sys):
     with pytest.raises(UnknownSymbolError, match=r"zeta"):
-        sys.integrate()
+        sys.constants[sm.Symbol("zeta")] = 1.0
+    assert sm.Symbol("zeta") not in sys.constants
 
 
 def test_unknown_initial_condition_key(sys, seed_model):
@@ -63,9 +63,9 @@ def test_specified_function_without_return(sys, seed_model):
 
 def test_boolean_and_string_constants_are_not_numbers(sys, seed_model):
     for value in (True, "1.0"):
-        sys.constants[seed_model.g] = value
         with pytest.raises(InputError, match=r"g.*not a number"):
-            sys.integrate()
+            sys.constants[seed_model.g] = value
+    assert sys.constants[seed_model.g] == 9.81
 
 
 def test_specified_function_raising_mid_run_names_the_time(sys, seed_model):
@@ -99,15 +99,13 @@ def test_times_not_set(seed_model):
 def test_non_finite_initial_condition(sys, seed_model):
     with pytest.raises(InputError, match=r"q2"):
         sys.initial_conditions = {seed_model.q[1]: np.nan}
-    sys.initial_conditions[seed_model.q[1]] = np.inf
     with pytest.raises(InputError, match=r"q2.*not finite"):
-        sys.integrate()
+        sys.initial_conditions[seed_model.q[1]] = np.inf
 
 
 def test_non_numeric_constant(sys, seed_model):
-    sys.constants[seed_model.g] = "down"
     with pytest.raises(InputError, match=r"g.*not a number"):
-        sys.integrate()
+        sys.constants[seed_model.g] = "down"
 
 
 @pytest.mark.parametrize("value, message", [
@@ -133,9 +131,16 @@ def test_specified_callable_going_bad_mid_run_names_the_time(seed_model, backend
     assert 2.99 < failure.value.time < 3.1  # the last good step or the failing one
 
 
-def test_expression_in_unknown_symbols(sys, seed_model):
+def test_symbol_in_an_input_expression_is_a_constant_to_give(sys, seed_model):
     sys.specifieds = {seed_model.F: sm.Symbol("omega") * me.dynamicsymbols._t}
-    with pytest.raises(InputError, match=r"omega"):
+    assert sm.Symbol("omega") in sys.constants_symbols
+    with pytest.raises(MissingConstantError, match=r"omega"):
+        sys.integrate()
+
+
+def test_input_expression_with_another_function_of_time(sys, seed_model):
+    sys.specifieds = {seed_model.F: me.dynamicsymbols("G") * 2}
+    with pytest.raises(InputError, match=r"G\(t\).*no other function of time"):
         sys.integrate()
 
 

@@ -7,7 +7,7 @@ import pytest
 import sympy as sm
 import sympy.physics.mechanics as me
 
-from multibody.codegen.tracing import N_SAMPLES, trace_callable
+from multibody.codegen.tracing import MAX_RETRACES, N_SAMPLES, trace_callable
 from multibody.inputs import resolve_inputs
 from multibody.models import multidof_holonomic
 from multibody.models.multidof_holonomic import derive
@@ -209,9 +209,10 @@ def test_tracing_off_keeps_every_callback(model):
     assert len(plan.callbacks) == 1 and not plan.expressions
 
 
-def test_a_function_whose_values_change_becomes_a_callback():
+def test_a_function_whose_captured_number_changes_reuses_the_compiled_code():
     """The remembered trace is checked at every integrate(); once the function's
-    values change (a swept gain) it is called back: right numbers, no new code."""
+    values change (a swept gain) it is traced again and the new number is a
+    runtime parameter: right numbers, and no new code."""
     model = derive()
     sys = multidof_holonomic(model)
     settings = {"gain": 1.0}
@@ -220,20 +221,35 @@ def test_a_function_whose_values_change_becomes_a_callback():
         return settings["gain"] * np.sin(t)
 
     sys.specifieds = {model.F: force, model.T: 0.0}
-    first = sys.integrate()
-    engines = len(sys._engines)
-    settings["gain"] = 3.0
-    second = sys.integrate()
-    assert len(sys._engines) == engines + 1  # the engine without F compiled in
-    settings["gain"] = 5.0
-    third = sys.integrate()
-    assert len(sys._engines) == engines + 1  # and no more: F is a callback now
+    runs = {}
+    for gain in (1.0, 3.0, 5.0):
+        settings["gain"] = gain
+        runs[gain] = sys.integrate()
+        assert not plan_of(sys).callbacks
+    assert len(sys._engines) == 1
+    assert np.abs(runs[3.0] - runs[1.0]).max() > 1e-3
     sys.trace_inputs = False
-    assert np.abs(second - first).max() > 1e-3
-    settings["gain"] = 3.0
-    np.testing.assert_allclose(second, sys.integrate(), atol=1e-9)
-    settings["gain"] = 5.0
-    np.testing.assert_allclose(third, sys.integrate(), atol=1e-9)
+    for gain in (1.0, 3.0, 5.0):
+        settings["gain"] = gain
+        np.testing.assert_allclose(runs[gain], sys.integrate(), atol=1e-9)
+
+
+def test_a_function_whose_form_keeps_changing_becomes_a_callback():
+    from multibody.models import mass_spring_damper
+
+    sys = mass_spring_damper()
+    sys.times = np.linspace(0.0, 0.2, 3)
+    settings = {"power": 1}
+
+    def force(x, t):
+        return np.sin(t) ** settings["power"] + x[0]
+
+    sys.specifieds = {sys.specifieds_symbols[0]: force}
+    for power in range(1, MAX_RETRACES + 4):
+        settings["power"] = power
+        sys.integrate()
+    assert plan_of(sys).callbacks
+    assert len(sys._engines) <= MAX_RETRACES + 2  # the traced forms, and the callback's
 
 
 def test_tiny_noise_is_not_traced():

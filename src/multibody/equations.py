@@ -19,7 +19,7 @@ one form, :class:`EquationsOfMotion`, which is all the numerical code needs.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import sympy as sm
@@ -98,6 +98,29 @@ class EquationsOfMotion:
     mass_matrix: sm.Matrix
     forcing: sm.Matrix
     time: sm.Symbol = me.dynamicsymbols._t
+    #: Constants beyond those the equations contain (a gain in an input
+    #: expression, the numbers taken out of one): they are passed in ``p`` too.
+    extra_constants: tuple = ()
+
+    def with_constants(self, extra) -> "EquationsOfMotion":
+        """These equations with ``extra`` constants in ``p`` as well.
+
+        What was already worked out about the equations (their symbols,
+        angles) is kept, not computed again.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> import sympy as sm
+        >>> eom = mass_spring_damper().equations
+        >>> eom.with_constants([sm.Symbol('k_p')]).constants
+        (c, k, k_p, m)
+        """
+        new = replace(self, extra_constants=tuple(extra))
+        for name in ("_free", "angle_coordinates"):
+            if name in self.__dict__:
+                new.__dict__[name] = self.__dict__[name]
+        return new
 
     @property
     def states(self) -> tuple:
@@ -132,10 +155,12 @@ class EquationsOfMotion:
         constants.discard(self.time)
         return _sorted(constants), _sorted(specifieds)
 
-    @property
+    @cached_property
     def constants(self) -> tuple:
-        """Constant symbols ``p``, sorted by name."""
-        return self._free[0]
+        """Constant symbols ``p`` (with :attr:`extra_constants`), sorted by name."""
+        if not self.extra_constants:
+            return self._free[0]
+        return _sorted(set(self._free[0]) | set(self.extra_constants))
 
     @property
     def specifieds(self) -> tuple:

@@ -12,6 +12,7 @@ __all__ = [
     "UnknownSymbolError",
     "InputError",
     "IntegrationError",
+    "UnspecifiedInputWarning",
 ]
 
 
@@ -38,14 +39,48 @@ class InputError(ValueError):
 class IntegrationError(RuntimeError):
     """The integration failed; ``time`` is where it stopped.
 
+    Nothing computed before the failure is lost: ``times`` and ``states``
+    hold the output times the integrator had passed and the states there
+    (empty arrays when the engine could not say).
+
     Parameters
     ----------
     message : str
         What went wrong.
     time : float
         The time at which the integrator stopped.
+    times, states : numpy.ndarray, optional
+        The partial trajectory up to the failure: shapes ``(k,)`` and
+        ``(k, n_states)``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> error = IntegrationError("step size underflow", 1.5, np.array([0.0, 1.0]),
+    ...                          np.zeros((2, 3)))
+    >>> str(error), error.states.shape
+    ('integration failed at t = 1.5: step size underflow', (2, 3))
     """
 
-    def __init__(self, message: str, time: float):
+    def __init__(self, message: str, time: float, times=None, states=None):
         super().__init__(f"integration failed at t = {time:.9g}: {message}")
+        self.message = message
         self.time = time
+        self.times = times
+        self.states = states
+
+    def with_partial(self, times, states) -> "IntegrationError":
+        """This error carrying the partial trajectory, unless it has one already."""
+        if self.times is None:
+            self.times, self.states = times, states
+        return self
+
+
+class UnspecifiedInputWarning(UserWarning):
+    """A specified input of the system was not given, so it is 0.0 (as in PyDy).
+
+    Usually deliberate (no torque), but a parameter made by mistake with
+    ``dynamicsymbols`` (a ``k(t)``) then silently removes a spring. Silence
+    it with ``warnings.simplefilter('ignore', UnspecifiedInputWarning)``, or
+    give the input: ``sys.specifieds[T] = 0.0``.
+    """

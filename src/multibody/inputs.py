@@ -11,9 +11,13 @@ dictionary in any of these forms, mixed freely::
     {F: 5 * sm.sin(2 * sm.pi * t)}             # a SymPy expression
 
 ``x`` is the state vector in the order of ``System.states`` and ``t`` the time.
-A SymPy expression may use the time ``t``, the states and the constants; it is
-compiled into the generated code together with the equations. A specified
-that is not given is 0.0, as in PyDy. With ``trace=True`` a callable that is
+A SymPy expression may use the time ``t``, the states and any constant
+symbols: a symbol that appears only there (a feedback gain ``k_p`` in
+``-k_p * x``) is a constant of the system like those of the equations, set in
+``System.constants``. It is compiled into the generated code together with
+the equations, with its numbers as runtime parameters
+(:func:`parametrize`): changing ``5 * sin(t)`` to ``6 * sin(t)`` reuses the
+compiled code. A specified that is not given is 0.0, as in PyDy. With ``trace=True`` a callable that is
 plain elementwise NumPy math of ``(x, t)`` is turned into such expressions
 too, once its traced form is checked to give the same numbers (see
 :mod:`multibody.codegen.tracing`); any other callable is called back.
@@ -33,8 +37,9 @@ from sympy.core.function import AppliedUndef
 
 from .equations import symbol_name
 from .errors import InputError, UnknownSymbolError
+from .keys import resolve_key
 
-__all__ = ["InputPlan", "check_keys", "resolve_inputs"]
+__all__ = ["InputPlan", "check_keys", "expression_symbols", "parametrize", "resolve_inputs"]
 
 
 @dataclass
@@ -47,6 +52,52 @@ class Callback:
 
     def __call__(self, x: np.ndarray, t: float) -> np.ndarray:
         value = self.function(x, t)
+        return self._checked(value, x, t)
+
+    def check(self, x0: np.ndarray, t0: float) -> None:
+        """Call the function once at ``(x0, t0)``, before integrating.
+
+        A function written ``f(t, x)`` (SciPy's order) instead of ``f(x, t)``
+        fails here or returns the state's shape; it is then called the other
+        way round once, and if that works the error says to swap them.
+
+        Raises
+        ------
+        InputError
+            If the function fails or returns the wrong shape or non-finite values.
+        """
+        x0 = np.array(x0, dtype=float)
+        first, second = _parameter_names(self.function)
+        if first in _TIME_NAMES and second in _STATE_NAMES:
+            raise InputError(
+                f"the specified input function for {_joined(self.names)} takes ({first}, "
+                f"{second}), but multibody (like PyDy) calls f(x, t), x the state vector and "
+                "t the time. Swap its arguments")
+        try:
+            self(x0.copy(), float(t0))
+        except Exception as error:
+            if self._works_swapped(x0, t0):
+                raise InputError(
+                    f"the specified input function for {_joined(self.names)} seems to take "
+                    "(t, x): it works when called as f(t, x), but multibody (like PyDy) "
+                    "calls f(x, t), x the state vector and t the time. Swap its "
+                    "arguments") from error
+            if isinstance(error, InputError):
+                raise
+            raise InputError(
+                f"the specified input function for {_joined(self.names)} failed when "
+                f"called as f(x0, t0={t0:g}): {error!r}") from error
+
+    def _works_swapped(self, x0: np.ndarray, t0: float) -> bool:
+        """Whether ``f(t0, x0)`` gives what ``f(x0, t0)`` should have."""
+        try:
+            with np.errstate(all="ignore"):
+                self._checked(self.function(float(t0), x0.copy()), x0, t0)
+        except Exception:
+            return False
+        return True
+
+    def _checked(self, value, x: np.ndarray, t: float) -> np.ndarray:
         if value is None:
             raise InputError(
                 f"the specified input function for {_joined(self.names)} returned None at "
@@ -74,15 +125,25 @@ class InputPlan:
     constant : numpy.ndarray
         Values of the constant inputs (0.0 for the others and the missing).
     expressions : dict
-        ``{slot: sympy.Expr}`` for inputs given as SymPy expressions.
+        ``{slot: sympy.Expr}`` for inputs given as SymPy expressions or traced
+        functions, with their numbers replaced by parameter symbols
+        (:func:`parametrize`): what is compiled, the same for ``5 sin t`` and
+        ``6 sin t``.
     callbacks : list of Callback
         User functions ``f(x, t)``, each filling one or more slots.
+    parameters : dict
+        ``{parameter symbol: value}``: the numbers taken out of
+        ``expressions``, passed to the compiled code with the constants.
+    missing : tuple
+        The specified symbols that were not given (left at 0.0).
     """
 
     symbols: tuple
     constant: np.ndarray
     expressions: dict[int, sm.Expr] = field(default_factory=dict)
     callbacks: list[Callback] = field(default_factory=list)
+    parameters: dict = field(default_factory=dict)
+    missing: tuple = ()
 
     def values(self, x: np.ndarray, t: float) -> np.ndarray:
         """All input values at state ``x`` and time ``t`` (expression slots left 0)."""
@@ -92,6 +153,21 @@ class InputPlan:
         for callback in self.callbacks:
             r[list(callback.slots)] = callback(x, t)
         return r
+
+
+_TIME_NAMES = ("t", "time")
+_STATE_NAMES = ("x", "y", "q", "state", "states")
+
+
+def _parameter_names(function) -> tuple:
+    """The names of ``function``'s first two parameters (``None`` where unknown)."""
+    import inspect
+
+    try:
+        parameters = list(inspect.signature(function).parameters)
+    except (TypeError, ValueError):
+        return None, None
+    return (tuple(parameters[:2]) + (None, None))[:2]
 
 
 def _joined(names) -> str:
@@ -151,20 +227,15 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
     index = {s: i for i, s in enumerate(symbols)}
     plan = InputPlan(tuple(symbols), np.zeros(len(symbols)))
     allowed = set(states) | set(constants) | {time}
+    given = set()
     for key, value in (specifieds or {}).items():
         group = _group(key)
+        given.update(group)
         slots = tuple(index[s] for s in group)
         names = tuple(symbol_name(s) for s in group)
         if callable(value) and not isinstance(value, sm.Basic):
             callback = Callback(value, slots, names)
-            try:
-                callback(np.array(x0, dtype=float), float(t0))
-            except InputError:
-                raise
-            except Exception as error:
-                raise InputError(
-                    f"the specified input function for {_joined(names)} failed when "
-                    f"called as f(x0, t0={t0:g}): {error!r}") from error
+            callback.check(x0, t0)
             traced = _traced(value, len(slots), states, time, x0, t0, t_end) if trace else None
             if traced is None:
                 plan.callbacks.append(callback)
@@ -189,7 +260,8 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
                     raise InputError(
                         f"the expression given for {name}, {expr}, uses "
                         f"{', '.join(sorted(map(str, unknown)))}: an input expression may "
-                        "use only the time, the states and the constants")
+                        "use the time, the states and constant symbols, but no other "
+                        "function of time")
                 plan.expressions[slot] = expr
         else:
             array = _as_numbers(value, names)
@@ -198,7 +270,96 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
                     f"specifieds gives {array.size} value(s) for {_joined(names)}; "
                     f"expected {_expected(len(group))}")
             plan.constant[list(slots)] = array.reshape(-1)
+    for slot in sorted(plan.expressions):
+        template, numbers = parametrize(plan.expressions[slot], f"r{slot}")
+        plan.expressions[slot] = template
+        plan.parameters.update(numbers)
+    plan.missing = tuple(s for s in symbols if s not in given)
     return plan
+
+
+def expression_symbols(specifieds: Mapping | None, time: sm.Symbol) -> set:
+    """The constant symbols that the SymPy expressions among ``specifieds`` use.
+
+    They are constants of the system like those of the equations (a feedback
+    gain ``k_p`` in ``{F: -k_p * x}``): ``System.constants`` must give them.
+
+    Examples
+    --------
+    >>> import sympy as sm, sympy.physics.mechanics as me
+    >>> F = me.dynamicsymbols('F'); x = me.dynamicsymbols('x'); k_p = sm.Symbol('k_p')
+    >>> expression_symbols({F: -k_p * x}, me.dynamicsymbols._t)
+    {k_p}
+    """
+    found = set()
+    for value in (specifieds or {}).values():
+        if _is_symbolic(value):
+            items = (np.asarray(value, dtype=object).reshape(-1)
+                     if isinstance(value, (list, tuple, sm.MatrixBase, np.ndarray)) else [value])
+            for item in items:
+                if isinstance(item, sm.Basic):
+                    found |= item.free_symbols
+    found.discard(time)
+    return found
+
+
+#: The dummy index of the parameter symbols :func:`parametrize` makes: fixed, so
+#: the same input gives the same compiled code in every process.
+_PARAMETER_INDEX = 73_019_417
+
+
+def parametrize(expr: sm.Expr, prefix: str) -> tuple[sm.Expr, dict]:
+    """``expr`` with its numbers replaced by parameter symbols, and their values.
+
+    The compiled code then takes the numbers at run time, like the
+    constants: ``5 sin(2 t)`` and ``6 sin(3 t)`` are one compiled function,
+    so a sweep over an amplitude written into an input never recompiles.
+    Numbers that shape the expression stay: 0, 1 and -1, and rational
+    exponents (``x**2``, ``sqrt(x)``).
+
+    Parameters
+    ----------
+    expr : sympy.Expr
+    prefix : str
+        Names the parameters (``{prefix}_0``, ...: SymPy Dummy symbols, printed
+        with a leading underscore, never equal to a user's symbol), one per slot.
+
+    Returns
+    -------
+    template : sympy.Expr
+    values : dict
+        ``{parameter symbol: float}``.
+
+    Examples
+    --------
+    >>> import sympy as sm
+    >>> t = sm.Symbol('t')
+    >>> template, values = parametrize(5 * sm.sin(2 * t) + t**2, 'r0')
+    >>> template
+    _r0_0*sin(_r0_1*t) + t**2
+    >>> sorted(values.values())
+    [2.0, 5.0]
+    """
+    values: dict = {}
+
+    def number(value) -> sm.Symbol:
+        symbol = sm.Dummy(f"{prefix}_{len(values)}", real=True, dummy_index=_PARAMETER_INDEX)
+        values[symbol] = float(value)
+        return symbol
+
+    def walk(node):
+        if node.is_Number:
+            if node in (sm.S.Zero, sm.S.One, sm.S.NegativeOne) or not node.is_finite:
+                return node
+            return number(node)
+        if not node.args or isinstance(node, (AppliedUndef, sm.Derivative)):
+            return node
+        if node.is_Pow and node.exp.is_Rational:
+            return node.func(walk(node.base), node.exp)
+        args = tuple(walk(a) for a in node.args)
+        return node.func(*args) if args != node.args else node
+
+    return walk(sm.sympify(expr)), values
 
 
 def _group(key) -> tuple:
@@ -222,16 +383,12 @@ def check_keys(specifieds: Mapping, symbols: tuple) -> None:
     >>> check_keys({G: 1.0}, (F,))
     Traceback (most recent call last):
     ...
-    multibody.errors.UnknownSymbolError: specifieds has the key G(t), which is not a specified input of this system (its specifieds are: F)
+    multibody.errors.UnknownSymbolError: specifieds has the key G(t), which is not one of this system's specified inputs (they are: F)
     """
-    known, given = set(symbols), set()
+    given = set()
     for key in specifieds:
         for s in _group(key):
-            if s not in known:
-                names = ", ".join(symbol_name(k) for k in symbols) or "none"
-                raise UnknownSymbolError(
-                    f"specifieds has the key {s!r}, which is not a specified input of "
-                    f"this system (its specifieds are: {names})")
+            resolve_key(s, symbols, "specifieds")
             if s in given:
                 raise InputError(f"specifieds gives {s!r} more than once")
             given.add(s)

@@ -2,16 +2,20 @@
 
 from __future__ import annotations
 
+import difflib
+import warnings
 from collections.abc import Mapping
 
 import numpy as np
+import sympy as sm
 
 from .codegen import Engine, build_engine
 from .codegen.engine import check_backend
-from .equations import EquationsOfMotion, equations_of_motion, symbol_name
-from .errors import InputError, MissingConstantError, UnknownSymbolError
-from .inputs import InputPlan, check_keys, resolve_inputs
+from .equations import EquationsOfMotion, equations_of_motion
+from .errors import InputError, MissingConstantError, UnspecifiedInputWarning
+from .inputs import InputPlan, check_keys, expression_symbols, resolve_inputs
 from .integrators import IntegrationOptions
+from .keys import SymbolDict, names_of, resolve_key
 from .results import Trajectory
 
 __all__ = ["System"]
@@ -26,12 +30,16 @@ class System:
         With its equations formed: after ``kanes_equations()``,
         ``form_lagranges_equations()`` or ``form_eoms()``.
     constants : dict, optional
-        ``{symbol: value}`` for every constant in the equations. None may be
-        missing when you integrate: there is no default value.
+        ``{symbol: value}`` for every constant of the system: those in the
+        equations and those in input expressions (a gain ``k_p`` in
+        ``{F: -k_p * x}``). None may be missing when you integrate: there
+        is no default value.
     specifieds : dict, optional
         Specified inputs, in any of the forms of :mod:`multibody.inputs`:
         constants, arrays for tuples of symbols, callables ``f(x, t)``,
-        SymPy expressions. A specified that is not given is 0.0.
+        SymPy expressions. A specified that is not given is 0.0, with an
+        :class:`~multibody.errors.UnspecifiedInputWarning` at each
+        :meth:`integrate`.
     initial_conditions : dict, optional
         ``{state: value}``; a state that is not given starts at 0.0.
     times : array_like, optional
@@ -40,8 +48,14 @@ class System:
         How the equations become numbers: generated C ('c'), NumPy
         ('numpy'), or C when a compiler works, else NumPy with a warning.
 
-    The dictionaries are live: ``sys.initial_conditions[q1] = 5.0`` takes
-    effect at the next :meth:`integrate`.
+    The dictionaries are the System's own (copied from what you give, never
+    shared with your dict) and live: ``sys.initial_conditions[q1] = 5.0``
+    takes effect at the next :meth:`integrate`. Their keys are the system's
+    symbols, or their names as :attr:`results` uses them (``'q1'``, ``'k'``);
+    every write is checked, so a key that is not the system's, or a value
+    that is not a finite number, fails on the line that writes it. Setting an
+    attribute the System does not have (``sys.initial_condition = ...``) is
+    an ``AttributeError``, never silently ignored.
 
     Attributes
     ----------
@@ -79,14 +93,27 @@ class System:
         self._backend = check_backend(backend)
         self._eom_method = eom_method
         self._equations = equations_of_motion(eom_method)
-        self._engines: dict[tuple[str, frozenset], Engine] = {}
+        self._engines: dict[tuple, Engine] = {}
         self._results: Trajectory | None = None
-        self.constants = {} if constants is None else constants
-        self.specifieds = {} if specifieds is None else specifieds
-        self.initial_conditions = {} if initial_conditions is None else initial_conditions
         self._times = None
+        # Specifieds first: the symbols of input expressions are constants too.
+        self.specifieds = {} if specifieds is None else specifieds
+        self.constants = {} if constants is None else constants
+        self.initial_conditions = {} if initial_conditions is None else initial_conditions
         if times is not None:
             self.times = times
+
+    def __setattr__(self, name: str, value) -> None:
+        # A misspelt attribute (sys.initial_condition = ...) would otherwise be
+        # kept and ignored: the simulation would silently run without it.
+        if name.startswith("_") or hasattr(type(self), name):
+            object.__setattr__(self, name, value)
+            return
+        public = [n for n in dir(type(self)) if not n.startswith("_")]
+        close = difflib.get_close_matches(name, public, n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise AttributeError(
+            f"System has no attribute {name!r}{hint} (setting it would change nothing)")
 
     # -- what the equations determine -------------------------------------------------
 
@@ -117,8 +144,15 @@ class System:
 
     @property
     def constants_symbols(self) -> list:
-        """Every constant in the equations, sorted by name."""
-        return list(self._equations.constants)
+        """Every constant of the system, sorted by name.
+
+        Those in the equations and those in the SymPy expressions among the
+        :attr:`specifieds` (a feedback gain): all need a value.
+        """
+        extra = self._input_constants()
+        if not extra:
+            return list(self._equations.constants)
+        return sorted(set(self._equations.constants) | extra, key=sm.default_sort_key)
 
     @property
     def specifieds_symbols(self) -> list:
@@ -143,7 +177,8 @@ class System:
 
     @constants.setter
     def constants(self, value: Mapping):
-        self._constants = self._checked_mapping(value, "constants", self._equations.constants)
+        self._constants = self._symbol_dict(value, "constants", lambda: self.constants_symbols,
+                                            _INPUT_CONSTANT_HINT)
 
     @property
     def initial_conditions(self) -> dict:
@@ -152,8 +187,8 @@ class System:
 
     @initial_conditions.setter
     def initial_conditions(self, value: Mapping):
-        self._initial_conditions = self._checked_mapping(
-            value, "initial_conditions", self._equations.states)
+        self._initial_conditions = self._symbol_dict(value, "initial_conditions",
+                                                     lambda: self._equations.states)
 
     @property
     def specifieds(self) -> dict:
@@ -164,13 +199,23 @@ class System:
     def specifieds(self, value: Mapping):
         if not isinstance(value, Mapping):
             raise InputError(f"specifieds must be a dict, not {type(value).__name__}")
-        check_keys(value, self._equations.specifieds)
-        # The same dict object is kept so in-place edits reach integrate().
-        self._specifieds = value
+        symbols = self._equations.specifieds
+
+        def resolve(key):
+            if isinstance(key, tuple):
+                return tuple(resolve_key(k, symbols, "specifieds") for k in key)
+            return resolve_key(key, symbols, "specifieds")
+
+        specifieds = SymbolDict(resolve, lambda symbol, v: v, value)
+        check_keys(specifieds, symbols)
+        self._specifieds = specifieds
 
     @property
     def times(self) -> np.ndarray:
-        """Output times: 1-D, finite, strictly increasing."""
+        """Output times: 1-D, finite, strictly increasing (a read-only array).
+
+        Set a new array to change them: ``sys.times = np.linspace(0, 5, 100)``.
+        """
         return self._times
 
     @times.setter
@@ -210,12 +255,19 @@ class System:
             If the integration fails; it says at what time.
         """
         options = IntegrationOptions(method, rtol, atol, max_step)
-        times, p, x0, plan = self._prepare()
-        engine = self._engine(plan)
+        times, p, x0, plan, engine = self._prepare()
+        if plan.missing:
+            warnings.warn(
+                f"no value for the specified input(s) {names_of(plan.missing)}: they are "
+                "0.0. Give them in sys.specifieds (0.0 too, to silence this warning)",
+                UnspecifiedInputWarning, stacklevel=2)
+        # A failure must not leave the previous run's results looking current.
+        self._results = None
         states = engine.integrate(times, x0, p, plan, options)
         # The results keep their own copy: editing the returned array leaves them be.
-        self._results = Trajectory(times.copy(), states.copy(), tuple(self._equations.states),
-                                   dict(self._constants), self._equations.coordinates,
+        self._results = Trajectory(times, _read_only(states.copy()),
+                                   tuple(self._equations.states), dict(self._constants),
+                                   self._equations.coordinates,
                                    self._equations.angle_coordinates)
         return states
 
@@ -232,13 +284,9 @@ class System:
         if x.shape != (len(self._equations.states),):
             raise InputError(
                 f"x must have shape ({len(self._equations.states)},), not {x.shape}")
-        self.constants = self._constants  # may have been edited in place
-        p = self._constant_vector()
         t_end = None if self._times is None else float(self._times[-1])
-        plan = resolve_inputs(self._specifieds, self._equations.specifieds,
-                              self._equations.states, self._equations.constants,
-                              self._equations.time, x, t, self.trace_inputs, t_end)
-        return self._engine(plan).rhs(t, x, p, plan.values(x, t))
+        plan, engine, p = self._inputs_and_engine(x, float(t), t_end)
+        return engine.rhs(t, x, p, plan.values(x, t))
 
     @property
     def results(self) -> Trajectory:
@@ -249,60 +297,61 @@ class System:
 
     # -- checks ------------------------------------------------------------------------
 
-    def _prepare(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, InputPlan]:
+    def _prepare(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, InputPlan, Engine]:
         """Check everything the user set, in one place, before any work."""
         if self._times is None:
             raise InputError("times is not set: give the output times, e.g. "
                              "sys.times = np.linspace(0.0, 10.0, 500)")
-        # Re-checked here because the dictionaries may have been edited in place
-        # (resolve_inputs below checks the specifieds).
-        self.constants = self._constants
-        self.initial_conditions = self._initial_conditions
-        p = self._constant_vector()
         x0 = np.array([self._initial_conditions.get(s, 0.0) for s in self._equations.states],
                       dtype=float)
-        plan = resolve_inputs(self._specifieds, self._equations.specifieds,
-                              self._equations.states, self._equations.constants,
-                              self._equations.time, x0, float(self._times[0]),
-                              self.trace_inputs, float(self._times[-1]))
-        return self._times, p, x0, plan
+        plan, engine, p = self._inputs_and_engine(x0, float(self._times[0]),
+                                                  float(self._times[-1]))
+        return self._times, p, x0, plan, engine
 
-    def _constant_vector(self) -> np.ndarray:
-        missing = [s for s in self._equations.constants if s not in self._constants]
+    def _inputs_and_engine(self, x0: np.ndarray, t0: float, t_end: float | None):
+        """The input plan at ``(x0, t0)``, the engine for it and its parameter vector."""
+        constants = self.constants_symbols
+        # Keys are checked when written, but the constants of the system change
+        # with the input expressions (a gain no longer used).
+        allowed = set(constants)
+        for key in self._constants:
+            if key not in allowed:
+                resolve_key(key, constants, "constants")
+        missing = [s for s in constants if s not in self._constants]
         if missing:
             raise MissingConstantError(
-                f"no value for the constant(s) {_names(missing)}: set "
+                f"no value for the constant(s) {names_of(missing)}: set "
                 "sys.constants[symbol] = value (there is no default)")
-        return np.array([self._constants[s] for s in self._equations.constants], dtype=float)
+        eom = self._equations
+        plan = resolve_inputs(self._specifieds, eom.specifieds, eom.states, tuple(constants),
+                              eom.time, x0, t0, self.trace_inputs, t_end)
+        engine = self._engine(plan)
+        values = {**plan.parameters, **self._constants}
+        p = np.array([values[s] for s in engine.equations.constants], dtype=float)
+        return plan, engine, p
+
+    def _input_constants(self) -> set:
+        """Constant symbols that only the input expressions use."""
+        return expression_symbols(self._specifieds, self._equations.time) - set(
+            self._equations.constants)
 
     def _engine(self, plan: InputPlan) -> Engine:
-        key = (self._backend, frozenset(plan.expressions.items()))
+        # Keyed by what is compiled: the input expressions with their numbers
+        # taken out (plan.parameters), so new numbers reuse the engine.
+        extra = tuple(sorted(self._input_constants() | set(plan.parameters),
+                             key=sm.default_sort_key))
+        key = (self._backend, extra, frozenset(plan.expressions.items()))
         if key not in self._engines:
-            self._engines[key] = build_engine(self._equations, plan.expressions,
-                                              self._backend)
+            equations = self._equations.with_constants(extra) if extra else self._equations
+            self._engines[key] = build_engine(equations, plan.expressions, self._backend)
         return self._engines[key]
 
-    @staticmethod
-    def _checked_mapping(value, what: str, allowed) -> dict:
+    def _symbol_dict(self, value, what: str, allowed, hint: str = "") -> SymbolDict:
+        """A checked copy of the user's ``value`` (never the user's dict itself)."""
         if not isinstance(value, Mapping):
             raise InputError(f"{what} must be a dict, not {type(value).__name__}")
-        allowed = set(allowed)
-        for key, number in value.items():
-            if key not in allowed:
-                hint = f" (they are: {_names(allowed)})" if allowed else " (it has none)"
-                raise UnknownSymbolError(
-                    f"{what} has the key {key!r}, which is not one of this system's "
-                    f"{'states' if what == 'initial_conditions' else what}{hint}")
-            if isinstance(number, (bool, np.bool_, str, bytes)):
-                raise InputError(f"{what}[{key}] is {number!r}: not a number")
-            try:
-                number = float(number)
-            except (TypeError, ValueError) as error:
-                raise InputError(f"{what}[{key}] is {number!r}: not a number") from error
-            if not np.isfinite(number):
-                raise InputError(f"{what}[{key}] is {number}: not finite")
-        # The same dict object is kept so in-place edits reach integrate().
-        return value if isinstance(value, dict) else dict(value)
+        return SymbolDict(lambda key: resolve_key(key, allowed(), what, hint),
+                          lambda symbol, number: _checked_number(what, symbol, number), value)
 
     def __repr__(self) -> str:
         return (f"System(states={_names(self._equations.states)}; "
@@ -310,10 +359,30 @@ class System:
                 f"specifieds={_names(self._equations.specifieds) or 'none'})")
 
 
-def _names(symbols) -> str:
-    import sympy as sm
+_INPUT_CONSTANT_HINT = (". A constant used only in a specified input expression (a gain) "
+                        "becomes one once sys.specifieds holds that expression")
 
-    return ", ".join(symbol_name(s) for s in sorted(symbols, key=sm.default_sort_key))
+
+def _names(symbols) -> str:
+    return names_of(symbols)
+
+
+def _checked_number(what: str, symbol, number):
+    """``number`` if it is a finite real number, else an InputError naming ``symbol``."""
+    if isinstance(number, (bool, np.bool_, str, bytes)):
+        raise InputError(f"{what}[{symbol}] is {number!r}: not a number")
+    try:
+        value = float(number)
+    except (TypeError, ValueError) as error:
+        raise InputError(f"{what}[{symbol}] is {number!r}: not a number") from error
+    if not np.isfinite(value):
+        raise InputError(f"{what}[{symbol}] is {value}: not finite")
+    return number
+
+
+def _read_only(array: np.ndarray) -> np.ndarray:
+    array.flags.writeable = False
+    return array
 
 
 def _checked_times(value) -> np.ndarray:
@@ -332,4 +401,4 @@ def _checked_times(value) -> np.ndarray:
         raise InputError(
             f"times must be strictly increasing: times[{bad}] = {times[bad]:g} and "
             f"times[{bad + 1}] = {times[bad + 1]:g}")
-    return times
+    return _read_only(times)

@@ -41,7 +41,7 @@ from ..integrators import integrate_scipy
 from ..integrators.tableaux import dop853_tables
 from . import cache
 from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, prepare
-from .compile import Compiler, find_compiler
+from .compile import Compiler, compiler_search, find_compiler
 from .engine import Engine, input_filler
 from .fingerprint import expression_digest
 
@@ -164,9 +164,7 @@ class CEngine(Engine):
         super().__init__(equations, expressions)
         compiler = compiler if compiler is not None else find_compiler()
         if compiler is None:
-            raise CompilerNotFoundError(
-                "no working C compiler (tried $MULTIBODY_CC, $CC, cc), or "
-                "MULTIBODY_DISABLE_C is set")
+            raise CompilerNotFoundError(f"no working C compiler: {compiler_search()}")
         self.compiler = compiler
         self._n_q = len(equations.coordinates)
         self._n_x = len(equations.states)
@@ -356,8 +354,8 @@ class CEngine(Engine):
             note = self._input_note(inputs, r) if inputs.callbacks else ""
             if not note:
                 raise
-            message = str(error).split(": ", 1)[-1]
-            raise IntegrationError(message + note, error.time) from None
+            raise IntegrationError(error.message + note, error.time, error.times,
+                                   error.states) from None
 
     def _integrate_c(self, times, x0, p, r, fill, options):
         n_x = self._n_x
@@ -390,10 +388,15 @@ class CEngine(Engine):
                            "evaluations": int(stats[2]), "largest_step": float(t_stop[1])}
         if status == 0:
             return out
+        # Every output time the last accepted step passed was written.
+        done = int(np.searchsorted(times, t_stop[0], side="right"))
+        partial = (times[:done].copy(), out[:done].copy())
         if status == 4 and raised:
+            if isinstance(raised[0], IntegrationError):
+                raise raised[0].with_partial(*partial)
             raise raised[0]
         message = _FAILURES.get(status, f"error code {status}").format(max_steps=MAX_STEPS)
-        raise IntegrationError(message, float(t_stop[0]))
+        raise IntegrationError(message, float(t_stop[0]), *partial)
 
     def _integrate_scipy(self, times, x0, p, r, fill, options):
         lib = self._lib

@@ -25,7 +25,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-__all__ = ["Compiler", "CompilerError", "find_compiler", "DEFAULT_CFLAGS"]
+__all__ = ["Compiler", "CompilerError", "find_compiler", "compiler_search", "DEFAULT_CFLAGS"]
 
 #: No -march=native: the cache may be shared by machines of different CPUs,
 #: and on these straight-line functions it gains little.
@@ -117,11 +117,51 @@ def _run_version(path: str) -> str | None:
     return done.stdout.strip()
 
 
+def _requested() -> tuple[str, str]:
+    """The compiler name to try and how it was chosen, e.g. ``('gcc', '$CC')``."""
+    for variable in ("MULTIBODY_CC", "CC"):
+        if os.environ.get(variable):
+            return os.environ[variable], f"${variable}"
+    return "cc", "the default"
+
+
+def compiler_search() -> str:
+    """What :func:`find_compiler` tried and why it found nothing, in one sentence.
+
+    Only one compiler is tried: ``$MULTIBODY_CC`` if set, else ``$CC``, else
+    ``cc`` (one set explicitly is what the user wants, so there is no
+    fallback to another).
+
+    Examples
+    --------
+    >>> import os
+    >>> os.environ['MULTIBODY_CC'] = '/nonexistent/gcc'
+    >>> compiler_search()
+    "MULTIBODY_CC is '/nonexistent/gcc' (only that compiler is tried when it is set), which does not exist"
+    >>> del os.environ['MULTIBODY_CC']
+    """
+    if os.environ.get("MULTIBODY_DISABLE_C", "").strip() not in ("", "0"):
+        return "MULTIBODY_DISABLE_C is set, so no compiler is used"
+    name, source = _requested()
+    if source == "the default":
+        chosen = "cc (neither MULTIBODY_CC nor CC is set)"
+    else:
+        chosen = (f"{source[1:]} is {name!r} (only that compiler is tried when it is set)")
+    path = shutil.which(name)
+    if path is None:
+        where = "does not exist" if os.sep in name else "is not on PATH"
+        return f"{chosen}, which {where}"
+    return f"{chosen}, found at {os.path.realpath(path)}, but '{name} --version' failed"
+
+
 def find_compiler() -> Compiler | None:
-    """The compiler to use, or None if there is none (or C is disabled)."""
+    """The compiler to use, or None if there is none (or C is disabled).
+
+    See :func:`compiler_search` for what was tried when this is None.
+    """
     if os.environ.get("MULTIBODY_DISABLE_C", "").strip() not in ("", "0"):
         return None
-    name = os.environ.get("MULTIBODY_CC") or os.environ.get("CC") or "cc"
+    name, _ = _requested()
     path = shutil.which(name)
     if path is None:
         return None

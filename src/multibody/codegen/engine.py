@@ -172,7 +172,7 @@ def build_engine(equations: EquationsOfMotion, expressions: dict[int, sm.Expr],
     check_backend(backend)
     if backend in ("c", "auto"):
         from .c_engine import CEngine
-        from .compile import find_compiler
+        from .compile import compiler_search, find_compiler
 
         compiler = find_compiler()
         if compiler is not None or backend == "c":
@@ -180,9 +180,8 @@ def build_engine(equations: EquationsOfMotion, expressions: dict[int, sm.Expr],
         import warnings
 
         warnings.warn(
-            "multibody: no working C compiler (tried $MULTIBODY_CC, $CC, cc; or "
-            "MULTIBODY_DISABLE_C is set), so the slower NumPy engine is used",
-            RuntimeWarning, stacklevel=3)
+            f"multibody: no working C compiler ({compiler_search()}), so the slower NumPy "
+            "engine is used", RuntimeWarning, stacklevel=3)
     from .numpy_engine import NumpyEngine
     return NumpyEngine(equations, expressions)
 

@@ -44,7 +44,7 @@ import numpy as np
 import sympy as sm
 from sympy.core.function import AppliedUndef
 
-__all__ = ["N_SAMPLES", "RTOL", "trace_callable"]
+__all__ = ["MAX_RETRACES", "N_SAMPLES", "RTOL", "trace_callable"]
 
 #: Sample points, beyond the initial one, at which a trace is checked.
 N_SAMPLES = 8
@@ -269,7 +269,9 @@ def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values:
     -----
     ``function`` is called ``3 + N_SAMPLES`` times: once with proxies, then
     twice at the initial point and at ``N_SAMPLES`` more (a remembered trace
-    skips the proxy call).
+    skips the proxy call). A remembered trace that no longer reproduces the
+    function's values (a number it reads has changed) is traced again, up to
+    :data:`MAX_RETRACES` times.
 
     Examples
     --------
@@ -287,27 +289,38 @@ def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values:
     if remembered is _VARIES:
         return None
     if remembered is not None:
-        if _verified(function, remembered, states, time, x0, t0, t_end):
-            return list(remembered)
-        # Its values changed since the trace (it reads a parameter that is being
-        # varied): from now on it is a callback, so a sweep over that parameter
-        # does not generate and compile new code for every value.
-        _remember(function, key, _VARIES)
-        return None
+        exprs, retraces = remembered
+        if _verified(function, exprs, states, time, x0, t0, t_end):
+            return list(exprs)
+        # Its values changed since the trace: it reads a number that is being
+        # varied (a gain in a closure). Traced again, the new number is a runtime
+        # parameter of the same compiled code (inputs.parametrize), so a sweep
+        # over it does not recompile. A function whose *form* keeps changing
+        # becomes a callback after MAX_RETRACES.
+        if retraces >= MAX_RETRACES:
+            _remember(function, key, _VARIES)
+            return None
+    else:
+        retraces = -1
     try:
         with np.errstate(all="ignore"):
             exprs = _call_with_proxies(function, states, time, n_values)
     except Exception:  # _Untraceable, or anything the function itself raised
         return None
     if exprs is None or not _verified(function, exprs, states, time, x0, t0, t_end):
+        if retraces >= 0:
+            _remember(function, key, _VARIES)
         return None
-    _remember(function, key, exprs)
+    _remember(function, key, (tuple(exprs), retraces + 1))
     return exprs
 
 
-# function -> {(states, time, n_values): traced expressions, or _VARIES};
-# weak, so a trace lives exactly as long as its function.
-_VARIES = object()  # the function's values changed: keep it a callback
+# function -> {(states, time, n_values): (traced expressions, times traced again),
+# or _VARIES}; weak, so a trace lives exactly as long as its function.
+_VARIES = object()  # the function cannot be traced reliably: keep it a callback
+#: How often a function whose values changed is traced again before it is
+#: left a callback.
+MAX_RETRACES = 4
 _TRACES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
@@ -318,9 +331,9 @@ def _remembered(function) -> dict:
         return {}
 
 
-def _remember(function, key, exprs) -> None:
+def _remember(function, key, record) -> None:
     try:
-        _TRACES.setdefault(function, {})[key] = exprs if exprs is _VARIES else tuple(exprs)
+        _TRACES.setdefault(function, {})[key] = record
     except TypeError:
         pass
 

@@ -79,13 +79,17 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     states = np.empty((len(times), len(x0)))
     states[0] = x0
     reached = 1  # outputs filled so far
-    while reached < len(times):
-        message = solver.step()
-        if solver.status == "failed":
-            raise IntegrationError(message or "the solver failed", float(solver.t))
-        # Every output time the last step passed is read off its dense output.
-        passed = int(np.searchsorted(times, solver.t, side="right"))
-        if passed > reached:
-            states[reached:passed] = solver.dense_output()(times[reached:passed]).T
-            reached = passed
+    try:
+        while reached < len(times):
+            message = solver.step()
+            if solver.status == "failed":
+                raise IntegrationError(message or "the solver failed", float(solver.t))
+            # Every output time the last step passed is read off its dense output.
+            passed = int(np.searchsorted(times, solver.t, side="right"))
+            if passed > reached:
+                states[reached:passed] = solver.dense_output()(times[reached:passed]).T
+                reached = passed
+    except IntegrationError as error:
+        # Nothing computed is lost: the outputs reached go with the error.
+        raise error.with_partial(times[:reached].copy(), states[:reached].copy())
     return states

@@ -50,7 +50,7 @@ def mass_spring_damper(m: float = 1.0, c: float = 0.0, k: float = 4.0, x0: float
     """
     model = derive()
     return System(model.kane, constants={model.m: m, model.c: c, model.k: k},
-                  initial_conditions={model.x: x0, model.v: v0},
+                  specifieds={model.F: 0.0}, initial_conditions={model.x: x0, model.v: v0},
                   times=np.linspace(0.0, 10.0, 201))
 
 

@@ -1,0 +1,229 @@
+"""The keys users give for symbols: the symbols themselves, their names, and look-alikes.
+
+Every dictionary a :class:`~multibody.System` takes (``constants``,
+``initial_conditions``, ``specifieds``) is keyed by the system's symbols.
+:func:`resolve_key` accepts a symbol, or its plain name as
+:class:`~multibody.results.Trajectory` uses it (``'q1'``, ``'k'``,
+``'theta_d'``) when that name is unambiguous, and explains a key that only
+looks like one of the system's: a symbol with other assumptions
+(``Symbol('m', positive=True)`` for ``Symbol('m')``), a constant ``Symbol('F')``
+for the function of time ``F(t)``, or the reverse. :class:`SymbolDict` is the
+live dictionary that does this on every write, so a mistake is reported on
+the line that makes it.
+
+Examples
+--------
+>>> import sympy as sm, sympy.physics.mechanics as me
+>>> m, k = sm.symbols('m k')
+>>> resolve_key('k', (m, k), 'constants')
+k
+>>> resolve_key(sm.Symbol('m', positive=True), (m, k), 'constants')
+Traceback (most recent call last):
+...
+multibody.errors.UnknownSymbolError: constants has the key m, which is not one of this system's constants: the system's m is Symbol('m'), this key is Symbol('m', positive=True) (the same name, other assumptions). Use the system's symbol, or the name 'm'
+"""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Callable, Iterable
+
+import sympy as sm
+from sympy.core.function import AppliedUndef
+
+from .equations import symbol_name
+from .errors import InputError, UnknownSymbolError
+
+__all__ = ["SymbolDict", "resolve_key", "names_of"]
+
+#: How each dictionary calls its keys, for the messages.
+_KINDS = {"constants": "constants", "initial_conditions": "states",
+          "specifieds": "specified inputs"}
+
+
+def names_of(symbols: Iterable) -> str:
+    """``'a, b, c'``: the plain names of ``symbols``, sorted as SymPy sorts them."""
+    return ", ".join(symbol_name(s) for s in sorted(symbols, key=sm.default_sort_key))
+
+
+def _describe(symbol) -> str:
+    if isinstance(symbol, AppliedUndef):
+        return f"the function of time {symbol} (made with dynamicsymbols)"
+    if isinstance(symbol, sm.Derivative):
+        return f"the derivative {symbol}"
+    if isinstance(symbol, sm.Symbol):
+        return f"the constant {sm.srepr(symbol)}"
+    return f"{symbol!r} ({type(symbol).__name__})"
+
+
+def _look_alike(key, symbol) -> str:
+    """Why ``key`` is not ``symbol`` although both have the same name."""
+    if type(key) is type(symbol) and isinstance(key, sm.Symbol):
+        return (f"the system's {symbol_name(symbol)} is {sm.srepr(symbol)}, this key is "
+                f"{sm.srepr(key)} (the same name, other assumptions)")
+    if isinstance(symbol, AppliedUndef) and isinstance(key, sm.Symbol):
+        return (f"this key is the constant Symbol({symbol_name(key)!r}), but the system's "
+                f"{symbol_name(symbol)} is the function of time {symbol} (make it with "
+                f"dynamicsymbols({symbol_name(symbol)!r}))")
+    if isinstance(symbol, sm.Symbol) and isinstance(key, AppliedUndef):
+        return (f"this key is the function of time {key}, but the system's "
+                f"{symbol_name(symbol)} is the constant {sm.srepr(symbol)} (make it with "
+                f"sympy.symbols({symbol_name(symbol)!r}))")
+    return f"the system's {symbol_name(symbol)} is {_describe(symbol)}, this key is {_describe(key)}"
+
+
+def resolve_key(key, allowed: Iterable, what: str, hint: str = ""):
+    """The symbol of ``allowed`` that ``key`` means.
+
+    Parameters
+    ----------
+    key : sympy.Basic or str
+        A symbol, or the plain name of one (``'q1'``, ``'k'``, ``'theta_d'``).
+    allowed : iterable
+        The system's symbols for this dictionary.
+    what : str
+        The dictionary's name, for the message: ``'constants'``,
+        ``'initial_conditions'`` or ``'specifieds'``.
+    hint : str, optional
+        Appended to the message of an unknown key.
+
+    Raises
+    ------
+    UnknownSymbolError
+        For a key that is none of ``allowed``, saying what differs when it only
+        looks like one (same name, other kind or assumptions), and for a name
+        that two of them share.
+    """
+    allowed = tuple(allowed)
+    if key in allowed:
+        return key
+    kind = _KINDS.get(what, what)
+    if isinstance(key, str):
+        named = [s for s in allowed if symbol_name(s) == key or str(s) == key]
+        if len(named) == 1:
+            return named[0]
+        if len(named) > 1:
+            raise UnknownSymbolError(
+                f"{what} has the key {key!r}, a name that several of this system's {kind} "
+                f"have ({', '.join(sm.srepr(s) for s in named)}): use the symbol itself")
+        close = difflib.get_close_matches(key, [symbol_name(s) for s in allowed], n=3)
+        suggestion = f"; did you mean {' or '.join(map(repr, close))}?" if close else ""
+        listing = f" (they are: {names_of(allowed)})" if allowed else " (it has none)"
+        raise UnknownSymbolError(
+            f"{what} has the key {key!r}, which names none of this system's "
+            f"{kind}{listing}{suggestion}{hint}")
+    if isinstance(key, sm.Basic):
+        name = symbol_name(key)
+        same = [s for s in allowed if symbol_name(s) == name]
+        if same:
+            raise UnknownSymbolError(
+                f"{what} has the key {name}, which is not one of this system's {kind}: "
+                f"{_look_alike(key, same[0])}. Use the system's symbol, or the name {name!r}")
+    listing = f" (they are: {names_of(allowed)})" if allowed else " (it has none)"
+    raise UnknownSymbolError(
+        f"{what} has the key {key!r}, which is not one of this system's {kind}{listing}{hint}")
+
+
+class SymbolDict(dict):
+    """A dict keyed by a system's symbols that checks every write.
+
+    A key may be given as the symbol or by name (see :func:`resolve_key`); it
+    is stored, and looked up, as the symbol. Each value goes through
+    ``check`` when it is written, so ``sys.constants[k] = 'stiff'`` fails on
+    that line, not at the next integration.
+
+    Parameters
+    ----------
+    resolve : callable
+        ``resolve(key) -> symbol``; raises for a key that is not allowed.
+    check : callable
+        ``check(symbol, value) -> value`` (the value to store); raises for a
+        bad value.
+    data : mapping, optional
+        The initial items (copied: the caller's dict is never shared).
+
+    Examples
+    --------
+    >>> import sympy as sm
+    >>> k = sm.Symbol('k')
+    >>> d = SymbolDict(lambda key: resolve_key(key, (k,), 'constants'),
+    ...                lambda symbol, value: float(value), {'k': 2})
+    >>> d, d['k'], 'k' in d
+    ({k: 2.0}, 2.0, True)
+    """
+
+    def __init__(self, resolve: Callable, check: Callable, data=None):
+        super().__init__()
+        self._resolve = resolve
+        self._check = check
+        if data is not None:
+            self.update(data)
+
+    def _key(self, key):
+        return self._resolve(key)
+
+    def __setitem__(self, key, value):
+        symbol = self._key(key)
+        super().__setitem__(symbol, self._check(symbol, value))
+
+    def __getitem__(self, key):
+        if dict.__contains__(self, key):
+            return super().__getitem__(key)
+        try:
+            symbol = self._key(key)
+        except (UnknownSymbolError, InputError, TypeError):
+            raise KeyError(key) from None
+        return super().__getitem__(symbol)
+
+    def __contains__(self, key) -> bool:
+        if dict.__contains__(self, key):
+            return True
+        try:
+            return dict.__contains__(self, self._key(key))
+        except (UnknownSymbolError, InputError, TypeError):
+            return False
+
+    def __delitem__(self, key):
+        if dict.__contains__(self, key):
+            return super().__delitem__(key)
+        try:
+            symbol = self._key(key)
+        except (UnknownSymbolError, InputError, TypeError):
+            raise KeyError(key) from None
+        super().__delitem__(symbol)
+
+    def get(self, key, default=None):
+        return self[key] if key in self else default
+
+    def pop(self, key, *default):
+        if key in self:
+            value = self[key]
+            del self[key]
+            return value
+        if default:
+            return default[0]
+        raise KeyError(key)
+
+    def setdefault(self, key, default=None):
+        if key not in self:
+            self[key] = default
+        return self[key]
+
+    def update(self, other=(), /, **named):
+        if named:
+            raise InputError("give the keys as symbols or names in a dict, not as keywords")
+        items = other.items() if hasattr(other, "items") else other
+        for key, value in items:
+            self[key] = value
+
+    def __ior__(self, other):
+        self.update(other)
+        return self
+
+    def copy(self) -> dict:
+        """A plain ``dict`` with the same items."""
+        return dict(self)
+
+    def __reduce__(self):
+        # A plain dict when pickled or deep-copied: the checks belong to a System.
+        return (dict, (dict(self),))

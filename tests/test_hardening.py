@@ -1,0 +1,282 @@
+"""A new user's mistakes: each gets an error or a warning, never a silently wrong result."""
+
+import warnings
+
+import numpy as np
+import pytest
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from multibody import System
+from multibody.errors import (InputError, IntegrationError, MissingConstantError,
+                              UnknownSymbolError, UnspecifiedInputWarning)
+from multibody.models import mass_spring_damper, multidof_holonomic
+from multibody.models.mass_spring_damper import closed_form
+from multibody.models.mass_spring_damper import derive as derive_msd
+
+
+@pytest.fixture
+def seed(seed_model):
+    return multidof_holonomic(seed_model)
+
+
+def _oscillator(force=None):
+    """m x'' = -k x + F with a specified F (given by the caller)."""
+    m = derive_msd()
+    sys = System(m.kane, constants={m.m: 1.0, m.c: 0.0, m.k: 4.0},
+                 initial_conditions={m.x: 1.0}, times=np.linspace(0.0, 5.0, 51))
+    if force is not None:
+        sys.specifieds = {m.F: force}
+    return m, sys
+
+
+# -- 1. misspelled attributes --------------------------------------------------------------
+
+@pytest.mark.parametrize("wrong, right", [
+    ("initial_condition", "initial_conditions"), ("constant", "constants"),
+    ("specified", "specifieds"), ("time", "times")])
+def test_a_misspelled_attribute_is_an_error_that_names_the_right_one(seed, wrong, right):
+    with pytest.raises(AttributeError, match=rf"no attribute '{wrong}'; did you mean '{right}'"):
+        setattr(seed, wrong, {})
+    assert not hasattr(seed, wrong)
+
+
+def test_real_attributes_still_set(seed):
+    seed.trace_inputs = False
+    seed.times = np.linspace(0.0, 1.0, 5)
+    seed.backend = "numpy"
+    assert (seed.trace_inputs, len(seed.times), seed.backend) == (False, 5, "numpy")
+
+
+# -- 2. specified inputs left at zero -----------------------------------------------------
+
+def test_a_specified_made_by_mistake_warns_once_naming_it():
+    x, v, k = me.dynamicsymbols("x v k")          # k(t): meant to be a constant
+    m = sm.Symbol("m")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", x * N.x)
+    P.set_vel(N, v * N.x)
+    kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+    kane.kanes_equations([me.Particle("p", P, m)], [(P, -k * x * N.x)])
+    sys = System(kane, constants={m: 1.0}, initial_conditions={x: 1.0},
+                 times=np.linspace(0, 1, 5))
+    with pytest.warns(UnspecifiedInputWarning, match=r"specified input\(s\) k: they are 0.0") as got:
+        x_t = sys.integrate()
+    assert len(got) == 1
+    np.testing.assert_allclose(x_t[:, 0], 1.0)      # no spring: what PyDy does too
+    sys.specifieds = {k: 4.0}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sys.integrate()
+
+
+def test_the_warning_is_one_per_integrate_and_can_be_silenced(seed, seed_model):
+    seed.specifieds = {}
+    with warnings.catch_warnings(record=True) as got:
+        warnings.simplefilter("always")
+        seed.integrate()
+    assert len(got) == 1 and "F, T" in str(got[0].message)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        warnings.simplefilter("ignore", UnspecifiedInputWarning)
+        seed.integrate()
+
+
+# -- 3. the System's dictionaries are its own ----------------------------------------------
+
+def test_two_systems_from_one_dict_do_not_share_edits(seed_model):
+    params = dict(multidof_holonomic(seed_model).constants)
+    first = System(seed_model.kane, constants=params)
+    second = System(seed_model.kane, constants=params)
+    first.constants[seed_model.k] = 1.0
+    assert second.constants[seed_model.k] == params[seed_model.k] == 60.0
+    del first.constants[seed_model.c]
+    assert seed_model.c in params and seed_model.c in second.constants
+    ics = {seed_model.q[0]: 1.0}
+    first.initial_conditions = ics
+    first.initial_conditions[seed_model.q[0]] = 2.0
+    assert ics[seed_model.q[0]] == 1.0
+
+
+def test_times_cannot_be_edited_around_their_checks(seed):
+    with pytest.raises(ValueError, match="read-only"):
+        seed.times[3] = -1.0
+    given = np.linspace(0.0, 1.0, 5)
+    seed.times = given
+    given[1] = 5.0                                     # the caller's array is not ours
+    assert seed.times[1] == 0.25
+
+
+# -- 4. a failed run keeps nothing stale and loses nothing -------------------------------
+
+def _blows_up():
+    # x' = x**2 from x(0) = 1: x = 1 / (1 - t), infinite at t = 1.
+    x, v = me.dynamicsymbols("x v")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", x * N.x)
+    P.set_vel(N, v * N.x)
+    kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - x ** 2])
+    kane.kanes_equations([me.Particle("p", P, 1)], [])
+    return System(kane, initial_conditions={x: 1.0}, times=np.linspace(0, 0.5, 6))
+
+
+@pytest.mark.parametrize("backend, method", [("c", "RK45"), ("c", "DOP853"), ("c", "BDF"),
+                                             ("numpy", "RK45")])
+def test_a_failed_run_clears_results_and_carries_the_partial_trajectory(backend, method):
+    sys = _blows_up()
+    sys.backend = backend
+    sys.integrate(method=method)
+    assert len(sys.results.times) == 6
+    sys.times = np.linspace(0, 2, 21)
+    with pytest.raises(IntegrationError) as failure:
+        sys.integrate(method=method)
+    with pytest.raises(RuntimeError, match="no results"):
+        sys.results
+    error = failure.value
+    # Up to the pole (an explicit method may step just across it before failing).
+    assert 0.9 <= error.times[-1] <= 1.0 and len(error.times) == len(error.states)
+    np.testing.assert_allclose(error.times, sys.times[:len(error.times)])
+    before = error.times < 0.95
+    np.testing.assert_allclose(error.states[before, 0], 1 / (1 - error.times[before]), rtol=1e-5)
+
+
+# -- 5. gains in inputs are constants, and numbers in inputs never recompile --------------
+
+def test_a_gain_in_an_input_expression_is_a_constant_of_the_system():
+    m, sys = _oscillator()
+    k_p = sm.Symbol("k_p")
+    sys.specifieds = {m.F: -k_p * m.x}
+    assert k_p in sys.constants_symbols
+    with pytest.raises(MissingConstantError, match="k_p"):
+        sys.integrate()
+    sys.constants[k_p] = 5.0                        # k + k_p = 9: x = cos(3 t)
+    x = sys.integrate()[:, 0]
+    np.testing.assert_allclose(x, closed_form(sys.times, 1.0, 0.0, 9.0, 1.0, 0.0), atol=1e-7)
+    sys.constants["k_p"] = 12.0                      # by name too: x = cos(4 t)
+    x = sys.integrate()[:, 0]
+    np.testing.assert_allclose(x, closed_form(sys.times, 1.0, 0.0, 16.0, 1.0, 0.0), atol=1e-7)
+    assert len(sys._engines) == 1
+
+
+def test_a_constant_given_before_the_input_that_uses_it_says_what_to_do():
+    m, sys = _oscillator()
+    with pytest.raises(UnknownSymbolError, match="set first|once sys.specifieds holds"):
+        sys.constants[sm.Symbol("k_p")] = 5.0
+
+
+def test_a_stale_gain_is_reported_at_integrate():
+    m, sys = _oscillator()
+    k_p = sm.Symbol("k_p")
+    sys.specifieds = {m.F: -k_p * m.x}
+    sys.constants[k_p] = 5.0
+    sys.specifieds = {m.F: 0.0}
+    with pytest.raises(UnknownSymbolError, match="k_p"):
+        sys.integrate()
+
+
+def test_numbers_in_an_input_expression_are_runtime_parameters():
+    t = me.dynamicsymbols._t
+    m, sys = _oscillator()
+    sys.times = np.linspace(0.0, 20.0, 201)
+    runs = {}
+    for amplitude, w in ((2.0, 1.5), (3.0, 1.5), (2.0, 0.5)):
+        sys.specifieds = {m.F: amplitude * sm.sin(w * t)}
+        runs[amplitude, w] = sys.integrate()[:, 0]
+        # undamped, driven: x = cos(2t) + A/(4 - w^2) (sin(w t) - w/2 sin(2t))
+        exact = (np.cos(2 * sys.times) + amplitude / (4 - w ** 2)
+                 * (np.sin(w * sys.times) - w / 2 * np.sin(2 * sys.times)))
+        np.testing.assert_allclose(runs[amplitude, w], exact, atol=2e-7)
+    assert len(sys._engines) == 1
+
+
+# -- 6. keys that only look right, and names ------------------------------------------------
+
+def test_a_symbol_with_other_assumptions_says_what_differs(seed, seed_model):
+    with pytest.raises(UnknownSymbolError, match=r"Symbol\('m_a', positive=True\) "
+                                                 r"\(the same name, other assumptions\)"):
+        seed.constants[sm.Symbol("m_a", positive=True)] = 1.0
+
+
+def test_a_constant_symbol_for_a_function_of_time_says_so(seed):
+    with pytest.raises(UnknownSymbolError, match=r"constant Symbol\('F'\), but the system's F "
+                                                 r"is the function of time F\(t\)"):
+        seed.specifieds = {sm.Symbol("F"): 1.0}
+    with pytest.raises(UnknownSymbolError, match=r"function of time q1\(t\)"):
+        seed.initial_conditions = {sm.Symbol("q1"): 1.0}
+    with pytest.raises(UnknownSymbolError, match=r"function of time k\(t\), but the system's k "
+                                                 r"is the constant"):
+        seed.constants[me.dynamicsymbols("k")] = 1.0
+
+
+def test_names_are_keys(seed, seed_model):
+    seed.constants["k"] = 50.0
+    seed.initial_conditions = {"q1": 0.5, "u2": 0.1}
+    seed.specifieds = {"F": 1.0, ("T",): 2.0}
+    assert seed.constants[seed_model.k] == 50.0 and seed.constants["k"] == 50.0
+    assert seed.initial_conditions[seed_model.q[0]] == 0.5
+    assert set(seed.specifieds) == {seed_model.F, (seed_model.T,)}
+    named = seed.integrate()
+    seed.constants[seed_model.k] = 50.0
+    seed.initial_conditions = {seed_model.q[0]: 0.5, seed_model.u[1]: 0.1}
+    seed.specifieds = {seed_model.F: 1.0, seed_model.T: 2.0}
+    np.testing.assert_array_equal(named, seed.integrate())
+    with pytest.raises(UnknownSymbolError, match=r"'kk'.*did you mean 'k'"):
+        seed.constants["kk"] = 1.0
+
+
+def test_lagrange_speed_names_and_an_ambiguous_name():
+    q = me.dynamicsymbols("q")
+    m, g, l = sm.symbols("m g l")
+    N = me.ReferenceFrame("N")
+    A = N.orientnew("A", "Axis", (q, N.z))
+    O = me.Point("O")
+    P = O.locatenew("P", -l * A.y)
+    P.set_vel(N, P.pos_from(O).dt(N))
+    bob = me.Particle("bob", P, m)
+    bob.potential_energy = m * g * P.pos_from(O).dot(N.y)
+    lagrange = me.LagrangesMethod(me.Lagrangian(N, bob), [q])
+    lagrange.form_lagranges_equations()
+    sys = System(lagrange, constants={"m": 1.0, "g": 9.81, "l": 1.0},
+                 initial_conditions={"q": 0.1, "q_d": 0.0}, times=[0.0, 0.1])
+    assert sys.initial_conditions[q.diff()] == 0.0
+    twins = (sm.Symbol("a"), sm.Symbol("a", positive=True))
+    from multibody.keys import resolve_key
+    with pytest.raises(UnknownSymbolError, match="several of this system's constants"):
+        resolve_key("a", twins, "constants")
+
+
+# -- 7. f(t, x) instead of f(x, t) ---------------------------------------------------------
+
+@pytest.mark.parametrize("force", [
+    lambda t, x: -2.0 * x[0],                        # fails: a float is not subscriptable
+    lambda time, state: 0.0 * state,                 # the state's shape
+    lambda t, x: np.sin(t),                          # runs, silently wrong: caught by name
+])
+def test_swapped_arguments_are_named(force):
+    _, sys = _oscillator(force)
+    with pytest.raises(InputError, match=r"\(t, x\)|\(time, state\)|f\(t, x\)"):
+        sys.integrate()
+
+
+def test_a_function_of_x_and_t_named_otherwise_is_not_accused():
+    _, sys = _oscillator(lambda state, now: 0.0)
+    sys.integrate()
+
+
+# -- 8. what was tried for a compiler -----------------------------------------------------
+
+def test_a_missing_compiler_is_reported_exactly(monkeypatch):
+    monkeypatch.setenv("MULTIBODY_CC", "/nonexistent/gcc-42")
+    with pytest.warns(RuntimeWarning) as got:
+        mass_spring_damper().integrate()
+    message = str(got[0].message)
+    assert "MULTIBODY_CC is '/nonexistent/gcc-42'" in message and "does not exist" in message
+    assert "cc," not in message and "$CC" not in message
+    monkeypatch.delenv("MULTIBODY_CC")
+    monkeypatch.setenv("CC", "no-such-compiler")
+    with pytest.warns(RuntimeWarning, match="CC is 'no-such-compiler'.*not on PATH"):
+        mass_spring_damper().integrate()
