@@ -4,6 +4,10 @@
 :func:`plot_coordinates` draws the lengths in metres above the angles in
 degrees, labelled with the symbols' LaTeX (the seed's second figure). Each
 takes a :class:`~multibody.System` or a :class:`~multibody.results.Trajectory`.
+
+Long trajectories are thinned for drawing only (:func:`decimate`: the lowest
+and highest value of each stretch of times, so peaks and spikes survive),
+and more than ten lines get line styles as well as colours.
 """
 
 from __future__ import annotations
@@ -15,7 +19,57 @@ import numpy as np
 
 from .results import Trajectory
 
-__all__ = ["plot_states", "plot_coordinates", "save_plots"]
+__all__ = ["plot_states", "plot_coordinates", "save_plots", "decimate", "MAX_POINTS"]
+
+#: Points drawn per line at most: far more than a figure has pixels across.
+MAX_POINTS = 4000
+_LINE_STYLES = ("-", "--", ":", "-.")
+
+
+def decimate(times: np.ndarray, values: np.ndarray, max_points: int = MAX_POINTS):
+    """``(times, values)`` thinned to about ``max_points`` for drawing one line.
+
+    The times are cut into ``max_points // 2`` stretches, and of each the
+    points with the lowest and the highest value are kept, in time order: the
+    drawn line has the same envelope (every peak, every spike) as the full one.
+
+    Examples
+    --------
+    >>> t = np.linspace(0.0, 1.0, 1_000_001)
+    >>> v = np.sin(40 * t); v[123_457] = 5.0          # a spike
+    >>> td, vd = decimate(t, v)
+    >>> len(td) <= 4000, float(vd.max()), float(vd.min()) == float(v.min())
+    (True, 5.0, True)
+    """
+    times, values = np.asarray(times), np.asarray(values)
+    n = len(times)
+    bins = max(1, max_points // 2)
+    if n <= max_points:
+        return times, values
+    size = -(-n // bins)                          # ceil: every point is in a stretch
+    padded = np.full(bins * size, np.nan)
+    padded[:n] = values
+    stretches = padded.reshape(bins, size)
+    with np.errstate(invalid="ignore"):
+        valid = ~np.all(np.isnan(stretches), axis=1)
+        low = np.nanargmin(np.where(valid[:, None], stretches, 0.0), axis=1)
+        high = np.nanargmax(np.where(valid[:, None], stretches, 0.0), axis=1)
+    starts = np.arange(bins) * size
+    keep = np.unique(np.concatenate([(starts + low)[valid], (starts + high)[valid],
+                                     [0, n - 1]]))
+    return times[keep], values[keep]
+
+
+def _lines(ax, times, columns, labels) -> None:
+    """One (thinned) line per column; beyond ten, line styles tell them apart."""
+    if len(labels) > 10:
+        from cycler import cycler
+        import matplotlib as mpl
+
+        colors = mpl.rcParams["axes.prop_cycle"].by_key().get("color", ["C0"])[:10]
+        ax.set_prop_cycle(cycler(linestyle=_LINE_STYLES) * cycler(color=colors))
+    for column, label in zip(np.asarray(columns).T, labels):
+        ax.plot(*decimate(times, column), label=label)
 
 
 def _trajectory(source) -> Trajectory:
@@ -60,23 +114,28 @@ def plot_states(source, ax=None):
     trajectory = _trajectory(source)
     if ax is None:
         _, ax = plt.subplots()
-    ax.plot(trajectory.times, trajectory.states)
-    ax.legend([_latex(s) for s in trajectory.symbols], ncol=2)
+    _lines(ax, trajectory.times, trajectory.states, [_latex(s) for s in trajectory.symbols])
+    ax.legend(ncol=2 if len(trajectory.symbols) <= 12 else 3)
     ax.set_xlabel("Time [s]")
     ax.set_ylabel("State")
     return ax.figure
 
 
-def plot_coordinates(source):
+def plot_coordinates(source, angles=None):
     """The coordinates against time: lengths in m above angles in degrees.
 
     A coordinate is an angle when it appears inside a trigonometric function
     of the equations (:attr:`EquationsOfMotion.angle_coordinates`); the others
-    are taken to be lengths. With only one kind, there is one axis.
+    are taken to be lengths. With only one kind, there is one axis. The guess
+    can be wrong (a rolling disc's spin angle appears in no sine): give
+    ``angles`` to say which coordinates are angles.
 
     Parameters
     ----------
     source : System or Trajectory
+    angles : sequence of symbols or names, optional
+        The coordinates that are angles (radians); all others are lengths.
+        Default: the guess from the equations.
 
     Returns
     -------
@@ -93,26 +152,44 @@ def plot_coordinates(source):
 
     trajectory = _trajectory(source)
     coordinates = trajectory.coordinates
-    angles = [q for q in coordinates if q in trajectory.angles]
-    lengths = [q for q in coordinates if q not in trajectory.angles]
+    chosen = set(trajectory.angles if angles is None else _coordinates_named(angles, trajectory))
+    angles = [q for q in coordinates if q in chosen]
+    lengths = [q for q in coordinates if q not in chosen]
     groups = [g for g in (lengths, angles) if g]
     fig, axes = plt.subplots(len(groups), 1, sharex=True, squeeze=False)
     for ax, group in zip(axes[:, 0], groups):
         values = np.column_stack([trajectory[q] for q in group])
         if group is angles:
-            ax.plot(trajectory.times, np.rad2deg(values))
+            _lines(ax, trajectory.times, np.rad2deg(values), [_latex(q) for q in group])
             ax.set_ylabel("Angle [deg]")
         else:
-            ax.plot(trajectory.times, values)
+            _lines(ax, trajectory.times, values, [_latex(q) for q in group])
             ax.set_ylabel(f"{_latex(group[0])} [m]" if len(group) == 1 else "Length [m]")
         if len(group) > 1:
-            ax.legend([_latex(q) for q in group])
+            ax.legend()
     axes[-1, 0].set_xlabel("Time [s]")
     return fig
 
 
-def save_plots(source, directory: str | PathLike) -> list[Path]:
+def _coordinates_named(names, trajectory: Trajectory) -> list:
+    """The coordinates ``names`` (symbols or plain names) refer to; ValueError otherwise."""
+    from .equations import symbol_name
+
+    found = []
+    for name in names:
+        match = [q for q in trajectory.coordinates if name == q or name == symbol_name(q)]
+        if not match:
+            raise ValueError(
+                f"angles: {name!r} is not a coordinate (the coordinates are: "
+                f"{', '.join(symbol_name(q) for q in trajectory.coordinates)})")
+        found.append(match[0])
+    return found
+
+
+def save_plots(source, directory: str | PathLike, angles=None) -> list[Path]:
     """Write ``states.png`` and ``coordinates.png`` to ``directory``.
+
+    ``angles`` is passed to :func:`plot_coordinates`.
 
     Returns
     -------
@@ -124,7 +201,8 @@ def save_plots(source, directory: str | PathLike) -> list[Path]:
     directory = Path(directory)
     directory.mkdir(parents=True, exist_ok=True)
     written = []
-    for name, make in (("states.png", plot_states), ("coordinates.png", plot_coordinates)):
+    for name, make in (("states.png", plot_states),
+                       ("coordinates.png", lambda s: plot_coordinates(s, angles=angles))):
         fig = make(source)
         path = directory / name
         fig.savefig(path, dpi=120, bbox_inches="tight")
