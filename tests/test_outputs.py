@@ -87,7 +87,8 @@ MODEL = derive()
 
 def build_system():
     return System(MODEL.kane, constants={MODEL.m: 1.0, MODEL.c: 0.5, MODEL.k: 4.0},
-                  initial_conditions={MODEL.x: 1.0}, times=np.linspace(0.0, 10.0, 201))
+                  specifieds={MODEL.F: 0.0}, initial_conditions={MODEL.x: 1.0},
+                  times=np.linspace(0.0, 10.0, 201))
 
 def build_scene(system):
     return Scene(MODEL.N, MODEL.O, VisualizationFrame('mass', MODEL.N, MODEL.P, Cube(0.2)),
@@ -105,12 +106,84 @@ def test_cli_run_model_file(tmp_path, capsys):
     frame = pd.read_csv(tmp_path / "out" / "trajectory.csv")
     np.testing.assert_allclose(frame["x"], mass_spring_damper(c=0.5).integrate()[:, 0])
     assert "multibodyViewer" in (tmp_path / "out" / "animation.html").read_text()
-    with pytest.raises(SystemExit, match="returned int, not a multibody.System"):
-        main(["run", str(model), "--function", "not_a_system"])
-    with pytest.raises(SystemExit, match="defines no function missing"):
-        main(["run", str(model), "--function", "missing"])
-    with pytest.raises(SystemExit, match="no model file"):
-        main(["run", str(tmp_path / "absent.py")])
+    capsys.readouterr()
+    for argv, message in [
+            (["--function", "not_a_system"], "returned int, not a multibody.System"),
+            (["--function", "missing"], "defines no function missing")]:
+        assert main(["run", str(model), "--out", str(tmp_path / "out"), *argv]) == 1
+        assert message in capsys.readouterr().err
+    assert main(["run", str(tmp_path / "absent.py")]) == 1
+    assert "no model file" in capsys.readouterr().err
+
+
+def _one_line_error(capsys) -> str:
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and err.count("\n") == 1, err
+    return err
+
+
+def test_cli_model_imports_a_module_beside_it(tmp_path, capsys):
+    (tmp_path / "parameters_of_my_model.py").write_text("STIFFNESS = 9.0\n")
+    (tmp_path / "model.py").write_text(MODEL.replace(
+        "MODEL.k: 4.0", "MODEL.k: __import__('parameters_of_my_model').STIFFNESS"))
+    assert main(["run", str(tmp_path / "model.py"), "--out", str(tmp_path / "out")]) == 0
+    frame = pd.read_csv(tmp_path / "out" / "trajectory.csv")
+    np.testing.assert_allclose(frame["x"], mass_spring_damper(c=0.5, k=9.0).integrate()[:, 0])
+
+
+def test_cli_errors_are_one_line(tmp_path, capsys):
+    (tmp_path / "syntax.py").write_text("def build_system(:\n    pass\n")
+    assert main(["run", str(tmp_path / "syntax.py"), "--out", str(tmp_path / "o")]) == 1
+    assert "syntax.py, line 1: SyntaxError" in _one_line_error(capsys)
+    (tmp_path / "raises.py").write_text("def build_system():\n    return 1 / 0\n")
+    assert main(["run", str(tmp_path / "raises.py"), "--out", str(tmp_path / "o")]) == 1
+    err = _one_line_error(capsys)
+    assert "raises.py, line 2, in build_system: ZeroDivisionError: division by zero" in err
+    (tmp_path / "model.py").write_text(MODEL)
+    (tmp_path / "a_file").write_text("")
+    assert main(["run", str(tmp_path / "model.py"), "--out", str(tmp_path / "a_file")]) == 1
+    assert "is a file, not a folder" in _one_line_error(capsys)
+
+
+def test_cli_scene_failure_keeps_the_plots_and_trajectory(tmp_path, capsys):
+    (tmp_path / "model.py").write_text(MODEL + """
+def build_scene(system):
+    raise ValueError('no shapes for this one')
+""")
+    out = tmp_path / "out"
+    assert main(["run", str(tmp_path / "model.py"), "--out", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert "build_scene failed" in captured.err and "no shapes for this one" in captured.err
+    assert (out / "trajectory.csv").exists() and (out / "states.png").exists()
+    assert not (out / "animation.html").exists()
+
+
+def test_cli_integration_options_and_version(tmp_path, capsys):
+    (tmp_path / "model.py").write_text(MODEL)
+    out = tmp_path / "out"
+    assert main(["run", str(tmp_path / "model.py"), "--out", str(out), "--method", "RK45",
+                 "--rtol", "1e-4", "--atol", "1e-4"]) == 0
+    frame = pd.read_csv(out / "trajectory.csv")
+    loose = mass_spring_damper(c=0.5).integrate(method="RK45", rtol=1e-4, atol=1e-4)
+    np.testing.assert_allclose(frame["x"], loose[:, 0], atol=1e-15)
+    capsys.readouterr()
+    with pytest.raises(SystemExit):
+        main(["--version"])
+    assert capsys.readouterr().out.startswith("multibody 0.")
+    done = subprocess.run([python.executable, "-m", "multibody", "--version"],
+                          capture_output=True, text=True, check=True)
+    assert done.stdout.startswith("multibody ")
+
+
+def test_cli_cache_info_and_clear(tmp_path, capsys, monkeypatch):
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(tmp_path / "cache"))
+    mass_spring_damper().integrate()
+    assert main(["cache", "info"]) == 0
+    assert "compiled models: 1," in capsys.readouterr().out
+    assert main(["cache", "clear"]) == 0
+    assert "removed 1 compiled model(s)" in capsys.readouterr().out
+    assert main(["cache", "info"]) == 0
+    assert "compiled models: 0," in capsys.readouterr().out
 
 
 def test_cli_reports_our_errors_in_one_line(tmp_path, capsys):

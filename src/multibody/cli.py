@@ -10,7 +10,15 @@ Run your own model: a Python file that defines ``build_system()`` returning a
 configured :class:`multibody.System` (constants, initial conditions, inputs
 and times set)::
 
-    multibody run my_model.py --out results
+    multibody run my_model.py --out results --method RK45 --rtol 1e-8
+
+See what the compiled-model cache holds, or empty it::
+
+    multibody cache info
+    multibody cache clear
+
+Every error is one line on stderr (``--traceback`` shows Python's traceback
+too) and a non-zero exit status. ``python -m multibody`` is the same command.
 """
 
 from __future__ import annotations
@@ -19,15 +27,11 @@ import argparse
 import importlib.util
 import sys as _sys
 import time
+import traceback
 from pathlib import Path
 
+from . import __version__
 from .equations import symbol_name
-from .errors import (EquationsNotFormedError, InputError, IntegrationError,
-                     MissingConstantError, UnknownSymbolError)
-from .viz.errors import ShapeError, VisualizationError
-
-_OUR_ERRORS = (EquationsNotFormedError, InputError, IntegrationError, MissingConstantError,
-               UnknownSymbolError, ShapeError, VisualizationError)
 
 __all__ = ["main"]
 
@@ -57,11 +61,23 @@ returning a multibody.viz.Scene of that system, animation.html is written too
 """
 
 
+def _integration_options(parser: argparse.ArgumentParser) -> None:
+    from .integrators import METHODS
+
+    group = parser.add_argument_group("integration (default: the System's own)")
+    group.add_argument("--method", choices=list(METHODS), help="integration method")
+    group.add_argument("--rtol", type=float, help="relative tolerance")
+    group.add_argument("--atol", type=float, help="absolute tolerance")
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="multibody",
         description="Simulate and plot sympy.physics.mechanics models.",
         epilog="Run 'multibody COMMAND --help' for a command's options.")
+    parser.add_argument("--version", action="version", version=f"multibody {__version__}")
+    parser.add_argument("--traceback", action="store_true",
+                        help="on an error, show Python's traceback as well")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     demo = commands.add_parser(
         "demo", help="run the seed system (block, compound and simple pendulum)",
@@ -69,6 +85,7 @@ def _parser() -> argparse.ArgumentParser:
                     "write its plots (PNG), trajectory (CSV) and 3D animation (HTML).")
     demo.add_argument("--out", type=Path, default=Path("multibody-demo"),
                       help="folder for the outputs (default: ./multibody-demo)")
+    _integration_options(demo)
     run = commands.add_parser(
         "run", help="run your own model file", description=MODEL_FILE_HELP,
         formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -77,15 +94,33 @@ def _parser() -> argparse.ArgumentParser:
                      help="name of the function returning the System (default: build_system)")
     run.add_argument("--out", type=Path, default=Path("multibody-run"),
                      help="folder for the outputs (default: ./multibody-run)")
+    _integration_options(run)
+    cache = commands.add_parser(
+        "cache", help="the compiled-model cache: what it holds, or empty it",
+        description="Compiled models are kept in $MULTIBODY_CACHE_DIR (default "
+                    "~/.cache/multibody), at most $MULTIBODY_CACHE_SIZE bytes (default 1G; "
+                    "least recently used models are removed first).")
+    cache.add_argument("action", choices=["info", "clear"])
     return parser
 
 
+class CommandError(Exception):
+    """A mistake the command reports in one line (exit status 1)."""
+
+
 def _load_model(path: Path, function: str):
-    """The configured System of a model file, and its Scene if it defines build_scene."""
+    """The configured System of a model file, and its build_scene function if any.
+
+    The file's folder is put first on ``sys.path``, so the file can import a
+    module beside it.
+    """
     from .system import System
 
     if not path.is_file():
-        raise SystemExit(f"multibody: no model file at {path}")
+        raise CommandError(f"no model file at {path}")
+    folder = str(path.resolve().parent)
+    if folder not in _sys.path:
+        _sys.path.insert(0, folder)
     # Registered under its own name (dataclasses and pickle look modules up),
     # prefixed so that a file called json.py cannot shadow the real one.
     name = f"multibody_model_{path.stem}"
@@ -95,35 +130,53 @@ def _load_model(path: Path, function: str):
     spec.loader.exec_module(module)
     build = getattr(module, function, None)
     if not callable(build):
-        raise SystemExit(f"multibody: {path} defines no function {function}() "
-                         "(see 'multibody run --help')")
+        raise CommandError(f"{path} defines no function {function}() "
+                           "(see 'multibody run --help')")
     system = build()
     if not isinstance(system, System):
-        raise SystemExit(f"multibody: {function}() in {path} returned "
-                         f"{type(system).__name__}, not a multibody.System")
+        raise CommandError(f"{function}() in {path} returned {type(system).__name__}, "
+                           "not a multibody.System")
     build_scene = getattr(module, "build_scene", None)
-    return system, (build_scene(system) if callable(build_scene) else None)
+    return system, (build_scene if callable(build_scene) else None)
 
 
-def _simulate(system, scene, out: Path, setup_seconds: float) -> None:
+def _check_out(out: Path) -> None:
+    if out.exists() and not out.is_dir():
+        raise CommandError(f"--out {out} is a file, not a folder: give a folder for the outputs")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise CommandError(f"cannot create the output folder {out}: {error.strerror}") from None
+
+
+def _simulate(system, build_scene, out: Path, setup_seconds: float, options: dict) -> int:
+    """Integrate, write plots, CSV and (if there is a scene) the page; the exit status.
+
+    A scene that fails costs only the page: the plots and the trajectory are
+    written first, and the scene's error is reported after them.
+    """
     from .plot import save_plots
 
     start = time.perf_counter()
-    states = system.integrate()
+    states = system.integrate(**options)
     first_seconds = integrate_seconds = time.perf_counter() - start
     if first_seconds < 1.0:
         # Again, to report the integration alone: the first call also generated
         # and compiled the code (or loaded it from the cache). Not for long runs.
         start = time.perf_counter()
-        states = system.integrate()
+        states = system.integrate(**options)
         integrate_seconds = time.perf_counter() - start
-    out.mkdir(parents=True, exist_ok=True)
     written = save_plots(system, out)
     csv = out / "trajectory.csv"
     system.results.to_csv(csv)
     written.append(csv)
-    if scene is not None:
-        written.append(scene.save_html(out / "animation.html", axes_arrow_length=1.0))
+    scene_error = None
+    if build_scene is not None:
+        try:
+            scene = build_scene(system)
+            written.append(scene.save_html(out / "animation.html", axes_arrow_length=1.0))
+        except Exception as error:  # reported below, after what was written
+            scene_error = error
     times = system.times
     print(f"integrated {len(system.states)} states over {times[0]:g}..{times[-1]:g} s "
           f"at {len(times)} times")
@@ -134,6 +187,28 @@ def _simulate(system, scene, out: Path, setup_seconds: float) -> None:
         print(f"    {symbol_name(symbol):>8} = {value: .6f}")
     for path in written:
         print(f"  wrote {path}")
+    if scene_error is not None:
+        print(f"multibody: no animation: build_scene failed: {_one_line(scene_error)}",
+              file=_sys.stderr)
+        return 1
+    return 0
+
+
+def _one_line(error: BaseException) -> str:
+    """``Type: message`` in one line, with where in a model file it happened."""
+    if isinstance(error, SyntaxError) and error.filename:
+        return (f"{error.filename}, line {error.lineno}: SyntaxError: {error.msg}")
+    message = " ".join(str(error).split()) or "(no message)"
+    where = ""
+    frames = traceback.extract_tb(error.__traceback__)
+    model_frames = [f for f in frames if not f.filename.startswith(_PACKAGE_DIR)]
+    if model_frames and not type(error).__module__.startswith("multibody"):
+        frame = model_frames[-1]
+        where = f"{frame.filename}, line {frame.lineno}, in {frame.name}: "
+    return f"{where}{type(error).__name__}: {message}"
+
+
+_PACKAGE_DIR = str(Path(__file__).resolve().parent)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -141,25 +216,52 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         return _run(args)
-    except _OUR_ERRORS as error:
-        # multibody's own errors (bad input, a failed integration) say what is
-        # wrong in one line; a traceback would bury that.
-        print(f"multibody: {type(error).__name__}: {error}", file=_sys.stderr)
+    except KeyboardInterrupt:
+        print("multibody: interrupted", file=_sys.stderr)
+        return 130
+    except Exception as error:
+        # One line that says what is wrong; a traceback would bury it (unless asked).
+        if args.traceback:
+            traceback.print_exc()
+        message = str(error) if isinstance(error, CommandError) else _one_line(error)
+        print(f"multibody: {message}", file=_sys.stderr)
         return 1
 
 
 def _run(args) -> int:
+    if args.command == "cache":
+        return _cache(args.action)
     start = time.perf_counter()
+    _check_out(args.out)
+    options = {name: getattr(args, name) for name in ("method", "rtol", "atol")
+               if getattr(args, name) is not None}
     if args.command == "demo":
         from .models.multidof_holonomic import derive, multidof_holonomic
         from .viz.seed_scene import scene
 
         model = derive()
         system = multidof_holonomic(model)
-        system_scene = scene(model, system)
+        build_scene = lambda system: scene(model, system)  # noqa: E731
     else:
-        system, system_scene = _load_model(args.model, args.function)
-    _simulate(system, system_scene, args.out, time.perf_counter() - start)
+        system, build_scene = _load_model(args.model, args.function)
+    return _simulate(system, build_scene, args.out, time.perf_counter() - start, options)
+
+
+def _cache(action: str) -> int:
+    from .codegen.cache import cache_info, clear_cache
+
+    if action == "clear":
+        entries, freed = clear_cache()
+        print(f"removed {entries} compiled model(s), {freed / 2**20:.1f} MiB")
+        return 0
+    info = cache_info()
+    limit = "none" if info["limit"] is None else f"{info['limit'] / 2**20:.0f} MiB"
+    print(f"cache folder: {info['root']}")
+    print(f"compiled models: {info['entries']}, {info['bytes'] / 2**20:.1f} MiB "
+          f"(cap {limit}, $MULTIBODY_CACHE_SIZE)")
+    if info["last_used"] is not None:
+        print("last used: " + time.strftime("%Y-%m-%d %H:%M:%S",
+                                            time.localtime(info["last_used"])))
     return 0
 
 

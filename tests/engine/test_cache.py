@@ -259,3 +259,42 @@ def test_shared_sticky_folder_is_refused_not_chmodded(tmp_path, monkeypatch):
     with pytest.raises(cache.UnsafeCacheError, match="shared folder"):
         cache.cache_root()
     assert stat.S_IMODE(root.stat().st_mode) == 0o1777
+
+
+def _fake(size):
+    def build(folder):
+        (folder / cache.LIBRARY).write_bytes(b"x" * size)
+    return build
+
+
+def test_size_cap_removes_the_least_recently_used(tmp_path, monkeypatch):
+    monkeypatch.setenv("MULTIBODY_CACHE_SIZE", "25K")
+    keys = [f"{i:02d}" * 32 for i in range(4)]
+    for key in keys[:2]:
+        cache.load_or_build(key, _fake(10_000), root=tmp_path)
+    os.utime(cache.entry_dir(keys[0], tmp_path) / "manifest.json", (1, 1))  # long unused
+    os.utime(cache.entry_dir(keys[1], tmp_path) / "manifest.json", (2, 2))
+    cache.load_or_build(keys[0], _fake(10_000), root=tmp_path)   # a load marks it used
+    cache.load_or_build(keys[2], _fake(10_000), root=tmp_path)   # 30 kB > 25 kB
+    left = {p.name for p in _entries(tmp_path)}
+    assert left == {keys[0], keys[2]}, "the least recently used (keys[1]) goes first"
+    info = cache.cache_info(tmp_path)
+    assert info["entries"] == 2 and info["limit"] == 25 * 1024
+    # A new entry bigger than the cap is kept (it is in use); all others go.
+    cache.load_or_build(keys[3], _fake(30_000), root=tmp_path)
+    assert {p.name for p in _entries(tmp_path)} == {keys[3]}
+
+
+def test_cache_size_setting(monkeypatch):
+    for text, limit in (("0", None), ("2G", 2 << 30), ("1.5MiB", 3 << 19), ("4096", 4096)):
+        monkeypatch.setenv("MULTIBODY_CACHE_SIZE", text)
+        assert cache.cache_limit() == limit
+    monkeypatch.setenv("MULTIBODY_CACHE_SIZE", "lots")
+    with pytest.raises(ValueError, match="give a size such as 500M"):
+        cache.cache_limit()
+
+
+def test_clear_cache(tmp_path):
+    for i in range(3):
+        cache.load_or_build(f"{i:02d}" * 32, _fake(100), root=tmp_path)
+    assert cache.clear_cache(tmp_path)[0] == 3 and not _entries(tmp_path)

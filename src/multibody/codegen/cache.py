@@ -23,7 +23,16 @@ directory (swept later). An entry whose library does not match its manifest
 happen under an exclusive ``flock`` on ``<key>.lock`` beside the entry, and
 the entry is checked again under it, so a process never moves aside a good
 entry that another one published meanwhile (readers of a valid entry take
-no lock: nobody removes a valid entry).
+no lock).
+
+The cache has a size cap, ``$MULTIBODY_CACHE_SIZE`` (bytes, or with a
+suffix ``K``, ``M``, ``G``; ``0`` for none), default :data:`DEFAULT_LIMIT`.
+Each load marks its entry as used (the manifest's modification time); after
+a new entry is published, the least recently used others are removed until
+the cache fits. A removed entry is moved aside in one rename, under its
+lock, so a reader sees all of it or nothing (and rebuilds it if it was
+gone). :func:`cache_info` and :func:`clear_cache` are behind ``multibody
+cache info`` and ``multibody cache clear``.
 
 Examples
 --------
@@ -54,11 +63,15 @@ try:
 except ImportError:  # Windows: no flock; the rename dance alone still publishes atomically
     fcntl = None
 
-__all__ = ["cache_root", "entry_dir", "load_or_build", "LIBRARY", "UnsafeCacheError"]
+__all__ = ["cache_root", "entry_dir", "load_or_build", "cache_info", "clear_cache",
+           "cache_limit", "LIBRARY", "DEFAULT_LIMIT", "UnsafeCacheError"]
 
 LIBRARY = "model.so"
 _MANIFEST = "manifest.json"
 _STALE_SECONDS = 24 * 3600
+#: The default size cap: a few hundred models of the seed's size, dozens of big ones.
+DEFAULT_LIMIT = 1 << 30
+_UNITS = {"": 1, "B": 1, "K": 1 << 10, "M": 1 << 20, "G": 1 << 30, "T": 1 << 40}
 
 
 class UnsafeCacheError(PermissionError):
@@ -168,6 +181,109 @@ def _locked(path: Path):
         os.close(descriptor)  # releases the lock
 
 
+def cache_limit() -> int | None:
+    """The size cap in bytes from ``$MULTIBODY_CACHE_SIZE`` (None: no cap).
+
+    Raises
+    ------
+    ValueError
+        If the variable is not a size such as ``500M``.
+
+    Examples
+    --------
+    >>> import os
+    >>> os.environ['MULTIBODY_CACHE_SIZE'] = '500M'
+    >>> cache_limit()
+    524288000
+    >>> del os.environ['MULTIBODY_CACHE_SIZE']
+    """
+    text = os.environ.get("MULTIBODY_CACHE_SIZE", "").strip().upper().removesuffix("IB")
+    if not text:
+        return DEFAULT_LIMIT
+    number, unit = text.rstrip("BKMGT"), text[len(text.rstrip("BKMGT")):]
+    try:
+        value = float(number) * _UNITS[unit.removesuffix("B") if unit != "B" else unit]
+    except (ValueError, KeyError):
+        raise ValueError(f"MULTIBODY_CACHE_SIZE is {os.environ['MULTIBODY_CACHE_SIZE']!r}: "
+                         "give a size such as 500M or 2G (0 for no cap)") from None
+    return None if value <= 0 else int(value)
+
+
+def _entries(root: Path) -> list[tuple[Path, int, float]]:
+    """Every entry of the cache: (folder, bytes, last use), least recently used first."""
+    found = []
+    for manifest in root.glob(f"??/*/{_MANIFEST}"):
+        entry = manifest.parent
+        try:
+            size = sum(f.stat().st_size for f in entry.iterdir() if f.is_file())
+            found.append((entry, size, manifest.stat().st_mtime))
+        except OSError:
+            continue  # removed meanwhile
+    return sorted(found, key=lambda item: item[2])
+
+
+def _remove(entry: Path, root: Path) -> bool:
+    """Move ``entry`` aside under its lock, then delete it; False if it was gone."""
+    key = entry.name
+    with _locked(entry.parent / f"{key}.lock"):
+        if not entry.exists():
+            return False
+        trash = root / f".trash-{os.getpid()}-{time.monotonic_ns()}"
+        try:
+            os.replace(entry, trash)
+        except OSError:
+            return False
+    shutil.rmtree(trash, ignore_errors=True)
+    return True
+
+
+def _trim(root: Path, limit: int | None, keep: Path) -> None:
+    """Remove the least recently used entries (never ``keep``) until under ``limit``."""
+    if limit is None:
+        return
+    entries = _entries(root)
+    total = sum(size for _, size, _ in entries)
+    for entry, size, _ in entries:
+        if total <= limit:
+            break
+        if entry != keep and _remove(entry, root):
+            total -= size
+
+
+def cache_info(root: Path | None = None) -> dict:
+    """What the cache holds: its folder, entries, bytes and cap.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> cache_info(pathlib.Path(tempfile.mkdtemp()))['entries']
+    0
+    """
+    root = cache_root() if root is None else _checked_root(root)
+    entries = _entries(root)
+    return {"root": root, "entries": len(entries),
+            "bytes": sum(size for _, size, _ in entries), "limit": cache_limit(),
+            "last_used": max((used for _, _, used in entries), default=None)}
+
+
+def clear_cache(root: Path | None = None) -> tuple[int, int]:
+    """Remove every compiled model; returns ``(entries, bytes)`` removed."""
+    root = cache_root() if root is None else _checked_root(root)
+    removed = freed = 0
+    for entry, size, _ in _entries(root):
+        if _remove(entry, root):
+            removed, freed = removed + 1, freed + size
+    _sweep(root)
+    return removed, freed
+
+
+def _mark_used(entry: Path) -> None:
+    try:
+        os.utime(entry / _MANIFEST)
+    except OSError:
+        pass  # removed meanwhile, or a read-only cache: only the order of removal suffers
+
+
 def load_or_build(key: str, build: Callable[[Path], None], root: Path | None = None) -> Path:
     """The path of the library for ``key``, building it with ``build`` if needed.
 
@@ -192,8 +308,10 @@ def load_or_build(key: str, build: Callable[[Path], None], root: Path | None = N
         If the cache folder belongs to another user.
     """
     root = cache_root() if root is None else _checked_root(root)
+    limit = cache_limit()
     entry = entry_dir(key, root)
     if _valid(entry, key):
+        _mark_used(entry)
         return entry / LIBRARY
     _sweep(root)
     temporary = Path(tempfile.mkdtemp(prefix=".tmp-", dir=root))
@@ -221,7 +339,8 @@ def load_or_build(key: str, build: Callable[[Path], None], root: Path | None = N
                 # someone published between our check and the rename.
                 if not _valid(entry, key):
                     raise
-            return entry / LIBRARY
+        _trim(root, limit, keep=entry)
+        return entry / LIBRARY
     finally:
         if temporary.exists():
             shutil.rmtree(temporary, ignore_errors=True)
