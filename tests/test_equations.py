@@ -118,4 +118,5 @@ def test_orders_do_not_depend_on_hash_seed(hash_seed):
     out = subprocess.run([python.executable, "-c", script], env=env, check=True,
                          capture_output=True, text=True).stdout
     assert out.strip() == ("[q0(t), q1(t), q2(t), q3(t), u0(t), u1(t), u2(t), u3(t)] "
-                           "[g, l1, l2, l3, m0, m1, m2, m3] [F(t), T1(t), T2(t), T3(t)]")
+                           "SymbolSet({g, l1, l2, l3, m0, m1, m2, m3}) "
+                           "SymbolSet({F(t), T1(t), T2(t), T3(t)})")

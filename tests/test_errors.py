@@ -27,10 +27,10 @@ def test_unknown_constant_key(sys):
         sys.constants = {**sys.constants, sm.Symbol("zeta"): 1.0}
 
 
-def test_unknown_key_added_in_place_is_caught_where_it_is_written(sys):
+def test_unknown_key_added_in_place_is_caught_at_integrate(sys):
+    sys.constants[sm.Symbol("zeta")] = 1.0      # accepted, as PyDy does
     with pytest.raises(UnknownSymbolError, match=r"zeta"):
-        sys.constants[sm.Symbol("zeta")] = 1.0
-    assert sm.Symbol("zeta") not in sys.constants
+        sys.integrate()
 
 
 def test_unknown_initial_condition_key(sys, seed_model):
@@ -63,9 +63,11 @@ def test_specified_function_without_return(sys, seed_model):
 
 def test_boolean_and_string_constants_are_not_numbers(sys, seed_model):
     for value in (True, "1.0"):
+        sys.constants[seed_model.g] = value
         with pytest.raises(InputError, match=r"g.*not a number"):
-            sys.constants[seed_model.g] = value
-    assert sys.constants[seed_model.g] == 9.81
+            sys.integrate()
+        with pytest.raises(InputError, match=r"g.*not a number"):
+            sys.constants = {**sys.constants, seed_model.g: value}
 
 
 def test_specified_function_raising_mid_run_names_the_time(sys, seed_model):
@@ -99,13 +101,15 @@ def test_times_not_set(seed_model):
 def test_non_finite_initial_condition(sys, seed_model):
     with pytest.raises(InputError, match=r"q2"):
         sys.initial_conditions = {seed_model.q[1]: np.nan}
+    sys.initial_conditions[seed_model.q[1]] = np.inf
     with pytest.raises(InputError, match=r"q2.*not finite"):
-        sys.initial_conditions[seed_model.q[1]] = np.inf
+        sys.integrate()
 
 
 def test_non_numeric_constant(sys, seed_model):
+    sys.constants[seed_model.g] = "down"
     with pytest.raises(InputError, match=r"g.*not a number"):
-        sys.constants[seed_model.g] = "down"
+        sys.integrate()
 
 
 @pytest.mark.parametrize("value, message", [

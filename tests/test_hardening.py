@@ -162,10 +162,17 @@ def test_a_gain_in_an_input_expression_is_a_constant_of_the_system():
     assert len(sys._engines) == 1
 
 
-def test_a_constant_given_before_the_input_that_uses_it_says_what_to_do():
+def test_a_gain_can_be_given_before_the_input_that_uses_it():
     m, sys = _oscillator()
-    with pytest.raises(UnknownSymbolError, match="set first|once sys.specifieds holds"):
-        sys.constants[sm.Symbol("k_p")] = 5.0
+    k_p = sm.Symbol("k_p")
+    sys.constants[k_p] = 5.0                    # checked at integrate, as PyDy does
+    with pytest.raises(UnknownSymbolError, match="once sys.specifieds holds that expression"):
+        sys.integrate()
+    with pytest.raises(UnknownSymbolError, match="k_p"):
+        sys.constants = {**sys.constants}        # a whole dict is checked at once
+    sys.specifieds = {m.F: -k_p * m.x}
+    x = sys.integrate()[:, 0]
+    np.testing.assert_allclose(x, closed_form(sys.times, 1.0, 0.0, 9.0, 1.0, 0.0), atol=1e-7)
 
 
 def test_a_stale_gain_is_reported_at_integrate():
@@ -196,9 +203,10 @@ def test_numbers_in_an_input_expression_are_runtime_parameters():
 # -- 6. keys that only look right, and names ------------------------------------------------
 
 def test_a_symbol_with_other_assumptions_says_what_differs(seed, seed_model):
+    seed.constants[sm.Symbol("m_a", positive=True)] = 1.0
     with pytest.raises(UnknownSymbolError, match=r"Symbol\('m_a', positive=True\) "
                                                  r"\(the same name, other assumptions\)"):
-        seed.constants[sm.Symbol("m_a", positive=True)] = 1.0
+        seed.integrate()
 
 
 def test_a_constant_symbol_for_a_function_of_time_says_so(seed):
@@ -209,7 +217,7 @@ def test_a_constant_symbol_for_a_function_of_time_says_so(seed):
         seed.initial_conditions = {sm.Symbol("q1"): 1.0}
     with pytest.raises(UnknownSymbolError, match=r"function of time k\(t\), but the system's k "
                                                  r"is the constant"):
-        seed.constants[me.dynamicsymbols("k")] = 1.0
+        seed.constants = {me.dynamicsymbols("k"): 1.0}
 
 
 def test_names_are_keys(seed, seed_model):
@@ -224,8 +232,9 @@ def test_names_are_keys(seed, seed_model):
     seed.initial_conditions = {seed_model.q[0]: 0.5, seed_model.u[1]: 0.1}
     seed.specifieds = {seed_model.F: 1.0, seed_model.T: 2.0}
     np.testing.assert_array_equal(named, seed.integrate())
+    seed.constants["kk"] = 1.0
     with pytest.raises(UnknownSymbolError, match=r"'kk'.*did you mean 'k'"):
-        seed.constants["kk"] = 1.0
+        seed.integrate()
 
 
 def test_lagrange_speed_names_and_an_ambiguous_name():

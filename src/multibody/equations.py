@@ -139,19 +139,25 @@ class EquationsOfMotion:
     @cached_property
     def _free(self) -> tuple[tuple, tuple]:
         states = set(self.states)
-        derivatives = {s.diff(self.time) for s in self.coordinates}
+        inner = set().union(*(s.atoms(AppliedUndef) for s in states)) if states else set()
+        rates = {s.diff(self.time) for s in self.coordinates}
         constants, specifieds = set(), set()
         for expr in self.expressions():
             constants |= expr.free_symbols
-            for function in expr.atoms(AppliedUndef):
-                if function not in states:
-                    specifieds.add(function)
-            for derivative in expr.atoms(sm.Derivative):
-                if derivative not in states and derivative not in derivatives:
+            derivatives = expr.atoms(sm.Derivative)
+            for derivative in derivatives:
+                if derivative in states or derivative in rates:
+                    continue
+                if derivative.expr in inner or derivative.variables != (
+                        self.time,) * len(derivative.variables):
                     raise ValueError(
-                        f"the equations contain {derivative}, a time derivative that is "
-                        "neither a speed nor a coordinate rate; specified inputs must "
-                        "appear undifferentiated")
+                        f"the equations contain {derivative}, a derivative of a state that "
+                        "is neither a speed nor a coordinate rate")
+                # A prescribed motion: beta(t) with beta' and beta'' (PyDy issue #339).
+                specifieds.add(derivative)
+            for function in expr.atoms(AppliedUndef):
+                if function not in states and function not in inner:
+                    specifieds.add(function)
         constants.discard(self.time)
         return _sorted(constants), _sorted(specifieds)
 
@@ -164,7 +170,12 @@ class EquationsOfMotion:
 
     @property
     def specifieds(self) -> tuple:
-        """Specified inputs ``r`` (functions of time that are not states), sorted by name."""
+        """Specified inputs ``r``, sorted by name.
+
+        The functions of time that are not states, and their time derivatives
+        where the equations contain them (a prescribed angle ``beta`` with
+        ``beta'`` and ``beta''``).
+        """
         return self._free[1]
 
     @cached_property

@@ -11,6 +11,7 @@ __all__ = [
     "MissingConstantError",
     "UnknownSymbolError",
     "InputError",
+    "InputTypeError",
     "IntegrationError",
     "UnspecifiedInputWarning",
 ]
@@ -34,6 +35,10 @@ class UnknownSymbolError(ValueError):
 
 class InputError(ValueError):
     """A value the user gave (times, an initial condition, a specified input) is unusable."""
+
+
+class InputTypeError(InputError, TypeError):
+    """A value of the wrong kind altogether (``sys.times = 4``): a TypeError, as in PyDy."""
 
 
 class IntegrationError(RuntimeError):

@@ -265,17 +265,51 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
                 plan.expressions[slot] = expr
         else:
             array = _as_numbers(value, names)
+            if array.size == 1 and len(group) > 1:
+                array = np.full(len(group), float(array.reshape(-1)[0]))  # one for each
             if array.size != len(group):
                 raise InputError(
                     f"specifieds gives {array.size} value(s) for {_joined(names)}; "
                     f"expected {_expected(len(group))}")
             plan.constant[list(slots)] = array.reshape(-1)
+    _derive_prescribed(plan, given, symbols, states, time)
     for slot in sorted(plan.expressions):
         template, numbers = parametrize(plan.expressions[slot], f"r{slot}")
         plan.expressions[slot] = template
         plan.parameters.update(numbers)
     plan.missing = tuple(s for s in symbols if s not in given)
     return plan
+
+
+def _derive_prescribed(plan: InputPlan, given: set, symbols: tuple, states: tuple,
+                       time: sm.Symbol) -> None:
+    """Fill the derivatives of a prescribed motion given as an expression of time.
+
+    With ``beta'`` and ``beta''`` in the equations and only ``beta`` given as
+    a SymPy expression (of time and constants), the derivatives are that
+    expression differentiated; given values are never overridden. With a
+    number for ``beta``, they are 0.0 (a constant does not move).
+    """
+    index = {s: i for i, s in enumerate(symbols)}
+    for symbol in symbols:
+        if symbol in given or not isinstance(symbol, sm.Derivative):
+            continue
+        base = symbol.expr
+        if base not in given:
+            continue
+        slot = index[base]
+        if slot in plan.expressions:
+            expr = plan.expressions[slot]
+            moving = expr.atoms(AppliedUndef) & set().union(
+                *(s.atoms(AppliedUndef) for s in states))
+            if moving:
+                raise InputError(
+                    f"{symbol_name(base)} is given as {expr}, which depends on the states, "
+                    f"but the equations also need {symbol_name(symbol)}: give it too")
+            plan.expressions[index[symbol]] = expr.diff(time, symbol.derivative_count)
+            given.add(symbol)
+        elif not any(slot in c.slots for c in plan.callbacks):
+            given.add(symbol)   # a constant base: its rates are exactly the 0.0 left
 
 
 def expression_symbols(specifieds: Mapping | None, time: sm.Symbol) -> set:

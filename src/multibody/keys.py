@@ -26,7 +26,7 @@ multibody.errors.UnknownSymbolError: constants has the key m, which is not one o
 from __future__ import annotations
 
 import difflib
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Set
 
 import sympy as sm
 from sympy.core.function import AppliedUndef
@@ -34,7 +34,7 @@ from sympy.core.function import AppliedUndef
 from .equations import symbol_name
 from .errors import InputError, UnknownSymbolError
 
-__all__ = ["SymbolDict", "resolve_key", "names_of"]
+__all__ = ["SymbolDict", "SymbolSet", "resolve_key", "names_of"]
 
 #: How each dictionary calls its keys, for the messages.
 _KINDS = {"constants": "constants", "initial_conditions": "states",
@@ -125,20 +125,19 @@ def resolve_key(key, allowed: Iterable, what: str, hint: str = ""):
 
 
 class SymbolDict(dict):
-    """A dict keyed by a system's symbols that checks every write.
+    """A dict keyed by a system's symbols that also takes their names.
 
-    A key may be given as the symbol or by name (see :func:`resolve_key`); it
-    is stored, and looked up, as the symbol. Each value goes through
-    ``check`` when it is written, so ``sys.constants[k] = 'stiff'`` fails on
-    that line, not at the next integration.
+    A key given by name (see :func:`resolve_key`) is stored, and looked up,
+    as the symbol. A key that resolves to nothing is kept as it was given, as
+    PyDy's dictionaries do, and reported, with what differs, by the check
+    that runs before every integration (:meth:`System.integrate`); assigning
+    a whole dictionary is checked at once.
 
     Parameters
     ----------
     resolve : callable
-        ``resolve(key) -> symbol``; raises for a key that is not allowed.
-    check : callable
-        ``check(symbol, value) -> value`` (the value to store); raises for a
-        bad value.
+        ``resolve(key) -> symbol``; raises ``UnknownSymbolError`` for a key
+        that is not one of the system's.
     data : mapping, optional
         The initial items (copied: the caller's dict is never shared).
 
@@ -146,51 +145,43 @@ class SymbolDict(dict):
     --------
     >>> import sympy as sm
     >>> k = sm.Symbol('k')
-    >>> d = SymbolDict(lambda key: resolve_key(key, (k,), 'constants'),
-    ...                lambda symbol, value: float(value), {'k': 2})
+    >>> d = SymbolDict(lambda key: resolve_key(key, (k,), 'constants'), {'k': 2.0})
     >>> d, d['k'], 'k' in d
     ({k: 2.0}, 2.0, True)
     """
 
-    def __init__(self, resolve: Callable, check: Callable, data=None):
+    def __init__(self, resolve: Callable, data=None):
         super().__init__()
         self._resolve = resolve
-        self._check = check
         if data is not None:
             self.update(data)
 
     def _key(self, key):
-        return self._resolve(key)
+        """The stored key for ``key``: its symbol if it resolves, else ``key`` itself."""
+        if dict.__contains__(self, key):
+            return key
+        try:
+            return self._resolve(key)
+        except (UnknownSymbolError, InputError, TypeError):
+            return key
 
     def __setitem__(self, key, value):
-        symbol = self._key(key)
-        super().__setitem__(symbol, self._check(symbol, value))
+        super().__setitem__(self._key(key), value)
 
     def __getitem__(self, key):
-        if dict.__contains__(self, key):
-            return super().__getitem__(key)
         try:
-            symbol = self._key(key)
-        except (UnknownSymbolError, InputError, TypeError):
+            return super().__getitem__(self._key(key))
+        except KeyError:
             raise KeyError(key) from None
-        return super().__getitem__(symbol)
 
     def __contains__(self, key) -> bool:
-        if dict.__contains__(self, key):
-            return True
-        try:
-            return dict.__contains__(self, self._key(key))
-        except (UnknownSymbolError, InputError, TypeError):
-            return False
+        return dict.__contains__(self, self._key(key))
 
     def __delitem__(self, key):
-        if dict.__contains__(self, key):
-            return super().__delitem__(key)
         try:
-            symbol = self._key(key)
-        except (UnknownSymbolError, InputError, TypeError):
+            super().__delitem__(self._key(key))
+        except KeyError:
             raise KeyError(key) from None
-        super().__delitem__(symbol)
 
     def get(self, key, default=None):
         return self[key] if key in self else default
@@ -227,3 +218,48 @@ class SymbolDict(dict):
     def __reduce__(self):
         # A plain dict when pickled or deep-copied: the checks belong to a System.
         return (dict, (dict(self),))
+
+
+class SymbolSet(Set):
+    """A set of symbols that iterates in one fixed order (SymPy's sort order).
+
+    It compares, subtracts and unites like a ``set`` (PyDy's
+    ``constants_symbols`` is one, and code compares it with sets), but its
+    order is the same in every process, whatever ``PYTHONHASHSEED`` is, and
+    it can be indexed like the sorted list it also is.
+
+    Examples
+    --------
+    >>> import sympy as sm
+    >>> a, b, c = sm.symbols('a b c')
+    >>> symbols = SymbolSet([c, a, b])
+    >>> symbols, symbols[0], symbols == {a, b, c}, symbols - {b}
+    (SymbolSet({a, b, c}), a, True, SymbolSet({a, c}))
+    """
+
+    __slots__ = ("_items", "_set")
+
+    def __init__(self, items: Iterable = ()):
+        self._set = frozenset(items)
+        self._items = tuple(sorted(self._set, key=sm.default_sort_key))
+
+    @classmethod
+    def _from_iterable(cls, items):
+        return cls(items)
+
+    def __contains__(self, item) -> bool:
+        return item in self._set
+
+    def __iter__(self):
+        return iter(self._items)
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+    def __getitem__(self, index):
+        return self._items[index]
+
+    __hash__ = Set._hash
+
+    def __repr__(self) -> str:
+        return "SymbolSet({" + ", ".join(map(str, self._items)) + "})"

@@ -9,13 +9,16 @@ from collections.abc import Mapping
 import numpy as np
 import sympy as sm
 
+from . import pydy_api
 from .codegen import Engine, build_engine
 from .codegen.engine import check_backend
 from .equations import EquationsOfMotion, equations_of_motion
-from .errors import InputError, MissingConstantError, UnspecifiedInputWarning
+from .equations import symbol_name
+from .errors import (InputError, InputTypeError, MissingConstantError, UnknownSymbolError,
+                     UnspecifiedInputWarning)
 from .inputs import InputPlan, check_keys, expression_symbols, resolve_inputs
 from .integrators import IntegrationOptions
-from .keys import SymbolDict, names_of, resolve_key
+from .keys import SymbolDict, SymbolSet, names_of, resolve_key
 from .results import Trajectory
 
 __all__ = ["System"]
@@ -40,6 +43,9 @@ class System:
         SymPy expressions. A specified that is not given is 0.0, with an
         :class:`~multibody.errors.UnspecifiedInputWarning` at each
         :meth:`integrate`.
+    ode_solver : callable, optional
+        A solver with ``scipy.integrate.odeint``'s signature to use instead
+        of multibody's integrators (PyDy's way; see :attr:`ode_solver`).
     initial_conditions : dict, optional
         ``{state: value}``; a state that is not given starts at 0.0.
     times : array_like, optional
@@ -48,14 +54,15 @@ class System:
         How the equations become numbers: generated C ('c'), NumPy
         ('numpy'), or C when a compiler works, else NumPy with a warning.
 
-    The dictionaries are the System's own (copied from what you give, never
-    shared with your dict) and live: ``sys.initial_conditions[q1] = 5.0``
-    takes effect at the next :meth:`integrate`. Their keys are the system's
-    symbols, or their names as :attr:`results` uses them (``'q1'``, ``'k'``);
-    every write is checked, so a key that is not the system's, or a value
-    that is not a finite number, fails on the line that writes it. Setting an
-    attribute the System does not have (``sys.initial_condition = ...``) is
-    an ``AttributeError``, never silently ignored.
+    The parameters are in PyDy's order. The dictionaries are the System's own
+    (copied from what you give, never shared with your dict) and live:
+    ``sys.initial_conditions[q1] = 5.0`` takes effect at the next
+    :meth:`integrate`. Their keys are the system's symbols, or their names as
+    :attr:`results` uses them (``'q1'``, ``'k'``). A dictionary you assign is
+    checked at once; an item you write into one is checked, with the others,
+    before every integration (as PyDy does). Setting an attribute the System
+    does not have (``sys.initial_condition = ...``) is an ``AttributeError``,
+    never silently ignored.
 
     Attributes
     ----------
@@ -87,7 +94,7 @@ class System:
     trace_inputs: bool = True
 
     def __init__(self, eom_method, constants: Mapping | None = None,
-                 specifieds: Mapping | None = None,
+                 specifieds: Mapping | None = None, ode_solver=None,
                  initial_conditions: Mapping | None = None, times=None,
                  backend: str = "auto"):
         self._backend = check_backend(backend)
@@ -96,6 +103,10 @@ class System:
         self._engines: dict[tuple, Engine] = {}
         self._results: Trajectory | None = None
         self._times = None
+        self._ode_solver = None
+        self._evaluate_ode_function = None
+        if ode_solver is not None:
+            self.ode_solver = ode_solver
         # Specifieds first: the symbols of input expressions are constants too.
         self.specifieds = {} if specifieds is None else specifieds
         self.constants = {} if constants is None else constants
@@ -143,21 +154,24 @@ class System:
         return list(self._equations.states)
 
     @property
-    def constants_symbols(self) -> list:
-        """Every constant of the system, sorted by name.
+    def constants_symbols(self) -> SymbolSet:
+        """Every constant of the system: a set, iterated sorted by name.
 
         Those in the equations and those in the SymPy expressions among the
-        :attr:`specifieds` (a feedback gain): all need a value.
+        :attr:`specifieds` (a feedback gain): all need a value. It compares
+        with sets like PyDy's, and iterates (and indexes) in the same order
+        in every process.
         """
-        extra = self._input_constants()
-        if not extra:
-            return list(self._equations.constants)
-        return sorted(set(self._equations.constants) | extra, key=sm.default_sort_key)
+        return SymbolSet(set(self._equations.constants) | self._input_constants())
 
     @property
-    def specifieds_symbols(self) -> list:
-        """Every specified input in the equations, sorted by name."""
-        return list(self._equations.specifieds)
+    def specifieds_symbols(self) -> SymbolSet:
+        """Every specified input in the equations (a set, sorted by name).
+
+        The functions of time that are not states, and the time derivatives
+        of one the equations contain (a prescribed angle with its rates).
+        """
+        return SymbolSet(self._equations.specifieds)
 
     # -- what the user sets ------------------------------------------------------------
 
@@ -177,8 +191,7 @@ class System:
 
     @constants.setter
     def constants(self, value: Mapping):
-        self._constants = self._symbol_dict(value, "constants", lambda: self.constants_symbols,
-                                            _INPUT_CONSTANT_HINT)
+        self._constants = self._checked_dict(value, "constants")
 
     @property
     def initial_conditions(self) -> dict:
@@ -187,27 +200,22 @@ class System:
 
     @initial_conditions.setter
     def initial_conditions(self, value: Mapping):
-        self._initial_conditions = self._symbol_dict(value, "initial_conditions",
-                                                     lambda: self._equations.states)
+        self._initial_conditions = self._checked_dict(value, "initial_conditions")
 
     @property
     def specifieds(self) -> dict:
-        """Specified inputs (see :mod:`multibody.inputs`); missing ones are 0.0."""
+        """Specified inputs (see :mod:`multibody.inputs`); missing ones are 0.0.
+
+        PyDy's older form ``{'symbols': [...], 'values': ...}`` is taken too.
+        """
         return self._specifieds
 
     @specifieds.setter
     def specifieds(self, value: Mapping):
         if not isinstance(value, Mapping):
             raise InputError(f"specifieds must be a dict, not {type(value).__name__}")
-        symbols = self._equations.specifieds
-
-        def resolve(key):
-            if isinstance(key, tuple):
-                return tuple(resolve_key(k, symbols, "specifieds") for k in key)
-            return resolve_key(key, symbols, "specifieds")
-
-        specifieds = SymbolDict(resolve, lambda symbol, v: v, value)
-        check_keys(specifieds, symbols)
+        specifieds = SymbolDict(self._specified_key, pydy_api.from_symbols_values(value))
+        self._check_specified_keys(specifieds)
         self._specifieds = specifieds
 
     @property
@@ -215,17 +223,48 @@ class System:
         """Output times: 1-D, finite, strictly increasing (a read-only array).
 
         Set a new array to change them: ``sys.times = np.linspace(0, 5, 100)``.
+        Until then it is empty, and :meth:`integrate` says to set it.
         """
-        return self._times
+        return _NoTimes() if self._times is None else self._times
 
     @times.setter
     def times(self, value):
         self._times = _checked_times(value)
 
+    @property
+    def ode_solver(self):
+        """The ``odeint``-style solver :meth:`integrate` uses, if you chose one.
+
+        By default multibody integrates with its own compiled loops and this
+        is ``scipy.integrate.odeint``, the solver :meth:`integrate` falls back
+        to when it is given that solver's own options
+        (``integrate(full_output=True)``). Set a callable
+        ``solver(f, x0, t, args=(...), **options)`` to integrate with it
+        instead, as PyDy does: ``f`` is :attr:`evaluate_ode_function`.
+        """
+        if self._ode_solver is not None:
+            return self._ode_solver
+        from scipy.integrate import odeint
+
+        return odeint
+
+    @ode_solver.setter
+    def ode_solver(self, value):
+        if not callable(value):
+            raise InputError(f"ode_solver must be a function like scipy.integrate.odeint, "
+                             f"not {value!r}")
+        self._ode_solver = value
+
+    @property
+    def evaluate_ode_function(self):
+        """The right-hand side :meth:`generate_ode_function` made, or None."""
+        return self._evaluate_ode_function
+
     # -- numbers -----------------------------------------------------------------------
 
-    def integrate(self, method: str = "auto", rtol: float = 1e-9, atol: float = 1e-9,
-                  max_step: float = np.inf) -> np.ndarray:
+    def integrate(self, method: str = "auto", rtol: float | None = None,
+                  atol: float | None = None, max_step: float | None = None,
+                  **solver_options) -> np.ndarray:
         """Integrate from ``times[0]`` and return the states at ``times``.
 
         Parameters
@@ -240,6 +279,11 @@ class System:
             Relative and absolute tolerance of the local error.
         max_step : float, default inf
             Largest step allowed.
+        **solver_options
+            Options of an ``odeint``-style solver (PyDy's way): with them, or
+            with an :attr:`ode_solver` you set, that solver integrates
+            :attr:`evaluate_ode_function` and its result is returned as it
+            is (``integrate(full_output=True)`` gives odeint's info dict too).
 
         Returns
         -------
@@ -252,9 +296,13 @@ class System:
         MissingConstantError, UnknownSymbolError, InputError
             For bad input, before any integration.
         IntegrationError
-            If the integration fails; it says at what time.
+            If the integration fails; it says at what time, and carries the
+            states up to then.
         """
-        options = IntegrationOptions(method, rtol, atol, max_step)
+        if self._ode_solver is not None or solver_options:
+            return self._integrate_with_solver(method, rtol, atol, max_step, solver_options)
+        given = {"rtol": rtol, "atol": atol, "max_step": max_step}
+        options = IntegrationOptions(method, **{k: v for k, v in given.items() if v is not None})
         times, p, x0, plan, engine = self._prepare()
         if plan.missing:
             warnings.warn(
@@ -264,12 +312,67 @@ class System:
         # A failure must not leave the previous run's results looking current.
         self._results = None
         states = engine.integrate(times, x0, p, plan, options)
+        self._keep(times, states)
+        return states
+
+    def _keep(self, times: np.ndarray, states: np.ndarray) -> None:
         # The results keep their own copy: editing the returned array leaves them be.
-        self._results = Trajectory(times, _read_only(states.copy()),
+        self._results = Trajectory(times, _read_only(np.array(states, dtype=float)),
                                    tuple(self._equations.states), dict(self._constants),
                                    self._equations.coordinates,
                                    self._equations.angle_coordinates)
-        return states
+
+    def _integrate_with_solver(self, method, rtol, atol, max_step, options: dict):
+        if method != "auto" or max_step is not None:
+            raise InputError(
+                "method= and max_step= choose multibody's integrators; an odeint-style "
+                "solver (ode_solver, or its options such as full_output) takes its own "
+                "options, e.g. integrate(rtol=1e-10, hmax=0.01)")
+        options.update({k: v for k, v in (("rtol", rtol), ("atol", atol)) if v is not None})
+        self._prepare()  # every check, before the solver runs
+        self._results = None
+        result = pydy_api.integrate_with_solver(self, self.ode_solver, **options)
+        states = result[0] if isinstance(result, tuple) else result
+        if np.shape(states) == (len(self._times), len(self._equations.states)):
+            self._keep(self._times, np.asarray(states))
+        return result
+
+    def generate_ode_function(self, **options):
+        """Make :attr:`evaluate_ode_function`: the right-hand side with PyDy's signature.
+
+        ``rhs(x, t, r, p)`` (``rhs(x, t, p)`` without specified inputs), taking
+        the inputs and constants as arrays, dicts or (inputs) a function; see
+        :func:`multibody.pydy_api.ode_function` for the options
+        (``generator='lambdify'`` or ``'cython'``, ``constants_arg_type``,
+        ``specifieds_arg_type``, ...). It is what an :attr:`ode_solver`
+        integrates; multibody's own :meth:`integrate` does not need it.
+
+        Returns
+        -------
+        callable
+            Also kept as :attr:`evaluate_ode_function`.
+        """
+        for name in ("specified", "specifieds"):
+            if name in options:
+                raise InputError(f"generate_ode_function takes no {name}=: the System's "
+                                 "specifieds are used")
+        self._evaluate_ode_function = pydy_api.ode_function(self, **options)
+        return self._evaluate_ode_function
+
+    def evaluate_ode(self) -> np.ndarray:
+        """The right-hand side at the initial conditions and the first of :attr:`times`.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> mass_spring_damper().evaluate_ode()           # x = 1, v = 0, k = 4
+        array([ 0., -4.])
+        """
+        if self._times is None:
+            raise InputError("times is not set: evaluate_ode() uses its first value")
+        x0 = np.array([self._initial_conditions.get(s, 0.0) for s in self._equations.states],
+                      dtype=float)
+        return self.rhs(x0, float(self._times[0]))
 
     def rhs(self, x, t: float = 0.0) -> np.ndarray:
         """``dx/dt`` at state ``x`` and time ``t`` with the current constants and inputs.
@@ -309,21 +412,24 @@ class System:
         return self._times, p, x0, plan, engine
 
     def _inputs_and_engine(self, x0: np.ndarray, t0: float, t_end: float | None):
-        """The input plan at ``(x0, t0)``, the engine for it and its parameter vector."""
-        constants = self.constants_symbols
-        # Keys are checked when written, but the constants of the system change
-        # with the input expressions (a gain no longer used).
-        allowed = set(constants)
-        for key in self._constants:
-            if key not in allowed:
-                resolve_key(key, constants, "constants")
+        """The input plan at ``(x0, t0)``, the engine for it and its parameter vector.
+
+        Every dictionary is checked again first: items written into them are
+        checked only here (and the constants of the system change with the
+        input expressions).
+        """
+        self._check_specified_keys(self._specifieds)
+        self._constants = self._checked_dict(self._constants, "constants")
+        self._initial_conditions = self._checked_dict(self._initial_conditions,
+                                                      "initial_conditions")
+        constants = tuple(self.constants_symbols)
         missing = [s for s in constants if s not in self._constants]
         if missing:
             raise MissingConstantError(
                 f"no value for the constant(s) {names_of(missing)}: set "
                 "sys.constants[symbol] = value (there is no default)")
         eom = self._equations
-        plan = resolve_inputs(self._specifieds, eom.specifieds, eom.states, tuple(constants),
+        plan = resolve_inputs(self._specifieds, eom.specifieds, eom.states, constants,
                               eom.time, x0, t0, self.trace_inputs, t_end)
         engine = self._engine(plan)
         values = {**plan.parameters, **self._constants}
@@ -346,12 +452,46 @@ class System:
             self._engines[key] = build_engine(equations, plan.expressions, self._backend)
         return self._engines[key]
 
-    def _symbol_dict(self, value, what: str, allowed, hint: str = "") -> SymbolDict:
-        """A checked copy of the user's ``value`` (never the user's dict itself)."""
+    def _allowed(self, what: str):
+        return {"constants": lambda: self.constants_symbols,
+                "initial_conditions": lambda: self._equations.states}[what]()
+
+    def _checked_dict(self, value, what: str) -> SymbolDict:
+        """A checked copy of ``value`` (never the user's dict itself).
+
+        Raises
+        ------
+        UnknownSymbolError
+            For a key that is not one of the system's (saying what differs
+            when it only looks like one), or a symbol given twice.
+        InputError
+            For a value that is not a finite number.
+        """
         if not isinstance(value, Mapping):
             raise InputError(f"{what} must be a dict, not {type(value).__name__}")
-        return SymbolDict(lambda key: resolve_key(key, allowed(), what, hint),
-                          lambda symbol, number: _checked_number(what, symbol, number), value)
+        allowed = self._allowed(what)
+        hint = _INPUT_CONSTANT_HINT if what == "constants" else ""
+        checked = SymbolDict(lambda key: resolve_key(key, self._allowed(what), what, hint))
+        for key, number in value.items():
+            symbol = resolve_key(key, allowed, what, hint)
+            if dict.__contains__(checked, symbol):
+                raise UnknownSymbolError(f"{what} gives {symbol_name(symbol)} twice "
+                                         f"(as {key!r} and as its symbol or name)")
+            dict.__setitem__(checked, symbol, _checked_number(what, symbol, number))
+        return checked
+
+    def _specified_key(self, key):
+        symbols = self._equations.specifieds
+        if isinstance(key, tuple):
+            return tuple(resolve_key(k, symbols, "specifieds") for k in key)
+        return resolve_key(key, symbols, "specifieds")
+
+    def _check_specified_keys(self, specifieds: SymbolDict) -> None:
+        for key in list(specifieds):
+            resolved = self._specified_key(key)
+            if resolved != key:   # a key written in place by a name: store it as the symbol
+                specifieds[resolved] = dict.pop(specifieds, key)
+        check_keys(specifieds, self._equations.specifieds)
 
     def __repr__(self) -> str:
         return (f"System(states={_names(self._equations.states)}; "
@@ -385,7 +525,20 @@ def _read_only(array: np.ndarray) -> np.ndarray:
     return array
 
 
+class _NoTimes(list):
+    """``times`` before it is set: empty, equal to ``[]`` as in PyDy, and not to be filled."""
+
+    def _refuse(self, *args, **kwargs):
+        raise InputError("times is not set: assign the output times, e.g. "
+                         "sys.times = np.linspace(0.0, 10.0, 500)")
+
+    append = extend = insert = __setitem__ = __iadd__ = _refuse
+
+
 def _checked_times(value) -> np.ndarray:
+    if np.ndim(value) == 0 and not isinstance(value, str):
+        raise InputTypeError(f"times must be an array of output times, not the number "
+                             f"{value!r}: e.g. sys.times = np.linspace(0.0, {value!r}, 500)")
     try:
         times = np.array(value, dtype=float)
     except (TypeError, ValueError) as error:

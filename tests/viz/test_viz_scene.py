@@ -11,7 +11,6 @@ import sympy.physics.mechanics as me
 
 from helpers import require, viewer_data
 
-from multibody.errors import UnknownSymbolError
 from multibody.viz import Scene, VisualizationError
 from multibody.viz.shapes import Cube, Sphere
 from multibody.viz.visualization_frame import VisualizationFrame
@@ -359,8 +358,9 @@ def test_drawing_constants_with_a_system():
     assert scene.trajectory()[3][m.k] == 4.0 and scene.trajectory()[3][r] == 0.2
     with pytest.raises(VisualizationError, match="constants= gives k, which the system has"):
         _forced_mass(radius=r, constants={r: 0.2, m.k: 3.0})
-    with pytest.raises(UnknownSymbolError, match="key r"):  # one value only: the drawing's
-        counting.constants[r] = 0.3
+    counting.constants[r] = 0.3          # later, in the system too: still one value only
+    with pytest.raises(VisualizationError, match="constants= gives r, which the system has"):
+        scene.matrices()
 
 
 @pytest.mark.parametrize("bad", ["x", "1.0", True, None, float("nan"), [1.0]])

@@ -14,7 +14,9 @@ Examples
 """
 
 from .mass_spring_damper import mass_spring_damper
+from .multi_mass_spring_damper import multi_mass_spring_damper
 from .multidof_holonomic import multidof_holonomic
 from .n_link_pendulum_on_cart import n_link_pendulum_on_cart
 
-__all__ = ["mass_spring_damper", "multidof_holonomic", "n_link_pendulum_on_cart"]
+__all__ = ["mass_spring_damper", "multi_mass_spring_damper", "multidof_holonomic",
+           "n_link_pendulum_on_cart"]

@@ -1,0 +1,274 @@
+"""PyDy's ways of calling a System: ODE functions with PyDy's signatures, and odeint.
+
+Code written for PyDy's ``System`` calls ``generate_ode_function()`` and gets
+a right-hand side ``rhs(x, t, r, p)`` (``rhs(x, t, p)`` without specified
+inputs) that takes the inputs ``r`` and constants ``p`` in several forms, and
+it may give ``System(ode_solver=...)`` a function with ``odeint``'s
+signature. :func:`ode_function` makes such a right-hand side from
+multibody's engines (the compiled C one, or NumPy for ``'lambdify'``), and
+:func:`integrate_with_solver` runs an ``odeint``-style solver with it. This
+is the compatibility path; multibody's own ``integrate()`` (loops in C) is
+faster and is the default.
+
+The argument forms, as in PyDy:
+
+- ``p``: an array in the order of ``System.constants_symbols``, or a dict
+  ``{constant: value}``;
+- ``r``: an array in the order of ``System.specifieds_symbols``, a function
+  ``r(x, t)`` returning one, or a dict in any of the forms of
+  :mod:`multibody.inputs` (numbers, arrays for tuples, ``f(x, t)``, SymPy
+  expressions).
+
+Examples
+--------
+>>> import numpy as np
+>>> from multibody.models import mass_spring_damper
+>>> sys = mass_spring_damper()          # m x'' = -k x - c v + F
+>>> rhs = sys.generate_ode_function()
+>>> rhs(np.array([1.0, 0.0]), 0.0, {sys.specifieds_symbols[0]: 2.0},
+...     {'m': 1.0, 'c': 0.0, 'k': 4.0})
+array([ 0., -2.])
+"""
+
+from __future__ import annotations
+
+import shutil
+from collections.abc import Callable, Mapping
+from pathlib import Path
+
+import numpy as np
+import sympy as sm
+
+from .codegen import build_engine
+from .equations import symbol_name
+from .errors import InputError
+from .keys import resolve_key
+
+__all__ = ["GENERATORS", "ODEFunction", "ode_function", "integrate_with_solver",
+           "from_symbols_values"]
+
+#: PyDy's generator names and the multibody backend each becomes.
+GENERATORS = {"lambdify": "numpy", "numpy": "numpy", "cython": "c", "c": "c",
+              "auto": "auto"}
+_ARG_TYPES = {"constants": (None, "array", "dictionary"),
+              "specifieds": (None, "array", "function", "dictionary")}
+
+
+def from_symbols_values(specifieds: Mapping) -> Mapping:
+    """PyDy's older form ``{'symbols': [...], 'values': ...}`` as ``{(symbols...): values}``.
+
+    Anything else is returned as it is.
+
+    Examples
+    --------
+    >>> import sympy.physics.mechanics as me
+    >>> F, T = me.dynamicsymbols('F T')
+    >>> from_symbols_values({'symbols': [F, T], 'values': [1.0, 2.0]})
+    {(F(t), T(t)): [1.0, 2.0]}
+    """
+    if isinstance(specifieds, Mapping) and set(specifieds) == {"symbols", "values"}:
+        symbols = specifieds["symbols"]
+        if isinstance(symbols, (str, sm.Basic)) or not hasattr(symbols, "__iter__"):
+            raise InputError("specifieds['symbols'] must be a list of the specified symbols")
+        return {tuple(symbols): specifieds["values"]}
+    return specifieds
+
+
+class ODEFunction:
+    """``rhs(x, t, r, p)`` (or ``rhs(x, t, p)``) with PyDy's argument forms.
+
+    Made by :func:`ode_function`; the docstring of :meth:`__call__` lists the
+    order of the states, inputs and constants.
+    """
+
+    def __init__(self, engine, states: tuple, constants: tuple, specifieds: tuple, time,
+                 constants_arg_type=None, specifieds_arg_type=None, time_first=False):
+        self.engine = engine
+        self.states = tuple(states)
+        self.constants = tuple(constants)
+        self.specifieds = tuple(specifieds)
+        self.constants_arg_type = constants_arg_type
+        self.specifieds_arg_type = specifieds_arg_type
+        self.time_first = time_first
+        self._time = time
+        index = {c: i for i, c in enumerate(self.constants)}
+        # The engine reads only the constants of the equations, in its own order.
+        self._engine_constants = [index[c] for c in engine.equations.constants]
+        self._slots = {s: i for i, s in enumerate(self.specifieds)}
+        self._expressions: dict = {}
+
+    def __call__(self, *args) -> np.ndarray:
+        expected = 4 if self.specifieds else 3
+        if len(args) != expected:
+            names = "x, t, r, p" if self.specifieds else "x, t, p"
+            if self.time_first:
+                names = names.replace("x, t", "t, x")
+            raise TypeError(f"rhs takes ({names}): {expected} arguments, not {len(args)}")
+        x, t = (args[1], args[0]) if self.time_first else (args[0], args[1])
+        x = np.asarray(x, dtype=float)
+        if x.shape != (len(self.states),):
+            raise ValueError(f"x must have shape ({len(self.states)},), not {x.shape}")
+        t = float(t)
+        p = self._constant_values(args[-1])
+        r = self._input_values(x, t, args[2], p) if self.specifieds else np.zeros(0)
+        return self.engine.rhs(t, x, p[self._engine_constants], r)
+
+    def _constant_values(self, p) -> np.ndarray:
+        if self.constants_arg_type == "dictionary" or (
+                self.constants_arg_type is None and isinstance(p, Mapping)):
+            values = np.empty(len(self.constants))
+            for i, c in enumerate(self.constants):
+                value = p.get(c, p.get(symbol_name(c))) if isinstance(p, Mapping) else None
+                if value is None:
+                    raise ValueError(f"the constants given to rhs have no value for {c}")
+                values[i] = value
+            return values
+        values = np.asarray(p, dtype=float).reshape(-1)
+        if values.shape != (len(self.constants),):
+            raise ValueError(f"the constants array must have {len(self.constants)} values "
+                             f"({', '.join(map(str, self.constants))}), not {values.size}")
+        return values
+
+    def _input_values(self, x, t, r, p) -> np.ndarray:
+        kind = self.specifieds_arg_type
+        if kind == "dictionary" or (kind is None and isinstance(r, Mapping)):
+            return self._from_dict(x, t, r, p)
+        if kind == "function" or (kind is None and callable(r)):
+            r = r(x, t)
+        values = np.asarray(r, dtype=float).reshape(-1)
+        if values.size == 1 and len(self.specifieds) > 1:
+            values = np.full(len(self.specifieds), values[0])
+        if values.shape != (len(self.specifieds),):
+            raise ValueError(f"the specifieds must have {len(self.specifieds)} values "
+                             f"({', '.join(map(str, self.specifieds))}), not {values.size}")
+        return values
+
+    def _from_dict(self, x, t, r: Mapping, p) -> np.ndarray:
+        values = np.zeros(len(self.specifieds))
+        for key, value in from_symbols_values(r).items():
+            group = key if isinstance(key, tuple) else (key,)
+            slots = [self._slots[resolve_key(s, self.specifieds, "specifieds")] for s in group]
+            if isinstance(value, sm.Basic) or (
+                    isinstance(value, (list, tuple)) and any(isinstance(v, sm.Basic)
+                                                             for v in value)):
+                value = self._expression(value)(x, t, *p)
+            elif callable(value):
+                value = value(x, t)
+            value = np.asarray(value, dtype=float).reshape(-1)
+            if value.size == 1 and len(slots) > 1:
+                value = np.full(len(slots), value[0])
+            if value.size != len(slots):
+                raise ValueError(f"the specifieds give {value.size} value(s) for "
+                                 f"{', '.join(map(str, group))}")
+            values[slots] = value
+        return values
+
+    def _expression(self, value) -> Callable:
+        key = sm.srepr(value)
+        if key not in self._expressions:
+            x = sm.symbols(f"x_0:{len(self.states)}")
+            t = sm.Dummy("t")
+            rule = dict(zip(self.states, x))
+            rule[self._time] = t
+            values = value if isinstance(value, (list, tuple)) else [value]
+            function = sm.lambdify((x, t, *self.constants),
+                                   [sm.sympify(v).xreplace(rule) for v in values], "numpy")
+            self._expressions[key] = lambda xs, ts, *ps: function(xs, ts, *ps)
+        return self._expressions[key]
+
+
+def ode_function(system, generator: str | None = None, constants_arg_type=None,
+                 specifieds_arg_type=None, time_first: bool = False, tmp_dir=None,
+                 prefix: str = "multibody_codegen", linear_sys_solver="numpy",
+                 cse: bool = True, verbose: bool = False, force_c_contiguous=None) -> ODEFunction:
+    """A right-hand side with PyDy's signature for ``system``'s equations.
+
+    Parameters
+    ----------
+    system : multibody.System
+    generator : {'lambdify', 'cython', 'c', 'numpy', 'auto'}, optional
+        'lambdify' (or 'numpy'): the NumPy engine; 'cython' (or 'c'): the
+        compiled C engine; default: the system's ``backend``.
+    constants_arg_type : {None, 'array', 'dictionary'}
+    specifieds_arg_type : {None, 'array', 'function', 'dictionary'}
+        As in PyDy; None tells the forms apart at each call.
+    time_first : bool
+        ``rhs(t, x, ...)`` instead of ``rhs(x, t, ...)``.
+    tmp_dir, prefix : optional
+        For 'cython'/'c': a copy of the generated C source (and the compiled
+        library) is written to ``tmp_dir`` with names starting with ``prefix``.
+    linear_sys_solver : 'numpy'
+        multibody solves ``M u' = f`` itself (Cholesky or LU in the compiled
+        code, LAPACK in NumPy); other solvers are not supported.
+    cse, verbose, force_c_contiguous :
+        Accepted for PyDy's code: multibody always shares common
+        subexpressions, prints nothing, and its functions take arrays in any
+        memory layout.
+
+    Raises
+    ------
+    NotImplementedError
+        For a generator or linear solver multibody does not have.
+    """
+    name = generator or system.backend
+    if name not in GENERATORS:
+        raise NotImplementedError(
+            f"{name} is not a valid generator: multibody has {', '.join(GENERATORS)}")
+    if linear_sys_solver != "numpy":
+        raise NotImplementedError(
+            f"linear_sys_solver={linear_sys_solver!r}: multibody solves M u' = f itself "
+            "(Cholesky or LU); only 'numpy' is accepted")
+    for kind, value in (("constants", constants_arg_type), ("specifieds", specifieds_arg_type)):
+        if value not in _ARG_TYPES[kind]:
+            raise ValueError(f"{kind}_arg_type must be one of {_ARG_TYPES[kind]}, not {value!r}")
+    engine = build_engine(system.equations, {}, GENERATORS[name])
+    if tmp_dir is not None and getattr(engine, "library_path", None) is not None:
+        folder = Path(tmp_dir)
+        folder.mkdir(parents=True, exist_ok=True)
+        source = engine.library_path.parent / "model.c"
+        if source.exists():
+            shutil.copyfile(source, folder / f"{prefix}_model.c")
+        shutil.copyfile(engine.library_path, folder / f"{prefix}_model.so")
+    eom = system.equations
+    function = ODEFunction(engine, eom.states, tuple(system.constants_symbols),
+                           tuple(system.specifieds_symbols), eom.time, constants_arg_type,
+                           specifieds_arg_type, time_first)
+    function.__doc__ = _docstring(function)
+    return function
+
+
+def _docstring(function: ODEFunction) -> str:
+    args = "t, x" if function.time_first else "x, t"
+    signature = f"rhs({args}, r, p)" if function.specifieds else f"rhs({args}, p)"
+    lines = [f"{signature}: the time derivative of the states.", "",
+             "x : the states, in this order: " + ", ".join(map(str, function.states))]
+    if function.specifieds:
+        lines.append("r : the specified inputs (array, r(x, t) or dict), in this order: "
+                     + ", ".join(map(str, function.specifieds)))
+    lines.append("p : the constants (array or dict), in this order: "
+                 + ", ".join(map(str, function.constants)))
+    return "\n".join(lines)
+
+
+def integrate_with_solver(system, solver: Callable, **solver_kwargs):
+    """Integrate ``system`` with ``solver(f, x0, times, args=...)``, as PyDy does.
+
+    ``f`` is the system's ``evaluate_ode_function`` (generated if there is
+    none), ``args`` the specified inputs (not given ones 0.0) and the
+    constants, as dicts. The solver's own keyword arguments pass through
+    (``full_output=True`` with ``odeint`` returns its info dict too).
+
+    Returns
+    -------
+    Whatever the solver returns.
+    """
+    function = system.evaluate_ode_function or system.generate_ode_function()
+    states = system.states
+    x0 = [float(system.initial_conditions.get(s, 0.0)) for s in states]
+    constants = {c: system.constants[c] for c in system.constants_symbols}
+    if system.specifieds_symbols:
+        args = (dict(system.specifieds), constants)
+    else:
+        args = (constants,)
+    return solver(function, x0, np.asarray(system.times, dtype=float), args=args,
+                  **solver_kwargs)

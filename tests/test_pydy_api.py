@@ -1,0 +1,181 @@
+"""PyDy's ways of using a System, checked against PyDy itself where it can say."""
+
+import numpy as np
+import pytest
+import sympy as sm
+import sympy.physics.mechanics as me
+from scipy.integrate import odeint
+
+from multibody import System
+from multibody.errors import InputError
+from multibody.keys import SymbolSet
+from multibody.models import multi_mass_spring_damper
+
+pydy = pytest.importorskip("pydy")
+from pydy.models import n_link_pendulum_on_cart as pydy_n_link  # noqa: E402
+from pydy.models import multi_mass_spring_damper as pydy_msd  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def nlink():
+    return pydy_n_link(2, cart_force=True, joint_torques=True)
+
+
+def test_symbol_sets_compare_like_sets_and_iterate_sorted(nlink):
+    sys = System(nlink.eom_method)
+    assert sys.constants_symbols == set(nlink.constants_symbols)
+    assert sys.specifieds_symbols - set(nlink.specifieds_symbols) == set()
+    assert list(sys.constants_symbols) == sorted(nlink.constants_symbols,
+                                                 key=sm.default_sort_key)
+    assert isinstance(sys.constants_symbols | {sm.Symbol("z")}, SymbolSet)
+
+
+def test_our_multi_mass_spring_damper_is_pydys(nlink):
+    ours = multi_mass_spring_damper(3, apply_gravity=True, apply_external_forces=True)
+    theirs = pydy_msd(3, apply_gravity=True, apply_external_forces=True)
+    assert ours.states == theirs.states
+    assert ours.constants_symbols == theirs.constants_symbols
+    constants = dict(ours.constants)
+    theirs.constants = constants
+    rng = np.random.default_rng(3)
+    specified = {f: 0.3 for f in theirs.specifieds_symbols}
+    pydy_rhs = theirs.generate_ode_function()
+    for _ in range(3):
+        x = rng.standard_normal(6)
+        np.testing.assert_allclose(
+            ours.generate_ode_function()(x, 0.2, specified, constants),
+            pydy_rhs(x, 0.2, specified, constants), rtol=1e-12)
+
+
+@pytest.mark.parametrize("generator", ["lambdify", "cython"])
+def test_generated_function_takes_every_pydy_argument_form(nlink, generator):
+    ours = System(nlink.eom_method)
+    rhs = ours.generate_ode_function(generator=generator)
+    assert rhs is ours.evaluate_ode_function
+    reference = nlink.generate_ode_function()           # PyDy's own, lambdify
+    constants = {c: 1.0 + 0.1 * i for i, c in enumerate(ours.constants_symbols)}
+    p_array = np.array([constants[c] for c in ours.constants_symbols])
+    spec = list(ours.specifieds_symbols)
+    r_array = np.array([1.0, 2.0, 3.0])
+    x = np.random.default_rng(0).standard_normal(6)
+    expected = reference(x, 0.5, dict(zip(spec, r_array)), constants)
+    forms = [
+        (dict(zip(spec, r_array)), constants),
+        (r_array, p_array),
+        (lambda x, t: r_array, constants),
+        ({spec[0]: 1.0, (spec[2], spec[1]): lambda x, t: np.array([3.0, 2.0])}, p_array),
+        ({spec[0]: sm.Integer(1), spec[1]: 2.0, spec[2]: 3 * sm.cos(me.dynamicsymbols._t - 0.5)},
+         constants),
+    ]
+    for r, p in forms:
+        np.testing.assert_allclose(rhs(x, 0.5, r, p), expected, rtol=1e-12)
+    first = ours.generate_ode_function(generator=generator, time_first=True,
+                                       constants_arg_type="array",
+                                       specifieds_arg_type="array")
+    np.testing.assert_allclose(first(0.5, x, r_array, p_array), expected, rtol=1e-12)
+    assert "x : the states, in this order: q0(t), q1(t), q2(t), u0(t)" in rhs.__doc__
+
+
+def test_generator_errors_and_kept_sources(nlink, tmp_path):
+    sys = System(nlink.eom_method)
+    with pytest.raises(NotImplementedError, match="made-up is not a valid generator"):
+        sys.generate_ode_function(generator="made-up")
+    with pytest.raises(NotImplementedError, match="linear_sys_solver"):
+        sys.generate_ode_function(linear_sys_solver="sympy")
+    sys.generate_ode_function(generator="cython", prefix="mine", tmp_dir=tmp_path)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine_model.c", "mine_model.so"]
+
+
+def test_ode_solver_and_solver_options(nlink):
+    sys = multi_mass_spring_damper(2, apply_gravity=True)
+    assert sys.ode_solver is odeint                    # what PyDy users expect to see
+    ours = sys.integrate()                             # but ours integrates by default
+    trajectory, info = sys.integrate(full_output=True)  # odeint's own option: odeint runs
+    assert "nfe" in info and trajectory.shape == ours.shape
+    np.testing.assert_allclose(trajectory, ours, atol=1e-6)
+    np.testing.assert_array_equal(sys.results.states, trajectory)
+    calls = []
+
+    def solver(f, x0, t, args=()):
+        calls.append(len(t))
+        return odeint(f, x0, t, args=args, rtol=1e-11, atol=1e-11)
+
+    sys.ode_solver = solver
+    np.testing.assert_allclose(sys.integrate(), ours, atol=1e-8)
+    assert calls == [len(sys.times)]
+    with pytest.raises(InputError, match="ode_solver must be a function"):
+        sys.ode_solver = 5
+    with pytest.raises(InputError, match="method= and max_step= choose multibody"):
+        sys.integrate(method="RK45")
+
+
+def test_times_as_pydy_has_them(nlink):
+    sys = System(nlink.eom_method)
+    assert sys.times == []
+    with pytest.raises(InputError, match="times is not set"):
+        sys.times.append(1.0)
+    with pytest.raises(TypeError, match="not the number 4"):
+        sys.times = 4
+    with pytest.raises(ValueError, match="strictly increasing"):
+        sys.times = [0, -2, 7]
+
+
+def test_older_and_shorter_specified_forms():
+    sys = multi_mass_spring_damper(2, apply_external_forces=True)
+    f0, f1 = sys.specifieds_symbols
+    sys.specifieds = {(f0, f1): 2.0}                                 # one number for each
+    both = sys.integrate()
+    sys.specifieds = {"symbols": [f0, f1], "values": [2.0, 2.0]}     # PyDy's older form
+    np.testing.assert_array_equal(sys.integrate(), both)
+    sys.specifieds = {f0: 2.0, f1: 2.0}
+    np.testing.assert_array_equal(sys.integrate(), both)
+    with pytest.raises(ValueError):
+        sys.specifieds = {"symbols": [sm.Symbol("m1")], "values": [1.0]}
+
+
+def _prescribed():
+    """A pendulum whose support angle beta(t) is prescribed (PyDy issue #339)."""
+    beta, q, u = me.dynamicsymbols("beta q u")
+    N = me.ReferenceFrame("N")
+    A = N.orientnew("A", "Axis", (beta, N.z))
+    B = A.orientnew("B", "Axis", (q, A.z))
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", -B.y)
+    P.v2pt_theory(O, N, B)
+    B.set_ang_vel(A, u * A.z)
+    kane = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u])
+    kane.kanes_equations([me.Particle("p", P, 1.0)], [(P, -9.81 * N.y)])
+    return beta, System(kane, times=np.linspace(0, 2, 41), initial_conditions={q: 0.2})
+
+
+def test_derivatives_of_a_prescribed_motion_are_specifieds_and_derived():
+    beta, sys = _prescribed()
+    t = me.dynamicsymbols._t
+    # the tangential force needs beta'' (beta' only enters the centripetal part)
+    assert set(sys.specifieds_symbols) == {beta, beta.diff(t, 2)}
+    motion = 0.3 * sm.sin(2 * t)
+    sys.specifieds = {beta: motion}
+    derived = sys.integrate()
+    sys.specifieds = {beta: motion, beta.diff(t, 2): motion.diff(t, 2)}
+    np.testing.assert_allclose(derived, sys.integrate(), atol=1e-12)
+    sys.specifieds = {(beta, beta.diff(t, 2)):
+                      lambda x, t: np.array([0.3 * np.sin(2 * t), -1.2 * np.sin(2 * t)])}
+    np.testing.assert_allclose(derived, sys.integrate(), atol=1e-8)
+    sys.specifieds = {beta: 0.4}              # held still: its rates are exactly zero
+    held = sys.integrate()
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        sys.integrate()
+    # a support held at 0.4 rad: the absolute angle q + beta moves as with beta = 0
+    sys.specifieds = {beta: 0.0}
+    sys.initial_conditions = {"q": 0.6}
+    still = sys.integrate()
+    np.testing.assert_allclose(held[:, 0] + 0.4, still[:, 0], atol=1e-9)
+    np.testing.assert_allclose(held[:, 1], still[:, 1], atol=1e-9)
+
+
+def test_evaluate_ode_is_the_rhs_at_the_start():
+    sys = multi_mass_spring_damper(1, apply_gravity=True)
+    np.testing.assert_allclose(sys.evaluate_ode(), [0.0, -10.0 * 0.1 + 9.81])
