@@ -289,3 +289,16 @@ def test_a_missing_compiler_is_reported_exactly(monkeypatch):
     monkeypatch.setenv("CC", "no-such-compiler")
     with pytest.warns(RuntimeWarning, match="CC is 'no-such-compiler'.*not on PATH"):
         mass_spring_damper().integrate()
+
+
+def test_a_held_reference_stays_the_systems_dict(seed, seed_model):
+    constants = seed.constants
+    seed.constants["k"] = 10.0                  # by name, checked at the next integrate
+    first = seed.integrate()
+    constants[seed_model.k] = 30.0              # after it: still the System's own dict
+    assert seed.constants is constants and seed.constants[seed_model.k] == 30.0
+    assert np.abs(seed.integrate() - first).max() > 1e-3
+    constants["zeta"] = 1.0
+    with pytest.raises(UnknownSymbolError, match="zeta"):
+        seed.integrate()
+    assert constants["zeta"] == 1.0 and constants[seed_model.k] == 30.0   # nothing lost

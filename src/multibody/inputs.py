@@ -30,6 +30,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 import sympy as sm
@@ -67,12 +68,7 @@ class Callback:
             If the function fails or returns the wrong shape or non-finite values.
         """
         x0 = np.array(x0, dtype=float)
-        first, second = _parameter_names(self.function)
-        if first in _TIME_NAMES and second in _STATE_NAMES:
-            raise InputError(
-                f"the specified input function for {_joined(self.names)} takes ({first}, "
-                f"{second}), but multibody (like PyDy) calls f(x, t), x the state vector and "
-                "t the time. Swap its arguments")
+        self.check_signature()
         try:
             self(x0.copy(), float(t0))
         except Exception as error:
@@ -87,6 +83,15 @@ class Callback:
             raise InputError(
                 f"the specified input function for {_joined(self.names)} failed when "
                 f"called as f(x0, t0={t0:g}): {error!r}") from error
+
+    def check_signature(self) -> None:
+        """InputError if the parameter names say ``f(t, x)`` (SciPy's order)."""
+        first, second = _parameter_names(self.function)
+        if first in _TIME_NAMES and second in _STATE_NAMES:
+            raise InputError(
+                f"the specified input function for {_joined(self.names)} takes ({first}, "
+                f"{second}), but multibody (like PyDy) calls f(x, t), x the state vector and "
+                "t the time. Swap its arguments")
 
     def _works_swapped(self, x0: np.ndarray, t0: float) -> bool:
         """Whether ``f(t0, x0)`` gives what ``f(x0, t0)`` should have."""
@@ -223,7 +228,7 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
     >>> plan.values(np.zeros(0), 0.0)
     array([0., 1.])
     """
-    check_keys(specifieds or {}, symbols)
+    check_keys(specifieds or {}, frozenset(symbols))
     index = {s: i for i, s in enumerate(symbols)}
     plan = InputPlan(tuple(symbols), np.zeros(len(symbols)))
     allowed = set(states) | set(constants) | {time}
@@ -235,9 +240,11 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
         names = tuple(symbol_name(s) for s in group)
         if callable(value) and not isinstance(value, sm.Basic):
             callback = Callback(value, slots, names)
-            callback.check(x0, t0)
+            callback.check_signature()
+            # A trace that checks out has called the function at (x0, t0) already.
             traced = _traced(value, len(slots), states, time, x0, t0, t_end) if trace else None
             if traced is None:
+                callback.check(x0, t0)
                 plan.callbacks.append(callback)
             else:
                 plan.expressions.update(zip(slots, traced))
@@ -274,7 +281,7 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
             plan.constant[list(slots)] = array.reshape(-1)
     _derive_prescribed(plan, given, symbols, states, time)
     for slot in sorted(plan.expressions):
-        template, numbers = parametrize(plan.expressions[slot], f"r{slot}")
+        template, numbers = _parametrized(plan.expressions[slot], f"r{slot}")
         plan.expressions[slot] = template
         plan.parameters.update(numbers)
     plan.missing = tuple(s for s in symbols if s not in given)
@@ -335,6 +342,12 @@ def expression_symbols(specifieds: Mapping | None, time: sm.Symbol) -> set:
                     found |= item.free_symbols
     found.discard(time)
     return found
+
+
+@lru_cache(maxsize=512)
+def _parametrized(expr: sm.Expr, prefix: str) -> tuple[sm.Expr, dict]:
+    # The same input at every integrate(): taken apart once.
+    return parametrize(expr, prefix)
 
 
 #: The dummy index of the parameter symbols :func:`parametrize` makes: fixed, so
@@ -429,11 +442,16 @@ def check_keys(specifieds: Mapping, symbols: tuple) -> None:
 
 
 def _traced(function, n_values, states, time, x0, t0, t_end):
-    # Imported here: the codegen package imports this module.
+    return _tracer()(function, tuple(states), time, n_values, np.array(x0, dtype=float),
+                     float(t0), t_end)
+
+
+@lru_cache(maxsize=1)
+def _tracer():
+    # Imported on first use: the codegen package imports this module.
     from .codegen.tracing import trace_callable
 
-    return trace_callable(function, tuple(states), time, n_values,
-                          np.array(x0, dtype=float), float(t0), t_end)
+    return trace_callable
 
 
 def _functions(expr: sm.Expr) -> set:

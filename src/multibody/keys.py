@@ -94,9 +94,9 @@ def resolve_key(key, allowed: Iterable, what: str, hint: str = ""):
         looks like one (same name, other kind or assumptions), and for a name
         that two of them share.
     """
-    allowed = tuple(allowed)
-    if key in allowed:
+    if key in allowed:          # a set or a SymbolSet: one hash, no comparisons
         return key
+    allowed = tuple(allowed)
     kind = _KINDS.get(what, what)
     if isinstance(key, str):
         named = [s for s in allowed if symbol_name(s) == key or str(s) == key]
@@ -153,6 +153,8 @@ class SymbolDict(dict):
     def __init__(self, resolve: Callable, data=None):
         super().__init__()
         self._resolve = resolve
+        #: Counts the writes, so a check of the items can be skipped when none happened.
+        self.version = 0
         if data is not None:
             self.update(data)
 
@@ -166,6 +168,7 @@ class SymbolDict(dict):
             return key
 
     def __setitem__(self, key, value):
+        self.version += 1
         super().__setitem__(self._key(key), value)
 
     def __getitem__(self, key):
@@ -178,6 +181,7 @@ class SymbolDict(dict):
         return dict.__contains__(self, self._key(key))
 
     def __delitem__(self, key):
+        self.version += 1
         try:
             super().__delitem__(self._key(key))
         except KeyError:
@@ -214,6 +218,14 @@ class SymbolDict(dict):
     def copy(self) -> dict:
         """A plain ``dict`` with the same items."""
         return dict(self)
+
+    def clear(self):
+        self.version += 1
+        super().clear()
+
+    def popitem(self):
+        self.version += 1
+        return super().popitem()
 
     def __reduce__(self):
         # A plain dict when pickled or deep-copied: the checks belong to a System.

@@ -105,6 +105,11 @@ class System:
         self._times = None
         self._ode_solver = None
         self._evaluate_ode_function = None
+        self._states_set = frozenset(self._equations.states)
+        self._specifieds_set = frozenset(self._equations.specifieds)
+        self._input_constants_of: tuple = (None, frozenset())
+        self._constants_symbols: tuple = (False, None)
+        self._checked_stamps: dict = {}
         if ode_solver is not None:
             self.ode_solver = ode_solver
         # Specifieds first: the symbols of input expressions are constants too.
@@ -162,7 +167,11 @@ class System:
         with sets like PyDy's, and iterates (and indexes) in the same order
         in every process.
         """
-        return SymbolSet(set(self._equations.constants) | self._input_constants())
+        self._input_constants()
+        if self._constants_symbols[0] != self._input_constants_of[0]:
+            self._constants_symbols = (self._input_constants_of[0], SymbolSet(
+                set(self._equations.constants) | self._input_constants_of[1]))
+        return self._constants_symbols[1]
 
     @property
     def specifieds_symbols(self) -> SymbolSet:
@@ -405,8 +414,9 @@ class System:
         if self._times is None:
             raise InputError("times is not set: give the output times, e.g. "
                              "sys.times = np.linspace(0.0, 10.0, 500)")
-        x0 = np.array([self._initial_conditions.get(s, 0.0) for s in self._equations.states],
-                      dtype=float)
+        self._recheck("initial_conditions")
+        given = self._initial_conditions
+        x0 = np.array([dict.get(given, s, 0.0) for s in self._equations.states], dtype=float)
         plan, engine, p = self._inputs_and_engine(x0, float(self._times[0]),
                                                   float(self._times[-1]))
         return self._times, p, x0, plan, engine
@@ -419,11 +429,10 @@ class System:
         input expressions).
         """
         self._check_specified_keys(self._specifieds)
-        self._constants = self._checked_dict(self._constants, "constants")
-        self._initial_conditions = self._checked_dict(self._initial_conditions,
-                                                      "initial_conditions")
+        for what in ("constants", "initial_conditions"):
+            self._recheck(what)
         constants = tuple(self.constants_symbols)
-        missing = [s for s in constants if s not in self._constants]
+        missing = [s for s in constants if not dict.__contains__(self._constants, s)]
         if missing:
             raise MissingConstantError(
                 f"no value for the constant(s) {names_of(missing)}: set "
@@ -433,28 +442,34 @@ class System:
                               eom.time, x0, t0, self.trace_inputs, t_end)
         engine = self._engine(plan)
         values = {**plan.parameters, **self._constants}
-        p = np.array([values[s] for s in engine.equations.constants], dtype=float)
+        p = np.array([dict.__getitem__(values, s) for s in engine.equations.constants],
+                     dtype=float)
         return plan, engine, p
 
     def _input_constants(self) -> set:
         """Constant symbols that only the input expressions use."""
-        return expression_symbols(self._specifieds, self._equations.time) - set(
-            self._equations.constants)
+        stamp = (id(self._specifieds), self._specifieds.version)
+        if self._input_constants_of[0] != stamp:
+            found = expression_symbols(self._specifieds, self._equations.time) - set(
+                self._equations.constants)
+            self._input_constants_of = (stamp, frozenset(found))
+        return set(self._input_constants_of[1])
 
     def _engine(self, plan: InputPlan) -> Engine:
         # Keyed by what is compiled: the input expressions with their numbers
         # taken out (plan.parameters), so new numbers reuse the engine.
-        extra = tuple(sorted(self._input_constants() | set(plan.parameters),
-                             key=sm.default_sort_key))
+        extra = frozenset(self._input_constants_of[1]) | frozenset(plan.parameters)
         key = (self._backend, extra, frozenset(plan.expressions.items()))
         if key not in self._engines:
+            extra = tuple(sorted(extra, key=sm.default_sort_key))
             equations = self._equations.with_constants(extra) if extra else self._equations
             self._engines[key] = build_engine(equations, plan.expressions, self._backend)
         return self._engines[key]
 
     def _allowed(self, what: str):
-        return {"constants": lambda: self.constants_symbols,
-                "initial_conditions": lambda: self._equations.states}[what]()
+        if what == "constants":
+            return self.constants_symbols
+        return self._states_set
 
     def _checked_dict(self, value, what: str) -> SymbolDict:
         """A checked copy of ``value`` (never the user's dict itself).
@@ -469,29 +484,63 @@ class System:
         """
         if not isinstance(value, Mapping):
             raise InputError(f"{what} must be a dict, not {type(value).__name__}")
-        allowed = self._allowed(what)
         hint = _INPUT_CONSTANT_HINT if what == "constants" else ""
         checked = SymbolDict(lambda key: resolve_key(key, self._allowed(what), what, hint))
-        for key, number in value.items():
-            symbol = resolve_key(key, allowed, what, hint)
-            if dict.__contains__(checked, symbol):
-                raise UnknownSymbolError(f"{what} gives {symbol_name(symbol)} twice "
-                                         f"(as {key!r} and as its symbol or name)")
-            dict.__setitem__(checked, symbol, _checked_number(what, symbol, number))
+        self._check_items(checked, value.items(), what)
+        self._checked_stamps[what] = (id(checked), checked.version,
+                                      self._input_constants_of[0])
         return checked
 
+    def _check_items(self, target: SymbolDict, items, what: str) -> None:
+        """Fill ``target`` with ``items``, keys resolved to symbols and values checked."""
+        allowed = self._allowed(what)
+        hint = _INPUT_CONSTANT_HINT if what == "constants" else ""
+        for key, number in list(items):
+            symbol = resolve_key(key, allowed, what, hint)
+            if symbol is not key and dict.__contains__(target, symbol):
+                raise UnknownSymbolError(f"{what} gives {symbol_name(symbol)} twice "
+                                         f"(as {key!r} and as its symbol or name)")
+            dict.__setitem__(target, symbol, _checked_number(what, symbol, number))
+
+    def _recheck(self, what: str) -> None:
+        """Check the items of the System's own dict ``what`` again, in place.
+
+        In place, so a reference the user holds stays the System's dict.
+        Skipped when nothing was written into it (and, for the constants, the
+        input expressions that add constants did not change) since it was
+        last checked.
+        """
+        target = getattr(self, f"_{what}")
+        self._input_constants()   # brings the stamp of the input expressions up to date
+        stamp = (id(target), target.version, self._input_constants_of[0])
+        if self._checked_stamps.get(what) == stamp:
+            return
+        items = list(dict.items(target))
+        dict.clear(target)
+        try:
+            self._check_items(target, items, what)
+        except Exception:
+            dict.clear(target)
+            dict.update(target, items)   # nothing the user wrote is lost
+            raise
+        self._checked_stamps[what] = stamp
+
     def _specified_key(self, key):
-        symbols = self._equations.specifieds
+        symbols = self._specifieds_set
         if isinstance(key, tuple):
             return tuple(resolve_key(k, symbols, "specifieds") for k in key)
         return resolve_key(key, symbols, "specifieds")
 
     def _check_specified_keys(self, specifieds: SymbolDict) -> None:
+        stamp = (id(specifieds), specifieds.version)
+        if self._checked_stamps.get("specifieds") == stamp:
+            return
         for key in list(specifieds):
             resolved = self._specified_key(key)
             if resolved != key:   # a key written in place by a name: store it as the symbol
                 specifieds[resolved] = dict.pop(specifieds, key)
-        check_keys(specifieds, self._equations.specifieds)
+        check_keys(specifieds, self._specifieds_set)
+        self._checked_stamps["specifieds"] = (id(specifieds), specifieds.version)
 
     def __repr__(self) -> str:
         return (f"System(states={_names(self._equations.states)}; "

@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import operator
 import weakref
+from functools import lru_cache
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -48,6 +49,8 @@ __all__ = ["MAX_RETRACES", "N_SAMPLES", "RTOL", "trace_callable"]
 
 #: Sample points, beyond the initial one, at which a trace is checked.
 N_SAMPLES = 8
+#: ... and at which a remembered trace is checked again, at every integrate().
+N_RECHECK = 2
 #: Relative agreement the traced form must have with the function.
 RTOL = 1e-12
 
@@ -215,6 +218,13 @@ def _inner(states: set) -> set:
 
 def _sample_points(x0: np.ndarray, t0: float, t_end: float | None):
     """The initial point and ``N_SAMPLES`` reproducible ones around it."""
+    return [(x.copy(), t) for x, t in _points(x0.tobytes(), len(x0), float(t0),
+                                              None if t_end is None else float(t_end))]
+
+
+@lru_cache(maxsize=64)
+def _points(x0_bytes: bytes, n: int, t0: float, t_end: float | None) -> tuple:
+    x0 = np.frombuffer(x0_bytes, dtype=float, count=n)
     rng = np.random.default_rng(20260312)  # fixed: the same check in every run
     span = (t_end - t0) if t_end is not None and t_end > t0 else 10.0
     scale = np.maximum(1.0, np.abs(x0))
@@ -222,7 +232,24 @@ def _sample_points(x0: np.ndarray, t0: float, t_end: float | None):
     for _ in range(N_SAMPLES):
         points.append((x0 + scale * rng.standard_normal(x0.size),
                        float(t0 + span * rng.uniform(0.0, 1.0))))
-    return points
+    return tuple(points)
+
+
+@lru_cache(maxsize=256)
+def _expected(exprs: tuple, states: tuple, time, x0_bytes: bytes, t0: float,
+              t_end: float | None, count: int) -> np.ndarray:
+    """The traced expressions at the first ``count`` sample points, shape (count, values).
+
+    Remembered: a trace that is checked again at every ``integrate()`` is
+    evaluated once per initial point.
+    """
+    points = _points(x0_bytes, len(states), t0, t_end)[:count]
+    columns = {s: np.array([xs[i] for xs, _ in points]) for i, s in enumerate(states)}
+    columns[time] = np.array([ts for _, ts in points])
+    with np.errstate(all="ignore"):
+        memo: dict = {}
+        return np.column_stack([np.broadcast_to(_evaluate(e, columns, memo), (count,))
+                                for e in exprs])
 
 
 def _agrees(traced: np.ndarray, actual: np.ndarray) -> bool:
@@ -290,7 +317,8 @@ def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values:
         return None
     if remembered is not None:
         exprs, retraces = remembered
-        if _verified(function, exprs, states, time, x0, t0, t_end):
+        # Checked again at fewer points: a changed number shows at any of them.
+        if _verified(function, exprs, states, time, x0, t0, t_end, N_RECHECK):
             return list(exprs)
         # Its values changed since the trace: it reads a number that is being
         # varied (a gain in a closure). Traced again, the new number is a runtime
@@ -338,16 +366,13 @@ def _remember(function, key, record) -> None:
         pass
 
 
-def _verified(function, exprs, states, time, x0, t0, t_end) -> bool:
-    points = _sample_points(x0, t0, t_end)
-    # Every sample point at once: one column of values per state, and the times.
-    columns = {s: np.array([xs[i] for xs, _ in points]) for i, s in enumerate(states)}
-    columns[time] = np.array([ts for _, ts in points])
+def _verified(function, exprs, states, time, x0, t0, t_end, samples: int = N_SAMPLES) -> bool:
+    """Whether ``function`` gives what ``exprs`` do at the initial point and ``samples`` more."""
+    key = (x0.tobytes(), float(t0), None if t_end is None else float(t_end))
+    points = _points(key[0], len(x0), *key[1:])[:1 + samples]
     try:
+        traced = _expected(tuple(exprs), tuple(states), time, *key, 1 + samples)
         with np.errstate(all="ignore"):
-            memo: dict = {}
-            traced = np.column_stack([np.broadcast_to(_evaluate(e, columns, memo),
-                                                      (len(points),)) for e in exprs])
             actual = [np.asarray(function(xs.copy(), ts), dtype=float).reshape(-1)
                       for xs, ts in points]
             # Twice at the same point: a function of (x, t) alone gives the same
