@@ -17,6 +17,10 @@ See what the compiled-model cache holds, or empty it::
     multibody cache info
     multibody cache clear
 
+Sweep a model file's constants or initial states (results as netCDF)::
+
+    multibody sweep my_model.py --set k=40:80:9 --set c=5,10,20 --out study
+
 Every error is one line on stderr (``--traceback`` shows Python's traceback
 too) and a non-zero exit status. ``python -m multibody`` is the same command.
 """
@@ -95,6 +99,29 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=Path, default=Path("multibody-run"),
                      help="folder for the outputs (default: ./multibody-run)")
     _integration_options(run)
+    sweep = commands.add_parser(
+        "sweep", help="run a model file for many values of its constants or initial states",
+        description="Integrate the model once per combination (--grid, the default) or per "
+                    "position (--zip) of the values given with --set, and write the results "
+                    "(sweep.nc, netCDF) and the final states against the first parameter "
+                    "(sweep.png). A failed run is a status in the results, not an error.")
+    sweep.add_argument("model", type=Path, help="Python file defining the model function")
+    sweep.add_argument("--set", action="append", required=True, metavar="NAME=VALUES",
+                       help="a constant or state and its values: start:stop:count or a,b,c")
+    layout = sweep.add_mutually_exclusive_group()
+    layout.add_argument("--grid", dest="grid", action="store_true", default=True,
+                        help="every combination (default)")
+    layout.add_argument("--zip", dest="grid", action="store_false",
+                        help="the i-th value of each together (equal counts)")
+    sweep.add_argument("--function", default="build_system",
+                       help="name of the function returning the System (default: build_system)")
+    sweep.add_argument("--out", type=Path, default=Path("multibody-sweep"),
+                       help="folder for the outputs (default: ./multibody-sweep)")
+    sweep.add_argument("--scheduler", metavar="ADDRESS",
+                       help="a Dask scheduler to run on (tcp://host:port), or 'local'")
+    sweep.add_argument("--final", action="store_true",
+                       help="keep only each run's final state")
+    _integration_options(sweep)
     cache = commands.add_parser(
         "cache", help="the compiled-model cache: what it holds, or empty it",
         description="Compiled models are kept in $MULTIBODY_CACHE_DIR (default "
@@ -231,6 +258,8 @@ def main(argv: list[str] | None = None) -> int:
 def _run(args) -> int:
     if args.command == "cache":
         return _cache(args.action)
+    if args.command == "sweep":
+        return _sweep(args)
     start = time.perf_counter()
     _check_out(args.out)
     options = {name: getattr(args, name) for name in ("method", "rtol", "atol")
@@ -245,6 +274,39 @@ def _run(args) -> int:
     else:
         system, build_scene = _load_model(args.model, args.function)
     return _simulate(system, build_scene, args.out, time.perf_counter() - start, options)
+
+
+def _sweep(args) -> int:
+    from .ensemble.files import parse_values, plot_final_states, save_netcdf
+
+    parameters = {}
+    for item in args.set:
+        name, _, values = item.partition("=")
+        if not name or not values:
+            raise CommandError(f"--set {item!r}: give NAME=VALUES, e.g. --set k=40:80:9")
+        try:
+            parameters[name.strip()] = parse_values(values.strip())
+        except ValueError as error:
+            raise CommandError(f"--set {name}: {error}") from None
+    _check_out(args.out)
+    system, _ = _load_model(args.model, args.function)
+    options = {name: getattr(args, name) for name in ("method", "rtol", "atol")
+               if getattr(args, name) is not None}
+    start = time.perf_counter()
+    dataset = system.sweep(parameters, grid=args.grid, client=args.scheduler,
+                           output="final" if args.final else "full", **options)
+    seconds = time.perf_counter() - start
+    status = dataset["status"].values
+    failed = int(sum(s != "ok" for s in status))
+    written = [save_netcdf(dataset, args.out / "sweep.nc"),
+               plot_final_states(dataset, args.out / "sweep.png")]
+    print(f"swept {', '.join(parameters)}: {len(status)} runs in {seconds:.2f} s, "
+          f"{len(status) - failed} ok, {failed} failed")
+    for message in sorted({s for s in status if s != "ok"})[:5]:
+        print(f"  failed: {message}")
+    for path in written:
+        print(f"  wrote {path}")
+    return 0 if not dataset.attrs.get("interrupted") else 130
 
 
 def _cache(action: str) -> int:

@@ -346,6 +346,61 @@ class System:
             self._keep(self._times, np.asarray(states))
         return result
 
+    def sweep(self, parameters: Mapping, grid: bool = True, client=None,
+              n_jobs: int | None = None, progress: bool | None = None, output: str = "full",
+              **integration):
+        """Integrate once per set of values of some constants and initial states.
+
+        Parameters
+        ----------
+        parameters : dict
+            ``{constant or state (symbol or name): 1-D array}``; a state's
+            values are its initial values. Everything not swept is the
+            system as it is (constants, initial conditions, specifieds, times).
+        grid : bool, default True
+            Every combination of the arrays; False: the arrays side by side
+            (equal lengths: the Monte Carlo form, samples drawn with NumPy).
+        client : dask.distributed.Client, str or None
+            Run on a Dask cluster (a client, a scheduler address, or
+            ``'local'`` for a ``LocalCluster`` on this machine); the result is
+            the same. Default: threads on this machine.
+        n_jobs : int, optional
+            Threads on this machine (default: every core).
+        progress : bool, optional
+            One progress bar (default: in a terminal or notebook only).
+        output : {'full', 'final'}
+            Every output time, or only the final state of each run.
+        **integration
+            ``method``, ``rtol``, ``atol``, ``max_step``, as for :meth:`integrate`.
+
+        Returns
+        -------
+        xarray.Dataset
+            Dims ``('run', 'time')`` (``('run',)`` for ``output='final'``): one
+            variable per state (named as in :attr:`results`), the swept values
+            as coordinates on ``run`` (a constant by its name, a state's
+            initial value as ``initial_<name>``), ``status`` per run (``'ok'`` or why and
+            when it failed; a failed run never stops the others; its values
+            past the failure are NaN), and the method, tolerances and model
+            hash in ``attrs``. A grid unstacks into one dimension per
+            parameter: ``ds.set_index(run=ds.attrs['parameters']).unstack('run')``.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> ds = sys.sweep({'k': [1.0, 4.0], 'x': [0.5, 1.0]}, progress=False)
+        >>> ds['x'].shape, list(ds['status'].values)
+        ((4, 201), ['ok', 'ok', 'ok', 'ok'])
+        >>> grid = ds.set_index(run=ds.attrs['parameters']).unstack('run')
+        >>> grid['v'].dims                 # a swept state's coordinate is initial_<name>
+        ('time', 'k', 'initial_x')
+        """
+        from .ensemble import sweep
+
+        return sweep(self, parameters, grid=grid, client=client, n_jobs=n_jobs,
+                     progress=progress, output=output, **integration)
+
     def generate_ode_function(self, **options):
         """Make :attr:`evaluate_ode_function`: the right-hand side with PyDy's signature.
 

@@ -45,7 +45,8 @@ from .compile import Compiler, compiler_search, find_compiler
 from .engine import Engine, input_filler
 from .fingerprint import expression_digest
 
-__all__ = ["CEngine", "CompilerNotFoundError", "MAX_STEPS"]
+__all__ = ["CEngine", "CompilerNotFoundError", "MAX_STEPS", "ModelBinary", "run_batch",
+           "failure_message"]
 
 #: A run taking more steps than this fails with IntegrationError.
 MAX_STEPS = 50_000_000
@@ -95,6 +96,12 @@ def _load(path: Path) -> ctypes.CDLL:
                                      ctypes.c_double, ctypes.c_double, ctypes.c_double,
                                      ctypes.c_long, _P, _P, _P]
         lib.mb_integrate.restype = ctypes.c_int
+    if hasattr(lib, "mb_integrate_batch"):
+        lib.mb_integrate_batch.argtypes = [ctypes.c_int, ctypes.c_int, ctypes.c_int, _P, _P,
+                                           _P, _P, ctypes.c_double, ctypes.c_double,
+                                           ctypes.c_double, ctypes.c_long, ctypes.c_int, _P,
+                                           _P, _P, _P, _P]
+        lib.mb_integrate_batch.restype = ctypes.c_int
     return lib
 
 
@@ -129,15 +136,126 @@ def _generator_digest() -> str:
 
 
 @lru_cache(maxsize=1)
-def _static_sources() -> tuple[str, str]:
+def _static_sources() -> tuple[str, str, str]:
     package = resources.files("multibody")
     return ((package / "codegen" / "solve.c").read_text(),
-            (package / "integrators" / "dopri.c").read_text())
+            (package / "integrators" / "dopri.c").read_text(),
+            (package / "integrators" / "batch.c").read_text())
 
 
 def _ptr(array: np.ndarray) -> int:
     """Address of a C-contiguous array's data (the caller keeps the array alive)."""
     return array.__array_interface__["data"][0]
+
+
+def run_batch(lib, dims: tuple[int, int, int], times, x0s, ps, r, options,
+              final_only: bool = False, stop: np.ndarray | None = None) -> dict:
+    """A block of runs through ``lib``'s ``mb_integrate_batch`` (integrators/batch.c).
+
+    Parameters
+    ----------
+    lib : ctypes.CDLL
+        A loaded model library.
+    dims : tuple
+        ``(n_states, n_constants, n_inputs)`` it was generated for.
+    times : numpy.ndarray
+        Output times, shared by every run.
+    x0s, ps : numpy.ndarray
+        Shapes ``(runs, n_states)`` and ``(runs, n_constants)``.
+    r : numpy.ndarray
+        The constant inputs, shared.
+    options : IntegrationOptions
+    final_only : bool
+        Keep only each run's final state.
+    stop : numpy.ndarray of intc, shape (1,), optional
+        Set to non-zero from another thread to skip the runs not started.
+
+    Returns
+    -------
+    dict
+        ``states`` (``(runs, len(times), n)`` or ``(runs, n)``), ``status``
+        (0 ok, -1 not run, else a code of :func:`failure_message`), ``t_stop``
+        (``(runs, 2)``: time reached, largest step), ``stats`` (``(runs, 3)``:
+        steps, rejected, evaluations).
+    """
+    if options.method not in _C_METHODS:
+        raise ValueError(f"a batch runs the compiled methods {tuple(_C_METHODS)}, "
+                         f"not {options.method!r}")
+    n_x, n_p, n_r = dims
+    times = np.ascontiguousarray(times, dtype=float)
+    x0s = np.ascontiguousarray(x0s, dtype=float).reshape(-1, n_x)
+    ps = np.ascontiguousarray(ps, dtype=float).reshape(len(x0s), n_p)
+    r = np.ascontiguousarray(r, dtype=float)
+    if r.shape != (n_r,) or times.ndim != 1 or len(times) == 0:
+        raise ValueError(f"r must have shape ({n_r},) and times be 1-D and non-empty")
+    runs = len(x0s)
+    out = np.empty((runs, n_x) if final_only else (runs, len(times), n_x))
+    status = np.zeros(runs, dtype=np.intc)
+    t_stop = np.zeros((runs, 2))
+    stats = np.zeros((runs, 3), dtype=_LONG)
+    stop = np.zeros(1, dtype=np.intc) if stop is None else stop
+    max_step = options.max_step if np.isfinite(options.max_step) else 1e300
+    # Bound to names above: C reads them while the GIL is released.
+    code = lib.mb_integrate_batch(
+        _C_METHODS[options.method], runs, len(times), _ptr(times), _ptr(x0s), _ptr(ps),
+        _ptr(r), float(options.rtol), float(options.atol), float(max_step), MAX_STEPS,
+        int(final_only), _ptr(out), _ptr(status), _ptr(t_stop), _ptr(stats), _ptr(stop))
+    if code != 0:
+        raise MemoryError("mb_integrate_batch: out of memory")
+    return {"states": out, "status": status, "t_stop": t_stop, "stats": stats}
+
+
+def failure_message(status: int) -> str:
+    """What a status code of :func:`run_batch` means."""
+    if status == -1:
+        return "not run (the sweep was stopped)"
+    return _FAILURES.get(status, f"error code {status}").format(max_steps=MAX_STEPS)
+
+
+class ModelBinary:
+    """A compiled model by value: its cache key, library bytes and sizes.
+
+    It pickles (a ``ctypes`` handle does not), so a sweep can send it to Dask
+    workers; :meth:`library` puts it in the worker's own cache under its key
+    (content-addressed: written once per worker) and loads it once per process.
+
+    Examples
+    --------
+    >>> import pickle
+    >>> from multibody.models import mass_spring_damper
+    >>> engine = CEngine(mass_spring_damper().equations, {})
+    >>> binary = pickle.loads(pickle.dumps(engine.binary()))
+    >>> binary.library().mb_nk() >= 0
+    True
+    """
+
+    def __init__(self, key: str, data: bytes, dims: tuple[int, int, int], source: str = ""):
+        self.key, self.data, self.dims, self.source = key, data, tuple(dims), source
+
+    def library(self) -> ctypes.CDLL:
+        """The library, loaded once per process (rebuilt from source if it cannot load here)."""
+        if self.key not in _LOADED:
+            def build(folder: Path) -> None:
+                (folder / cache.LIBRARY).write_bytes(self.data)
+            try:
+                _LOADED[self.key] = _load_cached(self.key, build)[1]
+            except OSError:
+                # Another platform: compile the same source with this machine's compiler.
+                compiler = find_compiler()
+                if compiler is None or not self.source:
+                    raise
+                key = hashlib.blake2b(f"{self.key}:{compiler.identity()}".encode(),
+                                      digest_size=32).hexdigest()
+
+                def rebuild(folder: Path) -> None:
+                    (folder / "model.c").write_text(self.source)
+                    compiler.build(folder / "model.c", folder / cache.LIBRARY)
+                _LOADED[self.key] = _load_cached(key, rebuild)[1]
+        return _LOADED[self.key]
+
+
+#: Libraries loaded from a ModelBinary in this process, by key.
+_LOADED: dict[str, ctypes.CDLL] = {}
 
 
 class CEngine(Engine):
@@ -215,13 +333,13 @@ class CEngine(Engine):
         self.compiler.build(source, folder / cache.LIBRARY)
 
     def _build_rhs(self, folder: Path) -> None:
-        solve, dopri = _static_sources()
+        solve, dopri, batch = _static_sources()
         self._write_and_build(folder, [
             model_source(self.equations, self._plain(), self._prepare()), solve,
-            dop853_tables(), dopri])
+            dop853_tables(), dopri, batch])
 
     def _build_jac(self, folder: Path) -> None:
-        solve, _ = _static_sources()
+        solve = _static_sources()[0]
         flat, prepared = self._plain(), self._prepare()
         self._write_and_build(folder, [model_source(self.equations, flat, prepared),
                                        jacobian_source(self.equations, flat, prepared),
@@ -397,6 +515,28 @@ class CEngine(Engine):
             raise raised[0]
         message = _FAILURES.get(status, f"error code {status}").format(max_steps=MAX_STEPS)
         raise IntegrationError(message, float(t_stop[0]), *partial)
+
+    def integrate_batch(self, times: np.ndarray, x0s: np.ndarray, ps: np.ndarray,
+                        r: np.ndarray, options, final_only: bool = False,
+                        stop: np.ndarray | None = None) -> dict:
+        """Integrate a block of runs in C, one ``mb_integrate`` per row of ``x0s``/``ps``.
+
+        The GIL is released for the whole block, so threads run blocks in
+        parallel. Only the compiled methods ('RK45', 'DOP853') and constant
+        (or compiled-in) inputs: callbacks need Python at every step. See
+        :func:`run_batch`.
+        """
+        eom = self.equations
+        return run_batch(self._lib, (self._n_x, len(eom.constants), len(eom.specifieds)),
+                         times, x0s, ps, r, options, final_only, stop)
+
+    def binary(self) -> "ModelBinary":
+        """The compiled library by value, to load in another process (a Dask worker)."""
+        eom = self.equations
+        source = self.library_path.parent / "model.c"
+        return ModelBinary(self._key, self.library_path.read_bytes(),
+                           (self._n_x, len(eom.constants), len(eom.specifieds)),
+                           source.read_text() if source.exists() else "")
 
     def _integrate_scipy(self, times, x0, p, r, fill, options):
         lib = self._lib

@@ -1,0 +1,110 @@
+"""The same sweep on a Dask cluster: chunks of runs as tasks, the model sent by value.
+
+The compiled library goes to the workers as bytes with its content hash
+(:class:`~multibody.codegen.c_engine.ModelBinary`; a ``ctypes`` handle does not
+pickle), scattered once; each worker puts it in its own cache and loads it
+once. The runs are cut into tasks of a fraction of a second to a second of
+work (Dask costs about 1 ms per task; one run per task would double the
+cost), measured by a pilot run here. Results are gathered as the tasks
+finish; a task whose worker dies is run again by Dask (``retries``), so a lost
+worker costs only its chunk.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .local import Outcome, progress_bar, store_batch
+
+__all__ = ["connect", "run_dask", "TASK_SECONDS"]
+
+#: The work one task should hold, in seconds.
+TASK_SECONDS = 0.3
+
+
+def connect(client):
+    """``(client, cluster_to_close)`` from what the user gave; errors before any run.
+
+    ``"local"`` starts a ``LocalCluster`` on the loopback interface (two
+    worker processes, one thread each, no dashboard); a string is a
+    scheduler's address; a ``dask.distributed.Client`` is used as it is.
+    """
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError as error:
+        raise ImportError("a sweep on a Dask cluster needs dask.distributed: "
+                          "pip install 'multibody[dask]'") from error
+    if isinstance(client, str) and client == "local":
+        cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                               host="127.0.0.1", dashboard_address=None)
+        return Client(cluster), cluster
+    if isinstance(client, str):
+        try:
+            return Client(client, timeout=5), None
+        except (OSError, TimeoutError) as error:
+            raise ConnectionError(f"no Dask scheduler answers at {client}: {error}") from error
+    if not isinstance(client, Client):
+        raise TypeError(f"client must be a dask.distributed.Client, a scheduler address or "
+                        f"'local', not {client!r}")
+    if client.status != "running":
+        raise ConnectionError(f"the Dask client is {client.status}, not running: its "
+                              "scheduler cannot be reached")
+    try:
+        client.scheduler_info()
+    except (OSError, TimeoutError) as error:
+        raise ConnectionError(f"the Dask scheduler cannot be reached: {error}") from error
+    return client, None
+
+
+def _task(binary, times, x0s, ps, r, options, final_only) -> dict:
+    from ..codegen.c_engine import run_batch
+
+    return run_batch(binary.library(), binary.dims, times, x0s, ps, r, options, final_only)
+
+
+def chunk_size(per_run: float, runs: int, threads: int) -> int:
+    """Runs per task: about :data:`TASK_SECONDS` of work, and work for every thread."""
+    size = max(1, int(TASK_SECONDS / max(per_run, 1e-6)))
+    return max(1, min(size, -(-runs // max(1, 2 * threads))))
+
+
+def run_dask(client, binary, times, x0s, ps, r, options, outcome: Outcome,
+             per_run: float, progress) -> None:
+    """Run every row of ``x0s``/``ps`` on ``client``'s cluster into ``outcome``."""
+    from dask.distributed import as_completed
+
+    runs = len(x0s)
+    threads = max(1, sum(w.get("nthreads", 1)
+                         for w in client.scheduler_info()["workers"].values()))
+    size = chunk_size(per_run, runs, threads)
+    model = client.scatter(binary, broadcast=True)
+    futures = {}
+    for start in range(0, runs, size):
+        part = slice(start, min(runs, start + size))
+        future = client.submit(_task, model, times, x0s[part], ps[part], r, options,
+                               outcome.final_only, retries=3, pure=False)
+        futures[future] = part
+    bar = progress_bar(runs, progress)
+    try:
+        for future in as_completed(futures):
+            part = futures[future]
+            store_batch(outcome, part, future.result(), times)
+            bar.update(part.stop - part.start)
+    except KeyboardInterrupt:
+        outcome.interrupted = True
+        client.cancel(list(futures))
+    finally:
+        bar.close()
+
+
+def pilot(run_one) -> float:
+    """Seconds one run takes here (the best of two), to size the tasks."""
+    best = np.inf
+    for _ in range(2):
+        start = time.perf_counter()
+        run_one()
+        best = min(best, time.perf_counter() - start)
+    return best
+

@@ -1,0 +1,150 @@
+"""Running a block of runs on this machine: C threads, or Python when it must.
+
+:func:`run_threads` splits the runs into chunks and integrates each chunk in
+one call of the compiled ``mb_integrate_batch`` from a thread pool: ctypes
+releases the GIL for the call, so the chunks run on every core at once.
+:func:`run_python` is for what cannot run in C alone (inputs that are Python
+callbacks, SciPy's methods, the NumPy engine): one ``engine.integrate`` per
+run, in this thread.
+
+Both feed one progress bar per chunk (never per run) and stop on Ctrl-C,
+keeping the runs that finished and marking the others as not run.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+
+import numpy as np
+
+from ..errors import IntegrationError
+
+__all__ = ["Outcome", "run_threads", "run_python", "progress_bar", "default_jobs"]
+
+#: Status of a run a stopped sweep did not get to.
+NOT_RUN = -1
+
+
+class Outcome:
+    """What a sweep's runs gave: states, and per run a status code and message.
+
+    ``states`` is ``(runs, times, n)`` (``(runs, n)`` for final states only);
+    rows a run did not reach are NaN.
+    """
+
+    def __init__(self, runs: int, n_times: int, n_states: int, final_only: bool):
+        shape = (runs, n_states) if final_only else (runs, n_times, n_states)
+        self.states = np.full(shape, np.nan)
+        self.code = np.full(runs, NOT_RUN, dtype=int)
+        self.messages = ["not run (the sweep was stopped)"] * runs
+        self.final_only = final_only
+        self.interrupted = False
+
+    def ok(self, i: int) -> None:
+        self.code[i] = 0
+        self.messages[i] = "ok"
+
+    def failed(self, i: int, message: str, code: int = 1) -> None:
+        self.code[i] = code
+        self.messages[i] = message
+
+
+def default_jobs() -> int:
+    """Threads to use: the cores this process may run on."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def progress_bar(total: int, progress):
+    """One bar for the whole sweep; ``progress=None`` shows it in a terminal or notebook."""
+    from tqdm.auto import tqdm
+
+    disable = (not progress) if progress is not None else None  # None: tqdm's own check
+    return tqdm(total=total, unit="run", desc="sweep", disable=disable, leave=False)
+
+
+def _chunks(runs: int, jobs: int) -> list[slice]:
+    # About ten chunks per thread keeps every core busy when some runs are slower.
+    count = min(runs, max(1, jobs * 10))
+    edges = np.linspace(0, runs, count + 1).round().astype(int)
+    return [slice(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+
+
+def run_threads(run_chunk, runs: int, outcome: Outcome, times: np.ndarray, jobs: int,
+                progress) -> None:
+    """Run ``run_chunk(slice, stop) -> batch result`` over the runs in a thread pool.
+
+    ``stop`` is a one-element ``intc`` array the C loop reads: set on
+    Ctrl-C, the runs not started are skipped.
+    """
+    stop = np.zeros(1, dtype=np.intc)
+    bar = progress_bar(runs, progress)
+    with ThreadPoolExecutor(max_workers=jobs, thread_name_prefix="multibody-sweep") as pool:
+        futures = {pool.submit(run_chunk, part, stop): part for part in _chunks(runs, jobs)}
+        pending = set(futures)
+        try:
+            while pending:
+                done, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
+                for future in done:
+                    part = futures[future]
+                    store_batch(outcome, part, future.result(), times)
+                    bar.update(part.stop - part.start)
+        except KeyboardInterrupt:
+            stop[0] = 1
+            outcome.interrupted = True
+            for future in pending:                 # those already running finish their run
+                if not future.cancel():
+                    store_batch(outcome, futures[future], future.result(), times)
+        finally:
+            bar.close()
+
+
+def store_batch(outcome: Outcome, part: slice, result: dict, times: np.ndarray) -> None:
+    """Put one chunk's batch result into ``outcome``, NaN past each run's failure."""
+    from ..codegen.c_engine import failure_message
+
+    states, status, t_stop = result["states"], result["status"], result["t_stop"]
+    for j, code in enumerate(status):
+        i = part.start + j
+        if code == 0:
+            outcome.states[i] = states[j]
+            outcome.ok(i)
+        elif code == NOT_RUN:
+            outcome.code[i] = NOT_RUN
+        else:
+            if not outcome.final_only:
+                reached = np.searchsorted(times, t_stop[j, 0], side="right")
+                outcome.states[i, :reached] = states[j, :reached]
+            outcome.failed(i, f"integration failed at t = {t_stop[j, 0]:.9g}: "
+                              f"{failure_message(int(code))}", int(code))
+
+
+def run_python(integrate_one, runs: int, outcome: Outcome, progress) -> None:
+    """Run ``integrate_one(i) -> states`` for each run in this thread."""
+    bar = progress_bar(runs, progress)
+    try:
+        for i in range(runs):
+            try:
+                states = integrate_one(i)
+            except IntegrationError as error:
+                if not outcome.final_only and error.states is not None:
+                    outcome.states[i, :len(error.states)] = error.states
+                outcome.failed(i, str(error))
+            else:
+                outcome.states[i] = states[-1] if outcome.final_only else states
+                outcome.ok(i)
+            bar.update(1)
+    except KeyboardInterrupt:
+        outcome.interrupted = True
+    finally:
+        bar.close()
+
+
+def warn_interrupted(outcome: Outcome) -> None:
+    done = int(np.sum(outcome.code != NOT_RUN))
+    warnings.warn(f"the sweep was stopped: {done} of {len(outcome.code)} runs finished; the "
+                  "others have the status 'not run'", RuntimeWarning, stacklevel=4)

@@ -1,0 +1,123 @@
+"""``System.sweep``: many runs of one system, as one labelled xarray Dataset.
+
+The runs differ in the values swept (constants and initial states, see
+:mod:`multibody.ensemble.parameters`); everything else is the system as it
+is: its other constants, initial conditions, specified inputs and times, and
+the integration options given (as for :meth:`multibody.System.integrate`).
+Each run is the very computation ``integrate()`` does for its values (the
+same compiled model, the same options).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+
+from .. import __version__
+from ..codegen.c_engine import CEngine
+from ..equations import symbol_name
+from ..errors import InputError
+from ..integrators import IntegrationOptions
+from .local import Outcome, default_jobs, run_python, run_threads, warn_interrupted
+from .parameters import RunsTable, runs_table
+
+__all__ = ["sweep"]
+
+_C_METHODS = ("RK45", "DOP853")
+
+
+def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: int | None = None,
+          progress: bool | None = None, output: str = "full", **integration):
+    """Integrate ``system`` once per set of swept values; see :meth:`multibody.System.sweep`."""
+    if output not in ("full", "final"):
+        raise InputError(f"output must be 'full' or 'final', not {output!r}")
+    if n_jobs is not None and (not isinstance(n_jobs, int) or isinstance(n_jobs, bool)
+                               or n_jobs < 1):
+        raise InputError(f"n_jobs must be a positive whole number, not {n_jobs!r}")
+    table = runs_table(system, parameters, grid)
+    options = IntegrationOptions(**integration)
+    times, p, x0, plan, engine = system._prepare()     # every check, before any run
+    x0s, ps = _rows(table, system, engine, x0, p)
+    final_only = output == "final"
+    outcome = Outcome(table.runs, len(times), len(x0), final_only)
+    compiled = (isinstance(engine, CEngine) and options.method in _C_METHODS
+                and not plan.callbacks)
+    if client is not None:
+        if not compiled:
+            raise InputError(
+                "a sweep on a Dask cluster runs the compiled engine's own methods "
+                f"({', '.join(_C_METHODS)}) with inputs that are constants, SymPy "
+                "expressions or traced functions; this system has "
+                + ("Python callback inputs" if plan.callbacks else
+                   f"method {options.method!r}" if isinstance(engine, CEngine) else
+                   "no compiled engine"))
+        _distributed(client, engine, times, x0s, ps, plan, options, outcome, progress)
+    elif compiled:
+        def run_chunk(part, stop):
+            return engine.integrate_batch(times, x0s[part], ps[part], plan.constant, options,
+                                          final_only, stop)
+        run_threads(run_chunk, table.runs, outcome, times, n_jobs or default_jobs(), progress)
+    else:
+        run_python(lambda i: engine.integrate(times, x0s[i], ps[i], plan, options),
+                   table.runs, outcome, progress)
+    if outcome.interrupted:
+        warn_interrupted(outcome)
+    return _dataset(system, table, times, outcome, options, engine)
+
+
+def _rows(table: RunsTable, system, engine, x0: np.ndarray, p: np.ndarray):
+    """The initial state and constants of every run (engine order)."""
+    x0s = np.tile(x0, (table.runs, 1))
+    ps = np.tile(p, (table.runs, 1))
+    state_index = {s: i for i, s in enumerate(system.states)}
+    constant_index = {c: i for i, c in enumerate(engine.equations.constants)}
+    for column, (symbol, kind) in enumerate(zip(table.symbols, table.kinds)):
+        if kind == "state":
+            x0s[:, state_index[symbol]] = table.values[:, column]
+        else:
+            ps[:, constant_index[symbol]] = table.values[:, column]
+    return x0s, ps
+
+
+def _distributed(client, engine, times, x0s, ps, plan, options, outcome, progress) -> None:
+    from .distributed import connect, pilot, run_dask
+
+    client, cluster = connect(client)
+    try:
+        per_run = pilot(lambda: engine.integrate_batch(times, x0s[:1], ps[:1], plan.constant,
+                                                       options, outcome.final_only))
+        run_dask(client, engine.binary(), times, x0s, ps, plan.constant, options, outcome,
+                 per_run, progress)
+    finally:
+        if cluster is not None:
+            client.close()
+            cluster.close()
+
+
+def _dataset(system, table: RunsTable, times, outcome: Outcome, options, engine):
+    try:
+        import xarray as xr
+    except ImportError as error:
+        raise ImportError("System.sweep returns an xarray.Dataset: pip install xarray") \
+            from error
+    names = [symbol_name(s) for s in system.states]
+    dims = ("run",) if outcome.final_only else ("run", "time")
+    data = {name: (dims, outcome.states[..., j]) for j, name in enumerate(names)}
+    data["status"] = (("run",), np.array(outcome.messages, dtype=object))
+    coords = {"run": np.arange(table.runs)}
+    if not outcome.final_only:
+        coords["time"] = np.asarray(times, dtype=float)
+    coords.update({name: ("run", table.values[:, j]) for j, name in enumerate(table.names)})
+    attrs = {
+        "method": options.method, "rtol": options.rtol, "atol": options.atol,
+        "max_step": options.max_step, "model": getattr(engine, "_key", type(engine).__name__),
+        "multibody_version": __version__, "grid": int(table.grid),
+        "parameters": list(table.names), "shape": list(table.shape),
+        "coordinates": [symbol_name(q) for q in system.coordinates], "output":
+            "final" if outcome.final_only else "full",
+        "interrupted": int(outcome.interrupted),
+    }
+    if outcome.final_only:
+        attrs["time"] = float(times[-1])        # the time of the final states
+    return xr.Dataset(data, coords=coords, attrs=attrs)

@@ -1,0 +1,201 @@
+"""Sweeps: each run is integrate()'s run, failures stay per run, threads, Dask, Ctrl-C."""
+
+import os
+import signal
+import threading
+import time
+import warnings
+
+import numpy as np
+import pytest
+import sympy.physics.mechanics as me
+
+from multibody import System
+from multibody.errors import InputError, UnknownSymbolError
+from multibody.models import mass_spring_damper, multidof_holonomic
+
+
+@pytest.fixture
+def seed(seed_model):
+    sys = multidof_holonomic(seed_model)
+    sys.times = np.linspace(0.0, 4.0, 81)
+    return sys
+
+
+def _single(sys, values: dict, **options):
+    for key, value in values.items():
+        if key in ("q1", "u2"):
+            sys.initial_conditions[key] = value
+        else:
+            sys.constants[key] = value
+    return sys.integrate(**options)
+
+
+def test_every_run_is_the_integrate_run(seed):
+    base_constants, base_ics = dict(seed.constants), dict(seed.initial_conditions)
+    ds = seed.sweep({"k": [40.0, 80.0], "c": [5.0, 10.0, 20.0], "q1": [0.5, 1.5]},
+                    progress=False)
+    assert ds["q1"].dims == ("run", "time") and ds.sizes == {"run": 12, "time": 81}
+    assert list(ds.attrs["parameters"]) == ["k", "c", "initial_q1"]
+    assert set(ds["status"].values) == {"ok"}
+    assert dict(seed.constants) == base_constants              # the sweep changed nothing
+    for run in (0, 5, 11):
+        values = {"k": float(ds["k"][run]), "c": float(ds["c"][run]),
+                  "q1": float(ds["initial_q1"][run])}
+        single = _single(seed, values)
+        got = np.column_stack([ds[name][run] for name in seed.results.names])
+        np.testing.assert_allclose(got, single, rtol=0, atol=1e-12)
+        seed.constants = base_constants
+        seed.initial_conditions = base_ics
+    grid = ds.set_index(run=ds.attrs["parameters"]).unstack("run")
+    assert grid["q2"].dims == ("time", "k", "c", "initial_q1")
+
+
+def test_monte_carlo_final_states_and_options(seed):
+    rng = np.random.default_rng(7)
+    masses = {"m_a": rng.uniform(0.8, 1.2, 6), "m_b": rng.uniform(1.8, 2.2, 6)}
+    full = seed.sweep(masses, grid=False, progress=False, method="RK45", rtol=1e-7)
+    final = seed.sweep(masses, grid=False, progress=False, output="final", method="RK45",
+                       rtol=1e-7)
+    assert final["q1"].dims == ("run",) and final.attrs["time"] == 4.0
+    assert full.attrs["method"] == "RK45" and full.attrs["rtol"] == 1e-7
+    for name in ("q1", "u3"):
+        np.testing.assert_array_equal(final[name], full[name][:, -1])
+    single = _single(seed, {"m_a": masses["m_a"][2], "m_b": masses["m_b"][2]},
+                     method="RK45", rtol=1e-7)
+    np.testing.assert_allclose(full["q3"][2], single[:, 2], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("parameters, grid, error, message", [
+    ({"zeta": [1.0]}, True, UnknownSymbolError, "zeta"),
+    ({"k": []}, True, InputError, "non-empty 1-D"),
+    ({"k": [1.0, np.nan]}, True, InputError, r"k\]\[1\] is nan"),
+    ({"k": [1.0, 2.0], "c": [1.0]}, False, InputError, "one length"),
+    ({}, True, InputError, "non-empty dict"),
+])
+def test_bad_parameters_are_refused_before_any_run(seed, parameters, grid, error, message):
+    with pytest.raises(error, match=message):
+        seed.sweep(parameters, grid=grid, progress=False)
+
+
+def _blows_up():
+    x, v = me.dynamicsymbols("x v")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", x * N.x)
+    P.set_vel(N, v * N.x)
+    kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - x ** 2])
+    kane.kanes_equations([me.Particle("p", P, 1)], [])
+    return System(kane, initial_conditions={x: 1.0}, times=np.linspace(0, 2, 21))
+
+
+@pytest.mark.parametrize("method", ["DOP853", "BDF"])
+def test_a_failing_run_is_a_status_and_the_others_go_on(method):
+    sys = _blows_up()                               # x = x0 / (1 - x0 t): a pole at 1 / x0
+    ds = sys.sweep({"x": [0.1, 1.0, 0.2]}, progress=False, method=method)
+    status = list(ds["status"].values)
+    assert status[0] == status[2] == "ok"
+    assert status[1].startswith("integration failed at t = 0.99") or \
+        status[1].startswith("integration failed at t = 1")
+    x = ds["x"].values
+    np.testing.assert_allclose(x[0], 0.1 / (1 - 0.1 * ds["time"]), rtol=1e-6)
+    before = ds["time"].values < 0.95
+    np.testing.assert_allclose(x[1, before], 1 / (1 - ds["time"].values[before]), rtol=1e-6)
+    assert np.all(np.isnan(x[1, ds["time"].values > 1.0]))
+
+
+def test_callback_inputs_run_in_python_with_the_same_results(seed, seed_model):
+    seed.trace_inputs = False                       # the seed's input stays a callback
+    ds = seed.sweep({"k": [50.0, 70.0]}, progress=False)
+    for run, k in enumerate((50.0, 70.0)):
+        single = _single(seed, {"k": k})
+        np.testing.assert_allclose(ds["q1"][run], single[:, 0], rtol=0, atol=1e-12)
+
+
+def test_ctrl_c_keeps_the_finished_runs(seed):
+    seed.times = np.linspace(0.0, 20.0, 11)
+    main = threading.get_ident()
+    timer = threading.Timer(0.3, lambda: signal.pthread_kill(main, signal.SIGINT))
+    timer.start()
+    with pytest.warns(RuntimeWarning, match="the sweep was stopped"):
+        ds = seed.sweep({"k": np.linspace(40.0, 80.0, 20_000)}, progress=False, n_jobs=2,
+                        output="final")
+    timer.cancel()
+    status = ds["status"].values
+    done, not_run = np.sum(status == "ok"), np.sum(status == "not run (the sweep was stopped)")
+    assert ds.attrs["interrupted"] == 1 and done > 0 and not_run > 0
+    assert done + not_run == len(status)
+    assert np.all(np.isnan(ds["q1"].values[status != "ok"]))
+
+
+@pytest.fixture(scope="module")
+def dask_client():
+    distributed = pytest.importorskip("dask.distributed")
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       host="127.0.0.1", dashboard_address=None)
+    client = distributed.Client(cluster)
+    yield client
+    client.close()
+    cluster.close()
+
+
+def test_a_dask_cluster_gives_the_same_dataset(seed, dask_client):
+    parameters = {"k": np.linspace(40.0, 80.0, 7), "q1": [0.5, 1.0, 1.5]}
+    local = seed.sweep(parameters, progress=False)
+    remote = seed.sweep(parameters, client=dask_client, progress=False)
+    for name in local.data_vars:
+        np.testing.assert_array_equal(local[name].values, remote[name].values)
+    assert local.attrs == remote.attrs
+
+
+def test_a_worker_dying_mid_sweep_loses_nothing(seed, dask_client):
+    seed.times = np.linspace(0.0, 20.0, 11)
+    parameters = {"k": np.linspace(40.0, 80.0, 3000)}
+    pids = dask_client.run(os.getpid)              # {worker address: its process}
+    victim = next(iter(pids.values()))
+    killed = []
+
+    def kill():
+        os.kill(victim, signal.SIGKILL)             # mid-sweep; its nanny starts a new one
+        killed.append(victim)
+    killer = threading.Timer(1.0, kill)
+    killer.start()
+    start = time.perf_counter()
+    ds = seed.sweep(parameters, client=dask_client, progress=False, output="final")
+    killer.cancel()
+    assert killed and time.perf_counter() - start > 1.0, "the worker died after the sweep"
+    assert set(ds["status"].values) == {"ok"}
+    reference = seed.sweep({"k": parameters["k"][::500]}, progress=False, output="final")
+    np.testing.assert_array_equal(ds["q1"].values[::500], reference["q1"].values)
+
+
+def test_an_unreachable_client_is_an_error_before_any_run(seed):
+    pytest.importorskip("dask.distributed")
+    with pytest.raises(ConnectionError, match="no Dask scheduler answers at"):
+        seed.sweep({"k": [1.0]}, client="tcp://127.0.0.1:9", progress=False)
+
+
+def test_cli_sweep(tmp_path, capsys):
+    import xarray as xr
+
+    from multibody.cli import main
+
+    model = tmp_path / "model.py"
+    model.write_text("from multibody.models import mass_spring_damper\n"
+                     "def build_system():\n    return mass_spring_damper()\n")
+    out = tmp_path / "out"
+    assert main(["sweep", str(model), "--set", "k=1:4:4", "--set", "c=0,0.5",
+                 "--out", str(out)]) == 0
+    assert "8 runs" in capsys.readouterr().out
+    back = xr.open_dataset(out / "sweep.nc", engine="scipy")
+    assert back.sizes["run"] == 8 and back.attrs["parameters"] == "k c"
+    expected = mass_spring_damper(k=3.0, c=0.5).integrate()
+    row = int(np.flatnonzero((back["k"].values == 3.0) & (back["c"].values == 0.5))[0])
+    np.testing.assert_allclose(back["x"].values[row], expected[:, 0], rtol=0, atol=1e-12)
+    assert (out / "sweep.png").read_bytes()[:4] == b"\x89PNG"
+    assert main(["sweep", str(model), "--set", "k=1:4", "--out", str(out)]) == 1
+    assert "start:stop:count" in capsys.readouterr().err
+    assert main(["sweep", str(model), "--zip", "--set", "k=1,2", "--set", "c=0,1,2",
+                 "--out", str(out)]) == 1
+    assert "one length" in capsys.readouterr().err
