@@ -29,16 +29,18 @@ npm install --silent --no-audit --no-fund "three@$THREE_VERSION" "esbuild@$ESBUI
 cat > entry.js <<'JS'
 export {
   // renderer, scene, camera, lights
-  WebGLRenderer, Scene, Color, PerspectiveCamera, HemisphereLight, DirectionalLight,
+  WebGLRenderer, Scene, Color, PerspectiveCamera, OrthographicCamera, HemisphereLight,
+  DirectionalLight, PointLight,
   // objects and materials
-  Mesh, MeshStandardMaterial, Line, LineBasicMaterial, ArrowHelper, DoubleSide, FrontSide,
+  Group, Mesh, MeshStandardMaterial, Line, LineBasicMaterial, ArrowHelper, GridHelper,
+  DoubleSide, FrontSide,
   SRGBColorSpace,
   // geometry: one per multibody.viz.shapes geometry, and the Tube's curve
   BufferGeometry, BufferAttribute, BoxGeometry, CylinderGeometry, ConeGeometry, SphereGeometry,
   CircleGeometry, PlaneGeometry, TetrahedronGeometry, OctahedronGeometry,
   IcosahedronGeometry, TorusGeometry, TorusKnotGeometry, TubeGeometry, CatmullRomCurve3,
   // maths
-  Vector2, Vector3,
+  Vector2, Vector3, Matrix4,
 } from 'three';
 export { OrbitControls } from 'three/addons/controls/OrbitControls.js';
 JS

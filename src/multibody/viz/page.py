@@ -86,6 +86,9 @@ def _json_in_script(data: dict) -> str:
 def render(data: dict) -> str:
     """The viewer page for ``data`` (see :meth:`multibody.viz.Scene.page_data`).
 
+    ``data['code']``, the generated JavaScript (the poses; the equations of a
+    live page), becomes an inline script of its own; the rest is JSON.
+
     Raises
     ------
     VisualizationError
@@ -94,7 +97,12 @@ def render(data: dict) -> str:
     viewer = _static("viewer.js")
     if "</script" in viewer.lower() or "<!--" in viewer:
         raise RuntimeError("viewer.js must not contain '</script' or '<!--'")
+    data = dict(data)
+    code = data.pop("code", "")
+    if "</script" in code.lower() or "<!--" in code:
+        raise RuntimeError("the generated JavaScript contains '</script' or '<!--'")
     replacements = {
+        "{{CODE}}": code,
         "{{TITLE}}": html.escape(str(data.get("title", "multibody"))),
         "{{CSP}}": _CSP,
         "{{THREE}}": _three(),

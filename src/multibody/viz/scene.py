@@ -30,6 +30,7 @@ import numbers
 import os
 import sys
 import tempfile
+import warnings
 import webbrowser
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from os import PathLike
@@ -43,6 +44,9 @@ from sympy.core.function import AppliedUndef
 
 from . import page
 from .shapes import ShapeError
+from . import live as live_code
+from .camera import OrthoGraphicCamera, PerspectiveCamera
+from .light import PointLight
 from .visualization_frame import VisualizationError, VisualizationFrame, position_from
 
 __all__ = ["Scene"]
@@ -59,7 +63,8 @@ class Scene:
     Parameters
     ----------
     reference_frame : sympy.physics.vector.ReferenceFrame
-        The scene's (world) frame: its x, y, z are the viewer's axes, y up.
+        The scene's (world) frame: its x, y, z are the viewer's axes (its y
+        up unless ``up`` says otherwise).
     origin : sympy.physics.vector.Point
         The scene's origin.
     *visualization_frames : VisualizationFrame
@@ -84,6 +89,15 @@ class Scene:
         what the simulation uses.
     name : str, default 'multibody'
         The page title.
+    cameras : sequence of PerspectiveCamera or OrthoGraphicCamera, optional
+        Views riding on frames and points (:mod:`multibody.viz.camera`); the
+        first is the page's initial view.
+    lights : sequence of PointLight, optional
+        Lights on frames and points (:mod:`multibody.viz.light`), instead of
+        the page's default lamp.
+    up : sympy.physics.vector.Vector, optional
+        The direction that is up on the screen, a constant vector of
+        ``reference_frame`` (``N.z`` for a z-up model); default ``N.y``.
 
     Raises
     ------
@@ -111,7 +125,8 @@ class Scene:
                  *visualization_frames: VisualizationFrame, system=None,
                  times=None, states_symbols: Sequence | None = None,
                  states_trajectories=None, constants: Mapping | None = None,
-                 name: str = "multibody"):
+                 name: str = "multibody", cameras: Sequence = (), lights: Sequence = (),
+                 up=None):
         if not isinstance(reference_frame, me.ReferenceFrame):
             raise VisualizationError(f"the scene's frame must be a ReferenceFrame, "
                                      f"not {reference_frame!r}")
@@ -168,6 +183,25 @@ class Scene:
                                 f"VisualizationFrame {item.name!r}")
             self._check_shape(item)
         self._transforms: Callable[[], np.ndarray] | None = None   # compiled when drawn
+        self.cameras = list(cameras or ())
+        self.lights = list(lights or ())
+        taken = set(seen)
+        for kind, items, allowed in (("cameras", self.cameras,
+                                      (PerspectiveCamera, OrthoGraphicCamera)),
+                                     ("lights", self.lights, (PointLight,))):
+            for item in items:
+                if not isinstance(item, allowed):
+                    raise VisualizationError(
+                        f"{kind}: {item!r} is not a "
+                        + " or ".join(cls.__name__ for cls in allowed))
+                if kind == "cameras":
+                    if item.name in taken:
+                        raise VisualizationError(f"cameras: the name {item.name!r} is taken "
+                                                 "(each camera needs a name of its own)")
+                    taken.add(item.name)
+                self._check_symbols(item.transform(reference_frame, origin),
+                                    f"{type(item).__name__} {item.name!r}")
+        self._up = _up_rotation(reference_frame, up)
 
     @property
     def system(self):
@@ -336,28 +370,52 @@ class Scene:
 
     def page_data(self, axes_arrow_length: float | None = None,
                   trails: Iterable = (), plot: Iterable | None = None,
-                  autoplay: bool = True) -> dict:
-        """The JSON the viewer page reads (see :func:`multibody.viz.page.render`)."""
+                  autoplay: bool = True, live: bool = False,
+                  controls: Mapping | None = None, max_frames: int = 3000,
+                  view: str | None = None) -> dict:
+        """The JSON the viewer page reads, and its JavaScript (``'code'``; see :func:`page.render`).
+
+        Options as for :meth:`to_html`.
+        """
+        max_frames = _frame_limit(max_frames)
+        if axes_arrow_length is not None:
+            axes_arrow_length = _positive(axes_arrow_length, "axes_arrow_length")
         times, states, symbols, constants = self.trajectory()
-        flat = self._flat_transforms()
         try:
             objects = [{**item.shape.spec(constants), "name": item.name}
                        for item in self.visualization_frames]
-            radii = np.array([item.shape.bounding_radius(constants)
-                              for item in self.visualization_frames])
+            radii = [item.shape.bounding_radius(constants) for item in self.visualization_frames]
         except ShapeError as error:
             raise VisualizationError(str(error)) from error
-        if axes_arrow_length is not None:
-            axes_arrow_length = _positive(axes_arrow_length, "axes_arrow_length")
         names = [item.name for item in self.visualization_frames]
+
+        # What the page computes the poses from: every object's [R | p] (12 numbers,
+        # column-major), every camera's, every light's position, every trail point's.
+        exprs: list = []
+        for item in self.visualization_frames:
+            m = self._expressions[item.name]
+            exprs.extend(m[r, c] for c in range(4) for r in range(3))
+        camera_specs = []
+        for camera in self.cameras:
+            camera_specs.append({**camera.spec(), "offset": len(exprs)})
+            m = camera.transform(self.reference_frame, self.origin)
+            exprs.extend(m[r, c] for c in range(4) for r in range(3))
+        light_specs = []
+        for light in self.lights:
+            light_specs.append({**light.spec(), "offset": len(exprs)})
+            exprs.extend(position_from(light.origin, self.reference_frame, self.origin,
+                                       f"PointLight {light.name!r}"))
         trail_data = []
         for i, which in enumerate(trails):
             trail = {"color": _TRAIL_COLORS[i % len(_TRAIL_COLORS)]}
             if isinstance(which, me.Point):
-                trail["name"] = which.name
-                trail["positions"] = page.b64(self.point_positions(which).astype("<f4"))
+                expr = position_from(which, self.reference_frame, self.origin,
+                                     f"point {which}")
+                self._check_symbols(expr, f"point {which}")
+                trail.update(name=which.name, offset=len(exprs))
+                exprs.extend(expr)
             elif which in names:
-                trail.update(name=which, object=names.index(which))
+                trail.update(name=which, offset=12 * names.index(which) + 9)
             else:
                 raise VisualizationError(f"trails: {which!r} is neither a Point nor one of the "
                                          f"scene's objects ({', '.join(names)})")
@@ -368,23 +426,122 @@ class Scene:
         series = []
         for i, which in enumerate(plot):
             column = _state_index(which, symbols)
-            series.append({"name": _plain_name(symbols[column]),
-                           "color": _PLOT_COLORS[i % len(_PLOT_COLORS)],
-                           "values": page.b64(states[:, column].astype("<f4"))})
+            series.append({"name": _plain_name(symbols[column]), "column": column,
+                           "color": _PLOT_COLORS[i % len(_PLOT_COLORS)]})
+
+        rule, names_js, p_values = self._plain_rule(constants)
+        try:
+            poses = live_code.poses_source([sm.sympify(e).xreplace(rule) for e in exprs],
+                                           names_js)
+        except live_code.JSPrintError as error:
+            raise VisualizationError(f"the page cannot compute the poses: {error}") from None
+
+        live_data, dynamics, shape_args = None, "", ""
+        if live:
+            live_data, dynamics = self._live(controls)
+            if live_data.get("available"):
+                shape_args = self._shape_args(objects, rule, names_js)
+        elif controls:
+            raise VisualizationError("controls= gives slider ranges for a live page: "
+                                     "add live=True")
+
+        # At most max_frames of the output times go into the page: the page
+        # interpolates between them (a cubic spline), so that is what it stores.
+        total = len(times)
+        keep = np.arange(total)
+        if total > max_frames:
+            keep = np.unique(np.round(np.linspace(0, total - 1, max_frames)).astype(int))
+        code = "\n".join([
+            live_code.runtime_source(),
+            "var multibodyModel = (function () {\n'use strict';",
+            poses, shape_args or "function shapeArgs(p, out) {}\n",
+            dynamics or "const model = null;\n",
+            f"return {{poses, shapeArgs, dynamics: model, nPoses: {len(exprs)}}};",
+            "})();"])
         return {
             "title": self.name,
-            "times": page.b64(times.astype("<f8")),
+            "times": page.b64(np.ascontiguousarray(times[keep]).astype("<f8")),
+            "states": page.b64(np.ascontiguousarray(states[keep]).astype("<f8")),
+            "nStates": len(symbols),
+            "stateNames": [_plain_name(s) for s in symbols],
+            "thinned": None if len(keep) == total else {"shown": int(len(keep)),
+                                                       "total": int(total)},
+            "p": p_values,
             "objects": objects,
-            "transforms": page.b64(flat.astype("<f4")),
+            "radii": radii,
             "axes": axes_arrow_length,
             "trails": trail_data,
             "plot": series,
-            "camera": _camera(flat, radii, axes_arrow_length),
+            "cameras": camera_specs,
+            "lights": light_specs,
+            "up": self._up,
+            "view": _checked_view(view, names, [c.name for c in self.cameras]),
             "autoplay": bool(autoplay),
+            "live": live_data,
+            "code": code,
         }
 
+    def _plain_rule(self, constants: dict) -> tuple[dict, dict, list]:
+        """How the page's expressions name things: an ``xreplace`` rule to plain symbols, the
+        JavaScript of each plain symbol, and the values of the parameter vector ``p``.
+
+        With a system, ``p`` is its constants in ``system.equations.constants``
+        order (what a live page's sliders change); the constants only the
+        drawing uses are numbers in the code.
+        """
+        rule = {s: sm.Float(v) for s, v in self._drawing_constants.items()}
+        if self.system is not None:
+            eom = self.system.equations
+            plain = eom.plain_symbols
+            rule.update(zip(eom.states, plain["x"]))
+            rule.update(zip(eom.constants, plain["p"]))
+            rule[eom.time] = plain["t"]
+            return rule, live_code.plain_names(eom), [float(constants[c])
+                                                       for c in eom.constants]
+        xs = sm.symbols(f"x_0:{len(self._states)}", real=True)
+        t = sm.Symbol("t", real=True)
+        rule.update(zip(self._states, xs))
+        rule[_T] = t
+        names = {x: f"x[{i}]" for i, x in enumerate(xs)}
+        names[t] = "t"
+        return rule, names, []
+
+    def _live(self, controls: Mapping | None) -> tuple[dict, str]:
+        """The live part of the page: ``({available, ...}, JavaScript of the equations)``."""
+        if self.system is None:
+            raise VisualizationError("live=True needs a Scene made with system=: the page "
+                                     "re-simulates the system's equations")
+        try:
+            source, spec = live_code.live_spec(self.system, controls)
+        except live_code.LiveUnavailable as error:
+            warnings.warn(f"multibody: the live page cannot re-simulate: {error}",
+                          RuntimeWarning, stacklevel=4)
+            return {"available": False, "reason": str(error)}, ""
+        return {"available": True, **spec}, source
+
+    def _shape_args(self, objects: list, rule: dict, names: dict) -> str:
+        """``shapeArgs(p, out)``: the geometry arguments of shapes sized by system constants."""
+        own = set(self.system.equations.constants)
+        targets, exprs = [], []
+        for spec, item in zip(objects, self.visualization_frames):
+            shape = item.shape
+            if not (shape.free_symbols & own) or shape.geometry in ("BufferGeometry",
+                                                                     "TubeGeometry"):
+                continue
+            args = shape._args({key: sm.sympify(getattr(shape, key))
+                                for key in shape.dimensions})
+            spec["liveArgs"] = [len(exprs), len(args)]
+            for value in args:
+                targets.append(f"out[{len(exprs)}]")
+                exprs.append(sm.sympify(value).xreplace(rule))
+        if not exprs:
+            return ""
+        return live_code.js_function("shapeArgs", "p, out", targets, exprs, names, "s")
+
     def to_html(self, axes_arrow_length: float | None = None, trails: Iterable = (),
-                plot: Iterable | None = None, autoplay: bool = True) -> str:
+                plot: Iterable | None = None, autoplay: bool = True, live: bool = False,
+                controls: Mapping | None = None, max_frames: int = 3000,
+                view: str | None = None) -> str:
         """The viewer: one self-contained HTML page that needs no server and no network.
 
         Parameters
@@ -399,13 +556,33 @@ class Scene:
             time; default the coordinates (at most six). ``[]`` for none.
         autoplay : bool, default True
             Start playing when the page opens.
+        live : bool, default False
+            Carry the equations of motion as JavaScript, with a slider and a
+            number box for every constant and initial condition: moving one
+            re-simulates the whole span in the browser (needs ``system=``).
+            If an input is a Python function that cannot be traced, the page
+            says so and shows the Python result only (and a warning is
+            issued here).
+        controls : dict, optional
+            With ``live``: slider ranges ``{symbol or name: (min, max)}`` in
+            the model's units (radians for angles), e.g. ``{k: (20, 120)}``.
+        max_frames : int, default 3000
+            At most this many output times go into the page (evenly spaced
+            ones when there are more; the page says so); it interpolates
+            between them.
+        view : str, optional
+            The initial view: ``'fit'`` (the whole motion), ``'follow'`` (the
+            mechanism, as it travels), ``'follow:NAME'`` (one object), or a
+            camera's name. Default: the first camera given, else ``'fit'``,
+            or ``'follow'`` when the mechanism travels far compared to its size.
 
         Returns
         -------
         str
             The page; three.js and all data are inlined.
         """
-        data = self.page_data(axes_arrow_length, trails, plot, autoplay)
+        data = self.page_data(axes_arrow_length, trails, plot, autoplay, live, controls,
+                              max_frames, view)
         return page.render(data)
 
     def save_html(self, path: str | PathLike, **options) -> Path:
@@ -604,38 +781,52 @@ def _slug(text: str) -> str:
     return "".join(c if c.isalnum() else "-" for c in text).strip("-") or "scene"
 
 
-def _camera(flat: np.ndarray, radii: np.ndarray, axes: float | None,
-            fov: float = 45.0) -> dict:
-    """What the page needs to frame the whole motion: every object, with its size, at every time.
+def _frame_limit(value) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 2:
+        raise VisualizationError(f"max_frames must be a whole number of at least 2, "
+                                 f"not {value!r}")
+    return int(value)
 
-    The camera looks along the axis the motion spans least (y stays up), so a
-    planar motion in xy is seen face on, a little from above and the right.
-    Python measures the extents of the motion across, along and towards that
-    view (``fit``); the page works out from them how far back the camera has
-    to be for its actual aspect ratio (viewer.js ``home()``), and nothing else
-    does.
+
+def _checked_view(view, names: list, cameras: list) -> str | None:
+    """``view`` if the page can show it (see :meth:`Scene.to_html`), else a VisualizationError."""
+    if view is None:
+        return cameras[0] if cameras else None
+    choices = ["fit", "follow", *[f"follow:{n}" for n in names], *cameras]
+    if view not in choices:
+        raise VisualizationError(f"view {view!r} is not one of: {', '.join(choices)}")
+    return view
+
+
+def _up_rotation(frame: me.ReferenceFrame, up) -> list:
+    """The rotation (16 numbers, column-major) that turns ``up`` to the page's up, +y.
+
+    The smallest rotation doing so; ``up`` must be a constant, non-zero vector
+    of ``frame``.
     """
-    points = flat[:, :, 9:12].reshape(-1, 3)                       # object centres
-    sizes = np.tile(radii, flat.shape[0])
-    if axes:
-        points = np.vstack([points, np.zeros((1, 3)), np.eye(3) * axes])
-        sizes = np.concatenate([sizes, np.full(4, 0.1 * axes)])
-    extent = (points + sizes[:, None]).max(axis=0) - (points - sizes[:, None]).min(axis=0)
-    direction = np.array([0.3, 0.25, 1.0]) if extent[2] <= extent[0] \
-        else np.array([1.0, 0.25, 0.3])
-    direction /= np.linalg.norm(direction)
-    right = np.cross([0.0, 1.0, 0.0], direction)
-    right /= np.linalg.norm(right)
-    up = np.cross(direction, right)
-    across, along, depth = points @ right, points @ up, points @ direction
-    # centre the view on the middle of what is seen
-    mid_across = ((across + sizes).max() + (across - sizes).min()) / 2
-    mid_along = ((along + sizes).max() + (along - sizes).min()) / 2
-    mid_depth = ((depth + sizes).max() + (depth - sizes).min()) / 2
-    target = mid_across * right + mid_along * up + mid_depth * direction
-    half_across = (np.abs(across - mid_across) + sizes).max()
-    half_along = (np.abs(along - mid_along) + sizes).max()
-    front = ((depth - mid_depth) + sizes).max()
-    return {"target": target.tolist(), "up": [0.0, 1.0, 0.0], "fov": fov,
-            "fit": {"direction": direction.tolist(), "halfAlong": float(half_along),
-                    "halfAcross": float(half_across), "front": float(front), "margin": 1.08}}
+    if up is None:
+        return np.eye(4).ravel().tolist()
+    if not isinstance(up, me.Vector):
+        raise VisualizationError(f"up must be a vector of the scene's frame, e.g. {frame}.z, "
+                                 f"not {up!r}")
+    try:
+        components = [float(c) for c in up.to_matrix(frame)]
+    except (TypeError, ValueError):
+        raise VisualizationError(f"up must be a constant vector of the scene's frame {frame}, "
+                                 f"not {up}") from None
+    u = np.array(components)
+    if not (np.all(np.isfinite(u)) and np.linalg.norm(u) > 0):
+        raise VisualizationError(f"up must be a non-zero vector, not {up}")
+    u /= np.linalg.norm(u)
+    y = np.array([0.0, 1.0, 0.0])
+    axis = np.cross(u, y)
+    s, c = np.linalg.norm(axis), float(u @ y)
+    if s < 1e-12:
+        rotation = np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])   # half a turn about x
+    else:
+        k = axis / s
+        kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+        rotation = np.eye(3) + s * kx + (1 - c) * kx @ kx                 # Rodrigues
+    m = np.eye(4)
+    m[:3, :3] = rotation
+    return m.T.ravel().tolist()        # column-major, as three.js Matrix4.elements

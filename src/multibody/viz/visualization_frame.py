@@ -28,7 +28,37 @@ import sympy.physics.mechanics as me
 from .errors import VisualizationError
 from .shapes import Shape
 
-__all__ = ["VisualizationFrame", "VisualizationError", "position_from"]
+__all__ = ["VisualizationFrame", "VisualizationError", "position_from", "frame_and_point"]
+
+
+def frame_and_point(items: list, name, kind: str, forms: str, args: tuple):
+    """The frame and point of ``[frame, point | particle]`` or ``[rigid_body]``.
+
+    How PyDy's visualization frames, cameras and lights are placed; ``kind``
+    and ``forms`` say, in an error, what was being made and how it is called.
+
+    Raises
+    ------
+    VisualizationError
+        For any other arguments.
+    """
+    if len(items) == 1 and isinstance(items[0], me.RigidBody):
+        return items[0].frame, items[0].masscenter
+    if len(items) == 2:
+        frame, origin = items
+        if isinstance(origin, me.Particle):
+            point = origin.point
+        elif isinstance(origin, me.RigidBody):
+            point = origin.masscenter
+        else:
+            point = origin
+        if not isinstance(frame, me.ReferenceFrame):
+            raise VisualizationError(f"{kind} {name!r}: {frame!r} is not a ReferenceFrame")
+        if not isinstance(point, me.Point):
+            raise VisualizationError(f"{kind} {name!r}: {point!r} is not a Point, Particle or "
+                                     "RigidBody")
+        return frame, point
+    raise VisualizationError(f"{kind} takes {forms}, not {len(args)} argument(s): {args!r}")
 
 
 def position_from(point: me.Point, reference_frame: me.ReferenceFrame, origin: me.Point,
@@ -87,30 +117,18 @@ class VisualizationFrame:
     def __init__(self, *args):
         items = list(args)
         name = items.pop(0) if items and isinstance(items[0], str) else None
-        if len(items) == 2 and isinstance(items[0], me.RigidBody):
-            body, shape = items
-            frame, point = body.frame, body.masscenter
-        elif len(items) == 3:
-            frame, origin, shape = items
-            if isinstance(origin, me.Particle):
-                point = origin.point
-            elif isinstance(origin, me.RigidBody):
-                point = origin.masscenter
-            else:
-                point = origin
-        else:
+        if not items or not isinstance(items[-1], Shape):
+            shape = items[-1] if items else None
+            if len(items) in (2, 3) and not isinstance(shape, (me.ReferenceFrame, me.Point)):
+                raise VisualizationError(f"VisualizationFrame {name!r}: {shape!r} is not a "
+                                         "shape from multibody.viz.shapes")
             raise VisualizationError(
                 "VisualizationFrame takes ([name,] frame, point | particle, shape) or "
                 f"([name,] rigid_body, shape), not {len(args)} argument(s): {args!r}")
-        if not isinstance(frame, me.ReferenceFrame):
-            raise VisualizationError(f"VisualizationFrame {name!r}: {frame!r} is not a "
-                                     "ReferenceFrame")
-        if not isinstance(point, me.Point):
-            raise VisualizationError(f"VisualizationFrame {name!r}: {point!r} is not a Point, "
-                                     "Particle or RigidBody")
-        if not isinstance(shape, Shape):
-            raise VisualizationError(f"VisualizationFrame {name!r}: {shape!r} is not a shape "
-                                     "from multibody.viz.shapes")
+        shape = items.pop()
+        frame, point = frame_and_point(items, name, type(self).__name__,
+                                       "([name,] frame, point | particle, shape) or "
+                                       "([name,] rigid_body, shape)", args)
         self.name = shape.name if name is None else name
         if not self.name.strip():
             raise VisualizationError("a VisualizationFrame's name must not be empty")
@@ -120,8 +138,14 @@ class VisualizationFrame:
 
     @property
     def reference_frame(self) -> me.ReferenceFrame:
-        """The frame (PyDy's name for :attr:`frame`)."""
+        """The frame (PyDy's name for :attr:`frame`); settable."""
         return self.frame
+
+    @reference_frame.setter
+    def reference_frame(self, frame: me.ReferenceFrame):
+        if not isinstance(frame, me.ReferenceFrame):
+            raise TypeError(f"reference_frame must be a ReferenceFrame, not {frame!r}")
+        self.frame = frame
 
     def rotation(self, reference_frame: me.ReferenceFrame) -> sm.Matrix:
         """The 3x3 matrix taking local (frame) components to ``reference_frame`` components.

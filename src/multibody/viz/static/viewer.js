@@ -1,18 +1,25 @@
-// multibody viewer: plays back transforms computed in Python. No physics, no network.
+// multibody viewer: draws a simulated motion at any time, and (live pages) re-simulates it.
 //
-// The page's JSON (#mb-data) holds the output times, one shape spec per object
-// and, per time and object, the 12 numbers of its local-to-world transform
-// [R | p] in column-major order (float32, base64). The pose shown at time t is
-// the one of the last output time at or before t.
+// The page's JSON (#mb-data) holds the kept output times and the states there
+// (float64, base64), one shape spec per object, the cameras, lights, trails and
+// plot. The script before this one defines, generated from the model:
+//   multibodyModel.poses(t, x, p, out)   every object's [R | p] (12 numbers, column-major),
+//                                        cameras' too, lights' and trail points' positions
+//   multibodyModel.dynamics              (live pages) the equations of motion
+//   multibodyRuntime                     the linear solve, the Dormand-Prince 5(4)
+//                                        integrator with dense output, a cubic spline
+// The state at time t comes from a not-a-knot cubic spline through the Python
+// result, or from the integrator's dense output after a re-simulation, and the
+// poses are computed from it: the pose at t is the physics' at t, not the last
+// output time's.
 //
-// three.js (with OrbitControls) is the global THREE, defined by the inline
-// script before this one (static/three-bundle.min.js).
-//
-// It renders on demand, not on every animation frame: while playing, while the
-// camera moves (a drag, a zoom, or the damping after one), on a resize and on
+// three.js (with OrbitControls) is the global THREE (static/three-bundle.min.js).
+// It renders on demand: while playing, while the camera moves, on a resize, on
 // setTime(); an idle page draws nothing.
 const THREE = globalThis.THREE;
 const { OrbitControls } = THREE;
+const runtime = globalThis.multibodyRuntime;
+const code = globalThis.multibodyModel;
 
 const $ = (id) => document.getElementById(id);
 
@@ -39,10 +46,10 @@ const GEOMETRIES = {
   TorusKnotGeometry: THREE.TorusKnotGeometry,
 };
 
-function buildGeometry(spec) {
+function buildGeometry(spec, args) {
   switch (spec.geometry) {
     case 'TubeGeometry': {
-      const [radius, tubular, radial] = spec.args;
+      const [radius, tubular, radial] = args;
       const curve = new THREE.CatmullRomCurve3(spec.points.map((p) => new THREE.Vector3(...p)));
       return new THREE.TubeGeometry(curve, tubular, radius, radial, false);
     }
@@ -56,7 +63,7 @@ function buildGeometry(spec) {
     default: {
       const Geometry = GEOMETRIES[spec.geometry];
       if (!Geometry) throw new Error('unknown geometry ' + spec.geometry);
-      return new Geometry(...spec.args);
+      return new Geometry(...args);
     }
   }
 }
@@ -67,19 +74,25 @@ function buildMesh(spec) {
     transparent: spec.opacity < 1, opacity: spec.opacity,
     side: spec.doubleSided ? THREE.DoubleSide : THREE.FrontSide,
   });
-  const mesh = new THREE.Mesh(buildGeometry(spec), material);
+  const mesh = new THREE.Mesh(buildGeometry(spec, spec.args), material);
   mesh.name = spec.name;
-  mesh.matrixAutoUpdate = false;       // the matrix comes from Python
+  mesh.matrixAutoUpdate = false;       // the matrix comes from the poses
   return mesh;
 }
 
-function makePlot(canvas, data, times, onSeek) {
-  const series = data.plot.map((s) => ({ ...s, values: decode(s.values, Float32Array) }));
-  if (!series.length) { canvas.style.display = 'none'; return () => {}; }
-  let low = Infinity, high = -Infinity;
-  for (const s of series) for (const v of s.values) { low = Math.min(low, v); high = Math.max(high, v); }
-  if (!(high > low)) { low -= 1; high += 1; }
-  const t0 = times[0], t1 = times[times.length - 1];
+// A 3x4 pose (12 numbers, column-major) into a Matrix4's elements.
+function setPose(elements, pose, offset) {
+  for (let c = 0; c < 4; c++) {
+    elements[4 * c] = pose[offset + 3 * c];
+    elements[4 * c + 1] = pose[offset + 3 * c + 1];
+    elements[4 * c + 2] = pose[offset + 3 * c + 2];
+    elements[4 * c + 3] = c === 3 ? 1 : 0;
+  }
+}
+
+function makePlot(canvas, data, onSeek) {
+  if (!data.plot.length) { canvas.style.display = 'none'; return { draw() {}, update() {} }; }
+  let times = new Float64Array([0, 1]), values = [], low = -1, high = 1, t0 = 0, t1 = 1;
   const pad = { left: 46, right: 10, top: 8, bottom: 18 };
   let background = null;
 
@@ -105,16 +118,17 @@ function makePlot(canvas, data, times, onSeek) {
     ctx.fillText(`${t0.toFixed(1)} s`, x(t0, w, r), h - 4 * r);
     ctx.fillText(`${t1.toFixed(1)} s`, x(t1, w, r) - 34 * r, h - 4 * r);
     let legend = x(t0, w, r) + 50 * r;
-    for (const s of series) {
+    data.plot.forEach((s, j) => {
       ctx.strokeStyle = s.color; ctx.lineWidth = 1.5 * r; ctx.beginPath();
+      const v = values[j];
       for (let i = 0; i < times.length; i++) {
-        const px = x(times[i], w, r), py = y(s.values[i], h, r);
+        const px = x(times[i], w, r), py = y(v[i], h, r);
         if (i) ctx.lineTo(px, py); else ctx.moveTo(px, py);
       }
       ctx.stroke();
       ctx.fillStyle = s.color; ctx.fillText(s.name, legend, h - 4 * r);
       legend += (ctx.measureText(s.name).width + 14 * r);
-    }
+    });
     background = ctx.getImageData(0, 0, w, h);
   }
 
@@ -127,6 +141,20 @@ function makePlot(canvas, data, times, onSeek) {
     ctx.beginPath(); ctx.moveTo(x(t, w, r), pad.top * r); ctx.lineTo(x(t, w, r), h - pad.bottom * r); ctx.stroke();
   }
 
+  // New samples: times, and states row-major (times.length x nStates).
+  function update(sampleTimes, states, nStates) {
+    times = sampleTimes; t0 = times[0]; t1 = times[times.length - 1];
+    values = data.plot.map((s) => {
+      const v = new Float64Array(times.length);
+      for (let i = 0; i < times.length; i++) v[i] = states[i * nStates + s.column];
+      return v;
+    });
+    low = Infinity; high = -Infinity;
+    for (const v of values) for (const u of v) { if (u < low) low = u; if (u > high) high = u; }
+    if (!(high > low)) { low -= 1; high += 1; }
+    background = null;
+  }
+
   let dragging = false;
   const seek = (event) => {
     const box = canvas.getBoundingClientRect();
@@ -136,79 +164,270 @@ function makePlot(canvas, data, times, onSeek) {
   canvas.addEventListener('pointerdown', (e) => { dragging = true; seek(e); });
   window.addEventListener('pointermove', (e) => { if (dragging) seek(e); });
   window.addEventListener('pointerup', () => { dragging = false; });
-  return draw;
+  return { draw, update };
+}
+
+// How to frame a motion: every object's centre (in the page's coordinates, y up) at every
+// sample time, with its size. Looks along the axis the motion spans least, a little from
+// above and the right; the extents across, along and towards that view.
+function frameMotion(centres, radii, extra) {
+  const k = radii.length, m = centres.length / 3;
+  const pts = [], sizes = [];
+  for (let i = 0; i < m; i++) { pts.push([centres[3 * i], centres[3 * i + 1], centres[3 * i + 2]]); sizes.push(radii[i % k]); }
+  for (const [point, size] of extra) { pts.push(point); sizes.push(size); }
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  pts.forEach((p, i) => { for (let a = 0; a < 3; a++) { lo[a] = Math.min(lo[a], p[a] - sizes[i]); hi[a] = Math.max(hi[a], p[a] + sizes[i]); } });
+  const extent = [hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]];
+  const direction = new THREE.Vector3(...(extent[2] <= extent[0] ? [0.3, 0.25, 1] : [1, 0.25, 0.3])).normalize();
+  const right = new THREE.Vector3(0, 1, 0).cross(direction).normalize();
+  const up = direction.clone().cross(right);
+  const range = (axis) => {
+    let a = Infinity, b = -Infinity;
+    const proj = pts.map((p) => p[0] * axis.x + p[1] * axis.y + p[2] * axis.z);
+    proj.forEach((v, i) => { a = Math.min(a, v - sizes[i]); b = Math.max(b, v + sizes[i]); });
+    return { proj, mid: (a + b) / 2 };
+  };
+  const A = range(right), B = range(up), D = range(direction);
+  let halfAcross = 0, halfAlong = 0, front = -Infinity;
+  pts.forEach((_, i) => {
+    halfAcross = Math.max(halfAcross, Math.abs(A.proj[i] - A.mid) + sizes[i]);
+    halfAlong = Math.max(halfAlong, Math.abs(B.proj[i] - B.mid) + sizes[i]);
+    front = Math.max(front, D.proj[i] - D.mid + sizes[i]);
+  });
+  const target = right.clone().multiplyScalar(A.mid).addScaledVector(up, B.mid).addScaledVector(direction, D.mid);
+  return { target, direction, halfAcross, halfAlong, front, margin: 1.08, extent, low: lo };
 }
 
 function main() {
   const data = JSON.parse($('mb-data').textContent);
-  const times = decode(data.times, Float64Array);
-  const n = times.length, k = data.objects.length;
-  const transforms = decode(data.transforms, Float32Array);   // n * k * 12
-  const t0 = times[0], t1 = times[n - 1];
+  const pyTimes = decode(data.times, Float64Array);
+  const nx = data.nStates;
+  const pyStates = decode(data.states, Float64Array);
+  const k = data.objects.length;
+  const t0 = pyTimes[0], t1 = pyTimes[pyTimes.length - 1];
+  const python = new runtime.SplineTrajectory(pyTimes, pyStates, nx);
+  const pDefault = Float64Array.from(data.p);
+  const p = Float64Array.from(data.p);           // the parameters of the motion shown
+  const poseOut = new Float64Array(Math.max(code.nPoses, 1));
+  const xNow = new Float64Array(Math.max(nx, 1));
+  let trajectory = python, source = 'python';
 
   const canvas = $('mb-canvas');
   const renderer = new THREE.WebGLRenderer({ canvas, antialias: true });
   renderer.setPixelRatio(window.devicePixelRatio || 1);
   const scene = new THREE.Scene();
   scene.background = new THREE.Color('#2b3038');
-  const view = data.camera;
-  const camera = new THREE.PerspectiveCamera(view.fov, 1, 0.01, 1000);   // home() sets near, far
+  // The scene's frame, turned so that its `up` is the page's +y.
+  const world = new THREE.Group();
+  world.matrixAutoUpdate = false;
+  world.matrix.fromArray(data.up);
+  scene.add(world);
+  const upMatrix = new THREE.Matrix4().fromArray(data.up);
+  const camera = new THREE.PerspectiveCamera(45, 1, 0.01, 1000);   // home() sets near, far
   scene.add(camera);
-  scene.add(new THREE.HemisphereLight(0xffffff, 0x50586a, 1.4));
   const lamp = new THREE.DirectionalLight(0xffffff, 2.2);
   lamp.position.set(1, 2, 3);
-  camera.add(lamp);                          // lit from the viewer's side, whatever the view
+  let lights = [];
+  if (data.lights.length) {
+    scene.add(new THREE.HemisphereLight(0xffffff, 0x50586a, 0.6));
+    lights = data.lights.map((spec) => {
+      const light = new THREE.PointLight(spec.color, 2.5, 0, 0);   // no fall-off
+      light.name = spec.name;
+      world.add(light);
+      return light;
+    });
+  } else {
+    scene.add(new THREE.HemisphereLight(0xffffff, 0x50586a, 1.4));
+    camera.add(lamp);                          // lit from the viewer's side, whatever the view
+  }
 
   const meshes = data.objects.map(buildMesh);
-  meshes.forEach((mesh) => scene.add(mesh));
+  meshes.forEach((mesh) => world.add(mesh));
+  const shapeArgs = new Float64Array(64 + 8 * k);
+  let sizedFor = Float64Array.from(p);
+  function resize_shapes() {                     // shapes sized by constants (live pages)
+    if (p.every((v, i) => v === sizedFor[i])) return;
+    sizedFor = Float64Array.from(p);
+    code.shapeArgs(p, shapeArgs);
+    data.objects.forEach((spec, j) => {
+      if (!spec.liveArgs) return;
+      const [offset, count] = spec.liveArgs;
+      const args = Array.from(shapeArgs.subarray(offset, offset + count));
+      meshes[j].geometry.dispose();
+      meshes[j].geometry = buildGeometry(spec, args);
+    });
+  }
 
   if (data.axes) {
     const L = data.axes, origin = new THREE.Vector3();
     [[1, 0, 0, 0xe5534b], [0, 1, 0, 0x57ab5a], [0, 0, 1, 0x539bf5]].forEach(([a, b, c, color]) =>
-      scene.add(new THREE.ArrowHelper(new THREE.Vector3(a, b, c), origin, L, color, 0.2 * L, 0.1 * L)));
+      world.add(new THREE.ArrowHelper(new THREE.Vector3(a, b, c), origin, L, color, 0.2 * L, 0.1 * L)));
   }
 
-  const trails = data.trails.map((trail) => {        // a point's own path, or an object's
-    let points = trail.positions ? decode(trail.positions, Float32Array) : null;
-    if (!points) {
-      points = new Float32Array(3 * n);
-      for (let i = 0; i < n; i++) {
-        const base = (i * k + trail.object) * 12 + 9;
-        points.set(transforms.subarray(base, base + 3), 3 * i);
-      }
-    }
-    const geometry = new THREE.BufferGeometry();
-    geometry.setAttribute('position', new THREE.BufferAttribute(points, 3));
-    const line = new THREE.Line(geometry, new THREE.LineBasicMaterial({ color: trail.color }));
-    line.frustumCulled = false;
-    scene.add(line);
-    return geometry;
+  const userCameras = data.cameras.map((spec) => {
+    const cam = spec.type === 'orthographic'
+      ? new THREE.OrthographicCamera(-1, 1, 1, -1, spec.near, spec.far)
+      : new THREE.PerspectiveCamera(spec.fov, 1, spec.near, spec.far);
+    cam.name = spec.name;
+    cam.matrixAutoUpdate = false;            // rides on its frame and point
+    world.add(cam);
+    return cam;
   });
 
+  // -- samples of the motion: for trails, the plot and framing -------------------------
+  let drawTimes = pyTimes, sampled = null;
+  const trailLines = data.trails.map((trail) => {
+    const geometry = new THREE.BufferGeometry();
+    const line = new THREE.Line(geometry, new THREE.LineBasicMaterial({ color: trail.color }));
+    line.frustumCulled = false;
+    line.name = trail.name;
+    world.add(line);
+    return geometry;
+  });
+  function posesAt(t) {
+    trajectory.stateAt(t, xNow);
+    code.poses(t, xNow, p, poseOut);
+    return poseOut;
+  }
+  function toPage(x, y, z) {                 // scene coordinates -> the page's (y up)
+    const e = upMatrix.elements;
+    return [e[0] * x + e[4] * y + e[8] * z, e[1] * x + e[5] * y + e[9] * z, e[2] * x + e[6] * y + e[10] * z];
+  }
+  function sample() {
+    const n = drawTimes.length;
+    const states = new Float64Array(n * nx), centres = new Float64Array(n * k * 3);
+    const trails = data.trails.map(() => new Float32Array(3 * n));
+    for (let i = 0; i < n; i++) {
+      const pose = posesAt(drawTimes[i]);
+      states.set(xNow.subarray(0, nx), i * nx);
+      for (let j = 0; j < k; j++) {
+        const c = toPage(pose[12 * j + 9], pose[12 * j + 10], pose[12 * j + 11]);
+        centres.set(c, 3 * (i * k + j));
+      }
+      data.trails.forEach((trail, j) => trails[j].set(pose.subarray(trail.offset, trail.offset + 3), 3 * i));
+    }
+    trails.forEach((points, j) => {
+      trailLines[j].setAttribute('position', new THREE.BufferAttribute(points, 3));
+    });
+    const extra = [];
+    if (data.axes) {
+      extra.push([[0, 0, 0], 0.1 * data.axes]);
+      for (const v of [[1, 0, 0], [0, 1, 0], [0, 0, 1]]) extra.push([toPage(...v.map((a) => a * data.axes)), 0.1 * data.axes]);
+    }
+    // Following the mechanism: its centre at each time and how far it reaches from it.
+    let reach = 0;
+    const centroid = new Float64Array(n * 3);
+    for (let i = 0; i < n; i++) {
+      for (let j = 0; j < k; j++) for (let a = 0; a < 3; a++) centroid[3 * i + a] += centres[3 * (i * k + j) + a] / k;
+      for (let j = 0; j < k; j++) {
+        const d = Math.hypot(centres[3 * (i * k + j)] - centroid[3 * i], centres[3 * (i * k + j) + 1] - centroid[3 * i + 1],
+          centres[3 * (i * k + j) + 2] - centroid[3 * i + 2]);
+        reach = Math.max(reach, d + data.radii[j]);
+      }
+    }
+    sampled = { states, centres, centroid, reach, fit: frameMotion(centres, data.radii, extra) };
+    plot.update(drawTimes, states, nx);
+  }
+
+  // -- views ---------------------------------------------------------------------------
   const controls = new OrbitControls(camera, canvas);
   controls.enableDamping = true;
-  // The initial view frames the whole motion (Python measured it) for the canvas's
-  // actual aspect ratio, and follows resizes until the user moves the camera.
-  let userMoved = false;
+  let userMoved = false, view = 'fit', activeCamera = camera;
   controls.addEventListener('start', () => { userMoved = true; });
   controls.addEventListener('change', () => requestRender());
+  const grid = new THREE.GridHelper(1, 10, 0x59606d, 0x3a404b);
+  grid.visible = false;
+  scene.add(grid);
+
+  const viewSelect = $('mb-view');
+  const views = [['fit', 'whole motion'], ['follow', 'follow the mechanism'],
+    ...data.objects.map((o) => [`follow:${o.name}`, `follow ${o.name}`]),
+    ...data.cameras.map((c) => [c.name, `camera ${c.name}`])];
+  for (const [value, label] of views) {
+    const option = document.createElement('option');
+    option.value = value; option.textContent = label;
+    viewSelect.appendChild(option);
+  }
+  function followPoint(t, out) {              // where a follow view looks at time t
+    const pose = posesAt(t);
+    if (view === 'follow') {
+      out.set(0, 0, 0);
+      for (let j = 0; j < k; j++) out.add(new THREE.Vector3(...toPage(pose[12 * j + 9], pose[12 * j + 10], pose[12 * j + 11])));
+      return out.multiplyScalar(1 / k);
+    }
+    const j = data.objects.findIndex((o) => `follow:${o.name}` === view);
+    return out.set(...toPage(pose[12 * j + 9], pose[12 * j + 10], pose[12 * j + 11]));
+  }
+  const following = () => view.startsWith('follow');
   function home() {
     controls.enableDamping = false;
     controls.update();                 // drop what is left of a damped drag
-    // The only place the camera's distance is worked out (Python gives the extents).
-    const fit = view.fit, aspect = camera.aspect;
-    const tangent = Math.tan(view.fov * Math.PI / 360);
-    const distance = fit.margin * Math.max(fit.halfAlong / tangent,
-      fit.halfAcross / (tangent * aspect), 1e-3) + fit.front;
+    const fit = sampled.fit, aspect = camera.aspect;
+    const tangent = Math.tan(camera.fov * Math.PI / 360);
+    let distance;
+    if (following()) {
+      const reach = view === 'follow' ? sampled.reach : (() => {
+        // the whole mechanism, seen from the followed object
+        const j = data.objects.findIndex((o) => `follow:${o.name}` === view);
+        let r = 0;
+        const c = sampled.centres;
+        for (let i = 0; i < drawTimes.length; i++) {
+          for (let q = 0; q < k; q++) {
+            r = Math.max(r, Math.hypot(c[3 * (i * k + q)] - c[3 * (i * k + j)], c[3 * (i * k + q) + 1] - c[3 * (i * k + j) + 1],
+              c[3 * (i * k + q) + 2] - c[3 * (i * k + j) + 2]) + data.radii[q]);
+          }
+        }
+        return r;
+      })();
+      distance = fit.margin * Math.max(reach / tangent, reach / (tangent * aspect), 1e-3) + reach;
+      followPoint(time, controls.target);
+      // a floor under the motion, so that travel shows
+      const size = Math.max(fit.extent[0], fit.extent[2]) + 8 * reach;
+      grid.scale.setScalar(size);
+      grid.position.set(fit.target.x, fit.low[1], fit.target.z);
+      grid.visible = true;
+    } else {
+      distance = fit.margin * Math.max(fit.halfAlong / tangent,
+        fit.halfAcross / (tangent * aspect), 1e-3) + fit.front;
+      controls.target.copy(fit.target);
+      grid.visible = false;
+    }
     camera.near = distance / 100;
-    camera.far = distance * 100;
+    camera.far = distance * 100 + fit.extent.reduce((a, b) => a + b, 0);
     camera.updateProjectionMatrix();
-    controls.target.fromArray(view.target);
-    camera.position.fromArray(fit.direction).multiplyScalar(distance).add(controls.target);
-    camera.up.fromArray(view.up);
+    camera.position.copy(fit.direction).multiplyScalar(distance).add(controls.target);
+    camera.up.set(0, 1, 0);
     controls.update();
     controls.enableDamping = true;
     userMoved = false;
+  }
+  function setView(name) {
+    if (!views.some(([value]) => value === name)) {
+      throw new Error(`no view named ${name} (the views are: ${views.map(([v]) => v).join(', ')})`);
+    }
+    view = name;
+    viewSelect.value = name;
+    const j = data.cameras.findIndex((c) => c.name === name);
+    activeCamera = j >= 0 ? userCameras[j] : camera;
+    controls.enabled = j < 0;
+    if (!data.lights.length) activeCamera.add(lamp);
+    aspectChanged();
+    if (j < 0) home(); else grid.visible = false;
+    moveTo(time);
+    render();
+  }
+  function aspectChanged() {
+    const aspect = camera.aspect;
+    userCameras.forEach((cam) => {
+      if (cam.isOrthographicCamera) {
+        const fit = sampled.fit;
+        const half = fit.margin * Math.max(fit.halfAlong, fit.halfAcross / aspect);
+        cam.top = half; cam.bottom = -half; cam.left = -half * aspect; cam.right = half * aspect;
+      } else {
+        cam.aspect = aspect;
+      }
+      cam.updateProjectionMatrix();
+    });
   }
 
   // -- time --------------------------------------------------------------------------
@@ -217,8 +436,8 @@ function main() {
   slider.min = t0; slider.max = t1; slider.value = t0;
   const speed = $('mb-speed'), loop = $('mb-loop');
 
-  function indexAt(t) {            // the last output time at or before t
-    let lo = 0, hi = n - 1;
+  function indexAt(times, t) {            // the last sample time at or before t
+    let lo = 0, hi = times.length - 1;
     if (t >= times[hi]) return hi;
     while (lo < hi) {
       const mid = (lo + hi + 1) >> 1;
@@ -226,29 +445,35 @@ function main() {
     }
     return lo;
   }
-
-  function pose(i) {
+  const followed = new THREE.Vector3();
+  function pose(t) {
+    const out = posesAt(t);
     for (let j = 0; j < k; j++) {
-      const src = (i * k + j) * 12, e = meshes[j].matrix.elements;
-      for (let c = 0; c < 4; c++) {
-        e[4 * c] = transforms[src + 3 * c];
-        e[4 * c + 1] = transforms[src + 3 * c + 1];
-        e[4 * c + 2] = transforms[src + 3 * c + 2];
-        e[4 * c + 3] = c === 3 ? 1 : 0;
-      }
+      setPose(meshes[j].matrix.elements, out, 12 * j);
       meshes[j].matrixWorldNeedsUpdate = true;
     }
-    trails.forEach((geometry) => geometry.setDrawRange(0, i + 1));
+    data.cameras.forEach((spec, j) => {
+      setPose(userCameras[j].matrix.elements, out, spec.offset);
+      userCameras[j].matrixWorldNeedsUpdate = true;
+    });
+    data.lights.forEach((spec, j) => lights[j].position.fromArray(out, spec.offset));
+    const drawn = indexAt(drawTimes, t) + 1;
+    trailLines.forEach((geometry) => geometry.setDrawRange(0, drawn));
+    if (following() && activeCamera === camera) {
+      followPoint(t, followed).sub(controls.target);
+      controls.target.add(followed);
+      camera.position.add(followed);
+    }
   }
 
-  let drawPlot = () => {};
+  const plot = makePlot($('mb-plot'), data, (t) => setTime(t));
   function moveTo(t) {             // everything but the 3D view, which render() draws
     time = Math.min(t1, Math.max(t0, t));
-    index = indexAt(time);
-    pose(index);
+    index = indexAt(pyTimes, time);
+    pose(time);
     slider.value = time;
     label.textContent = `t = ${time.toFixed(3)} s / ${t1.toFixed(3)} s`;
-    drawPlot(time);
+    plot.draw(time);
   }
   function setTime(t) {
     if (typeof t !== 'number' || Number.isNaN(t)) {
@@ -257,7 +482,6 @@ function main() {
     moveTo(t);
     render();                      // at once: a caller may read the canvas next
   }
-  drawPlot = makePlot($('mb-plot'), data, times, (t) => setTime(t));
 
   function setPlaying(on) {
     playing = on; last = null;
@@ -267,14 +491,15 @@ function main() {
   }
   playButton.addEventListener('click', () => setPlaying(!playing));
   slider.addEventListener('input', () => setTime(parseFloat(slider.value)));
-  $('mb-home').addEventListener('click', home);
+  $('mb-home').addEventListener('click', () => { if (activeCamera === camera) home(); render(); });
+  viewSelect.addEventListener('change', () => setView(viewSelect.value));
   window.addEventListener('keydown', (e) => {
-    if (e.target.tagName === 'INPUT' || e.target.tagName === 'SELECT') return;
+    if (['INPUT', 'SELECT', 'TEXTAREA', 'BUTTON'].includes(e.target.tagName)) return;
     if (e.code === 'Space') { e.preventDefault(); setPlaying(!playing); }
     if (e.code === 'ArrowRight' || e.code === 'ArrowLeft') {   // one output time on or back
       e.preventDefault();
       setPlaying(false);
-      setTime(times[Math.min(n - 1, Math.max(0, index + (e.code === 'ArrowRight' ? 1 : -1)))]);
+      setTime(pyTimes[Math.min(pyTimes.length - 1, Math.max(0, index + (e.code === 'ArrowRight' ? 1 : -1)))]);
     }
   });
 
@@ -286,11 +511,12 @@ function main() {
       renderer.setSize(w, h, false);
       camera.aspect = w / h;
       camera.updateProjectionMatrix();
-      if (!userMoved) home();
+      aspectChanged();
+      if (!userMoved && activeCamera === camera) { home(); pose(time); }
     }
   }
-  function render() { resize(); renderer.render(scene, camera); }
-  new ResizeObserver(() => { render(); drawPlot(time); }).observe($('mb-stage'));
+  function render() { resize(); renderer.render(scene, activeCamera); }
+  new ResizeObserver(() => { render(); plot.draw(time); }).observe($('mb-stage'));
 
   let scheduled = false;
   function requestRender() {       // one render at the next animation frame
@@ -311,35 +537,282 @@ function main() {
       }
       last = now;
     }
-    if (controls.update()) changed = true;     // true while the camera still moves (damping)
+    if (controls.enabled && controls.update()) changed = true;   // true while damping
     if (changed) render();
     if (playing || changed) requestRender();
   }
 
-  window.multibodyViewer = {
+  // A motion to show: the Python result, or the browser's.
+  function useTrajectory(next, kind) {
+    trajectory = next; source = kind;
+    drawTimes = kind === 'python' ? pyTimes : (() => {
+      const n = Math.max(200, pyTimes.length);
+      const out = new Float64Array(n);
+      for (let i = 0; i < n; i++) out[i] = t0 + (t1 - t0) * i / (n - 1);
+      out[n - 1] = t1;
+      return out;
+    })();
+    resize_shapes();
+    sample();
+    if (activeCamera !== camera) aspectChanged();
+    moveTo(time);
+    render();
+  }
+
+  if (data.thinned) {
+    const note = $('mb-note');
+    note.textContent = `drawing ${data.thinned.shown} of ${data.thinned.total} output times, ` +
+      'interpolated (max_frames)';
+    note.style.display = 'block';
+  }
+
+  const live = makeLive(data, {
+    p, pDefault, t0, t1, python,
+    show: (next, kind, pValues) => { p.set(pValues); useTrajectory(next, kind); },
+  });
+
+  const api = {
     duration: t1 - t0,
     start: t0,
-    times: Array.from(times),
+    times: Array.from(pyTimes),
     names: meshes.map((m) => m.name),
+    views: views.map(([value]) => value),
     setTime,
     time: () => time,
     index: () => index,
     play: () => setPlaying(true),
     pause: () => setPlaying(false),
     playing: () => playing,
+    // An object's pose in the scene's frame (column-major 4x4), at the time shown.
     matrix(name) {
       const mesh = meshes.find((m) => m.name === name);
       if (!mesh) throw new Error(`no object named ${name}`);
-      mesh.updateMatrixWorld(true);
+      return Array.from(mesh.matrix.elements);
+    },
+    // The same in the page's coordinates (after turning the scene's up to +y).
+    worldMatrix(name) {
+      const mesh = meshes.find((m) => m.name === name);
+      if (!mesh) throw new Error(`no object named ${name}`);
+      scene.updateMatrixWorld(true);
       return Array.from(mesh.matrixWorld.elements);
     },
+    stateAt(t) { return Array.from(trajectory.stateAt(t, new Float64Array(nx))); },
+    source: () => source,
+    setView,
+    view: () => view,
+    // Draw the motion at t now, deterministically (what save_video records).
+    renderAt(t) {
+      setPlaying(false);
+      controls.enableDamping = false;
+      setTime(t);
+    },
+    videoMode(on) {
+      document.body.classList.toggle('mb-video', !!on);
+      render();
+    },
     render,
-    THREE, renderer, scene, camera, controls,
+    THREE, renderer, scene, world, camera, controls, activeCamera: () => activeCamera,
   };
+  Object.defineProperties(api, Object.getOwnPropertyDescriptors(live.api));   // getters stay live
+  window.multibodyViewer = api;
+  useTrajectory(python, 'python');
   resize();
-  home();
+  setView(data.view || (sampled.fit && Math.max(...sampled.fit.extent) > 12 * sampled.reach ? 'follow' : 'fit'));
   setTime(t0);
   if (data.autoplay) setPlaying(true);
+}
+
+// -- the live part: sliders, re-simulation in the browser ---------------------------------
+function makeLive(data, view) {
+  const panel = $('mb-panel'), badge = $('mb-badge'), message = $('mb-live-message');
+  const none = {
+    api: {
+      live: { available: false, reason: data.live ? data.live.reason : 'not a live page' },
+      parameters: [],
+      lastSimulationMs: null,
+      setParameter() { return Promise.reject(new Error('this page cannot re-simulate: ' + (data.live ? data.live.reason : 'it was written without live=True'))); },
+    },
+  };
+  if (!data.live) return none;
+  panel.style.display = 'block';
+  if (!data.live.available) {
+    badge.textContent = 'Python result';
+    message.textContent = data.live.reason;
+    $('mb-live-buttons').style.display = 'none';
+    return none;
+  }
+  const spec = data.live, model = code.dynamics;
+  const rhs = runtime.makeRhs(model);
+  const degrees = 180 / Math.PI;
+  const params = spec.parameters.map((q) => ({ ...q, default: q.value }));
+  let generation = 0, startScheduled = false, lastSimulation = null;
+  const waiters = [];
+
+  const shown = (q, v) => (q.angle ? v * degrees : v);
+  const fromShown = (q, v) => (q.angle ? v / degrees : v);
+  const fmt = (v) => String(Number(v.toPrecision(10)));
+  const container = $('mb-params');
+  let heading = null;
+  params.forEach((q) => {
+    const kind = q.kind === 'constant' ? 'constants' : 'initial conditions';
+    if (kind !== heading) {
+      heading = kind;
+      const h = document.createElement('h3'); h.textContent = kind; container.appendChild(h);
+    }
+    const row = document.createElement('div');
+    row.className = 'mb-param';
+    const label = document.createElement('label');
+    label.textContent = q.name + (q.angle ? ' (deg)' : '');
+    const range = document.createElement('input');
+    range.type = 'range';
+    range.min = shown(q, q.min); range.max = shown(q, q.max);
+    range.step = String(Number(((shown(q, q.max) - shown(q, q.min)) / 1000).toPrecision(3)));
+    range.setAttribute('aria-label', q.name);
+    const box = document.createElement('input');
+    box.type = 'number'; box.step = 'any';
+    box.setAttribute('aria-label', q.name + ' value');
+    const reset = document.createElement('button');
+    reset.type = 'button'; reset.innerHTML = '&#8634;'; reset.title = `reset ${q.name} to ${q.default}`;
+    row.append(label, range, box, reset);
+    container.appendChild(row);
+    q.ui = { row, label, range, box };
+    range.addEventListener('input', () => {
+      const step = parseFloat(range.step);
+      const v = Number((Math.round(parseFloat(range.value) / step) * step).toPrecision(12));
+      setParameter(q.name, fromShown(q, v));
+    });
+    box.addEventListener('change', () => {
+      const v = parseFloat(box.value);
+      if (Number.isFinite(v)) setParameter(q.name, fromShown(q, v)); else refresh(q);
+    });
+    reset.addEventListener('click', () => setParameter(q.name, q.default));
+    refresh(q);
+  });
+  function refresh(q) {
+    q.ui.range.value = shown(q, q.value);
+    if (document.activeElement !== q.ui.box) q.ui.box.value = fmt(shown(q, q.value));
+    q.ui.label.classList.toggle('mb-modified', q.value !== q.default);
+  }
+  function setBadge(kind, text) {
+    badge.className = kind === 'python' ? '' : 'mb-' + kind;
+    badge.textContent = text;
+  }
+  const error = $('mb-error');
+  function clearFailure() { error.style.display = 'none'; error.textContent = ''; }
+
+  function finish(g, result) {
+    for (let i = waiters.length - 1; i >= 0; i--) {
+      if (waiters[i].g <= g) { waiters[i].resolve(result); waiters.splice(i, 1); }
+    }
+  }
+  function setParameter(name, value) {
+    const q = params.find((item) => item.name === name);
+    if (!q) return Promise.reject(new Error(`no parameter named ${name} (they are: ${params.map((item) => item.name).join(', ')})`));
+    if (typeof value !== 'number' || !Number.isFinite(value)) {
+      return Promise.reject(new TypeError(`the value of ${name} must be a finite number, not ${String(value)}`));
+    }
+    q.value = value;
+    refresh(q);
+    generation++;
+    const g = generation;
+    const promise = new Promise((resolve) => waiters.push({ g, resolve }));
+    if (!startScheduled) { startScheduled = true; setTimeout(start, 0); }   // coalesces drags
+    return promise;
+  }
+  function resetAll() {
+    params.forEach((q) => { q.value = q.default; refresh(q); });
+    generation++;
+    const g = generation;
+    const promise = new Promise((resolve) => waiters.push({ g, resolve }));
+    if (!startScheduled) { startScheduled = true; setTimeout(start, 0); }
+    return promise;
+  }
+  function start() {
+    startScheduled = false;
+    const g = generation;
+    const pValues = Float64Array.from(view.pDefault);
+    const x0 = new Float64Array(model.NX);
+    params.forEach((q) => { if (q.kind === 'constant') pValues[q.index] = q.value; else x0[q.index] = q.value; });
+    if (params.every((q) => q.value === q.default)) {
+      clearFailure();
+      view.show(view.python, 'python', view.pDefault);
+      setBadge('python', 'Python result');
+      finish(g, { source: 'python', ok: true });
+      return;
+    }
+    const began = performance.now();
+    rhs.setParameters(pValues, spec.r);
+    rhs.resetCount();
+    const integrator = new runtime.Dopri5(rhs, view.t0, view.t1, x0, { rtol: spec.rtol, atol: spec.atol });
+    let busy = false;
+    const slice = () => {
+      if (g !== generation) return;              // stale: a newer computation runs instead
+      const status = integrator.advance(performance.now() + 30);
+      if (status === 'running') {
+        if (performance.now() - began > 30000) {
+          integrator.fail('it took more than 30 s (the values may make the system stiff)');
+        } else {
+          if (!busy) { busy = true; setBadge('busy', 're-simulating ...'); }
+          setTimeout(slice, 0);
+          return;
+        }
+      }
+      if (integrator.status === 'failed') {
+        const text = `the simulation with these values failed at t = ${integrator.time.toPrecision(6)} s: ` +
+          `${integrator.message}. The motion shown is the last one that worked.`;
+        error.textContent = text; error.style.display = 'block';
+        setBadge('failed', 'simulation failed');
+        message.textContent = text;
+        finish(g, { source: 'failed', ok: false, message: text });
+        return;
+      }
+      const integrated = performance.now();
+      clearFailure();
+      view.show(integrator.trajectory, 'browser', pValues);
+      const ms = performance.now() - began;
+      lastSimulation = { ms, integrateMs: integrated - began, steps: integrator.steps,
+        rejected: integrator.rejected, evaluations: rhs.evaluations() };
+      setBadge('browser', `browser result (${spec.method}, ${ms.toFixed(1)} ms)`);
+      message.textContent = `re-simulated ${view.t0}..${view.t1} s in the browser: ` +
+        `${integrator.steps} steps, rtol ${spec.rtol}, atol ${spec.atol}`;
+      finish(g, { source: 'browser', ok: true, ms });
+    };
+    slice();
+  }
+  function pythonText() {
+    const number = (v) => (Number.isInteger(v) ? v.toFixed(1) : String(v));
+    const items = params.map((q) => `    ${JSON.stringify(q.name).replace(/^"|"$/g, "'")}: ${number(q.value)},`);
+    return ['# constants and initial conditions (radians for angles), from the multibody page',
+      'values = {', ...items, '}',
+      '# multibody.viz.apply_values(sys, values) sets sys.constants and sys.initial_conditions'].join('\n');
+  }
+  $('mb-reset-all').addEventListener('click', resetAll);
+  $('mb-copy').addEventListener('click', () => {
+    const area = $('mb-copy-text');
+    area.value = pythonText();
+    area.style.display = 'block';
+    area.select();
+    const copied = () => { message.textContent = 'the values are copied as Python (and shown below)'; };
+    if (navigator.clipboard && navigator.clipboard.writeText) {
+      navigator.clipboard.writeText(area.value).then(copied, () => { if (document.execCommand('copy')) copied(); });
+    } else if (document.execCommand('copy')) copied();
+  });
+  setBadge('python', 'Python result');
+  message.textContent = 'move a slider to re-simulate in the browser';
+  return {
+    api: {
+      live: { available: true },
+      get parameters() {
+        return params.map((q) => ({ name: q.name, value: q.value, min: q.min, max: q.max,
+          default: q.default, kind: q.kind, angle: q.angle }));
+      },
+      setParameter,
+      resetParameters: resetAll,
+      get lastSimulationMs() { return lastSimulation ? lastSimulation.ms : null; },
+      get lastSimulation() { return lastSimulation; },
+      pythonValues: pythonText,
+    },
+  };
 }
 
 try { main(); } catch (error) { showError(error); }

@@ -1,0 +1,239 @@
+"""The equations of motion as JavaScript, for the viewer page that re-simulates in the browser.
+
+The same preparation as the C code (:func:`multibody.codegen.c_printer.prepare`:
+the constant parts hoisted into ``k``, then one :func:`sympy.cse` pass per
+function with the same arguments as :mod:`~multibody.codegen.c_printer`)
+printed as JavaScript functions::
+
+    constants(p, k)                           // once per run
+    evaluate(t, x, p, k, r, kin, M, f)        // q', M (lower triangle if symmetric), f
+
+and, for any list of expressions (the scene's transforms), :func:`js_function`.
+The linear solve (Cholesky, else LU with partial pivoting, as ``solve.c``) and
+the Dormand-Prince 5(4) integrator with its dense output (as method 0 of
+``integrators/dopri.c``) are the static ``dopri.js`` (:func:`runtime_source`).
+
+Everything is plain ES2017 with no imports, meant to be inlined in a
+``<script>`` element: generated code loaded through ``eval`` runs several
+times slower (see the research note on the browser).
+
+``Math.sin`` and friends are not libm: they may differ from C in the last
+bit, so the browser's trajectory agrees with the C one to the integration
+tolerance over short spans, not bit for bit (chaotic motions drift apart).
+
+Examples
+--------
+>>> import sympy as sm
+>>> x, y = sm.symbols('x y', real=True)
+>>> print(js_function('g', 'x, out', ['out[0]'], [sm.sin(x)**2 + sm.cos(x)**2 * y],
+...                   {x: 'x[0]', y: 'x[1]'}, 'c'))
+function g(x, out) {
+  const c0 = Math.sin(x[0]);
+  const c1 = Math.cos(x[0]);
+  out[0] = c0*c0 + c1*c1*x[1];
+}
+<BLANKLINE>
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from importlib import resources
+
+import sympy as sm
+from sympy.printing.jscode import JavascriptCodePrinter
+
+from ..equations import EquationsOfMotion
+from .c_printer import Prepared, prepare
+
+__all__ = ["JSPrintError", "js_function", "model_source", "runtime_source"]
+
+#: Bump when the generated JavaScript changes meaning.
+JS_GENERATOR_VERSION = "1"
+
+
+class JSPrintError(ValueError):
+    """An expression uses something JavaScript's ``Math`` cannot compute (named in the message)."""
+
+
+class _Printer(JavascriptCodePrinter):
+    """JavaScript printer: plain symbols to array elements; small integer powers as products."""
+
+    def __init__(self, names: dict):
+        super().__init__({"strict": True})
+        self._names = names
+
+    def _print_Symbol(self, expr):
+        name = self._names.get(expr)
+        if name is None:
+            # Never print a bare name: it would be a ReferenceError in the page.
+            raise JSPrintError(f"the expression uses the symbol {expr}, which has no value "
+                               "in the generated JavaScript")
+        return name
+
+    def _print_Pow(self, expr):
+        base, exp = expr.args
+        if exp.is_Integer and 2 <= abs(int(exp)) <= 4:
+            b = self.parenthesize(base, 100)       # an atom or in parentheses
+            product = "*".join([b] * abs(int(exp)))
+            return product if exp > 0 else f"1/({product})"
+        return super()._print_Pow(expr)
+
+    def _print_Heaviside(self, expr):
+        x = self._print(expr.args[0])
+        half = self._print(expr.args[1]) if len(expr.args) > 1 else "0.5"
+        return f"(({x}) > 0 ? 1 : (({x}) < 0 ? 0 : {half}))"
+
+    def _print_DiracDelta(self, expr):
+        return "0.0"
+
+    def _print_not_supported(self, expr):
+        name = getattr(getattr(expr, "func", None), "__name__", type(expr).__name__)
+        raise JSPrintError(f"{name} (in {expr}) has no JavaScript equivalent, so the page "
+                           "cannot compute it")
+
+    def _print_Piecewise(self, expr):
+        # One line, so that statements stay one per line.
+        return " ".join(super()._print_Piecewise(expr).split())
+
+
+def _printer(names: dict) -> _Printer:
+    return _Printer(dict(names))
+
+
+#: Up to this many temporaries a function keeps them in local constants;
+#: beyond, in one Float64Array, in helper functions of _CHUNK statements each
+#: (V8 does not optimise very large functions).
+_LOCALS_LIMIT = 400
+_CHUNK = 250
+
+
+def js_function(name: str, params: str, targets: list[str], exprs: list, names: dict,
+                prefix: str) -> str:
+    """JavaScript function ``name(params)`` assigning ``exprs`` to ``targets``, sharing work.
+
+    The temporaries come from :func:`sympy.cse` with the arguments the C
+    printer uses (``optimizations=None, order='none'``).
+
+    Parameters
+    ----------
+    name, params : str
+        The function's name and parameter list (``'t, x, p, out'``).
+    targets : list of str
+        Where each value goes (``'out[3]'``).
+    exprs : list of sympy.Expr
+        In the symbols of ``names``.
+    names : dict
+        ``{symbol: JavaScript text}`` for every symbol the expressions use.
+    prefix : str
+        Name of the temporaries.
+
+    Raises
+    ------
+    JSPrintError
+        For a symbol without a name or a function JavaScript cannot compute.
+    """
+    printer = _printer(names)
+    exprs = [sm.sympify(e) for e in exprs]
+    replacements, reduced = sm.cse(exprs, symbols=sm.numbered_symbols(f"{prefix}_", real=True),
+                                   optimizations=None, order="none")
+    big = len(replacements) > _LOCALS_LIMIT
+    statements = []
+    for i, (symbol, expr) in enumerate(replacements):
+        if big:
+            printer._names[symbol] = f"{prefix}[{i}]"
+            statements.append(f"  {prefix}[{i}] = {printer.doprint(expr)};")
+        else:
+            printer._names[symbol] = f"{prefix}{i}"
+            statements.append(f"  const {prefix}{i} = {printer.doprint(expr)};")
+    for target, expr in zip(targets, reduced):
+        statements.append(f"  {target} = {printer.doprint(expr)};")
+    if not big:
+        return "\n".join([f"function {name}({params}) {{", *statements, "}", ""])
+    parts, calls = [], []
+    for j in range(0, len(statements), _CHUNK):
+        part = f"{name}_{j // _CHUNK}"
+        parts += [f"function {part}({params}, {prefix}) {{", *statements[j:j + _CHUNK], "}", ""]
+        calls.append(f"  {part}({params}, {prefix});")
+    store = f"{name}_{prefix}"
+    return "\n".join(parts + [f"const {store} = new Float64Array({len(replacements)});",
+                              f"function {name}({params}) {{", f"  const {prefix} = {store};",
+                              *calls, "}", ""])
+
+
+def plain_names(equations: EquationsOfMotion) -> dict:
+    """``{plain symbol: JavaScript text}``: ``x[i]``, ``p[j]``, ``r[k]`` and ``t``."""
+    plain = equations.plain_symbols
+    names = {s: f"x[{i}]" for i, s in enumerate(plain["x"])}
+    names.update({s: f"p[{i}]" for i, s in enumerate(plain["p"])})
+    names.update({s: f"r[{i}]" for i, s in enumerate(plain["r"])})
+    names[plain["t"]] = "t"
+    return names
+
+
+def model_source(equations: EquationsOfMotion, flat: list[sm.Expr],
+                 prepared: Prepared | None = None) -> str:
+    """JavaScript of the model: the sizes, ``constants(p, k)`` and ``evaluate(...)``.
+
+    It is the body of a function (see :func:`runtime_source`), ending with
+    ``const model = {...}``.
+
+    Parameters
+    ----------
+    equations : EquationsOfMotion
+    flat : list of sympy.Expr
+        :meth:`multibody.codegen.engine.Engine.plain_expressions`: the
+        kinematics, ``M`` row-major, ``f``, inputs given as expressions
+        substituted.
+    prepared : Prepared, optional
+        :func:`~multibody.codegen.c_printer.prepare` ``(equations, flat)``.
+
+    Raises
+    ------
+    JSPrintError
+        If the equations use a function that JavaScript cannot compute.
+
+    Examples
+    --------
+    >>> from multibody.models import mass_spring_damper
+    >>> from multibody.codegen.numpy_engine import NumpyEngine
+    >>> sys = mass_spring_damper()
+    >>> source = model_source(sys.equations, NumpyEngine(sys.equations, {}).plain_expressions())
+    >>> 'function evaluate(t, x, p, k, r, kin, M, f)' in source
+    True
+    """
+    eom = equations
+    prep = prepared if prepared is not None else prepare(eom, flat)
+    n_q, n_u, n_m = len(eom.coordinates), len(eom.speeds), eom.mass_matrix.shape[0]
+    targets = [f"kin[{i}]" for i in range(n_q)]
+    exprs = list(prep.kin)
+    for i in range(n_m):
+        for j in range(i + 1 if prep.symmetric else n_m):
+            targets.append(f"M[{i * n_m + j}]")
+            exprs.append(prep.mass[i][j])
+    targets += [f"f[{i}]" for i in range(n_m)]
+    exprs += prep.forcing
+    names = plain_names(eom)
+    if prep.constants:
+        constants_js = js_function("constants", "p, k",
+                                   [f"k[{i}]" for i in range(len(prep.constants))],
+                                   list(prep.constants.values()), names, "e")
+    else:
+        constants_js = "function constants(p, k) {}\n"
+    names.update({k: f"k[{i}]" for i, k in enumerate(prep.constants)})
+    evaluate_js = js_function("evaluate", "t, x, p, k, r, kin, M, f", targets, exprs, names, "c")
+    sizes = (f"const model = {{NX: {n_q + n_u}, NQ: {n_q}, NU: {n_u}, NM: {n_m}, "
+             f"NP: {len(eom.constants)}, NR: {len(eom.specifieds)}, NK: {len(prep.constants)}, "
+             f"SYMMETRIC: {'true' if prep.symmetric else 'false'}, constants, evaluate}};")
+    return (f"// Generated by multibody (JavaScript generator version {JS_GENERATOR_VERSION}).\n"
+            + constants_js + "\n" + evaluate_js + "\n" + sizes + "\n")
+
+
+@lru_cache(maxsize=1)
+def runtime_source() -> str:
+    """The static JavaScript: the linear solve and the Dormand-Prince 5(4) integrator.
+
+    It defines ``multibodyRuntime = {makeRhs, Dopri5, ...}`` (see the file
+    ``codegen/dopri.js``).
+    """
+    return resources.files("multibody").joinpath("codegen", "dopri.js").read_text("utf-8")

@@ -1,0 +1,165 @@
+"""Cameras that ride on a frame and point, as PyDy's (``PerspectiveCamera``, ``OrthoGraphicCamera``).
+
+A camera is placed like a :class:`~multibody.viz.visualization_frame.VisualizationFrame`
+without a shape, so it can ride on a moving body::
+
+    PerspectiveCamera([name,] frame, point | particle, fov=45.0, near=1.0, far=1000.0)
+    PerspectiveCamera([name,] rigid_body, ...)
+    OrthoGraphicCamera([name,] frame, point | particle, near=1.0, far=1000.0)
+
+Give them to the scene, ``Scene(N, O, *frames, cameras=[camera])``: the first
+one is the page's initial view, and the page's *view* menu offers each by
+name. As in three.js (and PyDy's page), a camera looks along its frame's
+``-z`` axis with ``+y`` up on the screen, from its point. An orthographic
+camera's visible height is what frames the whole motion (PyDy sized it in
+pixels of the page).
+
+Examples
+--------
+>>> import sympy.physics.mechanics as me
+>>> N, O = me.ReferenceFrame('N'), me.Point('O')
+>>> camera = PerspectiveCamera('side', N, O.locatenew('C', 10 * N.z), fov=30)
+>>> camera.fov, camera.near, camera.far, str(camera), repr(camera)
+(30.0, 1.0, 1000.0, 'PerspectiveCamera: side', 'PerspectiveCamera')
+"""
+
+from __future__ import annotations
+
+import math
+
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from .visualization_frame import VisualizationError, frame_and_point, position_from
+
+__all__ = ["PerspectiveCamera", "OrthoGraphicCamera"]
+
+
+def _positive_float(value, what: str) -> float:
+    if isinstance(value, (bool, str, bytes)):
+        raise TypeError(f"{what} must be a number, not {value!r}")
+    number = float(value)            # a TypeError or ValueError for what is not a number
+    if not (math.isfinite(number) and number > 0):
+        raise ValueError(f"{what} must be a positive finite number, not {value!r}")
+    return number
+
+
+class _Placed:
+    """Something placed on a frame and a point (a camera, a light), without a shape."""
+
+    _forms = "([name,] frame, point | particle) or ([name,] rigid_body)"
+
+    def __init__(self, *args, **kwargs):
+        items = list(args)
+        name = items.pop(0) if items and isinstance(items[0], str) else "unnamed"
+        frame, point = frame_and_point(items, name, type(self).__name__, self._forms, args)
+        self.name = name
+        self.frame = frame
+        self.origin = point
+        for key, value in kwargs.items():
+            if not hasattr(type(self), key) or key.startswith("_"):
+                raise TypeError(f"{type(self).__name__} got an unexpected keyword argument "
+                                f"{key!r}")
+            setattr(self, key, value)
+
+    @property
+    def name(self) -> str:
+        """The name the page's view menu shows."""
+        return self._name
+
+    @name.setter
+    def name(self, value: str):
+        if not isinstance(value, str):
+            raise TypeError(f"name must be a str, not {value!r}")
+        self._name = value
+
+    @property
+    def reference_frame(self) -> me.ReferenceFrame:
+        """The frame it is attached to (its orientation)."""
+        return self.frame
+
+    @reference_frame.setter
+    def reference_frame(self, frame: me.ReferenceFrame):
+        if not isinstance(frame, me.ReferenceFrame):
+            raise TypeError(f"reference_frame must be a ReferenceFrame, not {frame!r}")
+        self.frame = frame
+
+    def transform(self, reference_frame: me.ReferenceFrame, origin: me.Point) -> sm.Matrix:
+        """The 4x4 transform from its local coordinates to the scene's (symbolic)."""
+        try:
+            rotation = reference_frame.dcm(self.frame)
+        except ValueError as error:
+            raise VisualizationError(
+                f"{type(self).__name__} {self.name!r}: the orientation of frame {self.frame} "
+                f"relative to the scene's frame {reference_frame} is not defined") from error
+        matrix = sm.eye(4)
+        matrix[:3, :3] = rotation
+        matrix[:3, 3] = position_from(self.origin, reference_frame, origin,
+                                      f"{type(self).__name__} {self.name!r}")
+        return matrix
+
+    def __str__(self) -> str:
+        return f"{type(self).__name__}: {self.name}"
+
+    def __repr__(self) -> str:
+        return type(self).__name__
+
+
+class PerspectiveCamera(_Placed):
+    """A perspective camera on a frame and point (PyDy's signature).
+
+    Parameters
+    ----------
+    name : str, optional
+        Default ``'unnamed'``.
+    frame, point : ReferenceFrame and Point (or Particle), or a RigidBody
+        It looks along the frame's ``-z`` from the point, ``+y`` up.
+    fov : float, default 45.0
+        Vertical field of view in degrees.
+    near, far : float, default 1.0 and 1000.0
+        The clipping distances.
+    """
+
+    fov = property(lambda self: self._fov,
+                   lambda self, value: setattr(self, "_fov", _positive_float(value, "fov")),
+                   doc="Vertical field of view, degrees.")
+    near = property(lambda self: self._near,
+                    lambda self, value: setattr(self, "_near", _positive_float(value, "near")),
+                    doc="Near clipping distance.")
+    far = property(lambda self: self._far,
+                   lambda self, value: setattr(self, "_far", _positive_float(value, "far")),
+                   doc="Far clipping distance.")
+
+    def __init__(self, *args, **kwargs):
+        self._fov, self._near, self._far = 45.0, 1.0, 1000.0
+        super().__init__(*args, **kwargs)
+
+    def spec(self) -> dict:
+        """What the page needs besides the transform."""
+        return {"name": self.name, "type": "perspective", "fov": self.fov, "near": self.near,
+                "far": self.far}
+
+
+class OrthoGraphicCamera(_Placed):
+    """An orthographic camera on a frame and point (PyDy's signature and spelling).
+
+    Parameters
+    ----------
+    name : str, optional
+        Default ``'unnamed'``.
+    frame, point : ReferenceFrame and Point (or Particle), or a RigidBody
+        It looks along the frame's ``-z`` from the point, ``+y`` up.
+    near, far : float, default 1.0 and 1000.0
+        The clipping distances.
+    """
+
+    near = PerspectiveCamera.near
+    far = PerspectiveCamera.far
+
+    def __init__(self, *args, **kwargs):
+        self._near, self._far = 1.0, 1000.0
+        super().__init__(*args, **kwargs)
+
+    def spec(self) -> dict:
+        """What the page needs besides the transform."""
+        return {"name": self.name, "type": "orthographic", "near": self.near, "far": self.far}

@@ -1,0 +1,65 @@
+"""A point light that rides on a frame and point, as PyDy's ``PointLight``.
+
+::
+
+    PointLight([name,] frame, point | particle, color='white')
+    PointLight([name,] rigid_body, color='white')
+
+Give lights to the scene, ``Scene(N, O, *frames, lights=[light])``: they then
+light it instead of the page's default lamp (a soft sky light stays, so that
+faces turned away are not black). Its brightness does not fall off with
+distance.
+
+Examples
+--------
+>>> import sympy.physics.mechanics as me
+>>> N, O = me.ReferenceFrame('N'), me.Point('O')
+>>> light = PointLight('lamp', N, O.locatenew('L', 10 * N.z), color='lightyellow')
+>>> light.color, str(light), repr(light)
+('lightyellow', 'PointLight: lamp', 'PointLight')
+"""
+
+from __future__ import annotations
+
+from .camera import _Placed
+from .shapes import ShapeError, css_color
+
+__all__ = ["PointLight"]
+
+
+class PointLight(_Placed):
+    """A point light on a frame and point (PyDy's signature).
+
+    Parameters
+    ----------
+    name : str, optional
+        Default ``'unnamed'``.
+    frame, point : ReferenceFrame and Point (or Particle), or a RigidBody
+        Where it is.
+    color : str, default 'white'
+        A CSS colour name or hex string; :attr:`color` returns it as given.
+    """
+
+    def __init__(self, *args, color: str = "white", **kwargs):
+        self.color = color
+        super().__init__(*args, **kwargs)
+
+    @property
+    def color(self) -> str:
+        """The colour as given (a CSS name or hex string)."""
+        return self._color
+
+    @color.setter
+    def color(self, value: str):
+        if not isinstance(value, str):
+            raise TypeError(f"color must be a str (a CSS colour name or hex string), "
+                            f"not {value!r}")
+        try:
+            css_color(value)
+        except ShapeError as error:
+            raise ValueError(str(error)) from None
+        self._color = value
+
+    def spec(self) -> dict:
+        """What the page needs besides the transform."""
+        return {"name": self.name, "color": css_color(self.color)}

@@ -1,0 +1,216 @@
+"""The JavaScript a viewer page computes with: the poses always, the equations when live.
+
+Every page draws the motion at any time, not only at the output times: it
+interpolates the states (a not-a-knot cubic spline through the Python
+result, or the integrator's dense output after a re-simulation) and computes
+every object's transform from them with generated JavaScript
+(:func:`poses_source`). A live page (``scene.to_html(live=True)``) also
+carries the equations of motion (:func:`multibody.codegen.js_printer.model_source`),
+the specified inputs that are constants or expressions (traced functions
+included), and the Dormand-Prince integrator, so moving a slider for a
+constant or an initial condition re-simulates in the page.
+
+What a page can and cannot re-simulate is decided here, once:
+:func:`live_spec` returns the parameters, or the reason it cannot (an input
+given as a Python function that could not be traced; a function JavaScript
+does not have).
+
+:func:`apply_values` takes the values the page copies (``{name: value}``)
+back into a :class:`multibody.System`.
+
+Examples
+--------
+>>> from multibody.models import mass_spring_damper
+>>> sys = mass_spring_damper()
+>>> apply_values(sys, {'k': 9.0, 'x': 0.5})
+>>> sys.constants[sys.constants_symbols[1]], sys.initial_conditions[sys.states[0]]
+(9.0, 0.5)
+"""
+
+from __future__ import annotations
+
+import math
+import types
+from collections.abc import Mapping
+
+import numpy as np
+import sympy as sm
+
+from ..codegen.c_printer import prepare
+from ..codegen.engine import Engine
+from ..codegen.js_printer import (JSPrintError, js_function, model_source, plain_names,
+                                  runtime_source)
+from ..equations import symbol_name
+from .errors import VisualizationError
+
+__all__ = ["apply_values", "live_spec", "poses_source", "default_range", "LiveUnavailable"]
+
+#: Tolerances of the page's integrator (Dormand-Prince 5(4)), as integrate()'s defaults.
+RTOL = 1e-9
+ATOL = 1e-9
+
+
+class LiveUnavailable(Exception):
+    """The page cannot re-simulate this system; the message says why (shown in the page)."""
+
+
+def poses_source(exprs: list, names: dict) -> str:
+    """``function poses(t, x, p, out)`` filling ``out`` with ``exprs`` (see :func:`js_function`)."""
+    return js_function("poses", "t, x, p, out", [f"out[{i}]" for i in range(len(exprs))],
+                       exprs, names, "v")
+
+
+def default_range(value: float, kind: str) -> tuple[float, float]:
+    """A slider's range for a constant (``'constant'``), an angle or another state.
+
+    Constants keep their sign and span a tenth to three times their value
+    (a mass or length never reaches zero); angles a full turn, -180 to 180
+    degrees, or a turn about the value when it lies outside; other states
+    the value plus or minus the larger of 1 and its size.
+
+    Examples
+    --------
+    >>> default_range(60.0, 'constant'), default_range(0.0, 'state')
+    ((6.0, 180.0), (-1.0, 1.0))
+    """
+    if kind == "constant":
+        if value > 0:
+            return 0.1 * value, 3.0 * value
+        if value < 0:
+            return 3.0 * value, 0.1 * value
+        return -1.0, 1.0
+    if kind == "angle":
+        if -math.pi <= value <= math.pi:
+            return -math.pi, math.pi
+        return value - math.pi, value + math.pi
+    half = max(1.0, abs(value))
+    return value - half, value + half
+
+
+def _input_plan(system):
+    """The system's specified inputs sorted as its engines see them (constants, expressions,
+    callbacks), through the public :func:`multibody.inputs.resolve_inputs`."""
+    from ..inputs import resolve_inputs
+
+    eom = system.equations
+    times = np.asarray(system.times, dtype=float)
+    x0 = np.array([system.initial_conditions.get(s, 0.0) for s in eom.states], dtype=float)
+    return resolve_inputs(system.specifieds, eom.specifieds, eom.states, eom.constants,
+                          eom.time, x0, float(times[0]), getattr(system, "trace_inputs", True),
+                          float(times[-1]))
+
+
+def _plain_expressions(system, expressions: dict) -> list:
+    """The equations with the input expressions substituted: the engines'
+    :meth:`~multibody.codegen.engine.Engine.plain_expressions`, without building an engine."""
+    holder = types.SimpleNamespace(equations=system.equations, expressions=dict(expressions))
+    return Engine.plain_expressions(holder)
+
+
+def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
+    """The equations as JavaScript and what the page's sliders need.
+
+    Returns
+    -------
+    source : str
+        :func:`~multibody.codegen.js_printer.model_source` of the system.
+    spec : dict
+        ``{'parameters': [...], 'r': [...], 'rtol', 'atol'}``: one parameter
+        per constant then per state, ``{name, kind, index, value, min, max,
+        angle}``, ``kind`` ``'constant'`` (``index`` into ``p``) or
+        ``'state'`` (into ``x``); ``r`` the inputs given as numbers.
+
+    Raises
+    ------
+    LiveUnavailable
+        If an input is a Python function that could not be traced, or the
+        equations use a function JavaScript does not have.
+    VisualizationError
+        For ``controls`` naming something that is neither a constant nor a
+        state, or with a range that is not two increasing finite numbers.
+    """
+    eom = system.equations
+    parameters = []
+    for j, symbol in enumerate(eom.constants):
+        value = float(system.constants[symbol])
+        lo, hi = default_range(value, "constant")
+        parameters.append({"name": symbol_name(symbol), "kind": "constant", "index": j,
+                           "value": value, "min": lo, "max": hi, "angle": False,
+                           "symbol": symbol})
+    angles = set(eom.angle_coordinates)
+    for i, symbol in enumerate(eom.states):
+        value = float(system.initial_conditions.get(symbol, 0.0))
+        angle = symbol in angles
+        lo, hi = default_range(value, "angle" if angle else "state")
+        parameters.append({"name": symbol_name(symbol), "kind": "state", "index": i,
+                           "value": value, "min": lo, "max": hi, "angle": angle,
+                           "symbol": symbol})
+    names = [p["name"] for p in parameters]
+    repeated = sorted({n for n in names if names.count(n) > 1})
+    if repeated:
+        raise VisualizationError(f"live: {', '.join(repeated)} names both a constant and a "
+                                 "state, so the page could not tell their sliders apart")
+    for key, bounds in (controls or {}).items():
+        match = [p for p in parameters if key == p["symbol"] or key == p["name"]]
+        if not match:
+            raise VisualizationError(
+                f"controls: {key!r} is neither a constant nor a state of the system (they "
+                f"are: {', '.join(names)})")
+        try:
+            lo, hi = (float(b) for b in bounds)
+        except (TypeError, ValueError):
+            raise VisualizationError(f"controls: the range of {key} must be (min, max), "
+                                     f"not {bounds!r}") from None
+        if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+            raise VisualizationError(f"controls: the range of {key} must be two finite "
+                                     f"numbers, min < max, not {bounds!r}")
+        match[0].update(min=lo, max=hi)
+    for p in parameters:
+        del p["symbol"]
+
+    plan = _input_plan(system)
+    if plan.callbacks:
+        given = ", ".join(", ".join(c.names) for c in plan.callbacks)
+        raise LiveUnavailable(
+            f"the specified input {given} is a Python function that could not be turned into "
+            "an expression, so this page cannot re-simulate: it shows the Python result "
+            "(give the input as a SymPy expression of time and the states to make it live)")
+    try:
+        flat = _plain_expressions(system, plan.expressions)
+        source = model_source(eom, flat, prepare(eom, flat))
+    except JSPrintError as error:
+        raise LiveUnavailable(f"the equations cannot run in the browser: {error}") from None
+    return source, {"parameters": parameters, "r": [float(v) for v in plan.constant],
+                    "rtol": RTOL, "atol": ATOL, "method": "RK45"}
+
+
+def apply_values(system, values: Mapping[str, float]) -> None:
+    """Set a system's constants and initial conditions from ``{name: value}`` (a page's copy).
+
+    Parameters
+    ----------
+    system : multibody.System
+    values : dict
+        Names as the page shows them: a constant's symbol name (``'k'``,
+        ``'m_a'``) or a state's (``'q1'``); values in the model's units
+        (radians for angles).
+
+    Raises
+    ------
+    VisualizationError
+        For a name that is neither a constant nor a state of the system.
+    """
+    constants = {symbol_name(s): s for s in system.constants_symbols}
+    states = {symbol_name(s): s for s in system.states}
+    for name, value in values.items():
+        if name in constants:
+            system.constants[constants[name]] = float(value)
+        elif name in states:
+            system.initial_conditions[states[name]] = float(value)
+        else:
+            raise VisualizationError(
+                f"{name!r} is neither a constant nor a state of the system (they are: "
+                f"{', '.join([*constants, *states])})")
+
+
+__all__ += ["JSPrintError", "js_function", "plain_names", "runtime_source"]
