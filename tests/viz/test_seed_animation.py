@@ -42,7 +42,7 @@ def test_seed_animation_section_runs_and_resimulates(monkeypatch):
     assert len(shown) == 3 and all('<iframe' in s and 'srcdoc="' in s for s in shown)
     before, cached, after = (viewer_data(s) for s in shown)
     assert before == cached
-    assert before["transforms"] != after["transforms"] and before["axes"] == after["axes"] == 1.0
+    assert before["states"] != after["states"] and before["axes"] == after["axes"] == 1.0
     assert first_block[0] == pytest.approx(1.0)
     block = scene.matrices()["block"][:, 0, 3]
     assert block[0] == pytest.approx(5.0) and not np.allclose(block, first_block)

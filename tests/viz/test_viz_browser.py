@@ -44,16 +44,56 @@ def test_webgl_canvas_is_not_blank(viewer):
     assert (np.abs(hue - purple / purple.max()).max(axis=2) < 0.12).sum() > 200
 
 
-@pytest.mark.parametrize("t", [0.0, 0.5, 3.3, 7.77, 12.0, 19.9, 20.0])
-def test_matrices_match_python(viewer, seed, t):
-    times = seed.scene.trajectory()[0]
-    i = int(np.searchsorted(times, t, side="right") - 1)   # last output time at or before t
-    matrices = seed.scene.matrices()
-    for name, expected in matrices.items():
+@pytest.fixture(scope="module")
+def seed_fine():
+    """The seed simulated at 100 outputs per second: the physics between the page's outputs."""
+    from multibody.models.multidof_holonomic import derive, multidof_holonomic
+    from multibody.viz.seed_scene import scene
+
+    model = derive()
+    system = multidof_holonomic(model)
+    system.times = np.linspace(0.0, 20.0, 2001)
+    return scene(model, system).matrices()
+
+
+@pytest.mark.parametrize("t", [0.0, 0.5, 1.23, 3.3, 7.77, 12.0, 19.9, 20.0])
+def test_poses_between_output_times_are_the_physics(viewer, seed_fine, t):
+    """The page interpolates the states (25 outputs per second) and computes the poses from them:
+    at t = 3.3 s, between two output times, every object is where the physics puts it."""
+    i = int(round(t * 100))
+    for name, expected in seed_fine.items():
         got = viewer.page.evaluate("([t, name]) => { multibodyViewer.setTime(t); "
                                    "return multibodyViewer.matrix(name); }", [t, name])
-        np.testing.assert_allclose(got, expected[i].T.ravel(), atol=2e-6,
+        got = np.array(got).reshape(4, 4).T
+        np.testing.assert_allclose(got[:3, 3], expected[i][:3, 3], atol=1e-4,
                                    err_msg=f"{name} at t = {t}")
+        np.testing.assert_allclose(got[:3, :3], expected[i][:3, :3], atol=1e-4)
+
+
+def test_poses_at_output_times_match_python(viewer, seed):
+    times = seed.scene.trajectory()[0]
+    matrices = seed.scene.matrices()
+    for i in (0, 17, 250, 499):
+        for name, expected in matrices.items():
+            got = viewer.page.evaluate("([t, name]) => { multibodyViewer.setTime(t); "
+                                       "return multibodyViewer.matrix(name); }",
+                                       [float(times[i]), name])
+            np.testing.assert_allclose(got, expected[i].T.ravel(), atol=1e-9,
+                                       err_msg=f"{name} at t = {times[i]}")
+
+
+def test_the_last_output_time_pose_is_what_the_old_page_showed_and_it_is_wrong(seed, seed_fine):
+    """Why the page interpolates: holding the pose of the last output time put the bob up to
+    centimetres from where it is (the issue's 3 cm); the spline is 100 times closer."""
+    from scipy.interpolate import CubicSpline
+
+    times, states = seed.scene.trajectory()[:2]
+    fine = np.linspace(0.0, 20.0, 2001)
+    held = np.searchsorted(times, fine, side="right") - 1
+    bob = seed.scene.matrices()["bob"][:, :3, 3]
+    hold_error = np.abs(bob[held] - seed_fine["bob"][:, :3, 3]).max()
+    spline = CubicSpline(times, bob)(fine)
+    assert hold_error > 0.02 and np.abs(spline - seed_fine["bob"][:, :3, 3]).max() < 1e-3
 
 
 def test_viewer_api(viewer, seed):
@@ -65,7 +105,7 @@ def test_viewer_api(viewer, seed):
     assert "t = 12.500 s" in viewer.page.inner_text("#mb-time")
     # two trails, drawn up to the current time; the second is B's mass centre
     i = int(np.searchsorted(seed.scene.trajectory()[0], 12.5, side="right") - 1)
-    trails = viewer.page.evaluate("""multibodyViewer.scene.children.filter(c => c.isLine)
+    trails = viewer.page.evaluate("""multibodyViewer.world.children.filter(c => c.isLine)
         .map(c => ({count: c.geometry.drawRange.count,
                     first: Array.from(c.geometry.attributes.position.array.slice(0, 3))}))""")
     assert [t["count"] for t in trails] == [i + 1, i + 1]
@@ -157,8 +197,9 @@ def test_works_inside_an_iframe_srcdoc(browser, seed, tmp_path):
         frame = watched.frame
         frame.evaluate("multibodyViewer.pause(); multibodyViewer.setTime(5.0)")
         i = int(np.searchsorted(seed.scene.trajectory()[0], 5.0, side="right") - 1)
-        got = frame.evaluate("multibodyViewer.matrix('bob')")
-        np.testing.assert_allclose(got, seed.scene.matrices()["bob"][i].T.ravel(), atol=2e-6)
+        t = float(seed.scene.trajectory()[0][i])
+        got = frame.evaluate(f"multibodyViewer.setTime({t}), multibodyViewer.matrix('bob')")
+        np.testing.assert_allclose(got, seed.scene.matrices()["bob"][i].T.ravel(), atol=1e-9)
         image = _pixels(watched.page.locator("iframe").screenshot())
         assert image.std() > 0.02
         assert watched.console_errors == []
@@ -223,7 +264,7 @@ def test_every_shape_is_drawn(browser, tmp_path):
     path = scene.save_html(tmp_path / "gallery.html", autoplay=False)
     watched = chromium.open_page(browser, path.as_uri())
     try:
-        meshes = watched.page.evaluate("""multibodyViewer.scene.children.filter(c => c.isMesh)
+        meshes = watched.page.evaluate("""multibodyViewer.world.children.filter(c => c.isMesh)
             .map(m => ({name: m.name, vertices: m.geometry.attributes.position.count,
                         color: '#' + m.material.color.getHexString(THREE.SRGBColorSpace),
                         opacity: m.material.opacity}))""".replace(

@@ -194,52 +194,51 @@ def test_trajectory_is_cached_until_the_system_changes(seed):
 
 def test_page_is_self_contained_and_small(seed):
     page = seed.scene.to_html(axes_arrow_length=1.0)
-    assert len(page) < 800_000       # three.js: only what the viewer uses (was 0.93 MB)
+    assert len(page) < 700_000       # three.js: only what the viewer uses (was 0.93 MB)
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", page, re.I)
     assert "<script src" not in page
     assert "Content-Security-Policy" in page and "default-src 'none'" in page
     scripts = re.findall(r"<script([^>]*)>(.*?)</script>", page, re.S)
-    assert [attrs for attrs, _ in scripts] == [' type="application/json" id="mb-data"', "",
+    assert [attrs for attrs, _ in scripts] == [' type="application/json" id="mb-data"', "", "",
                                               ' type="module"']
-    three = scripts[1][1]
+    three, code = scripts[1][1], scripts[2][1]
     assert "var THREE=" in three and "OrbitControls" in three and "WebGLRenderer" in three
-    assert not re.search(r"^\s*import\b", scripts[2][1], re.M)     # nothing to fetch
+    assert "var multibodyRuntime" in code and "function poses(t, x, p, out)" in code
+    assert "const model = null" in code           # not live: no equations of motion
+    assert not re.search(r"^\s*import\b", scripts[3][1], re.M)     # nothing to fetch
     data = viewer_data(page)
     assert [o["name"] for o in data["objects"]] == ["block", "cpendulum", "spendulum", "bob"]
     assert data["axes"] == 1.0
-    transforms = np.frombuffer(base64.b64decode(data["transforms"]), "<f4").reshape(500, 4, 12)
-    ours = seed.scene.matrices()["bob"][:, :3, :].transpose(0, 2, 1).reshape(500, 12)
-    np.testing.assert_allclose(transforms[:, 3], ours, atol=1e-6)
+    # the states once, float64; no transforms (the page computes them)
+    states = np.frombuffer(base64.b64decode(data["states"]), "<f8").reshape(500, 6)
+    np.testing.assert_array_equal(states, seed.scene.trajectory()[1])
+    assert "transforms" not in data and data["thinned"] is None
     assert [s["name"] for s in data["plot"]] == ["q1", "q2", "q3"]
+    assert data["p"] == [seed.system.constants[c] for c in seed.system.equations.constants]
 
 
-def test_camera_fit_bounds_the_whole_motion(seed):
-    """The extents the page frames (viewer.js home()) bound every object, and tightly.
+def test_many_output_times_are_thinned_to_max_frames():
+    """1e6 output times made a 299 MB page; the page keeps max_frames of them and says so."""
+    import sympy.physics.mechanics as me
 
-    Python gives only the target, the view direction and the extents; the
-    browser test ``test_initial_view_shows_the_whole_motion`` checks the
-    distance the page works out from them.
-    """
-    camera = seed.scene.page_data()["camera"]
-    assert set(camera) == {"target", "up", "fov", "fit"}
-    fit = camera["fit"]
-    back = np.array(fit["direction"])
-    right = np.cross(camera["up"], back)
-    right /= np.linalg.norm(right)
-    up = np.cross(back, right)
-    frames = seed.scene.visualization_frames
-    radii = np.array([v.shape.bounding_radius(seed.scene.trajectory()[3]) for v in frames])
-    matrices = seed.scene.matrices()
-    centres = np.stack([matrices[v.name][:, :3, 3] for v in frames], axis=1)  # (n, k, 3)
-    offsets = centres - np.array(camera["target"])
-    across = (np.abs(offsets @ right) + radii).max()
-    along = (np.abs(offsets @ up) + radii).max()
-    front = (offsets @ back + radii).max()
-    assert across <= fit["halfAcross"] + 1e-9 and along <= fit["halfAlong"] + 1e-9
-    assert front <= fit["front"] + 1e-9
-    # tight (without the axes, which the seed's default page does not draw)
-    assert across == pytest.approx(fit["halfAcross"]) and along == pytest.approx(fit["halfAlong"])
-    assert fit["margin"] > 1
+    q = me.dynamicsymbols("q")
+    N, O = me.ReferenceFrame("N"), me.Point("O")
+    A = N.orientnew("A", "Axis", (q, N.z))
+    times = np.linspace(0.0, 20.0, 1_000_000)
+    scene = Scene(N, O, VisualizationFrame("bob", A, O.locatenew("P", -A.y), Sphere(0.1)),
+                  times=times, states_symbols=[q], states_trajectories=np.sin(times)[:, None])
+    page = scene.to_html()
+    assert len(page) < 800_000
+    data = viewer_data(page)
+    assert data["thinned"] == {"shown": 3000, "total": 1_000_000}
+    kept = np.frombuffer(base64.b64decode(data["times"]), "<f8")
+    assert kept[0] == 0.0 and kept[-1] == 20.0 and len(kept) == 3000
+    np.testing.assert_array_equal(np.isin(kept, times), True)     # output times, not new ones
+    small = viewer_data(scene.to_html(max_frames=50))
+    assert small["thinned"] == {"shown": 50, "total": 1_000_000}
+    for bad in (1, 2.5, True, "10"):
+        with pytest.raises(VisualizationError, match="max_frames"):
+            scene.to_html(max_frames=bad)
 
 
 def test_iframe_srcdoc_and_display_jupyter(seed, monkeypatch):
@@ -268,17 +267,14 @@ def test_display_without_browser_prints_the_path(seed, tmp_path, monkeypatch, ca
 
 
 def test_trails_of_objects_and_points(seed):
+    """A trail follows an object's centre (offset 9 of its pose) or a point's own position,
+    which the page's generated code computes (browser tests check the numbers)."""
     m = seed.model
     data = seed.scene.page_data(trails=["bob", m.Bo])
     bob, mass_center = data["trails"]
-    assert bob["name"] == "bob" and bob["object"] == 3 and "positions" not in bob
-    assert mass_center["name"] == "B_o"
-    positions = np.frombuffer(base64.b64decode(mass_center["positions"]), "<f4").reshape(-1, 3)
-    times, states, symbols, constants = seed.scene.trajectory()
-    q1, q2 = states[:, 0], states[:, 1]
-    l = constants[m.l]
-    np.testing.assert_allclose(positions[:, 0], q1 + 2 * l / 3 * np.sin(q2), atol=1e-5)
-    np.testing.assert_allclose(positions[:, 1], -2 * l / 3 * np.cos(q2), atol=1e-5)
+    assert bob == {"name": "bob", "offset": 3 * 12 + 9, "color": bob["color"]}
+    assert mass_center["name"] == "B_o" and mass_center["offset"] == 4 * 12
+    assert f"out[{4 * 12 + 2}]" in data["code"] and f"out[{4 * 12 + 3}]" not in data["code"]
     with pytest.raises(VisualizationError, match="point Q"):
         seed.scene.page_data(trails=[me.Point("Q")])
 

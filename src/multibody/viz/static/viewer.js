@@ -494,7 +494,7 @@ function main() {
   $('mb-home').addEventListener('click', () => { if (activeCamera === camera) home(); render(); });
   viewSelect.addEventListener('change', () => setView(viewSelect.value));
   window.addEventListener('keydown', (e) => {
-    if (['INPUT', 'SELECT', 'TEXTAREA', 'BUTTON'].includes(e.target.tagName)) return;
+    if (['INPUT', 'SELECT', 'TEXTAREA'].includes(e.target.tagName)) return;
     if (e.code === 'Space') { e.preventDefault(); setPlaying(!playing); }
     if (e.code === 'ArrowRight' || e.code === 'ArrowLeft') {   // one output time on or back
       e.preventDefault();
@@ -569,6 +569,14 @@ function main() {
   const live = makeLive(data, {
     p, pDefault, t0, t1, python,
     show: (next, kind, pValues) => { p.set(pValues); useTrajectory(next, kind); },
+    warm: (dense) => {                        // the poses along a motion, not shown
+      const x = new Float64Array(nx), out = new Float64Array(poseOut.length);
+      for (let i = 0; i < 2 * pyTimes.length; i++) {
+        const t = t0 + (t1 - t0) * i / (2 * pyTimes.length - 1);
+        dense.stateAt(t, x);
+        code.poses(t, x, p, out);
+      }
+    },
   });
 
   const api = {
@@ -799,6 +807,17 @@ function makeLive(data, view) {
   });
   setBadge('python', 'Python result');
   message.textContent = 'move a slider to re-simulate in the browser';
+  // Once, soon after loading: the default values through the integrator and the poses,
+  // so that the JavaScript engine has optimised them before the first slider moves.
+  setTimeout(() => {
+    if (generation !== 0) return;
+    rhs.setParameters(view.pDefault, spec.r);
+    const x0 = new Float64Array(model.NX);
+    params.forEach((q) => { if (q.kind === 'state') x0[q.index] = q.default; });
+    const warm = new runtime.Dopri5(rhs, view.t0, view.t1, x0, { rtol: spec.rtol, atol: spec.atol });
+    warm.advance(performance.now() + 500);
+    view.warm(warm.trajectory);
+  }, 30);
   return {
     api: {
       live: { available: true },
