@@ -2,7 +2,8 @@
 
 Examples
 --------
-Run the seed system and write its plots, trajectory and 3D animation::
+Run the seed system and write its plots, trajectory and 3D animation (a page,
+and ``animation.mp4`` where a headless browser is available)::
 
     multibody demo --out multibody-demo
 
@@ -69,6 +70,8 @@ def _parser() -> argparse.ArgumentParser:
                     "write its plots (PNG), trajectory (CSV) and 3D animation (HTML).")
     demo.add_argument("--out", type=Path, default=Path("multibody-demo"),
                       help="folder for the outputs (default: ./multibody-demo)")
+    demo.add_argument("--no-video", dest="video", action="store_false",
+                      help="do not write animation.mp4 (written where a browser is available)")
     run = commands.add_parser(
         "run", help="run your own model file", description=MODEL_FILE_HELP,
         formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -77,6 +80,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="name of the function returning the System (default: build_system)")
     run.add_argument("--out", type=Path, default=Path("multibody-run"),
                      help="folder for the outputs (default: ./multibody-run)")
+    run.add_argument("--video", action="store_true",
+                     help="with build_scene: also write animation.mp4 (needs a browser)")
     return parser
 
 
@@ -105,7 +110,7 @@ def _load_model(path: Path, function: str):
     return system, (build_scene(system) if callable(build_scene) else None)
 
 
-def _simulate(system, scene, out: Path, setup_seconds: float) -> None:
+def _simulate(system, scene, out: Path, setup_seconds: float, video: bool = False) -> None:
     from .plot import save_plots
 
     start = time.perf_counter()
@@ -122,8 +127,16 @@ def _simulate(system, scene, out: Path, setup_seconds: float) -> None:
     csv = out / "trajectory.csv"
     system.results.to_csv(csv)
     written.append(csv)
+    notes = []
     if scene is not None:
         written.append(scene.save_html(out / "animation.html", axes_arrow_length=1.0))
+        if video:
+            from .viz.video import VideoUnavailable
+
+            try:
+                written.append(scene.save_video(out / "animation.mp4", axes_arrow_length=1.0))
+            except VideoUnavailable as error:
+                notes.append(f"  no animation.mp4: {error}")
     times = system.times
     print(f"integrated {len(system.states)} states over {times[0]:g}..{times[-1]:g} s "
           f"at {len(times)} times")
@@ -134,6 +147,8 @@ def _simulate(system, scene, out: Path, setup_seconds: float) -> None:
         print(f"    {symbol_name(symbol):>8} = {value: .6f}")
     for path in written:
         print(f"  wrote {path}")
+    for note in notes:
+        print(note)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -159,7 +174,7 @@ def _run(args) -> int:
         system_scene = scene(model, system)
     else:
         system, system_scene = _load_model(args.model, args.function)
-    _simulate(system, system_scene, args.out, time.perf_counter() - start)
+    _simulate(system, system_scene, args.out, time.perf_counter() - start, args.video)
     return 0
 
 

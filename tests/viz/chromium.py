@@ -1,43 +1,22 @@
 """Debian's Chromium driven by Playwright: how the viz tests (and the README screenshot) open pages.
 
-``playwright install`` (its own browser download) is not used: the browser is
-the system's ``/usr/bin/chromium`` (``apt-get install chromium``;
-``scripts/install-system-deps.sh`` does it), or ``$MULTIBODY_CHROMIUM``.
-Software WebGL (SwiftShader) gives a real WebGL canvas headless.
+The launcher is the package's own (:mod:`multibody.viz.browser`, which
+``Scene.save_video`` uses); ``playwright install`` (its own browser download)
+is not used: the browser is the system's ``/usr/bin/chromium`` (``apt-get
+install chromium``; ``scripts/install-system-deps.sh`` does it), or
+``$MULTIBODY_CHROMIUM``.
 """
 
 from __future__ import annotations
 
-import os
-from contextlib import contextmanager
 from dataclasses import dataclass, field
-from pathlib import Path
 
-CHROMIUM = os.environ.get("MULTIBODY_CHROMIUM", "/usr/bin/chromium")
-FLAGS = [
-    "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-    "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-]
+from multibody.viz.browser import CHROMIUM, FLAGS, chromium_path, launched  # noqa: F401
 
 
 def available() -> bool:
     """Whether the browser is installed."""
-    return Path(CHROMIUM).is_file() and os.access(CHROMIUM, os.X_OK)
-
-
-@contextmanager
-def launched():
-    """A headless Chromium (a Playwright ``Browser``) for the duration of the block."""
-    from playwright.sync_api import sync_playwright
-
-    with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=FLAGS,
-                                             headless=True)
-        try:
-            yield browser
-        finally:
-            browser.close()
+    return chromium_path() is not None
 
 
 @dataclass

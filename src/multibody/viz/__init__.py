@@ -10,16 +10,27 @@ As in the seed (PyDy's API with ``pydy`` replaced by ``multibody``)::
     scene.display_jupyter(axes_arrow_length=1.0)   # in a notebook
     scene.display()                                 # in the web browser
     scene.save_html('animation.html')               # a file that works offline
+    scene.save_html('live.html', live=True)         # ... that re-simulates when sliders move
+    scene.save_video('animation.mp4')               # MP4 or GIF, from the same page
 
 :mod:`~multibody.viz.shapes` the shapes, :mod:`~multibody.viz.visualization_frame`
 a shape on a frame and point, :mod:`~multibody.viz.scene` the transforms and
 the ways to show them, :mod:`~multibody.viz.page` the HTML page,
-:mod:`~multibody.viz.seed_scene` the seed's scene, :mod:`~multibody.viz.errors` the
-exceptions.
+:mod:`~multibody.viz.live` what the page computes with (poses, equations),
+:mod:`~multibody.viz.camera` and :mod:`~multibody.viz.light` PyDy's cameras and
+lights, :mod:`~multibody.viz.video` videos, :mod:`~multibody.viz.browser` the
+headless browser, :mod:`~multibody.viz.seed_scene` the seed's scene,
+:mod:`~multibody.viz.errors` the exceptions.
 """
 
+from .camera import OrthoGraphicCamera, PerspectiveCamera
+from .light import PointLight
+from .live import apply_values
 from .scene import Scene
 from .shapes import ShapeError
+from .video import VideoUnavailable
 from .visualization_frame import VisualizationError, VisualizationFrame
 
-__all__ = ["Scene", "VisualizationFrame", "VisualizationError", "ShapeError"]
+__all__ = ["Scene", "VisualizationFrame", "VisualizationError", "ShapeError",
+           "PerspectiveCamera", "OrthoGraphicCamera", "PointLight", "apply_values",
+           "VideoUnavailable"]

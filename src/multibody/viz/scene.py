@@ -591,6 +591,32 @@ class Scene:
         path.write_text(self.to_html(**options), encoding="utf-8")
         return path
 
+    def save_video(self, path: str | PathLike, fps: float = 30, speed: float = 1.0,
+                   size: tuple[int, int] = (1280, 720), **options) -> Path:
+        """Write the animation to an MP4 (H.264) or GIF file, frame by frame from the page.
+
+        See :func:`multibody.viz.video.save_video`: the page in headless
+        Chromium, ``renderAt(t)`` and a screenshot per frame. Needs
+        ``pip install 'multibody[video]'`` and a Chromium
+        (:class:`~multibody.viz.video.VideoUnavailable` says so otherwise).
+
+        Parameters
+        ----------
+        path : path-like
+            ``.mp4`` or ``.gif``.
+        fps : float, default 30
+            Frames per second of video.
+        speed : float, default 1.0
+            Seconds of simulation per second of video.
+        size : (int, int), default (1280, 720)
+            Pixels.
+        **options
+            As for :meth:`to_html` (``axes_arrow_length``, ``trails``, ``view``...).
+        """
+        from .video import save_video
+
+        return save_video(self, path, fps=fps, speed=speed, size=size, **options)
+
     def display(self, path: str | PathLike | None = None, **options) -> Path:
         """Write the page and open it in the web browser.
 

@@ -1,0 +1,165 @@
+"""Video of a scene: the viewer page itself, frame by frame, in headless Chromium.
+
+:func:`save_video` (``Scene.save_video``) opens the scene's page in a headless
+Chromium (:mod:`multibody.viz.browser`) at the video's size, with the
+controls and the plot hidden, and for every frame calls the page's
+deterministic ``multibodyViewer.renderAt(t)`` and takes a screenshot: the
+video shows exactly what the page shows at those times, whatever the
+machine's speed (a screen recording would drop frames). The frames go to
+ffmpeg (the one inside the ``imageio-ffmpeg`` wheel) as H.264 for ``.mp4``,
+or to Pillow for ``.gif``.
+
+Needs the ``video`` extra (``pip install 'multibody[video]'``: Playwright,
+imageio-ffmpeg) and a Chromium (``apt-get install chromium``); without them
+:class:`VideoUnavailable` says what to install.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import numbers
+import tempfile
+from os import PathLike
+from pathlib import Path
+
+from .browser import INSTALL_HINT, BrowserUnavailable, launched
+from .errors import VisualizationError
+
+__all__ = ["VideoUnavailable", "save_video", "frame_times"]
+
+
+class VideoUnavailable(RuntimeError):
+    """A video cannot be written here: a package or the browser is missing (the message says)."""
+
+
+def frame_times(start: float, end: float, fps: float, speed: float) -> list[float]:
+    """The simulation times of the frames: ``fps`` frames per second of video, ``speed``
+    seconds of simulation per second of video, from ``start`` to ``end`` (included when it
+    falls on a frame).
+
+    Examples
+    --------
+    >>> frame_times(0.0, 1.0, 4, 1.0)
+    [0.0, 0.25, 0.5, 0.75, 1.0]
+    >>> len(frame_times(0.0, 20.0, 30, 1.0)), len(frame_times(0.0, 20.0, 30, 2.0))
+    (601, 301)
+    """
+    step = speed / fps
+    count = int(math.floor((end - start) / step + 1e-9)) + 1
+    return [start + i * step for i in range(count)]
+
+
+def _positive(value, what: str) -> float:
+    if isinstance(value, (bool, str)) or not isinstance(value, numbers.Real) \
+            or not math.isfinite(value) or value <= 0:
+        raise VisualizationError(f"{what} must be a positive number, not {value!r}")
+    return float(value)
+
+
+def save_video(scene, path: str | PathLike, fps: float = 30, speed: float = 1.0,
+               size: tuple[int, int] = (1280, 720), **page_options) -> Path:
+    """Write the scene's animation to an MP4 (H.264) or GIF file.
+
+    Parameters
+    ----------
+    scene : multibody.viz.Scene
+    path : path-like
+        Ending in ``.mp4`` or ``.gif``.
+    fps : float, default 30
+        Frames per second of video.
+    speed : float, default 1.0
+        Seconds of simulation per second of video (0.5 is slow motion).
+    size : (int, int), default (1280, 720)
+        Width and height in pixels (even numbers for MP4).
+    **page_options
+        As for :meth:`Scene.to_html` (``axes_arrow_length``, ``trails``,
+        ``view``, ...).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Raises
+    ------
+    VisualizationError
+        For a bad path, fps, speed or size.
+    VideoUnavailable
+        Without Playwright, a Chromium or (for MP4) imageio-ffmpeg.
+    """
+    path = Path(path)
+    kind = path.suffix.lower()
+    if kind not in (".mp4", ".gif"):
+        raise VisualizationError(f"save_video writes .mp4 or .gif files, not {path.name!r}")
+    fps = _positive(fps, "fps")
+    speed = _positive(speed, "speed")
+    try:
+        width, height = (int(v) for v in size)
+        if (width, height) != tuple(size) or width <= 0 or height <= 0:
+            raise ValueError
+    except (TypeError, ValueError):
+        raise VisualizationError(f"size must be (width, height) in whole pixels, not "
+                                 f"{size!r}") from None
+    if kind == ".mp4" and (width % 2 or height % 2):
+        raise VisualizationError(f"an H.264 video needs an even width and height, not {size!r}")
+    if {"autoplay", "live"} & set(page_options):
+        raise VisualizationError("save_video draws the page at each frame's time: autoplay "
+                                 "and live do not apply")
+    writer = _mp4_writer(path, width, height, fps) if kind == ".mp4" else None
+    html = scene.to_html(autoplay=False, **page_options)
+    from PIL import Image
+
+    gif_frames = []
+    try:
+        with tempfile.TemporaryDirectory() as folder:
+            page_path = Path(folder) / "scene.html"
+            page_path.write_text(html, encoding="utf-8")
+            try:
+                with launched() as browser:
+                    page = browser.new_page(viewport={"width": width, "height": height})
+                    page.goto(page_path.as_uri())
+                    page.wait_for_function("window.multibodyViewer !== undefined",
+                                           timeout=30000)
+                    failure = page.evaluate("document.getElementById('mb-error').textContent")
+                    if failure:
+                        raise VisualizationError(f"the page failed: {failure}")
+                    page.evaluate("multibodyViewer.videoMode(true)")
+                    start = page.evaluate("multibodyViewer.start")
+                    end = start + page.evaluate("multibodyViewer.duration")
+                    for t in frame_times(start, end, fps, speed):
+                        page.evaluate(f"multibodyViewer.renderAt({t!r})")
+                        shot = page.screenshot(type="jpeg", quality=95) if writer else \
+                            page.screenshot(type="png")
+                        image = Image.open(io.BytesIO(shot)).convert("RGB")
+                        if image.size != (width, height):
+                            image = image.resize((width, height))
+                        if writer is not None:
+                            writer.send(image.tobytes())
+                        else:
+                            gif_frames.append(image.quantize(colors=256, dither=Image.NONE))
+            except BrowserUnavailable as error:
+                raise VideoUnavailable(f"save_video: {error}") from None
+        if writer is not None:
+            writer.close()
+            writer = None
+        else:
+            gif_frames[0].save(path, save_all=True, append_images=gif_frames[1:],
+                               duration=max(20, round(1000 / fps / 10) * 10), loop=0)
+    finally:
+        if writer is not None:      # a failure part-way: no half-written video is left
+            writer.close()
+            path.unlink(missing_ok=True)
+    return path
+
+
+def _mp4_writer(path: Path, width: int, height: int, fps: float):
+    try:
+        import imageio_ffmpeg
+    except ImportError:
+        raise VideoUnavailable(f"save_video needs imageio-ffmpeg for MP4 (it carries ffmpeg): "
+                               f"{INSTALL_HINT}; or write a .gif") from None
+    writer = imageio_ffmpeg.write_frames(
+        str(path), (width, height), fps=fps, codec="libx264", pix_fmt_in="rgb24",
+        pix_fmt_out="yuv420p", quality=8, macro_block_size=2, ffmpeg_log_level="error")
+    writer.send(None)               # start ffmpeg
+    return writer
