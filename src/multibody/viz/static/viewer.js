@@ -653,7 +653,8 @@ function makeLive(data, view) {
   const rhs = runtime.makeRhs(model);
   const degrees = 180 / Math.PI;
   const params = spec.parameters.map((q) => ({ ...q, default: q.value }));
-  let generation = 0, startScheduled = false, lastSimulation = null;
+  let generation = 0, startScheduled = false, lastSimulation = null, simulations = 0;
+  let timeLimit = 30;                           // seconds a re-simulation may take
   const waiters = [];
 
   const shown = (q, v) => (q.angle ? v * degrees : v);
@@ -669,6 +670,7 @@ function makeLive(data, view) {
     }
     const row = document.createElement('div');
     row.className = 'mb-param';
+    row.dataset.name = q.name;
     const label = document.createElement('label');
     label.textContent = q.name + (q.angle ? ' (deg)' : '');
     const range = document.createElement('input');
@@ -749,6 +751,7 @@ function makeLive(data, view) {
       return;
     }
     const began = performance.now();
+    simulations++;
     rhs.setParameters(pValues, spec.r);
     rhs.resetCount();
     const integrator = new runtime.Dopri5(rhs, view.t0, view.t1, x0, { rtol: spec.rtol, atol: spec.atol });
@@ -757,8 +760,8 @@ function makeLive(data, view) {
       if (g !== generation) return;              // stale: a newer computation runs instead
       const status = integrator.advance(performance.now() + 30);
       if (status === 'running') {
-        if (performance.now() - began > 30000) {
-          integrator.fail('it took more than 30 s (the values may make the system stiff)');
+        if (performance.now() - began > 1000 * timeLimit) {
+          integrator.fail(`it took more than ${timeLimit} s (the values may make the system stiff)`);
         } else {
           if (!busy) { busy = true; setBadge('busy', 're-simulating ...'); }
           setTimeout(slice, 0);
@@ -829,6 +832,9 @@ function makeLive(data, view) {
       resetParameters: resetAll,
       get lastSimulationMs() { return lastSimulation ? lastSimulation.ms : null; },
       get lastSimulation() { return lastSimulation; },
+      get simulations() { return simulations; },      // re-simulations started
+      get simulationTimeLimit() { return timeLimit; },
+      set simulationTimeLimit(seconds) { timeLimit = seconds; },
       pythonValues: pythonText,
     },
   };
