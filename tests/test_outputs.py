@@ -64,7 +64,7 @@ def test_coordinates_plot_with_only_angles():
 
 
 def test_cli_demo(tmp_path, capsys):
-    assert main(["demo", "--out", str(tmp_path)]) == 0
+    assert main(["demo", "--no-video", "--out", str(tmp_path)]) == 0   # video: tests/viz
     out = capsys.readouterr().out
     assert "final state" in out and "q1 = -0.047" in out
     frame = pd.read_csv(tmp_path / "trajectory.csv")

@@ -20,6 +20,7 @@ import io
 import math
 import numbers
 import tempfile
+from concurrent.futures import ThreadPoolExecutor
 from os import PathLike
 from pathlib import Path
 
@@ -110,35 +111,41 @@ def save_video(scene, path: str | PathLike, fps: float = 30, speed: float = 1.0,
     from PIL import Image
 
     gif_frames = []
+
+    def capture(folder: str) -> None:
+        page_path = Path(folder) / "scene.html"
+        page_path.write_text(html, encoding="utf-8")
+        try:
+            with launched() as browser:
+                page = browser.new_page(viewport={"width": width, "height": height})
+                page.goto(page_path.as_uri())
+                page.wait_for_function("window.multibodyViewer !== undefined", timeout=30000)
+                failure = page.evaluate("document.getElementById('mb-error').textContent")
+                if failure:
+                    raise VisualizationError(f"the page failed: {failure}")
+                page.evaluate("multibodyViewer.videoMode(true)")
+                start = page.evaluate("multibodyViewer.start")
+                end = start + page.evaluate("multibodyViewer.duration")
+                for t in frame_times(start, end, fps, speed):
+                    page.evaluate(f"multibodyViewer.renderAt({t!r})")
+                    shot = page.screenshot(type="jpeg", quality=95) if writer else \
+                        page.screenshot(type="png")
+                    image = Image.open(io.BytesIO(shot)).convert("RGB")
+                    if image.size != (width, height):
+                        image = image.resize((width, height))
+                    if writer is not None:
+                        writer.send(image.tobytes())
+                    else:
+                        gif_frames.append(image.quantize(colors=256, dither=Image.NONE))
+        except BrowserUnavailable as error:
+            raise VideoUnavailable(f"save_video: {error}") from None
+
     try:
         with tempfile.TemporaryDirectory() as folder:
-            page_path = Path(folder) / "scene.html"
-            page_path.write_text(html, encoding="utf-8")
-            try:
-                with launched() as browser:
-                    page = browser.new_page(viewport={"width": width, "height": height})
-                    page.goto(page_path.as_uri())
-                    page.wait_for_function("window.multibodyViewer !== undefined",
-                                           timeout=30000)
-                    failure = page.evaluate("document.getElementById('mb-error').textContent")
-                    if failure:
-                        raise VisualizationError(f"the page failed: {failure}")
-                    page.evaluate("multibodyViewer.videoMode(true)")
-                    start = page.evaluate("multibodyViewer.start")
-                    end = start + page.evaluate("multibodyViewer.duration")
-                    for t in frame_times(start, end, fps, speed):
-                        page.evaluate(f"multibodyViewer.renderAt({t!r})")
-                        shot = page.screenshot(type="jpeg", quality=95) if writer else \
-                            page.screenshot(type="png")
-                        image = Image.open(io.BytesIO(shot)).convert("RGB")
-                        if image.size != (width, height):
-                            image = image.resize((width, height))
-                        if writer is not None:
-                            writer.send(image.tobytes())
-                        else:
-                            gif_frames.append(image.quantize(colors=256, dither=Image.NONE))
-            except BrowserUnavailable as error:
-                raise VideoUnavailable(f"save_video: {error}") from None
+            # In a thread of its own: Playwright's synchronous API refuses to run where an
+            # asyncio loop runs (a notebook's kernel, or another Playwright).
+            with ThreadPoolExecutor(max_workers=1) as pool:
+                pool.submit(capture, folder).result()
         if writer is not None:
             writer.close()
             writer = None
