@@ -28,6 +28,8 @@ from multibody.models.multidof_holonomic import derive, multidof_holonomic
 from multibody.viz.seed_scene import scene
 model = derive(); sys = multidof_holonomic(model); s = scene(model, sys)
 s.display_jupyter(axes_arrow_length=1.0)"""
+LIVE_CELL = CELL.replace("s.display_jupyter(axes_arrow_length=1.0)",
+                         "s.display_jupyter(axes_arrow_length=1.0, live=True)")
 
 
 def _free_port() -> int:
@@ -50,6 +52,8 @@ def server(tmp_path_factory):
     notebook = nbformat.v4.new_notebook()
     notebook.metadata["kernelspec"] = {"name": "multibody-test", "display_name": "multibody test",
                                        "language": "python"}
+    notebook.cells = [nbformat.v4.new_code_cell(LIVE_CELL)]
+    nbformat.write(notebook, root / "live.ipynb")
     notebook.cells = [nbformat.v4.new_code_cell(CELL)]
     nbformat.write(notebook, root / "viewer.ipynb")
     # as if run elsewhere: an output the front end does not trust
@@ -106,15 +110,48 @@ def test_display_jupyter_in_front_end(browser, server, seed, front_end):
         iframe = page.wait_for_selector("div.multibody-viewer iframe", timeout=120000)
         frame = iframe.content_frame()
         frame.wait_for_function("window.multibodyViewer !== undefined", timeout=30000)
-        frame.evaluate("multibodyViewer.pause(); multibodyViewer.setTime(2.4)")
         times = seed.scene.trajectory()[0]
-        i = int(np.searchsorted(times, 2.4, side="right") - 1)
+        frame.evaluate(f"multibodyViewer.pause(); multibodyViewer.setTime({times[60]})")
         for name, expected in seed.scene.matrices().items():
             got = frame.evaluate(f"multibodyViewer.matrix('{name}')")
-            np.testing.assert_allclose(got, expected[i].T.ravel(), atol=2e-6)
+            np.testing.assert_allclose(got, expected[60].T.ravel(), atol=1e-9)
         assert frame.evaluate("document.getElementById('mb-error').textContent") == ""
         assert iframe.bounding_box()["height"] > 400
         assert page.query_selector(".multibody-untrusted") is None    # the script removed it
+    finally:
+        page.close()
+
+
+def test_live_page_in_jupyterlab(browser, server):
+    """display_jupyter(live=True): a slider change re-simulates inside the notebook output."""
+    from multibody.models.multidof_holonomic import derive, multidof_holonomic
+    from multibody.viz import apply_values
+    from multibody.viz.seed_scene import scene
+
+    page = browser.new_page(viewport={"width": 1200, "height": 900})
+    try:
+        page.goto(f"{server}/lab/workspaces/live-test/tree/live.ipynb")   # its own workspace
+        page.wait_for_selector(".jp-Notebook .jp-Cell .jp-InputArea-editor", timeout=60000)
+        page.wait_for_timeout(1000)
+        if page.query_selector(".jp-Dialog"):
+            page.click(".jp-Dialog .jp-mod-accept")
+        page.click(".jp-Cell .jp-InputArea-editor")
+        page.keyboard.press("Shift+Enter")
+        iframe = page.wait_for_selector("div.multibody-viewer iframe", timeout=120000)
+        frame = iframe.content_frame()
+        frame.wait_for_function("window.multibodyViewer !== undefined", timeout=30000)
+        frame.eval_on_selector("input[aria-label='k']",
+                               "s => { s.value = 90; s.dispatchEvent(new Event('input')); }")
+        frame.wait_for_function("() => multibodyViewer.source() === 'browser'", timeout=30000)
+        got = frame.evaluate("multibodyViewer.pause(), multibodyViewer.setTime(2.0), "
+                             "multibodyViewer.matrix('bob')")
+        model = derive()
+        system = multidof_holonomic(model)
+        apply_values(system, {"k": 90.0})
+        system.times = np.linspace(0.0, 2.0, 3)
+        expected = scene(model, system).matrices()["bob"][-1]
+        np.testing.assert_allclose(got[12:15], expected[:3, 3], atol=1e-4)
+        assert frame.evaluate("multibodyViewer.lastSimulationMs") > 0
     finally:
         page.close()
 
