@@ -25,12 +25,12 @@ Examples
 --------
 >>> import sympy as sm
 >>> x, y = sm.symbols('x y', real=True)
->>> print(js_function('g', 'x, out', ['out[0]'], [sm.sin(x)**2 + sm.cos(x)**2 * y],
+>>> print(js_function('g', 'x, out', ['out[0]', 'out[1]'], [sm.sin(x)**2 + y**3, sm.sin(x) * y],
 ...                   {x: 'x[0]', y: 'x[1]'}, 'c'))
 function g(x, out) {
   const c0 = Math.sin(x[0]);
-  const c1 = Math.cos(x[0]);
-  out[0] = c0*c0 + c1*c1*x[1];
+  out[0] = c0*c0 + x[1]*x[1]*x[1];
+  out[1] = c0*x[1];
 }
 <BLANKLINE>
 """
@@ -73,8 +73,10 @@ class _Printer(JavascriptCodePrinter):
 
     def _print_Pow(self, expr):
         base, exp = expr.args
-        if exp.is_Integer and 2 <= abs(int(exp)) <= 4:
-            b = self.parenthesize(base, 100)       # an atom or in parentheses
+        # x*x for a variable (a CSE temporary, x[i], p[j]); a function or a sum would
+        # then be computed twice, so those stay Math.pow.
+        if exp.is_Integer and 2 <= abs(int(exp)) <= 4 and base.is_Symbol:
+            b = self._print(base)
             product = "*".join([b] * abs(int(exp)))
             return product if exp > 0 else f"1/({product})"
         return super()._print_Pow(expr)

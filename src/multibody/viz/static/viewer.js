@@ -820,7 +820,7 @@ function makeLive(data, view) {
     const warm = new runtime.Dopri5(rhs, view.t0, view.t1, x0, { rtol: spec.rtol, atol: spec.atol });
     warm.advance(performance.now() + 500);
     view.warm(warm.trajectory);
-  }, 30);
+  }, 0);
   return {
     api: {
       live: { available: true },
