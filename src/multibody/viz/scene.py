@@ -271,7 +271,8 @@ class Scene:
         key = _system_key(self.system)
         if self._cache_key is None or key != self._cache_key:
             self._check_drawing_constants(self.system.constants)
-            states = _read_only(np.array(self.system.integrate(), dtype=float))
+            # integrate() returns an array of its own (the results keep a copy): not copied again
+            states = _read_only(np.asarray(self.system.integrate(), dtype=float))
             constants = {**self._drawing_constants,
                          **_checked_constants(self.system.constants)}
             self._trajectory = (_read_only(np.array(self.system.times, dtype=float)), states,
