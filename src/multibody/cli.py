@@ -89,6 +89,8 @@ def _parser() -> argparse.ArgumentParser:
                     "write its plots (PNG), trajectory (CSV) and 3D animation (HTML).")
     demo.add_argument("--out", type=Path, default=Path("multibody-demo"),
                       help="folder for the outputs (default: ./multibody-demo)")
+    demo.add_argument("--no-video", dest="video", action="store_false",
+                      help="do not write animation.mp4 (written where a browser is available)")
     _integration_options(demo)
     run = commands.add_parser(
         "run", help="run your own model file", description=MODEL_FILE_HELP,
@@ -98,6 +100,8 @@ def _parser() -> argparse.ArgumentParser:
                      help="name of the function returning the System (default: build_system)")
     run.add_argument("--out", type=Path, default=Path("multibody-run"),
                      help="folder for the outputs (default: ./multibody-run)")
+    run.add_argument("--video", action="store_true",
+                     help="with build_scene: also write animation.mp4 (needs a browser)")
     _integration_options(run)
     sweep = commands.add_parser(
         "sweep", help="run a model file for many values of its constants or initial states",
@@ -176,7 +180,8 @@ def _check_out(out: Path) -> None:
         raise CommandError(f"cannot create the output folder {out}: {error.strerror}") from None
 
 
-def _simulate(system, build_scene, out: Path, setup_seconds: float, options: dict) -> int:
+def _simulate(system, build_scene, out: Path, setup_seconds: float, options: dict,
+              video: bool = False) -> int:
     """Integrate, write plots, CSV and (if there is a scene) the page; the exit status.
 
     A scene that fails costs only the page: the plots and the trajectory are
@@ -197,13 +202,22 @@ def _simulate(system, build_scene, out: Path, setup_seconds: float, options: dic
     csv = out / "trajectory.csv"
     system.results.to_csv(csv)
     written.append(csv)
-    scene_error = None
+    scene_error, notes = None, []
     if build_scene is not None:
         try:
             scene = build_scene(system)
             written.append(scene.save_html(out / "animation.html", axes_arrow_length=1.0))
         except Exception as error:  # reported below, after what was written
             scene_error = error
+        else:
+            if video:
+                from .viz.video import VideoUnavailable
+
+                try:
+                    written.append(scene.save_video(out / "animation.mp4",
+                                                    axes_arrow_length=1.0))
+                except VideoUnavailable as error:
+                    notes.append(f"  no animation.mp4: {error}")
     times = system.times
     print(f"integrated {len(system.states)} states over {times[0]:g}..{times[-1]:g} s "
           f"at {len(times)} times")
@@ -214,6 +228,8 @@ def _simulate(system, build_scene, out: Path, setup_seconds: float, options: dic
         print(f"    {symbol_name(symbol):>8} = {value: .6f}")
     for path in written:
         print(f"  wrote {path}")
+    for note in notes:
+        print(note)
     if scene_error is not None:
         print(f"multibody: no animation: build_scene failed: {_one_line(scene_error)}",
               file=_sys.stderr)
@@ -273,7 +289,8 @@ def _run(args) -> int:
         build_scene = lambda system: scene(model, system)  # noqa: E731
     else:
         system, build_scene = _load_model(args.model, args.function)
-    return _simulate(system, build_scene, args.out, time.perf_counter() - start, options)
+    return _simulate(system, build_scene, args.out, time.perf_counter() - start, options,
+                     args.video)
 
 
 def _sweep(args) -> int:

@@ -110,6 +110,7 @@ class System:
         self._input_constants_of: tuple = (None, frozenset())
         self._constants_symbols: tuple = (False, None)
         self._checked_stamps: dict = {}
+        self._equations_with: dict = {}   # extra constants -> the equations with them
         if ode_solver is not None:
             self.ode_solver = ode_solver
         # Specifieds first: the symbols of input expressions are constants too.
@@ -469,15 +470,23 @@ class System:
         if self._times is None:
             raise InputError("times is not set: give the output times, e.g. "
                              "sys.times = np.linspace(0.0, 10.0, 500)")
-        self._recheck("initial_conditions")
-        given = self._initial_conditions
-        x0 = np.array([dict.get(given, s, 0.0) for s in self._equations.states], dtype=float)
-        plan, engine, p = self._inputs_and_engine(x0, float(self._times[0]),
-                                                  float(self._times[-1]))
-        return self._times, p, x0, plan, engine
+        plan, equations, p = self._start_plan()
+        x0 = np.array([dict.get(self._initial_conditions, s, 0.0)
+                       for s in self._equations.states], dtype=float)
+        return self._times, p, x0, plan, self._engine(plan, equations)
 
     def _inputs_and_engine(self, x0: np.ndarray, t0: float, t_end: float | None):
-        """The input plan at ``(x0, t0)``, the engine for it and its parameter vector.
+        """The input plan at ``(x0, t0)``, the engine for it and its parameter vector."""
+        plan, equations, p = self._plan(x0, t0, t_end)
+        return plan, self._engine(plan, equations), p
+
+    def _plan(self, x0: np.ndarray, t0: float, t_end: float | None):
+        """The input plan at ``(x0, t0)``, the equations the code computes, and ``p``.
+
+        The equations have every constant of the system and the numbers taken
+        out of the input expressions (:attr:`EquationsOfMotion.extra_constants`);
+        ``p`` is their values, in their order. What any generated code (C, or
+        the viewer's JavaScript) needs.
 
         Every dictionary is checked again first: items written into them are
         checked only here (and the constants of the system change with the
@@ -495,11 +504,24 @@ class System:
         eom = self._equations
         plan = resolve_inputs(self._specifieds, eom.specifieds, eom.states, constants,
                               eom.time, x0, t0, self.trace_inputs, t_end)
-        engine = self._engine(plan)
+        extra = frozenset(self._input_constants_of[1]) | frozenset(plan.parameters)
+        if extra not in self._equations_with:
+            self._equations_with[extra] = (eom.with_constants(
+                sorted(extra, key=sm.default_sort_key)) if extra else eom)
+        equations = self._equations_with[extra]
         values = {**plan.parameters, **self._constants}
-        p = np.array([dict.__getitem__(values, s) for s in engine.equations.constants],
-                     dtype=float)
-        return plan, engine, p
+        p = np.array([dict.__getitem__(values, s) for s in equations.constants], dtype=float)
+        return plan, equations, p
+
+    def _start_plan(self):
+        """:meth:`_plan` at the initial conditions and the first time."""
+        if self._times is None:
+            raise InputError("times is not set: give the output times, e.g. "
+                             "sys.times = np.linspace(0.0, 10.0, 500)")
+        self._recheck("initial_conditions")
+        given = self._initial_conditions
+        x0 = np.array([dict.get(given, s, 0.0) for s in self._equations.states], dtype=float)
+        return self._plan(x0, float(self._times[0]), float(self._times[-1]))
 
     def _input_constants(self) -> set:
         """Constant symbols that only the input expressions use."""
@@ -510,14 +532,11 @@ class System:
             self._input_constants_of = (stamp, frozenset(found))
         return set(self._input_constants_of[1])
 
-    def _engine(self, plan: InputPlan) -> Engine:
+    def _engine(self, plan: InputPlan, equations: EquationsOfMotion) -> Engine:
         # Keyed by what is compiled: the input expressions with their numbers
         # taken out (plan.parameters), so new numbers reuse the engine.
-        extra = frozenset(self._input_constants_of[1]) | frozenset(plan.parameters)
-        key = (self._backend, extra, frozenset(plan.expressions.items()))
+        key = (self._backend, equations.extra_constants, frozenset(plan.expressions.items()))
         if key not in self._engines:
-            extra = tuple(sorted(extra, key=sm.default_sort_key))
-            equations = self._equations.with_constants(extra) if extra else self._equations
             self._engines[key] = build_engine(equations, plan.expressions, self._backend)
         return self._engines[key]
 

@@ -28,7 +28,7 @@ def test_system_rhs_uses_c(seed_model):
     x = np.linspace(0.1, 0.6, 6)
     assert np.allclose(system.rhs(x, 0.3),
                        multidof_holonomic(seed_model).rhs(x, 0.3), rtol=1e-12)
-    assert type(system._engine(system._prepare()[3])).__name__ == "CEngine"
+    assert type(system._prepare()[4]).__name__ == "CEngine"
 
 
 def test_indefinite_mass_matrix_falls_back_to_lu():
