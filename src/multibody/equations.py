@@ -76,6 +76,13 @@ class EquationsOfMotion:
         Right-hand side ``f``, same rows as ``mass_matrix``.
     time : sympy.Symbol
         The independent variable.
+    program : tuple of (sympy.Symbol, sympy.Expr), optional
+        Intermediate assignments ``(z_i, expr_i)`` in order, each ``expr_i``
+        in the model's symbols and earlier ``z_j``; ``kinematics``,
+        ``mass_matrix`` and ``forcing`` may refer to the ``z_i``. Empty for
+        equations formed by SymPy; multibody's own forming
+        (:mod:`multibody.formulation`) fills it, so big models never become
+        one giant expression. Code generators print it statement by statement.
 
     Examples
     --------
@@ -98,6 +105,7 @@ class EquationsOfMotion:
     mass_matrix: sm.Matrix
     forcing: sm.Matrix
     time: sm.Symbol = me.dynamicsymbols._t
+    program: tuple = ()
 
     @property
     def states(self) -> tuple:
@@ -114,11 +122,20 @@ class EquationsOfMotion:
         return list(self.kinematics) + list(self.mass_matrix) + list(self.forcing)
 
     @cached_property
+    def intermediates(self) -> frozenset:
+        """The symbols ``z_i`` the :attr:`program` assigns."""
+        return frozenset(symbol for symbol, _ in self.program)
+
+    def _all_expressions(self):
+        yield from (expr for _, expr in self.program)
+        yield from self.expressions()
+
+    @cached_property
     def _free(self) -> tuple[tuple, tuple]:
         states = set(self.states)
         derivatives = {s.diff(self.time) for s in self.coordinates}
         constants, specifieds = set(), set()
-        for expr in self.expressions():
+        for expr in self._all_expressions():
             constants |= expr.free_symbols
             for function in expr.atoms(AppliedUndef):
                 if function not in states:
@@ -130,6 +147,7 @@ class EquationsOfMotion:
                         "neither a speed nor a coordinate rate; specified inputs must "
                         "appear undifferentiated")
         constants.discard(self.time)
+        constants -= self.intermediates
         return _sorted(constants), _sorted(specifieds)
 
     @property
@@ -150,7 +168,7 @@ class EquationsOfMotion:
         this to show angles in degrees.
         """
         found = set()
-        for expr in self.expressions():
+        for expr in self._all_expressions():
             for trig in expr.atoms(sm.sin, sm.cos, sm.tan):
                 found |= trig.args[0].atoms(AppliedUndef) & set(self.coordinates)
         return tuple(q for q in self.coordinates if q in found)
@@ -189,15 +207,24 @@ class EquationsOfMotion:
         """:meth:`expressions` in the :attr:`plain_symbols`, ready for code generation."""
         return [self.to_plain(e) for e in self.expressions()]
 
+    def plain_program(self) -> list[tuple[sm.Symbol, sm.Expr]]:
+        """:attr:`program` in the :attr:`plain_symbols` (the ``z_i`` stay)."""
+        return [(symbol, self.to_plain(expr)) for symbol, expr in self.program]
 
-def equations_of_motion(eom_method) -> EquationsOfMotion:
-    """Take the equations of motion from a formed SymPy method.
+
+def equations_of_motion(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
+    """Take the equations of motion from a SymPy method, forming them if needed.
 
     Parameters
     ----------
     eom_method : KanesMethod, LagrangesMethod or sympy.physics.mechanics.System
         With its equations formed (``kanes_equations()``,
-        ``form_lagranges_equations()`` or ``form_eoms()``).
+        ``form_lagranges_equations()`` or ``form_eoms()``): they are taken as
+        they are. A KanesMethod or sympy System *not* formed yet is formed by
+        multibody (:func:`multibody.formulation.form_equations`), with
+        ``bodies`` and ``loads`` for a KanesMethod.
+    bodies, loads : list, optional
+        Only for an unformed KanesMethod: what ``kanes_equations`` would take.
 
     Returns
     -------
@@ -209,7 +236,17 @@ def equations_of_motion(eom_method) -> EquationsOfMotion:
         If the equations have not been formed yet.
     TypeError
         If ``eom_method`` is none of the three kinds.
+    ModelError
+        If multibody forms the equations and the model is unusable.
     """
+    from .formulation import form_equations, is_unformed
+
+    if is_unformed(eom_method):
+        return form_equations(eom_method, bodies, loads)
+    if bodies is not None or loads is not None:
+        raise ValueError("bodies= and loads= are for a KanesMethod whose equations are not "
+                         "formed yet; this one's are (they used the bodies and loads given "
+                         "to kanes_equations)")
     if isinstance(eom_method, me.System):
         if eom_method.eom_method is None:
             raise EquationsNotFormedError(

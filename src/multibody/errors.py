@@ -8,6 +8,7 @@ from __future__ import annotations
 
 __all__ = [
     "EquationsNotFormedError",
+    "ModelError",
     "MissingConstantError",
     "UnknownSymbolError",
     "InputError",
@@ -17,6 +18,16 @@ __all__ = [
 
 class EquationsNotFormedError(ValueError):
     """The eom_method was given before its equations of motion were formed."""
+
+
+class ModelError(ValueError):
+    """The model's description is unusable: it names the body, load, point or frame.
+
+    Raised when multibody forms the equations itself (an unformed KanesMethod
+    or sympy System), before any code is generated: a mass centre or loaded
+    point with no velocity, a frame not oriented relative to the inertial
+    frame, a KanesMethod without kinematic equations.
+    """
 
 
 class MissingConstantError(ValueError):

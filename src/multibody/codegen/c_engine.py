@@ -40,8 +40,9 @@ from ..inputs import InputPlan
 from ..integrators import integrate_scipy
 from ..integrators.tableaux import dop853_tables
 from . import cache
-from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, prepare
-from .compile import Compiler, find_compiler
+from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, model_sources, prepare
+from .compile import Compiler, find_compiler, parallel_parts
+from .program_c import statement_count
 from .engine import Engine, input_filler
 from .fingerprint import expression_digest
 
@@ -115,7 +116,7 @@ def _load_cached(key: str, build) -> tuple[Path, ctypes.CDLL]:
 
 #: The Python that generates and builds the C: part of the cache key, so an
 #: edit to it (forgotten GENERATOR_VERSION bump) never reuses an old library.
-GENERATOR_FILES = ("c_printer.py", "hoist.py", "c_engine.py", "compile.py")
+GENERATOR_FILES = ("c_printer.py", "program_c.py", "hoist.py", "c_engine.py", "compile.py")
 
 
 @lru_cache(maxsize=1)
@@ -190,6 +191,7 @@ class CEngine(Engine):
                      self.compiler.identity(),
                      *_static_sources(),
                      dop853_tables(), expression_digest(eom.expressions()),
+                     expression_digest([x for pair in eom.program for x in pair]),
                      # the order of states, constants and inputs fixes x, p and r
                      "|".join(sm.srepr(s) for s in eom.states),
                      "|".join(sm.srepr(s) for s in eom.constants),
@@ -208,26 +210,41 @@ class CEngine(Engine):
 
     def _prepare(self):
         if self._prepared is None:
-            self._prepared = prepare(self.equations, self._plain())
+            program = self.plain_program() if self.equations.program else None
+            self._prepared = prepare(self.equations, self._plain(), program)
         return self._prepared
 
-    def _write_and_build(self, folder: Path, parts: list[str]) -> None:
+    def _write_and_build(self, folder: Path, parts: list[str],
+                         extra: list[str] = (), size: int = 0) -> None:
+        """Write ``model.c`` (and ``extra`` sources beside it) and build the library.
+
+        ``size`` (generated statements) chooses the optimisation level and
+        whether the sources compile in parallel (:meth:`Compiler.build_many`).
+        """
         source = folder / "model.c"
         source.write_text("\n".join(parts))
-        self.compiler.build(source, folder / cache.LIBRARY)
+        sources = [source]
+        for i, text in enumerate(extra):
+            path = folder / f"model_part{i}.c"
+            path.write_text(text)
+            sources.append(path)
+        self.compiler.build_many(sources, folder / cache.LIBRARY, size)
 
     def _build_rhs(self, folder: Path) -> None:
         solve, dopri = _static_sources()
-        self._write_and_build(folder, [
-            model_source(self.equations, self._plain(), self._prepare()), solve,
-            dop853_tables(), dopri])
+        prepared = self._prepare()
+        size = statement_count(prepared) if self.equations.program else 0
+        main, extra = model_sources(self.equations, self._plain(), prepared,
+                                    parts=parallel_parts(size))
+        self._write_and_build(folder, [main, solve, dop853_tables(), dopri], extra, size)
 
     def _build_jac(self, folder: Path) -> None:
         solve, _ = _static_sources()
         flat, prepared = self._plain(), self._prepare()
+        size = statement_count(prepared) if self.equations.program else 0
         self._write_and_build(folder, [model_source(self.equations, flat, prepared),
                                        jacobian_source(self.equations, flat, prepared),
-                                       "#define MB_WITH_JACOBIAN 1", solve])
+                                       "#define MB_WITH_JACOBIAN 1", solve], size=size)
 
     def _check_dims(self, lib) -> None:
         # Both libraries compute the same constants k (same generated mb_constants).

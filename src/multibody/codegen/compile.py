@@ -25,13 +25,43 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-__all__ = ["Compiler", "CompilerError", "find_compiler", "DEFAULT_CFLAGS"]
+__all__ = ["Compiler", "CompilerError", "find_compiler", "DEFAULT_CFLAGS", "parallel_parts",
+           "size_flags"]
 
 #: No -march=native: the cache may be shared by machines of different CPUs,
 #: and on these straight-line functions it gains little.
 DEFAULT_CFLAGS = ("-O2", "-fno-math-errno")
 #: Always there: position-independent shared library, linked with libm.
 _REQUIRED = ("-fPIC", "-shared")
+
+
+#: Generated statements from which the code is compiled at -O1 instead of -O2:
+#: GCC's -O2 time grows faster with the size than -O1's, for a few per cent of
+#: speed on this straight-line code (see benchmarks/bigmodels.py).
+O1_FROM = 4000
+#: Statements per parallel part (at least 2 parts once the code is split).
+STATEMENTS_PER_PART = 3000
+
+
+def _jobs() -> int:
+    return max(1, min(os.cpu_count() or 1, 8))
+
+
+def parallel_parts(size: int) -> int:
+    """Into how many files a program of ``size`` statements is split (1: not split)."""
+    if size < STATEMENTS_PER_PART:
+        return 1
+    return max(2, min(2 * _jobs(), -(-size // STATEMENTS_PER_PART)))
+
+
+def size_flags(flags: tuple[str, ...], size: int) -> tuple[str, ...]:
+    """``flags`` with the optimisation level chosen for ``size`` statements.
+
+    Only the default flags are adapted; ``MULTIBODY_CFLAGS`` is used as given.
+    """
+    if flags != DEFAULT_CFLAGS or size < O1_FROM:
+        return flags
+    return tuple("-O1" if f == "-O2" else f for f in flags)
 
 
 class CompilerError(RuntimeError):
@@ -64,6 +94,57 @@ class Compiler:
             raise CompilerError(
                 f"the C compiler failed (exit {done.returncode}) on {source}:\n"
                 f"$ {shlex.join(command)}\n{done.stderr.strip()}")
+
+    def build_many(self, sources: list[Path], output: Path, size: int = 0) -> None:
+        """Compile ``sources`` (in parallel, one job per core) and link them into ``output``.
+
+        ``size`` is the number of generated statements: it chooses the
+        optimisation level (:func:`size_flags`). One source is compiled and
+        linked in one step, as :meth:`build` does.
+
+        Raises
+        ------
+        CompilerError
+            With the command and the compiler's stderr of the first that fails.
+        """
+        flags = size_flags(self.flags, size)
+        if len(sources) == 1:
+            Compiler(self.path, self.version, flags).build(sources[0], output)
+            return
+        from ..formulation.progress import progress_bar
+
+        objects = [source.with_suffix(".o") for source in sources]
+        commands = [[self.path, *flags, "-fPIC", "-c", "-o", str(o), str(s)]
+                    for s, o in zip(sources, objects)]
+        # Biggest first, so the last job to start is a short one.
+        order = sorted(range(len(sources)), key=lambda i: -sources[i].stat().st_size)
+        running: list[tuple[int, subprocess.Popen]] = []
+        failure = None
+        with progress_bar(len(sources) + 1, "compiling", unit="file") as bar:
+            while (order or running) and failure is None:
+                while order and len(running) < _jobs():
+                    i = order.pop(0)
+                    running.append((i, subprocess.Popen(commands[i], stdout=subprocess.PIPE,
+                                                        stderr=subprocess.PIPE, text=True)))
+                i, job = running.pop(0)
+                _, stderr = job.communicate()
+                if job.returncode != 0:
+                    failure = (i, job.returncode, stderr)
+                bar.update()
+            for _, job in running:  # after a failure: stop the others
+                job.kill()
+                job.communicate()
+            if failure is not None:
+                i, code, stderr = failure
+                raise CompilerError(
+                    f"the C compiler failed (exit {code}) on {sources[i]}:\n"
+                    f"$ {shlex.join(commands[i])}\n{stderr.strip()}")
+            link = [self.path, *flags, "-shared", "-o", str(output), *map(str, objects), "-lm"]
+            done = subprocess.run(link, capture_output=True, text=True)
+            bar.update()
+        if done.returncode != 0:
+            raise CompilerError(f"linking failed (exit {done.returncode}):\n"
+                                f"$ {shlex.join(link)}\n{done.stderr.strip()}")
 
 
 @lru_cache(maxsize=8)

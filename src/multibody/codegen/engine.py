@@ -106,6 +106,15 @@ class Engine(ABC):
         rule = {r[slot]: eom.to_plain(expr) for slot, expr in self.expressions.items()}
         return [e.xreplace(rule) if rule else e for e in eom.plain()]
 
+    def plain_program(self) -> list[tuple[sm.Symbol, sm.Expr]]:
+        """The equations' program (if any) in plain symbols, input expressions substituted."""
+        eom = self.equations
+        if not eom.program:
+            return []
+        r = eom.plain_symbols["r"]
+        rule = {r[slot]: eom.to_plain(expr) for slot, expr in self.expressions.items()}
+        return [(s, e.xreplace(rule) if rule else e) for s, e in eom.plain_program()]
+
     @abstractmethod
     def rhs(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray) -> np.ndarray:
         """``dx/dt`` at time ``t``, state ``x``, constants ``p`` and inputs ``r``."""

@@ -29,13 +29,17 @@ class NumpyEngine(Engine):
         super().__init__(equations, expressions)
         plain = equations.plain_symbols
         flat = self.plain_expressions()
+        program = self.plain_program()
         self._n_q = len(equations.coordinates)
         self._n_u = len(equations.speeds)
         self._n_m = equations.mass_matrix.shape[0]
         # One function returning every entry: lambdify's cse shares work
-        # between the kinematics, the mass matrix and the forcing.
+        # between the kinematics, the mass matrix and the forcing. Equations
+        # with a program have their sharing already: its assignments are the
+        # function's statements.
         self._evaluate = sm.lambdify((plain["t"], plain["x"], plain["p"], plain["r"]),
-                                     flat, modules="numpy", cse=True)
+                                     flat, modules="numpy",
+                                     cse=(lambda exprs: (program, exprs)) if program else True)
 
     def rhs(self, t, x, p, r):
         values = np.asarray(self._evaluate(t, x, p, r), dtype=float)

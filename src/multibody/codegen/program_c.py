@@ -1,0 +1,150 @@
+"""C for equations that come with a straight-line program (multibody's own forming).
+
+:func:`multibody.codegen.c_printer.prepare` splits the program of
+:attr:`EquationsOfMotion.program` into what depends on the constants only
+(computed once per run by ``mb_constants``, into ``k``) and what varies
+(computed by ``mb_eval``, into ``z``). Here both become C, one statement per
+assignment, without any global common-subexpression pass (the program has
+its sharing already):
+
+- a small model is one function with local variables, as SymPy-formed models are;
+- a big one is split into functions of ``CHUNK`` statements (GCC's time is
+  superlinear in the size of one function) spread over ``parts`` source
+  files that compile in parallel; ``main`` calls them in order.
+
+Examples
+--------
+>>> from multibody.models import n_link_pendulum_on_cart
+>>> sys = n_link_pendulum_on_cart(2)
+>>> from multibody.codegen.numpy_engine import NumpyEngine
+>>> engine = NumpyEngine(sys.equations, {})
+>>> from multibody.codegen.c_printer import prepare
+>>> prep = prepare(sys.equations, engine.plain_expressions(), engine.plain_program())
+>>> main, parts = program_sources(sys.equations, prep, parts=1)
+>>> 'static void mb_eval' in main, parts
+(True, [])
+"""
+
+from __future__ import annotations
+
+import sympy as sm
+
+__all__ = ["CHUNK", "LOCALS_LIMIT", "program_sources", "statement_count"]
+
+#: Statements per generated function when the program is split.
+CHUNK = 400
+#: Up to this many statements in all, one function with local variables.
+LOCALS_LIMIT = 600
+
+_EVAL_PARAMS = ("double t, const double *x, const double *p, const double *k, "
+                "const double *r, double *z, double *kin, double *M, double *f")
+_EVAL_ARGS = "t, x, p, k, r, z, kin, M, f"
+_CONST_PARAMS = "const double *p, double *k"
+_CONST_ARGS = "p, k"
+
+
+def statement_count(prep) -> int:
+    """How many C statements ``mb_constants`` and ``mb_eval`` will have."""
+    n_m = len(prep.mass)
+    cells = n_m * (n_m + 1) // 2 if prep.symmetric else n_m * n_m
+    return len(prep.constants) + len(prep.program) + len(prep.kin) + cells + len(prep.forcing)
+
+
+def _targets(prep) -> list:
+    n_m = len(prep.mass)
+    out = [(f"kin[{i}]", e) for i, e in enumerate(prep.kin)]
+    for i in range(n_m):
+        for j in range(i + 1 if prep.symmetric else n_m):
+            out.append((f"M[{i * n_m + j}]", prep.mass[i][j]))
+    out += [(f"f[{i}]", e) for i, e in enumerate(prep.forcing)]
+    return out
+
+
+def _split(statements: list[str], kind: str) -> list[tuple[str, list[str]]]:
+    return [(f"mb_{kind}_part{j // CHUNK}", statements[j:j + CHUNK])
+            for j in range(0, len(statements), CHUNK)]
+
+
+def program_sources(equations, prep, parts: int = 1, printer_class=None) -> tuple[str, list]:
+    """``(main, part_sources)``: C of ``mb_constants`` and ``mb_eval`` for ``prep``.
+
+    ``main`` defines both (static, as ``solve.c`` expects) and, with
+    ``parts=1``, everything else too (``part_sources`` is then empty). With
+    more parts the chunk functions go to ``parts`` files of their own, with
+    hidden visibility, to be compiled separately and linked with ``main``.
+    """
+    from .c_printer import _Printer, _names
+
+    names = _names(equations)
+    for i, symbol in enumerate(prep.constants):
+        names[symbol] = f"k[{i}]"
+    total = statement_count(prep)
+    small = total <= LOCALS_LIMIT
+    for i, (symbol, _) in enumerate(prep.program):
+        names[symbol] = f"z{i}" if small else f"z[{i}]"
+    printer = (printer_class or _Printer)(names)
+    doprint = printer.doprint
+
+    constant_lines = [f"    k[{i}] = {doprint(e)};" for i, e in enumerate(prep.constants.values())]
+    if small:
+        eval_lines = [f"    const double z{i} = {doprint(e)};"
+                      for i, (_, e) in enumerate(prep.program)]
+    else:
+        eval_lines = [f"    z[{i}] = {doprint(e)};" for i, (_, e) in enumerate(prep.program)]
+    eval_lines += [f"    {target} = {doprint(e)};" for target, e in _targets(prep)]
+
+    head = ["#include <math.h>",
+            "#if defined(__GNUC__)",
+            "#define MB_NOINLINE __attribute__((noinline))",
+            "#define MB_HIDDEN __attribute__((visibility(\"hidden\")))",
+            "#else",
+            "#define MB_NOINLINE",
+            "#define MB_HIDDEN",
+            "#endif", ""]
+    if small:
+        body = ["static void mb_constants(const double *p, double *k)", "{",
+                "    (void)p; (void)k;", *constant_lines, "}", "",
+                "static void mb_eval(double t, const double *x, const double *p, "
+                "const double *k, const double *r, double *kin, double *M, double *f)", "{",
+                "    (void)t; (void)x; (void)p; (void)k; (void)r;", *eval_lines, "}", ""]
+        return "\n".join(head + body), []
+
+    functions = ([("const", name, lines) for name, lines in _split(constant_lines, "const")]
+                 + [("eval", name, lines) for name, lines in _split(eval_lines, "eval")])
+    n_parts = max(1, min(parts, len(functions)))
+    spread = [[] for _ in range(n_parts)]
+    sizes = [0] * n_parts
+    for function in functions:  # balance by statements (greedy, in order of size)
+        j = sizes.index(min(sizes))
+        spread[j].append(function)
+        sizes[j] += len(function[2])
+    linkage = "static MB_NOINLINE" if parts == 1 else "MB_HIDDEN"
+
+    def define(kind, name, lines):
+        params = _CONST_PARAMS if kind == "const" else _EVAL_PARAMS
+        unused = "    (void)p;" if kind == "const" else \
+            "    (void)t; (void)x; (void)p; (void)k; (void)r; (void)z;"
+        return [f"{linkage} void {name}({params})", "{", unused, *lines, "}", ""]
+
+    prototypes = [f"{linkage} void {name}({_CONST_PARAMS if kind == 'const' else _EVAL_PARAMS});"
+                  for kind, name, _ in functions]
+    const_calls = [f"    {name}({_CONST_ARGS});" for kind, name, _ in functions if kind == "const"]
+    eval_calls = [f"    {name}({_EVAL_ARGS});" for kind, name, _ in functions if kind == "eval"]
+    n_z = max(len(prep.program), 1)
+    callers = ["static void mb_constants(const double *p, double *k)", "{",
+               "    (void)p; (void)k;", *const_calls, "}", "",
+               "/* z: the program's varying intermediates, 8 bytes each, on the stack. */",
+               "static void mb_eval(double t, const double *x, const double *p, "
+               "const double *k, const double *r, double *kin, double *M, double *f)", "{",
+               f"    double z[{n_z}];", *eval_calls, "}", ""]
+    if parts == 1:
+        definitions = [line for kind, name, lines in functions
+                       for line in define(kind, name, lines)]
+        return "\n".join(head + prototypes + [""] + definitions + callers), []
+    sources = []
+    for group in spread:
+        lines = list(head)
+        for kind, name, body in group:
+            lines += define(kind, name, body)
+        sources.append("\n".join(lines))
+    return "\n".join(head + prototypes + [""] + callers), sources

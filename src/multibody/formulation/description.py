@@ -1,0 +1,284 @@
+"""Reading an unformed model: what Kane's method would be given, checked first.
+
+:func:`describe` takes a ``KanesMethod`` whose ``kanes_equations()`` has not
+run (with its bodies and loads), or a sympy ``System`` whose ``form_eoms()``
+has not run, and returns a :class:`Description`: the inertial frame, the
+coordinates and speeds, the kinematic equations solved for ``q'``, the
+bodies, the loads and the constraint matrices, with the symbols the forming
+works in. Everything a user can get wrong is checked here, before any
+forming or code generation: no kinematic equations, a load that is not
+``(Point or ReferenceFrame, Vector)``, a body that is neither a ``RigidBody``
+nor a ``Particle``. What the recursive path does not do raises
+:class:`Unsupported`, whose message says why (the caller then forms with
+SymPy and says so).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import sympy as sm
+import sympy.physics.mechanics as me
+from sympy.core.function import AppliedUndef
+
+from ..errors import EquationsNotFormedError, ModelError
+
+__all__ = ["Description", "Unsupported", "describe", "is_unformed", "load_name"]
+
+#: Names of the symbols the forming works in (never seen by the user: the
+#: program is turned back into the model's own symbols).
+PREFIX = "_mb_"
+
+
+class Unsupported(Exception):
+    """The recursive path does not handle this model; the message says why."""
+
+
+def is_unformed(eom_method) -> bool:
+    """Whether ``eom_method`` is a KanesMethod or sympy System with no equations yet."""
+    if isinstance(eom_method, me.System):
+        return eom_method.eom_method is None
+    if isinstance(eom_method, me.KanesMethod):
+        return getattr(eom_method, "_fr", None) is None
+    return False
+
+
+def load_name(index: int, where) -> str:
+    kind = "torque on the frame" if isinstance(where, me.ReferenceFrame) else \
+        "force on the point"
+    return f"load {index} ({kind} {where})"
+
+
+@dataclass
+class Description:
+    """What the forming needs, in its work symbols (see the module doc)."""
+
+    frame: me.ReferenceFrame
+    q: tuple
+    u: tuple
+    bodies: list
+    loads: list
+    qdot_map: dict
+    fallback: object            # forms with SymPy: returns the formed method
+    n_dep: int = 0
+    ars: sm.Matrix | None = None
+    k_dnh: sm.Matrix | None = None
+    f_dnh: sm.Matrix | None = None
+    prefix: str = PREFIX
+    unsupported: str | None = None
+    xq: list = field(default_factory=list)
+    xu: list = field(default_factory=list)
+    t: sm.Symbol = None
+    rule: dict = field(default_factory=dict)
+    kinematics: list = field(default_factory=list)
+    coord_index: dict = field(default_factory=dict)
+    speed_index: dict = field(default_factory=dict)
+    xu_index: dict = field(default_factory=dict)
+    specified_work: set = field(default_factory=set)
+    specified_orig: dict = field(default_factory=dict)
+    _specified: dict = field(default_factory=dict)
+
+    def __post_init__(self):
+        t = me.dynamicsymbols._t
+        self.t = sm.Symbol(self.prefix + "t", real=True)
+        self.xq = [sm.Symbol(f"{self.prefix}q{i}", real=True) for i in range(len(self.q))]
+        self.xu = [sm.Symbol(f"{self.prefix}u{i}", real=True) for i in range(len(self.u))]
+        self.coord_index = {qi: i for i, qi in enumerate(self.q)}
+        self.speed_index = {ui: i for i, ui in enumerate(self.u)}
+        self.xu_index = {s: i for i, s in enumerate(self.xu)}
+        base = dict(zip(self.q, self.xq))
+        base.update(zip(self.u, self.xu))
+        base[t] = self.t
+        qdot_map = self.qdot_map
+        kinematics = []
+        for qi in self.q:
+            k = sm.sympify(qdot_map[qi.diff(t)]).xreplace(base)
+            leftover = k.atoms(sm.Derivative, AppliedUndef)
+            if leftover:
+                k = k.xreplace({a: self.specified_symbol(a) for a in leftover
+                                if isinstance(a, AppliedUndef)})
+                if k.atoms(sm.Derivative):
+                    raise ModelError(f"the kinematic equation of {qi} contains "
+                                     f"{sorted(map(str, k.atoms(sm.Derivative)))}")
+            kinematics.append(k)
+        self.kinematics = kinematics
+        self.rule = dict(base)
+        self.rule.update({qi.diff(t): k for qi, k in zip(self.q, kinematics)})
+
+    def specified_symbol(self, function) -> sm.Symbol:
+        """The work symbol of a specified input ``F(t)`` (made on first use)."""
+        found = self._specified.get(function)
+        if found is None:
+            if function.args != (self.t,) and function.args != (me.dynamicsymbols._t,):
+                raise ModelError(f"{function} is a function of {function.args}, not of "
+                                 "time alone: it is neither a state nor a specified input")
+            found = sm.Symbol(f"{self.prefix}r{len(self._specified)}", real=True)
+            self._specified[function] = found
+            self.specified_work.add(found)
+            self.specified_orig[found] = function.func(me.dynamicsymbols._t)
+        return found
+
+    @property
+    def dynamic_work(self) -> set:
+        """Work symbols that change with time (states, time, specified inputs)."""
+        return set(self.xq) | set(self.xu) | {self.t} | self.specified_work
+
+    @property
+    def back(self) -> dict:
+        """Work symbols back to the model's own."""
+        out = {w: o for o, w in zip(self.q, self.xq)}
+        out.update({w: o for o, w in zip(self.u, self.xu)})
+        out[self.t] = me.dynamicsymbols._t
+        out.update(self.specified_orig)
+        return out
+
+
+def _checked_loads(loads) -> list:
+    out = []
+    for i, load in enumerate(loads or ()):
+        try:
+            where, vector = load
+        except (TypeError, ValueError):
+            raise ModelError(f"load {i} is {load!r}: a load is (Point, force Vector) or "
+                             "(ReferenceFrame, torque Vector), or a sympy Force/Torque") from None
+        if not isinstance(where, (me.Point, me.ReferenceFrame)):
+            raise ModelError(f"load {i}: {where!r} is neither a Point nor a ReferenceFrame")
+        if vector == 0:
+            vector = me.Vector(0)
+        if not isinstance(vector, me.Vector):
+            raise ModelError(f"{load_name(i, where)}: {vector!r} is not a Vector (write it "
+                             "with the unit vectors of a frame, e.g. F * N.x)")
+        out.append((where, vector))
+    return out
+
+
+def _checked_bodies(bodies) -> list:
+    out = list(bodies or ())
+    for i, body in enumerate(out):
+        if not isinstance(body, (me.RigidBody, me.Particle)):
+            raise ModelError(f"body {i} is {body!r}: bodies are RigidBody or Particle")
+    return out
+
+
+def _system_loads(system: me.System) -> list:
+    return list(system.loads) + [load for act in system.actuators for load in act.to_loads()]
+
+
+def _kane_of_system(system: me.System) -> me.KanesMethod:
+    """The KanesMethod ``form_eoms()`` would make, without forming."""
+    loads = tuple(_system_loads(system))
+    return me.KanesMethod(
+        system.frame, system.q_ind, system.u_ind, kd_eqs=system.kdes,
+        q_dependent=system.q_dep, u_dependent=system.u_dep,
+        configuration_constraints=system.holonomic_constraints,
+        velocity_constraints=system.velocity_constraints, u_auxiliary=system.u_aux,
+        forcelist=loads if loads else None, bodies=system.bodies,
+        explicit_kinematics=False)
+
+
+def solve_kdes(kdes, q, u) -> dict:
+    """``{q_i': expression}`` from kinematic equations linear in ``q'``.
+
+    Each equation with a single ``q'`` (the usual ``q' - u = 0``, or ``q'``
+    times a factor) is solved on its own: O(n) where KanesMethod's dense
+    symbolic solve is O(n^3) (3 s at 33 coordinates, 46 s at 101). Coupled
+    equations are solved together with SymPy.
+    """
+    t = me.dynamicsymbols._t
+    qdots = [qi.diff(t) for qi in q]
+    if len(kdes) != len(q):
+        raise ModelError(f"there are {len(kdes)} kinematic differential equations for "
+                         f"{len(q)} coordinates: one per coordinate is needed")
+    marks = [sm.Dummy(f"d{i}") for i in range(len(q))]
+    to_mark = dict(zip(qdots, marks))
+    eqs = [sm.sympify(k).xreplace(to_mark) for k in kdes]
+    used = [e.free_symbols & set(marks) for e in eqs]
+    single = all(len(s) == 1 for s in used) and len(set().union(*used)) == len(q)
+    out = {}
+    if single:
+        for e, s in zip(eqs, used):
+            (mark,) = s
+            coef = e.diff(mark)
+            rest = e.xreplace({mark: 0})
+            if mark in coef.free_symbols or coef == 0:
+                raise ModelError(f"the kinematic equation {e.xreplace(dict(zip(marks, qdots)))}"
+                                 " = 0 is not linear in the coordinates' rates")
+            out[qdots[marks.index(mark)]] = -rest / coef
+        return out
+    a, b = sm.linear_eq_to_matrix(eqs, marks)
+    solution = a.LUsolve(b)
+    return dict(zip(qdots, solution))
+
+
+def describe(eom_method, bodies=None, loads=None) -> Description:
+    """Read and check an unformed model (see the module doc).
+
+    Raises
+    ------
+    ModelError
+        For bad input, naming it.
+    Unsupported
+        For what the recursive path does not handle.
+    """
+    if isinstance(eom_method, me.System):
+        if bodies is not None or loads is not None:
+            raise ModelError("a sympy System carries its own bodies and loads: add them "
+                             "with add_bodies/add_loads instead of bodies=/loads=")
+        if not eom_method.kdes and eom_method.q:
+            raise ModelError("the sympy System has no kinematic differential equations "
+                             "(add_kdes): q' is unknown")
+        if not eom_method.bodies:
+            raise EquationsNotFormedError(
+                "the sympy System has no equations of motion yet and no bodies to form "
+                "them from: add bodies and joints, or call form_eoms() first")
+        system = eom_method
+        bodies, loads = list(system.bodies), _system_loads(system)
+        constrained = bool(len(system.q_dep) or len(system.u_dep) or len(system.u_aux)
+                           or len(system.holonomic_constraints)
+                           or len(system.nonholonomic_constraints))
+
+        def fallback():
+            system.form_eoms()
+            return system
+        if constrained:
+            # KanesMethod's constraint matrices (A_rs and the acceleration rows)
+            # are what Kane's method uses: take them from the one form_eoms() makes.
+            kane = _kane_of_system(system)
+        else:
+            kane = None
+            qdot_map = solve_kdes(list(system.kdes), list(system.q), list(system.u))
+            desc = Description(frame=system.frame, q=tuple(system.q), u=tuple(system.u),
+                               bodies=_checked_bodies(bodies), loads=_checked_loads(loads),
+                               qdot_map=qdot_map, fallback=fallback)
+            return desc
+    elif isinstance(eom_method, me.KanesMethod):
+        kane = eom_method
+        if bodies is None:
+            bodies = kane.bodylist
+        if loads is None:
+            loads = kane.forcelist
+        if not bodies:
+            raise EquationsNotFormedError(
+                "the KanesMethod has no equations of motion yet and no bodies: call "
+                "kanes_equations() first, or pass System(kane, bodies=[...], loads=[...]) "
+                "and multibody forms them")
+    else:
+        raise TypeError(f"cannot form the equations of a {type(eom_method).__name__}")
+    if getattr(kane, "_qdot_u_map", None) is None:
+        raise ModelError("the KanesMethod was made without kd_eqs (kinematic differential "
+                         "equations), so q' is unknown: pass kd_eqs=[...]")
+    bodies = _checked_bodies(bodies)
+    loads = _checked_loads(loads)
+    n_dep = len(kane._udep)
+    if isinstance(eom_method, me.KanesMethod):
+        def fallback():
+            kane.kanes_equations(bodies, loads or None)
+            return kane
+    desc = Description(frame=kane._inertial, q=tuple(kane.q), u=tuple(kane.u),
+                       bodies=bodies, loads=loads, qdot_map=kane._qdot_u_map,
+                       fallback=fallback, n_dep=n_dep)
+    if len(kane._uaux):
+        desc.unsupported = "it has auxiliary speeds (u_auxiliary)"
+    if n_dep:
+        desc.ars, desc.k_dnh, desc.f_dnh = kane._Ars, kane._k_dnh, kane._f_dnh
+    return desc

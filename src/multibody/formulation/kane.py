@@ -1,0 +1,571 @@
+"""Kane's equations as a straight-line program: composite sums over increment trees.
+
+Kane's method (what ``KanesMethod.kanes_equations`` computes) is, for bodies
+``b`` with mass-centre partial velocities ``V_b`` (3 x n_u), angular partial
+velocities ``W_b``, accelerations ``a_b`` and ``alpha_b`` at ``u' = 0``::
+
+    M = sum_b  m_b V_b^T V_b + W_b^T I_b W_b
+    f = sum_loads V_p^T F_p + W_A^T T_A
+        - sum_b  V_b^T m_b a_b + W_b^T (I_b alpha_b + omega_b x I_b omega_b)
+
+SymPy expands every ``V_b^T V_b`` symbolically through chains of direction
+cosine matrices (O(n^3) terms for a chain, then undone by CSE). Here the
+same sums are evaluated in a *program* of small expressions:
+
+- every vector is taken in inertial (N) components, ``R_F c_F`` summed over
+  the frames ``F`` SymPy stores it in, with ``R_F`` the rotation of ``F``
+  built recursively along the orientation tree (one 3 x 3 product per frame);
+- a velocity ``v_X`` that SymPy built from another one ``v_Y`` (``v2pt_theory``,
+  joints, automatic velocities: ``v_X = v_Y + w x r``) is stored as its
+  *increment* ``v_X - v_Y``, so the velocities form a tree whose partial
+  velocities ``P_X = P_Y + D_X`` and accelerations ``a_X = a_Y + d/dt D_X``
+  cost O(1) per node;
+- over a tree, ``sum_b m_b P_b^T P_b = sum_a mu_a (Q_a^T D_a + D_a^T Q_a +
+  D_a^T D_a)`` with ``Q_a`` the parent's partials and ``mu_a`` the mass of
+  the bodies below ``a`` (rotations: the composite inertia ``J_a``), and the
+  forcing is ``sum_a D_a^T G_a`` with ``G_a`` the net force below ``a``: the
+  composite-rigid-body sums, here derived from the velocities themselves.
+
+The sums are the same sums Kane's method forms, regrouped, so ``M`` and
+``f`` equal SymPy's up to rounding. The trees only ever make things faster:
+a velocity with no usable parent is its own root, and is still right.
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, field
+
+import sympy as sm
+import sympy.physics.mechanics as me
+from sympy.core.function import AppliedUndef
+
+from ..errors import ModelError
+from .description import Description, Unsupported, load_name
+from .program import ZERO3, Program, add3, cross3, dot3, matvec3, scale3
+
+__all__ = ["form_program", "Formed"]
+
+_ONE, _ZERO = sm.Integer(1), sm.Integer(0)
+_IDENTITY = ((_ONE, _ZERO, _ZERO), (_ZERO, _ONE, _ZERO), (_ZERO, _ZERO, _ONE))
+
+
+@dataclass
+class Formed:
+    """The program and its outputs, in the model's own symbols."""
+
+    kinematics: list
+    mass_matrix: list          # rows
+    forcing: list
+    program: list = field(default_factory=list)
+
+
+def _size(pieces: dict) -> int:
+    """Number of terms in a vector's components: the measure of its cost."""
+    n = 0
+    for comps in pieces.values():
+        for c in comps:
+            if c != 0:
+                n += len(c.args) if c.is_Add else 1
+    return n
+
+
+def _pieces(vector) -> dict:
+    """``{frame: (c0, c1, c2)}``: a SymPy Vector as SymPy stores it."""
+    if vector == 0 or not isinstance(vector, me.Vector):
+        if isinstance(vector, me.Vector) or vector == 0:
+            return {}
+        raise TypeError(f"{vector!r} is not a sympy.physics.vector.Vector")
+    out = {}
+    for matrix, frame in vector.args:
+        comps = tuple(matrix)
+        if any(c != 0 for c in comps):
+            out[frame] = comps
+    return out
+
+
+class _Node:
+    """One vector of a tree: its increment over the parent and its numbers."""
+
+    __slots__ = ("parent", "delta", "cols", "prefix", "children", "owner", "_value",
+                 "_total", "_dtotal", "mass", "force", "inertia", "index")
+
+    def __init__(self, parent, delta: dict, owner, index: int):
+        self.parent = parent
+        self.delta = delta          # {frame: original components} of v - v_parent
+        self.owner = owner          # the point or frame it was first found on
+        self.index = index
+        self.cols: dict = {}        # speed index -> 3 atoms: d delta / d u_r
+        self.prefix: dict = {}      # speed index -> 3 atoms: partials of the whole vector
+        self._value = self._total = self._dtotal = None
+        self.mass: list = []        # masses of bodies whose vector this is
+        self.force: list = []       # 3-vectors applied here (loads, inertia forces)
+        self.inertia: list = []     # 3x3 inertias in N of bodies whose frame this is
+
+
+class _Former:
+    def __init__(self, desc: Description, progress):
+        self.d = desc
+        self.progress = progress
+        self.N = desc.frame
+        self.prog = Program(desc.prefix + "z")
+        self._conv_memo: dict = {}
+        self._R: dict = {self.N: _IDENTITY}
+        self._frame_parent: dict | None = None
+        self._trees = {"T": {}, "R": {}}        # key -> node
+        self._nodes = {"T": [], "R": []}
+        self._kdot: dict = {}
+        self.kin = [self.prog.emit(k) for k in desc.kinematics]
+
+    # -- frames ---------------------------------------------------------------------
+
+    def _frame_tree(self) -> dict:
+        """Breadth-first parents over the orientation graph from N."""
+        if self._frame_parent is None:
+            parent = {self.N: None}
+            queue = [self.N]
+            while queue:
+                frame = queue.pop(0)
+                for other in getattr(frame, "_dcm_dict", {}):
+                    if other not in parent:
+                        parent[other] = frame
+                        queue.append(other)
+            self._frame_parent = parent
+        return self._frame_parent
+
+    def R(self, frame) -> tuple:
+        """Rows of the rotation taking ``frame`` components to N components."""
+        found = self._R.get(frame)
+        if found is not None:
+            return found
+        parents = self._frame_tree()
+        if frame not in parents:
+            raise ModelError(
+                f"the frame {frame} is not oriented relative to the inertial frame "
+                f"{self.N} (orient it from {self.N} or from a frame that is, e.g. "
+                f"{frame}.orient_axis({self.N}, q, {self.N}.z))")
+        path = [frame]
+        while parents[path[-1]] not in self._R:
+            path.append(parents[path[-1]])
+        for child in reversed(path):
+            up = parents[child]
+            rp = self._R[up]
+            # up.dcm(child): child components -> up components
+            c = up._dcm_dict[child]
+            c = [[self.conv(c[i, j]) for j in range(3)] for i in range(3)]
+            rows = tuple(tuple(self.prog.emit(sum((rp[i][k] * c[k][j] for k in range(3)),
+                                                  _ZERO))
+                               for j in range(3)) for i in range(3))
+            self._R[child] = rows
+        return self._R[frame]
+
+    # -- symbols --------------------------------------------------------------------
+
+    def conv(self, expr, accelerations: bool = False) -> sm.Expr:
+        """``expr`` in the work symbols, ``q'`` replaced by the kinematics.
+
+        With ``accelerations``: ``u'`` is 0 and ``q''`` the rate of the
+        kinematics at ``u' = 0``, as Kane's method has them.
+        """
+        key = (expr, accelerations)
+        found = self._conv_memo.get(key)
+        if found is not None:
+            return found
+        d = self.d
+        e = sm.sympify(expr).xreplace(d.rule)
+        bad = e.atoms(sm.Derivative, AppliedUndef)
+        if bad:
+            extra = {}
+            for a in bad:
+                if isinstance(a, sm.Derivative):
+                    base, order = a.expr, sum(n for _, n in a.variable_count)
+                    if accelerations and base in d.speed_index and order == 1:
+                        extra[a] = _ZERO
+                    elif accelerations and base in d.coord_index and order == 2:
+                        extra[a] = self.kdot(d.coord_index[base])
+                    else:
+                        raise ModelError(
+                            f"the model contains {a}: only the coordinates' rates q' "
+                            "can be replaced (by the kinematic equations) in velocities "
+                            "and loads")
+                else:
+                    extra[a] = d.specified_symbol(a)
+            e = e.xreplace(extra)
+        self._conv_memo[key] = e
+        return e
+
+    def kdot(self, i: int) -> sm.Expr:
+        """``d/dt`` of the ``i``-th kinematic equation at ``u' = 0``."""
+        if i not in self._kdot:
+            self._kdot[i] = self.prog.emit(self.rate(self.d.kinematics[i], "the kinematics"))
+        return self._kdot[i]
+
+    def rate(self, expr, what: str) -> sm.Expr:
+        """``d expr/dt`` along the motion at ``u' = 0``, ``expr`` in work symbols."""
+        d = self.d
+        free = expr.free_symbols
+        if free & d.specified_work:
+            names = ", ".join(sorted(str(d.specified_orig[s]) for s in free & d.specified_work))
+            raise ModelError(
+                f"{what} depends on the specified input(s) {names}: Kane's method needs "
+                "its time derivative, which a specified input does not have (make it a "
+                "coordinate, or apply it as a load)")
+        out = expr.diff(d.t) if d.t in free else _ZERO
+        for i, qi in enumerate(d.xq):
+            if qi in free:
+                out += expr.diff(qi) * self.kin[i]
+        return out
+
+    # -- vectors ----------------------------------------------------------------------
+
+    def numeric(self, vector, accelerations: bool = False) -> tuple:
+        """A vector in N components (no tree), e.g. a force."""
+        out = ZERO3
+        for frame, comps in _pieces(vector).items():
+            c = tuple(self.conv(x, accelerations) for x in comps)
+            out = add3(out, matvec3(self.R(frame), c))
+        return self.prog.emit3(out)
+
+    def _candidates(self, kind: str, owner):
+        """Vectors SymPy may have built this one from: graph neighbours of ``owner``."""
+        N = self.N
+        if kind == "T":
+            for other in getattr(owner, "_pos_dict", {}):
+                vel = getattr(other, "_vel_dict", {}).get(N)
+                if vel is not None:
+                    yield vel, other
+        else:
+            for other in getattr(owner, "_ang_vel_dict", {}):
+                if other is N:
+                    continue
+                try:
+                    yield other.ang_vel_in(N), other
+                except ValueError:
+                    continue
+
+    def node(self, kind: str, vector, owner) -> _Node:
+        pieces = _pieces(vector)
+        key = frozenset(pieces.items())
+        tree = self._trees[kind]
+        found = tree.get(key)
+        if found is not None:
+            return found
+        size = _size(pieces)
+        best, best_size = None, size
+        if size > 1:
+            for other, other_owner in self._candidates(kind, owner):
+                other_pieces = _pieces(other)
+                other_size = _size(other_pieces)
+                if other_size == 0 or other_size >= size:
+                    continue
+                delta = {}
+                for frame in set(pieces) | set(other_pieces):
+                    x = pieces.get(frame, ZERO3)
+                    y = other_pieces.get(frame, ZERO3)
+                    if x == y:
+                        continue
+                    diff = tuple(a - b for a, b in zip(x, y))
+                    if any(c != 0 for c in diff):
+                        delta[frame] = diff
+                delta_size = _size(delta)
+                if delta_size < best_size:
+                    best, best_size = (other, other_owner, delta), delta_size
+        if best is None:
+            parent, delta = None, pieces
+        else:
+            parent = self.node(kind, best[0], best[1])
+            delta = best[2]
+        node = _Node(parent, delta, owner, len(self._nodes[kind]))
+        self._fill_partials(node)
+        tree[key] = node
+        self._nodes[kind].append(node)
+        return node
+
+    def _converted(self, node: _Node) -> list:
+        return [(frame, tuple(self.conv(c) for c in comps)) for frame, comps in node.delta.items()]
+
+    def _fill_partials(self, node: _Node) -> None:
+        speeds = self.d.xu
+        index = self.d.xu_index
+        cols: dict = {}
+        for frame, c in self._converted(node):
+            free = set().union(*(x.free_symbols for x in c))
+            used = sorted((index[s] for s in free if s in index))
+            if not used:
+                continue
+            rot = self.R(frame)
+            for r in used:
+                dc = tuple(x.diff(speeds[r]) for x in c)
+                cols[r] = add3(cols.get(r, ZERO3), matvec3(rot, dc))
+        node.cols = {r: self.prog.emit3(v) for r, v in sorted(cols.items())}
+        prefix = dict(node.parent.prefix) if node.parent is not None else {}
+        for r, col in node.cols.items():
+            prefix[r] = self.prog.emit3(add3(prefix[r], col)) if r in prefix else col
+        node.prefix = prefix
+
+    def value(self, node: _Node) -> tuple:
+        """The increment's value (with the speeds), N components."""
+        if node._value is None:
+            out = ZERO3
+            for frame, c in self._converted(node):
+                out = add3(out, matvec3(self.R(frame), c))
+            node._value = self.prog.emit3(out)
+        return node._value
+
+    def total(self, node: _Node) -> tuple:
+        if node._total is None:
+            own = self.value(node)
+            node._total = own if node.parent is None else self.prog.emit3(
+                add3(self.total(node.parent), own))
+        return node._total
+
+    def omega(self, frame) -> tuple:
+        """Angular velocity of ``frame`` in N, N components."""
+        if frame is self.N:
+            return ZERO3
+        try:
+            w = frame.ang_vel_in(self.N)
+        except ValueError as error:
+            raise ModelError(f"the frame {frame} has no angular velocity in {self.N}: "
+                             f"{error}") from None
+        return self.total(self.node("R", w, frame))
+
+    def dtotal(self, node: _Node, what: str) -> tuple:
+        """``d/dt`` in N of the whole vector at ``u' = 0``: the transport theorem per frame."""
+        start = node
+        if node._dtotal is None:
+            chain = []
+            while node is not None and node._dtotal is None:
+                chain.append(node)
+                node = node.parent
+            for n in reversed(chain):
+                out = ZERO3
+                for frame, c in self._converted(n):
+                    rot = self.R(frame)
+                    rate = tuple(self.rate(x, what) for x in c)
+                    out = add3(out, matvec3(rot, rate))
+                    if frame is not self.N:
+                        piece = self.prog.emit3(matvec3(rot, c))
+                        out = add3(out, cross3(self.omega(frame), piece))
+                own = self.prog.emit3(out)
+                n._dtotal = own if n.parent is None else self.prog.emit3(
+                    add3(n.parent._dtotal, own))
+        return start._dtotal
+
+    # -- bodies and loads -----------------------------------------------------------------
+
+    def inertia_in_n(self, body) -> tuple:
+        frame = body.frame
+        out = [[_ZERO] * 3 for _ in range(3)]
+        for coef, v1, v2 in body.central_inertia.args:
+            (m1, f1), = v1.args
+            (m2, f2), = v2.args
+            c = self.conv(coef)
+            if f1 is not frame or f2 is not frame or c.free_symbols & self.d.dynamic_work:
+                raise Unsupported(
+                    f"the central inertia of {body.name} is not constant in its own frame "
+                    f"{frame} (Kane's method then needs its rate)")
+            r1, r2 = self.R(f1), self.R(f2)
+            a, b = list(m1).index(1), list(m2).index(1)
+            for i in range(3):
+                for j in range(3):
+                    out[i][j] += c * r1[i][a] * r2[j][b]
+        return tuple(tuple(self.prog.emit(out[i][j]) for j in range(3)) for i in range(3))
+
+    def body(self, body) -> None:
+        N, d = self.N, self.d
+        name = getattr(body, "name", repr(body))
+        is_rigid = isinstance(body, me.RigidBody)
+        point = body.masscenter
+        mass = self.conv(body.mass)
+        if mass.free_symbols & d.dynamic_work:
+            raise Unsupported(f"the mass of {name} changes with time")
+        try:
+            vel = point.vel(N)
+        except ValueError:
+            raise ModelError(
+                f"body {name}: its mass centre {point} has no velocity in {N} (set it "
+                f"with {point}.set_vel({N}, ...) or v2pt_theory, or locate it from a "
+                "point whose velocity is defined)") from None
+        tnode = self.node("T", vel, point)
+        acc_set = getattr(point, "_acc_dict", {}).get(N)
+        if acc_set is not None:
+            acc = self.numeric(acc_set, accelerations=True)
+        else:
+            acc = self.dtotal(tnode, f"the velocity of {point}")
+        tnode.mass.append(mass)
+        if mass != 0:
+            tnode.force.append(scale3(-mass, acc))
+        if not is_rigid:
+            return
+        frame = body.frame
+        try:
+            w = frame.ang_vel_in(N)
+        except ValueError:
+            raise ModelError(
+                f"body {name}: its frame {frame} has no angular velocity in {N} "
+                f"(orient {frame} relative to {N} or a frame that is)") from None
+        self.R(frame)  # the frame must be oriented too: error here, naming it
+        inertia = self.inertia_in_n(body)
+        rnode = self.node("R", w, frame)
+        alpha_set = getattr(frame, "_ang_acc_dict", {}).get(N)
+        if alpha_set is not None:
+            alpha = self.numeric(alpha_set, accelerations=True)
+        else:
+            alpha = self.dtotal(rnode, f"the angular velocity of {frame}")
+        omega = self.total(rnode)
+        i_omega = self.prog.emit3(matvec3(inertia, omega))
+        torque = add3(matvec3(inertia, alpha), cross3(omega, i_omega))
+        rnode.inertia.append(inertia)
+        rnode.force.append(scale3(-1, torque))
+
+    def load(self, index: int, load) -> None:
+        N = self.N
+        where, vector = load
+        what = load_name(index, where)
+        if isinstance(where, me.ReferenceFrame):
+            try:
+                w = where.ang_vel_in(N)
+            except ValueError:
+                raise ModelError(f"{what}: the frame {where} has no angular velocity in "
+                                 f"{N}") from None
+            node = self.node("R", w, where)
+        else:
+            try:
+                v = where.vel(N)
+            except ValueError:
+                raise ModelError(
+                    f"{what}: the point {where} has no velocity in {N} (set it with "
+                    f"{where}.set_vel({N}, ...) or v2pt_theory)") from None
+            node = self.node("T", v, where)
+        try:
+            node.force.append(self.numeric(vector))
+        except ModelError as error:
+            raise ModelError(f"{what}: {error}") from None
+
+    # -- assembly --------------------------------------------------------------------
+
+    def assemble(self):
+        d, prog = self.d, self.prog
+        n_u = len(d.xu)
+        lower: dict = {}
+        forcing = [[] for _ in range(n_u)]
+        for kind in ("T", "R"):
+            nodes = self._nodes[kind]
+            # children after parents in creation order: sum from the leaves up
+            sums_m = [None] * len(nodes)
+            sums_f = [None] * len(nodes)
+            sums_i = [None] * len(nodes)
+            children = [[] for _ in nodes]
+            for n in nodes:
+                if n.parent is not None:
+                    children[n.parent.index].append(n.index)
+            for n in reversed(nodes):
+                k = n.index
+                f = ZERO3
+                for v in n.force:
+                    f = add3(f, v)
+                for c in children[k]:
+                    f = add3(f, sums_f[c])
+                sums_f[k] = prog.emit3(f)
+                if kind == "T":
+                    m = sm.Add(*n.mass, *(sums_m[c] for c in children[k]))
+                    sums_m[k] = prog.emit(m)
+                else:
+                    j = [[_ZERO] * 3 for _ in range(3)]
+                    for inertia in n.inertia + [sums_i[c] for c in children[k]]:
+                        for a in range(3):
+                            for b in range(3):
+                                j[a][b] += inertia[a][b]
+                    sums_i[k] = tuple(tuple(prog.emit(j[a][b]) for b in range(3))
+                                      for a in range(3))
+            for n in nodes:
+                k = n.index
+                cols = n.cols
+                if not cols:
+                    continue
+                for r, col in cols.items():
+                    if sums_f[k] != ZERO3:
+                        forcing[r].append(dot3(col, sums_f[k]))
+                q = n.parent.prefix if n.parent is not None else {}
+                if kind == "T":
+                    mu = sums_m[k]
+                    if mu == 0:
+                        continue
+                    y = {r: scale3(mu, col) for r, col in cols.items()}
+                else:
+                    j = sums_i[k]
+                    if all(x == 0 for row in j for x in row):
+                        continue
+                    y = {r: prog.emit3(matvec3(j, col)) for r, col in cols.items()}
+                pairs = set()
+                for s in cols:
+                    for r in set(q) | set(cols):
+                        pairs.add((max(r, s), min(r, s)))
+                for a, b in pairs:
+                    terms = []
+                    if a in q and b in y:
+                        terms.append(dot3(q[a], y[b]))
+                    if b in q and a in y:
+                        terms.append(dot3(y[a], q[b]))
+                    if a in cols and b in y:
+                        terms.append(dot3(cols[a], y[b]))
+                    if terms:
+                        lower.setdefault((a, b), []).extend(terms)
+        mass = [[None] * n_u for _ in range(n_u)]
+        for a in range(n_u):
+            for b in range(a + 1):
+                e = sm.Add(*lower.get((a, b), ()))
+                mass[a][b] = mass[b][a] = e
+        f = [sm.Add(*terms) for terms in forcing]
+        if d.n_dep:
+            mass, f = self._reduce(mass, f)
+        return mass, f
+
+    def _reduce(self, mass, f):
+        """Kane's rows for dependent speeds: ``M_ind + A^T M_dep`` and the constraints."""
+        d, prog = self.d, self.prog
+        o, m = len(d.xu), d.n_dep
+        p = o - m
+        ars = [[prog.emit(self.conv(d.ars[i, j])) for j in range(p)] for i in range(m)]
+        rows, forcing = [], []
+        for i in range(p):
+            rows.append([mass[i][j] + sm.Add(*[ars[k][i] * mass[p + k][j] for k in range(m)])
+                         for j in range(o)])
+            forcing.append(f[i] + sm.Add(*[ars[k][i] * f[p + k] for k in range(m)]))
+        for i in range(m):
+            rows.append([self.conv(d.k_dnh[i, j]) for j in range(o)])
+            forcing.append(-self.conv(d.f_dnh[i]))
+        return rows, forcing
+
+
+def form_program(desc: Description, progress=None) -> Formed:
+    """Form ``M`` and ``f`` of ``desc`` as a program (work symbols turned back).
+
+    Raises
+    ------
+    ModelError
+        For a body or load the kinematics cannot reach.
+    Unsupported
+        For what this path does not do (the caller falls back to SymPy).
+    """
+    limit = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(limit, 20000))
+    try:
+        former = _Former(desc, progress)
+        for body in desc.bodies:
+            former.body(body)
+            if progress is not None:
+                progress.update()
+        for i, load in enumerate(desc.loads):
+            former.load(i, load)
+            if progress is not None:
+                progress.update()
+        mass, forcing = former.assemble()
+    finally:
+        sys.setrecursionlimit(limit)
+    back = desc.back
+    program = [(s, e.xreplace(back)) for s, e in former.prog.assignments]
+    return Formed(kinematics=[k.xreplace(back) for k in former.kin],
+                  mass_matrix=[[e.xreplace(back) for e in row] for row in mass],
+                  forcing=[e.xreplace(back) for e in forcing], program=program)
