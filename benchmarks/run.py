@@ -302,7 +302,7 @@ def n_link_case(n: int):
     from multibody.models.n_link_pendulum_on_cart import derive
     from pydy.models import n_link_pendulum_on_cart as pydy_n_link
 
-    derivation_mb, model = clock_best(lambda: derive(n))
+    derivation_mb, model = clock_best(lambda: derive(n, formed=True))
     # The numbers of multibody.models.n_link_pendulum_on_cart(n), given here
     # explicitly because PyDy's side needs them too.
     constants = {mi: 1.0 for mi in model.m}

@@ -1,5 +1,6 @@
 """Kane's method, Lagrange's method and sympy's System give the same motion."""
 
+import os
 import subprocess
 import sys as python
 import textwrap
@@ -115,6 +116,8 @@ def test_orders_do_not_depend_on_hash_seed(hash_seed):
         print(sys.states, sys.constants_symbols, sys.specifieds_symbols)
     """)
     env = {"PYTHONHASHSEED": hash_seed, "PATH": "/usr/bin:/bin"}
+    if "PYTHONPATH" in os.environ:  # the sources under test, not an installed copy
+        env["PYTHONPATH"] = os.environ["PYTHONPATH"]
     out = subprocess.run([python.executable, "-c", script], env=env, check=True,
                          capture_output=True, text=True).stdout
     assert out.strip() == ("[q0(t), q1(t), q2(t), q3(t), u0(t), u1(t), u2(t), u3(t)] "

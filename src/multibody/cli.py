@@ -23,11 +23,11 @@ from pathlib import Path
 
 from .equations import symbol_name
 from .errors import (EquationsNotFormedError, InputError, IntegrationError,
-                     MissingConstantError, UnknownSymbolError)
+                     MissingConstantError, ModelError, UnknownSymbolError)
 from .viz.errors import ShapeError, VisualizationError
 
 _OUR_ERRORS = (EquationsNotFormedError, InputError, IntegrationError, MissingConstantError,
-               UnknownSymbolError, ShapeError, VisualizationError)
+               ModelError, UnknownSymbolError, ShapeError, VisualizationError)
 
 __all__ = ["main"]
 

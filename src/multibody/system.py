@@ -23,8 +23,11 @@ class System:
     Parameters
     ----------
     eom_method : KanesMethod, LagrangesMethod or sympy.physics.mechanics.System
-        With its equations formed: after ``kanes_equations()``,
-        ``form_lagranges_equations()`` or ``form_eoms()``.
+        With its equations formed (after ``kanes_equations()``,
+        ``form_lagranges_equations()`` or ``form_eoms()``): they are used as
+        they are. Or a KanesMethod or sympy System *not* formed yet:
+        multibody then forms Kane's equations itself, far faster than SymPy
+        for big models (:mod:`multibody.formulation`).
     constants : dict, optional
         ``{symbol: value}`` for every constant in the equations. None may be
         missing when you integrate: there is no default value.
@@ -39,6 +42,9 @@ class System:
     backend : {'auto', 'c', 'numpy'}, default 'auto'
         How the equations become numbers: generated C ('c'), NumPy
         ('numpy'), or C when a compiler works, else NumPy with a warning.
+    bodies, loads : list, optional
+        Only with a KanesMethod not formed yet: what ``kanes_equations(bodies,
+        loads)`` would take (default: those given to the KanesMethod).
 
     The dictionaries are live: ``sys.initial_conditions[q1] = 5.0`` takes
     effect at the next :meth:`integrate`.
@@ -75,10 +81,10 @@ class System:
     def __init__(self, eom_method, constants: Mapping | None = None,
                  specifieds: Mapping | None = None,
                  initial_conditions: Mapping | None = None, times=None,
-                 backend: str = "auto"):
+                 backend: str = "auto", *, bodies=None, loads=None):
         self._backend = check_backend(backend)
         self._eom_method = eom_method
-        self._equations = equations_of_motion(eom_method)
+        self._equations = equations_of_motion(eom_method, bodies, loads)
         self._engines: dict[tuple[str, frozenset], Engine] = {}
         self._results: Trajectory | None = None
         self.constants = {} if constants is None else constants

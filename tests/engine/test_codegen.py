@@ -14,11 +14,18 @@ from multibody.codegen.c_printer import model_source
 from multibody.codegen.hoist import hoist_constants
 from multibody.codegen.numpy_engine import NumpyEngine
 from multibody.equations import EquationsOfMotion
+from multibody.equations import equations_of_motion
 from multibody.models import n_link_pendulum_on_cart
+from multibody.models.n_link_pendulum_on_cart import derive as derive_n_link
+
+
+def formed_n_link(n, **options):
+    """The n-link pendulum's equations formed by SymPy (the expanded sums hoisting is for)."""
+    return equations_of_motion(derive_n_link(n, formed=True, **options).kane)
 
 
 def test_hoisted_expressions_have_the_same_values():
-    eom = n_link_pendulum_on_cart(3, joint_torques=True).equations
+    eom = formed_n_link(3, joint_torques=True)
     flat = eom.plain()
     plain = eom.plain_symbols
     varying = set(plain["x"]) | set(plain["r"]) | {plain["t"]}
@@ -37,8 +44,8 @@ def test_large_functions_are_split(monkeypatch):
 
     monkeypatch.setattr(c_printer, "_LOCALS_LIMIT", 5)
     monkeypatch.setattr(c_printer, "_CHUNK", 7)
-    system = n_link_pendulum_on_cart(2)
-    source = model_source(system.equations, NumpyEngine(system.equations, {}).plain_expressions())
+    eom = formed_n_link(2)
+    source = model_source(eom, NumpyEngine(eom, {}).plain_expressions())
     assert "static void mb_eval_1(" in source and "double c[" in source
 
 
@@ -107,7 +114,7 @@ def test_cache_key_covers_the_python_generator(monkeypatch):
 
     folder = Path(c_engine.__file__).parent
     h = hashlib.blake2b(digest_size=32)
-    for name in ("c_printer.py", "hoist.py", "c_engine.py", "compile.py"):
+    for name in ("c_printer.py", "program_c.py", "hoist.py", "c_engine.py", "compile.py"):
         h.update(name.encode() + b"\0" + (folder / name).read_bytes() + b"\0")
     assert c_engine._generator_digest() == h.hexdigest()
     eom = n_link_pendulum_on_cart(1).equations

@@ -42,7 +42,7 @@ from ..integrators.tableaux import dop853_tables
 from . import cache
 from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, model_sources, prepare
 from .compile import Compiler, find_compiler, parallel_parts
-from .program_c import statement_count
+from .program_c import LOCALS_LIMIT, statement_count
 from .engine import Engine, input_filler
 from .fingerprint import expression_digest
 
@@ -235,7 +235,7 @@ class CEngine(Engine):
         prepared = self._prepare()
         size = statement_count(prepared) if self.equations.program else 0
         main, extra = model_sources(self.equations, self._plain(), prepared,
-                                    parts=parallel_parts(size))
+                                    parts=parallel_parts(size, LOCALS_LIMIT))
         self._write_and_build(folder, [main, solve, dop853_tables(), dopri], extra, size)
 
     def _build_jac(self, folder: Path) -> None:

@@ -222,13 +222,14 @@ def prepare(equations: EquationsOfMotion, flat: list[sm.Expr],
         else:
             fixed_program.append((symbol, expr))
     if program:
+        # The program's constant part is the hoisting: SymPy-formed equations
+        # need hoist_constants to find it in expanded sums, a program has it
+        # as assignments already (and rewriting them all cost more than it saved).
         values = dict(program)
-        exprs = [values[s] for s in moving] + exprs
-    exprs, constants = hoist_constants(exprs, varying, prefix="k_")
-    if program:
-        constants = {**dict(fixed_program), **constants}
-        program = list(zip(moving, exprs[:len(moving)]))
-        exprs = exprs[len(moving):]
+        constants = dict(fixed_program)
+        program = [(s, values[s]) for s in moving]
+    else:
+        exprs, constants = hoist_constants(exprs, varying, prefix="k_")
     full = [[None] * n_m for _ in range(n_m)]
     for (i, j), e in zip(cells, exprs[n_q:n_q + len(cells)]):
         full[i][j] = e
@@ -264,7 +265,7 @@ def model_sources(equations: EquationsOfMotion, flat: list[sm.Expr], prepared: P
     equations have a program big enough to split (see
     :mod:`multibody.codegen.program_c`).
     """
-    if not (prepared.program or equations.program) or parts <= 1:
+    if not (prepared.program or equations.program) or parts < 1:
         return model_source(equations, flat, prepared), []
     from .program_c import program_sources
 
@@ -291,7 +292,7 @@ def model_source(equations: EquationsOfMotion, flat: list[sm.Expr],
     if prep.program or eom.program:
         from .program_c import program_sources
 
-        main, parts = program_sources(eom, prep, parts=1)
+        main, _ = program_sources(eom, prep)
         return "\n".join(head) + "\n" + main
     n_q = len(eom.coordinates)
     n_m = eom.mass_matrix.shape[0]

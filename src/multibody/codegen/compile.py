@@ -47,11 +47,16 @@ def _jobs() -> int:
     return max(1, min(os.cpu_count() or 1, 8))
 
 
-def parallel_parts(size: int) -> int:
-    """Into how many files a program of ``size`` statements is split (1: not split)."""
-    if size < STATEMENTS_PER_PART:
-        return 1
-    return max(2, min(2 * _jobs(), -(-size // STATEMENTS_PER_PART)))
+def parallel_parts(size: int, small: int = 600) -> int:
+    """Into how many part files a program of ``size`` statements goes (0: none).
+
+    The parts compile in parallel with the main file (solver and integrators,
+    about half a second on its own); below ``small`` statements everything
+    stays in one file.
+    """
+    if size <= small:
+        return 0
+    return max(1, min(2 * _jobs(), -(-size // STATEMENTS_PER_PART)))
 
 
 def size_flags(flags: tuple[str, ...], size: int) -> tuple[str, ...]:

@@ -20,7 +20,7 @@ Examples
 >>> engine = NumpyEngine(sys.equations, {})
 >>> from multibody.codegen.c_printer import prepare
 >>> prep = prepare(sys.equations, engine.plain_expressions(), engine.plain_program())
->>> main, parts = program_sources(sys.equations, prep, parts=1)
+>>> main, parts = program_sources(sys.equations, prep)
 >>> 'static void mb_eval' in main, parts
 (True, [])
 """
@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import sympy as sm
 
-__all__ = ["CHUNK", "LOCALS_LIMIT", "program_sources", "statement_count"]
+__all__ = ["CHUNK", "LOCALS_LIMIT", "FastPrinter", "program_sources", "statement_count"]
 
 #: Statements per generated function when the program is split.
 CHUNK = 400
@@ -41,6 +41,98 @@ _EVAL_PARAMS = ("double t, const double *x, const double *p, const double *k, "
 _EVAL_ARGS = "t, x, p, k, r, z, kin, M, f"
 _CONST_PARAMS = "const double *p, double *k"
 _CONST_ARGS = "p, k"
+
+
+_FUNCTIONS = {sm.sin: "sin", sm.cos: "cos", sm.tan: "tan", sm.exp: "exp", sm.log: "log",
+              sm.asin: "asin", sm.acos: "acos", sm.atan: "atan", sm.sinh: "sinh",
+              sm.cosh: "cosh", sm.tanh: "tanh", sm.Abs: "fabs", sm.atan2: "atan2"}
+
+
+class FastPrinter:
+    """C for the few node types a program's small expressions are made of.
+
+    SymPy's C99 printer costs about a millisecond per statement here (a
+    second for a 32-link chain); this one prints ``Add``, ``Mul``, ``Pow``,
+    numbers, symbols and the elementary functions directly, always with
+    double literals and explicit parentheses, and hands anything else
+    (``Piecewise``, ``sign``, ...) to the C99 printer.
+    """
+
+    def __init__(self, names: dict):
+        from .c_printer import _Printer
+
+        self._names = names
+        self._fallback = _Printer(names)
+
+    def doprint(self, expr) -> str:
+        return self._print(expr)
+
+    def _number(self, expr) -> str:
+        if expr.is_Integer:
+            return f"{int(expr)}.0"
+        if expr.is_Rational:
+            return f"({int(expr.p)}.0/{int(expr.q)}.0)"
+        if expr.is_Float:
+            return repr(float(expr))
+        return self._fallback.doprint(expr)  # pi, E, ...
+
+    def _wrapped(self, expr) -> str:
+        text = self._print(expr)
+        if expr.is_Symbol or (expr.is_Number and not expr.is_Rational and expr >= 0) or \
+                (expr.is_Integer and expr >= 0) or isinstance(expr, tuple(_FUNCTIONS)):
+            return text
+        return f"({text})"
+
+    def _print(self, expr) -> str:
+        if expr.is_Symbol:
+            name = self._names.get(expr)
+            return name if name is not None else self._fallback.doprint(expr)
+        if expr.is_Number:
+            return self._number(expr)
+        if expr.is_Add:
+            out = []
+            for i, term in enumerate(expr.args):
+                coeff, rest = term.as_coeff_Mul()
+                if coeff.is_Number and coeff < 0 and i > 0:
+                    out.append(" - " + self._print(-term))
+                else:
+                    out.append((" + " if i else "") + self._print(term))
+            return "".join(out)
+        if expr.is_Mul:
+            coeff, rest = expr.as_coeff_Mul()
+            sign = ""
+            if coeff.is_Number and coeff < 0:
+                sign, coeff = "-", -coeff
+            num, den = [], []
+            factors = ([coeff] if coeff != 1 else []) + list(sm.Mul.make_args(rest))
+            for f in factors:
+                if f.is_Pow and f.exp.is_Integer and f.exp < 0:
+                    den.append(self._wrapped(f.base) if f.exp == -1 else
+                               self._wrapped(sm.Pow(f.base, -f.exp)))
+                elif f.is_Rational and not f.is_Integer and f.p == 1:
+                    den.append(f"{int(f.q)}.0")
+                else:
+                    num.append(self._wrapped(f))
+            text = "*".join(num) if num else "1.0"
+            if den:
+                text += "/" + (den[0] if len(den) == 1 else "(" + "*".join(den) + ")")
+            return f"{sign}{text}" if not sign else f"-({text})"
+        if expr.is_Pow:
+            base, e = expr.base, expr.exp
+            if e == sm.S.Half:
+                return f"sqrt({self._print(base)})"
+            if e == -sm.S.Half:
+                return f"(1.0/sqrt({self._print(base)}))"
+            if e.is_Integer and 1 <= e <= 4:
+                b = self._wrapped(base)
+                return "*".join([b] * int(e))
+            if e.is_Integer and -4 <= e <= -1:
+                return f"(1.0/{self._wrapped(sm.Pow(base, -e))})"
+            return f"pow({self._print(base)}, {self._print(e)})"
+        name = _FUNCTIONS.get(expr.func)
+        if name is not None:
+            return f"{name}({', '.join(self._print(a) for a in expr.args)})"
+        return self._fallback.doprint(expr)
 
 
 def statement_count(prep) -> int:
@@ -65,15 +157,16 @@ def _split(statements: list[str], kind: str) -> list[tuple[str, list[str]]]:
             for j in range(0, len(statements), CHUNK)]
 
 
-def program_sources(equations, prep, parts: int = 1, printer_class=None) -> tuple[str, list]:
+def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tuple[str, list]:
     """``(main, part_sources)``: C of ``mb_constants`` and ``mb_eval`` for ``prep``.
 
-    ``main`` defines both (static, as ``solve.c`` expects) and, with
-    ``parts=1``, everything else too (``part_sources`` is then empty). With
-    more parts the chunk functions go to ``parts`` files of their own, with
-    hidden visibility, to be compiled separately and linked with ``main``.
+    With ``parts=0`` (or a small program), ``main`` defines both (static, as
+    ``solve.c`` expects) and ``part_sources`` is empty. Otherwise ``main``
+    only declares them (hidden visibility) and the ``parts`` part sources
+    define them and the chunk functions: each compiles on its own, in
+    parallel with ``main`` (which holds the solver and the integrators).
     """
-    from .c_printer import _Printer, _names
+    from .c_printer import _names
 
     names = _names(equations)
     for i, symbol in enumerate(prep.constants):
@@ -82,7 +175,7 @@ def program_sources(equations, prep, parts: int = 1, printer_class=None) -> tupl
     small = total <= LOCALS_LIMIT
     for i, (symbol, _) in enumerate(prep.program):
         names[symbol] = f"z{i}" if small else f"z[{i}]"
-    printer = (printer_class or _Printer)(names)
+    printer = (printer_class or FastPrinter)(names)
     doprint = printer.doprint
 
     constant_lines = [f"    k[{i}] = {doprint(e)};" for i, e in enumerate(prep.constants.values())]
@@ -111,14 +204,8 @@ def program_sources(equations, prep, parts: int = 1, printer_class=None) -> tupl
 
     functions = ([("const", name, lines) for name, lines in _split(constant_lines, "const")]
                  + [("eval", name, lines) for name, lines in _split(eval_lines, "eval")])
-    n_parts = max(1, min(parts, len(functions)))
-    spread = [[] for _ in range(n_parts)]
-    sizes = [0] * n_parts
-    for function in functions:  # balance by statements (greedy, in order of size)
-        j = sizes.index(min(sizes))
-        spread[j].append(function)
-        sizes[j] += len(function[2])
-    linkage = "static MB_NOINLINE" if parts == 1 else "MB_HIDDEN"
+    split = parts > 0
+    linkage = "MB_HIDDEN" if split else "static MB_NOINLINE"
 
     def define(kind, name, lines):
         params = _CONST_PARAMS if kind == "const" else _EVAL_PARAMS
@@ -131,20 +218,32 @@ def program_sources(equations, prep, parts: int = 1, printer_class=None) -> tupl
     const_calls = [f"    {name}({_CONST_ARGS});" for kind, name, _ in functions if kind == "const"]
     eval_calls = [f"    {name}({_EVAL_ARGS});" for kind, name, _ in functions if kind == "eval"]
     n_z = max(len(prep.program), 1)
-    callers = ["static void mb_constants(const double *p, double *k)", "{",
-               "    (void)p; (void)k;", *const_calls, "}", "",
+    entry = "MB_HIDDEN" if split else "static"
+    eval_signature = (f"{entry} void mb_eval(double t, const double *x, const double *p, "
+                      "const double *k, const double *r, double *kin, double *M, double *f)")
+    const_signature = f"{entry} void mb_constants(const double *p, double *k)"
+    callers = [const_signature, "{", "    (void)p; (void)k;", *const_calls, "}", "",
                "/* z: the program's varying intermediates, 8 bytes each, on the stack. */",
-               "static void mb_eval(double t, const double *x, const double *p, "
-               "const double *k, const double *r, double *kin, double *M, double *f)", "{",
-               f"    double z[{n_z}];", *eval_calls, "}", ""]
-    if parts == 1:
+               eval_signature, "{", f"    double z[{n_z}];", *eval_calls, "}", ""]
+    if not split:
         definitions = [line for kind, name, lines in functions
                        for line in define(kind, name, lines)]
         return "\n".join(head + prototypes + [""] + definitions + callers), []
+    # Split: main declares mb_constants and mb_eval (solve.c calls them); the
+    # parts define them and the chunk functions, balanced by statements.
+    spread = [[] for _ in range(parts)]
+    sizes = [0] * parts
+    for function in sorted(functions, key=lambda f: -len(f[2])):
+        j = sizes.index(min(sizes))
+        spread[j].append(function)
+        sizes[j] += len(function[2])
     sources = []
-    for group in spread:
+    for j, group in enumerate(spread):
         lines = list(head)
+        if j == 0:
+            lines += prototypes + [""] + callers
         for kind, name, body in group:
             lines += define(kind, name, body)
         sources.append("\n".join(lines))
-    return "\n".join(head + prototypes + [""] + callers), sources
+    main = head + [const_signature + ";", eval_signature + ";", ""]
+    return "\n".join(main), sources

@@ -179,10 +179,11 @@ def _kane_of_system(system: me.System) -> me.KanesMethod:
 def solve_kdes(kdes, q, u) -> dict:
     """``{q_i': expression}`` from kinematic equations linear in ``q'``.
 
-    Each equation with a single ``q'`` (the usual ``q' - u = 0``, or ``q'``
-    times a factor) is solved on its own: O(n) where KanesMethod's dense
-    symbolic solve is O(n^3) (3 s at 33 coordinates, 46 s at 101). Coupled
-    equations are solved together with SymPy.
+    The equations are split into blocks that share rates (one equation per
+    coordinate for ``q' = u``, three for a body's angular velocity) and each
+    block is solved on its own: O(n) where KanesMethod's dense symbolic
+    solve of all of them at once is O(n^3) (3 s at 33 coordinates, 46 s at
+    101).
     """
     t = me.dynamicsymbols._t
     qdots = [qi.diff(t) for qi in q]
@@ -191,23 +192,51 @@ def solve_kdes(kdes, q, u) -> dict:
                          f"{len(q)} coordinates: one per coordinate is needed")
     marks = [sm.Dummy(f"d{i}") for i in range(len(q))]
     to_mark = dict(zip(qdots, marks))
+    back = dict(zip(marks, qdots))
     eqs = [sm.sympify(k).xreplace(to_mark) for k in kdes]
-    used = [e.free_symbols & set(marks) for e in eqs]
-    single = all(len(s) == 1 for s in used) and len(set().union(*used)) == len(q)
+    mark_set = set(marks)
+    used = [e.free_symbols & mark_set for e in eqs]
+    # Blocks: equations linked by the rates they share (union-find).
+    parent = list(range(len(eqs)))
+
+    def find(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+    owner = {}
+    for i, s in enumerate(used):
+        if not s:
+            raise ModelError(f"the kinematic equation {kdes[i]} = 0 has no coordinate rate q'")
+        for mark in s:
+            if mark in owner:
+                parent[find(i)] = find(owner[mark])
+            else:
+                owner[mark] = i
+    if len(owner) != len(q):
+        missing = [str(qd) for qd, mark in to_mark.items() if mark not in owner]
+        raise ModelError(f"no kinematic equation gives {', '.join(missing)}")
+    blocks: dict = {}
+    for i in range(len(eqs)):
+        blocks.setdefault(find(i), []).append(i)
     out = {}
-    if single:
-        for e, s in zip(eqs, used):
-            (mark,) = s
-            coef = e.diff(mark)
-            rest = e.xreplace({mark: 0})
-            if mark in coef.free_symbols or coef == 0:
-                raise ModelError(f"the kinematic equation {e.xreplace(dict(zip(marks, qdots)))}"
-                                 " = 0 is not linear in the coordinates' rates")
-            out[qdots[marks.index(mark)]] = -rest / coef
-        return out
-    a, b = sm.linear_eq_to_matrix(eqs, marks)
-    solution = a.LUsolve(b)
-    return dict(zip(qdots, solution))
+    for rows in blocks.values():
+        unknowns = sorted(set().union(*(used[i] for i in rows)), key=marks.index)
+        if len(unknowns) != len(rows):
+            raise ModelError(
+                "the kinematic equations "
+                + ", ".join(f"{kdes[i]} = 0" for i in rows)
+                + f" do not determine {', '.join(str(back[m]) for m in unknowns)} one each")
+        block = [eqs[i] for i in rows]
+        a, b = sm.linear_eq_to_matrix(block, unknowns)
+        if a.free_symbols & mark_set:
+            raise ModelError("the kinematic equations "
+                             + ", ".join(f"{kdes[i]} = 0" for i in rows)
+                             + " are not linear in the coordinates' rates")
+        solution = [b[0] / a[0, 0]] if len(rows) == 1 else list(a.LUsolve(b))
+        for mark, value in zip(unknowns, solution):
+            out[back[mark]] = value
+    return out
 
 
 def describe(eom_method, bodies=None, loads=None) -> Description:

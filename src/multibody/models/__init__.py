@@ -13,8 +13,9 @@ Examples
 (500, 6)
 """
 
+from .chain_3d import chain_3d
 from .mass_spring_damper import mass_spring_damper
 from .multidof_holonomic import multidof_holonomic
 from .n_link_pendulum_on_cart import n_link_pendulum_on_cart
 
-__all__ = ["mass_spring_damper", "multidof_holonomic", "n_link_pendulum_on_cart"]
+__all__ = ["chain_3d", "mass_spring_damper", "multidof_holonomic", "n_link_pendulum_on_cart"]

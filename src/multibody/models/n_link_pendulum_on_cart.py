@@ -7,6 +7,12 @@ length ``l_i`` and a particle of mass ``m_i`` at its far end, and its angle
 ``-N.y``. Optional inputs: a force ``F`` on the cart, and a torque ``T_i`` at
 each joint (``T_1`` between cart and link 1, ``T_i`` between links ``i-1``
 and ``i``, equal and opposite on the two).
+
+The model is described with sympy's ``System`` and handed to multibody
+unformed, so multibody forms the equations itself (:mod:`multibody.formulation`):
+a 32-link chain goes from description to motion in seconds, where
+``kanes_equations()`` alone takes about 25 s. ``derive(n, formed=True)``
+forms them with SymPy instead (the classic path, for comparisons).
 """
 
 from __future__ import annotations
@@ -22,8 +28,9 @@ from ..system import System
 __all__ = ["derive", "n_link_pendulum_on_cart"]
 
 
-def derive(n: int, cart_force: bool = True, joint_torques: bool = False) -> SimpleNamespace:
-    """Kane's equations of the cart and ``n`` links.
+def derive(n: int, cart_force: bool = True, joint_torques: bool = False,
+           formed: bool = False) -> SimpleNamespace:
+    """The cart and ``n`` links, described (and with ``formed``, Kane's equations formed).
 
     Parameters
     ----------
@@ -33,6 +40,9 @@ def derive(n: int, cart_force: bool = True, joint_torques: bool = False) -> Simp
         Include the specified force ``F`` on the cart.
     joint_torques : bool, default False
         Include a specified torque ``T_i`` at each joint.
+    formed : bool, default False
+        Also form Kane's equations with SymPy (``kanes_equations()``; slow
+        for big ``n``): ``kane`` is then the formed KanesMethod.
 
     Returns
     -------
@@ -40,7 +50,9 @@ def derive(n: int, cart_force: bool = True, joint_torques: bool = False) -> Simp
         ``q, u`` (tuples of n + 1), ``m, l`` (tuples of constants; ``l[0]`` is
         unused, kept so ``l[i]`` is link ``i``'s length), ``g``, ``specifieds``,
         the frames ``N`` and ``links``, the points ``O`` and ``points`` (cart
-        first), the ``bodies`` and ``kane``.
+        first), the ``bodies``, the ``loads``, ``system`` (a sympy
+        ``System``, equations not formed) and ``kane`` (a formed KanesMethod
+        with ``formed``, else None).
     """
     if not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"n must be a whole number of links >= 1, not {n!r}")
@@ -75,11 +87,21 @@ def derive(n: int, cart_force: bool = True, joint_torques: bool = False) -> Simp
         loads.append((links[i - 1], torque * N.z))
         if i > 1:
             loads.append((links[i - 2], -torque * N.z))
-    kane = me.KanesMethod(N, q, u, kd_eqs=[qi.diff() - ui for qi, ui in zip(q, u)])
-    kane.kanes_equations(bodies, loads=loads)
+    kdes = [qi.diff() - ui for qi, ui in zip(q, u)]
+    system = me.System(N, O)
+    system.add_coordinates(*q)
+    system.add_speeds(*u)
+    system.add_kdes(*kdes)
+    system.add_bodies(*bodies)
+    system.add_loads(*loads)
+    kane = None
+    if formed:
+        kane = me.KanesMethod(N, q, u, kd_eqs=kdes)
+        kane.kanes_equations(bodies, loads=loads)
     specifieds = ((F,) if F is not None else ()) + T
     return SimpleNamespace(q=q, u=u, m=m, l=l, g=g, F=F, T=T, specifieds=specifieds, N=N,
-                           links=links, O=O, points=points, bodies=bodies, kane=kane)
+                           links=links, O=O, points=points, bodies=bodies, loads=loads,
+                           system=system, kane=kane)
 
 
 def n_link_pendulum_on_cart(n: int, cart_force: bool = True,
@@ -99,7 +121,7 @@ def n_link_pendulum_on_cart(n: int, cart_force: bool = True,
     constants = {mi: 1.0 for mi in model.m}
     constants.update({li: 1.0 for li in model.l[1:]})
     constants[model.g] = 9.81
-    return System(model.kane, constants=constants,
+    return System(model.system, constants=constants,
                   specifieds={s: 0.0 for s in model.specifieds},
                   initial_conditions={qi: 0.1 for qi in model.q[1:]},
                   times=np.linspace(0.0, 10.0, 1001))
