@@ -172,25 +172,26 @@ class _Former:
         if found is not None:
             return found
         d = self.d
-        e = sm.sympify(expr).xreplace(d.rule)
-        bad = e.atoms(sm.Derivative, AppliedUndef)
-        if bad:
-            extra = {}
-            for a in bad:
-                if isinstance(a, sm.Derivative):
-                    base, order = a.expr, sum(n for _, n in a.variable_count)
-                    if accelerations and base in d.speed_index and order == 1:
-                        extra[a] = _ZERO
-                    elif accelerations and base in d.coord_index and order == 2:
-                        extra[a] = self.kdot(d.coord_index[base])
-                    else:
-                        raise ModelError(
-                            f"the model contains {a}: only the coordinates' rates q' "
-                            "can be replaced (by the kinematic equations) in velocities "
-                            "and loads")
-                else:
-                    extra[a] = d.specified_symbol(a)
-            e = e.xreplace(extra)
+        e = sm.sympify(expr)
+        early = {}
+        for a in e.atoms(sm.Derivative):
+            base, order = a.expr, sum(n for _, n in a.variable_count)
+            if base in d.coord_index and order == 1:
+                continue  # q': the kinematics (d.rule)
+            if accelerations and base in d.speed_index and order == 1:
+                early[a] = _ZERO
+            elif accelerations and base in d.coord_index and order == 2:
+                early[a] = self.kdot(d.coord_index[base])
+            else:
+                raise ModelError(
+                    f"the model contains {a}: only the coordinates' rates q' can be "
+                    "replaced (by the kinematic equations) in velocities and loads")
+        if early:
+            e = e.xreplace(early)
+        e = e.xreplace(d.rule)
+        functions = e.atoms(AppliedUndef)
+        if functions:
+            e = e.xreplace({f: d.specified_symbol(f) for f in functions})
         self._conv_memo[key] = e
         return e
 
@@ -354,23 +355,28 @@ class _Former:
 
     # -- bodies and loads -----------------------------------------------------------------
 
-    def inertia_in_n(self, body) -> tuple:
-        frame = body.frame
+    def inertia_in_n(self, body) -> tuple[tuple, object]:
+        """The central inertia in N components, and the frame it is constant in."""
         out = [[_ZERO] * 3 for _ in range(3)]
+        frames = set()
         for coef, v1, v2 in body.central_inertia.args:
             (m1, f1), = v1.args
             (m2, f2), = v2.args
             c = self.conv(coef)
-            if f1 is not frame or f2 is not frame or c.free_symbols & self.d.dynamic_work:
-                raise Unsupported(
-                    f"the central inertia of {body.name} is not constant in its own frame "
-                    f"{frame} (Kane's method then needs its rate)")
+            if c.free_symbols & self.d.dynamic_work:
+                raise Unsupported(f"the central inertia of {body.name} changes with time "
+                                  "in its frame")
+            frames |= {f1, f2}
             r1, r2 = self.R(f1), self.R(f2)
             a, b = list(m1).index(1), list(m2).index(1)
             for i in range(3):
                 for j in range(3):
                     out[i][j] += c * r1[i][a] * r2[j][b]
-        return tuple(tuple(self.prog.emit(out[i][j]) for j in range(3)) for i in range(3))
+        if len(frames) > 1:
+            raise Unsupported(f"the central inertia of {body.name} is written in several "
+                              f"frames ({', '.join(sorted(map(str, frames)))})")
+        inertia = tuple(tuple(self.prog.emit(out[i][j]) for j in range(3)) for i in range(3))
+        return inertia, (frames.pop() if frames else body.frame)
 
     def body(self, body) -> None:
         N, d = self.N, self.d
@@ -406,7 +412,7 @@ class _Former:
                 f"body {name}: its frame {frame} has no angular velocity in {N} "
                 f"(orient {frame} relative to {N} or a frame that is)") from None
         self.R(frame)  # the frame must be oriented too: error here, naming it
-        inertia = self.inertia_in_n(body)
+        inertia, fixed_in = self.inertia_in_n(body)
         rnode = self.node("R", w, frame)
         alpha_set = getattr(frame, "_ang_acc_dict", {}).get(N)
         if alpha_set is not None:
@@ -416,6 +422,13 @@ class _Former:
         omega = self.total(rnode)
         i_omega = self.prog.emit3(matvec3(inertia, omega))
         torque = add3(matvec3(inertia, alpha), cross3(omega, i_omega))
+        if fixed_in is not frame:
+            # Kane's (d I/dt in the body frame) . omega: I is constant in
+            # another frame F, so its rate in the body frame B is
+            # s x I - I x s with s = omega_F - omega_B.
+            s = self.prog.emit3(add3(self.omega(fixed_in), scale3(-1, omega)))
+            i_s_w = matvec3(inertia, cross3(s, omega))
+            torque = add3(torque, add3(cross3(s, i_omega), scale3(-1, i_s_w)))
         rnode.inertia.append(inertia)
         rnode.force.append(scale3(-1, torque))
 
@@ -565,7 +578,19 @@ def form_program(desc: Description, progress=None) -> Formed:
     finally:
         sys.setrecursionlimit(limit)
     back = desc.back
-    program = [(s, e.xreplace(back)) for s, e in former.prog.assignments]
+    # Only what the outputs use: values computed on the way (an inertia that
+    # never meets a partial velocity) would otherwise bring in constants that
+    # the equations do not contain.
+    needed = set()
+    for e in [*former.kin, *[x for row in mass for x in row], *forcing]:
+        needed |= e.free_symbols
+    live = []
+    for symbol, expr in reversed(former.prog.assignments):
+        if symbol in needed:
+            live.append((symbol, expr))
+            needed |= expr.free_symbols
+    live.reverse()
+    program = [(s, e.xreplace(back)) for s, e in live]
     return Formed(kinematics=[k.xreplace(back) for k in former.kin],
                   mass_matrix=[[e.xreplace(back) for e in row] for row in mass],
                   forcing=[e.xreplace(back) for e in forcing], program=program)

@@ -22,8 +22,15 @@ from ..system import System
 __all__ = ["derive", "multidof_holonomic", "seed_inputs"]
 
 
-def derive() -> SimpleNamespace:
+def derive(formed: bool = True) -> SimpleNamespace:
     """Derive the seed's equations with Kane's method, exactly as the seed does.
+
+    Parameters
+    ----------
+    formed : bool, default True
+        Call ``kanes_equations()`` as the seed does; with False the
+        KanesMethod is returned unformed (``System(kane, bodies=...,
+        loads=...)`` then has multibody form the equations).
 
     Returns
     -------
@@ -74,7 +81,8 @@ def derive() -> SimpleNamespace:
               me.RigidBody("pendulum", Bo, B, mb, (IB, Bo)),
               me.Particle("bob", Pc, mc)]
     kane = me.KanesMethod(N, (q1, q2, q3), (u1, u2, u3), kd_eqs=kdes)
-    kane.kanes_equations(bodies, loads=loads)
+    if formed:
+        kane.kanes_equations(bodies, loads=loads)
     return SimpleNamespace(q=(q1, q2, q3), u=(u1, u2, u3), F=F, T=T, k=k, c=c, ma=ma, mb=mb,
                            mc=mc, IB_bo=IB_bo, l=l, kT=kT, g=g, N=N, B=B, C=C, O=O, Pab=Pab,
                            Bo=Bo, Pbc=Pbc, Pc=Pc, bodies=bodies, loads=loads, kane=kane)

@@ -1,0 +1,305 @@
+"""multibody's own forming against SymPy's kanes_equations(): same M and f, clear errors."""
+
+import warnings
+
+import numpy as np
+import pytest
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from multibody import System
+from multibody.codegen.c_engine import CEngine
+from multibody.codegen.numpy_engine import NumpyEngine
+from multibody.equations import equations_of_motion
+from multibody.errors import ModelError
+from multibody.formulation import FormulationWarning, form_equations
+from multibody.models import chain_3d, n_link_pendulum_on_cart
+from multibody.models import chain_3d as chain_module  # noqa: F401
+from multibody.models.chain_3d import derive as derive_chain
+from multibody.models.multidof_holonomic import derive as derive_seed
+from multibody.models.n_link_pendulum_on_cart import derive as derive_n_link
+
+
+def evaluator(eom):
+    """``f(t, x, p, r)`` -> kinematics, M row-major and f, as numbers (the program included)."""
+    plain = eom.plain_symbols
+    program = eom.plain_program()
+    return sm.lambdify((plain["t"], plain["x"], plain["p"], plain["r"]), eom.plain(),
+                       cse=(lambda exprs: (program, exprs)) if program else False)
+
+
+def assert_same_equations(new, old, samples=4, seed=0):
+    """The same states, constants, inputs; kinematics, M and f equal to 1e-10 relative."""
+    assert new.program, "not formed by multibody"
+    assert not old.program
+    assert new.states == old.states
+    assert new.constants == old.constants
+    assert new.specifieds == old.specifieds
+    assert new.mass_matrix.shape == old.mass_matrix.shape
+    f_new, f_old = evaluator(new), evaluator(old)
+    rng = np.random.default_rng(seed)
+    n_q, n_m = len(new.coordinates), new.mass_matrix.shape[0]
+    for _ in range(samples):
+        t = rng.uniform(0, 1)
+        x = rng.uniform(-1, 1, len(new.states))
+        p = rng.uniform(0.5, 2.0, len(new.constants))
+        r = rng.normal(size=len(new.specifieds))
+        a = np.array(f_new(t, x, p, r), dtype=float)
+        b = np.array(f_old(t, x, p, r), dtype=float)
+        for part in (slice(0, n_q), slice(n_q, n_q + n_m * n_m), slice(n_q + n_m * n_m, None)):
+            scale = max(np.max(np.abs(b[part]), initial=0.0), 1e-300)
+            assert np.max(np.abs(a[part] - b[part]), initial=0.0) <= 1e-10 * scale
+
+
+def test_seed():
+    new = derive_seed(formed=False)
+    eom = equations_of_motion(new.kane, new.bodies, new.loads)
+    assert_same_equations(eom, equations_of_motion(derive_seed().kane))
+    # The hand-written velocities are used as they are: the seed's u2 is not a q'.
+    assert eom.kinematics != sm.Matrix(eom.speeds)
+
+
+@pytest.mark.parametrize("n", [1, 3])
+def test_n_link_pendulum_with_specified_force_and_torques(n):
+    model = derive_n_link(n, joint_torques=True, formed=True)
+    new = System(derive_n_link(n, joint_torques=True).system, constants={})
+    assert len(new.specifieds_symbols) == n + 1
+    assert_same_equations(new.equations, equations_of_motion(model.kane))
+
+
+def test_chain_3d_with_products_of_inertia_and_torques():
+    model = derive_chain(2, joint_torques=True, formed=True)
+    eom = form_equations(derive_chain(2, joint_torques=True).system)
+    assert_same_equations(eom, equations_of_motion(model.kane), samples=3)
+
+
+def test_catalog_uses_the_new_path():
+    assert n_link_pendulum_on_cart(2).equations.program
+    sys = chain_3d(1)
+    assert sys.equations.program
+    x = sys.integrate()
+    assert np.all(np.isfinite(x))
+
+
+def _hand_written():
+    """Velocities set by hand (no positions), an acceleration set by hand, a specified force."""
+    q1, q2, u1, u2 = me.dynamicsymbols("q1 q2 u1 u2")
+    F = me.dynamicsymbols("F")
+    m, c, k, j, a = sm.symbols("m c k j a")
+    N = me.ReferenceFrame("N")
+    B = N.orientnew("B", "Axis", (q2, N.z))
+    B.set_ang_vel(N, u2 * N.z)
+    P = me.Point("P")
+    P.set_vel(N, u1 * N.x + a * u2 * sm.cos(q2) * B.y)
+    Q = me.Point("Q")
+    Q.set_vel(N, u1 * B.x)
+    Q.set_acc(N, Q.vel(N).dt(N))
+    bodies = [me.RigidBody("plate", P, B, m, (me.inertia(B, j, 2 * j, 3 * j, j / 5), P)),
+              me.Particle("bead", Q, m / 3)]
+    loads = [(P, (F - k * q1 - c * u1) * N.x), (B, -c * u2 * N.z), (Q, -m * 9.81 * N.y)]
+    # u1 is not q1': the kinematics are q1' = u1 - a u2, q2' = u2 / 2.
+    kdes = [q1.diff() - u1 + a * u2, 2 * q2.diff() - u2]
+    return N, (q1, q2), (u1, u2), kdes, bodies, loads
+
+
+def test_hand_written_velocities():
+    N, q, u, kdes, bodies, loads = _hand_written()
+    new = equations_of_motion(me.KanesMethod(N, q, u, kd_eqs=kdes), bodies, loads)
+    old = me.KanesMethod(N, q, u, kd_eqs=kdes)
+    old.kanes_equations(bodies, loads)
+    assert_same_equations(new, equations_of_motion(old))
+
+
+def _rolling_disc():
+    """A disc rolling without slip: 3 dependent speeds (nonholonomic constraints)."""
+    q1, q2, q3, q4, q5 = me.dynamicsymbols("q1:6")
+    u1, u2, u3, u4, u5, u6 = me.dynamicsymbols("u1:7")
+    r, m, g = sm.symbols("r m g")
+    N = me.ReferenceFrame("N")
+    Y = N.orientnew("Y", "Axis", (q1, N.z))
+    L = Y.orientnew("L", "Axis", (q2, Y.x))
+    R = L.orientnew("R", "Axis", (q3, L.y))
+    w = R.ang_vel_in(N)
+    R.set_ang_vel(N, u1 * L.x + u2 * L.y + u3 * L.z)
+    C = me.Point("C")
+    C.set_vel(N, u4 * L.x + u5 * (Y.z ^ L.x) + u6 * Y.z)
+    Dmc = C.locatenew("Dmc", r * L.z)
+    Dmc.v2pt_theory(C, N, R)
+    vc = [C.vel(N) & uv for uv in (L.x, L.y, L.z)]
+    kdes = [w.dot(L.x) - u1, w.dot(L.y) - u2, w.dot(L.z) - u3,
+            q4.diff() - u4, q5.diff() - u5]
+    # q4, q5: where the contact point is (a simplified planar location).
+    inertia = me.inertia(L, m * r**2 / 4, m * r**2 / 2, m * r**2 / 4)
+    disc = me.RigidBody("disc", Dmc, R, m, (inertia, Dmc))
+    loads = [(Dmc, -m * g * Y.z)]
+    return (N, (q1, q2, q3, q4, q5), (u1, u2, u3), (u4, u5, u6), kdes, vc, [disc], loads)
+
+
+def test_dependent_speeds():
+    N, q, u_ind, u_dep, kdes, vc, bodies, loads = _rolling_disc()
+
+    def kane():
+        return me.KanesMethod(N, q, u_ind, kd_eqs=kdes, u_dependent=u_dep,
+                              velocity_constraints=vc)
+    new = equations_of_motion(kane(), bodies, loads)
+    old = kane()
+    old.kanes_equations(bodies, loads)
+    assert_same_equations(new, equations_of_motion(old), samples=3)
+
+
+def test_sympy_system_with_joints():
+    """A sympy System built from joints, unformed: the same as its form_eoms()."""
+    def build():
+        q1, q2, u1, u2 = me.dynamicsymbols("q1 q2 u1 u2")
+        m, l, g, k = sm.symbols("m l g k")
+        ground = me.RigidBody("ground")
+        system = me.System.from_newtonian(ground)
+        cart = me.RigidBody("cart", mass=m)
+        arm = me.RigidBody("arm", mass=m)
+        slider = me.PrismaticJoint("slider", ground, cart, q1, u1, joint_axis=ground.x)
+        pin = me.PinJoint("pin", cart, arm, q2, u2, child_point=l * arm.y,
+                          joint_axis=cart.frame.z)
+        system.add_joints(slider, pin)
+        system.add_loads(me.Force(arm, -m * g * ground.y), me.Force(cart, -k * q1 * ground.x))
+        return system
+    new = System(build(), constants={})
+    old = build()
+    old.form_eoms()
+    assert_same_equations(new.equations, equations_of_motion(old))
+
+
+def test_auxiliary_speeds_are_formed_by_sympy_with_a_note():
+    q, u, ua = me.dynamicsymbols("q u ua")
+    m = sm.symbols("m")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", q * N.x)
+    P.set_vel(N, u * N.x + ua * N.y)
+    kane = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u], u_auxiliary=[ua])
+    with pytest.warns(FormulationWarning, match="auxiliary speeds"):
+        eom = equations_of_motion(kane, [me.Particle("p", P, m)], [(P, -q * N.x)])
+    assert not eom.program and eom.mass_matrix == sm.Matrix([[m]])
+
+
+# -- the numbers downstream ---------------------------------------------------------------
+
+def test_c_and_numpy_engines_and_jacobian_match_the_classic_path():
+    n = 2
+    formed = System(derive_n_link(n, joint_torques=True, formed=True).kane)
+    new = System(derive_n_link(n, joint_torques=True).system)
+    eq_new, eq_old = new.equations, formed.equations
+    rng = np.random.default_rng(3)
+    c_new, c_old, np_new = CEngine(eq_new, {}), CEngine(eq_old, {}), NumpyEngine(eq_new, {})
+    for _ in range(3):
+        x = rng.uniform(-1, 1, len(eq_new.states))
+        p = rng.uniform(0.5, 2, len(eq_new.constants))
+        r = rng.normal(size=len(eq_new.specifieds))
+        want = c_old.rhs(0.3, x, p, r)
+        np.testing.assert_allclose(c_new.rhs(0.3, x, p, r), want, rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(np_new.rhs(0.3, x, p, r), want, rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(c_new.jacobian(0.3, x, p, r), c_old.jacobian(0.3, x, p, r),
+                                   rtol=1e-9, atol=1e-10)
+
+
+def test_big_programs_are_split_into_parallel_parts(monkeypatch, tmp_path):
+    from multibody.codegen import c_engine, compile as compile_module
+
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(c_engine, "LOCALS_LIMIT", 10)
+    monkeypatch.setattr(compile_module, "STATEMENTS_PER_PART", 40)
+    monkeypatch.setattr(compile_module, "O1_FROM", 50)
+    monkeypatch.setattr(c_engine, "_generator_digest", lambda: "split for the test")
+    from multibody.codegen import program_c
+
+    monkeypatch.setattr(program_c, "LOCALS_LIMIT", 10)
+    monkeypatch.setattr(program_c, "CHUNK", 25)
+    sys = n_link_pendulum_on_cart(3, joint_torques=True)
+    engine = CEngine(sys.equations, {})
+    folder = engine.library_path.parent
+    assert len(list(folder.glob("model_part*.c"))) >= 2
+    rng = np.random.default_rng(5)
+    numpy = NumpyEngine(sys.equations, {})
+    for _ in range(3):
+        x = rng.uniform(-1, 1, len(sys.states))
+        p = rng.uniform(0.5, 2, len(sys.constants_symbols))
+        r = rng.normal(size=len(sys.specifieds_symbols))
+        np.testing.assert_allclose(engine.rhs(0.0, x, p, r), numpy.rhs(0.0, x, p, r),
+                                   rtol=1e-10, atol=1e-12)
+
+
+def test_trajectory_matches_the_classic_path():
+    formed = n_link_pendulum_on_cart(2)
+    formed_classic = System(derive_n_link(2, formed=True).kane, constants=formed.constants,
+                            specifieds=formed.specifieds,
+                            initial_conditions=formed.initial_conditions, times=formed.times)
+    np.testing.assert_allclose(formed.integrate(), formed_classic.integrate(), atol=1e-7)
+
+
+def test_small_models_are_silent(capfd, monkeypatch):
+    monkeypatch.delenv("MULTIBODY_PROGRESS", raising=False)
+    n_link_pendulum_on_cart(2).rhs(np.zeros(6))
+    assert capfd.readouterr().err == ""
+
+
+def test_progress_is_shown_when_asked(capfd, monkeypatch):
+    monkeypatch.setenv("MULTIBODY_PROGRESS", "1")
+    n_link_pendulum_on_cart(2)
+    assert "multibody: forming" in capfd.readouterr().err
+
+
+# -- bad input: named, before any code --------------------------------------------------------
+
+def _pendulum():
+    q, u = me.dynamicsymbols("q u")
+    m, l = sm.symbols("m l")
+    N = me.ReferenceFrame("N")
+    A = N.orientnew("A", "Axis", (q, N.z))
+    A.set_ang_vel(N, u * N.z)
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", -l * A.y)
+    P.v2pt_theory(O, N, A)
+    kane = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u])
+    return N, A, O, P, m, kane
+
+
+def test_a_body_without_velocity_is_named():
+    N, A, O, P, m, kane = _pendulum()
+    lost = me.Point("Lost")
+    with pytest.raises(ModelError, match="body ghost: its mass centre Lost has no velocity"):
+        System(kane, bodies=[me.Particle("bob", P, m), me.Particle("ghost", lost, m)])
+
+
+def test_a_load_on_a_point_without_velocity_is_named():
+    N, A, O, P, m, kane = _pendulum()
+    lost = me.Point("Nowhere")
+    with pytest.raises(ModelError, match=r"load 1 \(force on the point Nowhere\).*no velocity"):
+        System(kane, bodies=[me.Particle("bob", P, m)],
+               loads=[(P, -m * N.y), (lost, m * N.x)])
+
+
+def test_a_frame_not_oriented_is_named():
+    N, A, O, P, m, kane = _pendulum()
+    loose = me.ReferenceFrame("Loose")
+    loose.set_ang_vel(N, 0)
+    with pytest.raises(ModelError, match="frame Loose is not oriented"):
+        System(kane, bodies=[me.Particle("bob", P, m)], loads=[(P, m * loose.x)])
+
+
+def test_a_kanes_method_without_kinematic_equations():
+    N, A, O, P, m, _ = _pendulum()
+    q, u = me.dynamicsymbols("q u")
+    with pytest.raises(ModelError, match="without kd_eqs"):
+        System(me.KanesMethod(N, [q], [u]), bodies=[me.Particle("bob", P, m)])
+
+
+def test_bodies_for_a_formed_model_are_refused(seed_model):
+    with pytest.raises(ValueError, match="not formed yet"):
+        System(seed_model.kane, bodies=seed_model.bodies)
+
+
+def test_a_load_that_is_not_a_pair():
+    N, A, O, P, m, kane = _pendulum()
+    with pytest.raises(ModelError, match="load 0"):
+        System(kane, bodies=[me.Particle("bob", P, m)], loads=[P])
