@@ -32,8 +32,11 @@ test: $(VENV)/.installed-test
 
 # Measures (never run by the tests): PyDy vs multibody vs hand-written C, written to
 # benchmarks/RESULTS.md. About 10 minutes; BENCH_ARGS=--quick for the seed and n <= 4.
+# Then big models formed by multibody (description to first integrate, n up to 100),
+# written to benchmarks/BIGMODELS.md: about 5 minutes; e.g. BIGMODELS_ARGS="--ns 32 --repeats 1".
 bench: $(VENV)/.installed-bench
 	$(BIN)/python benchmarks/run.py --out benchmarks/RESULTS.md $(BENCH_ARGS)
+	$(BIN)/python benchmarks/bigmodels.py --out benchmarks/BIGMODELS.md $(BIGMODELS_ARGS)
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache

@@ -178,13 +178,26 @@ def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tupl
     printer = (printer_class or FastPrinter)(names)
     doprint = printer.doprint
 
-    constant_lines = [f"    k[{i}] = {doprint(e)};" for i, e in enumerate(prep.constants.values())]
-    if small:
-        eval_lines = [f"    const double z{i} = {doprint(e)};"
-                      for i, (_, e) in enumerate(prep.program)]
-    else:
-        eval_lines = [f"    z[{i}] = {doprint(e)};" for i, (_, e) in enumerate(prep.program)]
-    eval_lines += [f"    {target} = {doprint(e)};" for target, e in _targets(prep)]
+    from ..formulation.progress import progress_bar
+
+    targets = _targets(prep)
+    with progress_bar(total, "generating C", unit="stmt") as bar:
+        constant_lines = []
+        for i, e in enumerate(prep.constants.values()):
+            constant_lines.append(f"    k[{i}] = {doprint(e)};")
+        bar.update(len(constant_lines))
+        eval_lines = []
+        for i, (_, e) in enumerate(prep.program):
+            eval_lines.append(f"    const double z{i} = {doprint(e)};" if small else
+                              f"    z[{i}] = {doprint(e)};")
+            if i % 500 == 499:
+                bar.update(500)
+        bar.update(len(prep.program) % 500)
+        for j, (target, e) in enumerate(targets):
+            eval_lines.append(f"    {target} = {doprint(e)};")
+            if j % 500 == 499:
+                bar.update(500)
+        bar.update(len(targets) % 500)
 
     head = ["#include <math.h>",
             "#if defined(__GNUC__)",
