@@ -199,3 +199,23 @@ def test_cli_sweep(tmp_path, capsys):
     assert main(["sweep", str(model), "--zip", "--set", "k=1,2", "--set", "c=0,1,2",
                  "--out", str(out)]) == 1
     assert "one length" in capsys.readouterr().err
+
+
+def test_a_model_binary_that_cannot_load_here_is_rebuilt_from_its_source(tmp_path, monkeypatch):
+    import pickle
+
+    from multibody.codegen.c_engine import CEngine, ModelBinary, run_batch
+    from multibody.integrators import IntegrationOptions
+
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(tmp_path))
+    sys = mass_spring_damper()
+    engine = CEngine(sys.equations, {})
+    good = engine.binary()
+    assert "model.c" in good.sources
+    foreign = ModelBinary("f0" * 32, b"\x7fELF not for this machine", good.dims, good.sources)
+    foreign = pickle.loads(pickle.dumps(foreign))           # as a Dask worker gets it
+    times = np.linspace(0.0, 1.0, 5)
+    args = (times, np.array([[1.0, 0.0]]), np.array([[0.1, 4.0, 1.0]]), np.zeros(1),
+            IntegrationOptions())
+    np.testing.assert_array_equal(run_batch(foreign.library(), foreign.dims, *args)["states"],
+                                  run_batch(good.library(), good.dims, *args)["states"])

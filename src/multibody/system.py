@@ -30,8 +30,11 @@ class System:
     Parameters
     ----------
     eom_method : KanesMethod, LagrangesMethod or sympy.physics.mechanics.System
-        With its equations formed: after ``kanes_equations()``,
-        ``form_lagranges_equations()`` or ``form_eoms()``.
+        With its equations formed (after ``kanes_equations()``,
+        ``form_lagranges_equations()`` or ``form_eoms()``): they are used as
+        they are. Or a KanesMethod or sympy System *not* formed yet:
+        multibody then forms Kane's equations itself, far faster than SymPy
+        for big models (:mod:`multibody.formulation`).
     constants : dict, optional
         ``{symbol: value}`` for every constant of the system: those in the
         equations and those in input expressions (a gain ``k_p`` in
@@ -53,6 +56,9 @@ class System:
     backend : {'auto', 'c', 'numpy'}, default 'auto'
         How the equations become numbers: generated C ('c'), NumPy
         ('numpy'), or C when a compiler works, else NumPy with a warning.
+    bodies, loads : list, optional
+        Only with a KanesMethod not formed yet: what ``kanes_equations(bodies,
+        loads)`` would take (default: those given to the KanesMethod).
 
     The parameters are in PyDy's order. The dictionaries are the System's own
     (copied from what you give, never shared with your dict) and live:
@@ -96,10 +102,10 @@ class System:
     def __init__(self, eom_method, constants: Mapping | None = None,
                  specifieds: Mapping | None = None, ode_solver=None,
                  initial_conditions: Mapping | None = None, times=None,
-                 backend: str = "auto"):
+                 backend: str = "auto", *, bodies=None, loads=None):
         self._backend = check_backend(backend)
         self._eom_method = eom_method
-        self._equations = equations_of_motion(eom_method)
+        self._equations = equations_of_motion(eom_method, bodies, loads)
         self._engines: dict[tuple, Engine] = {}
         self._results: Trajectory | None = None
         self._times = None

@@ -40,8 +40,9 @@ from ..inputs import InputPlan
 from ..integrators import integrate_scipy
 from ..integrators.tableaux import dop853_tables
 from . import cache
-from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, prepare
-from .compile import Compiler, compiler_search, find_compiler
+from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, model_sources, prepare
+from .compile import Compiler, compiler_search, find_compiler, parallel_parts
+from .program_c import LOCALS_LIMIT, statement_count
 from .engine import Engine, input_filler
 from .fingerprint import expression_digest
 
@@ -122,7 +123,7 @@ def _load_cached(key: str, build) -> tuple[Path, ctypes.CDLL]:
 
 #: The Python that generates and builds the C: part of the cache key, so an
 #: edit to it (forgotten GENERATOR_VERSION bump) never reuses an old library.
-GENERATOR_FILES = ("c_printer.py", "hoist.py", "c_engine.py", "compile.py")
+GENERATOR_FILES = ("c_printer.py", "program_c.py", "hoist.py", "c_engine.py", "compile.py")
 
 
 @lru_cache(maxsize=1)
@@ -229,8 +230,10 @@ class ModelBinary:
     True
     """
 
-    def __init__(self, key: str, data: bytes, dims: tuple[int, int, int], source: str = ""):
-        self.key, self.data, self.dims, self.source = key, data, tuple(dims), source
+    def __init__(self, key: str, data: bytes, dims: tuple[int, int, int],
+                 sources: dict | None = None):
+        self.key, self.data, self.dims = key, data, tuple(dims)
+        self.sources = dict(sources or {})    # file name -> C source, to rebuild elsewhere
 
     def library(self) -> ctypes.CDLL:
         """The library, loaded once per process (rebuilt from source if it cannot load here)."""
@@ -242,14 +245,18 @@ class ModelBinary:
             except OSError:
                 # Another platform: compile the same source with this machine's compiler.
                 compiler = find_compiler()
-                if compiler is None or not self.source:
+                if compiler is None or "model.c" not in self.sources:
                     raise
                 key = hashlib.blake2b(f"{self.key}:{compiler.identity()}".encode(),
                                       digest_size=32).hexdigest()
 
                 def rebuild(folder: Path) -> None:
-                    (folder / "model.c").write_text(self.source)
-                    compiler.build(folder / "model.c", folder / cache.LIBRARY)
+                    paths = []
+                    for name, text in sorted(self.sources.items(),
+                                             key=lambda item: item[0] != "model.c"):
+                        (folder / name).write_text(text)
+                        paths.append(folder / name)
+                    compiler.build_many(paths, folder / cache.LIBRARY)
                 _LOADED[self.key] = _load_cached(key, rebuild)[1]
         return _LOADED[self.key]
 
@@ -306,6 +313,7 @@ class CEngine(Engine):
                      self.compiler.identity(),
                      *_static_sources(),
                      dop853_tables(), expression_digest(eom.expressions()),
+                     expression_digest([x for pair in eom.program for x in pair]),
                      # the order of states, constants and inputs fixes x, p and r
                      "|".join(sm.srepr(s) for s in eom.states),
                      "|".join(sm.srepr(s) for s in eom.constants),
@@ -324,26 +332,42 @@ class CEngine(Engine):
 
     def _prepare(self):
         if self._prepared is None:
-            self._prepared = prepare(self.equations, self._plain())
+            program = self.plain_program() if self.equations.program else None
+            self._prepared = prepare(self.equations, self._plain(), program)
         return self._prepared
 
-    def _write_and_build(self, folder: Path, parts: list[str]) -> None:
+    def _write_and_build(self, folder: Path, parts: list[str],
+                         extra: list[str] = (), size: int = 0) -> None:
+        """Write ``model.c`` (and ``extra`` sources beside it) and build the library.
+
+        ``size`` (generated statements) chooses the optimisation level and
+        whether the sources compile in parallel (:meth:`Compiler.build_many`).
+        """
         source = folder / "model.c"
         source.write_text("\n".join(parts))
-        self.compiler.build(source, folder / cache.LIBRARY)
+        sources = [source]
+        for i, text in enumerate(extra):
+            path = folder / f"model_part{i}.c"
+            path.write_text(text)
+            sources.append(path)
+        self.compiler.build_many(sources, folder / cache.LIBRARY, size)
 
     def _build_rhs(self, folder: Path) -> None:
         solve, dopri, batch = _static_sources()
-        self._write_and_build(folder, [
-            model_source(self.equations, self._plain(), self._prepare()), solve,
-            dop853_tables(), dopri, batch])
+        prepared = self._prepare()
+        size = statement_count(prepared) if self.equations.program else 0
+        main, extra = model_sources(self.equations, self._plain(), prepared,
+                                    parts=parallel_parts(size, LOCALS_LIMIT))
+        self._write_and_build(folder, [main, solve, dop853_tables(), dopri, batch], extra,
+                              size)
 
     def _build_jac(self, folder: Path) -> None:
         solve = _static_sources()[0]
         flat, prepared = self._plain(), self._prepare()
+        size = statement_count(prepared) if self.equations.program else 0
         self._write_and_build(folder, [model_source(self.equations, flat, prepared),
                                        jacobian_source(self.equations, flat, prepared),
-                                       "#define MB_WITH_JACOBIAN 1", solve])
+                                       "#define MB_WITH_JACOBIAN 1", solve], size=size)
 
     def _check_dims(self, lib) -> None:
         # Both libraries compute the same constants k (same generated mb_constants).
@@ -533,10 +557,10 @@ class CEngine(Engine):
     def binary(self) -> "ModelBinary":
         """The compiled library by value, to load in another process (a Dask worker)."""
         eom = self.equations
-        source = self.library_path.parent / "model.c"
+        sources = {path.name: path.read_text()
+                   for path in self.library_path.parent.glob("model*.c")}
         return ModelBinary(self._key, self.library_path.read_bytes(),
-                           (self._n_x, len(eom.constants), len(eom.specifieds)),
-                           source.read_text() if source.exists() else "")
+                           (self._n_x, len(eom.constants), len(eom.specifieds)), sources)
 
     def _integrate_scipy(self, times, x0, p, r, fill, options):
         lib = self._lib

@@ -87,11 +87,12 @@ def default_range(value: float, kind: str) -> tuple[float, float]:
     return value - half, value + half
 
 
-def _plain_expressions(equations, expressions: dict) -> list:
-    """The equations with the input expressions substituted: the engines'
-    :meth:`~multibody.codegen.engine.Engine.plain_expressions`, without building an engine."""
+def _plain_expressions(equations, expressions: dict) -> tuple[list, list]:
+    """The equations (and their program, if any) with the input expressions substituted:
+    the engines' :meth:`~multibody.codegen.engine.Engine.plain_expressions` and
+    ``plain_program``, without building an engine."""
     holder = types.SimpleNamespace(equations=equations, expressions=dict(expressions))
-    return Engine.plain_expressions(holder)
+    return Engine.plain_expressions(holder), Engine.plain_program(holder)
 
 
 def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
@@ -167,8 +168,8 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
             "an expression, so this page cannot re-simulate: it shows the Python result "
             "(give the input as a SymPy expression of time and the states to make it live)")
     try:
-        flat = _plain_expressions(eom, plan.expressions)
-        source = model_source(eom, flat, prepare(eom, flat))
+        flat, program = _plain_expressions(eom, plan.expressions)
+        source = model_source(eom, flat, prepare(eom, flat, program))
     except JSPrintError as error:
         raise LiveUnavailable(f"the equations cannot run in the browser: {error}") from None
     return source, {"parameters": parameters, "r": [float(v) for v in plan.constant],

@@ -1,0 +1,262 @@
+"""C for equations that come with a straight-line program (multibody's own forming).
+
+:func:`multibody.codegen.c_printer.prepare` splits the program of
+:attr:`EquationsOfMotion.program` into what depends on the constants only
+(computed once per run by ``mb_constants``, into ``k``) and what varies
+(computed by ``mb_eval``, into ``z``). Here both become C, one statement per
+assignment, without any global common-subexpression pass (the program has
+its sharing already):
+
+- a small model is one function with local variables, as SymPy-formed models are;
+- a big one is split into functions of ``CHUNK`` statements (GCC's time is
+  superlinear in the size of one function) spread over ``parts`` source
+  files that compile in parallel; ``main`` calls them in order.
+
+Examples
+--------
+>>> from multibody.models import n_link_pendulum_on_cart
+>>> sys = n_link_pendulum_on_cart(2)
+>>> from multibody.codegen.numpy_engine import NumpyEngine
+>>> engine = NumpyEngine(sys.equations, {})
+>>> from multibody.codegen.c_printer import prepare
+>>> prep = prepare(sys.equations, engine.plain_expressions(), engine.plain_program())
+>>> main, parts = program_sources(sys.equations, prep)
+>>> 'static void mb_eval' in main, parts
+(True, [])
+"""
+
+from __future__ import annotations
+
+import sympy as sm
+
+__all__ = ["CHUNK", "LOCALS_LIMIT", "FastPrinter", "program_sources", "statement_count"]
+
+#: Statements per generated function when the program is split.
+CHUNK = 400
+#: Up to this many statements in all, one function with local variables.
+LOCALS_LIMIT = 600
+
+_EVAL_PARAMS = ("double t, const double *x, const double *p, const double *k, "
+                "const double *r, double *z, double *kin, double *M, double *f")
+_EVAL_ARGS = "t, x, p, k, r, z, kin, M, f"
+_CONST_PARAMS = "const double *p, double *k"
+_CONST_ARGS = "p, k"
+
+
+_FUNCTIONS = {sm.sin: "sin", sm.cos: "cos", sm.tan: "tan", sm.exp: "exp", sm.log: "log",
+              sm.asin: "asin", sm.acos: "acos", sm.atan: "atan", sm.sinh: "sinh",
+              sm.cosh: "cosh", sm.tanh: "tanh", sm.Abs: "fabs", sm.atan2: "atan2"}
+
+
+class FastPrinter:
+    """C for the few node types a program's small expressions are made of.
+
+    SymPy's C99 printer costs about a millisecond per statement here (a
+    second for a 32-link chain); this one prints ``Add``, ``Mul``, ``Pow``,
+    numbers, symbols and the elementary functions directly, always with
+    double literals and explicit parentheses, and hands anything else
+    (``Piecewise``, ``sign``, ...) to the C99 printer.
+    """
+
+    def __init__(self, names: dict):
+        from .c_printer import _Printer
+
+        self._names = names
+        self._fallback = _Printer(names)
+
+    def doprint(self, expr) -> str:
+        return self._print(expr)
+
+    def _number(self, expr) -> str:
+        if expr.is_Integer:
+            return f"{int(expr)}.0"
+        if expr.is_Rational:
+            return f"({int(expr.p)}.0/{int(expr.q)}.0)"
+        if expr.is_Float:
+            return repr(float(expr))
+        return self._fallback.doprint(expr)  # pi, E, ...
+
+    def _wrapped(self, expr) -> str:
+        text = self._print(expr)
+        if expr.is_Symbol or (expr.is_Number and not expr.is_Rational and expr >= 0) or \
+                (expr.is_Integer and expr >= 0) or isinstance(expr, tuple(_FUNCTIONS)):
+            return text
+        return f"({text})"
+
+    def _print(self, expr) -> str:
+        if expr.is_Symbol:
+            name = self._names.get(expr)
+            return name if name is not None else self._fallback.doprint(expr)
+        if expr.is_Number:
+            return self._number(expr)
+        if expr.is_Add:
+            out = []
+            for i, term in enumerate(expr.args):
+                coeff, rest = term.as_coeff_Mul()
+                if coeff.is_Number and coeff < 0 and i > 0:
+                    out.append(" - " + self._print(-term))
+                else:
+                    out.append((" + " if i else "") + self._print(term))
+            return "".join(out)
+        if expr.is_Mul:
+            coeff, rest = expr.as_coeff_Mul()
+            sign = ""
+            if coeff.is_Number and coeff < 0:
+                sign, coeff = "-", -coeff
+            num, den = [], []
+            factors = ([coeff] if coeff != 1 else []) + list(sm.Mul.make_args(rest))
+            for f in factors:
+                if f.is_Pow and f.exp.is_Integer and f.exp < 0:
+                    den.append(self._wrapped(f.base) if f.exp == -1 else
+                               self._wrapped(sm.Pow(f.base, -f.exp)))
+                elif f.is_Rational and not f.is_Integer and f.p == 1:
+                    den.append(f"{int(f.q)}.0")
+                else:
+                    num.append(self._wrapped(f))
+            text = "*".join(num) if num else "1.0"
+            if den:
+                text += "/" + (den[0] if len(den) == 1 else "(" + "*".join(den) + ")")
+            return f"{sign}{text}" if not sign else f"-({text})"
+        if expr.is_Pow:
+            base, e = expr.base, expr.exp
+            if e == sm.S.Half:
+                return f"sqrt({self._print(base)})"
+            if e == -sm.S.Half:
+                return f"(1.0/sqrt({self._print(base)}))"
+            if e.is_Integer and 1 <= e <= 4:
+                b = self._wrapped(base)
+                return "*".join([b] * int(e))
+            if e.is_Integer and -4 <= e <= -1:
+                return f"(1.0/{self._wrapped(sm.Pow(base, -e))})"
+            return f"pow({self._print(base)}, {self._print(e)})"
+        name = _FUNCTIONS.get(expr.func)
+        if name is not None:
+            return f"{name}({', '.join(self._print(a) for a in expr.args)})"
+        return self._fallback.doprint(expr)
+
+
+def statement_count(prep) -> int:
+    """How many C statements ``mb_constants`` and ``mb_eval`` will have."""
+    n_m = len(prep.mass)
+    cells = n_m * (n_m + 1) // 2 if prep.symmetric else n_m * n_m
+    return len(prep.constants) + len(prep.program) + len(prep.kin) + cells + len(prep.forcing)
+
+
+def _targets(prep) -> list:
+    n_m = len(prep.mass)
+    out = [(f"kin[{i}]", e) for i, e in enumerate(prep.kin)]
+    for i in range(n_m):
+        for j in range(i + 1 if prep.symmetric else n_m):
+            out.append((f"M[{i * n_m + j}]", prep.mass[i][j]))
+    out += [(f"f[{i}]", e) for i, e in enumerate(prep.forcing)]
+    return out
+
+
+def _split(statements: list[str], kind: str) -> list[tuple[str, list[str]]]:
+    return [(f"mb_{kind}_part{j // CHUNK}", statements[j:j + CHUNK])
+            for j in range(0, len(statements), CHUNK)]
+
+
+def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tuple[str, list]:
+    """``(main, part_sources)``: C of ``mb_constants`` and ``mb_eval`` for ``prep``.
+
+    With ``parts=0`` (or a small program), ``main`` defines both (static, as
+    ``solve.c`` expects) and ``part_sources`` is empty. Otherwise ``main``
+    only declares them (hidden visibility) and the ``parts`` part sources
+    define them and the chunk functions: each compiles on its own, in
+    parallel with ``main`` (which holds the solver and the integrators).
+    """
+    from .c_printer import _names
+
+    names = _names(equations)
+    for i, symbol in enumerate(prep.constants):
+        names[symbol] = f"k[{i}]"
+    total = statement_count(prep)
+    small = total <= LOCALS_LIMIT
+    for i, (symbol, _) in enumerate(prep.program):
+        names[symbol] = f"z{i}" if small else f"z[{i}]"
+    printer = (printer_class or FastPrinter)(names)
+    doprint = printer.doprint
+
+    from ..formulation.progress import progress_bar
+
+    targets = _targets(prep)
+    with progress_bar(total, "generating C", unit="stmt") as bar:
+        constant_lines = []
+        for i, e in enumerate(prep.constants.values()):
+            constant_lines.append(f"    k[{i}] = {doprint(e)};")
+        bar.update(len(constant_lines))
+        eval_lines = []
+        for i, (_, e) in enumerate(prep.program):
+            eval_lines.append(f"    const double z{i} = {doprint(e)};" if small else
+                              f"    z[{i}] = {doprint(e)};")
+            if i % 500 == 499:
+                bar.update(500)
+        bar.update(len(prep.program) % 500)
+        for j, (target, e) in enumerate(targets):
+            eval_lines.append(f"    {target} = {doprint(e)};")
+            if j % 500 == 499:
+                bar.update(500)
+        bar.update(len(targets) % 500)
+
+    head = ["#include <math.h>",
+            "#if defined(__GNUC__)",
+            "#define MB_NOINLINE __attribute__((noinline))",
+            "#define MB_HIDDEN __attribute__((visibility(\"hidden\")))",
+            "#else",
+            "#define MB_NOINLINE",
+            "#define MB_HIDDEN",
+            "#endif", ""]
+    if small:
+        body = ["static void mb_constants(const double *p, double *k)", "{",
+                "    (void)p; (void)k;", *constant_lines, "}", "",
+                "static void mb_eval(double t, const double *x, const double *p, "
+                "const double *k, const double *r, double *kin, double *M, double *f)", "{",
+                "    (void)t; (void)x; (void)p; (void)k; (void)r;", *eval_lines, "}", ""]
+        return "\n".join(head + body), []
+
+    functions = ([("const", name, lines) for name, lines in _split(constant_lines, "const")]
+                 + [("eval", name, lines) for name, lines in _split(eval_lines, "eval")])
+    split = parts > 0
+    linkage = "MB_HIDDEN" if split else "static MB_NOINLINE"
+
+    def define(kind, name, lines):
+        params = _CONST_PARAMS if kind == "const" else _EVAL_PARAMS
+        unused = "    (void)p;" if kind == "const" else \
+            "    (void)t; (void)x; (void)p; (void)k; (void)r; (void)z;"
+        return [f"{linkage} void {name}({params})", "{", unused, *lines, "}", ""]
+
+    prototypes = [f"{linkage} void {name}({_CONST_PARAMS if kind == 'const' else _EVAL_PARAMS});"
+                  for kind, name, _ in functions]
+    const_calls = [f"    {name}({_CONST_ARGS});" for kind, name, _ in functions if kind == "const"]
+    eval_calls = [f"    {name}({_EVAL_ARGS});" for kind, name, _ in functions if kind == "eval"]
+    n_z = max(len(prep.program), 1)
+    entry = "MB_HIDDEN" if split else "static"
+    eval_signature = (f"{entry} void mb_eval(double t, const double *x, const double *p, "
+                      "const double *k, const double *r, double *kin, double *M, double *f)")
+    const_signature = f"{entry} void mb_constants(const double *p, double *k)"
+    callers = [const_signature, "{", "    (void)p; (void)k;", *const_calls, "}", "",
+               "/* z: the program's varying intermediates, 8 bytes each, on the stack. */",
+               eval_signature, "{", f"    double z[{n_z}];", *eval_calls, "}", ""]
+    if not split:
+        definitions = [line for kind, name, lines in functions
+                       for line in define(kind, name, lines)]
+        return "\n".join(head + prototypes + [""] + definitions + callers), []
+    # Split: main declares mb_constants and mb_eval (solve.c calls them); the
+    # parts define them and the chunk functions, balanced by statements.
+    spread = [[] for _ in range(parts)]
+    sizes = [0] * parts
+    for function in sorted(functions, key=lambda f: -len(f[2])):
+        j = sizes.index(min(sizes))
+        spread[j].append(function)
+        sizes[j] += len(function[2])
+    sources = []
+    for j, group in enumerate(spread):
+        lines = list(head)
+        if j == 0:
+            lines += prototypes + [""] + callers
+        for kind, name, body in group:
+            lines += define(kind, name, body)
+        sources.append("\n".join(lines))
+    main = head + [const_signature + ";", eval_signature + ";", ""]
+    return "\n".join(main), sources
