@@ -264,6 +264,7 @@ def test_lagrange_speed_names_and_an_ambiguous_name():
     lambda t, x: -2.0 * x[0],                        # fails: a float is not subscriptable
     lambda time, state: 0.0 * state,                 # the state's shape
     lambda t, x: np.sin(t),                          # runs, silently wrong: caught by name
+    lambda a, b: -2.0 * b[0],                        # no names to go by: caught by the call
 ])
 def test_swapped_arguments_are_named(force):
     _, sys = _oscillator(force)
@@ -302,3 +303,62 @@ def test_a_held_reference_stays_the_systems_dict(seed, seed_model):
     with pytest.raises(UnknownSymbolError, match="zeta"):
         seed.integrate()
     assert constants["zeta"] == 1.0 and constants[seed_model.k] == 30.0   # nothing lost
+
+
+def test_a_symbol_named_like_a_state_in_an_input_is_not_a_new_constant():
+    m, sys = _oscillator()
+    with pytest.raises(InputError, match=r"the constant Symbol\('x'\), but the system's x is "
+                                         r"the function of time x\(t\)"):
+        sys.specifieds = {m.F: -3 * sm.Symbol("x")}
+    sys.specifieds[m.F] = -3 * sm.Symbol("t", positive=True)   # not the time t, written in place
+    with pytest.raises(InputError, match="is the time t"):
+        sys.integrate()
+
+
+def test_a_new_dict_never_passes_for_an_old_one_checked():
+    """The checks are skipped for an unchanged dict: a new one (even at the address
+    of a freed one, with the same count of writes) is always checked."""
+    m, sys = _oscillator()
+    k_p, k_q = sm.symbols("k_p k_q")
+    for gain in (k_p, k_q, k_p, k_q):
+        sys.specifieds = {m.F: -gain * m.x}
+        assert gain in sys.constants_symbols and ({k_p, k_q} - {gain}).isdisjoint(
+            sys.constants_symbols)
+        with pytest.raises(MissingConstantError, match=str(gain)):
+            sys.integrate()
+
+
+def test_results_are_cleared_by_a_failed_check_too():
+    m, sys = _oscillator()
+    sys.integrate()
+    sys.constants[m.k] = "stiff"
+    with pytest.raises(InputError):
+        sys.integrate()
+    with pytest.raises(RuntimeError, match="no results"):
+        sys.results
+
+
+def test_a_subclass_may_add_attributes_but_not_near_misses():
+    m, _ = _oscillator()
+
+    class Labelled(System):
+        def __init__(self, *args, label="", **kwargs):
+            super().__init__(*args, **kwargs)
+            self.label = label
+
+    sys = Labelled(m.kane, label="mass on a spring")
+    assert sys.label == "mass on a spring"
+    with pytest.raises(AttributeError, match="did you mean 'initial_conditions'"):
+        sys.initial_condition = {m.x: 1.0}
+
+
+def test_a_system_pickles(tmp_path):
+    import pickle
+
+    m, sys = _oscillator(0.0)
+    sys.constants["k"] = 9.0
+    first = sys.integrate()
+    back = pickle.loads(pickle.dumps(sys))
+    np.testing.assert_array_equal(back.integrate(), first)
+    back.constants["k"] = 4.0                         # still the System's own, checked dicts
+    assert back.constants[m.k] == 4.0 and type(back.constants).__name__ == "SymbolDict"

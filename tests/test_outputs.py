@@ -139,6 +139,10 @@ def test_cli_errors_are_one_line(tmp_path, capsys):
     assert main(["run", str(tmp_path / "raises.py"), "--out", str(tmp_path / "o")]) == 1
     err = _one_line_error(capsys)
     assert "raises.py, line 2, in build_system: ZeroDivisionError: division by zero" in err
+    (tmp_path / "in_numpy.py").write_text(
+        "import numpy as np\ndef build_system():\n    return np.linspace(0, 1, -3)\n")
+    assert main(["run", str(tmp_path / "in_numpy.py"), "--out", str(tmp_path / "o")]) == 1
+    assert "in_numpy.py, line 3, in build_system: ValueError" in _one_line_error(capsys)
     (tmp_path / "model.py").write_text(MODEL)
     (tmp_path / "a_file").write_text("")
     assert main(["run", str(tmp_path / "model.py"), "--out", str(tmp_path / "a_file")]) == 1

@@ -179,3 +179,50 @@ def test_derivatives_of_a_prescribed_motion_are_specifieds_and_derived():
 def test_evaluate_ode_is_the_rhs_at_the_start():
     sys = multi_mass_spring_damper(1, apply_gravity=True)
     np.testing.assert_allclose(sys.evaluate_ode(), [0.0, -10.0 * 0.1 + 9.81])
+
+
+def test_the_odeint_path_gives_what_integrate_gives(monkeypatch):
+    """Derivatives of a prescribed motion, input expressions, traced functions: the
+    odeint-style path takes the inputs as integrate() computes them."""
+    beta, sys = _prescribed()
+    t = me.dynamicsymbols._t
+    sys.specifieds = {beta: 0.3 * sm.sin(2 * t)}
+    ours = sys.integrate(rtol=1e-11, atol=1e-11)
+    sys.ode_solver = odeint
+    np.testing.assert_allclose(sys.integrate(rtol=1e-11, atol=1e-11), ours, atol=1e-8)
+
+
+def test_a_generated_function_is_made_again_when_the_inputs_change():
+    sys = multi_mass_spring_damper(1, apply_external_forces=True)
+    rhs = sys.generate_ode_function(generator="lambdify")
+    f0 = sys.specifieds_symbols[0]
+    k_p = sm.Symbol("k_p")
+    sys.specifieds = {f0: -k_p * sys.states[0]}
+    sys.constants[k_p] = 5.0
+    expected = sys.integrate()
+    trajectory, info = sys.integrate(full_output=True)
+    assert sys.evaluate_ode_function is not rhs
+    assert sys.evaluate_ode_function.options["generator"] == "lambdify"
+    np.testing.assert_allclose(trajectory, expected, atol=1e-6)
+
+
+def test_unknown_integrate_options_are_named():
+    sys = multi_mass_spring_damper(1)
+    with pytest.raises(TypeError, match="rtoll.*neither multibody's integrators"):
+        sys.integrate(rtoll=1e-6)
+
+
+def test_every_path_warns_of_an_unspecified_input():
+    sys = multi_mass_spring_damper(1, apply_external_forces=True)
+    sys.specifieds = {}
+    for call in (sys.evaluate_ode, lambda: sys.integrate(full_output=True), sys.integrate):
+        with pytest.warns(UserWarning, match="specified input"):
+            call()
+
+
+def test_symbol_sets_have_the_named_methods_of_sets(nlink):
+    symbols = System(nlink.eom_method).constants_symbols
+    g = sm.Symbol("g")
+    assert symbols.union({sm.Symbol("z")}) == set(symbols) | {sm.Symbol("z")}
+    assert symbols.difference({g}) == set(symbols) - {g} and symbols.issuperset({g})
+    assert symbols.intersection({g}) == {g} and symbols.copy() == symbols

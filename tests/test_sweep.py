@@ -113,20 +113,64 @@ def test_callback_inputs_run_in_python_with_the_same_results(seed, seed_model):
         np.testing.assert_allclose(ds["q1"][run], single[:, 0], rtol=0, atol=1e-12)
 
 
-def test_ctrl_c_keeps_the_finished_runs(seed):
-    seed.times = np.linspace(0.0, 20.0, 11)
+def _interrupt_at_the_first_block(monkeypatch):
+    """Ctrl-C (a real SIGINT to the main thread) once the first block of runs is in."""
+    import contextlib
+
+    from multibody.ensemble import local
+
     main = threading.get_ident()
-    timer = threading.Timer(0.3, lambda: signal.pthread_kill(main, signal.SIGINT))
-    timer.start()
+
+    class Bar:
+        sent = False
+
+        def update(self, n=1):
+            if not Bar.sent:
+                Bar.sent = True
+                signal.pthread_kill(main, signal.SIGINT)
+
+    @contextlib.contextmanager
+    def bar(*args, **kwargs):
+        yield Bar()
+    monkeypatch.setattr(local, "progress_bar", bar)
+
+
+def test_ctrl_c_keeps_the_finished_runs(seed, monkeypatch):
+    seed.times = np.linspace(0.0, 20.0, 11)
+    _interrupt_at_the_first_block(monkeypatch)
     with pytest.warns(RuntimeWarning, match="the sweep was stopped"):
-        ds = seed.sweep({"k": np.linspace(40.0, 80.0, 20_000)}, progress=False, n_jobs=2,
-                        output="final")
-    timer.cancel()
+        ds = seed.sweep({"k": np.linspace(40.0, 80.0, 4000)}, n_jobs=2, output="final")
     status = ds["status"].values
     done, not_run = np.sum(status == "ok"), np.sum(status == "not run (the sweep was stopped)")
     assert ds.attrs["interrupted"] == 1 and done > 0 and not_run > 0
     assert done + not_run == len(status)
     assert np.all(np.isnan(ds["q1"].values[status != "ok"]))
+    finished = np.flatnonzero(status == "ok")[-1]
+    single = _single(seed, {"k": float(ds["k"][finished])})
+    np.testing.assert_array_equal(ds["q1"].values[finished], single[-1, 0])
+
+
+def test_ctrl_c_in_a_python_sweep(seed, monkeypatch):
+    seed.trace_inputs = False                     # callbacks: runs one after another
+    seed.times = np.linspace(0.0, 2.0, 5)
+    _interrupt_at_the_first_block(monkeypatch)
+    with pytest.warns(RuntimeWarning, match="the sweep was stopped"):
+        ds = seed.sweep({"k": np.linspace(40.0, 80.0, 200)})
+    assert 0 < np.sum(ds["status"].values == "ok") < 200
+
+
+def test_an_ode_solver_is_refused_by_sweep(seed):
+    from scipy.integrate import odeint
+
+    seed.ode_solver = odeint
+    with pytest.raises(InputError, match="ode_solver set"):
+        seed.sweep({"k": [40.0]})
+
+
+def test_an_unspecified_input_warns_in_a_sweep(seed):
+    seed.specifieds = {}
+    with pytest.warns(UserWarning, match="specified input"):
+        seed.sweep({"k": [40.0]}, progress=False)
 
 
 @pytest.fixture(scope="module")
@@ -153,18 +197,20 @@ def test_a_worker_dying_mid_sweep_loses_nothing(seed, dask_client):
     seed.times = np.linspace(0.0, 20.0, 11)
     parameters = {"k": np.linspace(40.0, 80.0, 3000)}
     pids = dask_client.run(os.getpid)              # {worker address: its process}
-    victim = next(iter(pids.values()))
+    address, victim = next(iter(pids.items()))
     killed = []
 
     def kill():
+        busy = dask_client.processing(workers=[address]).get(address, [])
         os.kill(victim, signal.SIGKILL)             # mid-sweep; its nanny starts a new one
-        killed.append(victim)
+        killed.append(busy)
     killer = threading.Timer(1.0, kill)
     killer.start()
     start = time.perf_counter()
     ds = seed.sweep(parameters, client=dask_client, progress=False, output="final")
     killer.cancel()
     assert killed and time.perf_counter() - start > 1.0, "the worker died after the sweep"
+    assert killed[0], "the killed worker had no task of the sweep in hand"
     assert set(ds["status"].values) == {"ok"}
     reference = seed.sweep({"k": parameters["k"][::500]}, progress=False, output="final")
     np.testing.assert_array_equal(ds["q1"].values[::500], reference["q1"].values)
@@ -219,3 +265,17 @@ def test_a_model_binary_that_cannot_load_here_is_rebuilt_from_its_source(tmp_pat
             IntegrationOptions())
     np.testing.assert_array_equal(run_batch(foreign.library(), foreign.dims, *args)["states"],
                                   run_batch(good.library(), good.dims, *args)["states"])
+
+
+def test_client_local_starts_and_stops_a_cluster(seed):
+    import multiprocessing
+
+    pytest.importorskip("dask.distributed")
+    before = set(multiprocessing.active_children())
+    remote = seed.sweep({"k": [40.0, 60.0]}, client="local", progress=False, output="final")
+    local = seed.sweep({"k": [40.0, 60.0]}, progress=False, output="final")
+    np.testing.assert_array_equal(remote["q1"].values, local["q1"].values)
+    deadline = time.time() + 10
+    while set(multiprocessing.active_children()) - before and time.time() < deadline:
+        time.sleep(0.1)
+    assert not set(multiprocessing.active_children()) - before

@@ -221,15 +221,17 @@ def test_a_function_whose_captured_number_changes_reuses_the_compiled_code():
         return settings["gain"] * np.sin(t)
 
     sys.specifieds = {model.F: force, model.T: 0.0}
+    sys.times = np.linspace(0.0, 2.0, 21)
     runs = {}
-    for gain in (1.0, 3.0, 5.0):
+    gains = [1.0 + 0.5 * i for i in range(3 * MAX_RETRACES)]   # many more than the forms
+    for gain in gains:
         settings["gain"] = gain
         runs[gain] = sys.integrate()
         assert not plan_of(sys).callbacks
     assert len(sys._engines) == 1
-    assert np.abs(runs[3.0] - runs[1.0]).max() > 1e-3
+    assert np.abs(runs[gains[1]] - runs[gains[0]]).max() > 1e-4
     sys.trace_inputs = False
-    for gain in (1.0, 3.0, 5.0):
+    for gain in gains[::4]:
         settings["gain"] = gain
         np.testing.assert_allclose(runs[gain], sys.integrate(), atol=1e-9)
 

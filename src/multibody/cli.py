@@ -150,6 +150,7 @@ def _load_model(path: Path, function: str):
     if not path.is_file():
         raise CommandError(f"no model file at {path}")
     folder = str(path.resolve().parent)
+    _MODEL_FOLDER[0] = folder
     if folder not in _sys.path:
         _sys.path.insert(0, folder)
     # Registered under its own name (dataclasses and pickle look modules up),
@@ -244,14 +245,19 @@ def _one_line(error: BaseException) -> str:
     message = " ".join(str(error).split()) or "(no message)"
     where = ""
     frames = traceback.extract_tb(error.__traceback__)
-    model_frames = [f for f in frames if not f.filename.startswith(_PACKAGE_DIR)]
+    # The line of the user's own code (the model file, or a module beside it):
+    # not one inside NumPy or SymPy, where the error surfaced.
+    model_frames = [f for f in frames
+                    if _MODEL_FOLDER[0] and str(Path(f.filename).resolve()).startswith(
+                        _MODEL_FOLDER[0] + "/")]
     if model_frames and not type(error).__module__.startswith("multibody"):
         frame = model_frames[-1]
         where = f"{frame.filename}, line {frame.lineno}, in {frame.name}: "
     return f"{where}{type(error).__name__}: {message}"
 
 
-_PACKAGE_DIR = str(Path(__file__).resolve().parent)
+#: The folder of the model file being run, where a traceback's user lines are.
+_MODEL_FOLDER: list[str] = [""]
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -26,6 +26,7 @@ multibody.errors.UnknownSymbolError: constants has the key m, which is not one o
 from __future__ import annotations
 
 import difflib
+import itertools
 from collections.abc import Callable, Iterable, Set
 
 import sympy as sm
@@ -124,6 +125,9 @@ def resolve_key(key, allowed: Iterable, what: str, hint: str = ""):
         f"{what} has the key {key!r}, which is not one of this system's {kind}{listing}{hint}")
 
 
+_SERIALS = itertools.count()
+
+
 class SymbolDict(dict):
     """A dict keyed by a system's symbols that also takes their names.
 
@@ -153,10 +157,17 @@ class SymbolDict(dict):
     def __init__(self, resolve: Callable, data=None):
         super().__init__()
         self._resolve = resolve
-        #: Counts the writes, so a check of the items can be skipped when none happened.
+        #: Changes at every write (and differs between dicts), so a check of the
+        #: items can be skipped when none happened: ``(serial, version)``.
+        self.serial = next(_SERIALS)
         self.version = 0
         if data is not None:
             self.update(data)
+
+    @property
+    def stamp(self) -> tuple[int, int]:
+        """Equal only for the same dict with no write in between (never an ``id``: reused)."""
+        return self.serial, self.version
 
     def _key(self, key):
         """The stored key for ``key``: its symbol if it resolves, else ``key`` itself."""
@@ -275,3 +286,25 @@ class SymbolSet(Set):
 
     def __repr__(self) -> str:
         return "SymbolSet({" + ", ".join(map(str, self._items)) + "})"
+
+    # The named methods of a set (the operators come from collections.abc.Set).
+    def union(self, *others) -> "SymbolSet":
+        return SymbolSet(self._set.union(*others))
+
+    def intersection(self, *others) -> "SymbolSet":
+        return SymbolSet(self._set.intersection(*others))
+
+    def difference(self, *others) -> "SymbolSet":
+        return SymbolSet(self._set.difference(*others))
+
+    def symmetric_difference(self, other) -> "SymbolSet":
+        return SymbolSet(self._set.symmetric_difference(other))
+
+    def issubset(self, other) -> bool:
+        return self._set.issubset(other)
+
+    def issuperset(self, other) -> bool:
+        return self._set.issuperset(other)
+
+    def copy(self) -> "SymbolSet":
+        return self

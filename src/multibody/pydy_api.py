@@ -45,7 +45,8 @@ from .errors import InputError
 from .keys import resolve_key
 
 __all__ = ["GENERATORS", "ODEFunction", "ode_function", "integrate_with_solver",
-           "from_symbols_values"]
+           "from_symbols_values", "check_symbols_values", "check_solver_options",
+           "current_function", "plan_inputs"]
 
 #: PyDy's generator names and the multibody backend each becomes.
 GENERATORS = {"lambdify": "numpy", "numpy": "numpy", "cython": "c", "c": "c",
@@ -74,6 +75,23 @@ def from_symbols_values(specifieds: Mapping) -> Mapping:
     return specifieds
 
 
+def check_symbols_values(specifieds: Mapping, symbols) -> None:
+    """PyDy's rule for its older form: it gives every specified input, each once.
+
+    Raises
+    ------
+    InputError
+        Naming the specified inputs it leaves out.
+    """
+    if isinstance(specifieds, Mapping) and set(specifieds) == {"symbols", "values"}:
+        given = set(specifieds["symbols"])
+        missing = [s for s in symbols if s not in given]
+        if missing:
+            raise InputError(
+                "specifieds in the {'symbols': ..., 'values': ...} form must give every "
+                f"specified input; it leaves out {', '.join(map(str, missing))}")
+
+
 class ODEFunction:
     """``rhs(x, t, r, p)`` (or ``rhs(x, t, p)``) with PyDy's argument forms.
 
@@ -82,8 +100,12 @@ class ODEFunction:
     """
 
     def __init__(self, engine, states: tuple, constants: tuple, specifieds: tuple, time,
-                 constants_arg_type=None, specifieds_arg_type=None, time_first=False):
+                 constants_arg_type=None, specifieds_arg_type=None, time_first=False,
+                 contiguous_only=False, options: dict | None = None):
         self.engine = engine
+        #: The keyword arguments it was made with (to make it again for changed inputs).
+        self.options = dict(options or {})
+        self._contiguous_only = contiguous_only
         self.states = tuple(states)
         self.constants = tuple(constants)
         self.specifieds = tuple(specifieds)
@@ -105,6 +127,10 @@ class ODEFunction:
                 names = names.replace("x, t", "t, x")
             raise TypeError(f"rhs takes ({names}): {expected} arguments, not {len(args)}")
         x, t = (args[1], args[0]) if self.time_first else (args[0], args[1])
+        if self._contiguous_only and isinstance(x, np.ndarray) and not x.flags.c_contiguous:
+            # force_c_contiguous=False promised C-contiguous states, as PyDy's Cython requires
+            raise ValueError("x is not C-contiguous; generate the function with "
+                             "force_c_contiguous=True (the default) to take any layout")
         x = np.asarray(x, dtype=float)
         if x.shape != (len(self.states),):
             raise ValueError(f"x must have shape ({len(self.states)},), not {x.shape}")
@@ -200,10 +226,13 @@ def ode_function(system, generator: str | None = None, constants_arg_type=None,
     linear_sys_solver : 'numpy'
         multibody solves ``M u' = f`` itself (Cholesky or LU in the compiled
         code, LAPACK in NumPy); other solvers are not supported.
-    cse, verbose, force_c_contiguous :
+    cse, verbose :
         Accepted for PyDy's code: multibody always shares common
-        subexpressions, prints nothing, and its functions take arrays in any
-        memory layout.
+        subexpressions and prints nothing.
+    force_c_contiguous : bool, optional
+        With 'cython'/'c', ``False`` makes the function refuse states that are
+        not C-contiguous (as PyDy's Cython function does); by default it takes
+        any memory layout.
 
     Raises
     ------
@@ -230,9 +259,14 @@ def ode_function(system, generator: str | None = None, constants_arg_type=None,
             shutil.copyfile(source, folder / f"{prefix}_model.c")
         shutil.copyfile(engine.library_path, folder / f"{prefix}_model.so")
     eom = system.equations
+    options = {"generator": generator, "constants_arg_type": constants_arg_type,
+               "specifieds_arg_type": specifieds_arg_type, "time_first": time_first,
+               "force_c_contiguous": force_c_contiguous}
     function = ODEFunction(engine, eom.states, tuple(system.constants_symbols),
                            tuple(system.specifieds_symbols), eom.time, constants_arg_type,
-                           specifieds_arg_type, time_first)
+                           specifieds_arg_type, time_first,
+                           contiguous_only=(force_c_contiguous is False
+                                            and GENERATORS[name] == "c"), options=options)
     function.__doc__ = _docstring(function)
     return function
 
@@ -250,25 +284,85 @@ def _docstring(function: ODEFunction) -> str:
     return "\n".join(lines)
 
 
+def check_solver_options(solver: Callable, options: dict) -> None:
+    """TypeError for an option ``solver`` does not take, naming integrate()'s own too.
+
+    ``integrate()`` sends options it does not know to the ``odeint``-style
+    solver; a misspelt option of its own (``rtoll``) should say so, not look
+    like the solver's error.
+    """
+    import inspect
+
+    try:
+        accepted = inspect.signature(solver).parameters
+    except (TypeError, ValueError):
+        return
+    if any(p.kind is p.VAR_KEYWORD for p in accepted.values()):
+        return
+    unknown = sorted(set(options) - set(accepted))
+    if unknown:
+        raise TypeError(
+            f"integrate() got the option(s) {', '.join(unknown)}, which neither multibody's "
+            "integrators (method, rtol, atol, max_step) nor the ode_solver "
+            f"({getattr(solver, '__name__', solver)}) take")
+
+
+def current_function(system) -> ODEFunction:
+    """The system's ``evaluate_ode_function``, made (again) if it is missing or out of date.
+
+    Out of date: made before the system's constants or specified inputs
+    changed (a gain added in an input expression); it is then made again with
+    the options it was made with.
+    """
+    function = system.evaluate_ode_function
+    if (function is None or function.constants != tuple(system.constants_symbols)
+            or function.specifieds != tuple(system.specifieds_symbols)):
+        function = system.generate_ode_function(**(function.options if function else {}))
+    return function
+
+
+def plan_inputs(plan, equations, p: np.ndarray) -> Callable:
+    """``r(x, t)``: every specified input's value, as ``integrate()`` computes it.
+
+    The constants and callbacks of the :class:`~multibody.inputs.InputPlan`,
+    and its expressions (given as SymPy, traced, or derived: the derivatives
+    of a prescribed motion) evaluated with the parameters ``p``.
+    """
+    slots = sorted(plan.expressions)
+    function = None
+    if slots:
+        plain = equations.plain_symbols
+        exprs = [equations.to_plain(plan.expressions[i]) for i in slots]
+        function = sm.lambdify((plain["x"], plain["t"], plain["p"]), exprs, "numpy")
+
+    def inputs(x, t):
+        r = np.array(plan.values(np.asarray(x, dtype=float), t), dtype=float)
+        if function is not None:
+            r[slots] = function(x, t, p)
+        return r
+    return inputs
+
+
 def integrate_with_solver(system, solver: Callable, **solver_kwargs):
     """Integrate ``system`` with ``solver(f, x0, times, args=...)``, as PyDy does.
 
-    ``f`` is the system's ``evaluate_ode_function`` (generated if there is
-    none), ``args`` the specified inputs (not given ones 0.0) and the
-    constants, as dicts. The solver's own keyword arguments pass through
-    (``full_output=True`` with ``odeint`` returns its info dict too).
+    ``f`` is the system's ``evaluate_ode_function`` (made, or made again, if
+    missing or out of date), ``args`` the specified inputs as a function
+    ``r(x, t)`` giving what ``integrate()`` would (derivatives of prescribed
+    motions included; not given ones 0.0) and the constants as a dict. The
+    solver's own keyword arguments pass through (``full_output=True`` with
+    ``odeint`` returns its info dict too).
 
     Returns
     -------
     Whatever the solver returns.
     """
-    function = system.evaluate_ode_function or system.generate_ode_function()
-    states = system.states
-    x0 = [float(system.initial_conditions.get(s, 0.0)) for s in states]
+    function = current_function(system)
+    plan, equations, p, x0 = system._start_plan()
     constants = {c: system.constants[c] for c in system.constants_symbols}
     if system.specifieds_symbols:
-        args = (dict(system.specifieds), constants)
+        args = (plan_inputs(plan, equations, p), constants)
     else:
         args = (constants,)
-    return solver(function, x0, np.asarray(system.times, dtype=float), args=args,
+    return solver(function, list(x0), np.asarray(system.times, dtype=float), args=args,
                   **solver_kwargs)

@@ -132,11 +132,37 @@ class System:
         if name.startswith("_") or hasattr(type(self), name):
             object.__setattr__(self, name, value)
             return
-        public = [n for n in dir(type(self)) if not n.startswith("_")]
+        public = [n for n in dir(System) if not n.startswith("_")]
         close = difflib.get_close_matches(name, public, n=1)
+        # A subclass may add attributes of its own, but not near-misses of System's.
+        if type(self) is not System and not close:
+            object.__setattr__(self, name, value)
+            return
         hint = f"; did you mean {close[0]!r}?" if close else ""
         raise AttributeError(
             f"System has no attribute {name!r}{hint} (setting it would change nothing)")
+
+    def __getstate__(self) -> dict:
+        # Compiled engines hold ctypes handles, which do not pickle: they are
+        # rebuilt (or loaded from the cache) after unpickling.
+        state = dict(self.__dict__)
+        for name in ("_engines", "_evaluate_ode_function"):
+            state.pop(name, None)
+        for name in ("_constants", "_initial_conditions", "_specifieds"):
+            state[name] = dict(state[name])
+        state["_checked_stamps"] = {}
+        state["_input_constants_of"] = (None, frozenset())
+        state["_constants_symbols"] = (False, None)
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._engines = {}
+        self._evaluate_ode_function = None
+        self._specifieds = SymbolDict(self._specified_key, state["_specifieds"])
+        self._constants = self._checked_dict(state["_constants"], "constants")
+        self._initial_conditions = self._checked_dict(state["_initial_conditions"],
+                                                      "initial_conditions")
 
     # -- what the equations determine -------------------------------------------------
 
@@ -230,6 +256,7 @@ class System:
     def specifieds(self, value: Mapping):
         if not isinstance(value, Mapping):
             raise InputError(f"specifieds must be a dict, not {type(value).__name__}")
+        pydy_api.check_symbols_values(value, self._equations.specifieds)
         specifieds = SymbolDict(self._specified_key, pydy_api.from_symbols_values(value))
         self._check_specified_keys(specifieds)
         self._specifieds = specifieds
@@ -266,6 +293,9 @@ class System:
 
     @ode_solver.setter
     def ode_solver(self, value):
+        if value is None:            # back to multibody's own integrators
+            self._ode_solver = None
+            return
         if not callable(value):
             raise InputError(f"ode_solver must be a function like scipy.integrate.odeint, "
                              f"not {value!r}")
@@ -315,18 +345,14 @@ class System:
             If the integration fails; it says at what time, and carries the
             states up to then.
         """
+        # A failure (of any check too) must not leave the previous run's results
+        # looking current.
+        self._results = None
         if self._ode_solver is not None or solver_options:
             return self._integrate_with_solver(method, rtol, atol, max_step, solver_options)
         given = {"rtol": rtol, "atol": atol, "max_step": max_step}
         options = IntegrationOptions(method, **{k: v for k, v in given.items() if v is not None})
-        times, p, x0, plan, engine = self._prepare()
-        if plan.missing:
-            warnings.warn(
-                f"no value for the specified input(s) {names_of(plan.missing)}: they are "
-                "0.0. Give them in sys.specifieds (0.0 too, to silence this warning)",
-                UnspecifiedInputWarning, stacklevel=2)
-        # A failure must not leave the previous run's results looking current.
-        self._results = None
+        times, p, x0, plan, engine = self._prepare(warn_level=3)
         states = engine.integrate(times, x0, p, plan, options)
         self._keep(times, states)
         return states
@@ -345,8 +371,9 @@ class System:
                 "solver (ode_solver, or its options such as full_output) takes its own "
                 "options, e.g. integrate(rtol=1e-10, hmax=0.01)")
         options.update({k: v for k, v in (("rtol", rtol), ("atol", atol)) if v is not None})
-        self._prepare()  # every check, before the solver runs
-        self._results = None
+        if self._ode_solver is None:
+            pydy_api.check_solver_options(self.ode_solver, options)
+        self._prepare(warn_level=4)  # every check, before the solver runs
         result = pydy_api.integrate_with_solver(self, self.ode_solver, **options)
         states = result[0] if isinstance(result, tuple) else result
         if np.shape(states) == (len(self._times), len(self._equations.states)):
@@ -405,6 +432,10 @@ class System:
         """
         from .ensemble import sweep
 
+        if self._ode_solver is not None:
+            raise InputError("sweep() runs multibody's own integrators, but this System has "
+                             "an ode_solver set: set sys.ode_solver = None to sweep, or loop "
+                             "over integrate() to use that solver")
         return sweep(self, parameters, grid=grid, client=client, n_jobs=n_jobs,
                      progress=progress, output=output, **integration)
 
@@ -439,11 +470,8 @@ class System:
         >>> mass_spring_damper().evaluate_ode()           # x = 1, v = 0, k = 4
         array([ 0., -4.])
         """
-        if self._times is None:
-            raise InputError("times is not set: evaluate_ode() uses its first value")
-        x0 = np.array([self._initial_conditions.get(s, 0.0) for s in self._equations.states],
-                      dtype=float)
-        return self.rhs(x0, float(self._times[0]))
+        times, p, x0, plan, engine = self._prepare(warn_level=3)
+        return engine.rhs(times[0], x0, p, plan.values(x0, times[0]))
 
     def rhs(self, x, t: float = 0.0) -> np.ndarray:
         """``dx/dt`` at state ``x`` and time ``t`` with the current constants and inputs.
@@ -471,14 +499,19 @@ class System:
 
     # -- checks ------------------------------------------------------------------------
 
-    def _prepare(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, InputPlan, Engine]:
-        """Check everything the user set, in one place, before any work."""
-        if self._times is None:
-            raise InputError("times is not set: give the output times, e.g. "
-                             "sys.times = np.linspace(0.0, 10.0, 500)")
-        plan, equations, p = self._start_plan()
-        x0 = np.array([dict.get(self._initial_conditions, s, 0.0)
-                       for s in self._equations.states], dtype=float)
+    def _prepare(self, warn_level: int | None = None
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, InputPlan, Engine]:
+        """Check everything the user set, in one place, before any work.
+
+        With ``warn_level`` (the caller's ``stacklevel``), an input left at 0.0
+        is warned about there.
+        """
+        plan, equations, p, x0 = self._start_plan()
+        if warn_level is not None and plan.missing:
+            warnings.warn(
+                f"no value for the specified input(s) {names_of(plan.missing)}: they are "
+                "0.0. Give them in sys.specifieds (0.0 too, to silence this warning)",
+                UnspecifiedInputWarning, stacklevel=warn_level)
         return self._times, p, x0, plan, self._engine(plan, equations)
 
     def _inputs_and_engine(self, x0: np.ndarray, t0: float, t_end: float | None):
@@ -520,18 +553,18 @@ class System:
         return plan, equations, p
 
     def _start_plan(self):
-        """:meth:`_plan` at the initial conditions and the first time."""
+        """:meth:`_plan` at the initial conditions and the first time, and the initial state."""
         if self._times is None:
             raise InputError("times is not set: give the output times, e.g. "
                              "sys.times = np.linspace(0.0, 10.0, 500)")
         self._recheck("initial_conditions")
         given = self._initial_conditions
         x0 = np.array([dict.get(given, s, 0.0) for s in self._equations.states], dtype=float)
-        return self._plan(x0, float(self._times[0]), float(self._times[-1]))
+        return (*self._plan(x0, float(self._times[0]), float(self._times[-1])), x0)
 
     def _input_constants(self) -> set:
         """Constant symbols that only the input expressions use."""
-        stamp = (id(self._specifieds), self._specifieds.version)
+        stamp = self._specifieds.stamp
         if self._input_constants_of[0] != stamp:
             found = expression_symbols(self._specifieds, self._equations.time) - set(
                 self._equations.constants)
@@ -567,8 +600,7 @@ class System:
         hint = _INPUT_CONSTANT_HINT if what == "constants" else ""
         checked = SymbolDict(lambda key: resolve_key(key, self._allowed(what), what, hint))
         self._check_items(checked, value.items(), what)
-        self._checked_stamps[what] = (id(checked), checked.version,
-                                      self._input_constants_of[0])
+        self._checked_stamps[what] = (checked.stamp, self._input_constants_of[0])
         return checked
 
     def _check_items(self, target: SymbolDict, items, what: str) -> None:
@@ -592,7 +624,7 @@ class System:
         """
         target = getattr(self, f"_{what}")
         self._input_constants()   # brings the stamp of the input expressions up to date
-        stamp = (id(target), target.version, self._input_constants_of[0])
+        stamp = (target.stamp, self._input_constants_of[0])
         if self._checked_stamps.get(what) == stamp:
             return
         items = list(dict.items(target))
@@ -612,28 +644,46 @@ class System:
         return resolve_key(key, symbols, "specifieds")
 
     def _check_specified_keys(self, specifieds: SymbolDict) -> None:
-        stamp = (id(specifieds), specifieds.version)
-        if self._checked_stamps.get("specifieds") == stamp:
+        if self._checked_stamps.get("specifieds") == specifieds.stamp:
             return
-        for key in list(specifieds):
-            resolved = self._specified_key(key)
-            if resolved != key:   # a key written in place by a name: store it as the symbol
-                specifieds[resolved] = dict.pop(specifieds, key)
+        for key in specifieds:   # names were resolved when written; what is left is wrong
+            self._specified_key(key)
         check_keys(specifieds, self._specifieds_set)
-        self._checked_stamps["specifieds"] = (id(specifieds), specifieds.version)
+        self._check_expression_symbols(specifieds)
+        self._checked_stamps["specifieds"] = specifieds.stamp
+
+    def _check_expression_symbols(self, specifieds) -> None:
+        """InputError for a constant in an input expression that looks like a state or input.
+
+        ``{F: -3 * Symbol('x')}`` meant the state ``x(t)``: taken as a new
+        constant ``x``, giving it a value would run the wrong physics.
+        """
+        eom = self._equations
+        names = {symbol_name(s): s for s in (*eom.states, *eom.specifieds)}
+        names[str(eom.time)] = eom.time
+        for key, value in specifieds.items():
+            for symbol in expression_symbols({key: value}, eom.time):
+                twin = names.get(symbol_name(symbol))
+                if twin is not None and twin != symbol:
+                    what = ", ".join(symbol_name(k) for k in _group(key))
+                    raise InputError(
+                        f"the expression given for {what} uses the constant "
+                        f"{sm.srepr(symbol)}, but the system's {symbol_name(twin)} is "
+                        f"{'the time' if twin == eom.time else 'the function of time'} "
+                        f"{twin}: use that (a constant of that name would run other physics)")
 
     def __repr__(self) -> str:
-        return (f"System(states={_names(self._equations.states)}; "
-                f"constants={_names(self._equations.constants)}; "
-                f"specifieds={_names(self._equations.specifieds) or 'none'})")
+        return (f"System(states={names_of(self._equations.states)}; "
+                f"constants={names_of(self.constants_symbols)}; "
+                f"specifieds={names_of(self._equations.specifieds) or 'none'})")
 
 
 _INPUT_CONSTANT_HINT = (". A constant used only in a specified input expression (a gain) "
                         "becomes one once sys.specifieds holds that expression")
 
 
-def _names(symbols) -> str:
-    return names_of(symbols)
+def _group(key) -> tuple:
+    return key if isinstance(key, tuple) else (key,)
 
 
 def _checked_number(what: str, symbol, number):

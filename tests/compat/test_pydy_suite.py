@@ -51,10 +51,18 @@ REDIRECT = {
     "pydy.viz.light": "multibody.viz.light",
 }
 
-#: Tests that fail only because a constant has no value (PyDy: 1.0).
+#: Tests that fail because a constant has no value (PyDy: 1.0), with what else
+#: differs: with 1.0 given for the missing constants, test_specifieds and
+#: test_c_contiguous pass; test_integrate then still fails on its comparison of
+#: integrate() (multibody's own integrator) with odeint's result to 1e-7
+#: relative: at t = 0.0101 multibody gives 5.084344e-05, the exact solution is
+#: 5.08434e-05, odeint 5.083105e-05.
 NEEDS_A_CONSTANT_DEFAULT = {
-    "system": {"TestSystem::test_integrate", "TestSystem::test_specifieds",
-               "TestSystem::test_c_contiguous"},
+    "system": {"TestSystem::test_integrate": " (and it compares integrate() with odeint to "
+                                             "1e-7 relative; multibody's default integrator "
+                                             "is closer to the exact solution than odeint)",
+               "TestSystem::test_specifieds": "",
+               "TestSystem::test_c_contiguous": ""},
 }
 
 
@@ -99,29 +107,31 @@ def _collect(key: str) -> dict:
             raise error
         return {f"test_{key}__import": missing}
     found = {}
-    expected = NEEDS_A_CONSTANT_DEFAULT.get(key, set())
+    expected = NEEDS_A_CONSTANT_DEFAULT.get(key, {})
     for name, obj in vars(module).items():
         if isinstance(obj, type) and name.startswith("Test"):
             if "__init__" in vars(obj):
                 for method in (m for m in vars(obj) if m.startswith("test")):
                     found[f"test_{key}__{name}__{method}"] = _mark(
-                        _method_runner(obj, method), f"{name}::{method}" in expected)
+                        _method_runner(obj, method), expected.get(f"{name}::{method}"))
             else:
                 for method in (m for m in vars(obj) if m.startswith("test")):
                     if f"{name}::{method}" in expected:
-                        setattr(obj, method, _mark(getattr(obj, method), True))
+                        setattr(obj, method, _mark(getattr(obj, method),
+                                                   expected[f"{name}::{method}"]))
                 found[f"Test_{key}__{name}"] = obj
         elif callable(obj) and name.startswith("test") and isinstance(obj, types.FunctionType):
-            found[f"test_{key}__{name}"] = _mark(obj, name in expected)
+            found[f"test_{key}__{name}"] = _mark(obj, expected.get(name))
     return found
 
 
-def _mark(function, needs_default: bool):
-    if needs_default:
-        return pytest.mark.xfail(strict=True, raises=MissingConstantError,
-                                 reason="a constant has no value: multibody never defaults "
-                                        "one (PyDy uses 1.0)")(function)
-    return function
+def _mark(function, also: str | None):
+    """An expected failure (strict) for a test that integrates without a constant's value."""
+    if also is None:
+        return function
+    return pytest.mark.xfail(strict=True, raises=MissingConstantError,
+                             reason="a constant has no value: multibody never defaults one "
+                                    "(PyDy uses 1.0)" + also)(function)
 
 
 for _key in FILES:

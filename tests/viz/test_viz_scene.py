@@ -216,7 +216,7 @@ def test_page_is_self_contained_and_small(seed):
     assert [s["name"] for s in data["plot"]] == ["q1", "q2", "q3"]
     # p: the generated code's parameters, the system's constants and the numbers
     # taken out of its (traced) input functions
-    _, equations, p = seed.system._start_plan()
+    _, equations, p, _ = seed.system._start_plan()
     assert data["p"] == list(p)
     for c in seed.system.constants_symbols:
         assert data["p"][equations.constants.index(c)] == seed.system.constants[c]

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
+import threading
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -46,8 +47,8 @@ from .program_c import LOCALS_LIMIT, statement_count
 from .engine import Engine, input_filler
 from .fingerprint import expression_digest
 
-__all__ = ["CEngine", "CompilerNotFoundError", "MAX_STEPS", "ModelBinary", "run_batch",
-           "failure_message"]
+__all__ = ["CEngine", "CompilerNotFoundError", "C_METHODS", "MAX_STEPS", "ModelBinary",
+           "run_batch", "failure_message"]
 
 #: A run taking more steps than this fails with IntegrationError.
 MAX_STEPS = 50_000_000
@@ -68,6 +69,8 @@ _P = ctypes.c_void_p
 _INPUT_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p)
 _LONG = np.dtype(f"i{ctypes.sizeof(ctypes.c_long)}")
 _C_METHODS = {"RK45": 0, "DOP853": 1}
+#: The methods whose whole loop runs in C (and that a batch of runs can use).
+C_METHODS = tuple(_C_METHODS)
 _STIFF = ("LSODA", "BDF", "Radau")
 _FAILURES = {
     1: "the step size became too small (step size underflow)",
@@ -301,6 +304,7 @@ class CEngine(Engine):
         self._jac_lib = None
         self._k_cache: dict[int, tuple[bytes, np.ndarray, int]] = {}
         self._call_buffers = None
+        self._call_lock = threading.Lock()
         self._call_addresses = ()
 
     # -- building -------------------------------------------------------------------
@@ -439,11 +443,14 @@ class CEngine(Engine):
         return b, self._call_addresses
 
     def rhs(self, t, x, p, r):
-        (_, pb, _, out, _), (xa, pa, ra, oa, _) = self._buffers(x, p, r)
-        _, ka = self._constants(pb)
-        if self._lib.mb_rhs_k(float(t), xa, pa, ka, ra, oa) != 0:
-            out[self._n_q:] = np.nan  # singular M: reported as a non-finite derivative
-        return out.copy()
+        # One call at a time: the buffers are shared, and ctypes releases the GIL
+        # while C runs (a PyDy-style rhs may be called from several threads).
+        with self._call_lock:
+            (_, pb, _, out, _), (xa, pa, ra, oa, _) = self._buffers(x, p, r)
+            _, ka = self._constants(pb)
+            if self._lib.mb_rhs_k(float(t), xa, pa, ka, ra, oa) != 0:
+                out[self._n_q:] = np.nan  # singular M: reported as a non-finite derivative
+            return out.copy()
 
     def jacobian(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray) -> np.ndarray:
         """``d(dx/dt)/dx`` at ``(t, x)``, shape ``(n_x, n_x)``; compiled on first use.
@@ -459,11 +466,12 @@ class CEngine(Engine):
                [-4. , -0.5]])
         """
         lib = self._jacobian_library()
-        (_, pb, _, _, out), (xa, pa, ra, _, ja) = self._buffers(x, p, r)
-        _, ka = self._constants(pb, lib)
-        if lib.mb_jac_k(float(t), xa, pa, ka, ra, ja) != 0:
-            out[:] = np.nan
-        return out.copy()
+        with self._call_lock:
+            (_, pb, _, _, out), (xa, pa, ra, _, ja) = self._buffers(x, p, r)
+            _, ka = self._constants(pb, lib)
+            if lib.mb_jac_k(float(t), xa, pa, ka, ra, ja) != 0:
+                out[:] = np.nan
+            return out.copy()
 
     # -- integrating ----------------------------------------------------------------
 
@@ -557,6 +565,10 @@ class CEngine(Engine):
     def binary(self) -> "ModelBinary":
         """The compiled library by value, to load in another process (a Dask worker)."""
         eom = self.equations
+        if not self.library_path.exists():
+            # Removed from the cache (its size cap) while this process used it:
+            # the loaded library still works here, but its file is needed to send it.
+            self.library_path = cache.load_or_build(self._key, self._build_rhs)
         sources = {path.name: path.read_text()
                    for path in self.library_path.parent.glob("model*.c")}
         return ModelBinary(self._key, self.library_path.read_bytes(),

@@ -116,7 +116,7 @@ class Compiler:
         if len(sources) == 1:
             Compiler(self.path, self.version, flags).build(sources[0], output)
             return
-        from ..formulation.progress import progress_bar
+        from ..progress import progress_bar
 
         objects = [source.with_suffix(".o") for source in sources]
         commands = [[self.path, *flags, "-fPIC", "-c", "-o", str(o), str(s)]

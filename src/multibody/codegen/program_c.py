@@ -178,7 +178,7 @@ def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tupl
     printer = (printer_class or FastPrinter)(names)
     doprint = printer.doprint
 
-    from ..formulation.progress import progress_bar
+    from ..progress import progress_bar
 
     targets = _targets(prep)
     with progress_bar(total, "generating C", unit="stmt") as bar:

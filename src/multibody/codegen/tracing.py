@@ -21,11 +21,15 @@ something else than ``(x, t)`` (random noise, a counter) fails the sample
 check.
 
 A successful trace is remembered per function (weakly: it goes with the
-function) and, at every later ``integrate()``, checked again at the sample
-points before it is used: only the proxy call, the SymPy part, is saved, and
-the check is never skipped. If the function's values changed (it reads a
-gain that a parameter sweep varies, say), it becomes a callback for good:
-new values would otherwise mean new generated code, compiled for each one.
+function) and, at every later ``integrate()``, checked again before it is
+used (at the initial point and ``N_RECHECK`` of the samples, against the
+remembered values of the trace): only the proxy call and the SymPy part are
+saved, and the check is never skipped. If the function's values changed (it
+reads a gain that a parameter sweep varies, say), it is traced again: its new
+numbers are runtime parameters of the same compiled code
+(:func:`multibody.inputs.parametrize`), so no value recompiles anything. A
+function whose *form* changes (a new compiled model each time) becomes a
+callback after :data:`MAX_RETRACES` new forms.
 
 Side effects: a traced function is called a few more times at setup (once
 with the proxies, then at the initial point and at ``N_SAMPLES`` more) and then
@@ -339,15 +343,24 @@ def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values:
         if retraces >= 0:
             _remember(function, key, _VARIES)
         return None
-    _remember(function, key, (tuple(exprs), retraces + 1))
+    # Only a new form counts: new numbers in the same form reuse the compiled code.
+    new_form = remembered is None or _forms(exprs) != _forms(remembered[0])
+    _remember(function, key, (tuple(exprs), retraces + 1 if new_form else retraces))
     return exprs
+
+
+def _forms(exprs) -> tuple:
+    """The expressions with their numbers taken out: what the compiled code depends on."""
+    from ..inputs import parametrize
+
+    return tuple(parametrize(e, "f")[0] for e in exprs)
 
 
 # function -> {(states, time, n_values): (traced expressions, times traced again),
 # or _VARIES}; weak, so a trace lives exactly as long as its function.
 _VARIES = object()  # the function cannot be traced reliably: keep it a callback
-#: How often a function whose values changed is traced again before it is
-#: left a callback.
+#: How many new forms (not new numbers) a function's trace may take before it
+#: is left a callback: each new form is a new compiled model.
 MAX_RETRACES = 4
 _TRACES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 

@@ -14,9 +14,8 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
-from .local import Outcome, progress_bar, store_batch
+from ..progress import progress_bar
+from .local import Outcome, store_batch
 
 __all__ = ["connect", "run_dask", "TASK_SECONDS"]
 
@@ -39,7 +38,11 @@ def connect(client):
     if isinstance(client, str) and client == "local":
         cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                host="127.0.0.1", dashboard_address=None)
-        return Client(cluster), cluster
+        try:
+            return Client(cluster), cluster
+        except BaseException:
+            cluster.close()                   # never leave the started processes behind
+            raise
     if isinstance(client, str):
         try:
             return Client(client, timeout=5), None
@@ -86,25 +89,20 @@ def run_dask(client, binary, times, x0s, ps, r, options, outcome: Outcome,
         future = client.submit(_task, model, times, x0s[part], ps[part], r, options,
                                outcome.final_only, retries=3, pure=False)
         futures[future] = part
-    bar = progress_bar(runs, progress)
-    try:
-        for future in as_completed(futures):
-            part = futures[future]
-            store_batch(outcome, part, future.result(), times)
-            bar.update(part.stop - part.start)
-    except KeyboardInterrupt:
-        outcome.interrupted = True
-        client.cancel(list(futures))
-    finally:
-        bar.close()
+    with progress_bar(runs, "sweep", unit="run", show=progress) as bar:
+        try:
+            for future in as_completed(futures):
+                part = futures[future]
+                store_batch(outcome, part, future.result(), times)
+                bar.update(part.stop - part.start)
+        except KeyboardInterrupt:
+            outcome.interrupted = True
+            client.cancel(list(futures))
 
 
 def pilot(run_one) -> float:
-    """Seconds one run takes here (the best of two), to size the tasks."""
-    best = np.inf
-    for _ in range(2):
-        start = time.perf_counter()
-        run_one()
-        best = min(best, time.perf_counter() - start)
-    return best
+    """Seconds one run takes here, to size the tasks."""
+    start = time.perf_counter()
+    run_one()
+    return time.perf_counter() - start
 

@@ -20,8 +20,9 @@ from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 import numpy as np
 
 from ..errors import IntegrationError
+from ..progress import progress_bar
 
-__all__ = ["Outcome", "run_threads", "run_python", "progress_bar", "default_jobs"]
+__all__ = ["Outcome", "run_threads", "run_python", "default_jobs"]
 
 #: Status of a run a stopped sweep did not get to.
 NOT_RUN = -1
@@ -59,14 +60,6 @@ def default_jobs() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def progress_bar(total: int, progress):
-    """One bar for the whole sweep; ``progress=None`` shows it in a terminal or notebook."""
-    from tqdm.auto import tqdm
-
-    disable = (not progress) if progress is not None else None  # None: tqdm's own check
-    return tqdm(total=total, unit="run", desc="sweep", disable=disable, leave=False)
-
-
 def _chunks(runs: int, jobs: int) -> list[slice]:
     # About ten chunks per thread keeps every core busy when some runs are slower.
     count = min(runs, max(1, jobs * 10))
@@ -79,28 +72,36 @@ def run_threads(run_chunk, runs: int, outcome: Outcome, times: np.ndarray, jobs:
     """Run ``run_chunk(slice, stop) -> batch result`` over the runs in a thread pool.
 
     ``stop`` is a one-element ``intc`` array the C loop reads: set on
-    Ctrl-C, the runs not started are skipped.
+    Ctrl-C (or when a chunk raises), the runs not started are skipped; every
+    chunk that finished, before or after the interruption, is kept.
     """
     stop = np.zeros(1, dtype=np.intc)
-    bar = progress_bar(runs, progress)
-    with ThreadPoolExecutor(max_workers=jobs, thread_name_prefix="multibody-sweep") as pool:
+    stored: set = set()
+
+    def collect(future, part, bar) -> None:
+        if future not in stored:
+            stored.add(future)
+            store_batch(outcome, part, future.result(), times)
+            bar.update(part.stop - part.start)
+
+    with progress_bar(runs, "sweep", unit="run", show=progress) as bar, \
+            ThreadPoolExecutor(max_workers=jobs, thread_name_prefix="multibody-sweep") as pool:
         futures = {pool.submit(run_chunk, part, stop): part for part in _chunks(runs, jobs)}
         pending = set(futures)
         try:
             while pending:
                 done, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
                 for future in done:
-                    part = futures[future]
-                    store_batch(outcome, part, future.result(), times)
-                    bar.update(part.stop - part.start)
+                    collect(future, futures[future], bar)
         except KeyboardInterrupt:
             stop[0] = 1
             outcome.interrupted = True
-            for future in pending:                 # those already running finish their run
+            for future, part in futures.items():   # what finished, or finishes its run now
                 if not future.cancel():
-                    store_batch(outcome, futures[future], future.result(), times)
-        finally:
-            bar.close()
+                    collect(future, part, bar)
+        except BaseException:
+            stop[0] = 1                             # a chunk failed: do not run the rest
+            raise
 
 
 def store_batch(outcome: Outcome, part: slice, result: dict, times: np.ndarray) -> None:
@@ -125,7 +126,11 @@ def store_batch(outcome: Outcome, part: slice, result: dict, times: np.ndarray) 
 
 def run_python(integrate_one, runs: int, outcome: Outcome, progress) -> None:
     """Run ``integrate_one(i) -> states`` for each run in this thread."""
-    bar = progress_bar(runs, progress)
+    with progress_bar(runs, "sweep", unit="run", show=progress) as bar:
+        _run_each(integrate_one, runs, outcome, bar)
+
+
+def _run_each(integrate_one, runs: int, outcome: Outcome, bar) -> None:
     try:
         for i in range(runs):
             try:
@@ -140,8 +145,6 @@ def run_python(integrate_one, runs: int, outcome: Outcome, progress) -> None:
             bar.update(1)
     except KeyboardInterrupt:
         outcome.interrupted = True
-    finally:
-        bar.close()
 
 
 def warn_interrupted(outcome: Outcome) -> None:

@@ -15,7 +15,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from .. import __version__
-from ..codegen.c_engine import CEngine
+from ..codegen.c_engine import C_METHODS, CEngine
 from ..equations import symbol_name
 from ..errors import InputError
 from ..integrators import IntegrationOptions
@@ -23,9 +23,6 @@ from .local import Outcome, default_jobs, run_python, run_threads, warn_interrup
 from .parameters import RunsTable, runs_table
 
 __all__ = ["sweep"]
-
-_C_METHODS = ("RK45", "DOP853")
-
 
 def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: int | None = None,
           progress: bool | None = None, output: str = "full", **integration):
@@ -37,17 +34,17 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
         raise InputError(f"n_jobs must be a positive whole number, not {n_jobs!r}")
     table = runs_table(system, parameters, grid)
     options = IntegrationOptions(**integration)
-    times, p, x0, plan, engine = system._prepare()     # every check, before any run
+    times, p, x0, plan, engine = system._prepare(warn_level=5)  # every check, before any run
     x0s, ps = _rows(table, system, engine, x0, p)
     final_only = output == "final"
     outcome = Outcome(table.runs, len(times), len(x0), final_only)
-    compiled = (isinstance(engine, CEngine) and options.method in _C_METHODS
+    compiled = (isinstance(engine, CEngine) and options.method in C_METHODS
                 and not plan.callbacks)
     if client is not None:
         if not compiled:
             raise InputError(
                 "a sweep on a Dask cluster runs the compiled engine's own methods "
-                f"({', '.join(_C_METHODS)}) with inputs that are constants, SymPy "
+                f"({', '.join(C_METHODS)}) with inputs that are constants, SymPy "
                 "expressions or traced functions; this system has "
                 + ("Python callback inputs" if plan.callbacks else
                    f"method {options.method!r}" if isinstance(engine, CEngine) else

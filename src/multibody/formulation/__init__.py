@@ -36,7 +36,7 @@ import sympy as sm
 from ..equations import EquationsOfMotion, equations_of_motion
 from .description import Unsupported, describe, is_unformed
 from .kane import form_program
-from .progress import progress_bar
+from ..progress import progress_bar
 
 __all__ = ["FormulationWarning", "form_equations", "is_unformed"]
 

@@ -119,7 +119,7 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
     """
     # The inputs as the engines see them, and the equations with every constant
     # (the input expressions' gains and numbers too): what the page computes.
-    plan, eom, p = system._start_plan()
+    plan, eom, p, _ = system._start_plan()
     own = set(system.constants_symbols)
     parameters = []
     for j, symbol in enumerate(eom.constants):

@@ -495,7 +495,7 @@ class Scene:
         if self.system is not None:
             # The equations with every constant the generated code takes (also the
             # numbers of the input expressions), and their values.
-            _, eom, p = self.system._start_plan()
+            _, eom, p, _ = self.system._start_plan()
             plain = eom.plain_symbols
             rule.update(zip(eom.states, plain["x"]))
             rule.update(zip(eom.constants, plain["p"]))

@@ -1,8 +1,10 @@
-"""Progress bars for the long steps of a big model (forming, generating, compiling).
+"""Progress bars for long work: forming, generating and compiling a big model, a sweep.
 
-A bar appears only when its step has taken longer than :data:`DELAY` seconds,
-so small models stay silent. ``MULTIBODY_PROGRESS=0`` turns bars off,
-``MULTIBODY_PROGRESS=1`` shows them at once (as tests do).
+One bar per step of work, never one per small piece (a run of a sweep). A bar
+appears only when its step has taken longer than :data:`DELAY` seconds, so
+small models and quick sweeps stay silent. ``MULTIBODY_PROGRESS=0`` turns bars
+off, ``MULTIBODY_PROGRESS=1`` shows them at once (as tests do); a caller's
+``show=True`` / ``False`` decides for its own bar.
 
 Examples
 --------
@@ -32,10 +34,14 @@ class _Silent:
 
 
 @contextlib.contextmanager
-def progress_bar(total: int, what: str, unit: str = "it"):
-    """A tqdm bar on stderr for ``total`` steps of ``what`` (see the module doc)."""
+def progress_bar(total: int, what: str, unit: str = "it", show: bool | None = None):
+    """A tqdm bar on stderr for ``total`` steps of ``what`` (see the module doc).
+
+    ``show``: True shows it at once, False never; None follows
+    ``MULTIBODY_PROGRESS``, else shows it after :data:`DELAY` seconds.
+    """
     setting = os.environ.get("MULTIBODY_PROGRESS", "").strip()
-    if setting == "0":
+    if show is False or (show is None and setting == "0"):
         yield _Silent()
         return
     try:
@@ -43,7 +49,7 @@ def progress_bar(total: int, what: str, unit: str = "it"):
     except ImportError:  # tqdm is a dependency; a broken install only loses the bar
         yield _Silent()
         return
-    delay = 0.0 if setting == "1" else DELAY
+    delay = 0.0 if show or setting == "1" else DELAY
     bar = tqdm(total=total, desc=f"multibody: {what}", unit=unit, delay=delay,
                file=sys.stderr, leave=False, dynamic_ncols=True)
     try:
