@@ -59,23 +59,108 @@ def test_non_positive_or_non_numeric_size_is_an_error(bad):
 
 
 def test_colors_names_and_hex():
-    assert Sphere(1, color="azure").color == "#f0ffff"
-    assert Sphere(1, color="MediumPurple").color == "#9370db"
-    assert Sphere(1, color="#ABC").color == "#aabbcc"
-    assert Sphere(1, color="#12aB34").color == "#12ab34"
+    # the colour as given (PyDy's); the page gets its hex
+    assert Sphere(1, color="azure").color == "azure"
+    assert Sphere(1, color="azure").spec()["color"] == "#f0ffff"
+    assert Sphere(1, color="MediumPurple").spec()["color"] == "#9370db"
+    assert Sphere(1, color="#ABC").spec()["color"] == "#aabbcc"
+    assert Sphere(1, color="#12aB34").spec()["color"] == "#12ab34"
     with pytest.raises(ShapeError, match="unknown color 'bluish'"):
         Sphere(1, color="bluish")
     with pytest.raises(ShapeError, match="unknown color '#12345'"):
         Sphere(1, color="#12345")
     with pytest.raises(ShapeError):
         Sphere(1, color=0xff0000)
+    shape = Sphere(1, color="red")
+    with pytest.raises(ValueError):
+        shape.color = "puke"
+    assert shape.color == "red"
+
+
+def test_materials_are_pydys_names_in_any_case():
+    assert shapes.MATERIALS == ("default", "checkerboard", "metal", "dirt", "foil", "water",
+                                "grass")
+    for name in shapes.MATERIALS:
+        for given in (name, name.upper(), name.title()):
+            shape = Cube(1, material=given)
+            assert shape.material == given and shape.spec()["material"] == name
+    assert Cube(1).material == "default" and Cube(1).spec()["material"] == "default"
+    with pytest.raises(ShapeError, match="unknown material 'fluffy cloth': use one of default, "
+                                         "checkerboard, metal"):
+        Cube(1, material="fluffy cloth")
+    with pytest.raises(TypeError, match="material must be a str"):
+        Cube(1, material=3)
+
+
+def test_a_name_that_is_not_a_string_is_a_type_error():
+    shape = Sphere(1)
+    with pytest.raises(TypeError, match="name must be a str, not 1"):
+        shape.name = 1
+    with pytest.raises(TypeError):
+        Sphere(1, name=None)
+    assert shape.name == "unnamed"
+
+
+def _both(cls_name, *args, **kwargs):
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        import pydy.viz.shapes as theirs
+    return getattr(shapes, cls_name)(*args, **kwargs), getattr(theirs, cls_name)(*args, **kwargs)
+
+
+V, W = sm.symbols("V W")
+PYDY_SHAPES = [("Shape", (), {}), ("Shape", (), dict(name="s", color="blue", material="DIRT")),
+               ("Box", (1.0, 2.0, 3.0), dict(material="water")), ("Cube", (2,), {}),
+               ("Cube", (V ** (1 / 3),), dict(color="red", material="Metal")),
+               ("Cylinder", (1.5, 0.5), dict(name="c", material="FOIL")),
+               ("Cone", (V, 0.5), {}), ("Sphere", (), {}), ("Sphere", (V / 10,), {}),
+               ("Circle", (0.3,), dict(color="gold")), ("Plane", (), {}),
+               ("Plane", (V, W), dict(color="lavender")), ("Tetrahedron", (1.0,), {}),
+               ("Octahedron", (2.0,), {}), ("Icosahedron", (W,), {}),
+               ("Torus", (1.0, 0.25), {}), ("TorusKnot", (1.0, W), dict(material="grass")),
+               ("Tube", (0.1, [[2, 4, 5], [2., 6., 4.], [1., 5., 8.]]), dict(name="t"))]
+
+
+@pytest.mark.parametrize("cls_name, args, kwargs", PYDY_SHAPES,
+                         ids=lambda x: x if isinstance(x, str) else "")
+def test_str_repr_attributes_and_generate_dict_are_pydys(cls_name, args, kwargs):
+    """PyDy (the test oracle) and multibody describe the same shape the same way."""
+    ours, theirs = _both(cls_name, *args, **kwargs)
+    assert str(ours) == str(theirs)
+    assert repr(ours) == repr(theirs)
+    assert ours.geometry_attrs == theirs.geometry_attrs
+    for attribute in ["name", "color", "material", *theirs.geometry_attrs]:
+        assert getattr(ours, attribute) == getattr(theirs, attribute), attribute
+    constants = {V: 27.0, W: 0.5}
+    mine, pydys = ours.generate_dict(constant_map=constants), \
+        theirs.generate_dict(constant_map=constants)
+    assert mine.keys() == pydys.keys()
+    for key, value in pydys.items():
+        if key == "points":
+            np.testing.assert_array_equal(mine[key], value)
+        else:
+            assert mine[key] == value and type(mine[key]) is type(value), key
+
+
+def test_generate_dict_carries_added_geometry_attributes_and_says_what_is_missing():
+    shape = shapes.Shape()
+    shape.length = sm.Symbol("l1") + sm.Symbol("l2") ** 2
+    shape.geometry_attrs.append("length")
+    assert shape.generate_dict(constant_map={sm.Symbol("l1"): 4.0, sm.Symbol("l2"): 4.0}) == {
+        "color": "grey", "type": "Shape", "name": "unnamed", "length": 20.0,
+        "material": "default"}
+    assert str(shape) == "Shape unnamed color:grey material:default length:l1 + l2**2"
+    with pytest.raises(ShapeError, match="depends on l2, which has no numerical value"):
+        shape.generate_dict(constant_map={sm.Symbol("l1"): 4.0})
 
 
 def test_opacity_and_name():
     assert Sphere(1, opacity=0.5).spec()["opacity"] == 0.5
     with pytest.raises(ShapeError, match="opacity must be from 0 to 1, not 1.5"):
         Sphere(1, opacity=1.5)
-    with pytest.raises(ShapeError, match="name"):
+    with pytest.raises(ShapeError, match="name must not be empty"):
         Sphere(1, name="")
     s = Sphere(1, name="bob")
     with pytest.raises(ShapeError):

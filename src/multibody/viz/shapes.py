@@ -18,7 +18,12 @@ Dimensions may be numbers or SymPy expressions of the system's constants (the
 seed's ``Plane(l, l/4)``); they are evaluated with the constants of the
 simulation when the scene is drawn. Colours are CSS colour names (the names
 three.js knows, e.g. ``'azure'``, ``'mediumpurple'``) or hex strings
-(``'#8a2be2'``, ``'#fff'``).
+(``'#8a2be2'``, ``'#fff'``). A material (PyDy's names, :data:`MATERIALS`) says
+how the surface looks over its colour: ``'metal'`` and ``'foil'`` shine,
+``'water'`` is glossy and translucent, ``'dirt'`` and ``'grass'`` are matte and
+mottled, ``'checkerboard'`` is checked in the colour and a contrasting shade.
+As in PyDy, ``str()`` describes a shape, ``repr()`` is its class name and
+:meth:`Shape.generate_dict` is PyDy's description of it.
 
 Examples
 --------
@@ -27,8 +32,10 @@ Examples
 >>> l = sm.Symbol('l')
 >>> Plane(l, l / 4, color='mediumpurple', name='cpendulum').evaluated({l: 2.0})
 {'length': 2.0, 'width': 0.5}
->>> Cylinder(2.0, 0.02, color='azure').color
+>>> Cylinder(2.0, 0.02, color='azure', material='metal').spec()['color']
 '#f0ffff'
+>>> str(Cylinder(2.0, 0.02, color='azure', material='metal'))
+'Cylinder unnamed color:azure material:metal length:2.0 radius:0.02'
 """
 
 from __future__ import annotations
@@ -51,8 +58,11 @@ from .page import b64
 __all__ = [
     "Shape", "Box", "Cube", "Cylinder", "Cone", "Sphere", "Circle", "Plane",
     "Tetrahedron", "Octahedron", "Icosahedron", "Torus", "TorusKnot", "Tube", "Mesh",
-    "ShapeError", "css_color",
+    "ShapeError", "css_color", "MATERIALS",
 ]
+
+#: PyDy's material names (:attr:`Shape.material`); the page draws each over the shape's colour.
+MATERIALS = ("default", "checkerboard", "metal", "dirt", "foil", "water", "grass")
 
 
 @lru_cache(maxsize=1)
@@ -145,7 +155,7 @@ def _check_dimension(value: Any, what: str) -> Any:
 
 
 class Shape:
-    """Base class: a name, a colour, an opacity and some dimensions.
+    """Base class: a name, a colour, a material, an opacity and some dimensions.
 
     Parameters
     ----------
@@ -153,9 +163,25 @@ class Shape:
         A label for the shape (the viewer names objects by their
         :class:`VisualizationFrame`).
     color : str, default 'grey'
-        A CSS colour name or hex string.
+        A CSS colour name or hex string; :attr:`color` returns it as given.
+    material : str, default 'default'
+        How the surface looks, one of :data:`MATERIALS` (PyDy's names, in
+        any case: ``'METAL'`` is ``'metal'``); the page draws it over the colour.
     opacity : float, default 1.0
         From 0 (invisible) to 1 (opaque).
+
+    Attributes
+    ----------
+    geometry_attrs : list of str
+        The attributes that describe the geometry (PyDy's): what
+        :meth:`generate_dict` and ``str()`` show. Append to it to carry an
+        attribute of your own.
+
+    Examples
+    --------
+    >>> shape = Shape(name='shape', color='blue', material='DIRT')
+    >>> str(shape), repr(shape), shape.color
+    ('Shape shape color:blue material:DIRT', 'Shape', 'blue')
     """
 
     #: The three.js geometry drawn for this shape.
@@ -163,30 +189,50 @@ class Shape:
     #: The names of the size attributes, in constructor order.
     dimensions: ClassVar[tuple[str, ...]] = ()
 
-    def __init__(self, name: str = "unnamed", color: str = "grey", opacity: float = 1.0):
+    def __init__(self, name: str = "unnamed", color: str = "grey",
+                 material: str = "default", opacity: float = 1.0):
+        self.geometry_attrs = list(type(self).dimensions)
         self.name = name
         self.color = color
+        self.material = material
         self.opacity = opacity
 
     @property
     def name(self) -> str:
-        """The shape's label."""
+        """The shape's label (a non-empty str)."""
         return self._name
 
     @name.setter
     def name(self, value: str):
-        if not isinstance(value, str) or not value.strip():
-            raise ShapeError(f"a shape's name must be a non-empty string, not {value!r}")
+        if not isinstance(value, str):
+            raise TypeError(f"a shape's name must be a str, not {value!r}")
+        if not value.strip():
+            raise ShapeError(f"a shape's name must not be empty, not {value!r}")
         self._name = value
 
     @property
     def color(self) -> str:
-        """The colour, as ``#rrggbb`` (any CSS name or hex string may be assigned)."""
+        """The colour as given: a CSS name (``'azure'``) or a hex string (``'#8a2be2'``)."""
         return self._color
 
     @color.setter
     def color(self, value: str):
-        self._color = css_color(value)
+        css_color(value)                # a ShapeError (a ValueError) for an unknown one
+        self._color = value
+
+    @property
+    def material(self) -> str:
+        """The material as given: one of :data:`MATERIALS`, in any case."""
+        return self._material
+
+    @material.setter
+    def material(self, value: str):
+        if not isinstance(value, str):
+            raise TypeError(f"material must be a str (one of {', '.join(MATERIALS)}), "
+                            f"not {value!r}")
+        if value.lower() not in MATERIALS:
+            raise ShapeError(f"unknown material {value!r}: use one of {', '.join(MATERIALS)}")
+        self._material = value
 
     @property
     def opacity(self) -> float:
@@ -230,6 +276,33 @@ class Shape:
         return {key: _number(getattr(self, key), f"{self._label} {key}", constants)
                 for key in self.dimensions}
 
+    def generate_dict(self, constant_map: Mapping | None = None) -> dict:
+        """The shape as PyDy describes it: name, colour, material, type and :attr:`geometry_attrs`.
+
+        Parameters
+        ----------
+        constant_map : dict, optional
+            ``{symbol: value}`` for the symbols of dimensions given as SymPy
+            expressions (which become floats); other values are as given.
+
+        Raises
+        ------
+        ShapeError
+            If an expression depends on a symbol ``constant_map`` has no value for.
+
+        Examples
+        --------
+        >>> import sympy as sm
+        >>> Cube(sm.Symbol('V') ** (1 / 3)).generate_dict(constant_map={sm.Symbol('V'): 27.0})
+        {'name': 'unnamed', 'color': 'grey', 'material': 'default', 'type': 'Cube', 'length': 3.0}
+        """
+        constants = {} if constant_map is None else constant_map
+        data = {"name": self.name, "color": self.color, "material": self.material,
+                "type": repr(self)}
+        for key in self.geometry_attrs:
+            data[key] = _plain(getattr(self, key), f"{self._label} {key}", constants)
+        return data
+
     @property
     def _label(self) -> str:
         return f"{type(self).__name__} {self.name!r}"
@@ -246,15 +319,29 @@ class Shape:
     def spec(self, constants: Mapping | None = None) -> dict:
         """What the viewer page needs to build the shape: a JSON-able dict."""
         size = self.evaluated(constants)
-        return {"geometry": self.geometry, "args": self._args(size), "color": self.color,
+        return {"geometry": self.geometry, "args": self._args(size),
+                "color": css_color(self.color), "material": self.material.lower(),
                 "opacity": self.opacity, "doubleSided": False, "shape": type(self).__name__,
                 "name": self.name}
 
+    def __str__(self) -> str:
+        # PyDy's: the class, name, colour and material, then each geometry attribute, sorted
+        words = [type(self).__name__, self.name, f"color:{self.color}",
+                 f"material:{self.material}"]
+        return " ".join(words + sorted(f"{key}:{getattr(self, key)}"
+                                       for key in self.geometry_attrs))
+
     def __repr__(self) -> str:
-        sizes = ", ".join(f"{key}={getattr(self, key)}" for key in self.dimensions)
-        sep = ", " if sizes else ""
-        return (f"{type(self).__name__}({sizes}{sep}name={self.name!r}, color={self.color!r}"
-                + (f", opacity={self.opacity:g}" if self.opacity != 1.0 else "") + ")")
+        return type(self).__name__
+
+
+def _plain(value: Any, what: str, constants: Mapping) -> Any:
+    """``value`` with each SymPy expression in it a float (lists and arrays element-wise)."""
+    if isinstance(value, sm.Basic):
+        return _real(value, what, constants)
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [_plain(v, what, constants) for v in value]
+    return value
 
 
 class Box(Shape):
@@ -480,13 +567,15 @@ class Tube(Shape):
 
     def __init__(self, radius, points: Sequence, **kwargs):
         super().__init__(**kwargs)
+        self.geometry_attrs.append("points")
         self.radius = radius
         self.points = points
 
     @property
     def points(self) -> list:
-        """The curve's points, as a list of 3-tuples."""
-        return self._points
+        """The curve's points, as a new list of ``[x, y, z]`` (numbers as floats)."""
+        return [[x if isinstance(x, sm.Basic) and x.free_symbols else float(x) for x in point]
+                for point in self._points]
 
     @points.setter
     def points(self, value: Sequence):
