@@ -30,7 +30,8 @@ import math
 import sympy as sm
 import sympy.physics.mechanics as me
 
-from .visualization_frame import VisualizationError, frame_and_point, position_from
+from .visualization_frame import (VisualizationError, _checked_frame, _checked_point,
+                                  _PyDyTransforms, frame_and_point, position_from)
 
 __all__ = ["PerspectiveCamera", "OrthoGraphicCamera"]
 
@@ -44,8 +45,12 @@ def _positive_float(value, what: str) -> float:
     return number
 
 
-class _Placed:
-    """Something placed on a frame and a point (a camera, a light), without a shape."""
+class _Placed(_PyDyTransforms):
+    """Something placed on a frame and a point (a camera, a light), without a shape.
+
+    It has PyDy's transformation-matrix methods
+    (:meth:`generate_transformation_matrix`, ...), as a PyDy camera or light does.
+    """
 
     _forms = "([name,] frame, point | particle) or ([name,] rigid_body)"
 
@@ -74,15 +79,24 @@ class _Placed:
         self._name = value
 
     @property
-    def reference_frame(self) -> me.ReferenceFrame:
-        """The frame it is attached to (its orientation)."""
-        return self.frame
+    def frame(self) -> me.ReferenceFrame:
+        """The frame it is attached to (its orientation); settable."""
+        return self._frame
 
-    @reference_frame.setter
-    def reference_frame(self, frame: me.ReferenceFrame):
-        if not isinstance(frame, me.ReferenceFrame):
-            raise TypeError(f"reference_frame must be a ReferenceFrame, not {frame!r}")
-        self.frame = frame
+    @frame.setter
+    def frame(self, value: me.ReferenceFrame):
+        self._frame = _checked_frame(value, f"{type(self).__name__} {self.name!r}")
+
+    reference_frame = frame
+
+    @property
+    def origin(self) -> me.Point:
+        """The point it is at; settable."""
+        return self._origin
+
+    @origin.setter
+    def origin(self, value: me.Point):
+        self._origin = _checked_point(value, f"{type(self).__name__} {self.name!r}")
 
     def transform(self, reference_frame: me.ReferenceFrame, origin: me.Point) -> sm.Matrix:
         """The 4x4 transform from its local coordinates to the scene's (symbolic)."""
@@ -139,6 +153,15 @@ class PerspectiveCamera(_Placed):
         return {"name": self.name, "type": "perspective", "fov": self.fov, "near": self.near,
                 "far": self.far}
 
+    def generate_scene_dict(self, constant_map=None) -> dict:
+        """``{id(self): ...}``: PyDy's description of the camera at the first time evaluated.
+
+        ``constant_map`` is taken as PyDy's cameras take it; a camera has no sizes.
+        """
+        info = _camera_dict(self)
+        info.update(fov=self.fov, near=self.near, far=self.far)
+        return {id(self): info}
+
 
 class OrthoGraphicCamera(_Placed):
     """An orthographic camera on a frame and point (PyDy's signature and spelling).
@@ -163,3 +186,19 @@ class OrthoGraphicCamera(_Placed):
     def spec(self) -> dict:
         """What the page needs besides the transform."""
         return {"name": self.name, "type": "orthographic", "near": self.near, "far": self.far}
+
+    def generate_scene_dict(self, constant_map=None) -> dict:
+        """``{id(self): ...}``: PyDy's description of the camera at the first time evaluated.
+
+        ``constant_map`` is taken as PyDy's cameras take it; a camera has no sizes.
+        """
+        info = _camera_dict(self)
+        info.update(near=self.near, far=self.far)
+        return {id(self): info}
+
+
+def _camera_dict(camera) -> dict:
+    # PyDy's cameras are visualization frames of a plain grey Shape(): these keys come with it
+    return {"name": camera.name, "color": "grey", "material": "default",
+            "type": type(camera).__name__, "reference_frame_name": str(camera.frame),
+            "simulation_id": id(camera), "init_orientation": camera._evaluated()[0]}

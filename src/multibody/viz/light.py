@@ -63,3 +63,9 @@ class PointLight(_Placed):
     def spec(self) -> dict:
         """What the page needs besides the transform."""
         return {"name": self.name, "color": css_color(self.color)}
+
+    def generate_scene_dict(self) -> dict:
+        """``{id(self): ...}``: PyDy's description of the light at the first time evaluated."""
+        return {id(self): {"name": self.name, "type": type(self).__name__, "color": self.color,
+                           "simulation_id": id(self),
+                           "init_orientation": self._evaluated()[0]}}

@@ -22,8 +22,13 @@ Matrix([
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Iterable, Mapping, Sequence
+
+import numpy as np
 import sympy as sm
 import sympy.physics.mechanics as me
+from sympy.core.function import AppliedUndef
 
 from .errors import VisualizationError
 from .shapes import Shape
@@ -85,7 +90,182 @@ def position_from(point: me.Point, reference_frame: me.ReferenceFrame, origin: m
             f"{reference_frame}") from error
 
 
-class VisualizationFrame:
+def _checked_frame(value, what: str) -> me.ReferenceFrame:
+    if not isinstance(value, me.ReferenceFrame):
+        raise TypeError(f"{what}: reference_frame must be a ReferenceFrame, not {value!r}")
+    return value
+
+
+def _checked_point(value, what: str) -> me.Point:
+    if not isinstance(value, me.Point):
+        raise TypeError(f"{what}: origin must be a Point, not {value!r}")
+    return value
+
+
+class _PyDyTransforms:
+    """PyDy's transformation-matrix methods, shared by visualization frames, cameras and lights.
+
+    Subclasses have ``name``, ``frame`` and ``origin``. PyDy's layout is the
+    transpose of :meth:`VisualizationFrame.transform`: the rotation
+    ``frame.dcm(reference_frame)`` in the upper left, the position as the
+    last *row*, so its 16 numbers read row by row are three.js's
+    ``Matrix4.elements`` (column-major).
+    """
+
+    _transform: sm.Matrix | None = None
+    _numeric_transform = None
+    _visualization_matrix: list | None = None
+
+    @property
+    def _what(self) -> str:
+        return f"{type(self).__name__} {self.name!r}"
+
+    def generate_transformation_matrix(self, reference_frame: me.ReferenceFrame,
+                                       point: me.Point) -> sm.Matrix:
+        """The 4x4 symbolic transform relative to ``reference_frame`` and ``point`` (PyDy's).
+
+        Rows and columns 0 to 2 are ``frame.dcm(reference_frame)``; row 3 is
+        the position of the origin from ``point`` in ``reference_frame``
+        components, then 1.
+
+        Raises
+        ------
+        VisualizationError
+            If the orientation or position relative to them is not defined.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz.shapes import Sphere
+        >>> q = me.dynamicsymbols('q')
+        >>> N = me.ReferenceFrame('N'); A = N.orientnew('A', 'Axis', (q, N.z))
+        >>> O = me.Point('O'); P = O.locatenew('P', 2 * N.x)
+        >>> VisualizationFrame(A, P, Sphere()).generate_transformation_matrix(N, O)
+        Matrix([
+        [ cos(q(t)), sin(q(t)), 0, 0],
+        [-sin(q(t)), cos(q(t)), 0, 0],
+        [         0,         0, 1, 0],
+        [         2,         0, 0, 1]])
+        """
+        try:
+            rotation = self.frame.dcm(reference_frame)
+        except ValueError as error:
+            raise VisualizationError(
+                f"{self._what}: the orientation of frame {self.frame} relative to "
+                f"{reference_frame} is not defined") from error
+        matrix = sm.eye(4)
+        matrix[:3, :3] = rotation
+        matrix[3, :3] = position_from(self.origin, reference_frame, point, self._what).T
+        self._transform = matrix
+        self._numeric_transform = None
+        self._visualization_matrix = None
+        return matrix
+
+    def generate_numeric_transform_function(self, dynamic_variables: Sequence,
+                                            constant_variables: Iterable) -> list:
+        """Compile :meth:`generate_transformation_matrix`'s result into numbers (PyDy's).
+
+        Parameters
+        ----------
+        dynamic_variables : sequence of functions of time
+            The states (or any functions of time, or their derivatives) the
+            transform depends on, in the order of the values to come.
+        constant_variables : iterable of symbols
+            The constants it depends on, in order (``constants.keys()``).
+
+        Returns
+        -------
+        list of 16 callables
+            Element ``i`` of the flattened matrix as a function of the dynamic
+            values then the constant values, ``f(*dynamic, *constants)``.
+            :meth:`evaluate_transformation_matrix` evaluates all at once.
+
+        Raises
+        ------
+        VisualizationError
+            If there is no transform yet, or it depends on something that is
+            neither among ``dynamic_variables`` nor ``constant_variables``.
+        """
+        if self._transform is None:
+            raise VisualizationError(f"{self._what}: call generate_transformation_matrix("
+                                     "reference_frame, point) first")
+        dynamic = list(dynamic_variables)
+        constants = list(constant_variables)
+        x = [sm.Dummy(f"x{i}") for i in range(len(dynamic))]
+        p = [sm.Dummy(f"p{i}") for i in range(len(constants))]
+        rule = dict(zip(dynamic, x))
+        rule.update(zip(constants, p))
+        # top-down: a derivative given as a variable is replaced before the function in it
+        exprs = [sm.sympify(e).xreplace(rule) for e in self._transform]
+        leftover = set()
+        for expr in exprs:
+            leftover |= expr.atoms(sm.Derivative) | expr.atoms(AppliedUndef)
+            leftover |= expr.free_symbols - set(x) - set(p)
+        if leftover:
+            raise VisualizationError(
+                f"{self._what}: the transform depends on "
+                f"{', '.join(sorted(map(str, leftover)))}, which is neither among the dynamic "
+                "variables nor the constants given")
+        compiled = sm.lambdify([x, p], exprs, modules="numpy", cse=True)
+        self._numeric_transform = (compiled, len(dynamic), len(constants))
+        self._visualization_matrix = None
+        return [functools.partial(_element, compiled, len(dynamic), i) for i in range(16)]
+
+    def evaluate_transformation_matrix(self, dynamic_values, constant_values) -> list:
+        """The transform's 16 numbers at each time (PyDy's): a list of ``n`` lists.
+
+        Parameters
+        ----------
+        dynamic_values : array_like, shape (m,) or (n, m)
+            The dynamic variables' values, at one time or at each of ``n``.
+        constant_values : iterable of float, length p
+            The constants' values (``constants.values()``).
+
+        Raises
+        ------
+        VisualizationError
+            Before :meth:`generate_numeric_transform_function`, or for values
+            of the wrong shape.
+        """
+        if self._numeric_transform is None:
+            raise VisualizationError(f"{self._what}: call generate_numeric_transform_function("
+                                     "dynamic_variables, constant_variables) first")
+        compiled, m, k = self._numeric_transform
+        states = np.asarray(dynamic_values, dtype=float)
+        if states.ndim == 1 and states.size == m:
+            states = states[None, :]
+        if states.ndim != 2 or states.shape[1] != m:
+            raise VisualizationError(f"{self._what}: dynamic_values must have shape ({m},) or "
+                                     f"(n, {m}), not {states.shape}")
+        constants = [float(v) for v in constant_values]
+        if len(constants) != k:
+            raise VisualizationError(f"{self._what}: {len(constants)} constant value(s) for "
+                                     f"{k} constant variable(s)")
+        n = states.shape[0]
+        out = compiled(list(states.T), constants)
+        # a constant element comes back as one number: one per time
+        matrix = np.stack([np.broadcast_to(np.asarray(v, dtype=float), (n,)) for v in out],
+                          axis=-1)
+        self._visualization_matrix = matrix.tolist()
+        return self._visualization_matrix
+
+    def _evaluated(self) -> list:
+        if self._visualization_matrix is None:
+            raise RuntimeError(f"{self._what}: no numbers yet: call generate_transformation_"
+                               "matrix, generate_numeric_transform_function and "
+                               "evaluate_transformation_matrix first")
+        return self._visualization_matrix
+
+    def generate_simulation_dict(self) -> dict:
+        """``{id(self): the evaluated matrices}``, PyDy's simulation data for this object."""
+        return {id(self): self._evaluated()}
+
+
+def _element(compiled, m: int, i: int, *args):
+    return compiled(list(args[:m]), list(args[m:]))[i]
+
+
+class VisualizationFrame(_PyDyTransforms):
     """A :class:`~multibody.viz.shapes.Shape` attached to a frame and a point.
 
     Call it in one of the ways PyDy allows::
@@ -130,22 +310,54 @@ class VisualizationFrame:
                                        "([name,] frame, point | particle, shape) or "
                                        "([name,] rigid_body, shape)", args)
         self.name = shape.name if name is None else name
-        if not self.name.strip():
-            raise VisualizationError("a VisualizationFrame's name must not be empty")
         self.frame = frame
         self.origin = point
         self.shape = shape
 
     @property
-    def reference_frame(self) -> me.ReferenceFrame:
-        """The frame (PyDy's name for :attr:`frame`); settable."""
-        return self.frame
+    def name(self) -> str:
+        """The object's name in the scene (a non-empty str); settable."""
+        return self._name
 
-    @reference_frame.setter
-    def reference_frame(self, frame: me.ReferenceFrame):
-        if not isinstance(frame, me.ReferenceFrame):
-            raise TypeError(f"reference_frame must be a ReferenceFrame, not {frame!r}")
-        self.frame = frame
+    @name.setter
+    def name(self, value: str):
+        if not isinstance(value, str):
+            raise TypeError(f"a VisualizationFrame's name must be a str, not {value!r}")
+        if not value.strip():
+            raise VisualizationError("a VisualizationFrame's name must not be empty")
+        self._name = value
+
+    @property
+    def frame(self) -> me.ReferenceFrame:
+        """The shape's orientation (PyDy's :attr:`reference_frame`); settable."""
+        return self._frame
+
+    @frame.setter
+    def frame(self, value: me.ReferenceFrame):
+        self._frame = _checked_frame(value, f"VisualizationFrame {self.name!r}")
+
+    reference_frame = frame
+
+    @property
+    def origin(self) -> me.Point:
+        """The shape's centre; settable."""
+        return self._origin
+
+    @origin.setter
+    def origin(self, value: me.Point):
+        self._origin = _checked_point(value, f"VisualizationFrame {self.name!r}")
+
+    @property
+    def shape(self) -> Shape:
+        """The shape drawn; settable."""
+        return self._shape
+
+    @shape.setter
+    def shape(self, value: Shape):
+        if not isinstance(value, Shape):
+            raise TypeError(f"VisualizationFrame {self.name!r}: shape must be a shape from "
+                            f"multibody.viz.shapes, not {value!r}")
+        self._shape = value
 
     def rotation(self, reference_frame: me.ReferenceFrame) -> sm.Matrix:
         """The 3x3 matrix taking local (frame) components to ``reference_frame`` components.
@@ -176,6 +388,21 @@ class VisualizationFrame:
         matrix[:3, 3] = self.position(reference_frame, origin)
         return matrix
 
+    def generate_scene_dict(self, constant_map: Mapping | None = None) -> dict:
+        """``{id(self): ...}``: PyDy's description of the object at the first time evaluated.
+
+        The shape's :meth:`~multibody.viz.shapes.Shape.generate_dict` (with
+        ``constant_map`` for sizes given as expressions), the name, the
+        frame's name, ``simulation_id`` and ``init_orientation`` (the first
+        matrix :meth:`evaluate_transformation_matrix` gave).
+        """
+        info = self.shape.generate_dict(constant_map=constant_map)
+        info.update(name=self.name, reference_frame_name=str(self.frame),
+                    simulation_id=id(self), init_orientation=self._evaluated()[0])
+        return {id(self): info}
+
+    def __str__(self) -> str:
+        return f"VisualizationFrame {self.name}"
+
     def __repr__(self) -> str:
-        return (f"VisualizationFrame({self.name!r}, {self.frame}, {self.origin}, "
-                f"{self.shape!r})")
+        return f"VisualizationFrame({self.name!r}, {self.frame}, {self.origin}, {self.shape})"
