@@ -390,11 +390,20 @@ def test_direct_data_are_copied_and_read_only():
             array[0] = 1.0
 
 
-def test_visualization_frames_is_a_read_only_tuple(seed):
+def test_visualization_frames_is_a_list_that_may_be_set(seed):
+    from multibody.viz.seed_scene import scene as seed_scene
+
     frames = seed.scene.visualization_frames
-    assert isinstance(frames, tuple) and [v.name for v in frames][0] == "block"
-    with pytest.raises(AttributeError):
-        seed.scene.visualization_frames = frames[:1]
+    assert isinstance(frames, list) and [v.name for v in frames][0] == "block"
+    scene = seed_scene(seed.model, seed.system)
+    scene.visualization_frames = scene.visualization_frames[:1]
+    assert list(scene.matrices()) == ["block"]
+    assert [o["name"] for o in scene.page_data()["objects"]] == ["block"]
+    with pytest.raises(VisualizationError, match="two visualization frames are named 'block'"):
+        scene.visualization_frames = frames[:1] * 2
+    scene.visualization_frames.append(frames[0])        # in place: checked when drawn
+    with pytest.raises(VisualizationError, match="two visualization frames are named 'block'"):
+        scene.matrices()
 
 
 def _small_scene(name="bob", title="multibody"):

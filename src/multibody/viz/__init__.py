@@ -12,6 +12,7 @@ As in the seed (PyDy's API with ``pydy`` replaced by ``multibody``)::
     scene.save_html('animation.html')               # a file that works offline
     scene.save_html('live.html', live=True)         # ... that re-simulates when sliders move
     scene.save_video('animation.mp4')               # MP4 or GIF, from the same page
+    scene.create_static_html()                      # PyDy's pydy-resources/: index.html, JSON
 
 :mod:`~multibody.viz.shapes` the shapes, :mod:`~multibody.viz.visualization_frame`
 a shape on a frame and point, :mod:`~multibody.viz.scene` the transforms and
@@ -29,8 +30,10 @@ from .live import apply_values
 from .scene import Scene
 from .shapes import ShapeError
 from .video import VideoUnavailable
+from .errors import VisualizationTypeError
 from .visualization_frame import VisualizationError, VisualizationFrame
 
-__all__ = ["Scene", "VisualizationFrame", "VisualizationError", "ShapeError",
+__all__ = ["Scene", "VisualizationFrame", "VisualizationError", "VisualizationTypeError",
+           "ShapeError",
            "PerspectiveCamera", "OrthoGraphicCamera", "PointLight", "apply_values",
            "VideoUnavailable"]

@@ -119,25 +119,31 @@ _UNTRUSTED_NOTE = ("multibody animation: this output is hidden because the noteb
                    "trusted. Run the cell again, or trust the notebook, to show it.")
 
 
-def iframe(page: str, height: int = 560, title: str = "multibody") -> str:
+def iframe(page: str, height: int = 560, title: str = "multibody", width: int | None = None) -> str:
     """``page`` inside an ``<iframe srcdoc>`` that may run scripts and nothing else.
 
     A front end that does not trust the output (JupyterLab and Notebook 7 with
     a notebook run elsewhere) strips the iframe and the script; the note the
     script would have removed then says why nothing shows.
 
+    ``width`` in pixels (default: all the width there is).
+
     Raises
     ------
     VisualizationError
-        If ``height`` is not a positive integer (pixels).
+        If ``height`` or ``width`` is not a positive integer (pixels).
     """
-    if isinstance(height, bool) or not isinstance(height, numbers.Integral) or height <= 0:
-        raise VisualizationError(f"height must be a positive whole number of pixels, "
-                                 f"not {height!r}")
+    for what, value in (("height", height), ("width", width)):
+        if value is None and what == "width":
+            continue
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value <= 0:
+            raise VisualizationError(f"{what} must be a positive whole number of pixels, "
+                                     f"not {value!r}")
+    size = "100%" if width is None else f"{int(width)}px"
     # In a <div>: IPython warns about HTML that starts with an <iframe>.
     return (f'<div class="multibody-viewer"><div class="multibody-untrusted">{_UNTRUSTED_NOTE}'
             '</div><script>document.currentScript.previousElementSibling.remove();</script>'
             f'<iframe title="{html.escape(title)}" '
-            f'sandbox="allow-scripts" style="width: 100%; height: {int(height)}px; '
+            f'sandbox="allow-scripts" style="width: {size}; height: {int(height)}px; '
             f'border: 0; display: block;" srcdoc="{html.escape(page, quote=True)}">'
             '</iframe></div>')

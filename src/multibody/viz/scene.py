@@ -25,9 +25,12 @@ True
 
 from __future__ import annotations
 
+import datetime
+import json
 import math
 import numbers
 import os
+import shutil
 import sys
 import tempfile
 import warnings
@@ -35,6 +38,7 @@ import webbrowser
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from os import PathLike
 from pathlib import Path
+from types import MappingProxyType, SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -43,6 +47,7 @@ import sympy.physics.mechanics as me
 from sympy.core.function import AppliedUndef
 
 from . import page
+from .errors import VisualizationTypeError
 from .shapes import ShapeError
 from . import live as live_code
 from .camera import OrthoGraphicCamera, PerspectiveCamera
@@ -60,6 +65,11 @@ _TRAIL_COLORS = ["#ffd166", "#06d6a0", "#ef476f", "#118ab2", "#f78c6b", "#83d483
 class Scene:
     """Visualization frames moving in a reference frame, with the motion that moves them.
 
+    Everything but the frame and origin may be given now or set later, as in
+    PyDy (``scene = Scene(N, O)``, then ``scene.visualization_frames = [...]``,
+    ``scene.system = sys``); what is given is checked when it is set, and
+    the whole when the scene is drawn.
+
     Parameters
     ----------
     reference_frame : sympy.physics.vector.ReferenceFrame
@@ -67,8 +77,19 @@ class Scene:
         up unless ``up`` says otherwise).
     origin : sympy.physics.vector.Point
         The scene's origin.
-    *visualization_frames : VisualizationFrame
+    *visualization_frames : VisualizationFrame (or lists of them)
         The objects to draw; their names must be unique.
+    name : str, default 'unnamed'
+        The scene's name; the page's title (``multibody`` for an unnamed one).
+    cameras : list of PerspectiveCamera or OrthoGraphicCamera, optional
+        Views riding on frames and points (:mod:`multibody.viz.camera`); the
+        first is the page's initial view. Default: PyDy's ``DefaultCamera``, 10
+        along the frame's z, which on the page stands for the page's own
+        views (the whole motion, or following it).
+    lights : list of PointLight, optional
+        Lights on frames and points (:mod:`multibody.viz.light`), instead of
+        the page's lamp. Default: PyDy's ``DefaultLight`` (where the default
+        camera is), which on the page is the page's own lamp.
     system : multibody.System, optional
         Simulated when the scene is drawn, and again whenever its constants,
         initial conditions, specifieds or times have changed; otherwise the
@@ -87,14 +108,9 @@ class Scene:
         radius used only for drawing, ``Sphere(r)``): giving one of the
         system's own constants is an error, since ``system.constants`` is
         what the simulation uses.
-    name : str, default 'multibody'
-        The page title.
-    cameras : sequence of PerspectiveCamera or OrthoGraphicCamera, optional
-        Views riding on frames and points (:mod:`multibody.viz.camera`); the
-        first is the page's initial view.
-    lights : sequence of PointLight, optional
-        Lights on frames and points (:mod:`multibody.viz.light`), instead of
-        the page's default lamp.
+    frames_per_second : float, default 30
+        The frame rate of :meth:`save_video` (by default) and of PyDy's JSON
+        files.
     up : sympy.physics.vector.Vector, optional
         The direction that is up on the screen, a constant vector of
         ``reference_frame`` (``N.z`` for a z-up model); default ``N.y``.
@@ -104,14 +120,9 @@ class Scene:
     VisualizationError
         For a duplicate name, a frame or point that is not defined relative
         to ``reference_frame`` and ``origin``, one that depends on symbols
-        that are neither states, constants nor time, or a constant that is
-        not a finite real number.
-
-    Notes
-    -----
-    :attr:`visualization_frames` is a tuple and cannot be reassigned: the
-    transforms are derived from the frames when the scene is made, so make a
-    new Scene to draw other frames.
+        that are neither states, constants nor time, a constant that is not a
+        finite real number, or ``system`` together with given trajectories
+        (a ``ValueError``, as in PyDy; a wrong type is also a ``TypeError``).
 
     Examples
     --------
@@ -121,97 +132,265 @@ class Scene:
         scene.display_jupyter(axes_arrow_length=1.0)
     """
 
+    #: Where :meth:`create_static_html` writes the page and PyDy's JSON files (PyDy's name).
+    pydy_directory = "pydy-resources"
+
     def __init__(self, reference_frame: me.ReferenceFrame, origin: me.Point,
-                 *visualization_frames: VisualizationFrame, system=None,
-                 times=None, states_symbols: Sequence | None = None,
-                 states_trajectories=None, constants: Mapping | None = None,
-                 name: str = "multibody", cameras: Sequence = (), lights: Sequence = (),
-                 up=None):
-        if not isinstance(reference_frame, me.ReferenceFrame):
-            raise VisualizationError(f"the scene's frame must be a ReferenceFrame, "
-                                     f"not {reference_frame!r}")
-        if not isinstance(origin, me.Point):
-            raise VisualizationError(f"the scene's origin must be a Point, not {origin!r}")
+                 *visualization_frames: VisualizationFrame, name: str = "unnamed",
+                 cameras: Sequence | None = None, lights: Sequence | None = None,
+                 system=None, times=None, constants: Mapping | None = None,
+                 states_symbols: Sequence | None = None, states_trajectories=None,
+                 frames_per_second: float = 30, up=None):
+        self._system = None
+        self._times = self._states_symbols = self._states_trajectories = None
+        self._constants: dict | None = None
+        self._cache_key: Any = None
+        self._generation = 0           # counts changes of the motion: what caches are of
+        self._matrices_cache: tuple | None = None
+        self._expressions_cache: dict = {}
+        self._compiled: tuple | None = None
         self.reference_frame = reference_frame
         self.origin = origin
+        self.visualization_frames = list(visualization_frames)
+        # PyDy's defaults; on the page they are its own views and lamp (see page_data)
+        at = origin.locatenew("p_camera", 10 * reference_frame.z)
+        self._default_camera = PerspectiveCamera("DefaultCamera", reference_frame, at)
+        self._default_light = PointLight(
+            "DefaultLight", reference_frame, origin.locatenew("p_light", 10 * reference_frame.z))
         self.name = name
-        frames = list(visualization_frames)
-        for item in frames:
-            if not isinstance(item, VisualizationFrame):
-                raise VisualizationError(f"{item!r} is not a VisualizationFrame")
-        seen: set[str] = set()
-        for item in frames:
-            if item.name in seen:
-                raise VisualizationError(f"two visualization frames are named {item.name!r}: "
-                                         "each needs a unique name")
-            seen.add(item.name)
-        if not frames:
-            raise VisualizationError("a Scene needs at least one VisualizationFrame")
-        self._visualization_frames = tuple(frames)
-
+        self.cameras = [self._default_camera] if cameras is None else cameras
+        self.lights = [self._default_light] if lights is None else lights
         direct = (times, states_symbols, states_trajectories)
         if system is not None and any(x is not None for x in direct):
             raise VisualizationError("give either system= or times=, states_symbols=, "
                                      "states_trajectories=, not both")
-        self._system = system
-        self._drawing_constants = _checked_constants(constants or {})
-        if system is None:
-            if any(x is None for x in direct):
-                raise VisualizationError("a Scene needs system=, or all of times=, "
-                                         "states_symbols= and states_trajectories=")
-            self._data = (*_checked_data(times, states_symbols, states_trajectories),
-                          self._drawing_constants)
-            self._states = list(self._data[2])
-            self._constant_symbols = set(self._drawing_constants)
-        else:
-            for attribute in ("states", "constants", "integrate", "times"):
-                if not hasattr(system, attribute):
-                    raise VisualizationError(f"system= must be a multibody.System, "
-                                             f"not {system!r}")
-            self._data = None
-            self._states = list(system.states)
-            own = set(getattr(system, "constants_symbols", ())) | set(system.constants)
-            self._check_drawing_constants(own)
-            self._constant_symbols = own | set(self._drawing_constants)
-        self._cache_key: Any = None
-        self._generation = 0           # counts trajectories: what the transforms cache is of
-        self._matrices_cache: tuple[int, np.ndarray] | None = None
-        self._expressions = {item.name: item.transform(reference_frame, origin)
-                             for item in frames}
-        for item in frames:
-            self._check_symbols(self._expressions[item.name],
-                                f"VisualizationFrame {item.name!r}")
-            self._check_shape(item)
-        self._transforms: Callable[[], np.ndarray] | None = None   # compiled when drawn
-        self.cameras = list(cameras or ())
-        self.lights = list(lights or ())
-        taken = set(seen)
-        for kind, items, allowed in (("cameras", self.cameras,
-                                      (PerspectiveCamera, OrthoGraphicCamera)),
-                                     ("lights", self.lights, (PointLight,))):
-            for item in items:
-                if not isinstance(item, allowed):
-                    raise VisualizationError(
-                        f"{kind}: {item!r} is not a "
-                        + " or ".join(cls.__name__ for cls in allowed))
-                if kind == "cameras":
-                    if item.name in taken:
-                        raise VisualizationError(f"cameras: the name {item.name!r} is taken "
-                                                 "(each camera needs a name of its own)")
-                    taken.add(item.name)
-                self._check_symbols(item.transform(reference_frame, origin),
-                                    f"{type(item).__name__} {item.name!r}")
-        self._up = _up_rotation(reference_frame, up)
+        self.system = system
+        self.times = times
+        self.states_symbols = states_symbols
+        self.states_trajectories = states_trajectories
+        self.constants = constants
+        self.frames_per_second = frames_per_second
+        self.up = up
+        self._model(complete=False)    # what can be checked now is checked now
+
+    # -- what the scene is made of ------------------------------------------------------
+
+    @property
+    def reference_frame(self) -> me.ReferenceFrame:
+        """The scene's (world) frame; settable."""
+        return self._reference_frame
+
+    @reference_frame.setter
+    def reference_frame(self, value: me.ReferenceFrame):
+        if not isinstance(value, me.ReferenceFrame):
+            raise VisualizationTypeError(f"the scene's frame must be a ReferenceFrame, "
+                                         f"not {value!r}")
+        self._reference_frame = value
+        self._changed()
+
+    @property
+    def origin(self) -> me.Point:
+        """The scene's origin; settable."""
+        return self._origin
+
+    @origin.setter
+    def origin(self, value: me.Point):
+        if not isinstance(value, me.Point):
+            raise VisualizationTypeError(f"the scene's origin must be a Point, not {value!r}")
+        self._origin = value
+        self._changed()
+
+    @property
+    def name(self) -> str:
+        """The scene's name (``'unnamed'`` unless given); the page's title."""
+        return self._name
+
+    @name.setter
+    def name(self, value: str):
+        if not isinstance(value, str):
+            raise VisualizationTypeError(f"the scene's name must be a str, not {value!r}")
+        self._name = value
+
+    @property
+    def visualization_frames(self) -> list[VisualizationFrame]:
+        """The objects drawn, in order: a list, settable (names unique)."""
+        return self._visualization_frames
+
+    @visualization_frames.setter
+    def visualization_frames(self, value: Iterable):
+        frames = _flattened(value)
+        _unique_names(frames)
+        self._visualization_frames = frames
+        self._changed()
+
+    @property
+    def cameras(self) -> list:
+        """The cameras (:mod:`multibody.viz.camera`), the first the initial view; settable."""
+        return self._cameras
+
+    @cameras.setter
+    def cameras(self, value: Iterable):
+        self._cameras = _items_of(value, "cameras", (PerspectiveCamera, OrthoGraphicCamera))
+
+    @property
+    def lights(self) -> list:
+        """The lights (:mod:`multibody.viz.light`); settable."""
+        return self._lights
+
+    @lights.setter
+    def lights(self, value: Iterable):
+        self._lights = _items_of(value, "lights", (PointLight,))
+
+    @property
+    def frames_per_second(self) -> float:
+        """Frames per second of :meth:`save_video` (by default) and PyDy's JSON files."""
+        return self._frames_per_second
+
+    @frames_per_second.setter
+    def frames_per_second(self, value: float):
+        self._frames_per_second = _positive(value, "frames_per_second")
+
+    @property
+    def up(self):
+        """The vector of the scene's frame that is up on the screen (None: its y)."""
+        return self._up_vector
+
+    @up.setter
+    def up(self, value):
+        _up_rotation(self.reference_frame, value)      # checked now
+        self._up_vector = value
+
+    # -- the motion: a system, or given trajectories --------------------------------------
 
     @property
     def system(self):
-        """The System simulated for the animation, or None when the data were given."""
+        """The System simulated for the animation, or None; settable (see :meth:`clear_trajectories`)."""
         return self._system
 
+    @system.setter
+    def system(self, value):
+        if value is not None:
+            for attribute in ("states", "constants", "integrate", "times"):
+                if not hasattr(value, attribute):
+                    raise VisualizationTypeError(f"system must be a multibody.System, "
+                                                 f"not {value!r}")
+            for attribute in ("times", "states_symbols", "states_trajectories"):
+                if getattr(self, "_" + attribute) is not None:
+                    raise VisualizationError(
+                        f"the scene's {attribute} is set, so a system cannot be: a scene shows "
+                        "a system or given trajectories (call clear_trajectories() first)")
+            if self._constants:
+                _no_shared_constants(_system_constant_symbols(value), self._constants)
+        self._system = value
+        self._cache_key = None
+        self._changed()
+
     @property
-    def visualization_frames(self) -> tuple[VisualizationFrame, ...]:
-        """The objects drawn, in order (read-only: make a new Scene for others)."""
-        return self._visualization_frames
+    def times(self):
+        """The output times: the system's, or those given (a read-only array), or None."""
+        return self._system.times if self._system is not None else self._times
+
+    @times.setter
+    def times(self, value):
+        if value is not None:
+            self._not_with_a_system("times", "set system.times")
+            value = _checked_times(value)
+            if self._states_trajectories is not None \
+                    and len(value) != self._states_trajectories.shape[0]:
+                raise VisualizationError(
+                    f"times has {len(value)} values but states_trajectories "
+                    f"{self._states_trajectories.shape[0]} rows")
+        self._times = value
+        self._changed()
+
+    @property
+    def states_symbols(self):
+        """The states: the system's, or those given, or None."""
+        return self._system.states if self._system is not None else self._states_symbols
+
+    @states_symbols.setter
+    def states_symbols(self, value):
+        if value is not None:
+            self._not_with_a_system("states_symbols", "the system's states are its own")
+            value = list(value)
+            if len(set(value)) != len(value):
+                raise VisualizationError("states_symbols has a repeated symbol")
+            if self._states_trajectories is not None \
+                    and len(value) != self._states_trajectories.shape[1]:
+                raise VisualizationError(
+                    f"states_symbols has {len(value)} states but states_trajectories "
+                    f"{self._states_trajectories.shape[1]} columns")
+        self._states_symbols = value
+        self._changed()
+
+    @property
+    def states_trajectories(self):
+        """The states at the output times: the system's (simulated, cached), or those given."""
+        if self._system is not None:
+            return self.trajectory()[1]
+        return self._states_trajectories
+
+    @states_trajectories.setter
+    def states_trajectories(self, value):
+        if value is not None:
+            self._not_with_a_system("states_trajectories", "the system is simulated")
+            try:
+                value = np.array(value, dtype=float)
+            except (TypeError, ValueError) as error:
+                raise VisualizationError(f"states_trajectories must be an array of numbers, "
+                                         f"not {value!r}") from error
+            rows = None if self._times is None else len(self._times)
+            columns = None if self._states_symbols is None else len(self._states_symbols)
+            if value.ndim != 2 or rows not in (None, value.shape[0]) \
+                    or columns not in (None, value.shape[1]):
+                raise VisualizationError(
+                    "states_trajectories must have shape (len(times), len(states_symbols)) = "
+                    f"{(rows if rows is not None else 'n', columns if columns is not None else 'm')}, "
+                    f"not {value.shape}")
+            value = _read_only(value)
+        self._states_trajectories = value
+        self._changed()
+
+    @property
+    def constants(self):
+        """``{symbol: value}`` of the constants the drawing uses, or None.
+
+        With a system, the system's constants (``system.constants`` itself,
+        as in PyDy), and the ones given for the drawing only; with both, a
+        read-only view of all of them.
+        """
+        if self._system is None:
+            return self._constants
+        if not self._constants:
+            return self._system.constants
+        return MappingProxyType({**self._system.constants, **self._constants})
+
+    @constants.setter
+    def constants(self, value: Mapping | None):
+        if value is not None:
+            value = _checked_constants(value)
+            if self._system is not None:
+                _no_shared_constants(_system_constant_symbols(self._system), value)
+        self._constants = value
+        self._changed()
+
+    def clear_trajectories(self) -> None:
+        """Forget the motion: ``system``, ``times``, ``constants``, ``states_symbols`` and
+        ``states_trajectories`` become None (so that another kind may be set)."""
+        self._system = self._times = self._constants = None
+        self._states_symbols = self._states_trajectories = None
+        self._cache_key = None
+        self._changed()
+
+    def _not_with_a_system(self, attribute: str, hint: str) -> None:
+        if self._system is not None:
+            raise VisualizationError(
+                f"the scene shows a system, so its {attribute} cannot be set ({hint}; or set "
+                "scene.system = None first)")
+
+    def _changed(self) -> None:
+        self._generation += 1
+        self._matrices_cache = None
 
     def invalidate(self) -> None:
         """Simulate again the next time the scene is drawn, whatever the cache says.
@@ -222,42 +401,107 @@ class Scene:
         nothing: the data given are all there is.
         """
         self._cache_key = None
-        self._matrices_cache = None
+        self._changed()
 
-    # -- the motion ---------------------------------------------------------------------
+    # -- checks -------------------------------------------------------------------------
 
-    def _check_drawing_constants(self, system_constants) -> None:
-        # Two values for one symbol would let the drawing and the simulation disagree.
-        shared = sorted(map(str, set(system_constants) & set(self._drawing_constants)))
-        if shared:
-            raise VisualizationError(
-                f"constants= gives {', '.join(shared)}, which the system has: set "
-                "system.constants instead (constants= is for symbols only the drawing uses)")
+    def _model(self, complete: bool = True) -> SimpleNamespace:
+        """The scene's symbolic model, checked: states, constant symbols, expressions.
 
-    def _check_symbols(self, expr, what: str) -> None:
-        states = set(self._states)
+        ``complete``: everything needed to draw must be there (else only what
+        is given is checked, as when the scene is made).
+
+        Raises
+        ------
+        VisualizationError
+            Naming what is missing, undefined or not determined.
+        """
+        frames = self.visualization_frames
+        _unique_names(frames)
+        system = self._system
+        if system is not None:
+            states = list(system.states)
+            constant_symbols = _system_constant_symbols(system) | set(self._constants or {})
+        else:
+            states = self._states_symbols
+            constant_symbols = None if self._constants is None else set(self._constants)
+        if complete:
+            if not frames:
+                raise VisualizationError("the scene has no VisualizationFrame to draw (give "
+                                         "some, or set scene.visualization_frames)")
+            self._require_motion()
+            if constant_symbols is None:
+                constant_symbols = set()
+        model = SimpleNamespace(states=states, constants=constant_symbols, expressions={})
+        taken = {item.name for item in frames}
+        cache: dict = {}               # the transforms of the items there are now
+        for item in frames:
+            expr = self._expression(item, cache)
+            model.expressions[item.name] = expr
+            self._check_symbols(model, expr, f"VisualizationFrame {item.name!r}")
+            self._check_shape(model, item)
+        for item in [*self.cameras, *self.lights]:
+            what = f"{type(item).__name__} {item.name!r}"
+            if isinstance(item, (PerspectiveCamera, OrthoGraphicCamera)) \
+                    and item is not self._default_camera:
+                if item.name in taken:
+                    raise VisualizationError(f"cameras: the name {item.name!r} is taken "
+                                             "(each camera needs a name of its own)")
+                taken.add(item.name)
+            self._check_symbols(model, self._expression(item, cache), what)
+        self._expressions_cache = cache
+        return model
+
+    def _expression(self, item, cache: dict) -> sm.Matrix:
+        """``item``'s 4x4 transform (symbolic), computed again only for another frame or point."""
+        key = (item.frame, item.origin, self.reference_frame, self.origin)
+        old = self._expressions_cache.get(item)
+        cache[item] = old if old is not None and old[0] == key else (
+            key, item.transform(self.reference_frame, self.origin))
+        return cache[item][1]
+
+    def _check_symbols(self, model, expr, what: str) -> None:
         derivatives = sorted(map(str, expr.atoms(sm.Derivative)))
         if derivatives:
             raise VisualizationError(f"{what} depends on {', '.join(derivatives)}: "
                                      "the scene can use the states, constants and time only")
-        unknown = sorted(map(str, {f for f in expr.atoms(AppliedUndef) if f not in states}))
-        if unknown:
-            raise VisualizationError(
-                f"{what} depends on {', '.join(unknown)}, which the system's states do not "
-                f"determine (the states are: {', '.join(map(str, self._states))})")
-        symbols = expr.free_symbols - {_T} - self._constant_symbols
-        if symbols:
-            raise VisualizationError(
-                f"{what} depends on {', '.join(sorted(map(str, symbols)))}, which is not a "
-                f"constant of the system{_CONSTANTS_HINT}")
+        if model.states is not None:
+            states = set(model.states)
+            unknown = sorted(map(str, {f for f in expr.atoms(AppliedUndef)
+                                       if f not in states}))
+            if unknown:
+                raise VisualizationError(
+                    f"{what} depends on {', '.join(unknown)}, which the system's states do not "
+                    f"determine (the states are: {', '.join(map(str, model.states))})")
+        if model.constants is not None:
+            symbols = expr.free_symbols - {_T} - model.constants
+            if symbols:
+                raise VisualizationError(
+                    f"{what} depends on {', '.join(sorted(map(str, symbols)))}, which is not a "
+                    f"constant of the system{_CONSTANTS_HINT}")
 
-    def _check_shape(self, item: VisualizationFrame) -> None:
-        symbols = item.shape.free_symbols - self._constant_symbols
+    def _check_shape(self, model, item: VisualizationFrame) -> None:
+        if not item.shape.geometry:
+            raise VisualizationError(f"VisualizationFrame {item.name!r}: a plain "
+                                     f"{type(item.shape).__name__} cannot be drawn: use one of "
+                                     "the shapes in multibody.viz.shapes (Cube, Sphere, ...)")
+        if model.constants is None:
+            return
+        symbols = item.shape.free_symbols - model.constants
         if symbols:
             raise VisualizationError(
                 f"the shape of VisualizationFrame {item.name!r} depends on "
                 f"{', '.join(sorted(map(str, symbols)))}, which is not a constant of the "
                 f"system{_CONSTANTS_HINT}")
+
+    def _require_motion(self) -> None:
+        if self._system is None:
+            missing = [a for a in ("times", "states_symbols", "states_trajectories")
+                       if getattr(self, "_" + a) is None]
+            if missing:
+                raise VisualizationError(
+                    "the scene has no motion to show: give system=, or times=, "
+                    f"states_symbols= and states_trajectories= ({', '.join(missing)} missing)")
 
     def trajectory(self) -> tuple[np.ndarray, np.ndarray, list, dict]:
         """``(times, states, state_symbols, constants)`` of the motion to show.
@@ -265,32 +509,32 @@ class Scene:
         With a ``system``, it is integrated the first time and again only when
         its inputs (constants, initial conditions, specifieds, times) changed.
         """
-        if self.system is None:
-            times, states, symbols, constants = self._data
-            return times, states, list(symbols), dict(constants)
-        key = _system_key(self.system)
+        self._require_motion()
+        drawing = _checked_constants(self._constants or {})
+        if self._system is None:
+            return (self._times, self._states_trajectories, list(self._states_symbols),
+                    drawing)
+        system = self._system
+        key = _system_key(system)
         if self._cache_key is None or key != self._cache_key:
-            self._check_drawing_constants(self.system.constants)
+            _no_shared_constants(system.constants, drawing)
             # integrate() returns an array of its own (the results keep a copy): not copied again
-            states = _read_only(np.asarray(self.system.integrate(), dtype=float))
-            constants = {**self._drawing_constants,
-                         **_checked_constants(self.system.constants)}
-            self._trajectory = (_read_only(np.array(self.system.times, dtype=float)), states,
-                                list(self.system.states), constants)
+            states = _read_only(np.asarray(system.integrate(), dtype=float))
+            self._trajectory = (_read_only(np.array(system.times, dtype=float)), states,
+                                list(system.states), _checked_constants(system.constants))
             self._cache_key = key
-            self._generation += 1
-            self._matrices_cache = None
+            self._changed()
         times, states, symbols, constants = self._trajectory
-        return times, states, list(symbols), dict(constants)
+        return times, states, list(symbols), {**drawing, **constants}
 
-    def _numeric(self, exprs: Sequence) -> Callable[[], np.ndarray]:
+    def _numeric(self, model, exprs: Sequence) -> Callable[[], np.ndarray]:
         """A function of no arguments: ``exprs`` at every output time, shape ``(n, len(exprs))``.
 
         The expressions (of the states, the constants and time) are compiled
         once, here; each call evaluates them on the current :meth:`trajectory`.
         """
-        states = list(self._states)
-        constants = sorted(self._constant_symbols, key=sm.default_sort_key)
+        states = list(model.states)
+        constants = sorted(model.constants, key=sm.default_sort_key)
         dummies = {s: sm.Dummy(f"x{i}") for i, s in enumerate(states)}
         dummies.update({c: sm.Dummy(f"p{i}") for i, c in enumerate(constants)})
         time = sm.Dummy("t")
@@ -324,7 +568,7 @@ class Scene:
             ``{name: array of shape (len(times), 4, 4)}``, in float64.
         """
         flat = self._flat_transforms()
-        n, k = flat.shape[:2]
+        n = flat.shape[0]
         out = {}
         for j, item in enumerate(self.visualization_frames):
             m = np.zeros((n, 4, 4))
@@ -335,24 +579,31 @@ class Scene:
 
     def _flat_transforms(self) -> np.ndarray:
         """Shape ``(n, objects, 12)``: each object's 3x4 ``[R | p]`` column-major."""
-        times = self.trajectory()[0]
-        if self._matrices_cache is not None and self._matrices_cache[0] == self._generation:
-            return self._matrices_cache[1]
-        if self._transforms is None:
+        model = self._model()
+        times, _, _, constants = self.trajectory()
+        frames = self.visualization_frames
+        compiled_key = (tuple(model.expressions[item.name] for item in frames),
+                        tuple(model.states), frozenset(model.constants))
+        if self._compiled is None or self._compiled[0] != compiled_key:
             rows = []
-            for item in self.visualization_frames:
-                m = self._expressions[item.name]
+            for item in frames:
+                m = model.expressions[item.name]
                 # column-major, without the constant last row: R's columns, then p
                 rows.extend(m[r, c] for c in range(4) for r in range(3))
-            self._transforms = self._numeric(rows)
+            self._compiled = (compiled_key, self._numeric(model, rows))
+        # the numbers of this motion, these expressions and these constants' values
+        key = (self._generation, self._compiled[1], _freeze(sorted(
+            (sm.srepr(k), v) for k, v in constants.items())))
+        if self._matrices_cache is not None and self._matrices_cache[0] == key:
+            return self._matrices_cache[1]
         n = len(times)
-        flat = self._transforms().reshape(n, len(self.visualization_frames), 12)
+        flat = self._compiled[1]().reshape(n, len(frames), 12)
         if not np.all(np.isfinite(flat)):
             bad = np.argwhere(~np.isfinite(flat))[0]
             raise VisualizationError(
-                f"the transform of {self.visualization_frames[bad[1]].name!r} is not finite "
+                f"the transform of {frames[bad[1]].name!r} is not finite "
                 f"at t = {times[bad[0]]:g}")
-        self._matrices_cache = (self._generation, _read_only(flat))
+        self._matrices_cache = (key, _read_only(flat))
         return flat
 
     def point_positions(self, point: me.Point) -> np.ndarray:
@@ -363,9 +614,174 @@ class Scene:
         numpy.ndarray
             Shape ``(len(times), 3)``.
         """
+        model = self._model()
         expr = position_from(point, self.reference_frame, self.origin, f"point {point}")
-        self._check_symbols(expr, f"point {point}")
-        return self._numeric(list(expr))()
+        self._check_symbols(model, expr, f"point {point}")
+        return self._numeric(model, list(expr))()
+
+    # -- PyDy's JSON files and pydy-resources ---------------------------------------------
+
+    def _generate_simulation_dict(self) -> dict:
+        """PyDy's simulation data: ``{id(item): [16 numbers per output time]}`` (PyDy's name).
+
+        For every visualization frame, camera and light, in PyDy's layout
+        (:meth:`VisualizationFrame.generate_transformation_matrix`); each
+        item keeps its numbers, for its ``generate_scene_dict()``. Kept as
+        ``_simulation_info``.
+        """
+        model = self._model()
+        times = self.trajectory()[0]
+        items = [*self.visualization_frames, *self.cameras, *self.lights]
+        exprs = []
+        for item in items:
+            exprs.extend(item.generate_transformation_matrix(self.reference_frame, self.origin))
+        values = self._numeric(model, exprs)().reshape(len(times), len(items), 16)
+        if not np.all(np.isfinite(values)):
+            bad = np.argwhere(~np.isfinite(values))[0]
+            raise VisualizationError(f"the transform of {items[bad[1]].name!r} is not finite "
+                                     f"at t = {times[bad[0]]:g}")
+        self._simulation_info = {}
+        for j, item in enumerate(items):
+            item._visualization_matrix = values[:, j, :].tolist()
+            self._simulation_info.update(item.generate_simulation_dict())
+        return self._simulation_info
+
+    def _generate_scene_dict(self) -> dict:
+        """PyDy's scene description (PyDy's name), kept as ``_scene_info``.
+
+        Call :meth:`_generate_simulation_dict` first (as in PyDy): each item's
+        ``init_orientation`` is its first matrix.
+        """
+        constants = self.trajectory()[3]
+        info = {"source": "PyDy", "name": self.name,
+                "newtonian_frame": str(self.reference_frame), "workspaceSize": 0.2,
+                "objects": {}, "cameras": {}, "lights": {}}
+        try:
+            for frame in self.visualization_frames:
+                info["objects"].update(frame.generate_scene_dict(constant_map=constants))
+        except ShapeError as error:
+            raise VisualizationError(str(error)) from error
+        for camera in self.cameras:
+            info["cameras"].update(camera.generate_scene_dict())
+        for light in self.lights:
+            info["lights"].update(light.generate_scene_dict())
+        self._scene_info = info
+        return info
+
+    def _generate_json(self, directory: str | PathLike | None = None,
+                       prefix: str | None = None) -> tuple[Path, Path]:
+        """Write PyDy's two JSON files, ``PREFIX_scene_desc.json`` and
+        ``PREFIX_simulation_data.json``, to ``directory`` (default the current one).
+
+        ``prefix`` defaults to the time, as in PyDy. Returns the two paths.
+        """
+        directory = Path.cwd() if directory is None else Path(directory)
+        if prefix is None:
+            prefix = datetime.datetime.now().strftime("%Y-%m-%d_%H-%M-%S")
+        times, _, _, constants = self.trajectory()
+        self._generate_simulation_dict()
+        info = self._generate_scene_dict()
+        self._scene_json_file = f"{prefix}_scene_desc.json"
+        self._simulation_json_file = f"{prefix}_simulation_data.json"
+        steps = len(times)
+        delta = (float(times[-1] - times[0]) / (steps - 1) if steps > 1
+                 else 1.0 / self.frames_per_second)
+        if steps > 2 and not np.allclose(np.diff(times), delta, rtol=1e-9, atol=0.0):
+            warnings.warn("the output times are not evenly spaced, but PyDy's JSON has one "
+                          f"time step (timeDelta = {delta:g}): use the HTML page for the exact "
+                          "motion", RuntimeWarning, stacklevel=3)
+        info.update(simulationData=self._simulation_json_file, timeDelta=delta,
+                    startTime=float(times[0]), fps=self.frames_per_second,
+                    speedup=self.frames_per_second * delta, timeSteps=steps,
+                    constant_map={str(k): float(v) for k, v in constants.items()})
+        paths = (directory / self._scene_json_file, directory / self._simulation_json_file)
+        for path, data in zip(paths, (info, self._simulation_info)):
+            path.write_text(json.dumps(data, indent=4, separators=(",", ": "),
+                                       allow_nan=False), encoding="utf-8")
+        return paths
+
+    def generate_visualization_json_system(self, system, fps: float | None = None,
+                                           outfile_prefix: str | None = None
+                                           ) -> tuple[Path, Path]:
+        """Show ``system`` and write PyDy's two JSON files for it in the current directory.
+
+        As PyDy's: ``scene.system = system`` (an error if trajectories were
+        given), then ``OUTFILE_PREFIX_scene_desc.json`` and
+        ``OUTFILE_PREFIX_simulation_data.json`` (the prefix defaults to the
+        time). ``fps`` sets :attr:`frames_per_second`. Returns the two paths.
+        """
+        self.system = system
+        if fps is not None:
+            self.frames_per_second = fps
+        return self._generate_json(prefix=outfile_prefix)
+
+    def create_static_html(self, overwrite: bool = False, silent: bool = False,
+                           prefix: str | None = None) -> Path | None:
+        """Write the page as ``pydy-resources/index.html``, with PyDy's two JSON files.
+
+        Where PyDy wrote its viewer (:attr:`pydy_directory` in the current
+        directory). ``index.html`` is this scene's one-file page (as
+        :meth:`save_html` writes it): open it in a browser, no server needed.
+
+        Parameters
+        ----------
+        overwrite : bool, default False
+            Write into the folder if it exists. Without it, an existing folder
+            is a ``FileExistsError``, or, in an interactive session, a
+            question (PyDy's) whether to write into it.
+        silent : bool, default False
+            Print nothing.
+        prefix : str, optional
+            The JSON files' prefix (default the time).
+
+        Returns
+        -------
+        pathlib.Path or None
+            ``index.html``; None if the question was answered no.
+        """
+        directory = Path.cwd() / self.pydy_directory
+        if directory.exists() and not overwrite:
+            if not _interactive():
+                raise FileExistsError(f"{directory} exists: pass overwrite=True to write the "
+                                      "page and the JSON files into it")
+            answer = input(f"The '{self.pydy_directory}' directory already exists. Would you "
+                           "like to overwrite the contents? [y|n]\n")
+            if answer.strip().lower() not in ("y", "yes"):
+                if not silent:
+                    print("Aborted!")
+                return None
+        html = self.to_html()          # everything is checked before anything is written
+        directory.mkdir(exist_ok=True)
+        index = directory / "index.html"
+        index.write_text(html, encoding="utf-8")
+        self._generate_json(directory=directory, prefix=prefix)
+        if not silent:
+            print(f"The animation is in {index} (one file: open it in a web browser).")
+        return index
+
+    def remove_static_html(self, force: bool = False) -> None:
+        """Delete the :attr:`pydy_directory` folder that :meth:`create_static_html` wrote.
+
+        Parameters
+        ----------
+        force : bool, default False
+            Delete it without asking. Without it, an interactive session is
+            asked (PyDy's question), and elsewhere nothing is deleted: a
+            ``RuntimeError`` says to pass ``force=True``.
+        """
+        directory = Path.cwd() / self.pydy_directory
+        if not directory.exists():
+            return
+        if not force:
+            if not _interactive():
+                raise RuntimeError(f"remove_static_html() would delete {directory}: pass "
+                                   "force=True (it can ask only in an interactive session)")
+            answer = input(f"Are you sure you would like to delete the '{self.pydy_directory}' "
+                           "directory? [y|n]\n")
+            if answer.strip().lower() not in ("y", "yes"):
+                print("Aborted!")
+                return
+        shutil.rmtree(directory)
 
     # -- the page -----------------------------------------------------------------------
 
@@ -381,6 +797,8 @@ class Scene:
         max_frames = _frame_limit(max_frames)
         if axes_arrow_length is not None:
             axes_arrow_length = _positive(axes_arrow_length, "axes_arrow_length")
+        model = self._model()
+        up = _up_rotation(self.reference_frame, self.up)
         times, states, symbols, constants = self.trajectory()
         try:
             objects = [{**item.shape.spec(constants), "name": item.name}
@@ -394,15 +812,18 @@ class Scene:
         # column-major), every camera's, every light's position, every trail point's.
         exprs: list = []
         for item in self.visualization_frames:
-            m = self._expressions[item.name]
+            m = model.expressions[item.name]
             exprs.extend(m[r, c] for c in range(4) for r in range(3))
+        # PyDy's default camera and light stand for the page's own views and lamp
+        cameras = [c for c in self.cameras if c is not self._default_camera]
+        lights = [light for light in self.lights if light is not self._default_light]
         camera_specs = []
-        for camera in self.cameras:
+        for camera in cameras:
             camera_specs.append({**camera.spec(), "offset": len(exprs)})
             m = camera.transform(self.reference_frame, self.origin)
             exprs.extend(m[r, c] for c in range(4) for r in range(3))
         light_specs = []
-        for light in self.lights:
+        for light in lights:
             light_specs.append({**light.spec(), "offset": len(exprs)})
             exprs.extend(position_from(light.origin, self.reference_frame, self.origin,
                                        f"PointLight {light.name!r}"))
@@ -412,7 +833,7 @@ class Scene:
             if isinstance(which, me.Point):
                 expr = position_from(which, self.reference_frame, self.origin,
                                      f"point {which}")
-                self._check_symbols(expr, f"point {which}")
+                self._check_symbols(model, expr, f"point {which}")
                 trail.update(name=which.name, offset=len(exprs))
                 exprs.extend(expr)
             elif which in names:
@@ -430,7 +851,7 @@ class Scene:
             series.append({"name": _plain_name(symbols[column]), "column": column,
                            "color": _PLOT_COLORS[i % len(_PLOT_COLORS)]})
 
-        rule, names_js, p_values = self._plain_rule(constants)
+        rule, names_js, p_values = self._plain_rule(model)
         try:
             poses = live_code.poses_source([sm.sympify(e).xreplace(rule) for e in exprs],
                                            names_js)
@@ -460,7 +881,7 @@ class Scene:
             f"return {{poses, shapeArgs, dynamics: model, nPoses: {len(exprs)}}};",
             "})();"])
         return {
-            "title": self.name,
+            "title": self._title,
             "times": page.b64(np.ascontiguousarray(times[keep]).astype("<f8")),
             "states": page.b64(np.ascontiguousarray(states[keep]).astype("<f8")),
             "nStates": len(symbols),
@@ -475,14 +896,18 @@ class Scene:
             "plot": series,
             "cameras": camera_specs,
             "lights": light_specs,
-            "up": self._up,
-            "view": _checked_view(view, names, [c.name for c in self.cameras]),
+            "up": up,
+            "view": _checked_view(view, names, [c.name for c in cameras]),
             "autoplay": bool(autoplay),
             "live": live_data,
             "code": code,
         }
 
-    def _plain_rule(self, constants: dict) -> tuple[dict, dict, list]:
+    @property
+    def _title(self) -> str:
+        return self.name if self.name != "unnamed" else "multibody"
+
+    def _plain_rule(self, model) -> tuple[dict, dict, list]:
         """How the page's expressions name things: an ``xreplace`` rule to plain symbols, the
         JavaScript of each plain symbol, and the values of the parameter vector ``p``.
 
@@ -491,7 +916,8 @@ class Scene:
         expressions included); the constants only the drawing uses are
         numbers in the code.
         """
-        rule = {s: sm.Float(v) for s, v in self._drawing_constants.items()}
+        drawing = _checked_constants(self._constants or {})
+        rule = {s: sm.Float(v) for s, v in drawing.items()}
         if self.system is not None:
             # The equations with every constant the generated code takes (also the
             # numbers of the input expressions), and their values.
@@ -501,9 +927,9 @@ class Scene:
             rule.update(zip(eom.constants, plain["p"]))
             rule[eom.time] = plain["t"]
             return rule, live_code.plain_names(eom), [float(v) for v in p]
-        xs = sm.symbols(f"x_0:{len(self._states)}", real=True)
+        xs = sm.symbols(f"x_0:{len(model.states)}", real=True)
         t = sm.Symbol("t", real=True)
-        rule.update(zip(self._states, xs))
+        rule.update(zip(model.states, xs))
         rule[_T] = t
         names = {x: f"x[{i}]" for i, x in enumerate(xs)}
         names[t] = "t"
@@ -594,7 +1020,7 @@ class Scene:
         path.write_text(self.to_html(**options), encoding="utf-8")
         return path
 
-    def save_video(self, path: str | PathLike, fps: float = 30, speed: float = 1.0,
+    def save_video(self, path: str | PathLike, fps: float | None = None, speed: float = 1.0,
                    size: tuple[int, int] = (1280, 720), **options) -> Path:
         """Write the animation to an MP4 (H.264) or GIF file, frame by frame from the page.
 
@@ -607,8 +1033,8 @@ class Scene:
         ----------
         path : path-like
             ``.mp4`` or ``.gif``.
-        fps : float, default 30
-            Frames per second of video.
+        fps : float, optional
+            Frames per second of video; default :attr:`frames_per_second` (30).
         speed : float, default 1.0
             Seconds of simulation per second of video.
         size : (int, int), default (1280, 720)
@@ -618,7 +1044,8 @@ class Scene:
         """
         from .video import save_video
 
-        return save_video(self, path, fps=fps, speed=speed, size=size, **options)
+        return save_video(self, path, fps=self.frames_per_second if fps is None else fps,
+                          speed=speed, size=size, **options)
 
     def display(self, path: str | PathLike | None = None, **options) -> Path:
         """Write the page and open it in the web browser.
@@ -651,7 +1078,7 @@ class Scene:
         return path
 
     def display_jupyter(self, axes_arrow_length: float | None = None, height: int = 560,
-                        **options) -> None:
+                        window_size: tuple[int, int] | None = None, **options) -> None:
         """Show the viewer in a notebook cell (JupyterLab, Notebook 7, VS Code, nbconvert).
 
         The page goes into an ``<iframe srcdoc=...>``: no widget, extension,
@@ -666,7 +1093,9 @@ class Scene:
         axes_arrow_length : float, optional
             As for :meth:`to_html`.
         height : int, default 560
-            Height of the cell's view in pixels.
+            Height of the cell's view in pixels (its width is the cell's).
+        window_size : (int, int), optional
+            PyDy's ``(width, height)`` in pixels, instead of ``height``.
         **options
             As for :meth:`to_html`.
         """
@@ -677,11 +1106,20 @@ class Scene:
                               "without it use scene.save_html(path) or scene.display()") \
                 from error
         display(HTML(self.to_iframe(axes_arrow_length=axes_arrow_length, height=height,
-                                    **options)))
+                                    window_size=window_size, **options)))
 
-    def to_iframe(self, height: int = 560, **options) -> str:
+    def to_iframe(self, height: int = 560, window_size: tuple[int, int] | None = None,
+                  **options) -> str:
         """The page inside an ``<iframe srcdoc>`` element (what :meth:`display_jupyter` shows)."""
-        return page.iframe(self.to_html(**options), height=height, title=self.name)
+        width = None
+        if window_size is not None:
+            try:
+                width, height = window_size
+            except (TypeError, ValueError):
+                raise VisualizationError(f"window_size must be (width, height) in pixels, "
+                                         f"not {window_size!r}") from None
+        return page.iframe(self.to_html(**options), height=height, title=self._title,
+                           width=width)
 
     def __repr__(self) -> str:
         names = ", ".join(item.name for item in self.visualization_frames)
@@ -730,22 +1168,71 @@ def _checked_constants(constants: Mapping) -> dict:
     return out
 
 
-def _checked_data(times, symbols, trajectories) -> tuple:
-    # Copies, read-only: the scene must not change when the caller's arrays do.
-    times = np.array(times, dtype=float)
+def _checked_times(times) -> np.ndarray:
+    # A copy, read-only: the scene must not change when the caller's array does.
+    if np.ndim(times) == 0 and not isinstance(times, str):
+        raise VisualizationTypeError(f"times must be an array of output times, not {times!r}")
+    try:
+        times = np.array(times, dtype=float)
+    except (TypeError, ValueError) as error:
+        raise VisualizationError(f"times must be an array of numbers, not {times!r}") \
+            from error
     if times.ndim != 1 or times.size == 0 or not np.all(np.isfinite(times)) \
             or np.any(np.diff(times) <= 0):
         raise VisualizationError("times must be a non-empty, finite, strictly increasing 1-D "
                                  "array")
-    symbols = list(symbols)
-    states = np.array(trajectories, dtype=float)
-    if states.shape != (times.size, len(symbols)):
-        raise VisualizationError(f"states_trajectories must have shape (len(times), "
-                                 f"len(states_symbols)) = {(times.size, len(symbols))}, "
-                                 f"not {states.shape}")
-    if len(set(symbols)) != len(symbols):
-        raise VisualizationError("states_symbols has a repeated symbol")
-    return _read_only(times), _read_only(states), symbols
+    return _read_only(times)
+
+
+def _flattened(items: Iterable) -> list:
+    """The visualization frames of ``items``, where an item may also be a list or tuple of them
+    (PyDy's ``Scene(N, O, (v1, v2))``)."""
+    frames = []
+    for item in items:
+        for frame in (item if isinstance(item, (list, tuple)) else [item]):
+            if not isinstance(frame, VisualizationFrame):
+                raise VisualizationTypeError(f"{frame!r} is not a VisualizationFrame")
+            frames.append(frame)
+    return frames
+
+
+def _unique_names(frames: list) -> None:
+    seen: set[str] = set()
+    for item in frames:
+        if item.name in seen:
+            raise VisualizationError(f"two visualization frames are named {item.name!r}: "
+                                     "each needs a unique name")
+        seen.add(item.name)
+
+
+def _items_of(items, kind: str, allowed: tuple) -> list:
+    if isinstance(items, (str, bytes)) or not isinstance(items, Iterable):
+        raise VisualizationTypeError(f"{kind} must be a list, not {items!r}")
+    items = list(items)
+    for item in items:
+        if not isinstance(item, allowed):
+            raise VisualizationTypeError(f"{kind}: {item!r} is not a "
+                                         + " or ".join(cls.__name__ for cls in allowed))
+    return items
+
+
+def _system_constant_symbols(system) -> set:
+    return set(getattr(system, "constants_symbols", ())) | set(system.constants)
+
+
+def _no_shared_constants(system_constants, drawing: Mapping) -> None:
+    # Two values for one symbol would let the drawing and the simulation disagree.
+    shared = sorted(map(str, set(system_constants) & set(drawing)))
+    if shared:
+        raise VisualizationError(
+            f"constants= gives {', '.join(shared)}, which the system has: set "
+            "system.constants instead (constants= is for symbols only the drawing uses)")
+
+
+def _interactive() -> bool:
+    """Whether a question can be asked: a person at a terminal (not a script, test or pipe)."""
+    stdin = sys.stdin
+    return stdin is not None and hasattr(stdin, "isatty") and stdin.isatty()
 
 
 class _Same:
