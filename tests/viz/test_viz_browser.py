@@ -272,7 +272,7 @@ def test_every_shape_is_drawn(browser, tmp_path):
         assert [m["name"] for m in meshes] == [type(g).__name__ for g in gallery]
         for mesh, shape in zip(meshes, gallery):
             assert mesh["vertices"] >= 3 * (4 if isinstance(shape, s.Mesh) else 1), mesh
-            assert mesh["color"] == shape.color and mesh["opacity"] == shape.opacity
+            assert mesh["color"] == s.css_color(shape.color) and mesh["opacity"] == shape.opacity
         watched.page.evaluate("multibodyViewer.setTime(1.0)")
         assert _pixels(watched.page.locator("#mb-canvas").screenshot()).std() > 0.05
         assert watched.console_errors == []
@@ -370,3 +370,61 @@ def test_page_defines_what_the_viewer_uses(viewer):
     used |= {"OrbitControls", "SRGBColorSpace", "Vector3"}        # what the tests read
     assert viewer.page.evaluate("names => names.filter(n => !(n in multibodyViewer.THREE))",
                                 sorted(used)) == []
+
+
+def test_pydys_materials_are_drawn(browser, tmp_path):
+    """Each of PyDy's materials is its own MeshStandardMaterial, and the patterned ones show:
+    seen through a camera of its own, each sphere's surface (its smooth shading taken away)
+    varies more than the plain one's; water lets the background through."""
+    import sympy.physics.mechanics as me
+    from scipy import ndimage
+
+    from multibody.viz import PerspectiveCamera, Scene
+    from multibody.viz.shapes import MATERIALS, Sphere
+    from multibody.viz.visualization_frame import VisualizationFrame
+
+    q = me.dynamicsymbols("q")
+    N, O = me.ReferenceFrame("N"), me.Point("O")
+    A = N.orientnew("A", "Axis", (q, N.y))
+    frames, cameras = [], []
+    for i, material in enumerate(MATERIALS):
+        at = O.locatenew(f"P{i}", 10 * i * N.x)
+        frames.append(VisualizationFrame(material, A, at, Sphere(1.0, color="tomato",
+                                                                  material=material.upper())))
+        cameras.append(PerspectiveCamera(f"see {material}", N, at.locatenew(f"C{i}", 3.2 * N.z),
+                                         fov=45, near=0.1))
+    times = np.linspace(0, 1, 3)
+    scene = Scene(N, O, *frames, times=times, states_symbols=[q],
+                  states_trajectories=0.3 + 0 * times[:, None], cameras=cameras)
+    path = scene.save_html(tmp_path / "materials.html", autoplay=False, plot=[])
+    watched = chromium.open_page(browser, path.as_uri(), width=500, height=500)
+    try:
+        page = watched.page
+        looks = page.evaluate("""multibodyViewer.world.children.filter(c => c.isMesh)
+            .map(m => [m.name, m.material.userData.material, m.material.metalness,
+                       m.material.roughness, m.material.transparent])""")
+        assert [row[:2] for row in looks] == [[m, m] for m in MATERIALS]
+        looks = {row[0]: row[2:] for row in looks}
+        assert looks["metal"][0] > 0.5 and looks["foil"][0] > 0.5
+        assert looks["water"][1] < 0.1 and looks["water"][2] and not looks["default"][2]
+        assert looks["dirt"][1] == 1.0 and looks["grass"][1] > 0.8
+        background = np.array([0x2b, 0x30, 0x38]) / 255
+        roughness, see_through = {}, {}
+        for material in MATERIALS:
+            page.evaluate(f"multibodyViewer.setView('see {material}')")
+            page.evaluate("multibodyViewer.renderAt(0.5)")
+            image = _pixels(page.locator("#mb-canvas").screenshot())
+            inside = ndimage.binary_erosion(np.abs(image - background).max(axis=2) > 0.04,
+                                            iterations=6)
+            gray = image.mean(axis=2)
+            detail = np.abs(gray - ndimage.uniform_filter(gray, 15))
+            roughness[material] = detail[inside].mean()
+            red = image[..., 0][inside]
+            see_through[material] = float(np.median(red))
+            assert inside.mean() > 0.2, material          # the sphere fills the view
+        assert watched.console_errors == []               # every shader compiled
+        for material in ("checkerboard", "metal", "dirt", "foil", "grass"):
+            assert roughness[material] > 2 * roughness["default"], (material, roughness)
+        assert see_through["water"] < 0.8 * see_through["default"]
+    finally:
+        watched.page.close()

@@ -68,13 +68,101 @@ function buildGeometry(spec, args) {
   }
 }
 
-function buildMesh(spec) {
+// PyDy's materials (multibody.viz.shapes.MATERIALS), drawn over the shape's colour: the
+// MeshStandardMaterial settings of each, and for most a pattern made in its shader (no
+// image: the page loads nothing). `pattern` indexes PATTERNS below.
+const MATERIALS = {
+  default: { roughness: 0.55, metalness: 0.05 },
+  metal: { roughness: 0.3, metalness: 0.6, pattern: 1 },         // brushed, along local y
+  foil: { roughness: 0.25, metalness: 0.7, pattern: 2 },         // crinkled
+  water: { roughness: 0.04, metalness: 0.0, opacity: 0.65, pattern: 3 },     // glossy ripples
+  dirt: { roughness: 1.0, metalness: 0.0, pattern: 4 },          // matte, mottled
+  grass: { roughness: 0.85, metalness: 0.0, pattern: 5 },        // matte, in blades
+  checkerboard: { roughness: 0.6, metalness: 0.0, pattern: 6 },  // the colour and a contrast
+};
+
+// Value noise in [0, 1] of a point (the usual hash of the lattice's corners, smoothed).
+const NOISE_GLSL = `
+varying vec3 mbLocal;
+uniform float mbCell;
+float mbHash(vec3 p) {
+  p = fract(p * 0.3183099 + 0.1) * 17.0;
+  return fract(p.x * p.y * p.z * (p.x + p.y + p.z));
+}
+float mbNoise(vec3 x) {
+  vec3 i = floor(x), f = fract(x);
+  f = f * f * (3.0 - 2.0 * f);
+  return mix(mix(mix(mbHash(i), mbHash(i + vec3(1, 0, 0)), f.x),
+                 mix(mbHash(i + vec3(0, 1, 0)), mbHash(i + vec3(1, 1, 0)), f.x), f.y),
+             mix(mix(mbHash(i + vec3(0, 0, 1)), mbHash(i + vec3(1, 0, 1)), f.x),
+                 mix(mbHash(i + vec3(0, 1, 1)), mbHash(i + vec3(1, 1, 1)), f.x), f.y), f.z);
+}
+`;
+// Per pattern: GLSL run after the colour is known (p: the local position in cells), after
+// the roughness is, and after the normal is (view space); `mbShade` carries a value on.
+const PATTERNS = {
+  1: ['mbShade = mbNoise(vec3(p.x * 2.0, p.y * 60.0, p.z * 2.0));'
+      + 'diffuseColor.rgb *= 0.8 + 0.35 * mbShade;',
+      'roughnessFactor *= 0.75 + 0.5 * mbShade;'],
+  2: ['mbShade = mbNoise(p * 3.0);'
+      + 'diffuseColor.rgb *= 0.85 + 0.3 * mbShade;',
+      'roughnessFactor = clamp(0.1 + 0.3 * mbShade, 0.0, 1.0);',
+      'normal = normalize(normal + 0.45 * (vec3(mbNoise(mbLocal / mbCell * 2.5),'
+      + ' mbNoise(mbLocal / mbCell * 2.5 + 17.0), mbNoise(mbLocal / mbCell * 2.5 + 31.0)) - 0.5));'],
+  3: ['mbShade = 0.6 * mbNoise(p * 2.0) + 0.4 * mbNoise(p * 6.0);'
+      + 'diffuseColor.rgb = mix(diffuseColor.rgb, vec3(1.0), 0.15 * mbShade);',
+      '',
+      'normal = normalize(normal + 0.12 * (vec3(mbNoise(mbLocal / mbCell * 1.5),'
+      + ' mbNoise(mbLocal / mbCell * 1.5 + 17.0), 0.5) - 0.5));'],
+  4: ['mbShade = 0.5 * mbNoise(p * 1.5) + 0.3 * mbNoise(p * 4.0) + 0.2 * mbNoise(p * 11.0);'
+      + 'diffuseColor.rgb *= 0.35 + 0.9 * mbShade;',
+      ''],
+  5: ['mbShade = mbNoise(vec3(p.x * 14.0, p.y * 1.5, p.z * 14.0));'
+      + 'diffuseColor.rgb *= 0.5 + 0.7 * mbShade;',
+      'roughnessFactor = clamp(roughnessFactor + 0.15 * (0.5 - mbShade), 0.0, 1.0);'],
+  6: ['mbShade = mod(floor(p.x + 0.25) + floor(p.y + 0.25) + floor(p.z + 0.25), 2.0);'
+      + '{ vec3 c = diffuseColor.rgb;'
+      + '  vec3 other = dot(c, vec3(0.2126, 0.7152, 0.0722)) > 0.4 ? c * 0.2 : mix(c, vec3(1.0), 0.7);'
+      + '  diffuseColor.rgb = mix(c, other, mbShade); }',
+      ''],
+};
+
+function buildMaterial(spec, radius) {
+  const kind = MATERIALS[spec.material] ? spec.material : 'default';
+  const look = MATERIALS[kind];
+  const opacity = Math.min(spec.opacity, look.opacity === undefined ? 1 : look.opacity);
   const material = new THREE.MeshStandardMaterial({
-    color: spec.color, roughness: 0.55, metalness: 0.05,
-    transparent: spec.opacity < 1, opacity: spec.opacity,
+    color: spec.color, roughness: look.roughness, metalness: look.metalness,
+    flatShading: !!look.flatShading, transparent: opacity < 1, opacity,
     side: spec.doubleSided ? THREE.DoubleSide : THREE.FrontSide,
   });
-  const mesh = new THREE.Mesh(buildGeometry(spec, spec.args), material);
+  material.userData.material = kind;
+  const pattern = PATTERNS[look.pattern];
+  if (pattern) {
+    // A pattern in the shape's own coordinates, about eight cells across it.
+    const cell = Math.max(radius, 1e-9) / 4;
+    material.onBeforeCompile = (shader) => {
+      shader.uniforms.mbCell = { value: cell };
+      shader.vertexShader = shader.vertexShader
+        .replace('#include <common>', '#include <common>\nvarying vec3 mbLocal;')
+        .replace('#include <begin_vertex>', '#include <begin_vertex>\nmbLocal = position;');
+      shader.fragmentShader = shader.fragmentShader
+        .replace('#include <common>', '#include <common>\n' + NOISE_GLSL)
+        .replace('#include <color_fragment>',
+          '#include <color_fragment>\nfloat mbShade = 0.0;\n{ vec3 p = mbLocal / mbCell; '
+          + pattern[0] + ' }')
+        .replace('#include <roughnessmap_fragment>',
+          '#include <roughnessmap_fragment>\n' + pattern[1])
+        .replace('#include <normal_fragment_maps>',
+          '#include <normal_fragment_maps>\n' + (pattern[2] || ''));
+    };
+    material.customProgramCacheKey = () => 'multibody-' + kind;
+  }
+  return material;
+}
+
+function buildMesh(spec, radius) {
+  const mesh = new THREE.Mesh(buildGeometry(spec, spec.args), buildMaterial(spec, radius));
   mesh.name = spec.name;
   mesh.matrixAutoUpdate = false;       // the matrix comes from the poses
   return mesh;
@@ -241,7 +329,7 @@ function main() {
     camera.add(lamp);                          // lit from the viewer's side, whatever the view
   }
 
-  const meshes = data.objects.map(buildMesh);
+  const meshes = data.objects.map((spec, j) => buildMesh(spec, data.radii[j]));
   meshes.forEach((mesh) => world.add(mesh));
   const shapeArgs = new Float64Array(64 + 8 * k);
   let sizedFor = Float64Array.from(p);
