@@ -14,6 +14,18 @@ pytest runs methods, with a fresh instance for each.
 Tests that fail only because a constant has no value are expected failures
 (strict: if one starts passing, this file must be updated): multibody never
 defaults a constant, where PyDy silently uses 1.0.
+
+One more expected failure (strict), for another reason: PyDy's
+``TestScene::test_generate_simulation_dict`` expects ``x(0.01)`` as
+``scipy.integrate.odeint`` computes it at its default tolerances,
+0.0906240547, to a relative 1e-7; the exact value (the closed form of the
+mass-spring-damper) is 0.0906240674, 1.4e-7 away, and multibody's is within
+1e-14 of it. :func:`test_pydys_scene_test_expects_odeints_error` proves both
+and that nothing else in the test differs.
+
+PyDy's viz tests write ``pydy-resources/`` and JSON files into the current
+directory and their teardown deletes ``*.json`` there: every test here runs
+in a temporary directory of its own.
 """
 
 import importlib.util
@@ -22,9 +34,11 @@ import sys
 import types
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from multibody.errors import MissingConstantError
+from multibody.viz.scene import Scene
 
 pytest.importorskip("pydy")
 
@@ -37,6 +51,10 @@ _PYDY = Path(importlib.util.find_spec("pydy").origin).parent
 #: (file inside the pydy package, the package its relative imports start from)
 FILES = {
     "system": ("tests/test_system.py", "pydy.tests"),
+    "shapes": ("viz/tests/test_shapes.py", "pydy.viz.tests"),
+    "scene": ("viz/tests/test_scene.py", "pydy.viz.tests"),
+    "visualization_frame_scene": ("viz/tests/test_visualization_frame_scene.py",
+                                  "pydy.viz.tests"),
 }
 
 #: Where each PyDy module's import goes instead.
@@ -56,6 +74,22 @@ NEEDS_A_CONSTANT_DEFAULT = {
     "system": {"TestSystem::test_integrate", "TestSystem::test_specifieds",
                "TestSystem::test_c_contiguous"},
 }
+
+#: Tests whose expected number is odeint's approximation, further from the exact value
+#: than the test's tolerance (see test_pydys_scene_test_expects_odeints_error).
+EXPECTS_ODEINTS_ERROR = {
+    "scene": {"TestScene::test_generate_simulation_dict"},
+}
+
+
+@pytest.fixture(autouse=True)
+def _in_a_temporary_directory(tmp_path, monkeypatch):
+    # Set up before the classes' setup_method and undone after their teardown_method
+    # (a module's autouse fixture encloses the class's own), so teardown's
+    # glob("*.json") deletions happen here, never in the directory pytest was started in.
+    monkeypatch.chdir(tmp_path)
+    yield
+    assert Path.cwd() == tmp_path
 
 
 def _absolute(package: str, dots: str, name: str) -> str:
@@ -99,30 +133,76 @@ def _collect(key: str) -> dict:
             raise error
         return {f"test_{key}__import": missing}
     found = {}
-    expected = NEEDS_A_CONSTANT_DEFAULT.get(key, set())
+
+    def why(test: str) -> str | None:
+        if test in NEEDS_A_CONSTANT_DEFAULT.get(key, set()):
+            return "constant"
+        if test in EXPECTS_ODEINTS_ERROR.get(key, set()):
+            return "odeint"
+        return None
+
     for name, obj in vars(module).items():
         if isinstance(obj, type) and name.startswith("Test"):
             if "__init__" in vars(obj):
                 for method in (m for m in vars(obj) if m.startswith("test")):
                     found[f"test_{key}__{name}__{method}"] = _mark(
-                        _method_runner(obj, method), f"{name}::{method}" in expected)
+                        _method_runner(obj, method), why(f"{name}::{method}"))
             else:
                 for method in (m for m in vars(obj) if m.startswith("test")):
-                    if f"{name}::{method}" in expected:
-                        setattr(obj, method, _mark(getattr(obj, method), True))
+                    if why(f"{name}::{method}"):
+                        setattr(obj, method, _mark(getattr(obj, method),
+                                                   why(f"{name}::{method}")))
                 found[f"Test_{key}__{name}"] = obj
         elif callable(obj) and name.startswith("test") and isinstance(obj, types.FunctionType):
-            found[f"test_{key}__{name}"] = _mark(obj, name in expected)
+            found[f"test_{key}__{name}"] = _mark(obj, why(name))
     return found
 
 
-def _mark(function, needs_default: bool):
-    if needs_default:
+def _mark(function, reason: str | None):
+    if reason == "constant":
         return pytest.mark.xfail(strict=True, raises=MissingConstantError,
                                  reason="a constant has no value: multibody never defaults "
                                         "one (PyDy uses 1.0)")(function)
+    if reason == "odeint":
+        return pytest.mark.xfail(strict=True, raises=AssertionError,
+                                 reason="PyDy expects odeint's x(0.01), 1.4e-7 from the exact "
+                                        "value multibody computes (see "
+                                        "test_pydys_scene_test_expects_odeints_error)")(function)
     return function
 
 
 for _key in FILES:
     globals().update(_collect(_key))
+
+
+def test_pydys_scene_test_expects_odeints_error():
+    """Why ``TestScene::test_generate_simulation_dict`` fails, and that nothing else does.
+
+    PyDy's test expects the block at ``x(0.01)`` where odeint (PyDy's
+    integrator) puts it; multibody puts it where the closed form does. Every
+    other number of that test's expected data is multibody's to 1e-15.
+    """
+    from scipy.integrate import odeint
+
+    text = (_PYDY / "viz/tests/test_scene.py").read_text()
+    (expected,) = {float(v) for v in re.findall(r"\b0\.0906\d+", text)}   # what it expects
+    case = load("scene").TestScene()
+    case.setup_method()
+    scene = Scene(case.ref_frame, case.origin, case.viz_frame, system=case.sys)
+    info = scene._generate_simulation_dict()
+    frame, camera, light = (np.array(info[id(item)]) for item in
+                            (case.viz_frame, scene.cameras[0], scene.lights[0]))
+    for matrices, position in ((frame, [[0.1, 0, 0], [expected, 0, 0]]),
+                               (camera, [[0, 0, 10]] * 2), (light, [[0, 0, 10]] * 2)):
+        assert matrices.shape == (2, 16)
+        np.testing.assert_allclose(matrices[:, :12], np.tile(np.eye(4)[:3].ravel(), (2, 1)),
+                                   atol=1e-15)
+        np.testing.assert_allclose(matrices[:, 15], 1.0)
+        np.testing.assert_allclose(matrices[:, 12:15], position, rtol=2e-7, atol=1e-15)
+    # m x'' = m g - k x - c v with m, k, c, g = 1, 2, 3, 9.8 and x(0), v(0) = 0.1, -1
+    exact = 4.9 - 10.6 * np.exp(-0.01) + 5.8 * np.exp(-0.02)
+    assert abs(frame[1, 12] - exact) < 1e-14
+    by_odeint = odeint(lambda x, t: [x[1], 9.8 - 2.0 * x[0] - 3.0 * x[1]], [0.1, -1.0],
+                       [0.0, 0.01])[1, 0]
+    assert abs(by_odeint - expected) < 1e-14 * expected
+    assert abs(expected - exact) > 1e-7 * exact        # beyond the test's rtol of 1e-7
