@@ -11,7 +11,7 @@ from .codegen.engine import check_backend
 from .equations import EquationsOfMotion, equations_of_motion, symbol_name
 from .errors import InputError, MissingConstantError, UnknownSymbolError
 from .inputs import InputPlan, check_keys, resolve_inputs
-from .integrators import IntegrationOptions
+from .integrators import DEFAULT_MAX_STEPS, IntegrationOptions
 from .results import Trajectory
 
 __all__ = ["System"]
@@ -180,7 +180,8 @@ class System:
     # -- numbers -----------------------------------------------------------------------
 
     def integrate(self, method: str = "auto", rtol: float = 1e-9, atol: float = 1e-9,
-                  max_step: float = np.inf) -> np.ndarray:
+                  max_step: float = np.inf, max_steps: int | None = DEFAULT_MAX_STEPS,
+                  progress: bool = True) -> np.ndarray:
         """Integrate from ``times[0]`` and return the states at ``times``.
 
         Parameters
@@ -188,13 +189,18 @@ class System:
         method : str, default 'auto'
             'auto' takes Dormand-Prince 8(5,3) ('DOP853') for tight tolerances
             (rtol < 1e-7, as the default is) and Dormand-Prince 5(4) ('RK45')
-            otherwise; both run in compiled code. See
-            :data:`multibody.integrators.METHODS` for the others ('RK23',
-            'LSODA', 'BDF', 'Radau').
+            otherwise, and goes on with 'Radau' (implicit, for stiff systems)
+            if the problem turns out stiff; all three run in compiled code.
+            See :data:`multibody.integrators.METHODS` for the others ('RK23',
+            'LSODA', 'BDF', 'scipy-Radau').
         rtol, atol : float, default 1e-9
             Relative and absolute tolerance of the local error.
         max_step : float, default inf
             Largest step allowed.
+        max_steps : int or None, default 1_000_000
+            Steps allowed before the run fails (None: no limit).
+        progress : bool, default True
+            A progress bar for runs that take over a second.
 
         Returns
         -------
@@ -208,8 +214,10 @@ class System:
             For bad input, before any integration.
         IntegrationError
             If the integration fails; it says at what time.
+        KeyboardInterrupt
+            On Ctrl-C, within a fraction of a second, even inside the compiled loop.
         """
-        options = IntegrationOptions(method, rtol, atol, max_step)
+        options = IntegrationOptions(method, rtol, atol, max_step, max_steps, progress)
         times, p, x0, plan = self._prepare()
         engine = self._engine(plan)
         states = engine.integrate(times, x0, p, plan, options)

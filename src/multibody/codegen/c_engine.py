@@ -1,8 +1,9 @@
 """The compiled engine: generated C for the equations, integrators in C, via ctypes.
 
 :class:`CEngine` generates C for the right-hand side (``c_printer``),
-compiles it together with the static ``solve.c`` (the linear solve) and
-``integrators/dopri.c`` (RK45 and DOP853 loops) into a shared library
+compiles it together with the static ``solve.c`` (the linear solve) and the
+integrators (``integrators/loop.c``, ``dopri.c``: RK45 and DOP853,
+``radau.c``: Radau IIA, ``driver.c``: ``mb_integrate``) into a shared library
 (``compile``), keeps it in the on-disk cache (``cache``) and calls it in ABI
 mode through :mod:`ctypes` (no C extension to build; and unlike cffi's ABI
 mode it needs no C parser at import, which was most of a warm start's time).
@@ -10,8 +11,9 @@ mode it needs no C parser at import, which was most of a warm start's time).
 The cache key is cheap to compute (a DAG hash of the equations, the input
 expressions, the generator version and the source text of the Python that
 generates the C, the static C sources and the compiler), so a warm start never runs CSE or the C printer. The analytic
-Jacobian, needed only by the stiff methods, is a second library generated
-and compiled the first time one of those methods is used.
+Jacobian, needed only by the stiff methods, is a second library (the same
+code plus the Jacobian) generated and compiled the first time one of those
+methods is used; a compile that takes over a second says so on stderr.
 
 Examples
 --------
@@ -27,6 +29,11 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
+import signal
+import sys
+import threading
+import time
+import warnings
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -38,17 +45,16 @@ from ..equations import EquationsOfMotion
 from ..errors import IntegrationError
 from ..inputs import InputPlan
 from ..integrators import integrate_scipy
-from ..integrators.tableaux import dop853_tables
+from ..integrators.notices import StiffnessWarning
+from ..integrators.progress import CALL_INTERVAL, Progress
+from ..integrators.tableaux import dop853_tables, radau5_tables
 from . import cache
 from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, prepare
 from .compile import Compiler, find_compiler
 from .engine import Engine, input_filler
 from .fingerprint import expression_digest
 
-__all__ = ["CEngine", "CompilerNotFoundError", "MAX_STEPS"]
-
-#: A run taking more steps than this fails with IntegrationError.
-MAX_STEPS = 50_000_000
+__all__ = ["CEngine", "CompilerNotFoundError", "RunControl"]
 
 # The C signatures (pointers passed as addresses: the fastest way through ctypes):
 #   void mb_dims(int *dims);
@@ -57,23 +63,59 @@ MAX_STEPS = 50_000_000
 #   int mb_rhs_k(double t, const double *x, const double *p, const double *k,
 #                const double *r, double *xdot);
 #   int mb_jac_k(...same as mb_rhs_k..., double *jac);  /* Jacobian library only */
-#   int mb_integrate(int method, int n_times, const double *times, const double *x0,
-#                    const double *p, double *r, int (*inputs)(double, const double *, double *),
-#                    double rtol, double atol, double max_step, long max_steps,
-#                    double *out, double *t_stop, long *stats);
-#   (t_stop[2]: the last time reached and the largest accepted step)
+#   int mb_integrate(mb_run *run);                      /* see integrators/loop.c */
 _P = ctypes.c_void_p
 _INPUT_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p)
+_PROGRESS_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_long)
 _LONG = np.dtype(f"i{ctypes.sizeof(ctypes.c_long)}")
-_C_METHODS = {"RK45": 0, "DOP853": 1}
-_STIFF = ("LSODA", "BDF", "Radau")
+
+
+class RunControl(ctypes.Structure):
+    """``mb_control`` of ``integrators/loop.c``: a run's stop flag and progress.
+
+    Setting ``stop = 1`` from any thread ends a run within a step (it then
+    raises :class:`~multibody.errors.IntegrationError`, or KeyboardInterrupt
+    if the stop came from Ctrl-C); ``t`` and ``steps`` show how far it is.
+    Runs started from worker threads (with the GIL released) can share one
+    or have one each.
+    """
+
+    _fields_ = [("stop", ctypes.c_int), ("reserved", ctypes.c_int),
+                ("interval", ctypes.c_double), ("progress", _PROGRESS_FN),
+                ("t", ctypes.c_double), ("steps", ctypes.c_long)]
+
+
+class _Run(ctypes.Structure):
+    """``mb_run`` of ``integrators/loop.c``, field for field."""
+
+    _fields_ = [("method", ctypes.c_int), ("n_times", ctypes.c_int),
+                ("times", _P), ("x0", _P), ("p", _P), ("r", _P), ("inputs", _INPUT_FN),
+                ("rtol", ctypes.c_double), ("atol", ctypes.c_double),
+                ("max_step", ctypes.c_double), ("h0", ctypes.c_double),
+                ("max_steps", ctypes.c_long), ("stiffness", ctypes.c_int),
+                ("analytic_jacobian", ctypes.c_int), ("control", ctypes.POINTER(RunControl)),
+                ("out", _P), ("x_end", _P),
+                ("t_end", ctypes.c_double), ("h", ctypes.c_double), ("h_max", ctypes.c_double),
+                ("stiff_t", ctypes.c_double), ("stiff_hrho", ctypes.c_double),
+                ("steps", ctypes.c_long), ("rejected", ctypes.c_long), ("nfev", ctypes.c_long),
+                ("njev", ctypes.c_long), ("nlu", ctypes.c_long), ("stiff", ctypes.c_int),
+                ("n_out", ctypes.c_int)]
+
+
+_C_METHODS = {"RK45": 0, "DOP853": 1, "Radau": 2}
+_STIFF = ("LSODA", "BDF", "scipy-Radau")
+_OK, _STOPPED, _STIFF_STATUS = 0, 7, 8
 _FAILURES = {
     1: "the step size became too small (step size underflow)",
     2: "more than {max_steps} steps were needed",
     3: "the state derivative is not finite (or the mass matrix is singular)",
     5: "out of memory",
     6: "unknown method",
+    7: "the run was stopped",
+    9: "this library has no analytic Jacobian",
 }
+#: A compile that takes longer than this (seconds) is announced on stderr.
+ANNOUNCE_AFTER = 1.0
 
 
 class CompilerNotFoundError(RuntimeError):
@@ -91,9 +133,7 @@ def _load(path: Path) -> ctypes.CDLL:
         lib.mb_jac_k.argtypes = [ctypes.c_double, _P, _P, _P, _P, _P]
         lib.mb_jac_k.restype = ctypes.c_int
     if hasattr(lib, "mb_integrate"):
-        lib.mb_integrate.argtypes = [ctypes.c_int, ctypes.c_int, _P, _P, _P, _P, _INPUT_FN,
-                                     ctypes.c_double, ctypes.c_double, ctypes.c_double,
-                                     ctypes.c_long, _P, _P, _P]
+        lib.mb_integrate.argtypes = [ctypes.POINTER(_Run)]
         lib.mb_integrate.restype = ctypes.c_int
     return lib
 
@@ -128,11 +168,40 @@ def _generator_digest() -> str:
     return h.hexdigest()
 
 
+#: The compiled integrators, in the order they are concatenated (see loop.c).
+INTEGRATOR_FILES = ("loop.c", "dopri.c", "radau.c", "driver.c")
+
+
 @lru_cache(maxsize=1)
 def _static_sources() -> tuple[str, str]:
+    """``solve.c``, and the integrators with their coefficient tables, as one text."""
     package = resources.files("multibody")
-    return ((package / "codegen" / "solve.c").read_text(),
-            (package / "integrators" / "dopri.c").read_text())
+    integrators = [dop853_tables(), radau5_tables()]
+    integrators += [(package / "integrators" / name).read_text() for name in INTEGRATOR_FILES]
+    return (package / "codegen" / "solve.c").read_text(), "\n".join(integrators)
+
+
+def _announced(build, what: str):
+    """``build``, saying on stderr what is compiling if it takes over ANNOUNCE_AFTER seconds."""
+    def announced_build(folder):
+        start = time.perf_counter()
+        said = threading.Event()
+
+        def announce():
+            said.set()
+            print(f"multibody: compiling {what} (once: it is cached) ...", file=sys.stderr,
+                  flush=True)
+        timer = threading.Timer(ANNOUNCE_AFTER, announce)
+        timer.daemon = True
+        timer.start()
+        try:
+            build(folder)
+        finally:
+            timer.cancel()
+            if said.is_set():
+                print(f"multibody: compiled {what} in {time.perf_counter() - start:.1f} s",
+                      file=sys.stderr, flush=True)
+    return announced_build
 
 
 def _ptr(array: np.ndarray) -> int:
@@ -188,8 +257,7 @@ class CEngine(Engine):
         h = hashlib.blake2b(digest_size=32)
         for part in (GENERATOR_VERSION, _generator_digest(), sm.__version__,
                      self.compiler.identity(),
-                     *_static_sources(),
-                     dop853_tables(), expression_digest(eom.expressions()),
+                     *_static_sources(), expression_digest(eom.expressions()),
                      # the order of states, constants and inputs fixes x, p and r
                      "|".join(sm.srepr(s) for s in eom.states),
                      "|".join(sm.srepr(s) for s in eom.constants),
@@ -217,17 +285,17 @@ class CEngine(Engine):
         self.compiler.build(source, folder / cache.LIBRARY)
 
     def _build_rhs(self, folder: Path) -> None:
-        solve, dopri = _static_sources()
+        solve, integrators = _static_sources()
         self._write_and_build(folder, [
-            model_source(self.equations, self._plain(), self._prepare()), solve,
-            dop853_tables(), dopri])
+            model_source(self.equations, self._plain(), self._prepare()), solve, integrators])
 
     def _build_jac(self, folder: Path) -> None:
-        solve, _ = _static_sources()
+        # The same library plus the Jacobian: Radau's loop calls it from C.
+        solve, integrators = _static_sources()
         flat, prepared = self._plain(), self._prepare()
         self._write_and_build(folder, [model_source(self.equations, flat, prepared),
                                        jacobian_source(self.equations, flat, prepared),
-                                       "#define MB_WITH_JACOBIAN 1", solve])
+                                       "#define MB_WITH_JACOBIAN 1", solve, integrators])
 
     def _check_dims(self, lib) -> None:
         # Both libraries compute the same constants k (same generated mb_constants).
@@ -242,7 +310,8 @@ class CEngine(Engine):
     def _jacobian_library(self):
         if self._jac_lib is None:
             key = hashlib.blake2b((self._key + ":jacobian").encode(), digest_size=32).hexdigest()
-            _, self._jac_lib = _load_cached(key, self._build_jac)
+            what = f"the Jacobian of the {self._n_x}-state model for the stiff solver"
+            _, self._jac_lib = _load_cached(key, _announced(self._build_jac, what))
         return self._jac_lib
 
     # -- evaluating -----------------------------------------------------------------
@@ -359,11 +428,9 @@ class CEngine(Engine):
             message = str(error).split(": ", 1)[-1]
             raise IntegrationError(message + note, error.time) from None
 
-    def _integrate_c(self, times, x0, p, r, fill, options):
+    def _integrate_c(self, times, x0, p, r, fill, options, control: RunControl | None = None):
+        """The compiled loops; 'auto' goes on with Radau where the stiffness test fires."""
         n_x = self._n_x
-        out = np.empty((len(times), n_x))
-        t_stop = np.zeros(2)  # last time reached, largest accepted step
-        stats = np.zeros(3, dtype=_LONG)
         raised: list[BaseException] = []
         callback = _INPUT_FN()  # NULL: no Python in the loop
         if fill is not None:
@@ -381,19 +448,82 @@ class CEngine(Engine):
                     raised.append(error)
                     return 1
             callback = _INPUT_FN(c_inputs)
-        max_step = options.max_step if np.isfinite(options.max_step) else 1e300
-        status = self._lib.mb_integrate(
-            _C_METHODS[options.method], len(times), _ptr(times), _ptr(x0), _ptr(p), _ptr(r),
-            callback, float(options.rtol), float(options.atol), float(max_step), MAX_STEPS,
-            _ptr(out), _ptr(t_stop), _ptr(stats))
-        self.last_stats = {"steps": int(stats[0]), "rejected": int(stats[1]),
-                           "evaluations": int(stats[2]), "largest_step": float(t_stop[1])}
-        if status == 0:
+        out = np.empty((len(times), n_x))
+        method = options.method
+        # Explicit methods always run Hairer's stiffness test: 'auto' stops there
+        # and goes on with Radau, an explicit choice gets one warning.
+        stiffness = (1 if options.auto else 2) if method != "Radau" else 0
+        with _Interruptible(control, Progress(times[0], times[-1], options.progress,
+                                              method)) as guard:
+            run, status = self._run_c(method, times, x0, p, r, callback, options, stiffness,
+                                      out, guard.control)
+            stats = self._stats(run, method)
+            if status == _STIFF_STATUS:
+                # Stiff from t_end on: Radau from the state there, on the outputs left.
+                done, t_switch = run.n_out, run.t_end
+                rest = np.concatenate(([t_switch], times[done:]))
+                x_switch = np.frombuffer((ctypes.c_double * n_x).from_address(run.x_end),
+                                         dtype=float).copy()
+                rest_out = np.empty((len(rest), n_x))
+                explicit = stats
+                run, status = self._run_c("Radau", rest, x_switch, p, r, callback, options, 0,
+                                          rest_out, guard.control, h0=run.h,
+                                          steps_done=run.steps)
+                out[done:] = rest_out[1:]
+                stats = self._stats(run, "Radau")
+                for key in ("steps", "rejected", "evaluations"):
+                    stats[key] += explicit[key]
+                stats["largest_step"] = max(stats["largest_step"], explicit["largest_step"])
+                stats["method"] = f"{method}, then Radau"
+                stats["stiff_at"] = explicit["stiff_at"]
+                stats["stiff_h_rho"] = explicit["stiff_h_rho"]
+            self.last_stats = stats
+        if status == _STOPPED and guard.interrupted:
+            guard.deliver()  # KeyboardInterrupt (or the user's own SIGINT handler)
+        if status == _OK:
+            if stiffness == 2 and stats.get("stiff_at") is not None:
+                warnings.warn(
+                    f"multibody: the problem looks stiff from t = {stats['stiff_at']:.6g} "
+                    f"({method}'s steps are limited by stability: h times the largest "
+                    f"eigenvalue reached {stats['stiff_h_rho']:.3g}; {stats['steps']} steps, "
+                    f"{stats['evaluations']} evaluations). integrate(method='Radau') (or the "
+                    "default 'auto', which switches by itself) is made for such problems.",
+                    StiffnessWarning, stacklevel=4)
             return out
         if status == 4 and raised:
             raise raised[0]
-        message = _FAILURES.get(status, f"error code {status}").format(max_steps=MAX_STEPS)
-        raise IntegrationError(message, float(t_stop[0]))
+        message = _FAILURES.get(status, f"error code {status}").format(
+            max_steps=options.step_limit)
+        if status in (1, 2):
+            message += f" (the step size was {run.h:.3g}"
+            message += ("; pass max_steps= to allow more, or None)" if status == 2 else ")")
+        raise IntegrationError(message, float(run.t_end))
+
+    def _run_c(self, method, times, x0, p, r, callback, options, stiffness, out, control,
+               h0=0.0, steps_done=0):
+        """One call of ``mb_integrate``; returns the filled ``_Run`` and the status."""
+        analytic = method == "Radau" and not callback  # callbacks: differences (they see them)
+        lib = self._jacobian_library() if analytic else self._lib
+        x_end = np.empty(self._n_x)
+        max_step = options.max_step if np.isfinite(options.max_step) else 1e300
+        run = _Run(method=_C_METHODS[method], n_times=len(times), times=_ptr(times),
+                   x0=_ptr(x0), p=_ptr(p), r=_ptr(r), inputs=callback,
+                   rtol=float(options.rtol), atol=float(options.atol),
+                   max_step=float(max_step), h0=float(h0),
+                   max_steps=max(options.step_limit - steps_done, 0), stiffness=stiffness,
+                   analytic_jacobian=int(analytic), control=ctypes.pointer(control),
+                   out=_ptr(out), x_end=_ptr(x_end))
+        run._keep = (times, x0, x_end)  # alive while C may read them
+        status = lib.mb_integrate(ctypes.byref(run))
+        return run, status
+
+    @staticmethod
+    def _stats(run, method) -> dict:
+        return {"method": method, "steps": int(run.steps), "rejected": int(run.rejected),
+                "evaluations": int(run.nfev), "jacobians": int(run.njev),
+                "factorizations": int(run.nlu), "largest_step": float(run.h_max),
+                "stiff_at": float(run.stiff_t) if run.stiff else None,
+                "stiff_h_rho": float(run.stiff_hrho) if run.stiff else None}
 
     def _integrate_scipy(self, times, x0, p, r, fill, options):
         lib = self._lib
@@ -428,3 +558,55 @@ class CEngine(Engine):
                     jac_out[:] = np.nan
                 return jac_out.copy()
         return integrate_scipy(rhs, times, x0, options, jacobian=jacobian)
+
+
+class _Interruptible:
+    """A run's :class:`RunControl`, with Ctrl-C and progress wired to it.
+
+    The loop calls back every ``CALL_INTERVAL`` seconds (for the progress
+    bar); on the main thread a SIGINT handler is installed for the run that
+    sets the stop flag, so Ctrl-C (which Python only acts on when the main
+    thread runs Python code, as in that callback) stops the loop within a
+    step of the next call back. Afterwards the previous handler is back, and
+    KeyboardInterrupt is raised (or the previous handler called, if it was
+    another Python function).
+    """
+
+    def __init__(self, control: RunControl | None, progress: Progress):
+        self.control = control if control is not None else RunControl()
+        self.progress = progress
+        self.interrupted = False
+        self._previous = None
+
+    def _on_progress(self, t, steps):
+        try:
+            self.progress.update(t)
+        except BaseException:  # noqa: BLE001 - a failing bar must not kill the run
+            pass
+        return 0
+
+    def _on_sigint(self, signum, frame):
+        self.interrupted = True
+        self.control.stop = 1
+
+    def __enter__(self):
+        self._callback = _PROGRESS_FN(self._on_progress)
+        self.control.progress = self._callback
+        self.control.interval = CALL_INTERVAL
+        if threading.current_thread() is threading.main_thread():
+            previous = signal.getsignal(signal.SIGINT)
+            if callable(previous):  # not SIG_IGN / SIG_DFL / None: leave those alone
+                self._previous = previous
+                signal.signal(signal.SIGINT, self._on_sigint)
+        return self
+
+    def __exit__(self, kind, value, traceback):
+        self.progress.close()
+        if self._previous is not None:
+            signal.signal(signal.SIGINT, self._previous)
+        return False
+
+    def deliver(self):
+        """After the run: hand the Ctrl-C to the handler it was meant for."""
+        handler = self._previous or signal.default_int_handler
+        handler(signal.SIGINT, None)  # Python's default raises KeyboardInterrupt

@@ -5,10 +5,14 @@
 solver classes (``scipy.integrate.RK45``, ``BDF``, ...; stepped directly, not
 through ``solve_ivp``, to report the time a failure happened) and reports
 failures as :class:`~multibody.errors.IntegrationError`. The compiled engine's
-own RK45 and DOP853 loops are in ``dopri.c``.
+own loops are C: ``loop.c`` (what they share: the run description, the stop
+flag and progress), ``dopri.c`` (RK45, DOP853), ``radau.c`` (Radau IIA) and
+``driver.c`` (``mb_integrate``); :mod:`.tableaux` prints their coefficients.
 """
 
-from .options import METHODS, IntegrationOptions
+from .notices import StiffnessWarning
+from .options import DEFAULT_MAX_STEPS, METHODS, IntegrationOptions
 from .scipy_ivp import integrate_scipy
 
-__all__ = ["METHODS", "IntegrationOptions", "integrate_scipy"]
+__all__ = ["DEFAULT_MAX_STEPS", "METHODS", "IntegrationOptions", "StiffnessWarning",
+           "integrate_scipy"]

@@ -1,61 +1,50 @@
 /* multibody: adaptive explicit Runge-Kutta integrators whose whole loop runs in C.
  *
- *   method 0: Dormand-Prince 5(4) ("RK45"), 7 stages, first-same-as-last,
- *             with its order-4 continuous extension (Dormand & Prince 1980;
- *             Hairer, Norsett & Wanner, Solving ODEs I, sec. II.5-II.6).
- *   method 1: Dormand-Prince 8(5,3) ("DOP853"), 12 stages, the 5th- and
- *             3rd-order error estimates combined, and the order-7 dense
- *             output from 3 extra stages (same references).
+ *   MB_RK45:  Dormand-Prince 5(4), 7 stages, first-same-as-last, with its
+ *             order-4 continuous extension (Dormand & Prince 1980; Hairer,
+ *             Norsett & Wanner, Solving ODEs I, sec. II.5-II.6).
+ *   MB_DOP853: Dormand-Prince 8(5,3), 12 stages, the 5th- and 3rd-order
+ *             error estimates combined, and the order-7 dense output from 3
+ *             extra stages (same references), with a check of that dense
+ *             output (below).
  *
  * Step-size control is the standard one of that book: the error is the RMS
  * over components of err_i / (atol + rtol max(|y_i|, |y_new_i|)), a step is
  * accepted if it is <= 1, and the next step is h * safe * err^-alpha
  * (times errold^beta for the PI control of DOPRI5), clamped, and not
  * allowed to grow right after a rejection.  The coefficient tables for
- * method 1 are emitted by Python (multibody.integrators.tableaux) in front
- * of this file; method 0's are written out below.
+ * DOP853 are emitted by Python (multibody.integrators.tableaux) in front
+ * of this file; DOPRI5's are written out below.
  *
- * This file is compiled in one translation unit after solve.c, which
- * provides mb_rhs_impl() and the MB_N* sizes, after the generated mb_constants().
+ * Dense-output check (DOP853).  The step's error estimate says nothing about
+ * the interpolant between its ends, and on some problems DOP853's estimate
+ * also cancels by chance (issue 12: a driven oscillator at rtol = atol =
+ * 1e-9 had steps of 0.5 s whose order-7 interpolant was 230 tolerances off,
+ * 1e-6 in the velocity, while the step ends were right).  So every step that
+ * passes its own test also builds the interpolant u and measures its defect
+ * d = u' - f(t, u) at theta = 0.8 (one more evaluation); (h/3)|d| estimates
+ * the interpolant's error (for an error shaped like theta^2 (1-theta)^2, as
+ * an interpolant matching both ends and their slopes has, h |d(0.8)| is
+ * about 3 times its largest value), and the step is accepted only if that
+ * is within the tolerance too.  Cost: 4 more evaluations per step (the 3
+ * dense stages were needed anyway wherever an output falls in the step).
+ *
+ * Stiffness test (Hairer's, in both loops).  After an accepted step, h rho
+ * with rho = |f(y1) - f(Y)| / |y1 - Y| (Y the last stage's argument, at
+ * the same time as y1) estimates h times the dominant eigenvalue; when it
+ * exceeds the edge of the method's stability region (3.25 for DOPRI5, 6.1
+ * for DOP853) in 15 accepted steps with no run of 6 below, the step size is
+ * limited by stability, not accuracy: the problem is stiff here.
+ *
+ * This file follows loop.c (mb_run, mb_ctx, mb_f, polling).
  */
-#include <math.h>
-#include <stdlib.h>
-#include <string.h>
-#include <float.h>
-
-/* Fills the input slots given by Python callbacks: r is updated in place.
- * Returns 0, or non-zero to stop (the Python exception is kept by Python). */
-typedef int (*mb_input_fn)(double t, const double *x, double *r);
-
-enum {
-    MB_OK = 0,
-    MB_ERR_UNDERFLOW = 1,    /* step size became too small */
-    MB_ERR_MAX_STEPS = 2,    /* more than max_steps steps */
-    MB_ERR_NONFINITE = 3,    /* derivative not finite (or M singular) at an accepted state */
-    MB_ERR_CALLBACK = 4,     /* an input callback failed */
-    MB_ERR_MEMORY = 5,
-    MB_ERR_METHOD = 6
-};
 
 typedef struct {
-    const double *p;
-    const double *k;   /* constant subexpressions, computed once per run */
-    double *r;
-    mb_input_fn inputs;
-    long nfev;
-} mb_ctx;
-
-/* 0: fine; 1: not finite or M singular (the step is retried smaller);
- * MB_ERR_CALLBACK: stop now. */
-static int mb_f(mb_ctx *c, double t, const double *x, double *xdot)
-{
-    c->nfev++;
-    if (c->inputs && c->inputs(t, x, c->r) != 0) return MB_ERR_CALLBACK;
-    if (mb_rhs_impl(t, x, c->p, c->k, c->r, xdot) != 0) return 1;
-    for (int i = 0; i < MB_NX; ++i)
-        if (!isfinite(xdot[i])) return 1;
-    return 0;
-}
+    int n;            /* states */
+    double *y, *y1, *ytmp, *err_scale, *ysti;
+    double *k;        /* stages, row s = k + s * n; 16 rows and a scratch row */
+    double *dense;    /* dense-output coefficient vectors, up to 7 rows */
+} mb_work;
 
 /* ---- Dormand-Prince 5(4) coefficients ---------------------------------- */
 static const double dp5_c[7] = {0.0, 1.0 / 5, 3.0 / 10, 4.0 / 5, 8.0 / 9, 1.0, 1.0};
@@ -80,64 +69,6 @@ static const double dp5_d[7] = {
     -10690763975.0 / 1880347072.0, 701980252875.0 / 199316789632.0,
     -1453857185.0 / 822651844.0, 69997945.0 / 29380423.0};
 
-typedef struct {
-    int n;            /* states */
-    double *y, *y1, *ytmp, *err_scale;
-    double *k;        /* stages, row s = k + s * n; up to 16 rows */
-    double *dense;    /* dense-output coefficient vectors, up to 7 rows */
-} mb_work;
-
-static double rms_scaled(const double *v, const double *y0, const double *y1,
-                         double rtol, double atol, int n)
-{
-    double s = 0.0;
-    for (int i = 0; i < n; ++i) {
-        const double sc = atol + rtol * fmax(fabs(y0[i]), fabs(y1[i]));
-        const double e = v[i] / sc;
-        s += e * e;
-    }
-    return sqrt(s / (n > 0 ? n : 1));
-}
-
-/* The first step (Hairer, Norsett & Wanner II.4): from the sizes of y, f
- * and an estimate of the second derivative by one explicit Euler step. */
-static int initial_step(mb_ctx *c, mb_work *w, double t0, double t_end, int order,
-                        double rtol, double atol, double max_step, double *h_out)
-{
-    const int n = w->n;
-    const double *y = w->y, *f0 = w->k;
-    double d0 = 0.0, d1 = 0.0;
-    for (int i = 0; i < n; ++i) {
-        const double sc = atol + rtol * fabs(y[i]);
-        d0 += (y[i] / sc) * (y[i] / sc);
-        d1 += (f0[i] / sc) * (f0[i] / sc);
-    }
-    d0 = sqrt(d0 / n); d1 = sqrt(d1 / n);
-    double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
-    h0 = fmin(h0, fmin(max_step, t_end - t0));
-    double *f1 = w->k + n;  /* scratch: a stage row that is recomputed later */
-    for (int i = 0; i < n; ++i) w->ytmp[i] = y[i] + h0 * f0[i];
-    const int s = mb_f(c, t0 + h0, w->ytmp, f1);
-    if (s == MB_ERR_CALLBACK) return s;
-    double d2 = 0.0;
-    if (s == 0) {
-        for (int i = 0; i < n; ++i) {
-            const double sc = atol + rtol * fabs(y[i]);
-            const double e = (f1[i] - f0[i]) / sc;
-            d2 += e * e;
-        }
-        d2 = sqrt(d2 / n) / h0;
-    } else {
-        d2 = 1e300;
-    }
-    const double dmax = fmax(d1, d2);
-    const double h1 = dmax <= 1e-15 ? fmax(1e-6, h0 * 1e-3) : pow(0.01 / dmax, 1.0 / (order + 1));
-    double h = fmin(100.0 * h0, h1);
-    h = fmin(h, fmin(max_step, t_end - t0));
-    *h_out = h;
-    return 0;
-}
-
 /* One attempted step of size h from (t, y) with k row 0 = f(t, y).  Fills
  * y1 and returns the error norm (inf if a stage was not finite), or -1 with
  * *cb set if a callback stopped the run. */
@@ -156,6 +87,7 @@ static double dp5_step(mb_ctx *c, mb_work *w, double t, double h, double rtol, d
         const int st = mb_f(c, t + dp5_c[s] * h, w->ytmp, dst);
         if (st == MB_ERR_CALLBACK) { *stop = st; return -1.0; }
         if (st) return INFINITY;
+        if (s == 5) memcpy(w->ysti, w->ytmp, sizeof(double) * n);  /* c = 1: for the stiffness test */
         if (s == 6) memcpy(w->y1, w->ytmp, sizeof(double) * n);  /* row 6 of a is b */
     }
     /* An overflowing y1 can give a finite (even zero) error estimate. */
@@ -166,7 +98,7 @@ static double dp5_step(mb_ctx *c, mb_work *w, double t, double h, double rtol, d
         for (int j = 0; j < 7; ++j) acc += dp5_e[j] * k[j * n + i];
         w->err_scale[i] = h * acc;
     }
-    return rms_scaled(w->err_scale, w->y, w->y1, rtol, atol, n);
+    return mb_rms_scaled(w->err_scale, w->y, w->y1, rtol, atol, n);
 }
 
 static void dp5_dense_prepare(mb_work *w, double h)
@@ -212,6 +144,7 @@ static double dp8_step(mb_ctx *c, mb_work *w, double t, double h, double rtol, d
         if (st == MB_ERR_CALLBACK) { *stop = st; return -1.0; }
         if (st) return INFINITY;
     }
+    memcpy(w->ysti, w->ytmp, sizeof(double) * n);  /* stage 11, c = 1: for the stiffness test */
     double e5 = 0.0, e3 = 0.0;
     for (int i = 0; i < n; ++i) {
         double acc = 0.0, a3 = 0.0, a5 = 0.0;
@@ -282,71 +215,113 @@ static void dp8_dense_eval(const mb_work *w, double th, double *out)
     }
 }
 
-/* Integrate from times[0] and write the states at every time into out
- * (n_times x MB_NX, row-major).  r holds the input values; a callback, if
- * given, updates its slots before each evaluation.  Returns an MB_* code;
- * t_stop[0] is the last time reached, t_stop[1] the largest accepted step;
- * stats = {steps, rejected, evaluations}. */
-int mb_integrate(int method, int n_times, const double *times, const double *x0,
-                 const double *p, double *r, mb_input_fn inputs, double rtol, double atol,
-                 double max_step, long max_steps, double *out, double *t_stop, long *stats)
+/* The defect of the interpolant at theta (see the top): d = u'(theta) - f(t + theta h, u),
+ * returned as (h/3) times its scaled RMS norm (ytmp, err_scale and k row 16 are scratch).
+ * Negative with *stop set if a callback stopped the run; inf if f is not finite. */
+static double dp8_dense_defect(mb_ctx *c, mb_work *w, double t, double h, double theta,
+                               double rtol, double atol, int *stop)
 {
-    const int n = MB_NX;
-    if (method != 0 && method != 1) return MB_ERR_METHOD;  /* even for a trivial run */
-    /* One allocation per run for the work vectors and the MB_NK constants
-     * (on the heap: tens of thousands of them for big models). */
-    double *mem = malloc(sizeof(double) * ((size_t)n * (4 + 16 + 7) + MB_NKA));
+    const int n = w->n;
+    const double *F = w->dense;
+    const double th = theta, th1 = 1.0 - theta;
+    double *du = w->err_scale, *u = w->ytmp;
+    for (int i = 0; i < n; ++i) {
+        /* The nested form of dp8_dense_eval, differentiated along (value, d/dtheta). */
+        double v = F[6 * n + i], dv = 0.0;
+        dv = v + th * dv;   v = F[5 * n + i] + th * v;
+        dv = -v + th1 * dv; v = F[4 * n + i] + th1 * v;
+        dv = v + th * dv;   v = F[3 * n + i] + th * v;
+        dv = -v + th1 * dv; v = F[2 * n + i] + th1 * v;
+        dv = v + th * dv;   v = F[1 * n + i] + th * v;
+        dv = -v + th1 * dv; v = F[0 * n + i] + th1 * v;
+        u[i] = w->y[i] + th * v;
+        du[i] = (v + th * dv) / h;    /* du/dt */
+    }
+    double *fu_row = w->k + 16 * n;   /* the scratch row after the 16 stages */
+    const int st = mb_f(c, t + th * h, u, fu_row);
+    if (st == MB_ERR_CALLBACK) { *stop = st; return -1.0; }
+    if (st) return INFINITY;
+    for (int i = 0; i < n; ++i) du[i] = (h / 3.0) * (du[i] - fu_row[i]);
+    return mb_rms_scaled(du, w->y, w->y1, rtol, atol, n);
+}
+
+/* The explicit loop: from run->times[0], every output from the dense output.
+ * Stops with MB_STIFF (state in run->x_end) if run->stiffness == 1 and the
+ * stiffness test fires. */
+static int dopri_run(mb_run *run, mb_ctx *c)
+{
+    const int n = MB_NX, method = run->method;
+    const int n_times = run->n_times;
+    const double *times = run->times;
+    const double rtol = run->rtol, atol = run->atol, max_step = run->max_step;
+    double *out = run->out;
+    double *mem = malloc(sizeof(double) * (size_t)n * (5 + 17 + 7));
     if (!mem) return MB_ERR_MEMORY;
-    double *k = mem + (size_t)n * (4 + 16 + 7);
-    mb_constants(p, k);
-    mb_ctx c = {p, k, r, inputs, 0};
     mb_work w;
+    w.n = n; w.y = mem; w.y1 = mem + n; w.ytmp = mem + 2 * n; w.err_scale = mem + 3 * n;
+    w.ysti = mem + 4 * n; w.k = mem + 5 * n; w.dense = mem + 22 * n;
+    memcpy(w.y, run->x0, sizeof(double) * n);
+    mb_poll_state poll;
+    mb_poll_init(&poll, run->control);
+
+    const int order = method == MB_RK45 ? 5 : 8;          /* of the propagated solution */
+    const double alpha = method == MB_RK45 ? 0.2 - 0.04 * 0.75 : 1.0 / 8.0;
+    const double beta = method == MB_RK45 ? 0.04 : 0.0;   /* PI control for DOPRI5 only */
+    const double fac_min = method == MB_RK45 ? 0.2 : 0.333;
+    const double fac_max = method == MB_RK45 ? 10.0 : 6.0;
+    const double safe = 0.9;
+    const double stiff_edge = method == MB_RK45 ? 3.25 : 6.1;
     int status = MB_OK;
     long steps = 0, rejected = 0;
+    int n_stiff = 0, n_nonstiff = 0;
     double t = times[0];
-    t_stop[0] = t;
-    t_stop[1] = 0.0;
-    memcpy(out, x0, sizeof(double) * n);
-    if (n_times <= 1 || n == 0) {
-        for (int j = 1; j < n_times; ++j) memcpy(out + (size_t)j * n, x0, sizeof(double) * n);
-        stats[0] = stats[1] = stats[2] = 0;
-        free(mem);
-        return MB_OK;
-    }
-    const int order = method == 0 ? 5 : 8;          /* of the propagated solution */
-    const double alpha = method == 0 ? 0.2 - 0.04 * 0.75 : 1.0 / 8.0;
-    const double beta = method == 0 ? 0.04 : 0.0;   /* PI control for DOPRI5 only */
-    const double fac_min = method == 0 ? 0.2 : 0.333, fac_max = method == 0 ? 10.0 : 6.0;
-    const double safe = 0.9;
-    w.n = n; w.y = mem; w.y1 = mem + n; w.ytmp = mem + 2 * n; w.err_scale = mem + 3 * n;
-    w.k = mem + 4 * n; w.dense = mem + 20 * n;
-    memcpy(w.y, x0, sizeof(double) * n);
-
     const double t_end = times[n_times - 1];
     int next = 1;                                    /* next output index */
-    int st = mb_f(&c, t, w.y, w.k);
+    double h = 0.0;
+    int st = mb_f(c, t, w.y, w.k);
     if (st) { status = st == MB_ERR_CALLBACK ? st : MB_ERR_NONFINITE; goto done; }
-    double h;
-    st = initial_step(&c, &w, t, t_end, order, rtol, atol, max_step, &h);
-    if (st) { status = st; goto done; }
+    if (run->h0 > 0) h = fmin(run->h0, fmin(max_step, t_end - t));
+    else {
+        st = mb_initial_step(c, n, w.y, w.k, w.k + n, w.ytmp, t, t_end, order, rtol, atol,
+                             max_step, &h);
+        if (st) { status = st; goto done; }
+    }
     double err_old = 1e-4;
     int last_rejected = 0, last_nonfinite = 0;
 
     while (next < n_times) {
-        if (steps >= max_steps) { status = MB_ERR_MAX_STEPS; break; }
-        if (h < 16.0 * DBL_EPSILON * fabs(t) || h < DBL_MIN) {
+        if (mb_poll(&poll, t, steps)) { status = MB_ERR_STOPPED; break; }
+        if (steps >= run->max_steps) { status = MB_ERR_MAX_STEPS; break; }
+        if (mb_underflow(h, t)) {
             status = last_nonfinite ? MB_ERR_NONFINITE : MB_ERR_UNDERFLOW; break;
         }
-        /* Land exactly on the end; avoid a sliver of a last step by stretching
-         * this one by up to 1%, but never beyond max_step.  t + (t_end - t)
-         * need not round to t_end, so the last step's end is set, not summed. */
-        const int last = t + 1.01 * h >= t_end && t_end - t <= max_step;
-        if (last) h = t_end - t;
+        /* t + (t_end - t) need not round to t_end, so the last step's end is set, not summed. */
+        const int last = mb_last_step(t, &h, t_end, max_step);
         int stop = 0;
-        const double err = method == 0 ? dp5_step(&c, &w, t, h, rtol, atol, &stop)
-                                       : dp8_step(&c, &w, t, h, rtol, atol, &stop);
+        double err = method == MB_RK45 ? dp5_step(c, &w, t, h, rtol, atol, &stop)
+                                       : dp8_step(c, &w, t, h, rtol, atol, &stop);
         if (stop) { status = stop; break; }
         ++steps;
+        const double t_new = last ? t_end : t + h;
+        double *f_new = method == MB_RK45 ? w.k + 6 * n : w.k + 12 * n;
+        int dense_ready = 0;
+        if (err <= 1.0 && method == MB_DOP853) {
+            /* f at the end (the next step's first stage), the dense stages and
+             * the defect check. Not finite there: as for a stage of the step,
+             * reject it and try a smaller one; if that never helps, h
+             * underflows and MB_ERR_NONFINITE is reported. */
+            st = mb_f(c, t_new, w.y1, f_new);
+            if (st == MB_ERR_CALLBACK) { status = st; break; }
+            if (st) goto reject_nonfinite;
+            st = dp8_dense_prepare(c, &w, t, h);
+            if (st == MB_ERR_CALLBACK) { status = st; break; }
+            if (st) goto reject_nonfinite;
+            dense_ready = 1;
+            const double defect = dp8_dense_defect(c, &w, t, h, 0.8, rtol, atol, &stop);
+            if (stop) { status = stop; break; }
+            if (!isfinite(defect)) goto reject_nonfinite;
+            err = fmax(err, defect);
+        }
         if (!(err <= 1.0)) {                          /* rejected (or nan) */
             ++rejected;
             last_nonfinite = !isfinite(err);
@@ -355,30 +330,38 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
             last_rejected = 1;
             continue;
         }
-        /* Accepted: f at the new point is the next step's first stage. */
-        const double t_new = last ? t_end : t + h;
-        double *f_new = method == 0 ? w.k + 6 * n : w.k + 12 * n;
-        if (method == 1) {
-            st = mb_f(&c, t_new, w.y1, f_new);
-            if (st == MB_ERR_CALLBACK) { status = st; break; }
-            /* Not finite at the end (or in a dense-output stage below): as for
-             * a stage of the step, reject it and try a smaller one; if that
-             * never helps, h underflows and MB_ERR_NONFINITE is reported. */
-            if (st) goto reject_nonfinite;
-        }
+        /* Accepted. */
         if (next < n_times && times[next] <= t_new) {
-            if (method == 0) dp5_dense_prepare(&w, h);
-            else {
-                st = dp8_dense_prepare(&c, &w, t, h);
+            if (method == MB_RK45) dp5_dense_prepare(&w, h);
+            else if (!dense_ready) {
+                st = dp8_dense_prepare(c, &w, t, h);
                 if (st == MB_ERR_CALLBACK) { status = st; break; }
                 if (st) goto reject_nonfinite;
             }
             while (next < n_times && times[next] <= t_new) {
                 double *dst = out + (size_t)next * n;
                 if (times[next] == t_new) memcpy(dst, w.y1, sizeof(double) * n);
-                else if (method == 0) dp5_dense_eval(&w, (times[next] - t) / h, dst);
+                else if (method == MB_RK45) dp5_dense_eval(&w, (times[next] - t) / h, dst);
                 else dp8_dense_eval(&w, (times[next] - t) / h, dst);
                 ++next;
+            }
+        }
+        if (run->stiffness) {
+            double num = 0.0, den = 0.0;
+            const double *f_sti = method == MB_RK45 ? w.k + 5 * n : w.k + 11 * n;
+            for (int i = 0; i < n; ++i) {
+                const double df = f_new[i] - f_sti[i], dy = w.y1[i] - w.ysti[i];
+                num += df * df;
+                den += dy * dy;
+            }
+            if (den > 0.0) {
+                const double hrho = h * sqrt(num / den);
+                if (hrho > stiff_edge) {
+                    n_nonstiff = 0;
+                    if (++n_stiff == 15 && !run->stiff) {
+                        run->stiff = 1; run->stiff_t = t_new; run->stiff_hrho = hrho;
+                    }
+                } else if (++n_nonstiff == 6) n_stiff = 0;
             }
         }
         memcpy(w.y, w.y1, sizeof(double) * n);
@@ -388,11 +371,12 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
         if (!(err > 0.0)) fac = fac_max;
         fac = fmin(fac_max, fmax(fac_min, fac));
         if (last_rejected) fac = fmin(fac, 1.0);
-        if (h > t_stop[1]) t_stop[1] = h;
+        if (h > run->h_max) run->h_max = h;
         h = fmin(h * fac, max_step);
         err_old = fmax(err, 1e-4);
         last_rejected = 0;
         last_nonfinite = 0;
+        if (run->stiff && run->stiffness == 1 && next < n_times) { status = MB_STIFF; break; }
         continue;
 reject_nonfinite:
         ++rejected;
@@ -401,8 +385,11 @@ reject_nonfinite:
         h *= fac_min;
     }
 done:
-    t_stop[0] = t;
-    stats[0] = steps; stats[1] = rejected; stats[2] = c.nfev;
+    run->t_end = t;
+    run->h = h;
+    run->n_out = next;
+    memcpy(run->x_end, w.y, sizeof(double) * n);
+    run->steps += steps; run->rejected += rejected;
     free(mem);
     return status;
 }

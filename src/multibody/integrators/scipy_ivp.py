@@ -12,7 +12,8 @@ from collections.abc import Callable
 import numpy as np
 
 from ..errors import IntegrationError
-from .options import IntegrationOptions
+from .options import SCIPY_METHODS, IntegrationOptions
+from .progress import Progress
 
 __all__ = ["integrate_scipy"]
 
@@ -44,8 +45,9 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     Raises
     ------
     IntegrationError
-        If the step size collapses, the derivative stops being finite, or the
-        integrator otherwise fails; it says at what time.
+        If the step size collapses, the derivative stops being finite, more
+        than ``options.max_steps`` steps are needed, or the integrator
+        otherwise fails; it says at what time.
 
     Examples
     --------
@@ -67,25 +69,38 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
         return xdot
 
     extra = {}
-    if jacobian is not None and options.method in ("BDF", "Radau", "LSODA"):
+    name = SCIPY_METHODS[options.method]
+    if jacobian is not None and name in ("BDF", "Radau", "LSODA"):
         extra["jac"] = jacobian
     # Imported here: scipy.integrate costs ~0.4 s, and the compiled engine's own
     # loops (the default methods) never need it.
     import scipy.integrate
 
-    solver = getattr(scipy.integrate, options.method)(checked, times[0], np.array(x0, dtype=float),
-                                      times[-1], rtol=options.rtol, atol=options.atol,
-                                      max_step=options.max_step, **extra)
+    solver = getattr(scipy.integrate, name)(checked, times[0], np.array(x0, dtype=float),
+                                            times[-1], rtol=options.rtol, atol=options.atol,
+                                            max_step=options.max_step, **extra)
     states = np.empty((len(times), len(x0)))
     states[0] = x0
     reached = 1  # outputs filled so far
-    while reached < len(times):
-        message = solver.step()
-        if solver.status == "failed":
-            raise IntegrationError(message or "the solver failed", float(solver.t))
-        # Every output time the last step passed is read off its dense output.
-        passed = int(np.searchsorted(times, solver.t, side="right"))
-        if passed > reached:
-            states[reached:passed] = solver.dense_output()(times[reached:passed]).T
-            reached = passed
+    limit, steps = options.step_limit, 0
+    progress = Progress(times[0], times[-1], options.progress, options.method)
+    try:
+        while reached < len(times):
+            if steps >= limit:
+                raise IntegrationError(
+                    f"more than {limit} steps were needed (the last step size was "
+                    f"{solver.step_size:.3g}); pass max_steps= to allow more, or None",
+                    float(solver.t))
+            message = solver.step()
+            steps += 1
+            if solver.status == "failed":
+                raise IntegrationError(message or "the solver failed", float(solver.t))
+            # Every output time the last step passed is read off its dense output.
+            passed = int(np.searchsorted(times, solver.t, side="right"))
+            if passed > reached:
+                states[reached:passed] = solver.dense_output()(times[reached:passed]).T
+                reached = passed
+            progress.update(float(solver.t))
+    finally:
+        progress.close()
     return states

@@ -25,7 +25,7 @@ from functools import lru_cache
 
 from . import _dop853_data as k
 
-__all__ = ["dop853_tables"]
+__all__ = ["dop853_tables", "radau5_tables", "compute_radau5"]
 
 
 def _array(name: str, values: tuple) -> str:
@@ -54,4 +54,77 @@ def dop853_tables() -> str:
         _array("dp8_e3", k.E3),
         _array("dp8_e5", k.E5),
         _array("dp8_d", k.D),
+    ])
+
+
+def compute_radau5() -> dict:
+    """The constants of the 3-stage Radau IIA method (order 5), from its definition.
+
+    Computed with mpmath at 40 digits (Hairer & Wanner, *Solving Ordinary
+    Differential Equations II*, sec. IV.5 and IV.8), not transcribed: the
+    nodes ``c = (4 -+ sqrt 6)/10, 1``; the collocation matrix ``A`` (``a_ij``
+    the integral from 0 to ``c_i`` of the j-th Lagrange polynomial on the
+    nodes); the eigen-decomposition ``A^-1 = T diag(gamma, [[alpha, beta],
+    [-beta, alpha]]) T^-1`` with ``T = [v_gamma, Re v, Im v]`` (``v`` the
+    eigenvector of ``alpha + i beta``), which turns the Newton iteration into
+    one real and one complex linear system of size n; and the weights ``e`` of
+    the embedded error estimate ``(gamma/h - J)^-1 (f(t0, y0) + sum e_i z_i / h)``
+    (of order 3). Takes about 0.5 s, so :data:`_radau5_data` keeps the
+    doubles and a test compares them with this.
+    """
+    import mpmath as mp
+
+    with mp.workdps(40):
+        s6 = mp.sqrt(6)
+        c = [(4 - s6) / 10, (4 + s6) / 10, mp.mpf(1)]
+        A = mp.matrix(3, 3)
+        for i in range(3):
+            for j in range(3):
+                others = [c[m] for m in range(3) if m != j]
+                basis = (lambda s, j=j, o=others:
+                         (s - o[0]) * (s - o[1]) / ((c[j] - o[0]) * (c[j] - o[1])))
+                A[i, j] = mp.quad(basis, [0, c[i]])
+        eigenvalues, vectors = mp.eig(A ** -1)
+        real = min(range(3), key=lambda m: abs(mp.im(eigenvalues[m])))
+        pair = max(range(3), key=lambda m: mp.im(eigenvalues[m]))  # alpha + i beta, beta > 0
+        gamma = mp.re(eigenvalues[real])
+        alpha, beta = mp.re(eigenvalues[pair]), mp.im(eigenvalues[pair])
+        T = mp.matrix(3, 3)
+        for i in range(3):
+            T[i, 0] = mp.re(vectors[i, real])
+            T[i, 1] = mp.re(vectors[i, pair])
+            T[i, 2] = mp.im(vectors[i, pair])
+        TI = T ** -1
+        want = mp.matrix([[gamma, 0, 0], [0, alpha, beta], [0, -beta, alpha]])
+        assert mp.mnorm(TI * A ** -1 * T - want, 1) < mp.mpf(10) ** -30
+        e = [(-13 - 7 * s6) / 3, (-13 + 7 * s6) / 3, mp.mpf(-1) / 3]
+
+        def rows(M):
+            return tuple(tuple(float(M[i, j]) for j in range(3)) for i in range(3))
+        return {"C": tuple(float(x) for x in c), "A": rows(A), "T": rows(T), "TI": rows(TI),
+                "E": tuple(float(x) for x in e), "GAMMA": float(gamma), "ALPHA": float(alpha),
+                "BETA": float(beta)}
+
+
+@lru_cache(maxsize=1)
+def radau5_tables() -> str:
+    """C definitions of ``rd_c``, ``rd_T``, ``rd_TI``, ``rd_e``, ``rd_gamma``, ``rd_alpha``, ``rd_beta``.
+
+    From :mod:`multibody.integrators._radau5_data` (see :func:`compute_radau5`).
+
+    Examples
+    --------
+    >>> "static const double rd_T[3][3]" in radau5_tables()
+    True
+    """
+    from . import _radau5_data as r
+
+    return "".join([
+        "/* Radau IIA, 3 stages, order 5: constants computed by tableaux.compute_radau5. */\n",
+        _array("rd_c", r.C),
+        _array("rd_T", r.T),
+        _array("rd_TI", r.TI),
+        _array("rd_e", r.E),
+        f"static const double rd_gamma = {r.GAMMA!r}, rd_alpha = {r.ALPHA!r}, "
+        f"rd_beta = {r.BETA!r};\n",
     ])

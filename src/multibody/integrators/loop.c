@@ -1,0 +1,216 @@
+/* multibody: what every compiled integration loop shares.
+ *
+ * The integrators (dopri.c: explicit Dormand-Prince; radau.c: implicit Radau
+ * IIA) and the entry point mb_integrate (driver.c) are compiled in one
+ * translation unit after solve.c, which provides mb_rhs_impl() (and with
+ * MB_WITH_JACOBIAN mb_jac_impl()) and the MB_N* sizes, and after the
+ * generated coefficient tables.  Files, in order: loop.c, dopri.c, radau.c,
+ * driver.c.
+ *
+ * A run is described by one mb_run (what to integrate, the settings, where
+ * the results go); Python fills it through ctypes (c_engine.py mirrors the
+ * struct: keep them in step).  Everything a loop needs lives in the mb_run
+ * and in memory it allocates itself, so runs in different threads never
+ * share anything but what the caller shares on purpose (the mb_control).
+ *
+ * Stopping and progress: run->control, if not NULL, is polled at every step.
+ * Setting control->stop (from any thread, or a signal handler) ends the run
+ * within a step with MB_ERR_STOPPED; the loop also publishes control->t and
+ * control->steps, and calls control->progress (if set) from its own thread
+ * every control->interval seconds of wall time; a non-zero return stops the
+ * run.  On Python's main thread that callback is where a pending Ctrl-C
+ * surfaces as KeyboardInterrupt.
+ */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <float.h>
+#include <time.h>
+
+/* Fills the input slots given by Python callbacks: r is updated in place.
+ * Returns 0, or non-zero to stop (the Python exception is kept by Python). */
+typedef int (*mb_input_fn)(double t, const double *x, double *r);
+/* Progress: the time reached and the steps taken; non-zero stops the run. */
+typedef int (*mb_progress_fn)(double t, long steps);
+
+enum {
+    MB_OK = 0,
+    MB_ERR_UNDERFLOW = 1,    /* step size became too small */
+    MB_ERR_MAX_STEPS = 2,    /* more than max_steps steps */
+    MB_ERR_NONFINITE = 3,    /* derivative not finite (or M singular) at an accepted state */
+    MB_ERR_CALLBACK = 4,     /* an input callback failed */
+    MB_ERR_MEMORY = 5,
+    MB_ERR_METHOD = 6,
+    MB_ERR_STOPPED = 7,      /* control->stop was set, or the progress callback said stop */
+    MB_STIFF = 8,            /* the stiffness test fired (run->stiffness == 1): x_end, t_end hold the state */
+    MB_ERR_JACOBIAN = 9      /* the analytic Jacobian was asked for but is not in this library */
+};
+
+enum { MB_RK45 = 0, MB_DOP853 = 1, MB_RADAU = 2 };
+
+typedef struct {
+    volatile int stop;          /* set non-zero, from anywhere: the run stops within a step */
+    int reserved;
+    double interval;            /* wall seconds between progress calls; <= 0: none */
+    mb_progress_fn progress;    /* NULL: none */
+    volatile double t;          /* published by the loop: the time reached */
+    volatile long steps;        /*   and the steps taken */
+} mb_control;
+
+typedef struct {
+    /* -- what to do (set by the caller) -- */
+    int method;                 /* MB_RK45, MB_DOP853 or MB_RADAU */
+    int n_times;
+    const double *times;        /* strictly increasing; times[0] is the start */
+    const double *x0;           /* MB_NX */
+    const double *p;            /* MB_NP constants */
+    double *r;                  /* MB_NR input values; callbacks update their slots */
+    mb_input_fn inputs;         /* NULL: no callbacks */
+    double rtol, atol, max_step;
+    double h0;                  /* first step; <= 0: chosen by the loop */
+    long max_steps;             /* attempted steps allowed */
+    int stiffness;              /* explicit methods: 0 no test, 1 stop with MB_STIFF, 2 note and go on */
+    int analytic_jacobian;      /* Radau: 1 mb_jac_impl (needs MB_WITH_JACOBIAN), 0 differences */
+    mb_control *control;        /* NULL: no stop flag, no progress */
+    /* -- results (set by the loop) -- */
+    double *out;                /* n_times x MB_NX, row-major: the states at times */
+    double *x_end;              /* MB_NX: the state at t_end */
+    double t_end;               /* the time reached */
+    double h;                   /* the step size at the end (the last one tried) */
+    double h_max;               /* the largest accepted step */
+    double stiff_t;             /* where the stiffness test fired (if stiff) */
+    double stiff_hrho;          /*   h times the estimated spectral radius there */
+    long steps, rejected, nfev, njev, nlu;
+    int stiff;                  /* 1 if the stiffness test fired */
+    int n_out;                  /* outputs written: out[0 .. n_out-1] */
+} mb_run;
+
+typedef struct {
+    const double *p;
+    const double *k;   /* constant subexpressions, computed once per run */
+    double *r;
+    mb_input_fn inputs;
+    long nfev;
+} mb_ctx;
+
+/* 0: fine; 1: not finite or M singular (the step is retried smaller);
+ * MB_ERR_CALLBACK: stop now. */
+static int mb_f(mb_ctx *c, double t, const double *x, double *xdot)
+{
+    c->nfev++;
+    if (c->inputs && c->inputs(t, x, c->r) != 0) return MB_ERR_CALLBACK;
+    if (mb_rhs_impl(t, x, c->p, c->k, c->r, xdot) != 0) return 1;
+    for (int i = 0; i < MB_NX; ++i)
+        if (!isfinite(xdot[i])) return 1;
+    return 0;
+}
+
+static double mb_rms_scaled(const double *v, const double *y0, const double *y1,
+                            double rtol, double atol, int n)
+{
+    double s = 0.0;
+    for (int i = 0; i < n; ++i) {
+        const double sc = atol + rtol * fmax(fabs(y0[i]), fabs(y1[i]));
+        const double e = v[i] / sc;
+        s += e * e;
+    }
+    return sqrt(s / (n > 0 ? n : 1));
+}
+
+static double mb_wall(void)
+{
+#if defined(TIME_UTC) && defined(__STDC_VERSION__) && __STDC_VERSION__ >= 201112L
+    struct timespec ts;
+    if (timespec_get(&ts, TIME_UTC) == TIME_UTC) return (double)ts.tv_sec + 1e-9 * ts.tv_nsec;
+#endif
+    return (double)clock() / CLOCKS_PER_SEC;
+}
+
+/* Polling state of one run. */
+typedef struct {
+    mb_control *control;
+    double next_call;   /* wall time of the next progress call */
+    unsigned count;
+} mb_poll_state;
+
+static void mb_poll_init(mb_poll_state *s, mb_control *control)
+{
+    s->control = control;
+    s->count = 0;
+    s->next_call = (control && control->progress && control->interval > 0)
+                   ? mb_wall() + control->interval : INFINITY;
+}
+
+/* Called once per attempted step: non-zero means stop now. The clock is read
+ * every 32 steps only (a step of a small model takes well under a
+ * microsecond). */
+static int mb_poll(mb_poll_state *s, double t, long steps)
+{
+    mb_control *control = s->control;
+    if (!control) return 0;
+    if (control->stop) return 1;
+    if ((++s->count & 31u) != 0) return 0;
+    control->t = t;
+    control->steps = steps;
+    if (s->next_call < INFINITY) {
+        const double now = mb_wall();
+        if (now >= s->next_call) {
+            if (control->progress(t, steps) != 0) return 1;
+            s->next_call = mb_wall() + control->interval;
+        }
+    }
+    return control->stop != 0;
+}
+
+/* The first step (Hairer, Norsett & Wanner I, sec. II.4): from the sizes of
+ * y, f0 and an estimate of the second derivative by one explicit Euler step.
+ * f1 and ytmp are scratch vectors of n. */
+static int mb_initial_step(mb_ctx *c, int n, const double *y, const double *f0, double *f1,
+                           double *ytmp, double t0, double t_end, int order, double rtol,
+                           double atol, double max_step, double *h_out)
+{
+    double d0 = 0.0, d1 = 0.0;
+    for (int i = 0; i < n; ++i) {
+        const double sc = atol + rtol * fabs(y[i]);
+        d0 += (y[i] / sc) * (y[i] / sc);
+        d1 += (f0[i] / sc) * (f0[i] / sc);
+    }
+    d0 = sqrt(d0 / n); d1 = sqrt(d1 / n);
+    double h0 = (d0 < 1e-5 || d1 < 1e-5) ? 1e-6 : 0.01 * d0 / d1;
+    h0 = fmin(h0, fmin(max_step, t_end - t0));
+    for (int i = 0; i < n; ++i) ytmp[i] = y[i] + h0 * f0[i];
+    const int s = mb_f(c, t0 + h0, ytmp, f1);
+    if (s == MB_ERR_CALLBACK) return s;
+    double d2 = 0.0;
+    if (s == 0) {
+        for (int i = 0; i < n; ++i) {
+            const double sc = atol + rtol * fabs(y[i]);
+            const double e = (f1[i] - f0[i]) / sc;
+            d2 += e * e;
+        }
+        d2 = sqrt(d2 / n) / h0;
+    } else {
+        d2 = 1e300;
+    }
+    const double dmax = fmax(d1, d2);
+    const double h1 = dmax <= 1e-15 ? fmax(1e-6, h0 * 1e-3) : pow(0.01 / dmax, 1.0 / (order + 1));
+    double h = fmin(100.0 * h0, h1);
+    h = fmin(h, fmin(max_step, t_end - t0));
+    *h_out = h;
+    return 0;
+}
+
+/* The step size is too small to make progress from t. */
+static int mb_underflow(double h, double t)
+{
+    return h < 16.0 * DBL_EPSILON * fabs(t) || h < DBL_MIN;
+}
+
+/* Whether this step of size h from t is the last one (then h becomes t_end - t):
+ * a sliver of a last step is avoided by stretching this one by up to 1%, but
+ * never beyond max_step. */
+static int mb_last_step(double t, double *h, double t_end, double max_step)
+{
+    if (t + 1.01 * *h >= t_end && t_end - t <= max_step) { *h = t_end - t; return 1; }
+    return 0;
+}
