@@ -81,16 +81,16 @@ def test_dop853_rejects_a_step_whose_end_is_not_finite(seed_model, which):
 
 
 def test_unknown_method_is_reported_even_for_one_time(drift):
-    lib = drift._lib
-    one = np.zeros(1)
-    x0, out = np.zeros(2), np.zeros((1, 2))
-    t_stop, stats = np.zeros(2), np.zeros(3, dtype=np.int64)
+    import ctypes
+
+    from multibody.codegen.c_engine import RunControl, _Run
+
+    one, x0, x_end, out = np.zeros(1), np.zeros(2), np.zeros(2), np.zeros((1, 2))
     address = lambda a: a.ctypes.data  # noqa: E731
-    from multibody.codegen.c_engine import _INPUT_FN
-    status = lib.mb_integrate(7, 1, address(one), address(x0), address(one), address(one),
-                              _INPUT_FN(), 1e-6, 1e-6, 1.0, 10, address(out),
-                              address(t_stop), address(stats))
-    assert status == 6
+    run = _Run(method=7, n_times=1, times=address(one), x0=address(x0), p=address(one),
+               r=address(one), rtol=1e-6, atol=1e-6, max_step=1.0, max_steps=10,
+               control=ctypes.pointer(RunControl()), out=address(out), x_end=address(x_end))
+    assert drift._lib.mb_integrate(ctypes.byref(run)) == 6
 
 
 def _seed_system(seed_model, times, backend):

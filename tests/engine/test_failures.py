@@ -119,12 +119,12 @@ def test_unknown_backend(seed_model):
         System(seed_model.kane, backend="fortran")
 
 
-def test_too_many_steps(seed_model, monkeypatch):
-    from multibody.codegen import c_engine
-
-    monkeypatch.setattr(c_engine, "MAX_STEPS", 50)
+@pytest.mark.parametrize("backend", ["c", "numpy"])
+@pytest.mark.parametrize("method", ["auto", "RK45", "Radau", "BDF"])
+def test_too_many_steps(seed_model, backend, method):
     system = multidof_holonomic(seed_model)
     system.times = np.linspace(0.0, 5.0, 11)
-    with pytest.raises(IntegrationError, match="more than 50 steps") as info:
-        system.integrate()
+    system.backend = backend
+    with pytest.raises(IntegrationError, match=r"more than 50 steps .*step size was") as info:
+        system.integrate(method=method, max_steps=50)
     assert 0.0 < info.value.time < 5.0

@@ -8,7 +8,7 @@ from multibody.models import multidof_holonomic
 
 # Looser for the stiff and low-order methods at the default rtol = atol = 1e-9.
 TOLERANCE = {"auto": 3e-7, "RK45": 3e-7, "DOP853": 3e-7, "RK23": 3e-7, "LSODA": 3e-7, "BDF": 1e-6,
-             "Radau": 3e-7}
+             "Radau": 3e-7, "scipy-Radau": 3e-7}
 
 
 def _seed(seed_model, times):

@@ -406,7 +406,9 @@ class CEngine(Engine):
                         f"returned {values.tolist()}")
         return ""
 
-    def integrate(self, times, x0, p, inputs, options):
+    def integrate(self, times, x0, p, inputs, options, control: RunControl | None = None):
+        """See :meth:`Engine.integrate`; ``control`` (a :class:`RunControl`) lets
+        another thread stop the run or watch it (compiled methods only)."""
         times = np.ascontiguousarray(times, dtype=float)
         x0 = np.ascontiguousarray(x0, dtype=float)
         p = np.ascontiguousarray(p, dtype=float)
@@ -419,7 +421,7 @@ class CEngine(Engine):
         fill = input_filler(inputs, r, check_finite=False) if inputs.callbacks else None
         try:
             if options.method in _C_METHODS:
-                return self._integrate_c(times, x0, p, r, fill, options)
+                return self._integrate_c(times, x0, p, r, fill, options, control)
             return self._integrate_scipy(times, x0, p, r, fill, options)
         except IntegrationError as error:
             note = self._input_note(inputs, r) if inputs.callbacks else ""

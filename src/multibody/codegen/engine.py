@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from abc import ABC, abstractmethod
 
 import numpy as np
@@ -115,8 +116,13 @@ class Engine(ABC):
         """States at ``times``, shape ``(len(times), len(x0))``.
 
         The default steps :meth:`rhs` with SciPy; compiled engines override it
-        with a loop that runs in compiled code.
+        with a loop that runs in compiled code. Here 'auto' at tight
+        tolerances takes SciPy's RK45, not its DOP853: that one's dense output
+        is not checked (issue 12: 1e-6 off between steps on a driven
+        oscillator at 1e-9, where RK45 is 3.5e-9 off).
         """
+        if options.auto and options.method == "DOP853":
+            options = dataclasses.replace(options, method="RK45")
         if inputs.callbacks:
             r = np.array(inputs.constant, dtype=float)
             fill = input_filler(inputs, r)

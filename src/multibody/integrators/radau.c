@@ -220,7 +220,7 @@ static void rd_cont_prepare(rd_work *w)
 
 /* The Newton iteration for the stages of a step of size h from (t, y);
  * w->z holds the starting values.  Returns 0 (converged; *iterations and
- * *theta set), 1 (did not converge, or f not finite) or MB_ERR_CALLBACK. */
+ * *theta set), 1 (did not converge), 2 (f not finite) or MB_ERR_CALLBACK. */
 static int rd_newton(mb_ctx *c, rd_work *w, double t, double h, double kappa,
                      int *iterations, double *theta_out, double *eta)
 {
@@ -235,7 +235,8 @@ static int rd_newton(mb_ctx *c, rd_work *w, double t, double h, double kappa,
         for (int s = 0; s < 3; ++s) {
             for (int i = 0; i < n; ++i) w->tmp[i] = w->y[i] + z[s * n + i];
             const int st = mb_f(c, t + rd_c[s] * h, w->tmp, fz + s * n);
-            if (st) return st;
+            if (st == MB_ERR_CALLBACK) return st;
+            if (st) return 2;
         }
         /* Right-hand sides: (T^-1 F) - (Lambda/h) W; real part into err, complex into cz. */
         for (int i = 0; i < n; ++i) {
@@ -257,7 +258,7 @@ static int rd_newton(mb_ctx *c, rd_work *w, double t, double h, double kappa,
             norm += a * a + b * b + d * d;
         }
         norm = sqrt(norm / (3.0 * n));
-        if (!isfinite(norm)) return 1;
+        if (!isfinite(norm)) return 2;
         if (it > 0) {
             theta = norm / norm_old;
             if (theta >= 1.0) return 1;  /* diverging */
@@ -346,6 +347,7 @@ static int radau_run(mb_run *run, mb_ctx *c)
         if (st == MB_ERR_CALLBACK) { status = st; break; }
         if (st) {
             ++rejected;
+            failures = st == 2;
             if (!jac_fresh) {           /* first a new Jacobian, then smaller steps */
                 st = rd_jacobian(run, c, &w, t);
                 if (st == MB_ERR_CALLBACK) { status = st; break; }

@@ -1,0 +1,40 @@
+"""Stiffness is noticed: 'auto' switches to Radau, an explicit method warns once with the numbers."""
+
+import warnings
+
+import numpy as np
+import pytest
+
+from multibody.integrators import StiffnessWarning
+from multibody.models import multidof_holonomic
+
+from exact_problems import problems
+
+
+def test_auto_switches_to_radau_on_the_stiff_link():
+    problem = problems.stiff_link(t_end=20.0, n_times=201)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # switching is not worth a warning
+        x = problem.system.integrate()
+    stats = next(iter(problem.system._engines.values())).last_stats
+    assert stats["method"] == "DOP853, then Radau", stats
+    assert 0.0 < stats["stiff_at"] < 0.1 and stats["stiff_h_rho"] > 6.1
+    assert stats["steps"] < 10_000           # DOP853 alone: about 600 000 for 20 s
+    assert problem.errors(x).max() < 1e-8
+
+
+@pytest.mark.parametrize("method", ["RK45", "DOP853"])
+def test_explicit_method_warns_with_the_numbers(method):
+    problem = problems.stiff_link(t_end=0.05, n_times=11)
+    with pytest.warns(StiffnessWarning, match=r"looks stiff from t = .*method='Radau'"):
+        x = problem.system.integrate(method=method)
+    assert problem.errors(x).max() < 1e-7  # it still finishes, correctly
+
+
+def test_no_switch_and_no_warning_on_the_seed(seed_model):
+    system = multidof_holonomic(seed_model)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        system.integrate()
+        system.integrate(method="RK45")
+    assert next(iter(system._engines.values())).last_stats["stiff_at"] is None
