@@ -92,14 +92,14 @@ def measure(problem, methods, tolerances, repeats, pydy: bool):
                     continue
                 elapsed = best_time(run, repeats)
             engine = next(iter(system._engines.values()))
-            stats = getattr(engine, "last_stats", {})
+            stats = getattr(engine, "last_stats", None) or {}
             errors = problem.errors(x).max(axis=1)
             ratio = envelope = float("nan")
             if pydy_errors is not None:
                 ratio = errors.max() / pydy_errors.max()
                 running = np.maximum.accumulate(pydy_errors)
                 envelope = float(np.max(errors / np.maximum(running, 1e-15)))
-            note = f"{stats.get('steps', '')} steps" if stats else ""
+            note = f"{stats['steps']} steps" if "steps" in stats else ""
             if stats and "then" in stats.get("method", ""):
                 note += f", {stats['method']} from t = {stats['stiff_at']:.3g}"
             rows.append((method, tol, float(errors.max()), elapsed, ratio, envelope, note))

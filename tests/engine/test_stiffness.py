@@ -38,3 +38,14 @@ def test_no_switch_and_no_warning_on_the_seed(seed_model):
         system.integrate()
         system.integrate(method="RK45")
     assert next(iter(system._engines.values())).last_stats["stiff_at"] is None
+
+
+def test_numpy_engine_switches_and_warns_too():
+    problem = problems.stiff_link(t_end=0.05, n_times=11)
+    problem.system.backend = "numpy"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        x = problem.system.integrate()            # SciPy's RK45, then SciPy's Radau
+    assert problem.errors(x).max() < 1e-7
+    with pytest.warns(StiffnessWarning, match=r"SciPy's RK45's steps are limited"):
+        problem.system.integrate(method="RK45")

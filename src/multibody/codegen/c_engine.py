@@ -528,6 +528,7 @@ class CEngine(Engine):
                 "stiff_h_rho": float(run.stiff_hrho) if run.stiff else None}
 
     def _integrate_scipy(self, times, x0, p, r, fill, options):
+        self.last_stats = {"method": f"{options.method} (SciPy)"}
         lib = self._lib
         n_x, n_q = self._n_x, self._n_q
         k_alive, k_ptr = self._constants(p)  # k_alive: kept referenced during the run

@@ -261,6 +261,16 @@ static int rd_newton(mb_ctx *c, rd_work *w, double t, double h, double kappa,
         if (!isfinite(norm)) return 2;
         if (it > 0) {
             theta = norm / norm_old;
+            /* Increments of a few percent of the tolerance that stop
+             * shrinking are rounding noise (at tight tolerances on stiff
+             * problems f itself is only that accurate: on the stiff link at
+             * 1e-11 they were 0.005 to 0.1 with theta 0.2 to 1): the stages
+             * are as good as they get, and the Jacobian is not to blame. */
+            if (theta >= 0.2 && norm <= 0.05) {
+                *iterations = it + 1;
+                *theta_out = 0.0;
+                return 0;
+            }
             if (theta >= 1.0) return 1;  /* diverging */
             /* Would the remaining iterations get there at this rate? */
             if (pow(theta, max_iterations - 1 - it) / (1.0 - theta) * norm > kappa) return 1;

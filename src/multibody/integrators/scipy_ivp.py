@@ -2,20 +2,60 @@
 
 The solver classes of :mod:`scipy.integrate` are stepped here directly (as
 :func:`~scipy.integrate.solve_ivp` does inside) so that a failure reports the
-time the solver reached, not the last output time before it.
+time the solver reached, not the last output time before it, and so that
+the explicit ones get the same stiffness test as the compiled loops (their
+stages are public): with 'auto' the run goes on with SciPy's Radau where it
+fires, else one :class:`StiffnessWarning` says so.
 """
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable
 
 import numpy as np
 
 from ..errors import IntegrationError
+from .notices import StiffnessWarning
 from .options import SCIPY_METHODS, IntegrationOptions
 from .progress import Progress
 
 __all__ = ["integrate_scipy"]
+
+#: Index of the last stage (the one at c = 1) and the edge of the stability
+#: region on the negative real axis, per explicit SciPy solver.
+_STIFFNESS = {"RK45": (5, 3.25), "DOP853": (11, 6.1)}
+
+
+class _StiffnessTest:
+    """Hairer's stiffness test (see ``dopri.c``) on a SciPy explicit RK solver."""
+
+    def __init__(self, name: str):
+        self.stage, self.edge = _STIFFNESS[name]
+        self.stiff = self.nonstiff = 0
+        self.fired: tuple[float, float] | None = None
+
+    def after_step(self, solver) -> bool:
+        """Whether the test has fired (now or before); call after each step."""
+        if self.fired is not None:
+            return True
+        h = solver.t - solver.t_old
+        K, s = solver.K, self.stage
+        argument = solver.y_old + h * (solver.A[s, :s] @ K[:s])
+        den = np.sum((solver.y - argument) ** 2)
+        if den > 0.0:
+            h_rho = abs(h) * np.sqrt(np.sum((K[-1] - K[s]) ** 2) / den)
+            if h_rho > self.edge:
+                self.nonstiff = 0
+                self.stiff += 1
+                if self.stiff == 15:
+                    self.fired = (float(solver.t), float(h_rho))
+                    return True
+            else:
+                self.nonstiff += 1
+                if self.nonstiff == 6:
+                    self.stiff = 0
+        return False
 
 
 
@@ -36,6 +76,10 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
         Method and tolerances.
     jacobian : callable, optional
         ``jacobian(t, x) -> d(dx/dt)/dx`` for the implicit methods.
+
+    With ``options.auto``, RK45 and DOP853 go on with SciPy's Radau where
+    the stiffness test fires; chosen explicitly, they warn once
+    (:class:`~multibody.integrators.StiffnessWarning`).
 
     Returns
     -------
@@ -68,21 +112,27 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
                 f"the state derivative is not finite (entries {bad}) at x = {x.tolist()}", t)
         return xdot
 
-    extra = {}
     name = SCIPY_METHODS[options.method]
-    if jacobian is not None and name in ("BDF", "Radau", "LSODA"):
-        extra["jac"] = jacobian
     # Imported here: scipy.integrate costs ~0.4 s, and the compiled engine's own
     # loops (the default methods) never need it.
     import scipy.integrate
 
-    solver = getattr(scipy.integrate, name)(checked, times[0], np.array(x0, dtype=float),
-                                            times[-1], rtol=options.rtol, atol=options.atol,
-                                            max_step=options.max_step, **extra)
+    def start(solver_name, t0, y0, first_step=None):
+        jac = {"jac": jacobian} if jacobian is not None and solver_name in (
+            "BDF", "Radau", "LSODA") else {}
+        if first_step is not None:
+            jac["first_step"] = first_step
+        return getattr(scipy.integrate, solver_name)(
+            checked, t0, np.array(y0, dtype=float), times[-1], rtol=options.rtol,
+            atol=options.atol, max_step=options.max_step, **jac)
+
+    solver = start(name, times[0], x0)
+    test = _StiffnessTest(name) if name in _STIFFNESS else None
     states = np.empty((len(times), len(x0)))
     states[0] = x0
     reached = 1  # outputs filled so far
     limit, steps = options.step_limit, 0
+    fired = None  # (t, h rho) where the stiffness test fired
     progress = Progress(times[0], times[-1], options.progress, options.method)
     try:
         while reached < len(times):
@@ -101,6 +151,17 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
                 states[reached:passed] = solver.dense_output()(times[reached:passed]).T
                 reached = passed
             progress.update(float(solver.t))
+            if test is not None and test.after_step(solver):
+                fired, test = test.fired, None
+                if options.auto and reached < len(times):
+                    solver = start("Radau", solver.t, solver.y, first_step=solver.step_size)
     finally:
         progress.close()
+    if fired is not None and not options.auto:
+        warnings.warn(
+            f"multibody: the problem looks stiff from t = {fired[0]:.6g} (SciPy's {name}'s "
+            f"steps are limited by stability: h times the largest eigenvalue reached "
+            f"{fired[1]:.3g}; {steps} steps). integrate(method='Radau') (or the default "
+            "'auto', which switches by itself) is made for such problems.",
+            StiffnessWarning, stacklevel=4)
     return states
