@@ -12,7 +12,9 @@ Run from the repository root (a minute or two)::
    ``solve_ivp(method='LSODA')``, at the same rtol = atol; error against the
    exact solution, time best of repeats, ratio = LSODA's time / ours.
 2. A unit mass on an undamped k = 1e8 spring over 1 s (1001 outputs): the time
-   of ``Radau`` (target: under a second) and of ``auto``.
+   of ``Radau`` (target: under a second) and of ``auto``. Not stiff but fast:
+   1600 periods, which Radau resolves in 480 000 steps at 1e-9, above the
+   default step limit (200 000), so these runs pass ``max_steps=None``.
 """
 
 from __future__ import annotations
@@ -69,6 +71,8 @@ def main(argv=None) -> None:
     x0 = np.array([system.initial_conditions.get(s, 0.0) for s in system.states])
     times = system.times
     lines += [f"## {link.name}, 100 s, {len(times)} outputs", "",
+              "multibody's `auto` starts with DOP853 (RK45 at 1e-6) and goes on with Radau "
+              "where the stiffness test fires.", "",
               "| rtol = atol | method | max error vs exact | time | LSODA (odeint) time / this |"
               " LSODA (solve_ivp) time / this |",
               "| --- | --- | --- | --- | --- | --- |"]
@@ -98,15 +102,17 @@ def main(argv=None) -> None:
         print(lines[-1], file=sys.stderr, flush=True)
     spring = problems.stiff_spring()
     lines += ["", f"## {spring.name}, 1 s, {len(spring.system.times)} outputs", "",
-              "| method | rtol = atol | max error vs exact | time |", "| --- | --- | --- | --- |"]
+              "| method | rtol = atol | max error vs exact | time | steps |",
+              "| --- | --- | --- | --- | --- |"]
     for method in ("Radau", "auto"):
         for tol in (1e-6, 1e-9):
             def ours():
                 return spring.system.integrate(method=method, rtol=tol, atol=tol,
-                                               progress=False)
+                                               progress=False, max_steps=None)
             x = ours()
+            steps = next(iter(spring.system._engines.values())).last_stats["steps"]
             lines.append(f"| {method} | {tol:.0e} | {spring.errors(x).max():.2e} | "
-                         f"{best_time(ours, 3) * 1e3:.3g} ms |")
+                         f"{best_time(ours, 3) * 1e3:.3g} ms | {steps} |")
             print(lines[-1], file=sys.stderr, flush=True)
     text = "\n".join(lines)
     print(text)

@@ -16,7 +16,8 @@ column "max / PyDy" is our error over PyDy's at the same problem, and
 largest PyDy error up to that time (below 1: at every output time we are no
 further off than PyDy has been by then).
 
-The stiff problems run the implicit methods only (an explicit method needs
+Runs may take up to 2 million steps (the default limit is 200 000). The stiff
+problems run the implicit methods only (an explicit method needs
 millions of steps there; see ``benchmarks/stiff.py`` for those figures).
 """
 
@@ -39,6 +40,9 @@ import problems  # noqa: E402
 TOLERANCES = (1e-6, 1e-8, 1e-9, 1e-10, 1e-12)
 QUICK_TOLERANCES = (1e-6, 1e-9, 1e-12)
 EXPLICIT = ("auto", "RK45", "DOP853", "Radau")
+#: Above the default 200 000 (the k = 1e8 spring needs 480 000 Radau steps at
+#: 1e-9), bounded so a hopeless tolerance fails in reasonable time.
+MAX_STEPS = 2_000_000
 STIFF = ("auto", "Radau", "LSODA", "BDF")
 
 
@@ -81,7 +85,8 @@ def measure(problem, methods, tolerances, repeats, pydy: bool):
     for method in methods:
         for tol in tolerances:
             def run():
-                return system.integrate(method=method, rtol=tol, atol=tol, progress=False)
+                return system.integrate(method=method, rtol=tol, atol=tol, progress=False,
+                                        max_steps=MAX_STEPS)
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 try:

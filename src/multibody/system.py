@@ -197,8 +197,9 @@ class System:
             Relative and absolute tolerance of the local error.
         max_step : float, default inf
             Largest step allowed.
-        max_steps : int or None, default 1_000_000
-            Steps allowed before the run fails (None: no limit).
+        max_steps : int or None, default 200_000
+            Attempted steps allowed before the run fails with the time reached
+            and the step size (None: no limit).
         progress : bool, default True
             A progress bar for runs that take over a second.
 

@@ -39,6 +39,13 @@
  * This file follows loop.c (mb_run, mb_ctx, mb_f, polling).
  */
 
+#ifndef MB_STIFF_EDGE_RK45
+#define MB_STIFF_EDGE_RK45 3.25
+#endif
+#ifndef MB_STIFF_EDGE_DOP853
+#define MB_STIFF_EDGE_DOP853 6.1
+#endif
+
 typedef struct {
     int n;            /* states */
     double *y, *y1, *ytmp, *err_scale, *ysti;
@@ -270,7 +277,7 @@ static int dopri_run(mb_run *run, mb_ctx *c)
     const double fac_min = method == MB_RK45 ? 0.2 : 0.333;
     const double fac_max = method == MB_RK45 ? 10.0 : 6.0;
     const double safe = 0.9;
-    const double stiff_edge = method == MB_RK45 ? 3.25 : 6.1;
+    const double stiff_edge = method == MB_RK45 ? MB_STIFF_EDGE_RK45 : MB_STIFF_EDGE_DOP853;
     int status = MB_OK;
     long steps = 0, rejected = 0;
     int n_stiff = 0, n_nonstiff = 0;

@@ -18,9 +18,10 @@ __all__ = ["METHODS", "SCIPY_METHODS", "TIGHT_RTOL", "DEFAULT_MAX_STEPS", "Integ
 TIGHT_RTOL = 1e-7
 
 #: Attempted steps a run may take by default: a run that cannot finish (the
-#: seed with negative damping, c = -50, needs tens of millions) fails in
-#: about a second instead of grinding for minutes; the seed itself takes 300.
-DEFAULT_MAX_STEPS = 1_000_000
+#: seed with negative damping, c = -50, ground through 50 million in 70 s)
+#: fails in about a second instead (1.0 to 1.7 s measured, shared machine);
+#: the seed itself takes 335. Long runs pass a larger max_steps, or None.
+DEFAULT_MAX_STEPS = 200_000
 
 #: Methods ``integrate()`` accepts, with what each is for.
 METHODS = {
@@ -64,7 +65,7 @@ class IntegrationOptions:
         Absolute tolerance of the local error estimate.
     max_step : float, default inf
         Largest step the integrator may take.
-    max_steps : int or None, default :data:`DEFAULT_MAX_STEPS`
+    max_steps : int or None, default :data:`DEFAULT_MAX_STEPS` (200 000)
         Attempted steps allowed before the run fails with
         :class:`~multibody.errors.IntegrationError`; None for no limit.
     progress : bool, default True

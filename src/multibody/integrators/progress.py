@@ -49,12 +49,12 @@ class Progress:
             from tqdm.auto import tqdm
 
             span = self.t_end - self.t0
-            self._bar = tqdm(total=span, unit="s", unit_scale=True, leave=False,
+            self._bar = tqdm(total=span, leave=False,
                              desc=f"integrate ({self.method})" if self.method else "integrate",
-                             bar_format="{l_bar}{bar}| t = {postfix} [{elapsed}<{remaining}]")
+                             bar_format="{l_bar}{bar}| {n:.4g}/{total:.4g} s of model time "
+                                        "[{elapsed}<{remaining}]")
             self.shown = True
         done = min(max(t - self.t0, 0.0), self.t_end - self.t0)
-        self._bar.postfix = f"{t:.6g}"
         self._bar.update(done - self._bar.n)
 
     def close(self) -> None:
