@@ -92,8 +92,9 @@ def measure(problem, methods, tolerances, repeats, pydy: bool):
                 try:
                     x = run()
                 except Exception as error:  # noqa: BLE001 - a failed run is a row too
+                    reason = str(error).split(": ", 1)[-1].split(" (")[0]
                     rows.append((method, tol, float("nan"), float("nan"), float("nan"),
-                                 float("nan"), type(error).__name__))
+                                 float("nan"), f"{type(error).__name__}: {reason}"))
                     continue
                 elapsed = best_time(run, repeats)
             engine = next(iter(system._engines.values()))
@@ -109,6 +110,10 @@ def measure(problem, methods, tolerances, repeats, pydy: bool):
                 note += f", {stats['method']} from t = {stats['stiff_at']:.3g}"
             rows.append((method, tol, float(errors.max()), elapsed, ratio, envelope, note))
     return rows
+
+
+def _number(value: float, form: str) -> str:
+    return "-" if not np.isfinite(value) else form.format(value)
 
 
 def main(argv=None) -> None:
@@ -136,8 +141,10 @@ def main(argv=None) -> None:
                   "| method | rtol = atol | max error | time | max / PyDy | envelope | |",
                   "| --- | --- | --- | --- | --- | --- | --- |"]
         for method, tol, error, elapsed, ratio, envelope, note in rows:
-            lines.append(f"| {method} | {tol:.3g} | {error:.2e} | {elapsed * 1e3:.3g} ms | "
-                         f"{ratio:.3g} | {envelope:.3g} | {note} |")
+            cells = [method, f"{tol:.3g}", _number(error, "{:.2e}"),
+                     _number(elapsed * 1e3, "{:.3g} ms"), _number(ratio, "{:.3g}"),
+                     _number(envelope, "{:.3g}"), note]
+            lines.append("| " + " | ".join(cells) + " |")
         lines.append("")
     text = "\n".join(lines)
     print(text)

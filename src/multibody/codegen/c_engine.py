@@ -67,7 +67,7 @@ __all__ = ["CEngine", "CompilerNotFoundError", "RunControl"]
 _P = ctypes.c_void_p
 _INPUT_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p)
 _PROGRESS_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_long)
-_LONG = np.dtype(f"i{ctypes.sizeof(ctypes.c_long)}")
+_LONG_MAX = 2 ** (8 * ctypes.sizeof(ctypes.c_long) - 1) - 1
 
 
 class RunControl(ctypes.Structure):
@@ -480,7 +480,7 @@ class CEngine(Engine):
                 stats["stiff_at"] = explicit["stiff_at"]
                 stats["stiff_h_rho"] = explicit["stiff_h_rho"]
             self.last_stats = stats
-        if status == _STOPPED and guard.interrupted:
+        if guard.interrupted:  # even if the run ended before it saw the flag
             guard.deliver()  # KeyboardInterrupt (or the user's own SIGINT handler)
         if status == _OK:
             if stiffness == 2 and stats.get("stiff_at") is not None:
@@ -512,7 +512,8 @@ class CEngine(Engine):
                    x0=_ptr(x0), p=_ptr(p), r=_ptr(r), inputs=callback,
                    rtol=float(options.rtol), atol=float(options.atol),
                    max_step=float(max_step), h0=float(h0),
-                   max_steps=max(options.step_limit - steps_done, 0), stiffness=stiffness,
+                   max_steps=min(max(options.step_limit - steps_done, 0), _LONG_MAX),
+                   stiffness=stiffness,
                    analytic_jacobian=int(analytic), control=ctypes.pointer(control),
                    out=_ptr(out), x_end=_ptr(x_end))
         run._keep = (times, x0, x_end)  # alive while C may read them
