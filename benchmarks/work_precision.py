@@ -1,6 +1,6 @@
 """Work-precision: error against time for each method on each problem with a known answer.
 
-Run from the repository root (about 10 minutes on a 2-core machine)::
+Run from the repository root (about 25 minutes on a shared 2-core machine)::
 
     .venv/bin/python benchmarks/work_precision.py --out benchmarks/WORK_PRECISION.md
     .venv/bin/python benchmarks/work_precision.py --quick     # fewer tolerances and repeats
