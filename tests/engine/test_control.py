@@ -96,3 +96,33 @@ def test_slow_jacobian_compile_says_so(monkeypatch, tmp_path, capsys):
     problem.system.integrate(method="Radau")
     err = capsys.readouterr().err
     assert "compiling the Jacobian of the 2-state model" in err and "compiled" in err
+
+
+def test_runs_on_worker_threads_release_the_gil_and_stop_by_flag():
+    """What a thread-pool sweep will do: compiled runs on worker threads (the
+    GIL released, no signal handler touched), each stopped by its own flag."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    problem = problems.stiff_link(t_end=1e4, n_times=3)
+    engine, times, x0, p, plan = _engine_args(problem.system)
+    options = IntegrationOptions("RK45", max_steps=None, progress=False)
+    controls = [RunControl(), RunControl()]
+    handler = signal.getsignal(signal.SIGINT)
+
+    def run(control):
+        try:
+            engine.integrate(times, x0, p, plan, options, control=control)
+        except IntegrationError as error:
+            return str(error)
+        return "finished"
+
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        futures = [pool.submit(run, control) for control in controls]
+        spins = 0
+        while min(c.steps for c in controls) == 0 or spins < 10_000:
+            spins += 1  # Python keeps running here: the workers hold no GIL
+        for control in controls:
+            control.stop = 1
+        results = [f.result(timeout=30) for f in futures]
+    assert all("the run was stopped" in r for r in results), results
+    assert signal.getsignal(signal.SIGINT) is handler
