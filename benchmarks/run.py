@@ -226,8 +226,7 @@ def make_system(kane, config: dict, backend: str | None):
 def engine_rhs(sys_):
     """The rhs the integrator calls, with its arguments (private API: see notes)."""
     try:
-        times, p, x0, plan = sys_._prepare()
-        engine = sys_._engine(plan)
+        times, p, x0, plan, engine = sys_._prepare()
         t0 = float(times[0])
         return lambda: engine.rhs(t0, x0, p, plan.values(x0, t0))
     except AttributeError:  # internals changed: fall back to the public, slower path

@@ -12,12 +12,11 @@ import sympy as sm
 from . import pydy_api
 from .codegen import Engine, build_engine
 from .codegen.engine import check_backend
-from .equations import EquationsOfMotion, equations_of_motion
-from .equations import symbol_name
+from .equations import EquationsOfMotion, equations_of_motion, symbol_name
 from .errors import (InputError, InputTypeError, MissingConstantError, UnknownSymbolError,
                      UnspecifiedInputWarning)
 from .inputs import InputPlan, check_keys, expression_symbols, resolve_inputs
-from .integrators import IntegrationOptions
+from .integrators import DEFAULT_MAX_STEPS, IntegrationOptions
 from .keys import SymbolDict, SymbolSet, names_of, resolve_key
 from .results import Trajectory
 
@@ -310,6 +309,7 @@ class System:
 
     def integrate(self, method: str = "auto", rtol: float | None = None,
                   atol: float | None = None, max_step: float | None = None,
+                  max_steps: int | None = DEFAULT_MAX_STEPS, progress: bool = True,
                   **solver_options) -> np.ndarray:
         """Integrate from ``times[0]`` and return the states at ``times``.
 
@@ -318,13 +318,19 @@ class System:
         method : str, default 'auto'
             'auto' takes Dormand-Prince 8(5,3) ('DOP853') for tight tolerances
             (rtol < 1e-7, as the default is) and Dormand-Prince 5(4) ('RK45')
-            otherwise; both run in compiled code. See
-            :data:`multibody.integrators.METHODS` for the others ('RK23',
-            'LSODA', 'BDF', 'Radau').
+            otherwise, and goes on with 'Radau' (implicit, for stiff systems)
+            if the problem turns out stiff; all three run in compiled code.
+            See :data:`multibody.integrators.METHODS` for the others ('RK23',
+            'LSODA', 'BDF', 'scipy-Radau').
         rtol, atol : float, default 1e-9
             Relative and absolute tolerance of the local error.
         max_step : float, default inf
             Largest step allowed.
+        max_steps : int or None, default 200_000
+            Attempted steps allowed before the run fails with the time reached
+            and the step size (None: no limit).
+        progress : bool, default True
+            A progress bar for runs that take over a second.
         **solver_options
             Options of an ``odeint``-style solver (PyDy's way): with them, or
             with an :attr:`ode_solver` you set, that solver integrates
@@ -344,14 +350,20 @@ class System:
         IntegrationError
             If the integration fails; it says at what time, and carries the
             states up to then.
+        KeyboardInterrupt
+            On Ctrl-C, within a fraction of a second, even inside the compiled loop.
         """
         # A failure (of any check too) must not leave the previous run's results
         # looking current.
         self._results = None
         if self._ode_solver is not None or solver_options:
+            if max_steps != DEFAULT_MAX_STEPS:
+                raise InputError("max_steps= limits multibody's integrators; an odeint-style "
+                                 "solver takes its own options (odeint: mxstep=)")
             return self._integrate_with_solver(method, rtol, atol, max_step, solver_options)
         given = {"rtol": rtol, "atol": atol, "max_step": max_step}
-        options = IntegrationOptions(method, **{k: v for k, v in given.items() if v is not None})
+        options = IntegrationOptions(method, **{k: v for k, v in given.items() if v is not None},
+                                     max_steps=max_steps, progress=progress)
         times, p, x0, plan, engine = self._prepare(warn_level=3)
         states = engine.integrate(times, x0, p, plan, options)
         self._keep(times, states)

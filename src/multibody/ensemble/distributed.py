@@ -93,7 +93,7 @@ def run_dask(client, binary, times, x0s, ps, r, options, outcome: Outcome,
         try:
             for future in as_completed(futures):
                 part = futures[future]
-                store_batch(outcome, part, future.result(), times)
+                store_batch(outcome, part, future.result(), options)
                 bar.update(part.stop - part.start)
         except KeyboardInterrupt:
             outcome.interrupted = True

@@ -67,26 +67,29 @@ def _chunks(runs: int, jobs: int) -> list[slice]:
     return [slice(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
 
 
-def run_threads(run_chunk, runs: int, outcome: Outcome, times: np.ndarray, jobs: int,
+def run_threads(run_chunk, runs: int, outcome: Outcome, options, jobs: int,
                 progress) -> None:
-    """Run ``run_chunk(slice, stop) -> batch result`` over the runs in a thread pool.
+    """Run ``run_chunk(slice, control) -> batch result`` over the runs in a thread pool.
 
-    ``stop`` is a one-element ``intc`` array the C loop reads: set on
-    Ctrl-C (or when a chunk raises), the runs not started are skipped; every
-    chunk that finished, before or after the interruption, is kept.
+    ``control`` is one :class:`~multibody.codegen.c_engine.RunControl` the C
+    loops poll at every step: set on Ctrl-C (or when a chunk raises), the
+    runs in progress stop within a step and those not started are skipped;
+    every chunk that finished, before or after the interruption, is kept.
     """
-    stop = np.zeros(1, dtype=np.intc)
+    from ..codegen.c_engine import RunControl
+
+    control = RunControl()
     stored: set = set()
 
     def collect(future, part, bar) -> None:
         if future not in stored:
             stored.add(future)
-            store_batch(outcome, part, future.result(), times)
+            store_batch(outcome, part, future.result(), options)
             bar.update(part.stop - part.start)
 
     with progress_bar(runs, "sweep", unit="run", show=progress) as bar, \
             ThreadPoolExecutor(max_workers=jobs, thread_name_prefix="multibody-sweep") as pool:
-        futures = {pool.submit(run_chunk, part, stop): part for part in _chunks(runs, jobs)}
+        futures = {pool.submit(run_chunk, part, control): part for part in _chunks(runs, jobs)}
         pending = set(futures)
         try:
             while pending:
@@ -94,19 +97,23 @@ def run_threads(run_chunk, runs: int, outcome: Outcome, times: np.ndarray, jobs:
                 for future in done:
                     collect(future, futures[future], bar)
         except KeyboardInterrupt:
-            stop[0] = 1
+            control.stop = 1
             outcome.interrupted = True
-            for future, part in futures.items():   # what finished, or finishes its run now
+            for future, part in futures.items():   # what finished, or stops within a step
                 if not future.cancel():
                     collect(future, part, bar)
         except BaseException:
-            stop[0] = 1                             # a chunk failed: do not run the rest
+            control.stop = 1                        # a chunk failed: do not run the rest
             raise
 
 
-def store_batch(outcome: Outcome, part: slice, result: dict, times: np.ndarray) -> None:
-    """Put one chunk's batch result into ``outcome``, NaN past each run's failure."""
-    from ..codegen.c_engine import failure_message
+def store_batch(outcome: Outcome, part: slice, result: dict, options) -> None:
+    """Put one chunk's batch result into ``outcome``, NaN past each run's failure.
+
+    A run that was stopped mid-way (Ctrl-C) counts as not run; one that the
+    stiffness test stopped under 'auto' is left for :func:`rerun_stiff`.
+    """
+    from ..codegen.c_engine import STIFF, failure_message
 
     states, status, t_stop = result["states"], result["status"], result["t_stop"]
     for j, code in enumerate(status):
@@ -114,14 +121,33 @@ def store_batch(outcome: Outcome, part: slice, result: dict, times: np.ndarray) 
         if code == 0:
             outcome.states[i] = states[j]
             outcome.ok(i)
-        elif code == NOT_RUN:
+        elif code in (NOT_RUN, _STOPPED):
             outcome.code[i] = NOT_RUN
+        elif code == STIFF:
+            outcome.code[i] = STIFF
         else:
             if not outcome.final_only:
-                reached = np.searchsorted(times, t_stop[j, 0], side="right")
+                reached = int(result["n_out"][j])
                 outcome.states[i, :reached] = states[j, :reached]
-            outcome.failed(i, f"integration failed at t = {t_stop[j, 0]:.9g}: "
-                              f"{failure_message(int(code))}", int(code))
+            message = failure_message(int(code), options.step_limit, float(result["h"][j]))
+            outcome.failed(i, f"integration failed at t = {t_stop[j]:.9g}: {message}", int(code))
+
+
+#: mb_integrate's status of a run stopped by its control (Ctrl-C).
+_STOPPED = 7
+
+
+def rerun_stiff(integrate_one, outcome: Outcome) -> None:
+    """Integrate again, as ``integrate()`` does, the runs the stiffness test stopped.
+
+    Under 'auto', ``integrate()`` goes on with Radau where the test fires;
+    a batch has no Jacobian library for that, so those runs (rare: a sweep
+    that reaches a stiff region) are made here, one by one.
+    """
+    from ..codegen.c_engine import STIFF
+
+    for i in np.flatnonzero(outcome.code == STIFF):
+        _one(integrate_one, int(i), outcome)
 
 
 def run_python(integrate_one, runs: int, outcome: Outcome, progress) -> None:
@@ -133,18 +159,23 @@ def run_python(integrate_one, runs: int, outcome: Outcome, progress) -> None:
 def _run_each(integrate_one, runs: int, outcome: Outcome, bar) -> None:
     try:
         for i in range(runs):
-            try:
-                states = integrate_one(i)
-            except IntegrationError as error:
-                if not outcome.final_only and error.states is not None:
-                    outcome.states[i, :len(error.states)] = error.states
-                outcome.failed(i, str(error))
-            else:
-                outcome.states[i] = states[-1] if outcome.final_only else states
-                outcome.ok(i)
+            _one(integrate_one, i, outcome)
             bar.update(1)
     except KeyboardInterrupt:
         outcome.interrupted = True
+        outcome.code[outcome.code != 0] = NOT_RUN   # the one in progress, too
+
+
+def _one(integrate_one, i: int, outcome: Outcome) -> None:
+    try:
+        states = integrate_one(i)
+    except IntegrationError as error:
+        if not outcome.final_only and error.states is not None:
+            outcome.states[i, :len(error.states)] = error.states
+        outcome.failed(i, str(error))
+    else:
+        outcome.states[i] = states[-1] if outcome.final_only else states
+        outcome.ok(i)
 
 
 def warn_interrupted(outcome: Outcome) -> None:

@@ -11,15 +11,17 @@ same compiled model, the same options).
 from __future__ import annotations
 
 from collections.abc import Mapping
+from dataclasses import replace
 
 import numpy as np
 
 from .. import __version__
-from ..codegen.c_engine import C_METHODS, CEngine
+from ..codegen.c_engine import BATCH_METHODS, CEngine
 from ..equations import symbol_name
 from ..errors import InputError
 from ..integrators import IntegrationOptions
-from .local import Outcome, default_jobs, run_python, run_threads, warn_interrupted
+from .local import (Outcome, default_jobs, rerun_stiff, run_python, run_threads,
+                    warn_interrupted)
 from .parameters import RunsTable, runs_table
 
 __all__ = ["sweep"]
@@ -38,26 +40,32 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
     x0s, ps = _rows(table, system, engine, x0, p)
     final_only = output == "final"
     outcome = Outcome(table.runs, len(times), len(x0), final_only)
-    compiled = (isinstance(engine, CEngine) and options.method in C_METHODS
+    quiet = replace(options, progress=False)     # one bar for the sweep, none per run
+
+    def one(i):
+        return engine.integrate(times, x0s[i], ps[i], plan, quiet)
+    compiled = (isinstance(engine, CEngine) and options.method in BATCH_METHODS
                 and not plan.callbacks)
     if client is not None:
         if not compiled:
             raise InputError(
                 "a sweep on a Dask cluster runs the compiled engine's own methods "
-                f"({', '.join(C_METHODS)}) with inputs that are constants, SymPy "
+                f"({', '.join(BATCH_METHODS)}) with inputs that are constants, SymPy "
                 "expressions or traced functions; this system has "
                 + ("Python callback inputs" if plan.callbacks else
                    f"method {options.method!r}" if isinstance(engine, CEngine) else
                    "no compiled engine"))
         _distributed(client, engine, times, x0s, ps, plan, options, outcome, progress)
     elif compiled:
-        def run_chunk(part, stop):
+        def run_chunk(part, control):
             return engine.integrate_batch(times, x0s[part], ps[part], plan.constant, options,
-                                          final_only, stop)
-        run_threads(run_chunk, table.runs, outcome, times, n_jobs or default_jobs(), progress)
+                                          final_only, control)
+        run_threads(run_chunk, table.runs, outcome, options, n_jobs or default_jobs(),
+                    progress)
     else:
-        run_python(lambda i: engine.integrate(times, x0s[i], ps[i], plan, options),
-                   table.runs, outcome, progress)
+        run_python(one, table.runs, outcome, progress)
+    if not outcome.interrupted:
+        rerun_stiff(one, outcome)
     if outcome.interrupted:
         warn_interrupted(outcome)
     return _dataset(system, table, times, outcome, options, engine)

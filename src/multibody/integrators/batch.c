@@ -1,52 +1,70 @@
 /* multibody: a block of runs of one model, each with its own initial state and constants.
  *
- * Compiled in the same translation unit after dopri.c: every run is one
- * mb_integrate() call, so a run of a sweep is exactly the run integrate()
- * makes with the same numbers.  Nothing here is shared between calls (the
- * work vectors are allocated per run), so several threads may call
- * mb_integrate_batch at once on different blocks; ctypes releases the GIL
- * for the call.
+ *   int mb_integrate_batch(const mb_run *settings, int n_runs, const double *x0s,
+ *                          const double *ps, int final_only, double *out, int *status,
+ *                          double *t_end, double *h, long *counts, int *n_out);
  *
- * The specified inputs r are the same for every run and are not written
- * (there are no Python callbacks in a batch: those runs go through Python).
- * A non-zero *stop (set by another thread, e.g. on Ctrl-C) makes the
- * remaining runs of the block "not run" (status -1).
+ * Compiled after driver.c.  Every run is one mb_integrate() call with a copy
+ * of *settings (method, tolerances, step limit, stiffness test, control:
+ * what integrate() sets for a run), its own row of x0s (MB_NX) and ps
+ * (MB_NP), and its own copy of the inputs settings->r (the same for every
+ * run; a batch has no Python callbacks).  So a run of a sweep is exactly the
+ * run integrate() makes with the same numbers.  Nothing is shared between
+ * calls but settings->control, so several threads may run blocks at once
+ * (ctypes releases the GIL for the call).
+ *
+ * Per run: status[i] (an MB_* code, or -1 if the run was not started because
+ * control->stop was set), t_end[i], h[i] (the last step size), counts[4*i..]
+ * = steps, rejected, evaluations, stiff, n_out[i] (outputs written).  out is
+ * n_runs x n_times x MB_NX, or with final_only n_runs x MB_NX (the state at
+ * the last time: the run is made with the first and last times only, which
+ * gives the same steps, since the outputs never steer the step size).
  */
 
-int mb_integrate_batch(int method, int n_runs, int n_times, const double *times,
-                       const double *x0s, const double *ps, const double *r,
-                       double rtol, double atol, double max_step, long max_steps,
-                       int final_only, double *out, int *status, double *t_stop,
-                       long *stats, volatile const int *stop)
+int mb_integrate_batch(const mb_run *settings, int n_runs, const double *x0s,
+                       const double *ps, int final_only, double *out, int *status,
+                       double *t_end, double *h, long *counts, int *n_out)
 {
     const int n = MB_NX;
+    const int n_times = settings->n_times;
     double r_run[MB_NR > 0 ? MB_NR : 1];
     double ends[2];
-    double *last = NULL;
-    if (final_only) {
-        /* Only the end is written: stepping does not depend on the output times,
-         * so this is the last row of the full run. */
-        ends[0] = times[0];
-        ends[1] = times[n_times - 1];
-        last = malloc(sizeof(double) * (size_t)(n > 0 ? n : 1) * 2);
-        if (!last) return MB_ERR_MEMORY;
+    double *x_end = malloc(sizeof(double) * (size_t)(n > 0 ? n : 1));
+    double *last = final_only ? malloc(sizeof(double) * (size_t)(n > 0 ? n : 1) * 2) : NULL;
+    if (!x_end || (final_only && !last)) { free(x_end); free(last); return MB_ERR_MEMORY; }
+    if (final_only && n_times > 0) {
+        ends[0] = settings->times[0];
+        ends[1] = settings->times[n_times - 1];
     }
     for (int i = 0; i < n_runs; ++i) {
-        if (stop && *stop) { status[i] = -1; continue; }
-        for (int j = 0; j < MB_NR; ++j) r_run[j] = r[j];
-        const double *x0 = x0s + (size_t)i * n;
-        const double *p = ps + (size_t)i * (MB_NP > 0 ? MB_NP : 1);
+        status[i] = -1;
+        if (settings->control && settings->control->stop) continue;
+        mb_run run = *settings;
+        for (int j = 0; j < MB_NR; ++j) r_run[j] = settings->r[j];
+        run.r = r_run;
+        run.inputs = 0;
+        run.x0 = x0s + (size_t)i * n;
+        run.p = ps + (size_t)i * (MB_NP > 0 ? MB_NP : 1);
+        run.x_end = x_end;
         if (final_only) {
-            const int m = n_times > 1 ? 2 : 1;
-            status[i] = mb_integrate(method, m, ends, x0, p, r_run, 0, rtol, atol, max_step,
-                                     max_steps, last, t_stop + 2 * i, stats + 3 * i);
-            memcpy(out + (size_t)i * n, last + (size_t)(m - 1) * n, sizeof(double) * n);
+            run.n_times = n_times > 1 ? 2 : n_times;
+            run.times = ends;
+            run.out = last;
         } else {
-            status[i] = mb_integrate(method, n_times, times, x0, p, r_run, 0, rtol, atol,
-                                     max_step, max_steps, out + (size_t)i * n_times * n,
-                                     t_stop + 2 * i, stats + 3 * i);
+            run.out = out + (size_t)i * n_times * n;
         }
+        status[i] = mb_integrate(&run);
+        if (final_only && run.n_out > 0)
+            memcpy(out + (size_t)i * n, last + (size_t)(run.n_out - 1) * n, sizeof(double) * n);
+        t_end[i] = run.t_end;
+        h[i] = run.h;
+        counts[4 * i] = run.steps;
+        counts[4 * i + 1] = run.rejected;
+        counts[4 * i + 2] = run.nfev;
+        counts[4 * i + 3] = run.stiff;
+        n_out[i] = final_only ? (run.n_out == run.n_times ? 1 : 0) : run.n_out;
     }
+    free(x_end);
     free(last);
     return 0;
 }
