@@ -69,10 +69,10 @@ def test_lagrange_with_constraint_and_multiplier():
     lagrange = me.LagrangesMethod(me.Lagrangian(N, bob), [x, y],
                                   hol_coneqs=[x ** 2 + y ** 2 - l ** 2])
     lagrange.form_lagranges_equations()
-    # l enters only through the initial conditions: the acceleration-level
-    # constraint does not contain it, so it is not a constant of the equations.
-    assert l not in sys_constants(lagrange)
-    sys = System(lagrange, constants={m: 1.5, g: 9.81}, times=TIMES)
+    # l is only in the configuration constraint (the acceleration-level one
+    # does not contain it): still a constant of the system, to be given.
+    assert l in sys_constants(lagrange)
+    sys = System(lagrange, constants={m: 1.5, g: 9.81, l: 0.8}, times=TIMES)
     assert sys.equations.n_extra == 1
     theta0 = 1.0
     sys.initial_conditions = {x: 0.8 * np.sin(theta0), y: -0.8 * np.cos(theta0)}

@@ -11,11 +11,14 @@ Lagrange's method), then hand the formed method to :class:`System`::
 The path a model takes shows in the subpackages: :mod:`multibody.equations`
 (from SymPy to one explicit form), :mod:`multibody.codegen` (code that
 evaluates it), :mod:`multibody.integrators` (stepping it),
-:mod:`multibody.results` (the trajectory), :mod:`multibody.plot`.
+:mod:`multibody.results` (the trajectory), :mod:`multibody.plot`,
+:mod:`multibody.analysis` (constraints, linearization, modes, equilibria),
+:mod:`multibody.outputs` and :mod:`multibody.events`.
 """
 
+from .events import Event
 from .system import System
 
 __version__ = "0.1.0"
 
-__all__ = ["System", "__version__"]
+__all__ = ["Event", "System", "__version__"]

@@ -15,11 +15,25 @@ with coordinates ``q``, speeds ``u``, constants ``p``, specified inputs ``r``
 and, for Lagrange's method with constraints, multipliers ``lambda`` that are
 solved for and dropped. :func:`equations_of_motion` brings each kind into that
 one form, :class:`EquationsOfMotion`, which is all the numerical code needs.
+
+Constrained systems also carry their constraints, which the integration
+alone does not enforce (it integrates their time derivatives):
+
+.. math::
+
+    f_c(q, p, r, t) = 0 \\quad (l \\text{ configuration constraints}), \\qquad
+    f_v(q, u, p, r, t) = 0 \\quad (m \\text{ velocity constraints, linear in } u)
+
+with the dependent coordinates and speeds they determine, as Kane's method
+names them (``q_dependent``, ``u_dependent``). For Lagrange's method the
+velocity constraints are the time derivatives of the holonomic ones followed
+by the nonholonomic ones, and which states are dependent is chosen where
+the constraints are solved (:mod:`multibody.analysis.constraints`).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from functools import cached_property
 
 import sympy as sm
@@ -101,6 +115,16 @@ class EquationsOfMotion:
     #: Constants beyond those the equations contain (a gain in an input
     #: expression, the numbers taken out of one): they are passed in ``p`` too.
     extra_constants: tuple = ()
+    #: ``f_c(q) = 0``, one row per configuration (holonomic) constraint.
+    configuration_constraints: sm.Matrix = field(default_factory=sm.ImmutableMatrix)
+    #: ``f_v(q, u) = 0``, one row per velocity constraint (linear in the speeds).
+    velocity_constraints: sm.Matrix = field(default_factory=sm.ImmutableMatrix)
+    #: The coordinates the configuration constraints determine (Kane's
+    #: ``q_dependent``); None when the method does not say (Lagrange's).
+    dependent_coordinates: tuple | None = ()
+    #: The speeds the velocity constraints determine (Kane's ``u_dependent``);
+    #: None when the method does not say.
+    dependent_speeds: tuple | None = ()
 
     def with_constants(self, extra) -> "EquationsOfMotion":
         """These equations with ``extra`` constants in ``p`` as well.
@@ -128,6 +152,15 @@ class EquationsOfMotion:
         return self.coordinates + self.speeds
 
     @property
+    def constrained(self) -> bool:
+        """Whether there are configuration or velocity constraints."""
+        return bool(len(self.configuration_constraints) or len(self.velocity_constraints))
+
+    def constraint_expressions(self) -> list[sm.Expr]:
+        """Every constraint: configuration ones, then velocity ones."""
+        return list(self.configuration_constraints) + list(self.velocity_constraints)
+
+    @property
     def n_extra(self) -> int:
         """How many dynamic unknowns beyond ``u'`` (Lagrange multipliers)."""
         return self.mass_matrix.shape[0] - len(self.speeds)
@@ -141,7 +174,9 @@ class EquationsOfMotion:
         states = set(self.states)
         derivatives = {s.diff(self.time) for s in self.coordinates}
         constants, specifieds = set(), set()
-        for expr in self.expressions():
+        # A constraint's constants are the system's too (a four-bar's ground
+        # link appears in its loop closure only, not in M or f).
+        for expr in self.expressions() + self.constraint_expressions():
             constants |= expr.free_symbols
             for function in expr.atoms(AppliedUndef):
                 if function not in states:
@@ -260,8 +295,17 @@ def _from_kane(kane: me.KanesMethod) -> EquationsOfMotion:
         raise EquationsNotFormedError(
             "the KanesMethod was made without kd_eqs, so q' is unknown") from error
     kinematics = sm.Matrix([qdot[qi.diff(me.dynamicsymbols._t)] for qi in q])
+    # Kane's method orders q and u as [independent, dependent]; its velocity
+    # constraints are f_v = k_nh u + f_nh (q' already replaced by the speeds).
+    configuration = sm.Matrix(getattr(kane, "_f_h", None) or sm.Matrix())
+    k_nh, f_nh = getattr(kane, "_k_nh", None), getattr(kane, "_f_nh", None)
+    velocity = (sm.Matrix(k_nh) * sm.Matrix(u) + sm.Matrix(f_nh)) if k_nh else sm.Matrix()
     return EquationsOfMotion(q, u, kinematics, sm.Matrix(kane.mass_matrix),
-                             sm.Matrix(kane.forcing))
+                             sm.Matrix(kane.forcing),
+                             configuration_constraints=configuration,
+                             velocity_constraints=velocity,
+                             dependent_coordinates=tuple(getattr(kane, "_qdep", ()) or ()),
+                             dependent_speeds=tuple(getattr(kane, "_udep", ()) or ()))
 
 
 def _from_lagrange(lagrange: me.LagrangesMethod) -> EquationsOfMotion:
@@ -276,5 +320,11 @@ def _from_lagrange(lagrange: me.LagrangesMethod) -> EquationsOfMotion:
     # mass_matrix_full is [[I, 0], [0, M_aug]] over [q', q'', lambda]; its
     # lower-right block is the square dynamic system, constraints included.
     full_m, full_f = lagrange.mass_matrix_full, lagrange.forcing_full
+    configuration = sm.Matrix(getattr(lagrange, "_hol_coneqs", None) or sm.Matrix())
+    velocity = sm.Matrix(getattr(lagrange, "coneqs", None) or sm.Matrix())
     return EquationsOfMotion(q, speeds, sm.Matrix(speeds), sm.Matrix(full_m[n:, n:]),
-                             sm.Matrix(full_f[n:, :]))
+                             sm.Matrix(full_f[n:, :]),
+                             configuration_constraints=configuration,
+                             velocity_constraints=velocity,
+                             dependent_coordinates=None if len(configuration) else (),
+                             dependent_speeds=None if len(velocity) else ())

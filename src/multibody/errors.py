@@ -13,6 +13,8 @@ __all__ = [
     "InputError",
     "IntegrationError",
     "UnspecifiedInputWarning",
+    "ConstraintError",
+    "ConvergenceError",
 ]
 
 
@@ -84,3 +86,31 @@ class UnspecifiedInputWarning(UserWarning):
     it with ``warnings.simplefilter('ignore', UnspecifiedInputWarning)``, or
     give the input: ``sys.specifieds[T] = 0.0``.
     """
+
+
+class ConstraintError(InputError):
+    """Given states violate the system's constraints, or cannot be made to satisfy them.
+
+    The message names the constraint, its residual and what to do (leave the
+    dependent state out to have it solved, or call
+    ``System.consistent_initial_conditions()``).
+    """
+
+
+class ConvergenceError(RuntimeError):
+    """An iterative solve (constraints, an equilibrium) did not converge.
+
+    Parameters
+    ----------
+    message : str
+        What was solved, from where, and how far it got.
+    residual : numpy.ndarray, optional
+        The residual where the iteration stopped.
+    state : dict, optional
+        ``{state: value}`` where it stopped.
+    """
+
+    def __init__(self, message: str, residual=None, state=None):
+        super().__init__(message)
+        self.residual = residual
+        self.state = state

@@ -1,9 +1,11 @@
-"""Plots of a trajectory: every state, and the coordinates in their units.
+"""Plots of a trajectory: every state, and the coordinates in their units; eigenvalues.
 
 :func:`plot_states` draws every state against time (the seed's first figure);
 :func:`plot_coordinates` draws the lengths in metres above the angles in
 degrees, labelled with the symbols' LaTeX (the seed's second figure). Each
 takes a :class:`~multibody.System` or a :class:`~multibody.results.Trajectory`.
+:func:`plot_eigenvalues` draws eigenvalues against a swept parameter (the
+figure of the bicycle-stability papers).
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import numpy as np
 
 from .results import Trajectory
 
-__all__ = ["plot_states", "plot_coordinates", "save_plots"]
+__all__ = ["plot_states", "plot_coordinates", "save_plots", "plot_eigenvalues"]
 
 
 def _trajectory(source) -> Trajectory:
@@ -131,3 +133,77 @@ def save_plots(source, directory: str | PathLike) -> list[Path]:
         plt.close(fig)
         written.append(path)
     return written
+
+
+def plot_eigenvalues(values, models_or_eigenvalues, ax=None, parameter: str = "parameter",
+                     hide_zeros: bool = True, stable_region: bool = True):
+    """Eigenvalues against a swept parameter: real parts (dots) and imaginary parts (crosses).
+
+    The eigenvalues are drawn as they are, unsorted (sorting modes across a
+    sweep is a heuristic that fails near coalescence), the real parts in one
+    colour and the positive imaginary parts in another, with the line
+    ``Re = 0`` and, optionally, the parameter range where every real part is
+    negative shaded (asymptotically stable).
+
+    Parameters
+    ----------
+    values : array_like
+        The parameter values, one per model.
+    models_or_eigenvalues : sequence
+        One :class:`~multibody.analysis.LinearModel` (its eigenvalues are
+        taken) or one array of eigenvalues per value.
+    ax : matplotlib.axes.Axes, optional
+        Where to draw; a new figure if not given.
+    parameter : str, default 'parameter'
+        The x-axis label (e.g. ``'speed [m/s]'``).
+    hide_zeros : bool, default True
+        Leave out eigenvalues within 1e-9 of zero (ignorable coordinates).
+    stable_region : bool, default True
+        Shade where all the (drawn) real parts are below zero.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> k = np.linspace(0.0, 2.0, 5)
+    >>> fig = plot_eigenvalues(k, [np.roots([1.0, 1.0, kk]) for kk in k], parameter='k')
+    >>> fig.axes[0].get_xlabel()
+    'k'
+    """
+    import matplotlib.pyplot as plt
+
+    values = np.asarray(values, dtype=float)
+    items = list(models_or_eigenvalues)
+    if values.ndim != 1 or len(items) != len(values):
+        raise ValueError(f"give one model or eigenvalue array per value: {len(values)} "
+                         f"values, {len(items)} items")
+    eigenvalues = [np.asarray(item.eigenvalues() if hasattr(item, "eigenvalues") else item,
+                              dtype=complex).reshape(-1) for item in items]
+    if ax is None:
+        _, ax = plt.subplots()
+    xs_re, ys_re, xs_im, ys_im = [], [], [], []
+    stable = []
+    for v, lam in zip(values, eigenvalues):
+        if hide_zeros:
+            lam = lam[np.abs(lam) > 1e-9]
+        xs_re += [v] * len(lam)
+        ys_re += list(lam.real)
+        positive = lam[lam.imag > 0]
+        xs_im += [v] * len(positive)
+        ys_im += list(positive.imag)
+        stable.append(bool(len(lam)) and bool(np.all(lam.real < 0)))
+    ax.plot(xs_re, ys_re, "o", markersize=3, color="C0", label="real part")
+    ax.plot(xs_im, ys_im, "x", markersize=4, color="C1", label="imaginary part")
+    ax.axhline(0.0, color="0.4", linewidth=0.8)
+    if stable_region and len(values) > 1:
+        order = np.argsort(values)
+        for i, j in zip(order[:-1], order[1:]):
+            if stable[i] and stable[j]:
+                ax.axvspan(values[i], values[j], color="0.9", zorder=0, linewidth=0)
+    ax.set_xlabel(parameter)
+    ax.set_ylabel("Eigenvalue components [1/s]")
+    ax.legend()
+    return ax.figure

@@ -1,4 +1,4 @@
-"""A simulation's trajectory: states by name, as a table and as CSV."""
+"""A simulation's trajectory: states and outputs by name, constraint residuals, events."""
 
 from __future__ import annotations
 
@@ -14,12 +14,12 @@ __all__ = ["Trajectory"]
 
 @dataclass(frozen=True)
 class Trajectory:
-    """The states of one integration at its output times.
+    """The states of one integration at its output times, and what was computed along it.
 
     Parameters
     ----------
     times : numpy.ndarray
-        Output times, shape ``(n,)``.
+        Output times, shape ``(n,)``. With a terminal event, only those up to it.
     states : numpy.ndarray
         States, shape ``(n, len(symbols))``.
     symbols : tuple
@@ -30,6 +30,16 @@ class Trajectory:
         Which of the states are generalized coordinates.
     angles : tuple
         The coordinates that are angles (radians), for plots in degrees.
+    outputs : dict
+        ``{name: values}``: the system's outputs at the times.
+    residuals : numpy.ndarray, optional
+        Shape ``(n, l + m)``: the constraint residuals at the times.
+    residual_names : tuple
+        Their names (``configuration[0]``, ..., ``velocity[0]``, ...).
+    event_table : pandas.DataFrame, optional
+        The events found (see :attr:`events`).
+    stopped : tuple, optional
+        ``(event name, time)`` when a terminal event ended the run.
 
     Examples
     --------
@@ -48,27 +58,76 @@ class Trajectory:
     constants: dict = field(default_factory=dict)
     coordinates: tuple = ()
     angles: tuple = ()
+    outputs: dict = field(default_factory=dict)
+    residuals: np.ndarray | None = None
+    residual_names: tuple = ()
+    event_table: object = None
+    stopped: tuple | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
         """Column names: the plain names of the state symbols (``q1``, ``u1``, ...)."""
         return tuple(symbol_name(s) for s in self.symbols)
 
+    @property
+    def output_names(self) -> tuple[str, ...]:
+        """The names of the outputs, in the order they were given."""
+        return tuple(self.outputs)
+
     def __getitem__(self, key) -> np.ndarray:
-        """One state's values by symbol or name."""
+        """One state's (or output's) values by symbol or name."""
         for i, (symbol, name) in enumerate(zip(self.symbols, self.names)):
             if key == name or key == symbol:
                 return self.states[:, i]
-        raise KeyError(f"{key!r} is not a state; the states are {', '.join(self.names)}")
+        if isinstance(key, str) and key in self.outputs:
+            return self.outputs[key]
+        outputs = f"; the outputs are {', '.join(self.outputs)}" if self.outputs else ""
+        raise KeyError(f"{key!r} is not a state or output; the states are "
+                       f"{', '.join(self.names)}{outputs}")
+
+    @property
+    def events(self):
+        """The events found: a DataFrame with columns ``event``, ``t`` and one per state."""
+        if self.event_table is None:
+            import pandas as pd
+
+            return pd.DataFrame(columns=["event", "t", *self.names])
+        return self.event_table
+
+    @property
+    def message(self) -> str:
+        """How the run ended: at the last time, or at a terminal event."""
+        if self.stopped is None:
+            return f"integrated to t = {self.times[-1]:.9g}"
+        name, t = self.stopped
+        return (f"stopped at t = {t:.9g} by the terminal event {name!r}; the results hold "
+                "the output times up to it")
+
+    @property
+    def constraint_residuals(self):
+        """The constraint residuals along the run, a DataFrame indexed by ``time``.
+
+        One column per constraint (configuration ones, then velocity ones).
+        The integration enforces only their time derivatives, so they drift
+        from zero by about the integration's error; see the README.
+        """
+        import pandas as pd
+
+        if self.residuals is None:
+            return pd.DataFrame(index=pd.Index(self.times, name="time"))
+        return pd.DataFrame(self.residuals, columns=list(self.residual_names),
+                            index=pd.Index(self.times, name="time"))
 
     def to_dataframe(self):
-        """The trajectory as a :class:`pandas.DataFrame` indexed by ``time``."""
+        """The trajectory as a :class:`pandas.DataFrame` indexed by ``time``: states, then outputs."""
         import pandas as pd
 
         frame = pd.DataFrame(self.states, columns=list(self.names))
+        for name, values in self.outputs.items():
+            frame[name] = values
         frame.index = pd.Index(self.times, name="time")
         return frame
 
     def to_csv(self, path: str | PathLike) -> None:
-        """Write ``time`` and one column per state to ``path``, full precision."""
+        """Write ``time`` and one column per state and output to ``path``, full precision."""
         self.to_dataframe().to_csv(path, float_format="%.17g")

@@ -13,9 +13,11 @@ from .codegen import Engine, build_engine
 from .codegen.engine import check_backend
 from .equations import EquationsOfMotion, equations_of_motion
 from .errors import InputError, MissingConstantError, UnspecifiedInputWarning
+from .events import EventRun, expression_templates, prepare_events
 from .inputs import InputPlan, check_keys, expression_symbols, resolve_inputs
 from .integrators import IntegrationOptions
 from .keys import SymbolDict, names_of, resolve_key
+from .outputs import OutputDict, evaluate_along, output_symbols
 from .results import Trajectory
 
 __all__ = ["System"]
@@ -47,6 +49,11 @@ class System:
     backend : {'auto', 'c', 'numpy'}, default 'auto'
         How the equations become numbers: generated C ('c'), NumPy
         ('numpy'), or C when a compiler works, else NumPy with a warning.
+    outputs : dict, optional
+        ``{name: sympy expression}`` evaluated along every trajectory (see
+        :mod:`multibody.outputs`): of the states, their derivatives, the
+        specified inputs, constants and time. A constant only an output
+        uses is a constant of the system.
 
     The dictionaries are the System's own (copied from what you give, never
     shared with your dict) and live: ``sys.initial_conditions[q1] = 5.0``
@@ -89,15 +96,18 @@ class System:
     def __init__(self, eom_method, constants: Mapping | None = None,
                  specifieds: Mapping | None = None,
                  initial_conditions: Mapping | None = None, times=None,
-                 backend: str = "auto"):
+                 backend: str = "auto", outputs: Mapping | None = None):
         self._backend = check_backend(backend)
         self._eom_method = eom_method
         self._equations = equations_of_motion(eom_method)
         self._engines: dict[tuple, Engine] = {}
+        self._analysis: dict = {}   # compiled constraint, linearization, output functions
         self._results: Trajectory | None = None
         self._times = None
-        # Specifieds first: the symbols of input expressions are constants too.
+        # Specifieds and outputs first: the symbols of their expressions are
+        # constants too.
         self.specifieds = {} if specifieds is None else specifieds
+        self.outputs = {} if outputs is None else outputs
         self.constants = {} if constants is None else constants
         self.initial_conditions = {} if initial_conditions is None else initial_conditions
         if times is not None:
@@ -146,8 +156,9 @@ class System:
     def constants_symbols(self) -> list:
         """Every constant of the system, sorted by name.
 
-        Those in the equations and those in the SymPy expressions among the
-        :attr:`specifieds` (a feedback gain): all need a value.
+        Those in the equations (the constraints included: a four-bar's ground
+        link), those in the SymPy expressions among the :attr:`specifieds`
+        (a feedback gain) and those in the :attr:`outputs`: all need a value.
         """
         extra = self._input_constants()
         if not extra:
@@ -211,6 +222,17 @@ class System:
         self._specifieds = specifieds
 
     @property
+    def outputs(self) -> dict:
+        """``{name: expression}`` evaluated along every trajectory (``results[name]``)."""
+        return self._outputs
+
+    @outputs.setter
+    def outputs(self, value: Mapping):
+        if not isinstance(value, Mapping):
+            raise InputError(f"outputs must be a dict, not {type(value).__name__}")
+        self._outputs = OutputDict(self._equations, value)
+
+    @property
     def times(self) -> np.ndarray:
         """Output times: 1-D, finite, strictly increasing (a read-only array).
 
@@ -225,7 +247,7 @@ class System:
     # -- numbers -----------------------------------------------------------------------
 
     def integrate(self, method: str = "auto", rtol: float = 1e-9, atol: float = 1e-9,
-                  max_step: float = np.inf) -> np.ndarray:
+                  max_step: float = np.inf, events=None) -> np.ndarray:
         """Integrate from ``times[0]`` and return the states at ``times``.
 
         Parameters
@@ -240,35 +262,71 @@ class System:
             Relative and absolute tolerance of the local error.
         max_step : float, default inf
             Largest step allowed.
+        events : list of multibody.Event, optional
+            Zero crossings to locate (:mod:`multibody.events`): in
+            ``results.events``; a terminal one ends the run.
 
         Returns
         -------
         numpy.ndarray
-            Shape ``(len(times), len(states))``. Also kept, with the times, as
+            Shape ``(len(times), len(states))`` (with a terminal event, the
+            rows of the times up to it). Also kept, with the times, the
+            outputs, the constraint residuals and the events, as
             :attr:`results`.
+
+        For a constrained system, dependent states not in
+        :attr:`initial_conditions` are solved from the constraints first
+        (see :meth:`consistent_initial_conditions`); given ones that violate
+        a constraint by more than 1e-8 are a
+        :class:`~multibody.errors.ConstraintError`.
 
         Raises
         ------
-        MissingConstantError, UnknownSymbolError, InputError
+        MissingConstantError, UnknownSymbolError, InputError, ConstraintError
             For bad input, before any integration.
         IntegrationError
             If the integration fails; it says at what time.
         """
         options = IntegrationOptions(method, rtol, atol, max_step)
+        event_list = prepare_events(events, self._equations, tuple(self.constants_symbols))
         times, p, x0, plan, engine = self._prepare()
         if plan.missing:
             warnings.warn(
                 f"no value for the specified input(s) {names_of(plan.missing)}: they are "
                 "0.0. Give them in sys.specifieds (0.0 too, to silence this warning)",
                 UnspecifiedInputWarning, stacklevel=2)
+        functions, run = None, None
+        if event_list or self._outputs:
+            templates, values = expression_templates(event_list)
+            functions = self._trajectory_functions(engine, plan, templates, list(values))
+            if event_list:
+                run = EventRun(event_list, functions, np.array(list(values.values())),
+                               tuple(self._equations.states))
+                run.check(float(times[0]), x0)
         # A failure must not leave the previous run's results looking current.
         self._results = None
-        states = engine.integrate(times, x0, p, plan, options)
+        states = engine.integrate(times, x0, p, plan, options, events=run)
+        times = times[:len(states)]
+        outputs = {}
+        if self._outputs:
+            values = evaluate_along(functions, engine, times, states, p, plan,
+                                    functions.needs_derivatives)
+            outputs = {name: _read_only(values[:, i].copy())
+                       for i, name in enumerate(self._outputs)}
+        residuals, names = None, ()
+        solver = self._constraint_solver()
+        if solver is not None:
+            p_eq = self._constants_of(self._equations.constants)
+            residuals = _read_only(solver.residuals_along(
+                times, states, p_eq, lambda t, x: self._input_vector(plan, x, t)))
+            names = tuple(solver.names())
         # The results keep their own copy: editing the returned array leaves them be.
         self._results = Trajectory(times, _read_only(states.copy()),
                                    tuple(self._equations.states), dict(self._constants),
                                    self._equations.coordinates,
-                                   self._equations.angle_coordinates)
+                                   self._equations.angle_coordinates, outputs, residuals,
+                                   names, run.to_dataframe() if run is not None else None,
+                                   run.stopped if run is not None else None)
         return states
 
     def rhs(self, x, t: float = 0.0) -> np.ndarray:
@@ -288,6 +346,161 @@ class System:
         plan, engine, p = self._inputs_and_engine(x, float(t), t_end)
         return engine.rhs(t, x, p, plan.values(x, t))
 
+    # -- analysis (multibody.analysis) -----------------------------------------------
+
+    def linearize(self, operating_point: Mapping | None = None):
+        """The linear model ``x' = A x + B r`` about ``operating_point``.
+
+        Parameters
+        ----------
+        operating_point : dict, optional
+            ``{state or specified: value}`` (symbols or names). States not
+            given come from :attr:`initial_conditions` (else 0.0), specified
+            inputs from :attr:`specifieds` evaluated there; dependent states
+            not given are solved from the constraints. It may be a steady
+            motion, not only an equilibrium.
+
+        Returns
+        -------
+        multibody.analysis.LinearModel
+            ``A``, ``B``, ``states``, ``inputs``; ``eigenvalues()``,
+            ``modes()``, ``to_statespace()``, ``lqr(Q, R)``. For a
+            constrained system, in the independent states (as sympy's
+            ``Linearizer``).
+
+        The Jacobians are exact and compiled (forward-mode derivatives of the
+        generated code, see :mod:`multibody.analysis.linear`); the specified
+        inputs are the model's inputs, held at their operating values in ``A``.
+
+        Raises
+        ------
+        UnknownSymbolError, InputError
+            For a key that is no state or specified, a value that is not a
+            finite number, or a point where the mass matrix is singular.
+        ConstraintError, ConvergenceError
+            For given dependent states that violate the constraints, or
+            constraints that cannot be solved there.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> lin = mass_spring_damper(c=0.5, k=4.0).linearize({'x': 0.0, 'v': 0.0})
+        >>> lin.A, lin.B
+        (array([[ 0. ,  1. ],
+               [-4. , -0.5]]), array([[0.],
+               [1.]]))
+        """
+        from .analysis import linearize
+
+        return linearize(self, operating_point)
+
+    def equilibrium(self, guess: Mapping | None = None, fixed: Mapping | None = None,
+                    tol: float = 1e-10) -> dict:
+        """A state where the speeds stop changing: every independent ``u'`` is zero.
+
+        Parameters
+        ----------
+        guess : dict, optional
+            Starting values of coordinates (default :attr:`initial_conditions`).
+        fixed : dict, optional
+            States held at given values (the speeds are zero unless given
+            here: a steady motion) and values of specified inputs (default:
+            :attr:`specifieds` at the starting point).
+        tol : float, default 1e-10
+            Largest ``|u'|`` accepted.
+
+        Returns
+        -------
+        dict
+            ``{state: value}`` for every state.
+
+        Raises
+        ------
+        ConvergenceError
+            If no equilibrium is found from the guess; with the residual.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper(k=4.0)
+        >>> sys.specifieds['F'] = 2.0                   # k x = F
+        >>> sys.equilibrium()
+        {x(t): 0.5, v(t): 0.0}
+        """
+        from .analysis import equilibrium
+
+        return equilibrium(self, guess, fixed, tol)
+
+    def consistent_initial_conditions(self, guess: Mapping | None = None) -> dict:
+        """Every state, with the dependent ones solved from the constraints.
+
+        The independent states are those of :attr:`initial_conditions`
+        (0.0 if not given); the dependent coordinates are solved from the
+        configuration constraints by Newton (to 1e-12) from ``guess``, else
+        their values in :attr:`initial_conditions`, else 0.0; the dependent
+        speeds from the velocity constraints. Assign the result to use it:
+        ``sys.initial_conditions = sys.consistent_initial_conditions()``.
+
+        Raises
+        ------
+        ConvergenceError
+            If Newton does not converge from the guess (it names the constraint).
+        ConstraintError
+            If the constraints cannot be solved for the dependent states there.
+        """
+        from .analysis import consistent_initial_conditions
+
+        return consistent_initial_conditions(self, guess)
+
+    def _constraint_solver(self):
+        """The system's :class:`~multibody.analysis.ConstraintSolver`, or None if unconstrained."""
+        if not self._equations.constrained:
+            return None
+        key = ("constraints", self._backend)
+        if key not in self._analysis:
+            from .analysis import ConstraintSolver
+            from .codegen.functions import constraint_functions
+
+            self._analysis[key] = ConstraintSolver(
+                self._equations, constraint_functions(self._equations, self._backend))
+        return self._analysis[key]
+
+    def _linear_functions(self):
+        key = ("linear", self._backend)
+        if key not in self._analysis:
+            from .codegen.functions import linear_functions
+
+            self._analysis[key] = linear_functions(self._equations, self._backend)
+        return self._analysis[key]
+
+    def _trajectory_functions(self, engine: Engine, plan: InputPlan, events: list,
+                              parameters: list):
+        """Outputs and event functions compiled beside ``engine`` (same ``p`` and ``r``)."""
+        from .codegen.c_engine import CEngine
+        from .codegen.functions import trajectory_functions
+
+        outputs = tuple(self._outputs.items())
+        key = ("trajectory", id(engine), outputs, tuple(events))
+        if key not in self._analysis:
+            functions = trajectory_functions(
+                engine.equations, plan.expressions, [e for _, e in outputs], list(events),
+                parameters, compiled=isinstance(engine, CEngine))
+            functions.needs_derivatives = any(
+                e.atoms(sm.Derivative) - set(self._equations.states) for _, e in outputs)
+            self._analysis[key] = (engine, functions)  # the engine kept alive with its id
+        return self._analysis[key][1]
+
+    def _constants_of(self, symbols) -> np.ndarray:
+        from .analysis.points import constants_vector
+
+        return constants_vector(self, symbols)
+
+    def _input_vector(self, plan: InputPlan, x: np.ndarray, t: float) -> np.ndarray:
+        """Every specified input at ``(x, t)`` (expressions evaluated too)."""
+        from .analysis.points import input_values
+
+        return input_values(self, x, t)
+
     @property
     def results(self) -> Trajectory:
         """The :class:`~multibody.results.Trajectory` of the last :meth:`integrate`."""
@@ -304,6 +517,11 @@ class System:
                              "sys.times = np.linspace(0.0, 10.0, 500)")
         x0 = np.array([self._initial_conditions.get(s, 0.0) for s in self._equations.states],
                       dtype=float)
+        if self._equations.constrained:
+            # Dependent states solved (or checked) before anything is compiled.
+            from .analysis import initial_state
+
+            x0 = initial_state(self, x0, float(self._times[0]))
         plan, engine, p = self._inputs_and_engine(x0, float(self._times[0]),
                                                   float(self._times[-1]))
         return self._times, p, x0, plan, engine
@@ -331,9 +549,12 @@ class System:
         return plan, engine, p
 
     def _input_constants(self) -> set:
-        """Constant symbols that only the input expressions use."""
-        return expression_symbols(self._specifieds, self._equations.time) - set(
-            self._equations.constants)
+        """Constant symbols that only the input expressions and the outputs use."""
+        time = self._equations.time
+        found = expression_symbols(self._specifieds, time)
+        if getattr(self, "_outputs", None):
+            found |= output_symbols(self._outputs, time)
+        return found - set(self._equations.constants)
 
     def _engine(self, plan: InputPlan) -> Engine:
         # Keyed by what is compiled: the input expressions with their numbers

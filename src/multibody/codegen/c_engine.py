@@ -66,6 +66,7 @@ _P = ctypes.c_void_p
 _INPUT_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p)
 _LONG = np.dtype(f"i{ctypes.sizeof(ctypes.c_long)}")
 _C_METHODS = {"RK45": 0, "DOP853": 1}
+_EVENT_STOP = 7  # MB_EVENT_STOP: a terminal event ended the run (not an error)
 _STIFF = ("LSODA", "BDF", "Radau")
 _FAILURES = {
     1: "the step size became too small (step size underflow)",
@@ -95,6 +96,9 @@ def _load(path: Path) -> ctypes.CDLL:
                                      ctypes.c_double, ctypes.c_double, ctypes.c_double,
                                      ctypes.c_long, _P, _P, _P]
         lib.mb_integrate.restype = ctypes.c_int
+    if hasattr(lib, "mb_integrate_events"):
+        lib.mb_integrate_events.argtypes = lib.mb_integrate.argtypes + [_P]
+        lib.mb_integrate_events.restype = ctypes.c_int
     return lib
 
 
@@ -335,7 +339,7 @@ class CEngine(Engine):
                         f"returned {values.tolist()}")
         return ""
 
-    def integrate(self, times, x0, p, inputs, options):
+    def integrate(self, times, x0, p, inputs, options, events=None):
         times = np.ascontiguousarray(times, dtype=float)
         x0 = np.ascontiguousarray(x0, dtype=float)
         p = np.ascontiguousarray(p, dtype=float)
@@ -348,8 +352,8 @@ class CEngine(Engine):
         fill = input_filler(inputs, r, check_finite=False) if inputs.callbacks else None
         try:
             if options.method in _C_METHODS:
-                return self._integrate_c(times, x0, p, r, fill, options)
-            return self._integrate_scipy(times, x0, p, r, fill, options)
+                return self._integrate_c(times, x0, p, r, fill, options, events)
+            return self._integrate_scipy(times, x0, p, r, fill, options, events)
         except IntegrationError as error:
             note = self._input_note(inputs, r) if inputs.callbacks else ""
             if not note:
@@ -357,7 +361,7 @@ class CEngine(Engine):
             raise IntegrationError(error.message + note, error.time, error.times,
                                    error.states) from None
 
-    def _integrate_c(self, times, x0, p, r, fill, options):
+    def _integrate_c(self, times, x0, p, r, fill, options, events=None):
         n_x = self._n_x
         out = np.empty((len(times), n_x))
         t_stop = np.zeros(2)  # last time reached, largest accepted step
@@ -380,16 +384,23 @@ class CEngine(Engine):
                     return 1
             callback = _INPUT_FN(c_inputs)
         max_step = options.max_step if np.isfinite(options.max_step) else 1e300
-        status = self._lib.mb_integrate(
-            _C_METHODS[options.method], len(times), _ptr(times), _ptr(x0), _ptr(p), _ptr(r),
-            callback, float(options.rtol), float(options.atol), float(max_step), MAX_STEPS,
-            _ptr(out), _ptr(t_stop), _ptr(stats))
+        arguments = (_C_METHODS[options.method], len(times), _ptr(times), _ptr(x0), _ptr(p),
+                     _ptr(r), callback, float(options.rtol), float(options.atol),
+                     float(max_step), MAX_STEPS, _ptr(out), _ptr(t_stop), _ptr(stats))
+        if events is not None and events.n:
+            # Zero crossings located in the loop (dopri.c); the events' own
+            # callbacks report failures through the same list.
+            status = self._lib.mb_integrate_events(*arguments, events.c_struct(p, r, raised))
+        else:
+            status = self._lib.mb_integrate(*arguments)
         self.last_stats = {"steps": int(stats[0]), "rejected": int(stats[1]),
                            "evaluations": int(stats[2]), "largest_step": float(t_stop[1])}
         if status == 0:
             return out
         # Every output time the last accepted step passed was written.
         done = int(np.searchsorted(times, t_stop[0], side="right"))
+        if status == _EVENT_STOP:
+            return out[:done].copy()  # a terminal event: the outputs up to it
         partial = (times[:done].copy(), out[:done].copy())
         if status == 4 and raised:
             if isinstance(raised[0], IntegrationError):
@@ -398,7 +409,7 @@ class CEngine(Engine):
         message = _FAILURES.get(status, f"error code {status}").format(max_steps=MAX_STEPS)
         raise IntegrationError(message, float(t_stop[0]), *partial)
 
-    def _integrate_scipy(self, times, x0, p, r, fill, options):
+    def _integrate_scipy(self, times, x0, p, r, fill, options, events=None):
         lib = self._lib
         n_x, n_q = self._n_x, self._n_q
         k_alive, k_ptr = self._constants(p)  # k_alive: kept referenced during the run
@@ -430,4 +441,7 @@ class CEngine(Engine):
                 if jac_lib.mb_jac_k(t, x_ptr, p_ptr, jac_k_ptr, r_ptr, jac_ptr) != 0:
                     jac_out[:] = np.nan
                 return jac_out.copy()
-        return integrate_scipy(rhs, times, x0, options, jacobian=jacobian)
+        if events is not None:
+            events.bind(p, r, fill)
+        return integrate_scipy(rhs, times, x0, options, jacobian=jacobian,
+                               events=events if events is not None and events.n else None)

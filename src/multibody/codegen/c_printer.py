@@ -37,7 +37,7 @@ from ..equations import EquationsOfMotion
 from .hoist import hoist_constants
 
 __all__ = ["GENERATOR_VERSION", "Prepared", "prepare", "model_source", "jacobian_source",
-           "is_symmetric"]
+           "forward_mode", "is_symmetric"]
 
 #: Bump whenever the generated code changes meaning: it is part of the cache key.
 GENERATOR_VERSION = "5"
@@ -273,18 +273,44 @@ def jacobian_source(equations: EquationsOfMotion, flat: list[sm.Expr],
     n_q, n_m = len(eom.coordinates), eom.mass_matrix.shape[0]
     x = eom.plain_symbols["x"]
     n_x = len(x)
-    index = {xj: j for j, xj in enumerate(x)}
     w = sm.symbols(f"w_0:{n_m}", real=True)
     g = [prep.forcing[i] - sm.Add(*[prep.mass[i][j] * w[j] for j in range(n_m)])
          for i in range(n_m)]
     outputs = list(prep.kin) + g
-    targets = ([f"dk[{i * n_x}]" for i in range(n_q)] + [f"dg[{i * n_x}]" for i in range(n_m)])
-    replacements, reduced = sm.cse(outputs, symbols=sm.numbered_symbols("a_", real=True),
-                                   optimizations=None, order="none")
+    targets = ([("dk", i * n_x) for i in range(n_q)] + [("dg", i * n_x) for i in range(n_m)])
     names = _names(eom, {wi: f"w[{i}]" for i, wi in enumerate(w)})
     names.update({k: f"k[{i}]" for i, k in enumerate(prep.constants)})
-    printer = _Printer(names)
-    gradients: dict = {}        # temporary -> {state index: C name of its derivative}
+    statements, arrays = forward_mode(outputs, targets, x, _Printer(names))
+    params = ("double t, const double *x, const double *p, const double *k, const double *r, "
+              "const double *w, double *dk, double *dg")
+    setup = [f"    memset(dk, 0, sizeof(double) * {max(n_q * n_x, 1)});",
+             f"    memset(dg, 0, sizeof(double) * {max(n_m * n_x, 1)});"]
+    return "#include <stdlib.h>\n#include <string.h>\n" + _chunked(
+        "mb_eval_jac", params, "t, x, p, k, r, w, dk, dg", statements, arrays, heap=True,
+        setup=setup)
+
+
+def forward_mode(outputs: list[sm.Expr], targets: list[tuple[str, int]], variables: list,
+                 printer: _Printer) -> tuple[list[str], list[tuple[str, int]]]:
+    """C statements for the derivatives of ``outputs`` with respect to ``variables``.
+
+    Forward mode over the straight-line program CSE makes of ``outputs``: see
+    :func:`jacobian_source`. The derivative of ``outputs[i]`` with respect to
+    ``variables[m]`` is written to ``block[start + m]`` for ``(block, start) =
+    targets[i]``; entries that are structurally zero are not written (the
+    caller clears the blocks).
+
+    Returns
+    -------
+    statements : list of str
+    arrays : list of (str, int)
+        The temporaries the statements use (``a``, ``da``, ``pa``) and their
+        sizes, for :func:`_chunked`.
+    """
+    index = {v: j for j, v in enumerate(variables)}
+    replacements, reduced = sm.cse(outputs, symbols=sm.numbered_symbols("a_", real=True),
+                                   optimizations=None, order="none")
+    gradients: dict = {}        # temporary -> {variable index: C name of its derivative}
     counts = {"da": 0, "pa": 0}
     statements: list[str] = []
 
@@ -295,7 +321,7 @@ def jacobian_source(equations: EquationsOfMotion, flat: list[sm.Expr],
         text = printer.doprint(d)
         if d.is_Atom:
             return text
-        slot = f"pa[{counts['pa']}]"  # stored once, used for every state
+        slot = f"pa[{counts['pa']}]"  # stored once, used for every variable
         counts["pa"] += 1
         statements.append(f"    {slot} = {text};")
         return slot
@@ -325,16 +351,8 @@ def jacobian_source(equations: EquationsOfMotion, flat: list[sm.Expr],
             statements.append(f"    {slot} = {' + '.join(parts)};")
             gradient[m] = slot
         gradients[symbol] = gradient
-    for target, expr in zip(targets, reduced):
-        block, start = target.split("[")
-        start = int(start[:-1])
+    for (block, start), expr in zip(targets, reduced):
         for m, parts in sorted(chain(expr).items()):
             statements.append(f"    {block}[{start + m}] = {' + '.join(parts)};")
-    params = ("double t, const double *x, const double *p, const double *k, const double *r, "
-              "const double *w, double *dk, double *dg")
-    setup = [f"    memset(dk, 0, sizeof(double) * {max(n_q * n_x, 1)});",
-             f"    memset(dg, 0, sizeof(double) * {max(n_m * n_x, 1)});"]
     arrays = [("a", len(replacements)), ("da", counts["da"]), ("pa", counts["pa"])]
-    return "#include <stdlib.h>\n#include <string.h>\n" + _chunked(
-        "mb_eval_jac", params, "t, x, p, k, r, w, dk, dg", statements, arrays, heap=True,
-        setup=setup)
+    return statements, arrays

@@ -111,12 +111,15 @@ class Engine(ABC):
         """``dx/dt`` at time ``t``, state ``x``, constants ``p`` and inputs ``r``."""
 
     def integrate(self, times: np.ndarray, x0: np.ndarray, p: np.ndarray,
-                  inputs: InputPlan, options: IntegrationOptions) -> np.ndarray:
+                  inputs: InputPlan, options: IntegrationOptions, events=None) -> np.ndarray:
         """States at ``times``, shape ``(len(times), len(x0))``.
 
         The default steps :meth:`rhs` with SciPy; compiled engines override it
-        with a loop that runs in compiled code.
+        with a loop that runs in compiled code. ``events`` (a
+        :class:`multibody.events.EventRun`) are located along the way and
+        recorded in it; a terminal one ends the run (fewer rows).
         """
+        fill = None
         if inputs.callbacks:
             r = np.array(inputs.constant, dtype=float)
             fill = input_filler(inputs, r)
@@ -129,7 +132,10 @@ class Engine(ABC):
 
             def rhs(t, x):
                 return self.rhs(t, x, p, r)
-        return integrate_scipy(rhs, times, x0, options)
+        if events is not None:
+            events.bind(p, r, fill)
+        return integrate_scipy(rhs, times, x0, options,
+                               events=events if events is not None and events.n else None)
 
 
 #: The backends :func:`build_engine` (and ``System(backend=...)``) accepts.

@@ -17,6 +17,12 @@
  *
  * This file is compiled in one translation unit after solve.c, which
  * provides mb_rhs_impl() and the MB_N* sizes, after the generated mb_constants().
+ *
+ * Events (mb_integrate_events): after each accepted step the event functions
+ * g(t, x) are evaluated at its end; where one changed sign (in the direction
+ * asked for) its zero is located on the step's dense output by Brent's
+ * method, to a few ulps of t, so the event time is as accurate as the
+ * integration itself.  A terminal event ends the run there.
  */
 #include <math.h>
 #include <stdlib.h>
@@ -34,7 +40,8 @@ enum {
     MB_ERR_NONFINITE = 3,    /* derivative not finite (or M singular) at an accepted state */
     MB_ERR_CALLBACK = 4,     /* an input callback failed */
     MB_ERR_MEMORY = 5,
-    MB_ERR_METHOD = 6
+    MB_ERR_METHOD = 6,
+    MB_EVENT_STOP = 7        /* not an error: a terminal event ended the run */
 };
 
 typedef struct {
@@ -282,14 +289,159 @@ static void dp8_dense_eval(const mb_work *w, double th, double *out)
     }
 }
 
+
+/* ---- Events --------------------------------------------------------------- */
+/* g(data, t, x, out) writes the n event values; 0, or non-zero to stop (a
+ * Python callback failed).  record(which, t, x) is told each event found. */
+typedef int (*mb_event_fn)(void *data, double t, const double *x, double *g);
+typedef int (*mb_event_record_fn)(int which, double t, const double *x);
+typedef struct {
+    int n;
+    mb_event_fn g;
+    void *data;
+    const int *direction;   /* +1: g increasing only, -1: decreasing only, 0: both */
+    const int *terminal;    /* non-zero: the first such crossing ends the run */
+    mb_event_record_fn record;
+} mb_events;
+
+/* The values at the start of the current step, and the sign each function
+ * last had where it was not zero (0: not yet known, e.g. g(t0) = 0, which is
+ * never reported, as in CVODE). */
+typedef struct {
+    double *g_old, *g_new, *g_tmp, *t_root, *x_tmp;
+    signed char *sign;
+} mb_event_work;
+
+static int mb_event_eval(mb_ctx *c, const mb_events *ev, double t, const double *x, double *g)
+{
+    /* Inputs given by callbacks may depend on the state: refresh them here. */
+    if (c->inputs && c->inputs(t, x, c->r) != 0) return MB_ERR_CALLBACK;
+    if (ev->g(ev->data, t, x, g) != 0) return MB_ERR_CALLBACK;
+    return 0;
+}
+
+static void mb_dense_at(const mb_work *w, int method, double t, double h, double tq,
+                        double *out)
+{
+    if (method == 0) dp5_dense_eval(w, (tq - t) / h, out);
+    else dp8_dense_eval(w, (tq - t) / h, out);
+}
+
+/* The zero of event i in [a, b], fa and fb of opposite signs: Brent's method
+ * (zeroin, Brent 1973) on g_i(s, dense(s)), to tol in s. */
+static int mb_event_root(mb_ctx *c, const mb_events *ev, mb_event_work *e, const mb_work *w,
+                         int method, double t, double h, int i, double a, double fa, double b,
+                         double fb, double tol, double *root)
+{
+    double cc = a, fc = fa, d = b - a, ee = d;
+    for (int iter = 0; iter < 400; ++iter) {
+        if (fabs(fc) < fabs(fb)) { a = b; b = cc; cc = a; fa = fb; fb = fc; fc = fa; }
+        const double tol1 = 2.0 * DBL_EPSILON * fabs(b) + 0.5 * tol;
+        const double xm = 0.5 * (cc - b);
+        if (fabs(xm) <= tol1 || fb == 0.0) break;
+        if (fabs(ee) >= tol1 && fabs(fa) > fabs(fb)) {
+            double pp, q, s = fb / fa;
+            if (a == cc) { pp = 2.0 * xm * s; q = 1.0 - s; }
+            else {
+                const double qa = fa / fc, r = fb / fc;
+                pp = s * (2.0 * xm * qa * (qa - r) - (b - a) * (r - 1.0));
+                q = (qa - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if (pp > 0.0) q = -q; else pp = -pp;
+            if (2.0 * pp < 3.0 * xm * q - fabs(tol1 * q) && pp < fabs(0.5 * ee * q)) {
+                ee = d; d = pp / q;
+            } else { d = xm; ee = d; }
+        } else { d = xm; ee = d; }
+        a = b; fa = fb;
+        b += fabs(d) > tol1 ? d : (xm > 0.0 ? tol1 : -tol1);
+        mb_dense_at(w, method, t, h, b, e->x_tmp);
+        const int st = mb_event_eval(c, ev, b, e->x_tmp, e->g_tmp);
+        if (st) return st;
+        fb = e->g_tmp[i];
+        if ((fb > 0.0) == (fc > 0.0)) { cc = a; fc = fa; d = b - a; ee = d; }
+    }
+    *root = b;
+    return 0;
+}
+
+/* After an accepted step t -> t_new (w->y1, dense output not yet prepared
+ * unless *dense_ready): find the events in (t, t_new], report them in time
+ * order, and if a terminal one is among them set *stop and *t_reach to its
+ * time.  Returns 0, MB_ERR_CALLBACK, or 1 if a dense-output stage was not
+ * finite (the step is then retried smaller, nothing reported). */
+static int mb_events_step(mb_ctx *c, const mb_events *ev, mb_event_work *e, mb_work *w,
+                          int method, double t, double h, double t_new, int *dense_ready,
+                          double *t_reach, int *stop)
+{
+    const int n = ev->n;
+    int st = mb_event_eval(c, ev, t_new, w->y1, e->g_new);
+    if (st) return st;
+    int any = 0;
+    for (int i = 0; i < n; ++i) {
+        e->t_root[i] = INFINITY;
+        const double gn = e->g_new[i];
+        const int s = e->sign[i];
+        if (s == 0 || isnan(gn) || gn * s > 0.0) continue;
+        const int crossing = s < 0 ? 1 : -1;
+        if (ev->direction[i] == 0 || ev->direction[i] == crossing) { e->t_root[i] = -1.0; any = 1; }
+    }
+    if (any) {
+        if (!*dense_ready) {
+            if (method == 0) dp5_dense_prepare(w, h);
+            else {
+                st = dp8_dense_prepare(c, w, t, h);
+                if (st == MB_ERR_CALLBACK) return st;
+                if (st) return 1;
+            }
+            *dense_ready = 1;
+        }
+        const double tol = 4.0 * DBL_EPSILON * (fabs(t) + fabs(h));
+        for (int i = 0; i < n; ++i) {
+            if (e->t_root[i] == INFINITY) continue;
+            double root;
+            st = mb_event_root(c, ev, e, w, method, t, h, i, t, e->g_old[i], t_new,
+                               e->g_new[i], tol, &root);
+            if (st) return st;
+            e->t_root[i] = fmin(fmax(root, t), t_new);
+        }
+        /* The first terminal one bounds what is reported. */
+        double t_end = INFINITY;
+        for (int i = 0; i < n; ++i)
+            if (ev->terminal[i] && e->t_root[i] < t_end) t_end = e->t_root[i];
+        for (;;) {                       /* report in time order (ties: by index) */
+            int first = -1;
+            for (int i = 0; i < n; ++i)
+                if (e->t_root[i] < INFINITY && e->t_root[i] <= t_end
+                    && (first < 0 || e->t_root[i] < e->t_root[first]))
+                    first = i;
+            if (first < 0) break;
+            const double tr = e->t_root[first];
+            if (tr == t_new) memcpy(e->x_tmp, w->y1, sizeof(double) * w->n);
+            else mb_dense_at(w, method, t, h, tr, e->x_tmp);
+            if (ev->record(first, tr, e->x_tmp) != 0) return MB_ERR_CALLBACK;
+            e->t_root[first] = INFINITY;
+        }
+        if (t_end < INFINITY) { *stop = 1; *t_reach = t_end; return 0; }
+    }
+    for (int i = 0; i < n; ++i) {
+        const double gn = e->g_new[i];
+        e->g_old[i] = gn;
+        if (gn > 0.0) e->sign[i] = 1;
+        else if (gn < 0.0) e->sign[i] = -1;
+        else if (gn == 0.0) e->sign[i] = 0;
+    }
+    return 0;
+}
+
 /* Integrate from times[0] and write the states at every time into out
  * (n_times x MB_NX, row-major).  r holds the input values; a callback, if
  * given, updates its slots before each evaluation.  Returns an MB_* code;
  * t_stop[0] is the last time reached, t_stop[1] the largest accepted step;
  * stats = {steps, rejected, evaluations}. */
-int mb_integrate(int method, int n_times, const double *times, const double *x0,
-                 const double *p, double *r, mb_input_fn inputs, double rtol, double atol,
-                 double max_step, long max_steps, double *out, double *t_stop, long *stats)
+static int mb_integrate_impl(int method, int n_times, const double *times, const double *x0,
+                             const double *p, double *r, mb_input_fn inputs, double rtol,
+                             double atol, double max_step, long max_steps, double *out,
+                             double *t_stop, long *stats, const mb_events *ev)
 {
     const int n = MB_NX;
     if (method != 0 && method != 1) return MB_ERR_METHOD;  /* even for a trivial run */
@@ -301,6 +453,8 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
     mb_constants(p, k);
     mb_ctx c = {p, k, r, inputs, 0};
     mb_work w;
+    mb_event_work ew = {0};
+    void *event_mem = NULL;  /* the events' work vectors, when there are events */
     int status = MB_OK;
     long steps = 0, rejected = 0;
     double t = times[0];
@@ -326,6 +480,17 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
     int next = 1;                                    /* next output index */
     int st = mb_f(&c, t, w.y, w.k);
     if (st) { status = st == MB_ERR_CALLBACK ? st : MB_ERR_NONFINITE; goto done; }
+    if (ev && ev->n > 0) {
+        event_mem = malloc(sizeof(double) * ((size_t)4 * ev->n + n) + (size_t)ev->n);
+        if (!event_mem) { status = MB_ERR_MEMORY; goto done; }
+        ew.g_old = event_mem; ew.g_new = ew.g_old + ev->n; ew.g_tmp = ew.g_new + ev->n;
+        ew.t_root = ew.g_tmp + ev->n; ew.x_tmp = ew.t_root + ev->n;
+        ew.sign = (signed char *)(ew.x_tmp + n);
+        st = mb_event_eval(&c, ev, t, w.y, ew.g_old);
+        if (st) { status = st; goto done; }
+        for (int i = 0; i < ev->n; ++i)
+            ew.sign[i] = ew.g_old[i] > 0.0 ? 1 : (ew.g_old[i] < 0.0 ? -1 : 0);
+    } else ev = NULL;
     double h;
     st = initial_step(&c, &w, t, t_end, order, rtol, atol, max_step, &h);
     if (st) { status = st; goto done; }
@@ -366,14 +531,24 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
              * never helps, h underflows and MB_ERR_NONFINITE is reported. */
             if (st) goto reject_nonfinite;
         }
-        if (next < n_times && times[next] <= t_new) {
-            if (method == 0) dp5_dense_prepare(&w, h);
-            else {
-                st = dp8_dense_prepare(&c, &w, t, h);
-                if (st == MB_ERR_CALLBACK) { status = st; break; }
-                if (st) goto reject_nonfinite;
+        int dense_ready = 0, stopped = 0;
+        double t_reach = t_new;                      /* outputs are written up to here */
+        if (ev) {
+            st = mb_events_step(&c, ev, &ew, &w, method, t, h, t_new, &dense_ready, &t_reach,
+                                &stopped);
+            if (st == MB_ERR_CALLBACK) { status = st; break; }
+            if (st) goto reject_nonfinite;
+        }
+        if (next < n_times && times[next] <= t_reach) {
+            if (!dense_ready) {
+                if (method == 0) dp5_dense_prepare(&w, h);
+                else {
+                    st = dp8_dense_prepare(&c, &w, t, h);
+                    if (st == MB_ERR_CALLBACK) { status = st; break; }
+                    if (st) goto reject_nonfinite;
+                }
             }
-            while (next < n_times && times[next] <= t_new) {
+            while (next < n_times && times[next] <= t_reach) {
                 double *dst = out + (size_t)next * n;
                 if (times[next] == t_new) memcpy(dst, w.y1, sizeof(double) * n);
                 else if (method == 0) dp5_dense_eval(&w, (times[next] - t) / h, dst);
@@ -381,6 +556,7 @@ int mb_integrate(int method, int n_times, const double *times, const double *x0,
                 ++next;
             }
         }
+        if (stopped) { t = t_reach; status = MB_EVENT_STOP; break; }
         memcpy(w.y, w.y1, sizeof(double) * n);
         memcpy(w.k, f_new, sizeof(double) * n);
         t = t_new;
@@ -403,6 +579,31 @@ reject_nonfinite:
 done:
     t_stop[0] = t;
     stats[0] = steps; stats[1] = rejected; stats[2] = c.nfev;
+    free(event_mem);
     free(mem);
     return status;
+}
+
+/* Integrate from times[0] and write the states at every time into out
+ * (n_times x MB_NX, row-major).  r holds the input values; a callback, if
+ * given, updates its slots before each evaluation.  Returns an MB_* code;
+ * t_stop[0] is the last time reached, t_stop[1] the largest accepted step;
+ * stats = {steps, rejected, evaluations}. */
+int mb_integrate(int method, int n_times, const double *times, const double *x0,
+                 const double *p, double *r, mb_input_fn inputs, double rtol, double atol,
+                 double max_step, long max_steps, double *out, double *t_stop, long *stats)
+{
+    return mb_integrate_impl(method, n_times, times, x0, p, r, inputs, rtol, atol, max_step,
+                             max_steps, out, t_stop, stats, NULL);
+}
+
+/* mb_integrate with events ev (see mb_events): MB_EVENT_STOP when a terminal
+ * one ended the run at t_stop[0] (the outputs up to it are written). */
+int mb_integrate_events(int method, int n_times, const double *times, const double *x0,
+                        const double *p, double *r, mb_input_fn inputs, double rtol,
+                        double atol, double max_step, long max_steps, double *out,
+                        double *t_stop, long *stats, const mb_events *ev)
+{
+    return mb_integrate_impl(method, n_times, times, x0, p, r, inputs, rtol, atol, max_step,
+                             max_steps, out, t_stop, stats, ev);
 }

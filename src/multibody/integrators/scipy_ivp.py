@@ -20,7 +20,7 @@ __all__ = ["integrate_scipy"]
 
 def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.ndarray,
                     x0: np.ndarray, options: IntegrationOptions,
-                    jacobian: Callable | None = None) -> np.ndarray:
+                    jacobian: Callable | None = None, events=None) -> np.ndarray:
     """States at ``times`` from ``x0`` at ``times[0]``.
 
     Parameters
@@ -35,11 +35,16 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
         Method and tolerances.
     jacobian : callable, optional
         ``jacobian(t, x) -> d(dx/dt)/dx`` for the implicit methods.
+    events : multibody.events.EventRun, optional
+        Event functions, located on each step's dense output
+        (:class:`~multibody.integrators.events.EventTracker`); a terminal one
+        ends the run.
 
     Returns
     -------
     numpy.ndarray
-        Shape ``(len(times), len(x0))``.
+        Shape ``(len(times), len(x0))``; with a terminal event, only the rows
+        of the times up to it.
 
     Raises
     ------
@@ -79,16 +84,29 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     states = np.empty((len(times), len(x0)))
     states[0] = x0
     reached = 1  # outputs filled so far
+    tracker = None
+    if events is not None:
+        from .events import EventTracker
+
+        tracker = EventTracker(events, float(times[0]), np.array(x0, dtype=float))
     try:
         while reached < len(times):
             message = solver.step()
             if solver.status == "failed":
                 raise IntegrationError(message or "the solver failed", float(solver.t))
+            reach, stop = solver.t, None
+            if tracker is not None:
+                stop = tracker.step(float(solver.t_old), float(solver.t), solver.y,
+                                    solver.dense_output)
+                if stop is not None:
+                    reach = stop
             # Every output time the last step passed is read off its dense output.
-            passed = int(np.searchsorted(times, solver.t, side="right"))
+            passed = int(np.searchsorted(times, reach, side="right"))
             if passed > reached:
                 states[reached:passed] = solver.dense_output()(times[reached:passed]).T
                 reached = passed
+            if stop is not None:  # a terminal event ended the run
+                return states[:reached]
     except IntegrationError as error:
         # Nothing computed is lost: the outputs reached go with the error.
         raise error.with_partial(times[:reached].copy(), states[:reached].copy())

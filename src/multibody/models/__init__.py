@@ -15,6 +15,9 @@ Examples
 
 from .mass_spring_damper import mass_spring_damper
 from .multidof_holonomic import multidof_holonomic
+from .four_bar import four_bar
 from .n_link_pendulum_on_cart import n_link_pendulum_on_cart
+from .whipple_bicycle import whipple_bicycle
 
-__all__ = ["mass_spring_damper", "multidof_holonomic", "n_link_pendulum_on_cart"]
+__all__ = ["four_bar", "mass_spring_damper", "multidof_holonomic", "n_link_pendulum_on_cart",
+           "whipple_bicycle"]

@@ -1,0 +1,349 @@
+"""A constrained system's states: which are dependent, solving for them, the tangent map.
+
+A system with ``l`` configuration constraints ``f_c(q) = 0`` and ``m``
+velocity constraints ``f_v(q, u) = 0`` (linear in ``u``) moves on a manifold:
+given the independent coordinates ``q_i`` and speeds ``u_i``, the dependent
+coordinates ``q_d`` follow from ``f_c`` (nonlinear: Newton) and the dependent
+speeds ``u_d`` from ``f_v`` (linear). Kane's method names the dependent ones
+(``q_dependent``, ``u_dependent``); for Lagrange's method they are chosen at
+the point, where the constraint Jacobian is best conditioned (QR with column
+pivoting), preferring the states the user did not give.
+
+The tangent of that manifold, ``dx/dx_i`` (and ``dx/dr`` where constraints
+depend on specified inputs), is what reduces a linearization to the
+independent states (:mod:`multibody.analysis.linear`):
+
+.. math::
+
+    \\frac{\\partial q}{\\partial q_i} = C_q, \\quad C_q[q_d] = -f_{c,q_d}^{-1} f_{c,q_i},
+    \\qquad
+    \\frac{\\partial u_d}{\\partial (q_i, u_i)}
+        = -f_{v,u_d}^{-1} \\, (f_{v,q} C_q, \\; f_{v,u_i})
+
+the numeric counterpart of the ``C_0``, ``C_1``, ``C_2`` of sympy's
+``Linearizer`` (Peterson, Gede & Hubbard 2015), evaluated from the compiled
+constraint Jacobian (:mod:`multibody.codegen.functions`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from ..equations import EquationsOfMotion, symbol_name
+from ..errors import ConstraintError, ConvergenceError
+
+__all__ = ["ConstraintSolver", "Partition", "CHECK_TOLERANCE", "SOLVE_TOLERANCE"]
+
+#: Given states violating a constraint by more than this are refused.
+CHECK_TOLERANCE = 1e-8
+#: Newton on the configuration constraints stops below this residual.
+SOLVE_TOLERANCE = 1e-12
+
+
+@dataclass(frozen=True)
+class Partition:
+    """Which states are dependent: indices into the state vector, in state order."""
+
+    dependent_q: tuple[int, ...]
+    dependent_u: tuple[int, ...]
+    n_q: int
+    n_x: int
+
+    @property
+    def independent_q(self) -> tuple[int, ...]:
+        return tuple(i for i in range(self.n_q) if i not in self.dependent_q)
+
+    @property
+    def independent_u(self) -> tuple[int, ...]:
+        return tuple(i for i in range(self.n_q, self.n_x) if i not in self.dependent_u)
+
+    @property
+    def independent(self) -> tuple[int, ...]:
+        """``[q_i, u_i]``: the states of a reduced (linear) model."""
+        return self.independent_q + self.independent_u
+
+    @property
+    def dependent(self) -> tuple[int, ...]:
+        return self.dependent_q + self.dependent_u
+
+
+def _short(expr, limit: int = 70) -> str:
+    text = str(expr)
+    return text if len(text) <= limit else text[:limit - 3] + "..."
+
+
+class ConstraintSolver:
+    """The constraints of ``equations``, solved and differentiated numerically.
+
+    Parameters
+    ----------
+    equations : EquationsOfMotion
+    functions : multibody.codegen.functions.ConstraintFunctions
+        The compiled (or NumPy) residuals and Jacobian.
+    """
+
+    def __init__(self, equations: EquationsOfMotion, functions):
+        self.equations = equations
+        self.functions = functions
+        self.l = len(equations.configuration_constraints)
+        self.m = len(equations.velocity_constraints)
+        self.n_q = len(equations.coordinates)
+        self.n_x = len(equations.states)
+        self.n_r = len(equations.specifieds)
+        index = {s: i for i, s in enumerate(equations.states)}
+        named_q, named_u = equations.dependent_coordinates, equations.dependent_speeds
+        self._named_q = None if named_q is None else tuple(index[s] for s in named_q)
+        self._named_u = None if named_u is None else tuple(index[s] for s in named_u)
+        exprs = equations.constraint_expressions()
+        self._uses_inputs = any(
+            e.has(*equations.specifieds) for e in exprs) if equations.specifieds else False
+
+    # -- names -------------------------------------------------------------------------
+
+    def names(self) -> list[str]:
+        """Column names for residuals: ``configuration[0]``, ..., ``velocity[0]``, ..."""
+        return ([f"configuration[{i}]" for i in range(self.l)]
+                + [f"velocity[{i}]" for i in range(self.m)])
+
+    def describe(self, i: int) -> str:
+        """Constraint ``i`` in words, with its expression (shortened)."""
+        exprs = self.equations.constraint_expressions()
+        kind = "configuration" if i < self.l else "velocity"
+        number = i if i < self.l else i - self.l
+        return f"{kind} constraint {number} ({_short(exprs[i])} = 0)"
+
+    @property
+    def uses_inputs(self) -> bool:
+        """Whether a constraint depends on a specified input (prescribed motion)."""
+        return self._uses_inputs
+
+    # -- numbers -----------------------------------------------------------------------
+
+    def residuals(self, t: float, x, p, r) -> np.ndarray:
+        """``[f_c; f_v]`` at the point."""
+        return self.functions.values(t, x, p, r)
+
+    def residuals_along(self, times, states, p, inputs) -> np.ndarray:
+        """Shape ``(len(times), l + m)``; ``inputs(t, x)`` gives ``r`` (only called if needed)."""
+        out = np.empty((len(times), self.l + self.m))
+        r0 = np.zeros(self.n_r)
+        for i, (t, x) in enumerate(zip(times, states)):
+            r = inputs(t, x) if self._uses_inputs else r0
+            out[i] = self.functions.values(t, x, p, r)
+        return out
+
+    def partition(self, t: float, x, p, r, prefer=()) -> Partition:
+        """The dependent states at this point: as named by the method, or chosen.
+
+        ``prefer`` (state indices) are tried first when choosing (Lagrange's
+        method): the states the user did not give.
+        """
+        if self._named_q is not None and self._named_u is not None:
+            return Partition(self._named_q, self._named_u, self.n_q, self.n_x)
+        jac = self.functions.jacobian(t, x, p, r)
+        coordinates = list(range(self.n_q))
+        dq = self._named_q
+        if dq is None:
+            dq = _choose(jac[:self.l, :self.n_q], coordinates, self.l,
+                         [i for i in prefer if i < self.n_q])
+        du = self._named_u
+        if du is None:
+            jv = jac[self.l:, self.n_q:self.n_x]
+            speeds = list(range(self.n_q, self.n_x))
+            # Lagrange's speeds are the q': the rows that differentiate f_c
+            # take the rates of the dependent coordinates, the rest are chosen
+            # on what those leave.
+            first = [self.n_q + i for i in dq] if self.n_x == 2 * self.n_q else []
+            first = first[:min(len(first), self.m)]
+            rest = self.m - len(first)
+            if rest:
+                local = [i - self.n_q for i in first]
+                a = jv[:len(first), :][:, local] if first else np.zeros((0, 0))
+                schur = jv[len(first):, :]
+                if first:
+                    schur = schur - jv[len(first):, local] @ np.linalg.lstsq(
+                        a, jv[:len(first), :], rcond=None)[0]
+                others = [i for i in speeds if i not in first]
+                picked = _choose(schur[:, [i - self.n_q for i in others]] if others else
+                                 np.zeros((rest, 0)), others, rest,
+                                 [i for i in prefer if i in others])
+                du = tuple(first) + tuple(picked)
+            else:
+                du = tuple(first)
+        return Partition(tuple(sorted(dq)), tuple(sorted(du)), self.n_q, self.n_x)
+
+    def solve(self, t: float, x, p, r, part: Partition, what: str = "the initial conditions"
+              ) -> np.ndarray:
+        """``x`` with its dependent states solved from the constraints.
+
+        The dependent coordinates by Newton from their values in ``x`` (to
+        :data:`SOLVE_TOLERANCE`), then the dependent speeds (linear).
+
+        Raises
+        ------
+        ConvergenceError
+            If Newton does not converge; it names the worst constraint.
+        ConstraintError
+            If the constraints cannot be solved for the dependent states here
+            (their Jacobian is singular).
+        """
+        x = np.array(x, dtype=float)
+        dq, du = list(part.dependent_q), list(part.dependent_u)
+        if self.l:
+            x = self._newton(t, x, p, r, dq, what)
+        if self.m:
+            for _ in range(3):  # linear in u: one step, then refinement
+                values = self.functions.values(t, x, p, r)[self.l:]
+                block = self.functions.jacobian(t, x, p, r)[self.l:, du]
+                step = self._solve_block(block, values, du, "velocity", what)
+                x[du] -= step
+                if np.max(np.abs(step)) <= 4 * np.finfo(float).eps * (1 + np.max(np.abs(x[du]))):
+                    break
+        return x
+
+    def _solve_block(self, block, values, columns, kind: str, what: str) -> np.ndarray:
+        try:
+            step = np.linalg.solve(block, values)
+        except np.linalg.LinAlgError:
+            step = None
+        if step is None or not np.all(np.isfinite(step)) or _singular(block):
+            names = ", ".join(symbol_name(self.equations.states[i]) for i in columns)
+            raise ConstraintError(
+                f"the {kind} constraints cannot be solved for {names} at {what}: their "
+                f"Jacobian with respect to {names} is singular there (a singular "
+                "configuration, or a poor starting point: give a guess near the assembly "
+                "you want, sys.consistent_initial_conditions(guess={...}))")
+        return step
+
+    def _newton(self, t, x, p, r, dq, what: str) -> np.ndarray:
+        start = x.copy()
+        values = self.functions.values(t, x, p, r)[:self.l]
+        norm = np.max(np.abs(values))
+        polished = False
+        for _ in range(60):
+            if norm <= SOLVE_TOLERANCE:
+                if polished or norm == 0.0:
+                    return x
+                polished = True  # one more step: quadratic convergence, to roundoff
+            block = self.functions.jacobian(t, x, p, r)[:self.l, dq]
+            step = self._solve_block(block, values, dq, "configuration", what)
+            # Backtracking: a full Newton step that makes things worse is halved.
+            for _ in range(30):
+                trial = x.copy()
+                trial[dq] -= step
+                trial_values = self.functions.values(t, trial, p, r)[:self.l]
+                trial_norm = np.max(np.abs(trial_values))
+                if np.isfinite(trial_norm) and (trial_norm < norm or (
+                        polished and trial_norm <= SOLVE_TOLERANCE)):
+                    break
+                step = step / 2
+            else:
+                if polished:
+                    return x
+                break
+            small = np.max(np.abs(step)) <= 4 * np.finfo(float).eps * (1 + np.max(np.abs(x[dq])))
+            x, values, norm = trial, trial_values, trial_norm
+            if small and norm <= 1e3 * SOLVE_TOLERANCE:
+                return x  # at roundoff: as close as doubles get
+        worst = int(np.argmax(np.abs(values)))
+        names = ", ".join(symbol_name(self.equations.states[i]) for i in dq)
+        start_text = ", ".join(f"{symbol_name(self.equations.states[i])} = {start[i]:.6g}"
+                               for i in dq)
+        raise ConvergenceError(
+            f"solving the configuration constraints for {names} at {what} did not converge "
+            f"from {start_text}: the {self.describe(worst)} is still off by "
+            f"{values[worst]:.3g}. Give a better guess for {names} (e.g. "
+            "sys.consistent_initial_conditions(guess={...})), or check that the "
+            "independent coordinates admit an assembly", residual=values,
+            state={s: float(v) for s, v in zip(self.equations.states, x)})
+
+    def check(self, t: float, x, p, r, given: set, what: str = "the initial conditions") -> None:
+        """Raise ConstraintError if ``x`` violates a constraint by more than :data:`CHECK_TOLERANCE`.
+
+        ``given`` (state indices) are those the user set, named in the message.
+        """
+        values = self.functions.values(t, x, p, r)
+        bad = np.flatnonzero(~(np.abs(values) <= CHECK_TOLERANCE))
+        if not bad.size:
+            return
+        i = int(bad[np.argmax(np.abs(values[bad]))])
+        jac = self.functions.jacobian(t, x, p, r)[i, :self.n_x]
+        involved = [j for j in np.flatnonzero(jac) if j in given] or list(np.flatnonzero(jac))
+        names = ", ".join(symbol_name(self.equations.states[j]) for j in involved)
+        raise ConstraintError(
+            f"the {self.describe(i)} is violated by {what}: its residual is {values[i]:.3g} "
+            f"(more than {CHECK_TOLERANCE:g}). It involves {names}. Give values that satisfy it, "
+            "or leave the dependent states out to have them solved "
+            "(sys.consistent_initial_conditions() returns every state)")
+
+    def tangent(self, t: float, x, p, r, part: Partition) -> tuple[np.ndarray, np.ndarray]:
+        """``(dx/dx_i, dx/dr)`` on the constraint manifold at ``x``.
+
+        Shapes ``(n_x, n_i)`` and ``(n_x, n_r)``, ``x_i = [q_i, u_i]`` in
+        :attr:`Partition.independent` order.
+        """
+        jac = self.functions.jacobian(t, x, p, r)
+        n_q, n_x, n_r = self.n_q, self.n_x, self.n_r
+        qi, qd = list(part.independent_q), list(part.dependent_q)
+        ui, ud = list(part.independent_u), list(part.dependent_u)
+        rc = list(range(n_x, n_x + n_r))
+        jc, jv = jac[:self.l], jac[self.l:]
+        cq = np.zeros((n_q, len(qi)))
+        cr = np.zeros((n_q, n_r))
+        cq[qi, range(len(qi))] = 1.0
+        if qd:
+            cq[qd] = -self._lu(jc[:, qd], jc[:, qi], qd, "configuration")
+            if n_r:
+                cr[qd] = -self._lu(jc[:, qd], jc[:, rc], qd, "configuration")
+        tangent = np.zeros((n_x, len(qi) + len(ui)))
+        tangent_r = np.zeros((n_x, n_r))
+        tangent[:n_q, :len(qi)] = cq
+        tangent_r[:n_q] = cr
+        tangent[ui, len(qi) + np.arange(len(ui))] = 1.0
+        if ud:
+            jq = jv[:, :n_q]
+            block = jv[:, ud]
+            tangent[ud, :len(qi)] = -self._lu(block, jq @ cq, ud, "velocity")
+            tangent[ud, len(qi):] = -self._lu(block, jv[:, ui], ud, "velocity")
+            if n_r:
+                tangent_r[ud] = -self._lu(block, jq @ cr + jv[:, rc], ud, "velocity")
+        return tangent, tangent_r
+
+    def _lu(self, block, rhs, columns, kind: str) -> np.ndarray:
+        if _singular(block):
+            names = ", ".join(symbol_name(self.equations.states[i]) for i in columns)
+            raise ConstraintError(
+                f"the {kind} constraints do not determine {names} here: their Jacobian "
+                f"with respect to {names} is singular at this point")
+        return scipy.linalg.solve(block, rhs)
+
+
+def _singular(block: np.ndarray) -> bool:
+    if block.size == 0:
+        return False
+    s = np.linalg.svd(block, compute_uv=False)
+    return not (s[-1] > 1e-12 * max(s[0], 1e-300)) or not np.isfinite(s[0])
+
+
+def _choose(jac: np.ndarray, columns: list, k: int, prefer: list) -> tuple:
+    """``k`` of ``columns`` whose columns of ``jac`` are best conditioned (pivoted QR).
+
+    ``prefer`` first: if ``k`` of them are independent enough, they are taken.
+    """
+    if k == 0:
+        return ()
+    position = {c: i for i, c in enumerate(columns)}
+    for pool in ([c for c in columns if c in prefer], columns):
+        if len(pool) < k:
+            continue
+        sub = jac[:, [position[c] for c in pool]]
+        _, r, pivots = scipy.linalg.qr(sub, pivoting=True, mode="economic")
+        diagonal = np.abs(np.diag(r))
+        if len(diagonal) >= k and diagonal[k - 1] > 1e-10 * max(diagonal[0], 1e-300):
+            return tuple(sorted(pool[i] for i in pivots[:k]))
+    raise ConstraintError(
+        "the constraints are not independent at this point: their Jacobian has rank "
+        f"below {k}, so no {k} states can be solved from them")

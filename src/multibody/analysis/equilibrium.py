@@ -1,0 +1,125 @@
+"""Equilibria and steady motions: coordinates where the speeds stop changing.
+
+:func:`equilibrium` (``System.equilibrium``) solves for the coordinates
+that are not fixed so that every independent speed derivative vanishes,
+``u_i' = 0``, with the speeds held at zero (or at values given in ``fixed``:
+a steady motion, such as a bicycle rolling upright at 5 m/s) and the
+dependent states following from the constraints. It is Gauss-Newton with a
+backtracking line search on the compiled, exact Jacobian
+(:class:`~multibody.codegen.functions.LinearFunctions`), composed with the
+tangent of the constraint manifold; a rank-deficient Jacobian (an ignorable
+coordinate, which no acceleration depends on) is handled by least squares,
+which leaves such a coordinate where it started.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..equations import symbol_name
+from ..errors import ConvergenceError, InputError
+from .points import constants_vector, input_values, parse_point
+
+__all__ = ["equilibrium"]
+
+
+def equilibrium(system, guess=None, fixed=None, tol: float = 1e-10,
+                max_iterations: int = 100) -> dict:
+    """An equilibrium (or steady motion) of ``system``: see :meth:`System.equilibrium`."""
+    eom = system.equations
+    guess = parse_point(guess, "guess", eom.coordinates)
+    fixed = parse_point(fixed, "fixed", eom.states, eom.specifieds)
+    both = set(guess) & set(fixed)
+    if both:
+        raise InputError(f"{', '.join(symbol_name(s) for s in both)} is both fixed and "
+                         "guessed: give it in one of them")
+    if not (isinstance(tol, (int, float)) and np.isfinite(tol) and tol > 0):
+        raise InputError(f"tol must be a positive number, not {tol!r}")
+    n_q = len(eom.coordinates)
+    index = {s: i for i, s in enumerate(eom.states)}
+    held = {index[s] for s in fixed if s in index}
+    # Coordinates start from the guess, else the initial conditions; speeds
+    # are zero unless fixed.
+    x = np.array([fixed.get(s, guess.get(s, system.initial_conditions.get(s, 0.0)))
+                  if i < n_q else fixed.get(s, 0.0) for i, s in enumerate(eom.states)])
+    p = constants_vector(system, eom.constants)
+    t = float(system.times[0]) if system.times is not None else 0.0
+    r = input_values(system, x, t, {s: v for s, v in fixed.items() if s not in index})
+    solver = system._constraint_solver()
+    functions = system._linear_functions()
+    part = None
+    if solver is not None:
+        part = solver.partition(t, x, p, r, prefer=[i for i in range(len(x)) if i not in held])
+        clash = held & set(part.dependent)
+        if clash:
+            names = ", ".join(symbol_name(eom.states[i]) for i in sorted(clash))
+            raise InputError(
+                f"fixed gives {names}, which the constraints determine (dependent "
+                "states): fix independent ones instead")
+    dependent = set(part.dependent) if part is not None else set()
+    free = [i for i in range(n_q) if i not in held and i not in dependent]
+    rows = list(part.independent_u) if part is not None else list(range(n_q, len(x)))
+    where = "the equilibrium iteration"
+
+    def complete(values):
+        return solver.solve(t, values, p, r, part, where) if solver is not None else values
+
+    def evaluate(x):
+        evaluated = functions.evaluate(t, x, p, r)
+        if evaluated is None:
+            raise InputError(
+                "the mass matrix is singular at "
+                + ", ".join(f"{symbol_name(s)} = {v:.6g}" for s, v in zip(eom.states, x))
+                + ": give another guess")
+        xdot, jx, _ = evaluated
+        if not (np.all(np.isfinite(xdot)) and np.all(np.isfinite(jx))):
+            raise InputError("the equations are not finite at "
+                             + ", ".join(f"{symbol_name(s)} = {v:.6g}"
+                                         for s, v in zip(eom.states, x)))
+        if part is not None:
+            tangent, _ = solver.tangent(t, x, p, r, part)
+            columns = [list(part.independent).index(i) for i in free]
+            jacobian = (jx[rows] @ tangent)[:, columns]
+        else:
+            jacobian = jx[np.ix_(rows, free)]
+        return xdot[rows], jacobian
+
+    x = complete(x)
+    residual, jacobian = evaluate(x)
+    norm = _norm(residual)
+    for _ in range(max_iterations):
+        if norm <= tol or not free:
+            break
+        step = np.linalg.lstsq(jacobian, -residual, rcond=None)[0]
+        for _ in range(40):  # backtracking line search
+            trial = x.copy()
+            trial[free] += step
+            try:
+                trial = complete(trial)
+                trial_residual, trial_jacobian = evaluate(trial)
+            except (ConvergenceError, InputError):
+                trial_residual = None
+            if trial_residual is not None and _norm(trial_residual) < norm:
+                break
+            step = step / 2
+        else:
+            break
+        x, residual, jacobian = trial, trial_residual, trial_jacobian
+        norm = _norm(residual)
+    if norm <= tol:
+        return {s: float(v) for s, v in zip(eom.states, x)}
+    worst = int(np.argmax(np.abs(residual)))
+    speeds = ", ".join(f"{symbol_name(eom.states[i])}' = {v:.3g}"
+                       for i, v in zip(rows, residual))
+    reached = ", ".join(f"{symbol_name(eom.states[i])} = {x[i]:.6g}" for i in free)
+    raise ConvergenceError(
+        f"no equilibrium found from the guess: the speed derivatives are still {speeds} "
+        f"(largest: {symbol_name(eom.states[rows[worst]])}', tolerance {tol:g})"
+        + (f" at {reached}" if reached else " and no coordinate is free to move")
+        + ". Try another guess (with these fixed values and inputs there may be no "
+        "equilibrium)", residual=residual,
+        state={s: float(v) for s, v in zip(eom.states, x)})
+
+
+def _norm(values) -> float:
+    return float(np.max(np.abs(values))) if len(values) else 0.0

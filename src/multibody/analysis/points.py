@@ -1,0 +1,196 @@
+"""Points of a system's state space: from the user's dictionaries to consistent numbers.
+
+:func:`state_at` turns an operating point (or a guess, or the initial
+conditions) into a full state vector and input vector, checked before any
+work: keys must be states or specified inputs (symbols or names), values
+finite numbers; what is not given comes from the system's initial conditions
+and specifieds; dependent states not given are solved from the constraints
+and given ones are checked against them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sm
+
+from ..errors import InputError, MissingConstantError
+from ..inputs import resolve_inputs
+from ..keys import names_of, resolve_key
+from .constraints import ConstraintSolver, Partition
+
+__all__ = ["Point", "constants_vector", "input_values", "parse_point", "state_at"]
+
+
+@dataclass
+class Point:
+    """A state and input vector at a time, with how its dependent states were found."""
+
+    t: float
+    x: np.ndarray
+    r: np.ndarray
+    partition: Partition | None
+
+
+def constants_vector(system, symbols) -> np.ndarray:
+    """The values of ``symbols`` from ``system.constants``; MissingConstantError names any missing."""
+    missing = [s for s in symbols if s not in system.constants]
+    if missing:
+        raise MissingConstantError(
+            f"no value for the constant(s) {names_of(missing)}: set "
+            "sys.constants[symbol] = value (there is no default)")
+    return np.array([float(system.constants[s]) for s in symbols], dtype=float)
+
+
+def parse_point(point: Mapping | None, what: str, states, specifieds=()) -> dict:
+    """``{symbol: float}`` from the user's ``point``, keys resolved, values checked.
+
+    Raises
+    ------
+    UnknownSymbolError
+        For a key that is no state (or specified, where allowed), naming it.
+    InputError
+        For a value that is not a finite number.
+    """
+    if point is None:
+        return {}
+    if not isinstance(point, Mapping):
+        raise InputError(f"{what} must be a dict, not {type(point).__name__}")
+    allowed = tuple(states) + tuple(specifieds)
+    kind = "states or specified inputs" if specifieds else "states"
+    out = {}
+    for key, value in point.items():
+        symbol = resolve_key(key, allowed, kind)
+        if isinstance(value, (bool, np.bool_, str, bytes)):
+            raise InputError(f"{what}[{key}] is {value!r}: not a number")
+        try:
+            number = float(value)
+        except (TypeError, ValueError) as error:
+            raise InputError(f"{what}[{key}] is {value!r}: not a number") from error
+        if not np.isfinite(number):
+            raise InputError(f"{what}[{key}] is {number}: not finite")
+        out[symbol] = number
+    return out
+
+
+def input_values(system, x: np.ndarray, t: float, given: dict | None = None) -> np.ndarray:
+    """Every specified input's value at ``(x, t)``: from ``given``, else ``system.specifieds``.
+
+    Constants are their values, callables ``f(x, t)`` are called, SymPy
+    expressions are evaluated with the system's constants; specifieds that are
+    not given are 0.0.
+    """
+    eom = system.equations
+    given = given or {}
+    symbols = eom.specifieds
+    if not symbols:
+        return np.zeros(0)
+    needed = [s for s in symbols if s not in given]
+    r = np.zeros(len(symbols))
+    if needed:
+        plan = resolve_inputs(system.specifieds, symbols, eom.states,
+                              tuple(system.constants_symbols), eom.time, x, t, trace=False)
+        r = np.array(plan.values(x, t), dtype=float)
+        if plan.expressions:
+            rule = {s: float(v) for s, v in system.constants.items()}
+            rule.update({s: float(v) for s, v in plan.parameters.items()})
+            rule.update({s: float(v) for s, v in zip(eom.states, x)})
+            rule[eom.time] = float(t)
+            for slot, expr in plan.expressions.items():
+                value = complex(sm.sympify(expr).xreplace(rule).evalf())
+                r[slot] = value.real
+    for i, s in enumerate(symbols):
+        if s in given:
+            r[i] = given[s]
+    if not np.all(np.isfinite(r)):
+        bad = [names_of([symbols[i]]) for i in np.flatnonzero(~np.isfinite(r))]
+        raise InputError(f"the specified input(s) {', '.join(bad)} are not finite at this point")
+    return r
+
+
+def state_at(system, solver: ConstraintSolver | None, point: dict, what: str,
+             base: Mapping | None = None, solve_given: bool = False, p=None) -> Point:
+    """The full state and inputs at ``point`` (parsed), completed and made consistent.
+
+    Parameters
+    ----------
+    system : multibody.System
+    solver : ConstraintSolver or None
+        None for an unconstrained system.
+    point : dict
+        ``{state or specified: value}`` from :func:`parse_point`.
+    what : str
+        How messages call the point ("the operating point").
+    base : mapping, optional
+        Where states not in ``point`` come from (default the initial conditions).
+    solve_given : bool, default False
+        Treat the given dependent states as guesses to solve from (True), or
+        as values to check (False: a violation is a ConstraintError).
+    p : numpy.ndarray, optional
+        The equations' constants (default from ``system.constants``).
+    """
+    eom = system.equations
+    base = system.initial_conditions if base is None else base
+    t = float(system.times[0]) if system.times is not None else 0.0
+    x = np.array([point.get(s, base.get(s, 0.0)) for s in eom.states], dtype=float)
+    specified = {s: v for s, v in point.items() if s in set(eom.specifieds)}
+    if p is None:
+        p = constants_vector(system, eom.constants)
+    r = input_values(system, x, t, specified)
+    if solver is None:
+        return Point(t, x, r, None)
+    given = {i for i, s in enumerate(eom.states) if s in point or s in base}
+    not_given = [i for i in range(len(eom.states)) if i not in given]
+    if solve_given:
+        # Guesses: where to start Newton, and (Lagrange) which states to solve for.
+        guessed = [i for i, s in enumerate(eom.states) if s in point]
+        part = solver.partition(t, x, p, r, prefer=guessed + not_given)
+        x = solver.solve(t, x, p, r, part, what)
+    else:
+        part = solver.partition(t, x, p, r, prefer=not_given)
+        if any(i not in given for i in part.dependent):
+            values = x.copy()
+            x = solver.solve(t, x, p, r, part, what)
+            # The solved ones replace only what was not given; the given ones
+            # keep their values and are checked with the rest.
+            for i in set(part.dependent) & given:
+                x[i] = values[i]
+        solver.check(t, x, p, r, given, what)
+    if specified or solver.uses_inputs:
+        r = input_values(system, x, t, specified)
+    return Point(t, x, r, part)
+
+
+def consistent_initial_conditions(system, guess=None) -> dict:
+    """Every state, the dependent ones solved: see :meth:`System.consistent_initial_conditions`."""
+    eom = system.equations
+    guess = parse_point(guess, "guess", eom.states)
+    solver = system._constraint_solver()
+    p = constants_vector(system, eom.constants)
+    if solver is None:
+        at = state_at(system, None, guess, "the initial conditions", p=p)
+        return {s: float(v) for s, v in zip(eom.states, at.x)}
+    at = state_at(system, solver, guess, "the initial conditions", solve_given=True, p=p)
+    independent = set(at.partition.independent)
+    wrong = [s for s in guess if eom.states.index(s) in independent]
+    if wrong:
+        raise InputError(
+            f"guess gives {names_of(wrong)}, which the constraints do not determine "
+            "(independent states): set them in sys.initial_conditions; a guess is where "
+            "to start solving for the dependent ones")
+    return {s: float(v) for s, v in zip(eom.states, at.x)}
+
+
+def initial_state(system, x0: np.ndarray, t0: float) -> np.ndarray:
+    """``x0`` with the dependent states not in ``initial_conditions`` solved, the rest checked.
+
+    What :meth:`System.integrate` starts from; unconstrained systems pass
+    through unchanged.
+    """
+    solver = system._constraint_solver()
+    if solver is None:
+        return x0
+    at = state_at(system, solver, {}, "the initial conditions")
+    return at.x

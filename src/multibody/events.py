@@ -1,0 +1,306 @@
+"""Events: times where a function of the state crosses zero, found during integration.
+
+An :class:`Event` is a SymPy expression of the states, specified inputs,
+constants and time (or a Python function ``f(x, t)``, like a specified
+input). ``System.integrate(events=[...])`` finds its zero crossings: in the
+compiled loop for RK45 and DOP853 (the expression compiled with the
+equations, its zero located on the step's dense output), through SciPy's
+steps for the other methods, with the same rules everywhere
+(:mod:`multibody.integrators.events`): a crossing is a sign change between
+step ends, in the direction asked for; the zero at the initial time is not
+reported. The times are as accurate as the integration (the root finder
+works to a few ulps of the interpolant, whose own error is the method's).
+They are in ``sys.results.events``; a terminal event ends the run there.
+
+Examples
+--------
+>>> import numpy as np
+>>> from multibody.models import mass_spring_damper
+>>> sys = mass_spring_damper(k=1.0)                 # x'' = -x, x(0) = 1: x = cos t
+>>> x = sys.states[0]
+>>> _ = sys.integrate(events=[Event(x, direction=-1, name='down')])
+>>> sys.results.events[['event', 't']].round(8)
+  event           t
+0  down    1.570796
+1  down    7.853982
+"""
+
+from __future__ import annotations
+
+import ctypes
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import sympy as sm
+
+from .equations import symbol_name
+from .errors import InputError
+from .inputs import parametrize
+
+__all__ = ["Event", "EventRun", "prepare_events"]
+
+
+@dataclass(frozen=True)
+class Event:
+    """A function whose zero crossings are located during integration.
+
+    Parameters
+    ----------
+    expr : sympy.Expr or callable
+        A SymPy expression of the states, specified inputs, constants and time
+        (compiled with the equations), or a function ``f(x, t) -> float`` of
+        the state vector and time (called from the loop).
+    terminal : bool, default False
+        Stop the integration at the first crossing.
+    direction : {0, 1, -1}, default 0
+        Report crossings where the function increases (1), decreases (-1),
+        or both (0).
+    name : str, optional
+        How ``results.events`` calls it; default the expression (or the
+        function's name).
+    """
+
+    expr: object
+    terminal: bool = False
+    direction: int = 0
+    name: str | None = None
+
+    def __post_init__(self):
+        if self.direction not in (0, 1, -1) or isinstance(self.direction, bool):
+            raise InputError(f"an Event's direction must be 0, 1 or -1, not {self.direction!r}")
+        if not isinstance(self.terminal, (bool, np.bool_)):
+            raise InputError(f"an Event's terminal must be True or False, not {self.terminal!r}")
+        if self.name is not None and not isinstance(self.name, str):
+            raise InputError(f"an Event's name must be a string, not {self.name!r}")
+        if not (callable(self.expr) and not isinstance(self.expr, sm.Basic)):
+            try:
+                expr = sm.sympify(self.expr)
+            except (sm.SympifyError, TypeError) as error:
+                raise InputError(f"an Event needs a SymPy expression or a function f(x, t), "
+                                 f"not {self.expr!r}") from error
+            object.__setattr__(self, "expr", expr)
+
+    @property
+    def is_expression(self) -> bool:
+        return isinstance(self.expr, sm.Basic)
+
+    @property
+    def label(self) -> str:
+        if self.name is not None:
+            return self.name
+        if self.is_expression:
+            return str(self.expr)
+        return getattr(self.expr, "__name__", "event")
+
+
+def prepare_events(events, equations, constants: tuple) -> list[Event]:
+    """The user's ``events``, checked against the system's symbols before any work.
+
+    Raises
+    ------
+    InputError
+        For something that is not an Event, an expression with a symbol or a
+        function of time the system does not have, or a time derivative.
+    """
+    if events is None:
+        return []
+    if isinstance(events, Event):
+        events = [events]
+    events = list(events)
+    allowed = set(equations.states) | set(equations.specifieds) | set(constants)
+    allowed.add(equations.time)
+    from sympy.core.function import AppliedUndef
+
+    for event in events:
+        if not isinstance(event, Event):
+            raise InputError(f"events must be multibody.Event objects, not {event!r}")
+        if not event.is_expression:
+            continue
+        expr = event.expr
+        derivatives = expr.atoms(sm.Derivative) - set(equations.states)
+        if derivatives:
+            raise InputError(
+                f"the event {event.label!r} contains {', '.join(map(str, derivatives))}: an "
+                "event may use the states, specified inputs, constants and time, not their "
+                "derivatives")
+        unknown = (expr.free_symbols | expr.atoms(AppliedUndef)) - allowed
+        if unknown:
+            raise InputError(
+                f"the event {event.label!r} uses {', '.join(sorted(map(str, unknown)))}, "
+                "which the system does not have: an event may use its states, specified "
+                "inputs, constants (sys.constants_symbols) and the time "
+                f"{equations.time} (a threshold can be a number)")
+    return events
+
+
+class EventRun:
+    """The events of one ``integrate()``: how to evaluate them and what was found.
+
+    Parameters
+    ----------
+    events : list of Event
+    functions : multibody.codegen.functions.TrajectoryFunctions or None
+        The compiled (or NumPy) event expressions, in the order of the
+        expression events among ``events``.
+    parameters : numpy.ndarray
+        The values of the numbers taken out of the expressions (``c``).
+    states : tuple
+        The state symbols (the columns of the records).
+    """
+
+    def __init__(self, events: list[Event], functions, parameters: np.ndarray, states: tuple):
+        self.events = events
+        self.functions = functions
+        self.c = np.ascontiguousarray(np.append(parameters, 0.0), dtype=float)
+        self.states = states
+        self.direction = np.array([e.direction for e in events], dtype=np.intc)
+        self.terminal = np.array([bool(e.terminal) for e in events], dtype=np.intc)
+        self._compiled = [i for i, e in enumerate(events) if e.is_expression]
+        self._callables = [i for i, e in enumerate(events) if not e.is_expression]
+        self.records: list[tuple[int, float, np.ndarray]] = []
+        self.stopped: tuple[str, float] | None = None
+        self._p = self._r = None
+        self._fill = None
+        self._keep: list = []
+
+    @property
+    def n(self) -> int:
+        return len(self.events)
+
+    def bind(self, p: np.ndarray, r: np.ndarray, fill: Callable | None = None) -> None:
+        """Evaluate with constants ``p`` and the engine's input array ``r``.
+
+        ``fill(t, x)``, where some inputs are callbacks, refreshes ``r`` first
+        (the SciPy path; the C loop does it itself).
+        """
+        self._p, self._r, self._fill = p, r, fill
+
+    def values(self, t: float, x: np.ndarray) -> np.ndarray:
+        """Every event function at ``(t, x)``."""
+        if self._fill is not None:
+            self._fill(t, np.array(x, dtype=float))
+        g = np.empty(self.n)
+        if self._compiled:
+            g[self._compiled] = self.functions.events(t, x, self._p, self._r, self.c[:-1])
+        for i in self._callables:
+            value = self.events[i].expr(np.array(x, dtype=float), t)
+            try:
+                g[i] = float(value)
+            except (TypeError, ValueError) as error:
+                raise InputError(
+                    f"the event function {self.events[i].label!r} returned {value!r} at "
+                    f"t = {t:.9g}: not a number") from error
+        return g
+
+    def record(self, which: int, t: float, x: np.ndarray) -> None:
+        """Keep one event found; a terminal one ends the run."""
+        self.records.append((int(which), float(t), np.array(x, dtype=float)))
+        if self.terminal[which] and self.stopped is None:
+            self.stopped = (self.events[which].label, float(t))
+
+    def check(self, t0: float, x0: np.ndarray) -> None:
+        """Evaluate once at the start: a failing or non-numeric function is reported here."""
+        for i in self._callables:
+            event = self.events[i]
+            try:
+                value = event.expr(np.array(x0, dtype=float), t0)
+                float(value)
+            except Exception as error:
+                raise InputError(
+                    f"the event function {event.label!r} failed when called as f(x0, "
+                    f"t0={t0:g}): {error!r} (an event function takes (x, t) and returns a "
+                    "number)") from error
+
+    # -- the compiled loop --------------------------------------------------------------
+
+    def c_struct(self, p: np.ndarray, r: np.ndarray, raised: list):
+        """The ``mb_events`` struct for ``dopri.c`` (its address), evaluating with ``p`` and ``r``.
+
+        Compiled expression events are called directly; with any Python
+        function among them, one callback evaluates them all. Exceptions in
+        callbacks are kept in ``raised`` (and the loop stops).
+        """
+        self.bind(p, r)
+        n_x = len(self.states)
+        state_type = ctypes.c_double * n_x
+        if not self._callables:
+            data = (ctypes.c_void_p * 3)(_address(p), _address(r), _address(self.c))
+            g_pointer = self.functions.event_pointer
+        else:
+            data = None
+            out_type = ctypes.c_double * self.n
+
+            def g(_data, t, x_address, g_address):
+                try:
+                    x = np.frombuffer(state_type.from_address(x_address), dtype=float).copy()
+                    out = np.frombuffer(out_type.from_address(g_address), dtype=float)
+                    out[:] = self.values(t, x)
+                    return 0
+                except BaseException as error:  # noqa: BLE001 - re-raised by the engine
+                    raised.append(error)
+                    return 1
+            callback = _EVENT_FN(g)
+            self._keep.append(callback)
+            g_pointer = ctypes.cast(callback, ctypes.c_void_p).value
+
+        def record(which, t, x_address):
+            try:
+                x = np.frombuffer(state_type.from_address(x_address), dtype=float).copy()
+                self.record(which, t, x)
+                return 0
+            except BaseException as error:  # noqa: BLE001 - re-raised by the engine
+                raised.append(error)
+                return 1
+        record_callback = _RECORD_FN(record)
+        struct = _EventStruct(self.n, g_pointer, ctypes.cast(data, ctypes.c_void_p).value
+                              if data is not None else None,
+                              _address(self.direction), _address(self.terminal),
+                              ctypes.cast(record_callback, ctypes.c_void_p).value)
+        self._keep += [data, record_callback, struct]
+        return ctypes.addressof(struct)
+
+    def to_dataframe(self):
+        """The events found: columns ``event``, ``t`` and one per state."""
+        import pandas as pd
+
+        names = [symbol_name(s) for s in self.states]
+        rows = [[self.events[i].label, t, *x] for i, t, x in self.records]
+        frame = pd.DataFrame(rows, columns=["event", "t", *names])
+        if not rows:
+            frame = frame.astype({"t": float, **{n: float for n in names}})
+        return frame
+
+
+def expression_templates(events: list[Event]) -> tuple[list, dict]:
+    """The expression events with their numbers taken out, and those numbers.
+
+    Returns
+    -------
+    templates : list of sympy.Expr
+    values : dict
+        ``{parameter symbol: float}`` in the order the templates use them.
+    """
+    templates, values = [], {}
+    for i, event in enumerate(events):
+        if event.is_expression:
+            template, numbers = parametrize(event.expr, f"e{i}")
+            templates.append(template)
+            values.update(numbers)
+    return templates, values
+
+
+def _address(array: np.ndarray) -> int:
+    return array.__array_interface__["data"][0]
+
+
+_EVENT_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, ctypes.c_void_p,
+                             ctypes.c_void_p)
+_RECORD_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_int, ctypes.c_double, ctypes.c_void_p)
+
+
+class _EventStruct(ctypes.Structure):
+    # Mirrors mb_events in dopri.c.
+    _fields_ = [("n", ctypes.c_int), ("g", ctypes.c_void_p), ("data", ctypes.c_void_p),
+                ("direction", ctypes.c_void_p), ("terminal", ctypes.c_void_p),
+                ("record", ctypes.c_void_p)]

@@ -1,0 +1,88 @@
+"""Locating event functions' zero crossings on a SciPy solver's steps.
+
+The same rules as the compiled loop (``dopri.c``), so every method reports
+the same events: after each accepted step ``t -> t_new`` the event functions
+are evaluated at its end; an event whose function changed sign since the last
+nonzero value it had (in the direction asked for: +1 increasing, -1
+decreasing, 0 both) has its zero located on the step's dense output by
+Brent's method (:func:`scipy.optimize.brentq`, to a few ulps of ``t``). A
+zero at the initial time is not reported, and a function that touches zero
+exactly is reported once. Crossings are found from the signs at step ends
+only: two crossings within one step (or a tangential touch between them) are
+not seen, as in SciPy, CVODE and the compiled loop.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+__all__ = ["EventTracker"]
+
+
+class EventTracker:
+    """Follows the event functions of ``run`` along a run from ``(t0, x0)``.
+
+    Parameters
+    ----------
+    run : object
+        With ``values(t, x) -> g``, ``direction`` and ``terminal`` (one entry
+        per event) and ``record(which, t, x)``
+        (:class:`multibody.events.EventRun`).
+    t0 : float
+    x0 : numpy.ndarray
+    """
+
+    def __init__(self, run, t0: float, x0: np.ndarray):
+        self.run = run
+        self.g_old = np.array(run.values(t0, x0), dtype=float)
+        self.sign = np.sign(np.nan_to_num(self.g_old, nan=0.0)).astype(int)
+
+    def step(self, t: float, t_new: float, x_new: np.ndarray,
+             dense: Callable[[], Callable]) -> float | None:
+        """Report the events in ``(t, t_new]``; the time of a terminal one, else None.
+
+        ``dense()`` returns the step's interpolant ``s -> x(s)`` (only asked
+        for when a crossing is there).
+        """
+        from scipy.optimize import brentq
+
+        run = self.run
+        g_new = np.array(run.values(t_new, x_new), dtype=float)
+        roots = {}
+        interpolant = None
+        for i, (gn, s) in enumerate(zip(g_new, self.sign)):
+            if s == 0 or np.isnan(gn) or gn * s > 0:
+                continue
+            crossing = 1 if s < 0 else -1
+            if run.direction[i] not in (0, crossing):
+                continue
+            if gn == 0.0:
+                roots[i] = t_new
+                continue
+            if interpolant is None:
+                interpolant = dense()
+            tol = 4 * np.finfo(float).eps * (abs(t) + abs(t_new - t))
+
+            def g_i(s, i=i):
+                return run.values(s, interpolant(s))[i]
+            roots[i] = brentq(g_i, t, t_new, xtol=tol, rtol=4 * np.finfo(float).eps)
+        stop = min((roots[i] for i in roots if run.terminal[i]), default=None)
+        for i in sorted(roots, key=lambda i: (roots[i], i)):
+            if stop is not None and roots[i] > stop:
+                break
+            time = roots[i]
+            if time == t_new:
+                x = np.array(x_new, dtype=float)
+            else:
+                if interpolant is None:
+                    interpolant = dense()
+                x = np.asarray(interpolant(time), dtype=float)
+            run.record(i, time, x)
+        if stop is not None:
+            return stop
+        self.g_old = g_new
+        nonzero = ~np.isnan(g_new)
+        self.sign[nonzero] = np.sign(g_new[nonzero]).astype(int)
+        return None

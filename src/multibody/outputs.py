@@ -1,0 +1,233 @@
+"""Outputs: named SymPy expressions evaluated along every trajectory.
+
+``System(..., outputs={name: expr})`` and the live ``sys.outputs`` take
+expressions of the states, the specified inputs, the constants, the time
+and the state derivatives (``q'`` and ``u'``; for Lagrange's method ``q''``),
+compiled with the equations (:mod:`multibody.codegen.functions`) and
+evaluated at every output time of :meth:`System.integrate`: ``sys.results[name]``,
+and a column of ``to_dataframe()`` and the CSV. A constant symbol that only
+an output uses (a reference height ``h0``) becomes a constant of the system,
+to be given in ``sys.constants``.
+
+The helpers here build the expressions people ask for most: energies
+(:func:`kinetic_energy`, :func:`gravitational_potential_energy`,
+:func:`spring_potential_energy`), a point's :func:`position` and
+:func:`velocity` in a frame, and the noncontributing (constraint) forces that
+Kane's auxiliary speeds expose (:func:`constraint_forces`).
+
+Examples
+--------
+>>> import sympy.physics.mechanics as me
+>>> from multibody.models import mass_spring_damper
+>>> from multibody.models.mass_spring_damper import derive
+>>> m = derive()
+>>> sys = mass_spring_damper()
+>>> sys.outputs['energy'] = (kinetic_energy(m.N, me.Particle('p', m.P, m.m))
+...                          + spring_potential_energy(m.k, m.x))
+>>> _ = sys.integrate()
+>>> energy = sys.results['energy']              # 1/2 k x0^2 = 2, conserved (c = 0)
+>>> bool(abs(energy - 2.0).max() < 1e-8)
+True
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import sympy as sm
+import sympy.physics.mechanics as me
+from sympy.core.function import AppliedUndef
+
+from .equations import EquationsOfMotion, symbol_name
+from .errors import InputError
+from .keys import SymbolDict
+
+__all__ = ["OutputDict", "check_output", "output_symbols", "kinetic_energy",
+           "gravitational_potential_energy", "spring_potential_energy", "position",
+           "velocity", "constraint_forces"]
+
+
+def check_output(name, expr, equations: EquationsOfMotion):
+    """``expr`` as a SymPy expression if it is a valid output called ``name``.
+
+    Raises
+    ------
+    InputError
+        For a name that is not a string or is a state's name, a value that is
+        not an expression, a function of time that is no state or specified
+        input, or a derivative other than a state's first.
+    """
+    if not isinstance(name, str) or not name:
+        raise InputError(f"an output's name must be a non-empty string, not {name!r}")
+    states = {symbol_name(s) for s in equations.states}
+    if name in states or name in ("time", "t"):
+        raise InputError(f"the output name {name!r} is already a state's (or the time's): "
+                         "choose another")
+    if callable(expr) and not isinstance(expr, sm.Basic):
+        raise InputError(f"outputs[{name!r}] must be a SymPy expression, not a function")
+    try:
+        value = sm.sympify(expr)
+    except (sm.SympifyError, TypeError) as error:
+        raise InputError(f"outputs[{name!r}] is {expr!r}: not a SymPy expression") from error
+    if isinstance(value, (me.Vector, sm.MatrixBase)) or not isinstance(value, sm.Expr):
+        raise InputError(f"outputs[{name!r}] must be a scalar expression, not "
+                         f"{type(value).__name__} (give one output per component)")
+    t = equations.time
+    allowed = set(equations.states) | set(equations.specifieds)
+    first = {s.diff(t) for s in equations.states}
+    derivatives = value.atoms(sm.Derivative) - allowed
+    bad = derivatives - first
+    if bad:
+        raise InputError(
+            f"outputs[{name!r}] contains {', '.join(sorted(map(str, bad)))}: an output may "
+            "use the states' first time derivatives (q', u'), not others")
+    stripped = value.xreplace({d: sm.Dummy() for d in derivatives})
+    unknown = stripped.atoms(AppliedUndef) - allowed
+    if unknown:
+        raise InputError(
+            f"outputs[{name!r}] uses {', '.join(sorted(map(str, unknown)))}, a function of "
+            "time that is neither a state nor a specified input of the system")
+    return value
+
+
+def output_symbols(outputs: Mapping, time: sm.Symbol) -> set:
+    """The constant symbols ``outputs`` use (each a constant of the system)."""
+    found = set()
+    for expr in outputs.values():
+        found |= expr.free_symbols
+    found.discard(time)
+    return {s for s in found if not isinstance(s, sm.Dummy)}
+
+
+class OutputDict(SymbolDict):
+    """``{name: expression}``, checked on every write (see :func:`check_output`)."""
+
+    def __init__(self, equations: EquationsOfMotion, data=None):
+        def resolve(key):
+            if not isinstance(key, str):
+                raise InputError(f"an output's name must be a string, not {key!r}")
+            return key
+        super().__init__(resolve, lambda name, expr: check_output(name, expr, equations), data)
+
+
+def kinetic_energy(frame: me.ReferenceFrame, *bodies) -> sm.Expr:
+    """The kinetic energy of ``bodies`` (particles, rigid bodies) in ``frame``.
+
+    SymPy's :func:`~sympy.physics.mechanics.kinetic_energy`: in terms of the
+    velocities the bodies' points and frames were given.
+    """
+    if not bodies:
+        raise InputError("kinetic_energy needs at least one body")
+    return me.kinetic_energy(frame, *bodies)
+
+
+def gravitational_potential_energy(gravity: me.Vector, origin: me.Point, *bodies) -> sm.Expr:
+    """``-sum m (g . r)``: the potential of uniform ``gravity`` (a vector, e.g. ``-g*N.y``).
+
+    ``r`` is each body's mass centre (a particle's point) from ``origin``.
+    """
+    if not bodies:
+        raise InputError("gravitational_potential_energy needs at least one body")
+    total = sm.S.Zero
+    for body in bodies:
+        point = getattr(body, "masscenter", None) or getattr(body, "point", None)
+        if point is None:
+            raise InputError(f"{body!r} has no mass centre or point")
+        total += -body.mass * gravity.dot(point.pos_from(origin))
+    return total
+
+
+def spring_potential_energy(stiffness, extension) -> sm.Expr:
+    """``stiffness * extension**2 / 2``: a linear (or torsional) spring's energy."""
+    return sm.Rational(1, 2) * sm.sympify(stiffness) * sm.sympify(extension) ** 2
+
+
+def _components(vector: me.Vector, frame: me.ReferenceFrame, name: str) -> dict:
+    return {f"{name}_{axis}": vector.dot(unit)
+            for axis, unit in zip("xyz", (frame.x, frame.y, frame.z))}
+
+
+def position(point: me.Point, origin: me.Point, frame: me.ReferenceFrame,
+             name: str | None = None) -> dict:
+    """``{name_x, name_y, name_z}``: ``point``'s position from ``origin``, measured in ``frame``.
+
+    Examples
+    --------
+    >>> import sympy.physics.mechanics as me
+    >>> q = me.dynamicsymbols('q'); N = me.ReferenceFrame('N'); O = me.Point('O')
+    >>> position(O.locatenew('P', q * N.x), O, N, 'P')
+    {'P_x': q(t), 'P_y': 0, 'P_z': 0}
+    """
+    return _components(point.pos_from(origin), frame, name or point.name)
+
+
+def velocity(point: me.Point, frame: me.ReferenceFrame, name: str | None = None,
+             express_in: me.ReferenceFrame | None = None) -> dict:
+    """``{name_vx, name_vy, name_vz}``: ``point``'s velocity in ``frame``.
+
+    Measured along ``express_in``'s axes (default ``frame``'s).
+    """
+    vector = point.vel(frame)
+    axes = express_in or frame
+    name = name or point.name
+    return {f"{name}_v{axis}": vector.dot(unit)
+            for axis, unit in zip("xyz", (axes.x, axes.y, axes.z))}
+
+
+def constraint_forces(kane: me.KanesMethod, forces, names=None) -> dict:
+    """The noncontributing forces that Kane's auxiliary speeds expose, as outputs.
+
+    Give ``KanesMethod(..., u_auxiliary=[...])`` an auxiliary speed per
+    constraint force, apply the unknown forces (specified-like functions of
+    time, e.g. ``me.dynamicsymbols('R')``) in the loads on the auxiliary
+    directions; ``kane.auxiliary_eqs`` are then linear in them. This solves
+    them for ``forces``: expressions of the states and the speed derivatives.
+
+    Parameters
+    ----------
+    kane : KanesMethod
+        With ``kanes_equations()`` done and ``u_auxiliary`` given.
+    forces : list
+        The force symbols, one per auxiliary equation.
+    names : list of str, optional
+        Output names; default the forces' names.
+
+    Returns
+    -------
+    dict
+        ``{name: expression}``, ready for ``sys.outputs.update(...)``.
+    """
+    forces = list(forces)
+    try:
+        equations = sm.Matrix(kane.auxiliary_eqs)
+    except ValueError as error:
+        raise InputError(f"constraint_forces needs auxiliary speeds: {error}") from error
+    if len(equations) != len(forces):
+        raise InputError(f"there are {len(equations)} auxiliary equations for {len(forces)} "
+                         "forces: give one force per auxiliary speed")
+    coefficients, rest = sm.linear_eq_to_matrix(list(equations), forces)
+    if coefficients.det() == 0:
+        raise InputError("the auxiliary equations do not determine these forces (their "
+                         "coefficient matrix is singular)")
+    solution = coefficients.LUsolve(rest)
+    names = names or [symbol_name(f) for f in forces]
+    return {name: value for name, value in zip(names, solution)}
+
+
+def evaluate_along(functions, engine, times, states, p, plan, needs_derivatives: bool
+                   ) -> np.ndarray:
+    """The outputs at every row of ``states`` (used by :meth:`System.integrate`).
+
+    The state derivatives come from the engine's rhs at each time, only if an
+    output uses them; inputs given by callbacks are called at each time.
+    """
+    n = len(times)
+    r_all = np.empty((n, len(plan.symbols)))
+    derivatives = np.zeros_like(states)
+    for i, (t, x) in enumerate(zip(times, states)):
+        r = plan.values(x, t)
+        r_all[i] = r
+        if needs_derivatives:
+            derivatives[i] = engine.rhs(t, x, p, r)
+    return functions.outputs(times, states, derivatives, p, r_all, np.zeros(0))
