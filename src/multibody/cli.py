@@ -6,6 +6,11 @@ Run the seed system and write its plots, trajectory and 3D animation::
 
     multibody demo --out multibody-demo
 
+The bicycle benchmark (Meijaard et al. 2007): eigenvalues against speed, the
+weave and capsize speeds, simulations at 5 and 3 m/s, an animation::
+
+    multibody demo bicycle --out bicycle-demo
+
 Run your own model: a Python file that defines ``build_system()`` returning a
 configured :class:`multibody.System` (constants, initial conditions, inputs
 and times set)::
@@ -22,12 +27,12 @@ import time
 from pathlib import Path
 
 from .equations import symbol_name
-from .errors import (EquationsNotFormedError, InputError, IntegrationError,
+from .errors import (ConvergenceError, EquationsNotFormedError, InputError, IntegrationError,
                      MissingConstantError, UnknownSymbolError)
 from .viz.errors import ShapeError, VisualizationError
 
-_OUR_ERRORS = (EquationsNotFormedError, InputError, IntegrationError, MissingConstantError,
-               UnknownSymbolError, ShapeError, VisualizationError)
+_OUR_ERRORS = (ConvergenceError, EquationsNotFormedError, InputError, IntegrationError,
+               MissingConstantError, UnknownSymbolError, ShapeError, VisualizationError)
 
 __all__ = ["main"]
 
@@ -64,11 +69,19 @@ def _parser() -> argparse.ArgumentParser:
         epilog="Run 'multibody COMMAND --help' for a command's options.")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     demo = commands.add_parser(
-        "demo", help="run the seed system (block, compound and simple pendulum)",
-        description="Derive the seed system with Kane's method, integrate it over 20 s and "
-                    "write its plots (PNG), trajectory (CSV) and 3D animation (HTML).")
-    demo.add_argument("--out", type=Path, default=Path("multibody-demo"),
-                      help="folder for the outputs (default: ./multibody-demo)")
+        "demo", help="run the seed system (block, compound and simple pendulum), or the "
+                     "bicycle benchmark",
+        description="seed (the default): derive the seed system with Kane's method, "
+                    "integrate it over 20 s and write its plots (PNG), trajectory (CSV) and "
+                    "3D animation (HTML). bicycle: the Carvallo-Whipple bicycle with the "
+                    "benchmark parameters: its eigenvalues against speed, the weave and "
+                    "capsize speeds, simulations at 5 m/s (stable) and 3 m/s (the weave "
+                    "grows) and an animation.")
+    demo.add_argument("name", nargs="?", default="seed", choices=("seed", "bicycle"),
+                      help="which demo (default: seed)")
+    demo.add_argument("--out", type=Path, default=None,
+                      help="folder for the outputs (default: ./multibody-demo, or "
+                           "./bicycle-demo)")
     run = commands.add_parser(
         "run", help="run your own model file", description=MODEL_FILE_HELP,
         formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -150,7 +163,13 @@ def main(argv: list[str] | None = None) -> int:
 
 def _run(args) -> int:
     start = time.perf_counter()
+    if args.command == "demo" and args.name == "bicycle":
+        from .demos import bicycle_demo
+
+        bicycle_demo(args.out or Path("bicycle-demo"))
+        return 0
     if args.command == "demo":
+        args.out = args.out or Path("multibody-demo")
         from .models.multidof_holonomic import derive, multidof_holonomic
         from .viz.seed_scene import scene
 

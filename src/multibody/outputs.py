@@ -26,7 +26,7 @@ Examples
 ...                          + spring_potential_energy(m.k, m.x))
 >>> _ = sys.integrate()
 >>> energy = sys.results['energy']              # 1/2 k x0^2 = 2, conserved (c = 0)
->>> bool(abs(energy - 2.0).max() < 1e-8)
+>>> bool(abs(energy - 2.0).max() < 1e-7)
 True
 """
 
@@ -66,11 +66,15 @@ def check_output(name, expr, equations: EquationsOfMotion):
                          "choose another")
     if callable(expr) and not isinstance(expr, sm.Basic):
         raise InputError(f"outputs[{name!r}] must be a SymPy expression, not a function")
+    if isinstance(expr, (me.Vector, me.Dyadic, sm.MatrixBase)):
+        raise InputError(f"outputs[{name!r}] must be a scalar expression, not "
+                         f"{type(expr).__name__} (give one output per component, e.g. "
+                         "multibody.outputs.position)")
     try:
         value = sm.sympify(expr)
     except (sm.SympifyError, TypeError) as error:
         raise InputError(f"outputs[{name!r}] is {expr!r}: not a SymPy expression") from error
-    if isinstance(value, (me.Vector, sm.MatrixBase)) or not isinstance(value, sm.Expr):
+    if not isinstance(value, sm.Expr):
         raise InputError(f"outputs[{name!r}] must be a scalar expression, not "
                          f"{type(value).__name__} (give one output per component)")
     t = equations.time

@@ -118,6 +118,12 @@ class Trajectory:
         return pd.DataFrame(self.residuals, columns=list(self.residual_names),
                             index=pd.Index(self.times, name="time"))
 
+    def __repr__(self) -> str:
+        outputs = f", outputs=[{', '.join(self.outputs)}]" if self.outputs else ""
+        events = "" if self.event_table is None else f", {len(self.event_table)} event(s)"
+        return (f"Trajectory({len(self.times)} times, states=[{', '.join(self.names)}]"
+                f"{outputs}{events}; {self.message})")
+
     def to_dataframe(self):
         """The trajectory as a :class:`pandas.DataFrame` indexed by ``time``: states, then outputs."""
         import pandas as pd

@@ -58,12 +58,12 @@ class LinearModel:
     Examples
     --------
     >>> from multibody.models import mass_spring_damper
-    >>> lin = mass_spring_damper(c=0.0, k=4.0).linearize()
+    >>> lin = mass_spring_damper(c=0.5, k=4.0).linearize()
     >>> lin.A
-    array([[ 0.,  1.],
-           [-4.,  0.]])
-    >>> lin.eigenvalues()
-    array([0.+2.j, 0.-2.j])
+    array([[ 0. ,  1. ],
+           [-4. , -0.5]])
+    >>> lin.eigenvalues().round(4)
+    array([-0.25+1.9843j, -0.25-1.9843j])
     """
 
     A: np.ndarray
@@ -103,8 +103,8 @@ class LinearModel:
         >>> modes = mass_spring_damper(c=0.4, k=4.0).linearize().modes()
         >>> modes[["frequency_hz", "damping_ratio"]].round(4)
            frequency_hz  damping_ratio
-        0        0.3173            0.1
-        1        0.3173            0.1
+        0        0.3167            0.1
+        1        0.3167            0.1
         """
         import pandas as pd
 

@@ -172,14 +172,19 @@ def consistent_initial_conditions(system, guess=None) -> dict:
     if solver is None:
         at = state_at(system, None, guess, "the initial conditions", p=p)
         return {s: float(v) for s, v in zip(eom.states, at.x)}
+    def check(dependent):
+        wrong = [s for s in guess if eom.states.index(s) not in dependent]
+        if wrong:
+            raise InputError(
+                f"guess gives {names_of(wrong)}, which the constraints do not determine "
+                "(independent states): set them in sys.initial_conditions; a guess is "
+                "where to start solving for the dependent ones")
+
+    named = [eom.dependent_coordinates, eom.dependent_speeds]
+    if all(n is not None for n in named):
+        check({eom.states.index(s) for s in (*named[0], *named[1])})   # before any work
     at = state_at(system, solver, guess, "the initial conditions", solve_given=True, p=p)
-    independent = set(at.partition.independent)
-    wrong = [s for s in guess if eom.states.index(s) in independent]
-    if wrong:
-        raise InputError(
-            f"guess gives {names_of(wrong)}, which the constraints do not determine "
-            "(independent states): set them in sys.initial_conditions; a guess is where "
-            "to start solving for the dependent ones")
+    check(set(at.partition.dependent))
     return {s: float(v) for s, v in zip(eom.states, at.x)}
 
 

@@ -203,7 +203,9 @@ def whipple_bicycle(model: SimpleNamespace | None = None, speed: float = 5.0,
 def scene(model: SimpleNamespace, system):
     """A :class:`~multibody.viz.Scene` of the bicycle: wheels, frames, rider, ground.
 
-    The view's frame has y up (the model's z points down).
+    The view follows the rear contact point (so the bicycle stays in view
+    however far it rides) in a frame with y up (the model's z points down);
+    the patch of ground drawn moves with it.
     """
     from ..viz import Scene
     from ..viz.shapes import Cylinder, Plane, Sphere
@@ -226,7 +228,7 @@ def scene(model: SimpleNamespace, system):
         VisualizationFrame("handlebar", m.E, m.ce.locatenew("bar", -0.25 * m.E.z),
                            Cylinder(0.5, 0.015, color="black", name="handlebar")),
         VisualizationFrame("rider", m.C, m.co, Sphere(0.2, color="steelblue", name="rider")),
-        VisualizationFrame("ground", m.N, m.O.locatenew("ground", 12.5 * m.N.x),
-                           Plane(8.0, 30.0, color="honeydew", name="ground")),
+        VisualizationFrame("ground", m.N, m.dn.locatenew("ground", 0.5 * m.N.x),
+                           Plane(1.5, 2.5, color="honeydew", name="ground")),
     ]
-    return Scene(up, m.O, *frames, system=system, name="Whipple bicycle")
+    return Scene(up, m.dn, *frames, system=system, name="Whipple bicycle")

@@ -1,0 +1,144 @@
+"""Demonstrations run by ``multibody demo NAME``: the bicycle benchmark.
+
+:func:`bicycle_demo` derives the Carvallo-Whipple bicycle
+(:mod:`multibody.models.whipple_bicycle`), linearizes it upright over a
+range of speeds (the eigenvalues-against-speed figure of Meijaard et al.
+2007, with the weave and capsize speeds found by root bracketing),
+simulates it at 5 m/s (self-stable: a 0.5 rad/s push in roll decays) and at
+3 m/s (below the weave speed: from a 0.01 rad/s push the weave grows until a
+terminal event at 60 degrees of lean),
+and writes an animation of the stable run.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+__all__ = ["bicycle_demo", "lean_steer_matrix", "weave_and_capsize_speeds"]
+
+#: The states of the benchmark's linear model, in its order.
+LEAN_STEER = ("q4", "q7", "u4", "u7")
+
+
+def lean_steer_matrix(system, speed: float) -> np.ndarray:
+    """The bicycle's 4x4 roll/steer ``A`` upright at ``speed``: the benchmark's state space.
+
+    The reduced model's rows and columns of roll ``q4``, steer ``q7`` and their
+    rates; the others (yaw, contact point, wheel angles, rear wheel rate) are
+    ignorable or decoupled there.
+    """
+    r_rear = float(system.constants["r_R"])
+    lin = system.linearize({"q4": 0.0, "q7": 0.0, "u4": 0.0, "u7": 0.0,
+                            "u6": -speed / r_rear})
+    rows = [lin.state_names.index(name) for name in LEAN_STEER]
+    return lin.A[np.ix_(rows, rows)]
+
+
+def weave_and_capsize_speeds(system) -> tuple[float, float]:
+    """The weave and capsize speeds, by Brent's method on smooth functions of the speed.
+
+    The weave speed is where the oscillatory pair's real part crosses zero
+    (between 4 and 5 m/s for the benchmark), the capsize speed where
+    ``det A`` (the product of the eigenvalues) does, as the capsize
+    eigenvalue passes through zero (between 5.5 and 6.5 m/s).
+    """
+    from scipy.optimize import brentq
+
+    def weave(v):
+        values = np.linalg.eigvals(lean_steer_matrix(system, v))
+        return float(np.max(values[np.abs(values.imag) > 1e-9].real))
+
+    def capsize(v):
+        return float(np.linalg.det(lean_steer_matrix(system, v)))
+
+    v_weave = brentq(weave, 4.0, 5.0, xtol=1e-13, rtol=1e-15)
+    v_capsize = brentq(capsize, 5.5, 6.5, xtol=1e-13, rtol=1e-15)
+    return v_weave, v_capsize
+
+
+def bicycle_demo(out: Path, model=None) -> list[Path]:
+    """Write the bicycle demo's figures, trajectories and animation to ``out``."""
+    import matplotlib.pyplot as plt
+    import sympy as sm
+
+    from .events import Event
+    from .models.whipple_bicycle import derive, scene, whipple_bicycle
+    from .plot import plot_eigenvalues
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    start = time.perf_counter()
+    model = derive() if model is None else model
+    print(f"derived the Whipple bicycle in {time.perf_counter() - start:.1f} s")
+    system = whipple_bicycle(model, speed=5.0)
+
+    start = time.perf_counter()
+    speeds = np.linspace(0.0, 10.0, 101)
+    matrices = [lean_steer_matrix(system, v) for v in speeds]
+    v_weave, v_capsize = weave_and_capsize_speeds(system)
+    print(f"linearized at {len(speeds)} speeds and found the stability limits in "
+          f"{time.perf_counter() - start:.1f} s (with compiling, the first time)")
+    print(f"  weave speed   {v_weave:.11f} m/s (Meijaard et al. 2007: 4.29238253634111)")
+    print(f"  capsize speed {v_capsize:.11f} m/s (Meijaard et al. 2007: 6.02426201538837)")
+    fig = plot_eigenvalues(speeds, [np.linalg.eigvals(a) for a in matrices],
+                           parameter="speed v [m/s]")
+    ax = fig.axes[0]
+    for v, label in ((v_weave, "weave"), (v_capsize, "capsize")):
+        ax.axvline(v, color="0.3", linestyle=":", linewidth=1)
+        ax.annotate(f"{label} {v:.3f}", (v, ax.get_ylim()[1]), rotation=90, va="top",
+                    ha="right", fontsize=8)
+    ax.set_ylim(-10, 10)
+    ax.set_title("Benchmark bicycle, upright: eigenvalues against speed")
+    written.append(_save(fig, out / "eigenvalues.png"))
+
+    lean = model.q[3]
+    limit = [Event(lean - sm.pi / 3, terminal=True, name="lean > 60 deg"),
+             Event(lean + sm.pi / 3, terminal=True, name="lean < -60 deg")]
+    runs = {}
+    for speed, push in ((5.0, 0.5), (3.0, 0.01)):
+        system.initial_conditions = {**{q: 0.0 for q in model.q if q is not model.q[4]},
+                                     model.u[1]: push, model.u[3]: -speed / 0.3,
+                                     model.u[4]: 0.0}
+        start = time.perf_counter()
+        system.integrate(events=limit)
+        results = system.results
+        print(f"simulated {speed:g} m/s (roll rate {push:g} rad/s) for "
+              f"{results.times[-1]:.2f} s in "
+              f"{time.perf_counter() - start:.2f} s: {results.message}; largest constraint "
+              f"residual {np.abs(results.residuals).max():.1e}")
+        runs[speed] = (push, results)
+        path = out / f"trajectory_{speed:g}ms.csv"
+        results.to_csv(path)
+        written.append(path)
+    fig, axes = plt.subplots(2, 1, sharex=True, figsize=(7, 6))
+    for ax, (speed, (push, results)) in zip(axes, runs.items()):
+        ax.plot(results.times, np.rad2deg(results["q4"]), label="roll $q_4$")
+        ax.plot(results.times, np.rad2deg(results["q7"]), label="steer $q_7$")
+        ax.set_ylabel("Angle [deg]")
+        stable = "self-stable" if v_weave < speed < v_capsize else "weave grows"
+        ax.set_title(f"{speed:g} m/s, roll rate {push:g} rad/s at t = 0 ({stable})",
+                     fontsize=10)
+        ax.legend()
+    axes[-1].set_xlabel("Time [s]")
+    written.append(_save(fig, out / "simulations.png"))
+
+    # The animation replays the stable run.
+    system.initial_conditions = {**{q: 0.0 for q in model.q if q is not model.q[4]},
+                                 model.u[1]: 0.5, model.u[3]: -5.0 / 0.3, model.u[4]: 0.0}
+    path = scene(model, system).save_html(out / "animation.html", plot=["q4", "q7"])
+    written.append(Path(path))
+    for path in written:
+        print(f"  wrote {path}")
+    return written
+
+
+def _save(fig, path: Path) -> Path:
+    import matplotlib.pyplot as plt
+
+    fig.savefig(path, dpi=120, bbox_inches="tight")
+    plt.close(fig)
+    return path

@@ -1,0 +1,141 @@
+"""Outputs along trajectories, the eigenvalue plot and the bicycle demo."""
+
+import numpy as np
+import pandas as pd
+import pytest
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from multibody import System
+from multibody.errors import InputError, MissingConstantError
+from multibody.models import multidof_holonomic
+from multibody.outputs import (constraint_forces, gravitational_potential_energy,
+                               kinetic_energy, position, spring_potential_energy, velocity)
+from multibody.plot import plot_eigenvalues
+
+
+def test_seed_energy_output_is_conserved_and_in_the_table(seed_model, tmp_path):
+    m = seed_model
+    sys = multidof_holonomic(m)
+    sys.constants[m.c] = 0.0
+    sys.specifieds = {m.F: 0.0, m.T: 0.0}
+    sys.times = np.linspace(0.0, 5.0, 101)
+    energy = (kinetic_energy(m.N, *m.bodies)
+              + gravitational_potential_energy(-m.g * m.N.y, m.O, *m.bodies)
+              + spring_potential_energy(m.k, m.q[0]) + spring_potential_energy(m.kT, m.q[2]))
+    sys.outputs = {"energy": energy, **position(m.Pc, m.O, m.N, "bob"),
+                   "accel": m.u[0].diff(me.dynamicsymbols._t)}
+    x = sys.integrate(rtol=1e-11, atol=1e-11)
+    results = sys.results
+    assert results.output_names == ("energy", "bob_x", "bob_y", "bob_z", "accel")
+    assert np.ptp(results["energy"]) < 1e-8 * np.abs(results["energy"]).max()
+    # the bob's position from the states, by hand
+    q1, q2, q3 = x[:, 0], x[:, 1], x[:, 2]
+    np.testing.assert_allclose(results["bob_x"], q1 + 2 * np.sin(q2) + 2 * np.sin(q2 + q3),
+                               atol=1e-12)
+    np.testing.assert_allclose(results["bob_y"], -2 * np.cos(q2) - 2 * np.cos(q2 + q3),
+                               atol=1e-12)
+    # u1' output: the rhs at each time
+    expected = np.array([sys.rhs(xi, ti)[3] for xi, ti in zip(x, sys.times)])
+    np.testing.assert_allclose(results["accel"], expected, rtol=1e-12, atol=1e-12)
+    frame = results.to_dataframe()
+    assert list(frame.columns) == ["q1", "q2", "q3", "u1", "u2", "u3", "energy", "bob_x",
+                                   "bob_y", "bob_z", "accel"]
+    results.to_csv(tmp_path / "out.csv")
+    back = pd.read_csv(tmp_path / "out.csv", index_col="time")
+    np.testing.assert_array_equal(back["energy"].to_numpy(), results["energy"])
+
+
+def test_outputs_are_checked_when_written(seed_model):
+    m = seed_model
+    sys = multidof_holonomic(m)
+    h = sm.Symbol("h")
+    sys.outputs["height"] = m.Pc.pos_from(m.O).dot(m.N.y) - h
+    assert h in sys.constants_symbols
+    with pytest.raises(MissingConstantError, match="h"):
+        sys.integrate()
+    sys.constants[h] = 1.0
+    sys.integrate()
+    z = me.dynamicsymbols("z")
+    t = me.dynamicsymbols._t
+    with pytest.raises(InputError, match=r"uses z\(t\)"):
+        sys.outputs["bad"] = z + 1
+    with pytest.raises(InputError, match="first time derivatives"):
+        sys.outputs["bad"] = m.q[0].diff(t, 2)
+    with pytest.raises(InputError, match="scalar"):
+        sys.outputs["bad"] = m.Pc.pos_from(m.O)
+    with pytest.raises(InputError, match="already a state"):
+        sys.outputs["q1"] = m.q[0]
+    with pytest.raises(InputError, match="string"):
+        sys.outputs[m.q[0]] = m.q[0]
+    assert list(sys.outputs) == ["height"]
+
+
+def test_velocity_helper_and_an_input_in_an_output(seed_model):
+    m = seed_model
+    sys = multidof_holonomic(m)
+    sys.times = np.linspace(0, 1, 11)
+    sys.outputs.update(velocity(m.Pab, m.N, "block"))
+    sys.outputs["power"] = m.F * m.u[0]
+    x = sys.integrate()
+    np.testing.assert_allclose(sys.results["block_vx"], x[:, 3], atol=1e-14)
+    force = 5 * np.sin(2 * np.pi * sys.times)             # the seed's F
+    np.testing.assert_allclose(sys.results["power"], force * x[:, 3], atol=1e-12)
+
+
+def test_constraint_force_from_an_auxiliary_speed():
+    """A pendulum's rod tension m (g cos q + l q'^2), exposed by an auxiliary speed."""
+    q, u, ua = me.dynamicsymbols("q u ua")
+    R = me.dynamicsymbols("R")
+    m, l, g = sm.symbols("m l g")
+    N = me.ReferenceFrame("N")
+    A = N.orientnew("A", "Axis", (q, N.z))
+    A.set_ang_vel(N, u * N.z)
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", -l * A.y)
+    P.set_vel(N, l * u * A.x + ua * A.y)        # ua: along the rod, zero in fact
+    kane = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u], u_auxiliary=[ua])
+    kane.kanes_equations([me.Particle("bob", P, m)], [(P, -m * g * N.y + R * A.y)])
+    sys = System(kane, constants={m: 2.0, l: 0.5, g: 9.81}, initial_conditions={q: 1.0},
+                 times=np.linspace(0, 2, 41))
+    sys.outputs.update(constraint_forces(kane, [R], names=["tension"]))
+    x = sys.integrate(rtol=1e-11, atol=1e-11)
+    expected = 2.0 * (9.81 * np.cos(x[:, 0]) + 0.5 * x[:, 1] ** 2)
+    np.testing.assert_allclose(sys.results["tension"], expected, rtol=1e-9)
+
+
+def test_plot_eigenvalues_draws_what_it_is_given():
+    k = np.linspace(0.0, 3.0, 7)
+    values = [np.roots([1.0, 0.5, kk]) for kk in k]
+    fig = plot_eigenvalues(k, values, parameter="stiffness")
+    ax = fig.axes[0]
+    real, imag = ax.get_lines()[:2]
+    expected_real = np.concatenate([v.real[np.abs(v) > 1e-9] for v in values])
+    np.testing.assert_allclose(np.sort(real.get_ydata()), np.sort(expected_real))
+    expected_imag = np.concatenate([v.imag[v.imag > 0] for v in values])
+    np.testing.assert_allclose(np.sort(imag.get_ydata()), np.sort(expected_imag))
+    assert ax.get_xlabel() == "stiffness"
+    with pytest.raises(ValueError, match="one model or eigenvalue array per value"):
+        plot_eigenvalues(k[:3], values)
+
+
+def test_bicycle_demo_writes_its_files(bicycle_model, tmp_path, capsys):
+    from multibody.demos import bicycle_demo
+
+    written = bicycle_demo(tmp_path, model=bicycle_model)
+    names = sorted(p.name for p in written)
+    assert names == ["animation.html", "eigenvalues.png", "simulations.png",
+                     "trajectory_3ms.csv", "trajectory_5ms.csv"]
+    out = capsys.readouterr().out
+    assert "weave speed   4.2923825363" in out and "capsize speed 6.0242620153" in out
+    assert "<canvas" in (tmp_path / "animation.html").read_text()
+
+
+def test_cli_demo_names():
+    from multibody.cli import _parser
+
+    assert _parser().parse_args(["demo", "bicycle"]).name == "bicycle"
+    assert _parser().parse_args(["demo"]).name == "seed"
+    with pytest.raises(SystemExit):
+        _parser().parse_args(["demo", "unicycle"])

@@ -1,0 +1,155 @@
+"""Constrained systems: consistent states, what integrate() solves and checks, drift.
+
+Truths: the four-bar's assembly by the law of cosines, energy conservation,
+the Basu-Mandal et al. (2007) accelerations of the benchmark bicycle.
+"""
+
+import numpy as np
+import pytest
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from multibody import System
+from multibody.errors import ConstraintError, ConvergenceError, InputError, MissingConstantError
+from multibody.models import four_bar
+from multibody.models.four_bar import DEFAULTS, closed_form_angles
+from multibody.outputs import gravitational_potential_energy, kinetic_energy
+
+LENGTHS = tuple(DEFAULTS[k] for k in "abcd")
+
+
+def test_a_constant_only_in_a_constraint_is_the_systems(four_bar_model):
+    m = four_bar_model
+    sys = four_bar(m)
+    assert m.d in sys.constants_symbols
+    assert m.d not in sys.equations.mass_matrix.free_symbols | sys.equations.forcing.free_symbols
+    del sys.constants[m.d]
+    with pytest.raises(MissingConstantError, match="d"):
+        sys.integrate()
+    sys.constants["d"] = 3.0
+    sys.integrate()
+
+
+def test_consistent_initial_conditions_solve_the_loop(four_bar_model):
+    m = four_bar_model
+    sys = four_bar(m)
+    sys.initial_conditions = {"q1": 2.0, "u1": 1.5}
+    for branch, guess in ((1, {"q2": 0.3, "q3": 1.8}), (-1, {"q2": -1.0, "q3": -2.0})):
+        state = sys.consistent_initial_conditions(guess=guess)
+        q2, q3 = closed_form_angles(2.0, *LENGTHS, branch=branch)
+        assert state[m.q[1]] == pytest.approx(q2, abs=1e-12)
+        assert state[m.q[2]] == pytest.approx(np.arctan2(np.sin(q3), np.cos(q3)), abs=1e-12)
+        # the rates from the velocity constraints: the loop closure differentiated
+        u1, u2, u3 = (state[u] for u in m.u)
+        a, b, c, _ = LENGTHS
+        q1, q2, q3 = 2.0, state[m.q[1]], state[m.q[2]]
+        assert a * np.sin(q1) * u1 + b * np.sin(q2) * u2 - c * np.sin(q3) * u3 == pytest.approx(
+            0.0, abs=1e-12)
+        assert a * np.cos(q1) * u1 + b * np.cos(q2) * u2 - c * np.cos(q3) * u3 == pytest.approx(
+            0.0, abs=1e-12)
+    with pytest.raises(InputError, match="independent"):
+        sys.consistent_initial_conditions(guess={"q1": 0.1})
+
+
+def test_integrate_solves_missing_dependent_states_and_checks_given_ones(four_bar_model):
+    m = four_bar_model
+    sys = four_bar(m, q1=1.0)
+    sys.times = np.linspace(0, 1, 11)
+    q2, q3 = closed_form_angles(1.0, *LENGTHS)
+    # dependent speeds not given: solved (the coordinates are given, consistent)
+    sys.initial_conditions = {"q1": 1.0, "q2": q2, "q3": q3, "u1": 2.0}
+    x = sys.integrate()
+    assert np.abs(sys.results.constraint_residuals.to_numpy()[0]).max() < 1e-12
+    assert x[0, 4] != 0.0
+    # a given dependent coordinate off by 1e-3: refused, naming the constraint and its
+    # residual, b cos(q2) 1e-3 = 0.0025
+    sys.initial_conditions["q2"] = q2 + 1e-3
+    with pytest.raises(ConstraintError, match=r"configuration constraint 1 \(a\*sin.* "
+                                              r"residual is 0.0025 ") as error:
+        sys.integrate()
+    assert "leave the dependent states out" in str(error.value)
+    # a Newton that cannot start: the error says what to do
+    sys.initial_conditions = {"q1": 1.0}
+    with pytest.raises(ConstraintError, match="guess"):
+        sys.integrate()
+    # a ground link longer than the other three together: the loop cannot close
+    sys.constants["d"] = 7.0
+    with pytest.raises(ConvergenceError, match=r"did not converge from q2 = 0.3, q3 = 1.8: "
+                                               r"the configuration constraint") as error:
+        sys.consistent_initial_conditions(guess={"q2": 0.3, "q3": 1.8})
+    assert np.abs(error.value.residual).max() > 0.4
+
+
+def test_energy_is_conserved_and_drift_is_small(four_bar_model):
+    """No damping: kinetic + potential energy is constant; the constraints drift at ~tol."""
+    m = four_bar_model
+    sys = four_bar(m, q1=1.0, duration=10.0)
+    sys.outputs["energy"] = (kinetic_energy(m.N, *m.bodies)
+                             + gravitational_potential_energy(-m.g * m.N.y, m.O, *m.bodies))
+    drifts = []
+    for rtol in (1e-6, 1e-10):
+        sys.integrate(rtol=rtol, atol=rtol)
+        energy = sys.results["energy"]
+        assert np.abs(energy - energy[0]).max() < 1e3 * rtol * abs(energy[0])
+        drifts.append(np.abs(sys.results.residuals).max())
+        assert list(sys.results.constraint_residuals.columns) == [
+            "configuration[0]", "configuration[1]", "velocity[0]", "velocity[1]"]
+    assert drifts[1] < 1e-7 < drifts[0] and drifts[1] < drifts[0] / 100
+
+
+def test_lagrange_constraint_chooses_and_solves(four_bar_model):
+    """A Cartesian pendulum (Lagrange, x^2 + y^2 = l^2): y solved from x, then y' from x'."""
+    x, y = me.dynamicsymbols("x y")
+    m, l, g = sm.symbols("m l g")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", x * N.x + y * N.y)
+    P.set_vel(N, P.pos_from(O).dt(N))
+    bob = me.Particle("bob", P, m)
+    bob.potential_energy = m * g * y
+    lagrange = me.LagrangesMethod(me.Lagrangian(N, bob), [x, y],
+                                  hol_coneqs=[x ** 2 + y ** 2 - l ** 2])
+    lagrange.form_lagranges_equations()
+    sys = System(lagrange, constants={m: 1.0, g: 9.81, l: 0.8},
+                 initial_conditions={x: 0.8 * np.sin(1.0), x.diff(): 0.5},
+                 times=np.linspace(0, 2, 41))
+    state = sys.consistent_initial_conditions(guess={y: -0.5})
+    assert state[y] == pytest.approx(-0.8 * np.cos(1.0), abs=1e-13)
+    assert state[y.diff()] == pytest.approx(0.5 * np.tan(1.0), abs=1e-12)  # x x' + y y' = 0
+    sys.initial_conditions = state
+    sys.integrate(method="DOP853", rtol=1e-11, atol=1e-11)
+    assert np.abs(sys.results.residuals).max() < 1e-8
+
+
+# -- the benchmark bicycle -------------------------------------------------------------
+
+# Basu-Mandal, Chatterjee & Papadopoulos (2007), Table 1, in Moore's coordinates
+# (q3 = -theta, q4 = pi/2 - psi, q5 = pi - phi + lambda, q7 = -psi_f; u = minus the
+# Basu-Mandal rates): an arbitrary state of the nonlinear benchmark bicycle.
+BASU_STATE = {"q3": -0.0, "q4": np.pi / 2 - 0.9501292851472, "q5": np.pi - 3.1257073014894 + np.pi / 10,
+              "q7": -0.2311385135743, "u4": -0.6068425835418, "u6": -8.9129896614890,
+              "u7": -0.4859824687093}
+BASU_DEPENDENT = {"u3": -0.7830033527065, "u5": 0.0119185528069, "u8": -8.0133620584155}
+BASU_ACCELERATIONS = {"u3": -0.8353281706379, "u4": 7.8555281128244, "u5": -0.1205543897884,
+                      "u6": -1.8472554144217, "u7": 4.6198904039403, "u8": -2.4548072904550}
+
+
+def test_bicycle_nonlinear_state_matches_basu_mandal(bicycle):
+    """The published state satisfies our constraints; its accelerations are Table 1's."""
+    sys = bicycle
+    saved = dict(sys.initial_conditions)
+    try:
+        sys.initial_conditions = {**{q: 0.0 for q in sys.coordinates}, **BASU_STATE}
+        del sys.initial_conditions["q5"]
+        state = sys.consistent_initial_conditions(guess={"q5": 0.3})
+        by_name = {str(s)[:-3]: v for s, v in state.items()}
+        assert by_name["q5"] == pytest.approx(BASU_STATE["q5"], abs=1e-12)
+        for name, value in BASU_DEPENDENT.items():
+            assert by_name[name] == pytest.approx(value, abs=2e-12)
+        xdot = sys.rhs(np.array([state[s] for s in sys.states]))
+        for name, value in BASU_ACCELERATIONS.items():
+            i = [str(s)[:-3] for s in sys.states].index(name)
+            assert xdot[i] == pytest.approx(value, abs=2e-12)
+    finally:
+        sys.initial_conditions = saved

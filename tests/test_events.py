@@ -1,0 +1,140 @@
+"""Events located during integration, against closed-form crossing times."""
+
+import numpy as np
+import pytest
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from multibody import Event, System
+from multibody.errors import InputError
+from multibody.models import mass_spring_damper
+
+METHODS = ["RK45", "DOP853", "Radau", "BDF", "LSODA"]
+
+
+@pytest.fixture
+def oscillator():
+    """x'' = -x, x(0) = 1: x = cos t, crossing zero downwards at pi/2 + 2 k pi."""
+    sys = mass_spring_damper(k=1.0)
+    sys.times = np.linspace(0.0, 10.0, 21)
+    return sys
+
+
+@pytest.mark.parametrize("method", METHODS)
+def test_crossing_times_are_as_accurate_as_the_integration(oscillator, method):
+    x = oscillator.states[0]
+    errors = []
+    for rtol in (1e-6, 1e-10):
+        oscillator.integrate(method=method, rtol=rtol, atol=rtol * 1e-2,
+                             events=[Event(x, direction=-1, name="down")])
+        events = oscillator.results.events
+        assert list(events.columns) == ["event", "t", "x", "v"]
+        assert list(events["event"]) == ["down", "down"]
+        error = np.abs(events["t"].to_numpy() - [np.pi / 2, 5 * np.pi / 2]).max()
+        errors.append(error)
+        # the state recorded is on the interpolant at the root: x there is ~0
+        assert np.abs(events["x"]).max() < 1e-12
+        np.testing.assert_allclose(events["v"], -1.0, atol=10 * error + 1e-9)
+    assert errors[1] < 1e-8 and errors[1] < errors[0] / 50   # not one step's length
+
+
+@pytest.mark.parametrize("backend", ["c", "numpy"])
+def test_directions_and_a_terminal_event(oscillator, backend):
+    oscillator.backend = backend
+    x, v = oscillator.states
+    oscillator.integrate(method="RK45", events=[Event(x, name="both"),
+                                                Event(x, direction=1, name="up"),
+                                                Event(v - 0.5, direction=-1, name="v down")])
+    events = oscillator.results.events
+    both = events[events.event == "both"]["t"].to_numpy()
+    np.testing.assert_allclose(both, np.pi / 2 + np.pi * np.arange(3), atol=1e-7)
+    np.testing.assert_allclose(events[events.event == "up"]["t"], [1.5 * np.pi], atol=1e-7)
+    # v = -sin t = 0.5 decreasing: t = 2 pi + pi/6 (and 5 pi/6 + ...: increasing there)
+    np.testing.assert_allclose(events[events.event == "v down"]["t"], [2 * np.pi - np.pi / 6],
+                               atol=1e-7)
+    assert list(events["t"]) == sorted(events["t"])
+    states = oscillator.integrate(method="RK45",
+                                  events=[Event(x - 0.5, terminal=True, direction=-1)])
+    results = oscillator.results
+    assert results.stopped == ("x(t) - 0.5", pytest.approx(np.pi / 3, abs=1e-7))
+    assert "stopped at t = 1.04719755 by the terminal event" in results.message
+    assert len(states) == len(results.times) == 3         # 0, 0.5, 1.0 <= pi/3
+    np.testing.assert_allclose(results.times, [0.0, 0.5, 1.0])
+    np.testing.assert_allclose(states[:, 0], np.cos(results.times), atol=1e-8)
+
+
+@pytest.mark.parametrize("method", ["DOP853", "BDF"])
+def test_falling_ball_hits_the_ground(method):
+    """h - g t^2 / 2 = 0 at t = sqrt(2 h / g): a terminal event in closed form."""
+    y, v = me.dynamicsymbols("y v")
+    g, h = sm.symbols("g h")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", y * N.y)
+    P.set_vel(N, v * N.y)
+    kane = me.KanesMethod(N, [y], [v], kd_eqs=[y.diff() - v])
+    kane.kanes_equations([me.Particle("ball", P, 1)], [(P, -g * N.y)])
+    sys = System(kane, constants={g: 9.81, h: 2.0}, outputs={"height": y - h},
+                 initial_conditions={y: 2.0}, times=np.linspace(0, 2, 201))
+    assert h in sys.constants_symbols                    # only the output uses it
+    sys.integrate(method=method, rtol=1e-10, atol=1e-12,
+                  events=[Event(y, terminal=True, name="ground")])
+    (t_hit,) = sys.results.events["t"]
+    assert t_hit == pytest.approx(np.sqrt(2 * 2.0 / 9.81), abs=1e-9)
+    assert sys.results.times[-1] <= t_hit < sys.results.times[-1] + 0.01
+    np.testing.assert_allclose(sys.results["height"], sys.results["y"] - 2.0)
+
+
+def test_event_of_an_input_given_as_expression_or_function(oscillator):
+    """The event sees the inputs as the equations do, however they are given."""
+    F = oscillator.specifieds_symbols[0]
+    t = me.dynamicsymbols._t
+    for value in (0.8 * sm.sin(t), lambda x, t: 0.8 * np.sin(t)):
+        oscillator.specifieds = {F: value}
+        oscillator.trace_inputs = False
+        oscillator.integrate(events=[Event(F - 0.4, direction=1)])
+        np.testing.assert_allclose(oscillator.results.events["t"].to_numpy()[:2],
+                                   [np.pi / 6, 2 * np.pi + np.pi / 6], atol=1e-8)
+
+
+@pytest.mark.parametrize("method", ["RK45", "Radau"])
+def test_python_function_events(oscillator, method):
+    oscillator.integrate(method=method,
+                         events=[Event(lambda x, t: x[0] + 0.5, direction=-1, name="f"),
+                                 Event(oscillator.states[0], direction=-1)])
+    events = oscillator.results.events
+    t_f = events[events.event == "f"]["t"].to_numpy()
+    np.testing.assert_allclose(t_f[:2], [2 * np.pi / 3, 2 * np.pi + 2 * np.pi / 3], atol=1e-7)
+
+
+def test_numbers_in_events_are_parameters_not_recompiled(oscillator):
+    x = oscillator.states[0]
+    oscillator.integrate(events=[Event(x - 0.5)])
+    size = len(oscillator._analysis)
+    oscillator.integrate(events=[Event(x - 0.7)])
+    assert len(oscillator._analysis) == size
+    assert oscillator.results.events["t"][0] == pytest.approx(np.arccos(0.7), abs=1e-8)
+
+
+def test_bad_events_are_refused_before_integrating(oscillator):
+    x, v = oscillator.states
+    z = me.dynamicsymbols("z")
+    with pytest.raises(InputError, match=r"uses z\(t\), which the system does not have"):
+        oscillator.integrate(events=[Event(x - z)])
+    with pytest.raises(InputError, match="uses w"):
+        oscillator.integrate(events=[Event(x - sm.Symbol("w"))])
+    with pytest.raises(InputError, match="derivative"):
+        oscillator.integrate(events=[Event(x.diff())])
+    with pytest.raises(InputError, match="direction must be 0, 1 or -1"):
+        Event(x, direction=2)
+    with pytest.raises(InputError, match="multibody.Event"):
+        oscillator.integrate(events=[x])
+    with pytest.raises(InputError, match="failed when called as f"):
+        oscillator.integrate(events=[Event(lambda x, t: x[7])])
+
+
+def test_no_events_is_an_empty_table(oscillator):
+    oscillator.integrate()
+    assert len(oscillator.results.events) == 0
+    assert list(oscillator.results.events.columns) == ["event", "t", "x", "v"]
