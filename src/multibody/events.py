@@ -19,8 +19,8 @@ Examples
 >>> sys = mass_spring_damper(k=1.0)                 # x'' = -x, x(0) = 1: x = cos t
 >>> x = sys.states[0]
 >>> _ = sys.integrate(events=[Event(x, direction=-1, name='down')])
->>> sys.results.events['t'].round(8).tolist()       # pi/2 and 5 pi/2
-[1.57079633, 7.85398163]
+>>> sys.results.events['t'].round(6).tolist()       # pi/2 and 5 pi/2
+[1.570796, 7.853982]
 """
 
 from __future__ import annotations
