@@ -7,7 +7,6 @@ coefficient matrices of its linearized equations), not ours.
 
 import numpy as np
 import pytest
-import sympy as sm
 
 from multibody import Event
 from multibody.demos import lean_steer_matrix, weave_and_capsize_speeds

@@ -122,6 +122,30 @@ def test_lagrange_constraint_chooses_and_solves(four_bar_model):
     assert np.abs(sys.results.residuals).max() < 1e-8
 
 
+def test_lagrange_nonholonomic_knife_edge():
+    """A knife edge (Chaplygin sled without mass offset): -sin(th) x' + cos(th) y' = 0."""
+    x, y, th = me.dynamicsymbols("x y theta")
+    m, inertia = sm.symbols("m I")
+    t = me.dynamicsymbols._t
+    lagrangian = (m * (x.diff(t) ** 2 + y.diff(t) ** 2) + inertia * th.diff(t) ** 2) / 2
+    constraint = -sm.sin(th) * x.diff(t) + sm.cos(th) * y.diff(t)
+    lagrange = me.LagrangesMethod(lagrangian, [x, y, th], nonhol_coneqs=[constraint])
+    lagrange.form_lagranges_equations()
+    sys = System(lagrange, constants={m: 1.0, inertia: 0.1},
+                 initial_conditions={th: 0.4, x.diff(): 2.0, th.diff(): 1.0},
+                 times=np.linspace(0, 3, 31))
+    state = sys.consistent_initial_conditions()
+    assert state[y.diff()] == pytest.approx(2.0 * np.tan(0.4), abs=1e-13)
+    lin = sys.linearize(state)
+    assert lin.states == (x, y, th, x.diff(), th.diff())      # y' the dependent speed
+    sys.integrate(method="DOP853", rtol=1e-11, atol=1e-11)
+    assert np.abs(sys.results.residuals).max() < 1e-8
+    # the sled turns at a constant rate and keeps its speed along its heading
+    np.testing.assert_allclose(sys.results["theta"], 0.4 + sys.times, atol=1e-8)
+    speed = np.hypot(sys.results["x_d"], sys.results["y_d"])
+    np.testing.assert_allclose(speed, 2.0 / np.cos(0.4), rtol=1e-8)
+
+
 # -- the benchmark bicycle -------------------------------------------------------------
 
 # Basu-Mandal, Chatterjee & Papadopoulos (2007), Table 1, in Moore's coordinates

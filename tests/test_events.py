@@ -63,8 +63,9 @@ def test_directions_and_a_terminal_event(oscillator, backend):
     np.testing.assert_allclose(states[:, 0], np.cos(results.times), atol=1e-8)
 
 
-@pytest.mark.parametrize("method", ["DOP853", "BDF"])
-def test_falling_ball_hits_the_ground(method):
+@pytest.mark.parametrize("method, backend", [("DOP853", "c"), ("BDF", "c"),
+                                             ("DOP853", "numpy")])
+def test_falling_ball_hits_the_ground(method, backend):
     """h - g t^2 / 2 = 0 at t = sqrt(2 h / g): a terminal event in closed form."""
     y, v = me.dynamicsymbols("y v")
     g, h = sm.symbols("g h")
@@ -76,7 +77,7 @@ def test_falling_ball_hits_the_ground(method):
     kane = me.KanesMethod(N, [y], [v], kd_eqs=[y.diff() - v])
     kane.kanes_equations([me.Particle("ball", P, 1)], [(P, -g * N.y)])
     sys = System(kane, constants={g: 9.81, h: 2.0}, outputs={"height": y - h},
-                 initial_conditions={y: 2.0}, times=np.linspace(0, 2, 201))
+                 initial_conditions={y: 2.0}, times=np.linspace(0, 2, 201), backend=backend)
     assert h in sys.constants_symbols                    # only the output uses it
     sys.integrate(method=method, rtol=1e-10, atol=1e-12,
                   events=[Event(y, terminal=True, name="ground")])
@@ -132,6 +133,13 @@ def test_bad_events_are_refused_before_integrating(oscillator):
         oscillator.integrate(events=[x])
     with pytest.raises(InputError, match="failed when called as f"):
         oscillator.integrate(events=[Event(lambda x, t: x[7])])
+
+
+@pytest.mark.parametrize("method", ["DOP853", "LSODA"])
+def test_a_zero_at_the_start_is_not_an_event(oscillator, method):
+    v = oscillator.states[1]                       # v(0) = 0, then v = -sin t
+    oscillator.integrate(method=method, events=[Event(v, terminal=True)])
+    assert oscillator.results.stopped[1] == pytest.approx(np.pi, abs=1e-7)
 
 
 def test_no_events_is_an_empty_table(oscillator):

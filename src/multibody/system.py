@@ -318,7 +318,7 @@ class System:
         if solver is not None:
             p_eq = self._constants_of(self._equations.constants)
             residuals = _read_only(solver.residuals_along(
-                times, states, p_eq, lambda t, x: self._input_vector(plan, x, t)))
+                times, states, p_eq, lambda t, x: self._input_vector(x, t)))
             names = tuple(solver.names())
         # The results keep their own copy: editing the returned array leaves them be.
         self._results = Trajectory(times, _read_only(states.copy()),
@@ -495,7 +495,7 @@ class System:
 
         return constants_vector(self, symbols)
 
-    def _input_vector(self, plan: InputPlan, x: np.ndarray, t: float) -> np.ndarray:
+    def _input_vector(self, x: np.ndarray, t: float) -> np.ndarray:
         """Every specified input at ``(x, t)`` (expressions evaluated too)."""
         from .analysis.points import input_values
 
@@ -581,7 +581,8 @@ class System:
 
 
 _INPUT_CONSTANT_HINT = (". A constant used only in a specified input expression (a gain) "
-                        "becomes one once sys.specifieds holds that expression")
+                        "or an output becomes one once sys.specifieds or sys.outputs holds "
+                        "that expression")
 
 
 def _names(symbols) -> str:

@@ -174,7 +174,7 @@ def _symbol_parts(equations: EquationsOfMotion) -> list[str]:
             sm.srepr(equations.time), repr(equations.mass_matrix.shape)]
 
 
-def _build_library(kind: str, key: str, parts):
+def _build_library(key: str, parts):
     """The cached library of ``key``, built from the C ``parts()`` if needed."""
     from . import cache
     from .compile import find_compiler
@@ -230,7 +230,7 @@ class _CLinear(LinearFunctions):
 
         key = _key("linear", [expression_digest(eom.expressions()), *_symbol_parts(eom)],
                    find_compiler())
-        lib = _build_library("linear", key, parts)
+        lib = _build_library(key, parts)
         lib.mb_nk.argtypes, lib.mb_nk.restype = [], ctypes.c_int
         lib.mb_constants_of.argtypes, lib.mb_constants_of.restype = [_P, _P], None
         lib.mb_linear_k.argtypes = [ctypes.c_double, _P, _P, _P, _P, _P, _P, _P]
@@ -380,7 +380,7 @@ class _CConstraints(ConstraintFunctions):
 
         key = _key("constraints", [expression_digest(eom.constraint_expressions()),
                                    *_symbol_parts(eom)], find_compiler())
-        lib = _build_library("constraints", key, parts)
+        lib = _build_library(key, parts)
         for name in ("mb_constraints", "mb_constraints_jac_k"):
             function = getattr(lib, name)
             function.argtypes = [ctypes.c_double] + [_P] * 6
@@ -531,7 +531,7 @@ void mb_outputs_many(int n, const double *times, const double *x, const double *
         key = _key("trajectory", [expression_digest(self._outputs + self._events),
                                   str(self.n_outputs), str(self.n_c), *_symbol_parts(eom)],
                    find_compiler())
-        lib = _build_library("trajectory", key, parts)
+        lib = _build_library(key, parts)
         lib.mb_outputs_many.argtypes = [ctypes.c_int] + [_P] * 7
         lib.mb_outputs_many.restype = None
         lib.mb_event_values.argtypes = [ctypes.c_double] + [_P] * 6
