@@ -306,7 +306,12 @@ class System:
         # A failure must not leave the previous run's results looking current.
         self._results = None
         states = engine.integrate(times, x0, p, plan, options, events=run)
-        times = times[:len(states)]
+        self._results = self._trajectory(times[:len(states)], states, plan, engine, p,
+                                         functions, run)
+        return states
+
+    def _trajectory(self, times, states, plan, engine, p, functions, run) -> Trajectory:
+        """The results of a run: states, outputs and constraint residuals along it, events."""
         outputs = {}
         if self._outputs:
             values = evaluate_along(functions, engine, times, states, p, plan,
@@ -321,13 +326,11 @@ class System:
                 times, states, p_eq, lambda t, x: self._input_vector(x, t)))
             names = tuple(solver.names())
         # The results keep their own copy: editing the returned array leaves them be.
-        self._results = Trajectory(times, _read_only(states.copy()),
-                                   tuple(self._equations.states), dict(self._constants),
-                                   self._equations.coordinates,
-                                   self._equations.angle_coordinates, outputs, residuals,
-                                   names, run.to_dataframe() if run is not None else None,
-                                   run.stopped if run is not None else None)
-        return states
+        return Trajectory(times, _read_only(states.copy()), tuple(self._equations.states),
+                          dict(self._constants), self._equations.coordinates,
+                          self._equations.angle_coordinates, outputs, residuals, names,
+                          run.to_dataframe() if run is not None else None,
+                          run.stopped if run is not None else None)
 
     def rhs(self, x, t: float = 0.0) -> np.ndarray:
         """``dx/dt`` at state ``x`` and time ``t`` with the current constants and inputs.
@@ -581,8 +584,8 @@ class System:
 
 
 _INPUT_CONSTANT_HINT = (". A constant used only in a specified input expression (a gain) "
-                        "or an output becomes one once sys.specifieds or sys.outputs holds "
-                        "that expression")
+                        "becomes one once sys.specifieds holds that expression (one used "
+                        "only in an output, once sys.outputs holds it)")
 
 
 def _names(symbols) -> str:
