@@ -318,7 +318,7 @@ class ConstraintSolver:
             raise ConstraintError(
                 f"the {kind} constraints do not determine {names} here: their Jacobian "
                 f"with respect to {names} is singular at this point")
-        return scipy.linalg.solve(block, rhs)
+        return np.linalg.solve(block, rhs)
 
 
 def _singular(block: np.ndarray) -> bool:

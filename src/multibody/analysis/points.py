@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import sympy as sm
 
+from ..equations import symbol_name
 from ..errors import InputError, MissingConstantError
 from ..inputs import resolve_inputs
 from ..keys import names_of, resolve_key
@@ -60,9 +61,13 @@ def parse_point(point: Mapping | None, what: str, states, specifieds=()) -> dict
         raise InputError(f"{what} must be a dict, not {type(point).__name__}")
     allowed = tuple(states) + tuple(specifieds)
     kind = "states or specified inputs" if specifieds else "states"
+    by_name: dict = {}
+    for s in allowed:  # the common case without printing every symbol (resolve_key does)
+        by_name.setdefault(symbol_name(s), []).append(s)
     out = {}
     for key, value in point.items():
-        symbol = resolve_key(key, allowed, kind)
+        named = by_name.get(key, ()) if isinstance(key, str) else ()
+        symbol = named[0] if len(named) == 1 else resolve_key(key, allowed, kind)
         if isinstance(value, (bool, np.bool_, str, bytes)):
             raise InputError(f"{what}[{key}] is {value!r}: not a number")
         try:
@@ -132,7 +137,7 @@ def state_at(system, solver: ConstraintSolver | None, point: dict, what: str,
         The equations' constants (default from ``system.constants``).
     """
     eom = system.equations
-    base = system.initial_conditions if base is None else base
+    base = dict(system.initial_conditions if base is None else base)  # plain: fast lookups
     t = float(system.times[0]) if system.times is not None else 0.0
     x = np.array([point.get(s, base.get(s, 0.0)) for s in eom.states], dtype=float)
     specified = {s: v for s, v in point.items() if s in set(eom.specifieds)}
