@@ -143,6 +143,9 @@ def bicycle(model, derivation: float, repeat: int, sympy_timeout: float) -> None
     print(f"  eigenvalues v = 1..10 m/s vs Table 2: max abs error {max(errors):.1e}")
     print(f"  weave speed {v_weave:.14f} (error {v_weave - 4.29238253634111:.1e}), capsize "
           f"speed {v_capsize:.14f} (error {v_capsize - 6.02426201538837:.1e})")
+    if sympy_timeout <= 0:
+        print("  sympy Linearizer: skipped (--sympy-timeout 0)")
+        return
     queue = multiprocessing.get_context("spawn").Queue()
     process = multiprocessing.get_context("spawn").Process(target=_sympy_bicycle,
                                                            args=(queue,))
@@ -156,10 +159,13 @@ def bicycle(model, derivation: float, repeat: int, sympy_timeout: float) -> None
               f"{time.perf_counter() - start:.0f} s (stopped)")
         return
     setup, seconds, a_sympy = queue.get()
-    rows = [lin.state_names.index(n) for n in lin.state_names]
-    difference = np.abs(lin.A[np.ix_(rows, rows)] - a_sympy).max()
+    difference = np.abs(lin.A - a_sympy).max()
+    rows = [lin.state_names.index(n) for n in ("q4", "q7", "u4", "u7")]
+    values = np.sort_complex(np.linalg.eigvals(a_sympy[np.ix_(rows, rows)]))
     print(f"  sympy Linearizer (numeric point, v = 5): {seconds:.1f} s ({setup:.1f} s of it "
-          f"to_linearizer), max |A - A_sympy| = {difference:.1e}")
+          f"to_linearizer), max |A - A_sympy| = {difference:.1e}; sympy's roll/steer "
+          f"eigenvalues {np.array2string(values, precision=6)} (Table 2: -14.078390, "
+          "-0.775342 +- 4.464868j, -0.322866)")
 
 
 def events() -> None:
@@ -203,7 +209,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeat", type=int, default=20)
     parser.add_argument("--sympy-timeout", type=float, default=900.0,
-                        help="seconds to let sympy's Linearizer run on the bicycle")
+                        help="seconds to let sympy's Linearizer run on the bicycle (0: skip)")
     args = parser.parse_args()
     from multibody.models.whipple_bicycle import derive
 
