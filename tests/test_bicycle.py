@@ -114,3 +114,15 @@ def test_simulations_at_5_and_3_ms(bicycle, bicycle_model):
         assert growth[5.0] < 0.5 and growth[3.0] > 5
     finally:
         sys.initial_conditions, sys.times = saved
+
+
+def test_upright_steady_motion_is_an_equilibrium_of_the_speeds(bicycle):
+    """From a leaned guess, with the steer held, Gauss-Newton finds the upright roll."""
+    state = bicycle.equilibrium(guess={"q4": 0.05}, fixed={"u6": -5.0 / 0.3, "q7": 0.0})
+    by_name = {str(s)[:-3]: v for s, v in state.items()}
+    assert by_name["q4"] == pytest.approx(0.0, abs=1e-10)
+    assert by_name["q5"] == pytest.approx(np.pi / 10, abs=1e-12)   # the dependent pitch
+    assert by_name["u8"] == pytest.approx(-5.0 / 0.35, abs=1e-10)  # the front wheel rolls
+    xdot = bicycle.rhs(np.array([state[s] for s in bicycle.states]))
+    speeds = [str(s)[:-3] for s in bicycle.states].index("u4")
+    assert np.abs(xdot[speeds:]).max() < 1e-9

@@ -177,3 +177,30 @@ def test_bicycle_nonlinear_state_matches_basu_mandal(bicycle):
             assert xdot[i] == pytest.approx(value, abs=2e-12)
     finally:
         sys.initial_conditions = saved
+
+
+def test_four_bar_equilibrium_under_gravity(four_bar_model):
+    sys = four_bar(four_bar_model, q1=1.0)
+    state = sys.equilibrium()
+    x = np.array([state[s] for s in sys.states])
+    assert np.abs(sys.rhs(x)).max() < 1e-9                   # nothing moves there
+    q2, q3 = closed_form_angles(state[four_bar_model.q[0]], *LENGTHS)
+    assert state[four_bar_model.q[1]] == pytest.approx(q2, abs=1e-10)   # on the same branch
+
+
+def test_numpy_backend_solves_and_linearizes_the_same(four_bar_model):
+    compiled = four_bar(four_bar_model, q1=0.7, u1=0.3)
+    portable = four_bar(four_bar_model, q1=0.7, u1=0.3)
+    portable.backend = "numpy"
+    guess = {"q2": 0.5, "q3": 1.5}
+    a = compiled.consistent_initial_conditions(guess=guess)
+    b = portable.consistent_initial_conditions(guess=guess)
+    np.testing.assert_allclose(list(b.values()), list(a.values()), rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(portable.linearize().A, compiled.linearize().A, rtol=1e-11,
+                               atol=1e-12)
+    portable.times = compiled.times = np.linspace(0, 1, 11)
+    portable.integrate(method="DOP853")
+    compiled.integrate(method="DOP853")
+    # (SciPy's DOP853 steps differently from the compiled one: the drift, not equal)
+    assert np.abs(portable.results.residuals).max() < 1e-8
+    assert np.abs(compiled.results.residuals).max() < 1e-8
