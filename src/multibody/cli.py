@@ -6,6 +6,11 @@ Run the seed system and write its plots, trajectory and 3D animation::
 
     multibody demo --out multibody-demo
 
+The bicycle benchmark (Meijaard et al. 2007): eigenvalues against speed, the
+weave and capsize speeds, simulations at 5 and 3 m/s, an animation::
+
+    multibody demo bicycle --out bicycle-demo
+
 Run your own model: a Python file that defines ``build_system()`` returning a
 configured :class:`multibody.System` (constants, initial conditions, inputs
 and times set)::
@@ -84,11 +89,19 @@ def _parser() -> argparse.ArgumentParser:
                         help="on an error, show Python's traceback as well")
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     demo = commands.add_parser(
-        "demo", help="run the seed system (block, compound and simple pendulum)",
-        description="Derive the seed system with Kane's method, integrate it over 20 s and "
-                    "write its plots (PNG), trajectory (CSV) and 3D animation (HTML).")
-    demo.add_argument("--out", type=Path, default=Path("multibody-demo"),
-                      help="folder for the outputs (default: ./multibody-demo)")
+        "demo", help="run the seed system (block, compound and simple pendulum), or the "
+                     "bicycle benchmark",
+        description="seed (the default): derive the seed system with Kane's method, "
+                    "integrate it over 20 s and write its plots (PNG), trajectory (CSV) and "
+                    "3D animation (HTML, and MP4 where a browser is available). bicycle: the "
+                    "Carvallo-Whipple bicycle with the benchmark parameters: its eigenvalues "
+                    "against speed, the weave and capsize speeds, simulations at 5 m/s "
+                    "(stable) and 3 m/s (the weave grows) and an animation.")
+    demo.add_argument("name", nargs="?", default="seed", choices=("seed", "bicycle"),
+                      help="which demo (default: seed)")
+    demo.add_argument("--out", type=Path, default=None,
+                      help="folder for the outputs (default: ./multibody-demo, or "
+                           "./bicycle-demo)")
     demo.add_argument("--no-video", dest="video", action="store_false",
                       help="do not write animation.mp4 (written where a browser is available)")
     _integration_options(demo)
@@ -283,7 +296,15 @@ def _run(args) -> int:
     if args.command == "sweep":
         return _sweep(args)
     start = time.perf_counter()
+    if args.command == "demo":
+        args.out = args.out or Path("multibody-demo" if args.name == "seed"
+                                    else "bicycle-demo")
     _check_out(args.out)
+    if args.command == "demo" and args.name == "bicycle":
+        from .demos import bicycle_demo
+
+        bicycle_demo(args.out)
+        return 0
     options = {name: getattr(args, name) for name in ("method", "rtol", "atol")
                if getattr(args, name) is not None}
     if args.command == "demo":

@@ -15,9 +15,11 @@ from .codegen.engine import check_backend
 from .equations import EquationsOfMotion, equations_of_motion, symbol_name
 from .errors import (InputError, InputTypeError, MissingConstantError, UnknownSymbolError,
                      UnspecifiedInputWarning)
+from .events import EventRun, expression_templates, prepare_events
 from .inputs import InputPlan, check_keys, expression_symbols, resolve_inputs
 from .integrators import DEFAULT_MAX_STEPS, IntegrationOptions
 from .keys import SymbolDict, SymbolSet, names_of, resolve_key
+from .outputs import OutputDict, evaluate_along, output_symbols
 from .results import Trajectory
 
 __all__ = ["System"]
@@ -55,6 +57,11 @@ class System:
     backend : {'auto', 'c', 'numpy'}, default 'auto'
         How the equations become numbers: generated C ('c'), NumPy
         ('numpy'), or C when a compiler works, else NumPy with a warning.
+    outputs : dict, optional
+        ``{name: sympy expression}`` evaluated along every trajectory (see
+        :mod:`multibody.outputs`): of the states, their derivatives, the
+        specified inputs, constants and time. A constant only an output
+        uses is a constant of the system.
     bodies, loads : list, optional
         Only with a KanesMethod not formed yet: what ``kanes_equations(bodies,
         loads)`` would take (default: those given to the KanesMethod).
@@ -101,11 +108,13 @@ class System:
     def __init__(self, eom_method, constants: Mapping | None = None,
                  specifieds: Mapping | None = None, ode_solver=None,
                  initial_conditions: Mapping | None = None, times=None,
-                 backend: str = "auto", *, bodies=None, loads=None):
+                 backend: str = "auto", outputs: Mapping | None = None, *, bodies=None,
+                 loads=None):
         self._backend = check_backend(backend)
         self._eom_method = eom_method
         self._equations = equations_of_motion(eom_method, bodies, loads)
         self._engines: dict[tuple, Engine] = {}
+        self._analysis: dict = {}   # compiled constraint, linearization, output functions
         self._results: Trajectory | None = None
         self._times = None
         self._ode_solver = None
@@ -118,8 +127,10 @@ class System:
         self._equations_with: dict = {}   # extra constants -> the equations with them
         if ode_solver is not None:
             self.ode_solver = ode_solver
-        # Specifieds first: the symbols of input expressions are constants too.
+        # Specifieds and outputs first: the symbols of their expressions are
+        # constants too.
         self.specifieds = {} if specifieds is None else specifieds
+        self.outputs = {} if outputs is None else outputs
         self.constants = {} if constants is None else constants
         self.initial_conditions = {} if initial_conditions is None else initial_conditions
         if times is not None:
@@ -145,9 +156,9 @@ class System:
         # Compiled engines hold ctypes handles, which do not pickle: they are
         # rebuilt (or loaded from the cache) after unpickling.
         state = dict(self.__dict__)
-        for name in ("_engines", "_evaluate_ode_function"):
+        for name in ("_engines", "_evaluate_ode_function", "_analysis"):
             state.pop(name, None)
-        for name in ("_constants", "_initial_conditions", "_specifieds"):
+        for name in ("_constants", "_initial_conditions", "_specifieds", "_outputs"):
             state[name] = dict(state[name])
         state["_checked_stamps"] = {}
         state["_input_constants_of"] = (None, frozenset())
@@ -156,8 +167,9 @@ class System:
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        self._engines = {}
+        self._engines, self._analysis = {}, {}
         self._evaluate_ode_function = None
+        self._outputs = OutputDict(self._equations, state["_outputs"])
         self._specifieds = SymbolDict(self._specified_key, state["_specifieds"])
         self._constants = self._checked_dict(state["_constants"], "constants")
         self._initial_conditions = self._checked_dict(state["_initial_conditions"],
@@ -194,10 +206,11 @@ class System:
     def constants_symbols(self) -> SymbolSet:
         """Every constant of the system: a set, iterated sorted by name.
 
-        Those in the equations and those in the SymPy expressions among the
-        :attr:`specifieds` (a feedback gain): all need a value. It compares
-        with sets like PyDy's, and iterates (and indexes) in the same order
-        in every process.
+        Those in the equations (the constraints included: a four-bar's ground
+        link), those in the SymPy expressions among the :attr:`specifieds`
+        (a feedback gain) and those in the :attr:`outputs`: all need a value.
+        It compares with sets like PyDy's, and iterates (and indexes) in the
+        same order in every process.
         """
         self._input_constants()
         if self._constants_symbols[0] != self._input_constants_of[0]:
@@ -261,6 +274,17 @@ class System:
         self._specifieds = specifieds
 
     @property
+    def outputs(self) -> dict:
+        """``{name: expression}`` evaluated along every trajectory (``results[name]``)."""
+        return self._outputs
+
+    @outputs.setter
+    def outputs(self, value: Mapping):
+        if not isinstance(value, Mapping):
+            raise InputError(f"outputs must be a dict, not {type(value).__name__}")
+        self._outputs = OutputDict(self._equations, value)
+
+    @property
     def times(self) -> np.ndarray:
         """Output times: 1-D, finite, strictly increasing (a read-only array).
 
@@ -310,7 +334,7 @@ class System:
     def integrate(self, method: str = "auto", rtol: float | None = None,
                   atol: float | None = None, max_step: float | None = None,
                   max_steps: int | None = DEFAULT_MAX_STEPS, progress: bool = True,
-                  **solver_options) -> np.ndarray:
+                  events=None, **solver_options) -> np.ndarray:
         """Integrate from ``times[0]`` and return the states at ``times``.
 
         Parameters
@@ -331,6 +355,9 @@ class System:
             and the step size (None: no limit).
         progress : bool, default True
             A progress bar for runs that take over a second.
+        events : list of multibody.Event, optional
+            Zero crossings to locate (:mod:`multibody.events`): in
+            ``results.events``; a terminal one ends the run.
         **solver_options
             Options of an ``odeint``-style solver (PyDy's way): with them, or
             with an :attr:`ode_solver` you set, that solver integrates
@@ -340,12 +367,20 @@ class System:
         Returns
         -------
         numpy.ndarray
-            Shape ``(len(times), len(states))``. Also kept, with the times, as
+            Shape ``(len(times), len(states))`` (with a terminal event, the
+            rows of the times up to it). Also kept, with the times, the
+            outputs, the constraint residuals and the events, as
             :attr:`results`.
+
+        For a constrained system, dependent states not in
+        :attr:`initial_conditions` are solved from the constraints first
+        (see :meth:`consistent_initial_conditions`); given ones that violate
+        a constraint by more than 1e-8 are a
+        :class:`~multibody.errors.ConstraintError`.
 
         Raises
         ------
-        MissingConstantError, UnknownSymbolError, InputError
+        MissingConstantError, UnknownSymbolError, InputError, ConstraintError
             For bad input, before any integration.
         IntegrationError
             If the integration fails; it says at what time, and carries the
@@ -357,24 +392,37 @@ class System:
         # looking current.
         self._results = None
         if self._ode_solver is not None or solver_options:
-            if max_steps != DEFAULT_MAX_STEPS:
-                raise InputError("max_steps= limits multibody's integrators; an odeint-style "
-                                 "solver takes its own options (odeint: mxstep=)")
+            if max_steps != DEFAULT_MAX_STEPS or events:
+                raise InputError("max_steps= and events= are for multibody's integrators; an "
+                                 "odeint-style solver takes its own options (odeint: mxstep=)")
             return self._integrate_with_solver(method, rtol, atol, max_step, solver_options)
         given = {"rtol": rtol, "atol": atol, "max_step": max_step}
         options = IntegrationOptions(method, **{k: v for k, v in given.items() if v is not None},
                                      max_steps=max_steps, progress=progress)
+        event_list = prepare_events(events, self._equations, tuple(self.constants_symbols))
         times, p, x0, plan, engine = self._prepare(warn_level=3)
-        states = engine.integrate(times, x0, p, plan, options)
-        self._keep(times, states)
+        functions, run = None, None
+        if event_list or self._outputs:
+            templates, values = expression_templates(event_list)
+            functions = self._trajectory_functions(engine, plan, templates, list(values))
+            if event_list:
+                run = EventRun(event_list, functions, np.array(list(values.values())),
+                               tuple(self._equations.states))
+                run.check(float(times[0]), x0)
+        states = engine.integrate(times, x0, p, plan, options, events=run)
+        self._results = self._trajectory(times[:len(states)], states, plan, engine, p,
+                                         functions, run)
         return states
 
     def _keep(self, times: np.ndarray, states: np.ndarray) -> None:
-        # The results keep their own copy: editing the returned array leaves them be.
-        self._results = Trajectory(times, _read_only(np.array(states, dtype=float)),
-                                   tuple(self._equations.states), dict(self._constants),
-                                   self._equations.coordinates,
-                                   self._equations.angle_coordinates)
+        """Results of a run made by an odeint-style solver (no events there)."""
+        plan, equations, p, _ = self._start_plan()
+        engine = self._engine(plan, equations)
+        functions = None
+        if self._outputs:
+            functions = self._trajectory_functions(engine, plan, [], [])
+        self._results = self._trajectory(times, np.asarray(states, dtype=float), plan, engine,
+                                         p, functions, None)
 
     def _integrate_with_solver(self, method, rtol, atol, max_step, options: dict):
         if method != "auto" or max_step is not None:
@@ -485,6 +533,28 @@ class System:
         times, p, x0, plan, engine = self._prepare(warn_level=3)
         return engine.rhs(times[0], x0, p, plan.values(x0, times[0]))
 
+    def _trajectory(self, times, states, plan, engine, p, functions, run) -> Trajectory:
+        """The results of a run: states, outputs and constraint residuals along it, events."""
+        outputs = {}
+        if self._outputs:
+            values = evaluate_along(functions, engine, times, states, p, plan,
+                                    functions.needs_derivatives)
+            outputs = {name: _read_only(values[:, i].copy())
+                       for i, name in enumerate(self._outputs)}
+        residuals, names = None, ()
+        solver = self._constraint_solver()
+        if solver is not None:
+            p_eq = self._constants_of(self._equations.constants)
+            residuals = _read_only(solver.residuals_along(
+                times, states, p_eq, lambda t, x: self._input_vector(x, t)))
+            names = tuple(solver.names())
+        # The results keep their own copy: editing the returned array leaves them be.
+        return Trajectory(times, _read_only(states.copy()), tuple(self._equations.states),
+                          dict(self._constants), self._equations.coordinates,
+                          self._equations.angle_coordinates, outputs, residuals, names,
+                          run.to_dataframe() if run is not None else None,
+                          run.stopped if run is not None else None)
+
     def rhs(self, x, t: float = 0.0) -> np.ndarray:
         """``dx/dt`` at state ``x`` and time ``t`` with the current constants and inputs.
 
@@ -501,6 +571,161 @@ class System:
         t_end = None if self._times is None else float(self._times[-1])
         plan, engine, p = self._inputs_and_engine(x, float(t), t_end)
         return engine.rhs(t, x, p, plan.values(x, t))
+
+    # -- analysis (multibody.analysis) -----------------------------------------------
+
+    def linearize(self, operating_point: Mapping | None = None):
+        """The linear model ``x' = A x + B r`` about ``operating_point``.
+
+        Parameters
+        ----------
+        operating_point : dict, optional
+            ``{state or specified: value}`` (symbols or names). States not
+            given come from :attr:`initial_conditions` (else 0.0), specified
+            inputs from :attr:`specifieds` evaluated there; dependent states
+            not given are solved from the constraints. It may be a steady
+            motion, not only an equilibrium.
+
+        Returns
+        -------
+        multibody.analysis.LinearModel
+            ``A``, ``B``, ``states``, ``inputs``; ``eigenvalues()``,
+            ``modes()``, ``to_statespace()``, ``lqr(Q, R)``. For a
+            constrained system, in the independent states (as sympy's
+            ``Linearizer``).
+
+        The Jacobians are exact and compiled (forward-mode derivatives of the
+        generated code, see :mod:`multibody.analysis.linear`); the specified
+        inputs are the model's inputs, held at their operating values in ``A``.
+
+        Raises
+        ------
+        UnknownSymbolError, InputError
+            For a key that is no state or specified, a value that is not a
+            finite number, or a point where the mass matrix is singular.
+        ConstraintError, ConvergenceError
+            For given dependent states that violate the constraints, or
+            constraints that cannot be solved there.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> lin = mass_spring_damper(c=0.5, k=4.0).linearize({'x': 0.0, 'v': 0.0})
+        >>> lin.A, lin.B
+        (array([[ 0. ,  1. ],
+               [-4. , -0.5]]), array([[0.],
+               [1.]]))
+        """
+        from .analysis import linearize
+
+        return linearize(self, operating_point)
+
+    def equilibrium(self, guess: Mapping | None = None, fixed: Mapping | None = None,
+                    tol: float = 1e-10) -> dict:
+        """A state where the speeds stop changing: every independent ``u'`` is zero.
+
+        Parameters
+        ----------
+        guess : dict, optional
+            Starting values of coordinates (default :attr:`initial_conditions`).
+        fixed : dict, optional
+            States held at given values (the speeds are zero unless given
+            here: a steady motion) and values of specified inputs (default:
+            :attr:`specifieds` at the starting point).
+        tol : float, default 1e-10
+            Largest ``|u'|`` accepted.
+
+        Returns
+        -------
+        dict
+            ``{state: value}`` for every state.
+
+        Raises
+        ------
+        ConvergenceError
+            If no equilibrium is found from the guess; with the residual.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper(k=4.0)
+        >>> sys.specifieds['F'] = 2.0                   # k x = F
+        >>> sys.equilibrium()
+        {x(t): 0.5, v(t): 0.0}
+        """
+        from .analysis import equilibrium
+
+        return equilibrium(self, guess, fixed, tol)
+
+    def consistent_initial_conditions(self, guess: Mapping | None = None) -> dict:
+        """Every state, with the dependent ones solved from the constraints.
+
+        The independent states are those of :attr:`initial_conditions`
+        (0.0 if not given); the dependent coordinates are solved from the
+        configuration constraints by Newton (to 1e-12) from ``guess``, else
+        their values in :attr:`initial_conditions`, else 0.0; the dependent
+        speeds from the velocity constraints. Assign the result to use it:
+        ``sys.initial_conditions = sys.consistent_initial_conditions()``.
+
+        Raises
+        ------
+        ConvergenceError
+            If Newton does not converge from the guess (it names the constraint).
+        ConstraintError
+            If the constraints cannot be solved for the dependent states there.
+        """
+        from .analysis import consistent_initial_conditions
+
+        return consistent_initial_conditions(self, guess)
+
+    def _constraint_solver(self):
+        """The system's :class:`~multibody.analysis.ConstraintSolver`, or None if unconstrained."""
+        if not self._equations.constrained:
+            return None
+        key = ("constraints", self._backend)
+        if key not in self._analysis:
+            from .analysis import ConstraintSolver
+            from .codegen.functions import constraint_functions
+
+            self._analysis[key] = ConstraintSolver(
+                self._equations, constraint_functions(self._equations, self._backend))
+        return self._analysis[key]
+
+    def _linear_functions(self):
+        key = ("linear", self._backend)
+        if key not in self._analysis:
+            from .codegen.functions import linear_functions
+
+            self._analysis[key] = linear_functions(self._equations, self._backend)
+        return self._analysis[key]
+
+    def _trajectory_functions(self, engine: Engine, plan: InputPlan, events: list,
+                              parameters: list):
+        """Outputs and event functions compiled beside ``engine`` (same ``p`` and ``r``)."""
+        from .codegen.c_engine import CEngine
+        from .codegen.functions import trajectory_functions
+
+        outputs = tuple(self._outputs.items())
+        key = ("trajectory", id(engine), outputs, tuple(events))
+        if key not in self._analysis:
+            functions = trajectory_functions(
+                engine.equations, plan.expressions, [e for _, e in outputs], list(events),
+                parameters, compiled=isinstance(engine, CEngine))
+            functions.needs_derivatives = any(
+                e.atoms(sm.Derivative) - set(self._equations.states) for _, e in outputs)
+            self._analysis[key] = (engine, functions)  # the engine kept alive with its id
+        return self._analysis[key][1]
+
+    def _constants_of(self, symbols) -> np.ndarray:
+        from .analysis.points import constants_vector
+
+        return constants_vector(self, symbols)
+
+    def _input_vector(self, x: np.ndarray, t: float) -> np.ndarray:
+        """Every specified input at ``(x, t)`` (expressions evaluated too)."""
+        from .analysis.points import input_values
+
+        return input_values(self, x, t)
 
     @property
     def results(self) -> Trajectory:
@@ -572,15 +797,24 @@ class System:
         self._recheck("initial_conditions")
         given = self._initial_conditions
         x0 = np.array([dict.get(given, s, 0.0) for s in self._equations.states], dtype=float)
+        if self._equations.constrained:
+            # Dependent states not given are solved from the constraints (the given
+            # ones checked), before anything is compiled.
+            from .analysis import initial_state
+
+            x0 = initial_state(self, x0, float(self._times[0]))
         return (*self._plan(x0, float(self._times[0]), float(self._times[-1])), x0)
 
     def _input_constants(self) -> set:
-        """Constant symbols that only the input expressions use."""
-        stamp = self._specifieds.stamp
+        """Constant symbols that only the input expressions and the outputs use."""
+        stamp = (self._specifieds.stamp, self._outputs.stamp if hasattr(self, "_outputs")
+                 else None)
         if self._input_constants_of[0] != stamp:
-            found = expression_symbols(self._specifieds, self._equations.time) - set(
-                self._equations.constants)
-            self._input_constants_of = (stamp, frozenset(found))
+            time = self._equations.time
+            found = expression_symbols(self._specifieds, time)
+            if getattr(self, "_outputs", None):
+                found |= output_symbols(self._outputs, time)
+            self._input_constants_of = (stamp, frozenset(found - set(self._equations.constants)))
         return set(self._input_constants_of[1])
 
     def _engine(self, plan: InputPlan, equations: EquationsOfMotion) -> Engine:
@@ -603,7 +837,8 @@ class System:
         ------
         UnknownSymbolError
             For a key that is not one of the system's (saying what differs
-            when it only looks like one), or a symbol given twice.
+            when it only looks like one). A symbol given twice (by name and as
+            itself) takes the later value.
         InputError
             For a value that is not a finite number.
         """
@@ -620,10 +855,9 @@ class System:
         allowed = self._allowed(what)
         hint = _INPUT_CONSTANT_HINT if what == "constants" else ""
         for key, number in list(items):
+            # Given twice (as the symbol and by name, {**defaults, **changes}): the
+            # later one counts, as in any dict.
             symbol = resolve_key(key, allowed, what, hint)
-            if symbol is not key and dict.__contains__(target, symbol):
-                raise UnknownSymbolError(f"{what} gives {symbol_name(symbol)} twice "
-                                         f"(as {key!r} and as its symbol or name)")
             dict.__setitem__(target, symbol, _checked_number(what, symbol, number))
 
     def _recheck(self, what: str) -> None:
@@ -691,7 +925,8 @@ class System:
 
 
 _INPUT_CONSTANT_HINT = (". A constant used only in a specified input expression (a gain) "
-                        "becomes one once sys.specifieds holds that expression")
+                        "becomes one once sys.specifieds holds that expression (one used "
+                        "only in an output, once sys.outputs holds it)")
 
 
 def _group(key) -> tuple:

@@ -105,7 +105,7 @@ class _Run(ctypes.Structure):
                 ("stiff_t", ctypes.c_double), ("stiff_hrho", ctypes.c_double),
                 ("steps", ctypes.c_long), ("rejected", ctypes.c_long), ("nfev", ctypes.c_long),
                 ("njev", ctypes.c_long), ("nlu", ctypes.c_long), ("stiff", ctypes.c_int),
-                ("n_out", ctypes.c_int)]
+                ("n_out", ctypes.c_int), ("events", _P)]
 
 
 _C_METHODS = {"RK45": 0, "DOP853": 1, "Radau": 2}
@@ -114,7 +114,7 @@ C_METHODS = tuple(_C_METHODS)
 #: Those a batch of runs (a sweep) can use: the explicit loops need no Jacobian library.
 BATCH_METHODS = ("RK45", "DOP853")
 _STIFF = ("LSODA", "BDF", "scipy-Radau")
-_OK, _STOPPED, _STIFF_STATUS = 0, 7, 8
+_OK, _STOPPED, _STIFF_STATUS, _EVENT_STOP = 0, 7, 8, 10  # 10: a terminal event ended it
 _FAILURES = {
     1: "the step size became too small (step size underflow)",
     2: "more than {max_steps} steps were needed",
@@ -123,6 +123,7 @@ _FAILURES = {
     6: "unknown method",
     7: "the run was stopped",
     9: "this library has no analytic Jacobian",
+    11: "an event function failed",
 }
 #: A compile that takes longer than this (seconds) is announced on stderr.
 ANNOUNCE_AFTER = 1.0
@@ -586,9 +587,12 @@ class CEngine(Engine):
                         f"returned {values.tolist()}")
         return ""
 
-    def integrate(self, times, x0, p, inputs, options, control: RunControl | None = None):
+    def integrate(self, times, x0, p, inputs, options, control: RunControl | None = None,
+                  events=None):
         """See :meth:`Engine.integrate`; ``control`` (a :class:`RunControl`) lets
-        another thread stop the run or watch it (compiled methods only)."""
+        another thread stop the run or watch it (compiled methods only);
+        ``events`` (a :class:`multibody.events.EventRun`) are located along the
+        way, in the compiled loop for the compiled methods."""
         times = np.ascontiguousarray(times, dtype=float)
         x0 = np.ascontiguousarray(x0, dtype=float)
         p = np.ascontiguousarray(p, dtype=float)
@@ -601,8 +605,8 @@ class CEngine(Engine):
         fill = input_filler(inputs, r, check_finite=False) if inputs.callbacks else None
         try:
             if options.method in _C_METHODS:
-                return self._integrate_c(times, x0, p, r, fill, options, control)
-            return self._integrate_scipy(times, x0, p, r, fill, options)
+                return self._integrate_c(times, x0, p, r, fill, options, control, events)
+            return self._integrate_scipy(times, x0, p, r, fill, options, events)
         except IntegrationError as error:
             note = self._input_note(inputs, r) if inputs.callbacks else ""
             if not note:
@@ -610,7 +614,8 @@ class CEngine(Engine):
             raise IntegrationError(error.message + note, error.time, error.times,
                                    error.states) from None
 
-    def _integrate_c(self, times, x0, p, r, fill, options, control: RunControl | None = None):
+    def _integrate_c(self, times, x0, p, r, fill, options, control: RunControl | None = None,
+                     events=None):
         """The compiled loops; 'auto' goes on with Radau where the stiffness test fires."""
         n_x = self._n_x
         raised: list[BaseException] = []
@@ -636,10 +641,14 @@ class CEngine(Engine):
         # Explicit methods always run Hairer's stiffness test: 'auto' stops there
         # and goes on with Radau, an explicit choice gets one warning.
         stiffness = (1 if options.auto else 2) if method != "Radau" else 0
+        # Zero crossings located in the loop; the events' own callbacks report
+        # failures through the same list as the inputs'.
+        event_struct = events.c_struct(p, r, raised) if events is not None and events.n \
+            else None
         with _Interruptible(control, Progress(times[0], times[-1], options.progress,
                                               method)) as guard:
             run, status = self._run_c(method, times, x0, p, r, callback, options, stiffness,
-                                      out, guard.control)
+                                      out, guard.control, events=event_struct)
             written = run.n_out
             stats = self._stats(run, method)
             if status == _STIFF_STATUS:
@@ -652,7 +661,7 @@ class CEngine(Engine):
                 explicit = stats
                 run, status = self._run_c("Radau", rest, x_switch, p, r, callback, options, 0,
                                           rest_out, guard.control, h0=run.h,
-                                          steps_done=run.steps)
+                                          steps_done=run.steps, events=event_struct)
                 out[done:] = rest_out[1:]
                 written = done + max(run.n_out - 1, 0)
                 stats = self._stats(run, "Radau")
@@ -675,6 +684,8 @@ class CEngine(Engine):
                     "default 'auto', which switches by itself) is made for such problems.",
                     StiffnessWarning, stacklevel=4)
             return out
+        if status == _EVENT_STOP:
+            return out[:written].copy()   # a terminal event: the outputs up to it
         # Nothing computed is lost: the outputs written go with the error.
         partial = (times[:written].copy(), out[:written].copy())
         if status == 4 and raised:
@@ -685,7 +696,7 @@ class CEngine(Engine):
                                float(run.t_end), *partial)
 
     def _run_c(self, method, times, x0, p, r, callback, options, stiffness, out, control,
-               h0=0.0, steps_done=0):
+               h0=0.0, steps_done=0, events=None):
         """One call of ``mb_integrate``; returns the filled ``_Run`` and the status."""
         analytic = method == "Radau" and not callback  # callbacks: differences (they see them)
         lib = self._jacobian_library() if analytic else self._lib
@@ -695,6 +706,7 @@ class CEngine(Engine):
         run.n_times, run.times, run.x0, run.p, run.r = len(times), _ptr(times), _ptr(x0), \
             _ptr(p), _ptr(r)
         run.inputs, run.out, run.x_end = callback, _ptr(out), _ptr(x_end)
+        run.events = events                # the address of an mb_events, or None
         run._keep = (times, x0, x_end)  # alive while C may read them
         status = lib.mb_integrate(ctypes.byref(run))
         return run, status
@@ -727,7 +739,7 @@ class CEngine(Engine):
                 "stiff_at": float(run.stiff_t) if run.stiff else None,
                 "stiff_h_rho": float(run.stiff_hrho) if run.stiff else None}
 
-    def _integrate_scipy(self, times, x0, p, r, fill, options):
+    def _integrate_scipy(self, times, x0, p, r, fill, options, events=None):
         self.last_stats = {"method": f"{options.method} (SciPy)"}
         lib = self._lib
         n_x, n_q = self._n_x, self._n_q
@@ -760,7 +772,10 @@ class CEngine(Engine):
                 if jac_lib.mb_jac_k(t, x_ptr, p_ptr, jac_k_ptr, r_ptr, jac_ptr) != 0:
                     jac_out[:] = np.nan
                 return jac_out.copy()
-        return integrate_scipy(rhs, times, x0, options, jacobian=jacobian)
+        if events is not None:
+            events.bind(p, r, fill)
+        return integrate_scipy(rhs, times, x0, options, jacobian=jacobian,
+                               events=events if events is not None and events.n else None)
 
 
 class _Interruptible:

@@ -37,7 +37,7 @@ from ..equations import EquationsOfMotion
 from .hoist import hoist_constants
 
 __all__ = ["GENERATOR_VERSION", "Prepared", "prepare", "model_source", "jacobian_source",
-           "is_symmetric"]
+           "forward_mode", "is_symmetric"]
 
 #: Bump whenever the generated code changes meaning: it is part of the cache key.
 GENERATOR_VERSION = "6"
@@ -338,12 +338,12 @@ def jacobian_source(equations: EquationsOfMotion, flat: list[sm.Expr],
     n_q, n_m = len(eom.coordinates), eom.mass_matrix.shape[0]
     x = eom.plain_symbols["x"]
     n_x = len(x)
-    index = {xj: j for j, xj in enumerate(x)}
     w = sm.symbols(f"w_0:{n_m}", real=True)
     g = [prep.forcing[i] - sm.Add(*[prep.mass[i][j] * w[j] for j in range(n_m)])
          for i in range(n_m)]
     outputs = list(prep.kin) + g
-    targets = ([f"dk[{i * n_x}]" for i in range(n_q)] + [f"dg[{i * n_x}]" for i in range(n_m)])
+    targets = ([("dk", i * n_x) for i in range(n_q)] + [("dg", i * n_x) for i in range(n_m)])
+    program = None
     if prep.program or eom.program:
         # The program is the straight-line program already; M and f become
         # assignments too, so g = f - M w is cheap to differentiate.
@@ -362,13 +362,46 @@ def jacobian_source(equations: EquationsOfMotion, flat: list[sm.Expr],
         reduced = list(prep.kin) + [
             forcing[i] - sm.Add(*[cell[i, j] * w[j] for j in range(n_m)
                                   if prep.mass[i][j] != 0]) for i in range(n_m)]
+        program = (replacements, reduced)
+    names = _names(eom, {wi: f"w[{i}]" for i, wi in enumerate(w)})
+    names.update({k: f"k[{i}]" for i, k in enumerate(prep.constants)})
+    statements, arrays = forward_mode(outputs, targets, x, _Printer(names), program)
+    params = ("double t, const double *x, const double *p, const double *k, const double *r, "
+              "const double *w, double *dk, double *dg")
+    setup = [f"    memset(dk, 0, sizeof(double) * {max(n_q * n_x, 1)});",
+             f"    memset(dg, 0, sizeof(double) * {max(n_m * n_x, 1)});"]
+    return "#include <stdlib.h>\n#include <string.h>\n" + _chunked(
+        "mb_eval_jac", params, "t, x, p, k, r, w, dk, dg", statements, arrays, heap=True,
+        setup=setup)
+
+
+def forward_mode(outputs: list[sm.Expr], targets: list[tuple[str, int]], variables: list,
+                 printer: _Printer, program: tuple | None = None
+                 ) -> tuple[list[str], list[tuple[str, int]]]:
+    """C statements for the derivatives of ``outputs`` with respect to ``variables``.
+
+    Forward mode over the straight-line program CSE makes of ``outputs``: see
+    :func:`jacobian_source`. The derivative of ``outputs[i]`` with respect to
+    ``variables[m]`` is written to ``block[start + m]`` for ``(block, start) =
+    targets[i]``; entries that are structurally zero are not written (the
+    caller clears the blocks). ``program`` ``(assignments, outputs)`` is a
+    straight-line program of ``outputs`` already made (multibody's own
+    forming): then no CSE pass runs.
+
+    Returns
+    -------
+    statements : list of str
+    arrays : list of (str, int)
+        The temporaries the statements use (``a``, ``da``, ``pa``) and their
+        sizes, for :func:`_chunked`.
+    """
+    index = {v: j for j, v in enumerate(variables)}
+    if program is not None:
+        replacements, reduced = program
     else:
         replacements, reduced = sm.cse(outputs, symbols=sm.numbered_symbols("a_", real=True),
                                        optimizations=None, order="none")
-    names = _names(eom, {wi: f"w[{i}]" for i, wi in enumerate(w)})
-    names.update({k: f"k[{i}]" for i, k in enumerate(prep.constants)})
-    printer = _Printer(names)
-    gradients: dict = {}        # temporary -> {state index: C name of its derivative}
+    gradients: dict = {}        # temporary -> {variable index: C name of its derivative}
     counts = {"da": 0, "pa": 0}
     statements: list[str] = []
 
@@ -379,7 +412,7 @@ def jacobian_source(equations: EquationsOfMotion, flat: list[sm.Expr],
         text = printer.doprint(d)
         if d.is_Atom:
             return text
-        slot = f"pa[{counts['pa']}]"  # stored once, used for every state
+        slot = f"pa[{counts['pa']}]"  # stored once, used for every variable
         counts["pa"] += 1
         statements.append(f"    {slot} = {text};")
         return slot
@@ -409,16 +442,8 @@ def jacobian_source(equations: EquationsOfMotion, flat: list[sm.Expr],
             statements.append(f"    {slot} = {' + '.join(parts)};")
             gradient[m] = slot
         gradients[symbol] = gradient
-    for target, expr in zip(targets, reduced):
-        block, start = target.split("[")
-        start = int(start[:-1])
+    for (block, start), expr in zip(targets, reduced):
         for m, parts in sorted(chain(expr).items()):
             statements.append(f"    {block}[{start + m}] = {' + '.join(parts)};")
-    params = ("double t, const double *x, const double *p, const double *k, const double *r, "
-              "const double *w, double *dk, double *dg")
-    setup = [f"    memset(dk, 0, sizeof(double) * {max(n_q * n_x, 1)});",
-             f"    memset(dg, 0, sizeof(double) * {max(n_m * n_x, 1)});"]
     arrays = [("a", len(replacements)), ("da", counts["da"]), ("pa", counts["pa"])]
-    return "#include <stdlib.h>\n#include <string.h>\n" + _chunked(
-        "mb_eval_jac", params, "t, x, p, k, r, w, dk, dg", statements, arrays, heap=True,
-        setup=setup)
+    return statements, arrays

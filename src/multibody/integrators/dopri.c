@@ -252,6 +252,17 @@ static double dp8_dense_defect(mb_ctx *c, mb_work *w, double t, double h, double
     return mb_rms_scaled(du, w->y, w->y1, rtol, atol, n);
 }
 
+/* The state at tq in the step (t, t + h), for the events (mb_dense_fn). */
+static void dp5_at(const void *work, double t, double h, double tq, double *out)
+{
+    dp5_dense_eval((const mb_work *)work, (tq - t) / h, out);
+}
+
+static void dp8_at(const void *work, double t, double h, double tq, double *out)
+{
+    dp8_dense_eval((const mb_work *)work, (tq - t) / h, out);
+}
+
 /* The explicit loop: from run->times[0], every output from the dense output.
  * Stops with MB_STIFF (state in run->x_end) if run->stiffness == 1 and the
  * stiffness test fires. */
@@ -270,6 +281,7 @@ static int dopri_run(mb_run *run, mb_ctx *c)
     memcpy(w.y, run->x0, sizeof(double) * n);
     mb_poll_state poll;
     mb_poll_init(&poll, run->control);
+    mb_event_work ew = {0};
 
     const int order = method == MB_RK45 ? 5 : 8;          /* of the propagated solution */
     const double alpha = method == MB_RK45 ? 0.2 - 0.04 * 0.75 : 1.0 / 8.0;
@@ -287,6 +299,10 @@ static int dopri_run(mb_run *run, mb_ctx *c)
     double h = 0.0;
     int st = mb_f(c, t, w.y, w.k);
     if (st) { status = st == MB_ERR_CALLBACK ? st : MB_ERR_NONFINITE; goto done; }
+    if (run->events) {
+        st = mb_events_init(c, run->events, &ew, t, w.y);
+        if (st) { status = st; goto done; }
+    }
     if (run->h0 > 0) h = fmin(run->h0, fmin(max_step, t_end - t));
     else {
         st = mb_initial_step(c, n, w.y, w.k, w.k + n, w.ytmp, t, t_end, order, rtol, atol,
@@ -337,21 +353,35 @@ static int dopri_run(mb_run *run, mb_ctx *c)
             last_rejected = 1;
             continue;
         }
-        /* Accepted. */
-        if (next < n_times && times[next] <= t_new) {
-            if (method == MB_RK45) dp5_dense_prepare(&w, h);
+        /* Accepted.  Events first: a terminal one ends the outputs at its time. */
+        double t_reach = t_new;
+        int event_stop = 0;
+        if (run->events) {
+            if (method == MB_RK45) { dp5_dense_prepare(&w, h); dense_ready = 1; }
+            st = mb_events_step(c, run->events, &ew, method == MB_RK45 ? dp5_at : dp8_at, &w,
+                                t, h, t_new, w.y1, &t_reach, &event_stop);
+            if (st) { status = st; break; }
+        }
+        if (next < n_times && times[next] <= t_reach) {
+            if (method == MB_RK45) { if (!dense_ready) dp5_dense_prepare(&w, h); }
             else if (!dense_ready) {
                 st = dp8_dense_prepare(c, &w, t, h);
                 if (st == MB_ERR_CALLBACK) { status = st; break; }
                 if (st) goto reject_nonfinite;
             }
-            while (next < n_times && times[next] <= t_new) {
+            while (next < n_times && times[next] <= t_reach) {
                 double *dst = out + (size_t)next * n;
                 if (times[next] == t_new) memcpy(dst, w.y1, sizeof(double) * n);
                 else if (method == MB_RK45) dp5_dense_eval(&w, (times[next] - t) / h, dst);
                 else dp8_dense_eval(&w, (times[next] - t) / h, dst);
                 ++next;
             }
+        }
+        if (event_stop) {
+            t = t_reach;
+            memcpy(w.y, ew.x_event, sizeof(double) * n);
+            status = MB_EVENT_STOP;
+            break;
         }
         if (run->stiffness) {
             double num = 0.0, den = 0.0;
@@ -397,6 +427,7 @@ done:
     run->n_out = next;
     memcpy(run->x_end, w.y, sizeof(double) * n);
     run->steps += steps; run->rejected += rejected;
+    free(ew.mem);
     free(mem);
     return status;
 }

@@ -43,7 +43,9 @@ enum {
     MB_ERR_METHOD = 6,
     MB_ERR_STOPPED = 7,      /* control->stop was set, or the progress callback said stop */
     MB_STIFF = 8,            /* the stiffness test fired (run->stiffness == 1): x_end, t_end hold the state */
-    MB_ERR_JACOBIAN = 9      /* the analytic Jacobian was asked for but is not in this library */
+    MB_ERR_JACOBIAN = 9,     /* the analytic Jacobian was asked for but is not in this library */
+    MB_EVENT_STOP = 10,      /* not an error: a terminal event ended the run at t_end */
+    MB_ERR_EVENT = 11        /* an event function (a Python callback) failed */
 };
 
 enum { MB_RK45 = 0, MB_DOP853 = 1, MB_RADAU = 2 };
@@ -56,6 +58,24 @@ typedef struct {
     volatile double t;          /* published by the loop: the time reached */
     volatile long steps;        /*   and the steps taken */
 } mb_control;
+
+/* Event functions g(t, x): after each accepted step their values at its end
+ * are compared with those at its start; where one changed sign (in the
+ * direction asked for) its zero is located on the step's dense output by
+ * Brent's method, to a few ulps of t, so an event's time is as accurate as
+ * the integration itself.  g(data, t, x, out) writes the n values (0, or
+ * non-zero to stop: a Python callback failed); record(which, t, x) is told
+ * each event found, in time order.  A terminal event ends the run there. */
+typedef int (*mb_event_fn)(void *data, double t, const double *x, double *g);
+typedef int (*mb_event_record_fn)(int which, double t, const double *x);
+typedef struct {
+    int n;
+    mb_event_fn g;
+    void *data;
+    const int *direction;   /* +1: g increasing only, -1: decreasing only, 0: both */
+    const int *terminal;    /* non-zero: the first such crossing ends the run */
+    mb_event_record_fn record;
+} mb_events;
 
 typedef struct {
     /* -- what to do (set by the caller) -- */
@@ -83,6 +103,8 @@ typedef struct {
     long steps, rejected, nfev, njev, nlu;
     int stiff;                  /* 1 if the stiffness test fired */
     int n_out;                  /* outputs written: out[0 .. n_out-1] */
+    /* -- events (set by the caller; after the results, so older callers keep the layout) -- */
+    const mb_events *events;    /* NULL: none */
 } mb_run;
 
 typedef struct {
@@ -212,5 +234,143 @@ static int mb_underflow(double h, double t)
 static int mb_last_step(double t, double *h, double t_end, double max_step)
 {
     if (t + 1.01 * *h >= t_end && t_end - t <= max_step) { *h = t_end - t; return 1; }
+    return 0;
+}
+
+
+/* ---- Events ------------------------------------------------------------- */
+/* The state at time tq inside the accepted step (t, t + h) from its dense output. */
+typedef void (*mb_dense_fn)(const void *work, double t, double h, double tq, double *out);
+
+/* Each event's value at the start of the current step, and the sign it last
+ * had where it was not zero (0: not known yet, e.g. g(t0) = 0, which is
+ * never reported, as in CVODE). */
+typedef struct {
+    double *g_old, *g_new, *g_tmp, *t_root, *x_tmp, *x_event;
+    signed char *sign;
+    void *mem;
+} mb_event_work;
+
+static int mb_event_eval(mb_ctx *c, const mb_events *ev, double t, const double *x, double *g)
+{
+    /* Inputs given by callbacks may depend on the state: refresh them here. */
+    if (c->inputs && c->inputs(t, x, c->r) != 0) return MB_ERR_CALLBACK;
+    if (ev->g(ev->data, t, x, g) != 0) return MB_ERR_EVENT;
+    return 0;
+}
+
+/* The work vectors, and the values and signs at the start (t0, x0). */
+static int mb_events_init(mb_ctx *c, const mb_events *ev, mb_event_work *e, double t0,
+                          const double *x0)
+{
+    const int n = ev->n, nx = MB_NX > 0 ? MB_NX : 1;
+    e->mem = malloc(sizeof(double) * ((size_t)4 * n + 2 * nx) + (size_t)n);
+    if (!e->mem) return MB_ERR_MEMORY;
+    e->g_old = e->mem; e->g_new = e->g_old + n; e->g_tmp = e->g_new + n;
+    e->t_root = e->g_tmp + n; e->x_tmp = e->t_root + n; e->x_event = e->x_tmp + nx;
+    e->sign = (signed char *)(e->x_event + nx);
+    const int st = mb_event_eval(c, ev, t0, x0, e->g_old);
+    if (st) return st;
+    for (int i = 0; i < n; ++i)
+        e->sign[i] = e->g_old[i] > 0.0 ? 1 : (e->g_old[i] < 0.0 ? -1 : 0);
+    return 0;
+}
+
+/* The zero of event i in [a, b], fa and fb of opposite signs: Brent's method
+ * (zeroin, Brent 1973) on g_i(s, dense(s)), to tol in s. */
+static int mb_event_root(mb_ctx *c, const mb_events *ev, mb_event_work *e, mb_dense_fn dense,
+                         const void *work, double t, double h, int i, double a, double fa,
+                         double b, double fb, double tol, double *root)
+{
+    double cc = a, fc = fa, d = b - a, ee = d;
+    for (int iter = 0; iter < 400; ++iter) {
+        if (fabs(fc) < fabs(fb)) { a = b; b = cc; cc = a; fa = fb; fb = fc; fc = fa; }
+        const double tol1 = 2.0 * DBL_EPSILON * fabs(b) + 0.5 * tol;
+        const double xm = 0.5 * (cc - b);
+        if (fabs(xm) <= tol1 || fb == 0.0) break;
+        if (fabs(ee) >= tol1 && fabs(fa) > fabs(fb)) {
+            double pp, q, s = fb / fa;
+            if (a == cc) { pp = 2.0 * xm * s; q = 1.0 - s; }
+            else {
+                const double qa = fa / fc, r = fb / fc;
+                pp = s * (2.0 * xm * qa * (qa - r) - (b - a) * (r - 1.0));
+                q = (qa - 1.0) * (r - 1.0) * (s - 1.0);
+            }
+            if (pp > 0.0) q = -q; else pp = -pp;
+            if (2.0 * pp < 3.0 * xm * q - fabs(tol1 * q) && pp < fabs(0.5 * ee * q)) {
+                ee = d; d = pp / q;
+            } else { d = xm; ee = d; }
+        } else { d = xm; ee = d; }
+        a = b; fa = fb;
+        b += fabs(d) > tol1 ? d : (xm > 0.0 ? tol1 : -tol1);
+        dense(work, t, h, b, e->x_tmp);
+        const int st = mb_event_eval(c, ev, b, e->x_tmp, e->g_tmp);
+        if (st) return st;
+        fb = e->g_tmp[i];
+        if ((fb > 0.0) == (fc > 0.0)) { cc = a; fc = fa; d = b - a; ee = d; }
+    }
+    *root = b;
+    return 0;
+}
+
+/* After an accepted step t -> t_new (y_new at its end; dense output ready):
+ * find the events in (t, t_new], report them in time order, and if a
+ * terminal one is among them set *stop, *t_reach to its time and
+ * e->x_event to the state there.  Returns 0, MB_ERR_CALLBACK or MB_ERR_EVENT. */
+static int mb_events_step(mb_ctx *c, const mb_events *ev, mb_event_work *e, mb_dense_fn dense,
+                          const void *work, double t, double h, double t_new,
+                          const double *y_new, double *t_reach, int *stop)
+{
+    const int n = ev->n, nx = MB_NX;
+    int st = mb_event_eval(c, ev, t_new, y_new, e->g_new);
+    if (st) return st;
+    int any = 0;
+    for (int i = 0; i < n; ++i) {
+        e->t_root[i] = INFINITY;
+        const double gn = e->g_new[i];
+        const int s = e->sign[i];
+        if (s == 0 || isnan(gn) || gn * s > 0.0) continue;
+        const int crossing = s < 0 ? 1 : -1;
+        if (ev->direction[i] == 0 || ev->direction[i] == crossing) { e->t_root[i] = -1.0; any = 1; }
+    }
+    if (any) {
+        const double tol = 4.0 * DBL_EPSILON * (fabs(t) + fabs(h));
+        for (int i = 0; i < n; ++i) {
+            if (e->t_root[i] == INFINITY) continue;
+            double root = t_new;
+            if (e->g_new[i] != 0.0) {
+                st = mb_event_root(c, ev, e, dense, work, t, h, i, t, e->g_old[i], t_new,
+                                   e->g_new[i], tol, &root);
+                if (st) return st;
+            }
+            e->t_root[i] = fmin(fmax(root, t), t_new);
+        }
+        /* The first terminal one bounds what is reported. */
+        double t_end = INFINITY;
+        for (int i = 0; i < n; ++i)
+            if (ev->terminal[i] && e->t_root[i] < t_end) t_end = e->t_root[i];
+        for (;;) {                       /* report in time order (ties: by index) */
+            int first = -1;
+            for (int i = 0; i < n; ++i)
+                if (e->t_root[i] < INFINITY && e->t_root[i] <= t_end
+                    && (first < 0 || e->t_root[i] < e->t_root[first]))
+                    first = i;
+            if (first < 0) break;
+            const double tr = e->t_root[first];
+            if (tr == t_new) memcpy(e->x_tmp, y_new, sizeof(double) * nx);
+            else dense(work, t, h, tr, e->x_tmp);
+            if (ev->record(first, tr, e->x_tmp) != 0) return MB_ERR_EVENT;
+            if (tr == t_end) memcpy(e->x_event, e->x_tmp, sizeof(double) * nx);
+            e->t_root[first] = INFINITY;
+        }
+        if (t_end < INFINITY) { *stop = 1; *t_reach = t_end; return 0; }
+    }
+    for (int i = 0; i < n; ++i) {
+        const double gn = e->g_new[i];
+        e->g_old[i] = gn;
+        if (gn > 0.0) e->sign[i] = 1;
+        else if (gn < 0.0) e->sign[i] = -1;
+        else if (gn == 0.0) e->sign[i] = 0;
+    }
     return 0;
 }

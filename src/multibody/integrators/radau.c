@@ -294,6 +294,14 @@ static int rd_newton(mb_ctx *c, rd_work *w, double t, double h, double kappa,
     return 1;
 }
 
+/* The state at tq in the step (t, t + h) from the collocation polynomial (mb_dense_fn). */
+static void rd_at(const void *work, double t, double h, double tq, double *out)
+{
+    const rd_work *w = (const rd_work *)work;
+    rd_cont_eval(w, (tq - t) / h, out);
+    for (int i = 0; i < MB_NX; ++i) out[i] += w->y[i];
+}
+
 static int radau_run(mb_run *run, mb_ctx *c)
 {
     const int n = MB_NX;
@@ -309,12 +317,17 @@ static int radau_run(mb_run *run, mb_ctx *c)
     if (rd_alloc(&w, n) != 0) return MB_ERR_MEMORY;
     mb_poll_state poll;
     mb_poll_init(&poll, run->control);
+    mb_event_work ew = {0};
     memcpy(w.y, run->x0, sizeof(double) * n);
     int status = MB_OK, next = 1;
     long steps = 0, rejected = 0;
     double t = times[0], h = 0.0;
     int st = mb_f(c, t, w.y, w.f0);
     if (st) { status = st == MB_ERR_CALLBACK ? st : MB_ERR_NONFINITE; goto done; }
+    if (run->events) {
+        st = mb_events_init(c, run->events, &ew, t, w.y);
+        if (st) { status = st; goto done; }
+    }
     if (run->h0 > 0) h = fmin(run->h0, fmin(max_step, t_end - t));
     else {
         /* order 3: that of the error estimate */
@@ -406,7 +419,15 @@ static int radau_run(mb_run *run, mb_ctx *c)
         if (st) { ++rejected; failures = 1; h *= 0.5; last_rejected = 1; continue; }
         failures = 0;
         rd_cont_prepare(&w);
-        while (next < n_times && times[next] <= t_new) {
+        /* Events first: a terminal one ends the outputs at its time. */
+        double t_reach = t_new;
+        int event_stop = 0;
+        if (run->events) {
+            st = mb_events_step(c, run->events, &ew, rd_at, &w, t, h, t_new, w.y1, &t_reach,
+                                &event_stop);
+            if (st) { status = st; break; }
+        }
+        while (next < n_times && times[next] <= t_reach) {
             double *dst = run->out + (size_t)next * n;
             if (times[next] == t_new) memcpy(dst, w.y1, sizeof(double) * n);
             else {
@@ -414,6 +435,12 @@ static int radau_run(mb_run *run, mb_ctx *c)
                 for (int i = 0; i < n; ++i) dst[i] += w.y[i];
             }
             ++next;
+        }
+        if (event_stop) {
+            t = t_reach;
+            memcpy(w.y, ew.x_event, sizeof(double) * n);
+            status = MB_EVENT_STOP;
+            break;
         }
         /* Next step size: Gustafsson's predictive control. */
         const double safety = 0.9 * (2 * 7 + 1) / (2.0 * 7 + iterations);
@@ -450,6 +477,7 @@ done:
     run->n_out = next;
     memcpy(run->x_end, w.y, sizeof(double) * n);
     run->steps += steps; run->rejected += rejected;
+    free(ew.mem);
     free(w.block);
     return status;
 }

@@ -61,7 +61,7 @@ class _StiffnessTest:
 
 def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.ndarray,
                     x0: np.ndarray, options: IntegrationOptions,
-                    jacobian: Callable | None = None) -> np.ndarray:
+                    jacobian: Callable | None = None, events=None) -> np.ndarray:
     """States at ``times`` from ``x0`` at ``times[0]``.
 
     Parameters
@@ -76,6 +76,10 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
         Method and tolerances.
     jacobian : callable, optional
         ``jacobian(t, x) -> d(dx/dt)/dx`` for the implicit methods.
+    events : multibody.events.EventRun, optional
+        Event functions, located on each step's dense output
+        (:class:`~multibody.integrators.events.EventTracker`); a terminal one
+        ends the run.
 
     With ``options.auto``, RK45 and DOP853 go on with SciPy's Radau where
     the stiffness test fires; chosen explicitly, they warn once
@@ -84,7 +88,8 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     Returns
     -------
     numpy.ndarray
-        Shape ``(len(times), len(x0))``.
+        Shape ``(len(times), len(x0))``; with a terminal event, only the rows
+        of the times up to it.
 
     Raises
     ------
@@ -134,6 +139,11 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     limit, steps = options.step_limit, 0
     fired = None  # (t, h rho) where the stiffness test fired
     progress = Progress(times[0], times[-1], options.progress, options.method)
+    tracker = None
+    if events is not None:
+        from .events import EventTracker
+
+        tracker = EventTracker(events, float(times[0]), np.array(x0, dtype=float))
     try:
         while reached < len(times):
             if steps >= limit:
@@ -145,8 +155,14 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
             steps += 1
             if solver.status == "failed":
                 raise IntegrationError(message or "the solver failed", float(solver.t))
+            reach, stop = solver.t, None
+            if tracker is not None:
+                stop = tracker.step(float(solver.t_old), float(solver.t), solver.y,
+                                    solver.dense_output)
+                if stop is not None:
+                    reach = stop
             # Every output time the last step passed is read off its dense output.
-            passed = int(np.searchsorted(times, solver.t, side="right"))
+            passed = int(np.searchsorted(times, reach, side="right"))
             if passed > reached:
                 states[reached:passed] = solver.dense_output()(times[reached:passed]).T
                 reached = passed
@@ -155,6 +171,8 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
                 fired, test = test.fired, None
                 if options.auto and reached < len(times):
                     solver = start("Radau", solver.t, solver.y, first_step=solver.step_size)
+            if stop is not None:  # a terminal event ended the run
+                return states[:reached]
     except IntegrationError as error:
         # Nothing computed is lost: the outputs reached go with the error.
         raise error.with_partial(times[:reached].copy(), states[:reached].copy())
