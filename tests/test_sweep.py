@@ -279,3 +279,19 @@ def test_client_local_starts_and_stops_a_cluster(seed):
     while set(multiprocessing.active_children()) - before and time.time() < deadline:
         time.sleep(0.1)
     assert not set(multiprocessing.active_children()) - before
+
+
+def test_outputs_are_variables_of_the_dataset(seed, seed_model):
+    from multibody.outputs import spring_potential_energy
+
+    seed.outputs["spring"] = spring_potential_energy(seed_model.k, seed_model.q[0])
+    ds = seed.sweep({"k": [40.0, 80.0]}, progress=False)
+    final = seed.sweep({"k": [40.0, 80.0]}, progress=False, output="final")
+    for run, k in enumerate((40.0, 80.0)):
+        expected = 0.5 * k * ds["q1"].values[run] ** 2
+        np.testing.assert_allclose(ds["spring"].values[run], expected, rtol=1e-12)
+        np.testing.assert_allclose(final["spring"].values[run], expected[-1], rtol=1e-12)
+        seed.constants["k"] = k
+        seed.integrate()
+        np.testing.assert_allclose(ds["spring"].values[run], seed.results["spring"],
+                                   rtol=1e-12)

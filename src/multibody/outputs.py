@@ -231,8 +231,12 @@ def evaluate_along(functions, engine, times, states, p, plan, needs_derivatives:
     output uses them; inputs given by callbacks are called at each time.
     """
     n = len(times)
-    r_all = np.empty((n, len(plan.symbols)))
     derivatives = np.zeros_like(states)
+    if not plan.callbacks and not needs_derivatives:
+        # Inputs that are constants or compiled expressions: nothing per time here.
+        r_all = np.tile(np.asarray(plan.constant, dtype=float), (n, 1))
+        return functions.outputs(times, states, derivatives, p, r_all, np.zeros(0))
+    r_all = np.empty((n, len(plan.symbols)))
     for i, (t, x) in enumerate(zip(times, states)):
         r = plan.values(x, t)
         r_all[i] = r

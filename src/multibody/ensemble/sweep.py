@@ -68,7 +68,37 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
         rerun_stiff(one, outcome)
     if outcome.interrupted:
         warn_interrupted(outcome)
-    return _dataset(system, table, times, outcome, options, engine)
+    outputs = _outputs(system, engine, plan, times, ps, outcome) if system.outputs else {}
+    return _dataset(system, table, times, outcome, options, engine, outputs)
+
+
+def _outputs(system, engine, plan, times, ps, outcome: Outcome) -> dict:
+    """``{name: values}`` of the system's outputs along every run (NaN where it has none).
+
+    Evaluated here, run by run, from the states (as ``integrate()`` does for
+    its results): a few microseconds a time per run, more if an output uses
+    the state derivatives or an input is a Python callback.
+    """
+    from ..outputs import evaluate_along
+
+    functions = system._trajectory_functions(engine, plan, [], [])
+    names = list(system.outputs)
+    shape = outcome.states.shape[:-1]
+    values = {name: np.full(shape, np.nan) for name in names}
+    at = np.asarray(times[-1:] if outcome.final_only else times, dtype=float)
+    for i in range(len(outcome.code)):
+        states = outcome.states[i][None, :] if outcome.final_only else outcome.states[i]
+        rows = ~np.any(np.isnan(states), axis=1)
+        if not rows.any():
+            continue
+        got = evaluate_along(functions, engine, at[rows], states[rows], ps[i], plan,
+                             functions.needs_derivatives)
+        for j, name in enumerate(names):
+            if outcome.final_only:
+                values[name][i] = got[0, j]
+            else:
+                values[name][i, rows] = got[:, j]
+    return values
 
 
 def _rows(table: RunsTable, system, engine, x0: np.ndarray, p: np.ndarray):
@@ -100,7 +130,8 @@ def _distributed(client, engine, times, x0s, ps, plan, options, outcome, progres
             cluster.close()
 
 
-def _dataset(system, table: RunsTable, times, outcome: Outcome, options, engine):
+def _dataset(system, table: RunsTable, times, outcome: Outcome, options, engine,
+             outputs: dict):
     try:
         import xarray as xr
     except ImportError as error:
@@ -109,6 +140,7 @@ def _dataset(system, table: RunsTable, times, outcome: Outcome, options, engine)
     names = [symbol_name(s) for s in system.states]
     dims = ("run",) if outcome.final_only else ("run", "time")
     data = {name: (dims, outcome.states[..., j]) for j, name in enumerate(names)}
+    data.update({name: (dims, values) for name, values in outputs.items()})
     data["status"] = (("run",), np.array(outcome.messages, dtype=object))
     coords = {"run": np.arange(table.runs)}
     if not outcome.final_only:
