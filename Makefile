@@ -37,6 +37,8 @@ test: $(VENV)/.installed-test
 bench: $(VENV)/.installed-bench
 	$(BIN)/python benchmarks/run.py --out benchmarks/RESULTS.md $(BENCH_ARGS)
 	$(BIN)/python benchmarks/bigmodels.py --out benchmarks/BIGMODELS.md $(BIGMODELS_ARGS)
+	$(BIN)/python benchmarks/single_run.py --out benchmarks/SINGLE_RUN.md
+	$(BIN)/python benchmarks/sweep.py --out benchmarks/SWEEP.md
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache

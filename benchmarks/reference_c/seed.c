@@ -275,9 +275,31 @@ int main(int argc, char **argv)
         }
         return 0;
     }
+    if (argc == 4 && strcmp(argv[1], "--tol") == 0) {
+        /* Work-precision: the best time of `repeats` runs at rtol = atol = tol,
+         * then the trajectory. */
+        const double tol = atof(argv[2]);
+        const int n = atoi(argv[3]);
+        double best = 1e300;
+        long n_steps = 0;
+        for (int r = 0; r < (n > 0 ? n : 1); ++r) {
+            const double start = now();
+            n_steps = integrate(times, NT, x0, tol, tol, out);
+            const double e = now() - start;
+            if (e < best) best = e;
+        }
+        printf("min_s %.9g\nsteps %ld\n", best, n_steps);
+        for (int i = 0; i < NT; ++i) {
+            printf("%.17g", times[i]);
+            for (int j = 0; j < NX; ++j) printf(" %.17g", out[i * NX + j]);
+            printf("\n");
+        }
+        return 0;
+    }
     const int repeats = argc > 1 ? atoi(argv[1]) : 101;
     if (repeats < 1) {
-        fprintf(stderr, "usage: %s [repeats] | --rhs x1..x6 t | --trajectory\n", argv[0]);
+        fprintf(stderr, "usage: %s [repeats] | --rhs x1..x6 t | --trajectory | "
+                "--tol TOL repeats\n", argv[0]);
         return 2;
     }
     double *elapsed = malloc(sizeof(double) * repeats);
