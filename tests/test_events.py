@@ -146,3 +146,37 @@ def test_no_events_is_an_empty_table(oscillator):
     oscillator.integrate()
     assert len(oscillator.results.events) == 0
     assert list(oscillator.results.events.columns) == ["event", "t", "x", "v"]
+
+
+@pytest.mark.parametrize("method", ["RK45", "DOP853", "Radau", "LSODA"])
+def test_an_event_functions_own_error_reaches_the_user(oscillator, method):
+    def g(x, t):
+        if t > 3.0:
+            raise ZeroDivisionError("my bug at t > 3")
+        return x[0]
+    with pytest.raises(ZeroDivisionError, match="my bug"):
+        oscillator.integrate(method=method, events=[Event(g)])
+
+
+@pytest.mark.parametrize("method", ["DOP853", "Radau", "LSODA"])
+def test_an_event_without_a_value_is_an_error_not_a_crossing(oscillator, method):
+    from multibody.errors import IntegrationError
+
+    def g(x, t):
+        return np.nan if 2.0 <= t < 3.0 else 2.5 - t
+    with pytest.raises(IntegrationError, match="NaN"):
+        oscillator.integrate(method=method, events=[Event(g)])
+    x = oscillator.states[0]
+    with pytest.raises(IntegrationError, match="NaN"):   # a compiled expression too
+        oscillator.integrate(method=method, events=[Event(sm.sqrt(x - 0.5))])
+
+
+def test_the_stiffness_warning_stays_when_a_terminal_event_ends_the_run():
+    from multibody.integrators.notices import StiffnessWarning
+
+    sys = mass_spring_damper(c=1e4)
+    sys.times = np.linspace(0.0, 1.0, 21)
+    x = sys.states[0]
+    with pytest.warns(StiffnessWarning):
+        sys.integrate(method="DOP853", events=[Event(x - 0.9999, terminal=True)])  # t ~ 0.25
+    assert len(sys.results.times) < 21

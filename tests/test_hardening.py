@@ -362,3 +362,11 @@ def test_a_system_pickles(tmp_path):
     np.testing.assert_array_equal(back.integrate(), first)
     back.constants["k"] = 4.0                         # still the System's own, checked dicts
     assert back.constants[m.k] == 4.0 and type(back.constants).__name__ == "SymbolDict"
+
+
+def test_an_unpickled_system_keeps_its_times_read_only():
+    import pickle
+
+    back = pickle.loads(pickle.dumps(mass_spring_damper()))
+    with pytest.raises(ValueError, match="read-only"):
+        back.times[100] = 0.5

@@ -295,3 +295,35 @@ def test_outputs_are_variables_of_the_dataset(seed, seed_model):
         seed.integrate()
         np.testing.assert_allclose(ds["spring"].values[run], seed.results["spring"],
                                    rtol=1e-12)
+
+
+def test_a_sweep_of_a_constrained_model_starts_each_run_on_its_constraints():
+    from multibody.models import four_bar
+
+    sys = four_bar(duration=1.0)
+    ds = sys.sweep({"q1": [1.0, 1.3]}, grid=False, progress=False)
+    assert list(ds["status"].values) == ["ok", "ok"]
+    given = dict(sys.initial_conditions)
+    dependent = sys.equations.dependent_coordinates
+    for run, q1 in enumerate((1.0, 1.3)):
+        # The dependent angles solved from where the given ones are, as in the sweep.
+        sys.initial_conditions = {**given, "q1": q1}
+        sys.initial_conditions = sys.consistent_initial_conditions(
+            guess={q: given[q] for q in dependent})
+        single = sys.integrate()
+        np.testing.assert_allclose(
+            np.column_stack([ds[name].values[run] for name in sys.results.names]), single,
+            rtol=0, atol=1e-10)
+        residuals = sys.results.constraint_residuals
+        assert np.abs(np.asarray(residuals, dtype=float)[0]).max() < 1e-10
+    sys.initial_conditions = given
+    with pytest.raises(InputError, match="dependent state"):
+        sys.sweep({sys.equations.dependent_coordinates[0]: [0.5]}, progress=False)
+    far = sys.sweep({"d": [3.0, 30.0]}, grid=False, progress=False)   # no closed loop
+    assert far["status"].values[0] == "ok" and far["status"].values[1].startswith("not run:")
+
+
+def test_an_output_named_like_a_coordinate_of_the_dataset_is_refused(seed, seed_model):
+    seed.outputs["k"] = seed_model.k * seed_model.q[0]
+    with pytest.raises(InputError, match="output name"):
+        seed.sweep({"k": [40.0]}, progress=False)

@@ -33,7 +33,7 @@ import numpy as np
 import sympy as sm
 
 from .equations import symbol_name
-from .errors import InputError
+from .errors import InputError, IntegrationError
 from .inputs import parametrize
 
 __all__ = ["Event", "EventRun", "prepare_events"]
@@ -189,6 +189,11 @@ class EventRun:
                 raise InputError(
                     f"the event function {self.events[i].label!r} returned {value!r} at "
                     f"t = {t:.9g}: not a number") from error
+        if np.isnan(g).any():
+            # No crossing can be placed in a step where a function has no value.
+            names = ", ".join(repr(self.events[i].label) for i in np.flatnonzero(np.isnan(g)))
+            raise IntegrationError(f"the event function {names} is NaN (not a number) here",
+                                   float(t))
         return g
 
     def record(self, which: int, t: float, x: np.ndarray) -> None:
@@ -213,7 +218,7 @@ class EventRun:
     # -- the compiled loop --------------------------------------------------------------
 
     def c_struct(self, p: np.ndarray, r: np.ndarray, raised: list):
-        """The ``mb_events`` struct for ``dopri.c`` (its address), evaluating with ``p`` and ``r``.
+        """The ``mb_events`` struct for the compiled loops (its address), evaluating with ``p`` and ``r``.
 
         Compiled expression events are called directly; with any Python
         function among them, one callback evaluates them all. Exceptions in
@@ -298,7 +303,7 @@ _RECORD_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_int, ctypes.c_double, ctype
 
 
 class _EventStruct(ctypes.Structure):
-    # Mirrors mb_events in dopri.c.
+    # Mirrors mb_events in integrators/loop.c.
     _fields_ = [("n", ctypes.c_int), ("g", ctypes.c_void_p), ("data", ctypes.c_void_p),
                 ("direction", ctypes.c_void_p), ("terminal", ctypes.c_void_p),
                 ("record", ctypes.c_void_p)]

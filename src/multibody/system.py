@@ -170,6 +170,8 @@ class System:
         self._engines, self._analysis = {}, {}
         self._evaluate_ode_function = None
         self._outputs = OutputDict(self._equations, state["_outputs"])
+        if self._times is not None:
+            self._times = _checked_times(self._times)   # read-only again (pickles drop it)
         self._specifieds = SymbolDict(self._specified_key, state["_specifieds"])
         self._constants = self._checked_dict(state["_constants"], "constants")
         self._initial_conditions = self._checked_dict(state["_initial_conditions"],

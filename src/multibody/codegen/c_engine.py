@@ -68,7 +68,8 @@ __all__ = ["CEngine", "CompilerNotFoundError", "C_METHODS", "RunControl", "Model
 #   int mb_integrate(mb_run *run);                      /* see integrators/loop.c */
 #   int mb_integrate_batch(const mb_run *run, int n_runs, const double *x0s,
 #                          const double *ps, int final_only, double *out,
-#                          int *status, double *t_end, double *h, long *counts);
+#                          int *status, double *t_end, double *h, long *counts,
+#                          int *n_out);
 #                                                       /* see integrators/batch.c */
 _P = ctypes.c_void_p
 _INPUT_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p)
@@ -114,7 +115,7 @@ C_METHODS = tuple(_C_METHODS)
 #: Those a batch of runs (a sweep) can use: the explicit loops need no Jacobian library.
 BATCH_METHODS = ("RK45", "DOP853")
 _STIFF = ("LSODA", "BDF", "scipy-Radau")
-_OK, _STOPPED, _STIFF_STATUS, _EVENT_STOP = 0, 7, 8, 10  # 10: a terminal event ended it
+_OK, _STOPPED, _STIFF_STATUS, _EVENT_STOP, _EVENT_FAILED = 0, 7, 8, 10, 11
 _FAILURES = {
     1: "the step size became too small (step size underflow)",
     2: "more than {max_steps} steps were needed",
@@ -124,6 +125,7 @@ _FAILURES = {
     7: "the run was stopped",
     9: "this library has no analytic Jacobian",
     11: "an event function failed",
+    12: "an event function's value is not a number (NaN)",
 }
 #: A compile that takes longer than this (seconds) is announced on stderr.
 ANNOUNCE_AFTER = 1.0
@@ -674,7 +676,7 @@ class CEngine(Engine):
             self.last_stats = stats
         if guard.interrupted:  # even if the run ended before it saw the flag
             guard.deliver()  # KeyboardInterrupt (or the user's own SIGINT handler)
-        if status == _OK:
+        if status in (_OK, _EVENT_STOP):
             if stiffness == 2 and stats.get("stiff_at") is not None:
                 warnings.warn(
                     f"multibody: the problem looks stiff from t = {stats['stiff_at']:.6g} "
@@ -683,12 +685,11 @@ class CEngine(Engine):
                     f"{stats['evaluations']} evaluations). integrate(method='Radau') (or the "
                     "default 'auto', which switches by itself) is made for such problems.",
                     StiffnessWarning, stacklevel=4)
-            return out
-        if status == _EVENT_STOP:
-            return out[:written].copy()   # a terminal event: the outputs up to it
+            # A terminal event: the outputs up to it.
+            return out if status == _OK else out[:written].copy()
         # Nothing computed is lost: the outputs written go with the error.
         partial = (times[:written].copy(), out[:written].copy())
-        if status == 4 and raised:
+        if status in (4, _EVENT_FAILED) and raised:   # an input's or an event's own error
             if isinstance(raised[0], IntegrationError):
                 raise raised[0].with_partial(*partial)
             raise raised[0]

@@ -97,7 +97,10 @@ def run_dask(client, binary, times, x0s, ps, r, options, outcome: Outcome,
                 bar.update(part.stop - part.start)
         except KeyboardInterrupt:
             outcome.interrupted = True
-            client.cancel(list(futures))
+            for future, part in futures.items():    # keep what finished, cancel the rest
+                if future.status == "finished" and outcome.code[part.start] == -1:
+                    store_batch(outcome, part, future.result(), options)
+            client.cancel([f for f in futures if f.status != "finished"])
 
 
 def pilot(run_one) -> float:

@@ -146,8 +146,13 @@ def rerun_stiff(integrate_one, outcome: Outcome) -> None:
     """
     from ..codegen.c_engine import STIFF
 
-    for i in np.flatnonzero(outcome.code == STIFF):
-        _one(integrate_one, int(i), outcome)
+    stiff = np.flatnonzero(outcome.code == STIFF)
+    try:
+        for i in stiff:
+            _one(integrate_one, int(i), outcome)
+    except KeyboardInterrupt:
+        outcome.interrupted = True
+        outcome.code[stiff[outcome.code[stiff] == STIFF]] = NOT_RUN   # the rest, not run
 
 
 def run_python(integrate_one, runs: int, outcome: Outcome, progress) -> None:
@@ -157,13 +162,14 @@ def run_python(integrate_one, runs: int, outcome: Outcome, progress) -> None:
 
 
 def _run_each(integrate_one, runs: int, outcome: Outcome, bar) -> None:
+    i = 0
     try:
         for i in range(runs):
             _one(integrate_one, i, outcome)
             bar.update(1)
     except KeyboardInterrupt:
         outcome.interrupted = True
-        outcome.code[outcome.code != 0] = NOT_RUN   # the one in progress, too
+        outcome.code[i] = NOT_RUN                   # the one in progress: not finished
 
 
 def _one(integrate_one, i: int, outcome: Outcome) -> None:
@@ -179,6 +185,8 @@ def _one(integrate_one, i: int, outcome: Outcome) -> None:
 
 
 def warn_interrupted(outcome: Outcome) -> None:
-    done = int(np.sum(outcome.code != NOT_RUN))
+    from ..codegen.c_engine import STIFF
+
+    done = int(np.sum((outcome.code != NOT_RUN) & (outcome.code != STIFF)))
     warnings.warn(f"the sweep was stopped: {done} of {len(outcome.code)} runs finished; the "
                   "others have the status 'not run'", RuntimeWarning, stacklevel=4)

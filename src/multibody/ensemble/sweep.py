@@ -35,9 +35,16 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
                                or n_jobs < 1):
         raise InputError(f"n_jobs must be a positive whole number, not {n_jobs!r}")
     table = runs_table(system, parameters, grid)
+    taken = {"status", "run", "time", *table.names}
+    clash = sorted(taken & set(system.outputs))
+    if clash:
+        raise InputError(f"the output name(s) {', '.join(clash)} would be a coordinate or the "
+                         "status of the sweep's Dataset: rename the output(s)")
     options = IntegrationOptions(**integration)
     times, p, x0, plan, engine = system._prepare(warn_level=5)  # every check, before any run
     x0s, ps = _rows(table, system, engine, x0, p)
+    inconsistent = (_consistent_rows(system, engine, x0s, ps, table)
+                    if system.equations.constrained else {})
     final_only = output == "final"
     outcome = Outcome(table.runs, len(times), len(x0), final_only)
     quiet = replace(options, progress=False)     # one bar for the sweep, none per run
@@ -66,6 +73,9 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
         run_python(one, table.runs, outcome, progress)
     if not outcome.interrupted:
         rerun_stiff(one, outcome)
+    for i, message in inconsistent.items():       # never integrated from a wrong start
+        outcome.states[i] = np.nan
+        outcome.failed(i, message)
     if outcome.interrupted:
         warn_interrupted(outcome)
     outputs = _outputs(system, engine, plan, times, ps, outcome) if system.outputs else {}
@@ -113,6 +123,41 @@ def _rows(table: RunsTable, system, engine, x0: np.ndarray, p: np.ndarray):
         else:
             ps[:, constant_index[symbol]] = table.values[:, column]
     return x0s, ps
+
+
+def _consistent_rows(system, engine, x0s, ps, table: RunsTable) -> dict:
+    """Each run's dependent states solved from the constraints, as ``integrate()`` does.
+
+    With the run's own constants and swept (independent) states, the
+    dependent states are solved (from the given values, if any, as Newton's
+    start). Returns ``{run: message}`` for the runs where that fails (their
+    status: a failed run never stops the sweep).
+    """
+    from ..analysis.points import state_at
+    from ..errors import ConstraintError, ConvergenceError
+
+    solver = system._constraint_solver()
+    eom = system.equations
+    dependent = set(eom.dependent_coordinates or ()) | set(eom.dependent_speeds or ())
+    swept = [s for s, kind in zip(table.symbols, table.kinds) if kind == "state"]
+    named = sorted(symbol_name(s) for s in swept if s in dependent)
+    if named:
+        raise InputError(f"{', '.join(named)}: dependent state(s), solved from the "
+                         "constraints in every run; sweep the independent ones")
+    index = [engine.equations.constants.index(c) for c in eom.constants]
+    base = dict(system.initial_conditions)
+    failures = {}
+    for i in range(len(x0s)):
+        for symbol in swept:
+            base[symbol] = x0s[i, system.states.index(symbol)]
+        try:
+            # The dependent states solved for each run (the given ones are where
+            # Newton starts): with other independent values, they change too.
+            x0s[i] = state_at(system, solver, {}, "the initial conditions", base=base,
+                              solve_given=True, p=ps[i, index]).x
+        except (ConstraintError, ConvergenceError) as error:
+            failures[i] = f"not run: {error}"
+    return failures
 
 
 def _distributed(client, engine, times, x0s, ps, plan, options, outcome, progress) -> None:

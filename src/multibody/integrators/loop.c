@@ -45,7 +45,8 @@ enum {
     MB_STIFF = 8,            /* the stiffness test fired (run->stiffness == 1): x_end, t_end hold the state */
     MB_ERR_JACOBIAN = 9,     /* the analytic Jacobian was asked for but is not in this library */
     MB_EVENT_STOP = 10,      /* not an error: a terminal event ended the run at t_end */
-    MB_ERR_EVENT = 11        /* an event function (a Python callback) failed */
+    MB_ERR_EVENT = 11,       /* an event function (a Python callback) failed */
+    MB_ERR_EVENT_NAN = 12    /* an event function's value was NaN: no crossing can be placed */
 };
 
 enum { MB_RK45 = 0, MB_DOP853 = 1, MB_RADAU = 2 };
@@ -242,9 +243,9 @@ static int mb_last_step(double t, double *h, double t_end, double max_step)
 /* The state at time tq inside the accepted step (t, t + h) from its dense output. */
 typedef void (*mb_dense_fn)(const void *work, double t, double h, double tq, double *out);
 
-/* Each event's value at the start of the current step, and the sign it last
- * had where it was not zero (0: not known yet, e.g. g(t0) = 0, which is
- * never reported, as in CVODE). */
+/* Each event's value at the start of the current step, and its sign there
+ * (0: exactly zero, e.g. g(t0) = 0, which is never reported, as in CVODE, and
+ * a zero reached is reported once: the sign is known again once g leaves 0). */
 typedef struct {
     double *g_old, *g_new, *g_tmp, *t_root, *x_tmp, *x_event;
     signed char *sign;
@@ -256,6 +257,8 @@ static int mb_event_eval(mb_ctx *c, const mb_events *ev, double t, const double 
     /* Inputs given by callbacks may depend on the state: refresh them here. */
     if (c->inputs && c->inputs(t, x, c->r) != 0) return MB_ERR_CALLBACK;
     if (ev->g(ev->data, t, x, g) != 0) return MB_ERR_EVENT;
+    for (int i = 0; i < ev->n; ++i)
+        if (isnan(g[i])) return MB_ERR_EVENT_NAN;
     return 0;
 }
 
