@@ -204,3 +204,32 @@ def test_numpy_backend_solves_and_linearizes_the_same(four_bar_model):
     # (SciPy's DOP853 steps differently from the compiled one: the drift, not equal)
     assert np.abs(portable.results.residuals).max() < 1e-8
     assert np.abs(compiled.results.residuals).max() < 1e-8
+
+
+def test_an_unformed_constrained_model_keeps_its_constraints(monkeypatch):
+    """A KanesMethod given before kanes_equations() has its constraints in the System.
+
+    Truth: the same model formed by SymPy (the four-bar as shipped).
+    """
+    formed = four_bar(duration=1.0)
+    with monkeypatch.context() as patch:
+        patch.setattr(me.KanesMethod, "kanes_equations", lambda self, *a, **k: None)
+        m = four_bar.__globals__["derive"]()
+    assert not hasattr(m.kane, "_fr") or m.kane._fr is None
+    unformed = System(m.kane, bodies=m.bodies, loads=m.loads, times=formed.times)
+    assert unformed.equations.constrained
+    assert set(map(str, unformed.constants_symbols)) == set(map(str, formed.constants_symbols))
+    unformed.constants = {str(k): v for k, v in formed.constants.items()}
+    unformed.specifieds = {"T": 0.0}
+    unformed.initial_conditions = {str(k): v for k, v in formed.initial_conditions.items()
+                                   if str(k) in ("q1", "u1")}
+    formed.initial_conditions = dict(unformed.initial_conditions)
+    guess = {"q2": 0.6, "q3": 1.5}
+    a = unformed.consistent_initial_conditions(guess=guess)
+    b = formed.consistent_initial_conditions(guess=guess)
+    assert [a[s] for s in unformed.states] == pytest.approx([b[s] for s in formed.states],
+                                                            abs=1e-12)
+    unformed.initial_conditions, formed.initial_conditions = a, b
+    x_unformed, x_formed = unformed.integrate(), formed.integrate()
+    assert np.abs(unformed.results.constraint_residuals.to_numpy()).max() < 1e-8
+    assert np.abs(x_unformed - x_formed).max() < 1e-7

@@ -343,17 +343,23 @@ def _from_kane(kane: me.KanesMethod) -> EquationsOfMotion:
         raise EquationsNotFormedError(
             "the KanesMethod was made without kd_eqs, so q' is unknown") from error
     kinematics = sm.Matrix([qdot[qi.diff(me.dynamicsymbols._t)] for qi in q])
-    # Kane's method orders q and u as [independent, dependent]; its velocity
-    # constraints are f_v = k_nh u + f_nh (q' already replaced by the speeds).
+    return EquationsOfMotion(q, u, kinematics, sm.Matrix(kane.mass_matrix),
+                             sm.Matrix(kane.forcing), **kane_constraints(kane))
+
+
+def kane_constraints(kane: me.KanesMethod) -> dict:
+    """A KanesMethod's constraints as :class:`EquationsOfMotion` takes them (formed or not).
+
+    Kane's method orders q and u as [independent, dependent]; its velocity
+    constraints are ``f_v = k_nh u + f_nh`` (q' already replaced by the speeds).
+    """
+    u = tuple(kane.u)
     configuration = sm.Matrix(getattr(kane, "_f_h", None) or sm.Matrix())
     k_nh, f_nh = getattr(kane, "_k_nh", None), getattr(kane, "_f_nh", None)
     velocity = (sm.Matrix(k_nh) * sm.Matrix(u) + sm.Matrix(f_nh)) if k_nh else sm.Matrix()
-    return EquationsOfMotion(q, u, kinematics, sm.Matrix(kane.mass_matrix),
-                             sm.Matrix(kane.forcing),
-                             configuration_constraints=configuration,
-                             velocity_constraints=velocity,
-                             dependent_coordinates=tuple(getattr(kane, "_qdep", ()) or ()),
-                             dependent_speeds=tuple(getattr(kane, "_udep", ()) or ()))
+    return {"configuration_constraints": configuration, "velocity_constraints": velocity,
+            "dependent_coordinates": tuple(getattr(kane, "_qdep", ()) or ()),
+            "dependent_speeds": tuple(getattr(kane, "_udep", ()) or ())}
 
 
 def _from_lagrange(lagrange: me.LagrangesMethod) -> EquationsOfMotion:

@@ -74,6 +74,8 @@ def form_equations(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
                       f"not multibody, because {why} (slow for big models)",
                       FormulationWarning, stacklevel=3)
         return equations_of_motion(desc.fallback())
+    from ..equations import kane_constraints
+
     return EquationsOfMotion(desc.q, desc.u, sm.Matrix(formed.kinematics),
                              sm.Matrix(formed.mass_matrix), sm.Matrix(formed.forcing),
-                             program=tuple(formed.program))
+                             program=tuple(formed.program), **kane_constraints(desc.kane))
