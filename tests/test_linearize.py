@@ -329,3 +329,31 @@ def test_seed_equilibrium_is_one(seed_model):
     # q1 fixed elsewhere: then the block's force balance cannot hold
     with pytest.raises(ConvergenceError):
         sys.equilibrium(fixed={"q1": 1.0})
+
+
+@pytest.mark.parametrize("backend", ["c", "numpy"])
+def test_a_model_multibody_formed_linearizes_like_sympy(backend):
+    """Equations multibody forms itself (a program of assignments) linearize too.
+
+    Truth: sympy's linearizer on the same two-link pendulum on a cart, formed
+    by kanes_equations(); away from equilibrium, so every term of A counts.
+    """
+    from multibody.models import n_link_pendulum_on_cart
+    from multibody.models.n_link_pendulum_on_cart import derive
+
+    sys = n_link_pendulum_on_cart(2)
+    assert sys.equations.program           # formed by multibody, not by SymPy
+    sys.backend = backend
+    values = dict(zip(sys.states, (0.2, 0.4, -0.3, 0.5, -1.0, 0.8)))
+    lin = sys.linearize({**values, sys.specifieds_symbols[0]: 1.5})
+    kane = derive(2, formed=True).kane
+    point = {s: values[s] for s in (*kane.q, *kane.u)}
+    point[sys.specifieds_symbols[0]] = 1.5
+    assert list(sys.states) == [*kane.q, *kane.u]
+    A, B = sympy_linearization(kane, dict(sys.constants), point, lin.xdot[3:])
+    np.testing.assert_allclose(lin.A, A, rtol=0, atol=1e-10 * np.abs(A).max())
+    np.testing.assert_allclose(lin.B, B, rtol=0, atol=1e-10 * np.abs(B).max())
+    # and the upright equilibrium is found from near it
+    state = sys.equilibrium(guess=dict(zip(sys.states[:3], (0.0, 0.05, -0.05))),
+                            fixed={"F": 0.0})
+    assert [state[s] for s in sys.states] == pytest.approx([0.0] * 6, abs=1e-10)

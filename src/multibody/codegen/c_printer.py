@@ -343,26 +343,7 @@ def jacobian_source(equations: EquationsOfMotion, flat: list[sm.Expr],
          for i in range(n_m)]
     outputs = list(prep.kin) + g
     targets = ([("dk", i * n_x) for i in range(n_q)] + [("dg", i * n_x) for i in range(n_m)])
-    program = None
-    if prep.program or eom.program:
-        # The program is the straight-line program already; M and f become
-        # assignments too, so g = f - M w is cheap to differentiate.
-        replacements = list(prep.program)
-        cell = {}
-        for i in range(n_m):
-            for j in range(i + 1 if prep.symmetric else n_m):
-                symbol = sm.Symbol(f"mb_m{i}_{j}", real=True)
-                replacements.append((symbol, prep.mass[i][j]))
-                cell[i, j] = cell[j, i] = symbol
-        forcing = []
-        for i in range(n_m):
-            symbol = sm.Symbol(f"mb_f{i}", real=True)
-            replacements.append((symbol, prep.forcing[i]))
-            forcing.append(symbol)
-        reduced = list(prep.kin) + [
-            forcing[i] - sm.Add(*[cell[i, j] * w[j] for j in range(n_m)
-                                  if prep.mass[i][j] != 0]) for i in range(n_m)]
-        program = (replacements, reduced)
+    program = residual_program(eom, prep, w)
     names = _names(eom, {wi: f"w[{i}]" for i, wi in enumerate(w)})
     names.update({k: f"k[{i}]" for i, k in enumerate(prep.constants)})
     statements, arrays = forward_mode(outputs, targets, x, _Printer(names), program)
@@ -373,6 +354,35 @@ def jacobian_source(equations: EquationsOfMotion, flat: list[sm.Expr],
     return "#include <stdlib.h>\n#include <string.h>\n" + _chunked(
         "mb_eval_jac", params, "t, x, p, k, r, w, dk, dg", statements, arrays, heap=True,
         setup=setup)
+
+
+def residual_program(equations: EquationsOfMotion, prep: Prepared, w) -> tuple | None:
+    """``[kin, f - M w]`` as a straight-line program ``(assignments, outputs)``, or None.
+
+    For equations with a program (multibody's own forming) only: the program
+    is the straight-line program already, and ``M`` and ``f`` become
+    assignments too, so ``g = f - M w`` is cheap to differentiate. None for
+    SymPy-formed equations: :func:`forward_mode` makes the program by CSE.
+    """
+    if not (prep.program or equations.program):
+        return None
+    n_m = equations.mass_matrix.shape[0]
+    replacements = list(prep.program)
+    cell = {}
+    for i in range(n_m):
+        for j in range(i + 1 if prep.symmetric else n_m):
+            symbol = sm.Symbol(f"mb_m{i}_{j}", real=True)
+            replacements.append((symbol, prep.mass[i][j]))
+            cell[i, j] = cell[j, i] = symbol
+    forcing = []
+    for i in range(n_m):
+        symbol = sm.Symbol(f"mb_f{i}", real=True)
+        replacements.append((symbol, prep.forcing[i]))
+        forcing.append(symbol)
+    reduced = list(prep.kin) + [
+        forcing[i] - sm.Add(*[cell[i, j] * w[j] for j in range(n_m) if prep.mass[i][j] != 0])
+        for i in range(n_m)]
+    return replacements, reduced
 
 
 def forward_mode(outputs: list[sm.Expr], targets: list[tuple[str, int]], variables: list,

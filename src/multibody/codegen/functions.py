@@ -49,7 +49,7 @@ import sympy as sm
 
 from ..equations import EquationsOfMotion
 from .c_printer import (GENERATOR_VERSION, _PRELUDE, _Printer, _chunked, _function, _names,
-                        forward_mode, model_source, prepare)
+                        forward_mode, model_source, prepare, residual_program)
 from .fingerprint import expression_digest
 
 __all__ = ["ConstraintFunctions", "LinearFunctions", "TrajectoryFunctions",
@@ -228,8 +228,9 @@ class _CLinear(LinearFunctions):
             return [model_source(eom, flat, prep), _jacobian_xr_source(eom, prep),
                     _static("solve.c"), _static("linear.c")]
 
-        key = _key("linear", [expression_digest(eom.expressions()), *_symbol_parts(eom)],
-                   find_compiler())
+        key = _key("linear", [expression_digest(eom.expressions()),
+                              expression_digest([x for pair in eom.program for x in pair]),
+                              *_symbol_parts(eom)], find_compiler())
         lib = _build_library(key, parts)
         lib.mb_nk.argtypes, lib.mb_nk.restype = [], ctypes.c_int
         lib.mb_constants_of.argtypes, lib.mb_constants_of.restype = [_P, _P], None
@@ -271,7 +272,8 @@ def _jacobian_xr_source(equations: EquationsOfMotion, prep) -> str:
     targets = [("dk", i * n_z) for i in range(n_q)] + [("dg", i * n_z) for i in range(n_m)]
     names = _names(eom, {wi: f"w[{i}]" for i, wi in enumerate(w)})
     names.update({k: f"k[{i}]" for i, k in enumerate(prep.constants)})
-    statements, arrays = forward_mode(list(prep.kin) + g, targets, variables, _Printer(names))
+    statements, arrays = forward_mode(list(prep.kin) + g, targets, variables, _Printer(names),
+                                      residual_program(eom, prep, w))
     params = ("double t, const double *x, const double *p, const double *k, const double *r, "
               "const double *w, double *dk, double *dg")
     setup = [f"    memset(dk, 0, sizeof(double) * {max(n_q * n_z, 1)});",
@@ -290,19 +292,25 @@ class _NumpyLinear(LinearFunctions):
 
         eom = equations
         plain = eom.plain_symbols
-        flat = NumpyEngine(eom, {}).plain_expressions()
+        engine = NumpyEngine(eom, {})
+        flat, program = engine.plain_expressions(), engine.plain_program()
         n_q, n_m = len(eom.coordinates), eom.mass_matrix.shape[0]
-        kin = sm.Matrix(flat[:n_q])
+        kin = flat[:n_q]
         mass = sm.Matrix(n_m, n_m, flat[n_q:n_q + n_m * n_m])
-        forcing = sm.Matrix(flat[n_q + n_m * n_m:])
-        w = sm.Matrix(sm.symbols(f"w_0:{n_m}", real=True))
+        forcing = flat[n_q + n_m * n_m:]
+        w = sm.symbols(f"w_0:{n_m}", real=True)
         z = list(plain["x"]) + list(plain["r"])
-        g = forcing - mass * w
+        g = [forcing[i] - sm.Add(*[mass[i, j] * w[j] for j in range(n_m)]) for i in range(n_m)]
+        assignments, jacobian = _program_jacobian(program, kin + g, z)
         args = (plain["t"], plain["x"], plain["p"], plain["r"])
         self._n_q, self._n_m = n_q, n_m
-        self._eval = sm.lambdify(args, [kin, mass, forcing], modules="numpy", cse=True)
-        self._jac = sm.lambdify(args + (list(w),), [kin.jacobian(z), g.jacobian(z)],
-                                modules="numpy", cse=True)
+        # Equations with a program (multibody's own forming) keep it as the
+        # functions' statements; expanding it would make giant expressions.
+        self._eval = sm.lambdify(args, [kin, list(mass), forcing], modules="numpy",
+                                 cse=(lambda exprs: (program, exprs)) if program else True)
+        self._jac = sm.lambdify(args + (list(w),), [jacobian[:n_q], jacobian[n_q:]],
+                                modules="numpy",
+                                cse=(lambda exprs: (assignments, exprs)) if program else True)
 
     def evaluate(self, t, x, p, r):
         x, p, r = _f64(x, self.n_x), _f64(p, self.n_p), _f64(r, self.n_r)
@@ -320,6 +328,53 @@ class _NumpyLinear(LinearFunctions):
         jz = np.vstack([dk, du[:n_u]])
         xdot = np.concatenate([kin.reshape(-1), w[:n_u]])
         return xdot, jz[:, :self.n_x].copy(), jz[:, self.n_x:].copy()
+
+
+def _program_jacobian(program: list, outputs: list, variables: list) -> tuple[list, list]:
+    """Forward mode in SymPy: the Jacobian of ``outputs`` over a straight-line ``program``.
+
+    Each assignment ``z_i = e_i`` gets assignments for its nonzero
+    derivatives ``dz_i/dv = sum_s de_i/ds * ds/dv``; the Jacobian's entries
+    are in the variables and those new symbols, so its size stays linear in
+    the program (the C twin is :func:`~multibody.codegen.c_printer.forward_mode`).
+
+    Returns
+    -------
+    assignments : list of (sympy.Symbol, sympy.Expr)
+        The program with the derivative assignments interleaved.
+    jacobian : list of list of sympy.Expr
+        ``d outputs[i] / d variables[m]``.
+    """
+    index = {v: m for m, v in enumerate(variables)}
+    gradients: dict = {}
+    assignments: list = []
+
+    def chain(expr) -> dict:
+        terms: dict = {}
+        for symbol in expr.free_symbols:
+            if symbol in index:
+                terms[index[symbol]] = terms.get(index[symbol], 0) + expr.diff(symbol)
+            elif gradients.get(symbol):
+                d = expr.diff(symbol)
+                for m, name in gradients[symbol].items():
+                    terms[m] = terms.get(m, 0) + d * name
+        return {m: term for m, term in terms.items() if term != 0}
+
+    for symbol, expr in program:
+        assignments.append((symbol, expr))
+        gradient = {}
+        for m, term in chain(expr).items():
+            name = sm.Symbol(f"_mb_d{len(assignments)}", real=True)
+            assignments.append((name, term))
+            gradient[m] = name
+        gradients[symbol] = gradient
+    jacobian = []
+    for expr in outputs:
+        row = [sm.S.Zero] * len(variables)
+        for m, term in chain(sm.sympify(expr)).items():
+            row[m] = term
+        jacobian.append(row)
+    return assignments, jacobian
 
 
 def linear_functions(equations: EquationsOfMotion, backend: str = "auto") -> LinearFunctions:

@@ -78,4 +78,5 @@ def form_equations(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
 
     return EquationsOfMotion(desc.q, desc.u, sm.Matrix(formed.kinematics),
                              sm.Matrix(formed.mass_matrix), sm.Matrix(formed.forcing),
-                             program=tuple(formed.program), **kane_constraints(desc.kane))
+                             program=tuple(formed.program),
+                             **(kane_constraints(desc.kane) if desc.kane else {}))

@@ -61,7 +61,7 @@ class Description:
     qdot_map: dict
     fallback: object            # forms with SymPy: returns the formed method
     n_dep: int = 0
-    kane: object = None         # the KanesMethod described (its constraints)
+    kane: object = None         # the constrained KanesMethod (its constraints go along)
     ars: sm.Matrix | None = None
     k_dnh: sm.Matrix | None = None
     f_dnh: sm.Matrix | None = None
@@ -306,8 +306,7 @@ def describe(eom_method, bodies=None, loads=None) -> Description:
             return kane
     desc = Description(frame=kane._inertial, q=tuple(kane.q), u=tuple(kane.u),
                        bodies=bodies, loads=loads, qdot_map=kane._qdot_u_map,
-                       fallback=fallback, n_dep=n_dep)
-    desc.kane = kane      # its constraints go with the equations (EquationsOfMotion)
+                       fallback=fallback, n_dep=n_dep, kane=kane)
     if len(kane._uaux):
         desc.unsupported = "it has auxiliary speeds (u_auxiliary)"
     if n_dep:
