@@ -281,3 +281,21 @@ def test_live_options_are_checked(seed):
     with pytest.raises(VisualizationError, match="live=True needs a Scene made with system="):
         direct.to_html(live=True)
     assert sm.Symbol("k") in set(seed.system.constants_symbols)
+
+
+def test_a_constrained_system_is_shown_but_not_re_simulated():
+    """The page's integrator does not solve constraints: no sliders, a reason, the result."""
+    import sympy.physics.mechanics as me
+
+    from multibody.models import four_bar
+    from multibody.viz import Scene, VisualizationFrame
+    from multibody.viz.shapes import Sphere
+
+    sys = four_bar(duration=1.0)
+    N, O = sys.eom_method._inertial, me.Point("O")
+    O.set_vel(N, 0)
+    scene = Scene(N, O, VisualizationFrame("joint", N, O, Sphere(0.1)), system=sys)
+    with pytest.warns(RuntimeWarning, match="constraints"):
+        data = scene.page_data(live=True)
+    assert data["live"]["available"] is False and "constraints" in data["live"]["reason"]
+    assert data["times"]                          # the Python result, shown

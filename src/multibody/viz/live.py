@@ -111,15 +111,23 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
     Raises
     ------
     LiveUnavailable
-        If an input is a Python function that could not be traced, or the
-        equations use a function JavaScript does not have.
+        If an input is a Python function that could not be traced, the
+        equations use a function JavaScript does not have, or the system has
+        constraints (the page does not solve them).
     VisualizationError
         For ``controls`` naming something that is neither a constant nor a
         state, or with a range that is not two increasing finite numbers.
     """
     # The inputs as the engines see them, and the equations with every constant
     # (the input expressions' gains and numbers too): what the page computes.
-    plan, eom, p, _ = system._start_plan()
+    plan, eom, p, x0 = system._start_plan()
+    if eom.constrained:
+        # The browser's integrator steps the ODE only: a slider moving a state or
+        # a length would leave the constraints unsatisfied, with nothing to say so.
+        raise LiveUnavailable(
+            "the system has configuration or velocity constraints, which the page's "
+            "integrator does not solve (a slider would break them): it shows the Python "
+            "result")
     own = set(system.constants_symbols)
     parameters = []
     for j, symbol in enumerate(eom.constants):
@@ -132,7 +140,7 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
                            "symbol": symbol})
     angles = set(eom.angle_coordinates)
     for i, symbol in enumerate(eom.states):
-        value = float(system.initial_conditions.get(symbol, 0.0))
+        value = float(x0[i])
         angle = symbol in angles
         lo, hi = default_range(value, "angle" if angle else "state")
         parameters.append({"name": symbol_name(symbol), "kind": "state", "index": i,
