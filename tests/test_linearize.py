@@ -317,6 +317,27 @@ def test_equilibria():
         sys.equilibrium(guess={"z": 0.0})
 
 
+def test_an_equilibrium_under_feedback_holds_with_the_feedback():
+    """F = 2 - k_p x (an expression or a function of the state): k x = 2 - k_p x.
+
+    The inputs are evaluated at each iterate, not once at the starting point
+    (x = 1 there, where F = -2 would give x = -0.5).
+    """
+    sys = mass_spring_damper(k=4.0)
+    x = sys.states[0]
+    sys.initial_conditions = {x: 1.0}
+    for law in (2.0 - 4.0 * x, lambda state, t: 2.0 - 4.0 * state[0]):
+        sys.specifieds["F"] = law
+        state = sys.equilibrium()
+        assert state[x] == pytest.approx(2.0 / (4.0 + 4.0), abs=1e-10)
+        assert sys.rhs(np.array([state[x], 0.0]))[1] == pytest.approx(0.0, abs=1e-10)
+    # a fixed input is held: the feedback does not count then
+    assert sys.equilibrium(fixed={"F": 2.0})[x] == pytest.approx(0.5, abs=1e-12)
+    # linearize is open loop: A has the spring alone, B the input
+    lin = sys.linearize()
+    assert lin.A[1, 0] == pytest.approx(-4.0) and lin.B[1, 0] == pytest.approx(1.0)
+
+
 def test_seed_equilibrium_is_one(seed_model):
     """The derivatives vanish there (checked with rhs, not the solver), and k q1 = F."""
     sys = multidof_holonomic(seed_model)

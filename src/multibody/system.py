@@ -598,7 +598,9 @@ class System:
 
         The Jacobians are exact and compiled (forward-mode derivatives of the
         generated code, see :mod:`multibody.analysis.linear`); the specified
-        inputs are the model's inputs, held at their operating values in ``A``.
+        inputs are the model's inputs, held at their operating values in ``A``
+        (open loop: a feedback law given in :attr:`specifieds` is not in ``A``;
+        with ``u = -K x`` the closed loop is ``A - B K``).
 
         Raises
         ------
@@ -633,7 +635,8 @@ class System:
         fixed : dict, optional
             States held at given values (the speeds are zero unless given
             here: a steady motion) and values of specified inputs (default:
-            :attr:`specifieds` at the starting point).
+            :attr:`specifieds`, evaluated at each iterate and the first time,
+            so a feedback law such as ``F = -k_p q`` holds at the answer).
         tol : float, default 1e-10
             Largest ``|u'|`` accepted.
 

@@ -10,6 +10,11 @@ backtracking line search on the compiled, exact Jacobian
 tangent of the constraint manifold; a rank-deficient Jacobian (an ignorable
 coordinate, which no acceleration depends on) is handled by least squares,
 which leaves such a coordinate where it started.
+
+Specified inputs not fixed are evaluated at every iterate, so a feedback law
+(``F = -k_p q``, or a function of the state) holds at the equilibrium found;
+its part of the Jacobian, ``d(x')/dr dr/dx``, is taken by central
+differences of the inputs (only the Newton steps use it, not the answer).
 """
 
 from __future__ import annotations
@@ -18,7 +23,7 @@ import numpy as np
 
 from ..equations import symbol_name
 from ..errors import ConvergenceError, InputError
-from .points import constants_vector, input_values, parse_point
+from .points import constants_vector, input_values, inputs_follow_states, parse_point
 
 __all__ = ["equilibrium"]
 
@@ -44,7 +49,12 @@ def equilibrium(system, guess=None, fixed=None, tol: float = 1e-10,
                   if i < n_q else fixed.get(s, 0.0) for i, s in enumerate(eom.states)])
     p = constants_vector(system, eom.constants)
     t = float(system.times[0]) if len(system.times) else 0.0
-    r = input_values(system, x, t, {s: v for s, v in fixed.items() if s not in index})
+    given_inputs = {s: v for s, v in fixed.items() if s not in index}
+    feedback = inputs_follow_states(system, given_inputs)
+    r = input_values(system, x, t, given_inputs)
+
+    def inputs_at(x):
+        return input_values(system, x, t, given_inputs) if feedback else r
     solver = system._constraint_solver()
     functions = system._linear_functions()
     part = None
@@ -65,13 +75,15 @@ def equilibrium(system, guess=None, fixed=None, tol: float = 1e-10,
         return solver.solve(t, values, p, r, part, where) if solver is not None else values
 
     def evaluate(x):
-        evaluated = functions.evaluate(t, x, p, r)
+        evaluated = functions.evaluate(t, x, p, inputs_at(x))
         if evaluated is None:
             raise InputError(
                 "the mass matrix is singular at "
                 + ", ".join(f"{symbol_name(s)} = {v:.6g}" for s, v in zip(eom.states, x))
                 + ": give another guess")
-        xdot, jx, _ = evaluated
+        xdot, jx, jr = evaluated
+        if feedback:
+            jx = jx + jr @ _input_jacobian(inputs_at, x)
         if not (np.all(np.isfinite(xdot)) and np.all(np.isfinite(jx))):
             raise InputError("the equations are not finite at "
                              + ", ".join(f"{symbol_name(s)} = {v:.6g}"
@@ -119,6 +131,18 @@ def equilibrium(system, guess=None, fixed=None, tol: float = 1e-10,
         + ". Try another guess (with these fixed values and inputs there may be no "
         "equilibrium)", residual=residual,
         state={s: float(v) for s, v in zip(eom.states, x)})
+
+
+def _input_jacobian(inputs_at, x: np.ndarray) -> np.ndarray:
+    """``dr/dx`` by central differences (inputs may be Python functions)."""
+    columns = []
+    for j in range(len(x)):
+        h = 1e-6 * max(1.0, abs(x[j]))
+        up, down = x.copy(), x.copy()
+        up[j] += h
+        down[j] -= h
+        columns.append((inputs_at(up) - inputs_at(down)) / (2 * h))
+    return np.column_stack(columns) if columns else np.zeros((len(inputs_at(x)), 0))
 
 
 def _norm(values) -> float:

@@ -22,7 +22,8 @@ from ..inputs import resolve_inputs
 from ..keys import names_of, resolve_key
 from .constraints import ConstraintSolver, Partition
 
-__all__ = ["Point", "constants_vector", "input_values", "parse_point", "state_at"]
+__all__ = ["Point", "constants_vector", "input_values", "inputs_follow_states", "parse_point",
+           "state_at"]
 
 
 @dataclass
@@ -113,6 +114,26 @@ def input_values(system, x: np.ndarray, t: float, given: dict | None = None) -> 
         bad = [names_of([symbols[i]]) for i in np.flatnonzero(~np.isfinite(r))]
         raise InputError(f"the specified input(s) {', '.join(bad)} are not finite at this point")
     return r
+
+
+def inputs_follow_states(system, given: dict | None = None) -> bool:
+    """Whether a specified input not in ``given`` may depend on the state (a feedback law).
+
+    True for a SymPy expression of a state and for any Python function
+    ``f(x, t)`` (what it reads cannot be known).
+    """
+    eom = system.equations
+    given = given or {}
+    symbols = eom.specifieds
+    if all(s in given for s in symbols):
+        return False
+    plan = resolve_inputs(system.specifieds, symbols, eom.states,
+                          tuple(system.constants_symbols), eom.time, np.zeros(len(eom.states)),
+                          0.0, trace=False)
+    if any(symbols[slot] not in given for c in plan.callbacks for slot in c.slots):
+        return True
+    return any(symbols[slot] not in given and sm.sympify(expr).has(*eom.states)
+               for slot, expr in plan.expressions.items())
 
 
 def state_at(system, solver: ConstraintSolver | None, point: dict, what: str,
