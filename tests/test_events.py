@@ -180,3 +180,17 @@ def test_the_stiffness_warning_stays_when_a_terminal_event_ends_the_run():
     with pytest.warns(StiffnessWarning):
         sys.integrate(method="DOP853", events=[Event(x - 0.9999, terminal=True)])  # t ~ 0.25
     assert len(sys.results.times) < 21
+
+
+@pytest.mark.parametrize("backend", ["c", "numpy"])
+def test_outputs_beside_an_event_with_a_number(oscillator, backend):
+    """An event's number is a runtime parameter; the outputs still evaluate on both backends."""
+    oscillator.backend = backend
+    x, v = oscillator.states
+    oscillator.outputs["energy"] = (x ** 2 + v ** 2) / 2
+    oscillator.integrate(method="RK45", rtol=1e-10, atol=1e-12,
+                         events=[Event(x - 0.5, direction=-1)])
+    results = oscillator.results
+    np.testing.assert_allclose(results.events["t"], [np.pi / 3, 2 * np.pi + np.pi / 3],
+                               atol=1e-8)
+    np.testing.assert_allclose(results.outputs["energy"], 0.5, atol=1e-9)

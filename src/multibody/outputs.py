@@ -232,14 +232,17 @@ def evaluate_along(functions, engine, times, states, p, plan, needs_derivatives:
     """
     n = len(times)
     derivatives = np.zeros_like(states)
+    # The outputs use none of the event functions' numbers c (compiled with
+    # them), but a NumPy function still takes them all.
+    unused = np.zeros(functions.n_c)
     if not plan.callbacks and not needs_derivatives:
         # Inputs that are constants or compiled expressions: nothing per time here.
         r_all = np.tile(np.asarray(plan.constant, dtype=float), (n, 1))
-        return functions.outputs(times, states, derivatives, p, r_all, np.zeros(0))
+        return functions.outputs(times, states, derivatives, p, r_all, unused)
     r_all = np.empty((n, len(plan.symbols)))
     for i, (t, x) in enumerate(zip(times, states)):
         r = plan.values(x, t)
         r_all[i] = r
         if needs_derivatives:
             derivatives[i] = engine.rhs(t, x, p, r)
-    return functions.outputs(times, states, derivatives, p, r_all, np.zeros(0))
+    return functions.outputs(times, states, derivatives, p, r_all, unused)
