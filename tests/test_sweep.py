@@ -177,7 +177,8 @@ def test_an_unspecified_input_warns_in_a_sweep(seed):
 def dask_client():
     distributed = pytest.importorskip("dask.distributed")
     cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address=None)
+                                       host="127.0.0.1", dashboard_address=None,
+                                       scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
     client = distributed.Client(cluster)
     yield client
     client.close()
@@ -236,6 +237,8 @@ def test_cli_sweep(tmp_path, capsys):
     assert "8 runs" in capsys.readouterr().out
     back = xr.open_dataset(out / "sweep.nc", engine="scipy")
     assert back.sizes["run"] == 8 and back.attrs["parameters"] == "k c"
+    # not CF's reserved "coordinates" attribute: x stays a variable when read back
+    assert back.attrs["coordinate_names"] == "x" and "x" in back.data_vars
     expected = mass_spring_damper(k=3.0, c=0.5).integrate()
     row = int(np.flatnonzero((back["k"].values == 3.0) & (back["c"].values == 0.5))[0])
     np.testing.assert_allclose(back["x"].values[row], expected[:, 0], rtol=0, atol=1e-12)
@@ -279,6 +282,24 @@ def test_client_local_starts_and_stops_a_cluster(seed):
     while set(multiprocessing.active_children()) - before and time.time() < deadline:
         time.sleep(0.1)
     assert not set(multiprocessing.active_children()) - before
+
+
+def test_the_local_cluster_listens_on_loopback_only():
+    """Scheduler, workers and the scheduler's HTTP server: 127.0.0.1, no fixed port."""
+    pytest.importorskip("dask.distributed")
+    from multibody.ensemble.distributed import connect
+
+    client, cluster = connect("local")
+    try:
+        addresses = [cluster.scheduler_address, *client.scheduler_info()["workers"]]
+        assert all(a.startswith("tcp://127.0.0.1:") for a in addresses), addresses
+        http = client.run_on_scheduler(
+            lambda dask_scheduler: [s.getsockname()[:2]
+                                    for s in dask_scheduler.http_server._sockets.values()])
+        assert http and all(host == "127.0.0.1" and port != 8787 for host, port in http), http
+    finally:
+        client.close()
+        cluster.close()
 
 
 def test_outputs_are_variables_of_the_dataset(seed, seed_model):

@@ -37,7 +37,9 @@ def connect(client):
                           "pip install 'multibody[dask]'") from error
     if isinstance(client, str) and client == "local":
         cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                               host="127.0.0.1", dashboard_address=None)
+                               host="127.0.0.1", dashboard_address=None,
+                               # its HTTP server (health, metrics) too: loopback, any free port
+                               scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
         try:
             return Client(cluster), cluster
         except BaseException:

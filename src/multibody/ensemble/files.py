@@ -54,11 +54,11 @@ def plot_final_states(dataset, path: str | PathLike) -> Path:
     import matplotlib.pyplot as plt
 
     parameters = list(dataset.attrs["parameters"])
-    if isinstance(dataset.attrs["coordinates"], str):        # read back from netCDF
+    if isinstance(dataset.attrs["coordinate_names"], str):        # read back from netCDF
         raise ValueError("plot_final_states takes the Dataset sweep() returned")
     first = parameters[0]
     final = dataset.isel(time=-1) if "time" in dataset.dims else dataset
-    shown = list(dataset.attrs["coordinates"])
+    shown = list(dataset.attrs["coordinate_names"])
     fig, axes = plt.subplots(len(shown), 1, sharex=True, squeeze=False,
                              figsize=(6.4, 1.2 + 1.6 * len(shown)))
     for ax, name in zip(axes[:, 0], shown):

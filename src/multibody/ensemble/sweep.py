@@ -196,7 +196,7 @@ def _dataset(system, table: RunsTable, times, outcome: Outcome, options, engine,
         "max_step": options.max_step, "model": getattr(engine, "_key", type(engine).__name__),
         "multibody_version": __version__, "grid": int(table.grid),
         "parameters": list(table.names), "shape": list(table.shape),
-        "coordinates": [symbol_name(q) for q in system.coordinates], "output":
+        "coordinate_names": [symbol_name(q) for q in system.coordinates], "output":
             "final" if outcome.final_only else "full",
         "interrupted": int(outcome.interrupted),
     }
