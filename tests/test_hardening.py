@@ -370,3 +370,9 @@ def test_an_unpickled_system_keeps_its_times_read_only():
     back = pickle.loads(pickle.dumps(mass_spring_damper()))
     with pytest.raises(ValueError, match="read-only"):
         back.times[100] = 0.5
+
+
+def test_the_repr_lists_the_states_in_their_order():
+    """The state vector's order (x, v), not an alphabetical one (v, x)."""
+    text = repr(mass_spring_damper())
+    assert text.startswith("System(states=x, v; constants=c, k, m; specifieds=F")

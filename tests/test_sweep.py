@@ -167,6 +167,16 @@ def test_an_ode_solver_is_refused_by_sweep(seed):
         seed.sweep({"k": [40.0]})
 
 
+def test_events_and_unknown_options_are_refused_by_sweep(seed):
+    from multibody import Event
+
+    with pytest.raises(InputError, match="does not locate events"):
+        seed.sweep({"k": [40.0]}, events=[Event(seed.states[0])])
+    with pytest.raises(InputError, match=r"unknown option\(s\) rtl: the integration options "
+                                         r"are method, rtol"):
+        seed.sweep({"k": [40.0]}, rtl=1e-6)
+
+
 def test_an_unspecified_input_warns_in_a_sweep(seed):
     seed.specifieds = {}
     with pytest.warns(UserWarning, match="specified input"):

@@ -467,7 +467,8 @@ class System:
         output : {'full', 'final'}
             Every output time, or only the final state of each run.
         **integration
-            ``method``, ``rtol``, ``atol``, ``max_step``, as for :meth:`integrate`.
+            ``method``, ``rtol``, ``atol``, ``max_step``, ``max_steps``, as for
+            :meth:`integrate` (no ``events``: sweep an output instead).
 
         Returns
         -------
@@ -924,7 +925,8 @@ class System:
                         f"{twin}: use that (a constant of that name would run other physics)")
 
     def __repr__(self) -> str:
-        return (f"System(states={names_of(self._equations.states)}; "
+        states = ", ".join(symbol_name(s) for s in self._equations.states)  # in their order
+        return (f"System(states={states}; "
                 f"constants={names_of(self.constants_symbols)}; "
                 f"specifieds={names_of(self._equations.specifieds) or 'none'})")
 

@@ -40,6 +40,15 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
     if clash:
         raise InputError(f"the output name(s) {', '.join(clash)} would be a coordinate or the "
                          "status of the sweep's Dataset: rename the output(s)")
+    if "events" in integration:
+        raise InputError("sweep() does not locate events: integrate() one run with events=, "
+                         "or sweep an output (sys.outputs) and find its crossings in the "
+                         "Dataset")
+    allowed = ("method", "rtol", "atol", "max_step", "max_steps")
+    unknown = sorted(set(integration) - set(allowed))
+    if unknown:
+        raise InputError(f"sweep() got the unknown option(s) {', '.join(unknown)}: the "
+                         f"integration options are {', '.join(allowed)}")
     options = IntegrationOptions(**integration)
     times, p, x0, plan, engine = system._prepare(warn_level=5)  # every check, before any run
     x0s, ps = _rows(table, system, engine, x0, p)
