@@ -71,10 +71,10 @@ static int mb_cholesky(const double *m, double *l)
     return 0;
 }
 
-/* LU with partial pivoting in place; 0 on success, -1 if singular. */
-static int mb_lu(double *a, int *piv)
+/* LU with partial pivoting in place of the n x n a; 0 on success, -1 if singular.
+   Also the Radau iteration matrix's (radau.c), of the state's size. */
+static int mb_lu(double *a, int *piv, int n)
 {
-    const int n = MB_NM;
     for (int k = 0; k < n; ++k) {
         int p = k;
         double big = fabs(a[k * n + k]);
@@ -99,6 +99,23 @@ static int mb_lu(double *a, int *piv)
     return 0;
 }
 
+/* Solve with an LU factor of mb_lu: b is overwritten with the solution. */
+static void mb_lu_solve(const double *a, const int *piv, int n, double *b)
+{
+    for (int k = 0; k < n; ++k)
+        if (piv[k] != k) { const double tmp = b[k]; b[k] = b[piv[k]]; b[piv[k]] = tmp; }
+    for (int i = 0; i < n; ++i) {
+        double s = b[i];
+        for (int k = 0; k < i; ++k) s -= a[i * n + k] * b[k];
+        b[i] = s;
+    }
+    for (int i = n - 1; i >= 0; --i) {
+        double s = b[i];
+        for (int k = i + 1; k < n; ++k) s -= a[i * n + k] * b[k];
+        b[i] = s / a[i * n + i];
+    }
+}
+
 /* Factor M (which mb_eval filled; only its lower triangle if symmetric). */
 static int mb_factorize(double *m, mb_factor *fac)
 {
@@ -110,7 +127,7 @@ static int mb_factorize(double *m, mb_factor *fac)
 #endif
     fac->cholesky = 0;
     memcpy(fac->a, m, sizeof(double) * MB_NM * MB_NM);
-    return mb_lu(fac->a, fac->piv);
+    return mb_lu(fac->a, fac->piv, MB_NM);
 }
 
 /* Solve with a factor: b is overwritten with the solution. */
@@ -128,20 +145,7 @@ static void mb_solve(const mb_factor *fac, double *b)
         }
         return;
     }
-    for (int k = 0; k < n; ++k) {
-        const int p = fac->piv[k];
-        if (p != k) { const double tmp = b[k]; b[k] = b[p]; b[p] = tmp; }
-    }
-    for (int i = 0; i < n; ++i) {
-        double s = b[i];
-        for (int k = 0; k < i; ++k) s -= a[i * n + k] * b[k];
-        b[i] = s;
-    }
-    for (int i = n - 1; i >= 0; --i) {
-        double s = b[i];
-        for (int k = i + 1; k < n; ++k) s -= a[i * n + k] * b[k];
-        b[i] = s / a[i * n + i];
-    }
+    mb_lu_solve(a, fac->piv, n, b);
 }
 
 /* dx/dt; w (length MB_NM) receives [u', lambda].  0, or -1 if M is singular. */

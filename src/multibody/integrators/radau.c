@@ -34,47 +34,8 @@
 
 typedef double _Complex mb_complex;
 
-/* LU with partial pivoting of the n x n row-major a, in place: 0, or -1 if singular. */
-static int rd_lu(double *a, int *piv, int n)
-{
-    for (int k = 0; k < n; ++k) {
-        int p = k;
-        double big = fabs(a[k * n + k]);
-        for (int i = k + 1; i < n; ++i)
-            if (fabs(a[i * n + k]) > big) { big = fabs(a[i * n + k]); p = i; }
-        if (!(big > 0.0) || !isfinite(big)) return -1;
-        piv[k] = p;
-        if (p != k)
-            for (int j = 0; j < n; ++j) {
-                const double tmp = a[k * n + j]; a[k * n + j] = a[p * n + j]; a[p * n + j] = tmp;
-            }
-        const double inv = 1.0 / a[k * n + k];
-        for (int i = k + 1; i < n; ++i) {
-            const double l = a[i * n + k] * inv;
-            a[i * n + k] = l;
-            if (l != 0.0)
-                for (int j = k + 1; j < n; ++j) a[i * n + j] -= l * a[k * n + j];
-        }
-    }
-    return 0;
-}
-
-static void rd_solve(const double *a, const int *piv, int n, double *b)
-{
-    for (int k = 0; k < n; ++k)
-        if (piv[k] != k) { const double tmp = b[k]; b[k] = b[piv[k]]; b[piv[k]] = tmp; }
-    for (int i = 0; i < n; ++i) {
-        double s = b[i];
-        for (int k = 0; k < i; ++k) s -= a[i * n + k] * b[k];
-        b[i] = s;
-    }
-    for (int i = n - 1; i >= 0; --i) {
-        double s = b[i];
-        for (int k = i + 1; k < n; ++k) s -= a[i * n + k] * b[k];
-        b[i] = s / a[i * n + i];
-    }
-}
-
+/* The real matrix's LU is solve.c's mb_lu; this is its complex twin (the
+   Radau matrix's complex pair of eigenvalues). */
 static int rd_lu_complex(mb_complex *a, int *piv, int n)
 {
     for (int k = 0; k < n; ++k) {
@@ -186,7 +147,7 @@ static int rd_factor(mb_run *run, rd_work *w, double h)
         w->e1[i * n + i] += g;
         w->e2[i * n + i] += a;
     }
-    if (rd_lu(w->e1, w->piv1, n) != 0) return -1;
+    if (mb_lu(w->e1, w->piv1, n) != 0) return -1;
     return rd_lu_complex(w->e2, w->piv2, n);
 }
 
@@ -249,7 +210,7 @@ static int rd_newton(mb_ctx *c, rd_work *w, double t, double h, double kappa,
             w->cz[i] = (g2 - (rd_alpha * w2 + rd_beta * w3) / h)
                        + I * (g3 - (-rd_beta * w2 + rd_alpha * w3) / h);
         }
-        rd_solve(w->e1, w->piv1, n, w->err);
+        mb_lu_solve(w->e1, w->piv1, n, w->err);
         rd_solve_complex(w->e2, w->piv2, n, w->cz);
         double norm = 0.0;
         for (int i = 0; i < n; ++i) {
@@ -389,7 +350,7 @@ static int radau_run(mb_run *run, mb_ctx *c)
             w.tmp[i] = acc / h;                    /* sum e_i z_i / h, kept in tmp */
             w.err[i] = w.f0[i] + w.tmp[i];
         }
-        rd_solve(w.e1, w.piv1, n, w.err);
+        mb_lu_solve(w.e1, w.piv1, n, w.err);
         double err = mb_rms_scaled(w.err, w.y, w.y1, rtol, atol, n);
         if (err > 1.0 && (first || last_rejected)) {
             double *ze = w.f1;                     /* scratch: f1 is recomputed below */
@@ -400,7 +361,7 @@ static int radau_run(mb_run *run, mb_ctx *c)
             if (st) err = INFINITY;
             else {
                 for (int i = 0; i < n; ++i) w.err[i] += ze[i];
-                rd_solve(w.e1, w.piv1, n, w.err);
+                mb_lu_solve(w.e1, w.piv1, n, w.err);
                 err = mb_rms_scaled(w.err, w.y, w.y1, rtol, atol, n);
             }
         }
