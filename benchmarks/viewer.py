@@ -52,7 +52,7 @@ def pendulum_case(n: int):
     constants = {mi: 1.0 for mi in model.m}
     constants.update({li: 1.0 for li in model.l[1:]})
     constants[model.g] = 9.81
-    system = System(model.kane, constants=constants,
+    system = System(model.system, constants=constants,
                     specifieds={s: 0.0 for s in model.specifieds},
                     initial_conditions={qi: 0.1 for qi in model.q[1:]},
                     times=np.linspace(0.0, 10.0, 1001))
