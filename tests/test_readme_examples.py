@@ -1,0 +1,98 @@
+"""The README's runnable examples run as printed.
+
+The blocks that need only the seed's names (``N``, ``q1``, ``bodies``, ...)
+are executed verbatim in a namespace holding them, so a renamed argument or
+a changed result in the README's examples fails here instead of on a
+reader's machine. The fragments with ``...`` (descriptions elided) are not run.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+import sympy as sm
+import sympy.physics.mechanics as me
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+def block_with(line: str) -> str:
+    """The README's one ``python`` block that has ``line`` as a line of its own."""
+    found = [b for b in re.findall(r"^```python\n(.*?)^```", README.read_text(), re.S | re.M)
+             if line in (text.strip() for text in b.splitlines())]
+    assert len(found) == 1, f"the README has {len(found)} python blocks with {line!r}"
+    return found[0]
+
+
+@pytest.fixture
+def seed_names(seed_model, tmp_path, monkeypatch):
+    """The seed's symbols, frames, points and bodies by their README names, and ``sys``."""
+    from multibody.models.multidof_holonomic import multidof_holonomic
+
+    monkeypatch.chdir(tmp_path)                      # the examples write seed.csv, out/
+    names = dict(vars(seed_model), np=np, sm=sm, me=me, t=me.dynamicsymbols._t)
+    names.update(zip(("q1", "q2", "q3"), seed_model.q))
+    names.update(zip(("u1", "u2", "u3"), seed_model.u))
+    names["sys"] = multidof_holonomic(seed_model)
+    return names
+
+
+def run(source: str, names: dict) -> dict:
+    exec(compile(source, str(README), "exec"), names)
+    return names
+
+
+def test_results_and_plots_example(seed_names):
+    seed_names["sys"].integrate()
+    run(block_with("from multibody.plot import plot_states, plot_coordinates, save_plots"),
+        seed_names)
+    assert Path("seed.csv").read_text().splitlines()[0] == "time,q1,q2,q3,u1,u2,u3"
+    assert {p.name for p in Path("out").iterdir()} >= {"states.png", "coordinates.png"}
+
+
+def test_outputs_example(seed_names):
+    names = run(block_with("sys.outputs['power'] = F * u1                         # an input times a speed"),
+                seed_names)
+    results = names["sys"].results
+    assert {"energy", "bob_x", "bob_y", "bob_z", "power", "accel"} <= set(results.to_dataframe())
+    # The bob's position from the states by the seed's geometry (B at q2 from N, C at q3
+    # from B, links of length l), not from the output code.
+    q1, q2, q3 = (results[name] for name in ("q1", "q2", "q3"))
+    length = names["sys"].constants[names["l"]]
+    assert np.allclose(results["bob_x"], q1 + length * (np.sin(q2) + np.sin(q2 + q3)), atol=1e-12)
+    assert np.allclose(results["bob_y"], -length * (np.cos(q2) + np.cos(q2 + q3)), atol=1e-12)
+
+
+def test_events_example(seed_names):
+    names = run(block_with("from multibody import Event"), seed_names)
+    events, message = names["sys"].results.events, names["sys"].results.message
+    assert list(events["event"]) == ["block through 0", "block through 0", "swung back"]
+    assert np.allclose(events["q1"][:2], 0.0, atol=1e-9)
+    assert events["q2"].iloc[-1] == pytest.approx(-0.3, abs=1e-9)
+    assert "terminal event 'swung back'" in message
+    assert f"{events['t'].iloc[-1]:.8f}" in message          # the README quotes this time
+    assert f"{events['t'].iloc[-1]:.8f}" in block_with("from multibody import Event")
+
+
+def test_constrained_example():
+    names = run(block_with("from multibody.models import four_bar"), {})
+    assert names["sys"].results.constraint_residuals.abs().max().max() < 1e-6
+
+
+def test_analysis_example():
+    pytest.importorskip("control")
+    names = run(block_with("eq = sys.equilibrium()                     # where every u' vanishes (Gauss-Newton)"),
+                {"np": np})
+    lin, gain = names["lin"], names["K"]
+    # r = -K x makes the closed loop stable, and the open loop is stable (damped).
+    assert np.all(np.linalg.eigvals(lin.A - lin.B @ gain).real < 0)
+    assert np.all(lin.eigenvalues().real < 0)
+
+
+def test_sweep_example():
+    names = run(block_with("rng = np.random.default_rng(0)                                     # Monte Carlo: zip samples"), {})
+    assert names["grid"]["q2"].dims == ("time", "k", "c")
+    assert names["ds"].sizes["run"] == 1000
