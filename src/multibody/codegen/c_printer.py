@@ -373,7 +373,9 @@ def residual_program(equations: EquationsOfMotion, prep: Prepared, w) -> tuple |
         for j in range(i + 1 if prep.symmetric else n_m):
             symbol = sm.Symbol(f"mb_m{i}_{j}", real=True)
             replacements.append((symbol, prep.mass[i][j]))
-            cell[i, j] = cell[j, i] = symbol
+            cell[i, j] = symbol
+            if prep.symmetric:          # only the lower triangle was made
+                cell[j, i] = symbol
     forcing = []
     for i in range(n_m):
         symbol = sm.Symbol(f"mb_f{i}", real=True)
