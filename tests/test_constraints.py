@@ -97,6 +97,52 @@ def test_energy_is_conserved_and_drift_is_small(four_bar_model):
     assert drifts[1] < 1e-7 < drifts[0] and drifts[1] < drifts[0] / 100
 
 
+def cartesian_pendulum():
+    """A bob at (x, y) on a rod, by Lagrange's method: x^2 + y^2 = l^2, nothing named dependent."""
+    x, y = me.dynamicsymbols("x y")
+    m, l, g = sm.symbols("m l g")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", x * N.x + y * N.y)
+    P.set_vel(N, P.pos_from(O).dt(N))
+    bob = me.Particle("bob", P, m)
+    bob.potential_energy = m * g * y
+    lagrange = me.LagrangesMethod(me.Lagrangian(N, bob), [x, y],
+                                  hol_coneqs=[x ** 2 + y ** 2 - l ** 2])
+    lagrange.form_lagranges_equations()
+    return System(lagrange, constants={m: 1.0, g: 9.81, l: 2.0},
+                  times=np.linspace(0, 1, 11)), (x, y)
+
+
+def test_lagrange_never_moves_a_given_coordinate():
+    """x given, y not: y is solved for, or the error names y; x is never moved instead."""
+    sys, (x, y) = cartesian_pendulum()
+    sys.initial_conditions = {x: 1.0}
+    # at y = 0 the constraint's derivative in y vanishes: y cannot be solved from there
+    for call in (sys.consistent_initial_conditions, sys.integrate,
+                 lambda: sys.linearize({x: 1.0})):
+        with pytest.raises(ConstraintError, match=r"cannot be solved for y at this point "
+                                                  r"\(y = 0\).*guess"):
+            call()
+    state = sys.consistent_initial_conditions(guess={y: -1.0})
+    assert state[x] == 1.0 and state[y] == pytest.approx(-np.sqrt(3.0), abs=1e-13)
+    sys.initial_conditions[y] = -1.0          # a start for y, not a value to keep
+    with pytest.raises(ConstraintError, match="residual"):
+        sys.integrate()                        # given, so checked: it violates the constraint
+
+
+def test_a_lagrange_sweep_keeps_the_swept_coordinate():
+    """Each run starts at its swept x, with y = -sqrt(l^2 - x^2) (the run labelled 1.9 at 1.9)."""
+    sys, (x, y) = cartesian_pendulum()
+    sys.initial_conditions = {x: 1.0, y: -np.sqrt(3.0)}
+    ds = sys.sweep({x: [0.5, 1.9]})
+    assert list(ds["status"].values) == ["ok", "ok"]
+    assert list(ds["x"].values[:, 0]) == [0.5, 1.9]
+    np.testing.assert_allclose(ds["y"].values[:, 0], -np.sqrt(4.0 - np.array([0.5, 1.9]) ** 2),
+                               atol=1e-12)
+
+
 def test_lagrange_constraint_chooses_and_solves(four_bar_model):
     """A Cartesian pendulum (Lagrange, x^2 + y^2 = l^2): y solved from x, then y' from x'."""
     x, y = me.dynamicsymbols("x y")

@@ -138,11 +138,32 @@ class ConstraintSolver:
     def partition(self, t: float, x, p, r, prefer=()) -> Partition:
         """The dependent states at this point: as named by the method, or chosen.
 
-        ``prefer`` (state indices) are tried first when choosing (Lagrange's
-        method): the states the user did not give.
+        ``prefer`` (state indices) are solved for first when choosing
+        (Lagrange's method): the states the user did not give, or gave as
+        guesses. A state outside ``prefer`` is chosen only when ``prefer`` has
+        too few; if the constraints cannot be solved for those in ``prefer``,
+        a ConstraintError names them (never a given value moved instead).
         """
         if self._named_q is not None and self._named_u is not None:
             return Partition(self._named_q, self._named_u, self.n_q, self.n_x)
+        try:
+            return self._choose_partition(t, x, p, r, prefer)
+        except _Unsolvable as failure:
+            raise self._unsolvable(failure.columns, x) from None
+
+    def _unsolvable(self, columns: list, x) -> ConstraintError:
+        states = self.equations.states
+        kind = "configuration" if columns and columns[0] < self.n_q else "velocity"
+        names = ", ".join(symbol_name(states[i]) for i in columns)
+        values = ", ".join(f"{symbol_name(states[i])} = {x[i]:.6g}" for i in columns)
+        return ConstraintError(
+            f"the {kind} constraints cannot be solved for {names} at this point "
+            f"({values}): their Jacobian with respect to {names} is singular there. Give "
+            "them starting values nearer a solution (in initial_conditions, or "
+            "consistent_initial_conditions(guess=...)), or give them and leave out "
+            "other states, which are then solved for")
+
+    def _choose_partition(self, t: float, x, p, r, prefer) -> Partition:
         jac = self.functions.jacobian(t, x, p, r)
         coordinates = list(range(self.n_q))
         dq = self._named_q
@@ -328,22 +349,57 @@ def _singular(block: np.ndarray) -> bool:
     return not (s[-1] > 1e-12 * max(s[0], 1e-300)) or not np.isfinite(s[0])
 
 
-def _choose(jac: np.ndarray, columns: list, k: int, prefer: list) -> tuple:
-    """``k`` of ``columns`` whose columns of ``jac`` are best conditioned (pivoted QR).
+class _Unsolvable(Exception):
+    """The constraints cannot be solved for ``columns`` (state indices) at this point."""
 
-    ``prefer`` first: if ``k`` of them are independent enough, they are taken.
+    def __init__(self, columns: list):
+        super().__init__(columns)
+        self.columns = columns
+
+
+def _best(block: np.ndarray, k: int, scale: float) -> list | None:
+    """The ``k`` best conditioned columns of ``block`` (pivoted QR), or None if rank < ``k``."""
+    if k == 0:
+        return []
+    if block.shape[1] < k:
+        return None
+    _, r, pivots = scipy.linalg.qr(block, pivoting=True, mode="economic")
+    diagonal = np.abs(np.diag(r))
+    if len(diagonal) >= k and diagonal[k - 1] > 1e-10 * scale:
+        return list(pivots[:k])
+    return None
+
+
+def _choose(jac: np.ndarray, columns: list, k: int, prefer: list) -> tuple:
+    """``k`` of ``columns`` to solve the constraints ``jac`` for: ``prefer`` first.
+
+    If ``prefer`` has ``k`` or more, the best conditioned ``k`` of them
+    (pivoted QR); if fewer, all of them and the rest the best conditioned of
+    the others on what they leave. Never a column outside ``prefer`` while
+    ``prefer`` could hold them all: those are values the user gave, which
+    must not move. Raises :class:`_Unsolvable` with the columns that cannot
+    be solved for.
     """
     if k == 0:
         return ()
     position = {c: i for i, c in enumerate(columns)}
-    for pool in ([c for c in columns if c in prefer], columns):
-        if len(pool) < k:
-            continue
+    pool = [c for c in columns if c in prefer]
+    scale = max(float(np.abs(jac).max()) if jac.size else 0.0, 1e-300)
+    if len(pool) >= k:
         sub = jac[:, [position[c] for c in pool]]
-        _, r, pivots = scipy.linalg.qr(sub, pivoting=True, mode="economic")
-        diagonal = np.abs(np.diag(r))
-        if len(diagonal) >= k and diagonal[k - 1] > 1e-10 * max(diagonal[0], 1e-300):
-            return tuple(sorted(pool[i] for i in pivots[:k]))
-    raise ConstraintError(
-        "the constraints are not independent at this point: their Jacobian has rank "
-        f"below {k}, so no {k} states can be solved from them")
+        picked = _best(sub, k, max(float(np.abs(sub).max()), 1e-300))
+        if picked is None:
+            raise _Unsolvable(pool)
+        return tuple(sorted(pool[i] for i in picked))
+    others = [c for c in columns if c not in pool]
+    rest = jac[:, [position[c] for c in others]]
+    if pool:
+        sub = jac[:, [position[c] for c in pool]]
+        if _best(sub, len(pool), scale) is None:
+            raise _Unsolvable(pool)
+        basis, _ = np.linalg.qr(sub)                 # what the pool's columns span
+        rest = rest - basis @ (basis.T @ rest)
+    picked = _best(rest, k - len(pool), scale)
+    if picked is None:
+        raise _Unsolvable(columns)
+    return tuple(sorted(pool + [others[i] for i in picked]))

@@ -161,8 +161,11 @@ def _consistent_rows(system, engine, x0s, ps, table: RunsTable) -> dict:
             base[symbol] = x0s[i, system.states.index(symbol)]
         try:
             # The dependent states solved for each run (the given ones are where
-            # Newton starts): with other independent values, they change too.
-            x0s[i] = state_at(system, solver, {}, "the initial conditions", base=base,
+            # Newton starts): with other independent values, they change too. The
+            # swept ones are never solved for: the others are guesses (Lagrange's
+            # method chooses its dependent states among them).
+            guesses = {s: v for s, v in base.items() if s not in swept}
+            x0s[i] = state_at(system, solver, guesses, "the initial conditions", base=base,
                               solve_given=True, p=ps[i, index]).x
         except (ConstraintError, ConvergenceError) as error:
             failures[i] = f"not run: {error}"
