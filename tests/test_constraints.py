@@ -51,6 +51,18 @@ def test_consistent_initial_conditions_solve_the_loop(four_bar_model):
         sys.consistent_initial_conditions(guess={"q1": 0.1})
 
 
+def test_consistent_initial_conditions_without_constraints_are_the_initial_conditions():
+    from multibody.models import mass_spring_damper
+
+    sys = mass_spring_damper()
+    x, v = sys.states
+    sys.initial_conditions = {x: 1.0}
+    assert sys.consistent_initial_conditions() == {x: 1.0, v: 0.0}
+    # a guess would be a value no constraint solves: it is not silently taken as one
+    with pytest.raises(InputError, match="no constraints: every state is independent"):
+        sys.consistent_initial_conditions(guess={x: 3.0})
+
+
 def test_integrate_solves_missing_dependent_states_and_checks_given_ones(four_bar_model):
     m = four_bar_model
     sys = four_bar(m, q1=1.0)

@@ -133,6 +133,11 @@ def test_bad_events_are_refused_before_integrating(oscillator):
         oscillator.integrate(events=[x])
     with pytest.raises(InputError, match="failed when called as f"):
         oscillator.integrate(events=[Event(lambda x, t: x[7])])
+    # the results' table names the event that fired: two with one name are ambiguous
+    with pytest.raises(InputError, match="two events are labelled 'zero'"):
+        oscillator.integrate(events=[Event(x, name="zero"), Event(v, name="zero")])
+    with pytest.raises(InputError, match=r"labelled 'x\(t\)'.*name="):
+        oscillator.integrate(events=[Event(x, direction=1), Event(x, direction=-1)])
 
 
 @pytest.mark.parametrize("method", ["DOP853", "LSODA"])

@@ -98,8 +98,9 @@ def prepare_events(events, equations, constants: tuple) -> list[Event]:
     Raises
     ------
     InputError
-        For something that is not an Event, an expression with a symbol or a
-        function of time the system does not have, or a time derivative.
+        For something that is not an Event, two events with the same label, an
+        expression with a symbol or a function of time the system does not
+        have, or a time derivative.
     """
     if events is None:
         return []
@@ -110,9 +111,15 @@ def prepare_events(events, equations, constants: tuple) -> list[Event]:
     allowed.add(equations.time)
     from sympy.core.function import AppliedUndef
 
+    labels: set[str] = set()
     for event in events:
         if not isinstance(event, Event):
             raise InputError(f"events must be multibody.Event objects, not {event!r}")
+        if event.label in labels:      # results.events would not say which one fired
+            raise InputError(
+                f"two events are labelled {event.label!r}: give each its own name= so "
+                "that sys.results.events tells them apart")
+        labels.add(event.label)
         if not event.is_expression:
             continue
         expr = event.expr

@@ -195,9 +195,7 @@ def consistent_initial_conditions(system, guess=None) -> dict:
     guess = parse_point(guess, "guess", eom.states)
     solver = system._constraint_solver()
     p = constants_vector(system, eom.constants)
-    if solver is None:
-        at = state_at(system, None, guess, "the initial conditions", p=p)
-        return {s: float(v) for s, v in zip(eom.states, at.x)}
+
     def check(dependent):
         wrong = [s for s in guess if eom.states.index(s) not in dependent]
         if wrong:
@@ -206,6 +204,13 @@ def consistent_initial_conditions(system, guess=None) -> dict:
                 "(independent states): set them in sys.initial_conditions; a guess is "
                 "where to start solving for the dependent ones")
 
+    if solver is None:
+        if guess:
+            raise InputError(
+                f"guess gives {names_of(list(guess))}, but this system has no constraints: "
+                "every state is independent; set them in sys.initial_conditions")
+        at = state_at(system, None, {}, "the initial conditions", p=p)
+        return {s: float(v) for s, v in zip(eom.states, at.x)}
     named = [eom.dependent_coordinates, eom.dependent_speeds]
     if all(n is not None for n in named):
         check({eom.states.index(s) for s in (*named[0], *named[1])})   # before any work
