@@ -34,3 +34,39 @@ def four_bar_model():
     from multibody.models.four_bar import derive
 
     return derive()
+
+
+@pytest.fixture(scope="session")
+def rod_pendulum():
+    """``build(formed)``: a bob at (x, y) on a rod, x independent, y dependent, x^2 + y^2 = l^2.
+
+    A sympy ``System`` (formed by ``form_eoms()`` or, unformed, by multibody);
+    constants m = 1, g = 9.81, l = 2. Its mass matrix, with the constraint
+    rows, is not symmetric. Returns ``(System, (x, y, u_x, u_y))``.
+    """
+    import sympy as sm
+    import sympy.physics.mechanics as me
+
+    from multibody import System
+
+    def build(formed: bool = False, **options):
+        x, y, ux, uy = me.dynamicsymbols("x y u_x u_y")
+        m, g, l = sm.symbols("m g l")
+        N = me.ReferenceFrame("N")
+        O = me.Point("O")
+        O.set_vel(N, 0)
+        P = O.locatenew("P", x * N.x + y * N.y)
+        P.set_vel(N, ux * N.x + uy * N.y)
+        system = me.System(N, O)
+        system.add_coordinates(x, independent=True)
+        system.add_coordinates(y, independent=False)
+        system.add_speeds(ux, independent=True)
+        system.add_speeds(uy, independent=False)
+        system.add_kdes(x.diff() - ux, y.diff() - uy)
+        system.add_bodies(me.Particle("bob", P, m))
+        system.add_holonomic_constraints(x ** 2 + y ** 2 - l ** 2)
+        system.add_loads(me.Force(P, -m * g * N.y))
+        if formed:
+            system.form_eoms()
+        return System(system, constants={m: 1.0, g: 9.81, l: 2.0}, **options), (x, y, ux, uy)
+    return build

@@ -381,37 +381,21 @@ def test_a_model_multibody_formed_linearizes_like_sympy(backend):
 
 
 @pytest.mark.parametrize("backend", ["c", "numpy"])
-def test_a_constrained_model_multibody_formed_linearizes_like_the_closed_form(backend):
-    """A bob at (x, y) on a rod: x independent, y dependent, x^2 + y^2 = l^2, passed unformed.
+def test_a_constrained_model_multibody_formed_linearizes_like_the_closed_form(backend,
+                                                                              rod_pendulum):
+    """A bob on a rod (x independent, y dependent), passed unformed.
 
     Its mass matrix (with the constraint rows) is not symmetric, unlike the
     unconstrained models'. Truth: the closed form
     x'' = -g (x/l) c - (x/l) x'^2 / (l c^2), c = sqrt(1 - x^2/l^2),
     differentiated by SymPy.
     """
-    x, y, ux, uy = me.dynamicsymbols("x y u_x u_y")
-    m, g, l = sm.symbols("m g l")
-    N = me.ReferenceFrame("N")
-    O = me.Point("O")
-    O.set_vel(N, 0)
-    P = O.locatenew("P", x * N.x + y * N.y)
-    P.set_vel(N, ux * N.x + uy * N.y)
-    system = me.System(N, O)
-    system.add_coordinates(x, independent=True)
-    system.add_coordinates(y, independent=False)
-    system.add_speeds(ux, independent=True)
-    system.add_speeds(uy, independent=False)
-    system.add_kdes(x.diff() - ux, y.diff() - uy)
-    system.add_bodies(me.Particle("bob", P, m))
-    system.add_holonomic_constraints(x ** 2 + y ** 2 - l ** 2)
-    system.add_loads(me.Force(P, -m * g * N.y))
-    values = {m: 1.0, g: 9.81, l: 2.0}
-    sys = System(system, constants=values, backend=backend)
+    sys, (x, y, ux, uy) = rod_pendulum(backend=backend)
     assert sys.equations.program            # formed by multibody
-
+    g, l = (next(c for c in sys.constants_symbols if c.name == name) for name in "gl")
     X, V = sm.symbols("X V")
     c = sm.sqrt(1 - X ** 2 / l ** 2)
-    closed = (-g * (X / l) * c - (X / l) * V ** 2 / (l * c ** 2)).subs(values)
+    closed = (-g * (X / l) * c - (X / l) * V ** 2 / (l * c ** 2)).subs(sys.constants)
     for theta, omega in [(0.5, 0.0), (0.5, 0.3), (0.0, 0.3)]:
         point = {x: 2.0 * np.sin(theta), y: -2.0 * np.cos(theta),
                  ux: 2.0 * omega * np.cos(theta), uy: 2.0 * omega * np.sin(theta)}

@@ -34,3 +34,19 @@ def test_seed_jacobian(seed_model, seed_expressions, random_arguments):
 def test_n_link_jacobian(random_arguments):
     _check(n_link_pendulum_on_cart(3, joint_torques=True), {}, np.random.default_rng(5),
            random_arguments)
+
+
+def test_constrained_jacobians(four_bar_model, rod_pendulum, random_arguments):
+    """Constrained models: M holds the constraint rows and is not symmetric.
+
+    The four-bar (formed by SymPy, two loop-closure constraints) and the rod
+    pendulum both formed by SymPy and by multibody's own program.
+    """
+    from multibody.models import four_bar
+
+    rng = np.random.default_rng(6)
+    _check(four_bar(four_bar_model), {}, rng, random_arguments)
+    for formed in (True, False):
+        system, _ = rod_pendulum(formed=formed)
+        assert bool(system.equations.program) is not formed
+        _check(system, {}, rng, random_arguments)
