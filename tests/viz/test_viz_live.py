@@ -271,6 +271,12 @@ def test_live_options_are_checked(seed):
         seed.scene.to_html(live=True, controls={"nope": (0, 1)})
     with pytest.raises(VisualizationError, match="two finite numbers, min < max"):
         seed.scene.to_html(live=True, controls={m.k: (5, 1)})
+    for bounds in ((True, 5), ("1", "5"), "15"):
+        with pytest.raises(VisualizationError, match="must be \\(min, max\\), two numbers"):
+            seed.scene.to_html(live=True, controls={m.k: bounds})
+    # k is 60: a slider over (100, 200) would show 100 while the motion used 60
+    with pytest.raises(VisualizationError, match=r"\(100, 200\) does not hold its value, 60"):
+        seed.scene.to_html(live=True, controls={m.k: (100, 200)})
     with pytest.raises(VisualizationError, match="add live=True"):
         seed.scene.to_html(controls={m.k: (0, 1)})
     from multibody.viz import Scene

@@ -63,6 +63,46 @@ def test_gif(browser, tmp_path):
         assert np.abs(np.array(image.convert("RGB"), dtype=int) - first).mean() > 0.05
 
 
+def test_gif_plays_at_its_fps(browser, tmp_path):
+    """Frame i shows at i / fps to within 10 ms (GIF delays are hundredths of a second)."""
+    from PIL import Image
+
+    path = _swing().save_video(tmp_path / "swing.gif", fps=30, size=(80, 60))
+    with Image.open(path) as image:
+        delays = []
+        for i in range(image.n_frames):
+            image.seek(i)
+            delays.append(image.info["duration"])
+    assert len(delays) == 61 and min(delays) >= 20
+    starts = np.concatenate([[0], np.cumsum(delays)])
+    assert np.abs(starts - 1000 * np.arange(62) / 30).max() <= 10
+
+
+def test_a_failed_video_leaves_an_existing_file_as_it_was(tmp_path, monkeypatch):
+    from contextlib import contextmanager
+
+    from multibody.viz import video
+
+    require("imageio_ffmpeg")
+    scene = _swing()
+    for name in ("old.mp4", "old.gif"):
+        target = tmp_path / name
+        target.write_bytes(b"the user's video")
+        with pytest.raises(VisualizationError, match="view"):     # the page's own check
+            scene.save_video(target, view="nosuchview")
+
+        @contextmanager
+        def broken():
+            raise VisualizationError("the browser went away")
+            yield
+        monkeypatch.setattr(video, "launched", broken)            # fails part-way
+        with pytest.raises(VisualizationError, match="went away"):
+            scene.save_video(target, size=(80, 60))
+        monkeypatch.undo()
+        assert target.read_bytes() == b"the user's video"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["old.gif", "old.mp4"]
+
+
 def test_bad_arguments_are_errors_before_any_work(tmp_path):
     scene = _swing()
     with pytest.raises(VisualizationError, match=r"\.mp4 or \.gif"):
@@ -74,7 +114,9 @@ def test_bad_arguments_are_errors_before_any_work(tmp_path):
             scene.save_video(tmp_path / "a.mp4", fps=bad)
     with pytest.raises(VisualizationError, match="size must be"):
         scene.save_video(tmp_path / "a.mp4", size=(320.5, 240))
-    assert not (tmp_path / "a.mp4").exists()
+    with pytest.raises(VisualizationError, match="a GIF cannot play 60 frames per second"):
+        scene.save_video(tmp_path / "a.gif", fps=60)
+    assert not list(tmp_path.iterdir())
 
 
 def test_without_playwright_or_ffmpeg_the_error_says_what_to_install(tmp_path, monkeypatch):

@@ -158,13 +158,20 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
                 f"controls: {key!r} is neither a constant nor a state of the system (they "
                 f"are: {', '.join(names)})")
         try:
+            if isinstance(bounds, str) or any(isinstance(b, (bool, str)) for b in bounds):
+                raise TypeError
             lo, hi = (float(b) for b in bounds)
         except (TypeError, ValueError):
             raise VisualizationError(f"controls: the range of {key} must be (min, max), "
-                                     f"not {bounds!r}") from None
+                                     f"two numbers, not {bounds!r}") from None
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise VisualizationError(f"controls: the range of {key} must be two finite "
                                      f"numbers, min < max, not {bounds!r}")
+        value = match[0]["value"]
+        if not lo <= value <= hi:       # the slider could not show the value the page starts at
+            raise VisualizationError(
+                f"controls: the range of {key} ({lo:g}, {hi:g}) does not hold its value, "
+                f"{value:g}: widen the range or change the value first")
         match[0].update(min=lo, max=hi)
     for p in parameters:
         del p["symbol"]

@@ -27,7 +27,7 @@ from pathlib import Path
 from .browser import INSTALL_HINT, BrowserUnavailable, launched
 from .errors import VisualizationError
 
-__all__ = ["VideoUnavailable", "save_video", "frame_times"]
+__all__ = ["VideoUnavailable", "save_video", "frame_times", "gif_durations", "GIF_MAX_FPS"]
 
 
 class VideoUnavailable(RuntimeError):
@@ -106,8 +106,16 @@ def save_video(scene, path: str | PathLike, fps: float = 30, speed: float = 1.0,
     if {"autoplay", "live"} & set(page_options):
         raise VisualizationError("save_video draws the page at each frame's time: autoplay "
                                  "and live do not apply")
-    writer = _mp4_writer(path, width, height, fps) if kind == ".mp4" else None
-    html = scene.to_html(autoplay=False, **page_options)
+    if kind == ".gif" and fps > GIF_MAX_FPS:
+        raise VisualizationError(
+            f"a GIF cannot play {fps:g} frames per second: its frame delays are whole "
+            f"hundredths of a second and browsers slow down delays under 20 ms; use fps <= "
+            f"{GIF_MAX_FPS} for .gif, or write an .mp4")
+    html = scene.to_html(autoplay=False, **page_options)     # its errors before any file
+    # Written beside the target and moved onto it when complete: a failure leaves an
+    # existing video as it was.
+    partial = path.with_name(f".{path.stem}.partial{kind}")
+    writer = _mp4_writer(partial, width, height, fps) if kind == ".mp4" else None
     from PIL import Image
 
     gif_frames = []
@@ -150,13 +158,35 @@ def save_video(scene, path: str | PathLike, fps: float = 30, speed: float = 1.0,
             writer.close()
             writer = None
         else:
-            gif_frames[0].save(path, save_all=True, append_images=gif_frames[1:],
-                               duration=max(20, round(1000 / fps / 10) * 10), loop=0)
+            gif_frames[0].save(partial, format="GIF", save_all=True,
+                               append_images=gif_frames[1:],
+                               duration=gif_durations(len(gif_frames), fps), loop=0)
+        partial.replace(path)
     finally:
-        if writer is not None:      # a failure part-way: no half-written video is left
+        if writer is not None:
             writer.close()
-            path.unlink(missing_ok=True)
+        partial.unlink(missing_ok=True)   # a failure part-way: no half-written video is left
     return path
+
+
+#: GIF frame delays are whole hundredths of a second, and browsers play a delay
+#: under 20 ms as 100 ms: 50 frames per second at most.
+GIF_MAX_FPS = 50
+
+
+def gif_durations(count: int, fps: float) -> list[int]:
+    """Each GIF frame's delay in ms (multiples of 10) so that frame ``i`` shows at ``i / fps``
+    seconds to within 10 ms, however long the video.
+
+    Examples
+    --------
+    >>> gif_durations(7, 30)
+    [30, 40, 30, 30, 40, 30, 30]
+    >>> sum(gif_durations(61, 30)), sum(gif_durations(51, 25))
+    (2030, 2040)
+    """
+    starts = [round(i * 100 / fps) * 10 for i in range(count + 1)]
+    return [b - a for a, b in zip(starts, starts[1:])]
 
 
 def _mp4_writer(path: Path, width: int, height: int, fps: float):
