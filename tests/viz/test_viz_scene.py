@@ -125,6 +125,8 @@ def test_errors_name_the_offending_thing():
         Scene(N, O, VisualizationFrame("q", N, me.Point("Q"), ball), **data)
     with pytest.raises(VisualizationError, match="shape of VisualizationFrame 's' depends on r"):
         Scene(N, O, VisualizationFrame("s", N, O, Sphere(sm.Symbol("r"))), **data)
+    with pytest.raises(VisualizationError, match=r"'s' depends on q\(t\): a shape's size is"):
+        Scene(N, O, VisualizationFrame("s", N, O, Sphere(1 + q ** 2)), **data)
     with pytest.raises(VisualizationError, match="not a VisualizationFrame"):
         Scene(N, O, ball, **data)
     with pytest.raises(VisualizationError, match="either system= or times="):
@@ -278,6 +280,12 @@ def test_trails_of_objects_and_points(seed):
     data = seed.scene.page_data(trails=["bob", m.Bo])
     bob, mass_center = data["trails"]
     assert bob == {"name": "bob", "offset": 3 * 12 + 9, "color": bob["color"]}
+    # one name or point is one trail (not the letters of the name); one state, one plot
+    assert seed.scene.page_data(trails="bob")["trails"] == [bob]
+    (alone,) = seed.scene.page_data(trails=m.Bo)["trails"]
+    assert (alone["name"], alone["offset"]) == ("B_o", 4 * 12)
+    assert [p["name"] for p in seed.scene.page_data(plot="q2")["plot"]] == ["q2"]
+    assert [p["name"] for p in seed.scene.page_data(plot=m.q[0])["plot"]] == ["q1"]
     assert mass_center["name"] == "B_o" and mass_center["offset"] == 4 * 12
     assert f"out[{4 * 12 + 2}]" in data["code"] and f"out[{4 * 12 + 3}]" not in data["code"]
     with pytest.raises(VisualizationError, match="point Q"):

@@ -485,6 +485,13 @@ class Scene:
             raise VisualizationError(f"VisualizationFrame {item.name!r}: a plain "
                                      f"{type(item.shape).__name__} cannot be drawn: use one of "
                                      "the shapes in multibody.viz.shapes (Cube, Sphere, ...)")
+        moving = sorted({str(f) for e in item.shape.size_expressions()
+                         for f in e.atoms(AppliedUndef)})
+        if moving:                      # free_symbols would call q(t) just t
+            raise VisualizationError(
+                f"the shape of VisualizationFrame {item.name!r} depends on "
+                f"{', '.join(moving)}: a shape's size is fixed (numbers or constants); "
+                "motion goes in the VisualizationFrame's frame and point")
         if model.constants is None:
             return
         symbols = item.shape.free_symbols - model.constants
@@ -828,6 +835,8 @@ class Scene:
             exprs.extend(position_from(light.origin, self.reference_frame, self.origin,
                                        f"PointLight {light.name!r}"))
         trail_data = []
+        if isinstance(trails, (str, me.Point)):     # one, not the letters of a name
+            trails = [trails]
         for i, which in enumerate(trails):
             trail = {"color": _TRAIL_COLORS[i % len(_TRAIL_COLORS)]}
             if isinstance(which, me.Point):
@@ -845,6 +854,8 @@ class Scene:
         if plot is None:
             coordinates = list(getattr(self.system, "coordinates", [])) or list(symbols)
             plot = coordinates[:6]
+        if isinstance(plot, (str, sm.Basic)):
+            plot = [plot]
         series = []
         for i, which in enumerate(plot):
             column = _state_index(which, symbols)
@@ -978,9 +989,9 @@ class Scene:
         axes_arrow_length : float, optional
             Draw the scene frame's x (red), y (green), z (blue) axes at the
             origin with arrows this long.
-        trails : iterable of str or Point
+        trails : str, Point or an iterable of them
             Objects (by name) or points whose paths are traced as they move.
-        plot : iterable of state symbols or names, optional
+        plot : state symbol or name, or an iterable of them, optional
             States to plot below the animation, with a cursor at the current
             time; default the coordinates (at most six). ``[]`` for none.
         autoplay : bool, default True

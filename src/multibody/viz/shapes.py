@@ -260,9 +260,13 @@ class Shape:
     def free_symbols(self) -> set:
         """The symbols the dimensions depend on."""
         symbols: set = set()
-        for key in self.dimensions:
-            symbols |= sm.sympify(getattr(self, key)).free_symbols
+        for value in self.size_expressions():
+            symbols |= value.free_symbols
         return symbols
+
+    def size_expressions(self) -> list[sm.Expr]:
+        """The dimensions (and a tube's points), as SymPy expressions."""
+        return [sm.sympify(getattr(self, key)) for key in self.dimensions]
 
     def evaluated(self, constants: Mapping | None = None) -> dict[str, float]:
         """The dimensions as positive floats, with ``constants`` substituted.
@@ -600,12 +604,9 @@ class Tube(Shape):
         self._points = points
 
     @property
-    def free_symbols(self) -> set:
-        symbols = super().free_symbols
-        for point in self._points:
-            for value in point:
-                symbols |= sm.sympify(value).free_symbols
-        return symbols
+    def size_expressions(self) -> list[sm.Expr]:
+        return super().size_expressions() + [sm.sympify(v) for point in self._points
+                                             for v in point]
 
     def _points_evaluated(self, constants) -> list[list[float]]:
         constants = {} if constants is None else constants
