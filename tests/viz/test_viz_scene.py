@@ -455,3 +455,26 @@ def test_point_positions_of_fixed_moving_and_constant_points(seed):
                                np.tile([0.0, constants[m.l], 0.5], (len(times), 1)))
     np.testing.assert_allclose(seed.scene.point_positions(m.Pc), seed.scene.matrices()["bob"]
                                [:, :3, 3], atol=1e-12)
+
+
+def test_frames_and_points_changed_in_place_are_drawn_as_they_are_now():
+    """SymPy's set_pos / orient_axis change a point or frame in place: the scene follows."""
+    q = me.dynamicsymbols("q")
+    N = me.ReferenceFrame("N")
+    A = N.orientnew("A", "Axis", (q, N.z))
+    O = me.Point("O")
+    P = O.locatenew("P", -A.y)
+    times = np.linspace(0, 1, 3)
+    scene = Scene(N, O, VisualizationFrame("bob", A, P, Sphere(0.1)), times=times,
+                  states_symbols=[q], states_trajectories=times[:, None])
+    first = scene.to_html()
+    np.testing.assert_allclose(scene.matrices()["bob"][2, :3, 3], [np.sin(1), -np.cos(1), 0])
+    P.set_pos(O, -3 * A.y)
+    A.orient_axis(N, N.x, q)
+    # -3 A.y with A turned by q about N.x: (0, -3 cos q, -3 sin q)
+    np.testing.assert_allclose(scene.matrices()["bob"][2, :3, 3],
+                               [0, -3 * np.cos(1), -3 * np.sin(1)], atol=1e-15)
+    np.testing.assert_allclose(scene.matrices()["bob"][2, :3, :3],
+                               [[1, 0, 0], [0, np.cos(1), -np.sin(1)], [0, np.sin(1), np.cos(1)]],
+                               atol=1e-15)
+    assert scene.to_html() != first

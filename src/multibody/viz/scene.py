@@ -453,10 +453,16 @@ class Scene:
         return model
 
     def _expression(self, item, cache: dict) -> sm.Matrix:
-        """``item``'s 4x4 transform (symbolic), computed again only for another frame or point."""
-        key = (item.frame, item.origin, self.reference_frame, self.origin)
+        """``item``'s 4x4 transform (symbolic), computed again when what it is made of changed.
+
+        SymPy's frames and points change in place (``orient_axis``,
+        ``set_pos``): the key holds their orientations and positions as they
+        are now, compared by value, not only which frame and point.
+        """
+        key = (item.frame, item.origin, self.reference_frame, self.origin,
+               _geometry(item.frame, "_dcm_dict"), _geometry(item.origin, "_pos_dict"))
         old = self._expressions_cache.get(item)
-        cache[item] = old if old is not None and old[0] == key else (
+        cache[item] = old if old is not None and None not in key and old[0] == key else (
             key, item.transform(self.reference_frame, self.origin))
         return cache[item][1]
 
@@ -1138,6 +1144,27 @@ class Scene:
 
 
 _CONSTANTS_HINT = " (give its value with Scene(..., constants={symbol: value}))"
+
+
+def _geometry(start, links: str) -> tuple | None:
+    """Every ``(a, b, relation)`` reachable from ``start`` through SymPy's ``links`` dicts
+    (``_dcm_dict``: orientations between frames; ``_pos_dict``: positions between points).
+
+    None where SymPy keeps them otherwise (then nothing is cached).
+    """
+    seen, stack, out = set(), [start], []
+    while stack:
+        node = stack.pop()
+        if node in seen:
+            continue
+        seen.add(node)
+        relations = getattr(node, links, None)
+        if not isinstance(relations, dict):
+            return None
+        for other, relation in relations.items():
+            out.append((node, other, relation))
+            stack.append(other)
+    return tuple(out)
 
 
 def _positive(value, what: str) -> float:
