@@ -478,3 +478,28 @@ def test_frames_and_points_changed_in_place_are_drawn_as_they_are_now():
                                [[1, 0, 0], [0, np.cos(1), -np.sin(1)], [0, np.sin(1), np.cos(1)]],
                                atol=1e-15)
     assert scene.to_html() != first
+
+
+def test_a_pose_that_is_not_a_number_is_an_error_before_anything_is_written(tmp_path,
+                                                                            monkeypatch):
+    """sqrt(q) with q < 0: the page would draw nothing and fit its view to NaN."""
+    q = me.dynamicsymbols("q")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    times = np.linspace(0, 1, 11)
+    data = dict(times=times, states_symbols=[q], states_trajectories=(times - 0.5)[:, None])
+    ball = Scene(N, O, VisualizationFrame("ball", N, O.locatenew("P", sm.sqrt(q) * N.x),
+                                          Sphere(0.1)), **data)
+    with pytest.raises(VisualizationError, match="the pose of 'ball' is not finite at t = 0"):
+        ball.to_html()
+    turned = Scene(N, O, VisualizationFrame("arm", N.orientnew("A", "Axis", (sm.acos(4 * q), N.z)),
+                                            O, Sphere(0.1)), **data)
+    with pytest.raises(VisualizationError, match="the pose of 'arm' is not finite at t = 0"):
+        turned.to_html()
+    trail = Scene(N, O, VisualizationFrame("fine", N, O, Sphere(0.1)), **data)
+    with pytest.raises(VisualizationError, match="position of point R is not finite at t = 0.7"):
+        trail.to_html(trails=[O.locatenew("R", sm.sqrt(0.15 - q) * N.y)])
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(VisualizationError, match="not finite"):
+        ball.create_static_html(overwrite=True, silent=True)
+    assert not list(tmp_path.iterdir())

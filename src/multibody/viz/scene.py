@@ -148,6 +148,7 @@ class Scene:
         self._generation = 0           # counts changes of the motion: what caches are of
         self._matrices_cache: tuple | None = None
         self._expressions_cache: dict = {}
+        self._page_numeric = None      # (key, the page's poses as NumPy), for _check_finite
         self._compiled: tuple | None = None
         self.reference_frame = reference_frame
         self.origin = origin
@@ -541,7 +542,8 @@ class Scene:
         return times, states, list(symbols), {**drawing, **constants}
 
     def _numeric(self, model, exprs: Sequence) -> Callable[[], np.ndarray]:
-        """A function of no arguments: ``exprs`` at every output time, shape ``(n, len(exprs))``.
+        """A function: ``exprs`` at every output time (or the ``rows`` it is given), shape
+        ``(n, len(exprs))``.
 
         The expressions (of the states, the constants and time) are compiled
         once, here; each call evaluates them on the current :meth:`trajectory`.
@@ -557,8 +559,10 @@ class Scene:
                                [sm.sympify(e).xreplace(dummies) for e in exprs],
                                modules="numpy", cse=True)
 
-        def evaluate() -> np.ndarray:
+        def evaluate(rows: np.ndarray | None = None) -> np.ndarray:
             times, values, symbols, constant_values = self.trajectory()
+            if rows is not None:                 # only these output times
+                times, values = times[rows], values[rows]
             missing = [c for c in constants if c not in constant_values]
             if missing:
                 raise VisualizationError(f"no value for the constant(s) "
@@ -824,8 +828,10 @@ class Scene:
         # What the page computes the poses from: every object's [R | p] (12 numbers,
         # column-major), every camera's, every light's position, every trail point's.
         exprs: list = []
+        owners: list = []              # what each block of exprs draws, for messages
         for item in self.visualization_frames:
             m = model.expressions[item.name]
+            owners.append((len(exprs), f"the pose of {item.name!r}"))
             exprs.extend(m[r, c] for c in range(4) for r in range(3))
         # PyDy's default camera and light stand for the page's own views and lamp
         cameras = [c for c in self.cameras if c is not self._default_camera]
@@ -833,11 +839,13 @@ class Scene:
         camera_specs = []
         for camera in cameras:
             camera_specs.append({**camera.spec(), "offset": len(exprs)})
+            owners.append((len(exprs), f"the pose of the camera {camera.name!r}"))
             m = camera.transform(self.reference_frame, self.origin)
             exprs.extend(m[r, c] for c in range(4) for r in range(3))
         light_specs = []
         for light in lights:
             light_specs.append({**light.spec(), "offset": len(exprs)})
+            owners.append((len(exprs), f"the position of the light {light.name!r}"))
             exprs.extend(position_from(light.origin, self.reference_frame, self.origin,
                                        f"PointLight {light.name!r}"))
         trail_data = []
@@ -850,6 +858,7 @@ class Scene:
                                      f"point {which}")
                 self._check_symbols(model, expr, f"point {which}")
                 trail.update(name=which.name, offset=len(exprs))
+                owners.append((len(exprs), f"the position of point {which.name}"))
                 exprs.extend(expr)
             elif which in names:
                 trail.update(name=which, offset=12 * names.index(which) + 9)
@@ -890,6 +899,7 @@ class Scene:
         keep = np.arange(total)
         if total > max_frames:
             keep = np.unique(np.round(np.linspace(0, total - 1, max_frames)).astype(int))
+        self._check_finite(model, exprs, owners, keep)
         code = "\n".join([
             live_code.runtime_source(),
             "var multibodyModel = (function () {\n'use strict';",
@@ -919,6 +929,25 @@ class Scene:
             "live": live_data,
             "code": code,
         }
+
+    def _check_finite(self, model, exprs: list, owners: list, rows: np.ndarray) -> None:
+        """Every pose the page draws is a number at the output times it stores.
+
+        The page would draw nothing for a NaN (and fit its view to it): a
+        ``sqrt`` or ``acos`` of a coordinate outside its domain says so here.
+        """
+        key = (tuple(exprs), tuple(model.states), frozenset(model.constants))
+        if self._page_numeric is None or self._page_numeric[0] != key:
+            self._page_numeric = (key, self._numeric(model, exprs))
+        with np.errstate(all="ignore"):          # the error below says it, and where
+            values = self._page_numeric[1](rows)
+        bad = ~np.isfinite(values)
+        if bad.any():
+            row, column = np.argwhere(bad)[0]
+            what = [label for start, label in owners if start <= column][-1]
+            times = self.trajectory()[0]
+            raise VisualizationError(f"{what} is not finite at t = {times[rows[row]]:g}: "
+                                     "the page could not draw it")
 
     @property
     def _title(self) -> str:

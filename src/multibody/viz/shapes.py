@@ -603,7 +603,6 @@ class Tube(Shape):
                     _real(expr, f"Tube point {point} coordinate", {})
         self._points = points
 
-    @property
     def size_expressions(self) -> list[sm.Expr]:
         return super().size_expressions() + [sm.sympify(v) for point in self._points
                                              for v in point]
