@@ -182,6 +182,46 @@ def test_auxiliary_speeds_are_formed_by_sympy_with_a_note():
     assert not eom.program and eom.mass_matrix == sm.Matrix([[m]])
 
 
+def test_an_orientation_that_is_a_rotation_only_on_a_constraint_is_formed_by_sympy():
+    """A body oriented by a quaternion: its DCM is a rotation only where |q| = 1.
+
+    multibody's path dots vectors in N through the DCMs; SymPy dots within a
+    frame. Off |q| = 1 (and so in the derivatives a linearization takes)
+    the two differ: such a model is formed by SymPy, with a note, and its
+    equations are SymPy's (checked off the unit sphere).
+    """
+    def body():
+        q = me.dynamicsymbols("q0:4")
+        u = me.dynamicsymbols("u1:4")
+        I1, I2, I3, c = sm.symbols("I1 I2 I3 c")
+        N, B = me.ReferenceFrame("N"), me.ReferenceFrame("B")
+        B.orient_quaternion(N, q)
+        q0, q1, q2, q3 = q
+        E = sm.Matrix([[-q1, -q2, -q3], [q0, -q3, q2], [q3, q0, -q1], [-q2, q1, q0]])
+        qd = E * sm.Matrix(u) / 2
+        B.set_ang_vel(N, u[0] * B.x + u[1] * B.y + u[2] * B.z)
+        O = me.Point("O")
+        O.set_vel(N, 0)
+        rigid = me.RigidBody("b", O, B, sm.Symbol("m"), (me.inertia(B, I1, I2, I3), O))
+        kane = me.KanesMethod(N, q, u, kd_eqs=[q[i].diff() - qd[i] for i in range(4)])
+        return kane, [rigid], [(B, -c * B.ang_vel_in(N))]
+
+    kane, bodies, loads = body()
+    with pytest.warns(FormulationWarning, match="orientation of B in N is a rotation only"):
+        unformed = equations_of_motion(kane, bodies, loads)
+    kane, bodies, loads = body()
+    kane.kanes_equations(bodies, loads)
+    formed = equations_of_motion(kane)
+    assert not unformed.program
+    f_new, f_old = evaluator(unformed), evaluator(formed)
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        x = np.r_[1.3 * rng.normal(size=4), rng.normal(size=3)]      # |q| != 1
+        p = rng.uniform(0.5, 2.0, len(formed.constants))
+        np.testing.assert_allclose(np.array(f_new(0.0, x, p, []), dtype=float),
+                                   np.array(f_old(0.0, x, p, []), dtype=float), rtol=1e-12)
+
+
 # -- the numbers downstream ---------------------------------------------------------------
 
 def test_c_and_numpy_engines_and_jacobian_match_the_classic_path():

@@ -36,6 +36,7 @@ from __future__ import annotations
 import sys
 from dataclasses import dataclass, field
 
+import numpy as np
 import sympy as sm
 import sympy.physics.mechanics as me
 from sympy.core.function import AppliedUndef
@@ -152,6 +153,7 @@ class _Former:
             rp = self._R[up]
             # up.dcm(child): child components -> up components
             c = up._dcm_dict[child]
+            _require_rotation(c, up, child)
             c = [[self.conv(c[i, j]) for j in range(3)] for i in range(3)]
             rows = tuple(tuple(self.prog.emit(sum((rp[i][k] * c[k][j] for k in range(3)),
                                                   _ZERO))
@@ -550,6 +552,32 @@ class _Former:
             rows.append([self.conv(d.k_dnh[i, j]) for j in range(o)])
             forcing.append(-self.conv(d.f_dnh[i]))
         return rows, forcing
+
+
+def _require_rotation(dcm: sm.Matrix, up, child) -> None:
+    """``dcm`` is orthogonal whatever its coordinates are, or :class:`Unsupported`.
+
+    This path takes a vector's components to N through the DCMs and dots
+    them there; SymPy dots within a frame. The two agree where every DCM is
+    a rotation: not a quaternion's off |q| = 1 (nor its derivatives on it),
+    nor an ``orient_explicit`` matrix that is one only on a constraint.
+    Checked at random values of everything in it (a non-rotation passes that
+    by chance with probability zero).
+    """
+    values = sorted(dcm.atoms(AppliedUndef) | dcm.free_symbols, key=str)
+    if not values:
+        return
+    rng = np.random.default_rng(12345)
+    sample = {v: sm.Float(x) for v, x in zip(values, rng.uniform(-1.5, 1.5, len(values)))}
+    try:
+        m = np.array(dcm.xreplace(sample).evalf().tolist(), dtype=complex)
+    except (TypeError, ValueError):
+        return                          # not numeric: leave it to the equality tests
+    if not np.abs(m @ m.T - np.eye(3)).max() < 1e-9:
+        raise Unsupported(
+            f"the orientation of {child} in {up} is a rotation only for some values of "
+            f"its coordinates (as a quaternion's, for |q| = 1), where multibody's own "
+            "forming would need one for all")
 
 
 def form_program(desc: Description, progress=None) -> Formed:
