@@ -201,6 +201,49 @@ def test_shapes_sized_by_a_constant_follow_its_slider(live):
         == 0.75
 
 
+def test_a_tube_and_a_mesh_sized_by_a_constant_follow_its_slider(browser, tmp_path):
+    """A rod drawn as a Tube from the pivot to the bob and a Mesh scaled by L grow with L."""
+    import sympy.physics.mechanics as me
+
+    from multibody import System
+    from multibody.viz import Scene
+    from multibody.viz.shapes import Mesh, Sphere, Tube
+    from multibody.viz.visualization_frame import VisualizationFrame
+
+    q, u = me.dynamicsymbols("q u")
+    m, L, g = sm.symbols("m L g")
+    N = me.ReferenceFrame("N")
+    B = N.orientnew("B", "Axis", (q, N.z))
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", -L * B.y)
+    B.set_ang_vel(N, u * N.z)
+    P.v2pt_theory(O, N, B)
+    kane = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u])
+    kane.kanes_equations([me.Particle("bob", P, m)], [(P, -m * g * N.y)])
+    system = System(kane, constants={m: 1.0, L: 1.0, g: 9.81}, initial_conditions={q: 0.3},
+                    times=np.linspace(0, 2, 51))
+    (tmp_path / "tri.obj").write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    scene = Scene(N, O, VisualizationFrame("rod", B, O, Tube(0.02, [(0, 0, 0), (0, -L, 0)])),
+                  VisualizationFrame("plate", B, O, Mesh(tmp_path / "tri.obj", scale=L)),
+                  VisualizationFrame("bob", B, P, Sphere(0.05)), system=system)
+    path = tmp_path / "rod.html"
+    scene.save_html(path, live=True, autoplay=False)
+    extent = """name => { const g = multibodyViewer.world.children.find(c => c.name === name)
+      .geometry; g.computeBoundingBox(); return [g.boundingBox.min.y, g.boundingBox.max.y]; }"""
+    watched = chromium.open_page(browser, path.as_uri())
+    try:
+        page = watched.page
+        assert page.evaluate(extent, "rod")[0] == pytest.approx(-1.0, abs=1e-6)
+        assert page.evaluate(extent, "plate")[1] == pytest.approx(1.0, abs=1e-6)
+        assert page.evaluate(f"{API}.setParameter('L', 2.5)")["source"] == "browser"
+        assert page.evaluate(extent, "rod")[0] == pytest.approx(-2.5, abs=1e-6)   # to the bob
+        assert page.evaluate(extent, "plate")[1] == pytest.approx(2.5, abs=1e-6)
+        assert watched.console_errors == []
+    finally:
+        watched.page.close()
+
+
 def test_live_in_an_iframe_srcdoc_offline(browser, seed, tmp_path):
     """As in a notebook output: the live page in <iframe srcdoc>, under an inline-only policy."""
     path = tmp_path / "host.html"

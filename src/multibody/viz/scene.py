@@ -1000,11 +1000,10 @@ class Scene:
         targets, exprs = [], []
         for spec, item in zip(objects, self.visualization_frames):
             shape = item.shape
-            if not (shape.free_symbols & own) or shape.geometry in ("BufferGeometry",
-                                                                     "TubeGeometry"):
+            if not shape.free_symbols & own:
                 continue
-            args = shape._args({key: sm.sympify(getattr(shape, key))
-                                for key in shape.dimensions})
+            args = shape._live_args({key: sm.sympify(getattr(shape, key))
+                                     for key in shape.dimensions})
             spec["liveArgs"] = [len(exprs), len(args)]
             for value in args:
                 targets.append(f"out[{len(exprs)}]")

@@ -315,6 +315,10 @@ class Shape:
         """The three.js geometry constructor's arguments."""
         return [size[key] for key in self.dimensions]
 
+    def _live_args(self, size: dict) -> list:
+        """The arguments a live page recomputes when a constant moves (SymPy expressions)."""
+        return self._args(size)
+
     def bounding_radius(self, constants: Mapping | None = None) -> float:
         """The radius of a sphere about the shape's centre that contains it."""
         size = self.evaluated(constants)
@@ -615,6 +619,10 @@ class Tube(Shape):
     def _args(self, size):
         return [size["radius"], 64, 12]
 
+    def _live_args(self, size):
+        # the points too: the page builds the curve again from them
+        return self._args(size) + [sm.sympify(v) for point in self._points for v in point]
+
     def bounding_radius(self, constants=None) -> float:
         points = np.array(self._points_evaluated(constants))
         return float(np.linalg.norm(points, axis=1).max()) + self.evaluated(constants)["radius"]
@@ -655,6 +663,9 @@ class Mesh(Shape):
     def _args(self, size):
         return []
 
+    def _live_args(self, size):
+        return [size["scale"]]          # the page scales the positions it has
+
     def bounding_radius(self, constants=None) -> float:
         scale = self.evaluated(constants)["scale"]
         return scale * float(np.linalg.norm(self.triangles.reshape(-1, 3), axis=1).max())
@@ -662,7 +673,8 @@ class Mesh(Shape):
     def spec(self, constants=None) -> dict:
         scale = self.evaluated(constants)["scale"]
         positions = (self.triangles.reshape(-1) * scale).astype("<f4")
-        return {**super().spec(constants), "doubleSided": True, "positions": b64(positions)}
+        return {**super().spec(constants), "doubleSided": True, "positions": b64(positions),
+                "scale": scale}
 
 
 def _read_mesh(path: Path) -> np.ndarray:

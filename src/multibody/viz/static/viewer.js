@@ -50,13 +50,22 @@ function buildGeometry(spec, args) {
   switch (spec.geometry) {
     case 'TubeGeometry': {
       const [radius, tubular, radial] = args;
-      const curve = new THREE.CatmullRomCurve3(spec.points.map((p) => new THREE.Vector3(...p)));
+      let points = spec.points;
+      if (args.length > 3) {                   // a live page: the points recomputed too
+        points = [];
+        for (let i = 3; i < args.length; i += 3) points.push(args.slice(i, i + 3));
+      }
+      const curve = new THREE.CatmullRomCurve3(points.map((p) => new THREE.Vector3(...p)));
       return new THREE.TubeGeometry(curve, tubular, radius, radial, false);
     }
     case 'BufferGeometry': {
       const geometry = new THREE.BufferGeometry();
-      geometry.setAttribute('position',
-        new THREE.BufferAttribute(decode(spec.positions, Float32Array), 3));
+      const positions = decode(spec.positions, Float32Array);
+      if (args.length) {                       // a live page: [scale], the positions at spec.scale
+        const factor = args[0] / spec.scale;
+        for (let i = 0; i < positions.length; i++) positions[i] *= factor;
+      }
+      geometry.setAttribute('position', new THREE.BufferAttribute(positions, 3));
       geometry.computeVertexNormals();
       return geometry;
     }
@@ -331,7 +340,8 @@ function main() {
 
   const meshes = data.objects.map((spec, j) => buildMesh(spec, data.radii[j]));
   meshes.forEach((mesh) => world.add(mesh));
-  const shapeArgs = new Float64Array(64 + 8 * k);
+  const shapeArgs = new Float64Array(Math.max(1, ...data.objects.map(
+    (spec) => spec.liveArgs ? spec.liveArgs[0] + spec.liveArgs[1] : 0)));
   let sizedFor = Float64Array.from(p);
   function resize_shapes() {                     // shapes sized by constants (live pages)
     if (p.every((v, i) => v === sizedFor[i])) return;
