@@ -8,7 +8,7 @@ import sympy as sm
 import sympy.physics.mechanics as me
 
 from multibody import System
-from multibody.errors import (InputError, IntegrationError, MissingConstantError,
+from multibody.errors import (InputError, IntegrationError, MissingConstantError, ModelError,
                               UnknownSymbolError, UnspecifiedInputWarning)
 from multibody.models import mass_spring_damper, multidof_holonomic
 from multibody.models.mass_spring_damper import closed_form
@@ -376,3 +376,25 @@ def test_the_repr_lists_the_states_in_their_order():
     """The state vector's order (x, v), not an alphabetical one (v, x)."""
     text = repr(mass_spring_damper())
     assert text.startswith("System(states=x, v; constants=c, k, m; specifieds=F")
+
+
+def test_states_that_share_a_name_are_refused():
+    """Two states one name: the results' columns, the CSV and a sweep would mix them up."""
+    x, x_d = me.dynamicsymbols("x x_d")       # Lagrange names the speed of x 'x_d' too
+    N = me.ReferenceFrame("N")
+    P = me.Point("O").locatenew("P", x * N.x + x_d * N.y)
+    P.set_vel(N, x.diff() * N.x + x_d.diff() * N.y)
+    bob = me.Particle("bob", P, 1)
+    lagrange = me.LagrangesMethod(me.Lagrangian(N, bob), [x, x_d], frame=N)
+    lagrange.form_lagranges_equations()
+    with pytest.raises(ModelError, match=r"x_d\(t\) and Derivative\(x\(t\), t\) are both "
+                                         r"named 'x_d'"):
+        System(lagrange)
+    q, u, w = me.dynamicsymbols("q u w")
+    q_real = me.dynamicsymbols("q", real=True)
+    P = me.Point("O").locatenew("P", q * N.x + q_real * N.y)
+    P.set_vel(N, u * N.x + w * N.y)
+    kane = me.KanesMethod(N, [q, q_real], [u, w], kd_eqs=[q.diff() - u, q_real.diff() - w])
+    kane.kanes_equations([me.Particle("p", P, 1)], [])
+    with pytest.raises(ModelError, match="named 'q' .* differ only in their assumptions"):
+        System(kane)

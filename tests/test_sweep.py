@@ -358,3 +358,21 @@ def test_an_output_named_like_a_coordinate_of_the_dataset_is_refused(seed, seed_
     seed.outputs["k"] = seed_model.k * seed_model.q[0]
     with pytest.raises(InputError, match="output name"):
         seed.sweep({"k": [40.0]}, progress=False)
+
+
+def test_a_swept_constant_named_like_a_state_is_refused():
+    """A state k(t) and a constant k: the Dataset cannot have both a coordinate and a variable k."""
+    import sympy as sm
+
+    x, v = me.dynamicsymbols("k v")
+    k = sm.Symbol("k")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    P = O.locatenew("P", x * N.x)
+    P.set_vel(N, v * N.x)
+    kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+    kane.kanes_equations([me.Particle("p", P, 1)], [(P, -k * x * N.x)])
+    sys = System(kane, constants={k: 4.0}, initial_conditions={x: 1.0},
+                 times=np.linspace(0, 1, 5))
+    with pytest.raises(InputError, match="k names both a swept constant .* and a state"):
+        sys.sweep({k: [1.0, 4.0]}, progress=False)

@@ -13,8 +13,8 @@ from . import pydy_api
 from .codegen import Engine, build_engine
 from .codegen.engine import check_backend
 from .equations import EquationsOfMotion, equations_of_motion, symbol_name
-from .errors import (InputError, InputTypeError, MissingConstantError, UnknownSymbolError,
-                     UnspecifiedInputWarning)
+from .errors import (InputError, InputTypeError, MissingConstantError, ModelError,
+                     UnknownSymbolError, UnspecifiedInputWarning)
 from .events import EventRun, expression_templates, prepare_events
 from .inputs import InputPlan, check_keys, expression_symbols, resolve_inputs
 from .integrators import DEFAULT_MAX_STEPS, IntegrationOptions
@@ -113,6 +113,7 @@ class System:
         self._backend = check_backend(backend)
         self._eom_method = eom_method
         self._equations = equations_of_motion(eom_method, bodies, loads)
+        _require_distinct_names(self._equations.states)
         self._engines: dict[tuple, Engine] = {}
         self._analysis: dict = {}   # compiled constraint, linearization, output functions
         self._results: Trajectory | None = None
@@ -988,3 +989,18 @@ def _checked_times(value) -> np.ndarray:
             f"times must be strictly increasing: times[{bad}] = {times[bad]:g} and "
             f"times[{bad + 1}] = {times[bad + 1]:g}")
     return _read_only(times)
+
+
+def _require_distinct_names(states) -> None:
+    """Each state has a name of its own: the results' columns, the CSV and sweeps use them."""
+    by_name: dict = {}
+    for state in states:
+        by_name.setdefault(symbol_name(state), []).append(state)
+    clashes = {name: found for name, found in by_name.items() if len(found) > 1}
+    if clashes:
+        name, found = next(iter(clashes.items()))
+        raise ModelError(
+            f"the states {' and '.join(map(str, found))} are both named {name!r} in the "
+            "results (their columns, the CSV, a sweep's variables): rename one of the "
+            "symbols" + (" (they differ only in their assumptions)"
+                         if len({str(s) for s in found}) == 1 else ""))

@@ -40,6 +40,10 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
     if clash:
         raise InputError(f"the output name(s) {', '.join(clash)} would be a coordinate or the "
                          "status of the sweep's Dataset: rename the output(s)")
+    clash = sorted(taken & {symbol_name(s) for s in system.states})
+    if clash:
+        raise InputError(f"{', '.join(clash)} names both a swept constant (a coordinate of "
+                         "the sweep's Dataset) and a state (a variable of it): rename one")
     if "events" in integration:
         raise InputError("sweep() does not locate events: integrate() one run with events=, "
                          "or sweep an output (sys.outputs) and find its crossings in the "
