@@ -209,3 +209,60 @@ def test_cli_help_teaches():
     out = subprocess.run([python.executable, "-m", "multibody.cli", "run", "--help"],
                          capture_output=True, text=True, check=True).stdout
     assert "def build_system():" in out and "--out" in out
+
+
+def test_cli_angles_and_a_plot_failure_keeps_the_trajectory(tmp_path, capsys, monkeypatch):
+    import multibody.plot
+
+    (tmp_path / "model.py").write_text(MODEL)
+    out = tmp_path / "out"
+    seen = []
+    real = multibody.plot.save_plots
+    monkeypatch.setattr(multibody.plot, "save_plots",
+                        lambda system, where, angles=None: seen.append(angles)
+                        or real(system, where, angles=angles))
+    for argv, angles in (([], None), (["--angles", "x"], ["x"]), (["--angles", "none"], [])):
+        assert main(["run", str(tmp_path / "model.py"), "--out", str(out), *argv]) == 0
+        assert seen[-1] == angles
+    capsys.readouterr()
+    assert main(["run", str(tmp_path / "model.py"), "--out", str(tmp_path / "o2"),
+                 "--angles", "q9"]) == 1
+    assert "--angles: q9 is not a coordinate (the coordinates are: x)" in _one_line_error(capsys)
+    assert not (tmp_path / "o2" / "trajectory.csv").exists()      # refused before any work
+
+    def broken(system, where, angles=None):
+        raise ValueError("mathtext cannot draw this")
+    monkeypatch.setattr(multibody.plot, "save_plots", broken)
+    (out / "trajectory.csv").unlink()
+    assert main(["run", str(tmp_path / "model.py"), "--out", str(out)]) == 1
+    frame = pd.read_csv(out / "trajectory.csv")                  # the numbers were written
+    np.testing.assert_allclose(frame["x"], mass_spring_damper(c=0.5).integrate()[:, 0])
+
+
+def test_cli_error_location_from_the_models_own_folder(tmp_path, capsys, monkeypatch):
+    """An error raised inside the standard library is placed at the model's line."""
+    (tmp_path / "model.py").write_text(
+        "import os\ndef build_system():\n    os.makedirs('.')\n")
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "model.py", "--out", str(tmp_path / "out")]) == 1
+    assert "model.py, line 3, in build_system: FileExistsError" in _one_line_error(capsys)
+
+
+def test_legend_labels_that_typeset_alike_or_not_at_all_are_plain_names():
+    import sympy.physics.mechanics as me
+
+    from multibody import System
+
+    q1, q_1, slip = me.dynamicsymbols("q1 q_1 slip%")
+    u1, u2, u3 = me.dynamicsymbols("u1:4")
+    N = me.ReferenceFrame("N")
+    P = me.Point("O").locatenew("P", q1 * N.x + q_1 * N.y + slip * N.z)
+    P.set_vel(N, u1 * N.x + u2 * N.y + u3 * N.z)
+    kane = me.KanesMethod(N, [q1, q_1, slip], [u1, u2, u3],
+                          kd_eqs=[q1.diff() - u1, q_1.diff() - u2, slip.diff() - u3])
+    kane.kanes_equations([me.Particle("p", P, 1)], [(P, -q1 * N.x - q_1 * N.y - slip * N.z)])
+    system = System(kane, initial_conditions={q1: 1.0}, times=np.linspace(0, 1, 11))
+    labels = [t.get_text() for t in plot_states(system).axes[0].get_legend().get_texts()]
+    assert labels == ["q1", "q_1", "slip%", "u1", "u2", "u3"]
+    figure = plot_coordinates(system, angles="q1")               # one name, not its letters
+    assert figure.axes[1].get_ylabel() == "Angle [deg]"

@@ -258,6 +258,9 @@ def test_cli_sweep(tmp_path, capsys):
     assert main(["sweep", str(model), "--zip", "--set", "k=1,2", "--set", "c=0,1,2",
                  "--out", str(out)]) == 1
     assert "one length" in capsys.readouterr().err
+    assert main(["sweep", str(model), "--set", "k=1:4:4", "--set", "k=1,2",
+                 "--out", str(out)]) == 1
+    assert "--set k is given twice" in capsys.readouterr().err
 
 
 def test_a_model_binary_that_cannot_load_here_is_rebuilt_from_its_source(tmp_path, monkeypatch):

@@ -115,6 +115,10 @@ def _parser() -> argparse.ArgumentParser:
                      help="folder for the outputs (default: ./multibody-run)")
     run.add_argument("--video", action="store_true",
                      help="with build_scene: also write animation.mp4 (needs a browser)")
+    run.add_argument("--angles", metavar="NAMES", type=_names,
+                     help="the coordinates coordinates.png draws as angles, in degrees: "
+                          "comma-separated names, or 'none' (default: those inside sin, "
+                          "cos or tan in the equations)")
     _integration_options(run)
     sweep = commands.add_parser(
         "sweep", help="run a model file for many values of its constants or initial states",
@@ -194,15 +198,30 @@ def _check_out(out: Path) -> None:
         raise CommandError(f"cannot create the output folder {out}: {error.strerror}") from None
 
 
+def _names(text: str) -> list[str]:
+    """``--angles q2,q3`` -> ['q2', 'q3']; ``none`` -> [] (no coordinate is an angle)."""
+    if text.strip().lower() == "none":
+        return []
+    names = [name.strip() for name in text.split(",")]
+    if not all(names):
+        raise argparse.ArgumentTypeError(f"{text!r}: give names separated by commas, or none")
+    return names
+
+
 def _simulate(system, build_scene, out: Path, setup_seconds: float, options: dict,
-              video: bool = False) -> int:
+              video: bool = False, angles=None) -> int:
     """Integrate, write plots, CSV and (if there is a scene) the page; the exit status.
 
-    A scene that fails costs only the page: the plots and the trajectory are
+    A scene that fails costs only the page: the trajectory and the plots are
     written first, and the scene's error is reported after them.
     """
     from .plot import save_plots
 
+    known = [symbol_name(q) for q in system.coordinates]
+    unknown = [name for name in angles or () if name not in known]
+    if unknown:                        # before any work
+        raise CommandError(f"--angles: {', '.join(unknown)} is not a coordinate (the "
+                           f"coordinates are: {', '.join(known)})")
     start = time.perf_counter()
     states = system.integrate(**options)
     first_seconds = integrate_seconds = time.perf_counter() - start
@@ -212,10 +231,9 @@ def _simulate(system, build_scene, out: Path, setup_seconds: float, options: dic
         start = time.perf_counter()
         states = system.integrate(**options)
         integrate_seconds = time.perf_counter() - start
-    written = save_plots(system, out)
-    csv = out / "trajectory.csv"
+    csv = out / "trajectory.csv"          # the numbers first: a plot that fails costs no data
     system.results.to_csv(csv)
-    written.append(csv)
+    written = [*save_plots(system, out, angles=angles), csv]
     scene_error, notes = None, []
     if build_scene is not None:
         try:
@@ -261,8 +279,8 @@ def _one_line(error: BaseException) -> str:
     # The line of the user's own code (the model file, or a module beside it):
     # not one inside NumPy or SymPy, where the error surfaced.
     model_frames = [f for f in frames
-                    if _MODEL_FOLDER[0] and str(Path(f.filename).resolve()).startswith(
-                        _MODEL_FOLDER[0] + "/")]
+                    if _MODEL_FOLDER[0] and not f.filename.startswith("<")   # <frozen os>
+                    and str(Path(f.filename).resolve()).startswith(_MODEL_FOLDER[0] + "/")]
     if model_frames and not type(error).__module__.startswith("multibody"):
         frame = model_frames[-1]
         where = f"{frame.filename}, line {frame.lineno}, in {frame.name}: "
@@ -317,7 +335,7 @@ def _run(args) -> int:
     else:
         system, build_scene = _load_model(args.model, args.function)
     return _simulate(system, build_scene, args.out, time.perf_counter() - start, options,
-                     args.video)
+                     args.video, getattr(args, "angles", None))
 
 
 def _sweep(args) -> int:
@@ -328,6 +346,8 @@ def _sweep(args) -> int:
         name, _, values = item.partition("=")
         if not name or not values:
             raise CommandError(f"--set {item!r}: give NAME=VALUES, e.g. --set k=40:80:9")
+        if name.strip() in parameters:
+            raise CommandError(f"--set {name.strip()} is given twice: give its values once")
         try:
             parameters[name.strip()] = parse_values(values.strip())
         except ValueError as error:

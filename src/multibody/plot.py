@@ -19,6 +19,7 @@ from os import PathLike
 from pathlib import Path
 
 import numpy as np
+import sympy as sm
 
 from .results import Trajectory
 
@@ -27,7 +28,8 @@ __all__ = ["plot_states", "plot_coordinates", "save_plots", "plot_eigenvalues", 
 
 #: Points drawn per line at most: far more than a figure has pixels across.
 MAX_POINTS = 4000
-_LINE_STYLES = ("-", "--", ":", "-.")
+_LINE_STYLES = ("-", "--", ":", "-.", (0, (5, 1)), (0, (1, 3)), (0, (3, 1, 1, 1, 1, 1)),
+                (0, (8, 4, 2, 4)))
 
 
 def decimate(times: np.ndarray, values: np.ndarray, max_points: int = MAX_POINTS):
@@ -65,7 +67,7 @@ def decimate(times: np.ndarray, values: np.ndarray, max_points: int = MAX_POINTS
 
 
 def _lines(ax, times, columns, labels) -> None:
-    """One (thinned) line per column; beyond ten, line styles tell them apart."""
+    """One (thinned) line per column; beyond ten, line styles tell them apart (80 distinct)."""
     if len(labels) > 10:
         from cycler import cycler
         import matplotlib as mpl
@@ -90,6 +92,28 @@ def _latex(symbol) -> str:
     from sympy.physics.vector.printing import vlatex
 
     return f"${vlatex(symbol)}$"
+
+
+def _labels(symbols) -> list[str]:
+    """Legend labels: the symbols typeset, or their plain names where that cannot tell them
+    apart (``q1`` and ``q_1`` both print as q with subscript 1) or mathtext cannot draw one
+    (``slip%``)."""
+    from matplotlib.mathtext import MathTextParser
+
+    from .equations import symbol_name
+
+    parser = MathTextParser("path")
+    labels = []
+    for symbol in symbols:
+        label = _latex(symbol)
+        try:
+            parser.parse(label)
+        except ValueError:
+            label = symbol_name(symbol)
+        labels.append(label)
+    if len(set(labels)) < len(labels):
+        labels = [symbol_name(symbol) for symbol in symbols]
+    return labels
 
 
 def plot_states(source, ax=None):
@@ -118,7 +142,7 @@ def plot_states(source, ax=None):
     trajectory = _trajectory(source)
     if ax is None:
         _, ax = plt.subplots()
-    _lines(ax, trajectory.times, trajectory.states, [_latex(s) for s in trajectory.symbols])
+    _lines(ax, trajectory.times, trajectory.states, _labels(trajectory.symbols))
     ax.legend(ncol=2 if len(trajectory.symbols) <= 12 else 3)
     ax.set_xlabel("Time [s]")
     ax.set_ylabel("State")
@@ -160,15 +184,16 @@ def plot_coordinates(source, angles=None):
     angles = [q for q in coordinates if q in chosen]
     lengths = [q for q in coordinates if q not in chosen]
     groups = [g for g in (lengths, angles) if g]
+    label = dict(zip(coordinates, _labels(coordinates)))
     fig, axes = plt.subplots(len(groups), 1, sharex=True, squeeze=False)
     for ax, group in zip(axes[:, 0], groups):
         values = np.column_stack([trajectory[q] for q in group])
         if group is angles:
-            _lines(ax, trajectory.times, np.rad2deg(values), [_latex(q) for q in group])
+            _lines(ax, trajectory.times, np.rad2deg(values), [label[q] for q in group])
             ax.set_ylabel("Angle [deg]")
         else:
-            _lines(ax, trajectory.times, values, [_latex(q) for q in group])
-            ax.set_ylabel(f"{_latex(group[0])} [m]" if len(group) == 1 else "Length [m]")
+            _lines(ax, trajectory.times, values, [label[q] for q in group])
+            ax.set_ylabel(f"{label[group[0]]} [m]" if len(group) == 1 else "Length [m]")
         if len(group) > 1:
             ax.legend()
     axes[-1, 0].set_xlabel("Time [s]")
@@ -179,6 +204,8 @@ def _coordinates_named(names, trajectory: Trajectory) -> list:
     """The coordinates ``names`` (symbols or plain names) refer to; ValueError otherwise."""
     from .equations import symbol_name
 
+    if isinstance(names, (str, sm.Basic)):       # one, not the letters of a name
+        names = [names]
     found = []
     for name in names:
         match = [q for q in trajectory.coordinates if name == q or name == symbol_name(q)]

@@ -289,9 +289,10 @@ def test_cache_size_setting(monkeypatch):
     for text, limit in (("0", None), ("2G", 2 << 30), ("1.5MiB", 3 << 19), ("4096", 4096)):
         monkeypatch.setenv("MULTIBODY_CACHE_SIZE", text)
         assert cache.cache_limit() == limit
-    monkeypatch.setenv("MULTIBODY_CACHE_SIZE", "lots")
-    with pytest.raises(ValueError, match="give a size such as 500M"):
-        cache.cache_limit()
+    for text in ("lots", "-5", "-1G", "nan", "inf", "1e999"):   # not "no cap", not a crash
+        monkeypatch.setenv("MULTIBODY_CACHE_SIZE", text)
+        with pytest.raises(ValueError, match="give a size such as 500M"):
+            cache.cache_limit()
 
 
 def test_clear_cache(tmp_path):

@@ -50,6 +50,7 @@ from __future__ import annotations
 import contextlib
 import hashlib
 import json
+import math
 import os
 import shutil
 import stat
@@ -203,10 +204,12 @@ def cache_limit() -> int | None:
     number, unit = text.rstrip("BKMGT"), text[len(text.rstrip("BKMGT")):]
     try:
         value = float(number) * _UNITS[unit.removesuffix("B") if unit != "B" else unit]
+        if not (math.isfinite(value) and value >= 0):
+            raise ValueError
     except (ValueError, KeyError):
         raise ValueError(f"MULTIBODY_CACHE_SIZE is {os.environ['MULTIBODY_CACHE_SIZE']!r}: "
                          "give a size such as 500M or 2G (0 for no cap)") from None
-    return None if value <= 0 else int(value)
+    return None if value == 0 else int(value)
 
 
 def _entries(root: Path) -> list[tuple[Path, int, float]]:
