@@ -16,6 +16,18 @@ from pydy.models import n_link_pendulum_on_cart as pydy_n_link  # noqa: E402
 from pydy.models import multi_mass_spring_damper as pydy_msd  # noqa: E402
 
 
+def msd(n=1, **options):
+    """multi_mass_spring_damper configured as PyDy code would: m = 1, k = 10, c = 0.5, g;
+    x0 from 0.1 m, 501 times over 10 s, every force 0."""
+    sys = multi_mass_spring_damper(n, **options)
+    sys.constants = {c: {"m": 1.0, "k": 10.0, "c": 0.5, "g": 9.81}[str(c)[0]]
+                     for c in sys.constants_symbols}
+    sys.specifieds = {f: 0.0 for f in sys.specifieds_symbols}
+    sys.initial_conditions = {sys.states[0]: 0.1}
+    sys.times = np.linspace(0.0, 10.0, 501)
+    return sys
+
+
 @pytest.fixture(scope="module")
 def nlink():
     return pydy_n_link(2, cart_force=True, joint_torques=True)
@@ -31,7 +43,11 @@ def test_symbol_sets_compare_like_sets_and_iterate_sorted(nlink):
 
 
 def test_our_multi_mass_spring_damper_is_pydys(nlink):
-    ours = multi_mass_spring_damper(3, apply_gravity=True, apply_external_forces=True)
+    bare, theirs = multi_mass_spring_damper(2), pydy_msd(2)
+    for attribute in ("constants", "specifieds", "initial_conditions"):   # nothing preset
+        assert dict(getattr(bare, attribute)) == dict(getattr(theirs, attribute)) == {}
+    assert len(bare.times) == len(theirs.times) == 0
+    ours = msd(3, apply_gravity=True, apply_external_forces=True)
     theirs = pydy_msd(3, apply_gravity=True, apply_external_forces=True)
     assert ours.states == theirs.states
     assert ours.constants_symbols == theirs.constants_symbols
@@ -87,7 +103,7 @@ def test_generator_errors_and_kept_sources(nlink, tmp_path):
 
 
 def test_ode_solver_and_solver_options(nlink):
-    sys = multi_mass_spring_damper(2, apply_gravity=True)
+    sys = msd(2, apply_gravity=True)
     assert sys.ode_solver is odeint                    # what PyDy users expect to see
     ours = sys.integrate()                             # but ours integrates by default
     trajectory, info = sys.integrate(full_output=True)  # odeint's own option: odeint runs
@@ -121,7 +137,7 @@ def test_times_as_pydy_has_them(nlink):
 
 
 def test_older_and_shorter_specified_forms():
-    sys = multi_mass_spring_damper(2, apply_external_forces=True)
+    sys = msd(2, apply_external_forces=True)
     f0, f1 = sys.specifieds_symbols
     sys.specifieds = {(f0, f1): 2.0}                                 # one number for each
     both = sys.integrate()
@@ -177,7 +193,7 @@ def test_derivatives_of_a_prescribed_motion_are_specifieds_and_derived():
 
 
 def test_evaluate_ode_is_the_rhs_at_the_start():
-    sys = multi_mass_spring_damper(1, apply_gravity=True)
+    sys = msd(1, apply_gravity=True)
     np.testing.assert_allclose(sys.evaluate_ode(), [0.0, -10.0 * 0.1 + 9.81])
 
 
@@ -193,7 +209,7 @@ def test_the_odeint_path_gives_what_integrate_gives(monkeypatch):
 
 
 def test_a_generated_function_is_made_again_when_the_inputs_change():
-    sys = multi_mass_spring_damper(1, apply_external_forces=True)
+    sys = msd(1, apply_external_forces=True)
     rhs = sys.generate_ode_function(generator="lambdify")
     f0 = sys.specifieds_symbols[0]
     k_p = sm.Symbol("k_p")
@@ -207,13 +223,13 @@ def test_a_generated_function_is_made_again_when_the_inputs_change():
 
 
 def test_unknown_integrate_options_are_named():
-    sys = multi_mass_spring_damper(1)
+    sys = msd(1)
     with pytest.raises(TypeError, match="rtoll.*neither multibody's integrators"):
         sys.integrate(rtoll=1e-6)
 
 
 def test_every_path_warns_of_an_unspecified_input():
-    sys = multi_mass_spring_damper(1, apply_external_forces=True)
+    sys = msd(1, apply_external_forces=True)
     sys.specifieds = {}
     for call in (sys.evaluate_ode, lambda: sys.integrate(full_output=True), sys.integrate):
         with pytest.warns(UserWarning, match="specified input"):
@@ -226,3 +242,56 @@ def test_symbol_sets_have_the_named_methods_of_sets(nlink):
     assert symbols.union({sm.Symbol("z")}) == set(symbols) | {sm.Symbol("z")}
     assert symbols.difference({g}) == set(symbols) - {g} and symbols.issuperset({g})
     assert symbols.intersection({g}) == {g} and symbols.copy() == symbols
+
+
+def test_pydys_older_form_keeps_its_order_and_can_be_edited(nlink):
+    """{'symbols': [...], 'values': ...}: r of the generated function in that order, and
+    specifieds['symbols'] / ['values'] read and written as in PyDy (PyDy as the oracle)."""
+    from pydy.system import System as PyDySystem
+
+    F, T1, T2 = sorted(nlink.specifieds_symbols, key=str)
+    constants = {c: 1.0 + 0.3 * i for i, c in enumerate(sorted(nlink.constants_symbols, key=str))}
+    x = np.random.default_rng(0).normal(size=6)
+    results = []
+    for make in (PyDySystem, System):
+        sys = make(nlink.eom_method, constants=constants, times=np.linspace(0, 1, 5),
+                   specifieds={"symbols": [T2, F, T1], "values": np.array([1.3, 0.7, -0.4])})
+        rhs = sys.generate_ode_function()
+        # (copies: PyDy's function returns its own buffer, which later calls overwrite)
+        by_array = np.array(rhs(x, 0.37, np.array([1.3, 0.7, -0.4]), constants))  # T2, F, T1
+        by_name = np.array(rhs(x, 0.37, {T2: 1.3, F: 0.7, T1: -0.4}, constants))
+        assert list(sys.specifieds["symbols"]) == [T2, F, T1]
+        sys.specifieds["values"] = np.array([0.5, -1.0, 2.0])
+        sys.ode_solver = odeint
+        results.append((by_array, by_name, sys.integrate(rtol=1e-12, atol=1e-12)))
+    (a0, n0, x0), (a1, n1, x1) = results
+    np.testing.assert_allclose(a1, a0, rtol=1e-12)
+    np.testing.assert_allclose(n1, n0, rtol=1e-12)
+    np.testing.assert_allclose(x1, x0, rtol=1e-9, atol=1e-12)
+
+
+@pytest.mark.parametrize("options", [{"specifieds_arg_type": "dictionary"},
+                                     {"constants_arg_type": "array"},
+                                     {"generator": "cython", "constants_arg_type": "dictionary",
+                                      "specifieds_arg_type": "dictionary"}])
+def test_odeint_takes_the_arguments_the_generated_function_was_made_for(nlink, options):
+    from pydy.system import System as PyDySystem
+
+    constants = {c: 1.0 + 0.3 * i for i, c in enumerate(sorted(nlink.constants_symbols, key=str))}
+    F, T1, T2 = sorted(nlink.specifieds_symbols, key=str)
+    runs = []
+    for make in (PyDySystem, System):
+        sys = make(nlink.eom_method, constants=constants, ode_solver=odeint,
+                   specifieds={F: lambda x, t: np.sin(t), T1: 0.2, T2: -0.1},
+                   initial_conditions={s: 0.1 for s in nlink.states},
+                   times=np.linspace(0, 1, 5))
+        sys.generate_ode_function(**options)
+        runs.append(sys.integrate(rtol=1e-12, atol=1e-12))
+    np.testing.assert_allclose(runs[1], runs[0], rtol=1e-9, atol=1e-12)
+
+
+def test_pydys_import_paths():
+    from multibody.viz import Cube, Sphere, VisualizationFrame  # noqa: F401  (pydy.viz's)
+
+    with pytest.raises(ImportError, match="call its generate_ode_function"):
+        from multibody.codegen.ode_function_generators import generate_ode_function  # noqa

@@ -42,7 +42,7 @@ import sympy as sm
 from .codegen import build_engine
 from .equations import symbol_name
 from .errors import InputError
-from .keys import resolve_key
+from .keys import SymbolDict, resolve_key
 
 __all__ = ["GENERATORS", "ODEFunction", "ode_function", "integrate_with_solver",
            "from_symbols_values", "check_symbols_values", "check_solver_options",
@@ -67,12 +67,55 @@ def from_symbols_values(specifieds: Mapping) -> Mapping:
     >>> from_symbols_values({'symbols': [F, T], 'values': [1.0, 2.0]})
     {(F(t), T(t)): [1.0, 2.0]}
     """
-    if isinstance(specifieds, Mapping) and set(specifieds) == {"symbols", "values"}:
-        symbols = specifieds["symbols"]
-        if isinstance(symbols, (str, sm.Basic)) or not hasattr(symbols, "__iter__"):
-            raise InputError("specifieds['symbols'] must be a list of the specified symbols")
-        return {tuple(symbols): specifieds["values"]}
+    if is_symbols_values(specifieds):
+        return {tuple(specifieds["symbols"]): specifieds["values"]}
     return specifieds
+
+
+def is_symbols_values(specifieds: Mapping) -> bool:
+    """Whether ``specifieds`` is PyDy's older form (InputError if its 'symbols' is no list)."""
+    if not (isinstance(specifieds, Mapping) and set(specifieds) == {"symbols", "values"}):
+        return False
+    symbols = specifieds["symbols"]
+    if isinstance(symbols, (str, sm.Basic)) or not hasattr(symbols, "__iter__"):
+        raise InputError("specifieds['symbols'] must be a list of the specified symbols")
+    return True
+
+
+class SymbolsValues(SymbolDict):
+    """PyDy's older form ``{'symbols': [...], 'values': ...}``, kept as PyDy keeps it.
+
+    Stored as ``{(symbols...): values}`` (what the inputs are made from), and
+    read and written as PyDy's: ``d['symbols']`` is the list in its order (the
+    order of ``r`` for a function from :func:`ode_function`), and
+    ``d['values'] = ...`` replaces the values.
+    """
+
+    def __init__(self, resolve: Callable, symbols, values):
+        super().__init__(resolve)
+        self.symbols_order = self._key(tuple(symbols))      # names become the symbols
+        super().__setitem__(self.symbols_order, values)
+
+    def _group(self):
+        return self.symbols_order
+
+    def __getitem__(self, key):
+        if isinstance(key, str) and key in ("symbols", "values"):
+            return (list(self.symbols_order) if key == "symbols"
+                    else super().__getitem__(self._group()))
+        return super().__getitem__(key)
+
+    def __setitem__(self, key, value):
+        if isinstance(key, str) and key == "values":
+            return super().__setitem__(self._group(), value)
+        if isinstance(key, str) and key == "symbols":
+            values = dict.pop(self, self._group())
+            self.symbols_order = self._key(tuple(value))
+            return super().__setitem__(self.symbols_order, values)
+        return super().__setitem__(key, value)
+
+    def __contains__(self, key) -> bool:
+        return (isinstance(key, str) and key in ("symbols", "values")) or super().__contains__(key)
 
 
 def check_symbols_values(specifieds: Mapping, symbols) -> None:
@@ -117,6 +160,8 @@ class ODEFunction:
         # The engine reads only the constants of the equations, in its own order.
         self._engine_constants = [index[c] for c in engine.equations.constants]
         self._slots = {s: i for i, s in enumerate(self.specifieds)}
+        # ... and the inputs in its own order (PyDy's order may differ: 'symbols')
+        self._engine_inputs = [self._slots[s] for s in engine.equations.specifieds]
         self._expressions: dict = {}
 
     def __call__(self, *args) -> np.ndarray:
@@ -137,7 +182,7 @@ class ODEFunction:
         t = float(t)
         p = self._constant_values(args[-1])
         r = self._input_values(x, t, args[2], p) if self.specifieds else np.zeros(0)
-        return self.engine.rhs(t, x, p[self._engine_constants], r)
+        return self.engine.rhs(t, x, p[self._engine_constants], r[self._engine_inputs])
 
     def _constant_values(self, p) -> np.ndarray:
         if self.constants_arg_type == "dictionary" or (
@@ -263,12 +308,25 @@ def ode_function(system, generator: str | None = None, constants_arg_type=None,
                "specifieds_arg_type": specifieds_arg_type, "time_first": time_first,
                "force_c_contiguous": force_c_contiguous}
     function = ODEFunction(engine, eom.states, tuple(system.constants_symbols),
-                           tuple(system.specifieds_symbols), eom.time, constants_arg_type,
+                           specifieds_order(system), eom.time, constants_arg_type,
                            specifieds_arg_type, time_first,
                            contiguous_only=(force_c_contiguous is False
                                             and GENERATORS[name] == "c"), options=options)
     function.__doc__ = _docstring(function)
     return function
+
+
+def specifieds_order(system) -> tuple:
+    """The order of ``r`` for a function from :func:`ode_function`: PyDy's.
+
+    That of ``specifieds['symbols']`` where the specifieds were given in
+    PyDy's older form and name every input; else ``specifieds_symbols``'.
+    """
+    order = getattr(system.specifieds, "symbols_order", None)
+    symbols = tuple(system.specifieds_symbols)
+    if order is not None and sorted(order, key=str) == sorted(symbols, key=str):
+        return tuple(order)
+    return symbols
 
 
 def _docstring(function: ODEFunction) -> str:
@@ -316,7 +374,7 @@ def current_function(system) -> ODEFunction:
     """
     function = system.evaluate_ode_function
     if (function is None or function.constants != tuple(system.constants_symbols)
-            or function.specifieds != tuple(system.specifieds_symbols)):
+            or function.specifieds != specifieds_order(system)):
         function = system.generate_ode_function(**(function.options if function else {}))
     return function
 
@@ -359,9 +417,21 @@ def integrate_with_solver(system, solver: Callable, **solver_kwargs):
     """
     function = current_function(system)
     plan, equations, p, x0 = system._start_plan()
+    # In the forms the function was made to take (PyDy's arg types)
     constants = {c: system.constants[c] for c in system.constants_symbols}
+    if function.constants_arg_type == "array":
+        constants = np.array([constants[c] for c in function.constants], dtype=float)
     if system.specifieds_symbols:
-        args = (plan_inputs(plan, equations, p), constants)
+        inputs = plan_inputs(plan, equations, p)
+        if function.specifieds_arg_type == "dictionary":
+            # one function for all of them, in the engine's order of r
+            inputs = {tuple(equations.specifieds): inputs}
+        elif function.specifieds_arg_type is None or function.specifieds_arg_type == "function":
+            if function.specifieds != tuple(equations.specifieds):
+                where = [equations.specifieds.index(s) for s in function.specifieds]
+                engine_inputs = inputs
+                inputs = lambda x, t: engine_inputs(x, t)[where]    # noqa: E731
+        args = (inputs, constants)
     else:
         args = (constants,)
     return solver(function, list(x0), np.asarray(system.times, dtype=float), args=args,

@@ -159,6 +159,7 @@ class System:
         state = dict(self.__dict__)
         for name in ("_engines", "_evaluate_ode_function", "_analysis"):
             state.pop(name, None)
+        state["_specifieds_order"] = getattr(self._specifieds, "symbols_order", None)
         for name in ("_constants", "_initial_conditions", "_specifieds", "_outputs"):
             state[name] = dict(state[name])
         state["_checked_stamps"] = {}
@@ -173,7 +174,12 @@ class System:
         self._outputs = OutputDict(self._equations, state["_outputs"])
         if self._times is not None:
             self._times = _checked_times(self._times)   # read-only again (pickles drop it)
-        self._specifieds = SymbolDict(self._specified_key, state["_specifieds"])
+        order = self.__dict__.pop("_specifieds_order", None)
+        if order is not None:        # PyDy's {'symbols': ..., 'values': ...}, as it was given
+            self._specifieds = pydy_api.SymbolsValues(
+                self._specified_key, order, state["_specifieds"][tuple(order)])
+        else:
+            self._specifieds = SymbolDict(self._specified_key, state["_specifieds"])
         self._constants = self._checked_dict(state["_constants"], "constants")
         self._initial_conditions = self._checked_dict(state["_initial_conditions"],
                                                       "initial_conditions")
@@ -272,7 +278,11 @@ class System:
         if not isinstance(value, Mapping):
             raise InputError(f"specifieds must be a dict, not {type(value).__name__}")
         pydy_api.check_symbols_values(value, self._equations.specifieds)
-        specifieds = SymbolDict(self._specified_key, pydy_api.from_symbols_values(value))
+        if pydy_api.is_symbols_values(value):
+            specifieds = pydy_api.SymbolsValues(self._specified_key, value["symbols"],
+                                                value["values"])
+        else:
+            specifieds = SymbolDict(self._specified_key, value)
         self._check_specified_keys(specifieds)
         self._specifieds = specifieds
 

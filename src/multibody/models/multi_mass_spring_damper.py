@@ -20,11 +20,11 @@ __all__ = ["multi_mass_spring_damper"]
 
 def multi_mass_spring_damper(n: int = 1, apply_gravity: bool = False,
                              apply_external_forces: bool = False) -> System:
-    """A configured chain of ``n`` masses on springs and dampers.
+    """A chain of ``n`` masses on springs and dampers, as PyDy's model of that name.
 
-    Constants: ``m_i = 1 kg``, ``k_i = 10 N/m``, ``c_i = 0.5 N s/m`` and, with
-    gravity, ``g = 9.81 m/s²``; each ``f_i`` (with external forces) is 0.0;
-    ``x0`` starts at 0.1 m; 501 times over 10 s.
+    As PyDy returns it: no constants, specified inputs, initial conditions
+    or times are set (PyDy code sets them; the states start at 0.0). Unlike
+    PyDy, a constant left without a value is an error, not 1.0.
 
     Parameters
     ----------
@@ -40,6 +40,8 @@ def multi_mass_spring_damper(n: int = 1, apply_gravity: bool = False,
     >>> sys = multi_mass_spring_damper(2, apply_gravity=True)
     >>> sys.states, sorted(map(str, sys.constants_symbols))
     ([x0(t), x1(t), v0(t), v1(t)], ['c0', 'c1', 'g', 'k0', 'k1', 'm0', 'm1'])
+    >>> sys.constants = {s: {'m': 1.0, 'k': 10.0, 'c': 0.5, 'g': 9.81}[str(s)[0]]
+    ...                  for s in sys.constants_symbols}
     >>> sys.times = np.linspace(0.0, 100.0, 11)
     >>> x = sys.integrate()      # it settles where the springs carry the weight:
     >>> np.round(x[-1, :2], 3)   # x0 = 2 m g / k, x1 = m g / k
@@ -75,9 +77,4 @@ def multi_mass_spring_damper(n: int = 1, apply_gravity: bool = False,
     kane = me.KanesMethod(ceiling, q_ind=x, u_ind=v,
                           kd_eqs=[vi - xi.diff() for xi, vi in zip(x, v)])
     kane.kanes_equations(particles, loads)
-    constants = {**{mi: 1.0 for mi in m}, **{ki: 10.0 for ki in k}, **{ci: 0.5 for ci in c}}
-    if apply_gravity:
-        constants[g] = 9.81
-    return System(kane, constants=constants,
-                  specifieds={fi: 0.0 for fi in f} if apply_external_forces else {},
-                  initial_conditions={x[0]: 0.1}, times=np.linspace(0.0, 10.0, 501))
+    return System(kane)

@@ -28,12 +28,16 @@ from .camera import OrthoGraphicCamera, PerspectiveCamera
 from .light import PointLight
 from .live import apply_values
 from .scene import Scene
-from .shapes import ShapeError
+from .shapes import (Box, Circle, Cone, Cube, Cylinder, Icosahedron, Mesh, Octahedron, Plane,
+                     Shape, ShapeError, Sphere, Tetrahedron, Torus, TorusKnot, Tube)
 from .video import VideoUnavailable
 from .errors import VisualizationTypeError
 from .visualization_frame import VisualizationError, VisualizationFrame
 
+# The shapes here too, as PyDy's pydy.viz has them (from pydy.viz import Sphere).
 __all__ = ["Scene", "VisualizationFrame", "VisualizationError", "VisualizationTypeError",
-           "ShapeError",
+           "ShapeError", "Shape", "Box", "Cube", "Cylinder", "Cone", "Sphere", "Circle",
+           "Plane", "Tetrahedron", "Octahedron", "Icosahedron", "Torus", "TorusKnot", "Tube",
+           "Mesh",
            "PerspectiveCamera", "OrthoGraphicCamera", "PointLight", "apply_values",
            "VideoUnavailable"]
