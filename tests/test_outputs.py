@@ -266,3 +266,15 @@ def test_legend_labels_that_typeset_alike_or_not_at_all_are_plain_names():
     assert labels == ["q1", "q_1", "slip%", "u1", "u2", "u3"]
     figure = plot_coordinates(system, angles="q1")               # one name, not its letters
     assert figure.axes[1].get_ylabel() == "Angle [deg]"
+
+
+def test_cli_a_failed_integration_keeps_the_trajectory_up_to_it(tmp_path, capsys):
+    (tmp_path / "model.py").write_text(MODEL.replace("MODEL.c: 0.5", "MODEL.c: -500.0"))
+    out = tmp_path / "out"
+    assert main(["run", str(tmp_path / "model.py"), "--out", str(out), "--method", "RK45",
+                 "--rtol", "1e-3", "--atol", "1e-3"]) == 1
+    err = _one_line_error(capsys)
+    assert "IntegrationError" in err and "trajectory-until-failure.csv" in err
+    kept = pd.read_csv(out / "trajectory-until-failure.csv")
+    assert list(kept.columns) == ["time", "x", "v"] and len(kept) > 1
+    assert kept["x"].iloc[0] == 1.0

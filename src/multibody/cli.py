@@ -39,8 +39,11 @@ import time
 import traceback
 from pathlib import Path
 
+import numpy as np
+
 from . import __version__
 from .equations import symbol_name
+from .errors import IntegrationError
 
 __all__ = ["main"]
 
@@ -208,6 +211,19 @@ def _names(text: str) -> list[str]:
     return names
 
 
+def _keep_partial(system, error, out: Path) -> None:
+    """Write the trajectory up to a failure (nothing computed is lost) and say where."""
+    if error.times is None or not len(error.times):
+        return
+    from .results import Trajectory
+
+    path = out / "trajectory-until-failure.csv"
+    Trajectory(np.asarray(error.times), np.asarray(error.states),
+               tuple(system.states)).to_csv(path)
+    error.args = (f"{error.args[0]} (the {len(error.times)} output times before it are in "
+                  f"{path})",)
+
+
 def _simulate(system, build_scene, out: Path, setup_seconds: float, options: dict,
               video: bool = False, angles=None) -> int:
     """Integrate, write plots, CSV and (if there is a scene) the page; the exit status.
@@ -223,7 +239,11 @@ def _simulate(system, build_scene, out: Path, setup_seconds: float, options: dic
         raise CommandError(f"--angles: {', '.join(unknown)} is not a coordinate (the "
                            f"coordinates are: {', '.join(known)})")
     start = time.perf_counter()
-    states = system.integrate(**options)
+    try:
+        states = system.integrate(**options)
+    except IntegrationError as error:
+        _keep_partial(system, error, out)
+        raise
     first_seconds = integrate_seconds = time.perf_counter() - start
     if first_seconds < 1.0:
         # Again, to report the integration alone: the first call also generated
