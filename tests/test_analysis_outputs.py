@@ -118,6 +118,20 @@ def test_plot_eigenvalues_draws_what_it_is_given():
     assert ax.get_xlabel() == "stiffness"
     with pytest.raises(ValueError, match="one model or eigenvalue array per value"):
         plot_eigenvalues(k[:3], values)
+    with pytest.raises(ValueError, match="at stiffness = 0 are not all finite"):
+        plot_eigenvalues([0.0, 1.0], [[np.nan, -1.0], [-1.0, -2.0]], parameter="stiffness")
+
+
+def _shaded(fig):
+    return sorted((round(p.get_x(), 12), round(p.get_x() + p.get_width(), 12))
+                  for p in fig.axes[0].patches)
+
+
+def test_plot_eigenvalues_shades_only_where_every_model_is_stable():
+    # two models at 1.0, one unstable: nothing is stable at 1.0
+    assert _shaded(plot_eigenvalues([0.0, 1.0, 1.0, 2.0],
+                                    [[-1.0], [-1.0, -2.0], [1.0], [-3.0]])) == []
+    assert _shaded(plot_eigenvalues([0.0, 1.0, 2.0], [[-1.0], [-2.0], [0.5]])) == [(0.0, 1.0)]
 
 
 def test_bicycle_demo_writes_its_files(bicycle_model, tmp_path, capsys):

@@ -317,6 +317,33 @@ def test_equilibria():
         sys.equilibrium(guess={"z": 0.0})
 
 
+def test_a_point_that_does_not_stay_is_no_equilibrium(seed_model):
+    """u' = 0 for an instant is not enough: the answer must stay put, or move steadily."""
+    from multibody.models import n_link_pendulum_on_cart
+
+    seed = multidof_holonomic(seed_model)
+    seed.specifieds = {"F": 0.0, "T": 0.0}
+    # the block sliding at 1 m/s under the pendulum: the pendulum swings (q2' = -0.75)
+    with pytest.raises(ConvergenceError, match=r"vanish only for an instant.*q2' = -0.75"):
+        seed.equilibrium(fixed={"u1": 1.0})
+    cart = n_link_pendulum_on_cart(1)
+    cart.specifieds = {"F": 0.0}
+    with pytest.raises(ConvergenceError, match="no steady motion"):
+        cart.equilibrium(fixed={"u1": 1.0})           # the pendulum whirling: not steady
+    moving = cart.equilibrium(fixed={"u0": 1.0})      # the cart rolling: steady
+    assert moving[cart.states[2]] == 1.0 and moving[cart.states[1]] == pytest.approx(0.0)
+    # kinematics u = q' + q: with u = 0 the coordinate still moves (q = 0.7 e^-t)
+    q, u = me.dynamicsymbols("q u")
+    N = me.ReferenceFrame("N")
+    P = me.Point("O").locatenew("P", q * N.x)
+    P.set_vel(N, (u - q) * N.x)
+    kane = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() + q - u])
+    kane.kanes_equations([me.Particle("p", P, 1)], [(P, -(u - q) * N.x)])
+    sys = System(kane, initial_conditions={q: 0.7}, times=[0.0, 1.0])
+    with pytest.raises(ConvergenceError, match=r"coordinates still move \(q' = -0.7\)"):
+        sys.equilibrium()
+
+
 def test_an_equilibrium_under_feedback_holds_with_the_feedback():
     """F = 2 - k_p x (an expression or a function of the state): k x = 2 - k_p x.
 

@@ -264,9 +264,12 @@ def plot_eigenvalues(values, models_or_eigenvalues, ax=None, parameter: str = "p
     parameter : str, default 'parameter'
         The x-axis label (e.g. ``'speed [m/s]'``).
     hide_zeros : bool, default True
-        Leave out eigenvalues within 1e-9 of zero (ignorable coordinates).
+        Leave out eigenvalues within 1e-9 of zero (ignorable coordinates, such
+        as a bicycle's position and heading).
     stable_region : bool, default True
-        Shade where all the (drawn) real parts are below zero.
+        Shade between neighbouring values where every drawn real part is below
+        zero: with ``hide_zeros``, the hidden zero eigenvalues do not count, so
+        a shaded range is stable apart from its ignorable coordinates.
 
     Returns
     -------
@@ -289,6 +292,10 @@ def plot_eigenvalues(values, models_or_eigenvalues, ax=None, parameter: str = "p
                          f"values, {len(items)} items")
     eigenvalues = [np.asarray(item.eigenvalues() if hasattr(item, "eigenvalues") else item,
                               dtype=complex).reshape(-1) for item in items]
+    for v, lam in zip(values, eigenvalues):
+        if not (np.isfinite(v) and np.all(np.isfinite(lam))):
+            raise ValueError(f"the eigenvalues at {parameter} = {v:g} are not all finite: "
+                             f"{lam}")
     if ax is None:
         _, ax = plt.subplots()
     xs_re, ys_re, xs_im, ys_im = [], [], [], []
@@ -306,10 +313,12 @@ def plot_eigenvalues(values, models_or_eigenvalues, ax=None, parameter: str = "p
     ax.plot(xs_im, ys_im, "x", markersize=4, color="C1", label="imaginary part")
     ax.axhline(0.0, color="0.4", linewidth=0.8)
     if stable_region and len(values) > 1:
-        order = np.argsort(values)
-        for i, j in zip(order[:-1], order[1:]):
-            if stable[i] and stable[j]:
-                ax.axvspan(values[i], values[j], color="0.9", zorder=0, linewidth=0)
+        # per distinct value: stable only if every model there is
+        distinct = np.unique(values)
+        at = [all(st for v, st in zip(values, stable) if v == d) for d in distinct]
+        for i in range(len(distinct) - 1):
+            if at[i] and at[i + 1]:
+                ax.axvspan(distinct[i], distinct[i + 1], color="0.9", zorder=0, linewidth=0)
     ax.set_xlabel(parameter)
     ax.set_ylabel("Eigenvalue components [1/s]")
     ax.legend()

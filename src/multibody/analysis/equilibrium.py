@@ -119,6 +119,8 @@ def equilibrium(system, guess=None, fixed=None, tol: float = 1e-10,
         x, residual, jacobian = trial, trial_residual, trial_jacobian
         norm = _norm(residual)
     if norm <= tol:
+        _require_steady(eom, functions.evaluate(t, x, p, inputs_at(x)), x, rows, held,
+                        _input_jacobian(inputs_at, x) if feedback else None)
         return {s: float(v) for s, v in zip(eom.states, x)}
     worst = int(np.argmax(np.abs(residual)))
     speeds = ", ".join(f"{symbol_name(eom.states[i])}' = {v:.3g}"
@@ -131,6 +133,42 @@ def equilibrium(system, guess=None, fixed=None, tol: float = 1e-10,
         + ". Try another guess (with these fixed values and inputs there may be no "
         "equilibrium)", residual=residual,
         state={s: float(v) for s, v in zip(eom.states, x)})
+
+
+def _require_steady(eom, evaluated, x: np.ndarray, rows: list, held: set, dr_dx) -> None:
+    """The point found stays put (or, with speeds fixed, in steady motion), or ConvergenceError.
+
+    ``u_i' = 0`` at one instant is not enough: with the speeds at zero the
+    coordinates must not move (kinematics other than ``q' = u`` can move
+    them), and with a speed fixed at a value the coordinates it moves must be
+    ones no acceleration depends on, so that ``u_i'`` stays zero:
+    ``d(u_i')/dt = d(u_i')/dx x' = 0``.
+    """
+    xdot, jx, jr = evaluated
+    if dr_dx is not None:
+        jx = jx + jr @ dr_dx
+    n_q = len(eom.coordinates)
+    state = {s: float(v) for s, v in zip(eom.states, x)}
+    named = ", ".join(f"{symbol_name(s)} = {v:.6g}" for s, v in state.items())
+    moving = [i for i in range(n_q) if abs(xdot[i]) > 1e-8 * (1.0 + np.abs(x).max())]
+    if moving and not any(x[i] != 0.0 for i in held if i >= n_q):
+        rates = ", ".join(f"{symbol_name(eom.states[i])}' = {xdot[i]:.3g}" for i in moving)
+        raise ConvergenceError(
+            f"at {named} the speed derivatives vanish but the coordinates still move "
+            f"({rates}): with these speeds the kinematic equations do not hold them still, "
+            "so this is no equilibrium. Fix the speeds at values where they do",
+            residual=xdot[moving], state=state)
+    drift = jx[rows] @ xdot
+    scale = 1.0 + np.abs(jx[rows]).max(initial=0.0) * np.abs(xdot).max(initial=0.0)
+    if np.abs(drift).max(initial=0.0) > 1e-8 * scale:
+        worst = int(np.argmax(np.abs(drift)))
+        rates = ", ".join(f"{symbol_name(eom.states[i])}' = {xdot[i]:.3g}" for i in moving)
+        raise ConvergenceError(
+            f"at {named} the speed derivatives vanish only for an instant: "
+            f"{symbol_name(eom.states[rows[worst]])}' changes at {drift[worst]:.3g} per second "
+            f"as the coordinates move ({rates}), so this is no steady motion. A fixed speed "
+            "makes one only through coordinates no acceleration depends on (ignorable ones, "
+            "such as a cart's position)", residual=drift, state=state)
 
 
 def _input_jacobian(inputs_at, x: np.ndarray) -> np.ndarray:
