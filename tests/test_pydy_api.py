@@ -295,3 +295,13 @@ def test_pydys_import_paths():
 
     with pytest.raises(ImportError, match="call its generate_ode_function"):
         from multibody.codegen.ode_function_generators import generate_ode_function  # noqa
+
+
+def test_the_older_form_survives_pickling(nlink):
+    import pickle
+
+    F, T1, T2 = sorted(nlink.specifieds_symbols, key=str)
+    sys = System(nlink.eom_method, specifieds={"symbols": [T2, F, T1], "values": [1.0, 2.0, 3.0]})
+    back = pickle.loads(pickle.dumps(sys))
+    assert back.specifieds["symbols"] == [T2, F, T1]
+    assert list(back.specifieds["values"]) == [1.0, 2.0, 3.0]

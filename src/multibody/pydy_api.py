@@ -96,20 +96,17 @@ class SymbolsValues(SymbolDict):
         self.symbols_order = self._key(tuple(symbols))      # names become the symbols
         super().__setitem__(self.symbols_order, values)
 
-    def _group(self):
-        return self.symbols_order
-
     def __getitem__(self, key):
         if isinstance(key, str) and key in ("symbols", "values"):
             return (list(self.symbols_order) if key == "symbols"
-                    else super().__getitem__(self._group()))
+                    else super().__getitem__(self.symbols_order))
         return super().__getitem__(key)
 
     def __setitem__(self, key, value):
         if isinstance(key, str) and key == "values":
-            return super().__setitem__(self._group(), value)
+            return super().__setitem__(self.symbols_order, value)
         if isinstance(key, str) and key == "symbols":
-            values = dict.pop(self, self._group())
+            values = dict.pop(self, self.symbols_order)
             self.symbols_order = self._key(tuple(value))
             return super().__setitem__(self.symbols_order, values)
         return super().__setitem__(key, value)

@@ -176,8 +176,10 @@ class System:
             self._times = _checked_times(self._times)   # read-only again (pickles drop it)
         order = self.__dict__.pop("_specifieds_order", None)
         if order is not None:        # PyDy's {'symbols': ..., 'values': ...}, as it was given
-            self._specifieds = pydy_api.SymbolsValues(
-                self._specified_key, order, state["_specifieds"][tuple(order)])
+            items = dict(state["_specifieds"])
+            self._specifieds = pydy_api.SymbolsValues(self._specified_key, order,
+                                                      items.pop(tuple(order)))
+            self._specifieds.update(items)
         else:
             self._specifieds = SymbolDict(self._specified_key, state["_specifieds"])
         self._constants = self._checked_dict(state["_constants"], "constants")
