@@ -118,6 +118,10 @@ def test_non_numeric_constant(sys, seed_model):
     (lambda x, t: 1 / 0, r"F, T failed"),
     (np.zeros(3), r"3 value\(s\) for F, T"),
     ("strong", "not a number"),
+    ("2.0", "not a number"),            # text that NumPy would read as a number
+    (b"2", "not a number"),
+    (["1.0", "2.0"], "not a number"),
+    (True, "not a number"),
 ])
 def test_bad_specified_values(sys, seed_model, value, message):
     sys.specifieds = {(seed_model.F, seed_model.T): value}
@@ -152,6 +156,37 @@ def test_expression_with_a_derivative(sys, seed_model):
     sys.specifieds = {seed_model.F: seed_model.q[0].diff()}
     with pytest.raises(InputError, match=r"derivative Derivative\(q1\(t\), t\)"):
         sys.integrate()
+
+
+def test_an_impulse_in_an_input_is_refused(sys, seed_model):
+    t = me.dynamicsymbols._t
+    sys.specifieds = {seed_model.F: sm.DiracDelta(t - 1)}
+    with pytest.raises(InputError, match="contains an impulse"):
+        sys.integrate()
+
+
+def test_a_jump_whose_rate_the_equations_need_is_refused():
+    """A base that steps, y = Heaviside(t - 1), through a damper: y' is an impulse.
+
+    The C engine dropped it (v stayed near 0 where it jumps by c/m = 0.5) and the
+    NumPy engine crashed; both now say what to give instead.
+    """
+    from multibody import System
+
+    t = me.dynamicsymbols._t
+    x, v, y = me.dynamicsymbols("x v y")
+    m, c, k = sm.symbols("m c k")
+    N = me.ReferenceFrame("N")
+    P = me.Point("O").locatenew("P", x * N.x)
+    P.set_vel(N, v * N.x)
+    kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+    kane.kanes_equations([me.Particle("p", P, m)],
+                         [(P, (-k * (x - y) - c * (v - y.diff(t))) * N.x)])
+    for backend in ("c", "numpy"):
+        sys = System(kane, constants={m: 1, c: 0.5, k: 4}, times=[0, 0.999, 1.001],
+                     specifieds={y: sm.Heaviside(t - 1)}, backend=backend)
+        with pytest.raises(InputError, match=r"y_d, an impulse there \(DiracDelta\(t - 1\)\)"):
+            sys.integrate()
 
 
 def test_equations_not_formed():

@@ -32,6 +32,8 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 
+import numbers
+
 import numpy as np
 import sympy as sm
 from sympy.core.function import AppliedUndef
@@ -262,6 +264,11 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
                         f"the expression given for {name}, {expr}, contains the derivative "
                         f"{', '.join(sorted(map(str, derivatives)))}: write it in terms of "
                         "the states (e.g. a speed u instead of q') and the time")
+                if expr.has(sm.DiracDelta):
+                    raise InputError(
+                        f"the expression given for {name}, {expr}, contains an impulse "
+                        "(DiracDelta): no integrator steps through one; give a short "
+                        "smooth pulse of the same area instead")
                 unknown = (expr.free_symbols | _functions(expr)) - allowed
                 if unknown:
                     raise InputError(
@@ -313,7 +320,14 @@ def _derive_prescribed(plan: InputPlan, given: set, symbols: tuple, states: tupl
                 raise InputError(
                     f"{symbol_name(base)} is given as {expr}, which depends on the states, "
                     f"but the equations also need {symbol_name(symbol)}: give it too")
-            plan.expressions[index[symbol]] = expr.diff(time, symbol.derivative_count)
+            derivative = expr.diff(time, symbol.derivative_count)
+            if derivative.has(sm.DiracDelta):     # a jump: its rate is an impulse
+                raise InputError(
+                    f"{symbol_name(base)} is given as {expr}, which jumps, and the equations "
+                    f"need {symbol_name(symbol)}, an impulse there ({derivative}): no "
+                    "integrator steps through it. Give a smooth motion (a ramp, a "
+                    f"tanh), or give {symbol_name(symbol)} too")
+            plan.expressions[index[symbol]] = derivative
             given.add(symbol)
         elif not any(slot in c.slots for c in plan.callbacks):
             given.add(symbol)   # a constant base: its rates are exactly the 0.0 left
@@ -469,6 +483,8 @@ def _is_symbolic(value) -> bool:
 
 def _as_numbers(value, names) -> np.ndarray:
     try:
+        if np.asarray(value).dtype.kind in "USOb" and not _all_numbers(value):
+            raise TypeError      # text ('2.0', b'2') or booleans, which NumPy would convert
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as error:
         raise InputError(
@@ -477,3 +493,10 @@ def _as_numbers(value, names) -> np.ndarray:
     if not np.all(np.isfinite(array)):
         raise InputError(f"specifieds gives {value!r} for {_joined(names)}: not finite")
     return array
+
+
+def _all_numbers(value) -> bool:
+    """Whether every item of ``value`` is a real number (not text, not a bool)."""
+    items = np.asarray(value, dtype=object).reshape(-1)
+    return all(isinstance(v, numbers.Real) and not isinstance(v, (bool, np.bool_))
+               for v in items)
