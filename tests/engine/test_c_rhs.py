@@ -75,3 +75,25 @@ def test_wrong_sizes_are_refused_before_c_reads_them():
     with pytest.raises(ValueError, match="r must have shape"):
         engine.integrate(times, x, p, InputPlan((), np.zeros(0)), options)
     np.testing.assert_allclose(engine.rhs(0.0, x, p, r), [0.0, -4.0])
+
+
+@pytest.mark.parametrize("backend", ["c", "numpy"])
+def test_mod_is_pythons_for_negative_arguments(backend):
+    """SymPy's Mod(t, b) has the sign of b (Python's %); C's fmod that of t."""
+    import sympy as sm
+    import sympy.physics.mechanics as me
+
+    from multibody import System
+
+    t = me.dynamicsymbols._t
+    x, v, F, G = me.dynamicsymbols("x v F G")
+    N = me.ReferenceFrame("N")
+    P = me.Point("O").locatenew("P", x * N.x)
+    P.set_vel(N, v * N.x)
+    kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+    kane.kanes_equations([me.Particle("p", P, 1)], [(P, (F + 10 * G) * N.x)])
+    sys = System(kane, specifieds={F: sm.Mod(t, 2), G: sm.Mod(t - 0.5, -3)}, backend=backend,
+                 times=[0.0, 1.0])
+    for time in (-5.25, -1.0, -0.5, 0.0, 0.75, 3.5):
+        expected = time % 2.0 + 10 * ((time - 0.5) % -3.0)
+        assert sys.rhs(np.zeros(2), time)[1] == pytest.approx(expected, abs=1e-12)

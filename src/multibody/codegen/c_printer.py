@@ -55,6 +55,12 @@ class _Printer(C99CodePrinter):
         name = self._names.get(expr)
         return name if name is not None else super()._print_Symbol(expr)
 
+    def _print_Mod(self, expr):
+        # SymPy's Mod is Python's %, with the sign of the divisor; C's fmod has the
+        # sign of the dividend (Mod(t, 2) at t = -1: 1, fmod: -1).
+        a, b = (self._print(arg) for arg in expr.args)
+        return f"fmod(fmod({a}, {b}) + {b}, {b})"
+
     def _print_DiracDelta(self, expr):
         # Only the Jacobian meets it, as the derivative of Heaviside or sign:
         # zero everywhere but at the jump, which is what the numbers can see
