@@ -187,6 +187,13 @@ def test_a_jump_whose_rate_the_equations_need_is_refused():
                      specifieds={y: sm.Heaviside(t - 1)}, backend=backend)
         with pytest.raises(InputError, match=r"y_d, an impulse there \(DiracDelta\(t - 1\)\)"):
             sys.integrate()
+        # the same step as a Piecewise: SymPy's branch-by-branch derivative is 0
+        for step in (sm.Piecewise((0, t < 1), (1, True)), sm.floor(t), sm.Mod(t, 1)):
+            sys.specifieds = {y: step}
+            with pytest.raises(InputError, match="does not differentiate a Piecewise"):
+                sys.integrate()
+        sys.specifieds = {y: sm.Piecewise((0, t < 1), (1, True)), y.diff(t): 0.0}
+        assert sys.integrate().shape == (3, 2)          # its rate given: taken as given
 
 
 def test_equations_not_formed():

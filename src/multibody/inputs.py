@@ -327,10 +327,24 @@ def _derive_prescribed(plan: InputPlan, given: set, symbols: tuple, states: tupl
                     f"need {symbol_name(symbol)}, an impulse there ({derivative}): no "
                     "integrator steps through it. Give a smooth motion (a ramp, a "
                     f"tanh), or give {symbol_name(symbol)} too")
+            if expr.has(*_MAY_JUMP):
+                # SymPy differentiates a Piecewise branch by branch: a jump between
+                # branches would lose its impulse without a word (floor, Mod, ... do
+                # not differentiate at all)
+                raise InputError(
+                    f"{symbol_name(base)} is given as {expr}, and the equations need "
+                    f"{symbol_name(symbol)}: multibody does not differentiate a "
+                    "Piecewise, sign, floor, ceiling or Mod (a jump's rate is an impulse, "
+                    f"which branch-by-branch derivatives drop). Give {symbol_name(symbol)} "
+                    "too, or a smooth motion")
             plan.expressions[index[symbol]] = derivative
             given.add(symbol)
         elif not any(slot in c.slots for c in plan.callbacks):
             given.add(symbol)   # a constant base: its rates are exactly the 0.0 left
+
+
+#: Functions through which an expression of time may jump.
+_MAY_JUMP = (sm.Piecewise, sm.sign, sm.floor, sm.ceiling, sm.Mod, sm.frac)
 
 
 def expression_symbols(specifieds: Mapping | None, time: sm.Symbol) -> set:
