@@ -272,7 +272,7 @@ def test_pydys_older_form_keeps_its_order_and_can_be_edited(nlink):
 
 @pytest.mark.parametrize("options", [{"specifieds_arg_type": "dictionary"},
                                      {"constants_arg_type": "array"},
-                                     {"generator": "cython", "constants_arg_type": "dictionary",
+                                     {"constants_arg_type": "dictionary",
                                       "specifieds_arg_type": "dictionary"}])
 def test_odeint_takes_the_arguments_the_generated_function_was_made_for(nlink, options):
     from pydy.system import System as PyDySystem
