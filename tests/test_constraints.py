@@ -109,7 +109,7 @@ def test_energy_is_conserved_and_drift_is_small(four_bar_model):
     assert drifts[1] < 1e-7 < drifts[0] and drifts[1] < drifts[0] / 100
 
 
-def cartesian_pendulum():
+def cartesian_pendulum(length: float = 2.0):
     """A bob at (x, y) on a rod, by Lagrange's method: x^2 + y^2 = l^2, nothing named dependent."""
     x, y = me.dynamicsymbols("x y")
     m, l, g = sm.symbols("m l g")
@@ -123,7 +123,7 @@ def cartesian_pendulum():
     lagrange = me.LagrangesMethod(me.Lagrangian(N, bob), [x, y],
                                   hol_coneqs=[x ** 2 + y ** 2 - l ** 2])
     lagrange.form_lagranges_equations()
-    return System(lagrange, constants={m: 1.0, g: 9.81, l: 2.0},
+    return System(lagrange, constants={m: 1.0, g: 9.81, l: length},
                   times=np.linspace(0, 1, 11)), (x, y)
 
 
@@ -155,23 +155,11 @@ def test_a_lagrange_sweep_keeps_the_swept_coordinate():
                                atol=1e-12)
 
 
-def test_lagrange_constraint_chooses_and_solves(four_bar_model):
+def test_lagrange_constraint_chooses_and_solves():
     """A Cartesian pendulum (Lagrange, x^2 + y^2 = l^2): y solved from x, then y' from x'."""
-    x, y = me.dynamicsymbols("x y")
-    m, l, g = sm.symbols("m l g")
-    N = me.ReferenceFrame("N")
-    O = me.Point("O")
-    O.set_vel(N, 0)
-    P = O.locatenew("P", x * N.x + y * N.y)
-    P.set_vel(N, P.pos_from(O).dt(N))
-    bob = me.Particle("bob", P, m)
-    bob.potential_energy = m * g * y
-    lagrange = me.LagrangesMethod(me.Lagrangian(N, bob), [x, y],
-                                  hol_coneqs=[x ** 2 + y ** 2 - l ** 2])
-    lagrange.form_lagranges_equations()
-    sys = System(lagrange, constants={m: 1.0, g: 9.81, l: 0.8},
-                 initial_conditions={x: 0.8 * np.sin(1.0), x.diff(): 0.5},
-                 times=np.linspace(0, 2, 41))
+    sys, (x, y) = cartesian_pendulum(length=0.8)
+    sys.initial_conditions = {x: 0.8 * np.sin(1.0), x.diff(): 0.5}
+    sys.times = np.linspace(0, 2, 41)
     state = sys.consistent_initial_conditions(guess={y: -0.5})
     assert state[y] == pytest.approx(-0.8 * np.cos(1.0), abs=1e-13)
     assert state[y.diff()] == pytest.approx(0.5 * np.tan(1.0), abs=1e-12)  # x x' + y y' = 0
