@@ -135,32 +135,10 @@ def js_function(name: str, params: str, targets: list[str], exprs: list, names: 
     JSPrintError
         For a symbol without a name or a function JavaScript cannot compute.
     """
-    printer = _printer(names)
-    exprs = [sm.sympify(e) for e in exprs]
-    replacements, reduced = sm.cse(exprs, symbols=sm.numbered_symbols(f"{prefix}_", real=True),
+    replacements, reduced = sm.cse([sm.sympify(e) for e in exprs],
+                                   symbols=sm.numbered_symbols(f"{prefix}_", real=True),
                                    optimizations=None, order="none")
-    big = len(replacements) > _LOCALS_LIMIT
-    statements = []
-    for i, (symbol, expr) in enumerate(replacements):
-        if big:
-            printer._names[symbol] = f"{prefix}[{i}]"
-            statements.append(f"  {prefix}[{i}] = {printer.doprint(expr)};")
-        else:
-            printer._names[symbol] = f"{prefix}{i}"
-            statements.append(f"  const {prefix}{i} = {printer.doprint(expr)};")
-    for target, expr in zip(targets, reduced):
-        statements.append(f"  {target} = {printer.doprint(expr)};")
-    if not big:
-        return "\n".join([f"function {name}({params}) {{", *statements, "}", ""])
-    parts, calls = [], []
-    for j in range(0, len(statements), _CHUNK):
-        part = f"{name}_{j // _CHUNK}"
-        parts += [f"function {part}({params}, {prefix}) {{", *statements[j:j + _CHUNK], "}", ""]
-        calls.append(f"  {part}({params}, {prefix});")
-    store = f"{name}_{prefix}"
-    return "\n".join(parts + [f"const {store} = new Float64Array({len(replacements)});",
-                              f"function {name}({params}) {{", f"  const {prefix} = {store};",
-                              *calls, "}", ""])
+    return _sequential(name, params, replacements, targets, reduced, names, prefix)
 
 
 def plain_names(equations: EquationsOfMotion) -> dict:
@@ -254,7 +232,8 @@ def _sequential(name: str, params: str, assignments: list, targets: list[str], e
     forming): the program has its sharing already, so there is no CSE pass,
     and each assignment may use the ones before it. Beyond ``_LOCALS_LIMIT``
     the values live in one Float64Array and the statements in helper
-    functions of ``_CHUNK`` each, as :func:`js_function` does.
+    functions of ``_CHUNK`` each. :func:`js_function` makes its assignments
+    by CSE and writes them through this.
     """
     printer = _printer(names)
     big = len(assignments) > _LOCALS_LIMIT
