@@ -300,16 +300,7 @@ def model_source(equations: EquationsOfMotion, flat: list[sm.Expr],
 
         main, _ = program_sources(eom, prep)
         return "\n".join(head) + "\n" + main
-    n_q = len(eom.coordinates)
-    n_m = eom.mass_matrix.shape[0]
-    targets = [f"kin[{i}]" for i in range(n_q)]
-    exprs = list(prep.kin)
-    for i in range(n_m):
-        for j in range(i + 1 if prep.symmetric else n_m):
-            targets.append(f"M[{i * n_m + j}]")
-            exprs.append(prep.mass[i][j])
-    targets += [f"f[{i}]" for i in range(n_m)]
-    exprs += prep.forcing
+    targets, exprs = evaluate_targets(prep)
     constants = prep.constants
     if constants:
         constants_c = _function("mb_constants", "const double *p, double *k", "p, k",
@@ -360,6 +351,22 @@ def jacobian_source(equations: EquationsOfMotion, flat: list[sm.Expr],
     return "#include <stdlib.h>\n#include <string.h>\n" + _chunked(
         "mb_eval_jac", params, "t, x, p, k, r, w, dk, dg", statements, arrays, heap=True,
         setup=setup)
+
+
+def evaluate_targets(prep: Prepared) -> tuple[list[str], list]:
+    """What ``evaluate`` writes: ``kin[i]``, ``M[i*n+j]`` (the lower triangle of a
+    symmetric M) and ``f[i]``, and the expression of each (the C, its program form and
+    the JavaScript all write these)."""
+    n_m = len(prep.mass)
+    targets = [f"kin[{i}]" for i in range(len(prep.kin))]
+    exprs = list(prep.kin)
+    for i in range(n_m):
+        for j in range(i + 1 if prep.symmetric else n_m):
+            targets.append(f"M[{i * n_m + j}]")
+            exprs.append(prep.mass[i][j])
+    targets += [f"f[{i}]" for i in range(n_m)]
+    exprs += prep.forcing
+    return targets, exprs
 
 
 def residual_program(equations: EquationsOfMotion, prep: Prepared, w) -> tuple | None:

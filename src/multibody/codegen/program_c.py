@@ -142,16 +142,6 @@ def statement_count(prep) -> int:
     return len(prep.constants) + len(prep.program) + len(prep.kin) + cells + len(prep.forcing)
 
 
-def _targets(prep) -> list:
-    n_m = len(prep.mass)
-    out = [(f"kin[{i}]", e) for i, e in enumerate(prep.kin)]
-    for i in range(n_m):
-        for j in range(i + 1 if prep.symmetric else n_m):
-            out.append((f"M[{i * n_m + j}]", prep.mass[i][j]))
-    out += [(f"f[{i}]", e) for i, e in enumerate(prep.forcing)]
-    return out
-
-
 def _split(statements: list[str], kind: str) -> list[tuple[str, list[str]]]:
     return [(f"mb_{kind}_part{j // CHUNK}", statements[j:j + CHUNK])
             for j in range(0, len(statements), CHUNK)]
@@ -166,7 +156,7 @@ def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tupl
     define them and the chunk functions: each compiles on its own, in
     parallel with ``main`` (which holds the solver and the integrators).
     """
-    from .c_printer import _names
+    from .c_printer import _names, evaluate_targets
 
     names = _names(equations)
     for i, symbol in enumerate(prep.constants):
@@ -180,7 +170,7 @@ def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tupl
 
     from ..progress import progress_bar
 
-    targets = _targets(prep)
+    targets = list(zip(*evaluate_targets(prep)))
     with progress_bar(total, "generating C", unit="stmt") as bar:
         constant_lines = []
         for i, e in enumerate(prep.constants.values()):
