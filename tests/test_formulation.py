@@ -222,6 +222,179 @@ def test_an_orientation_that_is_a_rotation_only_on_a_constraint_is_formed_by_sym
                                    np.array(f_old(0.0, x, p, []), dtype=float), rtol=1e-12)
 
 
+# -- what SymPy takes, the unformed path takes (issue 17) -------------------------------------
+
+def _whipple_bicycle():
+    """SymPy's Whipple bicycle of test_kane3, rebuilt: the wheel frames are not oriented.
+
+    "rotation angle is ignorable coordinate so not oriented": WR and WF have
+    angular velocities (relative to the frame and fork) but no orientation,
+    and their inertias are written in the frame and fork bases.
+    """
+    q1, q2, q4, q5 = me.dynamicsymbols("q1 q2 q4 q5")
+    u1, u2, u3, u4, u5, u6 = me.dynamicsymbols("u1:7")
+    (WFrad, WRrad, htangle, forkoffset, forklength, framelength, forkcg1, forkcg3,
+     framecg1, framecg3, Iwr11, Iwr22, Iwf11, Iwf22, Iframe11, Iframe22, Iframe33,
+     Iframe31, Ifork11, Ifork22, Ifork33, Ifork31, g, mframe, mfork, mwf, mwr) = sm.symbols(
+        "WFrad WRrad htangle forkoffset forklength framelength forkcg1 forkcg3 framecg1 "
+        "framecg3 Iwr11 Iwr22 Iwf11 Iwf22 Iframe11 Iframe22 Iframe33 Iframe31 Ifork11 "
+        "Ifork22 Ifork33 Ifork31 g mframe mfork mwf mwr")
+    N = me.ReferenceFrame("N")
+    Y = N.orientnew("Y", "Axis", [q1, N.z])
+    R = Y.orientnew("R", "Axis", [q2, Y.x])
+    Frame = R.orientnew("Frame", "Axis", [q4 + htangle, R.y])
+    WR = me.ReferenceFrame("WR")
+    TempFrame = Frame.orientnew("TempFrame", "Axis", [-htangle, Frame.y])
+    Fork = Frame.orientnew("Fork", "Axis", [q5, Frame.x])
+    TempFork = Fork.orientnew("TempFork", "Axis", [-htangle, Fork.y])
+    WF = me.ReferenceFrame("WF")
+    WR_cont = me.Point("WR_cont")
+    WR_mc = WR_cont.locatenew("WR_mc", WRrad * R.z)
+    Steer = WR_mc.locatenew("Steer", framelength * Frame.z)
+    Frame_mc = WR_mc.locatenew("Frame_mc", -framecg1 * Frame.x + framecg3 * Frame.z)
+    Fork_mc = Steer.locatenew("Fork_mc", -forkcg1 * Fork.x + forkcg3 * Fork.z)
+    WF_mc = Steer.locatenew("WF_mc", forklength * Fork.x + forkoffset * Fork.z)
+    WF_cont = WF_mc.locatenew("WF_cont", WFrad * (me.dot(Fork.y, Y.z) * Fork.y
+                                                  - Y.z).normalize())
+    Y.set_ang_vel(N, u1 * Y.z)
+    R.set_ang_vel(Y, u2 * R.x)
+    WR.set_ang_vel(Frame, u3 * Frame.y)
+    Frame.set_ang_vel(R, u4 * Frame.y)
+    Fork.set_ang_vel(Frame, u5 * Fork.x)
+    WF.set_ang_vel(Fork, u6 * Fork.y)
+    WR_cont.set_vel(N, 0)
+    WR_mc.v2pt_theory(WR_cont, N, WR)
+    Steer.v2pt_theory(WR_mc, N, Frame)
+    Frame_mc.v2pt_theory(WR_mc, N, Frame)
+    Fork_mc.v2pt_theory(Steer, N, Fork)
+    WF_mc.v2pt_theory(Steer, N, Fork)
+    WF_cont.v2pt_theory(WF_mc, N, WF)
+    bodies = [
+        me.RigidBody("BodyFrame", Frame_mc, Frame, mframe, (me.inertia(
+            TempFrame, Iframe11, Iframe22, Iframe33, 0, 0, Iframe31), Frame_mc)),
+        me.RigidBody("BodyFork", Fork_mc, Fork, mfork, (me.inertia(
+            TempFork, Ifork11, Ifork22, Ifork33, 0, 0, Ifork31), Fork_mc)),
+        me.RigidBody("BodyWR", WR_mc, WR, mwr, (me.inertia(Frame, Iwr11, Iwr22, Iwr11), WR_mc)),
+        me.RigidBody("BodyWF", WF_mc, WF, mwf, (me.inertia(Fork, Iwf11, Iwf22, Iwf11), WF_mc))]
+    loads = [(Frame_mc, -mframe * g * Y.z), (Fork_mc, -mfork * g * Y.z),
+             (WF_mc, -mwf * g * Y.z), (WR_mc, -mwr * g * Y.z)]
+    kane = me.KanesMethod(
+        N, q_ind=[q1, q2, q5], q_dependent=[q4],
+        configuration_constraints=[WF_cont.pos_from(WR_cont) & Y.z],
+        u_ind=[u2, u3, u5], u_dependent=[u1, u4, u6],
+        velocity_constraints=[WF_cont.vel(N) & Y.x, WF_cont.vel(N) & Y.y,
+                              WF_cont.vel(N) & Y.z],
+        kd_eqs=[q1.diff() - u1, q2.diff() - u2, q4.diff() - u4, q5.diff() - u5],
+        constraint_solver="CRAMER")
+    return kane, bodies, loads
+
+
+def test_sympys_whipple_bicycle_with_unoriented_wheels_is_formed_by_multibody():
+    """Kane's method needs the wheels' angular velocities and inertias, not their orientation.
+
+    Refused before ("frame WR is not oriented"); now formed natively, with no
+    note, and equal to SymPy's kanes_equations() at random states.
+    """
+    kane, bodies, loads = _whipple_bicycle()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        new = System(kane, bodies=bodies, loads=loads).equations
+    kane, bodies, loads = _whipple_bicycle()
+    kane.kanes_equations(bodies, loads)
+    assert_same_equations(new, equations_of_motion(kane), samples=3)
+
+
+def _flywheel():
+    """A wheel described wholly in its own frame W, which is not oriented at all."""
+    q, u, T = me.dynamicsymbols("q u T")
+    I, J, c, m = sm.symbols("I J c m")
+    N, W = me.ReferenceFrame("N"), me.ReferenceFrame("W")
+    W.set_ang_vel(N, u * W.z)
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    wheel = me.RigidBody("wheel", O, W, m, (me.inertia(W, I, I, J), O))
+    kane = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u])
+    return kane, [wheel], [(W, (T - c * u) * W.z)], (u, T, J, c)
+
+
+def test_a_body_in_an_unoriented_frame_only_sympy_can_dot_in_is_formed_by_sympy():
+    """multibody's path needs W's orientation (to take W.z to N); SymPy dots within W."""
+    kane, bodies, loads, (u, T, J, c) = _flywheel()
+    with pytest.warns(FormulationWarning, match="frame W is not oriented"):
+        eom = System(kane, bodies=bodies, loads=loads).equations
+    assert eom.mass_matrix == sm.Matrix([[J]])
+    assert sm.simplify(eom.forcing[0] - (T - c * u)) == 0
+    assert kane.mass_matrix == sm.Matrix([[J]])        # formed in place, as SymPy does
+
+
+def test_an_unoriented_frame_sympy_cannot_use_either_is_refused_and_left_unformed():
+    N, A, O, P, m, kane = _pendulum()
+    loose = me.ReferenceFrame("Loose")
+    loose.set_ang_vel(N, 0)
+    with pytest.raises(ModelError, match="cannot form it either"):
+        System(kane, bodies=[me.Particle("bob", P, m)], loads=[(P, m * loose.x)])
+    # the half-formed KanesMethod was reset: corrected, it forms
+    System(kane, bodies=[me.Particle("bob", P, m)], loads=[(P, -m * N.y)])
+
+
+def _lagrange_cart_pendulum():
+    """SymPy's test_system_class cart pendulum for Lagrange's method: speeds are q'."""
+    g, l, mc, mp, k = sm.symbols("g l mc mp k")
+    F, qp, qc = me.dynamicsymbols("F qp qc")
+    rail = me.RigidBody("rail")
+    cart = me.RigidBody("cart", mass=mc)
+    bob = me.Particle("bob", mass=mp)
+    bob_frame = me.ReferenceFrame("bob_frame")
+    system = me.System.from_newtonian(rail)
+    slider = me.PrismaticJoint("slider", rail, cart, qc, qc.diff(), joint_axis=rail.x)
+    pin = me.PinJoint("pin", cart, bob, qp, qp.diff(), joint_axis=cart.z,
+                      child_interframe=bob_frame, child_point=l * bob_frame.y)
+    system.add_joints(slider, pin)
+    for body in system.bodies:
+        body.potential_energy = body.mass * g * body.masscenter.pos_from(
+            system.fixed_point).dot(system.y)
+    system.add_loads((cart.masscenter, F * rail.x))
+    system.add_actuators(me.TorqueActuator(k * qp, cart.z, bob_frame, cart))
+    return system
+
+
+def test_a_lagrange_style_sympy_system_unformed_is_formed_by_lagranges_method():
+    """No kinematic equations (speeds are q'): refused before, now SymPy's LagrangesMethod."""
+    with pytest.warns(FormulationWarning, match=r"form_eoms\(LagrangesMethod\)"):
+        sys = System(_lagrange_cart_pendulum())
+    new = sys.equations
+    old = _lagrange_cart_pendulum()
+    old.form_eoms(me.LagrangesMethod)
+    old = equations_of_motion(old)
+    assert new.states == old.states and new.specifieds == old.specifieds
+    f_new, f_old = evaluator(new), evaluator(old)
+    rng = np.random.default_rng(2)
+    for _ in range(3):
+        x = rng.uniform(-1, 1, 4)
+        p = rng.uniform(0.5, 2.0, len(new.constants))
+        r = rng.normal(size=1)
+        np.testing.assert_allclose(np.array(f_new(0.0, x, p, r), dtype=float),
+                                   np.array(f_old(0.0, x, p, r), dtype=float), rtol=1e-13)
+    # gravity came from the bodies' potential energies (Kane's method ignores them)
+    sys.constants = {**dict.fromkeys(sys.constants_symbols, 1.0), "k": 0.0}
+    sys.specifieds = {"F": 0.0}
+    assert abs(sys.rhs(np.array([0.0, 0.5, 0.0, 0.0]))[3]) > 0.1
+
+
+def test_a_sympy_system_with_speeds_and_no_kinematic_equations_says_what_to_add():
+    q, u = me.dynamicsymbols("q u")
+    m = sm.symbols("m")
+    system = me.System()
+    bob = me.Particle("bob", mass=m)
+    system.add_bodies(bob)
+    bob.masscenter.set_pos(system.fixed_point, q * system.x)
+    bob.masscenter.set_vel(system.frame, u * system.x)
+    system.add_coordinates(q)
+    system.add_speeds(u)
+    with pytest.raises(ModelError, match=r"add_kdes.*form_eoms\(LagrangesMethod\)"):
+        System(system)
+
+
 # -- the numbers downstream ---------------------------------------------------------------
 
 def test_c_and_numpy_engines_and_jacobian_match_the_classic_path():

@@ -7,9 +7,14 @@ Kane's equations as a straight-line program of small expressions
 (:mod:`multibody.formulation.kane`): its cost and the generated code grow
 with the number of bodies, not with the size of SymPy's expanded
 expressions. The mass matrix and forcing are the ones ``kanes_equations()``
-gives, regrouped. What the program path does not handle (auxiliary speeds,
-a mass or an inertia that changes with time) is formed by SymPy instead,
-with a :class:`FormulationWarning` saying why.
+gives, regrouped. A body frame needs no orientation of its own, only an
+angular velocity (the Whipple bicycle's wheels); its inertia may be written
+in another frame's basis. What the program path does not handle (auxiliary
+speeds, a mass or an inertia that changes with time, a vector written in a
+frame with no orientation) is formed by SymPy instead, with a
+:class:`FormulationWarning` saying why; a sympy ``System`` with no kinematic
+equations (speeds that are the ``q'``) by SymPy's ``LagrangesMethod``. Where
+SymPy cannot form it either, the error says what multibody needed.
 
 Examples
 --------
@@ -32,9 +37,11 @@ from __future__ import annotations
 import warnings
 
 import sympy as sm
+import sympy.physics.mechanics as me
 
 from ..equations import EquationsOfMotion, equations_of_motion
-from .description import Unsupported, describe, is_unformed
+from ..errors import ModelError
+from .description import LagrangeStyle, NotOriented, Unsupported, describe, is_unformed
 from .kane import form_program
 from ..progress import progress_bar
 
@@ -60,19 +67,27 @@ def form_equations(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
     ------
     ModelError
         A body or load refers to a point or frame the kinematics cannot
-        reach, or the model has no kinematic equations (named in the message).
+        reach, or the model has no kinematic equations (named in the message),
+        and SymPy cannot form it either.
     """
-    desc = describe(eom_method, bodies, loads)
+    try:
+        desc = describe(eom_method, bodies, loads)
+    except LagrangeStyle as why:
+        return _by_sympy(eom_method, lambda: _form_lagrange(eom_method), why,
+                         "SymPy's form_eoms(LagrangesMethod) (from the bodies' energies "
+                         "and the loads)")
     try:
         if desc.unsupported:
             raise Unsupported(desc.unsupported)
         with progress_bar(len(desc.bodies) + len(desc.loads), "forming",
                           unit="body") as bar:
             formed = form_program(desc, bar)
+    except NotOriented as why:
+        return _by_sympy(eom_method, desc.fallback, why, "SymPy's kanes_equations()")
     except Unsupported as why:
         warnings.warn(f"multibody: SymPy's kanes_equations() forms these equations, "
                       f"not multibody, because {why} (slow for big models)",
-                      FormulationWarning, stacklevel=3)
+                      FormulationWarning, stacklevel=4)
         return equations_of_motion(desc.fallback())
     from ..equations import kane_constraints
 
@@ -80,3 +95,35 @@ def form_equations(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
                              sm.Matrix(formed.mass_matrix), sm.Matrix(formed.forcing),
                              program=tuple(formed.program),
                              **(kane_constraints(desc.kane) if desc.kane else {}))
+
+
+def _form_lagrange(system: me.System):
+    system.form_eoms(me.LagrangesMethod)
+    return system
+
+
+def _by_sympy(eom_method, form, why: Unsupported, who: str) -> EquationsOfMotion:
+    """The equations ``form()`` makes with SymPy, with a note; ``why`` as the error if it fails.
+
+    SymPy may not need what multibody's path does (an unoriented frame's
+    orientation, kinematic equations): never a refusal where SymPy succeeds.
+    Where SymPy fails too, the model is left unformed and ``why`` (which
+    says what to add) is the error.
+    """
+    try:
+        formed = form()
+    except Exception as error:  # noqa: BLE001 - any failure of SymPy's: ours says more
+        if isinstance(eom_method, me.System):
+            eom_method._eom_method = None
+        else:
+            eom_method._fr = eom_method._frstar = None
+        if isinstance(why, LagrangeStyle):
+            raise ModelError(
+                f"{why}, and {who} fails on it ({type(error).__name__}: {error}): give the "
+                "System kinematic differential equations (add_kdes) for Kane's method, or "
+                "fix what SymPy reports") from error
+        raise ModelError(f"{why}; {who} cannot form it either ({type(error).__name__}: "
+                         f"{error})") from error
+    warnings.warn(f"multibody: {who} forms these equations, not multibody, because {why} "
+                  "(slow for big models)", FormulationWarning, stacklevel=5)
+    return equations_of_motion(formed)

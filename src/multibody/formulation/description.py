@@ -23,7 +23,8 @@ from sympy.core.function import AppliedUndef
 
 from ..errors import EquationsNotFormedError, ModelError
 
-__all__ = ["Description", "Unsupported", "describe", "is_unformed", "load_name"]
+__all__ = ["Description", "LagrangeStyle", "NotOriented", "Unsupported", "describe",
+           "is_unformed", "load_name"]
 
 #: Names of the symbols the forming works in (never seen by the user: the
 #: program is turned back into the model's own symbols).
@@ -32,6 +33,25 @@ PREFIX = "_mb_"
 
 class Unsupported(Exception):
     """The recursive path does not handle this model; the message says why."""
+
+
+class NotOriented(Unsupported):
+    """A vector is written in a frame with no orientation relative to the inertial one.
+
+    multibody's path takes every vector to inertial components; SymPy dots
+    within a frame and may not need the orientation (a body described
+    wholly in its own frame). The caller tries SymPy; if SymPy needs the
+    orientation too, the message (which says what to do) is the error.
+    """
+
+
+class LagrangeStyle(Unsupported):
+    """A sympy ``System`` with no kinematic equations: speeds are the ``q'``.
+
+    Kane's method needs ``q' = f(q, u)``; this one is formed by SymPy's
+    ``LagrangesMethod`` (from the bodies' energies and the loads), as
+    ``form_eoms(LagrangesMethod)`` would.
+    """
 
 
 def is_unformed(eom_method) -> bool:
@@ -240,6 +260,28 @@ def solve_kdes(kdes, q, u) -> dict:
     return out
 
 
+def _check_lagrange_style(system: me.System) -> None:
+    """:class:`LagrangeStyle` for a System whose speeds are its ``q'`` (or absent).
+
+    Speeds of their own with no kinematic equations relating them to ``q'``
+    are a model half-made for Kane's method: refused, saying what to add.
+    """
+    t = me.dynamicsymbols._t
+    rates = {qi.diff(t) for qi in system.q}
+    own = [ui for ui in system.u if ui not in rates]
+    if own:
+        raise ModelError(
+            f"the sympy System has speeds {', '.join(map(str, own))} but no kinematic "
+            "differential equations relating them to the coordinates' rates: add them "
+            f"(system.add_kdes({system.q[0].diff(t)} - ...)) for Kane's method, or, for "
+            "Lagrange's method, make the joints with the rates as speeds "
+            f"({system.q[0].diff(t)}) or call system.form_eoms(LagrangesMethod) first")
+    raise LagrangeStyle(
+        "the sympy System has no kinematic differential equations (its speeds are the "
+        "coordinates' rates, as Lagrange's method takes them) and multibody's own forming "
+        "is Kane's method, which needs them")
+
+
 def describe(eom_method, bodies=None, loads=None) -> Description:
     """Read and check an unformed model (see the module doc).
 
@@ -254,13 +296,12 @@ def describe(eom_method, bodies=None, loads=None) -> Description:
         if bodies is not None or loads is not None:
             raise ModelError("a sympy System carries its own bodies and loads: add them "
                              "with add_bodies/add_loads instead of bodies=/loads=")
-        if not eom_method.kdes and eom_method.q:
-            raise ModelError("the sympy System has no kinematic differential equations "
-                             "(add_kdes): q' is unknown")
         if not eom_method.bodies:
             raise EquationsNotFormedError(
                 "the sympy System has no equations of motion yet and no bodies to form "
                 "them from: add bodies and joints, or call form_eoms() first")
+        if not eom_method.kdes and eom_method.q:
+            _check_lagrange_style(eom_method)
         system = eom_method
         bodies, loads = list(system.bodies), _system_loads(system)
         constrained = bool(len(system.q_dep) or len(system.u_dep) or len(system.u_aux)

@@ -42,7 +42,7 @@ import sympy.physics.mechanics as me
 from sympy.core.function import AppliedUndef
 
 from ..errors import ModelError
-from .description import Description, Unsupported, load_name
+from .description import Description, NotOriented, Unsupported, load_name
 from .program import ZERO3, Program, add3, cross3, dot3, matvec3, scale3
 
 __all__ = ["form_program", "Formed"]
@@ -141,7 +141,7 @@ class _Former:
             return found
         parents = self._frame_tree()
         if frame not in parents:
-            raise ModelError(
+            raise NotOriented(
                 f"the frame {frame} is not oriented relative to the inertial frame "
                 f"{self.N} (orient it from {self.N} or from a frame that is, e.g. "
                 f"{frame}.orient_axis({self.N}, q, {self.N}.z))")
@@ -413,7 +413,6 @@ class _Former:
             raise ModelError(
                 f"body {name}: its frame {frame} has no angular velocity in {N} "
                 f"(orient {frame} relative to {N} or a frame that is)") from None
-        self.R(frame)  # the frame must be oriented too: error here, naming it
         inertia, fixed_in = self.inertia_in_n(body)
         rnode = self.node("R", w, frame)
         alpha_set = getattr(frame, "_ang_acc_dict", {}).get(N)
@@ -455,8 +454,8 @@ class _Former:
             node = self.node("T", v, where)
         try:
             node.force.append(self.numeric(vector))
-        except ModelError as error:
-            raise ModelError(f"{what}: {error}") from None
+        except (ModelError, NotOriented) as error:
+            raise type(error)(f"{what}: {error}") from None
 
     # -- assembly --------------------------------------------------------------------
 
