@@ -1,5 +1,7 @@
 """Outputs along trajectories, the eigenvalue plot and the bicycle demo."""
 
+import warnings
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -7,7 +9,7 @@ import sympy as sm
 import sympy.physics.mechanics as me
 
 from multibody import System
-from multibody.errors import InputError, MissingConstantError
+from multibody.errors import InputError, MissingConstantError, UnknownSymbolError
 from multibody.models import multidof_holonomic
 from multibody.outputs import (constraint_forces, gravitational_potential_energy,
                                kinetic_energy, position, spring_potential_energy, velocity)
@@ -103,6 +105,158 @@ def test_constraint_force_from_an_auxiliary_speed():
     x = sys.integrate(rtol=1e-11, atol=1e-11)
     expected = 2.0 * (9.81 * np.cos(x[:, 0]) + 0.5 * x[:, 1] ** 2)
     np.testing.assert_allclose(sys.results["tension"], expected, rtol=1e-9)
+
+
+def _rod_pendulum_with_auxiliary_speed(unknown_force: bool):
+    """A pendulum whose bob may move along the rod by ``ua``, zero in fact."""
+    q, u, ua, R = me.dynamicsymbols("q u ua R")
+    m, l, g = sm.symbols("m l g")
+    N = me.ReferenceFrame("N")
+    A = N.orientnew("A", "Axis", (q, N.z))
+    A.set_ang_vel(N, u * N.z)
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", -l * A.y)
+    P.set_vel(N, l * u * A.x + ua * A.y)
+    kane = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u], u_auxiliary=[ua])
+    pull = R * A.y if unknown_force else 0 * A.y
+    kane.kanes_equations([me.Particle("bob", P, m)], [(P, -m * g * N.y + pull)])
+    return kane, (m, l, g, q, ua)
+
+
+@pytest.mark.parametrize("unknown_force, name", [(True, "R"), (False, "reaction_ua")])
+def test_the_rod_tension_is_an_output_of_the_auxiliary_speed(unknown_force, name):
+    """T = m g cos q + m l q'^2, by hand: in sys.results by name, nothing to add.
+
+    With an unknown force R(t) along the auxiliary speed, the output is R;
+    without one, the generalized reaction along ua (the same tension).
+    """
+    kane, (m, l, g, q, ua) = _rod_pendulum_with_auxiliary_speed(unknown_force)
+    sys = System(kane, constants={m: 2.0, l: 0.5, g: 9.81}, initial_conditions={q: 1.0},
+                 times=np.linspace(0, 2, 41))
+    assert list(sys.outputs) == [name] and list(sys.reactions) == [name]
+    assert not sys.specifieds_symbols and ua not in sys.states
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        x = sys.integrate(rtol=1e-11, atol=1e-11)
+    expected = 2.0 * (9.81 * np.cos(x[:, 0]) + 0.5 * x[:, 1] ** 2)
+    np.testing.assert_allclose(sys.results[name], expected, rtol=1e-9)
+    with pytest.raises(UnknownSymbolError, match="ua is an auxiliary speed, zero in the motion"):
+        sys.specifieds = {"ua": 1.0}
+
+
+def _kane_exercise_8_12():
+    """SymPy's test_kane2 test_sub_qdot (Kane 1985, 8.12 and 8.17), rebuilt.
+
+    The kinematic equations contain the auxiliary speed u3 (the yaw rate of
+    A about A.z): SymPy's mass_matrix_full and forcing_full set it to zero.
+    """
+    q1, q2, q3 = me.dynamicsymbols("q1:4")
+    u1, u2, u3 = me.dynamicsymbols("u1:4")
+    R, M, g, e, f, theta = sm.symbols("R M g e f theta")
+    a, b, mA, mB, IA, J, K = sm.symbols("a b mA mB IA J K")
+    IA22, IA23, IA33, Q1, Q2, Q3 = sm.symbols("IA22 IA23 IA33 Q1 Q2 Q3")
+    F = me.ReferenceFrame("F")
+    P = F.orientnew("P", "axis", [-theta, F.y])
+    A = P.orientnew("A", "axis", [q1, P.x])
+    A.set_ang_vel(F, u1 * A.x + u3 * A.z)
+    B = A.orientnew("B", "axis", [q2, A.z])
+    C = A.orientnew("C", "axis", [q3, A.z])
+    pD = me.Point("D")
+    pD.set_vel(A, 0)
+    pD.set_vel(F, u2 * A.y)
+    pS = pD.locatenew("S*", e * A.y)
+    pQ = pD.locatenew("Q", f * A.y - R * A.x)
+    pA = pD.locatenew("A*", a * A.y)
+    pB = pD.locatenew("B*", b * A.z)
+    pC = pD.locatenew("C*", -b * A.z)
+    for p in [pS, pQ, pA, pB, pC]:
+        p.v2pt_theory(pD, F, A)
+    pB_hat = pB.locatenew("B^", -R * A.x)
+    pC_hat = pC.locatenew("C^", -R * A.x)
+    pB_hat.v2pt_theory(pB, F, B)
+    pC_hat.v2pt_theory(pC, F, C)
+    kde = [me.dot(p.vel(F), A.y) for p in [pB_hat, pC_hat]] + [u1 - q1.diff()]
+    bodies = [me.RigidBody("rbA", pA, A, mA, (me.inertia(A, IA, IA22, IA33, 0, IA23, 0), pA)),
+              me.RigidBody("rbB", pB, B, mB, (me.inertia(B, K, K, J), pB)),
+              me.RigidBody("rbC", pC, C, mB, (me.inertia(C, K, K, J), pC))]
+    km = me.KanesMethod(F, [q1, q2, q3], [u1, u2], kd_eqs=kde, u_auxiliary=[u3])
+    km.kanes_equations(bodies, [(pS, -M * g * F.x), (pQ, Q1 * A.x + Q2 * A.y + Q3 * A.z)])
+    return km, u3
+
+
+def test_an_auxiliary_speed_is_no_input_and_zero_as_in_sympys_full_equations():
+    """Listed as a specified input before (a nonzero value changed the motion)."""
+    km, u3 = _kane_exercise_8_12()
+    sys = System(km)
+    assert not sys.specifieds_symbols
+    with pytest.raises(UnknownSymbolError, match="u3 is an auxiliary speed"):
+        sys.specifieds = {u3: 1.0}
+    # the rhs is SymPy's mass_matrix_full^-1 forcing_full (which set u3 = 0)
+    states, constants = list(sys.states), list(sys.constants_symbols)
+    sympy_rhs = sm.lambdify([states, constants],
+                            km.mass_matrix_full.LUsolve(km.forcing_full))
+    rng = np.random.default_rng(4)
+    for _ in range(3):
+        x = rng.uniform(-1, 1, len(states))
+        p = rng.uniform(0.5, 2.0, len(constants))
+        sys.constants = dict(zip(constants, p))
+        np.testing.assert_allclose(sys.rhs(x), np.ravel(sympy_rhs(x, p)), rtol=1e-12)
+    # its reaction needs Q1, which the motion does not: kept aside, not an output
+    (name, value), = sys.reactions.items()
+    assert name == "reaction_u3" and not sys.outputs
+    assert sm.expand(value + km.auxiliary_eqs[0]) == 0
+
+
+def _rolling_disc_with_contact_force():
+    """SymPy's test_kane test_aux disc, with a third auxiliary speed and the contact force.
+
+    The contact point C may move (u4, u5 in the ground plane, u6 off it):
+    auxiliary speeds, zero in fact, and f1, f2, f3 the contact force along them.
+    """
+    q1, q2, q3, u1, u2, u3 = me.dynamicsymbols("q1 q2 q3 u1 u2 u3")
+    u4, u5, u6, f1, f2, f3 = me.dynamicsymbols("u4 u5 u6 f1 f2 f3")
+    r, m, g = sm.symbols("r m g")
+    N = me.ReferenceFrame("N")
+    Y = N.orientnew("Y", "Axis", [q1, N.z])
+    L = Y.orientnew("L", "Axis", [q2, Y.x])
+    R = L.orientnew("R", "Axis", [q3, L.y])
+    w_R_N_qd = R.ang_vel_in(N)
+    R.set_ang_vel(N, u1 * L.x + u2 * L.y + u3 * L.z)
+    C = me.Point("C")
+    C.set_vel(N, u4 * L.x + u5 * (Y.z ^ L.x) + u6 * Y.z)
+    Dmc = C.locatenew("Dmc", r * L.z)
+    Dmc.v2pt_theory(C, N, R)
+    kd = [me.dot(R.ang_vel_in(N) - w_R_N_qd, uv) for uv in L]
+    disc = me.RigidBody("disc", Dmc, R, m,
+                        (me.inertia(L, m / 4 * r**2, m / 2 * r**2, m / 4 * r**2), Dmc))
+    loads = [(Dmc, -m * g * Y.z), (C, f1 * L.x + f2 * (Y.z ^ L.x) + f3 * Y.z)]
+    kane = me.KanesMethod(N, q_ind=[q1, q2, q3], u_ind=[u1, u2, u3], kd_eqs=kd,
+                          u_auxiliary=[u4, u5, u6])
+    kane.kanes_equations([disc], loads)
+    directions = (L.x, Y.z ^ L.x, Y.z)
+    aux_zero = {**{s.diff(): 0 for s in (u4, u5, u6)}, **{s: 0 for s in (u4, u5, u6)}}
+    acceleration = Dmc.acc(N).xreplace(aux_zero)         # xreplace: u' before u
+    return kane, (r, m, g, q2, u2), directions, acceleration
+
+
+def test_a_rolling_discs_contact_force_is_newtons_law_on_its_centre():
+    """f = m a_cm - m g along L.x, Y.z x L.x and Y.z, at every output time."""
+    kane, (r, m, g, q2, u2), directions, acceleration = _rolling_disc_with_contact_force()
+    sys = System(kane, constants={r: 0.3, m: 2.0, g: 9.81},
+                 initial_conditions={q2: 0.2, u2: -8.0, "u1": 0.3},
+                 times=np.linspace(0, 1.5, 31))
+    assert list(sys.reactions) == ["f1", "f2", "f3"] and not sys.specifieds_symbols
+    newton = {f"newton_{i}": m * acceleration.dot(d) for i, d in enumerate(directions)}
+    newton["newton_2"] += m * g                 # the normal force holds the weight too
+    sys.outputs.update(newton)
+    sys.integrate(rtol=1e-10, atol=1e-10)
+    for i, name in enumerate(["f1", "f2", "f3"]):
+        want = sys.results[f"newton_{i}"]
+        np.testing.assert_allclose(sys.results[name], want, rtol=1e-10,
+                                   atol=1e-10 * np.abs(want).max())
+    normal = sys.results["f3"]
+    assert np.ptp(normal) > 0.1 and normal.min() > 0      # it varies, and pushes up
 
 
 def test_plot_eigenvalues_draws_what_it_is_given():

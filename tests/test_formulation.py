@@ -180,6 +180,8 @@ def test_auxiliary_speeds_are_formed_by_sympy_with_a_note():
     with pytest.warns(FormulationWarning, match="auxiliary speeds"):
         eom = equations_of_motion(kane, [me.Particle("p", P, m)], [(P, -q * N.x)])
     assert not eom.program and eom.mass_matrix == sm.Matrix([[m]])
+    assert eom.auxiliary_speeds == (ua,) and not eom.specifieds
+    assert eom.reactions == (("reaction_ua", 0),)      # nothing pulls off the line
 
 
 def test_an_orientation_that_is_a_rotation_only_on_a_constraint_is_formed_by_sympy():

@@ -133,6 +133,12 @@ class EquationsOfMotion:
     #: The speeds the velocity constraints determine (Kane's ``u_dependent``);
     #: None when the method does not say.
     dependent_speeds: tuple | None = ()
+    #: ``(name, expression)`` of the noncontributing forces Kane's auxiliary
+    #: speeds expose (:func:`multibody.outputs.auxiliary_reactions`); the
+    #: auxiliary speeds themselves are zero and appear nowhere else.
+    reactions: tuple = ()
+    #: Kane's auxiliary speeds (``u_auxiliary``): zero, in no equation.
+    auxiliary_speeds: tuple = ()
 
     def with_constants(self, extra) -> "EquationsOfMotion":
         """These equations with ``extra`` constants in ``p`` as well.
@@ -343,8 +349,24 @@ def _from_kane(kane: me.KanesMethod) -> EquationsOfMotion:
         raise EquationsNotFormedError(
             "the KanesMethod was made without kd_eqs, so q' is unknown") from error
     kinematics = sm.Matrix([qdot[qi.diff(me.dynamicsymbols._t)] for qi in q])
-    return EquationsOfMotion(q, u, kinematics, sm.Matrix(kane.mass_matrix),
-                             sm.Matrix(kane.forcing), **kane_constraints(kane))
+    mass_matrix, forcing = sm.Matrix(kane.mass_matrix), sm.Matrix(kane.forcing)
+    constraints = kane_constraints(kane)
+    reactions = ()
+    if len(getattr(kane, "_uaux", ())):
+        from .outputs import auxiliary_reactions, auxiliary_zero
+
+        # Auxiliary speeds are zero in the motion (SymPy's mass_matrix_full and
+        # forcing_full set them so): never a state, never an input.
+        zero = auxiliary_zero(kane)
+        kinematics, mass_matrix, forcing = (m.xreplace(zero) for m in
+                                            (kinematics, mass_matrix, forcing))
+        constraints = {k: v.xreplace(zero) if isinstance(v, sm.MatrixBase) else v
+                       for k, v in constraints.items()}
+        eom = EquationsOfMotion(q, u, kinematics, mass_matrix, forcing, **constraints)
+        reactions = auxiliary_reactions(kane, eom.states, eom.specifieds)
+    return EquationsOfMotion(q, u, kinematics, mass_matrix, forcing, **constraints,
+                             reactions=reactions,
+                             auxiliary_speeds=tuple(getattr(kane, "_uaux", None) or ()))
 
 
 def kane_constraints(kane: me.KanesMethod) -> dict:

@@ -13,7 +13,9 @@ The helpers here build the expressions people ask for most: energies
 (:func:`kinetic_energy`, :func:`gravitational_potential_energy`,
 :func:`spring_potential_energy`), a point's :func:`position` and
 :func:`velocity` in a frame, and the noncontributing (constraint) forces that
-Kane's auxiliary speeds expose (:func:`constraint_forces`).
+Kane's auxiliary speeds expose (:func:`auxiliary_reactions`, which a
+:class:`~multibody.System` makes outputs by itself: ``sys.reactions``; and
+:func:`constraint_forces`, for forces you name).
 
 Examples
 --------
@@ -32,6 +34,7 @@ True
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Mapping
 
 import numpy as np
@@ -45,7 +48,7 @@ from .keys import SymbolDict
 
 __all__ = ["OutputDict", "check_output", "output_symbols", "kinetic_energy",
            "gravitational_potential_energy", "spring_potential_energy", "position",
-           "velocity", "constraint_forces"]
+           "velocity", "constraint_forces", "auxiliary_reactions"]
 
 
 def check_output(name, expr, equations: EquationsOfMotion):
@@ -183,6 +186,95 @@ def velocity(point: me.Point, frame: me.ReferenceFrame, name: str | None = None,
             for axis, unit in zip("xyz", (axes.x, axes.y, axes.z))}
 
 
+def auxiliary_zero(kane: me.KanesMethod) -> dict:
+    """``{u_aux: 0, u_aux': 0}``: Kane's auxiliary speeds are zero in the motion."""
+    aux = list(getattr(kane, "_uaux", None) or ())
+    t = me.dynamicsymbols._t
+    return {**dict.fromkeys(aux, sm.S.Zero), **{ua.diff(t): sm.S.Zero for ua in aux}}
+
+
+def auxiliary_reactions(kane: me.KanesMethod, states, specifieds) -> tuple:
+    """The noncontributing forces a formed KanesMethod's auxiliary speeds expose.
+
+    Kane's auxiliary equation of each auxiliary speed ``u_a`` is ``F_a + F*_a``
+    with the speed at zero (``kane.auxiliary_eqs``); the constraint supplies
+    the rest. Where the loads carry unknown forces (functions of time that
+    are in the auxiliary equations only, as ``R(t)`` along a rod), one per
+    auxiliary speed, the equations are solved for them and each is named as
+    the force (``'R'``). With no unknown forces, the generalized reaction
+    along each auxiliary speed, ``-(F_a + F*_a)``, is named ``'reaction_<u_a>'``.
+    Both are expressions of the states, their derivatives, the inputs and
+    the constants, evaluated as outputs along a run.
+
+    Parameters
+    ----------
+    kane : KanesMethod
+        With ``kanes_equations()`` done.
+    states, specifieds : sequence
+        The system's states and specified inputs (known along a run).
+
+    Returns
+    -------
+    tuple of (str, sympy.Expr)
+        Empty without auxiliary speeds, or (with a :class:`FormulationWarning`)
+        when the unknown forces are not one per auxiliary equation.
+
+    Examples
+    --------
+    >>> import sympy as sm, sympy.physics.mechanics as me
+    >>> q, u, ua, R = me.dynamicsymbols('q u ua R')
+    >>> m, l, g = sm.symbols('m l g')
+    >>> N = me.ReferenceFrame('N'); A = N.orientnew('A', 'Axis', (q, N.z))
+    >>> A.set_ang_vel(N, u * N.z)
+    >>> O = me.Point('O'); O.set_vel(N, 0); P = O.locatenew('P', -l * A.y)
+    >>> P.set_vel(N, l * u * A.x + ua * A.y)        # ua: along the rod
+    >>> kane = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u], u_auxiliary=[ua])
+    >>> _ = kane.kanes_equations([me.Particle('bob', P, m)], [(P, -m * g * N.y + R * A.y)])
+    >>> (name, tension), = auxiliary_reactions(kane, [q, u], [])
+    >>> name, sm.simplify(tension)
+    ('R', m*(g*cos(q(t)) + l*u(t)**2))
+    """
+    from .formulation import FormulationWarning
+
+    zero = auxiliary_zero(kane)
+    if not zero:
+        return ()
+    aux = list(kane._uaux)
+    equations = [sm.sympify(e).xreplace(zero) for e in kane.auxiliary_eqs]
+    known = set(states) | set(specifieds)
+    unknown = set()
+    for e in equations:
+        unknown |= {f for f in e.atoms(AppliedUndef) if f not in known}
+    unknown = sorted(unknown, key=sm.default_sort_key)
+    if not unknown:
+        return tuple((f"reaction_{symbol_name(ua)}", -e) for ua, e in zip(aux, equations))
+    names = ", ".join(map(str, unknown))
+    why = None
+    if len(unknown) != len(equations):
+        why = (f"there are {len(equations)} auxiliary equations (one per auxiliary speed) "
+               f"for the {len(unknown)} unknown force(s) {names}")
+    else:
+        coefficients, rest = sm.linear_eq_to_matrix(equations, unknown)
+        if coefficients.atoms(AppliedUndef) & set(unknown):
+            why = f"the auxiliary equations are not linear in {names}"
+        else:
+            try:
+                solution = list(coefficients.LUsolve(rest))
+            except (ValueError, ZeroDivisionError):
+                solution = None
+            if solution is None or any(s.has(sm.nan, sm.zoo) for s in solution):
+                why = f"the auxiliary equations do not determine {names}"
+    if why is None:
+        left = set().union(*(s.atoms(AppliedUndef) for s in solution)) - known
+        if left:
+            why = f"the solved forces contain {', '.join(map(str, left))}"
+    if why is not None:
+        warnings.warn(f"multibody: no reaction outputs: {why} (give one unknown force per "
+                      "auxiliary speed, applied along it)", FormulationWarning, stacklevel=5)
+        return ()
+    return tuple((symbol_name(f), value) for f, value in zip(unknown, solution))
+
+
 def constraint_forces(kane: me.KanesMethod, forces, names=None) -> dict:
     """The noncontributing forces that Kane's auxiliary speeds expose, as outputs.
 
@@ -191,6 +283,9 @@ def constraint_forces(kane: me.KanesMethod, forces, names=None) -> dict:
     time, e.g. ``me.dynamicsymbols('R')``) in the loads on the auxiliary
     directions; ``kane.auxiliary_eqs`` are then linear in them. This solves
     them for ``forces``: expressions of the states and the speed derivatives.
+    A :class:`~multibody.System` does this by itself (:attr:`System.reactions`,
+    :func:`auxiliary_reactions`); this names them as you choose. The
+    auxiliary speeds are zero in the result, as in the motion.
 
     Parameters
     ----------
@@ -208,7 +303,7 @@ def constraint_forces(kane: me.KanesMethod, forces, names=None) -> dict:
     """
     forces = list(forces)
     try:
-        equations = sm.Matrix(kane.auxiliary_eqs)
+        equations = sm.Matrix(kane.auxiliary_eqs).xreplace(auxiliary_zero(kane))
     except ValueError as error:
         raise InputError(f"constraint_forces needs auxiliary speeds: {error}") from error
     if len(equations) != len(forces):

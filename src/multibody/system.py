@@ -61,7 +61,8 @@ class System:
         ``{name: sympy expression}`` evaluated along every trajectory (see
         :mod:`multibody.outputs`): of the states, their derivatives, the
         specified inputs, constants and time. A constant only an output
-        uses is a constant of the system.
+        uses is a constant of the system. The constraint forces of Kane's
+        auxiliary speeds are outputs from the start (:attr:`reactions`).
     bodies, loads : list, optional
         Only with a KanesMethod not formed yet: what ``kanes_equations(bodies,
         loads)`` would take (default: those given to the KanesMethod).
@@ -131,7 +132,10 @@ class System:
         # Specifieds and outputs first: the symbols of their expressions are
         # constants too.
         self.specifieds = {} if specifieds is None else specifieds
-        self.outputs = {} if outputs is None else outputs
+        reactions = self._reaction_outputs()
+        if outputs is None or (reactions and isinstance(outputs, Mapping)):
+            outputs = {**reactions, **(outputs or {})}
+        self.outputs = outputs
         self.constants = {} if constants is None else constants
         self.initial_conditions = {} if initial_conditions is None else initial_conditions
         if times is not None:
@@ -228,6 +232,33 @@ class System:
             self._constants_symbols = (self._input_constants_of[0], SymbolSet(
                 set(self._equations.constants) | self._input_constants_of[1]))
         return self._constants_symbols[1]
+
+    @property
+    def reactions(self) -> dict:
+        """``{name: expression}``: the constraint forces Kane's auxiliary speeds expose.
+
+        A ``KanesMethod(..., u_auxiliary=[...])``'s auxiliary equations solved
+        for the unknown forces of its loads, or the generalized reaction along
+        each auxiliary speed (:func:`multibody.outputs.auxiliary_reactions`).
+        They start among the :attr:`outputs` (``sys.results['R']``), unless
+        one needs a constant the motion does not: add it to the outputs once
+        that constant is given. The auxiliary speeds themselves are zero.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> mass_spring_damper().reactions            # no auxiliary speeds
+        {}
+        """
+        return dict(self._equations.reactions)
+
+    def _reaction_outputs(self) -> dict:
+        # A reaction needing a constant the equations lack (a load along an
+        # auxiliary direction only) would make that constant required to
+        # integrate a model that ran without it: not by default.
+        constants = set(self._equations.constants) | {self._equations.time}
+        return {name: expr for name, expr in self._equations.reactions
+                if expr.free_symbols <= constants}
 
     @property
     def specifieds_symbols(self) -> SymbolSet:
@@ -905,8 +936,15 @@ class System:
     def _specified_key(self, key):
         symbols = self._specifieds_set
         if isinstance(key, tuple):
-            return tuple(resolve_key(k, symbols, "specifieds") for k in key)
-        return resolve_key(key, symbols, "specifieds")
+            return tuple(self._specified_key(k) for k in key)
+        return resolve_key(key, symbols, "specifieds", self._auxiliary_hint(key))
+
+    def _auxiliary_hint(self, key) -> str:
+        for speed in self._equations.auxiliary_speeds:
+            if key == speed or key == symbol_name(speed):
+                return (f"; {symbol_name(speed)} is an auxiliary speed, zero in the motion "
+                        "(what it exposes, a constraint force, is in sys.reactions)")
+        return ""
 
     def _check_specified_keys(self, specifieds: SymbolDict) -> None:
         if self._checked_stamps.get("specifieds") == specifieds.stamp:
