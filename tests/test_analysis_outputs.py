@@ -259,6 +259,49 @@ def test_a_rolling_discs_contact_force_is_newtons_law_on_its_centre():
     assert np.ptp(normal) > 0.1 and normal.min() > 0      # it varies, and pushes up
 
 
+def test_contact_force_with_dependent_speeds_is_newtons_law_too():
+    """SymPy's test_kane2 test_aux_dep disc (rolling: 3 dependent speeds, 3 auxiliary),
+    with the contact force Fx, Fy, Fz unknown functions of time instead of constants."""
+    t = me.dynamicsymbols._t
+    r, m, g, I, J = sm.symbols("r m g I J")
+    Fx, Fy, Fz = me.dynamicsymbols("Fx Fy Fz")
+    q, u, ua = me.dynamicsymbols("q:4"), me.dynamicsymbols("u:6"), me.dynamicsymbols("ua:3")
+    N = me.ReferenceFrame("N")
+    A = N.orientnew("A", "Axis", [q[0], N.z])
+    B = A.orientnew("B", "Axis", [q[1], A.x])
+    C = B.orientnew("C", "Axis", [q[2], B.y])
+    C.set_ang_vel(N, u[0] * B.x + u[1] * B.y + u[2] * B.z)
+    C.set_ang_acc(N, C.ang_vel_in(N).diff(t, B) + me.cross(B.ang_vel_in(N), C.ang_vel_in(N)))
+    P = me.Point("P")
+    P.set_vel(N, ua[0] * A.x + ua[1] * A.y + ua[2] * A.z)
+    O = P.locatenew("O", q[3] * A.z + r * sm.sin(q[1]) * A.y)
+    O.set_vel(N, u[3] * A.x + u[4] * A.y + u[5] * A.z)
+    O.set_acc(N, O.vel(N).diff(t, A) + me.cross(A.ang_vel_in(N), O.vel(N)))
+    w_qd = q[0].diff() * A.z + q[1].diff() * B.x + q[2].diff() * B.y
+    v_qd = O.pos_from(P).diff(t, A) + me.cross(A.ang_vel_in(N), O.pos_from(P))
+    kd = [me.dot(w_qd - C.ang_vel_in(N), uv) for uv in B] + [me.dot(v_qd - O.vel(N), A.z)]
+    f_v = [me.dot(O.vel(N) - (P.vel(N) + me.cross(C.ang_vel_in(N), O.pos_from(P))),
+                  ai).expand() for ai in A]
+    kane = me.KanesMethod(N, q_ind=q[:3], u_ind=u[:3], kd_eqs=kd, q_dependent=q[3:],
+                          configuration_constraints=[me.dot(-r * B.z, A.z) - q[3]],
+                          u_dependent=u[3:], velocity_constraints=f_v, u_auxiliary=ua)
+    kane.kanes_equations([me.RigidBody("disc", O, C, m, (me.inertia(B, I, J, I), O))],
+                         [(O, m * g * A.z), (P, Fx * A.x + Fy * A.y + Fz * A.z)])
+    sys = System(kane, constants={r: 0.3, m: 2.0, g: 9.81, I: 0.045, J: 0.09},
+                 initial_conditions={q[1]: 0.2, q[3]: -0.3 * np.cos(0.2), u[0]: 0.3,
+                                     u[2]: -8.0},
+                 times=np.linspace(0, 1, 21))
+    assert list(sys.outputs) == ["Fx", "Fy", "Fz"] and not sys.specifieds_symbols
+    weight = m * g * A.z          # this model's gravity points along +A.z
+    sys.outputs.update({f"newton_{i}": m * O.acc(N).dot(d) - weight.dot(d)
+                        for i, d in enumerate((A.x, A.y, A.z))})
+    sys.integrate(rtol=1e-10, atol=1e-10)
+    for i, name in enumerate(["Fx", "Fy", "Fz"]):
+        want = sys.results[f"newton_{i}"]
+        np.testing.assert_allclose(sys.results[name], want, rtol=1e-10,
+                                   atol=1e-10 * np.abs(want).max())
+
+
 def test_plot_eigenvalues_draws_what_it_is_given():
     k = np.linspace(0.0, 3.0, 7)
     values = [np.roots([1.0, 0.5, kk]) for kk in k]
