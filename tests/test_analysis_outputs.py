@@ -145,6 +145,32 @@ def test_the_rod_tension_is_an_output_of_the_auxiliary_speed(unknown_force, name
         sys.specifieds = {"ua": 1.0}
 
 
+def test_reactions_mix_unknown_forces_and_generalized_ones_or_say_why_not():
+    """Two auxiliary speeds, one unknown force: solved for it along the rod, the
+    generalized reaction across (zero: nothing pushes out of the plane)."""
+    from multibody.formulation import FormulationWarning
+
+    q, u, ua, ub, R = me.dynamicsymbols("q u ua ub R")
+    m, l, g = sm.symbols("m l g")
+    N = me.ReferenceFrame("N")
+    A = N.orientnew("A", "Axis", (q, N.z))
+    A.set_ang_vel(N, u * N.z)
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", -l * A.y)
+    P.set_vel(N, l * u * A.x + ua * A.y + ub * A.z)
+
+    def kane(pull):
+        kane = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u], u_auxiliary=[ua, ub])
+        kane.kanes_equations([me.Particle("bob", P, m)], [(P, -m * g * N.y + pull)])
+        return kane
+    reactions = System(kane(R * A.y)).reactions
+    assert reactions == {"reaction_ub": 0, "R": reactions["R"]}
+    assert sm.simplify(reactions["R"] - m * (g * sm.cos(q) + l * u**2)) == 0
+    with pytest.warns(FormulationWarning, match=r"no reaction outputs for R\(t\): 2 aux"):
+        assert System(kane(R * A.y + R * A.z)).reactions == {}
+
+
 def _kane_exercise_8_12():
     """SymPy's test_kane2 test_sub_qdot (Kane 1985, 8.12 and 8.17), rebuilt.
 

@@ -201,8 +201,9 @@ def auxiliary_reactions(kane: me.KanesMethod, states, specifieds) -> tuple:
     the rest. Where the loads carry unknown forces (functions of time that
     are in the auxiliary equations only, as ``R(t)`` along a rod), one per
     auxiliary speed, the equations are solved for them and each is named as
-    the force (``'R'``). With no unknown forces, the generalized reaction
-    along each auxiliary speed, ``-(F_a + F*_a)``, is named ``'reaction_<u_a>'``.
+    the force (``'R'``). Along an auxiliary speed that no unknown force acts
+    along, the generalized reaction ``-(F_a + F*_a)`` is named
+    ``'reaction_<u_a>'``.
     Both are expressions of the states, their derivatives, the inputs and
     the constants, evaluated as outputs along a run.
 
@@ -216,8 +217,8 @@ def auxiliary_reactions(kane: me.KanesMethod, states, specifieds) -> tuple:
     Returns
     -------
     tuple of (str, sympy.Expr)
-        Empty without auxiliary speeds, or (with a :class:`FormulationWarning`)
-        when the unknown forces are not one per auxiliary equation.
+        Empty without auxiliary speeds; without the unknown forces (and a
+        :class:`FormulationWarning`) when their equations do not determine them.
 
     Examples
     --------
@@ -242,20 +243,24 @@ def auxiliary_reactions(kane: me.KanesMethod, states, specifieds) -> tuple:
     aux = list(kane._uaux)
     equations = [sm.sympify(e).xreplace(zero) for e in kane.auxiliary_eqs]
     known = set(states) | set(specifieds)
-    unknown = set()
-    for e in equations:
-        unknown |= {f for f in e.atoms(AppliedUndef) if f not in known}
-    unknown = sorted(unknown, key=sm.default_sort_key)
+    found = [{f for f in e.atoms(AppliedUndef) if f not in known} for e in equations]
+    unknown = sorted(set().union(*found), key=sm.default_sort_key)
+    # An auxiliary speed no unknown force acts along: its generalized reaction.
+    out = [(f"reaction_{symbol_name(ua)}", -e)
+           for ua, e, f in zip(aux, equations, found) if not f]
     if not unknown:
-        return tuple((f"reaction_{symbol_name(ua)}", -e) for ua, e in zip(aux, equations))
+        return tuple(out)
+    equations = [e for e, f in zip(equations, found) if f]
     names = ", ".join(map(str, unknown))
     why = None
     if len(unknown) != len(equations):
-        why = (f"there are {len(equations)} auxiliary equations (one per auxiliary speed) "
-               f"for the {len(unknown)} unknown force(s) {names}")
+        why = (f"{len(equations)} auxiliary equation(s) contain them, not one per force")
     else:
-        coefficients, rest = sm.linear_eq_to_matrix(equations, unknown)
-        if coefficients.atoms(AppliedUndef) & set(unknown):
+        try:
+            coefficients, rest = sm.linear_eq_to_matrix(equations, unknown)
+        except ValueError:                      # NonlinearError is one
+            coefficients = None
+        if coefficients is None or coefficients.atoms(AppliedUndef) & set(unknown):
             why = f"the auxiliary equations are not linear in {names}"
         else:
             try:
@@ -269,10 +274,11 @@ def auxiliary_reactions(kane: me.KanesMethod, states, specifieds) -> tuple:
         if left:
             why = f"the solved forces contain {', '.join(map(str, left))}"
     if why is not None:
-        warnings.warn(f"multibody: no reaction outputs: {why} (give one unknown force per "
-                      "auxiliary speed, applied along it)", FormulationWarning, stacklevel=5)
-        return ()
-    return tuple((symbol_name(f), value) for f, value in zip(unknown, solution))
+        warnings.warn(f"multibody: no reaction outputs for {names}: {why} (give one unknown "
+                      "force per auxiliary speed, applied along it)", FormulationWarning,
+                      stacklevel=5)
+        return tuple(out)
+    return tuple(out) + tuple((symbol_name(f), value) for f, value in zip(unknown, solution))
 
 
 def constraint_forces(kane: me.KanesMethod, forces, names=None) -> dict:
