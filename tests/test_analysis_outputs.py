@@ -153,3 +153,53 @@ def test_cli_demo_names():
     assert _parser().parse_args(["demo"]).name == "seed"
     with pytest.raises(SystemExit):
         _parser().parse_args(["demo", "unicycle"])
+
+
+def test_plot_eigenvalues_reads_round_off_as_zero_on_the_rolling_disc():
+    # SymPy's rolling disc upright at spin rate w: lean, lean rate and yaw rate give
+    # lambda**2 = 4 g / (5 r) - 12 w**2 / 5 (by hand from SymPy's own rhs in test_kane), so
+    # it is unstable below w = sqrt(g / (3 r)) = 3.3015 rad/s and undamped (marginally
+    # stable) above; the computed real parts there are +-1e-15 at random
+    from sympy_test_models import rolling_disc
+
+    from multibody import System
+
+    kane, (r, m, g) = rolling_disc()
+    sys = System(kane, constants={r: 0.3, m: 1.0, g: 9.81})
+    speeds = np.arange(0.0, 10.001, 0.25)
+    models = [sys.linearize({"u2": w}) for w in speeds]
+    square = 4 * 9.81 / (5 * 0.3) - 12 * speeds ** 2 / 5
+    critical = np.sqrt(9.81 / (3 * 0.3))
+    ax = plot_eigenvalues(speeds, models, parameter="spin rate [rad/s]").axes[0]
+    spans = sorted((p.get_gid(), round(p.get_x(), 12), round(p.get_x() + p.get_width(), 12))
+                   for p in ax.patches)
+    above = speeds[speeds > critical]
+    assert spans == [("marginal", a, b) for a, b in zip(above[:-1], above[1:])]
+    from multibody.plot import stability
+
+    assert [stability(lin.eigenvalues()) for lin in models] == \
+        ["unstable" if w < critical else "marginal" for w in speeds]
+    imag = ax.get_lines()[1]
+    np.testing.assert_allclose(imag.get_ydata(), np.sqrt(-square[square < 0]), rtol=1e-12)
+    np.testing.assert_allclose(imag.get_xdata(), speeds[square < 0])
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert labels == ["real part", "imaginary part", "marginally stable"]
+
+
+def test_stability_classes_and_bad_tolerance():
+    from multibody.plot import stability
+
+    assert stability([-1.0, -1e-3]) == "stable"
+    assert stability([-1.0, -1e-9]) == "marginal"          # 1e-9 of the size: zero
+    assert stability([-1.0, -1e-9], tolerance=0.0) == "stable"
+    assert stability([2e-15 + 9j, 2e-15 - 9j]) == "marginal"
+    assert stability([1e-3, -1.0]) == "unstable"
+    with pytest.raises(ValueError, match="tolerance must be a finite number >= 0"):
+        stability([-1.0], tolerance=-1.0)
+    with pytest.raises(ValueError, match="tolerance must be a finite number >= 0"):
+        plot_eigenvalues([0.0, 1.0], [[-1.0], [-1.0]], tolerance=float("nan"))
+    # stable and marginal are shaded apart, one legend entry each
+    ax = plot_eigenvalues([0.0, 1.0, 2.0, 3.0],
+                          [[-1.0], [-2.0], [1e-16 + 1j, 1e-16 - 1j], [3j, -3j]]).axes[0]
+    assert [(p.get_gid(), p.get_x()) for p in ax.patches] == [("stable", 0.0),
+                                                              ("marginal", 2.0)]

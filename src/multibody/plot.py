@@ -10,7 +10,7 @@ and highest value of each stretch of times, so peaks and spikes survive),
 and more than ten lines get line styles as well as colours.
 
 :func:`plot_eigenvalues` draws eigenvalues against a swept parameter (the
-figure of the bicycle-stability papers).
+figure of the bicycle-stability papers), shaded by :func:`stability`.
 """
 
 from __future__ import annotations
@@ -23,8 +23,8 @@ import sympy as sm
 
 from .results import Trajectory
 
-__all__ = ["plot_states", "plot_coordinates", "save_plots", "plot_eigenvalues", "decimate",
-           "MAX_POINTS"]
+__all__ = ["plot_states", "plot_coordinates", "save_plots", "plot_eigenvalues", "stability",
+           "decimate", "MAX_POINTS"]
 
 #: Points drawn per line at most: far more than a figure has pixels across.
 MAX_POINTS = 4000
@@ -242,15 +242,70 @@ def save_plots(source, directory: str | PathLike, angles=None) -> list[Path]:
     return written
 
 
+#: The stability classes of :func:`stability`, and how :func:`plot_eigenvalues` shades them.
+_SHADES = {"stable": dict(facecolor="0.85", label="asymptotically stable"),
+           "marginal": dict(facecolor="0.93", hatch="//", edgecolor="0.75",
+                            label="marginally stable")}
+
+
+def stability(eigenvalues, tolerance: float = 1e-6) -> str:
+    """``'stable'``, ``'marginal'`` or ``'unstable'``: the eigenvalues' real parts, read with
+    a tolerance relative to their size.
+
+    A real part within ``tolerance * max(|eigenvalue|)`` of zero counts as
+    zero: computed eigenvalues carry round-off of about 1e-16 of their size
+    (a rolling disc's undamped pair comes back as ±1e-15 + 9.1j), and about
+    1e-8 where eigenvalues coincide (a double zero). With every real part
+    below minus the tolerance the point is asymptotically stable; with none
+    above it and some within it, marginally stable (what the linearization
+    cannot decide; nonlinear terms may); with one above it, unstable.
+
+    Parameters
+    ----------
+    eigenvalues : array_like
+        The eigenvalues at one point (complex).
+    tolerance : float, default 1e-6
+        Relative to the largest ``|eigenvalue|``.
+
+    Returns
+    -------
+    str
+
+    Examples
+    --------
+    >>> stability([-1.0, -2.0 + 3.0j, -2.0 - 3.0j])
+    'stable'
+    >>> stability([1e-15 + 9.1j, 1e-15 - 9.1j, -0.5])
+    'marginal'
+    >>> stability([0.1, -5.0])
+    'unstable'
+    """
+    lam = np.asarray(eigenvalues, dtype=complex).reshape(-1)
+    if not (np.isfinite(tolerance) and tolerance >= 0):
+        raise ValueError(f"tolerance must be a finite number >= 0, not {tolerance!r}")
+    if len(lam) == 0:
+        raise ValueError("no eigenvalues to judge the stability of")
+    return _stability(lam, tolerance * np.abs(lam).max())
+
+
+def _stability(lam: np.ndarray, bound: float) -> str:
+    if np.any(lam.real > bound):
+        return "unstable"
+    return "stable" if np.all(lam.real < -bound) else "marginal"
+
+
 def plot_eigenvalues(values, models_or_eigenvalues, ax=None, parameter: str = "parameter",
-                     hide_zeros: bool = True, stable_region: bool = True):
+                     hide_zeros: bool = True, stable_region: bool = True,
+                     tolerance: float = 1e-6):
     """Eigenvalues against a swept parameter: real parts (dots) and imaginary parts (crosses).
 
     The eigenvalues are drawn as they are, unsorted (sorting modes across a
     sweep is a heuristic that fails near coalescence), the real parts in one
     colour and the positive imaginary parts in another, with the line
-    ``Re = 0`` and, optionally, the parameter range where every real part is
-    negative shaded (asymptotically stable).
+    ``Re = 0`` and, optionally, the parameter ranges shaded by
+    :func:`stability`: asymptotically stable (grey) and marginally stable
+    (hatched: real parts zero to within the tolerance, such as an undamped
+    oscillation, whose computed real parts are ±1e-15 at random).
 
     Parameters
     ----------
@@ -264,12 +319,17 @@ def plot_eigenvalues(values, models_or_eigenvalues, ax=None, parameter: str = "p
     parameter : str, default 'parameter'
         The x-axis label (e.g. ``'speed [m/s]'``).
     hide_zeros : bool, default True
-        Leave out eigenvalues within 1e-9 of zero (ignorable coordinates, such
-        as a bicycle's position and heading).
+        Leave out eigenvalues within the tolerance of zero (ignorable
+        coordinates, such as a bicycle's position and heading).
     stable_region : bool, default True
-        Shade between neighbouring values where every drawn real part is below
-        zero: with ``hide_zeros``, the hidden zero eigenvalues do not count, so
-        a shaded range is stable apart from its ignorable coordinates.
+        Shade between neighbouring values of the same class (stable or
+        marginal), judged on the drawn eigenvalues: with ``hide_zeros``, the
+        hidden zero eigenvalues do not count, so a shaded range is stable
+        apart from its ignorable coordinates.
+    tolerance : float, default 1e-6
+        Relative to the largest ``|eigenvalue|`` at each value: an
+        eigenvalue (for ``hide_zeros``) or a real part within it of zero
+        counts as zero.
 
     Returns
     -------
@@ -290,6 +350,8 @@ def plot_eigenvalues(values, models_or_eigenvalues, ax=None, parameter: str = "p
     if values.ndim != 1 or len(items) != len(values):
         raise ValueError(f"give one model or eigenvalue array per value: {len(values)} "
                          f"values, {len(items)} items")
+    if not (np.isfinite(tolerance) and tolerance >= 0):
+        raise ValueError(f"tolerance must be a finite number >= 0, not {tolerance!r}")
     eigenvalues = [np.asarray(item.eigenvalues() if hasattr(item, "eigenvalues") else item,
                               dtype=complex).reshape(-1) for item in items]
     for v, lam in zip(values, eigenvalues):
@@ -299,26 +361,37 @@ def plot_eigenvalues(values, models_or_eigenvalues, ax=None, parameter: str = "p
     if ax is None:
         _, ax = plt.subplots()
     xs_re, ys_re, xs_im, ys_im = [], [], [], []
-    stable = []
+    classes = []
     for v, lam in zip(values, eigenvalues):
+        # the bound is relative to every eigenvalue there, the hidden zeros too
+        bound = tolerance * np.abs(lam).max() if len(lam) else 0.0
         if hide_zeros:
-            lam = lam[np.abs(lam) > 1e-9]
+            lam = lam[np.abs(lam) > bound]
         xs_re += [v] * len(lam)
         ys_re += list(lam.real)
         positive = lam[lam.imag > 0]
         xs_im += [v] * len(positive)
         ys_im += list(positive.imag)
-        stable.append(bool(len(lam)) and bool(np.all(lam.real < 0)))
+        classes.append(_stability(lam, bound) if len(lam) else None)
     ax.plot(xs_re, ys_re, "o", markersize=3, color="C0", label="real part")
     ax.plot(xs_im, ys_im, "x", markersize=4, color="C1", label="imaginary part")
     ax.axhline(0.0, color="0.4", linewidth=0.8)
     if stable_region and len(values) > 1:
-        # per distinct value: stable only if every model there is
+        # per distinct value: a class only if every model there has it
         distinct = np.unique(values)
-        at = [all(st for v, st in zip(values, stable) if v == d) for d in distinct]
+        at = []
+        for d in distinct:
+            here = {c for v, c in zip(values, classes) if v == d}
+            at.append(here.pop() if len(here) == 1 else None)
+        labelled = set()
         for i in range(len(distinct) - 1):
-            if at[i] and at[i + 1]:
-                ax.axvspan(distinct[i], distinct[i + 1], color="0.9", zorder=0, linewidth=0)
+            if at[i] in _SHADES and at[i] == at[i + 1]:
+                shade = dict(_SHADES[at[i]])
+                if at[i] in labelled:
+                    shade["label"] = "_nolegend_"
+                labelled.add(at[i])
+                ax.axvspan(distinct[i], distinct[i + 1], zorder=0, linewidth=0,
+                           gid=at[i], **shade)
     ax.set_xlabel(parameter)
     ax.set_ylabel("Eigenvalue components [1/s]")
     ax.legend()
