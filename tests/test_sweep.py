@@ -379,3 +379,32 @@ def test_a_swept_constant_named_like_a_state_is_refused():
                  times=np.linspace(0, 1, 5))
     with pytest.raises(InputError, match="k names both a swept constant .* and a state"):
         sys.sweep({k: [1.0, 4.0]}, progress=False)
+
+
+def _figure_of(plot, monkeypatch, *args):
+    from matplotlib.figure import Figure
+
+    figures = []
+    save = Figure.savefig
+    monkeypatch.setattr(Figure, "savefig",
+                        lambda self, *a, **k: (figures.append(self), save(self, *a, **k))[1])
+    plot(*args)
+    return figures[0]
+
+
+@pytest.mark.parametrize("grid, values, labels", [
+    (True, {"k": [1.0, 2.0], "c": np.linspace(0.0, 1.1, 12)},
+     [f"c={v:g}" for v in np.linspace(0.0, 1.1, 12)]),
+    (True, {"k": [1.0, 2.0, 3.0]}, ["3 runs"]),
+    (False, {"k": [1.0, 2.0, 3.0], "c": [0.1, 0.2, 0.3]}, ["3 samples of k, c"])])
+def test_the_sweep_figure_has_a_legend(tmp_path, monkeypatch, grid, values, labels):
+    from multibody.ensemble.files import plot_final_states
+
+    sys = mass_spring_damper()
+    sys.times = np.linspace(0.0, 0.5, 6)
+    ds = sys.sweep(values, grid=grid, progress=False)
+    fig = _figure_of(plot_final_states, monkeypatch, ds, tmp_path / "sweep.png")
+    (legend,) = fig.legends
+    assert [t.get_text() for t in legend.get_texts()] == labels
+    colors = {tuple(np.ravel(line.get_color())) for line in fig.axes[0].get_lines()}
+    assert len(colors) == len(labels)          # twelve lines, twelve colours

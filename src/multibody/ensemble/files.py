@@ -49,7 +49,9 @@ def plot_final_states(dataset, path: str | PathLike) -> Path:
     """The final value of each coordinate against the first swept parameter.
 
     One line per combination of the other swept values (a grid), or points
-    (samples). Written to ``path`` (PNG).
+    (samples), with one legend for the figure, to the right of the axes:
+    which combination each line is (in colours of a sequential map beyond
+    ten), or what the points are. Written to ``path`` (PNG).
     """
     import matplotlib.pyplot as plt
 
@@ -61,22 +63,31 @@ def plot_final_states(dataset, path: str | PathLike) -> Path:
     shown = list(dataset.attrs["coordinate_names"])
     fig, axes = plt.subplots(len(shown), 1, sharex=True, squeeze=False,
                              figsize=(6.4, 1.2 + 1.6 * len(shown)))
+    grid = bool(dataset.attrs.get("grid"))
+    others = (np.column_stack([final[p].values for p in parameters[1:]])
+              if grid and len(parameters) > 1 else None)
+    combinations = np.unique(others, axis=0) if others is not None else []
+    # the default cycle repeats after ten colours: beyond, a sequential map
+    colors = (plt.get_cmap("viridis")(np.linspace(0.0, 0.9, len(combinations)))
+              if len(combinations) > 10 else [f"C{i}" for i in range(len(combinations))])
     for ax, name in zip(axes[:, 0], shown):
         x, y = final[first].values, final[name].values
-        if dataset.attrs.get("grid") and len(parameters) > 1:
-            others = np.column_stack([final[p].values for p in parameters[1:]])
-            for combination in np.unique(others, axis=0):
+        if others is not None:
+            for combination, color in zip(combinations, colors):
                 rows = np.all(others == combination, axis=1)
                 label = ", ".join(f"{p}={v:g}" for p, v in zip(parameters[1:], combination))
-                ax.plot(x[rows], y[rows], marker=".", label=label)
-            if len(np.unique(others, axis=0)) <= 8:
-                ax.legend(fontsize="small")
+                ax.plot(x[rows], y[rows], marker=".", color=color, label=label)
         else:
-            ax.plot(x, y, "." if not dataset.attrs.get("grid") else ".-")
+            label = (f"{len(x)} runs" if grid else
+                     f"{len(x)} samples of {', '.join(parameters)}")
+            ax.plot(x, y, ".-" if grid else ".", label=label)
         ax.set_ylabel(f"{name} at the end")
     axes[-1, 0].set_xlabel(first)
+    handles, labels = axes[0, 0].get_legend_handles_labels()   # the same lines in each
     fig.tight_layout()
+    legend = fig.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.0, 0.98),
+                        fontsize="small", ncol=-(-len(labels) // 24))
     path = Path(path)
-    fig.savefig(path, dpi=120)
+    fig.savefig(path, dpi=120, bbox_inches="tight", bbox_extra_artists=[legend])
     plt.close(fig)
     return path
