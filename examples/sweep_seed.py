@@ -6,7 +6,8 @@
    compound pendulum for each pair, from the Dataset unstacked into one
    dimension per parameter.
 2. A Monte Carlo over uncertain masses and stiffness (samples drawn with
-   NumPy): the spread of the pendulum angle, written to docs/sweep-spread.png.
+   NumPy): the spread of the pendulum angle, written to the repository's
+   docs/sweep-spread.png (wherever it is run from; ``--out`` elsewhere).
 
 With ``--client local`` both run on a Dask LocalCluster on this machine
 (``--client tcp://host:8786`` for a real cluster): the same call, the same
@@ -14,6 +15,7 @@ results.
 """
 
 import argparse
+from pathlib import Path
 
 import matplotlib
 
@@ -23,11 +25,14 @@ import numpy as np  # noqa: E402
 
 from multibody.models import multidof_holonomic  # noqa: E402
 
+#: The README's figure: beside this file, not in the directory it is run from.
+DEFAULT_OUT = Path(__file__).resolve().parent.parent / "docs" / "sweep-spread.png"
+
 
 def main(argv=None):
     parser = argparse.ArgumentParser()
     parser.add_argument("--client", default=None, help="'local' or a scheduler address")
-    parser.add_argument("--out", default="docs/sweep-spread.png")
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT)
     args = parser.parse_args(argv)
     sys = multidof_holonomic()
 
@@ -55,6 +60,7 @@ def main(argv=None):
     ax.set_ylabel("$q_2$ [deg]")
     ax.set_title(f"Seed system, {n} samples of $m_a$, $m_b$ and $k$")
     ax.legend(loc="upper right")
+    args.out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.out, dpi=100, bbox_inches="tight")
     print(f"wrote {args.out}")
 

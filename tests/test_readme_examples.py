@@ -96,3 +96,23 @@ def test_sweep_example():
     names = run(block_with("rng = np.random.default_rng(0)                                     # Monte Carlo: zip samples"), {})
     assert names["grid"]["q2"].dims == ("time", "k", "c")
     assert names["ds"].sizes["run"] == 1000
+
+
+def test_sweep_example_runs_from_any_directory(tmp_path):
+    # run from outside the repository, with --out in a directory that does not exist yet;
+    # the default (the README's figure) is the repository's docs/, not the working one's
+    import os
+    import runpy
+    import subprocess
+    import sys
+
+    example = README.parent / "examples" / "sweep_seed.py"
+    out = tmp_path / "figures" / "spread.png"
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(README.parent / "src"), os.environ.get("PYTHONPATH", "")])}
+    done = subprocess.run([sys.executable, str(example), "--out", str(out)], cwd=tmp_path,
+                          env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert out.read_bytes()[:4] == b"\x89PNG"
+    assert runpy.run_path(str(example))["DEFAULT_OUT"] == README.parent / "docs" / \
+        "sweep-spread.png"
