@@ -428,3 +428,41 @@ def test_pydys_materials_are_drawn(browser, tmp_path):
         assert see_through["water"] < 0.8 * see_through["default"]
     finally:
         watched.page.close()
+
+
+def test_a_plane_given_normal_y_is_a_floor(browser, tmp_path):
+    """PyDy's Plane lies in its frame's xy plane (a wall in a y-up page); normal='y' lays it flat."""
+    import sympy.physics.mechanics as me
+
+    from multibody.viz import Scene
+    from multibody.viz.shapes import Plane
+    from multibody.viz.visualization_frame import VisualizationFrame
+
+    q = me.dynamicsymbols("q")
+    N, O = me.ReferenceFrame("N"), me.Point("O")
+    frames = [VisualizationFrame("wall", N, O, Plane(2.0, 1.0)),
+              VisualizationFrame("floor", N, O.locatenew("P", q * N.x), Plane(2.0, 1.0, normal="y"))]
+    times = np.linspace(0, 1, 5)
+    scene = Scene(N, O, *frames, times=times, states_symbols=[q],
+                  states_trajectories=times[:, None])
+    watched = chromium.open_page(browser, scene.save_html(tmp_path / "floor.html",
+                                                          autoplay=False).as_uri())
+    try:
+        watched.page.evaluate("multibodyViewer.setTime(1.0)")
+        spans = watched.page.evaluate("""names => names.map(name => {
+            const mesh = multibodyViewer.world.children.find(c => c.name === name);
+            mesh.updateWorldMatrix(true, false);
+            const at = mesh.geometry.attributes.position, v = new multibodyViewer.THREE.Vector3();
+            const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+            for (let i = 0; i < at.count; i++) {
+              v.fromBufferAttribute(at, i).applyMatrix4(mesh.matrixWorld);
+              v.toArray().forEach((c, a) => { lo[a] = Math.min(lo[a], c); hi[a] = Math.max(hi[a], c); });
+            }
+            return [lo, hi]; })""", ["wall", "floor"])
+        (wall_lo, wall_hi), (floor_lo, floor_hi) = np.array(spans)
+        np.testing.assert_allclose(wall_hi - wall_lo, [1.0, 2.0, 0.0], atol=1e-6)   # upright
+        np.testing.assert_allclose(floor_hi - floor_lo, [1.0, 0.0, 2.0], atol=1e-6)  # flat
+        np.testing.assert_allclose((floor_hi + floor_lo) / 2, [1.0, 0.0, 0.0], atol=1e-6)
+        assert watched.console_errors == []
+    finally:
+        watched.page.close()

@@ -244,3 +244,19 @@ def test_binary_stl_whose_header_says_solid_and_with_trailing_bytes(tmp_path):
 
 def test_css_colour_table_is_built_once():
     assert shapes._css_colors() is shapes._css_colors()
+
+
+def test_plane_normal_is_pydys_z_by_default_and_may_be_given():
+    assert Plane(2.0, 1.0).normal == (0.0, 0.0, 1.0)
+    assert "geometryMatrix" not in Plane(2.0, 1.0).spec()        # PyDy's page, unchanged
+    for normal, expected in (("y", (0, 1, 0)), ("-x", (-1, 0, 0)), ((0, 3, 4), (0, 0.6, 0.8)),
+                             ("-z", (0, 0, -1))):
+        plane = Plane(2.0, 1.0, normal=normal)
+        np.testing.assert_allclose(plane.normal, expected)
+        turn = np.array(plane.spec()["geometryMatrix"]).reshape(4, 4).T   # column-major
+        np.testing.assert_allclose(turn[:3, :3] @ [0, 0, 1], expected, atol=1e-15)
+        np.testing.assert_allclose(turn[:3, :3].T @ turn[:3, :3], np.eye(3), atol=1e-15)
+        assert np.linalg.det(turn[:3, :3]) == pytest.approx(1.0)
+    for bad in ("w", (0, 0, 0), (1, 2), (1, np.nan, 0), None):
+        with pytest.raises(ShapeError, match="Plane normal must be"):
+            Plane(1.0, 1.0, normal=bad)

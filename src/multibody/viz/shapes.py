@@ -470,22 +470,66 @@ class Circle(Sphere):
 
 
 class Plane(Shape):
-    """A rectangle in the local xy plane: ``length`` along y, ``width`` along x.
+    """A rectangle, by default in the local xy plane: ``length`` along y, ``width`` along x.
 
-    Seen from both sides.
+    Seen from both sides. As in PyDy, the rectangle's normal is the local z
+    axis, so with the page's y up (the default ``Scene(up=N.y)``) a plane on a
+    frame that is not rotated stands as a wall. Give ``normal='y'`` for a
+    floor there (or rotate the frame): the rectangle is turned by the
+    smallest rotation taking local z to ``normal`` (for ``'y'``: ``length``
+    along -z, ``width`` along x).
+
+    Parameters
+    ----------
+    length, width : float or sympy expression
+    normal : {'x', 'y', 'z', '-x', '-y', '-z'} or sequence of 3 numbers, default 'z'
+        The rectangle's normal in the frame's local coordinates.
+    **kwargs
+        ``name``, ``color``, ``material``, ``opacity`` (:class:`Shape`).
 
     Examples
     --------
     >>> Plane(2.0, 0.5).spec()['args']      # three.js PlaneGeometry(width, height)
     [0.5, 2.0]
+    >>> floor = Plane(4.0, 4.0, normal='y')   # horizontal in a y-up scene
+    >>> floor.normal
+    (0.0, 1.0, 0.0)
     """
 
     geometry = "PlaneGeometry"
     dimensions = ("length", "width")
 
-    def __init__(self, length=10.0, width=5.0, **kwargs):
+    def __init__(self, length=10.0, width=5.0, normal="z", **kwargs):
         super().__init__(**kwargs)
         self.length, self.width = length, width
+        self.normal = normal
+
+    @property
+    def normal(self) -> tuple[float, float, float]:
+        """The unit normal in local coordinates (set it as an axis name or three numbers)."""
+        return self._normal
+
+    @normal.setter
+    def normal(self, value):
+        axes = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+        if isinstance(value, str):
+            name = value.strip().lower()
+            sign = -1.0 if name.startswith("-") else 1.0
+            if name.lstrip("+-") not in axes:
+                raise ShapeError(f"Plane normal must be 'x', 'y', 'z' (or '-x', ...) or three "
+                                 f"numbers, not {value!r}")
+            vector = sign * np.array(axes[name.lstrip("+-")])
+        else:
+            try:
+                vector = np.array([float(v) for v in value])
+            except (TypeError, ValueError):
+                raise ShapeError(f"Plane normal must be 'x', 'y', 'z' (or '-x', ...) or three "
+                                 f"numbers, not {value!r}") from None
+            if vector.shape != (3,) or not np.all(np.isfinite(vector)) or \
+                    not np.linalg.norm(vector) > 0:
+                raise ShapeError(f"Plane normal must be three finite numbers, not all zero, "
+                                 f"not {value!r}")
+        self._normal = tuple(float(v) for v in vector / np.linalg.norm(vector))
 
     def _args(self, size):
         return [size["width"], size["length"]]
@@ -494,7 +538,25 @@ class Plane(Shape):
         return 0.5 * super().bounding_radius(constants)
 
     def spec(self, constants=None) -> dict:
-        return {**super().spec(constants), "doubleSided": True}
+        spec = {**super().spec(constants), "doubleSided": True}
+        if self.normal != (0.0, 0.0, 1.0):
+            # PlaneGeometry's normal is +z: the page turns the geometry by this (column-major)
+            turn = np.eye(4)
+            turn[:3, :3] = _turn_z_to(np.array(self.normal))
+            spec["geometryMatrix"] = turn.T.ravel().tolist()
+        return spec
+
+
+def _turn_z_to(n: np.ndarray) -> np.ndarray:
+    """The smallest rotation taking +z to the unit vector ``n`` (half a turn about x for -z)."""
+    z = np.array([0.0, 0.0, 1.0])
+    axis = np.cross(z, n)
+    s, c = np.linalg.norm(axis), float(z @ n)
+    if s < 1e-12:
+        return np.eye(3) if c > 0 else np.diag([1.0, -1.0, -1.0])
+    k = axis / s
+    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + s * kx + (1 - c) * kx @ kx                   # Rodrigues
 
 
 class Tetrahedron(Sphere):

@@ -47,6 +47,13 @@ const GEOMETRIES = {
 };
 
 function buildGeometry(spec, args) {
+  const geometry = buildShapeGeometry(spec, args);
+  // a Plane given another normal than its local z: turned once, in its own coordinates
+  if (spec.geometryMatrix) geometry.applyMatrix4(new THREE.Matrix4().fromArray(spec.geometryMatrix));
+  return geometry;
+}
+
+function buildShapeGeometry(spec, args) {
   switch (spec.geometry) {
     case 'TubeGeometry': {
       const [radius, tubular, radial] = args;
