@@ -129,6 +129,36 @@ def test_set_parameter_resolves_after_the_simulation_and_resets(live):
         page.evaluate(f"{API}.setParameter('k', NaN)")
 
 
+def test_number_boxes_show_whole_values_and_keep_what_was_typed(live):
+    """A box shows 6 significant digits that fit it (they were cut: 57.29577, 1000000 for 1e7);
+    a value typed in stays as typed, and is the value used, to the last digit."""
+    page = live.page
+    box = "input[aria-label='{} value']"
+    page.evaluate(f"Promise.all([{API}.setParameter('m_a', 1e7), {API}.setParameter('q2', 1.0),"
+                  f" {API}.setParameter('k', 123456.789), {API}.setParameter('c', 2.5e-7)])")
+    shown = {name: page.eval_on_selector(box.format(name),
+                                         "b => [b.value, b.scrollWidth <= b.clientWidth]")
+             for name in ("m_a", "q2", "k", "c")}
+    assert shown == {"m_a": ["1e+7", True], "q2": ["57.2958", True], "k": ["123457", True],
+                     "c": ["2.5e-7", True]}
+    assert float(shown["q2"][0]) == float(f"{math.degrees(1.0):.6g}")
+    for name, text in (("q3", "12.3456789"), ("m_b", "10000000")):
+        page.fill(box.format(name), text)
+        page.press(box.format(name), "Enter")
+        page.wait_for_function(f"() => {API}.source() === 'browser'")
+    page.click("#mb-badge")                                      # the boxes lose focus
+    page.wait_for_timeout(100)
+    values = {p["name"]: p["value"] for p in page.evaluate(f"{API}.parameters")}
+    assert values["q3"] == 12.3456789 / (180 / math.pi) and values["m_b"] == 1e7
+    for name, text in (("q3", "12.3456789"), ("m_b", "10000000")):
+        assert page.eval_on_selector(box.format(name),
+                                     "b => [b.value, b.scrollWidth <= b.clientWidth]") == \
+            [text, True]
+    page.click("#mb-reset-all")
+    page.wait_for_function(f"() => {API}.source() === 'python'")
+    assert page.eval_on_selector(box.format("q3"), "b => b.value") == "0"
+
+
 def test_stale_computations_are_dropped(live):
     """Ten changes at once (a drag): one simulation, of the last values, answers all ten."""
     page = live.page

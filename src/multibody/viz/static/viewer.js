@@ -764,7 +764,13 @@ function makeLive(data, view) {
 
   const shown = (q, v) => (q.angle ? v * degrees : v);
   const fromShown = (q, v) => (q.angle ? v / degrees : v);
-  const fmt = (v) => String(Number(v.toPrecision(10)));
+  // A value in its box: 6 significant digits, in exponent form where plain digits would not
+  // fit (1e7 is 1e+7, not a cut 1000000); what the user typed stays as typed (q.typed).
+  const fmt = (v) => {
+    const a = Math.abs(v);
+    if (a !== 0 && (a >= 1e6 || a < 1e-4)) return v.toExponential(5).replace(/\.?0+e/, 'e');
+    return String(Number(v.toPrecision(6)));
+  };
   const container = $('mb-params');
   let heading = null;
   params.forEach((q) => {
@@ -798,14 +804,19 @@ function makeLive(data, view) {
     });
     box.addEventListener('change', () => {
       const v = parseFloat(box.value);
-      if (Number.isFinite(v)) setParameter(q.name, fromShown(q, v)); else refresh(q);
+      if (!Number.isFinite(v)) { refresh(q); return; }
+      const value = fromShown(q, v);
+      q.typed = { text: box.value, value };
+      setParameter(q.name, value);
     });
     reset.addEventListener('click', () => setParameter(q.name, q.default));
     refresh(q);
   });
   function refresh(q) {
     q.ui.range.value = shown(q, q.value);
-    if (document.activeElement !== q.ui.box) q.ui.box.value = fmt(shown(q, q.value));
+    if (document.activeElement !== q.ui.box) {
+      q.ui.box.value = q.typed && q.typed.value === q.value ? q.typed.text : fmt(shown(q, q.value));
+    }
     q.ui.label.classList.toggle('mb-modified', q.value !== q.default);
   }
   function setBadge(kind, text) {
