@@ -103,14 +103,17 @@ def test_viewer_api(viewer, seed):
                    "n": 500}
     viewer.page.evaluate("multibodyViewer.setTime(12.5)")
     assert "t = 12.500 s" in viewer.page.inner_text("#mb-time")
-    # two trails, drawn up to the current time; the second is B's mass centre
-    i = int(np.searchsorted(seed.scene.trajectory()[0], 12.5, side="right") - 1)
+    # two trails, drawn up to the current time, where they end; the second is B's mass centre
     trails = viewer.page.evaluate("""multibodyViewer.world.children.filter(c => c.isLine)
-        .map(c => ({count: c.geometry.drawRange.count,
-                    first: Array.from(c.geometry.attributes.position.array.slice(0, 3))}))""")
-    assert [t["count"] for t in trails] == [i + 1, i + 1]
+        .map(c => { const n = c.geometry.drawRange.count, a = c.geometry.attributes.position.array;
+                    return {count: n, first: Array.from(a.slice(0, 3)),
+                            last: Array.from(a.slice(3 * n - 3, 3 * n))}; })""")
+    i = int(np.searchsorted(seed.scene.trajectory()[0], 12.5, side="right") - 1)
+    assert trails[0]["count"] == trails[1]["count"] > i + 1    # finer than the output times
     expected = seed.scene.point_positions(seed.model.Bo)[0]
     np.testing.assert_allclose(trails[1]["first"], expected, atol=1e-6)
+    bob = viewer.page.evaluate("multibodyViewer.matrix('bob')")[12:15]
+    np.testing.assert_allclose(trails[0]["last"], bob, atol=1e-6)
     with pytest.raises(Exception, match="no object named nope"):
         viewer.page.evaluate("multibodyViewer.matrix('nope')")
 
@@ -282,6 +285,7 @@ def test_every_shape_is_drawn(browser, tmp_path):
 
 def test_names_with_html_in_them_do_not_break_the_page(browser, tmp_path):
     """'<!--<script' in a string would put the HTML parser where </script> ends nothing."""
+    import sympy as sm
     import sympy.physics.mechanics as me
 
     from multibody.viz import Scene
@@ -463,6 +467,49 @@ def test_a_plane_given_normal_y_is_a_floor(browser, tmp_path):
         np.testing.assert_allclose(wall_hi - wall_lo, [1.0, 2.0, 0.0], atol=1e-6)   # upright
         np.testing.assert_allclose(floor_hi - floor_lo, [1.0, 0.0, 2.0], atol=1e-6)  # flat
         np.testing.assert_allclose((floor_hi + floor_lo) / 2, [1.0, 0.0, 0.0], atol=1e-6)
+        assert watched.console_errors == []
+    finally:
+        watched.page.close()
+
+
+def test_trails_follow_the_interpolated_motion_not_the_output_times(browser, tmp_path):
+    """A point three times round a circle in 2 s, 25 output times (54 degrees apart): its
+    trail was their polygon; it is the circle, to the pixel, ending where the point is."""
+    import sympy as sm
+    import sympy.physics.mechanics as me
+
+    from multibody.viz import Scene
+    from multibody.viz.shapes import Sphere
+    from multibody.viz.visualization_frame import VisualizationFrame
+
+    q = me.dynamicsymbols("q")
+    N, O = me.ReferenceFrame("N"), me.Point("O")
+    P = O.locatenew("P", sm.cos(q) * N.x + sm.sin(q) * N.y)
+    times = np.linspace(0.0, 2.0, 21)
+    omega = 3 * 2 * np.pi / 2.0
+    scene = Scene(N, O, VisualizationFrame("dot", N, P, Sphere(0.05)), times=times,
+                  states_symbols=[q], states_trajectories=(omega * times)[:, None])
+    path = scene.save_html(tmp_path / "circle.html", trails=["dot"], autoplay=False,
+                           plot=[])
+    watched = chromium.open_page(browser, path.as_uri())
+    try:
+        for t in (0.0, 0.37, 1.9):
+            watched.page.evaluate(f"multibodyViewer.setTime({t})")
+            drawn = np.array(watched.page.evaluate("""() => {
+                const g = multibodyViewer.world.children.find(c => c.isLine).geometry;
+                return Array.from(g.attributes.position.array.slice(0, 3 * g.drawRange.count));
+            }""")).reshape(-1, 3)
+            np.testing.assert_allclose(drawn[-1], [np.cos(omega * t), np.sin(omega * t), 0],
+                                       atol=1e-6)                        # where the dot is
+            if t == 0.0:                       # the start, and the dot there
+                np.testing.assert_allclose(drawn, [[1, 0, 0]] * len(drawn), atol=1e-6)
+                continue
+            np.testing.assert_allclose(np.hypot(drawn[:, 0], drawn[:, 1]), 1.0, atol=1e-6)
+            heading = np.unwrap(np.arctan2(*np.diff(drawn[:, 1::-1], axis=0).T[::-1]))
+            turns = np.degrees(np.abs(np.diff(heading)))
+            assert turns.max() < 6.0, turns.max()                 # was 54 degrees a corner
+            swept = np.unwrap(np.arctan2(drawn[:, 1], drawn[:, 0]))
+            assert swept[-1] == pytest.approx(omega * t, abs=1e-5) and np.all(np.diff(swept) >= 0)
         assert watched.console_errors == []
     finally:
         watched.page.close()

@@ -398,10 +398,74 @@ function main() {
     const e = upMatrix.elements;
     return [e[0] * x + e[4] * y + e[8] * z, e[1] * x + e[5] * y + e[9] * z, e[2] * x + e[6] * y + e[10] * z];
   }
+  // The trails, from the interpolated motion: between two samples, halved (at least once)
+  // until the midpoint is within 1/2000 of the size seen (the motion's, or a followed
+  // mechanism's) of the chord, so that a fast motion's trail is a curve, not the polygon of
+  // its output times; at most 256 pieces between two samples, and about 2e5 points in all.
+  // Each buffer has one vertex more, where drawTrails() puts the point at the time shown.
+  let trailTimes = new Float64Array(0), trailVertices = [], trailHead = [];
+  function sampleTrails(size) {
+    const nt = data.trails.length;
+    if (!nt) return;
+    const tol = 5e-4 * Math.max(size, 1e-12);
+    const maxDepth = Math.max(1, Math.min(8, Math.floor(Math.log2(2e5 / drawTimes.length))));
+    const at = (t) => {
+      const pose = posesAt(t), v = new Float64Array(3 * nt);
+      data.trails.forEach((trail, j) => v.set(pose.subarray(trail.offset, trail.offset + 3), 3 * j));
+      return v;
+    };
+    const times = [], points = [];
+    const refine = (ta, pa, tb, pb, depth) => {
+      if (depth >= maxDepth) return;
+      const tm = 0.5 * (ta + tb), pm = at(tm);
+      let off = 0;
+      for (let c = 0; c < 3 * nt; c++) off = Math.max(off, Math.abs(pm[c] - 0.5 * (pa[c] + pb[c])));
+      if (depth > 0 && off <= tol) return;
+      refine(ta, pa, tm, pm, depth + 1);
+      times.push(tm); points.push(pm);
+      refine(tm, pm, tb, pb, depth + 1);
+    };
+    let a = at(drawTimes[0]);
+    times.push(drawTimes[0]); points.push(a);
+    for (let i = 0; i + 1 < drawTimes.length; i++) {
+      const b = at(drawTimes[i + 1]);
+      if (drawTimes[i + 1] > drawTimes[i]) refine(drawTimes[i], a, drawTimes[i + 1], b, 0);
+      times.push(drawTimes[i + 1]); points.push(b);
+      a = b;
+    }
+    const m = times.length;
+    trailTimes = Float64Array.from(times);
+    trailVertices = data.trails.map((_, j) => {
+      const vertices = new Float32Array(3 * m);
+      points.forEach((v, i) => vertices.set(v.subarray(3 * j, 3 * j + 3), 3 * i));
+      const buffer = new Float32Array(3 * (m + 1));
+      buffer.set(vertices);
+      trailLines[j].setAttribute('position', new THREE.BufferAttribute(buffer, 3));
+      return vertices;
+    });
+    trailHead = data.trails.map(() => -1);
+  }
+  function drawTrails(pose, t) {               // up to the time shown, ending where it is
+    if (!trailTimes.length) return;
+    const drawn = t < trailTimes[0] ? 0 : indexAt(trailTimes, t) + 1;
+    data.trails.forEach((trail, j) => {
+      const attribute = trailLines[j].attributes.position, buffer = attribute.array;
+      attribute.clearUpdateRanges();
+      const before = trailHead[j];
+      if (before >= 0 && before !== drawn && before < trailTimes.length) {
+        buffer.set(trailVertices[j].subarray(3 * before, 3 * before + 3), 3 * before);   // its own again
+        attribute.addUpdateRange(3 * before, 3);
+      }
+      buffer.set(pose.subarray(trail.offset, trail.offset + 3), 3 * drawn);
+      attribute.addUpdateRange(3 * drawn, 3);
+      attribute.needsUpdate = true;
+      trailHead[j] = drawn;
+      trailLines[j].setDrawRange(0, drawn + 1);
+    });
+  }
   function sample() {
     const n = drawTimes.length;
     const states = new Float64Array(n * nx), centres = new Float64Array(n * k * 3);
-    const trails = data.trails.map(() => new Float32Array(3 * n));
     for (let i = 0; i < n; i++) {
       const pose = posesAt(drawTimes[i]);
       states.set(xNow.subarray(0, nx), i * nx);
@@ -409,11 +473,7 @@ function main() {
         const c = toPage(pose[12 * j + 9], pose[12 * j + 10], pose[12 * j + 11]);
         centres.set(c, 3 * (i * k + j));
       }
-      data.trails.forEach((trail, j) => trails[j].set(pose.subarray(trail.offset, trail.offset + 3), 3 * i));
     }
-    trails.forEach((points, j) => {
-      trailLines[j].setAttribute('position', new THREE.BufferAttribute(points, 3));
-    });
     const extra = [];
     if (data.axes) {
       extra.push([[0, 0, 0], 0.1 * data.axes]);
@@ -431,6 +491,7 @@ function main() {
       }
     }
     sampled = { states, centres, centroid, reach, fit: frameMotion(centres, data.radii, extra) };
+    sampleTrails(Math.min(Math.max(...sampled.fit.extent), 10 * reach));
     plot.update(drawTimes, states, nx);
   }
 
@@ -562,8 +623,7 @@ function main() {
       userCameras[j].matrixWorldNeedsUpdate = true;
     });
     data.lights.forEach((spec, j) => lights[j].position.fromArray(out, spec.offset));
-    const drawn = indexAt(drawTimes, t) + 1;
-    trailLines.forEach((geometry) => geometry.setDrawRange(0, drawn));
+    drawTrails(out, t);
     if (following() && activeCamera === camera) {
       followPoint(t, followed).sub(controls.target);
       controls.target.add(followed);
