@@ -513,3 +513,18 @@ def test_trails_follow_the_interpolated_motion_not_the_output_times(browser, tmp
         assert watched.console_errors == []
     finally:
         watched.page.close()
+
+
+def test_the_plot_draws_one_unit_per_axis(viewer, seed):
+    """The seed's plot: q1 on a metre axis, q2 and q3 on a degree axis (the angle boxes'
+    unit), each spanning its own values; it was one axis of metres and radians."""
+    times, states, _, _ = seed.scene.trajectory()
+    axes = viewer.page.evaluate("multibodyViewer.plotAxes()")
+    assert [(a["unit"], a["names"]) for a in axes] == [("m", ["q1"]), ("deg", ["q2", "q3"])]
+    q1, angles = states[:, 0], 180 / np.pi * states[:, 1:3]
+    np.testing.assert_allclose([axes[0]["low"], axes[0]["high"]], [q1.min(), q1.max()],
+                               rtol=1e-12)
+    np.testing.assert_allclose([axes[1]["low"], axes[1]["high"]], [angles.min(), angles.max()],
+                               rtol=1e-12)
+    legend = _pixels(viewer.page.locator("#mb-plot").screenshot())
+    assert legend.std() > 0.02

@@ -503,3 +503,24 @@ def test_a_pose_that_is_not_a_number_is_an_error_before_anything_is_written(tmp_
     with pytest.raises(VisualizationError, match="not finite"):
         ball.create_static_html(overwrite=True, silent=True)
     assert not list(tmp_path.iterdir())
+
+
+def test_the_plot_has_one_unit_per_axis(seed):
+    """Lengths in m, angles in degrees (as the angle boxes show them), a speed that is one
+    coordinate's rate in m/s or deg/s; a speed that is neither (the seed's u2: q2' =
+    3 (u2 - u1 cos q2) / (2 l)) has no unit. They were all drawn on one axis, m with rad."""
+    states = seed.system.states
+    plot = seed.scene.page_data(plot=states)["plot"]
+    assert [(p["name"], p["unit"]) for p in plot] == [
+        ("q1", "m"), ("q2", "deg"), ("q3", "deg"), ("u1", "m/s"), ("u2", ""), ("u3", "deg/s")]
+    assert [p["scale"] for p in plot] == [1.0, 180 / np.pi, 180 / np.pi, 1.0, 1.0, 180 / np.pi]
+    # without a system: the coordinates are the states the poses use, angles those in a sine
+    q, x, w = me.dynamicsymbols("q x w")
+    N, O = me.ReferenceFrame("N"), me.Point("O")
+    A = N.orientnew("A", "Axis", (q, N.z))
+    times = np.linspace(0.0, 1.0, 3)
+    scene = Scene(N, O, VisualizationFrame("arm", A, O.locatenew("P", x * N.x), Sphere(0.1)),
+                  times=times, states_symbols=[q, x, w],
+                  states_trajectories=np.zeros((3, 3)))
+    assert [(p["name"], p["unit"]) for p in scene.page_data(plot=[q, x, w])["plot"]] == [
+        ("q", "deg"), ("x", "m"), ("w", "")]

@@ -872,10 +872,13 @@ class Scene:
         if isinstance(plot, (str, sm.Basic)):
             plot = [plot]
         series = []
+        units = _plot_units(self.system, symbols, exprs) if plot else {}
         for i, which in enumerate(plot):
             column = _state_index(which, symbols)
+            unit = units.get(symbols[column], "")
             series.append({"name": _plain_name(symbols[column]), "column": column,
-                           "color": _PLOT_COLORS[i % len(_PLOT_COLORS)]})
+                           "color": _PLOT_COLORS[i % len(_PLOT_COLORS)], "unit": unit,
+                           "scale": 180 / np.pi if unit.startswith("deg") else 1.0})
 
         rule, names_js, p_values = self._plain_rule(model)
         try:
@@ -1027,7 +1030,9 @@ class Scene:
             Objects (by name) or points whose paths are traced as they move.
         plot : state symbol or name, or an iterable of them, optional
             States to plot below the animation, with a cursor at the current
-            time; default the coordinates (at most six). ``[]`` for none.
+            time; default the coordinates (at most six). ``[]`` for none. One
+            axis per unit: lengths in m, angles in degrees, a coordinate's
+            rate in m/s or deg/s, other states on an axis of their own.
         autoplay : bool, default True
             Start playing when the page opens.
         live : bool, default False
@@ -1343,6 +1348,38 @@ def _system_key(system) -> tuple:
                              _freeze(v)) for k, v in mapping.items()))
     return (items(system.constants), items(system.initial_conditions),
             items(getattr(system, "specifieds", {})), _freeze(np.asarray(system.times)))
+
+
+def _plot_units(system, symbols, exprs) -> dict:
+    """``{state: unit}`` of the page's plot, one axis per unit: ``'deg'`` for an angle
+    (drawn in degrees, as the angle boxes show it), ``'m'`` for another coordinate, and
+    ``'deg/s'`` or ``'m/s'`` for a speed that is one coordinate's rate (``q' = u``).
+
+    A coordinate is an angle when it appears in a sine, cosine or tangent
+    (:attr:`~multibody.equations.EquationsOfMotion.angle_coordinates`; without a
+    system, of the poses drawn, and the states in the poses are the coordinates).
+    Other states have no unit known.
+    """
+    equations = getattr(system, "equations", None)
+    if equations is not None:
+        coordinates, angles = list(equations.coordinates), set(equations.angle_coordinates)
+        rates = {}
+        for q, qdot in zip(equations.coordinates, equations.kinematics):
+            for u in equations.speeds:
+                if qdot in (u, -u):
+                    rates[u] = q
+    else:
+        drawn = set().union(*(sm.sympify(e).free_symbols | sm.sympify(e).atoms(AppliedUndef)
+                              for e in exprs)) if exprs else set()
+        coordinates = [x for x in symbols if x in drawn]
+        angles = set()
+        for e in exprs:
+            for trig in sm.sympify(e).atoms(sm.sin, sm.cos, sm.tan):
+                angles |= {x for x in coordinates if trig.args[0].has(x)}
+        rates = {}
+    units = {q: "deg" if q in angles else "m" for q in coordinates}
+    units.update({u: units[q] + "/s" for u, q in rates.items()})
+    return units
 
 
 def _state_index(which, symbols) -> int:

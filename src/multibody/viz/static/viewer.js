@@ -194,10 +194,22 @@ function setPose(elements, pose, offset) {
   }
 }
 
+// The plot below the animation: one band per unit (metres, degrees, ...: each series' unit
+// and scale come from Python, angles in degrees as their boxes show them), sharing the time
+// axis and the cursor.
 function makePlot(canvas, data, onSeek) {
-  if (!data.plot.length) { canvas.style.display = 'none'; return { draw() {}, update() {} }; }
-  let times = new Float64Array([0, 1]), values = [], low = -1, high = 1, t0 = 0, t1 = 1;
-  const pad = { left: 46, right: 10, top: 8, bottom: 18 };
+  const empty = { draw() {}, update() {}, bands: () => [] };
+  if (!data.plot.length) { canvas.style.display = 'none'; return empty; }
+  const bands = [];
+  data.plot.forEach((s, j) => {
+    const unit = s.unit || '';
+    let band = bands.find((b) => b.unit === unit);
+    if (!band) { band = { unit, series: [], low: -1, high: 1 }; bands.push(band); }
+    band.series.push(j);
+  });
+  if (bands.length > 2) canvas.style.height = `${75 * bands.length}px`;
+  let times = new Float64Array([0, 1]), values = [], t0 = 0, t1 = 1;
+  const pad = { left: 52, right: 10, top: 8, bottom: 18, gap: 10 };
   let background = null;
 
   function size() {
@@ -208,30 +220,49 @@ function makePlot(canvas, data, onSeek) {
     return ratio;
   }
   const x = (t, w, r) => (pad.left + (t - t0) / (t1 - t0 || 1) * (w / r - pad.left - pad.right)) * r;
-  const y = (v, h, r) => (pad.top + (high - v) / (high - low) * (h / r - pad.top - pad.bottom)) * r;
+  function bandBox(i, h, r) {                  // the band's top and bottom, in canvas pixels
+    const inner = h / r - pad.top - pad.bottom, each = (inner - pad.gap * (bands.length - 1)) / bands.length;
+    const top = pad.top + i * (each + pad.gap);
+    return [top * r, (top + each) * r];
+  }
+  const y = (band, i, v, h, r) => {
+    const [top, bottom] = bandBox(i, h, r);
+    return top + (band.high - v) / (band.high - band.low) * (bottom - top);
+  };
 
   function drawBackground(ctx, r) {
     const { width: w, height: h } = canvas;
     ctx.clearRect(0, 0, w, h);
     ctx.font = `${11 * r}px system-ui, sans-serif`;
-    ctx.fillStyle = '#9aa3af'; ctx.strokeStyle = '#3a404b'; ctx.lineWidth = r;
-    for (const v of [low, (low + high) / 2, high]) {
-      ctx.beginPath(); ctx.moveTo(x(t0, w, r), y(v, h, r)); ctx.lineTo(x(t1, w, r), y(v, h, r)); ctx.stroke();
-      ctx.fillText(v.toPrecision(3), 4 * r, y(v, h, r) + 4 * r);
-    }
+    bands.forEach((band, b) => {
+      ctx.fillStyle = '#9aa3af'; ctx.strokeStyle = '#3a404b'; ctx.lineWidth = r;
+      // the axis: its range inside the band, and its unit (else its middle value) between
+      const mid = (band.low + band.high) / 2;
+      [[band.high, 10], [mid, 4], [band.low, -2]].forEach(([v, shift]) => {
+        const py = y(band, b, v, h, r);
+        ctx.beginPath(); ctx.moveTo(x(t0, w, r), py); ctx.lineTo(x(t1, w, r), py); ctx.stroke();
+        const text = v === mid && band.unit ? band.unit : v.toPrecision(3);
+        ctx.fillStyle = v === mid && band.unit ? '#e6e8eb' : '#9aa3af';
+        ctx.fillText(text, 4 * r, py + shift * r);
+      });
+      band.series.forEach((j) => {
+        const s = data.plot[j], v = values[j];
+        ctx.strokeStyle = s.color; ctx.lineWidth = 1.5 * r; ctx.beginPath();
+        for (let i = 0; i < times.length; i++) {
+          const px = x(times[i], w, r), py = y(band, b, v[i], h, r);
+          if (i) ctx.lineTo(px, py); else ctx.moveTo(px, py);
+        }
+        ctx.stroke();
+      });
+    });
+    ctx.fillStyle = '#9aa3af';
     ctx.fillText(`${t0.toFixed(1)} s`, x(t0, w, r), h - 4 * r);
     ctx.fillText(`${t1.toFixed(1)} s`, x(t1, w, r) - 34 * r, h - 4 * r);
     let legend = x(t0, w, r) + 50 * r;
-    data.plot.forEach((s, j) => {
-      ctx.strokeStyle = s.color; ctx.lineWidth = 1.5 * r; ctx.beginPath();
-      const v = values[j];
-      for (let i = 0; i < times.length; i++) {
-        const px = x(times[i], w, r), py = y(v[i], h, r);
-        if (i) ctx.lineTo(px, py); else ctx.moveTo(px, py);
-      }
-      ctx.stroke();
-      ctx.fillStyle = s.color; ctx.fillText(s.name, legend, h - 4 * r);
-      legend += (ctx.measureText(s.name).width + 14 * r);
+    data.plot.forEach((s) => {
+      const text = s.unit ? `${s.name} [${s.unit}]` : s.name;
+      ctx.fillStyle = s.color; ctx.fillText(text, legend, h - 4 * r);
+      legend += (ctx.measureText(text).width + 14 * r);
     });
     background = ctx.getImageData(0, 0, w, h);
   }
@@ -249,13 +280,16 @@ function makePlot(canvas, data, onSeek) {
   function update(sampleTimes, states, nStates) {
     times = sampleTimes; t0 = times[0]; t1 = times[times.length - 1];
     values = data.plot.map((s) => {
-      const v = new Float64Array(times.length);
-      for (let i = 0; i < times.length; i++) v[i] = states[i * nStates + s.column];
+      const v = new Float64Array(times.length), scale = s.scale || 1;
+      for (let i = 0; i < times.length; i++) v[i] = scale * states[i * nStates + s.column];
       return v;
     });
-    low = Infinity; high = -Infinity;
-    for (const v of values) for (const u of v) { if (u < low) low = u; if (u > high) high = u; }
-    if (!(high > low)) { low -= 1; high += 1; }
+    for (const band of bands) {
+      let low = Infinity, high = -Infinity;
+      for (const j of band.series) for (const u of values[j]) { if (u < low) low = u; if (u > high) high = u; }
+      if (!(high > low)) { low -= 1; high += 1; }
+      band.low = low; band.high = high;
+    }
     background = null;
   }
 
@@ -268,7 +302,10 @@ function makePlot(canvas, data, onSeek) {
   canvas.addEventListener('pointerdown', (e) => { dragging = true; seek(e); });
   window.addEventListener('pointermove', (e) => { if (dragging) seek(e); });
   window.addEventListener('pointerup', () => { dragging = false; });
-  return { draw, update };
+  // what each band shows: its unit, the series in it and the range of its axis
+  const described = () => bands.map((b) => ({ unit: b.unit, names: b.series.map((j) => data.plot[j].name),
+    low: b.low, high: b.high }));
+  return { draw, update, bands: described };
 }
 
 // How to frame a motion: every object's centre (in the page's coordinates, y up) at every
@@ -770,6 +807,7 @@ function main() {
       return Array.from(mesh.matrixWorld.elements);
     },
     stateAt(t) { return Array.from(trajectory.stateAt(t, new Float64Array(nx))); },
+    plotAxes: () => plot.bands(),
     source: () => source,
     setView,
     view: () => view,
