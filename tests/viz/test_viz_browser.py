@@ -435,7 +435,8 @@ def test_pydys_materials_are_drawn(browser, tmp_path):
 
 
 def test_a_plane_given_normal_y_is_a_floor(browser, tmp_path):
-    """PyDy's Plane lies in its frame's xy plane (a wall in a y-up page); normal='y' lays it flat."""
+    """PyDy's Plane lies in its frame's xy plane (a wall in a y-up page); normal='y' lays it
+    flat."""
     import sympy.physics.mechanics as me
 
     from multibody.viz import Scene
@@ -444,8 +445,9 @@ def test_a_plane_given_normal_y_is_a_floor(browser, tmp_path):
 
     q = me.dynamicsymbols("q")
     N, O = me.ReferenceFrame("N"), me.Point("O")
+    floor = Plane(2.0, 1.0, normal="y")
     frames = [VisualizationFrame("wall", N, O, Plane(2.0, 1.0)),
-              VisualizationFrame("floor", N, O.locatenew("P", q * N.x), Plane(2.0, 1.0, normal="y"))]
+              VisualizationFrame("floor", N, O.locatenew("P", q * N.x), floor)]
     times = np.linspace(0, 1, 5)
     scene = Scene(N, O, *frames, times=times, states_symbols=[q],
                   states_trajectories=times[:, None])
@@ -460,7 +462,8 @@ def test_a_plane_given_normal_y_is_a_floor(browser, tmp_path):
             const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
             for (let i = 0; i < at.count; i++) {
               v.fromBufferAttribute(at, i).applyMatrix4(mesh.matrixWorld);
-              v.toArray().forEach((c, a) => { lo[a] = Math.min(lo[a], c); hi[a] = Math.max(hi[a], c); });
+              v.toArray().forEach((c, a) => {
+                lo[a] = Math.min(lo[a], c); hi[a] = Math.max(hi[a], c); });
             }
             return [lo, hi]; })""", ["wall", "floor"])
         (wall_lo, wall_hi), (floor_lo, floor_hi) = np.array(spans)
