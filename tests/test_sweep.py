@@ -305,11 +305,124 @@ def test_the_local_cluster_listens_on_loopback_only():
     client, cluster = connect("local")
     try:
         addresses = [cluster.scheduler_address, *client.scheduler_info()["workers"]]
-        assert all(a.startswith("tcp://127.0.0.1:") for a in addresses), addresses
+        assert all(a.startswith("tls://127.0.0.1:") for a in addresses), addresses
         http = client.run_on_scheduler(
             lambda dask_scheduler: [s.getsockname()[:2]
                                     for s in dask_scheduler.http_server._sockets.values()])
         assert http and all(host == "127.0.0.1" and port != 8787 for host, port in http), http
+    finally:
+        client.close()
+        cluster.close()
+
+
+def _listening(client, cluster) -> list[str]:
+    """Every address of a cluster: its scheduler, workers and their nannies."""
+    workers = client.scheduler_info()["workers"]
+    return [cluster.scheduler_address, *workers, *(w["nanny"] for w in workers.values())]
+
+
+def _what_strangers_get(addresses, stranger) -> dict:
+    """``{address: reply}`` from each port to a process without the cluster's credentials.
+
+    It speaks Dask's protocol in plain TCP and in TLS with a certificate of
+    its own (``stranger``), and asks each server who it is (the ``identity``
+    request every Dask server answers); a refused connection is ``None``.
+    """
+    import asyncio
+
+    from distributed.comm import connect
+
+    async def ask(target, args):
+        comm = await connect(target, timeout=3, **args)
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            return await comm.read()
+        finally:
+            comm.abort()
+
+    got = {}
+    for address in addresses:
+        where = address.split("://", 1)[1]
+        for target, args in ((f"tcp://{where}", {}),
+                             (f"tls://{where}", stranger.get_connection_args("client"))):
+            try:
+                got[target] = asyncio.run(asyncio.wait_for(ask(target, args), 6))
+            except Exception:                       # refused, closed, or no answer in time
+                got[target] = None
+    return got
+
+
+def test_the_local_cluster_refuses_a_client_without_its_credentials(seed):
+    """client='local' is TLS with keys made for it: others cannot connect or run a task."""
+    distributed = pytest.importorskip("dask.distributed")
+    from distributed.security import Security
+
+    from multibody.ensemble.distributed import connect
+
+    client, cluster = connect("local")
+    try:
+        addresses = _listening(client, cluster)
+        assert all(a.startswith("tls://127.0.0.1:") for a in addresses), addresses
+        assert client.run_on_scheduler(os.getuid) == os.getuid()      # its own client can
+        got = _what_strangers_get(addresses, Security.temporary())
+        assert len(got) == 2 * len(addresses) and not any(got.values()), got
+        where = cluster.scheduler_address.split("://", 1)[1]
+        for scheme, security in (("tcp", None), ("tls", Security.temporary())):
+            with pytest.raises((OSError, TimeoutError)):
+                with distributed.Client(f"{scheme}://{where}", timeout=3,
+                                        security=security) as stranger:
+                    stranger.run_on_scheduler(os.getuid)
+        for pid in client.run(os.getpid).values():   # the keys are on no command line
+            with open(f"/proc/{pid}/cmdline", "rb") as f:
+                assert b"PRIVATE KEY" not in f.read()
+    finally:
+        client.close()
+        cluster.close()
+    # and the sweep gives the numbers it gives in threads here
+    remote = seed.sweep({"k": [40.0, 60.0]}, client="local", progress=False, output="final")
+    here = seed.sweep({"k": [40.0, 60.0]}, progress=False, output="final")
+    np.testing.assert_array_equal(remote["q1"].values, here["q1"].values)
+
+
+@pytest.mark.skipif(not hasattr(os, "geteuid") or os.geteuid() != 0,
+                    reason="needs root to become another user (uid 65534)")
+def test_another_user_cannot_reach_the_local_cluster():
+    """What the review did: another local user connects to the loopback ports and asks."""
+    import json
+    import select
+
+    pytest.importorskip("dask.distributed")
+    import distributed.comm.tcp  # noqa: F401  (the child cannot read the interpreter's
+    from distributed.security import Security  # files as uid 65534: import all first)
+
+    from multibody.ensemble.distributed import connect
+
+    stranger = Security.temporary()
+    client, cluster = connect("local")
+    try:
+        addresses = _listening(client, cluster)
+        read, write = os.pipe()
+        pid = os.fork()
+        if pid == 0:                                 # the other user
+            try:
+                os.close(read)
+                os.setgroups([])
+                os.setgid(65534)
+                os.setuid(65534)
+                got = _what_strangers_get(addresses, stranger)
+                os.write(write, json.dumps({k: v is not None for k, v in got.items()})
+                         .encode())
+            finally:
+                os._exit(0)
+        os.close(write)
+        ready, _, _ = select.select([read], [], [], 120)
+        data = os.read(read, 1 << 20) if ready else b""
+        os.close(read)
+        if not ready:
+            os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+        got = json.loads(data or b"{}")
+        assert len(got) == 2 * len(addresses) and not any(got.values()), got
     finally:
         client.close()
         cluster.close()

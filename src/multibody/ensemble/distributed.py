@@ -27,8 +27,9 @@ def connect(client):
     """``(client, cluster_to_close)`` from what the user gave; errors before any run.
 
     ``"local"`` starts a ``LocalCluster`` on the loopback interface (two
-    worker processes, one thread each, no dashboard); a string is a
-    scheduler's address; a ``dask.distributed.Client`` is used as it is.
+    worker processes, one thread each, no dashboard), speaking TLS with a
+    key and certificate made for it alone; a string is a scheduler's
+    address; a ``dask.distributed.Client`` is used as it is.
     """
     try:
         from dask.distributed import Client, LocalCluster
@@ -38,6 +39,7 @@ def connect(client):
     if isinstance(client, str) and client == "local":
         cluster = LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                host="127.0.0.1", dashboard_address=None,
+                               security=_private_security(),
                                # its HTTP server (health, metrics) too: loopback, any free port
                                scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
         try:
@@ -61,6 +63,25 @@ def connect(client):
     except (OSError, TimeoutError) as error:
         raise ConnectionError(f"the Dask scheduler cannot be reached: {error}") from error
     return client, None
+
+
+def _private_security():
+    """TLS for every connection of a local cluster, with keys no other process has.
+
+    Loopback is open to every user of the machine: without this, another
+    user could connect to the scheduler or a worker and run code as this
+    one. ``Security.temporary()`` makes a self-signed certificate and key
+    in memory (handed to the worker processes through their pipes, not
+    their command lines) and requires it of both ends.
+    """
+    from distributed.security import Security
+
+    try:
+        import cryptography  # noqa: F401  (what Security.temporary makes its keys with)
+    except ImportError as error:
+        raise ImportError("client='local' secures its cluster with TLS, which needs the "
+                          "cryptography package: pip install 'multibody[dask]'") from error
+    return Security.temporary()
 
 
 def _task(binary, times, x0s, ps, r, options, final_only) -> dict:
