@@ -229,8 +229,90 @@ def test_a_worker_dying_mid_sweep_loses_nothing(seed, dask_client):
 
 def test_an_unreachable_client_is_an_error_before_any_run(seed):
     pytest.importorskip("dask.distributed")
-    with pytest.raises(ConnectionError, match="no Dask scheduler answers at"):
-        seed.sweep({"k": [1.0]}, client="tcp://127.0.0.1:9", progress=False)
+    with pytest.raises(ConnectionError, match="no Dask scheduler answers at tcp://127.0.0.1:9 "
+                                              "within the connection deadline of 2 s"):
+        seed.sweep({"k": [1.0]}, client="tcp://127.0.0.1:9", progress=False, connect_timeout=2)
+
+
+def _finishes(call, seconds: float = 60.0):
+    """The exception ``call()`` raised (None if none), or a failure if it is still going."""
+    box = {}
+
+    def target():
+        try:
+            call()
+        except BaseException as error:              # handed to the test
+            box["error"] = error
+    thread = threading.Thread(target=target, daemon=True)
+    thread.start()
+    thread.join(seconds)
+    assert not thread.is_alive(), f"still connecting after {seconds} s"
+    return box.get("error")
+
+
+@pytest.fixture
+def silent_server():
+    """127.0.0.1: accepts every connection and never says a word."""
+    import socket
+
+    server = socket.create_server(("127.0.0.1", 0))
+    held, stop = [], threading.Event()
+
+    def accept():
+        server.settimeout(0.1)
+        while not stop.is_set():
+            try:
+                held.append(server.accept()[0])
+            except OSError:
+                pass
+    thread = threading.Thread(target=accept, daemon=True)
+    thread.start()
+    yield f"tcp://127.0.0.1:{server.getsockname()[1]}"
+    stop.set()
+    thread.join(5)
+    for connection in held:
+        connection.close()
+    server.close()
+
+
+@pytest.fixture
+def http_server():
+    """127.0.0.1: a plain HTTP server (it waits for a request line Dask never sends)."""
+    from http.server import SimpleHTTPRequestHandler, ThreadingHTTPServer
+
+    server = ThreadingHTTPServer(("127.0.0.1", 0), SimpleHTTPRequestHandler)
+    server.daemon_threads = True
+    thread = threading.Thread(target=server.serve_forever, daemon=True)
+    thread.start()
+    yield f"tcp://127.0.0.1:{server.server_address[1]}"
+    server.shutdown()
+    server.server_close()
+    thread.join(5)
+
+
+@pytest.mark.parametrize("server", ["silent_server", "http_server"])
+def test_a_scheduler_address_that_never_answers_fails_within_the_deadline(seed, server,
+                                                                          request):
+    pytest.importorskip("dask.distributed")
+    address = request.getfixturevalue(server)
+    error = _finishes(lambda: seed.sweep({"k": [40.0]}, client=address, progress=False,
+                                         connect_timeout=2))
+    assert isinstance(error, ConnectionError), error
+    assert address in str(error) and "2 s" in str(error), str(error)
+
+
+def test_a_scheduler_address_connects_and_a_worker_address_is_refused(seed, dask_client):
+    info = dask_client.scheduler_info()
+    local = seed.sweep({"k": [40.0, 60.0]}, progress=False, output="final")
+    remote = seed.sweep({"k": [40.0, 60.0]}, client=info["address"], progress=False,
+                        output="final", connect_timeout=10)
+    np.testing.assert_array_equal(remote["q1"].values, local["q1"].values)
+    worker = next(iter(info["workers"]))
+    with pytest.raises(ConnectionError, match=f"{worker} is a Worker, not a Dask scheduler"):
+        seed.sweep({"k": [40.0]}, client=worker, progress=False, connect_timeout=10)
+    for bad in (0, -1.0, float("nan"), "5", True):
+        with pytest.raises(InputError, match="connect_timeout must be"):
+            seed.sweep({"k": [40.0]}, client=info["address"], connect_timeout=bad)
 
 
 def test_cli_sweep(tmp_path, capsys):

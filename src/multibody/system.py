@@ -457,7 +457,7 @@ class System:
 
     def sweep(self, parameters: Mapping, grid: bool = True, client=None,
               n_jobs: int | None = None, progress: bool | None = None, output: str = "full",
-              **integration):
+              connect_timeout: float = 10.0, **integration):
         """Integrate once per set of values of some constants and initial states.
 
         Parameters
@@ -479,6 +479,10 @@ class System:
             One progress bar (default: in a terminal or notebook only).
         output : {'full', 'final'}
             Every output time, or only the final state of each run.
+        connect_timeout : float, default 10
+            Seconds a scheduler's address has to answer as a Dask scheduler
+            (an address that accepts and never answers is a ConnectionError
+            by then, naming it and the deadline).
         **integration
             ``method``, ``rtol``, ``atol``, ``max_step``, ``max_steps``, as for
             :meth:`integrate` (no ``events``: sweep an output instead).
@@ -513,7 +517,8 @@ class System:
                              "an ode_solver set: set sys.ode_solver = None to sweep, or loop "
                              "over integrate() to use that solver")
         return sweep(self, parameters, grid=grid, client=client, n_jobs=n_jobs,
-                     progress=progress, output=output, **integration)
+                     progress=progress, output=output, connect_timeout=connect_timeout,
+                     **integration)
 
     def generate_ode_function(self, **options):
         """Make :attr:`evaluate_ode_function`: the right-hand side with PyDy's signature.

@@ -17,13 +17,16 @@ import time
 from ..progress import progress_bar
 from .local import Outcome, store_batch
 
-__all__ = ["connect", "run_dask", "TASK_SECONDS"]
+__all__ = ["connect", "run_dask", "TASK_SECONDS", "CONNECT_TIMEOUT"]
 
 #: The work one task should hold, in seconds.
 TASK_SECONDS = 0.3
 
+#: Seconds a scheduler's address has to answer as one (``sweep(connect_timeout=)``).
+CONNECT_TIMEOUT = 10.0
 
-def connect(client):
+
+def connect(client, timeout: float = CONNECT_TIMEOUT):
     """``(client, cluster_to_close)`` from what the user gave; errors before any run.
 
     ``"local"`` starts a ``LocalCluster`` on the loopback interface (two
@@ -48,10 +51,7 @@ def connect(client):
             cluster.close()                   # never leave the started processes behind
             raise
     if isinstance(client, str):
-        try:
-            return Client(client, timeout=5), None
-        except (OSError, TimeoutError) as error:
-            raise ConnectionError(f"no Dask scheduler answers at {client}: {error}") from error
+        return _client_of(client, timeout), None
     if not isinstance(client, Client):
         raise TypeError(f"client must be a dask.distributed.Client, a scheduler address or "
                         f"'local', not {client!r}")
@@ -63,6 +63,83 @@ def connect(client):
     except (OSError, TimeoutError) as error:
         raise ConnectionError(f"the Dask scheduler cannot be reached: {error}") from error
     return client, None
+
+
+def _client_of(address: str, timeout: float):
+    """A ``Client`` of the scheduler at ``address``, or ConnectionError within ``timeout`` s.
+
+    ``Client(address, timeout=)`` bounds the TCP connection but not Dask's
+    handshake that follows: a server that accepts and never answers (or an
+    HTTP server, waiting for a request line) held it for ever. So the
+    handshake and an ``identity`` request are first made here under one
+    deadline, in a thread of their own (an event loop may be running in
+    this one, as in a notebook), and the client gets the time that is left.
+    """
+    from concurrent.futures import ThreadPoolExecutor
+    from concurrent.futures import TimeoutError as FutureTimeout
+
+    from dask.distributed import Client
+
+    start = time.monotonic()
+
+    def refused(why: str) -> ConnectionError:
+        return ConnectionError(f"no Dask scheduler answers at {address} within the "
+                               f"connection deadline of {timeout:g} s: {why}")
+    pool = ThreadPoolExecutor(1, thread_name_prefix="multibody-connect")
+    try:
+        kind = pool.submit(_identity, address, timeout).result(timeout + 5)
+    except (TimeoutError, FutureTimeout):
+        raise refused("no answer in Dask's protocol came in time (a server that never "
+                      "answers, or one that speaks another protocol, such as HTTP)") from None
+    except _NotDask as error:
+        raise refused(f"what it sent is not Dask's protocol ({error})") from error
+    except OSError as error:
+        raise refused(str(error)) from error
+    except Exception as error:                   # a malformed address, TLS not set up, ...
+        raise refused(f"{type(error).__name__}: {error}") from error
+    finally:
+        pool.shutdown(wait=False)
+    if kind != "Scheduler":
+        raise ConnectionError(f"{address} is a {kind}, not a Dask scheduler: give the "
+                              "scheduler's address")
+    left = max(1.0, timeout - (time.monotonic() - start))
+    try:
+        return Client(address, timeout=left)
+    except (OSError, TimeoutError) as error:
+        raise refused(str(error)) from error
+
+
+class _NotDask(Exception):
+    """A server answered, but not in Dask's protocol."""
+
+
+def _identity(address: str, timeout: float) -> str:
+    """The ``type`` a Dask server at ``address`` says it is, all within ``timeout`` s."""
+    import asyncio
+
+    from distributed.comm import connect as open_comm
+    from distributed.security import Security
+
+    async def ask():
+        try:
+            comm = await open_comm(address, timeout=timeout,
+                                   **Security().get_connection_args("client"))
+        except (OSError, TimeoutError, ValueError, TypeError):
+            raise
+        except Exception as error:           # its first bytes taken for Dask's frames
+            raise _NotDask(f"{type(error).__name__}: {error}") from error
+        try:
+            await comm.write({"op": "identity", "reply": True})
+            reply = await comm.read()
+        except (OSError, TimeoutError):
+            raise
+        except Exception as error:
+            raise _NotDask(f"{type(error).__name__}: {error}") from error
+        finally:
+            comm.abort()
+        return reply.get("type", "server of another kind") if isinstance(reply, dict) \
+            else "server of another kind"
+    return asyncio.run(asyncio.wait_for(ask(), timeout))
 
 
 def _private_security():

@@ -20,6 +20,7 @@ from ..codegen.c_engine import BATCH_METHODS, CEngine
 from ..equations import symbol_name
 from ..errors import InputError
 from ..integrators import IntegrationOptions
+from .distributed import CONNECT_TIMEOUT
 from .local import (Outcome, default_jobs, rerun_stiff, run_python, run_threads,
                     warn_interrupted)
 from .parameters import RunsTable, runs_table
@@ -27,10 +28,15 @@ from .parameters import RunsTable, runs_table
 __all__ = ["sweep"]
 
 def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: int | None = None,
-          progress: bool | None = None, output: str = "full", **integration):
+          progress: bool | None = None, output: str = "full",
+          connect_timeout: float = CONNECT_TIMEOUT, **integration):
     """Integrate ``system`` once per set of swept values; see :meth:`multibody.System.sweep`."""
     if output not in ("full", "final"):
         raise InputError(f"output must be 'full' or 'final', not {output!r}")
+    if (not isinstance(connect_timeout, (int, float)) or isinstance(connect_timeout, bool)
+            or not 0 < connect_timeout < np.inf):
+        raise InputError("connect_timeout must be a positive number of seconds, not "
+                         f"{connect_timeout!r}")
     if n_jobs is not None and (not isinstance(n_jobs, int) or isinstance(n_jobs, bool)
                                or n_jobs < 1):
         raise InputError(f"n_jobs must be a positive whole number, not {n_jobs!r}")
@@ -75,7 +81,8 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
                 + ("Python callback inputs" if plan.callbacks else
                    f"method {options.method!r}" if isinstance(engine, CEngine) else
                    "no compiled engine"))
-        _distributed(client, engine, times, x0s, ps, plan, options, outcome, progress)
+        _distributed(client, engine, times, x0s, ps, plan, options, outcome, progress,
+                     connect_timeout)
     elif compiled:
         def run_chunk(part, control):
             return engine.integrate_batch(times, x0s[part], ps[part], plan.constant, options,
@@ -176,10 +183,11 @@ def _consistent_rows(system, engine, x0s, ps, table: RunsTable) -> dict:
     return failures
 
 
-def _distributed(client, engine, times, x0s, ps, plan, options, outcome, progress) -> None:
+def _distributed(client, engine, times, x0s, ps, plan, options, outcome, progress,
+                 connect_timeout) -> None:
     from .distributed import connect, pilot, run_dask
 
-    client, cluster = connect(client)
+    client, cluster = connect(client, connect_timeout)
     try:
         per_run = pilot(lambda: engine.integrate_batch(times, x0s[:1], ps[:1], plan.constant,
                                                        options, outcome.final_only))
