@@ -338,6 +338,41 @@ def test_results_are_cleared_by_a_failed_check_too():
         sys.results
 
 
+def test_results_read_from_another_thread_are_always_one_whole_run():
+    """A reader never finds the results gone or half-made while another thread integrates."""
+    import threading
+
+    sys = mass_spring_damper()
+    expected = {}
+    for k in (1.0, 4.0):                      # each run's states, from a run of its own
+        sys.constants["k"] = k
+        expected[k] = sys.integrate().copy()
+    seen, problems, done = set(), [], threading.Event()
+
+    def read():
+        while not done.is_set():
+            try:
+                results = sys.results
+            except RuntimeError as error:        # cleared between two runs
+                problems.append(str(error))
+                continue
+            k = {str(c): v for c, v in results.constants.items()}["k"]
+            seen.add(k)
+            if not np.array_equal(results.states, expected[k]):
+                problems.append(f"the results of k = {k} hold another run's states")
+    reader = threading.Thread(target=read)
+    reader.start()
+    try:
+        for i in range(40):
+            sys.constants["k"] = (1.0, 4.0)[i % 2]
+            sys.integrate(progress=False)
+    finally:
+        done.set()
+        reader.join(30)
+    assert not reader.is_alive() and not problems, problems[:3]
+    assert seen == {1.0, 4.0}
+
+
 def test_a_subclass_may_add_attributes_but_not_near_misses():
     m, _ = _oscillator()
 

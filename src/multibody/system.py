@@ -403,41 +403,49 @@ class System:
         KeyboardInterrupt
             On Ctrl-C, within a fraction of a second, even inside the compiled loop.
         """
-        # A failure (of any check too) must not leave the previous run's results
-        # looking current.
-        self._results = None
-        if self._ode_solver is not None or solver_options:
-            if max_steps != DEFAULT_MAX_STEPS or events:
-                raise InputError("max_steps= and events= are for multibody's integrators; an "
-                                 "odeint-style solver takes its own options (odeint: mxstep=)")
-            return self._integrate_with_solver(method, rtol, atol, max_step, solver_options)
-        given = {"rtol": rtol, "atol": atol, "max_step": max_step}
-        options = IntegrationOptions(method, **{k: v for k, v in given.items() if v is not None},
-                                     max_steps=max_steps, progress=progress)
-        event_list = prepare_events(events, self._equations, tuple(self.constants_symbols))
-        times, p, x0, plan, engine = self._prepare(warn_level=3)
-        functions, run = None, None
-        if event_list or self._outputs:
-            templates, values = expression_templates(event_list)
-            functions = self._trajectory_functions(engine, plan, templates, list(values))
-            if event_list:
-                run = EventRun(event_list, functions, np.array(list(values.values())),
-                               tuple(self._equations.states))
-                run.check(float(times[0]), x0)
-        states = engine.integrate(times, x0, p, plan, options, events=run)
-        self._results = self._trajectory(times[:len(states)], states, plan, engine, p,
-                                         functions, run)
-        return states
+        # Each run's results are handed over whole, once made: a thread reading
+        # them meanwhile finds the last run's, never none or half of them. A
+        # failure (of any check too) clears them: they must not look current.
+        try:
+            if self._ode_solver is not None or solver_options:
+                if max_steps != DEFAULT_MAX_STEPS or events:
+                    raise InputError("max_steps= and events= are for multibody's integrators; "
+                                     "an odeint-style solver takes its own options (odeint: "
+                                     "mxstep=)")
+                result, self._results = self._integrate_with_solver(method, rtol, atol,
+                                                                    max_step, solver_options)
+                return result
+            given = {"rtol": rtol, "atol": atol, "max_step": max_step}
+            options = IntegrationOptions(method,
+                                         **{k: v for k, v in given.items() if v is not None},
+                                         max_steps=max_steps, progress=progress)
+            event_list = prepare_events(events, self._equations, tuple(self.constants_symbols))
+            times, p, x0, plan, engine = self._prepare(warn_level=3)
+            functions, run = None, None
+            if event_list or self._outputs:
+                templates, values = expression_templates(event_list)
+                functions = self._trajectory_functions(engine, plan, templates, list(values))
+                if event_list:
+                    run = EventRun(event_list, functions, np.array(list(values.values())),
+                                   tuple(self._equations.states))
+                    run.check(float(times[0]), x0)
+            states = engine.integrate(times, x0, p, plan, options, events=run)
+            self._results = self._trajectory(times[:len(states)], states, plan, engine, p,
+                                             functions, run)
+            return states
+        except BaseException:
+            self._results = None
+            raise
 
-    def _keep(self, times: np.ndarray, states: np.ndarray) -> None:
+    def _keep(self, times: np.ndarray, states: np.ndarray) -> Trajectory:
         """Results of a run made by an odeint-style solver (no events there)."""
         plan, equations, p, _ = self._start_plan()
         engine = self._engine(plan, equations)
         functions = None
         if self._outputs:
             functions = self._trajectory_functions(engine, plan, [], [])
-        self._results = self._trajectory(times, np.asarray(states, dtype=float), plan, engine,
-                                         p, functions, None)
+        return self._trajectory(times, np.asarray(states, dtype=float), plan, engine, p,
+                                functions, None)
 
     def _integrate_with_solver(self, method, rtol, atol, max_step, options: dict):
         if method != "auto" or max_step is not None:
@@ -451,9 +459,10 @@ class System:
         self._prepare(warn_level=4)  # every check, before the solver runs
         result = pydy_api.integrate_with_solver(self, self.ode_solver, **options)
         states = result[0] if isinstance(result, tuple) else result
+        kept = None                          # a result of another shape: no results
         if np.shape(states) == (len(self._times), len(self._equations.states)):
-            self._keep(self._times, np.asarray(states))
-        return result
+            kept = self._keep(self._times, np.asarray(states))
+        return result, kept
 
     def sweep(self, parameters: Mapping, grid: bool = True, client=None,
               n_jobs: int | None = None, progress: bool | None = None, output: str = "full",
@@ -753,7 +762,11 @@ class System:
 
     @property
     def results(self) -> Trajectory:
-        """The :class:`~multibody.results.Trajectory` of the last :meth:`integrate`."""
+        """The :class:`~multibody.results.Trajectory` of the last :meth:`integrate`.
+
+        Replaced whole when a run ends (read from another thread during a
+        run, it is the previous run's); a run that fails clears it.
+        """
         if self._results is None:
             raise RuntimeError("there are no results yet: call integrate() first")
         return self._results
