@@ -70,6 +70,20 @@ def test_boolean_and_string_constants_are_not_numbers(sys, seed_model):
             sys.constants = {**sys.constants, seed_model.g: value}
 
 
+@pytest.mark.parametrize("trace", [True, False])
+@pytest.mark.parametrize("returned", ["1", b"1", ["1"], np.array(["1"]), True, np.bool_(False)])
+def test_an_input_function_returning_text_or_a_boolean_is_refused(sys, seed_model, trace,
+                                                                  returned):
+    """As for constants: '1' and True are not numbers, whether the function is traced or not."""
+    sys.trace_inputs = trace
+    sys.specifieds = {seed_model.F: lambda x, t: returned, seed_model.T: 0.0}
+    with pytest.raises(InputError, match=r"the specified input function for F returned "
+                                         r".* at t = 0: not a number"):
+        sys.integrate()
+    sys.specifieds = {seed_model.F: lambda x, t: 1.0, seed_model.T: 0.0}   # a number is fine
+    sys.integrate()
+
+
 def test_specified_function_raising_mid_run_names_the_time(sys, seed_model):
     sys.specifieds = {seed_model.F: lambda x, t: 1.0 if t < 0.5 else 1 / 0}
     with pytest.raises(IntegrationError, match=r"F raised ZeroDivisionError") as failure:

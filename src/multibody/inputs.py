@@ -109,7 +109,13 @@ class Callback:
             raise InputError(
                 f"the specified input function for {_joined(self.names)} returned None at "
                 f"t = {t:.9g}: does it lack a return statement?")
-        value = np.asarray(value, dtype=float)
+        raw = np.asarray(value)
+        if raw.dtype.kind in "USOb" and not _all_numbers(raw):
+            # text ('1', b'1') or booleans, which NumPy would take as numbers
+            raise InputError(
+                f"the specified input function for {_joined(self.names)} returned {value!r} "
+                f"at t = {t:.9g}: not a number (return floats, e.g. float(...))")
+        value = raw.astype(float, copy=False)
         if value.size != len(self.slots) or value.ndim > 1:
             raise InputError(
                 f"the specified input function for {_joined(self.names)} returned shape "
@@ -242,11 +248,11 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
         names = tuple(symbol_name(s) for s in group)
         if callable(value) and not isinstance(value, sm.Basic):
             callback = Callback(value, slots, names)
-            callback.check_signature()
-            # A trace that checks out has called the function at (x0, t0) already.
+            # Called once at (x0, t0), traced or not: a trace reads text ('1') and
+            # booleans as numbers, which a function's value must not be taken for.
+            callback.check(x0, t0)
             traced = _traced(value, len(slots), states, time, x0, t0, t_end) if trace else None
             if traced is None:
-                callback.check(x0, t0)
                 plan.callbacks.append(callback)
             else:
                 plan.expressions.update(zip(slots, traced))
