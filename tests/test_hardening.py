@@ -144,6 +144,46 @@ def test_a_failed_run_clears_results_and_carries_the_partial_trajectory(backend,
     np.testing.assert_allclose(error.states[before, 0], 1 / (1 - error.times[before]), rtol=1e-5)
 
 
+def _grows(rate):
+    """x' = rate(x), x(0) = 1: a solution that runs away (states x and a still v)."""
+    x, v = me.dynamicsymbols("x v")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", x * N.x)
+    P.set_vel(N, v * N.x)
+    kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - rate(x)])
+    kane.kanes_equations([me.Particle("p", P, 1)], [])
+    return System(kane, initial_conditions={x: 1.0}, times=np.linspace(0, 2, 21))
+
+
+@pytest.mark.parametrize("backend, method", [("c", "RK45"), ("c", "DOP853"), ("c", "Radau"),
+                                             ("c", "BDF"), ("numpy", "RK45"),
+                                             ("numpy", "LSODA")])
+def test_a_solution_that_blows_up_is_reported_so_not_as_a_step_size_problem(backend, method):
+    """x' = x**2 from 1 is 1 / (1 - t): infinite at t = 1, where every method stops."""
+    sys = _grows(lambda x: x ** 2)
+    sys.backend = backend
+    with pytest.raises(IntegrationError, match=r"(the solution grows without bound|the state "
+                                               r"overflows): x reached \S+ \(from 1 at the "
+                                               r"start\)") as failure:
+        sys.integrate(method=method)
+    assert 0.99 < failure.value.time <= 1.0 + 1e-9      # (a step may end just past it)
+
+
+@pytest.mark.parametrize("backend, method", [("c", "RK45"), ("c", "DOP853"), ("c", "Radau"),
+                                             ("numpy", "RK45"), ("numpy", "Radau")])
+def test_an_overflowing_exponential_is_reported_as_an_overflow(backend, method):
+    """x' = 800 x from 1 is exp(800 t): past the largest double (1.8e308) at t = 0.8872."""
+    sys = _grows(lambda x: 800 * x)
+    sys.backend = backend
+    with pytest.raises(IntegrationError, match=r"the state overflows: x (reached \S+e\+30\d "
+                                               r"\(from 1 at the start\)|is -?inf), and the "
+                                               r"step from there is not finite") as failure:
+        sys.integrate(method=method)
+    assert 0.85 < failure.value.time <= np.log(np.finfo(float).max) / 800
+
+
 # -- 5. gains in inputs are constants, and numbers in inputs never recompile --------------
 
 def test_a_gain_in_an_input_expression_is_a_constant_of_the_system():

@@ -98,6 +98,7 @@ def test_a_failing_run_is_a_status_and_the_others_go_on(method):
     assert status[0] == status[2] == "ok"
     assert status[1].startswith("integration failed at t = 0.99") or \
         status[1].startswith("integration failed at t = 1")
+    assert "the solution grows without bound: x reached" in status[1], status[1]
     x = ds["x"].values
     np.testing.assert_allclose(x[0], 0.1 / (1 - 0.1 * ds["time"]), rtol=1e-6)
     before = ds["time"].values < 0.95

@@ -69,7 +69,7 @@ __all__ = ["CEngine", "CompilerNotFoundError", "C_METHODS", "RunControl", "Model
 #   int mb_integrate_batch(const mb_run *run, int n_runs, const double *x0s,
 #                          const double *ps, int final_only, double *out,
 #                          int *status, double *t_end, double *h, long *counts,
-#                          int *n_out);
+#                          int *n_out, double *x_ends);
 #                                                       /* see integrators/batch.c */
 _P = ctypes.c_void_p
 _INPUT_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p)
@@ -150,7 +150,7 @@ def _load(path: Path) -> ctypes.CDLL:
         lib.mb_integrate.restype = ctypes.c_int
     if hasattr(lib, "mb_integrate_batch"):
         lib.mb_integrate_batch.argtypes = [ctypes.POINTER(_Run), ctypes.c_int, _P, _P,
-                                           ctypes.c_int, _P, _P, _P, _P, _P, _P]
+                                           ctypes.c_int, _P, _P, _P, _P, _P, _P, _P]
         lib.mb_integrate_batch.restype = ctypes.c_int
     return lib
 
@@ -237,14 +237,25 @@ def _run_settings(method: str, options, stiffness: int, control: RunControl | No
                 control=ctypes.pointer(control) if control is not None else None)
 
 
-def failure_message(status: int, step_limit: int | None = None, h: float | None = None) -> str:
-    """What a status code of ``mb_integrate`` (or of :func:`run_batch`) means."""
+def failure_message(status: int, step_limit: int | None = None, h: float | None = None,
+                    x=None, x0=None, names=()) -> str:
+    """What a status code of ``mb_integrate`` (or of :func:`run_batch`) means.
+
+    With the state ``x`` where the run stopped (and ``x0``, ``names``), a
+    solution that runs away is said to (an overflow, not the step size's
+    fault: :func:`~multibody.integrators.failures.describe_failure`).
+    """
+    from ..integrators.failures import describe_failure
+
     if status == -1:
         return "not run (the sweep was stopped)"
     message = _FAILURES.get(status, f"error code {status}").format(max_steps=step_limit)
     if status in (1, 2) and h is not None:
         message += f" (the step size was {h:.3g}"
         message += ("; pass max_steps= to allow more, or None)" if status == 2 else ")")
+    if x is not None:
+        kind = {1: "underflow", 3: "nonfinite"}.get(status, "")
+        message = describe_failure(message, kind, x, x0, names)
     return message
 
 
@@ -289,8 +300,9 @@ def run_batch(lib, dims: tuple[int, int, int], times, x0s, ps, r, options,
         ``states`` (``(runs, len(times), n)`` or ``(runs, n)``), ``status``
         (0 ok, -1 not run, :data:`STIFF`, else a code of
         :func:`failure_message`), ``t_stop`` (``(runs,)``: the time reached),
-        ``h`` (the last step size), ``n_out`` (outputs written) and ``stats``
-        (``(runs, 4)``: steps, rejected, evaluations, stiff).
+        ``h`` (the last step size), ``n_out`` (outputs written), ``x_end``
+        (``(runs, n)``: the state at ``t_stop``, NaN for a run not made) and
+        ``stats`` (``(runs, 4)``: steps, rejected, evaluations, stiff).
     """
     if options.method not in BATCH_METHODS:
         raise ValueError(f"a batch runs the methods {BATCH_METHODS}, not {options.method!r}")
@@ -305,6 +317,7 @@ def run_batch(lib, dims: tuple[int, int, int], times, x0s, ps, r, options,
     out = np.empty((runs, n_x) if final_only else (runs, len(times), n_x))
     status = np.zeros(runs, dtype=np.intc)
     t_stop, h, n_out = np.zeros(runs), np.zeros(runs), np.zeros(runs, dtype=np.intc)
+    x_end = np.full((runs, n_x), np.nan)
     counts = np.zeros((runs, 4), dtype=np.dtype(f"i{ctypes.sizeof(ctypes.c_long)}"))
     control = control if control is not None else RunControl()
     run = _run_settings(options.method, options, 1 if options.auto else 2, control)
@@ -312,11 +325,11 @@ def run_batch(lib, dims: tuple[int, int, int], times, x0s, ps, r, options,
     # All bound to names here: C reads them while the GIL is released.
     code = lib.mb_integrate_batch(ctypes.byref(run), runs, _ptr(x0s), _ptr(ps),
                                   int(final_only), _ptr(out), _ptr(status), _ptr(t_stop),
-                                  _ptr(h), _ptr(counts), _ptr(n_out))
+                                  _ptr(h), _ptr(counts), _ptr(n_out), _ptr(x_end))
     if code != 0:
         raise MemoryError("mb_integrate_batch: out of memory")
     return {"states": out, "status": status, "t_stop": t_stop, "h": h, "n_out": n_out,
-            "stats": counts}
+            "x_end": x_end, "stats": counts}
 
 
 class ModelBinary:
@@ -693,7 +706,9 @@ class CEngine(Engine):
             if isinstance(raised[0], IntegrationError):
                 raise raised[0].with_partial(*partial)
             raise raised[0]
-        raise IntegrationError(failure_message(status, options.step_limit, run.h),
+        x_end = run._keep[2]                # the state at run.t_end
+        raise IntegrationError(failure_message(status, options.step_limit, run.h, x_end, x0,
+                                               self._state_names()),
                                float(run.t_end), *partial)
 
     def _run_c(self, method, times, x0, p, r, callback, options, stiffness, out, control,
@@ -776,7 +791,8 @@ class CEngine(Engine):
         if events is not None:
             events.bind(p, r, fill)
         return integrate_scipy(rhs, times, x0, options, jacobian=jacobian,
-                               events=events if events is not None and events.n else None)
+                               events=events if events is not None and events.n else None,
+                               names=self._state_names())
 
 
 class _Interruptible:

@@ -100,6 +100,12 @@ class Engine(ABC):
         self.equations = equations
         self.expressions = dict(expressions)
 
+    def _state_names(self) -> tuple[str, ...]:
+        """The states' names, for failure messages."""
+        from ..equations import symbol_name
+
+        return tuple(symbol_name(s) for s in self.equations.states)
+
     def plain_expressions(self) -> list[sm.Expr]:
         """The equations in plain symbols with the input expressions substituted."""
         eom = self.equations
@@ -150,7 +156,8 @@ class Engine(ABC):
         if events is not None:
             events.bind(p, r, fill)
         return integrate_scipy(rhs, times, x0, options,
-                               events=events if events is not None and events.n else None)
+                               events=events if events is not None and events.n else None,
+                               names=self._state_names())
 
 
 #: The backends :func:`build_engine` (and ``System(backend=...)``) accepts.

@@ -32,16 +32,19 @@ class Outcome:
     """What a sweep's runs gave: states, and per run a status code and message.
 
     ``states`` is ``(runs, times, n)`` (``(runs, n)`` for final states only);
-    rows a run did not reach are NaN.
+    rows a run did not reach are NaN. ``x0s`` and ``names`` (each run's
+    initial state, the states' names) let a failure say which state ran away.
     """
 
-    def __init__(self, runs: int, n_times: int, n_states: int, final_only: bool):
+    def __init__(self, runs: int, n_times: int, n_states: int, final_only: bool,
+                 x0s=None, names: tuple = ()):
         shape = (runs, n_states) if final_only else (runs, n_times, n_states)
         self.states = np.full(shape, np.nan)
         self.code = np.full(runs, NOT_RUN, dtype=int)
         self.messages = ["not run (the sweep was stopped)"] * runs
         self.final_only = final_only
         self.interrupted = False
+        self.x0s, self.names = x0s, tuple(names)
 
     def ok(self, i: int) -> None:
         self.code[i] = 0
@@ -129,7 +132,9 @@ def store_batch(outcome: Outcome, part: slice, result: dict, options) -> None:
             if not outcome.final_only:
                 reached = int(result["n_out"][j])
                 outcome.states[i, :reached] = states[j, :reached]
-            message = failure_message(int(code), options.step_limit, float(result["h"][j]))
+            x0 = None if outcome.x0s is None else outcome.x0s[i]
+            message = failure_message(int(code), options.step_limit, float(result["h"][j]),
+                                      result["x_end"][j], x0, outcome.names)
             outcome.failed(i, f"integration failed at t = {t_stop[j]:.9g}: {message}", int(code))
 
 

@@ -65,7 +65,8 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
     inconsistent = (_consistent_rows(system, engine, x0s, ps, table)
                     if system.equations.constrained else {})
     final_only = output == "final"
-    outcome = Outcome(table.runs, len(times), len(x0), final_only)
+    outcome = Outcome(table.runs, len(times), len(x0), final_only, x0s,
+                      [symbol_name(s) for s in system.states])
     quiet = replace(options, progress=False)     # one bar for the sweep, none per run
 
     def one(i):

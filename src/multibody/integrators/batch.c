@@ -2,7 +2,8 @@
  *
  *   int mb_integrate_batch(const mb_run *settings, int n_runs, const double *x0s,
  *                          const double *ps, int final_only, double *out, int *status,
- *                          double *t_end, double *h, long *counts, int *n_out);
+ *                          double *t_end, double *h, long *counts, int *n_out,
+ *                          double *x_ends);
  *
  * Compiled after driver.c.  Every run is one mb_integrate() call with a copy
  * of *settings (method, tolerances, step limit, stiffness test, control:
@@ -15,7 +16,8 @@
  *
  * Per run: status[i] (an MB_* code, or -1 if the run was not started because
  * control->stop was set), t_end[i], h[i] (the last step size), counts[4*i..]
- * = steps, rejected, evaluations, stiff, n_out[i] (outputs written).  out is
+ * = steps, rejected, evaluations, stiff, n_out[i] (outputs written), x_ends[i*MB_NX..]
+ * (the state at t_end[i]: where a failed run stopped).  out is
  * n_runs x n_times x MB_NX, or with final_only n_runs x MB_NX (the state at
  * the last time: the run is made with the first and last times only, which
  * gives the same steps, since the outputs never steer the step size).
@@ -23,7 +25,8 @@
 
 int mb_integrate_batch(const mb_run *settings, int n_runs, const double *x0s,
                        const double *ps, int final_only, double *out, int *status,
-                       double *t_end, double *h, long *counts, int *n_out)
+                       double *t_end, double *h, long *counts, int *n_out,
+                       double *x_ends)
 {
     const int n = MB_NX;
     const int n_times = settings->n_times;
@@ -57,6 +60,7 @@ int mb_integrate_batch(const mb_run *settings, int n_runs, const double *x0s,
         if (final_only && run.n_out > 0)
             memcpy(out + (size_t)i * n, last + (size_t)(run.n_out - 1) * n, sizeof(double) * n);
         t_end[i] = run.t_end;
+        memcpy(x_ends + (size_t)i * n, x_end, sizeof(double) * n);
         h[i] = run.h;
         counts[4 * i] = run.steps;
         counts[4 * i + 1] = run.rejected;

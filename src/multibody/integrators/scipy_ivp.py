@@ -16,6 +16,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..errors import IntegrationError
+from .failures import describe_failure
 from .notices import StiffnessWarning
 from .options import SCIPY_METHODS, IntegrationOptions
 from .progress import Progress
@@ -61,7 +62,8 @@ class _StiffnessTest:
 
 def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.ndarray,
                     x0: np.ndarray, options: IntegrationOptions,
-                    jacobian: Callable | None = None, events=None) -> np.ndarray:
+                    jacobian: Callable | None = None, events=None,
+                    names: tuple = ()) -> np.ndarray:
     """States at ``times`` from ``x0`` at ``times[0]``.
 
     Parameters
@@ -80,6 +82,8 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
         Event functions, located on each step's dense output
         (:class:`~multibody.integrators.events.EventTracker`); a terminal one
         ends the run.
+    names : tuple of str, optional
+        The states' names, for the failure messages (default ``x[0]``, ...).
 
     With ``options.auto``, RK45 and DOP853 go on with SciPy's Radau where
     the stiffness test fires; chosen explicitly, they warn once
@@ -109,12 +113,16 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     if len(times) == 1:
         return np.array(x0, dtype=float)[None, :]
 
+    names = tuple(names) if len(names) == len(x0) else \
+        tuple(f"x[{i}]" for i in range(len(x0)))
+
     def checked(t, x):
         xdot = rhs(t, x)
         if not np.all(np.isfinite(xdot)):
             bad = np.flatnonzero(~np.isfinite(xdot)).tolist()
-            raise IntegrationError(
-                f"the state derivative is not finite (entries {bad}) at x = {x.tolist()}", t)
+            raise IntegrationError(describe_failure(
+                f"the state derivative is not finite (entries {bad}) at x = {x.tolist()}",
+                "nonfinite", x, x0, names), t)
         return xdot
 
     name = SCIPY_METHODS[options.method]
@@ -151,10 +159,21 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
                     f"more than {limit} steps were needed (the last step size was "
                     f"{solver.step_size:.3g}); pass max_steps= to allow more, or None",
                     float(solver.t))
-            message = solver.step()
+            try:
+                message = solver.step()
+            except ValueError as error:
+                if "infs or NaNs" not in str(error):
+                    raise
+                # SciPy's Radau factorising a matrix that overflowed
+                raise IntegrationError(describe_failure(
+                    f"SciPy's {name} met infinite or NaN values ({error})", "nonfinite",
+                    solver.y, x0, names), float(solver.t)) from error
             steps += 1
             if solver.status == "failed":
-                raise IntegrationError(message or "the solver failed", float(solver.t))
+                # "Required step size is less than spacing between numbers."
+                raise IntegrationError(describe_failure(
+                    message or "the solver failed", "underflow", solver.y, x0, names),
+                    float(solver.t))
             reach, stop = solver.t, None
             if tracker is not None:
                 stop = tracker.step(float(solver.t_old), float(solver.t), solver.y,
