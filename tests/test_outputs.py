@@ -162,6 +162,34 @@ def build_scene(system):
     assert not (out / "animation.html").exists()
 
 
+def test_cli_out_refuses_a_folder_of_other_files_without_force(tmp_path, capsys):
+    """--out never overwrites what multibody did not write there, unless --force says so."""
+    (tmp_path / "model.py").write_text(MODEL)
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "trajectory.csv").write_text("my own numbers\n")        # a name the run writes
+    (mine / "notes.txt").write_text("keep me\n")
+    assert main(["run", str(tmp_path / "model.py"), "--out", str(mine)]) == 1
+    err = _one_line_error(capsys)
+    assert f"--out {mine} holds files multibody did not write" in err and "--force" in err
+    assert (mine / "trajectory.csv").read_text() == "my own numbers\n"   # before any work
+    assert main(["sweep", str(tmp_path / "model.py"), "--set", "k=1,2", "--out",
+                 str(mine)]) == 1
+    assert "did not write" in _one_line_error(capsys)
+    assert main(["run", str(tmp_path / "model.py"), "--out", str(mine), "--force"]) == 0
+    assert "writing into" in capsys.readouterr().out
+    assert (mine / "trajectory.csv").read_text() != "my own numbers\n"
+    assert (mine / "notes.txt").read_text() == "keep me\n"             # only its own files
+    # What multibody wrote is its own to write again (make demo twice in a row), saying so.
+    out = tmp_path / "out"
+    for _ in range(2):
+        assert main(["run", str(tmp_path / "model.py"), "--out", str(out)]) == 0
+    assert f"replacing the outputs multibody wrote in {out}" in capsys.readouterr().out
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main(["run", str(tmp_path / "model.py"), "--out", str(empty)]) == 0
+
+
 def test_cli_integration_options_and_version(tmp_path, capsys):
     (tmp_path / "model.py").write_text(MODEL)
     out = tmp_path / "out"

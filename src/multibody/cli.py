@@ -73,6 +73,12 @@ returning a multibody.viz.Scene of that system, animation.html is written too
 """
 
 
+def _force_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--force", action="store_true",
+                        help="write into an --out folder that holds files multibody did not "
+                             "write (those of the outputs' names are replaced)")
+
+
 def _integration_options(parser: argparse.ArgumentParser) -> None:
     from .integrators import METHODS
 
@@ -107,6 +113,7 @@ def _parser() -> argparse.ArgumentParser:
                            "./bicycle-demo)")
     demo.add_argument("--no-video", dest="video", action="store_false",
                       help="do not write animation.mp4 (written where a browser is available)")
+    _force_option(demo)
     _integration_options(demo)
     run = commands.add_parser(
         "run", help="run your own model file", description=MODEL_FILE_HELP,
@@ -116,6 +123,7 @@ def _parser() -> argparse.ArgumentParser:
                      help="name of the function returning the System (default: build_system)")
     run.add_argument("--out", type=Path, default=Path("multibody-run"),
                      help="folder for the outputs (default: ./multibody-run)")
+    _force_option(run)
     run.add_argument("--video", action="store_true",
                      help="with build_scene: also write animation.mp4 (needs a browser)")
     run.add_argument("--angles", metavar="NAMES", type=_names,
@@ -141,6 +149,7 @@ def _parser() -> argparse.ArgumentParser:
                        help="name of the function returning the System (default: build_system)")
     sweep.add_argument("--out", type=Path, default=Path("multibody-sweep"),
                        help="folder for the outputs (default: ./multibody-sweep)")
+    _force_option(sweep)
     sweep.add_argument("--scheduler", metavar="ADDRESS",
                        help="a Dask scheduler to run on (tcp://host:port), or 'local'")
     sweep.add_argument("--final", action="store_true",
@@ -192,11 +201,37 @@ def _load_model(path: Path, function: str):
     return system, (build_scene if callable(build_scene) else None)
 
 
-def _check_out(out: Path) -> None:
+#: Written into every --out folder: what multibody wrote there, it may write again.
+OUT_MARKER = ".multibody-output"
+
+
+def _check_out(out: Path, force: bool = False) -> None:
+    """Make ``out`` ready for the outputs, refusing a folder of other files without --force.
+
+    An empty folder, or one multibody wrote (it holds :data:`OUT_MARKER`),
+    is written into (the second saying so): ``make demo`` twice in a row
+    just works. Any other folder may hold the user's own files under the
+    names the outputs have (trajectory.csv): refused, unless ``force``.
+    """
     if out.exists() and not out.is_dir():
         raise CommandError(f"--out {out} is a file, not a folder: give a folder for the outputs")
     try:
+        entries = {entry.name for entry in out.iterdir()} if out.is_dir() else set()
+    except OSError as error:
+        raise CommandError(f"cannot read the output folder {out}: {error.strerror}") from None
+    if OUT_MARKER in entries:
+        print(f"replacing the outputs multibody wrote in {out}")
+    elif entries and not force:
+        raise CommandError(f"--out {out} holds files multibody did not write: choose another "
+                           "folder, empty it, or pass --force to write into it (files of the "
+                           "outputs' names are replaced; no other is touched)")
+    elif entries:
+        print(f"writing into {out}, which holds other files (--force)")
+    try:
         out.mkdir(parents=True, exist_ok=True)
+        (out / OUT_MARKER).write_text(
+            "multibody's outputs are written in this folder; it writes here again without "
+            "asking (remove this file and it will ask for --force).\n")
     except OSError as error:
         raise CommandError(f"cannot create the output folder {out}: {error.strerror}") from None
 
@@ -337,7 +372,7 @@ def _run(args) -> int:
     if args.command == "demo":
         args.out = args.out or Path("multibody-demo" if args.name == "seed"
                                     else "bicycle-demo")
-    _check_out(args.out)
+    _check_out(args.out, args.force)
     if args.command == "demo" and args.name == "bicycle":
         from .demos import bicycle_demo
 
@@ -372,7 +407,7 @@ def _sweep(args) -> int:
             parameters[name.strip()] = parse_values(values.strip())
         except ValueError as error:
             raise CommandError(f"--set {name}: {error}") from None
-    _check_out(args.out)
+    _check_out(args.out, args.force)
     system, _ = _load_model(args.model, args.function)
     options = {name: getattr(args, name) for name in ("method", "rtol", "atol")
                if getattr(args, name) is not None}
