@@ -120,10 +120,18 @@ def _identity(address: str, timeout: float) -> str:
     from distributed.comm import connect as open_comm
     from distributed.security import Security
 
+    security = None
+    try:   # the credentials Client(address) would use: a configured loader's, or the config's
+        from distributed.client import _maybe_call_security_loader
+
+        security = _maybe_call_security_loader(address)
+    except ImportError:
+        pass
+    args = (security or Security()).get_connection_args("client")
+
     async def ask():
         try:
-            comm = await open_comm(address, timeout=timeout,
-                                   **Security().get_connection_args("client"))
+            comm = await open_comm(address, timeout=timeout, **args)
         except (OSError, TimeoutError, ValueError, TypeError):
             raise
         except Exception as error:           # its first bytes taken for Dask's frames
