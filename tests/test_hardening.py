@@ -388,8 +388,9 @@ def test_results_read_from_another_thread_are_always_one_whole_run():
         sys.constants["k"] = k
         expected[k] = sys.integrate().copy()
     seen, problems, done = set(), [], threading.Event()
+    latest, shown = [None], threading.Event()
 
-    def read():
+    def read():                                  # all the time, during the runs too
         while not done.is_set():
             try:
                 results = sys.results
@@ -400,12 +401,16 @@ def test_results_read_from_another_thread_are_always_one_whole_run():
             seen.add(k)
             if not np.array_equal(results.states, expected[k]):
                 problems.append(f"the results of k = {k} hold another run's states")
+            if k == latest[0]:
+                shown.set()
     reader = threading.Thread(target=read)
     reader.start()
     try:
         for i in range(40):
-            sys.constants["k"] = (1.0, 4.0)[i % 2]
+            latest[0] = sys.constants["k"] = (1.0, 4.0)[i % 2]
+            shown.clear()
             sys.integrate(progress=False)
+            shown.wait(10)                       # the reader has read this run's results
     finally:
         done.set()
         reader.join(30)
