@@ -99,7 +99,7 @@ def not_a_system():
 '''
 
 
-def test_cli_run_model_file(tmp_path, capsys):
+def test_cli_run_model_file(tmp_path, capsys, monkeypatch):
     model = tmp_path / "model.py"
     model.write_text(MODEL)
     assert main(["run", str(model), "--out", str(tmp_path / "out")]) == 0
@@ -112,8 +112,10 @@ def test_cli_run_model_file(tmp_path, capsys):
             (["--function", "missing"], "defines no function missing")]:
         assert main(["run", str(model), "--out", str(tmp_path / "out"), *argv]) == 1
         assert message in capsys.readouterr().err
+    monkeypatch.chdir(tmp_path)                          # where the default --out would be
     assert main(["run", str(tmp_path / "absent.py")]) == 1
     assert "no model file" in capsys.readouterr().err
+    assert not (tmp_path / "multibody-run").exists()     # no --out made for nothing
 
 
 def _one_line_error(capsys) -> str:

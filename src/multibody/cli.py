@@ -372,6 +372,8 @@ def _run(args) -> int:
     if args.command == "demo":
         args.out = args.out or Path("multibody-demo" if args.name == "seed"
                                     else "bicycle-demo")
+    if args.command == "run" and not args.model.is_file():   # before --out is made
+        raise CommandError(f"no model file at {args.model}")
     _check_out(args.out, args.force)
     if args.command == "demo" and args.name == "bicycle":
         from .demos import bicycle_demo
@@ -407,6 +409,8 @@ def _sweep(args) -> int:
             parameters[name.strip()] = parse_values(values.strip())
         except ValueError as error:
             raise CommandError(f"--set {name}: {error}") from None
+    if not args.model.is_file():                             # before --out is made
+        raise CommandError(f"no model file at {args.model}")
     _check_out(args.out, args.force)
     system, _ = _load_model(args.model, args.function)
     options = {name: getattr(args, name) for name in ("method", "rtol", "atol")
