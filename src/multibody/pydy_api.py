@@ -32,6 +32,7 @@ array([ 0., -2.])
 
 from __future__ import annotations
 
+import operator
 import shutil
 from collections.abc import Callable, Mapping
 from pathlib import Path
@@ -161,7 +162,61 @@ class ODEFunction:
         self._engine_inputs = [self._slots[s] for s in engine.equations.specifieds]
         self._expressions: dict = {}
 
+        # The hot path (the function is what odeint calls): the engine's own
+        # buffers, written in place, and one call into the compiled code.
+        self._direct = engine.direct()
+        self._n_x = len(self.states)
+        self._identity_p = self._engine_constants == list(range(len(self.constants)))
+        self._identity_r = self._engine_inputs == list(range(len(self.specifieds)))
+        self._get_constants = _getter(engine.equations.constants)
+        self._names = {c: symbol_name(c) for c in self.constants}
+
     def __call__(self, *args) -> np.ndarray:
+        if len(args) == (4 if self.specifieds else 3):
+            try:
+                return self._fast(args)
+            except _Slow:
+                pass
+        return self._call(*args)
+
+    def _fast(self, args) -> np.ndarray:
+        """The common forms, with no more work than copying them in: else _Slow."""
+        d = self._direct
+        x, t = (args[1], args[0]) if self.time_first else (args[0], args[1])
+        p = args[-1]
+        kind = self.constants_arg_type
+        try:
+            if len(x) != self._n_x or (self._contiguous_only and isinstance(x, np.ndarray)
+                                       and not x.flags.c_contiguous):
+                raise _Slow
+            d.x[:] = x
+            if kind == "dictionary" or (kind is None and isinstance(p, dict)):
+                d.p[:] = self._get_constants(p)
+            elif isinstance(p, Mapping) or len(p) != len(self.constants):
+                raise _Slow
+            elif self._identity_p:
+                d.p[:] = p
+            else:
+                d.p[:] = np.asarray(p, dtype=float)[self._engine_constants]
+            if self.specifieds:
+                r = args[2]
+                kind = self.specifieds_arg_type
+                if kind == "function" or (kind is None and callable(r)
+                                          and not isinstance(r, Mapping)):
+                    r = r(x, t)
+                elif kind == "dictionary" or isinstance(r, Mapping):
+                    raise _Slow
+                if len(r) != len(self.specifieds):
+                    raise _Slow
+                if self._identity_r:
+                    d.r[:] = r
+                else:
+                    d.r[:] = np.asarray(r, dtype=float)[self._engine_inputs]
+            return d.call(float(t))
+        except (KeyError, TypeError, ValueError):
+            raise _Slow from None   # the slow path says what is wrong, or takes it
+
+    def _call(self, *args) -> np.ndarray:
         expected = 4 if self.specifieds else 3
         if len(args) != expected:
             names = "x, t, r, p" if self.specifieds else "x, t, p"
@@ -179,14 +234,20 @@ class ODEFunction:
         t = float(t)
         p = self._constant_values(args[-1])
         r = self._input_values(x, t, args[2], p) if self.specifieds else np.zeros(0)
-        return self.engine.rhs(t, x, p[self._engine_constants], r[self._engine_inputs])
+        d = self._direct
+        d.x[:] = x
+        d.p[:] = p[self._engine_constants]
+        d.r[:] = r[self._engine_inputs]
+        return d.call(t)
 
     def _constant_values(self, p) -> np.ndarray:
         if self.constants_arg_type == "dictionary" or (
                 self.constants_arg_type is None and isinstance(p, Mapping)):
             values = np.empty(len(self.constants))
             for i, c in enumerate(self.constants):
-                value = p.get(c, p.get(symbol_name(c))) if isinstance(p, Mapping) else None
+                value = p.get(c) if isinstance(p, Mapping) else None
+                if value is None and isinstance(p, Mapping):
+                    value = p.get(self._names[c])
                 if value is None:
                     raise ValueError(f"the constants given to rhs have no value for {c}")
                 values[i] = value
@@ -243,6 +304,20 @@ class ODEFunction:
                                    [sm.sympify(v).xreplace(rule) for v in values], "numpy")
             self._expressions[key] = lambda xs, ts, *ps: function(xs, ts, *ps)
         return self._expressions[key]
+
+
+class _Slow(Exception):
+    """The arguments are not in a form the fast path takes: the general one does."""
+
+
+def _getter(keys) -> Callable:
+    """``f(mapping)``: the values of ``keys`` in order (one C-level call; KeyError if one is missing)."""
+    if len(keys) == 1:
+        key = keys[0]
+        return lambda mapping: (mapping[key],)
+    if not keys:
+        return lambda mapping: ()
+    return operator.itemgetter(*keys)
 
 
 def ode_function(system, generator: str | None = None, constants_arg_type=None,

@@ -52,7 +52,7 @@ from . import cache
 from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, model_sources, prepare
 from .compile import Compiler, compiler_search, find_compiler, parallel_parts
 from .program_c import LOCALS_LIMIT, statement_count
-from .engine import Engine, input_filler
+from .engine import Direct, Engine, input_filler
 from .fingerprint import expression_digest
 
 __all__ = ["CEngine", "CompilerNotFoundError", "C_METHODS", "RunControl", "ModelBinary",
@@ -555,6 +555,44 @@ class CEngine(Engine):
             if self._lib.mb_rhs_k(float(t), xa, pa, ka, ra, oa) != 0:
                 out[self._n_q:] = np.nan  # singular M: reported as a non-finite derivative
             return out.copy()
+
+    def direct(self) -> Direct:
+        """See :meth:`Engine.direct`: here ``call(t)`` is one ctypes call into the library.
+
+        The addresses are taken once, the constants' subexpressions are
+        computed again only when the ``p`` buffer changed, and no sizes are
+        checked: the buffers are the library's sizes.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()                     # constants c, k, m
+        >>> d = CEngine(sys.equations, {}).direct()
+        >>> d.x[:] = [1.0, 0.0]; d.p[:] = [0.0, 4.0, 1.0]
+        >>> d.call(0.0)
+        array([ 0., -4.])
+        """
+        eom = self.equations
+        x, p, r = (np.zeros(self._n_x), np.zeros(len(eom.constants)),
+                   np.zeros(len(eom.specifieds)))
+        out, k = np.zeros(self._n_x), np.zeros(max(self._lib.mb_nk(), 1))
+        xa, pa, ka, ra, oa = (ctypes.c_void_p(_ptr(a)) for a in (x, p, k, r, out))
+        rhs, constants_of, n_q = self._lib.mb_rhs_k, self._lib.mb_constants_of, self._n_q
+        lock = threading.Lock()  # ctypes lets go of the GIL while C runs
+        last = [None]
+
+        def call(t):
+            with lock:
+                key = p.tobytes()
+                if key != last[0]:
+                    constants_of(pa, ka)
+                    last[0] = key
+                if rhs(t, xa, pa, ka, ra, oa):
+                    out[n_q:] = np.nan  # singular M: reported as a non-finite derivative
+                return out.copy()
+        # the buffers stay alive with the closure (the addresses point into them)
+        call.buffers = (x, p, r, out, k)
+        return Direct(x, p, r, call)
 
     def jacobian(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray) -> np.ndarray:
         """``d(dx/dt)/dx`` at ``(t, x)``, shape ``(n_x, n_x)``; compiled on first use.

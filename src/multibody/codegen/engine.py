@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 
 import numpy as np
 import sympy as sm
@@ -80,6 +81,16 @@ def input_filler(inputs: InputPlan, r: np.ndarray, check_finite: bool = True):
     return fill
 
 
+@dataclasses.dataclass(frozen=True)
+class Direct:
+    """What :meth:`Engine.direct` returns: the buffers ``call(t)`` reads."""
+
+    x: np.ndarray
+    p: np.ndarray
+    r: np.ndarray
+    call: Callable[[float], np.ndarray]
+
+
 class Engine(ABC):
     """Equations of motion turned into numbers.
 
@@ -119,6 +130,19 @@ class Engine(ABC):
     @abstractmethod
     def rhs(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray) -> np.ndarray:
         """``dx/dt`` at time ``t``, state ``x``, constants ``p`` and inputs ``r``."""
+
+    def direct(self) -> "Direct":
+        """Buffers for ``x``, ``p``, ``r`` and ``call(t)``: :meth:`rhs` of what they hold.
+
+        For callers that evaluate many times from Python (a PyDy-style rhs
+        driven by ``odeint``): they write the buffers in place and call, with
+        no checks on the way (the buffers have the right sizes). Each caller
+        gets its own buffers; one is not for concurrent threads.
+        """
+        eom = self.equations
+        x, p, r = (np.zeros(len(eom.states)), np.zeros(len(eom.constants)),
+                   np.zeros(len(eom.specifieds)))
+        return Direct(x, p, r, lambda t: self.rhs(t, x, p, r))
 
     def integrate(self, times: np.ndarray, x0: np.ndarray, p: np.ndarray,
                   inputs: InputPlan, options: IntegrationOptions, events=None) -> np.ndarray:
