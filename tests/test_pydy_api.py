@@ -96,8 +96,8 @@ def test_generator_errors_and_kept_sources(nlink, tmp_path):
     sys = System(nlink.eom_method)
     with pytest.raises(NotImplementedError, match="made-up is not a valid generator"):
         sys.generate_ode_function(generator="made-up")
-    with pytest.raises(NotImplementedError, match="linear_sys_solver"):
-        sys.generate_ode_function(linear_sys_solver="sympy")
+    with pytest.raises(ValueError, match="'lapack' is not a valid solver"):
+        sys.generate_ode_function(linear_sys_solver="lapack")
     sys.generate_ode_function(generator="cython", prefix="mine", tmp_dir=tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine_model.c", "mine_model.so"]
 
@@ -291,10 +291,8 @@ def test_odeint_takes_the_arguments_the_generated_function_was_made_for(nlink, o
 
 
 def test_pydys_import_paths():
+    from multibody.codegen.ode_function_generators import generate_ode_function  # noqa: F401
     from multibody.viz import Cube, Sphere, VisualizationFrame  # noqa: F401  (pydy.viz's)
-
-    with pytest.raises(ImportError, match="call its generate_ode_function"):
-        from multibody.codegen.ode_function_generators import generate_ode_function  # noqa
 
 
 def test_the_older_form_survives_pickling(nlink):

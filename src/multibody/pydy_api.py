@@ -45,7 +45,8 @@ from .equations import symbol_name
 from .errors import InputError
 from .keys import SymbolDict, resolve_key
 
-__all__ = ["GENERATORS", "ODEFunction", "ode_function", "integrate_with_solver",
+__all__ = ["GENERATORS", "ODEFunction", "ode_function", "make_ode_function",
+           "check_linear_solver", "SYMPY_METHODS", "integrate_with_solver",
            "from_symbols_values", "check_symbols_values", "check_solver_options",
            "current_function", "plan_inputs"]
 
@@ -340,9 +341,12 @@ def ode_function(system, generator: str | None = None, constants_arg_type=None,
     tmp_dir, prefix : optional
         For 'cython'/'c': a copy of the generated C source (and the compiled
         library) is written to ``tmp_dir`` with names starting with ``prefix``.
-    linear_sys_solver : 'numpy'
-        multibody solves ``M u' = f`` itself (Cholesky or LU in the compiled
-        code, LAPACK in NumPy); other solvers are not supported.
+    linear_sys_solver : {'numpy', 'scipy', 'sympy', 'sympy:<method>'}
+        PyDy's choices, all accepted; see :func:`check_linear_solver` for
+        what multibody does with them (it solves ``M u' = f`` numerically
+        for each: Cholesky or LU with pivoting in the compiled code, LAPACK
+        with NumPy; PyDy's 'sympy' solves it symbolically, so the last
+        digits may differ).
     cse, verbose :
         Accepted for PyDy's code: multibody always shares common
         subexpressions and prints nothing.
@@ -354,20 +358,80 @@ def ode_function(system, generator: str | None = None, constants_arg_type=None,
     Raises
     ------
     NotImplementedError
-        For a generator or linear solver multibody does not have.
+        For a generator multibody does not have.
+    ValueError
+        For a linear solver PyDy does not have.
     """
-    name = generator or system.backend
-    if name not in GENERATORS:
+    options = {"generator": generator, "constants_arg_type": constants_arg_type,
+               "specifieds_arg_type": specifieds_arg_type, "time_first": time_first,
+               "force_c_contiguous": force_c_contiguous, "linear_sys_solver": linear_sys_solver}
+    return make_ode_function(system.equations, tuple(system.constants_symbols),
+                             specifieds_order(system), generator or system.backend,
+                             constants_arg_type, specifieds_arg_type, time_first, tmp_dir,
+                             prefix, linear_sys_solver, force_c_contiguous, options)
+
+
+#: sympy's ``Matrix.solve`` methods, which PyDy's ``'sympy:<method>'`` names.
+SYMPY_METHODS = ("LU", "GJ", "GE", "CH", "QR", "LDL", "PINV", "CRAMER", "ADJ", "BLOCK")
+
+
+def check_linear_solver(linear_sys_solver) -> str:
+    """PyDy's ``linear_sys_solver`` checked: which one it is (ValueError if PyDy has no such).
+
+    PyDy solves ``M u' = f`` with ``numpy.linalg.solve`` ('numpy'),
+    ``scipy.linalg.solve`` ('scipy'), or, with its Cython generator, in
+    closed form from sympy's ``Matrix.solve`` printed into the C ('sympy',
+    'sympy:<method>', e.g. 'sympy:CRAMER', default method 'LU'). multibody
+    takes each name and always solves numerically: Cholesky (symmetric
+    positive definite M) or LU with partial pivoting in the compiled code,
+    LAPACK through NumPy with 'lambdify'. For a regular M the results agree
+    to rounding; where a symbolic solve would divide by zero (a pivot that
+    is zero at some state) pivoting does not. A function ``solve(A, b)`` is
+    not taken: the solve runs inside the compiled code.
+
+    Examples
+    --------
+    >>> check_linear_solver('sympy:CRAMER')
+    'sympy:CRAMER'
+    >>> check_linear_solver('sympy')
+    'sympy:LU'
+    """
+    if callable(linear_sys_solver):
         raise NotImplementedError(
-            f"{name} is not a valid generator: multibody has {', '.join(GENERATORS)}")
-    if linear_sys_solver != "numpy":
+            "linear_sys_solver as a function: multibody solves M u' = f inside the compiled "
+            "code (Cholesky or LU with pivoting); pass 'numpy', 'scipy' or 'sympy:<method>'")
+    if linear_sys_solver in ("numpy", "scipy"):
+        return linear_sys_solver
+    if isinstance(linear_sys_solver, str) and linear_sys_solver.startswith("sympy"):
+        method = linear_sys_solver.partition(":")[2] or "LU"
+        if linear_sys_solver[5:6] not in ("", ":") or method not in SYMPY_METHODS:
+            raise ValueError(f"{linear_sys_solver} is not a valid solver: 'sympy:<method>' "
+                             f"takes a method of sympy's Matrix.solve ({', '.join(SYMPY_METHODS)})")
+        return f"sympy:{method}"
+    raise ValueError(f"{linear_sys_solver!r} is not a valid solver: 'numpy', 'scipy', 'sympy' "
+                     "or 'sympy:<method>' (e.g. 'sympy:CRAMER')")
+
+
+def make_ode_function(equations, constants: tuple, specifieds: tuple, generator: str,
+                      constants_arg_type=None, specifieds_arg_type=None, time_first=False,
+                      tmp_dir=None, prefix: str = "multibody_codegen", linear_sys_solver="numpy",
+                      force_c_contiguous=None, options: dict | None = None) -> ODEFunction:
+    """:class:`ODEFunction` for ``equations``, ``r`` and ``p`` in the orders given.
+
+    What :func:`ode_function` and
+    :func:`multibody.codegen.ode_function_generators.generate_ode_function`
+    share; ``constants`` must hold every constant of ``equations`` (more
+    are allowed: PyDy's ``p`` may have them), ``specifieds`` every
+    specified input.
+    """
+    if generator not in GENERATORS:
         raise NotImplementedError(
-            f"linear_sys_solver={linear_sys_solver!r}: multibody solves M u' = f itself "
-            "(Cholesky or LU); only 'numpy' is accepted")
+            f"{generator} is not a valid generator: multibody has {', '.join(GENERATORS)}")
+    check_linear_solver(linear_sys_solver)
     for kind, value in (("constants", constants_arg_type), ("specifieds", specifieds_arg_type)):
         if value not in _ARG_TYPES[kind]:
             raise ValueError(f"{kind}_arg_type must be one of {_ARG_TYPES[kind]}, not {value!r}")
-    engine = build_engine(system.equations, {}, GENERATORS[name])
+    engine = build_engine(equations, {}, GENERATORS[generator])
     if tmp_dir is not None and getattr(engine, "library_path", None) is not None:
         folder = Path(tmp_dir)
         folder.mkdir(parents=True, exist_ok=True)
@@ -375,15 +439,10 @@ def ode_function(system, generator: str | None = None, constants_arg_type=None,
         if source.exists():
             shutil.copyfile(source, folder / f"{prefix}_model.c")
         shutil.copyfile(engine.library_path, folder / f"{prefix}_model.so")
-    eom = system.equations
-    options = {"generator": generator, "constants_arg_type": constants_arg_type,
-               "specifieds_arg_type": specifieds_arg_type, "time_first": time_first,
-               "force_c_contiguous": force_c_contiguous}
-    function = ODEFunction(engine, eom.states, tuple(system.constants_symbols),
-                           specifieds_order(system), eom.time, constants_arg_type,
-                           specifieds_arg_type, time_first,
+    function = ODEFunction(engine, equations.states, tuple(constants), tuple(specifieds),
+                           equations.time, constants_arg_type, specifieds_arg_type, time_first,
                            contiguous_only=(force_c_contiguous is False
-                                            and GENERATORS[name] == "c"), options=options)
+                                            and GENERATORS[generator] == "c"), options=options)
     function.__doc__ = _docstring(function)
     return function
 
