@@ -303,3 +303,80 @@ def test_the_older_form_survives_pickling(nlink):
     back = pickle.loads(pickle.dumps(sys))
     assert back.specifieds["symbols"] == [T2, F, T1]
     assert list(back.specifieds["values"]) == [1.0, 2.0, 3.0]
+
+
+@pytest.mark.parametrize("generator", ["cython", "lambdify"])
+def test_the_fast_path_gives_pydys_values_whatever_changes_between_calls(nlink, generator):
+    """The generated function keeps buffers and the constants' subexpressions between
+    calls: an array edited in place, dicts with the same keys, keys in another order
+    or by name, and the results already returned must all stay right (PyDy the oracle)."""
+    import threading
+
+    ours = System(nlink.eom_method)
+    rhs = ours.generate_ode_function(generator=generator)
+    reference = nlink.generate_ode_function()
+    constants = list(ours.constants_symbols)
+    spec = list(ours.specifieds_symbols)
+    rng = np.random.default_rng(5)
+    x, r = rng.normal(size=6), np.array([0.4, -0.3, 1.1])
+    p = np.linspace(0.5, 1.5, len(constants))
+
+    def expected(x, r, p):
+        return np.array(reference(x, 0.1, dict(zip(spec, r)), dict(zip(constants, p))))
+
+    first = rhs(x, 0.1, r, p)
+    np.testing.assert_allclose(first, expected(x, r, p), rtol=1e-12)
+    kept = first.copy()
+    p[2] *= 3.0                                         # edited in place
+    np.testing.assert_allclose(rhs(x, 0.1, r, p), expected(x, r, p), rtol=1e-12)
+    np.testing.assert_array_equal(first, kept)         # a result is never overwritten
+    as_dict = dict(zip(constants, p))
+    np.testing.assert_allclose(rhs(x, 0.1, r, as_dict), expected(x, r, p), rtol=1e-12)
+    as_dict[constants[0]] = 2.5                         # same keys, a new value
+    p[0] = 2.5
+    np.testing.assert_allclose(rhs(x, 0.1, r, as_dict), expected(x, r, p), rtol=1e-12)
+    backwards = dict(reversed(list(as_dict.items())))
+    np.testing.assert_allclose(rhs(x, 0.1, r, backwards), expected(x, r, p), rtol=1e-12)
+    by_name = {str(c): v for c, v in as_dict.items()}
+    np.testing.assert_allclose(rhs(x, 0.1, r, by_name), expected(x, r, p), rtol=1e-12)
+    np.testing.assert_allclose(rhs(list(x), 0.1, list(r), list(p)), expected(x, r, p),
+                               rtol=1e-12)
+    calls = []
+
+    def one_value(x, t):
+        calls.append(t)
+        return 0.7                                      # one value for every input
+    np.testing.assert_allclose(rhs(x, 0.1, one_value, p), expected(x, np.full(3, 0.7), p),
+                               rtol=1e-12)
+    assert calls == [0.1]                               # called once
+    states = rng.normal(size=(8, 6))
+    wanted = [expected(s, r, p) for s in states]
+    got = [None] * 8
+
+    def worker(i):
+        for _ in range(50):
+            got[i] = rhs(states[i], 0.1, r, p)
+    threads = [threading.Thread(target=worker, args=(i,)) for i in range(8)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    for g, w in zip(got, wanted):
+        np.testing.assert_allclose(g, w, rtol=1e-12)
+
+
+def test_the_fast_path_still_names_what_is_wrong(nlink):
+    rhs = System(nlink.eom_method).generate_ode_function(generator="cython")
+    x, r, p = np.zeros(6), np.zeros(3), np.ones(6)
+    with pytest.raises(ValueError, match=r"x must have shape \(6,\), not \(5,\)"):
+        rhs(np.zeros(5), 0.0, r, p)
+    with pytest.raises(ValueError, match="the constants array must have 6 values"):
+        rhs(x, 0.0, r, np.ones(7))
+    with pytest.raises(ValueError, match="the specifieds must have 3 values"):
+        rhs(x, 0.0, np.ones(2), p)
+    with pytest.raises(ValueError, match="the specifieds must have 3 values"):
+        rhs(x, 0.0, lambda x, t: np.ones(2), p)
+    with pytest.raises(ValueError, match="have no value for"):
+        rhs(x, 0.0, r, {})
+    with pytest.raises(TypeError, match=r"rhs takes \(x, t, r, p\)"):
+        rhs(x, 0.0, p)

@@ -34,6 +34,7 @@ from __future__ import annotations
 
 import operator
 import shutil
+import threading
 from collections.abc import Callable, Mapping
 from pathlib import Path
 
@@ -166,56 +167,97 @@ class ODEFunction:
         # The hot path (the function is what odeint calls): the engine's own
         # buffers, written in place, and one call into the compiled code.
         self._direct = engine.direct()
-        self._n_x = len(self.states)
-        self._identity_p = self._engine_constants == list(range(len(self.constants)))
-        self._identity_r = self._engine_inputs == list(range(len(self.specifieds)))
-        self._get_constants = _getter(engine.equations.constants)
+        self._lock = threading.Lock()   # the buffers are shared; C runs without the GIL
         self._names = {c: symbol_name(c) for c in self.constants}
+        self._fast = self._fast_path()
 
     def __call__(self, *args) -> np.ndarray:
-        if len(args) == (4 if self.specifieds else 3):
-            try:
-                return self._fast(args)
-            except _Slow:
-                pass
-        return self._call(*args)
-
-    def _fast(self, args) -> np.ndarray:
-        """The common forms, with no more work than copying them in: else _Slow."""
-        d = self._direct
-        x, t = (args[1], args[0]) if self.time_first else (args[0], args[1])
-        p = args[-1]
-        kind = self.constants_arg_type
         try:
-            if len(x) != self._n_x or (self._contiguous_only and isinstance(x, np.ndarray)
-                                       and not x.flags.c_contiguous):
+            return self._fast(args)
+        except _Slow:
+            return self._call(*args)
+
+    def _fast_path(self) -> Callable:
+        """``fast(args)``: the common forms, with no more work than copying them in.
+
+        x an array or sequence of floats; p an array, or a dict keyed by the
+        constants' symbols; r an array or a function ``r(x, t)``. Anything
+        else, and any error, raises _Slow: the general path takes it (or says
+        what is wrong).
+        """
+        d, acquire, release = self._direct, self._lock.acquire, self._lock.release
+        x_buffer, p_buffer, r_buffer, call = d.x, d.p, d.r, d.call
+        n_args, n_x, n_p, n_r = (4 if self.specifieds else 3, len(self.states),
+                                 len(self.constants), len(self.specifieds))
+        p_index = None if self._engine_constants == list(range(n_p)) else self._engine_constants
+        r_index = None if self._engine_inputs == list(range(n_r)) else self._engine_inputs
+        p_dict = _DictReader(self.engine.equations.constants)
+        p_kind, r_kind = self.constants_arg_type, self.specifieds_arg_type
+        time_first, contiguous_only = self.time_first, self._contiguous_only
+        as_inputs = self._as_inputs
+
+        def fast(args):
+            if len(args) != n_args:
                 raise _Slow
-            d.x[:] = x
-            if kind == "dictionary" or (kind is None and isinstance(p, dict)):
-                d.p[:] = self._get_constants(p)
-            elif isinstance(p, Mapping) or len(p) != len(self.constants):
-                raise _Slow
-            elif self._identity_p:
-                d.p[:] = p
-            else:
-                d.p[:] = np.asarray(p, dtype=float)[self._engine_constants]
-            if self.specifieds:
-                r = args[2]
-                kind = self.specifieds_arg_type
-                if kind == "function" or (kind is None and callable(r)
-                                          and not isinstance(r, Mapping)):
-                    r = r(x, t)
-                elif kind == "dictionary" or isinstance(r, Mapping):
+            x, t = (args[1], args[0]) if time_first else (args[0], args[1])
+            p = args[-1]
+            try:
+                if len(x) != n_x or (contiguous_only and isinstance(x, np.ndarray)
+                                     and not x.flags.c_contiguous):
                     raise _Slow
-                if len(r) != len(self.specifieds):
+                if type(p) is np.ndarray:       # (checks by type first: ABCs are slow)
+                    if p.shape != (n_p,):
+                        raise _Slow
+                    if p_index is not None:
+                        p = p[p_index]
+                elif p_kind == "dictionary" or (p_kind is None and isinstance(p, dict)):
+                    p = p_dict(p)               # in the engine's order
+                elif isinstance(p, Mapping) or len(p) != n_p:
                     raise _Slow
-                if self._identity_r:
-                    d.r[:] = r
-                else:
-                    d.r[:] = np.asarray(r, dtype=float)[self._engine_inputs]
-            return d.call(float(t))
-        except (KeyError, TypeError, ValueError):
-            raise _Slow from None   # the slow path says what is wrong, or takes it
+                elif p_index is not None:
+                    p = np.asarray(p, dtype=float)[p_index]
+                r = None
+                if n_args == 4:
+                    r = args[2]
+                    if type(r) is np.ndarray:
+                        if r.shape != (n_r,):
+                            raise _Slow
+                    elif r_kind != "array" and callable(r) and not isinstance(r, Mapping):
+                        r = r(x, t)
+                        if type(r) is not np.ndarray or r.shape != (n_r,):
+                            r = as_inputs(r)       # called once: never again on the slow path
+                    elif r_kind == "dictionary" or isinstance(r, Mapping) or len(r) != n_r:
+                        raise _Slow
+                    if r_index is not None:
+                        r = np.asarray(r, dtype=float)[r_index]
+                t = float(t)
+                acquire()
+                try:
+                    x_buffer[...] = x
+                    p_buffer[...] = p
+                    if r is not None:
+                        r_buffer[...] = r
+                    return call(t)
+                finally:
+                    release()
+            except _BadInputs:
+                raise
+            except (KeyError, TypeError, ValueError):
+                raise _Slow from None
+        return fast
+
+    def _as_inputs(self, r) -> np.ndarray:
+        """``r`` as the array of every input (one value for all of them, if one)."""
+        try:
+            values = np.asarray(r, dtype=float).reshape(-1)
+        except (TypeError, ValueError) as error:
+            raise _BadInputs(f"the specifieds must be numbers, not {r!r}") from error
+        if values.size == 1 and len(self.specifieds) > 1:
+            values = np.full(len(self.specifieds), values[0])
+        if values.shape != (len(self.specifieds),):
+            raise _BadInputs(f"the specifieds must have {len(self.specifieds)} values "
+                             f"({', '.join(map(str, self.specifieds))}), not {values.size}")
+        return values
 
     def _call(self, *args) -> np.ndarray:
         expected = 4 if self.specifieds else 3
@@ -236,10 +278,11 @@ class ODEFunction:
         p = self._constant_values(args[-1])
         r = self._input_values(x, t, args[2], p) if self.specifieds else np.zeros(0)
         d = self._direct
-        d.x[:] = x
-        d.p[:] = p[self._engine_constants]
-        d.r[:] = r[self._engine_inputs]
-        return d.call(t)
+        with self._lock:
+            d.x[...] = x
+            d.p[...] = p[self._engine_constants]
+            d.r[...] = r[self._engine_inputs]
+            return d.call(t)
 
     def _constant_values(self, p) -> np.ndarray:
         if self.constants_arg_type == "dictionary" or (
@@ -265,13 +308,7 @@ class ODEFunction:
             return self._from_dict(x, t, r, p)
         if kind == "function" or (kind is None and callable(r)):
             r = r(x, t)
-        values = np.asarray(r, dtype=float).reshape(-1)
-        if values.size == 1 and len(self.specifieds) > 1:
-            values = np.full(len(self.specifieds), values[0])
-        if values.shape != (len(self.specifieds),):
-            raise ValueError(f"the specifieds must have {len(self.specifieds)} values "
-                             f"({', '.join(map(str, self.specifieds))}), not {values.size}")
-        return values
+        return self._as_inputs(r)
 
     def _from_dict(self, x, t, r: Mapping, p) -> np.ndarray:
         values = np.zeros(len(self.specifieds))
@@ -311,14 +348,42 @@ class _Slow(Exception):
     """The arguments are not in a form the fast path takes: the general one does."""
 
 
-def _getter(keys) -> Callable:
-    """``f(mapping)``: the values of ``keys`` in order (one C-level call; KeyError if one is missing)."""
-    if len(keys) == 1:
-        key = keys[0]
-        return lambda mapping: (mapping[key],)
-    if not keys:
-        return lambda mapping: ()
-    return operator.itemgetter(*keys)
+class _BadInputs(ValueError):
+    """The specified inputs given (or returned by ``r(x, t)``) are not what r must be."""
+
+
+class _DictReader:
+    """``reader(mapping)``: the values of ``keys`` in order, KeyError if one is missing.
+
+    A dict's keys are sympy symbols, whose hash is computed in Python: looking
+    19 of them up costs more than the whole compiled rhs. A caller (odeint)
+    passes the same dict, or dicts with the same keys in the same order, call
+    after call; so where the keys are those of the last dict (compared by
+    identity first: no hashing), the values are read by position.
+    """
+
+    def __init__(self, keys):
+        self.keys = tuple(keys)
+        self._seen: tuple = ()            # the keys of the last dict (kept alive)
+        self._read = _by_position(())
+
+    def __call__(self, mapping) -> tuple:
+        seen = tuple(mapping)
+        if seen != self._seen:
+            position = {key: i for i, key in enumerate(seen)}
+            self._read = _by_position([position[key] for key in self.keys])  # or KeyError
+            self._seen = seen
+        return self._read(list(mapping.values()))
+
+
+def _by_position(positions) -> Callable:
+    """``f(sequence)``: a tuple of the items at ``positions``."""
+    if not positions:
+        return lambda values: ()
+    if len(positions) == 1:
+        i = positions[0]
+        return lambda values: (values[i],)
+    return operator.itemgetter(*positions)
 
 
 def ode_function(system, generator: str | None = None, constants_arg_type=None,

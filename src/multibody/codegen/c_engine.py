@@ -576,20 +576,18 @@ class CEngine(Engine):
         x, p, r = (np.zeros(self._n_x), np.zeros(len(eom.constants)),
                    np.zeros(len(eom.specifieds)))
         out, k = np.zeros(self._n_x), np.zeros(max(self._lib.mb_nk(), 1))
-        xa, pa, ka, ra, oa = (ctypes.c_void_p(_ptr(a)) for a in (x, p, k, r, out))
+        xa, pa, ka, ra, oa = (_ptr(a) for a in (x, p, k, r, out))  # ints: ctypes' quickest
         rhs, constants_of, n_q = self._lib.mb_rhs_k, self._lib.mb_constants_of, self._n_q
-        lock = threading.Lock()  # ctypes lets go of the GIL while C runs
         last = [None]
 
         def call(t):
-            with lock:
-                key = p.tobytes()
-                if key != last[0]:
-                    constants_of(pa, ka)
-                    last[0] = key
-                if rhs(t, xa, pa, ka, ra, oa):
-                    out[n_q:] = np.nan  # singular M: reported as a non-finite derivative
-                return out.copy()
+            key = p.tobytes()
+            if key != last[0]:
+                constants_of(pa, ka)
+                last[0] = key
+            if rhs(t, xa, pa, ka, ra, oa):
+                out[n_q:] = np.nan  # singular M: reported as a non-finite derivative
+            return out.copy()
         # the buffers stay alive with the closure (the addresses point into them)
         call.buffers = (x, p, r, out, k)
         return Direct(x, p, r, call)

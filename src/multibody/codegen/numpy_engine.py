@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import sympy as sm
 
-from .engine import Engine
+from .engine import Direct, Engine
 
 __all__ = ["NumpyEngine"]
 
@@ -37,9 +37,12 @@ class NumpyEngine(Engine):
         # between the kinematics, the mass matrix and the forcing. Equations
         # with a program have their sharing already: its assignments are the
         # function's statements.
-        self._evaluate = sm.lambdify((plain["t"], plain["x"], plain["p"], plain["r"]),
-                                     flat, modules="numpy",
-                                     cse=(lambda exprs: (program, exprs)) if program else True)
+        # CSE once: direct() lambdifies the same statements again for scalars.
+        shared = (program, flat) if program else sm.cse(flat)
+        self._arguments = (plain["t"], plain["x"], plain["p"], plain["r"])
+        self._shared = shared
+        self._evaluate = sm.lambdify(self._arguments, flat, modules="numpy",
+                                     cse=lambda exprs: shared)
 
     def rhs(self, t, x, p, r):
         values = np.asarray(self._evaluate(t, x, p, r), dtype=float)
@@ -51,3 +54,45 @@ class NumpyEngine(Engine):
         except np.linalg.LinAlgError:
             accelerations = np.full(n_m, np.nan)  # reported as a non-finite derivative
         return np.concatenate((values[:n_q], accelerations[:self._n_u]))
+
+    def direct(self) -> Direct:
+        """See :meth:`Engine.direct`: the same statements on Python floats, math's functions.
+
+        One state at a time (a PyDy-style rhs) NumPy's scalars cost more than
+        the arithmetic; Python floats with :mod:`math` are several times
+        faster, and LAPACK's ``dgesv`` is called directly. Where Python's
+        floats raise (a division by zero, ``math.sqrt`` of a negative) or
+        give a complex number, that call is evaluated as :meth:`rhs`
+        evaluates it, NumPy's way (inf and nan, never an exception).
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> d = NumpyEngine(mass_spring_damper().equations, {}).direct()
+        >>> d.x[:] = [1.0, 0.0]; d.p[:] = [0.0, 4.0, 1.0]     # c, k, m
+        >>> d.call(0.0)
+        array([ 0., -4.])
+        """
+        from scipy.linalg.lapack import dgesv
+
+        eom = self.equations
+        x, p, r = (np.zeros(len(eom.states)), np.zeros(len(eom.constants)),
+                   np.zeros(len(eom.specifieds)))
+        shared = self._shared
+        scalar = sm.lambdify(self._arguments, list(shared[1]), modules=["math", "numpy"],
+                             cse=lambda exprs: shared)
+        n_q, n_u, n_m, n_x = self._n_q, self._n_u, self._n_m, len(eom.states)
+        cells = n_q + n_m * n_m
+
+        def call(t):
+            try:
+                values = np.array(scalar(t, x.tolist(), p.tolist(), r.tolist()), dtype=float)
+            except (ArithmeticError, ValueError, TypeError):
+                return self.rhs(t, x, p, r)
+            out = np.empty(n_x)
+            out[:n_q] = values[:n_q]
+            if n_m:
+                solution, info = dgesv(values[n_q:cells].reshape(n_m, n_m), values[cells:])[2:]
+                out[n_q:] = solution[:n_u] if info == 0 else np.nan   # singular M
+            return out
+        return Direct(x, p, r, call)
