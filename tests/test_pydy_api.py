@@ -380,3 +380,18 @@ def test_the_fast_path_still_names_what_is_wrong(nlink):
         rhs(x, 0.0, r, {})
     with pytest.raises(TypeError, match=r"rhs takes \(x, t, r, p\)"):
         rhs(x, 0.0, p)
+
+
+@pytest.mark.parametrize("generator", ["cython", "lambdify"])
+def test_a_singular_mass_matrix_gives_nan_rates_not_stale_ones(generator):
+    from multibody.codegen.ode_function_generators import generate_ode_function
+
+    q, u = me.dynamicsymbols("q u")
+    m, k = sm.symbols("m k")
+    rhs = generate_ode_function(sm.Matrix([-k * q]), [q], [u], [m, k],
+                                mass_matrix=sm.Matrix([m]), coordinate_derivatives=sm.Matrix([u]),
+                                generator=generator)
+    np.testing.assert_allclose(rhs(np.array([1.0, 0.5]), 0.0, np.array([2.0, 8.0])), [0.5, -4.0])
+    xdot = rhs(np.array([1.0, 0.5]), 0.0, np.array([0.0, 8.0]))      # m = 0
+    assert xdot[0] == 0.5 and np.isnan(xdot[1])
+    np.testing.assert_allclose(rhs(np.array([1.0, 0.5]), 0.0, {m: 4.0, k: 8.0}), [0.5, -2.0])

@@ -64,6 +64,7 @@ __all__ = ["CEngine", "CompilerNotFoundError", "C_METHODS", "RunControl", "Model
 #   void mb_constants_of(const double *p, double *k);
 #   int mb_rhs_k(double t, const double *x, const double *p, const double *k,
 #                const double *r, double *xdot);
+#   int mb_rhs_call(double t, mb_call *c);   /* mb_rhs_k over fixed buffers, k kept */
 #   int mb_jac_k(...same as mb_rhs_k..., double *jac);  /* Jacobian library only */
 #   int mb_integrate(mb_run *run);                      /* see integrators/loop.c */
 #   int mb_integrate_batch(const mb_run *run, int n_runs, const double *x0s,
@@ -90,6 +91,13 @@ class RunControl(ctypes.Structure):
     _fields_ = [("stop", ctypes.c_int), ("reserved", ctypes.c_int),
                 ("interval", ctypes.c_double), ("progress", _PROGRESS_FN),
                 ("t", ctypes.c_double), ("steps", ctypes.c_long)]
+
+
+class _Call(ctypes.Structure):
+    """``mb_call`` in ``solve.c``: the buffers of :meth:`CEngine.direct`."""
+
+    _fields_ = [("x", _P), ("p", _P), ("r", _P), ("p_seen", _P), ("k", _P), ("xdot", _P),
+                ("fresh", ctypes.c_int)]
 
 
 class _Run(ctypes.Structure):
@@ -142,6 +150,7 @@ def _load(path: Path) -> ctypes.CDLL:
     lib.mb_constants_of.argtypes, lib.mb_constants_of.restype = [_P, _P], None
     lib.mb_rhs_k.argtypes = [ctypes.c_double, _P, _P, _P, _P, _P]
     lib.mb_rhs_k.restype = ctypes.c_int
+    lib.mb_rhs_call.argtypes, lib.mb_rhs_call.restype = [ctypes.c_double, _P], ctypes.c_int
     if hasattr(lib, "mb_jac_k"):
         lib.mb_jac_k.argtypes = [ctypes.c_double, _P, _P, _P, _P, _P]
         lib.mb_jac_k.restype = ctypes.c_int
@@ -576,20 +585,16 @@ class CEngine(Engine):
         x, p, r = (np.zeros(self._n_x), np.zeros(len(eom.constants)),
                    np.zeros(len(eom.specifieds)))
         out, k = np.zeros(self._n_x), np.zeros(max(self._lib.mb_nk(), 1))
-        xa, pa, ka, ra, oa = (_ptr(a) for a in (x, p, k, r, out))  # ints: ctypes' quickest
-        rhs, constants_of, n_q = self._lib.mb_rhs_k, self._lib.mb_constants_of, self._n_q
-        last = [None]
+        seen = np.zeros(max(len(eom.constants), 1))
+        # solve.c's mb_call: the buffers' addresses, and whether k is of p_seen
+        context = _Call(*(_ptr(a) for a in (x, p, r, seen, k, out)), 0)
+        address, rhs = ctypes.addressof(context), self._lib.mb_rhs_call
 
         def call(t):
-            key = p.tobytes()
-            if key != last[0]:
-                constants_of(pa, ka)
-                last[0] = key
-            if rhs(t, xa, pa, ka, ra, oa):
-                out[n_q:] = np.nan  # singular M: reported as a non-finite derivative
+            rhs(t, address)
             return out.copy()
-        # the buffers stay alive with the closure (the addresses point into them)
-        call.buffers = (x, p, r, out, k)
+        # the buffers and the struct stay alive with the closure (C holds their addresses)
+        call.buffers = (x, p, r, out, k, seen, context)
         return Direct(x, p, r, call)
 
     def jacobian(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray) -> np.ndarray:

@@ -189,6 +189,29 @@ int mb_rhs_k(double t, const double *x, const double *p, const double *k, const 
     return mb_rhs_impl(t, x, p, k, r, xdot);
 }
 
+/* For repeated calls from Python (a PyDy-style rhs driven by odeint): every
+ * buffer in one struct, so a call passes two arguments through ctypes, and
+ * the constants' subexpressions k computed again only when p differs from
+ * the p they were computed for (p_seen).  A singular M gives NaN for u'. */
+typedef struct {
+    const double *x, *p, *r;
+    double *p_seen, *k, *xdot;
+    int fresh;
+} mb_call;
+
+int mb_rhs_call(double t, mb_call *c)
+{
+    if (!c->fresh || memcmp(c->p, c->p_seen, sizeof(double) * MB_NP) != 0) {
+        mb_constants(c->p, c->k);
+        memcpy(c->p_seen, c->p, sizeof(double) * MB_NP);
+        c->fresh = 1;
+    }
+    int status = mb_rhs_impl(t, c->x, c->p, c->k, c->r, c->xdot);
+    if (status != 0)
+        for (int i = MB_NQ; i < MB_NX; ++i) c->xdot[i] = NAN;
+    return status;
+}
+
 
 #ifdef MB_WITH_JACOBIAN
 /* d(dx/dt)/dx, row-major MB_NX x MB_NX.
