@@ -39,6 +39,7 @@ bench: $(VENV)/.installed-bench
 	$(BIN)/python benchmarks/bigmodels.py --out benchmarks/BIGMODELS.md $(BIGMODELS_ARGS)
 	$(BIN)/python benchmarks/single_run.py --out benchmarks/SINGLE_RUN.md
 	$(BIN)/python benchmarks/sweep.py --out benchmarks/SWEEP.md
+	$(BIN)/python benchmarks/pydy_rhs.py --out benchmarks/PYDY_RHS.md
 
 clean:
 	rm -rf $(VENV) $(OUT) .pytest_cache

@@ -12,8 +12,9 @@ joint_torques=True)`` through ``System(kane).generate_ode_function(...)``
 generator: multibody's 'cython' (its compiled C; no Cython involved) and
 'lambdify', PyDy 0.9.4's 'cython' (needs Cython: ``pip install cython``, in
 the bench extra; with the linear solver the example uses, 'sympy', and the
-default 'numpy') and 'lambdify'. Per call: the best of 7 rounds of many
-calls (the machine is shared: the best is the least disturbed). odeint: the
+default 'numpy') and 'lambdify'. Per call: the best of 300 rounds of about
+1 ms of calls, the functions taking turns (the machine is shared: the best
+is the least disturbed). odeint: the
 example's own run (600 outputs over 10 s, constants as a dict, odeint's
 default tolerances), best of 5, beside multibody's own ``integrate()``.
 """
@@ -33,7 +34,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "tests" / "compat"))
 
 
-def per_call(cases: dict, rounds: int = 40, seconds: float = 0.005) -> dict:
+def per_call(cases: dict, rounds: int = 300, seconds: float = 0.001) -> dict:
     """Best time of one call, in seconds, of each ``{name: (function, args)}``.
 
     The cases take turns round after round, so a burst of load elsewhere on

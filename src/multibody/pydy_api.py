@@ -189,8 +189,11 @@ class ODEFunction:
         x_buffer, p_buffer, r_buffer, call = d.x, d.p, d.r, d.call
         n_args, n_x, n_p, n_r = (4 if self.specifieds else 3, len(self.states),
                                  len(self.constants), len(self.specifieds))
-        p_index = None if self._engine_constants == list(range(n_p)) else self._engine_constants
-        r_index = None if self._engine_inputs == list(range(n_r)) else self._engine_inputs
+        # (index arrays: indexing with a list converts it at every call, 1 µs)
+        p_index = (None if self._engine_constants == list(range(n_p))
+                   else np.array(self._engine_constants, dtype=np.intp))
+        r_index = (None if self._engine_inputs == list(range(n_r))
+                   else np.array(self._engine_inputs, dtype=np.intp))
         p_dict = _DictReader(self.engine.equations.constants)
         p_kind, r_kind = self.constants_arg_type, self.specifieds_arg_type
         time_first, contiguous_only = self.time_first, self._contiguous_only
