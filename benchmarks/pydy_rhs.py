@@ -16,7 +16,8 @@ default 'numpy') and 'lambdify'. Per call: the best of 300 rounds of about
 1 ms of calls, the functions taking turns (the machine is shared: the best
 is the least disturbed). odeint: the
 example's own run (600 outputs over 10 s, constants as a dict, odeint's
-default tolerances), best of 5, beside multibody's own ``integrate()``.
+default tolerances), best of 15 taking turns, beside multibody's own
+``integrate()`` (best of 5).
 """
 
 from __future__ import annotations
@@ -105,7 +106,7 @@ def conical_rows(cython: bool) -> tuple[list, list]:
                       for kind, p in (("dict", p_dict), ("array", p_array))})
     calls = [(name, times[name, "dict"], times[name, "array"]) for name in functions]
     best = dict.fromkeys(functions, np.inf)
-    for _ in range(5):
+    for _ in range(15):
         for name, f in functions.items():
             best[name] = min(best[name],
                              best_of(lambda: odeint(f, m.x0, m.times, args=(p_dict,)), 1))

@@ -395,3 +395,23 @@ def test_a_singular_mass_matrix_gives_nan_rates_not_stale_ones(generator):
     xdot = rhs(np.array([1.0, 0.5]), 0.0, np.array([0.0, 8.0]))      # m = 0
     assert xdot[0] == 0.5 and np.isnan(xdot[1])
     np.testing.assert_allclose(rhs(np.array([1.0, 0.5]), 0.0, {m: 4.0, k: 8.0}), [0.5, -2.0])
+
+
+def test_lambdify_gives_numpys_inf_and_nan_where_python_floats_would_raise():
+    """'lambdify' evaluates on Python floats; a division by zero, the root of a negative,
+    a fractional power of one must still give NumPy's inf and nan, as PyDy's does."""
+    from pydy.codegen.ode_function_generators import generate_ode_function as pydy_generate
+
+    from multibody.codegen.ode_function_generators import generate_ode_function
+
+    q1, q2, u1, u2 = me.dynamicsymbols("q1 q2 u1 u2")
+    a = sm.Symbol("a")
+    rhs = sm.Matrix([u1, u2, a / q1, sm.sqrt(q2) + q1 ** sm.Rational(1, 3)])
+    ours = generate_ode_function(rhs, [q1, q2], [u1, u2], [a], generator="lambdify")
+    theirs = pydy_generate(rhs, [q1, q2], [u1, u2], [a])
+    for x in ([0.0, 4.0, 1.0, 2.0], [-8.0, -1.0, 0.0, 0.0], [8.0, 4.0, 0.0, 0.0]):
+        x = np.array(x)
+        with np.errstate(all="ignore"):
+            expected = np.array(theirs(x, 0.0, np.array([3.0])))
+            got = ours(x, 0.0, np.array([3.0]))
+        np.testing.assert_array_equal(got, expected)
