@@ -75,7 +75,9 @@ def three_link_conical_pendulum(n=3):
     x0 = np.hstack((np.ones(2 * n) * np.radians(10.0), np.zeros(2 * n)))
     times = np.linspace(0.0, 10.0, num=600)
     return SimpleNamespace(kane=kane, q=q, u=u, param_syms=param_syms,
-                           param_vals=param_vals, x0=x0, times=times)
+                           param_vals=param_vals, x0=x0, times=times, links=links,
+                           particles=particles, I=I, O=O, link_radius=link_radius,
+                           link_length=link_length)
 
 
 def astrobee():
@@ -105,7 +107,8 @@ def astrobee():
     kdes = [k.rhs - k.lhs for k in kinematics]
     kane = me.KanesMethod(ISS, (x, y, z, q1, q2, q3), (ux, uy, uz, u1, u2, u3), kd_eqs=kdes)
     kane.kanes_equations([body], loads=loads)
-    return SimpleNamespace(kane=kane, constants={Ix: 0.1083, Iy: 0.1083, Iz: 0.1083, m: 7},
+    return SimpleNamespace(kane=kane, ISS=ISS, O=O, B=B, C=C,
+                           constants={Ix: 0.1083, Iy: 0.1083, Iz: 0.1083, m: 7},
                            initial_conditions={ux: 0.2, u3: 0.5},
                            specifieds={f: 0.0 for f in forces + torques},
                            times=np.linspace(0.0, 50.0, num=1000))

@@ -52,6 +52,25 @@ def test_three_link_conical_pendulum_runs_as_the_docs_run_it(conical, generator)
     reference = odeint(theirs, m.x0, t, args=(p,), rtol=1e-11, atol=1e-11)
     np.testing.assert_allclose(ours, reference, atol=1e-7)
     assert "alpha0(t)" in right_hand_side.__doc__
+    # the example's visualization, fed the trajectory
+    from multibody.viz.scene import Scene
+    from multibody.viz.shapes import Cylinder, Sphere
+    from multibody.viz.visualization_frame import VisualizationFrame
+
+    viz_frames = []
+    for i, (link, particle) in enumerate(zip(m.links, m.particles)):
+        link_shape = Cylinder(name=f"cylinder{i}", radius=m.link_radius, length=m.link_length,
+                              color="red")
+        viz_frames.append(VisualizationFrame(f"link_frame{i}", link, link_shape))
+        particle_shape = Sphere(name=f"sphere{i}", radius=1.0, color="blue")
+        viz_frames.append(VisualizationFrame(f"particle_frame{i}", link.frame, particle,
+                                             particle_shape))
+    scene = Scene(m.I, m.O, *viz_frames)
+    scene.times = t
+    scene.constants = p
+    scene.states_symbols = m.q + m.u
+    scene.states_trajectories = ours
+    assert "<html" in scene.to_html().lower()
 
 
 def _pydy_forms(model):
@@ -155,6 +174,18 @@ def test_astrobee_imports_and_simulates():
     np.testing.assert_allclose(states[:, 0], 0.2 * t, atol=1e-9)
     np.testing.assert_allclose(states[:, 5], 0.5 * t, atol=1e-7)
     np.testing.assert_allclose(states[:, [1, 2, 3, 4]], 0.0, atol=1e-9)
+    from multibody.viz import Box, Scene, VisualizationFrame
+
+    l = 0.32
+    shapes = [Box(l, (1 / 2) * l, (2 / 3) * l, color="black", name="body_m_shape"),
+              Box(l, (1 / 4) * l, l, color="green", name="body_l_shape"),
+              Box(l, (1 / 4) * l, l, color="green", name="body_r_shape")]
+    offsets = [(1 / 6) * l * m.B.z, (3 / 8) * l * -m.B.y, (3 / 8) * l * m.B.y]
+    frames = [VisualizationFrame(f"Body_{i}", m.B, m.C.locatenew(f"C_{i}", offset), shape)
+              for i, (offset, shape) in enumerate(zip(offsets, shapes))]
+    scene = Scene(m.ISS, m.O, system=sys)
+    scene.visualization_frames = frames
+    assert "<html" in scene.to_html(axes_arrow_length=1.0).lower()
 
 
 def test_carvallo_whipple_generates_with_cramers_solver_and_refuses_its_initial_state():
