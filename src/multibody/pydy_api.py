@@ -367,16 +367,17 @@ class _DictReader:
 
     def __init__(self, keys):
         self.keys = tuple(keys)
-        self._seen: tuple = ()            # the keys of the last dict (kept alive)
-        self._read = _by_position(())
+        # The keys of the last dict (kept alive) and how to read its values:
+        # one tuple, replaced whole, so threads never mix two dicts' readers.
+        self._last: tuple = ((), _by_position(()))
 
     def __call__(self, mapping) -> tuple:
-        seen = tuple(mapping)
-        if seen != self._seen:
+        seen, last = tuple(mapping), self._last
+        if seen != last[0]:
             position = {key: i for i, key in enumerate(seen)}
-            self._read = _by_position([position[key] for key in self.keys])  # or KeyError
-            self._seen = seen
-        return self._read(list(mapping.values()))
+            last = (seen, _by_position([position[key] for key in self.keys]))  # or KeyError
+            self._last = last
+        return last[1](list(mapping.values()))
 
 
 def _by_position(positions) -> Callable:
