@@ -96,8 +96,8 @@ def test_generator_errors_and_kept_sources(nlink, tmp_path):
     sys = System(nlink.eom_method)
     with pytest.raises(NotImplementedError, match="made-up is not a valid generator"):
         sys.generate_ode_function(generator="made-up")
-    with pytest.raises(NotImplementedError, match="linear_sys_solver"):
-        sys.generate_ode_function(linear_sys_solver="sympy")
+    with pytest.raises(ValueError, match="'lapack' is not a valid solver"):
+        sys.generate_ode_function(linear_sys_solver="lapack")
     sys.generate_ode_function(generator="cython", prefix="mine", tmp_dir=tmp_path)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["mine_model.c", "mine_model.so"]
 
@@ -291,10 +291,8 @@ def test_odeint_takes_the_arguments_the_generated_function_was_made_for(nlink, o
 
 
 def test_pydys_import_paths():
+    from multibody.codegen.ode_function_generators import generate_ode_function  # noqa: F401
     from multibody.viz import Cube, Sphere, VisualizationFrame  # noqa: F401  (pydy.viz's)
-
-    with pytest.raises(ImportError, match="call its generate_ode_function"):
-        from multibody.codegen.ode_function_generators import generate_ode_function  # noqa
 
 
 def test_the_older_form_survives_pickling(nlink):
@@ -305,3 +303,115 @@ def test_the_older_form_survives_pickling(nlink):
     back = pickle.loads(pickle.dumps(sys))
     assert back.specifieds["symbols"] == [T2, F, T1]
     assert list(back.specifieds["values"]) == [1.0, 2.0, 3.0]
+
+
+@pytest.mark.parametrize("generator", ["cython", "lambdify"])
+def test_the_fast_path_gives_pydys_values_whatever_changes_between_calls(nlink, generator):
+    """The generated function keeps buffers and the constants' subexpressions between
+    calls: an array edited in place, dicts with the same keys, keys in another order
+    or by name, and the results already returned must all stay right (PyDy the oracle)."""
+    import threading
+
+    ours = System(nlink.eom_method)
+    rhs = ours.generate_ode_function(generator=generator)
+    reference = nlink.generate_ode_function()
+    constants = list(ours.constants_symbols)
+    spec = list(ours.specifieds_symbols)
+    rng = np.random.default_rng(5)
+    x, r = rng.normal(size=6), np.array([0.4, -0.3, 1.1])
+    p = np.linspace(0.5, 1.5, len(constants))
+
+    def expected(x, r, p):
+        return np.array(reference(x, 0.1, dict(zip(spec, r)), dict(zip(constants, p))))
+
+    first = rhs(x, 0.1, r, p)
+    np.testing.assert_allclose(first, expected(x, r, p), rtol=1e-12)
+    kept = first.copy()
+    p[2] *= 3.0                                         # edited in place
+    np.testing.assert_allclose(rhs(x, 0.1, r, p), expected(x, r, p), rtol=1e-12)
+    np.testing.assert_array_equal(first, kept)         # a result is never overwritten
+    as_dict = dict(zip(constants, p))
+    np.testing.assert_allclose(rhs(x, 0.1, r, as_dict), expected(x, r, p), rtol=1e-12)
+    as_dict[constants[0]] = 2.5                         # same keys, a new value
+    p[0] = 2.5
+    np.testing.assert_allclose(rhs(x, 0.1, r, as_dict), expected(x, r, p), rtol=1e-12)
+    backwards = dict(reversed(list(as_dict.items())))
+    np.testing.assert_allclose(rhs(x, 0.1, r, backwards), expected(x, r, p), rtol=1e-12)
+    by_name = {str(c): v for c, v in as_dict.items()}
+    np.testing.assert_allclose(rhs(x, 0.1, r, by_name), expected(x, r, p), rtol=1e-12)
+    np.testing.assert_allclose(rhs(list(x), 0.1, list(r), list(p)), expected(x, r, p),
+                               rtol=1e-12)
+    calls = []
+
+    def one_value(x, t):
+        calls.append(t)
+        return 0.7                                      # one value for every input
+    np.testing.assert_allclose(rhs(x, 0.1, one_value, p), expected(x, np.full(3, 0.7), p),
+                               rtol=1e-12)
+    assert calls == [0.1]                               # called once
+    states = rng.normal(size=(8, 6))
+    wanted = [expected(s, r, p) for s in states]
+    got = [None] * 8
+
+    def worker(i):
+        for _ in range(50):
+            got[i] = rhs(states[i], 0.1, r, p)
+    threads = [threading.Thread(target=worker, args=(i,)) for i in range(8)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join()
+    for g, w in zip(got, wanted):
+        np.testing.assert_allclose(g, w, rtol=1e-12)
+
+
+def test_the_fast_path_still_names_what_is_wrong(nlink):
+    rhs = System(nlink.eom_method).generate_ode_function(generator="cython")
+    x, r, p = np.zeros(6), np.zeros(3), np.ones(6)
+    with pytest.raises(ValueError, match=r"x must have shape \(6,\), not \(5,\)"):
+        rhs(np.zeros(5), 0.0, r, p)
+    with pytest.raises(ValueError, match="the constants array must have 6 values"):
+        rhs(x, 0.0, r, np.ones(7))
+    with pytest.raises(ValueError, match="the specifieds must have 3 values"):
+        rhs(x, 0.0, np.ones(2), p)
+    with pytest.raises(ValueError, match="the specifieds must have 3 values"):
+        rhs(x, 0.0, lambda x, t: np.ones(2), p)
+    with pytest.raises(ValueError, match="have no value for"):
+        rhs(x, 0.0, r, {})
+    with pytest.raises(TypeError, match=r"rhs takes \(x, t, r, p\)"):
+        rhs(x, 0.0, p)
+
+
+@pytest.mark.parametrize("generator", ["cython", "lambdify"])
+def test_a_singular_mass_matrix_gives_nan_rates_not_stale_ones(generator):
+    from multibody.codegen.ode_function_generators import generate_ode_function
+
+    q, u = me.dynamicsymbols("q u")
+    m, k = sm.symbols("m k")
+    rhs = generate_ode_function(sm.Matrix([-k * q]), [q], [u], [m, k],
+                                mass_matrix=sm.Matrix([m]), coordinate_derivatives=sm.Matrix([u]),
+                                generator=generator)
+    np.testing.assert_allclose(rhs(np.array([1.0, 0.5]), 0.0, np.array([2.0, 8.0])), [0.5, -4.0])
+    xdot = rhs(np.array([1.0, 0.5]), 0.0, np.array([0.0, 8.0]))      # m = 0
+    assert xdot[0] == 0.5 and np.isnan(xdot[1])
+    np.testing.assert_allclose(rhs(np.array([1.0, 0.5]), 0.0, {m: 4.0, k: 8.0}), [0.5, -2.0])
+
+
+def test_lambdify_gives_numpys_inf_and_nan_where_python_floats_would_raise():
+    """'lambdify' evaluates on Python floats; a division by zero, the root of a negative,
+    a fractional power of one must still give NumPy's inf and nan, as PyDy's does."""
+    from pydy.codegen.ode_function_generators import generate_ode_function as pydy_generate
+
+    from multibody.codegen.ode_function_generators import generate_ode_function
+
+    q1, q2, u1, u2 = me.dynamicsymbols("q1 q2 u1 u2")
+    a = sm.Symbol("a")
+    rhs = sm.Matrix([u1, u2, a / q1, sm.sqrt(q2) + q1 ** sm.Rational(1, 3)])
+    ours = generate_ode_function(rhs, [q1, q2], [u1, u2], [a], generator="lambdify")
+    theirs = pydy_generate(rhs, [q1, q2], [u1, u2], [a])
+    for x in ([0.0, 4.0, 1.0, 2.0], [-8.0, -1.0, 0.0, 0.0], [8.0, 4.0, 0.0, 0.0]):
+        x = np.array(x)
+        with np.errstate(all="ignore"):
+            expected = np.array(theirs(x, 0.0, np.array([3.0])))
+            got = ours(x, 0.0, np.array([3.0]))
+        np.testing.assert_array_equal(got, expected)

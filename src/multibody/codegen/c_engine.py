@@ -52,7 +52,7 @@ from . import cache
 from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, model_sources, prepare
 from .compile import Compiler, compiler_search, find_compiler, parallel_parts
 from .program_c import LOCALS_LIMIT, statement_count
-from .engine import Engine, input_filler
+from .engine import Direct, Engine, input_filler
 from .fingerprint import expression_digest
 
 __all__ = ["CEngine", "CompilerNotFoundError", "C_METHODS", "RunControl", "ModelBinary",
@@ -64,6 +64,7 @@ __all__ = ["CEngine", "CompilerNotFoundError", "C_METHODS", "RunControl", "Model
 #   void mb_constants_of(const double *p, double *k);
 #   int mb_rhs_k(double t, const double *x, const double *p, const double *k,
 #                const double *r, double *xdot);
+#   int mb_rhs_call(double t, mb_call *c);   /* mb_rhs_k over fixed buffers, k kept */
 #   int mb_jac_k(...same as mb_rhs_k..., double *jac);  /* Jacobian library only */
 #   int mb_integrate(mb_run *run);                      /* see integrators/loop.c */
 #   int mb_integrate_batch(const mb_run *run, int n_runs, const double *x0s,
@@ -90,6 +91,13 @@ class RunControl(ctypes.Structure):
     _fields_ = [("stop", ctypes.c_int), ("reserved", ctypes.c_int),
                 ("interval", ctypes.c_double), ("progress", _PROGRESS_FN),
                 ("t", ctypes.c_double), ("steps", ctypes.c_long)]
+
+
+class _Call(ctypes.Structure):
+    """``mb_call`` in ``solve.c``: the buffers of :meth:`CEngine.direct`."""
+
+    _fields_ = [("x", _P), ("p", _P), ("r", _P), ("p_seen", _P), ("k", _P), ("xdot", _P),
+                ("fresh", ctypes.c_int)]
 
 
 class _Run(ctypes.Structure):
@@ -142,6 +150,7 @@ def _load(path: Path) -> ctypes.CDLL:
     lib.mb_constants_of.argtypes, lib.mb_constants_of.restype = [_P, _P], None
     lib.mb_rhs_k.argtypes = [ctypes.c_double, _P, _P, _P, _P, _P]
     lib.mb_rhs_k.restype = ctypes.c_int
+    lib.mb_rhs_call.argtypes, lib.mb_rhs_call.restype = [ctypes.c_double, _P], ctypes.c_int
     if hasattr(lib, "mb_jac_k"):
         lib.mb_jac_k.argtypes = [ctypes.c_double, _P, _P, _P, _P, _P]
         lib.mb_jac_k.restype = ctypes.c_int
@@ -568,6 +577,38 @@ class CEngine(Engine):
             if self._lib.mb_rhs_k(float(t), xa, pa, ka, ra, oa) != 0:
                 out[self._n_q:] = np.nan  # singular M: reported as a non-finite derivative
             return out.copy()
+
+    def direct(self) -> Direct:
+        """See :meth:`Engine.direct`: here ``call(t)`` is one ctypes call into the library.
+
+        The addresses are taken once, the constants' subexpressions are
+        computed again only when the ``p`` buffer changed, and no sizes are
+        checked: the buffers are the library's sizes.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()                     # constants c, k, m
+        >>> d = CEngine(sys.equations, {}).direct()
+        >>> d.x[:] = [1.0, 0.0]; d.p[:] = [0.0, 4.0, 1.0]
+        >>> d.call(0.0)
+        array([ 0., -4.])
+        """
+        eom = self.equations
+        x, p, r = (np.zeros(self._n_x), np.zeros(len(eom.constants)),
+                   np.zeros(len(eom.specifieds)))
+        out, k = np.zeros(self._n_x), np.zeros(max(self._lib.mb_nk(), 1))
+        seen = np.zeros(max(len(eom.constants), 1))
+        # solve.c's mb_call: the buffers' addresses, and whether k is of p_seen
+        context = _Call(*(_ptr(a) for a in (x, p, r, seen, k, out)), 0)
+        address, rhs = ctypes.addressof(context), self._lib.mb_rhs_call
+
+        def call(t):
+            rhs(t, address)
+            return out.copy()
+        # the buffers and the struct stay alive with the closure (C holds their addresses)
+        call.buffers = (x, p, r, out, k, seen, context)
+        return Direct(x, p, r, call)
 
     def jacobian(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray) -> np.ndarray:
         """``d(dx/dt)/dx`` at ``(t, x)``, shape ``(n_x, n_x)``; compiled on first use.
