@@ -199,3 +199,60 @@ def test_outputs_beside_an_event_with_a_number(oscillator, backend):
     np.testing.assert_allclose(results.events["t"], [np.pi / 3, 2 * np.pi + np.pi / 3],
                                atol=1e-8)
     np.testing.assert_allclose(results.outputs["energy"], 0.5, atol=1e-9)
+
+
+def _damped_oscillator_roots(level: float, t_end: float) -> tuple[list, list]:
+    """Closed-form crossings of x = level for x'' + 0.4 x' + 4 x = 0, x(0) = 1, x'(0) = 0.
+
+    x = e^{-0.2 t} (cos w t + 0.2 / w sin w t), w = sqrt(3.96); the roots by
+    brentq on that formula (rising ones, falling ones), never on multibody's output.
+    """
+    from scipy.optimize import brentq
+
+    w = np.sqrt(3.96)
+
+    def g(t):
+        return np.exp(-0.2 * t) * (np.cos(w * t) + 0.2 / w * np.sin(w * t)) - level
+    grid = np.linspace(1e-9, t_end, 20001)
+    values = g(grid)
+    rising, falling = [], []
+    for a, b, ga, gb in zip(grid[:-1], grid[1:], values[:-1], values[1:]):
+        if ga * gb < 0:
+            root = brentq(g, a, b, xtol=1e-15)
+            (rising if gb > ga else falling).append(root)
+    return rising, falling
+
+
+@pytest.mark.parametrize("method", ["DOP853", "RK45", "BDF"])
+def test_a_relation_means_exactly_the_crossing_it_names(method):
+    # Issue 17 item 6: Event(x > 0) reported times where x was -0.17 (the
+    # relation compiled as a 0/1 step), Event(Eq(x, 0.5)) found nothing.
+    sys = mass_spring_damper(c=0.4, k=4.0)          # m = 1, x(0) = 1
+    sys.times = np.linspace(0.0, 8.0, 41)
+    x = sys.states[0]
+    up, down = _damped_oscillator_roots(0.0, 8.0)
+    up_half, down_half = _damped_oscillator_roots(0.5, 8.0)
+    cases = [(x > 0, up), (x >= 0, up), (x < 0, down), (0 > x, down),
+             (sm.Eq(x, 0.5), sorted(up_half + down_half)), (x < 0.5, down_half),
+             (x - 0.5 > 0, up_half)]
+    assert len(up) >= 2 and len(down) >= 2 and len(up_half + down_half) >= 3
+    for relation, want in cases:
+        sys.integrate(method=method, rtol=1e-10, atol=1e-12, events=[Event(relation)])
+        events = sys.results.events
+        assert list(events["event"]) == [str(relation)] * len(want), relation
+        np.testing.assert_allclose(events["t"], want, atol=1e-7, err_msg=str(relation))
+    # the direction of Eq is the user's; a terminal inequality stops on entering
+    sys.integrate(method=method, events=[Event(sm.Eq(x, 0.5), direction=1)])
+    np.testing.assert_allclose(sys.results.events["t"], up_half, atol=1e-7)
+    sys.integrate(method=method, events=[Event(x > 0, terminal=True)])
+    assert sys.results.stopped[1] == pytest.approx(up[0], abs=1e-7)
+
+
+def test_a_relation_that_names_no_crossing_is_refused_with_the_expression_form(oscillator):
+    x = oscillator.states[0]
+    with pytest.raises(InputError, match=r"Event\(x\(t\) - 0.5, direction=-1\)"):
+        Event(x > 0.5, direction=-1)
+    for bad in (sm.Ne(x, 0), sm.And(x > 0, x < 1), True):
+        with pytest.raises(InputError, match=r"Event\(lhs - rhs\)"):
+            Event(bad)
+    assert Event(x > 0.5, direction=1).direction == 1 and Event(x).direction == 0

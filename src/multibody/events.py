@@ -12,6 +12,12 @@ reported. The times are as accurate as the integration (the root finder
 works to a few ulps of the interpolant, whose own error is the method's).
 They are in ``sys.results.events``; a terminal event ends the run there.
 
+A relation means the crossing it names, exactly: ``Event(x > 0.5)`` (or
+``>=``) is ``Event(x - 0.5, direction=1)``, the crossing into the region;
+``x < 0.5`` (``<=``) is ``Event(x - 0.5, direction=-1)``; ``Eq(x, 0.5)``
+is ``Event(x - 0.5)``, the zeros of ``x - 0.5`` in the direction given
+(default both). A relation keeps its text as the event's label.
+
 Examples
 --------
 >>> import numpy as np
@@ -27,7 +33,7 @@ from __future__ import annotations
 
 import ctypes
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import sympy as sm
@@ -51,9 +57,10 @@ class Event:
         the state vector and time (called from the loop).
     terminal : bool, default False
         Stop the integration at the first crossing.
-    direction : {0, 1, -1}, default 0
+    direction : {0, 1, -1}, optional
         Report crossings where the function increases (1), decreases (-1),
-        or both (0).
+        or both (0, the default). For an inequality it is implied (``>``:
+        1, ``<``: -1); one given must agree.
     name : str, optional
         How ``results.events`` calls it; default the expression (or the
         function's name).
@@ -61,11 +68,14 @@ class Event:
 
     expr: object
     terminal: bool = False
-    direction: int = 0
+    direction: int | None = None
     name: str | None = None
+    #: The relation given (``x > 0.5``), if one was: the default label.
+    relation: str | None = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        if self.direction not in (0, 1, -1) or isinstance(self.direction, bool):
+        if self.direction is not None and (self.direction not in (0, 1, -1)
+                                           or isinstance(self.direction, bool)):
             raise InputError(f"an Event's direction must be 0, 1 or -1, not {self.direction!r}")
         if not isinstance(self.terminal, (bool, np.bool_)):
             raise InputError(f"an Event's terminal must be True or False, not {self.terminal!r}")
@@ -77,7 +87,39 @@ class Event:
             except (sm.SympifyError, TypeError) as error:
                 raise InputError(f"an Event needs a SymPy expression or a function f(x, t), "
                                  f"not {self.expr!r}") from error
+            if isinstance(expr, sm.logic.boolalg.Boolean):
+                expr = self._from_relation(expr)
             object.__setattr__(self, "expr", expr)
+        if self.direction is None:
+            object.__setattr__(self, "direction", 0)
+
+    def _from_relation(self, relation) -> sm.Expr:
+        """The function whose zero crossings ``relation`` names; sets the direction it implies.
+
+        A relation as an event function would be a 0/1 step, whose "crossings"
+        the root finder places anywhere: it is turned into ``lhs - rhs``.
+        """
+        implied = {sm.StrictGreaterThan: 1, sm.GreaterThan: 1, sm.StrictLessThan: -1,
+                   sm.LessThan: -1, sm.Equality: None}
+        kind = type(relation)
+        if kind not in implied:
+            raise InputError(
+                f"an Event needs a function whose zero crossings are the events, not "
+                f"{relation}: write Event(lhs - rhs) for where lhs = rhs (direction=1 for "
+                "lhs rising through rhs, -1 falling), or Event(lhs > rhs) for the "
+                "crossing into lhs > rhs")
+        function = relation.lhs - relation.rhs
+        direction = implied[kind]
+        if direction is not None:
+            if self.direction is not None and self.direction != direction:
+                raise InputError(
+                    f"Event({relation}, direction={self.direction}): {relation} means the "
+                    f"crossing into it, Event({function}, direction={direction}); for "
+                    f"crossings in direction {self.direction} write "
+                    f"Event({function}, direction={self.direction})")
+            object.__setattr__(self, "direction", direction)
+        object.__setattr__(self, "relation", str(relation))
+        return function
 
     @property
     def is_expression(self) -> bool:
@@ -87,6 +129,8 @@ class Event:
     def label(self) -> str:
         if self.name is not None:
             return self.name
+        if self.relation is not None:
+            return self.relation
         if self.is_expression:
             return str(self.expr)
         return getattr(self.expr, "__name__", "event")
