@@ -40,6 +40,11 @@ class Trajectory:
         The events found (see :attr:`events`).
     stopped : tuple, optional
         ``(event name, time)`` when a terminal event ended the run.
+    stats : multibody.integrators.stats.IntegrationStats, optional
+        What the integrator did: the method(s) (and where ``'auto'``
+        switched to Radau), accepted and rejected steps, right-hand side and
+        Jacobian evaluations, LU decompositions, the loop's wall time. None
+        for a run by an ``odeint``-style solver.
 
     Examples
     --------
@@ -50,6 +55,8 @@ class Trajectory:
     ('x', 'v')
     >>> sys.results['x'].shape == sys.times.shape
     True
+    >>> sys.results.stats.method
+    'DOP853'
     """
 
     times: np.ndarray
@@ -63,6 +70,7 @@ class Trajectory:
     residual_names: tuple = ()
     event_table: object = None
     stopped: tuple | None = None
+    stats: object = None
 
     @property
     def names(self) -> tuple[str, ...]:

@@ -384,8 +384,9 @@ class System:
         numpy.ndarray
             Shape ``(len(times), len(states))`` (with a terminal event, the
             rows of the times up to it). Also kept, with the times, the
-            outputs, the constraint residuals and the events, as
-            :attr:`results`.
+            outputs, the constraint residuals, the events and what the
+            integrator did (``results.stats``: methods, steps, evaluations,
+            Jacobians, wall time), as :attr:`results`.
 
         For a constrained system, dependent states not in
         :attr:`initial_conditions` are solved from the constraints first
@@ -424,9 +425,10 @@ class System:
                 run = EventRun(event_list, functions, np.array(list(values.values())),
                                tuple(self._equations.states))
                 run.check(float(times[0]), x0)
-        states = engine.integrate(times, x0, p, plan, options, events=run)
+        report: list = []
+        states = engine.integrate(times, x0, p, plan, options, events=run, stats=report)
         self._results = self._trajectory(times[:len(states)], states, plan, engine, p,
-                                         functions, run)
+                                         functions, run, report[-1] if report else None)
         return states
 
     def _keep(self, times: np.ndarray, states: np.ndarray) -> None:
@@ -549,7 +551,8 @@ class System:
         times, p, x0, plan, engine = self._prepare(warn_level=3)
         return engine.rhs(times[0], x0, p, plan.values(x0, times[0]))
 
-    def _trajectory(self, times, states, plan, engine, p, functions, run) -> Trajectory:
+    def _trajectory(self, times, states, plan, engine, p, functions, run,
+                    stats=None) -> Trajectory:
         """The results of a run: states, outputs and constraint residuals along it, events."""
         outputs = {}
         if self._outputs:
@@ -569,7 +572,7 @@ class System:
                           dict(self._constants), self._equations.coordinates,
                           self._equations.angle_coordinates, outputs, residuals, names,
                           run.to_dataframe() if run is not None else None,
-                          run.stopped if run is not None else None)
+                          run.stopped if run is not None else None, stats)
 
     def rhs(self, x, t: float = 0.0) -> np.ndarray:
         """``dx/dt`` at state ``x`` and time ``t`` with the current constants and inputs.

@@ -45,7 +45,8 @@ from ..equations import EquationsOfMotion
 from ..errors import IntegrationError
 from ..inputs import InputPlan
 from ..integrators import integrate_scipy
-from ..integrators.notices import StiffnessWarning
+from ..integrators.notices import StiffnessWarning, stiff_hint
+from ..integrators.stats import IntegrationStats
 from ..integrators.progress import CALL_INTERVAL, Progress
 from ..integrators.tableaux import dop853_tables, radau5_tables
 from . import cache
@@ -590,11 +591,13 @@ class CEngine(Engine):
         return ""
 
     def integrate(self, times, x0, p, inputs, options, control: RunControl | None = None,
-                  events=None):
+                  events=None, stats: list | None = None):
         """See :meth:`Engine.integrate`; ``control`` (a :class:`RunControl`) lets
         another thread stop the run or watch it (compiled methods only);
         ``events`` (a :class:`multibody.events.EventRun`) are located along the
-        way, in the compiled loop for the compiled methods."""
+        way, in the compiled loop for the compiled methods; the run's
+        :class:`~multibody.integrators.stats.IntegrationStats` is appended to
+        ``stats`` (a list), also when it fails."""
         times = np.ascontiguousarray(times, dtype=float)
         x0 = np.ascontiguousarray(x0, dtype=float)
         p = np.ascontiguousarray(p, dtype=float)
@@ -607,8 +610,9 @@ class CEngine(Engine):
         fill = input_filler(inputs, r, check_finite=False) if inputs.callbacks else None
         try:
             if options.method in _C_METHODS:
-                return self._integrate_c(times, x0, p, r, fill, options, control, events)
-            return self._integrate_scipy(times, x0, p, r, fill, options, events)
+                return self._integrate_c(times, x0, p, r, fill, options, control, events,
+                                         stats)
+            return self._integrate_scipy(times, x0, p, r, fill, options, events, stats)
         except IntegrationError as error:
             note = self._input_note(inputs, r) if inputs.callbacks else ""
             if not note:
@@ -617,7 +621,7 @@ class CEngine(Engine):
                                    error.states) from None
 
     def _integrate_c(self, times, x0, p, r, fill, options, control: RunControl | None = None,
-                     events=None):
+                     events=None, report: list | None = None):
         """The compiled loops; 'auto' goes on with Radau where the stiffness test fires."""
         n_x = self._n_x
         raised: list[BaseException] = []
@@ -673,7 +677,11 @@ class CEngine(Engine):
                 stats["method"] = f"{method}, then Radau"
                 stats["stiff_at"] = explicit["stiff_at"]
                 stats["stiff_h_rho"] = explicit["stiff_h_rho"]
+                stats["switched_at"] = float(t_switch)
+                stats["wall"] += explicit["wall"]
             self.last_stats = stats
+            if report is not None:
+                report.append(_public_stats(stats))
         if guard.interrupted:  # even if the run ended before it saw the flag
             guard.deliver()  # KeyboardInterrupt (or the user's own SIGINT handler)
         if status in (_OK, _EVENT_STOP):
@@ -693,8 +701,10 @@ class CEngine(Engine):
             if isinstance(raised[0], IntegrationError):
                 raise raised[0].with_partial(*partial)
             raise raised[0]
-        raise IntegrationError(failure_message(status, options.step_limit, run.h),
-                               float(run.t_end), *partial)
+        message = failure_message(status, options.step_limit, run.h)
+        if status == 2 and stats.get("stiff_at") is not None:
+            message += stiff_hint(method, stats["stiff_at"], stats["stiff_h_rho"])
+        raise IntegrationError(message, float(run.t_end), *partial)
 
     def _run_c(self, method, times, x0, p, r, callback, options, stiffness, out, control,
                h0=0.0, steps_done=0, events=None):
@@ -709,7 +719,9 @@ class CEngine(Engine):
         run.inputs, run.out, run.x_end = callback, _ptr(out), _ptr(x_end)
         run.events = events                # the address of an mb_events, or None
         run._keep = (times, x0, x_end)  # alive while C may read them
+        start = time.perf_counter()
         status = lib.mb_integrate(ctypes.byref(run))
+        run._wall = time.perf_counter() - start      # the loop alone: no compile, no load
         return run, status
 
     def integrate_batch(self, times: np.ndarray, x0s: np.ndarray, ps: np.ndarray,
@@ -734,13 +746,15 @@ class CEngine(Engine):
 
     @staticmethod
     def _stats(run, method) -> dict:
+        # "steps" here are attempted steps (what max_steps counts), as in mb_run.
         return {"method": method, "steps": int(run.steps), "rejected": int(run.rejected),
                 "evaluations": int(run.nfev), "jacobians": int(run.njev),
                 "factorizations": int(run.nlu), "largest_step": float(run.h_max),
                 "stiff_at": float(run.stiff_t) if run.stiff else None,
-                "stiff_h_rho": float(run.stiff_hrho) if run.stiff else None}
+                "stiff_h_rho": float(run.stiff_hrho) if run.stiff else None,
+                "wall": getattr(run, "_wall", 0.0), "switched_at": None}
 
-    def _integrate_scipy(self, times, x0, p, r, fill, options, events=None):
+    def _integrate_scipy(self, times, x0, p, r, fill, options, events=None, report=None):
         self.last_stats = {"method": f"{options.method} (SciPy)"}
         lib = self._lib
         n_x, n_q = self._n_x, self._n_q
@@ -776,7 +790,21 @@ class CEngine(Engine):
         if events is not None:
             events.bind(p, r, fill)
         return integrate_scipy(rhs, times, x0, options, jacobian=jacobian,
-                               events=events if events is not None and events.n else None)
+                               events=events if events is not None and events.n else None,
+                               stats=report)
+
+
+def _public_stats(stats: dict) -> IntegrationStats:
+    """``sys.results.stats`` from the counters of the compiled loop(s) (attempted steps)."""
+    switched = stats.get("switched_at")
+    methods = (stats["method"].split(",")[0], "Radau") if switched is not None \
+        else (stats["method"],)
+    return IntegrationStats(
+        methods=methods, engine="C", steps=stats["steps"] - stats["rejected"],
+        rejected=stats["rejected"], evaluations=stats["evaluations"],
+        jacobians=stats["jacobians"], factorizations=stats["factorizations"],
+        wall_time=stats["wall"], switched_at=switched, stiff_at=stats["stiff_at"],
+        largest_step=stats["largest_step"])
 
 
 class _Interruptible:

@@ -121,7 +121,8 @@ class Engine(ABC):
         """``dx/dt`` at time ``t``, state ``x``, constants ``p`` and inputs ``r``."""
 
     def integrate(self, times: np.ndarray, x0: np.ndarray, p: np.ndarray,
-                  inputs: InputPlan, options: IntegrationOptions, events=None) -> np.ndarray:
+                  inputs: InputPlan, options: IntegrationOptions, events=None,
+                  stats: list | None = None) -> np.ndarray:
         """States at ``times``, shape ``(len(times), len(x0))``.
 
         The default steps :meth:`rhs` with SciPy; compiled engines override it
@@ -130,7 +131,9 @@ class Engine(ABC):
         is not checked (issue 12: 1e-6 off between steps on a driven
         oscillator at 1e-9, where RK45 is 3.5e-9 off). ``events`` (a
         :class:`multibody.events.EventRun`) are located along the way and
-        recorded in it; a terminal one ends the run (fewer rows).
+        recorded in it; a terminal one ends the run (fewer rows). The run's
+        :class:`~multibody.integrators.stats.IntegrationStats` is appended to
+        ``stats`` (a list), also when it fails.
         """
         if options.auto and options.method == "DOP853":
             options = dataclasses.replace(options, method="RK45")
@@ -150,7 +153,8 @@ class Engine(ABC):
         if events is not None:
             events.bind(p, r, fill)
         return integrate_scipy(rhs, times, x0, options,
-                               events=events if events is not None and events.n else None)
+                               events=events if events is not None and events.n else None,
+                               stats=stats)
 
 
 #: The backends :func:`build_engine` (and ``System(backend=...)``) accepts.

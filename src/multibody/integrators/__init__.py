@@ -8,11 +8,13 @@ failures as :class:`~multibody.errors.IntegrationError`. The compiled engine's
 own loops are C: ``loop.c`` (what they share: the run description, the stop
 flag and progress), ``dopri.c`` (RK45, DOP853), ``radau.c`` (Radau IIA) and
 ``driver.c`` (``mb_integrate``); :mod:`.tableaux` prints their coefficients.
+What a run did is an :class:`IntegrationStats` (``sys.results.stats``).
 """
 
 from .notices import StiffnessWarning
 from .options import DEFAULT_MAX_STEPS, METHODS, IntegrationOptions
 from .scipy_ivp import integrate_scipy
+from .stats import IntegrationStats
 
-__all__ = ["DEFAULT_MAX_STEPS", "METHODS", "IntegrationOptions", "StiffnessWarning",
-           "integrate_scipy"]
+__all__ = ["DEFAULT_MAX_STEPS", "METHODS", "IntegrationOptions", "IntegrationStats",
+           "StiffnessWarning", "integrate_scipy"]

@@ -1,6 +1,6 @@
-"""Warnings the integrators give."""
+"""Warnings the integrators give, and what a failure says when the problem looks stiff."""
 
-__all__ = ["StiffnessWarning"]
+__all__ = ["StiffnessWarning", "stiff_hint"]
 
 
 class StiffnessWarning(RuntimeWarning):
@@ -9,3 +9,17 @@ class StiffnessWarning(RuntimeWarning):
     It says where and by how much; ``integrate(method='Radau')`` (or the
     default ``'auto'``, which switches by itself) is the method for it.
     """
+
+
+def stiff_hint(method: str, t: float, h_rho: float) -> str:
+    """The end of a step-limit failure of an explicit ``method`` whose stiffness test fired.
+
+    Examples
+    --------
+    >>> stiff_hint('RK45', 0.01, 3.3)[:40]
+    '; the problem looks stiff from t = 0.01 '
+    """
+    return (f"; the problem looks stiff from t = {t:.6g} ({method}'s steps are limited by "
+            f"stability, not accuracy: h times the largest eigenvalue reached {h_rho:.3g}): "
+            "method='Radau' is made for such problems (or the default 'auto', which "
+            "switches to it by itself)")

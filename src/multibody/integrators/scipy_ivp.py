@@ -10,15 +10,17 @@ fires, else one :class:`StiffnessWarning` says so.
 
 from __future__ import annotations
 
+import time
 import warnings
 from collections.abc import Callable
 
 import numpy as np
 
 from ..errors import IntegrationError
-from .notices import StiffnessWarning
+from .notices import StiffnessWarning, stiff_hint
 from .options import SCIPY_METHODS, IntegrationOptions
 from .progress import Progress
+from .stats import IntegrationStats
 
 __all__ = ["integrate_scipy"]
 
@@ -61,7 +63,8 @@ class _StiffnessTest:
 
 def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.ndarray,
                     x0: np.ndarray, options: IntegrationOptions,
-                    jacobian: Callable | None = None, events=None) -> np.ndarray:
+                    jacobian: Callable | None = None, events=None,
+                    stats: list | None = None) -> np.ndarray:
     """States at ``times`` from ``x0`` at ``times[0]``.
 
     Parameters
@@ -80,6 +83,10 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
         Event functions, located on each step's dense output
         (:class:`~multibody.integrators.events.EventTracker`); a terminal one
         ends the run.
+    stats : list, optional
+        The run's :class:`~multibody.integrators.stats.IntegrationStats` is
+        appended to it (also when the run fails): the solvers' own ``nfev``,
+        ``njev`` and ``nlu``, their accepted steps, and where 'auto' switched.
 
     With ``options.auto``, RK45 and DOP853 go on with SciPy's Radau where
     the stiffness test fires; chosen explicitly, they warn once
@@ -107,6 +114,8 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     True
     """
     if len(times) == 1:
+        if stats is not None:
+            stats.append(IntegrationStats((options.method,), "SciPy", 0, None, 0))
         return np.array(x0, dtype=float)[None, :]
 
     def checked(t, x):
@@ -132,6 +141,9 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
             atol=options.atol, max_step=options.max_step, **jac)
 
     solver = start(name, times[0], x0)
+    done = []   # the solvers finished with (the explicit one 'auto' switched from)
+    switched_at = None
+    began = time.perf_counter()
     test = _StiffnessTest(name) if name in _STIFFNESS else None
     states = np.empty((len(times), len(x0)))
     states[0] = x0
@@ -147,10 +159,11 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     try:
         while reached < len(times):
             if steps >= limit:
+                hint = stiff_hint(options.method, *fired) if fired is not None else ""
                 raise IntegrationError(
                     f"more than {limit} steps were needed (the last step size was "
-                    f"{solver.step_size:.3g}); pass max_steps= to allow more, or None",
-                    float(solver.t))
+                    f"{solver.step_size:.3g}; pass max_steps= to allow more, or None)"
+                    + hint, float(solver.t))
             message = solver.step()
             steps += 1
             if solver.status == "failed":
@@ -170,6 +183,8 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
             if test is not None and test.after_step(solver):
                 fired, test = test.fired, None
                 if options.auto and reached < len(times):
+                    done.append(solver)
+                    switched_at = float(solver.t)
                     solver = start("Radau", solver.t, solver.y, first_step=solver.step_size)
             if stop is not None:  # a terminal event ended the run
                 return states[:reached]
@@ -178,6 +193,16 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
         raise error.with_partial(times[:reached].copy(), states[:reached].copy())
     finally:
         progress.close()
+        if stats is not None:
+            solvers = [*done, solver]
+            stats.append(IntegrationStats(
+                methods=(options.method, "Radau") if done else (options.method,),
+                engine="SciPy", steps=steps, rejected=None,
+                evaluations=sum(int(s.nfev) for s in solvers),
+                jacobians=sum(int(getattr(s, "njev", 0)) for s in solvers),
+                factorizations=sum(int(getattr(s, "nlu", 0)) for s in solvers),
+                wall_time=time.perf_counter() - began, switched_at=switched_at,
+                stiff_at=fired[0] if fired is not None else None))
     if fired is not None and not options.auto:
         warnings.warn(
             f"multibody: the problem looks stiff from t = {fired[0]:.6g} (SciPy's {name}'s "
