@@ -67,6 +67,16 @@ def test_cli_demo(tmp_path, capsys):
     assert main(["demo", "--no-video", "--out", str(tmp_path)]) == 0   # video: tests/viz
     out = capsys.readouterr().out
     assert "final state" in out and "q1 = -0.047" in out
+    # Compiling and integrating reported apart (issue 17 item 7: on an empty cache
+    # the compile time read "integrate 2477 ms"): the integrate figure is the
+    # loop's own time, the one of the integrator's line.
+    import re
+
+    summary = re.search(r"compile \(.*\) ([\d.]+) ms; integrate ([\d.]+) ms\n"
+                        r"  integrator: DOP853 \(C\): \d+ steps, \d+ rejected, \d+ "
+                        r"evaluations, ([\d.]+) ms", out)
+    assert summary, out
+    assert float(summary[2]) == pytest.approx(float(summary[3]), rel=0.01, abs=0.01)
     frame = pd.read_csv(tmp_path / "trajectory.csv")
     assert list(frame.columns) == ["time", "q1", "q2", "q3", "u1", "u2", "u3"]
     assert len(frame) == 500

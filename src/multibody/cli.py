@@ -244,13 +244,11 @@ def _simulate(system, build_scene, out: Path, setup_seconds: float, options: dic
     except IntegrationError as error:
         _keep_partial(system, error, out)
         raise
-    first_seconds = integrate_seconds = time.perf_counter() - start
-    if first_seconds < 1.0:
-        # Again, to report the integration alone: the first call also generated
-        # and compiled the code (or loaded it from the cache). Not for long runs.
-        start = time.perf_counter()
-        states = system.integrate(**options)
-        integrate_seconds = time.perf_counter() - start
+    first_seconds = time.perf_counter() - start
+    # The first call also generated and compiled the code (or loaded it from the
+    # cache): the loop's own time (results.stats) tells the two apart.
+    stats = system.results.stats
+    integrate_seconds = stats.wall_time if stats is not None else first_seconds
     csv = out / "trajectory.csv"          # the numbers first: a plot that fails costs no data
     system.results.to_csv(csv)
     written = [*save_plots(system, out, angles=angles), csv]
@@ -273,8 +271,11 @@ def _simulate(system, build_scene, out: Path, setup_seconds: float, options: dic
     times = system.times
     print(f"integrated {len(system.states)} states over {times[0]:g}..{times[-1]:g} s "
           f"at {len(times)} times")
-    print(f"  setup {setup_seconds:.3f} s; first integrate {first_seconds * 1e3:.1f} ms "
-          f"(with code generation or cache load); integrate {integrate_seconds * 1e3:.2f} ms")
+    print(f"  setup {setup_seconds:.3f} s; compile (code generation and compiling, or "
+          f"the cache's library loaded) {(first_seconds - integrate_seconds) * 1e3:.1f} ms; "
+          f"integrate {integrate_seconds * 1e3:.2f} ms")
+    if stats is not None:
+        print(f"  integrator: {stats}")
     print("  final state:")
     for symbol, value in zip(system.states, states[-1]):
         print(f"    {symbol_name(symbol):>8} = {value: .6f}")
