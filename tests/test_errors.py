@@ -23,8 +23,75 @@ def test_missing_constant_is_named_not_defaulted(sys, seed_model):
 
 
 def test_unknown_constant_key(sys):
-    with pytest.raises(UnknownSymbolError, match=r"zeta"):
-        sys.constants = {**sys.constants, sm.Symbol("zeta"): 1.0}
+    # Kept until the constants are used: it may be a gain of an input set later.
+    sys.constants = {**sys.constants, sm.Symbol("zeta"): 1.0}
+    with pytest.raises(UnknownSymbolError, match=r"zeta.*once sys.specifieds holds"):
+        sys.integrate()
+    with pytest.raises(UnknownSymbolError, match=r"'q1'"):    # a state's name: at once
+        sys.constants = {**sys.constants, "q1": 1.0}
+
+
+def test_constants_first_then_the_inputs_that_use_them(seed_model):
+    # Issue 17 item 9: System(..., constants={k_p: ...}) was refused because k_p
+    # appears only in a specified expression set after it.
+    sys = multidof_holonomic(seed_model)
+    k_p = sm.Symbol("k_p")
+    sys.constants = {**sys.constants, k_p: 3.0, "k_d": 0.5}
+    q1, u1 = seed_model.q[0], seed_model.u[0]
+    sys.specifieds = {seed_model.F: -k_p * q1 - sm.Symbol("k_d") * u1, seed_model.T: 0.0}
+    x = sys.integrate()
+    reference = multidof_holonomic(seed_model)
+    reference.specifieds = {seed_model.F: -3.0 * q1 - 0.5 * u1, seed_model.T: 0.0}
+    np.testing.assert_array_equal(x, reference.integrate())
+    assert sys.constants[k_p] == 3.0 and sys.constants["k_d"] == 0.5
+
+
+def _particle_model(bodies_with_mass: bool = True):
+    q1, q2, u1, u2 = me.dynamicsymbols("q1 q2 u1 u2")
+    m, k = sm.symbols("m k")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", q1 * N.x)
+    P.set_vel(N, u1 * N.x)
+    Q = O.locatenew("Q", q2 * N.y)           # moves with u2, but nothing is there
+    Q.set_vel(N, u2 * N.y)
+    kane = me.KanesMethod(N, [q1, q2], [u1, u2], kd_eqs=[q1.diff() - u1, q2.diff() - u2])
+    return kane, [me.Particle("p", P, m)], [(P, -k * q1 * N.x), (Q, -k * q2 * N.y)], (m, k)
+
+
+def test_a_speed_with_no_inertia_is_named_when_the_system_is_made():
+    from multibody.errors import ModelError
+
+    kane, bodies, loads, _ = _particle_model()
+    with pytest.raises(ModelError, match=r"singular: u2 has no inertia"):
+        System(kane, bodies=bodies, loads=loads)           # formed by multibody
+    kane.kanes_equations(bodies, loads)
+    with pytest.raises(ModelError, match=r"singular: u2 has no inertia"):
+        System(kane)                                       # formed by SymPy
+    # A combination: one particle moving with u1 + u2 (M = m [[1, 1], [1, 1]]).
+    q1, q2, u1, u2 = me.dynamicsymbols("q1 q2 u1 u2")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", (q1 + q2) * N.x)
+    P.set_vel(N, (u1 + u2) * N.x)
+    both = me.KanesMethod(N, [q1, q2], [u1, u2], kd_eqs=[q1.diff() - u1, q2.diff() - u2])
+    both.kanes_equations([me.Particle("p", P, sm.Symbol("m"))], [])
+    with pytest.raises(ModelError, match=r"combination of u1, u2"):
+        System(both)
+    with pytest.raises(ModelError, match=r"bodies=\[\] is empty.*no speed \(u1\(t\), "
+                       r"u2\(t\)\) has inertia.*Particle"):
+        System(_particle_model()[0], bodies=[], loads=loads)
+
+
+def test_an_output_given_as_a_string_says_it_is_not_the_state(sys):
+    with pytest.raises(InputError, match=r"outputs\['sq'\] uses q1, which the system does "
+                       r"not have \(the string 'q1\*\*2' makes plain symbols\).*q1\(t\)"):
+        sys.outputs = {"sq": "q1**2"}
+    with pytest.raises(InputError, match=r"uses q1, which the system does not have"):
+        sys.outputs = {"sq": sm.Symbol("q1") ** 2}
+    sys.outputs = {"sq": "k_T * t"}               # constants and the time are fine
 
 
 def test_unknown_key_added_in_place_is_caught_at_integrate(sys):

@@ -353,6 +353,12 @@ def test_a_sweep_of_a_constrained_model_starts_each_run_on_its_constraints():
     sys.initial_conditions = given
     with pytest.raises(InputError, match="dependent state"):
         sys.sweep({sys.equations.dependent_coordinates[0]: [0.5]}, progress=False)
+    # First, before the checks of the system's own start (issue 17 item 9): a
+    # given q2 the loop does not close at was a ConstraintError about q2, not this.
+    sys.initial_conditions["q2"] = 2.5
+    with pytest.raises(InputError, match="q2: dependent state.*sweep the independent ones"):
+        sys.sweep({"q2": [0.1, 0.2]}, progress=False)
+    sys.initial_conditions = given
     far = sys.sweep({"d": [3.0, 30.0]}, grid=False, progress=False)   # no closed loop
     assert far["status"].values[0] == "ok" and far["status"].values[1].startswith("not run:")
 

@@ -87,6 +87,20 @@ def check_output(name, expr, equations: EquationsOfMotion):
             f"outputs[{name!r}] contains {', '.join(sorted(map(str, bad)))}: an output may "
             "use the states' first time derivatives (q', u'), not others")
     stripped = value.xreplace({d: sm.Dummy() for d in derivatives})
+    # A plain symbol named like a state or input (the string 'x**2' makes
+    # Symbol('x'), not x(t)) would be taken as a new constant: refused here, as
+    # events refuse it, rather than asked for as a "missing constant x" later.
+    named = {symbol_name(s): s for s in (*equations.states, *equations.specifieds)}
+    twins = sorted(str(s) for s in value.free_symbols
+                   if s.name in named and s != t and not isinstance(s, sm.Dummy))
+    if twins:
+        given = f" (the string {expr!r} makes plain symbols)" if isinstance(expr, str) else ""
+        raise InputError(
+            f"outputs[{name!r}] uses {', '.join(twins)}, which the system does not have"
+            f"{given}: the system's {', '.join(str(named[n]) for n in twins)} "
+            f"{'is a function' if len(twins) == 1 else 'are functions'} of time. An output "
+            f"may use its states, their derivatives, specified inputs, constants and the time "
+            f"{t}: build it from sys.states, e.g. sys.states[0]**2")
     unknown = stripped.atoms(AppliedUndef) - allowed
     if unknown:
         raise InputError(

@@ -18,6 +18,7 @@ from .errors import (InputError, InputTypeError, MissingConstantError, ModelErro
 from .events import EventRun, expression_templates, prepare_events
 from .inputs import InputPlan, check_keys, expression_symbols, resolve_inputs
 from .integrators import DEFAULT_MAX_STEPS, IntegrationOptions
+from .mass_matrix import check_mass_matrix
 from .keys import SymbolDict, SymbolSet, names_of, resolve_key
 from .outputs import OutputDict, evaluate_along, output_symbols
 from .results import Trajectory
@@ -71,8 +72,11 @@ class System:
     ``sys.initial_conditions[q1] = 5.0`` takes effect at the next
     :meth:`integrate`. Their keys are the system's symbols, or their names as
     :attr:`results` uses them (``'q1'``, ``'k'``). A dictionary you assign is
-    checked at once; an item you write into one is checked, with the others,
-    before every integration (as PyDy does). Setting an attribute the System
+    checked at once (but a constant that only an input expression or output
+    set later will use is checked when the constants are used); an item you
+    write into one is checked, with the others, before every integration (as
+    PyDy does). A mass matrix singular at every state (a speed with no
+    inertia) is a :class:`~multibody.errors.ModelError` naming the speed. Setting an attribute the System
     does not have (``sys.initial_condition = ...``) is an ``AttributeError``,
     never silently ignored.
 
@@ -114,6 +118,7 @@ class System:
         self._eom_method = eom_method
         self._equations = equations_of_motion(eom_method, bodies, loads)
         _require_distinct_names(self._equations.states)
+        check_mass_matrix(self._equations)    # a speed with no inertia: said now, by name
         self._engines: dict[tuple, Engine] = {}
         self._analysis: dict = {}   # compiled constraint, linearization, output functions
         self._results: Trajectory | None = None
@@ -868,19 +873,47 @@ class System:
             raise InputError(f"{what} must be a dict, not {type(value).__name__}")
         hint = _INPUT_CONSTANT_HINT if what == "constants" else ""
         checked = SymbolDict(lambda key: resolve_key(key, self._allowed(what), what, hint))
-        self._check_items(checked, value.items(), what)
-        self._checked_stamps[what] = (checked.stamp, self._input_constants_of[0])
+        pending = self._check_items(checked, value.items(), what, defer=what == "constants")
+        if not pending:   # else checked again, with every input expression, when used
+            self._checked_stamps[what] = (checked.stamp, self._input_constants_of[0])
+        else:
+            self._checked_stamps.pop(what, None)
         return checked
 
-    def _check_items(self, target: SymbolDict, items, what: str) -> None:
-        """Fill ``target`` with ``items``, keys resolved to symbols and values checked."""
+    def _check_items(self, target: SymbolDict, items, what: str, defer: bool = False) -> bool:
+        """Fill ``target`` with ``items``, keys resolved to symbols and values checked.
+
+        With ``defer``, a key that is no constant yet but may become one (a
+        gain of a specified expression set later: "constants first, then
+        inputs") is kept as given, and True returned: it is checked when the
+        constants are used. One that looks like a state or input is refused now.
+        """
         allowed = self._allowed(what)
         hint = _INPUT_CONSTANT_HINT if what == "constants" else ""
+        pending = False
         for key, number in list(items):
             # Given twice (as the symbol and by name, {**defaults, **changes}): the
             # later one counts, as in any dict.
-            symbol = resolve_key(key, allowed, what, hint)
+            try:
+                symbol = resolve_key(key, allowed, what, hint)
+            except UnknownSymbolError:
+                if not (defer and self._may_become_constant(key)):
+                    raise
+                symbol, pending = key, True
             dict.__setitem__(target, symbol, _checked_number(what, symbol, number))
+        return pending
+
+    def _may_become_constant(self, key) -> bool:
+        """Whether ``key`` could be a constant of an input expression or output set later."""
+        if isinstance(key, str):
+            name = key
+        elif isinstance(key, sm.Symbol) and not isinstance(key, sm.Dummy):
+            name = key.name
+        else:
+            return False
+        eom = self._equations
+        taken = {symbol_name(s) for s in (*eom.states, *eom.specifieds, *eom.constants)}
+        return name not in taken and name != str(eom.time)
 
     def _recheck(self, what: str) -> None:
         """Check the items of the System's own dict ``what`` again, in place.

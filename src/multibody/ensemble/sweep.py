@@ -35,6 +35,7 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
                                or n_jobs < 1):
         raise InputError(f"n_jobs must be a positive whole number, not {n_jobs!r}")
     table = runs_table(system, parameters, grid)
+    _refuse_dependent(system, table)   # first: the checks below could fail on them
     taken = {"status", "run", "time", *table.names}
     clash = sorted(taken & set(system.outputs))
     if clash:
@@ -138,6 +139,17 @@ def _rows(table: RunsTable, system, engine, x0: np.ndarray, p: np.ndarray):
     return x0s, ps
 
 
+def _refuse_dependent(system, table: RunsTable) -> None:
+    """InputError for a swept dependent state: each run solves it from the constraints."""
+    eom = system.equations
+    dependent = set(eom.dependent_coordinates or ()) | set(eom.dependent_speeds or ())
+    named = sorted(symbol_name(s) for s, kind in zip(table.symbols, table.kinds)
+                   if kind == "state" and s in dependent)
+    if named:
+        raise InputError(f"{', '.join(named)}: dependent state(s), solved from the "
+                         "constraints in every run; sweep the independent ones")
+
+
 def _consistent_rows(system, engine, x0s, ps, table: RunsTable) -> dict:
     """Each run's dependent states solved from the constraints, as ``integrate()`` does.
 
@@ -151,12 +163,7 @@ def _consistent_rows(system, engine, x0s, ps, table: RunsTable) -> dict:
 
     solver = system._constraint_solver()
     eom = system.equations
-    dependent = set(eom.dependent_coordinates or ()) | set(eom.dependent_speeds or ())
     swept = [s for s, kind in zip(table.symbols, table.kinds) if kind == "state"]
-    named = sorted(symbol_name(s) for s in swept if s in dependent)
-    if named:
-        raise InputError(f"{', '.join(named)}: dependent state(s), solved from the "
-                         "constraints in every run; sweep the independent ones")
     index = [engine.equations.constants.index(c) for c in eom.constants]
     base = dict(system.initial_conditions)
     failures = {}

@@ -283,6 +283,13 @@ def describe(eom_method, bodies=None, loads=None) -> Description:
             return desc
     elif isinstance(eom_method, me.KanesMethod):
         kane = eom_method
+        if bodies is not None and not list(bodies):
+            speeds = ", ".join(map(str, kane.u))
+            raise ModelError(
+                f"bodies=[] is empty: with no body, no speed ({speeds}) has inertia (the "
+                "mass matrix would be zero). Pass the bodies that move, each a Particle (a "
+                "point with a mass) or a RigidBody (a mass and an inertia): System(kane, "
+                "bodies=[...], loads=[...]), what kanes_equations(bodies, loads) would take")
         if bodies is None:
             bodies = kane.bodylist
         if loads is None:
