@@ -168,8 +168,9 @@ def test_a_gain_can_be_given_before_the_input_that_uses_it():
     sys.constants[k_p] = 5.0                    # checked at integrate, as PyDy does
     with pytest.raises(UnknownSymbolError, match="once sys.specifieds holds that expression"):
         sys.integrate()
-    with pytest.raises(UnknownSymbolError, match="k_p"):
-        sys.constants = {**sys.constants}        # a whole dict is checked at once
+    sys.constants = {**sys.constants}   # a whole dict too: checked when used (issue 17)
+    with pytest.raises(UnknownSymbolError, match="once sys.specifieds holds that expression"):
+        sys.integrate()
     sys.specifieds = {m.F: -k_p * m.x}
     x = sys.integrate()[:, 0]
     np.testing.assert_allclose(x, closed_form(sys.times, 1.0, 0.0, 9.0, 1.0, 0.0), atol=1e-7)
