@@ -23,8 +23,9 @@ from .errors import ModelError
 __all__ = ["check_mass_matrix", "singular_unknowns"]
 
 #: Expression nodes (program and mass matrix) up to which ``M`` is evaluated at
-#: random states (about 10 ms); bigger models get the structural check only.
-NUMERIC_NODES = 4000
+#: random states (1 to 2 ms; benchmarks/mass_matrix_check.py); bigger models get the
+#: structural check only.
+NUMERIC_NODES = 1000
 
 
 def _unknown_names(eom: EquationsOfMotion) -> list[str]:
