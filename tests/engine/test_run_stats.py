@@ -99,3 +99,24 @@ def test_a_step_limit_on_a_stiff_problem_says_it_looks_stiff(backend):
     with pytest.raises(IntegrationError, match="more than 300 steps") as error:
         sys.integrate(method="RK45", max_steps=300)
     assert "stiff" not in str(error.value)            # not stiff: no such hint
+
+
+def test_rk23_on_a_stiff_problem_is_judged_by_its_step_and_spectral_radius():
+    # RK23 has no stiffness test; its step-limit failure estimates h times the
+    # spectral radius (the link's -5e4 +- 8.7e4 i: |lambda| = 1e5, steps of 4e-5
+    # once the transient is gone, h rho about 4).
+    problem = problems.stiff_link(t_end=1.0, n_times=3)
+    with pytest.raises(IntegrationError, match=r"more than 20000 steps.*looks stiff at "
+                       r"t = .*largest eigenvalue reached [2-9]\..*method='Radau'"):
+        problem.system.integrate(method="RK23", rtol=1e-6, atol=1e-6, max_steps=20000,
+                                 progress=False)
+    # At 1e-9 the first 3000 steps are held by accuracy (the fast transient is
+    # still above the tolerance): h rho = 0.02, no hint.
+    with pytest.raises(IntegrationError, match="more than 3000 steps") as error:
+        problem.system.integrate(method="RK23", max_steps=3000)
+    assert "stiff" not in str(error.value)
+    sys = mass_spring_damper(c=0.0, k=1.0)
+    sys.times = np.linspace(0.0, 1000.0, 3)
+    with pytest.raises(IntegrationError, match="more than 300 steps") as error:
+        sys.integrate(method="RK23", max_steps=300)
+    assert "stiff" not in str(error.value)

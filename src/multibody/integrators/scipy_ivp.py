@@ -27,6 +27,29 @@ __all__ = ["integrate_scipy"]
 #: Index of the last stage (the one at c = 1) and the edge of the stability
 #: region on the negative real axis, per explicit SciPy solver.
 _STIFFNESS = {"RK45": (5, 3.25), "DOP853": (11, 6.1)}
+#: The same edge for Bogacki-Shampine 3(2), which has no second stage at c = 1 for
+#: the test: its failures are judged by an estimate of the spectral radius.
+_RK23_EDGE = 2.5
+
+
+def _spectral_radius(f: Callable, t: float, y: np.ndarray) -> float:
+    """The largest ``|eigenvalue|`` of ``df/dy`` at ``(t, y)``, from forward differences.
+
+    ``len(y) + 1`` evaluations of ``f``, made only when a run has failed: rough
+    (a difference Jacobian), but enough to tell whether ``h rho`` is near a
+    stability edge.
+    """
+    y = np.array(y, dtype=float)
+    f0 = f(t, y)
+    jacobian = np.empty((len(y), len(y)))
+    for j in range(len(y)):
+        step = np.sqrt(np.finfo(float).eps) * max(1.0, abs(y[j]))
+        shifted = y.copy()
+        shifted[j] += step
+        jacobian[:, j] = (f(t, shifted) - f0) / step
+    if not np.all(np.isfinite(jacobian)):
+        return 0.0
+    return float(np.abs(np.linalg.eigvals(jacobian)).max(initial=0.0))
 
 
 class _StiffnessTest:
@@ -160,6 +183,11 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
         while reached < len(times):
             if steps >= limit:
                 hint = stiff_hint(options.method, *fired) if fired is not None else ""
+                if fired is None and name == "RK23":
+                    h = abs(solver.step_size or 0.0)
+                    h_rho = h * _spectral_radius(checked, float(solver.t), solver.y)
+                    if h_rho > 0.5 * _RK23_EDGE:   # steps held near the stability edge
+                        hint = stiff_hint(options.method, float(solver.t), h_rho, since=False)
                 raise IntegrationError(
                     f"more than {limit} steps were needed (the last step size was "
                     f"{solver.step_size:.3g}; pass max_steps= to allow more, or None)"
