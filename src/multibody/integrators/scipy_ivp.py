@@ -10,6 +10,7 @@ fires, else one :class:`StiffnessWarning` says so.
 
 from __future__ import annotations
 
+import time
 import warnings
 from collections.abc import Callable
 
@@ -17,15 +18,39 @@ import numpy as np
 
 from ..errors import IntegrationError
 from .failures import describe_failure
-from .notices import StiffnessWarning
+from .notices import StiffnessWarning, stiff_hint
 from .options import SCIPY_METHODS, IntegrationOptions
 from .progress import Progress
+from .stats import IntegrationStats
 
 __all__ = ["integrate_scipy"]
 
 #: Index of the last stage (the one at c = 1) and the edge of the stability
 #: region on the negative real axis, per explicit SciPy solver.
 _STIFFNESS = {"RK45": (5, 3.25), "DOP853": (11, 6.1)}
+#: The same edge for Bogacki-Shampine 3(2), which has no second stage at c = 1 for
+#: the test: its failures are judged by an estimate of the spectral radius.
+_RK23_EDGE = 2.5
+
+
+def _spectral_radius(f: Callable, t: float, y: np.ndarray) -> float:
+    """The largest ``|eigenvalue|`` of ``df/dy`` at ``(t, y)``, from forward differences.
+
+    ``len(y) + 1`` evaluations of ``f``, made only when a run has failed: rough
+    (a difference Jacobian), but enough to tell whether ``h rho`` is near a
+    stability edge.
+    """
+    y = np.array(y, dtype=float)
+    f0 = f(t, y)
+    jacobian = np.empty((len(y), len(y)))
+    for j in range(len(y)):
+        step = np.sqrt(np.finfo(float).eps) * max(1.0, abs(y[j]))
+        shifted = y.copy()
+        shifted[j] += step
+        jacobian[:, j] = (f(t, shifted) - f0) / step
+    if not np.all(np.isfinite(jacobian)):
+        return 0.0
+    return float(np.abs(np.linalg.eigvals(jacobian)).max(initial=0.0))
 
 
 class _StiffnessTest:
@@ -63,7 +88,7 @@ class _StiffnessTest:
 def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.ndarray,
                     x0: np.ndarray, options: IntegrationOptions,
                     jacobian: Callable | None = None, events=None,
-                    names: tuple = ()) -> np.ndarray:
+                    names: tuple = (), stats: list | None = None) -> np.ndarray:
     """States at ``times`` from ``x0`` at ``times[0]``.
 
     Parameters
@@ -84,6 +109,10 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
         ends the run.
     names : tuple of str, optional
         The states' names, for the failure messages (default ``x[0]``, ...).
+    stats : list, optional
+        The run's :class:`~multibody.integrators.stats.IntegrationStats` is
+        appended to it (also when the run fails): the solvers' own ``nfev``,
+        ``njev`` and ``nlu``, their accepted steps, and where 'auto' switched.
 
     With ``options.auto``, RK45 and DOP853 go on with SciPy's Radau where
     the stiffness test fires; chosen explicitly, they warn once
@@ -111,6 +140,8 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     True
     """
     if len(times) == 1:
+        if stats is not None:
+            stats.append(IntegrationStats((options.method,), "SciPy", 0, None, 0))
         return np.array(x0, dtype=float)[None, :]
 
     names = tuple(names) if len(names) == len(x0) else \
@@ -140,6 +171,9 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
             atol=options.atol, max_step=options.max_step, **jac)
 
     solver = start(name, times[0], x0)
+    done = []   # the solvers finished with (the explicit one 'auto' switched from)
+    switched_at = None
+    began = time.perf_counter()
     test = _StiffnessTest(name) if name in _STIFFNESS else None
     states = np.empty((len(times), len(x0)))
     states[0] = x0
@@ -155,10 +189,16 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     try:
         while reached < len(times):
             if steps >= limit:
+                hint = stiff_hint(options.method, *fired) if fired is not None else ""
+                if fired is None and name == "RK23":
+                    h = abs(solver.step_size or 0.0)
+                    h_rho = h * _spectral_radius(checked, float(solver.t), solver.y)
+                    if h_rho > 0.5 * _RK23_EDGE:   # steps held near the stability edge
+                        hint = stiff_hint(options.method, float(solver.t), h_rho, since=False)
                 raise IntegrationError(
                     f"more than {limit} steps were needed (the last step size was "
-                    f"{solver.step_size:.3g}); pass max_steps= to allow more, or None",
-                    float(solver.t))
+                    f"{solver.step_size:.3g}); pass max_steps= to allow more, or None"
+                    + hint, float(solver.t))
             try:
                 message = solver.step()
             except ValueError as error:
@@ -189,6 +229,8 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
             if test is not None and test.after_step(solver):
                 fired, test = test.fired, None
                 if options.auto and reached < len(times):
+                    done.append(solver)
+                    switched_at = float(solver.t)
                     solver = start("Radau", solver.t, solver.y, first_step=solver.step_size)
             if stop is not None:  # a terminal event ended the run
                 return states[:reached]
@@ -197,6 +239,16 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
         raise error.with_partial(times[:reached].copy(), states[:reached].copy())
     finally:
         progress.close()
+        if stats is not None:
+            solvers = [*done, solver]
+            stats.append(IntegrationStats(
+                methods=(options.method, "Radau") if done else (options.method,),
+                engine="SciPy", steps=steps, rejected=None,
+                evaluations=sum(int(s.nfev) for s in solvers),
+                jacobians=sum(int(getattr(s, "njev", 0)) for s in solvers),
+                factorizations=sum(int(getattr(s, "nlu", 0)) for s in solvers),
+                wall_time=time.perf_counter() - began, switched_at=switched_at,
+                stiff_at=fired[0] if fired is not None else None))
     if fired is not None and not options.auto:
         warnings.warn(
             f"multibody: the problem looks stiff from t = {fired[0]:.6g} (SciPy's {name}'s "
