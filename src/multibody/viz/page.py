@@ -6,7 +6,9 @@ the npm package ``three``, MIT, see ``static/LICENSE``, bundled with its
 OrbitControls into a classic script that defines ``THREE``), the viewer
 (``static/viewer.js``) and the data are inline ``<script>`` elements, so
 nothing is imported or fetched, and a Content-Security-Policy forbids any
-request. (An iframe ``srcdoc`` inherits its host page's policy: one that
+request and runs only those scripts: it names each by its SHA-256 hash
+(computed from the finished page), so markup that ever got into the page
+(an inline ``<script>`` or an ``onclick=`` attribute) could not run. (An iframe ``srcdoc`` inherits its host page's policy: one that
 allows inline scripts, as notebook front ends do, is all the page needs.)
 
 Examples
@@ -19,6 +21,7 @@ Examples
 from __future__ import annotations
 
 import base64
+import hashlib
 import html
 import json
 import numbers
@@ -32,8 +35,13 @@ from .errors import VisualizationError
 
 __all__ = ["render", "iframe", "b64", "three_version"]
 
-_CSP = ("default-src 'none'; script-src 'unsafe-inline'; style-src 'unsafe-inline'; "
+# script-src is filled with the hashes of the page's own inline scripts (no 'unsafe-inline').
+_CSP = ("default-src 'none'; script-src {scripts}; style-src 'unsafe-inline'; "
         "img-src data: blob:")
+
+# An inline script of the finished page: its attributes and its text, as the HTML parser
+# reads them (none of the inlined texts holds '</script' or '<!--', which render checks).
+_SCRIPT = re.compile(r"<script\b(?P<attributes>[^>]*)>(?P<text>.*?)</script", re.S | re.I)
 
 
 def b64(array: np.ndarray) -> str:
@@ -83,6 +91,23 @@ def _json_in_script(data: dict) -> str:
     return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
 
 
+def _script_hashes(page: str) -> str:
+    """The CSP sources (``'sha256-<base64>'``) of the scripts in ``page`` that run.
+
+    A data block (``type="application/json"``) does not run, so it needs none.
+    The browser hashes the text after its parser has turned CR LF and CR into
+    LF, so the text is hashed that way too.
+    """
+    sources = []
+    for script in _SCRIPT.finditer(page):
+        if re.search(r"""type\s*=\s*["']?application/json""", script["attributes"], re.I):
+            continue
+        text = script["text"].replace("\r\n", "\n").replace("\r", "\n")
+        digest = base64.b64encode(hashlib.sha256(text.encode("utf-8")).digest()).decode()
+        sources.append(f"'sha256-{digest}'")
+    return " ".join(dict.fromkeys(sources)) or "'none'"
+
+
 def render(data: dict) -> str:
     """The viewer page for ``data`` (see :meth:`multibody.viz.Scene.page_data`).
 
@@ -104,15 +129,17 @@ def render(data: dict) -> str:
     replacements = {
         "{{CODE}}": code,
         "{{TITLE}}": html.escape(str(data.get("title", "multibody"))),
-        "{{CSP}}": _CSP,
         "{{THREE}}": _three(),
         "{{DATA}}": _json_in_script(data),
         "{{VIEWER}}": viewer,
         "{{THREE_VERSION}}": three_version(),
     }
-    # One pass, so that nothing substituted is substituted again.
-    return re.sub(r"\{\{[A-Z_]+\}\}", lambda m: replacements[m.group(0)],
-                  _static("viewer.html"))
+    # One pass, so that nothing substituted is substituted again; the policy last, from
+    # the finished scripts (the template's one {{CSP}} comes before anything substituted).
+    head, rest = _static("viewer.html").split("{{CSP}}")
+    head, rest = (re.sub(r"\{\{[A-Z_]+\}\}", lambda m: replacements[m.group(0)], part)
+                  for part in (head, rest))
+    return head + _CSP.format(scripts=_script_hashes(rest)) + rest
 
 
 _UNTRUSTED_NOTE = ("multibody animation: this output is hidden because the notebook is not "
