@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .atomic import atomic_path
+
 __all__ = ["bicycle_demo", "lean_steer_matrix", "weave_and_capsize_speeds"]
 
 #: The states of the benchmark's linear model, in its order.
@@ -139,6 +141,9 @@ def bicycle_demo(out: Path, model=None) -> list[Path]:
 def _save(fig, path: Path) -> Path:
     import matplotlib.pyplot as plt
 
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
+    try:
+        with atomic_path(path) as temporary:
+            fig.savefig(temporary, dpi=120, bbox_inches="tight")
+    finally:
+        plt.close(fig)
     return path

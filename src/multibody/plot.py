@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 import sympy as sm
 
+from .atomic import atomic_path
 from .results import Trajectory
 
 __all__ = ["plot_states", "plot_coordinates", "save_plots", "plot_eigenvalues", "decimate",
@@ -236,8 +237,11 @@ def save_plots(source, directory: str | PathLike, angles=None) -> list[Path]:
                        ("coordinates.png", lambda s: plot_coordinates(s, angles=angles))):
         fig = make(source)
         path = directory / name
-        fig.savefig(path, dpi=120, bbox_inches="tight")
-        plt.close(fig)
+        try:
+            with atomic_path(path) as temporary:     # never a half-written PNG
+                fig.savefig(temporary, dpi=120, bbox_inches="tight")
+        finally:
+            plt.close(fig)
         written.append(path)
     return written
 

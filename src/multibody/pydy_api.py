@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 import sympy as sm
 
+from .atomic import atomic_path
 from .codegen import build_engine
 from .equations import symbol_name
 from .errors import InputError
@@ -298,8 +299,10 @@ def ode_function(system, generator: str | None = None, constants_arg_type=None,
         folder.mkdir(parents=True, exist_ok=True)
         source = engine.library_path.parent / "model.c"
         if source.exists():
-            shutil.copyfile(source, folder / f"{prefix}_model.c")
-        shutil.copyfile(engine.library_path, folder / f"{prefix}_model.so")
+            with atomic_path(folder / f"{prefix}_model.c") as temporary:
+                shutil.copyfile(source, temporary)
+        with atomic_path(folder / f"{prefix}_model.so") as temporary:
+            shutil.copyfile(engine.library_path, temporary)
     eom = system.equations
     options = {"generator": generator, "constants_arg_type": constants_arg_type,
                "specifieds_arg_type": specifieds_arg_type, "time_first": time_first,

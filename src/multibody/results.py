@@ -135,5 +135,12 @@ class Trajectory:
         return frame
 
     def to_csv(self, path: str | PathLike) -> None:
-        """Write ``time`` and one column per state and output to ``path``, full precision."""
-        self.to_dataframe().to_csv(path, float_format="%.17g")
+        """Write ``time`` and one column per state and output to ``path``, full precision.
+
+        Atomically (:mod:`multibody.atomic`): a crash or a full disk leaves
+        an existing file as it was, never half-written.
+        """
+        from .atomic import atomic_path
+
+        with atomic_path(path) as temporary:
+            self.to_dataframe().to_csv(temporary, float_format="%.17g")

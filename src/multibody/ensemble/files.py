@@ -7,6 +7,8 @@ from pathlib import Path
 
 import numpy as np
 
+from ..atomic import atomic_path
+
 __all__ = ["save_netcdf", "plot_final_states", "parse_values"]
 
 
@@ -41,7 +43,8 @@ def save_netcdf(dataset, path: str | PathLike) -> Path:
                      isinstance(v[0], str) else v) for k, v in dataset.attrs.items()}
     out["status"] = out["status"].astype(str)
     path = Path(path)
-    out.to_netcdf(path, engine="scipy")
+    with atomic_path(path) as temporary:    # a crash or a full disk leaves the old file
+        out.to_netcdf(temporary, engine="scipy")
     return path
 
 
@@ -77,6 +80,9 @@ def plot_final_states(dataset, path: str | PathLike) -> Path:
     axes[-1, 0].set_xlabel(first)
     fig.tight_layout()
     path = Path(path)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    try:
+        with atomic_path(path) as temporary:
+            fig.savefig(temporary, dpi=120)
+    finally:
+        plt.close(fig)
     return path

@@ -46,6 +46,7 @@ import sympy as sm
 import sympy.physics.mechanics as me
 from sympy.core.function import AppliedUndef
 
+from .. import atomic
 from . import page
 from .errors import VisualizationTypeError
 from .shapes import ShapeError
@@ -713,8 +714,8 @@ class Scene:
                     constant_map={str(k): float(v) for k, v in constants.items()})
         paths = (directory / self._scene_json_file, directory / self._simulation_json_file)
         for path, data in zip(paths, (info, self._simulation_info)):
-            path.write_text(json.dumps(data, indent=4, separators=(",", ": "),
-                                       allow_nan=False), encoding="utf-8")
+            atomic.write_text(path, json.dumps(data, indent=4, separators=(",", ": "),
+                                               allow_nan=False))
         return paths
 
     def generate_visualization_json_system(self, system, fps: float | None = None,
@@ -770,7 +771,7 @@ class Scene:
         html = self.to_html()          # everything is checked before anything is written
         directory.mkdir(exist_ok=True)
         index = directory / "index.html"
-        index.write_text(html, encoding="utf-8")
+        atomic.write_text(index, html)
         self._generate_json(directory=directory, prefix=prefix)
         if not silent:
             print(f"The animation is in {index} (one file: open it in a web browser).")
@@ -1060,9 +1061,13 @@ class Scene:
         return page.render(data)
 
     def save_html(self, path: str | PathLike, **options) -> Path:
-        """Write :meth:`to_html` (with ``options``) to ``path`` and return the path."""
+        """Write :meth:`to_html` (with ``options``) to ``path`` and return the path.
+
+        Atomically (:mod:`multibody.atomic`): an existing page is replaced
+        whole or, after a crash or on a full disk, left as it was.
+        """
         path = Path(path)
-        path.write_text(self.to_html(**options), encoding="utf-8")
+        atomic.write_text(path, self.to_html(**options))
         return path
 
     def save_video(self, path: str | PathLike, fps: float | None = None, speed: float = 1.0,
