@@ -24,6 +24,7 @@ from concurrent.futures import ThreadPoolExecutor
 from os import PathLike
 from pathlib import Path
 
+from ..atomic import atomic_path
 from .browser import INSTALL_HINT, BrowserUnavailable, launched
 from .errors import VisualizationError
 
@@ -112,10 +113,6 @@ def save_video(scene, path: str | PathLike, fps: float = 30, speed: float = 1.0,
             f"hundredths of a second and browsers slow down delays under 20 ms; use fps <= "
             f"{GIF_MAX_FPS} for .gif, or write an .mp4")
     html = scene.to_html(autoplay=False, **page_options)     # its errors before any file
-    # Written beside the target and moved onto it when complete: a failure leaves an
-    # existing video as it was.
-    partial = path.with_name(f".{path.stem}.partial{kind}")
-    writer = _mp4_writer(partial, width, height, fps) if kind == ".mp4" else None
     from PIL import Image
 
     gif_frames = []
@@ -148,24 +145,27 @@ def save_video(scene, path: str | PathLike, fps: float = 30, speed: float = 1.0,
         except BrowserUnavailable as error:
             raise VideoUnavailable(f"save_video: {error}") from None
 
-    try:
-        with tempfile.TemporaryDirectory() as folder:
-            # In a thread of its own: Playwright's synchronous API refuses to run where an
-            # asyncio loop runs (a notebook's kernel, or another Playwright).
-            with ThreadPoolExecutor(max_workers=1) as pool:
-                pool.submit(capture, folder).result()
-        if writer is not None:
-            writer.close()
-            writer = None
-        else:
-            gif_frames[0].save(partial, format="GIF", save_all=True,
-                               append_images=gif_frames[1:],
-                               duration=gif_durations(len(gif_frames), fps), loop=0)
-        partial.replace(path)
-    finally:
-        if writer is not None:
-            writer.close()
-        partial.unlink(missing_ok=True)   # a failure part-way: no half-written video is left
+    # Written to a new file beside the target (mkstemp's random name, made exclusively: a
+    # symlink planted at a name used before is never followed) and moved onto it when
+    # complete: a failure leaves an existing video as it was, and removes the new file.
+    with atomic_path(path) as partial:
+        writer = _mp4_writer(partial, width, height, fps) if kind == ".mp4" else None
+        try:
+            with tempfile.TemporaryDirectory() as folder:
+                # In a thread of its own: Playwright's synchronous API refuses to run where
+                # an asyncio loop runs (a notebook's kernel, or another Playwright).
+                with ThreadPoolExecutor(max_workers=1) as pool:
+                    pool.submit(capture, folder).result()
+            if writer is not None:
+                writer.close()
+                writer = None
+            else:
+                gif_frames[0].save(partial, format="GIF", save_all=True,
+                                   append_images=gif_frames[1:],
+                                   duration=gif_durations(len(gif_frames), fps), loop=0)
+        finally:
+            if writer is not None:
+                writer.close()
     return path
 
 
