@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import errno
 import hashlib
+import itertools
 import json
 import os
 import random
@@ -187,7 +188,8 @@ def test_a_symlink_at_the_target_is_replaced_not_followed(tmp_path):
 def test_symlinks_planted_at_the_temporary_names_are_not_followed(tmp_path, monkeypatch):
     """Even when the random names are known in advance, a planted link is skipped, not written."""
     names = [f"guess{i}" for i in range(5)]
-    monkeypatch.setattr(tempfile, "_get_candidate_names", lambda: iter(names))
+    monkeypatch.setattr(tempfile, "_get_candidate_names",
+                        lambda: itertools.chain(names, tempfile._RandomNameSequence()))
     victim = tmp_path / "victim.txt"
     victim.write_text("the victim's file")
     for name in names[:3]:

@@ -158,3 +158,33 @@ def test_demo_writes_the_video_or_says_how_to_get_it(tmp_path, monkeypatch, caps
     assert tuple(meta["size"]) == (1280, 720) and len(frames) == 25
     assert cli.main(["demo", "--no-video", "--out", str(tmp_path / "c")]) == 0
     assert not (tmp_path / "c" / "animation.mp4").exists()
+
+
+@pytest.mark.parametrize("kind", [".mp4", ".gif"])
+def test_a_symlink_planted_at_a_partial_name_is_not_followed(browser, tmp_path, monkeypatch,
+                                                             kind):
+    """In a shared folder another user links the names a video is written under to our file."""
+    import itertools
+    import tempfile
+
+    if kind == ".mp4":
+        require("imageio_ffmpeg")
+    victim = tmp_path / "home" / "thesis.txt"
+    victim.parent.mkdir()
+    victim.write_text("the victim's file")
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    # The name used before, and the names mkstemp would try first (made known here).
+    guesses = [f"guess{i}" for i in range(4)]
+    monkeypatch.setattr(tempfile, "_get_candidate_names",
+                        lambda: itertools.chain(guesses, tempfile._RandomNameSequence()))
+    planted = [shared / f".swing.partial{kind}"] + [shared / f".swing.{g}{kind}"
+                                                    for g in guesses[:3]]
+    for link in planted:
+        link.symlink_to(victim)
+    path = _swing().save_video(shared / f"swing{kind}", fps=5, size=(80, 60))
+    assert victim.read_bytes() == b"the victim's file"
+    assert all(link.is_symlink() for link in planted)
+    assert sorted(p.name for p in shared.iterdir()) == sorted([path.name] +
+                                                              [p.name for p in planted])
+    assert path.stat().st_size > 1000 and not path.is_symlink()
