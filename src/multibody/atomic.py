@@ -87,7 +87,10 @@ def _temporary(path: Path) -> Iterator[tuple[int, Path]]:
                                         dir=folder)
     temporary = Path(name)
     try:
-        os.fchmod(descriptor, mode)
+        if hasattr(os, "fchmod"):
+            os.fchmod(descriptor, mode)
+        else:                                    # Windows before Python 3.13
+            os.chmod(temporary, mode)
         yield descriptor, temporary
         # What was written is ours only if the name still is the file mkstemp made.
         if not os.path.samestat(os.fstat(descriptor), os.stat(temporary, follow_symlinks=False)):

@@ -7,6 +7,7 @@ from os import PathLike
 
 import numpy as np
 
+from .atomic import atomic_path
 from .equations import symbol_name
 
 __all__ = ["Trajectory"]
@@ -140,7 +141,5 @@ class Trajectory:
         Atomically (:mod:`multibody.atomic`): a crash or a full disk leaves
         an existing file as it was, never half-written.
         """
-        from .atomic import atomic_path
-
         with atomic_path(path) as temporary:
             self.to_dataframe().to_csv(temporary, float_format="%.17g")

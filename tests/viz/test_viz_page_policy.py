@@ -99,3 +99,23 @@ def test_inserted_markup_runs_no_script(browser, page_text, tmp_path):
         assert len(refused) >= 3, watched.console_errors     # each of the three was refused
     finally:
         watched.page.close()
+
+
+@pytest.mark.parametrize("text", ["window.ran = 1;\r\n", "window.ran = 1;\r//\r",
+                                  "window.ran = 1; // \0", "window.ran = 1; // \u00e9\u2713"])
+def test_the_hash_is_the_one_the_browser_computes(browser, tmp_path, text):
+    """The script text as the HTML parser hands it over (line ends, NUL, non-ASCII)."""
+    from multibody.viz.page import _script_hashes
+
+    body = f"<script>{text}</script>"
+    path = tmp_path / "one.html"
+    path.write_bytes(("<!DOCTYPE html><html><head><meta charset='utf-8'>"
+                      '<meta http-equiv="Content-Security-Policy" content="script-src '
+                      f'{_script_hashes(body)}"></head><body>{body}</body></html>')
+                     .encode("utf-8"))
+    page = browser.new_page()
+    try:
+        page.goto(path.as_uri())
+        assert page.evaluate("window.ran") == 1
+    finally:
+        page.close()

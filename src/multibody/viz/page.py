@@ -95,14 +95,15 @@ def _script_hashes(page: str) -> str:
     """The CSP sources (``'sha256-<base64>'``) of the scripts in ``page`` that run.
 
     A data block (``type="application/json"``) does not run, so it needs none.
-    The browser hashes the text after its parser has turned CR LF and CR into
-    LF, so the text is hashed that way too.
+    The browser hashes the text as its parser reads it (CR LF and CR become
+    LF, NUL becomes U+FFFD), so the text is hashed that way too.
     """
     sources = []
     for script in _SCRIPT.finditer(page):
         if re.search(r"""type\s*=\s*["']?application/json""", script["attributes"], re.I):
             continue
-        text = script["text"].replace("\r\n", "\n").replace("\r", "\n")
+        text = (script["text"].replace("\r\n", "\n").replace("\r", "\n")
+                .replace("\0", "\ufffd"))
         digest = base64.b64encode(hashlib.sha256(text.encode("utf-8")).digest()).decode()
         sources.append(f"'sha256-{digest}'")
     return " ".join(dict.fromkeys(sources)) or "'none'"
