@@ -2,15 +2,17 @@
 
 ``python atomic_writer.py KIND FOLDER REFERENCES``: KIND is csv, netcdf, png
 or html. It writes version 0 (the old file) to ``FOLDER/out.EXT`` and prints
-one JSON line: the SHA-256 of both versions (each written once, the same way,
-into REFERENCES) and how long one write took. Then, for each line on stdin:
+one JSON line: the SHA-256 and size of both versions (each written once, the
+same way, into REFERENCES; version 1 is a quarter larger or more) and how
+long one write took. Then, for each line on stdin:
 
 - ``rewrite``: forks a child that rewrites the file, version 1, 0, 1, ...,
   until it is killed; prints the child's pid; the next line, ``reap``, waits
   for it.
 - ``limit N``: forks a child that rewrites it (version 1) once with writes
   past N bytes refused (RLIMIT_FSIZE: what a full disk does to a write);
-  prints ``error`` (an OSError, as wanted) or ``wrote``.
+  prints ``error ERRNO`` (an OSError, as wanted) or ``wrote``.
+- ``once PATH``: the same, without a limit, to PATH (on a disk that fills up).
 
 Everything is prepared before the first fork, so a child does nothing but
 write through multibody's own functions.
@@ -39,10 +41,11 @@ def writers(kind: str):
 
         from multibody.results import Trajectory
 
-        times = np.linspace(0.0, 10.0, 40_000)
-        states = np.sin(np.outer(times, [1.0, 2.0, 3.0, 4.0]) + 0.1)
-        runs = [Trajectory(times, states * scale, tuple(me.dynamicsymbols("a b c d")))
-                for scale in (1.0, 2.0)]
+        runs = []
+        for count in (40_000, 50_000):
+            times = np.linspace(0.0, 10.0, count)
+            states = np.sin(np.outer(times, [1.0, 2.0, 3.0, 4.0]) + 0.1)
+            runs.append(Trajectory(times, states, tuple(me.dynamicsymbols("a b c d"))))
         return [run.to_csv for run in runs]
     if kind in ("netcdf", "png"):
         import xarray as xr
@@ -50,10 +53,10 @@ def writers(kind: str):
         from multibody.ensemble.files import plot_final_states, save_netcdf
 
         rng = np.random.default_rng(7)
-        shown = [f"q{i}" for i in range(8)]
-        n = 300 if kind == "netcdf" else 3000
         sets = []
         for version in range(2):
+            shown = [f"q{i}" for i in range(8 + 2 * version)]
+            n = 300 if kind == "netcdf" else 3000
             values = {name: (("run", "time"), rng.normal(size=(n, 2000 if kind == "netcdf"
                                                                  else 1)))
                       for name in shown}
@@ -83,8 +86,7 @@ def writers(kind: str):
         scene = Scene(N, O, VisualizationFrame("bob", A, O.locatenew("P", -A.y), Sphere(0.1)),
                       times=times, states_symbols=[q],
                       states_trajectories=np.sin(3 * times)[:, None], name="swing")
-        page = scene.to_html(max_frames=20_001)
-        pages = [page.replace("<title>", f"<title>{v} ", 1) for v in range(2)]
+        pages = [scene.to_html(max_frames=frames) for frames in (8_000, 20_001)]
 
         def write(version):
             def save(path):
@@ -103,15 +105,16 @@ def main() -> None:
     kind, folder, references = sys.argv[1], Path(sys.argv[2]), Path(sys.argv[3])
     write = writers(kind)
     target = folder / f"out{EXTENSIONS[kind]}"
-    hashes = []
+    hashes, sizes = [], []
     for version in range(2):
         reference = references / f"{version}{EXTENSIONS[kind]}"
         start = time.perf_counter()
         write[version](reference)
         seconds = time.perf_counter() - start
         hashes.append(digest(reference))
+        sizes.append(reference.stat().st_size)
     write[0](target)
-    print(json.dumps({"hashes": hashes, "seconds": seconds,
+    print(json.dumps({"hashes": hashes, "sizes": sizes, "seconds": seconds,
                       "size": target.stat().st_size}), flush=True)
     child = None
     for line in sys.stdin:
@@ -127,18 +130,23 @@ def main() -> None:
         elif command[0] == "reap":
             os.waitpid(child, 0)
             print("reaped", flush=True)
-        elif command[0] == "limit":
+        elif command[0] in ("limit", "once"):
             child = os.fork()
             if child == 0:
-                signal.signal(signal.SIGXFSZ, signal.SIG_IGN)     # EFBIG, as ENOSPC would be
-                resource.setrlimit(resource.RLIMIT_FSIZE, (int(command[1]),) * 2)
+                path = target
+                if command[0] == "limit":
+                    signal.signal(signal.SIGXFSZ, signal.SIG_IGN)   # EFBIG, as ENOSPC would be
+                    resource.setrlimit(resource.RLIMIT_FSIZE, (int(command[1]),) * 2)
+                else:
+                    path = Path(command[1])
                 try:
-                    write[1](target)
-                except OSError:
-                    os._exit(3)
+                    write[1](path)
+                except OSError as error:
+                    os._exit(100 + (error.errno or 0))
                 os._exit(0)
             _, status = os.waitpid(child, 0)
-            print("error" if os.waitstatus_to_exitcode(status) == 3 else "wrote", flush=True)
+            code = os.waitstatus_to_exitcode(status)
+            print(f"error {code - 100}" if code >= 100 else "wrote", flush=True)
 
 
 if __name__ == "__main__":

@@ -9,6 +9,7 @@ import json
 import os
 import random
 import select
+import shutil
 import signal
 import stat
 import subprocess
@@ -122,9 +123,38 @@ def test_kill_9_mid_rewrite_leaves_the_old_or_the_new_file(writer):
 def test_a_full_disk_mid_rewrite_leaves_the_old_file(writer):
     """Writes past half the file's size refused (RLIMIT_FSIZE): the old file, nothing beside it."""
     old, _ = writer.info["hashes"]
-    assert writer.ask(f"limit {writer.info['size'] // 2}") == "error"
+    assert writer.ask(f"limit {writer.info['size'] // 2}") == f"error {errno.EFBIG}"
     assert _digest(writer.target) == old
     assert _leftovers(writer) == []
+
+
+def test_a_disk_that_fills_up_mid_rewrite_keeps_the_old_file(writer, tmp_path):
+    """A real full disk (needs root): a tmpfs with the old file and room for little more.
+
+    The new version is larger than the old one and the free space together,
+    so a rewrite in place (the old file truncated first) runs out of space
+    as surely as a new file beside it.
+    """
+    if os.geteuid() != 0:
+        pytest.skip("mounting a small tmpfs (a disk that fills up) needs root; the "
+                    "RLIMIT_FSIZE test covers the same path without it")
+    disk = tmp_path / "small-disk"
+    disk.mkdir()
+    old, new = writer.info["sizes"]
+    assert new > 1.2 * old
+    size = (old + new) // 2
+    mounted = subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={size},mode=0755", "tmpfs",
+                              str(disk)], capture_output=True, text=True, timeout=30)
+    if mounted.returncode:
+        pytest.skip(f"cannot mount a tmpfs here: {mounted.stderr.strip()}")
+    try:
+        target = disk / writer.target.name
+        shutil.copyfile(writer.target, target)
+        assert writer.ask(f"once {target}") == f"error {errno.ENOSPC}"
+        assert _digest(target) == writer.info["hashes"][0]
+        assert os.listdir(disk) == [target.name]
+    finally:
+        subprocess.run(["umount", str(disk)], capture_output=True, timeout=30, check=True)
 
 
 # -- the module itself ----------------------------------------------------------------
