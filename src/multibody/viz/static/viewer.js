@@ -47,6 +47,13 @@ const GEOMETRIES = {
 };
 
 function buildGeometry(spec, args) {
+  const geometry = buildShapeGeometry(spec, args);
+  // a Plane given another normal than its local z: turned once, in its own coordinates
+  if (spec.geometryMatrix) geometry.applyMatrix4(new THREE.Matrix4().fromArray(spec.geometryMatrix));
+  return geometry;
+}
+
+function buildShapeGeometry(spec, args) {
   switch (spec.geometry) {
     case 'TubeGeometry': {
       const [radius, tubular, radial] = args;
@@ -187,10 +194,22 @@ function setPose(elements, pose, offset) {
   }
 }
 
+// The plot below the animation: one band per unit (metres, degrees, ...: each series' unit
+// and scale come from Python, angles in degrees as their boxes show them), sharing the time
+// axis and the cursor.
 function makePlot(canvas, data, onSeek) {
-  if (!data.plot.length) { canvas.style.display = 'none'; return { draw() {}, update() {} }; }
-  let times = new Float64Array([0, 1]), values = [], low = -1, high = 1, t0 = 0, t1 = 1;
-  const pad = { left: 46, right: 10, top: 8, bottom: 18 };
+  const empty = { draw() {}, update() {}, bands: () => [] };
+  if (!data.plot.length) { canvas.style.display = 'none'; return empty; }
+  const bands = [];
+  data.plot.forEach((s, j) => {
+    const unit = s.unit || '';
+    let band = bands.find((b) => b.unit === unit);
+    if (!band) { band = { unit, series: [], low: -1, high: 1 }; bands.push(band); }
+    band.series.push(j);
+  });
+  if (bands.length > 2) canvas.style.height = `${75 * bands.length}px`;
+  let times = new Float64Array([0, 1]), values = [], t0 = 0, t1 = 1;
+  const pad = { left: 52, right: 10, top: 8, bottom: 18, gap: 10 };
   let background = null;
 
   function size() {
@@ -201,30 +220,49 @@ function makePlot(canvas, data, onSeek) {
     return ratio;
   }
   const x = (t, w, r) => (pad.left + (t - t0) / (t1 - t0 || 1) * (w / r - pad.left - pad.right)) * r;
-  const y = (v, h, r) => (pad.top + (high - v) / (high - low) * (h / r - pad.top - pad.bottom)) * r;
+  function bandBox(i, h, r) {                  // the band's top and bottom, in canvas pixels
+    const inner = h / r - pad.top - pad.bottom, each = (inner - pad.gap * (bands.length - 1)) / bands.length;
+    const top = pad.top + i * (each + pad.gap);
+    return [top * r, (top + each) * r];
+  }
+  const y = (band, i, v, h, r) => {
+    const [top, bottom] = bandBox(i, h, r);
+    return top + (band.high - v) / (band.high - band.low) * (bottom - top);
+  };
 
   function drawBackground(ctx, r) {
     const { width: w, height: h } = canvas;
     ctx.clearRect(0, 0, w, h);
     ctx.font = `${11 * r}px system-ui, sans-serif`;
-    ctx.fillStyle = '#9aa3af'; ctx.strokeStyle = '#3a404b'; ctx.lineWidth = r;
-    for (const v of [low, (low + high) / 2, high]) {
-      ctx.beginPath(); ctx.moveTo(x(t0, w, r), y(v, h, r)); ctx.lineTo(x(t1, w, r), y(v, h, r)); ctx.stroke();
-      ctx.fillText(v.toPrecision(3), 4 * r, y(v, h, r) + 4 * r);
-    }
+    bands.forEach((band, b) => {
+      ctx.fillStyle = '#9aa3af'; ctx.strokeStyle = '#3a404b'; ctx.lineWidth = r;
+      // the axis: its range inside the band, and its unit (else its middle value) between
+      const mid = (band.low + band.high) / 2;
+      [[band.high, 10], [mid, 4], [band.low, -2]].forEach(([v, shift]) => {
+        const py = y(band, b, v, h, r);
+        ctx.beginPath(); ctx.moveTo(x(t0, w, r), py); ctx.lineTo(x(t1, w, r), py); ctx.stroke();
+        const text = v === mid && band.unit ? band.unit : v.toPrecision(3);
+        ctx.fillStyle = v === mid && band.unit ? '#e6e8eb' : '#9aa3af';
+        ctx.fillText(text, 4 * r, py + shift * r);
+      });
+      band.series.forEach((j) => {
+        const s = data.plot[j], v = values[j];
+        ctx.strokeStyle = s.color; ctx.lineWidth = 1.5 * r; ctx.beginPath();
+        for (let i = 0; i < times.length; i++) {
+          const px = x(times[i], w, r), py = y(band, b, v[i], h, r);
+          if (i) ctx.lineTo(px, py); else ctx.moveTo(px, py);
+        }
+        ctx.stroke();
+      });
+    });
+    ctx.fillStyle = '#9aa3af';
     ctx.fillText(`${t0.toFixed(1)} s`, x(t0, w, r), h - 4 * r);
     ctx.fillText(`${t1.toFixed(1)} s`, x(t1, w, r) - 34 * r, h - 4 * r);
     let legend = x(t0, w, r) + 50 * r;
-    data.plot.forEach((s, j) => {
-      ctx.strokeStyle = s.color; ctx.lineWidth = 1.5 * r; ctx.beginPath();
-      const v = values[j];
-      for (let i = 0; i < times.length; i++) {
-        const px = x(times[i], w, r), py = y(v[i], h, r);
-        if (i) ctx.lineTo(px, py); else ctx.moveTo(px, py);
-      }
-      ctx.stroke();
-      ctx.fillStyle = s.color; ctx.fillText(s.name, legend, h - 4 * r);
-      legend += (ctx.measureText(s.name).width + 14 * r);
+    data.plot.forEach((s) => {
+      const text = s.unit ? `${s.name} [${s.unit}]` : s.name;
+      ctx.fillStyle = s.color; ctx.fillText(text, legend, h - 4 * r);
+      legend += (ctx.measureText(text).width + 14 * r);
     });
     background = ctx.getImageData(0, 0, w, h);
   }
@@ -242,13 +280,16 @@ function makePlot(canvas, data, onSeek) {
   function update(sampleTimes, states, nStates) {
     times = sampleTimes; t0 = times[0]; t1 = times[times.length - 1];
     values = data.plot.map((s) => {
-      const v = new Float64Array(times.length);
-      for (let i = 0; i < times.length; i++) v[i] = states[i * nStates + s.column];
+      const v = new Float64Array(times.length), scale = s.scale || 1;
+      for (let i = 0; i < times.length; i++) v[i] = scale * states[i * nStates + s.column];
       return v;
     });
-    low = Infinity; high = -Infinity;
-    for (const v of values) for (const u of v) { if (u < low) low = u; if (u > high) high = u; }
-    if (!(high > low)) { low -= 1; high += 1; }
+    for (const band of bands) {
+      let low = Infinity, high = -Infinity;
+      for (const j of band.series) for (const u of values[j]) { if (u < low) low = u; if (u > high) high = u; }
+      if (!(high > low)) { low -= 1; high += 1; }
+      band.low = low; band.high = high;
+    }
     background = null;
   }
 
@@ -261,7 +302,10 @@ function makePlot(canvas, data, onSeek) {
   canvas.addEventListener('pointerdown', (e) => { dragging = true; seek(e); });
   window.addEventListener('pointermove', (e) => { if (dragging) seek(e); });
   window.addEventListener('pointerup', () => { dragging = false; });
-  return { draw, update };
+  // what each band shows: its unit, the series in it and the range of its axis
+  const described = () => bands.map((b) => ({ unit: b.unit, names: b.series.map((j) => data.plot[j].name),
+    low: b.low, high: b.high }));
+  return { draw, update, bands: described };
 }
 
 // How to frame a motion: every object's centre (in the page's coordinates, y up) at every
@@ -391,10 +435,74 @@ function main() {
     const e = upMatrix.elements;
     return [e[0] * x + e[4] * y + e[8] * z, e[1] * x + e[5] * y + e[9] * z, e[2] * x + e[6] * y + e[10] * z];
   }
+  // The trails, from the interpolated motion: between two samples, halved (at least once)
+  // until the midpoint is within 1/2000 of the size seen (the motion's, or a followed
+  // mechanism's) of the chord, so that a fast motion's trail is a curve, not the polygon of
+  // its output times; at most 256 pieces between two samples, and about 2e5 points in all.
+  // Each buffer has one vertex more, where drawTrails() puts the point at the time shown.
+  let trailTimes = new Float64Array(0), trailVertices = [], trailHead = [];
+  function sampleTrails(size) {
+    const nt = data.trails.length;
+    if (!nt) return;
+    const tol = 5e-4 * Math.max(size, 1e-12);
+    const maxDepth = Math.max(1, Math.min(8, Math.floor(Math.log2(2e5 / drawTimes.length))));
+    const at = (t) => {
+      const pose = posesAt(t), v = new Float64Array(3 * nt);
+      data.trails.forEach((trail, j) => v.set(pose.subarray(trail.offset, trail.offset + 3), 3 * j));
+      return v;
+    };
+    const times = [], points = [];
+    const refine = (ta, pa, tb, pb, depth) => {
+      if (depth >= maxDepth) return;
+      const tm = 0.5 * (ta + tb), pm = at(tm);
+      let off = 0;
+      for (let c = 0; c < 3 * nt; c++) off = Math.max(off, Math.abs(pm[c] - 0.5 * (pa[c] + pb[c])));
+      if (depth > 0 && off <= tol) return;
+      refine(ta, pa, tm, pm, depth + 1);
+      times.push(tm); points.push(pm);
+      refine(tm, pm, tb, pb, depth + 1);
+    };
+    let a = at(drawTimes[0]);
+    times.push(drawTimes[0]); points.push(a);
+    for (let i = 0; i + 1 < drawTimes.length; i++) {
+      const b = at(drawTimes[i + 1]);
+      if (drawTimes[i + 1] > drawTimes[i]) refine(drawTimes[i], a, drawTimes[i + 1], b, 0);
+      times.push(drawTimes[i + 1]); points.push(b);
+      a = b;
+    }
+    const m = times.length;
+    trailTimes = Float64Array.from(times);
+    trailVertices = data.trails.map((_, j) => {
+      const vertices = new Float32Array(3 * m);
+      points.forEach((v, i) => vertices.set(v.subarray(3 * j, 3 * j + 3), 3 * i));
+      const buffer = new Float32Array(3 * (m + 1));
+      buffer.set(vertices);
+      trailLines[j].setAttribute('position', new THREE.BufferAttribute(buffer, 3));
+      return vertices;
+    });
+    trailHead = data.trails.map(() => -1);
+  }
+  function drawTrails(pose, t) {               // up to the time shown, ending where it is
+    if (!trailTimes.length) return;
+    const drawn = t < trailTimes[0] ? 0 : indexAt(trailTimes, t) + 1;
+    data.trails.forEach((trail, j) => {
+      const attribute = trailLines[j].attributes.position, buffer = attribute.array;
+      attribute.clearUpdateRanges();
+      const before = trailHead[j];
+      if (before >= 0 && before !== drawn && before < trailTimes.length) {
+        buffer.set(trailVertices[j].subarray(3 * before, 3 * before + 3), 3 * before);   // its own again
+        attribute.addUpdateRange(3 * before, 3);
+      }
+      buffer.set(pose.subarray(trail.offset, trail.offset + 3), 3 * drawn);
+      attribute.addUpdateRange(3 * drawn, 3);
+      attribute.needsUpdate = true;
+      trailHead[j] = drawn;
+      trailLines[j].setDrawRange(0, drawn + 1);
+    });
+  }
   function sample() {
     const n = drawTimes.length;
     const states = new Float64Array(n * nx), centres = new Float64Array(n * k * 3);
-    const trails = data.trails.map(() => new Float32Array(3 * n));
     for (let i = 0; i < n; i++) {
       const pose = posesAt(drawTimes[i]);
       states.set(xNow.subarray(0, nx), i * nx);
@@ -402,11 +510,7 @@ function main() {
         const c = toPage(pose[12 * j + 9], pose[12 * j + 10], pose[12 * j + 11]);
         centres.set(c, 3 * (i * k + j));
       }
-      data.trails.forEach((trail, j) => trails[j].set(pose.subarray(trail.offset, trail.offset + 3), 3 * i));
     }
-    trails.forEach((points, j) => {
-      trailLines[j].setAttribute('position', new THREE.BufferAttribute(points, 3));
-    });
     const extra = [];
     if (data.axes) {
       extra.push([[0, 0, 0], 0.1 * data.axes]);
@@ -424,6 +528,7 @@ function main() {
       }
     }
     sampled = { states, centres, centroid, reach, fit: frameMotion(centres, data.radii, extra) };
+    sampleTrails(Math.min(Math.max(...sampled.fit.extent), 10 * reach));
     plot.update(drawTimes, states, nx);
   }
 
@@ -555,8 +660,7 @@ function main() {
       userCameras[j].matrixWorldNeedsUpdate = true;
     });
     data.lights.forEach((spec, j) => lights[j].position.fromArray(out, spec.offset));
-    const drawn = indexAt(drawTimes, t) + 1;
-    trailLines.forEach((geometry) => geometry.setDrawRange(0, drawn));
+    drawTrails(out, t);
     if (following() && activeCamera === camera) {
       followPoint(t, followed).sub(controls.target);
       controls.target.add(followed);
@@ -703,6 +807,7 @@ function main() {
       return Array.from(mesh.matrixWorld.elements);
     },
     stateAt(t) { return Array.from(trajectory.stateAt(t, new Float64Array(nx))); },
+    plotAxes: () => plot.bands(),
     source: () => source,
     setView,
     view: () => view,
@@ -757,7 +862,13 @@ function makeLive(data, view) {
 
   const shown = (q, v) => (q.angle ? v * degrees : v);
   const fromShown = (q, v) => (q.angle ? v / degrees : v);
-  const fmt = (v) => String(Number(v.toPrecision(10)));
+  // A value in its box: 6 significant digits, in exponent form where plain digits would not
+  // fit (1e7 is 1e+7, not a cut 1000000); what the user typed stays as typed (q.typed).
+  const fmt = (v) => {
+    const a = Math.abs(v);
+    if (a !== 0 && (a >= 1e6 || a < 1e-4)) return v.toExponential(5).replace(/\.?0+e/, 'e');
+    return String(Number(v.toPrecision(6)));
+  };
   const container = $('mb-params');
   let heading = null;
   params.forEach((q) => {
@@ -791,14 +902,19 @@ function makeLive(data, view) {
     });
     box.addEventListener('change', () => {
       const v = parseFloat(box.value);
-      if (Number.isFinite(v)) setParameter(q.name, fromShown(q, v)); else refresh(q);
+      if (!Number.isFinite(v)) { refresh(q); return; }
+      const value = fromShown(q, v);
+      q.typed = { text: box.value, value };
+      setParameter(q.name, value);
     });
     reset.addEventListener('click', () => setParameter(q.name, q.default));
     refresh(q);
   });
   function refresh(q) {
     q.ui.range.value = shown(q, q.value);
-    if (document.activeElement !== q.ui.box) q.ui.box.value = fmt(shown(q, q.value));
+    if (document.activeElement !== q.ui.box) {
+      q.ui.box.value = q.typed && q.typed.value === q.value ? q.typed.text : fmt(shown(q, q.value));
+    }
     q.ui.label.classList.toggle('mb-modified', q.value !== q.default);
   }
   function setBadge(kind, text) {
