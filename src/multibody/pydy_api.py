@@ -41,6 +41,7 @@ from pathlib import Path
 import numpy as np
 import sympy as sm
 
+from .atomic import atomic_path
 from .codegen import build_engine
 from .equations import symbol_name
 from .errors import InputError
@@ -506,8 +507,10 @@ def make_ode_function(equations, constants: tuple, specifieds: tuple, generator:
         folder.mkdir(parents=True, exist_ok=True)
         source = engine.library_path.parent / "model.c"
         if source.exists():
-            shutil.copyfile(source, folder / f"{prefix}_model.c")
-        shutil.copyfile(engine.library_path, folder / f"{prefix}_model.so")
+            with atomic_path(folder / f"{prefix}_model.c") as temporary:
+                shutil.copyfile(source, temporary)
+        with atomic_path(folder / f"{prefix}_model.so") as temporary:
+            shutil.copyfile(engine.library_path, temporary)
     function = ODEFunction(engine, equations.states, tuple(constants), tuple(specifieds),
                            equations.time, constants_arg_type, specifieds_arg_type, time_first,
                            contiguous_only=(force_c_contiguous is False

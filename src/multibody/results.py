@@ -7,6 +7,7 @@ from os import PathLike
 
 import numpy as np
 
+from .atomic import atomic_path
 from .equations import symbol_name
 
 __all__ = ["Trajectory"]
@@ -143,5 +144,10 @@ class Trajectory:
         return frame
 
     def to_csv(self, path: str | PathLike) -> None:
-        """Write ``time`` and one column per state and output to ``path``, full precision."""
-        self.to_dataframe().to_csv(path, float_format="%.17g")
+        """Write ``time`` and one column per state and output to ``path``, full precision.
+
+        Atomically (:mod:`multibody.atomic`): a crash or a full disk leaves
+        an existing file as it was, never half-written.
+        """
+        with atomic_path(path) as temporary:
+            self.to_dataframe().to_csv(temporary, float_format="%.17g")
