@@ -15,6 +15,10 @@ Jacobian, needed only by the stiff methods, is a second library (the same
 code plus the Jacobian) generated and compiled the first time one of those
 methods is used; a compile that takes over a second says so on stderr.
 
+On a cache miss the first library comes from the quick compiler and the
+optimized one follows from a background process (:mod:`.staged`); the
+engine switches to it when it is ready (:meth:`CEngine.wait_optimized`).
+
 Examples
 --------
 >>> import numpy as np
@@ -52,6 +56,7 @@ from . import cache
 from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, model_sources, prepare
 from .compile import Compiler, compiler_search, find_compiler, parallel_parts
 from .program_c import LOCALS_LIMIT, statement_count
+from .staged import StagedLibrary
 from .engine import Engine, input_filler
 from .fingerprint import expression_digest
 
@@ -148,6 +153,7 @@ def _load(path: Path) -> ctypes.CDLL:
     if hasattr(lib, "mb_integrate"):
         lib.mb_integrate.argtypes = [ctypes.POINTER(_Run)]
         lib.mb_integrate.restype = ctypes.c_int
+        lib.mb_radau_available.argtypes, lib.mb_radau_available.restype = [], ctypes.c_int
     if hasattr(lib, "mb_integrate_batch"):
         lib.mb_integrate_batch.argtypes = [ctypes.POINTER(_Run), ctypes.c_int, _P, _P,
                                            ctypes.c_int, _P, _P, _P, _P, _P, _P]
@@ -172,7 +178,8 @@ def _load_cached(key: str, build) -> tuple[Path, ctypes.CDLL]:
 
 #: The Python that generates and builds the C: part of the cache key, so an
 #: edit to it (forgotten GENERATOR_VERSION bump) never reuses an old library.
-GENERATOR_FILES = ("c_printer.py", "program_c.py", "hoist.py", "c_engine.py", "compile.py")
+GENERATOR_FILES = ("c_printer.py", "program_c.py", "hoist.py", "c_engine.py", "compile.py",
+                   "staged.py")
 
 
 @lru_cache(maxsize=1)
@@ -401,9 +408,17 @@ class CEngine(Engine):
         self._n_x = len(equations.states)
         self._flat: list | None = None
         self._prepared = None
-        self._key = self._fingerprint()
-        self.library_path, self._lib = _load_cached(self._key, self._build_rhs)
+        # The optimized library if cached, else a quick one now and the
+        # optimized one from the background (swapped in by _use_optimized).
+        self._staged = StagedLibrary(self._fingerprint, compiler, self._build_rhs)
+        self._key = self._staged.key
+        self.library_path = self._staged.path
+        try:
+            self._lib = _load(self.library_path)
+        except OSError:  # replaced meanwhile (see _load_cached): look again
+            self.library_path, self._lib = _load_cached(self._key, self._build_rhs)
         self._check_dims(self._lib)
+        self._staged.start(self._use_optimized)
         self._jac_lib = None
         self._k_cache: dict[int, tuple[bytes, np.ndarray, int]] = {}
         self._call_buffers = None
@@ -412,12 +427,13 @@ class CEngine(Engine):
 
     # -- building -------------------------------------------------------------------
 
-    def _fingerprint(self) -> str:
-        """Cache key from things cheap to compute: no CSE, no printing."""
+    def _fingerprint(self, compiler: Compiler | None = None) -> str:
+        """Cache key of the library ``compiler`` (default ours) builds: no CSE, no printing."""
         eom = self.equations
+        compiler = self.compiler if compiler is None else compiler
         h = hashlib.blake2b(digest_size=32)
         for part in (GENERATOR_VERSION, _generator_digest(), sm.__version__,
-                     self.compiler.identity(),
+                     compiler.identity(),
                      *_static_sources(), expression_digest(eom.expressions()),
                      expression_digest([x for pair in eom.program for x in pair]),
                      # the order of states, constants and inputs fixes x, p and r
@@ -443,7 +459,8 @@ class CEngine(Engine):
         return self._prepared
 
     def _write_and_build(self, folder: Path, parts: list[str],
-                         extra: list[str] = (), size: int = 0) -> None:
+                         extra: list[str] = (), size: int = 0,
+                         compiler: Compiler | None = None) -> None:
         """Write ``model.c`` (and ``extra`` sources beside it) and build the library.
 
         ``size`` (generated statements) chooses the optimisation level and
@@ -456,15 +473,48 @@ class CEngine(Engine):
             path = folder / f"model_part{i}.c"
             path.write_text(text)
             sources.append(path)
-        self.compiler.build_many(sources, folder / cache.LIBRARY, size)
+        (compiler or self.compiler).build_many(sources, folder / cache.LIBRARY, size)
 
-    def _build_rhs(self, folder: Path) -> None:
+    def _build_rhs(self, folder: Path, compiler: Compiler | None = None) -> int:
         solve, integrators = _static_sources()
         prepared = self._prepare()
         size = statement_count(prepared) if self.equations.program else 0
         main, extra = model_sources(self.equations, self._plain(), prepared,
                                     parts=parallel_parts(size, LOCALS_LIMIT))
-        self._write_and_build(folder, [main, solve, integrators], extra, size)
+        self._write_and_build(folder, [main, solve, integrators], extra, size, compiler)
+        return size
+
+    def _use_optimized(self, path: Path) -> None:
+        """Swap in the optimized library (from the background thread)."""
+        lib = _load(path)
+        self._check_dims(lib)
+        # One assignment each: a call in progress keeps the library it started with.
+        self._lib, self.library_path = lib, path
+
+    @property
+    def optimized(self) -> bool:
+        """Whether the optimized library is in use (not the quick first one)."""
+        return self._staged.optimized and self.library_path == self._staged.path
+
+    def wait_optimized(self, timeout: float | None = None) -> bool:
+        """Wait until the optimized library is in use; True if it is.
+
+        A cache miss first gives a quick library (:mod:`multibody.codegen.staged`)
+        and builds the optimized one in the background; this waits for it (at
+        most ``timeout`` seconds; without one it is certain: a build that
+        failed in the background is made here, raising its compiler error).
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> engine = CEngine(mass_spring_damper().equations, {})
+        >>> engine.wait_optimized(), engine.optimized
+        (True, True)
+        """
+        done = self._staged.wait(timeout)
+        if done and self.library_path != self._staged.path:  # a fork, or built in wait
+            self._use_optimized(self._staged.path)
+        return done and self.optimized
 
     def _build_jac(self, folder: Path) -> None:
         # The same library plus the Jacobian: Radau's loop calls it from C.
@@ -701,6 +751,9 @@ class CEngine(Engine):
         """One call of ``mb_integrate``; returns the filled ``_Run`` and the status."""
         analytic = method == "Radau" and not callback  # callbacks: differences (they see them)
         lib = self._jacobian_library() if analytic else self._lib
+        if method == "Radau" and not lib.mb_radau_available():
+            self.wait_optimized()   # the quick library (tcc) has no Radau: the optimized one has
+            lib = self._lib
         x_end = np.empty(self._n_x)
         run = _run_settings(method, options, stiffness, control, h0, steps_done,
                             analytic=analytic)
@@ -723,6 +776,7 @@ class CEngine(Engine):
     def binary(self) -> "ModelBinary":
         """The compiled library by value, to load in another process (a Dask worker)."""
         eom = self.equations
+        self.wait_optimized()   # workers get the optimized library, not the quick one
         if not self.library_path.exists():
             # Removed from the cache (its size cap) while this process used it:
             # the loaded library still works here, but its file is needed to send it.

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 
 import sympy as sm
 from sympy.printing.c import C99CodePrinter
+from sympy.printing.precedence import precedence
 
 from ..equations import EquationsOfMotion
 from .hoist import hoist_constants
@@ -40,7 +41,7 @@ __all__ = ["GENERATOR_VERSION", "Prepared", "prepare", "model_source", "jacobian
            "forward_mode", "is_symmetric"]
 
 #: Bump whenever the generated code changes meaning: it is part of the cache key.
-GENERATOR_VERSION = "6"
+GENERATOR_VERSION = "7"
 
 
 class _Printer(C99CodePrinter):
@@ -54,6 +55,15 @@ class _Printer(C99CodePrinter):
     def _print_Symbol(self, expr):
         name = self._names.get(expr)
         return name if name is not None else super()._print_Symbol(expr)
+
+    def _print_Pow(self, expr):
+        # (x*x), not pow(x, 2): GCC makes that of it from -O1 on, and glibc's pow
+        # is not always correctly rounded, so the quick compilers (tcc, -O0) of
+        # codegen/staged.py would otherwise differ from -O2 in the last digit.
+        if expr.exp == 2:
+            base = self.parenthesize(expr.base, precedence(expr))
+            return f"({base}*{base})"
+        return super()._print_Pow(expr)
 
     def _print_Mod(self, expr):
         # SymPy's Mod is Python's %, with the sign of the divisor; C's fmod has the

@@ -64,7 +64,7 @@ try:
 except ImportError:  # Windows: no flock; the rename dance alone still publishes atomically
     fcntl = None
 
-__all__ = ["cache_root", "entry_dir", "load_or_build", "cache_info", "clear_cache",
+__all__ = ["cache_root", "entry_dir", "load_or_build", "lookup", "cache_info", "clear_cache",
            "cache_limit", "LIBRARY", "DEFAULT_LIMIT", "UnsafeCacheError"]
 
 LIBRARY = "model.so"
@@ -285,6 +285,16 @@ def _mark_used(entry: Path) -> None:
         os.utime(entry / _MANIFEST)
     except OSError:
         pass  # removed meanwhile, or a read-only cache: only the order of removal suffers
+
+
+def lookup(key: str, root: Path | None = None) -> Path | None:
+    """The library of ``key`` if the cache holds a valid entry of it (marked used), else None."""
+    root = cache_root() if root is None else _checked_root(root)
+    entry = entry_dir(key, root)
+    if _valid(entry, key):
+        _mark_used(entry)
+        return entry / LIBRARY
+    return None
 
 
 def load_or_build(key: str, build: Callable[[Path], None], root: Path | None = None) -> Path:

@@ -4,7 +4,8 @@ The compiler is ``$MULTIBODY_CC`` if set, else ``$CC``, else ``cc``.
 ``MULTIBODY_DISABLE_C=1`` pretends there is none (the engines then fall back
 to NumPy). ``MULTIBODY_CFLAGS`` replaces the default optimization flags.
 The compiler's resolved path, its ``--version`` text and the flags are all
-part of the cache key (:meth:`Compiler.identity`).
+part of the cache key (:meth:`Compiler.identity`). :func:`quick_compiler` is
+the one of the first, quick library (see :mod:`multibody.codegen.staged`).
 
 Examples
 --------
@@ -26,7 +27,7 @@ from functools import lru_cache
 from pathlib import Path
 
 __all__ = ["Compiler", "CompilerError", "find_compiler", "compiler_search", "DEFAULT_CFLAGS", "parallel_parts",
-           "size_flags"]
+           "size_flags", "quick_compiler", "QUICK_FLAGS"]
 
 #: No -march=native: the cache may be shared by machines of different CPUs,
 #: and on these straight-line functions it gains little.
@@ -262,3 +263,40 @@ def find_compiler() -> Compiler | None:
     flags = os.environ.get("MULTIBODY_CFLAGS")
     return Compiler(path, version,
                     tuple(shlex.split(flags)) if flags is not None else DEFAULT_CFLAGS)
+
+
+#: The quick library's flags when there is no tcc: the optimizing compiler at -O0
+#: (a quarter of -O2's time on a small model, see benchmarks/first_result.py).
+QUICK_FLAGS = ("-O0", "-fno-math-errno")
+
+
+def quick_compiler(optimized: Compiler) -> Compiler | None:
+    """The compiler of the quick first library, or None if there is to be none.
+
+    ``tcc`` if it is on ``PATH`` (it compiles a small model in about 10 ms),
+    else ``optimized``'s own compiler with :data:`QUICK_FLAGS`. None when
+    ``MULTIBODY_QUICK=0`` or when that would be ``optimized`` itself.
+
+    Examples
+    --------
+    >>> compiler = find_compiler()
+    >>> quick = compiler and quick_compiler(compiler)
+    >>> quick is None or quick.identity() != compiler.identity()
+    True
+    """
+    if os.environ.get("MULTIBODY_QUICK", "").strip() == "0":
+        return None
+    quick = None
+    path = shutil.which("tcc")
+    if path is not None:
+        path = os.path.realpath(path)
+        try:
+            info = os.stat(path)
+            version = _probe(path, f"{info.st_size}:{info.st_mtime_ns}")
+        except OSError:
+            version = None
+        if version is not None:
+            quick = Compiler(path, version, ())
+    if quick is None:
+        quick = Compiler(optimized.path, optimized.version, QUICK_FLAGS)
+    return None if quick.identity() == optimized.identity() else quick

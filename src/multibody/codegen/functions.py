@@ -59,7 +59,7 @@ __all__ = ["ConstraintFunctions", "LinearFunctions", "TrajectoryFunctions",
 #: The Python and C that generate these libraries: part of their cache key.
 _SOURCES = (("codegen", "functions.py"), ("codegen", "c_printer.py"), ("codegen", "hoist.py"),
             ("codegen", "compile.py"), ("codegen", "c_engine.py"), ("codegen", "solve.c"),
-            ("codegen", "linear.c"))
+            ("codegen", "linear.c"), ("codegen", "staged.py"))
 
 _P = ctypes.c_void_p
 _SIGNATURE = "double t, const double *x, const double *xd, const double *p, " \
@@ -174,23 +174,31 @@ def _symbol_parts(equations: EquationsOfMotion) -> list[str]:
             sm.srepr(equations.time), repr(equations.mass_matrix.shape)]
 
 
-def _build_library(key: str, parts):
-    """The cached library of ``key``, built from the C ``parts()`` if needed."""
+def _build_library(kind: str, key_parts: list[str], parts, use) -> None:
+    """The cached library of ``kind`` and ``key_parts``, built from the C ``parts()`` if needed.
+
+    ``use(lib)`` is called with the library: the optimized one if cached,
+    else a quick one at once and the optimized one later, from a background
+    thread, when it is ready (:mod:`multibody.codegen.staged`).
+    """
     from . import cache
     from .compile import find_compiler
+    from .staged import StagedLibrary
 
-    compiler = find_compiler()
-
-    def build(folder):
+    def build(folder, compiler):
         source = folder / "model.c"
         source.write_text("\n".join(parts()))
         compiler.build(source, folder / cache.LIBRARY)
+        return 0
 
-    path = cache.load_or_build(key, build)
+    staged = StagedLibrary(lambda compiler: _key(kind, key_parts, compiler), find_compiler(),
+                           build)
     try:
-        return ctypes.CDLL(str(path))
-    except OSError:
-        return ctypes.CDLL(str(cache.load_or_build(key, build)))
+        use(ctypes.CDLL(str(staged.path)))
+    except OSError:  # replaced meanwhile by another process: look again
+        use(ctypes.CDLL(str(cache.load_or_build(staged.key, lambda f: build(f, staged.compiler)))))
+        return
+    staged.start(lambda path: use(ctypes.CDLL(str(path))))
 
 
 # -- linearization -----------------------------------------------------------------------
@@ -217,27 +225,25 @@ class LinearFunctions:
 class _CLinear(LinearFunctions):
     def __init__(self, equations: EquationsOfMotion):
         super().__init__(equations)
-        from .compile import find_compiler
-        from .numpy_engine import NumpyEngine
-
         eom = equations
 
         def parts():
-            flat = NumpyEngine(eom, {}).plain_expressions()
+            flat = eom.plain()   # the equations without input expressions (no lambdify)
             prep = prepare(eom, flat)
             return [model_source(eom, flat, prep), _jacobian_xr_source(eom, prep),
                     _static("solve.c"), _static("linear.c")]
 
-        key = _key("linear", [expression_digest(eom.expressions()),
-                              expression_digest([x for pair in eom.program for x in pair]),
-                              *_symbol_parts(eom)], find_compiler())
-        lib = _build_library(key, parts)
+        self._k = (None, None)
+        _build_library("linear", [expression_digest(eom.expressions()),
+                                  expression_digest([x for pair in eom.program for x in pair]),
+                                  *_symbol_parts(eom)], parts, self._use)
+
+    def _use(self, lib) -> None:
         lib.mb_nk.argtypes, lib.mb_nk.restype = [], ctypes.c_int
         lib.mb_constants_of.argtypes, lib.mb_constants_of.restype = [_P, _P], None
         lib.mb_linear_k.argtypes = [ctypes.c_double, _P, _P, _P, _P, _P, _P, _P]
         lib.mb_linear_k.restype = ctypes.c_int
-        self._lib = lib
-        self._k = (None, None)
+        self._lib, self._k = lib, (None, None)   # its own constants k
 
     def evaluate(self, t, x, p, r):
         x, p, r = _f64(x, self.n_x), _f64(p, self.n_p), _f64(r, self.n_r)
@@ -420,8 +426,6 @@ class ConstraintFunctions:
 class _CConstraints(ConstraintFunctions):
     def __init__(self, equations: EquationsOfMotion):
         super().__init__(equations)
-        from .compile import find_compiler
-
         eom = equations
         names = _c_names(eom, 0)
 
@@ -433,16 +437,17 @@ class _CConstraints(ConstraintFunctions):
                     f"int mb_constraints_jac_k({_SIGNATURE})\n{{\n"
                     f"    return mb_constraints_jac({_ARGS});\n}}\n"]
 
-        key = _key("constraints", [expression_digest(eom.constraint_expressions()),
-                                   *_symbol_parts(eom)], find_compiler())
-        lib = _build_library(key, parts)
+        self._empty = np.zeros(1)
+        _build_library("constraints", [expression_digest(eom.constraint_expressions()),
+                                       *_symbol_parts(eom)], parts, self._use)
+
+    def _use(self, lib) -> None:
         for name in ("mb_constraints", "mb_constraints_jac_k"):
             function = getattr(lib, name)
             function.argtypes = [ctypes.c_double] + [_P] * 6
         lib.mb_constraints.restype = None
         lib.mb_constraints_jac_k.restype = ctypes.c_int
         self._lib = lib
-        self._empty = np.zeros(1)
 
     def values(self, t, x, p, r):
         x, p, r = _f64(x, self.n_x), _f64(p, self.n_p), _f64(r, self.n_r)
@@ -555,8 +560,6 @@ class TrajectoryFunctions:
 class _CTrajectory(TrajectoryFunctions):
     def __init__(self, equations, expressions, outputs, events, parameters):
         super().__init__(equations, expressions, outputs, events, parameters)
-        from .compile import find_compiler
-
         eom = equations
         names = _c_names(eom, self.n_c)
         glue = f"""
@@ -583,16 +586,18 @@ void mb_outputs_many(int n, const double *times, const double *x, const double *
                     _vector_source("mb_outputs", self._outputs, names),
                     _vector_source("mb_event_values", self._events, names), glue]
 
-        key = _key("trajectory", [expression_digest(self._outputs + self._events),
-                                  str(self.n_outputs), str(self.n_c), *_symbol_parts(eom)],
-                   find_compiler())
-        lib = _build_library(key, parts)
+        _build_library("trajectory", [expression_digest(self._outputs + self._events),
+                                      str(self.n_outputs), str(self.n_c), *_symbol_parts(eom)],
+                       parts, self._use)
+
+    def _use(self, lib) -> None:
         lib.mb_outputs_many.argtypes = [ctypes.c_int] + [_P] * 7
         lib.mb_outputs_many.restype = None
         lib.mb_event_values.argtypes = [ctypes.c_double] + [_P] * 6
         lib.mb_event_values.restype = None
-        self._lib = lib
+        # The pointer first: a run reads it, then calls into the library it belongs to.
         self.event_pointer = ctypes.cast(lib.mb_event_fn, ctypes.c_void_p).value
+        self._lib = lib
 
     def outputs(self, times, states, derivatives, p, inputs, c):
         n = len(times)

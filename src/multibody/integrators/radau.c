@@ -28,8 +28,16 @@
  * - Dense output: the collocation polynomial through (0, 0), (c_i, z_i)
  *   (order 3 between the step ends, which have order 5), in Newton form.
  *
- * This file follows loop.c.
+ * This file follows loop.c.  A compiler without C99 complex numbers (tcc,
+ * the quick compiler of codegen/staged.py) gets a radau_run that refuses
+ * (MB_ERR_METHOD) and mb_radau_available() = 0: the engine then waits for
+ * the optimized library, which has it.
  */
+#if defined(__TINYC__) || defined(__STDC_NO_COMPLEX__)
+int mb_radau_available(void) { return 0; }
+static int radau_run(mb_run *run, mb_ctx *c) { (void)run; (void)c; return MB_ERR_METHOD; }
+#else
+int mb_radau_available(void) { return 1; }
 #include <complex.h>
 
 typedef double _Complex mb_complex;
@@ -442,3 +450,4 @@ done:
     free(w.block);
     return status;
 }
+#endif
