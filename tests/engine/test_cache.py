@@ -233,7 +233,7 @@ def test_replacing_a_corrupt_entry_never_removes_a_good_one(tmp_path, monkeypatc
 
 def test_engine_retries_once_when_loading_fails(monkeypatch):
     eom = mass_spring_damper().equations
-    CEngine(eom, {})  # warm
+    assert CEngine(eom, {}).wait_optimized()  # warm: the optimized library is cached
     real, calls = c_engine._load, []
 
     def flaky(path):

@@ -178,8 +178,7 @@ def _load_cached(key: str, build) -> tuple[Path, ctypes.CDLL]:
 
 #: The Python that generates and builds the C: part of the cache key, so an
 #: edit to it (forgotten GENERATOR_VERSION bump) never reuses an old library.
-GENERATOR_FILES = ("c_printer.py", "program_c.py", "hoist.py", "c_engine.py", "compile.py",
-                   "staged.py")
+GENERATOR_FILES = ("c_printer.py", "program_c.py", "hoist.py", "c_engine.py", "compile.py")
 
 
 @lru_cache(maxsize=1)

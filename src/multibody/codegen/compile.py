@@ -275,7 +275,9 @@ def quick_compiler(optimized: Compiler) -> Compiler | None:
 
     ``tcc`` if it is on ``PATH`` (it compiles a small model in about 10 ms),
     else ``optimized``'s own compiler with :data:`QUICK_FLAGS`. None when
-    ``MULTIBODY_QUICK=0`` or when that would be ``optimized`` itself.
+    ``MULTIBODY_QUICK=0``, when ``MULTIBODY_CFLAGS`` is set (flags asked for
+    are used from the first library on, and their errors shown at once) or
+    when that would be ``optimized`` itself.
 
     Examples
     --------
@@ -284,7 +286,8 @@ def quick_compiler(optimized: Compiler) -> Compiler | None:
     >>> quick is None or quick.identity() != compiler.identity()
     True
     """
-    if os.environ.get("MULTIBODY_QUICK", "").strip() == "0":
+    if os.environ.get("MULTIBODY_QUICK", "").strip() == "0" or \
+            os.environ.get("MULTIBODY_CFLAGS") is not None:
         return None
     quick = None
     path = shutil.which("tcc")

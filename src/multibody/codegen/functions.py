@@ -59,7 +59,7 @@ __all__ = ["ConstraintFunctions", "LinearFunctions", "TrajectoryFunctions",
 #: The Python and C that generate these libraries: part of their cache key.
 _SOURCES = (("codegen", "functions.py"), ("codegen", "c_printer.py"), ("codegen", "hoist.py"),
             ("codegen", "compile.py"), ("codegen", "c_engine.py"), ("codegen", "solve.c"),
-            ("codegen", "linear.c"), ("codegen", "staged.py"))
+            ("codegen", "linear.c"))
 
 _P = ctypes.c_void_p
 _SIGNATURE = "double t, const double *x, const double *xd, const double *p, " \

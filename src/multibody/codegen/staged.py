@@ -37,6 +37,7 @@ import queue
 import subprocess
 import sys
 import threading
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 
@@ -176,15 +177,23 @@ class StagedLibrary:
             try:
                 worker = subprocess.Popen(
                     [sys.executable, "-m", "multibody.codegen.staged"], stdin=subprocess.PIPE,
-                    stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, env=env,
+                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env,
                     start_new_session=True)   # not ours to stop: it finishes for next time
-                worker.communicate(json.dumps(spec).encode())
+                _, stderr = worker.communicate(json.dumps(spec).encode())
+                failed = worker.returncode != 0
             except OSError:
                 # No Python to start (an embedded interpreter): build in this thread.
                 cache.load_or_build(self.key, self._rebuild, self._root)
+                failed, stderr = False, b""
             path = cache.lookup(self.key, self._root)
             if path is not None:
                 self._switch(path)
+            elif failed and self._root.is_dir():
+                text = stderr.decode(errors="replace").strip().splitlines()
+                self.error = CompilerError("\n".join(text[-20:]))
+                warnings.warn("multibody: the optimized library could not be built in the "
+                              "background, so the quick one goes on being used:\n"
+                              + "\n".join(text[-20:]), RuntimeWarning, stacklevel=1)
         except Exception as error:  # noqa: BLE001 - the quick library goes on working
             self.error = error
         finally:
