@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import json
 import os
-import queue
 import subprocess
 import sys
 import threading
@@ -114,7 +113,7 @@ class StagedLibrary:
         """
         self._on_ready = on_ready
         if not self.optimized:
-            _queue().put(self)
+            _submit(self)
 
     def wait(self, timeout: float | None = None) -> bool:
         """Wait for the optimized library; True once it is in use.
@@ -161,39 +160,48 @@ class StagedLibrary:
             except Exception as error:  # noqa: BLE001 - kept; the quick library goes on
                 self.error = error
 
-    def _run_background(self) -> None:
-        """Run the worker process and wait for it (in the queue's thread)."""
+    def _spawn(self):
+        """Start the worker process for the optimized library; None if there is nothing to do.
+
+        Started in the caller's thread, so it runs even if the interpreter
+        exits at once; it reads the sources from the quick library's entry.
+        """
+        if not self._root.is_dir():
+            return None   # the cache folder went away (a test's temporary one)
+        spec = {"key": self.key, "root": str(self._root), "folder": str(self.path.parent),
+                "compiler": [self.compiler.path, self.compiler.version,
+                             list(self.compiler.flags)]}
+        package = str(Path(__file__).resolve().parents[2])
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+            [package] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
         try:
-            if not self._root.is_dir():
-                return   # the cache folder went away (a test's temporary one)
-            sources, size = self._sources()
-            spec = {"key": self.key, "root": str(self._root), "size": size,
-                    "compiler": [self.compiler.path, self.compiler.version,
-                                 list(self.compiler.flags)],
-                    "sources": sources}
-            package = str(Path(__file__).resolve().parents[2])
-            env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-                [package] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
-            try:
-                worker = subprocess.Popen(
-                    [sys.executable, "-m", "multibody.codegen.staged"], stdin=subprocess.PIPE,
-                    stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env,
-                    start_new_session=True)   # not ours to stop: it finishes for next time
-                _, stderr = worker.communicate(json.dumps(spec).encode())
-                failed = worker.returncode != 0
-            except OSError:
-                # No Python to start (an embedded interpreter): build in this thread.
+            return subprocess.Popen(
+                [sys.executable, "-m", "multibody.codegen.staged", json.dumps(spec)],
+                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                env=env, start_new_session=True)   # not ours to stop: it finishes for next time
+        except OSError:
+            return None   # no Python to start (an embedded interpreter): built in the thread
+
+    def _finish(self, worker) -> None:
+        """Wait for ``worker`` (in the background thread), then switch to its library."""
+        try:
+            if worker is None:
+                if not self._root.is_dir():
+                    return
                 cache.load_or_build(self.key, self._rebuild, self._root)
                 failed, stderr = False, b""
-            path = cache.lookup(self.key, self._root)
+            else:
+                _, stderr = worker.communicate()
+                failed = worker.returncode != 0
+            path = cache.lookup(self.key, self._root) if self._root.is_dir() else None
             if path is not None:
                 self._switch(path)
             elif failed and self._root.is_dir():
-                text = stderr.decode(errors="replace").strip().splitlines()
-                self.error = CompilerError("\n".join(text[-20:]))
+                text = stderr.decode(errors="replace").strip().splitlines()[-20:]
+                self.error = CompilerError("\n".join(text))
                 warnings.warn("multibody: the optimized library could not be built in the "
                               "background, so the quick one goes on being used:\n"
-                              + "\n".join(text[-20:]), RuntimeWarning, stacklevel=1)
+                              + "\n".join(text), RuntimeWarning, stacklevel=1)
         except Exception as error:  # noqa: BLE001 - the quick library goes on working
             self.error = error
         finally:
@@ -218,46 +226,58 @@ def _compile(compiler: Compiler, sources: list[tuple[str, str]], size: int,
     (folder / _BUILD_INFO).write_text(json.dumps({"size": int(size)}))
 
 
-_JOBS: queue.Queue | None = None
-_JOBS_LOCK = threading.Lock()
+#: This process's background builds: one worker process at a time (the
+#: others wait their turn here), so a loop over models does not start a
+#: compiler per model at once.
+_PENDING: list[StagedLibrary] = []
+_RUNNING = {"pid": None, "busy": False}
+_LOCK = threading.Lock()
 
 
-def _queue() -> queue.Queue:
-    """The background builds of this process, run one at a time by a daemon thread."""
-    global _JOBS
-    with _JOBS_LOCK:
-        if _JOBS is None or _JOBS_PID != os.getpid():
-            _start_queue()
-        return _JOBS
+def _submit(job: StagedLibrary) -> None:
+    with _LOCK:
+        if _RUNNING["pid"] != os.getpid():   # a fork: the parent's worker is not ours
+            _RUNNING.update(pid=os.getpid(), busy=False)
+            _PENDING.clear()
+        if _RUNNING["busy"]:
+            _PENDING.append(job)
+            return
+        _RUNNING["busy"] = True
+    _launch(job)
 
 
-_JOBS_PID = -1
+def _launch(job: StagedLibrary) -> None:
+    try:
+        worker = job._spawn()
+    except Exception as error:  # noqa: BLE001 - the quick library goes on working
+        job.error, worker = error, None
 
-
-def _start_queue() -> None:
-    global _JOBS, _JOBS_PID
-    _JOBS, _JOBS_PID = queue.Queue(), os.getpid()
-    jobs = _JOBS
-
-    def work():
-        while True:
-            jobs.get()._run_background()
-
-    threading.Thread(target=work, name="multibody-optimized-build", daemon=True).start()
+    def wait_and_next():
+        job._finish(worker)
+        with _LOCK:
+            following = _PENDING.pop(0) if _PENDING else None
+            _RUNNING["busy"] = following is not None
+        if following is not None:
+            _launch(following)
+    threading.Thread(target=wait_and_next, name="multibody-optimized-build",
+                     daemon=True).start()
 
 
 def _main() -> None:
-    """The worker: build one optimized library from the spec on stdin, publish it."""
-    spec = json.loads(sys.stdin.buffer.read())
+    """The worker: build one optimized library from a quick entry's sources, publish it."""
+    spec = json.loads(sys.argv[1])
     path, version, flags = spec["compiler"]
     compiler = Compiler(path, version, tuple(flags))
-    root = Path(spec["root"])
+    root, folder = Path(spec["root"]), Path(spec["folder"])
     if not root.is_dir():
         return
-
-    def build(folder: Path) -> None:
-        _compile(compiler, [tuple(s) for s in spec["sources"]], spec["size"], folder)
-    cache.load_or_build(spec["key"], build, root)
+    names = sorted((p.name for p in folder.glob("*.c")), key=lambda n: (n != "model.c", n))
+    sources = [(name, (folder / name).read_text()) for name in names]
+    try:
+        size = int(json.loads((folder / _BUILD_INFO).read_text()).get("size", 0))
+    except (OSError, ValueError, AttributeError):
+        size = 0
+    cache.load_or_build(spec["key"], lambda out: _compile(compiler, sources, size, out), root)
 
 
 if __name__ == "__main__":
