@@ -5,7 +5,21 @@
 # /usr/bin/chromium; a `chromium` elsewhere on PATH is not what the tests run.
 # Installs only what is missing, and only as root on a Debian/Ubuntu machine; otherwise it
 # says what to install and the browser tests skip (or, with CI set, fail).
+#
+# Optional: tcc, the quick compiler of a first result (src/multibody/codegen/staged.py): about
+# 10 ms for a small model where gcc -O0 takes 0.2 s. Without it multibody uses gcc -O0.
 set -euo pipefail
+if ! command -v tcc >/dev/null 2>&1; then
+    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+        echo "installing tcc (apt): the quick compiler of a first result"
+        apt-get update -qq
+        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq tcc >/dev/null ||
+            echo "note: tcc could not be installed; gcc -O0 is used for the first result" >&2
+    else
+        echo "note: tcc is missing (optional): sudo apt-get install tcc makes the first" \
+             "result of a new model faster; gcc -O0 is used meanwhile" >&2
+    fi
+fi
 browser="${MULTIBODY_CHROMIUM:-/usr/bin/chromium}"
 if [ -x "$browser" ]; then
     exit 0

@@ -40,6 +40,7 @@ import sympy as sm
 import sympy.physics.mechanics as me
 from sympy.core.function import AppliedUndef
 
+from . import dag
 from .errors import EquationsNotFormedError
 
 __all__ = ["EquationsOfMotion", "equations_of_motion", "symbol_name"]
@@ -191,25 +192,26 @@ class EquationsOfMotion:
         states = set(self.states)
         inner = set().union(*(s.atoms(AppliedUndef) for s in states)) if states else set()
         rates = {s.diff(self.time) for s in self.coordinates}
-        constants, specifieds = set(), set()
+        specifieds = set()
         # A constraint's constants are the system's too (a four-bar's ground
-        # link appears in its loop closure only, not in M or f).
-        for expr in [*self._all_expressions(), *self.constraint_expressions()]:
-            constants |= expr.free_symbols
-            derivatives = expr.atoms(sm.Derivative)
-            for derivative in derivatives:
-                if derivative in states or derivative in rates:
-                    continue
-                if derivative.expr in inner or derivative.variables != (
-                        self.time,) * len(derivative.variables):
-                    raise ValueError(
-                        f"the equations contain {derivative}, a derivative of a state that "
-                        "is neither a speed nor a coordinate rate")
-                # A prescribed motion: beta(t) with beta' and beta'' (PyDy issue #339).
-                specifieds.add(derivative)
-            for function in expr.atoms(AppliedUndef):
-                if function not in states and function not in inner:
-                    specifieds.add(function)
+        # link appears in its loop closure only, not in M or f). Walked as a
+        # DAG (multibody.dag): SymPy's tree walks took seconds on the bicycle.
+        exprs = [*self._all_expressions(), *self.constraint_expressions()]
+        constants = dag.free_symbols(exprs)
+        every = dag.nodes(exprs)
+        for derivative in (n for n in every if isinstance(n, sm.Derivative)):
+            if derivative in states or derivative in rates:
+                continue
+            if derivative.expr in inner or derivative.variables != (
+                    self.time,) * len(derivative.variables):
+                raise ValueError(
+                    f"the equations contain {derivative}, a derivative of a state that "
+                    "is neither a speed nor a coordinate rate")
+            # A prescribed motion: beta(t) with beta' and beta'' (PyDy issue #339).
+            specifieds.add(derivative)
+        for function in (n for n in every if isinstance(n, AppliedUndef)):
+            if function not in states and function not in inner:
+                specifieds.add(function)
         constants.discard(self.time)
         constants -= self.intermediates
         return _sorted(constants), _sorted(specifieds)
@@ -239,9 +241,8 @@ class EquationsOfMotion:
         this to show angles in degrees.
         """
         found = set()
-        for expr in self._all_expressions():
-            for trig in expr.atoms(sm.sin, sm.cos, sm.tan):
-                found |= trig.args[0].atoms(AppliedUndef) & set(self.coordinates)
+        for trig in dag.atoms(self._all_expressions(), sm.sin, sm.cos, sm.tan):
+            found |= trig.args[0].atoms(AppliedUndef) & set(self.coordinates)
         return tuple(q for q in self.coordinates if q in found)
 
     @cached_property
@@ -276,11 +277,12 @@ class EquationsOfMotion:
 
     def plain(self) -> list[sm.Expr]:
         """:meth:`expressions` in the :attr:`plain_symbols`, ready for code generation."""
-        return [self.to_plain(e) for e in self.expressions()]
+        return dag.xreplace_all(self.expressions(), self._plain_rule)
 
     def plain_program(self) -> list[tuple[sm.Symbol, sm.Expr]]:
         """:attr:`program` in the :attr:`plain_symbols` (the ``z_i`` stay)."""
-        return [(symbol, self.to_plain(expr)) for symbol, expr in self.program]
+        plain = dag.xreplace_all([expr for _, expr in self.program], self._plain_rule)
+        return [(symbol, expr) for (symbol, _), expr in zip(self.program, plain)]
 
 
 def equations_of_motion(eom_method, bodies=None, loads=None) -> EquationsOfMotion:

@@ -28,6 +28,7 @@ True
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import sympy as sm
@@ -410,6 +411,30 @@ def residual_program(equations: EquationsOfMotion, prep: Prepared, w) -> tuple |
     return replacements, reduced
 
 
+def _diff(expr: sm.Expr, symbol: sm.Symbol) -> sm.Expr:
+    """``expr.diff(symbol)``, the same expression, with sums and products done here.
+
+    SymPy's ``diff`` makes a ``Derivative`` (and looks through the whole
+    expression) for every term and factor, also those without ``symbol``:
+    most of a bicycle's linearization time. Here only the terms and factors
+    that contain it are differentiated (by the rules SymPy's ``Add`` and
+    ``Mul`` apply); anything else is SymPy's own ``diff``.
+    """
+    if expr.is_Add:
+        return sm.Add(*[_diff(a, symbol) for a in expr.args if symbol in a.free_symbols])
+    if expr.is_Mul:
+        args = list(expr.args)
+        terms = []
+        for i, factor in enumerate(args):
+            if symbol in factor.free_symbols:
+                d = _diff(factor, symbol)
+                if d != 0:
+                    terms.append(functools.reduce(lambda a, b: a * b,
+                                                  args[:i] + [d] + args[i + 1:], sm.S.One))
+        return sm.Add.fromiter(terms)
+    return expr.diff(symbol)
+
+
 def forward_mode(outputs: list[sm.Expr], targets: list[tuple[str, int]], variables: list,
                  printer: _Printer, program: tuple | None = None
                  ) -> tuple[list[str], list[tuple[str, int]]]:
@@ -441,7 +466,7 @@ def forward_mode(outputs: list[sm.Expr], targets: list[tuple[str, int]], variabl
     statements: list[str] = []
 
     def partial(expr, symbol) -> str | None:
-        d = expr.diff(symbol)
+        d = _diff(expr, symbol)
         if d == 0:
             return None
         text = printer.doprint(d)

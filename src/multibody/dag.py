@@ -1,0 +1,118 @@
+"""SymPy's tree walks done on the expression DAG: each distinct node once.
+
+``atoms``, ``free_symbols`` and ``xreplace`` walk an expression as a tree,
+so a subexpression shared by many terms is walked once per use. SymPy's
+formed equations share a lot: the Whipple bicycle's (CRAMER) have about
+2 000 distinct nodes and 1.2 million as a tree, and those three walks took
+seconds of a first result. The functions here give the same answers, visiting
+each node (by identity) once.
+
+Examples
+--------
+>>> import sympy as sm
+>>> x, y = sm.symbols('x y')
+>>> shared = sm.sin(x) + y
+>>> exprs = [shared**2, shared * x]
+>>> free_symbols(exprs) == {x, y}
+True
+>>> xreplace_all(exprs, {x: y}) == [e.xreplace({x: y}) for e in exprs]
+True
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import sympy as sm
+
+__all__ = ["nodes", "atoms", "free_symbols", "xreplace_all"]
+
+_BASIC_FREE = sm.Basic.__dict__["free_symbols"]
+_UNION_OF_ARGS: dict[type, bool] = {}
+
+
+def _union_of_args(cls: type) -> bool:
+    """Whether ``cls``'s free symbols are Basic's: the union of its arguments'."""
+    known = _UNION_OF_ARGS.get(cls)
+    if known is None:
+        own = next((k.__dict__["free_symbols"] for k in cls.__mro__
+                    if "free_symbols" in k.__dict__), None)
+        known = _UNION_OF_ARGS[cls] = own is _BASIC_FREE
+    return known
+
+
+def nodes(exprs: Iterable) -> list:
+    """Every distinct node of ``exprs`` (by identity), children before their parents."""
+    seen: set[int] = set()
+    out: list = []
+    for expr in exprs:
+        stack = [(sm.sympify(expr), False)]
+        while stack:
+            node, expanded = stack.pop()
+            if expanded:
+                out.append(node)       # also keeps it alive: ids stay unique
+                continue
+            if id(node) in seen:
+                continue
+            seen.add(id(node))
+            stack.append((node, True))
+            stack.extend((a, False) for a in node.args if id(a) not in seen)
+    return out
+
+
+def atoms(exprs: Iterable, *types: type) -> set:
+    """``set().union(*(e.atoms(*types) for e in exprs))``, each node visited once."""
+    return {node for node in nodes(exprs) if isinstance(node, types)}
+
+
+def free_symbols(exprs: Iterable) -> set:
+    """``set().union(*(e.free_symbols for e in exprs))``, each node visited once.
+
+    Nodes that define free symbols their own way (symbols, derivatives,
+    integrals, lambdas) are asked for them; the others are the union of
+    their arguments', as in :class:`sympy.Basic`.
+    """
+    exprs = [sm.sympify(e) for e in exprs]
+    free: dict[int, frozenset] = {}
+    empty = frozenset()
+    for node in nodes(exprs):
+        if not _union_of_args(type(node)):
+            free[id(node)] = frozenset(node.free_symbols)
+        elif node.args:
+            free[id(node)] = empty.union(*(free[id(a)] for a in node.args))
+        else:
+            free[id(node)] = empty
+    return set().union(*(free[id(e)] for e in exprs))
+
+
+def xreplace_all(exprs: Iterable, rule: dict) -> list:
+    """``[e.xreplace(rule) for e in exprs]``, each distinct node rebuilt once.
+
+    Matches top-down as :meth:`sympy.Basic.xreplace` does (a node in
+    ``rule`` is replaced whole, its arguments not looked at).
+    """
+    exprs = [sm.sympify(e) for e in exprs]
+    if not rule:
+        return exprs
+    done: dict[int, sm.Basic] = {}
+    keep: list = []
+    for expr in exprs:
+        stack = [(expr, False)]
+        while stack:
+            node, expanded = stack.pop()
+            key = id(node)
+            if key in done:
+                continue
+            if not expanded:
+                if node in rule:
+                    done[key] = rule[node]
+                    keep.append(node)
+                    continue
+                stack.append((node, True))
+                stack.extend((a, False) for a in node.args if id(a) not in done)
+                continue
+            args = tuple(done[id(a)] for a in node.args)
+            changed = any(new is not old for new, old in zip(args, node.args))
+            done[key] = node.func(*args) if changed else node
+            keep.append(node)
+    return [done[id(e)] for e in exprs]
