@@ -122,19 +122,28 @@ def _derive(name):
     raise ValueError(name)
 
 
+def _cpu() -> float:
+    """CPU seconds of this process and of its finished children (the compilers waited for)."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
 def _child(name: str) -> dict:
     """One cold measurement in this (fresh) process; the cache folder is the env's."""
     build, derived = _derive(name)
     out = {}
+    cpu = _cpu()
     start = time.perf_counter()
     system = build(derived)
     if name == "bicycle eigenvalues":
         system.linearize().eigenvalues()
         out["first eigenvalues"] = time.perf_counter() - start
+        out["cpu"] = _cpu() - cpu
         out.update(_warm(name, (build, derived), "warm"))
         return out
     system.integrate()
     out["first integrate"] = time.perf_counter() - start
+    out["cpu"] = _cpu() - cpu
     engines = list(system._engines.values())
     waiter = getattr(engines[0], "wait_optimized", None) if engines else None
     if waiter is not None:
@@ -289,13 +298,17 @@ def _write(results, settings, options, repeat) -> None:
              "Seconds from `System(...)` (the model's SymPy derivation done before) "
              "to the first `integrate()`; for the bicycle also to its first "
              "`linearize().eigenvalues()`; 'optimized' is when the -O2 library is in use; "
-             "'warm' a new `System` in the same process on the warm cache, 'new process' the same in a fresh process.", ""]
-    header = ("| model | setting | first eigenvalues | first integrate | optimized | warm | "
-              "new process |")
-    lines += [header, "|---|---|---|---|---|---|---|"]
+             "'warm' a new `System` in the same process on the warm cache, 'new process' the same in a fresh process. "
+             "'its CPU': CPU seconds of the first result (the process and the compilers it "
+             f"waited for); on a loaded machine (load average {os.getloadavg()[0]:.1f} at the "
+             "end) the wall times are longer by the waits for a core.", ""]
+    header = ("| model | setting | first eigenvalues | first integrate | its CPU | optimized | "
+              "warm | new process |")
+    lines += [header, "|---|---|---|---|---|---|---|---|"]
     for (name, label), row in results.items():
         lines.append(f"| {name} | {label} | {cell(row.get('first eigenvalues'))} | "
-                     f"{cell(row.get('first integrate'))} | {cell(row.get('optimized ready'))} "
+                     f"{cell(row.get('first integrate'))} | {cell(row.get('cpu'))} | "
+                     f"{cell(row.get('optimized ready'))} "
                      f"| {row['warm'] * 1e3:.0f} ms | {row['new process'] * 1e3:.0f} ms |")
     if options:
         lines += ["", "## The options, per model", "",

@@ -124,7 +124,10 @@ class StagedLibrary:
         """
         if self.optimized:
             return True
-        if os.getpid() == self._pid and self._done.wait(timeout) and self.optimized:
+        here = os.getpid() == self._pid
+        if here and timeout is None:
+            _withdraw(self)   # if still waiting its turn: built here now, not after the others
+        if here and self._done.wait(timeout) and self.optimized:
             return True
         if timeout is not None:
             return self.optimized
@@ -171,14 +174,12 @@ class StagedLibrary:
         spec = {"key": self.key, "root": str(self._root), "folder": str(self.path.parent),
                 "compiler": [self.compiler.path, self.compiler.version,
                              list(self.compiler.flags)]}
-        package = str(Path(__file__).resolve().parents[2])
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-            [package] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
         try:
             return subprocess.Popen(
-                [sys.executable, "-m", "multibody.codegen.staged", json.dumps(spec)],
+                [sys.executable, "-c", _WORKER, str(Path(__file__).resolve().parent),
+                 json.dumps(spec)],
                 stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                env=env, start_new_session=True)   # not ours to stop: it finishes for next time
+                start_new_session=True)   # not ours to stop: it finishes for next time
         except OSError:
             return None   # no Python to start (an embedded interpreter): built in the thread
 
@@ -234,6 +235,14 @@ _RUNNING = {"pid": None, "busy": False}
 _LOCK = threading.Lock()
 
 
+def _withdraw(job: StagedLibrary) -> None:
+    """Take ``job`` off the waiting list (if it is on it): it is being built elsewhere."""
+    with _LOCK:
+        if job in _PENDING:
+            _PENDING.remove(job)
+            job._done.set()
+
+
 def _submit(job: StagedLibrary) -> None:
     with _LOCK:
         if _RUNNING["pid"] != os.getpid():   # a fork: the parent's worker is not ours
@@ -263,9 +272,24 @@ def _launch(job: StagedLibrary) -> None:
                      daemon=True).start()
 
 
-def _main() -> None:
+#: The worker's program: this folder's modules as the package ``multibody.codegen``
+#: without running ``multibody/__init__`` (which imports SymPy: a second of
+#: start-up for a worker that needs only the cache and the compiler).
+_WORKER = """
+import os, sys, types
+folder = sys.argv[1]
+for name, path in (("multibody", os.path.dirname(folder)), ("multibody.codegen", folder)):
+    module = types.ModuleType(name)
+    module.__path__ = [path]
+    sys.modules[name] = module
+from multibody.codegen.staged import _main
+_main(sys.argv[2])
+"""
+
+
+def _main(argument: str) -> None:
     """The worker: build one optimized library from a quick entry's sources, publish it."""
-    spec = json.loads(sys.argv[1])
+    spec = json.loads(argument)
     path, version, flags = spec["compiler"]
     compiler = Compiler(path, version, tuple(flags))
     root, folder = Path(spec["root"]), Path(spec["folder"])
@@ -281,4 +305,4 @@ def _main() -> None:
 
 
 if __name__ == "__main__":
-    _main()
+    _main(sys.argv[1])
