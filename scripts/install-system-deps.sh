@@ -12,12 +12,13 @@ set -euo pipefail
 if ! command -v tcc >/dev/null 2>&1; then
     if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
         echo "installing tcc (apt): the quick compiler of a first result"
-        apt-get update -qq
+        apt-get update -qq || true   # optional: a failure here must not stop the rest
         DEBIAN_FRONTEND=noninteractive apt-get install -y -qq tcc >/dev/null ||
-            echo "note: tcc could not be installed; gcc -O0 is used for the first result" >&2
+            echo "note: tcc could not be installed; gcc -O0 is used for the first result"
     else
+        # stdout: optional, not a problem to report (stderr is for what the tests need)
         echo "note: tcc is missing (optional): sudo apt-get install tcc makes the first" \
-             "result of a new model faster; gcc -O0 is used meanwhile" >&2
+             "result of a new model faster; gcc -O0 is used meanwhile"
     fi
 fi
 browser="${MULTIBODY_CHROMIUM:-/usr/bin/chromium}"

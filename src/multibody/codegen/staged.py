@@ -12,9 +12,10 @@ the same operations in the same order (no fast-math, no FMA), so their
 results agree to the last digit (tests/engine/test_staged.py).
 
 The background build is a separate Python process started in its own
-session: it never blocks the interpreter's exit, and if the interpreter
-exits first it still finishes and publishes the library for next time. It
-publishes through :func:`multibody.codegen.cache.load_or_build`, so a
+session (one at a time per process; a :meth:`StagedLibrary.wait` for one
+still waiting its turn builds it at once): it never blocks the
+interpreter's exit, and if the interpreter exits first it still finishes
+and publishes the library for next time. It publishes through :func:`multibody.codegen.cache.load_or_build`, so a
 library is never seen half written. A process forked before the optimized
 library is ready keeps the quick one until it calls :meth:`StagedLibrary.wait`
 (which then builds it there).
@@ -24,9 +25,11 @@ before the first result, as before.
 
 Examples
 --------
->>> from multibody.codegen.compile import find_compiler
->>> staged_enabled() in (True, False)
-True
+>>> import os
+>>> os.environ['MULTIBODY_QUICK'] = '0'
+>>> staged_enabled()
+False
+>>> del os.environ['MULTIBODY_QUICK']
 """
 
 from __future__ import annotations
