@@ -205,3 +205,18 @@ def test_quick_and_optimized_libraries_agree_to_the_bit_on_the_seed(fresh_cache,
         runs.append(system.integrate(method="DOP853"))
     for states in runs[1:]:
         np.testing.assert_array_equal(states, runs[0])
+
+
+def test_the_stiff_methods_library_is_staged_too(fresh_cache, gate):
+    system = mass_spring_damper(c=0.5, k=4.0)
+    system.times = np.linspace(0.0, 10.0, 201)
+    first = system.integrate(method="Radau", rtol=1e-10, atol=1e-12)   # analytic Jacobian
+    engine = next(iter(system._engines.values()))
+    staged_jacobian = engine._jac_staged
+    assert staged_jacobian is not None and not staged_jacobian.optimized   # gcc -O0 first
+    assert "-O0" in QUICK_FLAGS and _oscillator_truth(system, first) < 1e-7
+    gate.set()
+    assert engine.wait_optimized(timeout=300) and staged_jacobian.optimized
+    assert engine._jac_lib._name == str(staged_jacobian.path)
+    np.testing.assert_array_equal(system.integrate(method="Radau", rtol=1e-10, atol=1e-12),
+                                  first)

@@ -206,7 +206,7 @@ def _static_sources() -> tuple[str, str]:
 
 def _announced(build, what: str):
     """``build``, saying on stderr what is compiling if it takes over ANNOUNCE_AFTER seconds."""
-    def announced_build(folder):
+    def announced_build(folder, *args):
         start = time.perf_counter()
         said = threading.Event()
 
@@ -218,7 +218,7 @@ def _announced(build, what: str):
         timer.daemon = True
         timer.start()
         try:
-            build(folder)
+            return build(folder, *args)
         finally:
             timer.cancel()
             if said.is_set():
@@ -419,6 +419,7 @@ class CEngine(Engine):
         self._check_dims(self._lib)
         self._staged.start(self._use_optimized)
         self._jac_lib = None
+        self._jac_staged: StagedLibrary | None = None
         self._k_cache: dict[int, tuple[bytes, np.ndarray, int]] = {}
         self._call_buffers = None
         self._call_addresses = ()
@@ -499,7 +500,8 @@ class CEngine(Engine):
         """Wait until the optimized library is in use; True if it is.
 
         A cache miss first gives a quick library (:mod:`multibody.codegen.staged`)
-        and builds the optimized one in the background; this waits for it (at
+        and builds the optimized one in the background; this waits for it, and
+        for the stiff methods' library if one was made (at
         most ``timeout`` seconds; without one it is certain: a build that
         failed in the background is made here, raising its compiler error).
 
@@ -513,9 +515,15 @@ class CEngine(Engine):
         done = self._staged.wait(timeout)
         if done and self.library_path != self._staged.path:  # a fork, or built in wait
             self._use_optimized(self._staged.path)
+        jacobian = self._jac_staged            # the stiff methods' library, if made
+        if jacobian is not None:
+            if not jacobian.wait(timeout):
+                return False
+            if self._jac_lib._name != str(jacobian.path):   # a fork, or built in wait
+                self._jac_lib = _load(jacobian.path)
         return done and self.optimized
 
-    def _build_jac(self, folder: Path) -> None:
+    def _build_jac(self, folder: Path, compiler: Compiler | None = None) -> int:
         # The same library plus the Jacobian: Radau's loop calls it from C.
         solve, integrators = _static_sources()
         flat, prepared = self._plain(), self._prepare()
@@ -523,7 +531,8 @@ class CEngine(Engine):
         self._write_and_build(folder, [model_source(self.equations, flat, prepared),
                                        jacobian_source(self.equations, flat, prepared),
                                        "#define MB_WITH_JACOBIAN 1", solve, integrators],
-                              size=size)
+                              size=size, compiler=compiler)
+        return size
 
     def _check_dims(self, lib) -> None:
         # Both libraries compute the same constants k (same generated mb_constants).
@@ -537,9 +546,21 @@ class CEngine(Engine):
 
     def _jacobian_library(self):
         if self._jac_lib is None:
-            key = hashlib.blake2b((self._key + ":jacobian").encode(), digest_size=32).hexdigest()
+            def key_of(compiler):
+                return hashlib.blake2b((self._fingerprint(compiler) + ":jacobian").encode(),
+                                       digest_size=32).hexdigest()
             what = f"the Jacobian of the {self._n_x}-state model for the stiff solver"
-            _, self._jac_lib = _load_cached(key, _announced(self._build_jac, what))
+            # Staged like the model's library, by a quick compiler with complex
+            # numbers (Radau's): gcc -O0, not tcc.
+            staged = StagedLibrary(key_of, self.compiler, _announced(self._build_jac, what),
+                                   complex_numbers=True)
+            try:
+                self._jac_lib = _load(staged.path)
+            except OSError:  # replaced meanwhile: look again
+                _, self._jac_lib = _load_cached(staged.key, _announced(self._build_jac, what))
+                return self._jac_lib
+            staged.start(lambda path: setattr(self, "_jac_lib", _load(path)))
+            self._jac_staged = staged
         return self._jac_lib
 
     # -- evaluating -----------------------------------------------------------------

@@ -270,11 +270,12 @@ def find_compiler() -> Compiler | None:
 QUICK_FLAGS = ("-O0", "-fno-math-errno")
 
 
-def quick_compiler(optimized: Compiler) -> Compiler | None:
+def quick_compiler(optimized: Compiler, complex_numbers: bool = False) -> Compiler | None:
     """The compiler of the quick first library, or None if there is to be none.
 
-    ``tcc`` if it is on ``PATH`` (it compiles a small model in about 10 ms),
-    else ``optimized``'s own compiler with :data:`QUICK_FLAGS`. None when
+    ``tcc`` if it is on ``PATH`` (it compiles a small model in about 10 ms)
+    and the code needs no C99 complex numbers (``complex_numbers``: tcc has
+    none), else ``optimized``'s own compiler with :data:`QUICK_FLAGS`. None when
     ``MULTIBODY_QUICK=0``, when ``MULTIBODY_CFLAGS`` is set (flags asked for
     are used from the first library on, and their errors shown at once) or
     when that would be ``optimized`` itself.
@@ -290,7 +291,7 @@ def quick_compiler(optimized: Compiler) -> Compiler | None:
             os.environ.get("MULTIBODY_CFLAGS") is not None:
         return None
     quick = None
-    path = shutil.which("tcc")
+    path = None if complex_numbers else shutil.which("tcc")
     if path is not None:
         path = os.path.realpath(path)
         try:

@@ -72,6 +72,8 @@ class StagedLibrary:
         ``*.c`` beside it: they are compiled together) into ``folder`` and
         builds ``model.so`` with ``compiler``; returns the size (generated
         statements) that chooses the optimisation level, or 0.
+    complex_numbers : bool
+        The code needs C99 complex numbers (Radau's library): no tcc.
 
     Attributes
     ----------
@@ -84,7 +86,7 @@ class StagedLibrary:
     """
 
     def __init__(self, key_of: Callable[[Compiler], str], compiler: Compiler,
-                 build: Callable[[Path, Compiler], int]):
+                 build: Callable[[Path, Compiler], int], complex_numbers: bool = False):
         self.key = key_of(compiler)
         self.compiler = compiler
         self._root = cache.cache_root()
@@ -94,7 +96,8 @@ class StagedLibrary:
         self._pid = os.getpid()
         self.error: BaseException | None = None
         found = cache.lookup(self.key, self._root)
-        quick = quick_compiler(compiler) if found is None and staged_enabled() else None
+        quick = quick_compiler(compiler, complex_numbers) if found is None and staged_enabled() \
+            else None
         if quick is not None:
             try:
                 self.path = cache.load_or_build(key_of(quick), _recording(build, quick),
