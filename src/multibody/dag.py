@@ -65,17 +65,18 @@ def atoms(exprs: Iterable, *types: type) -> set:
     return {node for node in nodes(exprs) if isinstance(node, types)}
 
 
-def free_symbols(exprs: Iterable) -> set:
+def free_symbols(exprs: Iterable, walked: list | None = None) -> set:
     """``set().union(*(e.free_symbols for e in exprs))``, each node visited once.
 
     Nodes that define free symbols their own way (symbols, derivatives,
     integrals, lambdas) are asked for them; the others are the union of
-    their arguments', as in :class:`sympy.Basic`.
+    their arguments', as in :class:`sympy.Basic`. ``walked`` is
+    :func:`nodes` ``(exprs)`` if the caller has it already.
     """
     exprs = [sm.sympify(e) for e in exprs]
     free: dict[int, frozenset] = {}
     empty = frozenset()
-    for node in nodes(exprs):
+    for node in nodes(exprs) if walked is None else walked:
         if not _union_of_args(type(node)):
             free[id(node)] = frozenset(node.free_symbols)
         elif node.args:

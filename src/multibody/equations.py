@@ -197,8 +197,8 @@ class EquationsOfMotion:
         # link appears in its loop closure only, not in M or f). Walked as a
         # DAG (multibody.dag): SymPy's tree walks took seconds on the bicycle.
         exprs = [*self._all_expressions(), *self.constraint_expressions()]
-        constants = dag.free_symbols(exprs)
         every = dag.nodes(exprs)
+        constants = dag.free_symbols(exprs, every)
         for derivative in (n for n in every if isinstance(n, sm.Derivative)):
             if derivative in states or derivative in rates:
                 continue

@@ -28,7 +28,9 @@ BUILD = textwrap.dedent("""
 
 
 def _run(env_cache, *, wait=True):
-    env = dict(os.environ, MULTIBODY_CACHE_DIR=str(env_cache))
+    # The optimized library built first, as the tests of the cache expect (the quick
+    # library and the background build: test_staged.py).
+    env = dict(os.environ, MULTIBODY_CACHE_DIR=str(env_cache), MULTIBODY_QUICK="0")
     process = subprocess.Popen([sys.executable, "-c", BUILD], env=env, stdout=subprocess.PIPE,
                                stderr=subprocess.PIPE, text=True)
     return process.communicate() + (process.returncode,) if wait else process
