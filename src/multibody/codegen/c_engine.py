@@ -15,6 +15,10 @@ Jacobian, needed only by the stiff methods, is a second library (the same
 code plus the Jacobian) generated and compiled the first time one of those
 methods is used; a compile that takes over a second says so on stderr.
 
+On a cache miss the first library comes from the quick compiler and the
+optimized one follows from a background process (:mod:`.staged`); the
+engine switches to it when it is ready (:meth:`CEngine.wait_optimized`).
+
 Examples
 --------
 >>> import numpy as np
@@ -53,6 +57,7 @@ from . import cache
 from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, model_sources, prepare
 from .compile import Compiler, compiler_search, find_compiler, parallel_parts
 from .program_c import LOCALS_LIMIT, statement_count
+from .staged import StagedLibrary
 from .engine import Direct, Engine, input_filler
 from .fingerprint import expression_digest
 
@@ -158,6 +163,7 @@ def _load(path: Path) -> ctypes.CDLL:
     if hasattr(lib, "mb_integrate"):
         lib.mb_integrate.argtypes = [ctypes.POINTER(_Run)]
         lib.mb_integrate.restype = ctypes.c_int
+        lib.mb_radau_available.argtypes, lib.mb_radau_available.restype = [], ctypes.c_int
     if hasattr(lib, "mb_integrate_batch"):
         lib.mb_integrate_batch.argtypes = [ctypes.POINTER(_Run), ctypes.c_int, _P, _P,
                                            ctypes.c_int, _P, _P, _P, _P, _P, _P, _P]
@@ -210,7 +216,7 @@ def _static_sources() -> tuple[str, str]:
 
 def _announced(build, what: str):
     """``build``, saying on stderr what is compiling if it takes over ANNOUNCE_AFTER seconds."""
-    def announced_build(folder):
+    def announced_build(folder, *args):
         start = time.perf_counter()
         said = threading.Event()
 
@@ -222,7 +228,7 @@ def _announced(build, what: str):
         timer.daemon = True
         timer.start()
         try:
-            build(folder)
+            return build(folder, *args)
         finally:
             timer.cancel()
             if said.is_set():
@@ -424,10 +430,19 @@ class CEngine(Engine):
         self._n_x = len(equations.states)
         self._flat: list | None = None
         self._prepared = None
-        self._key = self._fingerprint()
-        self.library_path, self._lib = _load_cached(self._key, self._build_rhs)
+        # The optimized library if cached, else a quick one now and the
+        # optimized one from the background (swapped in by _use_optimized).
+        self._staged = StagedLibrary(self._fingerprint, compiler, self._build_rhs)
+        self._key = self._staged.key
+        self.library_path = self._staged.path
+        try:
+            self._lib = _load(self.library_path)
+        except OSError:  # replaced meanwhile (see _load_cached): look again
+            self.library_path, self._lib = _load_cached(self._key, self._build_rhs)
         self._check_dims(self._lib)
+        self._staged.start(self._use_optimized)
         self._jac_lib = None
+        self._jac_staged: StagedLibrary | None = None
         self._k_cache: dict[int, tuple[bytes, np.ndarray, int]] = {}
         self._call_buffers = None
         self._call_addresses = ()
@@ -435,12 +450,13 @@ class CEngine(Engine):
 
     # -- building -------------------------------------------------------------------
 
-    def _fingerprint(self) -> str:
-        """Cache key from things cheap to compute: no CSE, no printing."""
+    def _fingerprint(self, compiler: Compiler | None = None) -> str:
+        """Cache key of the library ``compiler`` (default ours) builds: no CSE, no printing."""
         eom = self.equations
+        compiler = self.compiler if compiler is None else compiler
         h = hashlib.blake2b(digest_size=32)
         for part in (GENERATOR_VERSION, _generator_digest(), sm.__version__,
-                     self.compiler.identity(),
+                     compiler.identity(),
                      *_static_sources(), expression_digest(eom.expressions()),
                      expression_digest([x for pair in eom.program for x in pair]),
                      # the order of states, constants and inputs fixes x, p and r
@@ -466,7 +482,8 @@ class CEngine(Engine):
         return self._prepared
 
     def _write_and_build(self, folder: Path, parts: list[str],
-                         extra: list[str] = (), size: int = 0) -> None:
+                         extra: list[str] = (), size: int = 0,
+                         compiler: Compiler | None = None) -> None:
         """Write ``model.c`` (and ``extra`` sources beside it) and build the library.
 
         ``size`` (generated statements) chooses the optimisation level and
@@ -479,17 +496,57 @@ class CEngine(Engine):
             path = folder / f"model_part{i}.c"
             path.write_text(text)
             sources.append(path)
-        self.compiler.build_many(sources, folder / cache.LIBRARY, size)
+        (compiler or self.compiler).build_many(sources, folder / cache.LIBRARY, size)
 
-    def _build_rhs(self, folder: Path) -> None:
+    def _build_rhs(self, folder: Path, compiler: Compiler | None = None) -> int:
         solve, integrators = _static_sources()
         prepared = self._prepare()
         size = statement_count(prepared) if self.equations.program else 0
         main, extra = model_sources(self.equations, self._plain(), prepared,
                                     parts=parallel_parts(size, LOCALS_LIMIT))
-        self._write_and_build(folder, [main, solve, integrators], extra, size)
+        self._write_and_build(folder, [main, solve, integrators], extra, size, compiler)
+        return size
 
-    def _build_jac(self, folder: Path) -> None:
+    def _use_optimized(self, path: Path) -> None:
+        """Swap in the optimized library (from the background thread)."""
+        lib = _load(path)
+        self._check_dims(lib)
+        # One assignment each: a call in progress keeps the library it started with.
+        self._lib, self.library_path = lib, path
+
+    @property
+    def optimized(self) -> bool:
+        """Whether the optimized library is in use (not the quick first one)."""
+        return self._staged.optimized and self.library_path == self._staged.path
+
+    def wait_optimized(self, timeout: float | None = None) -> bool:
+        """Wait until the optimized library is in use; True if it is.
+
+        A cache miss first gives a quick library (:mod:`multibody.codegen.staged`)
+        and builds the optimized one in the background; this waits for it, and
+        for the stiff methods' library if one was made (at
+        most ``timeout`` seconds; without one it is certain: a build that
+        failed in the background is made here, raising its compiler error).
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> engine = CEngine(mass_spring_damper().equations, {})
+        >>> engine.wait_optimized(), engine.optimized
+        (True, True)
+        """
+        done = self._staged.wait(timeout)
+        if done and self.library_path != self._staged.path:  # a fork, or built in wait
+            self._use_optimized(self._staged.path)
+        jacobian = self._jac_staged            # the stiff methods' library, if made
+        if jacobian is not None:
+            if not jacobian.wait(timeout):
+                return False
+            if self._jac_lib._name != str(jacobian.path):   # a fork, or built in wait
+                self._jac_lib = _load(jacobian.path)
+        return done and self.optimized
+
+    def _build_jac(self, folder: Path, compiler: Compiler | None = None) -> int:
         # The same library plus the Jacobian: Radau's loop calls it from C.
         solve, integrators = _static_sources()
         flat, prepared = self._plain(), self._prepare()
@@ -497,7 +554,8 @@ class CEngine(Engine):
         self._write_and_build(folder, [model_source(self.equations, flat, prepared),
                                        jacobian_source(self.equations, flat, prepared),
                                        "#define MB_WITH_JACOBIAN 1", solve, integrators],
-                              size=size)
+                              size=size, compiler=compiler)
+        return size
 
     def _check_dims(self, lib) -> None:
         # Both libraries compute the same constants k (same generated mb_constants).
@@ -511,9 +569,21 @@ class CEngine(Engine):
 
     def _jacobian_library(self):
         if self._jac_lib is None:
-            key = hashlib.blake2b((self._key + ":jacobian").encode(), digest_size=32).hexdigest()
+            def key_of(compiler):
+                return hashlib.blake2b((self._fingerprint(compiler) + ":jacobian").encode(),
+                                       digest_size=32).hexdigest()
             what = f"the Jacobian of the {self._n_x}-state model for the stiff solver"
-            _, self._jac_lib = _load_cached(key, _announced(self._build_jac, what))
+            # Staged like the model's library, by a quick compiler with complex
+            # numbers (Radau's): gcc -O0, not tcc.
+            staged = StagedLibrary(key_of, self.compiler, _announced(self._build_jac, what),
+                                   complex_numbers=True)
+            try:
+                self._jac_lib = _load(staged.path)
+            except OSError:  # replaced meanwhile: look again
+                _, self._jac_lib = _load_cached(staged.key, _announced(self._build_jac, what))
+                return self._jac_lib
+            staged.start(lambda path: setattr(self, "_jac_lib", _load(path)))
+            self._jac_staged = staged
         return self._jac_lib
 
     # -- evaluating -----------------------------------------------------------------
@@ -582,6 +652,8 @@ class CEngine(Engine):
     def direct(self) -> Direct:
         """See :meth:`Engine.direct`: here ``call(t)`` is one ctypes call into the library.
 
+        It waits for the optimized library (:meth:`wait_optimized`) and binds it.
+
         The addresses are taken once, the constants' subexpressions are
         computed again only when the ``p`` buffer changed, and no sizes are
         checked: the buffers are the library's sizes.
@@ -595,6 +667,9 @@ class CEngine(Engine):
         >>> d.call(0.0)
         array([ 0., -4.])
         """
+        # The addresses are bound once, so bind the optimized library's: a quick
+        # one would stay in use (2-4x slower per call) after the switch.
+        self.wait_optimized()
         eom = self.equations
         x, p, r = (np.zeros(self._n_x), np.zeros(len(eom.constants)),
                    np.zeros(len(eom.specifieds)))
@@ -767,6 +842,9 @@ class CEngine(Engine):
         """One call of ``mb_integrate``; returns the filled ``_Run`` and the status."""
         analytic = method == "Radau" and not callback  # callbacks: differences (they see them)
         lib = self._jacobian_library() if analytic else self._lib
+        if method == "Radau" and not lib.mb_radau_available():
+            self.wait_optimized()   # the quick library (tcc) has no Radau: the optimized one has
+            lib = self._lib
         x_end = np.empty(self._n_x)
         run = _run_settings(method, options, stiffness, control, h0, steps_done,
                             analytic=analytic)
@@ -791,6 +869,7 @@ class CEngine(Engine):
     def binary(self) -> "ModelBinary":
         """The compiled library by value, to load in another process (a Dask worker)."""
         eom = self.equations
+        self.wait_optimized()   # workers get the optimized library, not the quick one
         if not self.library_path.exists():
             # Removed from the cache (its size cap) while this process used it:
             # the loaded library still works here, but its file is needed to send it.

@@ -28,10 +28,12 @@ True
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 import sympy as sm
 from sympy.printing.c import C99CodePrinter
+from sympy.printing.precedence import precedence
 
 from ..equations import EquationsOfMotion
 from .hoist import hoist_constants
@@ -40,7 +42,7 @@ __all__ = ["GENERATOR_VERSION", "Prepared", "prepare", "model_source", "jacobian
            "forward_mode", "is_symmetric"]
 
 #: Bump whenever the generated code changes meaning: it is part of the cache key.
-GENERATOR_VERSION = "6"
+GENERATOR_VERSION = "7"
 
 
 class _Printer(C99CodePrinter):
@@ -54,6 +56,15 @@ class _Printer(C99CodePrinter):
     def _print_Symbol(self, expr):
         name = self._names.get(expr)
         return name if name is not None else super()._print_Symbol(expr)
+
+    def _print_Pow(self, expr):
+        # (x*x), not pow(x, 2): GCC makes that of it from -O1 on, and glibc's pow
+        # is not always correctly rounded, so the quick compilers (tcc, -O0) of
+        # codegen/staged.py would otherwise differ from -O2 in the last digit.
+        if expr.exp == 2:
+            base = self.parenthesize(expr.base, precedence(expr))
+            return f"({base}*{base})"
+        return super()._print_Pow(expr)
 
     def _print_Mod(self, expr):
         # SymPy's Mod is Python's %, with the sign of the divisor; C's fmod has the
@@ -400,6 +411,30 @@ def residual_program(equations: EquationsOfMotion, prep: Prepared, w) -> tuple |
     return replacements, reduced
 
 
+def _diff(expr: sm.Expr, symbol: sm.Symbol) -> sm.Expr:
+    """``expr.diff(symbol)``, the same expression, with sums and products done here.
+
+    SymPy's ``diff`` makes a ``Derivative`` (and looks through the whole
+    expression) for every term and factor, also those without ``symbol``:
+    most of a bicycle's linearization time. Here only the terms and factors
+    that contain it are differentiated (by the rules SymPy's ``Add`` and
+    ``Mul`` apply); anything else is SymPy's own ``diff``.
+    """
+    if expr.is_Add:
+        return sm.Add(*[_diff(a, symbol) for a in expr.args if symbol in a.free_symbols])
+    if expr.is_Mul:
+        args = list(expr.args)
+        terms = []
+        for i, factor in enumerate(args):
+            if symbol in factor.free_symbols:
+                d = _diff(factor, symbol)
+                if d != 0:
+                    terms.append(functools.reduce(lambda a, b: a * b,
+                                                  args[:i] + [d] + args[i + 1:], sm.S.One))
+        return sm.Add.fromiter(terms)
+    return expr.diff(symbol)
+
+
 def forward_mode(outputs: list[sm.Expr], targets: list[tuple[str, int]], variables: list,
                  printer: _Printer, program: tuple | None = None
                  ) -> tuple[list[str], list[tuple[str, int]]]:
@@ -431,7 +466,7 @@ def forward_mode(outputs: list[sm.Expr], targets: list[tuple[str, int]], variabl
     statements: list[str] = []
 
     def partial(expr, symbol) -> str | None:
-        d = expr.diff(symbol)
+        d = _diff(expr, symbol)
         if d == 0:
             return None
         text = printer.doprint(d)
