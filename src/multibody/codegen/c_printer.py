@@ -28,7 +28,7 @@ True
 
 from __future__ import annotations
 
-import functools
+import re
 from dataclasses import dataclass, field
 
 import sympy as sm
@@ -37,21 +37,38 @@ from sympy.printing.precedence import precedence
 
 from ..equations import EquationsOfMotion
 from .hoist import hoist_constants
+from .program_c import FastPrinter
 
 __all__ = ["GENERATOR_VERSION", "Prepared", "prepare", "model_source", "jacobian_source",
            "forward_mode", "is_symmetric"]
 
 #: Bump whenever the generated code changes meaning: it is part of the cache key.
-GENERATOR_VERSION = "7"
+GENERATOR_VERSION = "8"
 
 
 class _Printer(C99CodePrinter):
-    """C99 printer that maps the plain symbols to array elements by a dict lookup."""
+    """C99 printer that maps the plain symbols to array elements by a dict lookup.
+
+    :meth:`doprint` prints the common node types (sums, products, powers,
+    numbers, symbols, elementary functions) by
+    :class:`~multibody.codegen.program_c.FastPrinter`, ten times faster than
+    SymPy's printer (which sorts every sum's and product's terms for
+    display: most of a first result's printing), and hands it the rest.
+    """
 
     def __init__(self, names: dict):
         super().__init__({"strict": True} if "strict" in C99CodePrinter._default_settings
                          else {})
         self._names = names
+        self._fast = FastPrinter(names, fallback=self._sympy_doprint)
+
+    def doprint(self, expr, assign_to=None):
+        if assign_to is not None:
+            return super().doprint(expr, assign_to)
+        return self._fast.doprint(sm.sympify(expr))
+
+    def _sympy_doprint(self, expr) -> str:
+        return super().doprint(expr)
 
     def _print_Symbol(self, expr):
         name = self._names.get(expr)
@@ -113,15 +130,29 @@ _LOCALS_LIMIT = 400
 _CHUNK = 250
 
 
+def common_subexpressions(exprs: list, prefix: str) -> tuple[list, list]:
+    """``sm.cse(exprs, optimizations=None, order='none')`` without its ``opt_cse`` pass.
+
+    The temporaries are real symbols ``prefix_0, prefix_1, ...``. SymPy's
+    ``cse`` always runs ``opt_cse`` (common parts of sums and products,
+    negations) before the tree pass; on these expressions that took more
+    than the tree pass itself, and GCC shares what it would have found.
+    """
+    from sympy.simplify.cse_main import tree_cse
+
+    symbols = sm.numbered_symbols(f"{prefix}_", real=True)
+    return tree_cse([sm.sympify(e) for e in exprs], symbols, {}, "none", ())
+
+
 def _function(name: str, params: str, args: str, targets: list[str], exprs: list[sm.Expr],
-              printer: _Printer, prefix: str) -> str:
+              printer: _Printer, prefix: str, program: tuple | None = None) -> str:
     """C function ``name`` that assigns ``exprs`` to ``targets``, sharing work.
 
-    ``optimizations=None``: SymPy's extra CSE passes cost far more than they
-    save on these expressions; the C compiler does the rest.
+    The sharing is :func:`common_subexpressions`, or ``program``
+    ``(replacements, reduced)`` if it is done already.
     """
-    symbols = sm.numbered_symbols(f"{prefix}_", real=True)
-    replacements, reduced = sm.cse(exprs, symbols=symbols, optimizations=None, order="none")
+    replacements, reduced = program if program is not None else \
+        common_subexpressions(exprs, prefix)
     big = len(replacements) > _LOCALS_LIMIT
     statements = []
     for i, (symbol, expr) in enumerate(replacements):
@@ -203,6 +234,9 @@ class Prepared:
     constants: dict
     symmetric: bool
     program: list = field(default_factory=list)
+    #: :func:`evaluation_program`'s result, once made (``mb_eval`` and the
+    #: Jacobians share it).
+    evaluation: tuple | None = field(default=None, repr=False, compare=False)
 
 
 def prepare(equations: EquationsOfMotion, flat: list[sm.Expr],
@@ -322,7 +356,8 @@ def model_source(equations: EquationsOfMotion, flat: list[sm.Expr],
     names = _names(eom, {k: f"k[{i}]" for i, k in enumerate(constants)})
     eval_c = _function("mb_eval", "double t, const double *x, const double *p, const double *k, "
                        "const double *r, double *kin, double *M, double *f",
-                       "t, x, p, k, r, kin, M, f", targets, exprs, _Printer(names), "c")
+                       "t, x, p, k, r, kin, M, f", targets, exprs, _Printer(names), "c",
+                       evaluation_program(prep))
     return "\n".join(head) + "\n" + constants_c + "\n" + eval_c
 
 
@@ -380,32 +415,50 @@ def evaluate_targets(prep: Prepared) -> tuple[list[str], list]:
     return targets, exprs
 
 
-def residual_program(equations: EquationsOfMotion, prep: Prepared, w) -> tuple | None:
-    """``[kin, f - M w]`` as a straight-line program ``(assignments, outputs)``, or None.
+def evaluation_program(prep: Prepared) -> tuple[list, list]:
+    """The common subexpressions of what ``mb_eval`` computes (:func:`evaluate_targets`).
 
-    For equations with a program (multibody's own forming) only: the program
-    is the straight-line program already, and ``M`` and ``f`` become
-    assignments too, so ``g = f - M w`` is cheap to differentiate. None for
-    SymPy-formed equations: :func:`forward_mode` makes the program by CSE.
+    ``(replacements, reduced)`` of :func:`common_subexpressions`, made once
+    per :class:`Prepared`: ``mb_eval`` prints it, and the Jacobians
+    (:func:`residual_program`) differentiate it.
     """
-    if not (prep.program or equations.program):
-        return None
+    if prep.evaluation is None:
+        prep.evaluation = common_subexpressions(evaluate_targets(prep)[1], "c")
+    return prep.evaluation
+
+
+def residual_program(equations: EquationsOfMotion, prep: Prepared, w) -> tuple:
+    """``[kin, f - M w]`` as a straight-line program ``(assignments, outputs)``.
+
+    For equations with a program (multibody's own forming) the program is
+    the straight-line program already; for SymPy-formed ones it is the CSE
+    of ``mb_eval`` (:func:`evaluation_program`, made once for both). ``M``
+    and ``f`` become assignments too, so ``g = f - M w`` is cheap to
+    differentiate.
+    """
     n_m = equations.mass_matrix.shape[0]
-    replacements = list(prep.program)
+    n_q = len(prep.kin)
+    if prep.program or equations.program:
+        replacements = list(prep.program)
+        kin, values = list(prep.kin), None
+    else:
+        shared, reduced = evaluation_program(prep)
+        replacements = list(shared)
+        kin, values = reduced[:n_q], iter(reduced[n_q:])
     cell = {}
     for i in range(n_m):
         for j in range(i + 1 if prep.symmetric else n_m):
             symbol = sm.Symbol(f"mb_m{i}_{j}", real=True)
-            replacements.append((symbol, prep.mass[i][j]))
+            replacements.append((symbol, prep.mass[i][j] if values is None else next(values)))
             cell[i, j] = symbol
             if prep.symmetric:          # only the lower triangle was made
                 cell[j, i] = symbol
     forcing = []
     for i in range(n_m):
         symbol = sm.Symbol(f"mb_f{i}", real=True)
-        replacements.append((symbol, prep.forcing[i]))
+        replacements.append((symbol, prep.forcing[i] if values is None else next(values)))
         forcing.append(symbol)
-    reduced = list(prep.kin) + [
+    reduced = kin + [
         forcing[i] - sm.Add(*[cell[i, j] * w[j] for j in range(n_m) if prep.mass[i][j] != 0])
         for i in range(n_m)]
     return replacements, reduced
@@ -420,6 +473,8 @@ def _diff(expr: sm.Expr, symbol: sm.Symbol) -> sm.Expr:
     that contain it are differentiated (by the rules SymPy's ``Add`` and
     ``Mul`` apply); anything else is SymPy's own ``diff``.
     """
+    if expr.is_Atom:
+        return sm.S.One if expr == symbol else sm.S.Zero
     if expr.is_Add:
         return sm.Add(*[_diff(a, symbol) for a in expr.args if symbol in a.free_symbols])
     if expr.is_Mul:
@@ -428,11 +483,112 @@ def _diff(expr: sm.Expr, symbol: sm.Symbol) -> sm.Expr:
         for i, factor in enumerate(args):
             if symbol in factor.free_symbols:
                 d = _diff(factor, symbol)
-                if d != 0:
-                    terms.append(functools.reduce(lambda a, b: a * b,
-                                                  args[:i] + [d] + args[i + 1:], sm.S.One))
+                if d != 0:   # one flatten (SymPy's reduce of a*b made one per factor)
+                    terms.append(sm.Mul(*args[:i], d, *args[i + 1:]))
         return sm.Add.fromiter(terms)
+    if expr.is_Pow and symbol not in expr.exp.free_symbols:
+        # Pow._eval_derivative with a constant exponent
+        d = _diff(expr.base, symbol)
+        return expr * (d * expr.exp / expr.base) if d != 0 else sm.S.Zero
+    if isinstance(expr, _CHAIN) and len(expr.args) == 1:
+        # Function._eval_derivative, one argument: f'(a) * a'
+        d = _diff(expr.args[0], symbol)
+        return expr.fdiff(1) * d if d != 0 else sm.S.Zero
     return expr.diff(symbol)
+
+
+#: Functions differentiated by the chain rule as SymPy's ``Function`` does it
+#: (none of them has its own ``_eval_derivative``).
+_CHAIN = (sm.sin, sm.cos, sm.tan, sm.exp, sm.log, sm.sinh, sm.cosh, sm.tanh, sm.asin,
+          sm.acos, sm.atan)
+
+
+#: C text that needs no parentheses as a factor: a name, an element, a number.
+_ATOMIC = re.compile(r"[A-Za-z_][\w]*(\[\d+\])?|\d+(\.\d*)?(e[+-]?\d+)?")
+
+
+class _Derivatives:
+    """C text of ``d expr/d symbol`` for the small expressions of a straight-line program.
+
+    Sums, products, constant powers and the elementary functions are
+    differentiated as text by the rules SymPy applies (its ``Mul`` and
+    ``Add`` flattening of every term was most of a Jacobian's generation);
+    anything else goes through :func:`_diff` and is printed. Free symbols
+    and printed subexpressions are kept per node.
+    """
+
+    def __init__(self, printer: _Printer):
+        self._printer = printer
+        self._free: dict[int, frozenset] = {}
+        self._text: dict[int, str] = {}
+        self._keep: list = []       # visited nodes stay alive: their ids stay unique
+
+    def free(self, expr) -> frozenset:
+        key = id(expr)
+        found = self._free.get(key)
+        if found is None:
+            if expr.is_Symbol:
+                found = frozenset((expr,))
+            elif expr.is_Atom:
+                found = frozenset()
+            elif expr.is_Add or expr.is_Mul or expr.is_Pow or isinstance(expr, _CHAIN):
+                found = frozenset().union(*(self.free(a) for a in expr.args))
+            else:
+                found = frozenset(expr.free_symbols)
+            self._free[key] = found
+            self._keep.append(expr)
+        return found
+
+    def text(self, expr) -> str:
+        key = id(expr)
+        found = self._text.get(key)
+        if found is None:
+            found = self._text[key] = self._printer.doprint(expr)
+            self._keep.append(expr)
+        return found
+
+    def factor(self, expr) -> str:
+        """``expr`` printed as a factor of a product."""
+        text = self.text(expr)
+        return text if _ATOMIC.fullmatch(text) or isinstance(expr, _CHAIN) else f"({text})"
+
+    def of(self, expr, symbol) -> str | None:
+        """``d expr/d symbol`` as C, or None where it is structurally zero."""
+        if symbol not in self.free(expr):
+            return None
+        if expr.is_Symbol:
+            return "1.0"          # it is the symbol (it depends on it)
+        if expr.is_Add:
+            parts = [d for d in (self.of(a, symbol) for a in expr.args) if d is not None]
+            return " + ".join(parts) if parts else None
+        if expr.is_Mul:
+            terms = []
+            args = expr.args
+            for i, factor in enumerate(args):
+                d = self.of(factor, symbol)
+                if d is None:
+                    continue
+                others = [self.factor(a) for j, a in enumerate(args) if j != i]
+                if d != "1.0" or not others:
+                    others.append(d if _ATOMIC.fullmatch(d) else f"({d})")
+                terms.append("*".join(others))
+            return " + ".join(terms) if terms else None
+        if expr.is_Pow and symbol not in self.free(expr.exp):
+            base, exponent = expr.args
+            d = self.of(base, symbol)
+            if d is None:
+                return None
+            outer = (f"2.0*{self.factor(base)}" if exponent == 2 else
+                     self.factor(sm.Mul(exponent, sm.Pow(base, exponent - 1))))
+            return outer if d == "1.0" else f"{outer}*({d})"
+        if isinstance(expr, _CHAIN) and len(expr.args) == 1:
+            d = self.of(expr.args[0], symbol)
+            if d is None:
+                return None
+            outer = self.factor(expr.fdiff(1))
+            return outer if d == "1.0" else f"{outer}*({d})"
+        d = _diff(expr, symbol)
+        return None if d == 0 else self._printer.doprint(d)
 
 
 def forward_mode(outputs: list[sm.Expr], targets: list[tuple[str, int]], variables: list,
@@ -459,18 +615,18 @@ def forward_mode(outputs: list[sm.Expr], targets: list[tuple[str, int]], variabl
     if program is not None:
         replacements, reduced = program
     else:
-        replacements, reduced = sm.cse(outputs, symbols=sm.numbered_symbols("a_", real=True),
-                                       optimizations=None, order="none")
+        replacements, reduced = common_subexpressions(outputs, "a")
     gradients: dict = {}        # temporary -> {variable index: C name of its derivative}
     counts = {"da": 0, "pa": 0}
     statements: list[str] = []
 
+    derivatives = _Derivatives(printer)
+
     def partial(expr, symbol) -> str | None:
-        d = _diff(expr, symbol)
-        if d == 0:
+        text = derivatives.of(expr, symbol)
+        if text is None:
             return None
-        text = printer.doprint(d)
-        if d.is_Atom:
+        if _ATOMIC.fullmatch(text):
             return text
         slot = f"pa[{counts['pa']}]"  # stored once, used for every variable
         counts["pa"] += 1
@@ -479,7 +635,7 @@ def forward_mode(outputs: list[sm.Expr], targets: list[tuple[str, int]], variabl
 
     def chain(expr) -> dict:
         terms: dict[int, list[str]] = {}
-        for symbol in sorted(expr.free_symbols, key=sm.default_sort_key):
+        for symbol in sorted(derivatives.free(expr), key=sm.default_sort_key):
             if symbol in index:
                 d = partial(expr, symbol)
                 if d is not None:
@@ -489,7 +645,8 @@ def forward_mode(outputs: list[sm.Expr], targets: list[tuple[str, int]], variabl
                 if d is None:
                     continue
                 for m, name in gradients[symbol].items():
-                    terms.setdefault(m, []).append(name if d == "1" else f"{d}*{name}")
+                    terms.setdefault(m, []).append(name if d in ("1", "1.0") else
+                                                   f"{d}*{name}")
         return terms
 
     for i, (symbol, expr) in enumerate(replacements):

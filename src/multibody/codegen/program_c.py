@@ -55,14 +55,18 @@ class FastPrinter:
     second for a 32-link chain); this one prints ``Add``, ``Mul``, ``Pow``,
     numbers, symbols and the elementary functions directly, always with
     double literals and explicit parentheses, and hands anything else
-    (``Piecewise``, ``sign``, ...) to the C99 printer.
+    (``Piecewise``, ``sign``, ...) to the C99 printer (``fallback``, a
+    function of the expression: default SymPy's own printing of
+    :class:`~multibody.codegen.c_printer._Printer`).
     """
 
-    def __init__(self, names: dict):
-        from .c_printer import _Printer
-
+    def __init__(self, names: dict, fallback=None):
         self._names = names
-        self._fallback = _Printer(names)
+        if fallback is None:
+            from .c_printer import _Printer
+
+            fallback = _Printer(names)._sympy_doprint
+        self._fallback_print = fallback
 
     def doprint(self, expr) -> str:
         return self._print(expr)
@@ -74,11 +78,12 @@ class FastPrinter:
             return f"({int(expr.p)}.0/{int(expr.q)}.0)"
         if expr.is_Float:
             return repr(float(expr))
-        return self._fallback.doprint(expr)  # pi, E, ...
+        return self._fallback_print(expr)  # pi, E, ...
 
     def _wrapped(self, expr) -> str:
         text = self._print(expr)
-        if expr.is_Symbol or (expr.is_Number and not expr.is_Rational and expr >= 0) or \
+        # (no comparison of nan or zoo: they raise)
+        if expr.is_Symbol or (expr.is_Float and not expr.is_negative) or \
                 (expr.is_Integer and expr >= 0) or isinstance(expr, tuple(_FUNCTIONS)):
             return text
         return f"({text})"
@@ -86,7 +91,7 @@ class FastPrinter:
     def _print(self, expr) -> str:
         if expr.is_Symbol:
             name = self._names.get(expr)
-            return name if name is not None else self._fallback.doprint(expr)
+            return name if name is not None else self._fallback_print(expr)
         if expr.is_Number:
             return self._number(expr)
         if expr.is_Add:
@@ -132,7 +137,7 @@ class FastPrinter:
         name = _FUNCTIONS.get(expr.func)
         if name is not None:
             return f"{name}({', '.join(self._print(a) for a in expr.args)})"
-        return self._fallback.doprint(expr)
+        return self._fallback_print(expr)
 
 
 def statement_count(prep) -> int:
