@@ -48,6 +48,24 @@ def _hoistable(expr) -> bool:
             and not isinstance(expr, (Boolean, sm.core.relational.Relational, ExprCondPair)))
 
 
+def _part(cls, args: list):
+    """``cls(*args)`` for ``args`` taken from one canonical ``Add`` or ``Mul``, in order.
+
+    They are sorted and combined already, so the node is made as it is,
+    without SymPy's flatten (most of the hoisting's time). A number times a
+    sum is the exception: ``Mul`` distributes it (``2*(x + y)`` is
+    ``2*x + 2*y``), so that goes through ``cls`` itself.
+    """
+    if not args:
+        return cls.identity
+    if len(args) == 1:
+        return args[0]
+    if cls is sm.Mul and len(args) == 2 and any(a.is_Number for a in args) \
+            and any(a.is_Add for a in args):
+        return cls(*args)
+    return cls._from_args(args)
+
+
 class _Hoister:
     def __init__(self, variables: set, prefix: str):
         self.variables = variables
@@ -85,7 +103,7 @@ class _Hoister:
             fixed = [a for a in term.args if not self.varying(a)]
             if fixed:
                 moving = [a for a in term.args if self.varying(a)]
-                return sm.Mul(*fixed), sm.Mul(*moving)
+                return _part(sm.Mul, fixed), _part(sm.Mul, moving)
         return sm.Integer(1), term
 
     def rewrite(self, expr):
@@ -109,14 +127,14 @@ class _Hoister:
                 else:
                     coefficient, moving = self._split(term)
                     groups.setdefault(moving, []).append(coefficient)
-            terms = [self.constant(sm.Add(*fixed))] if fixed else []
+            terms = [self.constant(_part(sm.Add, fixed))] if fixed else []
             for moving, coefficients in groups.items():
                 terms.append(self.constant(sm.Add(*coefficients)) * self.rewrite(moving))
             result = sm.Add(*terms)
         elif expr.is_Mul:
             fixed = [a for a in expr.args if not self.varying(a)]
             moving = [self.rewrite(a) for a in expr.args if self.varying(a)]
-            result = sm.Mul(self.constant(sm.Mul(*fixed)) if fixed else 1, *moving)
+            result = sm.Mul(self.constant(_part(sm.Mul, fixed)) if fixed else 1, *moving)
         else:
             result = expr.func(*[self.rewrite(a) for a in expr.args])
         self._rewritten[key] = result
