@@ -47,3 +47,23 @@ def test_xreplace_all_is_xreplace_on_shared_subexpressions():
     x, y = sm.symbols("x y")
     shared = sm.sin(x) + y
     assert dag.xreplace_all([shared * x, shared**2], {shared: y}) == [x * y, y**2]
+
+
+def _canonical(expr):
+    """``expr`` with every node made again by SymPy (its sums and products sorted)."""
+    if not expr.args:
+        return expr
+    return expr.func(*[_canonical(a) for a in expr.args])
+
+
+def test_xreplace_all_renaming_is_xreplace_up_to_the_order_of_terms():
+    """The plain symbols' renaming skips SymPy's flatten: the same expressions once sorted."""
+    for eom, exprs in _cases():
+        rule = eom._plain_rule
+        renamed = dag.xreplace_all(exprs, rule, renaming=True)
+        assert [_canonical(e) for e in renamed] == [e.xreplace(rule) for e in exprs]
+    # a child that changes kind (sqrt(q**2) of a real symbol is Abs) goes through SymPy
+    q, m = me.dynamicsymbols("q"), sm.Symbol("m")
+    x = sm.Symbol("x", real=True)
+    renamed = dag.xreplace_all([m * sm.sqrt(q**2) + q], {q: x}, renaming=True)
+    assert renamed[0].args[0] == m * sm.Abs(x) and _canonical(renamed[0]) == m * sm.Abs(x) + x

@@ -86,11 +86,17 @@ def free_symbols(exprs: Iterable, walked: list | None = None) -> set:
     return set().union(*(free[id(e)] for e in exprs))
 
 
-def xreplace_all(exprs: Iterable, rule: dict) -> list:
+def xreplace_all(exprs: Iterable, rule: dict, renaming: bool = False) -> list:
     """``[e.xreplace(rule) for e in exprs]``, each distinct node rebuilt once.
 
     Matches top-down as :meth:`sympy.Basic.xreplace` does (a node in
     ``rule`` is replaced whole, its arguments not looked at).
+
+    ``renaming``: ``rule`` maps distinct nodes to distinct symbols (code
+    generation's plain symbols). Then a sum or product whose arguments keep
+    their kinds is made as it is, in its old order, without SymPy's flatten
+    (nothing can combine that did not before): equal to ``xreplace``'s up to
+    the order of the terms (most of the time of the bicycle's renaming).
     """
     exprs = [sm.sympify(e) for e in exprs]
     if not rule:
@@ -114,6 +120,13 @@ def xreplace_all(exprs: Iterable, rule: dict) -> list:
                 continue
             args = tuple(done[id(a)] for a in node.args)
             changed = any(new is not old for new, old in zip(args, node.args))
-            done[key] = node.func(*args) if changed else node
+            if not changed:
+                done[key] = node
+            elif renaming and (node.is_Add or node.is_Mul) and all(
+                    type(new) is type(old) or (new.is_Symbol and old in rule)
+                    for new, old in zip(args, node.args)):
+                done[key] = node.func._from_args(args, node.is_commutative)
+            else:
+                done[key] = node.func(*args)
             keep.append(node)
     return [done[id(e)] for e in exprs]

@@ -283,11 +283,12 @@ class EquationsOfMotion:
 
     def plain(self) -> list[sm.Expr]:
         """:meth:`expressions` in the :attr:`plain_symbols`, ready for code generation."""
-        return dag.xreplace_all(self.expressions(), self._plain_rule)
+        return dag.xreplace_all(self.expressions(), self._plain_rule, renaming=True)
 
     def plain_program(self) -> list[tuple[sm.Symbol, sm.Expr]]:
         """:attr:`program` in the :attr:`plain_symbols` (the ``z_i`` stay)."""
-        plain = dag.xreplace_all([expr for _, expr in self.program], self._plain_rule)
+        plain = dag.xreplace_all([expr for _, expr in self.program], self._plain_rule,
+                                 renaming=True)
         return [(symbol, expr) for (symbol, _), expr in zip(self.program, plain)]
 
 
