@@ -66,6 +66,21 @@ def _part(cls, args: list):
     return cls._from_args(args)
 
 
+def _times(constant, moving):
+    """``constant * moving``: a constant factor put first in a varying product.
+
+    Nothing of ``moving`` (varying) can combine with it, so the product is
+    made as it is unless a number is involved (SymPy multiplies numbers,
+    and distributes one over a sum).
+    """
+    if constant is sm.S.One:
+        return moving
+    if constant.is_Number or moving.is_Number or moving.is_Add or \
+            (moving.is_Mul and moving.args[0].is_Number):
+        return constant * moving
+    return sm.Mul._from_args((constant, *moving.args) if moving.is_Mul else (constant, moving))
+
+
 class _Hoister:
     def __init__(self, variables: set, prefix: str):
         self.variables = variables
@@ -73,6 +88,7 @@ class _Hoister:
         self._varying: dict[int, bool] = {}
         self._rewritten: dict[int, sm.Basic] = {}
         self._keep: list = []   # keeps visited nodes alive so id()s stay unique
+        self._parts: dict = {}
         self.constants: dict[sm.Basic, sm.Symbol] = {}
 
     def varying(self, expr) -> bool:
@@ -106,6 +122,14 @@ class _Hoister:
                 return _part(sm.Mul, fixed), _part(sm.Mul, moving)
         return sm.Integer(1), term
 
+    def _rewrite_part(self, moving):
+        """:meth:`rewrite` of a varying part made by :meth:`_split` (a new node each
+        time, so kept by value: the same part recurs in many sums)."""
+        done = self._parts.get(moving)
+        if done is None:
+            done = self._parts[moving] = self.rewrite(moving)
+        return done
+
     def rewrite(self, expr):
         key = id(expr)
         done = self._rewritten.get(key)
@@ -129,7 +153,8 @@ class _Hoister:
                     groups.setdefault(moving, []).append(coefficient)
             terms = [self.constant(_part(sm.Add, fixed))] if fixed else []
             for moving, coefficients in groups.items():
-                terms.append(self.constant(sm.Add(*coefficients)) * self.rewrite(moving))
+                terms.append(_times(self.constant(sm.Add(*coefficients)),
+                                    self._rewrite_part(moving)))
             result = sm.Add(*terms)
         elif expr.is_Mul:
             fixed = [a for a in expr.args if not self.varying(a)]
