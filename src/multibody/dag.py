@@ -21,11 +21,34 @@ True
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import functools
+import gc
+from collections.abc import Callable, Iterable
 
 import sympy as sm
 
-__all__ = ["nodes", "atoms", "free_symbols", "xreplace_all"]
+__all__ = ["nodes", "atoms", "free_symbols", "xreplace_all", "gc_paused"]
+
+
+def gc_paused(function: Callable) -> Callable:
+    """``function`` run with Python's cyclic garbage collector paused.
+
+    Building expressions makes many objects and no garbage cycles to speak
+    of, but each allocation burst starts a collection that traverses the whole
+    heap, SymPy's derivation of the model included: a third of the time from
+    ``System(...)`` to a 20-state model's first result. The collector is
+    turned back on afterwards (if it was on) and collects as usual.
+    """
+    @functools.wraps(function)
+    def paused(*args, **kwargs):
+        if not gc.isenabled():
+            return function(*args, **kwargs)
+        gc.disable()
+        try:
+            return function(*args, **kwargs)
+        finally:
+            gc.enable()
+    return paused
 
 _BASIC_FREE = sm.Basic.__dict__["free_symbols"]
 _UNION_OF_ARGS: dict[type, bool] = {}
@@ -86,6 +109,7 @@ def free_symbols(exprs: Iterable, walked: list | None = None) -> set:
     return set().union(*(free[id(e)] for e in exprs))
 
 
+@gc_paused
 def xreplace_all(exprs: Iterable, rule: dict, renaming: bool = False) -> list:
     """``[e.xreplace(rule) for e in exprs]``, each distinct node rebuilt once.
 

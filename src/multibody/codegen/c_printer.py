@@ -35,6 +35,7 @@ import sympy as sm
 from sympy.printing.c import C99CodePrinter
 from sympy.printing.precedence import precedence
 
+from ..dag import gc_paused
 from ..equations import EquationsOfMotion
 from .hoist import hoist_constants
 from .program_c import FastPrinter
@@ -239,6 +240,7 @@ class Prepared:
     evaluation: tuple | None = field(default=None, repr=False, compare=False)
 
 
+@gc_paused
 def prepare(equations: EquationsOfMotion, flat: list[sm.Expr],
             program: list | None = None) -> Prepared:
     """Hoist the constant parts of ``flat`` (see :mod:`multibody.codegen.hoist`).
@@ -308,6 +310,7 @@ def _head(eom: EquationsOfMotion, prep: Prepared) -> list[str]:
     ]
 
 
+@gc_paused
 def model_sources(equations: EquationsOfMotion, flat: list[sm.Expr], prepared: Prepared,
                   parts: int) -> tuple[str, list[str]]:
     """Like :func:`model_source`, with a big program's functions in ``parts`` files.
@@ -324,6 +327,7 @@ def model_sources(equations: EquationsOfMotion, flat: list[sm.Expr], prepared: P
     return "\n".join(_head(equations, prepared)) + "\n" + main, sources
 
 
+@gc_paused
 def model_source(equations: EquationsOfMotion, flat: list[sm.Expr],
                  prepared: Prepared | None = None) -> str:
     """C source of the size macros, ``mb_constants`` and ``mb_eval`` (see the module doc).
@@ -361,6 +365,7 @@ def model_source(equations: EquationsOfMotion, flat: list[sm.Expr],
     return "\n".join(head) + "\n" + constants_c + "\n" + eval_c
 
 
+@gc_paused
 def jacobian_source(equations: EquationsOfMotion, flat: list[sm.Expr],
                     prepared: Prepared | None = None) -> str:
     """C source of ``int mb_eval_jac``: ``d kin/dx`` and ``d(f - M w)/dx`` at fixed ``w``.

@@ -47,6 +47,7 @@ from importlib import resources
 import numpy as np
 import sympy as sm
 
+from ..dag import gc_paused
 from ..equations import EquationsOfMotion
 from .c_printer import (GENERATOR_VERSION, _PRELUDE, _Printer, _chunked, _function, _names,
                         forward_mode, model_source, prepare, residual_program)
@@ -141,6 +142,7 @@ def _c_names(equations: EquationsOfMotion, n_params: int) -> dict:
     return names
 
 
+@gc_paused
 def _vector_source(name: str, exprs: list, names: dict) -> str:
     """``void name(t, x, xd, p, r, c, out)`` computing ``out[i] = exprs[i]``."""
     targets = [f"out[{i}]" for i in range(len(exprs))]
@@ -149,6 +151,7 @@ def _vector_source(name: str, exprs: list, names: dict) -> str:
     return body + f"\nvoid {name}({_SIGNATURE})\n{{\n    {name}_impl({_ARGS});\n}}\n"
 
 
+@gc_paused
 def _jacobian_source(name: str, exprs: list, variables: list, names: dict) -> str:
     """``int name(t, x, xd, p, r, c, out)``: d exprs/d variables, row-major, in ``out``."""
     n_v = len(variables)
@@ -265,6 +268,7 @@ class _CLinear(LinearFunctions):
         return xdot, jx, jr[:, :self.n_r].copy()
 
 
+@gc_paused
 def _jacobian_xr_source(equations: EquationsOfMotion, prep) -> str:
     """``mb_eval_jac_xr``: d kin/d[x, r] and d(f - M w)/d[x, r] at fixed ``w``."""
     eom = equations
