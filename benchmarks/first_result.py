@@ -301,7 +301,11 @@ def _write(results, settings, options, repeat) -> None:
              "'warm' a new `System` in the same process on the warm cache, 'new process' the same in a fresh process. "
              "'its CPU': CPU seconds of the first result (the process and the compilers it "
              f"waited for); on a loaded machine (load average {os.getloadavg()[0]:.1f} at the "
-             "end) the wall times are longer by the waits for a core.", ""]
+             "end) the wall times are longer by the waits for a core.", "",
+             "Command: `PYTHONPATH=src python benchmarks/first_result.py "
+             + " ".join(sys.argv[1:]) + "`" + (" ('baseline': that source tree, another "
+                                               "version of multibody)." if "--baseline" in
+                                               sys.argv else ""), ""]
     header = ("| model | setting | first eigenvalues | first integrate | its CPU | optimized | "
               "warm | new process |")
     lines += [header, "|---|---|---|---|---|---|---|---|"]
