@@ -17,7 +17,10 @@ symbols: a symbol that appears only there (a feedback gain ``k_p`` in
 ``System.constants``. It is compiled into the generated code together with
 the equations, with its numbers as runtime parameters
 (:func:`parametrize`): changing ``5 * sin(t)`` to ``6 * sin(t)`` reuses the
-compiled code. A specified that is not given is 0.0, as in PyDy. With ``trace=True`` a callable that is
+compiled code. A specified that is not given is 0.0, as in PyDy, unless it is
+an ``implemented_function`` of the states and the time (``f(x(t))`` with
+``f = implemented_function('f', lambda x: 2 * x)``): then its implementation is
+called, as a callable would be. With ``trace=True`` a callable that is
 plain elementwise NumPy math of ``(x, t)`` is turned into such expressions
 too, once its traced form is checked to give the same numbers (see
 :mod:`multibody.codegen.tracing`); any other callable is called back.
@@ -286,6 +289,18 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
                     f"specifieds gives {array.size} value(s) for {_joined(names)}; "
                     f"expected {_expected(len(group))}")
             plan.constant[list(slots)] = array.reshape(-1)
+    for slot, symbol in enumerate(symbols):
+        if symbol not in given and _implementation(symbol) is not None:
+            # Its Python implementation is its value: called like a user's f(x, t).
+            function = _implemented_callable(symbol, states, time)
+            callback = Callback(function, (slot,), (symbol_name(symbol),))
+            traced = _traced(function, 1, states, time, x0, t0, t_end) if trace else None
+            if traced is None:
+                callback.check(x0, t0)
+                plan.callbacks.append(callback)
+            else:
+                plan.expressions[slot] = traced[0]
+            given.add(symbol)
     _derive_prescribed(plan, given, symbols, states, time)
     for slot in sorted(plan.expressions):
         template, numbers = _parametrized(plan.expressions[slot], f"r{slot}")
@@ -480,6 +495,43 @@ def _tracer():
     from .codegen.tracing import trace_callable
 
     return trace_callable
+
+
+def _implementation(symbol):
+    """The Python implementation of an applied ``implemented_function``, else None."""
+    if isinstance(symbol, AppliedUndef):
+        return getattr(type(symbol), "_imp_", None)
+    return None
+
+
+def _implemented_callable(symbol: sm.Expr, states: tuple, time: sm.Symbol) -> Callable:
+    """``f(x, t)`` calling the implementation of ``symbol``, an applied implemented function.
+
+    Raises
+    ------
+    InputError
+        If its arguments use anything but the states and the time (the
+        implementation is called with those alone).
+    """
+    allowed = set(states) | {time}
+    used = set()
+    for arg in symbol.args:
+        used |= arg.free_symbols | {f for f in _functions(arg) if _implementation(f) is None}
+        used |= arg.atoms(sm.Derivative)
+    unknown = used - allowed
+    if unknown:
+        raise InputError(
+            f"{symbol} is an implemented_function whose arguments use "
+            f"{', '.join(sorted(map(str, unknown)))}: multibody calls its implementation with "
+            "the states and the time only. Give sys.specifieds[" + str(symbol) + "] as a "
+            "function f(x, t) or a SymPy expression instead")
+    plain = sm.symbols(f"_x0:{len(states)}")
+    evaluate = sm.lambdify([plain, time], symbol.xreplace(dict(zip(states, plain))),
+                           modules="numpy")
+
+    def implemented(x, t):
+        return evaluate(x, t)
+    return implemented
 
 
 def _functions(expr: sm.Expr) -> set:

@@ -35,7 +35,18 @@ def _run(env_cache, *, wait=True):
 
 
 def _entries(root):
-    return [p for p in root.glob("*/*") if p.is_dir() and not p.parent.name.startswith(".")]
+    return [p for p in root.glob("*/*") if p.is_dir() and not p.parent.name.startswith(".")
+            and not p.name.startswith(".")]
+
+
+def _is_valid(entry):
+    """Whether the entry folder ``entry`` is complete and checks out."""
+    with cache._open_root(entry.parent.parent) as top:
+        found = cache._open_entry(top, entry.name)
+    if found is None:
+        return False
+    found.close()
+    return True
 
 
 def test_two_processes_build_the_same_model(tmp_path):
@@ -46,7 +57,7 @@ def test_two_processes_build_the_same_model(tmp_path):
     assert outputs[0][0] == outputs[1][0]
     entries = _entries(tmp_path)
     assert len(entries) == 1
-    assert cache._valid(entries[0], entries[0].name)
+    assert _is_valid(entries[0])
     assert not list(tmp_path.glob(".tmp-*"))
 
 
@@ -61,7 +72,7 @@ def test_truncated_library_is_rebuilt(tmp_path):
     assert code2 == 0, err2
     assert out2 == out
     assert library.stat().st_size == size
-    assert cache._valid(library.parent, library.parent.name)
+    assert _is_valid(library.parent)
 
 
 def test_cache_folder_is_private(tmp_path, monkeypatch):
@@ -191,8 +202,8 @@ def test_replacing_a_corrupt_entry_never_removes_a_good_one(tmp_path, monkeypatc
     a_judged = threading.Event()
     valid = cache._valid
 
-    def checked(entry, k):
-        result = valid(entry, k)
+    def checked(*args):
+        result = valid(*args)
         if (threading.current_thread().name == "A" and a_built.is_set()
                 and not result and not b_done.is_set()):
             a_judged.set()
@@ -228,7 +239,7 @@ def test_replacing_a_corrupt_entry_never_removes_a_good_one(tmp_path, monkeypatc
     assert not errors
     final = path.read_bytes()
     assert seen["A"] == seen["B"] == final and final in (b"A", b"B")
-    assert valid(path.parent, key)
+    assert _is_valid(path.parent)
 
 
 def test_engine_retries_once_when_loading_fails(monkeypatch):

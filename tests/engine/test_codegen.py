@@ -107,16 +107,13 @@ def test_lagrange_with_multipliers():
 
 def test_cache_key_covers_the_python_generator(monkeypatch):
     """Editing the generator (without bumping GENERATOR_VERSION) changes the key."""
-    import hashlib
-    from pathlib import Path
+    from multibody.codegen import c_engine, fingerprint
 
-    from multibody.codegen import c_engine
-
-    folder = Path(c_engine.__file__).parent
-    h = hashlib.blake2b(digest_size=32)
-    for name in ("c_printer.py", "program_c.py", "hoist.py", "c_engine.py", "compile.py"):
-        h.update(name.encode() + b"\0" + (folder / name).read_bytes() + b"\0")
-    assert c_engine._generator_digest() == h.hexdigest()
+    names = {name for name, _ in fingerprint._package_files()}
+    assert {"codegen/c_printer.py", "codegen/program_c.py", "codegen/hoist.py",
+            "codegen/c_engine.py", "codegen/compile.py", "codegen/engine.py",
+            "codegen/solve.c", "integrators/loop.c"} <= names
+    assert c_engine._generator_digest() == fingerprint.package_digest()
     eom = n_link_pendulum_on_cart(1).equations
     before = CEngine(eom, {})._key
     monkeypatch.setattr(c_engine, "_generator_digest", lambda: "an edited hoist.py")

@@ -8,9 +8,11 @@ integrators (``integrators/loop.c``, ``dopri.c``: RK45 and DOP853,
 mode through :mod:`ctypes` (no C extension to build; and unlike cffi's ABI
 mode it needs no C parser at import, which was most of a warm start's time).
 
-The cache key is cheap to compute (a DAG hash of the equations, the input
-expressions, the generator version and the source text of the Python that
-generates the C, the static C sources and the compiler), so a warm start never runs CSE or the C printer. The analytic
+The cache key is cheap to compute (a DAG hash of the equations and the input
+expressions, the source of the whole package, which generates the C and holds
+its static parts, and the compiler: :func:`~multibody.codegen.fingerprint.cache_key`),
+so a warm start never runs CSE or the C printer. The key is compiled into the
+library and checked after loading. The analytic
 Jacobian, needed only by the stiff methods, is a second library (the same
 code plus the Jacobian) generated and compiled the first time one of those
 methods is used; a compile that takes over a second says so on stderr.
@@ -49,11 +51,11 @@ from ..integrators.notices import StiffnessWarning
 from ..integrators.progress import CALL_INTERVAL, Progress
 from ..integrators.tableaux import dop853_tables, radau5_tables
 from . import cache
-from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, model_sources, prepare
+from .c_printer import jacobian_source, model_source, model_sources, prepare
 from .compile import Compiler, compiler_search, find_compiler, parallel_parts
 from .program_c import LOCALS_LIMIT, statement_count
 from .engine import Engine, input_filler
-from .fingerprint import expression_digest
+from .fingerprint import cache_key, expression_digest, package_digest
 
 __all__ = ["CEngine", "CompilerNotFoundError", "C_METHODS", "RunControl", "ModelBinary",
            "run_batch", "failure_message"]
@@ -155,34 +157,23 @@ def _load(path: Path) -> ctypes.CDLL:
     return lib
 
 
-def _load_cached(key: str, build) -> tuple[Path, ctypes.CDLL]:
-    """The cached library of ``key`` (built by ``build`` if needed), loaded.
+def _load_cached(key: str, build, carried: str | None = None) -> tuple[Path, ctypes.CDLL]:
+    """The cached library of ``key`` (built by ``build`` if needed), loaded and checked.
 
-    Retried once if loading fails: a checked entry can still be replaced by
-    another process (a corrupt one being rebuilt) between the check and the
-    load; the second look finds the new entry.
+    See :func:`~multibody.codegen.cache.load_library`: the file checked is
+    the file loaded, it must carry its key (``carried``, default ``key``),
+    and one that does not load is moved aside and built again.
     """
-    path = cache.load_or_build(key, build)
-    try:
-        return path, _load(path)
-    except OSError:
-        path = cache.load_or_build(key, build)
-        return path, _load(path)
+    return cache.load_library(key, build, loader=lambda name: _load(name), carried=carried)
 
 
-#: The Python that generates and builds the C: part of the cache key, so an
-#: edit to it (forgotten GENERATOR_VERSION bump) never reuses an old library.
-GENERATOR_FILES = ("c_printer.py", "program_c.py", "hoist.py", "c_engine.py", "compile.py")
-
-
-@lru_cache(maxsize=1)
 def _generator_digest() -> str:
-    """Digest of the source text of :data:`GENERATOR_FILES` (read once per process)."""
-    folder = resources.files("multibody") / "codegen"
-    h = hashlib.blake2b(digest_size=32)
-    for name in GENERATOR_FILES:
-        h.update(name.encode() + b"\0" + (folder / name).read_bytes() + b"\0")
-    return h.hexdigest()
+    """Digest of the whole package's source (read once per process), which makes the C.
+
+    Part of the cache key, so an edit anywhere in it (forgotten
+    GENERATOR_VERSION bump) never reuses an old library.
+    """
+    return package_digest()
 
 
 #: The compiled integrators, in the order they are concatenated (see loop.c).
@@ -353,8 +344,7 @@ class ModelBinary:
                 compiler = find_compiler()
                 if compiler is None or "model.c" not in self.sources:
                     raise
-                key = hashlib.blake2b(f"{self.key}:{compiler.identity()}".encode(),
-                                      digest_size=32).hexdigest()
+                key = cache_key("rebuilt", [self.key], compiler)
 
                 def rebuild(folder: Path) -> None:
                     paths = []
@@ -363,7 +353,8 @@ class ModelBinary:
                         (folder / name).write_text(text)
                         paths.append(folder / name)
                     compiler.build_many(paths, folder / cache.LIBRARY)
-                _LOADED[self.key] = _load_cached(key, rebuild)[1]
+                # Its model.c carries self.key (see CEngine._write_and_build).
+                _LOADED[self.key] = _load_cached(key, rebuild, carried=self.key)[1]
         return _LOADED[self.key]
 
 
@@ -415,21 +406,17 @@ class CEngine(Engine):
     def _fingerprint(self) -> str:
         """Cache key from things cheap to compute: no CSE, no printing."""
         eom = self.equations
-        h = hashlib.blake2b(digest_size=32)
-        for part in (GENERATOR_VERSION, _generator_digest(), sm.__version__,
-                     self.compiler.identity(),
-                     *_static_sources(), expression_digest(eom.expressions()),
-                     expression_digest([x for pair in eom.program for x in pair]),
-                     # the order of states, constants and inputs fixes x, p and r
-                     "|".join(sm.srepr(s) for s in eom.states),
-                     "|".join(sm.srepr(s) for s in eom.constants),
-                     "|".join(sm.srepr(s) for s in eom.specifieds),
-                     sm.srepr(eom.time), repr(eom.mass_matrix.shape)):
-            h.update(part.encode())
-            h.update(b"\0")
-        for slot in sorted(self.expressions):
-            h.update(f"{slot}:".encode() + expression_digest([self.expressions[slot]]).encode())
-        return h.hexdigest()
+        # The static C (solve.c, the integrators) is in the package's digest.
+        parts = [expression_digest(eom.expressions()),
+                 expression_digest([x for pair in eom.program for x in pair]),
+                 # the order of states, constants and inputs fixes x, p and r
+                 "|".join(sm.srepr(s) for s in eom.states),
+                 "|".join(sm.srepr(s) for s in eom.constants),
+                 "|".join(sm.srepr(s) for s in eom.specifieds),
+                 sm.srepr(eom.time), repr(eom.mass_matrix.shape)]
+        parts += [f"{slot}:" + expression_digest([self.expressions[slot]])
+                  for slot in sorted(self.expressions)]
+        return cache_key("model", parts, self.compiler, package=_generator_digest())
 
     def _plain(self) -> list:
         if self._flat is None:
@@ -442,15 +429,16 @@ class CEngine(Engine):
             self._prepared = prepare(self.equations, self._plain(), program)
         return self._prepared
 
-    def _write_and_build(self, folder: Path, parts: list[str],
+    def _write_and_build(self, folder: Path, parts: list[str], key: str,
                          extra: list[str] = (), size: int = 0) -> None:
         """Write ``model.c`` (and ``extra`` sources beside it) and build the library.
 
+        ``model.c`` carries ``key`` (:func:`~multibody.codegen.cache.key_source`).
         ``size`` (generated statements) chooses the optimisation level and
         whether the sources compile in parallel (:meth:`Compiler.build_many`).
         """
         source = folder / "model.c"
-        source.write_text("\n".join(parts))
+        source.write_text("\n".join([*parts, cache.key_source(key)]))
         sources = [source]
         for i, text in enumerate(extra):
             path = folder / f"model_part{i}.c"
@@ -464,9 +452,9 @@ class CEngine(Engine):
         size = statement_count(prepared) if self.equations.program else 0
         main, extra = model_sources(self.equations, self._plain(), prepared,
                                     parts=parallel_parts(size, LOCALS_LIMIT))
-        self._write_and_build(folder, [main, solve, integrators], extra, size)
+        self._write_and_build(folder, [main, solve, integrators], self._key, extra, size)
 
-    def _build_jac(self, folder: Path) -> None:
+    def _build_jac(self, folder: Path, key: str) -> None:
         # The same library plus the Jacobian: Radau's loop calls it from C.
         solve, integrators = _static_sources()
         flat, prepared = self._plain(), self._prepare()
@@ -474,7 +462,7 @@ class CEngine(Engine):
         self._write_and_build(folder, [model_source(self.equations, flat, prepared),
                                        jacobian_source(self.equations, flat, prepared),
                                        "#define MB_WITH_JACOBIAN 1", solve, integrators],
-                              size=size)
+                              key, size=size)
 
     def _check_dims(self, lib) -> None:
         # Both libraries compute the same constants k (same generated mb_constants).
@@ -490,7 +478,8 @@ class CEngine(Engine):
         if self._jac_lib is None:
             key = hashlib.blake2b((self._key + ":jacobian").encode(), digest_size=32).hexdigest()
             what = f"the Jacobian of the {self._n_x}-state model for the stiff solver"
-            _, self._jac_lib = _load_cached(key, _announced(self._build_jac, what))
+            _, self._jac_lib = _load_cached(
+                key, _announced(lambda folder: self._build_jac(folder, key), what))
         return self._jac_lib
 
     # -- evaluating -----------------------------------------------------------------
@@ -723,13 +712,10 @@ class CEngine(Engine):
     def binary(self) -> "ModelBinary":
         """The compiled library by value, to load in another process (a Dask worker)."""
         eom = self.equations
-        if not self.library_path.exists():
-            # Removed from the cache (its size cap) while this process used it:
-            # the loaded library still works here, but its file is needed to send it.
-            self.library_path = cache.load_or_build(self._key, self._build_rhs)
-        sources = {path.name: path.read_text()
-                   for path in self.library_path.parent.glob("model*.c")}
-        return ModelBinary(self._key, self.library_path.read_bytes(),
+        # Read through the checked entry (rebuilt if the size cap removed it
+        # while this process used it: the loaded library still works here).
+        data, sources = cache.read_library(self._key, self._build_rhs)
+        return ModelBinary(self._key, data,
                            (self._n_x, len(eom.constants), len(eom.specifieds)), sources)
 
     @staticmethod

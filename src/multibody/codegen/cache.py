@@ -8,10 +8,23 @@ size). The root is ``$MULTIBODY_CACHE_DIR``, else
 The libraries in it are loaded into the process, so whoever can write the
 root can run code as us. The root (symbolic links resolved) must therefore
 belong to us: if it is ours but group- or other-writable it is made 0700
-(unless it is a shared sticky folder such as ``/tmp``: refused); if it
-belongs to someone else, :class:`UnsafeCacheError` names it and says
-what to do. (An error rather than a silent private fallback: a fallback
-would recompile every model in every process without saying why.)
+(unless it is a shared sticky folder such as ``/tmp``: refused) and
+everything the cache keeps in it is moved aside and deleted, since anyone
+could have put it there; if it belongs to someone else,
+:class:`UnsafeCacheError` names it and says what to do. (An error rather
+than a silent private fallback: a fallback would recompile every model in
+every process without saying why.) Every folder and file of an entry must
+be ours and writable by us alone too; one that is not (or is a symbolic
+link) is moved aside and the entry rebuilt.
+
+On POSIX the root is held open and everything in it is reached through
+folder file descriptors (``openat``), and a library is loaded through
+``/proc/self/fd`` from the very file that was checked (Linux): another user
+who can rename a folder *above* the root (swapping it for one of theirs
+between the check and the load) cannot change what is checked or loaded.
+Each library carries its key (:func:`key_source`, compiled in):
+:func:`load_library` checks it after loading, and moves aside and rebuilds
+a library that does not load or carries another key.
 
 An entry is built in a fresh temporary directory inside the root and then
 renamed into place in one ``os.replace``-style rename, which is atomic: a
@@ -43,20 +56,27 @@ Examples
 >>> path = load_or_build('ab' * 16, build, root=root)
 >>> path.name, path.read_bytes()
 ('model.so', b'not really a library')
+>>> key_source('ab' * 32)[:34]
+'const char mb_cache_key[] = "ababa'
 """
 
 from __future__ import annotations
 
 import contextlib
+import ctypes
+import errno
 import hashlib
 import json
 import math
 import os
+import secrets
 import shutil
 import stat
-import tempfile
+import sys
+import threading
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 try:
@@ -64,8 +84,9 @@ try:
 except ImportError:  # Windows: no flock; the rename dance alone still publishes atomically
     fcntl = None
 
-__all__ = ["cache_root", "entry_dir", "load_or_build", "cache_info", "clear_cache",
-           "cache_limit", "LIBRARY", "DEFAULT_LIMIT", "UnsafeCacheError"]
+__all__ = ["cache_root", "entry_dir", "load_or_build", "load_library", "read_library",
+           "key_source", "library_key", "cache_info", "clear_cache", "cache_limit", "LIBRARY",
+           "DEFAULT_LIMIT", "UnsafeCacheError"]
 
 LIBRARY = "model.so"
 _MANIFEST = "manifest.json"
@@ -73,43 +94,220 @@ _STALE_SECONDS = 24 * 3600
 #: The default size cap: a few hundred models of the seed's size, dozens of big ones.
 DEFAULT_LIMIT = 1 << 30
 _UNITS = {"": 1, "B": 1, "K": 1 << 10, "M": 1 << 20, "G": 1 << 30, "T": 1 << 40}
+#: The symbol that holds a library's key (see key_source).
+_KEY_SYMBOL = "mb_cache_key"
+
+_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
+_CLOEXEC = getattr(os, "O_CLOEXEC", 0)
+_DIRECTORY = getattr(os, "O_DIRECTORY", 0)
+#: Whether folders are reached through file descriptors (POSIX) or by path (Windows).
+_BY_FD = (hasattr(os, "getuid") and hasattr(os, "fchmod") and os.open in os.supports_dir_fd
+          and os.rename in os.supports_dir_fd and os.listdir in os.supports_fd)
+#: Whether a library can be loaded from an open file (Linux).
+_PROC_FD = _BY_FD and sys.platform.startswith("linux") and os.path.isdir("/proc/self/fd")
 
 
 class UnsafeCacheError(PermissionError):
     """The cache folder belongs to another user: its libraries cannot be trusted."""
 
 
-def _checked_root(root: Path) -> Path:
-    """``root`` resolved, created 0700 if missing, and checked to be ours and private.
+class _Untrusted(Exception):
+    """Part of an entry is not a plain folder or file of ours that only we can write."""
+
+
+def _private(info: os.stat_result) -> bool:
+    """Whether a file's owner is us and nobody else can write it."""
+    getuid = getattr(os, "getuid", None)
+    if getuid is None:  # Windows: no POSIX owners and modes to check
+        return True
+    return info.st_uid == getuid() and not info.st_mode & (stat.S_IWGRP | stat.S_IWOTH)
+
+
+class _Folder:
+    """A folder of the cache: held open as ``fd`` (POSIX), else known by its path."""
+
+    def __init__(self, path: Path, fd: int | None):
+        self.path, self.fd = path, fd
+
+    def close(self) -> None:
+        if self.fd is not None:
+            os.close(self.fd)
+            self.fd = None
+
+    def __enter__(self) -> _Folder:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+    def _at(self, name: str) -> tuple[str, int | None]:
+        return (name, self.fd) if self.fd is not None else (str(self.path / name), None)
+
+    def open(self, name: str, flags: int, mode: int = 0o600) -> int:
+        where, fd = self._at(name)
+        return os.open(where, flags | _NOFOLLOW | _CLOEXEC, mode, dir_fd=fd)
+
+    def lstat(self, name: str) -> os.stat_result:
+        where, fd = self._at(name)
+        return os.stat(where, dir_fd=fd, follow_symlinks=False)
+
+    def exists(self, name: str) -> bool:
+        try:
+            self.lstat(name)
+        except FileNotFoundError:
+            return False
+        return True
+
+    def mkdir(self, name: str) -> None:
+        where, fd = self._at(name)
+        os.mkdir(where, 0o700, dir_fd=fd)
+
+    def names(self) -> list[str]:
+        return os.listdir(self.fd if self.fd is not None else self.path)
+
+    def rename(self, name: str, target: _Folder, new: str) -> None:
+        """Rename ``name`` to ``target/new`` (replacing a file or an empty folder there)."""
+        (source, source_fd), (dest, dest_fd) = self._at(name), target._at(new)
+        if source_fd is None:
+            os.replace(source, dest)
+        else:
+            os.rename(source, dest, src_dir_fd=source_fd, dst_dir_fd=dest_fd)
+
+    def remove_tree(self, name: str) -> None:
+        where, fd = self._at(name)
+        try:
+            if stat.S_ISDIR(self.lstat(name).st_mode):
+                shutil.rmtree(where, ignore_errors=True, dir_fd=fd)
+            else:
+                os.unlink(where, dir_fd=fd)
+        except OSError:
+            pass  # gone, or not ours to delete: it is never loaded anyway
+
+    def checked(self, name: str, folder: bool) -> int:
+        """``name`` opened (not through a symbolic link), if it is ours and private.
+
+        Raises
+        ------
+        FileNotFoundError
+            If it does not exist.
+        _Untrusted
+            If it is a link, of the wrong type, another user's or writable by others.
+        """
+        try:
+            fd = self.open(name, os.O_RDONLY | (_DIRECTORY if folder else 0))
+        except FileNotFoundError:
+            raise
+        except OSError as error:
+            if error.errno in (errno.ELOOP, errno.ENOTDIR, errno.EISDIR, errno.EACCES):
+                raise _Untrusted(f"{self.path / name}: {error.strerror}") from None
+            raise
+        info = os.fstat(fd)
+        kind = stat.S_ISDIR if folder else stat.S_ISREG
+        if not (kind(info.st_mode) and _private(info)):
+            os.close(fd)
+            raise _Untrusted(f"{self.path / name} is not a {'folder' if folder else 'file'} "
+                             "of ours that only we can write")
+        return fd
+
+    def sub(self, name: str) -> _Folder:
+        """The subfolder ``name``, checked like :meth:`checked` (and held open)."""
+        if not _BY_FD:
+            info = self.lstat(name)
+            if not stat.S_ISDIR(info.st_mode):
+                raise _Untrusted(f"{self.path / name} is not a folder")
+            return _Folder(self.path / name, None)
+        return _Folder(self.path / name, self.checked(name, folder=True))
+
+
+def _aside(name: str) -> str:
+    return f".{name}-{os.getpid()}-{time.monotonic_ns()}-{secrets.token_hex(4)}"
+
+
+def _quarantine(folder: _Folder, name: str) -> None:
+    """Move ``name`` aside (so it is never loaded) and delete what we can of it."""
+    aside = _aside("untrusted")
+    try:
+        folder.rename(name, folder, aside)
+    except FileNotFoundError:
+        return
+    folder.remove_tree(aside)
+
+
+def _ours_by_name(name: str) -> bool:
+    """Whether ``name`` in the root is one the cache makes (others are left alone)."""
+    return ((len(name) == 2 and all(c in "0123456789abcdef" for c in name))
+            or name.startswith((".tmp-", ".trash-", ".compilers-")) or name == "compilers.json")
+
+
+def _configured_root() -> Path:
+    explicit = os.environ.get("MULTIBODY_CACHE_DIR")
+    if explicit:
+        return Path(explicit).expanduser()
+    base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
+    return Path(base) / "multibody"
+
+
+def _open_root(root: Path | None = None) -> _Folder:
+    """``root`` (default: the configured one) resolved, created 0700 if missing, checked.
+
+    Made private if it is ours but others can write it, and then emptied: what
+    is in it may have been put there by anyone.
 
     Raises
     ------
     UnsafeCacheError
         If ``root`` is not a folder owned by the current user.
     """
-    root = Path(root).expanduser().resolve()
+    root = Path(_configured_root() if root is None else root).expanduser().resolve()
     if not root.is_dir():
         os.makedirs(root, mode=0o700, exist_ok=True)
-    info = os.stat(root)
-    if not stat.S_ISDIR(info.st_mode):
-        raise UnsafeCacheError(f"the multibody cache folder {root} is not a folder")
-    getuid = getattr(os, "getuid", None)
-    if getuid is None:  # Windows: no POSIX owners and modes to check
-        return root
-    if info.st_uid != getuid():
-        raise UnsafeCacheError(
-            f"the multibody cache folder {root} belongs to user id {info.st_uid}, not to "
-            f"you (user id {getuid()}): compiled libraries from it would run as you. "
-            "Set MULTIBODY_CACHE_DIR to a folder of your own (or remove this one).")
-    if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
-        if info.st_mode & stat.S_ISVTX:
-            # A shared sticky folder such as /tmp (ours when we are root):
-            # never change its mode; entries in it could be planted anyway.
+    if _BY_FD:
+        try:
+            fd = os.open(root, os.O_RDONLY | _DIRECTORY | _NOFOLLOW | _CLOEXEC)
+        except OSError as error:
+            raise UnsafeCacheError(f"the multibody cache folder {root} cannot be opened as a "
+                                   f"folder ({error.strerror})") from None
+        folder = _Folder(root, fd)
+        info = os.fstat(fd)
+    else:
+        folder, info = _Folder(root, None), os.stat(root)
+    try:
+        if not stat.S_ISDIR(info.st_mode):
+            raise UnsafeCacheError(f"the multibody cache folder {root} is not a folder")
+        getuid = getattr(os, "getuid", None)
+        if getuid is None:  # Windows: no POSIX owners and modes to check
+            return folder
+        if info.st_uid != getuid():
             raise UnsafeCacheError(
-                f"the multibody cache folder {root} is a shared folder (writable by others, "
-                "sticky): set MULTIBODY_CACHE_DIR to a folder of its own inside it")
-        os.chmod(root, 0o700)  # ours: others must not be able to plant libraries
-    return root
+                f"the multibody cache folder {root} belongs to user id {info.st_uid}, not to "
+                f"you (user id {getuid()}): compiled libraries from it would run as you. "
+                "Set MULTIBODY_CACHE_DIR to a folder of your own (or remove this one).")
+        if info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+            if info.st_mode & stat.S_ISVTX:
+                # A shared sticky folder such as /tmp (ours when we are root):
+                # never change its mode; entries in it could be planted anyway.
+                raise UnsafeCacheError(
+                    f"the multibody cache folder {root} is a shared folder (writable by "
+                    "others, sticky): set MULTIBODY_CACHE_DIR to a folder of its own inside it")
+            # Ours: from now on nobody else can add to it; what others could have
+            # put in it until now (a library and its manifest) goes.
+            if folder.fd is not None:
+                os.fchmod(folder.fd, 0o700)
+            else:
+                os.chmod(root, 0o700)
+            for name in folder.names():
+                if _ours_by_name(name):
+                    _quarantine(folder, name)
+        return folder
+    except BaseException:
+        folder.close()
+        raise
+
+
+def _checked_root(root: Path) -> Path:
+    """``root`` resolved, created 0700 if missing, and checked (see :func:`_open_root`)."""
+    with _open_root(root) as folder:
+        return folder.path
 
 
 def cache_root() -> Path:
@@ -120,14 +318,7 @@ def cache_root() -> Path:
     UnsafeCacheError
         If the folder belongs to another user.
     """
-    explicit = os.environ.get("MULTIBODY_CACHE_DIR")
-    if explicit:
-        root = Path(explicit).expanduser()
-    else:
-        base = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"),
-                                                                ".cache")
-        root = Path(base) / "multibody"
-    return _checked_root(root)
+    return _checked_root(_configured_root())
 
 
 def entry_dir(key: str, root: Path | None = None) -> Path:
@@ -136,45 +327,150 @@ def entry_dir(key: str, root: Path | None = None) -> Path:
     return root / key[:2] / key
 
 
-def _sha256(path: Path) -> str:
+def key_source(key: str) -> str:
+    """C that puts ``key`` into a library, for :func:`load_library` to check after loading.
+
+    Raises
+    ------
+    ValueError
+        If ``key`` is not a hex digest.
+    """
+    if not key or any(c not in "0123456789abcdef" for c in key):
+        raise ValueError(f"a cache key is lower-case hex digits, not {key!r}")
+    return f'const char {_KEY_SYMBOL}[] = "{key}";\n'
+
+
+def library_key(lib) -> str | None:
+    """The key compiled into the loaded library ``lib`` (None if it carries none)."""
+    try:
+        return ctypes.c_char_p(ctypes.addressof(ctypes.c_char.in_dll(lib, _KEY_SYMBOL))
+                               ).value.decode("ascii", "replace")
+    except (ValueError, AttributeError):
+        return None
+
+
+def _sha256_fd(fd: int) -> str:
     h = hashlib.sha256()
-    with open(path, "rb") as stream:
-        for block in iter(lambda: stream.read(1 << 20), b""):
-            h.update(block)
+    os.lseek(fd, 0, os.SEEK_SET)
+    for block in iter(lambda: os.read(fd, 1 << 20), b""):
+        h.update(block)
+    os.lseek(fd, 0, os.SEEK_SET)
     return h.hexdigest()
 
 
-def _valid(entry: Path, key: str) -> bool:
+def _read_fd(fd: int) -> bytes:
+    chunks = []
+    for block in iter(lambda: os.read(fd, 1 << 20), b""):
+        chunks.append(block)
+    return b"".join(chunks)
+
+
+@dataclass
+class _Found:
+    """A checked entry: its library open as ``fd`` and the entry folder's identity."""
+
+    path: Path
+    fd: int
+    ident: tuple[int, int]
+
+    def close(self) -> None:
+        os.close(self.fd)
+
+
+def _valid(shard: _Folder, key: str, mark_used: bool = False) -> _Found | None:
+    """The entry ``key`` of ``shard`` if it is complete, ours and matches its manifest.
+
+    An entry with a part that is not ours (or is writable by others, or a
+    link) is moved aside; a corrupt or incomplete one is left for the
+    builder to replace (under the lock).
+    """
     try:
-        manifest = json.loads((entry / _MANIFEST).read_text())
-        library = entry / LIBRARY
-        return (manifest.get("key") == key
-                and library.stat().st_size == manifest.get("size")
-                and _sha256(library) == manifest.get("sha256"))
-    except (OSError, ValueError, AttributeError):
-        return False
-
-
-def _sweep(root: Path) -> None:
-    """Remove temporary and discarded directories left by killed builds."""
-    now = time.time()
-    for stale in root.glob(".tmp-*"):
+        entry = shard.sub(key)
+    except FileNotFoundError:
+        return None
+    except _Untrusted:
+        _quarantine(shard, key)
+        return None
+    with entry:
         try:
-            if now - stale.stat().st_mtime > _STALE_SECONDS:
-                shutil.rmtree(stale, ignore_errors=True)
-        except OSError:
+            manifest_fd = entry.checked(_MANIFEST, folder=False)
+            try:
+                manifest = json.loads(_read_fd(manifest_fd))
+            finally:
+                os.close(manifest_fd)
+            fd = entry.checked(LIBRARY, folder=False)
+        except _Untrusted:
+            _quarantine(shard, key)
+            return None
+        except (OSError, ValueError):
+            return None  # incomplete or corrupt: rebuilt
+        try:
+            info = os.fstat(fd)
+            good = (isinstance(manifest, dict) and manifest.get("key") == key
+                    and info.st_size == manifest.get("size")
+                    and _sha256_fd(fd) == manifest.get("sha256"))
+        except BaseException:
+            os.close(fd)
+            raise
+        if not good:
+            os.close(fd)
+            return None
+        where = os.fstat(entry.fd) if entry.fd is not None else shard.lstat(key)
+        if mark_used:
+            _mark_used(entry)
+        return _Found(entry.path / LIBRARY, fd, (where.st_dev, where.st_ino))
+
+
+def _open_entry(top: _Folder, key: str, mark_used: bool = False) -> _Found | None:
+    """The checked entry of ``key`` in the root ``top`` (see :func:`_valid`)."""
+    try:
+        shard = top.sub(key[:2])
+    except FileNotFoundError:
+        return None
+    except _Untrusted:
+        _quarantine(top, key[:2])
+        return None
+    with shard:
+        return _valid(shard, key, mark_used)
+
+
+def _shard(top: _Folder, name: str) -> _Folder:
+    """The shard folder ``name`` (created if missing; an untrusted one replaced)."""
+    for _ in range(3):
+        try:
+            top.mkdir(name)
+        except FileExistsError:
             pass
-    for trash in root.glob(".trash-*"):
-        shutil.rmtree(trash, ignore_errors=True)
+        try:
+            return top.sub(name)
+        except _Untrusted:
+            _quarantine(top, name)
+        except FileNotFoundError:
+            pass  # removed meanwhile
+    raise OSError(f"cannot make the cache folder {top.path / name}")
+
+
+def _sweep(top: _Folder) -> None:
+    """Remove temporary, discarded and untrusted folders left by killed builds."""
+    now = time.time()
+    for name in top.names():
+        if name.startswith(".tmp-"):
+            try:
+                if now - top.lstat(name).st_mtime > _STALE_SECONDS:
+                    top.remove_tree(name)
+            except OSError:
+                pass
+        elif name.startswith((".trash-", ".untrusted-")):
+            top.remove_tree(name)
 
 
 @contextlib.contextmanager
-def _locked(path: Path):
-    """Hold an exclusive ``flock`` on ``path`` (created if missing)."""
+def _locked(folder: _Folder, name: str):
+    """Hold an exclusive ``flock`` on ``folder/name`` (created if missing)."""
     if fcntl is None:
         yield
         return
-    descriptor = os.open(path, os.O_RDWR | os.O_CREAT, 0o600)
+    descriptor = folder.open(name, os.O_RDWR | os.O_CREAT, 0o600)
     try:
         fcntl.flock(descriptor, fcntl.LOCK_EX)
         yield
@@ -217,6 +513,8 @@ def _entries(root: Path) -> list[tuple[Path, int, float]]:
     found = []
     for manifest in root.glob(f"??/*/{_MANIFEST}"):
         entry = manifest.parent
+        if entry.name.startswith(".") or entry.parent.name.startswith("."):
+            continue  # moved aside
         try:
             size = sum(f.stat().st_size for f in entry.iterdir() if f.is_file())
             found.append((entry, size, manifest.stat().st_mtime))
@@ -228,15 +526,20 @@ def _entries(root: Path) -> list[tuple[Path, int, float]]:
 def _remove(entry: Path, root: Path) -> bool:
     """Move ``entry`` aside under its lock, then delete it; False if it was gone."""
     key = entry.name
-    with _locked(entry.parent / f"{key}.lock"):
-        if not entry.exists():
-            return False
-        trash = root / f".trash-{os.getpid()}-{time.monotonic_ns()}"
+    with _open_root(root) as top:
         try:
-            os.replace(entry, trash)
-        except OSError:
+            shard = top.sub(key[:2])
+        except (FileNotFoundError, _Untrusted):
             return False
-    shutil.rmtree(trash, ignore_errors=True)
+        with shard, _locked(shard, f"{key}.lock"):
+            if not shard.exists(key):
+                return False
+            trash = _aside("trash")
+            try:
+                shard.rename(key, top, trash)
+            except OSError:
+                return False
+        top.remove_tree(trash)
     return True
 
 
@@ -276,19 +579,98 @@ def clear_cache(root: Path | None = None) -> tuple[int, int]:
     for entry, size, _ in _entries(root):
         if _remove(entry, root):
             removed, freed = removed + 1, freed + size
-    _sweep(root)
+    with _open_root(root) as top:
+        _sweep(top)
     return removed, freed
 
 
-def _mark_used(entry: Path) -> None:
+def _mark_used(entry: _Folder) -> None:
+    where, fd = entry._at(_MANIFEST)
     try:
-        os.utime(entry / _MANIFEST)
-    except OSError:
+        os.utime(where, dir_fd=fd, follow_symlinks=fd is None)
+    except (OSError, NotImplementedError):
         pass  # removed meanwhile, or a read-only cache: only the order of removal suffers
+
+
+def _seal(folder: _Folder, key: str) -> None:
+    """Make the built files writable by us alone and write the manifest of ``LIBRARY``."""
+    if folder.fd is not None:
+        for name in folder.names():
+            info = folder.lstat(name)
+            if stat.S_ISREG(info.st_mode) and info.st_mode & (stat.S_IWGRP | stat.S_IWOTH):
+                fd = folder.open(name, os.O_RDONLY)
+                try:
+                    os.fchmod(fd, stat.S_IMODE(info.st_mode) & ~(stat.S_IWGRP | stat.S_IWOTH))
+                finally:
+                    os.close(fd)
+    fd = folder.checked(LIBRARY, folder=False)
+    try:
+        manifest = {"key": key, "size": os.fstat(fd).st_size, "sha256": _sha256_fd(fd),
+                    "created": time.time()}
+    finally:
+        os.close(fd)
+    fd = folder.open(_MANIFEST, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    with os.fdopen(fd, "w") as stream:
+        stream.write(json.dumps(manifest, indent=1))
+
+
+def _build_and_publish(top: _Folder, key: str, build: Callable[[Path], None],
+                       limit: int | None) -> None:
+    _sweep(top)
+    name = _aside("tmp")
+    top.mkdir(name)
+    try:
+        build(top.path / name)
+        # Through the folder we made: if the path led elsewhere during the
+        # build (a renamed ancestor), what was built there is not published.
+        with top.sub(name) as temporary:
+            _seal(temporary, key)
+        with _shard(top, key[:2]) as shard, _locked(shard, f"{key}.lock"):
+            # Re-checked under the lock: another process may have published
+            # a good entry since we looked; that one is never moved aside.
+            found = _valid(shard, key)
+            if found is not None:
+                found.close()
+                return
+            if shard.exists(key):
+                # Corrupt (or half-removed): move it aside atomically.
+                trash = _aside("trash")
+                shard.rename(key, top, trash)
+                top.remove_tree(trash)
+            try:
+                top.rename(name, shard, key)  # atomic: readers see all of it or nothing
+            except OSError:
+                # Only without flock (or with a writer that takes no lock):
+                # someone published between our check and the rename.
+                found = _valid(shard, key)
+                if found is None:
+                    raise
+                found.close()
+        _trim(top.path, limit, keep=top.path / key[:2] / key)
+    finally:
+        if top.exists(name):
+            top.remove_tree(name)
+
+
+def _acquire(key: str, build: Callable[[Path], None], root: Path | None) -> _Found:
+    """The checked entry of ``key``, built first if needed, its library held open."""
+    limit = cache_limit()
+    with _open_root(root) as top:
+        found = _open_entry(top, key, mark_used=True)
+        for _ in range(3):
+            if found is not None:
+                return found
+            _build_and_publish(top, key, build, limit)
+            found = _open_entry(top, key)
+    raise OSError(f"the cache entry {top.path / key[:2] / key} was removed each time it "
+                  "was built (another process clearing the cache?)")
 
 
 def load_or_build(key: str, build: Callable[[Path], None], root: Path | None = None) -> Path:
     """The path of the library for ``key``, building it with ``build`` if needed.
+
+    To load the library use :func:`load_library`, which loads the checked
+    file itself (a path can lead elsewhere by the time it is opened).
 
     Parameters
     ----------
@@ -310,40 +692,120 @@ def load_or_build(key: str, build: Callable[[Path], None], root: Path | None = N
     UnsafeCacheError
         If the cache folder belongs to another user.
     """
-    root = cache_root() if root is None else _checked_root(root)
-    limit = cache_limit()
-    entry = entry_dir(key, root)
-    if _valid(entry, key):
-        _mark_used(entry)
-        return entry / LIBRARY
-    _sweep(root)
-    temporary = Path(tempfile.mkdtemp(prefix=".tmp-", dir=root))
+    found = _acquire(key, build, root)
+    found.close()
+    return found.path
+
+
+def read_library(key: str, build: Callable[[Path], None], root: Path | None = None
+                 ) -> tuple[bytes, dict[str, str]]:
+    """The checked bytes of the library of ``key`` and the C sources beside it.
+
+    Built with ``build`` if needed, like :func:`load_or_build`; read through
+    the checked file, for sending the library to another process.
+    """
+    found = _acquire(key, build, root)
     try:
-        build(temporary)
-        library = temporary / LIBRARY
-        manifest = {"key": key, "size": library.stat().st_size, "sha256": _sha256(library),
-                    "created": time.time()}
-        (temporary / _MANIFEST).write_text(json.dumps(manifest, indent=1))
-        os.makedirs(entry.parent, mode=0o700, exist_ok=True)
-        with _locked(entry.parent / f"{key}.lock"):
-            # Re-checked under the lock: another process may have published
-            # a good entry since we looked; that one is never moved aside.
-            if _valid(entry, key):
-                return entry / LIBRARY
-            if os.path.lexists(entry):
-                # Corrupt (or half-removed): move it aside atomically.
-                trash = root / f".trash-{os.getpid()}-{time.monotonic_ns()}"
-                os.replace(entry, trash)
-                shutil.rmtree(trash, ignore_errors=True)
-            try:
-                os.replace(temporary, entry)  # atomic: readers see all of it or nothing
-            except OSError:
-                # Only without flock (or with a writer that takes no lock):
-                # someone published between our check and the rename.
-                if not _valid(entry, key):
-                    raise
-        _trim(root, limit, keep=entry)
-        return entry / LIBRARY
+        data = _read_fd(found.fd)
     finally:
-        if temporary.exists():
-            shutil.rmtree(temporary, ignore_errors=True)
+        found.close()
+    sources = {}
+    with _open_root(root) as top, top.sub(key[:2]) as shard, shard.sub(key) as entry:
+        for name in sorted(entry.names()):
+            if name.startswith("model") and name.endswith(".c"):
+                fd = entry.checked(name, folder=False)
+                try:
+                    sources[name] = _read_fd(fd).decode()
+                finally:
+                    os.close(fd)
+    return data, sources
+
+
+#: Names already given to the dynamic loader: it hands back the library it
+#: loaded first for a name it has seen, even when that name (/proc/self/fd/5)
+#: now leads to another file.
+_NAMES: set[str] = set()
+_NAMES_LOCK = threading.Lock()
+
+
+def _fd_name(fd: int) -> str:
+    """A name under ``/proc/self/fd`` for the open file ``fd``, never given to the loader before."""
+    with _NAMES_LOCK:
+        name = f"/proc/self/fd/{fd}"
+        while name in _NAMES:
+            name = name.replace("/fd/", "/fd/./", 1)
+        _NAMES.add(name)
+    return name
+
+
+def _discard(key: str, root: Path | None, ident: tuple[int, int]) -> None:
+    """Move the entry of ``key`` aside, unless it is no longer the one ``ident`` names."""
+    with _open_root(root) as top:
+        try:
+            shard = top.sub(key[:2])
+        except (FileNotFoundError, _Untrusted):
+            return
+        with shard, _locked(shard, f"{key}.lock"):
+            try:
+                info = shard.lstat(key)
+            except FileNotFoundError:
+                return
+            if (info.st_dev, info.st_ino) != ident:
+                return  # already replaced by a fresh build
+            trash = _aside("trash")
+            shard.rename(key, top, trash)
+        top.remove_tree(trash)
+
+
+def load_library(key: str, build: Callable[[Path], None], loader: Callable = ctypes.CDLL,
+                 root: Path | None = None, carried: str | None = None) -> tuple[Path, object]:
+    """The library of ``key`` (built with ``build`` if needed), loaded and checked.
+
+    It is loaded from the checked file itself (``/proc/self/fd`` on Linux)
+    and must carry ``carried`` (default ``key``; see :func:`key_source`). A
+    library that fails to load or carries another key is moved aside and
+    built again, once.
+
+    Parameters
+    ----------
+    key, build, root
+        As for :func:`load_or_build`; ``build`` must compile
+        ``key_source(carried or key)`` into the library.
+    loader : callable, default ctypes.CDLL
+        ``loader(name)`` loads the library (raising OSError if it cannot).
+    carried : str, optional
+        The key compiled into the library, if not ``key`` (a library rebuilt
+        from another's sources carries that one's).
+
+    Returns
+    -------
+    (pathlib.Path, object)
+        The library's path in the cache (for messages; never to load) and
+        what ``loader`` returned.
+
+    Raises
+    ------
+    OSError
+        If the library still does not load (or carries another key) after it
+        was built again.
+    UnsafeCacheError
+        If the cache folder belongs to another user.
+    """
+    expected = carried or key
+    failure = None
+    for _ in range(2):
+        found = _acquire(key, build, root)
+        try:
+            lib = loader(_fd_name(found.fd) if _PROC_FD else str(found.path))
+        except OSError as error:
+            failure = error
+        else:
+            got = library_key(lib)
+            if got == expected:
+                return found.path, lib
+            failure = OSError(f"the cached library {found.path} carries the key {got!r}, "
+                              f"not {expected!r}")
+        finally:
+            found.close()
+        _discard(key, root, found.ident)
+    raise failure

@@ -1,4 +1,4 @@
-"""A cheap, process-independent fingerprint of SymPy expressions.
+"""Cheap, process-independent fingerprints: of SymPy expressions, and cache keys.
 
 The compiled-code cache is keyed on what the code computes. Printing the
 expressions (``srepr``) would do, but it expands shared subexpressions into
@@ -7,6 +7,17 @@ node of the expression DAG is hashed once, from its class name and its
 children's digests (atoms from their ``srepr``), so the cost is linear in the
 size of the DAG. Python's ``hash()`` is not used: it changes from process to
 process.
+
+A node of a class from outside SymPy (a user's ``Function`` subclass with
+its own ``_ccode``) is also hashed by what it does: the C that the
+generator's printer makes of it (and of its ``fdiff``, if it has its own),
+since its printing method may read anything (a closure, a global), not only
+its name.
+
+:func:`cache_key` is the key of a compiled library: the expressions' digest
+and whatever else the caller adds, the source of the whole package
+(:func:`package_digest`), SymPy's version, and the compiler: its path, its
+``--version`` text and the flags the library is built with.
 
 Examples
 --------
@@ -21,17 +32,54 @@ False
 from __future__ import annotations
 
 import hashlib
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
+from functools import lru_cache
+from importlib import resources
 
 import sympy as sm
+from sympy.core.function import AppliedUndef
 
-__all__ = ["expression_digest"]
+__all__ = ["expression_digest", "cache_key", "package_digest"]
+
+#: Per class: whether it comes from outside SymPy (so its name does not say what it does).
+_CUSTOM: dict[type, bool] = {}
 
 
 def _atom_text(node: sm.Basic) -> bytes:
     # srepr of an atom is short and spells out its class, name/value and
     # assumptions (Symbol('x', real=True) differs from Symbol('x')).
     return sm.srepr(node).encode()
+
+
+def _is_custom(cls: type) -> bool:
+    known = _CUSTOM.get(cls)
+    if known is None:
+        module = getattr(cls, "__module__", None) or ""
+        # An undefined function (q(t), an input F(t)) is its name; SymPy's own
+        # classes are what SymPy's version (in the key) says they are.
+        known = not (issubclass(cls, AppliedUndef) or module == "sympy"
+                     or module.startswith("sympy."))
+        _CUSTOM[cls] = known
+    return known
+
+
+def _behaviour(node: sm.Basic) -> bytes:
+    """What a node of a class from outside SymPy turns into in C (see the module docstring)."""
+    from .c_printer import _Printer
+
+    printer = _Printer({})
+    printer._settings["strict"] = False  # a state x(t) among the arguments prints as x(t)
+    cls = type(node)
+    texts = [f"{cls.__module__}.{cls.__qualname__}"]
+    exprs = [node]
+    if getattr(cls, "fdiff", None) is not getattr(sm.Function, "fdiff", None) and node.args:
+        exprs += [node.fdiff(i) for i in range(1, len(node.args) + 1)]
+    for expr in exprs:
+        try:
+            texts.append(printer.doprint(expr))
+        except Exception as error:  # noqa: BLE001 -- the build will say what is wrong
+            texts.append(f"not printable: {type(error).__name__}: {error}")
+    return "\n".join(texts).encode()
 
 
 def expression_digest(expressions: Iterable[sm.Basic]) -> str:
@@ -59,9 +107,11 @@ def expression_digest(expressions: Iterable[sm.Basic]) -> str:
             if key in memo:
                 continue
             args = node.args
+            custom = _is_custom(type(node))
             if not args:
                 memo[key] = hashlib.blake2b(
-                    b"A" + type(node).__name__.encode() + b":" + _atom_text(node),
+                    b"A" + type(node).__name__.encode() + b":" + _atom_text(node)
+                    + (b":" + _behaviour(node) if custom else b""),
                     digest_size=16).digest()
                 keep.append(node)
                 continue
@@ -74,8 +124,88 @@ def expression_digest(expressions: Iterable[sm.Basic]) -> str:
             h.update(b"N" + type(node).__name__.encode() + b"(")
             for a in args:
                 h.update(memo[id(a)])
+            if custom:
+                h.update(b")" + _behaviour(node))
             memo[key] = h.digest()
             keep.append(node)
         top.update(memo[id(expr)])
         top.update(b";")
     return top.hexdigest()
+
+
+def _package_files() -> Iterable[tuple[str, bytes]]:
+    """Every file of the multibody package (bytecode caches aside), by relative name."""
+    stack = [("", resources.files("multibody"))]
+    while stack:
+        prefix, folder = stack.pop()
+        for item in sorted(folder.iterdir(), key=lambda entry: entry.name):
+            name = prefix + item.name
+            if item.is_dir():
+                if item.name != "__pycache__":
+                    stack.append((name + "/", item))
+            elif not item.name.endswith((".pyc", ".pyo")):
+                yield name, item.read_bytes()
+
+
+@lru_cache(maxsize=1)
+def package_digest() -> str:
+    """Digest of the source of the whole package, read once per process.
+
+    Everything that generates, builds or loads the C is in it, so an edit
+    anywhere (forgotten version bump) never reuses an old library.
+
+    Examples
+    --------
+    >>> len(package_digest())
+    64
+    """
+    h = hashlib.blake2b(digest_size=32)
+    for name, data in sorted(_package_files()):
+        h.update(f"{name}\0{len(data)}\0".encode())
+        h.update(data)
+    return h.hexdigest()
+
+
+def cache_key(kind: str, parts: Iterable[str], compiler, flags: Sequence[str] | None = None,
+              package: str | None = None) -> str:
+    """The cache key of a library of ``kind`` built from ``parts`` by ``compiler``.
+
+    Parameters
+    ----------
+    kind : str
+        What the library is (``'model'``, ``'linear'``, ...): libraries of
+        different kinds never share a key.
+    parts : iterable of str
+        Everything else the code depends on (expression digests, orders of
+        symbols, sizes).
+    compiler : Compiler
+        Its resolved path and ``--version`` text (probed once per process)
+        are hashed.
+    flags : sequence of str, optional
+        The flags the library is compiled with; default ``compiler.flags``.
+    package : str, optional
+        The package's source digest; default :func:`package_digest`.
+
+    Returns
+    -------
+    str
+        64 hex digits (BLAKE2b-256).
+
+    Examples
+    --------
+    >>> from multibody.codegen.compile import Compiler
+    >>> cc = Compiler('/usr/bin/cc', 'cc 1.0', ('-O2',))
+    >>> cache_key('model', ['a'], cc) == cache_key('model', ['a'], cc, flags=('-O2',))
+    True
+    >>> cache_key('model', ['a'], cc) == cache_key('model', ['a'], cc, flags=('-O0',))
+    False
+    """
+    from .c_printer import GENERATOR_VERSION
+
+    flags = tuple(compiler.flags if flags is None else flags)
+    h = hashlib.blake2b(digest_size=32)
+    for part in (kind, GENERATOR_VERSION, package_digest() if package is None else package,
+                 sm.__version__, compiler.path, compiler.version, "\x1f".join(flags), *parts):
+        h.update(part.encode())
+        h.update(b"\0")
+    return h.hexdigest()

@@ -40,40 +40,24 @@ array([[ 0. ,  1. ],
 from __future__ import annotations
 
 import ctypes
-import hashlib
-from functools import lru_cache
 from importlib import resources
 
 import numpy as np
 import sympy as sm
 
 from ..equations import EquationsOfMotion
-from .c_printer import (GENERATOR_VERSION, _PRELUDE, _Printer, _chunked, _function, _names,
-                        forward_mode, model_source, prepare, residual_program)
-from .fingerprint import expression_digest
+from .c_printer import (_PRELUDE, _Printer, _chunked, _function, _names, forward_mode,
+                        model_source, prepare, residual_program)
+from .fingerprint import cache_key, expression_digest
 
 __all__ = ["ConstraintFunctions", "LinearFunctions", "TrajectoryFunctions",
            "constraint_functions", "linear_functions", "trajectory_functions",
            "derivative_rule", "uses_compiler"]
 
-#: The Python and C that generate these libraries: part of their cache key.
-_SOURCES = (("codegen", "functions.py"), ("codegen", "c_printer.py"), ("codegen", "hoist.py"),
-            ("codegen", "compile.py"), ("codegen", "c_engine.py"), ("codegen", "solve.c"),
-            ("codegen", "linear.c"))
-
 _P = ctypes.c_void_p
 _SIGNATURE = "double t, const double *x, const double *xd, const double *p, " \
              "const double *r, const double *c, double *out"
 _ARGS = "t, x, xd, p, r, c, out"
-
-
-@lru_cache(maxsize=1)
-def _sources_digest() -> str:
-    package = resources.files("multibody")
-    h = hashlib.blake2b(digest_size=32)
-    for folder, name in _SOURCES:
-        h.update(name.encode() + b"\0" + (package / folder / name).read_bytes() + b"\0")
-    return h.hexdigest()
 
 
 def _static(name: str) -> str:
@@ -159,12 +143,8 @@ def _jacobian_source(name: str, exprs: list, variables: list, names: dict) -> st
 
 
 def _key(kind: str, parts: list[str], compiler) -> str:
-    h = hashlib.blake2b(digest_size=32)
-    for part in (kind, GENERATOR_VERSION, _sources_digest(), sm.__version__,
-                 compiler.identity(), *parts):
-        h.update(part.encode())
-        h.update(b"\0")
-    return h.hexdigest()
+    # The package's source (these generators, solve.c, linear.c) is in cache_key.
+    return cache_key(kind, parts, compiler)
 
 
 def _symbol_parts(equations: EquationsOfMotion) -> list[str]:
@@ -183,14 +163,10 @@ def _build_library(key: str, parts):
 
     def build(folder):
         source = folder / "model.c"
-        source.write_text("\n".join(parts()))
+        source.write_text("\n".join([*parts(), cache.key_source(key)]))
         compiler.build(source, folder / cache.LIBRARY)
 
-    path = cache.load_or_build(key, build)
-    try:
-        return ctypes.CDLL(str(path))
-    except OSError:
-        return ctypes.CDLL(str(cache.load_or_build(key, build)))
+    return cache.load_library(key, build)[1]
 
 
 # -- linearization -----------------------------------------------------------------------
