@@ -350,11 +350,12 @@ class ModelBinary:
                     paths = []
                     for name, text in sorted(self.sources.items(),
                                              key=lambda item: item[0] != "model.c"):
-                        (folder / name).write_text(text)
+                        # model.c carries the key the library is cached under.
+                        (folder / name).write_text(cache.rekeyed(text, key) if name == "model.c"
+                                                   else text)
                         paths.append(folder / name)
                     compiler.build_many(paths, folder / cache.LIBRARY)
-                # Its model.c carries self.key (see CEngine._write_and_build).
-                _LOADED[self.key] = _load_cached(key, rebuild, carried=self.key)[1]
+                _LOADED[self.key] = _load_cached(key, rebuild)[1]
         return _LOADED[self.key]
 
 

@@ -69,6 +69,7 @@ import hashlib
 import json
 import math
 import os
+import re
 import secrets
 import shutil
 import stat
@@ -85,7 +86,7 @@ except ImportError:  # Windows: no flock; the rename dance alone still publishes
     fcntl = None
 
 __all__ = ["cache_root", "entry_dir", "load_or_build", "load_library", "read_library",
-           "key_source", "library_key", "cache_info", "clear_cache", "cache_limit", "LIBRARY",
+           "key_source", "rekeyed", "library_key", "cache_info", "clear_cache", "cache_limit", "LIBRARY",
            "DEFAULT_LIMIT", "UnsafeCacheError"]
 
 LIBRARY = "model.so"
@@ -338,6 +339,20 @@ def key_source(key: str) -> str:
     if not key or any(c not in "0123456789abcdef" for c in key):
         raise ValueError(f"a cache key is lower-case hex digits, not {key!r}")
     return f'const char {_KEY_SYMBOL}[] = "{key}";\n'
+
+
+def rekeyed(source: str, key: str) -> str:
+    """C ``source`` with the key it carries (:func:`key_source`) replaced by ``key``.
+
+    Examples
+    --------
+    >>> rekeyed(key_source('ab') + 'int x;', 'cd').splitlines()
+    ['const char mb_cache_key[] = "cd";', 'int x;']
+    """
+    line = key_source(key).rstrip("\n")
+    new, found = re.subn(rf'^const char {_KEY_SYMBOL}\[\] = "[0-9a-f]*";$', line, source,
+                         flags=re.M)
+    return new if found else source + "\n" + line + "\n"
 
 
 def library_key(lib) -> str | None:
