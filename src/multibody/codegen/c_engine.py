@@ -404,8 +404,11 @@ class CEngine(Engine):
 
     # -- building -------------------------------------------------------------------
 
-    def _fingerprint(self) -> str:
-        """Cache key from things cheap to compute: no CSE, no printing."""
+    def _fingerprint(self, flags: tuple[str, ...] | None = None) -> str:
+        """Cache key from things cheap to compute: no CSE, no printing.
+
+        ``flags``: those the library is compiled with, if not the compiler's own.
+        """
         eom = self.equations
         # The static C (solve.c, the integrators) is in the package's digest.
         parts = [expression_digest(eom.expressions()),
@@ -417,7 +420,7 @@ class CEngine(Engine):
                  sm.srepr(eom.time), repr(eom.mass_matrix.shape)]
         parts += [f"{slot}:" + expression_digest([self.expressions[slot]])
                   for slot in sorted(self.expressions)]
-        return cache_key("model", parts, self.compiler, package=_generator_digest())
+        return cache_key("model", parts, self.compiler, flags=flags, package=_generator_digest())
 
     def _plain(self) -> list:
         if self._flat is None:

@@ -32,9 +32,11 @@ False
 from __future__ import annotations
 
 import hashlib
+import os
 from collections.abc import Iterable, Sequence
 from functools import lru_cache
 from importlib import resources
+from pathlib import Path
 
 import sympy as sm
 from sympy.core.function import AppliedUndef
@@ -133,15 +135,34 @@ def expression_digest(expressions: Iterable[sm.Basic]) -> str:
     return top.hexdigest()
 
 
+#: Folders of the package that never reach compiled code: the viewer's vendored
+#: three.js bundle (40 % of the package's bytes, hashed on every start otherwise).
+_NOT_CODE = ("viz/static/",)
+
+
 def _package_files() -> Iterable[tuple[str, bytes]]:
-    """Every file of the multibody package (bytecode caches aside), by relative name."""
-    stack = [("", resources.files("multibody"))]
+    """Every file of the multibody package (bytecode caches and :data:`_NOT_CODE` aside)."""
+    top = resources.files("multibody")
+    if isinstance(top, Path):  # an ordinary folder: os.scandir is several times faster
+        stack = [("", str(top))]
+        while stack:
+            prefix, folder = stack.pop()
+            for item in os.scandir(folder):
+                if item.is_dir(follow_symlinks=False):
+                    name = prefix + item.name + "/"
+                    if item.name != "__pycache__" and name not in _NOT_CODE:
+                        stack.append((name, item.path))
+                elif not item.name.endswith((".pyc", ".pyo")):
+                    with open(item.path, "rb") as stream:
+                        yield prefix + item.name, stream.read()
+        return
+    stack = [("", top)]
     while stack:
         prefix, folder = stack.pop()
-        for item in sorted(folder.iterdir(), key=lambda entry: entry.name):
+        for item in folder.iterdir():
             name = prefix + item.name
             if item.is_dir():
-                if item.name != "__pycache__":
+                if item.name != "__pycache__" and name + "/" not in _NOT_CODE:
                     stack.append((name + "/", item))
             elif not item.name.endswith((".pyc", ".pyo")):
                 yield name, item.read_bytes()
