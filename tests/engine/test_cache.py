@@ -172,6 +172,20 @@ def test_group_writable_cache_folder_of_ours_is_made_private(tmp_path, monkeypat
     assert stat.S_IMODE(root.stat().st_mode) == 0o700
 
 
+def test_what_a_cache_folder_open_to_others_held_is_not_trusted(tmp_path, monkeypatch):
+    """Anyone could have put entries there: they go, other files stay."""
+    root = tmp_path / "shared"
+    key = "ab" * 32
+    cache.load_or_build(key, _writer(b"planted?"), root=root)
+    (root / "notes.txt").write_text("not the cache's")
+    os.chmod(root, 0o2775)
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(root))
+    cache.cache_root()
+    assert stat.S_IMODE(root.stat().st_mode) == 0o700
+    assert sorted(p.name for p in root.iterdir()) == ["notes.txt"]
+    assert cache.load_or_build(key, _writer(b"ours"), root=root).read_bytes() == b"ours"
+
+
 def test_cache_folder_of_another_user_is_refused(tmp_path, monkeypatch):
     root = tmp_path / "theirs"
     root.mkdir(mode=0o700)

@@ -15,11 +15,9 @@ import types
 import numpy as np
 import pytest
 import sympy as sm
-import sympy.physics.mechanics as me
 from sympy.utilities.lambdify import implemented_function
 
-from multibody import System
-from multibody.codegen import c_engine, cache, fingerprint
+from multibody.codegen import cache, fingerprint
 from multibody.codegen.c_engine import CEngine
 from multibody.codegen.compile import Compiler, find_compiler
 from multibody.errors import InputError
@@ -206,5 +204,6 @@ def test_an_implemented_function_of_a_constant_is_refused_clearly(private_cache)
     f = implemented_function("f", lambda x: 2.0 * x)
     system = oscillator(lambda x: f(k * x), backend="c")
     system.constants[k] = 1.0
-    with pytest.raises(InputError, match=r"f\(k\*x\(t\)\) is an implemented_function whose arguments use k:"):
+    with pytest.raises(InputError,
+                       match=r"f\(k\*x\(t\)\) is an implemented_function whose arguments use k:"):
         system.integrate()

@@ -22,7 +22,9 @@ folder file descriptors (``openat``), and a library is loaded through
 ``/proc/self/fd`` from the very file that was checked (Linux): another user
 who can rename a folder *above* the root (swapping it for one of theirs
 between the check and the load) cannot change what is checked or loaded.
-Each library carries its key (:func:`key_source`, compiled in):
+(A build writes by path, as the compiler needs one; what is published is
+the temporary folder made through the root's descriptor, checked again, so a
+build whose path led elsewhere fails instead.) Each library carries its key (:func:`key_source`, compiled in):
 :func:`load_library` checks it after loading, and moves aside and rebuilds
 a library that does not load or carries another key.
 
@@ -86,8 +88,8 @@ except ImportError:  # Windows: no flock; the rename dance alone still publishes
     fcntl = None
 
 __all__ = ["cache_root", "entry_dir", "load_or_build", "load_library", "read_library",
-           "key_source", "rekeyed", "library_key", "cache_info", "clear_cache", "cache_limit", "LIBRARY",
-           "DEFAULT_LIMIT", "UnsafeCacheError"]
+           "key_source", "rekeyed", "library_key", "cache_info", "clear_cache", "cache_limit",
+           "LIBRARY", "DEFAULT_LIMIT", "UnsafeCacheError"]
 
 LIBRARY = "model.so"
 _MANIFEST = "manifest.json"
@@ -101,6 +103,7 @@ _KEY_SYMBOL = "mb_cache_key"
 _NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
 _CLOEXEC = getattr(os, "O_CLOEXEC", 0)
 _DIRECTORY = getattr(os, "O_DIRECTORY", 0)
+_NONBLOCK = getattr(os, "O_NONBLOCK", 0)
 #: Whether folders are reached through file descriptors (POSIX) or by path (Windows).
 _BY_FD = (hasattr(os, "getuid") and hasattr(os, "fchmod") and os.open in os.supports_dir_fd
           and os.rename in os.supports_dir_fd and os.listdir in os.supports_fd)
@@ -195,7 +198,8 @@ class _Folder:
             If it is a link, of the wrong type, another user's or writable by others.
         """
         try:
-            fd = self.open(name, os.O_RDONLY | (_DIRECTORY if folder else 0))
+            # O_NONBLOCK: a FIFO put there must not hang us (it is refused below).
+            fd = self.open(name, os.O_RDONLY | (_DIRECTORY if folder else _NONBLOCK))
         except FileNotFoundError:
             raise
         except OSError as error:
@@ -744,7 +748,7 @@ _NAMES_LOCK = threading.Lock()
 
 
 def _fd_name(fd: int) -> str:
-    """A name under ``/proc/self/fd`` for the open file ``fd``, never given to the loader before."""
+    """A name under ``/proc/self/fd`` for the open ``fd``, never given to the loader before."""
     with _NAMES_LOCK:
         name = f"/proc/self/fd/{fd}"
         while name in _NAMES:

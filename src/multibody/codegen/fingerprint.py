@@ -73,12 +73,12 @@ def _behaviour(node: sm.Basic) -> bytes:
     printer._settings["strict"] = False  # a state x(t) among the arguments prints as x(t)
     cls = type(node)
     texts = [f"{cls.__module__}.{cls.__qualname__}"]
-    exprs = [node]
+    exprs = [lambda: node]
     if getattr(cls, "fdiff", None) is not getattr(sm.Function, "fdiff", None) and node.args:
-        exprs += [node.fdiff(i) for i in range(1, len(node.args) + 1)]
+        exprs += [lambda i=i: node.fdiff(i) for i in range(1, len(node.args) + 1)]
     for expr in exprs:
         try:
-            texts.append(printer.doprint(expr))
+            texts.append(printer.doprint(expr()))
         except Exception as error:  # noqa: BLE001 -- the build will say what is wrong
             texts.append(f"not printable: {type(error).__name__}: {error}")
     return "\n".join(texts).encode()
