@@ -324,3 +324,29 @@ def test_clear_cache(tmp_path):
     for i in range(3):
         cache.load_or_build(f"{i:02d}" * 32, _fake(100), root=tmp_path)
     assert cache.clear_cache(tmp_path)[0] == 3 and not _entries(tmp_path)
+
+
+def test_libraries_loaded_one_after_another_are_each_their_own(tmp_path):
+    """Loaded through /proc/self/fd/N: the loader must never hand back an earlier
+    library for a name it has seen (the same N, another file)."""
+    from multibody.codegen.compile import find_compiler
+
+    compiler = find_compiler()
+    if compiler is None:
+        pytest.skip("no C compiler")
+
+    def builder(key, value):
+        def build(folder):
+            source = folder / "model.c"
+            source.write_text(f"int value(void) {{ return {value}; }}\n" + cache.key_source(key))
+            compiler.build(source, folder / cache.LIBRARY)
+        return build
+
+    keys = {f"{i:02x}" * 32: i for i in range(1, 4)}
+    for _ in range(5):
+        for key, value in keys.items():
+            _, lib = cache.load_library(key, builder(key, value), root=tmp_path)
+            assert lib.value() == value
+    if cache._PROC_FD:
+        assert len(cache._NAME_OF_FILE) >= 3 and all(
+            len(name) < 40 for name in cache._NAME_OF_FILE.values())

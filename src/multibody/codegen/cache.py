@@ -108,7 +108,8 @@ _NONBLOCK = getattr(os, "O_NONBLOCK", 0)
 _BY_FD = (hasattr(os, "getuid") and hasattr(os, "fchmod") and os.open in os.supports_dir_fd
           and os.rename in os.supports_dir_fd and os.listdir in os.supports_fd)
 #: Whether a library can be loaded from an open file (Linux).
-_PROC_FD = _BY_FD and sys.platform.startswith("linux") and os.path.isdir("/proc/self/fd")
+_PROC_FD = (_BY_FD and fcntl is not None and sys.platform.startswith("linux")
+            and os.path.isdir("/proc/self/fd"))
 
 
 class UnsafeCacheError(PermissionError):
@@ -740,21 +741,53 @@ def read_library(key: str, build: Callable[[Path], None], root: Path | None = No
     return data, sources
 
 
-#: Names already given to the dynamic loader: it hands back the library it
-#: loaded first for a name it has seen, even when that name (/proc/self/fd/5)
-#: now leads to another file.
+#: The dynamic loader hands back the library it loaded first for a name it
+#: has seen, even when that name (/proc/self/fd/5) now leads to another file;
+#: so every file gets a name of its own, kept while it stays loaded (always).
 _NAMES: set[str] = set()
+_NAME_OF_FILE: dict[tuple[int, int], str] = {}
 _NAMES_LOCK = threading.Lock()
+#: Where duplicates of a descriptor go when its own number's name was taken.
+_NEXT_FD = [100]
 
 
-def _fd_name(fd: int) -> str:
-    """A name under ``/proc/self/fd`` for the open ``fd``, never given to the loader before."""
+@contextlib.contextmanager
+def _proc_name(fd: int):
+    """A name under ``/proc/self/fd`` for the open file ``fd``, to load it by.
+
+    The name this very file was loaded by before (same device and inode: a
+    loaded library's file is never freed, so its inode is not reused), else
+    one never given to the loader: ``fd``'s own, or a duplicate's under a new
+    number (while it is loaded).
+    """
+    info = os.fstat(fd)
+    ident = (info.st_dev, info.st_ino)
+    duplicate = None
     with _NAMES_LOCK:
-        name = f"/proc/self/fd/{fd}"
-        while name in _NAMES:
-            name = name.replace("/fd/", "/fd/./", 1)
+        name = _NAME_OF_FILE.get(ident)
+        if name is None:
+            name, depth = f"/proc/self/fd/{fd}", 0
+            while name in _NAMES:
+                if duplicate is not None:
+                    os.close(duplicate)
+                    duplicate = None
+                try:
+                    duplicate = fcntl.fcntl(fd, fcntl.F_DUPFD_CLOEXEC, _NEXT_FD[0])
+                    _NEXT_FD[0] = duplicate + 1
+                    name = f"/proc/self/fd/{duplicate}"
+                except OSError:  # out of numbers: the same file by a longer name
+                    depth += 1
+                    name = f"/proc/self/fd/{'./' * depth}{fd}"
+        # Never given out again, whether or not the load works (a library the
+        # loader took may still fail the caller's checks).
         _NAMES.add(name)
-    return name
+    try:
+        yield name
+        with _NAMES_LOCK:
+            _NAME_OF_FILE[ident] = name
+    finally:
+        if duplicate is not None:
+            os.close(duplicate)
 
 
 def _discard(key: str, root: Path | None, ident: tuple[int, int]) -> None:
@@ -815,7 +848,11 @@ def load_library(key: str, build: Callable[[Path], None], loader: Callable = cty
     for _ in range(2):
         found = _acquire(key, build, root)
         try:
-            lib = loader(_fd_name(found.fd) if _PROC_FD else str(found.path))
+            if _PROC_FD:
+                with _proc_name(found.fd) as name:
+                    lib = loader(name)
+            else:
+                lib = loader(str(found.path))
         except OSError as error:
             failure = error
         else:
