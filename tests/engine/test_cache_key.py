@@ -94,14 +94,25 @@ def _key(eom, compiler=None, expressions=None):
 
 
 def test_an_edit_anywhere_in_the_package_changes_the_key(private_cache, monkeypatch):
-    """codegen/engine.py (not among the files once hashed) edited: a new key."""
+    """codegen/engine.py (not among the files once hashed) edited: a new key.
+
+    (Its digest is kept in the cache under its size and mtime: the edit
+    changes those, as any edit does.)
+    """
     eom = mass_spring_damper().equations
+    fingerprint.package_digest.cache_clear()
     before = _key(eom)
+    assert (private_cache / "sources.json").is_file()   # the next digest comes from it
+    fingerprint.package_digest.cache_clear()
+    assert _key(eom) == before
     real = fingerprint._package_files
 
     def edited():
-        for name, data in real():
-            yield name, data + b"\n# edited\n" if name == "codegen/engine.py" else data
+        for name, (size, mtime), read in real():
+            if name == "codegen/engine.py":
+                yield name, (size + 10, mtime + 1), lambda read=read: read() + b"\n# edited\n"
+            else:
+                yield name, (size, mtime), read
 
     monkeypatch.setattr(fingerprint, "_package_files", edited)
     fingerprint.package_digest.cache_clear()

@@ -109,7 +109,7 @@ def test_cache_key_covers_the_python_generator(monkeypatch):
     """Editing the generator (without bumping GENERATOR_VERSION) changes the key."""
     from multibody.codegen import c_engine, fingerprint
 
-    names = {name for name, _ in fingerprint._package_files()}
+    names = {name for name, _, _ in fingerprint._package_files()}
     assert {"codegen/c_printer.py", "codegen/program_c.py", "codegen/hoist.py",
             "codegen/c_engine.py", "codegen/compile.py", "codegen/engine.py",
             "codegen/solve.c", "integrators/loop.c"} <= names

@@ -242,7 +242,8 @@ def _quarantine(folder: _Folder, name: str) -> None:
 def _ours_by_name(name: str) -> bool:
     """Whether ``name`` in the root is one the cache makes (others are left alone)."""
     return ((len(name) == 2 and all(c in "0123456789abcdef" for c in name))
-            or name.startswith((".tmp-", ".trash-", ".compilers-")) or name == "compilers.json")
+            or name.startswith((".tmp-", ".trash-", ".compilers-", ".sources-"))
+            or name in ("compilers.json", "sources.json"))
 
 
 def _configured_root() -> Path:

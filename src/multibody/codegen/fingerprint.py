@@ -32,8 +32,10 @@ False
 from __future__ import annotations
 
 import hashlib
+import json
 import os
-from collections.abc import Iterable, Sequence
+import tempfile
+from collections.abc import Callable, Iterable, Sequence
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -140,10 +142,15 @@ def expression_digest(expressions: Iterable[sm.Basic]) -> str:
 _NOT_CODE = ("viz/static/",)
 
 
-def _package_files() -> Iterable[tuple[str, bytes]]:
-    """Every file of the multibody package (bytecode caches and :data:`_NOT_CODE` aside)."""
-    top = resources.files("multibody")
-    if isinstance(top, Path):  # an ordinary folder: os.scandir is several times faster
+def _package_files() -> Iterable[tuple[str, tuple | None, Callable[[], bytes]]]:
+    """Every file of the package (bytecode caches and :data:`_NOT_CODE` aside).
+
+    Yields ``(name, stamp, read)``: the name relative to the package, its
+    ``(size, mtime_ns)`` (None where the files are not in a folder, a zip
+    say) and a function that reads it.
+    """
+    top = Path(__file__).resolve().parent.parent   # multibody/ (no importlib.resources:
+    if (top / "codegen" / "fingerprint.py").is_file():  # its first use costs ~3 ms)
         stack = [("", str(top))]
         while stack:
             prefix, folder = stack.pop()
@@ -153,10 +160,11 @@ def _package_files() -> Iterable[tuple[str, bytes]]:
                     if item.name != "__pycache__" and name not in _NOT_CODE:
                         stack.append((name, item.path))
                 elif not item.name.endswith((".pyc", ".pyo")):
-                    with open(item.path, "rb") as stream:
-                        yield prefix + item.name, stream.read()
+                    info = item.stat()
+                    yield (prefix + item.name, (info.st_size, info.st_mtime_ns),
+                           lambda path=item.path: Path(path).read_bytes())
         return
-    stack = [("", top)]
+    stack = [("", resources.files("multibody"))]  # a zip, say
     while stack:
         prefix, folder = stack.pop()
         for item in folder.iterdir():
@@ -165,25 +173,67 @@ def _package_files() -> Iterable[tuple[str, bytes]]:
                 if item.name != "__pycache__" and name + "/" not in _NOT_CODE:
                     stack.append((name + "/", item))
             elif not item.name.endswith((".pyc", ".pyo")):
-                yield name, item.read_bytes()
+                yield name, None, item.read_bytes
+
+
+#: Where the digests of the package's files are kept, by size and mtime, in the cache.
+_SOURCES_RECORD = "sources.json"
 
 
 @lru_cache(maxsize=1)
 def package_digest() -> str:
-    """Digest of the source of the whole package, read once per process.
+    """Digest of the source of the whole package, once per process.
 
     Everything that generates, builds or loads the C is in it, so an edit
-    anywhere (forgotten version bump) never reuses an old library.
+    anywhere (forgotten version bump) never reuses an old library. Reading
+    and hashing it all costs a few milliseconds, a large part of a warm
+    start, so each file's digest is kept in the cache folder under its size
+    and modification time (which any edit changes) and only files whose
+    stamp changed are read again.
 
     Examples
     --------
     >>> len(package_digest())
     64
     """
+    try:
+        from .cache import cache_root
+
+        record = cache_root() / _SOURCES_RECORD
+    except OSError:  # no usable cache folder: hash everything
+        record = None
+    known = {}
+    if record is not None:
+        try:
+            known = json.loads(record.read_text())
+            known = known if isinstance(known, dict) else {}
+        except (OSError, ValueError):
+            known = {}
+    files, changed = {}, False
+    for name, stamp, read in _package_files():
+        seen = known.get(name)
+        if stamp is not None and isinstance(seen, list) and seen[:2] == list(stamp):
+            files[name] = seen
+        else:
+            files[name] = [*(stamp or (None, None)), hashlib.blake2b(read(),
+                                                                     digest_size=32).hexdigest()]
+            changed = changed or stamp is not None
     h = hashlib.blake2b(digest_size=32)
-    for name, data in sorted(_package_files()):
-        h.update(f"{name}\0{len(data)}\0".encode())
-        h.update(data)
+    for name in sorted(files):
+        h.update(f"{name}\0{files[name][2]}\0".encode())
+    if record is not None and (changed or set(known) != set(files)):
+        try:  # best effort, atomic: a reader never sees half a file
+            descriptor, temporary = tempfile.mkstemp(prefix=".sources-", suffix=".json",
+                                                     dir=record.parent)
+            try:
+                with os.fdopen(descriptor, "w") as stream:
+                    stream.write(json.dumps(files))
+                os.replace(temporary, record)
+            except BaseException:
+                os.unlink(temporary)
+                raise
+        except OSError:
+            pass
     return h.hexdigest()
 
 
