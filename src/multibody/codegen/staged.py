@@ -15,8 +15,16 @@ The background build is a separate Python process started in its own
 session (one at a time per process; a :meth:`StagedLibrary.wait` for one
 still waiting its turn builds it at once): it never blocks the
 interpreter's exit, and if the interpreter exits first it still finishes
-and publishes the library for next time. It publishes through :func:`multibody.codegen.cache.load_or_build`, so a
-library is never seen half written. A process forked before the optimized
+and publishes the library for next time. It publishes through
+:func:`multibody.codegen.cache.load_or_build`, so a library is never seen
+half written. Every library, quick or optimized, carries its own key
+(:func:`~multibody.codegen.cache.key_source`: the optimized one's C is the
+quick one's, read through the checked entry and given the optimized key)
+and is loaded only through :func:`~multibody.codegen.cache.load_library`,
+which checks the entry (ours, private, no links, matching its manifest)
+and the key compiled in: a library planted under the optimized key is never
+swapped in. The worker gets its sources on an unlinked file as standard
+input, never by a path. A process forked before the optimized
 library is ready keeps the quick one until it calls :meth:`StagedLibrary.wait`
 (which then builds it there).
 
@@ -34,10 +42,12 @@ False
 
 from __future__ import annotations
 
+import ctypes
 import json
 import os
 import subprocess
 import sys
+import tempfile
 import threading
 import warnings
 from collections.abc import Callable
@@ -68,51 +78,65 @@ class StagedLibrary:
     compiler : Compiler
         The optimizing compiler.
     build : callable
-        ``build(folder, compiler) -> int``: writes ``model.c`` (and any other
-        ``*.c`` beside it: they are compiled together) into ``folder`` and
-        builds ``model.so`` with ``compiler``; returns the size (generated
+        ``build(folder, compiler, key) -> int``: writes ``model.c`` (and any
+        other ``*.c`` beside it: they are compiled together) into ``folder``,
+        ``model.c`` ending with ``cache.key_source(key)``, and builds
+        ``model.so`` with ``compiler``; returns the size (generated
         statements) that chooses the optimisation level, or 0.
     complex_numbers : bool
         The code needs C99 complex numbers (Radau's library): no tcc.
+    loader : callable, default ctypes.CDLL
+        ``loader(name)`` loads a library (see :func:`cache.load_library`).
 
     Attributes
     ----------
     key : str
         The optimized library's key.
     path : pathlib.Path
-        The library to load now (the optimized one when :attr:`optimized`).
+        The cache path of :attr:`lib` (for messages: never loaded by it).
+    lib : object
+        The library in use, as ``loader`` returned it (the optimized one when
+        :attr:`optimized`), loaded and checked by :func:`cache.load_library`.
     optimized : bool
-        Whether :attr:`path` is the optimized library.
+        Whether :attr:`lib` is the optimized library.
     """
 
     def __init__(self, key_of: Callable[[Compiler], str], compiler: Compiler,
-                 build: Callable[[Path, Compiler], int], complex_numbers: bool = False):
+                 build: Callable[[Path, Compiler, str], int], complex_numbers: bool = False,
+                 loader: Callable = ctypes.CDLL):
         self.key = key_of(compiler)
         self.compiler = compiler
-        self._root = cache.cache_root()
+        self._build = build
+        self._loader = loader
+        # The configured folder, not opened here: each cache call opens and
+        # checks it (and works through that descriptor) itself.
+        self._root = cache.configured_root()
         self._done = threading.Event()
         self._lock = threading.Lock()
-        self._on_ready: Callable[[Path], None] | None = None
+        self._on_ready: Callable[[Path, object], None] | None = None
         self._pid = os.getpid()
+        self._quick_key: str | None = None
         self.error: BaseException | None = None
-        found = cache.lookup(self.key, self._root)
+        found = cache.load_library(self.key, None, loader, self._root)   # only if cached
         quick = quick_compiler(compiler, complex_numbers) if found is None and staged_enabled() \
             else None
         if quick is not None:
+            quick_key = key_of(quick)
             try:
-                self.path = cache.load_or_build(key_of(quick), _recording(build, quick),
-                                                self._root)
+                self.path, self.lib = cache.load_library(
+                    quick_key, _recording(build, quick, quick_key), loader, self._root)
+                self._quick_key = quick_key
                 self.optimized = False
                 return
             except CompilerError:
                 pass  # the quick compiler cannot take this code: the optimizing one can
-        self.path = found if found is not None else cache.load_or_build(
-            self.key, _recording(build, compiler), self._root)
+        self.path, self.lib = found if found is not None else cache.load_library(
+            self.key, _recording(build, compiler, self.key), loader, self._root)
         self.optimized = True
         self._done.set()
 
-    def start(self, on_ready: Callable[[Path], None]) -> None:
-        """Build the optimized library in the background; ``on_ready(path)`` when published.
+    def start(self, on_ready: Callable[[Path, object], None]) -> None:
+        """Build the optimized library in the background; ``on_ready(path, lib)`` when published.
 
         ``on_ready`` runs in a background thread (or in :meth:`wait`); what it
         raises is kept in :attr:`error`. Nothing happens if :attr:`optimized`.
@@ -137,35 +161,45 @@ class StagedLibrary:
             return True
         if timeout is not None:
             return self.optimized
-        path = cache.load_or_build(self.key, self._rebuild, self._root)
-        self._switch(path)
+        self._switch(*cache.load_library(self.key, self._rebuild, self._loader, self._root))
         return True
 
     # -- background -------------------------------------------------------------------
 
-    def _sources(self) -> tuple[list[tuple[str, str]], int]:
-        folder = self.path.parent
-        names = sorted(p.name for p in folder.glob("*.c"))
+    def _sources(self) -> tuple[list[tuple[str, str]], int] | None:
+        """The quick library's sources, given the optimized key, and its size; None if gone.
+
+        Read through the checked quick entry (:func:`cache.read_sources`).
+        """
+        files = cache.read_sources(self._quick_key, self._root) if self._quick_key else None
+        if not files or "model.c" not in files:
+            return None
+        names = sorted(name for name in files if name.endswith(".c"))
         names.sort(key=lambda name: name != "model.c")   # the main file first
         try:
-            size = int(json.loads((folder / _BUILD_INFO).read_text()).get("size", 0))
-        except (OSError, ValueError, AttributeError):
+            size = int(json.loads(files.get(_BUILD_INFO, "{}")).get("size", 0))
+        except (ValueError, AttributeError):
             size = 0
-        return [(name, (folder / name).read_text()) for name in names], size
+        # model.c carries the quick library's key: the optimized one carries its own.
+        return [(name, cache.rekeyed(files[name], self.key) if name == "model.c"
+                 else files[name]) for name in names], size
 
     def _rebuild(self, folder: Path) -> None:
         """The optimized library from the quick one's sources (in this process)."""
-        sources, size = self._sources()
-        _compile(self.compiler, sources, size, folder)
+        found = self._sources()
+        if found is None:   # the quick entry went (the size cap): generated again
+            _recording(self._build, self.compiler, self.key)(folder)
+            return
+        _compile(self.compiler, *found, folder)
 
-    def _switch(self, path: Path) -> None:
+    def _switch(self, path: Path, lib) -> None:
         with self._lock:
             if self.optimized:
                 return
-            self.path, self.optimized = path, True
+            self.path, self.lib, self.optimized = path, lib, True
         if self._on_ready is not None:
             try:
-                self._on_ready(path)
+                self._on_ready(path, lib)
             except Exception as error:  # noqa: BLE001 - kept; the quick library goes on
                 self.error = error
 
@@ -173,19 +207,27 @@ class StagedLibrary:
         """Start the worker process for the optimized library; None if there is nothing to do.
 
         Started in the caller's thread, so it runs even if the interpreter
-        exits at once; it reads the sources from the quick library's entry.
+        exits at once. Its sources are the quick library's, read here through
+        the checked entry and handed over on an unlinked file (its standard
+        input): nothing the worker compiles is read by a path.
         """
         if not self._root.is_dir():
             return None   # the cache folder went away (a test's temporary one)
-        spec = {"key": self.key, "root": str(self._root), "folder": str(self.path.parent),
+        found = self._sources()
+        if found is None:
+            return None   # the quick entry went: built in the thread, from scratch
+        sources, size = found
+        spec = {"key": self.key, "root": str(self._root), "sources": sources, "size": size,
                 "compiler": [self.compiler.path, self.compiler.version,
                              list(self.compiler.flags)]}
         try:
-            return subprocess.Popen(
-                [sys.executable, "-c", _WORKER, str(Path(__file__).resolve().parent),
-                 json.dumps(spec)],
-                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
-                start_new_session=True)   # not ours to stop: it finishes for next time
+            with tempfile.TemporaryFile() as stream:   # unlinked: nobody else can reach it
+                stream.write(json.dumps(spec).encode())
+                stream.seek(0)
+                return subprocess.Popen(
+                    [sys.executable, "-c", _WORKER, str(Path(__file__).resolve().parent)],
+                    stdin=stream, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                    start_new_session=True)   # not ours to stop: it finishes for next time
         except OSError:
             return None   # no Python to start (an embedded interpreter): built in the thread
 
@@ -200,9 +242,12 @@ class StagedLibrary:
             else:
                 _, stderr = worker.communicate()
                 failed = worker.returncode != 0
-            path = cache.lookup(self.key, self._root) if self._root.is_dir() else None
-            if path is not None:
-                self._switch(path)
+            # Loaded only through the checked entry, and only if it carries its
+            # key: a library planted under the key is moved aside, never used.
+            found = (cache.load_library(self.key, None, self._loader, self._root)
+                     if self._root.is_dir() else None)
+            if found is not None:
+                self._switch(*found)
             elif failed and self._root.is_dir():
                 text = stderr.decode(errors="replace").strip().splitlines()[-20:]
                 self.error = CompilerError("\n".join(text))
@@ -215,10 +260,10 @@ class StagedLibrary:
             self._done.set()
 
 
-def _recording(build, compiler: Compiler):
-    """``build`` with ``compiler``, recording the size it returns beside the sources."""
+def _recording(build, compiler: Compiler, key: str):
+    """``build`` with ``compiler`` and ``key``; the size it returns is kept beside the sources."""
     def recorded(folder: Path) -> None:
-        size = build(folder, compiler) or 0
+        size = build(folder, compiler, key) or 0
         (folder / _BUILD_INFO).write_text(json.dumps({"size": int(size)}))
     return recorded
 
@@ -289,26 +334,27 @@ for name, path in (("multibody", os.path.dirname(folder)), ("multibody.codegen",
     module.__path__ = [path]
     sys.modules[name] = module
 from multibody.codegen.staged import _main
-_main(sys.argv[2])
+_main(sys.stdin.read())
 """
 
 
 def _main(argument: str) -> None:
-    """The worker: build one optimized library from a quick entry's sources, publish it."""
+    """The worker: build one optimized library from the sources given, publish it.
+
+    ``argument`` is JSON: the key, the cache root, the compiler, the sources
+    (``model.c`` carrying the key) and the size. Published through the
+    checked cache (:func:`cache.load_or_build`); the caller loads it.
+    """
     spec = json.loads(argument)
     path, version, flags = spec["compiler"]
     compiler = Compiler(path, version, tuple(flags))
-    root, folder = Path(spec["root"]), Path(spec["folder"])
+    root = Path(spec["root"])
     if not root.is_dir():
         return
-    names = sorted((p.name for p in folder.glob("*.c")), key=lambda n: (n != "model.c", n))
-    sources = [(name, (folder / name).read_text()) for name in names]
-    try:
-        size = int(json.loads((folder / _BUILD_INFO).read_text()).get("size", 0))
-    except (OSError, ValueError, AttributeError):
-        size = 0
+    sources = [(name, text) for name, text in spec["sources"]]
+    size = int(spec.get("size", 0))
     cache.load_or_build(spec["key"], lambda out: _compile(compiler, sources, size, out), root)
 
 
 if __name__ == "__main__":
-    _main(sys.argv[1])
+    _main(sys.stdin.read())
