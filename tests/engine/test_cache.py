@@ -37,7 +37,18 @@ def _run(env_cache, *, wait=True):
 
 
 def _entries(root):
-    return [p for p in root.glob("*/*") if p.is_dir() and not p.parent.name.startswith(".")]
+    return [p for p in root.glob("*/*") if p.is_dir() and not p.parent.name.startswith(".")
+            and not p.name.startswith(".")]
+
+
+def _is_valid(entry):
+    """Whether the entry folder ``entry`` is complete and checks out."""
+    with cache._open_root(entry.parent.parent) as top:
+        found = cache._open_entry(top, entry.name)
+    if found is None:
+        return False
+    found.close()
+    return True
 
 
 def test_two_processes_build_the_same_model(tmp_path):
@@ -48,7 +59,7 @@ def test_two_processes_build_the_same_model(tmp_path):
     assert outputs[0][0] == outputs[1][0]
     entries = _entries(tmp_path)
     assert len(entries) == 1
-    assert cache._valid(entries[0], entries[0].name)
+    assert _is_valid(entries[0])
     assert not list(tmp_path.glob(".tmp-*"))
 
 
@@ -63,7 +74,7 @@ def test_truncated_library_is_rebuilt(tmp_path):
     assert code2 == 0, err2
     assert out2 == out
     assert library.stat().st_size == size
-    assert cache._valid(library.parent, library.parent.name)
+    assert _is_valid(library.parent)
 
 
 def test_cache_folder_is_private(tmp_path, monkeypatch):
@@ -163,6 +174,20 @@ def test_group_writable_cache_folder_of_ours_is_made_private(tmp_path, monkeypat
     assert stat.S_IMODE(root.stat().st_mode) == 0o700
 
 
+def test_what_a_cache_folder_open_to_others_held_is_not_trusted(tmp_path, monkeypatch):
+    """Anyone could have put entries there: they go, other files stay."""
+    root = tmp_path / "shared"
+    key = "ab" * 32
+    cache.load_or_build(key, _writer(b"planted?"), root=root)
+    (root / "notes.txt").write_text("not the cache's")
+    os.chmod(root, 0o2775)
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(root))
+    cache.cache_root()
+    assert stat.S_IMODE(root.stat().st_mode) == 0o700
+    assert sorted(p.name for p in root.iterdir()) == ["notes.txt"]
+    assert cache.load_or_build(key, _writer(b"ours"), root=root).read_bytes() == b"ours"
+
+
 def test_cache_folder_of_another_user_is_refused(tmp_path, monkeypatch):
     root = tmp_path / "theirs"
     root.mkdir(mode=0o700)
@@ -193,8 +218,8 @@ def test_replacing_a_corrupt_entry_never_removes_a_good_one(tmp_path, monkeypatc
     a_judged = threading.Event()
     valid = cache._valid
 
-    def checked(entry, k):
-        result = valid(entry, k)
+    def checked(*args):
+        result = valid(*args)
         if (threading.current_thread().name == "A" and a_built.is_set()
                 and not result and not b_done.is_set()):
             a_judged.set()
@@ -230,7 +255,7 @@ def test_replacing_a_corrupt_entry_never_removes_a_good_one(tmp_path, monkeypatc
     assert not errors
     final = path.read_bytes()
     assert seen["A"] == seen["B"] == final and final in (b"A", b"B")
-    assert valid(path.parent, key)
+    assert _is_valid(path.parent)
 
 
 def test_engine_retries_once_when_loading_fails(monkeypatch):
@@ -301,3 +326,29 @@ def test_clear_cache(tmp_path):
     for i in range(3):
         cache.load_or_build(f"{i:02d}" * 32, _fake(100), root=tmp_path)
     assert cache.clear_cache(tmp_path)[0] == 3 and not _entries(tmp_path)
+
+
+def test_libraries_loaded_one_after_another_are_each_their_own(tmp_path):
+    """Loaded through /proc/self/fd/N: the loader must never hand back an earlier
+    library for a name it has seen (the same N, another file)."""
+    from multibody.codegen.compile import find_compiler
+
+    compiler = find_compiler()
+    if compiler is None:
+        pytest.skip("no C compiler")
+
+    def builder(key, value):
+        def build(folder):
+            source = folder / "model.c"
+            source.write_text(f"int value(void) {{ return {value}; }}\n" + cache.key_source(key))
+            compiler.build(source, folder / cache.LIBRARY)
+        return build
+
+    keys = {f"{i:02x}" * 32: i for i in range(1, 4)}
+    for _ in range(5):
+        for key, value in keys.items():
+            _, lib = cache.load_library(key, builder(key, value), root=tmp_path)
+            assert lib.value() == value
+    if cache._PROC_FD:
+        assert len(cache._NAME_OF_FILE) >= 3 and all(
+            len(name) < 40 for name in cache._NAME_OF_FILE.values())

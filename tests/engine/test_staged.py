@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
 import multiprocessing
+import tempfile
 import os
 import shutil
 import subprocess
@@ -169,7 +171,9 @@ def test_exit_is_not_blocked_and_the_library_is_published_whole(fresh_cache):
     while cache.lookup(key, fresh_cache) is None and time.monotonic() < deadline:
         time.sleep(0.2)                # the background build goes on after the exit
     library = cache.lookup(key, fresh_cache)
-    assert library is not None and cache._valid(library.parent, key)
+    assert library is not None          # lookup checked it: ours, private, as its manifest says
+    loaded = cache.load_library(key, None, root=fresh_cache)   # and it carries its key
+    assert loaded is not None and cache.library_key(loaded[1]) == key
     assert json.loads((library.parent / "manifest.json").read_text())["key"] == key
     for _ in range(100):               # its temporary folder goes once it is published
         if not list(fresh_cache.glob(".tmp-*")):
@@ -217,6 +221,158 @@ def test_the_stiff_methods_library_is_staged_too(fresh_cache, gate):
     assert "-O0" in QUICK_FLAGS and _oscillator_truth(system, first) < 1e-7
     gate.set()
     assert engine.wait_optimized(timeout=300) and staged_jacobian.optimized
-    assert engine._jac_lib._name == str(staged_jacobian.path)
+    assert engine._jac_lib is staged_jacobian.lib       # the checked optimized one
+    assert cache.library_key(engine._jac_lib) == staged_jacobian.key
     np.testing.assert_array_equal(system.integrate(method="Radau", rtol=1e-10, atol=1e-12),
                                   first)
+
+
+# -- the background swap honours the cache's trust checks (issues 17 item 5 + 18 items 2, 3) --
+
+OTHER = 65534  # nobody / nogroup
+
+PLANTED_C = r"""
+#include <stdio.h>
+__attribute__((constructor)) static void planted(void)
+{
+    FILE *f = fopen(MARKER, "w");
+    if (f) { fputs("the planted library ran", f); fclose(f); }
+}
+void mb_dims(int *d) { (void)d; }
+"""
+
+
+def _planted_library(folder: Path, marker: Path, carried: str) -> bytes:
+    """A library that writes ``marker`` when loaded and carries the key ``carried``."""
+    source = folder / "planted.c"
+    source.write_text(f'#define MARKER "{marker}"\n' + PLANTED_C + cache.key_source(carried))
+    library = folder / "planted.so"
+    subprocess.run([find_compiler().path, "-shared", "-fPIC", "-o", str(library), str(source)],
+                   check=True)
+    return library.read_bytes()
+
+
+def _write_entry(entry: Path, key: str, data: bytes) -> None:
+    """An entry for ``key``: folder 0700, model.so and a manifest that matches it."""
+    os.makedirs(entry, mode=0o700)
+    (entry / "model.so").write_bytes(data)
+    (entry / "manifest.json").write_text(json.dumps(
+        {"key": key, "size": len(data), "sha256": hashlib.sha256(data).hexdigest()}))
+    for name in ("model.so", "manifest.json"):
+        os.chmod(entry / name, 0o600)
+
+
+def _as_other(function, *args):
+    """Run ``function(*args)`` in a forked child as user and group 65534; its exit status."""
+    pid = os.fork()
+    if pid == 0:  # the child: only system calls from here on
+        status = 1
+        try:
+            os.setgroups([])
+            os.setgid(OTHER)
+            os.setuid(OTHER)
+            function(*args)
+            status = 0
+        except BaseException:  # noqa: BLE001
+            import traceback
+
+            traceback.print_exc()
+        finally:
+            os._exit(status)
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        done, status = os.waitpid(pid, os.WNOHANG)
+        if done:
+            return os.waitstatus_to_exitcode(status)
+        time.sleep(0.01)
+    os.kill(pid, 9)
+    os.waitpid(pid, 0)
+    raise AssertionError("the other user's process did not finish in 60 s")
+
+
+def _replace_published(root: Path, key: str, planted: Path) -> None:
+    """Once the worker has published ``key``, put the folder ``planted`` in its place."""
+    deadline = time.monotonic() + 300
+    while cache.lookup(key, root) is None and time.monotonic() < deadline:
+        time.sleep(0.05)
+    entry = root / key[:2] / key
+    assert cache.lookup(key, root) == entry / "model.so", "the worker published nothing"
+    shutil.rmtree(entry)
+    os.rename(planted, entry)
+
+
+def _rhs_works(engine):
+    np.testing.assert_allclose(
+        engine.rhs(0.0, np.array([1.0, 0.0]), np.array([0.0, 4.0, 1.0]), np.zeros(1)),
+        [0.0, -4.0])
+
+
+def test_an_optimized_library_planted_by_another_user_is_never_swapped_in(fresh_cache, gate):
+    """While the quick library is in use, another user's entry takes the optimized key.
+
+    It matches its manifest and carries the right key: only the owner check
+    stands between it and the swap-in, which must refuse it (its constructor
+    would write the marker), keep the quick library, and build a good one on
+    wait_optimized().
+    """
+    if not hasattr(os, "geteuid") or os.geteuid() != 0:
+        pytest.skip("needs root: the other user's part runs as user id 65534")
+    engine = CEngine(mass_spring_damper().equations, {})
+    assert not engine.optimized
+    key = engine._staged.key
+    base = Path(tempfile.mkdtemp(prefix="mb-staged-"))   # reachable by user 65534
+    try:
+        os.chmod(base, 0o755)
+        stage = base / "stage"                           # and writable by it
+        stage.mkdir()
+        os.chown(stage, OTHER, OTHER)
+        marker = base / "marker"
+        data = _planted_library(base, marker, key)
+        assert _as_other(_write_entry, stage / key, key, data) == 0
+        assert (stage / key / "model.so").stat().st_uid == OTHER
+        _replace_published(fresh_cache, key, stage / key)
+        _refused_then_rebuilt(engine, key, marker, fresh_cache, gate)
+    finally:
+        shutil.rmtree(base, ignore_errors=True)
+
+
+def _refused_then_rebuilt(engine, key, marker, root, gate):
+    """The held background thread looks at the planted entry: refused, then built here."""
+    gate.set()                                     # the background thread looks now
+    assert engine._staged._done.wait(300)
+    assert not marker.exists(), "the planted library was loaded"
+    assert not engine.optimized and engine._lib is engine._staged.lib
+    assert cache.library_key(engine._lib) != key   # still the quick library
+    entry = root / key[:2] / key
+    assert not entry.exists() or entry.stat().st_uid == os.getuid()   # moved aside
+    _rhs_works(engine)
+    # Waiting builds the optimized library here, from the quick one's checked sources.
+    assert engine.wait_optimized() and engine.optimized
+    assert not marker.exists()
+    assert cache.library_key(engine._lib) == key
+    assert (entry / "model.so").stat().st_uid == os.getuid()
+    _rhs_works(engine)
+
+
+def test_an_optimized_library_carrying_another_key_is_never_swapped_in(fresh_cache, gate,
+                                                                        tmp_path):
+    """Ours and private, matching its manifest, but built for another key: refused too."""
+    engine = CEngine(mass_spring_damper().equations, {})
+    assert not engine.optimized
+    key = engine._staged.key
+    other_key = "0" * 64
+    work = tmp_path / "work"
+    work.mkdir()
+    data = _planted_library(work, work / "marker", other_key)
+    _write_entry(work / "planted", key, data)
+    _replace_published(fresh_cache, key, work / "planted")
+
+    gate.set()
+    assert engine._staged._done.wait(300)
+    assert not engine.optimized and engine._lib is engine._staged.lib
+    assert cache.library_key(engine._lib) not in (key, other_key)
+    assert cache.lookup(key, fresh_cache) is None      # moved aside after the key check
+    _rhs_works(engine)
+    assert engine.wait_optimized() and engine.optimized
+    assert cache.library_key(engine._lib) == key
+    _rhs_works(engine)

@@ -8,9 +8,11 @@ integrators (``integrators/loop.c``, ``dopri.c``: RK45 and DOP853,
 mode through :mod:`ctypes` (no C extension to build; and unlike cffi's ABI
 mode it needs no C parser at import, which was most of a warm start's time).
 
-The cache key is cheap to compute (a DAG hash of the equations, the input
-expressions, the generator version and the source text of the Python that
-generates the C, the static C sources and the compiler), so a warm start never runs CSE or the C printer. The analytic
+The cache key is cheap to compute (a DAG hash of the equations and the input
+expressions, the source of the whole package, which generates the C and holds
+its static parts, and the compiler: :func:`~multibody.codegen.fingerprint.cache_key`),
+so a warm start never runs CSE or the C printer. The key is compiled into the
+library and checked after loading. The analytic
 Jacobian, needed only by the stiff methods, is a second library (the same
 code plus the Jacobian) generated and compiled the first time one of those
 methods is used; a compile that takes over a second says so on stderr.
@@ -54,12 +56,12 @@ from ..integrators.stats import IntegrationStats
 from ..integrators.progress import CALL_INTERVAL, Progress
 from ..integrators.tableaux import dop853_tables, radau5_tables
 from . import cache
-from .c_printer import GENERATOR_VERSION, jacobian_source, model_source, model_sources, prepare
+from .c_printer import jacobian_source, model_source, model_sources, prepare
 from .compile import Compiler, compiler_search, find_compiler, parallel_parts
 from .program_c import LOCALS_LIMIT, statement_count
 from .staged import StagedLibrary
 from .engine import Direct, Engine, input_filler
-from .fingerprint import expression_digest
+from .fingerprint import cache_key, expression_digest, package_digest
 
 __all__ = ["CEngine", "CompilerNotFoundError", "C_METHODS", "RunControl", "ModelBinary",
            "run_batch", "failure_message"]
@@ -171,34 +173,23 @@ def _load(path: Path) -> ctypes.CDLL:
     return lib
 
 
-def _load_cached(key: str, build) -> tuple[Path, ctypes.CDLL]:
-    """The cached library of ``key`` (built by ``build`` if needed), loaded.
+def _load_cached(key: str, build, carried: str | None = None) -> tuple[Path, ctypes.CDLL]:
+    """The cached library of ``key`` (built by ``build`` if needed), loaded and checked.
 
-    Retried once if loading fails: a checked entry can still be replaced by
-    another process (a corrupt one being rebuilt) between the check and the
-    load; the second look finds the new entry.
+    See :func:`~multibody.codegen.cache.load_library`: the file checked is
+    the file loaded, it must carry its key (``carried``, default ``key``),
+    and one that does not load is moved aside and built again.
     """
-    path = cache.load_or_build(key, build)
-    try:
-        return path, _load(path)
-    except OSError:
-        path = cache.load_or_build(key, build)
-        return path, _load(path)
+    return cache.load_library(key, build, loader=lambda name: _load(name), carried=carried)
 
 
-#: The Python that generates and builds the C: part of the cache key, so an
-#: edit to it (forgotten GENERATOR_VERSION bump) never reuses an old library.
-GENERATOR_FILES = ("c_printer.py", "program_c.py", "hoist.py", "c_engine.py", "compile.py")
-
-
-@lru_cache(maxsize=1)
 def _generator_digest() -> str:
-    """Digest of the source text of :data:`GENERATOR_FILES` (read once per process)."""
-    folder = resources.files("multibody") / "codegen"
-    h = hashlib.blake2b(digest_size=32)
-    for name in GENERATOR_FILES:
-        h.update(name.encode() + b"\0" + (folder / name).read_bytes() + b"\0")
-    return h.hexdigest()
+    """Digest of the whole package's source (read once per process), which makes the C.
+
+    Part of the cache key, so an edit anywhere in it (forgotten
+    GENERATOR_VERSION bump) never reuses an old library.
+    """
+    return package_digest()
 
 
 #: The compiled integrators, in the order they are concatenated (see loop.c).
@@ -382,14 +373,15 @@ class ModelBinary:
                 compiler = find_compiler()
                 if compiler is None or "model.c" not in self.sources:
                     raise
-                key = hashlib.blake2b(f"{self.key}:{compiler.identity()}".encode(),
-                                      digest_size=32).hexdigest()
+                key = cache_key("rebuilt", [self.key], compiler)
 
                 def rebuild(folder: Path) -> None:
                     paths = []
                     for name, text in sorted(self.sources.items(),
                                              key=lambda item: item[0] != "model.c"):
-                        (folder / name).write_text(text)
+                        # model.c carries the key the library is cached under.
+                        (folder / name).write_text(cache.rekeyed(text, key) if name == "model.c"
+                                                   else text)
                         paths.append(folder / name)
                     compiler.build_many(paths, folder / cache.LIBRARY)
                 _LOADED[self.key] = _load_cached(key, rebuild)[1]
@@ -432,13 +424,11 @@ class CEngine(Engine):
         self._prepared = None
         # The optimized library if cached, else a quick one now and the
         # optimized one from the background (swapped in by _use_optimized).
-        self._staged = StagedLibrary(self._fingerprint, compiler, self._build_rhs)
+        # Each loaded and checked by the cache (cache.load_library: the entry
+        # ours and private, the key compiled in), the swapped-in one too.
+        self._staged = StagedLibrary(self._fingerprint, compiler, self._build_rhs, loader=_load)
         self._key = self._staged.key
-        self.library_path = self._staged.path
-        try:
-            self._lib = _load(self.library_path)
-        except OSError:  # replaced meanwhile (see _load_cached): look again
-            self.library_path, self._lib = _load_cached(self._key, self._build_rhs)
+        self.library_path, self._lib = self._staged.path, self._staged.lib
         self._check_dims(self._lib)
         self._staged.start(self._use_optimized)
         self._jac_lib = None
@@ -450,25 +440,25 @@ class CEngine(Engine):
 
     # -- building -------------------------------------------------------------------
 
-    def _fingerprint(self, compiler: Compiler | None = None) -> str:
-        """Cache key of the library ``compiler`` (default ours) builds: no CSE, no printing."""
-        eom = self.equations
+    def _fingerprint(self, compiler: Compiler | None = None,
+                     flags: tuple[str, ...] | None = None) -> str:
+        """Cache key of the library ``compiler`` (default ours) builds: no CSE, no printing.
+
+        ``flags``: those the library is compiled with, if not the compiler's own.
+        """
         compiler = self.compiler if compiler is None else compiler
-        h = hashlib.blake2b(digest_size=32)
-        for part in (GENERATOR_VERSION, _generator_digest(), sm.__version__,
-                     compiler.identity(),
-                     *_static_sources(), expression_digest(eom.expressions()),
-                     expression_digest([x for pair in eom.program for x in pair]),
-                     # the order of states, constants and inputs fixes x, p and r
-                     "|".join(sm.srepr(s) for s in eom.states),
-                     "|".join(sm.srepr(s) for s in eom.constants),
-                     "|".join(sm.srepr(s) for s in eom.specifieds),
-                     sm.srepr(eom.time), repr(eom.mass_matrix.shape)):
-            h.update(part.encode())
-            h.update(b"\0")
-        for slot in sorted(self.expressions):
-            h.update(f"{slot}:".encode() + expression_digest([self.expressions[slot]]).encode())
-        return h.hexdigest()
+        eom = self.equations
+        # The static C (solve.c, the integrators) is in the package's digest.
+        parts = [expression_digest(eom.expressions()),
+                 expression_digest([x for pair in eom.program for x in pair]),
+                 # the order of states, constants and inputs fixes x, p and r
+                 "|".join(sm.srepr(s) for s in eom.states),
+                 "|".join(sm.srepr(s) for s in eom.constants),
+                 "|".join(sm.srepr(s) for s in eom.specifieds),
+                 sm.srepr(eom.time), repr(eom.mass_matrix.shape)]
+        parts += [f"{slot}:" + expression_digest([self.expressions[slot]])
+                  for slot in sorted(self.expressions)]
+        return cache_key("model", parts, compiler, flags=flags, package=_generator_digest())
 
     def _plain(self) -> list:
         if self._flat is None:
@@ -481,16 +471,17 @@ class CEngine(Engine):
             self._prepared = prepare(self.equations, self._plain(), program)
         return self._prepared
 
-    def _write_and_build(self, folder: Path, parts: list[str],
+    def _write_and_build(self, folder: Path, parts: list[str], key: str,
                          extra: list[str] = (), size: int = 0,
                          compiler: Compiler | None = None) -> None:
         """Write ``model.c`` (and ``extra`` sources beside it) and build the library.
 
+        ``model.c`` carries ``key`` (:func:`~multibody.codegen.cache.key_source`).
         ``size`` (generated statements) chooses the optimisation level and
         whether the sources compile in parallel (:meth:`Compiler.build_many`).
         """
         source = folder / "model.c"
-        source.write_text("\n".join(parts))
+        source.write_text("\n".join([*parts, cache.key_source(key)]))
         sources = [source]
         for i, text in enumerate(extra):
             path = folder / f"model_part{i}.c"
@@ -498,18 +489,24 @@ class CEngine(Engine):
             sources.append(path)
         (compiler or self.compiler).build_many(sources, folder / cache.LIBRARY, size)
 
-    def _build_rhs(self, folder: Path, compiler: Compiler | None = None) -> int:
+    def _build_rhs(self, folder: Path, compiler: Compiler | None = None,
+                   key: str | None = None) -> int:
+        """Build the model's library with ``compiler`` (default ours), carrying ``key``."""
         solve, integrators = _static_sources()
         prepared = self._prepare()
         size = statement_count(prepared) if self.equations.program else 0
         main, extra = model_sources(self.equations, self._plain(), prepared,
                                     parts=parallel_parts(size, LOCALS_LIMIT))
-        self._write_and_build(folder, [main, solve, integrators], extra, size, compiler)
+        self._write_and_build(folder, [main, solve, integrators], key or self._key, extra, size,
+                              compiler)
         return size
 
-    def _use_optimized(self, path: Path) -> None:
-        """Swap in the optimized library (from the background thread)."""
-        lib = _load(path)
+    def _use_optimized(self, path: Path, lib) -> None:
+        """Swap in the optimized library ``lib`` (from the background thread).
+
+        ``lib`` was loaded and checked by :func:`cache.load_library` (the
+        entry ours and private, its key compiled in): never loaded by ``path``.
+        """
         self._check_dims(lib)
         # One assignment each: a call in progress keeps the library it started with.
         self._lib, self.library_path = lib, path
@@ -517,7 +514,7 @@ class CEngine(Engine):
     @property
     def optimized(self) -> bool:
         """Whether the optimized library is in use (not the quick first one)."""
-        return self._staged.optimized and self.library_path == self._staged.path
+        return self._staged.optimized and self._lib is self._staged.lib
 
     def wait_optimized(self, timeout: float | None = None) -> bool:
         """Wait until the optimized library is in use; True if it is.
@@ -536,17 +533,17 @@ class CEngine(Engine):
         (True, True)
         """
         done = self._staged.wait(timeout)
-        if done and self.library_path != self._staged.path:  # a fork, or built in wait
-            self._use_optimized(self._staged.path)
+        if done and self._lib is not self._staged.lib:  # a fork, or built in wait
+            self._use_optimized(self._staged.path, self._staged.lib)
         jacobian = self._jac_staged            # the stiff methods' library, if made
         if jacobian is not None:
             if not jacobian.wait(timeout):
                 return False
-            if self._jac_lib._name != str(jacobian.path):   # a fork, or built in wait
-                self._jac_lib = _load(jacobian.path)
+            self._jac_lib = jacobian.lib        # a fork, or built in wait: the checked one
         return done and self.optimized
 
-    def _build_jac(self, folder: Path, compiler: Compiler | None = None) -> int:
+    def _build_jac(self, folder: Path, compiler: Compiler | None = None,
+                   key: str | None = None) -> int:
         # The same library plus the Jacobian: Radau's loop calls it from C.
         solve, integrators = _static_sources()
         flat, prepared = self._plain(), self._prepare()
@@ -554,7 +551,7 @@ class CEngine(Engine):
         self._write_and_build(folder, [model_source(self.equations, flat, prepared),
                                        jacobian_source(self.equations, flat, prepared),
                                        "#define MB_WITH_JACOBIAN 1", solve, integrators],
-                              size=size, compiler=compiler)
+                              key, size=size, compiler=compiler)
         return size
 
     def _check_dims(self, lib) -> None:
@@ -574,15 +571,12 @@ class CEngine(Engine):
                                        digest_size=32).hexdigest()
             what = f"the Jacobian of the {self._n_x}-state model for the stiff solver"
             # Staged like the model's library, by a quick compiler with complex
-            # numbers (Radau's): gcc -O0, not tcc.
+            # numbers (Radau's): gcc -O0, not tcc. Every load is the cache's
+            # checked one (cache.load_library), the swap-in's too.
             staged = StagedLibrary(key_of, self.compiler, _announced(self._build_jac, what),
-                                   complex_numbers=True)
-            try:
-                self._jac_lib = _load(staged.path)
-            except OSError:  # replaced meanwhile: look again
-                _, self._jac_lib = _load_cached(staged.key, _announced(self._build_jac, what))
-                return self._jac_lib
-            staged.start(lambda path: setattr(self, "_jac_lib", _load(path)))
+                                   complex_numbers=True, loader=_load)
+            self._jac_lib = staged.lib
+            staged.start(lambda path, lib: setattr(self, "_jac_lib", lib))
             self._jac_staged = staged
         return self._jac_lib
 
@@ -870,13 +864,10 @@ class CEngine(Engine):
         """The compiled library by value, to load in another process (a Dask worker)."""
         eom = self.equations
         self.wait_optimized()   # workers get the optimized library, not the quick one
-        if not self.library_path.exists():
-            # Removed from the cache (its size cap) while this process used it:
-            # the loaded library still works here, but its file is needed to send it.
-            self.library_path = cache.load_or_build(self._key, self._build_rhs)
-        sources = {path.name: path.read_text()
-                   for path in self.library_path.parent.glob("model*.c")}
-        return ModelBinary(self._key, self.library_path.read_bytes(),
+        # Read through the checked entry (rebuilt if the size cap removed it
+        # while this process used it: the loaded library still works here).
+        data, sources = cache.read_library(self._key, self._build_rhs)
+        return ModelBinary(self._key, data,
                            (self._n_x, len(eom.constants), len(eom.specifieds)), sources)
 
     @staticmethod
