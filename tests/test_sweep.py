@@ -210,19 +210,25 @@ def test_a_worker_dying_mid_sweep_loses_nothing(seed, dask_client):
     parameters = {"k": np.linspace(40.0, 80.0, 3000)}
     pids = dask_client.run(os.getpid)              # {worker address: its process}
     address, victim = next(iter(pids.items()))
-    killed = []
+    killed, done = [], threading.Event()
 
     def kill():
-        busy = dask_client.processing(workers=[address]).get(address, [])
-        os.kill(victim, signal.SIGKILL)             # mid-sweep; its nanny starts a new one
-        killed.append(busy)
-    killer = threading.Timer(1.0, kill)
+        # Once the worker holds tasks of the sweep (not at a fixed time: the
+        # library is compiled first, and how long that takes varies), kill it.
+        deadline = time.monotonic() + 60.0
+        while not done.is_set() and time.monotonic() < deadline:
+            busy = dask_client.processing(workers=[address]).get(address, [])
+            if busy:
+                os.kill(victim, signal.SIGKILL)     # mid-sweep; its nanny starts a new one
+                killed.append(busy)
+                return
+            time.sleep(0.02)
+    killer = threading.Thread(target=kill, daemon=True)
     killer.start()
-    start = time.perf_counter()
     ds = seed.sweep(parameters, client=dask_client, progress=False, output="final")
-    killer.cancel()
-    assert killed and time.perf_counter() - start > 1.0, "the worker died after the sweep"
-    assert killed[0], "the killed worker had no task of the sweep in hand"
+    done.set()
+    killer.join(5.0)
+    assert killed, "the worker was never seen holding a task of the sweep before it ended"
     assert set(ds["status"].values) == {"ok"}
     reference = seed.sweep({"k": parameters["k"][::500]}, progress=False, output="final")
     np.testing.assert_array_equal(ds["q1"].values[::500], reference["q1"].values)
