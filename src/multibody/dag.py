@@ -92,21 +92,26 @@ def free_symbols(exprs: Iterable, walked: list | None = None) -> set:
     """``set().union(*(e.free_symbols for e in exprs))``, each node visited once.
 
     Nodes that define free symbols their own way (symbols, derivatives,
-    integrals, lambdas) are asked for them; the others are the union of
-    their arguments', as in :class:`sympy.Basic`. ``walked`` is
-    :func:`nodes` ``(exprs)`` if the caller has it already.
+    integrals, lambdas) are asked for them, and their arguments are not
+    walked (an integral's bound variable is not free); the others are the
+    union of their arguments', as in :class:`sympy.Basic`, so only the
+    answer is gathered: no set per node (that was 40 ms of a warm start on a
+    20-state model). ``walked`` (:func:`nodes` of ``exprs``) is accepted for
+    callers that have it, and not needed.
     """
-    exprs = [sm.sympify(e) for e in exprs]
-    free: dict[int, frozenset] = {}
-    empty = frozenset()
-    for node in nodes(exprs) if walked is None else walked:
+    seen: set[int] = set()
+    free: set = set()
+    stack = [sm.sympify(e) for e in exprs]
+    while stack:
+        node = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))      # alive while exprs are: ids stay unique
         if not _union_of_args(type(node)):
-            free[id(node)] = frozenset(node.free_symbols)
-        elif node.args:
-            free[id(node)] = empty.union(*(free[id(a)] for a in node.args))
+            free |= node.free_symbols
         else:
-            free[id(node)] = empty
-    return set().union(*(free[id(e)] for e in exprs))
+            stack.extend(a for a in node.args if id(a) not in seen)
+    return free
 
 
 @gc_paused
