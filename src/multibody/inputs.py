@@ -250,15 +250,7 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
         slots = tuple(index[s] for s in group)
         names = tuple(symbol_name(s) for s in group)
         if callable(value) and not isinstance(value, sm.Basic):
-            callback = Callback(value, slots, names)
-            # Called once at (x0, t0), traced or not: a trace reads text ('1') and
-            # booleans as numbers, which a function's value must not be taken for.
-            callback.check(x0, t0)
-            traced = _traced(value, len(slots), states, time, x0, t0, t_end) if trace else None
-            if traced is None:
-                plan.callbacks.append(callback)
-            else:
-                plan.expressions.update(zip(slots, traced))
+            _add_callable(plan, value, slots, names, states, time, x0, t0, t_end, trace)
         elif _is_symbolic(value):
             exprs = (list(np.asarray(value, dtype=object).reshape(-1))
                      if isinstance(value, (list, tuple, sm.MatrixBase, np.ndarray)) else [value])
@@ -298,14 +290,8 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
     for slot, symbol in enumerate(symbols):
         if symbol not in given and _implementation(symbol) is not None:
             # Its Python implementation is its value: called like a user's f(x, t).
-            function = _implemented_callable(symbol, states, time)
-            callback = Callback(function, (slot,), (symbol_name(symbol),))
-            traced = _traced(function, 1, states, time, x0, t0, t_end) if trace else None
-            if traced is None:
-                callback.check(x0, t0)
-                plan.callbacks.append(callback)
-            else:
-                plan.expressions[slot] = traced[0]
+            _add_callable(plan, _implemented_callable(symbol, states, time), (slot,),
+                          (symbol_name(symbol),), states, time, x0, t0, t_end, trace)
             given.add(symbol)
     _derive_prescribed(plan, given, symbols, states, time)
     for slot in sorted(plan.expressions):
@@ -503,6 +489,20 @@ def _tracer():
     return trace_callable
 
 
+def _add_callable(plan: "InputPlan", function: Callable, slots: tuple, names: tuple,
+                  states: tuple, time, x0, t0: float, t_end: float, trace: bool) -> None:
+    """Plan ``function(x, t)`` for ``slots``: as traced expressions if it traces, else called."""
+    callback = Callback(function, slots, names)
+    # Called once at (x0, t0), traced or not: a trace reads text ('1') and
+    # booleans as numbers, which a function's value must not be taken for.
+    callback.check(x0, t0)
+    traced = _traced(function, len(slots), states, time, x0, t0, t_end) if trace else None
+    if traced is None:
+        plan.callbacks.append(callback)
+    else:
+        plan.expressions.update(zip(slots, traced))
+
+
 def _implementation(symbol):
     """The Python implementation of an applied ``implemented_function``, else None."""
     if isinstance(symbol, AppliedUndef):
@@ -532,12 +532,8 @@ def _implemented_callable(symbol: sm.Expr, states: tuple, time: sm.Symbol) -> Ca
             "the states and the time only. Give sys.specifieds[" + str(symbol) + "] as a "
             "function f(x, t) or a SymPy expression instead")
     plain = sm.symbols(f"_x0:{len(states)}")
-    evaluate = sm.lambdify([plain, time], symbol.xreplace(dict(zip(states, plain))),
-                           modules="numpy")
-
-    def implemented(x, t):
-        return evaluate(x, t)
-    return implemented
+    return sm.lambdify([plain, time], symbol.xreplace(dict(zip(states, plain))),
+                       modules="numpy")
 
 
 def _functions(expr: sm.Expr) -> set:
