@@ -88,7 +88,7 @@ def atoms(exprs: Iterable, *types: type) -> set:
     return {node for node in nodes(exprs) if isinstance(node, types)}
 
 
-def free_symbols(exprs: Iterable, walked: list | None = None) -> set:
+def free_symbols(exprs: Iterable) -> set:
     """``set().union(*(e.free_symbols for e in exprs))``, each node visited once.
 
     Nodes that define free symbols their own way (symbols, derivatives,
@@ -96,8 +96,7 @@ def free_symbols(exprs: Iterable, walked: list | None = None) -> set:
     walked (an integral's bound variable is not free); the others are the
     union of their arguments', as in :class:`sympy.Basic`, so only the
     answer is gathered: no set per node (that was 40 ms of a warm start on a
-    20-state model). ``walked`` (:func:`nodes` of ``exprs``) is accepted for
-    callers that have it, and not needed.
+    20-state model).
     """
     seen: set[int] = set()
     free: set = set()

@@ -204,7 +204,7 @@ class EquationsOfMotion:
         # DAG (multibody.dag): SymPy's tree walks took seconds on the bicycle.
         exprs = [*self._all_expressions(), *self.constraint_expressions()]
         every = dag.nodes(exprs)
-        constants = dag.free_symbols(exprs, every)
+        constants = dag.free_symbols(exprs)
         for derivative in (n for n in every if isinstance(n, sm.Derivative)):
             if derivative in states or derivative in rates:
                 continue

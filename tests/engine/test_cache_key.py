@@ -92,7 +92,7 @@ def test_a_function_that_prints_itself_is_keyed_by_what_it_prints_across_process
 def _key(eom, compiler=None, expressions=None):
     """The engine's cache key, computed as CEngine does, without building anything."""
     return CEngine._fingerprint(types.SimpleNamespace(
-        equations=eom, expressions=expressions or {},
+        equations=eom, expressions=expressions or {}, _key_parts=None,
         compiler=compiler or find_compiler()))
 
 

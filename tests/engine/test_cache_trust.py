@@ -56,7 +56,7 @@ def _key(monkeypatch, private):
     if compiler is None:
         pytest.skip("no C compiler")
     eom = mass_spring_damper().equations
-    return CEngine._fingerprint(types.SimpleNamespace(equations=eom, expressions={},
+    return CEngine._fingerprint(types.SimpleNamespace(equations=eom, expressions={}, _key_parts=None,
                                                       compiler=compiler))
 
 

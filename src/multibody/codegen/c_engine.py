@@ -61,7 +61,7 @@ from .compile import Compiler, compiler_search, find_compiler, parallel_parts
 from .program_c import LOCALS_LIMIT, statement_count
 from .staged import StagedLibrary
 from .engine import Direct, Engine, input_filler
-from .fingerprint import cache_key, expression_digest, package_digest
+from .fingerprint import cache_key, expression_digest, package_digest, symbol_parts
 
 __all__ = ["CEngine", "CompilerNotFoundError", "C_METHODS", "RunControl", "ModelBinary",
            "run_batch", "failure_message"]
@@ -173,14 +173,14 @@ def _load(path: Path) -> ctypes.CDLL:
     return lib
 
 
-def _load_cached(key: str, build, carried: str | None = None) -> tuple[Path, ctypes.CDLL]:
+def _load_cached(key: str, build) -> tuple[Path, ctypes.CDLL]:
     """The cached library of ``key`` (built by ``build`` if needed), loaded and checked.
 
     See :func:`~multibody.codegen.cache.load_library`: the file checked is
-    the file loaded, it must carry its key (``carried``, default ``key``),
+    the file loaded, it must carry its key,
     and one that does not load is moved aside and built again.
     """
-    return cache.load_library(key, build, loader=lambda name: _load(name), carried=carried)
+    return cache.load_library(key, build, loader=_load)
 
 
 def _generator_digest() -> str:
@@ -426,6 +426,7 @@ class CEngine(Engine):
         # optimized one from the background (swapped in by _use_optimized).
         # Each loaded and checked by the cache (cache.load_library: the entry
         # ours and private, the key compiled in), the swapped-in one too.
+        self._key_parts: list[str] | None = None
         self._staged = StagedLibrary(self._fingerprint, compiler, self._build_rhs, loader=_load)
         self._key = self._staged.key
         self.library_path, self._lib = self._staged.path, self._staged.lib
@@ -447,17 +448,19 @@ class CEngine(Engine):
         ``flags``: those the library is compiled with, if not the compiler's own.
         """
         compiler = self.compiler if compiler is None else compiler
-        eom = self.equations
-        # The static C (solve.c, the integrators) is in the package's digest.
-        parts = [expression_digest(eom.expressions()),
-                 expression_digest([x for pair in eom.program for x in pair]),
-                 # the order of states, constants and inputs fixes x, p and r
-                 "|".join(sm.srepr(s) for s in eom.states),
-                 "|".join(sm.srepr(s) for s in eom.constants),
-                 "|".join(sm.srepr(s) for s in eom.specifieds),
-                 sm.srepr(eom.time), repr(eom.mass_matrix.shape)]
-        parts += [f"{slot}:" + expression_digest([self.expressions[slot]])
-                  for slot in sorted(self.expressions)]
+        if self._key_parts is None:
+            # Hashed once: the quick, optimized and Jacobian keys differ only by
+            # compiler and flags. The static C (solve.c, the integrators) is in
+            # the package's digest.
+            eom = self.equations
+            self._key_parts = [
+                expression_digest(eom.expressions()),
+                expression_digest([x for pair in eom.program for x in pair]),
+                # the order of states, constants and inputs fixes x, p and r
+                *symbol_parts(eom),
+                *(f"{slot}:" + expression_digest([self.expressions[slot]])
+                  for slot in sorted(self.expressions))]
+        parts = self._key_parts
         return cache_key("model", parts, compiler, flags=flags, package=_generator_digest())
 
     def _plain(self) -> list:

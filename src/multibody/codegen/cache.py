@@ -875,12 +875,11 @@ def _discard(key: str, root: Path | None, ident: tuple[int, int]) -> None:
 
 
 def load_library(key: str, build: Callable[[Path], None] | None, loader: Callable = ctypes.CDLL,
-                 root: Path | None = None, carried: str | None = None
-                 ) -> tuple[Path, object] | None:
+                 root: Path | None = None) -> tuple[Path, object] | None:
     """The library of ``key`` (built with ``build`` if needed), loaded and checked.
 
     It is loaded from the checked file itself (``/proc/self/fd`` on Linux)
-    and must carry ``carried`` (default ``key``; see :func:`key_source`). A
+    and must carry ``key`` (see :func:`key_source`). A
     library that fails to load or carries another key is moved aside and
     built again, once.
 
@@ -888,15 +887,12 @@ def load_library(key: str, build: Callable[[Path], None] | None, loader: Callabl
     ----------
     key, build, root
         As for :func:`load_or_build`; ``build`` must compile
-        ``key_source(carried or key)`` into the library. With ``build=None``
+        ``key_source(key)`` into the library. With ``build=None``
         nothing is built: a library that is not cached (or fails a check and
         is moved aside) gives None.
     loader : callable, default ctypes.CDLL
         ``loader(name)`` loads the library (raising OSError if it cannot, or
         AttributeError for a symbol it lacks).
-    carried : str, optional
-        The key compiled into the library, if not ``key`` (a library rebuilt
-        from another's sources carries that one's).
 
     Returns
     -------
@@ -912,7 +908,6 @@ def load_library(key: str, build: Callable[[Path], None] | None, loader: Callabl
     UnsafeCacheError
         If the cache folder belongs to another user.
     """
-    expected = carried or key
     failure = None
     for _ in range(2):
         found = _acquire(key, build, root)
@@ -931,10 +926,10 @@ def load_library(key: str, build: Callable[[Path], None] | None, loader: Callabl
                 f"the cached library {found.path} does not load: {error}")
         else:
             got = library_key(lib)
-            if got == expected:
+            if got == key:
                 return found.path, lib
             failure = OSError(f"the cached library {found.path} carries the key {got!r}, "
-                              f"not {expected!r}")
+                              f"not {key!r}")
         finally:
             found.close()
         _discard(key, root, found.ident)

@@ -237,6 +237,15 @@ def package_digest() -> str:
     return h.hexdigest()
 
 
+def symbol_parts(equations) -> list[str]:
+    """What fixes the layout of ``x``, ``p`` and ``r``: the order of the states,
+    constants and inputs, the time and the size of ``M`` (parts of a key)."""
+    return ["|".join(sm.srepr(s) for s in equations.states),
+            "|".join(sm.srepr(s) for s in equations.constants),
+            "|".join(sm.srepr(s) for s in equations.specifieds),
+            sm.srepr(equations.time), repr(equations.mass_matrix.shape)]
+
+
 def cache_key(kind: str, parts: Iterable[str], compiler, flags: Sequence[str] | None = None,
               package: str | None = None) -> str:
     """The cache key of a library of ``kind`` built from ``parts`` by ``compiler``.

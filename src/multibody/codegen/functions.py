@@ -49,7 +49,7 @@ from ..dag import gc_paused
 from ..equations import EquationsOfMotion
 from .c_printer import (_PRELUDE, _Printer, _chunked, _function, _names, forward_mode,
                         model_source, prepare, residual_program)
-from .fingerprint import cache_key, expression_digest
+from .fingerprint import cache_key, expression_digest, symbol_parts
 
 __all__ = ["ConstraintFunctions", "LinearFunctions", "TrajectoryFunctions",
            "constraint_functions", "linear_functions", "trajectory_functions",
@@ -150,13 +150,6 @@ def _key(kind: str, parts: list[str], compiler) -> str:
     return cache_key(kind, parts, compiler)
 
 
-def _symbol_parts(equations: EquationsOfMotion) -> list[str]:
-    return ["|".join(sm.srepr(s) for s in equations.states),
-            "|".join(sm.srepr(s) for s in equations.constants),
-            "|".join(sm.srepr(s) for s in equations.specifieds),
-            sm.srepr(equations.time), repr(equations.mass_matrix.shape)]
-
-
 def _build_library(kind: str, key_parts: list[str], parts, use) -> None:
     """The cached library of ``kind`` and ``key_parts``, built from the C ``parts()`` if needed.
 
@@ -217,7 +210,7 @@ class _CLinear(LinearFunctions):
         self._k = (None, None)
         _build_library("linear", [expression_digest(eom.expressions()),
                                   expression_digest([x for pair in eom.program for x in pair]),
-                                  *_symbol_parts(eom)], parts, self._use)
+                                  *symbol_parts(eom)], parts, self._use)
 
     def _use(self, lib) -> None:
         lib.mb_nk.argtypes, lib.mb_nk.restype = [], ctypes.c_int
@@ -421,7 +414,7 @@ class _CConstraints(ConstraintFunctions):
 
         self._empty = np.zeros(1)
         _build_library("constraints", [expression_digest(eom.constraint_expressions()),
-                                       *_symbol_parts(eom)], parts, self._use)
+                                       *symbol_parts(eom)], parts, self._use)
 
     def _use(self, lib) -> None:
         for name in ("mb_constraints", "mb_constraints_jac_k"):
@@ -569,7 +562,7 @@ void mb_outputs_many(int n, const double *times, const double *x, const double *
                     _vector_source("mb_event_values", self._events, names), glue]
 
         _build_library("trajectory", [expression_digest(self._outputs + self._events),
-                                      str(self.n_outputs), str(self.n_c), *_symbol_parts(eom)],
+                                      str(self.n_outputs), str(self.n_c), *symbol_parts(eom)],
                        parts, self._use)
 
     def _use(self, lib) -> None:

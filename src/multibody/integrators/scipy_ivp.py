@@ -192,7 +192,9 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
                 hint = stiff_hint(options.method, *fired) if fired is not None else ""
                 if fired is None and name == "RK23":
                     h = abs(solver.step_size or 0.0)
-                    h_rho = h * _spectral_radius(checked, float(solver.t), solver.y)
+                    # rhs, not checked: a non-finite derivative off the state must not replace
+                    # this error with its own (_spectral_radius gives 0.0 then)
+                    h_rho = h * _spectral_radius(rhs, float(solver.t), solver.y)
                     if h_rho > 0.5 * _RK23_EDGE:   # steps held near the stability edge
                         hint = stiff_hint(options.method, float(solver.t), h_rho, since=False)
                 raise IntegrationError(
