@@ -398,7 +398,11 @@ def test_results_read_from_another_thread_are_always_one_whole_run():
             except RuntimeError as error:        # cleared between two runs
                 problems.append(str(error))
                 continue
-            k = {str(c): v for c, v in results.constants.items()}["k"]
+            try:
+                k = {str(c): v for c, v in results.constants.items()}["k"]
+            except BaseException as error:       # half-made results: said, not lost
+                problems.append(repr(error))
+                return
             seen.add(k)
             if not np.array_equal(results.states, expected[k]):
                 problems.append(f"the results of k = {k} hold another run's states")

@@ -436,7 +436,9 @@ def _what_strangers_get(addresses, stranger) -> dict:
                              (f"tls://{where}", stranger.get_connection_args("client"))):
             try:
                 got[target] = asyncio.run(asyncio.wait_for(ask(target, args), 6))
-            except Exception:                       # refused, closed, or no answer in time
+            except OSError:                         # refused, closed, or no answer in time
+                # (CommClosedError, ssl.SSLError, TimeoutError: all OSErrors; a bug
+                # of the test itself must not pass for a refusal)
                 got[target] = None
     return got
 

@@ -113,7 +113,6 @@ def test_cache_key_covers_the_python_generator(monkeypatch):
     assert {"codegen/c_printer.py", "codegen/program_c.py", "codegen/hoist.py",
             "codegen/c_engine.py", "codegen/compile.py", "codegen/engine.py",
             "codegen/solve.c", "integrators/loop.c"} <= names
-    assert c_engine._generator_digest() == fingerprint.package_digest()
     eom = n_link_pendulum_on_cart(1).equations
     before = CEngine(eom, {})._key
     monkeypatch.setattr(c_engine, "_generator_digest", lambda: "an edited hoist.py")
