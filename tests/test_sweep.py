@@ -355,7 +355,8 @@ def test_cli_sweep(tmp_path, capsys):
 def test_a_model_binary_that_cannot_load_here_is_rebuilt_from_its_source(tmp_path, monkeypatch):
     import pickle
 
-    from multibody.codegen.c_engine import CEngine, ModelBinary, run_batch
+    from multibody.codegen.c_engine import CEngine, ModelBinary
+    from multibody.integrators.c_run import run_batch
     from multibody.integrators import IntegrationOptions
 
     monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(tmp_path))

@@ -467,7 +467,9 @@ class System:
                                    tuple(self._equations.states))
                     run.check(float(times[0]), x0)
             report: list = []
-            states = engine.integrate(times, x0, p, plan, options, events=run, stats=report)
+            from .integrators.run import run as run_engine
+
+            states = run_engine(engine, times, x0, p, plan, options, events=run, stats=report)
             self._results = self._trajectory(times[:len(states)], states, plan, engine, p,
                                              functions, run, report[-1] if report else None)
             return states

@@ -5,6 +5,7 @@ import pytest
 
 from multibody.codegen.c_engine import CEngine
 from multibody.codegen.numpy_engine import NumpyEngine
+from multibody.integrators.run import run
 from multibody.models import multidof_holonomic, n_link_pendulum_on_cart
 
 
@@ -69,11 +70,11 @@ def test_wrong_sizes_are_refused_before_c_reads_them():
     times = np.linspace(0.0, 1.0, 3)
     options = IntegrationOptions()
     with pytest.raises(ValueError, match="x must have shape"):
-        engine.integrate(times, x[:1], p, InputPlan(("F",), np.zeros(1)), options)
+        run(engine, times, x[:1], p, InputPlan(("F",), np.zeros(1)), options)
     with pytest.raises(ValueError, match="p must have shape"):
-        engine.integrate(times, x, p[:2], InputPlan(("F",), np.zeros(1)), options)
+        run(engine, times, x, p[:2], InputPlan(("F",), np.zeros(1)), options)
     with pytest.raises(ValueError, match="r must have shape"):
-        engine.integrate(times, x, p, InputPlan((), np.zeros(0)), options)
+        run(engine, times, x, p, InputPlan((), np.zeros(0)), options)
     np.testing.assert_allclose(engine.rhs(0.0, x, p, r), [0.0, -4.0])
 
 

@@ -8,7 +8,9 @@ import numpy as np
 import pytest
 
 from multibody.codegen import c_engine
-from multibody.codegen.c_engine import RunControl
+from multibody.integrators import c_run
+from multibody.integrators.c_runtime import RunControl
+from multibody.integrators.run import run
 from multibody.errors import InputError, IntegrationError
 from multibody.integrators import DEFAULT_MAX_STEPS, IntegrationOptions, progress
 from multibody.models import multidof_holonomic
@@ -53,7 +55,7 @@ def test_stop_flag_from_another_thread():
     timer = threading.Timer(0.3, lambda: setattr(control, "stop", 1))
     timer.start()
     with pytest.raises(IntegrationError, match="the run was stopped") as info:
-        engine.integrate(times, x0, p, plan, options, control=control)
+        run(engine, times, x0, p, plan, options, control=control)
     assert 0.0 < info.value.time < 1e4
     assert control.t > 0 and control.steps > 0   # it published its progress
 
@@ -76,7 +78,7 @@ def test_ctrl_c_stops_the_compiled_loop():
 @pytest.mark.filterwarnings("ignore::multibody.integrators.StiffnessWarning")
 def test_progress_bar_for_long_runs(monkeypatch, capsys):
     monkeypatch.setattr(progress, "SHOW_AFTER", 0.0)
-    monkeypatch.setattr(c_engine, "CALL_INTERVAL", 1e-4)
+    monkeypatch.setattr(c_run, "CALL_INTERVAL", 1e-4)
     problem = problems.stiff_link(t_end=0.2, n_times=3)
     problem.system.integrate(method="RK45")
     assert "integrate (RK45)" in capsys.readouterr().err
@@ -109,15 +111,15 @@ def test_runs_on_worker_threads_release_the_gil_and_stop_by_flag():
     controls = [RunControl(), RunControl()]
     handler = signal.getsignal(signal.SIGINT)
 
-    def run(control):
+    def run_one(control):
         try:
-            engine.integrate(times, x0, p, plan, options, control=control)
+            run(engine, times, x0, p, plan, options, control=control)
         except IntegrationError as error:
             return str(error)
         return "finished"
 
     with ThreadPoolExecutor(max_workers=2) as pool:
-        futures = [pool.submit(run, control) for control in controls]
+        futures = [pool.submit(run_one, control) for control in controls]
         spins = 0
         while min(c.steps for c in controls) == 0 or spins < 10_000:
             spins += 1  # Python keeps running here: the workers hold no GIL

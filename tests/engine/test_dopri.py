@@ -11,6 +11,7 @@ from multibody.equations import EquationsOfMotion
 from multibody.errors import IntegrationError
 from multibody.inputs import InputPlan
 from multibody.integrators import IntegrationOptions
+from multibody.integrators.run import run
 from multibody.models import multidof_holonomic
 
 
@@ -31,8 +32,8 @@ def test_max_step_is_never_exceeded(drift, method):
     plan = InputPlan((), np.zeros(0))
     options = IntegrationOptions(method, 1e-6, 1e-6, max_step)
     for t_end in np.linspace(1.0, 1.1, 201):
-        drift.integrate(np.array([0.0, t_end]), np.array([0.0, 1.0]), np.zeros(0), plan,
-                        options)
+        run(drift, np.array([0.0, t_end]), np.array([0.0, 1.0]), np.zeros(0), plan,
+            options)
         stats = drift.last_stats
         assert stats["largest_step"] <= max_step, t_end
         assert stats["steps"] - stats["rejected"] >= np.ceil(t_end / max_step - 1e-12), t_end
@@ -83,7 +84,7 @@ def test_dop853_rejects_a_step_whose_end_is_not_finite(seed_model, which):
 def test_unknown_method_is_reported_even_for_one_time(drift):
     import ctypes
 
-    from multibody.codegen.c_engine import RunControl, _Run
+    from multibody.integrators.c_runtime import RunControl, _Run
 
     one, x0, x_end, out = np.zeros(1), np.zeros(2), np.zeros(2), np.zeros((1, 2))
     address = lambda a: a.ctypes.data  # noqa: E731
@@ -141,6 +142,6 @@ def test_an_overflowing_state_is_not_accepted(drift, method):
     returned as a result; now it is rejected, and the run fails."""
     plan = InputPlan((), np.zeros(0))
     with pytest.raises(IntegrationError, match="not finite") as info:
-        drift.integrate(np.array([0.0, 1.0]), np.array([1.7e308, 1e308]), np.zeros(0), plan,
-                        IntegrationOptions(method))
+        run(drift, np.array([0.0, 1.0]), np.array([1.7e308, 1e308]), np.zeros(0), plan,
+            IntegrationOptions(method))
     assert 0.0 <= info.value.time < 0.1

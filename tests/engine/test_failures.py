@@ -11,6 +11,7 @@ from multibody.equations import EquationsOfMotion
 from multibody.errors import IntegrationError
 from multibody.inputs import InputPlan
 from multibody.integrators import IntegrationOptions
+from multibody.integrators.run import run
 from multibody.models import multidof_holonomic
 
 
@@ -26,8 +27,8 @@ def blow_up():
 def test_finite_time_blow_up(blow_up, method):
     plan = InputPlan((), np.zeros(0))
     with pytest.raises(IntegrationError) as info:
-        blow_up.integrate(np.linspace(0.0, 2.0, 21), np.array([0.0, 1.0]), np.zeros(0), plan,
-                          IntegrationOptions(method))
+        run(blow_up, np.linspace(0.0, 2.0, 21), np.array([0.0, 1.0]), np.zeros(0), plan,
+            IntegrationOptions(method))
     assert abs(info.value.time - 1.0) < 1e-3
 
 

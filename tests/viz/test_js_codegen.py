@@ -18,6 +18,7 @@ from multibody.codegen.engine import Engine
 from multibody.codegen.js_printer import JSPrintError, js_function, model_source, runtime_source
 from multibody.equations import EquationsOfMotion, equations_of_motion
 from multibody.integrators import IntegrationOptions
+from multibody.integrators.run import run
 from multibody.inputs import InputPlan
 
 
@@ -139,8 +140,7 @@ def test_integrator_matches_the_c_rk45_and_dense_output_between_steps(page):
                                      1e-9])
     assert got["status"] == "done"
     plan = InputPlan(tuple(eom.specifieds), np.zeros(len(eom.specifieds)))
-    c = CEngine(eom, {}).integrate(times, x0, p, plan, IntegrationOptions("RK45", 1e-9, 1e-9,
-                                                                          np.inf))
+    c = run(CEngine(eom, {}), times, x0, p, plan, IntegrationOptions("RK45", 1e-9, 1e-9, np.inf))
     # the same algorithm: only Math.sin vs libm in the last bit apart
     np.testing.assert_allclose(got["states"], c, atol=1e-9)
 

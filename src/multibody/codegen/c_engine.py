@@ -1,9 +1,10 @@
-"""The compiled engine: generated C for the equations, integrators in C, via ctypes.
+"""The compiled model: generated C for the equations, built, cached and loaded via ctypes.
 
 :class:`CEngine` generates C for the right-hand side (``c_printer``),
 compiles it together with the static ``solve.c`` (the linear solve) and the
-integrators (``integrators/loop.c``, ``dopri.c``: RK45 and DOP853,
-``radau.c``: Radau IIA, ``driver.c``: ``mb_integrate``) into a shared library
+runtime handed in by the integrators (:mod:`.runtime`: their loops
+``integrators/loop.c``, ``dopri.c``, ``radau.c``, ``driver.c``, ``batch.c``,
+which :mod:`multibody.integrators` drives) into a shared library
 (``compile``), keeps it in the on-disk cache (``cache``) and calls it in ABI
 mode through :mod:`ctypes` (no C extension to build; and unlike cffi's ABI
 mode it needs no C parser at import, which was most of a warm start's time).
@@ -35,11 +36,10 @@ from __future__ import annotations
 
 import ctypes
 import hashlib
-import signal
 import sys
 import threading
 import time
-import warnings
+from collections.abc import Callable
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -48,23 +48,16 @@ import numpy as np
 import sympy as sm
 
 from ..equations import EquationsOfMotion
-from ..errors import IntegrationError
-from ..inputs import InputPlan
-from ..integrators import integrate_scipy
-from ..integrators.notices import StiffnessWarning, stiff_hint
-from ..integrators.stats import IntegrationStats
-from ..integrators.progress import CALL_INTERVAL, Progress
-from ..integrators.tableaux import dop853_tables, radau5_tables
 from . import cache
 from .c_printer import jacobian_source, model_source, model_sources, prepare
 from .compile import Compiler, compiler_search, find_compiler, parallel_parts
 from .program_c import LOCALS_LIMIT, statement_count
-from .staged import StagedLibrary
-from .engine import Direct, Engine, input_filler
+from .engine import Direct, Engine
 from .fingerprint import cache_key, expression_digest, package_digest, symbol_parts
+from .runtime import current_runtime
+from .staged import StagedLibrary
 
-__all__ = ["CEngine", "CompilerNotFoundError", "C_METHODS", "RunControl", "ModelBinary",
-           "run_batch", "failure_message"]
+__all__ = ["CEngine", "CompilerNotFoundError", "ModelBinary"]
 
 # The C signatures (pointers passed as addresses: the fastest way through ctypes):
 #   void mb_dims(int *dims);
@@ -74,31 +67,8 @@ __all__ = ["CEngine", "CompilerNotFoundError", "C_METHODS", "RunControl", "Model
 #                const double *r, double *xdot);
 #   int mb_rhs_call(double t, mb_call *c);   /* mb_rhs_k over fixed buffers, k kept */
 #   int mb_jac_k(...same as mb_rhs_k..., double *jac);  /* Jacobian library only */
-#   int mb_integrate(mb_run *run);                      /* see integrators/loop.c */
-#   int mb_integrate_batch(const mb_run *run, int n_runs, const double *x0s,
-#                          const double *ps, int final_only, double *out,
-#                          int *status, double *t_end, double *h, long *counts,
-#                          int *n_out, double *x_ends);
-#                                                       /* see integrators/batch.c */
+# and the runtime's (the loops: mb_integrate, ...), declared by its bind().
 _P = ctypes.c_void_p
-_INPUT_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p)
-_PROGRESS_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_long)
-_LONG_MAX = 2 ** (8 * ctypes.sizeof(ctypes.c_long) - 1) - 1
-
-
-class RunControl(ctypes.Structure):
-    """``mb_control`` of ``integrators/loop.c``: a run's stop flag and progress.
-
-    Setting ``stop = 1`` from any thread ends a run within a step (it then
-    raises :class:`~multibody.errors.IntegrationError`, or KeyboardInterrupt
-    if the stop came from Ctrl-C); ``t`` and ``steps`` show how far it is.
-    Runs started from worker threads (with the GIL released) can share one
-    or have one each.
-    """
-
-    _fields_ = [("stop", ctypes.c_int), ("reserved", ctypes.c_int),
-                ("interval", ctypes.c_double), ("progress", _PROGRESS_FN),
-                ("t", ctypes.c_double), ("steps", ctypes.c_long)]
 
 
 class _Call(ctypes.Structure):
@@ -108,41 +78,6 @@ class _Call(ctypes.Structure):
                 ("fresh", ctypes.c_int)]
 
 
-class _Run(ctypes.Structure):
-    """``mb_run`` of ``integrators/loop.c``, field for field."""
-
-    _fields_ = [("method", ctypes.c_int), ("n_times", ctypes.c_int),
-                ("times", _P), ("x0", _P), ("p", _P), ("r", _P), ("inputs", _INPUT_FN),
-                ("rtol", ctypes.c_double), ("atol", ctypes.c_double),
-                ("max_step", ctypes.c_double), ("h0", ctypes.c_double),
-                ("max_steps", ctypes.c_long), ("stiffness", ctypes.c_int),
-                ("analytic_jacobian", ctypes.c_int), ("control", ctypes.POINTER(RunControl)),
-                ("out", _P), ("x_end", _P),
-                ("t_end", ctypes.c_double), ("h", ctypes.c_double), ("h_max", ctypes.c_double),
-                ("stiff_t", ctypes.c_double), ("stiff_hrho", ctypes.c_double),
-                ("steps", ctypes.c_long), ("rejected", ctypes.c_long), ("nfev", ctypes.c_long),
-                ("njev", ctypes.c_long), ("nlu", ctypes.c_long), ("stiff", ctypes.c_int),
-                ("n_out", ctypes.c_int), ("events", _P)]
-
-
-_C_METHODS = {"RK45": 0, "DOP853": 1, "Radau": 2}
-#: The methods whose whole loop runs in C.
-C_METHODS = tuple(_C_METHODS)
-#: Those a batch of runs (a sweep) can use: the explicit loops need no Jacobian library.
-BATCH_METHODS = ("RK45", "DOP853")
-_STIFF = ("LSODA", "BDF", "scipy-Radau")
-_OK, _STOPPED, _STIFF_STATUS, _EVENT_STOP, _EVENT_FAILED = 0, 7, 8, 10, 11
-_FAILURES = {
-    1: "the step size became too small (step size underflow)",
-    2: "more than {max_steps} steps were needed",
-    3: "the state derivative is not finite (or the mass matrix is singular)",
-    5: "out of memory",
-    6: "unknown method",
-    7: "the run was stopped",
-    9: "this library has no analytic Jacobian",
-    11: "an event function failed",
-    12: "an event function's value is not a number (NaN)",
-}
 #: A compile that takes longer than this (seconds) is announced on stderr.
 ANNOUNCE_AFTER = 1.0
 
@@ -162,14 +97,9 @@ def _load(path: Path) -> ctypes.CDLL:
     if hasattr(lib, "mb_jac_k"):
         lib.mb_jac_k.argtypes = [ctypes.c_double, _P, _P, _P, _P, _P]
         lib.mb_jac_k.restype = ctypes.c_int
-    if hasattr(lib, "mb_integrate"):
-        lib.mb_integrate.argtypes = [ctypes.POINTER(_Run)]
-        lib.mb_integrate.restype = ctypes.c_int
-        lib.mb_radau_available.argtypes, lib.mb_radau_available.restype = [], ctypes.c_int
-    if hasattr(lib, "mb_integrate_batch"):
-        lib.mb_integrate_batch.argtypes = [ctypes.POINTER(_Run), ctypes.c_int, _P, _P,
-                                           ctypes.c_int, _P, _P, _P, _P, _P, _P, _P]
-        lib.mb_integrate_batch.restype = ctypes.c_int
+    runtime = current_runtime()
+    if runtime is not None:
+        runtime.bind(lib)
     return lib
 
 
@@ -192,17 +122,22 @@ def _generator_digest() -> str:
     return package_digest()
 
 
-#: The compiled integrators, in the order they are concatenated (see loop.c).
-INTEGRATOR_FILES = ("loop.c", "dopri.c", "radau.c", "driver.c", "batch.c")
-
-
 @lru_cache(maxsize=1)
+def _solve_source() -> str:
+    """``solve.c``: the linear solve, compiled into every model library."""
+    return (resources.files("multibody") / "codegen" / "solve.c").read_text()
+
+
 def _static_sources() -> tuple[str, str]:
-    """``solve.c``, and the integrators with their coefficient tables, as one text."""
-    package = resources.files("multibody")
-    integrators = [dop853_tables(), radau5_tables()]
-    integrators += [(package / "integrators" / name).read_text() for name in INTEGRATOR_FILES]
-    return (package / "codegen" / "solve.c").read_text(), "\n".join(integrators)
+    """``solve.c``, and the runtime's C (the integrators' loops, handed in), if any."""
+    runtime = current_runtime()
+    return _solve_source(), runtime.source() if runtime is not None else ""
+
+
+def _runtime_part() -> str:
+    """The key's part that names the runtime compiled in."""
+    runtime = current_runtime()
+    return "runtime:" + (runtime.name if runtime is not None else "")
 
 
 def _announced(build, what: str):
@@ -231,112 +166,6 @@ def _announced(build, what: str):
 def _ptr(array: np.ndarray) -> int:
     """Address of a C-contiguous array's data (the caller keeps the array alive)."""
     return array.__array_interface__["data"][0]
-
-
-def _run_settings(method: str, options, stiffness: int, control: RunControl | None,
-                  h0: float = 0.0, steps_done: int = 0, analytic: bool = False) -> _Run:
-    """An ``mb_run`` with the settings of a run (what to integrate is filled in after)."""
-    max_step = options.max_step if np.isfinite(options.max_step) else 1e300
-    return _Run(method=_C_METHODS[method], rtol=float(options.rtol), atol=float(options.atol),
-                max_step=float(max_step), h0=float(h0),
-                max_steps=min(max(options.step_limit - steps_done, 0), _LONG_MAX),
-                stiffness=stiffness, analytic_jacobian=int(analytic),
-                control=ctypes.pointer(control) if control is not None else None)
-
-
-def failure_message(status: int, step_limit: int | None = None, h: float | None = None,
-                    x=None, x0=None, names=()) -> str:
-    """What a status code of ``mb_integrate`` (or of :func:`run_batch`) means.
-
-    With the state ``x`` where the run stopped (and ``x0``, ``names``), a
-    solution that runs away is said to (an overflow, not the step size's
-    fault: :func:`~multibody.integrators.failures.describe_failure`).
-    """
-    from ..integrators.failures import describe_failure
-
-    if status == -1:
-        return "not run (the sweep was stopped)"
-    message = _FAILURES.get(status, f"error code {status}").format(max_steps=step_limit)
-    if status in (1, 2) and h is not None:
-        message += f" (the step size was {h:.3g}"
-        message += ("; pass max_steps= to allow more, or None)" if status == 2 else ")")
-    if x is not None:
-        kind = {1: "underflow", 3: "nonfinite"}.get(status, "")
-        message = describe_failure(message, kind, x, x0, names)
-    return message
-
-
-#: Status of a run of a batch that was stiff under 'auto': integrate() would go on
-#: with Radau from there, so the sweep integrates that run through integrate()'s path.
-STIFF = 8
-
-
-def run_batch(lib, dims: tuple[int, int, int], times, x0s, ps, r, options,
-              final_only: bool = False, control: RunControl | None = None) -> dict:
-    """A block of runs through ``lib``'s ``mb_integrate_batch`` (integrators/batch.c).
-
-    Every run has the settings :meth:`CEngine.integrate` gives it (the same
-    ``mb_run``, the same stiffness test), so a run that ends ``ok`` is exactly
-    the run ``integrate()`` makes. A run that the stiffness test stopped under
-    ``'auto'`` has the status :data:`STIFF`: the caller integrates it again
-    through :meth:`CEngine.integrate` (which goes on with Radau).
-
-    Parameters
-    ----------
-    lib : ctypes.CDLL
-        A loaded model library.
-    dims : tuple
-        ``(n_states, n_constants, n_inputs)`` it was generated for.
-    times : numpy.ndarray
-        Output times, shared by every run.
-    x0s, ps : numpy.ndarray
-        Shapes ``(runs, n_states)`` and ``(runs, n_constants)``.
-    r : numpy.ndarray
-        The constant inputs, shared.
-    options : IntegrationOptions
-        Its method must be one of :data:`BATCH_METHODS`.
-    final_only : bool
-        Keep only each run's final state.
-    control : RunControl, optional
-        Its ``stop`` set (from another thread) ends the run in progress within
-        a step and skips the ones not started (status -1).
-
-    Returns
-    -------
-    dict
-        ``states`` (``(runs, len(times), n)`` or ``(runs, n)``), ``status``
-        (0 ok, -1 not run, :data:`STIFF`, else a code of
-        :func:`failure_message`), ``t_stop`` (``(runs,)``: the time reached),
-        ``h`` (the last step size), ``n_out`` (outputs written), ``x_end``
-        (``(runs, n)``: the state at ``t_stop``, NaN for a run not made) and
-        ``stats`` (``(runs, 4)``: steps, rejected, evaluations, stiff).
-    """
-    if options.method not in BATCH_METHODS:
-        raise ValueError(f"a batch runs the methods {BATCH_METHODS}, not {options.method!r}")
-    n_x, n_p, n_r = dims
-    times = np.ascontiguousarray(times, dtype=float)
-    x0s = np.ascontiguousarray(x0s, dtype=float).reshape(-1, n_x)
-    ps = np.ascontiguousarray(ps, dtype=float).reshape(len(x0s), n_p)
-    r = np.ascontiguousarray(r, dtype=float)
-    if r.shape != (n_r,) or times.ndim != 1 or len(times) == 0:
-        raise ValueError(f"r must have shape ({n_r},) and times be 1-D and non-empty")
-    runs = len(x0s)
-    out = np.empty((runs, n_x) if final_only else (runs, len(times), n_x))
-    status = np.zeros(runs, dtype=np.intc)
-    t_stop, h, n_out = np.zeros(runs), np.zeros(runs), np.zeros(runs, dtype=np.intc)
-    x_end = np.full((runs, n_x), np.nan)
-    counts = np.zeros((runs, 4), dtype=np.dtype(f"i{ctypes.sizeof(ctypes.c_long)}"))
-    control = control if control is not None else RunControl()
-    run = _run_settings(options.method, options, 1 if options.auto else 2, control)
-    run.n_times, run.times, run.r = len(times), _ptr(times), _ptr(r)
-    # All bound to names here: C reads them while the GIL is released.
-    code = lib.mb_integrate_batch(ctypes.byref(run), runs, _ptr(x0s), _ptr(ps),
-                                  int(final_only), _ptr(out), _ptr(status), _ptr(t_stop),
-                                  _ptr(h), _ptr(counts), _ptr(n_out), _ptr(x_end))
-    if code != 0:
-        raise MemoryError("mb_integrate_batch: out of memory")
-    return {"states": out, "status": status, "t_stop": t_stop, "h": h, "n_out": n_out,
-            "x_end": x_end, "stats": counts}
 
 
 class ModelBinary:
@@ -393,7 +222,11 @@ _LOADED: dict[str, ctypes.CDLL] = {}
 
 
 class CEngine(Engine):
-    """Equations compiled to C, integrated by C loops (RK45, DOP853) or SciPy.
+    """Equations compiled to C, with the integrators' loops compiled in.
+
+    It evaluates (:meth:`rhs`, :meth:`jacobian`, :meth:`direct`) and holds the
+    loaded library (:attr:`library`, :meth:`jacobian_library`, :attr:`dims`,
+    :meth:`binary`); :func:`multibody.integrators.run.run` runs it.
 
     Parameters
     ----------
@@ -410,6 +243,9 @@ class CEngine(Engine):
     CompilerError
         If the compiler rejects the code (its stderr is in the message).
     """
+
+    #: What the last run did (its method, steps, ...), written by the runner.
+    last_stats: dict
 
     def __init__(self, equations: EquationsOfMotion, expressions: dict[int, sm.Expr],
                  compiler: Compiler | None = None):
@@ -439,6 +275,17 @@ class CEngine(Engine):
         self._call_addresses = ()
         self._call_lock = threading.Lock()
 
+    @property
+    def library(self) -> ctypes.CDLL:
+        """The loaded model library in use (the quick one until the optimized is swapped in)."""
+        return self._lib
+
+    @property
+    def dims(self) -> tuple[int, int, int]:
+        """``(n_states, n_constants, n_inputs)``: the sizes of ``x``, ``p`` and ``r``."""
+        eom = self.equations
+        return self._n_x, len(eom.constants), len(eom.specifieds)
+
     # -- building -------------------------------------------------------------------
 
     def _fingerprint(self, compiler: Compiler | None = None,
@@ -460,7 +307,7 @@ class CEngine(Engine):
                 *symbol_parts(eom),
                 *(f"{slot}:" + expression_digest([self.expressions[slot]])
                   for slot in sorted(self.expressions))]
-        parts = self._key_parts
+        parts = [*self._key_parts, _runtime_part()]   # with the loops or without
         return cache_key("model", parts, compiler, flags=flags, package=_generator_digest())
 
     def _plain(self) -> list:
@@ -567,7 +414,7 @@ class CEngine(Engine):
         if list(dims) != want:
             raise RuntimeError(f"{self.library_path} has sizes {list(dims)}, expected {want}")
 
-    def _jacobian_library(self):
+    def jacobian_library(self):
         if self._jac_lib is None:
             def key_of(compiler):
                 return hashlib.blake2b((self._fingerprint(compiler) + ":jacobian").encode(),
@@ -585,7 +432,7 @@ class CEngine(Engine):
 
     # -- evaluating -----------------------------------------------------------------
 
-    def _constants(self, p: np.ndarray, lib=None) -> tuple[np.ndarray, int]:
+    def constants_of(self, p: np.ndarray, lib=None) -> tuple[np.ndarray, int]:
         """``lib``'s hoisted constant subexpressions for ``p``, and their address.
 
         Kept for the last ``p``; each library gets its own, computed by its own
@@ -604,7 +451,7 @@ class CEngine(Engine):
         self._k_cache[id(lib)] = (key, k, _ptr(k))
         return k, _ptr(k)
 
-    def _check_sizes(self, x, p, r) -> None:
+    def check_sizes(self, x, p, r) -> None:
         """ValueError unless ``x``, ``p``, ``r`` have the sizes C will read.
 
         C trusts the sizes it was generated for: a short vector would be read
@@ -623,7 +470,7 @@ class CEngine(Engine):
         the copy of these short vectors, so calls from Python go through a
         fixed set of buffers (one engine is not meant for concurrent threads).
         """
-        self._check_sizes(x, p, r)
+        self.check_sizes(x, p, r)
         b = self._call_buffers
         if b is None:
             eom = self.equations
@@ -641,7 +488,7 @@ class CEngine(Engine):
         # while C runs (a PyDy-style rhs may be called from several threads).
         with self._call_lock:
             (_, pb, _, out, _), (xa, pa, ra, oa, _) = self._buffers(x, p, r)
-            _, ka = self._constants(pb)
+            _, ka = self.constants_of(pb)
             if self._lib.mb_rhs_k(float(t), xa, pa, ka, ra, oa) != 0:
                 out[self._n_q:] = np.nan  # singular M: reported as a non-finite derivative
             return out.copy()
@@ -696,293 +543,18 @@ class CEngine(Engine):
         array([[ 0. ,  1. ],
                [-4. , -0.5]])
         """
-        lib = self._jacobian_library()
+        lib = self.jacobian_library()
         with self._call_lock:
             (_, pb, _, _, out), (xa, pa, ra, _, ja) = self._buffers(x, p, r)
-            _, ka = self._constants(pb, lib)
+            _, ka = self.constants_of(pb, lib)
             if lib.mb_jac_k(float(t), xa, pa, ka, ra, ja) != 0:
                 out[:] = np.nan
             return out.copy()
 
-    # -- integrating ----------------------------------------------------------------
-
-    @staticmethod
-    def _input_note(inputs: InputPlan, r: np.ndarray) -> str:
-        """After a failure: which callback's last values were not finite, if any."""
-        for callback in inputs.callbacks:
-            values = r[list(callback.slots)]
-            if not np.all(np.isfinite(values)):
-                return (f"; the specified input function for {', '.join(callback.names)} "
-                        f"returned {values.tolist()}")
-        return ""
-
-    def integrate(self, times, x0, p, inputs, options, control: RunControl | None = None,
-                  events=None, stats: list | None = None):
-        """See :meth:`Engine.integrate`; ``control`` (a :class:`RunControl`) lets
-        another thread stop the run or watch it (compiled methods only);
-        ``events`` (a :class:`multibody.events.EventRun`) are located along the
-        way, in the compiled loop for the compiled methods; the run's
-        :class:`~multibody.integrators.stats.IntegrationStats` is appended to
-        ``stats`` (a list), also when it fails."""
-        times = np.ascontiguousarray(times, dtype=float)
-        x0 = np.ascontiguousarray(x0, dtype=float)
-        p = np.ascontiguousarray(p, dtype=float)
-        r = np.array(inputs.constant, dtype=float)  # our copy: callbacks write into it
-        self._check_sizes(x0, p, r)
-        if times.ndim != 1 or len(times) == 0:
-            raise ValueError(f"times must be a non-empty 1-d array, not shape {times.shape}")
-        # No finite check in fill: the C loop reports the non-finite
-        # derivative, and _input_note names the input.
-        fill = input_filler(inputs, r, check_finite=False) if inputs.callbacks else None
-        try:
-            if options.method in _C_METHODS:
-                return self._integrate_c(times, x0, p, r, fill, options, control, events,
-                                         stats)
-            return self._integrate_scipy(times, x0, p, r, fill, options, events, stats)
-        except IntegrationError as error:
-            note = self._input_note(inputs, r) if inputs.callbacks else ""
-            if not note:
-                raise
-            raise IntegrationError(error.message + note, error.time, error.times,
-                                   error.states) from None
-
-    def _integrate_c(self, times, x0, p, r, fill, options, control: RunControl | None = None,
-                     events=None, report: list | None = None):
-        """The compiled loops; 'auto' goes on with Radau where the stiffness test fires."""
-        n_x = self._n_x
-        raised: list[BaseException] = []
-        callback = _INPUT_FN()  # NULL: no Python in the loop
-        if fill is not None:
-            state_type = ctypes.c_double * n_x
-
-            def c_inputs(t, x_address, _r_address):
-                # r is the array handed to C, so writing it is enough. Every
-                # exception is caught here (ctypes would print and drop it)
-                # and re-raised once C has returned.
-                try:
-                    x = np.frombuffer(state_type.from_address(x_address), dtype=float).copy()
-                    fill(t, x)
-                    return 0
-                except BaseException as error:  # noqa: BLE001 - re-raised below
-                    raised.append(error)
-                    return 1
-            callback = _INPUT_FN(c_inputs)
-        out = np.empty((len(times), n_x))
-        written = 0          # outputs written, for the partial trajectory of a failure
-        method = options.method
-        # Explicit methods always run Hairer's stiffness test: 'auto' stops there
-        # and goes on with Radau, an explicit choice gets one warning.
-        stiffness = (1 if options.auto else 2) if method != "Radau" else 0
-        # Zero crossings located in the loop; the events' own callbacks report
-        # failures through the same list as the inputs'.
-        event_struct = events.c_struct(p, r, raised) if events is not None and events.n \
-            else None
-        with _Interruptible(control, Progress(times[0], times[-1], options.progress,
-                                              method)) as guard:
-            run, status = self._run_c(method, times, x0, p, r, callback, options, stiffness,
-                                      out, guard.control, events=event_struct)
-            written = run.n_out
-            stats = self._stats(run, method)
-            if status == _STIFF_STATUS:
-                # Stiff from t_end on: Radau from the state there, on the outputs left.
-                done, t_switch = run.n_out, run.t_end
-                rest = np.concatenate(([t_switch], times[done:]))
-                x_switch = np.frombuffer((ctypes.c_double * n_x).from_address(run.x_end),
-                                         dtype=float).copy()
-                rest_out = np.empty((len(rest), n_x))
-                explicit = stats
-                run, status = self._run_c("Radau", rest, x_switch, p, r, callback, options, 0,
-                                          rest_out, guard.control, h0=run.h,
-                                          steps_done=run.steps, events=event_struct)
-                out[done:] = rest_out[1:]
-                written = done + max(run.n_out - 1, 0)
-                stats = self._stats(run, "Radau")
-                for key in ("steps", "rejected", "evaluations"):
-                    stats[key] += explicit[key]
-                stats["largest_step"] = max(stats["largest_step"], explicit["largest_step"])
-                stats["method"] = f"{method}, then Radau"
-                stats["stiff_at"] = explicit["stiff_at"]
-                stats["stiff_h_rho"] = explicit["stiff_h_rho"]
-                stats["switched_at"] = float(t_switch)
-                stats["wall"] += explicit["wall"]
-            self.last_stats = stats
-            if report is not None:
-                report.append(_public_stats(stats))
-        if guard.interrupted:  # even if the run ended before it saw the flag
-            guard.deliver()  # KeyboardInterrupt (or the user's own SIGINT handler)
-        if status in (_OK, _EVENT_STOP):
-            if stiffness == 2 and stats.get("stiff_at") is not None:
-                warnings.warn(
-                    f"multibody: the problem looks stiff from t = {stats['stiff_at']:.6g} "
-                    f"({method}'s steps are limited by stability: h times the largest "
-                    f"eigenvalue reached {stats['stiff_h_rho']:.3g}; {stats['steps']} steps, "
-                    f"{stats['evaluations']} evaluations). integrate(method='Radau') (or the "
-                    "default 'auto', which switches by itself) is made for such problems.",
-                    StiffnessWarning, stacklevel=4)
-            # A terminal event: the outputs up to it.
-            return out if status == _OK else out[:written].copy()
-        # Nothing computed is lost: the outputs written go with the error.
-        partial = (times[:written].copy(), out[:written].copy())
-        if status in (4, _EVENT_FAILED) and raised:   # an input's or an event's own error
-            if isinstance(raised[0], IntegrationError):
-                raise raised[0].with_partial(*partial)
-            raise raised[0]
-        x_end = run._keep[2]                # the state at run.t_end
-        message = failure_message(status, options.step_limit, run.h, x_end, x0,
-                                  self._state_names())
-        if status == 2 and stats.get("stiff_at") is not None:
-            message += stiff_hint(method, stats["stiff_at"], stats["stiff_h_rho"])
-        raise IntegrationError(message, float(run.t_end), *partial)
-
-    def _run_c(self, method, times, x0, p, r, callback, options, stiffness, out, control,
-               h0=0.0, steps_done=0, events=None):
-        """One call of ``mb_integrate``; returns the filled ``_Run`` and the status."""
-        analytic = method == "Radau" and not callback  # callbacks: differences (they see them)
-        lib = self._jacobian_library() if analytic else self._lib
-        if method == "Radau" and not lib.mb_radau_available():
-            self.wait_optimized()   # the quick library (tcc) has no Radau: the optimized one has
-            lib = self._lib
-        x_end = np.empty(self._n_x)
-        run = _run_settings(method, options, stiffness, control, h0, steps_done,
-                            analytic=analytic)
-        run.n_times, run.times, run.x0, run.p, run.r = len(times), _ptr(times), _ptr(x0), \
-            _ptr(p), _ptr(r)
-        run.inputs, run.out, run.x_end = callback, _ptr(out), _ptr(x_end)
-        run.events = events                # the address of an mb_events, or None
-        run._keep = (times, x0, x_end)  # alive while C may read them
-        start = time.perf_counter()
-        status = lib.mb_integrate(ctypes.byref(run))
-        run._wall = time.perf_counter() - start      # the loop alone: no compile, no load
-        return run, status
-
-    def integrate_batch(self, times: np.ndarray, x0s: np.ndarray, ps: np.ndarray,
-                        r: np.ndarray, options, final_only: bool = False,
-                        control: RunControl | None = None) -> dict:
-        """Integrate a block of runs in C (see :func:`run_batch`), with the GIL released."""
-        eom = self.equations
-        return run_batch(self._lib, (self._n_x, len(eom.constants), len(eom.specifieds)),
-                         times, x0s, ps, r, options, final_only, control)
-
-    def binary(self) -> "ModelBinary":
+    def binary(self) -> ModelBinary:
         """The compiled library by value, to load in another process (a Dask worker)."""
-        eom = self.equations
         self.wait_optimized()   # workers get the optimized library, not the quick one
         # Read through the checked entry (rebuilt if the size cap removed it
         # while this process used it: the loaded library still works here).
         data, sources = cache.read_library(self._key, self._build_rhs)
-        return ModelBinary(self._key, data,
-                           (self._n_x, len(eom.constants), len(eom.specifieds)), sources)
-
-    @staticmethod
-    def _stats(run, method) -> dict:
-        # "steps" here are attempted steps (what max_steps counts), as in mb_run.
-        return {"method": method, "steps": int(run.steps), "rejected": int(run.rejected),
-                "evaluations": int(run.nfev), "jacobians": int(run.njev),
-                "factorizations": int(run.nlu), "largest_step": float(run.h_max),
-                "stiff_at": float(run.stiff_t) if run.stiff else None,
-                "stiff_h_rho": float(run.stiff_hrho) if run.stiff else None,
-                "wall": getattr(run, "_wall", 0.0), "switched_at": None}
-
-    def _integrate_scipy(self, times, x0, p, r, fill, options, events=None, report=None):
-        self.last_stats = {"method": f"{options.method} (SciPy)"}
-        lib = self._lib
-        n_x, n_q = self._n_x, self._n_q
-        k_alive, k_ptr = self._constants(p)  # k_alive: kept referenced during the run
-        p_ptr, r_ptr = _ptr(p), _ptr(r)
-
-        # Fixed buffers: an address lookup costs more than copying x.
-        x_buffer, out, jac_out = np.empty(n_x), np.empty(n_x), np.empty((n_x, n_x))
-        x_ptr, out_ptr, jac_ptr = _ptr(x_buffer), _ptr(out), _ptr(jac_out)
-
-        def rhs(t, x):
-            x_buffer[:] = x
-            if fill is not None:
-                fill(t, x_buffer.copy())
-            if lib.mb_rhs_k(t, x_ptr, p_ptr, k_ptr, r_ptr, out_ptr) != 0:
-                out[n_q:] = np.nan
-            return out.copy()
-
-        jacobian = None
-        # The compiled Jacobian holds the inputs fixed; a callback may depend on
-        # the state (feedback), and then that Jacobian is wrong (Newton stalls,
-        # steps collapse: 100 times the work for F = -c u). With callbacks, SciPy
-        # takes finite differences of rhs, which see the callbacks.
-        if options.method in _STIFF and fill is None:
-            jac_lib = self._jacobian_library()
-            jac_k_alive, jac_k_ptr = self._constants(p, jac_lib)
-
-            def jacobian(t, x):
-                x_buffer[:] = x
-                if jac_lib.mb_jac_k(t, x_ptr, p_ptr, jac_k_ptr, r_ptr, jac_ptr) != 0:
-                    jac_out[:] = np.nan
-                return jac_out.copy()
-        if events is not None:
-            events.bind(p, r, fill)
-        return integrate_scipy(rhs, times, x0, options, jacobian=jacobian,
-                               events=events if events is not None and events.n else None,
-                               names=self._state_names(), stats=report)
-
-
-def _public_stats(stats: dict) -> IntegrationStats:
-    """``sys.results.stats`` from the counters of the compiled loop(s) (attempted steps)."""
-    switched = stats.get("switched_at")
-    methods = (stats["method"].split(",")[0], "Radau") if switched is not None \
-        else (stats["method"],)
-    return IntegrationStats(
-        methods=methods, engine="C", steps=stats["steps"] - stats["rejected"],
-        rejected=stats["rejected"], evaluations=stats["evaluations"],
-        jacobians=stats["jacobians"], factorizations=stats["factorizations"],
-        wall_time=stats["wall"], switched_at=switched, stiff_at=stats["stiff_at"],
-        largest_step=stats["largest_step"])
-
-
-class _Interruptible:
-    """A run's :class:`RunControl`, with Ctrl-C and progress wired to it.
-
-    The loop calls back every ``CALL_INTERVAL`` seconds (for the progress
-    bar); on the main thread a SIGINT handler is installed for the run that
-    sets the stop flag, so Ctrl-C (which Python only acts on when the main
-    thread runs Python code, as in that callback) stops the loop within a
-    step of the next call back. Afterwards the previous handler is back, and
-    KeyboardInterrupt is raised (or the previous handler called, if it was
-    another Python function).
-    """
-
-    def __init__(self, control: RunControl | None, progress: Progress):
-        self.control = control if control is not None else RunControl()
-        self.progress = progress
-        self.interrupted = False
-        self._previous = None
-
-    def _on_progress(self, t, steps):
-        try:
-            self.progress.update(t)
-        except BaseException:  # noqa: BLE001 - a failing bar must not kill the run
-            pass
-        return 0
-
-    def _on_sigint(self, signum, frame):
-        self.interrupted = True
-        self.control.stop = 1
-
-    def __enter__(self):
-        self._callback = _PROGRESS_FN(self._on_progress)
-        self.control.progress = self._callback
-        self.control.interval = CALL_INTERVAL
-        if threading.current_thread() is threading.main_thread():
-            previous = signal.getsignal(signal.SIGINT)
-            if callable(previous):  # not SIG_IGN / SIG_DFL / None: leave those alone
-                self._previous = previous
-                signal.signal(signal.SIGINT, self._on_sigint)
-        return self
-
-    def __exit__(self, kind, value, traceback):
-        self.progress.close()
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
-        return False
-
-    def deliver(self):
-        """After the run: hand the Ctrl-C to the handler it was meant for."""
-        handler = self._previous or signal.default_int_handler
-        handler(signal.SIGINT, None)  # Python's default raises KeyboardInterrupt
+        return ModelBinary(self._key, data, self.dims, sources)

@@ -170,7 +170,7 @@ def _private_security():
 
 
 def _task(binary, times, x0s, ps, r, options, final_only) -> dict:
-    from ..codegen.c_engine import run_batch
+    from ..integrators.c_run import run_batch
 
     return run_batch(binary.library(), binary.dims, times, x0s, ps, r, options, final_only)
 

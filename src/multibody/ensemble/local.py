@@ -4,8 +4,8 @@
 one call of the compiled ``mb_integrate_batch`` from a thread pool: ctypes
 releases the GIL for the call, so the chunks run on every core at once.
 :func:`run_python` is for what cannot run in C alone (inputs that are Python
-callbacks, SciPy's methods, the NumPy engine): one ``engine.integrate`` per
-run, in this thread.
+callbacks, SciPy's methods, the NumPy engine): one
+:func:`~multibody.integrators.run.run` per run, in this thread.
 
 Both feed one progress bar per chunk (never per run) and stop on Ctrl-C,
 keeping the runs that finished and marking the others as not run.
@@ -74,12 +74,12 @@ def run_threads(run_chunk, runs: int, outcome: Outcome, options, jobs: int,
                 progress) -> None:
     """Run ``run_chunk(slice, control) -> batch result`` over the runs in a thread pool.
 
-    ``control`` is one :class:`~multibody.codegen.c_engine.RunControl` the C
+    ``control`` is one :class:`~multibody.integrators.c_runtime.RunControl` the C
     loops poll at every step: set on Ctrl-C (or when a chunk raises), the
     runs in progress stop within a step and those not started are skipped;
     every chunk that finished, before or after the interruption, is kept.
     """
-    from ..codegen.c_engine import RunControl
+    from ..integrators.c_runtime import RunControl
 
     control = RunControl()
     stored: set = set()
@@ -116,7 +116,8 @@ def store_batch(outcome: Outcome, part: slice, result: dict, options) -> None:
     A run that was stopped mid-way (Ctrl-C) counts as not run; one that the
     stiffness test stopped under 'auto' is left for :func:`rerun_stiff`.
     """
-    from ..codegen.c_engine import STIFF, failure_message
+    from ..integrators.c_run import STIFF
+    from ..integrators.failures import failure_message
 
     states, status, t_stop = result["states"], result["status"], result["t_stop"]
     for j, code in enumerate(status):
@@ -149,7 +150,7 @@ def rerun_stiff(integrate_one, outcome: Outcome) -> None:
     a batch has no Jacobian library for that, so those runs (rare: a sweep
     that reaches a stiff region) are made here, one by one.
     """
-    from ..codegen.c_engine import STIFF
+    from ..integrators.c_run import STIFF
 
     stiff = np.flatnonzero(outcome.code == STIFF)
     try:
@@ -190,7 +191,7 @@ def _one(integrate_one, i: int, outcome: Outcome) -> None:
 
 
 def warn_interrupted(outcome: Outcome) -> None:
-    from ..codegen.c_engine import STIFF
+    from ..integrators.c_run import STIFF
 
     done = int(np.sum((outcome.code != NOT_RUN) & (outcome.code != STIFF)))
     warnings.warn(f"the sweep was stopped: {done} of {len(outcome.code)} runs finished; the "

@@ -16,10 +16,12 @@ from dataclasses import replace
 import numpy as np
 
 from .. import __version__
-from ..codegen.c_engine import BATCH_METHODS, CEngine
+from ..codegen.c_engine import CEngine
 from ..equations import symbol_name
 from ..errors import InputError
 from ..integrators import IntegrationOptions
+from ..integrators.c_run import BATCH_METHODS
+from ..integrators.run import run, run_block
 from .distributed import CONNECT_TIMEOUT
 from .local import (Outcome, default_jobs, rerun_stiff, run_python, run_threads,
                     warn_interrupted)
@@ -71,7 +73,7 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
     quiet = replace(options, progress=False)     # one bar for the sweep, none per run
 
     def one(i):
-        return engine.integrate(times, x0s[i], ps[i], plan, quiet)
+        return run(engine, times, x0s[i], ps[i], plan, quiet)
     compiled = (isinstance(engine, CEngine) and options.method in BATCH_METHODS
                 and not plan.callbacks)
     if client is not None:
@@ -87,8 +89,8 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
                      connect_timeout)
     elif compiled:
         def run_chunk(part, control):
-            return engine.integrate_batch(times, x0s[part], ps[part], plan.constant, options,
-                                          final_only, control)
+            return run_block(engine, times, x0s[part], ps[part], plan.constant, options,
+                             final_only, control)
         run_threads(run_chunk, table.runs, outcome, options, n_jobs or default_jobs(),
                     progress)
     else:
@@ -197,8 +199,8 @@ def _distributed(client, engine, times, x0s, ps, plan, options, outcome, progres
 
     client, cluster = connect(client, connect_timeout)
     try:
-        per_run = pilot(lambda: engine.integrate_batch(times, x0s[:1], ps[:1], plan.constant,
-                                                       options, outcome.final_only))
+        per_run = pilot(lambda: run_block(engine, times, x0s[:1], ps[:1], plan.constant,
+                                          options, outcome.final_only))
         run_dask(client, engine.binary(), times, x0s, ps, plan.constant, options, outcome,
                  per_run, progress)
     finally:

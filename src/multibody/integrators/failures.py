@@ -1,4 +1,4 @@
-"""What the state where a run failed says: a solution that runs away, or not.
+"""Failure messages of a run: what a status means, and whether the solution runs away.
 
 A step size that underflows, or a step that gives infinite or NaN values,
 has causes with different cures: a solution growing without bound
@@ -6,14 +6,18 @@ has causes with different cures: a solution growing without bound
 function taken out of its domain (``sqrt`` of a negative number). The state
 where the integrator stopped tells the first apart from the others: it is
 huge, or it has grown by many orders of magnitude since the start. The
-failure messages then say so, naming the state.
+failure messages then say so, naming the state. :func:`failure_message`
+says what a status of the compiled loops means.
 """
 
 from __future__ import annotations
 
-import numpy as np
+from collections.abc import Sequence
 
-__all__ = ["runaway", "describe_failure"]
+import numpy as np
+from numpy.typing import ArrayLike
+
+__all__ = ["runaway", "describe_failure", "failure_message"]
 
 #: A state this large is overflowing: its square, or a product of two, is
 #: near the largest double (1.8e308), and a step's stages soon are infinite.
@@ -22,7 +26,7 @@ HUGE = 1e100
 GROWTH = 1e8
 
 
-def runaway(x, x0, names) -> str | None:
+def runaway(x: ArrayLike, x0: ArrayLike | None, names: Sequence[str]) -> str | None:
     """Which state runs away at ``x``, worded, or None.
 
     Parameters
@@ -66,7 +70,8 @@ def runaway(x, x0, names) -> str | None:
     return f"{names[i]} reached {x[i]:.3g}{since}"
 
 
-def describe_failure(message: str, kind: str, x, x0, names) -> str:
+def describe_failure(message: str, kind: str, x: ArrayLike, x0: ArrayLike | None,
+                     names: Sequence[str]) -> str:
     """``message`` of a failed run, saying so first when the solution runs away.
 
     ``kind`` is ``'underflow'`` (the step size became too small) or
@@ -87,3 +92,44 @@ def describe_failure(message: str, kind: str, x, x0, names) -> str:
         return (f"the state overflows: {which}, and the step from there is not finite "
                 "(infinite or NaN); the solution grows without bound")
     return f"the solution grows without bound: {which}; {message}"
+
+
+_FAILURES = {
+    1: "the step size became too small (step size underflow)",
+    2: "more than {max_steps} steps were needed",
+    3: "the state derivative is not finite (or the mass matrix is singular)",
+    5: "out of memory",
+    6: "unknown method",
+    7: "the run was stopped",
+    9: "this library has no analytic Jacobian",
+    11: "an event function failed",
+    12: "an event function's value is not a number (NaN)",
+}
+
+
+def failure_message(status: int, step_limit: int | None = None, h: float | None = None,
+                    x: ArrayLike | None = None, x0: ArrayLike | None = None,
+                    names: Sequence[str] = ()) -> str:
+    """What a status code of ``mb_integrate`` (or of a batch of runs) means.
+
+    With the state ``x`` where the run stopped (and ``x0``, ``names``), a
+    solution that runs away is said to (an overflow, not the step size's
+    fault: :func:`describe_failure`).
+
+    Examples
+    --------
+    >>> failure_message(7)
+    'the run was stopped'
+    >>> failure_message(1, h=1e-20)
+    'the step size became too small (step size underflow) (the step size was 1e-20)'
+    """
+    if status == -1:
+        return "not run (the sweep was stopped)"
+    message = _FAILURES.get(status, f"error code {status}").format(max_steps=step_limit)
+    if status in (1, 2) and h is not None:
+        message += f" (the step size was {h:.3g}"
+        message += ("; pass max_steps= to allow more, or None)" if status == 2 else ")")
+    if x is not None:
+        kind = {1: "underflow", 3: "nonfinite"}.get(status, "")
+        message = describe_failure(message, kind, x, x0, names)
+    return message

@@ -1,0 +1,109 @@
+"""The compiled loops' C (compiled into every model library) and their structs in ctypes.
+
+The integrators' loops are C: ``loop.c`` (what they share: the run
+description ``mb_run``, the stop flag and progress ``mb_control``),
+``dopri.c`` (RK45, DOP853), ``radau.c`` (Radau IIA), ``driver.c``
+(``mb_integrate``) and ``batch.c`` (``mb_integrate_batch``), with the
+coefficient tables :mod:`.tableaux` prints. Code generation compiles them
+with each model (one translation unit: the model inlines into the loops)
+but never imports this package: this module hands them in, once, when it is
+imported (:func:`multibody.codegen.runtime.use_runtime`).
+
+Examples
+--------
+>>> "mb_integrate" in runtime_source() and "dp8_a" in runtime_source()
+True
+"""
+
+from __future__ import annotations
+
+import ctypes
+from functools import lru_cache
+from importlib import resources
+
+import numpy as np
+
+from ..codegen.runtime import CRuntime, use_runtime
+from .tableaux import dop853_tables, radau5_tables
+
+__all__ = ["INTEGRATOR_FILES", "RUNTIME", "RunControl", "runtime_source"]
+
+# The C signatures (pointers passed as addresses: the fastest way through ctypes):
+#   int mb_integrate(mb_run *run);                      /* see integrators/loop.c */
+#   int mb_radau_available(void);           /* 0 in the quick library (tcc: no complex) */
+#   int mb_integrate_batch(const mb_run *run, int n_runs, const double *x0s,
+#                          const double *ps, int final_only, double *out,
+#                          int *status, double *t_end, double *h, long *counts,
+#                          int *n_out, double *x_ends);
+#                                                       /* see integrators/batch.c */
+_P = ctypes.c_void_p
+_INPUT_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p)
+_PROGRESS_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_long)
+_LONG_MAX = 2 ** (8 * ctypes.sizeof(ctypes.c_long) - 1) - 1
+
+
+class RunControl(ctypes.Structure):
+    """``mb_control`` of ``integrators/loop.c``: a run's stop flag and progress.
+
+    Setting ``stop = 1`` from any thread ends a run within a step (it then
+    raises :class:`~multibody.errors.IntegrationError`, or KeyboardInterrupt
+    if the stop came from Ctrl-C); ``t`` and ``steps`` show how far it is.
+    Runs started from worker threads (with the GIL released) can share one
+    or have one each.
+    """
+
+    _fields_ = [("stop", ctypes.c_int), ("reserved", ctypes.c_int),
+                ("interval", ctypes.c_double), ("progress", _PROGRESS_FN),
+                ("t", ctypes.c_double), ("steps", ctypes.c_long)]
+
+
+class _Run(ctypes.Structure):
+    """``mb_run`` of ``integrators/loop.c``, field for field."""
+
+    _fields_ = [("method", ctypes.c_int), ("n_times", ctypes.c_int),
+                ("times", _P), ("x0", _P), ("p", _P), ("r", _P), ("inputs", _INPUT_FN),
+                ("rtol", ctypes.c_double), ("atol", ctypes.c_double),
+                ("max_step", ctypes.c_double), ("h0", ctypes.c_double),
+                ("max_steps", ctypes.c_long), ("stiffness", ctypes.c_int),
+                ("analytic_jacobian", ctypes.c_int), ("control", ctypes.POINTER(RunControl)),
+                ("out", _P), ("x_end", _P),
+                ("t_end", ctypes.c_double), ("h", ctypes.c_double), ("h_max", ctypes.c_double),
+                ("stiff_t", ctypes.c_double), ("stiff_hrho", ctypes.c_double),
+                ("steps", ctypes.c_long), ("rejected", ctypes.c_long), ("nfev", ctypes.c_long),
+                ("njev", ctypes.c_long), ("nlu", ctypes.c_long), ("stiff", ctypes.c_int),
+                ("n_out", ctypes.c_int), ("events", _P)]
+
+
+def _ptr(array: np.ndarray) -> int:
+    """Address of a C-contiguous array's data (the caller keeps the array alive)."""
+    return int(array.__array_interface__["data"][0])
+
+
+#: The compiled integrators, in the order they are concatenated (see loop.c).
+INTEGRATOR_FILES = ("loop.c", "dopri.c", "radau.c", "driver.c", "batch.c")
+
+
+@lru_cache(maxsize=1)
+def runtime_source() -> str:
+    """The integrators with their coefficient tables, as one text."""
+    package = resources.files("multibody")
+    integrators = [dop853_tables(), radau5_tables()]
+    integrators += [(package / "integrators" / name).read_text() for name in INTEGRATOR_FILES]
+    return "\n".join(integrators)
+
+
+def bind(lib: ctypes.CDLL) -> None:
+    """Declare the signatures of the loops' functions on a loaded model library."""
+    if hasattr(lib, "mb_integrate"):
+        lib.mb_integrate.argtypes = [ctypes.POINTER(_Run)]
+        lib.mb_integrate.restype = ctypes.c_int
+        lib.mb_radau_available.argtypes, lib.mb_radau_available.restype = [], ctypes.c_int
+    if hasattr(lib, "mb_integrate_batch"):
+        lib.mb_integrate_batch.argtypes = [ctypes.POINTER(_Run), ctypes.c_int, _P, _P,
+                                           ctypes.c_int, _P, _P, _P, _P, _P, _P, _P]
+        lib.mb_integrate_batch.restype = ctypes.c_int
+
+
+#: What every model library is compiled with: these loops.
+RUNTIME = CRuntime("multibody.integrators", runtime_source, bind)
+use_runtime(RUNTIME)
