@@ -39,10 +39,11 @@ import hashlib
 import sys
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import sympy as sm
@@ -51,9 +52,9 @@ from ..equations import EquationsOfMotion
 from . import cache
 from .c_printer import jacobian_source, model_source, model_sources, prepare
 from .compile import Compiler, compiler_search, find_compiler, parallel_parts
-from .program_c import LOCALS_LIMIT, statement_count
 from .engine import Direct, Engine
 from .fingerprint import cache_key, expression_digest, package_digest, symbol_parts
+from .program_c import LOCALS_LIMIT, statement_count
 from .runtime import current_runtime
 from .staged import StagedLibrary
 
@@ -103,14 +104,16 @@ def _load(path: Path) -> ctypes.CDLL:
     return lib
 
 
-def _load_cached(key: str, build) -> tuple[Path, ctypes.CDLL]:
+def _load_cached(key: str, build: Callable[[Path], None]) -> tuple[Path, Any]:
     """The cached library of ``key`` (built by ``build`` if needed), loaded and checked.
 
     See :func:`~multibody.codegen.cache.load_library`: the file checked is
     the file loaded, it must carry its key,
     and one that does not load is moved aside and built again.
     """
-    return cache.load_library(key, build, loader=_load)
+    found = cache.load_library(key, build, loader=_load)
+    assert found is not None  # never None with a build
+    return found
 
 
 def _generator_digest() -> str:
@@ -246,6 +249,8 @@ class CEngine(Engine):
 
     #: What the last run did (its method, steps, ...), written by the runner.
     last_stats: dict
+    _lib: Any               # the loaded libraries (ctypes.CDLL)
+    _jac_lib: Any
 
     def __init__(self, equations: EquationsOfMotion, expressions: dict[int, sm.Expr],
                  compiler: Compiler | None = None):
@@ -271,8 +276,8 @@ class CEngine(Engine):
         self._jac_lib = None
         self._jac_staged: StagedLibrary | None = None
         self._k_cache: dict[int, tuple[bytes, np.ndarray, int]] = {}
-        self._call_buffers = None
-        self._call_addresses = ()
+        self._call_buffers: tuple[np.ndarray, ...] | None = None
+        self._call_addresses: tuple[int, ...] = ()
         self._call_lock = threading.Lock()
 
     @property
@@ -322,7 +327,7 @@ class CEngine(Engine):
         return self._prepared
 
     def _write_and_build(self, folder: Path, parts: list[str], key: str,
-                         extra: list[str] = (), size: int = 0,
+                         extra: Sequence[str] = (), size: int = 0,
                          compiler: Compiler | None = None) -> None:
         """Write ``model.c`` (and ``extra`` sources beside it) and build the library.
 
@@ -392,8 +397,7 @@ class CEngine(Engine):
             self._jac_lib = jacobian.lib        # a fork, or built in wait: the checked one
         return done and self.optimized
 
-    def _build_jac(self, folder: Path, compiler: Compiler | None = None,
-                   key: str | None = None) -> int:
+    def _build_jac(self, folder: Path, compiler: Compiler | None, key: str) -> int:
         # The same library plus the Jacobian: Radau's loop calls it from C.
         solve, integrators = _static_sources()
         flat, prepared = self._plain(), self._prepare()
@@ -527,7 +531,7 @@ class CEngine(Engine):
             rhs(t, address)
             return out.copy()
         # the buffers and the struct stay alive with the closure (C holds their addresses)
-        call.buffers = (x, p, r, out, k, seen, context)
+        call.buffers = (x, p, r, out, k, seen, context)  # type: ignore[attr-defined]
         return Direct(x, p, r, call)
 
     def jacobian(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray) -> np.ndarray:
@@ -556,5 +560,5 @@ class CEngine(Engine):
         self.wait_optimized()   # workers get the optimized library, not the quick one
         # Read through the checked entry (rebuilt if the size cap removed it
         # while this process used it: the loaded library still works here).
-        data, sources = cache.read_library(self._key, self._build_rhs)
+        data, sources = cache.read_library(self._key, self._build_rhs)  # type: ignore[arg-type]
         return ModelBinary(self._key, data, self.dims, sources)

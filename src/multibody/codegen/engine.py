@@ -76,7 +76,7 @@ class Engine(ABC):
     def rhs(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray) -> np.ndarray:
         """``dx/dt`` at time ``t``, state ``x``, constants ``p`` and inputs ``r``."""
 
-    def direct(self) -> "Direct":
+    def direct(self) -> Direct:
         """Buffers for ``x``, ``p``, ``r`` and ``call(t)``: :meth:`rhs` of what they hold.
 
         For callers that evaluate many times from Python (a PyDy-style rhs

@@ -12,6 +12,7 @@ SciPy on the library's own ``mb_rhs_k`` (:func:`run_scipy`).
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import signal
 import threading
@@ -19,7 +20,7 @@ import time
 import warnings
 from collections.abc import Callable
 from types import FrameType
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -153,7 +154,8 @@ def run_loop(engine: CEngine, times: np.ndarray, x0: np.ndarray, p: np.ndarray,
             # exception is caught here (ctypes would print and drop it)
             # and re-raised once C has returned.
             try:
-                x = np.frombuffer(state_type.from_address(x_address), dtype=float).copy()
+                x = np.frombuffer(state_type.from_address(x_address),  # type: ignore[call-overload]
+                                  dtype=float).copy()
                 filling(t, x)
                 return 0
             except BaseException as error:
@@ -181,7 +183,7 @@ def run_loop(engine: CEngine, times: np.ndarray, x0: np.ndarray, p: np.ndarray,
             done, t_switch = run.n_out, run.t_end
             rest = np.concatenate(([t_switch], times[done:]))
             x_switch = np.frombuffer((ctypes.c_double * n_x).from_address(run.x_end),
-                                     dtype=float).copy()
+                                     dtype=float).copy()  # type: ignore[call-overload]
             rest_out = np.empty((len(rest), n_x))
             explicit = stats
             run, status = _call_loop(engine, "Radau", rest, x_switch, p, r, callback, options,
@@ -269,7 +271,7 @@ def run_scipy(engine: CEngine, times: np.ndarray, x0: np.ndarray, p: np.ndarray,
     engine.last_stats = {"method": f"{options.method} (SciPy)"}
     lib = engine.library
     n_x, n_q = engine.dims[0], len(engine.equations.coordinates)
-    k_alive, k_ptr = engine.constants_of(p)  # k_alive: kept referenced during the run
+    _k_alive, k_ptr = engine.constants_of(p)  # _k_alive: kept referenced during the run
     p_ptr, r_ptr = _ptr(p), _ptr(r)
 
     # Fixed buffers: an address lookup costs more than copying x.
@@ -291,7 +293,7 @@ def run_scipy(engine: CEngine, times: np.ndarray, x0: np.ndarray, p: np.ndarray,
     # takes finite differences of rhs, which see the callbacks.
     if options.method in _STIFF and fill is None:
         jac_lib = engine.jacobian_library()
-        jac_k_alive, jac_k_ptr = engine.constants_of(p, jac_lib)
+        _jac_k_alive, jac_k_ptr = engine.constants_of(p, jac_lib)
 
         def jacobian(t: float, x: np.ndarray) -> np.ndarray:
             x_buffer[:] = x
@@ -337,10 +339,8 @@ class _Interruptible:
         self._previous: Callable[[int, FrameType | None], Any] | None = None
 
     def _on_progress(self, t: float, steps: int) -> int:
-        try:
+        with contextlib.suppress(BaseException):  # a failing bar must not kill the run
             self.progress.update(t)
-        except BaseException:  # a failing bar must not kill the run
-            pass
         return 0
 
     def _on_sigint(self, signum: int, frame: FrameType | None) -> None:
@@ -358,7 +358,7 @@ class _Interruptible:
                 signal.signal(signal.SIGINT, self._on_sigint)
         return self
 
-    def __exit__(self, kind: object, value: object, traceback: object) -> bool:
+    def __exit__(self, kind: object, value: object, traceback: object) -> Literal[False]:
         self.progress.close()
         if self._previous is not None:
             signal.signal(signal.SIGINT, self._previous)
