@@ -18,7 +18,7 @@ Examples
 >>> engine = NumpyEngine(mass_spring_damper().equations, {})     # constants c, k, m
 >>> x = run(engine, np.linspace(0.0, np.pi, 3), np.array([1.0, 0.0]),
 ...         np.array([0.0, 1.0, 1.0]), InputPlan(("F",), np.zeros(1)), IntegrationOptions())
->>> np.round(x[:, 0], 6)                     # x = cos t
+>>> np.round(x[:, 0], 6) + 0.0               # x = cos t
 array([ 1.,  0., -1.])
 """
 
