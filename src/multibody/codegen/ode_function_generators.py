@@ -12,7 +12,7 @@ The equations may come in PyDy's three forms: ``x' = F`` (``right_hand_side``
 only), ``M x' = F`` (the full mass matrix, over ``x = [q, u]``) and
 ``M u' = F`` with ``q' = G`` (the mass matrix of the speeds and
 ``coordinate_derivatives``). The function returned is multibody's
-:class:`~multibody.pydy_api.ODEFunction`: ``rhs(x, t, r, p)``
+:class:`~multibody.codegen.ode_function.ODEFunction`: ``rhs(x, t, r, p)``
 (``rhs(x, t, p)`` without ``specifieds``) with PyDy's argument forms, backed
 by the compiled C engine ('cython') or NumPy ('lambdify').
 """
@@ -23,7 +23,7 @@ import sympy as sm
 import sympy.physics.mechanics as me
 
 from ..equations import EquationsOfMotion
-from ..pydy_api import ODEFunction, make_ode_function
+from .ode_function import ODEFunction, make_ode_function
 
 __all__ = ["generate_ode_function"]
 
@@ -58,9 +58,9 @@ def generate_ode_function(right_hand_side, coordinates, speeds, constants=(),
         always numerical here (Cholesky or LU with partial pivoting in the
         compiled code, LAPACK with 'lambdify'), where PyDy's 'sympy' solves
         symbolically: the results agree to rounding, a different numerical
-        path (see :func:`multibody.pydy_api.check_linear_solver`).
+        path (see :func:`multibody.codegen.ode_function.check_linear_solver`).
     constants_arg_type, specifieds_arg_type, time_first :
-        As in PyDy (:class:`~multibody.pydy_api.ODEFunction`).
+        As in PyDy (:class:`~multibody.codegen.ode_function.ODEFunction`).
     generator : {'lambdify', 'cython', 'c', 'numpy', 'auto'}
         'cython' (or 'c'): multibody's compiled C engine (no Cython needed);
         'lambdify' (or 'numpy'): its NumPy engine.
@@ -71,7 +71,7 @@ def generate_ode_function(right_hand_side, coordinates, speeds, constants=(),
 
     Returns
     -------
-    multibody.pydy_api.ODEFunction
+    multibody.codegen.ode_function.ODEFunction
         Its docstring lists the order of ``x``, ``r`` and ``p``.
 
     Raises
