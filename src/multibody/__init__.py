@@ -16,9 +16,8 @@ evaluates it), :mod:`multibody.integrators` (stepping it),
 :mod:`multibody.outputs` and :mod:`multibody.events`.
 """
 
+from ._version import __version__
 from .events import Event
 from .system import System
-
-__version__ = "0.1.0"
 
 __all__ = ["Event", "System", "__version__"]

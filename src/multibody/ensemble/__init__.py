@@ -4,6 +4,14 @@
 (constants and initial states), runs every combination or the given samples,
 in C threads on this machine or on a Dask cluster, keeps every failure as a
 per-run status, and returns an ``xarray.Dataset``.
+
+It owns the sweep: the table of runs (:mod:`.parameters`), the runs on this
+machine (:mod:`.local`) or a cluster (:mod:`.distributed`), and the files made
+from the Dataset (:mod:`.files`). It takes the System as an argument and may
+import what a run is made of (:mod:`multibody.integrators`,
+:mod:`multibody.codegen`, :mod:`multibody.analysis` for the dependent states,
+:mod:`multibody.outputs`), never :mod:`multibody.system` nor the package
+``multibody`` itself (which imports the System, which sweeps through here).
 """
 
 from .sweep import sweep

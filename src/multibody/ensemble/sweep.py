@@ -15,7 +15,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
 from ..codegen.c_engine import BATCH_METHODS, CEngine
 from ..equations import symbol_name
 from ..errors import InputError
