@@ -32,7 +32,7 @@ array([ 0., -2.])
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 
 import numpy as np
 import sympy as sm
@@ -47,62 +47,25 @@ from .codegen.ode_function import (
     make_ode_function,
 )
 from .errors import InputError
-from .keys import SymbolDict
+from .integrators.options import DEFAULT_MAX_STEPS
+from .integrators.simulation import keep, prepare
+from .model_numbers import SymbolsValues, check_symbols_values
 
 __all__ = ["GENERATORS", "ODEFunction", "ode_function", "make_ode_function",
            "check_linear_solver", "SYMPY_METHODS", "integrate_with_solver",
            "from_symbols_values", "check_symbols_values", "check_solver_options",
-           "current_function", "plan_inputs", "is_symbols_values"]
+           "current_function", "plan_inputs", "is_symbols_values", "SymbolsValues",
+           "checked_ode_solver", "default_ode_solver", "integrate_odeint_style",
+           "system_ode_function"]
 
 
-class SymbolsValues(SymbolDict):
-    """PyDy's older form ``{'symbols': [...], 'values': ...}``, kept as PyDy keeps it.
-
-    Stored as ``{(symbols...): values}`` (what the inputs are made from), and
-    read and written as PyDy's: ``d['symbols']`` is the list in its order (the
-    order of ``r`` for a function from :func:`ode_function`), and
-    ``d['values'] = ...`` replaces the values.
-    """
-
-    def __init__(self, resolve: Callable, symbols, values):
-        super().__init__(resolve)
-        self.symbols_order = self._key(tuple(symbols))      # names become the symbols
-        super().__setitem__(self.symbols_order, values)
-
-    def __getitem__(self, key):
-        if isinstance(key, str) and key in ("symbols", "values"):
-            return (list(self.symbols_order) if key == "symbols"
-                    else super().__getitem__(self.symbols_order))
-        return super().__getitem__(key)
-
-    def __setitem__(self, key, value):
-        if isinstance(key, str) and key == "values":
-            return super().__setitem__(self.symbols_order, value)
-        if isinstance(key, str) and key == "symbols":
-            values = dict.pop(self, self.symbols_order)
-            self.symbols_order = self._key(tuple(value))
-            return super().__setitem__(self.symbols_order, values)
-        return super().__setitem__(key, value)
-
-    def __contains__(self, key) -> bool:
-        return (isinstance(key, str) and key in ("symbols", "values")) or super().__contains__(key)
-
-
-def check_symbols_values(specifieds: Mapping, symbols) -> None:
-    """PyDy's rule for its older form: it gives every specified input, each once.
-
-    Raises
-    ------
-    InputError
-        Naming the specified inputs it leaves out.
-    """
-    if isinstance(specifieds, Mapping) and set(specifieds) == {"symbols", "values"}:
-        given = set(specifieds["symbols"])
-        missing = [s for s in symbols if s not in given]
-        if missing:
-            raise InputError(
-                "specifieds in the {'symbols': ..., 'values': ...} form must give every "
-                f"specified input; it leaves out {', '.join(map(str, missing))}")
+def system_ode_function(system, **options) -> ODEFunction:
+    """:meth:`System.generate_ode_function`: :func:`ode_function` with the System's specifieds."""
+    for name in ("specified", "specifieds"):
+        if name in options:
+            raise InputError(f"generate_ode_function takes no {name}=: the System's "
+                             "specifieds are used")
+    return ode_function(system, **options)
 
 
 def ode_function(system, generator: str | None = None, constants_arg_type=None,
@@ -244,21 +207,65 @@ def integrate_with_solver(system, solver: Callable, **solver_kwargs):
     function = current_function(system)
     plan, equations, p, x0 = system._start_plan()
     # In the forms the function was made to take (PyDy's arg types)
-    constants = {c: system.constants[c] for c in system.constants_symbols}
+    constants: dict | np.ndarray = {c: system.constants[c] for c in system.constants_symbols}
     if function.constants_arg_type == "array":
         constants = np.array([constants[c] for c in function.constants], dtype=float)
     if system.specifieds_symbols:
-        inputs = plan_inputs(plan, equations, p)
+        inputs: Callable | dict = plan_inputs(plan, equations, p)
         if function.specifieds_arg_type == "dictionary":
             # one function for all of them, in the engine's order of r
             inputs = {tuple(equations.specifieds): inputs}
         elif (function.specifieds_arg_type in (None, "function")
               and function.specifieds != tuple(equations.specifieds)):
             where = [equations.specifieds.index(s) for s in function.specifieds]
-            engine_inputs = inputs
+            engine_inputs = plan_inputs(plan, equations, p)
             inputs = lambda x, t: engine_inputs(x, t)[where]
-        args = (inputs, constants)
+        args: tuple = (inputs, constants)
     else:
         args = (constants,)
     return solver(function, list(x0), np.asarray(system.times, dtype=float), args=args,
                   **solver_kwargs)
+
+
+def default_ode_solver() -> Callable:
+    """``scipy.integrate.odeint``: :attr:`System.ode_solver` when none was set."""
+    from scipy.integrate import odeint
+
+    return odeint
+
+
+def checked_ode_solver(value) -> Callable | None:
+    """``value`` as :attr:`System.ode_solver`: a callable, or None for multibody's integrators."""
+    if value is not None and not callable(value):
+        raise InputError(f"ode_solver must be a function like scipy.integrate.odeint, "
+                         f"not {value!r}")
+    return value
+
+
+def integrate_odeint_style(system, method: str, rtol: float | None, atol: float | None,
+                           max_step: float | None, max_steps: int | None, events,
+                           options: dict) -> tuple:
+    """:meth:`System.integrate` with an ``odeint``-style solver: its result, and the results.
+
+    The results (a :class:`~multibody.results.Trajectory`) are None when the
+    solver returns states of another shape than ``(len(times), len(states))``.
+    """
+    if max_steps != DEFAULT_MAX_STEPS or events:
+        raise InputError("max_steps= and events= are for multibody's integrators; "
+                         "an odeint-style solver takes its own options (odeint: "
+                         "mxstep=)")
+    if method != "auto" or max_step is not None:
+        raise InputError(
+            "method= and max_step= choose multibody's integrators; an odeint-style "
+            "solver (ode_solver, or its options such as full_output) takes its own "
+            "options, e.g. integrate(rtol=1e-10, hmax=0.01)")
+    options.update({k: v for k, v in (("rtol", rtol), ("atol", atol)) if v is not None})
+    if system._ode_solver is None:
+        check_solver_options(system.ode_solver, options)
+    prepare(system, warn_level=4)  # every check, before the solver runs
+    result = integrate_with_solver(system, system.ode_solver, **options)
+    states = result[0] if isinstance(result, tuple) else result
+    kept = None                          # a result of another shape: no results
+    if np.shape(states) == (len(system.times), len(system.equations.states)):
+        kept = keep(system, system.times, np.asarray(states))
+    return result, kept

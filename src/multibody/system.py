@@ -1,26 +1,30 @@
-"""The user's object: a formed model, its numbers, and ``integrate()``."""
+"""The user's object: a formed model and its numbers, each verb handed to the package that owns it.
+
+:class:`System` keeps the equations and what the user sets (constants,
+specifieds, initial conditions, times, outputs, backend), checked by
+:mod:`multibody.model_numbers`; a run is :mod:`multibody.integrators.simulation`'s,
+a sweep :mod:`multibody.ensemble`'s, the analyses :mod:`multibody.analysis`'s
+and PyDy's ODE-function API :mod:`multibody.pydy_api`'s.
+"""
 
 from __future__ import annotations
 
 import difflib
-import warnings
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
+from typing import Any
 
 import numpy as np
-import sympy as sm
 
+from . import model_numbers as numbers
 from . import pydy_api
-from .codegen import Engine, build_engine
+from .codegen import Engine
 from .codegen.engine import check_backend
 from .equations import EquationsOfMotion, equations_of_motion, symbol_name
-from .errors import (InputError, InputTypeError, MissingConstantError, ModelError,
-                     UnknownSymbolError, UnspecifiedInputWarning)
-from .events import EventRun, expression_templates, prepare_events
-from .inputs import InputPlan, check_keys, expression_symbols, resolve_inputs
-from .integrators import DEFAULT_MAX_STEPS, IntegrationOptions
+from .errors import InputError
+from .inputs import InputPlan
+from .integrators import DEFAULT_MAX_STEPS, simulation
+from .keys import SymbolSet, names_of
 from .mass_matrix import check_mass_matrix
-from .keys import SymbolDict, SymbolSet, names_of, resolve_key
-from .outputs import OutputDict, evaluate_along, output_symbols
 from .results import Trajectory
 
 __all__ = ["System"]
@@ -77,9 +81,9 @@ class System:
     set later will use is checked when the constants are used); an item you
     write into one is checked, with the others, before every integration (as
     PyDy does). A mass matrix singular at every state (a speed with no
-    inertia) is a :class:`~multibody.errors.ModelError` naming the speed. Setting an attribute the System
-    does not have (``sys.initial_condition = ...``) is an ``AttributeError``,
-    never silently ignored.
+    inertia) is a :class:`~multibody.errors.ModelError` naming the speed.
+    Setting an attribute the System does not have (``sys.initial_condition =
+    ...``) is an ``AttributeError``, never silently ignored.
 
     Attributes
     ----------
@@ -110,43 +114,38 @@ class System:
 
     trace_inputs: bool = True
 
-    def __init__(self, eom_method, constants: Mapping | None = None,
-                 specifieds: Mapping | None = None, ode_solver=None,
-                 initial_conditions: Mapping | None = None, times=None,
-                 backend: str = "auto", outputs: Mapping | None = None, *, bodies=None,
-                 loads=None):
+    def __init__(self, eom_method: Any, constants: Mapping | None = None,
+                 specifieds: Mapping | None = None, ode_solver: Callable | None = None,
+                 initial_conditions: Mapping | None = None, times: Any = None,
+                 backend: str = "auto", outputs: Mapping | None = None, *, bodies: Any = None,
+                 loads: Any = None) -> None:
         self._backend = check_backend(backend)
         self._eom_method = eom_method
         self._equations = equations_of_motion(eom_method, bodies, loads)
-        _require_distinct_names(self._equations.states)
+        numbers.require_distinct_names(self._equations.states)
         check_mass_matrix(self._equations)    # a speed with no inertia: said now, by name
         self._engines: dict[tuple, Engine] = {}
         self._analysis: dict = {}   # compiled constraint, linearization, output functions
         self._results: Trajectory | None = None
-        self._times = None
-        self._ode_solver = None
-        self._evaluate_ode_function = None
+        self._times: np.ndarray | None = None
+        self._ode_solver: Callable | None = None
+        self._evaluate_ode_function: pydy_api.ODEFunction | None = None
         self._states_set = frozenset(self._equations.states)
         self._specifieds_set = frozenset(self._equations.specifieds)
-        self._input_constants_of: tuple = (None, frozenset())
-        self._constants_symbols: tuple = (False, None)
-        self._checked_stamps: dict = {}
+        self.__dict__.update(numbers.unchecked())
         self._equations_with: dict = {}   # extra constants -> the equations with them
         if ode_solver is not None:
             self.ode_solver = ode_solver
         # Specifieds and outputs first: the symbols of their expressions are
         # constants too.
         self.specifieds = {} if specifieds is None else specifieds
-        reactions = self._reaction_outputs()
-        if outputs is None or (reactions and isinstance(outputs, Mapping)):
-            outputs = {**reactions, **(outputs or {})}
-        self.outputs = outputs
+        self.outputs = numbers.default_outputs(self._equations, outputs)
         self.constants = {} if constants is None else constants
         self.initial_conditions = {} if initial_conditions is None else initial_conditions
         if times is not None:
             self.times = times
 
-    def __setattr__(self, name: str, value) -> None:
+    def __setattr__(self, name: str, value: Any) -> None:
         # A misspelt attribute (sys.initial_condition = ...) would otherwise be
         # kept and ignored: the simulation would silently run without it.
         if name.startswith("_") or hasattr(type(self), name):
@@ -171,34 +170,26 @@ class System:
         state["_specifieds_order"] = getattr(self._specifieds, "symbols_order", None)
         for name in ("_constants", "_initial_conditions", "_specifieds", "_outputs"):
             state[name] = dict(state[name])
-        state["_checked_stamps"] = {}
-        state["_input_constants_of"] = (None, frozenset())
-        state["_constants_symbols"] = (False, None)
+        state.update(numbers.unchecked())
         return state
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self._engines, self._analysis = {}, {}
         self._evaluate_ode_function = None
-        self._outputs = OutputDict(self._equations, state["_outputs"])
+        self._outputs = numbers.checked_outputs(self._equations, state["_outputs"])
         if self._times is not None:
-            self._times = _checked_times(self._times)   # read-only again (pickles drop it)
-        order = self.__dict__.pop("_specifieds_order", None)
-        if order is not None:        # PyDy's {'symbols': ..., 'values': ...}, as it was given
-            items = dict(state["_specifieds"])
-            self._specifieds = pydy_api.SymbolsValues(self._specified_key, order,
-                                                      items.pop(tuple(order)))
-            self._specifieds.update(items)
-        else:
-            self._specifieds = SymbolDict(self._specified_key, state["_specifieds"])
-        self._constants = self._checked_dict(state["_constants"], "constants")
-        self._initial_conditions = self._checked_dict(state["_initial_conditions"],
-                                                      "initial_conditions")
+            self._times = numbers.checked_times(self._times)  # read-only again (pickles drop it)
+        self._specifieds = numbers.restored_specifieds(
+            self, state["_specifieds"], self.__dict__.pop("_specifieds_order", None))
+        self._constants = numbers.checked_dict(self, state["_constants"], "constants")
+        self._initial_conditions = numbers.checked_dict(self, state["_initial_conditions"],
+                                                        "initial_conditions")
 
     # -- what the equations determine -------------------------------------------------
 
     @property
-    def eom_method(self):
+    def eom_method(self) -> Any:
         """The SymPy object the equations were taken from."""
         return self._eom_method
 
@@ -232,11 +223,7 @@ class System:
         It compares with sets like PyDy's, and iterates (and indexes) in the
         same order in every process.
         """
-        self._input_constants()
-        if self._constants_symbols[0] != self._input_constants_of[0]:
-            self._constants_symbols = (self._input_constants_of[0], SymbolSet(
-                set(self._equations.constants) | self._input_constants_of[1]))
-        return self._constants_symbols[1]
+        return numbers.constants_symbols(self)
 
     @property
     def reactions(self) -> dict:
@@ -257,14 +244,6 @@ class System:
         """
         return dict(self._equations.reactions)
 
-    def _reaction_outputs(self) -> dict:
-        # A reaction needing a constant the equations lack (a load along an
-        # auxiliary direction only) would make that constant required to
-        # integrate a model that ran without it: not by default.
-        constants = set(self._equations.constants) | {self._equations.time}
-        return {name: expr for name, expr in self._equations.reactions
-                if expr.free_symbols <= constants}
-
     @property
     def specifieds_symbols(self) -> SymbolSet:
         """Every specified input in the equations (a set, sorted by name).
@@ -282,7 +261,7 @@ class System:
         return self._backend
 
     @backend.setter
-    def backend(self, value: str):
+    def backend(self, value: str) -> None:
         self._backend = check_backend(value)
 
     @property
@@ -291,8 +270,8 @@ class System:
         return self._constants
 
     @constants.setter
-    def constants(self, value: Mapping):
-        self._constants = self._checked_dict(value, "constants")
+    def constants(self, value: Mapping) -> None:
+        self._constants = numbers.checked_dict(self, value, "constants")
 
     @property
     def initial_conditions(self) -> dict:
@@ -300,8 +279,8 @@ class System:
         return self._initial_conditions
 
     @initial_conditions.setter
-    def initial_conditions(self, value: Mapping):
-        self._initial_conditions = self._checked_dict(value, "initial_conditions")
+    def initial_conditions(self, value: Mapping) -> None:
+        self._initial_conditions = numbers.checked_dict(self, value, "initial_conditions")
 
     @property
     def specifieds(self) -> dict:
@@ -312,17 +291,8 @@ class System:
         return self._specifieds
 
     @specifieds.setter
-    def specifieds(self, value: Mapping):
-        if not isinstance(value, Mapping):
-            raise InputError(f"specifieds must be a dict, not {type(value).__name__}")
-        pydy_api.check_symbols_values(value, self._equations.specifieds)
-        if pydy_api.is_symbols_values(value):
-            specifieds = pydy_api.SymbolsValues(self._specified_key, value["symbols"],
-                                                value["values"])
-        else:
-            specifieds = SymbolDict(self._specified_key, value)
-        self._check_specified_keys(specifieds)
-        self._specifieds = specifieds
+    def specifieds(self, value: Mapping) -> None:
+        self._specifieds = numbers.checked_specifieds(self, value)
 
     @property
     def outputs(self) -> dict:
@@ -330,10 +300,8 @@ class System:
         return self._outputs
 
     @outputs.setter
-    def outputs(self, value: Mapping):
-        if not isinstance(value, Mapping):
-            raise InputError(f"outputs must be a dict, not {type(value).__name__}")
-        self._outputs = OutputDict(self._equations, value)
+    def outputs(self, value: Mapping) -> None:
+        self._outputs = numbers.checked_outputs(self._equations, value)
 
     @property
     def times(self) -> np.ndarray:
@@ -342,14 +310,14 @@ class System:
         Set a new array to change them: ``sys.times = np.linspace(0, 5, 100)``.
         Until then it is empty, and :meth:`integrate` says to set it.
         """
-        return _NoTimes() if self._times is None else self._times
+        return numbers.NoTimes() if self._times is None else self._times  # type: ignore[return-value]
 
     @times.setter
-    def times(self, value):
-        self._times = _checked_times(value)
+    def times(self, value: Any) -> None:
+        self._times = numbers.checked_times(value)
 
     @property
-    def ode_solver(self):
+    def ode_solver(self) -> Callable:
         """The ``odeint``-style solver :meth:`integrate` uses, if you chose one.
 
         By default multibody integrates with its own compiled loops and this
@@ -359,33 +327,23 @@ class System:
         ``solver(f, x0, t, args=(...), **options)`` to integrate with it
         instead, as PyDy does: ``f`` is :attr:`evaluate_ode_function`.
         """
-        if self._ode_solver is not None:
-            return self._ode_solver
-        from scipy.integrate import odeint
-
-        return odeint
+        return self._ode_solver or pydy_api.default_ode_solver()
 
     @ode_solver.setter
-    def ode_solver(self, value):
-        if value is None:            # back to multibody's own integrators
-            self._ode_solver = None
-            return
-        if not callable(value):
-            raise InputError(f"ode_solver must be a function like scipy.integrate.odeint, "
-                             f"not {value!r}")
-        self._ode_solver = value
+    def ode_solver(self, value: Callable | None) -> None:
+        self._ode_solver = pydy_api.checked_ode_solver(value)
 
     @property
-    def evaluate_ode_function(self):
+    def evaluate_ode_function(self) -> pydy_api.ODEFunction | None:
         """The right-hand side :meth:`generate_ode_function` made, or None."""
         return self._evaluate_ode_function
 
-    # -- numbers -----------------------------------------------------------------------
+    # -- numbers (multibody.integrators.simulation; an odeint-style solver: pydy_api) ----
 
     def integrate(self, method: str = "auto", rtol: float | None = None,
                   atol: float | None = None, max_step: float | None = None,
                   max_steps: int | None = DEFAULT_MAX_STEPS, progress: bool = True,
-                  events=None, **solver_options) -> np.ndarray:
+                  events: Any = None, **solver_options: Any) -> np.ndarray:
         """Integrate from ``times[0]`` and return the states at ``times``.
 
         Parameters
@@ -445,66 +403,19 @@ class System:
         # failure (of any check too) clears them: they must not look current.
         try:
             if self._ode_solver is not None or solver_options:
-                if max_steps != DEFAULT_MAX_STEPS or events:
-                    raise InputError("max_steps= and events= are for multibody's integrators; "
-                                     "an odeint-style solver takes its own options (odeint: "
-                                     "mxstep=)")
-                result, self._results = self._integrate_with_solver(method, rtol, atol,
-                                                                    max_step, solver_options)
+                result, self._results = pydy_api.integrate_odeint_style(
+                    self, method, rtol, atol, max_step, max_steps, events, solver_options)
                 return result
-            given = {"rtol": rtol, "atol": atol, "max_step": max_step}
-            options = IntegrationOptions(method,
-                                         **{k: v for k, v in given.items() if v is not None},
-                                         max_steps=max_steps, progress=progress)
-            event_list = prepare_events(events, self._equations, tuple(self.constants_symbols))
-            times, p, x0, plan, engine = self._prepare(warn_level=3)
-            functions, run = None, None
-            if event_list or self._outputs:
-                templates, values = expression_templates(event_list)
-                functions = self._trajectory_functions(engine, plan, templates, list(values))
-                if event_list:
-                    run = EventRun(event_list, functions, np.array(list(values.values())),
-                                   tuple(self._equations.states))
-                    run.check(float(times[0]), x0)
-            report: list = []
-            states = engine.integrate(times, x0, p, plan, options, events=run, stats=report)
-            self._results = self._trajectory(times[:len(states)], states, plan, engine, p,
-                                             functions, run, report[-1] if report else None)
+            states, self._results = simulation.integrate(self, method, rtol, atol, max_step,
+                                                         max_steps, progress, events)
             return states
         except BaseException:
             self._results = None
             raise
 
-    def _keep(self, times: np.ndarray, states: np.ndarray) -> Trajectory:
-        """Results of a run made by an odeint-style solver (no events there)."""
-        plan, equations, p, _ = self._start_plan()
-        engine = self._engine(plan, equations)
-        functions = None
-        if self._outputs:
-            functions = self._trajectory_functions(engine, plan, [], [])
-        return self._trajectory(times, np.asarray(states, dtype=float), plan, engine, p,
-                                functions, None)
-
-    def _integrate_with_solver(self, method, rtol, atol, max_step, options: dict):
-        if method != "auto" or max_step is not None:
-            raise InputError(
-                "method= and max_step= choose multibody's integrators; an odeint-style "
-                "solver (ode_solver, or its options such as full_output) takes its own "
-                "options, e.g. integrate(rtol=1e-10, hmax=0.01)")
-        options.update({k: v for k, v in (("rtol", rtol), ("atol", atol)) if v is not None})
-        if self._ode_solver is None:
-            pydy_api.check_solver_options(self.ode_solver, options)
-        self._prepare(warn_level=4)  # every check, before the solver runs
-        result = pydy_api.integrate_with_solver(self, self.ode_solver, **options)
-        states = result[0] if isinstance(result, tuple) else result
-        kept = None                          # a result of another shape: no results
-        if np.shape(states) == (len(self._times), len(self._equations.states)):
-            kept = self._keep(self._times, np.asarray(states))
-        return result, kept
-
-    def sweep(self, parameters: Mapping, grid: bool = True, client=None,
+    def sweep(self, parameters: Mapping, grid: bool = True, client: Any = None,
               n_jobs: int | None = None, progress: bool | None = None, output: str = "full",
-              connect_timeout: float = 10.0, **integration):
+              connect_timeout: float = 10.0, **integration: Any) -> Any:
         """Integrate once per set of values of some constants and initial states.
 
         Parameters
@@ -567,7 +478,7 @@ class System:
                      progress=progress, output=output, connect_timeout=connect_timeout,
                      **integration)
 
-    def generate_ode_function(self, **options):
+    def generate_ode_function(self, **options: Any) -> pydy_api.ODEFunction:
         """Make :attr:`evaluate_ode_function`: the right-hand side with PyDy's signature.
 
         ``rhs(x, t, r, p)`` (``rhs(x, t, p)`` without specified inputs), taking
@@ -582,11 +493,7 @@ class System:
         callable
             Also kept as :attr:`evaluate_ode_function`.
         """
-        for name in ("specified", "specifieds"):
-            if name in options:
-                raise InputError(f"generate_ode_function takes no {name}=: the System's "
-                                 "specifieds are used")
-        self._evaluate_ode_function = pydy_api.ode_function(self, **options)
+        self._evaluate_ode_function = pydy_api.system_ode_function(self, **options)
         return self._evaluate_ode_function
 
     def evaluate_ode(self) -> np.ndarray:
@@ -598,33 +505,9 @@ class System:
         >>> mass_spring_damper().evaluate_ode()           # x = 1, v = 0, k = 4
         array([ 0., -4.])
         """
-        times, p, x0, plan, engine = self._prepare(warn_level=3)
-        return engine.rhs(times[0], x0, p, plan.values(x0, times[0]))
+        return simulation.rhs_at_start(self)
 
-    def _trajectory(self, times, states, plan, engine, p, functions, run,
-                    stats=None) -> Trajectory:
-        """The results of a run: states, outputs and constraint residuals along it, events."""
-        outputs = {}
-        if self._outputs:
-            values = evaluate_along(functions, engine, times, states, p, plan,
-                                    functions.needs_derivatives)
-            outputs = {name: _read_only(values[:, i].copy())
-                       for i, name in enumerate(self._outputs)}
-        residuals, names = None, ()
-        solver = self._constraint_solver()
-        if solver is not None:
-            p_eq = self._constants_of(self._equations.constants)
-            residuals = _read_only(solver.residuals_along(
-                times, states, p_eq, lambda t, x: self._input_vector(x, t)))
-            names = tuple(solver.names())
-        # The results keep their own copy: editing the returned array leaves them be.
-        return Trajectory(times, _read_only(states.copy()), tuple(self._equations.states),
-                          dict(self._constants), self._equations.coordinates,
-                          self._equations.angle_coordinates, outputs, residuals, names,
-                          run.to_dataframe() if run is not None else None,
-                          run.stopped if run is not None else None, stats)
-
-    def rhs(self, x, t: float = 0.0) -> np.ndarray:
+    def rhs(self, x: Any, t: float = 0.0) -> np.ndarray:
         """``dx/dt`` at state ``x`` and time ``t`` with the current constants and inputs.
 
         Examples
@@ -633,17 +516,31 @@ class System:
         >>> mass_spring_damper().rhs([1.0, 0.0])
         array([ 0., -4.])
         """
-        x = np.asarray(x, dtype=float)
-        if x.shape != (len(self._equations.states),):
-            raise InputError(
-                f"x must have shape ({len(self._equations.states)},), not {x.shape}")
-        t_end = None if self._times is None else float(self._times[-1])
-        plan, engine, p = self._inputs_and_engine(x, float(t), t_end)
-        return engine.rhs(t, x, p, plan.values(x, t))
+        return simulation.rhs(self, x, t)
+
+    @property
+    def results(self) -> Trajectory:
+        """The :class:`~multibody.results.Trajectory` of the last :meth:`integrate`.
+
+        Replaced whole when a run ends (read from another thread during a
+        run, it is the previous run's); a run that fails clears it.
+        """
+        if self._results is None:
+            raise RuntimeError("there are no results yet: call integrate() first")
+        return self._results
+
+    def _prepare(self, warn_level: int | None = None
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, InputPlan, Engine]:
+        """Every number checked, the run planned (:func:`.simulation.prepare`)."""
+        return simulation.prepare(self, warn_level if warn_level is None else warn_level + 1)
+
+    def _start_plan(self) -> tuple[InputPlan, EquationsOfMotion, np.ndarray, np.ndarray]:
+        """The run's plan at the start (:func:`.simulation.start_plan`)."""
+        return simulation.start_plan(self)
 
     # -- analysis (multibody.analysis) -----------------------------------------------
 
-    def linearize(self, operating_point: Mapping | None = None):
+    def linearize(self, operating_point: Mapping | None = None) -> Any:
         """The linear model ``x' = A x + B r`` about ``operating_point``.
 
         Parameters
@@ -750,361 +647,21 @@ class System:
 
         return consistent_initial_conditions(self, guess)
 
-    def _constraint_solver(self):
-        """The system's :class:`~multibody.analysis.ConstraintSolver`, or None if unconstrained."""
-        if not self._equations.constrained:
-            return None
-        key = ("constraints", self._backend)
-        if key not in self._analysis:
-            from .analysis import ConstraintSolver
-            from .codegen.functions import constraint_functions
+    # A run reaches the constraints through these: multibody.integrators does not
+    # import multibody.analysis.
+    def _initial_state(self, x0: np.ndarray, t0: float) -> np.ndarray:
+        from .analysis import initial_state
 
-            self._analysis[key] = ConstraintSolver(
-                self._equations, constraint_functions(self._equations, self._backend))
-        return self._analysis[key]
+        return initial_state(self, x0, t0)
 
-    def _linear_functions(self):
-        key = ("linear", self._backend)
-        if key not in self._analysis:
-            from .codegen.functions import linear_functions
+    def _residuals(self, times: np.ndarray, states: np.ndarray
+                   ) -> tuple[np.ndarray | None, tuple]:
+        from .analysis.points import constraint_residuals
 
-            self._analysis[key] = linear_functions(self._equations, self._backend)
-        return self._analysis[key]
-
-    def _trajectory_functions(self, engine: Engine, plan: InputPlan, events: list,
-                              parameters: list):
-        """Outputs and event functions compiled beside ``engine`` (same ``p`` and ``r``)."""
-        from .codegen.c_engine import CEngine
-        from .codegen.functions import trajectory_functions
-
-        outputs = tuple(self._outputs.items())
-        key = ("trajectory", id(engine), outputs, tuple(events))
-        if key not in self._analysis:
-            functions = trajectory_functions(
-                engine.equations, plan.expressions, [e for _, e in outputs], list(events),
-                parameters, compiled=isinstance(engine, CEngine))
-            functions.needs_derivatives = any(
-                e.atoms(sm.Derivative) - set(self._equations.states) for _, e in outputs)
-            self._analysis[key] = (engine, functions)  # the engine kept alive with its id
-        return self._analysis[key][1]
-
-    def _constants_of(self, symbols) -> np.ndarray:
-        from .analysis.points import constants_vector
-
-        return constants_vector(self, symbols)
-
-    def _input_vector(self, x: np.ndarray, t: float) -> np.ndarray:
-        """Every specified input at ``(x, t)`` (expressions evaluated too)."""
-        from .analysis.points import input_values
-
-        return input_values(self, x, t)
-
-    @property
-    def results(self) -> Trajectory:
-        """The :class:`~multibody.results.Trajectory` of the last :meth:`integrate`.
-
-        Replaced whole when a run ends (read from another thread during a
-        run, it is the previous run's); a run that fails clears it.
-        """
-        if self._results is None:
-            raise RuntimeError("there are no results yet: call integrate() first")
-        return self._results
-
-    # -- checks ------------------------------------------------------------------------
-
-    def _prepare(self, warn_level: int | None = None
-                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, InputPlan, Engine]:
-        """Check everything the user set, in one place, before any work.
-
-        With ``warn_level`` (the caller's ``stacklevel``), an input left at 0.0
-        is warned about there.
-        """
-        plan, equations, p, x0 = self._start_plan()
-        if warn_level is not None and plan.missing:
-            warnings.warn(
-                f"no value for the specified input(s) {names_of(plan.missing)}: they are "
-                "0.0. Give them in sys.specifieds (0.0 too, to silence this warning)",
-                UnspecifiedInputWarning, stacklevel=warn_level)
-        return self._times, p, x0, plan, self._engine(plan, equations)
-
-    def _inputs_and_engine(self, x0: np.ndarray, t0: float, t_end: float | None):
-        """The input plan at ``(x0, t0)``, the engine for it and its parameter vector."""
-        plan, equations, p = self._plan(x0, t0, t_end)
-        return plan, self._engine(plan, equations), p
-
-    def _plan(self, x0: np.ndarray, t0: float, t_end: float | None):
-        """The input plan at ``(x0, t0)``, the equations the code computes, and ``p``.
-
-        The equations have every constant of the system and the numbers taken
-        out of the input expressions (:attr:`EquationsOfMotion.extra_constants`);
-        ``p`` is their values, in their order. What any generated code (C, or
-        the viewer's JavaScript) needs.
-
-        Every dictionary is checked again first: items written into them are
-        checked only here (and the constants of the system change with the
-        input expressions).
-        """
-        self._check_specified_keys(self._specifieds)
-        for what in ("constants", "initial_conditions"):
-            self._recheck(what)
-        constants = tuple(self.constants_symbols)
-        missing = [s for s in constants if not dict.__contains__(self._constants, s)]
-        if missing:
-            raise MissingConstantError(
-                f"no value for the constant(s) {names_of(missing)}: set "
-                "sys.constants[symbol] = value (there is no default)")
-        eom = self._equations
-        plan = resolve_inputs(self._specifieds, eom.specifieds, eom.states, constants,
-                              eom.time, x0, t0, self.trace_inputs, t_end)
-        extra = frozenset(self._input_constants_of[1]) | frozenset(plan.parameters)
-        if extra not in self._equations_with:
-            self._equations_with[extra] = (eom.with_constants(
-                sorted(extra, key=sm.default_sort_key)) if extra else eom)
-        equations = self._equations_with[extra]
-        values = {**plan.parameters, **self._constants}
-        p = np.array([dict.__getitem__(values, s) for s in equations.constants], dtype=float)
-        return plan, equations, p
-
-    def _start_plan(self):
-        """:meth:`_plan` at the initial conditions and the first time, and the initial state."""
-        if self._times is None:
-            raise InputError("times is not set: give the output times, e.g. "
-                             "sys.times = np.linspace(0.0, 10.0, 500)")
-        self._recheck("initial_conditions")
-        given = self._initial_conditions
-        x0 = np.array([dict.get(given, s, 0.0) for s in self._equations.states], dtype=float)
-        if self._equations.constrained:
-            # Dependent states not given are solved from the constraints (the given
-            # ones checked), before anything is compiled.
-            from .analysis import initial_state
-
-            x0 = initial_state(self, x0, float(self._times[0]))
-        return (*self._plan(x0, float(self._times[0]), float(self._times[-1])), x0)
-
-    def _input_constants(self) -> set:
-        """Constant symbols that only the input expressions and the outputs use."""
-        stamp = (self._specifieds.stamp, self._outputs.stamp if hasattr(self, "_outputs")
-                 else None)
-        if self._input_constants_of[0] != stamp:
-            time = self._equations.time
-            found = expression_symbols(self._specifieds, time)
-            if getattr(self, "_outputs", None):
-                found |= output_symbols(self._outputs, time)
-            self._input_constants_of = (stamp, frozenset(found - set(self._equations.constants)))
-        return set(self._input_constants_of[1])
-
-    def _engine(self, plan: InputPlan, equations: EquationsOfMotion) -> Engine:
-        # Keyed by what is compiled: the input expressions with their numbers
-        # taken out (plan.parameters), so new numbers reuse the engine.
-        key = (self._backend, equations.extra_constants, frozenset(plan.expressions.items()))
-        if key not in self._engines:
-            self._engines[key] = build_engine(equations, plan.expressions, self._backend)
-        return self._engines[key]
-
-    def _allowed(self, what: str):
-        if what == "constants":
-            return self.constants_symbols
-        return self._states_set
-
-    def _checked_dict(self, value, what: str) -> SymbolDict:
-        """A checked copy of ``value`` (never the user's dict itself).
-
-        Raises
-        ------
-        UnknownSymbolError
-            For a key that is not one of the system's (saying what differs
-            when it only looks like one). A symbol given twice (by name and as
-            itself) takes the later value.
-        InputError
-            For a value that is not a finite number.
-        """
-        if not isinstance(value, Mapping):
-            raise InputError(f"{what} must be a dict, not {type(value).__name__}")
-        hint = _INPUT_CONSTANT_HINT if what == "constants" else ""
-        checked = SymbolDict(lambda key: resolve_key(key, self._allowed(what), what, hint))
-        pending = self._check_items(checked, value.items(), what, defer=what == "constants")
-        if not pending:   # else checked again, with every input expression, when used
-            self._checked_stamps[what] = (checked.stamp, self._input_constants_of[0])
-        else:
-            self._checked_stamps.pop(what, None)
-        return checked
-
-    def _check_items(self, target: SymbolDict, items, what: str, defer: bool = False) -> bool:
-        """Fill ``target`` with ``items``, keys resolved to symbols and values checked.
-
-        With ``defer``, a key that is no constant yet but may become one (a
-        gain of a specified expression set later: "constants first, then
-        inputs") is kept as given, and True returned: it is checked when the
-        constants are used. One that looks like a state or input is refused now.
-        """
-        allowed = self._allowed(what)
-        hint = _INPUT_CONSTANT_HINT if what == "constants" else ""
-        pending = False
-        for key, number in list(items):
-            # Given twice (as the symbol and by name, {**defaults, **changes}): the
-            # later one counts, as in any dict.
-            try:
-                symbol = resolve_key(key, allowed, what, hint)
-            except UnknownSymbolError:
-                if not (defer and self._may_become_constant(key)):
-                    raise
-                symbol, pending = key, True
-            dict.__setitem__(target, symbol, _checked_number(what, symbol, number))
-        return pending
-
-    def _may_become_constant(self, key) -> bool:
-        """Whether ``key`` could be a constant of an input expression or output set later."""
-        if isinstance(key, str):
-            name = key
-        elif isinstance(key, sm.Symbol) and not isinstance(key, sm.Dummy):
-            name = key.name
-        else:
-            return False
-        eom = self._equations
-        taken = {symbol_name(s) for s in (*eom.states, *eom.specifieds, *eom.constants)}
-        return name not in taken and name != str(eom.time)
-
-    def _recheck(self, what: str) -> None:
-        """Check the items of the System's own dict ``what`` again, in place.
-
-        In place, so a reference the user holds stays the System's dict.
-        Skipped when nothing was written into it (and, for the constants, the
-        input expressions that add constants did not change) since it was
-        last checked.
-        """
-        target = getattr(self, f"_{what}")
-        self._input_constants()   # brings the stamp of the input expressions up to date
-        stamp = (target.stamp, self._input_constants_of[0])
-        if self._checked_stamps.get(what) == stamp:
-            return
-        items = list(dict.items(target))
-        dict.clear(target)
-        try:
-            self._check_items(target, items, what)
-        except Exception:
-            dict.clear(target)
-            dict.update(target, items)   # nothing the user wrote is lost
-            raise
-        self._checked_stamps[what] = stamp
-
-    def _specified_key(self, key):
-        symbols = self._specifieds_set
-        if isinstance(key, tuple):
-            return tuple(self._specified_key(k) for k in key)
-        return resolve_key(key, symbols, "specifieds", self._auxiliary_hint(key))
-
-    def _auxiliary_hint(self, key) -> str:
-        for speed in self._equations.auxiliary_speeds:
-            if key == speed or key == symbol_name(speed):
-                return (f"; {symbol_name(speed)} is an auxiliary speed, zero in the motion "
-                        "(what it exposes, a constraint force, is in sys.reactions)")
-        return ""
-
-    def _check_specified_keys(self, specifieds: SymbolDict) -> None:
-        if self._checked_stamps.get("specifieds") == specifieds.stamp:
-            return
-        for key in specifieds:   # names were resolved when written; what is left is wrong
-            self._specified_key(key)
-        check_keys(specifieds, self._specifieds_set)
-        self._check_expression_symbols(specifieds)
-        self._checked_stamps["specifieds"] = specifieds.stamp
-
-    def _check_expression_symbols(self, specifieds) -> None:
-        """InputError for a constant in an input expression that looks like a state or input.
-
-        ``{F: -3 * Symbol('x')}`` meant the state ``x(t)``: taken as a new
-        constant ``x``, giving it a value would run the wrong physics.
-        """
-        eom = self._equations
-        names = {symbol_name(s): s for s in (*eom.states, *eom.specifieds)}
-        names[str(eom.time)] = eom.time
-        for key, value in specifieds.items():
-            for symbol in expression_symbols({key: value}, eom.time):
-                twin = names.get(symbol_name(symbol))
-                if twin is not None and twin != symbol:
-                    what = ", ".join(symbol_name(k) for k in _group(key))
-                    raise InputError(
-                        f"the expression given for {what} uses the constant "
-                        f"{sm.srepr(symbol)}, but the system's {symbol_name(twin)} is "
-                        f"{'the time' if twin == eom.time else 'the function of time'} "
-                        f"{twin}: use that (a constant of that name would run other physics)")
+        return constraint_residuals(self, times, states)
 
     def __repr__(self) -> str:
         states = ", ".join(symbol_name(s) for s in self._equations.states)  # in their order
         return (f"System(states={states}; "
                 f"constants={names_of(self.constants_symbols)}; "
                 f"specifieds={names_of(self._equations.specifieds) or 'none'})")
-
-
-_INPUT_CONSTANT_HINT = (". A constant used only in a specified input expression (a gain) "
-                        "becomes one once sys.specifieds holds that expression (one used "
-                        "only in an output, once sys.outputs holds it)")
-
-
-def _group(key) -> tuple:
-    return key if isinstance(key, tuple) else (key,)
-
-
-def _checked_number(what: str, symbol, number):
-    """``number`` if it is a finite real number, else an InputError naming ``symbol``."""
-    if isinstance(number, (bool, np.bool_, str, bytes)):
-        raise InputError(f"{what}[{symbol}] is {number!r}: not a number")
-    try:
-        value = float(number)
-    except (TypeError, ValueError) as error:
-        raise InputError(f"{what}[{symbol}] is {number!r}: not a number") from error
-    if not np.isfinite(value):
-        raise InputError(f"{what}[{symbol}] is {value}: not finite")
-    return number
-
-
-def _read_only(array: np.ndarray) -> np.ndarray:
-    array.flags.writeable = False
-    return array
-
-
-class _NoTimes(list):
-    """``times`` before it is set: empty, equal to ``[]`` as in PyDy, and not to be filled."""
-
-    def _refuse(self, *args, **kwargs):
-        raise InputError("times is not set: assign the output times, e.g. "
-                         "sys.times = np.linspace(0.0, 10.0, 500)")
-
-    append = extend = insert = __setitem__ = __iadd__ = _refuse
-
-
-def _checked_times(value) -> np.ndarray:
-    if np.ndim(value) == 0 and not isinstance(value, str):
-        raise InputTypeError(f"times must be an array of output times, not the number "
-                             f"{value!r}: e.g. sys.times = np.linspace(0.0, {value!r}, 500)")
-    try:
-        times = np.array(value, dtype=float)
-    except (TypeError, ValueError) as error:
-        raise InputError(f"times must be an array of numbers, not {value!r}") from error
-    if times.ndim != 1 or times.size == 0:
-        raise InputError(f"times must be a non-empty 1-D array, not shape {times.shape}")
-    if not np.all(np.isfinite(times)):
-        bad = np.flatnonzero(~np.isfinite(times))[0]
-        raise InputError(f"times[{bad}] is {times[bad]}: not finite")
-    steps = np.diff(times)
-    if np.any(steps <= 0):
-        bad = int(np.flatnonzero(steps <= 0)[0])
-        raise InputError(
-            f"times must be strictly increasing: times[{bad}] = {times[bad]:g} and "
-            f"times[{bad + 1}] = {times[bad + 1]:g}")
-    return _read_only(times)
-
-
-def _require_distinct_names(states) -> None:
-    """Each state has a name of its own: the results' columns, the CSV and sweeps use them."""
-    by_name: dict = {}
-    for state in states:
-        by_name.setdefault(symbol_name(state), []).append(state)
-    clashes = {name: found for name, found in by_name.items() if len(found) > 1}
-    if clashes:
-        name, found = next(iter(clashes.items()))
-        raise ModelError(
-            f"the states {' and '.join(map(str, found))} are both named {name!r} in the "
-            "results (their columns, the CSV, a sweep's variables): rename one of the "
-            "symbols" + (" (they differ only in their assumptions)"
-                         if len({str(s) for s in found}) == 1 else ""))

@@ -23,6 +23,7 @@ import numpy as np
 
 from ..equations import symbol_name
 from ..errors import ConvergenceError, InputError
+from .compiled import constraint_solver, linear_functions
 from .points import constants_vector, input_values, inputs_follow_states, parse_point
 
 __all__ = ["equilibrium"]
@@ -55,8 +56,8 @@ def equilibrium(system, guess=None, fixed=None, tol: float = 1e-10,
 
     def inputs_at(x):
         return input_values(system, x, t, given_inputs) if feedback else r
-    solver = system._constraint_solver()
-    functions = system._linear_functions()
+    solver = constraint_solver(system)
+    functions = linear_functions(system)
     part = None
     if solver is not None:
         part = solver.partition(t, x, p, r, prefer=[i for i in range(len(x)) if i not in held])

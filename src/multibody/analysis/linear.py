@@ -29,6 +29,7 @@ import numpy as np
 
 from ..equations import symbol_name
 from ..errors import InputError
+from .compiled import constraint_solver, linear_functions
 from .points import constants_vector, parse_point, state_at
 
 __all__ = ["LinearModel", "linearize"]
@@ -243,9 +244,9 @@ def linearize(system, operating_point=None) -> LinearModel:
     eom = system.equations
     point = parse_point(operating_point, "operating_point", eom.states, eom.specifieds)
     p = constants_vector(system, eom.constants)
-    solver = system._constraint_solver()
+    solver = constraint_solver(system)
     at = state_at(system, solver, point, "the operating point", p=p)
-    functions = system._linear_functions()
+    functions = linear_functions(system)
     evaluated = functions.evaluate(at.t, at.x, p, at.r)
     if evaluated is None:
         raise InputError(

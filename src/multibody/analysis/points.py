@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import sympy as sm
@@ -20,10 +21,11 @@ from ..equations import symbol_name
 from ..errors import InputError, MissingConstantError
 from ..inputs import resolve_inputs
 from ..keys import names_of, resolve_key
+from .compiled import constraint_solver
 from .constraints import ConstraintSolver, Partition
 
-__all__ = ["Point", "constants_vector", "input_values", "inputs_follow_states", "parse_point",
-           "state_at"]
+__all__ = ["Point", "constants_vector", "constraint_residuals", "input_values",
+           "inputs_follow_states", "parse_point", "state_at"]
 
 
 @dataclass
@@ -193,7 +195,7 @@ def consistent_initial_conditions(system, guess=None) -> dict:
     """Every state, the dependent ones solved: see :meth:`System.consistent_initial_conditions`."""
     eom = system.equations
     guess = parse_point(guess, "guess", eom.states)
-    solver = system._constraint_solver()
+    solver = constraint_solver(system)
     p = constants_vector(system, eom.constants)
 
     def check(dependent):
@@ -225,8 +227,20 @@ def initial_state(system, x0: np.ndarray, t0: float) -> np.ndarray:
     What :meth:`System.integrate` starts from; unconstrained systems pass
     through unchanged.
     """
-    solver = system._constraint_solver()
+    solver = constraint_solver(system)
     if solver is None:
         return x0
     at = state_at(system, solver, {}, "the initial conditions")
     return at.x
+
+
+def constraint_residuals(system: Any, times: np.ndarray, states: np.ndarray
+                         ) -> tuple[np.ndarray | None, tuple]:
+    """The constraints' residuals along a run, and their names (None, () if unconstrained)."""
+    solver = constraint_solver(system)
+    if solver is None:
+        return None, ()
+    p = constants_vector(system, system.equations.constants)
+    residuals = solver.residuals_along(times, states, p,
+                                       lambda t, x: input_values(system, x, t))
+    return residuals, tuple(solver.names())

@@ -381,15 +381,16 @@ def make_ode_function(equations, constants: tuple, specifieds: tuple, generator:
         if value not in _ARG_TYPES[kind]:
             raise ValueError(f"{kind}_arg_type must be one of {_ARG_TYPES[kind]}, not {value!r}")
     engine = build_engine(equations, {}, GENERATORS[generator])
-    if tmp_dir is not None and getattr(engine, "library_path", None) is not None:
+    library = getattr(engine, "library_path", None)     # the compiled engine's only
+    if tmp_dir is not None and library is not None:
         folder = Path(tmp_dir)
         folder.mkdir(parents=True, exist_ok=True)
-        source = engine.library_path.parent / "model.c"
+        source = library.parent / "model.c"
         if source.exists():
             with atomic_path(folder / f"{prefix}_model.c") as temporary:
                 shutil.copyfile(source, temporary)
         with atomic_path(folder / f"{prefix}_model.so") as temporary:
-            shutil.copyfile(engine.library_path, temporary)
+            shutil.copyfile(library, temporary)
     function = ODEFunction(engine, equations.states, tuple(constants), tuple(specifieds),
                            equations.time, constants_arg_type, specifieds_arg_type, time_first,
                            contiguous_only=(force_c_contiguous is False

@@ -20,6 +20,7 @@ from ..codegen.c_engine import BATCH_METHODS, CEngine
 from ..equations import symbol_name
 from ..errors import InputError
 from ..integrators import IntegrationOptions
+from ..integrators.simulation import prepare, trajectory_functions
 from .distributed import CONNECT_TIMEOUT
 from .local import (Outcome, default_jobs, rerun_stiff, run_python, run_threads,
                     warn_interrupted)
@@ -61,7 +62,7 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
         raise InputError(f"sweep() got the unknown option(s) {', '.join(unknown)}: the "
                          f"integration options are {', '.join(allowed)}")
     options = IntegrationOptions(**integration)
-    times, p, x0, plan, engine = system._prepare(warn_level=5)  # every check, before any run
+    times, p, x0, plan, engine = prepare(system, warn_level=5)  # every check, before any run
     x0s, ps = _rows(table, system, engine, x0, p)
     inconsistent = (_consistent_rows(system, engine, x0s, ps, table)
                     if system.equations.constrained else {})
@@ -113,7 +114,7 @@ def _outputs(system, engine, plan, times, ps, outcome: Outcome) -> dict:
     """
     from ..outputs import evaluate_along
 
-    functions = system._trajectory_functions(engine, plan, [], [])
+    functions = trajectory_functions(system, engine, plan, [], [])
     names = list(system.outputs)
     shape = outcome.states.shape[:-1]
     values = {name: np.full(shape, np.nan) for name in names}
@@ -166,10 +167,11 @@ def _consistent_rows(system, engine, x0s, ps, table: RunsTable) -> dict:
     start). Returns ``{run: message}`` for the runs where that fails (their
     status: a failed run never stops the sweep).
     """
+    from ..analysis.compiled import constraint_solver
     from ..analysis.points import state_at
     from ..errors import ConstraintError, ConvergenceError
 
-    solver = system._constraint_solver()
+    solver = constraint_solver(system)
     eom = system.equations
     swept = [s for s, kind in zip(table.symbols, table.kinds) if kind == "state"]
     index = [engine.equations.constants.index(c) for c in eom.constants]

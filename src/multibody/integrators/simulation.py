@@ -1,0 +1,228 @@
+"""One run of a System: its plan (numbers checked, inputs resolved, the engine) and its driver.
+
+:func:`integrate` is :meth:`multibody.System.integrate` with multibody's own
+integrators: it checks everything the user set (:func:`prepare`), runs the
+engine once and returns the states with their :class:`~multibody.results.Trajectory`
+(outputs, constraint residuals and events along the run). :func:`plan` is
+what any generated code needs from the System: the input plan at a state,
+the equations the code computes (the constants of the input expressions
+taken in) and the parameter vector ``p``.
+
+Each function takes the System as its first argument. It is not imported
+here (it imports this module), nor is :mod:`multibody.analysis` (which
+builds on the runs): a constrained System's dependent initial states and its
+constraint residuals come from the System's ``_initial_state`` and
+``_residuals``, which hand them to :mod:`multibody.analysis`.
+"""
+
+from __future__ import annotations
+
+import warnings
+from typing import Any
+
+import numpy as np
+import sympy as sm
+
+from ..codegen import Engine, build_engine
+from ..equations import EquationsOfMotion
+from ..errors import InputError, MissingConstantError, UnspecifiedInputWarning
+from ..events import EventRun, expression_templates, prepare_events
+from ..inputs import InputPlan, resolve_inputs
+from ..keys import names_of
+from ..model_numbers import (
+    check_specified_keys,
+    constants_symbols,
+    input_constants,
+    read_only,
+    recheck,
+)
+from ..outputs import evaluate_along
+from ..results import Trajectory
+from .options import DEFAULT_MAX_STEPS, IntegrationOptions
+
+__all__ = ["engine_for", "inputs_and_engine", "integrate", "keep", "plan", "prepare", "rhs",
+           "rhs_at_start", "start_plan", "trajectory", "trajectory_functions"]
+
+# ``system`` is a multibody.System throughout (typed Any: that module imports this one).
+System = Any
+
+
+def integrate(system: System, method: str = "auto", rtol: float | None = None,
+              atol: float | None = None, max_step: float | None = None,
+              max_steps: int | None = DEFAULT_MAX_STEPS, progress: bool = True,
+              events: Any = None) -> tuple[np.ndarray, Trajectory]:
+    """One run from ``times[0]``: the states at ``times`` and the run's Trajectory.
+
+    See :meth:`multibody.System.integrate`; an input left at 0.0 is warned
+    about in its caller's caller (the user's line that called ``integrate()``).
+    """
+    given: dict[str, Any] = {"rtol": rtol, "atol": atol, "max_step": max_step}
+    options = IntegrationOptions(method,
+                                 **{k: v for k, v in given.items() if v is not None},
+                                 max_steps=max_steps, progress=progress)
+    event_list = prepare_events(events, system.equations, tuple(constants_symbols(system)))
+    times, p, x0, plan, engine = prepare(system, warn_level=4)
+    functions, run = None, None
+    if event_list or system.outputs:
+        templates, values = expression_templates(event_list)
+        functions = trajectory_functions(system, engine, plan, templates, list(values))
+        if event_list:
+            run = EventRun(event_list, functions, np.array(list(values.values())),
+                           tuple(system.equations.states))
+            run.check(float(times[0]), x0)
+    report: list = []
+    states = engine.integrate(times, x0, p, plan, options, events=run, stats=report)
+    return states, trajectory(system, times[:len(states)], states, plan, engine, p,
+                              functions, run, report[-1] if report else None)
+
+
+def prepare(system: System, warn_level: int | None = None
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, InputPlan, Engine]:
+    """Check everything the user set, in one place, before any work.
+
+    With ``warn_level`` (the caller's ``stacklevel``), an input left at 0.0
+    is warned about there.
+    """
+    plan, equations, p, x0 = start_plan(system)
+    if warn_level is not None and plan.missing:
+        warnings.warn(
+            f"no value for the specified input(s) {names_of(plan.missing)}: they are "
+            "0.0. Give them in sys.specifieds (0.0 too, to silence this warning)",
+            UnspecifiedInputWarning, stacklevel=warn_level)
+    return system._times, p, x0, plan, engine_for(system, plan, equations)
+
+
+def inputs_and_engine(system: System, x0: np.ndarray, t0: float, t_end: float | None
+                      ) -> tuple[InputPlan, Engine, np.ndarray]:
+    """The input plan at ``(x0, t0)``, the engine for it and its parameter vector."""
+    plan_, equations, p = plan(system, x0, t0, t_end)
+    return plan_, engine_for(system, plan_, equations), p
+
+
+def plan(system: System, x0: np.ndarray, t0: float, t_end: float | None
+         ) -> tuple[InputPlan, EquationsOfMotion, np.ndarray]:
+    """The input plan at ``(x0, t0)``, the equations the code computes, and ``p``.
+
+    The equations have every constant of the system and the numbers taken
+    out of the input expressions (:attr:`EquationsOfMotion.extra_constants`);
+    ``p`` is their values, in their order. What any generated code (C, or
+    the viewer's JavaScript) needs.
+
+    Every dictionary is checked again first: items written into them are
+    checked only here (and the constants of the system change with the
+    input expressions).
+    """
+    check_specified_keys(system, system._specifieds)
+    for what in ("constants", "initial_conditions"):
+        recheck(system, what)
+    constants = tuple(constants_symbols(system))
+    missing = [s for s in constants if not dict.__contains__(system._constants, s)]
+    if missing:
+        raise MissingConstantError(
+            f"no value for the constant(s) {names_of(missing)}: set "
+            "sys.constants[symbol] = value (there is no default)")
+    eom = system._equations
+    plan = resolve_inputs(system._specifieds, eom.specifieds, eom.states, constants,
+                          eom.time, x0, t0, system.trace_inputs, t_end)
+    extra = frozenset(input_constants(system)) | frozenset(plan.parameters)
+    if extra not in system._equations_with:
+        system._equations_with[extra] = (eom.with_constants(
+            sorted(extra, key=sm.default_sort_key)) if extra else eom)
+    equations = system._equations_with[extra]
+    values = {**plan.parameters, **system._constants}
+    p = np.array([dict.__getitem__(values, s) for s in equations.constants], dtype=float)
+    return plan, equations, p
+
+
+def start_plan(system: System
+               ) -> tuple[InputPlan, EquationsOfMotion, np.ndarray, np.ndarray]:
+    """:func:`plan` at the initial conditions and the first time, and the initial state."""
+    if system._times is None:
+        raise InputError("times is not set: give the output times, e.g. "
+                         "sys.times = np.linspace(0.0, 10.0, 500)")
+    recheck(system, "initial_conditions")
+    given = system._initial_conditions
+    x0 = np.array([dict.get(given, s, 0.0) for s in system._equations.states], dtype=float)
+    if system._equations.constrained:
+        # Dependent states not given are solved from the constraints (the given
+        # ones checked), before anything is compiled.
+        x0 = system._initial_state(x0, float(system._times[0]))
+    return (*plan(system, x0, float(system._times[0]), float(system._times[-1])), x0)
+
+
+def engine_for(system: System, plan: InputPlan, equations: EquationsOfMotion) -> Engine:
+    """The System's engine for ``equations`` and the input expressions, built once."""
+    # Keyed by what is compiled: the input expressions with their numbers
+    # taken out (plan.parameters), so new numbers reuse the engine.
+    key = (system._backend, equations.extra_constants, frozenset(plan.expressions.items()))
+    if key not in system._engines:
+        system._engines[key] = build_engine(equations, plan.expressions, system._backend)
+    return system._engines[key]
+
+
+def rhs(system: System, x: Any, t: float) -> np.ndarray:
+    """``dx/dt`` at ``(x, t)`` with the System's constants and inputs."""
+    x = np.asarray(x, dtype=float)
+    if x.shape != (len(system._equations.states),):
+        raise InputError(
+            f"x must have shape ({len(system._equations.states)},), not {x.shape}")
+    t_end = None if system._times is None else float(system._times[-1])
+    plan_, engine, p = inputs_and_engine(system, x, float(t), t_end)
+    return engine.rhs(t, x, p, plan_.values(x, t))
+
+
+def rhs_at_start(system: System) -> np.ndarray:
+    """``dx/dt`` at the initial conditions and ``times[0]``, every number checked first."""
+    times, p, x0, plan_, engine = prepare(system, warn_level=4)
+    return engine.rhs(times[0], x0, p, plan_.values(x0, times[0]))
+
+
+def keep(system: System, times: np.ndarray, states: Any) -> Trajectory:
+    """Results of a run made by an odeint-style solver (no events there)."""
+    plan_, equations, p, _ = start_plan(system)
+    engine = engine_for(system, plan_, equations)
+    functions = None
+    if system._outputs:
+        functions = trajectory_functions(system, engine, plan_, [], [])
+    return trajectory(system, times, np.asarray(states, dtype=float), plan_, engine, p,
+                      functions, None)
+
+
+def trajectory(system: System, times: np.ndarray, states: np.ndarray, plan: InputPlan,
+               engine: Engine, p: np.ndarray, functions: Any, run: EventRun | None,
+               stats: Any = None) -> Trajectory:
+    """The results of a run: states, outputs and constraint residuals along it, events."""
+    outputs = {}
+    if system._outputs:
+        values = evaluate_along(functions, engine, times, states, p, plan,
+                                functions.needs_derivatives)
+        outputs = {name: read_only(values[:, i].copy())
+                   for i, name in enumerate(system._outputs)}
+    residuals, names = system._residuals(times, states)
+    if residuals is not None:
+        residuals = read_only(residuals)
+    # The results keep their own copy: editing the returned array leaves them be.
+    eom = system._equations
+    return Trajectory(times, read_only(states.copy()), tuple(eom.states),
+                      dict(system._constants), eom.coordinates, eom.angle_coordinates,
+                      outputs, residuals, names,
+                      run.to_dataframe() if run is not None else None,
+                      run.stopped if run is not None else None, stats)
+
+
+def trajectory_functions(system: System, engine: Engine, plan: InputPlan, events: list,
+                         parameters: list) -> Any:
+    """Outputs and event functions compiled beside ``engine`` (same ``p`` and ``r``)."""
+    from ..codegen.c_engine import CEngine
+    from ..codegen.functions import trajectory_functions as compiled_trajectory_functions
+
+    outputs = tuple(system._outputs.items())
+    key = ("trajectory", id(engine), outputs, tuple(events))
+    if key not in system._analysis:
+        functions = compiled_trajectory_functions(
+            engine.equations, plan.expressions, [e for _, e in outputs], list(events),
+            parameters, compiled=isinstance(engine, CEngine))
+        functions.needs_derivatives = any(
+            e.atoms(sm.Derivative) - set(system._equations.states) for _, e in outputs)
+        system._analysis[key] = (engine, functions)  # the engine kept alive with its id
+    return system._analysis[key][1]
