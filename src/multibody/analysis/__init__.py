@@ -9,7 +9,14 @@ Behind thin methods on :class:`multibody.System`:
   from compiled, exact Jacobians, with its eigenvalues, modes, state-space
   form and LQR gain (:mod:`multibody.analysis.linear`);
 - :meth:`~multibody.System.equilibrium`: where the speeds stop changing
-  (:mod:`multibody.analysis.equilibrium`).
+  (:mod:`multibody.analysis.equilibrium`);
+
+and the compiled functions they share, made once per System
+(:mod:`multibody.analysis.compiled`). Each function takes the System as an
+argument: the package may import the equations, the inputs and the generated
+code (:mod:`multibody.codegen`), never :mod:`multibody.system` (which
+imports it) nor :mod:`multibody.integrators`' runs, which reach the
+constraints through the System.
 """
 
 from .constraints import ConstraintSolver, Partition
