@@ -193,7 +193,7 @@ def test_the_cache_key_names_the_compiler_and_its_flags(fresh_cache):
 
 def test_quick_and_optimized_libraries_agree_to_the_bit_on_the_seed(fresh_cache, monkeypatch):
     """Same operations in the same order: x**2 is printed (x*x), as GCC makes pow(x, 2) at -O2."""
-    import multibody.integrators.simulation as system_module
+    import multibody.integrators.simulation as simulation_module
 
     monkeypatch.setenv("MULTIBODY_QUICK", "0")
     gcc = find_compiler()
@@ -203,7 +203,7 @@ def test_quick_and_optimized_libraries_agree_to_the_bit_on_the_seed(fresh_cache,
     system = multidof_holonomic()
     runs = []
     for compiler in compilers:
-        monkeypatch.setattr(system_module, "build_engine",
+        monkeypatch.setattr(simulation_module, "build_engine",
                             lambda eom, expressions, backend, c=compiler: CEngine(eom, expressions, c))
         system._engines.clear()
         runs.append(system.integrate(method="DOP853"))
