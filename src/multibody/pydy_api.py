@@ -48,7 +48,7 @@ from .codegen.ode_function import (
 )
 from .errors import InputError
 from .integrators.options import DEFAULT_MAX_STEPS
-from .integrators.simulation import keep, prepare
+from .integrators.simulation import keep, prepare, start_plan
 from .model_numbers import SymbolsValues, check_symbols_values
 
 __all__ = ["GENERATORS", "ODEFunction", "ode_function", "make_ode_function",
@@ -205,7 +205,7 @@ def integrate_with_solver(system, solver: Callable, **solver_kwargs):
     Whatever the solver returns.
     """
     function = current_function(system)
-    plan, equations, p, x0 = system._start_plan()
+    plan, equations, p, x0 = start_plan(system)
     # In the forms the function was made to take (PyDy's arg types)
     constants: dict | np.ndarray = {c: system.constants[c] for c in system.constants_symbols}
     if function.constants_arg_type == "array":
