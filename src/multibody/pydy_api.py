@@ -33,6 +33,7 @@ array([ 0., -2.])
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 import sympy as sm
@@ -50,6 +51,7 @@ from .errors import InputError
 from .integrators.options import DEFAULT_MAX_STEPS
 from .integrators.simulation import keep, prepare, start_plan
 from .model_numbers import SymbolsValues, check_symbols_values
+from .results import Trajectory
 
 __all__ = ["GENERATORS", "ODEFunction", "ode_function", "make_ode_function",
            "check_linear_solver", "SYMPY_METHODS", "integrate_with_solver",
@@ -59,7 +61,7 @@ __all__ = ["GENERATORS", "ODEFunction", "ode_function", "make_ode_function",
            "system_ode_function"]
 
 
-def system_ode_function(system, **options) -> ODEFunction:
+def system_ode_function(system: Any, **options: Any) -> ODEFunction:
     """:meth:`System.generate_ode_function`: :func:`ode_function` with the System's specifieds."""
     for name in ("specified", "specifieds"):
         if name in options:
@@ -234,7 +236,7 @@ def default_ode_solver() -> Callable:
     return odeint
 
 
-def checked_ode_solver(value) -> Callable | None:
+def checked_ode_solver(value: Any) -> Callable | None:
     """``value`` as :attr:`System.ode_solver`: a callable, or None for multibody's integrators."""
     if value is not None and not callable(value):
         raise InputError(f"ode_solver must be a function like scipy.integrate.odeint, "
@@ -242,9 +244,9 @@ def checked_ode_solver(value) -> Callable | None:
     return value
 
 
-def integrate_odeint_style(system, method: str, rtol: float | None, atol: float | None,
-                           max_step: float | None, max_steps: int | None, events,
-                           options: dict) -> tuple:
+def integrate_odeint_style(system: Any, method: str, rtol: float | None, atol: float | None,
+                           max_step: float | None, max_steps: int | None, events: Any,
+                           options: dict) -> tuple[Any, Trajectory | None]:
     """:meth:`System.integrate` with an ``odeint``-style solver: its result, and the results.
 
     The results (a :class:`~multibody.results.Trajectory`) are None when the

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import difflib
 from collections.abc import Callable, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -20,12 +20,16 @@ from . import pydy_api
 from .codegen import Engine
 from .codegen.engine import check_backend
 from .equations import EquationsOfMotion, equations_of_motion, symbol_name
-from .errors import InputError
 from .inputs import InputPlan
 from .integrators import DEFAULT_MAX_STEPS, simulation
 from .keys import SymbolSet, names_of
 from .mass_matrix import check_mass_matrix
 from .results import Trajectory
+
+if TYPE_CHECKING:
+    import xarray as xr
+
+    from .analysis import LinearModel
 
 __all__ = ["System"]
 
@@ -327,7 +331,7 @@ class System:
         ``solver(f, x0, t, args=(...), **options)`` to integrate with it
         instead, as PyDy does: ``f`` is :attr:`evaluate_ode_function`.
         """
-        return self._ode_solver or pydy_api.default_ode_solver()
+        return pydy_api.default_ode_solver() if self._ode_solver is None else self._ode_solver
 
     @ode_solver.setter
     def ode_solver(self, value: Callable | None) -> None:
@@ -415,7 +419,7 @@ class System:
 
     def sweep(self, parameters: Mapping, grid: bool = True, client: Any = None,
               n_jobs: int | None = None, progress: bool | None = None, output: str = "full",
-              connect_timeout: float = 10.0, **integration: Any) -> Any:
+              connect_timeout: float = 10.0, **integration: Any) -> xr.Dataset:
         """Integrate once per set of values of some constants and initial states.
 
         Parameters
@@ -470,10 +474,6 @@ class System:
         """
         from .ensemble import sweep
 
-        if self._ode_solver is not None:
-            raise InputError("sweep() runs multibody's own integrators, but this System has "
-                             "an ode_solver set: set sys.ode_solver = None to sweep, or loop "
-                             "over integrate() to use that solver")
         return sweep(self, parameters, grid=grid, client=client, n_jobs=n_jobs,
                      progress=progress, output=output, connect_timeout=connect_timeout,
                      **integration)
@@ -540,7 +540,7 @@ class System:
 
     # -- analysis (multibody.analysis) -----------------------------------------------
 
-    def linearize(self, operating_point: Mapping | None = None) -> Any:
+    def linearize(self, operating_point: Mapping | None = None) -> LinearModel:
         """The linear model ``x' = A x + B r`` about ``operating_point``.
 
         Parameters

@@ -22,8 +22,7 @@ from ..errors import InputError
 from ..integrators import IntegrationOptions
 from ..integrators.simulation import prepare, trajectory_functions
 from .distributed import CONNECT_TIMEOUT
-from .local import (Outcome, default_jobs, rerun_stiff, run_python, run_threads,
-                    warn_interrupted)
+from .local import Outcome, default_jobs, rerun_stiff, run_python, run_threads, warn_interrupted
 from .parameters import RunsTable, runs_table
 
 __all__ = ["sweep"]
@@ -32,6 +31,10 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
           progress: bool | None = None, output: str = "full",
           connect_timeout: float = CONNECT_TIMEOUT, **integration):
     """Integrate ``system`` once per set of swept values; see :meth:`multibody.System.sweep`."""
+    if system._ode_solver is not None:
+        raise InputError("sweep() runs multibody's own integrators, but this System has "
+                         "an ode_solver set: set sys.ode_solver = None to sweep, or loop "
+                         "over integrate() to use that solver")
     if output not in ("full", "final"):
         raise InputError(f"output must be 'full' or 'final', not {output!r}")
     if (not isinstance(connect_timeout, (int, float)) or isinstance(connect_timeout, bool)
