@@ -109,6 +109,12 @@ FORBIDDEN = {
     "multibody.formulation": ["multibody.codegen", "multibody.integrators", "multibody.system"],
     "multibody.equations": ["multibody.formulation", "multibody.codegen", "multibody.system"],
     "multibody.viz": ["multibody.cli"],
+    # What System hands its verbs and checks to takes the System as an argument.
+    "multibody.analysis": ["multibody.system", "multibody.integrators", "multibody.ensemble",
+                           "multibody.viz", "multibody.cli"],
+    "multibody.ensemble": ["multibody.system", "multibody.viz", "multibody.cli"],
+    "multibody.model_numbers": ["multibody.system", "multibody.integrators",
+                                "multibody.analysis", "multibody.ensemble"],
 }
 
 
