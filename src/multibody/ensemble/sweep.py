@@ -15,16 +15,16 @@ from dataclasses import replace
 
 import numpy as np
 
-from .. import __version__
+from .._version import __version__
 from ..codegen.c_engine import CEngine
 from ..equations import symbol_name
 from ..errors import InputError
 from ..integrators import IntegrationOptions
 from ..integrators.c_run import BATCH_METHODS
 from ..integrators.run import run, run_block
+from ..integrators.simulation import prepare, trajectory_functions
 from .distributed import CONNECT_TIMEOUT
-from .local import (Outcome, default_jobs, rerun_stiff, run_python, run_threads,
-                    warn_interrupted)
+from .local import Outcome, default_jobs, rerun_stiff, run_python, run_threads, warn_interrupted
 from .parameters import RunsTable, runs_table
 
 __all__ = ["sweep"]
@@ -33,6 +33,10 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
           progress: bool | None = None, output: str = "full",
           connect_timeout: float = CONNECT_TIMEOUT, **integration):
     """Integrate ``system`` once per set of swept values; see :meth:`multibody.System.sweep`."""
+    if system._ode_solver is not None:
+        raise InputError("sweep() runs multibody's own integrators, but this System has "
+                         "an ode_solver set: set sys.ode_solver = None to sweep, or loop "
+                         "over integrate() to use that solver")
     if output not in ("full", "final"):
         raise InputError(f"output must be 'full' or 'final', not {output!r}")
     if (not isinstance(connect_timeout, (int, float)) or isinstance(connect_timeout, bool)
@@ -63,7 +67,7 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
         raise InputError(f"sweep() got the unknown option(s) {', '.join(unknown)}: the "
                          f"integration options are {', '.join(allowed)}")
     options = IntegrationOptions(**integration)
-    times, p, x0, plan, engine = system._prepare(warn_level=5)  # every check, before any run
+    times, p, x0, plan, engine = prepare(system, warn_level=5)  # every check, before any run
     x0s, ps = _rows(table, system, engine, x0, p)
     inconsistent = (_consistent_rows(system, engine, x0s, ps, table)
                     if system.equations.constrained else {})
@@ -115,7 +119,7 @@ def _outputs(system, engine, plan, times, ps, outcome: Outcome) -> dict:
     """
     from ..outputs import evaluate_along
 
-    functions = system._trajectory_functions(engine, plan, [], [])
+    functions = trajectory_functions(system, engine, plan, [], [])
     names = list(system.outputs)
     shape = outcome.states.shape[:-1]
     values = {name: np.full(shape, np.nan) for name in names}
@@ -168,10 +172,11 @@ def _consistent_rows(system, engine, x0s, ps, table: RunsTable) -> dict:
     start). Returns ``{run: message}`` for the runs where that fails (their
     status: a failed run never stops the sweep).
     """
+    from ..analysis.compiled import constraint_solver
     from ..analysis.points import state_at
     from ..errors import ConstraintError, ConvergenceError
 
-    solver = system._constraint_solver()
+    solver = constraint_solver(system)
     eom = system.equations
     swept = [s for s, kind in zip(table.symbols, table.kinds) if kind == "state"]
     index = [engine.equations.constants.index(c) for c in eom.constants]
