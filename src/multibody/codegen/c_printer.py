@@ -29,98 +29,20 @@ True
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
 
 import sympy as sm
-from sympy.printing.c import C99CodePrinter
-from sympy.printing.precedence import precedence
 
 from ..dag import gc_paused
 from ..equations import EquationsOfMotion
-from .hoist import hoist_constants
-from .program_c import FastPrinter
+from .c_expression import _names, _Printer
+from .prepared import Prepared, evaluate_targets, is_symmetric, prepare
+from .program_c import program_sources
 
 __all__ = ["GENERATOR_VERSION", "Prepared", "prepare", "model_source", "jacobian_source",
            "forward_mode", "is_symmetric"]
 
 #: Bump whenever the generated code changes meaning: it is part of the cache key.
 GENERATOR_VERSION = "8"
-
-
-class _Printer(C99CodePrinter):
-    """C99 printer that maps the plain symbols to array elements by a dict lookup.
-
-    :meth:`doprint` prints the common node types (sums, products, powers,
-    numbers, symbols, elementary functions) by
-    :class:`~multibody.codegen.program_c.FastPrinter`, ten times faster than
-    SymPy's printer (which sorts every sum's and product's terms for
-    display: most of a first result's printing), and hands it the rest.
-    """
-
-    def __init__(self, names: dict):
-        super().__init__({"strict": True} if "strict" in C99CodePrinter._default_settings
-                         else {})
-        self._names = names
-        self._fast = FastPrinter(names, fallback=self._sympy_doprint)
-
-    def doprint(self, expr, assign_to=None):
-        if assign_to is not None:
-            return super().doprint(expr, assign_to)
-        return self._fast.doprint(sm.sympify(expr))
-
-    def _sympy_doprint(self, expr) -> str:
-        return super().doprint(expr)
-
-    def _print_Symbol(self, expr):
-        name = self._names.get(expr)
-        return name if name is not None else super()._print_Symbol(expr)
-
-    def _print_Pow(self, expr):
-        # (x*x), not pow(x, 2): GCC makes that of it from -O1 on, and glibc's pow
-        # is not always correctly rounded, so the quick compilers (tcc, -O0) of
-        # codegen/staged.py would otherwise differ from -O2 in the last digit.
-        if expr.exp == 2:
-            base = self.parenthesize(expr.base, precedence(expr))
-            return f"({base}*{base})"
-        return super()._print_Pow(expr)
-
-    def _print_Mod(self, expr):
-        # SymPy's Mod is Python's %, with the sign of the divisor; C's fmod has the
-        # sign of the dividend (Mod(t, 2) at t = -1: 1, fmod: -1).
-        a, b = (self._print(arg) for arg in expr.args)
-        return f"fmod(fmod({a}, {b}) + {b}, {b})"
-
-    def _print_DiracDelta(self, expr):
-        # Only the Jacobian meets it, as the derivative of Heaviside or sign:
-        # zero everywhere but at the jump, which is what the numbers can see
-        # (finite differences of a step give 0 too, except across it).
-        return "0.0"
-
-
-def _names(equations: EquationsOfMotion, extra: dict | None = None) -> dict:
-    plain = equations.plain_symbols
-    names = {s: f"x[{i}]" for i, s in enumerate(plain["x"])}
-    names.update({s: f"p[{i}]" for i, s in enumerate(plain["p"])})
-    names.update({s: f"r[{i}]" for i, s in enumerate(plain["r"])})
-    names[plain["t"]] = "t"
-    if extra:
-        names.update(extra)
-    return names
-
-
-def is_symmetric(mass: list[list[sm.Expr]]) -> bool:
-    """Whether the mass matrix is structurally symmetric (cheap: no simplification)."""
-    n = len(mass)
-    return all(mass[i][j] == mass[j][i] for i in range(n) for j in range(i))
-
-
-def _split(equations: EquationsOfMotion, flat: list[sm.Expr]):
-    n_q = len(equations.coordinates)
-    n_m = equations.mass_matrix.shape[0]
-    kin = flat[:n_q]
-    mass = [flat[n_q + i * n_m:n_q + (i + 1) * n_m] for i in range(n_m)]
-    forcing = flat[n_q + n_m * n_m:]
-    return kin, mass, forcing
 
 
 #: Up to this many temporaries a function keeps them in local variables
@@ -214,84 +136,6 @@ _PRELUDE = """#include <math.h>
 """
 
 
-@dataclass
-class Prepared:
-    """The expressions of ``mb_eval`` after hoisting, shared by both sources.
-
-    ``kin``, ``mass`` (full, square: the upper triangle of a symmetric one
-    refers to the lower) and ``forcing`` are the hoisted expressions; the
-    ``constants`` ``{k_i: expression}`` are what ``mb_constants`` computes,
-    in order (a later one may use an earlier one).
-
-    For equations with a :attr:`~multibody.equations.EquationsOfMotion.program`,
-    ``program`` is its varying part ``[(z_i, expression), ...]``, in order:
-    ``mb_eval`` computes it first, and ``kin``, ``mass`` and ``forcing``
-    refer to the ``z_i``. The program's constant part is in ``constants``.
-    """
-
-    kin: list
-    mass: list
-    forcing: list
-    constants: dict
-    symmetric: bool
-    program: list = field(default_factory=list)
-    #: :func:`evaluation_program`'s result, once made (``mb_eval`` and the
-    #: Jacobians share it).
-    evaluation: tuple | None = field(default=None, repr=False, compare=False)
-
-
-@gc_paused
-def prepare(equations: EquationsOfMotion, flat: list[sm.Expr],
-            program: list | None = None) -> Prepared:
-    """Hoist the constant parts of ``flat`` (see :mod:`multibody.codegen.hoist`).
-
-    Parameters
-    ----------
-    equations : EquationsOfMotion
-    flat : list of sympy.Expr
-        :meth:`Engine.plain_expressions`: kinematics, ``M`` row-major, ``f``.
-    program : list of (symbol, expression), optional
-        :meth:`Engine.plain_program` (the program with the input expressions
-        compiled in); default the equations' own
-        :meth:`~multibody.equations.EquationsOfMotion.plain_program`.
-    """
-    eom = equations
-    if program is None:
-        program = eom.plain_program() if eom.program else []
-    n_q, n_m = len(eom.coordinates), eom.mass_matrix.shape[0]
-    kin, mass, forcing = _split(eom, flat)
-    symmetric = n_m > 0 and is_symmetric(mass)
-    # Symmetric: only the lower triangle is computed (all Cholesky reads).
-    cells = [(i, j) for i in range(n_m) for j in range(i + 1 if symmetric else n_m)]
-    exprs = kin + [mass[i][j] for i, j in cells] + forcing
-    plain = eom.plain_symbols
-    varying = set(plain["x"]) | set(plain["r"]) | {plain["t"]}
-    fixed_program, moving = [], []
-    for symbol, expr in program:
-        # In order: an assignment varies if it uses anything varying.
-        if expr.free_symbols & varying:
-            varying.add(symbol)
-            moving.append(symbol)
-        else:
-            fixed_program.append((symbol, expr))
-    if program:
-        # The program's constant part is the hoisting: SymPy-formed equations
-        # need hoist_constants to find it in expanded sums, a program has it
-        # as assignments already (and rewriting them all cost more than it saved).
-        values = dict(program)
-        constants = dict(fixed_program)
-        program = [(s, values[s]) for s in moving]
-    else:
-        exprs, constants = hoist_constants(exprs, varying, prefix="k_")
-    full = [[None] * n_m for _ in range(n_m)]
-    for (i, j), e in zip(cells, exprs[n_q:n_q + len(cells)]):
-        full[i][j] = e
-        if symmetric:
-            full[j][i] = e
-    return Prepared(exprs[:n_q], full, exprs[n_q + len(cells):], constants, symmetric,
-                    program)
-
-
 def _head(eom: EquationsOfMotion, prep: Prepared) -> list[str]:
     """The size macros ``solve.c`` reads."""
     n_q, n_u = len(eom.coordinates), len(eom.speeds)
@@ -321,8 +165,6 @@ def model_sources(equations: EquationsOfMotion, flat: list[sm.Expr], prepared: P
     """
     if not (prepared.program or equations.program) or parts < 1:
         return model_source(equations, flat, prepared), []
-    from .program_c import program_sources
-
     main, sources = program_sources(equations, prepared, parts=parts)
     return "\n".join(_head(equations, prepared)) + "\n" + main, sources
 
@@ -345,8 +187,6 @@ def model_source(equations: EquationsOfMotion, flat: list[sm.Expr],
     prep = prepared if prepared is not None else prepare(eom, flat)
     head = _head(eom, prep)
     if prep.program or eom.program:
-        from .program_c import program_sources
-
         main, _ = program_sources(eom, prep)
         return "\n".join(head) + "\n" + main
     targets, exprs = evaluate_targets(prep)
@@ -402,22 +242,6 @@ def jacobian_source(equations: EquationsOfMotion, flat: list[sm.Expr],
     return "#include <stdlib.h>\n#include <string.h>\n" + _chunked(
         "mb_eval_jac", params, "t, x, p, k, r, w, dk, dg", statements, arrays, heap=True,
         setup=setup)
-
-
-def evaluate_targets(prep: Prepared) -> tuple[list[str], list]:
-    """What ``evaluate`` writes: ``kin[i]``, ``M[i*n+j]`` (the lower triangle of a
-    symmetric M) and ``f[i]``, and the expression of each (the C, its program form and
-    the JavaScript all write these)."""
-    n_m = len(prep.mass)
-    targets = [f"kin[{i}]" for i in range(len(prep.kin))]
-    exprs = list(prep.kin)
-    for i in range(n_m):
-        for j in range(i + 1 if prep.symmetric else n_m):
-            targets.append(f"M[{i * n_m + j}]")
-            exprs.append(prep.mass[i][j])
-    targets += [f"f[{i}]" for i in range(n_m)]
-    exprs += prep.forcing
-    return targets, exprs
 
 
 def evaluation_program(prep: Prepared) -> tuple[list, list]:

@@ -47,9 +47,10 @@ import sympy as sm
 
 from ..dag import gc_paused
 from ..equations import EquationsOfMotion
-from .c_printer import (_PRELUDE, _Printer, _chunked, _function, _names, forward_mode,
-                        model_source, prepare, residual_program)
+from .c_expression import _names, _Printer
+from .c_printer import _PRELUDE, _chunked, _function, forward_mode, model_source, residual_program
 from .fingerprint import cache_key, expression_digest, symbol_parts
+from .prepared import prepare
 
 __all__ = ["ConstraintFunctions", "LinearFunctions", "TrajectoryFunctions",
            "constraint_functions", "linear_functions", "trajectory_functions",

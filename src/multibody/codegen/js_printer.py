@@ -1,6 +1,6 @@
 """The equations of motion as JavaScript, for the viewer page that re-simulates in the browser.
 
-The same preparation as the C code (:func:`multibody.codegen.c_printer.prepare`:
+The same preparation as the C code (:func:`multibody.codegen.prepared.prepare`:
 the constant parts hoisted into ``k``, then one :func:`sympy.cse` pass per
 function with the same arguments as :mod:`~multibody.codegen.c_printer`)
 printed as JavaScript functions::
@@ -44,7 +44,7 @@ import sympy as sm
 from sympy.printing.jscode import JavascriptCodePrinter
 
 from ..equations import EquationsOfMotion
-from .c_printer import Prepared, evaluate_targets, prepare
+from .prepared import Prepared, evaluate_targets, prepare
 
 __all__ = ["JSPrintError", "js_function", "model_source", "runtime_source"]
 
@@ -166,7 +166,7 @@ def model_source(equations: EquationsOfMotion, flat: list[sm.Expr],
         kinematics, ``M`` row-major, ``f``, inputs given as expressions
         substituted.
     prepared : Prepared, optional
-        :func:`~multibody.codegen.c_printer.prepare` ``(equations, flat)``.
+        :func:`~multibody.codegen.prepared.prepare` ``(equations, flat)``.
 
     Raises
     ------

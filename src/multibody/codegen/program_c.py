@@ -1,6 +1,6 @@
 """C for equations that come with a straight-line program (multibody's own forming).
 
-:func:`multibody.codegen.c_printer.prepare` splits the program of
+:func:`multibody.codegen.prepared.prepare` splits the program of
 :attr:`EquationsOfMotion.program` into what depends on the constants only
 (computed once per run by ``mb_constants``, into ``k``) and what varies
 (computed by ``mb_eval``, into ``z``). Here both become C, one statement per
@@ -18,7 +18,7 @@ Examples
 >>> sys = n_link_pendulum_on_cart(2)
 >>> from multibody.codegen.numpy_engine import NumpyEngine
 >>> engine = NumpyEngine(sys.equations, {})
->>> from multibody.codegen.c_printer import prepare
+>>> from multibody.codegen.prepared import prepare
 >>> prep = prepare(sys.equations, engine.plain_expressions(), engine.plain_program())
 >>> main, parts = program_sources(sys.equations, prep)
 >>> 'static void mb_eval' in main, parts
@@ -27,7 +27,8 @@ Examples
 
 from __future__ import annotations
 
-import sympy as sm
+from .c_expression import FastPrinter, _names
+from .prepared import evaluate_targets
 
 __all__ = ["CHUNK", "LOCALS_LIMIT", "FastPrinter", "program_sources", "statement_count"]
 
@@ -41,103 +42,6 @@ _EVAL_PARAMS = ("double t, const double *x, const double *p, const double *k, "
 _EVAL_ARGS = "t, x, p, k, r, z, kin, M, f"
 _CONST_PARAMS = "const double *p, double *k"
 _CONST_ARGS = "p, k"
-
-
-_FUNCTIONS = {sm.sin: "sin", sm.cos: "cos", sm.tan: "tan", sm.exp: "exp", sm.log: "log",
-              sm.asin: "asin", sm.acos: "acos", sm.atan: "atan", sm.sinh: "sinh",
-              sm.cosh: "cosh", sm.tanh: "tanh", sm.Abs: "fabs", sm.atan2: "atan2"}
-
-
-class FastPrinter:
-    """C for the few node types a program's small expressions are made of.
-
-    SymPy's C99 printer costs about a millisecond per statement here (a
-    second for a 32-link chain); this one prints ``Add``, ``Mul``, ``Pow``,
-    numbers, symbols and the elementary functions directly, always with
-    double literals and explicit parentheses, and hands anything else
-    (``Piecewise``, ``sign``, ...) to the C99 printer (``fallback``, a
-    function of the expression: default SymPy's own printing of
-    :class:`~multibody.codegen.c_printer._Printer`).
-    """
-
-    def __init__(self, names: dict, fallback=None):
-        self._names = names
-        if fallback is None:
-            from .c_printer import _Printer
-
-            fallback = _Printer(names)._sympy_doprint
-        self._fallback_print = fallback
-
-    def doprint(self, expr) -> str:
-        return self._print(expr)
-
-    def _number(self, expr) -> str:
-        if expr.is_Integer:
-            return f"{int(expr)}.0"
-        if expr.is_Rational:
-            return f"({int(expr.p)}.0/{int(expr.q)}.0)"
-        if expr.is_Float:
-            return repr(float(expr))
-        return self._fallback_print(expr)  # pi, E, ...
-
-    def _wrapped(self, expr) -> str:
-        text = self._print(expr)
-        # (no comparison of nan or zoo: they raise)
-        if expr.is_Symbol or (expr.is_Float and not expr.is_negative) or \
-                (expr.is_Integer and expr >= 0) or isinstance(expr, tuple(_FUNCTIONS)):
-            return text
-        return f"({text})"
-
-    def _print(self, expr) -> str:
-        if expr.is_Symbol:
-            name = self._names.get(expr)
-            return name if name is not None else self._fallback_print(expr)
-        if expr.is_Number:
-            return self._number(expr)
-        if expr.is_Add:
-            out = []
-            for i, term in enumerate(expr.args):
-                coeff, rest = term.as_coeff_Mul()
-                if coeff.is_Number and coeff < 0 and i > 0:
-                    out.append(" - " + self._print(-term))
-                else:
-                    out.append((" + " if i else "") + self._print(term))
-            return "".join(out)
-        if expr.is_Mul:
-            coeff, rest = expr.as_coeff_Mul()
-            sign = ""
-            if coeff.is_Number and coeff < 0:
-                sign, coeff = "-", -coeff
-            num, den = [], []
-            factors = ([coeff] if coeff != 1 else []) + list(sm.Mul.make_args(rest))
-            for f in factors:
-                if f.is_Pow and f.exp.is_Integer and f.exp < 0:
-                    den.append(self._wrapped(f.base) if f.exp == -1 else
-                               self._wrapped(sm.Pow(f.base, -f.exp)))
-                elif f.is_Rational and not f.is_Integer and f.p == 1:
-                    den.append(f"{int(f.q)}.0")
-                else:
-                    num.append(self._wrapped(f))
-            text = "*".join(num) if num else "1.0"
-            if den:
-                text += "/" + (den[0] if len(den) == 1 else "(" + "*".join(den) + ")")
-            return f"{sign}{text}" if not sign else f"-({text})"
-        if expr.is_Pow:
-            base, e = expr.base, expr.exp
-            if e == sm.S.Half:
-                return f"sqrt({self._print(base)})"
-            if e == -sm.S.Half:
-                return f"(1.0/sqrt({self._print(base)}))"
-            if e.is_Integer and 1 <= e <= 4:
-                b = self._wrapped(base)
-                return "*".join([b] * int(e))
-            if e.is_Integer and -4 <= e <= -1:
-                return f"(1.0/{self._wrapped(sm.Pow(base, -e))})"
-            return f"pow({self._print(base)}, {self._print(e)})"
-        name = _FUNCTIONS.get(expr.func)
-        if name is not None:
-            return f"{name}({', '.join(self._print(a) for a in expr.args)})"
-        return self._fallback_print(expr)
 
 
 def statement_count(prep) -> int:
@@ -161,8 +65,6 @@ def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tupl
     define them and the chunk functions: each compiles on its own, in
     parallel with ``main`` (which holds the solver and the integrators).
     """
-    from .c_printer import _names, evaluate_targets
-
     names = _names(equations)
     for i, symbol in enumerate(prep.constants):
         names[symbol] = f"k[{i}]"
