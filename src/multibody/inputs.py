@@ -23,7 +23,7 @@ an ``implemented_function`` of the states and the time (``f(x(t))`` with
 called, as a callable would be. With ``trace=True`` a callable that is
 plain elementwise NumPy math of ``(x, t)`` is turned into such expressions
 too, once its traced form is checked to give the same numbers (see
-:mod:`multibody.codegen.tracing`); any other callable is called back.
+:mod:`multibody.tracing`); any other callable is called back.
 
 :func:`resolve_inputs` checks all of that once, before any integration, and
 returns an :class:`InputPlan` that the numerical backends consume.
@@ -44,6 +44,8 @@ from sympy.core.function import AppliedUndef
 from .equations import symbol_name
 from .errors import InputError, UnknownSymbolError
 from .keys import resolve_key
+from .parameters import parametrize
+from .tracing import trace_callable
 
 __all__ = ["InputPlan", "check_keys", "expression_symbols", "parametrize", "resolve_inputs"]
 
@@ -213,7 +215,7 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
         Initial time, likewise.
     trace : bool, default False
         Try to turn each callable into SymPy expressions with
-        :func:`multibody.codegen.tracing.trace_callable`, so that it is
+        :func:`multibody.tracing.trace_callable`, so that it is
         compiled in (``plan.expressions``) instead of called back. A callable
         moves only if all its values trace and check out; the others stay
         callbacks. A traced callable is called a few extra times here.
@@ -385,65 +387,6 @@ def _parametrized(expr: sm.Expr, prefix: str) -> tuple[sm.Expr, dict]:
     return parametrize(expr, prefix)
 
 
-#: The dummy index of the parameter symbols :func:`parametrize` makes: fixed, so
-#: the same input gives the same compiled code in every process.
-_PARAMETER_INDEX = 73_019_417
-
-
-def parametrize(expr: sm.Expr, prefix: str) -> tuple[sm.Expr, dict]:
-    """``expr`` with its numbers replaced by parameter symbols, and their values.
-
-    The compiled code then takes the numbers at run time, like the
-    constants: ``5 sin(2 t)`` and ``6 sin(3 t)`` are one compiled function,
-    so a sweep over an amplitude written into an input never recompiles.
-    Numbers that shape the expression stay: 0, 1 and -1, and rational
-    exponents (``x**2``, ``sqrt(x)``).
-
-    Parameters
-    ----------
-    expr : sympy.Expr
-    prefix : str
-        Names the parameters (``{prefix}_0``, ...: SymPy Dummy symbols, printed
-        with a leading underscore, never equal to a user's symbol), one per slot.
-
-    Returns
-    -------
-    template : sympy.Expr
-    values : dict
-        ``{parameter symbol: float}``.
-
-    Examples
-    --------
-    >>> import sympy as sm
-    >>> t = sm.Symbol('t')
-    >>> template, values = parametrize(5 * sm.sin(2 * t) + t**2, 'r0')
-    >>> template
-    _r0_0*sin(_r0_1*t) + t**2
-    >>> sorted(values.values())
-    [2.0, 5.0]
-    """
-    values: dict = {}
-
-    def number(value) -> sm.Symbol:
-        symbol = sm.Dummy(f"{prefix}_{len(values)}", real=True, dummy_index=_PARAMETER_INDEX)
-        values[symbol] = float(value)
-        return symbol
-
-    def walk(node):
-        if node.is_Number:
-            if node in (sm.S.Zero, sm.S.One, sm.S.NegativeOne) or not node.is_finite:
-                return node
-            return number(node)
-        if not node.args or isinstance(node, (AppliedUndef, sm.Derivative)):
-            return node
-        if node.is_Pow and node.exp.is_Rational:
-            return node.func(walk(node.base), node.exp)
-        args = tuple(walk(a) for a in node.args)
-        return node.func(*args) if args != node.args else node
-
-    return walk(sm.sympify(expr)), values
-
-
 def _group(key) -> tuple:
     return tuple(key) if isinstance(key, tuple) else (key,)
 
@@ -477,16 +420,8 @@ def check_keys(specifieds: Mapping, symbols: tuple) -> None:
 
 
 def _traced(function, n_values, states, time, x0, t0, t_end):
-    return _tracer()(function, tuple(states), time, n_values, np.array(x0, dtype=float),
-                     float(t0), t_end)
-
-
-@lru_cache(maxsize=1)
-def _tracer():
-    # Imported on first use: the codegen package imports this module.
-    from .codegen.tracing import trace_callable
-
-    return trace_callable
+    return trace_callable(function, tuple(states), time, n_values, np.array(x0, dtype=float),
+                          float(t0), t_end)
 
 
 def _add_callable(plan: "InputPlan", function: Callable, slots: tuple, names: tuple,
