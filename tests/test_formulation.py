@@ -184,6 +184,38 @@ def test_auxiliary_speeds_are_formed_by_sympy_with_a_note():
     assert eom.reactions == (("reaction_ua", 0),)      # nothing pulls off the line
 
 
+def test_a_formulation_warning_names_the_line_that_made_the_system():
+    """Through System and the names multibody.equations and multibody.formulation give
+    equations_of_motion, a FormulationWarning points at the caller's line (here), not
+    into multibody: its filters and its once-per-line display are the user's."""
+    import multibody.formulation
+
+    q, u, ua, R = me.dynamicsymbols("q u ua R")
+    m = sm.symbols("m")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", q * N.x)
+    P.set_vel(N, u * N.x + ua * N.y)
+
+    def kane():
+        return me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u], u_auxiliary=[ua])
+    bodies, loads = [me.Particle("p", P, m)], [(P, -q * N.x)]
+    for make in (lambda: System(kane(), bodies=bodies, loads=loads),
+                 lambda: equations_of_motion(kane(), bodies, loads),
+                 lambda: multibody.formulation.equations_of_motion(kane(), bodies, loads)):
+        with pytest.warns(FormulationWarning, match="auxiliary speeds") as record:
+            make()
+        assert [w.filename for w in record] == [__file__]
+    ub = me.dynamicsymbols("ub")
+    P.set_vel(N, u * N.x + ua * N.y + ub * N.z)
+    formed = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u], u_auxiliary=[ua, ub])
+    formed.kanes_equations(bodies, [(P, -q * N.x + R * N.y + R * N.z)])
+    with pytest.warns(FormulationWarning, match="no reaction outputs") as record:
+        System(formed)
+    assert [w.filename for w in record] == [__file__]
+
+
 def test_an_orientation_that_is_a_rotation_only_on_a_constraint_is_formed_by_sympy():
     """A body oriented by a quaternion: its DCM is a rotation only where |q| = 1.
 

@@ -1,9 +1,10 @@
-"""Equations of motion taken from any of SymPy's three ways of forming them.
+"""The equations of motion in the one form all the numerical code reads, whoever formed them.
 
 A :class:`sympy.physics.mechanics.KanesMethod` after ``kanes_equations()``, a
 :class:`~sympy.physics.mechanics.LagrangesMethod` after
-``form_lagranges_equations()`` and a :class:`sympy.physics.mechanics.System`
-after ``form_eoms()`` all describe the same thing numerically:
+``form_lagranges_equations()``, a :class:`sympy.physics.mechanics.System`
+after ``form_eoms()`` and multibody's own forming all describe the same thing
+numerically:
 
 .. math::
 
@@ -13,8 +14,12 @@ after ``form_eoms()`` all describe the same thing numerically:
 
 with coordinates ``q``, speeds ``u``, constants ``p``, specified inputs ``r``
 and, for Lagrange's method with constraints, multipliers ``lambda`` that are
-solved for and dropped. :func:`equations_of_motion` brings each kind into that
-one form, :class:`EquationsOfMotion`, which is all the numerical code needs.
+solved for and dropped. :class:`EquationsOfMotion` is that one form, which is
+all the numerical code needs. Who makes it is not this module's business: it
+imports none of its formers. :func:`equations_of_motion` brings each kind of
+model into it by :mod:`multibody.formulation` (which takes what SymPy formed,
+or forms it itself), and names that function here for the code that imports it
+from here.
 
 Constrained systems also carry their constraints, which the integration
 alone does not enforce (it integrates their time derivatives):
@@ -33,6 +38,7 @@ the constraints are solved (:mod:`multibody.analysis.constraints`).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 
@@ -41,7 +47,6 @@ import sympy.physics.mechanics as me
 from sympy.core.function import AppliedUndef
 
 from . import dag
-from .errors import EquationsNotFormedError
 
 __all__ = ["EquationsOfMotion", "equations_of_motion", "symbol_name"]
 
@@ -292,118 +297,30 @@ class EquationsOfMotion:
         return [(symbol, expr) for (symbol, _), expr in zip(self.program, plain)]
 
 
+#: :func:`multibody.formulation.equations_of_motion`, which that package sets
+#: (:func:`set_former`) when it is imported: ``import multibody`` imports it, by
+#: :mod:`multibody.outputs`. The container so never imports who forms it.
+_former: Callable[..., EquationsOfMotion] | None = None
+
+
+def set_former(former: Callable[..., EquationsOfMotion]) -> None:
+    """Make ``former(eom_method, bodies, loads)`` what :func:`equations_of_motion` calls."""
+    global _former
+    _former = former
+
+
 def equations_of_motion(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
     """Take the equations of motion from a SymPy method, forming them if needed.
 
-    Parameters
-    ----------
-    eom_method : KanesMethod, LagrangesMethod or sympy.physics.mechanics.System
-        With its equations formed (``kanes_equations()``,
-        ``form_lagranges_equations()`` or ``form_eoms()``): they are taken as
-        they are. A KanesMethod or sympy System *not* formed yet is formed by
-        multibody (:func:`multibody.formulation.form_equations`), with
-        ``bodies`` and ``loads`` for a KanesMethod.
-    bodies, loads : list, optional
-        Only for an unformed KanesMethod: what ``kanes_equations`` would take.
+    :func:`multibody.formulation.equations_of_motion` (which see), by the name
+    the code that takes equations imports.
 
-    Returns
-    -------
-    EquationsOfMotion
-
-    Raises
-    ------
-    EquationsNotFormedError
-        If the equations have not been formed yet.
-    TypeError
-        If ``eom_method`` is none of the three kinds.
-    ModelError
-        If multibody forms the equations and the model is unusable.
+    Examples
+    --------
+    >>> from multibody.models.mass_spring_damper import derive
+    >>> equations_of_motion(derive().kane).coordinates
+    (x(t),)
     """
-    from .formulation import form_equations, is_unformed
-
-    if is_unformed(eom_method):
-        return form_equations(eom_method, bodies, loads)
-    if bodies is not None or loads is not None:
-        raise ValueError("bodies= and loads= are for a KanesMethod whose equations are not "
-                         "formed yet; this one's are (they used the bodies and loads given "
-                         "to kanes_equations)")
-    if isinstance(eom_method, me.System):
-        if eom_method.eom_method is None:
-            raise EquationsNotFormedError(
-                "the sympy System has no equations of motion yet: call form_eoms() first")
-        eom_method = eom_method.eom_method
-    if isinstance(eom_method, me.KanesMethod):
-        return _from_kane(eom_method)
-    if isinstance(eom_method, me.LagrangesMethod):
-        return _from_lagrange(eom_method)
-    raise TypeError(
-        "eom_method must be a KanesMethod, LagrangesMethod or sympy.physics.mechanics."
-        f"System, not {type(eom_method).__name__}")
-
-
-def _from_kane(kane: me.KanesMethod) -> EquationsOfMotion:
-    if getattr(kane, "_fr", None) is None or getattr(kane, "_frstar", None) is None:
-        raise EquationsNotFormedError(
-            "the KanesMethod has no equations of motion yet: call kanes_equations() first")
-    q, u = tuple(kane.q), tuple(kane.u)
-    try:
-        qdot = kane.kindiffdict()
-    except AttributeError as error:
-        raise EquationsNotFormedError(
-            "the KanesMethod was made without kd_eqs, so q' is unknown") from error
-    kinematics = sm.Matrix([qdot[qi.diff(me.dynamicsymbols._t)] for qi in q])
-    mass_matrix, forcing = sm.Matrix(kane.mass_matrix), sm.Matrix(kane.forcing)
-    constraints = kane_constraints(kane)
-    reactions = ()
-    if len(getattr(kane, "_uaux", ())):
-        from .outputs import auxiliary_reactions, auxiliary_zero
-
-        # Auxiliary speeds are zero in the motion (SymPy's mass_matrix_full and
-        # forcing_full set them so): never a state, never an input.
-        zero = auxiliary_zero(kane)
-        kinematics, mass_matrix, forcing = (m.xreplace(zero) for m in
-                                            (kinematics, mass_matrix, forcing))
-        constraints = {k: v.xreplace(zero) if isinstance(v, sm.MatrixBase) else v
-                       for k, v in constraints.items()}
-        eom = EquationsOfMotion(q, u, kinematics, mass_matrix, forcing, **constraints)
-        reactions = auxiliary_reactions(kane, eom.states, eom.specifieds)
-    return EquationsOfMotion(q, u, kinematics, mass_matrix, forcing, **constraints,
-                             reactions=reactions,
-                             auxiliary_speeds=tuple(getattr(kane, "_uaux", None) or ()))
-
-
-def kane_constraints(kane: me.KanesMethod) -> dict:
-    """A KanesMethod's constraints as :class:`EquationsOfMotion` takes them (formed or not).
-
-    Kane's method orders q and u as [independent, dependent]; its velocity
-    constraints are ``f_v = k_nh u + f_nh`` (q' already replaced by the speeds).
-    """
-    u = tuple(kane.u)
-    configuration = sm.Matrix(getattr(kane, "_f_h", None) or sm.Matrix())
-    k_nh, f_nh = getattr(kane, "_k_nh", None), getattr(kane, "_f_nh", None)
-    velocity = (sm.Matrix(k_nh) * sm.Matrix(u) + sm.Matrix(f_nh)) if k_nh else sm.Matrix()
-    return {"configuration_constraints": configuration, "velocity_constraints": velocity,
-            "dependent_coordinates": tuple(getattr(kane, "_qdep", ()) or ()),
-            "dependent_speeds": tuple(getattr(kane, "_udep", ()) or ())}
-
-
-def _from_lagrange(lagrange: me.LagrangesMethod) -> EquationsOfMotion:
-    if getattr(lagrange, "eom", None) is None:
-        raise EquationsNotFormedError(
-            "the LagrangesMethod has no equations of motion yet: call "
-            "form_lagranges_equations() first")
-    q = tuple(lagrange.q)
-    t = me.dynamicsymbols._t
-    speeds = tuple(qi.diff(t) for qi in q)
-    n = len(q)
-    # mass_matrix_full is [[I, 0], [0, M_aug]] over [q', q'', lambda]; its
-    # lower-right block is the square dynamic system, constraints included.
-    full_m, full_f = lagrange.mass_matrix_full, lagrange.forcing_full
-    configuration = sm.Matrix(getattr(lagrange, "_hol_coneqs", None) or sm.Matrix())
-    velocity = sm.Matrix(getattr(lagrange, "coneqs", None) or sm.Matrix())
-    return EquationsOfMotion(q, speeds, sm.Matrix(speeds), sm.Matrix(full_m[n:, n:]),
-                             sm.Matrix(full_f[n:, :]),
-                             configuration_constraints=configuration,
-                             velocity_constraints=velocity,
-                             dependent_coordinates=None if len(configuration) else (),
-                             dependent_speeds=None if len(velocity) else ())
+    if _former is None:     # not reached after import multibody (see _former)
+        raise RuntimeError("no former of equations: import multibody.formulation")
+    return _former(eom_method, bodies, loads)

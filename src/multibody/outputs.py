@@ -34,7 +34,6 @@ True
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Mapping
 
 import numpy as np
@@ -44,6 +43,7 @@ from sympy.core.function import AppliedUndef
 
 from .equations import EquationsOfMotion, symbol_name
 from .errors import InputError
+from .formulation.formed import auxiliary_reactions, auxiliary_zero
 from .keys import SymbolDict
 
 __all__ = ["OutputDict", "check_output", "output_symbols", "kinetic_energy",
@@ -198,101 +198,6 @@ def velocity(point: me.Point, frame: me.ReferenceFrame, name: str | None = None,
     name = name or point.name
     return {f"{name}_v{axis}": vector.dot(unit)
             for axis, unit in zip("xyz", (axes.x, axes.y, axes.z))}
-
-
-def auxiliary_zero(kane: me.KanesMethod) -> dict:
-    """``{u_aux: 0, u_aux': 0}``: Kane's auxiliary speeds are zero in the motion."""
-    aux = list(getattr(kane, "_uaux", None) or ())
-    t = me.dynamicsymbols._t
-    return {**dict.fromkeys(aux, sm.S.Zero), **{ua.diff(t): sm.S.Zero for ua in aux}}
-
-
-def auxiliary_reactions(kane: me.KanesMethod, states, specifieds) -> tuple:
-    """The noncontributing forces a formed KanesMethod's auxiliary speeds expose.
-
-    Kane's auxiliary equation of each auxiliary speed ``u_a`` is ``F_a + F*_a``
-    with the speed at zero (``kane.auxiliary_eqs``); the constraint supplies
-    the rest. Where the loads carry unknown forces (functions of time that
-    are in the auxiliary equations only, as ``R(t)`` along a rod), one per
-    auxiliary speed, the equations are solved for them and each is named as
-    the force (``'R'``). Along an auxiliary speed that no unknown force acts
-    along, the generalized reaction ``-(F_a + F*_a)`` is named
-    ``'reaction_<u_a>'``.
-    Both are expressions of the states, their derivatives, the inputs and
-    the constants, evaluated as outputs along a run.
-
-    Parameters
-    ----------
-    kane : KanesMethod
-        With ``kanes_equations()`` done.
-    states, specifieds : sequence
-        The system's states and specified inputs (known along a run).
-
-    Returns
-    -------
-    tuple of (str, sympy.Expr)
-        Empty without auxiliary speeds; without the unknown forces (and a
-        :class:`FormulationWarning`) when their equations do not determine them.
-
-    Examples
-    --------
-    >>> import sympy as sm, sympy.physics.mechanics as me
-    >>> q, u, ua, R = me.dynamicsymbols('q u ua R')
-    >>> m, l, g = sm.symbols('m l g')
-    >>> N = me.ReferenceFrame('N'); A = N.orientnew('A', 'Axis', (q, N.z))
-    >>> A.set_ang_vel(N, u * N.z)
-    >>> O = me.Point('O'); O.set_vel(N, 0); P = O.locatenew('P', -l * A.y)
-    >>> P.set_vel(N, l * u * A.x + ua * A.y)        # ua: along the rod
-    >>> kane = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u], u_auxiliary=[ua])
-    >>> _ = kane.kanes_equations([me.Particle('bob', P, m)], [(P, -m * g * N.y + R * A.y)])
-    >>> (name, tension), = auxiliary_reactions(kane, [q, u], [])
-    >>> name, sm.simplify(tension)
-    ('R', m*(g*cos(q(t)) + l*u(t)**2))
-    """
-    from .formulation import FormulationWarning
-
-    zero = auxiliary_zero(kane)
-    if not zero:
-        return ()
-    aux = list(kane._uaux)
-    equations = [sm.sympify(e).xreplace(zero) for e in kane.auxiliary_eqs]
-    known = set(states) | set(specifieds)
-    found = [{f for f in e.atoms(AppliedUndef) if f not in known} for e in equations]
-    unknown = sorted(set().union(*found), key=sm.default_sort_key)
-    # An auxiliary speed no unknown force acts along: its generalized reaction.
-    out = [(f"reaction_{symbol_name(ua)}", -e)
-           for ua, e, f in zip(aux, equations, found) if not f]
-    if not unknown:
-        return tuple(out)
-    equations = [e for e, f in zip(equations, found) if f]
-    names = ", ".join(map(str, unknown))
-    why = None
-    if len(unknown) != len(equations):
-        why = (f"{len(equations)} auxiliary equation(s) contain them, not one per force")
-    else:
-        try:
-            coefficients, rest = sm.linear_eq_to_matrix(equations, unknown)
-        except ValueError:                      # NonlinearError is one
-            coefficients = None
-        if coefficients is None or coefficients.atoms(AppliedUndef) & set(unknown):
-            why = f"the auxiliary equations are not linear in {names}"
-        else:
-            try:
-                solution = list(coefficients.LUsolve(rest))
-            except (ValueError, ZeroDivisionError):
-                solution = None
-            if solution is None or any(s.has(sm.nan, sm.zoo) for s in solution):
-                why = f"the auxiliary equations do not determine {names}"
-    if why is None:
-        left = set().union(*(s.atoms(AppliedUndef) for s in solution)) - known
-        if left:
-            why = f"the solved forces contain {', '.join(map(str, left))}"
-    if why is not None:
-        warnings.warn(f"multibody: no reaction outputs for {names}: {why} (give one unknown "
-                      "force per auxiliary speed, applied along it)", FormulationWarning,
-                      stacklevel=5)
-        return tuple(out)
-    return tuple(out) + tuple((symbol_name(f), value) for f, value in zip(unknown, solution))
 
 
 def constraint_forces(kane: me.KanesMethod, forces, names=None) -> dict:

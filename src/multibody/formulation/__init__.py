@@ -1,5 +1,17 @@
-"""multibody forms the equations of motion itself, for models of any size.
+"""From a model to its equations of motion: taken as SymPy formed them, or formed here.
 
+The package owns how a ``KanesMethod``, a ``LagrangesMethod`` or a sympy
+``System`` becomes an :class:`~multibody.equations.EquationsOfMotion`:
+:func:`equations_of_motion` takes what SymPy formed
+(:mod:`~multibody.formulation.formed`) or forms it
+(:mod:`~multibody.formulation.description`, :mod:`~multibody.formulation.kane`,
+:mod:`~multibody.formulation.program`). It may import :mod:`multibody.equations`
+(the container it fills), :mod:`multibody.errors`, :mod:`multibody.progress` and
+SymPy, never what builds on the equations (codegen, integrators, the System); at
+its import it tells :mod:`multibody.equations` who forms
+(:func:`~multibody.equations.set_former`), so the container imports none of it.
+
+multibody forms the equations of motion itself, for models of any size.
 Give :class:`multibody.System` a ``KanesMethod`` whose ``kanes_equations()``
 has not been called (with ``bodies=`` and ``loads=``), or a sympy ``System``
 whose ``form_eoms()`` has not been called, and :func:`form_equations` forms
@@ -39,17 +51,68 @@ import warnings
 import sympy as sm
 import sympy.physics.mechanics as me
 
-from ..equations import EquationsOfMotion, equations_of_motion
-from ..errors import ModelError
-from .description import LagrangeStyle, NotOriented, Unsupported, describe, is_unformed
-from .kane import form_program
+from .. import equations
+from ..equations import EquationsOfMotion
+from ..errors import EquationsNotFormedError, ModelError
 from ..progress import progress_bar
+from .description import LagrangeStyle, NotOriented, Unsupported, describe, is_unformed
+from .formed import (
+    FormulationWarning,
+    _from_kane,
+    _from_lagrange,
+    kane_constraints,
+    outside_multibody,
+)
+from .kane import form_program
 
-__all__ = ["FormulationWarning", "form_equations", "is_unformed"]
+__all__ = ["FormulationWarning", "equations_of_motion", "form_equations", "is_unformed"]
 
 
-class FormulationWarning(UserWarning):
-    """multibody handed the forming to SymPy; the message says why."""
+def equations_of_motion(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
+    """Take the equations of motion from a SymPy method, forming them if needed.
+
+    Parameters
+    ----------
+    eom_method : KanesMethod, LagrangesMethod or sympy.physics.mechanics.System
+        With its equations formed (``kanes_equations()``,
+        ``form_lagranges_equations()`` or ``form_eoms()``): they are taken as
+        they are. A KanesMethod or sympy System *not* formed yet is formed by
+        multibody (:func:`multibody.formulation.form_equations`), with
+        ``bodies`` and ``loads`` for a KanesMethod.
+    bodies, loads : list, optional
+        Only for an unformed KanesMethod: what ``kanes_equations`` would take.
+
+    Returns
+    -------
+    EquationsOfMotion
+
+    Raises
+    ------
+    EquationsNotFormedError
+        If the equations have not been formed yet.
+    TypeError
+        If ``eom_method`` is none of the three kinds.
+    ModelError
+        If multibody forms the equations and the model is unusable.
+    """
+    if is_unformed(eom_method):
+        return form_equations(eom_method, bodies, loads)
+    if bodies is not None or loads is not None:
+        raise ValueError("bodies= and loads= are for a KanesMethod whose equations are not "
+                         "formed yet; this one's are (they used the bodies and loads given "
+                         "to kanes_equations)")
+    if isinstance(eom_method, me.System):
+        if eom_method.eom_method is None:
+            raise EquationsNotFormedError(
+                "the sympy System has no equations of motion yet: call form_eoms() first")
+        eom_method = eom_method.eom_method
+    if isinstance(eom_method, me.KanesMethod):
+        return _from_kane(eom_method)
+    if isinstance(eom_method, me.LagrangesMethod):
+        return _from_lagrange(eom_method)
+    raise TypeError(
+        "eom_method must be a KanesMethod, LagrangesMethod or sympy.physics.mechanics."
+        f"System, not {type(eom_method).__name__}")
 
 
 def form_equations(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
@@ -87,10 +150,8 @@ def form_equations(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
     except Unsupported as why:
         warnings.warn(f"multibody: SymPy's kanes_equations() forms these equations, "
                       f"not multibody, because {why} (slow for big models)",
-                      FormulationWarning, stacklevel=4)
+                      FormulationWarning, stacklevel=outside_multibody())
         return equations_of_motion(desc.fallback())
-    from ..equations import kane_constraints
-
     return EquationsOfMotion(desc.q, desc.u, sm.Matrix(formed.kinematics),
                              sm.Matrix(formed.mass_matrix), sm.Matrix(formed.forcing),
                              program=tuple(formed.program),
@@ -125,5 +186,11 @@ def _by_sympy(eom_method, form, why: Unsupported, who: str) -> EquationsOfMotion
         raise ModelError(f"{why}; {who} cannot form it either ({type(error).__name__}: "
                          f"{error})") from error
     warnings.warn(f"multibody: {who} forms these equations, not multibody, because {why} "
-                  "(slow for big models)", FormulationWarning, stacklevel=5)
+                  "(slow for big models)", FormulationWarning,
+                  stacklevel=outside_multibody())
     return equations_of_motion(formed)
+
+
+# multibody.equations.equations_of_motion, the name the takers of equations import,
+# hands its models to this one: the container imports none of its formers.
+equations.set_former(equations_of_motion)
