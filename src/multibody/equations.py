@@ -146,7 +146,7 @@ class EquationsOfMotion:
     #: Kane's auxiliary speeds (``u_auxiliary``): zero, in no equation.
     auxiliary_speeds: tuple = ()
 
-    def with_constants(self, extra) -> "EquationsOfMotion":
+    def with_constants(self, extra) -> EquationsOfMotion:
         """These equations with ``extra`` constants in ``p`` as well.
 
         What was already worked out about the equations (their symbols,

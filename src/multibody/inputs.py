@@ -31,18 +31,17 @@ returns an :class:`InputPlan` that the numerical backends consume.
 
 from __future__ import annotations
 
+import numbers
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
-
-import numbers
 
 import numpy as np
 import sympy as sm
 from sympy.core.function import AppliedUndef
 
 from .equations import symbol_name
-from .errors import InputError, UnknownSymbolError
+from .errors import InputError
 from .keys import resolve_key
 from .parameters import parametrize
 from .tracing import trace_callable
@@ -405,10 +404,10 @@ def check_keys(specifieds: Mapping, symbols: tuple) -> None:
     --------
     >>> import sympy.physics.mechanics as me
     >>> F, G = me.dynamicsymbols('F G')
-    >>> check_keys({G: 1.0}, (F,))
+    >>> check_keys({G: 1.0}, (F,))  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    multibody.errors.UnknownSymbolError: specifieds has the key G(t), which is not one of this system's specified inputs (they are: F)
+    multibody.errors.UnknownSymbolError: specifieds has the key G(t), ... inputs (they are: F)
     """
     given = set()
     for key in specifieds:
@@ -424,7 +423,7 @@ def _traced(function, n_values, states, time, x0, t0, t_end):
                           float(t0), t_end)
 
 
-def _add_callable(plan: "InputPlan", function: Callable, slots: tuple, names: tuple,
+def _add_callable(plan: InputPlan, function: Callable, slots: tuple, names: tuple,
                   states: tuple, time, x0, t0: float, t_end: float, trace: bool) -> None:
     """Plan ``function(x, t)`` for ``slots``: as traced expressions if it traces, else called."""
     callback = Callback(function, slots, names)

@@ -17,10 +17,10 @@ Examples
 >>> m, k = sm.symbols('m k')
 >>> resolve_key('k', (m, k), 'constants')
 k
->>> resolve_key(sm.Symbol('m', positive=True), (m, k), 'constants')
+>>> resolve_key(sm.Symbol('m', positive=True), (m, k), 'constants')  # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-multibody.errors.UnknownSymbolError: constants has the key m, which is not one of this system's constants: the system's m is Symbol('m'), this key is Symbol('m', positive=True) (the same name, other assumptions). Use the system's symbol, or the name 'm'
+multibody.errors.UnknownSymbolError: ... this key is Symbol('m', positive=True) (the same name...
 """
 
 from __future__ import annotations
@@ -70,7 +70,8 @@ def _look_alike(key, symbol) -> str:
         return (f"this key is the function of time {key}, but the system's "
                 f"{symbol_name(symbol)} is the constant {sm.srepr(symbol)} (make it with "
                 f"sympy.symbols({symbol_name(symbol)!r}))")
-    return f"the system's {symbol_name(symbol)} is {_describe(symbol)}, this key is {_describe(key)}"
+    return (f"the system's {symbol_name(symbol)} is {_describe(symbol)}, "
+            f"this key is {_describe(key)}")
 
 
 def resolve_key(key, allowed: Iterable, what: str, hint: str = ""):
@@ -199,7 +200,7 @@ class SymbolDict(dict):
             raise KeyError(key) from None
 
     def get(self, key, default=None):
-        return self[key] if key in self else default
+        return self[key] if key in self else default  # noqa: SIM401 - this is get
 
     def pop(self, key, *default):
         if key in self:
@@ -288,16 +289,16 @@ class SymbolSet(Set):
         return "SymbolSet({" + ", ".join(map(str, self._items)) + "})"
 
     # The named methods of a set (the operators come from collections.abc.Set).
-    def union(self, *others) -> "SymbolSet":
+    def union(self, *others) -> SymbolSet:
         return SymbolSet(self._set.union(*others))
 
-    def intersection(self, *others) -> "SymbolSet":
+    def intersection(self, *others) -> SymbolSet:
         return SymbolSet(self._set.intersection(*others))
 
-    def difference(self, *others) -> "SymbolSet":
+    def difference(self, *others) -> SymbolSet:
         return SymbolSet(self._set.difference(*others))
 
-    def symmetric_difference(self, other) -> "SymbolSet":
+    def symmetric_difference(self, other) -> SymbolSet:
         return SymbolSet(self._set.symmetric_difference(other))
 
     def issubset(self, other) -> bool:
@@ -306,5 +307,5 @@ class SymbolSet(Set):
     def issuperset(self, other) -> bool:
         return self._set.issuperset(other)
 
-    def copy(self) -> "SymbolSet":
+    def copy(self) -> SymbolSet:
         return self

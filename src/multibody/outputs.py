@@ -240,7 +240,7 @@ def constraint_forces(kane: me.KanesMethod, forces, names=None) -> dict:
                          "coefficient matrix is singular)")
     solution = coefficients.LUsolve(rest)
     names = names or [symbol_name(f) for f in forces]
-    return {name: value for name, value in zip(names, solution)}
+    return dict(zip(names, solution))
 
 
 def evaluate_along(functions, engine, times, states, p, plan, needs_derivatives: bool

@@ -40,10 +40,11 @@ never again during the integration. A function that must run at every step
 
 from __future__ import annotations
 
+import contextlib
 import operator
 import weakref
-from functools import lru_cache
 from collections.abc import Callable, Sequence
+from functools import lru_cache
 
 import numpy as np
 import sympy as sm
@@ -235,9 +236,8 @@ def _points(x0_bytes: bytes, n: int, t0: float, t_end: float | None) -> tuple:
     span = (t_end - t0) if t_end is not None and t_end > t0 else 10.0
     scale = np.maximum(1.0, np.abs(x0))
     points = [(x0.copy(), float(t0))]
-    for _ in range(N_SAMPLES):
-        points.append((x0 + scale * rng.standard_normal(x0.size),
-                       float(t0 + span * rng.uniform(0.0, 1.0))))
+    points.extend((x0 + scale * rng.standard_normal(x0.size),
+                   float(t0 + span * rng.uniform(0.0, 1.0))) for _ in range(N_SAMPLES))
     return tuple(points)
 
 
@@ -373,10 +373,8 @@ def _remembered(function) -> dict:
 
 
 def _remember(function, key, record) -> None:
-    try:
+    with contextlib.suppress(TypeError):   # not weak-referenceable or not hashable
         _TRACES.setdefault(function, {})[key] = record
-    except TypeError:
-        pass
 
 
 def _verified(function, exprs, states, time, x0, t0, t_end, samples: int = N_SAMPLES) -> bool:

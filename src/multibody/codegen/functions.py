@@ -57,8 +57,8 @@ __all__ = ["ConstraintFunctions", "LinearFunctions", "TrajectoryFunctions",
            "derivative_rule", "uses_compiler"]
 
 _P = ctypes.c_void_p
-_SIGNATURE = "double t, const double *x, const double *xd, const double *p, " \
-             "const double *r, const double *c, double *out"
+_SIGNATURE = ("double t, const double *x, const double *xd, const double *p, "
+              "const double *r, const double *c, double *out")
 _ARGS = "t, x, xd, p, r, c, out"
 
 
@@ -410,8 +410,8 @@ class _CConstraints(ConstraintFunctions):
             return [_PRELUDE, "#include <stdlib.h>\n#include <string.h>\n",
                     _vector_source("mb_constraints", exprs, names),
                     _jacobian_source("mb_constraints_jac", exprs, self._variables(), names),
-                    f"int mb_constraints_jac_k({_SIGNATURE})\n{{\n"
-                    f"    return mb_constraints_jac({_ARGS});\n}}\n"]
+                    (f"int mb_constraints_jac_k({_SIGNATURE})\n{{\n"
+                     f"    return mb_constraints_jac({_ARGS});\n}}\n")]
 
         self._empty = np.zeros(1)
         _build_library("constraints", [expression_digest(eom.constraint_expressions()),
@@ -505,7 +505,7 @@ class TrajectoryFunctions:
         r = plain["r"]
         inputs = {r[slot]: equations.to_plain(expr) for slot, expr in expressions.items()}
         rule = dict(derivative_rule(equations))
-        rule.update({s: c for s, c in zip(parameters, _c_symbols(len(parameters)))})
+        rule.update(zip(parameters, _c_symbols(len(parameters))))
 
         def plain_of(expr):
             # Derivatives and parameters first (xreplace is top-down, so a
@@ -553,7 +553,8 @@ void mb_outputs_many(int n, const double *times, const double *x, const double *
 {{
     for (int i = 0; i < n; ++i)
         mb_outputs(times[i], x + (size_t)i * {self.n_x}, xd + (size_t)i * {self.n_x}, p,
-                   r + (size_t)i * {max(self.n_r, 1)}, c, out + (size_t)i * {max(self.n_outputs, 1)});
+                   r + (size_t)i * {max(self.n_r, 1)}, c,
+                   out + (size_t)i * {max(self.n_outputs, 1)});
 }}
 """
 

@@ -107,8 +107,8 @@ def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tupl
     if small:
         body = ["static void mb_constants(const double *p, double *k)", "{",
                 "    (void)p; (void)k;", *constant_lines, "}", "",
-                "static void mb_eval(double t, const double *x, const double *p, "
-                "const double *k, const double *r, double *kin, double *M, double *f)", "{",
+                ("static void mb_eval(double t, const double *x, const double *p, "
+                 "const double *k, const double *r, double *kin, double *M, double *f)"), "{",
                 "    (void)t; (void)x; (void)p; (void)k; (void)r;", *eval_lines, "}", ""]
         return "\n".join(head + body), []
 

@@ -173,7 +173,7 @@ def _by_sympy(eom_method, form, why: Unsupported, who: str) -> EquationsOfMotion
     """
     try:
         formed = form()
-    except Exception as error:  # noqa: BLE001 - any failure of SymPy's: ours says more
+    except Exception as error:  # any failure of SymPy's: ours says more
         if isinstance(eom_method, me.System):
             eom_method._eom_method = None
         else:

@@ -88,8 +88,8 @@ def _pieces(vector) -> dict:
 class _Node:
     """One vector of a tree: its increment over the parent and its numbers."""
 
-    __slots__ = ("parent", "delta", "cols", "prefix", "children", "owner", "_value",
-                 "_total", "_dtotal", "mass", "force", "inertia", "index")
+    __slots__ = ("_dtotal", "_total", "_value", "children", "cols", "delta", "force", "index",
+                 "inertia", "mass", "owner", "parent", "prefix")
 
     def __init__(self, parent, delta: dict, owner, index: int):
         self.parent = parent
@@ -293,7 +293,7 @@ class _Former:
         cols: dict = {}
         for frame, c in self._converted(node):
             free = set().union(*(x.free_symbols for x in c))
-            used = sorted((index[s] for s in free if s in index))
+            used = sorted(index[s] for s in free if s in index)
             if not used:
                 continue
             rot = self.R(frame)
