@@ -32,7 +32,7 @@ returns an :class:`InputPlan` that the numerical backends consume.
 from __future__ import annotations
 
 import numbers
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
 
@@ -244,7 +244,7 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
     index = {s: i for i, s in enumerate(symbols)}
     plan = InputPlan(tuple(symbols), np.zeros(len(symbols)))
     allowed = set(states) | set(constants) | {time}
-    given = set()
+    given: set = set()
     for key, value in (specifieds or {}).items():
         group = _group(key)
         given.update(group)
@@ -390,7 +390,7 @@ def _group(key) -> tuple:
     return tuple(key) if isinstance(key, tuple) else (key,)
 
 
-def check_keys(specifieds: Mapping, symbols: tuple) -> None:
+def check_keys(specifieds: Mapping, symbols: Collection) -> None:
     """Check that every key of ``specifieds`` names the system's specified symbols.
 
     Raises
@@ -424,7 +424,8 @@ def _traced(function, n_values, states, time, x0, t0, t_end):
 
 
 def _add_callable(plan: InputPlan, function: Callable, slots: tuple, names: tuple,
-                  states: tuple, time, x0, t0: float, t_end: float, trace: bool) -> None:
+                  states: tuple, time, x0, t0: float, t_end: float | None,
+                  trace: bool) -> None:
     """Plan ``function(x, t)`` for ``slots``: as traced expressions if it traces, else called."""
     callback = Callback(function, slots, names)
     # Called once at (x0, t0), traced or not: a trace reads text ('1') and

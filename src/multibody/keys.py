@@ -223,7 +223,9 @@ class SymbolDict(dict):
         for key, value in items:
             self[key] = value
 
-    def __ior__(self, other):
+    # (mypy holds an __ior__ of a dict subclass to dict.__or__'s generic overloads,
+    # which no signature of an in-place update meets)
+    def __ior__(self, other):  # type: ignore[misc]
         self.update(other)
         return self
 

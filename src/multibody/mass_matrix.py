@@ -105,6 +105,7 @@ def singular_unknowns(eom: EquationsOfMotion) -> tuple[list[str], bool]:
         if not small.any():
             return [], True
         null = vh[small]
+    assert null is not None     # the loop returned, or found it at both seeds
     weight = np.abs(null).max(axis=0)
     return [names[i] for i in np.flatnonzero(weight > 1e-6 * weight.max())], False
 

@@ -29,6 +29,7 @@ True
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 
 import sympy as sm
 
@@ -93,7 +94,7 @@ def _function(name: str, params: str, args: str, targets: list[str], exprs: list
 
 
 def _chunked(name: str, params: str, args: str, statements: list[str],
-             arrays: list[tuple[str, int]], heap: bool = False, setup: list[str] = ()) -> str:
+             arrays: list[tuple[str, int]], heap: bool = False, setup: Sequence[str] = ()) -> str:
     """``name`` calling helper functions of ``_CHUNK`` statements each.
 
     The ``arrays`` (name, size) hold the temporaries shared between helpers:

@@ -170,8 +170,9 @@ def _build_library(kind: str, key_parts: list[str], parts, use) -> None:
 
     # Every library (quick, optimized, swapped in later) is loaded by the cache's
     # checked loader (cache.load_library): never by a path that was not checked.
-    staged = StagedLibrary(lambda compiler: _key(kind, key_parts, compiler), find_compiler(),
-                           build)
+    compiler = find_compiler()
+    assert compiler is not None, "the callers ask uses_compiler first"
+    staged = StagedLibrary(lambda compiler: _key(kind, key_parts, compiler), compiler, build)
     use(staged.lib)
     staged.start(lambda path, lib: use(lib))
 
@@ -208,7 +209,7 @@ class _CLinear(LinearFunctions):
             return [model_source(eom, flat, prep), _jacobian_xr_source(eom, prep),
                     _static("solve.c"), _static("linear.c")]
 
-        self._k = (None, None)
+        self._k: tuple = (None, None)    # (the p it was computed for, k)
         _build_library("linear", [expression_digest(eom.expressions()),
                                   expression_digest([x for pair in eom.program for x in pair]),
                                   *symbol_parts(eom)], parts, self._use)

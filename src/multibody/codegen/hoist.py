@@ -144,7 +144,8 @@ class _Hoister:
             # hoist the numbers inside it.
             result = expr.func(*[self.rewrite(a) for a in expr.args])
         elif expr.is_Add:
-            fixed, groups = [], {}
+            fixed: list = []
+            groups: dict = {}
             for term in expr.args:
                 if not self.varying(term):
                     fixed.append(term)

@@ -141,7 +141,7 @@ def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tupl
         return "\n".join(head + prototypes + [""] + definitions + callers), []
     # Split: main declares mb_constants and mb_eval (solve.c calls them); the
     # parts define them and the chunk functions, balanced by statements.
-    spread = [[] for _ in range(parts)]
+    spread: list[list] = [[] for _ in range(parts)]
     sizes = [0] * parts
     for function in sorted(functions, key=lambda f: -len(f[2])):
         j = sizes.index(min(sizes))

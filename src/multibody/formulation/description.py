@@ -15,6 +15,7 @@ SymPy and says so).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import sympy as sm
@@ -79,7 +80,7 @@ class Description:
     bodies: list
     loads: list
     qdot_map: dict
-    fallback: object            # forms with SymPy: returns the formed method
+    fallback: Callable[[], object]  # forms with SymPy: returns the formed method
     n_dep: int = 0
     kane: object = None         # the constrained KanesMethod (its constraints go along)
     ars: sm.Matrix | None = None
@@ -225,7 +226,7 @@ def solve_kdes(kdes, q, u) -> dict:
             parent[i] = parent[parent[i]]
             i = parent[i]
         return i
-    owner = {}
+    owner: dict = {}
     for i, s in enumerate(used):
         if not s:
             raise ModelError(f"the kinematic equation {kdes[i]} = 0 has no coordinate rate q'")

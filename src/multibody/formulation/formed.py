@@ -193,12 +193,13 @@ def auxiliary_reactions(kane: me.KanesMethod, states, specifieds) -> tuple:
             if solution is None or any(s.has(sm.nan, sm.zoo) for s in solution):
                 why = f"the auxiliary equations do not determine {names}"
     if why is None:
+        assert solution is not None     # else why says what is wrong
         left = set().union(*(s.atoms(AppliedUndef) for s in solution)) - known
-        if left:
-            why = f"the solved forces contain {', '.join(map(str, left))}"
-    if why is not None:
-        warnings.warn(f"multibody: no reaction outputs for {names}: {why} (give one unknown "
-                      "force per auxiliary speed, applied along it)", FormulationWarning,
-                      stacklevel=outside_multibody())
-        return tuple(out)
-    return tuple(out) + tuple((symbol_name(f), value) for f, value in zip(unknown, solution))
+        if not left:
+            return tuple(out) + tuple((symbol_name(f), value)
+                                      for f, value in zip(unknown, solution))
+        why = f"the solved forces contain {', '.join(map(str, left))}"
+    warnings.warn(f"multibody: no reaction outputs for {names}: {why} (give one unknown "
+                  "force per auxiliary speed, applied along it)", FormulationWarning,
+                  stacklevel=outside_multibody())
+    return tuple(out)

@@ -98,7 +98,10 @@ class _Node:
         self.index = index
         self.cols: dict = {}        # speed index -> 3 atoms: d delta / d u_r
         self.prefix: dict = {}      # speed index -> 3 atoms: partials of the whole vector
-        self._value = self._total = self._dtotal = None
+        # The 3-vectors made on first use (value, total, its derivative).
+        self._value: tuple | None = None
+        self._total: tuple | None = None
+        self._dtotal: tuple | None = None
         self.mass: list = []        # masses of bodies whose vector this is
         self.force: list = []       # 3-vectors applied here (loads, inertia forces)
         self.inertia: list = []     # 3x3 inertias in N of bodies whose frame this is
@@ -113,8 +116,8 @@ class _Former:
         self._conv_memo: dict = {}
         self._R: dict = {self.N: _IDENTITY}
         self._frame_parent: dict | None = None
-        self._trees = {"T": {}, "R": {}}        # key -> node
-        self._nodes = {"T": [], "R": []}
+        self._trees: dict[str, dict] = {"T": {}, "R": {}}        # key -> node
+        self._nodes: dict[str, list[_Node]] = {"T": [], "R": []}
         self._kdot: dict = {}
         self.kin = [self.prog.emit(k) for k in desc.kinematics]
 
@@ -353,6 +356,7 @@ class _Former:
                 own = self.prog.emit3(out)
                 n._dtotal = own if n.parent is None else self.prog.emit3(
                     add3(n.parent._dtotal, own))
+        assert start._dtotal is not None      # start is the chain's first
         return start._dtotal
 
     # -- bodies and loads -----------------------------------------------------------------
@@ -463,25 +467,25 @@ class _Former:
         d, prog = self.d, self.prog
         n_u = len(d.xu)
         lower: dict = {}
-        forcing = [[] for _ in range(n_u)]
+        forcing: list[list] = [[] for _ in range(n_u)]
         for kind in ("T", "R"):
             nodes = self._nodes[kind]
             # children after parents in creation order: sum from the leaves up
-            sums_m = [None] * len(nodes)
-            sums_f = [None] * len(nodes)
-            sums_i = [None] * len(nodes)
-            children = [[] for _ in nodes]
+            sums_m: list = [None] * len(nodes)
+            sums_f: list = [None] * len(nodes)
+            sums_i: list = [None] * len(nodes)
+            children: list[list[int]] = [[] for _ in nodes]
             for n in nodes:
                 if n.parent is not None:
                     children[n.parent.index].append(n.index)
             for n in reversed(nodes):
                 k = n.index
-                f = ZERO3
+                f3 = ZERO3
                 for v in n.force:
-                    f = add3(f, v)
+                    f3 = add3(f3, v)
                 for c in children[k]:
-                    f = add3(f, sums_f[c])
-                sums_f[k] = prog.emit3(f)
+                    f3 = add3(f3, sums_f[c])
+                sums_f[k] = prog.emit3(f3)
                 if kind == "T":
                     m = sm.Add(*n.mass, *(sums_m[c] for c in children[k]))
                     sums_m[k] = prog.emit(m)
@@ -539,6 +543,7 @@ class _Former:
     def _reduce(self, mass, f):
         """Kane's rows for dependent speeds: ``M_ind + A^T M_dep`` and the constraints."""
         d, prog = self.d, self.prog
+        assert d.ars is not None and d.k_dnh is not None and d.f_dnh is not None  # n_dep > 0
         o, m = len(d.xu), d.n_dep
         p = o - m
         ars = [[prog.emit(self.conv(d.ars[i, j])) for j in range(p)] for i in range(m)]
