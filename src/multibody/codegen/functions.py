@@ -47,17 +47,18 @@ import sympy as sm
 
 from ..dag import gc_paused
 from ..equations import EquationsOfMotion
-from .c_printer import (_PRELUDE, _Printer, _chunked, _function, _names, forward_mode,
-                        model_source, prepare, residual_program)
+from .c_expression import _names, _Printer
+from .c_printer import _PRELUDE, _chunked, _function, forward_mode, model_source, residual_program
 from .fingerprint import cache_key, expression_digest, symbol_parts
+from .prepared import prepare
 
 __all__ = ["ConstraintFunctions", "LinearFunctions", "TrajectoryFunctions",
            "constraint_functions", "linear_functions", "trajectory_functions",
            "derivative_rule", "uses_compiler"]
 
 _P = ctypes.c_void_p
-_SIGNATURE = "double t, const double *x, const double *xd, const double *p, " \
-             "const double *r, const double *c, double *out"
+_SIGNATURE = ("double t, const double *x, const double *xd, const double *p, "
+              "const double *r, const double *c, double *out")
 _ARGS = "t, x, xd, p, r, c, out"
 
 
@@ -169,8 +170,9 @@ def _build_library(kind: str, key_parts: list[str], parts, use) -> None:
 
     # Every library (quick, optimized, swapped in later) is loaded by the cache's
     # checked loader (cache.load_library): never by a path that was not checked.
-    staged = StagedLibrary(lambda compiler: _key(kind, key_parts, compiler), find_compiler(),
-                           build)
+    compiler = find_compiler()
+    assert compiler is not None, "the callers ask uses_compiler first"
+    staged = StagedLibrary(lambda compiler: _key(kind, key_parts, compiler), compiler, build)
     use(staged.lib)
     staged.start(lambda path, lib: use(lib))
 
@@ -207,7 +209,7 @@ class _CLinear(LinearFunctions):
             return [model_source(eom, flat, prep), _jacobian_xr_source(eom, prep),
                     _static("solve.c"), _static("linear.c")]
 
-        self._k = (None, None)
+        self._k: tuple = (None, None)    # (the p it was computed for, k)
         _build_library("linear", [expression_digest(eom.expressions()),
                                   expression_digest([x for pair in eom.program for x in pair]),
                                   *symbol_parts(eom)], parts, self._use)
@@ -409,8 +411,8 @@ class _CConstraints(ConstraintFunctions):
             return [_PRELUDE, "#include <stdlib.h>\n#include <string.h>\n",
                     _vector_source("mb_constraints", exprs, names),
                     _jacobian_source("mb_constraints_jac", exprs, self._variables(), names),
-                    f"int mb_constraints_jac_k({_SIGNATURE})\n{{\n"
-                    f"    return mb_constraints_jac({_ARGS});\n}}\n"]
+                    (f"int mb_constraints_jac_k({_SIGNATURE})\n{{\n"
+                     f"    return mb_constraints_jac({_ARGS});\n}}\n")]
 
         self._empty = np.zeros(1)
         _build_library("constraints", [expression_digest(eom.constraint_expressions()),
@@ -504,7 +506,7 @@ class TrajectoryFunctions:
         r = plain["r"]
         inputs = {r[slot]: equations.to_plain(expr) for slot, expr in expressions.items()}
         rule = dict(derivative_rule(equations))
-        rule.update({s: c for s, c in zip(parameters, _c_symbols(len(parameters)))})
+        rule.update(zip(parameters, _c_symbols(len(parameters))))
 
         def plain_of(expr):
             # Derivatives and parameters first (xreplace is top-down, so a
@@ -552,7 +554,8 @@ void mb_outputs_many(int n, const double *times, const double *x, const double *
 {{
     for (int i = 0; i < n; ++i)
         mb_outputs(times[i], x + (size_t)i * {self.n_x}, xd + (size_t)i * {self.n_x}, p,
-                   r + (size_t)i * {max(self.n_r, 1)}, c, out + (size_t)i * {max(self.n_outputs, 1)});
+                   r + (size_t)i * {max(self.n_r, 1)}, c,
+                   out + (size_t)i * {max(self.n_outputs, 1)});
 }}
 """
 
