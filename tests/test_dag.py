@@ -6,7 +6,7 @@ from sympy.core.function import AppliedUndef
 from sympy.physics.mechanics import models as sympy_models
 
 from multibody import dag
-from multibody.equations import equations_of_motion
+from multibody.formulation import equations_of_motion
 
 
 def _lagrange_pendulum():

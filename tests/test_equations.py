@@ -6,12 +6,13 @@ import sys as python
 import textwrap
 
 import numpy as np
+import pytest
 import sympy as sm
 import sympy.physics.mechanics as me
-import pytest
 
 from multibody import System
-from multibody.equations import equations_of_motion, symbol_name
+from multibody.equations import symbol_name
+from multibody.formulation import equations_of_motion
 
 m, l, g = sm.symbols("m l g", positive=True)
 TIMES = np.linspace(0.0, 5.0, 101)

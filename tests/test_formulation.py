@@ -10,7 +10,7 @@ import sympy.physics.mechanics as me
 from multibody import System
 from multibody.codegen.c_engine import CEngine
 from multibody.codegen.numpy_engine import NumpyEngine
-from multibody.equations import equations_of_motion
+from multibody.formulation import equations_of_motion
 from multibody.errors import ModelError
 from multibody.formulation import FormulationWarning, form_equations
 from multibody.models import chain_3d, n_link_pendulum_on_cart

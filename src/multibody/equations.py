@@ -16,10 +16,8 @@ with coordinates ``q``, speeds ``u``, constants ``p``, specified inputs ``r``
 and, for Lagrange's method with constraints, multipliers ``lambda`` that are
 solved for and dropped. :class:`EquationsOfMotion` is that one form, which is
 all the numerical code needs. Who makes it is not this module's business: it
-imports none of its formers. :func:`equations_of_motion` brings each kind of
-model into it by :mod:`multibody.formulation` (which takes what SymPy formed,
-or forms it itself), and names that function here for the code that imports it
-from here.
+imports none of its formers: :func:`multibody.formulation.equations_of_motion`
+brings each kind of model into it (taking what SymPy formed, or forming it).
 
 Constrained systems also carry their constraints, which the integration
 alone does not enforce (it integrates their time derivatives):
@@ -38,7 +36,6 @@ the constraints are solved (:mod:`multibody.analysis.constraints`).
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from functools import cached_property
 
@@ -48,7 +45,7 @@ from sympy.core.function import AppliedUndef
 
 from . import dag
 
-__all__ = ["EquationsOfMotion", "equations_of_motion", "symbol_name"]
+__all__ = ["EquationsOfMotion", "symbol_name"]
 
 
 def symbol_name(symbol: sm.Expr) -> str:
@@ -114,6 +111,7 @@ class EquationsOfMotion:
     >>> P = O.locatenew('P', q * N.x); P.set_vel(N, u * N.x)
     >>> kane = me.KanesMethod(N, [q], [u], kd_eqs=[q.diff() - u])
     >>> _ = kane.kanes_equations([me.Particle('p', P, m)], [(P, -k * q * N.x)])
+    >>> from multibody.formulation import equations_of_motion
     >>> eom = equations_of_motion(kane)
     >>> eom.states, eom.constants
     ((q(t), u(t)), (k, m))
@@ -295,32 +293,3 @@ class EquationsOfMotion:
         plain = dag.xreplace_all([expr for _, expr in self.program], self._plain_rule,
                                  renaming=True)
         return [(symbol, expr) for (symbol, _), expr in zip(self.program, plain)]
-
-
-#: :func:`multibody.formulation.equations_of_motion`, which that package sets
-#: (:func:`set_former`) when it is imported: ``import multibody`` imports it, by
-#: :mod:`multibody.outputs`. The container so never imports who forms it.
-_former: Callable[..., EquationsOfMotion] | None = None
-
-
-def set_former(former: Callable[..., EquationsOfMotion]) -> None:
-    """Make ``former(eom_method, bodies, loads)`` what :func:`equations_of_motion` calls."""
-    global _former
-    _former = former
-
-
-def equations_of_motion(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
-    """Take the equations of motion from a SymPy method, forming them if needed.
-
-    :func:`multibody.formulation.equations_of_motion` (which see), by the name
-    the code that takes equations imports.
-
-    Examples
-    --------
-    >>> from multibody.models.mass_spring_damper import derive
-    >>> equations_of_motion(derive().kane).coordinates
-    (x(t),)
-    """
-    if _former is None:     # not reached after import multibody (see _former)
-        raise RuntimeError("no former of equations: import multibody.formulation")
-    return _former(eom_method, bodies, loads)

@@ -74,7 +74,7 @@ def singular_unknowns(eom: EquationsOfMotion) -> tuple[list[str], bool]:
     Examples
     --------
     >>> import sympy as sm, sympy.physics.mechanics as me
-    >>> from multibody.equations import equations_of_motion
+    >>> from multibody.formulation import equations_of_motion
     >>> q1, q2, u1, u2 = me.dynamicsymbols('q1 q2 u1 u2')
     >>> N = me.ReferenceFrame('N'); O = me.Point('O'); O.set_vel(N, 0)
     >>> P = O.locatenew('P', q1 * N.x + q2 * N.y); P.set_vel(N, u1 * N.x + u2 * N.y)

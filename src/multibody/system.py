@@ -19,7 +19,8 @@ from . import model_numbers as numbers
 from . import pydy_api
 from .codegen import Engine
 from .codegen.engine import check_backend
-from .equations import EquationsOfMotion, equations_of_motion, symbol_name
+from .equations import EquationsOfMotion, symbol_name
+from .formulation import equations_of_motion
 from .inputs import InputPlan
 from .integrators import DEFAULT_MAX_STEPS, simulation
 from .keys import SymbolSet, names_of

@@ -14,7 +14,7 @@ from multibody.codegen.c_printer import model_source
 from multibody.codegen.hoist import hoist_constants
 from multibody.codegen.numpy_engine import NumpyEngine
 from multibody.equations import EquationsOfMotion
-from multibody.equations import equations_of_motion
+from multibody.formulation import equations_of_motion
 from multibody.models import n_link_pendulum_on_cart
 from multibody.models.n_link_pendulum_on_cart import derive as derive_n_link
 
@@ -83,7 +83,7 @@ def test_non_symmetric_mass_matrix():
 
 def test_lagrange_with_multipliers():
     """An augmented, indefinite M over [u', lambda]: LU, and only u' is returned."""
-    from multibody.equations import equations_of_motion
+    from multibody.formulation import equations_of_motion
 
     x, y = me.dynamicsymbols("x y")
     m, g, l = sm.symbols("m g l")

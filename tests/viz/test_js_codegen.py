@@ -16,10 +16,11 @@ import sympy.physics.mechanics as me
 from multibody.codegen.c_engine import CEngine
 from multibody.codegen.engine import Engine
 from multibody.codegen.js_printer import JSPrintError, js_function, model_source, runtime_source
-from multibody.equations import EquationsOfMotion, equations_of_motion
+from multibody.equations import EquationsOfMotion
+from multibody.formulation import equations_of_motion
+from multibody.inputs import InputPlan
 from multibody.integrators import IntegrationOptions
 from multibody.integrators.run import run
-from multibody.inputs import InputPlan
 
 
 @pytest.fixture(scope="module")
@@ -66,7 +67,6 @@ def _check_rhs(page, name, eom, expressions=None, seed=0):
 def test_seed_rhs_with_input_expressions_matches_c(page, seed):
     eom = seed.system.equations
     t = eom.time
-    F, T = eom.specifieds
     expressions = {0: 5 * sm.sin(2 * sm.pi * t), 1: 10 * sm.cos(2 * sm.pi * t)}
     _check_rhs(page, "seedModel", eom, expressions)
     source = model_source(eom, _flat(eom, expressions))

@@ -7,9 +7,8 @@ The package owns how a ``KanesMethod``, a ``LagrangesMethod`` or a sympy
 (:mod:`~multibody.formulation.description`, :mod:`~multibody.formulation.kane`,
 :mod:`~multibody.formulation.program`). It may import :mod:`multibody.equations`
 (the container it fills), :mod:`multibody.errors`, :mod:`multibody.progress` and
-SymPy, never what builds on the equations (codegen, integrators, the System); at
-its import it tells :mod:`multibody.equations` who forms
-(:func:`~multibody.equations.set_former`), so the container imports none of it.
+SymPy, never what builds on the equations (codegen, integrators, the System); the
+container imports none of it.
 
 multibody forms the equations of motion itself, for models of any size.
 Give :class:`multibody.System` a ``KanesMethod`` whose ``kanes_equations()``
@@ -51,7 +50,6 @@ import warnings
 import sympy as sm
 import sympy.physics.mechanics as me
 
-from .. import equations
 from ..equations import EquationsOfMotion
 from ..errors import EquationsNotFormedError, ModelError
 from ..progress import progress_bar
@@ -189,8 +187,3 @@ def _by_sympy(eom_method, form, why: Unsupported, who: str) -> EquationsOfMotion
                   "(slow for big models)", FormulationWarning,
                   stacklevel=outside_multibody())
     return equations_of_motion(formed)
-
-
-# multibody.equations.equations_of_motion, the name the takers of equations import,
-# hands its models to this one: the container imports none of its formers.
-equations.set_former(equations_of_motion)
