@@ -404,7 +404,7 @@ def test_create_and_remove_static_html(seed, tmp_path, monkeypatch, capsys):
         scene.remove_static_html()
     assert folder.is_dir()
     # in a terminal, PyDy's questions
-    monkeypatch.setattr("multibody.viz.scene._interactive", lambda: True)
+    monkeypatch.setattr("multibody.viz.scene.pydy_files._interactive", lambda: True)
     monkeypatch.setattr("builtins.input", lambda prompt: "n")
     assert scene.create_static_html(prefix="third") is None
     assert "Aborted!" in capsys.readouterr().out and not (folder / "third_scene_desc.json")\

@@ -11,7 +11,7 @@ import chromium
 
 from multibody.viz import OrthoGraphicCamera, PerspectiveCamera, PointLight, Scene
 from multibody.viz import VisualizationError
-from multibody.viz.scene import _up_rotation
+from multibody.viz.scene.description import _up_rotation
 from multibody.viz.shapes import Cylinder, Sphere
 from multibody.viz.visualization_frame import VisualizationFrame
 
