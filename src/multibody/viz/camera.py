@@ -26,23 +26,30 @@ Examples
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import sympy as sm
 import sympy.physics.mechanics as me
 
-from .visualization_frame import (VisualizationError, _checked_frame, _checked_point,
-                                  _PyDyTransforms, frame_and_point, position_from)
+from .checked import Checked, of_type
+from .visualization_frame import (VisualizationError, _a_frame, _a_point, _PyDyTransforms,
+                                  frame_and_point, position_from)
 
 __all__ = ["PerspectiveCamera", "OrthoGraphicCamera"]
 
 
-def _positive_float(value, what: str) -> float:
+def _positive_float(value: Any, what: str) -> float:
     if isinstance(value, (bool, str, bytes)):
         raise TypeError(f"{what} must be a number, not {value!r}")
     number = float(value)            # a TypeError or ValueError for what is not a number
     if not (math.isfinite(number) and number > 0):
         raise ValueError(f"{what} must be a positive finite number, not {value!r}")
     return number
+
+
+def _positive_setting(what: str, doc: str) -> Checked[float]:
+    """A camera's setting ``what``: a positive finite float."""
+    return Checked(lambda camera, value: _positive_float(value, what), doc)
 
 
 class _Placed(_PyDyTransforms):
@@ -67,36 +74,11 @@ class _Placed(_PyDyTransforms):
                                 f"{key!r}")
             setattr(self, key, value)
 
-    @property
-    def name(self) -> str:
-        """The name the page's view menu shows."""
-        return self._name
-
-    @name.setter
-    def name(self, value: str):
-        if not isinstance(value, str):
-            raise TypeError(f"name must be a str, not {value!r}")
-        self._name = value
-
-    @property
-    def frame(self) -> me.ReferenceFrame:
-        """The frame it is attached to (its orientation); settable."""
-        return self._frame
-
-    @frame.setter
-    def frame(self, value: me.ReferenceFrame):
-        self._frame = _checked_frame(value, f"{type(self).__name__} {self.name!r}")
-
+    name = Checked(of_type(str, "name must be a str, not {value!r}"),
+                   "The name the page's view menu shows.")
+    frame = Checked(_a_frame, "The frame it is attached to (its orientation); settable.")
     reference_frame = frame
-
-    @property
-    def origin(self) -> me.Point:
-        """The point it is at; settable."""
-        return self._origin
-
-    @origin.setter
-    def origin(self, value: me.Point):
-        self._origin = _checked_point(value, f"{type(self).__name__} {self.name!r}")
+    origin = Checked(_a_point, "The point it is at; settable.")
 
     def transform(self, reference_frame: me.ReferenceFrame, origin: me.Point) -> sm.Matrix:
         """The 4x4 transform from its local coordinates to the scene's (symbolic)."""
@@ -134,15 +116,9 @@ class PerspectiveCamera(_Placed):
         The clipping distances.
     """
 
-    fov = property(lambda self: self._fov,
-                   lambda self, value: setattr(self, "_fov", _positive_float(value, "fov")),
-                   doc="Vertical field of view, degrees.")
-    near = property(lambda self: self._near,
-                    lambda self, value: setattr(self, "_near", _positive_float(value, "near")),
-                    doc="Near clipping distance.")
-    far = property(lambda self: self._far,
-                   lambda self, value: setattr(self, "_far", _positive_float(value, "far")),
-                   doc="Far clipping distance.")
+    fov = _positive_setting("fov", "Vertical field of view, degrees.")
+    near = _positive_setting("near", "Near clipping distance.")
+    far = _positive_setting("far", "Far clipping distance.")
 
     def __init__(self, *args, **kwargs):
         self._fov, self._near, self._far = 45.0, 1.0, 1000.0

@@ -22,6 +22,7 @@ Examples
 from __future__ import annotations
 
 from .camera import _Placed
+from .checked import Checked
 from .shapes import ShapeError, css_color
 
 __all__ = ["PointLight"]
@@ -44,21 +45,8 @@ class PointLight(_Placed):
         self.color = color
         super().__init__(*args, **kwargs)
 
-    @property
-    def color(self) -> str:
-        """The colour as given (a CSS name or hex string)."""
-        return self._color
-
-    @color.setter
-    def color(self, value: str):
-        if not isinstance(value, str):
-            raise TypeError(f"color must be a str (a CSS colour name or hex string), "
-                            f"not {value!r}")
-        try:
-            css_color(value)
-        except ShapeError as error:
-            raise ValueError(str(error)) from None
-        self._color = value
+    color = Checked(lambda light, value: _light_color(value),
+                    "The colour as given (a CSS name or hex string).")
 
     def spec(self) -> dict:
         """What the page needs besides the transform."""
@@ -69,3 +57,15 @@ class PointLight(_Placed):
         return {id(self): {"name": self.name, "type": type(self).__name__, "color": self.color,
                            "simulation_id": id(self),
                            "init_orientation": self._evaluated()[0]}}
+
+
+def _light_color(value: str) -> str:
+    """``value`` if it is a colour the page knows (a TypeError or ValueError, as PyDy's, if not)."""
+    if not isinstance(value, str):
+        raise TypeError(f"color must be a str (a CSS colour name or hex string), "
+                        f"not {value!r}")
+    try:
+        css_color(value)
+    except ShapeError as error:
+        raise ValueError(str(error)) from None
+    return value

@@ -52,6 +52,7 @@ from typing import Any, ClassVar
 import numpy as np
 import sympy as sm
 
+from .checked import Checked, non_empty_name
 from .errors import ShapeError
 from .page import b64
 
@@ -154,6 +155,32 @@ def _check_dimension(value: Any, what: str) -> Any:
     return value
 
 
+def _color(value: str) -> str:
+    css_color(value)                # a ShapeError (a ValueError) for an unknown one
+    return value
+
+
+def _material(value: str) -> str:
+    if not isinstance(value, str):
+        raise TypeError(f"material must be a str (one of {', '.join(MATERIALS)}), "
+                        f"not {value!r}")
+    if value.lower() not in MATERIALS:
+        raise ShapeError(f"unknown material {value!r}: use one of {', '.join(MATERIALS)}")
+    return value
+
+
+def _opacity(value: float) -> float:
+    if isinstance(value, (bool, str)):      # float(True) is 1.0, float('1') is 1.0
+        raise ShapeError(f"opacity must be a number from 0 to 1, not {value!r}")
+    try:
+        number = float(value)
+    except (TypeError, ValueError) as error:
+        raise ShapeError(f"opacity must be a number from 0 to 1, not {value!r}") from error
+    if not 0.0 <= number <= 1.0:
+        raise ShapeError(f"opacity must be from 0 to 1, not {number:g}")
+    return number
+
+
 class Shape:
     """Base class: a name, a colour, a material, an opacity and some dimensions.
 
@@ -197,59 +224,16 @@ class Shape:
         self.material = material
         self.opacity = opacity
 
-    @property
-    def name(self) -> str:
-        """The shape's label (a non-empty str)."""
-        return self._name
-
-    @name.setter
-    def name(self, value: str):
-        if not isinstance(value, str):
-            raise TypeError(f"a shape's name must be a str, not {value!r}")
-        if not value.strip():
-            raise ShapeError(f"a shape's name must not be empty, not {value!r}")
-        self._name = value
-
-    @property
-    def color(self) -> str:
-        """The colour as given: a CSS name (``'azure'``) or a hex string (``'#8a2be2'``)."""
-        return self._color
-
-    @color.setter
-    def color(self, value: str):
-        css_color(value)                # a ShapeError (a ValueError) for an unknown one
-        self._color = value
-
-    @property
-    def material(self) -> str:
-        """The material as given: one of :data:`MATERIALS`, in any case."""
-        return self._material
-
-    @material.setter
-    def material(self, value: str):
-        if not isinstance(value, str):
-            raise TypeError(f"material must be a str (one of {', '.join(MATERIALS)}), "
-                            f"not {value!r}")
-        if value.lower() not in MATERIALS:
-            raise ShapeError(f"unknown material {value!r}: use one of {', '.join(MATERIALS)}")
-        self._material = value
-
-    @property
-    def opacity(self) -> float:
-        """Opacity from 0 to 1."""
-        return self._opacity
-
-    @opacity.setter
-    def opacity(self, value: float):
-        if isinstance(value, (bool, str)):      # float(True) is 1.0, float('1') is 1.0
-            raise ShapeError(f"opacity must be a number from 0 to 1, not {value!r}")
-        try:
-            number = float(value)
-        except (TypeError, ValueError) as error:
-            raise ShapeError(f"opacity must be a number from 0 to 1, not {value!r}") from error
-        if not 0.0 <= number <= 1.0:
-            raise ShapeError(f"opacity must be from 0 to 1, not {number:g}")
-        self._opacity = number
+    name = Checked(non_empty_name("a shape's name must be a str, not {value!r}",
+                                  "a shape's name must not be empty, not {value!r}",
+                                  ShapeError),
+                   "The shape's label (a non-empty str).")
+    color = Checked(lambda shape, value: _color(value),
+                    "The colour as given: a CSS name (``'azure'``) or a hex string "
+                    "(``'#8a2be2'``).")
+    material = Checked(lambda shape, value: _material(value),
+                       "The material as given: one of :data:`MATERIALS`, in any case.")
+    opacity = Checked(lambda shape, value: _opacity(value), "Opacity from 0 to 1.")
 
     def __setattr__(self, key: str, value: Any):
         if key in type(self).dimensions:

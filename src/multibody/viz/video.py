@@ -26,6 +26,7 @@ from pathlib import Path
 
 from ..atomic import atomic_path
 from .browser import INSTALL_HINT, BrowserUnavailable, launched
+from .checked import positive
 from .errors import VisualizationError
 
 __all__ = ["VideoUnavailable", "save_video", "frame_times", "gif_durations", "GIF_MAX_FPS"]
@@ -50,13 +51,6 @@ def frame_times(start: float, end: float, fps: float, speed: float) -> list[floa
     step = speed / fps
     count = int(math.floor((end - start) / step + 1e-9)) + 1
     return [start + i * step for i in range(count)]
-
-
-def _positive(value, what: str) -> float:
-    if isinstance(value, (bool, str)) or not isinstance(value, numbers.Real) \
-            or not math.isfinite(value) or value <= 0:
-        raise VisualizationError(f"{what} must be a positive number, not {value!r}")
-    return float(value)
 
 
 def save_video(scene, path: str | PathLike, fps: float = 30, speed: float = 1.0,
@@ -93,8 +87,8 @@ def save_video(scene, path: str | PathLike, fps: float = 30, speed: float = 1.0,
     kind = path.suffix.lower()
     if kind not in (".mp4", ".gif"):
         raise VisualizationError(f"save_video writes .mp4 or .gif files, not {path.name!r}")
-    fps = _positive(fps, "fps")
-    speed = _positive(speed, "speed")
+    fps = positive(fps, "fps")
+    speed = positive(speed, "speed")
     try:
         width, height = (int(v) for v in size)
         if (width, height) != tuple(size) or width <= 0 or height <= 0:

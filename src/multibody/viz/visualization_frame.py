@@ -30,6 +30,7 @@ import sympy as sm
 import sympy.physics.mechanics as me
 from sympy.core.function import AppliedUndef
 
+from .checked import Checked, non_empty_name, of_type
 from .errors import VisualizationError
 from .shapes import Shape
 
@@ -90,16 +91,10 @@ def position_from(point: me.Point, reference_frame: me.ReferenceFrame, origin: m
             f"{reference_frame}") from error
 
 
-def _checked_frame(value, what: str) -> me.ReferenceFrame:
-    if not isinstance(value, me.ReferenceFrame):
-        raise TypeError(f"{what}: reference_frame must be a ReferenceFrame, not {value!r}")
-    return value
-
-
-def _checked_point(value, what: str) -> me.Point:
-    if not isinstance(value, me.Point):
-        raise TypeError(f"{what}: origin must be a Point, not {value!r}")
-    return value
+# The checks of the frame and point of what is placed (a visualization frame, camera, light).
+_a_frame = of_type(me.ReferenceFrame,
+                   "{owner._what}: reference_frame must be a ReferenceFrame, not {value!r}")
+_a_point = of_type(me.Point, "{owner._what}: origin must be a Point, not {value!r}")
 
 
 class _PyDyTransforms:
@@ -314,50 +309,17 @@ class VisualizationFrame(_PyDyTransforms):
         self.origin = point
         self.shape = shape
 
-    @property
-    def name(self) -> str:
-        """The object's name in the scene (a non-empty str); settable."""
-        return self._name
-
-    @name.setter
-    def name(self, value: str):
-        if not isinstance(value, str):
-            raise TypeError(f"a VisualizationFrame's name must be a str, not {value!r}")
-        if not value.strip():
-            raise VisualizationError("a VisualizationFrame's name must not be empty")
-        self._name = value
-
-    @property
-    def frame(self) -> me.ReferenceFrame:
-        """The shape's orientation (PyDy's :attr:`reference_frame`); settable."""
-        return self._frame
-
-    @frame.setter
-    def frame(self, value: me.ReferenceFrame):
-        self._frame = _checked_frame(value, f"VisualizationFrame {self.name!r}")
-
+    name = Checked(non_empty_name("a VisualizationFrame's name must be a str, not {value!r}",
+                                  "a VisualizationFrame's name must not be empty",
+                                  VisualizationError),
+                   "The object's name in the scene (a non-empty str); settable.")
+    frame = Checked(_a_frame, "The shape's orientation (PyDy's :attr:`reference_frame`); "
+                              "settable.")
     reference_frame = frame
-
-    @property
-    def origin(self) -> me.Point:
-        """The shape's centre; settable."""
-        return self._origin
-
-    @origin.setter
-    def origin(self, value: me.Point):
-        self._origin = _checked_point(value, f"VisualizationFrame {self.name!r}")
-
-    @property
-    def shape(self) -> Shape:
-        """The shape drawn; settable."""
-        return self._shape
-
-    @shape.setter
-    def shape(self, value: Shape):
-        if not isinstance(value, Shape):
-            raise TypeError(f"VisualizationFrame {self.name!r}: shape must be a shape from "
-                            f"multibody.viz.shapes, not {value!r}")
-        self._shape = value
+    origin = Checked(_a_point, "The shape's centre; settable.")
+    shape = Checked(of_type(Shape, "{owner._what}: shape must be a shape from "
+                                   "multibody.viz.shapes, not {value!r}"),
+                    "The shape drawn; settable.")
 
     def rotation(self, reference_frame: me.ReferenceFrame) -> sm.Matrix:
         """The 3x3 matrix taking local (frame) components to ``reference_frame`` components.

@@ -47,13 +47,14 @@ import sympy.physics.mechanics as me
 from ... import atomic
 from .. import page
 from ..camera import OrthoGraphicCamera, PerspectiveCamera
+from ..checked import Checked, of_type, positive
 from ..errors import VisualizationError, VisualizationTypeError
 from ..light import PointLight
 from ..visualization_frame import VisualizationFrame, position_from
 from . import display as show
 from . import evaluation, pydy_files
-from .description import (Model, _flattened, _items_of, _positive, _unique_names,
-                          _up_rotation, check_symbols, checked_model)
+from .description import (Model, _checked_up, _flattened, _items_of, _unique_names,
+                          check_symbols, checked_model)
 from .evaluation import Evaluator
 from .motion import Motion, Trajectory
 from .page_data import page_data
@@ -169,84 +170,33 @@ class Scene:
 
     # -- what the scene is made of (checked by .description) ------------------------------
 
-    @property
-    def reference_frame(self) -> me.ReferenceFrame:
-        """The scene's (world) frame; settable."""
-        return self._reference_frame
+    def _changed(self) -> None:
+        self._evaluator.changed()
 
-    @reference_frame.setter
-    def reference_frame(self, value: me.ReferenceFrame) -> None:
-        self._reference_frame = _checked(value, me.ReferenceFrame, "the scene's frame",
-                                         "a ReferenceFrame")
-        self._changed()
-
-    @property
-    def origin(self) -> me.Point:
-        """The scene's origin; settable."""
-        return self._origin
-
-    @origin.setter
-    def origin(self, value: me.Point) -> None:
-        self._origin = _checked(value, me.Point, "the scene's origin", "a Point")
-        self._changed()
-
-    @property
-    def name(self) -> str:
-        """The scene's name (``'unnamed'`` unless given); the page's title."""
-        return self._name
-
-    @name.setter
-    def name(self, value: str) -> None:
-        self._name = _checked(value, str, "the scene's name", "a str")
-
-    @property
-    def visualization_frames(self) -> list[VisualizationFrame]:
-        """The objects drawn, in order: a list, settable (names unique)."""
-        return self._visualization_frames
-
-    @visualization_frames.setter
-    def visualization_frames(self, value: Iterable) -> None:
-        frames = _flattened(value)
-        _unique_names(frames)
-        self._visualization_frames = frames
-        self._changed()
-
-    @property
-    def cameras(self) -> list:
-        """The cameras (:mod:`multibody.viz.camera`), the first the initial view; settable."""
-        return self._cameras
-
-    @cameras.setter
-    def cameras(self, value: Iterable) -> None:
-        self._cameras = _items_of(value, "cameras", (PerspectiveCamera, OrthoGraphicCamera))
-
-    @property
-    def lights(self) -> list:
-        """The lights (:mod:`multibody.viz.light`); settable."""
-        return self._lights
-
-    @lights.setter
-    def lights(self, value: Iterable) -> None:
-        self._lights = _items_of(value, "lights", (PointLight,))
-
-    @property
-    def frames_per_second(self) -> float:
-        """Frames per second of :meth:`save_video` (by default) and PyDy's JSON files."""
-        return self._frames_per_second
-
-    @frames_per_second.setter
-    def frames_per_second(self, value: float) -> None:
-        self._frames_per_second = _positive(value, "frames_per_second")
-
-    @property
-    def up(self) -> Any:
-        """The vector of the scene's frame that is up on the screen (None: its y)."""
-        return self._up_vector
-
-    @up.setter
-    def up(self, value: Any) -> None:
-        _up_rotation(self.reference_frame, value)      # checked now
-        self._up_vector = value
+    reference_frame = Checked(
+        of_type(me.ReferenceFrame, "the scene's frame must be a ReferenceFrame, not {value!r}",
+                VisualizationTypeError),
+        "The scene's (world) frame; settable.", then=_changed)
+    origin = Checked(of_type(me.Point, "the scene's origin must be a Point, not {value!r}",
+                             VisualizationTypeError),
+                     "The scene's origin; settable.", then=_changed)
+    name = Checked(of_type(str, "the scene's name must be a str, not {value!r}",
+                           VisualizationTypeError),
+                   "The scene's name (``'unnamed'`` unless given); the page's title.")
+    visualization_frames = Checked(lambda scene, value: _unique_names(_flattened(value)),
+                                   "The objects drawn, in order: a list, settable (names "
+                                   "unique).", then=_changed)
+    cameras = Checked(lambda scene, value: _items_of(value, "cameras",
+                                                     (PerspectiveCamera, OrthoGraphicCamera)),
+                      "The cameras (:mod:`multibody.viz.camera`), the first the initial view; "
+                      "settable.")
+    lights = Checked(lambda scene, value: _items_of(value, "lights", (PointLight,)),
+                     "The lights (:mod:`multibody.viz.light`); settable.")
+    frames_per_second = Checked(lambda scene, value: positive(value, "frames_per_second"),
+                                "Frames per second of :meth:`save_video` (by default) and "
+                                "PyDy's JSON files.")
+    up = Checked(lambda scene, value: _checked_up(scene.reference_frame, value),
+                 "The vector of the scene's frame that is up on the screen (None: its y).")
 
     # -- the motion: a system, or given trajectories (.motion) ----------------------------
 
@@ -322,9 +272,6 @@ class Scene:
         its inputs (constants, initial conditions, specifieds, times) changed.
         """
         return self._motion.trajectory()
-
-    def _changed(self) -> None:
-        self._evaluator.changed()
 
     def _model(self, complete: bool = True) -> Model:
         """The scene's symbolic model, checked: states, constant symbols, expressions.
@@ -650,10 +597,3 @@ class Scene:
     def __repr__(self) -> str:
         names = ", ".join(item.name for item in self.visualization_frames)
         return f"Scene({self.reference_frame}, {self.origin}, objects: {names})"
-
-
-def _checked(value: Any, kind: type, what: str, article: str) -> Any:
-    """``value`` if it is a ``kind``, else a VisualizationTypeError: "WHAT must be ARTICLE"."""
-    if not isinstance(value, kind):
-        raise VisualizationTypeError(f"{what} must be {article}, not {value!r}")
-    return value

@@ -181,19 +181,6 @@ def _geometry(start, links: str) -> tuple | None:
     return tuple(out)
 
 
-def _positive(value, what: str) -> float:
-    """``value`` as a positive finite float, or a VisualizationError that shows it."""
-    number = math.nan
-    if not isinstance(value, (str, bytes, bool)):    # float('2') and float(True) would pass
-        try:
-            number = float(value)
-        except (TypeError, ValueError):
-            pass
-    if not (math.isfinite(number) and number > 0):
-        raise VisualizationError(f"{what} must be a positive number, not {value!r}")
-    return number
-
-
 def _flattened(items: Iterable) -> list:
     """The visualization frames of ``items``, where an item may also be a list or tuple of them
     (PyDy's ``Scene(N, O, (v1, v2))``)."""
@@ -206,13 +193,15 @@ def _flattened(items: Iterable) -> list:
     return frames
 
 
-def _unique_names(frames: list) -> None:
+def _unique_names(frames: list) -> list:
+    """``frames``, or a VisualizationError for two of the same name."""
     seen: set[str] = set()
     for item in frames:
         if item.name in seen:
             raise VisualizationError(f"two visualization frames are named {item.name!r}: "
                                      "each needs a unique name")
         seen.add(item.name)
+    return frames
 
 
 def _items_of(items, kind: str, allowed: tuple) -> list:
@@ -226,7 +215,13 @@ def _items_of(items, kind: str, allowed: tuple) -> list:
     return items
 
 
-def _up_rotation(frame: me.ReferenceFrame, up) -> list:
+def _checked_up(frame: me.ReferenceFrame, up: Any) -> Any:
+    """``up`` if it can be the scene's up (see :func:`_up_rotation`), else a VisualizationError."""
+    _up_rotation(frame, up)
+    return up
+
+
+def _up_rotation(frame: me.ReferenceFrame, up: Any) -> list:
     """The rotation (16 numbers, column-major) that turns ``up`` to the page's up, +y.
 
     The smallest rotation doing so; ``up`` must be a constant, non-zero vector

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 import sympy as sm
 
+from ..checked import real_or_nan
 from ..errors import VisualizationError, VisualizationTypeError
 
 __all__ = ["Motion"]
@@ -251,13 +252,7 @@ def _checked_constants(constants: Mapping) -> dict:
                                  f"not {constants!r}")
     out = {}
     for key, value in constants.items():
-        if isinstance(value, (str, bytes, bool)):
-            number = math.nan          # float('1') and float(True) would accept them
-        else:
-            try:
-                number = float(value)
-            except (TypeError, ValueError):
-                number = math.nan
+        number = real_or_nan(value)
         if not math.isfinite(number):
             raise VisualizationError(f"constants: the value of {key} must be a finite real "
                                      f"number, not {value!r}")

@@ -24,9 +24,10 @@ from sympy.core.function import AppliedUndef
 
 from .. import live as live_code
 from .. import page
+from ..checked import positive
 from ..errors import ShapeError, VisualizationError
 from ..visualization_frame import position_from
-from .description import Model, _positive, _up_rotation, check_symbols
+from .description import Model, _up_rotation, check_symbols
 from .evaluation import Evaluator
 from .motion import Trajectory
 
@@ -59,7 +60,7 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
     """
     max_frames = _frame_limit(max_frames)
     if axes_arrow_length is not None:
-        axes_arrow_length = _positive(axes_arrow_length, "axes_arrow_length")
+        axes_arrow_length = positive(axes_arrow_length, "axes_arrow_length")
     model = scene_model()
     up = _up_rotation(reference_frame, up_vector)
     times, states, symbols, constants = trajectory()
