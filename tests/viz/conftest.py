@@ -10,8 +10,8 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-import chromium  # noqa: E402
-from helpers import in_ci  # noqa: E402
+import chromium
+from helpers import in_ci
 
 
 @pytest.fixture(scope="session")

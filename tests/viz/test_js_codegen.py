@@ -17,8 +17,8 @@ from multibody.codegen.c_engine import CEngine
 from multibody.codegen.engine import Engine
 from multibody.codegen.js_printer import JSPrintError, js_function, model_source, runtime_source
 from multibody.equations import EquationsOfMotion, equations_of_motion
-from multibody.integrators import IntegrationOptions
 from multibody.inputs import InputPlan
+from multibody.integrators import IntegrationOptions
 
 
 @pytest.fixture(scope="module")
@@ -65,7 +65,7 @@ def _check_rhs(page, name, eom, expressions=None, seed=0):
 def test_seed_rhs_with_input_expressions_matches_c(page, seed):
     eom = seed.system.equations
     t = eom.time
-    F, T = eom.specifieds
+    _F, _T = eom.specifieds
     expressions = {0: 5 * sm.sin(2 * sm.pi * t), 1: 10 * sm.cos(2 * sm.pi * t)}
     _check_rhs(page, "seedModel", eom, expressions)
     source = model_source(eom, _flat(eom, expressions))

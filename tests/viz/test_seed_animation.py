@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-
 import matplotlib
 import numpy as np
 import pytest
-
 from helpers import viewer_data
 from seed_code import seed_cells
-
 
 
 def test_seed_animation_section_runs_and_resimulates(monkeypatch):

@@ -5,10 +5,9 @@ from __future__ import annotations
 import io
 import re
 
+import chromium
 import numpy as np
 import pytest
-
-import chromium
 
 
 def _pixels(png: bytes) -> np.ndarray:
@@ -60,7 +59,7 @@ def seed_fine():
 def test_poses_between_output_times_are_the_physics(viewer, seed_fine, t):
     """The page interpolates the states (25 outputs per second) and computes the poses from them:
     at t = 3.3 s, between two output times, every object is where the physics puts it."""
-    i = int(round(t * 100))
+    i = round(t * 100)
     for name, expected in seed_fine.items():
         got = viewer.page.evaluate("([t, name]) => { multibodyViewer.setTime(t); "
                                    "return multibodyViewer.matrix(name); }", [t, name])
@@ -87,7 +86,7 @@ def test_the_last_output_time_pose_is_what_the_old_page_showed_and_it_is_wrong(s
     centimetres from where it is (the issue's 3 cm); the spline is 100 times closer."""
     from scipy.interpolate import CubicSpline
 
-    times, states = seed.scene.trajectory()[:2]
+    times, _states = seed.scene.trajectory()[:2]
     fine = np.linspace(0.0, 20.0, 2001)
     held = np.searchsorted(times, fine, side="right") - 1
     bob = seed.scene.matrices()["bob"][:, :3, 3]
@@ -285,7 +284,6 @@ def test_every_shape_is_drawn(browser, tmp_path):
 
 def test_names_with_html_in_them_do_not_break_the_page(browser, tmp_path):
     """'<!--<script' in a string would put the HTML parser where </script> ends nothing."""
-    import sympy as sm
     import sympy.physics.mechanics as me
 
     from multibody.viz import Scene
@@ -521,7 +519,7 @@ def test_trails_follow_the_interpolated_motion_not_the_output_times(browser, tmp
 def test_the_plot_draws_one_unit_per_axis(viewer, seed):
     """The seed's plot: q1 on a metre axis, q2 and q3 on a degree axis (the angle boxes'
     unit), each spanning its own values; it was one axis of metres and radians."""
-    times, states, _, _ = seed.scene.trajectory()
+    _times, states, _, _ = seed.scene.trajectory()
     axes = viewer.page.evaluate("multibodyViewer.plotAxes()")
     assert [(a["unit"], a["names"]) for a in axes] == [("m", ["q1"]), ("deg", ["q2", "q3"])]
     q1, angles = states[:, 0], 180 / np.pi * states[:, 1:3]

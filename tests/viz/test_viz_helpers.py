@@ -1,7 +1,6 @@
 """The test helpers themselves: a missing module skips locally and fails in CI."""
 
 import pytest
-
 from helpers import require, viewer_data
 
 

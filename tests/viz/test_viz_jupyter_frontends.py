@@ -17,7 +17,6 @@ import urllib.request
 
 import numpy as np
 import pytest
-
 from helpers import require
 
 require("jupyterlab")

@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 import math
-import re
 import warnings
 
+import chromium
 import numpy as np
 import pytest
 import sympy as sm
-
-import chromium
 from helpers import viewer_data
 
 from multibody.viz import VisualizationError, apply_values

@@ -13,11 +13,8 @@ import sys
 
 import numpy as np
 import pytest
-
 from helpers import require, viewer_data
 from seed_code import seed_cells
-
-
 
 #: After the seed's cells: the same scene, live (sliders that re-simulate in the page).
 LIVE = "scene.display_jupyter(axes_arrow_length=1.0, live=True)"
@@ -107,8 +104,8 @@ def test_nbconvert_export_shows_the_viewer_offline(executed, browser, tmp_path):
         # the live one re-simulates, offline, in the exported page
         result = frames[2].evaluate("multibodyViewer.setParameter('q1', 2.5)")
         assert result["source"] == "browser"
-        assert frames[2].evaluate("multibodyViewer.setTime(0), multibodyViewer.matrix('block')")[12] \
-            == pytest.approx(2.5)
+        block = frames[2].evaluate("multibodyViewer.setTime(0), multibodyViewer.matrix('block')")
+        assert block[12] == pytest.approx(2.5)
         assert not [e for e in errors if "multibody" in e or "three" in e.lower()]
         assert page.query_selector(".multibody-untrusted") is None   # its script ran
     finally:

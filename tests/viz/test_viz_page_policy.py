@@ -7,9 +7,8 @@ import hashlib
 import re
 from html.parser import HTMLParser
 
-import pytest
-
 import chromium
+import pytest
 
 
 class _Scripts(HTMLParser):
@@ -112,7 +111,7 @@ def test_the_hash_is_the_one_the_browser_computes(browser, tmp_path, text):
     path.write_bytes(("<!DOCTYPE html><html><head><meta charset='utf-8'>"
                       '<meta http-equiv="Content-Security-Policy" content="script-src '
                       f'{_script_hashes(body)}"></head><body>{body}</body></html>')
-                     .encode("utf-8"))
+                     .encode())
     page = browser.new_page()
     try:
         page.goto(path.as_uri())

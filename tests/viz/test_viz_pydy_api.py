@@ -10,12 +10,17 @@ import numpy as np
 import pytest
 import sympy as sm
 import sympy.physics.mechanics as me
-
 from helpers import require, viewer_data
 
 from multibody import System
-from multibody.viz import (OrthoGraphicCamera, PerspectiveCamera, PointLight, Scene,
-                           VisualizationError, VisualizationFrame)
+from multibody.viz import (
+    OrthoGraphicCamera,
+    PerspectiveCamera,
+    PointLight,
+    Scene,
+    VisualizationError,
+    VisualizationFrame,
+)
 from multibody.viz.shapes import Cube, Sphere
 
 
@@ -40,12 +45,15 @@ def _mass_spring_damper():
     block = me.Particle("block", P, m)
     kane = me.KanesMethod(N, q_ind=[x], u_ind=[v], kd_eqs=[v - x.diff()])
     kane.kanes_equations([block], [(P, (m * g - k * x - c * v) * N.x)])
-    return dict(kane=kane, N=N, O=O, P=P, block=block, x=x, v=v,
-                constants={m: 1.0, k: 2.0, c: 3.0, g: 9.8}, initial={x: 0.1, v: -1.0},
-                m=m)
+    return {"kane": kane, "N": N, "O": O, "P": P, "block": block, "x": x, "v": v,
+                "constants": {m: 1.0, k: 2.0, c: 3.0, g: 9.8}, "initial": {x: 0.1, v: -1.0},
+                "m": m}
 
 
-def _system(model, times=np.linspace(0.0, 1.0, 11)):
+TIMES = np.linspace(0.0, 1.0, 11)
+
+
+def _system(model, times=TIMES):
     return System(model["kane"], constants=model["constants"],
                   initial_conditions=model["initial"], times=times)
 
@@ -130,7 +138,7 @@ def test_system_and_given_trajectories_do_not_mix():
     assert len(scene.times) == 11                      # never silently ignored or kept
     with pytest.raises(VisualizationError, match="either system= or times="):
         Scene(model["N"], model["O"], frame, system=system, times=system.times)
-    with pytest.raises(TypeError, match="system must be a multibody.System"):
+    with pytest.raises(TypeError, match=r"system must be a multibody.System"):
         Scene(model["N"], model["O"], frame, system="sys")
     # given trajectories are checked against each other, in any order
     scene = Scene(model["N"], model["O"], frame, states_trajectories=np.zeros((3, 2)))
@@ -188,7 +196,7 @@ def test_pydys_default_camera_and_light_are_the_pages_own_view_and_lamp(seed):
     assert [c["name"] for c in other.page_data()["cameras"]] == ["DefaultCamera"]
     assert Scene(m.N, m.O, *scene.visualization_frames, system=seed.system,
                  cameras=[], lights=[]).page_data()["cameras"] == []
-    with pytest.raises(TypeError, match="cameras: .* is not a PerspectiveCamera or "
+    with pytest.raises(TypeError, match=r"cameras: .* is not a PerspectiveCamera or "
                                         "OrthoGraphicCamera"):
         other.cameras = [lamp]
 
@@ -225,7 +233,7 @@ def _pydy_viz():
 def test_transformation_matrix_methods_are_pydys(seed):
     viz = _pydy_viz()
     m = seed.model
-    times, states, symbols, constants = seed.scene.trajectory()
+    _times, states, symbols, constants = seed.scene.trajectory()
     rows = states[::50]
     for item in seed.scene.visualization_frames:
         theirs = viz.visualization_frame.VisualizationFrame(item.name, item.frame, item.origin,
@@ -424,5 +432,5 @@ def test_display_jupyter_takes_pydys_window_size(seed, monkeypatch):
     assert 'style="width: 800px; height: 600px;' in shown[0]
     assert 'style="width: 100%; height: 560px;' in seed.scene.to_iframe()
     for bad in ((800,), (0, 600), "800x600"):
-        with pytest.raises(VisualizationError, match="window_size|width|height"):
+        with pytest.raises(VisualizationError, match=r"window_size|width|height"):
             seed.scene.to_iframe(window_size=bad)

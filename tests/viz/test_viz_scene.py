@@ -8,7 +8,6 @@ import numpy as np
 import pytest
 import sympy as sm
 import sympy.physics.mechanics as me
-
 from helpers import require, viewer_data
 
 from multibody.viz import Scene, VisualizationError
@@ -19,7 +18,7 @@ from multibody.viz.visualization_frame import VisualizationFrame
 def _direct(seed, name, i):
     """The transform of object ``name`` at output ``i``, by substituting numbers in SymPy."""
     m = seed.model
-    times, states, symbols, constants = seed.scene.trajectory()
+    _times, states, symbols, constants = seed.scene.trajectory()
     values = dict(zip(symbols, states[i]))
     item = {v.name: v for v in seed.scene.visualization_frames}[name]
     R = m.N.dcm(item.frame)
@@ -39,7 +38,7 @@ def test_seed_transforms_match_sympy(seed, i):
 
 def test_seed_transforms_are_rigid_and_where_the_seed_says(seed):
     matrices = seed.scene.matrices()
-    times, states, symbols, constants = seed.scene.trajectory()
+    _times, states, _symbols, constants = seed.scene.trajectory()
     q1, q2, q3 = states[:, 0], states[:, 1], states[:, 2]
     l = constants[seed.model.l]
     for m in matrices.values():
@@ -65,7 +64,7 @@ def test_seed_transforms_match_pydy(seed):
         from pydy.viz.shapes import Sphere as PydySphere
         from pydy.viz.visualization_frame import VisualizationFrame as PydyFrame
     m = seed.model
-    times, states, symbols, constants = seed.scene.trajectory()
+    _times, states, symbols, constants = seed.scene.trajectory()
     ours = seed.scene.matrices()
     for item in seed.scene.visualization_frames:
         frame = PydyFrame(item.name, item.frame, item.origin, PydySphere(1.0))
@@ -105,8 +104,8 @@ def test_errors_name_the_offending_thing():
     q, u, N, A, O, P = _pendulum()
     L = sm.Symbol("L")
     times = np.linspace(0, 1, 3)
-    data = dict(times=times, states_symbols=[q, u], states_trajectories=np.zeros((3, 2)),
-                constants={L: 1.0})
+    data = {"times": times, "states_symbols": [q, u], "states_trajectories": np.zeros((3, 2)),
+                "constants": {L: 1.0}}
     ball = Sphere(0.1)
     with pytest.raises(VisualizationError, match="two visualization frames are named 'a'"):
         Scene(N, O, VisualizationFrame("a", A, P, ball), VisualizationFrame("a", N, O, ball),
@@ -119,9 +118,9 @@ def test_errors_name_the_offending_thing():
     with pytest.raises(VisualizationError, match="depends on k, which is not a constant"):
         Scene(N, O, VisualizationFrame("k", N, O.locatenew("K", sm.Symbol("k") * N.x), ball),
               **data)
-    with pytest.raises(VisualizationError, match="orientation of frame E .* not defined"):
+    with pytest.raises(VisualizationError, match=r"orientation of frame E .* not defined"):
         Scene(N, O, VisualizationFrame("e", me.ReferenceFrame("E"), O, ball), **data)
-    with pytest.raises(VisualizationError, match="position of point Q .* not defined"):
+    with pytest.raises(VisualizationError, match=r"position of point Q .* not defined"):
         Scene(N, O, VisualizationFrame("q", N, me.Point("Q"), ball), **data)
     with pytest.raises(VisualizationError, match="shape of VisualizationFrame 's' depends on r"):
         Scene(N, O, VisualizationFrame("s", N, O, Sphere(sm.Symbol("r"))), **data)
@@ -135,7 +134,8 @@ def test_errors_name_the_offending_thing():
         Scene(N, O, VisualizationFrame("b", A, P, ball), times=times, states_symbols=[q, u],
               states_trajectories=np.zeros((2, 2)), constants={L: 1.0})
     scene = Scene(N, O, VisualizationFrame("b", A, P, ball), **data)
-    with pytest.raises(VisualizationError, match="axes_arrow_length must be a positive number, not -1"):
+    with pytest.raises(VisualizationError,
+                       match="axes_arrow_length must be a positive number, not -1"):
         scene.to_html(axes_arrow_length=-1)
     with pytest.raises(VisualizationError, match="trails: 'x' is neither a Point nor one of"):
         scene.to_html(trails=["x"])
@@ -144,7 +144,7 @@ def test_errors_name_the_offending_thing():
 
 
 def test_visualization_frame_call_forms():
-    q, u, N, A, O, P = _pendulum()
+    _q, _u, _N, A, _O, P = _pendulum()
     body = me.RigidBody("rod", P, A, 1, (me.inertia(A, 1, 1, 1), P))
     particle = me.Particle("p", P, 1)
     for v in [VisualizationFrame(body, Sphere(1, name="s1")),
@@ -402,7 +402,7 @@ def test_visualization_frames_is_a_list_that_may_be_set(seed):
     from multibody.viz.seed_scene import scene as seed_scene
 
     frames = seed.scene.visualization_frames
-    assert isinstance(frames, list) and [v.name for v in frames][0] == "block"
+    assert isinstance(frames, list) and next(v.name for v in frames) == "block"
     scene = seed_scene(seed.model, seed.system)
     scene.visualization_frames = scene.visualization_frames[:1]
     assert list(scene.matrices()) == ["block"]
@@ -423,11 +423,11 @@ def _small_scene(name="bob", title="multibody"):
 
 
 @pytest.mark.parametrize("options, match", [
-    (dict(axes_arrow_length="x"), "axes_arrow_length must be a positive number, not 'x'"),
-    (dict(axes_arrow_length=True), "axes_arrow_length must be a positive number, not True"),
-    (dict(axes_arrow_length=float("nan")), "axes_arrow_length must be a positive number"),
-    (dict(height="100%"), r"height must be a positive whole number of pixels, not '100%'"),
-    (dict(height=0), "height must be a positive whole number of pixels, not 0"),
+    ({"axes_arrow_length": "x"}, "axes_arrow_length must be a positive number, not 'x'"),
+    ({"axes_arrow_length": True}, "axes_arrow_length must be a positive number, not True"),
+    ({"axes_arrow_length": float("nan")}, "axes_arrow_length must be a positive number"),
+    ({"height": "100%"}, r"height must be a positive whole number of pixels, not '100%'"),
+    ({"height": 0}, "height must be a positive whole number of pixels, not 0"),
 ])
 def test_bad_page_options_are_visualization_errors(options, match):
     with pytest.raises(VisualizationError, match=match):
@@ -448,7 +448,7 @@ def test_names_cannot_break_out_of_the_data_script():
 
 def test_point_positions_of_fixed_moving_and_constant_points(seed):
     m = seed.model
-    times, states, symbols, constants = seed.scene.trajectory()
+    times, _states, _symbols, constants = seed.scene.trajectory()
     np.testing.assert_array_equal(seed.scene.point_positions(m.O), np.zeros((len(times), 3)))
     fixed = m.O.locatenew("F", m.l * m.N.y + 0.5 * m.N.z)
     np.testing.assert_allclose(seed.scene.point_positions(fixed),
@@ -487,7 +487,7 @@ def test_a_pose_that_is_not_a_number_is_an_error_before_anything_is_written(tmp_
     N = me.ReferenceFrame("N")
     O = me.Point("O")
     times = np.linspace(0, 1, 11)
-    data = dict(times=times, states_symbols=[q], states_trajectories=(times - 0.5)[:, None])
+    data = {"times": times, "states_symbols": [q], "states_trajectories": (times - 0.5)[:, None]}
     ball = Scene(N, O, VisualizationFrame("ball", N, O.locatenew("P", sm.sqrt(q) * N.x),
                                           Sphere(0.1)), **data)
     with pytest.raises(VisualizationError, match="the pose of 'ball' is not finite at t = 0"):
@@ -497,7 +497,7 @@ def test_a_pose_that_is_not_a_number_is_an_error_before_anything_is_written(tmp_
     with pytest.raises(VisualizationError, match="the pose of 'arm' is not finite at t = 0"):
         turned.to_html()
     trail = Scene(N, O, VisualizationFrame("fine", N, O, Sphere(0.1)), **data)
-    with pytest.raises(VisualizationError, match="position of point R is not finite at t = 0.7"):
+    with pytest.raises(VisualizationError, match=r"position of point R is not finite at t = 0.7"):
         trail.to_html(trails=[O.locatenew("R", sm.sqrt(0.15 - q) * N.y)])
     monkeypatch.chdir(tmp_path)
     with pytest.raises(VisualizationError, match="not finite"):

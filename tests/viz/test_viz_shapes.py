@@ -7,9 +7,23 @@ import pytest
 import sympy as sm
 
 from multibody.viz import shapes
-from multibody.viz.shapes import (Box, Circle, Cone, Cube, Cylinder, Icosahedron, Mesh,
-                                  Octahedron, Plane, ShapeError, Sphere, Tetrahedron, Torus,
-                                  TorusKnot, Tube)
+from multibody.viz.shapes import (
+    Box,
+    Circle,
+    Cone,
+    Cube,
+    Cylinder,
+    Icosahedron,
+    Mesh,
+    Octahedron,
+    Plane,
+    ShapeError,
+    Sphere,
+    Tetrahedron,
+    Torus,
+    TorusKnot,
+    Tube,
+)
 
 ALL = [Box(1, 2, 3), Cube(1), Cylinder(2, 0.5), Cone(2, 0.5), Sphere(1), Circle(1),
        Plane(2, 1), Tetrahedron(1), Octahedron(1), Icosahedron(1), Torus(1, 0.2),
@@ -48,7 +62,7 @@ def test_dimensions_may_be_expressions_of_constants():
     assert plate.evaluated({l: 2.0}) == {"length": 2.0, "width": 0.5}
     with pytest.raises(ShapeError, match="depends on l"):
         plate.evaluated({})
-    with pytest.raises(ShapeError, match="must be positive.*-2"):
+    with pytest.raises(ShapeError, match=r"must be positive.*-2"):
         plate.evaluated({l: -2.0})
 
 
@@ -111,16 +125,16 @@ def _both(cls_name, *args, **kwargs):
 
 
 V, W = sm.symbols("V W")
-PYDY_SHAPES = [("Shape", (), {}), ("Shape", (), dict(name="s", color="blue", material="DIRT")),
-               ("Box", (1.0, 2.0, 3.0), dict(material="water")), ("Cube", (2,), {}),
-               ("Cube", (V ** (1 / 3),), dict(color="red", material="Metal")),
-               ("Cylinder", (1.5, 0.5), dict(name="c", material="FOIL")),
+PYDY_SHAPES = [("Shape", (), {}), ("Shape", (), {"name": "s", "color": "blue", "material": "DIRT"}),
+               ("Box", (1.0, 2.0, 3.0), {"material": "water"}), ("Cube", (2,), {}),
+               ("Cube", (V ** (1 / 3),), {"color": "red", "material": "Metal"}),
+               ("Cylinder", (1.5, 0.5), {"name": "c", "material": "FOIL"}),
                ("Cone", (V, 0.5), {}), ("Sphere", (), {}), ("Sphere", (V / 10,), {}),
-               ("Circle", (0.3,), dict(color="gold")), ("Plane", (), {}),
-               ("Plane", (V, W), dict(color="lavender")), ("Tetrahedron", (1.0,), {}),
+               ("Circle", (0.3,), {"color": "gold"}), ("Plane", (), {}),
+               ("Plane", (V, W), {"color": "lavender"}), ("Tetrahedron", (1.0,), {}),
                ("Octahedron", (2.0,), {}), ("Icosahedron", (W,), {}),
-               ("Torus", (1.0, 0.25), {}), ("TorusKnot", (1.0, W), dict(material="grass")),
-               ("Tube", (0.1, [[2, 4, 5], [2., 6., 4.], [1., 5., 8.]]), dict(name="t"))]
+               ("Torus", (1.0, 0.25), {}), ("TorusKnot", (1.0, W), {"material": "grass"}),
+               ("Tube", (0.1, [[2, 4, 5], [2., 6., 4.], [1., 5., 8.]]), {"name": "t"})]
 
 
 @pytest.mark.parametrize("cls_name, args, kwargs", PYDY_SHAPES,
@@ -158,7 +172,7 @@ def test_generate_dict_carries_added_geometry_attributes_and_says_what_is_missin
 
 def test_opacity_and_name():
     assert Sphere(1, opacity=0.5).spec()["opacity"] == 0.5
-    with pytest.raises(ShapeError, match="opacity must be from 0 to 1, not 1.5"):
+    with pytest.raises(ShapeError, match=r"opacity must be from 0 to 1, not 1.5"):
         Sphere(1, opacity=1.5)
     with pytest.raises(ShapeError, match="name must not be empty"):
         Sphere(1, name="")
@@ -195,7 +209,7 @@ def test_mesh_from_obj_and_binary_and_ascii_stl(tmp_path):
     with pytest.raises(ShapeError, match="does not exist"):
         Mesh(tmp_path / "missing.stl")
     (tmp_path / "x.ply").write_text("ply")
-    with pytest.raises(ShapeError, match="neither .stl nor .obj"):
+    with pytest.raises(ShapeError, match=r"neither .stl nor .obj"):
         Mesh(tmp_path / "x.ply")
     (tmp_path / "bad.obj").write_text("v 0 0 0\nf 1 2 3\n")
     with pytest.raises(ShapeError, match="out of range"):

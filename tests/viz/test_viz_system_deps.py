@@ -39,7 +39,7 @@ def test_the_browser_the_tests_use_is_enough(tmp_path):
 
 def test_the_script_and_the_tests_default_to_the_same_path():
     assert 'MULTIBODY_CHROMIUM:-/usr/bin/chromium' in SCRIPT.read_text()
-    assert chromium.CHROMIUM == os.environ.get("MULTIBODY_CHROMIUM", "/usr/bin/chromium")
+    assert os.environ.get("MULTIBODY_CHROMIUM", "/usr/bin/chromium") == chromium.CHROMIUM
 
 
 def test_ci_installs_through_make_test_only():

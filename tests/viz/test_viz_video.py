@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
+import itertools
 import sys
 
 import numpy as np
 import pytest
 import sympy.physics.mechanics as me
-
 from helpers import require
 
 from multibody.viz import Scene, VideoUnavailable, VisualizationError
@@ -42,7 +42,7 @@ def test_mp4_has_every_frame_and_they_move(browser, tmp_path):
     assert meta["fps"] == 10 and tuple(meta["size"]) == (320, 240)
     assert meta["codec"] == "h264"
     assert len(frames) == len(frame_times(0.0, 2.0, 10, 1.0)) == 21
-    changes = [np.abs(a.astype(int) - b).mean() for a, b in zip(frames, frames[1:])]
+    changes = [np.abs(a.astype(int) - b).mean() for a, b in itertools.pairwise(frames)]
     assert min(changes) > 0.05, "a frame repeats the one before"       # the bob and the clock
     # the page drawn, not a blank canvas: the lit purple-free scene is not one colour
     assert frames[5].std() > 5
@@ -143,8 +143,8 @@ def test_demo_writes_the_video_or_says_how_to_get_it(tmp_path, monkeypatch, caps
     assert cli.main(["demo", "--out", str(tmp_path / "a")]) == 0
     out = capsys.readouterr().out
     lines = [line for line in out.splitlines() if "animation.mp4" in line]
-    assert lines == ["  no animation.mp4: save_video: no headless browser: Playwright is not "
-                     "installed. pip install 'multibody[video]' ..."]
+    assert lines == [("  no animation.mp4: save_video: no headless browser: Playwright is not "
+                     "installed. pip install 'multibody[video]' ...")]
     assert (tmp_path / "a" / "animation.html").is_file()
     monkeypatch.undo()
 

@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import chromium
 import numpy as np
 import pytest
 import sympy as sm
 import sympy.physics.mechanics as me
 
-import chromium
-
-from multibody.viz import OrthoGraphicCamera, PerspectiveCamera, PointLight, Scene
-from multibody.viz import VisualizationError
+from multibody.viz import (
+    OrthoGraphicCamera,
+    PerspectiveCamera,
+    PointLight,
+    Scene,
+    VisualizationError,
+)
 from multibody.viz.scene.description import _up_rotation
 from multibody.viz.shapes import Cylinder, Sphere
 from multibody.viz.visualization_frame import VisualizationFrame
@@ -161,7 +165,7 @@ def test_a_camera_riding_on_a_body_and_a_light_on_the_bob(browser, tmp_path, see
         assert watched.console_errors == []
     finally:
         watched.page.close()
-    with pytest.raises(VisualizationError, match="cameras: .* is not a PerspectiveCamera"):
+    with pytest.raises(VisualizationError, match=r"cameras: .* is not a PerspectiveCamera"):
         Scene(m.N, m.O, *base.visualization_frames, system=base.system, cameras=[lamp])
     with pytest.raises(VisualizationError, match="view 'nope' is not one of"):
         scene.to_html(view="nope")

@@ -25,13 +25,29 @@ headless browser, :mod:`~multibody.viz.seed_scene` the seed's scene,
 """
 
 from .camera import OrthoGraphicCamera, PerspectiveCamera
+from .errors import VisualizationTypeError
 from .light import PointLight
 from .live import apply_values
 from .scene import Scene
-from .shapes import (Box, Circle, Cone, Cube, Cylinder, Icosahedron, Mesh, Octahedron, Plane,
-                     Shape, ShapeError, Sphere, Tetrahedron, Torus, TorusKnot, Tube)
+from .shapes import (
+    Box,
+    Circle,
+    Cone,
+    Cube,
+    Cylinder,
+    Icosahedron,
+    Mesh,
+    Octahedron,
+    Plane,
+    Shape,
+    ShapeError,
+    Sphere,
+    Tetrahedron,
+    Torus,
+    TorusKnot,
+    Tube,
+)
 from .video import VideoUnavailable
-from .errors import VisualizationTypeError
 from .visualization_frame import VisualizationError, VisualizationFrame
 
 # The shapes here too, as PyDy's pydy.viz has them (from pydy.viz import Sphere).

@@ -1,4 +1,5 @@
-"""A headless Chromium driven by Playwright: how :meth:`Scene.save_video` (and the tests) open pages.
+"""A headless Chromium driven by Playwright: how :meth:`Scene.save_video` (and the tests) open
+pages.
 
 The browser is Debian's ``/usr/bin/chromium`` (``apt-get install chromium``),
 or ``$MULTIBODY_CHROMIUM``; without either, Playwright's own Chromium if

@@ -1,4 +1,5 @@
-"""Cameras that ride on a frame and point, as PyDy's (``PerspectiveCamera``, ``OrthoGraphicCamera``).
+"""Cameras that ride on a frame and point, as PyDy's (``PerspectiveCamera``,
+``OrthoGraphicCamera``).
 
 A camera is placed like a :class:`~multibody.viz.visualization_frame.VisualizationFrame`
 without a shape, so it can ride on a moving body::
@@ -32,8 +33,14 @@ import sympy as sm
 import sympy.physics.mechanics as me
 
 from .checked import Checked, of_type
-from .visualization_frame import (VisualizationError, _a_frame, _a_point, _PyDyTransforms,
-                                  frame_and_point, position_from)
+from .visualization_frame import (
+    VisualizationError,
+    _a_frame,
+    _a_point,
+    _PyDyTransforms,
+    frame_and_point,
+    position_from,
+)
 
 __all__ = ["PerspectiveCamera", "OrthoGraphicCamera"]
 
@@ -134,9 +141,7 @@ class PerspectiveCamera(_Placed):
 
         ``constant_map`` is taken as PyDy's cameras take it; a camera has no sizes.
         """
-        info = _camera_dict(self)
-        info.update(fov=self.fov, near=self.near, far=self.far)
-        return {id(self): info}
+        return _camera_dict(self, fov=self.fov, near=self.near, far=self.far)
 
 
 class OrthoGraphicCamera(_Placed):
@@ -168,13 +173,13 @@ class OrthoGraphicCamera(_Placed):
 
         ``constant_map`` is taken as PyDy's cameras take it; a camera has no sizes.
         """
-        info = _camera_dict(self)
-        info.update(near=self.near, far=self.far)
-        return {id(self): info}
+        return _camera_dict(self, near=self.near, far=self.far)
 
 
-def _camera_dict(camera) -> dict:
+def _camera_dict(camera: _Placed, **settings: float) -> dict:
+    """``{id(camera): ...}``, PyDy's description of ``camera``, with its ``settings``."""
     # PyDy's cameras are visualization frames of a plain grey Shape(): these keys come with it
-    return {"name": camera.name, "color": "grey", "material": "default",
-            "type": type(camera).__name__, "reference_frame_name": str(camera.frame),
-            "simulation_id": id(camera), "init_orientation": camera._evaluated()[0]}
+    return {id(camera): {"name": camera.name, "color": "grey", "material": "default",
+                         "type": type(camera).__name__,
+                         "reference_frame_name": str(camera.frame), "simulation_id": id(camera),
+                         "init_orientation": camera._evaluated()[0], **settings}}

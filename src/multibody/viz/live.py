@@ -33,13 +33,15 @@ import math
 import types
 from collections.abc import Mapping
 
-import numpy as np
-import sympy as sm
-
 from ..codegen.c_printer import prepare
 from ..codegen.engine import Engine
-from ..codegen.js_printer import (JSPrintError, js_function, model_source, plain_names,
-                                  runtime_source)
+from ..codegen.js_printer import (
+    JSPrintError,
+    js_function,
+    model_source,
+    plain_names,
+    runtime_source,
+)
 from ..equations import symbol_name
 from .errors import VisualizationError
 
@@ -92,7 +94,9 @@ def _plain_expressions(equations, expressions: dict) -> tuple[list, list]:
     the engines' :meth:`~multibody.codegen.engine.Engine.plain_expressions` and
     ``plain_program``, without building an engine."""
     holder = types.SimpleNamespace(equations=equations, expressions=dict(expressions))
-    return Engine.plain_expressions(holder), Engine.plain_program(holder)
+    # the two methods read only .equations and .expressions, which holder has
+    return (Engine.plain_expressions(holder),  # type: ignore[arg-type]
+            Engine.plain_program(holder))  # type: ignore[arg-type]
 
 
 def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:

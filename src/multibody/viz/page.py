@@ -8,8 +8,9 @@ OrbitControls into a classic script that defines ``THREE``), the viewer
 nothing is imported or fetched, and a Content-Security-Policy forbids any
 request and runs only those scripts: it names each by its SHA-256 hash
 (computed from the finished page), so markup that ever got into the page
-(an inline ``<script>`` or an ``onclick=`` attribute) could not run. (An iframe ``srcdoc`` inherits its host page's policy: one that
-allows inline scripts, as notebook front ends do, is all the page needs.)
+(an inline ``<script>`` or an ``onclick=`` attribute) could not run. (An
+iframe ``srcdoc`` inherits its host page's policy: one that allows inline
+scripts, as notebook front ends do, is all the page needs.)
 
 Examples
 --------
@@ -26,7 +27,7 @@ import html
 import json
 import numbers
 import re
-from functools import lru_cache
+from functools import cache, lru_cache
 from importlib import resources
 
 import numpy as np
@@ -49,7 +50,7 @@ def b64(array: np.ndarray) -> str:
     return base64.b64encode(np.ascontiguousarray(array).tobytes()).decode("ascii")
 
 
-@lru_cache(maxsize=None)
+@cache
 def _static(name: str) -> str:
     return resources.files("multibody.viz").joinpath("static", name).read_text("utf-8")
 

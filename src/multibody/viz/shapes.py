@@ -43,8 +43,8 @@ from __future__ import annotations
 import math
 import re
 import struct
-from functools import lru_cache
 from collections.abc import Mapping, Sequence
+from functools import lru_cache
 from os import PathLike
 from pathlib import Path
 from typing import Any, ClassVar
@@ -71,7 +71,7 @@ def _css_colors() -> dict[str, str]:
     # The CSS Color Module Level 4 named colours: exactly the names three.js's Color accepts.
     from matplotlib.colors import CSS4_COLORS
 
-    return {name.lower(): value.lower() for name, value in CSS4_COLORS.items()}
+    return {name.lower(): str(value).lower() for name, value in CSS4_COLORS.items()}
 
 
 _HEX = re.compile(r"^#(?:[0-9a-fA-F]{3}|[0-9a-fA-F]{6})$")
@@ -513,7 +513,8 @@ class Plane(Shape):
                     not np.linalg.norm(vector) > 0:
                 raise ShapeError(f"Plane normal must be three finite numbers, not all zero, "
                                  f"not {value!r}")
-        self._normal = tuple(float(v) for v in vector / np.linalg.norm(vector))
+        x, y, z = (float(v) for v in vector / np.linalg.norm(vector))
+        self._normal = (x, y, z)
 
     def _args(self, size):
         return [size["width"], size["length"]]
@@ -750,7 +751,7 @@ def _read_stl(data: bytes, path: Path) -> np.ndarray:
     ascii_like = data.lstrip()[:5].lower() == b"solid" and b"\0" not in data \
         and re.search(rb"\bfacet\b", data) is not None
     if count is not None and (len(data) == 84 + 50 * count
-                              or (not ascii_like and 0 < count and 84 + 50 * count <= len(data))):
+                              or (not ascii_like and count > 0 and 84 + 50 * count <= len(data))):
         record = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)),
                            ("attribute", "<u2")])
         return np.frombuffer(data, dtype=record, count=count, offset=84)["vertices"] \
@@ -786,14 +787,14 @@ def _read_obj(text: str, path: Path) -> np.ndarray:
                 for item in parts[1:]:
                     index = int(item.split("/")[0])
                     corners.append(index - 1 if index > 0 else len(vertices) + index)
-                for i in range(1, len(corners) - 1):   # a fan of triangles
-                    triangles.append([corners[0], corners[i], corners[i + 1]])
+                triangles.extend([corners[0], corners[i], corners[i + 1]]   # a fan of them
+                                 for i in range(1, len(corners) - 1))
         except ValueError as error:
             raise ShapeError(f"Mesh file {str(path)!r} line {number} is not valid OBJ: "
                              f"{line.strip()!r}") from error
     if not triangles:
         return np.zeros((0, 3, 3))
-    index = np.array(triangles)
-    if index.min() < 0 or index.max() >= len(vertices):
+    faces = np.array(triangles)
+    if faces.min() < 0 or faces.max() >= len(vertices):
         raise ShapeError(f"Mesh file {str(path)!r} has a face with a vertex index out of range")
-    return np.array(vertices, dtype=float)[index]
+    return np.array(vertices, dtype=float)[faces]

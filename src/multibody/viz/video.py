@@ -17,8 +17,8 @@ imageio-ffmpeg) and a Chromium (``apt-get install chromium``); without them
 from __future__ import annotations
 
 import io
+import itertools
 import math
-import numbers
 import tempfile
 from concurrent.futures import ThreadPoolExecutor
 from os import PathLike
@@ -49,7 +49,7 @@ def frame_times(start: float, end: float, fps: float, speed: float) -> list[floa
     (601, 301)
     """
     step = speed / fps
-    count = int(math.floor((end - start) / step + 1e-9)) + 1
+    count = math.floor((end - start) / step + 1e-9) + 1
     return [start + i * step for i in range(count)]
 
 
@@ -109,7 +109,7 @@ def save_video(scene, path: str | PathLike, fps: float = 30, speed: float = 1.0,
     html = scene.to_html(autoplay=False, **page_options)     # its errors before any file
     from PIL import Image
 
-    gif_frames = []
+    gif_frames: list = []
 
     def capture(folder: str) -> None:
         page_path = Path(folder) / "scene.html"
@@ -135,7 +135,9 @@ def save_video(scene, path: str | PathLike, fps: float = 30, speed: float = 1.0,
                     if writer is not None:
                         writer.send(image.tobytes())
                     else:
-                        gif_frames.append(image.quantize(colors=256, dither=Image.NONE))
+                        # Image.NONE: Pillow before 9.1 has no Image.Dither.NONE
+                        gif_frames.append(image.quantize(
+                            colors=256, dither=Image.NONE))  # type: ignore[attr-defined]
         except BrowserUnavailable as error:
             raise VideoUnavailable(f"save_video: {error}") from None
 
@@ -145,11 +147,11 @@ def save_video(scene, path: str | PathLike, fps: float = 30, speed: float = 1.0,
     with atomic_path(path) as partial:
         writer = _mp4_writer(partial, width, height, fps) if kind == ".mp4" else None
         try:
-            with tempfile.TemporaryDirectory() as folder:
-                # In a thread of its own: Playwright's synchronous API refuses to run where
-                # an asyncio loop runs (a notebook's kernel, or another Playwright).
-                with ThreadPoolExecutor(max_workers=1) as pool:
-                    pool.submit(capture, folder).result()
+            # In a thread of its own: Playwright's synchronous API refuses to run where
+            # an asyncio loop runs (a notebook's kernel, or another Playwright).
+            with tempfile.TemporaryDirectory() as folder, \
+                    ThreadPoolExecutor(max_workers=1) as pool:
+                pool.submit(capture, folder).result()
             if writer is not None:
                 writer.close()
                 writer = None
@@ -180,7 +182,7 @@ def gif_durations(count: int, fps: float) -> list[int]:
     (2030, 2040)
     """
     starts = [round(i * 100 / fps) * 10 for i in range(count + 1)]
-    return [b - a for a, b in zip(starts, starts[1:])]
+    return [b - a for a, b in itertools.pairwise(starts)]
 
 
 def _mp4_writer(path: Path, width: int, height: int, fps: float):

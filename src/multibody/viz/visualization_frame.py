@@ -107,6 +107,9 @@ class _PyDyTransforms:
     ``Matrix4.elements`` (column-major).
     """
 
+    name: str
+    frame: me.ReferenceFrame
+    origin: me.Point
     _transform: sm.Matrix | None = None
     _numeric_transform = None
     _visualization_matrix: list | None = None

@@ -53,8 +53,15 @@ from ..light import PointLight
 from ..visualization_frame import VisualizationFrame, position_from
 from . import display as show
 from . import evaluation, pydy_files
-from .description import (Model, _checked_up, _flattened, _items_of, _unique_names,
-                          check_symbols, checked_model)
+from .description import (
+    Model,
+    _checked_up,
+    _flattened,
+    _items_of,
+    _unique_names,
+    check_symbols,
+    checked_model,
+)
 from .evaluation import Evaluator
 from .motion import Motion, Trajectory
 from .page_data import page_data
@@ -202,7 +209,8 @@ class Scene:
 
     @property
     def system(self) -> Any:
-        """The System simulated for the animation, or None; settable (see :meth:`clear_trajectories`)."""
+        """The System simulated for the animation, or None; settable (see
+        :meth:`clear_trajectories`)."""
         return self._motion.system
 
     @system.setter

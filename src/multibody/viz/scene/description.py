@@ -18,7 +18,6 @@ Examples
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -160,7 +159,7 @@ def _check_shape(model: Model, item: VisualizationFrame) -> None:
             f"system{_CONSTANTS_HINT}")
 
 
-def _geometry(start, links: str) -> tuple | None:
+def _geometry(start: Any, links: str) -> tuple | None:
     """Every ``(a, b, relation)`` reachable from ``start`` through SymPy's ``links`` dicts
     (``_dcm_dict``: orientations between frames; ``_pos_dict``: positions between points).
 
@@ -204,7 +203,7 @@ def _unique_names(frames: list) -> list:
     return frames
 
 
-def _items_of(items, kind: str, allowed: tuple) -> list:
+def _items_of(items: Any, kind: str, allowed: tuple) -> list:
     if isinstance(items, (str, bytes)) or not isinstance(items, Iterable):
         raise VisualizationTypeError(f"{kind} must be a list, not {items!r}")
     items = list(items)

@@ -118,7 +118,7 @@ class Evaluator:
         compiled_key = (tuple(model.expressions[item.name] for item in frames),
                         tuple(model.states or []), frozenset(model.constants or set()))
         if self._compiled is None or self._compiled[0] != compiled_key:
-            rows = []
+            rows: list = []
             for item in frames:
                 m = model.expressions[item.name]
                 # column-major, without the constant last row: R's columns, then p

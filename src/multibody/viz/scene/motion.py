@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from types import MappingProxyType
 from typing import Any
 
@@ -65,7 +65,7 @@ class Motion:
 
     @property
     def system(self) -> Any:
-        """The System simulated for the animation, or None; settable (see :meth:`clear_trajectories`)."""
+        """The System simulated, or None."""
         return self._system
 
     @system.setter
@@ -144,10 +144,11 @@ class Motion:
             columns = None if self._states_symbols is None else len(self._states_symbols)
             if value.ndim != 2 or rows not in (None, value.shape[0]) \
                     or columns not in (None, value.shape[1]):
+                expected = (rows if rows is not None else "n",
+                            columns if columns is not None else "m")
                 raise VisualizationError(
                     "states_trajectories must have shape (len(times), len(states_symbols)) = "
-                    f"{(rows if rows is not None else 'n', columns if columns is not None else 'm')}, "
-                    f"not {value.shape}")
+                    f"{expected}, not {value.shape}")
             value = _read_only(value)
         self._states_trajectories = value
         self._changed()
@@ -212,7 +213,9 @@ class Motion:
         self.require()
         drawing = _checked_constants(self._constants or {})
         if self._system is None:
-            return (self._times, self._states_trajectories, list(self._states_symbols),
+            # require() saw all three
+            assert self._times is not None and self._states_trajectories is not None
+            return (self._times, self._states_trajectories, list(self._states_symbols or []),
                     drawing)
         system = self._system
         key = _system_key(system)
@@ -224,6 +227,7 @@ class Motion:
                                 list(system.states), _checked_constants(system.constants))
             self._cache_key = key
             self._changed()
+        assert self._trajectory is not None          # integrated above, or before
         times, states, symbols, constants = self._trajectory
         return times, states, list(symbols), {**drawing, **constants}
 
@@ -260,7 +264,7 @@ def _checked_constants(constants: Mapping) -> dict:
     return out
 
 
-def _checked_times(times) -> np.ndarray:
+def _checked_times(times: Any) -> np.ndarray:
     # A copy, read-only: the scene must not change when the caller's array does.
     if np.ndim(times) == 0 and not isinstance(times, str):
         raise VisualizationTypeError(f"times must be an array of output times, not {times!r}")
@@ -276,11 +280,11 @@ def _checked_times(times) -> np.ndarray:
     return _read_only(times)
 
 
-def _system_constant_symbols(system) -> set:
+def _system_constant_symbols(system: Any) -> set:
     return set(getattr(system, "constants_symbols", ())) | set(system.constants)
 
 
-def _no_shared_constants(system_constants, drawing: Mapping) -> None:
+def _no_shared_constants(system_constants: Iterable, drawing: Mapping) -> None:
     # Two values for one symbol would let the drawing and the simulation disagree.
     shared = sorted(map(str, set(system_constants) & set(drawing)))
     if shared:
@@ -299,17 +303,17 @@ class _Same:
 
     __slots__ = ("value",)
 
-    def __init__(self, value):
+    def __init__(self, value: Any) -> None:
         self.value = value
 
-    def __eq__(self, other) -> bool:
+    def __eq__(self, other: object) -> bool:
         return isinstance(other, _Same) and other.value is self.value
 
     def __hash__(self) -> int:
         return id(self.value)
 
 
-def _freeze(value):
+def _freeze(value: Any) -> Any:
     """``value`` as something compared by value (numbers, arrays, SymPy) or by identity."""
     if isinstance(value, np.generic):
         value = value.item()            # np.float32(2.5) twice is the same constant
@@ -324,9 +328,9 @@ def _freeze(value):
     return _Same(value)                 # a callable, or anything else: the object itself
 
 
-def _system_key(system) -> tuple:
+def _system_key(system: Any) -> tuple:
     """Everything an integration depends on, to tell whether to integrate again."""
-    def items(mapping):
+    def items(mapping: Mapping) -> tuple:
         return tuple(sorted(((sm.srepr(k) if isinstance(k, sm.Basic) else repr(k)),
                              _freeze(v)) for k, v in mapping.items()))
     return (items(system.constants), items(system.initial_conditions),

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import numbers
 import warnings
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -96,7 +96,7 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
     if isinstance(trails, (str, me.Point)):     # one, not the letters of a name
         trails = [trails]
     for i, which in enumerate(trails):
-        trail = {"color": _TRAIL_COLORS[i % len(_TRAIL_COLORS)]}
+        trail: dict[str, Any] = {"color": _TRAIL_COLORS[i % len(_TRAIL_COLORS)]}
         if isinstance(which, me.Point):
             expr = position_from(which, reference_frame, origin,
                                  f"point {which}")
@@ -156,7 +156,7 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
         "states": page.b64(np.ascontiguousarray(states[keep]).astype("<f8")),
         "nStates": len(symbols),
         "stateNames": [_plain_name(s) for s in symbols],
-        "thinned": None if len(keep) == total else {"shown": int(len(keep)),
+        "thinned": None if len(keep) == total else {"shown": len(keep),
                                                    "total": int(total)},
         "p": p_values,
         "objects": objects,
@@ -210,9 +210,10 @@ def _plain_rule(model: Model, system: Any, drawing: dict) -> tuple[dict, dict, l
         rule.update(zip(eom.constants, plain["p"]))
         rule[eom.time] = plain["t"]
         return rule, live_code.plain_names(eom), [float(v) for v in p]
-    xs = sm.symbols(f"x_0:{len(model.states)}", real=True)
+    states = model.states or []
+    xs = sm.symbols(f"x_0:{len(states)}", real=True)
     t = sm.Symbol("t", real=True)
-    rule.update(zip(model.states, xs))
+    rule.update(zip(states, xs))
     rule[_T] = t
     names = {x: f"x[{i}]" for i, x in enumerate(xs)}
     names[t] = "t"
@@ -236,7 +237,8 @@ def _live(system: Any, controls: Mapping | None) -> tuple[dict, str]:
 def _shape_args(objects: list, frames: list, system: Any, rule: dict, names: dict) -> str:
     """``shapeArgs(p, out)``: the geometry arguments of shapes sized by system constants."""
     own = set(system.constants_symbols)
-    targets, exprs = [], []
+    targets: list[str] = []
+    exprs: list = []
     for spec, item in zip(objects, frames):
         shape = item.shape
         if not shape.free_symbols & own:
@@ -252,7 +254,7 @@ def _shape_args(objects: list, frames: list, system: Any, rule: dict, names: dic
     return live_code.js_function("shapeArgs", "p, out", targets, exprs, names, "s")
 
 
-def _plot_units(system, symbols, exprs) -> dict:
+def _plot_units(system: Any, symbols: Sequence, exprs: Sequence) -> dict:
     """``{state: unit}`` of the page's plot, one axis per unit: ``'deg'`` for an angle
     (drawn in degrees, as the angle boxes show it), ``'m'`` for another coordinate, and
     ``'deg/s'`` or ``'m/s'`` for a speed that is one coordinate's rate (``q' = u``).
@@ -284,7 +286,7 @@ def _plot_units(system, symbols, exprs) -> dict:
     return units
 
 
-def _state_index(which, symbols) -> int:
+def _state_index(which: Any, symbols: Sequence) -> int:
     for i, symbol in enumerate(symbols):
         if which == symbol or which == _plain_name(symbol):
             return i
@@ -292,20 +294,20 @@ def _state_index(which, symbols) -> int:
                              f"{', '.join(_plain_name(s) for s in symbols)})")
 
 
-def _plain_name(symbol) -> str:
+def _plain_name(symbol: Any) -> str:
     if isinstance(symbol, AppliedUndef):
         return symbol.func.__name__
     return str(symbol)
 
 
-def _frame_limit(value) -> int:
+def _frame_limit(value: Any) -> int:
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < 2:
         raise VisualizationError(f"max_frames must be a whole number of at least 2, "
                                  f"not {value!r}")
     return int(value)
 
 
-def _checked_view(view, names: list, cameras: list) -> str | None:
+def _checked_view(view: str | None, names: list, cameras: list) -> str | None:
     """``view`` if the page can show it (see :meth:`Scene.to_html`), else a VisualizationError."""
     if view is None:
         return cameras[0] if cameras else None

@@ -127,9 +127,8 @@ def static_directory(name: str, overwrite: bool, silent: bool) -> Path | None:
         if not _interactive():
             raise FileExistsError(f"{directory} exists: pass overwrite=True to write the "
                                   "page and the JSON files into it")
-        answer = input(f"The '{name}' directory already exists. Would you "
-                       "like to overwrite the contents? [y|n]\n")
-        if answer.strip().lower() not in ("y", "yes"):
+        if not _yes(f"The '{name}' directory already exists. Would you like to overwrite "
+                    "the contents? [y|n]\n"):
             if not silent:
                 print("Aborted!")
             return None
@@ -157,9 +156,8 @@ def remove_directory(name: str, force: bool) -> None:
         if not _interactive():
             raise RuntimeError(f"remove_static_html() would delete {directory}: pass "
                                "force=True (it can ask only in an interactive session)")
-        answer = input(f"Are you sure you would like to delete the '{name}' "
-                       "directory? [y|n]\n")
-        if answer.strip().lower() not in ("y", "yes"):
+        if not _yes(f"Are you sure you would like to delete the '{name}' directory? "
+                    "[y|n]\n"):
             print("Aborted!")
             return
     shutil.rmtree(directory)
@@ -169,3 +167,8 @@ def _interactive() -> bool:
     """Whether a question can be asked: a person at a terminal (not a script, test or pipe)."""
     stdin = sys.stdin
     return stdin is not None and hasattr(stdin, "isatty") and stdin.isatty()
+
+
+def _yes(question: str) -> bool:
+    """Whether PyDy's ``question``, asked at the terminal, is answered yes."""
+    return input(question).strip().lower() in ("y", "yes")
