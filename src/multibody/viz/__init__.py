@@ -15,13 +15,20 @@ As in the seed (PyDy's API with ``pydy`` replaced by ``multibody``)::
     scene.create_static_html()                      # PyDy's pydy-resources/: index.html, JSON
 
 :mod:`~multibody.viz.shapes` the shapes, :mod:`~multibody.viz.visualization_frame`
-a shape on a frame and point, :mod:`~multibody.viz.scene` the transforms and
-the ways to show them, :mod:`~multibody.viz.page` the HTML page,
-:mod:`~multibody.viz.live` what the page computes with (poses, equations),
-:mod:`~multibody.viz.camera` and :mod:`~multibody.viz.light` PyDy's cameras and
-lights, :mod:`~multibody.viz.video` videos, :mod:`~multibody.viz.browser` the
-headless browser, :mod:`~multibody.viz.seed_scene` the seed's scene,
-:mod:`~multibody.viz.errors` the exceptions.
+a shape on a frame and point, :mod:`~multibody.viz.scene` the user's Scene and
+the modules it hands each job to (its description and checks, the motion, the
+transforms as numbers, the page's data, PyDy's files, the display),
+:mod:`~multibody.viz.page` the HTML page, :mod:`~multibody.viz.live` what the
+page computes with (poses, equations), :mod:`~multibody.viz.camera` and
+:mod:`~multibody.viz.light` PyDy's cameras and lights, :mod:`~multibody.viz.video`
+videos, :mod:`~multibody.viz.browser` the headless browser,
+:mod:`~multibody.viz.seed_scene` the seed's scene, :mod:`~multibody.viz.checked`
+the checked properties they all use, :mod:`~multibody.viz.errors` the exceptions.
+
+What it may import: :mod:`multibody.atomic` (files written whole),
+:mod:`multibody.equations` and :mod:`multibody.codegen` (the JavaScript printer
+and the plain equations of a live page); a :class:`multibody.System` is given
+to it, never imported. It never imports :mod:`multibody.cli`, which builds on it.
 """
 
 from .camera import OrthoGraphicCamera, PerspectiveCamera

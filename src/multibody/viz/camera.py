@@ -34,7 +34,6 @@ import sympy.physics.mechanics as me
 
 from .checked import Checked, of_type
 from .visualization_frame import (
-    VisualizationError,
     _a_frame,
     _a_point,
     _PyDyTransforms,
@@ -89,16 +88,9 @@ class _Placed(_PyDyTransforms):
 
     def transform(self, reference_frame: me.ReferenceFrame, origin: me.Point) -> sm.Matrix:
         """The 4x4 transform from its local coordinates to the scene's (symbolic)."""
-        try:
-            rotation = reference_frame.dcm(self.frame)
-        except ValueError as error:
-            raise VisualizationError(
-                f"{type(self).__name__} {self.name!r}: the orientation of frame {self.frame} "
-                f"relative to the scene's frame {reference_frame} is not defined") from error
         matrix = sm.eye(4)
-        matrix[:3, :3] = rotation
-        matrix[:3, 3] = position_from(self.origin, reference_frame, origin,
-                                      f"{type(self).__name__} {self.name!r}")
+        matrix[:3, :3] = self._rotation(reference_frame)
+        matrix[:3, 3] = position_from(self.origin, reference_frame, origin, self._what)
         return matrix
 
     def __str__(self) -> str:

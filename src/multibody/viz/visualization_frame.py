@@ -118,6 +118,15 @@ class _PyDyTransforms:
     def _what(self) -> str:
         return f"{type(self).__name__} {self.name!r}"
 
+    def _rotation(self, reference_frame: me.ReferenceFrame) -> sm.Matrix:
+        """``reference_frame.dcm(frame)``: local components to ``reference_frame``'s."""
+        try:
+            return reference_frame.dcm(self.frame)
+        except ValueError as error:
+            raise VisualizationError(
+                f"{self._what}: the orientation of frame {self.frame} relative to the "
+                f"scene's frame {reference_frame} is not defined") from error
+
     def generate_transformation_matrix(self, reference_frame: me.ReferenceFrame,
                                        point: me.Point) -> sm.Matrix:
         """The 4x4 symbolic transform relative to ``reference_frame`` and ``point`` (PyDy's).
@@ -330,12 +339,7 @@ class VisualizationFrame(_PyDyTransforms):
         Its columns are this frame's unit vectors expressed in ``reference_frame``:
         ``R[i, j] = n_i . f_j``, that is ``reference_frame.dcm(frame)``.
         """
-        try:
-            return reference_frame.dcm(self.frame)
-        except ValueError as error:
-            raise VisualizationError(
-                f"VisualizationFrame {self.name!r}: the orientation of frame {self.frame} "
-                f"relative to the scene's frame {reference_frame} is not defined") from error
+        return self._rotation(reference_frame)
 
     def position(self, reference_frame: me.ReferenceFrame, origin: me.Point) -> sm.Matrix:
         """The point's position from ``origin``, as components in ``reference_frame``."""

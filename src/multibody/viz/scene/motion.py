@@ -88,7 +88,7 @@ class Motion:
 
     @property
     def times(self) -> np.ndarray | None:
-        """The output times: the system's, or those given (a read-only array), or None."""
+        """The system's output times, or those given, or None."""
         return self._system.times if self._system is not None else self._times
 
     @times.setter
@@ -106,7 +106,7 @@ class Motion:
 
     @property
     def states_symbols(self) -> list | None:
-        """The states: the system's, or those given, or None."""
+        """The system's states, or those given, or None."""
         return self._system.states if self._system is not None else self._states_symbols
 
     @states_symbols.setter
@@ -126,7 +126,7 @@ class Motion:
 
     @property
     def states_trajectories(self) -> np.ndarray | None:
-        """The states at the output times: the system's (simulated, cached), or those given."""
+        """The states at the output times: simulated (cached), or given."""
         if self._system is not None:
             return self.trajectory()[1]
         return self._states_trajectories
@@ -155,12 +155,7 @@ class Motion:
 
     @property
     def constants(self) -> Mapping | None:
-        """``{symbol: value}`` of the constants the drawing uses, or None.
-
-        With a system, the system's constants (``system.constants`` itself,
-        as in PyDy), and the ones given for the drawing only; with both, a
-        read-only view of all of them.
-        """
+        """The constants the drawing uses (see :attr:`multibody.viz.Scene.constants`)."""
         if self._system is None:
             return self._constants
         if not self._constants:
@@ -205,11 +200,7 @@ class Motion:
                     f"states_symbols= and states_trajectories= ({', '.join(missing)} missing)")
 
     def trajectory(self) -> Trajectory:
-        """``(times, states, state_symbols, constants)`` of the motion to show.
-
-        With a ``system``, it is integrated the first time and again only when
-        its inputs (constants, initial conditions, specifieds, times) changed.
-        """
+        """``(times, states, state_symbols, constants)``: :meth:`multibody.viz.Scene.trajectory`."""
         self.require()
         drawing = _checked_constants(self._constants or {})
         if self._system is None:
