@@ -1,4 +1,5 @@
-"""Cameras that ride on a frame and point, as PyDy's (``PerspectiveCamera``, ``OrthoGraphicCamera``).
+"""Cameras that ride on a frame and point, as PyDy's (``PerspectiveCamera``,
+``OrthoGraphicCamera``).
 
 A camera is placed like a :class:`~multibody.viz.visualization_frame.VisualizationFrame`
 without a shape, so it can ride on a moving body::
@@ -26,23 +27,35 @@ Examples
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import sympy as sm
 import sympy.physics.mechanics as me
 
-from .visualization_frame import (VisualizationError, _checked_frame, _checked_point,
-                                  _PyDyTransforms, frame_and_point, position_from)
+from .checked import Checked, of_type
+from .visualization_frame import (
+    _a_frame,
+    _a_point,
+    _PyDyTransforms,
+    frame_and_point,
+    position_from,
+)
 
 __all__ = ["PerspectiveCamera", "OrthoGraphicCamera"]
 
 
-def _positive_float(value, what: str) -> float:
+def _positive_float(value: Any, what: str) -> float:
     if isinstance(value, (bool, str, bytes)):
         raise TypeError(f"{what} must be a number, not {value!r}")
     number = float(value)            # a TypeError or ValueError for what is not a number
     if not (math.isfinite(number) and number > 0):
         raise ValueError(f"{what} must be a positive finite number, not {value!r}")
     return number
+
+
+def _positive_setting(what: str, doc: str) -> Checked[float]:
+    """A camera's setting ``what``: a positive finite float."""
+    return Checked(lambda camera, value: _positive_float(value, what), doc)
 
 
 class _Placed(_PyDyTransforms):
@@ -67,49 +80,17 @@ class _Placed(_PyDyTransforms):
                                 f"{key!r}")
             setattr(self, key, value)
 
-    @property
-    def name(self) -> str:
-        """The name the page's view menu shows."""
-        return self._name
-
-    @name.setter
-    def name(self, value: str):
-        if not isinstance(value, str):
-            raise TypeError(f"name must be a str, not {value!r}")
-        self._name = value
-
-    @property
-    def frame(self) -> me.ReferenceFrame:
-        """The frame it is attached to (its orientation); settable."""
-        return self._frame
-
-    @frame.setter
-    def frame(self, value: me.ReferenceFrame):
-        self._frame = _checked_frame(value, f"{type(self).__name__} {self.name!r}")
-
+    name = Checked(of_type(str, "name must be a str, not {value!r}"),
+                   "The name the page's view menu shows.")
+    frame = Checked(_a_frame, "The frame it is attached to (its orientation); settable.")
     reference_frame = frame
-
-    @property
-    def origin(self) -> me.Point:
-        """The point it is at; settable."""
-        return self._origin
-
-    @origin.setter
-    def origin(self, value: me.Point):
-        self._origin = _checked_point(value, f"{type(self).__name__} {self.name!r}")
+    origin = Checked(_a_point, "The point it is at; settable.")
 
     def transform(self, reference_frame: me.ReferenceFrame, origin: me.Point) -> sm.Matrix:
         """The 4x4 transform from its local coordinates to the scene's (symbolic)."""
-        try:
-            rotation = reference_frame.dcm(self.frame)
-        except ValueError as error:
-            raise VisualizationError(
-                f"{type(self).__name__} {self.name!r}: the orientation of frame {self.frame} "
-                f"relative to the scene's frame {reference_frame} is not defined") from error
         matrix = sm.eye(4)
-        matrix[:3, :3] = rotation
-        matrix[:3, 3] = position_from(self.origin, reference_frame, origin,
-                                      f"{type(self).__name__} {self.name!r}")
+        matrix[:3, :3] = self._rotation(reference_frame)
+        matrix[:3, 3] = position_from(self.origin, reference_frame, origin, self._what)
         return matrix
 
     def __str__(self) -> str:
@@ -134,15 +115,9 @@ class PerspectiveCamera(_Placed):
         The clipping distances.
     """
 
-    fov = property(lambda self: self._fov,
-                   lambda self, value: setattr(self, "_fov", _positive_float(value, "fov")),
-                   doc="Vertical field of view, degrees.")
-    near = property(lambda self: self._near,
-                    lambda self, value: setattr(self, "_near", _positive_float(value, "near")),
-                    doc="Near clipping distance.")
-    far = property(lambda self: self._far,
-                   lambda self, value: setattr(self, "_far", _positive_float(value, "far")),
-                   doc="Far clipping distance.")
+    fov = _positive_setting("fov", "Vertical field of view, degrees.")
+    near = _positive_setting("near", "Near clipping distance.")
+    far = _positive_setting("far", "Far clipping distance.")
 
     def __init__(self, *args, **kwargs):
         self._fov, self._near, self._far = 45.0, 1.0, 1000.0
@@ -158,9 +133,7 @@ class PerspectiveCamera(_Placed):
 
         ``constant_map`` is taken as PyDy's cameras take it; a camera has no sizes.
         """
-        info = _camera_dict(self)
-        info.update(fov=self.fov, near=self.near, far=self.far)
-        return {id(self): info}
+        return _camera_dict(self, fov=self.fov, near=self.near, far=self.far)
 
 
 class OrthoGraphicCamera(_Placed):
@@ -192,13 +165,13 @@ class OrthoGraphicCamera(_Placed):
 
         ``constant_map`` is taken as PyDy's cameras take it; a camera has no sizes.
         """
-        info = _camera_dict(self)
-        info.update(near=self.near, far=self.far)
-        return {id(self): info}
+        return _camera_dict(self, near=self.near, far=self.far)
 
 
-def _camera_dict(camera) -> dict:
+def _camera_dict(camera: _Placed, **settings: float) -> dict:
+    """``{id(camera): ...}``, PyDy's description of ``camera``, with its ``settings``."""
     # PyDy's cameras are visualization frames of a plain grey Shape(): these keys come with it
-    return {"name": camera.name, "color": "grey", "material": "default",
-            "type": type(camera).__name__, "reference_frame_name": str(camera.frame),
-            "simulation_id": id(camera), "init_orientation": camera._evaluated()[0]}
+    return {id(camera): {"name": camera.name, "color": "grey", "material": "default",
+                         "type": type(camera).__name__,
+                         "reference_frame_name": str(camera.frame), "simulation_id": id(camera),
+                         "init_orientation": camera._evaluated()[0], **settings}}

@@ -43,8 +43,8 @@ from __future__ import annotations
 import math
 import re
 import struct
-from functools import lru_cache
 from collections.abc import Mapping, Sequence
+from functools import lru_cache
 from os import PathLike
 from pathlib import Path
 from typing import Any, ClassVar
@@ -52,6 +52,7 @@ from typing import Any, ClassVar
 import numpy as np
 import sympy as sm
 
+from .checked import Checked, non_empty_name
 from .errors import ShapeError
 from .page import b64
 
@@ -70,7 +71,7 @@ def _css_colors() -> dict[str, str]:
     # The CSS Color Module Level 4 named colours: exactly the names three.js's Color accepts.
     from matplotlib.colors import CSS4_COLORS
 
-    return {name.lower(): value.lower() for name, value in CSS4_COLORS.items()}
+    return {name.lower(): str(value).lower() for name, value in CSS4_COLORS.items()}
 
 
 _HEX = re.compile(r"^#(?:[0-9a-fA-F]{3}|[0-9a-fA-F]{6})$")
@@ -154,6 +155,32 @@ def _check_dimension(value: Any, what: str) -> Any:
     return value
 
 
+def _color(value: str) -> str:
+    css_color(value)                # a ShapeError (a ValueError) for an unknown one
+    return value
+
+
+def _material(value: str) -> str:
+    if not isinstance(value, str):
+        raise TypeError(f"material must be a str (one of {', '.join(MATERIALS)}), "
+                        f"not {value!r}")
+    if value.lower() not in MATERIALS:
+        raise ShapeError(f"unknown material {value!r}: use one of {', '.join(MATERIALS)}")
+    return value
+
+
+def _opacity(value: float) -> float:
+    if isinstance(value, (bool, str)):      # float(True) is 1.0, float('1') is 1.0
+        raise ShapeError(f"opacity must be a number from 0 to 1, not {value!r}")
+    try:
+        number = float(value)
+    except (TypeError, ValueError) as error:
+        raise ShapeError(f"opacity must be a number from 0 to 1, not {value!r}") from error
+    if not 0.0 <= number <= 1.0:
+        raise ShapeError(f"opacity must be from 0 to 1, not {number:g}")
+    return number
+
+
 class Shape:
     """Base class: a name, a colour, a material, an opacity and some dimensions.
 
@@ -197,59 +224,16 @@ class Shape:
         self.material = material
         self.opacity = opacity
 
-    @property
-    def name(self) -> str:
-        """The shape's label (a non-empty str)."""
-        return self._name
-
-    @name.setter
-    def name(self, value: str):
-        if not isinstance(value, str):
-            raise TypeError(f"a shape's name must be a str, not {value!r}")
-        if not value.strip():
-            raise ShapeError(f"a shape's name must not be empty, not {value!r}")
-        self._name = value
-
-    @property
-    def color(self) -> str:
-        """The colour as given: a CSS name (``'azure'``) or a hex string (``'#8a2be2'``)."""
-        return self._color
-
-    @color.setter
-    def color(self, value: str):
-        css_color(value)                # a ShapeError (a ValueError) for an unknown one
-        self._color = value
-
-    @property
-    def material(self) -> str:
-        """The material as given: one of :data:`MATERIALS`, in any case."""
-        return self._material
-
-    @material.setter
-    def material(self, value: str):
-        if not isinstance(value, str):
-            raise TypeError(f"material must be a str (one of {', '.join(MATERIALS)}), "
-                            f"not {value!r}")
-        if value.lower() not in MATERIALS:
-            raise ShapeError(f"unknown material {value!r}: use one of {', '.join(MATERIALS)}")
-        self._material = value
-
-    @property
-    def opacity(self) -> float:
-        """Opacity from 0 to 1."""
-        return self._opacity
-
-    @opacity.setter
-    def opacity(self, value: float):
-        if isinstance(value, (bool, str)):      # float(True) is 1.0, float('1') is 1.0
-            raise ShapeError(f"opacity must be a number from 0 to 1, not {value!r}")
-        try:
-            number = float(value)
-        except (TypeError, ValueError) as error:
-            raise ShapeError(f"opacity must be a number from 0 to 1, not {value!r}") from error
-        if not 0.0 <= number <= 1.0:
-            raise ShapeError(f"opacity must be from 0 to 1, not {number:g}")
-        self._opacity = number
+    name = Checked(non_empty_name("a shape's name must be a str, not {value!r}",
+                                  "a shape's name must not be empty, not {value!r}",
+                                  ShapeError),
+                   "The shape's label (a non-empty str).")
+    color = Checked(lambda shape, value: _color(value),
+                    "The colour as given: a CSS name (``'azure'``) or a hex string "
+                    "(``'#8a2be2'``).")
+    material = Checked(lambda shape, value: _material(value),
+                       "The material as given: one of :data:`MATERIALS`, in any case.")
+    opacity = Checked(lambda shape, value: _opacity(value), "Opacity from 0 to 1.")
 
     def __setattr__(self, key: str, value: Any):
         if key in type(self).dimensions:
@@ -529,7 +513,8 @@ class Plane(Shape):
                     not np.linalg.norm(vector) > 0:
                 raise ShapeError(f"Plane normal must be three finite numbers, not all zero, "
                                  f"not {value!r}")
-        self._normal = tuple(float(v) for v in vector / np.linalg.norm(vector))
+        x, y, z = (float(v) for v in vector / np.linalg.norm(vector))
+        self._normal = (x, y, z)
 
     def _args(self, size):
         return [size["width"], size["length"]]
@@ -766,7 +751,7 @@ def _read_stl(data: bytes, path: Path) -> np.ndarray:
     ascii_like = data.lstrip()[:5].lower() == b"solid" and b"\0" not in data \
         and re.search(rb"\bfacet\b", data) is not None
     if count is not None and (len(data) == 84 + 50 * count
-                              or (not ascii_like and 0 < count and 84 + 50 * count <= len(data))):
+                              or (not ascii_like and count > 0 and 84 + 50 * count <= len(data))):
         record = np.dtype([("normal", "<f4", 3), ("vertices", "<f4", (3, 3)),
                            ("attribute", "<u2")])
         return np.frombuffer(data, dtype=record, count=count, offset=84)["vertices"] \
@@ -802,14 +787,14 @@ def _read_obj(text: str, path: Path) -> np.ndarray:
                 for item in parts[1:]:
                     index = int(item.split("/")[0])
                     corners.append(index - 1 if index > 0 else len(vertices) + index)
-                for i in range(1, len(corners) - 1):   # a fan of triangles
-                    triangles.append([corners[0], corners[i], corners[i + 1]])
+                triangles.extend([corners[0], corners[i], corners[i + 1]]   # a fan of them
+                                 for i in range(1, len(corners) - 1))
         except ValueError as error:
             raise ShapeError(f"Mesh file {str(path)!r} line {number} is not valid OBJ: "
                              f"{line.strip()!r}") from error
     if not triangles:
         return np.zeros((0, 3, 3))
-    index = np.array(triangles)
-    if index.min() < 0 or index.max() >= len(vertices):
+    faces = np.array(triangles)
+    if faces.min() < 0 or faces.max() >= len(vertices):
         raise ShapeError(f"Mesh file {str(path)!r} has a face with a vertex index out of range")
-    return np.array(vertices, dtype=float)[index]
+    return np.array(vertices, dtype=float)[faces]
