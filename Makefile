@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 OUT    ?= multibody-demo
 
-.PHONY: demo test bench clean
+.PHONY: demo test lint bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -26,7 +26,16 @@ $(VENV)/.installed-bench: pyproject.toml | $(BIN)/python
 demo: $(VENV)/.installed-demo
 	$(BIN)/multibody demo --out $(OUT)
 
-test: $(VENV)/.installed-test
+# Lint and types (pyproject.toml holds the rules): ruff over all the Python in the repo,
+# mypy over src/ (its `files`). `make test` runs it first, so a lint error fails fast.
+# `ruff format` is not adopted. Caches live in the venv, which `make clean` removes.
+LINT_PATHS := src tests benchmarks scripts examples
+
+lint: $(VENV)/.installed-test
+	$(BIN)/ruff check --no-fix --cache-dir $(VENV)/.ruff_cache $(LINT_PATHS)
+	$(BIN)/mypy --cache-dir $(VENV)/.mypy_cache
+
+test: lint
 	scripts/install-system-deps.sh
 	$(BIN)/python -m pytest
 
@@ -42,4 +51,4 @@ bench: $(VENV)/.installed-bench
 	$(BIN)/python benchmarks/pydy_rhs.py --out benchmarks/PYDY_RHS.md
 
 clean:
-	rm -rf $(VENV) $(OUT) .pytest_cache
+	rm -rf $(VENV) $(OUT) .pytest_cache .mypy_cache .ruff_cache
