@@ -255,8 +255,9 @@ def _keep_partial(system, error, out: Path) -> None:
     path = out / "trajectory-until-failure.csv"
     Trajectory(np.asarray(error.times), np.asarray(error.states),
                tuple(system.states)).to_csv(path)
-    error.args = (f"{error.args[0]} (the {len(error.times)} output times before it are in "
-                  f"{path})",)
+    message = (f"{error.args[0]} (the {len(error.times)} output times before it are in "
+               f"{path})")
+    error.args = (message,)
 
 
 def _simulate(system, build_scene, out: Path, setup_seconds: float, options: dict,
@@ -389,7 +390,7 @@ def _run(args) -> int:
 
         model = derive()
         system = multidof_holonomic(model)
-        build_scene = lambda system: scene(model, system)  # noqa: E731
+        build_scene = lambda system: scene(model, system)
     else:
         system, build_scene = _load_model(args.model, args.function)
     return _simulate(system, build_scene, args.out, time.perf_counter() - start, options,

@@ -87,7 +87,7 @@ class IntegrationError(RuntimeError):
         self.times = times
         self.states = states
 
-    def with_partial(self, times, states) -> "IntegrationError":
+    def with_partial(self, times, states) -> IntegrationError:
         """This error carrying the partial trajectory, unless it has one already."""
         if self.times is None:
             self.times, self.states = times, states

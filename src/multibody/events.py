@@ -269,7 +269,7 @@ class EventRun:
     # -- the compiled loop --------------------------------------------------------------
 
     def c_struct(self, p: np.ndarray, r: np.ndarray, raised: list):
-        """The ``mb_events`` struct for the compiled loops (its address), evaluating with ``p`` and ``r``.
+        """The ``mb_events`` struct for the compiled loops (its address), with ``p`` and ``r``.
 
         Compiled expression events are called directly; with any Python
         function among them, one callback evaluates them all. Exceptions in
@@ -291,7 +291,7 @@ class EventRun:
                     out = np.frombuffer(out_type.from_address(g_address), dtype=float)
                     out[:] = self.values(t, x)
                     return 0
-                except BaseException as error:  # noqa: BLE001 - re-raised by the engine
+                except BaseException as error:  # re-raised by the engine
                     raised.append(error)
                     return 1
             callback = _EVENT_FN(g)
@@ -303,7 +303,7 @@ class EventRun:
                 x = np.frombuffer(state_type.from_address(x_address), dtype=float).copy()
                 self.record(which, t, x)
                 return 0
-            except BaseException as error:  # noqa: BLE001 - re-raised by the engine
+            except BaseException as error:  # re-raised by the engine
                 raised.append(error)
                 return 1
         record_callback = _RECORD_FN(record)
@@ -322,7 +322,7 @@ class EventRun:
         rows = [[self.events[i].label, t, *x] for i, t, x in self.records]
         frame = pd.DataFrame(rows, columns=["event", "t", *names])
         if not rows:
-            frame = frame.astype({"t": float, **{n: float for n in names}})
+            frame = frame.astype({"t": float, **dict.fromkeys(names, float)})
         return frame
 
 

@@ -70,8 +70,8 @@ def decimate(times: np.ndarray, values: np.ndarray, max_points: int = MAX_POINTS
 def _lines(ax, times, columns, labels) -> None:
     """One (thinned) line per column; beyond ten, line styles tell them apart (80 distinct)."""
     if len(labels) > 10:
-        from cycler import cycler
         import matplotlib as mpl
+        from cycler import cycler
 
         colors = mpl.rcParams["axes.prop_cycle"].by_key().get("color", ["C0"])[:10]
         ax.set_prop_cycle(cycler(linestyle=_LINE_STYLES) * cycler(color=colors))
@@ -247,9 +247,9 @@ def save_plots(source, directory: str | PathLike, angles=None) -> list[Path]:
 
 
 #: The stability classes of :func:`stability`, and how :func:`plot_eigenvalues` shades them.
-_SHADES = {"stable": dict(facecolor="0.85", label="asymptotically stable"),
-           "marginal": dict(facecolor="0.93", hatch="//", edgecolor="0.75",
-                            label="marginally stable")}
+_SHADES = {"stable": {"facecolor": "0.85", "label": "asymptotically stable"},
+           "marginal": {"facecolor": "0.93", "hatch": "//", "edgecolor": "0.75",
+                        "label": "marginally stable"}}
 
 
 def stability(eigenvalues, tolerance: float = 1e-6) -> str:

@@ -86,7 +86,7 @@ class Trajectory:
     def __getitem__(self, key) -> np.ndarray:
         """One state's (or output's) values by symbol or name."""
         for i, (symbol, name) in enumerate(zip(self.symbols, self.names)):
-            if key == name or key == symbol:
+            if key in (name, symbol):
                 return self.states[:, i]
         if isinstance(key, str) and key in self.outputs:
             return self.outputs[key]
@@ -134,7 +134,7 @@ class Trajectory:
                 f"{outputs}{events}; {self.message})")
 
     def to_dataframe(self):
-        """The trajectory as a :class:`pandas.DataFrame` indexed by ``time``: states, then outputs."""
+        """The trajectory as a :class:`pandas.DataFrame` indexed by ``time``: states, outputs."""
         import pandas as pd
 
         frame = pd.DataFrame(self.states, columns=list(self.names))

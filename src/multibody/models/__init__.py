@@ -14,10 +14,10 @@ Examples
 """
 
 from .chain_3d import chain_3d
+from .four_bar import four_bar
 from .mass_spring_damper import mass_spring_damper
 from .multi_mass_spring_damper import multi_mass_spring_damper
 from .multidof_holonomic import multidof_holonomic
-from .four_bar import four_bar
 from .n_link_pendulum_on_cart import n_link_pendulum_on_cart
 from .whipple_bicycle import whipple_bicycle
 

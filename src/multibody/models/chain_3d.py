@@ -118,5 +118,5 @@ def chain_3d(n: int, joint_torques: bool = False) -> System:
     for i in range(n):
         ic.update(zip(model.q[3 * i:3 * i + 3], (0.1, 0.2, 0.3)))
     return System(model.system, constants=constants,
-                  specifieds={s: 0.0 for s in model.T}, initial_conditions=ic,
+                  specifieds=dict.fromkeys(model.T, 0.0), initial_conditions=ic,
                   times=np.linspace(0.0, 10.0, 1001))

@@ -135,10 +135,10 @@ def four_bar(model: SimpleNamespace | None = None, q1: float = 1.0, u1: float = 
     q = m.q
     sys = System(m.kane, constants=constants, specifieds={m.T: 0.0},
                  initial_conditions={q[0]: q1, m.u[0]: u1},
-                 times=np.linspace(0.0, duration, int(round(50 * duration)) + 1))
+                 times=np.linspace(0.0, duration, round(50 * duration) + 1))
     # Start Newton on the upper assembly: from zero the Jacobian is singular.
     lengths = (DEFAULTS["a"], DEFAULTS["b"], DEFAULTS["c"], DEFAULTS["d"])
     guess = dict(zip(q[1:], closed_form_angles(q1, *lengths)))
     state = sys.consistent_initial_conditions(guess={k: round(v, 1) for k, v in guess.items()})
-    sys.initial_conditions = {s: v for s, v in state.items()}
+    sys.initial_conditions = dict(state)
     return sys

@@ -189,15 +189,15 @@ def whipple_bicycle(model: SimpleNamespace | None = None, speed: float = 5.0,
         >>> lin = sys.linearize({'u4': 0.0})                     # doctest: +SKIP
     """
     m = derive() if model is None else model
-    q1, q2, q3, q4, q5, q6, q7, q8 = m.q
-    u3, u4, u5, u6, u7, u8 = m.u
+    q5 = m.q[4]                          # the pitch (m.q is q1..q8)
+    u4, u6, u7 = m.u[1], m.u[3], m.u[4]  # roll, rear wheel and steer rates (m.u is u3..u8)
     constants = {m.constants[k]: v for k, v in BENCHMARK.items()}
     initial = {q: 0.0 for q in m.q if q is not q5}
     initial.update({u4: roll_rate, u6: -speed / BENCHMARK["r_R"], u7: 0.0})
     return System(m.kane, constants=constants,
                   specifieds={m.T_roll: 0.0, m.T_steer: 0.0},
                   initial_conditions=initial,
-                  times=np.linspace(0.0, duration, int(round(100 * duration)) + 1))
+                  times=np.linspace(0.0, duration, round(100 * duration) + 1))
 
 
 def scene(model: SimpleNamespace, system):
