@@ -1,5 +1,6 @@
 """Outputs along trajectories, the eigenvalue plot and the bicycle demo."""
 
+import itertools
 import warnings
 
 import numpy as np
@@ -11,8 +12,14 @@ import sympy.physics.mechanics as me
 from multibody import System
 from multibody.errors import InputError, MissingConstantError, UnknownSymbolError
 from multibody.models import multidof_holonomic
-from multibody.outputs import (constraint_forces, gravitational_potential_energy,
-                               kinetic_energy, position, spring_potential_energy, velocity)
+from multibody.outputs import (
+    constraint_forces,
+    gravitational_potential_energy,
+    kinetic_energy,
+    position,
+    spring_potential_energy,
+    velocity,
+)
 from multibody.plot import plot_eigenvalues
 
 
@@ -261,7 +268,7 @@ def _rolling_disc_with_contact_force():
                           u_auxiliary=[u4, u5, u6])
     kane.kanes_equations([disc], loads)
     directions = (L.x, Y.z ^ L.x, Y.z)
-    aux_zero = {**{s.diff(): 0 for s in (u4, u5, u6)}, **{s: 0 for s in (u4, u5, u6)}}
+    aux_zero = {**{s.diff(): 0 for s in (u4, u5, u6)}, **dict.fromkeys((u4, u5, u6), 0)}
     acceleration = Dmc.acc(N).xreplace(aux_zero)         # xreplace: u' before u
     return kane, (r, m, g, q2, u2), directions, acceleration
 
@@ -383,9 +390,8 @@ def test_plot_eigenvalues_reads_round_off_as_zero_on_the_rolling_disc():
     # lambda**2 = 4 g / (5 r) - 12 w**2 / 5 (by hand from SymPy's own rhs in test_kane), so
     # it is unstable below w = sqrt(g / (3 r)) = 3.3015 rad/s and undamped (marginally
     # stable) above; the computed real parts there are +-1e-15 at random
-    from sympy_test_models import rolling_disc
-
     from multibody import System
+    from sympy_test_models import rolling_disc
 
     kane, (r, m, g) = rolling_disc()
     sys = System(kane, constants={r: 0.3, m: 1.0, g: 9.81})
@@ -397,7 +403,7 @@ def test_plot_eigenvalues_reads_round_off_as_zero_on_the_rolling_disc():
     spans = sorted((p.get_gid(), round(p.get_x(), 12), round(p.get_x() + p.get_width(), 12))
                    for p in ax.patches)
     above = speeds[speeds > critical]
-    assert spans == [("marginal", a, b) for a, b in zip(above[:-1], above[1:])]
+    assert spans == [("marginal", a, b) for a, b in itertools.pairwise(above)]
     from multibody.plot import stability
 
     assert [stability(lin.eigenvalues()) for lin in models] == \

@@ -101,7 +101,7 @@ def test_kill_9_mid_rewrite_leaves_the_old_or_the_new_file(writer):
     assert old != new
     rng = random.Random(writer.target.suffix)
     torn = []
-    for attempt in range(TRIES):
+    for _attempt in range(TRIES):
         before = _folder_state(writer.target)
         child = int(writer.ask("rewrite"))
         try:
@@ -171,9 +171,8 @@ def test_no_space_part_way_through_a_stream_leaves_the_old_file(tmp_path, mode):
     target = tmp_path / "page.html"
     target.write_text("old page")
     data = "new page " * 10_000 if mode == "w" else b"new page " * 10_000
-    with pytest.raises(OSError) as raised:
-        with atomic_write(target, mode) as stream:
-            _half_then_enospc(stream, data)
+    with pytest.raises(OSError) as raised, atomic_write(target, mode) as stream:
+        _half_then_enospc(stream, data)
     assert raised.value.errno == errno.ENOSPC
     assert target.read_text() == "old page"
     assert [p.name for p in tmp_path.iterdir()] == ["page.html"]
@@ -182,11 +181,10 @@ def test_no_space_part_way_through_a_stream_leaves_the_old_file(tmp_path, mode):
 def test_no_space_in_a_library_writing_to_the_path_leaves_the_old_file(tmp_path):
     target = tmp_path / "sweep.nc"
     target.write_bytes(b"old data")
-    with pytest.raises(OSError, match="No space"):
-        with atomic_path(target) as temporary:
-            assert temporary.parent == tmp_path and temporary.suffix == ".nc"
-            with open(temporary, "wb") as stream:
-                _half_then_enospc(stream, b"new data" * 1000)
+    with pytest.raises(OSError, match="No space"), atomic_path(target) as temporary:
+        assert temporary.parent == tmp_path and temporary.suffix == ".nc"
+        with open(temporary, "wb") as stream:
+            _half_then_enospc(stream, b"new data" * 1000)
     assert target.read_bytes() == b"old data"
     assert [p.name for p in tmp_path.iterdir()] == ["sweep.nc"]
 
@@ -232,14 +230,13 @@ def test_symlinks_planted_at_the_temporary_names_are_not_followed(tmp_path, monk
 def test_a_temporary_swapped_while_a_library_writes_it_is_not_renamed(tmp_path):
     target = tmp_path / "out.png"
     target.write_bytes(b"old")
-    with pytest.raises(OSError, match="replaced while it was written"):
-        with atomic_path(target) as temporary:
-            temporary.unlink()
-            temporary.write_bytes(b"someone else's")     # a new file under that name
+    with (pytest.raises(OSError, match="replaced while it was written"),
+          atomic_path(target) as temporary):
+        temporary.unlink()
+        temporary.write_bytes(b"someone else's")     # a new file under that name
     assert target.read_bytes() == b"old"
 
 
 def test_bad_mode_is_an_error():
-    with pytest.raises(ValueError, match="'a'"):
-        with atomic_write("x.txt", "a"):
-            pass
+    with pytest.raises(ValueError, match="'a'"), atomic_write("x.txt", "a"):
+        pass

@@ -197,9 +197,9 @@ def test_lagrange_nonholonomic_knife_edge():
 # Basu-Mandal, Chatterjee & Papadopoulos (2007), Table 1, in Moore's coordinates
 # (q3 = -theta, q4 = pi/2 - psi, q5 = pi - phi + lambda, q7 = -psi_f; u = minus the
 # Basu-Mandal rates): an arbitrary state of the nonlinear benchmark bicycle.
-BASU_STATE = {"q3": -0.0, "q4": np.pi / 2 - 0.9501292851472, "q5": np.pi - 3.1257073014894 + np.pi / 10,
-              "q7": -0.2311385135743, "u4": -0.6068425835418, "u6": -8.9129896614890,
-              "u7": -0.4859824687093}
+BASU_STATE = {"q3": -0.0, "q4": np.pi / 2 - 0.9501292851472,
+              "q5": np.pi - 3.1257073014894 + np.pi / 10, "q7": -0.2311385135743,
+              "u4": -0.6068425835418, "u6": -8.9129896614890, "u7": -0.4859824687093}
 BASU_DEPENDENT = {"u3": -0.7830033527065, "u5": 0.0119185528069, "u8": -8.0133620584155}
 BASU_ACCELERATIONS = {"u3": -0.8353281706379, "u4": 7.8555281128244, "u5": -0.1205543897884,
                       "u6": -1.8472554144217, "u7": 4.6198904039403, "u8": -2.4548072904550}
@@ -210,7 +210,7 @@ def test_bicycle_nonlinear_state_matches_basu_mandal(bicycle):
     sys = bicycle
     saved = dict(sys.initial_conditions)
     try:
-        sys.initial_conditions = {**{q: 0.0 for q in sys.coordinates}, **BASU_STATE}
+        sys.initial_conditions = {**dict.fromkeys(sys.coordinates, 0.0), **BASU_STATE}
         del sys.initial_conditions["q5"]
         state = sys.consistent_initial_conditions(guess={"q5": 0.3})
         by_name = {str(s)[:-3]: v for s, v in state.items()}

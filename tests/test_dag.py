@@ -1,4 +1,4 @@
-"""multibody.dag gives SymPy's own answers (free symbols, atoms, xreplace), each node walked once."""
+"""multibody.dag gives SymPy's answers (free symbols, atoms, xreplace), each node walked once."""
 
 import sympy as sm
 import sympy.physics.mechanics as me

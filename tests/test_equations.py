@@ -6,9 +6,9 @@ import sys as python
 import textwrap
 
 import numpy as np
+import pytest
 import sympy as sm
 import sympy.physics.mechanics as me
-import pytest
 
 from multibody import System
 from multibody.equations import equations_of_motion, symbol_name

@@ -6,8 +6,13 @@ import sympy as sm
 import sympy.physics.mechanics as me
 
 from multibody import System
-from multibody.errors import (EquationsNotFormedError, InputError, IntegrationError,
-                              MissingConstantError, UnknownSymbolError)
+from multibody.errors import (
+    EquationsNotFormedError,
+    InputError,
+    IntegrationError,
+    MissingConstantError,
+    UnknownSymbolError,
+)
 from multibody.models import multidof_holonomic
 
 
@@ -330,6 +335,7 @@ def test_non_finite_derivative_says_when():
     kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - sm.sqrt(1 - t)])
     kane.kanes_equations([me.Particle("p", P, 1)], [])
     sys = System(kane, times=np.linspace(0, 2, 5))
-    with np.errstate(invalid="ignore"), pytest.raises(IntegrationError, match="not finite") as failure:
+    with (np.errstate(invalid="ignore"),
+          pytest.raises(IntegrationError, match="not finite") as failure):
         sys.integrate()
     assert 0.99 < failure.value.time < 1.1

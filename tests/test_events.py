@@ -129,7 +129,7 @@ def test_bad_events_are_refused_before_integrating(oscillator):
         oscillator.integrate(events=[Event(x.diff())])
     with pytest.raises(InputError, match="direction must be 0, 1 or -1"):
         Event(x, direction=2)
-    with pytest.raises(InputError, match="multibody.Event"):
+    with pytest.raises(InputError, match=r"multibody\.Event"):
         oscillator.integrate(events=[x])
     with pytest.raises(InputError, match="failed when called as f"):
         oscillator.integrate(events=[Event(lambda x, t: x[7])])
@@ -232,7 +232,8 @@ def test_a_relation_means_exactly_the_crossing_it_names(method):
     x = sys.states[0]
     up, down = _damped_oscillator_roots(0.0, 8.0)
     up_half, down_half = _damped_oscillator_roots(0.5, 8.0)
-    cases = [(x > 0, up), (x >= 0, up), (x < 0, down), (0 > x, down),
+    cases = [(x > 0, up), (x >= 0, up), (x < 0, down),
+             (0 > x, down),  # noqa: SIM300 - a user's spelling: sympy reverses it to x < 0
              (sm.Eq(x, 0.5), sorted(up_half + down_half)), (x < 0.5, down_half),
              (x - 0.5 > 0, up_half)]
     assert len(up) >= 2 and len(down) >= 2 and len(up_half + down_half) >= 3

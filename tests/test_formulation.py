@@ -418,7 +418,8 @@ def test_c_and_numpy_engines_and_jacobian_match_the_classic_path():
 
 
 def test_big_programs_are_split_into_parallel_parts(monkeypatch, tmp_path):
-    from multibody.codegen import c_engine, compile as compile_module
+    from multibody.codegen import c_engine
+    from multibody.codegen import compile as compile_module
 
     monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(c_engine, "LOCALS_LIMIT", 10)

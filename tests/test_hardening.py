@@ -8,8 +8,14 @@ import sympy as sm
 import sympy.physics.mechanics as me
 
 from multibody import System
-from multibody.errors import (InputError, IntegrationError, MissingConstantError, ModelError,
-                              UnknownSymbolError, UnspecifiedInputWarning)
+from multibody.errors import (
+    InputError,
+    IntegrationError,
+    MissingConstantError,
+    ModelError,
+    UnknownSymbolError,
+    UnspecifiedInputWarning,
+)
 from multibody.models import mass_spring_damper, multidof_holonomic
 from multibody.models.mass_spring_damper import closed_form
 from multibody.models.mass_spring_damper import derive as derive_msd
@@ -62,7 +68,8 @@ def test_a_specified_made_by_mistake_warns_once_naming_it():
     kane.kanes_equations([me.Particle("p", P, m)], [(P, -k * x * N.x)])
     sys = System(kane, constants={m: 1.0}, initial_conditions={x: 1.0},
                  times=np.linspace(0, 1, 5))
-    with pytest.warns(UnspecifiedInputWarning, match=r"specified input\(s\) k: they are 0.0") as got:
+    with pytest.warns(UnspecifiedInputWarning,
+                      match=r"specified input\(s\) k: they are 0.0") as got:
         x_t = sys.integrate()
     assert len(got) == 1
     np.testing.assert_allclose(x_t[:, 0], 1.0)      # no spring: what PyDy does too
@@ -206,10 +213,10 @@ def test_a_gain_can_be_given_before_the_input_that_uses_it():
     m, sys = _oscillator()
     k_p = sm.Symbol("k_p")
     sys.constants[k_p] = 5.0                    # checked at integrate, as PyDy does
-    with pytest.raises(UnknownSymbolError, match="once sys.specifieds holds that expression"):
+    with pytest.raises(UnknownSymbolError, match=r"once sys\.specifieds holds that expression"):
         sys.integrate()
     sys.constants = {**sys.constants}   # a whole dict too: checked when used (issue 17)
-    with pytest.raises(UnknownSymbolError, match="once sys.specifieds holds that expression"):
+    with pytest.raises(UnknownSymbolError, match=r"once sys\.specifieds holds that expression"):
         sys.integrate()
     sys.specifieds = {m.F: -k_p * m.x}
     x = sys.integrate()[:, 0]
@@ -481,5 +488,5 @@ def test_states_that_share_a_name_are_refused():
     P.set_vel(N, u * N.x + w * N.y)
     kane = me.KanesMethod(N, [q, q_real], [u, w], kd_eqs=[q.diff() - u, q_real.diff() - w])
     kane.kanes_equations([me.Particle("p", P, 1)], [])
-    with pytest.raises(ModelError, match="named 'q' .* differ only in their assumptions"):
+    with pytest.raises(ModelError, match=r"named 'q' .* differ only in their assumptions"):
         System(kane)

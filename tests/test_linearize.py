@@ -12,8 +12,13 @@ import sympy as sm
 import sympy.physics.mechanics as me
 
 from multibody import System
-from multibody.errors import (ConstraintError, ConvergenceError, InputError,
-                              MissingConstantError, UnknownSymbolError)
+from multibody.errors import (
+    ConstraintError,
+    ConvergenceError,
+    InputError,
+    MissingConstantError,
+    UnknownSymbolError,
+)
 from multibody.models import mass_spring_damper, multidof_holonomic
 
 t = me.dynamicsymbols._t

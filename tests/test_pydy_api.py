@@ -12,8 +12,8 @@ from multibody.keys import SymbolSet
 from multibody.models import multi_mass_spring_damper
 
 pydy = pytest.importorskip("pydy")
-from pydy.models import n_link_pendulum_on_cart as pydy_n_link  # noqa: E402
 from pydy.models import multi_mass_spring_damper as pydy_msd  # noqa: E402
+from pydy.models import n_link_pendulum_on_cart as pydy_n_link  # noqa: E402
 
 
 def msd(n=1, **options):
@@ -22,7 +22,7 @@ def msd(n=1, **options):
     sys = multi_mass_spring_damper(n, **options)
     sys.constants = {c: {"m": 1.0, "k": 10.0, "c": 0.5, "g": 9.81}[str(c)[0]]
                      for c in sys.constants_symbols}
-    sys.specifieds = {f: 0.0 for f in sys.specifieds_symbols}
+    sys.specifieds = dict.fromkeys(sys.specifieds_symbols, 0.0)
     sys.initial_conditions = {sys.states[0]: 0.1}
     sys.times = np.linspace(0.0, 10.0, 501)
     return sys
@@ -54,7 +54,7 @@ def test_our_multi_mass_spring_damper_is_pydys(nlink):
     constants = dict(ours.constants)
     theirs.constants = constants
     rng = np.random.default_rng(3)
-    specified = {f: 0.3 for f in theirs.specifieds_symbols}
+    specified = dict.fromkeys(theirs.specifieds_symbols, 0.3)
     pydy_rhs = theirs.generate_ode_function()
     for _ in range(3):
         x = rng.standard_normal(6)
@@ -224,7 +224,7 @@ def test_a_generated_function_is_made_again_when_the_inputs_change():
 
 def test_unknown_integrate_options_are_named():
     sys = msd(1)
-    with pytest.raises(TypeError, match="rtoll.*neither multibody's integrators"):
+    with pytest.raises(TypeError, match=r"rtoll.*neither multibody's integrators"):
         sys.integrate(rtoll=1e-6)
 
 
@@ -283,7 +283,7 @@ def test_odeint_takes_the_arguments_the_generated_function_was_made_for(nlink, o
     for make in (PyDySystem, System):
         sys = make(nlink.eom_method, constants=constants, ode_solver=odeint,
                    specifieds={F: lambda x, t: np.sin(t), T1: 0.2, T2: -0.1},
-                   initial_conditions={s: 0.1 for s in nlink.states},
+                   initial_conditions=dict.fromkeys(nlink.states, 0.1),
                    times=np.linspace(0, 1, 5))
         sys.generate_ode_function(**options)
         runs.append(sys.integrate(rtol=1e-12, atol=1e-12))

@@ -54,8 +54,8 @@ def test_results_and_plots_example(seed_names):
 
 
 def test_outputs_example(seed_names):
-    names = run(block_with("sys.outputs['power'] = F * u1                         # an input times a speed"),
-                seed_names)
+    line = "sys.outputs['power'] = F * u1                         # an input times a speed"
+    names = run(block_with(line), seed_names)
     results = names["sys"].results
     assert {"energy", "bob_x", "bob_y", "bob_z", "power", "accel"} <= set(results.to_dataframe())
     # The bob's position from the states by the seed's geometry (B at q2 from N, C at q3
@@ -84,8 +84,8 @@ def test_constrained_example():
 
 def test_analysis_example():
     pytest.importorskip("control")
-    names = run(block_with("eq = sys.equilibrium()                     # where every u' vanishes (Gauss-Newton)"),
-                {"np": np})
+    line = "eq = sys.equilibrium()                     # where every u' vanishes (Gauss-Newton)"
+    names = run(block_with(line), {"np": np})
     lin, gain = names["lin"], names["K"]
     # r = -K x makes the closed loop stable, and the open loop is stable (damped).
     assert np.all(np.linalg.eigvals(lin.A - lin.B @ gain).real < 0)
@@ -93,7 +93,9 @@ def test_analysis_example():
 
 
 def test_sweep_example():
-    names = run(block_with("rng = np.random.default_rng(0)                                     # Monte Carlo: zip samples"), {})
+    line = ("rng = np.random.default_rng(0)                                     "
+            "# Monte Carlo: zip samples")
+    names = run(block_with(line), {})
     assert names["grid"]["q2"].dims == ("time", "k", "c")
     assert names["ds"].sizes["run"] == 1000
 

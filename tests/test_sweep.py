@@ -1,10 +1,10 @@
 """Sweeps: each run is integrate()'s run, failures stay per run, threads, Dask, Ctrl-C."""
 
+import contextlib
 import os
 import signal
 import threading
 import time
-import warnings
 
 import numpy as np
 import pytest
@@ -236,8 +236,8 @@ def test_a_worker_dying_mid_sweep_loses_nothing(seed, dask_client):
 
 def test_an_unreachable_client_is_an_error_before_any_run(seed):
     pytest.importorskip("dask.distributed")
-    with pytest.raises(ConnectionError, match="no Dask scheduler answers at tcp://127.0.0.1:9 "
-                                              "within the connection deadline of 2 s"):
+    with pytest.raises(ConnectionError, match=r"no Dask scheduler answers at tcp://127\.0\.0\.1:9 "
+                                              r"within the connection deadline of 2 s"):
         seed.sweep({"k": [1.0]}, client="tcp://127.0.0.1:9", progress=False, connect_timeout=2)
 
 
@@ -268,10 +268,8 @@ def silent_server():
     def accept():
         server.settimeout(0.1)
         while not stop.is_set():
-            try:
+            with contextlib.suppress(OSError):
                 held.append(server.accept()[0])
-            except OSError:
-                pass
     thread = threading.Thread(target=accept, daemon=True)
     thread.start()
     yield f"tcp://127.0.0.1:{server.getsockname()[1]}"
@@ -459,10 +457,10 @@ def test_the_local_cluster_refuses_a_client_without_its_credentials(seed):
         assert len(got) == 2 * len(addresses) and not any(got.values()), got
         where = cluster.scheduler_address.split("://", 1)[1]
         for scheme, security in (("tcp", None), ("tls", Security.temporary())):
-            with pytest.raises((OSError, TimeoutError)):
-                with distributed.Client(f"{scheme}://{where}", timeout=3,
-                                        security=security) as stranger:
-                    stranger.run_on_scheduler(os.getuid)
+            with (pytest.raises((OSError, TimeoutError)),
+                  distributed.Client(f"{scheme}://{where}", timeout=3,
+                                     security=security) as stranger):
+                stranger.run_on_scheduler(os.getuid)
         for pid in client.run(os.getpid).values():   # the keys are on no command line
             with open(f"/proc/{pid}/cmdline", "rb") as f:
                 assert b"PRIVATE KEY" not in f.read()
@@ -560,7 +558,7 @@ def test_a_sweep_of_a_constrained_model_starts_each_run_on_its_constraints():
     # First, before the checks of the system's own start (issue 17 item 9): a
     # given q2 the loop does not close at was a ConstraintError about q2, not this.
     sys.initial_conditions["q2"] = 2.5
-    with pytest.raises(InputError, match="q2: dependent state.*sweep the independent ones"):
+    with pytest.raises(InputError, match=r"q2: dependent state.*sweep the independent ones"):
         sys.sweep({"q2": [0.1, 0.2]}, progress=False)
     sys.initial_conditions = given
     far = sys.sweep({"d": [3.0, 30.0]}, grid=False, progress=False)   # no closed loop
@@ -587,7 +585,7 @@ def test_a_swept_constant_named_like_a_state_is_refused():
     kane.kanes_equations([me.Particle("p", P, 1)], [(P, -k * x * N.x)])
     sys = System(kane, constants={k: 4.0}, initial_conditions={x: 1.0},
                  times=np.linspace(0, 1, 5))
-    with pytest.raises(InputError, match="k names both a swept constant .* and a state"):
+    with pytest.raises(InputError, match=r"k names both a swept constant .* and a state"):
         sys.sweep({k: [1.0, 4.0]}, progress=False)
 
 

@@ -44,7 +44,7 @@ def via_float(x, t):
     return 3.0 * math.sin(float(t))
 
 
-def noisy(x, t, _rng=np.random.default_rng(1)):
+def noisy(x, t, _rng=np.random.default_rng(1)):  # noqa: B008 - one generator for every call
     return np.sin(t) + 0.01 * _rng.standard_normal()
 
 

@@ -110,7 +110,7 @@ def astrobee():
     return SimpleNamespace(kane=kane, ISS=ISS, O=O, B=B, C=C,
                            constants={Ix: 0.1083, Iy: 0.1083, Iz: 0.1083, m: 7},
                            initial_conditions={ux: 0.2, u3: 0.5},
-                           specifieds={f: 0.0 for f in forces + torques},
+                           specifieds=dict.fromkeys(forces + torques, 0.0),
                            times=np.linspace(0.0, 50.0, num=1000))
 
 

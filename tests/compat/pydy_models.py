@@ -1,4 +1,4 @@
-"""PyDy's two models as fixtures for its test suite: PyDy's formed KanesMethod in a multibody.System.
+"""PyDy's two models as fixtures for its test suite: PyDy's KanesMethod in a multibody.System.
 
 PyDy's own test files import ``multi_mass_spring_damper`` and
 ``n_link_pendulum_on_cart`` from ``pydy.models``; run against multibody, they

@@ -14,13 +14,13 @@ import sympy as sm
 from scipy.integrate import odeint
 
 pytest.importorskip("pydy")
-from pydy.codegen.ode_function_generators import generate_ode_function as pydy_generate  # noqa
+from pydy.codegen.ode_function_generators import generate_ode_function as pydy_generate
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from pydy_doc_examples import astrobee, carvallo_whipple, three_link_conical_pendulum  # noqa
+from pydy_doc_examples import astrobee, carvallo_whipple, three_link_conical_pendulum
 
-from multibody import System  # noqa: E402
-from multibody.errors import ConstraintError  # noqa: E402
+from multibody import System
+from multibody.errors import ConstraintError
 
 
 @pytest.fixture(scope="module")
@@ -131,7 +131,7 @@ def test_every_linear_solver_pydy_names_is_taken_and_bad_ones_are_named(nlink):
         ours = generate_ode_function(*args, constants, specifieds=specifieds, generator="cython",
                                      linear_sys_solver=solver, **matrices)
         np.testing.assert_allclose(ours(x, 0.0, r, p), theirs(x, 0.0, r, p), rtol=1e-12)
-    with pytest.raises(ValueError, match="sympy:FOO is not a valid solver.*CRAMER"):
+    with pytest.raises(ValueError, match=r"sympy:FOO is not a valid solver.*CRAMER"):
         generate_ode_function(*args, constants, specifieds=specifieds,
                               linear_sys_solver="sympy:FOO", **matrices)
     with pytest.raises(ValueError, match="'lapack' is not a valid solver"):
@@ -203,5 +203,5 @@ def test_carvallo_whipple_generates_with_cramers_solver_and_refuses_its_initial_
         sys.integrate()
     x = np.array([m.initial_conditions.get(s, 0.0) for s in sys.states])
     r = np.zeros(len(sys.specifieds_symbols))
-    p = {c: v for c, v in m.constants.items()}
+    p = dict(m.constants)
     assert np.isfinite(rhs(x, 0.0, r, p)).all()

@@ -137,8 +137,10 @@ def _collect(key: str) -> dict:
     try:
         module = load(key)
     except ImportError as error:   # a viz module multibody does not have yet
+        reason = error  # `error` is unbound when the except block ends
+
         def missing():
-            raise error
+            raise reason
         return {f"test_{key}__import": missing}
     found = {}
 

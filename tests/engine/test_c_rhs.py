@@ -20,7 +20,8 @@ def test_seed_rhs_with_input_expressions(seed_model, seed_expressions, assert_c_
 
 
 def test_n_link_rhs_with_joint_torques(assert_c_matches_numpy):
-    assert_c_matches_numpy(n_link_pendulum_on_cart(3, joint_torques=True), {}, np.random.default_rng(2))
+    assert_c_matches_numpy(n_link_pendulum_on_cart(3, joint_torques=True), {},
+                           np.random.default_rng(2))
 
 
 def test_system_rhs_uses_c(seed_model):

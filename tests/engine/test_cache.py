@@ -54,7 +54,7 @@ def _is_valid(entry):
 def test_two_processes_build_the_same_model(tmp_path):
     processes = [_run(tmp_path, wait=False) for _ in range(2)]
     outputs = [p.communicate() + (p.returncode,) for p in processes]
-    for out, err, code in outputs:
+    for _out, err, code in outputs:
         assert code == 0, err
     assert outputs[0][0] == outputs[1][0]
     entries = _entries(tmp_path)
@@ -153,7 +153,7 @@ def test_simultaneous_builds_both_succeed(tmp_path):
     def worker():
         try:
             results.append(cache.load_or_build("99" * 32, build, root=tmp_path))
-        except BaseException as error:  # noqa: BLE001
+        except BaseException as error:
             errors.append(error)
 
     threads = [threading.Thread(target=worker) for _ in range(2)]
@@ -196,7 +196,7 @@ def test_cache_folder_of_another_user_is_refused(tmp_path, monkeypatch):
     monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(link))
     # Pretend to be someone else rather than chown (which needs root).
     monkeypatch.setattr(cache.os, "getuid", lambda: root.stat().st_uid + 1)
-    with pytest.raises(cache.UnsafeCacheError, match="theirs.*MULTIBODY_CACHE_DIR"):
+    with pytest.raises(cache.UnsafeCacheError, match=r"theirs.*MULTIBODY_CACHE_DIR"):
         cache.cache_root()
     with pytest.raises(cache.UnsafeCacheError):
         cache.load_or_build("ab" * 32, _writer(b"x"), root=root)
@@ -240,7 +240,7 @@ def test_replacing_a_corrupt_entry_never_removes_a_good_one(tmp_path, monkeypatc
         try:
             library = cache.load_or_build(key, build, root=tmp_path)
             seen[threading.current_thread().name] = library.read_bytes()
-        except BaseException as error:  # noqa: BLE001
+        except BaseException as error:
             errors.append(error)
         finally:
             if threading.current_thread().name == "B":

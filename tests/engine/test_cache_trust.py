@@ -56,8 +56,9 @@ def _key(monkeypatch, private):
     if compiler is None:
         pytest.skip("no C compiler")
     eom = mass_spring_damper().equations
-    return CEngine._fingerprint(types.SimpleNamespace(equations=eom, expressions={}, _key_parts=None,
-                                                      compiler=compiler))
+    engine = types.SimpleNamespace(equations=eom, expressions={}, _key_parts=None,
+                                   compiler=compiler)
+    return CEngine._fingerprint(engine)
 
 
 def _planted(folder: Path, marker: Path) -> bytes:
@@ -91,7 +92,7 @@ def _as_other(function, *args, wait=True):
             os.setuid(OTHER)
             function(*args)
             status = 0
-        except BaseException:  # noqa: BLE001
+        except BaseException:
             import traceback
 
             traceback.print_exc()

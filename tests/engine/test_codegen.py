@@ -13,8 +13,7 @@ from multibody.codegen.c_engine import CEngine
 from multibody.codegen.c_printer import model_source
 from multibody.codegen.hoist import hoist_constants
 from multibody.codegen.numpy_engine import NumpyEngine
-from multibody.equations import EquationsOfMotion
-from multibody.equations import equations_of_motion
+from multibody.equations import EquationsOfMotion, equations_of_motion
 from multibody.models import n_link_pendulum_on_cart
 from multibody.models.n_link_pendulum_on_cart import derive as derive_n_link
 

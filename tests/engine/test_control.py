@@ -6,14 +6,13 @@ import threading
 
 import numpy as np
 import pytest
+from exact_problems import problems
 
 from multibody.codegen import c_engine
 from multibody.codegen.c_engine import RunControl
 from multibody.errors import InputError, IntegrationError
 from multibody.integrators import DEFAULT_MAX_STEPS, IntegrationOptions, progress
 from multibody.models import multidof_holonomic
-
-from exact_problems import problems
 
 
 def test_a_run_that_cannot_finish_fails_with_the_time_and_step(seed_model):

@@ -12,7 +12,6 @@ import warnings
 
 import numpy as np
 import pytest
-
 from exact_problems import problems
 
 PROBLEMS = {

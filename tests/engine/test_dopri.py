@@ -86,7 +86,7 @@ def test_unknown_method_is_reported_even_for_one_time(drift):
     from multibody.codegen.c_engine import RunControl, _Run
 
     one, x0, x_end, out = np.zeros(1), np.zeros(2), np.zeros(2), np.zeros((1, 2))
-    address = lambda a: a.ctypes.data  # noqa: E731
+    address = lambda a: a.ctypes.data
     run = _Run(method=7, n_times=1, times=address(one), x0=address(x0), p=address(one),
                r=address(one), rtol=1e-6, atol=1e-6, max_step=1.0, max_steps=10,
                control=ctypes.pointer(RunControl()), out=address(out), x_end=address(x_end))

@@ -39,6 +39,6 @@ def test_disabled_by_environment(monkeypatch):
 
 def test_compiler_error_is_shown(monkeypatch):
     monkeypatch.setenv("MULTIBODY_CFLAGS", "-O2 -include /nonexistent/multibody_missing.h")
-    with pytest.raises(CompilerError, match="multibody_missing.h") as info:
+    with pytest.raises(CompilerError, match=r"multibody_missing\.h") as info:
         build_engine(mass_spring_damper().equations, {})
     assert "No such file" in str(info.value)

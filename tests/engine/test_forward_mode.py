@@ -43,7 +43,8 @@ EXPRESSIONS = [
 
 
 def _c_value(text: str, point: np.ndarray) -> float:
-    return float(eval(text.replace("M_PI", repr(math.pi)), dict(ENV), {"x": [float(v) for v in point]}))
+    return float(eval(text.replace("M_PI", repr(math.pi)), dict(ENV),
+                      {"x": [float(v) for v in point]}))
 
 
 @pytest.mark.parametrize("expr", EXPRESSIONS, ids=str)

@@ -56,7 +56,8 @@ def test_max_step_is_respected(seed_model, seed_expressions):
 
 def test_output_times_not_on_a_grid(seed_model, seed_expressions):
     # Dense output at arbitrary times, one of them landing inside the first step.
-    times = np.concatenate(([0.0, 1e-7], np.sort(np.random.default_rng(3).uniform(0, 3, 40)), [3.0]))
+    inside = np.sort(np.random.default_rng(3).uniform(0, 3, 40))
+    times = np.concatenate(([0.0, 1e-7], inside, [3.0]))
     system = _seed(seed_model, times)
     system.specifieds = seed_expressions
     reference = system.integrate(method="DOP853", rtol=1e-13, atol=1e-13)

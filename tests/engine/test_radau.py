@@ -2,13 +2,12 @@
 
 import numpy as np
 import pytest
+from exact_problems import problems
 
 from multibody.integrators import _radau5_data as data
 from multibody.integrators.tableaux import compute_radau5
 from multibody.models import multidof_holonomic
 from multibody.models.mass_spring_damper import closed_form, mass_spring_damper
-
-from exact_problems import problems
 
 
 def test_constants_match_their_definition():

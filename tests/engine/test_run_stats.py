@@ -3,11 +3,10 @@
 
 import numpy as np
 import pytest
+from exact_problems import problems
 
 from multibody.errors import IntegrationError
 from multibody.models import mass_spring_damper
-
-from exact_problems import problems
 
 
 def test_rk45_evaluations_follow_its_first_same_as_last_structure():

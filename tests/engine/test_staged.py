@@ -1,15 +1,15 @@
-"""A first result from a quick library, the optimized one swapped in when ready (issue 17, item 5)."""
+"""A first result from a quick library, the optimized one swapped in when ready (issue 17, 5)."""
 
 from __future__ import annotations
 
 import hashlib
 import json
 import multiprocessing
-import tempfile
 import os
 import shutil
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from pathlib import Path
@@ -17,7 +17,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from multibody.codegen import cache, compile as compile_module, staged
+from multibody.codegen import cache, staged
+from multibody.codegen import compile as compile_module
 from multibody.codegen.c_engine import CEngine
 from multibody.codegen.compile import QUICK_FLAGS, find_compiler, quick_compiler
 from multibody.models import mass_spring_damper, multidof_holonomic
@@ -34,7 +35,7 @@ def fresh_cache(tmp_path, monkeypatch):
 
 @pytest.fixture
 def gate(monkeypatch):
-    """No switch to the optimized library before ``gate.set()``: the quick one is certainly in use."""
+    """No switch to the optimized library before ``gate.set()``: the quick one is surely in use."""
     opened = threading.Event()
     real = staged.StagedLibrary._finish
 
@@ -203,8 +204,9 @@ def test_quick_and_optimized_libraries_agree_to_the_bit_on_the_seed(fresh_cache,
     system = multidof_holonomic()
     runs = []
     for compiler in compilers:
-        monkeypatch.setattr(system_module, "build_engine",
-                            lambda eom, expressions, backend, c=compiler: CEngine(eom, expressions, c))
+        monkeypatch.setattr(
+            system_module, "build_engine",
+            lambda eom, expressions, backend, c=compiler: CEngine(eom, expressions, c))
         system._engines.clear()
         runs.append(system.integrate(method="DOP853"))
     for states in runs[1:]:
@@ -273,7 +275,7 @@ def _as_other(function, *args):
             os.setuid(OTHER)
             function(*args)
             status = 0
-        except BaseException:  # noqa: BLE001
+        except BaseException:
             import traceback
 
             traceback.print_exc()

@@ -1,14 +1,12 @@
-"""Stiffness is noticed: 'auto' switches to Radau, an explicit method warns once with the numbers."""
+"""Stiffness is noticed: 'auto' switches to Radau, an explicit method warns once with numbers."""
 
 import warnings
 
-import numpy as np
 import pytest
+from exact_problems import problems
 
 from multibody.integrators import StiffnessWarning
 from multibody.models import multidof_holonomic
-
-from exact_problems import problems
 
 
 def test_auto_switches_to_radau_on_the_stiff_link():

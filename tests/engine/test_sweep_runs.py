@@ -6,7 +6,6 @@ import time
 import warnings
 
 import numpy as np
-
 from exact_problems import problems
 
 

@@ -13,7 +13,7 @@ def test_vendored_dop853_table_equals_scipys():
     from scipy.integrate._ivp import dop853_coefficients as scipy_table
 
     n = scipy_table.N_STAGES
-    assert vendored.N_STAGES == n
+    assert n == vendored.N_STAGES
     pairs = [(vendored.C, scipy_table.C[:16]), (vendored.A, scipy_table.A[:16, :16]),
              (vendored.B, scipy_table.A[n, :n]), (vendored.E3, scipy_table.E3[:n]),
              (vendored.E5, scipy_table.E5[:n]), (vendored.D, scipy_table.D[:, :16])]
