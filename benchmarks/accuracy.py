@@ -50,13 +50,15 @@ def main() -> None:
     rows = []
     for name, specifieds in forms.items():
         sys.specifieds = specifieds
-        rows.append((f"seed, {name}: max |x - PyDy|", np.abs(sys.integrate() - reference[name]).max()))
+        rows.append((f"seed, {name}: max |x - PyDy|",
+                     np.abs(sys.integrate() - reference[name]).max()))
     sys.initial_conditions[model.q[0]] = 5.0
     rows.append(("seed, q1 = 5: max |x - PyDy|",
                  np.abs(sys.integrate() - reference["function_for_tuple_q1_5"]).max()))
     sys.initial_conditions[model.q[0]] = 1.0
     tight = sys.integrate(method="DOP853", rtol=1e-13, atol=1e-13)
-    rows.append(("seed, multibody defaults: max error vs tight", np.abs(sys.integrate() - tight).max()))
+    rows.append(("seed, multibody defaults: max error vs tight",
+                 np.abs(sys.integrate() - tight).max()))
     rows.append(("seed, multibody RK45 at 1e-9: max error vs tight",
                  np.abs(sys.integrate(method="RK45") - tight).max()))
     rows.append(("seed, PyDy defaults: max error vs tight",
@@ -70,8 +72,9 @@ def main() -> None:
                  np.abs(e - e[0]).max() / abs(e[0])))
 
     msd = mass_spring_damper(m=2.0, c=0.5, k=8.0, x0=0.3, v0=-2.0)
+    exact = closed_form(msd.times, 2.0, 0.5, 8.0, 0.3, -2.0)
     rows.append(("mass-spring-damper: max |x - closed form|",
-                 np.abs(msd.integrate()[:, 0] - closed_form(msd.times, 2.0, 0.5, 8.0, 0.3, -2.0)).max()))
+                 np.abs(msd.integrate()[:, 0] - exact).max()))
 
     width = max(len(name) for name, _ in rows)
     for name, value in rows:

@@ -99,9 +99,9 @@ def _sympy_bicycle(queue) -> None:
     t = me.dynamicsymbols._t
     constants = {m.constants[k]: v for k, v in BENCHMARK.items()}
     v = 5.0
-    q1, q2, q3, q4, q5, q6, q7, q8 = m.q
+    q1, q5, q6, q8 = m.q[0], m.q[4], m.q[5], m.q[7]  # m.q is q1..q8
     u3, u4, u5, u6, u7, u8 = m.u
-    op = {q: 0.0 for q in m.q}
+    op = dict.fromkeys(m.q, 0.0)
     op[q5] = sm.pi / 10
     op.update({u3: 0, u4: 0, u5: 0, u6: -v / 0.3, u7: 0, u8: -v / 0.35})
     op.update({q.diff(t): 0 for q in m.q})
@@ -111,7 +111,7 @@ def _sympy_bicycle(queue) -> None:
     start = time.perf_counter()
     linearizer = kane.to_linearizer(linear_solver="CRAMER")
     setup = time.perf_counter() - start
-    mass, a, b = linearizer.linearize(op_point=[op, constants], A_and_B=False)
+    mass, a, _ = linearizer.linearize(op_point=[op, constants], A_and_B=False)
     perm = linearizer.perm_mat
     matrix = np.array(perm.T * mass.evalf().LUsolve(a.evalf()), dtype=float)
     queue.put((setup, time.perf_counter() - start, matrix))

@@ -108,9 +108,9 @@ def best_of(kind: str, n: int, repeats: int, classic: bool = False) -> dict:
 
 
 def table(results: list) -> str:
-    lines = ["| model | n | states | describe (s) | form (s) | build + integrate (s) | "
-             "**total (s)** | rhs (µs) | program | C statements | totals of the runs (s) | "
-             "load avg |",
+    lines = [("| model | n | states | describe (s) | form (s) | build + integrate (s) | "
+              "**total (s)** | rhs (µs) | program | C statements | totals of the runs (s) | "
+              "load avg |"),
              "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | --- | --- |"]
     for r in results:
         states = 2 * (r["n"] + 1) if r["kind"] == "n_link" else 6 * r["n"]

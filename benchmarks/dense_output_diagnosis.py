@@ -27,7 +27,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-import problems  # noqa: E402
+import problems
 
 
 def main() -> None:

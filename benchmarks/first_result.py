@@ -83,7 +83,6 @@ def _rolling_disc():
 def _derive(name):
     """(build, derived): ``build(derived)`` makes the System (the timed part)."""
     import numpy as np
-    import sympy as sm
     from sympy.physics.mechanics import models as sympy_models
 
     from multibody import System
@@ -91,8 +90,8 @@ def _derive(name):
     def plain(kane, initial=None):
         def build(kane):
             system = System(kane)
-            system.constants = {c: 1.0 for c in system.constants_symbols}
-            system.specifieds = {s: 0.0 for s in system.specifieds_symbols}
+            system.constants = dict.fromkeys(system.constants_symbols, 1.0)
+            system.specifieds = dict.fromkeys(system.specifieds_symbols, 0.0)
             system.initial_conditions = initial or {}
             system.times = np.linspace(0.0, 10.0, 1001)
             return system
@@ -104,10 +103,10 @@ def _derive(name):
         return plain(sympy_models.multi_mass_spring_damper(3, True, True))
     if name == "sympy cart + 3 links":
         kane = sympy_models.n_link_pendulum_on_cart(3, True, True)
-        return plain(kane, {q: 0.1 for q in kane.q})
+        return plain(kane, dict.fromkeys(kane.q, 0.1))
     if name == "sympy cart + 9 links":
         kane = sympy_models.n_link_pendulum_on_cart(9, True, False)
-        return plain(kane, {q: 0.1 for q in kane.q})
+        return plain(kane, dict.fromkeys(kane.q, 0.1))
     if name == "sympy rolling disc":
         kane, initial = _rolling_disc()
         return plain(kane, initial)
@@ -291,17 +290,18 @@ def _write(results, settings, options, repeat) -> None:
         return "-" if value is None else f"{value:.2f}"
 
     lines = ["# First result on an empty cache (issue 17, item 5)", "",
-             f"Made by `benchmarks/first_result.py` (median of {repeat}; each a fresh process "
-             f"with an empty cache); {platform.processor() or platform.machine()}, "
-             f"{os.cpu_count()} cores, Python {platform.python_version()}, "
-             f"tcc {'installed' if shutil.which('tcc') else 'not installed'}. "
-             "Seconds from `System(...)` (the model's SymPy derivation done before) "
-             "to the first `integrate()`; for the bicycle also to its first "
-             "`linearize().eigenvalues()`; 'optimized' is when the -O2 library is in use; "
-             "'warm' a new `System` in the same process on the warm cache, 'new process' the same in a fresh process. "
-             "'its CPU': CPU seconds of the first result (the process and the compilers it "
-             f"waited for); on a loaded machine (load average {os.getloadavg()[0]:.1f} at the "
-             "end) the wall times are longer by the waits for a core.", "",
+             (f"Made by `benchmarks/first_result.py` (median of {repeat}; each a fresh process "
+              f"with an empty cache); {platform.processor() or platform.machine()}, "
+              f"{os.cpu_count()} cores, Python {platform.python_version()}, "
+              f"tcc {'installed' if shutil.which('tcc') else 'not installed'}. "
+              "Seconds from `System(...)` (the model's SymPy derivation done before) "
+              "to the first `integrate()`; for the bicycle also to its first "
+              "`linearize().eigenvalues()`; 'optimized' is when the -O2 library is in use; "
+              "'warm' a new `System` in the same process on the warm cache, 'new process' the "
+              "same in a fresh process. "
+              "'its CPU': CPU seconds of the first result (the process and the compilers it "
+              f"waited for); on a loaded machine (load average {os.getloadavg()[0]:.1f} at the "
+              "end) the wall times are longer by the waits for a core."), "",
              "Command: `PYTHONPATH=src python benchmarks/first_result.py "
              + " ".join(sys.argv[1:]) + "`" + (" ('baseline': that source tree, another "
                                                "version of multibody)." if "--baseline" in
@@ -316,10 +316,10 @@ def _write(results, settings, options, repeat) -> None:
                      f"| {row['warm'] * 1e3:.0f} ms | {row['new process'] * 1e3:.0f} ms |")
     if options:
         lines += ["", "## The options, per model", "",
-                  "Compile: the whole library (model, solver, integrators) from its written "
-                  "source, seconds. Integrate: one `integrate()` (10 s, 1001 outputs, "
-                  "default 'auto') with that library, warm, ms. NumPy: the lambdify engine "
-                  "(an interpreter of the same expressions: no compiler).", ""]
+                  ("Compile: the whole library (model, solver, integrators) from its written "
+                   "source, seconds. Integrate: one `integrate()` (10 s, 1001 outputs, "
+                   "default 'auto') with that library, warm, ms. NumPy: the lambdify engine "
+                   "(an interpreter of the same expressions: no compiler)."), ""]
         labels = list(next(iter(options.values())))
         lines.append("| model | " + " | ".join(labels) + " |")
         lines.append("|---|" + "---|" * len(labels))

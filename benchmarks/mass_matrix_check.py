@@ -12,8 +12,14 @@ import sys
 import time
 
 from multibody.mass_matrix import NUMERIC_NODES, _nodes_within, singular_unknowns
-from multibody.models import (chain_3d, four_bar, mass_spring_damper, multidof_holonomic,
-                              n_link_pendulum_on_cart, whipple_bicycle)
+from multibody.models import (
+    chain_3d,
+    four_bar,
+    mass_spring_damper,
+    multidof_holonomic,
+    n_link_pendulum_on_cart,
+    whipple_bicycle,
+)
 
 models = [("mass-spring-damper", mass_spring_damper), ("seed", multidof_holonomic),
           ("four-bar", four_bar), ("3-link pendulum on a cart",

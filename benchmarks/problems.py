@@ -26,8 +26,8 @@ The seed is not here: its truth is a tight reference (see ``work_precision.py``)
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Callable
 
 import mpmath
 import numpy as np
@@ -229,23 +229,27 @@ def two_mode_chain(times=None) -> Problem:
 
         def exact(t):
             s, d = mpmath.mpf("1.5") * mpmath.cos(ws * t), mpmath.mpf("0.5") * mpmath.cos(wd * t)
-            vs, vd = -mpmath.mpf("1.5") * ws * mpmath.sin(ws * t), -mpmath.mpf("0.5") * wd * mpmath.sin(wd * t)
+            vs = -mpmath.mpf("1.5") * ws * mpmath.sin(ws * t)
+            vd = -mpmath.mpf("0.5") * wd * mpmath.sin(wd * t)
             return ((s + d) / 2, (s - d) / 2, (vs + vd) / 2, (vs - vd) / 2)
         values = _mp_rows(exact, times)
     return Problem("two-mode chain (1 and 20 rad/s)", system, values)
 
 
 def pendulum_chain_energy(n: int = 3, times=None) -> Problem:
-    """An ``n``-link pendulum on a free cart (no force), links released at 0.5 rad: energy is constant."""
+    """An ``n``-link pendulum on a free cart (no force), links released at 0.5 rad.
+
+    Its energy is constant.
+    """
     from multibody.models.n_link_pendulum_on_cart import derive
 
     model = derive(n, cart_force=False, formed=True)
     times = np.linspace(0.0, 10.0, 1001) if times is None else times
-    constants = {mi: 1.0 for mi in model.m}
-    constants.update({li: 1.0 for li in model.l[1:]})
+    constants = dict.fromkeys(model.m, 1.0)
+    constants.update(dict.fromkeys(model.l[1:], 1.0))
     constants[model.g] = 9.81
     system = System(model.kane, constants=constants,
-                    initial_conditions={qi: 0.5 for qi in model.q[1:]}, times=times)
+                    initial_conditions=dict.fromkeys(model.q[1:], 0.5), times=times)
     kinetic = sum(body.kinetic_energy(model.N) for body in model.bodies)
     potential = sum(body.mass * model.g * body.point.pos_from(model.O).dot(model.N.y)
                     for body in model.bodies)
@@ -315,7 +319,10 @@ def stiff_link(k2: float = 1e8, c2: float = 1e3, t_end: float = 100.0,
 
 
 def stiff_spring(k: float = 1e8, t_end: float = 1.0, n_times: int = 1001) -> Problem:
-    """A unit mass on an undamped spring of stiffness ``k`` from x = 1e-3 at rest: x = 1e-3 cos(sqrt(k) t)."""
+    """A unit mass on an undamped spring of stiffness ``k`` from x = 1e-3 at rest.
+
+    Exactly x = 1e-3 cos(sqrt(k) t).
+    """
     times = np.linspace(0.0, t_end, n_times)
     system, _, _ = _oscillator(0.0, k, False, 1e-3, 0.0, times)
     with mpmath.workdps(_DIGITS):

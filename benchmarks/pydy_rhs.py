@@ -25,7 +25,7 @@ from __future__ import annotations
 import argparse
 import sys
 import time
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 import numpy as np
@@ -158,21 +158,21 @@ def main(argv=None) -> int:
     cython = has_cython()
     calls, runs = conical_rows(cython)
     nlink = nlink_rows(cython)
-    stamp = datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    stamp = datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC")
     lines = [f"PyDy-style rhs, one call and odeint, {stamp}", "",
-             "Three link conical pendulum (PyDy's documentation example, 12 states), "
-             "`generate_ode_function(kane.forcing_full, q, u, constants, "
-             "mass_matrix=kane.mass_matrix_full, generator=...)`, one call `rhs(x, t, p)`:",
+             ("Three link conical pendulum (PyDy's documentation example, 12 states), "
+              "`generate_ode_function(kane.forcing_full, q, u, constants, "
+              "mass_matrix=kane.mass_matrix_full, generator=...)`, one call `rhs(x, t, p)`:"),
              "", *table(calls), "",
-             "PyDy's `n_link_pendulum_on_cart(2, cart_force=True, joint_torques=True)` "
-             "(6 states), `System(kane).generate_ode_function(generator=...)`, one call "
-             "`rhs(x, t, r, p)` with `r` an array:", "", *table(nlink), "",
-             "The example's odeint run (600 outputs over 10 s, `args=(constants_dict,)`, "
-             "odeint's default tolerances):", "", "| run | wall time |", "| --- | --- |"]
+             ("PyDy's `n_link_pendulum_on_cart(2, cart_force=True, joint_torques=True)` "
+              "(6 states), `System(kane).generate_ode_function(generator=...)`, one call "
+              "`rhs(x, t, r, p)` with `r` an array:"), "", *table(nlink), "",
+             ("The example's odeint run (600 outputs over 10 s, `args=(constants_dict,)`, "
+              "odeint's default tolerances):"), "", "| run | wall time |", "| --- | --- |"]
     lines += [f"| {name} | {seconds * 1e3:.2f} ms |" for name, seconds in runs]
     if not cython:
-        lines += ["", "PyDy's 'cython' rows are missing: Cython is not installed "
-                  "(`pip install cython`)."]
+        lines += ["", ("PyDy's 'cython' rows are missing: Cython is not installed "
+                       "(`pip install cython`).")]
     lines += ["", "Command: `.venv/bin/python benchmarks/pydy_rhs.py`"]
     text = "\n".join(lines) + "\n"
     Path(args.out).write_text(text)

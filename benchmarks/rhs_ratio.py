@@ -22,11 +22,11 @@ new_model, old_model = derive(n), derive(n, formed=True)
 systems = {}
 for name, model, eom in (("multibody forming", new_model, new_model.system),
                          ("sympy kanes_equations", old_model, old_model.kane)):
-    constants = {mi: 1.0 for mi in model.m}
-    constants.update({li: 1.0 for li in model.l[1:]})
+    constants = dict.fromkeys(model.m, 1.0)
+    constants.update(dict.fromkeys(model.l[1:], 1.0))
     constants[model.g] = 9.81
     systems[name] = System(eom, constants=constants, specifieds={model.F: 0.0},
-                           initial_conditions={qi: 0.1 for qi in model.q[1:]},
+                           initial_conditions=dict.fromkeys(model.q[1:], 0.1),
                            times=np.linspace(0, 10, 1001))
     systems[name].integrate()
 best = {name: float("inf") for name in systems}

@@ -75,8 +75,8 @@ NOTES = """## How to read it
   fast stages (rhs: of batches of calls; integrate: of 3 to 7 runs, or the one
   run when it took over 3 s); ratios are PyDy's time over multibody's, measured in the same run
   (`12x` = multibody 12 times faster; below 1x multibody is slower).
-- derivation: `kanes_equations()` (best of 3 when under 1 s); for the seed both sides run the seed's own
-  SymPy code once (one figure), for the n-link each side derives its model.
+- derivation: `kanes_equations()` (best of 3 when under 1 s); for the seed both sides run the
+  seed's own SymPy code once (one figure), for the n-link each side derives its model.
 - codegen cold / warm: `System(...)` + PyDy's `generate_ode_function(generator=...)`
   or multibody's first `rhs()` (which builds the engine), with an empty
   `MULTIBODY_CACHE_DIR`, then again in a new `System` with the same directory.
@@ -298,18 +298,19 @@ def seed_case():
 
 
 def n_link_case(n: int):
-    from multibody.models.n_link_pendulum_on_cart import derive
     from pydy.models import n_link_pendulum_on_cart as pydy_n_link
+
+    from multibody.models.n_link_pendulum_on_cart import derive
 
     derivation_mb, model = clock_best(lambda: derive(n, formed=True))
     # The numbers of multibody.models.n_link_pendulum_on_cart(n), given here
     # explicitly because PyDy's side needs them too.
-    constants = {mi: 1.0 for mi in model.m}
-    constants.update({li: 1.0 for li in model.l[1:]})
+    constants = dict.fromkeys(model.m, 1.0)
+    constants.update(dict.fromkeys(model.l[1:], 1.0))
     constants[model.g] = 9.81
     times = np.linspace(0.0, 10.0, 1001)
     mb_config = {"constants": constants, "specifieds": {model.F: 0.0},
-                 "initial_conditions": {qi: 0.1 for qi in model.q[1:]},
+                 "initial_conditions": dict.fromkeys(model.q[1:], 0.1),
                  "times": times, "states": tuple(model.q) + tuple(model.u)}
 
     derivation_pydy, pydy_sys = clock_best(lambda: pydy_n_link(n))
@@ -319,10 +320,10 @@ def n_link_case(n: int):
     p_constants.update({by_name[f"m{i}"]: 1.0 for i in range(n + 1)})
     p_constants.update({by_name[f"l{i}"]: 1.0 for i in range(n)})
     p_states = pydy_sys.states
-    p_ic = {q: 0.1 - math.pi / 2 for q in p_states[1:n + 1]}
+    p_ic = dict.fromkeys(p_states[1:n + 1], 0.1 - math.pi / 2)
     p_ic.update({s: 0.0 for s in p_states if s not in p_ic})
     p_config = {"constants": p_constants,
-                "specifieds": {s: 0.0 for s in pydy_sys.specifieds_symbols},
+                "specifieds": dict.fromkeys(pydy_sys.specifieds_symbols, 0.0),
                 "initial_conditions": p_ic, "times": times}
 
     def to_multibody(states):  # PyDy's angles from the horizontal -> from straight down
@@ -470,9 +471,10 @@ def main(argv=None) -> int:
                 f"{k} {seconds(v)}" for k, v in row[column].items()
                 if isinstance(v, float)), file=sys.stderr, flush=True)
         reference = row.get("PyDy-Cython", {}).get("states")
-        for column, values in row.items():
+        for values in row.values():
             if reference is not None and values["states"].shape == reference.shape:
-                values["max |dx| vs PyDy-Cython"] = f"{np.max(np.abs(values['states'] - reference)):.1e}"
+                dx = np.max(np.abs(values["states"] - reference))
+                values["max |dx| vs PyDy-Cython"] = f"{dx:.1e}"
         if label == "seed":
             # The seed with tracing off: the input function called back each step.
             for backend in backends:
@@ -484,7 +486,7 @@ def main(argv=None) -> int:
                 sys_.trace_inputs = True
                 # The hand-written C reference is Dormand-Prince 5(4) at 1e-9: the
                 # ratio to it is measured with the same method and tolerances.
-                rk45 = lambda: sys_.integrate(method="RK45")  # noqa: E731
+                rk45 = lambda: sys_.integrate(method="RK45")
                 first = clock(rk45)[0]
                 row[column]["integrate, RK45"] = repeated(rk45, first)
         results[label] = row

@@ -68,16 +68,17 @@ def main(argv=None) -> int:
                                     np.log(seconds[order]))))
     lines = [f"Seed, one integrate(), {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}", "",
              "| run | tolerance | max error vs reference | time |", "| --- | --- | --- | --- |",
-             f"| multibody integrate() default ({method}) | 1e-9 | {ours_error:.2e} | "
-             f"{ours_time * 1e3:.3f} ms |"]
+             (f"| multibody integrate() default ({method}) | 1e-9 | {ours_error:.2e} | "
+              f"{ours_time * 1e3:.3f} ms |")]
     lines += [f"| hand-written C, DOPRI5 | {tol:.2e} | {err:.2e} | {sec * 1e3:.3f} ms |"
               for tol, err, sec in rows]
-    lines += ["", f"Hand-written C at multibody's error ({ours_error:.2e}), interpolated: "
-                  f"{c_time * 1e3:.3f} ms; multibody / C = {ours_time / c_time:.2f}"]
+    lines += ["", (f"Hand-written C at multibody's error ({ours_error:.2e}), interpolated: "
+                   f"{c_time * 1e3:.3f} ms; multibody / C = {ours_time / c_time:.2f}")]
     text = "\n".join(lines)
     print(text)
     if args.out:
-        Path(args.out).write_text(text + "\n\nCommand: `.venv/bin/python benchmarks/single_run.py`\n")
+        command = "`.venv/bin/python benchmarks/single_run.py`"
+        Path(args.out).write_text(f"{text}\n\nCommand: {command}\n")
     return 0
 
 

@@ -43,7 +43,7 @@ def lambdified(system):
     kane = system.eom_method
     states = system.states
     xdot = kane.mass_matrix_full.LUsolve(kane.forcing_full)
-    values = {s: v for s, v in system.constants.items()}
+    values = dict(system.constants)
     plain = sm.symbols(f"x0:{len(states)}")
     rule = dict(zip(states, plain))
     xdot = sm.Matrix(xdot).subs(values).xreplace(rule)
@@ -61,20 +61,20 @@ def main(argv=None) -> None:
     from scipy.integrate import odeint, solve_ivp
 
     lines = ["# Stiff problems: compiled Radau against LSODA", "",
-             f"`benchmarks/stiff.py` on {platform.machine()}, Python "
-             f"{platform.python_version()}, {time.strftime('%Y-%m-%d')}; shared 2-core machine, "
-             "times best of repeats. Ratio: LSODA's time over multibody's (above 1: multibody "
-             "faster).", ""]
+             (f"`benchmarks/stiff.py` on {platform.machine()}, Python "
+              f"{platform.python_version()}, {time.strftime('%Y-%m-%d')}; shared 2-core machine, "
+              "times best of repeats. Ratio: LSODA's time over multibody's (above 1: multibody "
+              "faster)."), ""]
     link = problems.stiff_link()
     system = link.system
     f, jac = lambdified(system)
     x0 = np.array([system.initial_conditions.get(s, 0.0) for s in system.states])
     times = system.times
     lines += [f"## {link.name}, 100 s, {len(times)} outputs", "",
-              "multibody's `auto` starts with DOP853 (RK45 at 1e-6) and goes on with Radau "
-              "where the stiffness test fires.", "",
-              "| rtol = atol | method | max error vs exact | time | LSODA (odeint) time / this |"
-              " LSODA (solve_ivp) time / this |",
+              ("multibody's `auto` starts with DOP853 (RK45 at 1e-6) and goes on with Radau "
+               "where the stiffness test fires."), "",
+              ("| rtol = atol | method | max error vs exact | time | LSODA (odeint) time / this |"
+               " LSODA (solve_ivp) time / this |"),
               "| --- | --- | --- | --- | --- | --- |"]
     for tol in TOLERANCES:
         def lsoda_odeint():

@@ -94,9 +94,9 @@ def main(argv=None) -> int:
         rows.append(("multibody sys.sweep on a Dask LocalCluster (2 processes)",
                      dask_seconds, args.runs))
 
-    lines = [f"Sweep of the seed, {args.runs} runs (k from 40 to 80), "
-             f"{platform.machine()}, {__import__('os').cpu_count()} cores, "
-             f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}", "",
+    lines = [(f"Sweep of the seed, {args.runs} runs (k from 40 to 80), "
+              f"{platform.machine()}, {__import__('os').cpu_count()} cores, "
+              f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}"), "",
              "| how | total | per run | sweep is faster by |", "| --- | --- | --- | --- |"]
     for name, seconds, runs in rows:
         lines.append(f"| {name} | {seconds:.3f} s | {seconds / runs * 1e3:.3f} ms | "

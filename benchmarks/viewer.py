@@ -49,12 +49,12 @@ def pendulum_case(n: int):
     from multibody.viz.visualization_frame import VisualizationFrame
 
     model = derive(n)
-    constants = {mi: 1.0 for mi in model.m}
-    constants.update({li: 1.0 for li in model.l[1:]})
+    constants = dict.fromkeys(model.m, 1.0)
+    constants.update(dict.fromkeys(model.l[1:], 1.0))
     constants[model.g] = 9.81
     system = System(model.system, constants=constants,
-                    specifieds={s: 0.0 for s in model.specifieds},
-                    initial_conditions={qi: 0.1 for qi in model.q[1:]},
+                    specifieds=dict.fromkeys(model.specifieds, 0.0),
+                    initial_conditions=dict.fromkeys(model.q[1:], 0.1),
                     times=np.linspace(0.0, 10.0, 1001))
     frames = [VisualizationFrame("cart", model.N, model.points[0], Cube(0.3))]
     frames += [VisualizationFrame(f"bob{i}", model.N, p, Sphere(0.1))

@@ -91,7 +91,7 @@ def measure(problem, methods, tolerances, repeats, pydy: bool):
                 warnings.simplefilter("ignore")
                 try:
                     x = run()
-                except Exception as error:  # noqa: BLE001 - a failed run is a row too
+                except Exception as error:  # a failed run is a row too
                     reason = str(error).split(": ", 1)[-1].split(" (")[0]
                     rows.append((method, tol, float("nan"), float("nan"), float("nan"),
                                  float("nan"), f"{type(error).__name__}: {reason}"))
@@ -128,12 +128,12 @@ def main(argv=None) -> None:
     cases.append((problems.stiff_link(), STIFF, False))
     cases.append((problems.stiff_spring(), ("Radau", "auto"), False))
     lines = ["# Work-precision: error against time", "",
-             f"`{' '.join(['benchmarks/work_precision.py'] + (argv or sys.argv[1:]))}` on "
-             f"{platform.machine()}, Python {platform.python_version()}, "
-             f"{time.strftime('%Y-%m-%d')}. The machine is shared (2 cores): times are the best "
-             "of repeats and move by up to 2x between runs; errors do not move.", "",
-             "Error: the largest over all output times and states of |x - exact| (for the "
-             "pendulum chain, |E(t) - E(0)|); time: `integrate()` with the code built.", ""]
+             (f"`{' '.join(['benchmarks/work_precision.py'] + (argv or sys.argv[1:]))}` on "
+              f"{platform.machine()}, Python {platform.python_version()}, "
+              f"{time.strftime('%Y-%m-%d')}. The machine is shared (2 cores): times are the best "
+              "of repeats and move by up to 2x between runs; errors do not move."), "",
+             ("Error: the largest over all output times and states of |x - exact| (for the "
+              "pendulum chain, |E(t) - E(0)|); time: `integrate()` with the code built."), ""]
     for problem, methods, pydy in cases:
         print(f"{problem.name} ...", file=sys.stderr, flush=True)
         rows = measure(problem, methods, tolerances, repeats, pydy)

@@ -20,10 +20,10 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from multibody.models import multidof_holonomic  # noqa: E402
+from multibody.models import multidof_holonomic
 
 #: The README's figure: beside this file, not in the directory it is run from.
 DEFAULT_OUT = Path(__file__).resolve().parent.parent / "docs" / "sweep-spread.png"
