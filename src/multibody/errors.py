@@ -6,6 +6,11 @@ before any integration starts.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    import numpy as np
+
 __all__ = [
     "EquationsNotFormedError",
     "ModelError",
@@ -80,14 +85,16 @@ class IntegrationError(RuntimeError):
     ('integration failed at t = 1.5: step size underflow', (2, 3))
     """
 
-    def __init__(self, message: str, time: float, times=None, states=None):
+    def __init__(self, message: str, time: float, times: np.ndarray | None = None,
+                 states: np.ndarray | None = None) -> None:
         super().__init__(f"integration failed at t = {time:.9g}: {message}")
         self.message = message
         self.time = time
         self.times = times
         self.states = states
 
-    def with_partial(self, times, states) -> IntegrationError:
+    def with_partial(self, times: np.ndarray | None,
+                     states: np.ndarray | None) -> IntegrationError:
         """This error carrying the partial trajectory, unless it has one already."""
         if self.times is None:
             self.times, self.states = times, states
@@ -126,7 +133,8 @@ class ConvergenceError(RuntimeError):
         ``{state: value}`` where it stopped.
     """
 
-    def __init__(self, message: str, residual=None, state=None):
+    def __init__(self, message: str, residual: np.ndarray | None = None,
+                 state: dict[Any, float] | None = None) -> None:
         super().__init__(message)
         self.residual = residual
         self.state = state

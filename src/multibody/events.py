@@ -32,17 +32,26 @@ Examples
 from __future__ import annotations
 
 import ctypes
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import sympy as sm
 
-from .equations import symbol_name
+from .equations import EquationsOfMotion, symbol_name
 from .errors import InputError, IntegrationError
 from .inputs import parametrize
 
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from .codegen.functions import TrajectoryFunctions
+
 __all__ = ["Event", "EventRun", "prepare_events"]
+
+#: An event given as a function: ``f(x, t) -> float`` of the state vector and time.
+EventFunction = Callable[[np.ndarray, float], float]
 
 
 @dataclass(frozen=True)
@@ -66,14 +75,14 @@ class Event:
         function's name).
     """
 
-    expr: object
+    expr: sm.Basic | EventFunction
     terminal: bool = False
     direction: int | None = None
     name: str | None = None
     #: The relation given (``x > 0.5``), if one was: the default label.
     relation: str | None = field(default=None, init=False, repr=False, compare=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.direction is not None and (self.direction not in (0, 1, -1)
                                            or isinstance(self.direction, bool)):
             raise InputError(f"an Event's direction must be 0, 1 or -1, not {self.direction!r}")
@@ -93,7 +102,7 @@ class Event:
         if self.direction is None:
             object.__setattr__(self, "direction", 0)
 
-    def _from_relation(self, relation) -> sm.Expr:
+    def _from_relation(self, relation: sm.Rel) -> sm.Expr:
         """The function whose zero crossings ``relation`` names; sets the direction it implies.
 
         A relation as an event function would be a 0/1 step, whose "crossings"
@@ -136,7 +145,8 @@ class Event:
         return getattr(self.expr, "__name__", "event")
 
 
-def prepare_events(events, equations, constants: tuple) -> list[Event]:
+def prepare_events(events: Event | Iterable[Event] | None, equations: EquationsOfMotion,
+                   constants: tuple) -> list[Event]:
     """The user's ``events``, checked against the system's symbols before any work.
 
     Raises
@@ -164,9 +174,9 @@ def prepare_events(events, equations, constants: tuple) -> list[Event]:
                 f"two events are labelled {event.label!r}: give each its own name= so "
                 "that sys.results.events tells them apart")
         labels.add(event.label)
-        if not event.is_expression:
-            continue
         expr = event.expr
+        if not isinstance(expr, sm.Basic):     # a function f(x, t): checked when first called
+            continue
         derivatives = expr.atoms(sm.Derivative) - set(equations.states)
         if derivatives:
             raise InputError(
@@ -198,7 +208,8 @@ class EventRun:
         The state symbols (the columns of the records).
     """
 
-    def __init__(self, events: list[Event], functions, parameters: np.ndarray, states: tuple):
+    def __init__(self, events: list[Event], functions: TrajectoryFunctions | None,
+                 parameters: np.ndarray, states: tuple) -> None:
         self.events = events
         self.functions = functions
         self.c = np.ascontiguousarray(np.append(parameters, 0.0), dtype=float)
@@ -209,15 +220,17 @@ class EventRun:
         self._callables = [i for i, e in enumerate(events) if not e.is_expression]
         self.records: list[tuple[int, float, np.ndarray]] = []
         self.stopped: tuple[str, float] | None = None
-        self._p = self._r = None
-        self._fill = None
-        self._keep: list = []
+        self._p: np.ndarray | None = None
+        self._r: np.ndarray | None = None
+        self._fill: Callable[[float, np.ndarray], None] | None = None
+        self._keep: list = []     # the ctypes objects the C loop points to, kept alive
 
     @property
     def n(self) -> int:
         return len(self.events)
 
-    def bind(self, p: np.ndarray, r: np.ndarray, fill: Callable | None = None) -> None:
+    def bind(self, p: np.ndarray, r: np.ndarray,
+             fill: Callable[[float, np.ndarray], None] | None = None) -> None:
         """Evaluate with constants ``p`` and the engine's input array ``r``.
 
         ``fill(t, x)``, where some inputs are callbacks, refreshes ``r`` first
@@ -231,6 +244,7 @@ class EventRun:
             self._fill(t, np.array(x, dtype=float))
         g = np.empty(self.n)
         if self._compiled:
+            assert self.functions is not None, "expression events come with their functions"
             g[self._compiled] = self.functions.events(t, x, self._p, self._r, self.c[:-1])
         for i in self._callables:
             value = self.events[i].expr(np.array(x, dtype=float), t)
@@ -268,7 +282,7 @@ class EventRun:
 
     # -- the compiled loop --------------------------------------------------------------
 
-    def c_struct(self, p: np.ndarray, r: np.ndarray, raised: list):
+    def c_struct(self, p: np.ndarray, r: np.ndarray, raised: list[BaseException]) -> int:
         """The ``mb_events`` struct for the compiled loops (its address), with ``p`` and ``r``.
 
         Compiled expression events are called directly; with any Python
@@ -278,17 +292,22 @@ class EventRun:
         self.bind(p, r)
         n_x = len(self.states)
         state_type = ctypes.c_double * n_x
+        data: ctypes.Array[ctypes.c_void_p] | None
         if not self._callables:
+            assert self.functions is not None, "expression events come with their functions"
             data = (ctypes.c_void_p * 3)(_address(p), _address(r), _address(self.c))
             g_pointer = self.functions.event_pointer
         else:
             data = None
             out_type = ctypes.c_double * self.n
 
-            def g(_data, t, x_address, g_address):
+            def g(_data: int | None, t: float, x_address: int, g_address: int) -> int:
                 try:
-                    x = np.frombuffer(state_type.from_address(x_address), dtype=float).copy()
-                    out = np.frombuffer(out_type.from_address(g_address), dtype=float)
+                    # numpy's stubs leave out ctypes arrays, which have the buffer protocol.
+                    x = np.frombuffer(state_type.from_address(x_address),  # type: ignore[call-overload]
+                                      dtype=float).copy()
+                    out = np.frombuffer(out_type.from_address(g_address),  # type: ignore[call-overload]
+                                        dtype=float)
                     out[:] = self.values(t, x)
                     return 0
                 except BaseException as error:  # re-raised by the engine
@@ -298,9 +317,10 @@ class EventRun:
             self._keep.append(callback)
             g_pointer = ctypes.cast(callback, ctypes.c_void_p).value
 
-        def record(which, t, x_address):
+        def record(which: int, t: float, x_address: int) -> int:
             try:
-                x = np.frombuffer(state_type.from_address(x_address), dtype=float).copy()
+                x = np.frombuffer(state_type.from_address(x_address),  # type: ignore[call-overload]
+                                  dtype=float).copy()
                 self.record(which, t, x)
                 return 0
             except BaseException as error:  # re-raised by the engine
@@ -314,7 +334,7 @@ class EventRun:
         self._keep += [data, record_callback, struct]
         return ctypes.addressof(struct)
 
-    def to_dataframe(self):
+    def to_dataframe(self) -> pd.DataFrame:
         """The events found: columns ``event``, ``t`` and one per state."""
         import pandas as pd
 

@@ -4,11 +4,18 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from os import PathLike
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .atomic import atomic_path
 from .equations import symbol_name
+
+if TYPE_CHECKING:
+    import pandas as pd
+    import sympy as sm
+
+    from .integrators.stats import IntegrationStats
 
 __all__ = ["Trajectory"]
 
@@ -69,9 +76,9 @@ class Trajectory:
     outputs: dict = field(default_factory=dict)
     residuals: np.ndarray | None = None
     residual_names: tuple = ()
-    event_table: object = None
-    stopped: tuple | None = None
-    stats: object = None
+    event_table: pd.DataFrame | None = None
+    stopped: tuple[str, float] | None = None
+    stats: IntegrationStats | None = None
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -83,7 +90,7 @@ class Trajectory:
         """The names of the outputs, in the order they were given."""
         return tuple(self.outputs)
 
-    def __getitem__(self, key) -> np.ndarray:
+    def __getitem__(self, key: str | sm.Basic) -> np.ndarray:
         """One state's (or output's) values by symbol or name."""
         for i, (symbol, name) in enumerate(zip(self.symbols, self.names)):
             if key in (name, symbol):
@@ -95,7 +102,7 @@ class Trajectory:
                        f"{', '.join(self.names)}{outputs}")
 
     @property
-    def events(self):
+    def events(self) -> pd.DataFrame:
         """The events found: a DataFrame with columns ``event``, ``t`` and one per state."""
         if self.event_table is None:
             import pandas as pd
@@ -113,7 +120,7 @@ class Trajectory:
                 "the output times up to it")
 
     @property
-    def constraint_residuals(self):
+    def constraint_residuals(self) -> pd.DataFrame:
         """The constraint residuals along the run, a DataFrame indexed by ``time``.
 
         One column per constraint (configuration ones, then velocity ones).
@@ -133,7 +140,7 @@ class Trajectory:
         return (f"Trajectory({len(self.times)} times, states=[{', '.join(self.names)}]"
                 f"{outputs}{events}; {self.message})")
 
-    def to_dataframe(self):
+    def to_dataframe(self) -> pd.DataFrame:
         """The trajectory as a :class:`pandas.DataFrame` indexed by ``time``: states, outputs."""
         import pandas as pd
 
