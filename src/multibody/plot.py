@@ -15,14 +15,23 @@ figure of the bicycle-stability papers), shaded by :func:`stability`.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
 from os import PathLike
 from pathlib import Path
+from typing import TYPE_CHECKING, Any, Protocol, TypeAlias, overload
 
 import numpy as np
 import sympy as sm
+from numpy.typing import ArrayLike
 
 from .atomic import atomic_path
 from .results import Trajectory
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure, SubFigure
+
+    from .system import System
 
 __all__ = ["plot_states", "plot_coordinates", "save_plots", "plot_eigenvalues", "stability",
            "decimate", "MAX_POINTS"]
@@ -32,8 +41,18 @@ MAX_POINTS = 4000
 _LINE_STYLES = ("-", "--", ":", "-.", (0, (5, 1)), (0, (1, 3)), (0, (3, 1, 1, 1, 1, 1)),
                 (0, (8, 4, 2, 4)))
 
+#: Coordinates by symbol or plain name: one, or several.
+CoordinateNames: TypeAlias = str | sm.Basic | Iterable[str | sm.Basic]
 
-def decimate(times: np.ndarray, values: np.ndarray, max_points: int = MAX_POINTS):
+
+class _HasEigenvalues(Protocol):
+    """What :func:`plot_eigenvalues` takes from a model: a LinearModel, for one."""
+
+    def eigenvalues(self) -> np.ndarray: ...
+
+
+def decimate(times: ArrayLike, values: ArrayLike,
+             max_points: int = MAX_POINTS) -> tuple[np.ndarray, np.ndarray]:
     """``(times, values)`` thinned to about ``max_points`` for drawing one line.
 
     The times are cut into ``max_points // 2`` stretches, and of each the
@@ -67,7 +86,7 @@ def decimate(times: np.ndarray, values: np.ndarray, max_points: int = MAX_POINTS
     return times[keep], values[keep]
 
 
-def _lines(ax, times, columns, labels) -> None:
+def _lines(ax: Axes, times: np.ndarray, columns: ArrayLike, labels: Sequence[str]) -> None:
     """One (thinned) line per column; beyond ten, line styles tell them apart (80 distinct)."""
     if len(labels) > 10:
         import matplotlib as mpl
@@ -79,7 +98,7 @@ def _lines(ax, times, columns, labels) -> None:
         ax.plot(*decimate(times, column), label=label)
 
 
-def _trajectory(source) -> Trajectory:
+def _trajectory(source: System | Trajectory) -> Trajectory:
     if isinstance(source, Trajectory):
         return source
     try:
@@ -89,13 +108,13 @@ def _trajectory(source) -> Trajectory:
         return source.results
 
 
-def _latex(symbol) -> str:
+def _latex(symbol: sm.Basic) -> str:
     from sympy.physics.vector.printing import vlatex
 
     return f"${vlatex(symbol)}$"
 
 
-def _labels(symbols) -> list[str]:
+def _labels(symbols: Sequence[sm.Basic]) -> list[str]:
     """Legend labels: the symbols typeset, or their plain names where that cannot tell them
     apart (``q1`` and ``q_1`` both print as q with subscript 1) or mathtext cannot draw one
     (``slip%``)."""
@@ -117,7 +136,11 @@ def _labels(symbols) -> list[str]:
     return labels
 
 
-def plot_states(source, ax=None):
+@overload
+def plot_states(source: System | Trajectory, ax: None = None) -> Figure: ...
+@overload
+def plot_states(source: System | Trajectory, ax: Axes) -> Figure | SubFigure: ...
+def plot_states(source: System | Trajectory, ax: Axes | None = None) -> Figure | SubFigure:
     """Every state against time, one line each, with a legend.
 
     Parameters
@@ -130,6 +153,7 @@ def plot_states(source, ax=None):
     Returns
     -------
     matplotlib.figure.Figure
+        The figure of ``ax`` (a SubFigure when ``ax`` is in one).
 
     Examples
     --------
@@ -150,7 +174,8 @@ def plot_states(source, ax=None):
     return ax.figure
 
 
-def plot_coordinates(source, angles=None):
+def plot_coordinates(source: System | Trajectory,
+                     angles: CoordinateNames | None = None) -> Figure:
     """The coordinates against time: lengths in m above angles in degrees.
 
     A coordinate is an angle when it appears inside a trigonometric function
@@ -201,7 +226,7 @@ def plot_coordinates(source, angles=None):
     return fig
 
 
-def _coordinates_named(names, trajectory: Trajectory) -> list:
+def _coordinates_named(names: CoordinateNames, trajectory: Trajectory) -> list:
     """The coordinates ``names`` (symbols or plain names) refer to; ValueError otherwise."""
     from .equations import symbol_name
 
@@ -218,7 +243,8 @@ def _coordinates_named(names, trajectory: Trajectory) -> list:
     return found
 
 
-def save_plots(source, directory: str | PathLike, angles=None) -> list[Path]:
+def save_plots(source: System | Trajectory, directory: str | PathLike,
+               angles: CoordinateNames | None = None) -> list[Path]:
     """Write ``states.png`` and ``coordinates.png`` to ``directory``.
 
     ``angles`` is passed to :func:`plot_coordinates`.
@@ -247,12 +273,13 @@ def save_plots(source, directory: str | PathLike, angles=None) -> list[Path]:
 
 
 #: The stability classes of :func:`stability`, and how :func:`plot_eigenvalues` shades them.
-_SHADES = {"stable": {"facecolor": "0.85", "label": "asymptotically stable"},
-           "marginal": {"facecolor": "0.93", "hatch": "//", "edgecolor": "0.75",
-                        "label": "marginally stable"}}
+_SHADES: dict[str, dict[str, Any]] = {
+    "stable": {"facecolor": "0.85", "label": "asymptotically stable"},
+    "marginal": {"facecolor": "0.93", "hatch": "//", "edgecolor": "0.75",
+                 "label": "marginally stable"}}
 
 
-def stability(eigenvalues, tolerance: float = 1e-6) -> str:
+def stability(eigenvalues: ArrayLike, tolerance: float = 1e-6) -> str:
     """``'stable'``, ``'marginal'`` or ``'unstable'``: the eigenvalues' real parts, read with
     a tolerance relative to their size.
 
@@ -298,9 +325,11 @@ def _stability(lam: np.ndarray, bound: float) -> str:
     return "stable" if np.all(lam.real < -bound) else "marginal"
 
 
-def plot_eigenvalues(values, models_or_eigenvalues, ax=None, parameter: str = "parameter",
+def plot_eigenvalues(values: ArrayLike,
+                     models_or_eigenvalues: Iterable[_HasEigenvalues | ArrayLike],
+                     ax: Axes | None = None, parameter: str = "parameter",
                      hide_zeros: bool = True, stable_region: bool = True,
-                     tolerance: float = 1e-6):
+                     tolerance: float = 1e-6) -> Figure | SubFigure:
     """Eigenvalues against a swept parameter: real parts (dots) and imaginary parts (crosses).
 
     The eigenvalues are drawn as they are, unsorted (sorting modes across a
@@ -338,6 +367,7 @@ def plot_eigenvalues(values, models_or_eigenvalues, ax=None, parameter: str = "p
     Returns
     -------
     matplotlib.figure.Figure
+        The figure of ``ax`` (a SubFigure when ``ax`` is in one).
 
     Examples
     --------
@@ -389,13 +419,14 @@ def plot_eigenvalues(values, models_or_eigenvalues, ax=None, parameter: str = "p
             at.append(here.pop() if len(here) == 1 else None)
         labelled = set()
         for i in range(len(distinct) - 1):
-            if at[i] in _SHADES and at[i] == at[i + 1]:
-                shade = dict(_SHADES[at[i]])
-                if at[i] in labelled:
+            kind = at[i]
+            if kind is not None and kind in _SHADES and kind == at[i + 1]:
+                shade = dict(_SHADES[kind])
+                if kind in labelled:
                     shade["label"] = "_nolegend_"
-                labelled.add(at[i])
+                labelled.add(kind)
                 ax.axvspan(distinct[i], distinct[i + 1], zorder=0, linewidth=0,
-                           gid=at[i], **shade)
+                           gid=kind, **shade)
     ax.set_xlabel(parameter)
     ax.set_ylabel("Eigenvalue components [1/s]")
     ax.legend()
