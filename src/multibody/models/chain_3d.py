@@ -114,7 +114,7 @@ def chain_3d(n: int, joint_torques: bool = False) -> System:
     for mi, li, (ixx, iyy, izz, ixy, iyz, izx) in zip(model.m, model.l, model.inertia):
         constants.update({mi: 1.0, li: 1.0, ixx: 0.09, iyy: 0.02, izz: 0.09, ixy: 0.004,
                           iyz: 0.003, izx: 0.002})
-    ic = {}
+    ic: dict[sm.Basic, float] = {}
     for i in range(n):
         ic.update(zip(model.q[3 * i:3 * i + 3], (0.1, 0.2, 0.3)))
     return System(model.system, constants=constants,

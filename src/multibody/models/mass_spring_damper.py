@@ -54,7 +54,7 @@ def mass_spring_damper(m: float = 1.0, c: float = 0.0, k: float = 4.0, x0: float
                   times=np.linspace(0.0, 10.0, 201))
 
 
-def closed_form(t, m: float, c: float, k: float, x0: float, v0: float) -> np.ndarray:
+def closed_form(t: np.ndarray, m: float, c: float, k: float, x0: float, v0: float) -> np.ndarray:
     """``x(t)`` of the free, under-damped oscillator (``c < 2 sqrt(k m)``).
 
     ``x = e^(-zeta w t) (x0 cos(wd t) + (v0 + zeta w x0) / wd sin(wd t))`` with

@@ -59,7 +59,8 @@ def derive(n: int, cart_force: bool = True, joint_torques: bool = False,
     q = tuple(me.dynamicsymbols(f"q0:{n + 1}"))
     u = tuple(me.dynamicsymbols(f"u0:{n + 1}"))
     m = tuple(sm.symbols(f"m0:{n + 1}"))
-    l = (None,) + tuple(sm.symbols(f"l1:{n + 1}"))
+    lengths = tuple(sm.symbols(f"l1:{n + 1}"))
+    l = (None, *lengths)
     g = sm.symbols("g")
     F = me.dynamicsymbols("F") if cart_force else None
     T = tuple(me.dynamicsymbols(f"T1:{n + 1}")) if joint_torques else ()
@@ -74,7 +75,7 @@ def derive(n: int, cart_force: bool = True, joint_torques: bool = False,
     for i in range(1, n + 1):
         link = N.orientnew(f"A{i}", "Axis", (q[i], N.z))
         link.set_ang_vel(N, u[i] * N.z)
-        point = points[-1].locatenew(f"P{i}", -l[i] * link.y)
+        point = points[-1].locatenew(f"P{i}", -lengths[i - 1] * link.y)
         point.v2pt_theory(points[-1], N, link)
         links.append(link)
         points.append(point)

@@ -39,12 +39,16 @@ J. K. Moore, "Human control of a bicycle", PhD thesis, UC Davis (2012).
 from __future__ import annotations
 
 from types import SimpleNamespace
+from typing import TYPE_CHECKING
 
 import numpy as np
 import sympy as sm
 import sympy.physics.mechanics as me
 
 from ..system import System
+
+if TYPE_CHECKING:
+    from ..viz import Scene
 
 __all__ = ["BENCHMARK", "derive", "whipple_bicycle", "scene"]
 
@@ -200,7 +204,7 @@ def whipple_bicycle(model: SimpleNamespace | None = None, speed: float = 5.0,
                   times=np.linspace(0.0, duration, round(100 * duration) + 1))
 
 
-def scene(model: SimpleNamespace, system):
+def scene(model: SimpleNamespace, system: System) -> Scene:
     """A :class:`~multibody.viz.Scene` of the bicycle: wheels, frames, rider, ground.
 
     The view follows the rear contact point (so the bicycle stays in view
