@@ -181,6 +181,7 @@ def atomic_write(path: str | PathLike, mode: str = "w", *, encoding: str | None 
         raise ValueError(f"atomic_write writes a whole file: mode 'w' or 'wb', not {mode!r}")
     with _temporary(Path(path)) as (descriptor, _):
         # Through the descriptor mkstemp opened, not the name: nothing to swap in between.
+        stream: IO
         if mode == "wb":
             stream = os.fdopen(os.dup(descriptor), "wb")
         else:

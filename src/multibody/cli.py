@@ -186,6 +186,8 @@ def _load_model(path: Path, function: str):
     # prefixed so that a file called json.py cannot shadow the real one.
     name = f"multibody_model_{path.stem}"
     spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:       # not a .py file: Python cannot import it
+        raise CommandError(f"{path} is not a Python file (a model file ends in .py)")
     module = importlib.util.module_from_spec(spec)
     _sys.modules[name] = module
     spec.loader.exec_module(module)

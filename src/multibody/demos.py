@@ -111,7 +111,7 @@ def bicycle_demo(out: Path, model=None) -> list[Path]:
         print(f"simulated {speed:g} m/s (roll rate {push:g} rad/s) for "
               f"{results.times[-1]:.2f} s in "
               f"{time.perf_counter() - start:.2f} s: {results.message}; largest constraint "
-              f"residual {np.abs(results.residuals).max():.1e}")
+              f"residual {np.abs(results.constraint_residuals.to_numpy()).max():.1e}")
         runs[speed] = (push, results)
         path = out / f"trajectory_{speed:g}ms.csv"
         results.to_csv(path)

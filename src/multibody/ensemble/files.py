@@ -4,10 +4,14 @@ from __future__ import annotations
 
 from os import PathLike
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..atomic import atomic_path
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 __all__ = ["save_netcdf", "plot_final_states", "parse_values"]
 
@@ -32,7 +36,7 @@ def parse_values(text: str) -> np.ndarray:
                          "of numbers") from None
 
 
-def save_netcdf(dataset, path: str | PathLike) -> Path:
+def save_netcdf(dataset: xr.Dataset, path: str | PathLike) -> Path:
     """Write ``dataset`` as netCDF (SciPy's writer: no extra library needed).
 
     netCDF attributes cannot be lists of strings: ``parameters`` is written
@@ -48,7 +52,7 @@ def save_netcdf(dataset, path: str | PathLike) -> Path:
     return path
 
 
-def plot_final_states(dataset, path: str | PathLike) -> Path:
+def plot_final_states(dataset: xr.Dataset, path: str | PathLike) -> Path:
     """The final value of each coordinate against the first swept parameter.
 
     One line per combination of the other swept values (a grid), or points
@@ -69,7 +73,7 @@ def plot_final_states(dataset, path: str | PathLike) -> Path:
     grid = bool(dataset.attrs.get("grid"))
     others = (np.column_stack([final[p].values for p in parameters[1:]])
               if grid and len(parameters) > 1 else None)
-    combinations = np.unique(others, axis=0) if others is not None else []
+    combinations: np.ndarray | list = np.unique(others, axis=0) if others is not None else []
     # the default cycle repeats after ten colours: beyond, a sequential map
     colors = (plt.get_cmap("viridis")(np.linspace(0.0, 0.9, len(combinations)))
               if len(combinations) > 10 else [f"C{i}" for i in range(len(combinations))])
