@@ -126,6 +126,9 @@ def test_cli_run_model_file(tmp_path, capsys, monkeypatch):
     assert main(["run", str(tmp_path / "absent.py")]) == 1
     assert "no model file" in capsys.readouterr().err
     assert not (tmp_path / "multibody-run").exists()     # no --out made for nothing
+    (tmp_path / "model.txt").write_text(MODEL)          # Python imports only a .py file
+    assert main(["run", str(tmp_path / "model.txt")]) == 1
+    assert "is not a Python file" in capsys.readouterr().err
 
 
 def _one_line_error(capsys) -> str:
