@@ -28,12 +28,14 @@ demo: $(VENV)/.installed-demo
 
 # Lint and types (pyproject.toml holds the rules): ruff over all the Python in the repo,
 # mypy over src/ (its `files`). `make test` runs it first, so a lint error fails fast.
-# `ruff format` is not adopted. Caches live in the venv, which `make clean` removes.
+# `ruff format` is not adopted. Both tools run (one failing does not hide the other's
+# findings), then either fails it. Caches live in the venv, which `make clean` removes.
 LINT_PATHS := src tests benchmarks scripts examples
 
 lint: $(VENV)/.installed-test
-	$(BIN)/ruff check --no-fix --cache-dir $(VENV)/.ruff_cache $(LINT_PATHS)
-	$(BIN)/mypy --cache-dir $(VENV)/.mypy_cache
+	$(BIN)/ruff check --no-fix --cache-dir $(VENV)/.ruff_cache $(LINT_PATHS); ruff=$$?; \
+	$(BIN)/mypy --cache-dir $(VENV)/.mypy_cache; mypy=$$?; \
+	test $$ruff -eq 0 && test $$mypy -eq 0
 
 test: lint
 	scripts/install-system-deps.sh
