@@ -274,9 +274,8 @@ def save_plots(source: System | Trajectory, directory: str | PathLike,
 
 #: The stability classes of :func:`stability`, and how :func:`plot_eigenvalues` shades them.
 _SHADES: dict[str, dict[str, Any]] = {
-    "stable": {"facecolor": "0.85", "label": "asymptotically stable"},
-    "marginal": {"facecolor": "0.93", "hatch": "//", "edgecolor": "0.75",
-                 "label": "marginally stable"}}
+    "stable": dict(facecolor="0.85", label="asymptotically stable"),
+    "marginal": dict(facecolor="0.93", hatch="//", edgecolor="0.75", label="marginally stable")}
 
 
 def stability(eigenvalues: ArrayLike, tolerance: float = 1e-6) -> str:
