@@ -1,4 +1,7 @@
-"""A first result from a quick library, the optimized one swapped in when ready (issue 17, 5)."""
+"""A first result from a quick library, the optimized one swapped in when ready.
+
+Issue 17, item 5.
+"""
 
 from __future__ import annotations
 
