@@ -186,6 +186,8 @@ def _load_model(path: Path, function: str):
     # prefixed so that a file called json.py cannot shadow the real one.
     name = f"multibody_model_{path.stem}"
     spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:       # not a .py file: Python cannot import it
+        raise CommandError(f"{path} is not a Python file (a model file ends in .py)")
     module = importlib.util.module_from_spec(spec)
     _sys.modules[name] = module
     spec.loader.exec_module(module)
@@ -255,8 +257,9 @@ def _keep_partial(system, error, out: Path) -> None:
     path = out / "trajectory-until-failure.csv"
     Trajectory(np.asarray(error.times), np.asarray(error.states),
                tuple(system.states)).to_csv(path)
-    error.args = (f"{error.args[0]} (the {len(error.times)} output times before it are in "
-                  f"{path})",)
+    message = (f"{error.args[0]} (the {len(error.times)} output times before it are in "
+               f"{path})")
+    error.args = (message,)
 
 
 def _simulate(system, build_scene, out: Path, setup_seconds: float, options: dict,
@@ -389,7 +392,7 @@ def _run(args) -> int:
 
         model = derive()
         system = multidof_holonomic(model)
-        build_scene = lambda system: scene(model, system)  # noqa: E731
+        build_scene = lambda system: scene(model, system)
     else:
         system, build_scene = _load_model(args.model, args.function)
     return _simulate(system, build_scene, args.out, time.perf_counter() - start, options,

@@ -59,7 +59,8 @@ def derive(n: int, cart_force: bool = True, joint_torques: bool = False,
     q = tuple(me.dynamicsymbols(f"q0:{n + 1}"))
     u = tuple(me.dynamicsymbols(f"u0:{n + 1}"))
     m = tuple(sm.symbols(f"m0:{n + 1}"))
-    l = (None,) + tuple(sm.symbols(f"l1:{n + 1}"))
+    lengths = tuple(sm.symbols(f"l1:{n + 1}"))
+    l = (None, *lengths)
     g = sm.symbols("g")
     F = me.dynamicsymbols("F") if cart_force else None
     T = tuple(me.dynamicsymbols(f"T1:{n + 1}")) if joint_torques else ()
@@ -74,7 +75,7 @@ def derive(n: int, cart_force: bool = True, joint_torques: bool = False,
     for i in range(1, n + 1):
         link = N.orientnew(f"A{i}", "Axis", (q[i], N.z))
         link.set_ang_vel(N, u[i] * N.z)
-        point = points[-1].locatenew(f"P{i}", -l[i] * link.y)
+        point = points[-1].locatenew(f"P{i}", -lengths[i - 1] * link.y)
         point.v2pt_theory(points[-1], N, link)
         links.append(link)
         points.append(point)
@@ -118,10 +119,10 @@ def n_link_pendulum_on_cart(n: int, cart_force: bool = True,
     (6, ['F(t)'])
     """
     model = derive(n, cart_force, joint_torques)
-    constants = {mi: 1.0 for mi in model.m}
-    constants.update({li: 1.0 for li in model.l[1:]})
+    constants = dict.fromkeys(model.m, 1.0)
+    constants.update(dict.fromkeys(model.l[1:], 1.0))
     constants[model.g] = 9.81
     return System(model.system, constants=constants,
-                  specifieds={s: 0.0 for s in model.specifieds},
-                  initial_conditions={qi: 0.1 for qi in model.q[1:]},
+                  specifieds=dict.fromkeys(model.specifieds, 0.0),
+                  initial_conditions=dict.fromkeys(model.q[1:], 0.1),
                   times=np.linspace(0.0, 10.0, 1001))

@@ -39,12 +39,16 @@ J. K. Moore, "Human control of a bicycle", PhD thesis, UC Davis (2012).
 from __future__ import annotations
 
 from types import SimpleNamespace
+from typing import TYPE_CHECKING
 
 import numpy as np
 import sympy as sm
 import sympy.physics.mechanics as me
 
 from ..system import System
+
+if TYPE_CHECKING:
+    from ..viz import Scene
 
 __all__ = ["BENCHMARK", "derive", "whipple_bicycle", "scene"]
 
@@ -189,18 +193,18 @@ def whipple_bicycle(model: SimpleNamespace | None = None, speed: float = 5.0,
         >>> lin = sys.linearize({'u4': 0.0})                     # doctest: +SKIP
     """
     m = derive() if model is None else model
-    q1, q2, q3, q4, q5, q6, q7, q8 = m.q
-    u3, u4, u5, u6, u7, u8 = m.u
+    q5 = m.q[4]                          # the pitch (m.q is q1..q8)
+    u4, u6, u7 = m.u[1], m.u[3], m.u[4]  # roll, rear wheel and steer rates (m.u is u3..u8)
     constants = {m.constants[k]: v for k, v in BENCHMARK.items()}
     initial = {q: 0.0 for q in m.q if q is not q5}
     initial.update({u4: roll_rate, u6: -speed / BENCHMARK["r_R"], u7: 0.0})
     return System(m.kane, constants=constants,
                   specifieds={m.T_roll: 0.0, m.T_steer: 0.0},
                   initial_conditions=initial,
-                  times=np.linspace(0.0, duration, int(round(100 * duration)) + 1))
+                  times=np.linspace(0.0, duration, round(100 * duration) + 1))
 
 
-def scene(model: SimpleNamespace, system):
+def scene(model: SimpleNamespace, system: System) -> Scene:
     """A :class:`~multibody.viz.Scene` of the bicycle: wheels, frames, rider, ground.
 
     The view follows the rear contact point (so the bicycle stays in view
