@@ -15,10 +15,24 @@ not seen, as in SciPy, CVODE and the compiled loop.
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Protocol
 
 import numpy as np
 
-__all__ = ["EventTracker"]
+__all__ = ["EventTracker", "EventFunctions"]
+
+
+class EventFunctions(Protocol):
+    """What :class:`EventTracker` needs of a run's events (:class:`multibody.events.EventRun`)."""
+
+    direction: np.ndarray
+    terminal: np.ndarray
+
+    def values(self, t: float, x: np.ndarray) -> np.ndarray:
+        """Every event function at ``(t, x)``."""
+
+    def record(self, which: int, t: float, x: np.ndarray) -> None:
+        """Keep one event found."""
 
 
 class EventTracker:
@@ -26,7 +40,7 @@ class EventTracker:
 
     Parameters
     ----------
-    run : object
+    run : EventFunctions
         With ``values(t, x) -> g``, ``direction`` and ``terminal`` (one entry
         per event) and ``record(which, t, x)``
         (:class:`multibody.events.EventRun`).
@@ -34,13 +48,13 @@ class EventTracker:
     x0 : numpy.ndarray
     """
 
-    def __init__(self, run, t0: float, x0: np.ndarray):
+    def __init__(self, run: EventFunctions, t0: float, x0: np.ndarray) -> None:
         self.run = run
         self.g_old = np.array(run.values(t0, x0), dtype=float)
         self.sign = np.sign(np.nan_to_num(self.g_old, nan=0.0)).astype(int)
 
     def step(self, t: float, t_new: float, x_new: np.ndarray,
-             dense: Callable[[], Callable]) -> float | None:
+             dense: Callable[[], Callable[[float], np.ndarray]]) -> float | None:
         """Report the events in ``(t, t_new]``; the time of a terminal one, else None.
 
         ``dense()`` returns the step's interpolant ``s -> x(s)`` (only asked
@@ -50,8 +64,8 @@ class EventTracker:
 
         run = self.run
         g_new = np.array(run.values(t_new, x_new), dtype=float)
-        roots = {}
-        interpolant = None
+        roots: dict[int, float] = {}
+        interpolant: Callable[[float], np.ndarray] | None = None
         for i, (gn, s) in enumerate(zip(g_new, self.sign)):
             if s == 0 or np.isnan(gn) or gn * s > 0:
                 continue
@@ -65,8 +79,10 @@ class EventTracker:
                 interpolant = dense()
             tol = 4 * np.finfo(float).eps * (abs(t) + abs(t_new - t))
 
-            def g_i(s, i=i):
-                return run.values(s, interpolant(s))[i]
+            # Bound now (B023), though ``interpolant`` is only set once per step.
+            def g_i(s: float, i: int = i, x_of: Callable[[float], np.ndarray] = interpolant
+                    ) -> float:
+                return run.values(s, x_of(s))[i]
             roots[i] = brentq(g_i, t, t_new, xtol=tol, rtol=4 * np.finfo(float).eps)
         stop = min((roots[i] for i in roots if run.terminal[i]), default=None)
         for i in sorted(roots, key=lambda i: (roots[i], i)):

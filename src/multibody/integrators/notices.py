@@ -22,7 +22,8 @@ def stiff_hint(method: str, t: float, h_rho: float, since: bool = True) -> str:
     >>> stiff_hint('RK45', 0.01, 3.3)[:40]
     '; the problem looks stiff from t = 0.01 '
     """
-    return (f"; the problem looks stiff {'from' if since else 'at'} t = {t:.6g} ({method}'s steps are limited by "
-            f"stability, not accuracy: h times the largest eigenvalue reached {h_rho:.3g}): "
+    return (f"; the problem looks stiff {'from' if since else 'at'} t = {t:.6g} "
+            f"({method}'s steps are limited by stability, not accuracy: h times the largest "
+            f"eigenvalue reached {h_rho:.3g}): "
             "method='Radau' is made for such problems (or the default 'auto', which "
             "switches to it by itself)")

@@ -43,7 +43,7 @@ SCIPY_METHODS = {"RK45": "RK45", "DOP853": "DOP853", "Radau": "Radau", "RK23": "
                  "LSODA": "LSODA", "BDF": "BDF", "scipy-Radau": "Radau"}
 
 
-def _is_real(value) -> bool:
+def _is_real(value: object) -> bool:
     """A real number (``numpy.float32`` too), but not a bool: ``rtol=True`` is a mistake."""
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
 
@@ -81,10 +81,11 @@ class IntegrationOptions:
     --------
     >>> IntegrationOptions().method, IntegrationOptions().auto, IntegrationOptions(rtol=1e-6).method
     ('DOP853', True, 'RK45')
-    >>> IntegrationOptions(method="euler")
+    >>> IntegrationOptions(method="euler")  # doctest: +NORMALIZE_WHITESPACE
     Traceback (most recent call last):
     ...
-    multibody.errors.InputError: method 'euler' is not one of auto, RK45, DOP853, Radau, RK23, LSODA, BDF, scipy-Radau
+    multibody.errors.InputError: method 'euler' is not one of auto, RK45, DOP853, Radau, RK23,
+    LSODA, BDF, scipy-Radau
     """
 
     method: str = "auto"
@@ -95,7 +96,7 @@ class IntegrationOptions:
     progress: bool = True
     auto: bool = False
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if not isinstance(self.method, str) or self.method not in METHODS:
             raise InputError(
                 f"method {self.method!r} is not one of {', '.join(METHODS)}")

@@ -10,6 +10,7 @@ nothing.
 from __future__ import annotations
 
 import time
+from typing import Any
 
 __all__ = ["Progress", "SHOW_AFTER", "CALL_INTERVAL"]
 
@@ -36,7 +37,7 @@ class Progress:
         self.enabled = enabled
         self.method = method
         self.start = time.perf_counter()
-        self._bar = None
+        self._bar: Any = None  # a tqdm bar, made once the run is slow enough to show it
         self.shown = False
 
     def update(self, t: float) -> None:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import time
 import warnings
 from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -22,6 +23,9 @@ from .notices import StiffnessWarning, stiff_hint
 from .options import SCIPY_METHODS, IntegrationOptions
 from .progress import Progress
 from .stats import IntegrationStats
+
+if TYPE_CHECKING:
+    from .events import EventFunctions
 
 __all__ = ["integrate_scipy"]
 
@@ -61,7 +65,7 @@ class _StiffnessTest:
         self.stiff = self.nonstiff = 0
         self.fired: tuple[float, float] | None = None
 
-    def after_step(self, solver) -> bool:
+    def after_step(self, solver: Any) -> bool:
         """Whether the test has fired (now or before); call after each step."""
         if self.fired is not None:
             return True
@@ -87,7 +91,8 @@ class _StiffnessTest:
 
 def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.ndarray,
                     x0: np.ndarray, options: IntegrationOptions,
-                    jacobian: Callable | None = None, events=None,
+                    jacobian: Callable | None = None,
+                    events: EventFunctions | None = None,
                     names: tuple = (), stats: list | None = None) -> np.ndarray:
     """States at ``times`` from ``x0`` at ``times[0]``.
 
@@ -147,7 +152,7 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     names = tuple(names) if len(names) == len(x0) else \
         tuple(f"x[{i}]" for i in range(len(x0)))
 
-    def checked(t, x):
+    def checked(t: float, x: np.ndarray) -> np.ndarray:
         xdot = rhs(t, x)
         if not np.all(np.isfinite(xdot)):
             bad = np.flatnonzero(~np.isfinite(xdot)).tolist()
@@ -161,8 +166,9 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     # loops (the default methods) never need it.
     import scipy.integrate
 
-    def start(solver_name, t0, y0, first_step=None):
-        jac = {"jac": jacobian} if jacobian is not None and solver_name in (
+    def start(solver_name: str, t0: float, y0: np.ndarray, first_step: float | None = None
+              ) -> Any:
+        jac: dict[str, Any] = {"jac": jacobian} if jacobian is not None and solver_name in (
             "BDF", "Radau", "LSODA") else {}
         if first_step is not None:
             jac["first_step"] = first_step
@@ -238,7 +244,8 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
                 return states[:reached]
     except IntegrationError as error:
         # Nothing computed is lost: the outputs reached go with the error.
-        raise error.with_partial(times[:reached].copy(), states[:reached].copy())
+        error.with_partial(times[:reached].copy(), states[:reached].copy())
+        raise
     finally:
         progress.close()
         if stats is not None:

@@ -22,6 +22,7 @@ True
 from __future__ import annotations
 
 from functools import lru_cache
+from typing import Any
 
 from . import _dop853_data as k
 
@@ -99,7 +100,7 @@ def compute_radau5() -> dict:
         assert mp.mnorm(TI * A ** -1 * T - want, 1) < mp.mpf(10) ** -30
         e = [(-13 - 7 * s6) / 3, (-13 + 7 * s6) / 3, mp.mpf(-1) / 3]
 
-        def rows(M):
+        def rows(M: Any) -> tuple[tuple[float, ...], ...]:
             return tuple(tuple(float(M[i, j]) for j in range(3)) for i in range(3))
         return {"C": tuple(float(x) for x in c), "A": rows(A), "T": rows(T), "TI": rows(TI),
                 "E": tuple(float(x) for x in e), "GAMMA": float(gamma), "ALPHA": float(alpha),
@@ -108,7 +109,8 @@ def compute_radau5() -> dict:
 
 @lru_cache(maxsize=1)
 def radau5_tables() -> str:
-    """C definitions of ``rd_c``, ``rd_T``, ``rd_TI``, ``rd_e``, ``rd_gamma``, ``rd_alpha``, ``rd_beta``.
+    """C definitions of ``rd_c``, ``rd_T``, ``rd_TI``, ``rd_e``, ``rd_gamma``, ``rd_alpha`` and
+    ``rd_beta``.
 
     From :mod:`multibody.integrators._radau5_data` (see :func:`compute_radau5`).
 
@@ -125,6 +127,6 @@ def radau5_tables() -> str:
         _array("rd_T", r.T),
         _array("rd_TI", r.TI),
         _array("rd_e", r.E),
-        f"static const double rd_gamma = {r.GAMMA!r}, rd_alpha = {r.ALPHA!r}, "
-        f"rd_beta = {r.BETA!r};\n",
+        (f"static const double rd_gamma = {r.GAMMA!r}, rd_alpha = {r.ALPHA!r}, "
+         f"rd_beta = {r.BETA!r};\n"),
     ])
