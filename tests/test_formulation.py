@@ -10,9 +10,8 @@ import sympy.physics.mechanics as me
 from multibody import System
 from multibody.codegen.c_engine import CEngine
 from multibody.codegen.numpy_engine import NumpyEngine
-from multibody.formulation import equations_of_motion
 from multibody.errors import ModelError
-from multibody.formulation import FormulationWarning, form_equations
+from multibody.formulation import FormulationWarning, equations_of_motion, form_equations
 from multibody.models import chain_3d, n_link_pendulum_on_cart
 from multibody.models import chain_3d as chain_module  # noqa: F401
 from multibody.models.chain_3d import derive as derive_chain

@@ -354,8 +354,8 @@ def test_a_model_binary_that_cannot_load_here_is_rebuilt_from_its_source(tmp_pat
     import pickle
 
     from multibody.codegen.c_engine import CEngine, ModelBinary
-    from multibody.integrators.c_run import run_batch
     from multibody.integrators import IntegrationOptions
+    from multibody.integrators.c_run import run_batch
 
     monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(tmp_path))
     sys = mass_spring_damper()

@@ -9,11 +9,10 @@ import pytest
 from exact_problems import problems
 
 from multibody.codegen import c_engine
-from multibody.integrators import c_run
+from multibody.errors import InputError, IntegrationError
+from multibody.integrators import DEFAULT_MAX_STEPS, IntegrationOptions, c_run, progress
 from multibody.integrators.c_runtime import RunControl
 from multibody.integrators.run import run
-from multibody.errors import InputError, IntegrationError
-from multibody.integrators import DEFAULT_MAX_STEPS, IntegrationOptions, progress
 from multibody.models import multidof_holonomic
 
 

@@ -282,7 +282,8 @@ class ConstraintSolver:
             state={s: float(v) for s, v in zip(self.equations.states, x)})
 
     def check(self, t: float, x, p, r, given: set, what: str = "the initial conditions") -> None:
-        """Raise ConstraintError if ``x`` violates a constraint by more than :data:`CHECK_TOLERANCE`.
+        """Raise ConstraintError if ``x`` violates a constraint by more than
+        :data:`CHECK_TOLERANCE`.
 
         ``given`` (state indices) are those the user set, named in the message.
         """

@@ -126,8 +126,7 @@ class LinearModel:
         big = np.argmax(np.abs(vectors), axis=0)
         scale = vectors[big, np.arange(vectors.shape[1])]
         shapes = vectors / np.where(scale == 0, 1.0, scale)
-        for name, row in zip(self.state_names, shapes):
-            columns[name] = row
+        columns.update(zip(self.state_names, shapes))
         return pd.DataFrame(columns)
 
     def to_statespace(self, library: str = "scipy"):

@@ -39,7 +39,10 @@ class Point:
 
 
 def constants_vector(system, symbols) -> np.ndarray:
-    """The values of ``symbols`` from ``system.constants``; MissingConstantError names any missing."""
+    """The values of ``symbols`` from ``system.constants``.
+
+    Raises MissingConstantError naming any that is missing.
+    """
     missing = [s for s in symbols if s not in system.constants]
     if missing:
         raise MissingConstantError(

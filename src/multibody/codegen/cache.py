@@ -24,8 +24,9 @@ who can rename a folder *above* the root (swapping it for one of theirs
 between the check and the load) cannot change what is checked or loaded.
 (A build writes by path, as the compiler needs one; what is published is
 the temporary folder made through the root's descriptor, checked again, so a
-build whose path led elsewhere fails instead.) Each library carries its key (:func:`key_source`, compiled in):
-:func:`load_library` checks it after loading, and moves aside and rebuilds
+build whose path led elsewhere fails instead.) Each library carries its key
+(:func:`key_source`, compiled in): :func:`load_library` checks it after
+loading, and moves aside and rebuilds
 a library that does not load or carries another key.
 
 An entry is built in a fresh temporary directory inside the root and then
@@ -389,10 +390,7 @@ def _sha256_fd(fd: int) -> str:
 
 
 def _read_fd(fd: int) -> bytes:
-    chunks = []
-    for block in iter(lambda: os.read(fd, 1 << 20), b""):
-        chunks.append(block)
-    return b"".join(chunks)
+    return b"".join(iter(lambda: os.read(fd, 1 << 20), b""))
 
 
 @dataclass
@@ -467,10 +465,8 @@ def _open_entry(top: _Folder, key: str, mark_used: bool = False) -> _Found | Non
 def _shard(top: _Folder, name: str) -> _Folder:
     """The shard folder ``name`` (created if missing; an untrusted one replaced)."""
     for _ in range(3):
-        try:
+        with contextlib.suppress(FileExistsError):
             top.mkdir(name)
-        except FileExistsError:
-            pass
         try:
             return top.sub(name)
         except _Untrusted:
@@ -616,10 +612,9 @@ def clear_cache(root: Path | None = None) -> tuple[int, int]:
 
 def _mark_used(entry: _Folder) -> None:
     where, fd = entry._at(_MANIFEST)
-    try:
+    # Removed meanwhile, or a read-only cache: only the order of removal suffers.
+    with contextlib.suppress(OSError, NotImplementedError):
         os.utime(where, dir_fd=fd, follow_symlinks=fd is None)
-    except (OSError, NotImplementedError):
-        pass  # removed meanwhile, or a read-only cache: only the order of removal suffers
 
 
 def _seal(folder: _Folder, key: str) -> None:

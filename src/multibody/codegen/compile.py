@@ -26,8 +26,8 @@ from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
 
-__all__ = ["Compiler", "CompilerError", "find_compiler", "compiler_search", "DEFAULT_CFLAGS", "parallel_parts",
-           "size_flags", "quick_compiler", "QUICK_FLAGS"]
+__all__ = ["Compiler", "CompilerError", "find_compiler", "compiler_search", "DEFAULT_CFLAGS",
+           "parallel_parts", "size_flags", "quick_compiler", "QUICK_FLAGS"]
 
 #: No -march=native: the cache may be shared by machines of different CPUs,
 #: and on these straight-line functions it gains little.
@@ -223,8 +223,9 @@ def compiler_search() -> str:
     --------
     >>> import os
     >>> os.environ['MULTIBODY_CC'] = '/nonexistent/gcc'
-    >>> compiler_search()
-    "MULTIBODY_CC is '/nonexistent/gcc' (only that compiler is tried when it is set), which does not exist"
+    >>> print(compiler_search())  # doctest: +NORMALIZE_WHITESPACE
+    MULTIBODY_CC is '/nonexistent/gcc' (only that compiler is tried when it is set),
+    which does not exist
     >>> del os.environ['MULTIBODY_CC']
     """
     if os.environ.get("MULTIBODY_DISABLE_C", "").strip() not in ("", "0"):

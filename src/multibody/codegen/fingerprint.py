@@ -81,7 +81,7 @@ def _behaviour(node: sm.Basic) -> bytes:
     for expr in exprs:
         try:
             texts.append(printer.doprint(expr()))
-        except Exception as error:  # noqa: BLE001 -- the build will say what is wrong
+        except Exception as error:  # the build will say what is wrong
             texts.append(f"not printable: {type(error).__name__}: {error}")
     return "\n".join(texts).encode()
 

@@ -200,7 +200,7 @@ class StagedLibrary:
         if self._on_ready is not None:
             try:
                 self._on_ready(path, lib)
-            except Exception as error:  # noqa: BLE001 - kept; the quick library goes on
+            except Exception as error:  # kept; the quick library goes on
                 self.error = error
 
     def _spawn(self):
@@ -254,7 +254,7 @@ class StagedLibrary:
                 warnings.warn("multibody: the optimized library could not be built in the "
                               "background, so the quick one goes on being used:\n"
                               + "\n".join(text), RuntimeWarning, stacklevel=1)
-        except Exception as error:  # noqa: BLE001 - the quick library goes on working
+        except Exception as error:  # the quick library goes on working
             self.error = error
         finally:
             self._done.set()
@@ -309,7 +309,7 @@ def _submit(job: StagedLibrary) -> None:
 def _launch(job: StagedLibrary) -> None:
     try:
         worker = job._spawn()
-    except Exception as error:  # noqa: BLE001 - the quick library goes on working
+    except Exception as error:  # the quick library goes on working
         job.error, worker = error, None
 
     def wait_and_next():

@@ -16,6 +16,7 @@ from __future__ import annotations
 import os
 import warnings
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
+from itertools import pairwise
 
 import numpy as np
 
@@ -67,7 +68,7 @@ def _chunks(runs: int, jobs: int) -> list[slice]:
     # About ten chunks per thread keeps every core busy when some runs are slower.
     count = min(runs, max(1, jobs * 10))
     edges = np.linspace(0, runs, count + 1).round().astype(int)
-    return [slice(a, b) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+    return [slice(a, b) for a, b in pairwise(edges) if b > a]
 
 
 def run_threads(run_chunk, runs: int, outcome: Outcome, options, jobs: int,
