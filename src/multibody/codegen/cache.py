@@ -82,11 +82,12 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import overload
 
 try:
     import fcntl
 except ImportError:  # Windows: no flock; the rename dance alone still publishes atomically
-    fcntl = None
+    fcntl = None  # type: ignore[assignment]  # an optional module: mypy types it Module
 
 __all__ = ["cache_root", "configured_root", "entry_dir", "load_or_build", "lookup",
            "load_library", "read_library", "read_sources", "key_source", "rekeyed",
@@ -374,10 +375,10 @@ def rekeyed(source: str, key: str) -> str:
 def library_key(lib) -> str | None:
     """The key compiled into the loaded library ``lib`` (None if it carries none)."""
     try:
-        return ctypes.c_char_p(ctypes.addressof(ctypes.c_char.in_dll(lib, _KEY_SYMBOL))
-                               ).value.decode("ascii", "replace")
+        value = ctypes.c_char_p(ctypes.addressof(ctypes.c_char.in_dll(lib, _KEY_SYMBOL))).value
     except (ValueError, AttributeError):
         return None
+    return None if value is None else value.decode("ascii", "replace")
 
 
 def _sha256_fd(fd: int) -> str:
@@ -677,6 +678,11 @@ def _build_and_publish(top: _Folder, key: str, build: Callable[[Path], None],
             top.remove_tree(name)
 
 
+@overload
+def _acquire(key: str, build: Callable[[Path], None], root: Path | None) -> _Found: ...
+@overload
+def _acquire(key: str, build: Callable[[Path], None] | None, root: Path | None
+             ) -> _Found | None: ...
 def _acquire(key: str, build: Callable[[Path], None] | None, root: Path | None
              ) -> _Found | None:
     """The checked entry of ``key``, built first if needed, its library held open.
@@ -869,6 +875,12 @@ def _discard(key: str, root: Path | None, ident: tuple[int, int]) -> None:
         top.remove_tree(trash)
 
 
+@overload
+def load_library(key: str, build: Callable[[Path], None], loader: Callable = ...,
+                 root: Path | None = None) -> tuple[Path, object]: ...
+@overload
+def load_library(key: str, build: Callable[[Path], None] | None, loader: Callable = ...,
+                 root: Path | None = None) -> tuple[Path, object] | None: ...
 def load_library(key: str, build: Callable[[Path], None] | None, loader: Callable = ctypes.CDLL,
                  root: Path | None = None) -> tuple[Path, object] | None:
     """The library of ``key`` (built with ``build`` if needed), loaded and checked.
@@ -903,7 +915,7 @@ def load_library(key: str, build: Callable[[Path], None] | None, loader: Callabl
     UnsafeCacheError
         If the cache folder belongs to another user.
     """
-    failure = None
+    failure: OSError | None = None
     for _ in range(2):
         found = _acquire(key, build, root)
         if found is None:   # not cached, and no build asked for
@@ -928,4 +940,5 @@ def load_library(key: str, build: Callable[[Path], None] | None, loader: Callabl
         finally:
             found.close()
         _discard(key, root, found.ident)
+    assert failure is not None  # each pass that does not return sets it
     raise failure

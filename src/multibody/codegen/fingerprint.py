@@ -142,6 +142,11 @@ def expression_digest(expressions: Iterable[sm.Basic]) -> str:
 _NOT_CODE = ("viz/static/",)
 
 
+def _reader(path: str) -> Callable[[], bytes]:
+    """A function that reads the file at ``path`` when called."""
+    return lambda: Path(path).read_bytes()
+
+
 def _package_files() -> Iterable[tuple[str, tuple | None, Callable[[], bytes]]]:
     """Every file of the package (bytecode caches and :data:`_NOT_CODE` aside).
 
@@ -162,18 +167,18 @@ def _package_files() -> Iterable[tuple[str, tuple | None, Callable[[], bytes]]]:
                 elif not item.name.endswith((".pyc", ".pyo")):
                     info = item.stat()
                     yield (prefix + item.name, (info.st_size, info.st_mtime_ns),
-                           lambda path=item.path: Path(path).read_bytes())
+                           _reader(item.path))
         return
-    stack = [("", resources.files("multibody"))]  # a zip, say
-    while stack:
-        prefix, folder = stack.pop()
-        for item in folder.iterdir():
-            name = prefix + item.name
-            if item.is_dir():
-                if item.name != "__pycache__" and name + "/" not in _NOT_CODE:
-                    stack.append((name + "/", item))
-            elif not item.name.endswith((".pyc", ".pyo")):
-                yield name, None, item.read_bytes
+    tree = [("", resources.files("multibody"))]  # a zip, say
+    while tree:
+        prefix, entry = tree.pop()
+        for node in entry.iterdir():
+            name = prefix + node.name
+            if node.is_dir():
+                if node.name != "__pycache__" and name + "/" not in _NOT_CODE:
+                    tree.append((name + "/", node))
+            elif not node.name.endswith((".pyc", ".pyo")):
+                yield name, None, node.read_bytes
 
 
 #: Where the digests of the package's files are kept, by size and mtime, in the cache.

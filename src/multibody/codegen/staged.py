@@ -282,7 +282,7 @@ def _compile(compiler: Compiler, sources: list[tuple[str, str]], size: int,
 #: others wait their turn here), so a loop over models does not start a
 #: compiler per model at once.
 _PENDING: list[StagedLibrary] = []
-_RUNNING = {"pid": None, "busy": False}
+_RUNNING: dict[str, int | bool | None] = {"pid": None, "busy": False}
 _LOCK = threading.Lock()
 
 

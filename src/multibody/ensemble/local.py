@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import os
 import warnings
+from collections.abc import Sequence
 from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from itertools import pairwise
 
@@ -38,7 +39,7 @@ class Outcome:
     """
 
     def __init__(self, runs: int, n_times: int, n_states: int, final_only: bool,
-                 x0s=None, names: tuple = ()):
+                 x0s=None, names: Sequence[str] = ()):
         shape = (runs, n_states) if final_only else (runs, n_times, n_states)
         self.states = np.full(shape, np.nan)
         self.code = np.full(runs, NOT_RUN, dtype=int)

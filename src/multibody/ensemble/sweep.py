@@ -92,6 +92,8 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
         _distributed(client, engine, times, x0s, ps, plan, options, outcome, progress,
                      connect_timeout)
     elif compiled:
+        assert isinstance(engine, CEngine)  # as compiled says: narrows the type for mypy
+
         def run_chunk(part, control):
             return run_block(engine, times, x0s[part], ps[part], plan.constant, options,
                              final_only, control)
