@@ -9,16 +9,42 @@ cache of analysis functions (dropped when it is pickled).
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Iterable, Mapping
+from typing import Any, Protocol
+
+import numpy as np
 
 from ..codegen.functions import constraint_functions
 from ..codegen.functions import linear_functions as compiled_linear
+from ..equations import EquationsOfMotion
 from .constraints import ConstraintSolver
 
-__all__ = ["constraint_solver", "linear_functions"]
+__all__ = ["AnalysedSystem", "constraint_solver", "linear_functions"]
 
 
-def constraint_solver(system: Any) -> ConstraintSolver | None:
+class AnalysedSystem(Protocol):
+    """What the analyses read of a :class:`multibody.System` (a Protocol: that module
+    imports this package)."""
+
+    _analysis: dict  # the System's cache of compiled analysis functions
+
+    @property
+    def equations(self) -> EquationsOfMotion: ...
+    @property
+    def backend(self) -> str: ...
+    @property
+    def constants(self) -> Mapping: ...
+    @property
+    def constants_symbols(self) -> Iterable: ...
+    @property
+    def initial_conditions(self) -> Mapping: ...
+    @property
+    def specifieds(self) -> Mapping: ...
+    @property
+    def times(self) -> np.ndarray: ...
+
+
+def constraint_solver(system: AnalysedSystem) -> ConstraintSolver | None:
     """The :class:`multibody.System`'s constraint solver, or None if it is unconstrained."""
     equations = system.equations
     if not equations.constrained:
@@ -30,7 +56,7 @@ def constraint_solver(system: Any) -> ConstraintSolver | None:
     return system._analysis[key]
 
 
-def linear_functions(system: Any) -> Any:
+def linear_functions(system: AnalysedSystem) -> Any:
     """The compiled Jacobians of the :class:`multibody.System`'s right-hand side."""
     key = ("linear", system.backend)
     if key not in system._analysis:

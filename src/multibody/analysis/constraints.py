@@ -27,13 +27,18 @@ constraint Jacobian (:mod:`multibody.codegen.functions`).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg
 
 from ..equations import EquationsOfMotion, symbol_name
 from ..errors import ConstraintError, ConvergenceError
+
+if TYPE_CHECKING:
+    from ..codegen.functions import ConstraintFunctions
 
 __all__ = ["ConstraintSolver", "Partition", "CHECK_TOLERANCE", "SOLVE_TOLERANCE"]
 
@@ -70,7 +75,7 @@ class Partition:
         return self.dependent_q + self.dependent_u
 
 
-def _short(expr, limit: int = 70) -> str:
+def _short(expr: object, limit: int = 70) -> str:
     text = str(expr)
     return text if len(text) <= limit else text[:limit - 3] + "..."
 
@@ -85,7 +90,7 @@ class ConstraintSolver:
         The compiled (or NumPy) residuals and Jacobian.
     """
 
-    def __init__(self, equations: EquationsOfMotion, functions):
+    def __init__(self, equations: EquationsOfMotion, functions: ConstraintFunctions) -> None:
         self.equations = equations
         self.functions = functions
         self.l = len(equations.configuration_constraints)
@@ -122,11 +127,12 @@ class ConstraintSolver:
 
     # -- numbers -----------------------------------------------------------------------
 
-    def residuals(self, t: float, x, p, r) -> np.ndarray:
+    def residuals(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray) -> np.ndarray:
         """``[f_c; f_v]`` at the point."""
         return self.functions.values(t, x, p, r)
 
-    def residuals_along(self, times, states, p, inputs) -> np.ndarray:
+    def residuals_along(self, times: np.ndarray, states: np.ndarray, p: np.ndarray,
+                        inputs: Callable[[float, np.ndarray], np.ndarray]) -> np.ndarray:
         """Shape ``(len(times), l + m)``; ``inputs(t, x)`` gives ``r`` (only called if needed)."""
         out = np.empty((len(times), self.l + self.m))
         r0 = np.zeros(self.n_r)
@@ -135,7 +141,8 @@ class ConstraintSolver:
             out[i] = self.functions.values(t, x, p, r)
         return out
 
-    def partition(self, t: float, x, p, r, prefer=()) -> Partition:
+    def partition(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray,
+                  prefer: Sequence[int] = ()) -> Partition:
         """The dependent states at this point: as named by the method, or chosen.
 
         ``prefer`` (state indices) are solved for first when choosing
@@ -151,7 +158,7 @@ class ConstraintSolver:
         except _Unsolvable as failure:
             raise self._unsolvable(failure.columns, x) from None
 
-    def _unsolvable(self, columns: list, x) -> ConstraintError:
+    def _unsolvable(self, columns: list, x: np.ndarray) -> ConstraintError:
         states = self.equations.states
         kind = "configuration" if columns and columns[0] < self.n_q else "velocity"
         names = ", ".join(symbol_name(states[i]) for i in columns)
@@ -163,7 +170,8 @@ class ConstraintSolver:
             "consistent_initial_conditions(guess=...)), or give them and leave out "
             "other states, which are then solved for")
 
-    def _choose_partition(self, t: float, x, p, r, prefer) -> Partition:
+    def _choose_partition(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray,
+                          prefer: Sequence[int]) -> Partition:
         jac = self.functions.jacobian(t, x, p, r)
         coordinates = list(range(self.n_q))
         dq = self._named_q
@@ -196,8 +204,8 @@ class ConstraintSolver:
                 du = tuple(first)
         return Partition(tuple(sorted(dq)), tuple(sorted(du)), self.n_q, self.n_x)
 
-    def solve(self, t: float, x, p, r, part: Partition, what: str = "the initial conditions"
-              ) -> np.ndarray:
+    def solve(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray, part: Partition,
+              what: str = "the initial conditions") -> np.ndarray:
         """``x`` with its dependent states solved from the constraints.
 
         The dependent coordinates by Newton from their values in ``x`` (to
@@ -225,7 +233,8 @@ class ConstraintSolver:
                     break
         return x
 
-    def _solve_block(self, block, values, columns, kind: str, what: str) -> np.ndarray:
+    def _solve_block(self, block: np.ndarray, values: np.ndarray, columns: list[int],
+                     kind: str, what: str) -> np.ndarray:
         try:
             step = np.linalg.solve(block, values)
         except np.linalg.LinAlgError:
@@ -239,7 +248,8 @@ class ConstraintSolver:
                 "you want, sys.consistent_initial_conditions(guess={...}))")
         return step
 
-    def _newton(self, t, x, p, r, dq, what: str) -> np.ndarray:
+    def _newton(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray, dq: list[int],
+                what: str) -> np.ndarray:
         start = x.copy()
         values = self.functions.values(t, x, p, r)[:self.l]
         norm = np.max(np.abs(values))
@@ -281,7 +291,8 @@ class ConstraintSolver:
             "independent coordinates admit an assembly", residual=values,
             state={s: float(v) for s, v in zip(self.equations.states, x)})
 
-    def check(self, t: float, x, p, r, given: set, what: str = "the initial conditions") -> None:
+    def check(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray, given: set,
+              what: str = "the initial conditions") -> None:
         """Raise ConstraintError if ``x`` violates a constraint by more than
         :data:`CHECK_TOLERANCE`.
 
@@ -301,7 +312,8 @@ class ConstraintSolver:
             "or leave the dependent states out to have them solved "
             "(sys.consistent_initial_conditions() returns every state)")
 
-    def tangent(self, t: float, x, p, r, part: Partition) -> tuple[np.ndarray, np.ndarray]:
+    def tangent(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray, part: Partition
+                ) -> tuple[np.ndarray, np.ndarray]:
         """``(dx/dx_i, dx/dr)`` on the constraint manifold at ``x``.
 
         Shapes ``(n_x, n_i)`` and ``(n_x, n_r)``, ``x_i = [q_i, u_i]`` in
@@ -334,7 +346,8 @@ class ConstraintSolver:
                 tangent_r[ud] = -self._lu(block, jq @ cr + jv[:, rc], ud, "velocity")
         return tangent, tangent_r
 
-    def _lu(self, block, rhs, columns, kind: str) -> np.ndarray:
+    def _lu(self, block: np.ndarray, rhs: np.ndarray, columns: list[int], kind: str
+            ) -> np.ndarray:
         if _singular(block):
             names = ", ".join(symbol_name(self.equations.states[i]) for i in columns)
             raise ConstraintError(

@@ -19,17 +19,20 @@ differences of the inputs (only the Newton steps use it, not the answer).
 
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
+
 import numpy as np
 
-from ..equations import symbol_name
+from ..equations import EquationsOfMotion, symbol_name
 from ..errors import ConvergenceError, InputError
-from .compiled import constraint_solver, linear_functions
+from .compiled import AnalysedSystem, constraint_solver, linear_functions
 from .points import constants_vector, input_values, inputs_follow_states, parse_point
 
 __all__ = ["equilibrium"]
 
 
-def equilibrium(system, guess=None, fixed=None, tol: float = 1e-10,
+def equilibrium(system: AnalysedSystem, guess: Mapping | None = None,
+                fixed: Mapping | None = None, tol: float = 1e-10,
                 max_iterations: int = 100) -> dict:
     """An equilibrium (or steady motion) of ``system``: see :meth:`System.equilibrium`."""
     eom = system.equations
@@ -54,7 +57,7 @@ def equilibrium(system, guess=None, fixed=None, tol: float = 1e-10,
     feedback = inputs_follow_states(system, given_inputs)
     r = input_values(system, x, t, given_inputs)
 
-    def inputs_at(x):
+    def inputs_at(x: np.ndarray) -> np.ndarray:
         return input_values(system, x, t, given_inputs) if feedback else r
     solver = constraint_solver(system)
     functions = linear_functions(system)
@@ -72,10 +75,12 @@ def equilibrium(system, guess=None, fixed=None, tol: float = 1e-10,
     rows = list(part.independent_u) if part is not None else list(range(n_q, len(x)))
     where = "the equilibrium iteration"
 
-    def complete(values):
-        return solver.solve(t, values, p, r, part, where) if solver is not None else values
+    def complete(values: np.ndarray) -> np.ndarray:
+        if solver is not None and part is not None:   # both or neither
+            return solver.solve(t, values, p, r, part, where)
+        return values
 
-    def evaluate(x):
+    def evaluate(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         evaluated = functions.evaluate(t, x, p, inputs_at(x))
         if evaluated is None:
             raise InputError(
@@ -89,7 +94,7 @@ def equilibrium(system, guess=None, fixed=None, tol: float = 1e-10,
             raise InputError("the equations are not finite at "
                              + ", ".join(f"{symbol_name(s)} = {v:.6g}"
                                          for s, v in zip(eom.states, x)))
-        if part is not None:
+        if solver is not None and part is not None:
             tangent, _ = solver.tangent(t, x, p, r, part)
             columns = [list(part.independent).index(i) for i in free]
             jacobian = (jx[rows] @ tangent)[:, columns]
@@ -136,7 +141,8 @@ def equilibrium(system, guess=None, fixed=None, tol: float = 1e-10,
         state={s: float(v) for s, v in zip(eom.states, x)})
 
 
-def _require_steady(eom, evaluated, x: np.ndarray, rows: list, held: set, dr_dx) -> None:
+def _require_steady(eom: EquationsOfMotion, evaluated: tuple[np.ndarray, np.ndarray, np.ndarray],
+                    x: np.ndarray, rows: list, held: set, dr_dx: np.ndarray | None) -> None:
     """The point found stays put (or, with speeds fixed, in steady motion), or ConvergenceError.
 
     ``u_i' = 0`` at one instant is not enough: with the speeds at zero the
@@ -172,7 +178,7 @@ def _require_steady(eom, evaluated, x: np.ndarray, rows: list, held: set, dr_dx)
             "such as a cart's position)", residual=drift, state=state)
 
 
-def _input_jacobian(inputs_at, x: np.ndarray) -> np.ndarray:
+def _input_jacobian(inputs_at: Callable[[np.ndarray], np.ndarray], x: np.ndarray) -> np.ndarray:
     """``dr/dx`` by central differences (inputs may be Python functions)."""
     columns = []
     for j in range(len(x)):
@@ -184,5 +190,5 @@ def _input_jacobian(inputs_at, x: np.ndarray) -> np.ndarray:
     return np.column_stack(columns) if columns else np.zeros((len(inputs_at(x)), 0))
 
 
-def _norm(values) -> float:
+def _norm(values: np.ndarray) -> float:
     return float(np.max(np.abs(values))) if len(values) else 0.0

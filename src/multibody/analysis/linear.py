@@ -23,13 +23,19 @@ model is that of the deviations from it.
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..equations import symbol_name
 from ..errors import InputError
-from .compiled import constraint_solver, linear_functions
+from .compiled import AnalysedSystem, constraint_solver, linear_functions
+
+if TYPE_CHECKING:
+    import pandas as pd
 from .points import constants_vector, parse_point, state_at
 
 __all__ = ["LinearModel", "linearize"]
@@ -88,7 +94,7 @@ class LinearModel:
         """The eigenvalues of ``A`` (as :func:`numpy.linalg.eigvals` returns them)."""
         return np.linalg.eigvals(self.A)
 
-    def modes(self):
+    def modes(self) -> pd.DataFrame:
         """The modes of ``A`` as a :class:`pandas.DataFrame`, one row per eigenvalue.
 
         Columns: ``eigenvalue`` (complex), ``real``, ``imag``,
@@ -129,7 +135,7 @@ class LinearModel:
         columns.update(zip(self.state_names, shapes))
         return pd.DataFrame(columns)
 
-    def to_statespace(self, library: str = "scipy"):
+    def to_statespace(self, library: str = "scipy") -> Any:
         """The model as a state-space system with all states as outputs (``C = I``, ``D = 0``).
 
         Parameters
@@ -163,7 +169,7 @@ class LinearModel:
                               inputs=self.input_names, outputs=self.state_names)
         raise ValueError(f"library must be 'scipy' or 'control', not {library!r}")
 
-    def lqr(self, Q, R) -> np.ndarray:
+    def lqr(self, Q: ArrayLike, R: ArrayLike) -> np.ndarray:
         """The LQR gain ``K`` for ``r = -K x``, minimizing the integral of ``x'Qx + r'Rr``.
 
         From SciPy's continuous algebraic Riccati solver
@@ -224,7 +230,7 @@ class LinearModel:
                 f"inputs=[{', '.join(self.input_names)}])")
 
 
-def _weight(value, n: int, name: str) -> np.ndarray:
+def _weight(value: ArrayLike, n: int, name: str) -> np.ndarray:
     w = np.array(value, dtype=float)
     if w.ndim == 1 and w.shape == (n,):
         w = np.diag(w)
@@ -238,7 +244,7 @@ def _weight(value, n: int, name: str) -> np.ndarray:
     return (w + w.T) / 2
 
 
-def linearize(system, operating_point=None) -> LinearModel:
+def linearize(system: AnalysedSystem, operating_point: Mapping | None = None) -> LinearModel:
     """The linear model of ``system`` about ``operating_point``: see :meth:`System.linearize`."""
     eom = system.equations
     point = parse_point(operating_point, "operating_point", eom.states, eom.specifieds)
@@ -258,7 +264,7 @@ def linearize(system, operating_point=None) -> LinearModel:
             "the equations or their derivatives are not finite at the operating point "
             f"({_describe(eom.states, at.x)}): a division by zero there? Move the point "
             "slightly")
-    if at.partition is None:
+    if solver is None or at.partition is None:   # unconstrained: state_at has no partition
         rows = list(range(len(eom.states)))
         a, b = jx, jr
     else:
@@ -273,6 +279,6 @@ def linearize(system, operating_point=None) -> LinearModel:
                        xdot[rows].copy())
 
 
-def _describe(symbols, values) -> str:
+def _describe(symbols: Iterable, values: Iterable[float]) -> str:
     text = ", ".join(f"{symbol_name(s)} = {v:.6g}" for s, v in zip(symbols, values))
     return text if len(text) < 300 else text[:297] + "..."

@@ -10,9 +10,8 @@ and given ones are checked against them.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 import sympy as sm
@@ -21,7 +20,7 @@ from ..equations import symbol_name
 from ..errors import InputError, MissingConstantError
 from ..inputs import resolve_inputs
 from ..keys import names_of, resolve_key
-from .compiled import constraint_solver
+from .compiled import AnalysedSystem, constraint_solver
 from .constraints import ConstraintSolver, Partition
 
 __all__ = ["Point", "constants_vector", "constraint_residuals", "input_values",
@@ -38,7 +37,7 @@ class Point:
     partition: Partition | None
 
 
-def constants_vector(system, symbols) -> np.ndarray:
+def constants_vector(system: AnalysedSystem, symbols: Iterable[sm.Basic]) -> np.ndarray:
     """The values of ``symbols`` from ``system.constants``.
 
     Raises MissingConstantError naming any that is missing.
@@ -51,7 +50,8 @@ def constants_vector(system, symbols) -> np.ndarray:
     return np.array([float(system.constants[s]) for s in symbols], dtype=float)
 
 
-def parse_point(point: Mapping | None, what: str, states, specifieds=()) -> dict:
+def parse_point(point: Mapping | None, what: str, states: Iterable[sm.Basic],
+                specifieds: Iterable[sm.Basic] = ()) -> dict:
     """``{symbol: float}`` from the user's ``point``, keys resolved, values checked.
 
     Raises
@@ -67,12 +67,12 @@ def parse_point(point: Mapping | None, what: str, states, specifieds=()) -> dict
         raise InputError(f"{what} must be a dict, not {type(point).__name__}")
     allowed = tuple(states) + tuple(specifieds)
     kind = "states or specified inputs" if specifieds else "states"
-    by_name: dict = {}
+    by_name: dict[str, list[sm.Basic]] = {}
     for s in allowed:  # the common case without printing every symbol (resolve_key does)
         by_name.setdefault(symbol_name(s), []).append(s)
     out = {}
     for key, value in point.items():
-        named = by_name.get(key, ()) if isinstance(key, str) else ()
+        named: Sequence[sm.Basic] = by_name.get(key, ()) if isinstance(key, str) else ()
         symbol = named[0] if len(named) == 1 else resolve_key(key, allowed, kind)
         if isinstance(value, (bool, np.bool_, str, bytes)):
             raise InputError(f"{what}[{key}] is {value!r}: not a number")
@@ -86,7 +86,8 @@ def parse_point(point: Mapping | None, what: str, states, specifieds=()) -> dict
     return out
 
 
-def input_values(system, x: np.ndarray, t: float, given: dict | None = None) -> np.ndarray:
+def input_values(system: AnalysedSystem, x: np.ndarray, t: float, given: dict | None = None
+                 ) -> np.ndarray:
     """Every specified input's value at ``(x, t)``: from ``given``, else ``system.specifieds``.
 
     Constants are their values, callables ``f(x, t)`` are called, SymPy
@@ -121,7 +122,7 @@ def input_values(system, x: np.ndarray, t: float, given: dict | None = None) -> 
     return r
 
 
-def inputs_follow_states(system, given: dict | None = None) -> bool:
+def inputs_follow_states(system: AnalysedSystem, given: dict | None = None) -> bool:
     """Whether a specified input not in ``given`` may depend on the state (a feedback law).
 
     True for a SymPy expression of a state and for any Python function
@@ -141,8 +142,9 @@ def inputs_follow_states(system, given: dict | None = None) -> bool:
                for slot, expr in plan.expressions.items())
 
 
-def state_at(system, solver: ConstraintSolver | None, point: dict, what: str,
-             base: Mapping | None = None, solve_given: bool = False, p=None) -> Point:
+def state_at(system: AnalysedSystem, solver: ConstraintSolver | None, point: dict, what: str,
+             base: Mapping | None = None, solve_given: bool = False,
+             p: np.ndarray | None = None) -> Point:
     """The full state and inputs at ``point`` (parsed), completed and made consistent.
 
     Parameters
@@ -194,14 +196,14 @@ def state_at(system, solver: ConstraintSolver | None, point: dict, what: str,
     return Point(t, x, r, part)
 
 
-def consistent_initial_conditions(system, guess=None) -> dict:
+def consistent_initial_conditions(system: AnalysedSystem, guess: Mapping | None = None) -> dict:
     """Every state, the dependent ones solved: see :meth:`System.consistent_initial_conditions`."""
     eom = system.equations
     guess = parse_point(guess, "guess", eom.states)
     solver = constraint_solver(system)
     p = constants_vector(system, eom.constants)
 
-    def check(dependent):
+    def check(dependent: set[int]) -> None:
         wrong = [s for s in guess if eom.states.index(s) not in dependent]
         if wrong:
             raise InputError(
@@ -216,15 +218,16 @@ def consistent_initial_conditions(system, guess=None) -> dict:
                 "every state is independent; set them in sys.initial_conditions")
         at = state_at(system, None, {}, "the initial conditions", p=p)
         return {s: float(v) for s, v in zip(eom.states, at.x)}
-    named = [eom.dependent_coordinates, eom.dependent_speeds]
-    if all(n is not None for n in named):
-        check({eom.states.index(s) for s in (*named[0], *named[1])})   # before any work
+    named_q, named_u = eom.dependent_coordinates, eom.dependent_speeds
+    if named_q is not None and named_u is not None:
+        check({eom.states.index(s) for s in (*named_q, *named_u)})   # before any work
     at = state_at(system, solver, guess, "the initial conditions", solve_given=True, p=p)
+    assert at.partition is not None  # state_at partitions where there is a solver
     check(set(at.partition.dependent))
     return {s: float(v) for s, v in zip(eom.states, at.x)}
 
 
-def initial_state(system, x0: np.ndarray, t0: float) -> np.ndarray:
+def initial_state(system: AnalysedSystem, x0: np.ndarray, t0: float) -> np.ndarray:
     """``x0`` with the dependent states not in ``initial_conditions`` solved, the rest checked.
 
     What :meth:`System.integrate` starts from; unconstrained systems pass
@@ -237,7 +240,7 @@ def initial_state(system, x0: np.ndarray, t0: float) -> np.ndarray:
     return at.x
 
 
-def constraint_residuals(system: Any, times: np.ndarray, states: np.ndarray
+def constraint_residuals(system: AnalysedSystem, times: np.ndarray, states: np.ndarray
                          ) -> tuple[np.ndarray | None, tuple]:
     """The constraints' residuals along a run, and their names (None, () if unconstrained)."""
     solver = constraint_solver(system)
