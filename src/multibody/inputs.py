@@ -43,7 +43,7 @@ from sympy.core.function import AppliedUndef
 from .equations import symbol_name
 from .errors import InputError
 from .keys import resolve_key
-from .parameters import parametrize
+from .parametrize import parametrize
 from .tracing import trace_callable
 
 __all__ = ["InputPlan", "check_keys", "expression_symbols", "parametrize", "resolve_inputs"]

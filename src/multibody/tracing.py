@@ -27,7 +27,7 @@ remembered values of the trace): only the proxy call and the SymPy part are
 saved, and the check is never skipped. If the function's values changed (it
 reads a gain that a parameter sweep varies, say), it is traced again: its new
 numbers are runtime parameters of the same compiled code
-(:func:`multibody.parameters.parametrize`), so no value recompiles anything. A
+(:func:`multibody.parametrize.parametrize`), so no value recompiles anything. A
 function whose *form* changes (a new compiled model each time) becomes a
 callback after :data:`MAX_RETRACES` new forms.
 
@@ -50,7 +50,7 @@ import numpy as np
 import sympy as sm
 from sympy.core.function import AppliedUndef
 
-from .parameters import parametrize
+from .parametrize import parametrize
 
 __all__ = ["MAX_RETRACES", "N_SAMPLES", "RTOL", "trace_callable"]
 
