@@ -72,6 +72,7 @@ def test_a_specified_made_by_mistake_warns_once_naming_it():
                       match=r"specified input\(s\) k: they are 0.0") as got:
         x_t = sys.integrate()
     assert len(got) == 1
+    assert got[0].filename == __file__              # the user's line, not multibody's
     np.testing.assert_allclose(x_t[:, 0], 1.0)      # no spring: what PyDy does too
     sys.specifieds = {k: 4.0}
     with warnings.catch_warnings():

@@ -6,6 +6,7 @@ before any integration starts.
 
 from __future__ import annotations
 
+import sys
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
@@ -22,6 +23,7 @@ __all__ = [
     "UnspecifiedInputWarning",
     "ConstraintError",
     "ConvergenceError",
+    "outside_multibody",
 ]
 
 
@@ -138,3 +140,19 @@ class ConvergenceError(RuntimeError):
         super().__init__(message)
         self.residual = residual
         self.state = state
+
+
+def outside_multibody() -> int:
+    """The ``stacklevel`` at which a warning names the first caller outside multibody.
+
+    The user's line that made the System, integrated it or asked for the
+    equations, however many of multibody's functions are between: a warning
+    filter or its once-per-line display is the user's, and moving code between
+    multibody's modules never moves the warning. ``warnings.warn(message,
+    Category, stacklevel=outside_multibody())``.
+    """
+    frame, level = sys._getframe(1), 1      # 1: the function that warns
+    while frame.f_back is not None and \
+            frame.f_globals.get("__name__", "").partition(".")[0] == "multibody":
+        frame, level = frame.f_back, level + 1
+    return level

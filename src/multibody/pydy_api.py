@@ -264,7 +264,7 @@ def integrate_odeint_style(system: Any, method: str, rtol: float | None, atol: f
     options.update({k: v for k, v in (("rtol", rtol), ("atol", atol)) if v is not None})
     if system._ode_solver is None:
         check_solver_options(system.ode_solver, options)
-    prepare(system, warn_level=4)  # every check, before the solver runs
+    prepare(system, warn=True)  # every check, before the solver runs
     result = integrate_with_solver(system, system.ode_solver, **options)
     states = result[0] if isinstance(result, tuple) else result
     kept = None                          # a result of another shape: no results

@@ -530,10 +530,10 @@ class System:
             raise RuntimeError("there are no results yet: call integrate() first")
         return self._results
 
-    def _prepare(self, warn_level: int | None = None
+    def _prepare(self, warn: bool = False
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, InputPlan, Engine]:
         """Every number checked, the run planned (:func:`.simulation.prepare`)."""
-        return simulation.prepare(self, warn_level if warn_level is None else warn_level + 1)
+        return simulation.prepare(self, warn)
 
     def _start_plan(self) -> tuple[InputPlan, EquationsOfMotion, np.ndarray, np.ndarray]:
         """The run's plan at the start (:func:`.simulation.start_plan`)."""

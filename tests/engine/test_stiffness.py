@@ -47,3 +47,15 @@ def test_numpy_engine_switches_and_warns_too():
     assert problem.errors(x).max() < 1e-7
     with pytest.warns(StiffnessWarning, match=r"SciPy's RK45's steps are limited"):
         problem.system.integrate(method="RK45")
+
+
+@pytest.mark.parametrize("backend", ["c", "numpy"])
+def test_the_warning_names_the_users_line(backend):
+    # The warning belongs to the line that called integrate(), however many of
+    # multibody's modules are between (a fixed stacklevel pointed into system.py
+    # once the run moved to integrators/).
+    problem = problems.stiff_link(t_end=0.05, n_times=11)
+    problem.system.backend = backend
+    with pytest.warns(StiffnessWarning) as got:
+        problem.system.integrate(method="RK45")
+    assert [w.filename for w in got] == [__file__]

@@ -59,9 +59,11 @@ def build_engine(equations: EquationsOfMotion, expressions: dict[int, sm.Expr],
             return CEngine(equations, expressions, compiler)
         import warnings
 
+        from ..errors import outside_multibody
+
         warnings.warn(
             f"multibody: no working C compiler ({compiler_search()}), so the slower NumPy "
-            "engine is used", RuntimeWarning, stacklevel=3)
+            "engine is used", RuntimeWarning, stacklevel=outside_multibody())
     from .numpy_engine import NumpyEngine
     return NumpyEngine(equations, expressions)
 

@@ -19,7 +19,7 @@ from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 
 import numpy as np
 
-from ..errors import IntegrationError
+from ..errors import IntegrationError, outside_multibody
 from ..progress import progress_bar
 
 __all__ = ["Outcome", "run_threads", "run_python", "default_jobs"]
@@ -195,4 +195,4 @@ def warn_interrupted(outcome: Outcome) -> None:
 
     done = int(np.sum((outcome.code != NOT_RUN) & (outcome.code != STIFF)))
     warnings.warn(f"the sweep was stopped: {done} of {len(outcome.code)} runs finished; the "
-                  "others have the status 'not run'", RuntimeWarning, stacklevel=4)
+                  "others have the status 'not run'", RuntimeWarning, stacklevel=outside_multibody())

@@ -67,7 +67,7 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
         raise InputError(f"sweep() got the unknown option(s) {', '.join(unknown)}: the "
                          f"integration options are {', '.join(allowed)}")
     options = IntegrationOptions(**integration)
-    times, p, x0, plan, engine = prepare(system, warn_level=5)  # every check, before any run
+    times, p, x0, plan, engine = prepare(system, warn=True)  # every check, before any run
     x0s, ps = _rows(table, system, engine, x0, p)
     inconsistent = (_consistent_rows(system, engine, x0s, ps, table)
                     if system.equations.constrained else {})

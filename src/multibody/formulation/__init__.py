@@ -51,7 +51,7 @@ import sympy as sm
 import sympy.physics.mechanics as me
 
 from ..equations import EquationsOfMotion
-from ..errors import EquationsNotFormedError, ModelError
+from ..errors import EquationsNotFormedError, ModelError, outside_multibody
 from ..progress import progress_bar
 from .description import LagrangeStyle, NotOriented, Unsupported, describe, is_unformed
 from .formed import (
@@ -59,7 +59,6 @@ from .formed import (
     _from_kane,
     _from_lagrange,
     kane_constraints,
-    outside_multibody,
 )
 from .kane import form_program
 

@@ -12,7 +12,6 @@ multibody's own forming.
 
 from __future__ import annotations
 
-import sys
 import warnings
 
 import sympy as sm
@@ -20,29 +19,13 @@ import sympy.physics.mechanics as me
 from sympy.core.function import AppliedUndef
 
 from ..equations import EquationsOfMotion, symbol_name
-from ..errors import EquationsNotFormedError
+from ..errors import EquationsNotFormedError, outside_multibody
 
 __all__ = ["FormulationWarning", "auxiliary_reactions", "auxiliary_zero", "kane_constraints"]
 
 
 class FormulationWarning(UserWarning):
     """multibody handed the forming to SymPy; the message says why."""
-
-
-def outside_multibody() -> int:
-    """The ``stacklevel`` at which a warning names the first caller outside multibody.
-
-    The line that made the System or asked for the equations, however many of
-    multibody's functions are between (``System``, the name
-    :mod:`multibody.equations` gives :func:`~multibody.formulation.equations_of_motion`,
-    the fallback to SymPy): a warning filter or its once-per-line display is the
-    user's.
-    """
-    frame, level = sys._getframe(1), 1      # 1: the function that warns
-    while frame.f_back is not None and \
-            frame.f_globals.get("__name__", "").partition(".")[0] == "multibody":
-        frame, level = frame.f_back, level + 1
-    return level
 
 
 def _from_kane(kane: me.KanesMethod) -> EquationsOfMotion:

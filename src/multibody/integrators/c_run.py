@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from ..errors import IntegrationError
+from ..errors import IntegrationError, outside_multibody
 from .c_runtime import _INPUT_FN, _LONG_MAX, _PROGRESS_FN, RunControl, _ptr, _Run
 from .failures import failure_message
 from .notices import StiffnessWarning, stiff_hint
@@ -213,7 +213,7 @@ def run_loop(engine: CEngine, times: np.ndarray, x0: np.ndarray, p: np.ndarray,
                 f"eigenvalue reached {stats['stiff_h_rho']:.3g}; {stats['steps']} steps, "
                 f"{stats['evaluations']} evaluations). integrate(method='Radau') (or the "
                 "default 'auto', which switches by itself) is made for such problems.",
-                StiffnessWarning, stacklevel=4)
+                StiffnessWarning, stacklevel=outside_multibody())
         # A terminal event: the outputs up to it.
         return out if status == _OK else out[:written].copy()
     # Nothing computed is lost: the outputs written go with the error.

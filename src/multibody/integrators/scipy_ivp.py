@@ -16,7 +16,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..errors import IntegrationError
+from ..errors import IntegrationError, outside_multibody
 from .failures import describe_failure
 from .notices import StiffnessWarning, stiff_hint
 from .options import SCIPY_METHODS, IntegrationOptions
@@ -257,5 +257,5 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
             f"steps are limited by stability: h times the largest eigenvalue reached "
             f"{fired[1]:.3g}; {steps} steps). integrate(method='Radau') (or the default "
             "'auto', which switches by itself) is made for such problems.",
-            StiffnessWarning, stacklevel=4)
+            StiffnessWarning, stacklevel=outside_multibody())
     return states

@@ -25,7 +25,7 @@ import sympy as sm
 
 from ..codegen import Engine, build_engine
 from ..equations import EquationsOfMotion
-from ..errors import InputError, MissingConstantError, UnspecifiedInputWarning
+from ..errors import InputError, MissingConstantError, UnspecifiedInputWarning, outside_multibody
 from ..events import EventRun, expression_templates, prepare_events
 from ..inputs import InputPlan, resolve_inputs
 from ..keys import names_of
@@ -62,7 +62,7 @@ def integrate(system: System, method: str = "auto", rtol: float | None = None,
                                  **{k: v for k, v in given.items() if v is not None},
                                  max_steps=max_steps, progress=progress)
     event_list = prepare_events(events, system.equations, tuple(constants_symbols(system)))
-    times, p, x0, plan, engine = prepare(system, warn_level=4)
+    times, p, x0, plan, engine = prepare(system, warn=True)
     functions, run = None, None
     if event_list or system.outputs:
         templates, values = expression_templates(event_list)
@@ -77,19 +77,19 @@ def integrate(system: System, method: str = "auto", rtol: float | None = None,
                               functions, run, report[-1] if report else None)
 
 
-def prepare(system: System, warn_level: int | None = None
+def prepare(system: System, warn: bool = False
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, InputPlan, Engine]:
     """Check everything the user set, in one place, before any work.
 
-    With ``warn_level`` (the caller's ``stacklevel``), an input left at 0.0
-    is warned about there.
+    With ``warn``, an input left at 0.0 is warned about, at the user's line
+    that called multibody.
     """
     plan, equations, p, x0 = start_plan(system)
-    if warn_level is not None and plan.missing:
+    if warn and plan.missing:
         warnings.warn(
             f"no value for the specified input(s) {names_of(plan.missing)}: they are "
             "0.0. Give them in sys.specifieds (0.0 too, to silence this warning)",
-            UnspecifiedInputWarning, stacklevel=warn_level)
+            UnspecifiedInputWarning, stacklevel=outside_multibody())
     return system._times, p, x0, plan, engine_for(system, plan, equations)
 
 
@@ -174,7 +174,7 @@ def rhs(system: System, x: Any, t: float) -> np.ndarray:
 
 def rhs_at_start(system: System) -> np.ndarray:
     """``dx/dt`` at the initial conditions and ``times[0]``, every number checked first."""
-    times, p, x0, plan_, engine = prepare(system, warn_level=4)
+    times, p, x0, plan_, engine = prepare(system, warn=True)
     return engine.rhs(times[0], x0, p, plan_.values(x0, times[0]))
 
 

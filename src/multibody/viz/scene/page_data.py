@@ -22,6 +22,7 @@ import sympy as sm
 import sympy.physics.mechanics as me
 from sympy.core.function import AppliedUndef
 
+from ...errors import outside_multibody
 from .. import live as live_code
 from .. import page
 from ..checked import positive
@@ -229,7 +230,7 @@ def _live(system: Any, controls: Mapping | None) -> tuple[dict, str]:
         source, spec = live_code.live_spec(system, controls)
     except live_code.LiveUnavailable as error:
         warnings.warn(f"multibody: the live page cannot re-simulate: {error}",
-                      RuntimeWarning, stacklevel=5)
+                      RuntimeWarning, stacklevel=outside_multibody())
         return {"available": False, "reason": str(error)}, ""
     return {"available": True, **spec}, source
 
