@@ -138,3 +138,13 @@ def test_every_module_says_its_job(module):
     path, _ = MODULES[module]
     assert ast.get_docstring(ast.parse(path.read_text(encoding="utf-8"))), \
         f"{path}: no docstring that says its job"
+
+
+def test_the_catalog_is_imported_only_from_above():
+    # The models build Systems and their scenes: a module below the System that
+    # imported one would close a loop through everything.
+    allowed = ("multibody.models", "multibody.demos", "multibody.cli")
+    bad = sorted(f"{m} -> {t}" for m in GRAPH for t in GRAPH[m]
+                 if (t == "multibody.models" or t.startswith("multibody.models."))
+                 and not any(m == a or m.startswith(a + ".") for a in allowed))
+    assert not bad, "\n".join(bad)

@@ -3,7 +3,9 @@
 Each function returns a configured :class:`multibody.System` (constants,
 initial conditions, inputs and times set) ready to ``integrate()``; each
 model's ``derive()`` returns the SymPy objects behind it (symbols, frames,
-points, bodies) for those who want to look inside or draw it.
+points, bodies) for those who want to look inside or draw it. The catalog sits
+above everything it uses (the System, the viewer's shapes for its scenes); only
+the demos, the command line and the tests import it.
 
 Examples
 --------
