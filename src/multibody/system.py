@@ -18,7 +18,7 @@ import numpy as np
 from . import model_numbers as numbers
 from . import pydy_api
 from .codegen import Engine
-from .codegen.engine import check_backend
+from .codegen.backends import check_backend
 from .equations import EquationsOfMotion, symbol_name
 from .formulation import equations_of_motion
 from .inputs import InputPlan

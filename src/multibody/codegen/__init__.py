@@ -18,8 +18,8 @@ This package may import :mod:`multibody.equations`, :mod:`multibody.inputs`,
 ``cli``, ``pydy_api``).
 """
 
-from .backends import build_engine
+from .backends import BACKENDS, build_engine
 from .compile import CompilerError
-from .engine import BACKENDS, Engine
+from .engine import Engine
 
 __all__ = ["BACKENDS", "CompilerError", "Engine", "build_engine"]

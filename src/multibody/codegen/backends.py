@@ -11,9 +11,22 @@ from __future__ import annotations
 import sympy as sm
 
 from ..equations import EquationsOfMotion
-from .engine import BACKENDS, Engine, check_backend
+from .engine import Engine
 
 __all__ = ["BACKENDS", "build_engine", "check_backend"]
+
+
+#: The backends :func:`~multibody.codegen.backends.build_engine` (and
+#: ``System(backend=...)``) accepts.
+BACKENDS = ("auto", "c", "numpy")
+
+
+def check_backend(backend: str) -> str:
+    """``backend`` if it is one of :data:`BACKENDS`, else a clear ValueError."""
+    if backend not in BACKENDS:
+        raise ValueError(f"backend {backend!r} is not one of: "
+                         + ", ".join(repr(b) for b in BACKENDS))
+    return backend
 
 
 def build_engine(equations: EquationsOfMotion, expressions: dict[int, sm.Expr],

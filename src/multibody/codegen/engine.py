@@ -17,7 +17,7 @@ import sympy as sm
 
 from ..equations import EquationsOfMotion
 
-__all__ = ["BACKENDS", "Direct", "Engine", "check_backend"]
+__all__ = ["Direct", "Engine"]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -88,16 +88,3 @@ class Engine(ABC):
         x, p, r = (np.zeros(len(eom.states)), np.zeros(len(eom.constants)),
                    np.zeros(len(eom.specifieds)))
         return Direct(x, p, r, lambda t: self.rhs(t, x, p, r))
-
-
-#: The backends :func:`~multibody.codegen.backends.build_engine` (and
-#: ``System(backend=...)``) accepts.
-BACKENDS = ("auto", "c", "numpy")
-
-
-def check_backend(backend: str) -> str:
-    """``backend`` if it is one of :data:`BACKENDS`, else a clear ValueError."""
-    if backend not in BACKENDS:
-        raise ValueError(f"backend {backend!r} is not one of: "
-                         + ", ".join(repr(b) for b in BACKENDS))
-    return backend
