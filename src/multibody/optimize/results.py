@@ -1,0 +1,176 @@
+"""The result of an optimal control problem, and its re-simulation with ``integrate()``.
+
+Examples
+--------
+>>> r = OptimalControlResult(objective=1.0, times=np.array([0.0, 1.0]),
+...     states=np.zeros((2, 1)), controls={}, constants={}, success=True,
+...     message='solved', iterations=3, trajectory=None)
+>>> r.success, r.iterations
+(True, 3)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ..results import Trajectory
+
+__all__ = ["OptimalControlResult", "control_function"]
+
+
+def control_function(times: np.ndarray, values: np.ndarray, midpoints: np.ndarray | None = None
+                     ) -> Callable[[Any, float], Any]:
+    """The controls as a function ``(x, t)`` of time, as the collocation sees them.
+
+    Piecewise linear between the nodes; with Hermite–Simpson's midpoints
+    (``midpoints``, one row per interval), the quadratic through each
+    interval's three values. ``values`` is ``(nodes, controls)``.
+    """
+    values = np.asarray(values, dtype=float)
+    one = values.shape[1] == 1
+
+    def linear(x: Any, t: float) -> Any:
+        out = np.array([np.interp(t, times, values[:, j]) for j in range(values.shape[1])])
+        return out[0] if one else out
+
+    if midpoints is None:
+        return linear
+    mids = np.asarray(midpoints, dtype=float)
+
+    def quadratic(x: Any, t: float) -> Any:
+        k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2))
+        s = (t - times[k]) / (times[k + 1] - times[k])
+        a, m, b = values[k], mids[k], values[k + 1]
+        out = a * (1 - s) * (1 - 2 * s) + m * 4 * s * (1 - s) + b * s * (2 * s - 1)
+        return out[0] if one else out
+
+    return quadratic
+
+
+@dataclass
+class OptimalControlResult:
+    """What :meth:`~multibody.optimize.problem.OptimalControlProblem.solve` found.
+
+    Attributes
+    ----------
+    objective : float
+        The objective at the solution.
+    times : numpy.ndarray
+        The node times, ``(nodes,)``.
+    states : numpy.ndarray
+        The states at the nodes, ``(nodes, states)``.
+    controls : dict
+        ``{control symbol: values at the nodes}``.
+    constants : dict
+        The free constants found.
+    success : bool
+        Whether the solver converged (IPOPT's status 0 or 1).
+    message : str
+        The solver's status in words.
+    iterations : int
+        The solver's iterations.
+    trajectory : multibody.results.Trajectory
+        The states at the nodes as the familiar trajectory.
+    duration : float
+        The duration (found, if it was free).
+    """
+
+    objective: float
+    times: np.ndarray
+    states: np.ndarray
+    controls: dict
+    constants: dict
+    success: bool
+    message: str
+    iterations: int
+    trajectory: Trajectory | None
+    duration: float = 0.0
+    status: int = 0
+    solver: str = ""
+    seconds: float = 0.0
+    max_violation: float = 0.0
+    objective_history: list = field(default_factory=list)
+    problem: Any = field(default=None, repr=False)
+    variables: np.ndarray | None = field(default=None, repr=False)
+
+    @classmethod
+    def of(cls, problem: Any, outcome: Any) -> OptimalControlResult:
+        """The result of ``problem`` from a solver's ``outcome``."""
+        parts = problem.unpack(outcome.z)
+        nodes = problem.node_points
+        T = parts["duration"]
+        times = problem.tau[nodes] * T
+        states = parts["states"][nodes]
+        controls = {c: parts["controls"][nodes, j] for j, c in enumerate(problem.controls)}
+        g = problem.constraints(outcome.z)
+        violation = np.maximum(problem.constraint_lower - g, 0) + \
+            np.maximum(g - problem.constraint_upper, 0)
+        eom = problem.equations
+        constants = dict(problem.system.constants)
+        constants.update(parts["constants"])
+        trajectory = Trajectory(times=times, states=states, symbols=tuple(eom.states),
+                                constants=constants, coordinates=tuple(eom.coordinates),
+                                angles=tuple(eom.angle_coordinates))
+        return cls(objective=float(problem.objective(outcome.z)), times=times, states=states,
+                   controls=controls, constants=dict(parts["constants"]),
+                   success=outcome.success, message=outcome.message,
+                   iterations=outcome.iterations, trajectory=trajectory, duration=T,
+                   status=outcome.status, solver=outcome.solver, seconds=outcome.seconds,
+                   max_violation=float(violation.max()) if violation.size else 0.0,
+                   objective_history=list(outcome.objective_history), problem=problem,
+                   variables=np.asarray(outcome.z))
+
+    def control_function(self) -> Callable[[Any, float], Any]:
+        """The found controls as a function ``(x, t)``, for ``System.specifieds``."""
+        problem = self.problem
+        values = np.column_stack([self.controls[c] for c in problem.controls])
+        mids = None
+        if problem.scheme.midpoints:
+            assert self.variables is not None
+            parts = problem.unpack(self.variables)
+            mids = parts["controls"][1::2]
+        return control_function(self.times, values, mids)
+
+    def simulate(self, rtol: float = 1e-10, atol: float = 1e-10, samples: int | None = None
+                 ) -> Trajectory:
+        """The found controls played into ``system.integrate()`` from the found start.
+
+        The system's constants, specifieds, initial conditions and times are
+        put back afterwards. The gap between this and :attr:`states` is how
+        far the discretization is from the true motion (see :meth:`gap`).
+        """
+        system = self.problem.system
+        saved = (dict(system.constants), dict(system.specifieds),
+                 dict(system.initial_conditions), system.times)
+        controls = self.problem.controls
+        key = controls[0] if len(controls) == 1 else tuple(controls)
+        try:
+            constants = dict(system.constants)
+            constants.update(self.constants)
+            system.constants = constants
+            specifieds = dict(system.specifieds)
+            for c in controls:
+                specifieds.pop(c, None)
+            specifieds[key] = self.control_function()
+            system.specifieds = specifieds
+            system.initial_conditions = dict(zip(self.problem.states, self.states[0]))
+            system.times = self.times if samples is None else \
+                np.linspace(0.0, self.duration, samples)
+            system.integrate(rtol=rtol, atol=atol, progress=False)
+            return system.results
+        finally:
+            system.constants, system.specifieds, system.initial_conditions = saved[:3]
+            system.times = saved[3]
+
+    def gap(self, **options: Any) -> float:
+        """The largest difference between the re-simulated and the found states at the nodes."""
+        simulated = self.simulate(**options)
+        return float(np.abs(simulated.states - self.states).max())
+
+    def __repr__(self) -> str:
+        return (f"<OptimalControlResult objective={self.objective:.10g}, "
+                f"success={self.success}, {self.iterations} iterations: {self.message}>")
