@@ -11,6 +11,7 @@ Examples
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -139,32 +140,27 @@ class OptimalControlResult:
                  ) -> Trajectory:
         """The found controls played into ``system.integrate()`` from the found start.
 
-        The system's constants, specifieds, initial conditions and times are
-        put back afterwards. The gap between this and :attr:`states` is how
+        It runs on a copy of the system (whose own settings are left as they
+        are), with the free constants found. The gap between this and :attr:`states` is how
         far the discretization is from the true motion (see :meth:`gap`).
         """
-        system = self.problem.system
-        saved = (dict(system.constants), dict(system.specifieds),
-                 dict(system.initial_conditions), system.times)
+        # A copy (engines come back from the cache): the user's system is left as it is.
+        system = copy.copy(self.problem.system)
         controls = self.problem.controls
         key = controls[0] if len(controls) == 1 else tuple(controls)
-        try:
-            constants = dict(system.constants)
-            constants.update(self.constants)
-            system.constants = constants
-            specifieds = dict(system.specifieds)
-            for c in controls:
-                specifieds.pop(c, None)
-            specifieds[key] = self.control_function()
-            system.specifieds = specifieds
-            system.initial_conditions = dict(zip(self.problem.states, self.states[0]))
-            system.times = self.times if samples is None else \
-                np.linspace(0.0, self.duration, samples)
-            system.integrate(rtol=rtol, atol=atol, progress=False)
-            return system.results
-        finally:
-            system.constants, system.specifieds, system.initial_conditions = saved[:3]
-            system.times = saved[3]
+        constants = dict(system.constants)
+        constants.update(self.constants)
+        system.constants = constants
+        specifieds = dict(system.specifieds)
+        for c in controls:
+            specifieds.pop(c, None)
+        specifieds[key] = self.control_function()
+        system.specifieds = specifieds
+        system.initial_conditions = dict(zip(self.problem.states, self.states[0]))
+        system.times = self.times if samples is None else np.linspace(0.0, self.duration,
+                                                                      samples)
+        system.integrate(rtol=rtol, atol=atol, progress=False)
+        return system.results
 
     def gap(self, **options: Any) -> float:
         """The largest difference between the re-simulated and the found states at the nodes."""
