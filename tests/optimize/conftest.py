@@ -1,4 +1,4 @@
-"""Models of the optimal control tests: a unit block (on a spring, k may be 0) and opty's pendulum."""
+"""The optimal control tests' models: a block (on a spring, k) and opty's pendulum."""
 
 from types import SimpleNamespace
 

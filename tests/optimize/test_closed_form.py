@@ -7,6 +7,8 @@ the two end conditions. The tables of error against nodes show each
 method's order.
 """
 
+import itertools
+
 import numpy as np
 import pytest
 import sympy as sm
@@ -29,7 +31,7 @@ def _solve(model, method, nodes, duration=T):
 
 
 def _orders(errors):
-    return [np.log2(a / b) for a, b in zip(errors, errors[1:])]
+    return [np.log2(a / b) for a, b in itertools.pairwise(errors)]
 
 
 # Orders seen on the block: (objective, states). Backward Euler's and the
@@ -65,10 +67,9 @@ def test_block_move_converges_to_the_closed_form_at_the_order_of_the_method(bloc
 def _spring_optimum(duration):
     """The exact minimum of ∫F² for x'' + x = F from rest at 0 to rest at D."""
     basis = (np.cos, np.sin)
-    rows = []
-    for kernel in (lambda s: np.sin(duration - s), lambda s: np.cos(duration - s)):
-        rows.append([quad(lambda s, f=f, k=kernel: k(s) * f(s), 0, duration, epsabs=1e-14)[0]
-                     for f in basis])
+    kernels = (lambda s: np.sin(duration - s), lambda s: np.cos(duration - s))
+    rows = [[quad(lambda s, f=f, k=k: k(s) * f(s), 0, duration, epsabs=1e-14)[0] for f in basis]
+            for k in kernels]
     a, b = np.linalg.solve(np.array(rows), [D, 0.0])
     cost = quad(lambda s: (a * np.cos(s) + b * np.sin(s)) ** 2, 0, duration, epsabs=1e-14)[0]
     return cost, (a, b)

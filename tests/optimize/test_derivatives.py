@@ -1,4 +1,4 @@
-"""The generated C's sparse Jacobian, gradient and exact Hessian of the Lagrangian, by finite differences.
+"""The generated sparse Jacobian, gradient and exact Lagrangian Hessian, by finite differences.
 
 At every method, with a free duration and a free constant, a path constraint
 and a final-state term, so every kind of block and variable is in play.

@@ -11,16 +11,17 @@ from multibody.optimize import OptimizeInputError, optimal_control
 
 
 def _ok(b, **changes):
-    args = dict(system=b.system, controls={b.F: (-10, 10)}, duration=2.0, nodes=11,
-                objective=sm.Integral(b.F ** 2, b.t), initial={b.x: 0, b.v: 0},
-                final={b.x: 1, b.v: 0})
+    args = {"system": b.system, "controls": {b.F: (-10, 10)}, "duration": 2.0, "nodes": 11,
+            "objective": sm.Integral(b.F ** 2, b.t), "initial": {b.x: 0, b.v: 0},
+            "final": {b.x: 1, b.v: 0}}
     args.update(changes)
     return optimal_control(**args)
 
 
 def test_a_control_that_is_not_a_specified(block):
     G = me.dynamicsymbols("G")
-    with pytest.raises(OptimizeInputError, match=r"the control G\(t\) is not a specified input.*F\(t\)"):
+    with pytest.raises(OptimizeInputError,
+                       match=r"the control G\(t\) is not a specified input.*F\(t\)"):
         _ok(block, controls={G: (-1, 1)})
     with pytest.raises(OptimizeInputError, match=r"the control x\(t\) is not a specified"):
         _ok(block, controls=[block.x])
@@ -64,7 +65,7 @@ def test_durations(block):
 def test_nodes_method_constants_and_guesses(block):
     with pytest.raises(OptimizeInputError, match="nodes must be an integer >= 2"):
         _ok(block, nodes=1)
-    with pytest.raises(OptimizeInputError, match="unknown method 'rk4'.*hermite_simpson"):
+    with pytest.raises(OptimizeInputError, match=r"unknown method 'rk4'.*hermite_simpson"):
         _ok(block, method="rk4")
     with pytest.raises(OptimizeInputError, match="the free constant q is not a constant"):
         _ok(block, free_constants={sm.Symbol("q"): (0, 1)})

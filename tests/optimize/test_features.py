@@ -1,4 +1,4 @@
-"""Free duration (minimum time), free constants, path constraints, final-state terms, guesses, SciPy."""
+"""Minimum time, free constants, path constraints, final-state terms, guesses, SciPy."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""The found controls played into integrate() reach the requested end state, closer with more nodes."""
+"""The found controls played into integrate() reach the requested end, closer with more nodes."""
 
 import numpy as np
 import sympy as sm
