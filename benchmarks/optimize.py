@@ -1,0 +1,224 @@
+"""Trajectory optimization (issue 20): multibody.optimize side by side with opty 1.5.
+
+opty's gallery pendulum swing-up (I θ'' + m g d sin θ = T, I = m = d = 1,
+g = 9.81, 10 s, |T| <= 2, from hanging at rest to upright at rest,
+minimum ∫T² dt), 501 nodes, opty's backward Euler, both started from the
+same random guess (normal, seed 0, opty's layout converted). For each:
+
+- build: from the symbolic equations to a problem ready to solve (opty:
+  ``Problem(...)``, with its code generation and, for the Cython backend,
+  its compile; multibody: ``optimal_control(...)``, cold = empty cache,
+  warm = cached library);
+- solve: IPOPT's run, wall and CPU (process) time, best of ``--repeats``;
+- iterations and time per iteration;
+- in functions: the time spent in the problem's callbacks (multibody:
+  constraints, Jacobian, Hessian, objective, gradient), the rest being IPOPT
+  (its linear solver, MUMPS);
+- objective.
+
+multibody runs IPOPT with the exact Hessian (its default) and, for
+comparison, with IPOPT's limited-memory approximation (opty's default).
+Its Hermite–Simpson row is another discretization (another objective).
+
+Usage::
+
+    python benchmarks/optimize.py                        # opty numpy and cython, best of 3
+    python benchmarks/optimize.py --no-cython --out benchmarks/OPTIMIZE.md
+
+The machine is shared: the load average is recorded with the figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import sympy as sm
+import sympy.physics.mechanics as me
+
+HERE = Path(__file__).resolve().parent
+NODES = 501
+DURATION = 10.0
+
+
+def pendulum():
+    """The pendulum as a multibody System (Kane's method)."""
+    from multibody import System
+
+    theta, omega, T = me.dynamicsymbols("theta omega T")
+    m, g, d, I = sm.symbols("m g d I")
+    N = me.ReferenceFrame("N")
+    A = N.orientnew("A", "Axis", (theta, N.z))
+    A.set_ang_vel(N, omega * N.z)
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", -d * A.y)
+    P.v2pt_theory(O, N, A)
+    body = me.RigidBody("b", P, A, m, (me.inertia(A, 0, 0, I - m * d ** 2), P))
+    kane = me.KanesMethod(N, [theta], [omega], kd_eqs=[theta.diff() - omega])
+    kane.kanes_equations([body], [(P, -m * g * N.y), (A, T * N.z)])
+    system = System(kane, constants={m: 1.0, g: 9.81, d: 1.0, I: 1.0})
+    return system, theta, omega, T
+
+
+def opty_problem(backend: str):
+    """opty's gallery problem, as its example writes it (opty 1.5's objective helper)."""
+    from opty import Problem, create_objective_function
+
+    I, m, g, d, t = sm.symbols("I, m, g, d, t")
+    theta, omega, T = sm.symbols("theta, omega, T", cls=sm.Function)
+    eom = sm.Matrix([theta(t).diff() - omega(t),
+                     I * omega(t).diff() + m * g * d * sm.sin(theta(t)) - T(t)])
+    h = DURATION / (NODES - 1)
+    obj, grad = create_objective_function(sm.Integral(T(t) ** 2, t), (theta(t), omega(t)),
+                                          (T(t),), (), NODES, h, time_symbol=t)
+    problem = Problem(obj, grad, eom, (theta(t), omega(t)), NODES, h,
+                      known_parameter_map={I: 1.0, m: 1.0, g: 9.81, d: 1.0},
+                      instance_constraints=(theta(0.0), theta(DURATION) - np.pi, omega(0.0),
+                                            omega(DURATION)),
+                      bounds={T(t): (-2.0, 2.0)}, time_symbol=t, backend=backend)
+    problem.add_option("print_level", 0)
+    return problem
+
+
+def guess() -> np.ndarray:
+    return np.random.default_rng(0).normal(size=3 * NODES)
+
+
+def run_opty(backend: str, repeats: int) -> dict:
+    start = time.perf_counter()
+    problem = opty_problem(backend)
+    build = time.perf_counter() - start
+    best = None
+    for _ in range(repeats):
+        problem.obj_value = []
+        wall, cpu = time.perf_counter(), time.process_time()
+        _, info = problem.solve(guess())
+        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+        row = {"wall": wall, "cpu": cpu, "iterations": len(problem.obj_value) - 1,
+               "objective": info["obj_val"], "status": info["status"]}
+        if best is None or wall < best["wall"]:
+            best = row
+    assert best is not None
+    return {"name": f"opty 1.5, {backend} backend (limited-memory Hessian)", "build": build,
+            "build_warm": None, "functions": None, **best}
+
+
+class _Timed:
+    """The problem's callbacks, timed (what is in functions; the rest is IPOPT)."""
+
+    def __init__(self, problem) -> None:
+        self.problem, self.seconds = problem, 0.0
+        for name in ("objective", "gradient", "constraints", "jacobian", "hessian"):
+            setattr(problem, name, self._wrap(getattr(problem, name)))
+
+    def _wrap(self, function):
+        def timed(*args):
+            start = time.perf_counter()
+            try:
+                return function(*args)
+            finally:
+                self.seconds += time.perf_counter() - start
+        return timed
+
+
+def run_multibody(method: str, repeats: int, hessian: str = "exact") -> dict:
+    from multibody.optimize import optimal_control
+
+    system, theta, omega, T = pendulum()
+    t = me.dynamicsymbols._t
+
+    def build():
+        return optimal_control(system, {T: (-2, 2)}, DURATION, NODES, sm.Integral(T ** 2, t),
+                               initial={theta: 0, omega: 0},
+                               final={theta: np.pi, omega: 0}, method=method)
+
+    with tempfile.TemporaryDirectory() as cold:
+        os.environ["MULTIBODY_CACHE_DIR"] = cold
+        start = time.perf_counter()
+        build()
+        cold_build = time.perf_counter() - start
+        start = time.perf_counter()
+        problem = build()
+        warm_build = time.perf_counter() - start
+        timer = _Timed(problem)
+        z0 = guess().reshape(3, NODES).T.ravel() if method == "backward_euler" else \
+            np.random.default_rng(0).normal(size=problem.n_variables)
+        best = None
+        for _ in range(repeats):
+            timer.seconds = 0.0
+            wall, cpu = time.perf_counter(), time.process_time()
+            result = problem.solve(z0, hessian_approximation=hessian)
+            wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+            row = {"wall": wall, "cpu": cpu, "iterations": result.iterations,
+                   "objective": result.objective, "status": result.status,
+                   "functions": timer.seconds}
+            if best is None or wall < best["wall"]:
+                best = row
+    assert best is not None
+    label = {"exact": "exact Hessian", "limited-memory": "limited-memory Hessian"}[hessian]
+    return {"name": f"multibody, {method.replace('_', ' ')} ({label})", "build": cold_build,
+            "build_warm": warm_build, **best}
+
+
+def table(rows: list[dict]) -> str:
+    lines = ["| run | build (cold / warm) | solve wall | solve CPU | iterations | per iteration "
+             "| in functions | objective | status |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        build = f"{r['build']:.2f} s" + (f" / {r['build_warm'] * 1e3:.0f} ms"
+                                          if r["build_warm"] is not None else "")
+        per = r["wall"] / max(r["iterations"], 1)
+        functions = "" if r["functions"] is None else f"{r['functions']:.3f} s"
+        lines.append(f"| {r['name']} | {build} | {r['wall']:.3f} s | {r['cpu']:.3f} s | "
+                     f"{r['iterations']} | {per * 1e3:.1f} ms | {functions} | "
+                     f"{r['objective']:.10f} | {r['status']} |")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--no-cython", action="store_true", help="skip opty's Cython backend")
+    parser.add_argument("--no-opty", action="store_true")
+    parser.add_argument("--out", type=Path)
+    args = parser.parse_args()
+    rows = [run_multibody("backward_euler", args.repeats),
+            run_multibody("backward_euler", args.repeats, "limited-memory"),
+            run_multibody("hermite_simpson", args.repeats)]
+    if not args.no_opty:
+        rows.append(run_opty("numpy", args.repeats))
+        if not args.no_cython:
+            rows.append(run_opty("cython", args.repeats))
+    load = os.getloadavg()
+    text = "\n".join([
+        "# Trajectory optimization: multibody.optimize and opty 1.5",
+        "",
+        f"opty's pendulum swing-up, {NODES} nodes, 10 s, |T| <= 2, minimum ∫T² dt, from the "
+        "same random guess (normal, seed 0). Written by `python benchmarks/optimize.py"
+        + (" --no-cython" if args.no_cython else "") + "`"
+        f" (best of {args.repeats} solves; build once; load average "
+        f"{load[0]:.1f} / {load[1]:.1f} / {load[2]:.1f} on a 2-core machine shared with "
+        "other jobs). status: IPOPT's (0 = solved).",
+        "",
+        table(rows),
+        "",
+        "- build: opty's `Problem(...)` (its code generation, and for the Cython backend its "
+        "compile); multibody's `optimal_control(...)` with an empty cache (cold: symbolic "
+        "derivatives, C generation, compile) and again with the library cached (warm).",
+        "- in functions: the time in the problem's callbacks (constraints, Jacobian, "
+        "Hessian, objective, gradient); the rest of the solve is IPOPT itself (MUMPS).",
+        "- Hermite–Simpson is another discretization (fourth order): its objective is "
+        "another number.",
+        ""])
+    print(text)
+    if args.out:
+        args.out.write_text(text)
+
+
+if __name__ == "__main__":
+    main()
