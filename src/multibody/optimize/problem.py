@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import sympy as sm
@@ -39,6 +39,9 @@ from sympy.core.function import AppliedUndef
 
 from .c_problem import CompiledBlocks, compile_blocks
 from .collocation import DEFAULT_METHOD, SCHEMES, Block, Dynamics, PointSymbols
+
+if TYPE_CHECKING:
+    from .results import OptimalControlResult
 
 __all__ = ["OptimalControlProblem", "optimal_control", "OptimizeInputError"]
 
@@ -669,7 +672,7 @@ class OptimalControlProblem:
                                  f"{type(guess).__name__}")
 
     def solve(self, guess: Any = None, solver: str | None = None, **solver_options: Any
-              ) -> Any:
+              ) -> OptimalControlResult:
         """Solve the problem from ``guess`` (default: a straight line between the ends).
 
         Parameters
@@ -687,6 +690,12 @@ class OptimalControlProblem:
         Returns
         -------
         multibody.optimize.results.OptimalControlResult
+            ``success`` is False (with IPOPT's status in words in ``message``)
+            whenever the solver did not converge: never a silent success.
+
+        Examples
+        --------
+        See :func:`optimal_control`.
         """
         from .results import OptimalControlResult
         from .solvers import solve_nlp
@@ -748,6 +757,27 @@ def optimal_control(system: Any, controls: Mapping | Sequence, duration: float |
         For a control that is not a specified symbol, an objective with
         symbols the model lacks, ends that contradict the bounds, a free
         duration without finite bounds, and the like.
+
+    Examples
+    --------
+    A unit mass moved by 1 in 2 s, from rest to rest, with the least ∫F² dt
+    (the optimum is 12 D²/T³ = 1.5), and the same in the least time with |F| <= 1:
+
+    >>> import sympy as sm, sympy.physics.mechanics as me
+    >>> from multibody import System
+    >>> x, v, F = me.dynamicsymbols('x v F')
+    >>> N = me.ReferenceFrame('N'); P = me.Point('O').locatenew('P', x * N.x)
+    >>> P.set_vel(N, v * N.x)
+    >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+    >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+    >>> ends = dict(initial={x: 0, v: 0}, final={x: 1, v: 0})
+    >>> effort = optimal_control(System(kane), [F], 2.0, 21,
+    ...                          sm.Integral(F ** 2, me.dynamicsymbols._t), **ends)
+    >>> round(effort.solve(solver='scipy').objective, 9)
+    1.5
+    >>> fastest = optimal_control(System(kane), {F: (-1, 1)}, (0.5, 5.0), 41, 'time', **ends)
+    >>> round(fastest.solve(solver='scipy').duration, 3)   # bang-bang: T = 2 sqrt(D)
+    2.0
     """
     return OptimalControlProblem(system, controls, duration, nodes, objective, initial, final,
                                  bounds, path_constraints, free_constants, method)
