@@ -27,12 +27,16 @@ def test_pendulum_swing_up_resimulated_reaches_the_top_at_fourth_order(pendulum)
 
 def test_block_move_resimulated_with_each_method(block):
     b = block
-    for method, factor in (("trapezoid", 3.5), ("midpoint", 3.5), ("backward_euler", 1.8)):
-        gaps = []
+    gaps: dict = {}
+    for method in ("trapezoid", "midpoint", "backward_euler"):
         for nodes in (11, 21, 41):
             problem = optimal_control(b.system, [b.F], 2.0, nodes, sm.Integral(b.F ** 2, b.t),
                                       initial={b.x: 0, b.v: 0}, final={b.x: 1, b.v: 0},
                                       method=method)
-            result = problem.solve()
-            gaps.append(result.gap())
-        assert gaps[0] > factor * gaps[1] > factor ** 2 * gaps[2], (method, gaps)
+            gaps.setdefault(method, []).append(problem.solve(tol=1e-12).gap())
+    # Held at the mean of its ends over each interval, the midpoint rule's force moves
+    # the double integrator exactly as its equations say (to the integrator's tolerance).
+    assert max(gaps["midpoint"]) < 1e-7, gaps
+    for method, factor in (("trapezoid", 3.5), ("backward_euler", 1.8)):
+        g = gaps[method]
+        assert g[0] > factor * g[1] > factor ** 2 * g[2], (method, g)

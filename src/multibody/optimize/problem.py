@@ -114,10 +114,10 @@ class OptimalControlProblem:
         if isinstance(nodes, bool) or not isinstance(nodes, (int, np.integer)) or nodes < 2:
             raise OptimizeInputError(f"nodes must be an integer >= 2, not {nodes!r}")
         self.nodes = int(nodes)
-        if eom.constrained or eom.n_extra:
+        if eom.n_extra:
             raise NotImplementedError(
-                "optimal control of constrained systems (configuration or velocity "
-                "constraints, Lagrange multipliers) is not supported yet")
+                "optimal control of equations with Lagrange multipliers (Lagrange's method "
+                "with constraints) is not supported yet: form them with Kane's method")
         self.states = tuple(eom.states)
         self.n_q, self.n_u = len(eom.coordinates), len(eom.speeds)
         self._check_controls(controls)
@@ -214,17 +214,27 @@ class OptimalControlProblem:
         eom = self.equations
         plain = eom.plain_symbols
         exprs = eom.plain()
+        inline: dict = {}
         if eom.program:
-            inline: dict = {}
             for symbol, expr in eom.plain_program():
                 inline[symbol] = expr.xreplace(inline)
             exprs = [e.xreplace(inline) for e in exprs]
         if any(plain["t"] in sm.sympify(e).free_symbols for e in exprs):
             raise NotImplementedError("equations that depend on time explicitly are not "
                                       "supported yet by optimal control")
+        # Constrained systems: M u' = f holds the velocity constraints' time
+        # derivatives, so the constraints themselves are imposed at the start only
+        # (imposed at every node as well they would over-determine the motion).
+        n_exprs = len(exprs)
+        constraints = [eom.to_plain(c) for c in eom.constraint_expressions()]
+        if eom.program and constraints:
+            constraints = [c.xreplace(inline) for c in constraints]
+        exprs = exprs + constraints
         r_plain = dict(zip(eom.specifieds, plain["r"]))
         known = {r_plain[s]: sm.Float(v) for s, v in self.known_inputs.items()}
         exprs = [sm.sympify(e).xreplace(known) for e in exprs]
+        self._constraints = exprs[n_exprs:]
+        exprs = exprs[:n_exprs]
         self.plain_constants = tuple(plain["p"])
         self._plain_x = tuple(plain["x"])
         self._plain_r = tuple(r_plain[c] for c in self.controls)
@@ -385,6 +395,12 @@ class OptimalControlProblem:
         if self._has_point:
             blocks.append(Block("point", point.all + globals_, (weight, *fixed_T),
                                 tuple(point_constraints), point_objective))
+        self._has_start = bool(self._constraints)
+        if self._has_start:
+            start = PointSymbols.named("s", n_x, n_r, 0)
+            rule = self._local(start.x, start.r)
+            blocks.append(Block("start", start.x + start.r + globals_, fixed_T,
+                                tuple(c.xreplace(rule) for c in self._constraints), sm.S.Zero))
         self._has_final = self._mayer != 0
         if self._has_final:
             end = PointSymbols.named("f", n_x, 0, 0)
@@ -429,6 +445,10 @@ class OptimalControlProblem:
             params = np.column_stack([weights] + ([np.full(n_pts, self.duration)]
                                                   if fixed_T else []))
             instances["point"] = (np.hstack([pidx, np.tile(glob, (n_pts, 1))]), params)
+        if self._has_start:
+            sidx = np.arange(len(self.states) + len(self.controls))
+            instances["start"] = (np.concatenate([sidx, glob])[None, :],
+                                  np.array([fixed_T or [0.0]], dtype=float))
         if self._has_final:
             fidx = (n_pts - 1) * s + np.arange(len(self.states))
             instances["final"] = (np.concatenate([fidx, glob])[None, :],

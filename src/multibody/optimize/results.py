@@ -23,16 +23,36 @@ from ..results import Trajectory
 __all__ = ["OptimalControlResult", "control_function"]
 
 
-def control_function(times: np.ndarray, values: np.ndarray, midpoints: np.ndarray | None = None
-                     ) -> Callable[[Any, float], Any]:
+def control_function(times: np.ndarray, values: np.ndarray, midpoints: np.ndarray | None = None,
+                     method: str = "trapezoid") -> Callable[[Any, float], Any]:
     """The controls as a function ``(x, t)`` of time, as the collocation sees them.
 
-    Piecewise linear between the nodes; with Hermite–Simpson's midpoints
-    (``midpoints``, one row per interval), the quadratic through each
-    interval's three values. ``values`` is ``(nodes, controls)``.
+    ``values`` is ``(nodes, controls)``. Backward Euler holds each interval's
+    end value over it (its equations see only that one), the midpoint rule
+    the mean of its two ends; the trapezoid is piecewise linear; with
+    Hermite–Simpson's midpoints (``midpoints``, one row per interval), the
+    quadratic through each interval's three values.
+
+    Examples
+    --------
+    >>> f = control_function(np.array([0.0, 1.0, 2.0]), np.array([[0.0], [2.0], [4.0]]),
+    ...                      method='backward_euler')
+    >>> float(f(None, 0.5)), float(f(None, 1.5))
+    (2.0, 4.0)
     """
     values = np.asarray(values, dtype=float)
     one = values.shape[1] == 1
+
+    def interval(t: float) -> int:
+        return int(np.clip(np.searchsorted(times, t, side="left") - 1, 0, len(times) - 2))
+
+    if method in ("backward_euler", "midpoint"):
+        held = values[1:] if method == "backward_euler" else 0.5 * (values[1:] + values[:-1])
+
+        def hold(x: Any, t: float) -> Any:
+            out = held[interval(t)]
+            return out[0] if one else out.copy()
+        return hold
 
     def linear(x: Any, t: float) -> Any:
         out = np.array([np.interp(t, times, values[:, j]) for j in range(values.shape[1])])
@@ -43,7 +63,7 @@ def control_function(times: np.ndarray, values: np.ndarray, midpoints: np.ndarra
     mids = np.asarray(midpoints, dtype=float)
 
     def quadratic(x: Any, t: float) -> Any:
-        k = int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2))
+        k = interval(t)
         s = (t - times[k]) / (times[k + 1] - times[k])
         a, m, b = values[k], mids[k], values[k + 1]
         out = a * (1 - s) * (1 - 2 * s) + m * 4 * s * (1 - s) + b * s * (2 * s - 1)
@@ -134,7 +154,7 @@ class OptimalControlResult:
             assert self.variables is not None
             parts = problem.unpack(self.variables)
             mids = parts["controls"][1::2]
-        return control_function(self.times, values, mids)
+        return control_function(self.times, values, mids, problem.method)
 
     def simulate(self, rtol: float = 1e-10, atol: float = 1e-10, samples: int | None = None
                  ) -> Trajectory:
