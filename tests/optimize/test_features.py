@@ -105,3 +105,16 @@ def test_guesses_from_a_trajectory_a_dict_and_a_vector(pendulum):
     assert by_dict.iterations < first.iterations
     assert by_dict.objective == pytest.approx(first.objective, rel=1e-6)
     assert problem.solve(first.variables).iterations < first.iterations / 2
+
+
+def test_plot_and_violations(block):
+    b = block
+    result = optimal_control(b.system, [b.F], 2.0, 11, sm.Integral(b.F ** 2, b.t),
+                             **_rest_to_rest(b)).solve()
+    kinds = result.violations()
+    assert kinds["interval"].shape == (10, 4) and kinds["point"].shape == (21, 1)
+    assert max(v.max() for v in kinds.values()) == result.max_violation < 1e-8
+    fig = result.plot()
+    assert [a.get_title() for a in fig.axes] == ["states", "controls", "constraint violation",
+                                                 "objective"]
+    assert len(fig.axes[3].lines[0].get_xdata()) == result.iterations + 1

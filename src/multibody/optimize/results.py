@@ -187,6 +187,55 @@ class OptimalControlResult:
         simulated = self.simulate(**options)
         return float(np.abs(simulated.states - self.states).max())
 
+    def violations(self) -> dict[str, np.ndarray]:
+        """How far each kind of constraint is from its bounds, per instance.
+
+        ``{'interval': (intervals, defects), 'point': (points, ...), 'start': ...}``
+        as the problem lays its blocks out (0 where a constraint holds).
+        """
+        problem = self.problem
+        assert self.variables is not None
+        g = problem.constraints(self.variables)
+        off = np.maximum(problem.constraint_lower - g, 0) + \
+            np.maximum(g - problem.constraint_upper, 0)
+        return {name: off[problem._row_slices[name]].reshape(problem._lam_shapes[name])
+                for name in problem._row_slices if problem._lam_shapes[name][1]}
+
+    def plot(self) -> Any:
+        """A figure of the states and controls over time, the constraint violations
+        along the motion and the objective per iteration (opty's four plots in one).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        import matplotlib.pyplot as plt
+
+        problem = self.problem
+        fig, axes = plt.subplots(2, 2, figsize=(11, 7), constrained_layout=True)
+        ax = axes[0, 0]
+        for i, symbol in enumerate(problem.states):
+            ax.plot(self.times, self.states[:, i], label=str(symbol))
+        ax.set(xlabel="time", title="states")
+        ax.legend(fontsize="small")
+        ax = axes[0, 1]
+        for symbol, values in self.controls.items():
+            ax.plot(self.times, values, label=str(symbol))
+        ax.set(xlabel="time", title="controls")
+        ax.legend(fontsize="small")
+        ax = axes[1, 0]
+        for name, values in self.violations().items():
+            ax.semilogy(np.maximum(np.abs(values).max(axis=1), 1e-17), ".", label=name)
+        ax.set(xlabel="instance (interval or point)", title="constraint violation")
+        ax.legend(fontsize="small")
+        ax = axes[1, 1]
+        if self.objective_history:
+            ax.plot(self.objective_history)
+        ax.set(xlabel="iteration", title="objective")
+        fig.suptitle(f"{problem.method}, {problem.nodes} nodes: {self.message}",
+                     fontsize="medium")
+        return fig
+
     def __repr__(self) -> str:
         return (f"<OptimalControlResult objective={self.objective:.10g}, "
                 f"success={self.success}, {self.iterations} iterations: {self.message}>")
