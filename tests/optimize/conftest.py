@@ -10,17 +10,17 @@ from multibody import System
 
 
 def block_model(k: float = 0.0) -> SimpleNamespace:
-    """A unit mass on a spring of stiffness k pushed by F: x'' = F - k x."""
-    x, v, F = me.dynamicsymbols("x v F")
+    """A unit mass on a spring of stiffness k pushed by F and a known G: x'' = F + G - k x."""
+    x, v, F, G = me.dynamicsymbols("x v F G")
     m, ks = sm.symbols("m k")
     N = me.ReferenceFrame("N")
     O = me.Point("O")
     P = O.locatenew("P", x * N.x)
     P.set_vel(N, v * N.x)
     kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
-    kane.kanes_equations([me.Particle("p", P, m)], [(P, (F - ks * x) * N.x)])
+    kane.kanes_equations([me.Particle("p", P, m)], [(P, (F + G - ks * x) * N.x)])
     system = System(kane, constants={m: 1.0, ks: k})
-    return SimpleNamespace(system=system, x=x, v=v, F=F, m=m, k=ks, t=me.dynamicsymbols._t)
+    return SimpleNamespace(system=system, x=x, v=v, F=F, G=G, m=m, k=ks, t=me.dynamicsymbols._t)
 
 
 def pendulum_model() -> SimpleNamespace:

@@ -22,7 +22,8 @@ def test_derivatives_match_finite_differences(pendulum, method, duration):
     p = pendulum
     problem = optimal_control(
         p.system, {p.T: (-2, 2)}, duration, 5,
-        sm.Integral(p.T ** 2 + p.m * sm.cos(p.theta) * p.omega ** 2, p.t) + p.theta ** 2 * p.omega,
+        sm.Integral(p.T ** 2 + p.m * sm.cos(p.theta) * p.omega ** 2 + sm.sin(p.t) * p.theta ** 2,
+                    p.t) + p.theta ** 2 * p.omega + p.t * p.omega,
         initial={p.theta: 0, p.omega: 0}, final={p.theta: np.pi, p.omega: 0}, method=method,
         free_constants={p.m: (0.5, 2)},
         path_constraints=[p.omega ** 2 * sm.cos(p.theta) + p.T * p.theta <= 4])

@@ -19,10 +19,10 @@ def _ok(b, **changes):
 
 
 def test_a_control_that_is_not_a_specified(block):
-    G = me.dynamicsymbols("G")
+    H = me.dynamicsymbols("H")
     with pytest.raises(OptimizeInputError,
-                       match=r"the control G\(t\) is not a specified input.*F\(t\)"):
-        _ok(block, controls={G: (-1, 1)})
+                       match=r"the control H\(t\) is not a specified input.*F\(t\), G\(t\)"):
+        _ok(block, controls={H: (-1, 1)})
     with pytest.raises(OptimizeInputError, match=r"the control x\(t\) is not a specified"):
         _ok(block, controls=[block.x])
 
@@ -89,6 +89,19 @@ def test_a_constant_without_a_value(block):
             _ok(block)
     finally:
         system.constants = saved
+
+
+def test_a_known_input_that_is_a_callable_or_uses_unknown_symbols(block):
+    system = block.system
+    try:
+        system.specifieds = {block.G: lambda x, t: 1.0}
+        with pytest.raises(OptimizeInputError, match="must be a number or a SymPy expression"):
+            _ok(block)
+        system.specifieds = {block.G: sm.Symbol("w") * block.t}
+        with pytest.raises(OptimizeInputError, match="uses w: only time, the states"):
+            _ok(block)
+    finally:
+        system.specifieds = {}
 
 
 def test_a_path_constraint_that_is_not_an_inequality(block):

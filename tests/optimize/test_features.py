@@ -118,3 +118,40 @@ def test_plot_and_violations(block):
     assert [a.get_title() for a in fig.axes] == ["states", "controls", "constraint violation",
                                                  "objective"]
     assert len(fig.axes[3].lines[0].get_xdata()) == result.iterations + 1
+
+
+@pytest.mark.parametrize("method", ["hermite_simpson", "trapezoid"])
+def test_a_known_input_of_time(block, method):
+    b = block
+    # x'' = F + t: the optimal F is still linear, so F + t is the block move's
+    # 1.5 (1 - t) (D = 1, T = 2), F = 1.5 - 2.5 t, and ∫F² = 37/6.
+    b.system.specifieds = {b.G: b.t}
+    try:
+        problem = optimal_control(b.system, [b.F], 2.0, 11, sm.Integral(b.F ** 2, b.t),
+                                  method=method, **_rest_to_rest(b))
+        result = problem.solve(tol=1e-12)
+    finally:
+        b.system.specifieds = {}
+    if method == "hermite_simpson":     # exact on cubic states
+        assert result.objective == pytest.approx(37 / 6, rel=1e-10)
+        assert np.allclose(result.controls[b.F], 1.5 - 2.5 * result.times, atol=1e-8)
+    else:
+        assert result.objective == pytest.approx(37 / 6, rel=3e-2)   # second order, 11 nodes
+
+
+def test_time_in_a_free_duration_problem(block):
+    b = block
+    # Minimum time with |F| <= 1 and a known push G = t/4, which hinders the braking:
+    # full push to t1, full brake after, x'' = ±1 + t/4; the ends give t1 = 0.83275,
+    # T = 2.36417028 (two equations solved by hand and with fsolve).
+    b.system.specifieds = {b.G: b.t / 4}
+    try:
+        pushed = optimal_control(b.system, {b.F: (-1, 1)}, (0.5, 5.0), 41, "time",
+                                 **_rest_to_rest(b)).solve()
+        simulated = pushed.simulate(rtol=1e-10, atol=1e-10)
+    finally:
+        b.system.specifieds = {}
+    assert pushed.success, pushed.message
+    assert pushed.duration == pytest.approx(2.36417028, abs=1e-3)
+    # The push is part of the re-simulated system too: it reaches x = 1.
+    assert abs(simulated.states[-1, 0] - 1.0) < 0.05

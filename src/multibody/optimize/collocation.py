@@ -68,18 +68,26 @@ class Block:
 
 @dataclass(frozen=True)
 class PointSymbols:
-    """The local variables of one collocation point: states, controls, accelerations."""
+    """One collocation point: its states, controls, accelerations and its time.
+
+    ``tau`` is the point's scaled time (a parameter of the block), ``t`` its
+    time, ``tau`` times the duration.
+    """
 
     x: tuple
     r: tuple
     a: tuple
+    tau: sm.Expr = sm.S.Zero
+    t: sm.Expr = sm.S.Zero
 
     @classmethod
-    def named(cls, label: str, n_x: int, n_r: int, n_a: int) -> PointSymbols:
-        """Real symbols ``x_<label>_i``, ``r_<label>_j``, ``a_<label>_k``."""
+    def named(cls, label: str, n_x: int, n_r: int, n_a: int,
+              duration: sm.Expr = sm.S.One) -> PointSymbols:
+        """Real symbols ``x<label>_i``, ``r<label>_j``, ``a<label>_k``, ``tau<label>``."""
         def make(kind: str, n: int) -> tuple:
             return tuple(sm.symbols(f"{kind}{label}_0:{n}", real=True)) if n else ()
-        return cls(make("x", n_x), make("r", n_r), make("a", n_a))
+        tau = sm.Symbol(f"tau{label}", real=True)
+        return cls(make("x", n_x), make("r", n_r), make("a", n_a), tau, tau * duration)
 
     @property
     def all(self) -> tuple:
@@ -90,29 +98,30 @@ class PointSymbols:
         """The mean of two points (for the midpoint rule)."""
         half = sm.Rational(1, 2)
         return PointSymbols(tuple(half * (a + b) for a, b in zip(self.x, other.x)),
-                            tuple(half * (a + b) for a, b in zip(self.r, other.r)), ())
+                            tuple(half * (a + b) for a, b in zip(self.r, other.r)), (),
+                            half * (self.tau + other.tau), half * (self.t + other.t))
 
 
 @dataclass(frozen=True)
 class Dynamics:
-    """The implicit equations of motion as functions of one point's symbols.
+    """The implicit equations of motion as functions of one point.
 
-    ``kinematics(x, r)`` gives ``k`` of ``q' = k``; ``mass(x, r)`` and
-    ``forcing(x, r)`` give ``M`` (row-major rows) and ``f`` of ``M u' = f``;
-    ``integrand(x, r)`` the objective's integrand (0 if none).
+    ``kinematics(point)`` gives ``k`` of ``q' = k``; ``mass(point)`` and
+    ``forcing(point)`` give ``M`` (row-major rows) and ``f`` of ``M u' = f``;
+    ``integrand(point)`` the objective's integrand (0 if none).
     """
 
     n_q: int
     n_u: int
-    kinematics: Callable[[Sequence, Sequence], list]
-    mass: Callable[[Sequence, Sequence], list]
-    forcing: Callable[[Sequence, Sequence], list]
-    integrand: Callable[[Sequence, Sequence], sm.Expr]
+    kinematics: Callable[[PointSymbols], list]
+    mass: Callable[[PointSymbols], list]
+    forcing: Callable[[PointSymbols], list]
+    integrand: Callable[[PointSymbols], sm.Expr]
 
-    def residual(self, x: Sequence, r: Sequence, qdot: Sequence, udot: Sequence) -> list:
+    def residual(self, point: PointSymbols, qdot: Sequence, udot: Sequence) -> list:
         """``q' - k`` then ``M u' - f`` at a point whose rates are ``qdot``, ``udot``."""
-        kin = self.kinematics(x, r)
-        mass, forcing = self.mass(x, r), self.forcing(x, r)
+        kin = self.kinematics(point)
+        mass, forcing = self.mass(point), self.forcing(point)
         out = [qd - k for qd, k in zip(qdot, kin)]
         out += [sum((m * a for m, a in zip(row, udot)), sm.S.Zero) - f
                 for row, f in zip(mass, forcing)]
@@ -120,7 +129,7 @@ class Dynamics:
 
     def rates(self, point: PointSymbols) -> list:
         """``ẋ = (k(x, r), u')`` at a point that carries its accelerations."""
-        return list(self.kinematics(point.x, point.r)) + list(point.a)
+        return list(self.kinematics(point)) + list(point.a)
 
 
 @dataclass(frozen=True)
@@ -159,7 +168,7 @@ class Scheme:
 def _backward_euler(dyn: Dynamics, points: list, h: sm.Expr) -> tuple[list, sm.Expr]:
     a, b = points
     rates = [(xb - xa) / h for xa, xb in zip(a.x, b.x)]
-    defect = dyn.residual(b.x, b.r, rates[:dyn.n_q], rates[dyn.n_q:])
+    defect = dyn.residual(b, rates[:dyn.n_q], rates[dyn.n_q:])
     return defect, sm.S.Zero
 
 
@@ -167,8 +176,8 @@ def _midpoint(dyn: Dynamics, points: list, h: sm.Expr) -> tuple[list, sm.Expr]:
     a, b = points
     mid = a.mean(b)
     rates = [(xb - xa) / h for xa, xb in zip(a.x, b.x)]
-    defect = dyn.residual(mid.x, mid.r, rates[:dyn.n_q], rates[dyn.n_q:])
-    return defect, h * dyn.integrand(mid.x, mid.r)
+    defect = dyn.residual(mid, rates[:dyn.n_q], rates[dyn.n_q:])
+    return defect, h * dyn.integrand(mid)
 
 
 def _trapezoid(dyn: Dynamics, points: list, h: sm.Expr) -> tuple[list, sm.Expr]:

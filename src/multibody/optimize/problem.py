@@ -155,12 +155,15 @@ class OptimalControlProblem:
             if s in self.controls:
                 continue
             value = self.system.specifieds.get(s, 0.0)
+            if isinstance(value, sm.Basic):
+                self.known_inputs[s] = value     # an expression of time, states, constants
+                continue
             try:
                 self.known_inputs[s] = float(value)
             except (TypeError, ValueError):
                 raise OptimizeInputError(
-                    f"the specified {s} is not a control, so it must have a constant value "
-                    f"in system.specifieds (a function of time is not supported yet), "
+                    f"the specified {s} is not a control, so it must be a number or a SymPy "
+                    f"expression (of time, the states and constants) in system.specifieds, "
                     f"not {value!r}") from None
 
     def _check_duration(self, duration: float | Bound) -> None:
@@ -219,9 +222,6 @@ class OptimalControlProblem:
             for symbol, expr in eom.plain_program():
                 inline[symbol] = expr.xreplace(inline)
             exprs = [e.xreplace(inline) for e in exprs]
-        if any(plain["t"] in sm.sympify(e).free_symbols for e in exprs):
-            raise NotImplementedError("equations that depend on time explicitly are not "
-                                      "supported yet by optimal control")
         # Constrained systems: M u' = f holds the velocity constraints' time
         # derivatives, so the constraints themselves are imposed at the start only
         # (imposed at every node as well they would over-determine the motion).
@@ -231,11 +231,12 @@ class OptimalControlProblem:
             constraints = [c.xreplace(inline) for c in constraints]
         exprs = exprs + constraints
         r_plain = dict(zip(eom.specifieds, plain["r"]))
-        known = {r_plain[s]: sm.Float(v) for s, v in self.known_inputs.items()}
+        known = {r_plain[s]: self._known_plain(s, v) for s, v in self.known_inputs.items()}
         exprs = [sm.sympify(e).xreplace(known) for e in exprs]
         self._constraints = exprs[n_exprs:]
         exprs = exprs[:n_exprs]
         self.plain_constants = tuple(plain["p"])
+        self._plain_t = plain["t"]
         self._plain_x = tuple(plain["x"])
         self._plain_r = tuple(r_plain[c] for c in self.controls)
         p_plain = dict(zip(eom.constants, plain["p"]))
@@ -246,18 +247,35 @@ class OptimalControlProblem:
         forcing = exprs[n_q + n_u * n_u:]
         self._kin, self._mass, self._forcing = kin, mass, forcing
 
-    def _local(self, x: Sequence, r: Sequence) -> dict:
-        rule = dict(zip(self._plain_x, x))
-        rule.update(zip(self._plain_r, r))
+    def _known_plain(self, symbol: sm.Expr, value: Any) -> sm.Expr:
+        """A known (non-control) input in the plain symbols, checked."""
+        if not isinstance(value, sm.Basic):
+            return sm.Float(value)
+        eom = self.equations
+        plain = eom.to_plain(value)
+        allowed = set(eom.plain_symbols["x"]) | set(eom.plain_symbols["p"]) | \
+            {eom.plain_symbols["t"]}
+        unknown = plain.free_symbols - allowed
+        if unknown or plain.atoms(AppliedUndef):
+            what = ", ".join(sorted(map(str, unknown | plain.atoms(AppliedUndef))))
+            raise OptimizeInputError(
+                f"the known input {symbol} = {value} uses {what}: only time, the states and "
+                "the model's constants may appear in it")
+        return plain
+
+    def _local(self, point: PointSymbols) -> dict:
+        rule = dict(zip(self._plain_x, point.x))
+        rule.update(zip(self._plain_r, point.r))
+        rule[self._plain_t] = point.t
         return rule
 
     def _dynamics(self) -> Dynamics:
         def at(exprs: list) -> Any:
-            return lambda x, r: [sm.sympify(e).xreplace(self._local(x, r)) for e in exprs]
+            return lambda point: [sm.sympify(e).xreplace(self._local(point)) for e in exprs]
 
         return Dynamics(self.n_q, self.n_u, at(self._kin),
-                        lambda x, r: [at(row)(x, r) for row in self._mass], at(self._forcing),
-                        lambda x, r: self._integrand.xreplace(self._local(x, r)))
+                        lambda point: [at(row)(point) for row in self._mass], at(self._forcing),
+                        lambda point: self._integrand.xreplace(self._local(point)))
 
     def _plain(self, expr: sm.Expr, what: str, final: bool) -> sm.Expr:
         """``expr`` in the plain symbols, checked to use only the model's symbols."""
@@ -272,7 +290,8 @@ class OptimalControlProblem:
             raise OptimizeInputError(
                 f"the {what} contains {f}, which is neither a state nor a control of the model")
         plain = eom.to_plain(expr)
-        allowed = set(self._plain_x) | set(self._plain_r) | set(self.plain_constants)
+        allowed = set(self._plain_x) | set(self._plain_r) | set(self.plain_constants) | \
+            {self._plain_t}
         unknown = plain.free_symbols - allowed
         if unknown:
             raise OptimizeInputError(
@@ -377,35 +396,36 @@ class OptimalControlProblem:
         fixed_T = () if self.free_duration else (T,)
         dyn = self._dynamics()
         labels = ["a", "m", "b"] if scheme.midpoints else ["a", "b"]
-        points = [PointSymbols.named(label, n_x, n_r, n_a) for label in labels]
+        # Each point's time is its scaled time τ (a parameter) times the duration.
+        points = [PointSymbols.named(label, n_x, n_r, n_a, T) for label in labels]
         dtau = sm.Symbol("dtau", real=True, positive=True)
         defects, interval_objective = scheme.defects(dyn, points, T * dtau)
         blocks = [Block("interval", sum((p.all for p in points), ()) + globals_,
-                        (dtau, *fixed_T), tuple(defects), interval_objective)]
-        point = PointSymbols.named("", n_x, n_r, n_a)
+                        (dtau, *(p.tau for p in points), *fixed_T), tuple(defects),
+                        interval_objective)]
+        point = PointSymbols.named("", n_x, n_r, n_a, T)
         weight = sm.Symbol("w", real=True)
         point_constraints: list[sm.Expr] = []
         if scheme.accelerations:
-            point_constraints += dyn.residual(point.x, point.r, [0] * self.n_q,
-                                              point.a)[self.n_q:]
-        local = self._local(point.x, point.r)
+            point_constraints += dyn.residual(point, [0] * self.n_q, point.a)[self.n_q:]
+        local = self._local(point)
         point_constraints += [g.xreplace(local) for g in self._path]
         point_objective = T * weight * self._integrand.xreplace(local)
         self._has_point = bool(point_constraints) or point_objective != 0
         if self._has_point:
-            blocks.append(Block("point", point.all + globals_, (weight, *fixed_T),
+            blocks.append(Block("point", point.all + globals_, (weight, point.tau, *fixed_T),
                                 tuple(point_constraints), point_objective))
         self._has_start = bool(self._constraints)
         if self._has_start:
-            start = PointSymbols.named("s", n_x, n_r, 0)
-            rule = self._local(start.x, start.r)
-            blocks.append(Block("start", start.x + start.r + globals_, fixed_T,
+            start = PointSymbols.named("s", n_x, n_r, 0, T)
+            rule = self._local(start)
+            blocks.append(Block("start", start.x + start.r + globals_, (start.tau, *fixed_T),
                                 tuple(c.xreplace(rule) for c in self._constraints), sm.S.Zero))
         self._has_final = self._mayer != 0
         if self._has_final:
-            end = PointSymbols.named("f", n_x, 0, 0)
-            blocks.append(Block("final", end.x + globals_, fixed_T, (),
-                                self._mayer.xreplace(dict(zip(self._plain_x, end.x)))))
+            end = PointSymbols.named("f", n_x, 0, 0, T)
+            blocks.append(Block("final", end.x + globals_, (end.tau, *fixed_T), (),
+                                self._mayer.xreplace(self._local(end))))
         self.blocks = blocks
 
     # --- the layout over the nodes --------------------------------------------------
@@ -437,22 +457,25 @@ class OptimalControlProblem:
         first = np.arange(n_int) * (per - 1)
         idx = np.concatenate([(first[:, None] + j) * s + np.arange(s)[None, :]
                               for j in range(per)], axis=1)
+        tau = self.tau
+        taus = np.column_stack([tau[first + j] for j in range(per)])
         instances = {"interval": (np.hstack([idx, np.tile(glob, (n_int, 1))]),
-                                  np.tile([dtau, *fixed_T], (n_int, 1)))}
+                                  np.column_stack([np.full(n_int, dtau), taus,
+                                                   np.tile(fixed_T, (n_int, 1))]))}
         if self._has_point:
             pidx = np.arange(n_pts)[:, None] * s + np.arange(s)[None, :]
             weights = np.array(self.scheme.weights(self.nodes, dtau))
-            params = np.column_stack([weights] + ([np.full(n_pts, self.duration)]
-                                                  if fixed_T else []))
+            params = np.column_stack([weights, tau] + ([np.full(n_pts, self.duration)]
+                                                       if fixed_T else []))
             instances["point"] = (np.hstack([pidx, np.tile(glob, (n_pts, 1))]), params)
         if self._has_start:
             sidx = np.arange(len(self.states) + len(self.controls))
             instances["start"] = (np.concatenate([sidx, glob])[None, :],
-                                  np.array([fixed_T or [0.0]], dtype=float))
+                                  np.array([[0.0, *fixed_T]]))
         if self._has_final:
             fidx = (n_pts - 1) * s + np.arange(len(self.states))
             instances["final"] = (np.concatenate([fidx, glob])[None, :],
-                                  np.array([fixed_T or [0.0]], dtype=float))
+                                  np.array([[1.0, *fixed_T]]))
         self._instances = {name: (np.ascontiguousarray(i, dtype=np.intp),
                                   np.ascontiguousarray(p, dtype=float))
                            for name, (i, p) in instances.items()}
