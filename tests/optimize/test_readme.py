@@ -1,0 +1,20 @@
+"""The README's trajectory optimization example runs as printed and says what it shows."""
+
+import re
+from pathlib import Path
+
+import numpy as np
+
+README = Path(__file__).resolve().parents[2] / "README.md"
+
+
+def test_readme_swing_up_runs_and_reaches_the_top():
+    blocks = re.findall(r"^```python\n(.*?)^```", README.read_text(), re.S | re.M)
+    (block,) = [b for b in blocks if "from multibody.optimize import optimal_control" in b]
+    names: dict = {}
+    exec(compile(block, "README.md", "exec"), names)
+    result = names["result"]
+    assert result.success
+    assert result.controls[names["T"]].shape == (101,)
+    assert np.abs(result.controls[names["T"]]).max() <= 2 + 1e-8
+    assert names["gap"] < 1e-2      # "about 4e-3 here"
