@@ -57,3 +57,61 @@ def test_four_bar_resimulated_reaches_the_end(linkage):
     simulated = result.simulate(rtol=1e-9, atol=1e-9)
     assert abs(simulated.states[-1, 0] - 1.5) < 1e-3
     assert np.abs(simulated.states - result.states).max() < 1e-3
+
+
+def _cartesian_pendulum():
+    """A particle on a unit rod in x, y with x² + y² = l² (Lagrange's method, one multiplier)."""
+    from multibody import System
+
+    x, y, F = me.dynamicsymbols("x y F")
+    m, g, l = sm.symbols("m g l")
+    N = me.ReferenceFrame("N")
+    P = me.Point("P")
+    P.set_vel(N, x.diff() * N.x + y.diff() * N.y)
+    particle = me.Particle("pa", P, m)
+    particle.potential_energy = m * g * y
+    lagrange = me.LagrangesMethod(me.Lagrangian(N, particle), [x, y],
+                                  hol_coneqs=[x ** 2 + y ** 2 - l ** 2],
+                                  forcelist=[(P, F * N.x)], frame=N)
+    lagrange.form_lagranges_equations()
+    return System(lagrange, constants={m: 1.0, g: 9.81, l: 1.0}), x, y, F
+
+
+def _angle_pendulum():
+    """The same particle on its angle (Kane's method): the horizontal force's torque F l cos θ."""
+    from multibody import System
+
+    th, w, F = me.dynamicsymbols("theta omega F")
+    m, g, l = sm.symbols("m g l")
+    N = me.ReferenceFrame("N")
+    A = N.orientnew("A", "Axis", (th, N.z))
+    A.set_ang_vel(N, w * N.z)
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", -l * A.y)
+    P.v2pt_theory(O, N, A)
+    kane = me.KanesMethod(N, [th], [w], kd_eqs=[th.diff() - w])
+    kane.kanes_equations([me.Particle("pa", P, m)], [(P, -m * g * N.y + F * N.x)])
+    return System(kane, constants={m: 1.0, g: 9.81, l: 1.0}), th, w, F
+
+
+def test_lagrange_multipliers_give_the_minimal_coordinates_optimum():
+    t = me.dynamicsymbols._t
+    angle = 1.0
+    system, th, w, F = _angle_pendulum()
+    reference = optimal_control(system, [F], 2.0, 41, sm.Integral(F ** 2, t),
+                                initial={th: 0, w: 0}, final={th: angle, w: 0}).solve(tol=1e-12)
+    system, x, y, F = _cartesian_pendulum()
+    xd = system.equations.speeds[0]
+    problem = optimal_control(system, [F], 2.0, 41, sm.Integral(F ** 2, t),
+                              initial={x: 0, xd: 0}, final={x: np.sin(angle), xd: 0},
+                              bounds={y: (-1.5, 0)})
+    guess = {x: np.sin(np.linspace(0, angle, 41)), y: -np.cos(np.linspace(0, angle, 41))}
+    result = problem.solve(guess, tol=1e-12)
+    assert result.success, result.message
+    assert result.objective == pytest.approx(reference.objective, rel=1e-5)
+    assert result.states[-1, 1] == pytest.approx(-np.cos(angle), abs=1e-5)
+    drift = np.abs(result.states[:, 0] ** 2 + result.states[:, 1] ** 2 - 1).max()
+    assert drift < 5e-5       # imposed at the start only: the discretization error
+    with pytest.raises(NotImplementedError, match="Lagrange multipliers"):
+        optimal_control(system, [F], 2.0, 11, sm.Integral(F ** 2, t), method="midpoint")

@@ -128,8 +128,8 @@ class Dynamics:
         return out
 
     def rates(self, point: PointSymbols) -> list:
-        """``ẋ = (k(x, r), u')`` at a point that carries its accelerations."""
-        return list(self.kinematics(point)) + list(point.a)
+        """``ẋ = (k(x, r), u')`` at a point that carries its accelerations (and λ after)."""
+        return list(self.kinematics(point)) + list(point.a[:self.n_u])
 
 
 @dataclass(frozen=True)

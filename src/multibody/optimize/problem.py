@@ -114,10 +114,11 @@ class OptimalControlProblem:
         if isinstance(nodes, bool) or not isinstance(nodes, (int, np.integer)) or nodes < 2:
             raise OptimizeInputError(f"nodes must be an integer >= 2, not {nodes!r}")
         self.nodes = int(nodes)
-        if eom.n_extra:
+        if eom.n_extra and not self.scheme.accelerations:
             raise NotImplementedError(
-                "optimal control of equations with Lagrange multipliers (Lagrange's method "
-                "with constraints) is not supported yet: form them with Kane's method")
+                f"{self.method} does not take equations with Lagrange multipliers (Lagrange's "
+                "method with constraints): use 'hermite_simpson' or 'trapezoid' (they carry "
+                "u' and the multipliers as variables), or form the equations with Kane's method")
         self.states = tuple(eom.states)
         self.n_q, self.n_u = len(eom.coordinates), len(eom.speeds)
         self._check_controls(controls)
@@ -241,10 +242,11 @@ class OptimalControlProblem:
         self._plain_r = tuple(r_plain[c] for c in self.controls)
         p_plain = dict(zip(eom.constants, plain["p"]))
         self._plain_free = tuple(p_plain[c] for c in self.free_constants)
-        n_q, n_u = self.n_q, self.n_u
+        # M is square in the dynamic unknowns [u', λ] (λ: Lagrange multipliers).
+        n_q, n_m = self.n_q, self.n_u + eom.n_extra
         kin = exprs[:n_q]
-        mass = [exprs[n_q + i * n_u:n_q + (i + 1) * n_u] for i in range(n_u)]
-        forcing = exprs[n_q + n_u * n_u:]
+        mass = [exprs[n_q + i * n_m:n_q + (i + 1) * n_m] for i in range(n_m)]
+        forcing = exprs[n_q + n_m * n_m:]
         self._kin, self._mass, self._forcing = kin, mass, forcing
 
     def _known_plain(self, symbol: sm.Expr, value: Any) -> sm.Expr:
@@ -387,7 +389,8 @@ class OptimalControlProblem:
     def _blocks(self) -> None:
         scheme = self.scheme
         n_x, n_r = len(self.states), len(self.controls)
-        n_a = self.n_u if scheme.accelerations else 0
+        # The points of the schemes that carry u' carry the multipliers λ with it.
+        n_a = self.n_u + self.equations.n_extra if scheme.accelerations else 0
         self.stride = n_x + n_r + n_a
         self._n_a = n_a
         globals_ = self._plain_free + ((self._T,) if self.free_duration else ())
@@ -649,7 +652,7 @@ class OptimalControlProblem:
         grid[:, n_x:n_x + n_r] = controls
         if self._n_a:
             speeds = np.asarray(states)[:, self.n_q:n_x]
-            grid[:, n_x + n_r:] = np.gradient(speeds, self.tau * T, axis=0)
+            grid[:, n_x + n_r:n_x + n_r + self.n_u] = np.gradient(speeds, self.tau * T, axis=0)
         extra: list[float] = []
         for symbol, (lo, hi) in zip(self.free_constants, self.constant_bounds):
             guess = constants[len(extra)] if constants is not None else \
