@@ -70,3 +70,36 @@ def test_warm_cache_gives_the_same_structure_without_differentiating(pendulum, m
     again = optimal_control(*args, initial={p.theta: 0}, final={p.theta: 1})
     assert np.array_equal(first.jacobian_cols, again.jacobian_cols)
     assert np.array_equal(first.hessian_rows, again.hessian_rows)
+
+
+def test_derivatives_of_a_model_formed_by_multibody():
+    """The double pendulum on a cart of the catalog: its equations are a program (z_i)."""
+    from multibody.models.n_link_pendulum_on_cart import n_link_pendulum_on_cart
+
+    system = n_link_pendulum_on_cart(2)
+    eom = system.equations
+    assert eom.program
+    q0, q1, q2 = eom.coordinates
+    (F,) = eom.specifieds
+    problem = optimal_control(system, {F: (-50, 50)}, (0.5, 5.0), 4, "time",
+                              initial={q0: 0, q1: 0, q2: 0}, final={q1: np.pi, q2: np.pi},
+                              bounds={q0: (-3, 3)})
+    z = np.random.default_rng(2).normal(size=problem.n_variables)
+    z[-1] = 2.0
+    n, m, eps = problem.n_variables, problem.n_constraints, 1e-6
+    jac = _dense(problem.jacobian(z), problem.jacobian_rows, problem.jacobian_cols, (m, n))
+    jac_fd = np.column_stack([(problem.constraints(z + e) - problem.constraints(z - e)) / (2 * eps)
+                              for e in np.eye(n) * eps])
+    assert np.abs(jac - jac_fd).max() < 1e-6 * max(1.0, np.abs(jac).max())
+    lam = np.random.default_rng(3).normal(size=m)
+    lower = _dense(problem.hessian(z, lam, 1.0), problem.hessian_rows, problem.hessian_cols,
+                   (n, n))
+
+    def lagrangian_gradient(z):
+        jac = _dense(problem.jacobian(z), problem.jacobian_rows, problem.jacobian_cols, (m, n))
+        return problem.gradient(z) + jac.T @ lam
+
+    hess_fd = np.column_stack([(lagrangian_gradient(z + e) - lagrangian_gradient(z - e))
+                               / (2 * eps) for e in np.eye(n) * eps])
+    hess = lower + np.tril(lower, -1).T
+    assert np.abs(hess - hess_fd).max() < 1e-5 * max(1.0, np.abs(hess).max())
