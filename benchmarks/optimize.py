@@ -166,8 +166,8 @@ def run_multibody(method: str, repeats: int, hessian: str = "exact") -> dict:
 
 
 def table(rows: list[dict]) -> str:
-    lines = ["| run | build (cold / warm) | solve wall | solve CPU | iterations | per iteration "
-             "| in functions | objective | status |",
+    lines = [("| run | build (cold / warm) | solve wall | solve CPU | iterations | per iteration "
+             "| in functions | objective | status |"),
              "|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         build = f"{r['build']:.2f} s" + (f" / {r['build_warm'] * 1e3:.0f} ms"
@@ -207,13 +207,13 @@ def main() -> None:
         "",
         table(rows),
         "",
-        "- build: opty's `Problem(...)` (its code generation, and for the Cython backend its "
+        ("- build: opty's `Problem(...)` (its code generation, and for the Cython backend its "
         "compile); multibody's `optimal_control(...)` with an empty cache (cold: symbolic "
-        "derivatives, C generation, compile) and again with the library cached (warm).",
-        "- in functions: the time in the problem's callbacks (constraints, Jacobian, "
-        "Hessian, objective, gradient); the rest of the solve is IPOPT itself (MUMPS).",
-        "- Hermite–Simpson is another discretization (fourth order): its objective is "
-        "another number.",
+        "derivatives, C generation, compile) and again with the library cached (warm)."),
+        ("- in functions: the time in the problem's callbacks (constraints, Jacobian, "
+        "Hessian, objective, gradient); the rest of the solve is IPOPT itself (MUMPS)."),
+        ("- Hermite–Simpson is another discretization (fourth order): its objective is "
+        "another number."),
         ""])
     print(text)
     if args.out:
