@@ -126,7 +126,8 @@ class _Timed:
         return timed
 
 
-def run_multibody(method: str, repeats: int, hessian: str = "exact") -> dict:
+def run_multibody(method: str, repeats: int, hessian: str = "exact", mu: str = "monotone"
+                  ) -> dict:
     from multibody.optimize import optimal_control
 
     system, theta, omega, T = pendulum()
@@ -152,7 +153,7 @@ def run_multibody(method: str, repeats: int, hessian: str = "exact") -> dict:
         for _ in range(repeats):
             timer.seconds = 0.0
             wall, cpu = time.perf_counter(), time.process_time()
-            result = problem.solve(z0, hessian_approximation=hessian)
+            result = problem.solve(z0, hessian_approximation=hessian, mu_strategy=mu)
             wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
             row = {"wall": wall, "cpu": cpu, "iterations": result.iterations,
                    "objective": result.objective, "status": result.status,
@@ -161,6 +162,8 @@ def run_multibody(method: str, repeats: int, hessian: str = "exact") -> dict:
                 best = row
     assert best is not None
     label = {"exact": "exact Hessian", "limited-memory": "limited-memory Hessian"}[hessian]
+    if mu != "monotone":
+        label += f", mu_strategy={mu}"
     return {"name": f"multibody, {method.replace('_', ' ')} ({label})", "build": cold_build,
             "build_warm": warm_build, **best}
 
@@ -189,7 +192,9 @@ def main() -> None:
     args = parser.parse_args()
     rows = [run_multibody("backward_euler", args.repeats),
             run_multibody("backward_euler", args.repeats, "limited-memory"),
-            run_multibody("hermite_simpson", args.repeats)]
+            run_multibody("backward_euler", args.repeats, mu="adaptive"),
+            run_multibody("hermite_simpson", args.repeats),
+            run_multibody("hermite_simpson", args.repeats, mu="adaptive")]
     if not args.no_opty:
         rows.append(run_opty("numpy", args.repeats))
         if not args.no_cython:
@@ -212,6 +217,10 @@ def main() -> None:
         "derivatives, C generation, compile) and again with the library cached (warm)."),
         ("- in functions: the time in the problem's callbacks (constraints, Jacobian, "
         "Hessian, objective, gradient); the rest of the solve is IPOPT itself (MUMPS)."),
+        ("- mu_strategy=adaptive (IPOPT's adaptive barrier update; multibody keeps IPOPT's "
+         "monotone default): fewer iterations here, but on the block move at 41 nodes with "
+         "tol=1e-12 it ran 3000 iterations without converging where the monotone update "
+         "took 4."),
         ("- Hermite–Simpson is another discretization (fourth order): its objective is "
         "another number."),
         ""])

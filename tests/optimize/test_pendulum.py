@@ -40,7 +40,7 @@ def test_backward_euler_reaches_optys_objective_at_501_nodes(pendulum):
                                                                      nodes))
     assert result.success, result.message
     assert result.objective == pytest.approx(15.64155362, rel=1e-7)
-    assert np.abs(result.controls[pendulum.T]).max() <= 2 + 1e-8
+    assert np.abs(result.controls[pendulum.T]).max() <= 2 + 1e-7   # IPOPT relaxes by 1e-8
     # And it is a solution of opty's own discretization, by opty's functions.
     oracle = _opty_problem(nodes, "backward euler")
     free = _opty_vector(result, pendulum)

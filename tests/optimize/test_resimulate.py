@@ -33,7 +33,9 @@ def test_block_move_resimulated_with_each_method(block):
             problem = optimal_control(b.system, [b.F], 2.0, nodes, sm.Integral(b.F ** 2, b.t),
                                       initial={b.x: 0, b.v: 0}, final={b.x: 1, b.v: 0},
                                       method=method)
-            gaps.setdefault(method, []).append(problem.solve(tol=1e-12).gap())
+            result = problem.solve(tol=1e-12)
+            assert result.success, (method, nodes, result.message)
+            gaps.setdefault(method, []).append(result.gap())
     # Held at the mean of its ends over each interval, the midpoint rule's force moves
     # the double integrator exactly as its equations say (to the integrator's tolerance).
     assert max(gaps["midpoint"]) < 1e-7, gaps
