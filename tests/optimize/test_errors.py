@@ -76,6 +76,10 @@ def test_nodes_method_constants_and_guesses(block):
         problem.solve({block.x: np.full(11, np.nan)})
     with pytest.raises(OptimizeInputError, match="a guess vector has"):
         problem.solve(np.zeros(3))
+    with pytest.raises(OptimizeInputError, match="guess vector contains NaN"):
+        problem.solve(np.full(problem.n_variables, np.nan))
+    with pytest.raises(OptimizeInputError, match="the final value of x is not a number"):
+        _ok(block, final={block.x: np.nan})
     with pytest.raises(ValueError, match="unknown solver"):
         problem.solve(solver="snopt")
 

@@ -63,7 +63,9 @@ def _bound(value: Any, what: str) -> Bound:
         except (TypeError, ValueError):
             raise OptimizeInputError(f"{what} must be a number or a pair (lo, hi), "
                                      f"not {value!r}") from None
-    if math.isnan(lo) or math.isnan(hi) or lo > hi:
+    if math.isnan(lo) or math.isnan(hi):
+        raise OptimizeInputError(f"{what} is not a number: {value!r}")
+    if lo > hi:
         raise OptimizeInputError(f"{what} ({lo}, {hi}) is empty: lo must be <= hi")
     return lo, hi
 
@@ -682,14 +684,18 @@ class OptimalControlProblem:
             if guess.size != self.n_variables:
                 raise OptimizeInputError(f"a guess vector has {self.n_variables} values, not "
                                          f"{guess.size}")
+            if not np.isfinite(guess).all():
+                raise OptimizeInputError("the guess vector contains NaN or infinite values")
             return guess.astype(float)
         base = self.unpack(self.default_guess())
         T = base["duration"]
         times = self.tau * T
         if hasattr(guess, "times") and hasattr(guess, "states"):
             tr_t, tr_x = np.asarray(guess.times), np.asarray(guess.states)
-            if tr_x.shape[1] != len(self.states):
+            if tr_x.ndim != 2 or tr_x.shape[1] != len(self.states):
                 raise OptimizeInputError("the guess Trajectory has other states than the model")
+            if not np.isfinite(tr_x).all():
+                raise OptimizeInputError("the guess Trajectory contains NaN or infinite states")
             states = np.column_stack([np.interp(times, tr_t, tr_x[:, i])
                                       for i in range(tr_x.shape[1])])
             return self.pack(states, base["controls"], duration=T)
