@@ -78,7 +78,7 @@ def test_nodes_method_constants_and_guesses(block):
         problem.solve(np.zeros(3))
     with pytest.raises(OptimizeInputError, match="guess vector contains NaN"):
         problem.solve(np.full(problem.n_variables, np.nan))
-    with pytest.raises(OptimizeInputError, match="the final value of x is not a number"):
+    with pytest.raises(OptimizeInputError, match=r"the final value of x\(t\) is not a number"):
         _ok(block, final={block.x: np.nan})
     with pytest.raises(ValueError, match="unknown solver"):
         problem.solve(solver="snopt")
