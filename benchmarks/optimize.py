@@ -1,5 +1,8 @@
 """Trajectory optimization (issue 20): multibody.optimize side by side with opty 1.5.
 
+Two of opty's gallery problems: the pendulum swing-up and the double
+pendulum on a cart brought upright in the least time (a free duration).
+
 opty's gallery pendulum swing-up (I θ'' + m g d sin θ = T, I = m = d = 1,
 g = 9.81, 10 s, |T| <= 2, from hanging at rest to upright at rest,
 minimum ∫T² dt), 501 nodes, opty's backward Euler, both started from the
@@ -35,6 +38,7 @@ import os
 import tempfile
 import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import sympy as sm
@@ -168,6 +172,125 @@ def run_multibody(method: str, repeats: int, hessian: str = "exact", mu: str = "
             "build_warm": warm_build, **best}
 
 
+CART_NODES = 300
+
+
+def cart_model():
+    """opty's gallery double pendulum on a cart (its script's model, par_map and ends)."""
+    N, A1, A2 = sm.symbols("N A1, A2", cls=me.ReferenceFrame)
+    t = me.dynamicsymbols._t
+    O, P1, P2, P3 = sm.symbols("O P1 P2 P3", cls=me.Point)
+    O.set_vel(N, 0)
+    q1, q2, q3, u1, u2, u3, F = me.dynamicsymbols("q1 q2 q3 u1 u2 u3 F")
+    lx, m1, m2, m3, g, iZZ1, iZZ2 = sm.symbols("lx, m1, m2, m3 g, iZZ1, iZZ2")
+    A1.orient_axis(N, q2, N.z)
+    A1.set_ang_vel(N, u2 * N.z)
+    A2.orient_axis(N, q3, N.z)
+    A2.set_ang_vel(N, u3 * N.z)
+    P1.set_pos(O, q1 * N.x)
+    P2.set_pos(P1, lx * A1.x)
+    P2.v2pt_theory(P1, N, A1)
+    P3.set_pos(P2, lx * A2.x)
+    P3.v2pt_theory(P2, N, A2)
+    bodies = [me.Particle("P1a", P1, m1),
+              me.RigidBody("P2a", P2, A1, m2, (me.inertia(A1, 0, 0, iZZ1), P2)),
+              me.RigidBody("P3a", P3, A2, m3, (me.inertia(A2, 0, 0, iZZ2), P3))]
+    loads = [(P1, F * N.x - m1 * g * N.y), (P2, -m2 * g * N.y), (P3, -m3 * g * N.y)]
+    kd = sm.Matrix([q1.diff(t) - u1, q2.diff(t) - u2, q3.diff(t) - u3])
+    kane = me.KanesMethod(N, q_ind=[q1, q2, q3], u_ind=[u1, u2, u3], kd_eqs=kd)
+    fr, frstar = kane.kanes_equations(bodies, loads=loads)
+    par_map = {lx: 2.0, m1: 1.0, m2: 1.0, m3: 1.0, g: 9.81, iZZ1: 2.0, iZZ2: 2.0}
+    initial = {q1: 0.0, q2: -np.pi / 2, q3: -np.pi / 2, u1: 0.0, u2: 0.0, u3: 0.0}
+    final = {q2: np.pi / 2, q3: np.pi / 2, u1: 0.0, u2: 0.0, u3: 0.0}
+    return SimpleNamespace(kane=kane, eom=kd.col_join(fr + frstar), t=t, F=F,
+                           states=(q1, q2, q3, u1, u2, u3), par_map=par_map,
+                           initial=initial, final=final)
+
+
+def cart_guess() -> np.ndarray:
+    """The gallery script's first guess (opty's layout): links on a line, F = 50, h = 0.01."""
+    n = CART_NODES
+    guess = np.zeros(7 * n + 1)
+    guess[n:2 * n] = np.linspace(-np.pi / 2, np.pi / 2, n)
+    guess[2 * n:3 * n] = np.linspace(-np.pi / 2, np.pi / 2, n)
+    guess[6 * n:7 * n] = 50.0
+    guess[-1] = 0.01
+    return guess
+
+
+def run_cart_opty(backend: str, repeats: int) -> dict:
+    from opty import Problem
+
+    c = cart_model()
+    h = sm.symbols("h")
+    duration = (CART_NODES - 1) * h
+    instance = (tuple(x.subs({c.t: 0}) - v for x, v in c.initial.items())
+                + tuple(x.subs({c.t: duration}) - v for x, v in c.final.items()))
+    start = time.perf_counter()
+    problem = Problem(lambda free: free[-1],
+                      lambda free: np.hstack([np.zeros(len(free) - 1), 1.0]),
+                      c.eom, c.states, CART_NODES, h, known_parameter_map=c.par_map,
+                      instance_constraints=instance, time_symbol=c.t,
+                      bounds={c.F: (-150.0, 150.0), c.states[0]: (-5.0, 5.0), h: (0.0, 1.0)},
+                      backend=backend)
+    problem.add_option("print_level", 0)
+    build = time.perf_counter() - start
+    best = None
+    for _ in range(repeats):
+        problem.obj_value = []
+        wall, cpu = time.perf_counter(), time.process_time()
+        _, info = problem.solve(cart_guess())
+        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+        row = {"wall": wall, "cpu": cpu, "iterations": len(problem.obj_value) - 1,
+               "objective": info["obj_val"], "status": info["status"]}
+        if best is None or wall < best["wall"]:
+            best = row
+    assert best is not None
+    return {"name": f"opty 1.5, {backend} backend (limited-memory Hessian)", "build": build,
+            "build_warm": None, "functions": None, **best}
+
+
+def run_cart_multibody(repeats: int, mu: str = "monotone") -> dict:
+    from multibody import System
+    from multibody.optimize import optimal_control
+
+    c = cart_model()
+    system = System(c.kane, constants=c.par_map)
+    n = CART_NODES
+
+    def build():
+        return optimal_control(system, {c.F: (-150, 150)}, (1e-6, float(n - 1)), n, "time",
+                               initial=c.initial, final=c.final,
+                               bounds={c.states[0]: (-5, 5)}, method="backward_euler")
+
+    with tempfile.TemporaryDirectory() as cold:
+        os.environ["MULTIBODY_CACHE_DIR"] = cold
+        start = time.perf_counter()
+        build()
+        cold_build = time.perf_counter() - start
+        start = time.perf_counter()
+        problem = build()
+        warm_build = time.perf_counter() - start
+        timer = _Timed(problem)
+        g = cart_guess()
+        z0 = np.concatenate([g[:7 * n].reshape(7, n).T.ravel(), [g[-1] * (n - 1)]])
+        best = None
+        for _ in range(repeats):
+            timer.seconds = 0.0
+            wall, cpu = time.perf_counter(), time.process_time()
+            result = problem.solve(z0, mu_strategy=mu)
+            wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+            row = {"wall": wall, "cpu": cpu, "iterations": result.iterations,
+                   "objective": result.duration / (n - 1), "status": result.status,
+                   "functions": timer.seconds}
+            if best is None or wall < best["wall"]:
+                best = row
+    assert best is not None
+    label = "exact Hessian" + (f", mu_strategy={mu}" if mu != "monotone" else "")
+    return {"name": f"multibody, backward euler ({label})", "build": cold_build,
+            "build_warm": warm_build, **best}
+
+
 def table(rows: list[dict]) -> str:
     lines = [("| run | build (cold / warm) | solve wall | solve CPU | iterations | per iteration "
              "| in functions | objective | status |"),
@@ -199,6 +322,11 @@ def main() -> None:
         rows.append(run_opty("numpy", args.repeats))
         if not args.no_cython:
             rows.append(run_opty("cython", args.repeats))
+    cart = [run_cart_multibody(args.repeats), run_cart_multibody(args.repeats, "adaptive")]
+    if not args.no_opty:
+        cart.append(run_cart_opty("numpy", args.repeats))
+        if not args.no_cython:
+            cart.append(run_cart_opty("cython", args.repeats))
     load = os.getloadavg()
     text = "\n".join([
         "# Trajectory optimization: multibody.optimize and opty 1.5",
@@ -211,6 +339,14 @@ def main() -> None:
         "other jobs). status: IPOPT's (0 = solved).",
         "",
         table(rows),
+        "",
+        (f"opty's gallery double pendulum on a cart brought upright in the least time "
+         f"(|F| <= 150, |q1| <= 5), {CART_NODES} nodes, backward Euler, from the gallery "
+         "script's first guess (links on a straight line, F = 50, h = 0.01; the script then "
+         "solves from a stored solution instead, for which 0.009780127706 was recorded). "
+         "objective: h, the node interval (T / 299)."),
+        "",
+        table(cart),
         "",
         ("- build: opty's `Problem(...)` (its code generation, and for the Cython backend its "
         "compile); multibody's `optimal_control(...)` with an empty cache (cold: symbolic "
