@@ -98,8 +98,11 @@ def test_a_constant_without_a_value(block):
 def test_a_known_input_that_is_a_callable_or_uses_unknown_symbols(block):
     system = block.system
     try:
-        system.specifieds = {block.G: lambda x, t: 1.0}
-        with pytest.raises(OptimizeInputError, match="must be a number or a SymPy expression"):
+        system.specifieds = {block.G: lambda x, t: 1.0 if t > 1 else 0.0}
+        with pytest.raises(OptimizeInputError, match="cannot be traced into expressions"):
+            _ok(block)
+        system.specifieds = {block.G: "wind"}
+        with pytest.raises(OptimizeInputError, match="must be a number, a SymPy expression"):
             _ok(block)
         system.specifieds = {block.G: sm.Symbol("w") * block.t}
         with pytest.raises(OptimizeInputError, match="uses w: only time, the states"):

@@ -120,18 +120,28 @@ def test_plot_and_violations(block):
     assert len(fig.axes[3].lines[0].get_xdata()) == result.iterations + 1
 
 
-@pytest.mark.parametrize("method", ["hermite_simpson", "trapezoid"])
-def test_a_known_input_of_time(block, method):
+@pytest.mark.parametrize(("method", "form"), [("hermite_simpson", "expression"),
+                                              ("hermite_simpson", "function"),
+                                              ("hermite_simpson", "tuple"),
+                                              ("trapezoid", "expression")])
+def test_a_known_input_of_time(block, method, form):
     b = block
     # x'' = F + t: the optimal F is still linear, so F + t is the block move's
-    # 1.5 (1 - t) (D = 1, T = 2), F = 1.5 - 2.5 t, and ∫F² = 37/6.
-    b.system.specifieds = {b.G: b.t}
+    # 1.5 (1 - t) (D = 1, T = 2), F = 1.5 - 2.5 t, and ∫F² = 37/6. The input G = t
+    # as an expression, as a function (traced), or in a tuple with the control.
+    b.system.specifieds = {
+        "expression": {b.G: b.t},
+        "function": {b.G: lambda x, t: 1.0 * t},
+        "tuple": {(b.F, b.G): lambda x, t: np.array([0.0, t])},
+    }[form]
     try:
         problem = optimal_control(b.system, [b.F], 2.0, 11, sm.Integral(b.F ** 2, b.t),
                                   method=method, **_rest_to_rest(b))
         result = problem.solve(tol=1e-12)
+        simulated = result.simulate()
     finally:
         b.system.specifieds = {}
+    assert abs(simulated.states[-1, 0] - 1.0) < (1e-6 if method == "hermite_simpson" else 2e-2)
     if method == "hermite_simpson":     # exact on cubic states
         assert result.objective == pytest.approx(37 / 6, rel=1e-10)
         assert np.allclose(result.controls[b.F], 1.5 - 2.5 * result.times, atol=1e-8)

@@ -153,11 +153,12 @@ class OptimalControlProblem:
             self.control_bounds.append(_bound(bound, f"the bounds of the control {symbol}"))
         if not self.controls:
             raise OptimizeInputError("give at least one control (a specified symbol)")
+        given = self._given_inputs()
         self.known_inputs: dict = {}
         for s in specifieds:
             if s in self.controls:
                 continue
-            value = self.system.specifieds.get(s, 0.0)
+            value = given.get(s, 0.0)
             if isinstance(value, sm.Basic):
                 self.known_inputs[s] = value     # an expression of time, states, constants
                 continue
@@ -165,9 +166,36 @@ class OptimalControlProblem:
                 self.known_inputs[s] = float(value)
             except (TypeError, ValueError):
                 raise OptimizeInputError(
-                    f"the specified {s} is not a control, so it must be a number or a SymPy "
-                    f"expression (of time, the states and constants) in system.specifieds, "
-                    f"not {value!r}") from None
+                    f"the specified {s} is not a control, so it must be a number, a SymPy "
+                    f"expression (of time, the states and constants) or a function f(x, t) of "
+                    f"plain NumPy math in system.specifieds, not {value!r}") from None
+
+    def _given_inputs(self) -> dict:
+        """``system.specifieds`` one symbol at a time, functions traced into expressions.
+
+        A tuple key (``{(F, G): ...}``) is split; a function ``f(x, t)`` is
+        traced (:func:`multibody.codegen.tracing.trace_callable`) or refused.
+        """
+        from ..codegen.tracing import trace_callable
+
+        eom = self.equations
+        given: dict = {}
+        for key, value in self.system.specifieds.items():
+            symbols = tuple(key) if isinstance(key, tuple) else (key,)
+            if callable(value) and not isinstance(value, sm.Basic):
+                traced = trace_callable(value, tuple(eom.states), eom.time, len(symbols))
+                if traced is None:
+                    raise OptimizeInputError(
+                        f"the known input {key} is a function that cannot be traced into "
+                        "expressions (a branch, np.interp, ...): give it as a SymPy "
+                        "expression of time and the states")
+                values: list = list(traced)
+            elif len(symbols) > 1:
+                values = list(np.broadcast_to(np.asarray(value, dtype=object), len(symbols)))
+            else:
+                values = [value]
+            given.update(zip(symbols, values))
+        return given
 
     def _check_duration(self, duration: float | Bound) -> None:
         if isinstance(duration, (tuple, list)):

@@ -171,11 +171,9 @@ class OptimalControlResult:
         constants = dict(system.constants)
         constants.update(self.constants)
         system.constants = constants
-        specifieds = dict(system.specifieds)
-        for c in controls:
-            specifieds.pop(c, None)
-        # The known inputs as the problem used them (0.0 where none was given).
-        specifieds.update(self.problem.known_inputs)
+        # The known inputs as the problem used them (0.0 where none was given, functions
+        # as their traced expressions), and the controls found.
+        specifieds: dict = dict(self.problem.known_inputs)
         specifieds[key] = self.control_function()
         system.specifieds = specifieds
         system.initial_conditions = dict(zip(self.problem.states, self.states[0]))
