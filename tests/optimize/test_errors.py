@@ -40,6 +40,9 @@ def test_an_objective_with_symbols_the_model_lacks(block):
         _ok(block, objective=block.F ** 2)
     with pytest.raises(OptimizeInputError, match="integral over time"):
         _ok(block, objective=sm.Integral(block.F ** 2, block.x))
+    with pytest.raises(OptimizeInputError, match="must run over the whole motion"):
+        _ok(block, objective=sm.Integral(block.F ** 2, (block.t, 0, 1)))
+    assert _ok(block, objective=sm.Integral(block.F ** 2, (block.t, 0, 2))).solve().success
 
 
 def test_ends_that_contradict_the_bounds(block):

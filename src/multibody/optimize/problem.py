@@ -371,6 +371,12 @@ class OptimalControlProblem:
                     raise OptimizeInputError(
                         f"{integral} must be an integral over time {eom.time} (indefinite, or "
                         "from 0 to the duration)")
+                if len(limits[0]) == 3 and not (
+                        limits[0][1] == 0 and not self.free_duration
+                        and sm.Float(limits[0][2]) == sm.Float(self.duration)):
+                    raise OptimizeInputError(
+                        f"{integral} must run over the whole motion: give it without limits "
+                        "(Integral(g, t)), or from 0 to the (fixed) duration")
                 integrand += coefficient * integral.function
             if not objective.free_symbols and not objective.atoms(AppliedUndef):
                 raise OptimizeInputError(f"the objective {objective} is a constant")
