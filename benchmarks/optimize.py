@@ -34,6 +34,7 @@ The machine is shared: the load average is recorded with the figures.
 from __future__ import annotations
 
 import argparse
+import itertools
 import os
 import tempfile
 import time
@@ -291,6 +292,60 @@ def run_cart_multibody(repeats: int, mu: str = "monotone") -> dict:
             "build_warm": warm_build, **best}
 
 
+def block_system(k: float):
+    """A unit mass on a spring of stiffness k pushed by F: x'' = F - k x."""
+    from multibody import System
+
+    x, v, F = me.dynamicsymbols("x v F")
+    ks = sm.Symbol("k")
+    N = me.ReferenceFrame("N")
+    P = me.Point("O").locatenew("P", x * N.x)
+    P.set_vel(N, v * N.x)
+    kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+    kane.kanes_equations([me.Particle("p", P, 1)], [(P, (F - ks * x) * N.x)])
+    return System(kane, constants={ks: k}), x, v, F
+
+
+def spring_optimum(duration: float) -> float:
+    """The least ∫F² for x'' + x = F from rest at 0 to rest at 1: F = a cos t + b sin t."""
+    from scipy.integrate import quad
+
+    kernels = (lambda s: np.sin(duration - s), lambda s: np.cos(duration - s))
+    rows = [[quad(lambda s, f=f, k=k: k(s) * f(s), 0, duration, epsabs=1e-14)[0]
+             for f in (np.cos, np.sin)] for k in kernels]
+    a, b = np.linalg.solve(np.array(rows), [1.0, 0.0])
+    return quad(lambda s: (a * np.cos(s) + b * np.sin(s)) ** 2, 0, duration, epsabs=1e-14)[0]
+
+
+def orders() -> str:
+    """Objective error against nodes on the two closed-form optima, and the orders seen."""
+    from multibody.optimize import METHODS, optimal_control
+
+    nodes = (6, 11, 21, 41, 81)
+    lines = []
+    for k, exact, name in ((0.0, 12 / 8, "block move, x'' = F (exact 12 D²/T³ = 1.5)"),
+                           (1.0, spring_optimum(2.0), "on a spring, x'' = F - x")):
+        system, x, v, F = block_system(k)
+        lines += [f"{name}, D = 1 in T = 2: |objective - exact| at nodes "
+                  + ", ".join(map(str, nodes)) + " (orders: log2 of successive ratios)", "",
+                  "| method | " + " | ".join(map(str, nodes)) + " | orders |",
+                  "|---|" + "---:|" * (len(nodes) + 1)]
+        for method in METHODS:
+            errors = []
+            for n in nodes:
+                result = optimal_control(system, [F], 2.0, n,
+                                         sm.Integral(F ** 2, me.dynamicsymbols._t),
+                                         initial={x: 0, v: 0}, final={x: 1, v: 0},
+                                         method=method).solve(tol=1e-13)
+                errors.append(abs(result.objective - exact))
+            seen = ", ".join(f"{np.log2(a / b):.2f}" if b > 1e-12 else "exact"
+                             for a, b in itertools.pairwise(errors))
+            lines.append(f"| {method} | " + " | ".join(f"{e:.2e}" for e in errors)
+                         + f" | {seen} |")
+        lines.append("")
+    return "\n".join(lines)
+
+
 def table(rows: list[dict]) -> str:
     lines = [("| run | build (cold / warm) | solve wall | solve CPU | iterations | per iteration "
              "| in functions | objective | status |"),
@@ -348,6 +403,9 @@ def main() -> None:
         "",
         table(cart),
         "",
+        "## Convergence on closed-form optima (minimum ∫F² dt, rest to rest)",
+        "",
+        orders(),
         ("- build: opty's `Problem(...)` (its code generation, and for the Cython backend its "
         "compile); multibody's `optimal_control(...)` with an empty cache (cold: symbolic "
         "derivatives, C generation, compile) and again with the library cached (warm)."),
