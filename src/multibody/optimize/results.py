@@ -131,7 +131,8 @@ class OptimalControlResult:
         violation = np.maximum(problem.constraint_lower - g, 0) + \
             np.maximum(g - problem.constraint_upper, 0)
         eom = problem.equations
-        constants = dict(problem.system.constants)
+        # The numbers the problem was built with (the system's may have changed since).
+        constants = dict(zip(eom.constants, problem.constant_values.tolist()))
         constants.update(parts["constants"])
         trajectory = Trajectory(times=times, states=states, symbols=tuple(eom.states),
                                 constants=constants, coordinates=tuple(eom.coordinates),
@@ -168,9 +169,8 @@ class OptimalControlResult:
         system = copy.copy(self.problem.system)
         controls = self.problem.controls
         key = controls[0] if len(controls) == 1 else tuple(controls)
-        constants = dict(system.constants)
-        constants.update(self.constants)
-        system.constants = constants
+        assert self.trajectory is not None
+        system.constants = {**system.constants, **self.trajectory.constants}
         # The known inputs as the problem used them (0.0 where none was given, functions
         # as their traced expressions), and the controls found.
         specifieds: dict = dict(self.problem.known_inputs)
