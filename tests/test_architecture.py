@@ -115,6 +115,11 @@ FORBIDDEN = {
     "multibody.ensemble": ["multibody.system", "multibody.viz", "multibody.cli"],
     "multibody.model_numbers": ["multibody.system", "multibody.integrators",
                                 "multibody.analysis", "multibody.ensemble"],
+    # Design runs on the equations, the generated code and the integrators; the
+    # System hands it the model.
+    "multibody.optimize": ["multibody.system", "multibody.analysis", "multibody.ensemble",
+                           "multibody.viz", "multibody.plot", "multibody.cli",
+                           "multibody.pydy_api", "multibody.models"],
 }
 
 
@@ -140,11 +145,20 @@ def test_every_module_says_its_job(module):
         f"{path}: no docstring that says its job"
 
 
-def test_the_catalog_is_imported_only_from_above():
+#: Packages above the System's verbs: only who builds on them may import them.
+IMPORTED_ONLY_BY = {
     # The models build Systems and their scenes: a module below the System that
     # imported one would close a loop through everything.
-    allowed = ("multibody.models", "multibody.demos", "multibody.cli")
+    "multibody.models": ("multibody.demos", "multibody.cli"),
+    # Design is a verb of the System's (System.optimal_control) and of the command line.
+    "multibody.optimize": ("multibody.system", "multibody.cli"),
+}
+
+
+@pytest.mark.parametrize("package", sorted(IMPORTED_ONLY_BY))
+def test_a_package_above_the_system_is_imported_only_from_above(package):
+    allowed = (package, *IMPORTED_ONLY_BY[package])
     bad = sorted(f"{m} -> {t}" for m in GRAPH for t in GRAPH[m]
-                 if (t == "multibody.models" or t.startswith("multibody.models."))
+                 if (t == package or t.startswith(package + "."))
                  and not any(m == a or m.startswith(a + ".") for a in allowed))
     assert not bad, "\n".join(bad)

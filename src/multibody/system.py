@@ -10,7 +10,7 @@ and PyDy's ODE-function API :mod:`multibody.pydy_api`'s.
 from __future__ import annotations
 
 import difflib
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -31,6 +31,7 @@ if TYPE_CHECKING:
     import xarray as xr
 
     from .analysis import LinearModel
+    from .optimize import OptimalControlProblem
 
 __all__ = ["System"]
 
@@ -660,6 +661,66 @@ class System:
         from .analysis.points import constraint_residuals
 
         return constraint_residuals(self, times, states)
+
+    # -- design (multibody.optimize) ---------------------------------------------------
+
+    def optimal_control(self, controls: Mapping | Sequence, duration: float | tuple,
+                        nodes: int, objective: Any, initial: Mapping | None = None,
+                        final: Mapping | None = None, bounds: Mapping | None = None,
+                        path_constraints: Iterable | None = None,
+                        free_constants: Mapping | None = None,
+                        method: str | None = None) -> OptimalControlProblem:
+        """The controls that drive this system best: a direct collocation problem.
+
+        The equations are collocated in their implicit form (``M u' = f`` and
+        the kinematical equations) at ``nodes`` points over ``duration``; the
+        constraints, their sparse Jacobian and the exact sparse Hessian of the
+        Lagrangian are generated as C and compiled once. See
+        :func:`multibody.optimize.optimal_control` for every parameter.
+
+        Parameters
+        ----------
+        controls : dict or sequence
+            Specified symbols to find, ``{F: (lo, hi)}`` or ``[F, ...]``.
+        duration : float or (float, float)
+            The duration, or its bounds for a free one.
+        nodes : int
+            Nodes, both ends included.
+        objective : sympy expression or 'time'
+            ``Integral(g, t)``, an expression of the final state, their sum,
+            or ``'time'``.
+        initial, final, bounds : dict, optional
+            States (and controls, for ``bounds``) fixed or bounded at the
+            start, at the end, over the whole motion.
+        path_constraints : sequence, optional
+            Inequalities that hold at every node.
+        free_constants : dict, optional
+            ``{constant: (lo, hi)}`` to find as well.
+        method : str, optional
+            ``'hermite_simpson'`` (default), ``'trapezoid'``, ``'midpoint'``,
+            ``'backward_euler'``.
+
+        Returns
+        -------
+        multibody.optimize.OptimalControlProblem
+            ``solve(guess=None, **options)`` gives the controls, states,
+            objective and a :class:`~multibody.results.Trajectory`.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper(c=0.0, k=0.0)     # a unit mass, free
+        >>> x, v = sys.states; F = sys.specifieds_symbols[0]
+        >>> problem = sys.optimal_control([F], 2.0, 21, sm.Integral(F**2, me.dynamicsymbols._t),
+        ...                               initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> round(problem.solve(solver='scipy').objective, 6)   # 12 D**2 / T**3
+        1.5
+        """
+        from .optimize import optimal_control
+
+        return optimal_control(self, controls, duration, nodes, objective, initial, final,
+                               bounds, path_constraints, free_constants, method)
 
     def __repr__(self) -> str:
         states = ", ".join(symbol_name(s) for s in self._equations.states)  # in their order

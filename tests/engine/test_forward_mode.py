@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import sympy as sm
 
-from multibody.codegen.c_printer import _Derivatives, _Printer, common_subexpressions
+from multibody.codegen.c_printer import ArrayCPrinter, _Derivatives, common_subexpressions
 
 x, y, z = sm.symbols("x_0:3", real=True)
 NAMES = {x: "x[0]", y: "x[1]", z: "x[2]"}
@@ -50,7 +50,7 @@ def _c_value(text: str, point: np.ndarray) -> float:
 @pytest.mark.parametrize("expr", EXPRESSIONS, ids=str)
 def test_text_derivatives_equal_sympy(expr):
     rng = np.random.default_rng(3)
-    derivatives = _Derivatives(_Printer(dict(NAMES)))
+    derivatives = _Derivatives(ArrayCPrinter(dict(NAMES)))
     for symbol in (x, y, z):
         truth = expr.diff(symbol)
         text = derivatives.of(expr, symbol)

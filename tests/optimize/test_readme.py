@@ -10,7 +10,7 @@ README = Path(__file__).resolve().parents[2] / "README.md"
 
 def test_readme_swing_up_runs_and_reaches_the_top():
     blocks = re.findall(r"^```python\n(.*?)^```", README.read_text(), re.S | re.M)
-    (block,) = [b for b in blocks if "from multibody.optimize import optimal_control" in b]
+    (block,) = [b for b in blocks if "sys.optimal_control(" in b]
     names: dict = {}
     exec(compile(block, "README.md", "exec"), names)
     result = names["result"]

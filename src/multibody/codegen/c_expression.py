@@ -2,7 +2,7 @@
 
 :class:`FastPrinter` prints the node types the equations are mostly made of
 (sums, products, powers, numbers, symbols, elementary functions) directly;
-:class:`_Printer`, SymPy's C99 printer with the plain symbols named as array
+:class:`ArrayCPrinter`, SymPy's C99 printer with the plain symbols named as array
 elements (:func:`_names`), prints the rest and is what the sources use. A printer
 prints expressions only: the statements and functions around them are
 :mod:`multibody.codegen.c_printer`'s and :mod:`multibody.codegen.program_c`'s.
@@ -11,7 +11,7 @@ Examples
 --------
 >>> import sympy as sm
 >>> x, y = sm.symbols("x y")
->>> _Printer({x: "x[0]", y: "x[1]"}).doprint(sm.sin(x) * y**2 + 1)
+>>> ArrayCPrinter({x: "x[0]", y: "x[1]"}).doprint(sm.sin(x) * y**2 + 1)
 '1.0 + (x[1]*x[1])*sin(x[0])'
 """
 
@@ -23,7 +23,7 @@ from sympy.printing.precedence import precedence
 
 from ..equations import EquationsOfMotion
 
-__all__ = ["FastPrinter"]
+__all__ = ["ArrayCPrinter", "FastPrinter"]
 
 
 _FUNCTIONS = {sm.sin: "sin", sm.cos: "cos", sm.tan: "tan", sm.exp: "exp", sm.log: "log",
@@ -40,13 +40,13 @@ class FastPrinter:
     double literals and explicit parentheses, and hands anything else
     (``Piecewise``, ``sign``, ...) to the C99 printer (``fallback``, a
     function of the expression: default SymPy's own printing of
-    :class:`_Printer`).
+    :class:`ArrayCPrinter`).
     """
 
     def __init__(self, names: dict, fallback=None):
         self._names = names
         if fallback is None:
-            fallback = _Printer(names)._sympy_doprint
+            fallback = ArrayCPrinter(names)._sympy_doprint
         self._fallback_print = fallback
 
     def doprint(self, expr) -> str:
@@ -121,7 +121,7 @@ class FastPrinter:
         return self._fallback_print(expr)
 
 
-class _Printer(C99CodePrinter):
+class ArrayCPrinter(C99CodePrinter):
     """C99 printer that maps the plain symbols to array elements by a dict lookup.
 
     :meth:`doprint` prints the common node types (sums, products, powers,

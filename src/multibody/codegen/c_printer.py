@@ -35,7 +35,7 @@ import sympy as sm
 
 from ..dag import gc_paused
 from ..equations import EquationsOfMotion
-from .c_expression import _names, _Printer
+from .c_expression import ArrayCPrinter, _names
 from .prepared import Prepared, evaluate_targets, is_symmetric, prepare
 from .program_c import program_sources
 
@@ -69,7 +69,7 @@ def common_subexpressions(exprs: list, prefix: str) -> tuple[list, list]:
 
 
 def _function(name: str, params: str, args: str, targets: list[str], exprs: list[sm.Expr],
-              printer: _Printer, prefix: str, program: tuple | None = None) -> str:
+              printer: ArrayCPrinter, prefix: str, program: tuple | None = None) -> str:
     """C function ``name`` that assigns ``exprs`` to ``targets``, sharing work.
 
     The sharing is :func:`common_subexpressions`, or ``program``
@@ -195,13 +195,13 @@ def model_source(equations: EquationsOfMotion, flat: list[sm.Expr],
     if constants:
         constants_c = _function("mb_constants", "const double *p, double *k", "p, k",
                                 [f"k[{i}]" for i in range(len(constants))],
-                                list(constants.values()), _Printer(_names(eom)), "e")
+                                list(constants.values()), ArrayCPrinter(_names(eom)), "e")
     else:
         constants_c = "static void mb_constants(const double *p, double *k) { (void)p; (void)k; }\n"
     names = _names(eom, {k: f"k[{i}]" for i, k in enumerate(constants)})
     eval_c = _function("mb_eval", "double t, const double *x, const double *p, const double *k, "
                        "const double *r, double *kin, double *M, double *f",
-                       "t, x, p, k, r, kin, M, f", targets, exprs, _Printer(names), "c",
+                       "t, x, p, k, r, kin, M, f", targets, exprs, ArrayCPrinter(names), "c",
                        evaluation_program(prep))
     return "\n".join(head) + "\n" + constants_c + "\n" + eval_c
 
@@ -235,7 +235,7 @@ def jacobian_source(equations: EquationsOfMotion, flat: list[sm.Expr],
     program = residual_program(eom, prep, w)
     names = _names(eom, {wi: f"w[{i}]" for i, wi in enumerate(w)})
     names.update({k: f"k[{i}]" for i, k in enumerate(prep.constants)})
-    statements, arrays = forward_mode(outputs, targets, x, _Printer(names), program)
+    statements, arrays = forward_mode(outputs, targets, x, ArrayCPrinter(names), program)
     params = ("double t, const double *x, const double *p, const double *k, const double *r, "
               "const double *w, double *dk, double *dg")
     setup = [f"    memset(dk, 0, sizeof(double) * {max(n_q * n_x, 1)});",
@@ -347,7 +347,7 @@ class _Derivatives:
     and printed subexpressions are kept per node.
     """
 
-    def __init__(self, printer: _Printer):
+    def __init__(self, printer: ArrayCPrinter):
         self._printer = printer
         self._free: dict[int, frozenset] = {}
         self._text: dict[int, str] = {}
@@ -422,7 +422,7 @@ class _Derivatives:
 
 
 def forward_mode(outputs: list[sm.Expr], targets: list[tuple[str, int]], variables: list,
-                 printer: _Printer, program: tuple | None = None
+                 printer: ArrayCPrinter, program: tuple | None = None
                  ) -> tuple[list[str], list[tuple[str, int]]]:
     """C statements for the derivatives of ``outputs`` with respect to ``variables``.
 

@@ -69,9 +69,9 @@ def _is_custom(cls: type) -> bool:
 
 def _behaviour(node: sm.Basic) -> bytes:
     """What a node of a class from outside SymPy turns into in C (see the module docstring)."""
-    from .c_printer import _Printer
+    from .c_printer import ArrayCPrinter
 
-    printer = _Printer({})
+    printer = ArrayCPrinter({})
     printer._settings["strict"] = False  # a state x(t) among the arguments prints as x(t)
     cls = type(node)
     texts = [f"{cls.__module__}.{cls.__qualname__}"]

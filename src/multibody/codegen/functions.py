@@ -47,7 +47,7 @@ import sympy as sm
 
 from ..dag import gc_paused
 from ..equations import EquationsOfMotion
-from .c_expression import _names, _Printer
+from .c_expression import ArrayCPrinter, _names
 from .c_printer import _PRELUDE, _chunked, _function, forward_mode, model_source, residual_program
 from .fingerprint import cache_key, expression_digest, symbol_parts
 from .prepared import prepare
@@ -132,7 +132,7 @@ def _vector_source(name: str, exprs: list, names: dict) -> str:
     """``void name(t, x, xd, p, r, c, out)`` computing ``out[i] = exprs[i]``."""
     targets = [f"out[{i}]" for i in range(len(exprs))]
     body = _function(f"{name}_impl", _SIGNATURE, _ARGS, targets, list(exprs),
-                     _Printer(dict(names)), "v")
+                     ArrayCPrinter(dict(names)), "v")
     return body + f"\nvoid {name}({_SIGNATURE})\n{{\n    {name}_impl({_ARGS});\n}}\n"
 
 
@@ -141,7 +141,7 @@ def _jacobian_source(name: str, exprs: list, variables: list, names: dict) -> st
     """``int name(t, x, xd, p, r, c, out)``: d exprs/d variables, row-major, in ``out``."""
     n_v = len(variables)
     targets = [("out", i * n_v) for i in range(len(exprs))]
-    statements, arrays = forward_mode(list(exprs), targets, variables, _Printer(dict(names)))
+    statements, arrays = forward_mode(list(exprs), targets, variables, ArrayCPrinter(dict(names)))
     setup = [f"    memset(out, 0, sizeof(double) * {max(len(exprs) * n_v, 1)});"]
     return _chunked(name, _SIGNATURE, _ARGS, statements, arrays, heap=True, setup=setup)
 
@@ -255,7 +255,7 @@ def _jacobian_xr_source(equations: EquationsOfMotion, prep) -> str:
     targets = [("dk", i * n_z) for i in range(n_q)] + [("dg", i * n_z) for i in range(n_m)]
     names = _names(eom, {wi: f"w[{i}]" for i, wi in enumerate(w)})
     names.update({k: f"k[{i}]" for i, k in enumerate(prep.constants)})
-    statements, arrays = forward_mode(list(prep.kin) + g, targets, variables, _Printer(names),
+    statements, arrays = forward_mode(list(prep.kin) + g, targets, variables, ArrayCPrinter(names),
                                       residual_program(eom, prep, w))
     params = ("double t, const double *x, const double *p, const double *k, const double *r, "
               "const double *w, double *dk, double *dg")

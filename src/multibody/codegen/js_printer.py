@@ -56,7 +56,7 @@ class JSPrintError(ValueError):
     """An expression uses something JavaScript's ``Math`` cannot compute (named in the message)."""
 
 
-class _Printer(JavascriptCodePrinter):
+class ArrayCPrinter(JavascriptCodePrinter):
     """JavaScript printer: plain symbols to array elements; small integer powers as products."""
 
     def __init__(self, names: dict):
@@ -99,8 +99,8 @@ class _Printer(JavascriptCodePrinter):
         return " ".join(super()._print_Piecewise(expr).split())
 
 
-def _printer(names: dict) -> _Printer:
-    return _Printer(dict(names))
+def _printer(names: dict) -> ArrayCPrinter:
+    return ArrayCPrinter(dict(names))
 
 
 #: Up to this many temporaries a function keeps them in local constants;

@@ -40,7 +40,7 @@ import numpy as np
 import sympy as sm
 
 from ..codegen import cache
-from ..codegen.c_printer import _Printer, common_subexpressions
+from ..codegen.c_printer import ArrayCPrinter, common_subexpressions
 from ..codegen.compile import find_compiler
 from .collocation import Block
 
@@ -116,7 +116,7 @@ def derivatives(block: Block) -> BlockDerivatives:
 
 def _function(name: str, params: str, per_instance: list[str], targets: list[str],
               exprs: list, names: dict, prefix: str) -> str:
-    printer = _Printer(dict(names))
+    printer = ArrayCPrinter(dict(names))
     replacements, reduced = common_subexpressions(exprs, prefix) if exprs else ([], [])
     body = []
     for i, (symbol, expr) in enumerate(replacements):

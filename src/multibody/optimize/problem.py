@@ -174,9 +174,9 @@ class OptimalControlProblem:
         """``system.specifieds`` one symbol at a time, functions traced into expressions.
 
         A tuple key (``{(F, G): ...}``) is split; a function ``f(x, t)`` is
-        traced (:func:`multibody.codegen.tracing.trace_callable`) or refused.
+        traced (:func:`multibody.tracing.trace_callable`) or refused.
         """
-        from ..codegen.tracing import trace_callable
+        from ..tracing import trace_callable
 
         eom = self.equations
         given: dict = {}
