@@ -197,4 +197,5 @@ def warn_interrupted(outcome: Outcome) -> None:
 
     done = int(np.sum((outcome.code != NOT_RUN) & (outcome.code != STIFF)))
     warnings.warn(f"the sweep was stopped: {done} of {len(outcome.code)} runs finished; the "
-                  "others have the status 'not run'", RuntimeWarning, stacklevel=outside_multibody())
+                  "others have the status 'not run'", RuntimeWarning,
+                  stacklevel=outside_multibody())
