@@ -17,17 +17,16 @@ import ctypes
 import signal
 import threading
 import time
-import warnings
 from collections.abc import Callable
 from types import FrameType
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from ..errors import IntegrationError, outside_multibody
+from ..errors import IntegrationError
 from .c_runtime import _INPUT_FN, _LONG_MAX, _PROGRESS_FN, RunControl, _ptr, _Run
 from .failures import failure_message
-from .notices import StiffnessWarning, stiff_hint
+from .notices import stiff_hint, warn_stiff
 from .options import IntegrationOptions
 from .progress import CALL_INTERVAL, Progress
 from .scipy_ivp import integrate_scipy
@@ -207,13 +206,8 @@ def run_loop(engine: CEngine, times: np.ndarray, x0: np.ndarray, p: np.ndarray,
         guard.deliver()  # KeyboardInterrupt (or the user's own SIGINT handler)
     if status in (_OK, _EVENT_STOP):
         if stiffness == 2 and stats.get("stiff_at") is not None:
-            warnings.warn(
-                f"multibody: the problem looks stiff from t = {stats['stiff_at']:.6g} "
-                f"({method}'s steps are limited by stability: h times the largest "
-                f"eigenvalue reached {stats['stiff_h_rho']:.3g}; {stats['steps']} steps, "
-                f"{stats['evaluations']} evaluations). integrate(method='Radau') (or the "
-                "default 'auto', which switches by itself) is made for such problems.",
-                StiffnessWarning, stacklevel=outside_multibody())
+            warn_stiff(method, stats["stiff_at"], stats["stiff_h_rho"], stats["steps"],
+                       stats["evaluations"])
         # A terminal event: the outputs up to it.
         return out if status == _OK else out[:written].copy()
     # Nothing computed is lost: the outputs written go with the error.

@@ -1,6 +1,10 @@
 """Warnings the integrators give, and what a failure says when the problem looks stiff."""
 
-__all__ = ["StiffnessWarning", "stiff_hint"]
+import warnings
+
+from ..errors import outside_multibody
+
+__all__ = ["StiffnessWarning", "stiff_hint", "warn_stiff"]
 
 
 class StiffnessWarning(RuntimeWarning):
@@ -27,3 +31,18 @@ def stiff_hint(method: str, t: float, h_rho: float, since: bool = True) -> str:
             f"eigenvalue reached {h_rho:.3g}): "
             "method='Radau' is made for such problems (or the default 'auto', which "
             "switches to it by itself)")
+
+
+def warn_stiff(method: str, t: float, h_rho: float, steps: int,
+               evaluations: int | None = None) -> None:
+    """Warn that an explicit ``method`` finished a stiff problem the slow way.
+
+    Its steps were limited by stability from ``t`` on (``h rho`` reached
+    ``h_rho``); the warning names the user's line that ran it.
+    """
+    work = f"{steps} steps" + ("" if evaluations is None else f", {evaluations} evaluations")
+    warnings.warn(
+        f"multibody: the problem looks stiff from t = {t:.6g} ({method}'s steps are "
+        f"limited by stability: h times the largest eigenvalue reached {h_rho:.3g}; "
+        f"{work}). integrate(method='Radau') (or the default 'auto', which switches by "
+        "itself) is made for such problems.", StiffnessWarning, stacklevel=outside_multibody())

@@ -11,15 +11,14 @@ fires, else one :class:`StiffnessWarning` says so.
 from __future__ import annotations
 
 import time
-import warnings
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import IntegrationError, outside_multibody
+from ..errors import IntegrationError
 from .failures import describe_failure
-from .notices import StiffnessWarning, stiff_hint
+from .notices import stiff_hint, warn_stiff
 from .options import SCIPY_METHODS, IntegrationOptions
 from .progress import Progress
 from .stats import IntegrationStats
@@ -259,10 +258,5 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
                 wall_time=time.perf_counter() - began, switched_at=switched_at,
                 stiff_at=fired[0] if fired is not None else None))
     if fired is not None and not options.auto:
-        warnings.warn(
-            f"multibody: the problem looks stiff from t = {fired[0]:.6g} (SciPy's {name}'s "
-            f"steps are limited by stability: h times the largest eigenvalue reached "
-            f"{fired[1]:.3g}; {steps} steps). integrate(method='Radau') (or the default "
-            "'auto', which switches by itself) is made for such problems.",
-            StiffnessWarning, stacklevel=outside_multibody())
+        warn_stiff(f"SciPy's {name}", fired[0], fired[1], steps)
     return states
