@@ -20,6 +20,7 @@ from ..equations import symbol_name
 from ..errors import InputError, MissingConstantError
 from ..inputs import resolve_inputs
 from ..keys import names_of, resolve_key
+from ..model_numbers import checked_number
 from .compiled import AnalysedSystem, constraint_solver
 from .constraints import ConstraintSolver, Partition
 
@@ -74,15 +75,7 @@ def parse_point(point: Mapping | None, what: str, states: Iterable[sm.Basic],
     for key, value in point.items():
         named: Sequence[sm.Basic] = by_name.get(key, ()) if isinstance(key, str) else ()
         symbol = named[0] if len(named) == 1 else resolve_key(key, allowed, kind)
-        if isinstance(value, (bool, np.bool_, str, bytes)):
-            raise InputError(f"{what}[{key}] is {value!r}: not a number")
-        try:
-            number = float(value)
-        except (TypeError, ValueError) as error:
-            raise InputError(f"{what}[{key}] is {value!r}: not a number") from error
-        if not np.isfinite(number):
-            raise InputError(f"{what}[{key}] is {number}: not finite")
-        out[symbol] = number
+        out[symbol] = float(checked_number(what, key, value))
     return out
 
 

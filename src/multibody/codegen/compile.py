@@ -16,15 +16,17 @@ True
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shlex
 import shutil
 import subprocess
-import tempfile
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
+
+from .. import atomic
 
 __all__ = ["Compiler", "CompilerError", "find_compiler", "compiler_search", "DEFAULT_CFLAGS",
            "parallel_parts", "size_flags", "quick_compiler", "QUICK_FLAGS"]
@@ -178,19 +180,8 @@ def _probe(path: str, stamp: str) -> str | None:
     if version is not None:
         known = known if isinstance(known, dict) else {}
         known[key] = version
-        try:  # best effort, atomic: a reader never sees half a file
-            # A fresh name per writer (not per pid: threads share one).
-            descriptor, temporary = tempfile.mkstemp(prefix=".compilers-", suffix=".json",
-                                                     dir=record.parent)
-            try:
-                with os.fdopen(descriptor, "w") as stream:
-                    stream.write(json.dumps(known, indent=1))
-                os.replace(temporary, record)
-            except BaseException:
-                os.unlink(temporary)
-                raise
-        except OSError:
-            pass
+        with contextlib.suppress(OSError):  # best effort; a reader never sees half a file
+            atomic.write_text(record, json.dumps(known, indent=1))
     return version
 
 

@@ -31,10 +31,10 @@ False
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
 import os
-import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from functools import lru_cache
 from importlib import resources
@@ -42,6 +42,8 @@ from pathlib import Path
 
 import sympy as sm
 from sympy.core.function import AppliedUndef
+
+from .. import atomic
 
 __all__ = ["expression_digest", "cache_key", "package_digest"]
 
@@ -227,18 +229,8 @@ def package_digest() -> str:
     for name in sorted(files):
         h.update(f"{name}\0{files[name][2]}\0".encode())
     if record is not None and (changed or set(known) != set(files)):
-        try:  # best effort, atomic: a reader never sees half a file
-            descriptor, temporary = tempfile.mkstemp(prefix=".sources-", suffix=".json",
-                                                     dir=record.parent)
-            try:
-                with os.fdopen(descriptor, "w") as stream:
-                    stream.write(json.dumps(files))
-                os.replace(temporary, record)
-            except BaseException:
-                os.unlink(temporary)
-                raise
-        except OSError:
-            pass
+        with contextlib.suppress(OSError):  # best effort; a reader never sees half a file
+            atomic.write_text(record, json.dumps(files))
     return h.hexdigest()
 
 
