@@ -31,7 +31,7 @@ if TYPE_CHECKING:
     import xarray as xr
 
     from .analysis import LinearModel
-    from .optimize import OptimalControlProblem
+    from .optimize import IdentificationResult, OptimalControlProblem
 
 __all__ = ["System"]
 
@@ -721,6 +721,45 @@ class System:
 
         return optimal_control(self, controls, duration, nodes, objective, initial, final,
                                bounds, path_constraints, free_constants, method)
+
+    def identify(self, unknowns: Mapping, data: Any, times: Any, guess: Mapping | None = None,
+                 **options: Any) -> IdentificationResult:
+        """Constants (and initial states) fitted to measured states or outputs.
+
+        Single shooting: SciPy's ``least_squares`` on :meth:`integrate` of a
+        copy of this system; standard errors from ``(JᵀJ)⁻¹ σ²``. See
+        :func:`multibody.optimize.identify` for every parameter.
+
+        Parameters
+        ----------
+        unknowns : dict
+            ``{constant or state: (lo, hi)}``; a state stands for its initial value.
+        data : dict, pandas.DataFrame or numpy.ndarray
+            ``{state or output: samples}`` or ``times x states``; NaN is missing.
+        times : array_like
+            The sample times, strictly increasing.
+        guess : dict, optional
+            Starting values (default: the system's own, if within bounds).
+
+        Returns
+        -------
+        multibody.optimize.IdentificationResult
+            ``constants``, ``initial_conditions``, ``standard_errors``,
+            ``residuals``, ``success``, ...
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper(c=0.4, k=4.0)
+        >>> x = sys.integrate()[:, 0]
+        >>> fit = sys.identify({'k': (0.1, 20.0), 'x': (0.0, 2.0)}, {'x': x}, sys.times,
+        ...                    guess={'k': 2.0, 'x': 0.5})
+        >>> [round(v, 6) for v in fit.values.values()]
+        [4.0, 1.0]
+        """
+        from .optimize import identify
+
+        return identify(self, unknowns, data, times, guess, **options)
 
     def __repr__(self) -> str:
         states = ", ".join(symbol_name(s) for s in self._equations.states)  # in their order

@@ -4,7 +4,8 @@ Owns the collocation schemes (:mod:`.collocation`), the problem's
 variables, bounds and constraint layout (:mod:`.problem`), the generated C
 of its constraints, sparse Jacobian and exact sparse Hessian of the
 Lagrangian (:mod:`.c_problem`), the solvers (:mod:`.solvers`: IPOPT through
-cyipopt, SciPy's trust-constr) and the results (:mod:`.results`).
+cyipopt, SciPy's trust-constr), the results (:mod:`.results`) and parameter
+identification (:mod:`.identify`: constants and initial states fitted to data).
 
 It may import :mod:`multibody.equations`, :mod:`multibody.codegen`,
 :mod:`multibody.integrators` and :mod:`multibody.results`; nothing may
@@ -18,6 +19,7 @@ Examples
 """
 
 from .collocation import DEFAULT_METHOD, SCHEMES
+from .identify import IdentificationResult, identify
 from .problem import OptimalControlProblem, OptimizeInputError, optimal_control
 from .results import OptimalControlResult
 from .solvers import ipopt_available
@@ -26,4 +28,5 @@ from .solvers import ipopt_available
 METHODS = tuple(SCHEMES)
 
 __all__ = ["optimal_control", "OptimalControlProblem", "OptimalControlResult",
-           "OptimizeInputError", "METHODS", "DEFAULT_METHOD", "ipopt_available"]
+           "identify", "IdentificationResult", "OptimizeInputError", "METHODS",
+           "DEFAULT_METHOD", "ipopt_available"]
