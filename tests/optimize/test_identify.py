@@ -128,6 +128,22 @@ def test_a_start_before_the_first_sample(msd):
     assert fit.values[next(iter(fit.values))] == pytest.approx(4.0, rel=1e-6)
 
 
+def test_multiple_shooting_finds_what_single_shooting_misses(pendulum):
+    """A pendulum swinging from 2.8 rad for 30 s, g guessed 3: single shooting stalls."""
+    model = pendulum
+    system = model.system
+    system.specifieds = {model.T: 0.0}
+    system.initial_conditions = {model.theta: 2.8, model.omega: 0.0}
+    times = np.linspace(0.0, 30.0, 301)
+    system.times = times
+    noisy = system.integrate() + np.random.default_rng(5).normal(0.0, NOISE, (301, 2))
+    single = system.identify({"g": (0.5, 50.0)}, noisy, times, guess={"g": 3.0})
+    assert single.sigma > 100 * NOISE                  # a local minimum, far off
+    fit = system.identify({"g": (0.5, 50.0)}, noisy, times, guess={"g": 3.0}, segments=10)
+    assert fit.success and fit.sigma == pytest.approx(NOISE, rel=0.1)
+    assert abs(fit.values[model.g] - 9.81) < 4.0 * fit.standard_errors[model.g]
+
+
 @pytest.mark.parametrize("change, message", [
     (dict(unknowns={"kk": (0, 1)}), "'kk' is not a constant or state"),
     (dict(unknowns={"k": (5, 1)}), "bounds of k are (5, 1)"),
@@ -144,13 +160,14 @@ def test_a_start_before_the_first_sample(msd):
     (dict(times=np.zeros((101, 1))), "times must be 1-D"),
     (dict(start=1.0), "start = 1 is after the first sample time 0"),
     (dict(weights={"v": 1.0}), "weights['v']: v is not in the data"),
+    (dict(segments=1), "segments = 1 must be from 2 to the number of times - 1, 100"),
 ])
 def test_bad_input_is_named_before_any_work(msd, change, message, monkeypatch):
     system, times, exact = msd
     calls = []
     monkeypatch.setattr(type(system), "integrate", lambda *a, **k: calls.append(1))
     arguments = dict(unknowns={"k": (0.1, 20.0)}, data={"x": exact}, times=times, guess=None)
-    options = {key: change.pop(key) for key in ("start", "weights") if key in change}
+    options = {key: change.pop(key) for key in ("start", "weights", "segments") if key in change}
     arguments.update(change)
     with pytest.raises(OptimizeInputError) as error:
         identify(system, **arguments, **options)

@@ -13,7 +13,7 @@ from __future__ import annotations
 import copy
 import math
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,6 +26,9 @@ from ..results import Trajectory
 from .problem import OptimizeInputError
 
 __all__ = ["identify", "IdentificationResult"]
+
+#: How much more a continuity defect of multiple shooting weighs than a data residual.
+DEFECT_WEIGHT = 1.0
 
 
 @dataclass
@@ -192,10 +195,91 @@ def _guess(system: Any, symbols: list, is_state: list, lo: np.ndarray, hi: np.nd
     return x0
 
 
+def _multiple_shooting(system: Any, trial: Any, symbols: list, is_state: list, lo: np.ndarray,
+                       hi: np.ndarray, x0: np.ndarray, t: np.ndarray, run_times: np.ndarray,
+                       measured: np.ndarray, scale: np.ndarray, columns: list,
+                       state_columns: dict, segments: int, signals: Callable,
+                       options: Mapping) -> np.ndarray:
+    """The unknowns fitted by multiple shooting (a start for single shooting).
+
+    Variables: the unknowns, then the states at the start of segments 1..S-1.
+    Residuals: each segment's samples (its last sample is the next one's
+    first), then the continuity defects (a segment's end minus the next
+    one's start states), weighted :data:`DEFECT_WEIGHT` / (the state's data weight).
+    """
+    n_x, n_p = len(system.states), len(symbols)
+    cuts = np.unique(np.linspace(0, t.size - 1, segments + 1).round().astype(int))
+    n_s = cuts.size - 1
+    own_ics = dict(system.initial_conditions)
+    # Segment starts: the measured states where there is a sample, else the guess's motion.
+    for symbol, state, value in zip(symbols, is_state, x0):
+        (trial.initial_conditions if state else trial.constants)[symbol] = float(value)
+    trial.times = run_times
+    _, guessed = signals(run_times.size - t.size)
+    z0 = guessed[cuts[1:-1]].copy()
+    for j, c in enumerate(columns):
+        if c in state_columns:
+            samples = measured[cuts[1:-1], j]
+            z0[:, state_columns[c]] = np.where(np.isfinite(samples), samples,
+                                               z0[:, state_columns[c]])
+    defect_weight = np.ones(n_x)
+    for j, c in enumerate(columns):
+        if c in state_columns:
+            defect_weight[state_columns[c]] = DEFECT_WEIGHT / scale[j]
+    masks = [np.isfinite(measured[cuts[s]:cuts[s + 1] + (s == n_s - 1)]) for s in range(n_s)]
+
+    def residuals(v: np.ndarray) -> np.ndarray:
+        parts, ends = [], []
+        for symbol, state, value in zip(symbols, is_state, v[:n_p]):
+            if not state:
+                trial.constants[symbol] = float(value)
+        z = v[n_p:].reshape(n_s - 1, n_x)
+        for s in range(n_s):
+            seg = t[cuts[s]:cuts[s + 1] + 1]
+            if s == 0:
+                trial.initial_conditions = own_ics
+                for symbol, state, value in zip(symbols, is_state, v[:n_p]):
+                    if state:
+                        trial.initial_conditions[symbol] = float(value)
+                times = run_times[:run_times.size - t.size + seg.size]
+            else:
+                trial.initial_conditions = dict(zip(system.states, map(float, z[s - 1])))
+                times = seg
+            trial.times = times
+            model, states = signals(times.size - seg.size)
+            rows = slice(0, seg.size - 1 + (s == n_s - 1))
+            data = measured[cuts[s]:cuts[s] + seg.size - 1 + (s == n_s - 1)]
+            parts.append(((model[rows] - data) / scale)[masks[s]])
+            ends.append(states[-1])
+        defects = (np.array(ends[:-1]) - z) * defect_weight
+        return np.concatenate(parts + [defects.ravel()])
+
+    # Which residual depends on which variable: the finite differences perturb together
+    # the segment states that share no residual.
+    counts = [int(m.sum()) for m in masks]
+    n_rows = sum(counts) + (n_s - 1) * n_x
+    sparsity = np.zeros((n_rows, n_p + (n_s - 1) * n_x), dtype=bool)
+    sparsity[:, :n_p] = True
+    first = np.concatenate([[0], np.cumsum(counts)])
+    defect0 = sum(counts)
+    for s in range(1, n_s):
+        cols = slice(n_p + (s - 1) * n_x, n_p + s * n_x)
+        sparsity[first[s]:first[s + 1], cols] = True
+        sparsity[defect0 + (s - 1) * n_x:defect0 + s * n_x, cols] = True   # z_s in defect s-1
+        if s < n_s - 1:
+            sparsity[defect0 + s * n_x:defect0 + (s + 1) * n_x, cols] = True  # end of s
+    start = np.concatenate([x0, z0.ravel()])
+    fit = least_squares(residuals, start, bounds=(np.r_[lo, np.full(z0.size, -np.inf)],
+                                                  np.r_[hi, np.full(z0.size, np.inf)]),
+                        jac_sparsity=sparsity, **{"x_scale": "jac", **options})
+    trial.initial_conditions = own_ics
+    return np.clip(fit.x[:n_p], lo, hi)
+
+
 def identify(system: Any, unknowns: Mapping, data: Any, times: Any, guess: Mapping | None = None,
              *, weights: Mapping | None = None, start: float | None = None,
-             rtol: float | None = None, atol: float | None = None,
-             **least_squares_options: Any) -> IdentificationResult:
+             segments: int | None = None, rtol: float | None = None,
+             atol: float | None = None, **least_squares_options: Any) -> IdentificationResult:
     """Fit constants (and initial states) of ``system`` to measured motion.
 
     Parameters
@@ -220,6 +304,13 @@ def identify(system: Any, unknowns: Mapping, data: Any, times: Any, guess: Mappi
         level, to compare signals in different units); default 1.
     start : float, optional
         The time the initial states hold at (default ``times[0]``).
+    segments : int, optional
+        Multiple shooting first, for long or unstable motions a guess sends
+        far off: the times cut into this many segments, each integrated from
+        states of its own (started from the measured states, else from the
+        guess's motion) tied to its neighbours' ends by penalized
+        continuity defects; single shooting then finishes from there (and
+        gives the standard errors). Systems without constraints only.
     rtol, atol : float, optional
         The integrator's tolerances (default 1e-9).
     **least_squares_options
@@ -266,10 +357,17 @@ def identify(system: Any, unknowns: Mapping, data: Any, times: Any, guess: Mappi
     t0 = t[0] if start is None else float(start)
     if t0 > t[0]:
         raise OptimizeInputError(f"start = {t0:g} is after the first sample time {t[0]:g}")
+    if segments is not None:
+        equations = system.equations
+        if len(equations.configuration_constraints) or len(equations.velocity_constraints):
+            raise OptimizeInputError("segments= (multiple shooting) is for systems without "
+                                     "constraints: a segment's free states would violate them")
+        if not 2 <= int(segments) <= t.size - 1:
+            raise OptimizeInputError(f"segments = {segments} must be from 2 to the number of "
+                                     f"times - 1, {t.size - 1}")
 
     trial = copy.copy(system)      # the user's system keeps its own numbers
     run_times = t if t0 == t[0] else np.concatenate([[t0], t])
-    trial.times = run_times
     state_columns = {symbol_name(s): i for i, s in enumerate(system.states)}
     mask = np.isfinite(measured)
     observed = measured[mask]
@@ -277,23 +375,33 @@ def identify(system: Any, unknowns: Mapping, data: Any, times: Any, guess: Mappi
 
     integrations = [0]
 
-    def simulate(x: np.ndarray) -> np.ndarray:
+    def signals(skip: int) -> tuple[np.ndarray, np.ndarray]:
+        """Integrate ``trial``: the data's signals and the states, after ``skip`` rows."""
         integrations[0] += 1
-        for symbol, state, value in zip(symbols, is_state, x):
-            (trial.initial_conditions if state else trial.constants)[symbol] = float(value)
-        states = trial.integrate(rtol=rtol, atol=atol, progress=False)[run_times.size - t.size:]
+        states = trial.integrate(rtol=rtol, atol=atol, progress=False)[skip:]
         if any(c not in state_columns for c in columns):
             results = trial.results
             return np.column_stack([
                 states[:, state_columns[c]] if c in state_columns
-                else np.asarray(results[c])[run_times.size - t.size:] for c in columns])
-        return states[:, [state_columns[c] for c in columns]]
+                else np.asarray(results[c])[skip:] for c in columns]), states
+        return states[:, [state_columns[c] for c in columns]], states
+
+    def simulate(x: np.ndarray) -> np.ndarray:
+        for symbol, state, value in zip(symbols, is_state, x):
+            (trial.initial_conditions if state else trial.constants)[symbol] = float(value)
+        trial.times = run_times
+        return signals(run_times.size - t.size)[0]
+
+    began = time.perf_counter()
+    if segments is not None:
+        x0 = _multiple_shooting(system, trial, symbols, is_state, lo, hi, x0, t, run_times,
+                                measured, scale, columns, state_columns, int(segments),
+                                signals, least_squares_options)
 
     def residuals(x: np.ndarray) -> np.ndarray:
         return (simulate(x)[mask] - observed) / weight
 
     options = {"x_scale": "jac", **least_squares_options}
-    began = time.perf_counter()
     fit = least_squares(residuals, x0, bounds=(lo, hi), **options)
     wall = time.perf_counter() - began
 
