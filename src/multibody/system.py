@@ -727,8 +727,9 @@ class System:
         """Constants (and initial states) fitted to measured states or outputs.
 
         Single shooting: SciPy's ``least_squares`` on :meth:`integrate` of a
-        copy of this system; standard errors from ``(JᵀJ)⁻¹ σ²``. See
-        :func:`multibody.optimize.identify` for every parameter.
+        copy of this system (``segments=N``: multiple shooting first); standard
+        errors from ``(JᵀJ)⁻¹ σ²``. See :func:`multibody.optimize.identify` for
+        every parameter.
 
         Parameters
         ----------

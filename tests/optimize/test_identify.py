@@ -173,3 +173,11 @@ def test_bad_input_is_named_before_any_work(msd, change, message, monkeypatch):
         identify(system, **arguments, **options)
     assert message in str(error.value)
     assert not calls
+
+
+def test_data_and_unknowns_by_symbol(msd):
+    system, times, exact = msd
+    x = system.states[0]
+    k = next(s for s in system.constants_symbols if str(s) == "k")
+    fit = identify(system, {k: (0.1, 20.0)}, {x: exact}, times, guess={k: 3.0})
+    assert list(fit.constants) == [k] and fit.constants[k] == pytest.approx(4.0, rel=1e-6)
