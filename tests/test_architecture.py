@@ -120,6 +120,10 @@ FORBIDDEN = {
     "multibody.optimize": ["multibody.system", "multibody.analysis", "multibody.ensemble",
                            "multibody.viz", "multibody.plot", "multibody.cli",
                            "multibody.pydy_api", "multibody.models"],
+    # opty's API is a front of the optimizer's, for the user alone.
+    "multibody.opty": ["multibody.system", "multibody.analysis", "multibody.ensemble",
+                       "multibody.viz", "multibody.plot", "multibody.cli",
+                       "multibody.pydy_api", "multibody.models"],
 }
 
 
@@ -150,8 +154,11 @@ IMPORTED_ONLY_BY = {
     # The models build Systems and their scenes: a module below the System that
     # imported one would close a loop through everything.
     "multibody.models": ("multibody.demos", "multibody.cli"),
-    # Design is a verb of the System's (System.optimal_control) and of the command line.
-    "multibody.optimize": ("multibody.system", "multibody.cli"),
+    # Design is a verb of the System's (System.optimal_control) and of the command line,
+    # and the machinery behind opty's API.
+    "multibody.optimize": ("multibody.system", "multibody.cli", "multibody.opty"),
+    # opty's API is for the user's scripts: nothing in multibody imports it.
+    "multibody.opty": (),
 }
 
 

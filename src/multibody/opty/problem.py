@@ -182,7 +182,7 @@ class ConstraintCollocator:
                 raise OptyInputError(f"the instance constraint {what}: its time {arg} is not "
                                      "a number")
             position = float(arg) / float(h)
-        node = int(round(position))
+        node = round(position)
         if abs(position - node) > 1e-6 * max(1.0, abs(position)) or \
                 not 0 <= node < self.num_nodes:
             raise OptyInputError(f"the instance constraint {what}: time {arg} is not at a node "
@@ -280,7 +280,7 @@ class Problem:
 
     def _build(self) -> None:
         c = self.collocator
-        t, n, N = c.time_symbol, c.num_states, c.num_nodes
+        t, n = c.time_symbol, c.num_states
         known_r, unknown_r = c.known_input_trajectories, c.unknown_input_trajectories
         p_free = c.unknown_parameters
         free_h = c.free_duration
