@@ -14,8 +14,8 @@ import sympy.physics.mechanics as me
 
 pytest.importorskip("cyipopt")
 
-from multibody.opty import OptyInputError, Problem, create_objective_function  # noqa: E402
-from multibody.opty.utils import parse_free  # noqa: E402
+from multibody.opty import OptyInputError, Problem, create_objective_function
+from multibody.opty.utils import parse_free
 
 
 def _swing_up(integration_method="backward euler", objective=None):
@@ -187,7 +187,7 @@ def _cart():
     fr, frstar = KM.kanes_equations(bodies, loads=loads)
     eom = kd.col_join(fr + frstar)
     h = sm.symbols('h')
-    state_symbols = tuple((*q_ind, *u_ind))
+    state_symbols = tuple((*q_ind, *u_ind))  # noqa: C409 (the script as opty wrote it)
     target_angle = np.pi/2.0
     num_nodes = 300
     duration = (num_nodes - 1) * h
