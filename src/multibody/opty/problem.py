@@ -224,7 +224,8 @@ class Problem:
         parameters and a free interval.
     integration_method : {'backward euler', 'midpoint'}
     backend : str
-        Accepted; there is one (compiled C) path.
+        Accepted; there is one (compiled C) path (as are ``tmp_dir``,
+        ``parallel`` and ``show_compile_output``).
 
     Examples
     --------
@@ -241,7 +242,10 @@ class Problem:
                  time_symbol: sm.Symbol | None = None, tmp_dir: Any = None,
                  integration_method: str = "backward euler", parallel: bool = False,
                  bounds: Mapping | None = None, show_compile_output: bool = False,
-                 backend: str = "cython", **unused: Any) -> None:
+                 backend: str = "cython", **unsupported: Any) -> None:
+        if unsupported:
+            raise TypeError(f"Problem() got arguments multibody.opty does not support: "
+                            f"{', '.join(sorted(unsupported))}")
         t = me.dynamicsymbols._t if time_symbol is None else time_symbol
         self.collocator = ConstraintCollocator(
             equations_of_motion, state_symbols, num_nodes, node_time_interval,
