@@ -150,8 +150,10 @@ IMPORTED_ONLY_BY = {
     # The models build Systems and their scenes: a module below the System that
     # imported one would close a loop through everything.
     "multibody.models": ("multibody.demos", "multibody.cli"),
-    # Design is a verb of the System's (System.optimal_control) and of the command line.
-    "multibody.optimize": ("multibody.system", "multibody.cli"),
+    # Design is a verb of the System's (System.optimal_control) and of the command line;
+    # the catalog's problems and the demos build on it.
+    "multibody.optimize": ("multibody.system", "multibody.cli", "multibody.models",
+                           "multibody.demos"),
 }
 
 

@@ -22,6 +22,11 @@ See what the compiled-model cache holds, or empty it::
     multibody cache info
     multibody cache clear
 
+Find the controls that drive a model best: a file whose ``build_problem()``
+returns an optimal control problem (``System.optimal_control``)::
+
+    multibody optimize my_problem.py --out optimal --nodes 201
+
 Sweep a model file's constants or initial states (results as netCDF)::
 
     multibody sweep my_model.py --set k=40:80:9 --set c=5,10,20 --out study
@@ -34,6 +39,7 @@ from __future__ import annotations
 
 import argparse
 import importlib.util
+import inspect
 import sys as _sys
 import time
 import traceback
@@ -73,6 +79,38 @@ returning a multibody.viz.Scene of that system, animation.html is written too
 """
 
 
+OPTIMIZE_FILE_HELP = """\
+A problem file is a Python file that defines a function (by default
+build_problem) returning a multibody.optimize.OptimalControlProblem, the
+value of System.optimal_control(...). With --nodes or --method the function is
+called with nodes= or method= (so it must take them); without, with nothing:
+
+    from multibody.models.problems import pendulum_swing_up as build_problem
+    from multibody.models.problems import scene as build_scene
+
+`multibody optimize FILE` solves it (IPOPT) and writes optimal.csv (time, the
+states and the controls at the nodes), optimization.png (states, controls,
+constraint violations, objective per iteration) and resimulated.png (the found
+controls re-integrated, over the found states) to --out. If the file also
+defines build_scene(result), returning a multibody.viz.Scene of the motion,
+motion.html is written too (one self-contained page that works offline).
+A problem the solver does not solve is reported (exit status 1) after its
+files are written.
+"""
+
+
+def _nodes(text: str) -> int:
+    """``--nodes``: a whole number of at least 2 (both ends are nodes)."""
+    try:
+        nodes = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
+    if nodes < 2:
+        raise argparse.ArgumentTypeError(f"{nodes}: give at least 2 nodes (both ends are "
+                                         "nodes)")
+    return nodes
+
+
 def _force_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true",
                         help="write into an --out folder that holds files multibody did not "
@@ -86,6 +124,12 @@ def _integration_options(parser: argparse.ArgumentParser) -> None:
     group.add_argument("--method", choices=list(METHODS), help="integration method")
     group.add_argument("--rtol", type=float, help="relative tolerance")
     group.add_argument("--atol", type=float, help="absolute tolerance")
+
+
+def _collocation_methods() -> tuple[str, ...]:
+    from .optimize.collocation import SCHEMES
+
+    return tuple(SCHEMES)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -106,11 +150,13 @@ def _parser() -> argparse.ArgumentParser:
                     "Carvallo-Whipple bicycle with the benchmark parameters: its eigenvalues "
                     "against speed, the weave and capsize speeds, simulations at 5 m/s "
                     "(stable) and 3 m/s (the weave grows) and an animation.")
-    demo.add_argument("name", nargs="?", default="seed", choices=("seed", "bicycle"),
-                      help="which demo (default: seed)")
+    demo.add_argument("name", nargs="?", default="seed",
+                      choices=("seed", "bicycle", "optimize"),
+                      help="which demo (default: seed); optimize: opty's pendulum swing-up "
+                           "solved, its figures and optimal motion")
     demo.add_argument("--out", type=Path, default=None,
-                      help="folder for the outputs (default: ./multibody-demo, or "
-                           "./bicycle-demo)")
+                      help="folder for the outputs (default: ./multibody-demo, "
+                           "./bicycle-demo or ./optimize-demo)")
     demo.add_argument("--no-video", dest="video", action="store_false",
                       help="do not write animation.mp4 (written where a browser is available)")
     _force_option(demo)
@@ -155,6 +201,20 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--final", action="store_true",
                        help="keep only each run's final state")
     _integration_options(sweep)
+    optimize = commands.add_parser(
+        "optimize", help="solve a problem file's optimal control problem",
+        description=OPTIMIZE_FILE_HELP, formatter_class=argparse.RawDescriptionHelpFormatter)
+    optimize.add_argument("model", type=Path, help="Python file defining the problem function")
+    optimize.add_argument("--function", default="build_problem",
+                          help="name of the function returning the problem (default: "
+                               "build_problem)")
+    optimize.add_argument("--out", type=Path, default=Path("multibody-optimize"),
+                          help="folder for the outputs (default: ./multibody-optimize)")
+    _force_option(optimize)
+    optimize.add_argument("--nodes", type=_nodes, help="collocation nodes (at least 2), "
+                                                        "passed to the function as nodes=")
+    optimize.add_argument("--method", choices=_collocation_methods(),
+                          help="collocation method, passed to the function as method=")
     cache = commands.add_parser(
         "cache", help="the compiled-model cache: what it holds, or empty it",
         description="Compiled models are kept in $MULTIBODY_CACHE_DIR (default "
@@ -168,14 +228,12 @@ class CommandError(Exception):
     """A mistake the command reports in one line (exit status 1)."""
 
 
-def _load_model(path: Path, function: str):
-    """The configured System of a model file, and its build_scene function if any.
+def _load_module(path: Path):
+    """A model file, imported as a module.
 
     The file's folder is put first on ``sys.path``, so the file can import a
     module beside it.
     """
-    from .system import System
-
     if not path.is_file():
         raise CommandError(f"no model file at {path}")
     folder = str(path.resolve().parent)
@@ -191,6 +249,14 @@ def _load_model(path: Path, function: str):
     module = importlib.util.module_from_spec(spec)
     _sys.modules[name] = module
     spec.loader.exec_module(module)
+    return module
+
+
+def _load_model(path: Path, function: str):
+    """The configured System of a model file, and its build_scene function if any."""
+    from .system import System
+
+    module = _load_module(path)
     build = getattr(module, function, None)
     if not callable(build):
         raise CommandError(f"{path} defines no function {function}() "
@@ -372,10 +438,12 @@ def _run(args) -> int:
         return _cache(args.action)
     if args.command == "sweep":
         return _sweep(args)
+    if args.command == "optimize":
+        return _optimize(args)
     start = time.perf_counter()
     if args.command == "demo":
-        args.out = args.out or Path("multibody-demo" if args.name == "seed"
-                                    else "bicycle-demo")
+        args.out = args.out or Path({"seed": "multibody-demo", "bicycle": "bicycle-demo",
+                                     "optimize": "optimize-demo"}[args.name])
     if args.command == "run" and not args.model.is_file():   # before --out is made
         raise CommandError(f"no model file at {args.model}")
     _check_out(args.out, args.force)
@@ -384,6 +452,10 @@ def _run(args) -> int:
 
         bicycle_demo(args.out)
         return 0
+    if args.command == "demo" and args.name == "optimize":
+        from .demos import optimize_demo
+
+        return 0 if optimize_demo(args.out).success else 1
     options = {name: getattr(args, name) for name in ("method", "rtol", "atol")
                if getattr(args, name) is not None}
     if args.command == "demo":
@@ -397,6 +469,70 @@ def _run(args) -> int:
         system, build_scene = _load_model(args.model, args.function)
     return _simulate(system, build_scene, args.out, time.perf_counter() - start, options,
                      args.video, getattr(args, "angles", None))
+
+
+def _optimize(args) -> int:
+    """Solve a problem file's problem and write its files; 1 if the solver did not solve it."""
+    from .optimize import OptimalControlProblem
+    from .optimize.files import save_outputs
+
+    if not args.model.is_file():                             # before --out is made
+        raise CommandError(f"no model file at {args.model}")
+    module = _load_module(args.model)
+    build = getattr(module, args.function, None)
+    if not callable(build):
+        raise CommandError(f"{args.model} defines no function {args.function}() "
+                           "(see 'multibody optimize --help')")
+    options = {name: getattr(args, name) for name in ("nodes", "method")
+               if getattr(args, name) is not None}
+    try:
+        inspect.signature(build).bind(**options)
+    except TypeError:
+        given = ", ".join(f"--{name}" for name in options)
+        raise CommandError(f"{args.function}() in {args.model} does not take "
+                           f"{', '.join(f'{n}=' for n in options)}, which {given} "
+                           "passes to it") from None
+    except ValueError:                           # a builtin without a signature: try it
+        pass
+    start = time.perf_counter()
+    problem = build(**options)
+    if not isinstance(problem, OptimalControlProblem):
+        raise CommandError(f"{args.function}() in {args.model} returned "
+                           f"{type(problem).__name__}, not an optimal control problem "
+                           "(System.optimal_control(...))")
+    setup = time.perf_counter() - start
+    _check_out(args.out, args.force)
+    start = time.perf_counter()
+    result = problem.solve()
+    seconds = time.perf_counter() - start
+    build_scene = getattr(module, "build_scene", None)
+    scene_error = None
+    scene = None
+    if callable(build_scene):
+        try:
+            scene = build_scene(result)
+        except Exception as error:  # reported below, after what was written
+            scene_error = error
+    written = save_outputs(result, args.out, scene)
+    print(f"{problem!r}")
+    print(f"  setup (description to compiled problem) {setup:.2f} s; solve {seconds:.2f} s, "
+          f"{result.iterations} iterations")
+    print(f"  objective {result.objective:.10g}; duration {result.duration:g} s; largest "
+          f"constraint violation {result.max_violation:.1e}")
+    print("  final state:")
+    for symbol, value in zip(problem.states, result.states[-1]):
+        print(f"    {symbol_name(symbol):>8} = {value: .6f}")
+    for path in written:
+        print(f"  wrote {path}")
+    status = 0
+    if scene_error is not None:
+        print(f"multibody: no motion.html: build_scene failed: {_one_line(scene_error)}",
+              file=_sys.stderr)
+        status = 1
+    if not result.success:
+        print(f"multibody: not solved: {result.message}", file=_sys.stderr)
+        status = 1
+    return status
 
 
 def _sweep(args) -> int:

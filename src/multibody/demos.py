@@ -1,4 +1,4 @@
-"""Demonstrations run by ``multibody demo NAME``: the bicycle benchmark.
+"""Demonstrations run by ``multibody demo NAME``: the bicycle benchmark, the optimal swing-up.
 
 :func:`bicycle_demo` derives the Carvallo-Whipple bicycle
 (:mod:`multibody.models.whipple_bicycle`), linearizes it upright over a
@@ -8,18 +8,23 @@ simulates it at 5 m/s (self-stable: a 0.5 rad/s push in roll decays) and at
 3 m/s (below the weave speed: from a 0.01 rad/s push the weave grows until a
 terminal event at 60 degrees of lean),
 and writes an animation of the stable run.
+
+:func:`optimize_demo` solves opty's pendulum swing-up
+(:func:`multibody.models.problems.pendulum_swing_up`) and writes its figures,
+its states and controls and its optimal motion's page.
 """
 
 from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from .atomic import atomic_path
 
-__all__ = ["bicycle_demo", "lean_steer_matrix", "weave_and_capsize_speeds"]
+__all__ = ["bicycle_demo", "lean_steer_matrix", "optimize_demo", "weave_and_capsize_speeds"]
 
 #: The states of the benchmark's linear model, in its order.
 LEAN_STEER = ("q4", "q7", "u4", "u7")
@@ -136,6 +141,34 @@ def bicycle_demo(out: Path, model=None) -> list[Path]:
     for path in written:
         print(f"  wrote {path}")
     return written
+
+
+def optimize_demo(out: Path, nodes: int = 101) -> Any:
+    """Solve the pendulum swing-up and write its files to ``out``; the result.
+
+    Hermite–Simpson at ``nodes`` nodes from opty's random guess (normal, seed
+    0): ``optimal.csv``, ``optimization.png``, ``resimulated.png`` and
+    ``motion.html`` (:func:`multibody.optimize.files.save_outputs`).
+    """
+    from .models.problems import pendulum_swing_up, scene
+    from .optimize.files import save_outputs
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    start = time.perf_counter()
+    problem = pendulum_swing_up(nodes=nodes)
+    setup = time.perf_counter() - start
+    start = time.perf_counter()
+    result = problem.solve(np.random.default_rng(0).normal(size=problem.n_variables))
+    print(f"pendulum swing-up, {problem!r}")
+    print(f"  setup {setup:.2f} s; solve {time.perf_counter() - start:.2f} s, "
+          f"{result.iterations} iterations: {result.message}")
+    print(f"  least effort (integral of T^2) {result.objective:.8g} (the local optimum "
+          "9.31395 at many nodes); the found torque re-integrated ends "
+          f"{result.gap():.1e} from the found states")
+    for path in save_outputs(result, out, scene(result)):
+        print(f"  wrote {path}")
+    return result
 
 
 def _save(fig, path: Path) -> Path:
