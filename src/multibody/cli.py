@@ -99,18 +99,6 @@ files are written.
 """
 
 
-def _nodes(text: str) -> int:
-    """``--nodes``: a whole number of at least 2 (both ends are nodes)."""
-    try:
-        nodes = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a whole number") from None
-    if nodes < 2:
-        raise argparse.ArgumentTypeError(f"{nodes}: give at least 2 nodes (both ends are "
-                                         "nodes)")
-    return nodes
-
-
 def _force_option(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true",
                         help="write into an --out folder that holds files multibody did not "
@@ -211,7 +199,7 @@ def _parser() -> argparse.ArgumentParser:
     optimize.add_argument("--out", type=Path, default=Path("multibody-optimize"),
                           help="folder for the outputs (default: ./multibody-optimize)")
     _force_option(optimize)
-    optimize.add_argument("--nodes", type=_nodes, help="collocation nodes (at least 2), "
+    optimize.add_argument("--nodes", type=int, help="collocation nodes (at least 2), "
                                                         "passed to the function as nodes=")
     optimize.add_argument("--method", choices=_collocation_methods(),
                           help="collocation method, passed to the function as method=")
@@ -476,6 +464,8 @@ def _optimize(args) -> int:
     from .optimize import OptimalControlProblem
     from .optimize.files import save_outputs
 
+    if args.nodes is not None and args.nodes < 2:
+        raise CommandError(f"--nodes {args.nodes}: give at least 2 nodes (both ends are nodes)")
     if not args.model.is_file():                             # before --out is made
         raise CommandError(f"no model file at {args.model}")
     module = _load_module(args.model)

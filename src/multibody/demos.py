@@ -164,7 +164,7 @@ def optimize_demo(out: Path, nodes: int = 101) -> Any:
     print(f"  setup {setup:.2f} s; solve {time.perf_counter() - start:.2f} s, "
           f"{result.iterations} iterations: {result.message}")
     print(f"  least effort (integral of T^2) {result.objective:.8g} (the local optimum "
-          "9.31395 at many nodes); the found torque re-integrated ends "
+          "9.31395 at many nodes); the found torque re-integrated stays within "
           f"{result.gap():.1e} from the found states")
     for path in save_outputs(result, out, scene(result)):
         print(f"  wrote {path}")
