@@ -12,8 +12,8 @@ import pytest
 
 pytest.importorskip("cyipopt")
 
-from multibody.cli import main  # noqa: E402
-from multibody.models.problems import (  # noqa: E402
+from multibody.cli import main
+from multibody.models.problems import (
     cart_double_pendulum_upright,
     pendulum_swing_up,
     scene,

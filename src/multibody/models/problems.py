@@ -197,12 +197,13 @@ def scene(result: OptimalControlResult, simulated: bool | None = None,
     if simulated is None:
         simulated = result.gap() < 1e-2
     if simulated:
-        samples = max(2, int(round(result.duration * frames_per_second)) + 1)
+        samples = max(2, round(result.duration * frames_per_second) + 1)
         trajectory = result.simulate(samples=samples)
         times, states = trajectory.times, trajectory.states
     else:
         times, states = result.times, result.states
-    constants = {s: v for s, v in result.trajectory.constants.items()}
+    assert result.trajectory is not None
+    constants = dict(result.trajectory.constants)
     symbols = list(result.problem.states)
     by_name = {str(s): s for s in constants}
     N = me.ReferenceFrame("N")
