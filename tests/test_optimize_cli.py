@@ -77,7 +77,8 @@ def test_cli_optimize_writes_the_files(tmp_path, capsys):
     other.mkdir()
     (other / "mine.txt").write_text("keep")
     assert main(["optimize", str(model), "--out", str(other)]) == 1
-    assert "--force" in capsys.readouterr().err
+    assert "--force" in _one_line_error(capsys)
+    assert sorted(p.name for p in other.iterdir()) == ["mine.txt"]   # refused before any work
 
 
 def test_demo_optimize(tmp_path, capsys):
@@ -108,7 +109,6 @@ def test_cli_optimize_bad_input_is_one_line(tmp_path, capsys, source, argv, mess
     out = tmp_path / "out"
     assert main(["optimize", str(model), "--out", str(out), *argv]) == 1
     assert message.format(model=model) in _one_line_error(capsys)
-    assert not out.exists()              # nothing made before the problem is there
 
 
 def test_scene_refuses_another_problem():

@@ -468,6 +468,7 @@ def _optimize(args) -> int:
         raise CommandError(f"--nodes {args.nodes}: give at least 2 nodes (both ends are nodes)")
     if not args.model.is_file():                             # before --out is made
         raise CommandError(f"no model file at {args.model}")
+    _check_out(args.out, args.force)                         # before any work
     module = _load_module(args.model)
     build = getattr(module, args.function, None)
     if not callable(build):
@@ -491,7 +492,6 @@ def _optimize(args) -> int:
                            f"{type(problem).__name__}, not an optimal control problem "
                            "(System.optimal_control(...))")
     setup = time.perf_counter() - start
-    _check_out(args.out, args.force)
     start = time.perf_counter()
     result = problem.solve()
     seconds = time.perf_counter() - start
