@@ -154,9 +154,10 @@ IMPORTED_ONLY_BY = {
     # The models build Systems and their scenes: a module below the System that
     # imported one would close a loop through everything.
     "multibody.models": ("multibody.demos", "multibody.cli"),
-    # Design is a verb of the System's (System.optimal_control) and of the command line,
-    # and the machinery behind opty's API.
-    "multibody.optimize": ("multibody.system", "multibody.cli", "multibody.opty"),
+    # Design is a verb of the System's (System.optimal_control) and of the command line;
+    # the catalog's problems, the demos and opty's API build on it.
+    "multibody.optimize": ("multibody.system", "multibody.cli", "multibody.models",
+                           "multibody.demos", "multibody.opty"),
     # opty's API is for the user's scripts: nothing in multibody imports it.
     "multibody.opty": (),
 }
