@@ -5,7 +5,7 @@ variables, bounds and constraint layout (:mod:`.problem`), the generated C
 of its constraints, sparse Jacobian and exact sparse Hessian of the
 Lagrangian (:mod:`.c_problem`), the solvers (:mod:`.solvers`: IPOPT through
 cyipopt, SciPy's trust-constr), the results (:mod:`.results`) and parameter
-identification (:mod:`.identify`: constants and initial states fitted to data).
+identification (:mod:`.identification`: constants and initial states fitted to data).
 
 It may import :mod:`multibody.equations`, :mod:`multibody.codegen`,
 :mod:`multibody.integrators` and :mod:`multibody.results`; nothing may
@@ -19,7 +19,7 @@ Examples
 """
 
 from .collocation import DEFAULT_METHOD, SCHEMES
-from .identify import IdentificationResult, identify
+from .identification import IdentificationResult, identify
 from .problem import OptimalControlProblem, OptimizeInputError, optimal_control
 from .results import OptimalControlResult
 from .solvers import ipopt_available
