@@ -1,8 +1,15 @@
 import os
+import signal
 
 os.environ.setdefault("MPLBACKEND", "Agg")
 
 import pytest
+
+# A run started in the background by a shell without job control (`make test &`,
+# nohup) inherits SIGINT ignored, and multibody rightly leaves an ignored Ctrl-C
+# ignored; the tests that press Ctrl-C need Python's own handler.
+if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+    signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(autouse=True)
