@@ -22,13 +22,12 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from other_user import OTHER, as_other, wait_for
 
 from multibody.codegen import cache
 from multibody.codegen.c_engine import CEngine
 from multibody.codegen.compile import find_compiler
 from multibody.models import mass_spring_damper
-
-OTHER = 65534  # nobody / nogroup
 
 PLANTED_C = r"""
 #include <stdio.h>
@@ -77,46 +76,6 @@ def _world_folder():
     return base
 
 
-def _as_other(function, *args, wait=True):
-    """Run ``function(*args)`` in a forked child as user and group 65534.
-
-    Returns the child's exit status (0: it returned), or with ``wait=False``
-    its process id (for :func:`_wait`).
-    """
-    pid = os.fork()
-    if pid == 0:  # the child: only system calls from here on
-        status = 1
-        try:
-            os.setgroups([])
-            os.setgid(OTHER)
-            os.setuid(OTHER)
-            function(*args)
-            status = 0
-        except BaseException:
-            import traceback
-
-            traceback.print_exc()
-        finally:
-            os._exit(status)
-    if not wait:
-        return pid
-    status = _wait(pid, 60)
-    assert status == 0, "the other user's part failed (see stderr)"
-    return status
-
-
-def _wait(pid, timeout):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        done, status = os.waitpid(pid, os.WNOHANG)
-        if done:
-            return os.waitstatus_to_exitcode(status)
-        time.sleep(0.01)
-    os.kill(pid, 9)
-    os.waitpid(pid, 0)
-    raise AssertionError(f"the other user's process {pid} did not finish in {timeout} s")
-
-
 def _plant(root, key, library):
     """Write an entry for ``key`` (folders, model.so, a matching manifest) under ``root``."""
     data = Path(library).read_bytes()
@@ -146,7 +105,7 @@ def test_a_library_planted_in_a_group_writable_cache_never_loads(tmp_path, monke
         root.mkdir()
         os.chown(root, 0, OTHER)
         os.chmod(root, 0o2775)
-        _as_other(_plant, root, key, library)
+        assert as_other(_plant, root, key, library) == 0, "the other user's part failed"
         assert (root / key[:2] / key / "model.so").stat().st_uid == OTHER
 
         monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(root))
@@ -267,12 +226,12 @@ def test_swapping_the_cache_folder_never_loads_a_planted_library(tmp_path, monke
                               capture_output=True, text=True, timeout=300)
         assert warm.returncode == 0, warm.stderr
         assert stat.S_IMODE(root.stat().st_mode) == 0o700 and root.stat().st_uid == 0
-        _as_other(_plant, parent / "evil", key, library)
+        assert as_other(_plant, parent / "evil", key, library) == 0, "the other user failed"
 
         stop, count = base / "stop", base / "count"
         count.touch()
         os.chown(count, OTHER, OTHER)
-        swapper = _as_other(_swap, parent, stop, 60, count, wait=False)
+        swapper = as_other(_swap, parent, stop, 60, count, wait=False)
         try:
             counts = []
             for _ in range(2):
@@ -283,7 +242,7 @@ def test_swapping_the_cache_folder_never_loads_a_planted_library(tmp_path, monke
                 counts.append(tuple(map(int, victim.stdout.split())))
         finally:
             stop.touch()
-            assert _wait(swapper, 30) == 0
+            assert wait_for(swapper, 30) == 0
         assert int(count.read_text()) > 0
         assert sum(loads for loads, _, _ in counts) > 0
         assert not marker.exists()

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from other_user import OTHER, as_other
 
 from multibody.codegen import cache, staged
 from multibody.codegen import compile as compile_module
@@ -234,7 +235,6 @@ def test_the_stiff_methods_library_is_staged_too(fresh_cache, gate):
 
 # -- the background swap honours the cache's trust checks (issues 17 item 5 + 18 items 2, 3) --
 
-OTHER = 65534  # nobody / nogroup
 
 PLANTED_C = r"""
 #include <stdio.h>
@@ -265,34 +265,6 @@ def _write_entry(entry: Path, key: str, data: bytes) -> None:
         {"key": key, "size": len(data), "sha256": hashlib.sha256(data).hexdigest()}))
     for name in ("model.so", "manifest.json"):
         os.chmod(entry / name, 0o600)
-
-
-def _as_other(function, *args):
-    """Run ``function(*args)`` in a forked child as user and group 65534; its exit status."""
-    pid = os.fork()
-    if pid == 0:  # the child: only system calls from here on
-        status = 1
-        try:
-            os.setgroups([])
-            os.setgid(OTHER)
-            os.setuid(OTHER)
-            function(*args)
-            status = 0
-        except BaseException:
-            import traceback
-
-            traceback.print_exc()
-        finally:
-            os._exit(status)
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        done, status = os.waitpid(pid, os.WNOHANG)
-        if done:
-            return os.waitstatus_to_exitcode(status)
-        time.sleep(0.01)
-    os.kill(pid, 9)
-    os.waitpid(pid, 0)
-    raise AssertionError("the other user's process did not finish in 60 s")
 
 
 def _replace_published(root: Path, key: str, planted: Path) -> None:
@@ -333,7 +305,7 @@ def test_an_optimized_library_planted_by_another_user_is_never_swapped_in(fresh_
         os.chown(stage, OTHER, OTHER)
         marker = base / "marker"
         data = _planted_library(base, marker, key)
-        assert _as_other(_write_entry, stage / key, key, data) == 0
+        assert as_other(_write_entry, stage / key, key, data) == 0
         assert (stage / key / "model.so").stat().st_uid == OTHER
         _replace_published(fresh_cache, key, stage / key)
         _refused_then_rebuilt(engine, key, marker, fresh_cache, gate)
