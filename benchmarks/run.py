@@ -84,7 +84,7 @@ NOTES = """## How to read it
   build (PyDy's is not repeated, = cold, when the first took over 10 s).
 - rhs: the function the integrator calls (PyDy's generated `rhs(x, t, r, p)`,
   which calls the seed's input function; multibody's `Engine.rhs` with the
-  input plan's values, through `System._prepare`/`System._engine`).
+  input plan's values, through `System._prepare`).
 - integrate: `integrate()` with the code built; PyDy: `odeint`, rtol = atol =
   1.49e-8 (its defaults); multibody: its defaults, `method='auto'` (DOP853 at
   rtol = atol = 1e-9). "integrate, RK45": the seed with `method='RK45'` at the
