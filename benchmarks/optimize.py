@@ -39,7 +39,6 @@ import os
 import tempfile
 import time
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import sympy as sm
@@ -51,23 +50,11 @@ DURATION = 10.0
 
 
 def pendulum():
-    """The pendulum as a multibody System (Kane's method)."""
-    from multibody import System
+    """The pendulum as a multibody System (the catalog's, Kane's method)."""
+    from multibody.models.problems import pendulum_model
 
-    theta, omega, T = me.dynamicsymbols("theta omega T")
-    m, g, d, I = sm.symbols("m g d I")
-    N = me.ReferenceFrame("N")
-    A = N.orientnew("A", "Axis", (theta, N.z))
-    A.set_ang_vel(N, omega * N.z)
-    O = me.Point("O")
-    O.set_vel(N, 0)
-    P = O.locatenew("P", -d * A.y)
-    P.v2pt_theory(O, N, A)
-    body = me.RigidBody("b", P, A, m, (me.inertia(A, 0, 0, I - m * d ** 2), P))
-    kane = me.KanesMethod(N, [theta], [omega], kd_eqs=[theta.diff() - omega])
-    kane.kanes_equations([body], [(P, -m * g * N.y), (A, T * N.z)])
-    system = System(kane, constants={m: 1.0, g: 9.81, d: 1.0, I: 1.0})
-    return system, theta, omega, T
+    model = pendulum_model()
+    return model.system, model.theta, model.omega, model.T
 
 
 def opty_problem(backend: str):
@@ -94,15 +81,13 @@ def guess() -> np.ndarray:
     return np.random.default_rng(0).normal(size=3 * NODES)
 
 
-def run_opty(backend: str, repeats: int) -> dict:
-    start = time.perf_counter()
-    problem = opty_problem(backend)
-    build = time.perf_counter() - start
+def opty_row(problem, make_guess, repeats: int, backend: str, build: float) -> dict:
+    """The best of ``repeats`` solves of an opty problem from ``make_guess()``: a table row."""
     best = None
     for _ in range(repeats):
         problem.obj_value = []
         wall, cpu = time.perf_counter(), time.process_time()
-        _, info = problem.solve(guess())
+        _, info = problem.solve(make_guess())
         wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
         row = {"wall": wall, "cpu": cpu, "iterations": len(problem.obj_value) - 1,
                "objective": info["obj_val"], "status": info["status"]}
@@ -111,6 +96,13 @@ def run_opty(backend: str, repeats: int) -> dict:
     assert best is not None
     return {"name": f"opty 1.5, {backend} backend (limited-memory Hessian)", "build": build,
             "build_warm": None, "functions": None, **best}
+
+
+def run_opty(backend: str, repeats: int) -> dict:
+    start = time.perf_counter()
+    problem = opty_problem(backend)
+    build = time.perf_counter() - start
+    return opty_row(problem, guess, repeats, backend, build)
 
 
 class _Timed:
@@ -177,35 +169,10 @@ CART_NODES = 300
 
 
 def cart_model():
-    """opty's gallery double pendulum on a cart (its script's model, par_map and ends)."""
-    N, A1, A2 = sm.symbols("N A1, A2", cls=me.ReferenceFrame)
-    t = me.dynamicsymbols._t
-    O, P1, P2, P3 = sm.symbols("O P1 P2 P3", cls=me.Point)
-    O.set_vel(N, 0)
-    q1, q2, q3, u1, u2, u3, F = me.dynamicsymbols("q1 q2 q3 u1 u2 u3 F")
-    lx, m1, m2, m3, g, iZZ1, iZZ2 = sm.symbols("lx, m1, m2, m3 g, iZZ1, iZZ2")
-    A1.orient_axis(N, q2, N.z)
-    A1.set_ang_vel(N, u2 * N.z)
-    A2.orient_axis(N, q3, N.z)
-    A2.set_ang_vel(N, u3 * N.z)
-    P1.set_pos(O, q1 * N.x)
-    P2.set_pos(P1, lx * A1.x)
-    P2.v2pt_theory(P1, N, A1)
-    P3.set_pos(P2, lx * A2.x)
-    P3.v2pt_theory(P2, N, A2)
-    bodies = [me.Particle("P1a", P1, m1),
-              me.RigidBody("P2a", P2, A1, m2, (me.inertia(A1, 0, 0, iZZ1), P2)),
-              me.RigidBody("P3a", P3, A2, m3, (me.inertia(A2, 0, 0, iZZ2), P3))]
-    loads = [(P1, F * N.x - m1 * g * N.y), (P2, -m2 * g * N.y), (P3, -m3 * g * N.y)]
-    kd = sm.Matrix([q1.diff(t) - u1, q2.diff(t) - u2, q3.diff(t) - u3])
-    kane = me.KanesMethod(N, q_ind=[q1, q2, q3], u_ind=[u1, u2, u3], kd_eqs=kd)
-    fr, frstar = kane.kanes_equations(bodies, loads=loads)
-    par_map = {lx: 2.0, m1: 1.0, m2: 1.0, m3: 1.0, g: 9.81, iZZ1: 2.0, iZZ2: 2.0}
-    initial = {q1: 0.0, q2: -np.pi / 2, q3: -np.pi / 2, u1: 0.0, u2: 0.0, u3: 0.0}
-    final = {q2: np.pi / 2, q3: np.pi / 2, u1: 0.0, u2: 0.0, u3: 0.0}
-    return SimpleNamespace(kane=kane, eom=kd.col_join(fr + frstar), t=t, F=F,
-                           states=(q1, q2, q3, u1, u2, u3), par_map=par_map,
-                           initial=initial, final=final)
+    """opty's gallery double pendulum on a cart (the catalog's: its par_map, eom and ends)."""
+    from multibody.models.problems import cart_double_pendulum_model
+
+    return cart_double_pendulum_model()
 
 
 def cart_guess() -> np.ndarray:
@@ -236,19 +203,7 @@ def run_cart_opty(backend: str, repeats: int) -> dict:
                       backend=backend)
     problem.add_option("print_level", 0)
     build = time.perf_counter() - start
-    best = None
-    for _ in range(repeats):
-        problem.obj_value = []
-        wall, cpu = time.perf_counter(), time.process_time()
-        _, info = problem.solve(cart_guess())
-        wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
-        row = {"wall": wall, "cpu": cpu, "iterations": len(problem.obj_value) - 1,
-               "objective": info["obj_val"], "status": info["status"]}
-        if best is None or wall < best["wall"]:
-            best = row
-    assert best is not None
-    return {"name": f"opty 1.5, {backend} backend (limited-memory Hessian)", "build": build,
-            "build_warm": None, "functions": None, **best}
+    return opty_row(problem, cart_guess, repeats, backend, build)
 
 
 def run_cart_multibody(repeats: int, mu: str = "monotone") -> dict:

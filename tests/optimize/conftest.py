@@ -1,4 +1,4 @@
-"""The optimal control tests' models: a block (on a spring, k) and opty's pendulum."""
+"""The optimal control tests' models: a block (on a spring, k) and the catalog's pendulum."""
 
 from types import SimpleNamespace
 
@@ -7,6 +7,7 @@ import sympy as sm
 import sympy.physics.mechanics as me
 
 from multibody import System
+from multibody.models.problems import pendulum_model
 
 
 def block_model(k: float = 0.0) -> SimpleNamespace:
@@ -21,25 +22,6 @@ def block_model(k: float = 0.0) -> SimpleNamespace:
     kane.kanes_equations([me.Particle("p", P, m)], [(P, (F + G - ks * x) * N.x)])
     system = System(kane, constants={m: 1.0, ks: k})
     return SimpleNamespace(system=system, x=x, v=v, F=F, G=G, m=m, k=ks, t=me.dynamicsymbols._t)
-
-
-def pendulum_model() -> SimpleNamespace:
-    """opty's swing-up pendulum: I θ'' + m g d sin θ = T, I = m = d = 1, g = 9.81."""
-    theta, omega, T = me.dynamicsymbols("theta omega T")
-    m, g, d, I = sm.symbols("m g d I")
-    N = me.ReferenceFrame("N")
-    A = N.orientnew("A", "Axis", (theta, N.z))
-    A.set_ang_vel(N, omega * N.z)
-    O = me.Point("O")
-    O.set_vel(N, 0)
-    P = O.locatenew("P", -d * A.y)
-    P.v2pt_theory(O, N, A)
-    body = me.RigidBody("b", P, A, m, (me.inertia(A, 0, 0, I - m * d ** 2), P))
-    kane = me.KanesMethod(N, [theta], [omega], kd_eqs=[theta.diff() - omega])
-    kane.kanes_equations([body], [(P, -m * g * N.y), (A, T * N.z)])
-    system = System(kane, constants={m: 1.0, g: 9.81, d: 1.0, I: 1.0})
-    return SimpleNamespace(system=system, theta=theta, omega=omega, T=T, m=m, g=g, d=d, I=I,
-                           t=me.dynamicsymbols._t)
 
 
 @pytest.fixture

@@ -8,47 +8,18 @@ satisfy opty's own constraints and be no worse.
 import numpy as np
 import pytest
 import sympy as sm
-import sympy.physics.mechanics as me
 
-from multibody import System
+from multibody.models.problems import cart_double_pendulum_model
 from multibody.optimize import optimal_control
 
 NODES = 300
 
 
-def _model():
-    N, A1, A2 = sm.symbols("N A1, A2", cls=me.ReferenceFrame)
-    t = me.dynamicsymbols._t
-    O, P1, P2, P3 = sm.symbols("O P1 P2 P3", cls=me.Point)
-    O.set_vel(N, 0)
-    q1, q2, q3, u1, u2, u3, F = me.dynamicsymbols("q1 q2 q3 u1 u2 u3 F")
-    lx, m1, m2, m3, g, iZZ1, iZZ2 = sm.symbols("lx, m1, m2, m3 g, iZZ1, iZZ2")
-    A1.orient_axis(N, q2, N.z)
-    A1.set_ang_vel(N, u2 * N.z)
-    A2.orient_axis(N, q3, N.z)
-    A2.set_ang_vel(N, u3 * N.z)
-    P1.set_pos(O, q1 * N.x)
-    P2.set_pos(P1, lx * A1.x)
-    P2.v2pt_theory(P1, N, A1)
-    P3.set_pos(P2, lx * A2.x)
-    P3.v2pt_theory(P2, N, A2)
-    bodies = [me.Particle("P1a", P1, m1),
-              me.RigidBody("P2a", P2, A1, m2, (me.inertia(A1, 0, 0, iZZ1), P2)),
-              me.RigidBody("P3a", P3, A2, m3, (me.inertia(A2, 0, 0, iZZ2), P3))]
-    loads = [(P1, F * N.x - m1 * g * N.y), (P2, -m2 * g * N.y), (P3, -m3 * g * N.y)]
-    kd = sm.Matrix([q1.diff(t) - u1, q2.diff(t) - u2, q3.diff(t) - u3])
-    kane = me.KanesMethod(N, q_ind=[q1, q2, q3], u_ind=[u1, u2, u3], kd_eqs=kd)
-    fr, frstar = kane.kanes_equations(bodies, loads=loads)
-    par_map = {lx: 2.0, m1: 1.0, m2: 1.0, m3: 1.0, g: 9.81, iZZ1: 2.0, iZZ2: 2.0}
-    return kane, kd.col_join(fr + frstar), t, F, (q1, q2, q3, u1, u2, u3), par_map
-
-
 def test_double_pendulum_on_a_cart_in_least_time_beside_opty():
-    kane, eom, t, F, states, par_map = _model()
-    q1, q2, q3, u1, u2, u3 = states
-    initial = {q1: 0.0, q2: -np.pi / 2, q3: -np.pi / 2, u1: 0.0, u2: 0.0, u3: 0.0}
-    final = {q2: np.pi / 2, q3: np.pi / 2, u1: 0.0, u2: 0.0, u3: 0.0}
-    problem = optimal_control(System(kane, constants=par_map), {F: (-150, 150)},
+    model = cart_double_pendulum_model()
+    eom, t, F, states, par_map = model.eom, model.t, model.F, model.states, model.par_map
+    q1, initial, final = states[0], model.initial, model.final
+    problem = optimal_control(model.system, {F: (-150, 150)},
                               (1e-6, float(NODES - 1)), NODES, "time", initial=initial,
                               final=final, bounds={q1: (-5, 5)}, method="backward_euler")
     guess = np.zeros(7 * NODES + 1)          # the gallery script's first guess

@@ -17,6 +17,7 @@ Examples
 
 from __future__ import annotations
 
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -26,7 +27,8 @@ import sympy.physics.mechanics as me
 from ..optimize import OptimalControlProblem, OptimalControlResult
 from ..system import System
 
-__all__ = ["pendulum_swing_up", "cart_double_pendulum_upright", "scene"]
+__all__ = ["pendulum_swing_up", "cart_double_pendulum_upright", "scene", "pendulum_model",
+           "cart_double_pendulum_model"]
 
 #: opty's objective for the swing-up at 501 nodes with backward Euler (its gallery).
 SWING_UP_OPTIMUM = 15.64155362
@@ -34,7 +36,22 @@ SWING_UP_OPTIMUM = 15.64155362
 CART_LEAST_TIME = 299 * 0.0074267048
 
 
-def _pendulum() -> tuple[System, Any]:
+def pendulum_model() -> SimpleNamespace:
+    """The swing-up's pendulum: ``I θ'' + m g d sin θ = T``, ``I = m = d = 1``, ``g = 9.81``.
+
+    Returns
+    -------
+    types.SimpleNamespace
+        ``system`` (a :class:`~multibody.System`, the constants set), ``kane``,
+        the states ``theta``, ``omega``, the torque ``T`` and the constants
+        ``m, g, d, I``.
+
+    Examples
+    --------
+    >>> model = pendulum_model()
+    >>> model.system.states
+    [theta(t), omega(t)]
+    """
     theta, omega, T = me.dynamicsymbols("theta omega T")
     m, g, d, I = sm.symbols("m g d I")
     N = me.ReferenceFrame("N")
@@ -48,7 +65,8 @@ def _pendulum() -> tuple[System, Any]:
     kane = me.KanesMethod(N, [theta], [omega], kd_eqs=[theta.diff() - omega])
     kane.kanes_equations([bob], [(P, -m * g * N.y), (A, T * N.z)])
     system = System(kane, constants={m: 1.0, g: 9.81, d: 1.0, I: 1.0})
-    return system, (theta, omega, T)
+    return SimpleNamespace(system=system, kane=kane, theta=theta, omega=omega, T=T, m=m, g=g,
+                           d=d, I=I, t=me.dynamicsymbols._t)
 
 
 def pendulum_swing_up(nodes: int = 101, method: str | None = None,
@@ -89,15 +107,31 @@ def pendulum_swing_up(nodes: int = 101, method: str | None = None,
     >>> [str(s) for s in problem.states], [str(c) for c in problem.controls]
     (['theta(t)', 'omega(t)'], ['T(t)'])
     """
-    system, (theta, omega, T) = _pendulum()
-    t = me.dynamicsymbols._t
-    return system.optimal_control({T: (-2.0, 2.0)}, duration, nodes, sm.Integral(T ** 2, t),
+    model = pendulum_model()
+    theta, omega, T, t = model.theta, model.omega, model.T, model.t
+    return model.system.optimal_control({T: (-2.0, 2.0)}, duration, nodes, sm.Integral(T ** 2, t),
                                   initial={theta: 0.0, omega: 0.0},
                                   final={theta: np.pi, omega: 0.0}, method=method)
 
 
-def _cart() -> tuple[System, tuple]:
-    """opty's gallery double pendulum on a cart: angles from ``N.x``, ``-π/2`` hanging."""
+def cart_double_pendulum_model() -> SimpleNamespace:
+    """opty's gallery double pendulum on a cart: angles from ``N.x``, ``-π/2`` hanging.
+
+    Returns
+    -------
+    types.SimpleNamespace
+        ``system`` (the constants set: ``par_map``, as opty's script names
+        them), ``kane``, ``states`` ``(q1, q2, q3, u1, u2, u3)``, the push
+        ``F``, ``eom`` (opty's implicit form: the kinematical equations over
+        ``fr + frstar``), ``t``, and the ends of the upright problem
+        (``initial``, hanging at rest; ``final``, upright at rest).
+
+    Examples
+    --------
+    >>> model = cart_double_pendulum_model()
+    >>> model.eom.shape, len(model.states)
+    ((6, 1), 6)
+    """
     N, A1, A2 = sm.symbols("N A1 A2", cls=me.ReferenceFrame)
     O, P1, P2, P3 = sm.symbols("O P1 P2 P3", cls=me.Point)
     O.set_vel(N, 0)
@@ -119,9 +153,14 @@ def _cart() -> tuple[System, tuple]:
     loads = [(P1, F * N.x - m1 * g * N.y), (P2, -m2 * g * N.y), (P3, -m3 * g * N.y)]
     kd = [q1.diff() - u1, q2.diff() - u2, q3.diff() - u3]
     kane = me.KanesMethod(N, q_ind=[q1, q2, q3], u_ind=[u1, u2, u3], kd_eqs=kd)
-    kane.kanes_equations(bodies, loads=loads)
-    constants = {lx: 2.0, m1: 1.0, m2: 1.0, m3: 1.0, g: 9.81, iZZ1: 2.0, iZZ2: 2.0}
-    return System(kane, constants=constants), (q1, q2, q3, u1, u2, u3, F)
+    fr, frstar = kane.kanes_equations(bodies, loads=loads)
+    par_map = {lx: 2.0, m1: 1.0, m2: 1.0, m3: 1.0, g: 9.81, iZZ1: 2.0, iZZ2: 2.0}
+    initial = {q1: 0.0, q2: -np.pi / 2, q3: -np.pi / 2, u1: 0.0, u2: 0.0, u3: 0.0}
+    final = {q2: np.pi / 2, q3: np.pi / 2, u1: 0.0, u2: 0.0, u3: 0.0}
+    return SimpleNamespace(system=System(kane, constants=par_map), kane=kane,
+                           states=(q1, q2, q3, u1, u2, u3), F=F, par_map=par_map,
+                           eom=sm.Matrix(kd).col_join(fr + frstar), t=me.dynamicsymbols._t,
+                           initial=initial, final=final)
 
 
 def cart_double_pendulum_upright(nodes: int = 150, method: str | None = "backward_euler"
@@ -157,12 +196,10 @@ def cart_double_pendulum_upright(nodes: int = 150, method: str | None = "backwar
     >>> problem.free_duration, [str(c) for c in problem.controls]
     (True, ['F(t)'])
     """
-    system, (q1, q2, q3, u1, u2, u3, F) = _cart()
-    initial = {q1: 0.0, q2: -np.pi / 2, q3: -np.pi / 2, u1: 0.0, u2: 0.0, u3: 0.0}
-    final = {q2: np.pi / 2, q3: np.pi / 2, u1: 0.0, u2: 0.0, u3: 0.0}
-    return system.optimal_control({F: (-150.0, 150.0)}, (0.5, 5.0), nodes, "time",
-                                  initial=initial, final=final, bounds={q1: (-5.0, 5.0)},
-                                  method=method)
+    model = cart_double_pendulum_model()
+    return model.system.optimal_control({model.F: (-150.0, 150.0)}, (0.5, 5.0), nodes, "time",
+                                        initial=model.initial, final=model.final,
+                                        bounds={model.states[0]: (-5.0, 5.0)}, method=method)
 
 
 def scene(result: OptimalControlResult, simulated: bool | None = None,
