@@ -44,8 +44,8 @@ from ..codegen.c_printer import ArrayCPrinter, common_subexpressions
 from ..codegen.compile import find_compiler
 from .collocation import Block
 
-__all__ = ["BlockDerivatives", "derivatives", "Structure", "CompiledBlocks", "compile_blocks",
-           "GENERATOR_VERSION"]
+__all__ = ["BlockDerivatives", "derivatives", "Structure", "Sparsity", "sparsity",
+           "CompiledBlocks", "compile_blocks", "GENERATOR_VERSION"]
 
 #: Bump when the generated C changes meaning: it is part of the cache key.
 GENERATOR_VERSION = "optimize-1"
@@ -192,6 +192,70 @@ class Structure:
         return cls(b.name, len(b.variables), len(b.parameters), len(b.constraints),
                    [list(e) for e in d.jacobian], list(d.gradient),
                    [list(e) for e in d.hessian])
+
+
+@dataclass(frozen=True)
+class Sparsity:
+    """Where each block's instances sit in the whole program, and its nonzeros there.
+
+    ``rows[name]`` are the constraint rows of block ``name`` (``shapes[name]``:
+    instances by constraints), the Jacobian's and the objective gradient's
+    nonzeros in global columns, and the Hessian's lower triangle with each
+    block entry's place in it (``hessian_inverse``: repeated pairs summed).
+    """
+
+    rows: dict[str, slice]
+    shapes: dict[str, tuple[int, int]]
+    jacobian_rows: np.ndarray
+    jacobian_cols: np.ndarray
+    gradient_cols: np.ndarray
+    hessian_rows: np.ndarray
+    hessian_cols: np.ndarray
+    hessian_inverse: np.ndarray
+
+    @property
+    def n_constraints(self) -> int:
+        """Constraint rows of all blocks."""
+        return sum(n * nc for n, nc in self.shapes.values())
+
+
+def sparsity(instances: dict[str, tuple[np.ndarray, np.ndarray]],
+             structures: dict[str, Structure], n_variables: int) -> Sparsity:
+    """The global sparsity of ``instances`` (``{block: (variable indices, parameters)}``).
+
+    Constraint rows run block after block in the order of ``instances``, and
+    within a block instance after instance.
+    """
+    rows, cols, grad_cols, h_rows, h_cols = [], [], [], [], []
+    slices: dict[str, slice] = {}
+    shapes: dict[str, tuple[int, int]] = {}
+    offset = 0
+    for name, (index, _) in instances.items():
+        st = structures[name]
+        n_inst, nc = index.shape[0], st.n_constraints
+        slices[name] = slice(offset, offset + n_inst * nc)
+        shapes[name] = (n_inst, nc)
+        if st.jacobian:
+            local = np.array(st.jacobian, dtype=np.intp)
+            rows.append((offset + np.arange(n_inst)[:, None] * nc + local[None, :, 0]).ravel())
+            cols.append(index[:, local[:, 1]].ravel())
+        if st.gradient:
+            grad_cols.append(index[:, np.array(st.gradient, dtype=np.intp)].ravel())
+        if st.hessian:
+            local = np.array(st.hessian, dtype=np.intp)
+            a, b = index[:, local[:, 0]].ravel(), index[:, local[:, 1]].ravel()
+            h_rows.append(np.maximum(a, b))
+            h_cols.append(np.minimum(a, b))
+        offset += n_inst * nc
+
+    def joined(parts: list) -> np.ndarray:
+        return np.concatenate(parts) if parts else np.zeros(0, dtype=np.intp)
+
+    pairs = joined(h_rows).astype(np.int64) * n_variables + joined(h_cols)
+    unique, inverse = np.unique(pairs, return_inverse=True)
+    return Sparsity(slices, shapes, joined(rows), joined(cols), joined(grad_cols),
+                    (unique // n_variables).astype(np.intp),
+                    (unique % n_variables).astype(np.intp), inverse)
 
 
 class CompiledBlocks:

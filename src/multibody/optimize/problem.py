@@ -37,7 +37,7 @@ import numpy as np
 import sympy as sm
 from sympy.core.function import AppliedUndef
 
-from .c_problem import CompiledBlocks, compile_blocks
+from .c_problem import CompiledBlocks, compile_blocks, sparsity
 from .collocation import DEFAULT_METHOD, SCHEMES, Block, Dynamics, PointSymbols
 
 if TYPE_CHECKING:
@@ -519,38 +519,12 @@ class OptimalControlProblem:
                                   np.ascontiguousarray(p, dtype=float))
                            for name, (i, p) in instances.items()}
         # Constraint rows, block after block; the sparsity in global indices.
-        rows, cols, grad_cols, h_rows, h_cols = [], [], [], [], []
-        self._row_slices: dict[str, slice] = {}
-        self._lam_shapes: dict[str, tuple[int, int]] = {}
-        offset = 0
-        for name, (index, _) in self._instances.items():
-            st = self.compiled.structures[name]
-            n_inst, nc = index.shape[0], st.n_constraints
-            self._row_slices[name] = slice(offset, offset + n_inst * nc)
-            self._lam_shapes[name] = (n_inst, nc)
-            if st.jacobian:
-                local = np.array(st.jacobian, dtype=np.intp)
-                rows.append((offset + np.arange(n_inst)[:, None] * nc + local[None, :, 0]).ravel())
-                cols.append(index[:, local[:, 1]].ravel())
-            if st.gradient:
-                grad_cols.append(index[:, np.array(st.gradient, dtype=np.intp)].ravel())
-            if st.hessian:
-                local = np.array(st.hessian, dtype=np.intp)
-                a, b = index[:, local[:, 0]].ravel(), index[:, local[:, 1]].ravel()
-                h_rows.append(np.maximum(a, b))
-                h_cols.append(np.minimum(a, b))
-            offset += n_inst * nc
-        self.n_constraints = offset
-        empty = np.zeros(0, dtype=np.intp)
-        self.jacobian_rows = np.concatenate(rows) if rows else empty
-        self.jacobian_cols = np.concatenate(cols) if cols else empty
-        self._grad_cols = np.concatenate(grad_cols) if grad_cols else empty
-        hr = np.concatenate(h_rows) if h_rows else empty
-        hc = np.concatenate(h_cols) if h_cols else empty
-        pairs = hr.astype(np.int64) * self.n_variables + hc
-        unique, self._h_inverse = np.unique(pairs, return_inverse=True)
-        self.hessian_rows = (unique // self.n_variables).astype(np.intp)
-        self.hessian_cols = (unique % self.n_variables).astype(np.intp)
+        layout = sparsity(self._instances, self.compiled.structures, self.n_variables)
+        self._row_slices, self._lam_shapes = layout.rows, layout.shapes
+        self.n_constraints = layout.n_constraints
+        self.jacobian_rows, self.jacobian_cols = layout.jacobian_rows, layout.jacobian_cols
+        self._grad_cols, self._h_inverse = layout.gradient_cols, layout.hessian_inverse
+        self.hessian_rows, self.hessian_cols = layout.hessian_rows, layout.hessian_cols
         # Bounds of the variables and the constraints.
         lb = np.full(self.n_variables, -math.inf)
         ub = np.full(self.n_variables, math.inf)

@@ -34,7 +34,7 @@ import numpy as np
 import sympy as sm
 import sympy.physics.mechanics as me
 
-from ..optimize.c_problem import CompiledBlocks, compile_blocks
+from ..optimize.c_problem import CompiledBlocks, compile_blocks, sparsity
 from ..optimize.collocation import Block
 from ..optimize.solvers import IPOPT_STATUS
 from .utils import create_objective_function, integrand_of, method_name, quadrature_weights
@@ -408,35 +408,12 @@ class Problem:
                 for k, (i, p) in out.items()}
 
     def _sparsity(self) -> None:
-        rows, cols, h_rows, h_cols = [], [], [], []
-        self._slices: dict[str, slice] = {}
-        self._shapes: dict[str, tuple[int, int]] = {}
-        offset = 0
-        for name, (index, _) in self._instances.items():
-            st = self.compiled.structures[name]
-            n_inst, nc = index.shape[0], st.n_constraints
-            self._slices[name] = slice(offset, offset + n_inst * nc)
-            self._shapes[name] = (n_inst, nc)
-            if st.jacobian:
-                local = np.array(st.jacobian, dtype=np.intp)
-                rows.append((offset + np.arange(n_inst)[:, None] * nc + local[None, :, 0]).ravel())
-                cols.append(index[:, local[:, 1]].ravel())
-            if st.hessian:
-                local = np.array(st.hessian, dtype=np.intp)
-                a, b = index[:, local[:, 0]].ravel(), index[:, local[:, 1]].ravel()
-                h_rows.append(np.maximum(a, b))
-                h_cols.append(np.minimum(a, b))
-            offset += n_inst * nc
-        assert offset == self.num_constraints
-        empty = np.zeros(0, dtype=np.intp)
-        self._jac_rows = np.concatenate(rows) if rows else empty
-        self._jac_cols = np.concatenate(cols) if cols else empty
-        hr = np.concatenate(h_rows) if h_rows else empty
-        hc = np.concatenate(h_cols) if h_cols else empty
-        unique, self._h_inverse = np.unique(hr.astype(np.int64) * self.num_free + hc,
-                                            return_inverse=True)
-        self._hess_rows = (unique // self.num_free).astype(np.intp)
-        self._hess_cols = (unique % self.num_free).astype(np.intp)
+        layout = sparsity(self._instances, self.compiled.structures, self.num_free)
+        assert layout.n_constraints == self.num_constraints
+        self._slices, self._shapes = layout.rows, layout.shapes
+        self._jac_rows, self._jac_cols = layout.jacobian_rows, layout.jacobian_cols
+        self._hess_rows, self._hess_cols = layout.hessian_rows, layout.hessian_cols
+        self._h_inverse = layout.hessian_inverse
 
     def _bounds(self) -> None:
         c = self.collocator
