@@ -118,3 +118,30 @@ def test_sweep_example_runs_from_any_directory(tmp_path):
     assert out.read_bytes()[:4] == b"\x89PNG"
     assert runpy.run_path(str(example))["DEFAULT_OUT"] == README.parent / "docs" / \
         "sweep-spread.png"
+
+
+def test_trajectory_optimization_example():
+    names = run(block_with("problem = sys.optimal_control({T: (-2, 2)}, 10.0, 101, "
+                           "sm.Integral(T**2, t),"), {})
+    result, T = names["result"], names["T"]
+    assert result.success
+    assert result.controls[T].shape == (101,)
+    assert np.abs(result.controls[T]).max() <= 2 + 1e-8
+    assert names["gap"] < 1e-2      # "about 4e-3 here"
+
+
+def test_identification_example():
+    names = run(block_with("fit = sys.identify({'k': (1, 200), 'c': (0.1, 50), "
+                           "'k_T': (0.1, 50)}, measured, t,"), {})
+    fit = names["fit"]
+    assert fit.success
+    found = {str(s): round(v, 3) for s, v in fit.constants.items()}
+    assert found == {"k": 60.049, "c": 9.991, "k_T": 9.998}      # as printed, rounded
+    errors = {str(s): v for s, v in fit.standard_errors.items()}
+    assert 0.030 < errors["k"] < 0.034 and 0.0030 < errors["k_T"] < 0.0034
+    assert 0.0095 < fit.sigma < 0.0105
+
+
+def test_optys_api_example():
+    names = run(block_with("from multibody.opty import Problem"), {})
+    assert names["info"]["obj_val"] == pytest.approx(15.6415537, abs=1e-6)

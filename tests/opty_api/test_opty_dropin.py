@@ -342,15 +342,3 @@ def test_bad_input_gets_a_clear_error():
     prob = Problem(*args, instance_constraints=(x(0.0) - 1, x(1.0)), **kw)
     with pytest.raises(OptyInputError, match="33 free values"):
         prob.solve(np.zeros(5))
-
-
-def test_readme_example_runs_as_printed():
-    import re
-    from pathlib import Path
-
-    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text()
-    blocks = re.findall(r"^```python\n(.*?)^```", readme, re.S | re.M)
-    (block,) = [b for b in blocks if "from multibody.opty import" in b]
-    names: dict = {}
-    exec(compile(block, "README.md", "exec"), names)
-    assert names["info"]["obj_val"] == pytest.approx(15.6415537, abs=1e-6)
