@@ -60,7 +60,6 @@ from .formed import (
     _from_lagrange,
     kane_constraints,
 )
-from .kane import form_program
 
 __all__ = ["FormulationWarning", "equations_of_motion", "form_equations", "is_unformed"]
 
@@ -136,6 +135,8 @@ def form_equations(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
         return _by_sympy(eom_method, lambda: _form_lagrange(eom_method), why,
                          "SymPy's form_eoms(LagrangesMethod) (from the bodies' energies "
                          "and the loads)")
+    from .kane import form_program  # only for unformed models: not at import multibody
+
     try:
         if desc.unsupported:
             raise Unsupported(desc.unsupported)
