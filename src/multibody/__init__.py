@@ -26,5 +26,6 @@ map).
 from ._version import __version__
 from .events import Event
 from .system import System
+from .tabulated import Tabulated
 
-__all__ = ["Event", "System", "__version__"]
+__all__ = ["Event", "System", "Tabulated", "__version__"]

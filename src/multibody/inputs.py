@@ -9,6 +9,7 @@ dictionary in any of these forms, mixed freely::
     {F: lambda x, t: np.sin(t), T: 1.0}        # a callable f(x, t) per symbol
     {(F, T): lambda x, t: np.array([...])}     # one callable for a tuple
     {F: 5 * sm.sin(2 * sm.pi * t)}             # a SymPy expression
+    {F: Tabulated(times, values)}              # a table of time (multibody.tabulated)
 
 ``x`` is the state vector in the order of ``System.states`` and ``t`` the time.
 A SymPy expression may use the time ``t``, the states and any constant
@@ -44,6 +45,7 @@ from .equations import symbol_name
 from .errors import InputError
 from .keys import resolve_key
 from .parametrize import parametrize
+from .tabulated import Tabulated
 from .tracing import trace_callable
 
 __all__ = ["InputPlan", "check_keys", "expression_symbols", "parametrize", "resolve_inputs"]
@@ -431,7 +433,9 @@ def _add_callable(plan: InputPlan, function: Callable, slots: tuple, names: tupl
     # Called once at (x0, t0), traced or not: a trace reads text ('1') and
     # booleans as numbers, which a function's value must not be taken for.
     callback.check(x0, t0)
-    traced = _traced(function, len(slots), states, time, x0, t0, t_end) if trace else None
+    # A table of time is what it says (np.searchsorted, which does not trace): not traced.
+    traced = _traced(function, len(slots), states, time, x0, t0, t_end) \
+        if trace and not isinstance(function, Tabulated) else None
     if traced is None:
         plan.callbacks.append(callback)
     else:

@@ -211,9 +211,12 @@ def scene(result: OptimalControlResult, simulated: bool | None = None,
     result : multibody.optimize.OptimalControlResult
         A solved :func:`pendulum_swing_up` or :func:`cart_double_pendulum_upright`.
     simulated : bool, optional
-        True: draw the found controls re-integrated (``result.simulate()``,
-        sampled at ``frames_per_second``), the motion the controls truly make;
-        False: the collocated states at the nodes. Default: the re-integrated
+        True: the scene of the system playing the found controls
+        (``result.played_system()``, sampled at ``frames_per_second``): the
+        motion the controls truly make, and a page that can be live
+        (``save_html(path, live=True)``: a slider re-simulates it in the
+        browser with the found controls played as a table of time);
+        False: the collocated states at the nodes (a page that cannot be live). Default: the re-integrated
         motion where it stays within 0.01 of the found states at the nodes
         (the swing-up), else the collocated one (the upright cart falls over
         when played open loop: an unstable motion amplifies the
@@ -224,7 +227,18 @@ def scene(result: OptimalControlResult, simulated: bool | None = None,
     Returns
     -------
     multibody.viz.Scene
-        Then ``scene.save_html('motion.html')``.
+        Then ``scene.save_html('motion.html', live=scene.system is not None)``.
+
+    Examples
+    --------
+    >>> problem = pendulum_swing_up(nodes=101)
+    >>> result = problem.solve(np.random.default_rng(0).normal(size=problem.n_variables))
+    >>> page = scene(result)                # re-integrated: within 0.004 of the found states
+    >>> page.system.specifieds[problem.controls[0]]
+    Tabulated(quadratic, 101 times in [0, 10])
+    >>> times, states, _, _ = page.trajectory()
+    >>> round(float(states[-1, 0]), 2)      # the found torque lifts it to the top: pi
+    3.14
     """
     from ..viz import Scene
     from ..viz.shapes import Cube, Cylinder, Sphere
@@ -233,12 +247,6 @@ def scene(result: OptimalControlResult, simulated: bool | None = None,
     names = [str(s) for s in result.problem.states]
     if simulated is None:
         simulated = result.gap() < 1e-2
-    if simulated:
-        samples = max(2, round(result.duration * frames_per_second) + 1)
-        trajectory = result.simulate(samples=samples)
-        times, states = trajectory.times, trajectory.states
-    else:
-        times, states = result.times, result.states
     assert result.trajectory is not None
     constants = dict(result.trajectory.constants)
     symbols = list(result.problem.states)
@@ -274,6 +282,12 @@ def scene(result: OptimalControlResult, simulated: bool | None = None,
         raise ValueError("scene() draws the catalog's pendulum_swing_up and "
                          "cart_double_pendulum_upright results, not a problem of states "
                          f"{', '.join(names)}")
-    return Scene(N, O, *frames, name=name, times=np.asarray(times), states_symbols=symbols,
-                 states_trajectories=np.asarray(states), constants=constants,
-                 frames_per_second=frames_per_second)
+    if simulated:
+        # The system playing the found controls: the page's Python result is its
+        # integrate(), and a live page re-simulates it with the controls as a table.
+        samples = max(2, round(result.duration * frames_per_second) + 1)
+        return Scene(N, O, *frames, name=name, system=result.played_system(samples),
+                     frames_per_second=frames_per_second)
+    return Scene(N, O, *frames, name=name, times=np.asarray(result.times),
+                 states_symbols=symbols, states_trajectories=np.asarray(result.states),
+                 constants=constants, frames_per_second=frames_per_second)

@@ -68,7 +68,9 @@ def save_outputs(result: OptimalControlResult, out: str | Path, scene: Any = Non
     draws the found states at the nodes over the found controls re-integrated
     (:meth:`~multibody.optimize.results.OptimalControlResult.simulate`): how far
     the discretization is from the true motion. ``scene`` is anything with
-    ``save_html(path)`` (a :class:`multibody.viz.Scene` of the motion).
+    ``save_html(path)`` (a :class:`multibody.viz.Scene` of the motion); a
+    scene with a ``system`` (one of :meth:`OptimalControlResult.played_system`)
+    is written as a live page.
     """
     import matplotlib.pyplot as plt
 
@@ -85,5 +87,8 @@ def save_outputs(result: OptimalControlResult, out: str | Path, scene: Any = Non
     ax.legend(fontsize="small")
     written.append(save_figure(fig, out / "resimulated.png"))
     if scene is not None:
-        written.append(Path(scene.save_html(out / "motion.html")))
+        # Live where the scene plays a system (the found controls a table of time):
+        # a slider re-simulates the motion in the browser.
+        live = getattr(scene, "system", None) is not None
+        written.append(Path(scene.save_html(out / "motion.html", live=live)))
     return written

@@ -12,26 +12,27 @@ Examples
 from __future__ import annotations
 
 import copy
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from ..results import Trajectory
+from ..tabulated import Tabulated
 
 __all__ = ["OptimalControlResult", "control_function"]
 
 
 def control_function(times: np.ndarray, values: np.ndarray, midpoints: np.ndarray | None = None,
-                     method: str = "trapezoid") -> Callable[[Any, float], Any]:
+                     method: str = "trapezoid") -> Tabulated:
     """The controls as a function ``(x, t)`` of time, as the collocation sees them.
 
     ``values`` is ``(nodes, controls)``. Backward Euler holds each interval's
     end value over it (its equations see only that one), the midpoint rule
     the mean of its two ends; the trapezoid is piecewise linear; with
     Hermite–Simpson's midpoints (``midpoints``, one row per interval), the
-    quadratic through each interval's three values.
+    quadratic through each interval's three values. A
+    :class:`~multibody.tabulated.Tabulated`, so that a live page plays it too.
 
     Examples
     --------
@@ -41,35 +42,12 @@ def control_function(times: np.ndarray, values: np.ndarray, midpoints: np.ndarra
     (2.0, 4.0)
     """
     values = np.asarray(values, dtype=float)
-    one = values.shape[1] == 1
-
-    def interval(t: float) -> int:
-        return int(np.clip(np.searchsorted(times, t, side="left") - 1, 0, len(times) - 2))
-
     if method in ("backward_euler", "midpoint"):
         held = values[1:] if method == "backward_euler" else 0.5 * (values[1:] + values[:-1])
-
-        def hold(x: Any, t: float) -> Any:
-            out = held[interval(t)]
-            return out[0] if one else out.copy()
-        return hold
-
-    def linear(x: Any, t: float) -> Any:
-        out = np.array([np.interp(t, times, values[:, j]) for j in range(values.shape[1])])
-        return out[0] if one else out
-
+        return Tabulated(times, held, kind="hold")
     if midpoints is None:
-        return linear
-    mids = np.asarray(midpoints, dtype=float)
-
-    def quadratic(x: Any, t: float) -> Any:
-        k = interval(t)
-        s = (t - times[k]) / (times[k + 1] - times[k])
-        a, m, b = values[k], mids[k], values[k + 1]
-        out = a * (1 - s) * (1 - 2 * s) + m * 4 * s * (1 - s) + b * s * (2 * s - 1)
-        return out[0] if one else out
-
-    return quadratic
+        return Tabulated(times, values, kind="linear")
+    return Tabulated(times, values, kind="quadratic", midpoints=midpoints)
 
 
 @dataclass
@@ -146,8 +124,12 @@ class OptimalControlResult:
                    objective_history=list(outcome.objective_history), problem=problem,
                    variables=np.asarray(outcome.z))
 
-    def control_function(self) -> Callable[[Any, float], Any]:
-        """The found controls as a function ``(x, t)``, for ``System.specifieds``."""
+    def control_function(self) -> Tabulated:
+        """The found controls as a function ``(x, t)``, for ``System.specifieds``.
+
+        A :class:`~multibody.tabulated.Tabulated` interpolated as the method
+        sees the controls (:func:`control_function`): a live page plays it.
+        """
         problem = self.problem
         values = np.column_stack([self.controls[c] for c in problem.controls])
         mids = None
@@ -157,13 +139,22 @@ class OptimalControlResult:
             mids = parts["controls"][1::2]
         return control_function(self.times, values, mids, problem.method)
 
-    def simulate(self, rtol: float = 1e-10, atol: float = 1e-10, samples: int | None = None
-                 ) -> Trajectory:
-        """The found controls played into ``system.integrate()`` from the found start.
+    def played_system(self, samples: int | None = None) -> Any:
+        """A copy of the system playing the found controls from the found start.
 
-        It runs on a copy of the system (whose own settings are left as they
-        are), with the free constants found. The gap between this and :attr:`states` is how
-        far the discretization is from the true motion (see :meth:`gap`).
+        Its specifieds are the known inputs as the problem used them and the
+        controls found (:meth:`control_function`), its constants have the free
+        constants found, its initial conditions are the found start and its
+        times the nodes (or ``samples`` evenly spaced times over the
+        duration). The user's system is left as it is. ``integrate()`` it
+        (what :meth:`simulate` does), or show it: ``Scene(N, O, *frames,
+        system=result.played_system(301))`` draws the motion the found
+        controls make, and its live page (``save_html(path, live=True)``)
+        plays them when a slider re-simulates.
+
+        Examples
+        --------
+        See :func:`multibody.models.problems.scene`.
         """
         # A copy (engines come back from the cache): the user's system is left as it is.
         system = copy.copy(self.problem.system)
@@ -172,13 +163,26 @@ class OptimalControlResult:
         assert self.trajectory is not None
         system.constants = {**system.constants, **self.trajectory.constants}
         # The known inputs as the problem used them (0.0 where none was given, functions
-        # as their traced expressions), and the controls found.
+        # as their traced expressions, tables and time-only functions as given), and the
+        # controls found.
         specifieds: dict = dict(self.problem.known_inputs)
         specifieds[key] = self.control_function()
         system.specifieds = specifieds
         system.initial_conditions = dict(zip(self.problem.states, self.states[0]))
         system.times = self.times if samples is None else np.linspace(0.0, self.duration,
                                                                       samples)
+        return system
+
+    def simulate(self, rtol: float = 1e-10, atol: float = 1e-10, samples: int | None = None
+                 ) -> Trajectory:
+        """The found controls played into ``system.integrate()`` from the found start.
+
+        It runs on a copy of the system (:meth:`played_system`, whose own
+        settings are left as they are), with the free constants found. The gap between
+        this and :attr:`states` is how far the discretization is from the true motion
+        (see :meth:`gap`).
+        """
+        system = self.played_system(samples)
         system.integrate(rtol=rtol, atol=atol, progress=False)
         return system.results
 

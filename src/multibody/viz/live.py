@@ -7,7 +7,8 @@ every object's transform from them with generated JavaScript
 (:func:`poses_source`). A live page (``scene.to_html(live=True)``) also
 carries the equations of motion (:func:`multibody.codegen.js_printer.model_source`),
 the specified inputs that are constants or expressions (traced functions
-included), and the Dormand-Prince integrator, so moving a slider for a
+included) or tables of time (:class:`multibody.tabulated.Tabulated`, e.g. an
+optimal control problem's found controls), and the Dormand-Prince integrator, so moving a slider for a
 constant or an initial condition re-simulates in the page.
 
 What a page can and cannot re-simulate is decided here, once:
@@ -43,6 +44,7 @@ from ..codegen.js_printer import (
     runtime_source,
 )
 from ..equations import symbol_name
+from ..tabulated import Tabulated
 from .errors import VisualizationError
 
 __all__ = ["apply_values", "live_spec", "poses_source", "default_range", "LiveUnavailable"]
@@ -110,7 +112,9 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
         ``{'parameters': [...], 'r': [...], 'rtol', 'atol'}``: one parameter
         per constant then per state, ``{name, kind, index, value, min, max,
         angle}``, ``kind`` ``'constant'`` (``index`` into ``p``) or
-        ``'state'`` (into ``x``); ``r`` the inputs given as numbers.
+        ``'state'`` (into ``x``); ``r`` the inputs given as numbers;
+        ``tables`` those given as :class:`~multibody.tabulated.Tabulated`
+        (its ``spec()`` and the ``slots`` of ``r`` it fills).
 
     Raises
     ------
@@ -180,19 +184,25 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
     for p in parameters:
         del p["symbol"]
 
-    if plan.callbacks:
-        given = ", ".join(", ".join(c.names) for c in plan.callbacks)
+    # Inputs given as tables of time (multibody.tabulated.Tabulated) are played by the
+    # page with the same interpolation; any other Python function cannot be.
+    tables = [{**c.function.spec(), "slots": list(c.slots)} for c in plan.callbacks
+              if isinstance(c.function, Tabulated)]
+    functions = [c for c in plan.callbacks if not isinstance(c.function, Tabulated)]
+    if functions:
+        given = ", ".join(", ".join(c.names) for c in functions)
         raise LiveUnavailable(
             f"the specified input {given} is a Python function that could not be turned into "
             "an expression, so this page cannot re-simulate: it shows the Python result "
-            "(give the input as a SymPy expression of time and the states to make it live)")
+            "(give the input as a SymPy expression of time and the states, or a "
+            "multibody.Tabulated table of time, to make it live)")
     try:
         flat, program = _plain_expressions(eom, plan.expressions)
         source = model_source(eom, flat, prepare(eom, flat, program))
     except JSPrintError as error:
         raise LiveUnavailable(f"the equations cannot run in the browser: {error}") from None
     return source, {"parameters": parameters, "r": [float(v) for v in plan.constant],
-                    "rtol": RTOL, "atol": ATOL, "method": "RK45"}
+                    "tables": tables, "rtol": RTOL, "atol": ATOL, "method": "RK45"}
 
 
 def apply_values(system, values: Mapping[str, float]) -> None:
