@@ -6,6 +6,9 @@ known optima at fewer nodes and the command line writes their files.
 """
 
 import csv
+import html
+import json
+import re
 
 import numpy as np
 import pytest
@@ -81,12 +84,62 @@ def test_cli_optimize_writes_the_files(tmp_path, capsys):
     assert sorted(p.name for p in other.iterdir()) == ["mine.txt"]   # refused before any work
 
 
+def _page_data(path):
+    found = re.search(r'<script type="application/json" id="mb-data">(.*?)</script>',
+                      path.read_text(), re.S)
+    assert found, path
+    return json.loads(html.unescape(found.group(1)))
+
+
 def test_demo_optimize(tmp_path, capsys):
     assert main(["demo", "optimize", "--out", str(tmp_path)]) == 0
     assert "pendulum swing-up" in capsys.readouterr().out
     for name in ("optimal.csv", "optimization.png", "resimulated.png", "motion.html"):
         assert (tmp_path / name).stat().st_size > 0, name
     _self_contained(tmp_path / "motion.html")
+    # A live page: the found torque is a table of time it plays when a slider moves
+    # (tests/viz/test_viz_optimal_motion.py re-simulates it in Chromium).
+    live = _page_data(tmp_path / "motion.html")["live"]
+    assert live["available"]
+    (table,) = live["tables"]
+    assert table["kind"] == "quadratic" and len(table["times"]) == 101
+
+
+_SWING_UP = ("import numpy as np\n"
+             "from multibody.models.problems import pendulum_swing_up as build_problem\n")
+
+
+def test_cli_optimize_starts_from_the_files_guess(tmp_path, capsys):
+    model = tmp_path / "swing.py"
+    model.write_text(_SWING_UP + "def build_guess(problem):\n"
+                     "    return np.random.default_rng(0).normal(size=problem.n_variables)\n")
+    out = tmp_path / "out"
+    assert main(["optimize", str(model), "--out", str(out), "--nodes", "41"]) == 0
+    printed = capsys.readouterr().out
+    assert "from build_guess() in swing.py" in printed
+    # The optimum opty's random start leads to, not the default guess's (15.03).
+    problem = pendulum_swing_up(nodes=41)
+    expected = problem.solve(np.random.default_rng(0).normal(size=problem.n_variables))
+    assert f"objective {expected.objective:.10g};" in printed
+    assert expected.objective == pytest.approx(9.32, abs=0.01)
+    default = tmp_path / "default.py"
+    default.write_text(_SWING_UP)
+    assert main(["optimize", str(default), "--out", str(tmp_path / "o2"), "--nodes", "41"]) == 0
+    printed = capsys.readouterr().out
+    assert "from the default guess (a straight line between the ends)" in printed
+    assert f"objective {expected.objective:.10g};" not in printed
+
+
+@pytest.mark.parametrize("guess, message", [
+    ("build_guess = 3\n", "build_guess in {model} is a int, not a function"),
+    ("def build_guess():\n    return None\n", "build_guess() in {model} must take one argument"),
+    ("def build_guess(problem):\n    return np.zeros(3)\n", "a guess vector has"),
+])
+def test_cli_optimize_bad_guess_is_one_line(tmp_path, capsys, guess, message):
+    model = tmp_path / "bad.py"
+    model.write_text(_SWING_UP + guess)
+    assert main(["optimize", str(model), "--out", str(tmp_path / "out"), "--nodes", "11"]) == 1
+    assert message.format(model=model) in _one_line_error(capsys)
 
 
 def _one_line_error(capsys):

@@ -88,12 +88,25 @@ called with nodes= or method= (so it must take them); without, with nothing:
     from multibody.models.problems import pendulum_swing_up as build_problem
     from multibody.models.problems import scene as build_scene
 
+If the file also defines build_guess(problem), the solver starts from what
+it returns for the problem built (anything problem.solve(guess) takes: a
+vector of problem.n_variables values, a Trajectory of the model, or a dict
+{symbol: values at the nodes}); else from a straight line between the ends.
+opty's random start for the swing-up, say:
+
+    import numpy as np
+
+    def build_guess(problem):
+        return np.random.default_rng(0).normal(size=problem.n_variables)
+
 `multibody optimize FILE` solves it (IPOPT) and writes optimal.csv (time, the
 states and the controls at the nodes), optimization.png (states, controls,
 constraint violations, objective per iteration) and resimulated.png (the found
 controls re-integrated, over the found states) to --out. If the file also
 defines build_scene(result), returning a multibody.viz.Scene of the motion,
-motion.html is written too (one self-contained page that works offline).
+motion.html is written too (one self-contained page that works offline); a
+scene of result.played_system() (the system playing the found controls) makes
+it a live page, whose sliders re-simulate the motion with the found controls.
 A problem the solver does not solve is reported (exit status 1) after its
 files are written.
 """
@@ -491,9 +504,10 @@ def _optimize(args) -> int:
         raise CommandError(f"{args.function}() in {args.model} returned "
                            f"{type(problem).__name__}, not an optimal control problem "
                            "(System.optimal_control(...))")
+    guess, guessed = _guess(module, args.model, problem)
     setup = time.perf_counter() - start
     start = time.perf_counter()
-    result = problem.solve()
+    result = problem.solve(guess)
     seconds = time.perf_counter() - start
     build_scene = getattr(module, "build_scene", None)
     scene_error = None
@@ -505,6 +519,7 @@ def _optimize(args) -> int:
             scene_error = error
     written = save_outputs(result, args.out, scene)
     print(f"{problem!r}")
+    print(f"  from {guessed}")
     print(f"  setup (description to compiled problem) {setup:.2f} s; solve {seconds:.2f} s, "
           f"{result.iterations} iterations")
     print(f"  objective {result.objective:.10g}; duration {result.duration:g} s; largest "
@@ -523,6 +538,29 @@ def _optimize(args) -> int:
         print(f"multibody: not solved: {result.message}", file=_sys.stderr)
         status = 1
     return status
+
+
+def _guess(module, path: Path, problem) -> tuple:
+    """The problem file's guess (``build_guess(problem)``) checked, and how to say where
+    the solver starts; ``(None, ...)`` without one."""
+    build_guess = getattr(module, "build_guess", None)
+    if build_guess is None:
+        return None, "the default guess (a straight line between the ends)"
+    if not callable(build_guess):
+        raise CommandError(f"build_guess in {path} is a {type(build_guess).__name__}, not a "
+                           "function: define build_guess(problem), returning the solver's "
+                           "starting point for the problem built")
+    try:
+        inspect.signature(build_guess).bind(problem)
+    except TypeError:
+        raise CommandError(f"build_guess() in {path} must take one argument, the problem "
+                           "built (to size its guess by problem.n_variables or "
+                           "problem.nodes)") from None
+    except ValueError:                           # a builtin without a signature: try it
+        pass
+    guess = build_guess(problem)
+    problem.guess_from(guess)     # checked now: a bad guess is said before any solving
+    return guess, f"build_guess() in {path.name}"
 
 
 def _sweep(args) -> int:
