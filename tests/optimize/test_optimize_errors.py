@@ -101,8 +101,11 @@ def test_a_constant_without_a_value(block):
 def test_a_known_input_that_is_a_callable_or_uses_unknown_symbols(block):
     system = block.system
     try:
-        system.specifieds = {block.G: lambda x, t: 1.0 if t > 1 else 0.0}
-        with pytest.raises(OptimizeInputError, match="cannot be traced into expressions"):
+        # A branch on a state does not trace, and a known input cannot depend on the states.
+        system.specifieds = {block.G: lambda x, t: 1.0 if x[0] > 0.5 else 0.0}
+        with pytest.raises(OptimizeInputError, match=r"the known input G\(t\) is a function "
+                           "f\\(x, t\\) that cannot be traced into expressions and depends on "
+                           "the states"):
             _ok(block)
         system.specifieds = {block.G: "wind"}
         with pytest.raises(OptimizeInputError, match="must be a number, a SymPy expression"):

@@ -71,7 +71,9 @@ class PointSymbols:
     """One collocation point: its states, controls, accelerations and its time.
 
     ``tau`` is the point's scaled time (a parameter of the block), ``t`` its
-    time, ``tau`` times the duration.
+    time, ``tau`` times the duration. ``k`` are the values of the known
+    inputs given as numbers at the point (parameters of the block: functions
+    of time evaluated at the point's time).
     """
 
     x: tuple
@@ -79,15 +81,18 @@ class PointSymbols:
     a: tuple
     tau: sm.Expr = sm.S.Zero
     t: sm.Expr = sm.S.Zero
+    k: tuple = ()
 
     @classmethod
     def named(cls, label: str, n_x: int, n_r: int, n_a: int,
-              duration: sm.Expr = sm.S.One) -> PointSymbols:
-        """Real symbols ``x<label>_i``, ``r<label>_j``, ``a<label>_k``, ``tau<label>``."""
+              duration: sm.Expr = sm.S.One, n_k: int = 0) -> PointSymbols:
+        """Real symbols ``x<label>_i``, ``r<label>_j``, ``a<label>_k``, ``tau<label>``
+        (and ``k<label>_j``)."""
         def make(kind: str, n: int) -> tuple:
             return tuple(sm.symbols(f"{kind}{label}_0:{n}", real=True)) if n else ()
         tau = sm.Symbol(f"tau{label}", real=True)
-        return cls(make("x", n_x), make("r", n_r), make("a", n_a), tau, tau * duration)
+        return cls(make("x", n_x), make("r", n_r), make("a", n_a), tau, tau * duration,
+                   make("k", n_k))
 
     @property
     def all(self) -> tuple:
@@ -95,11 +100,12 @@ class PointSymbols:
         return self.x + self.r + self.a
 
     def mean(self, other: PointSymbols) -> PointSymbols:
-        """The mean of two points (for the midpoint rule)."""
+        """The mean of two points (for the midpoint rule; the known inputs too, as opty's)."""
         half = sm.Rational(1, 2)
         return PointSymbols(tuple(half * (a + b) for a, b in zip(self.x, other.x)),
                             tuple(half * (a + b) for a, b in zip(self.r, other.r)), (),
-                            half * (self.tau + other.tau), half * (self.t + other.t))
+                            half * (self.tau + other.tau), half * (self.t + other.t),
+                            tuple(half * (a + b) for a, b in zip(self.k, other.k)))
 
 
 @dataclass(frozen=True)

@@ -30,13 +30,15 @@ Examples
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import sympy as sm
 from sympy.core.function import AppliedUndef
 
+from ..tabulated import Tabulated
 from .c_problem import CompiledBlocks, compile_blocks, sparsity
 from .collocation import DEFAULT_METHOD, SCHEMES, Block, Dynamics, PointSymbols
 
@@ -50,6 +52,17 @@ Bound = tuple[float, float]
 
 class OptimizeInputError(ValueError):
     """An optimal control problem was asked for with input that cannot be right."""
+
+
+@dataclass(frozen=True)
+class _KnownColumn:
+    """Value ``column`` of ``width`` of a known input's function ``f(x, t)`` (``key`` in
+    ``system.specifieds``) that did not trace: a function of time, evaluated at the points."""
+
+    function: Callable
+    column: int
+    width: int
+    key: Any
 
 
 def _bound(value: Any, what: str) -> Bound:
@@ -125,6 +138,7 @@ class OptimalControlProblem:
         self.n_q, self.n_u = len(eom.coordinates), len(eom.speeds)
         self._check_controls(controls)
         self._check_duration(duration)
+        self._known_values()
         self._check_constants(free_constants or {})
         self._build_dynamics()
         self._parse_objective(objective)
@@ -155,10 +169,22 @@ class OptimalControlProblem:
             raise OptimizeInputError("give at least one control (a specified symbol)")
         given = self._given_inputs()
         self.known_inputs: dict = {}
+        #: The known inputs given as functions of time that do not trace (tables, np.interp):
+        #: ``{symbol: _KnownColumn}``, evaluated at the points' times (opty's
+        #: known_trajectory_map), and ``{key: function}`` as the system has them.
+        self.known_functions: dict = {}
+        self._known_columns: dict = {}
         for s in specifieds:
             if s in self.controls:
                 continue
             value = given.get(s, 0.0)
+            if isinstance(value, _KnownColumn):
+                if value.key in self.known_functions and \
+                        self.known_functions[value.key] is not value.function:
+                    raise OptimizeInputError(f"the known input {value.key} is given twice")
+                self.known_functions[value.key] = value.function
+                self._known_columns[s] = value
+                continue
             if isinstance(value, sm.Basic):
                 self.known_inputs[s] = value     # an expression of time, states, constants
                 continue
@@ -167,14 +193,18 @@ class OptimalControlProblem:
             except (TypeError, ValueError):
                 raise OptimizeInputError(
                     f"the specified {s} is not a control, so it must be a number, a SymPy "
-                    f"expression (of time, the states and constants) or a function f(x, t) of "
-                    f"plain NumPy math in system.specifieds, not {value!r}") from None
+                    f"expression (of time, the states and constants) or a function f(x, t) in "
+                    f"system.specifieds (of plain NumPy math, or of time alone), not "
+                    f"{value!r}") from None
 
     def _given_inputs(self) -> dict:
         """``system.specifieds`` one symbol at a time, functions traced into expressions.
 
         A tuple key (``{(F, G): ...}``) is split; a function ``f(x, t)`` is
-        traced (:func:`multibody.tracing.trace_callable`) or refused.
+        traced (:func:`multibody.tracing.trace_callable`); one that does not
+        trace (a table, ``np.interp``, a branch on ``t``), and a
+        :class:`~multibody.tabulated.Tabulated`, is kept as a function of time,
+        evaluated at the points' times (checked in :meth:`_known_values`).
         """
         from ..tracing import trace_callable
 
@@ -183,12 +213,12 @@ class OptimalControlProblem:
         for key, value in self.system.specifieds.items():
             symbols = tuple(key) if isinstance(key, tuple) else (key,)
             if callable(value) and not isinstance(value, sm.Basic):
-                traced = trace_callable(value, tuple(eom.states), eom.time, len(symbols))
+                traced = None if isinstance(value, Tabulated) else \
+                    trace_callable(value, tuple(eom.states), eom.time, len(symbols))
                 if traced is None:
-                    raise OptimizeInputError(
-                        f"the known input {key} is a function that cannot be traced into "
-                        "expressions (a branch, np.interp, ...): give it as a SymPy "
-                        "expression of time and the states")
+                    given.update((s, _KnownColumn(value, j, len(symbols), key))
+                                 for j, s in enumerate(symbols))
+                    continue
                 values: list = list(traced)
             elif len(symbols) > 1:
                 values = list(np.broadcast_to(np.asarray(value, dtype=object), len(symbols)))
@@ -216,6 +246,56 @@ class OptimalControlProblem:
                                          f"not {duration!r}")
             self.duration_bounds = None
             self.duration = value
+
+    def _known_values(self) -> None:
+        """The known inputs given as functions of time, at every point's time: ``(points, k)``.
+
+        Each is called at the points' times with three different states (zero,
+        and large ones of both signs); a function whose values differ depends on
+        the states, which a known input evaluated before the solve cannot
+        (refused, by name).
+        """
+        self._plain_k = tuple(sm.Symbol(f"known_{j}", real=True)
+                              for j in range(len(self._known_columns)))
+        self._known_table = np.zeros((self.n_points, len(self._known_columns)))
+        if not self._known_columns:
+            return
+        names = ", ".join(str(s) for s in self._known_columns)
+        if self.free_duration:
+            raise OptimizeInputError(
+                f"the known input {names} is a function f(x, t) that cannot be traced into "
+                "expressions, so it is evaluated at the collocation points' times, which a "
+                "free duration leaves unknown: fix the duration, or give the input as a "
+                "SymPy expression of time and the states")
+        times = self.tau * self.duration
+        n_x = len(self.states)
+        spread = 10 * np.random.default_rng(0).normal(size=n_x)
+        probes = (np.zeros(n_x), spread, -spread)
+        for j, (symbol, known) in enumerate(self._known_columns.items()):
+            columns = []
+            for x in probes:
+                try:
+                    rows = [np.asarray(known.function(x.copy(), float(t)), dtype=float)
+                            .reshape(-1) for t in times]
+                except Exception as error:
+                    raise OptimizeInputError(
+                        f"the known input {known.key} failed when called as f(x, t) at the "
+                        f"collocation points' times: {error!r}") from error
+                if any(r.size != known.width for r in rows):
+                    raise OptimizeInputError(
+                        f"the known input {known.key} returned {rows[0].size} value(s), not "
+                        f"{known.width}")
+                columns.append(np.array([r[known.column] for r in rows]))
+            if not np.isfinite(columns[0]).all():
+                raise OptimizeInputError(f"the known input {symbol} is not finite at some "
+                                         "collocation points' times")
+            if not all(np.array_equal(columns[0], c) for c in columns[1:]):
+                raise OptimizeInputError(
+                    f"the known input {symbol} is a function f(x, t) that cannot be traced "
+                    "into expressions and depends on the states (its values change with x): "
+                    "give it as a SymPy expression of time and the states, or, for a "
+                    "function of time alone (a table, np.interp of t), one that ignores x")
+            self._known_table[:, j] = columns[0]
 
     @property
     def free_duration(self) -> bool:
@@ -263,6 +343,7 @@ class OptimalControlProblem:
         exprs = exprs + constraints
         r_plain = dict(zip(eom.specifieds, plain["r"]))
         known = {r_plain[s]: self._known_plain(s, v) for s, v in self.known_inputs.items()}
+        known.update(zip((r_plain[s] for s in self._known_columns), self._plain_k))
         exprs = [sm.sympify(e).xreplace(known) for e in exprs]
         self._constraints = exprs[n_exprs:]
         exprs = exprs[:n_exprs]
@@ -298,6 +379,7 @@ class OptimalControlProblem:
     def _local(self, point: PointSymbols) -> dict:
         rule = dict(zip(self._plain_x, point.x))
         rule.update(zip(self._plain_r, point.r))
+        rule.update(zip(self._plain_k, point.k))
         rule[self._plain_t] = point.t
         return rule
 
@@ -436,13 +518,16 @@ class OptimalControlProblem:
         dyn = self._dynamics()
         labels = ["a", "m", "b"] if scheme.midpoints else ["a", "b"]
         # Each point's time is its scaled time τ (a parameter) times the duration.
-        points = [PointSymbols.named(label, n_x, n_r, n_a, T) for label in labels]
+        # The known inputs given as functions of time: numbers at each point (parameters).
+        n_k = len(self._plain_k)
+        points = [PointSymbols.named(label, n_x, n_r, n_a, T, n_k) for label in labels]
         dtau = sm.Symbol("dtau", real=True, positive=True)
         defects, interval_objective = scheme.defects(dyn, points, T * dtau)
         blocks = [Block("interval", sum((p.all for p in points), ()) + globals_,
-                        (dtau, *(p.tau for p in points), *fixed_T), tuple(defects),
+                        (dtau, *(p.tau for p in points), *fixed_T,
+                         *sum((p.k for p in points), ())), tuple(defects),
                         interval_objective)]
-        point = PointSymbols.named("", n_x, n_r, n_a, T)
+        point = PointSymbols.named("", n_x, n_r, n_a, T, n_k)
         weight = sm.Symbol("w", real=True)
         point_constraints: list[sm.Expr] = []
         if scheme.accelerations:
@@ -452,13 +537,15 @@ class OptimalControlProblem:
         point_objective = T * weight * self._integrand.xreplace(local)
         self._has_point = bool(point_constraints) or point_objective != 0
         if self._has_point:
-            blocks.append(Block("point", point.all + globals_, (weight, point.tau, *fixed_T),
+            blocks.append(Block("point", point.all + globals_,
+                                (weight, point.tau, *fixed_T, *point.k),
                                 tuple(point_constraints), point_objective))
         self._has_start = bool(self._constraints)
         if self._has_start:
-            start = PointSymbols.named("s", n_x, n_r, 0, T)
+            start = PointSymbols.named("s", n_x, n_r, 0, T, n_k)
             rule = self._local(start)
-            blocks.append(Block("start", start.x + start.r + globals_, (start.tau, *fixed_T),
+            blocks.append(Block("start", start.x + start.r + globals_,
+                                (start.tau, *fixed_T, *start.k),
                                 tuple(c.xreplace(rule) for c in self._constraints), sm.S.Zero))
         self._has_final = self._mayer != 0
         if self._has_final:
@@ -498,19 +585,22 @@ class OptimalControlProblem:
                               for j in range(per)], axis=1)
         tau = self.tau
         taus = np.column_stack([tau[first + j] for j in range(per)])
+        known = self._known_table          # (points, k): the known inputs' numbers
+        known_per = np.hstack([known[first + j] for j in range(per)])
         instances = {"interval": (np.hstack([idx, np.tile(glob, (n_int, 1))]),
                                   np.column_stack([np.full(n_int, dtau), taus,
-                                                   np.tile(fixed_T, (n_int, 1))]))}
+                                                   np.tile(fixed_T, (n_int, 1)),
+                                                   known_per]))}
         if self._has_point:
             pidx = np.arange(n_pts)[:, None] * s + np.arange(s)[None, :]
             weights = np.array(self.scheme.weights(self.nodes, dtau))
             params = np.column_stack([weights, tau] + ([np.full(n_pts, self.duration)]
-                                                       if fixed_T else []))
+                                                       if fixed_T else []) + [known])
             instances["point"] = (np.hstack([pidx, np.tile(glob, (n_pts, 1))]), params)
         if self._has_start:
             sidx = np.arange(len(self.states) + len(self.controls))
             instances["start"] = (np.concatenate([sidx, glob])[None, :],
-                                  np.array([[0.0, *fixed_T]]))
+                                  np.array([[0.0, *fixed_T, *known[0]]]))
         if self._has_final:
             fidx = (n_pts - 1) * s + np.arange(len(self.states))
             instances["final"] = (np.concatenate([fidx, glob])[None, :],
@@ -782,7 +872,12 @@ def optimal_control(system: Any, controls: Mapping | Sequence, duration: float |
     ----------
     system : multibody.System
         The model; its constants (those not free) and its non-control
-        specifieds (numbers) are taken from it.
+        specifieds are taken from it: numbers, SymPy expressions of time, the
+        states and constants, functions ``f(x, t)`` that trace into such
+        expressions, and functions of time alone that do not (a
+        :class:`~multibody.tabulated.Tabulated`, ``np.interp`` of ``t``),
+        which are evaluated at the collocation points' times (opty's
+        ``known_trajectory_map``; the duration must then be fixed).
     controls : dict or sequence
         The specified symbols to find, ``{F: (lo, hi)}`` (None for an open end),
         or a sequence of them (unbounded).

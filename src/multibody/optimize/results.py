@@ -166,6 +166,7 @@ class OptimalControlResult:
         # as their traced expressions, tables and time-only functions as given), and the
         # controls found.
         specifieds: dict = dict(self.problem.known_inputs)
+        specifieds.update(self.problem.known_functions)
         specifieds[key] = self.control_function()
         system.specifieds = specifieds
         system.initial_conditions = dict(zip(self.problem.states, self.states[0]))
