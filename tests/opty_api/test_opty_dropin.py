@@ -337,8 +337,8 @@ def test_bad_input_gets_a_clear_error():
         Problem(lambda z: 0.0, None, *args[2:], **kw)
     with pytest.raises(OptyInputError, match="not a function of the time symbol"):
         Problem(obj, None, eom, (x(t), sm.Symbol('v')), 11, 0.1, **kw)
-    with pytest.raises(TypeError, match="does not support: eom_bounds"):
-        Problem(*args, eom_bounds={0: (0, 1)}, **kw)
+    with pytest.raises(TypeError, match="does not support: nonsense"):     # as opty's
+        Problem(*args, nonsense={0: (0, 1)}, **kw)
     prob = Problem(*args, instance_constraints=(x(0.0) - 1, x(1.0)), **kw)
     with pytest.raises(OptyInputError, match="33 free values"):
         prob.solve(np.zeros(5))

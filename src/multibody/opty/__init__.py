@@ -1,7 +1,9 @@
 """opty 1.5's API on multibody's compiled collocation: ``from multibody.opty import Problem``.
 
-Owns opty's ``Problem`` (:mod:`.problem`) and ``create_objective_function``
-(:mod:`.utils`), so that opty's scripts run with the import renamed. It may
+Owns opty's ``Problem`` (:mod:`.problem`, with its ``eom_bounds`` and
+``create_linear_initial_guess``, whose guess is :mod:`.guess`'s) and
+``create_objective_function`` (:mod:`.utils`), so that opty's scripts run
+with the import renamed. It may
 import :mod:`multibody.optimize` (its C generation of constraints, Jacobian
 and Hessian) and SymPy/NumPy/cyipopt; nothing in multibody imports it: only
 the user does.

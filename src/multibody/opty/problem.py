@@ -37,6 +37,7 @@ import sympy.physics.mechanics as me
 from ..optimize.c_problem import CompiledBlocks, compile_blocks, sparsity
 from ..optimize.collocation import Block
 from ..optimize.solvers import IPOPT_STATUS
+from .guess import linear_initial_guess
 from .utils import create_objective_function, integrand_of, method_name, quadrature_weights
 
 __all__ = ["Problem", "ConstraintCollocator", "OptyInputError"]
@@ -226,6 +227,10 @@ class Problem:
     backend : str
         Accepted; there is one (compiled C) path (as are ``tmp_dir``,
         ``parallel`` and ``show_compile_output``).
+    eom_bounds : dict, optional
+        ``{index of an equation: (lo, hi)}``: that equation's defects must lie
+        in ``[lo, hi]`` at every interval instead of being 0 (opty's; for
+        path constraints written as equations, ``{3: (0.0, np.inf)}``).
 
     Examples
     --------
@@ -242,7 +247,8 @@ class Problem:
                  time_symbol: sm.Symbol | None = None, tmp_dir: Any = None,
                  integration_method: str = "backward euler", parallel: bool = False,
                  bounds: Mapping | None = None, show_compile_output: bool = False,
-                 backend: str = "cython", **unsupported: Any) -> None:
+                 backend: str = "cython", eom_bounds: Mapping | None = None,
+                 **unsupported: Any) -> None:
         if unsupported:
             raise TypeError(f"Problem() got arguments multibody.opty does not support: "
                             f"{', '.join(sorted(unsupported))}")
@@ -255,6 +261,7 @@ class Problem:
         self.num_free = c.num_free
         self.num_constraints = c.num_constraints
         self.bounds = dict(bounds or {})
+        self._check_eom_bounds(eom_bounds)
         self.obj_value: list[float] = []
         self._options: dict[str, Any] = {}
         self._symbolic_integrand: sm.Expr | None = None
@@ -271,6 +278,31 @@ class Problem:
             self._obj, self._obj_grad = self._bind(obj), self._bind(obj_grad)
         self._build()
         self._bounds()
+
+    def _check_eom_bounds(self, eom_bounds: Mapping | None) -> None:
+        """opty's ``eom_bounds``, checked; the constraints' bounds (opty's row order)."""
+        c = self.collocator
+        n_eom, N = c.eom.shape[0], c.num_nodes
+        self.eom_bounds = None if eom_bounds is None else dict(eom_bounds)
+        lower = np.zeros(self.num_constraints)
+        upper = np.zeros(self.num_constraints)
+        wrong = [k for k in (eom_bounds or {}) if k not in range(n_eom)]
+        if wrong:
+            raise OptyInputError(f"Keys {wrong} in eom_bounds do not correspond to equations "
+                                 f"of motion (there are {n_eom}: give indices 0 to "
+                                 f"{n_eom - 1})")
+        for k, pair in (eom_bounds or {}).items():
+            try:
+                lo, hi = (float(v) for v in pair)
+            except (TypeError, ValueError):
+                raise OptyInputError(f"eom_bounds[{k}] must be a pair (lower, upper), not "
+                                     f"{pair!r}") from None
+            if math.isnan(lo) or math.isnan(hi) or lo > hi:
+                raise OptyInputError(f"eom_bounds[{k}] = ({lo}, {hi}): the lower bound must "
+                                     "not exceed the upper")
+            lower[k * (N - 1):(k + 1) * (N - 1)] = lo
+            upper[k * (N - 1):(k + 1) * (N - 1)] = hi
+        self._con_lower, self._con_upper = lower, upper
 
     def _bind(self, f: Callable) -> Callable:
         """``f(free)`` as it is, ``f(problem, free)`` with this problem bound."""
@@ -551,14 +583,10 @@ class Problem:
             raise OptyInputError(f"the initial guess has shape {z0.shape}; this problem has "
                                  f"{self.num_free} free values (Problem.num_free)")
         if respect_bounds:
-            bad = (z0 < self.lower_bound) | (z0 > self.upper_bound)
-            if bad.any():
-                raise OptyInputError(f"the initial guess is outside the bounds at "
-                                     f"{int(bad.sum())} entries")
+            self.check_bounds_conflict(z0)
         nlp = cyipopt.Problem(n=self.num_free, m=self.num_constraints, problem_obj=self,
                               lb=self.lower_bound, ub=self.upper_bound,
-                              cl=np.zeros(self.num_constraints),
-                              cu=np.zeros(self.num_constraints))
+                              cl=self._con_lower, cu=self._con_upper)
         # An exact Hessian when all of it is known (a symbolic objective), else
         # opty's default, IPOPT's limited-memory approximation.
         settings: dict[str, Any] = {"print_level": 0, "sb": "yes", "hessian_approximation":
@@ -578,6 +606,43 @@ class Problem:
         if not isinstance(info.get("status_msg"), bytes):
             info["status_msg"] = IPOPT_STATUS.get(status, f"IPOPT status {status}").encode()
         return np.asarray(x), info
+
+    def create_linear_initial_guess(self, end_time: float = 1.0) -> np.ndarray:
+        """opty's guess: the states in straight lines between their instance values.
+
+        Unknown inputs, parameters and a free interval with bounds in the
+        middle of them; a free interval without, ``end_time / (num_nodes -
+        1)``; the rest 0 (see :mod:`multibody.opty.guess`).
+
+        Examples
+        --------
+        >>> import sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> prob.create_linear_initial_guess().reshape(3, 5).tolist()[::2]
+        [[0.0, 0.25, 0.5, 0.75, 1.0], [1.0, 1.0, 1.0, 1.0, 1.0]]
+        """
+        return linear_initial_guess(self.collocator, self.bounds, end_time)
+
+    def check_bounds_conflict(self, free: np.ndarray) -> None:
+        """opty's check: a ValueError naming the free values of ``free`` outside their bounds.
+
+        (Reversed bounds and ``eom_bounds`` are refused when the problem is made.)
+        """
+        z = np.asarray(free, dtype=float)
+        if z.shape != (self.num_free,):
+            raise OptyInputError(f"the initial guess has shape {z.shape}; this problem has "
+                                 f"{self.num_free} free values (Problem.num_free)")
+        outside = [s for s in self.bounds
+                   if ((z[self._where(s)] < self.lower_bound[self._where(s)]) |
+                       (z[self._where(s)] > self.upper_bound[self._where(s)])).any()]
+        if outside:
+            raise OptyInputError(f"The initial guesses for {outside} are in conflict with "
+                                 "their bounds.")
 
     def time_vector(self, solution: np.ndarray | None = None, start_time: float = 0.0
                     ) -> np.ndarray:
