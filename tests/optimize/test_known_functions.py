@@ -4,6 +4,8 @@ The oracle: the same input as a SymPy Piecewise (which the collocation takes
 as an expression), and the closed-form optimum SymPy integrates.
 """
 
+import itertools
+
 import numpy as np
 import pytest
 import sympy as sm
@@ -22,7 +24,7 @@ def _move(b, method="hermite_simpson", nodes=21, duration=2.0):
 
 def _piecewise(t):
     pieces = []
-    for (t0, t1), (g0, g1) in zip(zip(KNOTS, KNOTS[1:]), zip(GUST, GUST[1:])):
+    for (t0, t1), (g0, g1) in zip(itertools.pairwise(KNOTS), itertools.pairwise(GUST)):
         line = g0 + (g1 - g0) * (t - t0) / (t1 - t0)
         pieces.append((sm.nsimplify(line), t <= t1))
     return sm.Piecewise(*pieces, (0, True))

@@ -8,7 +8,7 @@ pytest.importorskip("cyipopt")
 opty_dc = pytest.importorskip("opty.direct_collocation")
 opty_utils = pytest.importorskip("opty.utils")
 
-from multibody.opty import OptyInputError, Problem
+from multibody.opty import OptyInputError, Problem  # noqa: E402
 
 I, m, g, d, t, h = sm.symbols("I, m, g, d, t, h")
 theta, omega, T = sm.symbols("theta, omega, T", cls=sm.Function)

@@ -216,11 +216,11 @@ def scene(result: OptimalControlResult, simulated: bool | None = None,
         motion the controls truly make, and a page that can be live
         (``save_html(path, live=True)``: a slider re-simulates it in the
         browser with the found controls played as a table of time);
-        False: the collocated states at the nodes (a page that cannot be live). Default: the re-integrated
-        motion where it stays within 0.01 of the found states at the nodes
-        (the swing-up), else the collocated one (the upright cart falls over
-        when played open loop: an unstable motion amplifies the
-        discretization's error).
+        False: the collocated states at the nodes (a page that cannot be
+        live). Default: the re-integrated motion where it stays within 0.01
+        of the found states at the nodes (the swing-up), else the collocated
+        one (the upright cart falls over when played open loop: an unstable
+        motion amplifies the discretization's error).
     frames_per_second : float, default 30
         The page's frame rate, and the re-integrated motion's samples.
 

@@ -38,6 +38,7 @@ Examples
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Mapping
 from typing import Any
@@ -115,14 +116,14 @@ def linear_initial_guess(collocator: Any, bounds: Mapping, end_time: float = 1.0
     h = c.node_time_interval
     free_h = isinstance(h, sm.Symbol)
     guess = np.zeros(c.num_free)
-    for k, (state, fixed) in enumerate(_instance_values(c).items()):
+    for k, fixed in enumerate(_instance_values(c).values()):
         # Ordered by time; a state fixed twice at one time keeps both (as opty).
         fixed.sort(key=lambda item: item[0])
         row = guess[k * N:(k + 1) * N]
         if len(fixed) == 1:
             row[:] = fixed[0][1]
         duration = (N - 1) * (1.0 if free_h else float(h))
-        for (t0, v0), (t1, v1) in zip(fixed, fixed[1:]):
+        for (t0, v0), (t1, v1) in itertools.pairwise(fixed):
             if free_h:
                 start, end = int(t0), int(t1)
             else:

@@ -8,8 +8,9 @@ every object's transform from them with generated JavaScript
 carries the equations of motion (:func:`multibody.codegen.js_printer.model_source`),
 the specified inputs that are constants or expressions (traced functions
 included) or tables of time (:class:`multibody.tabulated.Tabulated`, e.g. an
-optimal control problem's found controls), and the Dormand-Prince integrator, so moving a slider for a
-constant or an initial condition re-simulates in the page.
+optimal control problem's found controls), and the Dormand-Prince
+integrator, so moving a slider for a constant or an initial condition
+re-simulates in the page.
 
 What a page can and cannot re-simulate is decided here, once:
 :func:`live_spec` returns the parameters, or the reason it cannot (an input
