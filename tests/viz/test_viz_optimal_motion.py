@@ -117,14 +117,14 @@ def test_the_midpoint_rules_held_force_stops_the_block_exactly(browser, tmp_path
 
 
 _FILL = """([spec, times]) => {
-    const fill = multibodyRuntime.makeTable(spec);
+    const fill = multibodyTables.makeTable(spec);
     const r = new Float64Array(spec.slots.length + 1);
     return times.map((t) => { fill(t, r); return Array.from(r); }); }"""
 
 
 @pytest.mark.parametrize("kind", ["hold", "linear", "quadratic"])
 def test_the_pages_tables_are_the_python_classs(browser, kind):
-    from multibody.codegen.js_printer import runtime_source
+    from multibody.codegen.js_printer import tables_source
 
     rng = np.random.default_rng(1)
     times = np.cumsum(rng.uniform(0.1, 1.0, 7))
@@ -135,7 +135,7 @@ def test_the_pages_tables_are_the_python_classs(browser, kind):
     at = np.r_[times[0] - 1, times, rng.uniform(times[0], times[-1], 40), times[-1] + 1]
     page = browser.new_page()
     try:
-        page.add_script_tag(content=runtime_source())
+        page.add_script_tag(content=tables_source())
         got = np.array(page.evaluate(_FILL, [{**table.spec(), "slots": [2, 0]}, at.tolist()]))
     finally:
         page.close()

@@ -13,35 +13,9 @@
 var multibodyRuntime = (function () {
   'use strict';
 
-  // A tabulated input (multibody.tabulated.Tabulated, its spec() and the slots it fills):
-  // fill(t, r) writes its value at t into r, with the arithmetic of the Python class.
-  function makeTable(spec) {
-    const times = Float64Array.from(spec.times), n = times.length, k = spec.width;
-    const values = Float64Array.from(spec.values), slots = spec.slots;
-    const mids = spec.midpoints ? Float64Array.from(spec.midpoints) : null;
-    const kind = spec.kind;
-    return function fill(t, r) {
-      let lo = 0, hi = n;              // the first time >= t (NumPy's searchsorted, 'left')
-      while (lo < hi) { const c = (lo + hi) >> 1; if (times[c] < t) lo = c + 1; else hi = c; }
-      const i = Math.min(Math.max(lo - 1, 0), n - 2);
-      if (kind === 'hold') {
-        for (let j = 0; j < k; j++) r[slots[j]] = values[i * k + j];
-        return;
-      }
-      const s = Math.min(Math.max((t - times[i]) / (times[i + 1] - times[i]), 0), 1);
-      for (let j = 0; j < k; j++) {
-        const a = values[i * k + j], b = values[(i + 1) * k + j];
-        r[slots[j]] = kind === 'linear' ? (1 - s) * a + s * b
-          : a * (1 - s) * (1 - 2 * s) + mids[i * k + j] * 4 * s * (1 - s) + b * s * (2 * s - 1);
-      }
-    };
-  }
-
   // Right-hand side of a generated model (js_printer.model_source):
   // rhs.setParameters(p, r) once per run, then rhs.eval(t, x, xdot) -> true if finite.
-  // tables: the inputs given as tables of time (makeTable), filled into r at every t.
-  function makeRhs(model, tables) {
-    const fills = (tables || []).map(makeTable);
+  function makeRhs(model) {
     const { NX, NQ, NU, NM, SYMMETRIC } = model;
     const kin = new Float64Array(Math.max(NQ, 1));
     const M = new Float64Array(Math.max(NM * NM, 1));
@@ -140,7 +114,6 @@ var multibodyRuntime = (function () {
       // dx/dt at (t, x) into xdot; false if M is singular or a value is not finite.
       eval(t, x, xdot) {
         evaluations++;
-        for (let i = 0; i < fills.length; i++) fills[i](t, r);
         model.evaluate(t, x, p, k, r, kin, M, f);
         if (NM > 0) {
           if (SYMMETRIC && cholesky()) solveCholesky(f);
@@ -419,5 +392,5 @@ var multibodyRuntime = (function () {
     }
   }
 
-  return { makeRhs, makeTable, Dopri5, DenseTrajectory, SplineTrajectory };
+  return { makeRhs, Dopri5, DenseTrajectory, SplineTrajectory };
 })();

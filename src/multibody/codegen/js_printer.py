@@ -11,7 +11,8 @@ printed as JavaScript functions::
 and, for any list of expressions (the scene's transforms), :func:`js_function`.
 The linear solve (Cholesky, else LU with partial pivoting, as ``solve.c``) and
 the Dormand-Prince 5(4) integrator with its dense output (as method 0 of
-``integrators/dopri.c``) are the static ``dopri.js`` (:func:`runtime_source`).
+``integrators/dopri.c``) are the static ``dopri.js`` (:func:`runtime_source`);
+the inputs given as tables of time, ``tables.js`` (:func:`tables_source`).
 
 Everything is plain ES2017 with no imports, meant to be inlined in a
 ``<script>`` element: generated code loaded through ``eval`` runs several
@@ -46,7 +47,7 @@ from sympy.printing.jscode import JavascriptCodePrinter
 from ..equations import EquationsOfMotion
 from .prepared import Prepared, evaluate_targets, prepare
 
-__all__ = ["JSPrintError", "js_function", "model_source", "runtime_source"]
+__all__ = ["JSPrintError", "js_function", "model_source", "runtime_source", "tables_source"]
 
 #: Bump when the generated JavaScript changes meaning.
 JS_GENERATOR_VERSION = "2"
@@ -275,3 +276,10 @@ def runtime_source() -> str:
     ``codegen/dopri.js``).
     """
     return resources.files("multibody").joinpath("codegen", "dopri.js").read_text("utf-8")
+
+
+@lru_cache(maxsize=1)
+def tables_source() -> str:
+    """The static JavaScript of the inputs given as tables of time, for the live pages
+    that have them: ``multibodyTables = {makeTable, playing}`` (``codegen/tables.js``)."""
+    return resources.files("multibody").joinpath("codegen", "tables.js").read_text("utf-8")

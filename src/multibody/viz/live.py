@@ -43,6 +43,7 @@ from ..codegen.js_printer import (
     model_source,
     plain_names,
     runtime_source,
+    tables_source,
 )
 from ..equations import symbol_name
 from ..tabulated import Tabulated
@@ -235,4 +236,4 @@ def apply_values(system, values: Mapping[str, float]) -> None:
                 f"{', '.join([*constants, *states])})")
 
 
-__all__ += ["JSPrintError", "js_function", "plain_names", "runtime_source"]
+__all__ += ["JSPrintError", "js_function", "plain_names", "runtime_source", "tables_source"]

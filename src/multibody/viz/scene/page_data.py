@@ -144,8 +144,10 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
     total = len(times)
     keep = thinned(total, max_frames)
     evaluator.check_finite(model, exprs, owners, keep, trajectory)
+    # The tables' code only in the pages that play tables (every page carries the rest).
+    tables = live_code.tables_source() if live_data and live_data.get("tables") else ""
     code = "\n".join([
-        live_code.runtime_source(),
+        live_code.runtime_source(), tables,
         "var multibodyModel = (function () {\n'use strict';",
         poses, shape_args or "function shapeArgs(p, out) {}\n",
         dynamics or "const model = null;\n",

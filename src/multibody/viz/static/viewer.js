@@ -853,7 +853,7 @@ function makeLive(data, view) {
     return none;
   }
   const spec = data.live, model = code.dynamics;
-  const rhs = runtime.makeRhs(model, spec.tables);
+  const rhs = runtime.makeRhs(spec.tables.length ? multibodyTables.playing(model, spec.tables) : model);
   const degrees = 180 / Math.PI;
   const params = spec.parameters.map((q) => ({ ...q, default: q.value }));
   let generation = 0, startScheduled = false, lastSimulation = null, simulations = 0;
