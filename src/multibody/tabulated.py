@@ -36,6 +36,7 @@ Examples
 
 from __future__ import annotations
 
+import bisect
 from typing import Any
 
 import numpy as np
@@ -112,6 +113,10 @@ class Tabulated:
         for array in (self.times, self.values, self.midpoints):
             if array is not None:
                 array.flags.writeable = False
+        # Plain floats for the calls: an integrator makes many, one time each.
+        self._times = self.times.tolist()
+        self._values = self.values.tolist()
+        self._midpoints = None if self.midpoints is None else self.midpoints.tolist()
 
     @staticmethod
     def _table(values: Any, rows: int, what: str, expected: str) -> np.ndarray:
@@ -135,20 +140,21 @@ class Tabulated:
 
     def __call__(self, x: Any, t: float) -> Any:
         """The value(s) at time ``t`` (``x`` is ignored): a float, or ``k`` of them."""
-        times = self.times
-        k = int(np.clip(np.searchsorted(times, t, side="left") - 1, 0, times.size - 2))
+        times, t = self._times, float(t)
+        # NumPy's searchsorted(times, t, 'left') - 1, clipped to the intervals.
+        k = min(max(bisect.bisect_left(times, t) - 1, 0), len(times) - 2)
         if self.kind == "hold":
-            out = self.values[k]
+            out = self._values[k]
         else:
-            # The same arithmetic as the page's (codegen/dopri.js, makeTable).
+            # The same arithmetic as the page's (codegen/tables.js, makeTable).
             s = min(max((t - times[k]) / (times[k + 1] - times[k]), 0.0), 1.0)
-            a, b = self.values[k], self.values[k + 1]
+            a, b = self._values[k], self._values[k + 1]
             if self.kind == "linear":
-                out = (1 - s) * a + s * b
+                out = [(1 - s) * ai + s * bi for ai, bi in zip(a, b)]
             else:
-                assert self.midpoints is not None
-                m = self.midpoints[k]
-                out = a * (1 - s) * (1 - 2 * s) + m * 4 * s * (1 - s) + b * s * (2 * s - 1)
+                assert self._midpoints is not None
+                out = [ai * (1 - s) * (1 - 2 * s) + mi * 4 * s * (1 - s) + bi * s * (2 * s - 1)
+                       for ai, mi, bi in zip(a, self._midpoints[k], b)]
         return float(out[0]) if self.width == 1 else np.array(out)
 
     def at(self, times: Any) -> np.ndarray:

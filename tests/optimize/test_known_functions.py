@@ -101,3 +101,18 @@ def test_a_function_of_time_that_cannot_be_used(block):
             _move(b)
     finally:
         b.system.specifieds = {}
+
+
+def test_one_function_for_the_control_and_a_known_input(block):
+    # {(F, G): f}: F is found, G is f's second value (a function of time alone).
+    b = block
+    b.system.specifieds = {(b.F, b.G): lambda x, t: [0.0, np.interp(t, KNOTS, GUST)]}
+    try:
+        result = _move(b).solve(tol=1e-12)
+    finally:
+        b.system.specifieds = {}
+    assert result.success, result.message
+    assert result.objective == pytest.approx(_closed_form(), rel=1e-9)
+    played = result.played_system().specifieds
+    assert set(played) == {b.F, b.G} and played[b.G](None, 0.5) == 2.0
+    assert result.gap() < 1e-8

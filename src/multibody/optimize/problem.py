@@ -64,6 +64,9 @@ class _KnownColumn:
     width: int
     key: Any
 
+    def __call__(self, x: Any, t: float) -> float:
+        return float(np.asarray(self.function(x, t), dtype=float).reshape(-1)[self.column])
+
 
 def _bound(value: Any, what: str) -> Bound:
     """``(lo, hi)`` of a number (both ends) or a pair (None for unbounded)."""
@@ -179,11 +182,12 @@ class OptimalControlProblem:
                 continue
             value = given.get(s, 0.0)
             if isinstance(value, _KnownColumn):
-                if value.key in self.known_functions and \
-                        self.known_functions[value.key] is not value.function:
-                    raise OptimizeInputError(f"the known input {value.key} is given twice")
-                self.known_functions[value.key] = value.function
                 self._known_columns[s] = value
+                if isinstance(value.key, tuple) and set(value.key) & set(self.controls):
+                    # One function for a control and known inputs: the known ones alone.
+                    self.known_functions[s] = value
+                else:
+                    self.known_functions[value.key] = value.function
                 continue
             if isinstance(value, sm.Basic):
                 self.known_inputs[s] = value     # an expression of time, states, constants
