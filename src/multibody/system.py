@@ -128,6 +128,7 @@ class System:
         self._backend = check_backend(backend)
         self._eom_method = eom_method
         self._equations = equations_of_motion(eom_method, bodies, loads)
+        self._formed, self._contacts, self._contact_outputs = self._equations, (), ()
         numbers.require_distinct_names(self._equations.states)
         check_mass_matrix(self._equations)    # a speed with no inertia: said now, by name
         self._engines: dict[tuple, Engine] = {}
@@ -308,6 +309,30 @@ class System:
     @outputs.setter
     def outputs(self, value: Mapping) -> None:
         self._outputs = numbers.checked_outputs(self._equations, value)
+
+    @property
+    def contacts(self) -> list:
+        """Compliant contacts (:class:`multibody.contact.Contact`): their loads join ``f``.
+
+        Setting the list adds their generalized forces to the equations formed
+        without them (:func:`multibody.contact.compliant.with_contacts`) and
+        their penetrations, forces and powers to the :attr:`outputs`.
+        """
+        return list(self._contacts)
+
+    @contacts.setter
+    def contacts(self, value: Iterable) -> None:
+        from .contact.compliant import contact_outputs, with_contacts
+
+        contacts = list(value)
+        equations = with_contacts(self._eom_method, self._formed, contacts)
+        added = contact_outputs(self._eom_method, self._formed, contacts)
+        kept = {n: e for n, e in self._outputs.items() if n not in self._contact_outputs}
+        self._equations, self._contacts, self._contact_outputs = equations, tuple(contacts), \
+            tuple(added)
+        self._engines, self._analysis, self._equations_with = {}, {}, {}
+        self.__dict__.update(numbers.unchecked())
+        self.outputs = {**kept, **added}
 
     @property
     def times(self) -> np.ndarray:

@@ -32,6 +32,7 @@ import re
 from collections.abc import Sequence
 
 import sympy as sm
+from sympy.logic.boolalg import Boolean
 
 from ..dag import gc_paused
 from ..equations import EquationsOfMotion
@@ -305,6 +306,8 @@ def _diff(expr: sm.Expr, symbol: sm.Symbol) -> sm.Expr:
     """
     if expr.is_Atom:
         return sm.S.One if expr == symbol else sm.S.Zero
+    if isinstance(expr, Boolean):
+        return sm.S.Zero      # a condition (a contact's δ > 0) is piecewise constant
     if expr.is_Add:
         return sm.Add(*[_diff(a, symbol) for a in expr.args if symbol in a.free_symbols])
     if expr.is_Mul:
@@ -384,8 +387,8 @@ class _Derivatives:
 
     def of(self, expr, symbol) -> str | None:
         """``d expr/d symbol`` as C, or None where it is structurally zero."""
-        if symbol not in self.free(expr):
-            return None
+        if symbol not in self.free(expr) or isinstance(expr, Boolean):
+            return None     # a condition CSE made a temporary of has no derivative
         if expr.is_Symbol:
             return "1.0"          # it is the symbol (it depends on it)
         if expr.is_Add:
