@@ -120,6 +120,12 @@ FORBIDDEN = {
     "multibody.optimize": ["multibody.system", "multibody.analysis", "multibody.ensemble",
                            "multibody.viz", "multibody.plot", "multibody.cli",
                            "multibody.pydy_api", "multibody.models"],
+    # Contact models are loads on the equations: the System takes them in (sys.contacts),
+    # the generated code and the integrators see only the equations they become.
+    "multibody.contact": ["multibody.codegen", "multibody.integrators", "multibody.system",
+                          "multibody.analysis", "multibody.ensemble", "multibody.viz",
+                          "multibody.plot", "multibody.cli", "multibody.pydy_api",
+                          "multibody.models", "multibody.optimize", "multibody.opty"],
     # opty's API is a front of the optimizer's, for the user alone.
     "multibody.opty": ["multibody.system", "multibody.analysis", "multibody.ensemble",
                        "multibody.viz", "multibody.plot", "multibody.cli",

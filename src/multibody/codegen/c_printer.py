@@ -32,7 +32,8 @@ import re
 from collections.abc import Sequence
 
 import sympy as sm
-from sympy.logic.boolalg import Boolean
+from sympy.core.relational import Relational
+from sympy.logic.boolalg import BooleanFunction
 
 from ..dag import gc_paused
 from ..equations import EquationsOfMotion
@@ -306,7 +307,7 @@ def _diff(expr: sm.Expr, symbol: sm.Symbol) -> sm.Expr:
     """
     if expr.is_Atom:
         return sm.S.One if expr == symbol else sm.S.Zero
-    if isinstance(expr, Boolean):
+    if isinstance(expr, _CONDITION):
         return sm.S.Zero      # a condition (a contact's δ > 0) is piecewise constant
     if expr.is_Add:
         return sm.Add(*[_diff(a, symbol) for a in expr.args if symbol in a.free_symbols])
@@ -329,6 +330,10 @@ def _diff(expr: sm.Expr, symbol: sm.Symbol) -> sm.Expr:
         return expr.fdiff(1) * d if d != 0 else sm.S.Zero
     return expr.diff(symbol)
 
+
+#: A condition (``x < 0``, ``a & b``; not a Symbol, which SymPy counts as a Boolean too):
+#: piecewise constant, so its derivative is zero.
+_CONDITION = (Relational, BooleanFunction)
 
 #: Functions differentiated by the chain rule as SymPy's ``Function`` does it
 #: (none of them has its own ``_eval_derivative``).
@@ -387,7 +392,7 @@ class _Derivatives:
 
     def of(self, expr, symbol) -> str | None:
         """``d expr/d symbol`` as C, or None where it is structurally zero."""
-        if symbol not in self.free(expr) or isinstance(expr, Boolean):
+        if symbol not in self.free(expr) or isinstance(expr, _CONDITION):
             return None     # a condition CSE made a temporary of has no derivative
         if expr.is_Symbol:
             return "1.0"          # it is the symbol (it depends on it)

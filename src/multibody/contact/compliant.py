@@ -229,17 +229,17 @@ class Contact:
                 point = self.points[0]
                 r = point.pos_from(origin)
                 delta = self.radius - r.dot(normal)
-                v_rel = _velocity(point, frame)
-                if self.frame != frame:
+                v_rel = point.vel(frame)
+                body = self.frame
+                if body is not None and body != frame:
                     # The plane's point coincident with the contact point moves with its body.
-                    v_rel = (v_rel - _velocity(origin, frame)
-                             - self.frame.ang_vel_in(frame).cross(r))
+                    v_rel = v_rel - origin.vel(frame) - body.ang_vel_in(frame).cross(r)
                 return delta, normal, v_rel
             first, second = self.points
             r = second.pos_from(first)
             length = sm.sqrt(r.dot(r))
             return (self.distance - length, r / length,
-                    _velocity(second, frame) - _velocity(first, frame))
+                    second.vel(frame) - first.vel(frame))
         except ValueError as error:
             raise ModelError(f"contact {self.name}: {error}: are its points in the model?"
                              ) from error
@@ -293,10 +293,6 @@ class Contact:
                 "slip": slip, "slip_speed": slip_speed, "normal_force": normal_force,
                 "friction": scale * slip, "friction_force": -scale * slip_speed,
                 "elastic_energy": elastic, "dissipated_power": power}
-
-
-def _velocity(point: me.Point, frame: me.ReferenceFrame) -> me.Vector:
-    return point.vel(frame)
 
 
 # -- the model's frame and kinematics ------------------------------------------------------

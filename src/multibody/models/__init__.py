@@ -21,7 +21,10 @@ from .mass_spring_damper import mass_spring_damper
 from .multi_mass_spring_damper import multi_mass_spring_damper
 from .multidof_holonomic import multidof_holonomic
 from .n_link_pendulum_on_cart import n_link_pendulum_on_cart
+from .resting_ball import resting_ball
+from .sliding_block import sliding_block
 from .whipple_bicycle import whipple_bicycle
 
 __all__ = ["chain_3d", "four_bar", "mass_spring_damper", "multi_mass_spring_damper",
-           "multidof_holonomic", "n_link_pendulum_on_cart", "whipple_bicycle"]
+           "multidof_holonomic", "n_link_pendulum_on_cart", "resting_ball", "sliding_block",
+           "whipple_bicycle"]
