@@ -68,8 +68,10 @@ def test_a_ball_rests_at_the_penetration_where_the_floor_carries_its_weight(expo
 
 
 @pytest.mark.parametrize(("formulation", "method"),
-                         [("kane", "auto"), ("unformed", "Radau"), ("lagrange", "Radau")])
+                         [("kane", "auto"), ("unformed", "Radau"), ("lagrange", "Radau"),
+                          ("numpy", "Radau")])
 def test_resting_penetration_in_every_formulation(formulation, method):
+    # The NumPy engine evaluates every branch of the Piecewise: none may warn (NaN).
     model, s = _ball(lagrange=formulation == "lagrange", unformed=formulation == "unformed")
     k, c = sm.symbols("k c")
     if formulation == "unformed":
@@ -83,7 +85,11 @@ def test_resting_penetration_in_every_formulation(formulation, method):
     delta = (2.0 * 9.81 / 1e5) ** (1 / 1.5)
     sys.initial_conditions = {s["y"]: -delta, s["vx"]: 0.0}
     sys.times = np.linspace(0, 1, 11)
-    x = sys.integrate(method=method)
+    if formulation == "numpy":
+        sys.backend = "numpy"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        x = sys.integrate(method=method)
     assert np.allclose(x[:, 1], -delta, rtol=1e-9, atol=0)       # at rest: it stays
     assert np.allclose(sys.results["P_penetration"], delta, rtol=1e-9)
 

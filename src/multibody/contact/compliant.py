@@ -14,9 +14,9 @@ stiff integrator, sweeps and the analyses all see it. The force laws:
   velocity ``v_t`` (the relative velocity in the tangent plane): Coulomb's
   ``μ F_n`` once ``|v_t| ≫ v_s``, a steep viscous law below ``v_s``.
 
-Each branch of a ``Piecewise`` is finite at every state (``δⁿ`` is taken of
-``δ`` only where ``δ > 0``, of 1 elsewhere), so neither the generated code
-nor its forward-mode derivatives ever meet ``0 · NaN``.
+Each branch of a ``Piecewise`` is finite at every state (``|δ|ⁿ``, used only
+where ``δ > 0``), so neither NumPy (which evaluates every branch) nor the
+generated code and its forward-mode derivatives meet a NaN.
 """
 
 from __future__ import annotations
@@ -205,15 +205,6 @@ class Contact:
                 f"damping={self.damping}, friction={self.friction}, "
                 f"exponent={self.exponent}, slip_speed={self.slip_speed})")
 
-    def constants(self) -> set:
-        """The constant symbols of the contact's parameters."""
-        found: set = set()
-        for value in (self.stiffness, self.damping, self.friction, self.exponent,
-                      self.slip_speed, self.radius, self.distance):
-            if value is not None:
-                found |= value.free_symbols
-        return found
-
     # -- kinematics --------------------------------------------------------------------
 
     def _geometry(self, frame: me.ReferenceFrame) -> tuple:
@@ -273,9 +264,9 @@ class Contact:
             rate = rate.xreplace(qdot)
         k, c, n = self.stiffness, self.damping, self.exponent
         inside = delta > 0
-        # delta**n of delta where it is positive, of 1 elsewhere: finite in every branch
-        # (and its derivatives), whatever n is.
-        safe = sm.Piecewise((delta, inside), (1, True))
+        # |δ|ⁿ, used only where δ > 0: finite at every state, so a branch that is not
+        # taken (NumPy evaluates them all, CSE may hoist them) is never NaN.
+        safe = sm.Abs(delta)
         push = safe**n * (k + c * rate)
         normal_force = sm.Piecewise((push, inside & (k + c * rate > 0)), (0, True))
         slip = v_rel - v_rel.dot(normal) * normal
@@ -381,7 +372,7 @@ def generalized_forces(eom_method: Any, equations: EquationsOfMotion,
     >>> _ = kane.kanes_equations([me.Particle('ball', P, m)], [(P, -m * g * N.y)])
     >>> floor = Contact(P, plane=(O, N.y), stiffness=k)
     >>> generalized_forces(kane, equations_of_motion(kane), [floor])[0]
-    Piecewise((k*Piecewise((-y(t), y(t) < 0), (1, True)), (k > 0) & (y(t) < 0)), (0, True))
+    Piecewise((k*Abs(y(t)), (k > 0) & (y(t) < 0)), (0, True))
     """
     frame = inertial_frame(eom_method)
     qdot = _qdot_map(eom_method, equations)
