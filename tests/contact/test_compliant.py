@@ -6,6 +6,7 @@ friction take, continuity at first touch, contacts with a moving body's
 plane against the same loads written by hand, and the errors of bad input.
 """
 
+import pickle
 import warnings
 
 import numpy as np
@@ -342,9 +343,33 @@ def test_contact_constants_are_swept():
                                       for mu in (0.25, 0.5)], rel=1e-6)
 
 
+def test_a_sympy_system_pressed_by_an_input_rests_at_its_penetration():
+    # A sympy System (formed by multibody), pushed down by a specified force F: k δ = m g + F.
+    y, v, F = me.dynamicsymbols("y v F")
+    m, g = sm.symbols("m g")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", y * N.y)
+    P.set_vel(N, v * N.y)
+    model = me.System(N, O)
+    model.add_coordinates(y)
+    model.add_speeds(v)
+    model.add_kdes(y.diff() - v)
+    model.add_bodies(me.Particle("ball", P, m))
+    model.add_loads((P, -(m * g + F) * N.y))
+    sys = System(model, constants={m: 1.0, g: 9.81}, specifieds={F: 10.19})
+    sys.contacts = [Contact(P, plane=(O, N.y), stiffness=1e4, damping=1e5)]
+    sys.times = np.linspace(0, 2, 5)
+    x = sys.integrate()
+    assert x[-1, 0] == pytest.approx(-20.0 / 1e4, rel=1e-6)
+
+
 def test_setting_contacts_again_replaces_them():
     sys = sliding_block()
     first = sys.integrate(method="Radau")[-1, 0]
+    copy = pickle.loads(pickle.dumps(sys))     # Dask's sweeps pickle the system
+    assert copy.integrate(method="Radau")[-1, 0] == first
     sys.contacts = sys.contacts            # the same again: not added twice
     assert sys.integrate(method="Radau")[-1, 0] == pytest.approx(first, rel=1e-9)
     sys.contacts = []

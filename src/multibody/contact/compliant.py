@@ -194,7 +194,8 @@ class Contact:
         if name is None:
             name = "_".join(p.name for p in points)
         if not isinstance(name, str) or not name.isidentifier():
-            raise InputError(f"a Contact's name must be an identifier, not {name!r}")
+            raise InputError(f"a Contact's name (its outputs' prefix) must be an identifier, "
+                             f"not {name!r}: give name='...'")
         self.name = name
 
     def __repr__(self) -> str:
@@ -322,13 +323,14 @@ def _check_states(contact: Contact, exprs: Iterable, equations: EquationsOfMotio
     found: set = set()
     for expr in exprs:
         found |= (expr.atoms(AppliedUndef) | expr.atoms(sm.Derivative)) - allowed
-    # Derivatives of the system's own specifieds are specifieds too.
-    found = {f for f in found if not (isinstance(f, AppliedUndef)
-                                      and any(f in a.args for a in allowed))}
+    # A prescribed motion's rates (r' of the system's own input r) are inputs too.
+    inputs = {r for r in equations.specifieds if isinstance(r, AppliedUndef)}
+    found = {f for f in found if not (isinstance(f, sm.Derivative) and f.expr in inputs)}
     if found:
         raise ModelError(
             f"contact {contact.name} moves with {', '.join(sorted(map(str, found)))}, which "
-            "the system has no state or input for: are its points in the model?")
+            "the system has no state or input for: are its points in the model? (a "
+            "prescribed motion must be an input the equations already have)")
 
 
 def generalized_forces(eom_method: Any, equations: EquationsOfMotion,
