@@ -461,6 +461,12 @@ def test_other_bad_shapes_are_named(ball):
         Contact((P, O), distance=-0.1, stiffness=1.0)
     with pytest.raises(InputError, match="Point, not 'P'"):
         Contact("P", plane=(O, N.y), stiffness=1.0)
+    with pytest.raises(InputError, match="radius= is for a plane contact"):
+        Contact((P, O), distance=1.0, radius=0.5, stiffness=1.0)
+    moving = O.locatenew("M", s["x"] * N.x)
+    moving.set_vel(N, s["vx"] * N.x)
+    with pytest.raises(ModelError, match="the plane's point M moves in N"):
+        System(ball[0]).contacts = [Contact(P, plane=(moving, N.y), stiffness=1.0)]
     with pytest.raises(InputError, match="two different points"):
         Contact((P, P), distance=1.0, stiffness=1.0)
     with pytest.raises(InputError, match="two contacts are called 'P'"):

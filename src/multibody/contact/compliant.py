@@ -160,6 +160,9 @@ class Contact:
             if distance is None:
                 raise InputError("a Contact between two points needs distance= (the sum of "
                                  "the spheres' radii)")
+            if not (isinstance(radius, (int, float, sm.Basic)) and radius == 0):
+                raise InputError("radius= is for a plane contact: a sphere pair's distance= "
+                                 "is the sum of the two radii")
             if points[0] is points[1]:
                 raise InputError(f"a sphere pair needs two different points, not {points[0]} "
                                  "twice")
@@ -226,6 +229,11 @@ class Contact:
                 if body is not None and body != frame:
                     # The plane's point coincident with the contact point moves with its body.
                     v_rel = v_rel - origin.vel(frame) - body.ang_vel_in(frame).cross(r)
+                elif _moves(origin, frame):
+                    raise ModelError(
+                        f"contact {self.name}: the plane's point {origin} moves in {frame}, "
+                        f"but its normal is written in {frame}: for a plane fixed in a moving "
+                        "body, write the normal in the body's frame")
                 return delta, normal, v_rel
             first, second = self.points
             r = second.pos_from(first)
@@ -285,6 +293,16 @@ class Contact:
                 "slip": slip, "slip_speed": slip_speed, "normal_force": normal_force,
                 "friction": scale * slip, "friction_force": -scale * slip_speed,
                 "elastic_energy": elastic, "dissipated_power": power}
+
+
+def _moves(point: me.Point, frame: me.ReferenceFrame) -> bool:
+    """Whether ``point`` has a velocity in ``frame`` that is not zero (unknown: taken as fixed)."""
+    try:
+        velocity = point.vel(frame)
+    except ValueError:
+        return False
+    return velocity != me.Vector(0) and any(sm.simplify(component) != 0
+                                             for component in velocity.to_matrix(frame))
 
 
 # -- the model's frame and kinematics ------------------------------------------------------
