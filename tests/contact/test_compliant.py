@@ -472,3 +472,18 @@ def test_other_bad_shapes_are_named(ball):
     with pytest.raises(InputError, match="two contacts are called 'P'"):
         sys = System(ball[0])
         sys.contacts = [Contact(P, plane=(O, N.y), stiffness=1.0)] * 2
+
+
+def test_a_symbolic_exponent_takes_its_value_from_the_constants():
+    model, s = _ball()
+    n = sm.Symbol("n")
+    sys = System(model)
+    sys.contacts = [Contact(s["P"], plane=(s["O"], s["N"].y), stiffness=1e4, damping=1e4,
+                            exponent=n)]
+    sys.initial_conditions = {s["y"]: 0.0}
+    sys.times = np.linspace(0, 3, 4)
+    for value in (1.0, 1.5, 2.0):
+        sys.constants = {s["m"]: 1.0, s["g"]: 9.81, n: value}
+        sys.integrate()
+        assert sys.results["P_penetration"][-1] == pytest.approx(
+            (9.81 / 1e4) ** (1 / value), rel=1e-6)
