@@ -98,14 +98,14 @@ from multibody.viz.shapes import Cube, Cylinder, Sphere
 from multibody.viz.visualization_frame import VisualizationFrame
 
 N, points, links = model.N, model.points, model.links
-frames = [VisualizationFrame("cart", N, points[0], Cube(0.4, color="steelblue", name="cart"))]
+frames = [VisualizationFrame("cart", N, points[0], Cube(0.6, color="steelblue", name="cart"))]
 for i, (link, point) in enumerate(zip(links, points[1:]), start=1):
     middle = points[i - 1].locatenew(f"M{i}", -model.l[i] / 2 * link.y)
     frames.append(VisualizationFrame(f"rod {i}", link, middle,
-                                     Cylinder(model.l[i], 0.03, color="silver",
+                                     Cylinder(model.l[i], 0.06, color="silver",
                                               name=f"rod {i}")))
     frames.append(VisualizationFrame(f"mass {i}", link, point,
-                                     Sphere(0.12, color="crimson", name=f"mass {i}")))
+                                     Sphere(0.25, color="crimson", name=f"mass {i}")))
 scene = Scene(N, model.O, *frames, system=sys)
 scene.save_html("plot_n_link_pendulum_scene.html", max_frames=300, trails=[f"mass {n}"])
 IFrame("plot_n_link_pendulum_scene.html", width="100%", height=480)

@@ -126,9 +126,9 @@ from multibody.viz.visualization_frame import VisualizationFrame
 sys.initial_conditions = {q2: 0.05, u2: 4.0}
 scene = Scene(N, O,
               VisualizationFrame("disc", R, centre,
-                                 Cylinder(0.04, r, color="goldenrod", name="disc")),
+                                 Cylinder(0.1, r, color="goldenrod", name="disc")),
               VisualizationFrame("ground", N, contact,
-                                 Plane(4.0, 4.0, color="honeydew", name="ground")),
+                                 Plane(2.5, 2.5, color="honeydew", name="ground")),
               system=sys, up=N.z)
-scene.save_html("plot_rolling_disc_scene.html", max_frames=300, trails=["disc"])
+scene.save_html("plot_rolling_disc_scene.html", max_frames=300, trails=["disc"], view="follow")
 IFrame("plot_rolling_disc_scene.html", width="100%", height=480)
