@@ -7,8 +7,8 @@ A thin disc rolling without slipping on level ground: its orientation (yaw
 coordinates, the body rates ``u1, u2, u3`` the independent speeds, and the
 contact point's velocity ``u4, u5`` dependent speeds fixed by the rolling
 constraint (velocity constraints that no coordinate can replace). Rolling
-upright, the disc stays up above a critical spin rate, the classic
-``omega^2 > g / (3 r)`` for a thin uniform disc, and falls below it.
+upright, the disc is stable above a critical spin rate, the classic
+``omega^2 > g / (3 r)`` for a thin uniform disc, and unstable below it.
 """
 
 # %%
