@@ -36,7 +36,7 @@ print(bicycle.states)
 # Against the published matrices
 # ------------------------------
 # The paper's equation (A 21): ``M q'' + v C1 q' + (g K0 + v^2 K2) q = f`` with
-# ``q = [roll, steer]``, its coefficient matrices printed to 14 digits.
+# ``q = [roll, steer]``, its coefficient matrices as the paper prints them.
 M = np.array([[80.81722, 2.31941332208709], [2.31941332208709, 0.29784188199686]])
 C1 = np.array([[0.0, 33.86641391492494], [-0.85035641456978, 1.68540397397560]])
 K0 = np.array([[-80.95, -2.59951685249872], [-2.59951685249872, -0.80329488458618]])

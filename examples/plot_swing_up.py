@@ -72,8 +72,8 @@ plt.show()
 # Against opty's published optimum
 # --------------------------------
 # opty's gallery solves the same problem with backward Euler at 501 nodes and
-# reports an objective of 15.64155362 (a different local optimum, from the
-# same kind of random guess). The catalog has the problem ready-made.
+# reports an objective of 15.64155362: another local optimum (backward Euler's
+# numerical damping costs effort). The catalog has the problem ready-made.
 from multibody.models.problems import SWING_UP_OPTIMUM, pendulum_swing_up
 
 opty_like = pendulum_swing_up(nodes=501, method="backward_euler")

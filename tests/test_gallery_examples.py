@@ -19,9 +19,9 @@ import pytest
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 PAGES = sorted(EXAMPLES.glob("plot_*.py"))
-#: The slowest (about 5 s or more each on a loaded 2-core machine with a warm cache).
-SLOW = {"plot_bicycle_eigenvalues.py", "plot_sweep_dask.py", "plot_linearization_lqr.py",
-        "plot_swing_up.py"}
+#: The slowest: 4 to 15 s each here (a 2-core machine under load, the compile cache warm).
+SLOW = {"plot_bicycle_eigenvalues.py", "plot_sweep_dask.py", "plot_swing_up.py",
+        "plot_n_link_pendulum.py"}
 
 
 def _header(source: str) -> list[str]:
