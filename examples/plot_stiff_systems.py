@@ -14,7 +14,6 @@ so the exact solution is known: ``x(t) = expm(A t) x0``.
 # %%
 # The model
 # ---------
-import time
 import warnings
 
 import matplotlib.pyplot as plt
@@ -78,12 +77,10 @@ rows = []
 for method in ("DOP853", "auto", "Radau", "BDF"):
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", StiffnessWarning)
-        start = time.perf_counter()
         x = sys.integrate(method=method, progress=False)
-        elapsed = time.perf_counter() - start
-    stats = sys.results.stats
+    stats = sys.results.stats          # wall_time: the loop alone, no compiling
     error = np.abs(x - exact).max(axis=0)[:2].max()  # the positions
-    rows.append((method, stats.steps, stats.evaluations, elapsed, error))
+    rows.append((method, stats.steps, stats.evaluations, stats.wall_time, error))
     print(f"{method:>6}: {stats}; positions {error:.1e} m from the exact solution")
     for warning in caught:
         if issubclass(warning.category, StiffnessWarning):
@@ -91,7 +88,9 @@ for method in ("DOP853", "auto", "Radau", "BDF"):
 
 # %%
 # The explicit method's step size is held by stability for the whole run; the
-# implicit ones take few steps once the fast mode has decayed.
+# implicit ones take few steps once the fast mode has decayed. (The first
+# implicit run also compiles the generated Jacobian, once; the times below are
+# the integration loops' own.)
 fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(9, 3.5))
 ax0.plot(sys.times, exact[:, 0], label="$x_1$")
 ax0.plot(sys.times, 1e3 * (exact[:, 1] - exact[:, 0]), label="link stretch [mm]")
@@ -102,6 +101,7 @@ ax1.bar(names, [row[1] for row in rows])
 ax1.set_yscale("log")
 ax1.set_ylabel("accepted steps")
 for i, row in enumerate(rows):
-    ax1.annotate(f"{row[3] * 1e3:.0f} ms", (i, row[1]), ha="center", va="bottom", fontsize=8)
+    ax1.annotate(f"{row[3] * 1e3:.3g} ms", (i, row[1]), ha="center", va="bottom", fontsize=8)
+ax1.set_title("steps, and the loop's time", fontsize=10)
 fig.tight_layout()
 plt.show()
