@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 OUT    ?= multibody-demo
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test lint docs bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -21,6 +21,10 @@ $(VENV)/.installed-test: pyproject.toml | $(BIN)/python
 
 $(VENV)/.installed-bench: pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install -q -e '.[test,bench]'
+	touch $@
+
+$(VENV)/.installed-docs: pyproject.toml | $(BIN)/python
+	$(BIN)/python -m pip install -q -e '.[test,docs]'
 	touch $@
 
 demo: $(VENV)/.installed-demo
@@ -41,6 +45,15 @@ test: lint
 	scripts/install-system-deps.sh
 	$(BIN)/python -m pytest
 
+# The documentation site (docs/) into docs/_build/html/: Sphinx with warnings as errors and
+# nitpicky references, the gallery's examples/plot_*.py run (sphinx-gallery reruns only the
+# changed ones; `rm -rf docs/_build docs/gallery` for all), then the built site opened in
+# headless Chromium (tests/docs_site/, which `make test` skips while no site is built).
+docs: $(VENV)/.installed-docs
+	scripts/install-system-deps.sh
+	$(BIN)/sphinx-build -W --keep-going -n -q -b html docs docs/_build/html
+	$(BIN)/python -m pytest -p no:cacheprovider -o addopts=-ra tests/docs_site
+
 # Measures (never run by the tests): PyDy vs multibody vs hand-written C, written to
 # benchmarks/RESULTS.md. About 10 minutes; BENCH_ARGS=--quick for the seed and n <= 4.
 # Then big models formed by multibody (description to first integrate, n up to 100),
@@ -53,4 +66,4 @@ bench: $(VENV)/.installed-bench
 	$(BIN)/python benchmarks/pydy_rhs.py --out benchmarks/PYDY_RHS.md
 
 clean:
-	rm -rf $(VENV) $(OUT) .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) $(OUT) .pytest_cache .mypy_cache .ruff_cache docs/_build docs/gallery

@@ -200,9 +200,11 @@ class SymbolDict(dict):
             raise KeyError(key) from None
 
     def get(self, key, default=None):
+        """The value of ``key`` (a symbol or its name), else ``default``."""
         return self[key] if key in self else default  # noqa: SIM401 - this is get
 
     def pop(self, key, *default):
+        """Remove ``key`` (a symbol or its name) and return its value, else ``default``."""
         if key in self:
             value = self[key]
             del self[key]
@@ -212,11 +214,13 @@ class SymbolDict(dict):
         raise KeyError(key)
 
     def setdefault(self, key, default=None):
+        """The value of ``key``, set to ``default`` (checked) if it has none."""
         if key not in self:
             self[key] = default
         return self[key]
 
     def update(self, other=(), /, **named):
+        """Set each item of ``other`` (a mapping or pairs), checked as ``self[key] = value``."""
         if named:
             raise InputError("give the keys as symbols or names in a dict, not as keywords")
         items = other.items() if hasattr(other, "items") else other
@@ -234,10 +238,12 @@ class SymbolDict(dict):
         return dict(self)
 
     def clear(self):
+        """Remove every item."""
         self.version += 1
         super().clear()
 
     def popitem(self):
+        """Remove and return the last item, a ``(key, value)`` pair."""
         self.version += 1
         return super().popitem()
 

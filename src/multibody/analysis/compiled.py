@@ -2,8 +2,8 @@
 
 Its constraints (a :class:`~multibody.analysis.constraints.ConstraintSolver`
 over their compiled residuals and Jacobians) and the Jacobians of its
-right-hand side (for :func:`~multibody.analysis.linear.linearize` and
-:func:`~multibody.analysis.equilibrium.equilibrium`), kept in the System's
+right-hand side (for :func:`~multibody.analysis.linearize` and
+:func:`~multibody.analysis.equilibrium`), kept in the System's
 cache of analysis functions (dropped when it is pickled).
 """
 

@@ -87,7 +87,7 @@ class LinearModel:
 
     @property
     def input_names(self) -> list[str]:
-        """The plain names of :attr:`inputs`."""
+        """The plain names of ``inputs``."""
         return [symbol_name(s) for s in self.inputs]
 
     def eigenvalues(self) -> np.ndarray:
@@ -187,7 +187,7 @@ class LinearModel:
         Returns
         -------
         numpy.ndarray
-            ``(k, n)``: the rows in :attr:`inputs` order, the columns in
+            ``(k, n)``: the rows in ``inputs`` order, the columns in
             :attr:`states` order.
 
         Raises

@@ -228,7 +228,7 @@ class CEngine(Engine):
     """Equations compiled to C, with the integrators' loops compiled in.
 
     It evaluates (:meth:`rhs`, :meth:`jacobian`, :meth:`direct`) and holds the
-    loaded library (:attr:`library`, :meth:`jacobian_library`, :attr:`dims`,
+    loaded library (:attr:`library`, ``jacobian_library()``, :attr:`dims`,
     :meth:`binary`); :func:`multibody.integrators.run.run` runs it.
 
     Parameters

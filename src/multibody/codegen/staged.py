@@ -93,12 +93,12 @@ class StagedLibrary:
     key : str
         The optimized library's key.
     path : pathlib.Path
-        The cache path of :attr:`lib` (for messages: never loaded by it).
+        The cache path of ``lib`` (for messages: never loaded by it).
     lib : object
         The library in use, as ``loader`` returned it (the optimized one when
-        :attr:`optimized`), loaded and checked by :func:`cache.load_library`.
+        ``optimized``), loaded and checked by :func:`cache.load_library`.
     optimized : bool
-        Whether :attr:`lib` is the optimized library.
+        Whether ``lib`` is the optimized library.
     """
 
     def __init__(self, key_of: Callable[[Compiler], str], compiler: Compiler,
@@ -139,7 +139,7 @@ class StagedLibrary:
         """Build the optimized library in the background; ``on_ready(path, lib)`` when published.
 
         ``on_ready`` runs in a background thread (or in :meth:`wait`); what it
-        raises is kept in :attr:`error`. Nothing happens if :attr:`optimized`.
+        raises is kept in ``error``. Nothing happens if ``optimized``.
         """
         self._on_ready = on_ready
         if not self.optimized:

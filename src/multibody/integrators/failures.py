@@ -42,8 +42,8 @@ def runaway(x: ArrayLike, x0: ArrayLike | None, names: Sequence[str]) -> str | N
     -------
     str or None
         ``"x reached 2.9e+13 (from 1 at the start)"`` or ``"x is inf"`` for
-        the state that is not finite, or huge (:data:`HUGE`), or has grown
-        the most, :data:`GROWTH` times or more; None if none does.
+        the state that is not finite, or huge (``HUGE``), or has grown
+        the most, ``GROWTH`` times or more; None if none does.
 
     Examples
     --------

@@ -1,7 +1,7 @@
 """A mass on a linear spring and damper, with a specified force: the 1-DOF classic.
 
 ``m x'' + c x' + k x = F(t)``; with ``F = 0`` it has the closed-form solution
-of :func:`closed_form`.
+of :func:`~multibody.models.mass_spring_damper.closed_form`.
 """
 
 from __future__ import annotations

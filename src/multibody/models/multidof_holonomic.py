@@ -99,12 +99,12 @@ def multidof_holonomic(model: SimpleNamespace | None = None) -> System:
     Constants ``m_a = 1``, ``m_b = 2``, ``m_c = 1`` kg, ``g = 9.81`` m/s²,
     ``l = 2`` m, ``I_{B_bo} = 2`` kg m², ``c = 10`` kg/s, ``k = 60`` N/m,
     ``k_T = 10`` N m/rad; ``q1 = 1`` m, all else at rest; 500 times over 20 s;
-    inputs :func:`seed_inputs`.
+    inputs :func:`~multibody.models.multidof_holonomic.seed_inputs`.
 
     Parameters
     ----------
     model : types.SimpleNamespace, optional
-        What :func:`derive` returned, to reuse a derivation.
+        What :func:`~multibody.models.multidof_holonomic.derive` returned, to reuse a derivation.
 
     Examples
     --------

@@ -43,9 +43,9 @@ class IdentificationResult:
         ``{symbol: standard error}`` of every unknown, from ``(JᵀJ)⁻¹ σ²``
         (``inf`` for one the data do not determine).
     covariance : numpy.ndarray
-        ``(JᵀJ)⁻¹ σ²``, in the order of :attr:`unknowns`.
+        ``(JᵀJ)⁻¹ σ²``, in the order of ``unknowns``.
     unknowns : list
-        The unknown symbols, in the order of :attr:`covariance`.
+        The unknown symbols, in the order of ``covariance``.
     residuals : dict
         ``{name: model - data}`` over the data's times, NaN where a sample
         is missing (weighted residuals divide these by the weights).

@@ -821,7 +821,7 @@ def optimal_control(system: Any, controls: Mapping | Sequence, duration: float |
     Examples
     --------
     A unit mass moved by 1 in 2 s, from rest to rest, with the least ∫F² dt
-    (the optimum is 12 D²/T³ = 1.5), and the same in the least time with |F| <= 1:
+    (the optimum is 12 D²/T³ = 1.5), and the same in the least time with ``|F| <= 1``:
 
     >>> import sympy as sm, sympy.physics.mechanics as me
     >>> from multibody import System

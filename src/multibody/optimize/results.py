@@ -74,7 +74,7 @@ def control_function(times: np.ndarray, values: np.ndarray, midpoints: np.ndarra
 
 @dataclass
 class OptimalControlResult:
-    """What :meth:`~multibody.optimize.problem.OptimalControlProblem.solve` found.
+    """What :meth:`~multibody.optimize.OptimalControlProblem.solve` found.
 
     Attributes
     ----------

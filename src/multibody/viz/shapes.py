@@ -265,7 +265,7 @@ class Shape:
                 for key in self.dimensions}
 
     def generate_dict(self, constant_map: Mapping | None = None) -> dict:
-        """The shape as PyDy describes it: name, colour, material, type and :attr:`geometry_attrs`.
+        """The shape as PyDy describes it: name, colour, material, type and ``geometry_attrs``.
 
         Parameters
         ----------

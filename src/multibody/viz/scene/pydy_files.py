@@ -41,7 +41,7 @@ def simulation_dict(model: Model, items: Sequence, reference_frame: me.Reference
     """PyDy's simulation data: ``{id(item): [16 numbers per output time]}``.
 
     For every visualization frame, camera and light in ``items``, in PyDy's
-    layout (:meth:`VisualizationFrame.generate_transformation_matrix`); each
+    layout (:meth:`~multibody.viz.VisualizationFrame.generate_transformation_matrix`); each
     item keeps its numbers, for its ``generate_scene_dict()``.
     """
     times = trajectory()[0]
