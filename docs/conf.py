@@ -30,7 +30,6 @@ version = release
 extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
-    "sphinx.ext.mathjax",
     "sphinx.ext.viewcode",
     "numpydoc",
     "myst_parser",
@@ -39,6 +38,7 @@ extensions = [
     "sphinx_gallery.gen_gallery",
     "gallery_pages",
     "short_refs",
+    "plain_math",
 ]
 
 source_suffix = {".rst": "restructuredtext", ".md": "markdown"}
@@ -97,6 +97,7 @@ sphinx_gallery_conf = {
     "min_reported_time": 1,
 }
 
+html_math_renderer = "plain"     # docs/_ext/plain_math.py: no MathJax from a CDN
 html_theme = "furo"
 html_title = f"multibody {release}"
 html_static_path = ["_static"]

@@ -27,6 +27,19 @@ def _resolve(app, env, node, contnode):
     found = [name for name, obj in objects.items()
              if (name == target or name.endswith("." + target))
              and (kinds is None or obj.objtype in kinds) and not obj.aliased]
+    if not found and target.count(".") >= 2:
+        # a re-exported name by its defining module's path
+        # (multibody.optimize.results.OptimalControlResult.simulate is documented as
+        # multibody.optimize.OptimalControlResult.simulate): the same tail, a shorter path
+        parts = target.split(".")
+        for size in (2, 1):
+            tail = ".".join(parts[-size:])
+            found = [name for name, obj in objects.items()
+                     if name.endswith("." + tail) and not obj.aliased
+                     and (kinds is None or obj.objtype in kinds)
+                     and target.startswith(name[: -len(tail)].rstrip(".").rpartition(".")[0])]
+            if len(found) == 1:
+                break
     public = [name for name in found if objects[name].docname != "api/internals"]
     if public and len(public) < len(found):   # the public page of a re-exported name
         found = public

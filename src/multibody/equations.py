@@ -189,7 +189,7 @@ class EquationsOfMotion:
 
     @cached_property
     def intermediates(self) -> frozenset:
-        """The symbols ``z_i`` the :attr:`program` assigns."""
+        """The symbols ``z_i`` the ``program`` assigns."""
         return frozenset(symbol for symbol, _ in self.program)
 
     def _all_expressions(self):
@@ -289,7 +289,7 @@ class EquationsOfMotion:
         return dag.xreplace_all(self.expressions(), self._plain_rule, renaming=True)
 
     def plain_program(self) -> list[tuple[sm.Symbol, sm.Expr]]:
-        """:attr:`program` in the :attr:`plain_symbols` (the ``z_i`` stay)."""
+        """``program`` in the :attr:`plain_symbols` (the ``z_i`` stay)."""
         plain = dag.xreplace_all([expr for _, expr in self.program], self._plain_rule,
                                  renaming=True)
         return [(symbol, expr) for (symbol, _), expr in zip(self.program, plain)]

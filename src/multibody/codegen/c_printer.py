@@ -262,7 +262,7 @@ def residual_program(equations: EquationsOfMotion, prep: Prepared, w) -> tuple:
 
     For equations with a program (multibody's own forming) the program is
     the straight-line program already; for SymPy-formed ones it is the CSE
-    of ``mb_eval`` (:func:`evaluation_program`, made once for both). ``M``
+    of ``mb_eval`` (``evaluation_program()``, made once for both). ``M``
     and ``f`` become assignments too, so ``g = f - M w`` is cheap to
     differentiate.
     """

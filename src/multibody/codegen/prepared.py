@@ -51,7 +51,7 @@ class Prepared:
     ``constants`` ``{k_i: expression}`` are what ``mb_constants`` computes,
     in order (a later one may use an earlier one).
 
-    For equations with a :attr:`~multibody.equations.EquationsOfMotion.program`,
+    For equations with a ``program``,
     ``program`` is its varying part ``[(z_i, expression), ...]``, in order:
     ``mb_eval`` computes it first, and ``kin``, ``mass`` and ``forcing``
     refer to the ``z_i``. The program's constant part is in ``constants``.
@@ -63,7 +63,7 @@ class Prepared:
     constants: dict
     symmetric: bool
     program: list = field(default_factory=list)
-    #: :func:`evaluation_program`'s result, once made (``mb_eval`` and the
+    #: ``evaluation_program()``'s result, once made (``mb_eval`` and the
     #: Jacobians share it).
     evaluation: tuple | None = field(default=None, repr=False, compare=False)
 

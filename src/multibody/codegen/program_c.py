@@ -1,7 +1,7 @@
 """C for equations that come with a straight-line program (multibody's own forming).
 
 :func:`multibody.codegen.prepared.prepare` splits the program of
-:attr:`EquationsOfMotion.program` into what depends on the constants only
+``EquationsOfMotion.program`` into what depends on the constants only
 (computed once per run by ``mb_constants``, into ``k``) and what varies
 (computed by ``mb_eval``, into ``z``). Here both become C, one statement per
 assignment, without any global common-subexpression pass (the program has

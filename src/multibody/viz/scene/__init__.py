@@ -4,7 +4,7 @@ The package owns the user's :class:`Scene` and the jobs it hands on, a module
 each: :mod:`.description` (what the scene is made of: frames, shapes,
 cameras, lights, and their checks), :mod:`.motion` (the system simulated, or
 the trajectories given), :mod:`.evaluation` (the transforms as numbers along
-the trajectory), :mod:`~multibody.viz.scene.page_data` (what the page needs: poses, shapes,
+the trajectory), ``page_data`` (what the page needs: poses, shapes,
 plot, thinning, the live part), :mod:`.pydy_files` (PyDy's JSON files and
 ``pydy-resources/``) and :mod:`.display` (the web browser, a notebook cell).
 It may import the rest of :mod:`multibody.viz` (the page, the shapes, the
