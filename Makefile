@@ -34,7 +34,7 @@ demo: $(VENV)/.installed-demo
 # mypy over src/ (its `files`). `make test` runs it first, so a lint error fails fast.
 # `ruff format` is not adopted. Both tools run (one failing does not hide the other's
 # findings), then either fails it. Caches live in the venv, which `make clean` removes.
-LINT_PATHS := src tests benchmarks scripts examples
+LINT_PATHS := src tests benchmarks scripts examples docs
 
 lint: $(VENV)/.installed-test
 	$(BIN)/ruff check --no-fix --cache-dir $(VENV)/.ruff_cache $(LINT_PATHS); ruff=$$?; \

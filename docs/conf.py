@@ -48,22 +48,31 @@ templates_path = ["_templates"]
 
 nitpicky = True
 # Other projects' names: no inventories offline (see the module docstring).
-_EXTERNAL = (r"(np|numpy|sm|sympy|me|scipy|pd|pandas|xr|xarray|matplotlib|mpl|dask|distributed"
-             r"|cyipopt|control|IPython|playwright|ctypes|os|pathlib|typing|collections"
-             r"|concurrent|threading|tempfile|math|open|subprocess|io|types|numbers|enum|abc|_io|contextlib)\b.*")
+_EXTERNAL = "|".join([
+    "np", "numpy", "sm", "sympy", "me", "scipy", "pd", "pandas", "xr", "xarray", "matplotlib",
+    "mpl", "dask", "distributed", "cyipopt", "control", "IPython", "playwright", "ctypes",
+    "os", "pathlib", "typing", "collections", "concurrent", "threading", "tempfile", "math",
+    "open", "subprocess", "io", "types", "numbers", "enum", "abc", "_io", "contextlib"])
+# Builtins and typing's words as numpydoc's type fields and annotations give them.
+_WORDS = "|".join([
+    "array_like", "array-like", "callable", "optional", "default", "iterable", "sequence",
+    "mapping", "dict-like", "path-like", "file-like", "scalar", "any", "None", "Any", "Self",
+    "T", "K", "V", "Path", "PathLike", "Callable", "Iterable", "Iterator", "Sequence",
+    "Mapping", "MutableMapping", "Hashable", "Collection", "Literal", "TypeAlias", "Protocol",
+    "NDArray", "ArrayLike", "Generator"])
+# SymPy's, NumPy's, pandas', xarray's, matplotlib's and Dask's classes by their short names.
+_CLASSES = "|".join([
+    "Symbol", "Expr", "Basic", "Function", "Matrix", "MutableDenseMatrix", "ImmutableMatrix",
+    "ReferenceFrame", "Point", "Particle", "RigidBody", "KanesMethod", "LagrangesMethod",
+    "Integral", "Relational", "Derivative", "AppliedUndef", "UndefinedFunction", "Vector",
+    "ndarray", "DataFrame", "Series", "Dataset", "DataArray", "Figure", "Axes", "Client",
+    "StateSpace"])
 nitpick_ignore_regex = [
-    ("py:.*", _EXTERNAL),
-    # Builtins and typing's words as numpydoc's type fields and annotations give them.
-    ("py:.*", r"(array_like|array-like|callable|optional|default|iterable|sequence|mapping"
-              r"|dict-like|path-like|file-like|scalar|any|None|Any|Self|T|K|V)"),
-    ("py:.*", r"(Path|PathLike|Callable|Iterable|Iterator|Sequence|Mapping|MutableMapping"
-              r"|Hashable|Collection|Literal|TypeAlias|Protocol|NDArray|ArrayLike|Generator)"),
+    ("py:.*", rf"({_EXTERNAL})\b.*"),
+    ("py:.*", rf"({_WORDS})"),
+    ("py:class", rf"({_CLASSES})"),
     # private names (a base class, a type variable) and modules of data tables
     ("py:.*", r"multibody(\.\w+)*\._\w+.*|multibody\.viz\.checked\.T|_\w+"),
-    ("py:class", r"(Symbol|Expr|Basic|Function|Matrix|MutableDenseMatrix|ImmutableMatrix"
-                 r"|ReferenceFrame|Point|Particle|RigidBody|KanesMethod|LagrangesMethod"
-                 r"|Integral|Relational|Derivative|AppliedUndef|UndefinedFunction|Vector"
-                 r"|ndarray|DataFrame|Series|Dataset|DataArray|Figure|Axes|Client|StateSpace)"),
 ]
 
 # autodoc and numpydoc

@@ -36,7 +36,8 @@ def public_objects() -> set[int]:
     return seen
 
 
-def main() -> None:
+def page() -> str:
+    """The page's reStructuredText."""
     public = public_objects()
     out = ["Internals: the packages that do the work", "=" * 40, "",
            "What each package and module owns, from its docstring (the guide",
@@ -65,7 +66,11 @@ def main() -> None:
         else:
             out += ["   :no-members:"]
         out.append("")
-    (HERE / "internals.rst").write_text("\n".join(out))
+    return "\n".join(out)
+
+
+def main() -> None:
+    (HERE / "internals.rst").write_text(page())
 
 
 if __name__ == "__main__":

@@ -72,7 +72,7 @@ def derive() -> SimpleNamespace:
     types.SimpleNamespace
         ``q`` (q1 ... q8), ``u`` (u3 ... u8), the inputs ``T_roll``,
         ``T_steer``, ``constants`` (name -> symbol, the keys of
-        :data:`~multibody.models.whipple_bicycle.BENCHMARK`), the frames ``N, A, B, C, D, E, F`` (yaw, roll,
+        :data:`BENCHMARK`), the frames ``N, A, B, C, D, E, F`` (yaw, roll,
         rear frame, rear wheel, front frame, front wheel), the points
         ``O`` (origin), ``dn, do, ce, fo, fn, co, eo`` (rear contact, rear
         wheel centre, steer axis point, front wheel centre, front contact,
@@ -173,7 +173,7 @@ def whipple_bicycle(model: SimpleNamespace | None = None, speed: float = 5.0,
                     roll_rate: float = 0.5, duration: float = 5.0) -> System:
     """The benchmark bicycle rolling upright at ``speed``, given a ``roll_rate`` push.
 
-    The constants are :data:`~multibody.models.whipple_bicycle.BENCHMARK`, the inputs zero; the initial state
+    The constants are :data:`BENCHMARK`, the inputs zero; the initial state
     is upright (the pitch and the dependent rates are solved from the
     constraints when integrating), rear wheel rate ``u6 = -speed / r_R``,
     roll rate ``u4 = roll_rate`` (Meijaard et al.'s nonlinear example uses
