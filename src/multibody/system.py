@@ -403,6 +403,19 @@ class System:
             states up to then.
         KeyboardInterrupt
             On Ctrl-C, within a fraction of a second, even inside the compiled loop.
+
+        Examples
+        --------
+        The mass on a spring (m = 1, k = 4, from x = 1 at rest) is ``x = cos 2t``:
+
+        >>> import numpy as np
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> x = sys.integrate()
+        >>> x.shape                                    # times x (x, v)
+        (201, 2)
+        >>> bool(np.allclose(x[:, 0], np.cos(2 * sys.times), atol=1e-7))
+        True
         """
         # Each run's results are handed over whole, once made: a thread reading
         # them meanwhile finds the last run's, never none or half of them. A
@@ -490,16 +503,37 @@ class System:
         ``specifieds_arg_type``, ...). It is what an :attr:`ode_solver`
         integrates; multibody's own :meth:`integrate` does not need it.
 
+        Parameters
+        ----------
+        **options
+            PyDy's options of ``generate_ode_function``: ``generator``,
+            ``constants_arg_type``, ``specifieds_arg_type``, ``time_first``,
+            ``linear_sys_solver``.
+
         Returns
         -------
         callable
             Also kept as :attr:`evaluate_ode_function`.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()                 # constants c, k, m; input F
+        >>> rhs = sys.generate_ode_function()
+        >>> rhs(np.array([1.0, 0.0]), 0.0, np.array([0.0]), np.array([0.0, 4.0, 1.0]))
+        array([ 0., -4.])
         """
         self._evaluate_ode_function = pydy_api.system_ode_function(self, **options)
         return self._evaluate_ode_function
 
     def evaluate_ode(self) -> np.ndarray:
         """The right-hand side at the initial conditions and the first of :attr:`times`.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``dx/dt``, in :attr:`states` order.
 
         Examples
         --------
@@ -511,6 +545,18 @@ class System:
 
     def rhs(self, x: Any, t: float = 0.0) -> np.ndarray:
         """``dx/dt`` at state ``x`` and time ``t`` with the current constants and inputs.
+
+        Parameters
+        ----------
+        x : array_like
+            The state, in :attr:`states` order.
+        t : float, default 0.0
+            The time (for inputs that depend on it).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``dx/dt``, in :attr:`states` order.
 
         Examples
         --------
@@ -638,12 +684,35 @@ class System:
         speeds from the velocity constraints. Assign the result to use it:
         ``sys.initial_conditions = sys.consistent_initial_conditions()``.
 
+        Parameters
+        ----------
+        guess : dict, optional
+            ``{dependent coordinate (symbol or name): value}``: where Newton starts,
+            near the assembly you want.
+
+        Returns
+        -------
+        dict
+            ``{state: value}`` for every state, on the constraints.
+
         Raises
         ------
         ConvergenceError
             If Newton does not converge from the guess (it names the constraint).
         ConstraintError
             If the constraints cannot be solved for the dependent states there.
+
+        Examples
+        --------
+        The four-bar's crank at 2 rad turning at 1.5 rad/s; the coupler and the rocker
+        (``q2``, ``q3``) and their rates follow from the loop's closure:
+
+        >>> from multibody.models import four_bar
+        >>> sys = four_bar()
+        >>> sys.initial_conditions = {'q1': 2.0, 'u1': 1.5}
+        >>> state = sys.consistent_initial_conditions(guess={'q2': 0.3, 'q3': 1.8})
+        >>> {str(s): round(v, 3) for s, v in state.items()}
+        {'q1(t)': 2.0, 'q2(t)': 0.509, 'q3(t)': 1.895, 'u1(t)': 1.5, 'u2(t)': 0.053, 'u3(t)': 0.608}
         """
         from .analysis import consistent_initial_conditions
 
@@ -741,6 +810,9 @@ class System:
             The sample times, strictly increasing.
         guess : dict, optional
             Starting values (default: the system's own, if within bounds).
+        **options
+            ``start``, ``weights``, ``segments`` and ``least_squares``'s own
+            keywords, as :func:`multibody.optimize.identify` takes them.
 
         Returns
         -------
