@@ -125,7 +125,8 @@ class Trajectory:
 
         One column per constraint (configuration ones, then velocity ones).
         The integration enforces only their time derivatives, so they drift
-        from zero by about the integration's error; see the README.
+        from zero by about the integration's error (the guide *Constrained systems*
+        has the figures).
         """
         import pandas as pd
 
@@ -141,7 +142,22 @@ class Trajectory:
                 f"{outputs}{events}; {self.message})")
 
     def to_dataframe(self) -> pd.DataFrame:
-        """The trajectory as a :class:`pandas.DataFrame` indexed by ``time``: states, outputs."""
+        """The trajectory as a :class:`pandas.DataFrame` indexed by ``time``: states, outputs.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One column per state (by :attr:`names`), then one per output.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> _ = sys.integrate()
+        >>> frame = sys.results.to_dataframe()
+        >>> list(frame.columns), frame.index.name, len(frame)
+        (['x', 'v'], 'time', 201)
+        """
         import pandas as pd
 
         frame = pd.DataFrame(self.states, columns=list(self.names))
@@ -155,6 +171,22 @@ class Trajectory:
 
         Atomically (:mod:`multibody.atomic`): a crash or a full disk leaves
         an existing file as it was, never half-written.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The CSV file to write (replaced if it exists).
+
+        Examples
+        --------
+        >>> import tempfile, pathlib
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> _ = sys.integrate()
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / 'run.csv'
+        >>> sys.results.to_csv(path)
+        >>> path.read_text().splitlines()[:2]
+        ['time,x,v', '0,1,0']
         """
         with atomic_path(path) as temporary:
             self.to_dataframe().to_csv(temporary, float_format="%.17g")

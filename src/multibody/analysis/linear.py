@@ -91,7 +91,21 @@ class LinearModel:
         return [symbol_name(s) for s in self.inputs]
 
     def eigenvalues(self) -> np.ndarray:
-        """The eigenvalues of ``A`` (as :func:`numpy.linalg.eigvals` returns them)."""
+        """The eigenvalues of ``A`` (as :func:`numpy.linalg.eigvals` returns them).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(n,)``, complex where ``A`` has complex pairs.
+
+        Examples
+        --------
+        The undamped mass on a spring (m = 1, k = 4) oscillates at 2 rad/s:
+
+        >>> from multibody.models import mass_spring_damper
+        >>> mass_spring_damper(c=0.0, k=4.0).linearize().eigenvalues().imag
+        array([ 2., -2.])
+        """
         return np.linalg.eigvals(self.A)
 
     def modes(self) -> pd.DataFrame:
@@ -103,6 +117,11 @@ class LinearModel:
         (``-Re / |lambda|``; NaN for a zero eigenvalue), then the mode shape:
         one complex column per state, scaled so that its largest component is 1.
         Rows are sorted by natural frequency, then imaginary part.
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per eigenvalue, the columns above.
 
         Examples
         --------
@@ -144,6 +163,18 @@ class LinearModel:
             :class:`scipy.signal.StateSpace`, or python-control's
             ``StateSpace`` with the state and input names as labels (install
             it with ``pip install 'multibody[control]'``).
+
+        Returns
+        -------
+        scipy.signal.StateSpace or control.StateSpace
+            ``A``, ``B``, ``C = I``, ``D = 0``.
+
+        Raises
+        ------
+        ImportError
+            For ``'control'`` without python-control installed.
+        ValueError
+            For another ``library``.
 
         Examples
         --------
