@@ -73,6 +73,23 @@ class Event:
     name : str, optional
         How ``results.events`` calls it; default the expression (or the
         function's name).
+
+    Examples
+    --------
+    On the mass on a spring, ``x = cos 2t`` and ``v = -2 sin 2t``: ``x`` falls through 0
+    at pi/4, and ``v`` rises through 1 at 7 pi/12, where the terminal event ends the run.
+
+    >>> import numpy as np
+    >>> from multibody import Event
+    >>> from multibody.models import mass_spring_damper
+    >>> sys = mass_spring_damper()
+    >>> x, v = sys.states
+    >>> _ = sys.integrate(events=[Event(x, direction=-1, name='through 0'),
+    ...                           Event(v > 1.0, terminal=True)])
+    >>> list(sys.results.events['event'])
+    ['through 0', 'v(t) > 1.0']
+    >>> bool(np.allclose(sys.results.events['t'], [np.pi / 4, 7 * np.pi / 12]))
+    True
     """
 
     expr: sm.Basic | EventFunction

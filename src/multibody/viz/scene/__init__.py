@@ -321,6 +321,11 @@ class Scene:
     def point_positions(self, point: me.Point) -> np.ndarray:
         """The position of ``point`` from the origin, in the scene frame, at every output time.
 
+        Parameters
+        ----------
+        point : sympy.physics.mechanics.Point
+            A point located relative to the scene's origin.
+
         Returns
         -------
         numpy.ndarray
@@ -443,7 +448,15 @@ class Scene:
                   view: str | None = None) -> dict:
         """The JSON the viewer page reads, and its JavaScript (``'code'``; see :func:`page.render`).
 
-        Options as for :meth:`to_html`.
+        Parameters
+        ----------
+        axes_arrow_length, trails, plot, autoplay, live, controls, max_frames, view
+            As for :meth:`to_html`.
+
+        Returns
+        -------
+        dict
+            JSON-able: the poses, shapes, trails, views and the page's code.
         """
         # PyDy's default camera and light stand for the page's own views and lamp
         return page_data(
@@ -516,6 +529,34 @@ class Scene:
 
         Atomically (:mod:`multibody.atomic`): an existing page is replaced
         whole or, after a crash or on a full disk, left as it was.
+
+        Parameters
+        ----------
+        path : str or os.PathLike
+            The HTML file to write.
+        **options
+            As for :meth:`to_html` (``axes_arrow_length``, ``trails``, ``live``,
+            ``controls``, ``view``, ...).
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``.
+
+        Examples
+        --------
+        The seed's scene, written as a page that opens offline in any browser:
+
+        >>> import tempfile, pathlib
+        >>> from multibody.models.multidof_holonomic import derive, multidof_holonomic
+        >>> from multibody.viz.seed_scene import scene
+        >>> model = derive()
+        >>> sys = multidof_holonomic(model)
+        >>> sys.times = sys.times[:51]
+        >>> page = scene(model, sys).save_html(pathlib.Path(tempfile.mkdtemp()) / 'seed.html',
+        ...                                    trails=['bob'])
+        >>> page.read_text().startswith('<!DOCTYPE html>')
+        True
         """
         path = Path(path)
         atomic.write_text(path, self.to_html(**options))
@@ -542,6 +583,16 @@ class Scene:
             Pixels.
         **options
             As for :meth:`to_html` (``axes_arrow_length``, ``trails``, ``view``...).
+
+        Returns
+        -------
+        pathlib.Path
+            ``path``, written whole (or, on a failure, an existing file left as it was).
+
+        Raises
+        ------
+        multibody.viz.VideoUnavailable
+            Without Playwright, imageio-ffmpeg (for MP4) or a Chromium.
         """
         from ..video import save_video
 
@@ -597,7 +648,22 @@ class Scene:
 
     def to_iframe(self, height: int = 560, window_size: tuple[int, int] | None = None,
                   **options: Any) -> str:
-        """The page inside an ``<iframe srcdoc>`` element (what :meth:`display_jupyter` shows)."""
+        """The page inside an ``<iframe srcdoc>`` element (what :meth:`display_jupyter` shows).
+
+        Parameters
+        ----------
+        height : int, default 560
+            Pixels.
+        window_size : (int, int), optional
+            PyDy's ``(width, height)`` in pixels, instead of ``height``.
+        **options
+            As for :meth:`to_html`.
+
+        Returns
+        -------
+        str
+            The ``<iframe>`` element, the page inside it (scripts only, sandboxed).
+        """
         width, height = show.iframe_size(window_size, height)
         return page.iframe(self.to_html(**options), height=height, title=self._title,
                            width=width)
