@@ -72,7 +72,9 @@ def test_an_embedded_3d_page_draws(site, browser):
     page, errors, remote = visit(browser, host)
     frame = page.wait_for_selector("iframe").content_frame()
     frame.wait_for_function("window.multibodyViewer !== undefined", timeout=30000)
-    frame.evaluate("window.multibodyViewer.renderAt(window.multibodyViewer.duration / 2)")
+    frame.evaluate("window.multibodyViewer.pause(); "
+                   "window.multibodyViewer.renderAt(window.multibodyViewer.duration / 2)")
+    page.locator("iframe").first.scroll_into_view_if_needed()
     canvas = frame.locator("#mb-canvas")
     pixels = np.asarray(Image.open(io.BytesIO(canvas.screenshot())).convert("RGB"))
     assert pixels.shape[0] > 100 and pixels.shape[1] > 100
@@ -87,3 +89,10 @@ def test_an_embedded_3d_page_draws(site, browser):
                                   "performance", "command-line"])
 def test_the_guides_are_built(site, name):
     assert (site / "guides" / f"{name}.html").exists()
+
+
+def test_every_embedded_page_is_beside_its_gallery_page(site):
+    hosts = [p for p in gallery_pages(site) if not p.name.endswith("_scene.html")]
+    for host in hosts:
+        for src in embedded(host):
+            assert (host.parent / src).is_file(), f"{host.name} embeds {src}: not in the site"
