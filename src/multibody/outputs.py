@@ -141,6 +141,33 @@ def kinetic_energy(frame: me.ReferenceFrame, *bodies) -> sm.Expr:
 
     SymPy's :func:`~sympy.physics.mechanics.kinetic_energy`: in terms of the
     velocities the bodies' points and frames were given.
+
+    Parameters
+    ----------
+    frame : sympy.physics.mechanics.ReferenceFrame
+        The frame the velocities are taken in (the inertial one).
+    *bodies : sympy.physics.mechanics.Particle or RigidBody
+        At least one.
+
+    Returns
+    -------
+    sympy.Expr
+        ``sum (m v.v / 2 + w.I.w / 2)``: an output for ``sys.outputs``.
+
+    Raises
+    ------
+    InputError
+        Without bodies.
+
+    Examples
+    --------
+    >>> import sympy as sm, sympy.physics.mechanics as me
+    >>> q, u = me.dynamicsymbols('q u'); m, g, k = sm.symbols('m g k')
+    >>> N = me.ReferenceFrame('N'); O = me.Point('O')
+    >>> P = O.locatenew('P', q * N.y); P.set_vel(N, u * N.y)
+    >>> bob = me.Particle('bob', P, m)
+    >>> kinetic_energy(N, bob)
+    m*u(t)**2/2
     """
     if not bodies:
         raise InputError("kinetic_energy needs at least one body")
@@ -151,6 +178,35 @@ def gravitational_potential_energy(gravity: me.Vector, origin: me.Point, *bodies
     """``-sum m (g . r)``: the potential of uniform ``gravity`` (a vector, e.g. ``-g*N.y``).
 
     ``r`` is each body's mass centre (a particle's point) from ``origin``.
+
+    Parameters
+    ----------
+    gravity : sympy.physics.mechanics.Vector
+        The acceleration of gravity, e.g. ``-g * N.y``.
+    origin : sympy.physics.mechanics.Point
+        Where the potential is zero.
+    *bodies : sympy.physics.mechanics.Particle or RigidBody
+        At least one.
+
+    Returns
+    -------
+    sympy.Expr
+        The potential energy.
+
+    Raises
+    ------
+    InputError
+        Without bodies, or for one with no mass centre or point.
+
+    Examples
+    --------
+    >>> import sympy as sm, sympy.physics.mechanics as me
+    >>> q, u = me.dynamicsymbols('q u'); m, g, k = sm.symbols('m g k')
+    >>> N = me.ReferenceFrame('N'); O = me.Point('O')
+    >>> P = O.locatenew('P', q * N.y); P.set_vel(N, u * N.y)
+    >>> bob = me.Particle('bob', P, m)
+    >>> gravitational_potential_energy(-g * N.y, O, bob)
+    g*m*q(t)
     """
     if not bodies:
         raise InputError("gravitational_potential_energy needs at least one body")
@@ -164,7 +220,25 @@ def gravitational_potential_energy(gravity: me.Vector, origin: me.Point, *bodies
 
 
 def spring_potential_energy(stiffness, extension) -> sm.Expr:
-    """``stiffness * extension**2 / 2``: a linear (or torsional) spring's energy."""
+    """``stiffness * extension**2 / 2``: a linear (or torsional) spring's energy.
+
+    Parameters
+    ----------
+    stiffness : sympy.Expr or float
+        The spring constant.
+    extension : sympy.Expr or float
+        How far it is stretched (or turned) from rest.
+
+    Returns
+    -------
+    sympy.Expr
+
+    Examples
+    --------
+    >>> import sympy as sm, sympy.physics.mechanics as me
+    >>> spring_potential_energy(sm.Symbol('k'), me.dynamicsymbols('q'))
+    k*q(t)**2/2
+    """
     return sm.Rational(1, 2) * sm.sympify(stiffness) * sm.sympify(extension) ** 2
 
 
@@ -176,6 +250,20 @@ def _components(vector: me.Vector, frame: me.ReferenceFrame, name: str) -> dict:
 def position(point: me.Point, origin: me.Point, frame: me.ReferenceFrame,
              name: str | None = None) -> dict:
     """``{name_x, name_y, name_z}``: ``point``'s position from ``origin``, measured in ``frame``.
+
+    Parameters
+    ----------
+    point, origin : sympy.physics.mechanics.Point
+        The point, and where it is measured from.
+    frame : sympy.physics.mechanics.ReferenceFrame
+        Whose axes the components are along.
+    name : str, optional
+        The outputs' prefix; default the point's name.
+
+    Returns
+    -------
+    dict
+        Three outputs, for ``sys.outputs.update(...)``.
 
     Examples
     --------
@@ -192,6 +280,32 @@ def velocity(point: me.Point, frame: me.ReferenceFrame, name: str | None = None,
     """``{name_vx, name_vy, name_vz}``: ``point``'s velocity in ``frame``.
 
     Measured along ``express_in``'s axes (default ``frame``'s).
+
+    Parameters
+    ----------
+    point : sympy.physics.mechanics.Point
+        A point whose velocity in ``frame`` is set or can be found.
+    frame : sympy.physics.mechanics.ReferenceFrame
+        The frame the velocity is taken in.
+    name : str, optional
+        The outputs' prefix; default the point's name.
+    express_in : sympy.physics.mechanics.ReferenceFrame, optional
+        Whose axes the components are along.
+
+    Returns
+    -------
+    dict
+        Three outputs, for ``sys.outputs.update(...)``.
+
+    Examples
+    --------
+    >>> import sympy as sm, sympy.physics.mechanics as me
+    >>> q, u = me.dynamicsymbols('q u'); m, g, k = sm.symbols('m g k')
+    >>> N = me.ReferenceFrame('N'); O = me.Point('O')
+    >>> P = O.locatenew('P', q * N.y); P.set_vel(N, u * N.y)
+    >>> bob = me.Particle('bob', P, m)
+    >>> velocity(P, N)
+    {'P_vx': 0, 'P_vy': u(t), 'P_vz': 0}
     """
     vector = point.vel(frame)
     axes = express_in or frame
