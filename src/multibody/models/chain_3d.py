@@ -103,6 +103,18 @@ def chain_3d(n: int, joint_torques: bool = False) -> System:
     ``g = 9.81`` m/s²; every link starts at ``q = (0.1, 0.2, 0.3)`` rad, at
     rest; zero torques; 10 s at 1001 times.
 
+    Parameters
+    ----------
+    n : int
+        The number of links.
+    joint_torques : bool, default False
+        A specified torque ``T_i`` at each joint, about link ``i``'s z axis.
+
+    Returns
+    -------
+    multibody.System
+        Ready to ``integrate()``.
+
     Examples
     --------
     >>> sys = chain_3d(2)

@@ -121,6 +121,20 @@ def four_bar(model: SimpleNamespace | None = None, q1: float = 1.0, u1: float = 
     from the initial conditions and give a guess): given dependent states
     that violate the constraints are an error.
 
+    Parameters
+    ----------
+    model : types.SimpleNamespace, optional
+        What :func:`~multibody.models.four_bar.derive` returned, to reuse a derivation.
+    q1, u1 : float
+        The crank's initial angle (rad) and rate (rad/s).
+    duration : float, default 10.0
+        Seconds of output times.
+
+    Returns
+    -------
+    multibody.System
+        Ready to ``integrate()``.
+
     Examples
     --------
     >>> sys = four_bar()

@@ -41,6 +41,18 @@ def mass_spring_damper(m: float = 1.0, c: float = 0.0, k: float = 4.0, x0: float
                        v0: float = 0.0) -> System:
     """A configured mass-spring-damper with ``F = 0``, over 10 s at 201 times.
 
+    Parameters
+    ----------
+    m, c, k : float
+        Mass, damping and stiffness (defaults 1, 0 and 4: ``x = cos 2t``).
+    x0, v0 : float
+        Initial position and velocity.
+
+    Returns
+    -------
+    multibody.System
+        Ready to ``integrate()``.
+
     Examples
     --------
     >>> sys = mass_spring_damper(c=0.2)

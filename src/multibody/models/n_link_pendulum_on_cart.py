@@ -112,6 +112,20 @@ def n_link_pendulum_on_cart(n: int, cart_force: bool = True,
     Masses 1 kg, lengths 1 m, ``g = 9.81`` m/s², every link tilted 0.1 rad
     and at rest, zero inputs, 10 s at 1001 times.
 
+    Parameters
+    ----------
+    n : int
+        The number of links.
+    cart_force : bool, default True
+        A specified force on the cart.
+    joint_torques : bool, default False
+        A specified torque at each joint.
+
+    Returns
+    -------
+    multibody.System
+        Ready to ``integrate()``.
+
     Examples
     --------
     >>> sys = n_link_pendulum_on_cart(2)

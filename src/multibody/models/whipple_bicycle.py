@@ -183,6 +183,17 @@ def whipple_bicycle(model: SimpleNamespace | None = None, speed: float = 5.0,
     ----------
     model : types.SimpleNamespace, optional
         What :func:`~multibody.models.whipple_bicycle.derive` returned, to reuse a derivation.
+    speed : float, default 5.0
+        Forward speed (m/s).
+    roll_rate : float, default 0.5
+        The initial roll rate (rad/s): the push.
+    duration : float, default 5.0
+        Seconds of output times.
+
+    Returns
+    -------
+    multibody.System
+        Ready to ``integrate()``.
 
     Examples
     --------
