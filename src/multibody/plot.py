@@ -59,6 +59,18 @@ def decimate(times: ArrayLike, values: ArrayLike,
     points with the lowest and the highest value are kept, in time order: the
     drawn line has the same envelope (every peak, every spike) as the full one.
 
+    Parameters
+    ----------
+    times, values : array_like
+        One line's points, ``(n,)`` each.
+    max_points : int, default MAX_POINTS
+        About how many to keep; fewer points are returned as they are.
+
+    Returns
+    -------
+    (numpy.ndarray, numpy.ndarray)
+        The kept times and values, in time order.
+
     Examples
     --------
     >>> t = np.linspace(0.0, 1.0, 1_000_001)
@@ -249,10 +261,29 @@ def save_plots(source: System | Trajectory, directory: str | PathLike,
 
     ``angles`` is passed to :func:`plot_coordinates`.
 
+    Parameters
+    ----------
+    source : multibody.System or multibody.results.Trajectory
+        An integrated system (its :attr:`~multibody.System.results`), or a trajectory.
+    directory : str or os.PathLike
+        Where to write them (made if missing).
+    angles : sequence of symbols or names, optional
+        The coordinates that are angles (radians), drawn in degrees; default: the
+        guess from the equations.
+
     Returns
     -------
     list of pathlib.Path
         The files written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from multibody.models import mass_spring_damper
+    >>> sys = mass_spring_damper()
+    >>> _ = sys.integrate()
+    >>> [p.name for p in save_plots(sys, tempfile.mkdtemp())]
+    ['states.png', 'coordinates.png']
     """
     import matplotlib.pyplot as plt
 
