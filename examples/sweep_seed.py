@@ -25,7 +25,7 @@ import numpy as np
 
 from multibody.models import multidof_holonomic
 
-#: The README's figure: beside this file, not in the directory it is run from.
+#: The guides' figure (docs/sweep-spread.png): beside this file, not where it is run from.
 DEFAULT_OUT = Path(__file__).resolve().parent.parent / "docs" / "sweep-spread.png"
 
 

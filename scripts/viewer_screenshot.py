@@ -1,4 +1,4 @@
-"""Take the README's screenshots of the seed in the viewer, in Chromium (as the browser tests do).
+"""Take the docs' screenshots of the seed in the viewer, in Chromium (as the browser tests do).
 
     PYTHONPATH=src .venv/bin/python scripts/viewer_screenshot.py            # both
     PYTHONPATH=src .venv/bin/python scripts/viewer_screenshot.py --time 2.4

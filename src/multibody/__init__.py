@@ -19,8 +19,8 @@ Imports run one way, from :class:`System` (a facade that hands each verb to
 the package that owns it) down to the equations: :mod:`multibody.codegen`
 never imports the packages that run its code, :mod:`multibody.integrators`
 never imports the System, and :mod:`multibody.equations` none of its formers
-(``tests/test_architecture.py`` checks it; the README's *How it works* is the
-map).
+(``tests/test_architecture.py`` checks it; the guide *How it works*,
+``docs/guides/how-it-works.md``, is the map).
 """
 
 from ._version import __version__

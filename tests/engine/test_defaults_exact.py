@@ -75,7 +75,7 @@ def test_issue_12_driven_oscillator_between_steps():
 
 @pytest.mark.parametrize("tol", [1e-6, 1e-8, 1e-10, 1e-12])
 def test_error_follows_the_tolerance(tol):
-    """The README's table: on the driven oscillator the error stays within
+    """The table in the guide *Integrating*: on the driven oscillator the error stays within
     20 tolerances at any rtol = atol (measured: 0.3 to 3)."""
     problem = problems.driven_oscillator(np.linspace(0.0, 20.0, 401))
     x = problem.system.integrate(rtol=tol, atol=tol)

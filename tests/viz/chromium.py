@@ -1,4 +1,4 @@
-"""Debian's Chromium driven by Playwright: how the viz tests (and the README screenshot) open pages.
+"""Debian's Chromium driven by Playwright: how the viz tests (and the docs' screenshots) open pages.
 
 The launcher is the package's own (:mod:`multibody.viz.browser`, which
 ``Scene.save_video`` uses); ``playwright install`` (its own browser download)
