@@ -339,6 +339,13 @@ def _plain(value: Any, what: str, constants: Mapping) -> Any:
 class Box(Shape):
     """A box: ``width`` along local x, ``height`` along y, ``depth`` along z.
 
+    Parameters
+    ----------
+    width, height, depth : float or sympy.Expr
+        Sizes along the local x, y and z axes.
+    **kwargs
+        ``name``, ``color``, ``material``, ``opacity`` (:class:`Shape`).
+
     Examples
     --------
     >>> Box(1.0, 2.0, 0.5, color='tan').evaluated()
@@ -358,6 +365,13 @@ class Box(Shape):
 
 class Cube(Shape):
     """A cube of edge ``length``, edges along the local axes.
+
+    Parameters
+    ----------
+    length : float or sympy.Expr
+        The edge.
+    **kwargs
+        ``name``, ``color``, ``material``, ``opacity`` (:class:`Shape`).
 
     Examples
     --------
@@ -381,6 +395,15 @@ class Cube(Shape):
 
 class Cylinder(Shape):
     """A cylinder of ``length`` along the local y axis and ``radius``.
+
+    Parameters
+    ----------
+    length : float or sympy.Expr
+        Along the local y axis.
+    radius : float or sympy.Expr
+        Of the cross-section.
+    **kwargs
+        ``name``, ``color``, ``material``, ``opacity`` (:class:`Shape`).
 
     Examples
     --------
@@ -406,6 +429,15 @@ class Cylinder(Shape):
 class Cone(Cylinder):
     """A cone of ``length`` along the local y axis (tip at +y) and base ``radius``.
 
+    Parameters
+    ----------
+    length : float or sympy.Expr
+        Along the local y axis, the tip at +y.
+    radius : float or sympy.Expr
+        Of the base.
+    **kwargs
+        ``name``, ``color``, ``material``, ``opacity`` (:class:`Shape`).
+
     Examples
     --------
     >>> Cone(1.0, 0.5).evaluated()
@@ -420,6 +452,13 @@ class Cone(Cylinder):
 
 class Sphere(Shape):
     """A sphere of ``radius``.
+
+    Parameters
+    ----------
+    radius : float or sympy.Expr, default 10.0
+        The radius (10 by default, as in PyDy).
+    **kwargs
+        ``name``, ``color``, ``material``, ``opacity`` (:class:`Shape`).
 
     Examples
     --------
@@ -442,7 +481,20 @@ class Sphere(Shape):
 
 
 class Circle(Sphere):
-    """A flat disc of ``radius`` in the local xy plane, seen from both sides."""
+    """A flat disc of ``radius`` in the local xy plane, seen from both sides.
+
+    Parameters
+    ----------
+    radius : float or sympy.Expr, default 10.0
+        Of the disc.
+    **kwargs
+        ``name``, ``color``, ``material``, ``opacity`` (:class:`Shape`).
+
+    Examples
+    --------
+    >>> Circle(0.5, color='black').evaluated()
+    {'radius': 0.5}
+    """
 
     geometry = "CircleGeometry"
 
@@ -545,7 +597,20 @@ def _turn_z_to(n: np.ndarray) -> np.ndarray:
 
 
 class Tetrahedron(Sphere):
-    """A regular tetrahedron inscribed in a sphere of ``radius``."""
+    """A regular tetrahedron inscribed in a sphere of ``radius``.
+
+    Parameters
+    ----------
+    radius : float or sympy.Expr, default 10.0
+        Of the circumscribed sphere.
+    **kwargs
+        ``name``, ``color``, ``material``, ``opacity`` (:class:`Shape`).
+
+    Examples
+    --------
+    >>> Tetrahedron(0.5).evaluated()
+    {'radius': 0.5}
+    """
 
     geometry = "TetrahedronGeometry"
 
@@ -554,19 +619,54 @@ class Tetrahedron(Sphere):
 
 
 class Octahedron(Tetrahedron):
-    """A regular octahedron inscribed in a sphere of ``radius``."""
+    """A regular octahedron inscribed in a sphere of ``radius``.
+
+    Parameters
+    ----------
+    radius : float or sympy.Expr, default 10.0
+        Of the circumscribed sphere.
+    **kwargs
+        ``name``, ``color``, ``material``, ``opacity`` (:class:`Shape`).
+
+    Examples
+    --------
+    >>> Octahedron(0.5).evaluated()
+    {'radius': 0.5}
+    """
 
     geometry = "OctahedronGeometry"
 
 
 class Icosahedron(Tetrahedron):
-    """A regular icosahedron inscribed in a sphere of ``radius``."""
+    """A regular icosahedron inscribed in a sphere of ``radius``.
+
+    Parameters
+    ----------
+    radius : float or sympy.Expr, default 10.0
+        Of the circumscribed sphere.
+    **kwargs
+        ``name``, ``color``, ``material``, ``opacity`` (:class:`Shape`).
+
+    Examples
+    --------
+    >>> Icosahedron(0.5).evaluated()
+    {'radius': 0.5}
+    """
 
     geometry = "IcosahedronGeometry"
 
 
 class Torus(Shape):
     """A torus in the local xy plane: ``radius`` of the ring, ``tube_radius`` of the tube.
+
+    Parameters
+    ----------
+    radius : float or sympy.Expr
+        Of the ring (to the tube's centre).
+    tube_radius : float or sympy.Expr
+        Of the tube.
+    **kwargs
+        ``name``, ``color``, ``material``, ``opacity`` (:class:`Shape`).
 
     Examples
     --------
@@ -590,7 +690,22 @@ class Torus(Shape):
 
 
 class TorusKnot(Torus):
-    """A (2, 3) torus knot of ``radius`` and ``tube_radius``."""
+    """A (2, 3) torus knot of ``radius`` and ``tube_radius``.
+
+    Parameters
+    ----------
+    radius : float or sympy.Expr
+        Of the knot.
+    tube_radius : float or sympy.Expr
+        Of the tube.
+    **kwargs
+        ``name``, ``color``, ``material``, ``opacity`` (:class:`Shape`).
+
+    Examples
+    --------
+    >>> TorusKnot(1.0, 0.1).evaluated()
+    {'radius': 1.0, 'tube_radius': 0.1}
+    """
 
     geometry = "TorusKnotGeometry"
 
@@ -610,6 +725,8 @@ class Tube(Shape):
     radius : float or sympy.Expr
     points : sequence of (x, y, z)
         At least two points; the coordinates may be SymPy expressions of constants.
+    **kwargs
+        ``name``, ``color``, ``material``, ``opacity`` (:class:`Shape`).
 
     Examples
     --------
@@ -688,6 +805,8 @@ class Mesh(Shape):
         into the page (the page never loads a file).
     scale : float, default 1.0
         Multiplies the file's coordinates (e.g. 0.001 for millimetres to metres).
+    **kwargs
+        ``name``, ``color``, ``material``, ``opacity`` (:class:`Shape`).
 
     Examples
     --------
