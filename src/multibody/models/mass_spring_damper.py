@@ -1,7 +1,7 @@
 """A mass on a linear spring and damper, with a specified force: the 1-DOF classic.
 
 ``m x'' + c x' + k x = F(t)``; with ``F = 0`` it has the closed-form solution
-of :func:`closed_form`.
+of :func:`~multibody.models.mass_spring_damper.closed_form`.
 """
 
 from __future__ import annotations
@@ -40,6 +40,18 @@ def derive() -> SimpleNamespace:
 def mass_spring_damper(m: float = 1.0, c: float = 0.0, k: float = 4.0, x0: float = 1.0,
                        v0: float = 0.0) -> System:
     """A configured mass-spring-damper with ``F = 0``, over 10 s at 201 times.
+
+    Parameters
+    ----------
+    m, c, k : float
+        Mass, damping and stiffness (defaults 1, 0 and 4: ``x = cos 2t``).
+    x0, v0 : float
+        Initial position and velocity.
+
+    Returns
+    -------
+    multibody.System
+        Ready to ``integrate()``.
 
     Examples
     --------
