@@ -48,3 +48,10 @@ def test_every_model_module_name_is_on_the_models_page():
         module = sys.modules[f"multibody.models.{name}"]   # the package binds the function
         for attr in module.__all__:
             assert attr == name or f"multibody.models.{name}.{attr}" in text, (name, attr)
+
+
+def test_every_gallery_example_has_its_place_in_the_gallery_order():
+    # docs/_ext/gallery_order.py orders the gallery from first steps to advanced
+    order = runpy.run_path(str(DOCS / "_ext" / "gallery_order.py"))["ORDER"]
+    examples = sorted(p.name for p in (DOCS.parent / "examples").glob("plot_*.py"))
+    assert sorted(order) == examples
