@@ -12,6 +12,14 @@ reported. The times are as accurate as the integration (the root finder
 works to a few ulps of the interpolant, whose own error is the method's).
 They are in ``sys.results.events``; a terminal event ends the run there.
 
+An event with a ``reset`` (``Event(z, direction=-1, reset={w: -e * w})``)
+changes the state where it fires: the state just before is replaced by the
+reset's expressions of it (states not named keep their value), and the
+integration starts again from there (a new first step, no interpolation
+across the jump: :mod:`multibody.integrators.hybrid`). Several events in one
+step fire in time order, the earliest first; the rest is integrated again
+from its new state, so no later crossing is lost.
+
 A relation means the crossing it names, exactly: ``Event(x > 0.5)`` (or
 ``>=``) is ``Event(x - 0.5, direction=1)``, the crossing into the region;
 ``x < 0.5`` (``<=``) is ``Event(x - 0.5, direction=-1)``; ``Eq(x, 0.5)``
@@ -32,7 +40,7 @@ Examples
 from __future__ import annotations
 
 import ctypes
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -73,12 +81,25 @@ class Event:
     name : str, optional
         How ``results.events`` calls it; default the expression (or the
         function's name).
+    reset : dict, optional
+        ``{state: expression}``: where the event fires, each state named is
+        set to its expression of the state just before (and the constants,
+        inputs and time); the integration restarts from there. Kept as a
+        tuple of ``(state, expression)`` pairs.
+
+    Examples
+    --------
+    >>> import sympy.physics.mechanics as me
+    >>> z, w = me.dynamicsymbols('z w')
+    >>> Event(z, direction=-1, reset={w: -0.5 * w}).reset
+    ((w(t), -0.5*w(t)),)
     """
 
     expr: sm.Basic | EventFunction
     terminal: bool = False
     direction: int | None = None
     name: str | None = None
+    reset: Mapping | tuple | None = None
     #: The relation given (``x > 0.5``), if one was: the default label.
     relation: str | None = field(default=None, init=False, repr=False, compare=False)
 
@@ -101,6 +122,8 @@ class Event:
             object.__setattr__(self, "expr", expr)
         if self.direction is None:
             object.__setattr__(self, "direction", 0)
+        if self.reset is not None:
+            object.__setattr__(self, "reset", _reset_pairs(self.reset))
 
     def _from_relation(self, relation: sm.Rel) -> sm.Expr:
         """The function whose zero crossings ``relation`` names; sets the direction it implies.
@@ -131,6 +154,11 @@ class Event:
         return function
 
     @property
+    def resets(self) -> bool:
+        """Whether the event changes the state where it fires."""
+        return self.reset is not None
+
+    @property
     def is_expression(self) -> bool:
         return isinstance(self.expr, sm.Basic)
 
@@ -143,6 +171,19 @@ class Event:
         if self.is_expression:
             return str(self.expr)
         return getattr(self.expr, "__name__", "event")
+
+
+def _reset_pairs(reset: Mapping | tuple) -> tuple:
+    """``reset`` as ``((state, expression), ...)``, each expression a SymPy one."""
+    items = reset.items() if isinstance(reset, Mapping) else reset
+    pairs = []
+    try:
+        for key, value in items:
+            pairs.append((key, sm.sympify(value)))
+    except (TypeError, ValueError, sm.SympifyError) as error:
+        raise InputError(f"an Event's reset must be a dict {{state: expression}}, not "
+                         f"{reset!r}") from error
+    return tuple(pairs)
 
 
 def prepare_events(events: Event | Iterable[Event] | None, equations: EquationsOfMotion,
@@ -174,6 +215,8 @@ def prepare_events(events: Event | Iterable[Event] | None, equations: EquationsO
                 f"two events are labelled {event.label!r}: give each its own name= so "
                 "that sys.results.events tells them apart")
         labels.add(event.label)
+        if event.reset is not None:
+            _check_reset(event, equations, allowed)
         expr = event.expr
         if not isinstance(expr, sm.Basic):     # a function f(x, t): checked when first called
             continue
@@ -191,6 +234,31 @@ def prepare_events(events: Event | Iterable[Event] | None, equations: EquationsO
                 "inputs, constants (sys.constants_symbols) and the time "
                 f"{equations.time} (a threshold can be a number)")
     return events
+
+
+def _check_reset(event: Event, equations: EquationsOfMotion, allowed: set) -> None:
+    """A reset names states only, each once, with expressions of what an event may use."""
+    from sympy.core.function import AppliedUndef
+
+    states = set(equations.states)
+    seen: set = set()
+    assert event.reset is not None
+    for key, value in event.reset:
+        if key not in states:
+            raise InputError(
+                f"the reset of the event {event.label!r} names {key}, which is not a state "
+                f"of the system: a reset sets states ({', '.join(map(str, equations.states))})")
+        if key in seen:
+            raise InputError(f"the reset of the event {event.label!r} names {key} twice")
+        seen.add(key)
+        unknown = ((value.free_symbols | value.atoms(AppliedUndef)) - allowed) \
+            | (value.atoms(sm.Derivative) - states)
+        if unknown:
+            bad = sorted(map(str, unknown))
+            raise InputError(
+                f"the reset of the event {event.label!r} sets {key} to {value}, which uses "
+                f"{', '.join(bad)}: a reset may use the states, specified inputs, constants "
+                f"and the time {equations.time}")
 
 
 class EventRun:

@@ -48,14 +48,18 @@ def unchecked() -> dict:
 # -- the constants of the system ---------------------------------------------------------
 
 def input_constants(system: System) -> set:
-    """Constant symbols that only the input expressions and the outputs use."""
+    """Constant symbols that only the input expressions, the outputs and the contacts use."""
     outputs = getattr(system, "_outputs", None)     # (None while __init__ sets the inputs)
-    stamp = (system._specifieds.stamp, outputs.stamp if outputs is not None else None)
+    contacts = getattr(system, "_contacts", None) or ()
+    stamp = (system._specifieds.stamp, outputs.stamp if outputs is not None else None,
+             tuple(id(c) for c in contacts))
     if system._input_constants_of[0] != stamp:
         eom = system._equations
         found = expression_symbols(system._specifieds, eom.time)
         if outputs:
             found |= output_symbols(outputs, eom.time)
+        for contact in contacts:
+            found |= contact.symbols()
         system._input_constants_of = (stamp, frozenset(found - set(eom.constants)))
     return set(system._input_constants_of[1])
 

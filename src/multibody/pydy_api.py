@@ -252,6 +252,12 @@ def integrate_odeint_style(system: Any, method: str, rtol: float | None, atol: f
     The results (a :class:`~multibody.results.Trajectory`) are None when the
     solver returns states of another shape than ``(len(times), len(states))``.
     """
+    if getattr(system, "_contacts", None):
+        raise InputError(
+            "sys.contacts need multibody's integrators, which stop at each impact and start "
+            "again from the new state (method='auto', 'RK45', 'DOP853', 'Radau', 'RK23', "
+            "'LSODA', 'BDF' or 'scipy-Radau'); an odeint-style solver (ode_solver, or "
+            "options such as full_output) cannot take them")
     if max_steps != DEFAULT_MAX_STEPS or events:
         raise InputError("max_steps= and events= are for multibody's integrators; "
                          "an odeint-style solver takes its own options (odeint: "

@@ -140,6 +140,7 @@ class System:
         self._specifieds_set = frozenset(self._equations.specifieds)
         self.__dict__.update(numbers.unchecked())
         self._equations_with: dict = {}   # extra constants -> the equations with them
+        self._contacts: list = []
         if ode_solver is not None:
             self.ode_solver = ode_solver
         # Specifieds and outputs first: the symbols of their expressions are
@@ -182,6 +183,7 @@ class System:
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self._engines, self._analysis = {}, {}
+        self.__dict__.setdefault("_contacts", [])
         self._evaluate_ode_function = None
         self._outputs = numbers.checked_outputs(self._equations, state["_outputs"])
         if self._times is not None:
@@ -308,6 +310,21 @@ class System:
     @outputs.setter
     def outputs(self, value: Mapping) -> None:
         self._outputs = numbers.checked_outputs(self._equations, value)
+
+    @property
+    def contacts(self) -> list:
+        """The contacts (:class:`multibody.contact.Impact`) every run takes, a list.
+
+        Set a new list to change them: ``sys.contacts = [Impact(P, plane=(O, N.z),
+        restitution=0.8)]`` (:mod:`multibody.contact`).
+        """
+        return list(self._contacts)
+
+    @contacts.setter
+    def contacts(self, value: Iterable) -> None:
+        from .contact import checked_contacts
+
+        self._contacts = checked_contacts(self, value)
 
     @property
     def times(self) -> np.ndarray:

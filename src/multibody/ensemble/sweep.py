@@ -57,6 +57,9 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
     if clash:
         raise InputError(f"{', '.join(clash)} names both a swept constant (a coordinate of "
                          "the sweep's Dataset) and a state (a variable of it): rename one")
+    if getattr(system, "_contacts", None):
+        raise InputError("sweep() does not take sys.contacts yet: integrate() each run "
+                         "(sys.contacts = [] to sweep without them)")
     if "events" in integration:
         raise InputError("sweep() does not locate events: integrate() one run with events=, "
                          "or sweep an output (sys.outputs) and find its crossings in the "

@@ -38,6 +38,7 @@ from ..model_numbers import (
 )
 from ..outputs import evaluate_along
 from ..results import Trajectory
+from .hybrid import integrate_hybrid, merged_stats, needs_hybrid
 from .options import DEFAULT_MAX_STEPS, IntegrationOptions
 from .run import run as run_engine
 
@@ -72,6 +73,12 @@ def integrate(system: System, method: str = "auto", rtol: float | None = None,
                            tuple(system.equations.states))
             run.check(float(times[0]), x0)
     report: list = []
+    if needs_hybrid(system, event_list):
+        # Resets and contacts: segment by segment (integrators.hybrid).
+        states, found = integrate_hybrid(system, times, x0, p, plan, engine, options,
+                                         event_list, report)
+        return states, trajectory(system, times[:len(states)], states, plan, engine, p,
+                                  functions, found, merged_stats(report))
     states = run_engine(engine, times, x0, p, plan, options, events=run, stats=report)
     return states, trajectory(system, times[:len(states)], states, plan, engine, p,
                               functions, run, report[-1] if report else None)
@@ -190,7 +197,7 @@ def keep(system: System, times: np.ndarray, states: Any) -> Trajectory:
 
 
 def trajectory(system: System, times: np.ndarray, states: np.ndarray, plan: InputPlan,
-               engine: Engine, p: np.ndarray, functions: Any, run: EventRun | None,
+               engine: Engine, p: np.ndarray, functions: Any, run: Any,
                stats: Any = None) -> Trajectory:
     """The results of a run: states, outputs and constraint residuals along it, events."""
     outputs = {}

@@ -1,0 +1,426 @@
+"""Rigid impacts: the :class:`Impact` a user sets, and its laws in a model's symbols.
+
+An :class:`Impact` is a unilateral contact between a point and a plane fixed
+in the inertial frame, or between two points kept at least ``distance``
+apart (spheres whose radii add to it). :func:`impact_laws` turns each into
+the SymPy expressions a run needs (:class:`ImpactLaw`): the gap, the normal
+speed and its Jacobian, the impulse maps and the force that holds a resting
+contact. With ``v_n = J u`` the normal speed, ``G = Jᵀ`` the generalized
+direction of a normal impulse and ``M`` the mass matrix, an impulse ``Λ``
+changes the speeds by ``M⁻¹ G Λ``; Newton's law ``v_n⁺ = -e v_n⁻`` gives
+``Λ = -(1 + e) v_n⁻ / (J M⁻¹ Jᵀ)``. With friction ``mu > 0`` (point and
+plane), the tangential impulse opposes the slip before the impact: the
+impulse that stops the slip if it lies in the friction cone (sticking),
+else ``mu`` times the normal one (sliding).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from ..equations import EquationsOfMotion
+from ..errors import InputError
+
+__all__ = ["Impact", "ImpactLaw", "checked_contacts", "impact_laws", "inertial_frame"]
+
+
+class Impact:
+    """A rigid unilateral contact: a point on a fixed plane, or two spheres.
+
+    Parameters
+    ----------
+    point : sympy.physics.mechanics.Point or (Point, Point)
+        The point that meets the plane, or the centres of two spheres.
+    plane : (Point, normal), optional
+        A point of the plane and its unit normal (a Vector, or its three
+        components in the inertial frame), both fixed in the inertial
+        frame; the gap ``(P - A)·n`` stays ``>= 0``.
+    distance : number or sympy.Expr, optional
+        For two points: the sum of the radii; the gap ``|P2 - P1| - d`` stays
+        ``>= 0``.
+    restitution : number or sympy.Expr
+        Newton's coefficient ``e`` in [0, 1]: the normal speed after an
+        impact is ``-e`` times the one before.
+    friction : number or sympy.Expr, default 0
+        Coulomb's coefficient on the impulse (point and plane only).
+    name : str, optional
+        How ``results.events`` calls the contact; default ``P``'s name
+        (``P1-P2`` for a pair).
+
+    Constants in ``plane``, ``distance``, ``restitution`` and ``friction`` may
+    be symbols of the system (set in ``sys.constants``, checked at the run).
+
+    Examples
+    --------
+    >>> import sympy.physics.mechanics as me
+    >>> N = me.ReferenceFrame('N'); O = me.Point('O'); z = me.dynamicsymbols('z')
+    >>> P = O.locatenew('P', z * N.z)
+    >>> Impact(P, plane=(O, N.z), restitution=0.5)
+    Impact(P, plane=(O, N.z), restitution=0.5, friction=0)
+    """
+
+    def __init__(self, point: Any, plane: tuple | None = None, *, distance: Any = None,
+                 restitution: Any, friction: Any = 0.0, name: str | None = None) -> None:
+        pair = isinstance(point, (tuple, list))
+        points = tuple(point) if pair else (point,)
+        if pair and len(points) != 2:
+            raise InputError(f"Impact((P1, P2), distance=d) takes two points, not {len(points)}")
+        for p in points:
+            if not isinstance(p, me.Point):
+                raise InputError(f"an Impact's point must be a sympy.physics.mechanics.Point, "
+                                 f"not {p!r}")
+        if pair == (distance is None) or (plane is not None) == pair:
+            raise InputError("give Impact(P, plane=(point_on_plane, normal), ...) for a point "
+                             "and a fixed plane, or Impact((P1, P2), distance=d, ...) for two "
+                             "spheres")
+        self.points = points
+        self.plane_point: me.Point | None = None
+        self.normal: tuple | None = None
+        if plane is not None:
+            try:
+                anchor, normal = plane
+            except (TypeError, ValueError) as error:
+                raise InputError(f"plane must be (point_on_plane, normal), not {plane!r}") \
+                    from error
+            if not isinstance(anchor, me.Point):
+                raise InputError(f"the plane's first item must be a Point on it, not {anchor!r}")
+            self.plane_point = anchor
+            self._normal_given = normal
+            self.normal = None   # components, set against the inertial frame by impact_laws
+        self.distance = None if distance is None else _number(distance, "distance")
+        self.restitution = _number(restitution, "restitution")
+        self.friction = _number(friction, "friction")
+        if pair and self.friction != 0:
+            raise InputError("friction is for Impact(P, plane=...); a pair of spheres "
+                             "takes restitution only")
+        self.name = name if name is not None else "-".join(p.name for p in points)
+        if not isinstance(self.name, str):
+            raise InputError(f"an Impact's name must be a string, not {name!r}")
+        self.check_numbers({})
+        if plane is not None and not isinstance(normal, me.Vector):
+            self.normal = _components(normal)
+            self._check_normal(self.normal, {})
+
+    def __repr__(self) -> str:
+        if self.plane_point is not None:
+            normal = self._normal_given
+            where = f"{self.points[0].name}, plane=({self.plane_point.name}, {normal})"
+        else:
+            where = f"({self.points[0].name}, {self.points[1].name}), distance={self.distance}"
+        friction = f", friction={self.friction}" if self.plane_point is not None else ""
+        return f"Impact({where}, restitution={self.restitution}{friction})"
+
+    def symbols(self) -> set:
+        """The constants the contact uses."""
+        found: set = set()
+        for value in (self.distance, self.restitution, self.friction, *(self.normal or ())):
+            if isinstance(value, sm.Basic):
+                found |= value.free_symbols
+        return found
+
+    def check_numbers(self, constants: dict) -> None:
+        """``e`` in [0, 1], ``mu >= 0``, ``d > 0`` and a unit normal, with ``constants``."""
+        constants = {k: sm.Float(float(v)) for k, v in constants.items()}
+        def value(x: Any) -> float | None:
+            x = sm.sympify(x).xreplace(constants)
+            return float(x) if x.is_number else None
+        e = value(self.restitution)
+        if e is not None and not 0.0 <= e <= 1.0:
+            raise InputError(f"the Impact {self.name!r} has restitution {e:g}: e must be in "
+                             "[0, 1] (1: elastic, 0: plastic)")
+        mu = value(self.friction)
+        if mu is not None and mu < 0.0:
+            raise InputError(f"the Impact {self.name!r} has friction {mu:g}: mu must be >= 0")
+        if self.distance is not None:
+            d = value(self.distance)
+            if d is not None and d < 0.0:
+                raise InputError(f"the Impact {self.name!r} has distance {d:g}: the sum of "
+                                 "the radii must be >= 0")
+        if self.normal is not None:
+            self._check_normal(self.normal, constants)
+
+    def _check_normal(self, normal: tuple, constants: dict) -> None:
+        values = [sm.sympify(c).xreplace(constants) for c in normal]
+        if not all(v.is_number for v in values):
+            return
+        norm = float(sm.sqrt(sum(v**2 for v in values)))
+        if norm == 0.0:
+            raise InputError(f"the Impact {self.name!r} has a zero normal: give the plane's "
+                             "unit normal")
+        if abs(norm - 1.0) > 1e-12:
+            raise InputError(f"the Impact {self.name!r} has a normal of length {norm:.12g}: "
+                             "give the plane's unit normal (divide it by its length)")
+
+
+def _number(value: Any, what: str) -> sm.Expr:
+    try:
+        expr = sm.sympify(value)
+    except (sm.SympifyError, TypeError) as error:
+        raise InputError(f"an Impact's {what} must be a number or a constant symbol, "
+                         f"not {value!r}") from error
+    from sympy.core.function import AppliedUndef
+
+    if isinstance(expr, sm.Expr) and (expr.atoms(AppliedUndef) or expr.atoms(sm.Derivative)):
+        raise InputError(f"an Impact's {what} must be a number or a constant symbol, not "
+                         f"{value!r}, which changes in time")
+    if not isinstance(expr, sm.Expr) or expr.has(sm.zoo, sm.nan, sm.oo):
+        raise InputError(f"an Impact's {what} must be a finite number or a constant symbol, "
+                         f"not {value!r}")
+    return expr
+
+
+def _components(normal: Any) -> tuple:
+    try:
+        values = tuple(sm.sympify(c) for c in normal)
+    except (TypeError, sm.SympifyError) as error:
+        raise InputError(f"a plane's normal must be a Vector or three components, not "
+                         f"{normal!r}") from error
+    if len(values) != 3:
+        raise InputError(f"a plane's normal has three components, not {len(values)}")
+    return values
+
+
+def checked_contacts(system: Any, value: Any) -> list:
+    """``sys.contacts`` checked: Impacts, named apart, whose points are in the model.
+
+    Their laws are derived here (once: kept in the System's analysis cache),
+    so a point not in the model is said when the contacts are set.
+    """
+    if value is None:
+        return []
+    if isinstance(value, Impact):
+        value = [value]
+    try:
+        contacts = list(value)
+    except TypeError as error:
+        raise InputError(f"sys.contacts must be a list of Impact, not {value!r}") from error
+    names: set = set()
+    for contact in contacts:
+        if not isinstance(contact, Impact):
+            raise InputError(f"sys.contacts must be a list of multibody.contact.Impact, "
+                             f"not {contact!r}")
+        if contact.name in names:
+            raise InputError(f"two contacts are named {contact.name!r}: give each its own "
+                             "name= so that sys.results.events tells them apart")
+        names.add(contact.name)
+    if contacts:
+        laws_of(system, contacts)
+    return contacts
+
+
+def laws_of(system: Any, contacts: list[Impact]) -> list[ImpactLaw]:
+    """The contacts' :class:`ImpactLaw` for the System, derived once."""
+    key = ("contact laws", tuple(id(c) for c in contacts))
+    cache = system._analysis
+    if key not in cache:
+        cache[key] = (contacts, impact_laws(system.equations, system.eom_method, contacts))
+    return cache[key][1]
+
+
+def inertial_frame(eom_method: Any) -> me.ReferenceFrame:
+    """The inertial frame of a KanesMethod, LagrangesMethod or sympy System."""
+    for name in ("_inertial", "inertial", "frame"):
+        frame = getattr(eom_method, name, None)
+        if isinstance(frame, me.ReferenceFrame):
+            return frame
+    raise InputError(f"no inertial frame found in {type(eom_method).__name__}: contacts "
+                     "need the frame their plane is fixed in")
+
+
+@dataclass
+class ImpactLaw:
+    """One contact's expressions in the model's symbols (the states, constants and time).
+
+    ``gap`` (``>= 0`` apart), ``normal_speed`` ``v_n``, its Jacobian
+    ``jacobian`` in the speeds (``v_n = J u``), ``bias`` (``dv_n/dt = J u' +
+    bias``), and the speeds after an impact, ``bounce`` (Newton's law with
+    ``e``) and ``plastic`` (``e = 0``), each followed by the normal impulse.
+    """
+
+    impact: Impact
+    gap: sm.Expr
+    normal_speed: sm.Expr
+    jacobian: sm.Matrix
+    bias: sm.Expr
+    bounce: list
+    plastic: list
+
+    @property
+    def name(self) -> str:
+        return self.impact.name
+
+
+def impact_laws(equations: EquationsOfMotion, eom_method: Any,
+                contacts: list[Impact]) -> list[ImpactLaw]:
+    """Each contact's :class:`ImpactLaw` for ``equations``.
+
+    Raises
+    ------
+    InputError
+        A point not in the model (its position or velocity is not known in
+        the model's coordinates and speeds), a normal fixed in no frame of
+        it, or a constrained system.
+    """
+    if equations.constrained or equations.n_extra:
+        raise InputError(
+            "Impact is for systems without configuration or velocity constraints (this one "
+            "has them): the impulse would have to keep them too, which multibody does not do "
+            "yet")
+    frame = inertial_frame(eom_method)
+    t = equations.time
+    u = sm.Matrix(equations.speeds)
+    rule = {q.diff(t): kin for q, kin in zip(equations.coordinates, equations.kinematics)}
+    M, F = _expanded(equations)
+    states = set(equations.states)
+    laws = []
+    for contact in contacts:
+        position, velocity = _kinematics(contact, frame, rule, states, t)
+        if contact.plane_point is not None:
+            n = contact.normal if contact.normal is not None else \
+                _normal_components(contact, frame)
+            n = sm.Matrix(n)
+            gap = (position.T * n)[0]
+        else:
+            gap = sm.sqrt((position.T * position)[0]) - contact.distance
+            n = position / sm.sqrt((position.T * position)[0])
+        vn = (velocity.T * n)[0]
+        V = velocity.jacobian(u)               # the point's velocity is V u (+ time terms)
+        J = (n.T * V)                          # row: v_n = J u
+        bias = _bias(vn, equations)
+        w = M.LUsolve(J.T)                     # M⁻¹ Jᵀ: the speeds' change per unit impulse
+        W = (J * w)[0]                         # 1 / m_eff
+        e = contact.restitution
+
+        def newton(e: sm.Expr) -> list:
+            impulse = -(1 + e) * vn / W
+            return [*(u + w * impulse), impulse]
+        bounce, plastic = newton(e), newton(sm.S.Zero)
+        if contact.friction != 0:
+            bounce = _with_friction(contact, velocity, n, vn, V, M, u, e)
+            plastic = _with_friction(contact, velocity, n, vn, V, M, u, sm.S.Zero)
+        laws.append(ImpactLaw(contact, gap, vn, J, bias, bounce, plastic))
+    return laws
+
+
+def _bias(vn: sm.Expr, equations: EquationsOfMotion) -> sm.Expr:
+    """``dv_n/dt - J u'``: the part of the normal acceleration the speeds' rates leave out."""
+    dummies = {s: sm.Dummy(str(s)) for s in equations.states}
+    back = {d: s for s, d in dummies.items()}
+    plain = vn.xreplace(dummies)
+    rate = plain.diff(equations.time)
+    for q, kin in zip(equations.coordinates, equations.kinematics):
+        rate += plain.diff(dummies[q]) * sm.sympify(kin).xreplace(dummies)
+    return rate.xreplace(back)
+
+
+def _with_friction(contact: Impact, velocity: sm.Matrix, n: sm.Matrix, vn: sm.Expr,
+                   V: sm.Matrix, M: sm.Matrix, u: sm.Matrix, e: sm.Expr) -> list:
+    """The speeds after an impact with Coulomb friction on the impulse, then the normal one.
+
+    The tangential impulse acts against the slip ``v_t`` before the impact
+    (unit ``t``): sticking (the slip stopped) if that impulse is within
+    ``mu`` times the normal one, else sliding (``-mu`` times it).
+    """
+    mu = contact.friction
+    vt = velocity - n * vn
+    slip = sm.sqrt((vt.T * vt)[0])
+    tangent = vt / slip
+    MinvVt = M.LUsolve(V.T)
+    K = V * MinvVt                             # impulse (inertial comps) -> velocity change
+    w_nn = (n.T * K * n)[0]
+    w_nt = (n.T * K * tangent)[0]
+    w_tt = (tangent.T * K * tangent)[0]
+    det = w_nn * w_tt - w_nt**2
+    target_n = -(1 + e) * vn
+    stick_n = (target_n * w_tt + slip * w_nt) / det
+    stick_t = (-slip * w_nn - target_n * w_nt) / det
+    slide_n = target_n / (w_nn - mu * w_nt)
+    slide_t = -mu * slide_n
+
+    def speeds(normal: sm.Expr, tangential: sm.Expr) -> list:
+        return [*(u + MinvVt * (n * normal + tangent * tangential)), normal]
+    frictionless = [*(u + MinvVt * n * (target_n / w_nn)), target_n / w_nn]
+    stick, slide = speeds(stick_n, stick_t), speeds(slide_n, slide_t)
+    sticks = sm.Abs(stick_t) <= mu * stick_n
+    return [sm.Piecewise((a, sm.Eq(slip, 0)), (b, sticks), (c, True))
+            for a, b, c in zip(frictionless, stick, slide)]
+
+
+def _expanded(equations: EquationsOfMotion) -> tuple[sm.Matrix, sm.Matrix]:
+    """The mass matrix and forcing with the intermediates of the program substituted."""
+    M, F = sm.Matrix(equations.mass_matrix), sm.Matrix(equations.forcing)
+    if equations.program:
+        values: dict = {}
+        for symbol, expr in equations.program:
+            values[symbol] = sm.sympify(expr).xreplace(values)
+        M, F = M.xreplace(values), F.xreplace(values)
+    return M, F
+
+
+def _kinematics(contact: Impact, frame: me.ReferenceFrame, rule: dict, states: set,
+                t: sm.Symbol) -> tuple[sm.Matrix, sm.Matrix]:
+    """Position (from the plane's point, or P1) and velocity in the inertial components."""
+    points = contact.points
+    base = contact.plane_point if contact.plane_point is not None else points[0]
+    tip = points[0] if contact.plane_point is not None else points[1]
+    try:
+        position = tip.pos_from(base)
+    except ValueError as error:
+        raise InputError(f"the point {tip.name} of the Impact {contact.name!r} is not "
+                         f"connected to {base.name}: it is not in the model") from error
+    r = sm.Matrix([position.dot(axis) for axis in (frame.x, frame.y, frame.z)])
+    try:
+        velocities = [p.vel(frame) for p in (tip, base)] if contact.plane_point is None \
+            else [tip.vel(frame)]
+    except ValueError as error:
+        raise InputError(f"the velocity of the point of the Impact {contact.name!r} in "
+                         f"{frame.name} is not known: it is not in the model") from error
+    v = velocities[0] - (velocities[1] if len(velocities) > 1 else 0 * frame.x)
+    v = sm.Matrix([v.dot(axis) for axis in (frame.x, frame.y, frame.z)]).xreplace(rule)
+    from sympy.core.function import AppliedUndef
+
+    for what, expr in (("position", r), ("velocity", v)):
+        functions = expr.atoms(AppliedUndef) | expr.atoms(sm.Derivative)
+        unknown = {f for f in functions if f not in states}
+        if unknown:
+            raise InputError(
+                f"the {what} of the Impact {contact.name!r} uses "
+                f"{', '.join(sorted(map(str, unknown)))}, which is not a state of the system: "
+                "its point is not in the model")
+    if contact.plane_point is not None:
+        anchor = contact.plane_point.vel(frame) if _has_velocity(contact.plane_point, frame) \
+            else None
+        if anchor is not None and sm.Matrix([anchor.dot(a) for a in
+                                             (frame.x, frame.y, frame.z)]).xreplace(rule) \
+                .applyfunc(sm.simplify) != sm.zeros(3, 1):
+            raise InputError(f"the plane of the Impact {contact.name!r} moves in "
+                             f"{frame.name}: its point must be fixed in the inertial frame")
+    return r, v
+
+
+def _has_velocity(point: me.Point, frame: me.ReferenceFrame) -> bool:
+    try:
+        point.vel(frame)
+        return True
+    except ValueError:
+        return False
+
+
+def _normal_components(contact: Impact, frame: me.ReferenceFrame) -> tuple:
+    normal = contact._normal_given
+    try:
+        components = tuple(normal.dot(axis) for axis in (frame.x, frame.y, frame.z))
+    except ValueError as error:
+        raise InputError(f"the normal of the Impact {contact.name!r} is in a frame not "
+                         f"oriented relative to {frame.name}") from error
+    for c in components:
+        if c.atoms(sm.Function) or c.atoms(sm.Derivative):
+            raise InputError(f"the normal of the Impact {contact.name!r} turns with the "
+                             f"model: the plane must be fixed in {frame.name}")
+    contact.normal = components
+    contact._check_normal(components, {})
+    return components

@@ -1,0 +1,216 @@
+"""Which contacts are free and which rest, and what an impact does: the contacts' hybrid modes.
+
+A run with :class:`~multibody.contact.Impact` contacts is a sequence of
+smooth segments, each in one *mode*: the set of contacts held (resting).
+In a mode, a free contact's gap is watched (an event on ``gap = 0``,
+closing), a held one's force ``λ`` is (an event on ``λ = 0``, falling:
+the contact would pull, and lets go). A held contact is a constraint
+``dv_n/dt = 0`` whose force is ``λ = -(J M⁻¹ Jᵀ)⁻¹ (J M⁻¹ f + bias)``,
+added to the equations as ``Jᵀ λ`` (:meth:`ContactModes.held_forcing`).
+
+At an event, :meth:`ContactModes.resolve` settles the contacts one after
+another until none acts: a free contact touching and closing gets its
+impulse (Newton's law); one whose rebound would be lower than
+``rest_height`` (impacts accumulating, as a bouncing ball's do), or that
+touches, does not move and is pushed in, rests instead (a plastic impulse,
+then held); a held contact that opens, or whose force would pull, is
+released. Touching contacts are resolved in sequence, so a row of balls
+passes an impact along it (Newton's cradle).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import sympy as sm
+
+from ..equations import EquationsOfMotion
+from ..errors import IntegrationError
+from ..events import Event
+from .impact import ImpactLaw, _expanded
+
+__all__ = ["ContactModes", "ContactRow"]
+
+#: Sequential impacts allowed at one time before the run stops (a contact loop that
+#: never settles).
+MAX_SEQUENCE = 10_000
+
+
+@dataclass
+class ContactRow:
+    """One thing a contact did: ``kind`` is 'impact', 'rest' or 'release'."""
+
+    kind: str
+    contact: str
+    t: float
+    x: np.ndarray
+    impulse: float
+
+
+@dataclass
+class ContactModes:
+    """The contacts' laws and the rules that switch between modes.
+
+    Parameters
+    ----------
+    laws : list of ImpactLaw
+    equations : EquationsOfMotion
+        The equations the engine computes (the forcing is added to).
+    rest_height : float
+        A rebound that would rise less than this rests instead.
+    speed_tolerance, gap_tolerance : float
+        Below these a normal speed is zero, a gap closed.
+    """
+
+    laws: list[ImpactLaw]
+    equations: EquationsOfMotion
+    rest_height: float
+    speed_tolerance: float
+    gap_tolerance: float
+    _held: dict = field(default_factory=dict, repr=False)
+
+    @property
+    def n_speeds(self) -> int:
+        return len(self.equations.speeds)
+
+    # -- symbols --------------------------------------------------------------------
+
+    def quantities(self) -> list[sm.Expr]:
+        """What :meth:`resolve` evaluates, per contact: gap, v_n, J, bias, bounce, plastic."""
+        out: list[sm.Expr] = []
+        for law in self.laws:
+            out += [law.gap, law.normal_speed, *law.jacobian, law.bias, *law.bounce,
+                    *law.plastic]
+        return out
+
+    def _split(self, values: np.ndarray) -> list[dict]:
+        n, parts, at = self.n_speeds, [], 0
+        for _ in self.laws:
+            gap, vn = values[at], values[at + 1]
+            J = values[at + 2:at + 2 + n]
+            bias = values[at + 2 + n]
+            bounce = values[at + 3 + n:at + 4 + 2 * n]
+            plastic = values[at + 4 + 2 * n:at + 5 + 3 * n]
+            parts.append({"gap": gap, "vn": vn, "J": J, "bias": bias, "bounce": bounce,
+                          "plastic": plastic})
+            at += 5 + 3 * n
+        return parts
+
+    def held_forcing(self, held: frozenset) -> tuple[sm.Matrix, list[sm.Expr]]:
+        """The forcing with the held contacts' forces ``Jᵀ λ``, and each ``λ`` (sorted by index)."""
+        if held not in self._held:
+            M, F = _expanded(self.equations)
+            index = sorted(held)
+            J = sm.Matrix.vstack(*[self.laws[k].jacobian for k in index])
+            bias = sm.Matrix([self.laws[k].bias for k in index])
+            Minv_J = M.LUsolve(J.T)
+            A = J * Minv_J
+            b = J * M.LUsolve(F) + bias
+            lam = -A.LUsolve(b)
+            self._held[held] = (sm.Matrix(self.equations.forcing) + J.T * lam, list(lam))
+        return self._held[held]
+
+    def held_equations(self, held: frozenset) -> EquationsOfMotion:
+        from dataclasses import replace
+
+        if not held:
+            return self.equations
+        forcing, _ = self.held_forcing(held)
+        # The same constants (in p) in every mode, even those the held force cancels.
+        return replace(self.equations, forcing=sm.ImmutableMatrix(forcing),
+                       extra_constants=tuple(self.equations.constants))
+
+    def events(self, held: frozenset) -> list[Event]:
+        """The mode's contact events: each free gap closing, each held force falling to 0."""
+        found = []
+        lams = dict(zip(sorted(held), self.held_forcing(held)[1])) if held else {}
+        for k, law in enumerate(self.laws):
+            if k in held:
+                found.append(Event(lams[k], direction=-1, terminal=True,
+                                   name=f"contact {law.name} release"))
+            else:
+                found.append(Event(law.gap, direction=-1, terminal=True,
+                                   name=f"contact {law.name} impact"))
+        return found
+
+    # -- numbers ----------------------------------------------------------------------
+
+    def resolve(self, held: frozenset, t: float, x: np.ndarray,
+                values: Callable[[np.ndarray], np.ndarray],
+                acceleration: Callable[[frozenset, np.ndarray], np.ndarray],
+                released: frozenset = frozenset()) -> tuple[frozenset, np.ndarray,
+                                                             list[ContactRow]]:
+        """Apply impulses and switch contacts at ``(t, x)`` until none acts.
+
+        ``values(x)`` are the :meth:`quantities`; ``acceleration(held, x)`` is
+        ``u'`` in a mode. ``released`` contacts (let go by their force's
+        event) are not held again at this time.
+        """
+        n_q = len(self.equations.coordinates)
+        x = np.array(x, dtype=float)
+        rows: list[ContactRow] = []
+        released = set(released)
+        for _ in range(MAX_SEQUENCE):
+            parts = self._split(values(x))
+            acted = False
+            for k, law in enumerate(self.laws):
+                part = parts[k]
+                vn, scale = part["vn"], self.speed_tolerance
+                if k in held:
+                    if vn > scale:                      # lifted off by an impulse elsewhere
+                        held = held - {k}
+                        released.add(k)
+                        rows.append(ContactRow("release", law.name, t, x.copy(), 0.0))
+                    elif vn < -scale:                   # pushed in: stopped, stays held
+                        rows.append(ContactRow("rest", law.name, t, x.copy(),
+                                               float(part["plastic"][-1])))
+                        x[n_q:] = part["plastic"][:-1]
+                    else:
+                        continue
+                    acted = True
+                    break
+                if part["gap"] > self.gap_tolerance or k in released:
+                    continue
+                if vn < -scale:
+                    rebound = part["bounce"][:-1]
+                    after = x.copy()
+                    after[n_q:] = rebound
+                    vn_after = float(part["J"] @ rebound)
+                    a = self._normal_acceleration(k, held, after, values, acceleration)
+                    rests = a < 0.0 and vn_after**2 <= 2.0 * -a * self.rest_height
+                    if rests:
+                        rows.append(ContactRow("rest", law.name, t, x.copy(),
+                                               float(part["plastic"][-1])))
+                        x[n_q:] = part["plastic"][:-1]
+                        held = held | {k}
+                    else:
+                        rows.append(ContactRow("impact", law.name, t, x.copy(),
+                                               float(part["bounce"][-1])))
+                        x = after
+                    acted = True
+                    break
+                if abs(vn) <= scale and \
+                        self._normal_acceleration(k, held, x, values, acceleration) < 0.0:
+                    # Touching, at rest, and pushed in: it rests from here.
+                    rows.append(ContactRow("rest", law.name, t, x.copy(),
+                                           float(part["plastic"][-1])))
+                    x[n_q:] = part["plastic"][:-1]
+                    held = held | {k}
+                    acted = True
+                    break
+            if not acted:
+                return held, x, rows
+        names = sorted({row.contact for row in rows[-20:]})
+        raise IntegrationError(
+            f"the contacts {', '.join(names)} did not settle after {MAX_SEQUENCE} impulses at "
+            "one time", float(t))
+
+    def _normal_acceleration(self, k: int, held: frozenset, x: np.ndarray,
+                             values: Callable[[np.ndarray], np.ndarray],
+                             acceleration: Callable[[frozenset, np.ndarray], np.ndarray]
+                             ) -> float:
+        """``dv_n/dt`` of contact ``k`` at ``x`` in mode ``held`` (``J u' + bias``)."""
+        part = self._split(values(x))[k]       # bias depends on the speeds: at x
+        return float(part["J"] @ acceleration(held, x) + part["bias"])

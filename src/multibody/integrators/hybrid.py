@@ -1,0 +1,280 @@
+"""Runs that jump: events with resets and contacts, integrated segment by segment.
+
+A run with events that reset the state (``Event(..., reset={...})``) or
+with ``sys.contacts`` is a sequence of smooth segments. Each segment is an
+ordinary run of the engine (the compiled loop, or SciPy's steps), with the
+resetting events terminal: it stops at the earliest one that fires in a
+step (several in one step come in time order, the others are found again
+from the new state). The state there is reset (the user's expressions, or
+the contacts' impulses: :class:`multibody.contact.modes.ContactModes`), and
+the next segment starts from it with a new first step and its own dense
+output: the output times up to the event come from the segment before it,
+those after from the segment after (nothing interpolated across a jump).
+A resting contact changes the equations (its force joins them), so each
+mode has its own engine, built once.
+
+The reset maps and the contacts' impulse maps are SymPy expressions compiled
+beside the engine (:func:`multibody.integrators.simulation.trajectory_functions`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from ..codegen import Engine, build_engine
+from ..errors import InputError, IntegrationError
+from ..events import Event, EventRun, expression_templates
+from ..inputs import InputPlan
+from .options import IntegrationOptions
+from .run import run as run_engine
+from .stats import IntegrationStats
+
+__all__ = ["HybridEvents", "integrate_hybrid"]
+
+System = Any
+
+#: Segments allowed in one run (each event that resets starts one).
+MAX_SEGMENTS = 1_000_000
+#: Consecutive segments that may end without the time moving on before the run stops.
+MAX_STALLED = 1_000
+
+
+class HybridEvents:
+    """What a hybrid run found: ``sys.results.events`` and the terminal stop, if any.
+
+    Has the two things :func:`multibody.integrators.simulation.trajectory`
+    asks of an :class:`~multibody.events.EventRun`.
+    """
+
+    def __init__(self, states: tuple) -> None:
+        self.states = states
+        self.rows: list[tuple] = []
+        self.stopped: tuple[str, float] | None = None
+
+    def add(self, label: str, t: float, x: np.ndarray, contact: str = "",
+            impulse: float = np.nan) -> None:
+        self.rows.append((label, float(t), np.array(x, dtype=float), contact, float(impulse)))
+
+    def to_dataframe(self) -> Any:
+        """Columns ``event``, ``t``, one per state (just before), ``contact``, ``impulse``."""
+        import pandas as pd
+
+        from ..equations import symbol_name
+
+        names = [symbol_name(s) for s in self.states]
+        rows = [[label, t, *x, contact, impulse]
+                for label, t, x, contact, impulse in self.rows]
+        frame = pd.DataFrame(rows, columns=["event", "t", *names, "contact", "impulse"])
+        if not rows:
+            frame = frame.astype({"t": float, **dict.fromkeys(names, float),
+                                  "impulse": float})
+        return frame
+
+
+def needs_hybrid(system: System, events: list[Event]) -> bool:
+    """Whether a run has jumps: an event with a reset, or contacts."""
+    return bool(getattr(system, "_contacts", None)) or any(e.resets for e in events)
+
+
+def integrate_hybrid(system: System, times: np.ndarray, x0: np.ndarray, p: np.ndarray,
+                     plan: InputPlan, engine: Engine, options: IntegrationOptions,
+                     events: list[Event], stats: list) -> tuple[np.ndarray, HybridEvents]:
+    """The states at ``times`` of a run with resets and contacts, and what it found.
+
+    Raises
+    ------
+    InputError
+        A contact the method cannot take, or a contact's numbers out of range.
+    IntegrationError
+        A segment failed, or events fire forever without the time moving on.
+    """
+    from .simulation import trajectory_functions
+
+    equations = engine.equations
+    n_x, n_q = len(equations.states), len(equations.coordinates)
+    modes = _contact_modes(system, equations, options, p)
+    found = HybridEvents(tuple(system.equations.states))
+
+    # Everything a jump evaluates, compiled once beside the free engine.
+    user_resets = [e for e in events if e.resets]
+    state_index = {s: i for i, s in enumerate(equations.states)}
+    quantities = list(modes.quantities()) if modes is not None else []
+    reset_at: dict[str, tuple[int, list[int]]] = {}
+    for event in user_resets:
+        assert event.reset is not None
+        reset_at[event.label] = (len(quantities), [state_index[s] for s, _ in event.reset])
+        quantities += [value for _, value in event.reset]
+    evaluate: Callable[[float, np.ndarray], np.ndarray] | None = None
+    if quantities:
+        templates, numbers = expression_templates([Event(q) for q in quantities])
+        jump_functions = trajectory_functions(system, engine, plan, templates, list(numbers))
+        jump_c = np.array(list(numbers.values()), dtype=float)
+
+        def evaluate(t: float, x: np.ndarray) -> np.ndarray:
+            return jump_functions.events(t, x, p, plan.values(x, t), jump_c)
+
+    engines: dict[frozenset, Engine] = {frozenset(): engine}
+
+    def engine_of(held: frozenset) -> Engine:
+        if held not in engines:
+            assert modes is not None
+            key = ("held", system._backend, equations.extra_constants,
+                   frozenset(plan.expressions.items()), tuple(sorted(held)))
+            if key not in system._engines:
+                system._engines[key] = build_engine(modes.held_equations(held),
+                                                    plan.expressions, system._backend)
+            engines[held] = system._engines[key]
+        return engines[held]
+
+    def acceleration(held: frozenset, x: np.ndarray) -> np.ndarray:
+        t_now = current[0]
+        return engine_of(held).rhs(t_now, x, p, plan.values(x, t_now))[n_q:]
+
+    runs: dict[frozenset, tuple[list[Event], Any, np.ndarray]] = {}
+
+    def event_setup(held: frozenset) -> tuple[list[Event], Any, np.ndarray]:
+        if held not in runs:
+            # Resetting events end a segment; the others are as the user gave them.
+            mine = [dataclasses.replace(e, terminal=True) if e.resets else e for e in events]
+            if modes is not None:
+                mine += modes.events(held)
+            templates, values = expression_templates(mine)
+            functions = trajectory_functions(system, engine_of(held), plan, templates,
+                                             list(values))
+            runs[held] = (mine, functions, np.array(list(values.values()), dtype=float))
+        return runs[held]
+
+    out = np.empty((len(times), n_x))
+    t, x, held = float(times[0]), np.array(x0, dtype=float), frozenset()
+    current = [t]
+    if modes is not None:
+        assert evaluate is not None
+        held, x = _jump(modes, found, held, t, x, evaluate, acceleration, frozenset())
+    out[0] = x
+    done = 1                    # outputs written
+    segments, stalled = 0, 0
+    while done < len(times):
+        segments += 1
+        if segments > MAX_SEGMENTS:
+            raise IntegrationError(f"more than {MAX_SEGMENTS} events reset the state",
+                                   t, times[:done].copy(), out[:done].copy())
+        mine, functions, c = event_setup(held)
+        run = EventRun(mine, functions, c, tuple(equations.states))
+        segment_times = np.concatenate(([t], times[done:]))
+        try:
+            states = run_engine(engine_of(held), segment_times, x, p, plan, options,
+                                events=run, stats=stats)
+        except IntegrationError as error:
+            if error.times is not None and len(error.times) > 1:
+                k = len(error.times) - 1
+                out[done:done + k] = error.states[1:]
+                done += k
+            raise IntegrationError(error.message, error.time, times[:done].copy(),
+                                   out[:done].copy()) from None
+        written = len(states) - 1
+        out[done:done + written] = states[1:]
+        done += written
+        for which, t_event, x_event in run.records:
+            if not run.terminal[which]:
+                found.add(run.events[which].label, t_event, x_event)
+        if run.stopped is None:
+            break
+        label, t_stop = run.stopped
+        which = next(i for i, e in enumerate(run.events) if e.label == label)
+        x_stop = next(xe for i, te, xe in run.records if i == which and te == t_stop)
+        stalled = stalled + 1 if t_stop <= t else 0
+        if stalled > MAX_STALLED:
+            raise IntegrationError(
+                f"the event {label!r} fires again and again without the time moving on",
+                t_stop, times[:done].copy(), out[:done].copy())
+        t, x = t_stop, np.array(x_stop, dtype=float)
+        current[0] = t
+        event = run.events[which]
+        if label in reset_at:
+            assert evaluate is not None
+            found.add(label, t, x)
+            start, slots = reset_at[label]
+            new = evaluate(t, x)[start:start + len(slots)]
+            x = x.copy()
+            x[slots] = new
+            if not np.all(np.isfinite(x)):
+                raise IntegrationError(f"the reset of the event {label!r} gave a non-finite "
+                                       f"state {x.tolist()}", t, times[:done].copy(),
+                                       out[:done].copy())
+        elif event.terminal and not label.startswith("contact "):
+            found.add(label, t, x)
+            found.stopped = (label, t)
+            return out[:done].copy(), found
+        released = frozenset()
+        if modes is not None:
+            assert evaluate is not None
+            if label.endswith(" release"):
+                k = next(i for i, law in enumerate(modes.laws)
+                         if f"contact {law.name} release" == label)
+                found.add("release", t, x, modes.laws[k].name, 0.0)
+                held, released = held - {k}, frozenset({k})
+            held, x = _jump(modes, found, held, t, x, evaluate, acceleration, released)
+        if done < len(times) and times[done] <= t:   # an output time at the event itself
+            out[done] = x
+            done += 1
+    return out[:done].copy(), found
+
+
+def _jump(modes: Any, found: HybridEvents, held: frozenset, t: float, x: np.ndarray,
+          evaluate: Callable[[float, np.ndarray], np.ndarray],
+          acceleration: Callable[[frozenset, np.ndarray], np.ndarray],
+          released: frozenset) -> tuple[frozenset, np.ndarray]:
+    held, x, rows = modes.resolve(held, t, x, lambda y: evaluate(t, y), acceleration,
+                                  released)
+    for row in rows:
+        found.add(row.kind, row.t, row.x, row.contact, row.impulse)
+    return held, x
+
+
+def _contact_modes(system: System, equations: Any, options: IntegrationOptions,
+                   p: np.ndarray) -> Any:
+    """The contacts' :class:`~multibody.contact.modes.ContactModes`, their numbers checked."""
+    contacts = list(getattr(system, "_contacts", None) or [])
+    if not contacts:
+        return None
+    from ..contact.impact import laws_of
+    from ..contact.modes import ContactModes
+
+    constants = dict(zip(equations.constants, p))
+    for contact in contacts:
+        unknown = contact.symbols() - set(equations.constants)
+        if unknown:
+            raise InputError(
+                f"the Impact {contact.name!r} uses {', '.join(sorted(map(str, unknown)))}, "
+                "which is not a constant of the system: give it a value in sys.constants "
+                "(or a number)")
+        contact.check_numbers(constants)
+    laws = laws_of(system, contacts)
+    atol = float(options.atol)
+    return ContactModes(laws, equations, rest_height=10.0 * atol,
+                        speed_tolerance=1e3 * np.finfo(float).eps + 1e-3 * atol,
+                        gap_tolerance=100.0 * atol + 1e-12)
+
+
+def merged_stats(stats: list[IntegrationStats]) -> IntegrationStats | None:
+    """One run's stats from its segments': counts added, methods in order."""
+    if not stats:
+        return None
+    first = stats[0]
+    methods: tuple = ()
+    for s in stats:
+        methods += tuple(m for m in s.methods if m not in methods)
+
+    def total(name: str) -> Any:
+        values = [getattr(s, name) for s in stats]
+        return None if any(v is None for v in values) else sum(values)
+    largest = [s.largest_step for s in stats if s.largest_step is not None]
+    return dataclasses.replace(
+        first, methods=methods, steps=total("steps"), rejected=total("rejected"),
+        evaluations=total("evaluations"), jacobians=total("jacobians"),
+        factorizations=total("factorizations"), wall_time=total("wall_time"),
+        largest_step=max(largest) if largest else None)
