@@ -94,7 +94,7 @@ class Impact:
         self.distance = None if distance is None else _number(distance, "distance")
         self.restitution = _number(restitution, "restitution")
         self.friction = _number(friction, "friction")
-        if pair and self.friction != 0:
+        if pair and self.friction.is_zero is not True:
             raise InputError("friction is for Impact(P, plane=...); a pair of spheres "
                              "takes restitution only")
         self.name = name if name is not None else "-".join(p.name for p in points)
@@ -299,7 +299,7 @@ def impact_laws(equations: EquationsOfMotion, eom_method: Any,
             impulse = -(1 + e) * vn / W
             return [*(u + w * impulse), impulse]
         bounce, plastic = newton(e), newton(sm.S.Zero)
-        if contact.friction != 0:
+        if contact.friction.is_zero is not True:
             bounce = _with_friction(contact, velocity, n, vn, V, M, u, e)
             plastic = _with_friction(contact, velocity, n, vn, V, M, u, sm.S.Zero)
         laws.append(ImpactLaw(contact, gap, vn, J, bias, bounce, plastic))

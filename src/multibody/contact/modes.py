@@ -27,7 +27,7 @@ import numpy as np
 import sympy as sm
 
 from ..equations import EquationsOfMotion
-from ..errors import IntegrationError
+from ..errors import InputError, IntegrationError
 from ..events import Event
 from .impact import ImpactLaw, _expanded
 
@@ -137,6 +137,15 @@ class ContactModes:
 
     # -- numbers ----------------------------------------------------------------------
 
+    def check_start(self, values: np.ndarray) -> None:
+        """No contact starts inside (a gap below ``-gap_tolerance``)."""
+        for law, part in zip(self.laws, self._split(values)):
+            if part["gap"] < -self.gap_tolerance:
+                raise InputError(
+                    f"the contact {law.name!r} starts with its gap at {part['gap']:.6g} "
+                    f"(gap {law.gap}): the initial conditions put it inside; start it "
+                    "touching (gap 0) or apart")
+
     def resolve(self, held: frozenset, t: float, x: np.ndarray,
                 values: Callable[[np.ndarray], np.ndarray],
                 acceleration: Callable[[frozenset, np.ndarray], np.ndarray],
@@ -213,4 +222,9 @@ class ContactModes:
                              ) -> float:
         """``dv_n/dt`` of contact ``k`` at ``x`` in mode ``held`` (``J u' + bias``)."""
         part = self._split(values(x))[k]       # bias depends on the speeds: at x
-        return float(part["J"] @ acceleration(held, x) + part["bias"])
+        udot = acceleration(held, x)
+        a = float(part["J"] @ udot + part["bias"])
+        # Rounding is not a push: below this it is none (touching bodies at rest).
+        noise = 1e-9 * (float(np.abs(part["J"]) @ np.abs(udot)) + abs(float(part["bias"]))) \
+            + 1e-12
+        return a if abs(a) > noise else 0.0

@@ -7,9 +7,10 @@ nonzero value it had (in the direction asked for: +1 increasing, -1
 decreasing, 0 both) has its zero located on the step's dense output by
 Brent's method (:func:`scipy.optimize.brentq`, to a few ulps of ``t``). A
 zero at the initial time is not reported, and a function that touches zero
-exactly is reported once. Crossings are found from the signs at step ends
-only: two crossings within one step (or a tangential touch between them) are
-not seen, as in SciPy, CVODE and the compiled loop.
+exactly is reported once. The signs are read at the step's ends and at
+:data:`SAMPLES` points inside it (on the dense output), so a function that
+crosses zero and comes back within one step is seen (between samples it
+would not be, nor a tangential touch).
 """
 
 from __future__ import annotations
@@ -19,7 +20,11 @@ from typing import Protocol
 
 import numpy as np
 
-__all__ = ["EventTracker", "EventFunctions"]
+__all__ = ["EventTracker", "EventFunctions", "SAMPLES"]
+
+#: Interior points of each step where the events are sampled (as MB_EVENT_SAMPLES
+#: in the compiled loop, integrators/loop.c).
+SAMPLES = 3
 
 
 class EventFunctions(Protocol):
@@ -57,33 +62,43 @@ class EventTracker:
              dense: Callable[[], Callable[[float], np.ndarray]]) -> float | None:
         """Report the events in ``(t, t_new]``; the time of a terminal one, else None.
 
-        ``dense()`` returns the step's interpolant ``s -> x(s)`` (only asked
-        for when a crossing is there).
+        ``dense()`` returns the step's interpolant ``s -> x(s)`` (where the
+        events are sampled inside the step).
         """
         from scipy.optimize import brentq
 
         run = self.run
         g_new = np.array(run.values(t_new, x_new), dtype=float)
         roots: dict[int, float] = {}
-        interpolant: Callable[[float], np.ndarray] | None = None
-        for i, (gn, s) in enumerate(zip(g_new, self.sign)):
-            if s == 0 or np.isnan(gn) or gn * s > 0:
+        interpolant = dense()
+        inside = [t + (t_new - t) * (k + 1) / (SAMPLES + 1) for k in range(SAMPLES)]
+        samples = [(s, np.array(run.values(s, interpolant(s)), dtype=float)) for s in inside]
+        samples.append((t_new, g_new))
+        for i, sign in enumerate(self.sign):
+            # The first sign change in the direction asked for, between samples.
+            t_lo, g_lo, bracket = t, self.g_old[i], None
+            for t_k, g in samples:
+                gk = g[i]
+                if sign == 0 or np.isnan(gk):
+                    break
+                if not gk * sign > 0:
+                    crossing = 1 if sign < 0 else -1
+                    if run.direction[i] in (0, crossing):
+                        bracket = (t_lo, g_lo, t_k, gk)
+                        break
+                    sign = int(np.sign(gk))
+                t_lo, g_lo = t_k, gk
+            if bracket is None:
                 continue
-            crossing = 1 if s < 0 else -1
-            if run.direction[i] not in (0, crossing):
+            a, _, b, gb = bracket
+            if gb == 0.0:
+                roots[i] = b
                 continue
-            if gn == 0.0:
-                roots[i] = t_new
-                continue
-            if interpolant is None:
-                interpolant = dense()
             tol = 4 * np.finfo(float).eps * (abs(t) + abs(t_new - t))
 
-            # Bound now (B023), though ``interpolant`` is only set once per step.
-            def g_i(s: float, i: int = i, x_of: Callable[[float], np.ndarray] = interpolant
-                    ) -> float:
-                return run.values(s, x_of(s))[i]
-            roots[i] = brentq(g_i, t, t_new, xtol=tol, rtol=4 * np.finfo(float).eps)
+            def g_i(s: float, i: int = i) -> float:
+                return run.values(s, interpolant(s))[i]
+            roots[i] = brentq(g_i, a, b, xtol=tol, rtol=4 * np.finfo(float).eps)
         stop = min((roots[i] for i in roots if run.terminal[i]), default=None)
         for i in sorted(roots, key=lambda i: (roots[i], i)):
             if stop is not None and roots[i] > stop:
@@ -92,8 +107,6 @@ class EventTracker:
             if time == t_new:
                 x = np.array(x_new, dtype=float)
             else:
-                if interpolant is None:
-                    interpolant = dense()
                 x = np.asarray(interpolant(time), dtype=float)
             run.record(i, time, x)
         if stop is not None:

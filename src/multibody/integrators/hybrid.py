@@ -153,6 +153,7 @@ def integrate_hybrid(system: System, times: np.ndarray, x0: np.ndarray, p: np.nd
     current = [t]
     if modes is not None:
         assert evaluate is not None
+        modes.check_start(evaluate(t, x))
         held, x = _jump(modes, found, held, t, x, evaluate, acceleration, frozenset())
     out[0] = x
     done = 1                    # outputs written

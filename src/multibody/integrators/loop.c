@@ -250,7 +250,15 @@ typedef struct {
     double *g_old, *g_new, *g_tmp, *t_root, *x_tmp, *x_event;
     signed char *sign;
     void *mem;
+    /* Crossings inside a step: the values at MB_EVENT_SAMPLES interior points
+     * of it, and each event's bracket (t_lo, g_lo; t_hi, g_hi). */
+    double *g_samp, *t_lo, *g_lo, *t_hi, *g_hi;
 } mb_event_work;
+
+/* Interior points of each step where the events are sampled (on the dense
+ * output), so that a function that crosses zero and comes back within one
+ * step (a contact's gap, a quick bounce) is not missed. */
+#define MB_EVENT_SAMPLES 3
 
 static int mb_event_eval(mb_ctx *c, const mb_events *ev, double t, const double *x, double *g)
 {
@@ -267,11 +275,14 @@ static int mb_events_init(mb_ctx *c, const mb_events *ev, mb_event_work *e, doub
                           const double *x0)
 {
     const int n = ev->n, nx = MB_NX > 0 ? MB_NX : 1;
-    e->mem = malloc(sizeof(double) * ((size_t)4 * n + 2 * nx) + (size_t)n);
+    e->mem = malloc(sizeof(double) * ((size_t)(8 + MB_EVENT_SAMPLES) * n + 2 * nx)
+                    + (size_t)n);
     if (!e->mem) return MB_ERR_MEMORY;
     e->g_old = e->mem; e->g_new = e->g_old + n; e->g_tmp = e->g_new + n;
     e->t_root = e->g_tmp + n; e->x_tmp = e->t_root + n; e->x_event = e->x_tmp + nx;
-    e->sign = (signed char *)(e->x_event + nx);
+    e->g_samp = e->x_event + nx; e->t_lo = e->g_samp + (size_t)MB_EVENT_SAMPLES * n;
+    e->g_lo = e->t_lo + n; e->t_hi = e->g_lo + n; e->g_hi = e->t_hi + n;
+    e->sign = (signed char *)(e->g_hi + n);
     const int st = mb_event_eval(c, ev, t0, x0, e->g_old);
     if (st) return st;
     for (int i = 0; i < n; ++i)
@@ -327,23 +338,44 @@ static int mb_events_step(mb_ctx *c, const mb_events *ev, mb_event_work *e, mb_d
     const int n = ev->n, nx = MB_NX;
     int st = mb_event_eval(c, ev, t_new, y_new, e->g_new);
     if (st) return st;
+    /* Sampled inside the step: the first sign change in the direction asked
+     * for, between samples (a change the other way on the way is followed). */
+    for (int k = 0; k < MB_EVENT_SAMPLES; ++k) {
+        const double tk = t + h * (k + 1) / (MB_EVENT_SAMPLES + 1.0);
+        dense(work, t, h, tk, e->x_tmp);
+        st = mb_event_eval(c, ev, tk, e->x_tmp, e->g_samp + (size_t)k * n);
+        if (st) return st;
+    }
     int any = 0;
     for (int i = 0; i < n; ++i) {
         e->t_root[i] = INFINITY;
-        const double gn = e->g_new[i];
-        const int s = e->sign[i];
-        if (s == 0 || isnan(gn) || gn * s > 0.0) continue;
-        const int crossing = s < 0 ? 1 : -1;
-        if (ev->direction[i] == 0 || ev->direction[i] == crossing) { e->t_root[i] = -1.0; any = 1; }
+        int s = e->sign[i];
+        double t_prev = t, g_prev = e->g_old[i];
+        for (int k = 0; k <= MB_EVENT_SAMPLES && s != 0; ++k) {
+            const double tk = k < MB_EVENT_SAMPLES ?
+                t + h * (k + 1) / (MB_EVENT_SAMPLES + 1.0) : t_new;
+            const double gk = k < MB_EVENT_SAMPLES ? e->g_samp[(size_t)k * n + i] : e->g_new[i];
+            if (!(gk * s > 0.0)) {
+                const int crossing = s < 0 ? 1 : -1;
+                if (ev->direction[i] == 0 || ev->direction[i] == crossing) {
+                    e->t_root[i] = -1.0; any = 1;
+                    e->t_lo[i] = t_prev; e->g_lo[i] = g_prev;
+                    e->t_hi[i] = tk; e->g_hi[i] = gk;
+                    break;
+                }
+                s = gk > 0.0 ? 1 : (gk < 0.0 ? -1 : 0);
+            }
+            t_prev = tk; g_prev = gk;
+        }
     }
     if (any) {
         const double tol = 4.0 * DBL_EPSILON * (fabs(t) + fabs(h));
         for (int i = 0; i < n; ++i) {
             if (e->t_root[i] == INFINITY) continue;
-            double root = t_new;
-            if (e->g_new[i] != 0.0) {
-                st = mb_event_root(c, ev, e, dense, work, t, h, i, t, e->g_old[i], t_new,
-                                   e->g_new[i], tol, &root);
+            double root = e->t_hi[i];
+            if (e->g_hi[i] != 0.0) {
+                st = mb_event_root(c, ev, e, dense, work, t, h, i, e->t_lo[i], e->g_lo[i],
+                                   e->t_hi[i], e->g_hi[i], tol, &root);
                 if (st) return st;
             }
             e->t_root[i] = fmin(fmax(root, t), t_new);

@@ -120,7 +120,7 @@ def newtons_cradle(n: int = 5, lifted: int = 1, angle: float = 0.5, restitution:
     ['P1-P2', 'P2-P3']
     """
     model = derive_cradle(n)
-    initial = {q: -angle for q in model.theta[:lifted]}
+    initial = {q: angle for q in model.theta[:lifted]}     # theta > 0: towards -x, away
     sys = System(model.kane, constants={model.m: 0.1, model.g: 9.81, model.l: 1.0,
                                         model.r: 0.02, model.e: restitution},
                  initial_conditions=initial, times=np.linspace(0.0, duration, 401))
