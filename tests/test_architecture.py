@@ -120,6 +120,12 @@ FORBIDDEN = {
     "multibody.optimize": ["multibody.system", "multibody.analysis", "multibody.ensemble",
                            "multibody.viz", "multibody.plot", "multibody.cli",
                            "multibody.pydy_api", "multibody.models"],
+    # Contact is laws in the model's symbols and the rules between modes; the runs
+    # (integrators.hybrid) and the System build on it.
+    "multibody.contact": ["multibody.system", "multibody.codegen", "multibody.integrators",
+                          "multibody.analysis", "multibody.ensemble", "multibody.viz",
+                          "multibody.plot", "multibody.cli", "multibody.pydy_api",
+                          "multibody.models", "multibody.optimize", "multibody.opty"],
     # opty's API is a front of the optimizer's, for the user alone.
     "multibody.opty": ["multibody.system", "multibody.analysis", "multibody.ensemble",
                        "multibody.viz", "multibody.plot", "multibody.cli",
