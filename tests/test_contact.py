@@ -215,29 +215,46 @@ def test_bad_impacts_are_refused_naming_the_problem():
             [Impact(elsewhere, plane=(O, N.z), restitution=0.5)]
     q = me.dynamicsymbols("q")
     other = O.locatenew("R", q * N.z)
-    with pytest.raises(InputError, match="q.* not a state"):
+    with pytest.raises(InputError, match=r"q.* not a state"):
         System(model.kane, constants={model.m: 1, model.g: 1}).contacts = \
             [Impact(other, plane=(O, N.z), restitution=0.5)]
-    with pytest.raises(InputError, match="sys.contacts must be"):
+    with pytest.raises(InputError, match=r"sys\.contacts must be"):
         System(model.kane, constants={model.m: 1, model.g: 1}).contacts = ["floor"]
 
 
 def test_a_symbolic_restitution_is_checked_at_the_run():
     sys = bouncing_ball()
     sys.constants[sm.Symbol("e", nonnegative=True)] = 1.2
-    with pytest.raises(InputError, match="restitution 1.2: e must be in"):
+    with pytest.raises(InputError, match=r"restitution 1\.2: e must be in"):
         sys.integrate()
 
 
 def test_a_start_inside_the_floor_is_refused():
     sys = bouncing_ball(height=-0.1)
-    with pytest.raises(InputError, match="floor.*inside"):
+    with pytest.raises(InputError, match=r"floor.*inside"):
         sys.integrate()
 
 
 def test_solvers_that_cannot_take_impacts_say_which_can():
     sys = bouncing_ball()
-    with pytest.raises(InputError, match="'auto', 'RK45', 'DOP853', 'Radau'"):
+    with pytest.raises(InputError, match=r"'auto', 'RK45', 'DOP853', 'Radau'"):
         sys.integrate(full_output=True)
-    with pytest.raises(InputError, match="sweep\\(\\) does not take sys.contacts"):
+    with pytest.raises(InputError, match=r"sweep\(\) does not take sys\.contacts"):
         sys.sweep({"g": [9.0, 10.0]})
+
+
+def test_the_rimless_wheel_walks_at_mcgeers_steady_speed():
+    from multibody.models.contact_models import rimless_wheel, rimless_wheel_steady_speed
+
+    sys = rimless_wheel(spokes=8, slope=0.1, speed=1.5, duration=10.0, inertia=0.01)
+    x = sys.integrate()
+    events = sys.results.events
+    # Each step: the new foot lands (rest) and the old one lifts (release), then the
+    # angular speed is the one just after the impact.
+    after = events[events["event"] == "release"]["omega"].to_numpy()
+    assert len(after) >= 12
+    steady = rimless_wheel_steady_speed(8, 0.1, inertia=0.01)
+    assert after[-1] == pytest.approx(steady, rel=1e-4)
+    assert abs(after[0] - steady) > 100 * abs(after[-1] - steady)     # it got there
+    # The feet never go through the slope: the hub stays a spoke's cos(alpha) above it.
+    assert x[:, 1].min() >= np.cos(np.pi / 8) - 1e-8

@@ -8,7 +8,9 @@ events and errors (SymPy level); never the System, the generated code, the
 integrators or anything above them.
 """
 
-from .impact import Impact, checked_contacts
+from .impact import Impact as Impact
+from .impact import checked_contacts as checked_contacts
 
-# Each kind one import line above; __all__ lists those imported.
+# A new kind is one line above (``from .compliant import Contact as Contact``: the
+# alias re-exports it); __all__ lists the kinds imported.
 __all__ = [name for name in ("Impact", "Contact") if name in globals()] + ["checked_contacts"]

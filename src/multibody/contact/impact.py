@@ -78,6 +78,8 @@ class Impact:
                              "and a fixed plane, or Impact((P1, P2), distance=d, ...) for two "
                              "spheres")
         self.points = points
+        #: The constants of its points' positions, known once its laws are made.
+        self._geometry_symbols: frozenset = frozenset()
         self.plane_point: me.Point | None = None
         self.normal: tuple | None = None
         if plane is not None:
@@ -115,8 +117,8 @@ class Impact:
         return f"Impact({where}, restitution={self.restitution}{friction})"
 
     def symbols(self) -> set:
-        """The constants the contact uses."""
-        found: set = set()
+        """The constants the contact uses (with its points' geometry, once its laws are made)."""
+        found: set = set(self._geometry_symbols)
         for value in (self.distance, self.restitution, self.friction, *(self.normal or ())):
             if isinstance(value, sm.Basic):
                 found |= value.free_symbols
@@ -239,6 +241,9 @@ class ImpactLaw:
     ``jacobian`` in the speeds (``v_n = J u``), ``bias`` (``dv_n/dt = J u' +
     bias``), and the speeds after an impact, ``bounce`` (Newton's law with
     ``e``) and ``plastic`` (``e = 0``), each followed by the normal impulse.
+    With friction and a normal of numbers, ``tangents`` (rows: the
+    tangential speeds' Jacobian along a basis of the plane, those the model
+    can move in) and ``tangent_bias``: a resting contact then sticks.
     """
 
     impact: Impact
@@ -248,6 +253,8 @@ class ImpactLaw:
     bias: sm.Expr
     bounce: list
     plastic: list
+    tangents: sm.Matrix | None = None
+    tangent_bias: list | None = None
 
     @property
     def name(self) -> str:
@@ -274,15 +281,13 @@ def impact_laws(equations: EquationsOfMotion, eom_method: Any,
     t = equations.time
     u = sm.Matrix(equations.speeds)
     rule = {q.diff(t): kin for q, kin in zip(equations.coordinates, equations.kinematics)}
-    M, F = _expanded(equations)
+    M, _ = _expanded(equations)
     states = set(equations.states)
     laws = []
     for contact in contacts:
-        position, velocity = _kinematics(contact, frame, rule, states, t)
+        basis, n, local = _basis(contact, frame)
+        position, velocity = _kinematics(contact, frame, basis, rule, states, t)
         if contact.plane_point is not None:
-            n = contact.normal if contact.normal is not None else \
-                _normal_components(contact, frame)
-            n = sm.Matrix(n)
             gap = (position.T * n)[0]
         else:
             gap = sm.sqrt((position.T * position)[0]) - contact.distance
@@ -295,15 +300,73 @@ def impact_laws(equations: EquationsOfMotion, eom_method: Any,
         W = (J * w)[0]                         # 1 / m_eff
         e = contact.restitution
 
-        def newton(e: sm.Expr) -> list:
-            impulse = -(1 + e) * vn / W
-            return [*(u + w * impulse), impulse]
-        bounce, plastic = newton(e), newton(sm.S.Zero)
+        bounce, plastic = _newton(u, w, W, vn, e), _newton(u, w, W, vn, sm.S.Zero)
+        # A length in the point's position only (a spoke) is a constant of the system too.
+        contact._geometry_symbols = frozenset((gap.free_symbols | vn.free_symbols) - {t})
+        law = ImpactLaw(contact, gap, vn, J, bias, bounce, plastic)
         if contact.friction.is_zero is not True:
-            bounce = _with_friction(contact, velocity, n, vn, V, M, u, e)
-            plastic = _with_friction(contact, velocity, n, vn, V, M, u, sm.S.Zero)
-        laws.append(ImpactLaw(contact, gap, vn, J, bias, bounce, plastic))
+            law.bounce = _with_friction(contact, velocity, n, vn, V, M, u, e)
+            law.plastic = _with_friction(contact, velocity, n, vn, V, M, u, sm.S.Zero)
+            if local:                          # the plane's own directions: it can stick
+                rows = [V[i, :] for i in (1, 2) if any(sm.simplify(c) != 0 for c in V[i, :])]
+                if rows:
+                    law.tangents = sm.Matrix.vstack(*rows)
+                    law.tangent_bias = [_bias((row * u)[0], equations) for row in rows]
+        laws.append(law)
     return laws
+
+
+def _basis(contact: Impact, frame: me.ReferenceFrame
+           ) -> tuple[list[me.Vector], sm.Matrix, bool]:
+    """Three orthonormal directions to take components in, the normal's, and if local.
+
+    Local: the normal first, then two directions of the plane (the other
+    axes of the frame whose axis the normal is, or computed from a normal
+    of numbers), which friction needs. Else the inertial axes.
+    """
+    axes = [frame.x, frame.y, frame.z]
+    if contact.plane_point is None:
+        return axes, sm.Matrix([1, 0, 0]), False
+    given = contact._normal_given
+    if isinstance(given, me.Vector):
+        components = _normal_components(contact, frame)
+        parts = given.args
+        if len(parts) == 1:
+            column, owner = parts[0]
+            ones = [i for i, c in enumerate(column) if c != 0]
+            if len(ones) == 1 and column[ones[0]] == 1:
+                own = [owner.x, owner.y, owner.z]
+                i = ones[0]
+                # Right-handed: n, then the next two axes in cyclic order.
+                return [own[i], own[(i + 1) % 3], own[(i + 2) % 3]], sm.Matrix([1, 0, 0]), True
+    else:
+        assert contact.normal is not None
+        components = contact.normal
+    if all(sm.sympify(c).is_number for c in components):
+        n = sm.Matrix(components)
+        t1, t2 = _plane_basis(n)
+        vectors = [sum((c * a for c, a in zip(v, axes)), 0 * frame.x) for v in (n, t1, t2)]
+        return vectors, sm.Matrix([1, 0, 0]), True
+    return axes, sm.Matrix(components), False
+
+
+def _plane_basis(n: sm.Matrix) -> list[sm.Matrix]:
+    """Two unit vectors of the plane normal to ``n`` (numbers): a basis for its friction."""
+    import numpy as np
+
+    normal = np.array([float(c) for c in n])
+    axis = np.eye(3)[int(np.argmin(np.abs(normal)))]
+    t1 = np.cross(normal, axis)
+    t1 /= np.linalg.norm(t1)
+    t2 = np.cross(normal, t1)
+    # Exact zeros where the numbers give them, so a planar model's unused row drops out.
+    return [sm.Matrix([sm.Float(c) if abs(c) > 1e-15 else 0 for c in t]) for t in (t1, t2)]
+
+
+def _newton(u: sm.Matrix, w: sm.Matrix, W: sm.Expr, vn: sm.Expr, e: sm.Expr) -> list:
+    """The speeds after a frictionless impact, then the normal impulse."""
+    impulse = -(1 + e) * vn / W
+    return [*(u + w * impulse), impulse]
 
 
 def _bias(vn: sm.Expr, equations: EquationsOfMotion) -> sm.Expr:
@@ -361,9 +424,9 @@ def _expanded(equations: EquationsOfMotion) -> tuple[sm.Matrix, sm.Matrix]:
     return M, F
 
 
-def _kinematics(contact: Impact, frame: me.ReferenceFrame, rule: dict, states: set,
-                t: sm.Symbol) -> tuple[sm.Matrix, sm.Matrix]:
-    """Position (from the plane's point, or P1) and velocity in the inertial components."""
+def _kinematics(contact: Impact, frame: me.ReferenceFrame, basis: list, rule: dict,
+                states: set, t: sm.Symbol) -> tuple[sm.Matrix, sm.Matrix]:
+    """Position (from the plane's point, or P1) and velocity, their components along ``basis``."""
     points = contact.points
     base = contact.plane_point if contact.plane_point is not None else points[0]
     tip = points[0] if contact.plane_point is not None else points[1]
@@ -372,7 +435,7 @@ def _kinematics(contact: Impact, frame: me.ReferenceFrame, rule: dict, states: s
     except ValueError as error:
         raise InputError(f"the point {tip.name} of the Impact {contact.name!r} is not "
                          f"connected to {base.name}: it is not in the model") from error
-    r = sm.Matrix([position.dot(axis) for axis in (frame.x, frame.y, frame.z)])
+    r = sm.Matrix([position.dot(axis) for axis in basis])
     try:
         velocities = [p.vel(frame) for p in (tip, base)] if contact.plane_point is None \
             else [tip.vel(frame)]
@@ -380,7 +443,7 @@ def _kinematics(contact: Impact, frame: me.ReferenceFrame, rule: dict, states: s
         raise InputError(f"the velocity of the point of the Impact {contact.name!r} in "
                          f"{frame.name} is not known: it is not in the model") from error
     v = velocities[0] - (velocities[1] if len(velocities) > 1 else 0 * frame.x)
-    v = sm.Matrix([v.dot(axis) for axis in (frame.x, frame.y, frame.z)]).xreplace(rule)
+    v = sm.Matrix([v.dot(axis) for axis in basis]).xreplace(rule)
     from sympy.core.function import AppliedUndef
 
     for what, expr in (("position", r), ("velocity", v)):

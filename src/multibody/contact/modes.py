@@ -31,7 +31,12 @@ from ..errors import InputError, IntegrationError
 from ..events import Event
 from .impact import ImpactLaw, _expanded
 
-__all__ = ["ContactModes", "ContactRow"]
+__all__ = ["ContactModes", "ContactRow", "held_indices"]
+
+
+def held_indices(held: frozenset) -> set[int]:
+    """The contacts a mode holds: ``k`` sticking (or frictionless), ``-(k + 1)`` sliding."""
+    return {k if k >= 0 else -k - 1 for k in held}
 
 #: Sequential impacts allowed at one time before the run stops (a contact loop that
 #: never settles).
@@ -60,8 +65,10 @@ class ContactModes:
         The equations the engine computes (the forcing is added to).
     rest_height : float
         A rebound that would rise less than this rests instead.
-    speed_tolerance, gap_tolerance : float
-        Below these a normal speed is zero, a gap closed.
+    speed_tolerance : float
+        Below this times ``1 + max |u|`` a normal (or slip) speed is zero.
+    gap_tolerance : float
+        Below this a gap is closed.
     """
 
     laws: list[ImpactLaw]
@@ -78,11 +85,16 @@ class ContactModes:
     # -- symbols --------------------------------------------------------------------
 
     def quantities(self) -> list[sm.Expr]:
-        """What :meth:`resolve` evaluates, per contact: gap, v_n, J, bias, bounce, plastic."""
+        """What :meth:`resolve` evaluates, per contact: gap, v_n, J, bias, bounce, plastic, v_t."""
         out: list[sm.Expr] = []
+        u = sm.Matrix(self.equations.speeds)
         for law in self.laws:
+            slip = sm.S.Zero
+            if law.tangents is not None:
+                vt = law.tangents * u
+                slip = sm.sqrt((vt.T * vt)[0])
             out += [law.gap, law.normal_speed, *law.jacobian, law.bias, *law.bounce,
-                    *law.plastic]
+                    *law.plastic, slip]
         return out
 
     def _split(self, values: np.ndarray) -> list[dict]:
@@ -94,22 +106,38 @@ class ContactModes:
             bounce = values[at + 3 + n:at + 4 + 2 * n]
             plastic = values[at + 4 + 2 * n:at + 5 + 3 * n]
             parts.append({"gap": gap, "vn": vn, "J": J, "bias": bias, "bounce": bounce,
-                          "plastic": plastic})
-            at += 5 + 3 * n
+                          "plastic": plastic, "slip": values[at + 5 + 3 * n]})
+            at += 6 + 3 * n
         return parts
 
-    def held_forcing(self, held: frozenset) -> tuple[sm.Matrix, list[sm.Expr]]:
-        """The forcing with the held contacts' forces ``Jᵀ λ``, and each ``λ`` (sorted by index)."""
+    def held_forcing(self, held: frozenset) -> tuple[sm.Matrix, dict]:
+        """The forcing with the held contacts' forces ``Rᵀ λ``, and each contact's ``λ``.
+
+        A held contact is its normal row; a sticking one (``k`` in ``held``,
+        with friction) adds its tangent rows, a sliding one (``-(k + 1)``)
+        does not. Returns ``{k: (λ_n, [λ_t, ...])}`` too.
+        """
         if held not in self._held:
             M, F = _expanded(self.equations)
-            index = sorted(held)
-            J = sm.Matrix.vstack(*[self.laws[k].jacobian for k in index])
-            bias = sm.Matrix([self.laws[k].bias for k in index])
-            Minv_J = M.LUsolve(J.T)
-            A = J * Minv_J
-            b = J * M.LUsolve(F) + bias
-            lam = -A.LUsolve(b)
-            self._held[held] = (sm.Matrix(self.equations.forcing) + J.T * lam, list(lam))
+            rows: list = []
+            bias: list = []
+            where: dict[int, list[int]] = {}
+            for k in sorted(held_indices(held)):
+                law = self.laws[k]
+                where[k] = [len(rows)]
+                rows.append(law.jacobian)
+                bias.append(law.bias)
+                if k in held and law.tangents is not None:
+                    assert law.tangent_bias is not None
+                    for i in range(law.tangents.rows):
+                        where[k].append(len(rows))
+                        rows.append(law.tangents[i, :])
+                        bias.append(law.tangent_bias[i])
+            R = sm.Matrix.vstack(*rows)
+            A = R * M.LUsolve(R.T)
+            lam = -A.LUsolve(R * M.LUsolve(F) + sm.Matrix(bias))
+            forces = {k: (lam[i[0]], [lam[j] for j in i[1:]]) for k, i in where.items()}
+            self._held[held] = (sm.Matrix(self.equations.forcing) + R.T * lam, forces)
         return self._held[held]
 
     def held_equations(self, held: frozenset) -> EquationsOfMotion:
@@ -122,17 +150,28 @@ class ContactModes:
         return replace(self.equations, forcing=sm.ImmutableMatrix(forcing),
                        extra_constants=tuple(self.equations.constants))
 
-    def events(self, held: frozenset) -> list[Event]:
-        """The mode's contact events: each free gap closing, each held force falling to 0."""
+    def events(self, held: frozenset) -> list[tuple[Event, str, int]]:
+        """The mode's contact events, each with what it means and its contact.
+
+        A free contact's gap closing ('impact'); a held one's normal force
+        falling to 0 ('release'); a sticking one's friction force leaving the
+        cone ``|λ_t| = mu λ_n`` ('slip').
+        """
         found = []
-        lams = dict(zip(sorted(held), self.held_forcing(held)[1])) if held else {}
+        forces = self.held_forcing(held)[1] if held else {}
         for k, law in enumerate(self.laws):
-            if k in held:
-                found.append(Event(lams[k], direction=-1, terminal=True,
-                                   name=f"contact {law.name} release"))
+            if k in forces:
+                normal, tangential = forces[k]
+                found.append((Event(normal, direction=-1, terminal=True,
+                                    name=f"contact {law.name} release"), "release", k))
+                if tangential:
+                    cone = law.impact.friction * normal \
+                        - sm.sqrt(sum(f**2 for f in tangential))
+                    found.append((Event(cone, direction=-1, terminal=True,
+                                        name=f"contact {law.name} slip"), "slip", k))
             else:
-                found.append(Event(law.gap, direction=-1, terminal=True,
-                                   name=f"contact {law.name} impact"))
+                found.append((Event(law.gap, direction=-1, terminal=True,
+                                    name=f"contact {law.name} impact"), "impact", k))
         return found
 
     # -- numbers ----------------------------------------------------------------------
@@ -160,27 +199,34 @@ class ContactModes:
         n_q = len(self.equations.coordinates)
         x = np.array(x, dtype=float)
         rows: list[ContactRow] = []
-        released = set(released)
+        let_go = set(released)
         for _ in range(MAX_SEQUENCE):
             parts = self._split(values(x))
             acted = False
+            # Below this a normal speed is none: a held contact drifts by the
+            # integration's error, relative to the speeds.
+            scale = self.speed_tolerance * (1.0 + float(np.max(np.abs(x[n_q:]), initial=0.0)))
             for k, law in enumerate(self.laws):
                 part = parts[k]
-                vn, scale = part["vn"], self.speed_tolerance
-                if k in held:
+                vn = part["vn"]
+                if k in held_indices(held):
                     if vn > scale:                      # lifted off by an impulse elsewhere
-                        held = held - {k}
-                        released.add(k)
+                        held = held - {k, -k - 1}
+                        let_go.add(k)
                         rows.append(ContactRow("release", law.name, t, x.copy(), 0.0))
                     elif vn < -scale:                   # pushed in: stopped, stays held
                         rows.append(ContactRow("rest", law.name, t, x.copy(),
                                                float(part["plastic"][-1])))
                         x[n_q:] = part["plastic"][:-1]
+                        held = self._hold(k, held - {k, -k - 1}, x, values)
+                    elif k in held and part["slip"] > scale:   # set sliding by an impulse
+                        rows.append(ContactRow("slip", law.name, t, x.copy(), 0.0))
+                        held = (held - {k}) | {-k - 1}
                     else:
                         continue
                     acted = True
                     break
-                if part["gap"] > self.gap_tolerance or k in released:
+                if part["gap"] > self.gap_tolerance or k in let_go:
                     continue
                 if vn < -scale:
                     rebound = part["bounce"][:-1]
@@ -193,7 +239,7 @@ class ContactModes:
                         rows.append(ContactRow("rest", law.name, t, x.copy(),
                                                float(part["plastic"][-1])))
                         x[n_q:] = part["plastic"][:-1]
-                        held = held | {k}
+                        held = self._hold(k, held, x, values)
                     else:
                         rows.append(ContactRow("impact", law.name, t, x.copy(),
                                                float(part["bounce"][-1])))
@@ -206,7 +252,7 @@ class ContactModes:
                     rows.append(ContactRow("rest", law.name, t, x.copy(),
                                            float(part["plastic"][-1])))
                     x[n_q:] = part["plastic"][:-1]
-                    held = held | {k}
+                    held = self._hold(k, held, x, values)
                     acted = True
                     break
             if not acted:
@@ -215,6 +261,15 @@ class ContactModes:
         raise IntegrationError(
             f"the contacts {', '.join(names)} did not settle after {MAX_SEQUENCE} impulses at "
             "one time", float(t))
+
+    def _hold(self, k: int, held: frozenset, x: np.ndarray,
+              values: Callable[[np.ndarray], np.ndarray]) -> frozenset:
+        """``held`` with contact ``k``: sticking if its friction stopped the slip, else sliding."""
+        speeds = x[len(self.equations.coordinates):]
+        scale = self.speed_tolerance * (1.0 + float(np.max(np.abs(speeds), initial=0.0)))
+        if self.laws[k].tangents is None or self._split(values(x))[k]["slip"] <= scale:
+            return held | {k}
+        return held | {-k - 1}
 
     def _normal_acceleration(self, k: int, held: frozenset, x: np.ndarray,
                              values: Callable[[np.ndarray], np.ndarray],

@@ -82,8 +82,14 @@ def needs_hybrid(system: System, events: list[Event]) -> bool:
 
 def integrate_hybrid(system: System, times: np.ndarray, x0: np.ndarray, p: np.ndarray,
                      plan: InputPlan, engine: Engine, options: IntegrationOptions,
-                     events: list[Event], stats: list) -> tuple[np.ndarray, HybridEvents]:
+                     events: list[Event], stats: list,
+                     trajectory_functions: Callable[..., Any]
+                     ) -> tuple[np.ndarray, HybridEvents]:
     """The states at ``times`` of a run with resets and contacts, and what it found.
+
+    ``trajectory_functions(system, engine, plan, templates, parameters)``
+    compiles expressions beside an engine
+    (:func:`multibody.integrators.simulation.trajectory_functions`).
 
     Raises
     ------
@@ -92,8 +98,6 @@ def integrate_hybrid(system: System, times: np.ndarray, x0: np.ndarray, p: np.nd
     IntegrationError
         A segment failed, or events fire forever without the time moving on.
     """
-    from .simulation import trajectory_functions
-
     equations = engine.equations
     n_x, n_q = len(equations.states), len(equations.coordinates)
     modes = _contact_modes(system, equations, options, p)
@@ -110,9 +114,10 @@ def integrate_hybrid(system: System, times: np.ndarray, x0: np.ndarray, p: np.nd
         quantities += [value for _, value in event.reset]
     evaluate: Callable[[float, np.ndarray], np.ndarray] | None = None
     if quantities:
-        templates, numbers = expression_templates([Event(q) for q in quantities])
-        jump_functions = trajectory_functions(system, engine, plan, templates, list(numbers))
-        jump_c = np.array(list(numbers.values()), dtype=float)
+        # Compiled as they are (their numbers not taken out as parameters: these
+        # expressions are the model's, and walking them as trees would take long).
+        jump_functions = trajectory_functions(system, engine, plan, quantities, [])
+        jump_c = np.zeros(0)
 
         def evaluate(t: float, x: np.ndarray) -> np.ndarray:
             return jump_functions.events(t, x, p, plan.values(x, t), jump_c)
@@ -135,21 +140,30 @@ def integrate_hybrid(system: System, times: np.ndarray, x0: np.ndarray, p: np.nd
         return engine_of(held).rhs(t_now, x, p, plan.values(x, t_now))[n_q:]
 
     runs: dict[frozenset, tuple[list[Event], Any, np.ndarray]] = {}
+    user_labels = {e.label for e in events}
+    contact_events: dict[str, tuple[str, int]] = {}    # label -> (what it means, contact)
 
     def event_setup(held: frozenset) -> tuple[list[Event], Any, np.ndarray]:
         if held not in runs:
             # Resetting events end a segment; the others are as the user gave them.
             mine = [dataclasses.replace(e, terminal=True) if e.resets else e for e in events]
-            if modes is not None:
-                mine += modes.events(held)
             templates, values = expression_templates(mine)
+            if modes is not None:
+                for event, kind, k in modes.events(held):
+                    if event.label in user_labels:
+                        raise InputError(f"an event is labelled {event.label!r}, as a "
+                                         "contact's own event is: give it another name=")
+                    contact_events[event.label] = (kind, k)
+                    mine.append(event)
+                    templates.append(event.expr)      # as it is (see the jump's functions)
             functions = trajectory_functions(system, engine_of(held), plan, templates,
                                              list(values))
             runs[held] = (mine, functions, np.array(list(values.values()), dtype=float))
         return runs[held]
 
     out = np.empty((len(times), n_x))
-    t, x, held = float(times[0]), np.array(x0, dtype=float), frozenset()
+    t, x = float(times[0]), np.array(x0, dtype=float)
+    held: frozenset = frozenset()
     current = [t]
     if modes is not None:
         assert evaluate is not None
@@ -170,7 +184,7 @@ def integrate_hybrid(system: System, times: np.ndarray, x0: np.ndarray, p: np.nd
             states = run_engine(engine_of(held), segment_times, x, p, plan, options,
                                 events=run, stats=stats)
         except IntegrationError as error:
-            if error.times is not None and len(error.times) > 1:
+            if error.times is not None and error.states is not None and len(error.times) > 1:
                 k = len(error.times) - 1
                 out[done:done + k] = error.states[1:]
                 done += k
@@ -206,18 +220,21 @@ def integrate_hybrid(system: System, times: np.ndarray, x0: np.ndarray, p: np.nd
                 raise IntegrationError(f"the reset of the event {label!r} gave a non-finite "
                                        f"state {x.tolist()}", t, times[:done].copy(),
                                        out[:done].copy())
-        elif event.terminal and not label.startswith("contact "):
+        elif event.terminal and label not in contact_events:
             found.add(label, t, x)
             found.stopped = (label, t)
             return out[:done].copy(), found
-        released = frozenset()
+        released: frozenset = frozenset()
         if modes is not None:
             assert evaluate is not None
-            if label.endswith(" release"):
-                k = next(i for i, law in enumerate(modes.laws)
-                         if f"contact {law.name} release" == label)
+            kind, k = contact_events.get(label, ("", -1))
+            if kind == "release":
                 found.add("release", t, x, modes.laws[k].name, 0.0)
-                held, released = held - {k}, frozenset({k})
+                held, released = held - {k, -k - 1}, frozenset({k})
+            elif kind == "slip":
+                # Sticking no more: it slides on (without friction while resting).
+                found.add("slip", t, x, modes.laws[k].name, 0.0)
+                held = (held - {k}) | {-k - 1}
             held, x = _jump(modes, found, held, t, x, evaluate, acceleration, released)
         if done < len(times) and times[done] <= t:   # an output time at the event itself
             out[done] = x
@@ -257,7 +274,7 @@ def _contact_modes(system: System, equations: Any, options: IntegrationOptions,
     laws = laws_of(system, contacts)
     atol = float(options.atol)
     return ContactModes(laws, equations, rest_height=10.0 * atol,
-                        speed_tolerance=1e3 * np.finfo(float).eps + 1e-3 * atol,
+                        speed_tolerance=1e-6,
                         gap_tolerance=100.0 * atol + 1e-12)
 
 

@@ -76,7 +76,7 @@ def integrate(system: System, method: str = "auto", rtol: float | None = None,
     if needs_hybrid(system, event_list):
         # Resets and contacts: segment by segment (integrators.hybrid).
         states, found = integrate_hybrid(system, times, x0, p, plan, engine, options,
-                                         event_list, report)
+                                         event_list, report, trajectory_functions)
         return states, trajectory(system, times[:len(states)], states, plan, engine, p,
                                   functions, found, merged_stats(report))
     states = run_engine(engine, times, x0, p, plan, options, events=run, stats=report)

@@ -120,7 +120,7 @@ def newtons_cradle(n: int = 5, lifted: int = 1, angle: float = 0.5, restitution:
     ['P1-P2', 'P2-P3']
     """
     model = derive_cradle(n)
-    initial = {q: angle for q in model.theta[:lifted]}     # theta > 0: towards -x, away
+    initial = dict.fromkeys(model.theta[:lifted], angle)     # theta > 0: towards -x, away
     sys = System(model.kane, constants={model.m: 0.1, model.g: 9.81, model.l: 1.0,
                                         model.r: 0.02, model.e: restitution},
                  initial_conditions=initial, times=np.linspace(0.0, duration, 401))
@@ -128,83 +128,87 @@ def newtons_cradle(n: int = 5, lifted: int = 1, angle: float = 0.5, restitution:
     return sys
 
 
-def derive_rimless_wheel(spokes: int = 8) -> SimpleNamespace:
-    """A rimless wheel on a slope: a point mass ``m`` at the hub, ``spokes`` massless spokes.
+def derive_rimless_wheel(spokes: int = 8, slope: float = 0.1) -> SimpleNamespace:
+    """A rimless wheel on a slope: a mass ``m`` at the hub, ``spokes`` massless spokes ``l``.
 
     Coordinates: the hub's position ``x, y`` along and normal to the slope
-    (the frame ``S``, tilted by ``gamma`` about ``N.z``) and the wheel's
-    angle ``theta``; a moment of inertia ``I`` about the hub keeps the mass
-    matrix regular. Each spoke's foot is an :class:`Impact` on the slope
-    with restitution 0 (a foot that lands stays), and friction ``mu`` (it
-    does not slip).
+    (the frame ``S``, tilted down by ``slope`` rad from ``N``; ``x`` runs
+    downhill) and the wheel's angle ``theta`` (positive rolling downhill),
+    with the moment of inertia ``I`` about the hub. Each spoke's foot is an
+    :class:`Impact` on the slope with restitution 0 (a foot that lands
+    stays) and friction ``mu`` (it sticks). The slope is a number: a
+    resting foot's friction needs the plane's directions in numbers.
     """
+    if spokes < 3:
+        raise ValueError(f"a rimless wheel needs at least 3 spokes, not {spokes}")
     x, y, theta = me.dynamicsymbols("x y theta")
     vx, vy, w = me.dynamicsymbols("v_x v_y omega")
-    m, g, l, I, gamma, mu = sm.symbols("m g l I gamma mu", positive=True)
+    m, g, l, I, mu = sm.symbols("m g l I mu", positive=True)
     N = me.ReferenceFrame("N")
-    S = N.orientnew("S", "Axis", (-gamma, N.z))    # x down the slope
+    S = N.orientnew("S", "Axis", (-sm.Float(slope), N.z))
     O = me.Point("O")
     O.set_vel(N, 0)
     hub = O.locatenew("H", x * S.x + y * S.y)
     hub.set_vel(N, vx * S.x + vy * S.y)
-    W = S.orientnew("W", "Axis", (-theta, S.z))   # theta > 0 rolls down the slope
+    W = S.orientnew("W", "Axis", (-theta, S.z))
     W.set_ang_vel(N, -w * S.z)
     feet = []
     for k in range(spokes):
         angle = 2 * sm.pi * k / spokes
-        spoke = sm.cos(angle) * (-W.y) + sm.sin(angle) * W.x
-        foot = hub.locatenew(f"F{k}", l * spoke)
+        foot = hub.locatenew(f"F{k}", l * (sm.cos(angle) * -W.y + sm.sin(angle) * W.x))
         foot.v2pt_theory(hub, N, W)
         feet.append(foot)
     body = me.RigidBody("wheel", hub, W, m, (me.inertia(W, 0, 0, I), hub))
     kane = me.KanesMethod(N, [x, y, theta], [vx, vy, w],
                           kd_eqs=[x.diff() - vx, y.diff() - vy, theta.diff() - w])
-    gravity = -m * g * N.y
-    kane.kanes_equations([body], [(hub, gravity)])
+    kane.kanes_equations([body], [(hub, -m * g * N.y)])
     impacts = [Impact(foot, plane=(O, S.y), restitution=0, friction=mu, name=f"foot{k}")
                for k, foot in enumerate(feet)]
     return SimpleNamespace(x=x, y=y, theta=theta, vx=vx, vy=vy, omega=w, m=m, g=g, l=l, I=I,
-                           gamma=gamma, mu=mu, N=N, S=S, O=O, hub=hub, feet=feet, kane=kane,
+                           mu=mu, N=N, S=S, O=O, hub=hub, feet=feet, W=W, kane=kane,
                            impacts=impacts)
 
 
-def rimless_wheel_steady_speed(spokes: int, slope: float, g: float = 9.81,
-                               l: float = 1.0) -> float:
-    """The hub's angular speed just after each impact on McGeer's limit cycle (point mass).
+def rimless_wheel_steady_speed(spokes: int, slope: float, g: float = 9.81, l: float = 1.0,
+                               inertia: float = 0.0, m: float = 1.0) -> float:
+    """The wheel's angular speed just after each impact on its limit cycle (McGeer 1990).
 
-    With ``alpha = pi / spokes`` the half angle between spokes, each impact
-    multiplies the angular speed by ``cos(2 alpha)``, and a step from
-    ``-alpha`` to ``+alpha`` about the stance foot gains
-    ``w² += (4 g / l) sin(alpha) sin(gamma)``; the fixed point is
-    ``w² = (4 g / l) sin(alpha) sin(gamma) cos²(2 alpha) / (1 - cos²(2 alpha))``.
+    With ``alpha = pi / spokes`` and ``k = I / (m l²)``, an impact keeps the
+    angular momentum about the new foot: ``w⁺ = r w⁻``, ``r = (cos 2 alpha +
+    k) / (1 + k)``; a step from ``-alpha`` to ``alpha`` about the stance foot
+    gains ``w² += beta = 4 g sin(alpha) sin(slope) / (l (1 + k))``. The fixed
+    point: ``w⁺² = r² beta / (1 - r²)``.
     """
     alpha = np.pi / spokes
-    c2 = np.cos(2 * alpha) ** 2
-    return float(np.sqrt(4 * g / l * np.sin(alpha) * np.sin(slope) * c2 / (1 - c2)))
+    k = inertia / (m * l**2)
+    r = (np.cos(2 * alpha) + k) / (1 + k)
+    beta = 4 * g * np.sin(alpha) * np.sin(slope) / (l * (1 + k))
+    return float(np.sqrt(r**2 * beta / (1 - r**2)))
 
 
 def rimless_wheel(spokes: int = 8, slope: float = 0.1, speed: float = 1.5,
-                  duration: float = 10.0, inertia: float = 0.0) -> System:
+                  duration: float = 10.0, inertia: float = 0.01) -> System:
     """A rimless wheel walking down a slope, from one foot down at angular speed ``speed``.
 
-    The stance foot sticks (friction 10, restitution 0): with a point mass at
-    the hub (``inertia = 0``, held at 1e-9 to keep the mass matrix regular)
-    the wheel settles on McGeer's limit cycle
+    Foot 0 is on the slope, the hub behind it by half the angle between
+    spokes (an impact just made), pivoting about it. The stance foot sticks
+    (friction 10, restitution 0); the wheel settles on McGeer's limit cycle
     (:func:`rimless_wheel_steady_speed`).
     """
-    model = derive_rimless_wheel(spokes)
+    model = derive_rimless_wheel(spokes, slope)
     alpha = np.pi / spokes
-    l = 1.0
-    # Foot 0 on the slope, the wheel tilted back by alpha (about to vault over it).
+    values = {model.m: 1.0, model.g: 9.81, model.l: 1.0, model.I: inertia, model.mu: 10.0}
+    # Hub where foot 0 touches at theta = -alpha, moving so that the foot stands still.
     theta0 = -alpha
-    foot0 = (l * np.sin(theta0), -l * np.cos(theta0))          # from the hub, in S
-    hub = (-foot0[0], -foot0[1])
-    v = (speed * l * np.cos(theta0), speed * l * np.sin(theta0))
-    sys = System(model.kane, constants={model.m: 1.0, model.g: 9.81, model.l: l,
-                                        model.I: max(inertia, 1e-9), model.gamma: slope,
-                                        model.mu: 10.0},
-                 initial_conditions={model.x: hub[0], model.y: hub[1], model.theta: theta0,
-                                     model.vx: v[0], model.vy: v[1], model.omega: speed},
+    foot = model.feet[0].pos_from(model.hub).express(model.S)
+    at = {model.theta: theta0, **values}
+    r = [float(foot.dot(model.S.x).subs(at)), float(foot.dot(model.S.y).subs(at))]
+    # v_foot = v_hub + omega x r = 0, with the wheel's angular velocity -w S.z.
+    v_hub = (-speed * r[1], speed * r[0])
+    sys = System(model.kane, constants=values,
+                 initial_conditions={model.x: -r[0], model.y: -r[1], model.theta: theta0,
+                                     model.vx: v_hub[0], model.vy: v_hub[1],
+                                     model.omega: speed},
                  times=np.linspace(0.0, duration, 1001))
     sys.contacts = model.impacts
     return sys
