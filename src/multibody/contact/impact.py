@@ -112,9 +112,10 @@ class Impact:
             normal = self._normal_given
             where = f"{self.points[0].name}, plane=({self.plane_point.name}, {normal})"
         else:
-            where = f"({self.points[0].name}, {self.points[1].name}), distance={self.distance}"
-        friction = f", friction={self.friction}" if self.plane_point is not None else ""
-        return f"Impact({where}, restitution={self.restitution}{friction})"
+            pair = f"{self.points[0].name}, {self.points[1].name}"
+            where = f"({pair}), distance={_show(self.distance)}"
+        friction = f", friction={_show(self.friction)}" if self.plane_point is not None else ""
+        return f"Impact({where}, restitution={_show(self.restitution)}{friction})"
 
     def symbols(self) -> set:
         """The constants the contact uses (with its points' geometry, once its laws are made)."""
@@ -156,6 +157,10 @@ class Impact:
         if abs(norm - 1.0) > 1e-12:
             raise InputError(f"the Impact {self.name!r} has a normal of length {norm:.12g}: "
                              "give the plane's unit normal (divide it by its length)")
+
+
+def _show(value: Any) -> str:
+    return f"{float(value):g}" if getattr(value, "is_number", False) else str(value)
 
 
 def _number(value: Any, what: str) -> sm.Expr:

@@ -16,6 +16,7 @@ Examples
 """
 
 from .chain_3d import chain_3d
+from .contact_models import bouncing_ball, newtons_cradle, rimless_wheel
 from .four_bar import four_bar
 from .mass_spring_damper import mass_spring_damper
 from .multi_mass_spring_damper import multi_mass_spring_damper
@@ -23,5 +24,6 @@ from .multidof_holonomic import multidof_holonomic
 from .n_link_pendulum_on_cart import n_link_pendulum_on_cart
 from .whipple_bicycle import whipple_bicycle
 
-__all__ = ["chain_3d", "four_bar", "mass_spring_damper", "multi_mass_spring_damper",
-           "multidof_holonomic", "n_link_pendulum_on_cart", "whipple_bicycle"]
+__all__ = ["bouncing_ball", "chain_3d", "four_bar", "mass_spring_damper",
+           "multi_mass_spring_damper", "multidof_holonomic", "n_link_pendulum_on_cart",
+           "newtons_cradle", "rimless_wheel", "whipple_bicycle"]
