@@ -258,3 +258,17 @@ def test_the_rimless_wheel_walks_at_mcgeers_steady_speed():
     assert abs(after[0] - steady) > 100 * abs(after[-1] - steady)     # it got there
     # The feet never go through the slope: the hub stays a spoke's cos(alpha) above it.
     assert x[:, 1].min() >= np.cos(np.pi / 8) - 1e-8
+
+
+def test_a_contact_appended_to_the_list_is_checked_and_taken():
+    model = derive_ball()
+    sys = System(model.kane, constants={model.m: 1.0, model.g: G},
+                 initial_conditions={model.z: 1.0}, times=np.linspace(0.0, 0.6, 61))
+    sys.contacts.append(model.impact)
+    sys.constants[model.e] = 0.5          # its constants are the system's now
+    sys.constants[model.mu] = 0.0
+    sys.integrate()
+    assert sys.results.events["t"].iloc[0] == pytest.approx(np.sqrt(2 / G), abs=1e-9)
+    sys.contacts.append("wall")
+    with pytest.raises(InputError, match=r"sys\.contacts must be"):
+        sys.integrate()

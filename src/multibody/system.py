@@ -315,10 +315,10 @@ class System:
     def contacts(self) -> list:
         """The contacts (:class:`multibody.contact.Impact`) every run takes, a list.
 
-        Set a new list to change them: ``sys.contacts = [Impact(P, plane=(O, N.z),
-        restitution=0.8)]`` (:mod:`multibody.contact`).
+        ``sys.contacts = [Impact(P, plane=(O, N.z), restitution=0.8)]``
+        (:mod:`multibody.contact`); one appended is checked at the next run.
         """
-        return list(self._contacts)
+        return self._contacts
 
     @contacts.setter
     def contacts(self, value: Iterable) -> None:

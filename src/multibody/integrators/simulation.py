@@ -62,6 +62,10 @@ def integrate(system: System, method: str = "auto", rtol: float | None = None,
     options = IntegrationOptions(method,
                                  **{k: v for k, v in given.items() if v is not None},
                                  max_steps=max_steps, progress=progress)
+    if getattr(system, "_contacts", None):
+        from ..contact import checked_contacts
+
+        checked_contacts(system, system._contacts)   # one appended since they were set too
     event_list = prepare_events(events, system.equations, tuple(constants_symbols(system)))
     times, p, x0, plan, engine = prepare(system, warn=True)
     functions, run = None, None
