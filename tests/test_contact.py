@@ -272,3 +272,33 @@ def test_a_contact_appended_to_the_list_is_checked_and_taken():
     sys.contacts.append("wall")
     with pytest.raises(InputError, match=r"sys\.contacts must be"):
         sys.integrate()
+
+
+def test_an_impact_keeps_the_constraints_dependent_speeds_follow():
+    # Two masses held a length L apart (x2 = x1 + L, u2 = u1: dependent): the second
+    # hits a wall, and the pair rebounds as one mass m1 + m2.
+    x1, x2, u1, u2 = me.dynamicsymbols("x1 x2 u1 u2")
+    m1, m2, L, e = sm.symbols("m1 m2 L e")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P1 = O.locatenew("P1", x1 * N.x)
+    P1.set_vel(N, u1 * N.x)
+    P2 = O.locatenew("P2", x2 * N.x)
+    P2.set_vel(N, u2 * N.x)
+    kane = me.KanesMethod(N, [x1], [u1], kd_eqs=[x1.diff() - u1, x2.diff() - u2],
+                          q_dependent=[x2], configuration_constraints=[x2 - x1 - L],
+                          u_dependent=[u2], velocity_constraints=[u2 - u1])
+    kane.kanes_equations([me.Particle("a", P1, m1), me.Particle("b", P2, m2)], [])
+    wall = O.locatenew("W", 2.0 * N.x)
+    wall.set_vel(N, 0)
+    sys = System(kane, constants={m1: 1.0, m2: 3.0, L: 0.5, e: 0.6},
+                 initial_conditions={x1: 0.0, x2: 0.5, u1: 1.0, u2: 1.0},
+                 times=np.linspace(0.0, 3.0, 31))
+    sys.contacts = [Impact(P2, plane=(wall, -N.x), restitution=e, name="wall")]
+    x = sys.integrate()
+    event = sys.results.events.iloc[0]
+    assert event["t"] == pytest.approx(1.5, rel=1e-12)
+    assert event["impulse"] == pytest.approx((1.0 + 3.0) * (1 + 0.6) * 1.0, rel=1e-12)
+    np.testing.assert_allclose(x[-1, 2:], [-0.6, -0.6], rtol=1e-12)
+    assert np.abs(sys.results.constraint_residuals.to_numpy()).max() < 1e-9

@@ -16,6 +16,7 @@ else ``mu`` times the normal one (sliding).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -277,16 +278,12 @@ def impact_laws(equations: EquationsOfMotion, eom_method: Any,
         the model's coordinates and speeds), a normal fixed in no frame of
         it, or a constrained system.
     """
-    if equations.constrained or equations.n_extra:
-        raise InputError(
-            "Impact is for systems without configuration or velocity constraints (this one "
-            "has them): the impulse would have to keep them too, which multibody does not do "
-            "yet")
     frame = inertial_frame(eom_method)
     t = equations.time
     u = sm.Matrix(equations.speeds)
     rule = {q.diff(t): kin for q, kin in zip(equations.coordinates, equations.kinematics)}
     M, _ = _expanded(equations)
+    impulse = impulse_directions(equations, M)
     states = set(equations.states)
     laws = []
     for contact in contacts:
@@ -301,7 +298,8 @@ def impact_laws(equations: EquationsOfMotion, eom_method: Any,
         V = velocity.jacobian(u)               # the point's velocity is V u (+ time terms)
         J = (n.T * V)                          # row: v_n = J u
         bias = _bias(vn, equations)
-        w = M.LUsolve(J.T)                     # M⁻¹ Jᵀ: the speeds' change per unit impulse
+        # M⁻¹ G: the speeds' change per unit impulse (G = Jᵀ without constraints).
+        w = M.LUsolve(impulse(J))[:len(u), :]
         W = (J * w)[0]                         # 1 / m_eff
         e = contact.restitution
 
@@ -310,8 +308,9 @@ def impact_laws(equations: EquationsOfMotion, eom_method: Any,
         contact._geometry_symbols = frozenset((gap.free_symbols | vn.free_symbols) - {t})
         law = ImpactLaw(contact, gap, vn, J, bias, bounce, plastic)
         if contact.friction.is_zero is not True:
-            law.bounce = _with_friction(contact, velocity, n, vn, V, M, u, e)
-            law.plastic = _with_friction(contact, velocity, n, vn, V, M, u, sm.S.Zero)
+            change = M.LUsolve(impulse(V))[:len(u), :]
+            law.bounce = _with_friction(contact, velocity, n, vn, V, change, u, e)
+            law.plastic = _with_friction(contact, velocity, n, vn, V, change, u, sm.S.Zero)
             if local:                          # the plane's own directions: it can stick
                 rows = [V[i, :] for i in (1, 2) if any(sm.simplify(c) != 0 for c in V[i, :])]
                 if rows:
@@ -355,6 +354,50 @@ def _basis(contact: Impact, frame: me.ReferenceFrame
     return axes, sm.Matrix(components), False
 
 
+def impulse_directions(equations: EquationsOfMotion, M: sm.Matrix
+                       ) -> Callable[[sm.Matrix], sm.Matrix]:
+    """``G(R)``: the generalized impulse (rows of ``M``) of impulses along rows ``R`` (v = R u).
+
+    Without constraints ``G = Rᵀ``. With dependent speeds (Kane's), the
+    first rows of ``M`` are the dynamics in the independent speeds and the
+    last the velocity constraints' (``C u' + ...``): ``G = [(R B)ᵀ; 0]`` with
+    ``u = B u_i`` (``B`` from ``C u = 0``), so the speeds after an impulse
+    keep the constraints (the constrained mass matrix).
+
+    Raises
+    ------
+    InputError
+        Constraints whose dependent speeds are not known (Lagrange's
+        multipliers), or a mass matrix of another layout.
+    """
+    speeds = list(equations.speeds)
+    if not equations.constrained and not equations.n_extra:
+        return lambda R: R.T
+    dependent = list(equations.dependent_speeds or ())
+    C = sm.Matrix(equations.velocity_constraints).jacobian(speeds) \
+        if len(equations.velocity_constraints) else sm.zeros(0, len(speeds))
+    if equations.n_extra or not dependent or C.rows != len(dependent):
+        raise InputError(
+            "Impact takes systems with constraints through Kane's dependent speeds "
+            "(KanesMethod(u_dependent=..., velocity_constraints=...)); this one's constraints "
+            "have Lagrange multipliers or no dependent speeds named")
+    independent = [s for s in speeds if s not in dependent]
+    n_i = len(independent)
+    rows = M[n_i:, :]
+    if any(sm.simplify(a - b) != 0 and sm.simplify(a + b) != 0 for a, b in zip(rows, C)):
+        raise InputError("the mass matrix's last rows are not the velocity constraints': "
+                         "Impact cannot keep the constraints in this form")
+    columns_d = [speeds.index(s) for s in dependent]
+    columns_i = [speeds.index(s) for s in independent]
+    A = -C[:, columns_d].LUsolve(C[:, columns_i])          # u_d = A u_i
+    B = sm.zeros(len(speeds), n_i)
+    for k, column in enumerate(columns_i):
+        B[column, k] = 1
+    for k, column in enumerate(columns_d):
+        B[column, :] = A[k, :]
+    return lambda R: (R * B).T.col_join(sm.zeros(len(dependent), R.rows))
+
+
 def _plane_basis(n: sm.Matrix) -> list[sm.Matrix]:
     """Two unit vectors of the plane normal to ``n`` (numbers): a basis for its friction."""
     import numpy as np
@@ -386,7 +429,7 @@ def _bias(vn: sm.Expr, equations: EquationsOfMotion) -> sm.Expr:
 
 
 def _with_friction(contact: Impact, velocity: sm.Matrix, n: sm.Matrix, vn: sm.Expr,
-                   V: sm.Matrix, M: sm.Matrix, u: sm.Matrix, e: sm.Expr) -> list:
+                   V: sm.Matrix, MinvVt: sm.Matrix, u: sm.Matrix, e: sm.Expr) -> list:
     """The speeds after an impact with Coulomb friction on the impulse, then the normal one.
 
     The tangential impulse acts against the slip ``v_t`` before the impact
@@ -397,7 +440,6 @@ def _with_friction(contact: Impact, velocity: sm.Matrix, n: sm.Matrix, vn: sm.Ex
     vt = velocity - n * vn
     slip = sm.sqrt((vt.T * vt)[0])
     tangent = vt / slip
-    MinvVt = M.LUsolve(V.T)
     K = V * MinvVt                             # impulse (inertial comps) -> velocity change
     w_nn = (n.T * K * n)[0]
     w_nt = (n.T * K * tangent)[0]

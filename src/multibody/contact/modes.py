@@ -29,7 +29,7 @@ import sympy as sm
 from ..equations import EquationsOfMotion
 from ..errors import InputError, IntegrationError
 from ..events import Event
-from .impact import ImpactLaw, _expanded
+from .impact import ImpactLaw, _expanded, impulse_directions
 
 __all__ = ["ContactModes", "ContactRow", "held_indices"]
 
@@ -134,10 +134,12 @@ class ContactModes:
                         rows.append(law.tangents[i, :])
                         bias.append(law.tangent_bias[i])
             R = sm.Matrix.vstack(*rows)
-            A = R * M.LUsolve(R.T)
-            lam = -A.LUsolve(R * M.LUsolve(F) + sm.Matrix(bias))
+            G = impulse_directions(self.equations, M)(R)
+            n_u = self.n_speeds
+            A = R * M.LUsolve(G)[:n_u, :]
+            lam = -A.LUsolve(R * M.LUsolve(F)[:n_u, :] + sm.Matrix(bias))
             forces = {k: (lam[i[0]], [lam[j] for j in i[1:]]) for k, i in where.items()}
-            self._held[held] = (sm.Matrix(self.equations.forcing) + R.T * lam, forces)
+            self._held[held] = (sm.Matrix(self.equations.forcing) + G * lam, forces)
         return self._held[held]
 
     def held_equations(self, held: frozenset) -> EquationsOfMotion:
