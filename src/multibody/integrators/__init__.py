@@ -14,11 +14,13 @@ description, the stop flag and progress), ``dopri.c`` (RK45, DOP853),
 them to :mod:`multibody.codegen`, which compiles them into every model
 library. Failures are :class:`~multibody.errors.IntegrationError` with
 their messages in :mod:`.failures`; what a run did is an
-:class:`IntegrationStats` (``sys.results.stats``).
+:class:`IntegrationStats` (``sys.results.stats``). A run with events that
+reset the state, or with contacts, goes segment by segment (:mod:`.hybrid`).
 
 This package may import :mod:`multibody.codegen` (the engines it runs),
-:mod:`multibody.inputs`, :mod:`multibody.events`, :mod:`multibody.errors`
-and :mod:`multibody.progress`; never ``system``, ``analysis``, ``ensemble``,
+:mod:`multibody.inputs`, :mod:`multibody.events`, :mod:`multibody.errors`,
+:mod:`multibody.progress` and :mod:`multibody.contact` (the contacts' laws
+and modes); never ``system``, ``analysis``, ``ensemble``,
 ``viz``, ``plot`` or ``cli``.
 """
 
