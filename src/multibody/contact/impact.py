@@ -6,8 +6,8 @@ apart (spheres whose radii add to it). :func:`impact_laws` turns each into
 the SymPy expressions a run needs (:class:`ImpactLaw`): the gap, the normal
 speed and its Jacobian, the impulse maps, and the plane's tangent rows a
 resting contact sticks with (:mod:`.modes` holds it). With ``v_n = J u`` the
-normal speed, ``G = Jᵀ`` the generalized direction of a normal impulse and ``M`` the mass matrix, an impulse ``Λ``
-changes the speeds by ``M⁻¹ G Λ``; Newton's law ``v_n⁺ = -e v_n⁻`` gives
+normal speed, ``G = Jᵀ`` the generalized direction of a normal impulse and
+``M`` the mass matrix, an impulse ``Λ`` changes the speeds by ``M⁻¹ G Λ``; Newton's law ``v_n⁺ = -e v_n⁻`` gives
 ``Λ = -(1 + e) v_n⁻ / (J M⁻¹ Jᵀ)``; with Kane's dependent speeds the
 impulse acts in the independent ones (:func:`impulse_directions`), so the
 speeds after it keep the constraints. With friction ``mu > 0`` (point and
