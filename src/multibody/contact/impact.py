@@ -7,13 +7,13 @@ the SymPy expressions a run needs (:class:`ImpactLaw`): the gap, the normal
 speed and its Jacobian, the impulse maps, and the plane's tangent rows a
 resting contact sticks with (:mod:`.modes` holds it). With ``v_n = J u`` the
 normal speed, ``G = Jᵀ`` the generalized direction of a normal impulse and
-``M`` the mass matrix, an impulse ``Λ`` changes the speeds by ``M⁻¹ G Λ``; Newton's law ``v_n⁺ = -e v_n⁻`` gives
-``Λ = -(1 + e) v_n⁻ / (J M⁻¹ Jᵀ)``; with Kane's dependent speeds the
-impulse acts in the independent ones (:func:`impulse_directions`), so the
-speeds after it keep the constraints. With friction ``mu > 0`` (point and
-plane), the tangential impulse opposes the slip before the impact: the
-impulse that stops the slip if it lies in the friction cone (sticking),
-else ``mu`` times the normal one (sliding).
+``M`` the mass matrix, an impulse ``Λ`` changes the speeds by ``M⁻¹ G Λ``;
+Newton's law ``v_n⁺ = -e v_n⁻`` gives ``Λ = -(1 + e) v_n⁻ / (J M⁻¹ Jᵀ)``.
+With Kane's dependent speeds the impulse acts in the independent ones
+(:func:`impulse_directions`), so the speeds after it keep the constraints.
+With friction ``mu > 0`` (point and plane), the tangential impulse opposes
+the slip before the impact: the impulse that stops the slip if it lies in
+the friction cone (sticking), else ``mu`` times the normal one (sliding).
 """
 
 from __future__ import annotations
