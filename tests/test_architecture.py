@@ -120,9 +120,9 @@ FORBIDDEN = {
     "multibody.optimize": ["multibody.system", "multibody.analysis", "multibody.ensemble",
                            "multibody.viz", "multibody.plot", "multibody.cli",
                            "multibody.pydy_api", "multibody.models"],
-    # Contact models are loads on the equations: the System takes them in (sys.contacts),
-    # the generated code and the integrators see only the equations they become.
-    "multibody.contact": ["multibody.codegen", "multibody.integrators", "multibody.system",
+    # Contact is laws in the model's symbols (impulses, modes, compliant loads); the runs
+    # (integrators.hybrid) and the System build on it.
+    "multibody.contact": ["multibody.system", "multibody.codegen", "multibody.integrators",
                           "multibody.analysis", "multibody.ensemble", "multibody.viz",
                           "multibody.plot", "multibody.cli", "multibody.pydy_api",
                           "multibody.models", "multibody.optimize", "multibody.opty"],

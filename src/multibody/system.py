@@ -128,7 +128,7 @@ class System:
         self._backend = check_backend(backend)
         self._eom_method = eom_method
         self._equations = equations_of_motion(eom_method, bodies, loads)
-        self._formed, self._contacts, self._contact_outputs = self._equations, (), ()
+        self._formed, self._compliant, self._contact_outputs = self._equations, (), ()
         numbers.require_distinct_names(self._equations.states)
         check_mass_matrix(self._equations)    # a speed with no inertia: said now, by name
         self._engines: dict[tuple, Engine] = {}
@@ -141,6 +141,8 @@ class System:
         self._specifieds_set = frozenset(self._equations.specifieds)
         self.__dict__.update(numbers.unchecked())
         self._equations_with: dict = {}   # extra constants -> the equations with them
+        self._contacts: list = []         # the Impacts of _contact_list (sys.contacts)
+        self._contact_list: list = []
         if ode_solver is not None:
             self.ode_solver = ode_solver
         # Specifieds and outputs first: the symbols of their expressions are
@@ -183,6 +185,11 @@ class System:
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
         self._engines, self._analysis = {}, {}
+        self.__dict__.setdefault("_contacts", [])
+        self.__dict__.setdefault("_contact_list", list(self._contacts))
+        for name, default in (("_formed", self._equations), ("_compliant", ()),
+                              ("_contact_outputs", ())):
+            self.__dict__.setdefault(name, default)     # a System pickled before contacts
         self._evaluate_ode_function = None
         self._outputs = numbers.checked_outputs(self._equations, state["_outputs"])
         if self._times is not None:
@@ -312,23 +319,45 @@ class System:
 
     @property
     def contacts(self) -> list:
-        """Compliant contacts (:class:`multibody.contact.Contact`): their loads join ``f``.
+        """The contacts every run takes, a list: :class:`~multibody.contact.Impact` and
+        :class:`~multibody.contact.Contact`.
 
-        Setting the list adds their generalized forces to the equations formed
-        without them (:func:`multibody.contact.compliant.with_contacts`) and
-        their penetrations, forces and powers to the :attr:`outputs`.
+        ``sys.contacts = [Impact(P, plane=(O, N.z), restitution=0.8)]``
+        (:mod:`multibody.contact`). A compliant :class:`~multibody.contact.Contact`'s
+        loads join ``f`` (:func:`multibody.contact.compliant.with_contacts`) and its
+        penetration, forces and powers join the :attr:`outputs`; an
+        :class:`~multibody.contact.Impact` is a jump the run makes where its gap
+        closes. One appended to the list is taken in at the next run.
         """
-        return list(self._contacts)
+        return self._contact_list
 
     @contacts.setter
     def contacts(self, value: Iterable) -> None:
+        from .contact import as_contact_list
+
+        self._contact_list = as_contact_list(value)
+        self._sync_contacts()
+
+    def _sync_contacts(self) -> None:
+        """The equations and the impact laws brought up to :attr:`contacts` (appends too)."""
+        from .contact import Contact, checked_contacts, laws_of
+
+        impacts = checked_contacts(self, self._contact_list)   # kinds and names, said now
+        compliant = tuple(c for c in self._contact_list if isinstance(c, Contact))
+        if tuple(map(id, compliant)) != tuple(map(id, self._compliant)):
+            self._use_compliant(compliant)
+        self._contacts = impacts
+        if impacts:
+            laws_of(self, impacts)          # a point not in the model is said now
+
+    def _use_compliant(self, contacts: tuple) -> None:
+        """The equations formed without contacts, with these compliant contacts' loads."""
         from .contact.compliant import contact_outputs, with_contacts
 
-        contacts = list(value)
-        equations = with_contacts(self._eom_method, self._formed, contacts)
-        added = contact_outputs(self._eom_method, self._formed, contacts)
+        equations = with_contacts(self._eom_method, self._formed, list(contacts))
+        added = contact_outputs(self._eom_method, self._formed, list(contacts))
         kept = {n: e for n, e in self._outputs.items() if n not in self._contact_outputs}
-        self._equations, self._contacts, self._contact_outputs = equations, tuple(contacts), \
+        self._equations, self._compliant, self._contact_outputs = equations, contacts, \
             tuple(added)
         self._engines, self._analysis, self._equations_with = {}, {}, {}
         self.__dict__.update(numbers.unchecked())

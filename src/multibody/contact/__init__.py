@@ -1,16 +1,19 @@
-"""Contact between bodies: compliant contacts whose loads join the equations of motion.
+"""Contact: bodies that meet, bounce, slide, rest and let go, set on a System as ``sys.contacts``.
 
-The package owns the contact models a System takes in ``sys.contacts``:
-:class:`Contact` (:mod:`~multibody.contact.compliant`), a penalty normal force
-with Hunt–Crossley damping and regularized Coulomb friction, between a point
-and a plane (fixed in the inertial frame or in a body) or between two
-spheres; its generalized forces join the right-hand side of ``M u' = f``
-before any code is generated. It may import :mod:`multibody.equations`,
-:mod:`multibody.errors` and SymPy, never what builds on the equations
-(codegen, integrators, the System, the analyses, the catalog): the System
-imports it.
+Owns the contact kinds and their laws in a model's symbols:
+:class:`Impact` (:mod:`.impact`), rigid and impulsive, whose jumps the run
+makes where a gap closes, with the rules that switch a run between free and
+resting contact (:mod:`.modes`; the runs themselves are
+:mod:`multibody.integrators.hybrid`'s); and :class:`Contact`
+(:mod:`.compliant`), a penalty normal force with Hunt–Crossley damping and
+regularized Coulomb friction whose generalized forces join the right-hand
+side of ``M u' = f`` before any code is generated. It may import the
+equations, events and errors (SymPy level); never the System, the generated
+code, the integrators or anything above them: the System imports it.
 """
 
 from .compliant import Contact, contact_outputs, generalized_forces, with_contacts
+from .impact import Impact, as_contact_list, checked_contacts, laws_of
 
-__all__ = ["Contact", "contact_outputs", "generalized_forces", "with_contacts"]
+__all__ = ["Contact", "Impact", "as_contact_list", "checked_contacts", "contact_outputs",
+           "generalized_forces", "laws_of", "with_contacts"]

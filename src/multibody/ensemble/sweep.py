@@ -57,6 +57,12 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
     if clash:
         raise InputError(f"{', '.join(clash)} names both a swept constant (a coordinate of "
                          "the sweep's Dataset) and a state (a variable of it): rename one")
+    if getattr(system, "_contact_list", None):
+        system._sync_contacts()             # one appended since the list was set too
+    if getattr(system, "_contacts", None):
+        raise InputError("sweep() does not take impacts (an Impact in sys.contacts) yet: "
+                         "integrate() each run, or sweep a compliant Contact instead "
+                         "(sys.contacts = [] to sweep without them)")
     if "events" in integration:
         raise InputError("sweep() does not locate events: integrate() one run with events=, "
                          "or sweep an output (sys.outputs) and find its crossings in the "

@@ -16,6 +16,7 @@ Examples
 """
 
 from .chain_3d import chain_3d
+from .contact_models import bouncing_ball, newtons_cradle, rimless_wheel
 from .four_bar import four_bar
 from .mass_spring_damper import mass_spring_damper
 from .multi_mass_spring_damper import multi_mass_spring_damper
@@ -25,6 +26,7 @@ from .resting_ball import resting_ball
 from .sliding_block import sliding_block
 from .whipple_bicycle import whipple_bicycle
 
-__all__ = ["chain_3d", "four_bar", "mass_spring_damper", "multi_mass_spring_damper",
-           "multidof_holonomic", "n_link_pendulum_on_cart", "resting_ball", "sliding_block",
+__all__ = ["bouncing_ball", "chain_3d", "four_bar", "mass_spring_damper",
+           "multi_mass_spring_damper", "multidof_holonomic", "n_link_pendulum_on_cart",
+           "newtons_cradle", "resting_ball", "rimless_wheel", "sliding_block",
            "whipple_bicycle"]
