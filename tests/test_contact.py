@@ -239,7 +239,7 @@ def test_solvers_that_cannot_take_impacts_say_which_can():
     sys = bouncing_ball()
     with pytest.raises(InputError, match=r"'auto', 'RK45', 'DOP853', 'Radau'"):
         sys.integrate(full_output=True)
-    with pytest.raises(InputError, match=r"sweep\(\) does not take sys\.contacts"):
+    with pytest.raises(InputError, match=r"sweep\(\) does not take impacts"):
         sys.sweep({"g": [9.0, 10.0]})
 
 

@@ -335,8 +335,12 @@ class System:
     def contacts(self, value: Iterable) -> None:
         from .contact import as_contact_list
 
-        self._contact_list = as_contact_list(value)
-        self._sync_contacts()
+        kept, self._contact_list = self._contact_list, as_contact_list(value)
+        try:
+            self._sync_contacts()
+        except Exception:
+            self._contact_list = kept           # a refused list leaves the old one in place
+            raise
 
     def _sync_contacts(self) -> None:
         """The equations and the impact laws brought up to :attr:`contacts` (appends too)."""

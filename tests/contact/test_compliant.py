@@ -469,7 +469,7 @@ def test_other_bad_shapes_are_named(ball):
         System(ball[0]).contacts = [Contact(P, plane=(moving, N.y), stiffness=1.0)]
     with pytest.raises(InputError, match="two different points"):
         Contact((P, P), distance=1.0, stiffness=1.0)
-    with pytest.raises(InputError, match="two contacts are called 'P'"):
+    with pytest.raises(InputError, match="two contacts are named 'P'"):
         sys = System(ball[0])
         sys.contacts = [Contact(P, plane=(O, N.y), stiffness=1.0)] * 2
 

@@ -1,0 +1,64 @@
+"""Compliant contacts and impacts in one ``sys.contacts`` list, and compliant contacts in sweeps."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from multibody.contact import Contact, Impact
+from multibody.errors import InputError
+from multibody import System
+from multibody.models import resting_ball
+from multibody.models.resting_ball import derive, resting_penetration
+
+
+def ball():
+    """resting_ball()'s system, with its model's symbols, frame and points at hand."""
+    model = derive()
+    sys = System(model.kane, initial_conditions={model.y: 0.12, model.v: 0.0})
+    sys.contacts = [model.contact]
+    sys.constants = {model.m: 0.1, model.g: 9.81, model.r: 0.02, model.k: 1e5, model.c: 2e5}
+    sys.times = np.linspace(0.0, 3.0, 401)
+    return sys, model
+
+
+def test_a_sweep_of_the_floor_stiffness_rests_at_each_closed_form_penetration():
+    sys, model = ball()
+    stiffnesses = np.array([5e4, 1e5, 2e5])
+    data = sys.sweep({model.k: stiffnesses}, output="final")
+    y = data["y"].values.ravel()
+    expected = 0.02 - np.array([resting_penetration(0.1, 9.81, k, 1.5) for k in stiffnesses])
+    assert np.allclose(y, expected, rtol=0, atol=1e-8)
+
+
+def test_a_sweep_refuses_an_impact_and_says_what_it_takes():
+    sys, model = ball()
+    sys.contacts = [Impact(model.P, plane=(model.O, model.N.y), restitution=0.5, name="hard")]
+    with pytest.raises(InputError, match="sweep a compliant Contact instead"):
+        sys.sweep({model.m: [0.1, 0.2]})
+
+
+def test_one_list_holds_both_kinds_and_an_appended_contact_joins_at_the_next_run():
+    sys, model = ball()
+    floor = sys.contacts[0]
+    assert isinstance(floor, Contact)
+    # a hard ceiling 0.3 above the floor: the compliant floor's loads stay in the equations
+    ceiling = Impact(model.P, plane=(model.O.locatenew("C", 0.3 * model.N.y), -model.N.y),
+                     restitution=1.0, name="ceiling")
+    sys.contacts.append(ceiling)
+    sys.initial_conditions = {model.y: 0.05, model.v: 3.0}     # up, into the ceiling
+    sys.integrate()
+    events = sys.results.events
+    assert list(events["contact"]) and set(events["contact"]) == {"ceiling"}
+    # the ball still rests on the floor at (m g / k)^(2/3) below its radius at the end
+    y_end = sys.results["y"][-1]
+    assert y_end == pytest.approx(0.02 - resting_penetration(0.1, 9.81, 1e5, 1.5), abs=1e-7)
+    assert "floor_penetration" in sys.outputs
+
+
+def test_a_refused_list_leaves_the_contacts_as_they_were():
+    sys = resting_ball()
+    before = list(sys.contacts)
+    with pytest.raises(InputError, match="named 'floor'"):
+        sys.contacts = [before[0], before[0]]
+    assert sys.contacts == before
