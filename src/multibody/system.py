@@ -77,6 +77,11 @@ class System:
     bodies, loads : list, optional
         Only with a KanesMethod not formed yet: what ``kanes_equations(bodies,
         loads)`` would take (default: those given to the KanesMethod).
+    formulation : {'auto', 'articulated', 'dense'}, default 'auto'
+        Only for a model multibody forms: the dense mass matrix and forcing,
+        or the accelerations by the O(n) articulated-body recursion (trees
+        of joints, no constraints), or (``'auto'``) the recursion for big
+        trees (:func:`multibody.formulation.form_equations`).
 
     The parameters are in PyDy's order. The dictionaries are the System's own
     (copied from what you give, never shared with your dict) and live:
@@ -124,10 +129,10 @@ class System:
                  specifieds: Mapping | None = None, ode_solver: Callable | None = None,
                  initial_conditions: Mapping | None = None, times: Any = None,
                  backend: str = "auto", outputs: Mapping | None = None, *, bodies: Any = None,
-                 loads: Any = None) -> None:
+                 loads: Any = None, formulation: str = "auto") -> None:
         self._backend = check_backend(backend)
         self._eom_method = eom_method
-        self._equations = equations_of_motion(eom_method, bodies, loads)
+        self._equations = equations_of_motion(eom_method, bodies, loads, formulation)
         numbers.require_distinct_names(self._equations.states)
         check_mass_matrix(self._equations)    # a speed with no inertia: said now, by name
         self._engines: dict[tuple, Engine] = {}

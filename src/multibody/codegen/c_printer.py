@@ -151,6 +151,7 @@ def _head(eom: EquationsOfMotion, prep: Prepared) -> list[str]:
         f"#define MB_NR {len(eom.specifieds)}",
         f"#define MB_NK {len(prep.constants)}",
         f"#define MB_SYMMETRIC {int(prep.symmetric)}",
+        f"#define MB_IDENTITY {int(prep.identity)}",
         "",
     ]
 

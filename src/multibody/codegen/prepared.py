@@ -63,6 +63,9 @@ class Prepared:
     constants: dict
     symmetric: bool
     program: list = field(default_factory=list)
+    #: ``M`` is the identity (the articulated-body forming gives ``f = u'``):
+    #: the C neither writes nor factors it.
+    identity: bool = False
     #: :func:`evaluation_program`'s result, once made (``mb_eval`` and the
     #: Jacobians share it).
     evaluation: tuple | None = field(default=None, repr=False, compare=False)
@@ -116,8 +119,10 @@ def prepare(equations: EquationsOfMotion, flat: list[sm.Expr],
         full[i][j] = e
         if symmetric:
             full[j][i] = e
+    identity = symmetric and all(full[i][j] == (1 if i == j else 0)
+                                 for i in range(n_m) for j in range(i + 1))
     return Prepared(exprs[:n_q], full, exprs[n_q + len(cells):], constants, symmetric,
-                    program)
+                    program, identity=identity)
 
 
 def evaluate_targets(prep: Prepared) -> tuple[list[str], list]:

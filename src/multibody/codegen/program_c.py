@@ -47,7 +47,7 @@ _CONST_ARGS = "p, k"
 def statement_count(prep) -> int:
     """How many C statements ``mb_constants`` and ``mb_eval`` will have."""
     n_m = len(prep.mass)
-    cells = n_m * (n_m + 1) // 2 if prep.symmetric else n_m * n_m
+    cells = 0 if prep.identity else n_m * (n_m + 1) // 2 if prep.symmetric else n_m * n_m
     return len(prep.constants) + len(prep.program) + len(prep.kin) + cells + len(prep.forcing)
 
 
@@ -78,6 +78,8 @@ def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tupl
     from ..progress import progress_bar
 
     targets = list(zip(*evaluate_targets(prep)))
+    if prep.identity:       # solve.c reads no M (MB_IDENTITY)
+        targets = [(target, e) for target, e in targets if not target.startswith("M[")]
     with progress_bar(total, "generating C", unit="stmt") as bar:
         constant_lines = []
         for i, e in enumerate(prep.constants.values()):

@@ -17,6 +17,9 @@
  * matrices, e.g. Lagrange multipliers) we fall back to LU with partial
  * pivoting, which also handles non-symmetric M.
  *
+ * MB_IDENTITY (M = 1: the articulated-body forming gives f = u' itself):
+ * M is neither written nor factored, and solving is a copy.
+ *
  * Stack use: each evaluation keeps M and its factor (2 MB_NM^2 doubles) on
  * the stack, the Jacobian also MB_NM x MB_NX derivatives: about 35 kB for a
  * 32-link pendulum, 1.6 MB at MB_NM = 300.  Kept there on purpose (no
@@ -32,8 +35,8 @@
 
 /* A factorization of M: Cholesky L (lower, row-major) or LU with pivots. */
 typedef struct {
-    double a[MB_NMA * MB_NMA];
-    int piv[MB_NMA];
+    double a[MB_IDENTITY ? 1 : MB_NMA * MB_NMA];
+    int piv[MB_IDENTITY ? 1 : MB_NMA];
     int cholesky;
 } mb_factor;
 
@@ -133,6 +136,10 @@ static int mb_factorize(double *m, mb_factor *fac)
 /* Solve with a factor: b is overwritten with the solution. */
 static void mb_solve(const mb_factor *fac, double *b)
 {
+#if MB_IDENTITY
+    (void)fac; (void)b;
+    return;
+#else
     const int n = MB_NM;
     const double *a = fac->a;
     if (fac->cholesky) {
@@ -146,18 +153,24 @@ static void mb_solve(const mb_factor *fac, double *b)
         return;
     }
     mb_lu_solve(a, fac->piv, n, b);
+#endif
 }
 
 /* dx/dt; w (length MB_NM) receives [u', lambda].  0, or -1 if M is singular. */
 static int mb_rhs_w(double t, const double *x, const double *p, const double *k,
                     const double *r, double *xdot, double *w, mb_factor *fac)
 {
+#if MB_IDENTITY
+    (void)fac;
+    mb_eval(t, x, p, k, r, xdot, NULL, w);
+#else
     double m[MB_NMA * MB_NMA];
     mb_eval(t, x, p, k, r, xdot, m, w);
     if (MB_NM > 0) {
         if (mb_factorize(m, fac) != 0) return -1;
         mb_solve(fac, w);
     }
+#endif
     for (int i = 0; i < MB_NU; ++i) xdot[MB_NQ + i] = w[i];
     return 0;
 }

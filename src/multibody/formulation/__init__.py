@@ -61,10 +61,19 @@ from .formed import (
     kane_constraints,
 )
 
-__all__ = ["FormulationWarning", "equations_of_motion", "form_equations", "is_unformed"]
+__all__ = ["ARTICULATED_FROM", "FORMULATIONS", "FormulationWarning", "equations_of_motion",
+           "form_equations", "is_unformed"]
 
 
-def equations_of_motion(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
+#: How an unformed model's dynamics are formed (``formulation=``).
+FORMULATIONS = ("auto", "articulated", "dense")
+#: ``formulation="auto"`` takes the articulated-body recursion from this many speeds on
+#: (below, the dense ``M`` and its factorization cost no more, and ``M`` is kept).
+ARTICULATED_FROM = 16
+
+
+def equations_of_motion(eom_method, bodies=None, loads=None,
+                        formulation: str = "auto") -> EquationsOfMotion:
     """Take the equations of motion from a SymPy method, forming them if needed.
 
     Parameters
@@ -77,6 +86,8 @@ def equations_of_motion(eom_method, bodies=None, loads=None) -> EquationsOfMotio
         ``bodies`` and ``loads`` for a KanesMethod.
     bodies, loads : list, optional
         Only for an unformed KanesMethod: what ``kanes_equations`` would take.
+    formulation : {"auto", "articulated", "dense"}
+        Only for a model multibody forms: see :func:`form_equations`.
 
     Returns
     -------
@@ -91,8 +102,9 @@ def equations_of_motion(eom_method, bodies=None, loads=None) -> EquationsOfMotio
     ModelError
         If multibody forms the equations and the model is unusable.
     """
+    _check_formulation(formulation)
     if is_unformed(eom_method):
-        return form_equations(eom_method, bodies, loads)
+        return form_equations(eom_method, bodies, loads, formulation)
     if bodies is not None or loads is not None:
         raise ValueError("bodies= and loads= are for a KanesMethod whose equations are not "
                          "formed yet; this one's are (they used the bodies and loads given "
@@ -111,7 +123,14 @@ def equations_of_motion(eom_method, bodies=None, loads=None) -> EquationsOfMotio
         f"System, not {type(eom_method).__name__}")
 
 
-def form_equations(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
+def _check_formulation(formulation) -> None:
+    if formulation not in FORMULATIONS:
+        raise ValueError(f"formulation={formulation!r}: it is one of "
+                         f"{', '.join(map(repr, FORMULATIONS))}")
+
+
+def form_equations(eom_method, bodies=None, loads=None,
+                   formulation: str = "auto") -> EquationsOfMotion:
     """Kane's equations of an unformed model, as a program (see the module doc).
 
     Parameters
@@ -121,6 +140,16 @@ def form_equations(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
     bodies, loads : list, optional
         For a KanesMethod: what ``kanes_equations(bodies, loads)`` would take
         (default: those given to the KanesMethod itself).
+    formulation : {"auto", "articulated", "dense"}
+        ``"dense"`` forms the mass matrix ``M`` and the forcing ``f``
+        (solved at each evaluation: O(n^3)). ``"articulated"`` forms the
+        accelerations ``u'`` themselves in O(n) by the articulated-body
+        recursion (:mod:`multibody.formulation.articulated`; the equations
+        then have ``M = 1`` and ``f = u'``) where the model's bodies form a
+        tree of joints with no constraints, and warns
+        (:class:`FormulationWarning`) and forms ``M`` and ``f`` where not.
+        ``"auto"`` (the default) takes the recursion, where it applies,
+        from :data:`ARTICULATED_FROM` speeds on.
 
     Raises
     ------
@@ -135,14 +164,20 @@ def form_equations(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
         return _by_sympy(eom_method, lambda: _form_lagrange(eom_method), why,
                          "SymPy's form_eoms(LagrangesMethod) (from the bodies' energies "
                          "and the loads)")
+    _check_formulation(formulation)
     from .kane import form_program  # only for unformed models: not at import multibody
 
     try:
         if desc.unsupported:
             raise Unsupported(desc.unsupported)
-        with progress_bar(len(desc.bodies) + len(desc.loads), "forming",
-                          unit="body") as bar:
-            formed = form_program(desc, bar)
+        formed = None
+        if formulation == "articulated" or (formulation == "auto"
+                                            and len(desc.u) >= ARTICULATED_FROM):
+            formed = _articulated(desc, warn=formulation == "articulated")
+        if formed is None:
+            with progress_bar(len(desc.bodies) + len(desc.loads), "forming",
+                              unit="body") as bar:
+                formed = form_program(desc, bar)
     except NotOriented as why:
         return _by_sympy(eom_method, desc.fallback, why, "SymPy's kanes_equations()")
     except Unsupported as why:
@@ -154,6 +189,24 @@ def form_equations(eom_method, bodies=None, loads=None) -> EquationsOfMotion:
                              sm.Matrix(formed.mass_matrix), sm.Matrix(formed.forcing),
                              program=tuple(formed.program),
                              **(kane_constraints(desc.kane) if desc.kane else {}))
+
+
+def _articulated(desc, warn: bool):
+    """The articulated-body program of ``desc``, or None where it does not apply."""
+    from .articulated import form_articulated
+
+    try:
+        with progress_bar(len(desc.bodies) + len(desc.loads), "forming",
+                          unit="body") as bar:
+            return form_articulated(desc, bar)
+    except NotOriented:
+        raise
+    except Unsupported as why:
+        if warn:
+            warnings.warn(f"multibody: the mass matrix and forcing are formed (dense), not "
+                          f"the articulated-body recursion, because {why}",
+                          FormulationWarning, stacklevel=outside_multibody())
+        return None
 
 
 def _form_lagrange(system: me.System):

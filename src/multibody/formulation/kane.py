@@ -45,7 +45,7 @@ from ..errors import ModelError
 from .description import Description, NotOriented, Unsupported, load_name
 from .program import ZERO3, Program, add3, cross3, dot3, matvec3, scale3
 
-__all__ = ["form_program", "Formed"]
+__all__ = ["Formed", "finished", "form_program"]
 
 _ONE, _ZERO = sm.Integer(1), sm.Integer(0)
 _IDENTITY = ((_ONE, _ZERO, _ZERO), (_ZERO, _ONE, _ZERO), (_ZERO, _ZERO, _ONE))
@@ -609,6 +609,11 @@ def form_program(desc: Description, progress=None) -> Formed:
         mass, forcing = former.assemble()
     finally:
         sys.setrecursionlimit(limit)
+    return finished(desc, former, mass, forcing)
+
+
+def finished(desc: Description, former: _Former, mass, forcing) -> Formed:
+    """The :class:`Formed` of ``mass`` and ``forcing``: only the program they use, turned back."""
     back = desc.back
     # Only what the outputs use: values computed on the way (an inertia that
     # never meets a partial velocity) would otherwise bring in constants that
