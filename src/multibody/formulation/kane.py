@@ -71,6 +71,17 @@ def _size(pieces: dict) -> int:
     return n
 
 
+def _ang_vel(frame, N):
+    """``frame.ang_vel_in(N)``, read directly where it was set in N.
+
+    SymPy searches the whole frame graph first (O(n) per call, O(n^2) over
+    a chain of frames all oriented in N); the direct entry is what that
+    search returns when there is one.
+    """
+    direct = getattr(frame, "_ang_vel_dict", {}).get(N)
+    return direct if direct is not None else frame.ang_vel_in(N)
+
+
 def _pieces(vector) -> dict:
     """``{frame: (c0, c1, c2)}``: a SymPy Vector as SymPy stores it."""
     if vector == 0 or not isinstance(vector, me.Vector):
@@ -79,7 +90,11 @@ def _pieces(vector) -> dict:
         raise TypeError(f"{vector!r} is not a sympy.physics.vector.Vector")
     out = {}
     for matrix, frame in vector.args:
-        comps = tuple(matrix)
+        rep = getattr(matrix, "_rep", None)
+        # The DomainMatrix's own list: SymPy's per-entry __getitem__ made
+        # this O(n^2) walk over a chain's velocities the forming's bulk.
+        comps = tuple(rep.to_list_flat()) if rep is not None and rep.domain.is_EXRAW \
+            else tuple(matrix)
         if any(c != 0 for c in comps):
             out[frame] = comps
     return out
@@ -245,7 +260,7 @@ class _Former:
                 if other is N:
                     continue
                 try:
-                    yield other.ang_vel_in(N), other
+                    yield _ang_vel(other, N), other
                 except ValueError:
                     continue
 
@@ -330,7 +345,7 @@ class _Former:
         if frame is self.N:
             return ZERO3
         try:
-            w = frame.ang_vel_in(self.N)
+            w = _ang_vel(frame, self.N)
         except ValueError as error:
             raise ModelError(f"the frame {frame} has no angular velocity in {self.N}: "
                              f"{error}") from None
@@ -412,7 +427,7 @@ class _Former:
             return
         frame = body.frame
         try:
-            w = frame.ang_vel_in(N)
+            w = _ang_vel(frame, N)
         except ValueError:
             raise ModelError(
                 f"body {name}: its frame {frame} has no angular velocity in {N} "
@@ -443,7 +458,7 @@ class _Former:
         what = load_name(index, where)
         if isinstance(where, me.ReferenceFrame):
             try:
-                w = where.ang_vel_in(N)
+                w = _ang_vel(where, N)
             except ValueError:
                 raise ModelError(f"{what}: the frame {where} has no angular velocity in "
                                  f"{N}") from None

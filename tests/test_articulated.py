@@ -1,0 +1,206 @@
+"""The articulated-body recursion (formulation="articulated"): u' equal to the dense path's and SymPy's."""
+
+import warnings
+
+import numpy as np
+import pytest
+import sympy as sm
+import sympy.physics.mechanics as me
+
+from multibody import System
+from multibody.formulation import ARTICULATED_FROM, FormulationWarning, equations_of_motion
+from multibody.models.chain_3d import derive as derive_chain
+from multibody.models.n_link_pendulum_on_cart import derive as derive_n_link
+
+
+def accelerations(eom):
+    """``g(t, x, p, r) -> u'``: M solved numerically (M = 1 on the articulated path)."""
+    plain = eom.plain_symbols
+    program = eom.plain_program()
+    f = sm.lambdify((plain["t"], plain["x"], plain["p"], plain["r"]), eom.plain(),
+                    cse=(lambda exprs: (program, exprs)) if program else False)
+    n_q, n_m = len(eom.coordinates), eom.mass_matrix.shape[0]
+
+    def g(t, x, p, r):
+        flat = np.array(f(t, x, p, r), dtype=float)
+        m = flat[n_q:n_q + n_m * n_m].reshape(n_m, n_m)
+        return np.linalg.solve(m, flat[n_q + n_m * n_m:])
+    return g
+
+
+def assert_same_accelerations(new, old, samples=3, seed=1):
+    assert new.mass_matrix == sm.eye(len(new.speeds)), "not the articulated path"
+    assert new.states == old.states and new.constants == old.constants
+    assert new.specifieds == old.specifieds
+    a, b = accelerations(new), accelerations(old)
+    rng = np.random.default_rng(seed)
+    for _ in range(samples):
+        t = rng.uniform(0, 1)
+        x = rng.uniform(-1, 1, len(new.states))
+        p = rng.uniform(0.5, 2.0, len(new.constants))
+        r = rng.normal(size=len(new.specifieds))
+        got, want = a(t, x, p, r), b(t, x, p, r)
+        assert np.max(np.abs(got - want)) <= 1e-10 * np.max(np.abs(want))
+
+
+def _both(make):
+    """The articulated and the dense equations of two fresh descriptions."""
+    return (equations_of_motion(make().system, formulation="articulated"),
+            equations_of_motion(make().system, formulation="dense"))
+
+
+@pytest.mark.parametrize("n", [1, 2, 5, 32])
+def test_n_link_pendulum_equals_the_dense_path(n):
+    new, old = _both(lambda: derive_n_link(n, joint_torques=True))
+    assert_same_accelerations(new, old)
+
+
+@pytest.mark.parametrize("n", [1, 3, 8])
+def test_chain_3d_with_products_of_inertia_equals_the_dense_path(n):
+    new, old = _both(lambda: derive_chain(n, joint_torques=True))
+    assert_same_accelerations(new, old)
+
+
+def test_n_link_pendulum_equals_sympys_kanes_method():
+    # A truth the recursion did not make: SymPy's kanes_equations() and M^-1 f.
+    model = derive_n_link(3, joint_torques=True)
+    new = equations_of_motion(model.system, formulation="articulated")
+    assert_same_accelerations(new, equations_of_motion(derive_n_link(3, joint_torques=True,
+                                                                     formed=True).kane))
+
+
+def test_chain_3d_equals_sympys_kanes_method():
+    new = equations_of_motion(derive_chain(2).system, formulation="articulated")
+    assert_same_accelerations(new, equations_of_motion(derive_chain(2, formed=True).kane))
+
+
+def _tree(formed=False):
+    """A branching tree of rigid bodies: link 1 at O, links 2 and 3 on its tip, 4 on 2's.
+
+    Each link oriented in N (body-fixed angular speeds, as chain_3d), its mass
+    centre off the link's axis, a spring-damper torque in N.z on link 3 and
+    a force on link 4's tip.
+    """
+    parent = [None, 0, 0, 1]
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    g, k, c = sm.symbols("g k c")
+    tips, bodies, loads, q_all, u_all, kdes = [], [], [], [], [], []
+    for i, up in enumerate(parent):
+        q = me.dynamicsymbols(f"q{i}_1:4")
+        u = me.dynamicsymbols(f"u{i}_1:4")
+        m, l, d = sm.symbols(f"m{i} l{i} d{i}")
+        A = N.orientnew(f"A{i}", "Body", q, "XYZ")
+        w = A.ang_vel_in(N)
+        kdes += [w.dot(A.x) - u[0], w.dot(A.y) - u[1], w.dot(A.z) - u[2]]
+        A.set_ang_vel(N, u[0] * A.x + u[1] * A.y + u[2] * A.z)
+        base = O if up is None else tips[up]
+        G = base.locatenew(f"G{i}", d * A.x - l / 2 * A.y)
+        G.v2pt_theory(base, N, A)
+        P = base.locatenew(f"P{i}", -l * A.y)
+        P.v2pt_theory(base, N, A)
+        tips.append(P)
+        inertia = me.inertia(A, *sm.symbols(f"Ixx{i} Iyy{i} Izz{i} Ixy{i} Iyz{i} Izx{i}"))
+        bodies.append(me.RigidBody(f"link{i}", G, A, m, (inertia, G)))
+        loads.append((G, -m * g * N.y))
+        if i == 2:
+            loads.append((A, (-k * q[2] - c * u[2]) * N.z))
+        q_all += q
+        u_all += u
+    F = me.dynamicsymbols("F")
+    loads.append((tips[3], F * N.x))
+    system = me.System(N, O)
+    system.add_coordinates(*q_all)
+    system.add_speeds(*u_all)
+    system.add_kdes(*kdes)
+    system.add_bodies(*bodies)
+    system.add_loads(*loads)
+    kane = None
+    if formed:
+        kane = me.KanesMethod(N, q_all, u_all, kd_eqs=kdes)
+        kane.kanes_equations(bodies, loads=loads)
+    return system, kane
+
+
+def test_a_branching_tree_equals_the_dense_path_and_sympy():
+    new = equations_of_motion(_tree()[0], formulation="articulated")
+    assert_same_accelerations(new, equations_of_motion(_tree()[0], formulation="dense"))
+    assert_same_accelerations(new, equations_of_motion(_tree(formed=True)[1]))
+
+
+def test_auto_takes_the_recursion_for_big_trees_only():
+    small = equations_of_motion(derive_n_link(ARTICULATED_FROM - 2).system)
+    assert small.mass_matrix != sm.eye(ARTICULATED_FROM - 1)
+    big = equations_of_motion(derive_n_link(ARTICULATED_FROM).system)
+    assert big.mass_matrix == sm.eye(ARTICULATED_FROM + 1)
+    dense = equations_of_motion(derive_n_link(ARTICULATED_FROM).system, formulation="dense")
+    assert dense.mass_matrix != sm.eye(ARTICULATED_FROM + 1)
+
+
+def test_a_bad_formulation_is_named():
+    with pytest.raises(ValueError, match="'aba'"):
+        System(derive_n_link(2).system, formulation="aba")
+
+
+def _relative_pin_chain(n):
+    """Links on PinJoints: relative angles, so every link's velocity holds all speeds before."""
+    ground = me.RigidBody("ground")
+    system = me.System.from_newtonian(ground)
+    parent = ground
+    for i in range(n):
+        link = me.RigidBody(f"link{i}")
+        q, u = me.dynamicsymbols(f"q{i} u{i}")
+        system.add_joints(me.PinJoint(f"J{i}", parent, link, q, u,
+                                      child_point=sm.Symbol(f"l{i}") * link.frame.y,
+                                      joint_axis=parent.frame.z))
+        parent = link
+    system.apply_uniform_gravity(-sm.Symbol("g") * ground.frame.y)
+    return system
+
+
+def test_relative_joints_beyond_a_joints_speeds_are_formed_dense_with_a_note():
+    system = _relative_pin_chain(8)
+    with pytest.warns(FormulationWarning, match="share their velocities"):
+        eom = equations_of_motion(system, formulation="articulated")
+    assert eom.mass_matrix != sm.eye(8)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        # auto: silently dense
+        assert equations_of_motion(_relative_pin_chain(ARTICULATED_FROM)).program
+
+
+def test_a_constrained_model_is_formed_dense_with_a_note():
+    q1, q2, u1, u2 = me.dynamicsymbols("q1 q2 u1 u2")
+    m, l = sm.symbols("m l")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", q1 * N.x + q2 * N.y)
+    P.set_vel(N, u1 * N.x + u2 * N.y)
+    kane = me.KanesMethod(N, [q1], [u1], kd_eqs=[q1.diff() - u1, q2.diff() - u2],
+                          q_dependent=[q2], u_dependent=[u2],
+                          configuration_constraints=[q1 ** 2 + q2 ** 2 - l ** 2],
+                          velocity_constraints=[q1 * u1 + q2 * u2])
+    with pytest.warns(FormulationWarning, match="constraints"):
+        eom = equations_of_motion(kane, [me.Particle("p", P, m)], [(P, -m * N.y)],
+                                  formulation="articulated")
+    assert eom.mass_matrix.shape == (2, 2) and eom.mass_matrix != sm.eye(2)
+
+
+def test_compiled_trajectory_equals_the_dense_path():
+    def run(formulation):
+        model = derive_n_link(20)
+        constants = dict.fromkeys(model.m, 0.05)
+        constants.update(dict.fromkeys(model.l[1:], 0.05))
+        constants[model.g] = 9.81
+        sys = System(model.system, constants=constants, specifieds={model.F: 0.1},
+                     initial_conditions={qi: 0.05 * (-1) ** i for i, qi in enumerate(model.q)},
+                     times=np.linspace(0, 0.5, 11), formulation=formulation)
+        return sys, sys.integrate(rtol=1e-11, atol=1e-11)
+    new, x_new = run("articulated")
+    assert new.equations.mass_matrix == sm.eye(21)
+    old, x_old = run("dense")
+    assert np.max(np.abs(x_new - x_old)) <= 1e-8
+    state = x_old[5]
+    assert np.allclose(new.rhs(state, 0.1), old.rhs(state, 0.1), rtol=1e-10, atol=1e-12)
