@@ -204,3 +204,33 @@ def test_compiled_trajectory_equals_the_dense_path():
     assert np.max(np.abs(x_new - x_old)) <= 1e-8
     state = x_old[5]
     assert np.allclose(new.rhs(state, 0.1), old.rhs(state, 0.1), rtol=1e-10, atol=1e-12)
+
+
+def test_c_numpy_engines_and_jacobian_split_in_parts_equal_the_dense_path(monkeypatch, tmp_path):
+    from multibody.codegen import c_engine, program_c
+    from multibody.codegen import compile as compile_module
+    from multibody.codegen.c_engine import CEngine
+    from multibody.codegen.numpy_engine import NumpyEngine
+
+    new, old = _both(lambda: derive_n_link(6, joint_torques=True))
+    c_old = CEngine(old, {})
+    c_whole = CEngine(new, {})
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(c_engine, "LOCALS_LIMIT", 10)
+    monkeypatch.setattr(compile_module, "STATEMENTS_PER_PART", 40)
+    monkeypatch.setattr(c_engine, "_generator_digest", lambda: "articulated split for the test")
+    monkeypatch.setattr(program_c, "LOCALS_LIMIT", 10)
+    monkeypatch.setattr(program_c, "CHUNK", 25)
+    c_split = CEngine(new, {})
+    assert len(list(c_split.library_path.parent.glob("model_part*.c"))) >= 2
+    numpy = NumpyEngine(new, {})
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        x = rng.uniform(-1, 1, len(new.states))
+        p = rng.uniform(0.5, 2, len(new.constants))
+        r = rng.normal(size=len(new.specifieds))
+        want = c_old.rhs(0.2, x, p, r)
+        for engine in (c_whole, c_split, numpy):
+            np.testing.assert_allclose(engine.rhs(0.2, x, p, r), want, rtol=1e-10, atol=1e-12)
+        np.testing.assert_allclose(c_whole.jacobian(0.2, x, p, r), c_old.jacobian(0.2, x, p, r),
+                                   rtol=1e-8, atol=1e-10)

@@ -268,7 +268,12 @@ class CEngine(Engine):
         # Each loaded and checked by the cache (cache.load_library: the entry
         # ours and private, the key compiled in), the swapped-in one too.
         self._key_parts: list[str] | None = None
-        self._staged = StagedLibrary(self._fingerprint, compiler, self._build_rhs, loader=_load)
+        # No quick library for the articulated-body program (M = 1): the model
+        # is big, its O(n) code compiles optimized in seconds and quick code
+        # runs ~5x slower through a first run that is long (benchmarks/articulated.py).
+        explicit = bool(equations.program) and equations.mass_matrix.is_Identity
+        self._staged = StagedLibrary(self._fingerprint, compiler, self._build_rhs, loader=_load,
+                                     quick=not explicit)
         self._key = self._staged.key
         self.library_path, self._lib = self._staged.path, self._staged.lib
         self._check_dims(self._lib)

@@ -87,6 +87,9 @@ class StagedLibrary:
         The code needs C99 complex numbers (Radau's library): no tcc.
     loader : callable, default ctypes.CDLL
         ``loader(name)`` loads a library (see :func:`cache.load_library`).
+    quick : bool, default True
+        False: no quick library, the optimized one is built before the first
+        result (as ``MULTIBODY_QUICK=0`` does for every library).
 
     Attributes
     ----------
@@ -103,7 +106,7 @@ class StagedLibrary:
 
     def __init__(self, key_of: Callable[[Compiler], str], compiler: Compiler,
                  build: Callable[[Path, Compiler, str], int], complex_numbers: bool = False,
-                 loader: Callable = ctypes.CDLL):
+                 loader: Callable = ctypes.CDLL, quick: bool = True):
         self.key = key_of(compiler)
         self.compiler = compiler
         self._build = build
@@ -118,8 +121,8 @@ class StagedLibrary:
         self._quick_key: str | None = None
         self.error: BaseException | None = None
         found = cache.load_library(self.key, None, loader, self._root)   # only if cached
-        quick = quick_compiler(compiler, complex_numbers) if found is None and staged_enabled() \
-            else None
+        quick = quick_compiler(compiler, complex_numbers) \
+            if quick and found is None and staged_enabled() else None
         if quick is not None:
             quick_key = key_of(quick)
             try:
