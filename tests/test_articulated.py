@@ -1,4 +1,4 @@
-"""The articulated-body recursion (formulation="articulated"): u' equal to the dense path's and SymPy's."""
+"""formulation="articulated": u' equal to the dense path's and to SymPy's KanesMethod."""
 
 import warnings
 

@@ -121,13 +121,13 @@ class StagedLibrary:
         self._quick_key: str | None = None
         self.error: BaseException | None = None
         found = cache.load_library(self.key, None, loader, self._root)   # only if cached
-        quick = quick_compiler(compiler, complex_numbers) \
+        first = quick_compiler(compiler, complex_numbers) \
             if quick and found is None and staged_enabled() else None
-        if quick is not None:
-            quick_key = key_of(quick)
+        if first is not None:
+            quick_key = key_of(first)
             try:
                 self.path, self.lib = cache.load_library(
-                    quick_key, _recording(build, quick, quick_key), loader, self._root)
+                    quick_key, _recording(build, first, quick_key), loader, self._root)
                 self._quick_key = quick_key
                 self.optimized = False
                 return

@@ -114,9 +114,10 @@ def _groups(former: _Former) -> list[_Group]:
     out = list(groups.values())
     for group in out:
         if len(group.speeds) > MAX_GROUP_SPEEDS:
+            names = ", ".join(str(former.d.u[r]) for r in group.speeds[:8])
             raise Unsupported(
-                f"{len(group.speeds)} speeds ({', '.join(str(former.d.u[r]) for r in group.speeds[:8])}"
-                f"{', ...' if len(group.speeds) > 8 else ''}) share their velocities, more than "
+                f"{len(group.speeds)} speeds ({names}{', ...' if len(group.speeds) > 8 else ''})"
+                " share their velocities, more than "
                 f"the {MAX_GROUP_SPEEDS} of a joint")
         parents = set()
         group.row = []
@@ -126,11 +127,10 @@ def _groups(former: _Former) -> list[_Group]:
             while up is not None and ("n", kind, up.index) in member_of \
                     and member_of[("n", kind, up.index)][0] is group:
                 up = up.parent
-            key = None if up is None else ("n", kind, up.index)
-            if key is None or key in fixed:
+            if up is None or ("n", kind, up.index) in fixed:
                 group.row.append(None)
                 continue
-            parent, position = member_of[key]
+            parent, position = member_of[("n", kind, up.index)]
             parents.add(id(parent))
             group.parent = parent
             group.row.append(3 * position)
@@ -140,8 +140,8 @@ def _groups(former: _Former) -> list[_Group]:
     # The groups' parents must be a tree (no cycles).
     depth: dict = {}
     for group in out:
-        seen = []
-        g = group
+        seen: list[_Group] = []
+        g: _Group | None = group
         while g is not None and id(g) not in depth:
             if any(s is g for s in seen):
                 raise Unsupported("the velocities' groups form a loop")
@@ -265,7 +265,7 @@ def _articulated(former: _Former, groups: list[_Group]) -> list:
         base = []
         for i in range(d):
             pi = g.row[i // 3]
-            base.append(_ZERO if pi is None else g.parent.acc[pi + i % 3])
+            base.append(_ZERO if pi is None or g.parent is None else g.parent.acc[pi + i % 3])
         speeds = [emit(g.w[a] - sm.Add(*[g.X[a][i] * base[i] for i in range(d)
                                          if base[i] != 0])) for a in range(k)]
         for a, r in enumerate(g.speeds):
@@ -285,9 +285,9 @@ def form_articulated(desc: Description, progress=None) -> Formed:
     ModelError
         For a body or load the kinematics cannot reach.
     """
-    if desc.n_dep or desc.kane is not None and (
-            len(getattr(desc.kane, "_f_h", None) or ()) or len(getattr(desc.kane, "_k_nh", None)
-                                                            or ())):
+    kane = desc.kane
+    if desc.n_dep or (kane is not None and (len(getattr(kane, "_f_h", None) or ())
+                                            or len(getattr(kane, "_k_nh", None) or ()))):
         raise Unsupported("it has constraints")
     limit = sys.getrecursionlimit()
     sys.setrecursionlimit(max(limit, 20000))
