@@ -12,6 +12,8 @@ empty ``MULTIBODY_CACHE_DIR``, and times:
   second, defaults: DOP853 at rtol = atol = 1e-9), which generates, compiles
   and caches the C, then integrates;
 - total: describe + form + build + integrate, the figure of the targets;
+- CPU: the CPU time of that total, the process's and its compilers' (the
+  machine is shared: the wall-clock figures swell with its load, this less);
 - rhs: one right-hand side, the integration's time over its evaluations, best
   of 3 warm ``integrate()`` runs (no Python per step).
 
@@ -42,6 +44,7 @@ import numpy as np
 n, horizon, formulation = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3]
 from multibody import System
 from multibody.models.n_link_pendulum_on_cart import derive
+c0 = os.times()
 t0 = time.perf_counter()
 model = derive(n, cart_force=False)
 t1 = time.perf_counter()
@@ -55,6 +58,9 @@ sys_ = System(model.system, constants=constants, initial_conditions=ic,
 t2 = time.perf_counter()
 x = sys_.integrate()
 t3 = time.perf_counter()
+c3 = os.times()
+cpu = (c3.user + c3.system + c3.children_user + c3.children_system
+       - c0.user - c0.system - c0.children_user - c0.children_system)
 engine = next(iter(sys_._engines.values()))
 best = float("inf")
 repeats = 3 if t3 - t2 < 20 else 1
@@ -62,7 +68,8 @@ for _ in range(repeats):
     a = time.perf_counter(); y = sys_.integrate(); b = time.perf_counter()
     best = min(best, (b - a) / engine.last_stats["evaluations"])
 print(json.dumps({"describe": t1 - t0, "form": t2 - t1, "build_integrate": t3 - t2,
-                  "total": t3 - t0, "rhs": best, "evaluations": engine.last_stats["evaluations"],
+                  "total": t3 - t0, "cpu": cpu, "rhs": best,
+                  "evaluations": engine.last_stats["evaluations"],
                   "program": len(sys_.equations.program),
                   "explicit": bool(sys_.equations.mass_matrix.is_Identity),
                   "final": [float(v) for v in x[-1, :3]],
@@ -83,12 +90,13 @@ def run_case(n: int, horizon: float, formulation: str) -> dict:
 def row(r: dict) -> str:
     return (f"| {r['formulation']} | {r['n']} | {r['horizon']:g} | {r['describe']:.2f} | "
             f"{r['form']:.2f} | {r['build_integrate']:.2f} | **{r['total']:.2f}** | "
+            f"{r['cpu']:.2f} | "
             f"{r['rhs'] * 1e6:.2f} | {r['evaluations']} | {r['program']} | {r['load']:.1f} |")
 
 
 HEAD = ("| formulation | n | T (s) | describe (s) | form (s) | build + integrate (s) | "
-        "**total (s)** | rhs (µs) | evaluations | program | load avg |\n"
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+        "**total (s)** | CPU (s) | rhs (µs) | evaluations | program | load avg |\n"
+        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
 
 
 def main(argv=None) -> int:
@@ -96,7 +104,7 @@ def main(argv=None) -> int:
     parser.add_argument("--cases", nargs="*", default=["32:10", "100:10", "1000:1"],
                         help="n:T, links and integration horizon")
     parser.add_argument("--formulations", nargs="*", default=["dense", "articulated"])
-    parser.add_argument("--dense-max", type=int, default=100,
+    parser.add_argument("--dense-max", type=int, default=32,
                         help="skip the dense path above this n (minutes)")
     parser.add_argument("--out", type=Path)
     args = parser.parse_args(argv)
