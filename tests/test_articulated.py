@@ -234,3 +234,21 @@ def test_c_numpy_engines_and_jacobian_split_in_parts_equal_the_dense_path(monkey
             np.testing.assert_allclose(engine.rhs(0.2, x, p, r), want, rtol=1e-10, atol=1e-12)
         np.testing.assert_allclose(c_whole.jacobian(0.2, x, p, r), c_old.jacobian(0.2, x, p, r),
                                    rtol=1e-8, atol=1e-10)
+
+
+def test_a_speed_that_moves_no_mass_is_named():
+    from multibody.errors import ModelError
+    q1, q2, u1, u2 = me.dynamicsymbols("q1 q2 u1 u2")
+    m = sm.Symbol("m")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    P = O.locatenew("P", q1 * N.x)
+    P.set_vel(N, u1 * N.x)
+    Q = P.locatenew("Q", q2 * N.y)
+    Q.set_vel(N, u1 * N.x + u2 * N.y)
+    kane = me.KanesMethod(N, [q1, q2], [u1, u2], kd_eqs=[q1.diff() - u1, q2.diff() - u2])
+    with pytest.raises(ModelError, match="u2"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", FormulationWarning)
+        System(kane, bodies=[me.Particle("p", P, m)], loads=[(Q, -m * N.y)],
+               formulation="articulated")

@@ -236,6 +236,9 @@ def _articulated(former: _Former, groups: list[_Group]) -> list:
         for a in range(k):          # symmetric: the same symbol both sides
             for b in range(a):
                 D[b][a] = D[a][b]
+            if D[a][a] == 0:
+                # No inertia along it: the dense path's check names the speed.
+                raise Unsupported(f"the speed {former.d.u[g.speeds[a]]} moves no mass")
         y = [emit(sm.Add(*[C[m][a] * Z[m] for m in range(d) if C[m][a] != 0]))
              for a in range(k)]
         rhs = [[y[a]] + [U[i][a] for i in range(d)] for a in range(k)]
