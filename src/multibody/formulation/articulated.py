@@ -295,7 +295,7 @@ def form_articulated(desc: Description, progress=None) -> Formed:
     limit = sys.getrecursionlimit()
     sys.setrecursionlimit(max(limit, 20000))
     try:
-        former = _Former(desc, progress)
+        former = _Former(desc, progress, prefixes=False)
         for body in desc.bodies:
             former.body(body)
             if progress is not None:

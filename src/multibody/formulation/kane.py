@@ -123,8 +123,12 @@ class _Node:
 
 
 class _Former:
-    def __init__(self, desc: Description, progress):
+    def __init__(self, desc: Description, progress, prefixes: bool = True):
         self.d = desc
+        # The partials of whole vectors (node.prefix), for assemble's M: the
+        # articulated recursion needs only the increments' (O(n^2) over a chain).
+        self.prefixes = prefixes
+        self._pieces_memo: dict[int, tuple] = {}     # id(vector) -> (vector, pieces, size)
         self.progress = progress
         self.N = desc.frame
         self.prog = Program(desc.prefix + "z")
@@ -264,19 +268,26 @@ class _Former:
                 except ValueError:
                     continue
 
+    def _sized_pieces(self, vector) -> tuple[dict, int]:
+        """:func:`_pieces` and :func:`_size` of ``vector``, once per vector object."""
+        found = self._pieces_memo.get(id(vector))
+        if found is None or found[0] is not vector:
+            pieces = _pieces(vector)
+            found = (vector, pieces, _size(pieces))   # the vector kept: its id stays its own
+            self._pieces_memo[id(vector)] = found
+        return found[1], found[2]
+
     def node(self, kind: str, vector, owner) -> _Node:
-        pieces = _pieces(vector)
+        pieces, size = self._sized_pieces(vector)
         key = frozenset(pieces.items())
         tree = self._trees[kind]
         found = tree.get(key)
         if found is not None:
             return found
-        size = _size(pieces)
         best, best_size = None, size
         if size > 1:
             for other, other_owner in self._candidates(kind, owner):
-                other_pieces = _pieces(other)
-                other_size = _size(other_pieces)
+                other_pieces, other_size = self._sized_pieces(other)
                 if other_size == 0 or other_size >= size:
                     continue
                 delta = {}
@@ -319,6 +330,8 @@ class _Former:
                 dc = tuple(x.diff(speeds[r]) for x in c)
                 cols[r] = add3(cols.get(r, ZERO3), matvec3(rot, dc))
         node.cols = {r: self.prog.emit3(v) for r, v in sorted(cols.items())}
+        if not self.prefixes:
+            return
         prefix = dict(node.parent.prefix) if node.parent is not None else {}
         for r, col in node.cols.items():
             prefix[r] = self.prog.emit3(add3(prefix[r], col)) if r in prefix else col
