@@ -252,3 +252,18 @@ def test_a_speed_that_moves_no_mass_is_named():
         warnings.simplefilter("ignore", FormulationWarning)
         System(kane, bodies=[me.Particle("p", P, m)], loads=[(Q, -m * N.y)],
                formulation="articulated")
+
+
+def test_linearize_equals_the_dense_path():
+    def linear(formulation):
+        model = derive_n_link(4)
+        constants = dict.fromkeys(model.m, 0.3)
+        constants.update(dict.fromkeys(model.l[1:], 0.25))
+        constants[model.g] = 9.81
+        sys = System(model.system, constants=constants, formulation=formulation)
+        point = {qi: 0.1 * i for i, qi in enumerate(model.q)}
+        point.update({ui: 0.2 - 0.05 * i for i, ui in enumerate(model.u)})
+        return sys.linearize(point)
+    new, old = linear("articulated"), linear("dense")
+    np.testing.assert_allclose(new.A, old.A, rtol=1e-9, atol=1e-9 * np.abs(old.A).max())
+    np.testing.assert_allclose(new.B, old.B, rtol=1e-9, atol=1e-9 * np.abs(old.B).max())

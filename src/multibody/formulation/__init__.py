@@ -5,7 +5,8 @@ The package owns how a ``KanesMethod``, a ``LagrangesMethod`` or a sympy
 :func:`equations_of_motion` takes what SymPy formed
 (:mod:`~multibody.formulation.formed`) or forms it
 (:mod:`~multibody.formulation.description`, :mod:`~multibody.formulation.kane`,
-:mod:`~multibody.formulation.program`). It may import :mod:`multibody.equations`
+:mod:`~multibody.formulation.program`; for trees, the accelerations themselves in
+O(n): :mod:`~multibody.formulation.articulated`). It may import :mod:`multibody.equations`
 (the container it fills), :mod:`multibody.errors`, :mod:`multibody.progress` and
 SymPy, never what builds on the equations (codegen, integrators, the System); the
 container imports none of it.
@@ -18,7 +19,9 @@ Kane's equations as a straight-line program of small expressions
 (:mod:`multibody.formulation.kane`): its cost and the generated code grow
 with the number of bodies, not with the size of SymPy's expanded
 expressions. The mass matrix and forcing are the ones ``kanes_equations()``
-gives, regrouped. A body frame needs no orientation of its own, only an
+gives, regrouped. For big trees (``formulation="auto"`` from
+:data:`ARTICULATED_FROM` speeds on, or ``"articulated"``) the articulated-body
+recursion forms ``u'`` itself instead, in O(n) (``M = 1``, ``f = u'``). A body frame needs no orientation of its own, only an
 angular velocity (the Whipple bicycle's wheels); its inertia may be written
 in another frame's basis. What the program path does not handle (auxiliary
 speeds, a mass or an inertia that changes with time, a vector written in a
