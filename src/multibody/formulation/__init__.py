@@ -11,21 +11,21 @@ O(n): :mod:`~multibody.formulation.articulated`). It may import :mod:`multibody.
 SymPy, never what builds on the equations (codegen, integrators, the System); the
 container imports none of it.
 
-multibody forms the equations of motion itself, for models of any size.
-Give :class:`multibody.System` a ``KanesMethod`` whose ``kanes_equations()``
-has not been called (with ``bodies=`` and ``loads=``), or a sympy ``System``
-whose ``form_eoms()`` has not been called, and :func:`form_equations` forms
-Kane's equations as a straight-line program of small expressions
-(:mod:`multibody.formulation.kane`): its cost and the generated code grow
-with the number of bodies, not with the size of SymPy's expanded
-expressions. The mass matrix and forcing are the ones ``kanes_equations()``
-gives, regrouped. For big trees (``formulation="auto"`` from
-:data:`ARTICULATED_FROM` speeds on, or ``"articulated"``) the articulated-body
-recursion forms ``u'`` itself instead, in O(n) (``M = 1``, ``f = u'``). A body frame needs no orientation of its own, only an
-angular velocity (the Whipple bicycle's wheels); its inertia may be written
-in another frame's basis. What the program path does not handle (auxiliary
-speeds, a mass or an inertia that changes with time, a vector written in a
-frame with no orientation) is formed by SymPy instead, with a
+multibody forms the equations of motion itself, for models of any size. Give
+:class:`multibody.System` a ``KanesMethod`` whose ``kanes_equations()`` has not
+been called (with ``bodies=`` and ``loads=``), or a sympy ``System`` whose
+``form_eoms()`` has not been called, and :func:`form_equations` forms Kane's
+equations as a straight-line program of small expressions
+(:mod:`multibody.formulation.kane`): its cost and the generated code grow with
+the number of bodies, not with the size of SymPy's expanded expressions. The
+mass matrix and forcing are the ones ``kanes_equations()`` gives, regrouped.
+For big trees (``formulation="auto"`` from :data:`ARTICULATED_FROM` speeds on,
+or ``"articulated"``) the articulated-body recursion forms ``u'`` itself
+instead, in O(n) (``M = 1``, ``f = u'``). A body frame needs no orientation of
+its own, only an angular velocity (the Whipple bicycle's wheels); its inertia
+may be written in another frame's basis. What the program path does not handle
+(auxiliary speeds, a mass or an inertia that changes with time, a vector
+written in a frame with no orientation) is formed by SymPy instead, with a
 :class:`FormulationWarning` saying why; a sympy ``System`` with no kinematic
 equations (speeds that are the ``q'``) by SymPy's ``LagrangesMethod``. Where
 SymPy cannot form it either, the error says what multibody needed.
