@@ -185,7 +185,8 @@ class EquationsOfMotion:
 
     def expressions(self) -> list[sm.Expr]:
         """Every scalar expression: kinematics, then ``M`` row-major, then ``f``."""
-        return list(self.kinematics) + list(self.mass_matrix) + list(self.forcing)
+        # flat(): list(Matrix) reads entry by entry (7 s for a 1001 x 1001 M).
+        return list(self.kinematics) + self.mass_matrix.flat() + list(self.forcing)
 
     @cached_property
     def intermediates(self) -> frozenset:

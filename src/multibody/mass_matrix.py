@@ -86,13 +86,14 @@ def singular_unknowns(eom: EquationsOfMotion) -> tuple[list[str], bool]:
     M = eom.mass_matrix
     n = M.shape[0]
     names = _unknown_names(eom)
-    if n == 0:
+    if n == 0 or sm.eye(n) == M:    # the identity (the articulated path's): regular
         return [], True
-    zero = [i for i in range(n)
-            if all(M[i, j] == 0 for j in range(n)) and all(M[j, i] == 0 for j in range(n))]
+    flat = M.flat()                 # one list: M[i, j] costs microseconds each
+    zero = [i for i in range(n) if all(flat[i * n + j] == 0 for j in range(n))
+            and all(flat[j * n + i] == 0 for j in range(n))]
     if zero:
         return [names[i] for i in zero], True
-    expressions = [e for _, e in eom.program] + list(M)
+    expressions = [e for _, e in eom.program] + flat
     if not _nodes_within(expressions, NUMERIC_NODES):
         return [], True
     null = None

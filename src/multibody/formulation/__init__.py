@@ -188,8 +188,9 @@ def form_equations(eom_method, bodies=None, loads=None,
                       f"not multibody, because {why} (slow for big models)",
                       FormulationWarning, stacklevel=outside_multibody())
         return equations_of_motion(desc.fallback())
+    mass = sm.eye(len(desc.u)) if formed.mass_matrix is None else sm.Matrix(formed.mass_matrix)
     return EquationsOfMotion(desc.q, desc.u, sm.Matrix(formed.kinematics),
-                             sm.Matrix(formed.mass_matrix), sm.Matrix(formed.forcing),
+                             mass, sm.Matrix(formed.forcing),
                              program=tuple(formed.program),
                              **(kane_constraints(desc.kane) if desc.kane else {}))
 

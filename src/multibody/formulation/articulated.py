@@ -307,6 +307,4 @@ def form_articulated(desc: Description, progress=None) -> Formed:
         udot = _articulated(former, _groups(former))
     finally:
         sys.setrecursionlimit(limit)
-    n = len(udot)
-    identity = [[sm.Integer(int(i == j)) for j in range(n)] for i in range(n)]
-    return finished(desc, former, identity, udot)
+    return finished(desc, former, None, udot)       # M = 1: never n^2 entries of it

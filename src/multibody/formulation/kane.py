@@ -56,7 +56,7 @@ class Formed:
     """The program and its outputs, in the model's own symbols."""
 
     kinematics: list
-    mass_matrix: list          # rows
+    mass_matrix: list | None   # rows; None: the identity (the articulated path's f is u')
     forcing: list
     program: list = field(default_factory=list)
 
@@ -647,7 +647,7 @@ def finished(desc: Description, former: _Former, mass, forcing) -> Formed:
     # never meets a partial velocity) would otherwise bring in constants that
     # the equations do not contain.
     needed = set()
-    for e in [*former.kin, *[x for row in mass for x in row], *forcing]:
+    for e in [*former.kin, *[x for row in mass or () for x in row], *forcing]:
         needed |= e.free_symbols
     live = []
     for symbol, expr in reversed(former.prog.assignments):
@@ -657,5 +657,6 @@ def finished(desc: Description, former: _Former, mass, forcing) -> Formed:
     live.reverse()
     program = [(s, e.xreplace(back)) for s, e in live]
     return Formed(kinematics=[k.xreplace(back) for k in former.kin],
-                  mass_matrix=[[e.xreplace(back) for e in row] for row in mass],
+                  mass_matrix=None if mass is None else [[e.xreplace(back) for e in row]
+                                                         for row in mass],
                   forcing=[e.xreplace(back) for e in forcing], program=program)
