@@ -279,7 +279,7 @@ def _articulated(former: _Former, groups: list[_Group]) -> list:
 
 
 def form_articulated(desc: Description, progress=None) -> Formed:
-    """``u'`` of ``desc`` in O(n) as a program, with ``M = 1`` and ``f = u'`` (see the module doc).
+    """``u'`` of ``desc`` in O(n) as a program: ``M = 1`` (``mass_matrix`` None), ``f = u'``.
 
     Raises
     ------
@@ -287,6 +287,14 @@ def form_articulated(desc: Description, progress=None) -> Formed:
         Where the recursion does not apply (the caller forms ``M`` and ``f``).
     ModelError
         For a body or load the kinematics cannot reach.
+
+    Examples
+    --------
+    >>> from multibody.formulation.description import describe
+    >>> from multibody.models.n_link_pendulum_on_cart import derive
+    >>> formed = form_articulated(describe(derive(2).system))
+    >>> formed.mass_matrix is None, len(formed.forcing)      # M = 1, f = [u0', u1', u2']
+    (True, 3)
     """
     kane = desc.kane
     if desc.n_dep or (kane is not None and (len(getattr(kane, "_f_h", None) or ())
