@@ -119,8 +119,9 @@ def prepare(equations: EquationsOfMotion, flat: list[sm.Expr],
         full[i][j] = e
         if symmetric:
             full[j][i] = e
-    identity = symmetric and all(full[i][j] == (1 if i == j else 0)
-                                 for i in range(n_m) for j in range(i + 1))
+    # Only for a program: its C (program_c) is what leaves M unwritten.
+    identity = bool(program or eom.program) and symmetric and all(
+        full[i][j] == (1 if i == j else 0) for i in range(n_m) for j in range(i + 1))
     return Prepared(exprs[:n_q], full, exprs[n_q + len(cells):], constants, symmetric,
                     program, identity=identity)
 
