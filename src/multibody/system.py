@@ -14,6 +14,7 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import sympy as sm
 
 from . import model_numbers as numbers
 from . import pydy_api
@@ -77,6 +78,11 @@ class System:
     bodies, loads : list, optional
         Only with a KanesMethod not formed yet: what ``kanes_equations(bodies,
         loads)`` would take (default: those given to the KanesMethod).
+    formulation : {'auto', 'articulated', 'dense'}, default 'auto'
+        Only for a model multibody forms: the dense mass matrix and forcing,
+        or the accelerations by the O(n) articulated-body recursion (trees
+        of joints, no constraints), or (``'auto'``) the recursion for big
+        trees (:func:`multibody.formulation.form_equations`).
 
     The parameters are in PyDy's order. The dictionaries are the System's own
     (copied from what you give, never shared with your dict) and live:
@@ -124,11 +130,12 @@ class System:
                  specifieds: Mapping | None = None, ode_solver: Callable | None = None,
                  initial_conditions: Mapping | None = None, times: Any = None,
                  backend: str = "auto", outputs: Mapping | None = None, *, bodies: Any = None,
-                 loads: Any = None) -> None:
+                 loads: Any = None, formulation: str = "auto") -> None:
         self._backend = check_backend(backend)
         self._eom_method = eom_method
-        self._equations = equations_of_motion(eom_method, bodies, loads)
+        self._equations = equations_of_motion(eom_method, bodies, loads, formulation)
         self._formed, self._compliant, self._contact_outputs = self._equations, (), ()
+        self._forming = (bodies, loads)       # for the dense form compliant contacts need
         numbers.require_distinct_names(self._equations.states)
         check_mass_matrix(self._equations)    # a speed with no inertia: said now, by name
         self._engines: dict[tuple, Engine] = {}
@@ -190,6 +197,7 @@ class System:
         for name, default in (("_formed", self._equations), ("_compliant", ()),
                               ("_contact_outputs", ())):
             self.__dict__.setdefault(name, default)     # a System pickled before contacts
+        self.__dict__.setdefault("_forming", (None, None))
         self._evaluate_ode_function = None
         self._outputs = numbers.checked_outputs(self._equations, state["_outputs"])
         if self._times is not None:
@@ -358,8 +366,13 @@ class System:
         """The equations formed without contacts, with these compliant contacts' loads."""
         from .contact.compliant import contact_outputs, with_contacts
 
-        equations = with_contacts(self._eom_method, self._formed, list(contacts))
-        added = contact_outputs(self._eom_method, self._formed, list(contacts))
+        formed = self._formed
+        if contacts and formed.program and formed.mass_matrix == sm.eye(len(formed.speeds)):
+            # the articulated-body recursion's f is u' itself (M = 1): the contacts'
+            # generalized forces need Kane's M and f, so these equations are formed dense
+            formed = equations_of_motion(self._eom_method, *self._forming, "dense")
+        equations = with_contacts(self._eom_method, formed, list(contacts))
+        added = contact_outputs(self._eom_method, formed, list(contacts))
         kept = {n: e for n, e in self._outputs.items() if n not in self._contact_outputs}
         self._equations, self._compliant, self._contact_outputs = equations, contacts, \
             tuple(added)

@@ -62,3 +62,31 @@ def test_a_refused_list_leaves_the_contacts_as_they_were():
     with pytest.raises(InputError, match="named 'floor'"):
         sys.contacts = [before[0], before[0]]
     assert sys.contacts == before
+
+
+def test_a_compliant_contact_on_an_articulated_chain_is_added_to_its_dense_equations():
+    # the recursion's f is u' (M = 1): the contact's Jᵀ F needs the dense M and f
+    import warnings
+
+    from multibody.models.n_link_pendulum_on_cart import derive as derive_n_link
+
+    def chain(formulation):
+        model = derive_n_link(3)
+        constants = {**dict.fromkeys(model.m, 0.5), **dict.fromkeys(model.l[1:], 0.5),
+                     model.g: 9.81}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            sys = System(model.system, constants=constants, specifieds={model.F: 0.0},
+                         formulation=formulation)
+        tip = model.points[-1]
+        floor = model.O.locatenew("floor", -1.2 * model.N.y)
+        sys.contacts = [Contact(tip, plane=(floor, model.N.y), stiffness=1e4, damping=10.0)]
+        return sys
+
+    articulated, dense = chain("articulated"), chain("dense")
+    x = np.array([0.1, 0.2, -0.1, 0.05, 0.0, 1.0, -0.5, 0.2])   # the tip below the floor
+    assert articulated.outputs[f"{articulated.contacts[0].name}_penetration"] is not None
+    assert np.allclose(articulated.rhs(x, 0.0), dense.rhs(x, 0.0), rtol=1e-12, atol=1e-12)
+    free = chain("dense")
+    free.contacts = []
+    assert np.abs(dense.rhs(x, 0.0) - free.rhs(x, 0.0)).max() > 1.0     # the floor pushes

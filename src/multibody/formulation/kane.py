@@ -45,7 +45,7 @@ from ..errors import ModelError
 from .description import Description, NotOriented, Unsupported, load_name
 from .program import ZERO3, Program, add3, cross3, dot3, matvec3, scale3
 
-__all__ = ["form_program", "Formed"]
+__all__ = ["Formed", "finished", "form_program"]
 
 _ONE, _ZERO = sm.Integer(1), sm.Integer(0)
 _IDENTITY = ((_ONE, _ZERO, _ZERO), (_ZERO, _ONE, _ZERO), (_ZERO, _ZERO, _ONE))
@@ -56,7 +56,7 @@ class Formed:
     """The program and its outputs, in the model's own symbols."""
 
     kinematics: list
-    mass_matrix: list          # rows
+    mass_matrix: list | None   # rows; None: the identity (the articulated path's f is u')
     forcing: list
     program: list = field(default_factory=list)
 
@@ -71,6 +71,17 @@ def _size(pieces: dict) -> int:
     return n
 
 
+def _ang_vel(frame, N):
+    """``frame.ang_vel_in(N)``, read directly where it was set in N.
+
+    SymPy searches the whole frame graph first (O(n) per call, O(n^2) over
+    a chain of frames all oriented in N); the direct entry is what that
+    search returns when there is one.
+    """
+    direct = getattr(frame, "_ang_vel_dict", {}).get(N)
+    return direct if direct is not None else frame.ang_vel_in(N)
+
+
 def _pieces(vector) -> dict:
     """``{frame: (c0, c1, c2)}``: a SymPy Vector as SymPy stores it."""
     if vector == 0 or not isinstance(vector, me.Vector):
@@ -79,7 +90,11 @@ def _pieces(vector) -> dict:
         raise TypeError(f"{vector!r} is not a sympy.physics.vector.Vector")
     out = {}
     for matrix, frame in vector.args:
-        comps = tuple(matrix)
+        rep = getattr(matrix, "_rep", None)
+        # The DomainMatrix's own list: SymPy's per-entry __getitem__ made
+        # this O(n^2) walk over a chain's velocities the forming's bulk.
+        comps = tuple(rep.to_list_flat()) if rep is not None and rep.domain.is_EXRAW \
+            else tuple(matrix)
         if any(c != 0 for c in comps):
             out[frame] = comps
     return out
@@ -108,8 +123,12 @@ class _Node:
 
 
 class _Former:
-    def __init__(self, desc: Description, progress):
+    def __init__(self, desc: Description, progress, prefixes: bool = True):
         self.d = desc
+        # The partials of whole vectors (node.prefix), for assemble's M: the
+        # articulated recursion needs only the increments' (O(n^2) over a chain).
+        self.prefixes = prefixes
+        self._pieces_memo: dict[int, tuple] = {}     # id(vector) -> (vector, pieces, size)
         self.progress = progress
         self.N = desc.frame
         self.prog = Program(desc.prefix + "z")
@@ -245,23 +264,30 @@ class _Former:
                 if other is N:
                     continue
                 try:
-                    yield other.ang_vel_in(N), other
+                    yield _ang_vel(other, N), other
                 except ValueError:
                     continue
 
+    def _sized_pieces(self, vector) -> tuple[dict, int]:
+        """:func:`_pieces` and :func:`_size` of ``vector``, once per vector object."""
+        found = self._pieces_memo.get(id(vector))
+        if found is None or found[0] is not vector:
+            pieces = _pieces(vector)
+            found = (vector, pieces, _size(pieces))   # the vector kept: its id stays its own
+            self._pieces_memo[id(vector)] = found
+        return found[1], found[2]
+
     def node(self, kind: str, vector, owner) -> _Node:
-        pieces = _pieces(vector)
+        pieces, size = self._sized_pieces(vector)
         key = frozenset(pieces.items())
         tree = self._trees[kind]
         found = tree.get(key)
         if found is not None:
             return found
-        size = _size(pieces)
         best, best_size = None, size
         if size > 1:
             for other, other_owner in self._candidates(kind, owner):
-                other_pieces = _pieces(other)
-                other_size = _size(other_pieces)
+                other_pieces, other_size = self._sized_pieces(other)
                 if other_size == 0 or other_size >= size:
                     continue
                 delta = {}
@@ -304,6 +330,8 @@ class _Former:
                 dc = tuple(x.diff(speeds[r]) for x in c)
                 cols[r] = add3(cols.get(r, ZERO3), matvec3(rot, dc))
         node.cols = {r: self.prog.emit3(v) for r, v in sorted(cols.items())}
+        if not self.prefixes:
+            return
         prefix = dict(node.parent.prefix) if node.parent is not None else {}
         for r, col in node.cols.items():
             prefix[r] = self.prog.emit3(add3(prefix[r], col)) if r in prefix else col
@@ -330,7 +358,7 @@ class _Former:
         if frame is self.N:
             return ZERO3
         try:
-            w = frame.ang_vel_in(self.N)
+            w = _ang_vel(frame, self.N)
         except ValueError as error:
             raise ModelError(f"the frame {frame} has no angular velocity in {self.N}: "
                              f"{error}") from None
@@ -412,7 +440,7 @@ class _Former:
             return
         frame = body.frame
         try:
-            w = frame.ang_vel_in(N)
+            w = _ang_vel(frame, N)
         except ValueError:
             raise ModelError(
                 f"body {name}: its frame {frame} has no angular velocity in {N} "
@@ -443,7 +471,7 @@ class _Former:
         what = load_name(index, where)
         if isinstance(where, me.ReferenceFrame):
             try:
-                w = where.ang_vel_in(N)
+                w = _ang_vel(where, N)
             except ValueError:
                 raise ModelError(f"{what}: the frame {where} has no angular velocity in "
                                  f"{N}") from None
@@ -609,12 +637,17 @@ def form_program(desc: Description, progress=None) -> Formed:
         mass, forcing = former.assemble()
     finally:
         sys.setrecursionlimit(limit)
+    return finished(desc, former, mass, forcing)
+
+
+def finished(desc: Description, former: _Former, mass, forcing) -> Formed:
+    """The :class:`Formed` of ``mass`` and ``forcing``: only the program they use, turned back."""
     back = desc.back
     # Only what the outputs use: values computed on the way (an inertia that
     # never meets a partial velocity) would otherwise bring in constants that
     # the equations do not contain.
     needed = set()
-    for e in [*former.kin, *[x for row in mass for x in row], *forcing]:
+    for e in [*former.kin, *[x for row in mass or () for x in row], *forcing]:
         needed |= e.free_symbols
     live = []
     for symbol, expr in reversed(former.prog.assignments):
@@ -624,5 +657,6 @@ def form_program(desc: Description, progress=None) -> Formed:
     live.reverse()
     program = [(s, e.xreplace(back)) for s, e in live]
     return Formed(kinematics=[k.xreplace(back) for k in former.kin],
-                  mass_matrix=[[e.xreplace(back) for e in row] for row in mass],
+                  mass_matrix=None if mass is None else [[e.xreplace(back) for e in row]
+                                                         for row in mass],
                   forcing=[e.xreplace(back) for e in forcing], program=program)
