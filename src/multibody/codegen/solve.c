@@ -12,10 +12,13 @@
  * constants only (once per integration); mb_eval fills q' (kin), the mass
  * matrix M (row-major; only the lower triangle when MB_SYMMETRIC) and the
  * forcing f.  Kane's mass matrix of a holonomic
- * system is symmetric positive definite, so Cholesky (n^3/6 multiply-adds,
- * no pivot search) is tried first; if a pivot is not positive (indefinite
- * matrices, e.g. Lagrange multipliers) we fall back to LU with partial
- * pivoting, which also handles non-symmetric M.
+ * system is symmetric positive definite, so the square-root-free Cholesky
+ * M = L D L^T (n^3/6 multiply-adds, no pivot search) is tried first; if a
+ * pivot is not positive (indefinite matrices, e.g. Lagrange multipliers) we
+ * fall back to LU with partial pivoting, which also handles non-symmetric M.
+ * L D L^T rather than L L^T: no square roots, and the factor keeps 1/d, so
+ * a solve has no division at all (for the seed's 3 x 3 M the chain of
+ * dependent square roots and divisions of L L^T was half the right-hand side).
  *
  * Stack use: each evaluation keeps M and its factor (2 MB_NM^2 doubles) on
  * the stack, the Jacobian also MB_NM x MB_NX derivatives: about 35 kB for a
@@ -30,9 +33,11 @@
 #define MB_NXA (MB_NX > 0 ? MB_NX : 1)
 #define MB_NKA (MB_NK > 0 ? MB_NK : 1)
 
-/* A factorization of M: Cholesky L (lower, row-major) or LU with pivots. */
+/* A factorization of M: L D L^T (L unit lower, row-major, below the diagonal
+ * of a; inv_d = 1/D) or LU with pivots. */
 typedef struct {
     double a[MB_NMA * MB_NMA];
+    double inv_d[MB_NMA];
     int piv[MB_NMA];
     int cholesky;
 } mb_factor;
@@ -52,21 +57,21 @@ static inline double mb_dot(const double *a, const double *b, int n)
     return (s0 + s1) + (s2 + s3);
 }
 
-/* 0 on success, -1 if M is not (numerically) positive definite. */
-static int mb_cholesky(const double *m, double *l)
+/* M = L D L^T, row by row: l gets L below its diagonal, inv_d the 1/D.
+ * 0 on success, -1 if M is not (numerically) positive definite. */
+static int mb_ldlt(const double *m, double *l, double *inv_d)
 {
     const int n = MB_NM;
-    for (int j = 0; j < n; ++j) {
-        const double *lj = l + j * n;
-        double d = m[j * n + j] - mb_dot(lj, lj, j);
-        if (!(d > 0.0) || !isfinite(d)) return -1;
-        d = sqrt(d);
-        l[j * n + j] = d;
-        const double inv = 1.0 / d;
-        for (int i = j + 1; i < n; ++i) {
-            const double *li = l + i * n;
-            l[i * n + j] = (m[i * n + j] - mb_dot(li, lj, j)) * inv;
+    double w[MB_NMA];   /* row i of L D (L times the pivots), as it is computed */
+    for (int i = 0; i < n; ++i) {
+        double *li = l + i * n;
+        for (int j = 0; j < i; ++j) {
+            w[j] = m[i * n + j] - mb_dot(w, l + j * n, j);
+            li[j] = w[j] * inv_d[j];
         }
+        const double d = m[i * n + i] - mb_dot(w, li, i);
+        if (!(d > 0.0) || !isfinite(d)) return -1;
+        inv_d[i] = 1.0 / d;
     }
     return 0;
 }
@@ -120,7 +125,7 @@ static void mb_lu_solve(const double *a, const int *piv, int n, double *b)
 static int mb_factorize(double *m, mb_factor *fac)
 {
 #if MB_SYMMETRIC
-    if (mb_cholesky(m, fac->a) == 0) { fac->cholesky = 1; return 0; }
+    if (mb_ldlt(m, fac->a, fac->inv_d) == 0) { fac->cholesky = 1; return 0; }
     /* Not positive definite: mirror the lower triangle for LU. */
     for (int i = 0; i < MB_NM; ++i)
         for (int j = i + 1; j < MB_NM; ++j) m[i * MB_NM + j] = m[j * MB_NM + i];
@@ -137,11 +142,12 @@ static void mb_solve(const mb_factor *fac, double *b)
     const double *a = fac->a;
     if (fac->cholesky) {
         for (int i = 0; i < n; ++i)              /* L y = b */
-            b[i] = (b[i] - mb_dot(a + i * n, b, i)) / a[i * n + i];
-        for (int i = n - 1; i >= 0; --i) {       /* L^T w = y */
+            b[i] -= mb_dot(a + i * n, b, i);
+        for (int i = 0; i < n; ++i) b[i] *= fac->inv_d[i];   /* D z = y */
+        for (int i = n - 1; i >= 0; --i) {       /* L^T w = z */
             double s = b[i];
             for (int k = i + 1; k < n; ++k) s -= a[k * n + i] * b[k];
-            b[i] = s / a[i * n + i];
+            b[i] = s;
         }
         return;
     }
