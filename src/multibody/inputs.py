@@ -295,10 +295,17 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
                           (symbol_name(symbol),), states, time, x0, t0, t_end, trace)
             given.add(symbol)
     _derive_prescribed(plan, given, symbols, states, time)
+    # Equal numbers are one parameter across the inputs: the seed's
+    # 5 sin(2 pi t), 10 cos(2 pi t) then compile to one sincos of one argument
+    # (two separate calls were a fifth of the seed's run). A number changed
+    # later so that it equals another, or no longer does, compiles once more.
+    shared: dict[float, sm.Symbol] = {}
     for slot in sorted(plan.expressions):
         template, numbers = _parametrized(plan.expressions[slot], f"r{slot}")
-        plan.expressions[slot] = template
-        plan.parameters.update(numbers)
+        same = {symbol: shared.setdefault(value, symbol) for symbol, value in numbers.items()}
+        renamed = {a: b for a, b in same.items() if a != b}
+        plan.expressions[slot] = template.xreplace(renamed) if renamed else template
+        plan.parameters.update((b, numbers[a]) for a, b in same.items() if a == b)
     plan.missing = tuple(s for s in symbols if s not in given)
     return plan
 

@@ -142,29 +142,23 @@ static double dp8_step(mb_ctx *c, mb_work *w, double t, double h, double rtol, d
     const int n = w->n;
     double *k = w->k;
     for (int s = 1; s < 12; ++s) {
-        for (int i = 0; i < n; ++i) {
-            double acc = 0.0;
-            for (int j = 0; j < s; ++j) acc += dp8_a[s][j] * k[j * n + i];
-            w->ytmp[i] = w->y[i] + h * acc;
-        }
+        dp8_row(s, k, w->ytmp);   /* the stage sums are generated (tableaux.py) */
+        for (int i = 0; i < n; ++i) w->ytmp[i] = w->y[i] + h * w->ytmp[i];
         const int st = mb_f(c, t + dp8_c[s] * h, w->ytmp, k + s * n);
         if (st == MB_ERR_CALLBACK) { *stop = st; return -1.0; }
         if (st) return INFINITY;
     }
     memcpy(w->ysti, w->ytmp, sizeof(double) * n);  /* stage 11, c = 1: for the stiffness test */
     double e5 = 0.0, e3 = 0.0;
+    double *a3 = w->err_scale, *a5 = k + 16 * n;   /* scratch: err_scale, k row 16 */
+    dp8_sum_b(k, w->y1);
+    dp8_sum_e3(k, a3);
+    dp8_sum_e5(k, a5);
     for (int i = 0; i < n; ++i) {
-        double acc = 0.0, a3 = 0.0, a5 = 0.0;
-        for (int j = 0; j < 12; ++j) {
-            const double kj = k[j * n + i];
-            acc += dp8_b[j] * kj;
-            a3 += dp8_e3[j] * kj;
-            a5 += dp8_e5[j] * kj;
-        }
-        w->y1[i] = w->y[i] + h * acc;
+        w->y1[i] = w->y[i] + h * w->y1[i];
         const double sc = atol + rtol * fmax(fabs(w->y[i]), fabs(w->y1[i]));
-        e3 += (a3 / sc) * (a3 / sc);
-        e5 += (a5 / sc) * (a5 / sc);
+        e3 += (a3[i] / sc) * (a3[i] / sc);
+        e5 += (a5[i] / sc) * (a5[i] / sc);
     }
     if (!isfinite(e3) || !isfinite(e5)) return INFINITY;
     for (int i = 0; i < n; ++i)   /* an infinite y1 can give e5 = 0: not accepted */
@@ -181,25 +175,19 @@ static int dp8_dense_prepare(mb_ctx *c, mb_work *w, double t, double h)
     const int n = w->n;
     double *k = w->k;
     for (int s = 13; s < 16; ++s) {
-        for (int i = 0; i < n; ++i) {
-            double acc = 0.0;
-            for (int j = 0; j < s; ++j) acc += dp8_a[s][j] * k[j * n + i];
-            w->ytmp[i] = w->y[i] + h * acc;
-        }
+        dp8_row(s, k, w->ytmp);
+        for (int i = 0; i < n; ++i) w->ytmp[i] = w->y[i] + h * w->ytmp[i];
         const int st = mb_f(c, t + dp8_c[s] * h, w->ytmp, k + s * n);
         if (st) return st;
     }
     double *F = w->dense;
+    for (int r = 0; r < 4; ++r) dp8_sum_d(r, k, F + (3 + r) * n);
     for (int i = 0; i < n; ++i) {
         const double dy = w->y1[i] - w->y[i];
         F[i] = dy;
         F[n + i] = h * k[i] - dy;
         F[2 * n + i] = 2.0 * dy - h * (k[12 * n + i] + k[i]);
-        for (int r = 0; r < 4; ++r) {
-            double acc = 0.0;
-            for (int j = 0; j < 16; ++j) acc += dp8_d[r][j] * k[j * n + i];
-            F[(3 + r) * n + i] = h * acc;
-        }
+        for (int r = 3; r < 7; ++r) F[r * n + i] *= h;
     }
     return 0;
 }

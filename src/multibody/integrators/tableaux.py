@@ -41,9 +41,46 @@ def _array(name: str, values: tuple) -> str:
     return f"static const double {name}{dims} = {{\n    {body}}};\n"
 
 
+def _sum(coefficients: tuple) -> str:
+    """``c_0 k_0[i] + c_1 k_1[i] + ...`` over the nonzero coefficients, in their order."""
+    terms = [f"{float(c)!r} * k[{j} * MB_NX + i]" for j, c in enumerate(coefficients) if c != 0]
+    return " + ".join(terms) if terms else "0.0"
+
+
+def _combinations() -> str:
+    """The stage sums of DOP853 as C, one unrolled expression per row of its tables.
+
+    ``dp8_row(row, k, acc)`` sets ``acc = sum_j A[row][j] k_j``; ``dp8_sum_b``,
+    ``_e3``, ``_e5`` and ``dp8_sum_d(r, ...)`` do the same for the weights, the
+    error estimates and the dense output. The coefficients are literals and the
+    zero ones are left out (half of them), and each component is its own
+    expression over the state's size (MB_NX, known here), which the compiler
+    unrolls and vectorizes: a loop over the table inside one over the
+    components cost as much as the seed's right-hand side. The terms are summed
+    in the order of the table, as that loop did, so the results are the same.
+    """
+    def body(rows: list[tuple[int, tuple]]) -> str:
+        cases = "".join(f"    case {r}: for (int i = 0; i < MB_NX; ++i) acc[i] = {_sum(c)}; "
+                        "break;\n" for r, c in rows)
+        return f"    switch (row) {{\n{cases}    default: break;\n    }}\n"
+
+    def one(name: str, coefficients: tuple) -> str:
+        return (f"static inline void {name}(const double *k, double *acc)\n{{\n"
+                f"    for (int i = 0; i < MB_NX; ++i) acc[i] = {_sum(coefficients)};\n}}\n")
+
+    return "".join([
+        "static inline void dp8_row(int row, const double *k, double *acc)\n{\n",
+        body([(r, k.A[r][:r]) for r in range(1, len(k.A))]), "}\n",
+        one("dp8_sum_b", k.B), one("dp8_sum_e3", k.E3), one("dp8_sum_e5", k.E5),
+        "static inline void dp8_sum_d(int row, const double *k, double *acc)\n{\n",
+        body(list(enumerate(k.D))), "}\n",
+    ])
+
+
 @lru_cache(maxsize=1)
 def dop853_tables() -> str:
-    """C definitions of ``dp8_c``, ``dp8_a``, ``dp8_b``, ``dp8_e3``, ``dp8_e5``, ``dp8_d``.
+    """C definitions of ``dp8_c``, ``dp8_a``, ``dp8_b``, ``dp8_e3``, ``dp8_e5``, ``dp8_d``,
+    and the stage sums over them (``dp8_row``, ``dp8_sum_*``; see :func:`_combinations`).
 
     ``repr`` of a float round-trips exactly, so the C doubles equal SciPy's.
     """
@@ -55,6 +92,7 @@ def dop853_tables() -> str:
         _array("dp8_e3", k.E3),
         _array("dp8_e5", k.E5),
         _array("dp8_d", k.D),
+        _combinations(),
     ])
 
 
