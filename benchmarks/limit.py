@@ -134,26 +134,6 @@ def main(argv=None) -> int:
     stats = dict(engine.last_stats)
     ours_error = float(np.abs(ours - reference).max())
 
-    # Python around the loop: each call's total minus its loop (best of N).
-    totals, loops = [], []
-    for _ in range(args.repeats):
-        start = time.perf_counter()
-        system.integrate()
-        totals.append(time.perf_counter() - start)
-        loops.append(engine.last_stats["wall"])
-    totals_a, loops_a = np.array(totals), np.array(loops)
-    ours_time, loop_time = float(totals_a.min()), float(loops_a.min())
-    around = float((totals_a - loops_a).min())
-
-    ours_rows = []
-    for tol in TOLERANCES:
-        x = system.integrate(rtol=float(tol), atol=float(tol))
-        method = engine.last_stats["method"]
-        nfe = engine.last_stats["evaluations"]
-        seconds = best_of(lambda t=float(tol): system.integrate(rtol=t, atol=t),
-                          max(args.repeats // 4, 5))
-        ours_rows.append((tol, method, nfe, float(np.abs(x - reference).max()), seconds))
-
     compiler = shutil.which("cc") or shutil.which("gcc")
     if compiler is None:
         raise SystemExit("no C compiler (cc or gcc) on PATH")
@@ -175,11 +155,33 @@ def main(argv=None) -> int:
         for tol in TOLERANCES:
             if lib.limit_integrate(*args_c, float(tol), float(tol), _ptr(counts)) != 0:
                 raise RuntimeError(f"limit_integrate failed at tolerance {tol:g}")
-            error = float(np.abs(out - reference).max())
-            nfe = int(counts[0])
-            seconds = best_of(lambda t=float(tol): lib.limit_integrate(
-                *args_c, t, t, _ptr(counts)), args.repeats)
-            c_rows.append((tol, nfe, error, seconds))
+            c_rows.append([tol, int(counts[0]), float(np.abs(out - reference).max()), np.inf])
+
+        # Interleaved, so that both see the same load of a shared machine: per
+        # repetition one default integrate() (its total, and the loop's own wall
+        # time) and one hand-written run at each tolerance; best of N of each.
+        totals, loops = [], []
+        for _ in range(args.repeats):
+            start = time.perf_counter()
+            system.integrate()
+            totals.append(time.perf_counter() - start)
+            loops.append(engine.last_stats["wall"])
+            for row in c_rows:
+                start = time.perf_counter()
+                lib.limit_integrate(*args_c, row[0], row[0], _ptr(counts))
+                row[3] = min(row[3], time.perf_counter() - start)
+        totals_a, loops_a = np.array(totals), np.array(loops)
+        ours_time, loop_time = float(totals_a.min()), float(loops_a.min())
+        around = float((totals_a - loops_a).min())
+
+        ours_rows = []
+        for tol in TOLERANCES:
+            x = system.integrate(rtol=float(tol), atol=float(tol))
+            method = engine.last_stats["method"]
+            nfe = engine.last_stats["evaluations"]
+            seconds = best_of(lambda t=float(tol): system.integrate(rtol=t, atol=t),
+                              max(args.repeats // 4, 5))
+            ours_rows.append((tol, method, nfe, float(np.abs(x - reference).max()), seconds))
 
         # One right-hand side, generated against hand-written (same loop, same states).
         tstates = np.ascontiguousarray(times)

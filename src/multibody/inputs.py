@@ -31,6 +31,7 @@ returns an :class:`InputPlan` that the numerical backends consume.
 
 from __future__ import annotations
 
+import contextlib
 import numbers
 from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, field
@@ -46,7 +47,8 @@ from .keys import resolve_key
 from .parametrize import parametrize
 from .tracing import trace_callable
 
-__all__ = ["InputPlan", "check_keys", "expression_symbols", "parametrize", "resolve_inputs"]
+__all__ = ["InputPlan", "check_keys", "expression_symbols", "parametrize", "resolve_inputs",
+           "still_holds"]
 
 
 @dataclass
@@ -161,6 +163,16 @@ class InputPlan:
     callbacks: list[Callback] = field(default_factory=list)
     parameters: dict = field(default_factory=dict)
     missing: tuple = ()
+    #: ``(function, slots, names, traced expressions or None)`` for each user
+    #: function, as resolved (for :func:`still_holds`); None if the plan
+    #: depends on something :func:`still_holds` cannot see (a mutable value).
+    functions: list | None = field(default_factory=list)
+
+    def copy(self) -> InputPlan:
+        """A copy whose containers can be changed without changing this one."""
+        return InputPlan(self.symbols, self.constant.copy(), dict(self.expressions),
+                         list(self.callbacks), dict(self.parameters), self.missing,
+                         None if self.functions is None else list(self.functions))
 
     def values(self, x: np.ndarray, t: float) -> np.ndarray:
         """All input values at state ``x`` and time ``t`` (expression slots left 0)."""
@@ -180,11 +192,28 @@ def _parameter_names(function) -> tuple:
     """The names of ``function``'s first two parameters (``None`` where unknown)."""
     import inspect
 
+    # Remembered per function (its code and defaults): inspect.signature took
+    # a quarter of the Python around the seed's run.
+    code = getattr(function, "__code__", None)
+    key = (code, getattr(function, "__defaults__", None)) if code is not None else None
+    if key is not None:
+        with contextlib.suppress(TypeError):
+            names = _NAMES.get(key)
+            if names is not None:
+                return names
     try:
         parameters = list(inspect.signature(function).parameters)
     except (TypeError, ValueError):
         return None, None
-    return (tuple(parameters[:2]) + (None, None))[:2]
+    names = (tuple(parameters[:2]) + (None, None))[:2]
+    if key is not None and len(_NAMES) < 1024:
+        with contextlib.suppress(TypeError):
+            _NAMES[key] = names
+    return names
+
+
+#: (code, defaults) of a plain function -> its first two parameter names.
+_NAMES: dict = {}
 
 
 def _joined(names) -> str:
@@ -252,7 +281,10 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
         names = tuple(symbol_name(s) for s in group)
         if callable(value) and not isinstance(value, sm.Basic):
             _add_callable(plan, value, slots, names, states, time, x0, t0, t_end, trace)
-        elif _is_symbolic(value):
+            continue
+        if not isinstance(value, (sm.Basic, numbers.Number)):
+            plan.functions = None   # a list or an array can change in place, unseen
+        if _is_symbolic(value):
             exprs = (list(np.asarray(value, dtype=object).reshape(-1))
                      if isinstance(value, (list, tuple, sm.MatrixBase, np.ndarray)) else [value])
             if len(exprs) != len(group):
@@ -293,19 +325,13 @@ def resolve_inputs(specifieds: Mapping | None, symbols: tuple, states: tuple,
             # Its Python implementation is its value: called like a user's f(x, t).
             _add_callable(plan, _implemented_callable(symbol, states, time), (slot,),
                           (symbol_name(symbol),), states, time, x0, t0, t_end, trace)
+            plan.functions = None   # made anew at every call: never the same function
             given.add(symbol)
     _derive_prescribed(plan, given, symbols, states, time)
-    # Equal numbers are one parameter across the inputs: the seed's
-    # 5 sin(2 pi t), 10 cos(2 pi t) then compile to one sincos of one argument
-    # (two separate calls were a fifth of the seed's run). A number changed
-    # later so that it equals another, or no longer does, compiles once more.
-    shared: dict[float, sm.Symbol] = {}
-    for slot in sorted(plan.expressions):
-        template, numbers = _parametrized(plan.expressions[slot], f"r{slot}")
-        same = {symbol: shared.setdefault(value, symbol) for symbol, value in numbers.items()}
-        renamed = {a: b for a, b in same.items() if a != b}
-        plan.expressions[slot] = template.xreplace(renamed) if renamed else template
-        plan.parameters.update((b, numbers[a]) for a, b in same.items() if a == b)
+    if plan.expressions:   # equal numbers one parameter (see _parametrized_all)
+        templates, parameters = _parametrized_all(tuple(sorted(plan.expressions.items())))
+        plan.expressions.update(templates)
+        plan.parameters.update(parameters)
     plan.missing = tuple(s for s in symbols if s not in given)
     return plan
 
@@ -393,6 +419,26 @@ def _parametrized(expr: sm.Expr, prefix: str) -> tuple[sm.Expr, dict]:
     return parametrize(expr, prefix)
 
 
+@lru_cache(maxsize=256)
+def _parametrized_all(expressions: tuple) -> tuple[dict, dict]:
+    """``{slot: template}`` and ``{parameter: value}`` for ``((slot, expr), ...)``.
+
+    Equal numbers are one parameter across the inputs: the seed's
+    5 sin(2 pi t), 10 cos(2 pi t) then compile to one sincos of one argument
+    (two separate calls were a fifth of the seed's run). A number changed
+    later so that it equals another, or no longer does, compiles once more.
+    """
+    shared: dict[float, sm.Symbol] = {}
+    templates, parameters = {}, {}
+    for slot, expr in expressions:
+        template, found = _parametrized(expr, f"r{slot}")
+        same = {symbol: shared.setdefault(value, symbol) for symbol, value in found.items()}
+        renamed = {a: b for a, b in same.items() if a != b}
+        templates[slot] = template.xreplace(renamed) if renamed else template
+        parameters.update((b, found[a]) for a, b in same.items() if a == b)
+    return templates, parameters
+
+
 def _group(key) -> tuple:
     return tuple(key) if isinstance(key, tuple) else (key,)
 
@@ -439,10 +485,35 @@ def _add_callable(plan: InputPlan, function: Callable, slots: tuple, names: tupl
     # booleans as numbers, which a function's value must not be taken for.
     callback.check(x0, t0)
     traced = _traced(function, len(slots), states, time, x0, t0, t_end) if trace else None
+    if plan.functions is not None:
+        plan.functions.append((function, slots, names, traced))
     if traced is None:
         plan.callbacks.append(callback)
     else:
         plan.expressions.update(zip(slots, traced))
+
+
+def still_holds(plan: InputPlan, states: tuple, time, x0: np.ndarray, t0: float,
+                trace: bool, t_end: float | None) -> bool:
+    """Whether ``plan``, from :func:`resolve_inputs` with these arguments, still holds.
+
+    For a System whose inputs were not written to since (the caller knows
+    that from the stamps of its dicts): every user function is called again
+    as :func:`resolve_inputs` calls it (checked at ``(x0, t0)``, and traced
+    again if it was traced: a number it reads may have changed) and must give
+    the same plan. False for a plan that holds a value that can change
+    unseen (a NumPy array, a list) or an implemented function's input.
+    """
+    if plan.functions is None:
+        return False
+    for function, slots, names, traced in plan.functions:
+        Callback(function, slots, names).check(x0, t0)
+        again = _traced(function, len(slots), states, time, x0, t0, t_end) if trace else None
+        if (again is None) != (traced is None):
+            return False
+        if again is not None and any(a is not b and a != b for a, b in zip(again, traced)):
+            return False
+    return True
 
 
 def _implementation(symbol):

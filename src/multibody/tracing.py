@@ -41,6 +41,7 @@ never again during the integration. A function that must run at every step
 from __future__ import annotations
 
 import contextlib
+import math
 import operator
 import weakref
 from collections.abc import Callable, Sequence
@@ -260,14 +261,21 @@ def _expected(exprs: tuple, states: tuple, time, x0_bytes: bytes, t0: float,
 
 def _agrees(traced: np.ndarray, actual: np.ndarray) -> bool:
     """Shape ``(points, values)``: equal to RTOL relative, per value."""
-    if traced.shape != actual.shape or not np.all(np.isfinite(traced)):
+    if traced.shape != actual.shape:
+        return False
+    # In Python floats: a few points and values, where NumPy's per-call cost
+    # was most of the check that runs at every integrate().
+    rows_t, rows_a = traced.tolist(), actual.tolist()
+    if not all(math.isfinite(v) for row in rows_t for v in row):
         return False
     # Relative to each value, with a floor relative to the largest of that
     # output, so a value that crosses zero (a sine) is not held to an
     # impossible standard. No absolute floor: tiny values (noise of 1e-13)
-    # must agree as well as large ones.
-    floor = RTOL * np.max(np.abs(actual), axis=0, initial=0.0)
-    return bool(np.all(np.abs(traced - actual) <= RTOL * np.abs(actual) + floor))
+    # must agree as well as large ones. (A NaN in actual fails its own test.)
+    floors = [RTOL * max([0.0, *(abs(v) for v in column)]) for column in zip(*rows_a)]
+    return all(abs(t - a) <= RTOL * abs(a) + floor
+               for row_t, row_a in zip(rows_t, rows_a)
+               for t, a, floor in zip(row_t, row_a, floors))
 
 
 def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values: int,
@@ -392,7 +400,7 @@ def _verified(function, exprs, states, time, x0, t0, t_end, samples: int = N_SAM
                                dtype=float).reshape(-1)
         if any(a.shape != (len(exprs),) for a in actual):
             return False
-        if not np.array_equal(again, actual[0]):
+        if again.tolist() != actual[0].tolist():   # as np.array_equal: NaN is unequal
             return False
         return _agrees(traced, np.array(actual))
     except Exception:  # _Untraceable from _evaluate, or the function failing

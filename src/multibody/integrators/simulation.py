@@ -27,7 +27,7 @@ from ..codegen import Engine, build_engine
 from ..equations import EquationsOfMotion
 from ..errors import InputError, MissingConstantError, UnspecifiedInputWarning, outside_multibody
 from ..events import EventRun, expression_templates, prepare_events
-from ..inputs import InputPlan, resolve_inputs
+from ..inputs import InputPlan, resolve_inputs, still_holds
 from ..keys import names_of
 from ..model_numbers import (
     check_specified_keys,
@@ -116,6 +116,15 @@ def plan(system: System, x0: np.ndarray, t0: float, t_end: float | None
     check_specified_keys(system, system._specifieds)
     for what in ("constants", "initial_conditions"):
         recheck(system, what)
+    # Nothing written since the last plan at this point: its user functions are
+    # called again (still_holds) and the rest is reused. Half the Python around
+    # a small model's run was redoing this plan.
+    key = _plan_key(system, x0, t0, t_end)
+    memo = system.__dict__.get("_plan_memo")
+    if memo is not None and memo[0] == key and still_holds(
+            memo[1], tuple(system._equations.states), system._equations.time, x0, float(t0),
+            system.trace_inputs, t_end):
+        return memo[1].copy(), memo[2], memo[3].copy()
     constants = tuple(constants_symbols(system))
     missing = [s for s in constants if not dict.__contains__(system._constants, s)]
     if missing:
@@ -132,7 +141,17 @@ def plan(system: System, x0: np.ndarray, t0: float, t_end: float | None
     equations = system._equations_with[extra]
     values = {**plan.parameters, **system._constants}
     p = np.array([dict.__getitem__(values, s) for s in equations.constants], dtype=float)
+    system.__dict__["_plan_memo"] = (key, plan.copy(), equations, p.copy())
     return plan, equations, p
+
+
+def _plan_key(system: System, x0: np.ndarray, t0: float, t_end: float | None) -> tuple:
+    """What a plan depends on besides its user functions: the stamps of the dicts."""
+    outputs = system.__dict__.get("_outputs")
+    return (system._specifieds.stamp, system._constants.stamp,
+            None if outputs is None else outputs.stamp, id(system._equations),
+            bool(system.trace_inputs), np.asarray(x0, dtype=float).tobytes(), float(t0),
+            None if t_end is None else float(t_end))
 
 
 def start_plan(system: System
