@@ -219,10 +219,12 @@ def main(argv=None) -> int:
     ours_err = np.array([row[3] for row in ours_rows])
     ours_sec = np.array([row[4] for row in ours_rows])
     load = os.getloadavg()
+    stamp = time.strftime("%Y-%m-%d %H:%M UTC", time.gmtime())
+    curve = at_error(ours_err, ours_sec, ours_error)
     lines = [
-        f"Seed, one run against hand-written C, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}",
-        f"machine: {platform.machine()} {platform.processor() or ''} {os.cpu_count()} cores,"
-        f" load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}; best of {args.repeats}",
+        f"Seed, one run against hand-written C, {stamp}",
+        (f"machine: {platform.machine()} {platform.processor() or ''} {os.cpu_count()} cores,"
+         f" load average {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}; best of {args.repeats}"),
         "",
         "| run | tolerance | evaluations | max error vs tight reference | time |",
         "| --- | --- | --- | --- | --- |",
@@ -235,14 +237,15 @@ def main(argv=None) -> int:
               for tol, nfe, err, sec in c_rows]
     lines += [
         "",
-        f"multibody default: {ours_time * 1e3:.3f} ms, of which the C loop {loop_time * 1e3:.3f}"
-        f" ms; Python around the loop {around * 1e6:.1f} us (target <= 30 us)",
-        f"hand-written C at multibody's error ({ours_error:.2e}), interpolated: "
-        f"{c_time * 1e3:.3f} ms; **multibody / hand-written = {ratio:.2f}** (target <= 1.1)",
-        f"multibody's curve at the same error: {at_error(ours_err, ours_sec, ours_error) * 1e3:.3f}"
-        " ms (interpolated)",
-        f"one right-hand side (the reference's 500 states, best of {runs} x {calls} calls): "
-        f"generated {ns_mb:.1f} ns, hand-written {ns_limit:.1f} ns ({ns_mb / ns_limit:.2f}x)",
+        (f"multibody default: {ours_time * 1e3:.3f} ms, of which the C loop "
+         f"{loop_time * 1e3:.3f} ms; Python around the loop {around * 1e6:.1f} us "
+         "(target <= 30 us)"),
+        (f"hand-written C at multibody's error ({ours_error:.2e}), interpolated: "
+         f"{c_time * 1e3:.3f} ms; **multibody / hand-written = {ratio:.2f}** (target <= 1.1)"),
+        f"multibody's own curve at that error: {curve * 1e3:.3f} ms (interpolated)",
+        (f"one right-hand side (the reference's 500 states, best of {runs} x {calls} calls): "
+         f"generated {ns_mb:.1f} ns, hand-written {ns_limit:.1f} ns "
+         f"({ns_mb / ns_limit:.2f}x)"),
     ]
     text = "\n".join(lines)
     print(text)

@@ -52,6 +52,10 @@ STIFF = 8
 
 Fill = Callable[[float, np.ndarray], None]
 
+# signal's own functions without the module's conversion of every handler to an
+# enum (three calls of it per run were a tenth of the Python around a small run).
+_raw_signal: Any = getattr(signal, "_signal", signal)
+
 
 def _run_settings(method: str, options: IntegrationOptions, stiffness: int,
                   control: RunControl | None, h0: float = 0.0, steps_done: int = 0,
@@ -346,16 +350,16 @@ class _Interruptible:
         self.control.progress = self._callback
         self.control.interval = CALL_INTERVAL
         if threading.current_thread() is threading.main_thread():
-            previous = signal.getsignal(signal.SIGINT)
+            previous = _raw_signal.getsignal(signal.SIGINT)
             if callable(previous):  # not SIG_IGN / SIG_DFL / None: leave those alone
                 self._previous = previous
-                signal.signal(signal.SIGINT, self._on_sigint)
+                _raw_signal.signal(signal.SIGINT, self._on_sigint)
         return self
 
     def __exit__(self, kind: object, value: object, traceback: object) -> Literal[False]:
         self.progress.close()
         if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
+            _raw_signal.signal(signal.SIGINT, self._previous)
         return False
 
     def deliver(self) -> None:

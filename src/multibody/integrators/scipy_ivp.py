@@ -10,6 +10,7 @@ fires, else one :class:`StiffnessWarning` says so.
 
 from __future__ import annotations
 
+import collections
 import time
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
@@ -185,6 +186,7 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     reached = 1  # outputs filled so far
     limit, steps = options.step_limit, 0
     fired = None  # (t, h rho) where the stiffness test fired
+    recent = collections.deque(maxlen=32) if name == "RK23" else None  # last step sizes
     progress = Progress(times[0], times[-1], options.progress, options.method)
     tracker = None
     if events is not None:
@@ -196,7 +198,10 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
             if steps >= limit:
                 hint = stiff_hint(options.method, *fired) if fired is not None else ""
                 if fired is None and name == "RK23":
-                    h = abs(solver.step_size or 0.0)
+                    # The largest of the last steps: held by stability, they bounce
+                    # below its edge (h rho from 1.4 to 4.2 in ten steps of the
+                    # stiff link), so the last one alone says little.
+                    h = max(recent, default=abs(solver.step_size or 0.0))
                     # rhs, not checked: a non-finite derivative off the state must not replace
                     # this error with its own (_spectral_radius gives 0.0 then)
                     h_rho = h * _spectral_radius(rhs, float(solver.t), solver.y)
@@ -216,6 +221,8 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
                     f"SciPy's {name} met infinite or NaN values ({error})", "nonfinite",
                     solver.y, x0, names), float(solver.t)) from error
             steps += 1
+            if recent is not None:
+                recent.append(abs(solver.step_size or 0.0))
             if solver.status == "failed":
                 # "Required step size is less than spacing between numbers."
                 raise IntegrationError(describe_failure(
