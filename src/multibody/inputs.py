@@ -429,7 +429,8 @@ def _parametrized_all(expressions: tuple) -> tuple[dict, dict]:
     later so that it equals another, or no longer does, compiles once more.
     """
     shared: dict[float, sm.Symbol] = {}
-    templates, parameters = {}, {}
+    templates: dict = {}
+    parameters: dict = {}
     for slot, expr in expressions:
         template, found = _parametrized(expr, f"r{slot}")
         same = {symbol: shared.setdefault(value, symbol) for symbol, value in found.items()}

@@ -186,7 +186,8 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
     reached = 1  # outputs filled so far
     limit, steps = options.step_limit, 0
     fired = None  # (t, h rho) where the stiffness test fired
-    recent = collections.deque(maxlen=32) if name == "RK23" else None  # last step sizes
+    # The last step sizes (RK23's step-limit hint)
+    recent: collections.deque[float] = collections.deque(maxlen=32)
     progress = Progress(times[0], times[-1], options.progress, options.method)
     tracker = None
     if events is not None:
@@ -221,7 +222,7 @@ def integrate_scipy(rhs: Callable[[float, np.ndarray], np.ndarray], times: np.nd
                     f"SciPy's {name} met infinite or NaN values ({error})", "nonfinite",
                     solver.y, x0, names), float(solver.t)) from error
             steps += 1
-            if recent is not None:
+            if name == "RK23":
                 recent.append(abs(solver.step_size or 0.0))
             if solver.status == "failed":
                 # "Required step size is less than spacing between numbers."
