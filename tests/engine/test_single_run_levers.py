@@ -1,4 +1,4 @@
-"""What makes one small run fast holds the answers: L D L^T, shared input numbers, the reused plan."""
+"""A small run made fast keeps its answers: L D L^T, shared input numbers, a reused plan."""
 
 import numpy as np
 import sympy as sm
