@@ -39,6 +39,7 @@ DEFAULT_LIMIT = next((d for d in (HERE.parent.parent / "shared" / "limit",
                                   HERE.parent.parent.parent / "shared" / "limit")
                       if (d / "limit.c").exists()), HERE.parent.parent / "shared" / "limit")
 TOLERANCES = 10.0 ** -np.arange(7.0, 11.51, 0.25)
+BLOCK = 10   # calls in a row of one program, between the other's
 
 # One right-hand side per call: ``calls`` evaluations cycling over ``n``
 # states, through a pointer (no inlining into the timing loop); best of
@@ -157,19 +158,22 @@ def main(argv=None) -> int:
                 raise RuntimeError(f"limit_integrate failed at tolerance {tol:g}")
             c_rows.append([tol, int(counts[0]), float(np.abs(out - reference).max()), np.inf])
 
-        # Interleaved, so that both see the same load of a shared machine: per
-        # repetition one default integrate() (its total, and the loop's own wall
-        # time) and one hand-written run at each tolerance; best of N of each.
+        # Interleaved in blocks, so that both see the same load of a shared
+        # machine and each its own warm caches: per block BLOCK default
+        # integrate() calls (each one's total, and the loop's own wall time),
+        # then BLOCK hand-written runs at each tolerance; best of N of each.
         totals, loops = [], []
-        for _ in range(args.repeats):
-            start = time.perf_counter()
-            system.integrate()
-            totals.append(time.perf_counter() - start)
-            loops.append(engine.last_stats["wall"])
-            for row in c_rows:
+        for _ in range(max(args.repeats // BLOCK, 1)):
+            for _ in range(BLOCK):
                 start = time.perf_counter()
-                lib.limit_integrate(*args_c, row[0], row[0], _ptr(counts))
-                row[3] = min(row[3], time.perf_counter() - start)
+                system.integrate()
+                totals.append(time.perf_counter() - start)
+                loops.append(engine.last_stats["wall"])
+            for row in c_rows:
+                for _ in range(BLOCK):
+                    start = time.perf_counter()
+                    lib.limit_integrate(*args_c, row[0], row[0], _ptr(counts))
+                    row[3] = min(row[3], time.perf_counter() - start)
         totals_a, loops_a = np.array(totals), np.array(loops)
         ours_time, loop_time = float(totals_a.min()), float(loops_a.min())
         around = float((totals_a - loops_a).min())

@@ -121,7 +121,7 @@ def plan(system: System, x0: np.ndarray, t0: float, t_end: float | None
     # a small model's run was redoing this plan.
     key = _plan_key(system, x0, t0, t_end)
     memo = system.__dict__.get("_plan_memo")
-    if memo is not None and memo[0] == key and still_holds(
+    if memo is not None and memo[0] == key and memo[4] is system._equations and still_holds(
             memo[1], tuple(system._equations.states), system._equations.time, x0, float(t0),
             system.trace_inputs, t_end):
         return memo[1].copy(), memo[2], memo[3].copy()
@@ -141,7 +141,7 @@ def plan(system: System, x0: np.ndarray, t0: float, t_end: float | None
     equations = system._equations_with[extra]
     values = {**plan.parameters, **system._constants}
     p = np.array([dict.__getitem__(values, s) for s in equations.constants], dtype=float)
-    system.__dict__["_plan_memo"] = (key, plan.copy(), equations, p.copy())
+    system.__dict__["_plan_memo"] = (key, plan.copy(), equations, p.copy(), system._equations)
     return plan, equations, p
 
 
@@ -149,8 +149,7 @@ def _plan_key(system: System, x0: np.ndarray, t0: float, t_end: float | None) ->
     """What a plan depends on besides its user functions: the stamps of the dicts."""
     outputs = system.__dict__.get("_outputs")
     return (system._specifieds.stamp, system._constants.stamp,
-            None if outputs is None else outputs.stamp, id(system._equations),
-            bool(system.trace_inputs), np.asarray(x0, dtype=float).tobytes(), float(t0),
+            None if outputs is None else outputs.stamp, bool(system.trace_inputs), np.asarray(x0, dtype=float).tobytes(), float(t0),
             None if t_end is None else float(t_end))
 
 
