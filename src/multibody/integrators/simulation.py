@@ -149,7 +149,8 @@ def _plan_key(system: System, x0: np.ndarray, t0: float, t_end: float | None) ->
     """What a plan depends on besides its user functions: the stamps of the dicts."""
     outputs = system.__dict__.get("_outputs")
     return (system._specifieds.stamp, system._constants.stamp,
-            None if outputs is None else outputs.stamp, bool(system.trace_inputs), np.asarray(x0, dtype=float).tobytes(), float(t0),
+            None if outputs is None else outputs.stamp, bool(system.trace_inputs),
+            np.asarray(x0, dtype=float).tobytes(), float(t0),
             None if t_end is None else float(t_end))
 
 
