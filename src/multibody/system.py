@@ -171,7 +171,8 @@ class System:
         # Compiled engines hold ctypes handles, which do not pickle: they are
         # rebuilt (or loaded from the cache) after unpickling.
         state = dict(self.__dict__)
-        for name in ("_engines", "_evaluate_ode_function", "_analysis", "_plan_memo"):
+        for name in ("_engines", "_evaluate_ode_function", "_analysis", "_plan_memo",
+                     "_engine_memo"):
             state.pop(name, None)
         state["_specifieds_order"] = getattr(self._specifieds, "symbols_order", None)
         for name in ("_constants", "_initial_conditions", "_specifieds", "_outputs"):

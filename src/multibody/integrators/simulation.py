@@ -17,6 +17,7 @@ constraint residuals come from the System's ``_initial_state`` and
 
 from __future__ import annotations
 
+import contextlib
 import warnings
 from typing import Any
 
@@ -57,10 +58,7 @@ def integrate(system: System, method: str = "auto", rtol: float | None = None,
     See :meth:`multibody.System.integrate`; an input left at 0.0 is warned
     about in its caller's caller (the user's line that called ``integrate()``).
     """
-    given: dict[str, Any] = {"rtol": rtol, "atol": atol, "max_step": max_step}
-    options = IntegrationOptions(method,
-                                 **{k: v for k, v in given.items() if v is not None},
-                                 max_steps=max_steps, progress=progress)
+    options = _options(method, rtol, atol, max_step, max_steps, progress)
     event_list = prepare_events(events, system.equations, tuple(constants_symbols(system)))
     times, p, x0, plan, engine = prepare(system, warn=True)
     functions, run = None, None
@@ -75,6 +73,30 @@ def integrate(system: System, method: str = "auto", rtol: float | None = None,
     states = run_engine(engine, times, x0, p, plan, options, events=run, stats=report)
     return states, trajectory(system, times[:len(states)], states, plan, engine, p,
                               functions, run, report[-1] if report else None)
+
+
+def _options(method: Any, rtol: Any, atol: Any, max_step: Any, max_steps: Any,
+             progress: Any) -> IntegrationOptions:
+    """The checked options of these arguments (frozen: the last ones are reused)."""
+    arguments = (method, rtol, atol, max_step, max_steps, progress)
+    # The types too: True == 1 == 1.0, but rtol=True is an error.
+    key = tuple((type(a), a) for a in arguments)
+    try:
+        return _OPTIONS[key]
+    except (KeyError, TypeError):   # new, or unhashable (checked, and refused, below)
+        pass
+    given: dict[str, Any] = {"rtol": rtol, "atol": atol, "max_step": max_step}
+    options = IntegrationOptions(method, **{k: v for k, v in given.items() if v is not None},
+                                 max_steps=max_steps, progress=progress)
+    with contextlib.suppress(TypeError):
+        if len(_OPTIONS) > 64:
+            _OPTIONS.clear()
+        _OPTIONS[key] = options
+    return options
+
+
+#: Arguments of integrate() (with their types) -> their IntegrationOptions.
+_OPTIONS: dict = {}
 
 
 def prepare(system: System, warn: bool = False
@@ -174,10 +196,20 @@ def engine_for(system: System, plan: InputPlan, equations: EquationsOfMotion) ->
     """The System's engine for ``equations`` and the input expressions, built once."""
     # Keyed by what is compiled: the input expressions with their numbers
     # taken out (plan.parameters), so new numbers reuse the engine.
-    key = (system._backend, equations.extra_constants, frozenset(plan.expressions.items()))
+    # The last one found, by identity (hashing the expressions was a tenth of
+    # the Python around the seed's run): same engines, equations and expressions.
+    last = system.__dict__.get("_engine_memo")
+    items = tuple(plan.expressions.items())
+    if (last is not None and last[0] is system._engines and last[1] is equations
+            and last[2] == system._backend and len(last[3]) == len(items)
+            and all(a[0] == b[0] and a[1] is b[1] for a, b in zip(last[3], items))):
+        return last[4]
+    key = (system._backend, equations.extra_constants, frozenset(items))
     if key not in system._engines:
         system._engines[key] = build_engine(equations, plan.expressions, system._backend)
-    return system._engines[key]
+    engine = system._engines[key]
+    system.__dict__["_engine_memo"] = (system._engines, equations, system._backend, items, engine)
+    return engine
 
 
 def rhs(system: System, x: Any, t: float) -> np.ndarray:
