@@ -123,8 +123,12 @@ class _Timed:
         return timed
 
 
-def run_multibody(method: str, repeats: int, hessian: str = "exact", mu: str = "monotone"
-                  ) -> dict:
+#: IPOPT's own values of the options multibody changes (solvers.IPOPT_FAST): the "before".
+IPOPT_DEFAULTS = {"max_soc": 4, "min_refinement_steps": 1}
+
+
+def run_multibody(method: str, repeats: int, hessian: str = "exact", mu: str = "monotone",
+                  ipopt_defaults: bool = False) -> dict:
     from multibody.optimize import optimal_control
 
     system, theta, omega, T = pendulum()
@@ -150,7 +154,8 @@ def run_multibody(method: str, repeats: int, hessian: str = "exact", mu: str = "
         for _ in range(repeats):
             timer.seconds = 0.0
             wall, cpu = time.perf_counter(), time.process_time()
-            result = problem.solve(z0, hessian_approximation=hessian, mu_strategy=mu)
+            result = problem.solve(z0, hessian_approximation=hessian, mu_strategy=mu,
+                                   **(IPOPT_DEFAULTS if ipopt_defaults else {}))
             wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
             row = {"wall": wall, "cpu": cpu, "iterations": result.iterations,
                    "objective": result.objective, "status": result.status,
@@ -161,6 +166,8 @@ def run_multibody(method: str, repeats: int, hessian: str = "exact", mu: str = "
     label = {"exact": "exact Hessian", "limited-memory": "limited-memory Hessian"}[hessian]
     if mu != "monotone":
         label += f", mu_strategy={mu}"
+    if ipopt_defaults:
+        label += ", IPOPT's max_soc=4, min_refinement_steps=1"
     return {"name": f"multibody, {method.replace('_', ' ')} ({label})", "build": cold_build,
             "build_warm": warm_build, **best}
 
@@ -206,7 +213,8 @@ def run_cart_opty(backend: str, repeats: int) -> dict:
     return opty_row(problem, cart_guess, repeats, backend, build)
 
 
-def run_cart_multibody(repeats: int, mu: str = "monotone") -> dict:
+def run_cart_multibody(repeats: int, mu: str = "monotone", ipopt_defaults: bool = False
+                       ) -> dict:
     from multibody import System
     from multibody.optimize import optimal_control
 
@@ -234,7 +242,8 @@ def run_cart_multibody(repeats: int, mu: str = "monotone") -> dict:
         for _ in range(repeats):
             timer.seconds = 0.0
             wall, cpu = time.perf_counter(), time.process_time()
-            result = problem.solve(z0, mu_strategy=mu)
+            result = problem.solve(z0, mu_strategy=mu,
+                                   **(IPOPT_DEFAULTS if ipopt_defaults else {}))
             wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
             row = {"wall": wall, "cpu": cpu, "iterations": result.iterations,
                    "objective": result.duration / (n - 1), "status": result.status,
@@ -243,6 +252,8 @@ def run_cart_multibody(repeats: int, mu: str = "monotone") -> dict:
                 best = row
     assert best is not None
     label = "exact Hessian" + (f", mu_strategy={mu}" if mu != "monotone" else "")
+    if ipopt_defaults:
+        label += ", IPOPT's max_soc=4, min_refinement_steps=1"
     return {"name": f"multibody, backward euler ({label})", "build": cold_build,
             "build_warm": warm_build, **best}
 
@@ -324,15 +335,19 @@ def main() -> None:
     parser.add_argument("--out", type=Path)
     args = parser.parse_args()
     rows = [run_multibody("backward_euler", args.repeats),
+            run_multibody("backward_euler", args.repeats, ipopt_defaults=True),
             run_multibody("backward_euler", args.repeats, "limited-memory"),
             run_multibody("backward_euler", args.repeats, mu="adaptive"),
             run_multibody("hermite_simpson", args.repeats),
+            run_multibody("hermite_simpson", args.repeats, ipopt_defaults=True),
             run_multibody("hermite_simpson", args.repeats, mu="adaptive")]
     if not args.no_opty:
         rows.append(run_opty("numpy", args.repeats))
         if not args.no_cython:
             rows.append(run_opty("cython", args.repeats))
-    cart = [run_cart_multibody(args.repeats), run_cart_multibody(args.repeats, "adaptive")]
+    cart = [run_cart_multibody(args.repeats),
+            run_cart_multibody(args.repeats, ipopt_defaults=True),
+            run_cart_multibody(args.repeats, "adaptive")]
     if not args.no_opty:
         cart.append(run_cart_opty("numpy", args.repeats))
         if not args.no_cython:
@@ -366,10 +381,18 @@ def main() -> None:
         "derivatives, C generation, compile) and again with the library cached (warm)."),
         ("- in functions: the time in the problem's callbacks (constraints, Jacobian, "
         "Hessian, objective, gradient); the rest of the solve is IPOPT itself (MUMPS)."),
+        ("- multibody runs IPOPT with max_soc=0 and min_refinement_steps=0 "
+         "(`multibody.optimize.solvers.IPOPT_FAST`; a run that fails with them is run again "
+         "with IPOPT's values); the rows marked \"IPOPT's max_soc=4, min_refinement_steps=1\" "
+         "are IPOPT's own values, multibody's default before. The second-order corrections "
+         "cost the swing-up some 60 iterations of short steps at one barrier value; the "
+         "refinement forced after each MUMPS solve doubles the back-solves, which with the "
+         "factorizations are most of an iteration (MUMPS's tiny fronts on a banded system: "
+         "`perf` shows it in many small BLAS calls)."),
         ("- mu_strategy=adaptive (IPOPT's adaptive barrier update; multibody keeps IPOPT's "
-         "monotone default): fewer iterations here, but on the block move at 41 nodes with "
-         "tol=1e-12 it ran 3000 iterations without converging where the monotone update "
-         "took 4."),
+         "monotone default): on the block move (midpoint, 41 nodes, tol=1e-12) it ran "
+         "3000 iterations without converging where the monotone update took 4, and it "
+         "does not beat the monotone update with multibody's options on either problem."),
         ("- Hermite–Simpson is another discretization (fourth order): its objective is "
         "another number."),
         ""])

@@ -2,11 +2,15 @@
 
 IPOPT gets the exact sparse Hessian of the Lagrangian
 (``hessian_approximation = exact``), the sparse Jacobian and the bounds as
-they are. Without cyipopt (``pip install multibody[optimize]``, which
-installs the ``cyipopt-wheels`` wheel with IPOPT 3.14 in it) small problems
-go to SciPy's ``trust-constr`` with the same sparse derivatives; the
-fixed variables (equal bounds) are taken out first, which trust-constr
-does not accept.
+they are, and two of IPOPT's options changed (:data:`IPOPT_FAST`: no
+second-order corrections, no forced iterative refinement; on opty's swing-up
+46 iterations instead of 112, each cheaper; benchmarks/OPTIMIZE.md). A run
+that fails with them is run again from the same guess with IPOPT's own
+values, so they never cost a solution IPOPT's defaults would find. Without
+cyipopt (``pip install multibody[optimize]``, which installs the
+``cyipopt-wheels`` wheel with IPOPT 3.14 in it) small problems go to SciPy's
+``trust-constr`` with the same sparse derivatives; the fixed variables
+(equal bounds) are taken out first, which trust-constr does not accept.
 
 Examples
 --------
@@ -23,7 +27,22 @@ from typing import Any
 import numpy as np
 import scipy.sparse as sp
 
-__all__ = ["Outcome", "solve_nlp", "ipopt_available", "IPOPT_STATUS", "SCIPY_LIMIT"]
+__all__ = ["Outcome", "solve_nlp", "ipopt_available", "IPOPT_STATUS", "IPOPT_FAST",
+           "SCIPY_LIMIT"]
+
+#: IPOPT options set unless the caller sets them. Collocation's line searches
+#: barely need second-order corrections (with them the pendulum swing-up backs
+#: off for 60 iterations at one barrier value), and the refinement step IPOPT
+#: forces after every MUMPS solve doubles the back-solves, which dominate an
+#: iteration on these banded systems; IPOPT still refines when the residual
+#: asks for it.
+IPOPT_FAST = {"max_soc": 0, "min_refinement_steps": 0}
+
+#: The failures that IPOPT's own options might turn into a solution (an
+#: infeasible point, a tiny step, divergence, the iteration limit, a failed
+#: restoration or step computation, a NaN): not a stop by the user, a time
+#: limit or a bad problem, which would end the same way again.
+_RETRIED = frozenset({2, 3, 4, -1, -2, -3, -13})
 
 #: Above this many variables the SciPy fallback is refused (it is slow there).
 SCIPY_LIMIT = 5000
@@ -114,20 +133,15 @@ class _Ipopt:
         return True
 
 
-def _ipopt(problem: Any, z0: np.ndarray, options: dict) -> Outcome:
-    try:
-        import cyipopt
-    except ImportError:
-        raise ImportError("solver='ipopt' needs cyipopt: pip install 'multibody[optimize]' "
-                          "(or pip install cyipopt-wheels, a wheel with IPOPT in it)") from None
+def _ipopt_run(problem: Any, z0: np.ndarray, settings: dict) -> Outcome:
+    import cyipopt
+
     history: list = []
     infeasibility: list = []
     nlp = cyipopt.Problem(n=problem.n_variables, m=problem.n_constraints,
                           problem_obj=_Ipopt(problem, history, infeasibility),
                           lb=problem.lower, ub=problem.upper,
                           cl=problem.constraint_lower, cu=problem.constraint_upper)
-    settings = {"print_level": 0, "sb": "yes", "hessian_approximation": "exact"}
-    settings.update(options)
     for name, value in settings.items():
         nlp.add_option(name, value)
     start = time.perf_counter()
@@ -140,6 +154,31 @@ def _ipopt(problem: Any, z0: np.ndarray, options: dict) -> Outcome:
     return Outcome(np.asarray(z), status in (0, 1), status, message,
                    max(len(history) - 1, 0), "ipopt", seconds, history, infeasibility,
                    np.asarray(info.get("mult_g")))
+
+
+def _ipopt(problem: Any, z0: np.ndarray, options: dict) -> Outcome:
+    try:
+        import cyipopt  # noqa: F401
+    except ImportError:
+        raise ImportError("solver='ipopt' needs cyipopt: pip install 'multibody[optimize]' "
+                          "(or pip install cyipopt-wheels, a wheel with IPOPT in it)") from None
+    settings: dict = {"print_level": 0, "sb": "yes", "hessian_approximation": "exact"}
+    fast = {k: v for k, v in IPOPT_FAST.items() if k not in options}
+    settings.update(fast)
+    settings.update(options)
+    outcome = _ipopt_run(problem, z0, settings)
+    if outcome.success or not fast or outcome.status not in _RETRIED:
+        return outcome
+    # Failed with multibody's options: once more with IPOPT's own.
+    for name in fast:
+        del settings[name]
+    again = _ipopt_run(problem, z0, settings)
+    again.message += (f"; after {outcome.iterations} iterations with "
+                      + ", ".join(f"{k}={v}" for k, v in fast.items())
+                      + f" that ended with: {outcome.message}, run again with IPOPT's defaults")
+    again.iterations += outcome.iterations
+    again.seconds += outcome.seconds
+    return again
 
 
 def _scipy(problem: Any, z0: np.ndarray, options: dict) -> Outcome:
