@@ -391,8 +391,9 @@ def main() -> None:
          "`perf` shows it in many small BLAS calls)."),
         ("- mu_strategy=adaptive (IPOPT's adaptive barrier update; multibody keeps IPOPT's "
          "monotone default): on the block move (midpoint, 41 nodes, tol=1e-12) it ran "
-         "3000 iterations without converging where the monotone update took 4, and it "
-         "does not beat the monotone update with multibody's options on either problem."),
+         "3000 iterations without converging where the monotone update took 4; with "
+         "multibody's options it saves a few iterations on the swing-ups and none on the "
+         "cart, so multibody keeps the monotone update."),
         ("- Hermite–Simpson is another discretization (fourth order): its objective is "
         "another number."),
         ""])

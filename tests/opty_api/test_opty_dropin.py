@@ -156,6 +156,55 @@ def test_variable_duration_swing_up_problem():
         prob.time_vector()
 
 
+def _variable_swing_up(bounds=(0.0, 0.5), interval=None):
+    # The gallery's variable duration swing-up with its objective written symbolically,
+    # so that the exact Hessian of the Lagrangian is used (interval=None: h is free).
+    num_nodes = 501
+    m, g, d, t, h = sm.symbols('m, g, d, t, h', real=True)
+    theta, omega, T = sm.symbols('theta, omega, T', cls=sm.Function)
+    eom = sm.Matrix([theta(t).diff() - omega(t),
+                     m*d**2*omega(t).diff() + m*g*d*sm.sin(theta(t)) - T(t)])
+    step = h if interval is None else interval
+    end = (num_nodes - 1)*step
+    instance_constraints = (theta(0*step) if interval is None else theta(0.0),
+                            theta(end) - np.pi,
+                            omega(0*step) if interval is None else omega(0.0),
+                            omega(end))
+    box = {T(t): (-2.0, 2.0)}
+    if interval is None:
+        box[h] = bounds
+    return Problem(sm.Integral(T(t)**2, t), None, eom, (theta(t), omega(t)), num_nodes,
+                   step, known_parameter_map={m: 1.0, g: 9.81, d: 1.0},
+                   instance_constraints=instance_constraints, time_symbol=t, bounds=box)
+
+
+def test_variable_duration_swing_up_solves_with_the_exact_hessian():
+    # From the fixed 10 s optimum (h = 0.02) the free interval moves to where the
+    # optimal effort is stationary in the duration. The truth is the fixed-duration
+    # problem (h a number, no h in the variables or derivatives): at the found h it
+    # gives the same objective, and at h 2 % either side a larger one.
+    fixed, guess = _swing_up()
+    start, info = fixed.solve(guess)
+    assert info['status'] == 0 and info['obj_val'] == pytest.approx(15.64155362, abs=1e-6)
+    prob = _variable_swing_up()
+    assert prob.num_free == 1504
+    solution, info = prob.solve(np.concatenate([start, [0.02]]))
+    assert info['status'] == 0, info['status_msg']
+    h_found, best = solution[-1], info['obj_val']
+    assert 0.0 < h_found < 0.5 and abs(h_found - 0.02) > 1e-4
+    assert best < 15.64155362
+    assert np.abs(prob.con(solution)).max() < 1e-8
+    assert prob.time_vector(solution=solution)[-1] == pytest.approx(500 * h_found)
+    for factor in (1.0, 0.98, 1.02):
+        check = _variable_swing_up(interval=float(h_found * factor))
+        _, fixed_info = check.solve(solution[:-1])
+        assert fixed_info['status'] == 0, fixed_info['status_msg']
+        if factor == 1.0:
+            assert fixed_info['obj_val'] == pytest.approx(best, rel=1e-6)
+        else:
+            assert fixed_info['obj_val'] > best + 1e-6
+
+
 def _cart():
     # opty's examples-gallery/intermediate/plot_two_link_pendulum_on_a_cart.py
     N, A1, A2 = sm.symbols('N A1, A2', cls=me.ReferenceFrame)

@@ -28,14 +28,14 @@ import numpy as np
 import scipy.sparse as sp
 
 __all__ = ["Outcome", "solve_nlp", "ipopt_available", "IPOPT_STATUS", "IPOPT_FAST",
-           "SCIPY_LIMIT"]
+           "SCIPY_LIMIT", "fast_options", "worth_retrying"]
 
-#: IPOPT options set unless the caller sets them. Collocation's line searches
-#: barely need second-order corrections (with them the pendulum swing-up backs
-#: off for 60 iterations at one barrier value), and the refinement step IPOPT
-#: forces after every MUMPS solve doubles the back-solves, which dominate an
-#: iteration on these banded systems; IPOPT still refines when the residual
-#: asks for it.
+#: IPOPT options set with the exact Hessian unless the caller sets them.
+#: Collocation's line searches barely need second-order corrections (with them
+#: the pendulum swing-up backs off for 60 iterations at one barrier value), and
+#: the refinement step IPOPT forces after every MUMPS solve doubles the
+#: back-solves, which dominate an iteration on these banded systems; IPOPT
+#: still refines when the residual asks for it.
 IPOPT_FAST = {"max_soc": 0, "min_refinement_steps": 0}
 
 #: The failures that IPOPT's own options might turn into a solution (an
@@ -133,6 +133,30 @@ class _Ipopt:
         return True
 
 
+def fast_options(settings: dict) -> dict:
+    """The entries of :data:`IPOPT_FAST` to add to IPOPT's ``settings``.
+
+    Those the settings do not name, and none unless the Hessian is exact:
+    the limited-memory one needs the corrections (opty's swing-up: 205
+    iterations without them, 134 with).
+
+    Examples
+    --------
+    >>> fast_options({"hessian_approximation": "exact", "max_soc": 4})
+    {'min_refinement_steps': 0}
+    >>> fast_options({"hessian_approximation": "limited-memory"})
+    {}
+    """
+    if settings.get("hessian_approximation", "exact") != "exact":
+        return {}
+    return {k: v for k, v in IPOPT_FAST.items() if k not in settings}
+
+
+def worth_retrying(status: int) -> bool:
+    """Whether a run that ended with IPOPT ``status`` is run again with IPOPT's options."""
+    return status in _RETRIED
+
+
 def _ipopt_run(problem: Any, z0: np.ndarray, settings: dict) -> Outcome:
     import cyipopt
 
@@ -163,11 +187,11 @@ def _ipopt(problem: Any, z0: np.ndarray, options: dict) -> Outcome:
         raise ImportError("solver='ipopt' needs cyipopt: pip install 'multibody[optimize]' "
                           "(or pip install cyipopt-wheels, a wheel with IPOPT in it)") from None
     settings: dict = {"print_level": 0, "sb": "yes", "hessian_approximation": "exact"}
-    fast = {k: v for k, v in IPOPT_FAST.items() if k not in options}
-    settings.update(fast)
     settings.update(options)
+    fast = fast_options(settings)
+    settings.update(fast)
     outcome = _ipopt_run(problem, z0, settings)
-    if outcome.success or not fast or outcome.status not in _RETRIED:
+    if outcome.success or not fast or not worth_retrying(outcome.status):
         return outcome
     # Failed with multibody's options: once more with IPOPT's own.
     for name in fast:

@@ -36,7 +36,7 @@ import sympy.physics.mechanics as me
 
 from ..optimize.c_problem import CompiledBlocks, compile_blocks, sparsity
 from ..optimize.collocation import Block
-from ..optimize.solvers import IPOPT_STATUS
+from ..optimize.solvers import IPOPT_STATUS, fast_options, worth_retrying
 from .utils import create_objective_function, integrand_of, method_name, quadrature_weights
 
 __all__ = ["Problem", "ConstraintCollocator", "OptyInputError"]
@@ -539,7 +539,11 @@ class Problem:
         """Solve from the guess ``free``; returns ``(solution, info)`` as cyipopt does.
 
         ``info`` has ``x``, ``g``, ``obj_val``, ``mult_g``, ``mult_x_L``,
-        ``mult_x_U``, ``status`` and ``status_msg`` (bytes).
+        ``mult_x_U``, ``status`` and ``status_msg`` (bytes). With the exact
+        Hessian (a symbolic objective) IPOPT runs with
+        :data:`multibody.optimize.solvers.IPOPT_FAST` unless
+        :meth:`add_option` set those options, and once more with IPOPT's own
+        values if that run fails.
         """
         try:
             import cyipopt
@@ -555,10 +559,6 @@ class Problem:
             if bad.any():
                 raise OptyInputError(f"the initial guess is outside the bounds at "
                                      f"{int(bad.sum())} entries")
-        nlp = cyipopt.Problem(n=self.num_free, m=self.num_constraints, problem_obj=self,
-                              lb=self.lower_bound, ub=self.upper_bound,
-                              cl=np.zeros(self.num_constraints),
-                              cu=np.zeros(self.num_constraints))
         # An exact Hessian when all of it is known (a symbolic objective), else
         # opty's default, IPOPT's limited-memory approximation.
         settings: dict[str, Any] = {"print_level": 0, "sb": "yes", "hessian_approximation":
@@ -567,12 +567,23 @@ class Problem:
         if settings["hessian_approximation"] == "exact" and not self._has_objective:
             raise OptyInputError("hessian_approximation='exact' needs a symbolic objective "
                                  "(pass obj as a SymPy Integral): obj_grad has no Hessian")
-        for name, value in settings.items():
-            nlp.add_option(name, value)
-        self.obj_value = []
-        start = time.perf_counter()
-        x, info = nlp.solve(z0, lagrange=list(lagrange), zl=list(zl), zu=list(zu))
-        self.solve_seconds = time.perf_counter() - start
+        # multibody.optimize's options with the exact Hessian, and IPOPT's own
+        # once more if a run fails with them (optimize.solvers).
+        fast = fast_options(settings)
+        self.solve_seconds = 0.0
+        for extra in (fast, {}) if fast else ({},):
+            nlp = cyipopt.Problem(n=self.num_free, m=self.num_constraints, problem_obj=self,
+                                  lb=self.lower_bound, ub=self.upper_bound,
+                                  cl=np.zeros(self.num_constraints),
+                                  cu=np.zeros(self.num_constraints))
+            for name, value in {**settings, **extra}.items():
+                nlp.add_option(name, value)
+            self.obj_value = []
+            start = time.perf_counter()
+            x, info = nlp.solve(z0, lagrange=list(lagrange), zl=list(zl), zu=list(zu))
+            self.solve_seconds += time.perf_counter() - start
+            if int(info["status"]) in (0, 1) or not worth_retrying(int(info["status"])):
+                break
         info = dict(info)
         status = int(info["status"])
         if not isinstance(info.get("status_msg"), bytes):
