@@ -327,6 +327,19 @@ def table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
+def ratio(rows: list[dict]) -> str:
+    """multibody's default row (the first) against opty's Cython row, when it ran."""
+    opty = [r for r in rows if r["name"].startswith("opty 1.5, cython")]
+    if not opty:
+        return ""
+    ours, theirs = rows[0], opty[0]
+    return (f"\nmultibody's default / opty's Cython: solve wall "
+            f"{ours['wall'] / theirs['wall']:.2f}×, solve CPU {ours['cpu'] / theirs['cpu']:.2f}×"
+            f"; with IPOPT's max_soc and min_refinement_steps (multibody's before): wall "
+            f"{rows[1]['wall'] / theirs['wall']:.2f}×, CPU {rows[1]['cpu'] / theirs['cpu']:.2f}×"
+            "\n")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
@@ -364,6 +377,7 @@ def main() -> None:
         "other jobs). status: IPOPT's (0 = solved).",
         "",
         table(rows),
+        ratio(rows),
         "",
         (f"opty's gallery double pendulum on a cart brought upright in the least time "
          f"(|F| <= 150, |q1| <= 5), {CART_NODES} nodes, backward Euler, from the gallery "
@@ -372,6 +386,7 @@ def main() -> None:
          "objective: h, the node interval (T / 299)."),
         "",
         table(cart),
+        ratio(cart),
         "",
         "## Convergence on closed-form optima (minimum ∫F² dt, rest to rest)",
         "",
