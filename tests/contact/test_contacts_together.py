@@ -8,7 +8,6 @@ import pytest
 from multibody.contact import Contact, Impact
 from multibody.errors import InputError
 from multibody import System
-from multibody.models import resting_ball
 from multibody.models.resting_ball import derive, resting_penetration
 
 
