@@ -51,8 +51,9 @@ def test_example_runs_and_draws(path, tmp_path, monkeypatch):
     plt.close("all")
     monkeypatch.chdir(tmp_path)
     runpy.run_path(str(path), run_name="__main__")
-    assert plt.get_fignums(), f"{path.name} drew no figure"
-    for page in re.findall(r"IFrame\(\s*['\"]([^'\"]+)['\"]", source):
+    pages = re.findall(r"IFrame\(\s*['\"]([^'\"]+)['\"]", source)
+    assert plt.get_fignums() or pages, f"{path.name} drew no figure and embeds no page"
+    for page in pages:
         assert "/" not in page, f"{path.name}: a page name is relative, in the cwd"
         written = tmp_path / page
         assert written.is_file(), f"{path.name} embeds {page} but did not write it"

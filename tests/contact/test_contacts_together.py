@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from multibody import System
 from multibody.contact import Contact, Impact
 from multibody.errors import InputError
-from multibody import System
 from multibody.models.resting_ball import derive, resting_penetration
 
 
@@ -56,7 +56,7 @@ def test_one_list_holds_both_kinds_and_an_appended_contact_joins_at_the_next_run
 
 
 def test_a_refused_list_leaves_the_contacts_as_they_were():
-    sys = resting_ball()
+    sys, _ = ball()
     before = list(sys.contacts)
     with pytest.raises(InputError, match="named 'floor'"):
         sys.contacts = [before[0], before[0]]
