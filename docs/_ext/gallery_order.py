@@ -13,6 +13,7 @@ ORDER = [
     "plot_specified_inputs.py", "plot_outputs_events.py", "plot_seed_page.py",
     "plot_live_page.py", "plot_four_bar.py", "plot_rolling_disc.py",
     "plot_linearization_lqr.py", "plot_bicycle_eigenvalues.py", "plot_stiff_systems.py",
+    "plot_bouncing_ball.py", "plot_compliant_contact.py",
     "plot_n_link_pendulum.py", "plot_sweep_xarray.py", "plot_sweep_dask.py",
     "plot_identification.py", "plot_swing_up.py",
 ]
