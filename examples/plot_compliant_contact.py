@@ -17,7 +17,6 @@ on a Hertzian floor (``k δ^1.5``) sinks in by ``(m g / k)^(1/n)``.
 # The catalog's :func:`multibody.models.sliding_block`: a point mass on the
 # floor ``y = 0``, started at its resting penetration and sliding at 2 m/s.
 import matplotlib.pyplot as plt
-import numpy as np
 
 from multibody.models import resting_ball, sliding_block
 from multibody.models.resting_ball import resting_penetration
