@@ -151,3 +151,58 @@ def test_identification_example():
 def test_optys_api_example():
     names = run(block_with("from multibody.opty import Problem"), {})
     assert names["info"]["obj_val"] == pytest.approx(15.6415537, abs=1e-6)
+
+
+def test_compliant_contact_example():
+    from multibody.models.sliding_block import coulomb_distance
+
+    names = run(block_with("sys.contacts = [Contact(P, plane=(O, N.y), stiffness=k, "
+                           "damping=c, friction=mu,"), {})
+    assert names["states"][-1, 0] == pytest.approx(coulomb_distance(2.0, 0.5, 9.81), abs=1e-5)
+    assert names["sys"].results["floor_normal_force"][-1] == pytest.approx(9.81, rel=1e-6)
+    assert "DOP853, then Radau (switched at t = 0.434248)" in str(names["sys"].results.stats)
+
+
+def test_event_reset_example():
+    names = run(block_with("ball = derive_ball()                       "
+                           "# x, z, v_x, v_z; gravity -g N.z"), {})
+    times = names["sys"].results.events["t"].to_numpy()
+    t1 = np.sqrt(2 / 9.81)                         # then flights of 2 e^n v1 / g, e = 0.5
+    assert np.allclose(times[:3], [t1, 2 * t1, 2.5 * t1], atol=1e-8)
+    assert [f"{v:.4f}" for v in times[:3]] == ["0.4515", "0.9030", "1.1288"]
+
+
+def test_impact_catalog_example():
+    names = run(block_with("from multibody.models import bouncing_ball, newtons_cradle, "
+                           "rimless_wheel"), {})
+    ev = names["ev"]
+    assert ev.event.iloc[-1] == "rest"
+    assert f"{ev.t.iloc[-1]:.5f}" == "1.35446"
+    t1 = np.sqrt(2 / 9.81)
+    assert abs(ev.t.iloc[-1] - 3 * t1) < 1e-3        # t∞ = t1 (1 + e) / (1 - e), e = 0.5
+
+
+def test_tabulated_example(seed_names):
+    from multibody import Tabulated
+
+    names = run(block_with("from multibody import Tabulated"), seed_names)
+    assert isinstance(names["sys"].specifieds[names["F"]], Tabulated)
+    sys = names["sys"]
+    sys.specifieds = {**sys.specifieds, names["T"]: 0.0}
+    sys.integrate()                     # the last table (kind='quadratic') plays
+
+
+@pytest.mark.slow
+def test_optimal_motion_page_example(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    names = run(block_with('scene.save_html("swing-up.html", live=True)'), {})
+    assert names["result"].success
+    assert Path("swing-up.html").stat().st_size > 10_000
+
+
+@pytest.mark.slow
+def test_articulated_example():
+    names = run(block_with("sys.equations.mass_matrix.is_Identity        "
+                           "# True: f is u' itself"), {})
+    assert names["sys"].equations.mass_matrix.is_Identity
+    assert np.isfinite(names["x"]).all()
