@@ -30,7 +30,8 @@ def public_objects() -> set[int]:
     seen |= {id(integrators.IntegrationStats), id(integrators.RunControl),
              id(integrators.StiffnessWarning)}
     for name in ("multidof_holonomic", "mass_spring_damper", "n_link_pendulum_on_cart",
-                 "chain_3d", "four_bar", "whipple_bicycle"):
+                 "chain_3d", "four_bar", "whipple_bicycle", "contact_models", "resting_ball",
+                 "sliding_block"):
         module = sys.modules[f"multibody.models.{name}"]
         seen |= {id(getattr(module, attr)) for attr in module.__all__}
     return seen
