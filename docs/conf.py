@@ -8,6 +8,7 @@ as code, not linked (``nitpick_ignore_regex`` below lists them).
 
 from __future__ import annotations
 
+import logging
 import os
 import sys
 from pathlib import Path
@@ -18,6 +19,10 @@ sys.path.insert(0, str(ROOT / "src"))
 sys.path.insert(0, str(HERE / "_ext"))
 
 import multibody  # noqa: E402
+
+# cyipopt logs every callback at INFO and distributed its workers' lives: not for the build log
+for noisy in ("cyipopt", "distributed"):
+    logging.getLogger(noisy).setLevel(logging.WARNING)
 
 os.environ.setdefault("MULTIBODY_PROGRESS", "0")    # no progress bars in the gallery's output
 
