@@ -84,6 +84,17 @@ class System:
         of joints, no constraints), or (``'auto'``) the recursion for big
         trees (:func:`multibody.formulation.form_equations`).
 
+    Attributes
+    ----------
+    trace_inputs : bool, default True
+        Compile input functions ``f(x, t)`` that are plain elementwise NumPy
+        math into the generated code (see :mod:`multibody.codegen.tracing`);
+        such a function is then called a few times when :meth:`integrate`
+        starts and not at each step. Set it to False to have every input
+        function called back at each step.
+
+    Notes
+    -----
     The parameters are in PyDy's order. The dictionaries are the System's own
     (copied from what you give, never shared with your dict) and live:
     ``sys.initial_conditions[q1] = 5.0`` takes effect at the next
@@ -96,15 +107,6 @@ class System:
     inertia) is a :class:`~multibody.errors.ModelError` naming the speed.
     Setting an attribute the System does not have (``sys.initial_condition =
     ...``) is an ``AttributeError``, never silently ignored.
-
-    Attributes
-    ----------
-    trace_inputs : bool, default True
-        Compile input functions ``f(x, t)`` that are plain elementwise NumPy
-        math into the generated code (see :mod:`multibody.codegen.tracing`);
-        such a function is then called a few times when :meth:`integrate`
-        starts and not at each step. Set it to False to have every input
-        function called back at each step.
 
     Examples
     --------
@@ -460,12 +462,6 @@ class System:
             integrator did (``results.stats``: methods, steps, evaluations,
             Jacobians, wall time), as :attr:`results`.
 
-        For a constrained system, dependent states not in
-        :attr:`initial_conditions` are solved from the constraints first
-        (see :meth:`consistent_initial_conditions`); given ones that violate
-        a constraint by more than 1e-8 are a
-        :class:`~multibody.errors.ConstraintError`.
-
         Raises
         ------
         MissingConstantError, UnknownSymbolError, InputError, ConstraintError
@@ -475,6 +471,14 @@ class System:
             states up to then.
         KeyboardInterrupt
             On Ctrl-C, within a fraction of a second, even inside the compiled loop.
+
+        Notes
+        -----
+        For a constrained system, dependent states not in
+        :attr:`initial_conditions` are solved from the constraints first
+        (see :meth:`consistent_initial_conditions`); given ones that violate
+        a constraint by more than 1e-8 are a
+        :class:`~multibody.errors.ConstraintError`.
 
         Examples
         --------
@@ -680,12 +684,6 @@ class System:
             constrained system, in the independent states (as sympy's
             ``Linearizer``).
 
-        The Jacobians are exact and compiled (forward-mode derivatives of the
-        generated code, see :mod:`multibody.analysis.linear`); the specified
-        inputs are the model's inputs, held at their operating values in ``A``
-        (open loop: a feedback law given in :attr:`specifieds` is not in ``A``;
-        with ``u = -K x`` the closed loop is ``A - B K``).
-
         Raises
         ------
         UnknownSymbolError, InputError
@@ -694,6 +692,14 @@ class System:
         ConstraintError, ConvergenceError
             For given dependent states that violate the constraints, or
             constraints that cannot be solved there.
+
+        Notes
+        -----
+        The Jacobians are exact and compiled (forward-mode derivatives of the
+        generated code, see :mod:`multibody.analysis.linear`); the specified
+        inputs are the model's inputs, held at their operating values in ``A``
+        (open loop: a feedback law given in :attr:`specifieds` is not in ``A``;
+        with ``u = -K x`` the closed loop is ``A - B K``).
 
         Examples
         --------

@@ -135,11 +135,37 @@ class Tabulated:
 
     @property
     def span(self) -> tuple[float, float]:
-        """The first and last time."""
+        """The first and last time.
+
+        Examples
+        --------
+        >>> Tabulated([0.0, 1.0, 3.0], [0.0, 2.0, 1.0]).span
+        (0.0, 3.0)
+        """
         return float(self.times[0]), float(self.times[-1])
 
     def __call__(self, x: Any, t: float) -> Any:
-        """The value(s) at time ``t`` (``x`` is ignored): a float, or ``k`` of them."""
+        """The value(s) at time ``t``, as an integrator calls an input.
+
+        Parameters
+        ----------
+        x : array_like or None
+            The state, ignored (the ``f(x, t)`` signature of an input).
+        t : float
+            The time; outside :attr:`span` the end values hold (``'linear'``,
+            ``'quadratic'``) or the end intervals' values (``'hold'``).
+
+        Returns
+        -------
+        float or numpy.ndarray
+            A float for one column, else ``(k,)`` values.
+
+        Examples
+        --------
+        >>> F = Tabulated([0.0, 2.0], [0.0, 4.0])
+        >>> F(None, 0.5)
+        1.0
+        """
         times, t = self._times, float(t)
         # NumPy's searchsorted(times, t, 'left') - 1, clipped to the intervals.
         k = min(max(bisect.bisect_left(times, t) - 1, 0), len(times) - 2)
@@ -158,13 +184,41 @@ class Tabulated:
         return float(out[0]) if self.width == 1 else np.array(out)
 
     def at(self, times: Any) -> np.ndarray:
-        """The values at many ``times``: ``(len(times),)``, or ``(len(times), k)``."""
+        """The values at many times.
+
+        Parameters
+        ----------
+        times : array_like
+            The times (any shape; flattened).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(len(times),)`` for one column, else ``(len(times), k)``.
+
+        Examples
+        --------
+        >>> Tabulated([0.0, 1.0, 2.0], [5.0, 7.0], kind='hold').at([0.5, 1.5])
+        array([5., 7.])
+        """
         rows = [self(None, float(t)) for t in np.asarray(times, dtype=float).reshape(-1)]
         return np.array(rows, dtype=float)
 
     def spec(self) -> dict:
-        """What a page needs to play it: ``{kind, times, values, midpoints, width}``
-        (the tables row-major, as lists of floats)."""
+        """What a page needs to play it, as a JSON-ready dictionary.
+
+        Returns
+        -------
+        dict
+            ``{kind, width, times, values, midpoints}``: the tables
+            row-major, as lists of floats (``midpoints`` None unless
+            ``'quadratic'``).
+
+        Examples
+        --------
+        >>> Tabulated([0.0, 1.0], [[1.0, 2.0], [3.0, 4.0]]).spec()['values']
+        [1.0, 2.0, 3.0, 4.0]
+        """
         return {"kind": self.kind, "width": self.width, "times": self.times.tolist(),
                 "values": self.values.ravel().tolist(),
                 "midpoints": None if self.midpoints is None else self.midpoints.ravel().tolist()}
