@@ -172,15 +172,40 @@ class Event:
 
     @property
     def resets(self) -> bool:
-        """Whether the event changes the state where it fires."""
+        """Whether the event changes the state where it fires.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> x, v = me.dynamicsymbols('x v')
+        >>> Event(x, reset={v: -v}).resets, Event(x).resets
+        (True, False)
+        """
         return self.reset is not None
 
     @property
     def is_expression(self) -> bool:
+        """Whether the function is a SymPy expression (compiled), not a callable.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> Event(me.dynamicsymbols('x')).is_expression
+        True
+        """
         return isinstance(self.expr, sm.Basic)
 
     @property
     def label(self) -> str:
+        """The event's name in the results: its ``name``, else its relation or function.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> x = me.dynamicsymbols('x')
+        >>> Event(x < 0).label, Event(x, name='crossing').label
+        ('x(t) < 0', 'crossing')
+        """
         if self.name is not None:
             return self.name
         if self.relation is not None:

@@ -82,12 +82,32 @@ class Trajectory:
 
     @property
     def names(self) -> tuple[str, ...]:
-        """Column names: the plain names of the state symbols (``q1``, ``u1``, ...)."""
+        """Column names: the plain names of the state symbols (``q1``, ``u1``, ...).
+
+        Examples
+        --------
+        >>> import numpy as np, sympy.physics.mechanics as me
+        >>> x, v = me.dynamicsymbols('x v')
+        >>> run = Trajectory(np.array([0.0, 1.0]), np.zeros((2, 2)), (x, v),
+        ...                  outputs={'energy': np.array([1.0, 1.0])})
+        >>> run.names
+        ('x', 'v')
+        """
         return tuple(symbol_name(s) for s in self.symbols)
 
     @property
     def output_names(self) -> tuple[str, ...]:
-        """The names of the outputs, in the order they were given."""
+        """The names of the outputs, in the order they were given.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy.physics.mechanics as me
+        >>> x, v = me.dynamicsymbols('x v')
+        >>> run = Trajectory(np.array([0.0, 1.0]), np.zeros((2, 2)), (x, v),
+        ...                  outputs={'energy': np.array([1.0, 1.0])})
+        >>> run.output_names
+        ('energy',)
+        """
         return tuple(self.outputs)
 
     def __getitem__(self, key: str | sm.Basic) -> np.ndarray:
@@ -103,7 +123,17 @@ class Trajectory:
 
     @property
     def events(self) -> pd.DataFrame:
-        """The events found: a DataFrame with columns ``event``, ``t`` and one per state."""
+        """The events found: a DataFrame with columns ``event``, ``t`` and one per state.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy.physics.mechanics as me
+        >>> x, v = me.dynamicsymbols('x v')
+        >>> run = Trajectory(np.array([0.0, 1.0]), np.zeros((2, 2)), (x, v),
+        ...                  outputs={'energy': np.array([1.0, 1.0])})
+        >>> run.events.columns.tolist()     # no events in this run
+        ['event', 't', 'x', 'v']
+        """
         if self.event_table is None:
             import pandas as pd
 
@@ -112,7 +142,17 @@ class Trajectory:
 
     @property
     def message(self) -> str:
-        """How the run ended: at the last time, or at a terminal event."""
+        """How the run ended: at the last time, or at a terminal event.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy.physics.mechanics as me
+        >>> x, v = me.dynamicsymbols('x v')
+        >>> run = Trajectory(np.array([0.0, 1.0]), np.zeros((2, 2)), (x, v),
+        ...                  outputs={'energy': np.array([1.0, 1.0])})
+        >>> run.message
+        'integrated to t = 1'
+        """
         if self.stopped is None:
             return f"integrated to t = {self.times[-1]:.9g}"
         name, t = self.stopped
@@ -127,6 +167,15 @@ class Trajectory:
         The integration enforces only their time derivatives, so they drift
         from zero by about the integration's error (the guide *Constrained systems*
         has the figures).
+
+        Examples
+        --------
+        >>> import numpy as np, sympy.physics.mechanics as me
+        >>> x, v = me.dynamicsymbols('x v')
+        >>> run = Trajectory(np.array([0.0, 1.0]), np.zeros((2, 2)), (x, v),
+        ...                  outputs={'energy': np.array([1.0, 1.0])})
+        >>> run.constraint_residuals.shape    # no constraints: no columns
+        (2, 0)
         """
         import pandas as pd
 
