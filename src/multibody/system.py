@@ -215,27 +215,67 @@ class System:
 
     @property
     def eom_method(self) -> Any:
-        """The SymPy object the equations were taken from."""
+        """The SymPy object the equations were taken from.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> type(sys.eom_method).__name__
+        'KanesMethod'
+        """
         return self._eom_method
 
     @property
     def equations(self) -> EquationsOfMotion:
-        """The equations of motion in the form the numerical code uses."""
+        """The equations of motion in the form the numerical code uses.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.equations.states
+        (x(t), v(t))
+        """
         return self._equations
 
     @property
     def coordinates(self) -> list:
-        """Generalized coordinates, in the eom_method's order."""
+        """Generalized coordinates, in the eom_method's order.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.coordinates
+        [x(t)]
+        """
         return list(self._equations.coordinates)
 
     @property
     def speeds(self) -> list:
-        """Generalized speeds, in the eom_method's order."""
+        """Generalized speeds, in the eom_method's order.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.speeds
+        [v(t)]
+        """
         return list(self._equations.speeds)
 
     @property
     def states(self) -> list:
-        """Coordinates then speeds: the columns of :meth:`integrate`'s result."""
+        """Coordinates then speeds: the columns of :meth:`integrate`'s result.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.states
+        [x(t), v(t)]
+        """
         return list(self._equations.states)
 
     @property
@@ -247,6 +287,13 @@ class System:
         (a feedback gain) and those in the :attr:`outputs`: all need a value.
         It compares with sets like PyDy's, and iterates (and indexes) in the
         same order in every process.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> list(sys.constants_symbols)
+        [c, k, m]
         """
         return numbers.constants_symbols(self)
 
@@ -275,6 +322,13 @@ class System:
 
         The functions of time that are not states, and the time derivatives
         of one the equations contain (a prescribed angle with its rates).
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> list(sys.specifieds_symbols)
+        [F(t)]
         """
         return SymbolSet(self._equations.specifieds)
 
@@ -282,7 +336,15 @@ class System:
 
     @property
     def backend(self) -> str:
-        """Which engine integrates: 'auto' (compiled C if a compiler works), 'c' or 'numpy'."""
+        """Which engine integrates: 'auto' (compiled C if a compiler works), 'c' or 'numpy'.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.backend
+        'auto'
+        """
         return self._backend
 
     @backend.setter
@@ -291,7 +353,16 @@ class System:
 
     @property
     def constants(self) -> dict:
-        """``{constant symbol: value}``; every constant needs one to integrate."""
+        """``{constant symbol: value}``; every constant needs one to integrate.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.constants['k'] = 9.0          # by name or by symbol
+        >>> sorted(sys.constants.values())
+        [0.0, 1.0, 9.0]
+        """
         return self._constants
 
     @constants.setter
@@ -300,7 +371,15 @@ class System:
 
     @property
     def initial_conditions(self) -> dict:
-        """``{state: value}``; missing states start at 0.0."""
+        """``{state: value}``; missing states start at 0.0.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.initial_conditions
+        {x(t): 1.0, v(t): 0.0}
+        """
         return self._initial_conditions
 
     @initial_conditions.setter
@@ -312,6 +391,13 @@ class System:
         """Specified inputs (see :mod:`multibody.inputs`); missing ones are 0.0.
 
         PyDy's older form ``{'symbols': [...], 'values': ...}`` is taken too.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.specifieds
+        {F(t): 0.0}
         """
         return self._specifieds
 
@@ -321,7 +407,16 @@ class System:
 
     @property
     def outputs(self) -> dict:
-        """``{name: expression}`` evaluated along every trajectory (``results[name]``)."""
+        """``{name: expression}`` evaluated along every trajectory (``results[name]``).
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.outputs = {'energy': (sys.states[1]**2 + 4 * sys.states[0]**2) / 2}
+        >>> list(sys.outputs)
+        ['energy']
+        """
         return self._outputs
 
     @outputs.setter
@@ -339,6 +434,13 @@ class System:
         penetration, forces and powers join the :attr:`outputs`; an
         :class:`~multibody.contact.Impact` is a jump the run makes where its gap
         closes. One appended to the list is taken in at the next run.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.contacts                 # none: a free spring
+        []
         """
         return self._contact_list
 
@@ -389,6 +491,13 @@ class System:
 
         Set a new array to change them: ``sys.times = np.linspace(0, 5, 100)``.
         Until then it is empty, and :meth:`integrate` says to set it.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.times[[0, -1]]
+        array([ 0., 10.])
         """
         return numbers.NoTimes() if self._times is None else self._times  # type: ignore[return-value]
 
@@ -406,6 +515,13 @@ class System:
         (``integrate(full_output=True)``). Set a callable
         ``solver(f, x0, t, args=(...), **options)`` to integrate with it
         instead, as PyDy does: ``f`` is :attr:`evaluate_ode_function`.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.ode_solver.__name__
+        'odeint'
         """
         return pydy_api.default_ode_solver() if self._ode_solver is None else self._ode_solver
 
@@ -415,7 +531,15 @@ class System:
 
     @property
     def evaluate_ode_function(self) -> pydy_api.ODEFunction | None:
-        """The right-hand side :meth:`generate_ode_function` made, or None."""
+        """The right-hand side :meth:`generate_ode_function` made, or None.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.evaluate_ode_function is None     # until generate_ode_function()
+        True
+        """
         return self._evaluate_ode_function
 
     # -- numbers (multibody.integrators.simulation; an odeint-style solver: pydy_api) ----
