@@ -772,6 +772,19 @@ class System:
 
         Replaced whole when a run ends (read from another thread during a
         run, it is the previous run's); a run that fails clears it.
+
+        Raises
+        ------
+        RuntimeError
+            Before the first :meth:`integrate`.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> _ = sys.integrate()
+        >>> sys.results.message
+        'integrated to t = 10'
         """
         if self._results is None:
             raise RuntimeError("there are no results yet: call integrate() first")

@@ -104,17 +104,19 @@ class Scene:
         compared by value, but callables (and any other object) by identity:
         after changing what a specified function computes without replacing
         it (e.g. a closure over a mutable parameter), call :meth:`invalidate`.
-    times, states_symbols, states_trajectories : optional
-        Instead of ``system``: the output times ``(n,)``, the state symbols and
-        their values ``(n, len(states_symbols))``. They are copied (and the
-        copies made read-only): changing the arrays given later changes
-        nothing.
+    times : array_like, optional
+        Instead of ``system`` (with ``states_symbols`` and
+        ``states_trajectories``): the output times ``(n,)``.
     constants : dict, optional
         ``{symbol: value}`` for the constants the frames and shapes use. With
         ``system``, only the constants the system does not have (e.g. a
         radius used only for drawing, ``Sphere(r)``): giving one of the
         system's own constants is an error, since ``system.constants`` is
         what the simulation uses.
+    states_symbols, states_trajectories : optional
+        With ``times``, instead of ``system``: the state symbols and their
+        values ``(n, len(states_symbols))``. They are copied (and the copies
+        made read-only): changing the arrays given later changes nothing.
     frames_per_second : float, default 30
         The frame rate of :meth:`save_video` (by default) and of PyDy's JSON
         files.
@@ -133,10 +135,20 @@ class Scene:
 
     Examples
     --------
-    The seed's scene (see :func:`multibody.viz.seed_scene.scene`)::
+    A ball moved by given trajectories (with ``system=sys`` instead, it is
+    simulated; the seed's scene is :func:`multibody.viz.seed_scene.scene`):
 
-        scene = Scene(N, O, v1, v2, v3, v4, system=sys)
-        scene.display_jupyter(axes_arrow_length=1.0)
+    >>> import sympy.physics.mechanics as me
+    >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+    >>> x = me.dynamicsymbols('x')
+    >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+    >>> P = O.locatenew('P', x * N.x)
+    >>> scene = Scene(N, O, VisualizationFrame('ball', N, P, Sphere(0.1)),
+    ...               times=[0.0, 1.0], states_symbols=[x],
+    ...               states_trajectories=[[0.0], [2.0]])
+    >>> scene
+    Scene(N, O, objects: ball)
+    >>> html = scene.to_html()        # one self-contained page
     """
 
     #: Where :meth:`create_static_html` writes the page and PyDy's JSON files (PyDy's name).
@@ -209,8 +221,24 @@ class Scene:
 
     @property
     def system(self) -> Any:
-        """The System simulated for the animation, or None; settable (see
-        :meth:`clear_trajectories`)."""
+        """The System simulated for the animation, or None; settable.
+
+        See :meth:`clear_trajectories` to change from given trajectories to a
+        system.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> x = me.dynamicsymbols('x')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> P = O.locatenew('P', x * N.x)
+        >>> scene = Scene(N, O, VisualizationFrame('ball', N, P, Sphere(0.1)),
+        ...               times=[0.0, 1.0], states_symbols=[x],
+        ...               states_trajectories=[[0.0], [2.0]])
+        >>> scene.system is None       # trajectories given instead
+        True
+        """
         return self._motion.system
 
     @system.setter
@@ -219,7 +247,21 @@ class Scene:
 
     @property
     def times(self) -> np.ndarray | None:
-        """The output times: the system's, or those given (a read-only array), or None."""
+        """The output times: the system's, or those given (a read-only array), or None.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> x = me.dynamicsymbols('x')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> P = O.locatenew('P', x * N.x)
+        >>> scene = Scene(N, O, VisualizationFrame('ball', N, P, Sphere(0.1)),
+        ...               times=[0.0, 1.0], states_symbols=[x],
+        ...               states_trajectories=[[0.0], [2.0]])
+        >>> scene.times
+        array([0., 1.])
+        """
         return self._motion.times
 
     @times.setter
@@ -228,7 +270,21 @@ class Scene:
 
     @property
     def states_symbols(self) -> list | None:
-        """The states: the system's, or those given, or None."""
+        """The states: the system's, or those given, or None.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> x = me.dynamicsymbols('x')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> P = O.locatenew('P', x * N.x)
+        >>> scene = Scene(N, O, VisualizationFrame('ball', N, P, Sphere(0.1)),
+        ...               times=[0.0, 1.0], states_symbols=[x],
+        ...               states_trajectories=[[0.0], [2.0]])
+        >>> scene.states_symbols
+        [x(t)]
+        """
         return self._motion.states_symbols
 
     @states_symbols.setter
@@ -237,7 +293,21 @@ class Scene:
 
     @property
     def states_trajectories(self) -> np.ndarray | None:
-        """The states at the output times: the system's (simulated, cached), or those given."""
+        """The states at the output times: the system's (simulated, cached), or those given.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> x = me.dynamicsymbols('x')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> P = O.locatenew('P', x * N.x)
+        >>> scene = Scene(N, O, VisualizationFrame('ball', N, P, Sphere(0.1)),
+        ...               times=[0.0, 1.0], states_symbols=[x],
+        ...               states_trajectories=[[0.0], [2.0]])
+        >>> scene.states_trajectories.shape
+        (2, 1)
+        """
         return self._motion.states_trajectories
 
     @states_trajectories.setter
@@ -251,6 +321,19 @@ class Scene:
         With a system, the system's constants (``system.constants`` itself,
         as in PyDy), and the ones given for the drawing only; with both, a
         read-only view of all of them.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> x = me.dynamicsymbols('x')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> P = O.locatenew('P', x * N.x)
+        >>> scene = Scene(N, O, VisualizationFrame('ball', N, P, Sphere(0.1)),
+        ...               times=[0.0, 1.0], states_symbols=[x],
+        ...               states_trajectories=[[0.0], [2.0]])
+        >>> scene.constants is None      # no constants given
+        True
         """
         return self._motion.constants
 
@@ -259,8 +342,25 @@ class Scene:
         self._motion.constants = value
 
     def clear_trajectories(self) -> None:
-        """Forget the motion: ``system``, ``times``, ``constants``, ``states_symbols`` and
-        ``states_trajectories`` become None (so that another kind may be set)."""
+        """Forget the motion, so that another kind (a system, or trajectories) may be set.
+
+        ``system``, ``times``, ``constants``, ``states_symbols`` and
+        ``states_trajectories`` become None.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> x = me.dynamicsymbols('x')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> P = O.locatenew('P', x * N.x)
+        >>> scene = Scene(N, O, VisualizationFrame('ball', N, P, Sphere(0.1)),
+        ...               times=[0.0, 1.0], states_symbols=[x],
+        ...               states_trajectories=[[0.0], [2.0]])
+        >>> scene.clear_trajectories()
+        >>> scene.times is None
+        True
+        """
         self._motion.clear()
 
     def invalidate(self) -> None:
@@ -270,6 +370,18 @@ class Scene:
         what a specified function returns without replacing the function
         (e.g. one that reads a mutable parameter). Without ``system`` it does
         nothing: the data given are all there is.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> x = me.dynamicsymbols('x')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> P = O.locatenew('P', x * N.x)
+        >>> scene = Scene(N, O, VisualizationFrame('ball', N, P, Sphere(0.1)),
+        ...               times=[0.0, 1.0], states_symbols=[x],
+        ...               states_trajectories=[[0.0], [2.0]])
+        >>> scene.invalidate()          # no system: nothing to redo
         """
         self._motion.invalidate()
 
@@ -278,6 +390,25 @@ class Scene:
 
         With a ``system``, it is integrated the first time and again only when
         its inputs (constants, initial conditions, specifieds, times) changed.
+
+        Returns
+        -------
+        multibody.viz.motion.Trajectory
+            The named tuple ``(times, states, state_symbols, constants)``.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> x = me.dynamicsymbols('x')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> P = O.locatenew('P', x * N.x)
+        >>> scene = Scene(N, O, VisualizationFrame('ball', N, P, Sphere(0.1)),
+        ...               times=[0.0, 1.0], states_symbols=[x],
+        ...               states_trajectories=[[0.0], [2.0]])
+        >>> times, states, symbols, constants = scene.trajectory()
+        >>> symbols, states[:, 0]
+        ([x(t)], array([0., 2.]))
         """
         return self._motion.trajectory()
 
@@ -310,6 +441,19 @@ class Scene:
         -------
         dict
             ``{name: array of shape (len(times), 4, 4)}``, in float64.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> x = me.dynamicsymbols('x')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> P = O.locatenew('P', x * N.x)
+        >>> scene = Scene(N, O, VisualizationFrame('ball', N, P, Sphere(0.1)),
+        ...               times=[0.0, 1.0], states_symbols=[x],
+        ...               states_trajectories=[[0.0], [2.0]])
+        >>> scene.matrices()['ball'][1, :3, 3]     # the ball's position at t = 1
+        array([2., 0., 0.])
         """
         return evaluation.matrices(self._flat_transforms(), self.visualization_frames)
 
@@ -330,6 +474,20 @@ class Scene:
         -------
         numpy.ndarray
             Shape ``(len(times), 3)``.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> x = me.dynamicsymbols('x')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> P = O.locatenew('P', x * N.x)
+        >>> scene = Scene(N, O, VisualizationFrame('ball', N, P, Sphere(0.1)),
+        ...               times=[0.0, 1.0], states_symbols=[x],
+        ...               states_trajectories=[[0.0], [2.0]])
+        >>> scene.point_positions(P)
+        array([[0., 0., 0.],
+               [2., 0., 0.]])
         """
         model = self._model()
         expr = position_from(point, self.reference_frame, self.origin, f"point {point}")
@@ -386,7 +544,26 @@ class Scene:
         As PyDy's: ``scene.system = system`` (an error if trajectories were
         given), then ``OUTFILE_PREFIX_scene_desc.json`` and
         ``OUTFILE_PREFIX_simulation_data.json`` (the prefix defaults to the
-        time). ``fps`` sets :attr:`frames_per_second`. Returns the two paths.
+        time).
+
+        Parameters
+        ----------
+        system : multibody.System
+            The system to simulate and show.
+        fps : float, optional
+            Sets :attr:`frames_per_second` (kept otherwise).
+        outfile_prefix : str, optional
+            The files' prefix (default the time, as in PyDy).
+
+        Returns
+        -------
+        tuple of pathlib.Path
+            The scene description's path and the simulation data's.
+
+        Raises
+        ------
+        VisualizationError
+            If the scene was given trajectories (``times=``, ...) instead.
         """
         self.system = system
         if fps is not None:
@@ -416,6 +593,28 @@ class Scene:
         -------
         pathlib.Path or None
             ``index.html``; None if the question was answered no.
+
+        Raises
+        ------
+        FileExistsError
+            If the folder exists, outside an interactive session, without
+            ``overwrite``.
+
+        Examples
+        --------
+        >>> import os, tempfile
+        >>> here = os.getcwd(); os.chdir(tempfile.mkdtemp())
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> scene = Scene(N, O, VisualizationFrame('ball', N, O, Sphere(0.1)),
+        ...               times=[0.0, 1.0], states_symbols=[], states_trajectories=[[], []])
+        >>> scene.create_static_html(silent=True).name
+        'index.html'
+        >>> scene.remove_static_html(force=True)
+        >>> os.path.exists(scene.pydy_directory)
+        False
+        >>> os.chdir(here)
         """
         directory = pydy_files.static_directory(self.pydy_directory, overwrite, silent)
         if directory is None:
@@ -436,6 +635,15 @@ class Scene:
             Delete it without asking. Without it, an interactive session is
             asked (PyDy's question), and elsewhere nothing is deleted: a
             ``RuntimeError`` says to pass ``force=True``.
+
+        Raises
+        ------
+        RuntimeError
+            Outside an interactive session, without ``force``.
+
+        Examples
+        --------
+        See :meth:`create_static_html`.
         """
         pydy_files.remove_directory(self.pydy_directory, force)
 
@@ -450,13 +658,41 @@ class Scene:
 
         Parameters
         ----------
-        axes_arrow_length, trails, plot, autoplay, live, controls, max_frames, view
+        axes_arrow_length : float, optional
+            As for :meth:`to_html`.
+        trails : iterable, default ()
+            As for :meth:`to_html`.
+        plot : iterable, optional
+            As for :meth:`to_html`.
+        autoplay : bool, default True
+            As for :meth:`to_html`.
+        live : bool, default False
+            As for :meth:`to_html`.
+        controls : dict, optional
+            As for :meth:`to_html`.
+        max_frames : int, default 3000
+            As for :meth:`to_html`.
+        view : str, optional
             As for :meth:`to_html`.
 
         Returns
         -------
         dict
             JSON-able: the poses, shapes, trails, views and the page's code.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> x = me.dynamicsymbols('x')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> P = O.locatenew('P', x * N.x)
+        >>> scene = Scene(N, O, VisualizationFrame('ball', N, P, Sphere(0.1)),
+        ...               times=[0.0, 1.0], states_symbols=[x],
+        ...               states_trajectories=[[0.0], [2.0]])
+        >>> data = scene.page_data()
+        >>> data['stateNames'], data['title']
+        (['x'], 'multibody')
         """
         # PyDy's default camera and light stand for the page's own views and lamp
         return page_data(
