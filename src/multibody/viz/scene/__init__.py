@@ -755,6 +755,20 @@ class Scene:
         -------
         str
             The page; three.js and all data are inlined.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> x = me.dynamicsymbols('x')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> P = O.locatenew('P', x * N.x)
+        >>> scene = Scene(N, O, VisualizationFrame('ball', N, P, Sphere(0.1)),
+        ...               times=[0.0, 1.0], states_symbols=[x],
+        ...               states_trajectories=[[0.0], [2.0]])
+        >>> html = scene.to_html(trails=['ball'], plot=[x])
+        >>> html.startswith('<!DOCTYPE html>')
+        True
         """
         data = self.page_data(axes_arrow_length, trails, plot, autoplay, live, controls,
                               max_frames, view)
@@ -829,6 +843,13 @@ class Scene:
         ------
         multibody.viz.VideoUnavailable
             Without Playwright, imageio-ffmpeg (for MP4) or a Chromium.
+
+        Examples
+        --------
+        Not run here (it needs a Chromium); ``scene`` as in :class:`Scene`:
+
+        >>> scene.save_video('ball.mp4', speed=0.5)      # doctest: +SKIP
+        PosixPath('ball.mp4')
         """
         from ..video import save_video
 
@@ -849,6 +870,12 @@ class Scene:
         -------
         pathlib.Path
             The file, which is also printed when no browser can be opened.
+
+        Examples
+        --------
+        Not run here (it opens a browser); ``scene`` as in :class:`Scene`:
+
+        >>> scene.display(trails=['ball'])                # doctest: +SKIP
         """
         if path is None:
             path = show.new_page_path(self.name)
@@ -877,6 +904,12 @@ class Scene:
             PyDy's ``(width, height)`` in pixels, instead of ``height``.
         **options
             As for :meth:`to_html`.
+
+        Examples
+        --------
+        In a notebook cell (not run here); ``scene`` as in :class:`Scene`:
+
+        >>> scene.display_jupyter(axes_arrow_length=1.0)  # doctest: +SKIP
         """
         show.show_in_notebook(lambda: self.to_iframe(
             axes_arrow_length=axes_arrow_length, height=height, window_size=window_size,
@@ -899,6 +932,19 @@ class Scene:
         -------
         str
             The ``<iframe>`` element, the page inside it (scripts only, sandboxed).
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> x = me.dynamicsymbols('x')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> P = O.locatenew('P', x * N.x)
+        >>> scene = Scene(N, O, VisualizationFrame('ball', N, P, Sphere(0.1)),
+        ...               times=[0.0, 1.0], states_symbols=[x],
+        ...               states_trajectories=[[0.0], [2.0]])
+        >>> scene.to_iframe(height=300).startswith('<iframe')
+        True
         """
         width, height = show.iframe_size(window_size, height)
         return page.iframe(self.to_html(**options), height=height, title=self._title,
