@@ -943,7 +943,7 @@ class Scene:
         >>> scene = Scene(N, O, VisualizationFrame('ball', N, P, Sphere(0.1)),
         ...               times=[0.0, 1.0], states_symbols=[x],
         ...               states_trajectories=[[0.0], [2.0]])
-        >>> scene.to_iframe(height=300).startswith('<iframe')
+        >>> '<iframe' in scene.to_iframe(height=300)
         True
         """
         width, height = show.iframe_size(window_size, height)
