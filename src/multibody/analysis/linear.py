@@ -82,12 +82,32 @@ class LinearModel:
 
     @property
     def state_names(self) -> list[str]:
-        """The plain names of :attr:`states` (``'q1'``, ``'u1'``)."""
+        """The plain names of :attr:`states` (``'q1'``, ``'u1'``).
+
+        Examples
+        --------
+        >>> import numpy as np, sympy.physics.mechanics as me
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> lin = LinearModel(np.array([[0.0, 1.0], [-4.0, 0.0]]), np.array([[0.0], [1.0]]),
+        ...                   (x, v), (F,))
+        >>> lin.state_names
+        ['x', 'v']
+        """
         return [symbol_name(s) for s in self.states]
 
     @property
     def input_names(self) -> list[str]:
-        """The plain names of ``inputs``."""
+        """The plain names of ``inputs``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy.physics.mechanics as me
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> lin = LinearModel(np.array([[0.0, 1.0], [-4.0, 0.0]]), np.array([[0.0], [1.0]]),
+        ...                   (x, v), (F,))
+        >>> lin.input_names
+        ['F']
+        """
         return [symbol_name(s) for s in self.inputs]
 
     def eigenvalues(self) -> np.ndarray:
