@@ -110,10 +110,58 @@ def _relation(expr: Any, what: str) -> tuple[sm.Expr, Bound]:
 class OptimalControlProblem:
     """A direct collocation problem on a system's equations of motion.
 
-    Made by :func:`optimal_control` (see there for the parameters). The
+    Made by :func:`optimal_control`, which takes the same parameters. The
     nonlinear program's functions are :meth:`objective`, :meth:`gradient`,
     :meth:`constraints`, :meth:`jacobian` and :meth:`hessian` of the
     variable vector; :meth:`solve` hands them to IPOPT (or SciPy).
+
+    Parameters
+    ----------
+    system : multibody.System
+        The model (see :func:`optimal_control`).
+    controls : dict or sequence
+        The specified symbols to find, ``{F: (lo, hi)}``, or a sequence of them.
+    duration : float or (float, float)
+        The duration, or its bounds for a free duration.
+    nodes : int
+        How many nodes (including both ends), at least 2.
+    objective : sympy expression or 'time'
+        What to minimize (see :func:`optimal_control`).
+    initial, final : dict, optional
+        ``{state: value}`` or ``{state: (lo, hi)}`` at the ends.
+    bounds : dict, optional
+        ``{state or control: (lo, hi)}`` over the whole motion.
+    path_constraints : iterable, optional
+        Constraints that must hold at every collocation point.
+    free_constants : dict, optional
+        ``{constant: (lo, hi)}``: constants to find too.
+    method : str, optional
+        The collocation scheme; default ``'hermite_simpson'``.
+
+    Raises
+    ------
+    OptimizeInputError
+        For an unknown ``method``, ``nodes`` that is not an integer >= 2,
+        and the bad input :func:`optimal_control` lists.
+    NotImplementedError
+        For equations with Lagrange multipliers and a scheme that does not
+        carry the accelerations.
+
+    Examples
+    --------
+    >>> import sympy as sm, sympy.physics.mechanics as me
+    >>> from multibody import System
+    >>> from multibody.optimize import optimal_control
+    >>> x, v, F = me.dynamicsymbols('x v F')
+    >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+    >>> P.set_vel(N, v * N.x)
+    >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+    >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+    >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+    ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+    ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+    >>> problem.nodes, problem.n_variables
+    (11, 84)
     """
 
     def __init__(self, system: Any, controls: Mapping | Sequence, duration: float | Bound,
@@ -303,7 +351,24 @@ class OptimalControlProblem:
 
     @property
     def free_duration(self) -> bool:
-        """Whether the duration is a variable."""
+        """Whether the duration is a variable.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> problem.free_duration
+        False
+        """
         return self.duration_bounds is not None
 
     def _check_constants(self, free_constants: Mapping) -> None:
@@ -562,18 +627,69 @@ class OptimalControlProblem:
 
     @property
     def n_points(self) -> int:
-        """Collocation points: the nodes, and Hermite–Simpson's interval midpoints."""
+        """Collocation points: the nodes, and Hermite–Simpson's interval midpoints.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> problem.n_points           # 11 nodes and 10 midpoints
+        21
+        """
         return 2 * self.nodes - 1 if self.scheme.midpoints else self.nodes
 
     @property
     def node_points(self) -> np.ndarray:
-        """Which points are the nodes."""
+        """Which points are the nodes.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> problem.node_points[:4]
+        array([0, 2, 4, 6])
+        """
         step = 2 if self.scheme.midpoints else 1
         return np.arange(0, self.n_points, step)
 
     @property
     def tau(self) -> np.ndarray:
-        """The scaled time ``τ`` of each point, in ``[0, 1]``."""
+        """The scaled time ``τ`` of each point, in ``[0, 1]``.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> problem.tau[:3]
+        array([0.  , 0.05, 0.1 ])
+        """
         return np.linspace(0.0, 1.0, self.n_points)
 
     def _layout(self) -> None:
@@ -688,23 +804,161 @@ class OptimalControlProblem:
         return values, gradient
 
     def objective(self, z: np.ndarray) -> float:
-        """The objective at the variables ``z``."""
+        """The objective at the variables ``z``.
+        Parameters
+        ----------
+        z : numpy.ndarray
+            The variable vector (``n_variables``).
+
+        Returns
+        -------
+        float
+            The objective ``J(z)``.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> problem.objective(problem.default_guess())    # F = 0 on the straight line
+        0.0
+        """
         return self._evaluate(z)[0]
 
     def gradient(self, z: np.ndarray) -> np.ndarray:
-        """The objective's gradient (dense, ``n_variables``)."""
+        """The objective's gradient (dense, ``n_variables``).
+        Parameters
+        ----------
+        z : numpy.ndarray
+            The variable vector (``n_variables``).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(n_variables,)``.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> problem.gradient(problem.default_guess()).shape
+        (84,)
+        """
         return self._derivatives(z)[1]
 
     def constraints(self, z: np.ndarray) -> np.ndarray:
-        """The constraint functions (``n_constraints``; bounds in ``constraint_lower/upper``)."""
+        """The constraint functions (``n_constraints``; bounds in ``constraint_lower/upper``).
+        Parameters
+        ----------
+        z : numpy.ndarray
+            The variable vector (``n_variables``).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(n_constraints,)``; their bounds are ``constraint_lower`` and
+            ``constraint_upper``.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> problem.constraints(problem.default_guess()).shape
+        (61,)
+        """
         return self._evaluate(z)[1].copy()
 
     def jacobian(self, z: np.ndarray) -> np.ndarray:
-        """The Jacobian's nonzeros at (``jacobian_rows``, ``jacobian_cols``)."""
+        """The Jacobian's nonzeros at (``jacobian_rows``, ``jacobian_cols``).
+        Parameters
+        ----------
+        z : numpy.ndarray
+            The variable vector (``n_variables``).
+
+        Returns
+        -------
+        numpy.ndarray
+            The nonzeros, in the order of ``jacobian_rows`` and ``jacobian_cols``.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> problem.jacobian(problem.default_guess()).shape == problem.jacobian_rows.shape
+        True
+        """
         return self._derivatives(z)[0]
 
     def hessian(self, z: np.ndarray, multipliers: np.ndarray, sigma: float) -> np.ndarray:
-        """Nonzeros of ``σ ∇²J + Σ λ_i ∇²c_i`` at (``hessian_rows``, ``hessian_cols``)."""
+        """Nonzeros of ``σ ∇²J + Σ λ_i ∇²c_i`` at (``hessian_rows``, ``hessian_cols``).
+        Parameters
+        ----------
+        z : numpy.ndarray
+            The variable vector (``n_variables``).
+        multipliers : numpy.ndarray
+            ``λ``, one per constraint (``n_constraints``).
+        sigma : float
+            ``σ``, the objective's factor.
+
+        Returns
+        -------
+        numpy.ndarray
+            The nonzeros, in the order of ``hessian_rows`` and ``hessian_cols``.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> import numpy as np
+        >>> z = problem.default_guess()
+        >>> H = problem.hessian(z, np.zeros(problem.constraints(z).size), 1.0)
+        >>> H.shape == problem.hessian_rows.shape
+        True
+        """
         z = np.ascontiguousarray(z, dtype=float)
         lam = np.asarray(multipliers, dtype=float)
         values = []
@@ -721,7 +975,30 @@ class OptimalControlProblem:
     # --- guesses and results --------------------------------------------------------
 
     def default_guess(self) -> np.ndarray:
-        """A straight line between the ends (mid-range where an end is not fixed)."""
+        """A straight line between the ends (mid-range where an end is not fixed).
+
+        Returns
+        -------
+        numpy.ndarray
+            The variable vector (``n_variables``).
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> problem.unpack(problem.default_guess())['states'][[0, -1]]
+        array([[0., 0.],
+               [1., 0.]])
+        """
         def value(b: Bound, fallback: float) -> float:
             lo, hi = b
             if math.isfinite(lo) and math.isfinite(hi):
@@ -747,6 +1024,40 @@ class OptimalControlProblem:
 
         The accelerations are the finite differences of the speeds; missing
         constants and duration are taken mid-range (or from the system).
+
+        Parameters
+        ----------
+        states : numpy.ndarray
+            ``(n_points, len(states))``.
+        controls : numpy.ndarray
+            ``(n_points, len(controls))``.
+        constants : sequence of float, optional
+            The free constants, in ``free_constants``' order.
+        duration : float, optional
+            For a free duration; default the problem's.
+
+        Returns
+        -------
+        numpy.ndarray
+            The variable vector (``n_variables``).
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> import numpy as np
+        >>> z = problem.pack(np.zeros((21, 2)), np.ones((21, 1)))
+        >>> problem.unpack(z)['controls'][:2, 0]
+        array([1., 1.])
         """
         s, n_x, n_r = self.stride, len(self.states), len(self.controls)
         T = self.duration if duration is None else float(duration)
@@ -768,7 +1079,35 @@ class OptimalControlProblem:
         return z
 
     def unpack(self, z: np.ndarray) -> dict[str, Any]:
-        """``{'states', 'controls', 'accelerations'}`` at every point, the constants, ``T``."""
+        """``{'states', 'controls', 'accelerations'}`` at every point, the constants, ``T``.
+        Parameters
+        ----------
+        z : numpy.ndarray
+            The variable vector (``n_variables``).
+
+        Returns
+        -------
+        dict
+            ``{'states', 'controls', 'accelerations'}`` at every point (arrays
+            ``(n_points, ...)``), ``'constants'`` (``{symbol: value}``) and
+            ``'duration'``.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> sorted(problem.unpack(problem.default_guess()))
+        ['accelerations', 'constants', 'controls', 'duration', 'states']
+        """
         s, n_x, n_r = self.stride, len(self.states), len(self.controls)
         grid = np.asarray(z[:self.n_points * s]).reshape(self.n_points, s)
         extra = list(z[self.n_points * s:])
@@ -779,7 +1118,45 @@ class OptimalControlProblem:
                 "duration": T}
 
     def guess_from(self, guess: Any) -> np.ndarray:
-        """The variable vector of ``guess``: None, a vector, a Trajectory, or a dict."""
+        """The variable vector of ``guess``: None, a vector, a Trajectory, or a dict.
+
+        Parameters
+        ----------
+        guess : None, numpy.ndarray, Trajectory or dict
+            None (:meth:`default_guess`), a vector of ``n_variables``, a
+            Trajectory (its states interpolated at the points), or
+            ``{state or control: values}`` at the nodes or the points.
+
+        Returns
+        -------
+        numpy.ndarray
+            The variable vector (``n_variables``).
+
+        Raises
+        ------
+        OptimizeInputError
+            For a vector of the wrong size or not finite, a Trajectory of other
+            states, values of the wrong shape, a symbol that is no state or
+            control, or another type.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> import numpy as np
+        >>> z = problem.guess_from({x: np.linspace(0, 1, 11)})
+        >>> float(problem.unpack(z)['states'][2, 0])      # the second node's x
+        0.1
+        """
         if guess is None:
             return self.default_guess()
         if isinstance(guess, np.ndarray) and guess.ndim == 1:
