@@ -35,7 +35,7 @@ DEFECT_WEIGHT = 1.0
 class IdentificationResult:
     """What :func:`identify` found.
 
-    Attributes
+    Parameters
     ----------
     constants, initial_conditions : dict
         The unknown constants and initial states found, ``{symbol: value}``.
@@ -51,12 +51,29 @@ class IdentificationResult:
         is missing (weighted residuals divide these by the weights).
     sigma : float
         The residuals' root mean square, ``sqrt(Σ r² / (m - n))``.
-    success, message, iterations, evaluations, wall_time :
-        ``least_squares``' verdict, its iterations (Jacobian evaluations),
-        the integrations it ran (finite differences included) and the
-        seconds the fit took.
-    trajectory : multibody.results.Trajectory
+    success : bool
+        ``least_squares``' verdict.
+    message : str
+        Its status in words.
+    iterations : int
+        Its iterations (Jacobian evaluations).
+    evaluations : int
+        The integrations it ran (finite differences included).
+    wall_time : float
+        The seconds the fit took.
+    trajectory : multibody.results.Trajectory, optional
         The motion with the unknowns found, at the data's times.
+
+    Examples
+    --------
+    See :func:`identify`, which makes one; the fields are attributes:
+
+    >>> import numpy as np, sympy as sm
+    >>> c = sm.Symbol('c')
+    >>> fit = IdentificationResult({c: 0.4}, {}, {c: 0.01}, np.array([[1e-4]]), [c],
+    ...                            {'x': np.zeros(3)}, 0.0, True, 'converged', 3, 9, 0.1)
+    >>> fit.values
+    {c: 0.4}
     """
 
     constants: dict
@@ -75,7 +92,17 @@ class IdentificationResult:
 
     @property
     def values(self) -> dict:
-        """Every unknown found, constants and initial states: ``{symbol: value}``."""
+        """Every unknown found, constants and initial states: ``{symbol: value}``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm, sympy.physics.mechanics as me
+        >>> c, x = sm.Symbol('c'), me.dynamicsymbols('x')
+        >>> fit = IdentificationResult({c: 0.4}, {x: 1.0}, {c: 0.01, x: 0.02}, np.eye(2),
+        ...                            [c, x], {}, 0.0, True, 'converged', 3, 9, 0.1)
+        >>> fit.values
+        {c: 0.4, x(t): 1.0}
+        """
         return {**self.constants, **self.initial_conditions}
 
 
@@ -320,6 +347,8 @@ def identify(system: Any, unknowns: Mapping, data: Any, times: Any, guess: Mappi
     Returns
     -------
     IdentificationResult
+        The unknowns found, their standard errors and covariance, the
+        residuals and the fitted motion.
 
     Raises
     ------

@@ -54,7 +54,9 @@ def control_function(times: np.ndarray, values: np.ndarray, midpoints: np.ndarra
 class OptimalControlResult:
     """What :meth:`~multibody.optimize.OptimalControlProblem.solve` found.
 
-    Attributes
+    Made by :meth:`of`; the parameters are its attributes.
+
+    Parameters
     ----------
     objective : float
         The objective at the solution.
@@ -74,8 +76,40 @@ class OptimalControlResult:
         The solver's iterations.
     trajectory : multibody.results.Trajectory
         The states at the nodes as the familiar trajectory.
-    duration : float
+    duration : float, default 0.0
         The duration (found, if it was free).
+    status : int, default 0
+        The solver's status code.
+    solver : str, default ''
+        Which solver ran (``'ipopt'`` or ``'scipy'``).
+    seconds : float, default 0.0
+        The solver's wall time.
+    max_violation : float, default 0.0
+        The largest constraint violation at the solution.
+    objective_history : list
+        The objective per iteration.
+    problem : OptimalControlProblem, optional
+        The problem solved.
+    variables : numpy.ndarray, optional
+        The variable vector found (``problem.n_variables``).
+
+
+    Examples
+    --------
+    >>> import sympy as sm, sympy.physics.mechanics as me
+    >>> from multibody import System
+    >>> from multibody.optimize import optimal_control
+    >>> x, v, F = me.dynamicsymbols('x v F')
+    >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+    >>> P.set_vel(N, v * N.x)
+    >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+    >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+    >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+    ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+    ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+    >>> result = problem.solve(solver='scipy')
+    >>> result.success, round(result.objective, 6), result.times.shape
+    (True, 12.0, (11,))
     """
 
     objective: float
@@ -98,7 +132,40 @@ class OptimalControlResult:
 
     @classmethod
     def of(cls, problem: Any, outcome: Any) -> OptimalControlResult:
-        """The result of ``problem`` from a solver's ``outcome``."""
+        """The result of ``problem`` from a solver's ``outcome``.
+
+        Parameters
+        ----------
+        problem : OptimalControlProblem
+            The problem solved.
+        outcome : multibody.optimize.solvers.Outcome
+            What the solver returned: ``z``, its status and iterations.
+
+        Returns
+        -------
+        OptimalControlResult
+            The states, controls, constants and duration at the nodes.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> result = problem.solve(solver='scipy')
+        >>> from multibody.optimize.solvers import solve_nlp
+        >>> outcome = solve_nlp(problem, result.variables, 'scipy', {})
+        >>> again = OptimalControlResult.of(problem, outcome)
+        >>> round(again.objective, 6)
+        12.0
+        """
         parts = problem.unpack(outcome.z)
         nodes = problem.node_points
         T = parts["duration"]
@@ -129,6 +196,28 @@ class OptimalControlResult:
 
         A :class:`~multibody.tabulated.Tabulated` interpolated as the method
         sees the controls (:func:`control_function`): a live page plays it.
+
+        Returns
+        -------
+        multibody.Tabulated
+            Of the controls found, one column per control.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> result = problem.solve(solver='scipy')
+        >>> result.control_function()
+        Tabulated(quadratic, 11 times in [0, 1])
         """
         problem = self.problem
         values = np.column_stack([self.controls[c] for c in problem.controls])
@@ -151,6 +240,16 @@ class OptimalControlResult:
         system=result.played_system(301))`` draws the motion the found
         controls make, and its live page (``save_html(path, live=True)``)
         plays them when a slider re-simulates.
+
+        Parameters
+        ----------
+        samples : int, optional
+            Output times evenly spaced over the duration; default the nodes.
+
+        Returns
+        -------
+        multibody.System
+            The copy.
 
         Examples
         --------
@@ -182,13 +281,70 @@ class OptimalControlResult:
         settings are left as they are), with the free constants found. The gap between
         this and :attr:`states` is how far the discretization is from the true motion
         (see :meth:`gap`).
+
+        Parameters
+        ----------
+        rtol, atol : float, default 1e-10
+            The integration's tolerances.
+        samples : int, optional
+            As for :meth:`played_system`.
+
+        Returns
+        -------
+        multibody.results.Trajectory
+            The simulated motion.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> result = problem.solve(solver='scipy')
+        >>> result.simulate().states.shape          # at the 11 nodes
+        (11, 2)
         """
         system = self.played_system(samples)
         system.integrate(rtol=rtol, atol=atol, progress=False)
         return system.results
 
     def gap(self, **options: Any) -> float:
-        """The largest difference between the re-simulated and the found states at the nodes."""
+        """The largest difference between the re-simulated and the found states at the nodes.
+
+        Parameters
+        ----------
+        **options
+            As for :meth:`simulate` (``rtol``, ``atol``).
+
+        Returns
+        -------
+        float
+            ``max |simulated - found|`` over the nodes and states.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> result = problem.solve(solver='scipy')
+        >>> result.gap() < 1e-6           # Hermite-Simpson is exact for this motion
+        True
+        """
         simulated = self.simulate(**options)
         return float(np.abs(simulated.states - self.states).max())
 
@@ -197,6 +353,28 @@ class OptimalControlResult:
 
         ``{'interval': (intervals, defects), 'point': (points, ...), 'start': ...}``
         as the problem lays its blocks out (0 where a constraint holds).
+
+        Returns
+        -------
+        dict
+            ``{block name: (instances, constraints) array}``.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> result = problem.solve(solver='scipy')
+        >>> {name: off.shape for name, off in result.violations().items()}
+        {'interval': (10, 4), 'point': (21, 1)}
         """
         problem = self.problem
         assert self.variables is not None
@@ -213,6 +391,25 @@ class OptimalControlResult:
         Returns
         -------
         matplotlib.figure.Figure
+            Four axes: states, controls, violations, objective.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> from multibody import System
+        >>> from multibody.optimize import optimal_control
+        >>> x, v, F = me.dynamicsymbols('x v F')
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); P = O.locatenew('P', x * N.x)
+        >>> P.set_vel(N, v * N.x)
+        >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v])
+        >>> _ = kane.kanes_equations([me.Particle('p', P, 1)], [(P, F * N.x)])
+        >>> problem = optimal_control(System(kane), {F: (-10, 10)}, 1.0, 11,
+        ...                           sm.Integral(F ** 2, me.dynamicsymbols._t),
+        ...                           initial={x: 0, v: 0}, final={x: 1, v: 0})
+        >>> result = problem.solve(solver='scipy')
+        >>> fig = result.plot()
+        >>> len(fig.axes)
+        4
         """
         import matplotlib.pyplot as plt
 

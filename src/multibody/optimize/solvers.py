@@ -73,7 +73,18 @@ IPOPT_STATUS = {
 
 
 def ipopt_available() -> bool:
-    """Whether cyipopt (IPOPT) can be imported."""
+    """Whether cyipopt (IPOPT) can be imported.
+
+    Returns
+    -------
+    bool
+        True if ``solver='ipopt'`` can run.
+
+    Examples
+    --------
+    >>> ipopt_available() in (True, False)
+    True
+    """
     try:
         import cyipopt  # noqa: F401
     except ImportError:
