@@ -50,7 +50,23 @@ SOLVE_TOLERANCE = 1e-12
 
 @dataclass(frozen=True)
 class Partition:
-    """Which states are dependent: indices into the state vector, in state order."""
+    """Which states are dependent: indices into the state vector, in state order.
+
+    Parameters
+    ----------
+    dependent_q, dependent_u : tuple of int
+        The dependent coordinates' and speeds' indices.
+    n_q : int
+        How many coordinates (the speeds' indices start there).
+    n_x : int
+        How many states.
+
+    Examples
+    --------
+    >>> part = Partition(dependent_q=(1, 2), dependent_u=(4, 5), n_q=3, n_x=6)
+    >>> part.independent, part.dependent
+    ((0, 3), (1, 2, 4, 5))
+    """
 
     dependent_q: tuple[int, ...]
     dependent_u: tuple[int, ...]
@@ -59,19 +75,46 @@ class Partition:
 
     @property
     def independent_q(self) -> tuple[int, ...]:
+        """The independent coordinates' indices.
+
+        Examples
+        --------
+        >>> Partition((1, 2), (4, 5), 3, 6).independent_q
+        (0,)
+        """
         return tuple(i for i in range(self.n_q) if i not in self.dependent_q)
 
     @property
     def independent_u(self) -> tuple[int, ...]:
+        """The independent speeds' indices.
+
+        Examples
+        --------
+        >>> Partition((1, 2), (4, 5), 3, 6).independent_u
+        (3,)
+        """
         return tuple(i for i in range(self.n_q, self.n_x) if i not in self.dependent_u)
 
     @property
     def independent(self) -> tuple[int, ...]:
-        """``[q_i, u_i]``: the states of a reduced (linear) model."""
+        """``[q_i, u_i]``: the states of a reduced (linear) model.
+
+        Examples
+        --------
+        >>> Partition((1, 2), (4, 5), 3, 6).independent
+        (0, 3)
+        """
         return self.independent_q + self.independent_u
 
     @property
     def dependent(self) -> tuple[int, ...]:
+        """``[q_d, u_d]``: the states solved from the constraints.
+
+        Examples
+        --------
+        >>> Partition((1, 2), (4, 5), 3, 6).dependent
+        (1, 2, 4, 5)
+        """
         return self.dependent_q + self.dependent_u
 
 
@@ -85,9 +128,25 @@ class ConstraintSolver:
 
     Parameters
     ----------
-    equations : EquationsOfMotion
+    equations : multibody.equations.EquationsOfMotion
+        The equations, with their configuration and velocity constraints.
     functions : multibody.codegen.functions.ConstraintFunctions
         The compiled (or NumPy) residuals and Jacobian.
+
+    Examples
+    --------
+    Made by :func:`multibody.analysis.compiled.constraint_solver` from a System:
+    >>> import numpy as np
+    >>> from multibody.models import four_bar
+    >>> from multibody.analysis.compiled import constraint_solver
+    >>> from multibody.analysis.points import constants_vector
+    >>> sys = four_bar()
+    >>> solver = constraint_solver(sys)
+    >>> p = constants_vector(sys, sys.equations.constants)
+    >>> x = np.array([sys.initial_conditions.get(s, 0.0) for s in sys.states])
+    >>> r = np.zeros(solver.n_r)             # the specified inputs, at 0
+    >>> solver.l, solver.m                  # configuration and velocity constraints
+    (2, 2)
     """
 
     def __init__(self, equations: EquationsOfMotion, functions: ConstraintFunctions) -> None:
@@ -109,12 +168,57 @@ class ConstraintSolver:
     # -- names -------------------------------------------------------------------------
 
     def names(self) -> list[str]:
-        """Column names for residuals: ``configuration[0]``, ..., ``velocity[0]``, ..."""
+        """Column names for residuals: ``configuration[0]``, ..., ``velocity[0]``, ...
+
+        Returns
+        -------
+        list of str
+            ``l + m`` names.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from multibody.models import four_bar
+        >>> from multibody.analysis.compiled import constraint_solver
+        >>> from multibody.analysis.points import constants_vector
+        >>> sys = four_bar()
+        >>> solver = constraint_solver(sys)
+        >>> p = constants_vector(sys, sys.equations.constants)
+        >>> x = np.array([sys.initial_conditions.get(s, 0.0) for s in sys.states])
+        >>> r = np.zeros(solver.n_r)             # the specified inputs, at 0
+        >>> solver.names()
+        ['configuration[0]', 'configuration[1]', 'velocity[0]', 'velocity[1]']
+        """
         return ([f"configuration[{i}]" for i in range(self.l)]
                 + [f"velocity[{i}]" for i in range(self.m)])
 
     def describe(self, i: int) -> str:
-        """Constraint ``i`` in words, with its expression (shortened)."""
+        """Constraint ``i`` in words, with its expression (shortened).
+
+        Parameters
+        ----------
+        i : int
+            The constraint's index, configuration ones first.
+
+        Returns
+        -------
+        str
+            ``'configuration constraint 0 (... = 0)'``, for messages.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from multibody.models import four_bar
+        >>> from multibody.analysis.compiled import constraint_solver
+        >>> from multibody.analysis.points import constants_vector
+        >>> sys = four_bar()
+        >>> solver = constraint_solver(sys)
+        >>> p = constants_vector(sys, sys.equations.constants)
+        >>> x = np.array([sys.initial_conditions.get(s, 0.0) for s in sys.states])
+        >>> r = np.zeros(solver.n_r)             # the specified inputs, at 0
+        >>> solver.describe(0)
+        'configuration constraint 0 (a*cos(q1(t)) + b*cos(q2(t)) - c*cos(q3(t)) - d = 0)'
+        """
         exprs = self.equations.constraint_expressions()
         kind = "configuration" if i < self.l else "velocity"
         number = i if i < self.l else i - self.l
@@ -122,18 +226,95 @@ class ConstraintSolver:
 
     @property
     def uses_inputs(self) -> bool:
-        """Whether a constraint depends on a specified input (prescribed motion)."""
+        """Whether a constraint depends on a specified input (prescribed motion).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from multibody.models import four_bar
+        >>> from multibody.analysis.compiled import constraint_solver
+        >>> from multibody.analysis.points import constants_vector
+        >>> sys = four_bar()
+        >>> solver = constraint_solver(sys)
+        >>> p = constants_vector(sys, sys.equations.constants)
+        >>> x = np.array([sys.initial_conditions.get(s, 0.0) for s in sys.states])
+        >>> r = np.zeros(solver.n_r)             # the specified inputs, at 0
+        >>> solver.uses_inputs
+        False
+        """
         return self._uses_inputs
 
     # -- numbers -----------------------------------------------------------------------
 
     def residuals(self, t: float, x: np.ndarray, p: np.ndarray, r: np.ndarray) -> np.ndarray:
-        """``[f_c; f_v]`` at the point."""
+        """``[f_c; f_v]`` at the point.
+
+        Parameters
+        ----------
+        t : float
+            The time.
+        x : numpy.ndarray
+            The state vector (``n_x``).
+        p : numpy.ndarray
+            The constants, in ``equations.constants`` order.
+        r : numpy.ndarray
+            The specified inputs (``n_r``).
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(l + m,)``: the configuration, then the velocity residuals.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from multibody.models import four_bar
+        >>> from multibody.analysis.compiled import constraint_solver
+        >>> from multibody.analysis.points import constants_vector
+        >>> sys = four_bar()
+        >>> solver = constraint_solver(sys)
+        >>> p = constants_vector(sys, sys.equations.constants)
+        >>> x = np.array([sys.initial_conditions.get(s, 0.0) for s in sys.states])
+        >>> r = np.zeros(solver.n_r)             # the specified inputs, at 0
+        >>> solver.residuals(0.0, x, p, r).shape
+        (4,)
+        """
         return self.functions.values(t, x, p, r)
 
     def residuals_along(self, times: np.ndarray, states: np.ndarray, p: np.ndarray,
                         inputs: Callable[[float, np.ndarray], np.ndarray]) -> np.ndarray:
-        """Shape ``(len(times), l + m)``; ``inputs(t, x)`` gives ``r`` (only called if needed)."""
+        """The residuals at every row of a run.
+
+        Parameters
+        ----------
+        times : numpy.ndarray
+            ``(n,)``.
+        states : numpy.ndarray
+            ``(n, n_x)``.
+        p : numpy.ndarray
+            The constants, in ``equations.constants`` order.
+        inputs : callable
+            ``inputs(t, x)`` gives ``r`` (only called if a constraint uses them).
+
+        Returns
+        -------
+        numpy.ndarray
+            Shape ``(len(times), l + m)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from multibody.models import four_bar
+        >>> from multibody.analysis.compiled import constraint_solver
+        >>> from multibody.analysis.points import constants_vector
+        >>> sys = four_bar()
+        >>> solver = constraint_solver(sys)
+        >>> p = constants_vector(sys, sys.equations.constants)
+        >>> x = np.array([sys.initial_conditions.get(s, 0.0) for s in sys.states])
+        >>> r = np.zeros(solver.n_r)             # the specified inputs, at 0
+        >>> solver.residuals_along([0.0, 1.0], np.array([x, x]), p, lambda t, x: r).shape
+        (2, 4)
+        """
         out = np.empty((len(times), self.l + self.m))
         r0 = np.zeros(self.n_r)
         for i, (t, x) in enumerate(zip(times, states)):
@@ -150,6 +331,43 @@ class ConstraintSolver:
         guesses. A state outside ``prefer`` is chosen only when ``prefer`` has
         too few; if the constraints cannot be solved for those in ``prefer``,
         a ConstraintError names them (never a given value moved instead).
+
+        Parameters
+        ----------
+        t : float
+            The time.
+        x : numpy.ndarray
+            The state vector (``n_x``).
+        p : numpy.ndarray
+            The constants, in ``equations.constants`` order.
+        r : numpy.ndarray
+            The specified inputs (``n_r``).
+        prefer : sequence of int, default ()
+            State indices to solve for first.
+
+        Returns
+        -------
+        Partition
+            The dependent coordinates and speeds.
+
+        Raises
+        ------
+        ConstraintError
+            If the constraints cannot be solved for those in ``prefer`` here.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from multibody.models import four_bar
+        >>> from multibody.analysis.compiled import constraint_solver
+        >>> from multibody.analysis.points import constants_vector
+        >>> sys = four_bar()
+        >>> solver = constraint_solver(sys)
+        >>> p = constants_vector(sys, sys.equations.constants)
+        >>> x = np.array([sys.initial_conditions.get(s, 0.0) for s in sys.states])
+        >>> r = np.zeros(solver.n_r)             # the specified inputs, at 0
+        >>> solver.partition(0.0, x, p, r).dependent     # q2, q3, u2, u3
+        (1, 2, 4, 5)
         """
         if self._named_q is not None and self._named_u is not None:
             return Partition(self._named_q, self._named_u, self.n_q, self.n_x)
@@ -211,6 +429,26 @@ class ConstraintSolver:
         The dependent coordinates by Newton from their values in ``x`` (to
         :data:`SOLVE_TOLERANCE`), then the dependent speeds (linear).
 
+        Parameters
+        ----------
+        t : float
+            The time.
+        x : numpy.ndarray
+            The state vector (``n_x``).
+        p : numpy.ndarray
+            The constants, in ``equations.constants`` order.
+        r : numpy.ndarray
+            The specified inputs (``n_r``).
+        part : Partition
+            Which states to solve for.
+        what : str, default 'the initial conditions'
+            Where this is, for the messages.
+
+        Returns
+        -------
+        numpy.ndarray
+            A copy of ``x`` with the dependent states solved.
+
         Raises
         ------
         ConvergenceError
@@ -218,6 +456,21 @@ class ConstraintSolver:
         ConstraintError
             If the constraints cannot be solved for the dependent states here
             (their Jacobian is singular).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from multibody.models import four_bar
+        >>> from multibody.analysis.compiled import constraint_solver
+        >>> from multibody.analysis.points import constants_vector
+        >>> sys = four_bar()
+        >>> solver = constraint_solver(sys)
+        >>> p = constants_vector(sys, sys.equations.constants)
+        >>> x = np.array([sys.initial_conditions.get(s, 0.0) for s in sys.states])
+        >>> r = np.zeros(solver.n_r)             # the specified inputs, at 0
+        >>> solved = solver.solve(0.0, x, p, r, solver.partition(0.0, x, p, r))
+        >>> bool(np.abs(solver.residuals(0.0, solved, p, r)).max() < 1e-12)
+        True
         """
         x = np.array(x, dtype=float)
         dq, du = list(part.dependent_q), list(part.dependent_u)
@@ -297,6 +550,39 @@ class ConstraintSolver:
         :data:`CHECK_TOLERANCE`.
 
         ``given`` (state indices) are those the user set, named in the message.
+
+        Parameters
+        ----------
+        t : float
+            The time.
+        x : numpy.ndarray
+            The state vector (``n_x``).
+        p : numpy.ndarray
+            The constants, in ``equations.constants`` order.
+        r : numpy.ndarray
+            The specified inputs (``n_r``).
+        given : set of int
+            The state indices the user set.
+        what : str, default 'the initial conditions'
+            Where this is, for the message.
+
+        Raises
+        ------
+        ConstraintError
+            Naming the worst constraint and the states it involves.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from multibody.models import four_bar
+        >>> from multibody.analysis.compiled import constraint_solver
+        >>> from multibody.analysis.points import constants_vector
+        >>> sys = four_bar()
+        >>> solver = constraint_solver(sys)
+        >>> p = constants_vector(sys, sys.equations.constants)
+        >>> x = np.array([sys.initial_conditions.get(s, 0.0) for s in sys.states])
+        >>> r = np.zeros(solver.n_r)             # the specified inputs, at 0
+        >>> solver.check(0.0, x, p, r, set())           # four_bar's start assembles
         """
         values = self.functions.values(t, x, p, r)
         bad = np.flatnonzero(~(np.abs(values) <= CHECK_TOLERANCE))
@@ -318,6 +604,41 @@ class ConstraintSolver:
 
         Shapes ``(n_x, n_i)`` and ``(n_x, n_r)``, ``x_i = [q_i, u_i]`` in
         :attr:`Partition.independent` order.
+
+        Parameters
+        ----------
+        t : float
+            The time.
+        x : numpy.ndarray
+            The state vector (``n_x``).
+        p : numpy.ndarray
+            The constants, in ``equations.constants`` order.
+        r : numpy.ndarray
+            The specified inputs (``n_r``).
+        part : Partition
+            Which states are independent.
+
+        Returns
+        -------
+        dx_dxi : numpy.ndarray
+            ``(n_x, n_i)``.
+        dx_dr : numpy.ndarray
+            ``(n_x, n_r)``.
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from multibody.models import four_bar
+        >>> from multibody.analysis.compiled import constraint_solver
+        >>> from multibody.analysis.points import constants_vector
+        >>> sys = four_bar()
+        >>> solver = constraint_solver(sys)
+        >>> p = constants_vector(sys, sys.equations.constants)
+        >>> x = np.array([sys.initial_conditions.get(s, 0.0) for s in sys.states])
+        >>> r = np.zeros(solver.n_r)             # the specified inputs, at 0
+        >>> dx_dxi, dx_dr = solver.tangent(0.0, x, p, r, solver.partition(0.0, x, p, r))
+        >>> dx_dxi.shape, dx_dr.shape
+        ((6, 2), (6, 1))
         """
         jac = self.functions.jacobian(t, x, p, r)
         n_q, n_x, n_r = self.n_q, self.n_x, self.n_r

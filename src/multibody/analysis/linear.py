@@ -296,7 +296,36 @@ def _weight(value: ArrayLike, n: int, name: str) -> np.ndarray:
 
 
 def linearize(system: AnalysedSystem, operating_point: Mapping | None = None) -> LinearModel:
-    """The linear model of ``system`` about ``operating_point``: see :meth:`System.linearize`."""
+    """The linear model of ``system`` about ``operating_point``: see :meth:`System.linearize`.
+
+    Parameters
+    ----------
+    system : multibody.System
+        The model.
+    operating_point : dict, optional
+        ``{state or specified: value}`` (symbols or names); the rest from
+        the system's initial conditions and specifieds.
+
+    Returns
+    -------
+    LinearModel
+        ``A``, ``B`` and the names of their rows and columns.
+
+    Raises
+    ------
+    UnknownSymbolError, InputError
+        For a key that is no state or specified, a value that is not a
+        finite number, or a point where the mass matrix is singular.
+    ConstraintError, ConvergenceError
+        For dependent states that violate or cannot solve the constraints.
+
+    Examples
+    --------
+    >>> from multibody.models import mass_spring_damper
+    >>> linearize(mass_spring_damper(c=0.5, k=4.0)).A
+    array([[ 0. ,  1. ],
+           [-4. , -0.5]])
+    """
     eom = system.equations
     point = parse_point(operating_point, "operating_point", eom.states, eom.specifieds)
     p = constants_vector(system, eom.constants)

@@ -190,7 +190,36 @@ def state_at(system: AnalysedSystem, solver: ConstraintSolver | None, point: dic
 
 
 def consistent_initial_conditions(system: AnalysedSystem, guess: Mapping | None = None) -> dict:
-    """Every state, the dependent ones solved: see :meth:`System.consistent_initial_conditions`."""
+    """Every state, the dependent ones solved: see :meth:`System.consistent_initial_conditions`.
+
+    Parameters
+    ----------
+    system : multibody.System
+        The model; its initial conditions give the independent states.
+    guess : dict, optional
+        ``{dependent state: value}``: where to start solving.
+
+    Returns
+    -------
+    dict
+        ``{state: value}`` for every state.
+
+    Raises
+    ------
+    InputError
+        For a guess of an independent state (or any guess, without constraints).
+    ConstraintError, ConvergenceError
+        If the constraints cannot be solved there.
+
+    Examples
+    --------
+    >>> from multibody.models import four_bar
+    >>> sys = four_bar()
+    >>> sys.initial_conditions = {'q1': 2.0, 'u1': 1.5}
+    >>> state = consistent_initial_conditions(sys, {'q2': 0.3, 'q3': 1.8})
+    >>> round(state[sys.states[1]], 3)
+    0.509
+    """
     eom = system.equations
     guess = parse_point(guess, "guess", eom.states)
     solver = constraint_solver(system)
@@ -225,6 +254,33 @@ def initial_state(system: AnalysedSystem, x0: np.ndarray, t0: float) -> np.ndarr
 
     What :meth:`System.integrate` starts from; unconstrained systems pass
     through unchanged.
+
+    Parameters
+    ----------
+    system : multibody.System
+        The model.
+    x0 : numpy.ndarray
+        The state vector from the initial conditions.
+    t0 : float
+        The start time.
+
+    Returns
+    -------
+    numpy.ndarray
+        The state vector to start from.
+
+    Raises
+    ------
+    ConstraintError, ConvergenceError
+        For given states that violate the constraints, or constraints that
+        cannot be solved.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from multibody.models import mass_spring_damper
+    >>> initial_state(mass_spring_damper(), np.array([1.0, 0.0]), 0.0)   # unconstrained
+    array([1., 0.])
     """
     solver = constraint_solver(system)
     if solver is None:
