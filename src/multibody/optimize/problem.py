@@ -805,6 +805,7 @@ class OptimalControlProblem:
 
     def objective(self, z: np.ndarray) -> float:
         """The objective at the variables ``z``.
+
         Parameters
         ----------
         z : numpy.ndarray
@@ -835,6 +836,7 @@ class OptimalControlProblem:
 
     def gradient(self, z: np.ndarray) -> np.ndarray:
         """The objective's gradient (dense, ``n_variables``).
+
         Parameters
         ----------
         z : numpy.ndarray
@@ -865,6 +867,7 @@ class OptimalControlProblem:
 
     def constraints(self, z: np.ndarray) -> np.ndarray:
         """The constraint functions (``n_constraints``; bounds in ``constraint_lower/upper``).
+
         Parameters
         ----------
         z : numpy.ndarray
@@ -896,6 +899,7 @@ class OptimalControlProblem:
 
     def jacobian(self, z: np.ndarray) -> np.ndarray:
         """The Jacobian's nonzeros at (``jacobian_rows``, ``jacobian_cols``).
+
         Parameters
         ----------
         z : numpy.ndarray
@@ -926,6 +930,7 @@ class OptimalControlProblem:
 
     def hessian(self, z: np.ndarray, multipliers: np.ndarray, sigma: float) -> np.ndarray:
         """Nonzeros of ``σ ∇²J + Σ λ_i ∇²c_i`` at (``hessian_rows``, ``hessian_cols``).
+
         Parameters
         ----------
         z : numpy.ndarray
@@ -1080,6 +1085,7 @@ class OptimalControlProblem:
 
     def unpack(self, z: np.ndarray) -> dict[str, Any]:
         """``{'states', 'controls', 'accelerations'}`` at every point, the constants, ``T``.
+
         Parameters
         ----------
         z : numpy.ndarray

@@ -93,7 +93,6 @@ class OptimalControlResult:
     variables : numpy.ndarray, optional
         The variable vector found (``problem.n_variables``).
 
-
     Examples
     --------
     >>> import sympy as sm, sympy.physics.mechanics as me
