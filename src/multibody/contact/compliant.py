@@ -106,9 +106,6 @@ class Contact:
         with unit ``normal`` pointing to the free side. The plane is fixed in
         the frame the normal is written in (``N.y``: the ground; ``B.y``: a
         face of body ``B``, whose ``point_on_plane`` is fixed in ``B``).
-    distance : number or symbol, optional
-        For two points: the sum of the spheres' radii (they touch when the
-        centres are ``distance`` apart).
     stiffness : number or symbol
         ``k`` of ``F_n = δⁿ (k + c δ')`` (force per length**exponent), ≥ 0.
     damping : number or symbol, default 0
@@ -121,11 +118,24 @@ class Contact:
         ``v_s``, the slip speed below which friction is regularized; > 0.
         Smaller is closer to Coulomb and stiffer (the implicit integrator,
         ``method='Radau'`` or the default ``'auto'``, handles it).
+    distance : number or symbol, optional
+        For two points: the sum of the spheres' radii (they touch when the
+        centres are ``distance`` apart).
     radius : number or symbol, default 0
         For a plane contact: the ball's radius around ``point``.
     name : str, optional
         Prefix of the outputs (default the point's name, ``'P1_P2'`` for a pair).
 
+    Raises
+    ------
+    InputError
+        For a point that is not a Point, a plane that is not
+        ``(Point, normal)``, ``plane`` with two points or ``distance`` with
+        one, a negative constant (or a zero exponent, slip speed or
+        distance), or a name that is not an identifier.
+
+    Notes
+    -----
     The outputs a System gets for it (see :func:`contact_outputs`) are
     ``<name>_penetration``, ``<name>_normal_force``, ``<name>_friction_force``
     (the friction's magnitude), ``<name>_slip_speed``, ``<name>_elastic_energy``

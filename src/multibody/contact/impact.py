@@ -55,6 +55,16 @@ class Impact:
         How ``results.events`` calls the contact; default ``P``'s name
         (``P1-P2`` for a pair).
 
+    Raises
+    ------
+    InputError
+        For a point that is not a Point, neither or both of ``plane`` and
+        ``distance`` (a plane with two points, a distance with one), a
+        restitution outside [0, 1], a negative friction (or friction for a
+        pair), a distance that is not positive, or a name that is not a string.
+
+    Notes
+    -----
     Constants in ``plane``, ``distance``, ``restitution`` and ``friction`` may
     be symbols of the system (set in ``sys.constants``, checked at the run).
 
@@ -122,7 +132,21 @@ class Impact:
         return f"Impact({where}, restitution={_show(self.restitution)}{friction})"
 
     def symbols(self) -> set:
-        """The constants the contact uses (with its points' geometry, once its laws are made)."""
+        """The constants the contact uses (with its points' geometry, once its laws are made).
+
+        Returns
+        -------
+        set
+            SymPy symbols, to be given in ``sys.constants``.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); z = me.dynamicsymbols('z')
+        >>> e = sm.Symbol('e')
+        >>> Impact(O.locatenew('P', z * N.z), plane=(O, N.z), restitution=e).symbols()
+        {e}
+        """
         found: set = set(self._geometry_symbols)
         for value in (self.distance, self.restitution, self.friction, *(self.normal or ())):
             if isinstance(value, sm.Basic):
@@ -130,7 +154,30 @@ class Impact:
         return found
 
     def check_numbers(self, constants: dict) -> None:
-        """``e`` in [0, 1], ``mu >= 0``, ``d > 0`` and a unit normal, with ``constants``."""
+        """Check ``e`` in [0, 1], ``mu >= 0``, ``d > 0`` and a unit normal, with ``constants``.
+
+        Parameters
+        ----------
+        constants : dict
+            ``{symbol: value}`` for the symbols among them (those not given
+            are not checked).
+
+        Raises
+        ------
+        InputError
+            Naming the contact and the value out of range.
+
+        Examples
+        --------
+        >>> import sympy as sm, sympy.physics.mechanics as me
+        >>> N = me.ReferenceFrame('N'); O = me.Point('O'); z = me.dynamicsymbols('z')
+        >>> e = sm.Symbol('e')
+        >>> bounce = Impact(O.locatenew('P', z * N.z), plane=(O, N.z), restitution=e)
+        >>> bounce.check_numbers({e: 1.5})
+        Traceback (most recent call last):
+        ...
+        multibody.errors.InputError: the Impact 'P' has restitution 1.5: e must be in [0, 1] ...
+        """
         constants = {k: sm.Float(float(v)) for k, v in constants.items()}
         def value(x: Any) -> float | None:
             x = sm.sympify(x).xreplace(constants)
