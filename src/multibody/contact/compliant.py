@@ -378,6 +378,7 @@ def generalized_forces(eom_method: Any, equations: EquationsOfMotion,
     equations : EquationsOfMotion
         The equations the forces join (their states, speeds and constraints).
     contacts : sequence of Contact
+        The compliant contacts.
 
     Returns
     -------
@@ -454,6 +455,20 @@ def with_contacts(eom_method: Any, equations: EquationsOfMotion,
                   contacts: Sequence[Contact]) -> EquationsOfMotion:
     """``equations`` with the contacts' generalized forces added to ``f`` (``M u' = f + Jᵀ F``).
 
+    Parameters
+    ----------
+    eom_method : KanesMethod, LagrangesMethod or sympy System
+        Where the inertial frame and the kinematical equations come from.
+    equations : multibody.equations.EquationsOfMotion
+        The equations formed without the contacts.
+    contacts : sequence of Contact
+        The compliant contacts.
+
+    Returns
+    -------
+    multibody.equations.EquationsOfMotion
+        A copy with the forcing changed (``equations`` itself without contacts).
+
     Examples
     --------
     >>> from multibody.models.mass_spring_damper import derive
@@ -478,6 +493,29 @@ def contact_outputs(eom_method: Any, equations: EquationsOfMotion,
     ``<name>_penetration``, ``<name>_normal_force``, ``<name>_friction_force``,
     ``<name>_slip_speed``, ``<name>_elastic_energy`` and
     ``<name>_dissipated_power``, in the states (ready for ``sys.outputs``).
+
+    Parameters
+    ----------
+    eom_method : KanesMethod, LagrangesMethod or sympy System
+        Where the inertial frame and the kinematical equations come from.
+    equations : multibody.equations.EquationsOfMotion
+        The equations formed without the contacts.
+    contacts : sequence of Contact
+        The compliant contacts.
+
+    Returns
+    -------
+    dict
+        ``{output name: sympy expression}``, six per contact.
+
+    Examples
+    --------
+    >>> from multibody.models.mass_spring_damper import derive
+    >>> from multibody.formulation import equations_of_motion
+    >>> m = derive()
+    >>> wall = Contact(m.P, plane=(m.O, -m.N.x), stiffness=100.0, name='wall')
+    >>> list(contact_outputs(m.kane, equations_of_motion(m.kane), [wall]))[:2]
+    ['wall_penetration', 'wall_normal_force']
     """
     frame = inertial_frame(eom_method)
     qdot = _qdot_map(eom_method, equations)

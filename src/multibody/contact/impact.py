@@ -243,7 +243,31 @@ def _components(normal: Any) -> tuple:
 
 
 def as_contact_list(value: Any) -> list:
-    """What ``sys.contacts = value`` keeps: a list (one contact, or None for none)."""
+    """What ``sys.contacts = value`` keeps: a list (one contact, or None for none).
+
+    Parameters
+    ----------
+    value : Impact, Contact, iterable of them, or None
+        What was assigned.
+
+    Returns
+    -------
+    list
+        The contacts (not checked yet: see :func:`checked_contacts`).
+
+    Raises
+    ------
+    InputError
+        For a value that is neither a contact, None nor iterable.
+
+    Examples
+    --------
+    >>> import sympy.physics.mechanics as me
+    >>> N = me.ReferenceFrame('N'); O = me.Point('O'); z = me.dynamicsymbols('z')
+    >>> bounce = Impact(O.locatenew('P', z * N.z), plane=(O, N.z), restitution=0.5)
+    >>> as_contact_list(bounce), as_contact_list(None)
+    ([Impact(P, plane=(O, N.z), restitution=0.5, friction=0)], [])
+    """
     from .compliant import Contact
 
     if value is None:
@@ -262,6 +286,31 @@ def checked_contacts(system: Any, value: Any) -> list[Impact]:
 
     The Impacts' laws are :func:`laws_of`'s, derived once the compliant
     contacts' loads are in the equations (the System does both).
+
+    Parameters
+    ----------
+    system : multibody.System
+        The system they are for.
+    value : Impact, Contact, iterable of them, or None
+        What was assigned to ``sys.contacts``.
+
+    Returns
+    -------
+    list of Impact
+        The Impacts among them.
+
+    Raises
+    ------
+    InputError
+        For an item that is no Impact or Contact, or two with one name.
+
+    Examples
+    --------
+    >>> import sympy.physics.mechanics as me
+    >>> N = me.ReferenceFrame('N'); O = me.Point('O'); z = me.dynamicsymbols('z')
+    >>> bounce = Impact(O.locatenew('P', z * N.z), plane=(O, N.z), restitution=0.5)
+    >>> checked_contacts(None, [bounce])
+    [Impact(P, plane=(O, N.z), restitution=0.5, friction=0)]
     """
     from .compliant import Contact
 
@@ -279,7 +328,32 @@ def checked_contacts(system: Any, value: Any) -> list[Impact]:
 
 
 def laws_of(system: Any, contacts: list[Impact]) -> list[ImpactLaw]:
-    """The contacts' :class:`ImpactLaw` for the System, derived once."""
+    """The contacts' :class:`ImpactLaw` for the System, derived once.
+
+    Parameters
+    ----------
+    system : multibody.System
+        The system (its equations, and the cache the laws are kept in).
+    contacts : list of Impact
+        Its Impacts.
+
+    Returns
+    -------
+    list of ImpactLaw
+        One per contact: its gap, normal speed and impulse's effect.
+
+    Raises
+    ------
+    InputError
+        For a contact point the model does not locate.
+
+    Examples
+    --------
+    >>> from multibody.models import bouncing_ball
+    >>> sys = bouncing_ball()
+    >>> len(laws_of(sys, sys.contacts))
+    1
+    """
     key = ("contact laws", tuple(id(c) for c in contacts))
     cache = system._analysis
     if key not in cache:
