@@ -54,6 +54,21 @@ __all__ = ["OutputDict", "check_output", "output_symbols", "kinetic_energy",
 def check_output(name, expr, equations: EquationsOfMotion):
     """``expr`` as a SymPy expression if it is a valid output called ``name``.
 
+    Parameters
+    ----------
+    name : str
+        The output's name (not a state's).
+    expr : sympy expression or number
+        Of the states, their derivatives, the specified inputs, constants
+        and time.
+    equations : multibody.equations.EquationsOfMotion
+        The system's equations (its states and specified inputs).
+
+    Returns
+    -------
+    sympy.Expr
+        ``expr`` sympified.
+
     Raises
     ------
     InputError
@@ -113,7 +128,27 @@ def check_output(name, expr, equations: EquationsOfMotion):
 
 
 def output_symbols(outputs: Mapping, time: sm.Symbol) -> set:
-    """The constant symbols ``outputs`` use (each a constant of the system)."""
+    """The constant symbols ``outputs`` use (each a constant of the system).
+
+    Parameters
+    ----------
+    outputs : dict
+        ``{name: sympy expression}``.
+    time : sympy.Symbol
+        The time symbol, which is no constant.
+
+    Returns
+    -------
+    set
+        The free symbols but time (and SymPy's dummies).
+
+    Examples
+    --------
+    >>> import sympy as sm, sympy.physics.mechanics as me
+    >>> k, t, x = sm.Symbol('k'), me.dynamicsymbols._t, me.dynamicsymbols('x')
+    >>> output_symbols({'force': -k * x * t}, t)
+    {k}
+    """
     found = set()
     for expr in outputs.values():
         found |= expr.free_symbols
@@ -126,6 +161,25 @@ class OutputDict(SymbolDict):
 
     Unlike the constants (checked before the next integration, as PyDy does),
     an output is new to PyDy users, so a mistake fails on the line that makes it.
+
+    Parameters
+    ----------
+    equations : multibody.equations.EquationsOfMotion
+        What the outputs are checked against.
+    data : dict, optional
+        The first items.
+
+    Examples
+    --------
+    >>> from multibody.models.mass_spring_damper import derive
+    >>> from multibody.formulation import equations_of_motion
+    >>> m = derive()
+    >>> eom = equations_of_motion(m.kane)
+    >>> outputs = OutputDict(eom, {'spring': -m.k * m.x})
+    >>> outputs['x'] = m.k                  # a state's name: refused on this line
+    Traceback (most recent call last):
+    ...
+    multibody.errors.InputError: the output name 'x' is already a state's ...
     """
 
     def __init__(self, equations: EquationsOfMotion, data=None):
@@ -232,6 +286,7 @@ def spring_potential_energy(stiffness, extension) -> sm.Expr:
     Returns
     -------
     sympy.Expr
+        ``stiffness * extension**2 / 2``.
 
     Examples
     --------
@@ -339,6 +394,28 @@ def constraint_forces(kane: me.KanesMethod, forces, names=None) -> dict:
     -------
     dict
         ``{name: expression}``, ready for ``sys.outputs.update(...)``.
+
+    Raises
+    ------
+    InputError
+        Without auxiliary speeds, with a force count other than theirs, or
+        forces the auxiliary equations do not determine.
+
+    Examples
+    --------
+    A particle on a frictionless floor: the floor's normal force exposed by
+    an auxiliary speed along ``N.y`` is its weight.
+
+    >>> import sympy as sm, sympy.physics.mechanics as me
+    >>> x, v, ua, R = me.dynamicsymbols('x v ua R')
+    >>> m, g = sm.symbols('m g')
+    >>> N = me.ReferenceFrame('N'); O = me.Point('O'); O.set_vel(N, 0)
+    >>> P = O.locatenew('P', x * N.x); P.set_vel(N, v * N.x + ua * N.y)
+    >>> kane = me.KanesMethod(N, [x], [v], kd_eqs=[x.diff() - v], u_auxiliary=[ua])
+    >>> _ = kane.kanes_equations([me.Particle('p', P, m)],
+    ...                          [(P, -m * g * N.y + R * N.y)])
+    >>> constraint_forces(kane, [R], ['normal'])
+    {'normal': g*m}
     """
     forces = list(forces)
     try:
