@@ -199,6 +199,8 @@ def plot_coordinates(source: System | Trajectory,
     Parameters
     ----------
     source : System or Trajectory
+        What to plot: a System's :attr:`~multibody.System.results` (integrated
+        first if there are none), or a Trajectory.
     angles : sequence of symbols or names, optional
         The coordinates that are angles (radians); all others are lengths.
         Default: the guess from the equations.
@@ -206,6 +208,7 @@ def plot_coordinates(source: System | Trajectory,
     Returns
     -------
     matplotlib.figure.Figure
+        One axis for the lengths, one for the angles (either may be absent).
 
     Examples
     --------
@@ -331,6 +334,7 @@ def stability(eigenvalues: ArrayLike, tolerance: float = 1e-6) -> str:
     Returns
     -------
     str
+        ``'stable'``, ``'marginal'`` or ``'unstable'``.
 
     Examples
     --------
