@@ -31,6 +31,16 @@ __all__ = ["derive", "chain_3d"]
 def derive(n: int, joint_torques: bool = False, formed: bool = False) -> SimpleNamespace:
     """The chain of ``n`` links (with ``formed``, Kane's equations formed by SymPy).
 
+    Parameters
+    ----------
+    n : int
+        How many links.
+    joint_torques : bool, default False
+        A specified torque ``T_i`` at each joint, about link ``i``'s z axis.
+    formed : bool, default False
+        Form Kane's equations with SymPy (slow for big ``n``); else
+        multibody forms them when a System is made.
+
     Returns
     -------
     types.SimpleNamespace

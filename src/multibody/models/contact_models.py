@@ -51,6 +51,26 @@ def bouncing_ball(height: float = 1.0, restitution: float = 0.5, friction: float
     ``2 e^n v1 / g``; they accumulate at ``t1 (1 + e) / (1 - e)``, where the
     ball comes to rest on the floor.
 
+    Parameters
+    ----------
+    height : float, default 1.0
+        The drop height (m).
+    restitution : float, default 0.5
+        The floor's coefficient ``e``.
+    friction : float, default 0.0
+        The floor's Coulomb coefficient.
+    vx0 : float, default 0.0
+        The ball's horizontal speed at the start (m/s).
+    g : float, default 9.81
+        Gravity (m/s²).
+    duration : float, default 3.0
+        The span of the 301 output times (s).
+
+    Returns
+    -------
+    multibody.System
+        With its constants, initial conditions, times and contacts set.
+
     Examples
     --------
     >>> sys = bouncing_ball(height=1.0, restitution=0.5)
@@ -111,6 +131,29 @@ def newtons_cradle(n: int = 5, lifted: int = 1, angle: float = 0.5, restitution:
 
     With ``e = 1`` and equal masses each impact passes the speed along the
     row: as many balls leave at the far end, with the speed that came in.
+
+    Parameters
+    ----------
+    n : int, default 5
+        How many balls, at least 2.
+    lifted : int, default 1
+        How many balls are pulled back at the start.
+    angle : float, default 0.5
+        Their angle from the vertical (rad).
+    restitution : float, default 1.0
+        The coefficient ``e`` between neighbours.
+    duration : float, default 4.0
+        The span of the 401 output times (s).
+
+    Returns
+    -------
+    multibody.System
+        With its constants, initial conditions, times and contacts set.
+
+    Raises
+    ------
+    ValueError
+        For fewer than 2 balls.
 
     Examples
     --------
@@ -194,6 +237,30 @@ def rimless_wheel(spokes: int = 8, slope: float = 0.1, speed: float = 1.5,
     spokes (an impact just made), pivoting about it. The stance foot sticks
     (friction 10, restitution 0); the wheel settles on McGeer's limit cycle
     (:func:`rimless_wheel_steady_speed`).
+
+    Parameters
+    ----------
+    spokes : int, default 8
+        How many spokes (of length 1 m).
+    slope : float, default 0.1
+        The slope's angle (rad).
+    speed : float, default 1.5
+        The wheel's angular speed at the start (rad/s).
+    duration : float, default 10.0
+        The span of the 1001 output times (s).
+    inertia : float, default 0.01
+        The wheel's moment of inertia about the hub (kg m²; the hub's mass is 1 kg).
+
+    Returns
+    -------
+    multibody.System
+        With its constants, initial conditions, times and contacts set.
+
+    Examples
+    --------
+    >>> sys = rimless_wheel(spokes=6, duration=2.0)
+    >>> len(sys.contacts), sys.states[:3]
+    (6, [x(t), y(t), theta(t)])
     """
     model = derive_rimless_wheel(spokes, slope)
     alpha = np.pi / spokes

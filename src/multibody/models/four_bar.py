@@ -98,6 +98,20 @@ def closed_form_angles(q1: float, a: float, b: float, c: float, d: float,
 
     ``branch`` (+1 or -1) picks one of the two assemblies (the coupler-rocker
     joint above or below the line from the crank tip to ``Q``).
+
+    Parameters
+    ----------
+    q1 : float
+        The crank angle (rad).
+    a, b, c, d : float
+        The crank, coupler, rocker and ground link lengths.
+    branch : {1, -1}, default 1
+        Which assembly.
+
+    Returns
+    -------
+    tuple of float
+        ``(q2, q3)`` (rad).
     """
     p1 = np.array([a * np.cos(q1), a * np.sin(q1)])
     to_q = np.array([d, 0.0]) - p1

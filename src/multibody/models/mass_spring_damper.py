@@ -71,6 +71,26 @@ def closed_form(t: np.ndarray, m: float, c: float, k: float, x0: float, v0: floa
 
     ``x = e^(-zeta w t) (x0 cos(wd t) + (v0 + zeta w x0) / wd sin(wd t))`` with
     ``w = sqrt(k/m)``, ``zeta = c / (2 m w)``, ``wd = w sqrt(1 - zeta²)``.
+
+    Parameters
+    ----------
+    t : numpy.ndarray
+        The times.
+    m, c, k : float
+        Mass, damping and stiffness.
+    x0, v0 : float
+        Position and speed at ``t = 0``.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``x`` at the times.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> closed_form(np.array([0.0, np.pi]), m=1.0, c=0.0, k=1.0, x0=1.0, v0=0.0).round(12)
+    array([ 1., -1.])
     """
     t = np.asarray(t, dtype=float)
     w = np.sqrt(k / m)

@@ -89,7 +89,25 @@ def derive(formed: bool = True) -> SimpleNamespace:
 
 
 def seed_inputs(x: np.ndarray, t: float) -> np.ndarray:
-    """The seed's final inputs: ``F = 5 sin(2 pi t)``, ``T = 10 cos(2 pi t)``."""
+    """The seed's final inputs: ``F = 5 sin(2 pi t)``, ``T = 10 cos(2 pi t)``.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        The state, ignored (the ``f(x, t)`` signature of an input).
+    t : float
+        The time.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``[F, T]``.
+
+    Examples
+    --------
+    >>> seed_inputs(None, 0.0)
+    array([ 0., 10.])
+    """
     return np.array([5.0 * np.sin(2.0 * np.pi * t), 10.0 * np.cos(2.0 * np.pi * t)])
 
 

@@ -221,6 +221,18 @@ def scene(model: SimpleNamespace, system: System) -> Scene:
     The view follows the rear contact point (so the bicycle stays in view
     however far it rides) in a frame with y up (the model's z points down);
     the patch of ground drawn moves with it.
+
+    Parameters
+    ----------
+    model : types.SimpleNamespace
+        What :func:`derive` returns.
+    system : multibody.System
+        The bicycle's System (the motion shown).
+
+    Returns
+    -------
+    multibody.viz.Scene
+        The scene, with the system's motion.
     """
     from ..viz import Scene
     from ..viz.shapes import Cylinder, Plane, Sphere
