@@ -162,11 +162,20 @@ def atomic_write(path: str | PathLike, mode: str = "w", *, encoding: str | None 
     mode : {'w', 'wb'}
         Text (``encoding``, default UTF-8, and ``newline`` as for
         :func:`open`) or bytes.
+    encoding : str or None, default 'utf-8'
+        For text, as for :func:`open`.
+    newline : str or None, optional
+        For text, as for :func:`open`.
 
     Yields
     ------
     file object
         Write to it; on an exception in the block nothing replaces ``path``.
+
+    Raises
+    ------
+    ValueError
+        For a mode other than ``'w'`` and ``'wb'``.
 
     Examples
     --------
@@ -191,14 +200,54 @@ def atomic_write(path: str | PathLike, mode: str = "w", *, encoding: str | None 
 
 
 def write_text(path: str | PathLike, text: str, encoding: str = "utf-8") -> Path:
-    """:meth:`pathlib.Path.write_text`, atomically; returns the path."""
+    """:meth:`pathlib.Path.write_text`, atomically; returns the path.
+
+    Parameters
+    ----------
+    path : path-like
+        The file to write (replaced whole).
+    text : str
+        Its new text.
+    encoding : str, default 'utf-8'
+        As for :func:`open`.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> write_text(pathlib.Path(tempfile.mkdtemp()) / 'notes.txt', 'done').read_text()
+    'done'
+    """
     with atomic_write(path, "w", encoding=encoding) as stream:
         stream.write(text)
     return Path(path)
 
 
 def write_bytes(path: str | PathLike, data: bytes) -> Path:
-    """:meth:`pathlib.Path.write_bytes`, atomically; returns the path."""
+    """:meth:`pathlib.Path.write_bytes`, atomically; returns the path.
+
+    Parameters
+    ----------
+    path : path-like
+        The file to write (replaced whole).
+    data : bytes
+        Its new content.
+
+    Returns
+    -------
+    pathlib.Path
+        ``path``.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> write_bytes(pathlib.Path(tempfile.mkdtemp()) / 'data.bin', b'\x00\x01').read_bytes()
+    b'\x00\x01'
+    """
     with atomic_write(path, "wb") as stream:
         stream.write(data)
     return Path(path)
