@@ -245,8 +245,8 @@ def write_bytes(path: str | PathLike, data: bytes) -> Path:
     Examples
     --------
     >>> import tempfile, pathlib
-    >>> write_bytes(pathlib.Path(tempfile.mkdtemp()) / 'data.bin', b'\x00\x01').read_bytes()
-    b'\x00\x01'
+    >>> write_bytes(pathlib.Path(tempfile.mkdtemp()) / 'data.bin', b'GIF89a').read_bytes()
+    b'GIF89a'
     """
     with atomic_write(path, "wb") as stream:
         stream.write(data)
