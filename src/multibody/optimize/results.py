@@ -278,7 +278,7 @@ class OptimalControlResult:
 
         It runs on a copy of the system (:meth:`played_system`, whose own
         settings are left as they are), with the free constants found. The gap between
-        this and :attr:`states` is how far the discretization is from the true motion
+        this and ``states`` is how far the discretization is from the true motion
         (see :meth:`gap`).
 
         Parameters

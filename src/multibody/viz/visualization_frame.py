@@ -283,14 +283,21 @@ class VisualizationFrame(_PyDyTransforms):
 
     Parameters
     ----------
-    name : str, optional
-        The object's name in the scene (and in the viewer's
-        ``multibodyViewer.matrix(name)``); defaults to the shape's name.
-    frame : sympy.physics.vector.ReferenceFrame
-        The shape's orientation: its local axes are this frame's x, y, z.
-    point : Point, Particle or RigidBody
-        The shape's centre.
-    shape : Shape
+    *args : name, frame, point, shape
+        In one of the forms above:
+
+        - ``name`` (str, optional): the object's name in the scene (and in
+          the viewer's ``multibodyViewer.matrix(name)``); defaults to the
+          shape's name.
+        - ``frame`` (sympy.physics.vector.ReferenceFrame): the shape's
+          orientation: its local axes are this frame's x, y, z.
+        - ``point`` (Point, Particle or RigidBody): the shape's centre.
+        - ``shape`` (Shape): what is drawn.
+
+    Raises
+    ------
+    VisualizationError
+        For arguments in none of these forms, or a last one that is no shape.
 
     Examples
     --------
@@ -338,11 +345,59 @@ class VisualizationFrame(_PyDyTransforms):
 
         Its columns are this frame's unit vectors expressed in ``reference_frame``:
         ``R[i, j] = n_i . f_j``, that is ``reference_frame.dcm(frame)``.
+
+        Parameters
+        ----------
+        reference_frame : sympy.physics.vector.ReferenceFrame
+            The scene's frame.
+
+        Returns
+        -------
+        sympy.Matrix
+            3x3.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import VisualizationFrame, Sphere
+        >>> q = me.dynamicsymbols('q')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> A = N.orientnew('A', 'Axis', (q, N.z))
+        >>> ball = VisualizationFrame('ball', A, O.locatenew('P', 2 * A.x), Sphere(0.1))
+        >>> ball.rotation(N)
+        Matrix([
+        [cos(q(t)), -sin(q(t)), 0],
+        [sin(q(t)),  cos(q(t)), 0],
+        [        0,          0, 1]])
         """
         return self._rotation(reference_frame)
 
     def position(self, reference_frame: me.ReferenceFrame, origin: me.Point) -> sm.Matrix:
-        """The point's position from ``origin``, as components in ``reference_frame``."""
+        """The point's position from ``origin``, as components in ``reference_frame``.
+
+        Parameters
+        ----------
+        reference_frame : sympy.physics.vector.ReferenceFrame
+            The scene's frame.
+        origin : sympy.physics.vector.Point
+            The scene's origin.
+
+        Returns
+        -------
+        sympy.Matrix
+            3x1.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import VisualizationFrame, Sphere
+        >>> q = me.dynamicsymbols('q')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> A = N.orientnew('A', 'Axis', (q, N.z))
+        >>> ball = VisualizationFrame('ball', A, O.locatenew('P', 2 * A.x), Sphere(0.1))
+        >>> ball.position(N, O).T
+        Matrix([[2*cos(q(t)), 2*sin(q(t)), 0]])
+        """
         return position_from(self.origin, reference_frame, origin,
                              f"VisualizationFrame {self.name!r}")
 
@@ -351,6 +406,29 @@ class VisualizationFrame(_PyDyTransforms):
 
         ``[[R, p], [0, 1]]`` with ``R`` from :meth:`rotation` and ``p`` from
         :meth:`position`; three.js stores it column-major (``Matrix4.elements``).
+
+        Parameters
+        ----------
+        reference_frame : sympy.physics.vector.ReferenceFrame
+            The scene's frame.
+        origin : sympy.physics.vector.Point
+            The scene's origin.
+
+        Returns
+        -------
+        sympy.Matrix
+            4x4.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import VisualizationFrame, Sphere
+        >>> q = me.dynamicsymbols('q')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> A = N.orientnew('A', 'Axis', (q, N.z))
+        >>> ball = VisualizationFrame('ball', A, O.locatenew('P', 2 * A.x), Sphere(0.1))
+        >>> ball.transform(N, O)[:, 3].T
+        Matrix([[2*cos(q(t)), 2*sin(q(t)), 0, 1]])
         """
         matrix = sm.eye(4)
         matrix[:3, :3] = self.rotation(reference_frame)
@@ -364,6 +442,35 @@ class VisualizationFrame(_PyDyTransforms):
         ``constant_map`` for sizes given as expressions), the name, the
         frame's name, ``simulation_id`` and ``init_orientation`` (the first
         matrix :meth:`evaluate_transformation_matrix` gave).
+
+        Parameters
+        ----------
+        constant_map : dict, optional
+            ``{symbol: value}`` for the shape's sizes given as expressions.
+
+        Returns
+        -------
+        dict
+            ``{id(self): description}``.
+
+        Raises
+        ------
+        RuntimeError
+            Before :meth:`evaluate_transformation_matrix`.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> from multibody.viz import VisualizationFrame, Sphere
+        >>> q = me.dynamicsymbols('q')
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> A = N.orientnew('A', 'Axis', (q, N.z))
+        >>> ball = VisualizationFrame('ball', A, O.locatenew('P', 2 * A.x), Sphere(0.1))
+        >>> _ = ball.generate_transformation_matrix(N, O)
+        >>> _ = ball.generate_numeric_transform_function([q], [])
+        >>> _ = ball.evaluate_transformation_matrix([0.0], [])
+        >>> ball.generate_scene_dict()[id(ball)]['name']
+        'ball'
         """
         info = self.shape.generate_dict(constant_map=constant_map)
         info.update(name=self.name, reference_frame_name=str(self.frame),
