@@ -242,23 +242,64 @@ class Shape:
 
     @property
     def free_symbols(self) -> set:
-        """The symbols the dimensions depend on."""
+        """The symbols the dimensions depend on.
+
+        Examples
+        --------
+        >>> import sympy as sm
+        >>> r = sm.Symbol('r')
+        >>> ball = Sphere(r)
+        >>> ball.free_symbols
+        {r}
+        """
         symbols: set = set()
         for value in self.size_expressions():
             symbols |= value.free_symbols
         return symbols
 
     def size_expressions(self) -> list[sm.Expr]:
-        """The dimensions (and a tube's points), as SymPy expressions."""
+        """The dimensions (and a tube's points), as SymPy expressions.
+
+        Returns
+        -------
+        list of sympy.Expr
+            In ``dimensions`` order.
+
+        Examples
+        --------
+        >>> import sympy as sm
+        >>> r = sm.Symbol('r')
+        >>> ball = Sphere(r)
+        >>> ball.size_expressions()
+        [r]
+        """
         return [sm.sympify(getattr(self, key)) for key in self.dimensions]
 
     def evaluated(self, constants: Mapping | None = None) -> dict[str, float]:
         """The dimensions as positive floats, with ``constants`` substituted.
 
+        Parameters
+        ----------
+        constants : dict, optional
+            ``{symbol: value}`` for the symbols of the dimensions.
+
+        Returns
+        -------
+        dict
+            ``{dimension name: float}``.
+
         Raises
         ------
         ShapeError
             If a dimension is not positive, or depends on a symbol without a value.
+
+        Examples
+        --------
+        >>> import sympy as sm
+        >>> r = sm.Symbol('r')
+        >>> ball = Sphere(r)
+        >>> ball.evaluated({r: 0.5})
+        {'radius': 0.5}
         """
         constants = {} if constants is None else constants
         return {key: _number(getattr(self, key), f"{self._label} {key}", constants)
@@ -272,6 +313,11 @@ class Shape:
         constant_map : dict, optional
             ``{symbol: value}`` for the symbols of dimensions given as SymPy
             expressions (which become floats); other values are as given.
+
+        Returns
+        -------
+        dict
+            ``name``, ``color``, ``material``, ``type`` and each of ``geometry_attrs``.
 
         Raises
         ------
@@ -304,12 +350,62 @@ class Shape:
         return self._args(size)
 
     def bounding_radius(self, constants: Mapping | None = None) -> float:
-        """The radius of a sphere about the shape's centre that contains it."""
+        """The radius of a sphere about the shape's centre that contains it.
+
+        Parameters
+        ----------
+        constants : dict, optional
+            ``{symbol: value}`` for the symbols of the dimensions.
+
+        Returns
+        -------
+        float
+            The radius (the page frames the scene with it).
+
+        Raises
+        ------
+        ShapeError
+            As for :meth:`evaluated`.
+
+        Examples
+        --------
+        >>> import sympy as sm
+        >>> r = sm.Symbol('r')
+        >>> ball = Sphere(r)
+        >>> ball.bounding_radius({r: 0.5})
+        0.5
+        """
         size = self.evaluated(constants)
         return math.sqrt(sum(v * v for v in size.values()))
 
     def spec(self, constants: Mapping | None = None) -> dict:
-        """What the viewer page needs to build the shape: a JSON-able dict."""
+        """What the viewer page needs to build the shape: a JSON-able dict.
+
+        Parameters
+        ----------
+        constants : dict, optional
+            ``{symbol: value}`` for the symbols of the dimensions.
+
+        Returns
+        -------
+        dict
+            The three.js geometry and its arguments, colour, material,
+            opacity, the shape's class and name.
+
+        Raises
+        ------
+        ShapeError
+            As for :meth:`evaluated`.
+
+        Examples
+        --------
+        >>> import sympy as sm
+        >>> r = sm.Symbol('r')
+        >>> ball = Sphere(r)
+        >>> spec = ball.spec({r: 0.5})
+        >>> spec['geometry'], spec['args'][0], spec['color']
+        ('SphereGeometry', 0.5, '#808080')
+        """
         size = self.evaluated(constants)
         return {"geometry": self.geometry, "args": self._args(size),
                 "color": css_color(self.color), "material": self.material.lower(),
