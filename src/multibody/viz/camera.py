@@ -105,14 +105,29 @@ class PerspectiveCamera(_Placed):
 
     Parameters
     ----------
-    name : str, optional
-        Default ``'unnamed'``.
-    frame, point : ReferenceFrame and Point (or Particle), or a RigidBody
+    *args : name, frame, point
+        ``([name,] frame, point | particle)`` or ``([name,] rigid_body)``:
+        the name (str, default ``'unnamed'``), then a ReferenceFrame and a
+        Point (or Particle), or a RigidBody (its frame and mass centre).
         It looks along the frame's ``-z`` from the point, ``+y`` up.
-    fov : float, default 45.0
-        Vertical field of view in degrees.
-    near, far : float, default 1.0 and 1000.0
-        The clipping distances.
+    **kwargs
+        ``fov`` (float, default 45.0: the vertical field of view in
+        degrees), ``near`` and ``far`` (floats, default 1.0 and 1000.0: the
+        clipping distances).
+
+    Raises
+    ------
+    TypeError
+        For another keyword, or a name that is not a str.
+    VisualizationError
+        For arguments in none of the forms.
+
+    Examples
+    --------
+    >>> import sympy.physics.mechanics as me
+    >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+    >>> PerspectiveCamera('side', N, O.locatenew('C', 10 * N.z), fov=30.0).fov
+    30.0
     """
 
     fov = _positive_setting("fov", "Vertical field of view, degrees.")
@@ -124,7 +139,20 @@ class PerspectiveCamera(_Placed):
         super().__init__(*args, **kwargs)
 
     def spec(self) -> dict:
-        """What the page needs besides the transform."""
+        """What the page needs besides the transform.
+
+        Returns
+        -------
+        dict
+            ``name``, ``type`` (``'perspective'``), ``fov``, ``near``, ``far``.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> PerspectiveCamera('side', N, O).spec()['fov']
+        45.0
+        """
         return {"name": self.name, "type": "perspective", "fov": self.fov, "near": self.near,
                 "far": self.far}
 
@@ -132,6 +160,33 @@ class PerspectiveCamera(_Placed):
         """``{id(self): ...}``: PyDy's description of the camera at the first time evaluated.
 
         ``constant_map`` is taken as PyDy's cameras take it; a camera has no sizes.
+
+        Parameters
+        ----------
+        constant_map : dict, optional
+            Taken as PyDy's cameras take it; a camera has no sizes.
+
+        Returns
+        -------
+        dict
+            ``{id(self): description}``: name, type, frame, ``init_orientation``
+            and the settings.
+
+        Raises
+        ------
+        RuntimeError
+            Before :meth:`evaluate_transformation_matrix`.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> camera = PerspectiveCamera('side', N, O)
+        >>> _ = camera.generate_transformation_matrix(N, O)
+        >>> _ = camera.generate_numeric_transform_function([], [])
+        >>> _ = camera.evaluate_transformation_matrix([], [])
+        >>> camera.generate_scene_dict()[id(camera)]['fov']
+        45.0
         """
         return _camera_dict(self, fov=self.fov, near=self.near, far=self.far)
 
@@ -141,12 +196,28 @@ class OrthoGraphicCamera(_Placed):
 
     Parameters
     ----------
-    name : str, optional
-        Default ``'unnamed'``.
-    frame, point : ReferenceFrame and Point (or Particle), or a RigidBody
+    *args : name, frame, point
+        ``([name,] frame, point | particle)`` or ``([name,] rigid_body)``:
+        the name (str, default ``'unnamed'``), then a ReferenceFrame and a
+        Point (or Particle), or a RigidBody (its frame and mass centre).
         It looks along the frame's ``-z`` from the point, ``+y`` up.
-    near, far : float, default 1.0 and 1000.0
-        The clipping distances.
+    **kwargs
+        ``near`` and ``far`` (floats, default 1.0 and 1000.0: the clipping
+        distances).
+
+    Raises
+    ------
+    TypeError
+        For another keyword, or a name that is not a str.
+    VisualizationError
+        For arguments in none of the forms.
+
+    Examples
+    --------
+    >>> import sympy.physics.mechanics as me
+    >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+    >>> OrthoGraphicCamera('top', N, O.locatenew('C', 10 * N.z), far=50.0).far
+    50.0
     """
 
     near = PerspectiveCamera.near
@@ -157,13 +228,53 @@ class OrthoGraphicCamera(_Placed):
         super().__init__(*args, **kwargs)
 
     def spec(self) -> dict:
-        """What the page needs besides the transform."""
+        """What the page needs besides the transform.
+
+        Returns
+        -------
+        dict
+            ``name``, ``type`` (``'orthographic'``), ``near``, ``far``.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> OrthoGraphicCamera('top', N, O).spec()['type']
+        'orthographic'
+        """
         return {"name": self.name, "type": "orthographic", "near": self.near, "far": self.far}
 
     def generate_scene_dict(self, constant_map=None) -> dict:
         """``{id(self): ...}``: PyDy's description of the camera at the first time evaluated.
 
         ``constant_map`` is taken as PyDy's cameras take it; a camera has no sizes.
+
+        Parameters
+        ----------
+        constant_map : dict, optional
+            Taken as PyDy's cameras take it; a camera has no sizes.
+
+        Returns
+        -------
+        dict
+            ``{id(self): description}``: name, type, frame, ``init_orientation``
+            and the settings.
+
+        Raises
+        ------
+        RuntimeError
+            Before :meth:`evaluate_transformation_matrix`.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> camera = OrthoGraphicCamera('top', N, O)
+        >>> _ = camera.generate_transformation_matrix(N, O)
+        >>> _ = camera.generate_numeric_transform_function([], [])
+        >>> _ = camera.evaluate_transformation_matrix([], [])
+        >>> camera.generate_scene_dict()[id(camera)]['type']
+        'OrthoGraphicCamera'
         """
         return _camera_dict(self, near=self.near, far=self.far)
 

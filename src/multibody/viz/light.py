@@ -33,12 +33,29 @@ class PointLight(_Placed):
 
     Parameters
     ----------
-    name : str, optional
-        Default ``'unnamed'``.
-    frame, point : ReferenceFrame and Point (or Particle), or a RigidBody
+    *args : name, frame, point
+        ``([name,] frame, point | particle)`` or ``([name,] rigid_body)``:
+        the name (str, default ``'unnamed'``), then a ReferenceFrame and a
+        Point (or Particle), or a RigidBody (its frame and mass centre).
         Where it is.
     color : str, default 'white'
         A CSS colour name or hex string; :attr:`color` returns it as given.
+    **kwargs
+        Other settable attributes by keyword (``name='lamp'``).
+
+    Raises
+    ------
+    TypeError, ValueError
+        For a colour that is not a str, or one the page does not know (as PyDy).
+    VisualizationError
+        For arguments in none of the forms.
+
+    Examples
+    --------
+    >>> import sympy.physics.mechanics as me
+    >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+    >>> PointLight('lamp', N, O.locatenew('L', 5 * N.y), color='orange').spec()
+    {'name': 'lamp', 'color': '#ffa500'}
     """
 
     def __init__(self, *args, color: str = "white", **kwargs):
@@ -49,11 +66,46 @@ class PointLight(_Placed):
                     "The colour as given (a CSS name or hex string).")
 
     def spec(self) -> dict:
-        """What the page needs besides the transform."""
+        """What the page needs besides the transform.
+
+        Returns
+        -------
+        dict
+            ``name`` and ``color`` (as hex).
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> PointLight('lamp', N, O).spec()
+        {'name': 'lamp', 'color': '#ffffff'}
+        """
         return {"name": self.name, "color": css_color(self.color)}
 
     def generate_scene_dict(self) -> dict:
-        """``{id(self): ...}``: PyDy's description of the light at the first time evaluated."""
+        """``{id(self): ...}``: PyDy's description of the light at the first time evaluated.
+
+        Returns
+        -------
+        dict
+            ``{id(self): description}``: name, type, colour, ``init_orientation``.
+
+        Raises
+        ------
+        RuntimeError
+            Before :meth:`evaluate_transformation_matrix`.
+
+        Examples
+        --------
+        >>> import sympy.physics.mechanics as me
+        >>> N, O = me.ReferenceFrame('N'), me.Point('O')
+        >>> lamp = PointLight('lamp', N, O)
+        >>> _ = lamp.generate_transformation_matrix(N, O)
+        >>> _ = lamp.generate_numeric_transform_function([], [])
+        >>> _ = lamp.evaluate_transformation_matrix([], [])
+        >>> lamp.generate_scene_dict()[id(lamp)]['color']
+        'white'
+        """
         return {id(self): {"name": self.name, "type": type(self).__name__, "color": self.color,
                            "simulation_id": id(self),
                            "init_orientation": self._evaluated()[0]}}

@@ -213,6 +213,7 @@ def apply_values(system, values: Mapping[str, float]) -> None:
     Parameters
     ----------
     system : multibody.System
+        The copy to change (in place).
     values : dict
         Names as the page shows them: a constant's symbol name (``'k'``,
         ``'m_a'``) or a state's (``'q1'``); values in the model's units

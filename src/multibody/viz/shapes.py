@@ -614,6 +614,7 @@ class Plane(Shape):
     Parameters
     ----------
     length, width : float or sympy expression
+        The sides (along local y and x for the default normal).
     normal : {'x', 'y', 'z', '-x', '-y', '-z'} or sequence of 3 numbers, default 'z'
         The rectangle's normal in the frame's local coordinates.
     **kwargs
@@ -819,6 +820,7 @@ class Tube(Shape):
     Parameters
     ----------
     radius : float or sympy.Expr
+        The tube's radius.
     points : sequence of (x, y, z)
         At least two points; the coordinates may be SymPy expressions of constants.
     **kwargs
