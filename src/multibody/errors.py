@@ -264,7 +264,7 @@ def outside_multibody() -> int:
     Returns
     -------
     int
-        The ``stacklevel`` for :func:`warnings.warn`, called from multibody.
+        The ``stacklevel`` for ``warnings.warn``, called from multibody.
 
     Examples
     --------
