@@ -485,15 +485,90 @@ class Problem:
             yield name, np.ascontiguousarray(z[index]), params
 
     def obj(self, free: np.ndarray) -> float:
-        """The objective at ``free``."""
+        """The objective at ``free``.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``): the states node by node, the
+            unknown inputs, the unknown parameters, a free interval.
+
+        Returns
+        -------
+        float
+            ``J(free)``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.obj(z)                 # f = 1 at the nodes of the guess
+        1.0
+        """
         return float(self._obj(free))
 
     def gradient(self, free: np.ndarray) -> np.ndarray:
-        """The objective's gradient at ``free``."""
+        """The objective's gradient at ``free``.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``): the states node by node, the
+            unknown inputs, the unknown parameters, a free interval.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(num_free,)``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.gradient(z).shape
+        (15,)
+        """
         return np.asarray(self._obj_grad(free), dtype=float)
 
     def con(self, free: np.ndarray) -> np.ndarray:
-        """The constraints at ``free``: the defects interval by interval, then the instances."""
+        """The constraints at ``free``: the defects interval by interval, then the instances.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``): the states node by node, the
+            unknown inputs, the unknown parameters, a free interval.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(num_constraints,)``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.con(z).shape           # 2 equations x 4 intervals, 4 instances
+        (12,)
+        """
         out = np.empty(self.num_constraints)
         for name, V, P in self._each(free):
             if name == "objective":
@@ -503,11 +578,56 @@ class Problem:
         return out
 
     def constraints(self, free: np.ndarray) -> np.ndarray:
-        """cyipopt's name of :meth:`con`."""
+        """cyipopt's name of :meth:`con`.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``): the states node by node, the
+            unknown inputs, the unknown parameters, a free interval.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(num_constraints,)``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> np.array_equal(prob.constraints(z), prob.con(z))
+        True
+        """
         return self.con(free)
 
     def jacobianstructure(self) -> tuple[np.ndarray, np.ndarray]:
-        """The rows and columns of the constraints' Jacobian's nonzeros."""
+        """The rows and columns of the constraints' Jacobian's nonzeros.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(rows, cols)``, in the order of :meth:`jacobian`'s values.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> rows, cols = prob.jacobianstructure()
+        >>> rows.shape
+        (28,)
+        """
         return self._con_rows(), self._jac_cols
 
     def _con_rows(self) -> np.ndarray:
@@ -521,7 +641,32 @@ class Problem:
         return rows
 
     def jacobian(self, free: np.ndarray) -> np.ndarray:
-        """The constraints' Jacobian's nonzeros at :meth:`jacobianstructure`."""
+        """The constraints' Jacobian's nonzeros at :meth:`jacobianstructure`.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``): the states node by node, the
+            unknown inputs, the unknown parameters, a free interval.
+
+        Returns
+        -------
+        numpy.ndarray
+            The nonzeros, in :meth:`jacobianstructure`'s order.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.jacobian(z).shape
+        (28,)
+        """
         values = []
         for name, V, P in self._each(free):
             if name == "objective":
@@ -530,11 +675,60 @@ class Problem:
         return np.concatenate(values) if values else np.zeros(0)
 
     def hessianstructure(self) -> tuple[np.ndarray, np.ndarray]:
-        """The rows and columns (lower triangle) of the Lagrangian's Hessian."""
+        """The rows and columns (lower triangle) of the Lagrangian's Hessian.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(rows, cols)``, in the order of :meth:`hessian`'s values.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> rows, cols = prob.hessianstructure()
+        >>> bool((rows >= cols).all())
+        True
+        """
         return self._hess_rows, self._hess_cols
 
     def hessian(self, free: np.ndarray, lagrange: np.ndarray, obj_factor: float) -> np.ndarray:
-        """``σ ∇²J + Σ λ_i ∇²c_i`` (J's part only when the objective is symbolic)."""
+        """``σ ∇²J + Σ λ_i ∇²c_i`` (J's part only when the objective is symbolic).
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``): the states node by node, the
+            unknown inputs, the unknown parameters, a free interval.
+        lagrange : numpy.ndarray
+            ``λ``, one per constraint.
+        obj_factor : float
+            ``σ``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The nonzeros, in :meth:`hessianstructure`'s order.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.hessian(z, np.zeros(prob.num_constraints), 1.0).shape
+        (5,)
+        """
         lam = np.asarray(lagrange, dtype=float)
         values = []
         for name, V, P in self._each(free):
@@ -551,19 +745,95 @@ class Problem:
         return np.bincount(self._h_inverse, weights=every, minlength=self._hess_rows.size)
 
     def objective(self, free: np.ndarray) -> float:
-        """cyipopt's name of :meth:`obj`."""
+        """cyipopt's name of :meth:`obj`.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``): the states node by node, the
+            unknown inputs, the unknown parameters, a free interval.
+
+        Returns
+        -------
+        float
+            ``J(free)``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.objective(z)
+        1.0
+        """
         return self.obj(free)
 
     def intermediate(self, alg_mod: int, iter_count: int, obj_value: float,
                      *args: Any) -> bool:
-        """Records the objective per iteration (for :meth:`plot_objective_value`)."""
+        """Records the objective per iteration (for :meth:`plot_objective_value`).
+
+        Parameters
+        ----------
+        alg_mod : int
+            IPOPT's algorithm mode.
+        iter_count : int
+            The iteration.
+        obj_value : float
+            The objective there.
+        *args
+            IPOPT's other figures of the iteration (ignored).
+
+        Returns
+        -------
+        bool
+            True: go on.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.intermediate(0, 0, 1.0)
+        True
+        """
         self.obj_value.append(float(obj_value))
         return True
 
     # --- opty's methods ------------------------------------------------------------
 
     def add_option(self, name: str, value: Any) -> None:
-        """An IPOPT option for :meth:`solve` (``'tol'``, ``'max_iter'``, ...)."""
+        """An IPOPT option for :meth:`solve` (``'tol'``, ``'max_iter'``, ...).
+
+        Parameters
+        ----------
+        name : str
+            IPOPT's name of the option.
+        value : str, int or float
+            Its value.
+
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.add_option('max_iter', 500)
+        """
         self._options[str(name)] = value
 
     def solve(self, free: np.ndarray, lagrange: Any = (), zl: Any = (), zu: Any = (),
@@ -576,6 +846,44 @@ class Problem:
         :data:`multibody.optimize.solvers.IPOPT_FAST` unless
         :meth:`add_option` set those options, and once more with IPOPT's own
         values if that run fails.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The initial guess (``num_free``).
+        lagrange, zl, zu : sequence of float, optional
+            Starting multipliers of the constraints and of the lower and
+            upper bounds (cyipopt's).
+        respect_bounds : bool, default False
+            Check the guess against the bounds first (:meth:`check_bounds_conflict`).
+
+        Returns
+        -------
+        solution : numpy.ndarray
+            The free values found.
+        info : dict
+            IPOPT's report, as above.
+
+        Raises
+        ------
+        ImportError
+            Without cyipopt.
+        OptyInputError
+            For a guess of the wrong shape, a guess outside the bounds with
+            ``respect_bounds``, or an exact Hessian asked for without a
+            symbolic objective.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> solution, info = prob.solve(z)            # doctest: +SKIP
         """
         try:
             import cyipopt
@@ -643,6 +951,32 @@ class Problem:
         """opty's check: a ValueError naming the free values of ``free`` outside their bounds.
 
         (Reversed bounds and ``eom_bounds`` are refused when the problem is made.)
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``).
+
+        Raises
+        ------
+        OptyInputError
+            A ValueError, for values outside their bounds or of the wrong shape.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.check_bounds_conflict(z)              # f = 1 is within (-2, 4)
+        >>> prob.check_bounds_conflict(np.full(15, 10.0))
+        Traceback (most recent call last):
+        ...
+        multibody.opty.problem.OptyInputError: The initial guesses for [f(t)] are in conflict ...
         """
         z = np.asarray(free, dtype=float)
         if z.shape != (self.num_free,):
@@ -657,7 +991,38 @@ class Problem:
 
     def time_vector(self, solution: np.ndarray | None = None, start_time: float = 0.0
                     ) -> np.ndarray:
-        """The times of the nodes (a free interval's value taken from ``solution``)."""
+        """The times of the nodes (a free interval's value taken from ``solution``).
+
+        Parameters
+        ----------
+        solution : numpy.ndarray, optional
+            The free values; needed when the interval is free.
+        start_time : float, default 0.0
+            The first node's time.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(num_nodes,)``.
+
+        Raises
+        ------
+        OptyInputError
+            For a free interval without ``solution``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.time_vector()
+        array([0.  , 0.25, 0.5 , 0.75, 1.  ])
+        """
         c = self.collocator
         if c.free_duration:
             if solution is None:
@@ -672,6 +1037,31 @@ class Problem:
         """``(states (n, N), unknown inputs (q, N), unknown parameters[, interval])``.
 
         One unknown input comes back as a 1-D array, as in opty.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``).
+
+        Returns
+        -------
+        tuple
+            ``(states, unknown inputs, unknown parameters)``, and the
+            interval when it is free.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> states, inputs, parameters = prob.parse_free(z)
+        >>> states.shape, inputs.shape, parameters.shape
+        ((2, 5), (5,), (0,))
         """
         c = self.collocator
         z = np.asarray(free, dtype=float)
@@ -685,14 +1075,68 @@ class Problem:
         return states, r, params
 
     def extract_values(self, free: np.ndarray, *symbols: Any) -> Any:
-        """The values of trajectories or free parameters in ``free``, one after another."""
+        """The values of trajectories or free parameters in ``free``, one after another.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``).
+        *symbols : sympy expression
+            States, unknown inputs or unknown parameters.
+
+        Returns
+        -------
+        numpy.ndarray or float
+            Their values concatenated (a float for one parameter).
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.extract_values(z, x(t))
+        array([0.  , 0.25, 0.5 , 0.75, 1.  ])
+        """
         pieces = [np.atleast_1d(np.asarray(free)[self._where(s)]) for s in symbols]
         out = np.concatenate(pieces)
         return float(out[0]) if out.size == 1 and len(symbols) == 1 and \
             self._where(symbols[0]).stop - self._where(symbols[0]).start == 1 else out
 
     def fill_free(self, free: np.ndarray, values: Any, *symbols: Any) -> np.ndarray:
-        """Put ``values`` into ``free`` at ``symbols`` (in place); returns ``free``."""
+        """Put ``values`` into ``free`` at ``symbols`` (in place); returns ``free``.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``).
+        values : array_like
+            Their values, concatenated in the order of ``symbols``.
+        *symbols : sympy expression
+            States, unknown inputs or unknown parameters.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``free``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.fill_free(z, np.zeros(5), f(t))[10:]
+        array([0., 0., 0., 0., 0.])
+        """
         values = np.atleast_1d(np.asarray(values, dtype=float))
         k = 0
         for s in symbols:
@@ -717,7 +1161,33 @@ class Problem:
     # --- figures -------------------------------------------------------------------
 
     def plot_trajectories(self, vector: np.ndarray, axes: Any = None) -> Any:
-        """The states and the inputs (known and unknown) over time, one axis each."""
+        """The states and the inputs (known and unknown) over time, one axis each.
+
+        Parameters
+        ----------
+        vector : numpy.ndarray
+            The free values (``num_free``).
+        axes : array of matplotlib Axes, optional
+            Where to draw, one per curve; default new ones.
+
+        Returns
+        -------
+        numpy.ndarray
+            The axes.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> len(prob.plot_trajectories(z))             # x, v and f
+        3
+        """
         import matplotlib.pyplot as plt
 
         c = self.collocator
@@ -739,7 +1209,35 @@ class Problem:
 
     def plot_constraint_violations(self, vector: np.ndarray, axes: Any = None,
                                    subplots: bool = False) -> Any:
-        """The defects of each equation over the intervals, and the instance constraints."""
+        """The defects of each equation over the intervals, and the instance constraints.
+
+        Parameters
+        ----------
+        vector : numpy.ndarray
+            The free values (``num_free``).
+        axes : array of matplotlib Axes, optional
+            Where to draw; default new ones.
+        subplots : bool, default False
+            One axis per equation, instead of one for all.
+
+        Returns
+        -------
+        numpy.ndarray
+            The axes.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> len(prob.plot_constraint_violations(z))    # the defects, the instances
+        2
+        """
         import matplotlib.pyplot as plt
 
         c = self.collocator
@@ -766,7 +1264,25 @@ class Problem:
         return axes
 
     def plot_objective_value(self) -> Any:
-        """The objective at each IPOPT iteration of the last :meth:`solve`."""
+        """The objective at each IPOPT iteration of the last :meth:`solve`.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axis drawn on.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> ax = prob.plot_objective_value()           # empty before a solve
+        """
         import matplotlib.pyplot as plt
 
         _, ax = plt.subplots()
@@ -776,7 +1292,25 @@ class Problem:
         return ax
 
     def plot_jacobian_sparsity(self) -> Any:
-        """Where the constraints' Jacobian is not zero."""
+        """Where the constraints' Jacobian is not zero.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axis drawn on (a spy plot).
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> ax = prob.plot_jacobian_sparsity()
+        """
         import matplotlib.pyplot as plt
 
         rows, cols = self.jacobianstructure()
