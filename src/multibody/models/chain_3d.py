@@ -50,6 +50,11 @@ def derive(n: int, joint_torques: bool = False, formed: bool = False) -> SimpleN
         ``joints`` (the far end of each link) and ``centers``, the ``bodies``,
         the ``loads``, ``system`` (sympy ``System``, not formed) and ``kane``
         (formed with ``formed``, else None).
+
+    Examples
+    --------
+    >>> derive(1).q
+    (q1_1(t), q1_2(t), q1_3(t))
     """
     if not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"n must be a whole number of links >= 1, not {n!r}")

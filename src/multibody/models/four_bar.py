@@ -40,6 +40,12 @@ def derive() -> SimpleNamespace:
         ``q`` (q1, q2, q3), ``u`` (u1, u2, u3), the torque ``T``, the
         constants ``a, b, c, d, m_a, m_b, m_c, g``, the frames ``N, A, B, C``,
         the points ``O, Q, P1, P2, Ao, Bo, Co``, ``bodies``, ``loads`` and ``kane``.
+
+    Examples
+    --------
+    >>> model = derive()
+    >>> model.q
+    (q1(t), q2(t), q3(t))
     """
     q1, q2, q3 = me.dynamicsymbols("q1:4")
     u1, u2, u3 = me.dynamicsymbols("u1:4")
@@ -112,6 +118,13 @@ def closed_form_angles(q1: float, a: float, b: float, c: float, d: float,
     -------
     tuple of float
         ``(q2, q3)`` (rad).
+
+    Examples
+    --------
+    The assembly :func:`four_bar` starts from (``a, b, c, d = 1, 3, 2.5, 3``):
+
+    >>> [round(angle, 6) for angle in closed_form_angles(1.0, 1.0, 3.0, 2.5, 3.0)]
+    [0.585642, 1.554646]
     """
     p1 = np.array([a * np.cos(q1), a * np.sin(q1)])
     to_q = np.array([d, 0.0]) - p1

@@ -24,6 +24,12 @@ def derive() -> SimpleNamespace:
     -------
     types.SimpleNamespace
         ``x, v, F, m, c, k``, the frame ``N``, the points ``O, P`` and ``kane``.
+
+    Examples
+    --------
+    >>> model = derive()
+    >>> model.kane.mass_matrix
+    Matrix([[m]])
     """
     x, v, F = me.dynamicsymbols("x v F")
     m, c, k = sm.symbols("m c k", positive=True)

@@ -38,6 +38,12 @@ def derive(formed: bool = True) -> SimpleNamespace:
         ``q``, ``u`` (tuples of three), ``F``, ``T``, the constants ``k, c, ma,
         mb, mc, IB_bo, l, kT, g``, the frames ``N, B, C``, the points ``O, Pab,
         Bo, Pbc, Pc``, the ``bodies``, ``loads`` and the formed ``kane``.
+
+    Examples
+    --------
+    >>> model = derive()
+    >>> model.q, model.u
+    ((q1(t), q2(t), q3(t)), (u1(t), u2(t), u3(t)))
     """
     q1, q2, q3 = me.dynamicsymbols("q1, q2, q3")
     u1, u2, u3 = me.dynamicsymbols("u1, u2, u3")

@@ -53,6 +53,12 @@ def derive(n: int, cart_force: bool = True, joint_torques: bool = False,
         first), the ``bodies``, the ``loads``, ``system`` (a sympy
         ``System``, equations not formed) and ``kane`` (a formed KanesMethod
         with ``formed``, else None).
+
+    Examples
+    --------
+    >>> model = derive(2)
+    >>> model.q, model.kane is None          # formed=False: multibody forms them
+    ((q0(t), q1(t), q2(t)), True)
     """
     if not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"n must be a whole number of links >= 1, not {n!r}")

@@ -79,6 +79,14 @@ def derive() -> SimpleNamespace:
         rear and front frame mass centres), the ``bodies``, ``loads``, the
         configuration constraint ``holonomic``, the velocity constraints
         and the formed ``kane``.
+
+    Examples
+    --------
+    Not run here (about 5 s):
+
+    >>> model = derive()                                  # doctest: +SKIP
+    >>> len(model.kane.q)                                 # doctest: +SKIP
+    7
     """
     q1, q2, q3, q4, q5, q6, q7, q8 = me.dynamicsymbols("q1:9")
     u3, u4, u5, u6, u7, u8 = me.dynamicsymbols("u3:9")
@@ -233,6 +241,14 @@ def scene(model: SimpleNamespace, system: System) -> Scene:
     -------
     multibody.viz.Scene
         The scene, with the system's motion.
+
+    Examples
+    --------
+    Not run here (the derivation takes about 5 s):
+
+    >>> from multibody.models.whipple_bicycle import whipple_bicycle
+    >>> model = derive()                                  # doctest: +SKIP
+    >>> scene(model, whipple_bicycle(model)).save_html('bicycle.html')  # doctest: +SKIP
     """
     from ..viz import Scene
     from ..viz.shapes import Cylinder, Plane, Sphere

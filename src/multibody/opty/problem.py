@@ -821,7 +821,6 @@ class Problem:
         value : str, int or float
             Its value.
 
-
         Examples
         --------
         >>> import numpy as np, sympy as sm
