@@ -60,6 +60,35 @@ def _functions_of(expr: sm.Basic, t: sm.Symbol) -> set:
 class ConstraintCollocator:
     """What opty's ``Problem.collocator`` tells: the symbols, sizes and the layout.
 
+    Made by :class:`Problem`, from its parameters of the same names.
+
+    Parameters
+    ----------
+    equations_of_motion : sympy.Matrix
+        ``f(x', x, r, p, t) = 0``.
+    state_symbols : sequence
+        The states.
+    num_nodes : int
+        The number of nodes.
+    node_time_interval : float or sympy.Symbol
+        The interval (a symbol when it is free).
+    known_parameter_map, known_trajectory_map : dict
+        The constants and inputs given.
+    instance_constraints : sequence
+        Expressions of states at given times.
+    time_symbol : sympy.Symbol
+        The time.
+    integration_method : str
+        ``'backward euler'`` or ``'midpoint'``.
+
+    Raises
+    ------
+    OptyInputError
+        For equations that are not a SymPy Matrix (one per state), states
+        that are not functions of time, ``num_nodes`` below 2, an interval
+        that is not positive, known trajectories of the wrong shape, or
+        instance constraints off the nodes.
+
     Attributes
     ----------
     eom : sympy.Matrix
@@ -73,6 +102,19 @@ class ConstraintCollocator:
     node_time_interval : float or sympy.Symbol
     time_symbol : sympy.Symbol
     integration_method : str
+
+    Examples
+    --------
+    >>> import sympy as sm
+    >>> t = sm.symbols('t')
+    >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+    >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+    >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+    ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+    ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+    >>> c = prob.collocator
+    >>> c.num_states, c.num_nodes, c.unknown_input_trajectories
+    (2, 5, (f(t),))
     """
 
     def __init__(self, equations_of_motion: Any, state_symbols: Sequence, num_nodes: int,
@@ -155,18 +197,92 @@ class ConstraintCollocator:
 
     @property
     def free_duration(self) -> bool:
-        """Whether the node time interval is a free variable."""
+        """Whether the node time interval is a free variable.
+
+        Examples
+        --------
+        >>> import sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> c = prob.collocator
+        >>> c.free_duration
+        False
+        """
         return isinstance(self.node_time_interval, sm.Symbol)
 
     def trajectory_index(self, symbol: Any) -> int:
-        """Where the trajectory ``symbol`` starts in the free vector."""
+        """Where the trajectory ``symbol`` starts in the free vector.
+
+        Parameters
+        ----------
+        symbol : sympy expression
+            A state or an unknown input trajectory.
+
+        Returns
+        -------
+        int
+            The index of its first node.
+
+        Raises
+        ------
+        OptyInputError
+            For another symbol.
+
+        Examples
+        --------
+        >>> import sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> c = prob.collocator
+        >>> c.trajectory_index(f(t))        # after x's and v's 5 nodes each
+        10
+        """
         order = self.state_symbols + self.unknown_input_trajectories
         if symbol not in order:
             raise OptyInputError(f"{symbol} is neither a state nor an unknown input trajectory")
         return order.index(symbol) * self.num_nodes
 
     def node_of(self, argument: Any, what: Any) -> int:
-        """The node at time ``argument`` (a number, or a multiple of a free interval)."""
+        """The node at time ``argument`` (a number, or a multiple of a free interval).
+
+        Parameters
+        ----------
+        argument : number or sympy expression
+            The time.
+        what : object
+            The instance constraint, for the messages.
+
+        Returns
+        -------
+        int
+            The node's index.
+
+        Raises
+        ------
+        OptyInputError
+            For a time that is not at a node.
+
+        Examples
+        --------
+        >>> import sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> c = prob.collocator
+        >>> c.node_of(0.5, x(0.5))
+        2
+        """
         h = self.node_time_interval
         arg = sm.sympify(argument)
         if self.free_duration:
@@ -208,6 +324,7 @@ class Problem:
     state_symbols : sequence
         The states ``x(t)``.
     num_nodes : int
+        The number of nodes.
     node_time_interval : float or sympy.Symbol
         A symbol makes the interval (and so the duration) free.
     known_parameter_map : dict, optional
@@ -220,17 +337,33 @@ class Problem:
         ``x((num_nodes - 1)*h)``.
     time_symbol : sympy.Symbol, optional
         Default ``dynamicsymbols._t``.
+    tmp_dir : str, optional
+        Accepted and unused (opty's build directory).
+    integration_method : {'backward euler', 'midpoint'}
+        The collocation scheme.
+    parallel : bool, default False
+        Accepted and unused.
     bounds : dict, optional
         ``{symbol: (lo, hi)}`` for states, unknown inputs, unknown
         parameters and a free interval.
-    integration_method : {'backward euler', 'midpoint'}
+    show_compile_output : bool, default False
+        Accepted and unused.
     backend : str
-        Accepted; there is one (compiled C) path (as are ``tmp_dir``,
-        ``parallel`` and ``show_compile_output``).
+        Accepted; there is one (compiled C) path.
     eom_bounds : dict, optional
         ``{index of an equation: (lo, hi)}``: that equation's defects must lie
         in ``[lo, hi]`` at every interval instead of being 0 (opty's; for
         path constraints written as equations, ``{3: (0.0, np.inf)}``).
+    **unsupported
+        opty's other keywords: a ``TypeError`` names them.
+
+    Raises
+    ------
+    TypeError
+        For an unsupported keyword.
+    OptyInputError
+        For bad bounds or ``eom_bounds``, an objective of other symbols,
+        and the input :class:`ConstraintCollocator` refuses.
 
     Examples
     --------
@@ -931,6 +1064,16 @@ class Problem:
         Unknown inputs, parameters and a free interval with bounds in the
         middle of them; a free interval without, ``end_time / (num_nodes -
         1)``; the rest 0 (see :mod:`multibody.opty.guess`).
+
+        Parameters
+        ----------
+        end_time : float, default 1.0
+            The duration a free interval without bounds is guessed from.
+
+        Returns
+        -------
+        numpy.ndarray
+            The guess (``num_free``).
 
         Examples
         --------

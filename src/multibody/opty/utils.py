@@ -35,7 +35,28 @@ _METHODS = {"backward euler": "backward euler", "backward_euler": "backward eule
 
 
 def method_name(integration_method: str) -> str:
-    """opty's name of an integration method (``'backward euler'`` or ``'midpoint'``)."""
+    """opty's name of an integration method (``'backward euler'`` or ``'midpoint'``).
+
+    Parameters
+    ----------
+    integration_method : str
+        The name, in any case.
+
+    Returns
+    -------
+    str
+        ``'backward euler'`` or ``'midpoint'``.
+
+    Raises
+    ------
+    ValueError
+        For another method.
+
+    Examples
+    --------
+    >>> method_name('Midpoint')
+    'midpoint'
+    """
     try:
         return _METHODS[str(integration_method).lower()]
     except KeyError:
@@ -44,7 +65,30 @@ def method_name(integration_method: str) -> str:
 
 
 def quadrature_weights(num_nodes: int, integration_method: str) -> np.ndarray:
-    """The weight of each node's integrand, in units of the node time interval."""
+    """The weight of each node's integrand, in units of the node time interval.
+
+    Parameters
+    ----------
+    num_nodes : int
+        The number of nodes.
+    integration_method : str
+        ``'backward euler'`` (each interval's end) or ``'midpoint'`` (the trapezoid).
+
+    Returns
+    -------
+    numpy.ndarray
+        ``(num_nodes,)``.
+
+    Raises
+    ------
+    ValueError
+        For another method.
+
+    Examples
+    --------
+    >>> quadrature_weights(4, 'backward euler'), quadrature_weights(4, 'midpoint')
+    (array([0., 1., 1., 1.]), array([0.5, 1. , 1. , 0.5]))
+    """
     w = np.ones(num_nodes)
     if method_name(integration_method) == "backward euler":
         w[0] = 0.0
@@ -54,7 +98,32 @@ def quadrature_weights(num_nodes: int, integration_method: str) -> np.ndarray:
 
 
 def integrand_of(objective: Any, time_symbol: sm.Symbol) -> sm.Expr:
-    """The integrand of ``Integral(g, t)`` over time (or ``g`` itself)."""
+    """The integrand of ``Integral(g, t)`` over time (or ``g`` itself).
+
+    Parameters
+    ----------
+    objective : sympy.Expr
+        ``Integral(g, t)`` or ``g``.
+    time_symbol : sympy.Symbol
+        The time.
+
+    Returns
+    -------
+    sympy.Expr
+        ``g``.
+
+    Raises
+    ------
+    ValueError
+        For an integral over something else, with limits, or inside a larger expression.
+
+    Examples
+    --------
+    >>> import sympy as sm
+    >>> t, f = sm.Symbol('t'), sm.Function('f')
+    >>> integrand_of(sm.Integral(f(t) ** 2, t), t)
+    f(t)**2
+    """
     objective = sm.sympify(objective)
     if isinstance(objective, sm.Integral):
         limits = objective.limits
@@ -97,8 +166,26 @@ def create_objective_function(objective: Any, state_symbols: Sequence, input_sym
 
     Returns
     -------
-    obj, obj_grad : callable
-        ``obj(free) -> float`` and ``obj_grad(free) -> ndarray``.
+    obj : callable
+        ``obj(free) -> float``.
+    obj_grad : callable
+        ``obj_grad(free) -> ndarray``.
+
+    Raises
+    ------
+    ValueError
+        For an objective with symbols that are neither states, unknown
+        inputs nor unknown parameters, or not of the form above.
+
+    Examples
+    --------
+    >>> import numpy as np, sympy as sm
+    >>> t = sm.Symbol('t')
+    >>> x, f = sm.Function('x')(t), sm.Function('f')(t)
+    >>> obj, obj_grad = create_objective_function(sm.Integral(f ** 2, t), (x,), (f,), (), 3,
+    ...                                           0.5, time_symbol=t)
+    >>> obj(np.array([0.0, 0.0, 0.0, 1.0, 1.0, 1.0]))    # 0.5 * (0 + 1 + 1)
+    1.0
     """
     t = me.dynamicsymbols._t if time_symbol is None else time_symbol
     g = integrand_of(objective, t)
@@ -150,9 +237,25 @@ def parse_free(free: np.ndarray, n: int, q: int, N: int, variable_duration: bool
                ) -> tuple:
     """opty's ``utils.parse_free``: the free vector in pieces.
 
-    Returns ``(states (n, N), unknown inputs (q, N), unknown parameters)``,
-    and the node time interval last when ``variable_duration``; one unknown
-    input comes back 1-D, as in opty.
+    Parameters
+    ----------
+    free : numpy.ndarray
+        The free vector.
+    n : int
+        The number of states.
+    q : int
+        The number of unknown input trajectories.
+    N : int
+        The number of nodes.
+    variable_duration : bool, default False
+        Whether the last entry is a free node time interval.
+
+    Returns
+    -------
+    tuple
+        ``(states (n, N), unknown inputs (q, N), unknown parameters)``, and
+        the node time interval last when ``variable_duration``; one unknown
+        input comes back 1-D, as in opty.
 
     Examples
     --------
