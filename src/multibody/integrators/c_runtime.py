@@ -50,6 +50,13 @@ class RunControl(ctypes.Structure):
     if the stop came from Ctrl-C); ``t`` and ``steps`` show how far it is.
     Runs started from worker threads (with the GIL released) can share one
     or have one each.
+
+    Examples
+    --------
+    >>> control = RunControl()
+    >>> control.stop = 1            # from another thread: the run ends within a step
+    >>> control.stop, control.steps
+    (1, 0)
     """
 
     _fields_ = [("stop", ctypes.c_int), ("reserved", ctypes.c_int),

@@ -12,6 +12,14 @@ class StiffnessWarning(RuntimeWarning):
 
     It says where and by how much; ``integrate(method='Radau')`` (or the
     default ``'auto'``, which switches by itself) is the method for it.
+
+    Examples
+    --------
+    Silence it where an explicit method on a stiff problem is meant:
+
+    >>> import warnings
+    >>> with warnings.catch_warnings():
+    ...     warnings.simplefilter('ignore', StiffnessWarning)
     """
 
 

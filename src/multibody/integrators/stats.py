@@ -70,7 +70,13 @@ class IntegrationStats:
 
     @property
     def method(self) -> str:
-        """The methods as one string: ``'DOP853, then Radau'``."""
+        """The methods as one string: ``'DOP853, then Radau'``.
+
+        Examples
+        --------
+        >>> IntegrationStats(('DOP853', 'Radau'), 'C', 120, 3, 1500, 4, 6, 0.01, 2.5).method
+        'DOP853, then Radau'
+        """
         return ", then ".join(self.methods)
 
     def __str__(self) -> str:

@@ -51,7 +51,17 @@ Bound = tuple[float, float]
 
 
 class OptimizeInputError(ValueError):
-    """An optimal control problem was asked for with input that cannot be right."""
+    """An optimal control problem was asked for with input that cannot be right.
+
+    Examples
+    --------
+    >>> from multibody.models import mass_spring_damper
+    >>> sys = mass_spring_damper()
+    >>> optimal_control(sys, {'F': (-1, 1)}, 1.0, 1, 'time')
+    Traceback (most recent call last):
+    ...
+    multibody.optimize.problem.OptimizeInputError: nodes must be an integer >= 2, not 1
+    """
 
 
 @dataclass(frozen=True)

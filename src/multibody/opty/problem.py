@@ -44,7 +44,19 @@ __all__ = ["Problem", "ConstraintCollocator", "OptyInputError"]
 
 
 class OptyInputError(ValueError):
-    """A problem opty's API cannot take, said in words."""
+    """A problem opty's API cannot take, said in words.
+
+    Examples
+    --------
+    >>> import sympy as sm
+    >>> t = sm.symbols('t')
+    >>> x = sm.Function('x')
+    >>> Problem(lambda z: 0.0, lambda z: z * 0, sm.Matrix([x(t).diff(t)]), (x(t),), 1, 0.1,
+    ...         time_symbol=t)
+    Traceback (most recent call last):
+    ...
+    multibody.opty.problem.OptyInputError: num_nodes must be an integer of 2 or more, not 1
+    """
 
 
 def _sorted(symbols: Any) -> tuple:

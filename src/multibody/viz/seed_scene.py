@@ -38,6 +38,13 @@ def scene(model: SimpleNamespace, system) -> Scene:
         cylinder along ``C.y`` for the simple pendulum and a 0.2 m purple
         sphere for the bob; then e.g. ``scene.save_html('animation.html',
         axes_arrow_length=1.0)``.
+
+    Examples
+    --------
+    >>> from multibody.models.multidof_holonomic import derive, multidof_holonomic
+    >>> model = derive()
+    >>> scene(model, multidof_holonomic(model))
+    Scene(N, O, objects: block, cpendulum, spendulum, bob)
     """
     m = model
     l = m.l

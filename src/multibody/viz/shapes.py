@@ -639,7 +639,14 @@ class Plane(Shape):
 
     @property
     def normal(self) -> tuple[float, float, float]:
-        """The unit normal in local coordinates (set it as an axis name or three numbers)."""
+        """The unit normal in local coordinates (set it as an axis name or three numbers).
+
+        Examples
+        --------
+        >>> floor = Plane(4.0, 4.0, normal='y')
+        >>> floor.normal
+        (0.0, 1.0, 0.0)
+        """
         return self._normal
 
     @normal.setter
@@ -843,7 +850,13 @@ class Tube(Shape):
 
     @property
     def points(self) -> list:
-        """The curve's points, as a new list of ``[x, y, z]`` (numbers as floats)."""
+        """The curve's points, as a new list of ``[x, y, z]`` (numbers as floats).
+
+        Examples
+        --------
+        >>> Tube(0.1, [(0, 0, 0), (1, 0, 0)]).points
+        [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
+        """
         return [[x if isinstance(x, sm.Basic) and x.free_symbols else float(x) for x in point]
                 for point in self._points]
 

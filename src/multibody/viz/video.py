@@ -33,7 +33,15 @@ __all__ = ["VideoUnavailable", "save_video", "frame_times", "gif_durations", "GI
 
 
 class VideoUnavailable(RuntimeError):
-    """A video cannot be written here: a package or the browser is missing (the message says)."""
+    """A video cannot be written here: a package or the browser is missing (the message says).
+
+    Examples
+    --------
+    >>> try:                                   # scene as in multibody.viz.Scene
+    ...     scene.save_video('motion.mp4')     # doctest: +SKIP
+    ... except VideoUnavailable as missing:
+    ...     print(missing)                     # what to install
+    """
 
 
 def frame_times(start: float, end: float, fps: float, speed: float) -> list[float]:
