@@ -273,6 +273,17 @@ class Contact:
             ``normal_force``, ``friction`` (vector, on the point or the second
             sphere), ``friction_force`` (its magnitude), ``elastic_energy`` and
             ``dissipated_power``.
+
+        Examples
+        --------
+        A wall at ``x = 0`` facing -x: the mass presses into it for ``x > 0``.
+
+        >>> from multibody.models.mass_spring_damper import derive
+        >>> m = derive()
+        >>> wall = Contact(m.P, plane=(m.O, -m.N.x), stiffness=100.0)
+        >>> parts = wall.forces(m.N, m.kane.kindiffdict())
+        >>> parts['penetration']
+        x(t)
         """
         delta, normal, v_rel = self._geometry(frame)
         if qdot:
