@@ -75,6 +75,14 @@ def check_output(name, expr, equations: EquationsOfMotion):
         For a name that is not a string or is a state's name, a value that is
         not an expression, a function of time that is no state or specified
         input, or a derivative other than a state's first.
+
+    Examples
+    --------
+    >>> from multibody.models.mass_spring_damper import derive
+    >>> from multibody.formulation import equations_of_motion
+    >>> m = derive()
+    >>> check_output('power', m.F * m.v, equations_of_motion(m.kane))
+    F(t)*v(t)
     """
     if not isinstance(name, str) or not name:
         raise InputError(f"an output's name must be a non-empty string, not {name!r}")

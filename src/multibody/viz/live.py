@@ -223,6 +223,14 @@ def apply_values(system, values: Mapping[str, float]) -> None:
     ------
     VisualizationError
         For a name that is neither a constant nor a state of the system.
+
+    Examples
+    --------
+    >>> from multibody.models import mass_spring_damper
+    >>> sys = mass_spring_damper()
+    >>> apply_values(sys, {'k': 9.0, 'x': 0.5})
+    >>> sys.constants['k'], sys.initial_conditions['x']
+    (9.0, 0.5)
     """
     constants = {symbol_name(s): s for s in system.constants_symbols}
     states = {symbol_name(s): s for s in system.states}

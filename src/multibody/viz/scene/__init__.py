@@ -564,6 +564,22 @@ class Scene:
         ------
         VisualizationError
             If the scene was given trajectories (``times=``, ...) instead.
+
+        Examples
+        --------
+        >>> import os, tempfile
+        >>> here = os.getcwd(); os.chdir(tempfile.mkdtemp())
+        >>> from multibody import System
+        >>> from multibody.models.mass_spring_damper import derive
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> m = derive()
+        >>> sys = System(m.kane, constants={m.m: 1.0, m.c: 0.0, m.k: 4.0}, specifieds={m.F: 0.0},
+        ...              initial_conditions={m.x: 1.0}, times=[0.0, 0.5, 1.0])
+        >>> scene = Scene(m.N, m.O, VisualizationFrame('mass', m.N, m.P, Sphere(0.1)))
+        >>> [path.name for path in scene.generate_visualization_json_system(
+        ...     sys, outfile_prefix='spring')]
+        ['spring_scene_desc.json', 'spring_simulation_data.json']
+        >>> os.chdir(here)
         """
         self.system = system
         if fps is not None:
