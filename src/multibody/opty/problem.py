@@ -93,14 +93,6 @@ class ConstraintCollocator:
     integration_method : str
         ``'backward euler'`` or ``'midpoint'``.
 
-    Raises
-    ------
-    OptyInputError
-        For equations that are not a SymPy Matrix (one per state), states
-        that are not functions of time, ``num_nodes`` below 2, an interval
-        that is not positive, known trajectories of the wrong shape, or
-        instance constraints off the nodes.
-
     Attributes
     ----------
     eom : sympy.Matrix
@@ -114,6 +106,14 @@ class ConstraintCollocator:
     node_time_interval : float or sympy.Symbol
     time_symbol : sympy.Symbol
     integration_method : str
+
+    Raises
+    ------
+    OptyInputError
+        For equations that are not a SymPy Matrix (one per state), states
+        that are not functions of time, ``num_nodes`` below 2, an interval
+        that is not positive, known trajectories of the wrong shape, or
+        instance constraints off the nodes.
 
     Examples
     --------
@@ -367,7 +367,7 @@ class Problem:
         in ``[lo, hi]`` at every interval instead of being 0 (opty's; for
         path constraints written as equations, ``{3: (0.0, np.inf)}``).
     **unsupported
-        opty's other keywords: a ``TypeError`` names them.
+        Any other of opty's keywords: a ``TypeError`` names them.
 
     Raises
     ------
