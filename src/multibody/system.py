@@ -84,6 +84,17 @@ class System:
         of joints, no constraints), or (``'auto'``) the recursion for big
         trees (:func:`multibody.formulation.form_equations`).
 
+    Attributes
+    ----------
+    trace_inputs : bool, default True
+        Compile input functions ``f(x, t)`` that are plain elementwise NumPy
+        math into the generated code (see :mod:`multibody.codegen.tracing`);
+        such a function is then called a few times when :meth:`integrate`
+        starts and not at each step. Set it to False to have every input
+        function called back at each step.
+
+    Notes
+    -----
     The parameters are in PyDy's order. The dictionaries are the System's own
     (copied from what you give, never shared with your dict) and live:
     ``sys.initial_conditions[q1] = 5.0`` takes effect at the next
@@ -96,15 +107,6 @@ class System:
     inertia) is a :class:`~multibody.errors.ModelError` naming the speed.
     Setting an attribute the System does not have (``sys.initial_condition =
     ...``) is an ``AttributeError``, never silently ignored.
-
-    Attributes
-    ----------
-    trace_inputs : bool, default True
-        Compile input functions ``f(x, t)`` that are plain elementwise NumPy
-        math into the generated code (see :mod:`multibody.codegen.tracing`);
-        such a function is then called a few times when :meth:`integrate`
-        starts and not at each step. Set it to False to have every input
-        function called back at each step.
 
     Examples
     --------
@@ -213,27 +215,67 @@ class System:
 
     @property
     def eom_method(self) -> Any:
-        """The SymPy object the equations were taken from."""
+        """The SymPy object the equations were taken from.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> type(sys.eom_method).__name__
+        'KanesMethod'
+        """
         return self._eom_method
 
     @property
     def equations(self) -> EquationsOfMotion:
-        """The equations of motion in the form the numerical code uses."""
+        """The equations of motion in the form the numerical code uses.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.equations.states
+        (x(t), v(t))
+        """
         return self._equations
 
     @property
     def coordinates(self) -> list:
-        """Generalized coordinates, in the eom_method's order."""
+        """Generalized coordinates, in the eom_method's order.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.coordinates
+        [x(t)]
+        """
         return list(self._equations.coordinates)
 
     @property
     def speeds(self) -> list:
-        """Generalized speeds, in the eom_method's order."""
+        """Generalized speeds, in the eom_method's order.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.speeds
+        [v(t)]
+        """
         return list(self._equations.speeds)
 
     @property
     def states(self) -> list:
-        """Coordinates then speeds: the columns of :meth:`integrate`'s result."""
+        """Coordinates then speeds: the columns of :meth:`integrate`'s result.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.states
+        [x(t), v(t)]
+        """
         return list(self._equations.states)
 
     @property
@@ -245,6 +287,13 @@ class System:
         (a feedback gain) and those in the :attr:`outputs`: all need a value.
         It compares with sets like PyDy's, and iterates (and indexes) in the
         same order in every process.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> list(sys.constants_symbols)
+        [c, k, m]
         """
         return numbers.constants_symbols(self)
 
@@ -273,6 +322,13 @@ class System:
 
         The functions of time that are not states, and the time derivatives
         of one the equations contain (a prescribed angle with its rates).
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> list(sys.specifieds_symbols)
+        [F(t)]
         """
         return SymbolSet(self._equations.specifieds)
 
@@ -280,7 +336,15 @@ class System:
 
     @property
     def backend(self) -> str:
-        """Which engine integrates: 'auto' (compiled C if a compiler works), 'c' or 'numpy'."""
+        """Which engine integrates: 'auto' (compiled C if a compiler works), 'c' or 'numpy'.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.backend
+        'auto'
+        """
         return self._backend
 
     @backend.setter
@@ -289,7 +353,16 @@ class System:
 
     @property
     def constants(self) -> dict:
-        """``{constant symbol: value}``; every constant needs one to integrate."""
+        """``{constant symbol: value}``; every constant needs one to integrate.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.constants['k'] = 9.0          # by name or by symbol
+        >>> sorted(sys.constants.values())
+        [0.0, 1.0, 9.0]
+        """
         return self._constants
 
     @constants.setter
@@ -298,7 +371,15 @@ class System:
 
     @property
     def initial_conditions(self) -> dict:
-        """``{state: value}``; missing states start at 0.0."""
+        """``{state: value}``; missing states start at 0.0.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.initial_conditions
+        {x(t): 1.0, v(t): 0.0}
+        """
         return self._initial_conditions
 
     @initial_conditions.setter
@@ -310,6 +391,13 @@ class System:
         """Specified inputs (see :mod:`multibody.inputs`); missing ones are 0.0.
 
         PyDy's older form ``{'symbols': [...], 'values': ...}`` is taken too.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.specifieds
+        {F(t): 0.0}
         """
         return self._specifieds
 
@@ -319,7 +407,16 @@ class System:
 
     @property
     def outputs(self) -> dict:
-        """``{name: expression}`` evaluated along every trajectory (``results[name]``)."""
+        """``{name: expression}`` evaluated along every trajectory (``results[name]``).
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.outputs = {'energy': (sys.states[1]**2 + 4 * sys.states[0]**2) / 2}
+        >>> list(sys.outputs)
+        ['energy']
+        """
         return self._outputs
 
     @outputs.setter
@@ -337,6 +434,13 @@ class System:
         penetration, forces and powers join the :attr:`outputs`; an
         :class:`~multibody.contact.Impact` is a jump the run makes where its gap
         closes. One appended to the list is taken in at the next run.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.contacts                 # none: a free spring
+        []
         """
         return self._contact_list
 
@@ -387,6 +491,13 @@ class System:
 
         Set a new array to change them: ``sys.times = np.linspace(0, 5, 100)``.
         Until then it is empty, and :meth:`integrate` says to set it.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.times[[0, -1]]
+        array([ 0., 10.])
         """
         return numbers.NoTimes() if self._times is None else self._times  # type: ignore[return-value]
 
@@ -404,6 +515,13 @@ class System:
         (``integrate(full_output=True)``). Set a callable
         ``solver(f, x0, t, args=(...), **options)`` to integrate with it
         instead, as PyDy does: ``f`` is :attr:`evaluate_ode_function`.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.ode_solver.__name__
+        'odeint'
         """
         return pydy_api.default_ode_solver() if self._ode_solver is None else self._ode_solver
 
@@ -413,7 +531,15 @@ class System:
 
     @property
     def evaluate_ode_function(self) -> pydy_api.ODEFunction | None:
-        """The right-hand side :meth:`generate_ode_function` made, or None."""
+        """The right-hand side :meth:`generate_ode_function` made, or None.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> sys.evaluate_ode_function is None     # until generate_ode_function()
+        True
+        """
         return self._evaluate_ode_function
 
     # -- numbers (multibody.integrators.simulation; an odeint-style solver: pydy_api) ----
@@ -460,12 +586,6 @@ class System:
             integrator did (``results.stats``: methods, steps, evaluations,
             Jacobians, wall time), as :attr:`results`.
 
-        For a constrained system, dependent states not in
-        :attr:`initial_conditions` are solved from the constraints first
-        (see :meth:`consistent_initial_conditions`); given ones that violate
-        a constraint by more than 1e-8 are a
-        :class:`~multibody.errors.ConstraintError`.
-
         Raises
         ------
         MissingConstantError, UnknownSymbolError, InputError, ConstraintError
@@ -475,6 +595,14 @@ class System:
             states up to then.
         KeyboardInterrupt
             On Ctrl-C, within a fraction of a second, even inside the compiled loop.
+
+        Notes
+        -----
+        For a constrained system, dependent states not in
+        :attr:`initial_conditions` are solved from the constraints first
+        (see :meth:`consistent_initial_conditions`); given ones that violate
+        a constraint by more than 1e-8 are a
+        :class:`~multibody.errors.ConstraintError`.
 
         Examples
         --------
@@ -644,6 +772,19 @@ class System:
 
         Replaced whole when a run ends (read from another thread during a
         run, it is the previous run's); a run that fails clears it.
+
+        Raises
+        ------
+        RuntimeError
+            Before the first :meth:`integrate`.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> sys = mass_spring_damper()
+        >>> _ = sys.integrate()
+        >>> sys.results.message
+        'integrated to t = 10'
         """
         if self._results is None:
             raise RuntimeError("there are no results yet: call integrate() first")
@@ -680,12 +821,6 @@ class System:
             constrained system, in the independent states (as sympy's
             ``Linearizer``).
 
-        The Jacobians are exact and compiled (forward-mode derivatives of the
-        generated code, see :mod:`multibody.analysis.linear`); the specified
-        inputs are the model's inputs, held at their operating values in ``A``
-        (open loop: a feedback law given in :attr:`specifieds` is not in ``A``;
-        with ``u = -K x`` the closed loop is ``A - B K``).
-
         Raises
         ------
         UnknownSymbolError, InputError
@@ -694,6 +829,14 @@ class System:
         ConstraintError, ConvergenceError
             For given dependent states that violate the constraints, or
             constraints that cannot be solved there.
+
+        Notes
+        -----
+        The Jacobians are exact and compiled (forward-mode derivatives of the
+        generated code, see :mod:`multibody.analysis.linear`); the specified
+        inputs are the model's inputs, held at their operating values in ``A``
+        (open loop: a feedback law given in :attr:`specifieds` is not in ``A``;
+        with ``u = -K x`` the closed loop is ``A - B K``).
 
         Examples
         --------

@@ -106,9 +106,6 @@ class Contact:
         with unit ``normal`` pointing to the free side. The plane is fixed in
         the frame the normal is written in (``N.y``: the ground; ``B.y``: a
         face of body ``B``, whose ``point_on_plane`` is fixed in ``B``).
-    distance : number or symbol, optional
-        For two points: the sum of the spheres' radii (they touch when the
-        centres are ``distance`` apart).
     stiffness : number or symbol
         ``k`` of ``F_n = δⁿ (k + c δ')`` (force per length**exponent), ≥ 0.
     damping : number or symbol, default 0
@@ -121,11 +118,24 @@ class Contact:
         ``v_s``, the slip speed below which friction is regularized; > 0.
         Smaller is closer to Coulomb and stiffer (the implicit integrator,
         ``method='Radau'`` or the default ``'auto'``, handles it).
+    distance : number or symbol, optional
+        For two points: the sum of the spheres' radii (they touch when the
+        centres are ``distance`` apart).
     radius : number or symbol, default 0
         For a plane contact: the ball's radius around ``point``.
     name : str, optional
         Prefix of the outputs (default the point's name, ``'P1_P2'`` for a pair).
 
+    Raises
+    ------
+    InputError
+        For a point that is not a Point, a plane that is not
+        ``(Point, normal)``, ``plane`` with two points or ``distance`` with
+        one, a negative constant (or a zero exponent, slip speed or
+        distance), or a name that is not an identifier.
+
+    Notes
+    -----
     The outputs a System gets for it (see :func:`contact_outputs`) are
     ``<name>_penetration``, ``<name>_normal_force``, ``<name>_friction_force``
     (the friction's magnitude), ``<name>_slip_speed``, ``<name>_elastic_energy``
@@ -263,6 +273,17 @@ class Contact:
             ``normal_force``, ``friction`` (vector, on the point or the second
             sphere), ``friction_force`` (its magnitude), ``elastic_energy`` and
             ``dissipated_power``.
+
+        Examples
+        --------
+        A wall at ``x = 0`` facing -x: the mass presses into it for ``x > 0``.
+
+        >>> from multibody.models.mass_spring_damper import derive
+        >>> m = derive()
+        >>> wall = Contact(m.P, plane=(m.O, -m.N.x), stiffness=100.0)
+        >>> parts = wall.forces(m.N, m.kane.kindiffdict())
+        >>> parts['penetration']
+        x(t)
         """
         delta, normal, v_rel = self._geometry(frame)
         if qdot:
@@ -368,6 +389,7 @@ def generalized_forces(eom_method: Any, equations: EquationsOfMotion,
     equations : EquationsOfMotion
         The equations the forces join (their states, speeds and constraints).
     contacts : sequence of Contact
+        The compliant contacts.
 
     Returns
     -------
@@ -444,6 +466,20 @@ def with_contacts(eom_method: Any, equations: EquationsOfMotion,
                   contacts: Sequence[Contact]) -> EquationsOfMotion:
     """``equations`` with the contacts' generalized forces added to ``f`` (``M u' = f + Jᵀ F``).
 
+    Parameters
+    ----------
+    eom_method : KanesMethod, LagrangesMethod or sympy System
+        Where the inertial frame and the kinematical equations come from.
+    equations : multibody.equations.EquationsOfMotion
+        The equations formed without the contacts.
+    contacts : sequence of Contact
+        The compliant contacts.
+
+    Returns
+    -------
+    multibody.equations.EquationsOfMotion
+        A copy with the forcing changed (``equations`` itself without contacts).
+
     Examples
     --------
     >>> from multibody.models.mass_spring_damper import derive
@@ -468,6 +504,29 @@ def contact_outputs(eom_method: Any, equations: EquationsOfMotion,
     ``<name>_penetration``, ``<name>_normal_force``, ``<name>_friction_force``,
     ``<name>_slip_speed``, ``<name>_elastic_energy`` and
     ``<name>_dissipated_power``, in the states (ready for ``sys.outputs``).
+
+    Parameters
+    ----------
+    eom_method : KanesMethod, LagrangesMethod or sympy System
+        Where the inertial frame and the kinematical equations come from.
+    equations : multibody.equations.EquationsOfMotion
+        The equations formed without the contacts.
+    contacts : sequence of Contact
+        The compliant contacts.
+
+    Returns
+    -------
+    dict
+        ``{output name: sympy expression}``, six per contact.
+
+    Examples
+    --------
+    >>> from multibody.models.mass_spring_damper import derive
+    >>> from multibody.formulation import equations_of_motion
+    >>> m = derive()
+    >>> wall = Contact(m.P, plane=(m.O, -m.N.x), stiffness=100.0, name='wall')
+    >>> list(contact_outputs(m.kane, equations_of_motion(m.kane), [wall]))[:2]
+    ['wall_penetration', 'wall_normal_force']
     """
     frame = inertial_frame(eom_method)
     qdot = _qdot_map(eom_method, equations)

@@ -31,6 +31,16 @@ __all__ = ["derive", "chain_3d"]
 def derive(n: int, joint_torques: bool = False, formed: bool = False) -> SimpleNamespace:
     """The chain of ``n`` links (with ``formed``, Kane's equations formed by SymPy).
 
+    Parameters
+    ----------
+    n : int
+        How many links.
+    joint_torques : bool, default False
+        A specified torque ``T_i`` at each joint, about link ``i``'s z axis.
+    formed : bool, default False
+        Form Kane's equations with SymPy (slow for big ``n``); else
+        multibody forms them when a System is made.
+
     Returns
     -------
     types.SimpleNamespace
@@ -40,6 +50,11 @@ def derive(n: int, joint_torques: bool = False, formed: bool = False) -> SimpleN
         ``joints`` (the far end of each link) and ``centers``, the ``bodies``,
         the ``loads``, ``system`` (sympy ``System``, not formed) and ``kane``
         (formed with ``formed``, else None).
+
+    Examples
+    --------
+    >>> derive(1).q
+    (q1_1(t), q1_2(t), q1_3(t))
     """
     if not isinstance(n, (int, np.integer)) or n < 1:
         raise ValueError(f"n must be a whole number of links >= 1, not {n!r}")

@@ -38,6 +38,12 @@ def derive(formed: bool = True) -> SimpleNamespace:
         ``q``, ``u`` (tuples of three), ``F``, ``T``, the constants ``k, c, ma,
         mb, mc, IB_bo, l, kT, g``, the frames ``N, B, C``, the points ``O, Pab,
         Bo, Pbc, Pc``, the ``bodies``, ``loads`` and the formed ``kane``.
+
+    Examples
+    --------
+    >>> model = derive()
+    >>> model.q, model.u
+    ((q1(t), q2(t), q3(t)), (u1(t), u2(t), u3(t)))
     """
     q1, q2, q3 = me.dynamicsymbols("q1, q2, q3")
     u1, u2, u3 = me.dynamicsymbols("u1, u2, u3")
@@ -89,7 +95,25 @@ def derive(formed: bool = True) -> SimpleNamespace:
 
 
 def seed_inputs(x: np.ndarray, t: float) -> np.ndarray:
-    """The seed's final inputs: ``F = 5 sin(2 pi t)``, ``T = 10 cos(2 pi t)``."""
+    """The seed's final inputs: ``F = 5 sin(2 pi t)``, ``T = 10 cos(2 pi t)``.
+
+    Parameters
+    ----------
+    x : numpy.ndarray
+        The state, ignored (the ``f(x, t)`` signature of an input).
+    t : float
+        The time.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``[F, T]``.
+
+    Examples
+    --------
+    >>> seed_inputs(None, 0.0)
+    array([ 0., 10.])
+    """
     return np.array([5.0 * np.sin(2.0 * np.pi * t), 10.0 * np.cos(2.0 * np.pi * t)])
 
 

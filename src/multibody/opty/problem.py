@@ -44,7 +44,19 @@ __all__ = ["Problem", "ConstraintCollocator", "OptyInputError"]
 
 
 class OptyInputError(ValueError):
-    """A problem opty's API cannot take, said in words."""
+    """A problem opty's API cannot take, said in words.
+
+    Examples
+    --------
+    >>> import sympy as sm
+    >>> t = sm.symbols('t')
+    >>> x = sm.Function('x')
+    >>> Problem(lambda z: 0.0, lambda z: z * 0, sm.Matrix([x(t).diff(t)]), (x(t),), 1, 0.1,
+    ...         time_symbol=t)
+    Traceback (most recent call last):
+    ...
+    multibody.opty.problem.OptyInputError: num_nodes must be an integer of 2 or more, not 1
+    """
 
 
 def _sorted(symbols: Any) -> tuple:
@@ -60,6 +72,27 @@ def _functions_of(expr: sm.Basic, t: sm.Symbol) -> set:
 class ConstraintCollocator:
     """What opty's ``Problem.collocator`` tells: the symbols, sizes and the layout.
 
+    Made by :class:`Problem`, from its parameters of the same names.
+
+    Parameters
+    ----------
+    equations_of_motion : sympy.Matrix
+        ``f(x', x, r, p, t) = 0``.
+    state_symbols : sequence
+        The states.
+    num_nodes : int
+        The number of nodes.
+    node_time_interval : float or sympy.Symbol
+        The interval (a symbol when it is free).
+    known_parameter_map, known_trajectory_map : dict
+        The constants and inputs given.
+    instance_constraints : sequence
+        Expressions of states at given times.
+    time_symbol : sympy.Symbol
+        The time.
+    integration_method : str
+        ``'backward euler'`` or ``'midpoint'``.
+
     Attributes
     ----------
     eom : sympy.Matrix
@@ -73,6 +106,27 @@ class ConstraintCollocator:
     node_time_interval : float or sympy.Symbol
     time_symbol : sympy.Symbol
     integration_method : str
+
+    Raises
+    ------
+    OptyInputError
+        For equations that are not a SymPy Matrix (one per state), states
+        that are not functions of time, ``num_nodes`` below 2, an interval
+        that is not positive, known trajectories of the wrong shape, or
+        instance constraints off the nodes.
+
+    Examples
+    --------
+    >>> import sympy as sm
+    >>> t = sm.symbols('t')
+    >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+    >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+    >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+    ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+    ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+    >>> c = prob.collocator
+    >>> c.num_states, c.num_nodes, c.unknown_input_trajectories
+    (2, 5, (f(t),))
     """
 
     def __init__(self, equations_of_motion: Any, state_symbols: Sequence, num_nodes: int,
@@ -155,18 +209,92 @@ class ConstraintCollocator:
 
     @property
     def free_duration(self) -> bool:
-        """Whether the node time interval is a free variable."""
+        """Whether the node time interval is a free variable.
+
+        Examples
+        --------
+        >>> import sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> c = prob.collocator
+        >>> c.free_duration
+        False
+        """
         return isinstance(self.node_time_interval, sm.Symbol)
 
     def trajectory_index(self, symbol: Any) -> int:
-        """Where the trajectory ``symbol`` starts in the free vector."""
+        """Where the trajectory ``symbol`` starts in the free vector.
+
+        Parameters
+        ----------
+        symbol : sympy expression
+            A state or an unknown input trajectory.
+
+        Returns
+        -------
+        int
+            The index of its first node.
+
+        Raises
+        ------
+        OptyInputError
+            For another symbol.
+
+        Examples
+        --------
+        >>> import sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> c = prob.collocator
+        >>> c.trajectory_index(f(t))        # after x's and v's 5 nodes each
+        10
+        """
         order = self.state_symbols + self.unknown_input_trajectories
         if symbol not in order:
             raise OptyInputError(f"{symbol} is neither a state nor an unknown input trajectory")
         return order.index(symbol) * self.num_nodes
 
     def node_of(self, argument: Any, what: Any) -> int:
-        """The node at time ``argument`` (a number, or a multiple of a free interval)."""
+        """The node at time ``argument`` (a number, or a multiple of a free interval).
+
+        Parameters
+        ----------
+        argument : number or sympy expression
+            The time.
+        what : object
+            The instance constraint, for the messages.
+
+        Returns
+        -------
+        int
+            The node's index.
+
+        Raises
+        ------
+        OptyInputError
+            For a time that is not at a node.
+
+        Examples
+        --------
+        >>> import sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> c = prob.collocator
+        >>> c.node_of(0.5, x(0.5))
+        2
+        """
         h = self.node_time_interval
         arg = sm.sympify(argument)
         if self.free_duration:
@@ -208,6 +336,7 @@ class Problem:
     state_symbols : sequence
         The states ``x(t)``.
     num_nodes : int
+        The number of nodes.
     node_time_interval : float or sympy.Symbol
         A symbol makes the interval (and so the duration) free.
     known_parameter_map : dict, optional
@@ -220,17 +349,33 @@ class Problem:
         ``x((num_nodes - 1)*h)``.
     time_symbol : sympy.Symbol, optional
         Default ``dynamicsymbols._t``.
+    tmp_dir : str, optional
+        Accepted and unused (opty's build directory).
+    integration_method : {'backward euler', 'midpoint'}
+        The collocation scheme.
+    parallel : bool, default False
+        Accepted and unused.
     bounds : dict, optional
         ``{symbol: (lo, hi)}`` for states, unknown inputs, unknown
         parameters and a free interval.
-    integration_method : {'backward euler', 'midpoint'}
+    show_compile_output : bool, default False
+        Accepted and unused.
     backend : str
-        Accepted; there is one (compiled C) path (as are ``tmp_dir``,
-        ``parallel`` and ``show_compile_output``).
+        Accepted; there is one (compiled C) path.
     eom_bounds : dict, optional
         ``{index of an equation: (lo, hi)}``: that equation's defects must lie
         in ``[lo, hi]`` at every interval instead of being 0 (opty's; for
         path constraints written as equations, ``{3: (0.0, np.inf)}``).
+    **unsupported
+        Any other of opty's keywords: a ``TypeError`` names them.
+
+    Raises
+    ------
+    TypeError
+        For an unsupported keyword.
+    OptyInputError
+        For bad bounds or ``eom_bounds``, an objective of other symbols,
+        and the input :class:`ConstraintCollocator` refuses.
 
     Examples
     --------
@@ -485,15 +630,90 @@ class Problem:
             yield name, np.ascontiguousarray(z[index]), params
 
     def obj(self, free: np.ndarray) -> float:
-        """The objective at ``free``."""
+        """The objective at ``free``.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``): the states node by node, the
+            unknown inputs, the unknown parameters, a free interval.
+
+        Returns
+        -------
+        float
+            ``J(free)``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.obj(z)                 # f = 1 at the nodes of the guess
+        1.0
+        """
         return float(self._obj(free))
 
     def gradient(self, free: np.ndarray) -> np.ndarray:
-        """The objective's gradient at ``free``."""
+        """The objective's gradient at ``free``.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``): the states node by node, the
+            unknown inputs, the unknown parameters, a free interval.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(num_free,)``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.gradient(z).shape
+        (15,)
+        """
         return np.asarray(self._obj_grad(free), dtype=float)
 
     def con(self, free: np.ndarray) -> np.ndarray:
-        """The constraints at ``free``: the defects interval by interval, then the instances."""
+        """The constraints at ``free``: the defects interval by interval, then the instances.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``): the states node by node, the
+            unknown inputs, the unknown parameters, a free interval.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(num_constraints,)``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.con(z).shape           # 2 equations x 4 intervals, 4 instances
+        (12,)
+        """
         out = np.empty(self.num_constraints)
         for name, V, P in self._each(free):
             if name == "objective":
@@ -503,11 +723,56 @@ class Problem:
         return out
 
     def constraints(self, free: np.ndarray) -> np.ndarray:
-        """cyipopt's name of :meth:`con`."""
+        """cyipopt's name of :meth:`con`.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``): the states node by node, the
+            unknown inputs, the unknown parameters, a free interval.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(num_constraints,)``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> np.array_equal(prob.constraints(z), prob.con(z))
+        True
+        """
         return self.con(free)
 
     def jacobianstructure(self) -> tuple[np.ndarray, np.ndarray]:
-        """The rows and columns of the constraints' Jacobian's nonzeros."""
+        """The rows and columns of the constraints' Jacobian's nonzeros.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(rows, cols)``, in the order of :meth:`jacobian`'s values.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> rows, cols = prob.jacobianstructure()
+        >>> rows.shape
+        (28,)
+        """
         return self._con_rows(), self._jac_cols
 
     def _con_rows(self) -> np.ndarray:
@@ -521,7 +786,32 @@ class Problem:
         return rows
 
     def jacobian(self, free: np.ndarray) -> np.ndarray:
-        """The constraints' Jacobian's nonzeros at :meth:`jacobianstructure`."""
+        """The constraints' Jacobian's nonzeros at :meth:`jacobianstructure`.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``): the states node by node, the
+            unknown inputs, the unknown parameters, a free interval.
+
+        Returns
+        -------
+        numpy.ndarray
+            The nonzeros, in :meth:`jacobianstructure`'s order.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.jacobian(z).shape
+        (28,)
+        """
         values = []
         for name, V, P in self._each(free):
             if name == "objective":
@@ -530,11 +820,60 @@ class Problem:
         return np.concatenate(values) if values else np.zeros(0)
 
     def hessianstructure(self) -> tuple[np.ndarray, np.ndarray]:
-        """The rows and columns (lower triangle) of the Lagrangian's Hessian."""
+        """The rows and columns (lower triangle) of the Lagrangian's Hessian.
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            ``(rows, cols)``, in the order of :meth:`hessian`'s values.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> rows, cols = prob.hessianstructure()
+        >>> bool((rows >= cols).all())
+        True
+        """
         return self._hess_rows, self._hess_cols
 
     def hessian(self, free: np.ndarray, lagrange: np.ndarray, obj_factor: float) -> np.ndarray:
-        """``σ ∇²J + Σ λ_i ∇²c_i`` (J's part only when the objective is symbolic)."""
+        """``σ ∇²J + Σ λ_i ∇²c_i`` (J's part only when the objective is symbolic).
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``): the states node by node, the
+            unknown inputs, the unknown parameters, a free interval.
+        lagrange : numpy.ndarray
+            ``λ``, one per constraint.
+        obj_factor : float
+            ``σ``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The nonzeros, in :meth:`hessianstructure`'s order.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.hessian(z, np.zeros(prob.num_constraints), 1.0).shape
+        (5,)
+        """
         lam = np.asarray(lagrange, dtype=float)
         values = []
         for name, V, P in self._each(free):
@@ -551,19 +890,94 @@ class Problem:
         return np.bincount(self._h_inverse, weights=every, minlength=self._hess_rows.size)
 
     def objective(self, free: np.ndarray) -> float:
-        """cyipopt's name of :meth:`obj`."""
+        """cyipopt's name of :meth:`obj`.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``): the states node by node, the
+            unknown inputs, the unknown parameters, a free interval.
+
+        Returns
+        -------
+        float
+            ``J(free)``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.objective(z)
+        1.0
+        """
         return self.obj(free)
 
     def intermediate(self, alg_mod: int, iter_count: int, obj_value: float,
                      *args: Any) -> bool:
-        """Records the objective per iteration (for :meth:`plot_objective_value`)."""
+        """Records the objective per iteration (for :meth:`plot_objective_value`).
+
+        Parameters
+        ----------
+        alg_mod : int
+            IPOPT's algorithm mode.
+        iter_count : int
+            The iteration.
+        obj_value : float
+            The objective there.
+        *args
+            IPOPT's other figures of the iteration (ignored).
+
+        Returns
+        -------
+        bool
+            True: go on.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.intermediate(0, 0, 1.0)
+        True
+        """
         self.obj_value.append(float(obj_value))
         return True
 
     # --- opty's methods ------------------------------------------------------------
 
     def add_option(self, name: str, value: Any) -> None:
-        """An IPOPT option for :meth:`solve` (``'tol'``, ``'max_iter'``, ...)."""
+        """An IPOPT option for :meth:`solve` (``'tol'``, ``'max_iter'``, ...).
+
+        Parameters
+        ----------
+        name : str
+            IPOPT's name of the option.
+        value : str, int or float
+            Its value.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.add_option('max_iter', 500)
+        """
         self._options[str(name)] = value
 
     def solve(self, free: np.ndarray, lagrange: Any = (), zl: Any = (), zu: Any = (),
@@ -576,6 +990,44 @@ class Problem:
         :data:`multibody.optimize.solvers.IPOPT_FAST` unless
         :meth:`add_option` set those options, and once more with IPOPT's own
         values if that run fails.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The initial guess (``num_free``).
+        lagrange, zl, zu : sequence of float, optional
+            Starting multipliers of the constraints and of the lower and
+            upper bounds (cyipopt's).
+        respect_bounds : bool, default False
+            Check the guess against the bounds first (:meth:`check_bounds_conflict`).
+
+        Returns
+        -------
+        solution : numpy.ndarray
+            The free values found.
+        info : dict
+            IPOPT's report, as above.
+
+        Raises
+        ------
+        ImportError
+            Without cyipopt.
+        OptyInputError
+            For a guess of the wrong shape, a guess outside the bounds with
+            ``respect_bounds``, or an exact Hessian asked for without a
+            symbolic objective.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> solution, info = prob.solve(z)            # doctest: +SKIP
         """
         try:
             import cyipopt
@@ -625,6 +1077,16 @@ class Problem:
         middle of them; a free interval without, ``end_time / (num_nodes -
         1)``; the rest 0 (see :mod:`multibody.opty.guess`).
 
+        Parameters
+        ----------
+        end_time : float, default 1.0
+            The duration a free interval without bounds is guessed from.
+
+        Returns
+        -------
+        numpy.ndarray
+            The guess (``num_free``).
+
         Examples
         --------
         >>> import sympy as sm
@@ -643,6 +1105,32 @@ class Problem:
         """opty's check: a ValueError naming the free values of ``free`` outside their bounds.
 
         (Reversed bounds and ``eom_bounds`` are refused when the problem is made.)
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``).
+
+        Raises
+        ------
+        OptyInputError
+            A ValueError, for values outside their bounds or of the wrong shape.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.check_bounds_conflict(z)              # f = 1 is within (-2, 4)
+        >>> prob.check_bounds_conflict(np.full(15, 10.0))
+        Traceback (most recent call last):
+        ...
+        multibody.opty.problem.OptyInputError: The initial guesses for [f(t)] are in conflict ...
         """
         z = np.asarray(free, dtype=float)
         if z.shape != (self.num_free,):
@@ -657,7 +1145,38 @@ class Problem:
 
     def time_vector(self, solution: np.ndarray | None = None, start_time: float = 0.0
                     ) -> np.ndarray:
-        """The times of the nodes (a free interval's value taken from ``solution``)."""
+        """The times of the nodes (a free interval's value taken from ``solution``).
+
+        Parameters
+        ----------
+        solution : numpy.ndarray, optional
+            The free values; needed when the interval is free.
+        start_time : float, default 0.0
+            The first node's time.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``(num_nodes,)``.
+
+        Raises
+        ------
+        OptyInputError
+            For a free interval without ``solution``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.time_vector()
+        array([0.  , 0.25, 0.5 , 0.75, 1.  ])
+        """
         c = self.collocator
         if c.free_duration:
             if solution is None:
@@ -672,6 +1191,31 @@ class Problem:
         """``(states (n, N), unknown inputs (q, N), unknown parameters[, interval])``.
 
         One unknown input comes back as a 1-D array, as in opty.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``).
+
+        Returns
+        -------
+        tuple
+            ``(states, unknown inputs, unknown parameters)``, and the
+            interval when it is free.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> states, inputs, parameters = prob.parse_free(z)
+        >>> states.shape, inputs.shape, parameters.shape
+        ((2, 5), (5,), (0,))
         """
         c = self.collocator
         z = np.asarray(free, dtype=float)
@@ -685,14 +1229,68 @@ class Problem:
         return states, r, params
 
     def extract_values(self, free: np.ndarray, *symbols: Any) -> Any:
-        """The values of trajectories or free parameters in ``free``, one after another."""
+        """The values of trajectories or free parameters in ``free``, one after another.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``).
+        *symbols : sympy expression
+            States, unknown inputs or unknown parameters.
+
+        Returns
+        -------
+        numpy.ndarray or float
+            Their values concatenated (a float for one parameter).
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.extract_values(z, x(t))
+        array([0.  , 0.25, 0.5 , 0.75, 1.  ])
+        """
         pieces = [np.atleast_1d(np.asarray(free)[self._where(s)]) for s in symbols]
         out = np.concatenate(pieces)
         return float(out[0]) if out.size == 1 and len(symbols) == 1 and \
             self._where(symbols[0]).stop - self._where(symbols[0]).start == 1 else out
 
     def fill_free(self, free: np.ndarray, values: Any, *symbols: Any) -> np.ndarray:
-        """Put ``values`` into ``free`` at ``symbols`` (in place); returns ``free``."""
+        """Put ``values`` into ``free`` at ``symbols`` (in place); returns ``free``.
+
+        Parameters
+        ----------
+        free : numpy.ndarray
+            The free values (``num_free``).
+        values : array_like
+            Their values, concatenated in the order of ``symbols``.
+        *symbols : sympy expression
+            States, unknown inputs or unknown parameters.
+
+        Returns
+        -------
+        numpy.ndarray
+            ``free``.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> prob.fill_free(z, np.zeros(5), f(t))[10:]
+        array([0., 0., 0., 0., 0.])
+        """
         values = np.atleast_1d(np.asarray(values, dtype=float))
         k = 0
         for s in symbols:
@@ -717,7 +1315,33 @@ class Problem:
     # --- figures -------------------------------------------------------------------
 
     def plot_trajectories(self, vector: np.ndarray, axes: Any = None) -> Any:
-        """The states and the inputs (known and unknown) over time, one axis each."""
+        """The states and the inputs (known and unknown) over time, one axis each.
+
+        Parameters
+        ----------
+        vector : numpy.ndarray
+            The free values (``num_free``).
+        axes : array of matplotlib Axes, optional
+            Where to draw, one per curve; default new ones.
+
+        Returns
+        -------
+        numpy.ndarray
+            The axes.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> len(prob.plot_trajectories(z))             # x, v and f
+        3
+        """
         import matplotlib.pyplot as plt
 
         c = self.collocator
@@ -739,7 +1363,35 @@ class Problem:
 
     def plot_constraint_violations(self, vector: np.ndarray, axes: Any = None,
                                    subplots: bool = False) -> Any:
-        """The defects of each equation over the intervals, and the instance constraints."""
+        """The defects of each equation over the intervals, and the instance constraints.
+
+        Parameters
+        ----------
+        vector : numpy.ndarray
+            The free values (``num_free``).
+        axes : array of matplotlib Axes, optional
+            Where to draw; default new ones.
+        subplots : bool, default False
+            One axis per equation, instead of one for all.
+
+        Returns
+        -------
+        numpy.ndarray
+            The axes.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> len(prob.plot_constraint_violations(z))    # the defects, the instances
+        2
+        """
         import matplotlib.pyplot as plt
 
         c = self.collocator
@@ -766,7 +1418,25 @@ class Problem:
         return axes
 
     def plot_objective_value(self) -> Any:
-        """The objective at each IPOPT iteration of the last :meth:`solve`."""
+        """The objective at each IPOPT iteration of the last :meth:`solve`.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axis drawn on.
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> ax = prob.plot_objective_value()           # empty before a solve
+        """
         import matplotlib.pyplot as plt
 
         _, ax = plt.subplots()
@@ -776,7 +1446,25 @@ class Problem:
         return ax
 
     def plot_jacobian_sparsity(self) -> Any:
-        """Where the constraints' Jacobian is not zero."""
+        """Where the constraints' Jacobian is not zero.
+
+        Returns
+        -------
+        matplotlib.axes.Axes
+            The axis drawn on (a spy plot).
+
+        Examples
+        --------
+        >>> import numpy as np, sympy as sm
+        >>> t = sm.symbols('t')
+        >>> x, v, f = sm.symbols('x, v, f', cls=sm.Function)
+        >>> eom = sm.Matrix([x(t).diff(t) - v(t), v(t).diff(t) - f(t)])
+        >>> prob = Problem(sm.Integral(f(t)**2, t), None, eom, (x(t), v(t)), 5, 0.25,
+        ...                instance_constraints=(x(0.0), v(0.0), x(1.0) - 1, v(1.0)),
+        ...                time_symbol=t, bounds={f(t): (-2.0, 4.0)})
+        >>> z = prob.create_linear_initial_guess()
+        >>> ax = prob.plot_jacobian_sparsity()
+        """
         import matplotlib.pyplot as plt
 
         rows, cols = self.jacobianstructure()
