@@ -18,7 +18,7 @@ import multibody  # noqa: E402
 PUBLIC = ["multibody", "multibody.results", "multibody.outputs",
           "multibody.plot", "multibody.analysis", "multibody.viz", "multibody.viz.seed_scene",
           "multibody.ensemble", "multibody.optimize", "multibody.opty", "multibody.opty.utils",
-          "multibody.models", "multibody.models.problems",
+          "multibody.models", "multibody.models.problems", "multibody.contact",
           "multibody.codegen.ode_function_generators", "multibody.codegen.ode_function",
           "multibody.errors", "multibody.atomic"]
 
