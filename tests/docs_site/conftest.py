@@ -20,9 +20,13 @@ def site() -> Path:
     return SITE
 
 
-@pytest.fixture(scope="session")
+@pytest.fixture(scope="module")
 def browser():
-    """Debian's Chromium via Playwright (as the viewer's browser tests)."""
+    """Debian's Chromium via Playwright (as the viewer's browser tests).
+
+    Module-scoped: Playwright's sync API runs one instance at a time, so this one
+    ends before tests/viz's session browser starts in the same ``pytest`` run.
+    """
     import chromium
     from helpers import in_ci
 
