@@ -152,12 +152,14 @@ def _parser() -> argparse.ArgumentParser:
                     "against speed, the weave and capsize speeds, simulations at 5 m/s "
                     "(stable) and 3 m/s (the weave grows) and an animation.")
     demo.add_argument("name", nargs="?", default="seed",
-                      choices=("seed", "bicycle", "optimize"),
+                      choices=("seed", "bicycle", "optimize", "contact"),
                       help="which demo (default: seed); optimize: opty's pendulum swing-up "
-                           "solved, its figures and optimal motion")
+                           "solved, its figures and optimal motion; contact: a bouncing "
+                           "ball's impacts against their closed form, Newton's cradle, "
+                           "and their pages")
     demo.add_argument("--out", type=Path, default=None,
                       help="folder for the outputs (default: ./multibody-demo, "
-                           "./bicycle-demo or ./optimize-demo)")
+                           "./bicycle-demo, ./optimize-demo or ./contact-demo)")
     demo.add_argument("--no-video", dest="video", action="store_false",
                       help="do not write animation.mp4 (written where a browser is available)")
     _force_option(demo)
@@ -444,7 +446,8 @@ def _run(args) -> int:
     start = time.perf_counter()
     if args.command == "demo":
         args.out = args.out or Path({"seed": "multibody-demo", "bicycle": "bicycle-demo",
-                                     "optimize": "optimize-demo"}[args.name])
+                                     "optimize": "optimize-demo",
+                                     "contact": "contact-demo"}[args.name])
     if args.command == "run" and not args.model.is_file():   # before --out is made
         raise CommandError(f"no model file at {args.model}")
     _check_out(args.out, args.force)
@@ -457,6 +460,11 @@ def _run(args) -> int:
         from .demos import optimize_demo
 
         return 0 if optimize_demo(args.out).success else 1
+    if args.command == "demo" and args.name == "contact":
+        from .demos import contact_demo
+
+        contact_demo(args.out)
+        return 0
     options = {name: getattr(args, name) for name in ("method", "rtol", "atol")
                if getattr(args, name) is not None}
     if args.command == "demo":

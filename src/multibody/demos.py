@@ -12,6 +12,11 @@ and writes an animation of the stable run.
 :func:`optimize_demo` solves opty's pendulum swing-up
 (:func:`multibody.models.problems.pendulum_swing_up`) and writes its figures,
 its states and controls and its optimal motion's page.
+
+:func:`contact_demo` drops a bouncing ball
+(:func:`multibody.models.contact_models.bouncing_ball`) and releases
+Newton's cradle, draws the motions with the impacts found (the ball's beside
+their closed-form times) and writes each one's page.
 """
 
 from __future__ import annotations
@@ -24,7 +29,8 @@ import numpy as np
 
 from .atomic import atomic_path
 
-__all__ = ["bicycle_demo", "lean_steer_matrix", "optimize_demo", "weave_and_capsize_speeds"]
+__all__ = ["bicycle_demo", "contact_demo", "lean_steer_matrix", "optimize_demo",
+           "weave_and_capsize_speeds"]
 
 #: The states of the benchmark's linear model, in its order.
 LEAN_STEER = ("q4", "q7", "u4", "u7")
@@ -169,6 +175,140 @@ def optimize_demo(out: Path, nodes: int = 101) -> Any:
     for path in save_outputs(result, out, scene(result)):
         print(f"  wrote {path}")
     return result
+
+
+def ball_impact_times(height: float, restitution: float, g: float, count: int) -> np.ndarray:
+    """The first ``count`` impact times of a ball dropped from ``height``: closed form.
+
+    ``t1 = sqrt(2 h / g)``; the flight after impact ``n`` lasts ``2 e^n v1 / g``
+    with ``v1 = g t1`` the first impact's speed.
+
+    Examples
+    --------
+    >>> ball_impact_times(1.0, 0.5, 9.81, 3).round(6).tolist()
+    [0.451524, 0.903047, 1.128809]
+    """
+    t1 = np.sqrt(2 * height / g)
+    flights = 2 * restitution ** np.arange(1, count) * (g * t1) / g
+    return t1 + np.concatenate([[0.0], np.cumsum(flights)])
+
+
+def contact_demo(out: Path, height: float = 1.0, restitution: float = 0.5) -> list[Path]:
+    """Write the contact demo's figure and pages to ``out``; the paths written.
+
+    A ball dropped from ``height`` (restitution ``restitution``) bounces until
+    it rests; its impacts (``sys.results.events``) are printed and drawn
+    beside the closed-form times (:func:`ball_impact_times`). Newton's cradle
+    (five balls, one lifted) passes the impact along the row.
+    ``contact.png``, ``bouncing_ball.html`` and ``newtons_cradle.html``.
+    """
+    import matplotlib.pyplot as plt
+
+    from .models.contact_models import bouncing_ball, newtons_cradle
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    g = 9.81
+    ball = bouncing_ball(height=height, restitution=restitution, g=g)
+    start = time.perf_counter()
+    ball.integrate()
+    events = ball.results.events
+    impacts = events[events["event"] == "impact"]
+    exact = ball_impact_times(height, restitution, g, len(impacts))
+    rest = float(np.sqrt(2 * height / g) * (1 + restitution) / (1 - restitution))
+    print(f"bouncing ball (h = {height:g} m, e = {restitution:g}): {len(impacts)} impacts "
+          f"in {time.perf_counter() - start:.2f} s, at rest from t = "
+          f"{float(events['t'].iloc[-1]):.9f} s (the impacts accumulate at {rest:.9f} s)")
+    found = impacts["t"].to_numpy()
+    print(f"  impact times within {np.abs(found - exact).max():.1e} s of the closed form")
+    for n, (t, t_exact) in enumerate(zip(found[:4], exact[:4]), start=1):
+        print(f"  impact {n}: t = {t:.9f} s (closed form {t_exact:.9f} s)")
+
+    cradle = newtons_cradle()
+    start = time.perf_counter()
+    cradle.integrate()
+    hits = cradle.results.events
+    print(f"Newton's cradle: {len(hits)} impacts in {time.perf_counter() - start:.2f} s")
+
+    fig, axes = plt.subplots(2, 1, figsize=(7, 6.5))
+    ax = axes[0]
+    ax.plot(ball.results.times, ball.results["z"], color="C0", label="height $z$")
+    for t in exact:
+        ax.axvline(t, color="0.6", linestyle=":", linewidth=0.8)
+    ax.plot(found, impacts["z"], "o", color="C3", markersize=4,
+            label="impacts found (events)")
+    ax.plot([], [], ":", color="0.6", label=r"closed form $t_{n+1} = t_n + 2e^n v_1/g$")
+    ax.axvline(rest, color="k", linestyle="--", linewidth=0.8, label="impacts accumulate")
+    ax.set_xlabel("Time [s]")
+    ax.set_ylabel("Height [m]")
+    ax.set_title(f"Bouncing ball, h = {height:g} m, e = {restitution:g}", fontsize=10)
+    ax.legend(fontsize=8)
+    ax = axes[1]
+    for i in range(len(cradle.coordinates)):
+        ax.plot(cradle.results.times, np.rad2deg(cradle.results.states[:, i]),
+                label=f"ball {i + 1}")
+    for t in np.unique(hits["t"]):
+        ax.axvline(t, color="0.6", linestyle=":", linewidth=0.8)
+    ax.set_xlabel("Time [s]")
+    ax.set_ylabel("Angle [deg]")
+    ax.set_title("Newton's cradle, e = 1: the impacts (dotted) pass the swing along",
+                 fontsize=10)
+    ax.legend(fontsize=8, ncol=5)
+    fig.tight_layout()
+    written.append(_save(fig, out / "contact.png"))
+    written.append(Path(_ball_scene(ball).save_html(out / "bouncing_ball.html", plot=["z"])))
+    written.append(Path(_cradle_scene(cradle).save_html(out / "newtons_cradle.html")))
+    for path in written:
+        print(f"  wrote {path}")
+    return written
+
+
+def _ball_scene(system) -> Any:
+    """The ball (its lowest point the model's point) over the floor, z up."""
+    import sympy.physics.mechanics as me
+
+    from .viz import Scene
+    from .viz.shapes import Plane, Sphere
+    from .viz.visualization_frame import VisualizationFrame
+
+    x, z = system.coordinates
+    radius = 0.05
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    center = O.locatenew("C", x * N.x + (z + radius) * N.z)
+    frames = [VisualizationFrame("floor", N, O, Plane(1.0, 1.0, color="#8a8f98", name="floor")),
+              VisualizationFrame("ball", N, center, Sphere(radius, color="crimson",
+                                                           name="ball"))]
+    return Scene(N, O, *frames, name="bouncing ball", system=system, up=N.z)
+
+
+def _cradle_scene(system) -> Any:
+    """Newton's cradle: the balls on their strings, z up."""
+    import sympy as sm
+    import sympy.physics.mechanics as me
+
+    from .viz import Scene
+    from .viz.shapes import Cylinder, Sphere
+    from .viz.visualization_frame import VisualizationFrame
+
+    values = {str(k): float(v) for k, v in system.constants.items()}
+    length, radius = values["l"], values["r"]
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    frames = []
+    for i, theta in enumerate(system.coordinates):
+        # the string's frame: its y along the string (a Cylinder's axis), turned by theta
+        B = N.orientnew(f"S{i + 1}", "Axis", (theta, N.y))
+        pivot = O.locatenew(f"A{i + 1}", 2 * radius * i * N.x)
+        string = B.orientnew(f"T{i + 1}", "Axis", (sm.pi / 2, B.x))
+        frames.append(VisualizationFrame(
+            f"string{i + 1}", string, pivot.locatenew(f"M{i + 1}", -length / 2 * B.z),
+            Cylinder(length, 0.002, color="silver", name=f"string{i + 1}")))
+        frames.append(VisualizationFrame(
+            f"ball{i + 1}", B, pivot.locatenew(f"P{i + 1}", -length * B.z),
+            Sphere(radius, color="silver", name=f"ball{i + 1}")))
+    return Scene(N, O, *frames, name="Newton's cradle", system=system, up=N.z)
 
 
 def _save(fig, path: Path) -> Path:
