@@ -53,6 +53,10 @@ class Trajectory:
         switched to Radau), accepted and rejected steps, right-hand side and
         Jacobian evaluations, LU decompositions, the loop's wall time. None
         for a run by an ``odeint``-style solver.
+    jumps : tuple
+        ``(t, state before, state after)`` at each time a reset (an event's,
+        or an impact's) changed the state; the output times hold only one
+        side of it (before, or after at an output time that is the event's).
 
     Examples
     --------
@@ -79,6 +83,7 @@ class Trajectory:
     event_table: pd.DataFrame | None = None
     stopped: tuple[str, float] | None = None
     stats: IntegrationStats | None = None
+    jumps: tuple = ()
 
     @property
     def names(self) -> tuple[str, ...]:

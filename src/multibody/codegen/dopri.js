@@ -321,27 +321,40 @@ var multibodyRuntime = (function () {
   }
 
   // A not-a-knot cubic spline through (times, states) (as scipy's CubicSpline), for the
-  // motion computed in Python: states row-major (times.length x n).
+  // motion computed in Python: states row-major (times.length x n). A time given twice is
+  // a jump (an impact: the state before, then after): a new spline starts there.
   class SplineTrajectory {
     constructor(times, states, n) {
       const m = times.length;
       this.n = n; this.times = times; this.states = states; this.t0 = times[0];
       this.t1 = times[m - 1];
       this.slopes = new Float64Array(m * n);
+      let first = 0;
+      for (let i = 1; i <= m; i++) {
+        if (i === m || times[i] === times[i - 1]) {
+          this.piece(first, i);
+          first = i;
+        }
+      }
+    }
+    // The slopes at the knots first..end-1, a spline of their own.
+    piece(first, end) {
+      const { n, times, states, slopes } = this, m = end - first;
       if (m < 2) return;
       const h = new Float64Array(m - 1);
-      for (let i = 0; i < m - 1; i++) h[i] = times[i + 1] - times[i];
-      const delta = (i, c) => (states[(i + 1) * n + c] - states[i * n + c]) / h[i];
+      for (let i = 0; i < m - 1; i++) h[i] = times[first + i + 1] - times[first + i];
+      const delta = (i, c) => (states[(first + i + 1) * n + c] - states[(first + i) * n + c]) / h[i];
+      const o = first * n;
       if (m === 2) {
-        for (let c = 0; c < n; c++) this.slopes[c] = this.slopes[n + c] = delta(0, c);
+        for (let c = 0; c < n; c++) slopes[o + c] = slopes[o + n + c] = delta(0, c);
         return;
       }
       if (m === 3) {                        // the parabola through the three points
         for (let c = 0; c < n; c++) {
           const d0 = delta(0, c), d1 = delta(1, c), a = (d1 - d0) / (h[0] + h[1]);
-          this.slopes[c] = d0 - a * h[0];
-          this.slopes[n + c] = d0 + a * h[0];
-          this.slopes[2 * n + c] = d1 + a * h[1];
+          slopes[o + c] = d0 - a * h[0];
+          slopes[o + n + c] = d0 + a * h[0];
+          slopes[o + 2 * n + c] = d1 + a * h[1];
         }
         return;
       }
@@ -369,7 +382,7 @@ var multibodyRuntime = (function () {
         rhs[0] /= den[0];
         for (let i = 1; i < m; i++) rhs[i] = (rhs[i] - sub[i] * rhs[i - 1]) / den[i];
         for (let i = m - 2; i >= 0; i--) rhs[i] -= cp[i] * rhs[i + 1];
-        for (let i = 0; i < m; i++) this.slopes[i * n + c] = rhs[i];
+        for (let i = 0; i < m; i++) slopes[o + i * n + c] = rhs[i];
       }
     }
     stateAt(t, out) {

@@ -47,13 +47,15 @@ class HybridEvents:
     """What a hybrid run found: ``sys.results.events`` and the terminal stop, if any.
 
     Has the two things :func:`multibody.integrators.simulation.trajectory`
-    asks of an :class:`~multibody.events.EventRun`.
+    asks of an :class:`~multibody.events.EventRun`, and the ``jumps``:
+    ``(t, state before, state after)`` wherever a reset changed the state.
     """
 
     def __init__(self, states: tuple) -> None:
         self.states = states
         self.rows: list[tuple] = []
         self.stopped: tuple[str, float] | None = None
+        self.jumps: list[tuple[float, np.ndarray, np.ndarray]] = []
 
     def add(self, label: str, t: float, x: np.ndarray, contact: str = "",
             impulse: float = np.nan) -> None:
@@ -236,6 +238,8 @@ def integrate_hybrid(system: System, times: np.ndarray, x0: np.ndarray, p: np.nd
                 found.add("slip", t, x, modes.laws[k].name, 0.0)
                 held = (held - {k}) | {-k - 1}
             held, x = _jump(modes, found, held, t, x, evaluate, acceleration, released)
+        if not np.array_equal(x, x_stop):
+            found.jumps.append((t, np.array(x_stop, dtype=float), x.copy()))
         if done < len(times) and times[done] <= t:   # an output time at the event itself
             out[done] = x
             done += 1

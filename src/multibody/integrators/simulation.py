@@ -268,7 +268,8 @@ def trajectory(system: System, times: np.ndarray, states: np.ndarray, plan: Inpu
                       dict(system._constants), eom.coordinates, eom.angle_coordinates,
                       outputs, residuals, names,
                       run.to_dataframe() if run is not None else None,
-                      run.stopped if run is not None else None, stats)
+                      run.stopped if run is not None else None, stats,
+                      tuple(getattr(run, "jumps", ())))
 
 
 def trajectory_functions(system: System, engine: Engine, plan: InputPlan, events: list,

@@ -469,7 +469,7 @@ class Scene:
             evaluator=self._evaluator, title=self._title,
             axes_arrow_length=axes_arrow_length, trails=trails, plot=plot,
             autoplay=autoplay, live=live, controls=controls, max_frames=max_frames,
-            view=view)
+            view=view, jumps=self._motion.jumps)
 
     @property
     def _title(self) -> str:

@@ -62,6 +62,7 @@ class Motion:
         self._constants: dict | None = None
         self._cache_key: Any = None
         self._trajectory: Trajectory | None = None
+        self._jumps: tuple = ()
 
     @property
     def system(self) -> Any:
@@ -214,6 +215,7 @@ class Motion:
             _no_shared_constants(system.constants, drawing)
             # integrate() returns an array of its own (the results keep a copy): not copied again
             states = _read_only(np.asarray(system.integrate(), dtype=float))
+            self._jumps = tuple(getattr(getattr(system, "results", None), "jumps", ()))
             self._trajectory = (_read_only(np.array(system.times, dtype=float)), states,
                                 list(system.states), _checked_constants(system.constants))
             self._cache_key = key
@@ -221,6 +223,15 @@ class Motion:
         assert self._trajectory is not None          # integrated above, or before
         times, states, symbols, constants = self._trajectory
         return times, states, list(symbols), {**drawing, **constants}
+
+    def jumps(self) -> tuple:
+        """``(t, state before, state after)`` where the simulated motion jumps (resets, impacts).
+
+        Empty for trajectories given: the page shows frames on both sides of
+        each (:func:`multibody.viz.scene.page_data.with_jumps`).
+        """
+        self.trajectory()
+        return self._jumps if self._system is not None else ()
 
     def drawing_constants(self) -> dict:
         """``{symbol: float}`` of the constants given for the drawing only (checked)."""

@@ -1,5 +1,6 @@
 """What the viewer page needs: the poses' expressions, the shapes, the trails, the plot, the
-output times kept (thinning to ``max_frames``), the live part, and the JavaScript of it all.
+output times kept (thinning to ``max_frames``, adding both sides of each jump), the live part,
+and the JavaScript of it all.
 
 :func:`page_data` gathers it as the JSON that :func:`multibody.viz.page.render`
 writes into the page; :mod:`multibody.viz.live` prints the JavaScript.
@@ -32,7 +33,7 @@ from .description import Model, _up_rotation, check_symbols
 from .evaluation import Evaluator
 from .motion import Trajectory
 
-__all__ = ["page_data", "thinned"]
+__all__ = ["page_data", "thinned", "with_jumps"]
 
 _T = me.dynamicsymbols._t
 _PLOT_COLORS = ["#4e9af1", "#f28e2b", "#59c36a", "#e15759", "#b07aa1", "#edc948",
@@ -47,7 +48,7 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
               axes_arrow_length: float | None = None, trails: Iterable = (),
               plot: Iterable | None = None, autoplay: bool = True, live: bool = False,
               controls: Mapping | None = None, max_frames: int = 3000,
-              view: str | None = None) -> dict:
+              view: str | None = None, jumps: Callable[[], tuple] = tuple) -> dict:
     """The JSON the viewer page reads, and its JavaScript (``'code'``; see
     :func:`multibody.viz.page.render`).
 
@@ -56,7 +57,9 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
     ``cameras`` and ``lights`` the page draws (not PyDy's defaults, which are
     the page's own views and lamp), ``up_vector``, the ``system`` (or None), the
     constants only the drawing uses, the ``evaluator`` that checks the poses
-    are finite, and the page's ``title``. The options are
+    are finite, the page's ``title``, and ``jumps()``: where the motion jumps
+    (an impact; :meth:`multibody.viz.scene.motion.Motion.jumps`), stored on
+    both sides (:func:`with_jumps`). The options are
     :meth:`multibody.viz.Scene.to_html`'s.
     """
     max_frames = _frame_limit(max_frames)
@@ -153,10 +156,11 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
         dynamics or "const model = null;\n",
         f"return {{poses, shapeArgs, dynamics: model, nPoses: {len(exprs)}}};",
         "})();"])
+    frame_times, frame_states = with_jumps(times[keep], states[keep], jumps())
     return {
         "title": title,
-        "times": page.b64(np.ascontiguousarray(times[keep]).astype("<f8")),
-        "states": page.b64(np.ascontiguousarray(states[keep]).astype("<f8")),
+        "times": page.b64(np.ascontiguousarray(frame_times).astype("<f8")),
+        "states": page.b64(np.ascontiguousarray(frame_states).astype("<f8")),
         "nStates": len(symbols),
         "stateNames": [_plain_name(s) for s in symbols],
         "thinned": None if len(keep) == total else {"shown": len(keep),
@@ -192,6 +196,40 @@ def thinned(total: int, max_frames: int) -> np.ndarray:
     if total > max_frames:
         keep = np.unique(np.round(np.linspace(0, total - 1, max_frames)).astype(int))
     return keep
+
+
+def with_jumps(times: np.ndarray, states: np.ndarray,
+               jumps: Iterable[tuple[float, Any, Any]]) -> tuple[np.ndarray, np.ndarray]:
+    """The frames with the state just before and just after each jump, at its time.
+
+    The page interpolates between frames (a cubic spline), so a pair of
+    frames that straddles an impact would draw a ball through the floor; at
+    the jump's time there are two frames (the same time twice), where the
+    page starts a new spline (``SplineTrajectory`` in ``codegen/dopri.js``).
+    An output time at the jump already holds the state after it.
+
+    Examples
+    --------
+    >>> times, states = np.array([0.0, 1.0]), np.array([[1.0, 0.0], [1.0, 0.0]])
+    >>> t, x = with_jumps(times, states, [(0.5, [0.0, -1.0], [0.0, 1.0])])
+    >>> t.tolist(), x[:, 1].tolist()
+    ([0.0, 0.5, 0.5, 1.0], [0.0, -1.0, 1.0, 0.0])
+    """
+    jumps = [(float(t), np.asarray(before, dtype=float), np.asarray(after, dtype=float))
+             for t, before, after in jumps if times[0] < t <= times[-1]]
+    if not jumps:
+        return times, states
+    # before (rank 0), then an output at the same time (which holds the after), then after
+    at = [t for t, _, _ in jumps]
+    all_times = np.concatenate([times, at, at])
+    ranks = np.concatenate([np.ones(len(times)), np.zeros(len(at)), np.full(len(at), 2)])
+    all_states = np.vstack([states, [b for _, b, _ in jumps], [a for _, _, a in jumps]])
+    order = np.lexsort((ranks, all_times))
+    all_times, all_states = all_times[order], all_states[order]
+    # one frame where an output and the after (or two jumps at one time) are the same state
+    same = (all_times[1:] == all_times[:-1]) & np.all(all_states[1:] == all_states[:-1], axis=1)
+    keep = np.concatenate([[True], ~same])
+    return all_times[keep], all_states[keep]
 
 
 def _plain_rule(model: Model, system: Any, drawing: dict) -> tuple[dict, dict, list]:
