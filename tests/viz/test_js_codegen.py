@@ -176,6 +176,26 @@ def test_spline_is_scipys_not_a_knot_spline(page, m):
     np.testing.assert_allclose(got, CubicSpline(times, states)(fine), rtol=1e-10, atol=1e-10)
 
 
+def test_spline_starts_again_at_a_repeated_time(page):
+    # A jump (an impact): the state before, then after, at t = 1: two splines, scipy's each.
+    from scipy.interpolate import CubicSpline
+
+    before = np.array([0.0, 0.3, 0.7, 1.0])
+    after = np.array([1.0, 1.4, 1.5, 2.0, 2.2])
+    states = np.concatenate([1 - before ** 2, 3 * (after - 1) * (2.2 - after)])
+    times = np.concatenate([before, after])
+    fine = np.array([0.1, 0.5, 0.99, 1.0, 1.01, 1.2, 1.77, 2.1])
+    got = page.evaluate("""([times, states, fine]) => {
+        const s = new multibodyRuntime.SplineTrajectory(Float64Array.from(times),
+            Float64Array.from(states), 1);
+        const out = new Float64Array(1);
+        return fine.map((t) => s.stateAt(t, out)[0]); }""",
+                        [times.tolist(), states.tolist(), fine.tolist()])
+    expected = np.where(fine < 1, CubicSpline(before, states[:4])(fine),
+                        CubicSpline(after, states[4:])(fine))
+    np.testing.assert_allclose(got, expected, rtol=1e-12, atol=1e-12)
+
+
 def test_printer_products_errors_and_large_functions(page):
     x, y = sm.symbols("x y", real=True)
     text = js_function("f", "x, out", ["out[0]"], [x**3 + 1 / y**2], {x: "x[0]", y: "x[1]"}, "c")
