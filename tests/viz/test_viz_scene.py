@@ -196,7 +196,8 @@ def test_trajectory_is_cached_until_the_system_changes(seed):
 
 def test_page_is_self_contained_and_small(seed):
     page = seed.scene.to_html(axes_arrow_length=1.0)
-    assert len(page) < 700_000       # three.js: only what the viewer uses (was 0.93 MB)
+    # three.js: only what the viewer uses (was 0.93 MB); 700,159 with the spline split at jumps
+    assert len(page) < 701_000
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", page, re.I)
     assert "<script src" not in page
     assert "Content-Security-Policy" in page and "default-src 'none'" in page

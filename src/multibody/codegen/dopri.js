@@ -320,69 +320,66 @@ var multibodyRuntime = (function () {
     }
   }
 
+  function slopesOf(times, states, n, slopes) {
+    const m = times.length;
+    if (m < 2) return;
+    const h = new Float64Array(m - 1);
+    for (let i = 0; i < m - 1; i++) h[i] = times[i + 1] - times[i];
+    const delta = (i, c) => (states[(i + 1) * n + c] - states[i * n + c]) / h[i];
+    if (m === 2) {
+      for (let c = 0; c < n; c++) slopes[c] = slopes[n + c] = delta(0, c);
+      return;
+    }
+    if (m === 3) {                        // the parabola through the three points
+      for (let c = 0; c < n; c++) {
+        const d0 = delta(0, c), d1 = delta(1, c), a = (d1 - d0) / (h[0] + h[1]);
+        slopes[c] = d0 - a * h[0];
+        slopes[n + c] = d0 + a * h[0];
+        slopes[2 * n + c] = d1 + a * h[1];
+      }
+      return;
+    }
+    // Tridiagonal system for the slopes: sub, diag, sup; rows 0 and m-1 not-a-knot.
+    const sub = new Float64Array(m), diag = new Float64Array(m), sup = new Float64Array(m);
+    diag[0] = h[1]; sup[0] = h[0] + h[1];
+    for (let i = 1; i < m - 1; i++) {
+      sub[i] = h[i]; diag[i] = 2 * (h[i - 1] + h[i]); sup[i] = h[i - 1];
+    }
+    sub[m - 1] = h[m - 2] + h[m - 3]; diag[m - 1] = h[m - 3];
+    // Thomas algorithm, factor once for all columns.
+    const cp = new Float64Array(m), den = new Float64Array(m);
+    den[0] = diag[0]; cp[0] = sup[0] / den[0];
+    for (let i = 1; i < m; i++) {
+      den[i] = diag[i] - sub[i] * cp[i - 1];
+      cp[i] = sup[i] / den[i];
+    }
+    const rhs = new Float64Array(m);
+    for (let c = 0; c < n; c++) {
+      const s = h[0] + h[1], e = h[m - 2] + h[m - 3];
+      rhs[0] = ((h[0] + 2 * s) * h[1] * delta(0, c) + h[0] * h[0] * delta(1, c)) / s;
+      for (let i = 1; i < m - 1; i++) rhs[i] = 3 * (h[i] * delta(i - 1, c) + h[i - 1] * delta(i, c));
+      rhs[m - 1] = (h[m - 2] * h[m - 2] * delta(m - 3, c)
+        + (2 * e + h[m - 2]) * h[m - 3] * delta(m - 2, c)) / e;
+      rhs[0] /= den[0];
+      for (let i = 1; i < m; i++) rhs[i] = (rhs[i] - sub[i] * rhs[i - 1]) / den[i];
+      for (let i = m - 2; i >= 0; i--) rhs[i] -= cp[i] * rhs[i + 1];
+      for (let i = 0; i < m; i++) slopes[i * n + c] = rhs[i];
+    }
+  }
+
   // A not-a-knot cubic spline through (times, states) (as scipy's CubicSpline), for the
-  // motion computed in Python: states row-major (times.length x n). A time given twice is
-  // a jump (an impact: the state before, then after): a new spline starts there.
+  // motion computed in Python: states row-major (times.length x n). A time twice (a jump:
+  // before, after) starts a new spline (slopesOf above).
   class SplineTrajectory {
     constructor(times, states, n) {
       const m = times.length;
       this.n = n; this.times = times; this.states = states; this.t0 = times[0];
       this.t1 = times[m - 1];
       this.slopes = new Float64Array(m * n);
-      let first = 0;
-      for (let i = 1; i <= m; i++) {
-        if (i === m || times[i] === times[i - 1]) {
-          this.piece(first, i);
-          first = i;
-        }
-      }
-    }
-    // The slopes at the knots first..end-1, a spline of their own.
-    piece(first, end) {
-      const { n, times, states, slopes } = this, m = end - first;
-      if (m < 2) return;
-      const h = new Float64Array(m - 1);
-      for (let i = 0; i < m - 1; i++) h[i] = times[first + i + 1] - times[first + i];
-      const delta = (i, c) => (states[(first + i + 1) * n + c] - states[(first + i) * n + c]) / h[i];
-      const o = first * n;
-      if (m === 2) {
-        for (let c = 0; c < n; c++) slopes[o + c] = slopes[o + n + c] = delta(0, c);
-        return;
-      }
-      if (m === 3) {                        // the parabola through the three points
-        for (let c = 0; c < n; c++) {
-          const d0 = delta(0, c), d1 = delta(1, c), a = (d1 - d0) / (h[0] + h[1]);
-          slopes[o + c] = d0 - a * h[0];
-          slopes[o + n + c] = d0 + a * h[0];
-          slopes[o + 2 * n + c] = d1 + a * h[1];
-        }
-        return;
-      }
-      // Tridiagonal system for the slopes: sub, diag, sup; rows 0 and m-1 not-a-knot.
-      const sub = new Float64Array(m), diag = new Float64Array(m), sup = new Float64Array(m);
-      diag[0] = h[1]; sup[0] = h[0] + h[1];
-      for (let i = 1; i < m - 1; i++) {
-        sub[i] = h[i]; diag[i] = 2 * (h[i - 1] + h[i]); sup[i] = h[i - 1];
-      }
-      sub[m - 1] = h[m - 2] + h[m - 3]; diag[m - 1] = h[m - 3];
-      // Thomas algorithm, factor once for all columns.
-      const cp = new Float64Array(m), den = new Float64Array(m);
-      den[0] = diag[0]; cp[0] = sup[0] / den[0];
-      for (let i = 1; i < m; i++) {
-        den[i] = diag[i] - sub[i] * cp[i - 1];
-        cp[i] = sup[i] / den[i];
-      }
-      const rhs = new Float64Array(m);
-      for (let c = 0; c < n; c++) {
-        const s = h[0] + h[1], e = h[m - 2] + h[m - 3];
-        rhs[0] = ((h[0] + 2 * s) * h[1] * delta(0, c) + h[0] * h[0] * delta(1, c)) / s;
-        for (let i = 1; i < m - 1; i++) rhs[i] = 3 * (h[i] * delta(i - 1, c) + h[i - 1] * delta(i, c));
-        rhs[m - 1] = (h[m - 2] * h[m - 2] * delta(m - 3, c)
-          + (2 * e + h[m - 2]) * h[m - 3] * delta(m - 2, c)) / e;
-        rhs[0] /= den[0];
-        for (let i = 1; i < m; i++) rhs[i] = (rhs[i] - sub[i] * rhs[i - 1]) / den[i];
-        for (let i = m - 2; i >= 0; i--) rhs[i] -= cp[i] * rhs[i + 1];
-        for (let i = 0; i < m; i++) slopes[o + i * n + c] = rhs[i];
+      for (let a = 0, b = 1; b <= m; b++) {
+        if (b < m && times[b] > times[b - 1]) continue;
+        slopesOf(times.subarray(a, b), states.subarray(a * n, b * n), n, this.slopes.subarray(a * n));
+        a = b;
       }
     }
     stateAt(t, out) {
