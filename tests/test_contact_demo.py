@@ -2,6 +2,7 @@
 
 import base64
 import html
+import itertools
 import json
 import re
 
@@ -50,7 +51,7 @@ def _page_spline(times, values):
 
     starts = np.concatenate([[0], np.flatnonzero(np.diff(times) == 0) + 1, [len(times)]])
     pieces = []
-    for a, b in zip(starts[:-1], starts[1:]):
+    for a, b in itertools.pairwise(starts):
         t, x = times[a:b], values[a:b]
         if len(t) == 1:
             continue
