@@ -29,8 +29,8 @@ import numpy as np
 
 from .atomic import atomic_path
 
-__all__ = ["bicycle_demo", "contact_demo", "lean_steer_matrix", "optimize_demo",
-           "weave_and_capsize_speeds"]
+__all__ = ["ball_impact_times", "bicycle_demo", "contact_demo", "lean_steer_matrix",
+           "optimize_demo", "weave_and_capsize_speeds"]
 
 #: The states of the benchmark's linear model, in its order.
 LEAN_STEER = ("q4", "q7", "u4", "u7")
@@ -198,7 +198,7 @@ def contact_demo(out: Path, height: float = 1.0, restitution: float = 0.5) -> li
 
     A ball dropped from ``height`` (restitution ``restitution``) bounces until
     it rests; its impacts (``sys.results.events``) are printed and drawn
-    beside the closed-form times (:func:`ball_impact_times`). Newton's cradle
+    beside the closed-form times (:func:`multibody.demos.ball_impact_times`). Newton's cradle
     (five balls, one lifted) passes the impact along the row.
     ``contact.png``, ``bouncing_ball.html`` and ``newtons_cradle.html``.
     """

@@ -228,7 +228,7 @@ class Motion:
         """``(t, state before, state after)`` where the simulated motion jumps (resets, impacts).
 
         Empty for trajectories given: the page shows frames on both sides of
-        each (:func:`multibody.viz.scene.page_data.with_jumps`).
+        each (``page_data.with_jumps``).
         """
         self.trajectory()
         return self._jumps if self._system is not None else ()
