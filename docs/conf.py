@@ -20,9 +20,9 @@ sys.path.insert(0, str(HERE / "_ext"))
 
 import multibody  # noqa: E402
 
-# cyipopt logs every callback at INFO and distributed its workers' lives: not for the build log
-for noisy in ("cyipopt", "distributed"):
-    logging.getLogger(noisy).setLevel(logging.WARNING)
+# cyipopt logs every callback at INFO: not for the build log. (distributed's INFO lines of
+# the Dask example stay: distributed sets its own loggers' levels when it is imported.)
+logging.getLogger("cyipopt").setLevel(logging.WARNING)
 
 os.environ.setdefault("MULTIBODY_PROGRESS", "0")    # no progress bars in the gallery's output
 

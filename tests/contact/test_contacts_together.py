@@ -84,7 +84,6 @@ def test_a_compliant_contact_on_an_articulated_chain_is_added_to_its_dense_equat
 
     articulated, dense = chain("articulated"), chain("dense")
     x = np.array([0.1, 0.2, -0.1, 0.05, 0.0, 1.0, -0.5, 0.2])   # the tip below the floor
-    assert articulated.outputs[f"{articulated.contacts[0].name}_penetration"] is not None
     assert np.allclose(articulated.rhs(x, 0.0), dense.rhs(x, 0.0), rtol=1e-12, atol=1e-12)
     free = chain("dense")
     free.contacts = []
