@@ -20,6 +20,7 @@ beside the engine (:func:`multibody.integrators.simulation.trajectory_functions`
 from __future__ import annotations
 
 import dataclasses
+import threading
 from collections.abc import Callable
 from typing import Any
 
@@ -33,7 +34,7 @@ from .options import IntegrationOptions
 from .run import run as run_engine
 from .stats import IntegrationStats
 
-__all__ = ["HybridEvents", "integrate_hybrid"]
+__all__ = ["HybridEvents", "HybridModel", "check_contact_numbers", "integrate_hybrid"]
 
 System = Any
 
@@ -100,150 +101,214 @@ def integrate_hybrid(system: System, times: np.ndarray, x0: np.ndarray, p: np.nd
     IntegrationError
         A segment failed, or events fire forever without the time moving on.
     """
-    equations = engine.equations
-    n_x, n_q = len(equations.states), len(equations.coordinates)
-    modes = _contact_modes(system, equations, options, p)
-    found = HybridEvents(tuple(system.equations.states))
+    check_contact_numbers(system, engine.equations, p)
+    model = HybridModel(system, plan, engine, options, events, trajectory_functions)
+    return model.run(times, x0, p, stats)
 
-    # Everything a jump evaluates, compiled once beside the free engine.
-    user_resets = [e for e in events if e.resets]
-    state_index = {s: i for i, s in enumerate(equations.states)}
-    quantities = list(modes.quantities()) if modes is not None else []
-    reset_at: dict[str, tuple[int, list[int]]] = {}
-    for event in user_resets:
-        assert event.reset is not None
-        reset_at[event.label] = (len(quantities), [state_index[s] for s, _ in event.reset])
-        quantities += [value for _, value in event.reset]
-    evaluate: Callable[[float, np.ndarray], np.ndarray] | None = None
-    if quantities:
-        # Compiled as they are (their numbers not taken out as parameters: these
-        # expressions are the model's, and walking them as trees would take long).
-        jump_functions = trajectory_functions(system, engine, plan, quantities, [])
-        jump_c = np.zeros(0)
+
+class HybridModel:
+    """What every run of one system with resets and contacts shares, built once.
+
+    The contacts' modes, an engine per mode, the compiled event functions
+    and jump maps: compiled the first time a run needs them (under a lock,
+    so the runs of a sweep can go on in threads), shared by every run after.
+    Each :meth:`run` brings its own constants ``p`` and initial state.
+
+    Parameters
+    ----------
+    system : multibody.System
+    plan : InputPlan
+    engine : Engine
+        The free engine (no contact held).
+    options : IntegrationOptions
+    events : list of Event
+        The user's events (prepared: :func:`multibody.events.prepare_events`).
+    trajectory_functions : callable
+        As for :func:`integrate_hybrid`.
+    """
+
+    def __init__(self, system: System, plan: InputPlan, engine: Engine,
+                 options: IntegrationOptions, events: list[Event],
+                 trajectory_functions: Callable[..., Any]) -> None:
+        self.system, self.plan, self.engine, self.options = system, plan, engine, options
+        self.events = list(events)
+        self._trajectory_functions = trajectory_functions
+        equations = engine.equations
+        self.modes = _contact_modes(system, equations, options)
+        self._lock = threading.RLock()
+        # Everything a jump evaluates, compiled once beside the free engine.
+        state_index = {s: i for i, s in enumerate(equations.states)}
+        quantities = list(self.modes.quantities()) if self.modes is not None else []
+        self.reset_at: dict[str, tuple[int, list[int]]] = {}
+        for event in (e for e in events if e.resets):
+            assert event.reset is not None
+            self.reset_at[event.label] = (len(quantities),
+                                          [state_index[s] for s, _ in event.reset])
+            quantities += [value for _, value in event.reset]
+        self._jump_functions = None
+        if quantities:
+            # Compiled as they are (their numbers not taken out as parameters: these
+            # expressions are the model's, and walking them as trees would take long).
+            self._jump_functions = trajectory_functions(system, engine, plan, quantities, [])
+        self._engines: dict[frozenset, Engine] = {frozenset(): engine}
+        self._setups: dict[frozenset, tuple[list[Event], Any, np.ndarray]] = {}
+        self._user_labels = {e.label for e in events}
+        self.contact_events: dict[str, tuple[str, int]] = {}  # label -> (meaning, contact)
+
+    def evaluate(self, t: float, x: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """The contacts' quantities and the resets' values at ``(t, x)``, constants ``p``."""
+        assert self._jump_functions is not None
+        return self._jump_functions.events(t, x, p, self.plan.values(x, t), _NO_C)
+
+    def check_start(self, t: float, x: np.ndarray, p: np.ndarray) -> None:
+        """InputError if a contact starts inside (its gap below the tolerance)."""
+        if self.modes is not None:
+            self.modes.check_start(self.evaluate(t, x, p))
+
+    def engine_of(self, held: frozenset) -> Engine:
+        """The engine of the mode that holds ``held`` (built once)."""
+        engine = self._engines.get(held)
+        if engine is not None:
+            return engine
+        with self._lock:
+            if held not in self._engines:
+                assert self.modes is not None
+                system, plan, equations = self.system, self.plan, self.engine.equations
+                key = ("held", system._backend, equations.extra_constants,
+                       frozenset(plan.expressions.items()), tuple(sorted(held)))
+                if key not in system._engines:
+                    system._engines[key] = build_engine(self.modes.held_equations(held),
+                                                        plan.expressions, system._backend)
+                self._engines[held] = system._engines[key]
+            return self._engines[held]
+
+    def event_setup(self, held: frozenset) -> tuple[list[Event], Any, np.ndarray]:
+        """The events of a mode, their compiled functions and numbers (built once)."""
+        setup = self._setups.get(held)
+        if setup is not None:
+            return setup
+        with self._lock:
+            if held not in self._setups:
+                # Resetting events end a segment; the others are as the user gave them.
+                mine = [dataclasses.replace(e, terminal=True) if e.resets else e
+                        for e in self.events]
+                templates, values = expression_templates(mine)
+                if self.modes is not None:
+                    for event, kind, k in self.modes.events(held):
+                        if event.label in self._user_labels:
+                            raise InputError(f"an event is labelled {event.label!r}, as a "
+                                             "contact's own event is: give it another name=")
+                        self.contact_events[event.label] = (kind, k)
+                        mine.append(event)
+                        templates.append(event.expr)   # as it is (see the jump's functions)
+                functions = self._trajectory_functions(self.system, self.engine_of(held),
+                                                       self.plan, templates, list(values))
+                self._setups[held] = (mine, functions,
+                                      np.array(list(values.values()), dtype=float))
+            return self._setups[held]
+
+    def run(self, times: np.ndarray, x0: np.ndarray, p: np.ndarray, stats: list,
+            control: Any = None) -> tuple[np.ndarray, HybridEvents]:
+        """One run: the states at ``times`` (fewer rows after a terminal event), what it found.
+
+        ``control`` (a :class:`~multibody.integrators.c_runtime.RunControl`)
+        lets another thread stop the run's compiled segments.
+        """
+        equations, modes, plan, options = self.engine.equations, self.modes, self.plan, \
+            self.options
+        n_x, n_q = len(equations.states), len(equations.coordinates)
+        found = HybridEvents(tuple(self.system.equations.states))
+        current = [float(times[0])]
 
         def evaluate(t: float, x: np.ndarray) -> np.ndarray:
-            return jump_functions.events(t, x, p, plan.values(x, t), jump_c)
+            return self.evaluate(t, x, p)
 
-    engines: dict[frozenset, Engine] = {frozenset(): engine}
+        def acceleration(held: frozenset, x: np.ndarray) -> np.ndarray:
+            t_now = current[0]
+            return self.engine_of(held).rhs(t_now, x, p, plan.values(x, t_now))[n_q:]
 
-    def engine_of(held: frozenset) -> Engine:
-        if held not in engines:
-            assert modes is not None
-            key = ("held", system._backend, equations.extra_constants,
-                   frozenset(plan.expressions.items()), tuple(sorted(held)))
-            if key not in system._engines:
-                system._engines[key] = build_engine(modes.held_equations(held),
-                                                    plan.expressions, system._backend)
-            engines[held] = system._engines[key]
-        return engines[held]
-
-    def acceleration(held: frozenset, x: np.ndarray) -> np.ndarray:
-        t_now = current[0]
-        return engine_of(held).rhs(t_now, x, p, plan.values(x, t_now))[n_q:]
-
-    runs: dict[frozenset, tuple[list[Event], Any, np.ndarray]] = {}
-    user_labels = {e.label for e in events}
-    contact_events: dict[str, tuple[str, int]] = {}    # label -> (what it means, contact)
-
-    def event_setup(held: frozenset) -> tuple[list[Event], Any, np.ndarray]:
-        if held not in runs:
-            # Resetting events end a segment; the others are as the user gave them.
-            mine = [dataclasses.replace(e, terminal=True) if e.resets else e for e in events]
-            templates, values = expression_templates(mine)
-            if modes is not None:
-                for event, kind, k in modes.events(held):
-                    if event.label in user_labels:
-                        raise InputError(f"an event is labelled {event.label!r}, as a "
-                                         "contact's own event is: give it another name=")
-                    contact_events[event.label] = (kind, k)
-                    mine.append(event)
-                    templates.append(event.expr)      # as it is (see the jump's functions)
-            functions = trajectory_functions(system, engine_of(held), plan, templates,
-                                             list(values))
-            runs[held] = (mine, functions, np.array(list(values.values()), dtype=float))
-        return runs[held]
-
-    out = np.empty((len(times), n_x))
-    t, x = float(times[0]), np.array(x0, dtype=float)
-    held: frozenset = frozenset()
-    current = [t]
-    if modes is not None:
-        assert evaluate is not None
-        modes.check_start(evaluate(t, x))
-        held, x = _jump(modes, found, held, t, x, evaluate, acceleration, frozenset())
-    out[0] = x
-    done = 1                    # outputs written
-    segments, stalled = 0, 0
-    while done < len(times):
-        segments += 1
-        if segments > MAX_SEGMENTS:
-            raise IntegrationError(f"more than {MAX_SEGMENTS} events reset the state",
-                                   t, times[:done].copy(), out[:done].copy())
-        mine, functions, c = event_setup(held)
-        run = EventRun(mine, functions, c, tuple(equations.states))
-        segment_times = np.concatenate(([t], times[done:]))
-        try:
-            states = run_engine(engine_of(held), segment_times, x, p, plan, options,
-                                events=run, stats=stats)
-        except IntegrationError as error:
-            if error.times is not None and error.states is not None and len(error.times) > 1:
-                k = len(error.times) - 1
-                out[done:done + k] = error.states[1:]
-                done += k
-            raise IntegrationError(error.message, error.time, times[:done].copy(),
-                                   out[:done].copy()) from None
-        written = len(states) - 1
-        out[done:done + written] = states[1:]
-        done += written
-        for which, t_event, x_event in run.records:
-            if not run.terminal[which]:
-                found.add(run.events[which].label, t_event, x_event)
-        if run.stopped is None:
-            break
-        label, t_stop = run.stopped
-        which = next(i for i, e in enumerate(run.events) if e.label == label)
-        x_stop = next(xe for i, te, xe in run.records if i == which and te == t_stop)
-        stalled = stalled + 1 if t_stop <= t else 0
-        if stalled > MAX_STALLED:
-            raise IntegrationError(
-                f"the event {label!r} fires again and again without the time moving on",
-                t_stop, times[:done].copy(), out[:done].copy())
-        t, x = t_stop, np.array(x_stop, dtype=float)
-        current[0] = t
-        event = run.events[which]
-        if label in reset_at:
-            assert evaluate is not None
-            found.add(label, t, x)
-            start, slots = reset_at[label]
-            new = evaluate(t, x)[start:start + len(slots)]
-            x = x.copy()
-            x[slots] = new
-            if not np.all(np.isfinite(x)):
-                raise IntegrationError(f"the reset of the event {label!r} gave a non-finite "
-                                       f"state {x.tolist()}", t, times[:done].copy(),
-                                       out[:done].copy())
-        elif event.terminal and label not in contact_events:
-            found.add(label, t, x)
-            found.stopped = (label, t)
-            return out[:done].copy(), found
-        released: frozenset = frozenset()
+        out = np.empty((len(times), n_x))
+        t, x = float(times[0]), np.array(x0, dtype=float)
+        held: frozenset = frozenset()
         if modes is not None:
-            assert evaluate is not None
-            kind, k = contact_events.get(label, ("", -1))
-            if kind == "release":
-                found.add("release", t, x, modes.laws[k].name, 0.0)
-                held, released = held - {k, -k - 1}, frozenset({k})
-            elif kind == "slip":
-                # Sticking no more: it slides on (without friction while resting).
-                found.add("slip", t, x, modes.laws[k].name, 0.0)
-                held = (held - {k}) | {-k - 1}
-            held, x = _jump(modes, found, held, t, x, evaluate, acceleration, released)
-        if not np.array_equal(x, x_stop):
-            found.jumps.append((t, np.array(x_stop, dtype=float), x.copy()))
-        if done < len(times) and times[done] <= t:   # an output time at the event itself
-            out[done] = x
-            done += 1
-    return out[:done].copy(), found
+            modes.check_start(evaluate(t, x))
+            held, x = _jump(modes, found, held, t, x, evaluate, acceleration, frozenset())
+        out[0] = x
+        done = 1                    # outputs written
+        segments, stalled = 0, 0
+        while done < len(times):
+            segments += 1
+            if segments > MAX_SEGMENTS:
+                raise IntegrationError(f"more than {MAX_SEGMENTS} events reset the state",
+                                       t, times[:done].copy(), out[:done].copy())
+            mine, functions, c = self.event_setup(held)
+            run = EventRun(mine, functions, c, tuple(equations.states))
+            segment_times = np.concatenate(([t], times[done:]))
+            try:
+                states = run_engine(self.engine_of(held), segment_times, x, p, plan, options,
+                                    events=run, stats=stats, control=control)
+            except IntegrationError as error:
+                if error.times is not None and error.states is not None \
+                        and len(error.times) > 1:
+                    k = len(error.times) - 1
+                    out[done:done + k] = error.states[1:]
+                    done += k
+                raise IntegrationError(error.message, error.time, times[:done].copy(),
+                                       out[:done].copy()) from None
+            written = len(states) - 1
+            out[done:done + written] = states[1:]
+            done += written
+            for which, t_event, x_event in run.records:
+                if not run.terminal[which]:
+                    found.add(run.events[which].label, t_event, x_event)
+            if run.stopped is None:
+                break
+            label, t_stop = run.stopped
+            which = next(i for i, e in enumerate(run.events) if e.label == label)
+            x_stop = next(xe for i, te, xe in run.records if i == which and te == t_stop)
+            stalled = stalled + 1 if t_stop <= t else 0
+            if stalled > MAX_STALLED:
+                raise IntegrationError(
+                    f"the event {label!r} fires again and again without the time moving on",
+                    t_stop, times[:done].copy(), out[:done].copy())
+            t, x = t_stop, np.array(x_stop, dtype=float)
+            current[0] = t
+            event = run.events[which]
+            if label in self.reset_at:
+                found.add(label, t, x)
+                start, slots = self.reset_at[label]
+                new = evaluate(t, x)[start:start + len(slots)]
+                x = x.copy()
+                x[slots] = new
+                if not np.all(np.isfinite(x)):
+                    raise IntegrationError(f"the reset of the event {label!r} gave a "
+                                           f"non-finite state {x.tolist()}", t,
+                                           times[:done].copy(), out[:done].copy())
+            elif event.terminal and label not in self.contact_events:
+                found.add(label, t, x)
+                found.stopped = (label, t)
+                return out[:done].copy(), found
+            released: frozenset = frozenset()
+            if modes is not None:
+                kind, k = self.contact_events.get(label, ("", -1))
+                if kind == "release":
+                    found.add("release", t, x, modes.laws[k].name, 0.0)
+                    held, released = held - {k, -k - 1}, frozenset({k})
+                elif kind == "slip":
+                    # Sticking no more: it slides on (without friction while resting).
+                    found.add("slip", t, x, modes.laws[k].name, 0.0)
+                    held = (held - {k}) | {-k - 1}
+                held, x = _jump(modes, found, held, t, x, evaluate, acceleration, released)
+            if not np.array_equal(x, x_stop):
+                found.jumps.append((t, np.array(x_stop, dtype=float), x.copy()))
+            if done < len(times) and times[done] <= t:   # an output time at the event itself
+                out[done] = x
+                done += 1
+        return out[:done].copy(), found
+
+
+#: The jump maps take no numbers of their own (compiled as they are).
+_NO_C = np.zeros(0)
 
 
 def _jump(modes: Any, found: HybridEvents, held: frozenset, t: float, x: np.ndarray,
@@ -257,17 +322,10 @@ def _jump(modes: Any, found: HybridEvents, held: frozenset, t: float, x: np.ndar
     return held, x
 
 
-def _contact_modes(system: System, equations: Any, options: IntegrationOptions,
-                   p: np.ndarray) -> Any:
-    """The contacts' :class:`~multibody.contact.modes.ContactModes`, their numbers checked."""
-    contacts = list(getattr(system, "_contacts", None) or [])
-    if not contacts:
-        return None
-    from ..contact.impact import laws_of
-    from ..contact.modes import ContactModes
-
+def check_contact_numbers(system: System, equations: Any, p: np.ndarray) -> None:
+    """InputError for a contact's symbol that is no constant, or a number out of range."""
     constants = dict(zip(equations.constants, p))
-    for contact in contacts:
+    for contact in getattr(system, "_contacts", None) or []:
         unknown = contact.symbols() - set(equations.constants)
         if unknown:
             raise InputError(
@@ -275,6 +333,16 @@ def _contact_modes(system: System, equations: Any, options: IntegrationOptions,
                 "which is not a constant of the system: give it a value in sys.constants "
                 "(or a number)")
         contact.check_numbers(constants)
+
+
+def _contact_modes(system: System, equations: Any, options: IntegrationOptions) -> Any:
+    """The contacts' :class:`~multibody.contact.modes.ContactModes` (None without contacts)."""
+    contacts = list(getattr(system, "_contacts", None) or [])
+    if not contacts:
+        return None
+    from ..contact.impact import laws_of
+    from ..contact.modes import ContactModes
+
     laws = laws_of(system, contacts)
     atol = float(options.atol)
     return ContactModes(laws, equations, rest_height=10.0 * atol,
