@@ -239,8 +239,6 @@ def test_solvers_that_cannot_take_impacts_say_which_can():
     sys = bouncing_ball()
     with pytest.raises(InputError, match=r"'auto', 'RK45', 'DOP853', 'Radau'"):
         sys.integrate(full_output=True)
-    with pytest.raises(InputError, match=r"sweep\(\) does not take impacts"):
-        sys.sweep({"g": [9.0, 10.0]})
 
 
 def test_the_rimless_wheel_walks_at_mcgeers_steady_speed():

@@ -168,11 +168,9 @@ def test_an_ode_solver_is_refused_by_sweep(seed):
         seed.sweep({"k": [40.0]})
 
 
-def test_events_and_unknown_options_are_refused_by_sweep(seed):
-    from multibody import Event
-
-    with pytest.raises(InputError, match="does not locate events"):
-        seed.sweep({"k": [40.0]}, events=[Event(seed.states[0])])
+def test_bad_events_and_unknown_options_are_refused_by_sweep(seed):
+    with pytest.raises(InputError, match="events must be multibody.Event objects"):
+        seed.sweep({"k": [40.0]}, events=[seed.states[0]])
     with pytest.raises(InputError, match=r"unknown option\(s\) rtl: the integration options "
                                          r"are method, rtol"):
         seed.sweep({"k": [40.0]}, rtl=1e-6)

@@ -30,11 +30,21 @@ def test_a_sweep_of_the_floor_stiffness_rests_at_each_closed_form_penetration():
     assert np.allclose(y, expected, rtol=0, atol=1e-8)
 
 
-def test_a_sweep_refuses_an_impact_and_says_what_it_takes():
+def test_a_sweep_takes_an_impact_beside_a_compliant_contact():
     sys, model = ball()
-    sys.contacts = [Impact(model.P, plane=(model.O, model.N.y), restitution=0.5, name="hard")]
-    with pytest.raises(InputError, match="sweep a compliant Contact instead"):
-        sys.sweep({model.m: [0.1, 0.2]})
+    # a hard ceiling 0.05 above the start: the ball, thrown up, hits it once, then rests
+    ceiling = Impact(model.P, plane=(model.O.locatenew("C", 0.17 * model.N.y), -model.N.y),
+                     restitution=0.5, name="ceiling")
+    sys.contacts = [model.contact, ceiling]
+    sys.initial_conditions[model.v] = 2.0
+    data = sys.sweep({model.k: [5e4, 1e5]}, output="final")
+    assert list(data["status"].values) == ["ok", "ok"]
+    for run in range(2):
+        hits = data["event_time"].values[(data["event_run"].values == run)
+                                         & (data["event_contact"].values == "ceiling")]
+        # up 0.05 m from 2 m/s against gravity: v^2 = 4 - 2 g 0.05, t = (2 - v)/g
+        v = np.sqrt(4.0 - 2 * 9.81 * 0.05)
+        np.testing.assert_allclose(hits[:1], [(2.0 - v) / 9.81], rtol=0, atol=1e-9)
 
 
 def test_one_list_holds_both_kinds_and_an_appended_contact_joins_at_the_next_run():

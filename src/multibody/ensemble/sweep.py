@@ -20,10 +20,16 @@ from ..codegen.c_engine import CEngine
 from ..equations import symbol_name
 from ..errors import InputError
 from ..integrators import IntegrationOptions
-from ..integrators.c_run import BATCH_METHODS
+from ..events import prepare_events
+from ..integrators.c_run import BATCH_METHODS, C_METHODS
 from ..integrators.run import run, run_block
 from ..integrators.simulation import prepare, trajectory_functions
+from ..model_numbers import constants_symbols
 from .distributed import CONNECT_TIMEOUT
+from .hybrid_runs import HybridSweep, check_names, event_variables, prepare_sweep
+from .hybrid_runs import run_dask as run_hybrid_dask
+from .hybrid_runs import run_here as run_hybrid_here
+from .hybrid_runs import run_threads as run_hybrid_threads
 from .local import Outcome, default_jobs, rerun_stiff, run_python, run_threads, warn_interrupted
 from .parameters import RunsTable, runs_table
 
@@ -59,14 +65,12 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
                          "the sweep's Dataset) and a state (a variable of it): rename one")
     if getattr(system, "_contact_list", None):
         system._sync_contacts()             # one appended since the list was set too
-    if getattr(system, "_contacts", None):
-        raise InputError("sweep() does not take impacts (an Impact in sys.contacts) yet: "
-                         "integrate() each run, or sweep a compliant Contact instead "
-                         "(sys.contacts = [] to sweep without them)")
-    if "events" in integration:
-        raise InputError("sweep() does not locate events: integrate() one run with events=, "
-                         "or sweep an output (sys.outputs) and find its crossings in the "
-                         "Dataset")
+    events = integration.pop("events", None)
+    event_list = prepare_events(events, system.equations, tuple(constants_symbols(system)))
+    # Runs that jump (events, impacts): each through the hybrid loop (.hybrid_runs).
+    hybrid = bool(event_list) or bool(getattr(system, "_contacts", None))
+    if hybrid:
+        check_names(system, set(table.names))
     allowed = ("method", "rtol", "atol", "max_step", "max_steps")
     unknown = sorted(set(integration) - set(allowed))
     if unknown:
@@ -86,7 +90,11 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
         return run(engine, times, x0s[i], ps[i], plan, quiet)
     compiled = (isinstance(engine, CEngine) and options.method in BATCH_METHODS
                 and not plan.callbacks)
-    if client is not None:
+    runs = None
+    if hybrid:
+        runs = _hybrid(system, event_list, plan, engine, quiet, times, x0s, ps, outcome,
+                       client, n_jobs, progress, connect_timeout)
+    elif client is not None:
         if not compiled:
             raise InputError(
                 "a sweep on a Dask cluster runs the compiled engine's own methods "
@@ -112,10 +120,39 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
     for i, message in inconsistent.items():       # never integrated from a wrong start
         outcome.states[i] = np.nan
         outcome.failed(i, message)
+    if runs is not None:
+        runs.drop(list(inconsistent))
     if outcome.interrupted:
         warn_interrupted(outcome)
     outputs = _outputs(system, engine, plan, times, ps, outcome) if system.outputs else {}
-    return _dataset(system, table, times, outcome, options, engine, outputs)
+    dataset = _dataset(system, table, times, outcome, options, engine, outputs)
+    if runs is None:
+        return dataset
+    data, coords = event_variables(runs, system)
+    return dataset.assign_coords(coords).assign(data)
+
+
+def _hybrid(system, event_list, plan, engine, options, times, x0s, ps, outcome, client,
+            n_jobs, progress, connect_timeout) -> HybridSweep:
+    """Every run with its events and impacts (:mod:`.hybrid_runs`), here or on ``client``."""
+    runs = prepare_sweep(system, plan, engine, options, event_list, times, x0s, ps,
+                         trajectory_functions)
+    if client is not None:
+        from .distributed import connect
+
+        client, cluster = connect(client, connect_timeout)
+        try:
+            run_hybrid_dask(client, runs, system, event_list, outcome, progress)
+        finally:
+            if cluster is not None:
+                client.close()
+                cluster.close()
+    elif isinstance(engine, CEngine) and options.method in C_METHODS:
+        # The segments run in the compiled loop, the GIL released: threads share the cores.
+        run_hybrid_threads(runs, outcome, n_jobs or default_jobs(), progress)
+    else:
+        run_hybrid_here(runs, outcome, progress)
+    return runs
 
 
 def _outputs(system, engine, plan, times, ps, outcome: Outcome) -> dict:

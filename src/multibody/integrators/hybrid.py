@@ -132,6 +132,8 @@ class HybridModel:
                  trajectory_functions: Callable[..., Any]) -> None:
         self.system, self.plan, self.engine, self.options = system, plan, engine, options
         self.events = list(events)
+        #: The state symbols of the events' records (the System's order).
+        self.found_states = tuple(system.equations.states)
         self._trajectory_functions = trajectory_functions
         equations = engine.equations
         self.modes = _contact_modes(system, equations, options)
@@ -208,16 +210,19 @@ class HybridModel:
             return self._setups[held]
 
     def run(self, times: np.ndarray, x0: np.ndarray, p: np.ndarray, stats: list,
-            control: Any = None) -> tuple[np.ndarray, HybridEvents]:
+            control: Any = None, found: HybridEvents | None = None
+            ) -> tuple[np.ndarray, HybridEvents]:
         """One run: the states at ``times`` (fewer rows after a terminal event), what it found.
 
         ``control`` (a :class:`~multibody.integrators.c_runtime.RunControl`)
-        lets another thread stop the run's compiled segments.
+        lets another thread stop the run's compiled segments. What the run
+        finds goes into ``found`` if given (so it is there when it fails).
         """
         equations, modes, plan, options = self.engine.equations, self.modes, self.plan, \
             self.options
         n_x, n_q = len(equations.states), len(equations.coordinates)
-        found = HybridEvents(tuple(self.system.equations.states))
+        if found is None:
+            found = HybridEvents(self.found_states)
         current = [float(times[0])]
 
         def evaluate(t: float, x: np.ndarray) -> np.ndarray:
