@@ -169,7 +169,7 @@ def test_an_ode_solver_is_refused_by_sweep(seed):
 
 
 def test_bad_events_and_unknown_options_are_refused_by_sweep(seed):
-    with pytest.raises(InputError, match="events must be multibody.Event objects"):
+    with pytest.raises(InputError, match=r"events must be multibody\.Event objects"):
         seed.sweep({"k": [40.0]}, events=[seed.states[0]])
     with pytest.raises(InputError, match=r"unknown option\(s\) rtl: the integration options "
                                          r"are method, rtol"):

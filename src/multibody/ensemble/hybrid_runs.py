@@ -199,7 +199,7 @@ def _worker_model(token: str, payload: tuple) -> tuple[HybridModel, np.ndarray]:
             from ..integrators.simulation import prepare, trajectory_functions
 
             system, events, options = payload
-            times, _, _, plan, engine = prepare(system)
+            _, _, _, plan, engine = prepare(system)
             model = HybridModel(system, plan, engine, options, events, trajectory_functions)
             for old in _BUILT:
                 _MODELS.pop(old, None)          # a finished sweep's
@@ -330,8 +330,10 @@ def events_table(dataset, run: int | None = None) -> Any:
     >>> sys = bouncing_ball(height=1.0, restitution=0.5)
     >>> ds = sys.sweep({'e': [0.5, 0.8]}, progress=False)
     >>> first = events_table(ds, run=0)
-    >>> first[['run', 'event', 't']].iloc[0].tolist()        # t1 = sqrt(2 h / g)
-    [0, 'impact', 0.45152364098071]
+    >>> list(first.columns)
+    ['run', 'event', 't', 'x', 'z', 'v_x', 'v_z', 'contact', 'impulse']
+    >>> first['event'].iloc[0], round(float(first['t'].iloc[0]), 9)   # t1 = sqrt(2 h / g)
+    ('impact', 0.451523641)
     """
     import pandas as pd
 

@@ -19,8 +19,8 @@ from .._version import __version__
 from ..codegen.c_engine import CEngine
 from ..equations import symbol_name
 from ..errors import InputError
-from ..integrators import IntegrationOptions
 from ..events import prepare_events
+from ..integrators import IntegrationOptions
 from ..integrators.c_run import BATCH_METHODS, C_METHODS
 from ..integrators.run import run, run_block
 from ..integrators.simulation import prepare, trajectory_functions
