@@ -1,6 +1,6 @@
 """Impacts (issue 21): a bouncing ball to rest and a 10 s walk of the rimless wheel.
 
-Run from the repository root (a minute)::
+Run from the repository root (two minutes; ``--only-sweep`` for part 3)::
 
     .venv/bin/python benchmarks/contact.py
 
@@ -15,6 +15,14 @@ Run from the repository root (a minute)::
 2. The rimless wheel (8 spokes, slope 0.1, 10 s, 1001 outputs): the time of
    ``integrate()`` and its angular speed after the last impact against
    McGeer's steady speed.
+3. A 1,000-run sweep of bouncing balls (e from 0.2 to 0.9 by 40, drop
+   heights from 0.5 to 2 m by 25; 3 s, 301 outputs each): ``sys.sweep()``
+   (the runs in C threads, each through the hybrid segment loop) against a
+   loop of ``integrate()`` (one run after another, reading
+   ``sys.results.events``) and a loop of the solve_ivp driver of 1 (its own
+   rhs, p and x0 per run, no multibody in its loop), side by side in this
+   process; every impact time of every run against the closed form. Best of
+   ``--sweep-repeats`` after a warm-up.
 """
 
 from __future__ import annotations
@@ -36,10 +44,13 @@ def best_of(f, repeats: int) -> float:
 
 def ball_scipy(sys, e: float, g: float, tol: float):
     """solve_ivp's DOP853 with a terminal gap event, restarted after each bounce."""
-    from scipy.integrate import solve_ivp
-
     times, p, x0, plan, engine = sys._prepare()
-    r = plan.values(x0, times[0])
+    return ball_scipy_run(engine, p, plan.values(x0, times[0]), x0, times, e, g, tol)
+
+
+def ball_scipy_run(engine, p, r, x0, times, e: float, g: float, tol: float):
+    """The impact times of one ball: :func:`ball_scipy` on the engine, ``p`` and ``x0`` given."""
+    from scipy.integrate import solve_ivp
 
     def rhs(t, x):
         return engine.rhs(t, x, p, r)
@@ -64,7 +75,13 @@ def ball_scipy(sys, e: float, g: float, tol: float):
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--sweep-repeats", type=int, default=2)
+    parser.add_argument("--only-sweep", action="store_true",
+                        help="part 3 only (the 1,000-run sweep)")
     args = parser.parse_args(argv)
+    if args.only_sweep:
+        sweep_of_balls(args.sweep_repeats)
+        return
     from multibody.models.contact_models import (
         bouncing_ball,
         rimless_wheel,
@@ -98,7 +115,83 @@ def main(argv=None) -> None:
     steady = rimless_wheel_steady_speed(8, 0.1, inertia=0.01)
     print(f"| rimless wheel, 10 s, multibody | {len(after)} steps | "
           f"speed {after[-1]:.6f} vs McGeer {steady:.6f} | {walk * 1e3:.1f} ms | |")
+    sweep_of_balls(args.sweep_repeats)
 
+
+def exact_impacts(h: float, e: float, g: float, count: int) -> np.ndarray:
+    """A ball's first ``count`` impact times: t1 = sqrt(2h/g), t_{k+1} = t_k + 2 e^k v1/g."""
+    t1 = np.sqrt(2 * h / g)
+    return t1 + np.concatenate(([0.0], np.cumsum(2 * e ** np.arange(1, count) * t1)))
+
+
+def sweep_of_balls(repeats: int) -> None:
+    """Part 3: a 1,000-run sweep against loops of integrate() and of solve_ivp."""
+    import os
+    import platform
+
+    from multibody.ensemble import events_table
+    from multibody.models.contact_models import bouncing_ball
+
+    g = 9.81
+    es, heights = np.linspace(0.2, 0.9, 40), np.linspace(0.5, 2.0, 25)
+    runs = [(e, h) for e in es for h in heights]      # the sweep's grid order
+    sys = bouncing_ball(duration=3.0)
+    sys.sweep({"e": es[:2], "z": heights[:2]}, progress=False)       # compiles (not timed)
+    found: dict = {}
+
+    def ours():
+        found["sweep"] = sys.sweep({"e": es, "z": heights}, progress=False)
+
+    def loop_integrate():
+        hits = []
+        for e, h in runs:
+            sys.constants["e"], sys.initial_conditions["z"] = e, h
+            sys.integrate(progress=False)
+            events = sys.results.events
+            hits.append(events[events["event"] == "impact"]["t"].to_numpy())
+        found["integrate"] = hits
+
+    times, p, x0, plan, engine = sys._prepare()
+    r = plan.values(x0, times[0])
+    e_at = [str(c) for c in engine.equations.constants].index("e")
+
+    def loop_scipy():
+        hits = []
+        for e, h in runs:
+            p_run, x_run = p.copy(), x0.copy()
+            p_run[e_at], x_run[1] = e, h
+            hits.append(ball_scipy_run(engine, p_run, r, x_run, times, e, g, 1e-9))
+        found["scipy"] = hits
+
+    load = os.getloadavg()[0]
+    t_sweep = best_of(ours, repeats)
+    t_integrate = best_of(loop_integrate, repeats)
+    t_scipy = best_of(loop_scipy, repeats)
+    table = events_table(found["sweep"])
+    impacts = table[table["event"] == "impact"]
+    sweep_hits = [impacts[impacts["run"] == i]["t"].to_numpy() for i in range(len(runs))]
+
+    def largest_error(hits):
+        return max(np.max(np.abs(t - exact_impacts(h, e, g, len(t)))) if len(t) else 0.0
+                   for t, (e, h) in zip(hits, runs))
+    count = {name: sum(len(t) for t in hits) for name, hits in
+             (("sweep", sweep_hits), ("integrate", found["integrate"]),
+              ("scipy", found["scipy"]))}
+    print()
+    print(f"1,000 bouncing balls, 3 s each ({platform.machine()}, {os.cpu_count()} cores, "
+          f"load average {load:.1f} at the start; best of {repeats}):")
+    print()
+    print("| run | impacts | largest error of the impact times | time | per run | ratio |")
+    print("|---|---:|---:|---:|---:|---:|")
+    for name, label, seconds, hits in (
+            ("sweep", "`sys.sweep()`, C threads, each run through the hybrid loop",
+             t_sweep, sweep_hits),
+            ("integrate", "a loop of `integrate()`", t_integrate, found["integrate"]),
+            ("scipy", "a loop of `solve_ivp` DOP853 on engine.rhs, restarted", t_scipy,
+             found["scipy"])):
+        per_run = seconds * 1e3 / len(runs)
+        print(f"| {label} | {count[name]} | {largest_error(hits):.1e} s | {seconds:.2f} s | "
+              f"{per_run:.2f} ms | {seconds / t_sweep:.1f} |")
 
 if __name__ == "__main__":
     main()

@@ -225,8 +225,14 @@ class HybridModel:
             found = HybridEvents(self.found_states)
         current = [float(times[0])]
 
+        last: list = [None, None]
+
         def evaluate(t: float, x: np.ndarray) -> np.ndarray:
-            return self.evaluate(t, x, p)
+            # A jump asks again at the same state (to settle, for the acceleration).
+            key = (t, x.tobytes())
+            if last[0] != key:
+                last[0], last[1] = key, self.evaluate(t, x, p)
+            return last[1]
 
         def acceleration(held: frozenset, x: np.ndarray) -> np.ndarray:
             t_now = current[0]
@@ -350,9 +356,16 @@ def _contact_modes(system: System, equations: Any, options: IntegrationOptions) 
 
     laws = laws_of(system, contacts)
     atol = float(options.atol)
-    return ContactModes(laws, equations, rest_height=10.0 * atol,
-                        speed_tolerance=1e-6,
-                        gap_tolerance=100.0 * atol + 1e-12)
+    # Kept with the System: a mode's held forces are solved symbolically, once (not at
+    # every integrate(); for a ball that comes to rest, most of a run's time).
+    key = ("contact modes", id(equations), tuple(id(law) for law in laws), atol)
+    kept = system._analysis.get(key)
+    if kept is None:
+        kept = (equations, laws, ContactModes(laws, equations, rest_height=10.0 * atol,
+                                              speed_tolerance=1e-6,
+                                              gap_tolerance=100.0 * atol + 1e-12))
+        system._analysis[key] = kept          # the equations and laws kept alive with their ids
+    return kept[2]
 
 
 def merged_stats(stats: list[IntegrationStats]) -> IntegrationStats | None:
