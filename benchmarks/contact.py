@@ -17,7 +17,8 @@ Run from the repository root (two minutes; ``--only-sweep`` for part 3)::
    McGeer's steady speed.
 3. A 1,000-run sweep of bouncing balls (e from 0.2 to 0.9 by 40, drop
    heights from 0.5 to 2 m by 25; 3 s, 301 outputs each): ``sys.sweep()``
-   (the runs in C threads, each through the hybrid segment loop) against a
+   (each run through the hybrid segment loop; in one thread, and in a
+   thread per core) against a
    loop of ``integrate()`` (one run after another, reading
    ``sys.results.events``) and a loop of the solve_ivp driver of 1 (its own
    rhs, p and x0 per run, no multibody in its loop), side by side in this
@@ -130,6 +131,7 @@ def sweep_of_balls(repeats: int) -> None:
     import platform
 
     from multibody.ensemble import events_table
+    from multibody.ensemble.local import default_jobs
     from multibody.models.contact_models import bouncing_ball
 
     g = 9.81
@@ -141,6 +143,10 @@ def sweep_of_balls(repeats: int) -> None:
 
     def ours():
         found["sweep"] = sys.sweep({"e": es, "z": heights}, progress=False)
+
+    def ours_threads():
+        found["sweep, threads"] = sys.sweep({"e": es, "z": heights}, progress=False,
+                                            n_jobs=default_jobs())
 
     def loop_integrate():
         hits = []
@@ -165,11 +171,14 @@ def sweep_of_balls(repeats: int) -> None:
 
     load = os.getloadavg()[0]
     t_sweep = best_of(ours, repeats)
+    t_threads = best_of(ours_threads, repeats)
     t_integrate = best_of(loop_integrate, repeats)
     t_scipy = best_of(loop_scipy, repeats)
     table = events_table(found["sweep"])
     impacts = table[table["event"] == "impact"]
     sweep_hits = [impacts[impacts["run"] == i]["t"].to_numpy() for i in range(len(runs))]
+    assert found["sweep"].equals(found["sweep, threads"])      # the same runs
+    assert all(np.array_equal(a, b) for a, b in zip(sweep_hits, found["integrate"]))
 
     def largest_error(hits):
         return max(np.max(np.abs(t - exact_impacts(h, e, g, len(t)))) if len(t) else 0.0
@@ -184,14 +193,18 @@ def sweep_of_balls(repeats: int) -> None:
     print("| run | impacts | largest error of the impact times | time | per run | ratio |")
     print("|---|---:|---:|---:|---:|---:|")
     for name, label, seconds, hits in (
-            ("sweep", "`sys.sweep()`, C threads, each run through the hybrid loop",
+            ("sweep", "`sys.sweep()` (one thread), each run through the hybrid loop",
              t_sweep, sweep_hits),
+            ("sweep", f"`sys.sweep(n_jobs={default_jobs()})` (threads)", t_threads,
+             sweep_hits),
             ("integrate", "a loop of `integrate()`", t_integrate, found["integrate"]),
-            ("scipy", "a loop of `solve_ivp` DOP853 on engine.rhs, restarted", t_scipy,
+            ("scipy", ("a loop of `solve_ivp` DOP853 on engine.rhs, restarted (its "
+             "last hit, where the rest rule stops it, counted)"), t_scipy,
              found["scipy"])):
         per_run = seconds * 1e3 / len(runs)
         print(f"| {label} | {count[name]} | {largest_error(hits):.1e} s | {seconds:.2f} s | "
               f"{per_run:.2f} ms | {seconds / t_sweep:.1f} |")
+
 
 if __name__ == "__main__":
     main()

@@ -183,6 +183,18 @@ def test_a_state_named_like_a_variable_of_the_events_is_refused():
         sys.sweep({"v": [0.0, 1.0]}, events=[Event(event)], progress=False)
 
 
+def test_an_event_sweep_is_written_as_netcdf(tmp_path):
+    xr = pytest.importorskip("xarray")
+    from multibody.ensemble.files import save_netcdf
+
+    ds = bouncing_ball(duration=1.0).sweep({"e": [0.5, 0.6]}, progress=False)
+    path = save_netcdf(ds, tmp_path / "sweep.nc")
+    with xr.open_dataset(path, engine="scipy") as back:
+        assert list(back["event_name"].values) == list(ds["event_name"].values)
+        assert list(back["state"].values) == ["x", "z", "v_x", "v_z"]
+        np.testing.assert_array_equal(back["event_time"].values, ds["event_time"].values)
+
+
 def test_events_table_says_when_a_dataset_has_no_events():
     sys = mass_spring_damper()
     ds = sys.sweep({"k": [1.0]}, progress=False)

@@ -651,7 +651,8 @@ class System:
             ``'local'`` for a ``LocalCluster`` on this machine); the result is
             the same. Default: threads on this machine.
         n_jobs : int, optional
-            Threads on this machine (default: every core).
+            Threads on this machine (default: every core; one with events or
+            impacts, whose runs are mostly Python between their segments).
         progress : bool, optional
             One progress bar (default: in a terminal or notebook only).
         output : {'full', 'final'}
@@ -661,8 +662,8 @@ class System:
             (an address that accepts and never answers is a ConnectionError
             by then, naming it and the deadline).
         **integration
-            ``method``, ``rtol``, ``atol``, ``max_step``, ``max_steps``, as for
-            :meth:`integrate` (no ``events``: sweep an output instead).
+            ``method``, ``rtol``, ``atol``, ``max_step``, ``max_steps`` and
+            ``events``, as for :meth:`integrate`.
 
         Returns
         -------
@@ -675,6 +676,12 @@ class System:
             past the failure are NaN), and the method, tolerances and model
             hash in ``attrs``. A grid unstacks into one dimension per
             parameter: ``ds.set_index(run=ds.attrs['parameters']).unstack('run')``.
+            With ``events`` or impacts in :attr:`contacts`, every run's events
+            too, as one table along ``event`` (``event_run``, ``event_name``,
+            ``event_time``, ``event_contact``, ``event_impulse``,
+            ``event_states``; :func:`multibody.ensemble.events_table` makes it
+            a DataFrame), and ``stop_event``, ``stop_time`` per run (a
+            terminal event ends its run: NaN after it).
 
         Examples
         --------

@@ -45,7 +45,11 @@ def save_netcdf(dataset: xr.Dataset, path: str | PathLike) -> Path:
     out = dataset.copy()
     out.attrs = {k: (" ".join(v) if isinstance(v, (list, tuple)) and v and
                      isinstance(v[0], str) else v) for k, v in dataset.attrs.items()}
-    out["status"] = out["status"].astype(str)
+    # Strings (status, and an event sweep's names) as fixed-width text: netCDF has no objects.
+    out = out.assign({name: out[name].astype(str) for name in out.data_vars
+                      if out[name].dtype == object})
+    out = out.assign_coords({name: out[name].astype(str) for name in out.coords
+                             if out[name].dtype == object})
     path = Path(path)
     with atomic_path(path) as temporary:    # a crash or a full disk leaves the old file
         out.to_netcdf(temporary, engine="scipy")
