@@ -17,13 +17,13 @@ Run from the repository root (two minutes; ``--only-sweep`` for part 3)::
    McGeer's steady speed.
 3. A 1,000-run sweep of bouncing balls (e from 0.2 to 0.9 by 40, drop
    heights from 0.5 to 2 m by 25; 3 s, 301 outputs each): ``sys.sweep()``
-   (each run through the hybrid segment loop; in one thread, and in a
-   thread per core) against a
+   (each run through the hybrid segment loop; in a thread per core, and in
+   one) against a
    loop of ``integrate()`` (one run after another, reading
    ``sys.results.events``) and a loop of the solve_ivp driver of 1 (its own
    rhs, p and x0 per run, no multibody in its loop), side by side in this
    process; every impact time of every run against the closed form. Best of
-   ``--sweep-repeats`` after a warm-up.
+   ``--sweep-repeats`` after a warm-up, the variants interleaved.
 """
 
 from __future__ import annotations
@@ -144,9 +144,9 @@ def sweep_of_balls(repeats: int) -> None:
     def ours():
         found["sweep"] = sys.sweep({"e": es, "z": heights}, progress=False)
 
-    def ours_threads():
-        found["sweep, threads"] = sys.sweep({"e": es, "z": heights}, progress=False,
-                                            n_jobs=default_jobs())
+    def ours_one_thread():
+        found["sweep, 1 thread"] = sys.sweep({"e": es, "z": heights}, progress=False,
+                                             n_jobs=1)
 
     def loop_integrate():
         hits = []
@@ -170,14 +170,18 @@ def sweep_of_balls(repeats: int) -> None:
         found["scipy"] = hits
 
     load = os.getloadavg()[0]
-    t_sweep = best_of(ours, repeats)
-    t_threads = best_of(ours_threads, repeats)
-    t_integrate = best_of(loop_integrate, repeats)
-    t_scipy = best_of(loop_scipy, repeats)
+    # Interleaved (each repeat runs every variant once): a shared machine's load
+    # changes from one minute to the next.
+    variants = (ours, ours_one_thread, loop_integrate, loop_scipy)
+    best = [np.inf] * len(variants)
+    for _ in range(repeats):
+        for k, variant in enumerate(variants):
+            best[k] = min(best[k], best_of(variant, 1))
+    t_sweep, t_one, t_integrate, t_scipy = best
     table = events_table(found["sweep"])
     impacts = table[table["event"] == "impact"]
     sweep_hits = [impacts[impacts["run"] == i]["t"].to_numpy() for i in range(len(runs))]
-    assert found["sweep"].equals(found["sweep, threads"])      # the same runs
+    assert found["sweep"].equals(found["sweep, 1 thread"])      # the same runs
     assert all(np.array_equal(a, b) for a, b in zip(sweep_hits, found["integrate"]))
 
     def largest_error(hits):
@@ -193,10 +197,9 @@ def sweep_of_balls(repeats: int) -> None:
     print("| run | impacts | largest error of the impact times | time | per run | ratio |")
     print("|---|---:|---:|---:|---:|---:|")
     for name, label, seconds, hits in (
-            ("sweep", "`sys.sweep()` (one thread), each run through the hybrid loop",
-             t_sweep, sweep_hits),
-            ("sweep", f"`sys.sweep(n_jobs={default_jobs()})` (threads)", t_threads,
-             sweep_hits),
+            ("sweep", (f"`sys.sweep()` ({default_jobs()} threads), each run through the "
+             "hybrid loop"), t_sweep, sweep_hits),
+            ("sweep", "`sys.sweep(n_jobs=1)`", t_one, sweep_hits),
             ("integrate", "a loop of `integrate()`", t_integrate, found["integrate"]),
             ("scipy", ("a loop of `solve_ivp` DOP853 on engine.rhs, restarted (its "
              "last hit, where the rest rule stops it, counted)"), t_scipy,

@@ -651,8 +651,7 @@ class System:
             ``'local'`` for a ``LocalCluster`` on this machine); the result is
             the same. Default: threads on this machine.
         n_jobs : int, optional
-            Threads on this machine (default: every core; one with events or
-            impacts, whose runs are mostly Python between their segments).
+            Threads on this machine (default: every core).
         progress : bool, optional
             One progress bar (default: in a terminal or notebook only).
         output : {'full', 'final'}

@@ -147,11 +147,10 @@ def _hybrid(system, event_list, plan, engine, options, times, x0s, ps, outcome, 
             if cluster is not None:
                 client.close()
                 cluster.close()
-    elif isinstance(engine, CEngine) and options.method in C_METHODS and (n_jobs or 1) > 1:
-        # Threads only when asked: the segments' C releases the GIL, but the Python
-        # between them (the jumps, each segment's setup) is most of a run, and two
-        # threads contending for the GIL were slower than one (benchmarks/contact.py).
-        run_hybrid_threads(runs, outcome, n_jobs, progress)
+    elif isinstance(engine, CEngine) and options.method in C_METHODS:
+        # The segments' C releases the GIL; the Python between them (the jumps, each
+        # segment's setup) does not, so threads gain less than for ordinary runs.
+        run_hybrid_threads(runs, outcome, n_jobs or default_jobs(), progress)
     else:
         run_hybrid_here(runs, outcome, progress)
     return runs
