@@ -188,11 +188,19 @@ def test_an_event_sweep_is_written_as_netcdf(tmp_path):
     from multibody.ensemble.files import save_netcdf
 
     ds = bouncing_ball(duration=1.0).sweep({"e": [0.5, 0.6]}, progress=False)
-    path = save_netcdf(ds, tmp_path / "sweep.nc")
-    with xr.open_dataset(path, engine="scipy") as back:
-        assert list(back["event_name"].values) == list(ds["event_name"].values)
-        assert list(back["state"].values) == ["x", "z", "v_x", "v_z"]
-        np.testing.assert_array_equal(back["event_time"].values, ds["event_time"].values)
+    with contextlib.ExitStack() as stack:
+        with contextlib.suppress(ImportError):
+            import dask
+
+            # xarray locks files through the current Dask client, if any: another test
+            # module's cluster, closed, may still be taken for it
+            stack.enter_context(dask.config.set(scheduler="synchronous"))
+        path = save_netcdf(ds, tmp_path / "sweep.nc")
+        with xr.open_dataset(path, engine="scipy") as back:
+            assert list(back["event_name"].values) == list(ds["event_name"].values)
+            assert list(back["state"].values) == ["x", "z", "v_x", "v_z"]
+            np.testing.assert_array_equal(back["event_time"].values,
+                                          ds["event_time"].values)
 
 
 def test_events_table_says_when_a_dataset_has_no_events():
@@ -256,3 +264,19 @@ def test_a_dask_cluster_gives_the_same_events(dask_client):
     there = free.sweep({"g": [9.81, 4.0, 6.0]}, events=[bounce], progress=False,
                        client=dask_client)
     assert here.equals(there)
+
+
+def test_the_contact_guides_sweep_example_runs_as_printed():
+    import re
+    from pathlib import Path
+
+    guide = Path(__file__).resolve().parents[1] / "docs" / "guides" / "contact.md"
+    blocks = [b for b in re.findall(r"^```python\n(.*?)^```", guide.read_text(), re.S | re.M)
+              if "table = events_table(ds)" in b]
+    assert len(blocks) == 1
+    names: dict = {}
+    exec(compile(blocks[0], str(guide), "exec"), names)
+    assert names["table"].event.value_counts().to_dict() == {"impact": 10954, "rest": 733}
+    first = names["table"][names["table"].event == "impact"].groupby("run").t.first()
+    np.testing.assert_allclose(first.to_numpy(), np.sqrt(2 * names["ds"]["initial_z"] / G),
+                               rtol=0, atol=1e-12)
