@@ -297,10 +297,15 @@ def _check_reset(event: Event, equations: EquationsOfMotion, allowed: set) -> No
             | (value.atoms(sm.Derivative) - states)
         if unknown:
             bad = sorted(map(str, unknown))
+            have = ", ".join(sorted(str(c) for c in allowed if isinstance(c, sm.Symbol)
+                                    and c != equations.time and c not in states))
             raise InputError(
                 f"the reset of the event {event.label!r} sets {key} to {value}, which uses "
-                f"{', '.join(bad)}: a reset may use the states, specified inputs, constants "
-                f"and the time {equations.time}")
+                f"{', '.join(bad)}: a reset may use the states, specified inputs, the "
+                f"system's constants ({have or 'none'}) and the time {equations.time}; "
+                "write a coefficient the equations do not have as a number "
+                f"(reset={{{key}: -0.5*{key}}}: numbers in events are parameters, a new "
+                "one recompiles nothing)")
 
 
 class EventRun:

@@ -41,6 +41,9 @@ def held_indices(held: frozenset) -> set[int]:
 #: Sequential impacts allowed at one time before the run stops (a contact loop that
 #: never settles).
 MAX_SEQUENCE = 10_000
+#: The slip speed a sliding contact's friction direction is regularized by: far below
+#: any ContactModes.stick_speed, so it only gives a direction to a slip of exactly 0.
+SLIP_REGULARIZATION = 1e-13
 
 
 @dataclass
@@ -69,6 +72,9 @@ class ContactModes:
         Below this times ``1 + max |u|`` a normal (or slip) speed is zero.
     gap_tolerance : float
         Below this a gap is closed.
+    stick_speed : float
+        A sliding contact whose slip falls to this sticks (if its friction
+        holds it there), its slip then stopped by an impulse.
     """
 
     laws: list[ImpactLaw]
@@ -76,6 +82,7 @@ class ContactModes:
     rest_height: float
     speed_tolerance: float
     gap_tolerance: float
+    stick_speed: float = 1e-7
     _held: dict = field(default_factory=dict, repr=False)
 
     @property
@@ -85,16 +92,29 @@ class ContactModes:
     # -- symbols --------------------------------------------------------------------
 
     def quantities(self) -> list[sm.Expr]:
-        """What :meth:`resolve` evaluates, per contact: gap, v_n, J, bias, bounce, plastic, v_t."""
+        """What :meth:`resolve` evaluates, per contact: gap, v_n, J, bias, bounce, plastic,
+        v_t, stuck.
+
+        ``stuck`` are the speeds after the impulse that stops the point on the
+        plane, normal and tangential speeds both (a sliding contact that
+        sticks); without friction, the plastic impact's.
+        """
         out: list[sm.Expr] = []
         u = sm.Matrix(self.equations.speeds)
+        M = None
         for law in self.laws:
             slip = sm.S.Zero
+            stuck = list(law.plastic[:-1])
             if law.tangents is not None:
                 vt = law.tangents * u
                 slip = sm.sqrt((vt.T * vt)[0])
+                if M is None:
+                    M, _ = _expanded(self.equations)
+                R = law.jacobian.col_join(law.tangents)
+                W = M.LUsolve(impulse_directions(self.equations, M)(R))[:self.n_speeds, :]
+                stuck = list(u - W * (R * W).LUsolve(R * u))
             out += [law.gap, law.normal_speed, *law.jacobian, law.bias, *law.bounce,
-                    *law.plastic, slip]
+                    *law.plastic, slip, *stuck]
         return out
 
     def _split(self, values: np.ndarray) -> list[dict]:
@@ -105,42 +125,80 @@ class ContactModes:
             bias = values[at + 2 + n]
             bounce = values[at + 3 + n:at + 4 + 2 * n]
             plastic = values[at + 4 + 2 * n:at + 5 + 3 * n]
+            stuck = values[at + 6 + 3 * n:at + 6 + 4 * n]
             parts.append({"gap": gap, "vn": vn, "J": J, "bias": bias, "bounce": bounce,
-                          "plastic": plastic, "slip": values[at + 5 + 3 * n]})
-            at += 6 + 3 * n
+                          "plastic": plastic, "slip": values[at + 5 + 3 * n],
+                          "stuck": stuck})
+            at += 6 + 4 * n
         return parts
 
+    def stick(self, k: int, x: np.ndarray, values: Callable[[np.ndarray], np.ndarray]
+              ) -> np.ndarray:
+        """``x`` with contact ``k``'s point stopped on its plane (the slip left, removed)."""
+        x = np.array(x, dtype=float)
+        x[len(self.equations.coordinates):] = self._split(values(x))[k]["stuck"]
+        return x
+
     def held_forcing(self, held: frozenset) -> tuple[sm.Matrix, dict]:
-        """The forcing with the held contacts' forces ``Rᵀ λ``, and each contact's ``λ``.
+        """The forcing with the held contacts' forces ``G λ``, and each contact's forces.
 
         A held contact is its normal row; a sticking one (``k`` in ``held``,
-        with friction) adds its tangent rows, a sliding one (``-(k + 1)``)
-        does not. Returns ``{k: (λ_n, [λ_t, ...])}`` too.
+        with friction) adds its tangent rows. A sliding one (``-(k + 1)``)
+        is its normal row too, and its friction ``-mu λ_n v_t / |v_t|``
+        (Coulomb's, against the slip) acts with the normal force: its column
+        of ``G`` is the normal's minus ``mu`` times the tangents' along the
+        slip, so ``λ_n`` is the normal force that holds with friction.
+        Returns ``{k: (λ_n, [friction along each tangent row, ...])}`` too.
         """
         if held not in self._held:
             M, F = _expanded(self.equations)
+            impulse = impulse_directions(self.equations, M)
+            u = sm.Matrix(self.equations.speeds)
             rows: list = []
+            columns: list = []
             bias: list = []
             where: dict[int, list[int]] = {}
+            sliding: dict[int, sm.Matrix] = {}        # k -> -mu times the slip's direction
             for k in sorted(held_indices(held)):
                 law = self.laws[k]
                 where[k] = [len(rows)]
                 rows.append(law.jacobian)
                 bias.append(law.bias)
-                if k in held and law.tangents is not None:
+                column = impulse(law.jacobian)
+                if law.tangents is not None and k in held:
                     assert law.tangent_bias is not None
                     for i in range(law.tangents.rows):
                         where[k].append(len(rows))
                         rows.append(law.tangents[i, :])
                         bias.append(law.tangent_bias[i])
+                elif law.tangents is not None and law.impact.friction.is_zero is not True:
+                    # A slip of exactly 0 (set sliding from rest) has no direction:
+                    # regularized far below the speeds a slip is told apart from 0 at.
+                    vt = law.tangents * u
+                    away = -law.impact.friction * vt / sm.sqrt(
+                        (vt.T * vt)[0] + SLIP_REGULARIZATION**2)
+                    sliding[k] = away
+                    column = column + impulse(law.tangents) * away
+                columns.append(column)
+                if law.tangents is not None and k in held:
+                    columns += [impulse(law.tangents[i, :]) for i in range(law.tangents.rows)]
             R = sm.Matrix.vstack(*rows)
-            G = impulse_directions(self.equations, M)(R)
+            G = sm.Matrix.hstack(*columns)
             n_u = self.n_speeds
             A = R * M.LUsolve(G)[:n_u, :]
             lam = -A.LUsolve(R * M.LUsolve(F)[:n_u, :] + sm.Matrix(bias))
-            forces = {k: (lam[i[0]], [lam[j] for j in i[1:]]) for k, i in where.items()}
+            forces = {}
+            for k, slots in where.items():
+                normal = lam[slots[0]]
+                forces[k] = (normal, [normal * a for a in sliding[k]] if k in sliding
+                             else [lam[j] for j in slots[1:]])
             self._held[held] = (sm.Matrix(self.equations.forcing) + G * lam, forces)
         return self._held[held]
+
+    def cone(self, held: frozenset, k: int) -> sm.Expr:
+        """``mu λ_n - |λ_t|`` of sticking contact ``k`` in mode ``held``: ``< 0``, it slips."""
+        normal, tangential = self.held_forcing(held)[1][k]
+        return self.laws[k].impact.friction * normal - sm.sqrt(sum(f**2 for f in tangential))
 
     def held_equations(self, held: frozenset) -> EquationsOfMotion:
         from dataclasses import replace
@@ -157,7 +215,8 @@ class ContactModes:
 
         A free contact's gap closing ('impact'); a held one's normal force
         falling to 0 ('release'); a sticking one's friction force leaving the
-        cone ``|λ_t| = mu λ_n`` ('slip').
+        cone ``|λ_t| = mu λ_n`` ('slip'); a sliding one's slip speed falling
+        to ``stick_speed`` where sticking would hold ('stick').
         """
         found = []
         forces = self.held_forcing(held)[1] if held else {}
@@ -166,11 +225,22 @@ class ContactModes:
                 normal, tangential = forces[k]
                 found.append((Event(normal, direction=-1, terminal=True,
                                     name=f"contact {law.name} release"), "release", k))
-                if tangential:
-                    cone = law.impact.friction * normal \
-                        - sm.sqrt(sum(f**2 for f in tangential))
-                    found.append((Event(cone, direction=-1, terminal=True,
+                if tangential and k in held:
+                    found.append((Event(self.cone(held, k), direction=-1, terminal=True,
                                         name=f"contact {law.name} slip"), "slip", k))
+                elif tangential:
+                    # The slip stops where its friction can hold it: watched only while
+                    # sticking would hold (else it slides on through 0, reversing).
+                    # Above the integration's noise (a slip of the noise's size goes
+                    # below the line and up again between the event's samples).
+                    assert law.tangents is not None
+                    vt = law.tangents * sm.Matrix(self.equations.speeds)
+                    slip = sm.sqrt((vt.T * vt)[0])
+                    holds = self.cone((held - {-k - 1}) | {k}, k) >= 0
+                    line = self.stick_speed
+                    watch = sm.Piecewise((slip - line, holds), (slip + line, True))
+                    found.append((Event(watch, direction=-1, terminal=True,
+                                        name=f"contact {law.name} stick"), "stick", k))
             else:
                 found.append((Event(law.gap, direction=-1, terminal=True,
                                     name=f"contact {law.name} impact"), "impact", k))
@@ -263,6 +333,27 @@ class ContactModes:
         raise IntegrationError(
             f"the contacts {', '.join(names)} did not settle after {MAX_SEQUENCE} impulses at "
             "one time", float(t))
+
+    def flight(self, held: frozenset, x: np.ndarray,
+               values: Callable[[np.ndarray], np.ndarray],
+               acceleration: Callable[[frozenset, np.ndarray], np.ndarray]) -> float:
+        """The shortest time a free contact that touches and opens takes to close again.
+
+        ``2 v_n / |a_n|`` of each contact at its surface leaving it (``v_n > 0``)
+        against a normal acceleration ``a_n < 0`` (a bounce's parabola); ``inf``
+        if none. A segment's steps are kept below it, so that a small bounce is
+        not stepped over between the points its events are sampled at.
+        """
+        shortest = np.inf
+        parts = self._split(values(x))
+        for k, part in enumerate(parts):
+            if k in held_indices(held) or abs(part["gap"]) > self.gap_tolerance \
+                    or not part["vn"] > 0.0:
+                continue
+            a = self._normal_acceleration(k, held, x, values, acceleration)
+            if a < 0.0:
+                shortest = min(shortest, 2.0 * float(part["vn"]) / -a)
+        return float(shortest)
 
     def _hold(self, k: int, held: frozenset, x: np.ndarray,
               values: Callable[[np.ndarray], np.ndarray]) -> frozenset:

@@ -42,6 +42,13 @@ System = Any
 MAX_SEGMENTS = 1_000_000
 #: Consecutive segments that may end without the time moving on before the run stops.
 MAX_STALLED = 1_000
+#: User resets coming ever closer, in a run that then fails, that are called Zeno.
+ZENO_RESETS = 10
+#: Steps per bounce at least: a contact leaving its surface keeps the segment's steps
+#: below this fraction of its flight (ContactModes.flight), so the events' samples see it.
+FLIGHT_STEPS = 4
+#: A friction cone ``mu λ_n - |λ_t|`` below minus this does not hold (rounding holds).
+CONE_TOLERANCE = 1e-10
 
 
 class HybridEvents:
@@ -238,15 +245,41 @@ class HybridModel:
             t_now = current[0]
             return self.engine_of(held).rhs(t_now, x, p, plan.values(x, t_now))[n_q:]
 
+        def slipping(held: frozenset, x: np.ndarray) -> list[int]:
+            """The sticking contacts whose friction cannot hold them at ``x`` (cone < 0)."""
+            mine, functions, c = self.event_setup(held)
+            at = [(i, self.contact_events[e.label][1]) for i, e in enumerate(mine)
+                  if self.contact_events.get(e.label, ("", -1))[0] == "slip"]
+            if not at:
+                return []
+            t_now = current[0]
+            values = functions.events(t_now, x, p, plan.values(x, t_now), c)
+            return [k for i, k in at if values[i] < -CONE_TOLERANCE]
+
+        def settle(held: frozenset, t: float, x: np.ndarray,
+                   released: frozenset) -> tuple[frozenset, np.ndarray]:
+            """Impulses and switches at ``(t, x)``, then sticking that cannot hold slides."""
+            assert modes is not None
+            held, x = _jump(modes, found, held, t, x, evaluate, acceleration, released)
+            for _ in range(len(modes.laws)):
+                slips = slipping(held, x)
+                if not slips:
+                    break
+                for k in slips:
+                    found.add("slip", t, x, modes.laws[k].name, 0.0)
+                    held = (held - {k}) | {-k - 1}
+            return held, x
+
         out = np.empty((len(times), n_x))
         t, x = float(times[0]), np.array(x0, dtype=float)
         held: frozenset = frozenset()
         if modes is not None:
             modes.check_start(evaluate(t, x))
-            held, x = _jump(modes, found, held, t, x, evaluate, acceleration, frozenset())
+            held, x = settle(held, t, x, frozenset())
         out[0] = x
         done = 1                    # outputs written
         segments, stalled = 0, 0
+        resets: list[tuple[str, float]] = []        # (label, t) of the user's resets
         while done < len(times):
             segments += 1
             if segments > MAX_SEGMENTS:
@@ -255,17 +288,24 @@ class HybridModel:
             mine, functions, c = self.event_setup(held)
             run = EventRun(mine, functions, c, tuple(equations.states))
             segment_times = np.concatenate(([t], times[done:]))
+            segment_options = options
+            if modes is not None:
+                # A bounce shorter than a quarter of the first step would be stepped over.
+                flight = modes.flight(held, x, lambda y, t=t: evaluate(t, y), acceleration)
+                if flight / FLIGHT_STEPS < options.max_step:
+                    segment_options = dataclasses.replace(options,
+                                                          max_step=flight / FLIGHT_STEPS)
             try:
-                states = run_engine(self.engine_of(held), segment_times, x, p, plan, options,
-                                    events=run, stats=stats, control=control)
+                states = run_engine(self.engine_of(held), segment_times, x, p, plan,
+                                    segment_options, events=run, stats=stats, control=control)
             except IntegrationError as error:
                 if error.times is not None and error.states is not None \
                         and len(error.times) > 1:
                     k = len(error.times) - 1
                     out[done:done + k] = error.states[1:]
                     done += k
-                raise IntegrationError(error.message, error.time, times[:done].copy(),
-                                       out[:done].copy()) from None
+                raise IntegrationError(error.message + _zeno_note(resets), error.time,
+                                       times[:done].copy(), out[:done].copy()) from None
             written = len(states) - 1
             out[done:done + written] = states[1:]
             done += written
@@ -280,13 +320,14 @@ class HybridModel:
             stalled = stalled + 1 if t_stop <= t else 0
             if stalled > MAX_STALLED:
                 raise IntegrationError(
-                    f"the event {label!r} fires again and again without the time moving on",
-                    t_stop, times[:done].copy(), out[:done].copy())
+                    f"the event {label!r} fires again and again without the time moving on"
+                    + _zeno_note(resets), t_stop, times[:done].copy(), out[:done].copy())
             t, x = t_stop, np.array(x_stop, dtype=float)
             current[0] = t
             event = run.events[which]
             if label in self.reset_at:
                 found.add(label, t, x)
+                resets.append((label, t))
                 start, slots = self.reset_at[label]
                 new = evaluate(t, x)[start:start + len(slots)]
                 x = x.copy()
@@ -306,10 +347,15 @@ class HybridModel:
                     found.add("release", t, x, modes.laws[k].name, 0.0)
                     held, released = held - {k, -k - 1}, frozenset({k})
                 elif kind == "slip":
-                    # Sticking no more: it slides on (without friction while resting).
+                    # Sticking no more: it slides on, its friction against the slip.
                     found.add("slip", t, x, modes.laws[k].name, 0.0)
                     held = (held - {k}) | {-k - 1}
-                held, x = _jump(modes, found, held, t, x, evaluate, acceleration, released)
+                elif kind == "stick":
+                    # The slip stopped where the friction holds it: it sticks from here.
+                    found.add("stick", t, x, modes.laws[k].name, 0.0)
+                    held = (held - {-k - 1}) | {k}
+                    x = modes.stick(k, x, lambda y, t=t: evaluate(t, y))
+                held, x = settle(held, t, x, released)
             if not np.array_equal(x, x_stop):
                 found.jumps.append((t, np.array(x_stop, dtype=float), x.copy()))
             if done < len(times) and times[done] <= t:   # an output time at the event itself
@@ -320,6 +366,29 @@ class HybridModel:
 
 #: The jump maps take no numbers of their own (compiled as they are).
 _NO_C = np.zeros(0)
+
+
+def _zeno_note(resets: list[tuple[str, float]]) -> str:
+    """What to say of a run that failed after resets coming ever closer (Zeno), or ''.
+
+    The last :data:`ZENO_RESETS` resets of one event, their gaps shrinking by a
+    ratio ``r`` each time, accumulate at ``t + gap r / (1 - r)``.
+    """
+    if len(resets) < ZENO_RESETS:
+        return ""
+    label = resets[-1][0]
+    times = [t for name, t in resets[-ZENO_RESETS:] if name == label]
+    gaps = np.diff(times)
+    if len(gaps) < ZENO_RESETS - 1 or not np.all(gaps > 0) or not np.all(np.diff(gaps) < 0):
+        return ""
+    ratio = float(gaps[-1] / gaps[-2])
+    limit = times[-1] + gaps[-1] * ratio / (1.0 - ratio)
+    return (f"; this came after {len(resets)} resets of the event {label!r}, each gap "
+            f"{ratio:.3g} times "
+            f"the one before (the last {gaps[-1]:.3g} s): they accumulate at t = {limit:.9g} "
+            "(Zeno), which a reset cannot pass. Stop there with a terminal event, end "
+            "sys.times before it, or model the contact with multibody.contact.Impact, "
+            "which rests at such a point")
 
 
 def _jump(modes: Any, found: HybridEvents, held: frozenset, t: float, x: np.ndarray,
@@ -363,7 +432,8 @@ def _contact_modes(system: System, equations: Any, options: IntegrationOptions) 
     if kept is None:
         kept = (equations, laws, ContactModes(laws, equations, rest_height=10.0 * atol,
                                               speed_tolerance=1e-6,
-                                              gap_tolerance=100.0 * atol + 1e-12))
+                                              gap_tolerance=100.0 * atol + 1e-12,
+                                              stick_speed=100.0 * atol + 1e-12))
         system._analysis[key] = kept          # the equations and laws kept alive with their ids
     return kept[2]
 
