@@ -283,7 +283,11 @@ def test_live_in_an_iframe_srcdoc_offline(browser, seed, tmp_path):
     try:
         result = watched.frame.evaluate(f"{API}.setParameter('k', 80)")
         assert result["source"] == "browser"
-        assert watched.console_errors == []
+        # The host's policy forbids Workers (the srcdoc frame inherits it): Chromium says so
+        # once, and the page re-simulates on its main thread instead.
+        assert watched.frame.evaluate(f"{API}.engine") == "main thread"
+        assert [e for e in watched.console_errors
+                if not ("Creating a worker from 'blob:" in e and "Content Security" in e)] == []
         assert [u for u in watched.requests if not u.startswith(("data:", "blob:"))] \
             == [path.as_uri()]
     finally:

@@ -1,4 +1,4 @@
-"""Coefficient tables of the compiled Dormand-Prince 8(5,3) integrator, as C.
+"""Coefficient tables of the Dormand-Prince 8(5,3) integrator, as C (and as JavaScript).
 
 The C integrators in ``dopri.c`` are our own code; the DOP853 coefficients are
 the published ones (Dormand & Prince 1980; Hairer, Norsett & Wanner, *Solving
@@ -10,7 +10,8 @@ checks them against the installed SciPy), and print them as C arrays in
 front of ``dopri.c``. Vendored, not imported: importing
 ``scipy.integrate`` took about 0.3 s of every C engine build. The
 Dormand-Prince 5(4) coefficients are short rationals written directly in
-``dopri.c``.
+``dopri.c``. The live page's DOP853 (``codegen/dop853.js``) takes the same
+doubles and the same sums, as JavaScript (:func:`dop853_js`).
 
 Examples
 --------
@@ -26,7 +27,7 @@ from typing import Any
 
 from . import _dop853_data as k
 
-__all__ = ["dop853_tables", "radau5_tables", "compute_radau5"]
+__all__ = ["dop853_tables", "dop853_js", "radau5_tables", "compute_radau5"]
 
 
 def _array(name: str, values: tuple) -> str:
@@ -93,6 +94,53 @@ def dop853_tables() -> str:
         _array("dp8_e5", k.E5),
         _array("dp8_d", k.D),
         _combinations(),
+    ])
+
+
+def _js_sum(coefficients: tuple) -> str:
+    """``c_0*k0[i] + c_1*k1[i] + ...`` over the nonzero coefficients, in the C sums' order."""
+    terms = [f"{float(c)!r} * k{j}[i]" for j, c in enumerate(coefficients) if c != 0]
+    return " + ".join(terms) if terms else "0"
+
+
+def _js_function(coefficients: tuple, value: str) -> str:
+    """``(k, out, n, y, h) => ...`` setting ``out[i]`` to ``value`` of the sum ``S``."""
+    used = [j for j, c in enumerate(coefficients) if c != 0]
+    names = ", ".join(f"k{j} = k[{j}]" for j in used)
+    body = value.replace("S", f"({_js_sum(coefficients)})")
+    return (f"function (k, out, n, y, h) {{\n    const {names};\n"
+            f"    for (let i = 0; i < n; i++) out[i] = {body};\n  }}")
+
+
+@lru_cache(maxsize=1)
+def dop853_js() -> str:
+    """``var multibodyDop853Tables = {...}``: DOP853's nodes and stage sums as JavaScript.
+
+    The same doubles and the same sums, term by term in the same order, as
+    :func:`dop853_tables` gives the C loop: ``stage[s](k, out, n, y, h)``
+    sets ``out = y + h sum_j A[s][j] k_j`` (rows 1 to 15), ``b`` the same with
+    the weights, ``e3``/``e5`` (``k, out, n``) the two error sums, ``d[r]``
+    the dense-output sums. ``k`` is the array of stage vectors.
+
+    Examples
+    --------
+    >>> text = dop853_js()
+    >>> text.startswith("var multibodyDop853Tables") and "stage: [null," in text
+    True
+    """
+    stages = ",\n  ".join(_js_function(k.A[r][:r], "y[i] + h * S") for r in range(1, len(k.A)))
+    d = ",\n  ".join(_js_function(row, "S") for row in k.D)
+    return "".join([
+        "// Dormand-Prince 8(5,3): published coefficients (values via SciPy's table), the\n"
+        "// stage sums as in the C loop (multibody.integrators.tableaux.dop853_js).\n",
+        "var multibodyDop853Tables = {\n",
+        f"  C: [{', '.join(repr(float(v)) for v in k.C)}],\n",
+        f"  stage: [null,\n  {stages}],\n",
+        f"  b: {_js_function(k.B, 'y[i] + h * S')},\n",
+        f"  e3: {_js_function(k.E3, 'S')},\n",
+        f"  e5: {_js_function(k.E5, 'S')},\n",
+        f"  d: [\n  {d}],\n",
+        "};\n",
     ])
 
 

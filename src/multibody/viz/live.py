@@ -15,7 +15,11 @@ re-simulates in the page.
 What a page can and cannot re-simulate is decided here, once:
 :func:`live_spec` returns the parameters, or the reason it cannot (an input
 given as a Python function that could not be traced; a function JavaScript
-does not have).
+does not have). A constrained system re-simulates too: the page solves its
+dependent coordinates and speeds from the constraints (:func:`constraints_source`)
+before each run, as :meth:`multibody.System.integrate` does, and integrates
+with the Python run's method (DOP853 or RK45), in a Web Worker
+(:func:`runtime_source`).
 
 :func:`apply_values` takes the values the page copies (``{name: value}``)
 back into a :class:`multibody.System`.
@@ -31,9 +35,12 @@ Examples
 
 from __future__ import annotations
 
+import json
 import math
 import types
 from collections.abc import Mapping
+from functools import lru_cache
+from importlib import resources
 
 from ..codegen.c_printer import prepare
 from ..codegen.engine import Engine
@@ -42,18 +49,21 @@ from ..codegen.js_printer import (
     js_function,
     model_source,
     plain_names,
-    runtime_source,
     tables_source,
 )
+from ..codegen.js_printer import runtime_source as js_runtime_source
+from ..integrators.tableaux import dop853_js
 from ..equations import symbol_name
 from ..tabulated import Tabulated
 from .errors import VisualizationError
 
 __all__ = ["apply_values", "live_spec", "poses_source", "default_range", "LiveUnavailable"]
 
-#: Tolerances of the page's integrator (Dormand-Prince 5(4)), as integrate()'s defaults.
+#: Tolerances of the page's integrator, as integrate()'s defaults.
 RTOL = 1e-9
 ATOL = 1e-9
+#: The page's methods (codegen/dopri.js, dop853.js), as the C engine's.
+METHODS = ("DOP853", "RK45")
 
 
 class LiveUnavailable(Exception):
@@ -111,19 +121,22 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
     source : str
         :func:`~multibody.codegen.js_printer.model_source` of the system.
     spec : dict
-        ``{'parameters': [...], 'r': [...], 'rtol', 'atol'}``: one parameter
-        per constant then per state, ``{name, kind, index, value, min, max,
-        angle}``, ``kind`` ``'constant'`` (``index`` into ``p``) or
-        ``'state'`` (into ``x``); ``r`` the inputs given as numbers;
-        ``tables`` those given as :class:`~multibody.tabulated.Tabulated`
-        (its ``spec()`` and the ``slots`` of ``r`` it fills).
+        ``{'parameters': [...], 'r': [...], 'rtol', 'atol', 'method', 'x0'}``:
+        one parameter per constant then per state (the dependent states of a
+        constrained system excepted: the page solves them), ``{name, kind,
+        index, value, min, max, angle}``, ``kind`` ``'constant'`` (``index``
+        into ``p``) or ``'state'`` (into ``x``); ``r`` the inputs given as
+        numbers; ``tables`` those given as :class:`~multibody.tabulated.Tabulated`
+        (its ``spec()`` and the ``slots`` of ``r`` it fills); ``method`` the
+        Python run's (``'DOP853'`` or ``'RK45'``; DOP853 before any run);
+        ``x0`` the whole initial state.
 
     Raises
     ------
     LiveUnavailable
         If an input is a Python function that could not be traced, the
-        equations use a function JavaScript does not have, or the system has
-        constraints (the page does not solve them).
+        equations use a function JavaScript does not have, or a constraint
+        uses an input given as a table.
     VisualizationError
         For ``controls`` naming something that is neither a constant nor a
         state, or with a range that is not two increasing finite numbers.
@@ -131,13 +144,11 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
     # The inputs as the engines see them, and the equations with every constant
     # (the input expressions' gains and numbers too): what the page computes.
     plan, eom, p, x0 = system._start_plan()
+    dependent: set[int] = set()
     if eom.constrained:
-        # The browser's integrator steps the ODE only: a slider moving a state or
-        # a length would leave the constraints unsatisfied, with nothing to say so.
-        raise LiveUnavailable(
-            "the system has configuration or velocity constraints, which the page's "
-            "integrator does not solve (a slider would break them): it shows the Python "
-            "result")
+        # The page solves the dependent states from the constraints before each run, as
+        # integrate() does: they get no slider.
+        dependent = set(_partition(system).dependent)
     own = set(system.constants_symbols)
     parameters = []
     for j, symbol in enumerate(eom.constants):
@@ -150,6 +161,8 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
                            "symbol": symbol})
     angles = set(eom.angle_coordinates)
     for i, symbol in enumerate(eom.states):
+        if i in dependent:
+            continue
         value = float(x0[i])
         angle = symbol in angles
         lo, hi = default_range(value, "angle" if angle else "state")
@@ -201,10 +214,70 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
     try:
         flat, program = _plain_expressions(eom, plan.expressions)
         source = model_source(eom, flat, prepare(eom, flat, program))
+        if eom.constrained:
+            source += constraints_source(eom, plan, _partition(system))
     except JSPrintError as error:
         raise LiveUnavailable(f"the equations cannot run in the browser: {error}") from None
     return source, {"parameters": parameters, "r": [float(v) for v in plan.constant],
-                    "tables": tables, "rtol": RTOL, "atol": ATOL, "method": "RK45"}
+                    "tables": tables, "rtol": RTOL, "atol": ATOL, "method": _method(system),
+                    "x0": [float(v) for v in x0]}
+
+
+def _partition(system):
+    """The dependent states of a constrained system at its initial conditions (as
+    integrate() chooses them)."""
+    from ..analysis.compiled import constraint_solver
+    from ..analysis.points import state_at
+
+    return state_at(system, constraint_solver(system), {}, "the initial conditions").partition
+
+
+def _method(system) -> str:
+    """The method the page integrates with: the Python run's, if it was one the page has."""
+    results = system.__dict__.get("_results")
+    stats = getattr(results, "stats", None)
+    methods = getattr(stats, "methods", ()) or ()
+    return methods[0] if methods and methods[0] in METHODS else "DOP853"
+
+
+def constraints_source(eom, plan, partition) -> str:
+    """JavaScript of the constraints the page solves: ``model.constraints``.
+
+    ``constraintValues(t, x, p, r, out)`` gives ``[f_c; f_v]`` (the input
+    expressions substituted, as in the equations), ``constraintJacobian``
+    their derivatives with respect to the dependent coordinates (rows of
+    ``f_c``), then the dependent speeds (rows of ``f_v``), each block
+    row-major; ``codegen/simulate.js`` solves them.
+
+    Raises
+    ------
+    LiveUnavailable
+        If a constraint uses an input the page gives as a table of time.
+    """
+    plain = eom.plain_symbols
+    r = plain["r"]
+    rule = {r[slot]: eom.to_plain(expr) for slot, expr in plan.expressions.items()}
+    configuration = [eom.to_plain(e).xreplace(rule) for e in eom.configuration_constraints]
+    velocity = [eom.to_plain(e).xreplace(rule) for e in eom.velocity_constraints]
+    tabled = {r[slot] for c in plan.callbacks for slot in c.slots}
+    if any(e.free_symbols & tabled for e in configuration + velocity):
+        raise LiveUnavailable("a constraint uses an input given as a table or a function, "
+                              "which the page does not solve with: it shows the Python result")
+    x = plain["x"]
+    dq, du = list(partition.dependent_q), list(partition.dependent_u)
+    names = plain_names(eom)
+    values = configuration + velocity
+    jac = [e.diff(x[j]) for e in configuration for j in dq]
+    jac += [e.diff(x[j]) for e in velocity for j in du]
+    state_names = [symbol_name(s) for s in eom.states]
+    return "\n".join([
+        js_function("constraintValues", "t, x, p, r, out",
+                    [f"out[{i}]" for i in range(len(values))], values, names, "g"),
+        js_function("constraintJacobian", "t, x, p, r, out",
+                    [f"out[{i}]" for i in range(len(jac))], jac, names, "j"),
+        f"model.constraints = {{L: {len(configuration)}, M: {len(velocity)}, DQ: {dq}, "
+        f"DU: {du}, names: {json.dumps(state_names)}, values: constraintValues, "
+        "jacobian: constraintJacobian};", ""])
 
 
 def apply_values(system, values: Mapping[str, float]) -> None:
@@ -245,4 +318,24 @@ def apply_values(system, values: Mapping[str, float]) -> None:
                 f"{', '.join([*constants, *states])})")
 
 
-__all__ += ["JSPrintError", "js_function", "plain_names", "runtime_source", "tables_source"]
+@lru_cache(maxsize=1)
+def runtime_source() -> str:
+    """The page's static JavaScript: the linear solve and Dormand-Prince 5(4)
+    (``codegen/dopri.js``), DOP853 (its tables from
+    :func:`multibody.integrators.tableaux.dop853_js`, then ``codegen/dop853.js``),
+    and the runs on the main thread or in a Web Worker (``codegen/simulate.js``).
+
+    Examples
+    --------
+    >>> text = runtime_source()
+    >>> 'multibodyRuntime.Dop853 =' in text and 'serveWorker' in text
+    True
+    """
+    files = resources.files("multibody").joinpath("codegen")
+    return "\n".join([js_runtime_source(), dop853_js(),
+                      files.joinpath("dop853.js").read_text("utf-8"),
+                      files.joinpath("simulate.js").read_text("utf-8")])
+
+
+__all__ += ["JSPrintError", "js_function", "plain_names", "runtime_source", "tables_source",
+            "constraints_source"]

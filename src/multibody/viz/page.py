@@ -37,8 +37,10 @@ from .errors import VisualizationError
 __all__ = ["render", "iframe", "b64", "three_version"]
 
 # script-src is filled with the hashes of the page's own inline scripts (no 'unsafe-inline').
+# worker-src blob:: the live page's re-simulation runs in a Worker made from its own
+# generated script (a Blob), never from anything fetched.
 _CSP = ("default-src 'none'; script-src {scripts}; style-src 'unsafe-inline'; "
-        "img-src data: blob:")
+        "img-src data: blob:; worker-src blob:")
 
 # An inline script of the finished page: its attributes and its text, as the HTML parser
 # reads them (none of the inlined texts holds '</script' or '<!--', which render checks).

@@ -853,7 +853,6 @@ function makeLive(data, view) {
     return none;
   }
   const spec = data.live, model = code.dynamics;
-  const rhs = runtime.makeRhs(spec.tables.length ? multibodyTables.playing(model, spec.tables) : model);
   const degrees = 180 / Math.PI;
   const params = spec.parameters.map((q) => ({ ...q, default: q.value }));
   let generation = 0, startScheduled = false, lastSimulation = null, simulations = 0;
@@ -951,11 +950,64 @@ function makeLive(data, view) {
     if (!startScheduled) { startScheduled = true; setTimeout(start, 0); }
     return promise;
   }
+  // The runs go to a Web Worker made from this page's generated script (codegen/simulate.js
+  // says the protocol), so that the page stays responsive and keeps playing the motion it
+  // has; where a Worker cannot be made or loaded (some file:// or sandbox policies), they
+  // run here, in slices of 30 ms.
+  let worker = null, workerReady = false, engine = 'main thread', pending = null;
+  const mainThread = (why) => {
+    if (worker) worker.terminate();
+    worker = null; workerReady = false; engine = 'main thread';
+    if (why) console.info('multibody: re-simulating on the main thread: ' + why);
+    if (pending) { const job = pending.job; pending = null; runMain(job); }
+  };
+  if (!globalThis.multibodyNoWorker) {
+    try {
+      const script = $('mb-code').textContent +
+        '\nmultibodyRuntime.serveWorker(multibodyModel.dynamics);\n';
+      const url = URL.createObjectURL(new Blob([script], { type: 'text/javascript' }));
+      worker = new Worker(url);
+      engine = 'worker';
+      worker.onmessage = (event) => {
+        const msg = event.data;
+        if (msg.type === 'ready') { workerReady = true; URL.revokeObjectURL(url); return; }
+        if (!pending || msg.id !== pending.job.id) return;       // stale, or the warm-up's
+        const { job } = pending;
+        pending = null;
+        if (msg.type === 'error') {
+          complete(job, { status: 'failed', time: job.t0, steps: 0, rejected: 0, evaluations: 0,
+            message: `the re-simulation stopped with an error: ${msg.message}` }, null);
+          return;
+        }
+        complete(job, msg, runtime.DenseTrajectory.fromArrays(msg.trajectory));
+      };
+      worker.onerror = (event) => {
+        event.preventDefault();
+        const text = event.message || 'the Worker could not be loaded';
+        if (!workerReady) { mainThread(text); return; }             // never started: run here
+        if (pending) {
+          const { job } = pending;
+          pending = null;
+          complete(job, { status: 'failed', time: job.t0, steps: 0, rejected: 0, evaluations: 0,
+            message: `the re-simulation stopped with an error: ${text}` }, null);
+        }
+      };
+    } catch (error) {
+      worker = null; engine = 'main thread';
+      console.info('multibody: no Worker (' + error.message + '): re-simulating on the main thread');
+    }
+  }
+
+  function jobFor(g, pValues, x0) {
+    return { type: 'run', id: g, method: spec.method, t0: view.t0, tEnd: view.t1,
+      x0: Array.from(x0), p: Array.from(pValues), r: spec.r, tables: spec.tables,
+      rtol: spec.rtol, atol: spec.atol, timeLimit, began: performance.now(), pValues };
+  }
   function start() {
     startScheduled = false;
     const g = generation;
     const pValues = Float64Array.from(view.pDefault);
-    const x0 = new Float64Array(model.NX);
+    const x0 = Float64Array.from(spec.x0);
     params.forEach((q) => { if (q.kind === 'constant') pValues[q.index] = q.value; else x0[q.index] = q.value; });
     if (params.every((q) => q.value === q.default)) {
       clearFailure();
@@ -964,45 +1016,62 @@ function makeLive(data, view) {
       finish(g, { source: 'python', ok: true });
       return;
     }
-    const began = performance.now();
     simulations++;
-    rhs.setParameters(pValues, spec.r);
-    rhs.resetCount();
-    const integrator = new runtime.Dopri5(rhs, view.t0, view.t1, x0, { rtol: spec.rtol, atol: spec.atol });
+    const job = jobFor(g, pValues, x0);
+    if (worker) {
+      pending = { job };
+      const { pValues: _, began, ...message } = job;
+      worker.postMessage(message);
+      setTimeout(() => { if (pending && pending.job === job) setBadge('busy', 're-simulating ...'); }, 60);
+    } else runMain(job);
+  }
+  function runMain(job) {
+    const sim = runtime.startSimulation(model, job);
     let busy = false;
     const slice = () => {
-      if (g !== generation) return;              // stale: a newer computation runs instead
-      const status = integrator.advance(performance.now() + 30);
-      if (status === 'running') {
-        if (performance.now() - began > 1000 * timeLimit) {
-          integrator.fail(`it took more than ${timeLimit} s (the values may make the system stiff)`);
-        } else {
-          if (!busy) { busy = true; setBadge('busy', 're-simulating ...'); }
-          setTimeout(slice, 0);
-          return;
-        }
+      if (job.id !== generation) return;         // stale: a newer computation runs instead
+      let status;
+      try { status = runtime.stepSimulation(sim, 30); } catch (error) {
+        sim.run.status = 'failed'; sim.run.time = sim.run.t;
+        sim.run.message = `the re-simulation stopped with an error: ${error.message}`;
+        status = 'failed';
       }
-      if (integrator.status === 'failed') {
-        const text = `the simulation with these values failed at t = ${integrator.time.toPrecision(6)} s: ` +
-          `${integrator.message}. The motion shown is the last one that worked.`;
-        error.textContent = text; error.style.display = 'block';
-        setBadge('failed', 'simulation failed');
-        message.textContent = text;
-        finish(g, { source: 'failed', ok: false, message: text });
+      if (status === 'running') {
+        if (!busy) { busy = true; setBadge('busy', 're-simulating ...'); }
+        setTimeout(slice, 0);
         return;
       }
-      const integrated = performance.now();
-      clearFailure();
-      view.show(integrator.trajectory, 'browser', pValues);
-      const ms = performance.now() - began;
-      lastSimulation = { ms, integrateMs: integrated - began, steps: integrator.steps,
-        rejected: integrator.rejected, evaluations: rhs.evaluations() };
-      setBadge('browser', `browser result (${spec.method}, ${ms.toFixed(1)} ms)`);
-      message.textContent = `re-simulated ${view.t0}..${view.t1} s in the browser: ` +
-        `${integrator.steps} steps, rtol ${spec.rtol}, atol ${spec.atol}`;
-      finish(g, { source: 'browser', ok: true, ms });
+      const { run } = sim;
+      complete(job, { status: run.status, message: run.message, time: run.time, steps: run.steps,
+        rejected: run.rejected, evaluations: sim.rhs.evaluations(),
+        ms: performance.now() - sim.began }, run.trajectory);
     };
     slice();
+  }
+  // A run's end, from the Worker or from here: show it, or say in words what failed.
+  function complete(job, res, trajectory) {
+    const g = job.id;
+    if (g !== generation) { finish(g, { source: 'stale', ok: false }); return; }
+    if (res.status === 'failed') {
+      const at = Number.isFinite(res.time) ? ` at t = ${res.time.toPrecision(6)} s` : '';
+      const text = `the simulation with these values failed${at}: ` +
+        `${res.message}. The motion shown is the last one that worked.`;
+      error.textContent = text; error.style.display = 'block';
+      setBadge('failed', 'simulation failed');
+      message.textContent = text;
+      finish(g, { source: 'failed', ok: false, message: text });
+      return;
+    }
+    clearFailure();
+    view.show(trajectory, 'browser', job.pValues);
+    const ms = performance.now() - job.began;
+    lastSimulation = { ms, integrateMs: res.ms, steps: res.steps, rejected: res.rejected,
+      evaluations: res.evaluations, method: spec.method, engine };
+    setBadge('browser', `browser result (${spec.method}, ${ms.toFixed(1)} ms)`);
+    message.textContent = `re-simulated ${view.t0}..${view.t1} s in the browser` +
+      `${engine === 'worker' ? ' (in a Worker)' : ''}: ${res.steps} steps of ${spec.method}, ` +
+      `rtol ${spec.rtol}, atol ${spec.atol}`;
+    finish(g, { source: 'browser', ok: true, ms });
   }
   function pythonText() {
     const number = (v) => (Number.isInteger(v) ? v.toFixed(1) : String(v));
@@ -1025,15 +1094,20 @@ function makeLive(data, view) {
   setBadge('python', 'Python result');
   message.textContent = 'move a slider to re-simulate in the browser';
   // Once, soon after loading: the default values through the integrator and the poses,
-  // so that the JavaScript engine has optimised them before the first slider moves.
+  // so that the JavaScript engine has optimised them before the first slider moves (in the
+  // Worker too: there, only its integration).
   setTimeout(() => {
     if (generation !== 0) return;
-    rhs.setParameters(view.pDefault, spec.r);
-    const x0 = new Float64Array(model.NX);
-    params.forEach((q) => { if (q.kind === 'state') x0[q.index] = q.default; });
-    const warm = new runtime.Dopri5(rhs, view.t0, view.t1, x0, { rtol: spec.rtol, atol: spec.atol });
-    warm.advance(performance.now() + 500);
-    view.warm(warm.trajectory);
+    const job = jobFor(0, view.pDefault, spec.x0);
+    if (worker) {
+      const { pValues: _, began, ...m } = job;
+      worker.postMessage({ ...m, timeLimit: 0.5 });
+      view.warm(view.python);
+      return;
+    }
+    const sim = runtime.startSimulation(model, { ...job, timeLimit: 0.5 });
+    runtime.stepSimulation(sim, 500);
+    view.warm(sim.run.trajectory);
   }, 0);
   return {
     api: {
@@ -1048,6 +1122,8 @@ function makeLive(data, view) {
       get lastSimulation() { return lastSimulation; },
       get simulations() { return simulations; },      // re-simulations started
       get simulationTimeLimit() { return timeLimit; },
+      get engine() { return engine; },               // 'worker' or 'main thread'
+      get method() { return spec.method; },
       set simulationTimeLimit(seconds) { timeLimit = seconds; },
       pythonValues: pythonText,
     },

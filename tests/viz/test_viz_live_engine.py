@@ -1,0 +1,226 @@
+"""The live page's engine in Chromium: DOP853 and RK45 as the C engine's, in a Web Worker or
+on the main thread, constrained systems (the four-bar, the Whipple bicycle), failures in words.
+
+The truth is the C engine's ``integrate()`` of the same system with the slider's values,
+at the same tolerances: the page's dense output sampled at many times must equal it to
+1e-8 (the same algorithm; only ``Math.sin`` against libm in the last bits).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from multibody.viz import apply_values
+
+API = "multibodyViewer"
+
+
+def _open(browser, path, worker=True):
+    """The page at ``path``; ``worker=False`` makes it run without a Worker (the fallback)."""
+    page = browser.new_page(viewport={"width": 900, "height": 600})
+    errors: list = []
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    if not worker:
+        page.add_init_script("window.multibodyNoWorker = true;")
+    page.goto(path.as_uri())
+    page.wait_for_function(f"window.{API} !== undefined", timeout=20000)
+    return page, errors
+
+
+def _sampled(page, times):
+    return np.array(page.evaluate(f"(ts) => ts.map((t) => {API}.stateAt(t))", list(times)))
+
+
+def _c_result(system, values, times, method=None):
+    apply_values(system, values)
+    system.times = times
+    return system.integrate(**({"method": method} if method else {}))
+
+
+@pytest.fixture(scope="module")
+def seed_live(seed, tmp_path_factory):
+    path = tmp_path_factory.mktemp("engine") / "seed-live.html"
+    seed.scene.save_html(path, live=True, autoplay=False)
+    return path
+
+
+def _seed_system():
+    from multibody.models.multidof_holonomic import derive, multidof_holonomic
+
+    return multidof_holonomic(derive())
+
+
+@pytest.mark.parametrize("worker", [True, False], ids=["worker", "main-thread"])
+def test_seed_dop853_equals_the_c_engine(browser, seed_live, worker):
+    page, errors = _open(browser, seed_live, worker)
+    try:
+        assert page.evaluate(f"{API}.method") == "DOP853"
+        result = page.evaluate(f"{API}.setParameter('k', 80).then(() => "
+                               f"{API}.setParameter('q2', 0.2))")
+        assert result["source"] == "browser", result
+        assert page.evaluate(f"{API}.engine") == ("worker" if worker else "main thread")
+        assert page.evaluate(f"{API}.lastSimulation.method") == "DOP853"
+        system = _seed_system()
+        times = np.linspace(float(system.times[0]), float(system.times[-1]), 401)
+        expected = _c_result(system, {"k": 80.0, "q2": 0.2}, times)
+        assert system.results.stats.methods == ("DOP853",)
+        got = _sampled(page, times)
+        np.testing.assert_allclose(got, expected, rtol=0, atol=1e-8)
+        assert errors == []
+    finally:
+        page.close()
+
+
+def test_seed_rk45_when_the_python_run_was_rk45(browser, tmp_path):
+    from multibody.models.multidof_holonomic import derive, multidof_holonomic
+    from multibody.viz.seed_scene import scene
+
+    model = derive()
+    system = multidof_holonomic(model)
+    system.integrate(method="RK45")
+    path = tmp_path / "rk45.html"
+    scene(model, system).save_html(path, live=True, autoplay=False)
+    page, errors = _open(browser, path)
+    try:
+        assert page.evaluate(f"{API}.method") == "RK45"
+        assert page.evaluate(f"{API}.setParameter('c', 3.0)")["source"] == "browser"
+        times = np.linspace(float(system.times[0]), float(system.times[-1]), 301)
+        expected = _c_result(multidof_holonomic(model), {"c": 3.0}, times, "RK45")
+        np.testing.assert_allclose(_sampled(page, times), expected, rtol=0, atol=1e-8)
+        assert errors == []
+    finally:
+        page.close()
+
+
+def test_dop853_class_interface_and_on_step(browser):
+    """Dop853 alone: the closed form of an oscillator, and onStep's stop."""
+    from multibody.models import mass_spring_damper
+    from multibody.viz.live import live_spec, runtime_source
+
+    sys = mass_spring_damper()
+    source, _ = live_spec(sys, None)
+    page = browser.new_page()
+    try:
+        page.add_script_tag(content=runtime_source())
+        page.add_script_tag(content="var msd = (function () {\n" + source + "return model; })();")
+        got = page.evaluate("""() => {
+            const R = multibodyRuntime, rhs = R.makeRhs(msd);
+            rhs.setParameters([0.0, 4.0, 1.0], [0.0]);      // c, k, m: x'' = -4 x
+            const run = new R.Dop853(rhs, 0, 10, Float64Array.from([1, 0]), {rtol: 1e-11, atol: 1e-11});
+            const status = run.advance(Infinity);
+            const ts = Array.from({length: 97}, (_, i) => 0.0123 + i * 0.1);
+            const out = new Float64Array(2);
+            const calls = [];
+            const stopped = new R.Dop853(rhs, 0, 10, Float64Array.from([1, 0]), {rtol: 1e-9,
+              atol: 1e-9, onStep: (a, b) => { calls.push([a, b]); return b > 1; }});
+            const s2 = stopped.advance(Infinity);
+            const five = new R.Dopri5(rhs, 0, 10, Float64Array.from([1, 0]), {rtol: 1e-9,
+              atol: 1e-9, onStep: (a, b) => b > 2});
+            return {status, x: ts.map((t) => run.trajectory.stateAt(t, out)[0]), ts,
+                    s2, t2: stopped.t, calls, s5: five.advance(Infinity), t5: five.t,
+                    kind: run.trajectory.kind};
+        }""")
+        assert got["status"] == "done" and got["kind"] == "dop853"
+        np.testing.assert_allclose(got["x"], np.cos(2 * np.array(got["ts"])), atol=1e-9)
+        assert got["s2"] == "stopped" and got["t2"] > 1 and got["calls"][-1][1] == got["t2"]
+        assert all(a < b for a, b in got["calls"]) and got["calls"][0][0] == 0
+        assert got["s5"] == "stopped" and got["t5"] > 2
+    finally:
+        page.close()
+
+
+def test_a_blow_up_is_reported_in_words(browser, seed_live):
+    """A negative stiffness large enough to overflow: the page says what failed and when."""
+    page, errors = _open(browser, seed_live)
+    try:
+        result = page.evaluate(f"{API}.setParameter('k', -1e7)")
+        assert result["source"] == "failed"
+        text = page.inner_text("#mb-error")
+        assert page.is_visible("#mb-error")
+        assert "failed at t = " in text and "not finite" in text, text
+        t_fail = float(text.split("failed at t = ")[1].split(" s")[0])
+        assert 0 < t_fail < 10
+        assert page.inner_text("#mb-badge") == "simulation failed"
+        assert page.evaluate(f"{API}.source()") == "python"       # the last motion that worked
+        # and it recovers
+        assert page.evaluate(f"{API}.setParameter('k', 70)")["source"] == "browser"
+        assert not page.is_visible("#mb-error")
+        assert errors == []
+    finally:
+        page.close()
+
+
+def test_four_bar_re_simulates_with_its_dependent_states_solved(browser, tmp_path):
+    import sympy.physics.mechanics as me
+
+    from multibody.models import four_bar
+    from multibody.viz import Scene, VisualizationFrame
+    from multibody.viz.shapes import Sphere
+
+    sys = four_bar(duration=1.0)
+    N, O = sys.eom_method._inertial, me.Point("O")
+    O.set_vel(N, 0)
+    scene = Scene(N, O, VisualizationFrame("joint", N, O, Sphere(0.1)), system=sys)
+    data = scene.page_data(live=True)
+    assert data["live"]["available"] is True
+    names = [p["name"] for p in data["live"]["parameters"] if p["kind"] == "state"]
+    assert names == ["q1", "u1"]                  # q2, q3, u2, u3 are solved, no sliders
+    path = tmp_path / "four-bar.html"
+    scene.save_html(path, live=True, autoplay=False)
+    page, errors = _open(browser, path)
+    try:
+        value = float(sys.initial_conditions[sys.states[0]]) + 0.1
+        result = page.evaluate(f"{API}.setParameter('q1', {value}).then((r) => "
+                               f"{API}.setParameter('u1', 0.5))")
+        assert result["source"] == "browser", result
+        times = np.linspace(0.0, 1.0, 201)
+        fresh = four_bar(duration=1.0)
+        for s in fresh.states[1:3] + fresh.states[4:]:     # solved again, as in the page
+            fresh.initial_conditions.pop(s, None)
+        expected = _c_result(fresh, {"q1": value, "u1": 0.5}, times)
+        np.testing.assert_allclose(_sampled(page, times), expected, rtol=0, atol=1e-8)
+        assert errors == []
+    finally:
+        page.close()
+
+
+@pytest.fixture(scope="module")
+def bicycle_page(bicycle_model, tmp_path_factory):
+    from multibody.models.whipple_bicycle import scene, whipple_bicycle
+
+    system = whipple_bicycle(bicycle_model, speed=5.0, duration=3.0)
+    path = tmp_path_factory.mktemp("bicycle") / "bicycle.html"
+    scene(bicycle_model, system).save_html(path, live=True, autoplay=False)
+    return path
+
+
+@pytest.mark.parametrize("worker", [True, False], ids=["worker", "main-thread"])
+def test_whipple_bicycle_re_simulates_as_the_c_engine(browser, bicycle_model, bicycle_page,
+                                                      worker):
+    from multibody.models.whipple_bicycle import whipple_bicycle
+
+    page, errors = _open(browser, bicycle_page, worker)
+    try:
+        names = [p["name"] for p in page.evaluate(f"{API}.parameters")]
+        assert "q5" not in names                     # the pitch is solved
+        result = page.evaluate(f"{API}.setParameter('u4', 0.8).then(() => "
+                               f"{API}.setParameter('q4', 0.05))", )
+        assert result["source"] == "browser", result
+        system = whipple_bicycle(bicycle_model, speed=5.0, duration=3.0)
+        times = np.linspace(0.0, 3.0, 301)
+        expected = _c_result(system, {"u4": 0.8, "q4": 0.05}, times)
+        np.testing.assert_allclose(_sampled(page, times), expected, rtol=0, atol=1e-8)
+        assert errors == []
+    finally:
+        page.close()
+
+
+def test_no_chromium_needed_for_the_spec(seed):
+    """live_spec without a browser: the method and the whole initial state go to the page."""
+    from multibody.viz.live import live_spec
+
+    _, spec = live_spec(seed.system, None)
+    assert spec["method"] == "DOP853" and len(spec["x0"]) == 6
+
