@@ -73,22 +73,30 @@ def test_seed_dop853_equals_the_c_engine(browser, seed_live, worker):
         page.close()
 
 
-def test_seed_rk45_when_the_python_run_was_rk45(browser, tmp_path):
-    from multibody.models.multidof_holonomic import derive, multidof_holonomic
-    from multibody.viz.seed_scene import scene
-
-    model = derive()
-    system = multidof_holonomic(model)
-    system.integrate(method="RK45")
-    path = tmp_path / "rk45.html"
-    scene(model, system).save_html(path, live=True, autoplay=False)
-    page, errors = _open(browser, path)
+def test_seed_rk45_in_the_page_runtime_equals_the_c_rk45(browser, seed_live):
+    """The scene's Python run is integrate()'s default (DOP853), so the page integrates with
+    DOP853; RK45 stays in the runtime: a job with method 'RK45' equals the C RK45."""
+    page, errors = _open(browser, seed_live)
     try:
-        assert page.evaluate(f"{API}.method") == "RK45"
-        assert page.evaluate(f"{API}.setParameter('c', 3.0)")["source"] == "browser"
+        system = _seed_system()
         times = np.linspace(float(system.times[0]), float(system.times[-1]), 301)
-        expected = _c_result(multidof_holonomic(model), {"c": 3.0}, times, "RK45")
-        np.testing.assert_allclose(_sampled(page, times), expected, rtol=0, atol=1e-8)
+        spec = page.evaluate("JSON.parse(document.getElementById('mb-data').textContent).live")
+        got = page.evaluate("""([spec, times]) => {
+            const R = multibodyRuntime, data = JSON.parse(document.getElementById('mb-data').textContent);
+            const p = Float64Array.from(data.p);
+            const c = spec.parameters.find((q) => q.name === 'c');
+            p[c.index] = 3.0;
+            const sim = R.startSimulation(multibodyModel.dynamics, {id: 1, method: 'RK45',
+              t0: times[0], tEnd: times[times.length - 1], x0: spec.x0, p: Array.from(p),
+              r: spec.r, tables: spec.tables, rtol: spec.rtol, atol: spec.atol, timeLimit: 60});
+            const status = R.stepSimulation(sim, 1e9);
+            const out = new Float64Array(spec.x0.length);
+            return {status, kind: sim.run.trajectory.kind,
+                    x: times.map((t) => Array.from(sim.run.trajectory.stateAt(t, out)))};
+        }""", [spec, list(times)])
+        assert got["status"] == "done" and got["kind"] == "rk45"
+        expected = _c_result(system, {"c": 3.0}, times, "RK45")
+        np.testing.assert_allclose(got["x"], expected, rtol=0, atol=1e-8)
         assert errors == []
     finally:
         page.close()
@@ -132,21 +140,41 @@ def test_dop853_class_interface_and_on_step(browser):
 
 
 def test_a_blow_up_is_reported_in_words(browser, seed_live):
-    """A negative stiffness large enough to overflow: the page says what failed and when."""
+    """A large negative stiffness: the motion runs away and the steps shrink until the page,
+    as integrate(), gives up; it says what failed and when, as the C engine does."""
     page, errors = _open(browser, seed_live)
     try:
-        result = page.evaluate(f"{API}.setParameter('k', -1e7)")
+        result = page.evaluate(f"{API}.setParameter('k', -1e4)")
         assert result["source"] == "failed"
         text = page.inner_text("#mb-error")
         assert page.is_visible("#mb-error")
-        assert "failed at t = " in text and "not finite" in text, text
+        assert "failed at t = " in text and "more than 200000 steps were needed" in text, text
         t_fail = float(text.split("failed at t = ")[1].split(" s")[0])
-        assert 0 < t_fail < 10
+        system = _seed_system()
+        apply_values(system, {"k": -1e4})
+        with pytest.raises(Exception, match="more than 200000 steps") as failure:
+            system.integrate()
+        t_c = float(str(failure.value).split("failed at t = ")[1].split(":")[0])
+        # 200000 steps into a run-away motion, roundoff has moved the end a little
+        assert t_fail == pytest.approx(t_c, rel=0.05)
         assert page.inner_text("#mb-badge") == "simulation failed"
         assert page.evaluate(f"{API}.source()") == "python"       # the last motion that worked
         # and it recovers
         assert page.evaluate(f"{API}.setParameter('k', 70)")["source"] == "browser"
         assert not page.is_visible("#mb-error")
+        assert errors == []
+    finally:
+        page.close()
+
+
+def test_a_singular_mass_matrix_is_reported_at_the_start(browser, seed_live):
+    page, errors = _open(browser, seed_live, worker=False)
+    try:
+        results = page.evaluate(f"""Promise.all(['m_a', 'm_b', 'm_c', 'I_{{B_bo}}'].map(
+            (name) => {API}.setParameter(name, 0)))""")      # one run, with all four
+        assert results[-1]["source"] == "failed"
+        text = page.inner_text("#mb-error")
+        assert "failed at t = 0 s" in text.replace("0.00000", "0") and "singular" in text, text
         assert errors == []
     finally:
         page.close()
@@ -177,9 +205,10 @@ def test_four_bar_re_simulates_with_its_dependent_states_solved(browser, tmp_pat
         assert result["source"] == "browser", result
         times = np.linspace(0.0, 1.0, 201)
         fresh = four_bar(duration=1.0)
-        for s in fresh.states[1:3] + fresh.states[4:]:     # solved again, as in the page
-            fresh.initial_conditions.pop(s, None)
-        expected = _c_result(fresh, {"q1": value, "u1": 0.5}, times)
+        apply_values(fresh, {"q1": value, "u1": 0.5})
+        # the dependent states solved again from their old values, as the page does
+        fresh.initial_conditions = fresh.consistent_initial_conditions()
+        expected = _c_result(fresh, {}, times)
         np.testing.assert_allclose(_sampled(page, times), expected, rtol=0, atol=1e-8)
         assert errors == []
     finally:

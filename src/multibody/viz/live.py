@@ -52,6 +52,7 @@ from ..codegen.js_printer import (
     tables_source,
 )
 from ..codegen.js_printer import runtime_source as js_runtime_source
+from ..integrators.options import DEFAULT_MAX_STEPS
 from ..integrators.tableaux import dop853_js
 from ..equations import symbol_name
 from ..tabulated import Tabulated
@@ -129,7 +130,7 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
         numbers; ``tables`` those given as :class:`~multibody.tabulated.Tabulated`
         (its ``spec()`` and the ``slots`` of ``r`` it fills); ``method`` the
         Python run's (``'DOP853'`` or ``'RK45'``; DOP853 before any run);
-        ``x0`` the whole initial state.
+        ``maxSteps`` integrate()'s default; ``x0`` the whole initial state.
 
     Raises
     ------
@@ -220,6 +221,7 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
         raise LiveUnavailable(f"the equations cannot run in the browser: {error}") from None
     return source, {"parameters": parameters, "r": [float(v) for v in plan.constant],
                     "tables": tables, "rtol": RTOL, "atol": ATOL, "method": _method(system),
+                    "maxSteps": DEFAULT_MAX_STEPS,
                     "x0": [float(v) for v in x0]}
 
 

@@ -1001,7 +1001,8 @@ function makeLive(data, view) {
   function jobFor(g, pValues, x0) {
     return { type: 'run', id: g, method: spec.method, t0: view.t0, tEnd: view.t1,
       x0: Array.from(x0), p: Array.from(pValues), r: spec.r, tables: spec.tables,
-      rtol: spec.rtol, atol: spec.atol, timeLimit, began: performance.now(), pValues };
+      rtol: spec.rtol, atol: spec.atol, maxSteps: spec.maxSteps, timeLimit,
+      began: performance.now(), pValues };
   }
   function start() {
     startScheduled = false;
