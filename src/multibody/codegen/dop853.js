@@ -12,13 +12,37 @@
 // test of the C loop is not here: the page has no stiff method to switch to.
 //
 // Same interface as Dopri5 (see dopri.js): constructor(rhs, t0, tEnd, x0, options),
-// advance(deadline), .trajectory (a DenseTrajectory of kind 'dop853'), .t, .y, and
+// advance(deadline), .trajectory (a Dop853Trajectory), .t, .y, and
 // options.onStep(t0, t1).
 /* eslint-disable no-var */
 multibodyRuntime.Dop853 = (function () {
   'use strict';
   const T = multibodyDop853Tables, C = T.C;
   const { DenseTrajectory, EPS, TINY } = multibodyRuntime;
+
+  // The dense output of DOP853: per step y, F0 .. F6 (dopri.c dp8_dense_prepare).
+  class Dop853Trajectory extends DenseTrajectory {
+    constructor(n, t0, x0) { super(n, t0, x0, 8); this.kind = 'dop853'; }
+    stateAt(t, out) {                         // dopri.c dp8_dense_eval, the same nesting
+      const n = this.n, lo = this.find(t);
+      if (lo < 0) { out.set(this.x0); return out; }
+      const th = Math.min(1, (t - this.starts[lo]) / this.steps[lo]), th1 = 1 - th;
+      const d = this.data, base = lo * 8 * n;
+      for (let i = 0; i < n; i++) {
+        const b = base + n + i;
+        let v = d[b + 6 * n];
+        v = d[b + 5 * n] + th * v;
+        v = d[b + 4 * n] + th1 * v;
+        v = d[b + 3 * n] + th * v;
+        v = d[b + 2 * n] + th1 * v;
+        v = d[b + n] + th * v;
+        v = d[b] + th1 * v;
+        out[i] = d[base + i] + th * v;
+      }
+      return out;
+    }
+  }
+  multibodyRuntime.Dop853Trajectory = Dop853Trajectory;
 
   class Dop853 {
     constructor(rhs, t0, tEnd, x0, options) {
@@ -33,7 +57,7 @@ multibodyRuntime.Dop853 = (function () {
       this.a3 = new Float64Array(n); this.a5 = new Float64Array(n);
       this.k = []; for (let s = 0; s < 17; s++) this.k.push(new Float64Array(n));
       this.F = []; for (let r = 0; r < 7; r++) this.F.push(new Float64Array(n));
-      this.trajectory = new DenseTrajectory(n, t0, x0, 'dop853');
+      this.trajectory = new Dop853Trajectory(n, t0, x0);
       this.steps = 0; this.rejected = 0; this.status = 'running';
       this.errOld = 1e-4; this.lastRejected = false; this.lastNonfinite = false;
       if (n === 0 || !(tEnd > t0)) { this.status = 'done'; return; }

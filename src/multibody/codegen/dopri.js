@@ -146,24 +146,18 @@ var multibodyRuntime = (function () {
     69997945 / 29380423];
   const EPS = 2.220446049250313e-16, TINY = 2.2250738585072014e-308;
 
-  // Dense output of a run: per accepted step its start t, its h and `rows` vectors of its
-  // continuous extension, of one of two kinds:
-  //   'rk45'   y, dy, bs, r4, r5            (dopri.c dp5_dense_prepare, order 4)
-  //   'dop853' y, F0 .. F6                  (dopri.c dp8_dense_prepare, order 7)
-  // arrays() gives its contents as plain typed arrays (what a Worker posts back,
-  // transferable), DenseTrajectory.fromArrays() the trajectory again.
-  const ROWS = { rk45: 5, dop853: 8 };
+  // Dense output of a run: per accepted step its start t, its h and `rows` vectors: y, dy,
+  // bs, r4, r5 of the continuous extension (dopri.c dp5_dense_prepare; dop853.js has the
+  // 8 of DOP853's, and simulate.js copies a trajectory to another thread).
   class DenseTrajectory {
-    constructor(n, t0, x0, kind) {
-      this.kind = kind || 'rk45';
-      this.rows = ROWS[this.kind];
+    constructor(n, t0, x0, rows) {
+      this.kind = 'rk45'; this.rows = rows || 5;
       this.n = n; this.count = 0; this.t0 = t0; this.t1 = t0;
       this.x0 = Float64Array.from(x0);
       this.starts = new Float64Array(256); this.steps = new Float64Array(256);
       this.data = new Float64Array(256 * this.rows * n);
     }
-    // One step from t of size h: y then the rows' vectors, given one by one (y, dy, ...).
-    push(t, h, ...vectors) {
+    push(t, h, ...vectors) {                 // y, then the other rows' vectors
       const n = this.n, rows = this.rows;
       if (this.count === this.starts.length) {
         const grow = (a) => { const b = new Float64Array(Math.max(256, a.length * 2)); b.set(a); return b; };
@@ -174,64 +168,34 @@ var multibodyRuntime = (function () {
       for (let r = 0; r < rows; r++) this.data.set(vectors[r], base + r * n);
       this.t1 = t + h;
     }
-    // The state at time t (clamped to the span) into out.
-    stateAt(t, out) {
-      const n = this.n;
-      if (this.count === 0 || t <= this.t0) { out.set(this.x0); return out; }
+    // The step holding t (the last starting at or before it), -1 at or before t0.
+    find(t) {
+      if (this.count === 0 || t <= this.t0) return -1;
       let lo = 0, hi = this.count - 1;
-      while (lo < hi) {                      // the last step starting at or before t
+      while (lo < hi) {
         const mid = (lo + hi + 1) >> 1;
         if (this.starts[mid] <= t) lo = mid; else hi = mid - 1;
       }
+      return lo;
+    }
+    // The state at time t (clamped to the span) into out.
+    stateAt(t, out) {
+      const n = this.n, lo = this.find(t);
+      if (lo < 0) { out.set(this.x0); return out; }
       const h = this.steps[lo];
       const th = Math.min(1, (t - this.starts[lo]) / h), th1 = 1 - th;
-      const d = this.data, base = lo * this.rows * n;
-      if (this.rows === 5) {
-        for (let i = 0; i < n; i++) {
-          out[i] = d[base + i] + th * (d[base + n + i] + th1 * (d[base + 2 * n + i]
-            + th * (d[base + 3 * n + i] + th1 * d[base + 4 * n + i])));
-        }
-        return out;
-      }
-      for (let i = 0; i < n; i++) {          // dopri.c dp8_dense_eval, the same nesting
-        const b = base + n + i;
-        let v = d[b + 6 * n];
-        v = d[b + 5 * n] + th * v;
-        v = d[b + 4 * n] + th1 * v;
-        v = d[b + 3 * n] + th * v;
-        v = d[b + 2 * n] + th1 * v;
-        v = d[b + n] + th * v;
-        v = d[b] + th1 * v;
-        out[i] = d[base + i] + th * v;
+      const d = this.data, base = lo * 5 * n;
+      for (let i = 0; i < n; i++) {
+        out[i] = d[base + i] + th * (d[base + n + i] + th1 * (d[base + 2 * n + i]
+          + th * (d[base + 3 * n + i] + th1 * d[base + 4 * n + i])));
       }
       return out;
     }
-    // {kind, n, count, t0, t1, x0, starts, steps, data}, trimmed copies (their buffers
-    // can be transferred).
-    arrays() {
-      const c = this.count;
-      return { kind: this.kind, n: this.n, count: c, t0: this.t0, t1: this.t1,
-        x0: Float64Array.from(this.x0), starts: this.starts.slice(0, c),
-        steps: this.steps.slice(0, c), data: this.data.slice(0, c * this.rows * this.n) };
-    }
-    static fromArrays(a) {
-      const d = new DenseTrajectory(a.n, a.t0, a.x0, a.kind);
-      d.count = a.count; d.t1 = a.t1;
-      d.starts = a.starts; d.steps = a.steps; d.data = a.data;
-      return d;
-    }
   }
 
-  // Every integrator class of this runtime (Dopri5 here, Dop853 in dop853.js) has one
-  // interface, which the page and an event driver use:
-  //   new Method(rhs, t0, tEnd, x0, options)   options: rtol, atol, maxStep, maxSteps, and
-  //       onStep(t0, t1): called after each accepted step (the state at t1 is .y, the step's
-  //       dense output is in .trajectory already); returning true ends the run there, with
-  //       status 'stopped' (the last step's too)
-  //   advance(deadline) -> status: takes steps until tEnd, a failure, a stop, or
-  //       performance.now() passes deadline; 'running', 'done', 'failed' (then .message and
-  //       .time say why and when) or 'stopped'
-  //   .t, .y (the state at .t), .trajectory (stateAt(t, out)), .steps, .rejected
+  // An integration from t0 to tEnd that can run in slices, with the interface of every
+  // integrator here (simulate.js says it): advance(deadline) -> 'running', 'done', 'failed'
+  // or 'stopped' (by options.onStep).
   class Dopri5 {
     constructor(rhs, t0, tEnd, x0, options) {
       const n = x0.length;

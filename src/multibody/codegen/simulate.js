@@ -13,16 +13,28 @@
 // tables, the model) and one line, `multibodyRuntime.serveWorker(multibodyModel.dynamics)`,
 // in a Blob (the page stays one file). Worker -> main first: {type: 'ready'} (an error
 // event before it means the Worker could not load: the page then runs the jobs itself).
-// Main -> Worker: a job. Worker -> main, once per job
-// that is still the latest when it ends (a newer job makes an older one stop between
-// slices):
+// Main -> Worker: a job. Worker -> main, once per job that is still the latest when it
+// ends (a newer job makes an older one stop between slices):
 //   {type: 'result', id, status: 'done' | 'failed' | 'stopped', message, time, steps,
-//    rejected, evaluations, ms, x0, trajectory: DenseTrajectory.arrays()}
-// with the trajectory's buffers transferred (DenseTrajectory.fromArrays on the main side);
+//    rejected, evaluations, ms, x0, trajectory: trajectoryArrays(...)}
+// with the trajectory's buffers transferred (trajectoryFrom on the main side);
 // or {type: 'error', id, message} for an exception. An event driver (another file of the
 // same script) can register a runner with multibodyRuntime.setRunner(make), where
-// make(rhs, model, job) returns an object with advance(deadline), fail(message), status,
-// message, time, steps, rejected and trajectory, as the integrators have.
+// make(rhs, model, job, x0) (x0 solved from the constraints) returns a run: an object with
+// advance(deadline), fail(message), status, message, time, steps, rejected and trajectory
+// (with .kind, .rows, .count, .starts, .steps, .data as DenseTrajectory's, to be posted
+// back), as the integrators have.
+//
+// Every integrator class of this runtime (Dopri5 in dopri.js, Dop853 in dop853.js) has one
+// interface, which the page and an event driver use:
+//   new Method(rhs, t0, tEnd, x0, options)   options: rtol, atol, maxStep, maxSteps, and
+//       onStep(t0, t1): called after each accepted step (the state at t1 is .y, the step's
+//       dense output is in .trajectory already); returning true ends the run there, with
+//       status 'stopped' (the last step's too)
+//   advance(deadline) -> status: takes steps until tEnd, a failure, a stop, or
+//       performance.now() passes deadline; 'running', 'done', 'failed' (then .message and
+//       .time say why and when) or 'stopped'
+//   .t, .y (the state at .t), .trajectory (stateAt(t, out)), .steps, .rejected
 /* eslint-disable no-var */
 (function (R) {
   'use strict';
@@ -127,10 +139,25 @@
     return x;
   }
 
+  // A trajectory as plain typed arrays, trimmed copies (their buffers can be transferred),
+  // and back.
+  function trajectoryArrays(d) {
+    const c = d.count;
+    return { kind: d.kind, n: d.n, count: c, t0: d.t0, t1: d.t1, x0: Float64Array.from(d.x0),
+      starts: d.starts.slice(0, c), steps: d.steps.slice(0, c),
+      data: d.data.slice(0, c * d.rows * d.n) };
+  }
+  function trajectoryFrom(a) {
+    const d = a.kind === 'dop853' ? new R.Dop853Trajectory(a.n, a.t0, a.x0)
+      : new R.DenseTrajectory(a.n, a.t0, a.x0);
+    Object.assign(d, { count: a.count, t1: a.t1, starts: a.starts, steps: a.steps, data: a.data });
+    return d;
+  }
+
   // A run that failed before its first step (the constraints could not be solved).
   function failedRun(n, t0, x0, message) {
     return { status: 'failed', message, time: t0, steps: 0, rejected: 0, t: t0, y: x0,
-      trajectory: new R.DenseTrajectory(n, t0, x0, 'rk45'),
+      trajectory: new R.DenseTrajectory(n, t0, x0),
       advance() { return 'failed'; }, fail() {} };
   }
 
@@ -184,7 +211,7 @@
     return { type: 'result', id: sim.job.id, status: run.status, message: run.message || '',
       time: run.time, steps: run.steps, rejected: run.rejected,
       evaluations: sim.rhs.evaluations(), ms: performance.now() - sim.began, x0: sim.x0,
-      trajectory: run.trajectory.arrays() };
+      trajectory: trajectoryArrays(run.trajectory) };
   }
 
   // In a Worker: run the jobs posted, the latest only, in slices of 50 ms.
@@ -211,6 +238,94 @@
     self.postMessage({ type: 'ready' });
   }
 
+  // The page's runs: in a Worker made from `script` (the page's generated script) if one can
+  // be made and loads, else on this thread in slices of 30 ms. run(job, latest) starts a
+  // job (a newer one makes the older stop; latest() is the newest id); options.done(job,
+  // res, trajectory) gets each one's end (res: status, message, time, steps, rejected,
+  // evaluations, ms in the integrator, wall ms), options.busy(job) is called if it takes
+  // more than a moment. warm(job): the default values through the JIT once (on this thread
+  // only without a Worker; it returns the trajectory then).
+  function makeSimulator(model, script, options) {
+    let worker = null, ready = false, pending = null;
+    const sim = { engine: 'main thread' };
+    const failed = (job, message) => ({ status: 'failed', time: job.t0, steps: 0, rejected: 0,
+      evaluations: 0, ms: 0, message: `the re-simulation stopped with an error: ${message}` });
+    const end = (job, res, trajectory) => {
+      res.wall = performance.now() - job.began;
+      options.done(job, res, trajectory);
+    };
+    function runHere(job, latest) {
+      const s = start(model, job);
+      let busy = false;
+      const slice = () => {
+        if (job.id !== latest()) return;        // stale: a newer job runs instead
+        let status;
+        try { status = step(s, 30); } catch (error) {
+          Object.assign(s.run, { status: 'failed', time: s.run.t,
+            message: `the re-simulation stopped with an error: ${error.message}` });
+          status = 'failed';
+        }
+        if (status === 'running') {
+          if (!busy) { busy = true; options.busy(job); }
+          setTimeout(slice, 0);
+          return;
+        }
+        const { run } = s;
+        end(job, { status: run.status, message: run.message, time: run.time, steps: run.steps,
+          rejected: run.rejected, evaluations: s.rhs.evaluations(), ms: performance.now() - s.began },
+        run.trajectory);
+      };
+      slice();
+    }
+    function hereFromNowOn(why) {
+      if (worker) worker.terminate();
+      worker = null; sim.engine = 'main thread';
+      console.info('multibody: re-simulating on the main thread: ' + why);
+      if (pending) { const { job, latest } = pending; pending = null; runHere(job, latest); }
+    }
+    if (!options.noWorker && typeof Worker !== 'undefined') {
+      try {
+        const url = URL.createObjectURL(new Blob([script +
+          '\nmultibodyRuntime.serveWorker(multibodyModel.dynamics);\n'], { type: 'text/javascript' }));
+        worker = new Worker(url);
+        sim.engine = 'worker';
+        worker.onmessage = (event) => {
+          const msg = event.data;
+          if (msg.type === 'ready') { ready = true; URL.revokeObjectURL(url); return; }
+          if (!pending || msg.id !== pending.job.id) return;     // stale, or the warm-up's
+          const { job } = pending;
+          pending = null;
+          if (msg.type === 'error') end(job, failed(job, msg.message), null);
+          else end(job, msg, trajectoryFrom(msg.trajectory));
+        };
+        worker.onerror = (event) => {
+          event.preventDefault();
+          const text = event.message || 'the Worker could not be loaded';
+          if (!ready) { hereFromNowOn(text); return; }            // never started: run here
+          if (pending) { const { job } = pending; pending = null; end(job, failed(job, text), null); }
+        };
+      } catch (error) {
+        worker = null; sim.engine = 'main thread';
+        console.info('multibody: no Worker (' + error.message + '): re-simulating on the main thread');
+      }
+    }
+    sim.run = (job, latest) => {
+      job.began = performance.now();
+      if (!worker) { runHere(job, latest); return; }
+      pending = { job, latest };
+      worker.postMessage(job);
+      setTimeout(() => { if (pending && pending.job === job) options.busy(job); }, 60);
+    };
+    sim.warm = (job) => {
+      if (worker) { worker.postMessage({ ...job, timeLimit: 0.5 }); return null; }
+      const s = start(model, { ...job, timeLimit: 0.5 });
+      step(s, 500);
+      return s.run.trajectory;
+    };
+    return sim;
+  }
+
   Object.assign(R, { solveConstraints, solveDense, setRunner, startSimulation: start,
-    stepSimulation: step, simulationResult: result, serveWorker });
+    stepSimulation: step, simulationResult: result, serveWorker, makeSimulator,
+    trajectoryArrays, trajectoryFrom });
 })(multibodyRuntime);

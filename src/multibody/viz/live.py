@@ -320,11 +320,12 @@ def apply_values(system, values: Mapping[str, float]) -> None:
                 f"{', '.join([*constants, *states])})")
 
 
-@lru_cache(maxsize=1)
-def runtime_source() -> str:
-    """The page's static JavaScript: the linear solve and Dormand-Prince 5(4)
-    (``codegen/dopri.js``), DOP853 (its tables from
-    :func:`multibody.integrators.tableaux.dop853_js`, then ``codegen/dop853.js``),
+@lru_cache(maxsize=2)
+def runtime_source(live: bool = True) -> str:
+    """The page's static JavaScript: the linear solve, Dormand-Prince 5(4) and the
+    splines (``codegen/dopri.js``, what every page draws with); for a page that
+    re-simulates (``live``) also DOP853 (its tables from
+    :func:`multibody.integrators.tableaux.dop853_js`, then ``codegen/dop853.js``)
     and the runs on the main thread or in a Web Worker (``codegen/simulate.js``).
 
     Examples
@@ -332,7 +333,11 @@ def runtime_source() -> str:
     >>> text = runtime_source()
     >>> 'multibodyRuntime.Dop853 =' in text and 'serveWorker' in text
     True
+    >>> 'serveWorker' in runtime_source(live=False)
+    False
     """
+    if not live:
+        return js_runtime_source()
     files = resources.files("multibody").joinpath("codegen")
     return "\n".join([js_runtime_source(), dop853_js(),
                       files.joinpath("dop853.js").read_text("utf-8"),

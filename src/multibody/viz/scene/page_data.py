@@ -150,7 +150,7 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
     # The tables' code only in the pages that play tables (every page carries the rest).
     tables = live_code.tables_source() if live_data and live_data.get("tables") else ""
     code = "\n".join([
-        live_code.runtime_source(), tables,
+        live_code.runtime_source(bool(live_data and live_data.get("available"))), tables,
         "var multibodyModel = (function () {\n'use strict';",
         poses, shape_args or "function shapeArgs(p, out) {}\n",
         dynamics or "const model = null;\n",

@@ -950,59 +950,16 @@ function makeLive(data, view) {
     if (!startScheduled) { startScheduled = true; setTimeout(start, 0); }
     return promise;
   }
-  // The runs go to a Web Worker made from this page's generated script (codegen/simulate.js
-  // says the protocol), so that the page stays responsive and keeps playing the motion it
-  // has; where a Worker cannot be made or loaded (some file:// or sandbox policies), they
-  // run here, in slices of 30 ms.
-  let worker = null, workerReady = false, engine = 'main thread', pending = null;
-  const mainThread = (why) => {
-    if (worker) worker.terminate();
-    worker = null; workerReady = false; engine = 'main thread';
-    if (why) console.info('multibody: re-simulating on the main thread: ' + why);
-    if (pending) { const job = pending.job; pending = null; runMain(job); }
-  };
-  if (!globalThis.multibodyNoWorker) {
-    try {
-      const script = $('mb-code').textContent +
-        '\nmultibodyRuntime.serveWorker(multibodyModel.dynamics);\n';
-      const url = URL.createObjectURL(new Blob([script], { type: 'text/javascript' }));
-      worker = new Worker(url);
-      engine = 'worker';
-      worker.onmessage = (event) => {
-        const msg = event.data;
-        if (msg.type === 'ready') { workerReady = true; URL.revokeObjectURL(url); return; }
-        if (!pending || msg.id !== pending.job.id) return;       // stale, or the warm-up's
-        const { job } = pending;
-        pending = null;
-        if (msg.type === 'error') {
-          complete(job, { status: 'failed', time: job.t0, steps: 0, rejected: 0, evaluations: 0,
-            message: `the re-simulation stopped with an error: ${msg.message}` }, null);
-          return;
-        }
-        complete(job, msg, runtime.DenseTrajectory.fromArrays(msg.trajectory));
-      };
-      worker.onerror = (event) => {
-        event.preventDefault();
-        const text = event.message || 'the Worker could not be loaded';
-        if (!workerReady) { mainThread(text); return; }             // never started: run here
-        if (pending) {
-          const { job } = pending;
-          pending = null;
-          complete(job, { status: 'failed', time: job.t0, steps: 0, rejected: 0, evaluations: 0,
-            message: `the re-simulation stopped with an error: ${text}` }, null);
-        }
-      };
-    } catch (error) {
-      worker = null; engine = 'main thread';
-      console.info('multibody: no Worker (' + error.message + '): re-simulating on the main thread');
-    }
-  }
-
+  // The runs: in a Web Worker made from this page's generated script, else here in slices
+  // (codegen/simulate.js makeSimulator).
+  const sims = runtime.makeSimulator(model, $('mb-code').textContent, {
+    noWorker: !!globalThis.multibodyNoWorker, done: complete,
+    busy: (job) => { if (job.id === generation) setBadge('busy', 're-simulating ...'); },
+  });
   function jobFor(g, pValues, x0) {
     return { type: 'run', id: g, method: spec.method, t0: view.t0, tEnd: view.t1,
       x0: Array.from(x0), p: Array.from(pValues), r: spec.r, tables: spec.tables,
-      rtol: spec.rtol, atol: spec.atol, maxSteps: spec.maxSteps, timeLimit,
-      began: performance.now(), pValues };
+      rtol: spec.rtol, atol: spec.atol, maxSteps: spec.maxSteps, timeLimit };
   }
   function start() {
     startScheduled = false;
@@ -1018,40 +975,11 @@ function makeLive(data, view) {
       return;
     }
     simulations++;
-    const job = jobFor(g, pValues, x0);
-    if (worker) {
-      pending = { job };
-      const { pValues: _, began, ...message } = job;
-      worker.postMessage(message);
-      setTimeout(() => { if (pending && pending.job === job) setBadge('busy', 're-simulating ...'); }, 60);
-    } else runMain(job);
-  }
-  function runMain(job) {
-    const sim = runtime.startSimulation(model, job);
-    let busy = false;
-    const slice = () => {
-      if (job.id !== generation) return;         // stale: a newer computation runs instead
-      let status;
-      try { status = runtime.stepSimulation(sim, 30); } catch (error) {
-        sim.run.status = 'failed'; sim.run.time = sim.run.t;
-        sim.run.message = `the re-simulation stopped with an error: ${error.message}`;
-        status = 'failed';
-      }
-      if (status === 'running') {
-        if (!busy) { busy = true; setBadge('busy', 're-simulating ...'); }
-        setTimeout(slice, 0);
-        return;
-      }
-      const { run } = sim;
-      complete(job, { status: run.status, message: run.message, time: run.time, steps: run.steps,
-        rejected: run.rejected, evaluations: sim.rhs.evaluations(),
-        ms: performance.now() - sim.began }, run.trajectory);
-    };
-    slice();
+    sims.run(jobFor(g, pValues, x0), () => generation);
   }
   // A run's end, from the Worker or from here: show it, or say in words what failed.
   function complete(job, res, trajectory) {
-    const g = job.id;
+    const g = job.id, engine = sims.engine;
     if (g !== generation) { finish(g, { source: 'stale', ok: false }); return; }
     if (res.status === 'failed') {
       const at = Number.isFinite(res.time) ? ` at t = ${res.time.toPrecision(6)} s` : '';
@@ -1064,8 +992,8 @@ function makeLive(data, view) {
       return;
     }
     clearFailure();
-    view.show(trajectory, 'browser', job.pValues);
-    const ms = performance.now() - job.began;
+    view.show(trajectory, 'browser', job.p);
+    const ms = res.wall;
     lastSimulation = { ms, integrateMs: res.ms, steps: res.steps, rejected: res.rejected,
       evaluations: res.evaluations, method: spec.method, engine };
     setBadge('browser', `browser result (${spec.method}, ${ms.toFixed(1)} ms)`);
@@ -1098,17 +1026,7 @@ function makeLive(data, view) {
   // so that the JavaScript engine has optimised them before the first slider moves (in the
   // Worker too: there, only its integration).
   setTimeout(() => {
-    if (generation !== 0) return;
-    const job = jobFor(0, view.pDefault, spec.x0);
-    if (worker) {
-      const { pValues: _, began, ...m } = job;
-      worker.postMessage({ ...m, timeLimit: 0.5 });
-      view.warm(view.python);
-      return;
-    }
-    const sim = runtime.startSimulation(model, { ...job, timeLimit: 0.5 });
-    runtime.stepSimulation(sim, 500);
-    view.warm(sim.run.trajectory);
+    if (generation === 0) view.warm(sims.warm(jobFor(0, view.pDefault, spec.x0)) || view.python);
   }, 0);
   return {
     api: {
@@ -1123,7 +1041,7 @@ function makeLive(data, view) {
       get lastSimulation() { return lastSimulation; },
       get simulations() { return simulations; },      // re-simulations started
       get simulationTimeLimit() { return timeLimit; },
-      get engine() { return engine; },               // 'worker' or 'main thread'
+      get engine() { return sims.engine; },          // 'worker' or 'main thread'
       get method() { return spec.method; },
       set simulationTimeLimit(seconds) { timeLimit = seconds; },
       pythonValues: pythonText,
