@@ -364,8 +364,9 @@ def test_live_options_are_checked(seed):
     assert sm.Symbol("k") in set(seed.system.constants_symbols)
 
 
-def test_a_constrained_system_is_shown_but_not_re_simulated():
-    """The page's integrator does not solve constraints: no sliders, a reason, the result."""
+def test_a_constrained_system_re_simulates_its_dependent_states_solved():
+    """The page solves the constraints (test_viz_live_engine runs it): no slider for the
+    dependent states, whose values the page starts Newton from."""
     import sympy.physics.mechanics as me
 
     from multibody.models import four_bar
@@ -376,7 +377,10 @@ def test_a_constrained_system_is_shown_but_not_re_simulated():
     N, O = sys.eom_method._inertial, me.Point("O")
     O.set_vel(N, 0)
     scene = Scene(N, O, VisualizationFrame("joint", N, O, Sphere(0.1)), system=sys)
-    with pytest.warns(RuntimeWarning, match="constraints"):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
         data = scene.page_data(live=True)
-    assert data["live"]["available"] is False and "constraints" in data["live"]["reason"]
+    assert data["live"]["available"] is True
+    assert [p["name"] for p in data["live"]["parameters"] if p["kind"] == "state"] == ["q1", "u1"]
+    assert len(data["live"]["x0"]) == 6 and "model.constraints = {L: 2, M: 2" in data["code"]
     assert data["times"]                          # the Python result, shown

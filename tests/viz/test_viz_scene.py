@@ -196,14 +196,15 @@ def test_trajectory_is_cached_until_the_system_changes(seed):
 
 def test_page_is_self_contained_and_small(seed):
     page = seed.scene.to_html(axes_arrow_length=1.0)
-    # three.js: only what the viewer uses (was 0.93 MB); 700,159 with the spline split at jumps
+    # three.js: only what the viewer uses (was 0.93 MB); 700,159 with the spline split at jumps,
+    # 700,527 with the integrators' onStep (DOP853 and the Worker are in live pages only)
     assert len(page) < 701_000
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", page, re.I)
     assert "<script src" not in page
     assert "Content-Security-Policy" in page and "default-src 'none'" in page
     scripts = re.findall(r"<script([^>]*)>(.*?)</script>", page, re.S)
-    assert [attrs for attrs, _ in scripts] == [' type="application/json" id="mb-data"', "", "",
-                                              ' type="module"']
+    assert [attrs for attrs, _ in scripts] == [' type="application/json" id="mb-data"', "",
+                                              ' id="mb-code"', ' type="module"']
     three, code = scripts[1][1], scripts[2][1]
     assert "var THREE=" in three and "OrbitControls" in three and "WebGLRenderer" in three
     assert "var multibodyRuntime" in code and "function poses(t, x, p, out)" in code
