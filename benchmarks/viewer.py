@@ -1,6 +1,7 @@
 """The live viewer page, measured in Chromium: re-simulation time, JS vs C, page size.
 
     PYTHONPATH=src .venv/bin/python benchmarks/viewer.py [--repeats 7] [--links 1 2 4 6 10]
+        [--engines DOP853/worker RK45/worker DOP853/main RK45/main] [--no-bicycle]
 
 For the seed (20 s, 500 outputs) and n-link pendulums on a cart (10 s, 1001
 outputs), it writes each live page, opens it in headless Chromium (Debian's,
@@ -9,12 +10,19 @@ seed's ``k``, the pendulum's ``g``). The time is the page's own
 ``multibodyViewer.lastSimulationMs``: from the start of the re-simulation to
 the new motion shown (integration over the whole span, the poses sampled for
 the trails and framing, the plot and one render); ``integrate`` is the
-integration alone. Reported: the first move after the page loaded, the best
-and the median of the others. ``JS - C`` is the largest difference of any
-state at the output times between the page and the C engine integrating the
-same values with the same method (RK45, rtol = atol = 1e-9), and against the
-C engine's default (DOP853 at 1e-9); ``C RK45`` is the C engine's
-integrate() time for the same run (best of 5).
+integration alone (in the Worker, when it runs there). Each case runs with
+each of ``--engines``: the method (the page's default is DOP853, as the C
+engine's; ``multibodyViewer.method = 'RK45'`` switches) and where it runs
+(``worker``: the page's Web Worker; ``main``: the main-thread fallback, in
+slices of 30 ms). Reported: the first move after the page loaded, the best
+and the median of the others, and ``pause ms``, the longest gap between two
+animation frames of the page while it re-simulated (what a user sees as a
+freeze). ``JS - C`` is the largest difference of any state at the output
+times between the page and the C engine integrating the same values with the
+same method (rtol = atol = 1e-9); ``C ms`` is the C engine's integrate()
+time for the same run and method (best of 5). The Whipple bicycle (14
+states, 5 s, constrained: the page solves its pitch and dependent rates)
+moves its initial roll rate ``u4``.
 """
 
 from __future__ import annotations
@@ -64,6 +72,26 @@ def pendulum_case(n: int):
             [9.0 + 0.05 * i for i in range(50)])
 
 
+def bicycle_case():
+    from multibody.models.whipple_bicycle import derive, scene, whipple_bicycle
+
+    model = derive()
+    system = whipple_bicycle(model, speed=5.0)
+    return ("Whipple bicycle (14 states, 5 s)", system, scene(model, system), "u4",
+            [0.55 + 0.01 * i for i in range(50)])
+
+
+_TIMED = """async ([name, value]) => {
+    let last = performance.now(), pause = 0, on = true;
+    const tick = (now) => { pause = Math.max(pause, now - last); last = now; if (on) requestAnimationFrame(tick); };
+    requestAnimationFrame(tick);
+    const result = await multibodyViewer.setParameter(name, value);
+    on = false;
+    pause = Math.max(pause, performance.now() - last);
+    return {result, pause, run: multibodyViewer.lastSimulation};
+}"""
+
+
 def c_reference(system, name, value, method):
     from multibody.viz import apply_values
 
@@ -81,7 +109,7 @@ def c_reference(system, name, value, method):
     return states, best
 
 
-def measure(browser, case, repeats, folder):
+def measure(browser, case, repeats, folder, engines):
     import chromium
 
     label, system, scene, parameter, values = case
@@ -90,48 +118,64 @@ def measure(browser, case, repeats, folder):
     build = time.perf_counter() - start
     path = folder / "page.html"
     path.write_text(page_text)
-    watched = chromium.open_page(browser, path.as_uri())
-    page = watched.page
-    page.wait_for_timeout(1500)          # after the page's warm-up
-    runs = []
-    for value in values[:repeats]:
-        result = page.evaluate(f"multibodyViewer.setParameter('{parameter}', {value})")
-        assert result["source"] == "browser", result
-        runs.append(page.evaluate("multibodyViewer.lastSimulation"))
-    value = values[repeats - 1]
-    times = system.times
-    js = np.array(page.evaluate("ts => ts.map(t => multibodyViewer.stateAt(t))",
-                                np.asarray(times).tolist()))
-    assert watched.console_errors == [], watched.console_errors
-    page.close()
-    c_rk45, c_seconds = c_reference(system, parameter, value, "RK45")
-    c_default, _ = c_reference(system, parameter, value, "auto")
-    others = [r["ms"] for r in runs[1:]]
-    return {
-        "model": label, "page KB": len(page_text.encode()) / 1024,
-        "page s": build,
-        "first ms": runs[0]["ms"], "best ms": min(others), "median ms": statistics.median(others),
-        "integrate ms": min(r["integrateMs"] for r in runs[1:]), "steps": runs[-1]["steps"],
-        "C RK45 ms": 1e3 * c_seconds,
-        "JS-C RK45": np.abs(js - c_rk45).max(), "JS-C default": np.abs(js - c_default).max(),
-    }
+    rows = []
+    for engine in engines:
+        method, where = engine.split("/")
+        page = browser.new_page(viewport={"width": 1000, "height": 700})
+        errors: list = []
+        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+        if where == "main":
+            page.add_init_script("window.multibodyNoWorker = true;")
+        page.goto(path.as_uri())
+        page.wait_for_function("window.multibodyViewer !== undefined", timeout=20000)
+        page.wait_for_timeout(1500)          # after the page's warm-up
+        page.evaluate(f"multibodyViewer.method = '{method}'")
+        assert page.evaluate("multibodyViewer.engine") == ("worker" if where == "worker"
+                                                           else "main thread")
+        runs, pauses = [], []
+        for value in values[:repeats]:
+            out = page.evaluate(_TIMED, [parameter, value])
+            assert out["result"]["source"] == "browser", out["result"]
+            runs.append(out["run"])
+            pauses.append(out["pause"])
+        value = values[repeats - 1]
+        js = np.array(page.evaluate("ts => ts.map(t => multibodyViewer.stateAt(t))",
+                                    np.asarray(system.times).tolist()))
+        assert errors == [], errors
+        page.close()
+        c_states, c_seconds = c_reference(system, parameter, value, method)
+        others = [r["ms"] for r in runs[1:]]
+        rows.append({
+            "model": label, "engine": engine, "page KB": len(page_text.encode()) / 1024,
+            "page s": build,
+            "first ms": runs[0]["ms"], "best ms": min(others),
+            "median ms": statistics.median(others),
+            "integrate ms": min(r["integrateMs"] for r in runs[1:]), "steps": runs[-1]["steps"],
+            "pause ms": statistics.median(pauses[1:]),
+            "C ms": 1e3 * c_seconds, "JS-C": np.abs(js - c_states).max(),
+        })
+    return rows
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=7)
     parser.add_argument("--links", type=int, nargs="*", default=[1, 2, 4, 6, 10])
+    parser.add_argument("--engines", nargs="*", default=["DOP853/worker", "RK45/worker",
+                                                         "DOP853/main", "RK45/main"])
+    parser.add_argument("--no-bicycle", action="store_true")
     args = parser.parse_args()
     import chromium
 
-    cases = [seed_case()] + [pendulum_case(n) for n in args.links]
+    cases = [seed_case()] + ([] if args.no_bicycle else [bicycle_case()])
+    cases += [pendulum_case(n) for n in args.links]
     rows = []
     with tempfile.TemporaryDirectory() as folder, chromium.launched() as browser:
         for case in cases:
-            rows.append(measure(browser, case, args.repeats, Path(folder)))
+            rows += measure(browser, case, args.repeats, Path(folder), args.engines)
             print(f"measured {rows[-1]['model']}", file=sys.stderr)
-    columns = ["model", "page KB", "page s", "first ms", "best ms", "median ms", "integrate ms",
-               "steps", "C RK45 ms", "JS-C RK45", "JS-C default"]
+    columns = ["model", "engine", "page KB", "page s", "first ms", "best ms", "median ms",
+               "integrate ms", "steps", "pause ms", "C ms", "JS-C"]
     print("| " + " | ".join(columns) + " |")
     print("|" + "---|" * len(columns))
     for row in rows:
@@ -140,7 +184,7 @@ def main() -> None:
             v = row[c]
             cells.append(v if isinstance(v, str) else (f"{v:.1e}" if c.startswith("JS-C")
                                                        else f"{v:.0f}" if c in ("steps", "page KB")
-                                                       else f"{v:.2f}" if c == "C RK45 ms"
+                                                       else f"{v:.2f}" if c == "C ms"
                                                        else f"{v:.1f}"))
         print("| " + " | ".join(cells) + " |")
 

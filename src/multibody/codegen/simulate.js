@@ -242,18 +242,15 @@
   // be made and loads, else on this thread in slices of 30 ms. run(job, latest) starts a
   // job (a newer one makes the older stop; latest() is the newest id); options.done(job,
   // res, trajectory) gets each one's end (res: status, message, time, steps, rejected,
-  // evaluations, ms in the integrator, wall ms), options.busy(job) is called if it takes
-  // more than a moment. warm(job): the default values through the JIT once (on this thread
-  // only without a Worker; it returns the trajectory then).
+  // evaluations, ms in the integrator; job.began is when run() had it), options.busy(job)
+  // is called if it takes more than a moment. warm(job): the default values through the
+  // JIT once (on this thread only without a Worker; it returns the trajectory then).
   function makeSimulator(model, script, options) {
     let worker = null, ready = false, pending = null;
     const sim = { engine: 'main thread' };
     const failed = (job, message) => ({ status: 'failed', time: job.t0, steps: 0, rejected: 0,
       evaluations: 0, ms: 0, message: `the re-simulation stopped with an error: ${message}` });
-    const end = (job, res, trajectory) => {
-      res.wall = performance.now() - job.began;
-      options.done(job, res, trajectory);
-    };
+    const end = (job, res, trajectory) => options.done(job, res, trajectory);
     function runHere(job, latest) {
       const s = start(model, job);
       let busy = false;

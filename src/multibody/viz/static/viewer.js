@@ -956,8 +956,9 @@ function makeLive(data, view) {
     noWorker: !!globalThis.multibodyNoWorker, done: complete,
     busy: (job) => { if (job.id === generation) setBadge('busy', 're-simulating ...'); },
   });
+  let method = spec.method;
   function jobFor(g, pValues, x0) {
-    return { type: 'run', id: g, method: spec.method, t0: view.t0, tEnd: view.t1,
+    return { type: 'run', id: g, method, t0: view.t0, tEnd: view.t1,
       x0: Array.from(x0), p: Array.from(pValues), r: spec.r, tables: spec.tables,
       rtol: spec.rtol, atol: spec.atol, maxSteps: spec.maxSteps, timeLimit };
   }
@@ -993,12 +994,12 @@ function makeLive(data, view) {
     }
     clearFailure();
     view.show(trajectory, 'browser', job.p);
-    const ms = res.wall;
+    const ms = performance.now() - job.began;      // to the new motion shown, as before
     lastSimulation = { ms, integrateMs: res.ms, steps: res.steps, rejected: res.rejected,
-      evaluations: res.evaluations, method: spec.method, engine };
-    setBadge('browser', `browser result (${spec.method}, ${ms.toFixed(1)} ms)`);
+      evaluations: res.evaluations, method: job.method, engine };
+    setBadge('browser', `browser result (${job.method}, ${ms.toFixed(1)} ms)`);
     message.textContent = `re-simulated ${view.t0}..${view.t1} s in the browser` +
-      `${engine === 'worker' ? ' (in a Worker)' : ''}: ${res.steps} steps of ${spec.method}, ` +
+      `${engine === 'worker' ? ' (in a Worker)' : ''}: ${res.steps} steps of ${job.method}, ` +
       `rtol ${spec.rtol}, atol ${spec.atol}`;
     finish(g, { source: 'browser', ok: true, ms });
   }
@@ -1042,7 +1043,12 @@ function makeLive(data, view) {
       get simulations() { return simulations; },      // re-simulations started
       get simulationTimeLimit() { return timeLimit; },
       get engine() { return sims.engine; },          // 'worker' or 'main thread'
-      get method() { return spec.method; },
+      // The method of the next re-simulation: the Python run's at first ('DOP853' or 'RK45').
+      get method() { return method; },
+      set method(name) {
+        if (name !== 'DOP853' && name !== 'RK45') throw new Error(`the page integrates with DOP853 or RK45, not ${name}`);
+        method = name;
+      },
       set simulationTimeLimit(seconds) { timeLimit = seconds; },
       pythonValues: pythonText,
     },
