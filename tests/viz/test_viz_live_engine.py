@@ -29,6 +29,15 @@ def _open(browser, path, worker=True):
     return page, errors
 
 
+def _until(page, condition, seconds):
+    """Poll ``condition`` (the page's policy forbids the eval of wait_for_function's)."""
+    for _ in range(int(seconds * 20)):
+        if page.evaluate(condition):
+            return
+        page.wait_for_timeout(50)
+    raise AssertionError(f"not within {seconds} s: {condition}")
+
+
 def _sampled(page, times):
     return np.array(page.evaluate(f"(ts) => ts.map((t) => {API}.stateAt(t))", list(times)))
 
@@ -162,6 +171,58 @@ def test_a_blow_up_is_reported_in_words(browser, seed_live):
         # and it recovers
         assert page.evaluate(f"{API}.setParameter('k', 70)")["source"] == "browser"
         assert not page.is_visible("#mb-error")
+        assert errors == []
+    finally:
+        page.close()
+
+
+@pytest.mark.parametrize("worker", [True, False], ids=["worker", "main-thread"])
+def test_the_old_motion_keeps_playing_while_a_long_run_computes(browser, seed_live, worker,
+                                                               tmp_path):
+    """A run of seconds (5 million steps before it gives up): meanwhile the page plays the
+    motion it has, and says it is re-simulating."""
+    text = seed_live.read_text()
+    assert text.count('"maxSteps":200000') == 1
+    path = tmp_path / "long.html"
+    path.write_text(text.replace('"maxSteps":200000', '"maxSteps":5000000'))
+    page, errors = _open(browser, path, worker)
+    try:
+        page.evaluate(f"""() => {{ {API}.simulationTimeLimit = 3; {API}.play();
+            {API}.setParameter('k', -1e4).then((r) => {{ window.outcome = r; }}); }}""")
+        _until(page, "document.getElementById('mb-badge').textContent === 're-simulating ...'", 5)
+        first = page.evaluate(f"{API}.time()")
+        page.wait_for_timeout(400)
+        assert page.evaluate("window.outcome === undefined")        # still computing
+        assert page.evaluate(f"{API}.time()") > first               # and still playing
+        assert page.evaluate(f"{API}.source()") == "python"
+        _until(page, "window.outcome !== undefined", 60)
+        assert page.evaluate("window.outcome.source") == "failed"
+        assert "it took more than 3 s" in page.inner_text("#mb-error")
+        assert errors == []
+    finally:
+        page.close()
+
+
+def test_an_exception_in_the_worker_is_shown(browser, seed_live):
+    """A job the Worker cannot start (here: a table of inputs on a page without the tables'
+    code, made so by wrapping postMessage) comes back as an error, shown in words."""
+    page = browser.new_page()
+    errors: list = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.add_init_script("""{
+        const post = Worker.prototype.postMessage;
+        Worker.prototype.postMessage = function (job, ...rest) {
+          return post.call(this, job && job.id > 0 ? { ...job, tables: [{}] } : job, ...rest);
+        };
+    }""")
+    try:
+        page.goto(seed_live.as_uri())
+        _until(page, f"window.{API} !== undefined", 20)
+        assert page.evaluate(f"{API}.engine") == "worker"
+        result = page.evaluate(f"{API}.setParameter('k', 80)")
+        assert result["source"] == "failed"
+        text = page.inner_text("#mb-error")
+        assert "the re-simulation stopped with an error: multibodyTables is not defined" in text
         assert errors == []
     finally:
         page.close()
