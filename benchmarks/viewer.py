@@ -83,7 +83,10 @@ def bicycle_case():
 
 _TIMED = """async ([name, value]) => {
     let last = performance.now(), pause = 0, on = true;
-    const tick = (now) => { pause = Math.max(pause, now - last); last = now; if (on) requestAnimationFrame(tick); };
+    const tick = (now) => {
+        pause = Math.max(pause, now - last); last = now;
+        if (on) requestAnimationFrame(tick);
+    };
     requestAnimationFrame(tick);
     const result = await multibodyViewer.setParameter(name, value);
     on = false;
@@ -110,8 +113,6 @@ def c_reference(system, name, value, method):
 
 
 def measure(browser, case, repeats, folder, engines):
-    import chromium
-
     label, system, scene, parameter, values = case
     start = time.perf_counter()
     page_text = scene.to_html(live=True, autoplay=False)

@@ -91,7 +91,8 @@ def test_seed_rk45_in_the_page_runtime_equals_the_c_rk45(browser, seed_live):
         times = np.linspace(float(system.times[0]), float(system.times[-1]), 301)
         spec = page.evaluate("JSON.parse(document.getElementById('mb-data').textContent).live")
         got = page.evaluate("""([spec, times]) => {
-            const R = multibodyRuntime, data = JSON.parse(document.getElementById('mb-data').textContent);
+            const R = multibodyRuntime;
+            const data = JSON.parse(document.getElementById('mb-data').textContent);
             const p = Float64Array.from(data.p);
             const c = spec.parameters.find((q) => q.name === 'c');
             p[c.index] = 3.0;
@@ -125,7 +126,8 @@ def test_dop853_class_interface_and_on_step(browser):
         got = page.evaluate("""() => {
             const R = multibodyRuntime, rhs = R.makeRhs(msd);
             rhs.setParameters([0.0, 4.0, 1.0], [0.0]);      // c, k, m: x'' = -4 x
-            const run = new R.Dop853(rhs, 0, 10, Float64Array.from([1, 0]), {rtol: 1e-11, atol: 1e-11});
+            const run = new R.Dop853(rhs, 0, 10, Float64Array.from([1, 0]),
+                                     {rtol: 1e-11, atol: 1e-11});
             const status = run.advance(Infinity);
             const ts = Array.from({length: 97}, (_, i) => 0.0123 + i * 0.1);
             const out = new Float64Array(2);

@@ -125,14 +125,14 @@ def dop853_js() -> str:
     Examples
     --------
     >>> text = dop853_js()
-    >>> text.startswith("var multibodyDop853Tables") and "stage: [null," in text
+    >>> "var multibodyDop853Tables = {" in text and "stage: [null," in text
     True
     """
     stages = ",\n  ".join(_js_function(k.A[r][:r], "y[i] + h * S") for r in range(1, len(k.A)))
     d = ",\n  ".join(_js_function(row, "S") for row in k.D)
     return "".join([
-        "// Dormand-Prince 8(5,3): published coefficients (values via SciPy's table), the\n"
-        "// stage sums as in the C loop (multibody.integrators.tableaux.dop853_js).\n",
+        ("// Dormand-Prince 8(5,3): published coefficients (values via SciPy's table), the\n"
+         "// stage sums as in the C loop (multibody.integrators.tableaux.dop853_js).\n"),
         "var multibodyDop853Tables = {\n",
         f"  C: [{', '.join(repr(float(v)) for v in k.C)}],\n",
         f"  stage: [null,\n  {stages}],\n",

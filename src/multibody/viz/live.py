@@ -52,9 +52,9 @@ from ..codegen.js_printer import (
     tables_source,
 )
 from ..codegen.js_printer import runtime_source as js_runtime_source
+from ..equations import symbol_name
 from ..integrators.options import DEFAULT_MAX_STEPS
 from ..integrators.tableaux import dop853_js
-from ..equations import symbol_name
 from ..tabulated import Tabulated
 from .errors import VisualizationError
 
@@ -277,9 +277,9 @@ def constraints_source(eom, plan, partition) -> str:
                     [f"out[{i}]" for i in range(len(values))], values, names, "g"),
         js_function("constraintJacobian", "t, x, p, r, out",
                     [f"out[{i}]" for i in range(len(jac))], jac, names, "j"),
-        f"model.constraints = {{L: {len(configuration)}, M: {len(velocity)}, DQ: {dq}, "
-        f"DU: {du}, names: {json.dumps(state_names)}, values: constraintValues, "
-        "jacobian: constraintJacobian};", ""])
+        (f"model.constraints = {{L: {len(configuration)}, M: {len(velocity)}, DQ: {dq}, "
+         f"DU: {du}, names: {json.dumps(state_names)}, values: constraintValues, "
+         "jacobian: constraintJacobian};"), ""])
 
 
 def apply_values(system, values: Mapping[str, float]) -> None:
