@@ -12,7 +12,9 @@ and, for any list of expressions (the scene's transforms), :func:`js_function`.
 The linear solve (Cholesky, else LU with partial pivoting, as ``solve.c``) and
 the Dormand-Prince 5(4) integrator with its dense output (as method 0 of
 ``integrators/dopri.c``) are the static ``dopri.js`` (:func:`runtime_source`);
-the inputs given as tables of time, ``tables.js`` (:func:`tables_source`).
+the inputs given as tables of time, ``tables.js`` (:func:`tables_source`). A
+live page adds DOP853 (``dop853.js``) and its runs on the main thread or in a
+Web Worker (``simulate.js``): :func:`multibody.viz.live.runtime_source`.
 
 Everything is plain ES2017 with no imports, meant to be inlined in a
 ``<script>`` element: generated code loaded through ``eval`` runs several

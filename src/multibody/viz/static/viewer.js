@@ -7,7 +7,8 @@
 //                                        cameras' too, lights' and trail points' positions
 //   multibodyModel.dynamics              (live pages) the equations of motion
 //   multibodyRuntime                     the linear solve, the Dormand-Prince 5(4)
-//                                        integrator with dense output, a cubic spline
+//                                        integrator with dense output, a cubic spline;
+//                                        (live pages) DOP853, the runs in a Worker
 // The state at time t comes from a not-a-knot cubic spline through the Python
 // result, or from the integrator's dense output after a re-simulation, and the
 // poses are computed from it: the pose at t is the physics' at t, not the last
