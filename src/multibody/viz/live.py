@@ -145,11 +145,10 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
     # The inputs as the engines see them, and the equations with every constant
     # (the input expressions' gains and numbers too): what the page computes.
     plan, eom, p, x0 = system._start_plan()
-    dependent: set[int] = set()
-    if eom.constrained:
-        # The page solves the dependent states from the constraints before each run, as
-        # integrate() does: they get no slider.
-        dependent = set(_partition(system).dependent)
+    partition = _partition(system) if eom.constrained else None
+    # The page solves the dependent states from the constraints before each run, as
+    # integrate() does: they get no slider.
+    dependent = set(partition.dependent) if partition is not None else set()
     own = set(system.constants_symbols)
     parameters = []
     for j, symbol in enumerate(eom.constants):
@@ -215,8 +214,8 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
     try:
         flat, program = _plain_expressions(eom, plan.expressions)
         source = model_source(eom, flat, prepare(eom, flat, program))
-        if eom.constrained:
-            source += constraints_source(eom, plan, _partition(system))
+        if partition is not None:
+            source += constraints_source(eom, plan, partition)
     except JSPrintError as error:
         raise LiveUnavailable(f"the equations cannot run in the browser: {error}") from None
     return source, {"parameters": parameters, "r": [float(v) for v in plan.constant],
