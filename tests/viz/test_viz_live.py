@@ -283,7 +283,11 @@ def test_live_in_an_iframe_srcdoc_offline(browser, seed, tmp_path):
     try:
         result = watched.frame.evaluate(f"{API}.setParameter('k', 80)")
         assert result["source"] == "browser"
-        assert watched.console_errors == []
+        # The host's policy forbids Workers (the srcdoc frame inherits it): Chromium says so
+        # once, and the page re-simulates on its main thread instead.
+        assert watched.frame.evaluate(f"{API}.engine") == "main thread"
+        assert [e for e in watched.console_errors
+                if not ("Creating a worker from 'blob:" in e and "Content Security" in e)] == []
         assert [u for u in watched.requests if not u.startswith(("data:", "blob:"))] \
             == [path.as_uri()]
     finally:
@@ -360,8 +364,9 @@ def test_live_options_are_checked(seed):
     assert sm.Symbol("k") in set(seed.system.constants_symbols)
 
 
-def test_a_constrained_system_is_shown_but_not_re_simulated():
-    """The page's integrator does not solve constraints: no sliders, a reason, the result."""
+def test_a_constrained_system_re_simulates_its_dependent_states_solved():
+    """The page solves the constraints (test_viz_live_engine runs it): no slider for the
+    dependent states, whose values the page starts Newton from."""
     import sympy.physics.mechanics as me
 
     from multibody.models import four_bar
@@ -372,7 +377,10 @@ def test_a_constrained_system_is_shown_but_not_re_simulated():
     N, O = sys.eom_method._inertial, me.Point("O")
     O.set_vel(N, 0)
     scene = Scene(N, O, VisualizationFrame("joint", N, O, Sphere(0.1)), system=sys)
-    with pytest.warns(RuntimeWarning, match="constraints"):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
         data = scene.page_data(live=True)
-    assert data["live"]["available"] is False and "constraints" in data["live"]["reason"]
+    assert data["live"]["available"] is True
+    assert [p["name"] for p in data["live"]["parameters"] if p["kind"] == "state"] == ["q1", "u1"]
+    assert len(data["live"]["x0"]) == 6 and "model.constraints = {L: 2, M: 2" in data["code"]
     assert data["times"]                          # the Python result, shown

@@ -146,36 +146,42 @@ var multibodyRuntime = (function () {
     69997945 / 29380423];
   const EPS = 2.220446049250313e-16, TINY = 2.2250738585072014e-308;
 
-  // Dense output of a run: per accepted step its start t, its h and the 5 vectors
-  // y, dy, bs, r4, r5 of the continuous extension (dopri.c dp5_dense_prepare).
+  // Dense output of a run: per accepted step its start t, its h and `rows` vectors: y, dy,
+  // bs, r4, r5 of the continuous extension (dopri.c dp5_dense_prepare; dop853.js has the
+  // 8 of DOP853's, and simulate.js copies a trajectory to another thread).
   class DenseTrajectory {
-    constructor(n, t0, x0) {
+    constructor(n, t0, x0, rows) {
+      this.kind = 'rk45'; this.rows = rows || 5;
       this.n = n; this.count = 0; this.t0 = t0; this.t1 = t0;
       this.x0 = Float64Array.from(x0);
       this.starts = new Float64Array(256); this.steps = new Float64Array(256);
-      this.data = new Float64Array(256 * 5 * n);
+      this.data = new Float64Array(256 * this.rows * n);
     }
-    push(t, h, y, dy, bs, r4, r5) {
-      const n = this.n;
+    push(t, h, ...vectors) {                 // y, then the other rows' vectors
+      const n = this.n, rows = this.rows;
       if (this.count === this.starts.length) {
-        const grow = (a) => { const b = new Float64Array(a.length * 2); b.set(a); return b; };
+        const grow = (a) => { const b = new Float64Array(Math.max(256, a.length * 2)); b.set(a); return b; };
         this.starts = grow(this.starts); this.steps = grow(this.steps); this.data = grow(this.data);
       }
-      const i = this.count++, base = i * 5 * n;
+      const i = this.count++, base = i * rows * n;
       this.starts[i] = t; this.steps[i] = h;
-      this.data.set(y, base); this.data.set(dy, base + n); this.data.set(bs, base + 2 * n);
-      this.data.set(r4, base + 3 * n); this.data.set(r5, base + 4 * n);
+      for (let r = 0; r < rows; r++) this.data.set(vectors[r], base + r * n);
       this.t1 = t + h;
     }
-    // The state at time t (clamped to the span) into out.
-    stateAt(t, out) {
-      const n = this.n;
-      if (this.count === 0 || t <= this.t0) { out.set(this.x0); return out; }
+    // The step holding t (the last starting at or before it), -1 at or before t0.
+    find(t) {
+      if (this.count === 0 || t <= this.t0) return -1;
       let lo = 0, hi = this.count - 1;
-      while (lo < hi) {                      // the last step starting at or before t
+      while (lo < hi) {
         const mid = (lo + hi + 1) >> 1;
         if (this.starts[mid] <= t) lo = mid; else hi = mid - 1;
       }
+      return lo;
+    }
+    // The state at time t (clamped to the span) into out.
+    stateAt(t, out) {
+      const n = this.n, lo = this.find(t);
+      if (lo < 0) { out.set(this.x0); return out; }
       const h = this.steps[lo];
       const th = Math.min(1, (t - this.starts[lo]) / h), th1 = 1 - th;
       const d = this.data, base = lo * 5 * n;
@@ -187,9 +193,9 @@ var multibodyRuntime = (function () {
     }
   }
 
-  // An integration from t0 to tEnd that can run in slices: advance(deadline) takes steps
-  // until tEnd, a failure or performance.now() passes deadline. status: 'running', 'done'
-  // or 'failed' (then message and time say why and when).
+  // An integration from t0 to tEnd that can run in slices, with the interface of every
+  // integrator here (simulate.js says it): advance(deadline) -> 'running', 'done', 'failed'
+  // or 'stopped' (by options.onStep).
   class Dopri5 {
     constructor(rhs, t0, tEnd, x0, options) {
       const n = x0.length;
@@ -197,6 +203,7 @@ var multibodyRuntime = (function () {
       this.rtol = options.rtol; this.atol = options.atol;
       this.maxStep = options.maxStep || Infinity;
       this.maxSteps = options.maxSteps || 5e6;
+      this.onStep = options.onStep || null;
       this.y = Float64Array.from(x0); this.y1 = new Float64Array(n);
       this.ytmp = new Float64Array(n);
       this.k = []; for (let s = 0; s < 7; s++) this.k.push(new Float64Array(n));
@@ -315,6 +322,7 @@ var multibodyRuntime = (function () {
         this.lastRejected = false;
         this.lastNonfinite = false;
         if (last) this.status = 'done';
+        if (this.onStep && this.onStep(t, this.t) === true) this.status = 'stopped';
       }
       return this.status;
     }
@@ -402,5 +410,5 @@ var multibodyRuntime = (function () {
     }
   }
 
-  return { makeRhs, Dopri5, DenseTrajectory, SplineTrajectory };
+  return { makeRhs, Dopri5, DenseTrajectory, SplineTrajectory, EPS, TINY };
 })();

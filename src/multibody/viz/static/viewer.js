@@ -7,7 +7,8 @@
 //                                        cameras' too, lights' and trail points' positions
 //   multibodyModel.dynamics              (live pages) the equations of motion
 //   multibodyRuntime                     the linear solve, the Dormand-Prince 5(4)
-//                                        integrator with dense output, a cubic spline
+//                                        integrator with dense output, a cubic spline;
+//                                        (live pages) DOP853, the runs in a Worker
 // The state at time t comes from a not-a-knot cubic spline through the Python
 // result, or from the integrator's dense output after a re-simulation, and the
 // poses are computed from it: the pose at t is the physics' at t, not the last
@@ -853,7 +854,6 @@ function makeLive(data, view) {
     return none;
   }
   const spec = data.live, model = code.dynamics;
-  const rhs = runtime.makeRhs(spec.tables.length ? multibodyTables.playing(model, spec.tables) : model);
   const degrees = 180 / Math.PI;
   const params = spec.parameters.map((q) => ({ ...q, default: q.value }));
   let generation = 0, startScheduled = false, lastSimulation = null, simulations = 0;
@@ -951,11 +951,23 @@ function makeLive(data, view) {
     if (!startScheduled) { startScheduled = true; setTimeout(start, 0); }
     return promise;
   }
+  // The runs: in a Web Worker made from this page's generated script, else here in slices
+  // (codegen/simulate.js makeSimulator).
+  const sims = runtime.makeSimulator(model, $('mb-code').textContent, {
+    noWorker: !!globalThis.multibodyNoWorker, done: complete,
+    busy: (job) => { if (job.id === generation) setBadge('busy', 're-simulating ...'); },
+  });
+  let method = spec.method;
+  function jobFor(g, pValues, x0) {
+    return { type: 'run', id: g, method, t0: view.t0, tEnd: view.t1,
+      x0: Array.from(x0), p: Array.from(pValues), r: spec.r, tables: spec.tables,
+      rtol: spec.rtol, atol: spec.atol, maxSteps: spec.maxSteps, timeLimit };
+  }
   function start() {
     startScheduled = false;
     const g = generation;
     const pValues = Float64Array.from(view.pDefault);
-    const x0 = new Float64Array(model.NX);
+    const x0 = Float64Array.from(spec.x0);
     params.forEach((q) => { if (q.kind === 'constant') pValues[q.index] = q.value; else x0[q.index] = q.value; });
     if (params.every((q) => q.value === q.default)) {
       clearFailure();
@@ -964,45 +976,33 @@ function makeLive(data, view) {
       finish(g, { source: 'python', ok: true });
       return;
     }
-    const began = performance.now();
     simulations++;
-    rhs.setParameters(pValues, spec.r);
-    rhs.resetCount();
-    const integrator = new runtime.Dopri5(rhs, view.t0, view.t1, x0, { rtol: spec.rtol, atol: spec.atol });
-    let busy = false;
-    const slice = () => {
-      if (g !== generation) return;              // stale: a newer computation runs instead
-      const status = integrator.advance(performance.now() + 30);
-      if (status === 'running') {
-        if (performance.now() - began > 1000 * timeLimit) {
-          integrator.fail(`it took more than ${timeLimit} s (the values may make the system stiff)`);
-        } else {
-          if (!busy) { busy = true; setBadge('busy', 're-simulating ...'); }
-          setTimeout(slice, 0);
-          return;
-        }
-      }
-      if (integrator.status === 'failed') {
-        const text = `the simulation with these values failed at t = ${integrator.time.toPrecision(6)} s: ` +
-          `${integrator.message}. The motion shown is the last one that worked.`;
-        error.textContent = text; error.style.display = 'block';
-        setBadge('failed', 'simulation failed');
-        message.textContent = text;
-        finish(g, { source: 'failed', ok: false, message: text });
-        return;
-      }
-      const integrated = performance.now();
-      clearFailure();
-      view.show(integrator.trajectory, 'browser', pValues);
-      const ms = performance.now() - began;
-      lastSimulation = { ms, integrateMs: integrated - began, steps: integrator.steps,
-        rejected: integrator.rejected, evaluations: rhs.evaluations() };
-      setBadge('browser', `browser result (${spec.method}, ${ms.toFixed(1)} ms)`);
-      message.textContent = `re-simulated ${view.t0}..${view.t1} s in the browser: ` +
-        `${integrator.steps} steps, rtol ${spec.rtol}, atol ${spec.atol}`;
-      finish(g, { source: 'browser', ok: true, ms });
-    };
-    slice();
+    sims.run(jobFor(g, pValues, x0), () => generation);
+  }
+  // A run's end, from the Worker or from here: show it, or say in words what failed.
+  function complete(job, res, trajectory) {
+    const g = job.id, engine = sims.engine;
+    if (g !== generation) { finish(g, { source: 'stale', ok: false }); return; }
+    if (res.status === 'failed') {
+      const at = Number.isFinite(res.time) ? ` at t = ${res.time.toPrecision(6)} s` : '';
+      const text = `the simulation with these values failed${at}: ` +
+        `${res.message}. The motion shown is the last one that worked.`;
+      error.textContent = text; error.style.display = 'block';
+      setBadge('failed', 'simulation failed');
+      message.textContent = text;
+      finish(g, { source: 'failed', ok: false, message: text });
+      return;
+    }
+    clearFailure();
+    view.show(trajectory, 'browser', job.p);
+    const ms = performance.now() - job.began;      // to the new motion shown, as before
+    lastSimulation = { ms, integrateMs: res.ms, steps: res.steps, rejected: res.rejected,
+      evaluations: res.evaluations, method: job.method, engine };
+    setBadge('browser', `browser result (${job.method}, ${ms.toFixed(1)} ms)`);
+    message.textContent = `re-simulated ${view.t0}..${view.t1} s in the browser` +
+      `${engine === 'worker' ? ' (in a Worker)' : ''}: ${res.steps} steps of ${job.method}, ` +
+      `rtol ${spec.rtol}, atol ${spec.atol}`;
+    finish(g, { source: 'browser', ok: true, ms });
   }
   function pythonText() {
     const number = (v) => (Number.isInteger(v) ? v.toFixed(1) : String(v));
@@ -1025,15 +1025,10 @@ function makeLive(data, view) {
   setBadge('python', 'Python result');
   message.textContent = 'move a slider to re-simulate in the browser';
   // Once, soon after loading: the default values through the integrator and the poses,
-  // so that the JavaScript engine has optimised them before the first slider moves.
+  // so that the JavaScript engine has optimised them before the first slider moves (in the
+  // Worker too: there, only its integration).
   setTimeout(() => {
-    if (generation !== 0) return;
-    rhs.setParameters(view.pDefault, spec.r);
-    const x0 = new Float64Array(model.NX);
-    params.forEach((q) => { if (q.kind === 'state') x0[q.index] = q.default; });
-    const warm = new runtime.Dopri5(rhs, view.t0, view.t1, x0, { rtol: spec.rtol, atol: spec.atol });
-    warm.advance(performance.now() + 500);
-    view.warm(warm.trajectory);
+    if (generation === 0) view.warm(sims.warm(jobFor(0, view.pDefault, spec.x0)) || view.python);
   }, 0);
   return {
     api: {
@@ -1048,6 +1043,13 @@ function makeLive(data, view) {
       get lastSimulation() { return lastSimulation; },
       get simulations() { return simulations; },      // re-simulations started
       get simulationTimeLimit() { return timeLimit; },
+      get engine() { return sims.engine; },          // 'worker' or 'main thread'
+      // The method of the next re-simulation: the Python run's at first ('DOP853' or 'RK45').
+      get method() { return method; },
+      set method(name) {
+        if (name !== 'DOP853' && name !== 'RK45') throw new Error(`the page integrates with DOP853 or RK45, not ${name}`);
+        method = name;
+      },
       set simulationTimeLimit(seconds) { timeLimit = seconds; },
       pythonValues: pythonText,
     },
