@@ -188,8 +188,8 @@ var multibodyRuntime = (function () {
   }
 
   // An integration from t0 to tEnd that can run in slices: advance(deadline) takes steps
-  // until tEnd, a failure or performance.now() passes deadline. status: 'running', 'done'
-  // or 'failed' (then message and time say why and when).
+  // until tEnd, a failure or performance.now() passes deadline. status: 'running', 'done',
+  // 'stopped' (by options.onStep) or 'failed' (then message and time say why and when).
   class Dopri5 {
     constructor(rhs, t0, tEnd, x0, options) {
       const n = x0.length;
@@ -197,6 +197,9 @@ var multibodyRuntime = (function () {
       this.rtol = options.rtol; this.atol = options.atol;
       this.maxStep = options.maxStep || Infinity;
       this.maxSteps = options.maxSteps || 5e6;
+      // onStep(t0, t1) after each accepted step (its dense output stored): true stops
+      // the run at the end of that step, status 'stopped' (the events' driver, hybrid.js).
+      this.onStep = options.onStep || null;
       this.y = Float64Array.from(x0); this.y1 = new Float64Array(n);
       this.ytmp = new Float64Array(n);
       this.k = []; for (let s = 0; s < 7; s++) this.k.push(new Float64Array(n));
@@ -314,7 +317,8 @@ var multibodyRuntime = (function () {
         this.errOld = Math.max(err, 1e-4);
         this.lastRejected = false;
         this.lastNonfinite = false;
-        if (last) this.status = 'done';
+        if (this.onStep && this.onStep(t, this.t)) this.status = 'stopped';
+        else if (last) this.status = 'done';
       }
       return this.status;
     }

@@ -47,7 +47,8 @@ from sympy.printing.jscode import JavascriptCodePrinter
 from ..equations import EquationsOfMotion
 from .prepared import Prepared, evaluate_targets, prepare
 
-__all__ = ["JSPrintError", "js_function", "model_source", "runtime_source", "tables_source"]
+__all__ = ["JSPrintError", "hybrid_source", "js_function", "model_source", "runtime_source",
+           "tables_source"]
 
 #: Bump when the generated JavaScript changes meaning.
 JS_GENERATOR_VERSION = "2"
@@ -283,3 +284,10 @@ def tables_source() -> str:
     """The static JavaScript of the inputs given as tables of time, for the live pages
     that have them: ``multibodyTables = {makeTable, playing}`` (``codegen/tables.js``)."""
     return resources.files("multibody").joinpath("codegen", "tables.js").read_text("utf-8")
+
+
+@lru_cache(maxsize=1)
+def hybrid_source() -> str:
+    """The static JavaScript of the live pages whose motion jumps (events with resets,
+    impacts): ``multibodyHybrid = {HybridRun, SegmentedTrajectory}`` (``codegen/hybrid.js``)."""
+    return resources.files("multibody").joinpath("codegen", "hybrid.js").read_text("utf-8")

@@ -42,12 +42,14 @@ from ..codegen.js_printer import (
     js_function,
     model_source,
     plain_names,
+    hybrid_source,
     runtime_source,
     tables_source,
 )
 from ..equations import symbol_name
 from ..tabulated import Tabulated
 from .errors import VisualizationError
+from .live_hybrid import contact_ranges, hybrid_spec, page_events
 
 __all__ = ["apply_values", "live_spec", "poses_source", "default_range", "LiveUnavailable"]
 
@@ -103,7 +105,7 @@ def _plain_expressions(equations, expressions: dict) -> tuple[list, list]:
             Engine.plain_program(holder))  # type: ignore[arg-type]
 
 
-def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
+def live_spec(system, controls: Mapping | None, events=None) -> tuple[str, dict]:
     """The equations as JavaScript and what the page's sliders need.
 
     Returns
@@ -116,7 +118,11 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
         angle}``, ``kind`` ``'constant'`` (``index`` into ``p``) or
         ``'state'`` (into ``x``); ``r`` the inputs given as numbers;
         ``tables`` those given as :class:`~multibody.tabulated.Tabulated`
-        (its ``spec()`` and the ``slots`` of ``r`` it fills).
+        (its ``spec()`` and the ``slots`` of ``r`` it fills); ``hybrid`` for a
+        motion that jumps (:func:`multibody.viz.live_hybrid.hybrid_spec`).
+    events : list of Event, optional
+        The scene's events: those with a reset and the terminal ones re-run
+        in the page, with the system's :class:`~multibody.contact.Impact` contacts.
 
     Raises
     ------
@@ -131,6 +137,7 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
     # The inputs as the engines see them, and the equations with every constant
     # (the input expressions' gains and numbers too): what the page computes.
     plan, eom, p, x0 = system._start_plan()
+    p_values = p
     if eom.constrained:
         # The browser's integrator steps the ODE only: a slider moving a state or
         # a length would leave the constraints unsatisfied, with nothing to say so.
@@ -156,6 +163,11 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
         parameters.append({"name": symbol_name(symbol), "kind": "state", "index": i,
                            "value": value, "min": lo, "max": hi, "angle": angle,
                            "symbol": symbol})
+    for p_ in parameters:      # a restitution stays in [0, 1], a friction >= 0
+        low, high = contact_ranges(system).get(p_["symbol"], (-math.inf, math.inf))
+        p_["min"], p_["max"] = max(p_["min"], low), min(p_["max"], high)
+        if p_["min"] >= p_["max"]:
+            p_["max"] = p_["min"] + 1.0
     names = [p["name"] for p in parameters]
     repeated = sorted({n for n in names if names.count(n) > 1})
     if repeated:
@@ -203,8 +215,19 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
         source = model_source(eom, flat, prepare(eom, flat, program))
     except JSPrintError as error:
         raise LiveUnavailable(f"the equations cannot run in the browser: {error}") from None
-    return source, {"parameters": parameters, "r": [float(v) for v in plan.constant],
-                    "tables": tables, "rtol": RTOL, "atol": ATOL, "method": "RK45"}
+    spec = {"parameters": parameters, "r": [float(v) for v in plan.constant],
+            "tables": tables, "rtol": RTOL, "atol": ATOL, "method": "RK45"}
+    jumping = page_events(events)
+    if jumping or getattr(system, "_contacts", None):
+        # Resets and impacts: the page runs segment by segment (codegen/hybrid.js).
+        try:
+            more, spec["hybrid"] = hybrid_spec(system, eom, plan, p_values, jumping, ATOL,
+                                               _plain_expressions)
+        except JSPrintError as error:
+            raise LiveUnavailable(f"the events or contacts cannot run in the browser: "
+                                  f"{error}") from None
+        source += more
+    return source, spec
 
 
 def apply_values(system, values: Mapping[str, float]) -> None:
@@ -245,4 +268,5 @@ def apply_values(system, values: Mapping[str, float]) -> None:
                 f"{', '.join([*constants, *states])})")
 
 
-__all__ += ["JSPrintError", "js_function", "plain_names", "runtime_source", "tables_source"]
+__all__ += ["JSPrintError", "hybrid_source", "js_function", "plain_names", "runtime_source",
+            "tables_source"]

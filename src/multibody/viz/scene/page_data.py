@@ -149,12 +149,14 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
     evaluator.check_finite(model, exprs, owners, keep, trajectory)
     # The tables' code only in the pages that play tables (every page carries the rest).
     tables = live_code.tables_source() if live_data and live_data.get("tables") else ""
+    hybrid = live_code.hybrid_source() if live_data and live_data.get("hybrid") else ""
     code = "\n".join([
-        live_code.runtime_source(), tables,
+        live_code.runtime_source(), tables, hybrid,
         "var multibodyModel = (function () {\n'use strict';",
         poses, shape_args or "function shapeArgs(p, out) {}\n",
         dynamics or "const model = null;\n",
-        f"return {{poses, shapeArgs, dynamics: model, nPoses: {len(exprs)}}};",
+        f"return {{poses, shapeArgs, dynamics: model, nPoses: {len(exprs)}"
+        + (", hybrid" if hybrid else "") + "};",
         "})();"])
     frame_times, frame_states = with_jumps(times[keep], states[keep], jumps())
     return {

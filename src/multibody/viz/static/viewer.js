@@ -968,7 +968,8 @@ function makeLive(data, view) {
     simulations++;
     rhs.setParameters(pValues, spec.r);
     rhs.resetCount();
-    const integrator = new runtime.Dopri5(rhs, view.t0, view.t1, x0, { rtol: spec.rtol, atol: spec.atol });
+    const integrator = spec.hybrid ? hybridRun(pValues, x0)
+      : new runtime.Dopri5(rhs, view.t0, view.t1, x0, { rtol: spec.rtol, atol: spec.atol });
     let busy = false;
     const slice = () => {
       if (g !== generation) return;              // stale: a newer computation runs instead
@@ -996,13 +997,20 @@ function makeLive(data, view) {
       view.show(integrator.trajectory, 'browser', pValues);
       const ms = performance.now() - began;
       lastSimulation = { ms, integrateMs: integrated - began, steps: integrator.steps,
-        rejected: integrator.rejected, evaluations: rhs.evaluations() };
+        rejected: integrator.rejected, evaluations: rhs.evaluations(),
+        events: integrator.events || [], jumps: integrator.jumps || [] };
       setBadge('browser', `browser result (${spec.method}, ${ms.toFixed(1)} ms)`);
       message.textContent = `re-simulated ${view.t0}..${view.t1} s in the browser: ` +
         `${integrator.steps} steps, rtol ${spec.rtol}, atol ${spec.atol}`;
       finish(g, { source: 'browser', ok: true, ms });
     };
     slice();
+  }
+  // A motion that jumps (events with resets, impacts): segment by segment (codegen/hybrid.js).
+  function hybridRun(pValues, x0) {
+    const makeRhs = (m) => runtime.makeRhs(spec.tables.length ? multibodyTables.playing(m, spec.tables) : m);
+    return new multibodyHybrid.HybridRun(runtime.Dopri5, rhs, makeRhs, code.hybrid, spec.hybrid,
+      pValues, spec.r, view.t0, view.t1, x0, { rtol: spec.rtol, atol: spec.atol });
   }
   function pythonText() {
     const number = (v) => (Number.isInteger(v) ? v.toFixed(1) : String(v));
