@@ -218,6 +218,12 @@ def live_spec(system, controls: Mapping | None, events=None) -> tuple[str, dict]
     spec = {"parameters": parameters, "r": [float(v) for v in plan.constant],
             "tables": tables, "rtol": RTOL, "atol": ATOL, "method": "RK45"}
     jumping = page_events(events)
+    functions_ = [e.label for e in jumping if not e.is_expression]
+    if functions_:
+        raise LiveUnavailable(
+            f"the event {', '.join(map(repr, functions_))} is a Python function, which the "
+            "page cannot evaluate, so it shows the Python result (give the event as a SymPy "
+            "expression of the states to make it live)")
     if jumping or getattr(system, "_contacts", None):
         # Resets and impacts: the page runs segment by segment (codegen/hybrid.js).
         try:

@@ -246,6 +246,36 @@ class Scene:
         self._motion.system = value
 
     @property
+    def events(self) -> list:
+        """The events the system is integrated with (:class:`multibody.Event`); settable.
+
+        The scene's motion is ``system.integrate(events=scene.events)``; a live
+        page re-runs those with a ``reset`` and the terminal ones when a slider
+        moves (with the system's :class:`~multibody.contact.Impact` contacts,
+        :mod:`multibody.viz.live_hybrid`).
+
+        Examples
+        --------
+        >>> import numpy as np
+        >>> from multibody import Event, System
+        >>> from multibody.models.contact_models import derive_ball
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> ball = derive_ball()
+        >>> sys = System(ball.kane, constants={ball.m: 1.0, ball.g: 9.81},
+        ...              initial_conditions={ball.z: 1.0}, times=np.linspace(0, 1, 11))
+        >>> scene = Scene(ball.N, ball.O, VisualizationFrame('ball', ball.N, ball.P,
+        ...               Sphere(0.05)), system=sys)
+        >>> scene.events = [Event(ball.z, direction=-1, reset={ball.vz: -0.5 * ball.vz})]
+        >>> float(scene.states_trajectories[:, 1].min()) >= 0.0     # it bounces
+        True
+        """
+        return self._motion.events
+
+    @events.setter
+    def events(self, value: Any) -> None:
+        self._motion.events = value
+
+    @property
     def times(self) -> np.ndarray | None:
         """The output times: the system's, or those given (a read-only array), or None.
 
@@ -721,7 +751,7 @@ class Scene:
             evaluator=self._evaluator, title=self._title,
             axes_arrow_length=axes_arrow_length, trails=trails, plot=plot,
             autoplay=autoplay, live=live, controls=controls, max_frames=max_frames,
-            view=view, jumps=self._motion.jumps)
+            view=view, jumps=self._motion.jumps, events=self._motion.events)
 
     @property
     def _title(self) -> str:

@@ -63,6 +63,7 @@ class Motion:
         self._cache_key: Any = None
         self._trajectory: Trajectory | None = None
         self._jumps: tuple = ()
+        self._events: list = []
 
     @property
     def system(self) -> Any:
@@ -179,6 +180,32 @@ class Motion:
         self._cache_key = None
         self._changed()
 
+    @property
+    def events(self) -> list:
+        """The events the system is integrated with (:class:`multibody.Event`), a list."""
+        return list(self._events)
+
+    @events.setter
+    def events(self, value: Any) -> None:
+        from ...events import Event
+
+        if value is None:
+            value = []
+        elif isinstance(value, Event):
+            value = [value]
+        try:
+            value = list(value)
+        except TypeError:
+            raise VisualizationTypeError(f"events must be a list of multibody.Event, not "
+                                         f"{value!r}") from None
+        for event in value:
+            if not isinstance(event, Event):
+                raise VisualizationTypeError(f"events must be multibody.Event objects, not "
+                                             f"{event!r}")
+        self._events = value
+        self._cache_key = None
+        self._changed()
+
     def _not_with_a_system(self, attribute: str, hint: str) -> None:
         if self._system is not None:
             raise VisualizationError(
@@ -214,9 +241,12 @@ class Motion:
         if self._cache_key is None or key != self._cache_key:
             _no_shared_constants(system.constants, drawing)
             # integrate() returns an array of its own (the results keep a copy): not copied again
-            states = _read_only(np.asarray(system.integrate(), dtype=float))
+            states = _read_only(np.asarray(system.integrate(events=self._events or None),
+                                           dtype=float))
             self._jumps = tuple(getattr(getattr(system, "results", None), "jumps", ()))
-            self._trajectory = (_read_only(np.array(system.times, dtype=float)), states,
+            # a terminal event ends the run: the output times up to it
+            times = np.array(system.times, dtype=float)[:len(states)]
+            self._trajectory = (_read_only(times), states,
                                 list(system.states), _checked_constants(system.constants))
             self._cache_key = key
             self._changed()

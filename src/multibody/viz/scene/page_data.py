@@ -48,7 +48,8 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
               axes_arrow_length: float | None = None, trails: Iterable = (),
               plot: Iterable | None = None, autoplay: bool = True, live: bool = False,
               controls: Mapping | None = None, max_frames: int = 3000,
-              view: str | None = None, jumps: Callable[[], tuple] = tuple) -> dict:
+              view: str | None = None, jumps: Callable[[], tuple] = tuple,
+              events: Sequence = ()) -> dict:
     """The JSON the viewer page reads, and its JavaScript (``'code'``; see
     :func:`multibody.viz.page.render`).
 
@@ -59,7 +60,8 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
     constants only the drawing uses, the ``evaluator`` that checks the poses
     are finite, the page's ``title``, and ``jumps()``: where the motion jumps
     (an impact; :meth:`multibody.viz.scene.motion.Motion.jumps`), stored on
-    both sides (:func:`with_jumps`). The options are
+    both sides (:func:`with_jumps`), and the ``events`` the system is
+    integrated with (a live page re-runs its resets). The options are
     :meth:`multibody.viz.Scene.to_html`'s.
     """
     max_frames = _frame_limit(max_frames)
@@ -137,7 +139,7 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
 
     live_data, dynamics, shape_args = None, "", ""
     if live:
-        live_data, dynamics = _live(system, controls)
+        live_data, dynamics = _live(system, controls, events)
         if live_data.get("available"):
             shape_args = _shape_args(objects, frames, system, rule, names_js)
     elif controls:
@@ -263,13 +265,13 @@ def _plain_rule(model: Model, system: Any, drawing: dict) -> tuple[dict, dict, l
     return rule, names, []
 
 
-def _live(system: Any, controls: Mapping | None) -> tuple[dict, str]:
+def _live(system: Any, controls: Mapping | None, events: Sequence = ()) -> tuple[dict, str]:
     """The live part of the page: ``({available, ...}, JavaScript of the equations)``."""
     if system is None:
         raise VisualizationError("live=True needs a Scene made with system=: the page "
                                  "re-simulates the system's equations")
     try:
-        source, spec = live_code.live_spec(system, controls)
+        source, spec = live_code.live_spec(system, controls, list(events))
     except live_code.LiveUnavailable as error:
         warnings.warn(f"multibody: the live page cannot re-simulate: {error}",
                       RuntimeWarning, stacklevel=outside_multibody())
