@@ -257,7 +257,9 @@ def contact_demo(out: Path, height: float = 1.0, restitution: float = 0.5) -> li
     ax.legend(fontsize=8, ncol=5)
     fig.tight_layout()
     written.append(_save(fig, out / "contact.png"))
-    written.append(Path(_ball_scene(ball).save_html(out / "bouncing_ball.html", plot=["z"])))
+    ball_scene = _ball_scene(ball)
+    ball_scene.contact_forces = True             # the impulses, then the floor's force at rest
+    written.append(Path(ball_scene.save_html(out / "bouncing_ball.html", plot=["z"])))
     written.append(Path(_cradle_scene(cradle).save_html(out / "newtons_cradle.html")))
     for path in written:
         print(f"  wrote {path}")
@@ -265,17 +267,16 @@ def contact_demo(out: Path, height: float = 1.0, restitution: float = 0.5) -> li
 
 
 def _ball_scene(system) -> Any:
-    """The ball (its lowest point the model's point) over the floor, z up."""
-    import sympy.physics.mechanics as me
-
+    """The ball (its lowest point the model's point) over the floor, z up, in the model's
+    frame and floor point (so that its contact force can be drawn)."""
+    from .contact.impact import inertial_frame
     from .viz import Scene
     from .viz.shapes import Plane, Sphere
     from .viz.visualization_frame import VisualizationFrame
 
     x, z = system.coordinates
     radius = 0.05
-    N = me.ReferenceFrame("N")
-    O = me.Point("O")
+    N, O = inertial_frame(system.eom_method), system.contacts[0].plane_point
     center = O.locatenew("C", x * N.x + (z + radius) * N.z)
     frames = [VisualizationFrame("floor", N, O, Plane(1.0, 1.0, color="#8a8f98", name="floor")),
               VisualizationFrame("ball", N, center, Sphere(radius, color="crimson",

@@ -8,8 +8,10 @@ import math
 import chromium
 import numpy as np
 import pytest
+import sympy.physics.mechanics as me
 
 from multibody import Event, System
+from multibody.contact.impact import inertial_frame
 from multibody.demos import _ball_scene, _cradle_scene
 from multibody.models.contact_models import bouncing_ball, derive_ball, newtons_cradle
 from multibody.viz import Scene, Sphere, VisualizationError, VisualizationFrame
@@ -176,3 +178,106 @@ def test_scene_events_are_checked():
         live_spec(scene.system, None, scene.events)
     with pytest.raises(VisualizationError):
         live_spec(scene.system, {"nothing": (0, 1)}, [])
+
+
+# -- contact forces drawn -------------------------------------------------------------------
+
+_ARROW_AT = f"(t) => {{ {API}.setTime(t); return {API}.arrows(); }}"
+
+
+def _arrow(page, t):
+    (arrow,) = page.evaluate(_ARROW_AT, t)
+    return arrow
+
+
+def test_impact_arrows_show_each_impulse_then_the_rest_force(browser, tmp_path):
+    ball = bouncing_ball(restitution=0.5, duration=2.0)
+    scene = _ball_scene(ball)
+    scene.contact_forces = True
+    path = scene.save_html(tmp_path / "arrows.html", autoplay=False)
+    watched = _open(browser, path)
+    page = watched.page
+    times = _impact_times(1.0, 0.5, until=1.3)
+    assert not _arrow(page, times[0] - 0.01)["visible"]               # before the first
+    first, second = _arrow(page, times[0] + 1e-3), _arrow(page, times[1] + 1e-3)
+    assert first["visible"] and first["kind"] == "impact"
+    assert first["vector"][0] == 0 and first["vector"][1] == 0 and first["vector"][2] > 0
+    z = page.evaluate(f"{API}.stateAt({times[0] + 1e-3})[1]")
+    assert first["origin"][2] == pytest.approx(z, abs=1e-12)           # at the ball's point
+    # Newton: each impulse (1 + e) m v_k, the next speed e v_k: their ratio is e
+    assert second["vector"][2] / first["vector"][2] == pytest.approx(0.5, rel=1e-9)
+    assert not _arrow(page, times[0] + 0.2)["visible"]                 # in flight: none
+    rest = _arrow(page, 1.9)                                            # resting: m g, up
+    assert rest["visible"] and rest["vector"][2] > 0
+    # automatic scale: the largest of each is a quarter of the scene's size
+    assert first["vector"][2] == pytest.approx(rest["vector"][2], rel=1e-9)
+    assert watched.console_errors == []
+
+
+def test_the_live_ball_draws_its_own_impulses(browser, tmp_path):
+    scene = _ball_scene(bouncing_ball(duration=2.0))
+    scene.contact_forces = 0.01                  # 1 cm per N s, and per N
+    path = scene.save_html(tmp_path / "live-arrows.html", live=True, autoplay=False)
+    watched = _open(browser, path)
+    page = watched.page
+    assert _set(page, {"e": 0.8, "m": 2.0})["source"] == "browser"
+    t1 = math.sqrt(2 / G)
+    impulse = (1 + 0.8) * 2.0 * math.sqrt(2 * G * 1.0)                 # (1 + e) m v1
+    assert _arrow(page, t1 + 1e-3)["vector"][2] == pytest.approx(0.01 * impulse, rel=1e-7)
+    assert watched.console_errors == []
+
+
+def _block_scene(block):
+    from multibody.viz import Box
+
+    contact = block.contacts[0]
+    N, O, P = inertial_frame(block.eom_method), contact.plane[0], contact.points[0]
+    scene = Scene(N, O, VisualizationFrame("block", N, P.locatenew("C", 0.05 * N.y),
+                                           Box(0.1, 0.1, 0.1)), system=block, up=N.y)
+    scene.contact_forces = 0.01
+    return scene
+
+
+def test_the_sliding_block_plays_between_outputs_and_draws_coulomb(browser, tmp_path):
+    from multibody.models.sliding_block import sliding_block
+
+    block = sliding_block(mu=0.5, v0=2.0)
+    scene = _block_scene(block)
+    path = scene.save_html(tmp_path / "block.html", autoplay=False)
+    watched = _open(browser, path)
+    page = watched.page
+    # Between the outputs the page's state is the motion's: checked against a run at
+    # 2000 other times, the height within a tenth of the resting penetration mg/k
+    dense = sliding_block(mu=0.5, v0=2.0)
+    dense.times = np.linspace(0.0, float(block.times[-1]), 2001)
+    truth = dense.integrate(method="Radau")
+    shown = np.array(page.evaluate(
+        f"(ts) => ts.map((t) => {API}.stateAt(t))", dense.times.tolist()))
+    assert np.max(np.abs(shown[:, 1] - truth[:, 1])) < 0.1 * 9.81 / 1e5
+    assert np.max(np.abs(shown[:, 0] - truth[:, 0])) < 1e-5
+    # the arrow: Coulomb's mu F_n against the slip, at the contact point (on the floor)
+    t = 0.2
+    arrow = _arrow(page, t)
+    v = float(np.interp(t, dense.times, truth[:, 2]))
+    fx, fy = arrow["vector"][0] / 0.01, arrow["vector"][1] / 0.01
+    assert fy == pytest.approx(9.81, rel=1e-3)
+    assert -fx / fy == pytest.approx(0.5 * v / math.hypot(v, 1e-3), rel=1e-4)
+    assert abs(arrow["origin"][1]) < 2e-4
+    assert watched.console_errors == []
+
+
+def test_contact_forces_are_checked(tmp_path):
+    _, scene = _user_bounce_scene()
+    for bad in (-1.0, "big", math.nan):
+        with pytest.raises(VisualizationError, match="contact_forces must be True"):
+            scene.contact_forces = bad
+    scene.contact_forces = True
+    with pytest.raises(VisualizationError, match="the scene's system has no contacts"):
+        scene.to_html()
+    ball = bouncing_ball(duration=1.0)
+    M, Q = me.ReferenceFrame("M"), me.Point("Q")
+    away = Scene(M, Q, VisualizationFrame("dot", M, Q, Sphere(0.1)), system=ball)
+    away.contact_forces = True
+    with pytest.raises(VisualizationError, match="the contact 'floor'.*relative to the "
+                                                 "scene's origin Q"):
+        away.to_html()

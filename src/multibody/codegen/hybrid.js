@@ -104,6 +104,7 @@ var multibodyHybrid = (function () {
       this.steps = 0; this.rejected = 0; this.segments = 0; this.stalled = 0;
       this.status = 'running'; this.stoppedBy = null;
       this.trajectory = new SegmentedTrajectory(this.n, t0, x0);
+      this.trajectory.events = this.events;     // what the contacts did, for the page's arrows
       this.integ = null; this.tNow = t0;
       try {
         this.checkNumbers();

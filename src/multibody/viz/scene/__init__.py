@@ -162,6 +162,7 @@ class Scene:
                  frames_per_second: float = 30, up: Any = None) -> None:
         self._evaluator = Evaluator()    # what is computed from the motion, kept
         self._motion = Motion(self._changed)
+        self._contact_forces: bool | float | None = None
         self._expressions_cache: dict = {}
         self.reference_frame = reference_frame
         self.origin = origin
@@ -244,6 +245,45 @@ class Scene:
     @system.setter
     def system(self, value: Any) -> None:
         self._motion.system = value
+
+    @property
+    def contact_forces(self) -> bool | float | None:
+        """Draw the system's contact forces as arrows; settable.
+
+        None or False: none (the default). True: an arrow at each contact point,
+        scaled so that the largest force drawn is a quarter of the scene's size;
+        a number: metres per newton (and per N·s for an impact's impulse). A
+        compliant :class:`~multibody.contact.Contact` shows its normal force
+        plus friction; an :class:`~multibody.contact.Impact` a marker of its
+        impulse for a moment after each impact, and its force while it rests
+        (:mod:`multibody.viz.contact_arrows`). Offline and live pages alike.
+
+        Raises
+        ------
+        VisualizationError
+            For another value; at the page, for a scene without a system with
+            contacts, or a contact point its origin does not locate.
+
+        Examples
+        --------
+        >>> from multibody.models import bouncing_ball
+        >>> from multibody.contact.impact import inertial_frame
+        >>> from multibody.viz import Scene, VisualizationFrame, Sphere
+        >>> sys = bouncing_ball(duration=1.0)
+        >>> N, O = inertial_frame(sys.eom_method), sys.contacts[0].plane_point
+        >>> ball = sys.contacts[0].points[0]
+        >>> scene = Scene(N, O, VisualizationFrame('ball', N, ball, Sphere(0.05)), system=sys)
+        >>> scene.contact_forces = True
+        >>> [a['name'] for a in scene.page_data()['arrows']['specs']]
+        ['floor']
+        """
+        return self._contact_forces
+
+    @contact_forces.setter
+    def contact_forces(self, value: bool | float | None) -> None:
+        from ..contact_arrows import checked_setting
+
+        self._contact_forces = checked_setting(value)
 
     @property
     def events(self) -> list:
@@ -751,7 +791,8 @@ class Scene:
             evaluator=self._evaluator, title=self._title,
             axes_arrow_length=axes_arrow_length, trails=trails, plot=plot,
             autoplay=autoplay, live=live, controls=controls, max_frames=max_frames,
-            view=view, jumps=self._motion.jumps, events=self._motion.events)
+            view=view, jumps=self._motion.jumps, events=self._motion.events,
+            contact_forces=self._contact_forces)
 
     @property
     def _title(self) -> str:

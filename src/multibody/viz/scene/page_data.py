@@ -27,6 +27,7 @@ from ...errors import outside_multibody
 from .. import live as live_code
 from .. import page
 from ..checked import positive
+from ..contact_arrows import arrow_expressions, arrow_rows
 from ..errors import ShapeError, VisualizationError
 from ..visualization_frame import position_from
 from .description import Model, _up_rotation, check_symbols
@@ -49,7 +50,7 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
               plot: Iterable | None = None, autoplay: bool = True, live: bool = False,
               controls: Mapping | None = None, max_frames: int = 3000,
               view: str | None = None, jumps: Callable[[], tuple] = tuple,
-              events: Sequence = ()) -> dict:
+              events: Sequence = (), contact_forces: bool | float | None = None) -> dict:
     """The JSON the viewer page reads, and its JavaScript (``'code'``; see
     :func:`multibody.viz.page.render`).
 
@@ -61,7 +62,8 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
     are finite, the page's ``title``, and ``jumps()``: where the motion jumps
     (an impact; :meth:`multibody.viz.scene.motion.Motion.jumps`), stored on
     both sides (:func:`with_jumps`), and the ``events`` the system is
-    integrated with (a live page re-runs its resets). The options are
+    integrated with (a live page re-runs its resets), and ``contact_forces``
+    (:attr:`multibody.viz.Scene.contact_forces`). The options are
     :meth:`multibody.viz.Scene.to_html`'s.
     """
     max_frames = _frame_limit(max_frames)
@@ -116,6 +118,16 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
             raise VisualizationError(f"trails: {which!r} is neither a Point nor one of the "
                                      f"scene's objects ({', '.join(names)})")
         trail_data.append(trail)
+    arrows = None
+    if contact_forces:
+        if system is None:
+            raise VisualizationError("contact_forces needs a Scene made with system=: it "
+                                     "draws the system's contacts")
+        specs, more = arrow_expressions(system, reference_frame, origin, len(exprs))
+        owners.append((len(exprs), "the contact forces"))
+        exprs.extend(more)
+        arrows = {"specs": specs, "rows": arrow_rows(system),
+                  "scale": None if contact_forces is True else float(contact_forces)}
     if plot is None:
         coordinates = list(getattr(system, "coordinates", [])) or list(symbols)
         plot = coordinates[:6]
@@ -181,6 +193,7 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
         "view": _checked_view(view, names, [c.name for c in cameras]),
         "autoplay": bool(autoplay),
         "live": live_data,
+        "arrows": arrows,
         "code": code,
     }
 
