@@ -169,8 +169,8 @@ def test_a_terminal_user_event_ends_the_page_run(browser, tmp_path):
 
 def test_scene_events_are_checked():
     _, scene = _user_bounce_scene()
-    with pytest.raises(VisualizationTypeError, match="events must be multibody.Event objects, "
-                                                    "not 'bounce'"):
+    with pytest.raises(VisualizationTypeError, match=r"events must be multibody\.Event objects, "
+                                                    r"not 'bounce'"):
         scene.events = ["bounce"]
     ball, scene = _user_bounce_scene()
     scene.events = [Event(lambda x, t: x[1], direction=-1, reset={ball.vz: -ball.vz})]
@@ -278,6 +278,6 @@ def test_contact_forces_are_checked(tmp_path):
     M, Q = me.ReferenceFrame("M"), me.Point("Q")
     away = Scene(M, Q, VisualizationFrame("dot", M, Q, Sphere(0.1)), system=ball)
     away.contact_forces = True
-    with pytest.raises(VisualizationError, match="the contact 'floor'.*relative to the "
-                                                 "scene's origin Q"):
+    with pytest.raises(VisualizationError, match=r"the contact 'floor'.*relative to the "
+                                                 r"scene's origin Q"):
         away.to_html()

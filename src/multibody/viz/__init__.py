@@ -19,7 +19,9 @@ a shape on a frame and point, :mod:`~multibody.viz.scene` the user's Scene and
 the modules it hands each job to (its description and checks, the motion, the
 transforms as numbers, the page's data, PyDy's files, the display),
 :mod:`~multibody.viz.page` the HTML page, :mod:`~multibody.viz.live` what the
-page computes with (poses, equations), :mod:`~multibody.viz.camera` and
+page computes with (poses, equations), :mod:`~multibody.viz.live_hybrid` what a
+live page needs for motions that jump (events, resets, impacts),
+:mod:`~multibody.viz.contact_arrows` the contact forces drawn, :mod:`~multibody.viz.camera` and
 :mod:`~multibody.viz.light` PyDy's cameras and lights, :mod:`~multibody.viz.video`
 videos, :mod:`~multibody.viz.browser` the headless browser,
 :mod:`~multibody.viz.seed_scene` the seed's scene, :mod:`~multibody.viz.checked`
@@ -27,7 +29,9 @@ the checked properties they all use, :mod:`~multibody.viz.errors` the exceptions
 
 What it may import: :mod:`multibody.atomic` (files written whole),
 :mod:`multibody.equations` and :mod:`multibody.codegen` (the JavaScript printer
-and the plain equations of a live page); a :class:`multibody.System` is given
+and the plain equations of a live page), :mod:`multibody.events` and
+:mod:`multibody.contact` (the events, impact laws and contact forces a page
+draws or re-runs); a :class:`multibody.System` is given
 to it, never imported. It never imports :mod:`multibody.cli`, which builds on it.
 """
 

@@ -62,7 +62,7 @@ def checked_setting(value: Any) -> bool | float | None:
     """
     if value is None or isinstance(value, bool):
         return value
-    if isinstance(value, numbers.Real) and math.isfinite(value) and value > 0:
+    if isinstance(value, numbers.Real) and math.isfinite(float(value)) and float(value) > 0:
         return float(value)
     raise VisualizationError(f"contact_forces must be True (scaled to the scene), False, or "
                              f"a positive scale in metres per newton, not {value!r}")

@@ -39,10 +39,10 @@ from ..codegen.c_printer import prepare
 from ..codegen.engine import Engine
 from ..codegen.js_printer import (
     JSPrintError,
+    hybrid_source,
     js_function,
     model_source,
     plain_names,
-    hybrid_source,
     runtime_source,
     tables_source,
 )
