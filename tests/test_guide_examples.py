@@ -182,6 +182,19 @@ def test_impact_catalog_example():
     assert abs(ev.t.iloc[-1] - 3 * t1) < 1e-3        # t∞ = t1 (1 + e) / (1 - e), e = 0.5
 
 
+def test_live_contact_example(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)                      # it writes two pages
+    names = run(block_with("scene.contact_forces = True                    "
+                           "# the impulses, then the floor's force"), {})
+    for page in ("ball-live.html", "bounce-live.html"):
+        html = (tmp_path / page).read_text()
+        assert "multibodyHybrid" in html and '"available":true' in html
+    assert [a["name"] for a in names["scene"].page_data()["arrows"]["specs"]] == ["floor"]
+    # the user's bounce, in Python: t1 = sqrt(2h/g), then 2 t1 (e = 0.5)
+    times = names["user"].results.events["t"].to_numpy()
+    assert np.allclose(times[:2], [np.sqrt(2 / 9.81), 2 * np.sqrt(2 / 9.81)], atol=1e-8)
+
+
 def test_tabulated_example(seed_names):
     from multibody import Tabulated
 

@@ -197,9 +197,7 @@ var multibodyRuntime = (function () {
       this.rtol = options.rtol; this.atol = options.atol;
       this.maxStep = options.maxStep || Infinity;
       this.maxSteps = options.maxSteps || 5e6;
-      // onStep(t0, t1) after each accepted step (its dense output stored): true stops
-      // the run at the end of that step, status 'stopped' (the events' driver, hybrid.js).
-      this.onStep = options.onStep || null;
+      this.onStep = options.onStep;      // (t0, t1) after a step; true: stop ('stopped')
       this.y = Float64Array.from(x0); this.y1 = new Float64Array(n);
       this.ytmp = new Float64Array(n);
       this.k = []; for (let s = 0; s < 7; s++) this.k.push(new Float64Array(n));

@@ -381,5 +381,13 @@ var multibodyHybrid = (function () {
     }
   }
 
-  return { HybridRun, SegmentedTrajectory, brent };
+  // The live page's run (viewer.js makeLive): runtime's Dopri5, the page's free rhs, the
+  // held modes' rhs made as the page makes its own (with its tables of time, if any).
+  function run(runtime, rhs, code, spec, view, p, x0) {
+    const makeRhs = (m) => runtime.makeRhs(spec.tables.length ? multibodyTables.playing(m, spec.tables) : m);
+    return new HybridRun(runtime.Dopri5, rhs, makeRhs, code, spec.hybrid, p, spec.r, view.t0,
+      view.t1, x0, { rtol: spec.rtol, atol: spec.atol });
+  }
+
+  return { HybridRun, SegmentedTrajectory, brent, run };
 })();

@@ -31,6 +31,8 @@ from __future__ import annotations
 
 import math
 import numbers
+from functools import lru_cache
+from importlib import resources
 from typing import Any
 
 import sympy as sm
@@ -39,11 +41,19 @@ import sympy.physics.mechanics as me
 from .errors import VisualizationError
 from .visualization_frame import position_from
 
-__all__ = ["arrow_expressions", "arrow_rows", "checked_setting"]
+__all__ = ["arrow_expressions", "arrow_rows", "arrows_source", "checked_setting"]
 
 #: Colours of the arrows: a compliant contact's force, an impact's impulse or rest force.
 FORCE_COLOR = "#ffb000"
 IMPACT_COLOR = "#ff4d6d"
+
+
+@lru_cache(maxsize=1)
+def arrows_source() -> str:
+    """The page's JavaScript that draws the arrows, ``multibodyArrows = {makeArrows}``
+    (``viz/static/arrows.js``), carried by the pages that draw them only."""
+    return resources.files("multibody").joinpath("viz", "static", "arrows.js") \
+        .read_text("utf-8")
 
 
 def checked_setting(value: Any) -> bool | float | None:

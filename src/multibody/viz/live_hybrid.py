@@ -29,7 +29,7 @@ Examples
 >>> from multibody.viz.live import _plain_expressions
 >>> source, spec = hybrid_spec(sys, eom, plan, p, [], 1e-9, _plain_expressions)
 >>> sorted(spec['modes']), [c['name'] for c in spec['contacts']]
-([',', '0'], ['floor'])
+([',', '-1', '0'], ['floor'])
 """
 
 from __future__ import annotations

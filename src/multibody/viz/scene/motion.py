@@ -241,8 +241,8 @@ class Motion:
         if self._cache_key is None or key != self._cache_key:
             _no_shared_constants(system.constants, drawing)
             # integrate() returns an array of its own (the results keep a copy): not copied again
-            states = _read_only(np.asarray(system.integrate(events=self._events or None),
-                                           dtype=float))
+            run = system.integrate(events=self._events) if self._events else system.integrate()
+            states = _read_only(np.asarray(run, dtype=float))
             self._jumps = tuple(getattr(getattr(system, "results", None), "jumps", ()))
             # a terminal event ends the run: the output times up to it
             times = np.array(system.times, dtype=float)[:len(states)]

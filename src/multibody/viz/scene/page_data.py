@@ -27,7 +27,7 @@ from ...errors import outside_multibody
 from .. import live as live_code
 from .. import page
 from ..checked import positive
-from ..contact_arrows import arrow_expressions, arrow_rows
+from ..contact_arrows import arrow_expressions, arrow_rows, arrows_source
 from ..errors import ShapeError, VisualizationError
 from ..visualization_frame import position_from
 from .description import Model, _up_rotation, check_symbols
@@ -165,7 +165,7 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
     tables = live_code.tables_source() if live_data and live_data.get("tables") else ""
     hybrid = live_code.hybrid_source() if live_data and live_data.get("hybrid") else ""
     code = "\n".join([
-        live_code.runtime_source(), tables, hybrid,
+        live_code.runtime_source(), tables, hybrid, arrows_source() if arrows else "",
         "var multibodyModel = (function () {\n'use strict';",
         poses, shape_args or "function shapeArgs(p, out) {}\n",
         dynamics or "const model = null;\n",
