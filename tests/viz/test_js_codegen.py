@@ -214,3 +214,21 @@ def test_printer_products_errors_and_large_functions(page):
                         "return Array.from(out); }")
     expected = [np.sin(0.7 + i) * (1 + np.sin(0.7 + i)) for i in range(450)]
     np.testing.assert_allclose(got, expected, rtol=1e-14, atol=1e-15)
+
+
+def test_a_squared_symbol_in_a_denominator_keeps_its_parentheses():
+    """x**2 prints as x*x: b/a**2 is b/(a*a) (it was b/a*a, which is b)."""
+    import math
+
+    from multibody.codegen.js_printer import ArrayCPrinter
+
+    a, b, c = sm.symbols("a b c", real=True)
+    printer = ArrayCPrinter({a: "a", b: "b", c: "c"})
+    values = {a: 1.7, b: 0.3, c: 2.9}
+    for expr in (b / a**2, -c**4 / a**2, b / (a**2 * c), -b / a**3, c / (a**2 * b**3),
+                 (a + b**2) * c, -1 / a**2):
+        text = printer.doprint(expr)
+        assert eval(text, {"Math": math}, {str(k): v for k, v in values.items()}) \
+            == pytest.approx(float(expr.subs(values)), rel=1e-14), text
+    assert printer.doprint(a**2 + b**3) == "a*a + b*b*b"        # a sum's terms stay plain
+

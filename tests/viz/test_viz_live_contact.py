@@ -281,3 +281,29 @@ def test_contact_forces_are_checked(tmp_path):
     with pytest.raises(VisualizationError, match=r"the contact 'floor'.*relative to the "
                                                  r"scene's origin Q"):
         away.to_html()
+
+
+def test_the_live_rimless_wheel_walks_as_python_and_mcgeer(browser, tmp_path):
+    from multibody.models.contact_models import rimless_wheel, rimless_wheel_steady_speed
+
+    wheel = rimless_wheel()
+    x, y, _ = wheel.coordinates
+    N, O = me.ReferenceFrame("N"), me.Point("O")
+    scene = Scene(N, O, VisualizationFrame("hub", N, O.locatenew("H", x * N.x + y * N.y),
+                                           Sphere(0.1)), system=wheel)
+    path = scene.save_html(tmp_path / "wheel.html", live=True, autoplay=False)
+    watched = _open(browser, path)
+    page = watched.page
+    assert _set(page, {"I": 0.05})["source"] == "browser"
+    found = page.evaluate(f"{API}.lastSimulation.events")
+    rests = [row["t"] for row in found if row["event"] == "rest" and row["t"] > 0]
+    # the C engine's run with the same inertia: the same foot strikes
+    wheel.constants["I"] = 0.05
+    wheel.integrate()
+    events = wheel.results.events
+    expected = events[(events.event == "rest") & (events.t > 0)].t.to_numpy()
+    assert len(rests) == len(expected) >= 10
+    np.testing.assert_allclose(rests, expected, rtol=0, atol=1e-7)
+    after = page.evaluate(f"{API}.stateAt({rests[-1]})[5]")
+    assert after == pytest.approx(rimless_wheel_steady_speed(8, 0.1, inertia=0.05), abs=1e-3)
+    assert watched.console_errors == []

@@ -51,7 +51,7 @@ __all__ = ["JSPrintError", "hybrid_source", "js_function", "model_source", "runt
            "tables_source"]
 
 #: Bump when the generated JavaScript changes meaning.
-JS_GENERATOR_VERSION = "2"
+JS_GENERATOR_VERSION = "3"
 
 
 class JSPrintError(ValueError):
@@ -82,6 +82,21 @@ class ArrayCPrinter(JavascriptCodePrinter):
             product = "*".join([b] * abs(int(exp)))
             return product if exp > 0 else f"1/({product})"
         return super()._print_Pow(expr)
+
+    def _print_Mul(self, expr):
+        self._products = getattr(self, "_products", 0) + 1
+        try:
+            return super()._print_Mul(expr)
+        finally:
+            self._products -= 1
+
+    def parenthesize(self, item, level, strict=False):
+        # x**2 prints as x*x (_print_Pow): a product, so as a factor (a denominator above
+        # all) it needs the parentheses a power would not: b/(a*a), not b/a*a, which is b.
+        if (getattr(self, "_products", 0) and isinstance(item, sm.Pow)
+                and item.exp.is_Integer and 2 <= int(item.exp) <= 4 and item.base.is_Symbol):
+            return f"({self._print(item)})"
+        return super().parenthesize(item, level, strict)
 
     def _print_Heaviside(self, expr):
         x = self._print(expr.args[0])
