@@ -307,3 +307,22 @@ def test_the_live_rimless_wheel_walks_as_python_and_mcgeer(browser, tmp_path):
     after = page.evaluate(f"{API}.stateAt({rests[-1]})[5]")
     assert after == pytest.approx(rimless_wheel_steady_speed(8, 0.1, inertia=0.05), abs=1e-3)
     assert watched.console_errors == []
+
+
+def test_the_live_sliding_block_stops_at_the_closed_form_distance(browser, tmp_path):
+    from multibody.models.sliding_block import regularized_distance, sliding_block
+
+    scene = _block_scene(sliding_block(mu=0.5, v0=2.0))
+    path = scene.save_html(tmp_path / "block-live.html", live=True, autoplay=False)
+    watched = _open(browser, path)
+    page = watched.page
+    assert _set(page, {"mu": 0.4})["source"] == "browser"
+    end = page.evaluate(f"{API}.stateAt({API}.start + {API}.duration)")
+    assert end[0] == pytest.approx(regularized_distance(2.0, 0.4, 9.81, 1e-3), abs=1e-6)
+    # on the floor all along: within twice the resting penetration mg/k, never through it
+    heights = page.evaluate(f"(n) => Array.from({{length: n + 1}}, (_, i) => "
+                            f"{API}.stateAt({API}.start + {API}.duration * i / n)[1])", 4000)
+    assert min(heights) > -2 * 9.81 / 1e5 and max(heights) < 1e-9
+    arrow = _arrow(page, 0.1)                                  # sliding: Coulomb, 0.4 m g
+    assert -arrow["vector"][0] / arrow["vector"][1] == pytest.approx(0.4, rel=1e-5)
+    assert watched.console_errors == []
