@@ -46,6 +46,7 @@ from ..codegen.c_printer import prepare
 from ..codegen.engine import Engine
 from ..codegen.js_printer import (
     JSPrintError,
+    hybrid_source,
     js_function,
     model_source,
     plain_names,
@@ -57,6 +58,7 @@ from ..integrators.options import DEFAULT_MAX_STEPS
 from ..integrators.tableaux import dop853_js
 from ..tabulated import Tabulated
 from .errors import VisualizationError
+from .live_hybrid import contact_ranges, hybrid_spec, page_events
 
 __all__ = ["apply_values", "live_spec", "poses_source", "default_range", "LiveUnavailable"]
 
@@ -114,7 +116,7 @@ def _plain_expressions(equations, expressions: dict) -> tuple[list, list]:
             Engine.plain_program(holder))  # type: ignore[arg-type]
 
 
-def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
+def live_spec(system, controls: Mapping | None, events=None) -> tuple[str, dict]:
     """The equations as JavaScript and what the page's sliders need.
 
     Returns
@@ -131,6 +133,9 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
         (its ``spec()`` and the ``slots`` of ``r`` it fills); ``method`` the
         Python run's (``'DOP853'`` or ``'RK45'``; DOP853 before any run);
         ``maxSteps`` integrate()'s default; ``x0`` the whole initial state.
+    events : list of Event, optional
+        The scene's events: those with a reset and the terminal ones re-run
+        in the page, with the system's :class:`~multibody.contact.Impact` contacts.
 
     Raises
     ------
@@ -145,10 +150,19 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
     # The inputs as the engines see them, and the equations with every constant
     # (the input expressions' gains and numbers too): what the page computes.
     plan, eom, p, x0 = system._start_plan()
+    p_values = p       # (p names each parameter's dict below)
     partition = _partition(system) if eom.constrained else None
     # The page solves the dependent states from the constraints before each run, as
     # integrate() does: they get no slider.
     dependent = set(partition.dependent) if partition is not None else set()
+    jumping = page_events(events)
+    if partition is not None and (jumping or getattr(system, "_contacts", None)):
+        # The page solves the constraints at the start of a run only; after a reset or an
+        # impulse they would have to be solved again, which the page does not do.
+        raise LiveUnavailable(
+            "the system has configuration or velocity constraints and events that reset "
+            "the state or impacts: the page solves the constraints at the start only, not "
+            "after each jump, so it shows the Python result")
     own = set(system.constants_symbols)
     parameters = []
     for j, symbol in enumerate(eom.constants):
@@ -169,6 +183,11 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
         parameters.append({"name": symbol_name(symbol), "kind": "state", "index": i,
                            "value": value, "min": lo, "max": hi, "angle": angle,
                            "symbol": symbol})
+    for p_ in parameters:      # a restitution stays in [0, 1], a friction >= 0
+        low, high = contact_ranges(system).get(p_["symbol"], (-math.inf, math.inf))
+        p_["min"], p_["max"] = max(p_["min"], low), min(p_["max"], high)
+        if p_["min"] >= p_["max"]:
+            p_["max"] = p_["min"] + 1.0
     names = [p["name"] for p in parameters]
     repeated = sorted({n for n in names if names.count(n) > 1})
     if repeated:
@@ -218,10 +237,25 @@ def live_spec(system, controls: Mapping | None) -> tuple[str, dict]:
             source += constraints_source(eom, plan, partition)
     except JSPrintError as error:
         raise LiveUnavailable(f"the equations cannot run in the browser: {error}") from None
-    return source, {"parameters": parameters, "r": [float(v) for v in plan.constant],
-                    "tables": tables, "rtol": RTOL, "atol": ATOL, "method": _method(system),
-                    "maxSteps": DEFAULT_MAX_STEPS,
-                    "x0": [float(v) for v in x0]}
+    spec = {"parameters": parameters, "r": [float(v) for v in plan.constant],
+            "tables": tables, "rtol": RTOL, "atol": ATOL, "method": _method(system),
+            "maxSteps": DEFAULT_MAX_STEPS, "x0": [float(v) for v in x0]}
+    functions_ = [e.label for e in jumping if not e.is_expression]
+    if functions_:
+        raise LiveUnavailable(
+            f"the event {', '.join(map(repr, functions_))} is a Python function, which the "
+            "page cannot evaluate, so it shows the Python result (give the event as a SymPy "
+            "expression of the states to make it live)")
+    if jumping or getattr(system, "_contacts", None):
+        # Resets and impacts: the page runs segment by segment (codegen/hybrid.js).
+        try:
+            more, spec["hybrid"] = hybrid_spec(system, eom, plan, p_values, jumping, ATOL,
+                                               _plain_expressions)
+        except JSPrintError as error:
+            raise LiveUnavailable(f"the events or contacts cannot run in the browser: "
+                                  f"{error}") from None
+        source += more
+    return source, spec
 
 
 def _partition(system):
@@ -343,5 +377,5 @@ def runtime_source(live: bool = True) -> str:
                       files.joinpath("simulate.js").read_text("utf-8")])
 
 
-__all__ += ["JSPrintError", "js_function", "plain_names", "runtime_source", "tables_source",
-            "constraints_source"]
+__all__ += ["JSPrintError", "hybrid_source", "js_function", "plain_names", "runtime_source",
+            "tables_source", "constraints_source"]

@@ -27,6 +27,7 @@ from ...errors import outside_multibody
 from .. import live as live_code
 from .. import page
 from ..checked import positive
+from ..contact_arrows import arrow_expressions, arrow_rows, arrows_source
 from ..errors import ShapeError, VisualizationError
 from ..visualization_frame import position_from
 from .description import Model, _up_rotation, check_symbols
@@ -48,7 +49,8 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
               axes_arrow_length: float | None = None, trails: Iterable = (),
               plot: Iterable | None = None, autoplay: bool = True, live: bool = False,
               controls: Mapping | None = None, max_frames: int = 3000,
-              view: str | None = None, jumps: Callable[[], tuple] = tuple) -> dict:
+              view: str | None = None, jumps: Callable[[], tuple] = tuple,
+              events: Sequence = (), contact_forces: bool | float | None = None) -> dict:
     """The JSON the viewer page reads, and its JavaScript (``'code'``; see
     :func:`multibody.viz.page.render`).
 
@@ -59,7 +61,9 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
     constants only the drawing uses, the ``evaluator`` that checks the poses
     are finite, the page's ``title``, and ``jumps()``: where the motion jumps
     (an impact; :meth:`multibody.viz.scene.motion.Motion.jumps`), stored on
-    both sides (:func:`with_jumps`). The options are
+    both sides (:func:`with_jumps`), and the ``events`` the system is
+    integrated with (a live page re-runs its resets), and ``contact_forces``
+    (:attr:`multibody.viz.Scene.contact_forces`). The options are
     :meth:`multibody.viz.Scene.to_html`'s.
     """
     max_frames = _frame_limit(max_frames)
@@ -114,6 +118,16 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
             raise VisualizationError(f"trails: {which!r} is neither a Point nor one of the "
                                      f"scene's objects ({', '.join(names)})")
         trail_data.append(trail)
+    arrows = None
+    if contact_forces:
+        if system is None:
+            raise VisualizationError("contact_forces needs a Scene made with system=: it "
+                                     "draws the system's contacts")
+        specs, more = arrow_expressions(system, reference_frame, origin, len(exprs))
+        owners.append((len(exprs), "the contact forces"))
+        exprs.extend(more)
+        arrows = {"specs": specs, "rows": arrow_rows(system),
+                  "scale": None if contact_forces is True else float(contact_forces)}
     if plot is None:
         coordinates = list(getattr(system, "coordinates", [])) or list(symbols)
         plot = coordinates[:6]
@@ -137,7 +151,7 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
 
     live_data, dynamics, shape_args = None, "", ""
     if live:
-        live_data, dynamics = _live(system, controls)
+        live_data, dynamics = _live(system, controls, events)
         if live_data.get("available"):
             shape_args = _shape_args(objects, frames, system, rule, names_js)
     elif controls:
@@ -149,12 +163,15 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
     evaluator.check_finite(model, exprs, owners, keep, trajectory)
     # The tables' code only in the pages that play tables (every page carries the rest).
     tables = live_code.tables_source() if live_data and live_data.get("tables") else ""
+    hybrid = live_code.hybrid_source() if live_data and live_data.get("hybrid") else ""
     code = "\n".join([
         live_code.runtime_source(bool(live_data and live_data.get("available"))), tables,
+        hybrid, arrows_source() if arrows else "",
         "var multibodyModel = (function () {\n'use strict';",
         poses, shape_args or "function shapeArgs(p, out) {}\n",
         dynamics or "const model = null;\n",
-        f"return {{poses, shapeArgs, dynamics: model, nPoses: {len(exprs)}}};",
+        f"return {{poses, shapeArgs, dynamics: model, nPoses: {len(exprs)}"
+        + (", hybrid" if hybrid else "") + "};",
         "})();"])
     frame_times, frame_states = with_jumps(times[keep], states[keep], jumps())
     return {
@@ -177,6 +194,7 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
         "view": _checked_view(view, names, [c.name for c in cameras]),
         "autoplay": bool(autoplay),
         "live": live_data,
+        "arrows": arrows,
         "code": code,
     }
 
@@ -261,13 +279,13 @@ def _plain_rule(model: Model, system: Any, drawing: dict) -> tuple[dict, dict, l
     return rule, names, []
 
 
-def _live(system: Any, controls: Mapping | None) -> tuple[dict, str]:
+def _live(system: Any, controls: Mapping | None, events: Sequence = ()) -> tuple[dict, str]:
     """The live part of the page: ``({available, ...}, JavaScript of the equations)``."""
     if system is None:
         raise VisualizationError("live=True needs a Scene made with system=: the page "
                                  "re-simulates the system's equations")
     try:
-        source, spec = live_code.live_spec(system, controls)
+        source, spec = live_code.live_spec(system, controls, list(events))
     except live_code.LiveUnavailable as error:
         warnings.warn(f"multibody: the live page cannot re-simulate: {error}",
                       RuntimeWarning, stacklevel=outside_multibody())

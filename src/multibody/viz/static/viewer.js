@@ -385,6 +385,9 @@ function main() {
 
   const meshes = data.objects.map((spec, j) => buildMesh(spec, data.radii[j]));
   meshes.forEach((mesh) => world.add(mesh));
+  const arrows = data.arrows ? multibodyArrows.makeArrows(data.arrows, world)   // static/arrows.js
+    : { update() {}, rescale() {}, state: () => [] };
+  python.events = data.arrows && data.arrows.rows;
   const shapeArgs = new Float64Array(Math.max(1, ...data.objects.map(
     (spec) => spec.liveArgs ? spec.liveArgs[0] + spec.liveArgs[1] : 0)));
   let sizedFor = Float64Array.from(p);
@@ -529,6 +532,7 @@ function main() {
       }
     }
     sampled = { states, centres, centroid, reach, fit: frameMotion(centres, data.radii, extra) };
+    arrows.rescale(trajectory.events, drawTimes, posesAt, Math.max(...sampled.fit.extent), t0, t1);
     sampleTrails(Math.min(Math.max(...sampled.fit.extent), 10 * reach));
     plot.update(drawTimes, states, nx);
   }
@@ -661,6 +665,7 @@ function main() {
       userCameras[j].matrixWorldNeedsUpdate = true;
     });
     data.lights.forEach((spec, j) => lights[j].position.fromArray(out, spec.offset));
+    arrows.update(out, t);
     drawTrails(out, t);
     if (following() && activeCamera === camera) {
       followPoint(t, followed).sub(controls.target);
@@ -808,6 +813,7 @@ function main() {
       return Array.from(mesh.matrixWorld.elements);
     },
     stateAt(t) { return Array.from(trajectory.stateAt(t, new Float64Array(nx))); },
+    arrows: () => arrows.state(),
     plotAxes: () => plot.bands(),
     source: () => source,
     setView,
@@ -961,7 +967,8 @@ function makeLive(data, view) {
   function jobFor(g, pValues, x0) {
     return { type: 'run', id: g, method, t0: view.t0, tEnd: view.t1,
       x0: Array.from(x0), p: Array.from(pValues), r: spec.r, tables: spec.tables,
-      rtol: spec.rtol, atol: spec.atol, maxSteps: spec.maxSteps, timeLimit };
+      rtol: spec.rtol, atol: spec.atol, maxSteps: spec.maxSteps, timeLimit,
+      hybrid: spec.hybrid || null };      // a motion that jumps: codegen/hybrid.js runs it
   }
   function start() {
     startScheduled = false;
@@ -997,7 +1004,8 @@ function makeLive(data, view) {
     view.show(trajectory, 'browser', job.p);
     const ms = performance.now() - job.began;      // to the new motion shown, as before
     lastSimulation = { ms, integrateMs: res.ms, steps: res.steps, rejected: res.rejected,
-      evaluations: res.evaluations, method: job.method, engine };
+      evaluations: res.evaluations, method: job.method, engine,
+      events: res.events, jumps: res.jumps };
     setBadge('browser', `browser result (${job.method}, ${ms.toFixed(1)} ms)`);
     message.textContent = `re-simulated ${view.t0}..${view.t1} s in the browser` +
       `${engine === 'worker' ? ' (in a Worker)' : ''}: ${res.steps} steps of ${job.method}, ` +
