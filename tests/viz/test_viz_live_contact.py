@@ -326,3 +326,73 @@ def test_the_live_sliding_block_stops_at_the_closed_form_distance(browser, tmp_p
     arrow = _arrow(page, 0.1)                                  # sliding: Coulomb, 0.4 m g
     assert -arrow["vector"][0] / arrow["vector"][1] == pytest.approx(0.4, rel=1e-5)
     assert watched.console_errors == []
+
+
+def _open_engine(browser, path, worker: bool):
+    """The page at ``path``, with its Worker or without (the main thread's fallback)."""
+    page = browser.new_page(viewport={"width": 900, "height": 600})
+    errors: list = []
+    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    if not worker:
+        page.add_init_script("window.multibodyNoWorker = true;")
+    page.goto(path.as_uri())
+    page.wait_for_function(f"window.{API} !== undefined", timeout=20000)
+    return page, errors
+
+
+@pytest.fixture(scope="module")
+def sideways_page(tmp_path_factory):
+    path = tmp_path_factory.mktemp("live-sideways") / "ball.html"
+    system = bouncing_ball(height=0.5, restitution=0.5, vx0=1.0, duration=3.0)
+    _ball_scene(system).save_html(path, live=True, autoplay=False)
+    return path
+
+
+@pytest.mark.parametrize("worker", [True, False])
+def test_the_live_ball_moving_sideways_bounces_on_the_floor_at_the_closed_form_times(
+        browser, sideways_page, worker):
+    # Moving sideways, a step after an impact could be longer than a small bounce: the
+    # page keeps its steps below a quarter of the flight, as integrate() does.
+    page, errors = _open_engine(browser, sideways_page, worker)
+    result = _set(page, {"v_x": 1.5})
+    assert result["source"] == "browser", result
+    info = page.evaluate(f"{API}.lastSimulation")
+    assert info["engine"] == ("worker" if worker else "main thread")
+    assert info["method"] == "DOP853"
+    found = info["events"]
+    impacts = [row["t"] for row in found if row["event"] == "impact"]
+    v1, t1 = math.sqrt(2 * G * 0.5), math.sqrt(2 * 0.5 / G)
+    expected = t1 + np.concatenate(([0.0], np.cumsum(2 * v1 * 0.5 ** np.arange(1, 40) / G)))
+    assert len(impacts) >= 10 and found[-1]["event"] == "rest"
+    np.testing.assert_allclose(impacts, expected[:len(impacts)], rtol=0, atol=1e-8)
+    assert page.evaluate(_LOWEST, 20000) > -1e-9               # never below the floor
+    xs = page.evaluate("(n) => Array.from({length: n + 1}, (_, i) => "
+                       f"{API}.stateAt(3 * i / n)[0])", 300)
+    np.testing.assert_allclose(xs, 1.5 * np.linspace(0, 3, 301), atol=1e-8)
+    assert errors == []
+
+
+def test_a_live_ball_sliding_on_the_floor_stops_where_coulomb_says(browser, tmp_path):
+    # x = v0 t - mu g t²/2 until it stops at v0²/(2 mu g), at t = v0/(mu g); it sticks at
+    # the stick speed's deceleration time before (tests/contact/test_held_friction.py).
+    v0, mu = 2.0, 0.3
+    system = bouncing_ball(height=0.0, friction=0.5, vx0=v0, duration=1.0)
+    path = tmp_path / "slide.html"
+    _ball_scene(system).save_html(path, live=True, autoplay=False)
+    page, errors = _open_engine(browser, path, True)
+    result = _set(page, {"mu": mu})
+    assert result["source"] == "browser", result
+    found = page.evaluate(f"{API}.lastSimulation.events")
+    stop = v0 / (mu * G)
+    assert [row["event"] for row in found] == ["rest", "stick"]
+    assert found[1]["t"] == pytest.approx(stop - (100 * 1e-9 + 1e-12) / (mu * G), abs=1e-9)
+    t = np.linspace(0.0, 1.0, 101)
+    states = np.array(page.evaluate("(ts) => ts.map((t) => "
+                                    f"{API}.stateAt(t))", t.tolist()))
+    sliding = t < stop
+    np.testing.assert_allclose(states[:, 0], np.where(sliding, v0 * t - 0.5 * mu * G * t**2,
+                                                      v0**2 / (2 * mu * G)), atol=1e-8)
+    np.testing.assert_allclose(states[:, 2], np.where(sliding, v0 - mu * G * t, 0.0), atol=1e-8)
+    assert abs(states[-1, 2]) < 1e-12 and np.all(np.abs(states[:, 1]) < 1e-9)
+    assert errors == []

@@ -14,10 +14,16 @@
 // a jump, and at a jump's time the state shown is the one after it.
 //
 // What it evaluates is generated from the same SymPy expressions as the C path
-// (viz/live_hybrid.py): hybrid.models (a held mode's equations), hybrid.events (each mode's
-// event functions g(t, x, p, r, out)) and hybrid.quantities (per contact: gap, normal speed,
-// its Jacobian, bias, the speeds after a Newton and a plastic impulse, each followed by the
-// impulse, the slip speed; then the resets' values).
+// (viz/live_hybrid.py): hybrid.models (a held mode's equations, a sliding contact's Coulomb
+// friction in them), hybrid.events (each mode's event functions g(t, x, p, r, out): a free
+// contact's impact, a held one's release, a sticking one's slip, a sliding one's stick) and
+// hybrid.quantities (per contact, where spec.layout says: gap, normal speed, its Jacobian,
+// bias, the speeds after a Newton and a plastic impulse, each followed by the impulse, the
+// slip speed, the speeds with the point stopped; then the resets' values). After each
+// settle a sticking contact whose friction cannot hold it slides (integrators/hybrid.py
+// settle), and a segment's steps stay below a quarter of a bounce's flight (FLIGHT_STEPS).
+// It runs the page's jobs that have a hybrid spec (codegen/simulate.js setRunner), in the
+// Worker or on the main thread, with the job's method.
 /* eslint-disable no-var */
 var multibodyHybrid = (function () {
   'use strict';
@@ -123,7 +129,7 @@ var multibodyHybrid = (function () {
         let x = Float64Array.from(x0);
         if (spec.contacts.length) {
           this.checkStart(t0, x);
-          x = this.resolve(t0, x, []);
+          x = this.settle(t0, x, []);
           if (x.some((v, i) => v !== x0[i])) this.jumps.push({ t: t0, before: Array.from(x0), after: Array.from(x) });
         }
         this.startSegment(t0, x);
@@ -151,13 +157,17 @@ var multibodyHybrid = (function () {
       this.code.quantities(t, x, this.p, this.r, out);
       return out;
     }
-    parts(values) {                    // contact/modes.py _split
-      const nu = this.nu, stride = 6 + 3 * nu;
-      return this.spec.contacts.map((_, k) => {
-        const at = k * stride;
-        return { gap: values[at], vn: values[at + 1], J: values.subarray(at + 2, at + 2 + nu),
-          bias: values[at + 2 + nu], bounce: values.subarray(at + 3 + nu, at + 4 + 2 * nu),
-          plastic: values.subarray(at + 4 + 2 * nu, at + 5 + 3 * nu), slip: values[at + 5 + 3 * nu] };
+    // contact/modes.py _split, where spec.layout (viz/live_hybrid.py, from _split itself)
+    // says: per contact gap, vn, J, bias, bounce and plastic (the speeds, then the impulse),
+    // slip, stuck (the speeds with the point stopped on its plane).
+    parts(values) {
+      return this.spec.layout.map((at) => {
+        const part = {};
+        for (const name in at) {
+          const where = at[name];
+          part[name] = Array.isArray(where) ? values.subarray(where[0], where[1]) : values[where];
+        }
+        return part;
       });
     }
     checkStart(t, x) {
@@ -259,6 +269,37 @@ var multibodyHybrid = (function () {
       }
       throw new HybridError(`the contacts did not settle after ${MAX_SEQUENCE} impulses at t = ${t}`);
     }
+    // integrators/hybrid.py settle: the impulses and switches of resolve, then a sticking
+    // contact whose friction cannot hold it at x (its cone event below -coneTolerance) slides.
+    settle(t, x, released) {
+      x = this.resolve(t, x, released);
+      for (let round = 0; round < this.spec.contacts.length; round++) {
+        const index = this.modeIndex(this.held), evs = this.spec.modeEvents[index];
+        const slips = evs.map((e, i) => [e, i]).filter(([e]) => e.kind === 'slip');
+        if (!slips.length) break;
+        const values = new Float64Array(evs.length);
+        this.code.events[index](t, x, this.p, this.r, values);
+        const sliding = slips.filter(([, i]) => values[i] < -this.spec.coneTolerance).map(([e]) => e.contact);
+        if (!sliding.length) break;
+        for (const k of sliding) {
+          this.record('slip', k, t, 0);
+          this.held = [...this.held.filter((h) => h !== k), -k - 1];
+        }
+      }
+      return x;
+    }
+    // contact/modes.py ContactModes.flight: the shortest time a free contact at its surface
+    // leaving it (v_n > 0) against a normal acceleration a_n < 0 takes to close, 2 v_n / |a_n|.
+    flight(t, x) {
+      let shortest = Infinity;
+      const held = this.held;
+      this.parts(this.quantities(t, x)).forEach((part, k) => {
+        if (held.some((h) => contactOf(h) === k) || Math.abs(part.gap) > this.spec.gapTolerance || !(part.vn > 0)) return;
+        const a = this.normalAcceleration(k, held, t, x);
+        if (a < 0) shortest = Math.min(shortest, 2 * part.vn / -a);
+      });
+      return shortest;
+    }
     startSegment(t, x) {
       if (++this.segments > MAX_SEGMENTS) throw new HybridError(`more than ${MAX_SEGMENTS} events reset the state`);
       this.tNow = t; this.segStart = t;
@@ -272,8 +313,12 @@ var multibodyHybrid = (function () {
       this.pending = null;
       this.evaluate(t, x, this.gOld);
       for (let i = 0; i < ne; i++) this.sign[i] = this.gOld[i] > 0 ? 1 : (this.gOld[i] < 0 ? -1 : 0);
+      // After an impact the steps stay below a quarter of the bounce's flight (integrators/
+      // hybrid.py FLIGHT_STEPS), or a small bounce is stepped over between the samples.
+      let maxStep = this.options.maxStep || Infinity;
+      if (this.spec.contacts.length) maxStep = Math.min(maxStep, this.flight(t, x) / this.spec.flightSteps);
       this.integ = new this.Integrator(this.rhsFor(this.mode), t, this.tEnd, x,
-        { ...this.options, onStep: ne ? (a, b) => this.onStep(a, b) : null });
+        { ...this.options, maxStep, onStep: ne ? (a, b) => this.onStep(a, b) : null });
     }
     evaluate(t, x, out) {
       this.g(t, x, this.p, this.r, out);
@@ -383,11 +428,16 @@ var multibodyHybrid = (function () {
         this.record('release', event.contact, t, 0);
         this.held = this.held.filter((h) => contactOf(h) !== event.contact);
         released = [event.contact];
-      } else if (event.kind === 'slip') {
+      } else if (event.kind === 'slip') {      // sticking no more: it slides, with friction
         this.record('slip', event.contact, t, 0);
         this.held = [...this.held.filter((h) => h !== event.contact), -event.contact - 1];
+      } else if (event.kind === 'stick') {     // the slip stopped where friction holds it
+        const k = event.contact;
+        this.record('stick', k, t, 0);
+        this.held = [...this.held.filter((h) => h !== -k - 1), k];
+        x.set(this.parts(this.quantities(t, x))[k].stuck, this.nq);   // ContactModes.stick
       }
-      if (this.spec.contacts.length) x = this.resolve(t, x, released);
+      if (this.spec.contacts.length) x = this.settle(t, x, released);
       if (x.some((v, i) => v !== before[i])) this.jumps.push({ t, before: Array.from(before), after: Array.from(x) });
       this.startSegment(t, x);
     }

@@ -38,11 +38,13 @@ import itertools
 from collections.abc import Callable
 from typing import Any
 
+import numpy as np
 import sympy as sm
 
 from ..codegen.c_printer import prepare
 from ..codegen.js_printer import js_function, model_source, plain_names
 from ..events import Event
+from ..integrators.hybrid import CONE_TOLERANCE, FLIGHT_STEPS
 from .errors import VisualizationError
 
 __all__ = ["ALL_MODES_UP_TO", "contact_ranges", "hybrid_spec", "mode_key", "page_events"]
@@ -132,9 +134,11 @@ def hybrid_spec(system: Any, eom: Any, plan: Any, p: Any, events: list[Event], a
     spec : dict
         ``modes`` (``{key: index}``, :func:`mode_key`), ``modeEvents`` (per mode,
         ``{label, kind, contact, direction}``: kind ``'user'``, ``'impact'``,
-        ``'release'`` or ``'slip'``), ``resets`` (``{label: [offset, [slots]]}``
-        into the quantities), ``contacts`` (``{name, tangents}``), ``nQuantities``
-        and the tolerances.
+        ``'release'``, ``'slip'`` or ``'stick'``), ``resets`` (``{label: [offset, [slots]]}``
+        into the quantities), ``contacts`` (``{name, tangents}``), ``nQuantities``,
+        ``layout`` (per contact, where its quantities are: :func:`_layout`), the
+        tolerances, and ``flightSteps`` (a segment's steps stay below its
+        flight over this, as in :mod:`multibody.integrators.hybrid`).
 
     Raises
     ------
@@ -156,8 +160,9 @@ def hybrid_spec(system: Any, eom: Any, plan: Any, p: Any, events: list[Event], a
     for contact in impacts:
         contact.check_numbers(constants)
     laws = laws_of(system, impacts) if impacts else []
+    # The tolerances of integrators/hybrid.py _contact_modes at the page's atol.
     modes = ContactModes(laws, eom, rest_height=10.0 * atol, speed_tolerance=1e-6,
-                         gap_tolerance=100.0 * atol + 1e-12)
+                         gap_tolerance=100.0 * atol + 1e-12, stick_speed=100.0 * atol + 1e-12)
     names = plain_names(eom)
     plain = eom.plain_symbols
     inputs = {plain["r"][slot]: eom.to_plain(expr) for slot, expr in plan.expressions.items()}
@@ -220,8 +225,28 @@ def hybrid_spec(system: Any, eom: Any, plan: Any, p: Any, events: list[Event], a
                           "friction": _slot(law.impact.friction, eom)} for law in laws],
             "nQuantities": len(quantities), "nQ": len(eom.coordinates),
             "nU": len(eom.speeds), "restHeight": modes.rest_height,
-            "speedTolerance": modes.speed_tolerance, "gapTolerance": modes.gap_tolerance}
+            "speedTolerance": modes.speed_tolerance, "gapTolerance": modes.gap_tolerance,
+            "layout": _layout(modes) if laws else [], "coneTolerance": CONE_TOLERANCE,
+            "flightSteps": FLIGHT_STEPS}
     return "".join(parts), spec
+
+
+def _layout(modes: Any) -> list[dict]:
+    """Where each contact's quantities are in ``ContactModes.quantities()``, as its own
+    ``_split`` reads them: ``{name: index}`` for a number, ``{name: [start, stop]}`` for a
+    vector (the page reads them so, not by a stride of its own)."""
+    n = len(modes.quantities())
+    layout = []
+    for part in modes._split(np.arange(n, dtype=float)):
+        entry: dict = {}
+        for name, value in part.items():
+            if np.ndim(value) == 0:
+                entry[name] = int(value)
+            else:
+                index = [int(v) for v in value]
+                entry[name] = [index[0], index[-1] + 1] if index else [0, 0]
+        layout.append(entry)
+    return layout
 
 
 def _slot(value: Any, eom: Any) -> int | None:
