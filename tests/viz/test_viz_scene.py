@@ -197,8 +197,9 @@ def test_trajectory_is_cached_until_the_system_changes(seed):
 def test_page_is_self_contained_and_small(seed):
     page = seed.scene.to_html(axes_arrow_length=1.0)
     # three.js: only what the viewer uses (was 0.93 MB); 700,159 with the spline split at jumps,
-    # 700,527 with the integrators' onStep (DOP853 and the Worker are in live pages only)
-    assert len(page) < 701_000
+    # 700,527 with the integrators' onStep (DOP853 and the Worker are in live pages only);
+    # 691,933 with the sliders' code (static/live.js) in live pages only
+    assert len(page) < 693_000
     assert not re.search(r"""(src|href)\s*=\s*["']?(https?:)?//""", page, re.I)
     assert "<script src" not in page
     assert "Content-Security-Policy" in page and "default-src 'none'" in page

@@ -377,5 +377,17 @@ def runtime_source(live: bool = True) -> str:
                       files.joinpath("simulate.js").read_text("utf-8")])
 
 
-__all__ += ["JSPrintError", "hybrid_source", "js_function", "plain_names", "runtime_source",
+def live_source() -> str:
+    """The static JavaScript of a page that re-simulates: its sliders and runs
+    (``viz/static/live.js``, ``multibodyLive``), which other pages do not carry.
+
+    Examples
+    --------
+    >>> 'var multibodyLive' in live_source()
+    True
+    """
+    return resources.files("multibody").joinpath("viz", "static", "live.js").read_text("utf-8")
+
+
+__all__ += ["JSPrintError", "hybrid_source", "live_source", "js_function", "plain_names", "runtime_source",
             "tables_source", "constraints_source"]

@@ -164,9 +164,10 @@ def page_data(*, scene_model: Callable[[], Model], trajectory: Callable[[], Traj
     # The tables' code only in the pages that play tables (every page carries the rest).
     tables = live_code.tables_source() if live_data and live_data.get("tables") else ""
     hybrid = live_code.hybrid_source() if live_data and live_data.get("hybrid") else ""
+    available = bool(live_data and live_data.get("available"))
     code = "\n".join([
-        live_code.runtime_source(bool(live_data and live_data.get("available"))), tables,
-        hybrid, arrows_source() if arrows else "",
+        live_code.runtime_source(available), live_code.live_source() if available else "",
+        tables, hybrid, arrows_source() if arrows else "",
         "var multibodyModel = (function () {\n'use strict';",
         poses, shape_args or "function shapeArgs(p, out) {}\n",
         dynamics or "const model = null;\n",
