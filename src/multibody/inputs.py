@@ -33,6 +33,7 @@ returns an :class:`InputPlan` that the numerical backends consume.
 from __future__ import annotations
 
 import contextlib
+import math
 import numbers
 from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, field
@@ -65,8 +66,8 @@ class Callback:
         value = self.function(x, t)
         return self._checked(value, x, t)
 
-    def check(self, x0: np.ndarray, t0: float) -> None:
-        """Call the function once at ``(x0, t0)``, before integrating.
+    def check(self, x0: np.ndarray, t0: float) -> np.ndarray:
+        """Call the function once at ``(x0, t0)``, before integrating; its checked value.
 
         A function written ``f(t, x)`` (SciPy's order) instead of ``f(x, t)``
         fails here or returns the state's shape; it is then called the other
@@ -80,7 +81,7 @@ class Callback:
         x0 = np.array(x0, dtype=float)
         self.check_signature()
         try:
-            self(x0.copy(), float(t0))
+            return self(x0.copy(), float(t0))
         except Exception as error:
             if self._works_swapped(x0, t0):
                 raise InputError(
@@ -113,6 +114,9 @@ class Callback:
         return True
 
     def _checked(self, value, x: np.ndarray, t: float) -> np.ndarray:
+        if type(value) is np.ndarray and value.dtype is _FLOAT and value.shape == (
+                len(self.slots),) and all(map(math.isfinite, value.tolist())):
+            return value.reshape(-1)     # what most functions return: all that follows holds
         if value is None:
             raise InputError(
                 f"the specified input function for {_joined(self.names)} returned None at "
@@ -186,6 +190,7 @@ class InputPlan:
         return r
 
 
+_FLOAT = np.dtype(float)
 _TIME_NAMES = ("t", "time")
 _STATE_NAMES = ("x", "y", "q", "state", "states")
 
@@ -474,9 +479,9 @@ def check_keys(specifieds: Mapping, symbols: Collection) -> None:
             given.add(s)
 
 
-def _traced(function, n_values, states, time, x0, t0, t_end):
+def _traced(function, n_values, states, time, x0, t0, t_end, first=None):
     return trace_callable(function, tuple(states), time, n_values, np.array(x0, dtype=float),
-                          float(t0), t_end)
+                          float(t0), t_end, first)
 
 
 def _add_callable(plan: InputPlan, function: Callable, slots: tuple, names: tuple,
@@ -486,9 +491,9 @@ def _add_callable(plan: InputPlan, function: Callable, slots: tuple, names: tupl
     callback = Callback(function, slots, names)
     # Called once at (x0, t0), traced or not: a trace reads text ('1') and
     # booleans as numbers, which a function's value must not be taken for.
-    callback.check(x0, t0)
+    first = callback.check(x0, t0)
     # A table of time is what it says (np.searchsorted, which does not trace): not traced.
-    traced = _traced(function, len(slots), states, time, x0, t0, t_end) \
+    traced = _traced(function, len(slots), states, time, x0, t0, t_end, first) \
         if trace and not isinstance(function, Tabulated) else None
     if plan.functions is not None:
         plan.functions.append((function, slots, names, traced))
@@ -512,8 +517,10 @@ def still_holds(plan: InputPlan, states: tuple, time, x0: np.ndarray, t0: float,
     if plan.functions is None:
         return False
     for function, slots, names, traced in plan.functions:
-        Callback(function, slots, names).check(x0, t0)
-        again = _traced(function, len(slots), states, time, x0, t0, t_end) if trace else None
+        first = Callback(function, slots, names).check(x0, t0)
+        # (the call of the check stands for one of the trace's at (x0, t0))
+        again = _traced(function, len(slots), states, time, x0, t0, t_end, first) \
+            if trace and not isinstance(function, Tabulated) else None
         if (again is None) != (traced is None):
             return False
         if again is not None and any(a is not b and a != b for a, b in zip(again, traced)):

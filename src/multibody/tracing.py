@@ -263,24 +263,34 @@ def _agrees(traced: np.ndarray, actual: np.ndarray) -> bool:
     """Shape ``(points, values)``: equal to RTOL relative, per value."""
     if traced.shape != actual.shape:
         return False
-    # In Python floats: a few points and values, where NumPy's per-call cost
-    # was most of the check that runs at every integrate().
-    rows_t, rows_a = traced.tolist(), actual.tolist()
-    if not all(math.isfinite(v) for row in rows_t for v in row):
-        return False
+    return _rows_agree(traced.tolist(), actual.tolist())
+
+
+def _rows_agree(rows_t: list, rows_a: list) -> bool:
+    """:func:`_agrees` on the rows as lists of floats (of the same lengths)."""
+    # In Python floats, in plain loops: a few points and values, where NumPy's
+    # per-call cost was most of the check that runs at every integrate().
+    isfinite = math.isfinite
+    for row in rows_t:
+        for v in row:
+            if not isfinite(v):
+                return False
     # Relative to each value, with a floor relative to the largest of that
     # output, so a value that crosses zero (a sine) is not held to an
     # impossible standard. No absolute floor: tiny values (noise of 1e-13)
     # must agree as well as large ones. (A NaN in actual fails its own test.)
-    floors = [RTOL * max([0.0, *(abs(v) for v in column)]) for column in zip(*rows_a)]
-    return all(abs(t - a) <= RTOL * abs(a) + floor
-               for row_t, row_a in zip(rows_t, rows_a)
-               for t, a, floor in zip(row_t, row_a, floors))
+    floors = [RTOL * max([0.0, *map(abs, column)]) for column in zip(*rows_a)]
+    for row_t, row_a in zip(rows_t, rows_a):
+        for t, a, floor in zip(row_t, row_a, floors):
+            if not abs(t - a) <= RTOL * abs(a) + floor:
+                return False
+    return True
 
 
 def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values: int,
                    x0: np.ndarray | None = None, t0: float = 0.0,
-                   t_end: float | None = None) -> list[sm.Expr] | None:
+                   t_end: float | None = None, first: np.ndarray | None = None
+                   ) -> list[sm.Expr] | None:
     """SymPy expressions equal to ``function(x, t)``, or None if that cannot be shown.
 
     Parameters
@@ -298,6 +308,10 @@ def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values:
     t0, t_end : float, optional
         Start and end of the integration span the check samples times in
         (``t0`` to ``t0 + 10`` if ``t_end`` is not given).
+    first : numpy.ndarray, optional
+        ``function(x0, t0)`` as the caller already called it (flat floats):
+        it stands for the second of the two calls at the initial point,
+        which is then not made.
 
     Returns
     -------
@@ -309,8 +323,8 @@ def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values:
     Notes
     -----
     ``function`` is called ``3 + N_SAMPLES`` times: once with proxies, then
-    twice at the initial point and at ``N_SAMPLES`` more (a remembered trace
-    skips the proxy call). A remembered trace that no longer reproduces the
+    twice at the initial point (once with ``first``) and at ``N_SAMPLES``
+    more (a remembered trace skips the proxy call). A remembered trace that no longer reproduces the
     function's values (a number it reads has changed) is traced again, up to
     :data:`MAX_RETRACES` times.
 
@@ -332,7 +346,7 @@ def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values:
     if remembered is not None:
         exprs, retraces = remembered
         # Checked again at fewer points: a changed number shows at any of them.
-        if _verified(function, exprs, states, time, x0, t0, t_end, N_RECHECK):
+        if _verified(function, exprs, states, time, x0, t0, t_end, N_RECHECK, first):
             return list(exprs)
         # Its values changed since the trace: it reads a number that is being
         # varied (a gain in a closure). Traced again, the new number is a runtime
@@ -349,7 +363,8 @@ def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values:
             exprs = _call_with_proxies(function, states, time, n_values)
     except Exception:  # _Untraceable, or anything the function itself raised
         return None
-    if exprs is None or not _verified(function, exprs, states, time, x0, t0, t_end):
+    if exprs is None or not _verified(function, exprs, states, time, x0, t0, t_end,
+                                      first=first):
         if retraces >= 0:
             _remember(function, key, _VARIES)
         return None
@@ -385,8 +400,13 @@ def _remember(function, key, record) -> None:
         _TRACES.setdefault(function, {})[key] = record
 
 
-def _verified(function, exprs, states, time, x0, t0, t_end, samples: int = N_SAMPLES) -> bool:
-    """Whether ``function`` gives what ``exprs`` do at the initial point and ``samples`` more."""
+def _verified(function, exprs, states, time, x0, t0, t_end, samples: int = N_SAMPLES,
+              first: np.ndarray | None = None) -> bool:
+    """Whether ``function`` gives what ``exprs`` do at the initial point and ``samples`` more.
+
+    ``first``: the function's value at the initial point, from the caller's
+    own call there (then called there once only here).
+    """
     key = (x0.tobytes(), float(t0), None if t_end is None else float(t_end))
     points = _points(key[0], len(x0), *key[1:])[:1 + samples]
     try:
@@ -396,13 +416,15 @@ def _verified(function, exprs, states, time, x0, t0, t_end, samples: int = N_SAM
                       for xs, ts in points]
             # Twice at the same point: a function of (x, t) alone gives the same
             # numbers; noise or a counter does not.
-            again = np.asarray(function(points[0][0].copy(), points[0][1]),
-                               dtype=float).reshape(-1)
-        if any(a.shape != (len(exprs),) for a in actual):
+            again = first if first is not None else np.asarray(
+                function(points[0][0].copy(), points[0][1]), dtype=float).reshape(-1)
+        size = len(exprs)
+        if any(a.shape != (size,) for a in actual):
             return False
-        if again.tolist() != actual[0].tolist():   # as np.array_equal: NaN is unequal
+        rows = [a.tolist() for a in actual]
+        if again.tolist() != rows[0]:   # as np.array_equal: NaN is unequal
             return False
-        return _agrees(traced, np.array(actual))
+        return traced.shape == (len(rows), size) and _rows_agree(traced.tolist(), rows)
     except Exception:  # _Untraceable from _evaluate, or the function failing
         return False
 

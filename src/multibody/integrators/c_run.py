@@ -61,12 +61,29 @@ def _run_settings(method: str, options: IntegrationOptions, stiffness: int,
                   control: RunControl | None, h0: float = 0.0, steps_done: int = 0,
                   analytic: bool = False) -> _Run:
     """An ``mb_run`` with the settings of a run (what to integrate is filled in after)."""
-    max_step = options.max_step if np.isfinite(options.max_step) else 1e300
-    return _Run(method=_C_METHODS[method], rtol=float(options.rtol), atol=float(options.atol),
-                max_step=float(max_step), h0=float(h0),
-                max_steps=min(max(options.step_limit - steps_done, 0), _LONG_MAX),
-                stiffness=stiffness, analytic_jacobian=int(analytic),
-                control=ctypes.pointer(control) if control is not None else None)
+    key = (method, options, stiffness, h0, steps_done, analytic)
+    try:
+        template = _SETTINGS[key]
+    except (KeyError, TypeError):   # new (or options that do not hash)
+        max_step = options.max_step if np.isfinite(options.max_step) else 1e300
+        template = bytes(_Run(method=_C_METHODS[method], rtol=float(options.rtol),
+                              atol=float(options.atol), max_step=float(max_step),
+                              h0=float(h0),
+                              max_steps=min(max(options.step_limit - steps_done, 0), _LONG_MAX),
+                              stiffness=stiffness, analytic_jacobian=int(analytic)))
+        with contextlib.suppress(TypeError):
+            if len(_SETTINGS) > 64:
+                _SETTINGS.clear()
+            _SETTINGS[key] = template
+    # A copy of the settings' bytes: a fifth of the time of building the struct.
+    run = _Run.from_buffer_copy(template)
+    if control is not None:
+        run.control = ctypes.pointer(control)
+    return run
+
+
+#: The settings of a run (method, options, ...) -> the bytes of its ``mb_run``.
+_SETTINGS: dict = {}
 
 
 def run_batch(lib: ctypes.CDLL, dims: tuple[int, int, int], times: np.ndarray,
@@ -346,8 +363,12 @@ class _Interruptible:
         self.control.stop = 1
 
     def __enter__(self) -> _Interruptible:
-        self._callback = _PROGRESS_FN(self._on_progress)
-        self.control.progress = self._callback
+        # One C thunk for every run (making one per run, from a bound method,
+        # was a tenth of the Python around a small run): it calls the run in
+        # progress on its thread, the innermost (an input may integrate too).
+        stack = _RUNNING.__dict__.setdefault("stack", [])
+        stack.append(self)
+        self.control.progress = _PROGRESS_THUNK
         self.control.interval = CALL_INTERVAL
         if threading.current_thread() is threading.main_thread():
             previous = _raw_signal.getsignal(signal.SIGINT)
@@ -357,6 +378,9 @@ class _Interruptible:
         return self
 
     def __exit__(self, kind: object, value: object, traceback: object) -> Literal[False]:
+        stack = _RUNNING.stack
+        if stack and stack[-1] is self:
+            stack.pop()
         self.progress.close()
         if self._previous is not None:
             _raw_signal.signal(signal.SIGINT, self._previous)
@@ -366,3 +390,17 @@ class _Interruptible:
         """After the run: hand the Ctrl-C to the handler it was meant for."""
         handler = self._previous or signal.default_int_handler
         handler(signal.SIGINT, None)  # Python's default raises KeyboardInterrupt
+
+
+#: Per thread, the runs in progress (:class:`_Interruptible`), innermost last.
+_RUNNING = threading.local()
+
+
+def _progress_callback(t: float, steps: int) -> int:
+    stack = getattr(_RUNNING, "stack", None)
+    if stack:
+        return stack[-1]._on_progress(t, steps)
+    return 0
+
+
+_PROGRESS_THUNK = _PROGRESS_FN(_progress_callback)

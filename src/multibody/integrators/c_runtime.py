@@ -83,7 +83,24 @@ class _Run(ctypes.Structure):
 
 def _ptr(array: np.ndarray) -> int:
     """Address of a C-contiguous array's data (the caller keeps the array alive)."""
-    return int(array.__array_interface__["data"][0])
+    global _last_read_only
+    last = _last_read_only
+    if last[0] is array:        # a System's times, at every run (kept: they cannot move)
+        return last[1]
+    try:
+        # A quarter of the time of __array_interface__ (which builds a dict):
+        # six of these per run were a tenth of the Python around a small run.
+        return _addressof(_from_buffer(array))
+    except (TypeError, ValueError, BufferError):   # read-only, shorter than 8 bytes
+        address = int(array.__array_interface__["data"][0])
+        if isinstance(array, np.ndarray) and not array.flags.writeable:
+            _last_read_only = (array, address)
+        return address
+
+
+_from_buffer, _addressof = ctypes.c_double.from_buffer, ctypes.addressof
+#: The last read-only array whose address was asked for, and that address.
+_last_read_only: tuple = (None, 0)
 
 
 #: The compiled integrators, in the order they are concatenated (see loop.c).
