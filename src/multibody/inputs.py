@@ -32,9 +32,12 @@ returns an :class:`InputPlan` that the numerical backends consume.
 
 from __future__ import annotations
 
+import builtins
 import contextlib
 import math
 import numbers
+import sys
+import types
 from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -496,7 +499,7 @@ def _add_callable(plan: InputPlan, function: Callable, slots: tuple, names: tupl
     traced = _traced(function, len(slots), states, time, x0, t0, t_end, first) \
         if trace and not isinstance(function, Tabulated) else None
     if plan.functions is not None:
-        plan.functions.append((function, slots, names, traced))
+        plan.functions.append((function, slots, names, traced, behaviour_key(function)))
     if traced is None:
         plan.callbacks.append(callback)
     else:
@@ -516,7 +519,9 @@ def still_holds(plan: InputPlan, states: tuple, time, x0: np.ndarray, t0: float,
     """
     if plan.functions is None:
         return False
-    for function, slots, names, traced in plan.functions:
+    for function, slots, names, traced, key in plan.functions:
+        if key is not None and _same_behaviour(key, behaviour_key(function)):
+            continue    # the same calls would give the same values: not made again
         first = Callback(function, slots, names).check(x0, t0)
         # (the call of the check stands for one of the trace's at (x0, t0))
         again = _traced(function, len(slots), states, time, x0, t0, t_end, first) \
@@ -526,6 +531,100 @@ def still_holds(plan: InputPlan, states: tuple, time, x0: np.ndarray, t0: float,
         if again is not None and any(a is not b and a != b for a, b in zip(again, traced)):
             return False
     return True
+
+
+def behaviour_key(function: Callable) -> tuple | None:
+    """All that a plain function's values can depend on besides its arguments, or None.
+
+    Its code, its defaults, the values in its closure and the objects its
+    names are bound to, when each of them cannot change in place: numbers,
+    strings, None, the modules ``numpy``, ``math`` and ``cmath`` (of which
+    only ufuncs, constants and plain array functions are used) and pure
+    builtins. Two keys of the very same objects (:func:`_same_behaviour`)
+    mean the same calls give the same values. None for anything else (a
+    method, a callable object, a function that reads an array, a list, an
+    object's attributes, a file, a random number or another function of the
+    user's, or has functions of its own inside): such a function is called
+    again at every run.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> behaviour_key(lambda x, t: 2.0 * np.sin(t)) is not None
+    True
+    >>> gains = [2.0]
+    >>> behaviour_key(lambda x, t: gains[0] * np.sin(t)) is None     # a list can change
+    True
+    >>> behaviour_key(lambda x, t: np.random.normal() * t) is None
+    True
+    """
+    if type(function) is not types.FunctionType:
+        return None
+    code = function.__code__
+    if function.__kwdefaults__ or any(isinstance(c, types.CodeType) for c in code.co_consts):
+        return None
+    defaults = function.__defaults__ or ()
+    try:
+        closure = tuple(cell.cell_contents for cell in function.__closure__ or ())
+    except ValueError:       # a cell not filled yet
+        return None
+    if not all(map(_unchanging, defaults)) or not all(map(_unchanging, closure)):
+        return None
+    namespace = function.__globals__
+    builtin = namespace.get("__builtins__", builtins)
+    builtin = builtin.__dict__ if isinstance(builtin, types.ModuleType) else builtin
+    bound = []
+    modules = [v for v in (*defaults, *closure) if isinstance(v, types.ModuleType)]
+    for name in code.co_names:      # names of globals and of attributes alike
+        value = namespace.get(name, _ABSENT)
+        if value is not _ABSENT:
+            if not _unchanging(value):
+                return None
+            if isinstance(value, types.ModuleType):
+                modules.append(value)
+        elif name in _PURE_BUILTINS:
+            value = builtin.get(name, _ABSENT)
+        elif name in builtin:
+            return None             # open, input, print, eval, ...
+        bound.append(value)
+    for name in code.co_names:      # an attribute of a module: pure, or no key
+        for module in modules:
+            attribute = getattr(module, name, _ABSENT)
+            if attribute is not _ABSENT and not (
+                    module is not np or isinstance(attribute, (np.ufunc, float))
+                    or name in _PURE_NUMPY):
+                return None
+    return (code, *defaults, *closure, *bound)
+
+
+def _same_behaviour(key: tuple, other: tuple | None) -> bool:
+    """Whether two :func:`behaviour_key` are of the very same objects."""
+    return other is not None and len(key) == len(other) and all(
+        a is b for a, b in zip(key, other))
+
+
+_ABSENT = object()
+_UNCHANGING = (int, float, complex, str, bytes, bool, type(None))
+#: The modules a function of a behaviour_key may use (all of math and cmath is pure).
+_MODULES = ("numpy", "math", "cmath")
+_PURE_BUILTINS = frozenset({
+    "abs", "float", "int", "complex", "bool", "min", "max", "round", "pow", "len", "sum",
+    "range", "divmod", "tuple", "list", "zip", "enumerate", "isinstance", "map", "any", "all",
+    "ValueError", "TypeError"})
+#: NumPy's functions (beyond its ufuncs and constants) whose values are their arguments'.
+_PURE_NUMPY = frozenset({
+    "array", "asarray", "asanyarray", "ascontiguousarray", "atleast_1d", "ravel", "reshape",
+    "squeeze", "transpose", "stack", "hstack", "vstack", "column_stack", "concatenate",
+    "zeros", "ones", "zeros_like", "ones_like", "full", "full_like", "where", "clip", "dot",
+    "sum", "prod", "mean", "amax", "amin", "max", "min", "round", "around", "interp",
+    "piecewise", "select", "cross", "outer", "linalg", "float64", "newaxis"})
+
+
+def _unchanging(value: object) -> bool:
+    """A value that cannot change in place: a number, text, None or one of the modules."""
+    if isinstance(value, types.ModuleType):
+        return value.__name__ in _MODULES and sys.modules.get(value.__name__) is value
+    return type(value) in _UNCHANGING or isinstance(value, (np.number, np.bool_))
 
 
 def _implementation(symbol):

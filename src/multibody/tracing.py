@@ -323,9 +323,11 @@ def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values:
     Notes
     -----
     ``function`` is called ``3 + N_SAMPLES`` times: once with proxies, then
-    twice at the initial point (once with ``first``) and at ``N_SAMPLES``
-    more (a remembered trace skips the proxy call). A remembered trace that no longer reproduces the
-    function's values (a number it reads has changed) is traced again, up to
+    twice at the initial point (once fewer with ``first``) and at ``N_SAMPLES``
+    more. A remembered trace skips the proxy call and is checked at the
+    initial point (``first`` is its value there, if given) and ``N_RECHECK``
+    more. A remembered trace that no longer reproduces the function's values
+    (a number it reads has changed) is traced again, up to
     :data:`MAX_RETRACES` times.
 
     Examples
@@ -346,7 +348,8 @@ def trace_callable(function: Callable, states: tuple, time: sm.Symbol, n_values:
     if remembered is not None:
         exprs, retraces = remembered
         # Checked again at fewer points: a changed number shows at any of them.
-        if _verified(function, exprs, states, time, x0, t0, t_end, N_RECHECK, first):
+        if _verified(function, exprs, states, time, x0, t0, t_end, N_RECHECK, first,
+                     twice=False):
             return list(exprs)
         # Its values changed since the trace: it reads a number that is being
         # varied (a gain in a closure). Traced again, the new number is a runtime
@@ -401,28 +404,33 @@ def _remember(function, key, record) -> None:
 
 
 def _verified(function, exprs, states, time, x0, t0, t_end, samples: int = N_SAMPLES,
-              first: np.ndarray | None = None) -> bool:
+              first: np.ndarray | None = None, twice: bool = True) -> bool:
     """Whether ``function`` gives what ``exprs`` do at the initial point and ``samples`` more.
 
     ``first``: the function's value at the initial point, from the caller's
-    own call there (then called there once only here).
+    own call there. With ``twice`` (a new trace) the function must give it
+    again there (it is then called there once here); without (a remembered
+    trace checked again: a changed number or a noise shows at the samples),
+    ``first`` is its value there.
     """
     key = (x0.tobytes(), float(t0), None if t_end is None else float(t_end))
     points = _points(key[0], len(x0), *key[1:])[:1 + samples]
     try:
         traced = _expected(tuple(exprs), tuple(states), time, *key, 1 + samples)
+        once = first is not None and not twice
         with np.errstate(all="ignore"):
-            actual = [np.asarray(function(xs.copy(), ts), dtype=float).reshape(-1)
-                      for xs, ts in points]
+            actual = [first] if once else []
+            actual += [np.asarray(function(xs.copy(), ts), dtype=float).reshape(-1)
+                       for xs, ts in points[len(actual):]]
             # Twice at the same point: a function of (x, t) alone gives the same
             # numbers; noise or a counter does not.
-            again = first if first is not None else np.asarray(
+            again = None if once else first if first is not None else np.asarray(
                 function(points[0][0].copy(), points[0][1]), dtype=float).reshape(-1)
         size = len(exprs)
         if any(a.shape != (size,) for a in actual):
             return False
         rows = [a.tolist() for a in actual]
-        if again.tolist() != rows[0]:   # as np.array_equal: NaN is unequal
+        if again is not None and again.tolist() != rows[0]:   # as np.array_equal: NaN is unequal
             return False
         return traced.shape == (len(rows), size) and _rows_agree(traced.tolist(), rows)
     except Exception:  # _Untraceable from _evaluate, or the function failing

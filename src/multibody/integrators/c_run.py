@@ -61,20 +61,22 @@ def _run_settings(method: str, options: IntegrationOptions, stiffness: int,
                   control: RunControl | None, h0: float = 0.0, steps_done: int = 0,
                   analytic: bool = False) -> _Run:
     """An ``mb_run`` with the settings of a run (what to integrate is filled in after)."""
-    key = (method, options, stiffness, h0, steps_done, analytic)
-    try:
-        template = _SETTINGS[key]
-    except (KeyError, TypeError):   # new (or options that do not hash)
+    # Keyed by the options' identity (hashing them was half of this) and kept
+    # with them, so that the id is theirs.
+    key = (method, id(options), stiffness, h0, steps_done, analytic)
+    kept = _SETTINGS.get(key)
+    if kept is not None and kept[0] is options:
+        template = kept[1]
+    else:
         max_step = options.max_step if np.isfinite(options.max_step) else 1e300
         template = bytes(_Run(method=_C_METHODS[method], rtol=float(options.rtol),
                               atol=float(options.atol), max_step=float(max_step),
                               h0=float(h0),
                               max_steps=min(max(options.step_limit - steps_done, 0), _LONG_MAX),
                               stiffness=stiffness, analytic_jacobian=int(analytic)))
-        with contextlib.suppress(TypeError):
-            if len(_SETTINGS) > 64:
-                _SETTINGS.clear()
-            _SETTINGS[key] = template
+        if len(_SETTINGS) > 64:
+            _SETTINGS.clear()
+        _SETTINGS[key] = (options, template)
     # A copy of the settings' bytes: a fifth of the time of building the struct.
     run = _Run.from_buffer_copy(template)
     if control is not None:
@@ -82,7 +84,8 @@ def _run_settings(method: str, options: IntegrationOptions, stiffness: int,
     return run
 
 
-#: The settings of a run (method, options, ...) -> the bytes of its ``mb_run``.
+#: The settings of a run (method, id of the options, ...) -> the options and the
+#: bytes of its ``mb_run``.
 _SETTINGS: dict = {}
 
 

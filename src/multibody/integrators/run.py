@@ -25,6 +25,7 @@ array([ 1.,  0., -1.])
 from __future__ import annotations
 
 import dataclasses
+import sys
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -42,6 +43,8 @@ if TYPE_CHECKING:
     from ..events import EventRun
 
 __all__ = ["input_filler", "run", "run_block"]
+
+_C_ENGINE = __name__.rsplit(".", 2)[0] + ".codegen.c_engine"
 
 
 def input_filler(inputs: InputPlan, r: np.ndarray, check_finite: bool = True) -> Fill:
@@ -144,10 +147,10 @@ def run(engine: Engine, times: np.ndarray, x0: np.ndarray, p: np.ndarray,
         If ``x0``, ``p`` or the inputs do not have the engine's sizes, or
         ``times`` is empty.
     """
-    # Imported here: a NumPy-only run never loads the C side.
-    from ..codegen.c_engine import CEngine
-
-    if not isinstance(engine, CEngine):
+    # Not imported: a NumPy-only run never loads the C side (and a C engine's
+    # module is loaded; the import statement was a tenth of this function).
+    c_engine = sys.modules.get(_C_ENGINE)
+    if c_engine is None or not isinstance(engine, c_engine.CEngine):
         if options.auto and options.method == "DOP853":
             options = dataclasses.replace(options, method="RK45")
         fill = None

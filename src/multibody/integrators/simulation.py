@@ -62,7 +62,8 @@ def integrate(system: System, method: str = "auto", rtol: float | None = None,
     options = _options(method, rtol, atol, max_step, max_steps, progress)
     if getattr(system, "_contact_list", None):
         system._sync_contacts()             # one appended since the list was set too
-    event_list = prepare_events(events, system.equations, tuple(constants_symbols(system)))
+    event_list = [] if events is None else prepare_events(
+        events, system.equations, tuple(constants_symbols(system)))
     times, p, x0, plan, engine = prepare(system, warn=True)
     functions, run = None, None
     if event_list or system.outputs:
@@ -144,18 +145,19 @@ def plan(system: System, x0: np.ndarray, t0: float, t_end: float | None
     checked only here (and the constants of the system change with the
     input expressions).
     """
-    check_specified_keys(system, system._specifieds)
-    for what in ("constants", "initial_conditions"):
-        recheck(system, what)
     # Nothing written since the last plan at this point: its user functions are
     # called again (still_holds) and the rest is reused. Half the Python around
-    # a small model's run was redoing this plan.
+    # a small model's run was redoing this plan. (The checks of the dicts that
+    # follow are skipped too: they passed for the stamps of the key.)
     key = _plan_key(system, x0, t0, t_end)
     memo = system.__dict__.get("_plan_memo")
     if memo is not None and memo[0] == key and memo[4] is system._equations and still_holds(
             memo[1], tuple(system._equations.states), system._equations.time, x0, float(t0),
             system.trace_inputs, t_end):
         return memo[1].copy(), memo[2], memo[3].copy()
+    check_specified_keys(system, system._specifieds)
+    for what in ("constants", "initial_conditions"):
+        recheck(system, what)
     constants = tuple(constants_symbols(system))
     missing = [s for s in constants if not dict.__contains__(system._constants, s)]
     if missing:
@@ -177,28 +179,47 @@ def plan(system: System, x0: np.ndarray, t0: float, t_end: float | None
 
 
 def _plan_key(system: System, x0: np.ndarray, t0: float, t_end: float | None) -> tuple:
-    """What a plan depends on besides its user functions: the stamps of the dicts."""
+    """What a plan depends on besides its user functions: the stamps of the dicts.
+
+    And what the checks of the dicts depend on: the initial conditions' stamp
+    and the contacts (their symbols are constants too).
+    """
     outputs = system.__dict__.get("_outputs")
     return (system._specifieds.stamp, system._constants.stamp,
             None if outputs is None else outputs.stamp, bool(system.trace_inputs),
             np.asarray(x0, dtype=float).tobytes(), float(t0),
-            None if t_end is None else float(t_end))
+            None if t_end is None else float(t_end), system._initial_conditions.stamp,
+            tuple(map(id, system.__dict__.get("_contacts") or ())))
 
 
 def start_plan(system: System
                ) -> tuple[InputPlan, EquationsOfMotion, np.ndarray, np.ndarray]:
     """:func:`plan` at the initial conditions and the first time, and the initial state."""
-    if system._times is None:
+    times = system._times
+    if times is None:
         raise InputError("times is not set: give the output times, e.g. "
                          "sys.times = np.linspace(0.0, 10.0, 500)")
-    recheck(system, "initial_conditions")
+    t0, t_end = float(times[0]), float(times[-1])
+    # The initial state of the same dicts, equations and start is the same:
+    # the checks passed for these stamps and the constraints were solved.
     given = system._initial_conditions
-    x0 = np.array([dict.get(given, s, 0.0) for s in system._equations.states], dtype=float)
-    if system._equations.constrained:
-        # Dependent states not given are solved from the constraints (the given
-        # ones checked), before anything is compiled.
-        x0 = system._initial_state(x0, float(system._times[0]))
-    return (*plan(system, x0, float(system._times[0]), float(system._times[-1])), x0)
+    key = (given.stamp, system._equations, system._constants.stamp,
+           tuple(map(id, system.__dict__.get("_contacts") or ())))
+    memo = system.__dict__.get("_x0_memo")
+    if memo is not None and memo[0] == key:
+        x0 = memo[1].copy()
+    else:
+        recheck(system, "initial_conditions")
+        x0 = np.array([dict.get(given, s, 0.0) for s in system._equations.states],
+                      dtype=float)
+        if system._equations.constrained:
+            # Dependent states not given are solved from the constraints (the given
+            # ones checked), before anything is compiled; not remembered (the
+            # constraints may involve the inputs' functions).
+            x0 = system._initial_state(x0, t0)
+        else:
+            system.__dict__["_x0_memo"] = (key, x0.copy())
+    return (*plan(system, x0, t0, t_end), x0)
 
 
 def engine_for(system: System, plan: InputPlan, equations: EquationsOfMotion) -> Engine:
