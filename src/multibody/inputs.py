@@ -520,7 +520,7 @@ def still_holds(plan: InputPlan, states: tuple, time, x0: np.ndarray, t0: float,
     if plan.functions is None:
         return False
     for function, slots, names, traced, key in plan.functions:
-        if key is not None and _same_behaviour(key, behaviour_key(function)):
+        if key is not None and _same_behaviour(key, function):
             continue    # the same calls would give the same values: not made again
         first = Callback(function, slots, names).check(x0, t0)
         # (the call of the check stands for one of the trace's at (x0, t0))
@@ -540,8 +540,8 @@ def behaviour_key(function: Callable) -> tuple | None:
     names are bound to, when each of them cannot change in place: numbers,
     strings, None, the modules ``numpy``, ``math`` and ``cmath`` (of which
     only ufuncs, constants and plain array functions are used) and pure
-    builtins. Two keys of the very same objects (:func:`_same_behaviour`)
-    mean the same calls give the same values. None for anything else (a
+    builtins. A function that still has its key (:func:`_same_behaviour`:
+    the very same objects) gives the same values for the same calls. None for anything else (a
     method, a callable object, a function that reads an array, a list, an
     object's attributes, a file, a random number or another function of the
     user's, or has functions of its own inside): such a function is called
@@ -563,47 +563,83 @@ def behaviour_key(function: Callable) -> tuple | None:
     code = function.__code__
     if function.__kwdefaults__ or any(isinstance(c, types.CodeType) for c in code.co_consts):
         return None
-    defaults = function.__defaults__ or ()
+    defaults = function.__defaults__
     try:
         closure = tuple(cell.cell_contents for cell in function.__closure__ or ())
     except ValueError:       # a cell not filled yet
         return None
-    if not all(map(_unchanging, defaults)) or not all(map(_unchanging, closure)):
+    if not all(map(_unchanging, defaults or ())) or not all(map(_unchanging, closure)):
         return None
     namespace = function.__globals__
-    builtin = namespace.get("__builtins__", builtins)
-    builtin = builtin.__dict__ if isinstance(builtin, types.ModuleType) else builtin
+    given = namespace.get("__builtins__", builtins)
+    builtin = given.__dict__ if isinstance(given, types.ModuleType) else given
+    modules = [v for v in (*(defaults or ()), *closure) if isinstance(v, types.ModuleType)]
     bound = []
-    modules = [v for v in (*defaults, *closure) if isinstance(v, types.ModuleType)]
     for name in code.co_names:      # names of globals and of attributes alike
-        value = namespace.get(name, _ABSENT)
-        if value is not _ABSENT:
-            if not _unchanging(value):
-                return None
-            if isinstance(value, types.ModuleType):
-                modules.append(value)
-        elif name in _PURE_BUILTINS:
-            value = builtin.get(name, _ABSENT)
-        elif name in builtin:
-            return None             # open, input, print, eval, ...
+        value = _bound(namespace, builtin, name)
+        if value is _IMPURE or (name in namespace and not _unchanging(value)):
+            return None             # open, input, print, eval, ...; a list, an array
+        if isinstance(value, types.ModuleType):
+            modules.append(value)
         bound.append(value)
-    for name in code.co_names:      # an attribute of a module: pure, or no key
-        for module in modules:
-            attribute = getattr(module, name, _ABSENT)
-            if attribute is not _ABSENT and not (
-                    module is not np or isinstance(attribute, (np.ufunc, float))
-                    or name in _PURE_NUMPY):
-                return None
-    return (code, *defaults, *closure, *bound)
+    if modules and not _pure_attributes(code, tuple(modules)):
+        return None
+    return (code, defaults, namespace, given, builtin, closure, tuple(bound))
 
 
-def _same_behaviour(key: tuple, other: tuple | None) -> bool:
-    """Whether two :func:`behaviour_key` are of the very same objects."""
-    return other is not None and len(key) == len(other) and all(
-        a is b for a, b in zip(key, other))
+def _bound(namespace: dict, builtin: dict, name: str) -> object:
+    """What ``name`` is bound to in a function's globals, else its builtins (_IMPURE: impure)."""
+    value = namespace.get(name, _ABSENT)
+    if value is _ABSENT and name in builtin:
+        return builtin[name] if name in _PURE_BUILTINS else _IMPURE
+    return value
 
 
-_ABSENT = object()
+def _same_behaviour(key: tuple, function: Callable) -> bool:
+    """Whether ``function`` still has the :func:`behaviour_key` ``key``: the very same objects.
+
+    Cheaper than a new key: the objects that are the same need no new check.
+    """
+    code, defaults, namespace, given, builtin, closure, bound = key
+    if (getattr(function, "__code__", None) is not code or function.__defaults__ is not defaults
+            or function.__globals__ is not namespace or function.__kwdefaults__):
+        return False
+    cells = function.__closure__ or ()
+    if len(cells) != len(closure):
+        return False
+    for cell, value in zip(cells, closure):
+        if cell.cell_contents is not value:
+            return False
+    if namespace.get("__builtins__", builtins) is not given:
+        return False
+    for name, value in zip(code.co_names, bound):
+        if _bound(namespace, builtin, name) is not value:
+            return False
+    return True
+
+
+def _pure_attributes(code: types.CodeType, modules: tuple) -> bool:
+    """Whether every name of ``code`` that is an attribute of NumPy is a pure one."""
+    key = (code, modules)
+    verdict = _PURE_ATTRIBUTES.get(key)
+    if verdict is None:
+        # Remembered: NumPy's module __getattr__ (for the names it has not) is slow.
+        verdict = not any(
+            module is np and name not in _PURE_NUMPY and not isinstance(
+                getattr(module, name, None), (np.ufunc, float))
+            and hasattr(module, name)
+            for name in code.co_names for module in modules)
+        if len(_PURE_ATTRIBUTES) > 1024:
+            _PURE_ATTRIBUTES.clear()
+        _PURE_ATTRIBUTES[key] = verdict
+    return verdict
+
+
+#: (code, modules) -> whether its NumPy attributes are pure (see _pure_attributes).
+_PURE_ATTRIBUTES: dict = {}
+
+
+_ABSENT, _IMPURE = object(), object()
 _UNCHANGING = (int, float, complex, str, bytes, bool, type(None))
 #: The modules a function of a behaviour_key may use (all of math and cmath is pure).
 _MODULES = ("numpy", "math", "cmath")

@@ -280,7 +280,8 @@ def trajectory(system: System, times: np.ndarray, states: np.ndarray, plan: Inpu
                                 functions.needs_derivatives)
         outputs = {name: read_only(values[:, i].copy())
                    for i, name in enumerate(system._outputs)}
-    residuals, names = system._residuals(times, states)
+    residuals, names = system._residuals(times, states) if system._equations.constrained \
+        else (None, ())
     if residuals is not None:
         residuals = read_only(residuals)
     # The results keep their own copy: editing the returned array leaves them be.
