@@ -258,3 +258,88 @@ def test_tiny_noise_is_not_traced():
     rng = np.random.default_rng(1)
     t, q = sm.symbols("t q")
     assert trace_callable(lambda x, t: 1e-13 * rng.standard_normal(), (q,), t, 1) is None
+
+
+# -- a function not called again between runs (inputs.behaviour_key) ----------------
+
+GAIN = 2.0
+
+
+def gained(x, t):
+    return GAIN * np.sin(t) + math.cos(t)
+
+
+def _driven(function):
+    from multibody.models import mass_spring_damper
+
+    sys = mass_spring_damper()
+    sys.specifieds = {"F": function}
+    return sys
+
+
+def test_a_global_rebound_between_runs_is_picked_up():
+    global GAIN
+    sys = _driven(gained)
+    first = sys.integrate()
+    try:
+        GAIN = 3.0
+        second = sys.integrate()
+    finally:
+        GAIN = 2.0
+    direct = _driven(lambda x, t: 3.0 * np.sin(t) + math.cos(t)).integrate()
+    assert not np.array_equal(first, second)
+    np.testing.assert_allclose(second, direct, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(sys.integrate(), first)   # GAIN back at 2.0
+
+
+def test_a_list_changed_in_place_between_runs_is_picked_up():
+    gains = [2.0]
+    sys = _driven(lambda x, t: gains[0] * np.sin(t))
+    first = sys.integrate()
+    gains[0] = 3.0
+    second = sys.integrate()
+    direct = _driven(lambda x, t: 3.0 * np.sin(t)).integrate()
+    assert not np.array_equal(first, second)
+    np.testing.assert_allclose(second, direct, rtol=0, atol=1e-12)
+
+
+def test_an_unchanged_function_is_not_called_again(monkeypatch):
+    import multibody.inputs as inputs
+
+    sys = _driven(gained)
+    first = sys.integrate()
+    checks = []
+    real = inputs.Callback.check
+    monkeypatch.setattr(inputs.Callback, "check",
+                        lambda self, x0, t0: checks.append(t0) or real(self, x0, t0))
+    np.testing.assert_array_equal(sys.integrate(), first)
+    assert not checks                                 # its code, numbers and np: the same
+    sys.initial_conditions["x"] = 0.5                 # another start: checked there
+    sys.integrate()
+    assert checks == [0.0]
+
+
+@pytest.mark.parametrize("function", [
+    lambda x, t: np.random.normal() * t,          # NumPy's random state
+    lambda x, t: float(open(__file__).read(1) == "x") * t,   # a file  # noqa: SIM115
+    lambda x, t: np.loadtxt(__file__)[0] * t,
+    interpolated.__get__(1),                      # a bound method
+])
+def test_functions_that_read_what_can_change_have_no_key(function):
+    from multibody.inputs import behaviour_key
+
+    assert behaviour_key(function) is None
+
+
+def test_a_key_is_of_the_very_same_objects():
+    from multibody.inputs import _same_behaviour, behaviour_key
+
+    def make(a):
+        return lambda x, t: a * np.sin(t)
+    f = make(2.0)
+    key = behaviour_key(f)
+    assert key is not None and _same_behaviour(key, f)
+    assert _same_behaviour(key, make(2.0))         # the same code, the same 2.0
+    assert not _same_behaviour(key, make(2.5))
+    f.__defaults__ = (1.0,)
+    assert not _same_behaviour(key, f)
