@@ -184,7 +184,7 @@ class System:
         # rebuilt (or loaded from the cache) after unpickling.
         state = dict(self.__dict__)
         for name in ("_engines", "_evaluate_ode_function", "_analysis", "_plan_memo",
-                     "_engine_memo", "_x0_memo"):
+                     "_engine_memo", "_x0_memo", "_prepare_memo"):
             state.pop(name, None)
         state["_specifieds_order"] = getattr(self._specifieds, "symbols_order", None)
         for name in ("_constants", "_initial_conditions", "_specifieds", "_outputs"):

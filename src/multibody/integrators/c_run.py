@@ -330,7 +330,7 @@ def _public_stats(stats: dict) -> IntegrationStats:
     switched = stats.get("switched_at")
     methods = (stats["method"].split(",")[0], "Radau") if switched is not None \
         else (stats["method"],)
-    return IntegrationStats(
+    return IntegrationStats._of(
         methods=methods, engine="C", steps=stats["steps"] - stats["rejected"],
         rejected=stats["rejected"], evaluations=stats["evaluations"],
         jacobians=stats["jacobians"], factorizations=stats["factorizations"],

@@ -88,9 +88,9 @@ def integrate(system: System, method: str = "auto", rtol: float | None = None,
 def _options(method: Any, rtol: Any, atol: Any, max_step: Any, max_steps: Any,
              progress: Any) -> IntegrationOptions:
     """The checked options of these arguments (frozen: the last ones are reused)."""
-    arguments = (method, rtol, atol, max_step, max_steps, progress)
     # The types too: True == 1 == 1.0, but rtol=True is an error.
-    key = tuple((type(a), a) for a in arguments)
+    key = (method, rtol, atol, max_step, max_steps, progress, type(method), type(rtol),
+           type(atol), type(max_step), type(max_steps), type(progress))
     try:
         return _OPTIONS[key]
     except (KeyError, TypeError):   # new, or unhashable (checked, and refused, below)
@@ -116,13 +116,49 @@ def prepare(system: System, warn: bool = False
     With ``warn``, an input left at 0.0 is warned about, at the user's line
     that called multibody.
     """
-    plan, equations, p, x0 = start_plan(system)
+    # The last one again when nothing it depends on changed (the same key: the
+    # stamps of the dicts, the objects; and its user functions still_hold):
+    # the checks, the plan and the engine of start_plan and engine_for at once.
+    key = _prepare_key(system)
+    memo = system.__dict__.get("_prepare_memo")
+    if memo is not None and memo[0] == key and still_holds(
+            memo[4], tuple(system._equations.states), system._equations.time, memo[3],
+            key[-2], system.trace_inputs, key[-1]):
+        p, x0, plan, engine = memo[2].copy(), memo[3].copy(), memo[4].copy(), memo[5]
+    else:
+        plan, equations, p, x0 = start_plan(system)
+        engine = engine_for(system, plan, equations)
+        if key is not None and not system._equations.constrained:
+            # (with the objects of the key's ids, so that those stay theirs)
+            system.__dict__["_prepare_memo"] = (
+                key, system._times, p.copy(), x0.copy(), plan.copy(), engine,
+                (system._equations, system._engines, system._equations_with,
+                 system.__dict__.get("_contacts")))
     if warn and plan.missing:
         warnings.warn(
             f"no value for the specified input(s) {names_of(plan.missing)}: they are "
             "0.0. Give them in sys.specifieds (0.0 too, to silence this warning)",
             UnspecifiedInputWarning, stacklevel=outside_multibody())
-    return system._times, p, x0, plan, engine_for(system, plan, equations)
+    return system._times, p, x0, plan, engine
+
+
+def _prepare_key(system: System) -> tuple | None:
+    """What :func:`prepare` depends on besides the user functions (None without times).
+
+    Objects by their ids (the memo keeps them, so that the ids stay theirs):
+    the dicts' stamps, the times and their ends, the equations, engines,
+    backend and contacts.
+    """
+    times = system._times
+    if times is None:
+        return None
+    outputs = system.__dict__.get("_outputs")
+    return (system._specifieds.stamp, system._constants.stamp,
+            system._initial_conditions.stamp, None if outputs is None else outputs.stamp,
+            bool(system.trace_inputs), id(system._equations), id(system._engines),
+            id(system._equations_with), system._backend,
+            tuple(map(id, system.__dict__.get("_contacts") or ())), id(times),
+            float(times[0]), float(times[-1]))
 
 
 def inputs_and_engine(system: System, x0: np.ndarray, t0: float, t_end: float | None

@@ -7,7 +7,7 @@ path takes the solver objects' ``nfev``, ``njev`` and ``nlu``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import MISSING, dataclass, fields
 
 __all__ = ["IntegrationStats"]
 
@@ -68,6 +68,14 @@ class IntegrationStats:
     stiff_at: float | None = None
     largest_step: float | None = None
 
+    @classmethod
+    def _of(cls, **values: object) -> IntegrationStats:
+        """These values (every field without a default named), without the frozen
+        ``__init__``'s ``object.__setattr__`` per field (a tenth of a run's Python)."""
+        stats = object.__new__(cls)
+        stats.__dict__.update(_DEFAULTS, **values)
+        return stats
+
     @property
     def method(self) -> str:
         """The methods as one string: ``'DOP853, then Radau'``.
@@ -87,3 +95,7 @@ class IntegrationStats:
                     if self.jacobians or self.factorizations else "")
         return (f"{self.method}{switch} ({self.engine}): {self.steps} steps{rejected}, "
                 f"{self.evaluations} evaluations{implicit}, {self.wall_time * 1e3:.3g} ms")
+
+
+#: The fields of IntegrationStats that have defaults, with them.
+_DEFAULTS = {f.name: f.default for f in fields(IntegrationStats) if f.default is not MISSING}
