@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from os import PathLike
 from typing import TYPE_CHECKING
 
@@ -84,6 +84,16 @@ class Trajectory:
     stopped: tuple[str, float] | None = None
     stats: IntegrationStats | None = None
     jumps: tuple = ()
+
+    @classmethod
+    def _of(cls, *values: object) -> Trajectory:
+        """A Trajectory of every field's value, in order, without the frozen ``__init__``'s
+        ``object.__setattr__`` per field (a tenth of the Python around a small run)."""
+        if len(values) != len(_FIELDS):
+            raise TypeError(f"Trajectory._of takes {len(_FIELDS)} values, not {len(values)}")
+        made = object.__new__(cls)
+        made.__dict__.update(zip(_FIELDS, values))
+        return made
 
     @property
     def names(self) -> tuple[str, ...]:
@@ -244,3 +254,7 @@ class Trajectory:
         """
         with atomic_path(path) as temporary:
             self.to_dataframe().to_csv(temporary, float_format="%.17g")
+
+
+#: The fields of Trajectory, in order.
+_FIELDS = tuple(f.name for f in fields(Trajectory))

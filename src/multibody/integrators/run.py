@@ -175,7 +175,9 @@ def run(engine: Engine, times: np.ndarray, x0: np.ndarray, p: np.ndarray,
     x0 = np.ascontiguousarray(x0, dtype=float)
     p = np.ascontiguousarray(p, dtype=float)
     r = np.array(inputs.constant, dtype=float)  # our copy: callbacks write into it
-    engine.check_sizes(x0, p, r)
+    n_x, n_p, n_r = engine.dims
+    if x0.shape != (n_x,) or p.shape != (n_p,) or r.shape != (n_r,):
+        engine.check_sizes(x0, p, r)    # the error, naming the vector
     if times.ndim != 1 or len(times) == 0:
         raise ValueError(f"times must be a non-empty 1-d array, not shape {times.shape}")
     # No finite check in fill: the C loop reports the non-finite

@@ -322,7 +322,7 @@ def trajectory(system: System, times: np.ndarray, states: np.ndarray, plan: Inpu
         residuals = read_only(residuals)
     # The results keep their own copy: editing the returned array leaves them be.
     eom = system._equations
-    return Trajectory(times, read_only(states.copy()), tuple(eom.states),
+    return Trajectory._of(times, read_only(states.copy()), tuple(eom.states),
                       dict(system._constants), eom.coordinates, eom.angle_coordinates,
                       outputs, residuals, names,
                       run.to_dataframe() if run is not None else None,
