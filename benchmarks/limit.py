@@ -14,7 +14,8 @@ states. Both are timed (best of N) over a range of tolerances
 ``integrate()`` is read off its curve (log-log interpolation) and the ratio
 of the two times is the figure (target <= 1.1). Also measured: Python
 around the C loop (``integrate()`` minus the loop's own wall time, target
-<= 30 us) and one right-hand side per call, generated against hand-written,
+<= 30 us: best of N between the hand-written runs, and best of 5 N in a loop
+of ``integrate()`` alone) and one right-hand side per call, generated against hand-written,
 both called through a function pointer from the same C timing loop over the
 reference's 500 states.
 """
@@ -177,6 +178,15 @@ def main(argv=None) -> int:
         totals_a, loops_a = np.array(totals), np.array(loops)
         ours_time, loop_time = float(totals_a.min()), float(loops_a.min())
         around = float((totals_a - loops_a).min())
+        # And in a loop of integrate() alone, as a user's loop runs it (the
+        # hand-written runs between them above leave the caches colder).
+        tight_runs = 5 * args.repeats
+        arounds = []
+        for _ in range(tight_runs):
+            start = time.perf_counter()
+            system.integrate()
+            arounds.append(time.perf_counter() - start - engine.last_stats["wall"])
+        tight_around = min(arounds)
 
         ours_rows = []
         for tol in TOLERANCES:
@@ -243,7 +253,8 @@ def main(argv=None) -> int:
         "",
         (f"multibody default: {ours_time * 1e3:.3f} ms, of which the C loop "
          f"{loop_time * 1e3:.3f} ms; Python around the loop {around * 1e6:.1f} us "
-         "(target <= 30 us)"),
+         f"(target <= 30 us; {tight_around * 1e6:.1f} us in a loop of integrate() alone, "
+         f"best of {tight_runs})"),
         (f"hand-written C at multibody's error ({ours_error:.2e}), interpolated: "
          f"{c_time * 1e3:.3f} ms; **multibody / hand-written = {ratio:.2f}** (target <= 1.1)"),
         f"multibody's own curve at that error: {curve * 1e3:.3f} ms (interpolated)",

@@ -612,8 +612,11 @@ def _same_behaviour(key: tuple, function: Callable) -> bool:
             return False
     if namespace.get("__builtins__", builtins) is not given:
         return False
+    get = namespace.get
     for name, value in zip(code.co_names, bound):
-        if _bound(namespace, builtin, name) is not value:
+        found = get(name, _ABSENT)      # _bound, inlined: a global is what most names are
+        if found is not value and (found is not _ABSENT
+                                   or _bound(namespace, builtin, name) is not value):
             return False
     return True
 
