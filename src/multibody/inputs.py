@@ -613,7 +613,7 @@ def _same_behaviour(key: tuple, function: Callable) -> bool:
     if namespace.get("__builtins__", builtins) is not given:
         return False
     get = namespace.get
-    for name, value in zip(code.co_names, bound):
+    for name, value in zip(function.__code__.co_names, bound):   # (the key's code)
         found = get(name, _ABSENT)      # _bound, inlined: a global is what most names are
         if found is not value and (found is not _ABSENT
                                    or _bound(namespace, builtin, name) is not value):

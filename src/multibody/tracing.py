@@ -417,9 +417,9 @@ def _verified(function, exprs, states, time, x0, t0, t_end, samples: int = N_SAM
     points = _points(key[0], len(x0), *key[1:])[:1 + samples]
     try:
         traced = _expected(tuple(exprs), tuple(states), time, *key, 1 + samples)
-        once = first is not None and not twice
         with np.errstate(all="ignore"):
-            actual = [first] if once else []
+            actual = [first] if first is not None and not twice else []
+            once = bool(actual)
             actual += [np.asarray(function(xs.copy(), ts), dtype=float).reshape(-1)
                        for xs, ts in points[len(actual):]]
             # Twice at the same point: a function of (x, t) alone gives the same

@@ -90,7 +90,7 @@ def _ptr(array: np.ndarray) -> int:
     try:
         # A quarter of the time of __array_interface__ (which builds a dict):
         # six of these per run were a tenth of the Python around a small run.
-        return _addressof(_from_buffer(array))
+        return _addressof(_from_buffer(array))  # type: ignore[arg-type]  # (a buffer)
     except (TypeError, ValueError, BufferError):   # read-only, shorter than 8 bytes
         address = int(array.__array_interface__["data"][0])
         if isinstance(array, np.ndarray) and not array.flags.writeable:

@@ -121,7 +121,7 @@ def prepare(system: System, warn: bool = False
     # the checks, the plan and the engine of start_plan and engine_for at once.
     key = _prepare_key(system)
     memo = system.__dict__.get("_prepare_memo")
-    if memo is not None and memo[0] == key and still_holds(
+    if key is not None and memo is not None and memo[0] == key and still_holds(
             memo[4], tuple(system._equations.states), system._equations.time, memo[3],
             key[-2], system.trace_inputs, key[-1]):
         p, x0, plan, engine = memo[2].copy(), memo[3].copy(), memo[4].copy(), memo[5]
