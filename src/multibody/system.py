@@ -14,7 +14,6 @@ from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import sympy as sm
 
 from . import model_numbers as numbers
 from . import pydy_api
@@ -446,44 +445,15 @@ class System:
 
     @contacts.setter
     def contacts(self, value: Iterable) -> None:
-        from .contact import as_contact_list
+        from .contact import attach
 
-        kept, self._contact_list = self._contact_list, as_contact_list(value)
-        try:
-            self._sync_contacts()
-        except Exception:
-            self._contact_list = kept           # a refused list leaves the old one in place
-            raise
+        attach.assign(self, value)
 
     def _sync_contacts(self) -> None:
         """The equations and the impact laws brought up to :attr:`contacts` (appends too)."""
-        from .contact import Contact, checked_contacts, laws_of
+        from .contact import attach
 
-        impacts = checked_contacts(self, self._contact_list)   # kinds and names, said now
-        compliant = tuple(c for c in self._contact_list if isinstance(c, Contact))
-        if tuple(map(id, compliant)) != tuple(map(id, self._compliant)):
-            self._use_compliant(compliant)
-        self._contacts = impacts
-        if impacts:
-            laws_of(self, impacts)          # a point not in the model is said now
-
-    def _use_compliant(self, contacts: tuple) -> None:
-        """The equations formed without contacts, with these compliant contacts' loads."""
-        from .contact.compliant import contact_outputs, with_contacts
-
-        formed = self._formed
-        if contacts and formed.program and formed.mass_matrix == sm.eye(len(formed.speeds)):
-            # the articulated-body recursion's f is u' itself (M = 1): the contacts'
-            # generalized forces need Kane's M and f, so these equations are formed dense
-            formed = equations_of_motion(self._eom_method, *self._forming, "dense")
-        equations = with_contacts(self._eom_method, formed, list(contacts))
-        added = contact_outputs(self._eom_method, formed, list(contacts))
-        kept = {n: e for n, e in self._outputs.items() if n not in self._contact_outputs}
-        self._equations, self._compliant, self._contact_outputs = equations, contacts, \
-            tuple(added)
-        self._engines, self._analysis, self._equations_with = {}, {}, {}
-        self.__dict__.update(numbers.unchecked())
-        self.outputs = {**kept, **added}
+        attach.sync(self)
 
     @property
     def times(self) -> np.ndarray:

@@ -7,9 +7,12 @@ resting contact (:mod:`.modes`; the runs themselves are
 :mod:`multibody.integrators.hybrid`'s); and :class:`Contact`
 (:mod:`.compliant`), a penalty normal force with Hunt–Crossley damping and
 regularized Coulomb friction whose generalized forces join the right-hand
-side of ``M u' = f`` before any code is generated. It may import the
-equations, events and errors (SymPy level); never the System, the generated
-code, the integrators or anything above them: the System imports it.
+side of ``M u' = f`` before any code is generated; and a System's contacts
+(:mod:`.attach`: the list checked, the equations formed with the compliant
+ones). It may import the equations, events, errors and formulation (SymPy
+level) and the record of a System's checks (:mod:`multibody.model_numbers`);
+never the System, the generated code, the integrators or anything above
+them: the System imports it.
 """
 
 from .compliant import Contact, contact_outputs, generalized_forces, with_contacts
