@@ -51,6 +51,7 @@ import sympy as sm
 from ..equations import EquationsOfMotion
 from . import cache
 from .c_printer import jacobian_source, model_source, model_sources, prepare
+from .lanes import lanes_source
 from .compile import Compiler, compiler_search, find_compiler, parallel_parts
 from .engine import Direct, Engine
 from .fingerprint import cache_key, expression_digest, package_digest, symbol_parts
@@ -357,8 +358,10 @@ class CEngine(Engine):
         size = statement_count(prepared) if self.equations.program else 0
         main, extra = model_sources(self.equations, self._plain(), prepared,
                                     parts=parallel_parts(size, LOCALS_LIMIT))
-        self._write_and_build(folder, [main, solve, integrators], key or self._key, extra, size,
-                              compiler)
+        # The model over several runs at once, for a sweep's batch loop (if the loops are in).
+        lanes = lanes_source(main) if integrators and not extra else ""
+        self._write_and_build(folder, [main, lanes, solve, integrators], key or self._key, extra,
+                              size, compiler)
         return size
 
     def _use_optimized(self, path: Path, lib) -> None:

@@ -23,10 +23,11 @@
  * gives the same steps, since the outputs never steer the step size).
  */
 
-int mb_integrate_batch(const mb_run *settings, int n_runs, const double *x0s,
-                       const double *ps, int final_only, double *out, int *status,
-                       double *t_end, double *h, long *counts, int *n_out,
-                       double *x_ends)
+/* The runs first .. first + count - 1, one at a time. */
+static int mb_batch_scalar(const mb_run *settings, int first, int count, const double *x0s,
+                           const double *ps, int final_only, double *out, int *status,
+                           double *t_end, double *h, long *counts, int *n_out,
+                           double *x_ends)
 {
     const int n = MB_NX;
     const int n_times = settings->n_times;
@@ -39,7 +40,7 @@ int mb_integrate_batch(const mb_run *settings, int n_runs, const double *x0s,
         ends[0] = settings->times[0];
         ends[1] = settings->times[n_times - 1];
     }
-    for (int i = 0; i < n_runs; ++i) {
+    for (int i = first; i < first + count; ++i) {
         status[i] = -1;
         if (settings->control && settings->control->stop) continue;
         mb_run run = *settings;
@@ -71,4 +72,30 @@ int mb_integrate_batch(const mb_run *settings, int n_runs, const double *x0s,
     free(x_end);
     free(last);
     return 0;
+}
+
+/* lanes.c, put here twice by c_runtime.py (name_generic, name_avx2) where the
+ * model has its vector form: MB_LANES, mb_lanes_batch_generic (_avx2). */
+/* @lanes.c@ */
+
+int mb_integrate_batch(const mb_run *settings, int n_runs, const double *x0s,
+                       const double *ps, int final_only, double *out, int *status,
+                       double *t_end, double *h, long *counts, int *n_out,
+                       double *x_ends)
+{
+#ifdef MB_LANES
+    /* DOP853 (the default method) MB_L runs at a time: see lanes.c. */
+    if (settings->method == MB_DOP853 && !settings->events && !settings->inputs
+            && settings->n_times >= 2 && MB_NX > 0 && n_runs > 1) {
+#ifdef MB_LANES_AVX2
+        if (__builtin_cpu_supports("avx2"))
+            return mb_lanes_batch_avx2(settings, n_runs, x0s, ps, final_only, out, status,
+                                       t_end, h, counts, n_out, x_ends);
+#endif
+        return mb_lanes_batch_generic(settings, n_runs, x0s, ps, final_only, out, status,
+                                      t_end, h, counts, n_out, x_ends);
+    }
+#endif
+    return mb_batch_scalar(settings, 0, n_runs, x0s, ps, final_only, out, status, t_end, h,
+                           counts, n_out, x_ends);
 }

@@ -86,17 +86,34 @@ def _ptr(array: np.ndarray) -> int:
     return int(array.__array_interface__["data"][0])
 
 
-#: The compiled integrators, in the order they are concatenated (see loop.c).
+#: The compiled integrators, in the order they are concatenated (see loop.c);
+#: ``lanes.c`` goes into ``batch.c`` (twice, see :func:`_lanes`).
 INTEGRATOR_FILES = ("loop.c", "dopri.c", "radau.c", "driver.c", "batch.c")
+_LANES_MARK = "/* @lanes.c@ */"
+
+
+def _lanes(text: str) -> str:
+    """``lanes.c`` as name_generic, and as name_avx2 under target("avx2") where it can.
+
+    Only where the model's ``mb_eval`` has its vector form (``MB_EVAL_V``,
+    :mod:`multibody.codegen.lanes`, which is compiled the same two ways).
+    """
+    return "\n".join([
+        "#if defined(MB_EVAL_V) && (MB_SYMMETRIC || MB_IDENTITY)", "#define MB_LANES 1",
+        "#define MB_LANE(name) name##_generic", text, "#undef MB_LANE",
+        "#ifdef MB_LANES_AVX2", "#pragma GCC push_options", '#pragma GCC target("avx2")',
+        "#define MB_LANE(name) name##_avx2", text, "#undef MB_LANE", "#pragma GCC pop_options",
+        "#endif", "#endif"])
 
 
 @lru_cache(maxsize=1)
 def runtime_source() -> str:
     """The integrators with their coefficient tables, as one text."""
-    package = resources.files("multibody")
+    folder = resources.files("multibody") / "integrators"
     integrators = [dop853_tables(), radau5_tables()]
-    integrators += [(package / "integrators" / name).read_text() for name in INTEGRATOR_FILES]
-    return "\n".join(integrators)
+    integrators += [(folder / name).read_text() for name in INTEGRATOR_FILES]
+    lanes = _lanes((folder / "lanes.c").read_text())
+    return "\n".join(integrators).replace(_LANES_MARK, lanes)
 
 
 def bind(lib: ctypes.CDLL) -> None:
