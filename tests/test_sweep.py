@@ -617,3 +617,48 @@ def test_the_sweep_figure_has_a_legend(tmp_path, monkeypatch, grid, values, labe
     assert [t.get_text() for t in legend.get_texts()] == labels
     colors = {tuple(np.ravel(line.get_color())) for line in fig.axes[0].get_lines()}
     assert len(colors) == len(labels)          # twelve lines, twelve colours
+
+
+def test_runs_stepped_four_at_a_time_are_bit_for_bit_the_integrate_runs(seed):
+    # The compiled batch steps DOP853 runs in groups of four (integrators/lanes.c):
+    # each run, with its own constants, initial state, steps and failure, must be
+    # exactly the run integrate() makes. 13 runs: three groups and a lone run.
+    from multibody.errors import IntegrationError
+    from multibody.integrators.simulation import prepare
+
+    engine = prepare(seed, warn=False)[4]
+    assert engine.wait_optimized(300)              # the quick first library has no lanes
+    if engine.library.mb_batch_lanes() != 4:
+        pytest.skip("this CPU or compiler has no four-lane batch (runs go one at a time)")
+    rng = np.random.default_rng(3)
+    values = {"k": rng.uniform(30.0, 90.0, 13), "c": rng.uniform(2.0, 20.0, 13),
+              "m_b": rng.uniform(1.0, 3.0, 13), "q1": rng.uniform(-1.0, 1.0, 13),
+              "u2": rng.uniform(-2.0, 2.0, 13)}
+    full = seed.sweep(values, grid=False, progress=False)
+    final = seed.sweep(values, grid=False, progress=False, output="final")
+    steps = []
+    for i in range(13):
+        _single(seed, {key: v[i] for key, v in values.items()})
+        stats = seed.results.stats                   # max_steps counts attempted steps
+        steps.append(stats.steps + stats.rejected)
+    limit = int(np.median(steps))                    # about half the runs stop on it
+    limited = seed.sweep(values, grid=False, progress=False, max_steps=limit)
+    names = seed.results.names
+    for i in range(13):
+        run = {key: v[i] for key, v in values.items()}
+        single = np.asarray(_single(seed, run))
+        np.testing.assert_array_equal(np.column_stack([full[n][i] for n in names]), single)
+        np.testing.assert_array_equal([float(final[n][i]) for n in names], single[-1])
+        got = np.column_stack([limited[n][i] for n in names])
+        try:
+            ok = np.asarray(_single(seed, run, max_steps=limit))
+        except IntegrationError as error:
+            status = str(limited["status"][i].values)
+            assert status == str(error), (status, str(error))
+            reached = len(error.states)
+            np.testing.assert_array_equal(got[:reached], error.states)
+            assert np.all(np.isnan(got[reached:]))
+        else:
+            assert str(limited["status"][i].values) == "ok"
+            np.testing.assert_array_equal(got, ok)
+    assert set(limited["status"].values) != {"ok"}

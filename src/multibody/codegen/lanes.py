@@ -102,16 +102,16 @@ def _prelude() -> str:
                                 for name in _BINARY)
     return f"""
 /* mb_eval over MB_L runs at once (codegen/lanes.py): lane l of every vector is run l.
- * Compiled twice: MB_LANE(name) is name_generic, and on x86-64 GCC also
- * name_avx2 under target("avx2") (no FMA: the same operations), for
- * integrators/lanes.c, which is compiled the same two ways. */
+ * MB_LANE(name) is name_avx2 on x86-64 GCC (compiled under target("avx2"),
+ * no FMA: the same operations, four lanes per instruction), else
+ * name_generic; integrators/lanes.c is compiled the same way. */
 #if defined(__GNUC__) && !defined(__TINYC__)
 #define MB_EVAL_V 1
 #define MB_L {LANES}
 #if defined(__x86_64__) && !defined(__clang__)
-#define MB_LANES_AVX2 1
-/* The generic variant passes 32-byte vectors between its own static functions only. */
-#pragma GCC diagnostic ignored "-Wpsabi"
+#define MB_LANES_AVX2 1      /* x86-64: the AVX2 variant only (CPUs without: one run at a time) */
+#else
+#define MB_LANES_GENERIC 1
 #endif
 typedef double mb_vd __attribute__((vector_size(sizeof(double) * MB_L)));
 /* A scalar or a vector, as a vector (x * 1 is x exactly, and folded away). */
@@ -122,10 +122,10 @@ typedef double mb_vd __attribute__((vector_size(sizeof(double) * MB_L)));
 
 
 def _twice(functions: str) -> str:
-    """``functions`` as name_generic, and as name_avx2 under target("avx2") where it can."""
+    """``functions`` as name_avx2 under target("avx2") on x86-64, else as name_generic."""
     return "\n".join([
-        "#define MB_LANE(name) name##_generic", functions, "#undef MB_LANE",
-        "#ifdef MB_LANES_AVX2", "#pragma GCC push_options", '#pragma GCC target("avx2")',
+        "#ifdef MB_LANES_GENERIC", "#define MB_LANE(name) name##_generic", functions,
+        "#undef MB_LANE", "#endif", "#ifdef MB_LANES_AVX2", "#pragma GCC push_options", '#pragma GCC target("avx2")',
         "#define MB_LANE(name) name##_avx2", functions, "#undef MB_LANE",
         "#pragma GCC pop_options", "#endif", ""])
 
@@ -141,11 +141,11 @@ def lanes_source(model: str) -> str:
     Returns
     -------
     str
-        Code that defines ``MB_EVAL_V`` and ``static void mb_eval_v_generic(mb_vd t,
+        Code that defines ``MB_EVAL_V`` and ``static void mb_eval_v_avx2(mb_vd t,
         const mb_vd *x, const mb_vd *p, const mb_vd *k, const double *r,
-        mb_vd *kin, mb_vd *M, mb_vd *f)`` (and ``mb_eval_v_avx2`` with
-        ``MB_LANES_AVX2``) under ``#if`` GCC-style vectors, or ``""`` if
-        ``mb_eval`` is not in the form the rewrite knows.
+        mb_vd *kin, mb_vd *M, mb_vd *f)`` on x86-64 (``MB_LANES_AVX2``), else
+        ``mb_eval_v_generic`` (``MB_LANES_GENERIC``), under ``#if`` GCC-style
+        vectors; or ``""`` if ``mb_eval`` is not in the form the rewrite knows.
     """
     start = model.find(_SIGNATURE + "\n{\n")
     if start < 0:

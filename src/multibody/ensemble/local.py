@@ -65,10 +65,21 @@ def default_jobs() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+#: Runs the compiled batch steps together (integrators/lanes.c): chunks hold
+#: whole groups of them.
+LANES = 4
+
+
 def _chunks(runs: int, jobs: int) -> list[slice]:
-    # About ten chunks per thread keeps every core busy when some runs are slower.
-    count = min(runs, max(1, jobs * 10))
-    edges = np.linspace(0, runs, count + 1).round().astype(int)
+    """About ten chunks per thread (that keeps every core busy when some runs are
+    slower), each but the last a whole number of LANES runs.
+
+    >>> [(s.start, s.stop) for s in _chunks(30, 1)]
+    [(0, 4), (4, 8), (8, 12), (12, 16), (16, 20), (20, 24), (24, 28), (28, 30)]
+    """
+    count = min(-(-runs // LANES), max(1, jobs * 10))
+    edges = (np.linspace(0, runs / LANES, count + 1).round() * LANES).astype(int)
+    edges[-1] = runs
     return [slice(a, b) for a, b in pairwise(edges) if b > a]
 
 
@@ -122,19 +133,30 @@ def store_batch(outcome: Outcome, part: slice, result: dict, options) -> None:
     from ..integrators.failures import failure_message
 
     states, status, t_stop = result["states"], result["status"], result["t_stop"]
-    for j, code in enumerate(status):
-        i = part.start + j
-        if code == 0:
-            outcome.states[i] = states[j]
-            outcome.ok(i)
-        elif code in (NOT_RUN, _STOPPED):
-            outcome.code[i] = NOT_RUN
-        elif code == STIFF:
-            outcome.code[i] = STIFF
+    # Written by C straight into outcome.states (the local threads): only the
+    # rows of runs that did not end well are to be set (NaN) here.
+    direct = states.base is outcome.states
+    ok = np.flatnonzero(status == 0)
+    if not direct:
+        outcome.states[part.start + ok] = states[ok]
+    for j in ok:
+        outcome.ok(part.start + int(j))
+    for j in np.flatnonzero(status != 0):
+        i, code = part.start + int(j), int(status[j])
+        if code in (NOT_RUN, _STOPPED, STIFF):
+            outcome.code[i] = STIFF if code == STIFF else NOT_RUN
+            if direct:
+                outcome.states[i] = np.nan
         else:
-            if not outcome.final_only:
+            if outcome.final_only:
+                if direct:
+                    outcome.states[i] = np.nan
+            else:
                 reached = int(result["n_out"][j])
-                outcome.states[i, :reached] = states[j, :reached]
+                if direct:
+                    outcome.states[i, reached:] = np.nan
+                else:
+                    outcome.states[i, :reached] = states[j, :reached]
             x0 = None if outcome.x0s is None else outcome.x0s[i]
             message = failure_message(int(code), options.step_limit, float(result["h"][j]),
                                       result["x_end"][j], x0, outcome.names)

@@ -100,9 +100,9 @@ def sweep(system, parameters: Mapping, grid: bool = True, client=None, n_jobs: i
     elif compiled:
         assert isinstance(engine, CEngine)  # as compiled says: narrows the type for mypy
 
-        def run_chunk(part, control):
+        def run_chunk(part, control):          # the states straight into the result
             return run_block(engine, times, x0s[part], ps[part], plan.constant, options,
-                             final_only, control)
+                             final_only, control, outcome.states[part])
         run_threads(run_chunk, table.runs, outcome, options, n_jobs or default_jobs(),
                     progress)
     else:

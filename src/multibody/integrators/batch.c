@@ -4,15 +4,20 @@
  *                          const double *ps, int final_only, double *out, int *status,
  *                          double *t_end, double *h, long *counts, int *n_out,
  *                          double *x_ends);
+ *   int mb_batch_lanes(void);
  *
- * Compiled after driver.c.  Every run is one mb_integrate() call with a copy
+ * Compiled after driver.c.  Every run is the mb_integrate() call with a copy
  * of *settings (method, tolerances, step limit, stiffness test, control:
  * what integrate() sets for a run), its own row of x0s (MB_NX) and ps
- * (MB_NP), and its own copy of the inputs settings->r (the same for every
- * run; a batch has no Python callbacks).  So a run of a sweep is exactly the
- * run integrate() makes with the same numbers.  Nothing is shared between
- * calls but settings->control, so several threads may run blocks at once
- * (ctypes releases the GIL for the call).
+ * (MB_NP), and the inputs settings->r (the same for every run; a batch has
+ * no Python callbacks).  With DOP853 and a model whose mb_eval has a vector
+ * form (codegen/lanes.py), the runs are stepped MB_L at a time by lanes.c,
+ * which makes, lane by lane, the very operations of mb_integrate (work
+ * arrays allocated once per call); otherwise one mb_integrate() call per run.
+ * Either way a run of a sweep is, bit for bit, the run integrate() makes with
+ * the same numbers.  mb_batch_lanes() says which (MB_L, or 1).  Nothing is
+ * shared between calls but settings->control, so several threads may run
+ * blocks at once (ctypes releases the GIL for the call).
  *
  * Per run: status[i] (an MB_* code, or -1 if the run was not started because
  * control->stop was set), t_end[i], h[i] (the last step size), counts[4*i..]
@@ -74,9 +79,21 @@ static int mb_batch_scalar(const mb_run *settings, int first, int count, const d
     return 0;
 }
 
-/* lanes.c, put here twice by c_runtime.py (name_generic, name_avx2) where the
- * model has its vector form: MB_LANES, mb_lanes_batch_generic (_avx2). */
+/* lanes.c, put here by c_runtime.py where the model has its vector form:
+ * MB_LANES, and mb_lanes_batch_avx2 (x86-64) or mb_lanes_batch_generic. */
 /* @lanes.c@ */
+
+/* Runs a DOP853 batch steps together here: MB_L, or 1 (no vector form, or no AVX2). */
+int mb_batch_lanes(void)
+{
+#if defined(MB_LANES) && defined(MB_LANES_AVX2)
+    return __builtin_cpu_supports("avx2") ? MB_L : 1;
+#elif defined(MB_LANES)
+    return MB_L;
+#else
+    return 1;
+#endif
+}
 
 int mb_integrate_batch(const mb_run *settings, int n_runs, const double *x0s,
                        const double *ps, int final_only, double *out, int *status,
@@ -91,9 +108,10 @@ int mb_integrate_batch(const mb_run *settings, int n_runs, const double *x0s,
         if (__builtin_cpu_supports("avx2"))
             return mb_lanes_batch_avx2(settings, n_runs, x0s, ps, final_only, out, status,
                                        t_end, h, counts, n_out, x_ends);
-#endif
+#else
         return mb_lanes_batch_generic(settings, n_runs, x0s, ps, final_only, out, status,
                                       t_end, h, counts, n_out, x_ends);
+#endif
     }
 #endif
     return mb_batch_scalar(settings, 0, n_runs, x0s, ps, final_only, out, status, t_end, h,

@@ -71,7 +71,8 @@ def _run_settings(method: str, options: IntegrationOptions, stiffness: int,
 
 def run_batch(lib: ctypes.CDLL, dims: tuple[int, int, int], times: np.ndarray,
               x0s: np.ndarray, ps: np.ndarray, r: np.ndarray, options: IntegrationOptions,
-              final_only: bool = False, control: RunControl | None = None) -> dict:
+              final_only: bool = False, control: RunControl | None = None,
+              out: np.ndarray | None = None) -> dict:
     """A block of runs through ``lib``'s ``mb_integrate_batch`` (integrators/batch.c).
 
     Every run has the settings :func:`~multibody.integrators.run.run` gives
@@ -100,6 +101,10 @@ def run_batch(lib: ctypes.CDLL, dims: tuple[int, int, int], times: np.ndarray,
     control : RunControl, optional
         Its ``stop`` set (from another thread) ends the run in progress within
         a step and skips the ones not started (status -1).
+    out : numpy.ndarray, optional
+        Where the states go (C-contiguous doubles of the shape of
+        ``states``; e.g. the sweep's own result array), instead of a new
+        array. Rows a run did not reach are left as they are.
 
     Returns
     -------
@@ -122,7 +127,12 @@ def run_batch(lib: ctypes.CDLL, dims: tuple[int, int, int], times: np.ndarray,
     if r.shape != (n_r,) or times.ndim != 1 or len(times) == 0:
         raise ValueError(f"r must have shape ({n_r},) and times be 1-D and non-empty")
     runs = len(x0s)
-    out = np.empty((runs, n_x) if final_only else (runs, len(times), n_x))
+    shape = (runs, n_x) if final_only else (runs, len(times), n_x)
+    if out is None:
+        out = np.empty(shape)
+    elif (out.shape != shape or out.dtype != np.float64 or not out.flags.c_contiguous
+          or not out.flags.writeable):
+        raise ValueError(f"out must be a writeable C-contiguous float64 array of shape {shape}")
     status = np.zeros(runs, dtype=np.intc)
     t_stop, h, n_out = np.zeros(runs), np.zeros(runs), np.zeros(runs, dtype=np.intc)
     x_end = np.full((runs, n_x), np.nan)

@@ -36,6 +36,7 @@ __all__ = ["INTEGRATOR_FILES", "RUNTIME", "RunControl", "runtime_source"]
 #                          int *status, double *t_end, double *h, long *counts,
 #                          int *n_out, double *x_ends);
 #                                                       /* see integrators/batch.c */
+#   int mb_batch_lanes(void);        /* runs a DOP853 batch steps together: 4, or 1 */
 _P = ctypes.c_void_p
 _INPUT_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p)
 _PROGRESS_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_long)
@@ -87,21 +88,21 @@ def _ptr(array: np.ndarray) -> int:
 
 
 #: The compiled integrators, in the order they are concatenated (see loop.c);
-#: ``lanes.c`` goes into ``batch.c`` (twice, see :func:`_lanes`).
+#: ``lanes.c`` goes into ``batch.c`` (see :func:`_lanes`).
 INTEGRATOR_FILES = ("loop.c", "dopri.c", "radau.c", "driver.c", "batch.c")
 _LANES_MARK = "/* @lanes.c@ */"
 
 
 def _lanes(text: str) -> str:
-    """``lanes.c`` as name_generic, and as name_avx2 under target("avx2") where it can.
+    """``lanes.c`` as name_avx2 under target("avx2") on x86-64, else as name_generic.
 
     Only where the model's ``mb_eval`` has its vector form (``MB_EVAL_V``,
-    :mod:`multibody.codegen.lanes`, which is compiled the same two ways).
+    :mod:`multibody.codegen.lanes`, which chooses the variant).
     """
     return "\n".join([
         "#if defined(MB_EVAL_V) && (MB_SYMMETRIC || MB_IDENTITY)", "#define MB_LANES 1",
-        "#define MB_LANE(name) name##_generic", text, "#undef MB_LANE",
-        "#ifdef MB_LANES_AVX2", "#pragma GCC push_options", '#pragma GCC target("avx2")',
+        "#ifdef MB_LANES_GENERIC", "#define MB_LANE(name) name##_generic", text,
+        "#undef MB_LANE", "#endif", "#ifdef MB_LANES_AVX2", "#pragma GCC push_options", '#pragma GCC target("avx2")',
         "#define MB_LANE(name) name##_avx2", text, "#undef MB_LANE", "#pragma GCC pop_options",
         "#endif", "#endif"])
 
@@ -126,6 +127,8 @@ def bind(lib: ctypes.CDLL) -> None:
         lib.mb_integrate_batch.argtypes = [ctypes.POINTER(_Run), ctypes.c_int, _P, _P,
                                            ctypes.c_int, _P, _P, _P, _P, _P, _P, _P]
         lib.mb_integrate_batch.restype = ctypes.c_int
+    if hasattr(lib, "mb_batch_lanes"):
+        lib.mb_batch_lanes.argtypes, lib.mb_batch_lanes.restype = [], ctypes.c_int
 
 
 #: What every model library is compiled with: these loops.

@@ -21,11 +21,12 @@
  * sweep's neighbouring runs take about as many steps).  Work arrays are
  * allocated once per call, for all its groups.
  *
- * This text is compiled twice after driver.c and batch.c's scalar loop
- * (c_runtime.py): with MB_LANE(name) = name_generic, and on x86-64 GCC with
- * name_avx2 under target("avx2") (AVX2 without FMA: the same operations,
- * four lanes per instruction), which mb_integrate_batch calls where the CPU
- * has it.  Needs MB_EVAL_V: codegen/lanes.py's MB_LANE(mb_eval_v).
+ * This text is compiled after driver.c and batch.c's scalar loop
+ * (c_runtime.py), on x86-64 GCC with MB_LANE(name) = name_avx2 under
+ * target("avx2") (AVX2 without FMA: the same operations, four lanes per
+ * instruction; mb_integrate_batch calls it where the CPU has AVX2, and runs
+ * one run at a time elsewhere), else as name_generic (the compiler's own
+ * vectors).  Needs MB_EVAL_V: codegen/lanes.py's MB_LANE(mb_eval_v).
  */
 
 

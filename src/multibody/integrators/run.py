@@ -192,12 +192,12 @@ def run(engine: Engine, times: np.ndarray, x0: np.ndarray, p: np.ndarray,
 
 def run_block(engine: CEngine, times: np.ndarray, x0s: np.ndarray, ps: np.ndarray,
               r: np.ndarray, options: IntegrationOptions, final_only: bool = False,
-              control: RunControl | None = None) -> dict:
+              control: RunControl | None = None, out: np.ndarray | None = None) -> dict:
     """Integrate a block of runs of ``engine`` in C, with the GIL released.
 
-    See :func:`~multibody.integrators.c_run.run_batch` (what it returns):
-    the runs share ``times`` and the constant inputs ``r``; ``x0s`` and
-    ``ps`` have a row per run.
+    See :func:`~multibody.integrators.c_run.run_batch` (what it returns, and
+    ``out``: where the states go): the runs share ``times`` and the constant
+    inputs ``r``; ``x0s`` and ``ps`` have a row per run.
     """
     return run_batch(engine.library, engine.dims, times, x0s, ps, r, options, final_only,
-                     control)
+                     control, out)
