@@ -1,67 +1,81 @@
-"""Sweep benchmark: 2,000 runs of the seed, in one process, as ratios.
+"""Sweep benchmark: 2,000 runs of the seed, in one process, as ratios side by side.
 
-    .venv/bin/python benchmarks/sweep.py [--runs 2000] [--pydy-runs 40] [--out FILE]
+    .venv/bin/python benchmarks/sweep.py [--runs 2000] [--pydy-runs 40] [--repeats 5]
+                                         [--no-dask] [--out FILE]
 
 Rows (all on the seed: 500 outputs over 20 s, multibody's default
 integration, the spring stiffness k swept over 40..80 N/m):
 
-- ``sys.sweep(...)``: the compiled batch from a thread pool (every core);
+- ``sys.sweep(...)``: the compiled batch (DOP853 runs four at a time,
+  integrators/lanes.c) from a thread pool (every core), and on one thread;
 - a Python loop of ``sys.integrate()`` setting ``k`` each time;
 - a loop of PyDy-Cython ``integrate()`` (odeint, PyDy's defaults), timed on
-  ``--pydy-runs`` runs and given per run (it takes about 60 ms a run);
+  ``--pydy-runs`` runs and scaled per run (it takes about 60 ms a run);
 - the same sweep on a Dask ``LocalCluster`` (2 worker processes, 1 thread
   each, started before the clock).
 
-The machine's other load matters: run it on an idle machine. PyDy's Cython
-generator needs Cython (``pip install 'multibody[bench]'``).
+The sweep and the loop are timed in turns (``--repeats`` rounds, the best of
+each kept), so they see the same load; the load averages (``os.getloadavg``)
+before and after are printed with the table. The ratios are what to read on
+a shared machine. PyDy's Cython generator needs Cython
+(``pip install 'multibody[bench]'``).
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import time
 
 import numpy as np
 
 
-def best(function, repeats: int = 3) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        times.append(time.perf_counter() - start)
-    return min(times)
+def timed(function) -> float:
+    start = time.perf_counter()
+    function()
+    return time.perf_counter() - start
 
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--runs", type=int, default=2000)
     parser.add_argument("--pydy-runs", type=int, default=40)
+    parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--no-dask", action="store_true")
     parser.add_argument("--out", help="also write the table (Markdown) to this file")
     args = parser.parse_args(argv)
 
+    from multibody.integrators.simulation import prepare
     from multibody.models import multidof_holonomic
     from multibody.models.multidof_holonomic import derive
 
     model = derive()
     sys = multidof_holonomic(model)
+    engine = prepare(sys, warn=False)[4]
+    engine.wait_optimized(600)                # time the optimized library, never the quick one
+    lanes = engine.library.mb_batch_lanes()
     k_values = np.linspace(40.0, 80.0, args.runs)
-    sys.sweep({"k": k_values[:4]}, progress=False)          # compile, warm the cache
-
-    rows = []
-    sweep_seconds = best(lambda: sys.sweep({"k": k_values}, progress=False), 3)
-    rows.append(("multibody sys.sweep (threads)", sweep_seconds, args.runs))
+    sys.sweep({"k": k_values[:8]}, progress=False)          # warm: threads, imports
+    load_before = os.getloadavg()
 
     def loop():
         for k in k_values:
             sys.constants[model.k] = k
             sys.integrate()
-    loop_seconds = best(loop, 2)
-    rows.append(("multibody loop of integrate()", loop_seconds, args.runs))
 
-    pydy_per_run = None
+    best = {"sweep": np.inf, "sweep1": np.inf, "loop": np.inf}
+    for _ in range(args.repeats):               # in turns: each sees the same load
+        best["sweep"] = min(best["sweep"],
+                            timed(lambda: sys.sweep({"k": k_values}, progress=False)))
+        best["sweep1"] = min(best["sweep1"], timed(
+            lambda: sys.sweep({"k": k_values}, progress=False, n_jobs=1)))
+        best["loop"] = min(best["loop"], timed(loop))
+    sweep_seconds = best["sweep"]
+    rows = [(f"multibody sys.sweep ({os.cpu_count()} threads)", sweep_seconds),
+            ("multibody sys.sweep (n_jobs=1)", best["sweep1"]),
+            ("multibody loop of integrate()", best["loop"])]
+
     try:
         import Cython  # noqa: F401
         from pydy.system import System as PyDySystem
@@ -75,10 +89,9 @@ def main(argv=None) -> int:
             for k in k_values[:args.pydy_runs]:
                 pydy.constants[model.k] = k
                 pydy.integrate()
-        pydy_seconds = best(pydy_loop, 1)
-        pydy_per_run = pydy_seconds / args.pydy_runs
-        rows.append((f"PyDy-Cython loop of integrate() ({args.pydy_runs} runs timed)",
-                     pydy_per_run * args.runs, args.runs))
+        pydy_seconds = timed(pydy_loop)
+        rows.append((f"PyDy-Cython loop of integrate() ({args.pydy_runs} runs timed, scaled)",
+                     pydy_seconds / args.pydy_runs * args.runs))
     except ImportError as error:
         print(f"(no PyDy-Cython row: {error})")
 
@@ -89,17 +102,21 @@ def main(argv=None) -> int:
                           host="127.0.0.1", dashboard_address=None) as cluster, \
                 Client(cluster) as client:
             sys.sweep({"k": k_values[:8]}, client=client, progress=False)   # workers load it
-            dask_seconds = best(lambda: sys.sweep({"k": k_values}, client=client,
-                                                  progress=False), 3)
-        rows.append(("multibody sys.sweep on a Dask LocalCluster (2 processes)",
-                     dask_seconds, args.runs))
+            dask_seconds = min(timed(lambda: sys.sweep({"k": k_values}, client=client,
+                                                       progress=False)) for _ in range(3))
+        rows.append(("multibody sys.sweep on a Dask LocalCluster (2 processes)", dask_seconds))
+    load_after = os.getloadavg()
+
+    def loads(values) -> str:
+        return ", ".join(f"{v:.2f}" for v in values)
 
     lines = [(f"Sweep of the seed, {args.runs} runs (k from 40 to 80), "
-              f"{platform.machine()}, {__import__('os').cpu_count()} cores, "
-              f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}"), "",
-             "| how | total | per run | sweep is faster by |", "| --- | --- | --- | --- |"]
-    for name, seconds, runs in rows:
-        lines.append(f"| {name} | {seconds:.3f} s | {seconds / runs * 1e3:.3f} ms | "
+              f"{platform.machine()}, {os.cpu_count()} cores, {lanes} runs per batch step, "
+              f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; load average "
+              f"{loads(load_before)} before, {loads(load_after)} after"), "",
+             "| how | total | per run | the sweep is faster by |", "| --- | --- | --- | --- |"]
+    for name, seconds in rows:
+        lines.append(f"| {name} | {seconds:.3f} s | {seconds / args.runs * 1e3:.3f} ms | "
                      f"{seconds / sweep_seconds:.1f}x |")
     text = "\n".join(lines)
     print(text)

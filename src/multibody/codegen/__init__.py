@@ -7,7 +7,8 @@ An :class:`~multibody.codegen.engine.Engine` is the one small interface between
 :class:`~multibody.codegen.numpy_engine.NumpyEngine` is the portable one, made
 with :func:`sympy.lambdify`;
 :class:`~multibody.codegen.c_engine.CEngine` the compiled one: generated C
-(the printers ``c_printer``, ``program_c``), compiled (``compile``), cached on
+(the printers ``c_printer``, ``program_c``; ``lanes``: the model over several
+runs at once, for a sweep), compiled (``compile``), cached on
 disk (``cache``, ``fingerprint``), first quickly then optimized (``staged``),
 with the integrators' C loops compiled in, which their package hands in
 (:mod:`.runtime`). Running an engine is :mod:`multibody.integrators`' job.

@@ -51,10 +51,10 @@ import sympy as sm
 from ..equations import EquationsOfMotion
 from . import cache
 from .c_printer import jacobian_source, model_source, model_sources, prepare
-from .lanes import lanes_source
 from .compile import Compiler, compiler_search, find_compiler, parallel_parts
 from .engine import Direct, Engine
 from .fingerprint import cache_key, expression_digest, package_digest, symbol_parts
+from .lanes import lanes_source
 from .program_c import LOCALS_LIMIT, statement_count
 from .runtime import current_runtime
 from .staged import StagedLibrary

@@ -121,11 +121,12 @@ typedef double mb_vd __attribute__((vector_size(sizeof(double) * MB_L)));
 """
 
 
-def _twice(functions: str) -> str:
+def _variant(functions: str) -> str:
     """``functions`` as name_avx2 under target("avx2") on x86-64, else as name_generic."""
     return "\n".join([
         "#ifdef MB_LANES_GENERIC", "#define MB_LANE(name) name##_generic", functions,
-        "#undef MB_LANE", "#endif", "#ifdef MB_LANES_AVX2", "#pragma GCC push_options", '#pragma GCC target("avx2")',
+        "#undef MB_LANE", "#endif", "#ifdef MB_LANES_AVX2", "#pragma GCC push_options",
+        '#pragma GCC target("avx2")',
         "#define MB_LANE(name) name##_avx2", functions, "#undef MB_LANE",
         "#pragma GCC pop_options", "#endif", ""])
 
@@ -200,4 +201,4 @@ def lanes_source(model: str) -> str:
                  "const mb_vd *k, const double *r, mb_vd *kin, mb_vd *M, mb_vd *f)")
     unused = "    (void)t; (void)x; (void)p; (void)k; (void)r; (void)kin; (void)M; (void)f;"
     function = "\n".join([signature, "{", unused, *statements, "}"])
-    return "\n".join([_prelude(), _twice(_functions() + "\n" + function), "#endif", ""])
+    return "\n".join([_prelude(), _variant(_functions() + "\n" + function), "#endif", ""])

@@ -9,7 +9,8 @@ classes (:func:`integrate_scipy`: ``scipy.integrate.RK45``, ``BDF``, ...;
 stepped directly, not through ``solve_ivp``, to report the time a failure
 happened). The loops are C: ``loop.c`` (what they share: the run
 description, the stop flag and progress), ``dopri.c`` (RK45, DOP853),
-``radau.c`` (Radau IIA), ``driver.c`` (``mb_integrate``) and ``batch.c``;
+``radau.c`` (Radau IIA), ``driver.c`` (``mb_integrate``), ``batch.c`` (blocks
+of runs) and ``lanes.c`` (a block's DOP853 runs four at a time, SIMD across runs);
 :mod:`.tableaux` prints their coefficients, and :mod:`.c_runtime` hands
 them to :mod:`multibody.codegen`, which compiles them into every model
 library. Failures are :class:`~multibody.errors.IntegrationError` with

@@ -102,7 +102,8 @@ def _lanes(text: str) -> str:
     return "\n".join([
         "#if defined(MB_EVAL_V) && (MB_SYMMETRIC || MB_IDENTITY)", "#define MB_LANES 1",
         "#ifdef MB_LANES_GENERIC", "#define MB_LANE(name) name##_generic", text,
-        "#undef MB_LANE", "#endif", "#ifdef MB_LANES_AVX2", "#pragma GCC push_options", '#pragma GCC target("avx2")',
+        "#undef MB_LANE", "#endif", "#ifdef MB_LANES_AVX2", "#pragma GCC push_options",
+        '#pragma GCC target("avx2")',
         "#define MB_LANE(name) name##_avx2", text, "#undef MB_LANE", "#pragma GCC pop_options",
         "#endif", "#endif"])
 
