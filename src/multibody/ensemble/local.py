@@ -80,7 +80,7 @@ def _chunks(runs: int, jobs: int) -> list[slice]:
     count = min(-(-runs // LANES), max(1, jobs * 10))
     edges = (np.linspace(0, runs / LANES, count + 1).round() * LANES).astype(int)
     edges[-1] = runs
-    return [slice(a, b) for a, b in pairwise(edges) if b > a]
+    return [slice(a, b) for a, b in pairwise(edges.tolist()) if b > a]
 
 
 def run_threads(run_chunk, runs: int, outcome: Outcome, options, jobs: int,
