@@ -17,9 +17,10 @@
  * makes; a lane whose M is not positive definite has its derivative made by
  * the scalar mb_rhs_impl (LU), as that run would.
  *
- * A group ends when its last run does; a lane that finished early idles (a
- * sweep's neighbouring runs take about as many steps).  Work arrays are
- * allocated once per call, for all its groups.
+ * A lane whose run ends takes the next run of the block (its first
+ * evaluations made while the other lanes wait), so runs of unequal lengths
+ * keep every lane busy until the block's last runs.  Work arrays are
+ * allocated once per call, for all its runs.
  *
  * This text is compiled after driver.c and batch.c's scalar loop
  * (c_runtime.py), on x86-64 GCC with MB_LANE(name) = name_avx2 under
@@ -50,8 +51,8 @@ static inline mb_vd MB_LANE(mb_dot_v)(const mb_vd *a, const mb_vd *b, int n)
 
 /* dx/dt of every lane (mb_rhs_w's arithmetic, lane by lane).  Returns the
  * lanes among `want` whose derivative is not finite (or M singular). */
-static unsigned MB_LANE(mb_rhs_v)(const MB_LANE(mb_lanes_model) *g, mb_vd t, const mb_vd *x, mb_vd *xdot,
-                         unsigned want)
+static unsigned MB_LANE(mb_rhs_v)(const MB_LANE(mb_lanes_model) *g, mb_vd t, const mb_vd *x,
+                                  mb_vd *xdot, unsigned want)
 {
     mb_vd w[MB_NMA];
     unsigned redo = 0, bad = 0;
@@ -135,7 +136,8 @@ static inline double MB_LANE(mb_lane_rms)(const mb_vd *v, const mb_vd *y0, const
 }
 
 /* dp8_dense_eval of lane l. */
-static inline void MB_LANE(mb_lane_dense)(const mb_vd *F, const mb_vd *y, int l, double th, double *out)
+static inline void MB_LANE(mb_lane_dense)(const mb_vd *F, const mb_vd *y, int l, double th,
+                                          double *out)
 {
     const int n = MB_NX;
     const double th1 = 1.0 - th;
@@ -153,16 +155,29 @@ static inline void MB_LANE(mb_lane_dense)(const mb_vd *F, const mb_vd *y, int l,
 
 typedef struct {
     mb_vd *y, *y1, *ytmp, *ysti, *err, *k, *F;   /* k: 17 rows of MB_NX, F: 7 */
-    MB_LANE(mb_row) a[16], b, e3, e5, d[4];               /* DOP853's tables, nonzero terms */
+    MB_LANE(mb_row) a[16], b, e3, e5, d[4];   /* DOP853's tables, nonzero terms */
 } MB_LANE(mb_lanes_work);
 
-/* The runs first .. first + count - 1 (count <= MB_L) as one group; the
- * arguments are mb_integrate_batch's.  dopri_run's loop, lane by lane. */
-static void MB_LANE(mb_lanes_group)(const mb_run *settings, MB_LANE(mb_lanes_model) *g, MB_LANE(mb_lanes_work) *w,
-                           int first, int count, const double *x0s, const double *ps,
-                           int final_only, double *out, double *scratch, int *status,
-                           double *t_end_out, double *h_out, long *counts, int *n_out,
-                           double *x_ends)
+/* One lane's run: its constants (and their subexpressions) and initial state. */
+static void MB_LANE(mb_lane_load)(MB_LANE(mb_lanes_model) *g, mb_vd *y, int l, const double *x0,
+                                  const double *p)
+{
+    const int np = MB_NP > 0 ? MB_NP : 1;
+    memcpy(g->ps[l], p, sizeof(double) * np);
+    mb_constants(g->ps[l], g->ks[l]);
+    for (int j = 0; j < np; ++j) g->p[j][l] = g->ps[l][j];
+    for (int j = 0; j < MB_NKA; ++j) g->k[j][l] = g->ks[l][j];
+    for (int i = 0; i < MB_NX; ++i) y[i][l] = x0[i];
+}
+
+/* The runs 0 .. n_runs - 1 (n_runs >= 1), MB_L at a time: a lane whose run
+ * ends takes the next one.  The arguments are mb_integrate_batch's.
+ * dopri_run's loop, lane by lane. */
+static void MB_LANE(mb_lanes_runs)(const mb_run *settings, MB_LANE(mb_lanes_model) *g,
+                                   MB_LANE(mb_lanes_work) *w, int n_runs, const double *x0s,
+                                   const double *ps, int final_only, double *out,
+                                   double *scratch, int *status, double *t_end_out,
+                                   double *h_out, long *counts, int *n_out, double *x_ends)
 {
     const int n = MB_NX, np = MB_NP > 0 ? MB_NP : 1;
     const int all_times = settings->n_times;
@@ -177,93 +192,110 @@ static void MB_LANE(mb_lanes_group)(const mb_run *settings, MB_LANE(mb_lanes_mod
     double t[MB_L], h[MB_L], err[MB_L], t_new[MB_L];
     long steps[MB_L], rejected[MB_L], nfev[MB_L];
     int next[MB_L], last[MB_L], n_stiff[MB_L], n_nonstiff[MB_L], stiff[MB_L];
-    int last_rejected[MB_L], last_nonfinite[MB_L];
+    int last_rejected[MB_L], last_nonfinite[MB_L], run_of[MB_L];
     unsigned active = 0;
+    int next_run = 0;
     g->r = settings->r;
+    for (int i = 0; i < n_runs; ++i) status[i] = -1;
+    /* A lane without a run holds run 0 (finite numbers for its idle evaluations). */
     for (int l = 0; l < MB_L; ++l) {
-        const int run = first + (l < count ? l : 0);   /* idle lanes repeat the first run */
-        memcpy(g->ps[l], ps + (size_t)run * np, sizeof(double) * np);
-        mb_constants(g->ps[l], g->ks[l]);
-        for (int j = 0; j < np; ++j) g->p[j][l] = g->ps[l][j];
-        for (int j = 0; j < MB_NKA; ++j) g->k[j][l] = g->ks[l][j];
-        for (int i = 0; i < n; ++i) y[i][l] = x0s[(size_t)run * n + i];
-        lane_out[l] = l >= count ? scratch + (size_t)l * n_times * n
-                      : final_only ? scratch + (size_t)(MB_L + l) * n_times * n
-                      : out + (size_t)(first + l) * all_times * n;
-        memcpy(lane_out[l], x0s + (size_t)run * n, sizeof(double) * n);
-        t[l] = times[0]; h[l] = 0.0; err[l] = 0.0;
-        steps[l] = rejected[l] = 0; nfev[l] = 1;
-        next[l] = 1; n_stiff[l] = n_nonstiff[l] = stiff[l] = 0;
-        last_rejected[l] = last_nonfinite[l] = 0;
-        status[first + (l < count ? l : 0)] = -1;
-        active |= 1u << l;
+        MB_LANE(mb_lane_load)(g, y, l, x0s, ps);
+        for (int i = 0; i < n; ++i) k[i][l] = 0.0;
+        t[l] = times[0]; h[l] = 0.0; err[l] = 0.0; steps[l] = rejected[l] = nfev[l] = 0;
+        next[l] = 1; run_of[l] = -1;
     }
     mb_vd tv;
 #define MB_FINISH(l, code) do { \
-        const int lane_ = (l); \
+        const int lane_ = (l), i_ = run_of[lane_]; \
         active &= ~(1u << lane_); \
-        if (lane_ < count) { \
-            const int i_ = first + lane_; \
-            status[i_] = (code); t_end_out[i_] = t[lane_]; h_out[i_] = h[lane_]; \
-            counts[4 * i_] = steps[lane_]; counts[4 * i_ + 1] = rejected[lane_]; \
-            counts[4 * i_ + 2] = nfev[lane_]; counts[4 * i_ + 3] = stiff[lane_]; \
-            for (int c_ = 0; c_ < n; ++c_) x_ends[(size_t)i_ * n + c_] = y[c_][lane_]; \
-            if (final_only) { \
-                memcpy(out + (size_t)i_ * n, lane_out[lane_] + (size_t)(next[lane_] - 1) * n, \
-                       sizeof(double) * n); \
-                n_out[i_] = next[lane_] == n_times ? 1 : 0; \
-            } else n_out[i_] = next[lane_]; \
-        } \
+        run_of[lane_] = -1; \
+        status[i_] = (code); t_end_out[i_] = t[lane_]; h_out[i_] = h[lane_]; \
+        counts[4 * i_] = steps[lane_]; counts[4 * i_ + 1] = rejected[lane_]; \
+        counts[4 * i_ + 2] = nfev[lane_]; counts[4 * i_ + 3] = stiff[lane_]; \
+        for (int c_ = 0; c_ < n; ++c_) x_ends[(size_t)i_ * n + c_] = y[c_][lane_]; \
+        if (final_only) { \
+            memcpy(out + (size_t)i_ * n, lane_out[lane_] + (size_t)(next[lane_] - 1) * n, \
+                   sizeof(double) * n); \
+            n_out[i_] = next[lane_] == n_times ? 1 : 0; \
+        } else n_out[i_] = next[lane_]; \
     } while (0)
-    for (int l = 0; l < MB_L; ++l) tv[l] = t[l];
-    unsigned bad = MB_LANE(mb_rhs_v)(g, tv, y, k, active);
-    for (int l = 0; l < MB_L; ++l)
-        if (bad >> l & 1u) MB_FINISH(l, MB_ERR_NONFINITE);
-    if (settings->h0 > 0) {
-        for (int l = 0; l < MB_L; ++l) h[l] = fmin(settings->h0, fmin(max_step, t_end - t[l]));
-    } else if (active) {                        /* mb_initial_step, lane by lane */
-        double d1[MB_L], h0[MB_L];
-        mb_vd h0v;
-        for (int l = 0; l < MB_L; ++l) {
-            double d0 = 0.0, d1l = 0.0;
-            for (int i = 0; i < n; ++i) {
-                const double sc = atol + rtol * fabs(y[i][l]);
-                d0 += (y[i][l] / sc) * (y[i][l] / sc);
-                d1l += (k[i][l] / sc) * (k[i][l] / sc);
-            }
-            d0 = sqrt(d0 / n); d1l = sqrt(d1l / n);
-            double h0l = (d0 < 1e-5 || d1l < 1e-5) ? 1e-6 : 0.01 * d0 / d1l;
-            h0[l] = h0v[l] = fmin(h0l, fmin(max_step, t_end - t[l]));
-            d1[l] = d1l;
-        }
-        for (int i = 0; i < n; ++i) ytmp[i] = y[i] + h0v * k[i];
-        bad = MB_LANE(mb_rhs_v)(g, tv + h0v, ytmp, k + n, active);
-        for (int l = 0; l < MB_L; ++l) {
-            if (!(active >> l & 1u)) continue;
-            ++nfev[l];
-            double d2;
-            if (!(bad >> l & 1u)) {
-                d2 = 0.0;
-                for (int i = 0; i < n; ++i) {
-                    const double sc = atol + rtol * fabs(y[i][l]);
-                    const double e = (k[n + i][l] - k[i][l]) / sc;
-                    d2 += e * e;
-                }
-                d2 = sqrt(d2 / n) / h0[l];
-            } else d2 = 1e300;
-            const double dmax = fmax(d1[l], d2);
-            const double h1 = dmax <= 1e-15 ? fmax(1e-6, h0[l] * 1e-3)
-                                            : pow(0.01 / dmax, 1.0 / (8 + 1));
-            double hl = fmin(100.0 * h0[l], h1);
-            h[l] = fmin(hl, fmin(max_step, t_end - t[l]));
-        }
-    }
     mb_poll_state poll;
     mb_poll_init(&poll, settings->control);
     mb_vd hv, tnv, u[MB_NXA], du[MB_NXA];
     for (;;) {
         for (int l = 0; l < MB_L; ++l)
             if ((active >> l & 1u) && !(next[l] < n_times)) MB_FINISH(l, MB_OK);
+        /* Free lanes take the next runs: f at the start and the first step (mb_initial_step). */
+        unsigned fresh = 0;
+        const int stopping = settings->control && settings->control->stop;
+        for (int l = 0; l < MB_L && next_run < n_runs && !stopping; ++l) {
+            if (active >> l & 1u) continue;
+            const int run = next_run++;
+            MB_LANE(mb_lane_load)(g, y, l, x0s + (size_t)run * n, ps + (size_t)run * np);
+            lane_out[l] = final_only ? scratch + (size_t)l * n_times * n
+                                     : out + (size_t)run * all_times * n;
+            memcpy(lane_out[l], x0s + (size_t)run * n, sizeof(double) * n);
+            t[l] = times[0]; h[l] = 0.0; err[l] = 0.0;
+            steps[l] = rejected[l] = 0; nfev[l] = 1;
+            next[l] = 1; n_stiff[l] = n_nonstiff[l] = stiff[l] = 0;
+            last_rejected[l] = last_nonfinite[l] = 0;
+            run_of[l] = run;
+            fresh |= 1u << l;
+            active |= 1u << l;
+        }
+        if (fresh) {
+            mb_vd *f0 = k + 16 * n;             /* the other lanes keep their k row 0 */
+            for (int l = 0; l < MB_L; ++l) tv[l] = t[l];
+            unsigned bad = MB_LANE(mb_rhs_v)(g, tv, y, f0, fresh);
+            for (int l = 0; l < MB_L; ++l)
+                if (fresh >> l & 1u)
+                    for (int i = 0; i < n; ++i) k[i][l] = f0[i][l];
+            for (int l = 0; l < MB_L; ++l)
+                if (bad >> l & 1u) MB_FINISH(l, MB_ERR_NONFINITE);
+            fresh &= ~bad;
+            if (settings->h0 > 0) {
+                for (int l = 0; l < MB_L; ++l)
+                    if (fresh >> l & 1u) h[l] = fmin(settings->h0, fmin(max_step, t_end - t[l]));
+            } else if (fresh) {
+                double d1[MB_L], h0[MB_L];
+                mb_vd h0v = {0};
+                for (int l = 0; l < MB_L; ++l) {
+                    if (!(fresh >> l & 1u)) continue;
+                    double d0 = 0.0, d1l = 0.0;
+                    for (int i = 0; i < n; ++i) {
+                        const double sc = atol + rtol * fabs(y[i][l]);
+                        d0 += (y[i][l] / sc) * (y[i][l] / sc);
+                        d1l += (k[i][l] / sc) * (k[i][l] / sc);
+                    }
+                    d0 = sqrt(d0 / n); d1l = sqrt(d1l / n);
+                    double h0l = (d0 < 1e-5 || d1l < 1e-5) ? 1e-6 : 0.01 * d0 / d1l;
+                    h0[l] = h0v[l] = fmin(h0l, fmin(max_step, t_end - t[l]));
+                    d1[l] = d1l;
+                }
+                for (int i = 0; i < n; ++i) ytmp[i] = y[i] + h0v * k[i];
+                bad = MB_LANE(mb_rhs_v)(g, tv + h0v, ytmp, k + n, fresh);
+                for (int l = 0; l < MB_L; ++l) {
+                    if (!(fresh >> l & 1u)) continue;
+                    ++nfev[l];
+                    double d2;
+                    if (!(bad >> l & 1u)) {
+                        d2 = 0.0;
+                        for (int i = 0; i < n; ++i) {
+                            const double sc = atol + rtol * fabs(y[i][l]);
+                            const double e = (k[n + i][l] - k[i][l]) / sc;
+                            d2 += e * e;
+                        }
+                        d2 = sqrt(d2 / n) / h0[l];
+                    } else d2 = 1e300;
+                    const double dmax = fmax(d1[l], d2);
+                    const double h1 = dmax <= 1e-15 ? fmax(1e-6, h0[l] * 1e-3)
+                                                    : pow(0.01 / dmax, 1.0 / (8 + 1));
+                    double hl = fmin(100.0 * h0[l], h1);
+                    h[l] = fmin(hl, fmin(max_step, t_end - t[l]));
+                }
+            }
+            continue;                           /* a fresh run may end at once (one output) */
+        }
         if (!active) break;
         {
             int l0 = 0;
@@ -440,7 +472,7 @@ static int MB_LANE(mb_lanes_batch)(const mb_run *settings, int n_runs, const dou
     const int n = MB_NX;
     const int n_times = final_only ? 2 : settings->n_times;
     const size_t vectors = (size_t)n * (5 + 17 + 7);
-    const size_t scratch_doubles = (size_t)2 * MB_L * n_times * n;
+    const size_t scratch_doubles = (size_t)MB_L * n_times * n;   /* final_only's outputs */
     char *mem = malloc(sizeof(MB_LANE(mb_lanes_model)) + sizeof(mb_vd) * vectors
                        + sizeof(double) * scratch_doubles + 128);
     if (!mem) return MB_ERR_MEMORY;
@@ -456,21 +488,8 @@ static int MB_LANE(mb_lanes_batch)(const mb_run *settings, int n_runs, const dou
     MB_LANE(mb_row_of)(&w.e5, dp8_e5, 12);
     for (int r = 0; r < 4; ++r) MB_LANE(mb_row_of)(&w.d[r], dp8_d[r], 16);
     for (size_t i = 0; i < vectors; ++i) v[i] = (mb_vd){0};
-    for (int first = 0; first < n_runs; first += MB_L) {
-        const int count = n_runs - first < MB_L ? n_runs - first : MB_L;
-        if (settings->control && settings->control->stop) {
-            for (int i = first; i < n_runs; ++i) status[i] = -1;
-            break;
-        }
-        if (count == 1) {   /* a group of one would cost MB_L runs */
-            const int code = mb_batch_scalar(settings, first, 1, x0s, ps, final_only, out,
-                                             status, t_end, h, counts, n_out, x_ends);
-            if (code) { free(mem); return code; }
-            continue;
-        }
-        MB_LANE(mb_lanes_group)(settings, g, &w, first, count, x0s, ps, final_only, out, scratch,
-                       status, t_end, h, counts, n_out, x_ends);
-    }
+    MB_LANE(mb_lanes_runs)(settings, g, &w, n_runs, x0s, ps, final_only, out, scratch, status,
+                           t_end, h, counts, n_out, x_ends);
     free(mem);
     return 0;
 }
