@@ -17,7 +17,8 @@ integration, the spring stiffness k swept over 40..80 N/m):
 The sweep and the loop are timed in turns (``--repeats`` rounds, the best of
 each kept), so they see the same load; the load averages (``os.getloadavg``)
 before and after are printed with the table. The ratios are what to read on
-a shared machine. PyDy's Cython generator needs Cython
+a shared machine, and the CPU time per run (the process's, all its threads:
+what the work costs, whatever the load). PyDy's Cython generator needs Cython
 (``pip install 'multibody[bench]'``).
 """
 
@@ -30,11 +31,18 @@ import time
 
 import numpy as np
 
+#: The CPU time (every thread of this process) of the calls timed, best of each row.
+CPU: dict[str, float] = {}
 
-def timed(function) -> float:
-    start = time.perf_counter()
+
+def timed(function, row: str = "") -> float:
+    """Wall seconds of ``function()``; its CPU seconds go to CPU[row] (the best)."""
+    start, cpu = time.perf_counter(), time.process_time()
     function()
-    return time.perf_counter() - start
+    seconds = time.perf_counter() - start
+    if row:
+        CPU[row] = min(CPU.get(row, np.inf), time.process_time() - cpu)
+    return seconds
 
 
 def main(argv=None) -> int:
@@ -67,14 +75,14 @@ def main(argv=None) -> int:
     best = {"sweep": np.inf, "sweep1": np.inf, "loop": np.inf}
     for _ in range(args.repeats):               # in turns: each sees the same load
         best["sweep"] = min(best["sweep"],
-                            timed(lambda: sys.sweep({"k": k_values}, progress=False)))
+                            timed(lambda: sys.sweep({"k": k_values}, progress=False), "sweep"))
         best["sweep1"] = min(best["sweep1"], timed(
-            lambda: sys.sweep({"k": k_values}, progress=False, n_jobs=1)))
-        best["loop"] = min(best["loop"], timed(loop))
+            lambda: sys.sweep({"k": k_values}, progress=False, n_jobs=1), "sweep1"))
+        best["loop"] = min(best["loop"], timed(loop, "loop"))
     sweep_seconds = best["sweep"]
-    rows = [(f"multibody sys.sweep ({os.cpu_count()} threads)", sweep_seconds),
-            ("multibody sys.sweep (n_jobs=1)", best["sweep1"]),
-            ("multibody loop of integrate()", best["loop"])]
+    rows = [(f"multibody sys.sweep ({os.cpu_count()} threads)", sweep_seconds, "sweep"),
+            ("multibody sys.sweep (n_jobs=1)", best["sweep1"], "sweep1"),
+            ("multibody loop of integrate()", best["loop"], "loop")]
 
     try:
         import Cython  # noqa: F401
@@ -89,9 +97,10 @@ def main(argv=None) -> int:
             for k in k_values[:args.pydy_runs]:
                 pydy.constants[model.k] = k
                 pydy.integrate()
-        pydy_seconds = timed(pydy_loop)
+        pydy_seconds = timed(pydy_loop, "pydy") / args.pydy_runs * args.runs
+        CPU["pydy"] *= args.runs / args.pydy_runs
         rows.append((f"PyDy-Cython loop of integrate() ({args.pydy_runs} runs timed, scaled)",
-                     pydy_seconds / args.pydy_runs * args.runs))
+                     pydy_seconds, "pydy"))
     except ImportError as error:
         print(f"(no PyDy-Cython row: {error})")
 
@@ -104,7 +113,8 @@ def main(argv=None) -> int:
             sys.sweep({"k": k_values[:8]}, client=client, progress=False)   # workers load it
             dask_seconds = min(timed(lambda: sys.sweep({"k": k_values}, client=client,
                                                        progress=False)) for _ in range(3))
-        rows.append(("multibody sys.sweep on a Dask LocalCluster (2 processes)", dask_seconds))
+        rows.append(("multibody sys.sweep on a Dask LocalCluster (2 processes)", dask_seconds,
+                     ""))
     load_after = os.getloadavg()
 
     def loads(values) -> str:
@@ -114,10 +124,12 @@ def main(argv=None) -> int:
               f"{platform.machine()}, {os.cpu_count()} cores, {lanes} runs per batch step, "
               f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; load average "
               f"{loads(load_before)} before, {loads(load_after)} after"), "",
-             "| how | total | per run | the sweep is faster by |", "| --- | --- | --- | --- |"]
-    for name, seconds in rows:
+             "| how | total | per run | the sweep is faster by | CPU per run (this process) |",
+             "| --- | --- | --- | --- | --- |"]
+    for name, seconds, row in rows:
+        cpu = f"{CPU[row] / args.runs * 1e3:.3f} ms" if row in CPU else "(other processes)"
         lines.append(f"| {name} | {seconds:.3f} s | {seconds / args.runs * 1e3:.3f} ms | "
-                     f"{seconds / sweep_seconds:.1f}x |")
+                     f"{seconds / sweep_seconds:.1f}x | {cpu} |")
     text = "\n".join(lines)
     print(text)
     if args.out:
