@@ -18,13 +18,14 @@ True
 from __future__ import annotations
 
 import ctypes
+import re
 from functools import lru_cache
 from importlib import resources
 
 import numpy as np
 
 from ..codegen.runtime import CRuntime, use_runtime
-from .tableaux import dop853_tables, radau5_tables
+from .tableaux import dop853_sums, dop853_tables, radau5_tables
 
 __all__ = ["INTEGRATOR_FILES", "RUNTIME", "RunControl", "runtime_source"]
 
@@ -99,6 +100,7 @@ def _lanes(text: str) -> str:
     Only where the model's ``mb_eval`` has its vector form (``MB_EVAL_V``,
     :mod:`multibody.codegen.lanes`, which chooses the variant).
     """
+    text = _vector_sums() + text
     return "\n".join([
         "#if defined(MB_EVAL_V) && (MB_SYMMETRIC || MB_IDENTITY)", "#define MB_LANES 1",
         "#ifdef MB_LANES_GENERIC", "#define MB_LANE(name) name##_generic", text,
@@ -106,6 +108,18 @@ def _lanes(text: str) -> str:
         '#pragma GCC target("avx2")',
         "#define MB_LANE(name) name##_avx2", text, "#undef MB_LANE", "#pragma GCC pop_options",
         "#endif", "#endif"])
+
+
+def _vector_sums() -> str:
+    """DOP853's stage sums (:mod:`.tableaux`) over vectors of runs: ``MB_LANE(dp8_row_v)``, ...
+
+    The very expressions of the scalar sums, so lane by lane the same
+    operations in the same order.
+    """
+    text = re.sub(r"static inline void (dp8_\w+)\(", r"static inline void MB_LANE(\1_v)(",
+                  dop853_sums())
+    assert "= 0.0;" not in text        # every row has terms (a vector is not set from 0.0)
+    return text.replace("const double *k, double *acc", "const mb_vd *k, mb_vd *acc")
 
 
 @lru_cache(maxsize=1)

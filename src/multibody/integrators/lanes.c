@@ -5,13 +5,14 @@
  * With MB_EVAL_V (the model's mb_eval rewritten over vectors of MB_L
  * doubles by codegen/lanes.py) and DOP853, mb_integrate_batch steps its
  * runs MB_L at a time: every vector holds one number of each of MB_L runs
- * (lane l: run l of the group), each run with its own step size, its own
+ * (lane l: the run lane l holds), each run with its own step size, its own
  * accepted and rejected steps and its own outputs.  The right-hand sides of
- * the group are evaluated together (the model, the factorization of M and
+ * the lanes are evaluated together (the model, the factorization of M and
  * the solve in vector arithmetic; the C library's functions lane by lane),
- * and so are the stage sums; the decisions (accept, reject, the next step,
- * outputs, the stiffness test, failures) are made lane by lane by the very
- * code of dopri_run.  The operations of a lane are those of the scalar loop,
+ * and so are the stage sums (tableaux.py's expressions over vectors,
+ * MB_LANE(dp8_row_v) etc., put in front of this text by c_runtime.py); the
+ * decisions (accept, reject, the next step, outputs, the stiffness test,
+ * failures) are made lane by lane by the very code of dopri_run.  The operations of a lane are those of the scalar loop,
  * in the same order (no reassociation, no contraction: the vectors are the
  * same IEEE operations), so every run is, bit for bit, the run mb_integrate
  * makes; a lane whose M is not positive definite has its derivative made by
@@ -100,28 +101,6 @@ static unsigned MB_LANE(mb_rhs_v)(const MB_LANE(mb_lanes_model) *g, mb_vd t, con
     return bad;
 }
 
-/* The nonzero terms of a row of the tables (tableaux.py's sums leave the zero ones out). */
-typedef struct { int terms; int j[16]; double c[16]; } MB_LANE(mb_row);
-
-static void MB_LANE(mb_row_of)(MB_LANE(mb_row) *row, const double *c, int terms)
-{
-    row->terms = 0;
-    for (int j = 0; j < terms; ++j)
-        if (c[j] != 0.0) { row->j[row->terms] = j; row->c[row->terms] = c[j]; ++row->terms; }
-}
-
-/* acc = sum of the row's c_j k_j, in the table's order (as tableaux.py's sums). */
-static inline void MB_LANE(mb_sum_v)(const MB_LANE(mb_row) *row, const mb_vd *k, mb_vd *acc)
-{
-    const int n = MB_NX;
-    if (row->terms == 0) { for (int i = 0; i < n; ++i) acc[i] = (mb_vd){0}; return; }
-    for (int i = 0; i < n; ++i) {
-        mb_vd s = row->c[0] * k[row->j[0] * n + i];
-        for (int q = 1; q < row->terms; ++q) s = s + row->c[q] * k[row->j[q] * n + i];
-        acc[i] = s;
-    }
-}
-
 static inline double MB_LANE(mb_lane_rms)(const mb_vd *v, const mb_vd *y0, const mb_vd *y1, int l,
                                  double rtol, double atol)
 {
@@ -155,7 +134,6 @@ static inline void MB_LANE(mb_lane_dense)(const mb_vd *F, const mb_vd *y, int l,
 
 typedef struct {
     mb_vd *y, *y1, *ytmp, *ysti, *err, *k, *F;   /* k: 17 rows of MB_NX, F: 7 */
-    MB_LANE(mb_row) a[16], b, e3, e5, d[4];   /* DOP853's tables, nonzero terms */
 } MB_LANE(mb_lanes_work);
 
 /* One lane's run: its constants (and their subexpressions) and initial state. */
@@ -319,7 +297,7 @@ static void MB_LANE(mb_lanes_runs)(const mb_run *settings, MB_LANE(mb_lanes_mode
         for (int l = 0; l < MB_L; ++l) { tv[l] = t[l]; hv[l] = h[l]; }
         unsigned failed = 0;                    /* a stage not finite: err = inf */
         for (int s = 1; s < 12; ++s) {
-            MB_LANE(mb_sum_v)(&w->a[s], k, ytmp);
+            MB_LANE(dp8_row_v)(s, k, ytmp);
             for (int i = 0; i < n; ++i) ytmp[i] = y[i] + hv * ytmp[i];
             const unsigned live = active & ~failed;
             if (!live) break;
@@ -328,9 +306,9 @@ static void MB_LANE(mb_lanes_runs)(const mb_run *settings, MB_LANE(mb_lanes_mode
         }
         for (int i = 0; i < n; ++i) ysti[i] = ytmp[i];
         mb_vd *a3 = w->err, *a5 = k + 16 * n;
-        MB_LANE(mb_sum_v)(&w->b, k, y1);
-        MB_LANE(mb_sum_v)(&w->e3, k, a3);
-        MB_LANE(mb_sum_v)(&w->e5, k, a5);
+        MB_LANE(dp8_sum_b_v)(k, y1);
+        MB_LANE(dp8_sum_e3_v)(k, a3);
+        MB_LANE(dp8_sum_e5_v)(k, a5);
         for (int i = 0; i < n; ++i) y1[i] = y[i] + hv * y1[i];
         unsigned accept = 0;
         for (int l = 0; l < MB_L; ++l) {
@@ -365,7 +343,7 @@ static void MB_LANE(mb_lanes_runs)(const mb_run *settings, MB_LANE(mb_lanes_mode
             for (int l = 0; l < MB_L; ++l) nfev[l] += accept >> l & 1u;
             nonfinite |= got; accept &= ~got;
             for (int s = 13; s < 16 && accept; ++s) {   /* dp8_dense_prepare */
-                MB_LANE(mb_sum_v)(&w->a[s], k, ytmp);
+                MB_LANE(dp8_row_v)(s, k, ytmp);
                 for (int i = 0; i < n; ++i) ytmp[i] = y[i] + hv * ytmp[i];
                 got = MB_LANE(mb_rhs_v)(g, tv + dp8_c[s] * hv, ytmp, k + s * n, accept);
                 for (int l = 0; l < MB_L; ++l) nfev[l] += accept >> l & 1u;
@@ -373,7 +351,7 @@ static void MB_LANE(mb_lanes_runs)(const mb_run *settings, MB_LANE(mb_lanes_mode
             }
         }
         if (accept) {
-            for (int r = 0; r < 4; ++r) MB_LANE(mb_sum_v)(&w->d[r], k, F + (3 + r) * n);
+            for (int r = 0; r < 4; ++r) MB_LANE(dp8_sum_d_v)(r, k, F + (3 + r) * n);
             for (int i = 0; i < n; ++i) {
                 const mb_vd dy = y1[i] - y[i];
                 F[i] = dy;
@@ -482,11 +460,6 @@ static int MB_LANE(mb_lanes_batch)(const mb_run *settings, int n_runs, const dou
     mb_vd *v = (mb_vd *)(base + ((sizeof(MB_LANE(mb_lanes_model)) + 63) & ~(size_t)63));
     double *scratch = (double *)(v + vectors);
     MB_LANE(mb_lanes_work) w = {v, v + n, v + 2 * n, v + 3 * n, v + 4 * n, v + 5 * n, v + 22 * n};
-    for (int s = 1; s < 16; ++s) MB_LANE(mb_row_of)(&w.a[s], dp8_a[s], s);
-    MB_LANE(mb_row_of)(&w.b, dp8_b, 12);
-    MB_LANE(mb_row_of)(&w.e3, dp8_e3, 12);
-    MB_LANE(mb_row_of)(&w.e5, dp8_e5, 12);
-    for (int r = 0; r < 4; ++r) MB_LANE(mb_row_of)(&w.d[r], dp8_d[r], 16);
     for (size_t i = 0; i < vectors; ++i) v[i] = (mb_vd){0};
     MB_LANE(mb_lanes_runs)(settings, g, &w, n_runs, x0s, ps, final_only, out, scratch, status,
                            t_end, h, counts, n_out, x_ends);

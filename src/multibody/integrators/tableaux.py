@@ -26,7 +26,7 @@ from typing import Any
 
 from . import _dop853_data as k
 
-__all__ = ["dop853_tables", "radau5_tables", "compute_radau5"]
+__all__ = ["dop853_sums", "dop853_tables", "radau5_tables", "compute_radau5"]
 
 
 def _array(name: str, values: tuple) -> str:
@@ -75,6 +75,11 @@ def _combinations() -> str:
         "static inline void dp8_sum_d(int row, const double *k, double *acc)\n{\n",
         body(list(enumerate(k.D))), "}\n",
     ])
+
+
+def dop853_sums() -> str:
+    """The stage sums of DOP853 as C (see :func:`_combinations`), for a vector form too."""
+    return _combinations()
 
 
 @lru_cache(maxsize=1)
