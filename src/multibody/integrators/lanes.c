@@ -13,9 +13,9 @@
  * MB_LANE(dp8_row_v) etc., put in front of this text by c_runtime.py); the
  * decisions (accept, reject, the next step, outputs, the stiffness test,
  * failures) are made lane by lane by the very code of dopri_run.  The
- * operations of a lane are those of the scalar loop, in the same order (no reassociation, no contraction: the vectors are the
- * same IEEE operations), so every run is, bit for bit, the run mb_integrate
- * makes; a lane whose M is not positive definite has its derivative made by
+ * operations of a lane are those of the scalar loop, in the same order (no
+ * reassociation, no contraction: the vectors are the same IEEE operations),
+ * so every run is, bit for bit, the run mb_integrate makes; a lane whose M is not positive definite has its derivative made by
  * the scalar mb_rhs_impl (LU), as that run would.
  *
  * A lane whose run ends takes the next run of the block (its first
