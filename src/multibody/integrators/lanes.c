@@ -15,8 +15,9 @@
  * failures) are made lane by lane by the very code of dopri_run.  The
  * operations of a lane are those of the scalar loop, in the same order (no
  * reassociation, no contraction: the vectors are the same IEEE operations),
- * so every run is, bit for bit, the run mb_integrate makes; a lane whose M is not positive definite has its derivative made by
- * the scalar mb_rhs_impl (LU), as that run would.
+ * so every run is, bit for bit, the run mb_integrate makes; a lane whose M
+ * is not positive definite has its derivative made by the scalar
+ * mb_rhs_impl (LU), as that run would.
  *
  * A lane whose run ends takes the next run of the block (its first
  * evaluations made while the other lanes wait), so runs of unequal lengths
