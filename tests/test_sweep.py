@@ -662,3 +662,24 @@ def test_runs_stepped_four_at_a_time_are_bit_for_bit_the_integrate_runs(seed):
             assert str(limited["status"][i].values) == "ok"
             np.testing.assert_array_equal(got, ok)
     assert set(limited["status"].values) != {"ok"}
+
+
+def test_a_pendulum_formed_by_multibody_sweeps_four_at_a_time_bit_for_bit():
+    # multibody's own forming (a program of z temporaries) has a vector form too.
+    from multibody.integrators.simulation import prepare
+    from multibody.models import n_link_pendulum_on_cart
+
+    sys = n_link_pendulum_on_cart(3)
+    sys.times = np.linspace(0.0, 2.0, 41)
+    engine = prepare(sys, warn=False)[4]
+    assert engine.wait_optimized(300)
+    if engine.library.mb_batch_lanes() != 4:
+        pytest.skip("this CPU or compiler has no four-lane batch (runs go one at a time)")
+    name = list(sys.constants)[0]
+    values = float(sys.constants[name]) * np.linspace(0.8, 1.2, 6)
+    ds = sys.sweep({name: values}, progress=False)
+    for i, value in enumerate(values):
+        sys.constants[name] = value
+        single = np.asarray(sys.integrate())
+        np.testing.assert_array_equal(
+            np.column_stack([ds[n][i] for n in sys.results.names]), single)

@@ -48,10 +48,11 @@ _UNARY = ("sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "
           "fabs", "floor", "ceil", "erf", "erfc", "tgamma", "lgamma")
 _BINARY = ("pow", "atan2", "hypot", "fmod", "copysign", "fmin", "fmax")
 
-_STATEMENT = re.compile(r"    (?:const double (c\d+)|((?:kin|M|f)\[\d+\])) = (.+);")
+_STATEMENT = re.compile(r"    (?:const double ([a-z]\d+)|((?:kin|M|f)\[\d+\])) = (.+);")
+_UNUSED = re.compile(r"    (?:\(void\)\w+; ?)+")
 _TOKEN = re.compile(r"\s*(?:(\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?)|"
                     r"([A-Za-z_]\w*)(\s*\()?|([-+*/(),\[\]]))")
-_PAIR = re.compile(r"\b(sin|cos)\((t|c\d+|[xpk]\[\d+\])\)")
+_PAIR = re.compile(r"\b(sin|cos)\((t|[a-z]\d+|[xpk]\[\d+\])\)")
 
 #: Lane counts the batch loop is compiled for (doubles per vector).
 LANES = 4
@@ -159,6 +160,8 @@ def lanes_source(model: str) -> str:
     defined: set[str] = set()
     parsed = []
     for line in lines:
+        if _UNUSED.fullmatch(line):
+            continue
         match = _STATEMENT.fullmatch(line)
         if match is None or not _checked(match.group(3), defined):
             return ""
@@ -188,7 +191,7 @@ def lanes_source(model: str) -> str:
         expression = _PAIR.sub(pair, expression)
         return re.sub(r"\b([a-z]\w*)\(", lambda m: f"mb_v_{m.group(1)}(", expression)
 
-    statements = [paired(a) for a in pairs if not a.startswith("c")]
+    statements = [paired(a) for a in pairs if a not in defined]
     for name, target, expression in parsed:
         value = f"MB_V({rewrite(expression)})"
         if name:

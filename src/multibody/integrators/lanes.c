@@ -141,10 +141,9 @@ typedef struct {
 static void MB_LANE(mb_lane_load)(MB_LANE(mb_lanes_model) *g, mb_vd *y, int l, const double *x0,
                                   const double *p)
 {
-    const int np = MB_NP > 0 ? MB_NP : 1;
-    memcpy(g->ps[l], p, sizeof(double) * np);
+    memcpy(g->ps[l], p, sizeof(double) * MB_NP);
     mb_constants(g->ps[l], g->ks[l]);
-    for (int j = 0; j < np; ++j) g->p[j][l] = g->ps[l][j];
+    for (int j = 0; j < MB_NP; ++j) g->p[j][l] = g->ps[l][j];
     for (int j = 0; j < MB_NKA; ++j) g->k[j][l] = g->ks[l][j];
     for (int i = 0; i < MB_NX; ++i) y[i][l] = x0[i];
 }
