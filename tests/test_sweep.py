@@ -675,7 +675,7 @@ def test_a_pendulum_formed_by_multibody_sweeps_four_at_a_time_bit_for_bit():
     assert engine.wait_optimized(300)
     if engine.library.mb_batch_lanes() != 4:
         pytest.skip("this CPU or compiler has no four-lane batch (runs go one at a time)")
-    name = list(sys.constants)[0]
+    name = next(iter(sys.constants))
     values = float(sys.constants[name]) * np.linspace(0.8, 1.2, 6)
     ds = sys.sweep({name: values}, progress=False)
     for i, value in enumerate(values):
