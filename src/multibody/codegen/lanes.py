@@ -12,9 +12,10 @@ functions the scalar code calls; ``sin`` and ``cos`` of one argument as one
 ``sincos`` per lane, as the compiler does for the scalar code.
 
 Only the plain form is rewritten (one function of ``const double``
-statements and assignments of arithmetic, numbers and library calls);
-anything else (a big model's chunked functions, a user's C function, a
-comparison) gives ``""``, and the batch loop runs one run at a time.
+statements and assignments of arithmetic, numbers and library calls, at
+most :data:`MAX_STATEMENTS` of them); anything else (a big model, chunked
+or not, a user's C function, a comparison) gives ``""``, and the batch
+loop runs one run at a time.
 
 Examples
 --------
@@ -56,6 +57,13 @@ _PAIR = re.compile(r"\b(sin|cos)\((t|[a-z]\d+|[xpk]\[\d+\])\)")
 
 #: Lane counts the batch loop is compiled for (doubles per vector).
 LANES = 4
+
+#: The largest ``mb_eval`` (statements) rewritten: the vector form and the
+#: lane loop are compiled into every library of the model (about 1.8x the
+#: optimizing compiler's time for the seed or an 8-link pendulum), which
+#: for the small models sweeps are made of is a second or two once, and
+#: cached; bigger models go one run at a time.
+MAX_STATEMENTS = 150
 
 
 def _checked(expression: str, defined: set[str]) -> bool:
@@ -169,6 +177,8 @@ def lanes_source(model: str) -> str:
         parsed.append((name, match.group(2), match.group(3)))
         if name:
             defined.add(name)
+    if len(parsed) > MAX_STATEMENTS:
+        return ""
     # sin and cos of the same simple argument: one sincos, placed where the
     # argument is known (at the top for t, x, p and k; after a temporary's line).
     text = "\n".join(expression for _, _, expression in parsed)
