@@ -18,13 +18,14 @@ True
 from __future__ import annotations
 
 import ctypes
+import re
 from functools import lru_cache
 from importlib import resources
 
 import numpy as np
 
 from ..codegen.runtime import CRuntime, use_runtime
-from .tableaux import dop853_tables, radau5_tables
+from .tableaux import dop853_sums, dop853_tables, radau5_tables
 
 __all__ = ["INTEGRATOR_FILES", "RUNTIME", "RunControl", "runtime_source"]
 
@@ -36,6 +37,7 @@ __all__ = ["INTEGRATOR_FILES", "RUNTIME", "RunControl", "runtime_source"]
 #                          int *status, double *t_end, double *h, long *counts,
 #                          int *n_out, double *x_ends);
 #                                                       /* see integrators/batch.c */
+#   int mb_batch_lanes(void);        /* runs a DOP853 batch steps together: 4, or 1 */
 _P = ctypes.c_void_p
 _INPUT_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_void_p, ctypes.c_void_p)
 _PROGRESS_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_double, ctypes.c_long)
@@ -103,17 +105,48 @@ _from_buffer, _addressof = ctypes.c_double.from_buffer, ctypes.addressof
 _last_read_only: tuple = (None, 0)
 
 
-#: The compiled integrators, in the order they are concatenated (see loop.c).
+#: The compiled integrators, in the order they are concatenated (see loop.c);
+#: ``lanes.c`` goes into ``batch.c`` (see :func:`_lanes`).
 INTEGRATOR_FILES = ("loop.c", "dopri.c", "radau.c", "driver.c", "batch.c")
+_LANES_MARK = "/* @lanes.c@ */"
+
+
+def _lanes(text: str) -> str:
+    """``lanes.c`` as name_avx2 under target("avx2") on x86-64, else as name_generic.
+
+    Only where the model's ``mb_eval`` has its vector form (``MB_EVAL_V``,
+    :mod:`multibody.codegen.lanes`, which chooses the variant).
+    """
+    text = _vector_sums() + text
+    return "\n".join([
+        "#if defined(MB_EVAL_V) && (MB_SYMMETRIC || MB_IDENTITY)", "#define MB_LANES 1",
+        "#ifdef MB_LANES_GENERIC", "#define MB_LANE(name) name##_generic", text,
+        "#undef MB_LANE", "#endif", "#ifdef MB_LANES_AVX2", "#pragma GCC push_options",
+        '#pragma GCC target("avx2")',
+        "#define MB_LANE(name) name##_avx2", text, "#undef MB_LANE", "#pragma GCC pop_options",
+        "#endif", "#endif"])
+
+
+def _vector_sums() -> str:
+    """DOP853's stage sums (:mod:`.tableaux`) over vectors of runs: ``MB_LANE(dp8_row_v)``, ...
+
+    The very expressions of the scalar sums, so lane by lane the same
+    operations in the same order.
+    """
+    text = re.sub(r"static inline void (dp8_\w+)\(", r"static inline void MB_LANE(\1_v)(",
+                  dop853_sums())
+    assert "= 0.0;" not in text        # every row has terms (a vector is not set from 0.0)
+    return text.replace("const double *k, double *acc", "const mb_vd *k, mb_vd *acc")
 
 
 @lru_cache(maxsize=1)
 def runtime_source() -> str:
     """The integrators with their coefficient tables, as one text."""
-    package = resources.files("multibody")
+    folder = resources.files("multibody") / "integrators"
     integrators = [dop853_tables(), radau5_tables()]
-    integrators += [(package / "integrators" / name).read_text() for name in INTEGRATOR_FILES]
-    return "\n".join(integrators)
+    integrators += [(folder / name).read_text() for name in INTEGRATOR_FILES]
+    lanes = _lanes((folder / "lanes.c").read_text())
+    return "\n".join(integrators).replace(_LANES_MARK, lanes)
 
 
 def bind(lib: ctypes.CDLL) -> None:
@@ -126,6 +159,8 @@ def bind(lib: ctypes.CDLL) -> None:
         lib.mb_integrate_batch.argtypes = [ctypes.POINTER(_Run), ctypes.c_int, _P, _P,
                                            ctypes.c_int, _P, _P, _P, _P, _P, _P, _P]
         lib.mb_integrate_batch.restype = ctypes.c_int
+    if hasattr(lib, "mb_batch_lanes"):
+        lib.mb_batch_lanes.argtypes, lib.mb_batch_lanes.restype = [], ctypes.c_int
 
 
 #: What every model library is compiled with: these loops.
