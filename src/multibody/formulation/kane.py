@@ -138,6 +138,7 @@ class _Former:
         self._trees: dict[str, dict] = {"T": {}, "R": {}}        # key -> node
         self._nodes: dict[str, list[_Node]] = {"T": [], "R": []}
         self._kdot: dict = {}
+        self._point_nodes: dict = {}    # point -> node, for points whose velocity is found here
         self.kin = [self.prog.emit(k) for k in desc.kinematics]
 
     # -- frames ---------------------------------------------------------------------
@@ -353,6 +354,71 @@ class _Former:
                 add3(self.total(node.parent), own))
         return node._total
 
+    def point_node(self, point) -> _Node:
+        """The node of ``point``'s velocity in N; ``ValueError`` where it has none.
+
+        A velocity set in N (``set_vel``, ``v2pt_theory``, joints) is taken as
+        it is. A point with none is found as SymPy's ``Point.vel`` finds it
+        (the time derivative of its position from the nearest point whose
+        velocity is known), but stored as the increment over that point: SymPy
+        builds each point's whole velocity (a chain's ``i``-th point sums ``i``
+        terms, O(n^2) over the chain), here each costs O(1).
+        """
+        N = self.N
+        vel = getattr(point, "_vel_dict", {}).get(N)
+        if vel is not None:
+            return self.node("T", vel, point)
+        found = self._point_nodes.get(point)
+        if found is not None:
+            return found
+        # Breadth-first over the positions to a point whose velocity is known.
+        came_from = {point: None}
+        queue = [point]
+        target = None
+        while queue and target is None:
+            here = queue.pop(0)
+            for other in getattr(here, "_pos_dict", {}):
+                if other in came_from:
+                    continue
+                came_from[other] = here
+                if N in getattr(other, "_vel_dict", {}) or other in self._point_nodes:
+                    target = other
+                    break
+                queue.append(other)
+        if target is None:
+            return self.node("T", point.vel(N), point)      # SymPy's error, or its answer
+        parent = self.point_node(target)
+        here, prev = came_from[target], target
+        while here is not None:
+            node = _Node(parent, self._position_rate(here._pos_dict[prev]), here,
+                         len(self._nodes["T"]))
+            self._fill_partials(node)
+            self._nodes["T"].append(node)
+            self._point_nodes[here] = parent = node
+            here, prev = came_from[here], here
+        return parent
+
+    def _position_rate(self, r) -> dict:
+        """Pieces of ``d r/dt`` in N (SymPy's ``r.dt(N)``) with no search of the frame graph."""
+        t = me.dynamicsymbols._t
+        out: dict = {}
+        for frame, c in _pieces(r).items():
+            rate = [x.diff(t) for x in c]
+            if frame is not self.N:
+                w = [_ZERO] * 3
+                for g, wg in _pieces(_ang_vel(frame, self.N)).items():
+                    if g is not frame:
+                        to_frame = frame._dcm_dict.get(g)
+                        if to_frame is None:            # not adjacent: SymPy's express
+                            wg = tuple(me.Vector([(sm.Matrix(wg), g)]).to_matrix(frame))
+                        else:
+                            wg = tuple(to_frame * sm.Matrix(wg))
+                    w = [a + b for a, b in zip(w, wg)]
+                rate = [a + b for a, b in zip(rate, cross3(tuple(w), c))]
+            if any(x != 0 for x in rate):
+                out[frame] = tuple(out.get(frame, ZERO3)[i] + rate[i] for i in range(3))
+        return out
+
     def omega(self, frame) -> tuple:
         """Angular velocity of ``frame`` in N, N components."""
         if frame is self.N:
@@ -421,13 +487,12 @@ class _Former:
         if mass.free_symbols & d.dynamic_work:
             raise Unsupported(f"the mass of {name} changes with time")
         try:
-            vel = point.vel(N)
+            tnode = self.point_node(point)
         except ValueError:
             raise ModelError(
                 f"body {name}: its mass centre {point} has no velocity in {N} (set it "
                 f"with {point}.set_vel({N}, ...) or v2pt_theory, or locate it from a "
                 "point whose velocity is defined)") from None
-        tnode = self.node("T", vel, point)
         acc_set = getattr(point, "_acc_dict", {}).get(N)
         if acc_set is not None:
             acc = self.numeric(acc_set, accelerations=True)
@@ -478,12 +543,11 @@ class _Former:
             node = self.node("R", w, where)
         else:
             try:
-                v = where.vel(N)
+                node = self.point_node(where)
             except ValueError:
                 raise ModelError(
                     f"{what}: the point {where} has no velocity in {N} (set it with "
                     f"{where}.set_vel({N}, ...) or v2pt_theory)") from None
-            node = self.node("T", v, where)
         try:
             node.force.append(self.numeric(vector))
         except (ModelError, NotOriented) as error:

@@ -29,7 +29,7 @@ __all__ = ["derive", "n_link_pendulum_on_cart"]
 
 
 def derive(n: int, cart_force: bool = True, joint_torques: bool = False,
-           formed: bool = False) -> SimpleNamespace:
+           formed: bool = False, v2pt: bool = True) -> SimpleNamespace:
     """The cart and ``n`` links, described (and with ``formed``, Kane's equations formed).
 
     Parameters
@@ -43,6 +43,13 @@ def derive(n: int, cart_force: bool = True, joint_torques: bool = False,
     formed : bool, default False
         Also form Kane's equations with SymPy (``kanes_equations()``; slow
         for big ``n``): ``kane`` is then the formed KanesMethod.
+    v2pt : bool, default True
+        Set each point's velocity with ``v2pt_theory``. With False the points
+        are only located (``locatenew``) and their velocities are found from
+        the positions when needed (SymPy's automatic ``Point.vel``; multibody
+        finds them link by link): the same model, but SymPy's ``v2pt_theory``
+        builds each whole velocity (O(n^2) over the chain, 2 minutes at 1000
+        links) where this description takes seconds.
 
     Returns
     -------
@@ -82,7 +89,8 @@ def derive(n: int, cart_force: bool = True, joint_torques: bool = False,
         link = N.orientnew(f"A{i}", "Axis", (q[i], N.z))
         link.set_ang_vel(N, u[i] * N.z)
         point = points[-1].locatenew(f"P{i}", -lengths[i - 1] * link.y)
-        point.v2pt_theory(points[-1], N, link)
+        if v2pt:
+            point.v2pt_theory(points[-1], N, link)
         links.append(link)
         points.append(point)
 
