@@ -42,6 +42,7 @@ import sympy as sm
 
 from .description import Description, Unsupported
 from .kane import Formed, _Former, finished
+from .program import mul, total
 
 __all__ = ["MAX_GROUP_SPEEDS", "form_articulated"]
 
@@ -188,16 +189,16 @@ def _solve(prog, d, b):
         for i in range(j + 1, k):
             if a[i][j] == 0:
                 continue
-            f = prog.emit(a[i][j] * inv)
+            f = prog.emit(mul(a[i][j], inv))
             for c in range(j + 1, k):
-                a[i][c] = prog.emit(a[i][c] - f * a[j][c])
+                a[i][c] = prog.emit(total((a[i][c], -mul(f, a[j][c]))))
             for c in range(m):
-                x[i][c] = prog.emit(x[i][c] - f * x[j][c])
+                x[i][c] = prog.emit(total((x[i][c], -mul(f, x[j][c]))))
     for j in reversed(range(k)):
         inv = prog.emit(1 / a[j][j])
         for c in range(m):
-            s = x[j][c] - sm.Add(*[a[j][i] * x[i][c] for i in range(j + 1, k)])
-            x[j][c] = prog.emit(s * inv)
+            s = total([x[j][c], *(-mul(a[j][i], x[i][c]) for i in range(j + 1, k))])
+            x[j][c] = prog.emit(mul(s, inv))
     return x
 
 
@@ -211,7 +212,7 @@ def _articulated(former: _Former, groups: list[_Group]) -> list:
         for j, (kind, node) in enumerate(g.members):
             o = 3 * j
             if kind == "T":
-                mu = sm.Add(*node.mass)
+                mu = total(node.mass)
                 for i in range(3):
                     g.I[o + i][o + i] = mu
             else:
@@ -229,9 +230,9 @@ def _articulated(former: _Former, groups: list[_Group]) -> list:
         I = [[emit(x) for x in row] for row in g.I]
         Z = [emit(x) for x in g.Z]
         C = g.C
-        U = [[emit(sm.Add(*[I[i][m] * C[m][j] for m in range(d) if C[m][j] != 0]))
+        U = [[emit(total([mul(I[i][m], C[m][j]) for m in range(d)]))
               for j in range(k)] for i in range(d)]
-        D = [[emit(sm.Add(*[C[m][a] * U[m][b] for m in range(d) if C[m][a] != 0]))
+        D = [[emit(total([mul(C[m][a], U[m][b]) for m in range(d)]))
               for b in range(k)] for a in range(k)]
         for a in range(k):          # symmetric: the same symbol both sides
             for b in range(a):
@@ -239,7 +240,7 @@ def _articulated(former: _Former, groups: list[_Group]) -> list:
             if D[a][a] == 0:
                 # No inertia along it: the dense path's check names the speed.
                 raise Unsupported(f"the speed {former.d.u[g.speeds[a]]} moves no mass")
-        y = [emit(sm.Add(*[C[m][a] * Z[m] for m in range(d) if C[m][a] != 0]))
+        y = [emit(total([mul(C[m][a], Z[m]) for m in range(d)]))
              for a in range(k)]
         rhs = [[y[a]] + [U[i][a] for i in range(d)] for a in range(k)]
         sol = _solve(prog, D, rhs)
@@ -253,14 +254,16 @@ def _articulated(former: _Former, groups: list[_Group]) -> list:
         live = [i for i in range(d) if rows[i] is not None]
         ia: dict = {}
         for i in live:
-            za = Z[i] - sm.Add(*[U[i][a] * g.w[a] for a in range(k)])
-            parent.Z[rows[i] + i % 3] += emit(za)
+            za = total([Z[i], *(-mul(U[i][a], g.w[a]) for a in range(k))])
+            parent.Z[rows[i] + i % 3] = total((parent.Z[rows[i] + i % 3], emit(za)))
             for j in live:
                 if j < i:
                     ia[i, j] = ia[j, i]         # symmetric
                 else:
-                    ia[i, j] = emit(I[i][j] - sm.Add(*[U[i][a] * g.X[a][j] for a in range(k)]))
-                parent.I[rows[i] + i % 3][rows[j] + j % 3] += ia[i, j]
+                    ia[i, j] = emit(total([I[i][j], *(-mul(U[i][a], g.X[a][j])
+                                                      for a in range(k))]))
+                row = parent.I[rows[i] + i % 3]
+                row[rows[j] + j % 3] = total((row[rows[j] + j % 3], ia[i, j]))
     # Root to leaves: the speeds' accelerations, then the groups' accelerations.
     udot = [None] * len(former.d.xu)
     for g in groups:
@@ -269,11 +272,11 @@ def _articulated(former: _Former, groups: list[_Group]) -> list:
         for i in range(d):
             pi = g.row[i // 3]
             base.append(_ZERO if pi is None or g.parent is None else g.parent.acc[pi + i % 3])
-        speeds = [emit(g.w[a] - sm.Add(*[g.X[a][i] * base[i] for i in range(d)
-                                         if base[i] != 0])) for a in range(k)]
+        speeds = [emit(total([g.w[a], *(-mul(g.X[a][i], base[i]) for i in range(d))]))
+                  for a in range(k)]
         for a, r in enumerate(g.speeds):
             udot[r] = speeds[a]
-        g.acc = [emit(base[i] + sm.Add(*[g.C[i][a] * speeds[a] for a in range(k)]))
+        g.acc = [emit(total([base[i], *(mul(g.C[i][a], speeds[a]) for a in range(k))]))
                  for i in range(d)]
     return udot
 

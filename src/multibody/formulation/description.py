@@ -108,6 +108,7 @@ class Description:
         self.coord_index = {qi: i for i, qi in enumerate(self.q)}
         self.speed_index = {ui: i for i, ui in enumerate(self.u)}
         self.xu_index = {s: i for i, s in enumerate(self.xu)}
+        self._xq_set = set(self.xq)
         base = dict(zip(self.q, self.xq))
         base.update(zip(self.u, self.xu))
         base[t] = self.t
@@ -139,6 +140,11 @@ class Description:
             self.specified_work.add(found)
             self.specified_orig[found] = function.func(me.dynamicsymbols._t)
         return found
+
+    def is_dynamic(self, expr) -> bool:
+        """Whether ``expr`` (in work symbols) changes with time: O(its size), not O(n)."""
+        return any(s in self.xu_index or s in self._xq_set or s is self.t
+                   or s in self.specified_work for s in expr.free_symbols)
 
     @property
     def dynamic_work(self) -> set:
@@ -250,6 +256,13 @@ def solve_kdes(kdes, q, u) -> dict:
                 + ", ".join(f"{kdes[i]} = 0" for i in rows)
                 + f" do not determine {', '.join(str(back[m]) for m in unknowns)} one each")
         block = [eqs[i] for i in rows]
+        if len(rows) == 1:
+            # One rate (q' = u and its kind: nearly every block): its coefficient.
+            mark = unknowns[0]
+            a0 = block[0].diff(mark)
+            if not a0.free_symbols & mark_set:
+                out[back[mark]] = -block[0].xreplace({mark: 0}) / a0
+                continue
         a, b = sm.linear_eq_to_matrix(block, unknowns)
         if a.free_symbols & mark_set:
             raise ModelError("the kinematic equations "

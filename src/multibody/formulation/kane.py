@@ -139,6 +139,7 @@ class _Former:
         self._nodes: dict[str, list[_Node]] = {"T": [], "R": []}
         self._kdot: dict = {}
         self._point_nodes: dict = {}    # point -> node, for points whose velocity is found here
+        self._xq_index = {s: i for i, s in enumerate(desc.xq)}
         self.kin = [self.prog.emit(k) for k in desc.kinematics]
 
     # -- frames ---------------------------------------------------------------------
@@ -177,10 +178,13 @@ class _Former:
             # up.dcm(child): child components -> up components
             c = up._dcm_dict[child]
             _require_rotation(c, up, child)
-            c = [[self.conv(c[i, j]) for j in range(3)] for i in range(3)]
-            rows = tuple(tuple(self.prog.emit(sum((rp[i][k] * c[k][j] for k in range(3)),
-                                                  _ZERO))
-                               for j in range(3)) for i in range(3))
+            c = [[self.conv(x) for x in row] for row in _rows(c)]
+            if rp is _IDENTITY:     # oriented in N itself (every link of a chain in N)
+                rows = tuple(tuple(self.prog.emit(x) for x in row) for row in c)
+            else:
+                rows = tuple(tuple(self.prog.emit(sum((rp[i][k] * c[k][j] for k in range(3)),
+                                                      _ZERO))
+                                   for j in range(3)) for i in range(3))
             self._R[child] = rows
         return self._R[frame]
 
@@ -237,9 +241,9 @@ class _Former:
                 "its time derivative, which a specified input does not have (make it a "
                 "coordinate, or apply it as a load)")
         out = expr.diff(d.t) if d.t in free else _ZERO
-        for i, qi in enumerate(d.xq):
-            if qi in free:
-                out += expr.diff(qi) * self.kin[i]
+        index = self._xq_index
+        for i in sorted(index[s] for s in free if s in index):   # not all q per call: O(n^2)
+            out += expr.diff(d.xq[i]) * self.kin[i]
         return out
 
     # -- vectors ----------------------------------------------------------------------
@@ -411,8 +415,8 @@ class _Former:
                         to_frame = frame._dcm_dict.get(g)
                         if to_frame is None:            # not adjacent: SymPy's express
                             wg = tuple(me.Vector([(sm.Matrix(wg), g)]).to_matrix(frame))
-                        else:
-                            wg = tuple(to_frame * sm.Matrix(wg))
+                        else:                           # g components -> frame's
+                            wg = matvec3(_rows(to_frame), wg)
                     w = [a + b for a, b in zip(w, wg)]
                 rate = [a + b for a, b in zip(rate, cross3(tuple(w), c))]
             if any(x != 0 for x in rate):
@@ -463,7 +467,7 @@ class _Former:
             (m1, f1), = v1.args
             (m2, f2), = v2.args
             c = self.conv(coef)
-            if c.free_symbols & self.d.dynamic_work:
+            if self.d.is_dynamic(c):
                 raise Unsupported(f"the central inertia of {body.name} changes with time "
                                   "in its frame")
             frames |= {f1, f2}
@@ -484,7 +488,7 @@ class _Former:
         is_rigid = isinstance(body, me.RigidBody)
         point = body.masscenter
         mass = self.conv(body.mass)
-        if mass.free_symbols & d.dynamic_work:
+        if d.is_dynamic(mass):
             raise Unsupported(f"the mass of {name} changes with time")
         try:
             tnode = self.point_node(point)
@@ -650,6 +654,18 @@ class _Former:
         return rows, forcing
 
 
+def _rows(matrix) -> tuple:
+    """A 3 x 3 SymPy matrix as three rows of entries (no per-entry indexing)."""
+    rep = getattr(matrix, "_rep", None)
+    flat = rep.to_list_flat() if rep is not None and rep.domain.is_EXRAW else list(matrix)
+    return (tuple(flat[0:3]), tuple(flat[3:6]), tuple(flat[6:9]))
+
+
+#: Orientation matrices already checked, up to the names of what is in them
+#: (every link of a chain has the same one, of its own angle).
+_ROTATION_CHECKED: dict = {}
+
+
 def _require_rotation(dcm: sm.Matrix, up, child) -> None:
     """``dcm`` is orthogonal whatever its coordinates are, or :class:`Unsupported`.
 
@@ -663,13 +679,21 @@ def _require_rotation(dcm: sm.Matrix, up, child) -> None:
     values = sorted(dcm.atoms(AppliedUndef) | dcm.free_symbols, key=str)
     if not values:
         return
+    # The same matrix of other symbols (a chain's next link) is the same check:
+    # everything in it renamed at once, in the order the sample below takes.
+    key = sm.srepr(sm.ImmutableMatrix(dcm).xreplace(
+        {v: sm.Symbol(f"s{i}") for i, v in enumerate(values)}))
+    if _ROTATION_CHECKED.get(key):
+        return
     rng = np.random.default_rng(12345)
     sample = {v: sm.Float(x) for v, x in zip(values, rng.uniform(-1.5, 1.5, len(values)))}
     try:
         m = np.array(dcm.xreplace(sample).evalf().tolist(), dtype=complex)
     except (TypeError, ValueError):
         return                          # not numeric: leave it to the equality tests
-    if not np.abs(m @ m.T - np.eye(3)).max() < 1e-9:
+    ok = bool(np.abs(m @ m.T - np.eye(3)).max() < 1e-9)
+    _ROTATION_CHECKED[key] = ok
+    if not ok:
         raise Unsupported(
             f"the orientation of {child} in {up} is a rotation only for some values of "
             f"its coordinates (as a quaternion's, for |q| = 1), where multibody's own "

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 import sympy as sm
 
-__all__ = ["Program", "add3", "cross3", "dot3", "matvec3", "scale3", "ZERO3"]
+__all__ = ["Program", "add3", "cross3", "dot3", "matvec3", "mul", "scale3", "total", "ZERO3"]
 
 ZERO3 = (sm.Integer(0),) * 3
 
@@ -81,23 +81,51 @@ class Program:
 
 
 # -- 3-vectors as tuples of expressions (no emission: callers decide) -------------------
+# Zeros and ones are skipped before SymPy sees them (SymPy's zero and one are
+# singletons): building a product or a sum is most of the forming's time, and
+# a chain's vectors are mostly zeros (planar links, diagonal inertias).
+
+_Z, _1 = sm.S.Zero, sm.S.One
+
+
+def mul(a, b) -> sm.Expr:
+    """``a * b``, with no SymPy product where one is 0 or 1."""
+    if a is _Z or b is _Z:
+        return _Z
+    if a is _1:
+        return b
+    if b is _1:
+        return a
+    return a * b
+
+
+def total(terms) -> sm.Expr:
+    """The sum of ``terms``, built once (no SymPy sum of zeros or of one term)."""
+    live = [x for x in terms if x is not _Z]
+    if not live:
+        return _Z
+    return live[0] if len(live) == 1 else sm.Add(*live)
+
 
 def add3(a, b) -> tuple:
-    return (a[0] + b[0], a[1] + b[1], a[2] + b[2])
+    return (total((a[0], b[0])), total((a[1], b[1])), total((a[2], b[2])))
 
 
 def scale3(s, a) -> tuple:
-    return (s * a[0], s * a[1], s * a[2])
+    return (mul(s, a[0]), mul(s, a[1]), mul(s, a[2]))
 
 
 def dot3(a, b) -> sm.Expr:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+    return total((mul(a[0], b[0]), mul(a[1], b[1]), mul(a[2], b[2])))
 
 
 def cross3(a, b) -> tuple:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+    return (total((mul(a[1], b[2]), -mul(a[2], b[1]))),
+            total((mul(a[2], b[0]), -mul(a[0], b[2]))),
+            total((mul(a[0], b[1]), -mul(a[1], b[0]))))
 
 
 def matvec3(m, v) -> tuple:
     """``m @ v`` for a 3x3 ``m`` given as three rows."""
-    return tuple(m[i][0] * v[0] + m[i][1] * v[1] + m[i][2] * v[2] for i in range(3))
+    return tuple(total((mul(m[i][0], v[0]), mul(m[i][1], v[1]), mul(m[i][2], v[2])))
+                 for i in range(3))
