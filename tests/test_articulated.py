@@ -69,6 +69,55 @@ def test_n_link_pendulum_equals_sympys_kanes_method():
                                                                      formed=True).kane))
 
 
+@pytest.mark.parametrize("n", [1, 4, 32])
+def test_points_located_only_equal_the_v2pt_description(n):
+    # No v2pt_theory: multibody finds each velocity from the position, link by link.
+    new = equations_of_motion(derive_n_link(n, joint_torques=True, v2pt=False).system,
+                              formulation="articulated")
+    assert_same_accelerations(new, equations_of_motion(
+        derive_n_link(n, joint_torques=True).system, formulation="dense"))
+    dense = equations_of_motion(derive_n_link(n, v2pt=False).system, formulation="dense")
+    assert dense.mass_matrix != sm.eye(n + 1)
+    assert_same_accelerations(equations_of_motion(derive_n_link(n, v2pt=False).system,
+                                                  formulation="articulated"), dense)
+
+
+def test_points_located_only_equal_sympys_automatic_velocities():
+    # SymPy's own Point.vel (automatic velocities) and kanes_equations(): a truth
+    # the recursion did not make; the points hang from a moving, tilted frame.
+    q, u = me.dynamicsymbols("q0:3"), me.dynamicsymbols("u0:3")
+    l, m, g = sm.symbols("l m g")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    cart = O.locatenew("C", q[0] * N.x)
+    cart.set_vel(N, u[0] * N.x)
+    A = N.orientnew("A", "Axis", (q[1], N.z))
+    A.set_ang_vel(N, u[1] * N.z)
+    B = A.orientnew("B", "Axis", (q[2], A.z))
+    B.set_ang_vel(N, (u[1] + u[2]) * N.z)     # set in N: read directly
+    P1 = cart.locatenew("P1", -l * A.y)
+    P2 = P1.locatenew("P2", -l * B.y + l / 3 * A.x)
+    bodies = [me.Particle("c", cart, m), me.Particle("p1", P1, 2 * m),
+              me.Particle("p2", P2, m / 2)]
+    loads = [(p.point, -p.mass * g * N.y) for p in bodies]
+    kdes = [qi.diff() - ui for qi, ui in zip(q, u)]
+
+    def system():
+        s = me.System(N, O)
+        s.add_coordinates(*q)
+        s.add_speeds(*u)
+        s.add_kdes(*kdes)
+        s.add_bodies(*bodies)
+        s.add_loads(*loads)
+        return s
+    new = equations_of_motion(system(), formulation="articulated")
+    assert not P2._vel_dict, "multibody set no velocity on the points"
+    kane = me.KanesMethod(N, q, u, kd_eqs=kdes)
+    kane.kanes_equations(bodies, loads)           # SymPy's Point.vel fills them in
+    assert_same_accelerations(new, equations_of_motion(kane))
+
+
 def test_chain_3d_equals_sympys_kanes_method():
     new = equations_of_motion(derive_chain(2).system, formulation="articulated")
     assert_same_accelerations(new, equations_of_motion(derive_chain(2, formed=True).kane))

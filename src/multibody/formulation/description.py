@@ -223,6 +223,7 @@ def solve_kdes(kdes, q, u) -> dict:
     back = dict(zip(marks, qdots))
     eqs = [sm.sympify(k).xreplace(to_mark) for k in kdes]
     mark_set = set(marks)
+    position = {mark: i for i, mark in enumerate(marks)}    # marks.index is O(n) a call
     used = [e.free_symbols & mark_set for e in eqs]
     # Blocks: equations linked by the rates they share (union-find).
     parent = list(range(len(eqs)))
@@ -249,7 +250,7 @@ def solve_kdes(kdes, q, u) -> dict:
         blocks.setdefault(find(i), []).append(i)
     out = {}
     for rows in blocks.values():
-        unknowns = sorted(set().union(*(used[i] for i in rows)), key=marks.index)
+        unknowns = sorted(set().union(*(used[i] for i in rows)), key=position.__getitem__)
         if len(unknowns) != len(rows):
             raise ModelError(
                 "the kinematic equations "

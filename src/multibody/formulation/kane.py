@@ -43,7 +43,7 @@ from sympy.core.function import AppliedUndef
 
 from ..errors import ModelError
 from .description import Description, NotOriented, Unsupported, load_name
-from .program import ZERO3, Program, add3, cross3, dot3, matvec3, scale3
+from .program import ZERO3, Program, add3, cross3, dot3, matvec3, scale3, total
 
 __all__ = ["Formed", "finished", "form_program"]
 
@@ -332,7 +332,7 @@ class _Former:
                 continue
             rot = self.R(frame)
             for r in used:
-                dc = tuple(x.diff(speeds[r]) for x in c)
+                dc = tuple(_linear_diff(x, speeds[r]) for x in c)
                 cols[r] = add3(cols.get(r, ZERO3), matvec3(rot, dc))
         node.cols = {r: self.prog.emit3(v) for r, v in sorted(cols.items())}
         if not self.prefixes:
@@ -654,6 +654,23 @@ class _Former:
         return rows, forcing
 
 
+def _linear_diff(expr, s) -> sm.Expr:
+    """``d expr / d s``: read off where ``expr`` is linear in ``s`` (a velocity in a
+    speed), SymPy's ``diff`` elsewhere (a third of the forming's time)."""
+    if expr is s:
+        return _ONE
+    if s not in expr.free_symbols:
+        return _ZERO
+    if expr.is_Add:
+        return total([_linear_diff(a, s) for a in expr.args])
+    if expr.is_Mul:
+        args = expr.args
+        hits = [i for i, a in enumerate(args) if s in a.free_symbols]
+        if len(hits) == 1 and args[hits[0]] is s:
+            return sm.Mul(*args[:hits[0]], *args[hits[0] + 1:])
+    return expr.diff(s)
+
+
 def _rows(matrix) -> tuple:
     """A 3 x 3 SymPy matrix as three rows of entries (no per-entry indexing)."""
     rep = getattr(matrix, "_rep", None)
@@ -681,8 +698,7 @@ def _require_rotation(dcm: sm.Matrix, up, child) -> None:
         return
     # The same matrix of other symbols (a chain's next link) is the same check:
     # everything in it renamed at once, in the order the sample below takes.
-    key = sm.srepr(sm.ImmutableMatrix(dcm).xreplace(
-        {v: sm.Symbol(f"s{i}") for i, v in enumerate(values)}))
+    key = sm.ImmutableMatrix(dcm).xreplace({v: sm.Symbol(f"s{i}") for i, v in enumerate(values)})
     if _ROTATION_CHECKED.get(key):
         return
     rng = np.random.default_rng(12345)
