@@ -6,7 +6,12 @@ alternating +0.05 and -0.05 rad, at rest, no cart force. Each case runs in a
 fresh Python process (imports done before the clock starts) with a fresh,
 empty ``MULTIBODY_CACHE_DIR``, and times:
 
-- describe: ``derive(n)`` (frames, points, velocities, bodies, loads);
+- describe: ``derive(n, v2pt=...)`` (frames, points, velocities, bodies,
+  loads), SymPy's own work. ``--descriptions located`` (the default) only
+  locates the points (``locatenew``) and leaves their velocities to be found
+  from the positions; ``v2pt`` sets each with ``v2pt_theory``, which SymPy
+  builds in O(n^2) (each point's velocity sums all the links before it);
+- its CPU: the describe stage's CPU time (SymPy alone, the load aside);
 - form: ``System(..., formulation=...)`` (multibody forms the equations);
 - build + integrate: the first ``integrate()`` over ``T`` (101 outputs per
   second, defaults: DOP853 at rtol = atol = 1e-9), which generates, compiles
@@ -24,6 +29,8 @@ Usage::
 
     python benchmarks/articulated.py                      # the three targets, both paths
     python benchmarks/articulated.py --cases 100:10 --formulations articulated
+    python benchmarks/articulated.py --cases 1000:1 --formulations articulated \
+        --descriptions located v2pt                       # SymPy's share, both ways
     python benchmarks/articulated.py --out benchmarks/ARTICULATED.md
 """
 
@@ -41,13 +48,14 @@ from pathlib import Path
 CHILD = r"""
 import json, os, sys, time
 import numpy as np
-n, horizon, formulation = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3]
+n, horizon, formulation, how = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3], sys.argv[4]
 from multibody import System
 from multibody.models.n_link_pendulum_on_cart import derive
 c0 = os.times()
 t0 = time.perf_counter()
-model = derive(n, cart_force=False)
+model = derive(n, cart_force=False, v2pt=how == "v2pt")
 t1 = time.perf_counter()
+c1 = os.times()
 constants = {mi: 1.0 / n for mi in model.m}
 constants.update({li: 1.0 / n for li in model.l[1:]})
 constants[model.g] = 9.81
@@ -67,7 +75,9 @@ repeats = 3 if t3 - t2 < 20 else 1
 for _ in range(repeats):
     a = time.perf_counter(); y = sys_.integrate(); b = time.perf_counter()
     best = min(best, (b - a) / engine.last_stats["evaluations"])
-print(json.dumps({"describe": t1 - t0, "form": t2 - t1, "build_integrate": t3 - t2,
+print(json.dumps({"describe": t1 - t0,
+                  "describe_cpu": c1.user + c1.system - c0.user - c0.system,
+                  "form": t2 - t1, "build_integrate": t3 - t2,
                   "total": t3 - t0, "cpu": cpu, "rhs": best,
                   "evaluations": engine.last_stats["evaluations"],
                   "program": len(sys_.equations.program),
@@ -77,26 +87,33 @@ print(json.dumps({"describe": t1 - t0, "form": t2 - t1, "build_integrate": t3 - 
 """
 
 
-def run_case(n: int, horizon: float, formulation: str) -> dict:
+def run_case(n: int, horizon: float, formulation: str, description: str = "located") -> dict:
     with tempfile.TemporaryDirectory() as cache:
         env = dict(os.environ, MULTIBODY_CACHE_DIR=cache, MULTIBODY_PROGRESS="0")
-        done = subprocess.run([sys.executable, "-c", CHILD, str(n), str(horizon), formulation],
+        done = subprocess.run([sys.executable, "-c", CHILD, str(n), str(horizon), formulation,
+                               description],
                               env=env, capture_output=True, text=True)
     if done.returncode != 0:
         raise RuntimeError(f"n={n} {formulation} failed:\n{done.stderr}")
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
+COLUMNS = [("formulation", "formulation", "{}"), ("description", "description", "{}"),
+           ("n", "n", "{}"), ("T (s)", "horizon", "{:g}"), ("describe (s)", "describe", "{:.2f}"),
+           ("its CPU (s)", "describe_cpu", "{:.2f}"), ("form (s)", "form", "{:.2f}"),
+           ("build + integrate (s)", "build_integrate", "{:.2f}"),
+           ("**total (s)**", "total", "**{:.2f}**"), ("CPU (s)", "cpu", "{:.2f}"),
+           ("rhs (µs)", "rhs_us", "{:.2f}"), ("evaluations", "evaluations", "{}"),
+           ("program", "program", "{}"), ("load avg", "load", "{:.1f}")]
+
+
 def row(r: dict) -> str:
-    return (f"| {r['formulation']} | {r['n']} | {r['horizon']:g} | {r['describe']:.2f} | "
-            f"{r['form']:.2f} | {r['build_integrate']:.2f} | **{r['total']:.2f}** | "
-            f"{r['cpu']:.2f} | "
-            f"{r['rhs'] * 1e6:.2f} | {r['evaluations']} | {r['program']} | {r['load']:.1f} |")
+    r = dict(r, rhs_us=r["rhs"] * 1e6)
+    return "| " + " | ".join(fmt.format(r[key]) for _, key, fmt in COLUMNS) + " |"
 
 
-HEAD = ("| formulation | n | T (s) | describe (s) | form (s) | build + integrate (s) | "
-        "**total (s)** | CPU (s) | rhs (µs) | evaluations | program | load avg |\n"
-        "| --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: | ---: |")
+HEAD = ("| " + " | ".join(title for title, _, _ in COLUMNS) + " |\n| "
+        + " | ".join("---" if i < 2 else "---:" for i in range(len(COLUMNS))) + " |")
 
 
 def main(argv=None) -> int:
@@ -104,6 +121,10 @@ def main(argv=None) -> int:
     parser.add_argument("--cases", nargs="*", default=["32:10", "100:10", "1000:1"],
                         help="n:T, links and integration horizon")
     parser.add_argument("--formulations", nargs="*", default=["dense", "articulated"])
+    parser.add_argument("--descriptions", nargs="*", default=["located"],
+                        choices=["located", "v2pt"],
+                        help="points only located (velocities from the positions) or "
+                             "v2pt_theory")
     parser.add_argument("--dense-max", type=int, default=32,
                         help="skip the dense path above this n (minutes)")
     parser.add_argument("--out", type=Path)
@@ -112,16 +133,19 @@ def main(argv=None) -> int:
     print(HEAD, flush=True)
     for case in args.cases:
         n, horizon = case.split(":")
-        for formulation in args.formulations:
-            if formulation == "dense" and int(n) > args.dense_max:
-                continue
-            r = run_case(int(n), float(horizon), formulation)
-            r.update(n=int(n), horizon=float(horizon), formulation=formulation)
-            results.append(r)
-            print(row(r), flush=True)
+        for description in args.descriptions:
+            for formulation in args.formulations:
+                if formulation == "dense" and int(n) > args.dense_max:
+                    continue
+                r = run_case(int(n), float(horizon), formulation, description)
+                r.update(n=int(n), horizon=float(horizon), formulation=formulation,
+                         description=description)
+                results.append(r)
+                print(row(r), flush=True)
     text = (f"# O(n) right-hand sides: articulated-body recursion vs dense M (issue 22)\n\n"
             f"`python benchmarks/articulated.py {' '.join(argv or sys.argv[1:])}` on "
-            f"{os.cpu_count()} cores (shared), {time.strftime('%Y-%m-%d')}; one fresh process "
+            f"{os.cpu_count()} cores (shared), {time.strftime('%Y-%m-%d %H:%M')}, load average "
+            f"{os.getloadavg()[0]:.1f} at the end; one fresh process "
             "with an empty cache per row (see the module doc). n-link pendulum on a cart, "
             "links and masses 1/n, links at alternating ±0.05 rad.\n\n"
             + HEAD + "\n" + "\n".join(row(r) for r in results) + "\n")
