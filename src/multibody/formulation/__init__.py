@@ -7,9 +7,9 @@ The package owns how a ``KanesMethod``, a ``LagrangesMethod`` or a sympy
 (:mod:`~multibody.formulation.description`, :mod:`~multibody.formulation.kane`,
 :mod:`~multibody.formulation.program`; for trees, the accelerations themselves in
 O(n): :mod:`~multibody.formulation.articulated`). It may import :mod:`multibody.equations`
-(the container it fills), :mod:`multibody.errors`, :mod:`multibody.progress` and
-SymPy, never what builds on the equations (codegen, integrators, the System); the
-container imports none of it.
+(the container it fills), :mod:`multibody.errors`, :mod:`multibody.progress`,
+:mod:`multibody.dag` (its garbage-collector pause) and SymPy, never what builds on
+the equations (codegen, integrators, the System); the container imports none of it.
 
 multibody forms the equations of motion itself, for models of any size. Give
 :class:`multibody.System` a ``KanesMethod`` whose ``kanes_equations()`` has not

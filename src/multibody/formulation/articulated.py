@@ -40,6 +40,7 @@ import sys
 
 import sympy as sm
 
+from ..dag import gc_paused
 from .description import Description, Unsupported
 from .kane import Formed, _Former, finished
 from .program import mul, total
@@ -281,6 +282,7 @@ def _articulated(former: _Former, groups: list[_Group]) -> list:
     return udot
 
 
+@gc_paused      # the forming makes objects, no cycles: GC was 40% of it at 1000 links
 def form_articulated(desc: Description, progress=None) -> Formed:
     """``u'`` of ``desc`` in O(n) as a program: ``M = 1`` (``mass_matrix`` None), ``f = u'``.
 

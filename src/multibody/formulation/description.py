@@ -22,6 +22,7 @@ import sympy as sm
 import sympy.physics.mechanics as me
 from sympy.core.function import AppliedUndef
 
+from ..dag import gc_paused
 from ..errors import EquationsNotFormedError, ModelError
 
 __all__ = ["Description", "LagrangeStyle", "NotOriented", "Unsupported", "describe",
@@ -297,6 +298,7 @@ def _check_lagrange_style(system: me.System) -> None:
         "is Kane's method, which needs them")
 
 
+@gc_paused
 def describe(eom_method, bodies=None, loads=None) -> Description:
     """Read and check an unformed model (see the module doc).
 

@@ -41,6 +41,7 @@ import sympy as sm
 import sympy.physics.mechanics as me
 from sympy.core.function import AppliedUndef
 
+from ..dag import gc_paused
 from ..errors import ModelError
 from .description import Description, NotOriented, Unsupported, load_name
 from .program import ZERO3, Program, add3, cross3, dot3, matvec3, scale3, total
@@ -716,6 +717,7 @@ def _require_rotation(dcm: sm.Matrix, up, child) -> None:
             "forming would need one for all")
 
 
+@gc_paused      # the forming makes objects, no cycles: GC was 40% of it at 1000 links
 def form_program(desc: Description, progress=None) -> Formed:
     """Form ``M`` and ``f`` of ``desc`` as a program (work symbols turned back).
 
