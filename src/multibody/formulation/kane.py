@@ -380,11 +380,12 @@ class _Former:
         came_from = {point: None}
         queue = [point]
         target = None
+        oriented = self._frame_tree()
         while queue and target is None:
             here = queue.pop(0)
-            for other in getattr(here, "_pos_dict", {}):
-                if other in came_from:
-                    continue
+            for other, position in getattr(here, "_pos_dict", {}).items():
+                if other in came_from or any(f not in oriented for f in _pieces(position)):
+                    continue        # as SymPy's Point.vel: a position it cannot express
                 came_from[other] = here
                 if N in getattr(other, "_vel_dict", {}) or other in self._point_nodes:
                     target = other
