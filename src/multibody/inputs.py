@@ -32,8 +32,12 @@ returns an :class:`InputPlan` that the numerical backends consume.
 
 from __future__ import annotations
 
+import builtins
 import contextlib
+import math
 import numbers
+import sys
+import types
 from collections.abc import Callable, Collection, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
@@ -65,8 +69,8 @@ class Callback:
         value = self.function(x, t)
         return self._checked(value, x, t)
 
-    def check(self, x0: np.ndarray, t0: float) -> None:
-        """Call the function once at ``(x0, t0)``, before integrating.
+    def check(self, x0: np.ndarray, t0: float) -> np.ndarray:
+        """Call the function once at ``(x0, t0)``, before integrating; its checked value.
 
         A function written ``f(t, x)`` (SciPy's order) instead of ``f(x, t)``
         fails here or returns the state's shape; it is then called the other
@@ -80,7 +84,7 @@ class Callback:
         x0 = np.array(x0, dtype=float)
         self.check_signature()
         try:
-            self(x0.copy(), float(t0))
+            return self(x0.copy(), float(t0))
         except Exception as error:
             if self._works_swapped(x0, t0):
                 raise InputError(
@@ -113,6 +117,9 @@ class Callback:
         return True
 
     def _checked(self, value, x: np.ndarray, t: float) -> np.ndarray:
+        if type(value) is np.ndarray and value.dtype is _FLOAT and value.shape == (
+                len(self.slots),) and all(map(math.isfinite, value.tolist())):
+            return value.reshape(-1)     # what most functions return: all that follows holds
         if value is None:
             raise InputError(
                 f"the specified input function for {_joined(self.names)} returned None at "
@@ -186,6 +193,7 @@ class InputPlan:
         return r
 
 
+_FLOAT = np.dtype(float)
 _TIME_NAMES = ("t", "time")
 _STATE_NAMES = ("x", "y", "q", "state", "states")
 
@@ -474,9 +482,9 @@ def check_keys(specifieds: Mapping, symbols: Collection) -> None:
             given.add(s)
 
 
-def _traced(function, n_values, states, time, x0, t0, t_end):
+def _traced(function, n_values, states, time, x0, t0, t_end, first=None):
     return trace_callable(function, tuple(states), time, n_values, np.array(x0, dtype=float),
-                          float(t0), t_end)
+                          float(t0), t_end, first)
 
 
 def _add_callable(plan: InputPlan, function: Callable, slots: tuple, names: tuple,
@@ -486,12 +494,12 @@ def _add_callable(plan: InputPlan, function: Callable, slots: tuple, names: tupl
     callback = Callback(function, slots, names)
     # Called once at (x0, t0), traced or not: a trace reads text ('1') and
     # booleans as numbers, which a function's value must not be taken for.
-    callback.check(x0, t0)
+    first = callback.check(x0, t0)
     # A table of time is what it says (np.searchsorted, which does not trace): not traced.
-    traced = _traced(function, len(slots), states, time, x0, t0, t_end) \
+    traced = _traced(function, len(slots), states, time, x0, t0, t_end, first) \
         if trace and not isinstance(function, Tabulated) else None
     if plan.functions is not None:
-        plan.functions.append((function, slots, names, traced))
+        plan.functions.append((function, slots, names, traced, behaviour_key(function)))
     if traced is None:
         plan.callbacks.append(callback)
     else:
@@ -511,14 +519,151 @@ def still_holds(plan: InputPlan, states: tuple, time, x0: np.ndarray, t0: float,
     """
     if plan.functions is None:
         return False
-    for function, slots, names, traced in plan.functions:
-        Callback(function, slots, names).check(x0, t0)
-        again = _traced(function, len(slots), states, time, x0, t0, t_end) if trace else None
+    for function, slots, names, traced, key in plan.functions:
+        if key is not None and _same_behaviour(key, function):
+            continue    # the same calls would give the same values: not made again
+        first = Callback(function, slots, names).check(x0, t0)
+        # (the call of the check stands for one of the trace's at (x0, t0))
+        again = _traced(function, len(slots), states, time, x0, t0, t_end, first) \
+            if trace and not isinstance(function, Tabulated) else None
         if (again is None) != (traced is None):
             return False
         if again is not None and any(a is not b and a != b for a, b in zip(again, traced)):
             return False
     return True
+
+
+def behaviour_key(function: Callable) -> tuple | None:
+    """All that a plain function's values can depend on besides its arguments, or None.
+
+    Its code, its defaults, the values in its closure and the objects its
+    names are bound to, when each of them cannot change in place: numbers,
+    strings, None, the modules ``numpy``, ``math`` and ``cmath`` (of which
+    only ufuncs, constants and plain array functions are used) and pure
+    builtins. A function that still has its key (:func:`_same_behaviour`:
+    the very same objects) gives the same values for the same calls. None for anything else (a
+    method, a callable object, a function that reads an array, a list, an
+    object's attributes, a file, a random number or another function of the
+    user's, or has functions of its own inside): such a function is called
+    again at every run.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> behaviour_key(lambda x, t: 2.0 * np.sin(t)) is not None
+    True
+    >>> gains = [2.0]
+    >>> behaviour_key(lambda x, t: gains[0] * np.sin(t)) is None     # a list can change
+    True
+    >>> behaviour_key(lambda x, t: np.random.normal() * t) is None
+    True
+    """
+    if type(function) is not types.FunctionType:
+        return None
+    code = function.__code__
+    if function.__kwdefaults__ or any(isinstance(c, types.CodeType) for c in code.co_consts):
+        return None
+    defaults = function.__defaults__
+    try:
+        closure = tuple(cell.cell_contents for cell in function.__closure__ or ())
+    except ValueError:       # a cell not filled yet
+        return None
+    if not all(map(_unchanging, defaults or ())) or not all(map(_unchanging, closure)):
+        return None
+    namespace = function.__globals__
+    given = namespace.get("__builtins__", builtins)
+    builtin = given.__dict__ if isinstance(given, types.ModuleType) else given
+    modules = [v for v in (*(defaults or ()), *closure) if isinstance(v, types.ModuleType)]
+    bound = []
+    for name in code.co_names:      # names of globals and of attributes alike
+        value = _bound(namespace, builtin, name)
+        if value is _IMPURE or (name in namespace and not _unchanging(value)):
+            return None             # open, input, print, eval, ...; a list, an array
+        if isinstance(value, types.ModuleType):
+            modules.append(value)
+        bound.append(value)
+    if modules and not _pure_attributes(code, tuple(modules)):
+        return None
+    return (code, defaults, namespace, given, builtin, closure, tuple(bound))
+
+
+def _bound(namespace: dict, builtin: dict, name: str) -> object:
+    """What ``name`` is bound to in a function's globals, else its builtins (_IMPURE: impure)."""
+    value = namespace.get(name, _ABSENT)
+    if value is _ABSENT and name in builtin:
+        return builtin[name] if name in _PURE_BUILTINS else _IMPURE
+    return value
+
+
+def _same_behaviour(key: tuple, function: Callable) -> bool:
+    """Whether ``function`` still has the :func:`behaviour_key` ``key``: the very same objects.
+
+    Cheaper than a new key: the objects that are the same need no new check.
+    """
+    code, defaults, namespace, given, builtin, closure, bound = key
+    if (getattr(function, "__code__", None) is not code or function.__defaults__ is not defaults
+            or function.__globals__ is not namespace or function.__kwdefaults__):
+        return False
+    cells = function.__closure__ or ()
+    if len(cells) != len(closure):
+        return False
+    for cell, value in zip(cells, closure):
+        if cell.cell_contents is not value:
+            return False
+    if namespace.get("__builtins__", builtins) is not given:
+        return False
+    get = namespace.get
+    for name, value in zip(function.__code__.co_names, bound):   # (the key's code)
+        found = get(name, _ABSENT)      # _bound, inlined: a global is what most names are
+        if found is not value and (found is not _ABSENT
+                                   or _bound(namespace, builtin, name) is not value):
+            return False
+    return True
+
+
+def _pure_attributes(code: types.CodeType, modules: tuple) -> bool:
+    """Whether every name of ``code`` that is an attribute of NumPy is a pure one."""
+    key = (code, modules)
+    verdict = _PURE_ATTRIBUTES.get(key)
+    if verdict is None:
+        # Remembered: NumPy's module __getattr__ (for the names it has not) is slow.
+        verdict = not any(
+            module is np and name not in _PURE_NUMPY and not isinstance(
+                getattr(module, name, None), (np.ufunc, float))
+            and hasattr(module, name)
+            for name in code.co_names for module in modules)
+        if len(_PURE_ATTRIBUTES) > 1024:
+            _PURE_ATTRIBUTES.clear()
+        _PURE_ATTRIBUTES[key] = verdict
+    return verdict
+
+
+#: (code, modules) -> whether its NumPy attributes are pure (see _pure_attributes).
+_PURE_ATTRIBUTES: dict = {}
+
+
+_ABSENT, _IMPURE = object(), object()
+_UNCHANGING = (int, float, complex, str, bytes, bool, type(None))
+#: The modules a function of a behaviour_key may use (all of math and cmath is pure).
+_MODULES = ("numpy", "math", "cmath")
+_PURE_BUILTINS = frozenset({
+    "abs", "float", "int", "complex", "bool", "min", "max", "round", "pow", "len", "sum",
+    "range", "divmod", "tuple", "list", "zip", "enumerate", "isinstance", "map", "any", "all",
+    "ValueError", "TypeError"})
+#: NumPy's functions (beyond its ufuncs and constants) whose values are their arguments'.
+_PURE_NUMPY = frozenset({
+    "array", "asarray", "asanyarray", "ascontiguousarray", "atleast_1d", "ravel", "reshape",
+    "squeeze", "transpose", "stack", "hstack", "vstack", "column_stack", "concatenate",
+    "zeros", "ones", "zeros_like", "ones_like", "full", "full_like", "where", "clip", "dot",
+    "sum", "prod", "mean", "amax", "amin", "max", "min", "round", "around", "interp",
+    "piecewise", "select", "cross", "outer", "linalg", "float64", "newaxis"})
+
+
+def _unchanging(value: object) -> bool:
+    """A value that cannot change in place: a number, text, None or one of the modules."""
+    if isinstance(value, types.ModuleType):
+        return value.__name__ in _MODULES and sys.modules.get(value.__name__) is value
+    return type(value) in _UNCHANGING or isinstance(value, (np.number, np.bool_))
 
 
 def _implementation(symbol):

@@ -22,6 +22,7 @@ import sympy as sm
 import sympy.physics.mechanics as me
 from sympy.core.function import AppliedUndef
 
+from ..dag import gc_paused
 from ..errors import EquationsNotFormedError, ModelError
 
 __all__ = ["Description", "LagrangeStyle", "NotOriented", "Unsupported", "describe",
@@ -108,6 +109,7 @@ class Description:
         self.coord_index = {qi: i for i, qi in enumerate(self.q)}
         self.speed_index = {ui: i for i, ui in enumerate(self.u)}
         self.xu_index = {s: i for i, s in enumerate(self.xu)}
+        self._xq_set = set(self.xq)
         base = dict(zip(self.q, self.xq))
         base.update(zip(self.u, self.xu))
         base[t] = self.t
@@ -139,6 +141,11 @@ class Description:
             self.specified_work.add(found)
             self.specified_orig[found] = function.func(me.dynamicsymbols._t)
         return found
+
+    def is_dynamic(self, expr) -> bool:
+        """Whether ``expr`` (in work symbols) changes with time: O(its size), not O(n)."""
+        return any(s in self.xu_index or s in self._xq_set or s is self.t
+                   or s in self.specified_work for s in expr.free_symbols)
 
     @property
     def dynamic_work(self) -> set:
@@ -217,6 +224,7 @@ def solve_kdes(kdes, q, u) -> dict:
     back = dict(zip(marks, qdots))
     eqs = [sm.sympify(k).xreplace(to_mark) for k in kdes]
     mark_set = set(marks)
+    position = {mark: i for i, mark in enumerate(marks)}    # marks.index is O(n) a call
     used = [e.free_symbols & mark_set for e in eqs]
     # Blocks: equations linked by the rates they share (union-find).
     parent = list(range(len(eqs)))
@@ -243,13 +251,20 @@ def solve_kdes(kdes, q, u) -> dict:
         blocks.setdefault(find(i), []).append(i)
     out = {}
     for rows in blocks.values():
-        unknowns = sorted(set().union(*(used[i] for i in rows)), key=marks.index)
+        unknowns = sorted(set().union(*(used[i] for i in rows)), key=position.__getitem__)
         if len(unknowns) != len(rows):
             raise ModelError(
                 "the kinematic equations "
                 + ", ".join(f"{kdes[i]} = 0" for i in rows)
                 + f" do not determine {', '.join(str(back[m]) for m in unknowns)} one each")
         block = [eqs[i] for i in rows]
+        if len(rows) == 1:
+            # One rate (q' = u and its kind: nearly every block): its coefficient.
+            mark = unknowns[0]
+            a0 = block[0].diff(mark)
+            if not a0.free_symbols & mark_set:
+                out[back[mark]] = -block[0].xreplace({mark: 0}) / a0
+                continue
         a, b = sm.linear_eq_to_matrix(block, unknowns)
         if a.free_symbols & mark_set:
             raise ModelError("the kinematic equations "
@@ -283,6 +298,7 @@ def _check_lagrange_style(system: me.System) -> None:
         "is Kane's method, which needs them")
 
 
+@gc_paused
 def describe(eom_method, bodies=None, loads=None) -> Description:
     """Read and check an unformed model (see the module doc).
 

@@ -41,9 +41,10 @@ import sympy as sm
 import sympy.physics.mechanics as me
 from sympy.core.function import AppliedUndef
 
+from ..dag import gc_paused
 from ..errors import ModelError
 from .description import Description, NotOriented, Unsupported, load_name
-from .program import ZERO3, Program, add3, cross3, dot3, matvec3, scale3
+from .program import ZERO3, Program, add3, cross3, dot3, matvec3, scale3, total
 
 __all__ = ["Formed", "finished", "form_program"]
 
@@ -138,6 +139,8 @@ class _Former:
         self._trees: dict[str, dict] = {"T": {}, "R": {}}        # key -> node
         self._nodes: dict[str, list[_Node]] = {"T": [], "R": []}
         self._kdot: dict = {}
+        self._point_nodes: dict = {}    # point -> node, for points whose velocity is found here
+        self._xq_index = {s: i for i, s in enumerate(desc.xq)}
         self.kin = [self.prog.emit(k) for k in desc.kinematics]
 
     # -- frames ---------------------------------------------------------------------
@@ -176,10 +179,13 @@ class _Former:
             # up.dcm(child): child components -> up components
             c = up._dcm_dict[child]
             _require_rotation(c, up, child)
-            c = [[self.conv(c[i, j]) for j in range(3)] for i in range(3)]
-            rows = tuple(tuple(self.prog.emit(sum((rp[i][k] * c[k][j] for k in range(3)),
-                                                  _ZERO))
-                               for j in range(3)) for i in range(3))
+            c = [[self.conv(x) for x in row] for row in _rows(c)]
+            if rp is _IDENTITY:     # oriented in N itself (every link of a chain in N)
+                rows = tuple(tuple(self.prog.emit(x) for x in row) for row in c)
+            else:
+                rows = tuple(tuple(self.prog.emit(sum((rp[i][k] * c[k][j] for k in range(3)),
+                                                      _ZERO))
+                                   for j in range(3)) for i in range(3))
             self._R[child] = rows
         return self._R[frame]
 
@@ -236,9 +242,9 @@ class _Former:
                 "its time derivative, which a specified input does not have (make it a "
                 "coordinate, or apply it as a load)")
         out = expr.diff(d.t) if d.t in free else _ZERO
-        for i, qi in enumerate(d.xq):
-            if qi in free:
-                out += expr.diff(qi) * self.kin[i]
+        index = self._xq_index
+        for i in sorted(index[s] for s in free if s in index):   # not all q per call: O(n^2)
+            out += expr.diff(d.xq[i]) * self.kin[i]
         return out
 
     # -- vectors ----------------------------------------------------------------------
@@ -327,7 +333,7 @@ class _Former:
                 continue
             rot = self.R(frame)
             for r in used:
-                dc = tuple(x.diff(speeds[r]) for x in c)
+                dc = tuple(_linear_diff(x, speeds[r]) for x in c)
                 cols[r] = add3(cols.get(r, ZERO3), matvec3(rot, dc))
         node.cols = {r: self.prog.emit3(v) for r, v in sorted(cols.items())}
         if not self.prefixes:
@@ -352,6 +358,72 @@ class _Former:
             node._total = own if node.parent is None else self.prog.emit3(
                 add3(self.total(node.parent), own))
         return node._total
+
+    def point_node(self, point) -> _Node:
+        """The node of ``point``'s velocity in N; ``ValueError`` where it has none.
+
+        A velocity set in N (``set_vel``, ``v2pt_theory``, joints) is taken as
+        it is. A point with none is found as SymPy's ``Point.vel`` finds it
+        (the time derivative of its position from the nearest point whose
+        velocity is known), but stored as the increment over that point: SymPy
+        builds each point's whole velocity (a chain's ``i``-th point sums ``i``
+        terms, O(n^2) over the chain), here each costs O(1).
+        """
+        N = self.N
+        vel = getattr(point, "_vel_dict", {}).get(N)
+        if vel is not None:
+            return self.node("T", vel, point)
+        found = self._point_nodes.get(point)
+        if found is not None:
+            return found
+        # Breadth-first over the positions to a point whose velocity is known.
+        came_from = {point: None}
+        queue = [point]
+        target = None
+        oriented = self._frame_tree()
+        while queue and target is None:
+            here = queue.pop(0)
+            for other, position in getattr(here, "_pos_dict", {}).items():
+                if other in came_from or any(f not in oriented for f in _pieces(position)):
+                    continue        # as SymPy's Point.vel: a position it cannot express
+                came_from[other] = here
+                if N in getattr(other, "_vel_dict", {}) or other in self._point_nodes:
+                    target = other
+                    break
+                queue.append(other)
+        if target is None:
+            return self.node("T", point.vel(N), point)      # SymPy's error, or its answer
+        parent = self.point_node(target)
+        here, prev = came_from[target], target
+        while here is not None:
+            node = _Node(parent, self._position_rate(here._pos_dict[prev]), here,
+                         len(self._nodes["T"]))
+            self._fill_partials(node)
+            self._nodes["T"].append(node)
+            self._point_nodes[here] = parent = node
+            here, prev = came_from[here], here
+        return parent
+
+    def _position_rate(self, r) -> dict:
+        """Pieces of ``d r/dt`` in N (SymPy's ``r.dt(N)``) with no search of the frame graph."""
+        t = me.dynamicsymbols._t
+        out: dict = {}
+        for frame, c in _pieces(r).items():
+            rate = [x.diff(t) for x in c]
+            if frame is not self.N:
+                w = [_ZERO] * 3
+                for g, wg in _pieces(_ang_vel(frame, self.N)).items():
+                    if g is not frame:
+                        to_frame = frame._dcm_dict.get(g)
+                        if to_frame is None:            # not adjacent: SymPy's express
+                            wg = tuple(me.Vector([(sm.Matrix(wg), g)]).to_matrix(frame))
+                        else:                           # g components -> frame's
+                            wg = matvec3(_rows(to_frame), wg)
+                    w = [a + b for a, b in zip(w, wg)]
+                rate = [a + b for a, b in zip(rate, cross3(tuple(w), c))]
+            if any(x != 0 for x in rate):
+                out[frame] = tuple(out.get(frame, ZERO3)[i] + rate[i] for i in range(3))
+        return out
 
     def omega(self, frame) -> tuple:
         """Angular velocity of ``frame`` in N, N components."""
@@ -397,7 +469,7 @@ class _Former:
             (m1, f1), = v1.args
             (m2, f2), = v2.args
             c = self.conv(coef)
-            if c.free_symbols & self.d.dynamic_work:
+            if self.d.is_dynamic(c):
                 raise Unsupported(f"the central inertia of {body.name} changes with time "
                                   "in its frame")
             frames |= {f1, f2}
@@ -418,16 +490,15 @@ class _Former:
         is_rigid = isinstance(body, me.RigidBody)
         point = body.masscenter
         mass = self.conv(body.mass)
-        if mass.free_symbols & d.dynamic_work:
+        if d.is_dynamic(mass):
             raise Unsupported(f"the mass of {name} changes with time")
         try:
-            vel = point.vel(N)
+            tnode = self.point_node(point)
         except ValueError:
             raise ModelError(
                 f"body {name}: its mass centre {point} has no velocity in {N} (set it "
                 f"with {point}.set_vel({N}, ...) or v2pt_theory, or locate it from a "
                 "point whose velocity is defined)") from None
-        tnode = self.node("T", vel, point)
         acc_set = getattr(point, "_acc_dict", {}).get(N)
         if acc_set is not None:
             acc = self.numeric(acc_set, accelerations=True)
@@ -478,12 +549,11 @@ class _Former:
             node = self.node("R", w, where)
         else:
             try:
-                v = where.vel(N)
+                node = self.point_node(where)
             except ValueError:
                 raise ModelError(
                     f"{what}: the point {where} has no velocity in {N} (set it with "
                     f"{where}.set_vel({N}, ...) or v2pt_theory)") from None
-            node = self.node("T", v, where)
         try:
             node.force.append(self.numeric(vector))
         except (ModelError, NotOriented) as error:
@@ -586,6 +656,35 @@ class _Former:
         return rows, forcing
 
 
+def _linear_diff(expr, s) -> sm.Expr:
+    """``d expr / d s``: read off where ``expr`` is linear in ``s`` (a velocity in a
+    speed), SymPy's ``diff`` elsewhere (a third of the forming's time)."""
+    if expr is s:
+        return _ONE
+    if s not in expr.free_symbols:
+        return _ZERO
+    if expr.is_Add:
+        return total([_linear_diff(a, s) for a in expr.args])
+    if expr.is_Mul:
+        args = expr.args
+        hits = [i for i, a in enumerate(args) if s in a.free_symbols]
+        if len(hits) == 1 and args[hits[0]] is s:
+            return sm.Mul(*args[:hits[0]], *args[hits[0] + 1:])
+    return expr.diff(s)
+
+
+def _rows(matrix) -> tuple:
+    """A 3 x 3 SymPy matrix as three rows of entries (no per-entry indexing)."""
+    rep = getattr(matrix, "_rep", None)
+    flat = rep.to_list_flat() if rep is not None and rep.domain.is_EXRAW else list(matrix)
+    return (tuple(flat[0:3]), tuple(flat[3:6]), tuple(flat[6:9]))
+
+
+#: Orientation matrices already checked, up to the names of what is in them
+#: (every link of a chain has the same one, of its own angle).
+_ROTATION_CHECKED: dict = {}
+
+
 def _require_rotation(dcm: sm.Matrix, up, child) -> None:
     """``dcm`` is orthogonal whatever its coordinates are, or :class:`Unsupported`.
 
@@ -599,19 +698,27 @@ def _require_rotation(dcm: sm.Matrix, up, child) -> None:
     values = sorted(dcm.atoms(AppliedUndef) | dcm.free_symbols, key=str)
     if not values:
         return
+    # The same matrix of other symbols (a chain's next link) is the same check:
+    # everything in it renamed at once, in the order the sample below takes.
+    key = sm.ImmutableMatrix(dcm).xreplace({v: sm.Symbol(f"s{i}") for i, v in enumerate(values)})
+    if _ROTATION_CHECKED.get(key):
+        return
     rng = np.random.default_rng(12345)
     sample = {v: sm.Float(x) for v, x in zip(values, rng.uniform(-1.5, 1.5, len(values)))}
     try:
         m = np.array(dcm.xreplace(sample).evalf().tolist(), dtype=complex)
     except (TypeError, ValueError):
         return                          # not numeric: leave it to the equality tests
-    if not np.abs(m @ m.T - np.eye(3)).max() < 1e-9:
+    ok = bool(np.abs(m @ m.T - np.eye(3)).max() < 1e-9)
+    _ROTATION_CHECKED[key] = ok
+    if not ok:
         raise Unsupported(
             f"the orientation of {child} in {up} is a rotation only for some values of "
             f"its coordinates (as a quaternion's, for |q| = 1), where multibody's own "
             "forming would need one for all")
 
 
+@gc_paused      # the forming makes objects, no cycles: GC was 40% of it at 1000 links
 def form_program(desc: Description, progress=None) -> Formed:
     """Form ``M`` and ``f`` of ``desc`` as a program (work symbols turned back).
 

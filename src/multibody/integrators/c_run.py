@@ -61,17 +61,38 @@ def _run_settings(method: str, options: IntegrationOptions, stiffness: int,
                   control: RunControl | None, h0: float = 0.0, steps_done: int = 0,
                   analytic: bool = False) -> _Run:
     """An ``mb_run`` with the settings of a run (what to integrate is filled in after)."""
-    max_step = options.max_step if np.isfinite(options.max_step) else 1e300
-    return _Run(method=_C_METHODS[method], rtol=float(options.rtol), atol=float(options.atol),
-                max_step=float(max_step), h0=float(h0),
-                max_steps=min(max(options.step_limit - steps_done, 0), _LONG_MAX),
-                stiffness=stiffness, analytic_jacobian=int(analytic),
-                control=ctypes.pointer(control) if control is not None else None)
+    # Keyed by the options' identity (hashing them was half of this) and kept
+    # with them, so that the id is theirs.
+    key = (method, id(options), stiffness, h0, steps_done, analytic)
+    kept = _SETTINGS.get(key)
+    if kept is not None and kept[0] is options:
+        template = kept[1]
+    else:
+        max_step = options.max_step if np.isfinite(options.max_step) else 1e300
+        template = bytes(_Run(method=_C_METHODS[method], rtol=float(options.rtol),
+                              atol=float(options.atol), max_step=float(max_step),
+                              h0=float(h0),
+                              max_steps=min(max(options.step_limit - steps_done, 0), _LONG_MAX),
+                              stiffness=stiffness, analytic_jacobian=int(analytic)))
+        if len(_SETTINGS) > 64:
+            _SETTINGS.clear()
+        _SETTINGS[key] = (options, template)
+    # A copy of the settings' bytes: a fifth of the time of building the struct.
+    run = _Run.from_buffer_copy(template)
+    if control is not None:
+        run.control = ctypes.pointer(control)
+    return run
+
+
+#: The settings of a run (method, id of the options, ...) -> the options and the
+#: bytes of its ``mb_run``.
+_SETTINGS: dict = {}
 
 
 def run_batch(lib: ctypes.CDLL, dims: tuple[int, int, int], times: np.ndarray,
               x0s: np.ndarray, ps: np.ndarray, r: np.ndarray, options: IntegrationOptions,
-              final_only: bool = False, control: RunControl | None = None) -> dict:
+              final_only: bool = False, control: RunControl | None = None,
+              out: np.ndarray | None = None) -> dict:
     """A block of runs through ``lib``'s ``mb_integrate_batch`` (integrators/batch.c).
 
     Every run has the settings :func:`~multibody.integrators.run.run` gives
@@ -100,6 +121,10 @@ def run_batch(lib: ctypes.CDLL, dims: tuple[int, int, int], times: np.ndarray,
     control : RunControl, optional
         Its ``stop`` set (from another thread) ends the run in progress within
         a step and skips the ones not started (status -1).
+    out : numpy.ndarray, optional
+        Where the states go (C-contiguous doubles of the shape of
+        ``states``; e.g. the sweep's own result array), instead of a new
+        array. Rows a run did not reach are left as they are.
 
     Returns
     -------
@@ -122,7 +147,12 @@ def run_batch(lib: ctypes.CDLL, dims: tuple[int, int, int], times: np.ndarray,
     if r.shape != (n_r,) or times.ndim != 1 or len(times) == 0:
         raise ValueError(f"r must have shape ({n_r},) and times be 1-D and non-empty")
     runs = len(x0s)
-    out = np.empty((runs, n_x) if final_only else (runs, len(times), n_x))
+    shape = (runs, n_x) if final_only else (runs, len(times), n_x)
+    if out is None:
+        out = np.empty(shape)
+    elif (out.shape != shape or out.dtype != np.float64 or not out.flags.c_contiguous
+          or not out.flags.writeable):
+        raise ValueError(f"out must be a writeable C-contiguous float64 array of shape {shape}")
     status = np.zeros(runs, dtype=np.intc)
     t_stop, h, n_out = np.zeros(runs), np.zeros(runs), np.zeros(runs, dtype=np.intc)
     x_end = np.full((runs, n_x), np.nan)
@@ -310,7 +340,7 @@ def _public_stats(stats: dict) -> IntegrationStats:
     switched = stats.get("switched_at")
     methods = (stats["method"].split(",")[0], "Radau") if switched is not None \
         else (stats["method"],)
-    return IntegrationStats(
+    return IntegrationStats._of(
         methods=methods, engine="C", steps=stats["steps"] - stats["rejected"],
         rejected=stats["rejected"], evaluations=stats["evaluations"],
         jacobians=stats["jacobians"], factorizations=stats["factorizations"],
@@ -346,8 +376,12 @@ class _Interruptible:
         self.control.stop = 1
 
     def __enter__(self) -> _Interruptible:
-        self._callback = _PROGRESS_FN(self._on_progress)
-        self.control.progress = self._callback
+        # One C thunk for every run (making one per run, from a bound method,
+        # was a tenth of the Python around a small run): it calls the run in
+        # progress on its thread, the innermost (an input may integrate too).
+        stack = _RUNNING.__dict__.setdefault("stack", [])
+        stack.append(self)
+        self.control.progress = _PROGRESS_THUNK
         self.control.interval = CALL_INTERVAL
         if threading.current_thread() is threading.main_thread():
             previous = _raw_signal.getsignal(signal.SIGINT)
@@ -357,6 +391,9 @@ class _Interruptible:
         return self
 
     def __exit__(self, kind: object, value: object, traceback: object) -> Literal[False]:
+        stack = _RUNNING.stack
+        if stack and stack[-1] is self:
+            stack.pop()
         self.progress.close()
         if self._previous is not None:
             _raw_signal.signal(signal.SIGINT, self._previous)
@@ -366,3 +403,17 @@ class _Interruptible:
         """After the run: hand the Ctrl-C to the handler it was meant for."""
         handler = self._previous or signal.default_int_handler
         handler(signal.SIGINT, None)  # Python's default raises KeyboardInterrupt
+
+
+#: Per thread, the runs in progress (:class:`_Interruptible`), innermost last.
+_RUNNING = threading.local()
+
+
+def _progress_callback(t: float, steps: int) -> int:
+    stack = getattr(_RUNNING, "stack", None)
+    if stack:
+        return stack[-1]._on_progress(t, steps)
+    return 0
+
+
+_PROGRESS_THUNK = _PROGRESS_FN(_progress_callback)
