@@ -389,5 +389,5 @@ def live_source() -> str:
     return resources.files("multibody").joinpath("viz", "static", "live.js").read_text("utf-8")
 
 
-__all__ += ["JSPrintError", "hybrid_source", "live_source", "js_function", "plain_names", "runtime_source",
-            "tables_source", "constraints_source"]
+__all__ += ["JSPrintError", "hybrid_source", "live_source", "js_function", "plain_names",
+            "runtime_source", "tables_source", "constraints_source"]
