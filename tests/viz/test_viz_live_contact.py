@@ -396,3 +396,15 @@ def test_a_live_ball_sliding_on_the_floor_stops_where_coulomb_says(browser, tmp_
     np.testing.assert_allclose(states[:, 2], np.where(sliding, v0 - mu * G * t, 0.0), atol=1e-8)
     assert abs(states[-1, 2]) < 1e-12 and np.all(np.abs(states[:, 1]) < 1e-9)
     assert errors == []
+
+
+def test_a_constrained_system_with_a_reset_stays_on_the_python_result():
+    # The page solves the constraints at a run's start only, not after each jump.
+    from multibody.models import four_bar
+
+    sys = four_bar(duration=1.0)
+    q = sys.coordinates[0]
+    u = sys.speeds[0]
+    with pytest.raises(LiveUnavailable, match="constraints at the start only"):
+        live_spec(sys, None, [Event(q - 1.0, reset={u: -u}, name="stop")])
+    live_spec(sys, None)                                  # without the event it is live
