@@ -626,7 +626,7 @@ def test_runs_stepped_four_at_a_time_are_bit_for_bit_the_integrate_runs(seed):
 
     engine = prepare(seed, warn=False)[4]
     assert engine.wait_optimized(300)              # the quick first library has no lanes
-    if engine.library.mb_batch_lanes() != 4:
+    if engine.batch_library().mb_batch_lanes() != 4:
         pytest.skip("this CPU or compiler has no four-lane batch (runs go one at a time)")
     rng = np.random.default_rng(3)
     values = {"k": rng.uniform(30.0, 90.0, 13), "c": rng.uniform(2.0, 20.0, 13),
@@ -671,7 +671,7 @@ def test_a_pendulum_formed_by_multibody_sweeps_four_at_a_time_bit_for_bit():
     sys.times = np.linspace(0.0, 2.0, 41)
     engine = prepare(sys, warn=False)[4]
     assert engine.wait_optimized(300)
-    if engine.library.mb_batch_lanes() != 4:
+    if engine.batch_library().mb_batch_lanes() != 4:
         pytest.skip("this CPU or compiler has no four-lane batch (runs go one at a time)")
     name = next(iter(sys.constants))
     values = float(sys.constants[name]) * np.linspace(0.8, 1.2, 6)
@@ -681,3 +681,85 @@ def test_a_pendulum_formed_by_multibody_sweeps_four_at_a_time_bit_for_bit():
         single = np.asarray(sys.integrate())
         np.testing.assert_array_equal(
             np.column_stack([ds[n][i] for n in sys.results.names]), single)
+
+
+def test_the_lanes_are_built_for_a_sweep_only_and_cached(tmp_path, monkeypatch):
+    # integrate() compiles the model without its vector form; the first sweep
+    # builds the batch library (cached under a key of its own), a second
+    # engine of the same model loads it from the cache.
+    from multibody.codegen import cache
+    from multibody.integrators.simulation import prepare
+
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(tmp_path))
+    sys = mass_spring_damper()
+    sys.times = np.linspace(0.0, 2.0, 21)
+    sys.integrate()
+    engine = prepare(sys, warn=False)[4]
+    assert engine.wait_optimized(300)
+    assert engine.library.mb_batch_lanes() == 1
+    assert cache.lookup(engine._batch_key()) is None         # integrate() never built it
+    values = {"k": np.linspace(1.0, 3.0, 9)}
+    ds = sys.sweep(values, progress=False)
+    assert cache.lookup(engine._batch_key()) is not None
+    lanes = engine.batch_library().mb_batch_lanes()
+    assert lanes in (1, 4) and engine.batch_library() is not engine.library
+    for i, k in enumerate(values["k"]):
+        sys.constants["k"] = k
+        single = np.asarray(sys.integrate())
+        np.testing.assert_array_equal(
+            np.column_stack([ds[n][i] for n in sys.results.names]), single)
+    from multibody.codegen.c_engine import CEngine
+
+    again = CEngine(engine.equations, engine.expressions)
+    built = []
+    monkeypatch.setattr(again, "_build_batch", lambda *args: built.append(args))
+    assert again.batch_library().mb_batch_lanes() == lanes and not built
+
+
+def test_a_model_the_lanes_cannot_take_is_swept_one_run_at_a_time(tmp_path, monkeypatch):
+    # lanes_source gives "" (a model too big, or with a user's C function):
+    # the batch library is a cached mark, and the model's own library runs
+    # the sweep, one run at a time, bit for bit the integrate() runs.
+    from multibody.codegen import c_engine
+    from multibody.integrators.simulation import prepare
+
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(c_engine, "lanes_source", lambda main: "")
+    sys = mass_spring_damper()
+    sys.times = np.linspace(0.0, 2.0, 21)
+    engine = prepare(sys, warn=False)[4]
+    values = {"k": np.linspace(1.0, 3.0, 6)}
+    ds = sys.sweep(values, progress=False)
+    assert engine.batch_library() is engine.library and engine.optimized
+    assert engine.batch_library().mb_batch_lanes() == 1
+    assert engine.binary(batch=True).key == engine.binary().key      # what Dask ships
+    for i, k in enumerate(values["k"]):
+        sys.constants["k"] = k
+        single = np.asarray(sys.integrate())
+        np.testing.assert_array_equal(
+            np.column_stack([ds[n][i] for n in sys.results.names]), single)
+
+
+def test_the_batch_library_travels_to_dask_workers(tmp_path, monkeypatch):
+    # binary(batch=True) is the sweeps' library by value: loaded elsewhere
+    # (rebuilt from its source if it cannot load), its blocks are the local ones.
+    import pickle
+
+    from multibody.codegen.c_engine import CEngine, ModelBinary
+    from multibody.integrators import IntegrationOptions
+    from multibody.integrators.c_run import run_batch
+
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(tmp_path))
+    engine = CEngine(mass_spring_damper().equations, {})
+    binary = pickle.loads(pickle.dumps(engine.binary(batch=True)))
+    assert binary.key != engine.binary().key
+    assert binary.library().mb_batch_lanes() == engine.batch_library().mb_batch_lanes()
+    foreign = ModelBinary("e1" * 32, b"\x7fELF not for this machine", binary.dims,
+                          binary.sources)
+    times = np.linspace(0.0, 1.0, 5)
+    args = (times, np.array([[1.0, 0.0]] * 5), np.linspace([0.1, 4.0, 1.0], [0.5, 6.0, 2.0], 5),
+            np.zeros(1), IntegrationOptions())
+    local = run_batch(engine.batch_library(), engine.dims, *args)["states"]
+    for lib in (binary.library(), foreign.library()):
+        assert lib.mb_batch_lanes() == engine.batch_library().mb_batch_lanes()
+        np.testing.assert_array_equal(run_batch(lib, binary.dims, *args)["states"], local)

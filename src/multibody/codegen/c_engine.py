@@ -17,6 +17,11 @@ library and checked after loading. The analytic
 Jacobian, needed only by the stiff methods, is a second library (the same
 code plus the Jacobian) generated and compiled the first time one of those
 methods is used; a compile that takes over a second says so on stderr.
+The sweeps' batch library (the same code plus ``mb_eval`` over four runs at
+once, :mod:`.lanes`, which ``integrators/lanes.c`` steps) is likewise a
+library of its own, built the first time a sweep runs
+(:meth:`CEngine.batch_library`): the vector code roughly doubles the
+optimizing compiler's time, which ``integrate()`` never pays.
 
 On a cache miss the first library comes from the quick compiler and the
 optimized one follows from a background process (:mod:`.staged`); the
@@ -105,6 +110,19 @@ def _load(path: Path) -> ctypes.CDLL:
     return lib
 
 
+#: Compiled into the batch library of a model the lanes cannot take
+#: (:func:`~multibody.codegen.lanes.lanes_source` gives ""): it marks, cached,
+#: that the model's own library runs its sweeps (one run at a time), so a
+#: warm start neither prints the model again nor compiles it twice.
+_NO_LANES = "int mb_no_lanes(void) { return 1; }"
+
+
+def _load_batch(path: Path) -> ctypes.CDLL:
+    """A batch library: the model with its lanes (bound as a model), or the no-lanes mark."""
+    lib = ctypes.CDLL(str(path))
+    return lib if hasattr(lib, "mb_no_lanes") else _load(path)
+
+
 def _load_cached(key: str, build: Callable[[Path], None]) -> tuple[Path, Any]:
     """The cached library of ``key`` (built by ``build`` if needed), loaded and checked.
 
@@ -191,6 +209,8 @@ class ModelBinary:
 
     def __init__(self, key: str, data: bytes, dims: tuple[int, int, int],
                  sources: dict | None = None):
+        # The model's library, or its batch library (CEngine.binary(batch=True)):
+        # both are a whole model library, loaded and bound alike.
         self.key, self.data, self.dims = key, data, tuple(dims)
         self.sources = dict(sources or {})    # file name -> C source, to rebuild elsewhere
 
@@ -281,6 +301,8 @@ class CEngine(Engine):
         self._staged.start(self._use_optimized)
         self._jac_lib = None
         self._jac_staged: StagedLibrary | None = None
+        self._batch: tuple[str, Any] | None = None   # (key, library) of batch_library()
+        self._batch_lock = threading.Lock()
         self._k_cache: dict[int, tuple[bytes, np.ndarray, int]] = {}
         self._call_buffers: tuple[np.ndarray, ...] | None = None
         self._call_addresses: tuple[int, ...] = ()
@@ -358,11 +380,27 @@ class CEngine(Engine):
         size = statement_count(prepared) if self.equations.program else 0
         main, extra = model_sources(self.equations, self._plain(), prepared,
                                     parts=parallel_parts(size, LOCALS_LIMIT))
-        # The model over several runs at once, for a sweep's batch loop (if the loops are in).
-        lanes = lanes_source(main) if integrators and not extra else ""
-        self._write_and_build(folder, [main, lanes, solve, integrators], key or self._key, extra,
+        self._write_and_build(folder, [main, solve, integrators], key or self._key, extra,
                               size, compiler)
         return size
+
+    def _build_batch(self, folder: Path, key: str) -> None:
+        """The model's library plus its vector form (:mod:`.lanes`), for a sweep's batch loop.
+
+        A model the lanes cannot take (too big, chunked, a user's C
+        function; or no loops compiled in) gets the ``mb_no_lanes`` mark.
+        """
+        solve, integrators = _static_sources()
+        prepared = self._prepare()
+        size = statement_count(prepared) if self.equations.program else 0
+        main, extra = model_sources(self.equations, self._plain(), prepared,
+                                    parts=parallel_parts(size, LOCALS_LIMIT))
+        lanes = lanes_source(main) if integrators and not extra else ""
+        if not lanes:
+            (folder / "model.c").write_text("\n".join([_NO_LANES, cache.key_source(key)]))
+            self.compiler.build_many([folder / "model.c"], folder / cache.LIBRARY, 0)
+            return
+        self._write_and_build(folder, [main, lanes, solve, integrators], key, size=size)
 
     def _use_optimized(self, path: Path, lib) -> None:
         """Swap in the optimized library ``lib`` (from the background thread).
@@ -441,6 +479,46 @@ class CEngine(Engine):
             staged.start(lambda path, lib: setattr(self, "_jac_lib", lib))
             self._jac_staged = staged
         return self._jac_lib
+
+    def _batch_key(self) -> str:
+        # The model's key (equations, package source: lanes.py and lanes.c
+        # among it, runtime, compiler and flags), made the batch library's.
+        return hashlib.blake2b((self._fingerprint() + ":lanes").encode(),
+                               digest_size=32).hexdigest()
+
+    def batch_library(self) -> ctypes.CDLL:
+        """The library a sweep's blocks run through (``mb_integrate_batch``); built on first use.
+
+        The model's library plus ``mb_eval`` over four runs at once
+        (:mod:`.lanes`), compiled optimized the first time it is asked for
+        and cached; ``integrate()`` never builds it. A model the lanes cannot
+        take is swept by its own library (``mb_batch_lanes() == 1``: one run
+        at a time), after it is optimized. Either way a run is, bit for bit,
+        the run :meth:`~multibody.system.System.integrate` makes.
+
+        Examples
+        --------
+        >>> from multibody.models import mass_spring_damper
+        >>> engine = CEngine(mass_spring_damper().equations, {})
+        >>> engine.batch_library().mb_batch_lanes() in (1, 4)
+        True
+        >>> engine.library.mb_batch_lanes()        # the model's own library: no lanes
+        1
+        """
+        with self._batch_lock:          # a sweep's threads ask at once: one build
+            if self._batch is None:
+                key = self._batch_key()
+                what = f"the {self._n_x}-state model over four runs at once for sweeps"
+                build = _announced(lambda folder: self._build_batch(folder, key), what)
+                lib = cache.load_library(key, build, loader=_load_batch)[1]
+                if hasattr(lib, "mb_no_lanes"):
+                    self.wait_optimized()
+                    lib = None           # the model's own library
+                else:
+                    self._check_dims(lib)
+                self._batch = (key, lib)
+            lib = self._batch[1]
+        return self._lib if lib is None else lib
 
     # -- evaluating -----------------------------------------------------------------
 
@@ -563,10 +641,23 @@ class CEngine(Engine):
                 out[:] = np.nan
             return out.copy()
 
-    def binary(self) -> ModelBinary:
-        """The compiled library by value, to load in another process (a Dask worker)."""
+    def binary(self, batch: bool = False) -> ModelBinary:
+        """The compiled library by value, to load in another process (a Dask worker).
+
+        ``batch``: the sweeps' library (:meth:`batch_library`, built here if
+        need be), or the model's own if the lanes cannot take the model.
+        """
         self.wait_optimized()   # workers get the optimized library, not the quick one
+        key: str = self._key
+        build: Callable[[Path], Any] = self._build_rhs
+        if batch:
+            self.batch_library()
+            assert self._batch is not None
+            if self._batch[1] is not None:
+                key = self._batch[0]
+                build = _announced(lambda folder: self._build_batch(folder, key),
+                                   "the model over four runs at once for sweeps")
         # Read through the checked entry (rebuilt if the size cap removed it
         # while this process used it: the loaded library still works here).
-        data, sources = cache.read_library(self._key, self._build_rhs)  # type: ignore[arg-type]
-        return ModelBinary(self._key, data, self.dims, sources)
+        data, sources = cache.read_library(key, build)
+        return ModelBinary(key, data, self.dims, sources)

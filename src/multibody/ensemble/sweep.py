@@ -250,9 +250,10 @@ def _distributed(client, engine, times, x0s, ps, plan, options, outcome, progres
 
     client, cluster = connect(client, connect_timeout)
     try:
+        binary = engine.binary(batch=True)   # the sweeps' library: built before the pilot
         per_run = pilot(lambda: run_block(engine, times, x0s[:1], ps[:1], plan.constant,
                                           options, outcome.final_only))
-        run_dask(client, engine.binary(), times, x0s, ps, plan.constant, options, outcome,
+        run_dask(client, binary, times, x0s, ps, plan.constant, options, outcome,
                  per_run, progress)
     finally:
         if cluster is not None:

@@ -202,7 +202,10 @@ def run_block(engine: CEngine, times: np.ndarray, x0s: np.ndarray, ps: np.ndarra
 
     See :func:`~multibody.integrators.c_run.run_batch` (what it returns, and
     ``out``: where the states go): the runs share ``times`` and the constant
-    inputs ``r``; ``x0s`` and ``ps`` have a row per run.
+    inputs ``r``; ``x0s`` and ``ps`` have a row per run. They go through the
+    engine's batch library (:meth:`~multibody.codegen.c_engine.CEngine.batch_library`:
+    DOP853 runs four at a time where the model has its vector form), built
+    by the first block.
     """
-    return run_batch(engine.library, engine.dims, times, x0s, ps, r, options, final_only,
+    return run_batch(engine.batch_library(), engine.dims, times, x0s, ps, r, options, final_only,
                      control, out)
