@@ -62,7 +62,11 @@ def main(argv=None) -> int:
     sys = multidof_holonomic(model)
     engine = prepare(sys, warn=False)[4]
     engine.wait_optimized(600)                # time the optimized library, never the quick one
-    lanes = engine.library.mb_batch_lanes()
+    # The first sweep builds the batch library (the model over four runs at
+    # once, CEngine.batch_library; cached): timed here, before the clock.
+    start = time.perf_counter()
+    lanes = engine.batch_library().mb_batch_lanes()
+    batch_build = time.perf_counter() - start
     k_values = np.linspace(40.0, 80.0, args.runs)
     sys.sweep({"k": k_values[:8]}, progress=False)          # warm: threads, imports
     load_before = os.getloadavg()
@@ -123,7 +127,8 @@ def main(argv=None) -> int:
     lines = [(f"Sweep of the seed, {args.runs} runs (k from 40 to 80), "
               f"{platform.machine()}, {os.cpu_count()} cores, {lanes} runs per batch step, "
               f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}; load average "
-              f"{loads(load_before)} before, {loads(load_after)} after"), "",
+              f"{loads(load_before)} before, {loads(load_after)} after; the batch "
+              f"library loaded or built (the first sweep's) in {batch_build:.2f} s"), "",
              "| how | total | per run | the sweep is faster by | CPU per run (this process) |",
              "| --- | --- | --- | --- | --- |"]
     for name, seconds, row in rows:
