@@ -59,10 +59,10 @@ _PAIR = re.compile(r"\b(sin|cos)\((t|[a-z]\d+|[xpk]\[\d+\])\)")
 LANES = 4
 
 #: The largest ``mb_eval`` (statements) rewritten: the vector form and the
-#: lane loop are compiled into every library of the model (about 1.8x the
-#: optimizing compiler's time for the seed or an 8-link pendulum), which
-#: for the small models sweeps are made of is a second or two once, and
-#: cached; bigger models go one run at a time.
+#: lane loop make the sweeps' batch library (``CEngine.batch_library``,
+#: built by the first sweep) take about 1.3-1.6x the optimizing compiler's
+#: time of the model's own, which for the small models sweeps are made of
+#: is a second or two once, and cached; bigger models go one run at a time.
 MAX_STATEMENTS = 150
 
 

@@ -11,7 +11,8 @@
  * what integrate() sets for a run), its own row of x0s (MB_NX) and ps
  * (MB_NP), and the inputs settings->r (the same for every run; a batch has
  * no Python callbacks).  With DOP853 and a model whose mb_eval has a vector
- * form (codegen/lanes.py), the runs are stepped MB_L at a time by lanes.c,
+ * form (codegen/lanes.py: compiled in the sweeps' batch library only,
+ * CEngine.batch_library; the model's own library runs one at a time), the runs are stepped MB_L at a time by lanes.c,
  * which makes, lane by lane, the very operations of mb_integrate (work
  * arrays allocated once per call); otherwise one mb_integrate() call per run.
  * Either way a run of a sweep is, bit for bit, the run integrate() makes with
