@@ -190,6 +190,9 @@ def test_a_long_simulation_leaves_the_page_responsive_and_stops(live):
     """A very stiff spring: the integration runs in slices; past the time limit it stops."""
     page = live.page
     page.evaluate(f"{API}.simulationTimeLimit = 1.5")
+    # Steps enough that the time limit comes first (integrate()'s 200000 take about 1.4 s
+    # on a quiet machine).
+    page.evaluate(f"{API}.maxSteps = 100000000")
     page.evaluate(f"() => {{ window.done = null; "
                   f"{API}.setParameter('k', 1e12).then(r => {{ window.done = r; }}); }}")
     page.wait_for_timeout(300)

@@ -114,10 +114,11 @@ var multibodyLive = (function () {
       busy: (job) => { if (job.id === generation) setBadge('busy', 're-simulating ...'); },
     });
     let method = spec.method;
+    let maxSteps = spec.maxSteps;             // integrate()'s max_steps, settable
     function jobFor(g, pValues, x0) {
       return { type: 'run', id: g, method, t0: view.t0, tEnd: view.t1,
         x0: Array.from(x0), p: Array.from(pValues), r: spec.r, tables: spec.tables,
-        rtol: spec.rtol, atol: spec.atol, maxSteps: spec.maxSteps, timeLimit,
+        rtol: spec.rtol, atol: spec.atol, maxSteps, timeLimit,
         hybrid: spec.hybrid || null };      // a motion that jumps: codegen/hybrid.js runs it
     }
     function start() {
@@ -209,6 +210,12 @@ var multibodyLive = (function () {
           method = name;
         },
         set simulationTimeLimit(seconds) { timeLimit = seconds; },
+        // Attempted steps a re-simulation may take (integrate()'s max_steps, 200000).
+        get maxSteps() { return maxSteps; },
+        set maxSteps(steps) {
+          if (!(Number.isInteger(steps) && steps > 0)) throw new Error(`maxSteps must be a positive whole number, not ${steps}`);
+          maxSteps = steps;
+        },
         pythonValues: pythonText,
       },
     };
