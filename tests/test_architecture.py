@@ -115,6 +115,8 @@ FORBIDDEN = {
     "multibody.ensemble": ["multibody.system", "multibody.viz", "multibody.cli"],
     "multibody.model_numbers": ["multibody.system", "multibody.integrators",
                                 "multibody.analysis", "multibody.ensemble"],
+    "multibody.system_state": ["multibody.system", "multibody.integrators",
+                               "multibody.analysis", "multibody.ensemble"],
     # Design runs on the equations, the generated code and the integrators; the
     # System hands it the model.
     "multibody.optimize": ["multibody.system", "multibody.analysis", "multibody.ensemble",

@@ -2,29 +2,27 @@
 
 :class:`System` keeps the equations and what the user sets (constants,
 specifieds, initial conditions, times, outputs, backend), checked by
-:mod:`multibody.model_numbers`; a run is :mod:`multibody.integrators.simulation`'s,
+:mod:`multibody.model_numbers` (its private state and pickling:
+:mod:`multibody.system_state`); a run is :mod:`multibody.integrators.simulation`'s,
 a sweep :mod:`multibody.ensemble`'s, the analyses :mod:`multibody.analysis`'s
 and PyDy's ODE-function API :mod:`multibody.pydy_api`'s.
 """
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from . import model_numbers as numbers
-from . import pydy_api
+from . import pydy_api, system_state
 from .codegen import Engine
 from .codegen.backends import check_backend
 from .equations import EquationsOfMotion, symbol_name
-from .formulation import equations_of_motion
 from .inputs import InputPlan
 from .integrators import DEFAULT_MAX_STEPS, simulation
 from .keys import SymbolSet, names_of
-from .mass_matrix import check_mass_matrix
 from .results import Trajectory
 
 if TYPE_CHECKING:
@@ -127,30 +125,32 @@ class System:
 
     trace_inputs: bool = True
 
+    # Its private state, made by multibody.system_state.set_up (other modules read it).
+    _backend: str
+    _eom_method: Any
+    _equations: EquationsOfMotion          # of the model and its compliant contacts
+    _formed: EquationsOfMotion             # the model's own
+    _compliant: tuple
+    _contact_outputs: tuple
+    _forming: tuple
+    _engines: dict[tuple, Engine]
+    _analysis: dict
+    _results: Trajectory | None
+    _times: np.ndarray | None
+    _ode_solver: Callable | None
+    _evaluate_ode_function: pydy_api.ODEFunction | None
+    _states_set: frozenset
+    _specifieds_set: frozenset
+    _equations_with: dict
+    _contacts: list
+    _contact_list: list
+
     def __init__(self, eom_method: Any, constants: Mapping | None = None,
                  specifieds: Mapping | None = None, ode_solver: Callable | None = None,
                  initial_conditions: Mapping | None = None, times: Any = None,
                  backend: str = "auto", outputs: Mapping | None = None, *, bodies: Any = None,
                  loads: Any = None, formulation: str = "auto") -> None:
-        self._backend = check_backend(backend)
-        self._eom_method = eom_method
-        self._equations = equations_of_motion(eom_method, bodies, loads, formulation)
-        self._formed, self._compliant, self._contact_outputs = self._equations, (), ()
-        self._forming = (bodies, loads)       # for the dense form compliant contacts need
-        numbers.require_distinct_names(self._equations.states)
-        check_mass_matrix(self._equations)    # a speed with no inertia: said now, by name
-        self._engines: dict[tuple, Engine] = {}
-        self._analysis: dict = {}   # compiled constraint, linearization, output functions
-        self._results: Trajectory | None = None
-        self._times: np.ndarray | None = None
-        self._ode_solver: Callable | None = None
-        self._evaluate_ode_function: pydy_api.ODEFunction | None = None
-        self._states_set = frozenset(self._equations.states)
-        self._specifieds_set = frozenset(self._equations.specifieds)
-        self.__dict__.update(numbers.unchecked())
-        self._equations_with: dict = {}   # extra constants -> the equations with them
-        self._contacts: list = []         # the Impacts of _contact_list (sys.contacts)
-        self._contact_list: list = []
+        system_state.set_up(self, eom_method, backend, bodies, loads, formulation)
         if ode_solver is not None:
             self.ode_solver = ode_solver
         # Specifieds and outputs first: the symbols of their expressions are
@@ -163,52 +163,15 @@ class System:
             self.times = times
 
     def __setattr__(self, name: str, value: Any) -> None:
-        # A misspelt attribute (sys.initial_condition = ...) would otherwise be
-        # kept and ignored: the simulation would silently run without it.
-        if name.startswith("_") or hasattr(type(self), name):
-            object.__setattr__(self, name, value)
-            return
-        public = [n for n in dir(System) if not n.startswith("_")]
-        close = difflib.get_close_matches(name, public, n=1)
-        # A subclass may add attributes of its own, but not near-misses of System's.
-        if type(self) is not System and not close:
-            object.__setattr__(self, name, value)
-            return
-        hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise AttributeError(
-            f"System has no attribute {name!r}{hint} (setting it would change nothing)")
+        if not (name.startswith("_") or hasattr(type(self), name)):
+            system_state.check_new_attribute(self, System, name)
+        object.__setattr__(self, name, value)
 
     def __getstate__(self) -> dict:
-        # Compiled engines hold ctypes handles, which do not pickle: they are
-        # rebuilt (or loaded from the cache) after unpickling.
-        state = dict(self.__dict__)
-        for name in ("_engines", "_evaluate_ode_function", "_analysis", "_plan_memo",
-                     "_engine_memo", "_x0_memo", "_prepare_memo"):
-            state.pop(name, None)
-        state["_specifieds_order"] = getattr(self._specifieds, "symbols_order", None)
-        for name in ("_constants", "_initial_conditions", "_specifieds", "_outputs"):
-            state[name] = dict(state[name])
-        state.update(numbers.unchecked())
-        return state
+        return system_state.getstate(self)
 
     def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self._engines, self._analysis = {}, {}
-        self.__dict__.setdefault("_contacts", [])
-        self.__dict__.setdefault("_contact_list", list(self._contacts))
-        for name, default in (("_formed", self._equations), ("_compliant", ()),
-                              ("_contact_outputs", ())):
-            self.__dict__.setdefault(name, default)     # a System pickled before contacts
-        self.__dict__.setdefault("_forming", (None, None))
-        self._evaluate_ode_function = None
-        self._outputs = numbers.checked_outputs(self._equations, state["_outputs"])
-        if self._times is not None:
-            self._times = numbers.checked_times(self._times)  # read-only again (pickles drop it)
-        self._specifieds = numbers.restored_specifieds(
-            self, state["_specifieds"], self.__dict__.pop("_specifieds_order", None))
-        self._constants = numbers.checked_dict(self, state["_constants"], "constants")
-        self._initial_conditions = numbers.checked_dict(self, state["_initial_conditions"],
-                                                        "initial_conditions")
+        system_state.setstate(self, state)
 
     # -- what the equations determine -------------------------------------------------
 
