@@ -13,7 +13,7 @@ functions the scalar code calls; ``sin`` and ``cos`` of one argument as one
 
 Only the plain form is rewritten (one function of ``const double``
 statements and assignments of arithmetic, numbers and library calls, at
-most :data:`MAX_STATEMENTS` of them); anything else (a big model, chunked
+most ``MAX_STATEMENTS`` (150) of them); anything else (a big model, chunked
 or not, a user's C function, a comparison) gives ``""``, and the batch
 loop runs one run at a time.
 

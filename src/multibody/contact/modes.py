@@ -201,6 +201,11 @@ class ContactModes:
         return self.laws[k].impact.friction * normal - sm.sqrt(sum(f**2 for f in tangential))
 
     def held_equations(self, held: frozenset) -> EquationsOfMotion:
+        """The equations of mode ``held``: the forcing with the held contacts' forces.
+
+        The same constants as the free equations' (in ``p``), also those the
+        held forces cancel, so that every mode's engine takes one ``p``.
+        """
         from dataclasses import replace
 
         if not held:
