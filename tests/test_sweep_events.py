@@ -211,7 +211,7 @@ def test_events_table_says_when_a_dataset_has_no_events():
 
 
 def test_ctrl_c_keeps_the_finished_runs_of_an_impact_sweep(monkeypatch):
-    from multibody.ensemble import hybrid_runs
+    from multibody.ensemble import hybrid_runs, local
 
     main = threading.get_ident()
 
@@ -226,7 +226,8 @@ def test_ctrl_c_keeps_the_finished_runs_of_an_impact_sweep(monkeypatch):
     @contextlib.contextmanager
     def bar(*args, **kwargs):
         yield Bar()
-    monkeypatch.setattr(hybrid_runs, "progress_bar", bar)
+    monkeypatch.setattr(hybrid_runs, "progress_bar", bar)   # one thread
+    monkeypatch.setattr(local, "progress_bar", bar)         # the threads' pool
     sys = bouncing_ball(duration=2.0)
     with pytest.warns(RuntimeWarning, match="the sweep was stopped"):
         ds = sys.sweep({"e": np.linspace(0.1, 0.9, 400)}, n_jobs=2, output="final")

@@ -20,7 +20,6 @@ from __future__ import annotations
 import threading
 import uuid
 from collections.abc import Callable, Sequence
-from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor, wait
 from typing import Any
 
 import numpy as np
@@ -29,7 +28,7 @@ from ..equations import symbol_name
 from ..errors import InputError, IntegrationError
 from ..integrators.hybrid import HybridEvents, HybridModel, check_contact_numbers
 from ..progress import progress_bar
-from .local import NOT_RUN, Outcome, _chunks
+from .local import NOT_RUN, Outcome, thread_chunks
 
 __all__ = ["EVENT_NAMES", "HybridSweep", "event_variables", "events_table", "run_dask",
            "run_threads", "run_here"]
@@ -136,17 +135,13 @@ def run_here(sweep: HybridSweep, outcome: Outcome, progress) -> None:
 def run_threads(sweep: HybridSweep, outcome: Outcome, jobs: int, progress) -> None:
     """The runs in chunks on a thread pool; Ctrl-C stops them within a step, keeping the rest.
 
-    As :func:`multibody.ensemble.local.run_threads`: one
+    As :func:`multibody.ensemble.local.run_threads` (its pool:
+    :func:`~multibody.ensemble.local.thread_chunks`): one
     :class:`~multibody.integrators.c_runtime.RunControl` the compiled
     segments poll; runs that finished before or after the interruption are
     kept, the others are not run.
     """
-    from ..integrators.c_runtime import RunControl
-
-    control = RunControl()
-    runs = len(sweep.x0s)
-
-    def chunk(part: slice) -> list[tuple]:
+    def chunk(part: slice, control) -> list[tuple]:
         results = []
         for i in range(part.start, part.stop):
             if control.stop:
@@ -155,33 +150,11 @@ def run_threads(sweep: HybridSweep, outcome: Outcome, jobs: int, progress) -> No
                 results.append(sweep.one(i, control))
         return results
 
-    stored: set = set()
+    def store(part: slice, results: list[tuple]) -> None:
+        for i, result in zip(range(part.start, part.stop), results):
+            sweep.store(i, result, outcome)
 
-    def collect(future, part: slice, bar) -> None:
-        if future not in stored:
-            stored.add(future)
-            for i, result in zip(range(part.start, part.stop), future.result()):
-                sweep.store(i, result, outcome)
-            bar.update(part.stop - part.start)
-
-    with progress_bar(runs, "sweep", unit="run", show=progress) as bar, \
-            ThreadPoolExecutor(max_workers=jobs, thread_name_prefix="multibody-sweep") as pool:
-        futures = {pool.submit(chunk, part): part for part in _chunks(runs, jobs)}
-        pending = set(futures)
-        try:
-            while pending:
-                done, pending = wait(pending, timeout=0.1, return_when=FIRST_COMPLETED)
-                for future in done:
-                    collect(future, futures[future], bar)
-        except KeyboardInterrupt:
-            control.stop = 1
-            outcome.interrupted = True
-            for future, part in futures.items():   # what finished, or stops within a step
-                if not future.cancel():
-                    collect(future, part, bar)
-        except BaseException:
-            control.stop = 1                        # a chunk failed: do not run the rest
-            raise
+    thread_chunks(chunk, store, len(sweep.x0s), outcome, jobs, progress)
 
 
 #: The models of the sweeps in progress on this process, by the sweep's token: a

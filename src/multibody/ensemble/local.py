@@ -24,7 +24,7 @@ import numpy as np
 from ..errors import IntegrationError, outside_multibody
 from ..progress import progress_bar
 
-__all__ = ["Outcome", "run_threads", "run_python", "default_jobs"]
+__all__ = ["Outcome", "run_threads", "thread_chunks", "run_python", "default_jobs"]
 
 #: Status of a run a stopped sweep did not get to.
 NOT_RUN = -1
@@ -92,6 +92,18 @@ def run_threads(run_chunk, runs: int, outcome: Outcome, options, jobs: int,
     runs in progress stop within a step and those not started are skipped;
     every chunk that finished, before or after the interruption, is kept.
     """
+    thread_chunks(run_chunk, lambda part, result: store_batch(outcome, part, result, options),
+                  runs, outcome, jobs, progress)
+
+
+def thread_chunks(work, store, runs: int, outcome: Outcome, jobs: int, progress) -> None:
+    """``work(slice, control)`` for chunks of the runs on a thread pool, ``store(slice, result)``.
+
+    The pool, the progress bar and Ctrl-C of :func:`run_threads` (and of the
+    event sweeps' :func:`multibody.ensemble.hybrid_runs.run_threads`): each
+    chunk's result is stored once, in this thread, as it finishes or after an
+    interruption.
+    """
     from ..integrators.c_runtime import RunControl
 
     control = RunControl()
@@ -100,12 +112,12 @@ def run_threads(run_chunk, runs: int, outcome: Outcome, options, jobs: int,
     def collect(future, part, bar) -> None:
         if future not in stored:
             stored.add(future)
-            store_batch(outcome, part, future.result(), options)
+            store(part, future.result())
             bar.update(part.stop - part.start)
 
     with progress_bar(runs, "sweep", unit="run", show=progress) as bar, \
             ThreadPoolExecutor(max_workers=jobs, thread_name_prefix="multibody-sweep") as pool:
-        futures = {pool.submit(run_chunk, part, control): part for part in _chunks(runs, jobs)}
+        futures = {pool.submit(work, part, control): part for part in _chunks(runs, jobs)}
         pending = set(futures)
         try:
             while pending:
