@@ -40,12 +40,13 @@ from ..equations import EquationsOfMotion
 from .c_expression import ArrayCPrinter, _names
 from .prepared import Prepared, evaluate_targets, is_symmetric, prepare
 from .program_c import program_sources
+from .trig_c import SCALAR_C
 
 __all__ = ["GENERATOR_VERSION", "Prepared", "prepare", "model_source", "jacobian_source",
            "forward_mode", "is_symmetric"]
 
 #: Bump whenever the generated code changes meaning: it is part of the cache key.
-GENERATOR_VERSION = "8"
+GENERATOR_VERSION = "9"
 
 
 #: Up to this many temporaries a function keeps them in local variables
@@ -136,7 +137,7 @@ _PRELUDE = """#include <math.h>
 #else
 #define MB_NOINLINE
 #endif
-"""
+""" + SCALAR_C
 
 
 def _head(eom: EquationsOfMotion, prep: Prepared) -> list[str]:
@@ -204,7 +205,8 @@ def model_source(equations: EquationsOfMotion, flat: list[sm.Expr],
     names = _names(eom, {k: f"k[{i}]" for i, k in enumerate(constants)})
     eval_c = _function("mb_eval", "double t, const double *x, const double *p, const double *k, "
                        "const double *r, double *kin, double *M, double *f",
-                       "t, x, p, k, r, kin, M, f", targets, exprs, ArrayCPrinter(names), "c",
+                       "t, x, p, k, r, kin, M, f", targets, exprs,
+                       ArrayCPrinter(names, own_trig=True), "c",
                        evaluation_program(prep))
     return "\n".join(head) + "\n" + constants_c + "\n" + eval_c
 

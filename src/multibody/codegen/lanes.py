@@ -6,10 +6,14 @@ together. :func:`lanes_source` rewrites the generated ``mb_eval`` for that:
 every temporary, state, constant and time becomes a GCC vector of ``MB_L``
 doubles (``mb_vd``; the inputs ``r`` stay shared scalars), so the
 arithmetic is the same IEEE operations in the same order, lane by lane, and
-a lane's numbers are bit for bit those of the scalar ``mb_eval``. Calls of
-the C library (``sin``, ``pow``, ...) are made lane by lane, the very
-functions the scalar code calls; ``sin`` and ``cos`` of one argument as one
-``sincos`` per lane, as the compiler does for the scalar code.
+a lane's numbers are bit for bit those of the scalar ``mb_eval``. The
+generated code's own sine and cosine (``mb_sin``, ``mb_cos``:
+:mod:`multibody.codegen.trig_c`) become their vector form, four lanes per
+instruction, one ``mb_v_own_sincos`` for a sine and a cosine of one
+argument; calls of the C library (``pow``, ``exp``, ...) are made lane by
+lane, the very functions the scalar code calls (a ``sin`` and ``cos`` of
+one argument as one ``sincos`` per lane, as the compiler does for the
+scalar code).
 
 Only the plain form is rewritten (one function of ``const double``
 statements and assignments of arithmetic, numbers and library calls, at
@@ -22,21 +26,23 @@ Examples
 >>> src = '''static void mb_eval(double t, const double *x, const double *p, \\
 ... const double *k, const double *r, double *kin, double *M, double *f)
 ... {
-...     const double c0 = cos(x[1]);
+...     const double c0 = mb_cos(x[1]);
 ...     kin[0] = x[2];
 ...     M[0] = p[0];
-...     f[0] = p[1]*sin(x[1]) + c0*r[0];
+...     f[0] = p[1]*mb_sin(x[1]) + c0*r[0] + exp(x[2]);
 ... }
 ... '''
->>> "mb_v_sincos(x[1], &mb_s0, &mb_c0);" in lanes_source(src)
+>>> "mb_v_own_sincos(x[1], &mb_s0, &mb_c0);" in lanes_source(src)
 True
->>> lanes_source(src.replace("cos(x[1])", "myfunction(x[1])"))
+>>> lanes_source(src.replace("mb_cos(x[1])", "myfunction(x[1])"))
 ''
 """
 
 from __future__ import annotations
 
 import re
+
+from .trig_c import LANES_C
 
 __all__ = ["lanes_source"]
 
@@ -48,12 +54,14 @@ _UNARY = ("sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "
           "acosh", "atanh", "exp", "expm1", "log", "log1p", "log10", "log2", "sqrt", "cbrt",
           "fabs", "floor", "ceil", "erf", "erfc", "tgamma", "lgamma")
 _BINARY = ("pow", "atan2", "hypot", "fmod", "copysign", "fmin", "fmax")
+#: The generated code's own (codegen/trig_c.py), in vector form.
+_OWN = ("mb_sin", "mb_cos")
 
 _STATEMENT = re.compile(r"    (?:const double ([a-z]\d+)|((?:kin|M|f)\[\d+\])) = (.+);")
 _UNUSED = re.compile(r"    (?:\(void\)\w+; ?)+")
 _TOKEN = re.compile(r"\s*(?:(\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?)|"
                     r"([A-Za-z_]\w*)(\s*\()?|([-+*/(),\[\]]))")
-_PAIR = re.compile(r"\b(sin|cos)\((t|[a-z]\d+|[xpk]\[\d+\])\)")
+_PAIR = re.compile(r"\b((?:mb_)?(?:sin|cos))\((t|[a-z]\d+|[xpk]\[\d+\])\)")
 
 #: Lane counts the batch loop is compiled for (doubles per vector).
 LANES = 4
@@ -78,7 +86,7 @@ def _checked(expression: str, defined: set[str]) -> bool:
         if name is None:
             continue
         if call:
-            if name not in _UNARY and name not in _BINARY:
+            if name not in _UNARY and name not in _BINARY and name not in _OWN:
                 return False
         elif name not in ("t", "x", "p", "k", "r") and name not in defined:
             return False
@@ -94,7 +102,8 @@ def _functions() -> str:
         f"static inline mb_vd MB_LANE(mb_v_{name}_)(mb_vd a, mb_vd b) {{ mb_vd v; "
         f"for (int l = 0; l < MB_L; ++l) v[l] = {name}(a[l], b[l]); return v; }}"
         for name in _BINARY)
-    return f"""{unary}
+    return f"""{LANES_C}
+{unary}
 {binary}
 /* sin and cos of one argument: one sincos per lane (what GCC makes of the scalar pair). */
 static inline void MB_LANE(mb_v_sincos)(mb_vd a, mb_vd *s, mb_vd *c)
@@ -126,6 +135,9 @@ typedef double mb_vd __attribute__((vector_size(sizeof(double) * MB_L)));
 /* A scalar or a vector, as a vector (x * 1 is x exactly, and folded away). */
 #define MB_V(e) ((e) * (mb_vd){{{", ".join(["1.0"] * LANES)}}})
 #define mb_v_sincos MB_LANE(mb_v_sincos)
+#define mb_v_own_sincos(a, s, c) MB_LANE(mb_v_own_sincos)(MB_V(a), s, c)
+#define mb_v_mb_sin(a) MB_LANE(mb_v_own_sin)(MB_V(a))
+#define mb_v_mb_cos(a) MB_LANE(mb_v_own_cos)(MB_V(a))
 {macros}
 """
 
@@ -180,34 +192,34 @@ def lanes_source(model: str) -> str:
     if len(parsed) > MAX_STATEMENTS:
         return ""
     # sin and cos of the same simple argument: one sincos, placed where the
-    # argument is known (at the top for t, x, p and k; after a temporary's line).
+    # argument is known (at the top for t, x, p and k; after a temporary's line);
+    # the generated code's own (mb_sin, mb_cos) and the C library's apart.
     text = "\n".join(expression for _, _, expression in parsed)
-    found: dict[str, set[str]] = {}
+    found: dict[tuple[bool, str], set[str]] = {}
     for function, argument in _PAIR.findall(text):
-        found.setdefault(argument, set()).add(function)
-    pairs = {argument: i for i, argument in
-             enumerate(a for a, functions in found.items() if len(functions) == 2)}
+        found.setdefault((function.startswith("mb_"), argument), set()).add(function[-3:])
+    pairs = {key: i for i, key in
+             enumerate(key for key, functions in found.items() if len(functions) == 2)}
 
-    def paired(argument: str) -> str:
-        i = pairs[argument]
-        return f"    mb_vd mb_s{i}, mb_c{i}; mb_v_sincos({argument}, &mb_s{i}, &mb_c{i});"
+    def paired(key: tuple[bool, str]) -> str:
+        i, (own, argument) = pairs[key], key
+        sincos = "mb_v_own_sincos" if own else "mb_v_sincos"
+        return f"    mb_vd mb_s{i}, mb_c{i}; {sincos}({argument}, &mb_s{i}, &mb_c{i});"
 
     def rewrite(expression: str) -> str:
         def pair(match: re.Match) -> str:
             function, argument = match.groups()
-            if argument not in pairs:
-                return match.group(0)
-            return f"mb_{function[0]}{pairs[argument]}"
+            i = pairs.get((function.startswith("mb_"), argument))
+            return match.group(0) if i is None else f"mb_{function[-3]}{i}"
         expression = _PAIR.sub(pair, expression)
         return re.sub(r"\b([a-z]\w*)\(", lambda m: f"mb_v_{m.group(1)}(", expression)
 
-    statements = [paired(a) for a in pairs if a not in defined]
+    statements = [paired(key) for key in pairs if key[1] not in defined]
     for name, target, expression in parsed:
         value = f"MB_V({rewrite(expression)})"
         if name:
             statements.append(f"    const mb_vd {name} = {value};")
-            if name in pairs:
-                statements.append(paired(name))
+            statements += [paired(key) for key in pairs if key[1] == name]
         else:
             statements.append(f"    {target} = {value};")
     signature = ("static void MB_LANE(mb_eval_v)(mb_vd t, const mb_vd *x, const mb_vd *p, "

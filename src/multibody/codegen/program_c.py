@@ -29,6 +29,7 @@ from __future__ import annotations
 
 from .c_expression import FastPrinter, _names
 from .prepared import evaluate_targets
+from .trig_c import SCALAR_C
 
 __all__ = ["CHUNK", "LOCALS_LIMIT", "FastPrinter", "program_sources", "statement_count"]
 
@@ -74,6 +75,9 @@ def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tupl
         names[symbol] = f"z{i}" if small else f"z[{i}]"
     printer = (printer_class or FastPrinter)(names)
     doprint = printer.doprint
+    # mb_eval's sin and cos: codegen/trig_c.py's (what the sweeps' lanes compute alike)
+    eval_print = (printer_class(names) if printer_class else
+                  FastPrinter(names, own_trig=True)).doprint
 
     from ..progress import progress_bar
 
@@ -87,13 +91,13 @@ def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tupl
         bar.update(len(constant_lines))
         eval_lines = []
         for i, (_, e) in enumerate(prep.program):
-            eval_lines.append(f"    const double z{i} = {doprint(e)};" if small else
-                              f"    z[{i}] = {doprint(e)};")
+            eval_lines.append(f"    const double z{i} = {eval_print(e)};" if small else
+                              f"    z[{i}] = {eval_print(e)};")
             if i % 500 == 499:
                 bar.update(500)
         bar.update(len(prep.program) % 500)
         for j, (target, e) in enumerate(targets):
-            eval_lines.append(f"    {target} = {doprint(e)};")
+            eval_lines.append(f"    {target} = {eval_print(e)};")
             if j % 500 == 499:
                 bar.update(500)
         bar.update(len(targets) % 500)
@@ -105,7 +109,7 @@ def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tupl
             "#else",
             "#define MB_NOINLINE",
             "#define MB_HIDDEN",
-            "#endif", ""]
+            "#endif", SCALAR_C]
     if small:
         body = ["static void mb_constants(const double *p, double *k)", "{",
                 "    (void)p; (void)k;", *constant_lines, "}", "",
