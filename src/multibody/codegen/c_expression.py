@@ -30,10 +30,6 @@ _FUNCTIONS = {sm.sin: "sin", sm.cos: "cos", sm.tan: "tan", sm.exp: "exp", sm.log
               sm.asin: "asin", sm.acos: "acos", sm.atan: "atan", sm.sinh: "sinh",
               sm.cosh: "cosh", sm.tanh: "tanh", sm.Abs: "fabs", sm.atan2: "atan2"}
 
-#: With ``own_trig``: the generated code's own sine and cosine
-#: (:mod:`multibody.codegen.trig_c`, which the source must hold).
-_OWN_TRIG = {sm.sin: "mb_sin", sm.cos: "mb_cos"}
-
 
 class FastPrinter:
     """C for the few node types a program's small expressions are made of.
@@ -44,13 +40,11 @@ class FastPrinter:
     double literals and explicit parentheses, and hands anything else
     (``Piecewise``, ``sign``, ...) to the C99 printer (``fallback``, a
     function of the expression: default SymPy's own printing of
-    :class:`ArrayCPrinter`). With ``own_trig``, ``sin`` and ``cos`` are
-    printed as :mod:`multibody.codegen.trig_c`'s ``mb_sin`` and ``mb_cos``.
+    :class:`ArrayCPrinter`).
     """
 
-    def __init__(self, names: dict, fallback=None, own_trig: bool = False):
+    def __init__(self, names: dict, fallback=None):
         self._names = names
-        self._functions = {**_FUNCTIONS, **_OWN_TRIG} if own_trig else _FUNCTIONS
         if fallback is None:
             fallback = ArrayCPrinter(names)._sympy_doprint
         self._fallback_print = fallback
@@ -121,7 +115,7 @@ class FastPrinter:
             if e.is_Integer and -4 <= e <= -1:
                 return f"(1.0/{self._wrapped(sm.Pow(base, -e))})"
             return f"pow({self._print(base)}, {self._print(e)})"
-        name = self._functions.get(expr.func)
+        name = _FUNCTIONS.get(expr.func)
         if name is not None:
             return f"{name}({', '.join(self._print(a) for a in expr.args)})"
         return self._fallback_print(expr)
@@ -137,11 +131,11 @@ class ArrayCPrinter(C99CodePrinter):
     display: most of a first result's printing), and hands it the rest.
     """
 
-    def __init__(self, names: dict, own_trig: bool = False):
+    def __init__(self, names: dict):
         super().__init__({"strict": True} if "strict" in C99CodePrinter._default_settings
                          else {})
         self._names = names
-        self._fast = FastPrinter(names, fallback=self._sympy_doprint, own_trig=own_trig)
+        self._fast = FastPrinter(names, fallback=self._sympy_doprint)
 
     def doprint(self, expr, assign_to=None):
         if assign_to is not None:

@@ -40,7 +40,7 @@ from ..equations import EquationsOfMotion
 from .c_expression import ArrayCPrinter, _names
 from .prepared import Prepared, evaluate_targets, is_symmetric, prepare
 from .program_c import program_sources
-from .trig_c import SCALAR_C
+from .trig_c import SCALAR_C, own_trig
 
 __all__ = ["GENERATOR_VERSION", "Prepared", "prepare", "model_source", "jacobian_source",
            "forward_mode", "is_symmetric"]
@@ -171,7 +171,7 @@ def model_sources(equations: EquationsOfMotion, flat: list[sm.Expr], prepared: P
     if not (prepared.program or equations.program) or parts < 1:
         return model_source(equations, flat, prepared), []
     main, sources = program_sources(equations, prepared, parts=parts)
-    return "\n".join(_head(equations, prepared)) + "\n" + main, sources
+    return own_trig("\n".join(_head(equations, prepared)) + "\n" + main), sources
 
 
 @gc_paused
@@ -193,7 +193,7 @@ def model_source(equations: EquationsOfMotion, flat: list[sm.Expr],
     head = _head(eom, prep)
     if prep.program or eom.program:
         main, _ = program_sources(eom, prep)
-        return "\n".join(head) + "\n" + main
+        return own_trig("\n".join(head) + "\n" + main)
     targets, exprs = evaluate_targets(prep)
     constants = prep.constants
     if constants:
@@ -205,10 +205,9 @@ def model_source(equations: EquationsOfMotion, flat: list[sm.Expr],
     names = _names(eom, {k: f"k[{i}]" for i, k in enumerate(constants)})
     eval_c = _function("mb_eval", "double t, const double *x, const double *p, const double *k, "
                        "const double *r, double *kin, double *M, double *f",
-                       "t, x, p, k, r, kin, M, f", targets, exprs,
-                       ArrayCPrinter(names, own_trig=True), "c",
+                       "t, x, p, k, r, kin, M, f", targets, exprs, ArrayCPrinter(names), "c",
                        evaluation_program(prep))
-    return "\n".join(head) + "\n" + constants_c + "\n" + eval_c
+    return own_trig("\n".join(head) + "\n" + constants_c + "\n" + eval_c)
 
 
 @gc_paused

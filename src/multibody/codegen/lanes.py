@@ -6,14 +6,11 @@ together. :func:`lanes_source` rewrites the generated ``mb_eval`` for that:
 every temporary, state, constant and time becomes a GCC vector of ``MB_L``
 doubles (``mb_vd``; the inputs ``r`` stay shared scalars), so the
 arithmetic is the same IEEE operations in the same order, lane by lane, and
-a lane's numbers are bit for bit those of the scalar ``mb_eval``. The
-generated code's own sine and cosine (``mb_sin``, ``mb_cos``:
-:mod:`multibody.codegen.trig_c`) become their vector form, four lanes per
-instruction, one ``mb_v_own_sincos`` for a sine and a cosine of one
-argument; calls of the C library (``pow``, ``exp``, ...) are made lane by
-lane, the very functions the scalar code calls (a ``sin`` and ``cos`` of
-one argument as one ``sincos`` per lane, as the compiler does for the
-scalar code).
+a lane's numbers are bit for bit those of the scalar ``mb_eval``. Its sine
+and cosine (``mb_sin``, ``mb_cos`` and ``mb_sincos``: the generated code's
+own, :mod:`multibody.codegen.trig_c`) become their vector form, four lanes
+per instruction; calls of the C library (``pow``, ``exp``, ...) are made
+lane by lane, the very functions the scalar code calls.
 
 Only the plain form is rewritten (one function of ``const double``
 statements and assignments of arithmetic, numbers and library calls, at
@@ -23,18 +20,18 @@ loop runs one run at a time.
 
 Examples
 --------
->>> src = '''static void mb_eval(double t, const double *x, const double *p, \\
-... const double *k, const double *r, double *kin, double *M, double *f)
+>>> from multibody.codegen.trig_c import EVAL_SIGNATURE, own_trig
+>>> src = own_trig(EVAL_SIGNATURE + '''
 ... {
-...     const double c0 = mb_cos(x[1]);
+...     const double c0 = cos(x[1]);
 ...     kin[0] = x[2];
 ...     M[0] = p[0];
-...     f[0] = p[1]*mb_sin(x[1]) + c0*r[0] + exp(x[2]);
+...     f[0] = p[1]*sin(x[1]) + c0*r[0] + exp(x[2]);
 ... }
-... '''
+... ''')
 >>> "mb_v_own_sincos(x[1], &mb_s0, &mb_c0);" in lanes_source(src)
 True
->>> lanes_source(src.replace("mb_cos(x[1])", "myfunction(x[1])"))
+>>> lanes_source(src.replace("exp(x[2])", "myfunction(x[2])"))
 ''
 """
 
@@ -42,12 +39,9 @@ from __future__ import annotations
 
 import re
 
-from .trig_c import LANES_C
+from .trig_c import LANES_C, SINCOS, STATEMENT, UNUSED, eval_lines
 
 __all__ = ["lanes_source"]
-
-_SIGNATURE = ("static void mb_eval(double t, const double *x, const double *p, "
-              "const double *k, const double *r, double *kin, double *M, double *f)")
 
 #: C library functions of one or two doubles the rewrite calls lane by lane.
 _UNARY = ("sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh",
@@ -57,11 +51,8 @@ _BINARY = ("pow", "atan2", "hypot", "fmod", "copysign", "fmin", "fmax")
 #: The generated code's own (codegen/trig_c.py), in vector form.
 _OWN = ("mb_sin", "mb_cos")
 
-_STATEMENT = re.compile(r"    (?:const double ([a-z]\d+)|((?:kin|M|f)\[\d+\])) = (.+);")
-_UNUSED = re.compile(r"    (?:\(void\)\w+; ?)+")
 _TOKEN = re.compile(r"\s*(?:(\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?)|"
                     r"([A-Za-z_]\w*)(\s*\()?|([-+*/(),\[\]]))")
-_PAIR = re.compile(r"\b((?:mb_)?(?:sin|cos))\((t|[a-z]\d+|[xpk]\[\d+\])\)")
 
 #: Lane counts the batch loop is compiled for (doubles per vector).
 LANES = 4
@@ -105,11 +96,6 @@ def _functions() -> str:
     return f"""{LANES_C}
 {unary}
 {binary}
-/* sin and cos of one argument: one sincos per lane (what GCC makes of the scalar pair). */
-static inline void MB_LANE(mb_v_sincos)(mb_vd a, mb_vd *s, mb_vd *c)
-{{
-    for (int l = 0; l < MB_L; ++l) {{ const double x = a[l]; (*s)[l] = sin(x); (*c)[l] = cos(x); }}
-}}
 """
 
 
@@ -134,7 +120,6 @@ def _prelude() -> str:
 typedef double mb_vd __attribute__((vector_size(sizeof(double) * MB_L)));
 /* A scalar or a vector, as a vector (x * 1 is x exactly, and folded away). */
 #define MB_V(e) ((e) * (mb_vd){{{", ".join(["1.0"] * LANES)}}})
-#define mb_v_sincos MB_LANE(mb_v_sincos)
 #define mb_v_own_sincos(a, s, c) MB_LANE(mb_v_own_sincos)(MB_V(a), s, c)
 #define mb_v_mb_sin(a) MB_LANE(mb_v_own_sin)(MB_V(a))
 #define mb_v_mb_cos(a) MB_LANE(mb_v_own_cos)(MB_V(a))
@@ -150,6 +135,11 @@ def _variant(functions: str) -> str:
         '#pragma GCC target("avx2")',
         "#define MB_LANE(name) name##_avx2", functions, "#undef MB_LANE",
         "#pragma GCC pop_options", "#endif", ""])
+
+
+def _vector(expression: str) -> str:
+    """``expression`` over the lanes: every call ``f(`` made ``mb_v_f(`` (macros above)."""
+    return re.sub(r"\b([a-z]\w*)\(", lambda m: f"mb_v_{m.group(1)}(", expression)
 
 
 def lanes_source(model: str) -> str:
@@ -169,59 +159,34 @@ def lanes_source(model: str) -> str:
         ``mb_eval_v_generic`` (``MB_LANES_GENERIC``), under ``#if`` GCC-style
         vectors; or ``""`` if ``mb_eval`` is not in the form the rewrite knows.
     """
-    start = model.find(_SIGNATURE + "\n{\n")
-    if start < 0:
+    found = eval_lines(model)
+    if found is None:
         return ""
-    body_start = start + len(_SIGNATURE) + 3
-    end = model.find("\n}\n", body_start - 1)
-    if end < 0:
-        return ""
-    lines = [line for line in model[body_start:end].split("\n") if line.strip()]
     defined: set[str] = set()
-    parsed = []
-    for line in lines:
-        if _UNUSED.fullmatch(line):
+    statements = []
+    for line in found[2]:
+        if UNUSED.fullmatch(line):
             continue
-        match = _STATEMENT.fullmatch(line)
+        pair = SINCOS.fullmatch(line)
+        if pair is not None:            # own_trig's: the same sincos over the lanes
+            s, c, argument = pair.groups()
+            if not _checked(argument, defined):
+                return ""
+            statements.append(f"    mb_vd {s}, {c}; mb_v_own_sincos({_vector(argument)}, "
+                              f"&{s}, &{c});")
+            defined.update((s, c))
+            continue
+        match = STATEMENT.fullmatch(line)
         if match is None or not _checked(match.group(3), defined):
             return ""
-        name = match.group(1)
-        parsed.append((name, match.group(2), match.group(3)))
+        name, target, expression = match.groups()
         if name:
+            statements.append(f"    const mb_vd {name} = MB_V({_vector(expression)});")
             defined.add(name)
-    if len(parsed) > MAX_STATEMENTS:
-        return ""
-    # sin and cos of the same simple argument: one sincos, placed where the
-    # argument is known (at the top for t, x, p and k; after a temporary's line);
-    # the generated code's own (mb_sin, mb_cos) and the C library's apart.
-    text = "\n".join(expression for _, _, expression in parsed)
-    found: dict[tuple[bool, str], set[str]] = {}
-    for function, argument in _PAIR.findall(text):
-        found.setdefault((function.startswith("mb_"), argument), set()).add(function[-3:])
-    pairs = {key: i for i, key in
-             enumerate(key for key, functions in found.items() if len(functions) == 2)}
-
-    def paired(key: tuple[bool, str]) -> str:
-        i, (own, argument) = pairs[key], key
-        sincos = "mb_v_own_sincos" if own else "mb_v_sincos"
-        return f"    mb_vd mb_s{i}, mb_c{i}; {sincos}({argument}, &mb_s{i}, &mb_c{i});"
-
-    def rewrite(expression: str) -> str:
-        def pair(match: re.Match) -> str:
-            function, argument = match.groups()
-            i = pairs.get((function.startswith("mb_"), argument))
-            return match.group(0) if i is None else f"mb_{function[-3]}{i}"
-        expression = _PAIR.sub(pair, expression)
-        return re.sub(r"\b([a-z]\w*)\(", lambda m: f"mb_v_{m.group(1)}(", expression)
-
-    statements = [paired(key) for key in pairs if key[1] not in defined]
-    for name, target, expression in parsed:
-        value = f"MB_V({rewrite(expression)})"
-        if name:
-            statements.append(f"    const mb_vd {name} = {value};")
-            statements += [paired(key) for key in pairs if key[1] == name]
         else:
-            statements.append(f"    {target} = {value};")
+            statements.append(f"    {target} = MB_V({_vector(expression)});")
+    if len(statements) > MAX_STATEMENTS:
+        return ""
     signature = ("static void MB_LANE(mb_eval_v)(mb_vd t, const mb_vd *x, const mb_vd *p, "
                  "const mb_vd *k, const double *r, mb_vd *kin, mb_vd *M, mb_vd *f)")
     unused = "    (void)t; (void)x; (void)p; (void)k; (void)r; (void)kin; (void)M; (void)f;"

@@ -75,9 +75,6 @@ def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tupl
         names[symbol] = f"z{i}" if small else f"z[{i}]"
     printer = (printer_class or FastPrinter)(names)
     doprint = printer.doprint
-    # mb_eval's sin and cos: codegen/trig_c.py's (what the sweeps' lanes compute alike)
-    eval_print = (printer_class(names) if printer_class else
-                  FastPrinter(names, own_trig=True)).doprint
 
     from ..progress import progress_bar
 
@@ -91,13 +88,13 @@ def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tupl
         bar.update(len(constant_lines))
         eval_lines = []
         for i, (_, e) in enumerate(prep.program):
-            eval_lines.append(f"    const double z{i} = {eval_print(e)};" if small else
-                              f"    z[{i}] = {eval_print(e)};")
+            eval_lines.append(f"    const double z{i} = {doprint(e)};" if small else
+                              f"    z[{i}] = {doprint(e)};")
             if i % 500 == 499:
                 bar.update(500)
         bar.update(len(prep.program) % 500)
         for j, (target, e) in enumerate(targets):
-            eval_lines.append(f"    {target} = {eval_print(e)};")
+            eval_lines.append(f"    {target} = {doprint(e)};")
             if j % 500 == 499:
                 bar.update(500)
         bar.update(len(targets) % 500)

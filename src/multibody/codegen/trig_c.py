@@ -1,18 +1,19 @@
-"""``mb_sin``, ``mb_cos`` and ``mb_sincos`` as C: one sine and cosine, scalar or four runs at once.
+"""Sine and cosine of its own for ``mb_eval``: the same numbers scalar and four runs at once.
 
-The generated ``mb_eval`` calls these instead of the C library's ``sin`` and
-``cos`` (the printers' ``own_trig``), for two reasons:
-
-- a sweep evaluates four runs per instruction (:mod:`multibody.codegen.lanes`),
-  and its lanes must compute each run's numbers bit for bit as the scalar
-  code does. The C library has no vector sine that equals its scalar one,
-  so the lanes called ``sin`` and ``cos`` lane by lane: half of a lane
-  evaluation's time on the seed. :data:`LANES_C` is the same computation as
-  :data:`SCALAR_C` on vectors, the same IEEE operations in the same order,
-  so the lanes give the scalar numbers at a tenth of the cost;
-- glibc's ``sincos``, which GCC makes of a ``sin`` and ``cos`` of one
-  argument, took about 40 ns on the project's machine; inlined here, with
-  the two halves shared, about 15 ns.
+:func:`own_trig` rewrites the generated ``mb_eval`` (its plain form: one
+function of ``const double`` statements) to call ``mb_sin``, ``mb_cos`` and,
+for a sine and a cosine of one argument, one ``mb_sincos``, instead of the C
+library's ``sin`` and ``cos``; :data:`SCALAR_C` defines them in every model
+source. The reason is the sweeps: they evaluate four runs per instruction
+(:mod:`multibody.codegen.lanes`), and the lanes must compute each run's
+numbers bit for bit as the scalar code does. The C library has no vector
+sine equal to its scalar one, so the lanes called ``sin`` and ``cos`` lane by
+lane: half of a lane evaluation's time on the seed. :data:`LANES_C` is the
+same computation as :data:`SCALAR_C` on vectors, the same IEEE operations in
+the same order, so the lanes give the scalar numbers at a tenth of the cost.
+The scalar code is as fast as with glibc's ``sincos`` (the seed's right-hand
+side 72 ns against 80 ns). Big models, whose ``mb_eval`` is split into
+functions, keep the C library's.
 
 The method is fdlibm's (Sun Microsystems, 1993: "Permission to use, copy,
 modify, and distribute this software is freely granted, provided that this
@@ -29,15 +30,98 @@ against 120-bit references by ``tests/engine/test_trig.py``.
 
 Examples
 --------
->>> "void mb_sincos(double x, double *s, double *c)" in SCALAR_C
-True
->>> "MB_LANE(mb_v_own_sincos)" in LANES_C
-True
+>>> src = EVAL_SIGNATURE + '''
+... {
+...     const double c0 = cos(x[1]);
+...     f[0] = c0*sin(x[1]) + sin(p[0]*t);
+... }
+... '''
+>>> print(own_trig(src)[len(EVAL_SIGNATURE):].strip())
+{
+    double mb_s0, mb_c0; mb_sincos(x[1], &mb_s0, &mb_c0);
+    const double c0 = mb_c0;
+    f[0] = c0*mb_s0 + mb_sin(p[0]*t);
+}
 """
 
 from __future__ import annotations
 
-__all__ = ["LANES_C", "SCALAR_C"]
+import re
+
+__all__ = ["EVAL_SIGNATURE", "LANES_C", "SCALAR_C", "eval_lines", "own_trig"]
+
+EVAL_SIGNATURE = ("static void mb_eval(double t, const double *x, const double *p, "
+                  "const double *k, const double *r, double *kin, double *M, double *f)")
+
+#: A statement of the plain form: a temporary or an output, and its expression.
+STATEMENT = re.compile(r"    (?:const double ([a-z]\d+)|((?:kin|M|f)\[\d+\])) = (.+);")
+#: The ``(void)t; ...`` line.
+UNUSED = re.compile(r"    (?:\(void\)\w+; ?)+")
+#: :func:`own_trig`'s sine and cosine of one argument.
+SINCOS = re.compile(r"    double (mb_s\d+), (mb_c\d+); mb_sincos\((.+), &\1, &\2\);")
+_PAIR = re.compile(r"\b(sin|cos)\((t|[a-z]\d+|[xpk]\[\d+\])\)")
+
+
+def eval_lines(model: str) -> tuple[int, int, list[str]] | None:
+    """``(start, end, lines)`` of the plain ``mb_eval``'s body in ``model``, or None.
+
+    ``model[start:end]`` is the body between the braces; ``lines`` its
+    non-blank lines. None if there is no plain ``mb_eval`` (a big model's
+    is split into functions).
+    """
+    start = model.find(EVAL_SIGNATURE + "\n{\n")
+    if start < 0:
+        return None
+    start += len(EVAL_SIGNATURE) + 3
+    end = model.find("\n}\n", start - 1)
+    if end < 0:
+        return None
+    lines = [line for line in model[start:end].split("\n") if line.strip()]
+    if not all(UNUSED.fullmatch(line) or STATEMENT.fullmatch(line) or SINCOS.fullmatch(line)
+               for line in lines):
+        return None
+    return start, end, lines
+
+
+def own_trig(model: str) -> str:
+    """``model`` with its plain ``mb_eval`` calling :data:`SCALAR_C`'s sine and cosine.
+
+    A ``sin`` and a ``cos`` of one argument (a number of ``t``, ``x``,
+    ``p``, ``k`` or a temporary) become one ``mb_sincos``, placed where the
+    argument is known (first for the inputs, after its temporary's line),
+    the others ``mb_sin`` and ``mb_cos``. A model without a plain
+    ``mb_eval`` is returned as it is.
+    """
+    found = eval_lines(model)
+    if found is None:
+        return model
+    start, end, lines = found
+    arguments: dict[str, set[str]] = {}
+    for function, argument in _PAIR.findall("\n".join(lines)):
+        arguments.setdefault(argument, set()).add(function)
+    pairs = {argument: i for i, argument in
+             enumerate(a for a, functions in arguments.items() if len(functions) == 2)}
+
+    def sincos(argument: str) -> str:
+        i = pairs[argument]
+        return f"    double mb_s{i}, mb_c{i}; mb_sincos({argument}, &mb_s{i}, &mb_c{i});"
+
+    def rewrite(line: str) -> str:
+        line = _PAIR.sub(lambda m: m.group(0) if m.group(2) not in pairs else
+                         f"mb_{m.group(1)[0]}{pairs[m.group(2)]}", line)
+        return re.sub(r"\b(sin|cos)\(", r"mb_\1(", line)
+
+    defined = {m.group(1) for m in map(STATEMENT.fullmatch, lines) if m and m.group(1)}
+    out = [line for line in lines if not STATEMENT.fullmatch(line)]
+    out += [sincos(a) for a in pairs if a not in defined]
+    for line in lines:
+        match = STATEMENT.fullmatch(line)
+        if match is None:
+            continue
+        out.append(rewrite(line))
+        if match.group(1) in pairs:
+            out.append(sincos(match.group(1)))
+    return model[:start] + "\n".join(out) + model[end:]
 
 #: Constants and the reduction and kernels, for a type ``T`` (double or a
 #: vector of doubles): ``t`` (its low bits hold n), ``ks`` and ``kc``.
@@ -102,8 +186,6 @@ MB_TR_INLINE void mb_tr_sincos(double x, double *sn, double *cs)
     *sn = S.d;
     *cs = C.d;
 }
-/* The reduction is computed before the test, so that GCC shares it between
- * a sin and a cos of one argument inlined apart. */
 MB_TR_INLINE double mb_sin(double x)
 {
     double s, c;
@@ -118,8 +200,8 @@ MB_TR_INLINE double mb_cos(double x)
 }
 MB_TR_INLINE void mb_sincos(double x, double *s, double *c)
 {
-    *s = mb_sin(x);
-    *c = mb_cos(x);
+    mb_tr_sincos(x, s, c);
+    if (!MB_TR_LIKELY(fabs(x) < MB_TRIG_LIMIT)) { *s = sin(x); *c = cos(x); }
 }
 #endif
 """
