@@ -48,7 +48,7 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["EVAL_SIGNATURE", "LANES_C", "SCALAR_C", "eval_lines", "own_trig"]
+__all__ = ["EVAL_SIGNATURE", "eval_lines", "own_trig"]   # and the C texts SCALAR_C, LANES_C
 
 EVAL_SIGNATURE = ("static void mb_eval(double t, const double *x, const double *p, "
                   "const double *k, const double *r, double *kin, double *M, double *f)")
