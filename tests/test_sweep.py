@@ -683,6 +683,29 @@ def test_a_pendulum_formed_by_multibody_sweeps_four_at_a_time_bit_for_bit():
             np.column_stack([ds[n][i] for n in sys.results.names]), single)
 
 
+def test_lanes_stay_bit_for_bit_under_flags_that_allow_fused_multiply_adds(
+        seed_model, tmp_path, monkeypatch):
+    # -march=native lets GCC fuse a*b + c (FMA), differently in the scalar and
+    # the vector code; the generated source forbids it (codegen/trig_c.py).
+    from multibody.integrators.simulation import prepare
+
+    monkeypatch.setenv("MULTIBODY_CACHE_DIR", str(tmp_path))
+    monkeypatch.setenv("MULTIBODY_CFLAGS", "-O2 -fno-math-errno -march=native")
+    sys = multidof_holonomic(seed_model)
+    sys.times = np.linspace(0.0, 4.0, 81)
+    engine = prepare(sys, warn=False)[4]
+    if engine.batch_library().mb_batch_lanes() != 4:
+        pytest.skip("this CPU or compiler has no four-lane batch (runs go one at a time)")
+    rng = np.random.default_rng(3)
+    values = {"k": rng.uniform(30.0, 90.0, 8), "c": rng.uniform(2.0, 20.0, 8),
+              "m_b": rng.uniform(1.0, 3.0, 8), "q1": rng.uniform(-1.0, 1.0, 8)}
+    ds = sys.sweep(values, grid=False, progress=False)
+    for i in range(8):
+        single = np.asarray(_single(sys, {key: v[i] for key, v in values.items()}))
+        np.testing.assert_array_equal(
+            np.column_stack([ds[n][i] for n in sys.results.names]), single)
+
+
 def test_the_lanes_are_built_for_a_sweep_only_and_cached(tmp_path, monkeypatch):
     # integrate() compiles the model without its vector form; the first sweep
     # builds the batch library (cached under a key of its own), a second

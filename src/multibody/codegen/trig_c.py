@@ -163,6 +163,12 @@ static const double mb_tr_2opi = 6.36619772367581382433e-01, mb_tr_shift = 67553
 #: The scalar functions, defined once per translation unit (``MB_TRIG_SCALAR``).
 SCALAR_C = r"""#ifndef MB_TRIG_SCALAR
 #define MB_TRIG_SCALAR 1
+#if defined(__GNUC__) && !defined(__TINYC__) && !defined(__clang__)
+/* No a*b + c made one fused multiply-add, even where the user's flags allow
+ * it (-march=native): the compiler would fuse differently in the scalar and
+ * the vector code, and a sweep's run would no longer be integrate()'s. */
+#pragma GCC optimize("fp-contract=off")
+#endif
 /* sin and cos (codegen/trig_c.py): fdlibm's method, the lanes' numbers. */
 #if defined(__GNUC__) && !defined(__TINYC__)
 #define MB_TR_INLINE __attribute__((always_inline)) static inline
