@@ -29,7 +29,7 @@ void scalar(const double *x, double *s, double *c, long n)
 {
     for (long i = 0; i < n; ++i) { const double a = x[i]; s[i] = mb_sin(a); c[i] = mb_cos(a); }
 }
-#if defined(__GNUC__) && !defined(__TINYC__)
+#if defined(__GNUC__) && !defined(__TINYC__) && !defined(__FAST_MATH__)
 #define MB_L 4
 typedef double mb_vd __attribute__((vector_size(sizeof(double) * MB_L)));
 #define MB_LANE(name) name##_generic
@@ -149,6 +149,47 @@ def test_beyond_the_range_the_c_library_answers(gcc):
     for xi, si, ci in zip(x[:5], s, c):
         assert si == math.sin(xi) and ci == math.cos(xi), xi
     assert np.all(np.isnan(s[5:])) and np.all(np.isnan(c[5:]))
+    s, c = _call(gcc.scalar, np.ascontiguousarray([-0.0, 0.0]))
+    assert math.copysign(1.0, s[0]) == -1.0 and math.copysign(1.0, s[1]) == 1.0   # as IEEE's
+    assert list(c) == [1.0, 1.0]
+
+
+def test_fast_math_flags_get_the_c_library(tmp_path):
+    # -ffast-math would cancel the reduction's rounding shift: the C library then.
+    if shutil.which("gcc") is None:
+        pytest.skip("no gcc")
+    fast = _library(tmp_path, "gcc", ("-O2", "-ffast-math"))
+    x = np.ascontiguousarray(np.linspace(-20.0, 20.0, 401))
+    s, c = _call(fast.scalar, x)
+    np.testing.assert_allclose(s, np.sin(x), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(c, np.cos(x), rtol=0, atol=1e-15)
+    assert not hasattr(fast, "lanes_generic")
+
+
+def test_own_trig_pairs_once_and_is_idempotent(seed_model):
+    from multibody.codegen.c_printer import model_source
+    from multibody.codegen.numpy_engine import NumpyEngine
+    from multibody.codegen.trig_c import own_trig
+    from multibody.models import multidof_holonomic
+
+    sys = multidof_holonomic(seed_model)
+    source = model_source(sys.equations, NumpyEngine(sys.equations, {}).plain_expressions())
+    body = source[source.index("static void mb_eval("):]
+    body = body[:body.index("\n}\n")]
+    # the seed's sin and cos of q2 and q3 (its inputs are r here): two mb_sincos, no other
+    assert body.count("mb_sincos(x[1]") == body.count("mb_sincos(x[2]") == 1
+    assert body.count("mb_sincos(") == 2
+    assert " sin(" not in body and " cos(" not in body and "mb_sin(" not in body
+    assert own_trig(source) == source
+    # a pair of a temporary goes after its line, and stays there the second time
+    from multibody.codegen.trig_c import EVAL_SIGNATURE
+    mine = own_trig(EVAL_SIGNATURE + "\n{\n    const double c0 = x[1]*p[0];\n"
+                    "    f[0] = sin(c0)*cos(c0) + asinh(x[0]) + sin(t);\n}\n")
+    lines = mine.split("\n")
+    assert lines[2] == "    const double c0 = x[1]*p[0];"
+    assert lines[3] == "    double mb_s0, mb_c0; mb_sincos(c0, &mb_s0, &mb_c0);"
+    assert lines[4] == "    f[0] = mb_s0*mb_c0 + asinh(x[0]) + mb_sin(t);"
+    assert own_trig(mine) == mine
 
 
 def test_the_quick_compiler_gives_the_same_numbers(gcc, tmp_path):

@@ -109,7 +109,7 @@ def _prelude() -> str:
  * MB_LANE(name) is name_avx2 on x86-64 GCC (compiled under target("avx2"),
  * no FMA: the same operations, four lanes per instruction), else
  * name_generic; integrators/lanes.c is compiled the same way. */
-#if defined(__GNUC__) && !defined(__TINYC__)
+#if defined(__GNUC__) && !defined(__TINYC__) && !defined(__FAST_MATH__)
 #define MB_EVAL_V 1
 #define MB_L {LANES}
 #if defined(__x86_64__) && !defined(__clang__)
@@ -185,7 +185,7 @@ def lanes_source(model: str) -> str:
             defined.add(name)
         else:
             statements.append(f"    {target} = MB_V({_vector(expression)});")
-    if len(statements) > MAX_STATEMENTS:
+    if len(statements) - sum(" mb_v_own_sincos(" in s for s in statements) > MAX_STATEMENTS:
         return ""
     signature = ("static void MB_LANE(mb_eval_v)(mb_vd t, const mb_vd *x, const mb_vd *p, "
                  "const mb_vd *k, const double *r, mb_vd *kin, mb_vd *M, mb_vd *f)")

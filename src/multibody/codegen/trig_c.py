@@ -12,7 +12,7 @@ lane: half of a lane evaluation's time on the seed. :data:`LANES_C` is the
 same computation as :data:`SCALAR_C` on vectors, the same IEEE operations in
 the same order, so the lanes give the scalar numbers at a tenth of the cost.
 The scalar code is as fast as with glibc's ``sincos`` (the seed's right-hand
-side 72 ns against 80 ns). Big models, whose ``mb_eval`` is split into
+side 68-72 ns against 80 ns). Big models, whose ``mb_eval`` is split into
 functions, keep the C library's.
 
 The method is fdlibm's (Sun Microsystems, 1993: "Permission to use, copy,
@@ -25,7 +25,7 @@ quadrant ``n mod 4`` picks and signs them without a branch (bit operations,
 which lanes do alike). Above ``|x| = 2^19 pi/2`` (where ``n pi/2`` needs more
 than the three parts) and for infinities and NaN, the C library's ``sin``
 and ``cos`` are called, by the scalar code and by each lane alike. The error
-is below 0.75 units in the last place (the C library's: 0.52), checked
+is below 0.8 units in the last place (the C library's: 0.52), checked
 against 120-bit references by ``tests/engine/test_trig.py``.
 
 Examples
@@ -112,11 +112,13 @@ def own_trig(model: str) -> str:
         return re.sub(r"\b(sin|cos)\(", r"mb_\1(", line)
 
     defined = {m.group(1) for m in map(STATEMENT.fullmatch, lines) if m and m.group(1)}
-    out = [line for line in lines if not STATEMENT.fullmatch(line)]
+    out = [line for line in lines if UNUSED.fullmatch(line)]
     out += [sincos(a) for a in pairs if a not in defined]
     for line in lines:
         match = STATEMENT.fullmatch(line)
         if match is None:
+            if SINCOS.fullmatch(line):      # own_trig's already: where it was
+                out.append(line)
             continue
         out.append(rewrite(line))
         if match.group(1) in pairs:
@@ -137,7 +139,7 @@ static const double mb_tr_2opi = 6.36619772367581382433e-01, mb_tr_shift = 67553
     mb_tr_c3 = 2.48015872894767294178e-05, mb_tr_c4 = -2.75573143513906633035e-07,
     mb_tr_c5 = 2.08757232129817482790e-09, mb_tr_c6 = -1.13596475577881948265e-11;
 /* x = fn pi/2 + r + y: fn the nearest integer (the shift rounds; the low
- * bits of t are fn's), fn p1 and fn p2 exact (33-bit parts, |fn| < 2^19),
+ * bits of t are fn's), fn p1, fn p2, fn p3 exact (parts of at most 33 bits, |fn| <= 2^19),
  * x - fn p1 exact (Sterbenz), the next difference with its rounding error
  * (two-sum). Then fdlibm's kernels at r + y. */
 #define MB_TRIG_BODY(T) \
@@ -148,7 +150,7 @@ static const double mb_tr_2opi = 6.36619772367581382433e-01, mb_tr_shift = 67553
     const T s = a - b; \
     const T bb = s - a; \
     const T e = (a - (s - bb)) - (b + bb); \
-    const T tail = e - (fn * mb_tr_p3 + fn * mb_tr_p3t); \
+    const T tail = -((fn * mb_tr_p3 + fn * mb_tr_p3t) - e);  /* e - (...), and -0 at x = -0 */ \
     const T r = s + tail; \
     const T y = (s - r) + tail; \
     const T z = r * r, w = z * z, v = z * r; \
@@ -163,12 +165,21 @@ static const double mb_tr_2opi = 6.36619772367581382433e-01, mb_tr_shift = 67553
 #: The scalar functions, defined once per translation unit (``MB_TRIG_SCALAR``).
 SCALAR_C = r"""#ifndef MB_TRIG_SCALAR
 #define MB_TRIG_SCALAR 1
-#if defined(__GNUC__) && !defined(__TINYC__) && !defined(__clang__)
 /* No a*b + c made one fused multiply-add, even where the user's flags allow
  * it (-march=native): the compiler would fuse differently in the scalar and
  * the vector code, and a sweep's run would no longer be integrate()'s. */
+#if defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#elif defined(__GNUC__) && !defined(__TINYC__)
 #pragma GCC optimize("fp-contract=off")
 #endif
+#if defined(__FAST_MATH__)
+/* -ffast-math cancels the reduction's rounding shift (x + s - s is x to it):
+ * the C library's, and no lanes (codegen/lanes.py), under such flags. */
+#define mb_sin(x) sin(x)
+#define mb_cos(x) cos(x)
+#define mb_sincos(x, s, c) (*(s) = sin(x), *(c) = cos(x))
+#else
 /* sin and cos (codegen/trig_c.py): fdlibm's method, the lanes' numbers. */
 #if defined(__GNUC__) && !defined(__TINYC__)
 #define MB_TR_INLINE __attribute__((always_inline)) static inline
@@ -209,6 +220,7 @@ MB_TR_INLINE void mb_sincos(double x, double *s, double *c)
     mb_tr_sincos(x, s, c);
     if (!MB_TR_LIKELY(fabs(x) < MB_TRIG_LIMIT)) { *s = sin(x); *c = cos(x); }
 }
+#endif
 #endif
 """
 
