@@ -6,10 +6,11 @@ together. :func:`lanes_source` rewrites the generated ``mb_eval`` for that:
 every temporary, state, constant and time becomes a GCC vector of ``MB_L``
 doubles (``mb_vd``; the inputs ``r`` stay shared scalars), so the
 arithmetic is the same IEEE operations in the same order, lane by lane, and
-a lane's numbers are bit for bit those of the scalar ``mb_eval``. Calls of
-the C library (``sin``, ``pow``, ...) are made lane by lane, the very
-functions the scalar code calls; ``sin`` and ``cos`` of one argument as one
-``sincos`` per lane, as the compiler does for the scalar code.
+a lane's numbers are bit for bit those of the scalar ``mb_eval``. Its sine
+and cosine (``mb_sin``, ``mb_cos`` and ``mb_sincos``: the generated code's
+own, :mod:`multibody.codegen.trig_c`) become their vector form, four lanes
+per instruction; calls of the C library (``pow``, ``exp``, ...) are made
+lane by lane, the very functions the scalar code calls.
 
 Only the plain form is rewritten (one function of ``const double``
 statements and assignments of arithmetic, numbers and library calls, at
@@ -19,18 +20,18 @@ loop runs one run at a time.
 
 Examples
 --------
->>> src = '''static void mb_eval(double t, const double *x, const double *p, \\
-... const double *k, const double *r, double *kin, double *M, double *f)
+>>> from multibody.codegen.trig_c import EVAL_SIGNATURE, own_trig
+>>> src = own_trig(EVAL_SIGNATURE + '''
 ... {
 ...     const double c0 = cos(x[1]);
 ...     kin[0] = x[2];
 ...     M[0] = p[0];
-...     f[0] = p[1]*sin(x[1]) + c0*r[0];
+...     f[0] = p[1]*sin(x[1]) + c0*r[0] + exp(x[2]);
 ... }
-... '''
->>> "mb_v_sincos(x[1], &mb_s0, &mb_c0);" in lanes_source(src)
+... ''')
+>>> "mb_v_own_sincos(x[1], &mb_s0, &mb_c0);" in lanes_source(src)
 True
->>> lanes_source(src.replace("cos(x[1])", "myfunction(x[1])"))
+>>> lanes_source(src.replace("exp(x[2])", "myfunction(x[2])"))
 ''
 """
 
@@ -38,22 +39,20 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["lanes_source"]
+from .trig_c import LANES_C, SINCOS, STATEMENT, UNUSED, eval_lines
 
-_SIGNATURE = ("static void mb_eval(double t, const double *x, const double *p, "
-              "const double *k, const double *r, double *kin, double *M, double *f)")
+__all__ = ["lanes_source"]
 
 #: C library functions of one or two doubles the rewrite calls lane by lane.
 _UNARY = ("sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh",
           "acosh", "atanh", "exp", "expm1", "log", "log1p", "log10", "log2", "sqrt", "cbrt",
           "fabs", "floor", "ceil", "erf", "erfc", "tgamma", "lgamma")
 _BINARY = ("pow", "atan2", "hypot", "fmod", "copysign", "fmin", "fmax")
+#: The generated code's own (codegen/trig_c.py), in vector form.
+_OWN = ("mb_sin", "mb_cos")
 
-_STATEMENT = re.compile(r"    (?:const double ([a-z]\d+)|((?:kin|M|f)\[\d+\])) = (.+);")
-_UNUSED = re.compile(r"    (?:\(void\)\w+; ?)+")
 _TOKEN = re.compile(r"\s*(?:(\d+\.?\d*(?:[eE][-+]?\d+)?|\.\d+(?:[eE][-+]?\d+)?)|"
                     r"([A-Za-z_]\w*)(\s*\()?|([-+*/(),\[\]]))")
-_PAIR = re.compile(r"\b(sin|cos)\((t|[a-z]\d+|[xpk]\[\d+\])\)")
 
 #: Lane counts the batch loop is compiled for (doubles per vector).
 LANES = 4
@@ -78,7 +77,7 @@ def _checked(expression: str, defined: set[str]) -> bool:
         if name is None:
             continue
         if call:
-            if name not in _UNARY and name not in _BINARY:
+            if name not in _UNARY and name not in _BINARY and name not in _OWN:
                 return False
         elif name not in ("t", "x", "p", "k", "r") and name not in defined:
             return False
@@ -94,13 +93,9 @@ def _functions() -> str:
         f"static inline mb_vd MB_LANE(mb_v_{name}_)(mb_vd a, mb_vd b) {{ mb_vd v; "
         f"for (int l = 0; l < MB_L; ++l) v[l] = {name}(a[l], b[l]); return v; }}"
         for name in _BINARY)
-    return f"""{unary}
+    return f"""{LANES_C}
+{unary}
 {binary}
-/* sin and cos of one argument: one sincos per lane (what GCC makes of the scalar pair). */
-static inline void MB_LANE(mb_v_sincos)(mb_vd a, mb_vd *s, mb_vd *c)
-{{
-    for (int l = 0; l < MB_L; ++l) {{ const double x = a[l]; (*s)[l] = sin(x); (*c)[l] = cos(x); }}
-}}
 """
 
 
@@ -114,7 +109,7 @@ def _prelude() -> str:
  * MB_LANE(name) is name_avx2 on x86-64 GCC (compiled under target("avx2"),
  * no FMA: the same operations, four lanes per instruction), else
  * name_generic; integrators/lanes.c is compiled the same way. */
-#if defined(__GNUC__) && !defined(__TINYC__)
+#if defined(__GNUC__) && !defined(__TINYC__) && !defined(__FAST_MATH__)
 #define MB_EVAL_V 1
 #define MB_L {LANES}
 #if defined(__x86_64__) && !defined(__clang__)
@@ -125,7 +120,9 @@ def _prelude() -> str:
 typedef double mb_vd __attribute__((vector_size(sizeof(double) * MB_L)));
 /* A scalar or a vector, as a vector (x * 1 is x exactly, and folded away). */
 #define MB_V(e) ((e) * (mb_vd){{{", ".join(["1.0"] * LANES)}}})
-#define mb_v_sincos MB_LANE(mb_v_sincos)
+#define mb_v_own_sincos(a, s, c) MB_LANE(mb_v_own_sincos)(MB_V(a), s, c)
+#define mb_v_mb_sin(a) MB_LANE(mb_v_own_sin)(MB_V(a))
+#define mb_v_mb_cos(a) MB_LANE(mb_v_own_cos)(MB_V(a))
 {macros}
 """
 
@@ -138,6 +135,11 @@ def _variant(functions: str) -> str:
         '#pragma GCC target("avx2")',
         "#define MB_LANE(name) name##_avx2", functions, "#undef MB_LANE",
         "#pragma GCC pop_options", "#endif", ""])
+
+
+def _vector(expression: str) -> str:
+    """``expression`` over the lanes: every call ``f(`` made ``mb_v_f(`` (macros above)."""
+    return re.sub(r"\b([a-z]\w*)\(", lambda m: f"mb_v_{m.group(1)}(", expression)
 
 
 def lanes_source(model: str) -> str:
@@ -157,59 +159,34 @@ def lanes_source(model: str) -> str:
         ``mb_eval_v_generic`` (``MB_LANES_GENERIC``), under ``#if`` GCC-style
         vectors; or ``""`` if ``mb_eval`` is not in the form the rewrite knows.
     """
-    start = model.find(_SIGNATURE + "\n{\n")
-    if start < 0:
+    found = eval_lines(model)
+    if found is None:
         return ""
-    body_start = start + len(_SIGNATURE) + 3
-    end = model.find("\n}\n", body_start - 1)
-    if end < 0:
-        return ""
-    lines = [line for line in model[body_start:end].split("\n") if line.strip()]
     defined: set[str] = set()
-    parsed = []
-    for line in lines:
-        if _UNUSED.fullmatch(line):
+    statements = []
+    for line in found[2]:
+        if UNUSED.fullmatch(line):
             continue
-        match = _STATEMENT.fullmatch(line)
+        pair = SINCOS.fullmatch(line)
+        if pair is not None:            # own_trig's: the same sincos over the lanes
+            s, c, argument = pair.groups()
+            if not _checked(argument, defined):
+                return ""
+            statements.append(f"    mb_vd {s}, {c}; mb_v_own_sincos({_vector(argument)}, "
+                              f"&{s}, &{c});")
+            defined.update((s, c))
+            continue
+        match = STATEMENT.fullmatch(line)
         if match is None or not _checked(match.group(3), defined):
             return ""
-        name = match.group(1)
-        parsed.append((name, match.group(2), match.group(3)))
+        name, target, expression = match.groups()
         if name:
+            statements.append(f"    const mb_vd {name} = MB_V({_vector(expression)});")
             defined.add(name)
-    if len(parsed) > MAX_STATEMENTS:
-        return ""
-    # sin and cos of the same simple argument: one sincos, placed where the
-    # argument is known (at the top for t, x, p and k; after a temporary's line).
-    text = "\n".join(expression for _, _, expression in parsed)
-    found: dict[str, set[str]] = {}
-    for function, argument in _PAIR.findall(text):
-        found.setdefault(argument, set()).add(function)
-    pairs = {argument: i for i, argument in
-             enumerate(a for a, functions in found.items() if len(functions) == 2)}
-
-    def paired(argument: str) -> str:
-        i = pairs[argument]
-        return f"    mb_vd mb_s{i}, mb_c{i}; mb_v_sincos({argument}, &mb_s{i}, &mb_c{i});"
-
-    def rewrite(expression: str) -> str:
-        def pair(match: re.Match) -> str:
-            function, argument = match.groups()
-            if argument not in pairs:
-                return match.group(0)
-            return f"mb_{function[0]}{pairs[argument]}"
-        expression = _PAIR.sub(pair, expression)
-        return re.sub(r"\b([a-z]\w*)\(", lambda m: f"mb_v_{m.group(1)}(", expression)
-
-    statements = [paired(a) for a in pairs if a not in defined]
-    for name, target, expression in parsed:
-        value = f"MB_V({rewrite(expression)})"
-        if name:
-            statements.append(f"    const mb_vd {name} = {value};")
-            if name in pairs:
-                statements.append(paired(name))
         else:
-            statements.append(f"    {target} = {value};")
+            statements.append(f"    {target} = MB_V({_vector(expression)});")
+    if len(statements) - sum(" mb_v_own_sincos(" in s for s in statements) > MAX_STATEMENTS:
+        return ""
     signature = ("static void MB_LANE(mb_eval_v)(mb_vd t, const mb_vd *x, const mb_vd *p, "
                  "const mb_vd *k, const double *r, mb_vd *kin, mb_vd *M, mb_vd *f)")
     unused = "    (void)t; (void)x; (void)p; (void)k; (void)r; (void)kin; (void)M; (void)f;"

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 from .c_expression import FastPrinter, _names
 from .prepared import evaluate_targets
+from .trig_c import SCALAR_C
 
 __all__ = ["CHUNK", "LOCALS_LIMIT", "FastPrinter", "program_sources", "statement_count"]
 
@@ -105,7 +106,7 @@ def program_sources(equations, prep, parts: int = 0, printer_class=None) -> tupl
             "#else",
             "#define MB_NOINLINE",
             "#define MB_HIDDEN",
-            "#endif", ""]
+            "#endif", SCALAR_C]
     if small:
         body = ["static void mb_constants(const double *p, double *k)", "{",
                 "    (void)p; (void)k;", *constant_lines, "}", "",
