@@ -55,14 +55,14 @@ _ZERO = sm.Integer(0)
 
 
 class _Group:
-    __slots__ = ("C", "D", "I", "X", "Z", "acc", "members", "parent", "row", "speeds", "w")
+    __slots__ = ("C", "D", "I", "T", "X", "Z", "acc", "members", "parent", "speeds", "w")
 
     def __init__(self):
-        self.members: list = []     # (kind, node), 3 rows each
+        self.members: list = []     # _Member, 3 rows each
         self.speeds: list[int] = []
         self.parent: _Group | None = None
-        self.row: list = []         # per member: row offset of its parent in parent group, or None
-        self.C: list = []           # 3m x k effective partials (within-group chains summed)
+        self.T: list = []           # 3m x 3m_parent: a = T a_parent + C u'
+        self.C: list = []           # 3m x k: the group's own partials
         self.I: list = []           # 3m x 3m articulated inertia
         self.Z: list = []           # 3m bias force
         self.D: list = []
@@ -71,9 +71,51 @@ class _Group:
         self.acc: list = []
 
 
+class _Member:
+    """A node that moves on its own, with the nodes that move as it does folded in."""
+
+    __slots__ = ("force", "inertia", "kind", "mass", "node", "transfer")
+
+    def __init__(self, kind: str, node, transfer: list):
+        self.kind, self.node, self.transfer = kind, node, transfer
+        self.mass: list = list(node.mass)
+        self.force: list = list(node.force)
+        self.inertia: list = list(node.inertia)
+
+
+def _minus_skew(r) -> list:
+    """``-[r]x``: the rows taking ``alpha`` to ``alpha x r``."""
+    return [[_ZERO, r[2], -r[1]], [-r[2], _ZERO, r[0]], [r[1], -r[0], _ZERO]]
+
+
 def _groups(former: _Former) -> list[_Group]:
     """Nodes joined by the speeds they share, with their tree of parents (see module doc)."""
-    items: dict = {}                # union-find over ("n", kind, index) and ("s", r)
+    prog = former.prog
+    # A node with no partials of its own and no live transfer moves as its parent
+    # does (same partials, same u'-part of the acceleration): it is folded into
+    # the member it resolves to, or never moves (None: its forces do no work).
+    resolved: dict = {}
+    members: dict = {}              # id(node) -> _Member
+    for kind in ("R", "T"):         # T's transfers refer to R nodes
+        for node in former._nodes[kind]:
+            transfer = []
+            for fnode, _, _, r_n in node.transfer:
+                target = resolved[id(fnode)]
+                if target is not None:
+                    transfer.append((target, r_n))
+            if node.cols or transfer:
+                resolved[id(node)] = node
+                members[id(node)] = _Member(kind, node, transfer)
+            else:
+                up = node.parent
+                resolved[id(node)] = None if up is None else resolved[id(up)]
+                target = resolved[id(node)]
+                if target is not None:
+                    m = members[id(target)]
+                    m.mass += node.mass
+                    m.force += node.force
+                    m.inertia += node.inertia
+    items: dict = {}                # union-find over id(member) and ("s", r)
 
     def find(x):
         root = x
@@ -87,27 +129,19 @@ def _groups(former: _Former) -> list[_Group]:
         ra, rb = find(a), find(b)
         if ra != rb:
             items[ra] = rb
-    fixed: set = set()
-    for kind in ("T", "R"):
-        for node in former._nodes[kind]:
-            key = ("n", kind, node.index)
-            if node.cols:
-                for r in node.cols:
-                    union(key, ("s", r))
-            elif node.parent is None or ("n", kind, node.parent.index) in fixed:
-                fixed.add(key)      # never moves: its forces do no work
-            else:
-                union(key, ("n", kind, node.parent.index))
+    for key, m in members.items():
+        if m.node.cols:
+            for r in m.node.cols:
+                union(key, ("s", r))
+        else:
+            # Moved only by frames' rotations: with the latest of them (a link's own).
+            union(key, id(max((f for f, _ in m.transfer), key=lambda f: f.index)))
     groups: dict = {}
     member_of: dict = {}
-    for kind in ("T", "R"):
-        for node in former._nodes[kind]:
-            key = ("n", kind, node.index)
-            if key in fixed:
-                continue
-            group = groups.setdefault(find(key), _Group())
-            member_of[key] = (group, len(group.members))
-            group.members.append((kind, node))
+    for key, m in members.items():
+        group = groups.setdefault(find(key), _Group())
+        member_of[key] = (group, len(group.members))
+        group.members.append(m)
     for r in range(len(former.d.xu)):
         root = find(("s", r))
         if root not in groups:
@@ -121,24 +155,7 @@ def _groups(former: _Former) -> list[_Group]:
                 f"{len(group.speeds)} speeds ({names}{', ...' if len(group.speeds) > 8 else ''})"
                 " share their velocities, more than "
                 f"the {MAX_GROUP_SPEEDS} of a joint")
-        parents = set()
-        group.row = []
-        for kind, node in group.members:
-            up = node.parent
-            # Within the group: follow the chain to the first node outside it.
-            while up is not None and ("n", kind, up.index) in member_of \
-                    and member_of[("n", kind, up.index)][0] is group:
-                up = up.parent
-            if up is None or ("n", kind, up.index) in fixed:
-                group.row.append(None)
-                continue
-            parent, position = member_of[("n", kind, up.index)]
-            parents.add(id(parent))
-            group.parent = parent
-            group.row.append(3 * position)
-        if len(parents) > 1:
-            raise Unsupported("a body's velocity is built from the velocities of two "
-                              "different bodies (a closed loop)")
+        _relations(prog, group, member_of, resolved)
     # The groups' parents must be a tree (no cycles).
     depth: dict = {}
     for group in out:
@@ -157,22 +174,92 @@ def _groups(former: _Former) -> list[_Group]:
     return out
 
 
-def _effective_cols(group: _Group) -> list:
-    """Per member, the 3 x k partials of ``a - a_parent_outside``: its chain's cols summed."""
+def _relations(prog, group: _Group, member_of: dict, resolved: dict) -> None:
+    """The group's ``T`` and ``C``: its members' accelerations from the parent group's.
+
+    A member's acceleration (its ``u'`` part) is its parent's plus its own
+    partials times ``u'``, plus ``alpha_F x r`` for each transfer: followed
+    through the group's own members to members of other groups, which must
+    all be of one group (the parent).
+    """
     index = {r: j for j, r in enumerate(group.speeds)}
-    inside = {id(node) for _, node in group.members}
     k = len(group.speeds)
-    rows = []
-    for _, node in group.members:
+    memo: dict = {}
+
+    def expr(m: _Member):
+        """``({id(source member): 3x3 rows}, 3 x k rows)``."""
+        found = memo.get(id(m))
+        if found is not None:
+            return found
+        blocks: dict = {}
         c = [[_ZERO] * k for _ in range(3)]
-        n = node
-        while n is not None and id(n) in inside:
-            for r, col in n.cols.items():
+
+        def add(source, coef):
+            """``coef`` (3x3 rows, or None: identity) times ``source``'s acceleration."""
+            if member_of[id(source)][0] is group:
+                sb, sc = expr(members_by_id[id(source)])
+            else:
+                sb, sc = {id(source): _EYE}, None
+            for key, rows in sb.items():
+                term = rows if coef is None else _matmul(prog, coef, rows)
+                old = blocks.get(key)
+                blocks[key] = term if old is None else [
+                    [total((old[i][j], term[i][j])) for j in range(3)] for i in range(3)]
+            if sc is not None:
+                term = sc if coef is None else _matmul(prog, coef, sc)
                 for i in range(3):
-                    c[i][index[r]] += col[i]
-            n = n.parent
-        rows.extend(c)
-    return rows
+                    for j in range(k):
+                        c[i][j] = total((c[i][j], term[i][j]))
+        up = m.node.parent
+        target = None if up is None else resolved[id(up)]
+        if target is not None:
+            add(target, None)
+        for r, col in m.node.cols.items():
+            for i in range(3):
+                c[i][index[r]] = total((c[i][index[r]], col[i]))
+        for fnode, r_n in m.transfer:
+            add(fnode, _minus_skew(r_n))
+        memo[id(m)] = found = (blocks, c)
+        return found
+    members_by_id = {id(m.node): m for m in group.members}
+    parents: set = set()
+    T_blocks = []
+    C = []
+    for m in group.members:
+        blocks, c = expr(m)
+        T_blocks.append(blocks)
+        C.extend(c)
+        for key in blocks:
+            parents.add(id(member_of[key][0]))
+    if len(parents) > 1:
+        raise Unsupported("a body's velocity is built from the velocities of two "
+                          "different bodies (a closed loop)")
+    group.C = [[prog.emit(x) for x in row] for row in C]
+    if not parents:
+        group.T = []
+        return
+    parent = member_of[next(key for blocks in T_blocks for key in blocks)][0]
+    group.parent = parent
+    dp = 3 * len(parent.members)
+    T = [[_ZERO] * dp for _ in range(3 * len(group.members))]
+    for i, blocks in enumerate(T_blocks):
+        for key, rows in blocks.items():
+            o = 3 * member_of[key][1]
+            for a in range(3):
+                for b in range(3):
+                    T[3 * i + a][o + b] = prog.emit(rows[a][b])
+    group.T = T
+
+
+_ONE = sm.Integer(1)
+_EYE = [[_ONE, _ZERO, _ZERO], [_ZERO, _ONE, _ZERO], [_ZERO, _ZERO, _ONE]]
+
+
+def _matmul(prog, a, b) -> list:
+    """``a @ b`` (3 x 3 times 3 x m), every entry emitted."""
+    m = len(b[0]) if b else 0
+    return [[prog.emit(total([mul(a[i][e], b[e][j]) for e in range(3)])) for j in range(m)]
+            for i in range(3)]
 
 
 def _solve(prog, d, b):
@@ -210,21 +297,20 @@ def _articulated(former: _Former, groups: list[_Group]) -> list:
         d = 3 * len(g.members)
         g.I = [[_ZERO] * d for _ in range(d)]
         g.Z = [_ZERO] * d
-        for j, (kind, node) in enumerate(g.members):
+        for j, m in enumerate(g.members):
             o = 3 * j
-            if kind == "T":
-                mu = total(node.mass)
+            if m.kind == "T":
+                mu = total(m.mass)
                 for i in range(3):
                     g.I[o + i][o + i] = mu
             else:
-                for inertia in node.inertia:
+                for inertia in m.inertia:
                     for a in range(3):
                         for b in range(3):
                             g.I[o + a][o + b] += inertia[a][b]
-            for v in node.force:
+            for v in m.force:
                 for i in range(3):
                     g.Z[o + i] += v[i]
-        g.C = [[emit(c) for c in row] for row in _effective_cols(g)]
     # Leaves to root: articulated inertias and biases, passed up.
     for g in reversed(groups):
         d, k = len(g.I), len(g.speeds)
@@ -251,28 +337,40 @@ def _articulated(former: _Former, groups: list[_Group]) -> list:
         parent = g.parent
         if parent is None:
             continue
-        rows = [g.row[i // 3] for i in range(d)]
-        live = [i for i in range(d) if rows[i] is not None]
+        T = g.T
+        dp = len(T[0])
+        live = [i for i in range(d) if any(x != 0 for x in T[i])]
+        cols = [b for b in range(dp) if any(T[i][b] != 0 for i in live)]
         ia: dict = {}
         for i in live:
-            za = total([Z[i], *(-mul(U[i][a], g.w[a]) for a in range(k))])
-            parent.Z[rows[i] + i % 3] = total((parent.Z[rows[i] + i % 3], emit(za)))
             for j in live:
                 if j < i:
                     ia[i, j] = ia[j, i]         # symmetric
                 else:
                     ia[i, j] = emit(total([I[i][j], *(-mul(U[i][a], g.X[a][j])
                                                       for a in range(k))]))
-                row = parent.I[rows[i] + i % 3]
-                row[rows[j] + j % 3] = total((row[rows[j] + j % 3], ia[i, j]))
+        za = {i: emit(total([Z[i], *(-mul(U[i][a], g.w[a]) for a in range(k))])) for i in live}
+        # The parent's share: T^T (I - U D^-1 U^T) T and T^T (Z - U D^-1 C^T Z).
+        w = {(i, b): emit(total([mul(ia[i, j], T[j][b]) for j in live]))
+             for i in live for b in cols}
+        for a in cols:
+            parent.Z[a] = total((parent.Z[a], emit(total([mul(T[i][a], za[i]) for i in live]))))
+            for b in cols:
+                if b < a:
+                    continue
+                x = emit(total([mul(T[i][a], w[i, b]) for i in live]))
+                parent.I[a][b] = total((parent.I[a][b], x))
+                if b != a:
+                    parent.I[b][a] = total((parent.I[b][a], x))
     # Root to leaves: the speeds' accelerations, then the groups' accelerations.
     udot = [None] * len(former.d.xu)
     for g in groups:
         d, k = len(g.I), len(g.speeds)
-        base = []
-        for i in range(d):
-            pi = g.row[i // 3]
-            base.append(_ZERO if pi is None or g.parent is None else g.parent.acc[pi + i % 3])
+        if g.parent is None:
+            base = [_ZERO] * d
+        else:
+            pa = g.parent.acc
+            base = [emit(total([mul(t, pa[b]) for b, t in enumerate(row)])) for row in g.T]
         speeds = [emit(total([g.w[a], *(-mul(g.X[a][i], base[i]) for i in range(d))]))
                   for a in range(k)]
         for a, r in enumerate(g.speeds):

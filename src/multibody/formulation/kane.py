@@ -105,7 +105,7 @@ class _Node:
     """One vector of a tree: its increment over the parent and its numbers."""
 
     __slots__ = ("_dtotal", "_total", "_value", "children", "cols", "delta", "force", "index",
-                 "inertia", "mass", "owner", "parent", "prefix")
+                 "inertia", "mass", "owner", "parent", "prefix", "transfer")
 
     def __init__(self, parent, delta: dict, owner, index: int):
         self.parent = parent
@@ -113,6 +113,14 @@ class _Node:
         self.owner = owner          # the point or frame it was first found on
         self.index = index
         self.cols: dict = {}        # speed index -> 3 atoms: d delta / d u_r
+        # A point's increment over a point fixed in a frame F whose angular velocity
+        # SymPy builds from the frames before (joints, relative angles): its
+        # ``omega_F x r`` part, kept as ``(F's node, F, r's F components, r in N)``
+        # (Featherstone's rigid-body transfer: ``a = a_parent + alpha_F x r + ...``)
+        # instead of in ``delta``, which would hold every speed before F. ``cols``
+        # then hold the partials of ``delta`` and, with whole-vector partials
+        # (``prefix``, the dense path), those of the transfer too.
+        self.transfer: list = []
         self.prefix: dict = {}      # speed index -> 3 atoms: partials of the whole vector
         # The 3-vectors made on first use (value, total, its derivative).
         self._value: tuple | None = None
@@ -136,6 +144,8 @@ class _Former:
         self._conv_memo: dict = {}
         self._R: dict = {self.N: _IDENTITY}
         self._frame_parent: dict | None = None
+        self._ang_parent: dict | None = None
+        self._frame_nodes: dict = {}
         self._trees: dict[str, dict] = {"T": {}, "R": {}}        # key -> node
         self._nodes: dict[str, list[_Node]] = {"T": [], "R": []}
         self._kdot: dict = {}
@@ -188,6 +198,51 @@ class _Former:
                                    for j in range(3)) for i in range(3))
             self._R[child] = rows
         return self._R[frame]
+
+    def _relative(self, frame) -> bool:
+        """Whether ``frame``'s angular velocity in N is SymPy's sum over the frames before."""
+        return frame is not self.N and getattr(frame, "_ang_vel_dict", {}).get(self.N) is None
+
+    def frame_node(self, frame) -> _Node:
+        """The node of ``frame``'s angular velocity in N; ``ValueError`` where it has none.
+
+        Set in N: that vector (:func:`_ang_vel`). Otherwise (joints, relative
+        angles) the increment over the frame it was set relative to, found
+        breadth-first from N as SymPy's ``ang_vel_in`` finds its path, but
+        O(1) per frame: SymPy sums (and searches) the whole chain on each call.
+        """
+        found = self._frame_nodes.get(frame)
+        if found is not None:
+            return found
+        if not self._relative(frame):
+            node = self.node("R", _ang_vel(frame, self.N), frame)
+            self._frame_nodes[frame] = node
+            return node
+        if self._ang_parent is None:
+            parent = {self.N: None}
+            queue = [self.N]
+            while queue:
+                here = queue.pop(0)
+                for other in getattr(here, "_ang_vel_dict", {}):
+                    if other not in parent:
+                        parent[other] = here
+                        queue.append(other)
+            self._ang_parent = parent
+        up = self._ang_parent.get(frame)
+        if up is None:
+            frame.ang_vel_in(self.N)        # SymPy's error (no path to N)
+            raise ValueError(f"{frame} has no angular velocity in {self.N}")
+        path = [frame]
+        while path[-1] not in self._frame_nodes and self._relative(path[-1]):
+            path.append(self._ang_parent[path[-1]])
+        base = self.frame_node(path[-1])     # set in N, or found before
+        for child in reversed(path[:-1]):
+            up = self._ang_parent[child]
+            base = _Node(base, _pieces(child._ang_vel_dict[up]), child, len(self._nodes["R"]))
+            self._fill_partials(base)
+            self._nodes["R"].append(base)
+            self._frame_nodes[child] = base
+        return base
 
     # -- symbols --------------------------------------------------------------------
 
@@ -308,16 +363,49 @@ class _Former:
                 delta_size = _size(delta)
                 if delta_size < best_size:
                     best, best_size = (other, other_owner, delta), delta_size
+        transfer: list = []
         if best is None:
             parent, delta = None, pieces
         else:
             parent = self.node(kind, best[0], best[1])
             delta = best[2]
+            if kind == "T":
+                delta, transfer = self._split_transfer(owner, best[1], delta)
         node = _Node(parent, delta, owner, len(self._nodes[kind]))
+        node.transfer = transfer
         self._fill_partials(node)
         tree[key] = node
         self._nodes[kind].append(node)
         return node
+
+    def _split_transfer(self, point, other, delta: dict) -> tuple[dict, list]:
+        """``delta = v_point - v_other`` as its own part and ``omega_F x r`` transfers.
+
+        ``v2pt_theory`` (or a hand-written ``v_other + omega x r``) with ``r``
+        the position of ``point`` from ``other`` written in frames ``F`` whose
+        angular velocity SymPy sums over the frames before: SymPy's own
+        ``omega_F x r`` taken out of ``delta`` leaves the speeds of the link
+        itself (none for a rigid link). Kept only where that leaves less.
+        """
+        r = getattr(point, "_pos_dict", {}).get(other)
+        if r is None:
+            return delta, []
+        relative = [(frame, c) for frame, c in _pieces(r).items() if self._relative(frame)]
+        if not relative:
+            return delta, []
+        moved = me.Vector(0)
+        for frame, c in relative:
+            moved += _ang_vel(frame, self.N).cross(me.Vector([(sm.Matrix(c), frame)]))
+        guess = _pieces(moved)
+        own = {}
+        for frame in set(delta) | set(guess):
+            x, y = delta.get(frame, ZERO3), guess.get(frame, ZERO3)
+            diff = tuple(a - b for a, b in zip(x, y))
+            if any(c != 0 for c in diff):
+                own[frame] = diff
+        if _size(own) >= _size(delta):
+            return delta, []
+        return own, [self._transfer(frame, c) for frame, c in relative]
 
     def _converted(self, node: _Node) -> list:
         return [(frame, tuple(self.conv(c) for c in comps)) for frame, comps in node.delta.items()]
@@ -335,6 +423,11 @@ class _Former:
             for r in used:
                 dc = tuple(_linear_diff(x, speeds[r]) for x in c)
                 cols[r] = add3(cols.get(r, ZERO3), matvec3(rot, dc))
+        if self.prefixes:
+            # The dense path's partials are the whole increment's: omega_F x r's too.
+            for fnode, _, _, r_n in node.transfer:
+                for r, w in fnode.prefix.items():
+                    cols[r] = add3(cols.get(r, ZERO3), cross3(w, r_n))
         node.cols = {r: self.prog.emit3(v) for r, v in sorted(cols.items())}
         if not self.prefixes:
             return
@@ -349,6 +442,8 @@ class _Former:
             out = ZERO3
             for frame, c in self._converted(node):
                 out = add3(out, matvec3(self.R(frame), c))
+            for fnode, _, _, r_n in node.transfer:
+                out = add3(out, cross3(self.total(fnode), r_n))
             node._value = self.prog.emit3(out)
         return node._value
 
@@ -396,21 +491,35 @@ class _Former:
         parent = self.point_node(target)
         here, prev = came_from[target], target
         while here is not None:
-            node = _Node(parent, self._position_rate(here._pos_dict[prev]), here,
-                         len(self._nodes["T"]))
+            delta, transfer = self._position_rate(here._pos_dict[prev])
+            node = _Node(parent, delta, here, len(self._nodes["T"]))
+            node.transfer = transfer
             self._fill_partials(node)
             self._nodes["T"].append(node)
             self._point_nodes[here] = parent = node
             here, prev = came_from[here], here
         return parent
 
-    def _position_rate(self, r) -> dict:
-        """Pieces of ``d r/dt`` in N (SymPy's ``r.dt(N)``) with no search of the frame graph."""
+    def _transfer(self, frame, c) -> tuple:
+        """A :attr:`_Node.transfer` entry: ``omega_frame x r``, ``r`` of components ``c``."""
+        r_n = self.prog.emit3(matvec3(self.R(frame), tuple(self.conv(x) for x in c)))
+        return (self.frame_node(frame), frame, c, r_n)
+
+    def _position_rate(self, r) -> tuple[dict, list]:
+        """``d r/dt`` in N (SymPy's ``r.dt(N)``) with no search of the frame graph.
+
+        Pieces, and for the pieces in frames whose angular velocity is the sum
+        over the frames before (:meth:`_relative`), their ``omega x r`` as
+        transfers (:attr:`_Node.transfer`): the pieces keep their ``dc/dt``.
+        """
         t = me.dynamicsymbols._t
         out: dict = {}
+        transfer = []
         for frame, c in _pieces(r).items():
             rate = [x.diff(t) for x in c]
-            if frame is not self.N:
+            if self._relative(frame):
+                transfer.append(self._transfer(frame, c))
+            elif frame is not self.N:
                 w = [_ZERO] * 3
                 for g, wg in _pieces(_ang_vel(frame, self.N)).items():
                     if g is not frame:
@@ -423,18 +532,18 @@ class _Former:
                 rate = [a + b for a, b in zip(rate, cross3(tuple(w), c))]
             if any(x != 0 for x in rate):
                 out[frame] = tuple(out.get(frame, ZERO3)[i] + rate[i] for i in range(3))
-        return out
+        return out, transfer
 
     def omega(self, frame) -> tuple:
         """Angular velocity of ``frame`` in N, N components."""
         if frame is self.N:
             return ZERO3
         try:
-            w = _ang_vel(frame, self.N)
+            node = self.frame_node(frame)
         except ValueError as error:
             raise ModelError(f"the frame {frame} has no angular velocity in {self.N}: "
                              f"{error}") from None
-        return self.total(self.node("R", w, frame))
+        return self.total(node)
 
     def dtotal(self, node: _Node, what: str) -> tuple:
         """``d/dt`` in N of the whole vector at ``u' = 0``: the transport theorem per frame."""
@@ -453,6 +562,14 @@ class _Former:
                     if frame is not self.N:
                         piece = self.prog.emit3(matvec3(rot, c))
                         out = add3(out, cross3(self.omega(frame), piece))
+                for fnode, frame, c, r_n in n.transfer:
+                    # d/dt (omega x r) = alpha x r + omega x (R dc/dt + omega x r)
+                    omega = self.total(fnode)
+                    rate = tuple(self.rate(self.conv(x), what) for x in c)
+                    r_dot = add3(matvec3(self.R(frame), rate), cross3(omega, r_n))
+                    out = add3(out, cross3(self.dtotal(fnode, f"the angular velocity of {frame}"),
+                                           r_n))
+                    out = add3(out, cross3(omega, self.prog.emit3(r_dot)))
                 own = self.prog.emit3(out)
                 n._dtotal = own if n.parent is None else self.prog.emit3(
                     add3(n.parent._dtotal, own))
@@ -511,13 +628,17 @@ class _Former:
             return
         frame = body.frame
         try:
-            w = _ang_vel(frame, N)
+            # (set in N: checked here, its node made after the inertia, in the order
+            # of the programs before joints' frames were read as increments)
+            relative = self._relative(frame)
+            rnode = self.frame_node(frame) if relative else _ang_vel(frame, N)
         except ValueError:
             raise ModelError(
                 f"body {name}: its frame {frame} has no angular velocity in {N} "
                 f"(orient {frame} relative to {N} or a frame that is)") from None
         inertia, fixed_in = self.inertia_in_n(body)
-        rnode = self.node("R", w, frame)
+        if not relative:
+            rnode = self.frame_node(frame)
         alpha_set = getattr(frame, "_ang_acc_dict", {}).get(N)
         if alpha_set is not None:
             alpha = self.numeric(alpha_set, accelerations=True)
@@ -542,11 +663,10 @@ class _Former:
         what = load_name(index, where)
         if isinstance(where, me.ReferenceFrame):
             try:
-                w = _ang_vel(where, N)
+                node = self.frame_node(where)
             except ValueError:
                 raise ModelError(f"{what}: the frame {where} has no angular velocity in "
                                  f"{N}") from None
-            node = self.node("R", w, where)
         else:
             try:
                 node = self.point_node(where)
