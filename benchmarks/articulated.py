@@ -11,6 +11,9 @@ empty ``MULTIBODY_CACHE_DIR``, and times:
   locates the points (``locatenew``) and leaves their velocities to be found
   from the positions; ``v2pt`` sets each with ``v2pt_theory``, which SymPy
   builds in O(n^2) (each point's velocity sums all the links before it);
+  ``joints`` is the same model as a sympy ``System`` of joints: a
+  ``PrismaticJoint`` cart and ``PinJoint`` links whose angles are relative to
+  the link before (the same hanging state, its absolute angles converted);
 - its CPU: the describe stage's CPU time (SymPy alone, the load aside);
 - form: ``System(..., formulation=...)`` (multibody forms the equations);
 - build + integrate: the first ``integrate()`` over ``T`` (101 outputs per
@@ -31,6 +34,7 @@ Usage::
     python benchmarks/articulated.py --cases 100:10 --formulations articulated
     python benchmarks/articulated.py --cases 1000:1 --formulations articulated \
         --descriptions located v2pt                       # SymPy's share, both ways
+    python benchmarks/articulated.py --cases 32:10 100:10 --descriptions joints
     python benchmarks/articulated.py --out benchmarks/ARTICULATED.md
 """
 
@@ -47,19 +51,52 @@ from pathlib import Path
 
 CHILD = r"""
 import json, os, sys, time
+from types import SimpleNamespace
 import numpy as np
+import sympy as sm
+import sympy.physics.mechanics as me
 n, horizon, formulation, how = int(sys.argv[1]), float(sys.argv[2]), sys.argv[3], sys.argv[4]
 from multibody import System
 from multibody.models.n_link_pendulum_on_cart import derive
+
+
+def joints(n):
+    # The same cart and links as a sympy System of joints: a PrismaticJoint
+    # cart, PinJoint links (angles relative to the link before), each link's
+    # mass at its far end (a rigid body with no inertia of its own).
+    q, u = me.dynamicsymbols(f"q0:{n + 1}"), me.dynamicsymbols(f"u0:{n + 1}")
+    m, l, g = sm.symbols(f"m0:{n + 1}"), sm.symbols(f"l1:{n + 1}"), sm.Symbol("g")
+    ground = me.RigidBody("ground")
+    system = me.System.from_newtonian(ground)
+
+    def body(name, mass):
+        frame, centre = me.ReferenceFrame(f"{name}_frame"), me.Point(f"{name}_centre")
+        return me.RigidBody(name, centre, frame, mass, (me.inertia(frame, 0, 0, 0), centre))
+    parent = body("cart", m[0])
+    system.add_joints(me.PrismaticJoint("slider", ground, parent, q[0], u[0],
+                                        joint_axis=ground.frame.x))
+    for i in range(1, n + 1):
+        link = body(f"link{i}", m[i])
+        system.add_joints(me.PinJoint(f"J{i}", parent, link, q[i], u[i],
+                                      child_point=l[i - 1] * link.frame.y,
+                                      joint_axis=parent.frame.z))
+        parent = link
+    system.apply_uniform_gravity(-g * ground.frame.y)
+    return SimpleNamespace(q=q, m=m, l=(None, *l), g=g, system=system)
+
+
 c0 = os.times()
 t0 = time.perf_counter()
-model = derive(n, cart_force=False, v2pt=how == "v2pt")
+model = joints(n) if how == "joints" else derive(n, cart_force=False, v2pt=how == "v2pt")
 t1 = time.perf_counter()
 c1 = os.times()
 constants = {mi: 1.0 / n for mi in model.m}
 constants.update({li: 1.0 / n for li in model.l[1:]})
 constants[model.g] = 9.81
-ic = {qi: 0.05 * (-1) ** i for i, qi in enumerate(model.q[1:])}
+angles = [0.05 * (-1) ** i for i in range(n)]      # absolute: from straight down
+if how == "joints":     # each PinJoint's angle is from the link before
+    angles = [a - b for a, b in zip(angles, [0.0] + angles[:-1])]
+ic = dict(zip(model.q[1:], angles))
 sys_ = System(model.system, constants=constants, initial_conditions=ic,
               times=np.linspace(0.0, horizon, int(round(100 * horizon)) + 1),
               formulation=formulation)
@@ -122,9 +159,10 @@ def main(argv=None) -> int:
                         help="n:T, links and integration horizon")
     parser.add_argument("--formulations", nargs="*", default=["dense", "articulated"])
     parser.add_argument("--descriptions", nargs="*", default=["located"],
-                        choices=["located", "v2pt"],
-                        help="points only located (velocities from the positions) or "
-                             "v2pt_theory")
+                        choices=["located", "v2pt", "joints"],
+                        help="points only located (velocities from the positions), "
+                             "v2pt_theory, or a sympy System of joints (PrismaticJoint "
+                             "cart, PinJoint links: relative angles)")
     parser.add_argument("--dense-max", type=int, default=32,
                         help="skip the dense path above this n (minutes)")
     parser.add_argument("--out", type=Path)
