@@ -192,31 +192,243 @@ def test_a_bad_formulation_is_named():
         System(derive_n_link(2).system, formulation="aba")
 
 
-def _relative_pin_chain(n):
-    """Links on PinJoints: relative angles, so every link's velocity holds all speeds before."""
+def _rigid(name, frame=None):
+    """A rigid link with its own mass and a full inertia (products of inertia too)."""
+    frame = frame or me.ReferenceFrame(f"{name}_frame")
+    centre = me.Point(f"{name}_centre")
+    inertia = me.inertia(frame, *sm.symbols(f"{name}_Ixx {name}_Iyy {name}_Izz "
+                                            f"{name}_Ixy {name}_Iyz {name}_Izx"))
+    return me.RigidBody(name, centre, frame, sm.Symbol(f"{name}_m"), (inertia, centre))
+
+
+def _pin_chain(n, cart=False, axes="z"):
+    """Links on PinJoints (angles relative to the link before), a sympy System.
+
+    With ``cart``, the chain hangs from a PrismaticJoint cart. Each link's
+    joint is at its parent's tip, its mass centre off its axis; ``axes``
+    cycles the joint axes (``"xz"``: a 3D chain of alternating axes). A
+    torque input acts at the last joint, a force input on the last link.
+    """
     ground = me.RigidBody("ground")
     system = me.System.from_newtonian(ground)
-    parent = ground
+    g = sm.Symbol("g")
+    parent, tip = ground, None
+    if cart:
+        parent = _rigid("cart")
+        q, u = me.dynamicsymbols("x v")
+        system.add_joints(me.PrismaticJoint("slider", ground, parent, q, u,
+                                            joint_axis=ground.frame.x))
     for i in range(n):
-        link = me.RigidBody(f"link{i}")
+        link = _rigid(f"link{i}")
         q, u = me.dynamicsymbols(f"q{i} u{i}")
-        system.add_joints(me.PinJoint(f"J{i}", parent, link, q, u,
-                                      child_point=sm.Symbol(f"l{i}") * link.frame.y,
-                                      joint_axis=parent.frame.z))
+        l, d = sm.symbols(f"l{i} d{i}")
+        axis = getattr(parent.frame, axes[i % len(axes)])
+        system.add_joints(me.PinJoint(f"J{i}", parent, link, q, u, parent_point=tip,
+                                      child_point=l / 2 * link.frame.y + d * link.frame.x,
+                                      joint_axis=axis))
+        tip = -sm.Symbol(f"l{i}") / 2 * link.frame.y - d * link.frame.x
+        parent = link
+    system.apply_uniform_gravity(-g * ground.frame.y)
+    T, F = me.dynamicsymbols("T F")
+    system.add_loads(me.Torque(parent, T * parent.frame.z), me.Force(parent, F * ground.frame.x))
+    return system
+
+
+def _spherical_chain(n):
+    """A 3D chain of rigid links on SphericalJoints (three speeds each, relative)."""
+    ground = me.RigidBody("ground")
+    system = me.System.from_newtonian(ground)
+    parent, tip = ground, None
+    for i in range(n):
+        link = _rigid(f"link{i}")
+        q, u = me.dynamicsymbols(f"q{i}_1:4"), me.dynamicsymbols(f"u{i}_1:4")
+        l = sm.Symbol(f"l{i}")
+        system.add_joints(me.SphericalJoint(f"J{i}", parent, link, q, u, parent_point=tip,
+                                            child_point=l / 2 * link.frame.y))
+        tip = -l / 2 * link.frame.y
         parent = link
     system.apply_uniform_gravity(-sm.Symbol("g") * ground.frame.y)
     return system
 
 
-def test_relative_joints_beyond_a_joints_speeds_are_formed_dense_with_a_note():
-    system = _relative_pin_chain(8)
+def _joint_tree():
+    """A branching tree of joints: a cart, a link on it, two on that link's tip, one on one."""
+    ground = me.RigidBody("ground")
+    system = me.System.from_newtonian(ground)
+    cart, a, b, c, e = (_rigid(name) for name in ["cart", "a", "b", "c", "e"])
+    dyn = me.dynamicsymbols
+    la, lb = sm.symbols("la lb")
+    system.add_joints(
+        me.PrismaticJoint("slider", ground, cart, dyn("x"), dyn("v"), joint_axis=ground.frame.x),
+        me.PinJoint("Ja", cart, a, dyn("qa"), dyn("ua"), child_point=la * a.frame.y,
+                    joint_axis=cart.frame.z),
+        me.PinJoint("Jb", a, b, dyn("qb"), dyn("ub"), parent_point=-la * a.frame.y,
+                    child_point=lb * b.frame.y, joint_axis=a.frame.x),
+        me.SphericalJoint("Jc", a, c, dyn("qc1:4"), dyn("uc1:4"),
+                          parent_point=-la * a.frame.y, child_point=lb * c.frame.x),
+        me.PrismaticJoint("Je", b, e, dyn("s"), dyn("w"), parent_point=-lb * b.frame.y,
+                          joint_axis=b.frame.y))
+    system.apply_uniform_gravity(-sm.Symbol("g") * ground.frame.y)
+    k = sm.Symbol("k")
+    system.add_loads(me.Force(e, -k * dyn("s") * b.frame.y))
+    return system
+
+
+def _classic_relative(n, position_in_n=False):
+    """Kane's textbook chain: B_i = B_(i-1).orientnew(q_i), set_ang_vel(B_(i-1)), v2pt_theory.
+
+    With ``position_in_n`` each link's position is written in N's components
+    (its absolute angle spelled out), so no link's velocity is a transfer.
+    """
+    q, u = me.dynamicsymbols(f"q1:{n + 1}"), me.dynamicsymbols(f"u1:{n + 1}")
+    N = me.ReferenceFrame("N")
+    O = me.Point("O")
+    O.set_vel(N, 0)
+    frames, points, bodies, loads = [N], [O], [], []
+    for i in range(n):
+        m, l = sm.symbols(f"m{i} l{i}")
+        B = frames[-1].orientnew(f"B{i}", "Axis", (q[i], frames[-1].z))
+        B.set_ang_vel(frames[-1], u[i] * frames[-1].z)
+        angle = sum(q[:i + 1])
+        r = l * (sm.cos(angle) * N.x + sm.sin(angle) * N.y) if position_in_n else l * B.x
+        P = points[-1].locatenew(f"P{i}", r)
+        P.v2pt_theory(points[-1], N, B)
+        frames.append(B)
+        points.append(P)
+        bodies.append(me.Particle(f"pa{i}", P, m))
+        loads.append((P, -m * sm.Symbol("g") * N.y))
+    kdes = [qi.diff() - ui for qi, ui in zip(q, u)]
+    return me.KanesMethod(N, q, u, kd_eqs=kdes), bodies, loads
+
+
+def _formed_by_sympy(system):
+    system.form_eoms()
+    return equations_of_motion(system)
+
+
+@pytest.mark.parametrize("n", [1, 3, 32])
+def test_a_pin_joint_chain_on_a_cart_equals_the_dense_path(n):
+    new = equations_of_motion(_pin_chain(n, cart=True), formulation="articulated")
+    assert_same_accelerations(new, equations_of_motion(_pin_chain(n, cart=True),
+                                                       formulation="dense"))
+
+
+@pytest.mark.parametrize("n", [2, 16])
+def test_a_planar_pin_joint_chain_equals_the_dense_path(n):
+    new = equations_of_motion(_pin_chain(n), formulation="articulated")
+    assert_same_accelerations(new, equations_of_motion(_pin_chain(n), formulation="dense"))
+
+
+def test_pin_joint_chains_equal_sympys_form_eoms():
+    # A truth the recursion did not make: SymPy's own System.form_eoms() and M^-1 f.
+    for make in (lambda: _pin_chain(3, cart=True), lambda: _pin_chain(3, axes="xz")):
+        new = equations_of_motion(make(), formulation="articulated")
+        assert_same_accelerations(new, _formed_by_sympy(make()))
+
+
+@pytest.mark.parametrize("n", [2, 12])
+def test_a_3d_pin_joint_chain_of_alternating_axes_equals_the_dense_path(n):
+    new = equations_of_motion(_pin_chain(n, axes="xz"), formulation="articulated")
+    assert_same_accelerations(new, equations_of_motion(_pin_chain(n, axes="xz"),
+                                                       formulation="dense"))
+
+
+@pytest.mark.parametrize("n", [2, 8])
+def test_a_spherical_joint_chain_equals_the_dense_path(n):
+    new = equations_of_motion(_spherical_chain(n), formulation="articulated")
+    assert_same_accelerations(new, equations_of_motion(_spherical_chain(n),
+                                                       formulation="dense"))
+
+
+def test_a_spherical_joint_chain_equals_sympys_form_eoms():
+    new = equations_of_motion(_spherical_chain(2), formulation="articulated")
+    assert_same_accelerations(new, _formed_by_sympy(_spherical_chain(2)))
+
+
+def test_a_branching_tree_of_joints_equals_the_dense_path_and_sympy():
+    new = equations_of_motion(_joint_tree(), formulation="articulated")
+    assert_same_accelerations(new, equations_of_motion(_joint_tree(), formulation="dense"))
+    assert_same_accelerations(new, _formed_by_sympy(_joint_tree()))
+
+
+@pytest.mark.parametrize("n", [1, 4, 20])
+def test_the_classic_relative_angle_kane_chain_equals_the_dense_path(n):
+    kane, bodies, loads = _classic_relative(n)
+    new = equations_of_motion(kane, bodies, loads, formulation="articulated")
+    kane, bodies, loads = _classic_relative(n)
+    assert_same_accelerations(new, equations_of_motion(kane, bodies, loads, formulation="dense"))
+    if n <= 4:
+        kane, bodies, loads = _classic_relative(n)
+        kane.kanes_equations(bodies, loads)
+        assert_same_accelerations(new, equations_of_motion(kane))
+
+
+def test_relative_joints_are_formed_in_o_n():
+    # auto takes the recursion; the program grows like n (the dense M like n^2).
+    sizes = {}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for n in (16, 32):
+            eom = equations_of_motion(_pin_chain(n, cart=True))
+            assert eom.mass_matrix == sm.eye(n + 1)
+            sizes[n] = len(eom.program)
+        for n in (ARTICULATED_FROM, 2 * ARTICULATED_FROM):
+            kane, bodies, loads = _classic_relative(n)
+            eom = equations_of_motion(kane, bodies, loads)
+            assert eom.mass_matrix == sm.eye(n)
+            sizes[n, "classic"] = len(eom.program)
+    assert 1.8 < sizes[32] / sizes[16] < 2.2
+    assert 1.8 < (sizes[2 * ARTICULATED_FROM, "classic"]
+                  / sizes[ARTICULATED_FROM, "classic"]) < 2.2
+
+
+def test_velocities_holding_every_speed_before_are_formed_dense_with_a_note():
+    # Positions written in N's components: no link's velocity is omega x r of a
+    # frame, so each holds every speed before it and the groups merge.
+    kane, bodies, loads = _classic_relative(8, position_in_n=True)
     with pytest.warns(FormulationWarning, match="share their velocities"):
-        eom = equations_of_motion(system, formulation="articulated")
+        eom = equations_of_motion(kane, bodies, loads, formulation="articulated")
     assert eom.mass_matrix != sm.eye(8)
+    kane, bodies, loads = _classic_relative(4, position_in_n=True)
+    kane.kanes_equations(bodies, loads)
+    kane4, bodies4, loads4 = _classic_relative(4, position_in_n=True)
+    dense = equations_of_motion(kane4, bodies4, loads4, formulation="dense")
+    a, b = accelerations(dense), accelerations(equations_of_motion(kane))
+    x = np.linspace(-0.7, 0.9, 8)
+    p = np.linspace(0.6, 1.7, len(dense.constants))
+    np.testing.assert_allclose(a(0.0, x, p, []), b(0.0, x, p, []), rtol=1e-10)
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         # auto: silently dense
-        assert equations_of_motion(_relative_pin_chain(ARTICULATED_FROM)).program
+        kane, bodies, loads = _classic_relative(ARTICULATED_FROM, position_in_n=True)
+        assert equations_of_motion(kane, bodies, loads).mass_matrix != sm.eye(ARTICULATED_FROM)
+
+
+def test_a_pin_joint_trajectory_equals_the_dense_path():
+    def make(formulation):
+        return System(_pin_chain(12, cart=True), formulation=formulation,
+                      times=np.linspace(0, 0.5, 11))
+    new, old = make("articulated"), make("dense")
+    assert new.equations.mass_matrix == sm.eye(13)
+    assert old.equations.mass_matrix != sm.eye(13)
+
+    def value(name):
+        if name == "g":
+            return 9.81
+        if name[0] in "ld" and name[1:].isdigit():
+            return 0.05
+        if "_I" in name:
+            return 0.02 if name[-2] == name[-1] else 0.001
+        return 0.1
+    for sys in (new, old):
+        sys.constants = {c: value(str(c)) for c in sys.equations.constants}
+        sys.specifieds = dict.fromkeys(sys.equations.specifieds, 0.01)
+        sys.initial_conditions = {qi: 0.1 * (-1) ** i
+                                  for i, qi in enumerate(sys.equations.coordinates)}
+    x_new = new.integrate(rtol=1e-11, atol=1e-11)
+    x_old = old.integrate(rtol=1e-11, atol=1e-11)
+    assert np.max(np.abs(x_new - x_old)) <= 1e-8
+    assert np.max(np.abs(x_old[-1] - x_old[0])) > 1e-3       # it moved
 
 
 def test_a_constrained_model_is_formed_dense_with_a_note():
