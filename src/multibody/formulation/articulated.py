@@ -5,33 +5,43 @@ over the velocity SymPy built it from, so the mass centres' velocities form
 one tree and the frames' angular velocities another, each node with the
 partial velocities of its increment (``cols``) and, after the bodies and
 loads are read, its masses, inertias and the forces known at ``u' = 0``
-(loads, ``-m a`` and ``-(I alpha + omega x I omega)`` at ``u' = 0``). With
-``a_X`` the part of a node's acceleration that the ``u'`` make,
+(loads, ``-m a`` and ``-(I alpha + omega x I omega)`` at ``u' = 0``). A
+point's increment over a point fixed in a frame ``F`` whose angular velocity
+is built from the frames before (joints, relative angles) keeps its
+``omega_F x r`` apart, as a *transfer*: its partials would hold every speed
+before ``F``. With ``a_X`` the part of a node's acceleration that the ``u'``
+make,
 
-    a_X = a_parent(X) + C_X u'_X,
+    a_X = a_parent(X) + sum_F alpha_F x r_F + C_X u'_X,
 
-and Kane's equation of a speed ``r`` is ``sum_X C_X[r] . G_X = 0`` over the
-nodes ``X`` whose increment holds ``r``, with ``G_X`` the net force
-(known minus inertial) of the subtree below ``X``: Newton–Euler's
-recursion, read off the velocities. Nodes that share speeds (a body's
-mass centre and its frame, the points of one link) are taken together as
-one *group*; where the groups form a tree with few speeds each, the
+a linear map of other nodes' accelerations (Featherstone's spatial
+transfer, ``-[r]x`` on ``alpha_F``) plus its own partials. Kane's equation
+of a speed ``r`` is ``sum_X V_X[r] . G_X = 0``, with ``G_X`` the net force
+(known minus inertial) at ``X``. Nodes that share speeds (a body's mass
+centre and its frame, the points of one link) are taken together as one
+*group*, whose accelerations are ``a = T a_parent + C u'`` in those of its
+parent group (``T``: identities and transfers, followed through the group's
+own nodes); a node that moves as its parent does (no partials of its own,
+no transfer: a joint's attachment point, an intermediate frame) is folded
+into it. Where the groups form a tree with few speeds each, the
 articulated-body algorithm (Featherstone's, with the group's 3-vectors in
 place of spatial vectors) solves for ``u'`` in O(n):
 
 - leaves to root: the group's articulated inertia ``I`` (masses and
   inertias, plus what the children pass up) and bias ``Z``; ``U = I C``,
-  ``D = C^T U``; the parent receives ``I - U D^-1 U^T`` and ``Z - U D^-1 C^T Z``;
-- root to leaves: ``u' = D^-1 (C^T Z - U^T a_parent)``, then the group's ``a``.
+  ``D = C^T U``; the parent receives ``T^T (I - U D^-1 U^T) T`` and
+  ``T^T (Z - U D^-1 C^T Z)``;
+- root to leaves: ``u' = D^-1 (C^T Z - U^T T a_parent)``, then the group's
+  ``a = T a_parent + C u'``.
 
 It is the same Kane's equations as the dense path (the same sums, solved by
 elimination in tree order instead of with ``M``), so the results agree to
 rounding. :func:`form_articulated` returns them as a program with
 ``M = 1`` and ``f = u'``; it raises :class:`Unsupported` where the recursion
 does not apply (constraints, groups that are not a tree or hold more than
-:data:`MAX_GROUP_SPEEDS` speeds: a chain with relative joint angles, whose
-velocities SymPy writes with every angle before), and the caller forms the
-dense ``M`` and ``f`` instead.
+:data:`MAX_GROUP_SPEEDS` speeds: velocities written so that each holds every
+speed before it, e.g. a position in N's components), and the caller forms
+the dense ``M`` and ``f`` instead.
 """
 
 from __future__ import annotations

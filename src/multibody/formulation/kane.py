@@ -20,6 +20,12 @@ same sums are evaluated in a *program* of small expressions:
   *increment* ``v_X - v_Y``, so the velocities form a tree whose partial
   velocities ``P_X = P_Y + D_X`` and accelerations ``a_X = a_Y + d/dt D_X``
   cost O(1) per node;
+- a frame's angular velocity set relative to another frame (joints, relative
+  angles) is the increment over that frame's, and a point's ``omega_F x r``
+  over a point fixed in such a frame ``F`` is kept as a *transfer* (the
+  frame's node and ``r``) rather than in the increment, which would hold
+  every speed before ``F`` (:mod:`~multibody.formulation.articulated` takes
+  it as Featherstone's transfer ``-[r]x``; the dense path adds its partials);
 - over a tree, ``sum_b m_b P_b^T P_b = sum_a mu_a (Q_a^T D_a + D_a^T Q_a +
   D_a^T D_a)`` with ``Q_a`` the parent's partials and ``mu_a`` the mass of
   the bodies below ``a`` (rotations: the composite inertia ``J_a``), and the
