@@ -345,6 +345,33 @@ def test_a_spherical_joint_chain_equals_sympys_form_eoms():
     assert_same_accelerations(new, _formed_by_sympy(_spherical_chain(2)))
 
 
+def _interframe_chain(n):
+    """PinJoints between intermediate frames (aligned to vectors) and about frames' z."""
+    ground = me.RigidBody("ground")
+    system = me.System.from_newtonian(ground)
+    parent = ground
+    for i in range(n):
+        link = _rigid(f"link{i}")
+        q, u = me.dynamicsymbols(f"q{i} u{i}")
+        l = sm.Symbol(f"l{i}")
+        if i % 2:
+            kw = dict(parent_interframe=parent.frame.x + parent.frame.y,
+                      child_interframe=link.frame.z, parent_point=-l * parent.frame.y)
+        else:       # the first in the ground's own z, the others in their parent's
+            kw = dict(joint_axis=ground.frame.z if i == 0 else parent.frame.z)
+        system.add_joints(me.PinJoint(f"J{i}", parent, link, q, u,
+                                      child_point=l * link.frame.y, **kw))
+        parent = link
+    system.apply_uniform_gravity(-sm.Symbol("g") * ground.frame.y)
+    return system
+
+
+def test_pin_joints_between_intermediate_frames_equal_the_dense_path():
+    new = equations_of_motion(_interframe_chain(6), formulation="articulated")
+    assert_same_accelerations(new, equations_of_motion(_interframe_chain(6),
+                                                       formulation="dense"))
+
+
 def test_a_branching_tree_of_joints_equals_the_dense_path_and_sympy():
     new = equations_of_motion(_joint_tree(), formulation="articulated")
     assert_same_accelerations(new, equations_of_motion(_joint_tree(), formulation="dense"))
