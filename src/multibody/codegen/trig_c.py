@@ -3,13 +3,13 @@
 :func:`own_trig` rewrites the generated ``mb_eval`` (its plain form: one
 function of ``const double`` statements) to call ``mb_sin``, ``mb_cos`` and,
 for a sine and a cosine of one argument, one ``mb_sincos``, instead of the C
-library's ``sin`` and ``cos``; :data:`SCALAR_C` defines them in every model
+library's ``sin`` and ``cos``; ``SCALAR_C`` defines them in every model
 source. The reason is the sweeps: they evaluate four runs per instruction
 (:mod:`multibody.codegen.lanes`), and the lanes must compute each run's
 numbers bit for bit as the scalar code does. The C library has no vector
 sine equal to its scalar one, so the lanes called ``sin`` and ``cos`` lane by
-lane: half of a lane evaluation's time on the seed. :data:`LANES_C` is the
-same computation as :data:`SCALAR_C` on vectors, the same IEEE operations in
+lane: half of a lane evaluation's time on the seed. ``LANES_C`` is the
+same computation as ``SCALAR_C`` on vectors, the same IEEE operations in
 the same order, so the lanes give the scalar numbers at a tenth of the cost.
 The scalar code is as fast as with glibc's ``sincos`` (the seed's right-hand
 side 68-72 ns against 80 ns). Big models, whose ``mb_eval`` is split into
@@ -84,7 +84,7 @@ def eval_lines(model: str) -> tuple[int, int, list[str]] | None:
 
 
 def own_trig(model: str) -> str:
-    """``model`` with its plain ``mb_eval`` calling :data:`SCALAR_C`'s sine and cosine.
+    """``model`` with its plain ``mb_eval`` calling ``SCALAR_C``'s sine and cosine.
 
     A ``sin`` and a ``cos`` of one argument (a number of ``t``, ``x``,
     ``p``, ``k`` or a temporary) become one ``mb_sincos``, placed where the
