@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 import sympy as sm
 import sympy.physics.mechanics as me
+from sympy.printing.numpy import NumPyPrinter
 
 from multibody import System
 from multibody.formulation import ARTICULATED_FROM, FormulationWarning, equations_of_motion
@@ -17,7 +18,12 @@ def accelerations(eom):
     """``g(t, x, p, r) -> u'``: M solved numerically (M = 1 on the articulated path)."""
     plain = eom.plain_symbols
     program = eom.plain_program()
+    # (terms printed in SymPy's order, not sorted for display: most of the time)
+    printer = NumPyPrinter({"fully_qualified_modules": False, "inline": True,
+                            "allow_unknown_functions": True, "user_functions": {},
+                            "order": "none"})
     f = sm.lambdify((plain["t"], plain["x"], plain["p"], plain["r"]), eom.plain(),
+                    modules="numpy", printer=printer,
                     cse=(lambda exprs: (program, exprs)) if program else False)
     n_q, n_m = len(eom.coordinates), eom.mass_matrix.shape[0]
 
@@ -399,14 +405,15 @@ def test_relative_joints_are_formed_in_o_n():
             eom = equations_of_motion(_pin_chain(n, cart=True))
             assert eom.mass_matrix == sm.eye(n + 1)
             sizes[n] = len(eom.program)
-        for n in (ARTICULATED_FROM, 2 * ARTICULATED_FROM):
+        # (SymPy's v2pt_theory description is O(n^2): 3/2 of the links, not twice)
+        small, big = ARTICULATED_FROM, 3 * ARTICULATED_FROM // 2
+        for n in (small, big):
             kane, bodies, loads = _classic_relative(n)
             eom = equations_of_motion(kane, bodies, loads)
             assert eom.mass_matrix == sm.eye(n)
             sizes[n, "classic"] = len(eom.program)
     assert 1.8 < sizes[32] / sizes[16] < 2.2
-    assert 1.8 < (sizes[2 * ARTICULATED_FROM, "classic"]
-                  / sizes[ARTICULATED_FROM, "classic"]) < 2.2
+    assert 1.35 < sizes[big, "classic"] / sizes[small, "classic"] < 1.65
 
 
 def test_velocities_holding_every_speed_before_are_formed_dense_with_a_note():
