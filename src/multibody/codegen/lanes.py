@@ -164,6 +164,7 @@ def lanes_source(model: str) -> str:
         return ""
     defined: set[str] = set()
     statements = []
+    pairs = 0                           # own_trig's sincos lines: not in the budget
     for line in found[2]:
         if UNUSED.fullmatch(line):
             continue
@@ -175,6 +176,7 @@ def lanes_source(model: str) -> str:
             statements.append(f"    mb_vd {s}, {c}; mb_v_own_sincos({_vector(argument)}, "
                               f"&{s}, &{c});")
             defined.update((s, c))
+            pairs += 1
             continue
         match = STATEMENT.fullmatch(line)
         if match is None or not _checked(match.group(3), defined):
@@ -185,7 +187,7 @@ def lanes_source(model: str) -> str:
             defined.add(name)
         else:
             statements.append(f"    {target} = MB_V({_vector(expression)});")
-    if len(statements) - sum(" mb_v_own_sincos(" in s for s in statements) > MAX_STATEMENTS:
+    if len(statements) - pairs > MAX_STATEMENTS:
         return ""
     signature = ("static void MB_LANE(mb_eval_v)(mb_vd t, const mb_vd *x, const mb_vd *p, "
                  "const mb_vd *k, const double *r, mb_vd *kin, mb_vd *M, mb_vd *f)")
