@@ -87,3 +87,43 @@ def rod_pendulum():
             system.form_eoms()
         return System(system, constants={m: 1.0, g: 9.81, l: 2.0}, **options), (x, y, ux, uy)
     return build
+
+
+@pytest.fixture(scope="module")
+def dask_client():
+    """A Dask ``LocalCluster`` of two worker processes on 127.0.0.1, stopped after the module."""
+    distributed = pytest.importorskip("dask.distributed")
+    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                       host="127.0.0.1", dashboard_address=None,
+                                       scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
+    client = distributed.Client(cluster)
+    yield client
+    client.close()
+    cluster.close()
+
+
+@pytest.fixture
+def interrupt_sweep(monkeypatch):
+    """``interrupt_sweep(*modules)``: Ctrl-C (a real SIGINT to the main thread) at the
+    first progress update of a sweep, through the ``progress_bar`` of ``modules``."""
+    import contextlib
+    import threading
+
+    main = threading.get_ident()
+
+    class Bar:
+        sent = False
+
+        def update(self, n=1):
+            if not Bar.sent:
+                Bar.sent = True
+                signal.pthread_kill(main, signal.SIGINT)
+
+    @contextlib.contextmanager
+    def bar(*args, **kwargs):
+        yield Bar()
+
+    def interrupt(*modules):
+        for module in modules:
+            monkeypatch.setattr(module, "progress_bar", bar)
+    return interrupt

@@ -11,6 +11,7 @@ import pytest
 import sympy.physics.mechanics as me
 
 from multibody import System
+from multibody.ensemble import local as local_runs
 from multibody.errors import InputError, UnknownSymbolError
 from multibody.models import mass_spring_damper, multidof_holonomic
 
@@ -114,31 +115,9 @@ def test_callback_inputs_run_in_python_with_the_same_results(seed, seed_model):
         np.testing.assert_allclose(ds["q1"][run], single[:, 0], rtol=0, atol=1e-12)
 
 
-def _interrupt_at_the_first_block(monkeypatch):
-    """Ctrl-C (a real SIGINT to the main thread) once the first block of runs is in."""
-    import contextlib
-
-    from multibody.ensemble import local
-
-    main = threading.get_ident()
-
-    class Bar:
-        sent = False
-
-        def update(self, n=1):
-            if not Bar.sent:
-                Bar.sent = True
-                signal.pthread_kill(main, signal.SIGINT)
-
-    @contextlib.contextmanager
-    def bar(*args, **kwargs):
-        yield Bar()
-    monkeypatch.setattr(local, "progress_bar", bar)
-
-
-def test_ctrl_c_keeps_the_finished_runs(seed, monkeypatch):
+def test_ctrl_c_keeps_the_finished_runs(seed, interrupt_sweep):
     seed.times = np.linspace(0.0, 20.0, 11)
-    _interrupt_at_the_first_block(monkeypatch)
+    interrupt_sweep(local_runs)
     with pytest.warns(RuntimeWarning, match="the sweep was stopped"):
         ds = seed.sweep({"k": np.linspace(40.0, 80.0, 4000)}, n_jobs=2, output="final")
     status = ds["status"].values
@@ -151,10 +130,10 @@ def test_ctrl_c_keeps_the_finished_runs(seed, monkeypatch):
     np.testing.assert_array_equal(ds["q1"].values[finished], single[-1, 0])
 
 
-def test_ctrl_c_in_a_python_sweep(seed, monkeypatch):
+def test_ctrl_c_in_a_python_sweep(seed, interrupt_sweep):
     seed.trace_inputs = False                     # callbacks: runs one after another
     seed.times = np.linspace(0.0, 2.0, 5)
-    _interrupt_at_the_first_block(monkeypatch)
+    interrupt_sweep(local_runs)
     with pytest.warns(RuntimeWarning, match="the sweep was stopped"):
         ds = seed.sweep({"k": np.linspace(40.0, 80.0, 200)})
     assert 0 < np.sum(ds["status"].values == "ok") < 200
@@ -180,18 +159,6 @@ def test_an_unspecified_input_warns_in_a_sweep(seed):
     seed.specifieds = {}
     with pytest.warns(UserWarning, match="specified input"):
         seed.sweep({"k": [40.0]}, progress=False)
-
-
-@pytest.fixture(scope="module")
-def dask_client():
-    distributed = pytest.importorskip("dask.distributed")
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address=None,
-                                       scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
-    client = distributed.Client(cluster)
-    yield client
-    client.close()
-    cluster.close()
 
 
 def test_a_dask_cluster_gives_the_same_dataset(seed, dask_client):

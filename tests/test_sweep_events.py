@@ -1,8 +1,6 @@
 """Sweeps with events and impacts: every run's events against closed forms, integrate(), Dask."""
 
 import contextlib
-import signal
-import threading
 
 import numpy as np
 import pytest
@@ -210,24 +208,10 @@ def test_events_table_says_when_a_dataset_has_no_events():
         events_table(ds)
 
 
-def test_ctrl_c_keeps_the_finished_runs_of_an_impact_sweep(monkeypatch):
+def test_ctrl_c_keeps_the_finished_runs_of_an_impact_sweep(interrupt_sweep):
     from multibody.ensemble import hybrid_runs, local
 
-    main = threading.get_ident()
-
-    class Bar:
-        sent = False
-
-        def update(self, n=1):
-            if not Bar.sent:
-                Bar.sent = True
-                signal.pthread_kill(main, signal.SIGINT)
-
-    @contextlib.contextmanager
-    def bar(*args, **kwargs):
-        yield Bar()
-    monkeypatch.setattr(hybrid_runs, "progress_bar", bar)   # one thread
-    monkeypatch.setattr(local, "progress_bar", bar)         # the threads' pool
+    interrupt_sweep(hybrid_runs, local)           # one thread, and the threads' pool
     sys = bouncing_ball(duration=2.0)
     with pytest.warns(RuntimeWarning, match="the sweep was stopped"):
         ds = sys.sweep({"e": np.linspace(0.1, 0.9, 400)}, n_jobs=2, output="final")
@@ -237,18 +221,6 @@ def test_ctrl_c_keeps_the_finished_runs_of_an_impact_sweep(monkeypatch):
     assert done + not_run == len(status)
     ran = set(np.unique(ds["event_run"].values))
     assert ran == set(np.flatnonzero(status == "ok"))       # no events of a run not made
-
-
-@pytest.fixture(scope="module")
-def dask_client():
-    distributed = pytest.importorskip("dask.distributed")
-    cluster = distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
-                                       host="127.0.0.1", dashboard_address=None,
-                                       scheduler_kwargs={"dashboard_address": "127.0.0.1:0"})
-    client = distributed.Client(cluster)
-    yield client
-    client.close()
-    cluster.close()
 
 
 def test_a_dask_cluster_gives_the_same_events(dask_client):

@@ -16,6 +16,7 @@ import sympy.physics.mechanics as me
 from multibody import System
 from multibody.contact import Impact
 from multibody.models import bouncing_ball
+from multibody.models.contact_models import derive_ball
 
 G = 9.81
 #: The slip a sliding contact sticks at (100 atol at the default atol of 1e-9): the
@@ -42,20 +43,14 @@ def test_a_ball_sliding_on_the_floor_stops_where_coulomb_says():
 
 
 def _incline(angle: float, mu: float, speed: float, duration: float) -> System:
-    """A particle on a plane through O with normal (-sin a, 0, cos a), ``speed`` up it."""
-    x, z, vx, vz = me.dynamicsymbols("x z v_x v_z")
-    m, g = sm.symbols("m g", positive=True)
-    N = me.ReferenceFrame("N")
-    O = me.Point("O")
-    O.set_vel(N, 0)
-    P = O.locatenew("P", x * N.x + z * N.z)
-    P.set_vel(N, vx * N.x + vz * N.z)
-    kane = me.KanesMethod(N, [x, z], [vx, vz], kd_eqs=[x.diff() - vx, z.diff() - vz])
-    kane.kanes_equations([me.Particle("p", P, m)], [(P, -m * g * N.z)])
-    sys = System(kane, constants={m: 1.0, g: G},
-                 initial_conditions={vx: speed * math.cos(angle), vz: speed * math.sin(angle)},
+    """The catalog's point mass (``derive_ball``) on a plane through O with normal
+    (-sin a, 0, cos a), ``speed`` up it."""
+    b = derive_ball()
+    sys = System(b.kane, constants={b.m: 1.0, b.g: G},
+                 initial_conditions={b.vx: speed * math.cos(angle),
+                                     b.vz: speed * math.sin(angle)},
                  times=np.linspace(0.0, duration, 81))
-    sys.contacts = [Impact(P, plane=(O, (-math.sin(angle), 0.0, math.cos(angle))),
+    sys.contacts = [Impact(b.P, plane=(b.O, (-math.sin(angle), 0.0, math.cos(angle))),
                            restitution=0.0, friction=mu, name="slope")]
     return sys
 

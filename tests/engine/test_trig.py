@@ -35,29 +35,24 @@ typedef double mb_vd __attribute__((vector_size(sizeof(double) * MB_L)));
 #define MB_LANE(name) name##_generic
 """ + LANES_C + r"""
 #undef MB_LANE
-void lanes_generic(const double *x, double *s, double *c, long n)
-{
-    for (long i = 0; i < n; i += MB_L) {
-        mb_vd a, vs, vc;
-        memcpy(&a, x + i, sizeof a);
-        mb_v_own_sincos_generic(a, &vs, &vc);
-        memcpy(s + i, &vs, sizeof vs); memcpy(c + i, &vc, sizeof vc);
-    }
+/* lanes_<variant>: x's sines and cosines MB_L at a time by that variant */
+#define MB_LANES_LOOP(variant) \
+void lanes_##variant(const double *x, double *s, double *c, long n) \
+{ \
+    for (long i = 0; i < n; i += MB_L) { \
+        mb_vd a, vs, vc; \
+        memcpy(&a, x + i, sizeof a); \
+        mb_v_own_sincos_##variant(a, &vs, &vc); \
+        memcpy(s + i, &vs, sizeof vs); memcpy(c + i, &vc, sizeof vc); \
+    } \
 }
+MB_LANES_LOOP(generic)
 #if defined(__x86_64__) && !defined(__clang__)
 #pragma GCC push_options
 #pragma GCC target("avx2")
 #define MB_LANE(name) name##_avx2
 """ + LANES_C + r"""
-void lanes_avx2(const double *x, double *s, double *c, long n)
-{
-    for (long i = 0; i < n; i += MB_L) {
-        mb_vd a, vs, vc;
-        memcpy(&a, x + i, sizeof a);
-        mb_v_own_sincos_avx2(a, &vs, &vc);
-        memcpy(s + i, &vs, sizeof vs); memcpy(c + i, &vc, sizeof vc);
-    }
-}
+MB_LANES_LOOP(avx2)
 #pragma GCC pop_options
 #endif
 int has_avx2(void) { return __builtin_cpu_supports("avx2"); }

@@ -37,13 +37,16 @@ class Watched:
 
 def open_page(browser, url: str, width: int = 1000, height: int = 700,
               wait_for: str | None = "window.multibodyViewer !== undefined",
-              in_iframe: bool = False) -> Watched:
+              in_iframe: bool = False, worker: bool = True) -> Watched:
     """Open ``url`` in a new page, recording console messages and requests.
 
     Waits until ``wait_for`` is true in the page, or with ``in_iframe`` in its
-    first ``<iframe>``, which is then ``watched.frame``.
+    first ``<iframe>``, which is then ``watched.frame``. ``worker=False``: the
+    live page runs its simulations without a Web Worker (its fallback).
     """
     page = browser.new_page(viewport={"width": width, "height": height})
+    if not worker:
+        page.add_init_script("window.multibodyNoWorker = true;")
     watched = Watched(page)
     page.on("console", lambda message: watched.console.append((message.type, message.text)))
     page.on("pageerror", lambda error: watched.errors.append(str(error)))

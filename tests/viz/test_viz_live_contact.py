@@ -328,19 +328,6 @@ def test_the_live_sliding_block_stops_at_the_closed_form_distance(browser, tmp_p
     assert watched.console_errors == []
 
 
-def _open_engine(browser, path, worker: bool):
-    """The page at ``path``, with its Worker or without (the main thread's fallback)."""
-    page = browser.new_page(viewport={"width": 900, "height": 600})
-    errors: list = []
-    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-    page.on("pageerror", lambda e: errors.append(str(e)))
-    if not worker:
-        page.add_init_script("window.multibodyNoWorker = true;")
-    page.goto(path.as_uri())
-    page.wait_for_function(f"window.{API} !== undefined", timeout=20000)
-    return page, errors
-
-
 @pytest.fixture(scope="module")
 def sideways_page(tmp_path_factory):
     path = tmp_path_factory.mktemp("live-sideways") / "ball.html"
@@ -354,7 +341,8 @@ def test_the_live_ball_moving_sideways_bounces_on_the_floor_at_the_closed_form_t
         browser, sideways_page, worker):
     # Moving sideways, a step after an impact could be longer than a small bounce: the
     # page keeps its steps below a quarter of the flight, as integrate() does.
-    page, errors = _open_engine(browser, sideways_page, worker)
+    watched = chromium.open_page(browser, sideways_page.as_uri(), 900, 600, worker=worker)
+    page = watched.page
     result = _set(page, {"v_x": 1.5})
     assert result["source"] == "browser", result
     info = page.evaluate(f"{API}.lastSimulation")
@@ -370,7 +358,7 @@ def test_the_live_ball_moving_sideways_bounces_on_the_floor_at_the_closed_form_t
     xs = page.evaluate("(n) => Array.from({length: n + 1}, (_, i) => "
                        f"{API}.stateAt(3 * i / n)[0])", 300)
     np.testing.assert_allclose(xs, 1.5 * np.linspace(0, 3, 301), atol=1e-8)
-    assert errors == []
+    assert watched.console_errors == []
 
 
 def test_a_live_ball_sliding_on_the_floor_stops_where_coulomb_says(browser, tmp_path):
@@ -380,7 +368,8 @@ def test_a_live_ball_sliding_on_the_floor_stops_where_coulomb_says(browser, tmp_
     system = bouncing_ball(height=0.0, friction=0.5, vx0=v0, duration=1.0)
     path = tmp_path / "slide.html"
     _ball_scene(system).save_html(path, live=True, autoplay=False)
-    page, errors = _open_engine(browser, path, True)
+    watched = chromium.open_page(browser, path.as_uri(), 900, 600)
+    page = watched.page
     result = _set(page, {"mu": mu})
     assert result["source"] == "browser", result
     found = page.evaluate(f"{API}.lastSimulation.events")
@@ -395,7 +384,7 @@ def test_a_live_ball_sliding_on_the_floor_stops_where_coulomb_says(browser, tmp_
                                                       v0**2 / (2 * mu * G)), atol=1e-8)
     np.testing.assert_allclose(states[:, 2], np.where(sliding, v0 - mu * G * t, 0.0), atol=1e-8)
     assert abs(states[-1, 2]) < 1e-12 and np.all(np.abs(states[:, 1]) < 1e-9)
-    assert errors == []
+    assert watched.console_errors == []
 
 
 def test_a_constrained_system_with_a_reset_stays_on_the_python_result():

@@ -3,11 +3,12 @@ on the main thread, constrained systems (the four-bar, the Whipple bicycle), fai
 
 The truth is the C engine's ``integrate()`` of the same system with the slider's values,
 at the same tolerances: the page's dense output sampled at many times must equal it to
-1e-8 (the same algorithm; only ``Math.sin`` against libm in the last bits).
+1e-8 (the same algorithm; only ``Math.sin`` against the C code's own sine in the last bits).
 """
 
 from __future__ import annotations
 
+import chromium
 import numpy as np
 import pytest
 
@@ -17,16 +18,9 @@ API = "multibodyViewer"
 
 
 def _open(browser, path, worker=True):
-    """The page at ``path``; ``worker=False`` makes it run without a Worker (the fallback)."""
-    page = browser.new_page(viewport={"width": 900, "height": 600})
-    errors: list = []
-    page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-    page.on("pageerror", lambda e: errors.append(str(e)))
-    if not worker:
-        page.add_init_script("window.multibodyNoWorker = true;")
-    page.goto(path.as_uri())
-    page.wait_for_function(f"window.{API} !== undefined", timeout=20000)
-    return page, errors
+    """The page at ``path`` (``worker=False``: without a Worker) and its watcher."""
+    watched = chromium.open_page(browser, path.as_uri(), 900, 600, worker=worker)
+    return watched.page, watched
 
 
 def _until(page, condition, seconds):
@@ -63,7 +57,7 @@ def _seed_system():
 
 @pytest.mark.parametrize("worker", [True, False], ids=["worker", "main-thread"])
 def test_seed_dop853_equals_the_c_engine(browser, seed_live, worker):
-    page, errors = _open(browser, seed_live, worker)
+    page, watched = _open(browser, seed_live, worker)
     try:
         assert page.evaluate(f"{API}.method") == "DOP853"
         result = page.evaluate(f"{API}.setParameter('k', 80).then(() => "
@@ -77,7 +71,7 @@ def test_seed_dop853_equals_the_c_engine(browser, seed_live, worker):
         assert system.results.stats.methods == ("DOP853",)
         got = _sampled(page, times)
         np.testing.assert_allclose(got, expected, rtol=0, atol=1e-8)
-        assert errors == []
+        assert watched.console_errors == []
     finally:
         page.close()
 
@@ -85,7 +79,7 @@ def test_seed_dop853_equals_the_c_engine(browser, seed_live, worker):
 def test_seed_rk45_in_the_page_runtime_equals_the_c_rk45(browser, seed_live):
     """The scene's Python run is integrate()'s default (DOP853), so the page integrates with
     DOP853; RK45 stays in the runtime: a job with method 'RK45' equals the C RK45."""
-    page, errors = _open(browser, seed_live)
+    page, watched = _open(browser, seed_live)
     try:
         system = _seed_system()
         times = np.linspace(float(system.times[0]), float(system.times[-1]), 301)
@@ -107,7 +101,7 @@ def test_seed_rk45_in_the_page_runtime_equals_the_c_rk45(browser, seed_live):
         assert got["status"] == "done" and got["kind"] == "rk45"
         expected = _c_result(system, {"c": 3.0}, times, "RK45")
         np.testing.assert_allclose(got["x"], expected, rtol=0, atol=1e-8)
-        assert errors == []
+        assert watched.console_errors == []
     finally:
         page.close()
 
@@ -153,7 +147,7 @@ def test_dop853_class_interface_and_on_step(browser):
 def test_a_blow_up_is_reported_in_words(browser, seed_live):
     """A large negative stiffness: the motion runs away and the steps shrink until the page,
     as integrate(), gives up; it says what failed and when, as the C engine does."""
-    page, errors = _open(browser, seed_live)
+    page, watched = _open(browser, seed_live)
     try:
         result = page.evaluate(f"{API}.setParameter('k', -1e4)")
         assert result["source"] == "failed"
@@ -173,7 +167,7 @@ def test_a_blow_up_is_reported_in_words(browser, seed_live):
         # and it recovers
         assert page.evaluate(f"{API}.setParameter('k', 70)")["source"] == "browser"
         assert not page.is_visible("#mb-error")
-        assert errors == []
+        assert watched.console_errors == []
     finally:
         page.close()
 
@@ -187,7 +181,7 @@ def test_the_old_motion_keeps_playing_while_a_long_run_computes(browser, seed_li
     assert text.count('"maxSteps":200000') == 1
     path = tmp_path / "long.html"
     path.write_text(text.replace('"maxSteps":200000', '"maxSteps":5000000'))
-    page, errors = _open(browser, path, worker)
+    page, watched = _open(browser, path, worker)
     try:
         page.evaluate(f"""() => {{ {API}.simulationTimeLimit = 3; {API}.play();
             {API}.setParameter('k', -1e4).then((r) => {{ window.outcome = r; }}); }}""")
@@ -200,7 +194,7 @@ def test_the_old_motion_keeps_playing_while_a_long_run_computes(browser, seed_li
         _until(page, "window.outcome !== undefined", 60)
         assert page.evaluate("window.outcome.source") == "failed"
         assert "it took more than 3 s" in page.inner_text("#mb-error")
-        assert errors == []
+        assert watched.console_errors == []
     finally:
         page.close()
 
@@ -231,14 +225,14 @@ def test_an_exception_in_the_worker_is_shown(browser, seed_live):
 
 
 def test_a_singular_mass_matrix_is_reported_at_the_start(browser, seed_live):
-    page, errors = _open(browser, seed_live, worker=False)
+    page, watched = _open(browser, seed_live, worker=False)
     try:
         results = page.evaluate(f"""Promise.all(['m_a', 'm_b', 'm_c', 'I_{{B_bo}}'].map(
             (name) => {API}.setParameter(name, 0)))""")      # one run, with all four
         assert results[-1]["source"] == "failed"
         text = page.inner_text("#mb-error")
         assert "failed at t = 0 s" in text.replace("0.00000", "0") and "singular" in text, text
-        assert errors == []
+        assert watched.console_errors == []
     finally:
         page.close()
 
@@ -260,7 +254,7 @@ def test_four_bar_re_simulates_with_its_dependent_states_solved(browser, tmp_pat
     assert names == ["q1", "u1"]                  # q2, q3, u2, u3 are solved, no sliders
     path = tmp_path / "four-bar.html"
     scene.save_html(path, live=True, autoplay=False)
-    page, errors = _open(browser, path)
+    page, watched = _open(browser, path)
     try:
         value = float(sys.initial_conditions[sys.states[0]]) + 0.1
         result = page.evaluate(f"{API}.setParameter('q1', {value}).then((r) => "
@@ -273,7 +267,7 @@ def test_four_bar_re_simulates_with_its_dependent_states_solved(browser, tmp_pat
         fresh.initial_conditions = fresh.consistent_initial_conditions()
         expected = _c_result(fresh, {}, times)
         np.testing.assert_allclose(_sampled(page, times), expected, rtol=0, atol=1e-8)
-        assert errors == []
+        assert watched.console_errors == []
     finally:
         page.close()
 
@@ -293,7 +287,7 @@ def test_whipple_bicycle_re_simulates_as_the_c_engine(browser, bicycle_model, bi
                                                       worker):
     from multibody.models.whipple_bicycle import whipple_bicycle
 
-    page, errors = _open(browser, bicycle_page, worker)
+    page, watched = _open(browser, bicycle_page, worker)
     try:
         names = [p["name"] for p in page.evaluate(f"{API}.parameters")]
         assert "q5" not in names                     # the pitch is solved
@@ -304,7 +298,7 @@ def test_whipple_bicycle_re_simulates_as_the_c_engine(browser, bicycle_model, bi
         times = np.linspace(0.0, 3.0, 301)
         expected = _c_result(system, {"u4": 0.8, "q4": 0.05}, times)
         np.testing.assert_allclose(_sampled(page, times), expected, rtol=0, atol=1e-8)
-        assert errors == []
+        assert watched.console_errors == []
     finally:
         page.close()
 
