@@ -43,8 +43,9 @@ from .trig_c import LANES_C, SINCOS, STATEMENT, UNUSED, eval_lines
 
 __all__ = ["lanes_source"]
 
-#: C library functions of one or two doubles the rewrite calls lane by lane.
-_UNARY = ("sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh",
+#: C library functions of one or two doubles the rewrite calls lane by lane (not
+#: sin and cos: own_trig made every one of them the generated code's own, below).
+_UNARY = ("tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh",
           "acosh", "atanh", "exp", "expm1", "log", "log1p", "log10", "log2", "sqrt", "cbrt",
           "fabs", "floor", "ceil", "erf", "erfc", "tgamma", "lgamma")
 _BINARY = ("pow", "atan2", "hypot", "fmod", "copysign", "fmin", "fmax")
